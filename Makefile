@@ -1,0 +1,232 @@
+# catacal — build, test, benchmark, install.
+#
+#   make               static + shared library and the tools, in $(BUILD)/
+#   make check         the Check suites (ends with Check's summary line)
+#   make asan          the whole suite under AddressSanitizer + UBSan (in build-asan/)
+#   make bench         the benchmarks (tables on stdout)
+#   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
+#   make deps          install the Debian build dependencies (apt-get; idempotent)
+#   make install       PREFIX=/usr/local DESTDIR= (headers, libraries, tools, catacal.pc)
+#
+# CC, CFLAGS, CPPFLAGS and LDFLAGS are respected; the warning set and -std=c99 are always on.
+
+VERSION   := 0.1.0
+SOVERSION := 0
+
+CC      ?= cc
+CFLAGS  ?= -O2 -g
+PREFIX  ?= /usr/local
+BUILD   ?= build
+PYTHON  ?= /usr/bin/python3
+PKG_CONFIG ?= pkg-config
+
+INCDIR  = $(PREFIX)/include
+LIBDIR  = $(PREFIX)/lib
+BINDIR  = $(PREFIX)/bin
+
+WARN := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
+        -Wmissing-prototypes -Werror
+BASE_CFLAGS := $(WARN) -fPIC -fvisibility=hidden -Iinclude -MMD -MP
+# The core is what runs on a microcontroller: freestanding, libm only, never reads errno.
+CORE_CFLAGS := -ffreestanding -fno-math-errno -DCATACAL_BUILDING
+HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
+TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
+
+LIB_LIBS   := -lnlopt -lv4l2 -lm
+CHECK_CFLAGS := $(shell $(PKG_CONFIG) --cflags check 2>/dev/null)
+CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
+
+# Debian packages needed to build, test and benchmark everything (make deps).
+DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
+             v4l-utils ghostscript python3 python3-numpy python3-opencv libopencv-dev \
+             valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
+             gcc-arm-none-eabi libnewlib-arm-none-eabi
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+CORE_SRC  := $(sort $(wildcard src/core/*.c))
+HOST_SRC  := $(sort $(wildcard src/host/*.c))
+TOOLU_SRC := $(sort $(filter-out tools/catacal-%.c,$(wildcard tools/*.c)))
+TOOL_SRC  := $(sort $(wildcard tools/catacal-*.c))
+TEST_SRC  := $(sort $(wildcard tests/check_*.c))
+TESTU_SRC := $(sort $(filter-out tests/check_%.c,$(wildcard tests/*.c)))
+BENCH_SRC := $(sort $(wildcard tests/bench/bench_*.c))
+
+CORE_OBJ  := $(CORE_SRC:%.c=$(BUILD)/obj/%.o)
+HOST_OBJ  := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
+TOOLU_OBJ := $(TOOLU_SRC:%.c=$(BUILD)/obj/%.o)
+TEST_OBJ  := $(TEST_SRC:%.c=$(BUILD)/obj/%.o) $(TESTU_SRC:%.c=$(BUILD)/obj/%.o)
+TOOLS     := $(TOOL_SRC:tools/%.c=$(BUILD)/bin/%)
+BENCHES   := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
+SUITES    := $(TEST_SRC:tests/check_%.c=%)
+
+STATIC   := $(BUILD)/libcatacal.a
+SHARED   := $(BUILD)/libcatacal.so.$(VERSION)
+TOOLLIB  := $(BUILD)/libcatacal-tools.a
+CHECKBIN := $(BUILD)/tests/check_catacal
+
+.PHONY: all lib tools check asan bench demo deps install uninstall clean data cross size
+.DELETE_ON_ERROR:
+.SECONDARY:
+
+all: lib tools
+
+lib: $(STATIC) $(SHARED) $(BUILD)/libcatacal.so.$(SOVERSION) $(BUILD)/libcatacal.so \
+     $(BUILD)/catacal.pc
+
+tools: $(TOOLS)
+
+$(BUILD)/obj/src/core/%.o: src/core/%.c
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(CORE_CFLAGS) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/src/host/%.o: src/host/%.c
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/tools/%.o: tools/%.c
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/tests/%.o: tests/%.c
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) -Itests -I$(BUILD)/gen $(CHECK_CFLAGS) \
+	  -DCATACAL_TOP='"$(CURDIR)"' -DCATACAL_BUILD_DIR='"$(abspath $(BUILD))"' \
+	  -DCATACAL_PYTHON='"$(PYTHON)"' -DCATACAL_TEST_CFLAGS='"$(CFLAGS) $(LDFLAGS)"' \
+	  $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(STATIC): $(CORE_OBJ) $(HOST_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(SHARED): $(CORE_OBJ) $(HOST_OBJ)
+	$(CC) -shared -Wl,-soname,libcatacal.so.$(SOVERSION) -Wl,--no-undefined $(LDFLAGS) \
+	  -o $@ $^ $(LIB_LIBS)
+
+$(BUILD)/libcatacal.so.$(SOVERSION): $(SHARED)
+	ln -sf $(notdir $<) $@
+
+$(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
+	ln -sf $(notdir $<) $@
+
+# pkg-config file for a given prefix: $(call pc_text,PREFIX)
+pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
+  '' 'Name: catacal' \
+  'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
+  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2' 'Cflags: -I$${includedir}' \
+  'Libs: -L$${libdir} -lcatacal' 'Libs.private: -lm'
+
+$(BUILD)/catacal.pc: Makefile
+	@mkdir -p $(@D)
+	$(call pc_text,$(PREFIX)) > $@
+
+$(TOOLLIB): $(TOOLU_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(TOOLLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(TOOLLIB) $(STATIC) $(LIB_LIBS)
+
+# ---- tests ------------------------------------------------------------------------------
+
+# One Check runner for every suite: tests/check_<module>.c defines
+# Suite *catacal_suite_<module>(void); the list is generated from the file names.
+$(BUILD)/gen/suites.inc: $(TEST_SRC) Makefile
+	@mkdir -p $(@D)
+	printf 'SUITE(%s)\n' $(SUITES) > $@.tmp && mv $@.tmp $@
+
+$(BUILD)/obj/tests/runner.o: $(BUILD)/gen/suites.inc
+
+$(CHECKBIN): $(TEST_OBJ) $(TOOLLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(TOOLLIB) $(STATIC) $(LIB_LIBS) $(CHECK_LIBS)
+
+check: all $(CHECKBIN)
+	CK_TIMEOUT_MULTIPLIER=$${CK_TIMEOUT_MULTIPLIER:-1} $(CHECKBIN)
+
+SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer \
+             -fno-sanitize-recover=all
+asan:
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=build-asan CFLAGS="$(SAN_FLAGS)" \
+	  LDFLAGS="-fsanitize=address,undefined" check
+
+# ---- benchmarks ------------------------------------------------------------------------
+
+$(BUILD)/bench/%: tests/bench/%.c $(TOOLLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) -Itests $(CPPFLAGS) $(CFLAGS) \
+	  -DCATACAL_TOP='"$(CURDIR)"' $(LDFLAGS) -o $@ $< $(TOOLLIB) $(STATIC) $(LIB_LIBS)
+
+bench: all $(BENCHES)
+	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done
+
+# ---- the main job on the bundled sample ------------------------------------------------
+
+demo: all
+	@mkdir -p $(BUILD)/demo
+	$(BUILD)/bin/catacal-project --radii data/paper.params --pattern data/paper.pattern
+
+# ---- the core for a microcontroller (newlib's libm) ------------------------------------
+# Default: Cortex-M7 with the double-precision FPU (the core computes in double; a
+# Cortex-M4F builds too, CROSS_ARCH='-mcpu=cortex-m4 -mthumb -mfloat-abi=hard
+# -mfpu=fpv4-sp-d16', but emulates double arithmetic in software).
+
+CROSS      ?= arm-none-eabi-
+CROSS_ARCH ?= -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
+CROSS_DIR  := $(BUILD)/cortex-m
+CROSS_OBJ  := $(CORE_SRC:src/core/%.c=$(CROSS_DIR)/%.o)
+
+$(CROSS_DIR)/%.o: src/core/%.c
+	@mkdir -p $(@D)
+	$(CROSS)gcc $(WARN) -Os -ffunction-sections -fdata-sections $(CROSS_ARCH) \
+	  $(CORE_CFLAGS) -Iinclude -c $< -o $@
+
+$(CROSS_DIR)/libcatacal-core.a: $(CROSS_OBJ)
+	rm -f $@
+	$(CROSS)ar rcs $@ $^
+
+cross: $(CROSS_DIR)/libcatacal-core.a
+
+# code size of the core objects, host and Cortex-M
+size: lib cross
+	@echo "core objects, $(shell $(CC) -dumpmachine) ($(CFLAGS)):"
+	@size -t $(CORE_OBJ)
+	@echo "core objects, $(CROSS_ARCH) (-Os):"
+	@$(CROSS)size -t $(CROSS_OBJ)
+
+# ---- dependencies, install -------------------------------------------------------------
+
+deps:
+	@missing=$$(for p in $(DEPS_PKGS); do \
+	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'ok installed' || echo $$p; \
+	done); \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps: installing" $$missing; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends \
+	    $$missing >/dev/null || exit 1; \
+	fi
+
+install: all
+	install -d $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(BINDIR)
+	install -m 644 include/catacal.h $(DESTDIR)$(INCDIR)/
+	install -m 644 include/catacal/*.h $(DESTDIR)$(INCDIR)/catacal/
+	install -m 644 $(STATIC) $(DESTDIR)$(LIBDIR)/
+	install -m 755 $(SHARED) $(DESTDIR)$(LIBDIR)/
+	ln -sf libcatacal.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so.$(SOVERSION)
+	ln -sf libcatacal.so.$(SOVERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so
+	$(call pc_text,$(PREFIX)) > $(DESTDIR)$(LIBDIR)/pkgconfig/catacal.pc
+	install -m 755 $(TOOLS) $(DESTDIR)$(BINDIR)/
+
+uninstall:
+	rm -rf $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(INCDIR)/catacal.h
+	rm -f $(DESTDIR)$(LIBDIR)/libcatacal.* $(DESTDIR)$(LIBDIR)/pkgconfig/catacal.pc
+	rm -f $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(TOOLS)))
+
+clean:
+	rm -rf build build-asan
+
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

@@ -1,0 +1,22 @@
+/**
+ * @file catacal.h
+ * @brief Umbrella header: everything catacal offers.
+ *
+ * catacal calibrates hyperbolic catadioptric cameras from one image of a cylindrical
+ * grid and builds lookup tables that unwarp their frames. The freestanding core (no
+ * allocation, no stdio) is declared in model.h, pattern.h, image.h and rng.h and in the
+ * core parts of the other headers; functions marked "(host)" need the host layer
+ * (libc, NLopt, V4L2). Conventions: DESIGN.md 2, restated in catacal/model.h.
+ */
+#ifndef CATACAL_H
+#define CATACAL_H
+
+#include "catacal/common.h"
+#include "catacal/file.h"
+#include "catacal/image.h"
+#include "catacal/model.h"
+#include "catacal/params.h"
+#include "catacal/pattern.h"
+#include "catacal/rng.h"
+
+#endif /* CATACAL_H */

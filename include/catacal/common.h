@@ -1,0 +1,151 @@
+/**
+ * @file catacal/common.h
+ * @brief Version, export macro, error codes and diagnostics shared by every module.
+ *
+ * One error convention (STYLE.md 3): every action returns ::CATACAL_OK (0) or a negative
+ * `CATACAL_E_*` code; catacal_strerror() turns a code into a constant English sentence.
+ * There is no global error state and the core never touches errno. Host functions that read
+ * files also fill an optional struct catacal_diag with the place and the reason
+ * ("params.txt:12: k = 1.5: must be > 2").
+ *
+ * Codes are grouped by module in blocks of negative numbers so that a code tells where it
+ * came from; values are part of the ABI and never reused.
+ */
+#ifndef CATACAL_COMMON_H
+#define CATACAL_COMMON_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Library version (semantic versioning); the shared library's SONAME carries the major. */
+#define CATACAL_VERSION_MAJOR 0
+#define CATACAL_VERSION_MINOR 1
+#define CATACAL_VERSION_PATCH 0
+#define CATACAL_VERSION_STRING "0.1.0"
+
+/**
+ * Marks a function as part of the public ABI. The library is built with
+ * -fvisibility=hidden, so everything without this macro stays internal to it.
+ */
+#if defined(CATACAL_BUILDING) && defined(__GNUC__)
+#define CATACAL_API __attribute__((visibility("default")))
+#else
+#define CATACAL_API
+#endif
+
+/** Result codes. 0 is success, every failure is negative. */
+enum catacal_error {
+	CATACAL_OK = 0,
+
+	/* generic: -1 .. -19 */
+	CATACAL_E_INVAL = -1,       /**< an argument is NULL or out of its documented range */
+	CATACAL_E_NOMEM = -2,       /**< an allocation failed (host only) */
+	CATACAL_E_IO = -3,          /**< a read, write, fsync or rename failed (host only) */
+	CATACAL_E_OVERFLOW = -4,    /**< size arithmetic would overflow */
+	CATACAL_E_BUFFER = -5,      /**< a caller-provided buffer or workspace is too small */
+	CATACAL_E_NONFINITE = -6,   /**< a NaN or infinite value where a finite one is needed */
+	CATACAL_E_UNSUPPORTED = -7, /**< a valid request this build or format cannot serve */
+	CATACAL_E_PARSE = -8,       /**< a text file line is not `key = value` or a value is not a number */
+	CATACAL_E_VERSION = -9,     /**< a file's format version is missing or newer than this library */
+	CATACAL_E_CORRUPT = -10,    /**< a checksum or magic number does not match */
+	CATACAL_E_TRUNCATED = -11,  /**< a file or buffer ends before the data it announces */
+	CATACAL_E_NOENT = -12,      /**< a file does not exist or cannot be opened */
+	CATACAL_E_KEY = -13,        /**< a text file has an unknown, duplicated or missing key */
+	CATACAL_E_RANGE = -14,      /**< a value read from a file is outside its valid range */
+
+	/* model: -20 .. -39 */
+	CATACAL_E_MODEL_K = -20,               /**< mirror parameter k is not > 2 */
+	CATACAL_E_MODEL_ALPHA = -21,           /**< focal alpha is not > 0 */
+	CATACAL_E_MODEL_NONFINITE = -22,       /**< a model parameter is NaN or infinite */
+	CATACAL_E_MODEL_ASPECT = -23,          /**< pixel aspect ratio is not > 0 */
+	CATACAL_E_POINT_NONFINITE = -24,       /**< a 3-D point has a NaN or infinite coordinate */
+	CATACAL_E_POINT_AT_FOCUS = -25,        /**< a 3-D point coincides with the mirror focus */
+	CATACAL_E_POINT_ABOVE_ASYMPTOTE = -26, /**< a 3-D point is not below the mirror asymptote */
+	CATACAL_E_PIXEL_NONFINITE = -27,       /**< a pixel coordinate is NaN or infinite */
+	CATACAL_E_PIXEL_BEYOND_ASYMPTOTE = -28, /**< a pixel lies at or beyond the asymptote radius */
+	CATACAL_E_UNIFIED_XI = -29,            /**< unified-model xi is not in (0, 1) */
+	CATACAL_E_UNIFIED_GAMMA = -30,         /**< unified-model gamma is not > 0 */
+
+	/* pattern: -40 .. -49 */
+	CATACAL_E_PATTERN = -40, /**< a pattern value is out of range (see the pattern header) */
+
+	/* images: -50 .. -69 */
+	CATACAL_E_IMAGE = -50,        /**< an image view has bad size, stride or data pointer */
+	CATACAL_E_IMAGE_FORMAT = -51, /**< the pixel format is not the one the function needs */
+	CATACAL_E_IMAGE_SIZE = -52,   /**< image dimensions exceed CATACAL_IMAGE_MAX_DIM or are 0 */
+	CATACAL_E_PNM_HEADER = -53,   /**< a PGM/PPM header is malformed */
+	CATACAL_E_PNM_MAXVAL = -54,   /**< a PGM/PPM maxval is 0 or above 65535 */
+	CATACAL_E_PNM_PIXEL = -55,    /**< a plain (P2) sample is malformed or above maxval */
+
+	/* detection: -100 .. -139 (see catacal/detect.h) */
+	CATACAL_E_DETECT = -100,             /**< detection failed (generic) */
+	CATACAL_E_DETECT_WORKSPACE = -101,   /**< workspace too small for the image */
+	CATACAL_E_DETECT_NO_DISC = -102,     /**< no central dark disc found */
+	CATACAL_E_DETECT_FEW_LINES = -103,   /**< too few radial lines found */
+	CATACAL_E_DETECT_LINE_COUNT = -104,  /**< number of lines differs from the pattern */
+	CATACAL_E_DETECT_LINE_FIT = -105,    /**< a robust line fit failed */
+	CATACAL_E_DETECT_CENTRE = -106,      /**< the lines do not meet in a centre */
+	CATACAL_E_DETECT_FEW_CIRCLES = -107, /**< too few circles found */
+	CATACAL_E_DETECT_ELLIPSE_FIT = -108, /**< an ellipse fit failed */
+	CATACAL_E_DETECT_INTERSECT = -109,   /**< a line and an ellipse do not intersect */
+	CATACAL_E_DETECT_MATCH = -110,       /**< features could not be matched to the pattern */
+
+	/* solver: -140 .. -179 (see catacal/solve.h, catacal/calib.h) */
+	CATACAL_E_SOLVE = -140,              /**< the solver failed (generic) */
+	CATACAL_E_SOLVE_FEW_POINTS = -141,   /**< too few correspondences */
+	CATACAL_E_SOLVE_FEW_LINES = -142,    /**< fewer than 3 distinct vertical lines */
+	CATACAL_E_SOLVE_DEGENERATE = -143,   /**< the configuration is degenerate */
+	CATACAL_E_SOLVE_SINGULAR = -144,     /**< a normal matrix is singular */
+	CATACAL_E_SOLVE_NOT_CONVERGED = -145, /**< an iterative solver hit its limit */
+	CATACAL_E_SOLVE_NLOPT = -146,        /**< NLopt reported a failure */
+	CATACAL_E_SOLVE_INVISIBLE = -147,    /**< the solution leaves points invisible */
+
+	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
+	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */
+	CATACAL_E_LUT_VIEW = -181,    /**< view parameters are out of range */
+	CATACAL_E_LUT_SIZE = -182,    /**< source or destination size beyond the table limits */
+	CATACAL_E_LUT_MISMATCH = -183, /**< table and frame (or parameters) do not match */
+
+	/* grabber: -200 .. -239 (see catacal/grab.h) */
+	CATACAL_E_GRAB = -200,            /**< capture failed (generic) */
+	CATACAL_E_GRAB_NO_DEVICE = -201,  /**< no such device node */
+	CATACAL_E_GRAB_BUSY = -202,       /**< the device is in use */
+	CATACAL_E_GRAB_NOT_CAPTURE = -203, /**< the node is not a streaming capture device */
+	CATACAL_E_GRAB_FORMAT = -204,     /**< the pixel format is not offered */
+	CATACAL_E_GRAB_SIZE = -205,       /**< the frame size is not offered */
+	CATACAL_E_GRAB_TIMEOUT = -206,    /**< no frame within the timeout */
+	CATACAL_E_GRAB_GONE = -207,       /**< the device vanished while streaming */
+	CATACAL_E_GRAB_CONTROL = -208,    /**< a control is unknown or was refused */
+
+	/* renderer: -240 .. -249 (see catacal/render.h) */
+	CATACAL_E_RENDER = -240,       /**< render options are out of range */
+	CATACAL_E_RENDER_SCENE = -241  /**< the scene is impossible (pattern not in the mirror) */
+};
+
+/**
+ * A constant English sentence for a result code (never NULL; unknown codes give
+ * "unknown error code"). Usable in the freestanding core.
+ */
+CATACAL_API const char *catacal_strerror(int code);
+
+/** Size of the message buffer in struct catacal_diag. */
+#define CATACAL_DIAG_MAX 320
+
+/**
+ * Where and why a host function failed, for people. Functions taking a
+ * `struct catacal_diag *` accept NULL; on failure they write a NUL-terminated message
+ * that names the file, the line or byte offset where known, and what is wrong. On
+ * success the message is left empty.
+ */
+struct catacal_diag {
+	char msg[CATACAL_DIAG_MAX];
+};
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CATACAL_COMMON_H */

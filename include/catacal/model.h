@@ -1,0 +1,188 @@
+/**
+ * @file catacal/model.h
+ * @brief The hyperbolic catadioptric camera model (core, freestanding).
+ *
+ * Conventions (DESIGN.md 2, fixed for every module and file):
+ *
+ * - Pixels: origin at the centre of the top-left pixel, u to the right, v down. A pixel's
+ *   centre has integer coordinates.
+ * - Mirror frame R_c: origin at the mirror's inner focus F (the single viewpoint); +Z from
+ *   the camera towards the mirror (up); +X along +u, +Y along +v. The camera pinhole is at
+ *   (0, 0, -c); c drops out of every formula and is not a parameter.
+ * - Pattern frame R_w: origin on the cylinder axis at the height of the top circle, Z_w up,
+ *   vertical line j at azimuth j * 2 pi / N_v.
+ * - Extrinsics: P_w = Rz(psi) P_c + Delta, i.e. P_c = Rz(-psi) (P_w - Delta), with
+ *   Delta = (dx, dy, dz) the position of F in R_w, in mm. The Z axes are parallel.
+ * - Units: mm, pixels, radians.
+ *
+ * Projection (DESIGN.md 3; verified by ray tracing, replaces the paper's eq. 4-6):
+ *
+ *     s = sqrt(k (k - 2)),  rho = |P_c|
+ *     u - u0 = alpha * X / (s rho - (k - 1) Z)
+ *     v - v0 = aspect * alpha * Y / (s rho - (k - 1) Z)
+ *     valid iff Z / rho < sqrt((k - 2) / k)            (below the mirror asymptote)
+ *
+ * Back-projection of a pixel, with m = ((u - u0), (v - v0) / aspect) and r = |m|:
+ *
+ *     ray ~ (m_x, m_y, sqrt(k (k - 2) (alpha^2 + r^2)) - (k - 1) alpha)
+ *     valid iff r < alpha * sqrt(2 / (k - 2))          (inside the asymptote radius)
+ *
+ * The horizon (Z = 0) images at radius alpha / s.
+ */
+#ifndef CATACAL_MODEL_H
+#define CATACAL_MODEL_H
+
+#include "common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Number of calibrated parameters, in the order of enum catacal_param. */
+#define CATACAL_NPARAMS 8
+
+/** Index of each parameter in parameter vectors, Jacobian columns and covariances. */
+enum catacal_param {
+	CATACAL_P_U0 = 0,    /**< u0, px */
+	CATACAL_P_V0 = 1,    /**< v0, px */
+	CATACAL_P_K = 2,     /**< k, dimensionless, > 2 */
+	CATACAL_P_ALPHA = 3, /**< alpha, px */
+	CATACAL_P_DX = 4,    /**< dx, mm */
+	CATACAL_P_DY = 5,    /**< dy, mm */
+	CATACAL_P_DZ = 6,    /**< dz, mm */
+	CATACAL_P_PSI = 7    /**< psi, rad */
+};
+
+/**
+ * The camera: intrinsics (u0, v0, k, alpha, aspect) and the pattern pose (dx, dy, dz, psi).
+ * A transparent, caller-owned value; check it with catacal_model_check().
+ */
+struct catacal_model {
+	double u0;     /**< image of the mirror axis, px (u) */
+	double v0;     /**< image of the mirror axis, px (v) */
+	double k;      /**< mirror parameter, > 2 (k -> 2: plane; large k: flat-ish, long focus) */
+	double alpha;  /**< camera focal length along u, px (> 0) */
+	double dx;     /**< mirror focus F in R_w, mm */
+	double dy;     /**< mirror focus F in R_w, mm */
+	double dz;     /**< mirror focus F in R_w, mm (F below the top circle: dz < 0) */
+	double psi;    /**< rotation of R_c about Z relative to R_w, rad */
+	double aspect; /**< alpha_v / alpha_u, 1 for square pixels (not one of the 8 parameters) */
+};
+
+/**
+ * Set @p m to the paper's Table 4 calibration (DESIGN.md 5): u0 = 159.84, v0 = 117.93,
+ * k = 3.92, alpha = 195.72, dx = -0.16, dy = 0.08, dz = -3.71 mm, psi = 18.05 deg,
+ * aspect = 1. A useful default for 320x240 images of the paper's mirror.
+ */
+CATACAL_API void catacal_model_default(struct catacal_model *m);
+
+/**
+ * Validate a model.
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL), CATACAL_E_MODEL_NONFINITE,
+ *         CATACAL_E_MODEL_K (k <= 2), CATACAL_E_MODEL_ALPHA (alpha <= 0) or
+ *         CATACAL_E_MODEL_ASPECT (aspect <= 0).
+ */
+CATACAL_API int catacal_model_check(const struct catacal_model *m);
+
+/** Copy the 8 parameters into @p p in enum catacal_param order. */
+CATACAL_API void catacal_model_get_params(const struct catacal_model *m,
+                                          double p[CATACAL_NPARAMS]);
+
+/** Set the 8 parameters from @p p (enum catacal_param order); aspect is left unchanged. */
+CATACAL_API void catacal_model_set_params(struct catacal_model *m,
+                                          const double p[CATACAL_NPARAMS]);
+
+/** P_c = Rz(-psi) (P_w - Delta): pattern frame to mirror frame. */
+CATACAL_API void catacal_model_world_to_mirror(const struct catacal_model *m,
+                                               const double pw[3], double pc[3]);
+
+/** P_w = Rz(psi) P_c + Delta: mirror frame to pattern frame. */
+CATACAL_API void catacal_model_mirror_to_world(const struct catacal_model *m,
+                                               const double pc[3], double pw[3]);
+
+/** Rotate a direction from R_c to R_w (Rz(psi), no translation). */
+CATACAL_API void catacal_model_dir_to_world(const struct catacal_model *m,
+                                            const double dc[3], double dw[3]);
+
+/**
+ * Project a point given in the mirror frame R_c to a pixel.
+ * @param[out] px (u, v); set to (0, 0) on failure.
+ * @return CATACAL_OK, a model code from catacal_model_check(), CATACAL_E_POINT_NONFINITE,
+ *         CATACAL_E_POINT_AT_FOCUS or CATACAL_E_POINT_ABOVE_ASYMPTOTE.
+ */
+CATACAL_API int catacal_model_project_mirror(const struct catacal_model *m,
+                                             const double pc[3], double px[2]);
+
+/** Project a point given in the pattern frame R_w (same results as project_mirror). */
+CATACAL_API int catacal_model_project(const struct catacal_model *m, const double pw[3],
+                                      double px[2]);
+
+/**
+ * Project a pattern-frame point and give the analytic Jacobians of the pixel.
+ * @param[out] px    (u, v), or NULL.
+ * @param[out] jp    d(u, v)/d(parameters), row-major 2 x 8 in enum catacal_param order
+ *                   (psi in radians), or NULL.
+ * @param[out] jx    d(u, v)/d(X_w, Y_w, Z_w), row-major 2 x 3, or NULL.
+ * Outputs are zeroed on failure. Same return codes as catacal_model_project().
+ */
+CATACAL_API int catacal_model_project_jacobian(const struct catacal_model *m,
+                                               const double pw[3], double px[2],
+                                               double jp[2 * CATACAL_NPARAMS],
+                                               double jx[2 * 3]);
+
+/**
+ * Back-project a pixel to the unit direction of its ray from F, in R_c.
+ * @param[out] ray unit vector; set to (0, 0, 0) on failure.
+ * @return CATACAL_OK, a model code, CATACAL_E_PIXEL_NONFINITE or
+ *         CATACAL_E_PIXEL_BEYOND_ASYMPTOTE.
+ */
+CATACAL_API int catacal_model_backproject(const struct catacal_model *m, double u, double v,
+                                          double ray[3]);
+
+/** Back-project a pixel to a unit direction in R_w (the ray starts at Delta). */
+CATACAL_API int catacal_model_backproject_world(const struct catacal_model *m, double u,
+                                                double v, double ray[3]);
+
+/** Image radius of the horizon (Z = 0 in R_c), alpha / sqrt(k (k - 2)), in px along u. */
+CATACAL_API double catacal_model_horizon_radius(const struct catacal_model *m);
+
+/** Image radius of the mirror asymptote, alpha * sqrt(2 / (k - 2)), in px along u. */
+CATACAL_API double catacal_model_asymptote_radius(const struct catacal_model *m);
+
+/**
+ * Image radius (px along u) of the directions at elevation @p elev (rad, above the
+ * horizontal plane of R_c): alpha cos(e) / (s - (k - 1) sin(e)).
+ * @return CATACAL_OK or CATACAL_E_POINT_ABOVE_ASYMPTOTE when sin(e) >= sqrt((k-2)/k).
+ */
+CATACAL_API int catacal_model_elevation_radius(const struct catacal_model *m, double elev,
+                                               double *radius);
+
+/**
+ * Conversion to the unified (Geyer / Mei) sphere model used by OpenCV cv::omnidir and
+ * Kalibr "omni" (DESIGN.md 3), exact:
+ *
+ *     xi = sqrt(k (k - 2)) / (k - 1),       gamma = alpha / (k - 1)
+ *     k  = 1 + 1 / sqrt(1 - xi^2),          alpha = gamma / sqrt(1 - xi^2)
+ *
+ * Sign convention: Mei's sphere z axis points from F towards the camera (z_mei = -Z).
+ * With the proper rotation diag(1, -1, -1) between the frames the unified model needs
+ * fx = +gamma and fy = -gamma (times aspect); a Mei calibration with two positive focal
+ * lengths describes our frame reflected, because a catadioptric image is a mirror image.
+ * The exporters (catacal/export.h) write the matching rotation.
+ *
+ * @return CATACAL_OK or a model code.
+ */
+CATACAL_API int catacal_model_to_unified(const struct catacal_model *m, double *xi,
+                                         double *gamma);
+
+/**
+ * k and alpha from xi in (0, 1) and gamma > 0.
+ * @return CATACAL_OK, CATACAL_E_UNIFIED_XI or CATACAL_E_UNIFIED_GAMMA (outputs untouched).
+ */
+CATACAL_API int catacal_model_from_unified(double xi, double gamma, double *k, double *alpha);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CATACAL_MODEL_H */

@@ -1,0 +1,79 @@
+/*
+ * Messages for result codes. A switch over string literals keeps the core free of data
+ * tables (and of any writable global).
+ */
+#include "catacal/common.h"
+
+const char *catacal_strerror(int code)
+{
+	switch (code) {
+	case CATACAL_OK: return "success";
+	case CATACAL_E_INVAL: return "invalid argument";
+	case CATACAL_E_NOMEM: return "out of memory";
+	case CATACAL_E_IO: return "input/output error";
+	case CATACAL_E_OVERFLOW: return "size arithmetic overflows";
+	case CATACAL_E_BUFFER: return "buffer or workspace too small";
+	case CATACAL_E_NONFINITE: return "value is NaN or infinite";
+	case CATACAL_E_UNSUPPORTED: return "not supported";
+	case CATACAL_E_PARSE: return "syntax error";
+	case CATACAL_E_VERSION: return "missing or unsupported format version";
+	case CATACAL_E_CORRUPT: return "data corrupted (checksum or magic mismatch)";
+	case CATACAL_E_TRUNCATED: return "data truncated";
+	case CATACAL_E_NOENT: return "file not found or not readable";
+	case CATACAL_E_KEY: return "unknown, duplicated or missing key";
+	case CATACAL_E_RANGE: return "value out of range";
+	case CATACAL_E_MODEL_K: return "mirror parameter k must be > 2";
+	case CATACAL_E_MODEL_ALPHA: return "focal length alpha must be > 0";
+	case CATACAL_E_MODEL_NONFINITE: return "model parameter is NaN or infinite";
+	case CATACAL_E_MODEL_ASPECT: return "pixel aspect ratio must be > 0";
+	case CATACAL_E_POINT_NONFINITE: return "3-D point is NaN or infinite";
+	case CATACAL_E_POINT_AT_FOCUS: return "3-D point is at the mirror focus";
+	case CATACAL_E_POINT_ABOVE_ASYMPTOTE: return "3-D point is not below the mirror asymptote";
+	case CATACAL_E_PIXEL_NONFINITE: return "pixel coordinate is NaN or infinite";
+	case CATACAL_E_PIXEL_BEYOND_ASYMPTOTE: return "pixel is at or beyond the asymptote radius";
+	case CATACAL_E_UNIFIED_XI: return "unified-model xi must be in (0, 1)";
+	case CATACAL_E_UNIFIED_GAMMA: return "unified-model gamma must be > 0";
+	case CATACAL_E_PATTERN: return "pattern value out of range";
+	case CATACAL_E_IMAGE: return "invalid image view";
+	case CATACAL_E_IMAGE_FORMAT: return "wrong pixel format";
+	case CATACAL_E_IMAGE_SIZE: return "image size is zero or beyond the limit";
+	case CATACAL_E_PNM_HEADER: return "malformed PGM/PPM header";
+	case CATACAL_E_PNM_MAXVAL: return "PGM/PPM maxval must be 1..65535";
+	case CATACAL_E_PNM_PIXEL: return "malformed PGM/PPM sample";
+	case CATACAL_E_DETECT: return "pattern detection failed";
+	case CATACAL_E_DETECT_WORKSPACE: return "detection workspace too small";
+	case CATACAL_E_DETECT_NO_DISC: return "no central dark disc found";
+	case CATACAL_E_DETECT_FEW_LINES: return "too few radial lines found";
+	case CATACAL_E_DETECT_LINE_COUNT: return "number of radial lines differs from the pattern";
+	case CATACAL_E_DETECT_LINE_FIT: return "robust line fit failed";
+	case CATACAL_E_DETECT_CENTRE: return "radial lines do not meet in a centre";
+	case CATACAL_E_DETECT_FEW_CIRCLES: return "too few circles found";
+	case CATACAL_E_DETECT_ELLIPSE_FIT: return "ellipse fit failed";
+	case CATACAL_E_DETECT_INTERSECT: return "a line and an ellipse do not intersect";
+	case CATACAL_E_DETECT_MATCH: return "features could not be matched to the pattern";
+	case CATACAL_E_SOLVE: return "calibration solver failed";
+	case CATACAL_E_SOLVE_FEW_POINTS: return "too few correspondences";
+	case CATACAL_E_SOLVE_FEW_LINES: return "fewer than 3 distinct vertical lines";
+	case CATACAL_E_SOLVE_DEGENERATE: return "degenerate configuration";
+	case CATACAL_E_SOLVE_SINGULAR: return "singular normal matrix";
+	case CATACAL_E_SOLVE_NOT_CONVERGED: return "iterative solver did not converge";
+	case CATACAL_E_SOLVE_NLOPT: return "NLopt failed";
+	case CATACAL_E_SOLVE_INVISIBLE: return "solution leaves points invisible";
+	case CATACAL_E_LUT: return "invalid lookup table";
+	case CATACAL_E_LUT_VIEW: return "view parameters out of range";
+	case CATACAL_E_LUT_SIZE: return "size beyond the lookup-table limits";
+	case CATACAL_E_LUT_MISMATCH: return "lookup table does not match the frame or parameters";
+	case CATACAL_E_GRAB: return "capture failed";
+	case CATACAL_E_GRAB_NO_DEVICE: return "no such video device";
+	case CATACAL_E_GRAB_BUSY: return "video device busy";
+	case CATACAL_E_GRAB_NOT_CAPTURE: return "not a streaming video capture device";
+	case CATACAL_E_GRAB_FORMAT: return "pixel format not offered by the device";
+	case CATACAL_E_GRAB_SIZE: return "frame size not offered by the device";
+	case CATACAL_E_GRAB_TIMEOUT: return "no frame within the timeout";
+	case CATACAL_E_GRAB_GONE: return "video device vanished while streaming";
+	case CATACAL_E_GRAB_CONTROL: return "unknown or refused camera control";
+	case CATACAL_E_RENDER: return "render options out of range";
+	case CATACAL_E_RENDER_SCENE: return "impossible scene: the pattern is not seen in the mirror";
+	default: return "unknown error code";
+	}
+}

@@ -1,0 +1,351 @@
+/*
+ * The hyperbolic catadioptric model (DESIGN.md 3).
+ *
+ * The paper's eq. (4) has an unspecified sign and a removable 0/0 at r_c = 0, and its
+ * eq. (6) returns cot(elevation) where tan is meant. Both are replaced by the forms of
+ * DESIGN.md 3, which were verified by ray tracing: the projection divides by
+ * s rho - (k - 1) Z, which is positive wherever the point is below the asymptote, and the
+ * back-projection never divides by r.
+ */
+#include "catacal/model.h"
+
+#include "cmath.h"
+
+void catacal_model_default(struct catacal_model *m)
+{
+	m->u0 = 159.84;
+	m->v0 = 117.93;
+	m->k = 3.92;
+	m->alpha = 195.72;
+	m->dx = -0.16;
+	m->dy = 0.08;
+	m->dz = -3.71;
+	m->psi = 18.05 * CC_PI / 180.0;
+	m->aspect = 1.0;
+}
+
+int catacal_model_check(const struct catacal_model *m)
+{
+	if (!m)
+		return CATACAL_E_INVAL;
+	if (!cc_isfinite(m->u0) || !cc_isfinite(m->v0) || !cc_isfinite(m->k) ||
+	    !cc_isfinite(m->alpha) || !cc_isfinite(m->dx) || !cc_isfinite(m->dy) ||
+	    !cc_isfinite(m->dz) || !cc_isfinite(m->psi) || !cc_isfinite(m->aspect))
+		return CATACAL_E_MODEL_NONFINITE;
+	if (!(m->k > 2.0))
+		return CATACAL_E_MODEL_K;
+	if (!(m->alpha > 0.0))
+		return CATACAL_E_MODEL_ALPHA;
+	if (!(m->aspect > 0.0))
+		return CATACAL_E_MODEL_ASPECT;
+	return CATACAL_OK;
+}
+
+void catacal_model_get_params(const struct catacal_model *m, double p[CATACAL_NPARAMS])
+{
+	p[CATACAL_P_U0] = m->u0;
+	p[CATACAL_P_V0] = m->v0;
+	p[CATACAL_P_K] = m->k;
+	p[CATACAL_P_ALPHA] = m->alpha;
+	p[CATACAL_P_DX] = m->dx;
+	p[CATACAL_P_DY] = m->dy;
+	p[CATACAL_P_DZ] = m->dz;
+	p[CATACAL_P_PSI] = m->psi;
+}
+
+void catacal_model_set_params(struct catacal_model *m, const double p[CATACAL_NPARAMS])
+{
+	m->u0 = p[CATACAL_P_U0];
+	m->v0 = p[CATACAL_P_V0];
+	m->k = p[CATACAL_P_K];
+	m->alpha = p[CATACAL_P_ALPHA];
+	m->dx = p[CATACAL_P_DX];
+	m->dy = p[CATACAL_P_DY];
+	m->dz = p[CATACAL_P_DZ];
+	m->psi = p[CATACAL_P_PSI];
+}
+
+void catacal_model_world_to_mirror(const struct catacal_model *m, const double pw[3],
+                                   double pc[3])
+{
+	const double c = cos(m->psi), s = sin(m->psi);
+	const double x = pw[0] - m->dx, y = pw[1] - m->dy, z = pw[2] - m->dz;
+
+	pc[0] = c * x + s * y;
+	pc[1] = -s * x + c * y;
+	pc[2] = z;
+}
+
+void catacal_model_mirror_to_world(const struct catacal_model *m, const double pc[3],
+                                   double pw[3])
+{
+	const double c = cos(m->psi), s = sin(m->psi);
+	const double x = pc[0], y = pc[1], z = pc[2];
+
+	pw[0] = c * x - s * y + m->dx;
+	pw[1] = s * x + c * y + m->dy;
+	pw[2] = z + m->dz;
+}
+
+void catacal_model_dir_to_world(const struct catacal_model *m, const double dc[3],
+                                double dw[3])
+{
+	const double c = cos(m->psi), s = sin(m->psi);
+	const double x = dc[0], y = dc[1], z = dc[2];
+
+	dw[0] = c * x - s * y;
+	dw[1] = s * x + c * y;
+	dw[2] = z;
+}
+
+/*
+ * Checks shared by every projection: the point is finite, not at F, and strictly below
+ * the asymptote. The test is done on the point scaled to unit max-norm, which leaves the
+ * direction (all that matters) unchanged and keeps rho from overflowing.
+ */
+static int point_check(const struct catacal_model *m, const double pc[3])
+{
+	double ax, ay, az, big, x, y, z, rho;
+
+	if (!cc_isfinite(pc[0]) || !cc_isfinite(pc[1]) || !cc_isfinite(pc[2]))
+		return CATACAL_E_POINT_NONFINITE;
+	ax = cc_fabs(pc[0]);
+	ay = cc_fabs(pc[1]);
+	az = cc_fabs(pc[2]);
+	big = ax > ay ? ax : ay;
+	big = big > az ? big : az;
+	if (big == 0.0)
+		return CATACAL_E_POINT_AT_FOCUS;
+	x = pc[0] / big;
+	y = pc[1] / big;
+	z = pc[2] / big;
+	rho = cc_sqrt(x * x + y * y + z * z);
+	/* Z / rho < sqrt((k - 2) / k), squared on the side where Z > 0 */
+	if (z > 0.0 && z * z * m->k >= rho * rho * (m->k - 2.0))
+		return CATACAL_E_POINT_ABOVE_ASYMPTOTE;
+	return CATACAL_OK;
+}
+
+int catacal_model_project_mirror(const struct catacal_model *m, const double pc[3],
+                                 double px[2])
+{
+	double ax, ay, az, big, x, y, z, rho, den;
+	int rc;
+
+	px[0] = px[1] = 0.0;
+	rc = catacal_model_check(m);
+	if (rc)
+		return rc;
+	if (!pc)
+		return CATACAL_E_INVAL;
+	rc = point_check(m, pc);
+	if (rc)
+		return rc;
+	ax = cc_fabs(pc[0]);
+	ay = cc_fabs(pc[1]);
+	az = cc_fabs(pc[2]);
+	big = ax > ay ? ax : ay;
+	big = big > az ? big : az;
+	x = pc[0] / big;
+	y = pc[1] / big;
+	z = pc[2] / big;
+	rho = cc_sqrt(x * x + y * y + z * z);
+	den = cc_sqrt(m->k * (m->k - 2.0)) * rho - (m->k - 1.0) * z;
+	px[0] = m->u0 + m->alpha * x / den;
+	px[1] = m->v0 + m->aspect * m->alpha * y / den;
+	return CATACAL_OK;
+}
+
+int catacal_model_project(const struct catacal_model *m, const double pw[3], double px[2])
+{
+	double pc[3];
+	int rc;
+
+	px[0] = px[1] = 0.0;
+	rc = catacal_model_check(m);
+	if (rc)
+		return rc;
+	if (!pw)
+		return CATACAL_E_INVAL;
+	if (!cc_isfinite(pw[0]) || !cc_isfinite(pw[1]) || !cc_isfinite(pw[2]))
+		return CATACAL_E_POINT_NONFINITE;
+	catacal_model_world_to_mirror(m, pw, pc);
+	return catacal_model_project_mirror(m, pc, px);
+}
+
+int catacal_model_project_jacobian(const struct catacal_model *m, const double pw[3],
+                                   double px[2], double jp[2 * CATACAL_NPARAMS],
+                                   double jx[2 * 3])
+{
+	double pc[3], uv[2], jq[2][3], g[3];
+	double c, s, sk, rho, den, a, dden_dk;
+	int i, rc;
+
+	if (jp)
+		for (i = 0; i < 2 * CATACAL_NPARAMS; i++)
+			jp[i] = 0.0;
+	if (jx)
+		for (i = 0; i < 6; i++)
+			jx[i] = 0.0;
+	if (px)
+		px[0] = px[1] = 0.0;
+	rc = catacal_model_project(m, pw, uv);
+	if (rc)
+		return rc;
+	if (px) {
+		px[0] = uv[0];
+		px[1] = uv[1];
+	}
+	if (!jp && !jx)
+		return CATACAL_OK;
+
+	catacal_model_world_to_mirror(m, pw, pc);
+	c = cos(m->psi);
+	s = sin(m->psi);
+	sk = cc_sqrt(m->k * (m->k - 2.0));
+	rho = cc_sqrt(pc[0] * pc[0] + pc[1] * pc[1] + pc[2] * pc[2]);
+	den = sk * rho - (m->k - 1.0) * pc[2];
+	a = m->alpha / den;
+
+	/* g = grad(den) / den */
+	g[0] = sk * pc[0] / rho / den;
+	g[1] = sk * pc[1] / rho / den;
+	g[2] = (sk * pc[2] / rho - (m->k - 1.0)) / den;
+	/* d(u, v)/d(P_c) */
+	for (i = 0; i < 3; i++) {
+		jq[0][i] = -a * pc[0] * g[i];
+		jq[1][i] = -m->aspect * a * pc[1] * g[i];
+	}
+	jq[0][0] += a;
+	jq[1][1] += m->aspect * a;
+
+	if (jx) {
+		/* d P_c / d P_w = Rz(-psi) */
+		for (i = 0; i < 2; i++) {
+			jx[3 * i + 0] = jq[i][0] * c - jq[i][1] * s;
+			jx[3 * i + 1] = jq[i][0] * s + jq[i][1] * c;
+			jx[3 * i + 2] = jq[i][2];
+		}
+	}
+	if (jp) {
+		double *ju = jp, *jv = jp + CATACAL_NPARAMS;
+
+		dden_dk = rho * (m->k - 1.0) / sk - pc[2];
+		ju[CATACAL_P_U0] = 1.0;
+		jv[CATACAL_P_V0] = 1.0;
+		ju[CATACAL_P_K] = -(uv[0] - m->u0) * dden_dk / den;
+		jv[CATACAL_P_K] = -(uv[1] - m->v0) * dden_dk / den;
+		ju[CATACAL_P_ALPHA] = pc[0] / den;
+		jv[CATACAL_P_ALPHA] = m->aspect * pc[1] / den;
+		for (i = 0; i < 2; i++) {
+			double *row = jp + i * CATACAL_NPARAMS;
+
+			/* d P_c / d Delta = -Rz(-psi) */
+			row[CATACAL_P_DX] = -(jq[i][0] * c - jq[i][1] * s);
+			row[CATACAL_P_DY] = -(jq[i][0] * s + jq[i][1] * c);
+			row[CATACAL_P_DZ] = -jq[i][2];
+			/* d P_c / d psi = (Y_c, -X_c, 0) */
+			row[CATACAL_P_PSI] = jq[i][0] * pc[1] - jq[i][1] * pc[0];
+		}
+	}
+	return CATACAL_OK;
+}
+
+int catacal_model_backproject(const struct catacal_model *m, double u, double v, double ray[3])
+{
+	double mu, mv, r2, sk2, lim2, z, n;
+	int rc;
+
+	ray[0] = ray[1] = ray[2] = 0.0;
+	rc = catacal_model_check(m);
+	if (rc)
+		return rc;
+	if (!cc_isfinite(u) || !cc_isfinite(v))
+		return CATACAL_E_PIXEL_NONFINITE;
+	mu = u - m->u0;
+	mv = (v - m->v0) / m->aspect;
+	r2 = mu * mu + mv * mv;
+	lim2 = m->alpha * m->alpha * 2.0 / (m->k - 2.0);
+	if (!(r2 < lim2))
+		return CATACAL_E_PIXEL_BEYOND_ASYMPTOTE;
+	/*
+	 * z = sqrt(k(k-2)(alpha^2 + r^2)) - (k-1) alpha, rewritten without the cancellation
+	 * near the horizon using k(k-2) - (k-1)^2 = -1.
+	 */
+	sk2 = m->k * (m->k - 2.0);
+	z = (sk2 * r2 - m->alpha * m->alpha) /
+	    (cc_sqrt(sk2 * (m->alpha * m->alpha + r2)) + (m->k - 1.0) * m->alpha);
+	n = cc_sqrt(r2 + z * z);
+	ray[0] = mu / n;
+	ray[1] = mv / n;
+	ray[2] = z / n;
+	return CATACAL_OK;
+}
+
+int catacal_model_backproject_world(const struct catacal_model *m, double u, double v,
+                                    double ray[3])
+{
+	double rc_ray[3];
+	int rc = catacal_model_backproject(m, u, v, rc_ray);
+
+	if (rc) {
+		ray[0] = ray[1] = ray[2] = 0.0;
+		return rc;
+	}
+	catacal_model_dir_to_world(m, rc_ray, ray);
+	return CATACAL_OK;
+}
+
+double catacal_model_horizon_radius(const struct catacal_model *m)
+{
+	return m->alpha / cc_sqrt(m->k * (m->k - 2.0));
+}
+
+double catacal_model_asymptote_radius(const struct catacal_model *m)
+{
+	return m->alpha * cc_sqrt(2.0 / (m->k - 2.0));
+}
+
+int catacal_model_elevation_radius(const struct catacal_model *m, double elev, double *radius)
+{
+	double se = sin(elev), ce = cos(elev);
+	int rc;
+
+	*radius = 0.0;
+	rc = catacal_model_check(m);
+	if (rc)
+		return rc;
+	if (!cc_isfinite(elev))
+		return CATACAL_E_POINT_NONFINITE;
+	if (ce < 0.0)
+		return CATACAL_E_INVAL;
+	if (se > 0.0 && se * se * m->k >= m->k - 2.0)
+		return CATACAL_E_POINT_ABOVE_ASYMPTOTE;
+	*radius = m->alpha * ce / (cc_sqrt(m->k * (m->k - 2.0)) - (m->k - 1.0) * se);
+	return CATACAL_OK;
+}
+
+int catacal_model_to_unified(const struct catacal_model *m, double *xi, double *gamma)
+{
+	int rc = catacal_model_check(m);
+
+	if (rc)
+		return rc;
+	*xi = cc_sqrt(m->k * (m->k - 2.0)) / (m->k - 1.0);
+	*gamma = m->alpha / (m->k - 1.0);
+	return CATACAL_OK;
+}
+
+int catacal_model_from_unified(double xi, double gamma, double *k, double *alpha)
+{
+	double q;
+
+	if (!cc_isfinite(xi) || !(xi > 0.0) || !(xi < 1.0))
+		return CATACAL_E_UNIFIED_XI;
+	if (!cc_isfinite(gamma) || !(gamma > 0.0))
+		return CATACAL_E_UNIFIED_GAMMA;
+	q = cc_sqrt((1.0 - xi) * (1.0 + xi));
+	*k = 1.0 + 1.0 / q;
+	*alpha = gamma / q;
+	return CATACAL_OK;
+}

@@ -1,0 +1,55 @@
+/*
+ * Internal to the host layer: diagnostics and the `key = value` text reader shared by
+ * every text format. Nothing here is exported from the shared library.
+ */
+#ifndef CATACAL_HOST_H
+#define CATACAL_HOST_H
+
+#include <stdarg.h>
+#include <stddef.h>
+
+#include "catacal/common.h"
+
+#if defined(__GNUC__)
+#define CATACAL_PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define CATACAL_PRINTF(a, b)
+#endif
+
+/** Write a message into @p diag (if not NULL) and return @p code. */
+int catacal_diag_set(struct catacal_diag *diag, int code, const char *fmt, ...)
+	CATACAL_PRINTF(3, 4);
+
+/** Clear @p diag (if not NULL). */
+void catacal_diag_clear(struct catacal_diag *diag);
+
+/** One `key = value` line of a text file. */
+struct catacal_kv {
+	const char *name; /* file name for messages */
+	char *cursor;     /* next unread character of the (modifiable) text */
+	int lineno;       /* line of the key returned last, 1-based */
+	char *key;        /* NUL-terminated, trimmed */
+	char *value;      /* NUL-terminated, trimmed, comment removed */
+};
+
+/** Start reading @p text (modified in place). */
+void catacal_kv_begin(struct catacal_kv *kv, char *text, const char *name);
+
+/**
+ * Advance to the next non-blank, non-comment line.
+ * @return 1 with key and value set, 0 at the end, or CATACAL_E_PARSE (no '=' or an empty
+ *         key) with @p diag filled.
+ */
+int catacal_kv_next(struct catacal_kv *kv, struct catacal_diag *diag);
+
+/** Parse the current value as a finite double; CATACAL_E_PARSE with a message otherwise. */
+int catacal_kv_double(const struct catacal_kv *kv, double *out, struct catacal_diag *diag);
+
+/** Parse the current value as an int in [lo, hi]; CATACAL_E_PARSE / _E_RANGE otherwise. */
+int catacal_kv_int(const struct catacal_kv *kv, int lo, int hi, int *out,
+                   struct catacal_diag *diag);
+
+/** Format a double with 17 significant digits into @p buf (>= 32 bytes). */
+const char *catacal_fmt_double(char *buf, size_t size, double x);
+
+#endif /* CATACAL_HOST_H */

@@ -1,0 +1,291 @@
+/*
+ * The `*.params` text format (DESIGN.md 6): a calibration with its uncertainty.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal/file.h"
+#include "catacal/image.h"
+#include "catacal/params.h"
+#include "host.h"
+
+enum group { G_REQUIRED, G_OPTIONAL, G_SD, G_RESIDUAL };
+
+struct key {
+	const char *name;
+	enum group group;
+	int is_int;
+};
+
+/* Order: version, image size, the 8 parameters in catacal_param order, aspect, sd, residuals. */
+static const struct key params_keys[] = {
+	{"catacal_params", G_REQUIRED, 1},
+	{"image_width", G_REQUIRED, 1},
+	{"image_height", G_REQUIRED, 1},
+	{"u0_px", G_REQUIRED, 0},
+	{"v0_px", G_REQUIRED, 0},
+	{"k", G_REQUIRED, 0},
+	{"alpha_px", G_REQUIRED, 0},
+	{"dx_mm", G_REQUIRED, 0},
+	{"dy_mm", G_REQUIRED, 0},
+	{"dz_mm", G_REQUIRED, 0},
+	{"psi_rad", G_REQUIRED, 0},
+	{"aspect", G_OPTIONAL, 0},
+	{"sd_u0_px", G_SD, 0},
+	{"sd_v0_px", G_SD, 0},
+	{"sd_k", G_SD, 0},
+	{"sd_alpha_px", G_SD, 0},
+	{"sd_dx_mm", G_SD, 0},
+	{"sd_dy_mm", G_SD, 0},
+	{"sd_dz_mm", G_SD, 0},
+	{"sd_psi_rad", G_SD, 0},
+	{"residual_mean_px", G_RESIDUAL, 0},
+	{"residual_rms_px", G_RESIDUAL, 0},
+	{"residual_max_px", G_RESIDUAL, 0},
+	{"residual_points", G_RESIDUAL, 1},
+};
+
+#define NKEYS ((int)(sizeof params_keys / sizeof params_keys[0]))
+#define KEY_PARAM0 3
+#define KEY_ASPECT 11
+#define KEY_SD0 12
+#define KEY_RES0 20
+
+void catacal_params_init(struct catacal_params *p)
+{
+	memset(p, 0, sizeof *p);
+	catacal_model_default(&p->model);
+	p->width = 320;
+	p->height = 240;
+}
+
+int catacal_params_check(const struct catacal_params *p)
+{
+	int rc, i;
+
+	if (!p)
+		return CATACAL_E_INVAL;
+	rc = catacal_model_check(&p->model);
+	if (rc)
+		return rc;
+	if (p->width < 1 || p->width > CATACAL_IMAGE_MAX_DIM || p->height < 1 ||
+	    p->height > CATACAL_IMAGE_MAX_DIM)
+		return CATACAL_E_RANGE;
+	if (p->has_sd)
+		for (i = 0; i < CATACAL_NPARAMS; i++)
+			if (!isfinite(p->sd[i]) || p->sd[i] < 0.0)
+				return CATACAL_E_RANGE;
+	if (p->has_residuals &&
+	    (!isfinite(p->residual_mean_px) || p->residual_mean_px < 0.0 ||
+	     !isfinite(p->residual_rms_px) || p->residual_rms_px < 0.0 ||
+	     !isfinite(p->residual_max_px) || p->residual_max_px < 0.0 || p->residual_points < 0))
+		return CATACAL_E_RANGE;
+	return CATACAL_OK;
+}
+
+static int group_complete(const int *seen, enum group g, int *missing)
+{
+	int i, any = 0, all = 1;
+
+	for (i = 0; i < NKEYS; i++)
+		if (params_keys[i].group == g) {
+			if (seen[i])
+				any = 1;
+			else if (all) {
+				all = 0;
+				*missing = i;
+			}
+		}
+	return any ? (all ? 1 : -1) : 0;
+}
+
+int catacal_params_parse(const char *text, const char *name, struct catacal_params *p,
+                         struct catacal_diag *diag)
+{
+	struct catacal_kv kv;
+	struct catacal_params out;
+	double values[NKEYS];
+	int seen[NKEYS] = {0}, lines[NKEYS] = {0};
+	char *copy;
+	int rc, k, missing = 0, sd, res;
+
+	catacal_diag_clear(diag);
+	if (!text || !p)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "params: no text");
+	name = name ? name : "(params)";
+	copy = strdup(text);
+	if (!copy)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+	catacal_kv_begin(&kv, copy, name);
+	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
+		for (k = 0; k < NKEYS; k++)
+			if (strcmp(kv.key, params_keys[k].name) == 0)
+				break;
+		if (k == NKEYS) {
+			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", name,
+			                      kv.lineno, kv.key);
+			goto out;
+		}
+		if (seen[k]) {
+			rc = catacal_diag_set(diag, CATACAL_E_KEY,
+			                      "%s:%d: '%s' given twice (first on line %d)", name,
+			                      kv.lineno, kv.key, lines[k]);
+			goto out;
+		}
+		if (k != 0 && !seen[0]) {
+			rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+			                      "%s:%d: the first key must be 'catacal_params = %d'", name,
+			                      kv.lineno, CATACAL_PARAMS_FILE_VERSION);
+			goto out;
+		}
+		seen[k] = 1;
+		lines[k] = kv.lineno;
+		if (params_keys[k].is_int) {
+			int v;
+
+			/* version 1.., image size 1..max dimension, residual_points 0.. */
+			int lo = k <= 2 ? 1 : 0;
+			int hi = (k == 1 || k == 2) ? CATACAL_IMAGE_MAX_DIM : 1000000000;
+
+			rc = catacal_kv_int(&kv, lo, hi, &v, diag);
+			values[k] = v;
+			if (rc == CATACAL_OK && k == 0 && v > CATACAL_PARAMS_FILE_VERSION)
+				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+				                      "%s:%d: params format version %d is newer than this "
+				                      "library's %d",
+				                      name, kv.lineno, v, CATACAL_PARAMS_FILE_VERSION);
+		} else {
+			rc = catacal_kv_double(&kv, &values[k], diag);
+			if (rc == CATACAL_OK && (params_keys[k].group == G_SD ||
+			                         params_keys[k].group == G_RESIDUAL) &&
+			    values[k] < 0.0)
+				rc = catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be >= 0",
+				                      name, kv.lineno, kv.key, kv.value);
+		}
+		if (rc)
+			goto out;
+	}
+	if (rc < 0)
+		goto out;
+	if (!seen[0]) {
+		rc = catacal_diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_params = %d' line",
+		                      name, CATACAL_PARAMS_FILE_VERSION);
+		goto out;
+	}
+	for (k = 0; k < NKEYS; k++)
+		if (params_keys[k].group == G_REQUIRED && !seen[k]) {
+			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", name,
+			                      params_keys[k].name);
+			goto out;
+		}
+	sd = group_complete(seen, G_SD, &missing);
+	if (sd < 0) {
+		rc = catacal_diag_set(diag, CATACAL_E_KEY,
+		                      "%s: standard deviations are given but '%s' is missing", name,
+		                      params_keys[missing].name);
+		goto out;
+	}
+	res = group_complete(seen, G_RESIDUAL, &missing);
+	if (res < 0) {
+		rc = catacal_diag_set(diag, CATACAL_E_KEY,
+		                      "%s: residual statistics are given but '%s' is missing", name,
+		                      params_keys[missing].name);
+		goto out;
+	}
+
+	memset(&out, 0, sizeof out);
+	out.width = (int)values[1];
+	out.height = (int)values[2];
+	catacal_model_set_params(&out.model, values + KEY_PARAM0);
+	out.model.aspect = seen[KEY_ASPECT] ? values[KEY_ASPECT] : 1.0;
+	out.has_sd = sd > 0;
+	if (out.has_sd)
+		memcpy(out.sd, values + KEY_SD0, sizeof out.sd);
+	out.has_residuals = res > 0;
+	if (out.has_residuals) {
+		out.residual_mean_px = values[KEY_RES0];
+		out.residual_rms_px = values[KEY_RES0 + 1];
+		out.residual_max_px = values[KEY_RES0 + 2];
+		out.residual_points = (int)values[KEY_RES0 + 3];
+	}
+	rc = catacal_model_check(&out.model);
+	if (rc) {
+		int line = rc == CATACAL_E_MODEL_K       ? lines[KEY_PARAM0 + CATACAL_P_K]
+		           : rc == CATACAL_E_MODEL_ALPHA ? lines[KEY_PARAM0 + CATACAL_P_ALPHA]
+		                                         : lines[KEY_ASPECT];
+
+		rc = catacal_diag_set(diag, rc, "%s:%d: %s", name, line, catacal_strerror(rc));
+		goto out;
+	}
+	*p = out;
+	rc = CATACAL_OK;
+out:
+	free(copy);
+	return rc;
+}
+
+int catacal_params_read(const char *path, struct catacal_params *p, struct catacal_diag *diag)
+{
+	char *text;
+	size_t len;
+	int rc = catacal_file_read_all(path, 1 << 20, &text, &len, diag);
+
+	if (rc)
+		return rc;
+	if (strlen(text) != len)
+		rc = catacal_diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte", path);
+	else
+		rc = catacal_params_parse(text, path, p, diag);
+	free(text);
+	return rc;
+}
+
+int catacal_params_write(const char *path, const struct catacal_params *p,
+                         struct catacal_diag *diag)
+{
+	double v[CATACAL_NPARAMS], xi = 0.0, gamma = 0.0;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f;
+	int rc, i;
+
+	catacal_diag_clear(diag);
+	rc = catacal_params_check(p);
+	if (rc)
+		return catacal_diag_set(diag, rc, "%s: refusing to write invalid parameters: %s",
+		                        path ? path : "(null)", catacal_strerror(rc));
+	f = open_memstream(&buf, &len);
+	if (!f)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	catacal_model_get_params(&p->model, v);
+	catacal_model_to_unified(&p->model, &xi, &gamma);
+	fprintf(f, "# catacal calibration (pixels, mm, radians; DESIGN.md 2 conventions)\n");
+	fprintf(f, "catacal_params = %d\n", CATACAL_PARAMS_FILE_VERSION);
+	fprintf(f, "image_width = %d\nimage_height = %d\n", p->width, p->height);
+	for (i = 0; i < CATACAL_NPARAMS; i++)
+		fprintf(f, "%s = %.17g\n", params_keys[KEY_PARAM0 + i].name, v[i]);
+	fprintf(f, "# psi = %.6f degrees; unified model xi = %.12g, gamma = %.12g px\n",
+	        p->model.psi * 180.0 / 3.14159265358979323846, xi, gamma);
+	fprintf(f, "aspect = %.17g\n", p->model.aspect);
+	if (p->has_sd) {
+		fprintf(f, "# one standard deviation of each parameter\n");
+		for (i = 0; i < CATACAL_NPARAMS; i++)
+			fprintf(f, "%s = %.17g\n", params_keys[KEY_SD0 + i].name, p->sd[i]);
+	}
+	if (p->has_residuals) {
+		fprintf(f, "# reprojection errors over the calibration points\n");
+		fprintf(f, "residual_mean_px = %.17g\n", p->residual_mean_px);
+		fprintf(f, "residual_rms_px = %.17g\n", p->residual_rms_px);
+		fprintf(f, "residual_max_px = %.17g\n", p->residual_max_px);
+		fprintf(f, "residual_points = %d\n", p->residual_points);
+	}
+	if (fclose(f) != 0 || !buf) {
+		free(buf);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	}
+	rc = catacal_file_write_atomic(path, buf, len, diag);
+	free(buf);
+	return rc;
+}

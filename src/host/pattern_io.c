@@ -1,0 +1,158 @@
+/*
+ * The `*.pattern` text format (DESIGN.md 6).
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal/file.h"
+#include "catacal/pattern.h"
+#include "host.h"
+
+enum { K_VERSION, K_DIAMETER, K_VLINES, K_HLINES, K_SPACING, K_WIDTH, K_TOP, K_MARGIN, K_N };
+
+static const char *const pattern_keys[K_N] = {
+	"catacal_pattern", "diameter_mm",   "vertical_lines", "horizontal_lines",
+	"spacing_mm",      "line_width_mm", "top_z_mm",       "margin_mm",
+};
+
+int catacal_pattern_parse(const char *text, const char *name, struct catacal_pattern *p,
+                          struct catacal_diag *diag)
+{
+	struct catacal_kv kv;
+	struct catacal_pattern out;
+	int seen[K_N] = {0}, lines[K_N] = {0};
+	char *copy;
+	int rc, i, k, version = 0;
+
+	catacal_diag_clear(diag);
+	if (!text || !p)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "pattern: no text");
+	name = name ? name : "(pattern)";
+	copy = strdup(text);
+	if (!copy)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+	catacal_pattern_default(&out);
+	catacal_kv_begin(&kv, copy, name);
+	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
+		for (k = 0; k < K_N; k++)
+			if (strcmp(kv.key, pattern_keys[k]) == 0)
+				break;
+		if (k == K_N) {
+			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", name,
+			                      kv.lineno, kv.key);
+			goto out;
+		}
+		if (seen[k]) {
+			rc = catacal_diag_set(diag, CATACAL_E_KEY,
+			                      "%s:%d: '%s' given twice (first on line %d)", name,
+			                      kv.lineno, kv.key, lines[k]);
+			goto out;
+		}
+		if (k != K_VERSION && !seen[K_VERSION]) {
+			rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+			                      "%s:%d: the first key must be 'catacal_pattern = %d'", name,
+			                      kv.lineno, CATACAL_PATTERN_FILE_VERSION);
+			goto out;
+		}
+		seen[k] = 1;
+		lines[k] = kv.lineno;
+		switch (k) {
+		case K_VERSION:
+			rc = catacal_kv_int(&kv, 1, 1000000, &version, diag);
+			if (rc == CATACAL_OK && version > CATACAL_PATTERN_FILE_VERSION)
+				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+				                      "%s:%d: pattern format version %d is newer than this "
+				                      "library's %d",
+				                      name, kv.lineno, version, CATACAL_PATTERN_FILE_VERSION);
+			break;
+		case K_DIAMETER: rc = catacal_kv_double(&kv, &out.diameter_mm, diag); break;
+		case K_VLINES:
+			rc = catacal_kv_int(&kv, 3, CATACAL_PATTERN_MAX_VLINES, &out.vertical_lines, diag);
+			break;
+		case K_HLINES:
+			rc = catacal_kv_int(&kv, 1, CATACAL_PATTERN_MAX_HLINES, &out.horizontal_lines,
+			                    diag);
+			break;
+		case K_SPACING: rc = catacal_kv_double(&kv, &out.spacing_mm, diag); break;
+		case K_WIDTH: rc = catacal_kv_double(&kv, &out.line_width_mm, diag); break;
+		case K_TOP: rc = catacal_kv_double(&kv, &out.top_z_mm, diag); break;
+		case K_MARGIN: rc = catacal_kv_double(&kv, &out.margin_mm, diag); break;
+		}
+		if (rc)
+			goto out;
+	}
+	if (rc < 0)
+		goto out;
+	if (!seen[K_VERSION]) {
+		rc = catacal_diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_pattern = %d' line",
+		                      name, CATACAL_PATTERN_FILE_VERSION);
+		goto out;
+	}
+	for (i = K_DIAMETER; i <= K_WIDTH; i++)
+		if (!seen[i]) {
+			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", name,
+			                      pattern_keys[i]);
+			goto out;
+		}
+	rc = catacal_pattern_check(&out);
+	if (rc) {
+		rc = catacal_diag_set(diag, rc,
+		                      "%s: invalid pattern: lengths must be finite and > 0 (margin "
+		                      ">= 0), 3 .. %d vertical and 1 .. %d horizontal lines, line "
+		                      "width below the cell sizes",
+		                      name, CATACAL_PATTERN_MAX_VLINES, CATACAL_PATTERN_MAX_HLINES);
+		goto out;
+	}
+	*p = out;
+	rc = CATACAL_OK;
+out:
+	free(copy);
+	return rc;
+}
+
+int catacal_pattern_read(const char *path, struct catacal_pattern *p, struct catacal_diag *diag)
+{
+	char *text;
+	size_t len;
+	int rc = catacal_file_read_all(path, 1 << 20, &text, &len, diag);
+
+	if (rc)
+		return rc;
+	if (strlen(text) != len)
+		rc = catacal_diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte", path);
+	else
+		rc = catacal_pattern_parse(text, path, p, diag);
+	free(text);
+	return rc;
+}
+
+int catacal_pattern_write(const char *path, const struct catacal_pattern *p,
+                          struct catacal_diag *diag)
+{
+	char buf[1024], d[5][32];
+	int n, rc;
+
+	catacal_diag_clear(diag);
+	rc = catacal_pattern_check(p);
+	if (rc)
+		return catacal_diag_set(diag, rc, "%s: refusing to write an invalid pattern",
+		                        path ? path : "(null)");
+	n = snprintf(buf, sizeof buf,
+	             "# catacal cylindrical calibration pattern (lengths in mm)\n"
+	             "catacal_pattern = %d\n"
+	             "diameter_mm = %s\n"
+	             "vertical_lines = %d\n"
+	             "horizontal_lines = %d\n"
+	             "spacing_mm = %s\n"
+	             "line_width_mm = %s\n"
+	             "top_z_mm = %s\n"
+	             "margin_mm = %s\n",
+	             CATACAL_PATTERN_FILE_VERSION, catacal_fmt_double(d[0], 32, p->diameter_mm),
+	             p->vertical_lines, p->horizontal_lines,
+	             catacal_fmt_double(d[1], 32, p->spacing_mm),
+	             catacal_fmt_double(d[2], 32, p->line_width_mm),
+	             catacal_fmt_double(d[3], 32, p->top_z_mm),
+	             catacal_fmt_double(d[4], 32, p->margin_mm));
+	return catacal_file_write_atomic(path, buf, (size_t)n, diag);
+}

@@ -1,0 +1,266 @@
+/*
+ * Promises about the build itself: the core is freestanding (its objects need nothing but
+ * libm and memcpy/memset/memmove, and hold no writable globals), the shared library
+ * exports catacal_ symbols only, every error code has its own message, the tools answer
+ * --help and --version, and `make install` gives a library that an outside program can
+ * build against with pkg-config.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal.h"
+#include "testutil.h"
+
+/* The libm functions the core may call. */
+static const char *const allowed_undefined[] = {
+	"memcpy", "memset", "memmove", "sqrt", "sqrtf", "cbrt", "hypot", "exp", "expf", "log",
+	"logf", "log1p", "pow", "sin", "sinf", "cos", "cosf", "tan", "atan", "atan2", "atan2f",
+	"asin", "acos", "floor", "floorf", "ceil", "ceilf", "round", "lround", "fmod", "fabs",
+	"fmin", "fmax", "sincos", "trunc", "nearbyint", "rint", "lrint", "modf", "erf", "erfc",
+	"tanh", "sinh", "cosh", "exp2", "log2", "log10", "copysign",
+};
+
+static int allowed(const char *sym)
+{
+	size_t i;
+
+	/* libgcc's compiler-support routines (ARM EABI helpers) are part of a freestanding
+	 * implementation; sanitizer instrumentation of the test build is allowed too */
+	if (strncmp(sym, "__aeabi_", 8) == 0)
+		return 1;
+	if (strncmp(sym, "__asan", 6) == 0 || strncmp(sym, "__ubsan", 7) == 0 ||
+	    strncmp(sym, "__gcov", 6) == 0 || strcmp(sym, "__stack_chk_fail") == 0 ||
+	    strcmp(sym, "_GLOBAL_OFFSET_TABLE_") == 0)
+		return 1;
+	for (i = 0; i < sizeof allowed_undefined / sizeof allowed_undefined[0]; i++)
+		if (strcmp(sym, allowed_undefined[i]) == 0)
+			return 1;
+	return 0;
+}
+
+/* Fail on any undefined symbol of `nm -u` output that is not allowed; count them. */
+static int check_undefined(char *nm_out)
+{
+	char *line, *save = NULL;
+	int nsym = 0;
+
+	for (line = strtok_r(nm_out, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
+		char type[8], sym[256];
+
+		if (sscanf(line, " %7s %255s", type, sym) != 2 || strcmp(type, "U") != 0)
+			continue; /* file headers "x.o:" and blank lines */
+		nsym++;
+		ck_assert_msg(allowed(sym), "core object needs '%s', which is not libm or mem*",
+		              sym);
+	}
+	return nsym;
+}
+
+START_TEST(t_core_freestanding)
+{
+	char *out, *line, *save = NULL, *objects;
+	int rc, nobj = 0, nsym = 0;
+
+	rc = tu_run(&objects, "ls '%s'/obj/src/core/*.o", BUILD_DIR);
+	ck_assert_int_eq(rc, 0);
+	for (line = objects; (line = strstr(line, ".o")); line += 2)
+		nobj++;
+	free(objects);
+	ck_assert_int_ge(nobj, 5);
+
+	/* undefined symbols of every core object */
+	rc = tu_run(&out, "nm -u '%s'/obj/src/core/*.o", BUILD_DIR);
+	ck_assert_int_eq(rc, 0);
+	nsym = check_undefined(out);
+	free(out);
+	ck_assert_int_gt(nsym, 0); /* it does call libm: the check saw real output */
+
+	/* no writable data: no .data / .bss symbols, global or static */
+	rc = tu_run(&out, "nm '%s'/obj/src/core/*.o", BUILD_DIR);
+	ck_assert_int_eq(rc, 0);
+	save = NULL;
+	for (line = strtok_r(out, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
+		char addr[64], type[8], sym[256];
+
+		if (sscanf(line, "%63s %7s %255s", addr, type, sym) != 3)
+			continue;
+		ck_assert_msg(strchr("BbDdCGgSs", type[0]) == NULL || strncmp(sym, "__asan", 6) == 0 ||
+		                  strncmp(sym, "__ubsan", 7) == 0 || strncmp(sym, ".L", 2) == 0,
+		              "core object has writable data '%s' (type %s)", sym, type);
+	}
+	free(out);
+}
+END_TEST
+
+START_TEST(t_core_cross_compiles)
+{
+	/* the core builds freestanding for a Cortex-M7 when the cross compiler is present */
+	char *out;
+	int rc = tu_run(NULL, "command -v arm-none-eabi-gcc >/dev/null");
+
+	if (rc != 0) {
+		printf("t_core_cross_compiles: arm-none-eabi-gcc not installed, skipped\n");
+		return;
+	}
+	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' cross && nm -u '%s'/cortex-m/*.o", TOP,
+	            BUILD_DIR, BUILD_DIR);
+	ck_assert_msg(rc == 0, "cross compile failed:\n%s", out);
+	ck_assert_int_gt(check_undefined(out), 0);
+	free(out);
+}
+END_TEST
+
+START_TEST(t_exports)
+{
+	char *out, *line, *save = NULL;
+	int rc, n = 0;
+
+	rc = tu_run(&out, "nm -D --defined-only '%s'/libcatacal.so", BUILD_DIR);
+	ck_assert_int_eq(rc, 0);
+	for (line = strtok_r(out, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
+		char addr[64], type[8], sym[256];
+
+		if (sscanf(line, "%63s %7s %255s", addr, type, sym) != 3)
+			continue;
+		if (strchr("TtDdBbRrVvWw", type[0]) == NULL)
+			continue;
+		if (strncmp(sym, "_init", 5) == 0 || strncmp(sym, "_fini", 5) == 0)
+			continue;
+		ck_assert_msg(strncmp(sym, "catacal_", 8) == 0, "exported symbol '%s' lacks the prefix",
+		              sym);
+		n++;
+	}
+	free(out);
+	printf("exports: %d catacal_ symbols in libcatacal.so\n", n);
+	ck_assert_int_gt(n, 30);
+	rc = tu_run(&out, "readelf -d '%s'/libcatacal.so | grep SONAME", BUILD_DIR);
+	ck_assert_int_eq(rc, 0);
+	ck_assert_msg(strstr(out, "[libcatacal.so.0]") != NULL, "SONAME: %s", out);
+	free(out);
+}
+END_TEST
+
+START_TEST(t_strerror)
+{
+	int code, known = 0, i;
+	const char *seen[400];
+
+	ck_assert_str_eq(catacal_strerror(CATACAL_OK), "success");
+	ck_assert_str_eq(catacal_strerror(12345), "unknown error code");
+	for (code = -1; code > -400; code--) {
+		const char *msg = catacal_strerror(code);
+
+		if (strcmp(msg, "unknown error code") == 0)
+			continue;
+		for (i = 0; i < known; i++)
+			ck_assert_msg(strcmp(seen[i], msg) != 0, "code %d repeats a message: %s", code,
+			              msg);
+		seen[known++] = msg;
+	}
+	ck_assert_int_ge(known, 60);
+	/* a few that tests elsewhere rely on */
+	ck_assert(strcmp(catacal_strerror(CATACAL_E_MODEL_K), "unknown error code") != 0);
+	ck_assert(strcmp(catacal_strerror(CATACAL_E_GRAB_TIMEOUT), "unknown error code") != 0);
+}
+END_TEST
+
+START_TEST(t_tools_help)
+{
+	char *out, *list, *name, *save = NULL;
+	int rc, ntools = 0;
+
+	rc = tu_run(&list, "ls '%s'/bin", BUILD_DIR);
+	ck_assert_int_eq(rc, 0);
+	for (name = strtok_r(list, "\n", &save); name; name = strtok_r(NULL, "\n", &save)) {
+		rc = tu_run(&out, "'%s'/bin/%s --help", BUILD_DIR, name);
+		ck_assert_msg(rc == 0 && strstr(out, "Usage:"), "%s --help: %d\n%s", name, rc, out);
+		free(out);
+		rc = tu_run(&out, "'%s'/bin/%s --version", BUILD_DIR, name);
+		ck_assert_msg(rc == 0 && strstr(out, CATACAL_VERSION_STRING), "%s --version", name);
+		free(out);
+		rc = tu_run(&out, "'%s'/bin/%s --no-such-option", BUILD_DIR, name);
+		ck_assert_msg(rc != 0, "%s accepted an unknown option", name);
+		free(out);
+		ntools++;
+	}
+	free(list);
+	ck_assert_int_ge(ntools, 1);
+}
+END_TEST
+
+START_TEST(t_project_tool)
+{
+	char *out;
+	int rc;
+
+	rc = tu_run(&out, "'%s'/bin/catacal-project --radii '%s'/data/paper.params", BUILD_DIR,
+	            TOP);
+	ck_assert_int_eq(rc, 0);
+	ck_assert_msg(strstr(out, "238.0744") != NULL, "first point missing:\n%s", out);
+	ck_assert(strstr(out, "82.4311") != NULL);
+	ck_assert(strstr(out, "102 of 102 intersections inside the 320x240 image") != NULL);
+	free(out);
+	rc = tu_run(&out, "'%s'/bin/catacal-project '%s'/no.params", BUILD_DIR, TOP);
+	ck_assert_int_ne(rc, 0);
+	ck_assert(strstr(out, "no.params") != NULL);
+	free(out);
+}
+END_TEST
+
+static const char user_program[] =
+	"#include <catacal.h>\n#include <stdio.h>\n"
+	"int main(void) { struct catacal_model m; double px[2], pw[3] = {27.5, 0, 0};\n"
+	"  catacal_model_default(&m);\n"
+	"  if (catacal_model_project(&m, pw, px)) return 1;\n"
+	"  printf(\"%.4f %.4f\\n\", px[0], px[1]); return 0; }\n";
+
+START_TEST(t_install)
+{
+	char *out;
+	const char *dest = tu_tmp("dest");
+	int rc;
+
+	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' PREFIX=/opt/cc DESTDIR='%s' install", TOP,
+	            BUILD_DIR, dest);
+	ck_assert_msg(rc == 0, "make install failed:\n%s", out);
+	free(out);
+	rc = tu_run(&out,
+	            "cd '%s/opt/cc' && test -f include/catacal.h && test -f include/catacal/model.h "
+	            "&& test -f lib/libcatacal.a && test -L lib/libcatacal.so && "
+	            "test -L lib/libcatacal.so.0 && test -f lib/libcatacal.so." CATACAL_VERSION_STRING
+	            " && test -x bin/catacal-project && grep -q 'Requires.private: nlopt' "
+	            "lib/pkgconfig/catacal.pc && grep -q 'Libs.private: -lm' lib/pkgconfig/catacal.pc",
+	            dest);
+	ck_assert_msg(rc == 0, "installed tree incomplete:\n%s", out);
+	free(out);
+	/* an outside program builds against the installed library through pkg-config */
+	tu_write_file(tu_tmp("user.c"), user_program, strlen(user_program));
+	rc = tu_run(&out,
+	            "cd '%s' && export PKG_CONFIG_SYSROOT_DIR='%s' PKG_CONFIG_PATH='%s/opt/cc/lib/pkgconfig' && "
+	            "cc -std=c99 -Wall -Werror %s user.c -o user $(pkg-config --cflags --libs "
+	            "catacal) -Wl,-rpath,'%s/opt/cc/lib' && ./user",
+	            tu_tmpdir(), dest, dest, CATACAL_TEST_CFLAGS, dest);
+	ck_assert_msg(rc == 0 && strstr(out, "238.0744 92.1841"), "outside program:\n%s", out);
+	free(out);
+}
+END_TEST
+
+Suite *catacal_suite_build(void);
+Suite *catacal_suite_build(void)
+{
+	Suite *s = suite_create("build");
+	TCase *tc = tu_tcase("symbols", 60);
+
+	tcase_add_test(tc, t_core_freestanding);
+	tcase_add_test(tc, t_core_cross_compiles);
+	tcase_add_test(tc, t_exports);
+	tcase_add_test(tc, t_strerror);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("tools", 120);
+	tcase_add_test(tc, t_tools_help);
+	tcase_add_test(tc, t_project_tool);
+	tcase_add_test(tc, t_install);
+	suite_add_tcase(s, tc);
+	return s;
+}

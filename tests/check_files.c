@@ -1,0 +1,271 @@
+/*
+ * The text formats: `*.pattern` and `*.params` — defaults, round trips, and tables of
+ * malformed files, each rejected with its own code and a message naming the line.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal/file.h"
+#include "catacal/params.h"
+#include "catacal/pattern.h"
+#include "catacal/rng.h"
+#include "testutil.h"
+
+START_TEST(t_pattern_default)
+{
+	struct catacal_pattern p, f;
+	struct catacal_diag d;
+	double pw[3];
+
+	catacal_pattern_default(&p);
+	ck_assert_int_eq(catacal_pattern_check(&p), CATACAL_OK);
+	ck_assert_int_eq(catacal_pattern_points(&p), 102);
+	ck_assert_int_eq(catacal_pattern_point(&p, 0, 0, pw), CATACAL_OK);
+	ck_assert_double_eq(pw[0], 27.5);
+	ck_assert_double_eq(pw[2], 0.0);
+	ck_assert_int_eq(catacal_pattern_point(&p, 4, 4, pw), CATACAL_OK);
+	ck_assert_double_eq_tol(pw[0], 27.5 * cos(4 * 2 * M_PI / 17), 1e-12);
+	ck_assert_double_eq_tol(pw[1], 27.5 * sin(4 * 2 * M_PI / 17), 1e-12);
+	ck_assert_double_eq(pw[2], -40.0);
+	ck_assert_int_eq(catacal_pattern_point(&p, 17, 0, pw), CATACAL_E_INVAL);
+	ck_assert_int_eq(catacal_pattern_point(&p, 0, -1, pw), CATACAL_E_INVAL);
+	/* the bundled data/paper.pattern is the default */
+	ck_assert_int_eq(catacal_pattern_read(TOP "/data/paper.pattern", &f, &d), CATACAL_OK);
+	ck_assert_mem_eq(&f, &p, sizeof p);
+}
+END_TEST
+
+START_TEST(t_pattern_check)
+{
+	struct catacal_pattern p;
+
+	catacal_pattern_default(&p);
+	p.vertical_lines = 2;
+	ck_assert_int_eq(catacal_pattern_check(&p), CATACAL_E_PATTERN);
+	catacal_pattern_default(&p);
+	p.diameter_mm = 0;
+	ck_assert_int_eq(catacal_pattern_check(&p), CATACAL_E_PATTERN);
+	catacal_pattern_default(&p);
+	p.line_width_mm = 10.0; /* as wide as a cell */
+	ck_assert_int_eq(catacal_pattern_check(&p), CATACAL_E_PATTERN);
+	catacal_pattern_default(&p);
+	p.spacing_mm = NAN;
+	ck_assert_int_eq(catacal_pattern_check(&p), CATACAL_E_PATTERN);
+	catacal_pattern_default(&p);
+	p.margin_mm = -1;
+	ck_assert_int_eq(catacal_pattern_check(&p), CATACAL_E_PATTERN);
+	ck_assert_int_eq(catacal_pattern_check(NULL), CATACAL_E_INVAL);
+}
+END_TEST
+
+START_TEST(t_pattern_round_trip)
+{
+	struct catacal_pattern p, q;
+	struct catacal_diag d;
+	const char *path = tu_tmp("rt.pattern");
+
+	catacal_pattern_default(&p);
+	p.diameter_mm = 61.3;
+	p.vertical_lines = 24;
+	p.horizontal_lines = 7;
+	p.spacing_mm = 1.0 / 3.0;
+	p.line_width_mm = 0.1;
+	p.top_z_mm = -0.1;
+	p.margin_mm = 0;
+	ck_assert_int_eq(catacal_pattern_write(path, &p, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_pattern_read(path, &q, &d), CATACAL_OK);
+	ck_assert_mem_eq(&p, &q, sizeof p);
+	p.vertical_lines = 1;
+	ck_assert_int_eq(catacal_pattern_write(path, &p, &d), CATACAL_E_PATTERN);
+	ck_assert_int_eq(catacal_pattern_read(path, &q, &d), CATACAL_OK); /* old file intact */
+	ck_assert_int_eq(q.vertical_lines, 24);
+}
+END_TEST
+
+#define PAT_HEAD "catacal_pattern = 1\n"
+#define PAT_BODY "diameter_mm = 55\nvertical_lines = 17\nhorizontal_lines = 6\n" \
+                 "spacing_mm = 10\nline_width_mm = 1\n"
+
+static const struct {
+	const char *what, *text, *needle;
+	int code;
+} bad_patterns[] = {
+	{"no version", PAT_BODY, ":1:", CATACAL_E_VERSION},
+	{"empty", "", "no 'catacal_pattern", CATACAL_E_VERSION},
+	{"newer version", "catacal_pattern = 2\n" PAT_BODY, ":1:", CATACAL_E_VERSION},
+	{"missing key", PAT_HEAD "diameter_mm = 55\n", "vertical_lines", CATACAL_E_KEY},
+	{"unknown key", PAT_HEAD PAT_BODY "colour = red\n", ":7:", CATACAL_E_KEY},
+	{"duplicate", PAT_HEAD PAT_BODY "spacing_mm = 9\n", ":7:", CATACAL_E_KEY},
+	{"no equals", PAT_HEAD "diameter_mm 55\n", ":2:", CATACAL_E_PARSE},
+	{"empty key", PAT_HEAD " = 55\n", ":2:", CATACAL_E_PARSE},
+	{"not a number", PAT_HEAD "diameter_mm = 5five\n", ":2:", CATACAL_E_PARSE},
+	{"nan", PAT_HEAD "diameter_mm = nan\n", ":2:", CATACAL_E_PARSE},
+	{"huge", PAT_HEAD "diameter_mm = 1e999\n", ":2:", CATACAL_E_PARSE},
+	{"too few lines", PAT_HEAD "vertical_lines = 2\n", ":2:", CATACAL_E_RANGE},
+	{"fractional count", PAT_HEAD "vertical_lines = 17.5\n", ":2:", CATACAL_E_PARSE},
+	{"negative diameter",
+	 PAT_HEAD "diameter_mm = -55\nvertical_lines = 17\nhorizontal_lines = 6\n"
+	          "spacing_mm = 10\nline_width_mm = 1\n",
+	 "invalid pattern", CATACAL_E_PATTERN},
+};
+
+START_TEST(t_pattern_malformed)
+{
+	size_t i;
+
+	for (i = 0; i < sizeof bad_patterns / sizeof bad_patterns[0]; i++) {
+		struct catacal_pattern p;
+		struct catacal_diag d;
+		int rc = catacal_pattern_parse(bad_patterns[i].text, "t.pattern", &p, &d);
+
+		ck_assert_msg(rc == bad_patterns[i].code, "%s: got %d (%s)", bad_patterns[i].what, rc,
+		              d.msg);
+		ck_assert_msg(strstr(d.msg, "t.pattern") && strstr(d.msg, bad_patterns[i].needle),
+		              "%s: message '%s' lacks '%s'", bad_patterns[i].what, d.msg,
+		              bad_patterns[i].needle);
+	}
+}
+END_TEST
+
+START_TEST(t_params_round_trip)
+{
+	struct catacal_params p, q;
+	struct catacal_diag d;
+	struct catacal_rng r;
+	const char *path = tu_tmp("rt.params");
+	int n, i;
+
+	catacal_rng_seed(&r, 99);
+	for (n = 0; n < 200; n++) {
+		catacal_params_init(&p);
+		p.model.u0 = catacal_rng_range(&r, 0, 2000);
+		p.model.v0 = catacal_rng_range(&r, 0, 2000);
+		p.model.k = catacal_rng_range(&r, 2.0001, 20);
+		p.model.alpha = catacal_rng_range(&r, 1, 3000);
+		p.model.dx = catacal_rng_normal(&r);
+		p.model.dy = catacal_rng_normal(&r);
+		p.model.dz = catacal_rng_normal(&r) * 10;
+		p.model.psi = catacal_rng_range(&r, -7, 7);
+		p.model.aspect = n % 2 ? 1.0 : catacal_rng_range(&r, 0.5, 2);
+		p.width = 1 + (int)catacal_rng_below(&r, 4096);
+		p.height = 1 + (int)catacal_rng_below(&r, 4096);
+		p.has_sd = n % 3 != 0;
+		if (p.has_sd)
+			for (i = 0; i < 8; i++)
+				p.sd[i] = catacal_rng_uniform(&r) * 1e-3;
+		p.has_residuals = n % 4 != 0;
+		if (p.has_residuals) {
+			p.residual_mean_px = catacal_rng_uniform(&r);
+			p.residual_rms_px = catacal_rng_uniform(&r);
+			p.residual_max_px = catacal_rng_uniform(&r) * 3;
+			p.residual_points = (int)catacal_rng_below(&r, 1000);
+		}
+		ck_assert_int_eq(catacal_params_write(path, &p, &d), CATACAL_OK);
+		ck_assert_int_eq(catacal_params_read(path, &q, &d), CATACAL_OK);
+		ck_assert_mem_eq(&p, &q, sizeof p); /* exact: 17 significant digits */
+	}
+	/* invalid parameters are not written, the old file stays */
+	p.model.k = 1.0;
+	ck_assert_int_eq(catacal_params_write(path, &p, &d), CATACAL_E_MODEL_K);
+	ck_assert_int_eq(catacal_params_read(path, &q, &d), CATACAL_OK);
+	/* the bundled paper calibration */
+	ck_assert_int_eq(catacal_params_read(TOP "/data/paper.params", &q, &d), CATACAL_OK);
+	ck_assert_double_eq(q.model.alpha, 195.72);
+	ck_assert_double_eq_tol(q.model.psi * 180 / M_PI, 18.05, 1e-12);
+	ck_assert(!q.has_sd && !q.has_residuals);
+}
+END_TEST
+
+#define PRM_HEAD "catacal_params = 1\n"
+#define PRM_BODY "image_width = 640\nimage_height = 480\nu0_px = 320\nv0_px = 240\nk = 4\n" \
+                 "alpha_px = 390\ndx_mm = 0\ndy_mm = 0\ndz_mm = -3\npsi_rad = 0\n"
+
+static const struct {
+	const char *what, *text, *needle;
+	int code;
+} bad_params[] = {
+	{"no version", PRM_BODY, ":1:", CATACAL_E_VERSION},
+	{"newer version", "catacal_params = 7\n" PRM_BODY, ":1:", CATACAL_E_VERSION},
+	{"zero version", "catacal_params = 0\n" PRM_BODY, ":1:", CATACAL_E_RANGE},
+	{"missing alpha", PRM_HEAD "image_width = 640\nimage_height = 480\nu0_px = 1\nv0_px = 1\n"
+	                  "k = 4\ndx_mm = 0\ndy_mm = 0\ndz_mm = 0\npsi_rad = 0\n",
+	 "alpha_px", CATACAL_E_KEY},
+	{"k too small", PRM_HEAD "k = 2\nimage_width = 640\nimage_height = 480\nu0_px = 1\n"
+	                "v0_px = 1\nalpha_px = 1\ndx_mm = 0\ndy_mm = 0\ndz_mm = 0\npsi_rad = 0\n",
+	 ":2:", CATACAL_E_MODEL_K},
+	{"alpha negative", PRM_HEAD "image_width = 640\nimage_height = 480\nu0_px = 1\n"
+	                   "v0_px = 1\nk = 3\nalpha_px = -1\ndx_mm = 0\ndy_mm = 0\ndz_mm = 0\n"
+	                   "psi_rad = 0\n",
+	 ":7:", CATACAL_E_MODEL_ALPHA},
+	{"zero width", PRM_HEAD "image_width = 0\n", ":2:", CATACAL_E_RANGE},
+	{"huge height", PRM_HEAD "image_height = 99999\n", ":2:", CATACAL_E_RANGE},
+	{"partial sd", PRM_HEAD PRM_BODY "sd_u0_px = 0.1\n", "sd_v0_px", CATACAL_E_KEY},
+	{"negative sd", PRM_HEAD PRM_BODY "sd_k = -0.1\n", ":12:", CATACAL_E_RANGE},
+	{"partial residuals", PRM_HEAD PRM_BODY "residual_rms_px = 0.1\n", "residual_mean_px",
+	 CATACAL_E_KEY},
+	{"typo", PRM_HEAD PRM_BODY "alpah_px = 3\n", ":12:", CATACAL_E_KEY},
+	{"twice", PRM_HEAD PRM_BODY "k = 3\n", "line 6", CATACAL_E_KEY},
+	{"garbage number", PRM_HEAD "u0_px = 3.2.1\n", ":2:", CATACAL_E_PARSE},
+	{"infinite", PRM_HEAD "u0_px = inf\n", ":2:", CATACAL_E_PARSE},
+	{"no value", PRM_HEAD "u0_px =\n", ":2:", CATACAL_E_PARSE},
+	{"binary junk", PRM_HEAD "\x01\x02\x03\n", ":2:", CATACAL_E_PARSE},
+	{"zero aspect", PRM_HEAD PRM_BODY "aspect = 0\n", ":12:", CATACAL_E_MODEL_ASPECT},
+};
+
+START_TEST(t_params_malformed)
+{
+	size_t i;
+
+	for (i = 0; i < sizeof bad_params / sizeof bad_params[0]; i++) {
+		struct catacal_params p;
+		struct catacal_diag d;
+		int rc = catacal_params_parse(bad_params[i].text, "cam.params", &p, &d);
+
+		ck_assert_msg(rc == bad_params[i].code, "%s: got %d (%s)", bad_params[i].what, rc,
+		              d.msg);
+		ck_assert_msg(strstr(d.msg, "cam.params") && strstr(d.msg, bad_params[i].needle),
+		              "%s: message '%s' lacks '%s'", bad_params[i].what, d.msg,
+		              bad_params[i].needle);
+	}
+}
+END_TEST
+
+START_TEST(t_read_limits)
+{
+	struct catacal_params p;
+	struct catacal_diag d;
+	char *buf;
+	size_t len;
+	const char *path = tu_tmp("nul.params");
+
+	tu_write_file(path, "catacal_params = 1\n\0k = 3\n", 26);
+	ck_assert_int_eq(catacal_params_read(path, &p, &d), CATACAL_E_PARSE);
+	ck_assert(strstr(d.msg, "NUL") != NULL);
+	ck_assert_int_eq(catacal_file_read_all(path, 10, &buf, &len, &d), CATACAL_E_RANGE);
+	ck_assert_int_eq(catacal_file_read_all(path, 100, &buf, &len, &d), CATACAL_OK);
+	ck_assert_uint_eq(len, 26);
+	free(buf);
+	ck_assert_int_eq(catacal_params_read(tu_tmp("none.params"), &p, &d), CATACAL_E_NOENT);
+}
+END_TEST
+
+Suite *catacal_suite_files(void);
+Suite *catacal_suite_files(void)
+{
+	Suite *s = suite_create("files");
+	TCase *tc = tu_tcase("pattern", 10);
+
+	tcase_add_test(tc, t_pattern_default);
+	tcase_add_test(tc, t_pattern_check);
+	tcase_add_test(tc, t_pattern_round_trip);
+	tcase_add_test(tc, t_pattern_malformed);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("params", 30);
+	tcase_add_test(tc, t_params_round_trip);
+	tcase_add_test(tc, t_params_malformed);
+	tcase_add_test(tc, t_read_limits);
+	suite_add_tcase(s, tc);
+	return s;
+}
