@@ -17,6 +17,7 @@
 #include "catacal/model.h"
 #include "catacal/params.h"
 #include "catacal/pattern.h"
+#include "catacal/render.h"
 #include "catacal/rng.h"
 
 #endif /* CATACAL_H */

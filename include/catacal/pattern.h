@@ -42,6 +42,17 @@ struct catacal_pattern {
 	double margin_mm;     /**< printed paper beyond the top and bottom lines, >= 0; default 5 */
 };
 
+/**
+ * A correspondence: one pattern intersection and the pixel where it is seen. The
+ * detector produces them (catacal/detect.h), the solvers consume them (catacal/solve.h).
+ */
+struct catacal_point {
+	int line;     /**< vertical line index j, 0 .. vertical_lines - 1 */
+	int circle;   /**< horizontal line index i, 0 (top) .. horizontal_lines - 1 */
+	double pw[3]; /**< the intersection in R_w, mm (catacal_pattern_point()) */
+	double px[2]; /**< where it is seen: (u, v), px (DESIGN.md 2 pixel convention) */
+};
+
 /** The paper's pattern (see the file comment). */
 CATACAL_API void catacal_pattern_default(struct catacal_pattern *p);
 
