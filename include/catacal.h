@@ -14,6 +14,7 @@
 #include "catacal/common.h"
 #include "catacal/file.h"
 #include "catacal/image.h"
+#include "catacal/lut.h"
 #include "catacal/model.h"
 #include "catacal/params.h"
 #include "catacal/pattern.h"

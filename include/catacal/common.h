@@ -108,6 +108,7 @@ enum catacal_error {
 	CATACAL_E_LUT_VIEW = -181,    /**< view parameters are out of range */
 	CATACAL_E_LUT_SIZE = -182,    /**< source or destination size beyond the table limits */
 	CATACAL_E_LUT_MISMATCH = -183, /**< table and frame (or parameters) do not match */
+	CATACAL_E_LUT_ENTRY = -184,   /**< a table entry points outside its source frame */
 
 	/* grabber: -200 .. -239 (see catacal/grab.h) */
 	CATACAL_E_GRAB = -200,            /**< capture failed (generic) */

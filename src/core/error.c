@@ -63,6 +63,7 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_LUT_VIEW: return "view parameters out of range";
 	case CATACAL_E_LUT_SIZE: return "size beyond the lookup-table limits";
 	case CATACAL_E_LUT_MISMATCH: return "lookup table does not match the frame or parameters";
+	case CATACAL_E_LUT_ENTRY: return "lookup-table entry outside its source frame";
 	case CATACAL_E_GRAB: return "capture failed";
 	case CATACAL_E_GRAB_NO_DEVICE: return "no such video device";
 	case CATACAL_E_GRAB_BUSY: return "video device busy";

@@ -1,0 +1,55 @@
+/*
+ * Internal to the core: what a row kernel of the remap needs, and the SIMD variants'
+ * entry points. Nothing here is exported.
+ *
+ * A row kernel maps n consecutive entries to n output pixels. Every variant computes
+ * exactly the integer formulas written in the C kernels (remap.c); a SIMD variant may
+ * fall back on the C kernel for any block it cannot do safely (an AVX2 gather reads 4
+ * bytes where 2 are needed, so blocks that would read past the end of the source go to C).
+ */
+#ifndef CATACAL_CORE_REMAP_IMPL_H
+#define CATACAL_CORE_REMAP_IMPL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "catacal/lut.h"
+
+struct cc_rk {
+	const uint8_t *src; /* first byte of the source frame */
+	size_t stride;      /* bytes between source rows */
+	size_t bytes;       /* readable bytes from src: (height - 1) stride + width bpp */
+	int frac;           /* F */
+	uint8_t fill[3];    /* outside colour */
+};
+
+typedef void (*cc_row_fn)(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out);
+
+/* kernel kinds: (source format, output format, interpolation) */
+enum cc_kind {
+	CC_G8_NEAREST,
+	CC_G8_BILINEAR,
+	CC_RGB_NEAREST,
+	CC_RGB_BILINEAR,
+	CC_YUYV_G8_NEAREST,
+	CC_YUYV_G8_BILINEAR,
+	CC_YUYV_RGB_NEAREST,
+	CC_YUYV_RGB_BILINEAR
+};
+
+/* the portable kernels (remap.c) */
+cc_row_fn cc_remap_c_kernel(enum cc_kind kind);
+
+/*
+ * The SIMD kernel of a kind for a source stride, or NULL when the variant has none (the
+ * C kernel is then used). Defined in remap_x86.c and remap_neon.c; they return NULL for
+ * variants not compiled into this build.
+ */
+cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride);
+cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride);
+
+/* 1 if this build has the variant */
+int cc_remap_x86_compiled(enum catacal_simd simd);
+int cc_remap_neon_compiled(void);
+
+#endif /* CATACAL_CORE_REMAP_IMPL_H */
