@@ -122,7 +122,8 @@ static void reference(const struct catacal_lut *lut, const struct catacal_image 
 			double px[2];
 
 			if (!catacal_lut_decode(lut, e, px)) {
-				ck_assert_uint_eq(e, CATACAL_LUT_OUTSIDE);
+				if (e != CATACAL_LUT_OUTSIDE)
+					ck_abort_msg("invalid entry 0x%08x", e);
 				memcpy(out, o->fill, (size_t)nch);
 				continue;
 			}
@@ -415,10 +416,12 @@ START_TEST(t_rows)
 			int x;
 
 			if (y >= a && y < b) {
-				ck_assert(memcmp(p, q, (size_t)(lut.width * bpp)) == 0);
+				if (memcmp(p, q, (size_t)(lut.width * bpp)) != 0)
+					ck_abort_msg("row %d differs from the whole remap", y);
 			} else {
 				for (x = 0; x < lut.width * bpp; x++)
-					ck_assert_uint_eq(p[x], 0x5A);
+					if (p[x] != 0x5A)
+						ck_abort_msg("row %d outside [%d, %d) was written", y, a, b);
 			}
 		}
 		free(whole.mem);

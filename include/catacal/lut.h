@@ -219,7 +219,7 @@ struct catacal_lut {
 	int height;                       /**< output height, px */
 	int frac_bits;                    /**< F, catacal_lut_frac_bits(source size) */
 	struct catacal_lut_source source; /**< the frames it applies to */
-	struct catacal_view view;         /**< what it shows */
+	struct catacal_view view;         /**< what it shows (automatic heights resolved) */
 	uint64_t model_hash;              /**< catacal_lut_model_hash() of its model */
 	uint32_t *entries;                /**< width * height entries, row-major */
 };

@@ -623,6 +623,11 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
 	lut->frac_bits = fb;
 	lut->source = *src;
 	lut->view = *view;
+	/* the table records the size it has, not "automatic" */
+	if (view->kind == CATACAL_VIEW_PANO)
+		lut->view.u.pano.height = h;
+	if (view->kind == CATACAL_VIEW_EQUIRECT)
+		lut->view.u.equirect.height = h;
 	lut->model_hash = catacal_lut_model_hash(m);
 	lut->entries = entries;
 	return CATACAL_OK;

@@ -15,6 +15,21 @@
 
 #include "catacal/lut.h"
 
+/* kernels specialised by a constant flag must really be inlined into each caller */
+#if defined(__GNUC__)
+#define CC_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define CC_ALWAYS_INLINE inline
+#endif
+
+/* -ffreestanding turns memcpy into a call; the builtin keeps a 2-byte copy one load */
+#if defined(__GNUC__)
+#define cc_memcpy(d, s, n) __builtin_memcpy(d, s, n)
+#else
+#include <string.h>
+#define cc_memcpy(d, s, n) memcpy(d, s, n)
+#endif
+
 struct cc_rk {
 	const uint8_t *src; /* first byte of the source frame */
 	size_t stride;      /* bytes between source rows */

@@ -5,8 +5,6 @@
  * widening multiplies (u8 x u8 -> u16 for the rows, u16 x u16 -> u32 for the column).
  * The nearest kernels are the C ones: a gather of bytes gains nothing from NEON.
  */
-#include <string.h>
-
 #include "remap_impl.h"
 
 #if defined(__aarch64__) && defined(__ARM_NEON) && !defined(CATACAL_NO_SIMD)
@@ -22,11 +20,11 @@ static inline uint16_t pair(const uint8_t *p, int yuyv)
 
 	if (yuyv)
 		return (uint16_t)(p[0] | p[2] << 8);
-	memcpy(&a, p, 2); /* little-endian: p[0] is the low byte */
+	cc_memcpy(&a, p, 2); /* little-endian: p[0] is the low byte */
 	return a;
 }
 
-static inline void neon_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out,
+static CC_ALWAYS_INLINE void neon_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out,
                                  int yuyv)
 {
 	const int f = k->frac, bpp = yuyv ? 2 : 1;

@@ -1,35 +1,33 @@
 /*
- * x86 remap kernels: SSE2 (the x86-64 baseline) and AVX2 (hardware gathers), each giving
- * the bytes of the C kernels in remap.c exactly. Compiled with per-function target
- * attributes so the rest of the library keeps the baseline instruction set; the caller
- * picks AVX2 only where the CPU has it (catacal_simd_detect(), host).
+ * x86-64 remap kernels: SSE2 (the x86-64 baseline) and AVX2, each giving the bytes of the
+ * C kernels in remap.c exactly. Compiled with per-function target attributes so the rest
+ * of the library keeps the baseline instruction set; the caller picks AVX2 only where the
+ * CPU has it (catacal_simd_detect(), host).
  *
- * Bilinear arithmetic, 8 output pixels per step, for entries E = U | V << 16:
- *   offsets  x + y stride = pmaddwd(E >> F per 16-bit half, [bpp, stride])
+ * Per 8 output pixels, for entries E = U | V << 16:
+ *   offsets  x + y stride = pmaddwd(E >> F per 16-bit half, [bpp, stride]), outside -> 0
+ *   loads    the offsets go to general registers two at a time (movq) and the 2 x 2
+ *            footprints are read with scalar loads, packed two pixels per 64-bit register
  *   weights  fx, fy = low F bits of each half; [S - fx, fx] as (fx ^ 0xFF..) + S + 1
- *   rows     h0 = p00 (S - fx) + p01 fx and h1 likewise (<= 255 * 64, fits int16)
+ *   rows     h0 = p00 (S - fx) + p01 fx and h1 likewise (<= 255 * 64, fits int16):
+ *            pmaddubsw (AVX2) or pmaddwd on unpacked bytes (SSE2)
  *   result   (h0 (S - fy) + h1 fy + S^2 / 2) >> 2F   (pmaddwd then a shift)
  * The 16-bit multiply-add needs the stride to fit an int16: wider sources use the C kernel.
  *
- * Gathers: SSE2 has none; its kernels store the offsets and load the 2 x 2 footprint with
- * scalar loads. AVX2's vpgatherdd reads 4 bytes per lane where GREY8 needs 2, so a block
- * whose reads could pass the end of the source (the last row's last columns) is done by
- * the C kernel; the test is one compare per 8 pixels.
+ * Why no vpgatherdd: measured on the development machine (AMD EPYC, 640x480 -> 1440x360),
+ * scalar loads fed from movq beat AVX2 gathers, 1550 against 1200 Mpx/s for bilinear and
+ * 3000 against 2400 for nearest, and they read exactly the footprint where a gather reads
+ * 4 bytes per lane (which would pass the end of the frame on its last row).
  */
-#include <string.h>
-
 #include "remap_impl.h"
 
-#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__) && \
-	!defined(CATACAL_NO_SIMD)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(CATACAL_NO_SIMD)
 
 #include <immintrin.h>
 
 #define OUTSIDE CATACAL_LUT_OUTSIDE
 
-/* ---- SSE2 ---------------------------------------------------------------------------- */
-
-/* The 2 x 2 footprint of one pixel as bytes p00 p01 p10 p11 (GREY8, or YUYV Y samples). */
+/* the 2 x 2 footprint of one pixel as bytes p00 p01 p10 p11 (GREY8, or YUYV Y samples) */
 static inline uint32_t quad(const uint8_t *p, size_t st, int yuyv)
 {
 	uint16_t a, b;
@@ -37,12 +35,37 @@ static inline uint32_t quad(const uint8_t *p, size_t st, int yuyv)
 	if (yuyv)
 		return (uint32_t)p[0] | (uint32_t)p[2] << 8 | (uint32_t)p[st] << 16 |
 		       (uint32_t)p[st + 2] << 24;
-	memcpy(&a, p, 2);
-	memcpy(&b, p + st, 2);
-	return (uint32_t)a | (uint32_t)b << 16; /* little-endian: p[0] is the low byte */
+	cc_memcpy(&a, p, 2); /* little-endian: p[0] is the low byte */
+	cc_memcpy(&b, p + st, 2);
+	return (uint32_t)a | (uint32_t)b << 16;
 }
 
-__attribute__((target("sse2"))) static inline void
+/* footprints of the two pixels whose offsets are the halves of @p off2 */
+static inline uint64_t quad2(const uint8_t *src, size_t st, uint64_t off2, int yuyv)
+{
+	return (uint64_t)quad(src + (uint32_t)off2, st, yuyv) |
+	       (uint64_t)quad(src + (off2 >> 32), st, yuyv) << 32;
+}
+
+/* nearest: the bytes at the offsets in @p off2 (two pixels) */
+static inline uint64_t byte2(const uint8_t *src, uint64_t off2)
+{
+	return (uint64_t)src[(uint32_t)off2] | (uint64_t)src[off2 >> 32] << 8;
+}
+
+/* ---- SSE2 ---------------------------------------------------------------------------- */
+
+__attribute__((target("sse2"))) static inline uint64_t sse2_lo64(__m128i v)
+{
+	return (uint64_t)_mm_cvtsi128_si64(v);
+}
+
+__attribute__((target("sse2"))) static inline uint64_t sse2_hi64(__m128i v)
+{
+	return (uint64_t)_mm_cvtsi128_si64(_mm_unpackhi_epi64(v, v));
+}
+
+__attribute__((target("sse2"))) static CC_ALWAYS_INLINE void
 sse2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
 {
 	const int f = k->frac, s = 1 << f, bpp = yuyv ? 2 : 1;
@@ -56,25 +79,16 @@ sse2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int
 	int i, j;
 
 	for (i = 0; i + 8 <= n; i += 8) {
-		__m128i ev[2], res[2];
-		uint32_t off[8], q[8];
+		__m128i res[2];
 
-		ev[0] = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
-		ev[1] = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4));
 		for (j = 0; j < 2; j++) {
-			__m128i o = _mm_cmpeq_epi32(ev[j], ones);
-			__m128i of = _mm_madd_epi16(_mm_srl_epi16(ev[j], cnt), mul);
+			__m128i ev = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4 * j));
+			__m128i o = _mm_cmpeq_epi32(ev, ones);
+			__m128i of = _mm_andnot_si128(o, _mm_madd_epi16(_mm_srl_epi16(ev, cnt), mul));
+			__m128i fr = _mm_and_si128(ev, fmask), p, wx, wy, lo, hi, h, r;
 
-			_mm_storeu_si128((__m128i *)(void *)(off + 4 * j), _mm_andnot_si128(o, of));
-		}
-		for (j = 0; j < 8; j++)
-			q[j] = quad(k->src + off[j], st, yuyv);
-		for (j = 0; j < 2; j++) {
-			__m128i o = _mm_cmpeq_epi32(ev[j], ones);
-			__m128i p = _mm_loadu_si128((const __m128i *)(const void *)(q + 4 * j));
-			__m128i fr = _mm_and_si128(ev[j], fmask);
-			__m128i wx, wy, lo, hi, h, r;
-
+			p = _mm_set_epi64x((long long)quad2(k->src, st, sse2_hi64(of), yuyv),
+			                   (long long)quad2(k->src, st, sse2_lo64(of), yuyv));
 			/* [S - fx, fx] per pixel, then doubled for the two rows */
 			wx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xA0), 0xA0);
 			wx = _mm_add_epi16(_mm_xor_si128(wx, xorw), addw);
@@ -106,8 +120,9 @@ sse2_yuyv_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *
 	sse2_bilinear(k, e, n, out, 1);
 }
 
-/* nearest: offsets 8 at a time in SIMD, scalar byte loads, outside pixels patched after */
-__attribute__((target("sse2"))) static inline void
+/* nearest: offsets in SIMD, scalar byte loads gathered into one 64-bit store, outside
+ * pixels blended in with a byte mask */
+__attribute__((target("sse2"))) static CC_ALWAYS_INLINE void
 sse2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
 {
 	const int f = k->frac, bpp = yuyv ? 2 : 1;
@@ -115,27 +130,26 @@ sse2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int 
 	const __m128i half = _mm_set1_epi32((1 << (f - 1)) * 0x10001);
 	const __m128i mul = _mm_set1_epi32((int)(k->stride << 16) | bpp);
 	const __m128i ones = _mm_set1_epi32(-1);
+	const uint64_t fill = 0x0101010101010101ull * k->fill[0];
 	const uint8_t *src = k->src;
-	int i, j;
+	int i;
 
 	for (i = 0; i + 8 <= n; i += 8) {
 		__m128i e0 = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
 		__m128i e1 = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4));
-		__m128i o0 = _mm_cmpeq_epi32(e0, ones), o1 = _mm_cmpeq_epi32(e1, ones);
-		uint32_t off[8];
-		int m;
+		__m128i o0 = _mm_cmpeq_epi32(e0, ones), o1 = _mm_cmpeq_epi32(e1, ones), om;
+		uint64_t w, mask;
 
 		e0 = _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e0, half), cnt), mul);
 		e1 = _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e1, half), cnt), mul);
-		_mm_storeu_si128((__m128i *)(void *)off, _mm_andnot_si128(o0, e0));
-		_mm_storeu_si128((__m128i *)(void *)(off + 4), _mm_andnot_si128(o1, e1));
-		for (j = 0; j < 8; j++)
-			out[i + j] = src[off[j]];
-		m = _mm_movemask_epi8(_mm_packs_epi32(o0, o1));
-		if (m)
-			for (j = 0; j < 8; j++)
-				if (m & (1 << (2 * j)))
-					out[i + j] = k->fill[0];
+		e0 = _mm_andnot_si128(o0, e0);
+		e1 = _mm_andnot_si128(o1, e1);
+		w = byte2(src, sse2_lo64(e0)) | byte2(src, sse2_hi64(e0)) << 16 |
+		    byte2(src, sse2_lo64(e1)) << 32 | byte2(src, sse2_hi64(e1)) << 48;
+		om = _mm_packs_epi32(o0, o1);
+		mask = sse2_lo64(_mm_packs_epi16(om, om));
+		w = (w & ~mask) | (fill & mask);
+		cc_memcpy(out + i, &w, 8);
 	}
 	if (i < n)
 		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
@@ -156,65 +170,70 @@ sse2_yuyv_g8_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *o
 
 /* ---- AVX2 ---------------------------------------------------------------------------- */
 
-/* last offset from which a 4-byte read (and one a stride below, for bilinear) stays
- * inside the source; -1 if none does */
-static inline int gather_limit(const struct cc_rk *k, int rows)
+/* YUYV: 4 bytes from each footprint row, Y samples at bytes 0 and 2 of each */
+static inline uint64_t yrows(const uint8_t *p, size_t st)
 {
-	long long lim = (long long)k->bytes - 4 - (rows > 1 ? (long long)k->stride : 0);
+	uint32_t a, b;
 
-	return lim < 0 ? -1 : (int)lim;
+	cc_memcpy(&a, p, 4); /* x0 <= width - 2: bytes 2 x0 .. 2 x0 + 3 are in the row */
+	cc_memcpy(&b, p + st, 4);
+	return (uint64_t)a | (uint64_t)b << 32;
 }
 
-__attribute__((target("avx2"))) static inline void
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
 avx2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
 {
 	const int f = k->frac, s = 1 << f, bpp = yuyv ? 2 : 1;
-	const enum cc_kind kind = yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR;
 	const size_t st = k->stride;
 	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
 	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
 	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | bpp);
-	const __m256i lim = _mm256_set1_epi32(gather_limit(k, 2));
 	/* fx into all four bytes of its dword; fy into both words */
 	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
 	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
 	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
 	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
 	                                     14, -1, 14, -1);
-	/* YUYV: Y samples at bytes 0 and 2 of each gathered dword, upper row to bytes 0-1,
-	 * lower row to bytes 2-3 */
-	const __m256i yt = _mm256_setr_epi8(0, 2, -1, -1, 4, 6, -1, -1, 8, 10, -1, -1, 12, 14,
-	                                    -1, -1, 0, 2, -1, -1, 4, 6, -1, -1, 8, 10, -1, -1,
-	                                    12, 14, -1, -1);
-	const __m256i yb = _mm256_setr_epi8(-1, -1, 0, 2, -1, -1, 4, 6, -1, -1, 8, 10, -1, -1,
-	                                    12, 14, -1, -1, 0, 2, -1, -1, 4, 6, -1, -1, 8, 10,
-	                                    -1, -1, 12, 14);
-	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF), addb = _mm256_set1_epi32((s + 1) * 0x10001);
+	/* YUYV: two pixels per 128-bit lane as [top 4 bytes, bottom 4 bytes] each; their Y
+	 * samples (bytes 0, 2, 4, 6) go to dwords 0-1 (first vector) or 2-3 (second) */
+	const __m256i y0 = _mm256_setr_epi8(0, 2, 4, 6, 8, 10, 12, 14, -1, -1, -1, -1, -1, -1,
+	                                    -1, -1, 0, 2, 4, 6, 8, 10, 12, 14, -1, -1, -1, -1,
+	                                    -1, -1, -1, -1);
+	const __m256i y1 = _mm256_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, 0, 2, 4, 6, 8, 10,
+	                                    12, 14, -1, -1, -1, -1, -1, -1, -1, -1, 0, 2, 4, 6,
+	                                    8, 10, 12, 14);
+	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
+	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
 	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
-	const __m256i low16 = _mm256_set1_epi32(0xFFFF);
 	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
 	const __m256i fillv = _mm256_set1_epi32(k->fill[0]);
-	const int *top = (const int *)(const void *)k->src;
-	const int *bot = (const int *)(const void *)(k->src + st);
+	const uint8_t *src = k->src;
 	int i;
 
 	for (i = 0; i + 8 <= n; i += 8) {
 		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
 		__m256i o = _mm256_cmpeq_epi32(ev, ones);
 		__m256i off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_srl_epi16(ev, cnt), mul));
-		__m256i t, b, p, fr, wx, wy, r;
-		__m128i w;
+		__m128i lo = _mm256_castsi256_si128(off), hi = _mm256_extracti128_si256(off, 1), w;
+		uint64_t a = (uint64_t)_mm_cvtsi128_si64(lo), b = (uint64_t)_mm_extract_epi64(lo, 1);
+		uint64_t c = (uint64_t)_mm_cvtsi128_si64(hi), d = (uint64_t)_mm_extract_epi64(hi, 1);
+		__m256i p, fr, wx, wy, r;
 
-		if (_mm256_movemask_epi8(_mm256_cmpgt_epi32(off, lim))) {
-			cc_remap_c_kernel(kind)(k, e + i, 8, out + i);
-			continue;
+		if (yuyv) {
+			__m256i v0 = _mm256_setr_epi64x(
+				(long long)yrows(src + (uint32_t)a, st), (long long)yrows(src + (a >> 32), st),
+				(long long)yrows(src + (uint32_t)c, st), (long long)yrows(src + (c >> 32), st));
+			__m256i v1 = _mm256_setr_epi64x(
+				(long long)yrows(src + (uint32_t)b, st), (long long)yrows(src + (b >> 32), st),
+				(long long)yrows(src + (uint32_t)d, st), (long long)yrows(src + (d >> 32), st));
+
+			p = _mm256_or_si256(_mm256_shuffle_epi8(v0, y0), _mm256_shuffle_epi8(v1, y1));
+		} else {
+			p = _mm256_setr_epi64x((long long)quad2(src, st, a, 0),
+			                       (long long)quad2(src, st, b, 0),
+			                       (long long)quad2(src, st, c, 0),
+			                       (long long)quad2(src, st, d, 0));
 		}
-		t = _mm256_i32gather_epi32(top, off, 1);
-		b = _mm256_i32gather_epi32(bot, off, 1);
-		if (yuyv)
-			p = _mm256_or_si256(_mm256_shuffle_epi8(t, yt), _mm256_shuffle_epi8(b, yb));
-		else
-			p = _mm256_or_si256(_mm256_and_si256(t, low16), _mm256_slli_epi32(b, 16));
 		fr = _mm256_and_si256(ev, fmask);
 		wx = _mm256_shuffle_epi8(fr, shx);
 		wx = _mm256_add_epi8(_mm256_xor_si256(wx, xorb), addb); /* S-fx, fx, S-fx, fx */
@@ -227,7 +246,8 @@ avx2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int
 		_mm_storel_epi64((__m128i *)(void *)(out + i), _mm_packus_epi16(w, w));
 	}
 	if (i < n)
-		cc_remap_c_kernel(kind)(k, e + i, n - i, out + i);
+		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR)(k, e + i, n - i,
+		                                                              out + i);
 }
 
 __attribute__((target("avx2"))) static void
@@ -242,38 +262,40 @@ avx2_yuyv_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *
 	avx2_bilinear(k, e, n, out, 1);
 }
 
-__attribute__((target("avx2"))) static inline void
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
 avx2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
 {
 	const int f = k->frac, bpp = yuyv ? 2 : 1;
-	const enum cc_kind kind = yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST;
 	const __m128i cnt = _mm_cvtsi32_si128(f);
 	const __m256i half = _mm256_set1_epi32((1 << (f - 1)) * 0x10001);
 	const __m256i mul = _mm256_set1_epi32((int)(k->stride << 16) | bpp);
-	const __m256i lim = _mm256_set1_epi32(gather_limit(k, 1));
-	const __m256i ones = _mm256_set1_epi32(-1), byte = _mm256_set1_epi32(0xFF);
-	const __m256i fillv = _mm256_set1_epi32(k->fill[0]);
-	const int *src = (const int *)(const void *)k->src;
+	const __m256i ones = _mm256_set1_epi32(-1);
+	const uint64_t fill = 0x0101010101010101ull * k->fill[0];
+	const uint8_t *src = k->src;
 	int i;
 
 	for (i = 0; i + 8 <= n; i += 8) {
 		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
-		__m256i o = _mm256_cmpeq_epi32(ev, ones), off, g;
-		__m128i w;
+		__m256i o = _mm256_cmpeq_epi32(ev, ones), off;
+		__m128i lo, hi, om;
+		uint64_t w, mask;
 
 		off = _mm256_srl_epi16(_mm256_add_epi16(ev, half), cnt);
 		off = _mm256_andnot_si256(o, _mm256_madd_epi16(off, mul));
-		if (_mm256_movemask_epi8(_mm256_cmpgt_epi32(off, lim))) {
-			cc_remap_c_kernel(kind)(k, e + i, 8, out + i);
-			continue;
-		}
-		g = _mm256_and_si256(_mm256_i32gather_epi32(src, off, 1), byte);
-		g = _mm256_blendv_epi8(g, fillv, o);
-		w = _mm_packs_epi32(_mm256_castsi256_si128(g), _mm256_extracti128_si256(g, 1));
-		_mm_storel_epi64((__m128i *)(void *)(out + i), _mm_packus_epi16(w, w));
+		lo = _mm256_castsi256_si128(off);
+		hi = _mm256_extracti128_si256(off, 1);
+		w = byte2(src, (uint64_t)_mm_cvtsi128_si64(lo)) |
+		    byte2(src, (uint64_t)_mm_extract_epi64(lo, 1)) << 16 |
+		    byte2(src, (uint64_t)_mm_cvtsi128_si64(hi)) << 32 |
+		    byte2(src, (uint64_t)_mm_extract_epi64(hi, 1)) << 48;
+		om = _mm_packs_epi32(_mm256_castsi256_si128(o), _mm256_extracti128_si256(o, 1));
+		mask = (uint64_t)_mm_cvtsi128_si64(_mm_packs_epi16(om, om));
+		w = (w & ~mask) | (fill & mask);
+		cc_memcpy(out + i, &w, 8);
 	}
 	if (i < n)
-		cc_remap_c_kernel(kind)(k, e + i, n - i, out + i);
+		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
+		                                                            out + i);
 }
 
 __attribute__((target("avx2"))) static void

@@ -1,0 +1,391 @@
+/*
+ * catacal-unwarp: apply an unwarp table to a frame, a directory of frames, or a raw YUYV
+ * stream. Frames are processed one at a time in reused buffers: memory is the table plus
+ * one input and one output frame, whatever the number of frames.
+ */
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <getopt.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "catacal.h"
+#include "tool.h"
+
+#define MAX_THREADS 16
+
+static void usage(void)
+{
+	printf("Usage: %s [OPTIONS] VIEW.lut IN -o OUT\n"
+	       "Unwarp frames with a table made by catacal-lut.\n\n"
+	       "IN is a PGM/PPM file (OUT: a PGM for gray frames, a PPM for colour ones), a\n"
+	       "directory of them (OUT: a directory, created if needed, same file names), or\n"
+	       "with --yuyv a raw stream of YUYV 4:2:2 frames of the table's source size (OUT:\n"
+	       "a raw stream of gray or RGB frames). '-' reads the stream from stdin or writes\n"
+	       "it to stdout. Files are written atomically.\n\n"
+	       "  -o, --output OUT     where to write\n"
+	       "  -n, --nearest        nearest neighbour (default: bilinear)\n"
+	       "      --gray           gray output from colour frames (BT.601 luma first)\n"
+	       "      --yuyv           IN is a raw YUYV stream\n"
+	       "      --rgb            with --yuyv: RGB24 output (default: gray, from Y)\n"
+	       "      --fill V|R,G,B   colour of pixels outside the mirror (default 0)\n"
+	       "      --params FILE    refuse a table not built from this calibration\n"
+	       "      --simd NAME      auto, c, sse2, avx2 or neon (default: the best this CPU\n"
+	       "                       runs)\n"
+	       "  -j, --threads N      split each frame's rows across N threads (default 1)\n"
+	       "  -q, --quiet          no summary\n"
+	       "  -h, --help           this help\n"
+	       "  -V, --version        version\n",
+	       tool_name());
+}
+
+struct job {
+	const struct catacal_lut *lut;
+	const struct catacal_image *src;
+	struct catacal_image *dst;
+	const struct catacal_remap_options *o;
+	int row0, row1, rc;
+};
+
+static void *run_job(void *arg)
+{
+	struct job *j = arg;
+
+	j->rc = catacal_remap_rows(j->lut, j->src, j->dst, j->row0, j->row1, j->o);
+	return NULL;
+}
+
+struct ctx {
+	struct catacal_lut lut;
+	struct catacal_remap_options o;
+	int threads;
+	double seconds; /* remap time, all frames */
+	long frames;
+};
+
+static double now(void)
+{
+	struct timespec t;
+
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static void remap(struct ctx *c, const struct catacal_image *src, struct catacal_image *dst,
+                  const char *what)
+{
+	struct job jobs[MAX_THREADS];
+	pthread_t tid[MAX_THREADS];
+	double t0 = now();
+	int i, rc = 0, h = c->lut.height;
+
+	if (src->width != c->lut.source.width || src->height != c->lut.source.height)
+		tool_die("%s: a %dx%d frame, but the table maps %dx%d frames", what, src->width,
+		         src->height, c->lut.source.width, c->lut.source.height);
+	for (i = 0; i < c->threads; i++) {
+		jobs[i].lut = &c->lut;
+		jobs[i].src = src;
+		jobs[i].dst = dst;
+		jobs[i].o = &c->o;
+		jobs[i].row0 = (int)((long)h * i / c->threads);
+		jobs[i].row1 = (int)((long)h * (i + 1) / c->threads);
+		if (i > 0 && pthread_create(&tid[i], NULL, run_job, &jobs[i]) != 0)
+			tool_die("cannot start a thread");
+	}
+	run_job(&jobs[0]);
+	for (i = 1; i < c->threads; i++)
+		pthread_join(tid[i], NULL);
+	for (i = 0; i < c->threads; i++)
+		if (jobs[i].rc)
+			rc = jobs[i].rc;
+	if (rc)
+		tool_die("%s: %s", what, catacal_strerror(rc));
+	c->seconds += now() - t0;
+	c->frames++;
+}
+
+/* one PGM/PPM file to another */
+static void unwarp_file(struct ctx *c, const char *in, const char *out, int gray,
+                        struct catacal_image *dst_gray, struct catacal_image *dst_rgb)
+{
+	struct catacal_image src;
+	struct catacal_diag diag;
+	int rc = catacal_pnm_read(in, gray ? CATACAL_PNM_GREY8 : CATACAL_PNM_ANY, &src, &diag);
+	struct catacal_image *dst;
+
+	if (rc)
+		tool_die("%s", diag.msg);
+	if (src.format == CATACAL_PIXFMT_GREY16) { /* 16-bit PGM: unwarp its 8-bit scaling */
+		catacal_image_free(&src);
+		rc = catacal_pnm_read(in, CATACAL_PNM_GREY8, &src, &diag);
+		if (rc)
+			tool_die("%s", diag.msg);
+	}
+	dst = src.format == CATACAL_PIXFMT_RGB24 ? dst_rgb : dst_gray;
+	if (!dst->data && catacal_image_alloc(dst, src.format, c->lut.width, c->lut.height))
+		tool_die("out of memory");
+	remap(c, &src, dst, in);
+	catacal_image_free(&src);
+	rc = catacal_pnm_write(out, dst, &diag);
+	if (rc)
+		tool_die("%s", diag.msg);
+}
+
+static int is_frame_name(const char *name)
+{
+	size_t n = strlen(name);
+
+	return n > 4 && name[0] != '.' &&
+	       (strcasecmp(name + n - 4, ".pgm") == 0 || strcasecmp(name + n - 4, ".ppm") == 0 ||
+	        strcasecmp(name + n - 4, ".pnm") == 0);
+}
+
+static int cmp_names(const void *a, const void *b)
+{
+	return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+static void unwarp_dir(struct ctx *c, const char *in, const char *out, int gray)
+{
+	struct catacal_image dg = {0}, dr = {0};
+	char **names = NULL, *pin, *pout;
+	size_t n = 0, cap = 0, i;
+	struct dirent *de;
+	DIR *d = opendir(in);
+
+	if (!d)
+		tool_die_perror("%s", in);
+	while ((de = readdir(d))) {
+		if (!is_frame_name(de->d_name))
+			continue;
+		if (n == cap) {
+			cap = cap ? 2 * cap : 64;
+			names = realloc(names, cap * sizeof *names);
+			if (!names)
+				tool_die("out of memory");
+		}
+		names[n] = strdup(de->d_name);
+		if (!names[n++])
+			tool_die("out of memory");
+	}
+	closedir(d);
+	if (n == 0)
+		tool_die("%s: no .pgm, .ppm or .pnm frames in this directory", in);
+	qsort(names, n, sizeof *names, cmp_names);
+	if (mkdir(out, 0777) != 0 && errno != EEXIST)
+		tool_die_perror("%s: cannot create the output directory", out);
+	for (i = 0; i < n; i++) {
+		size_t ln = strlen(in) + strlen(names[i]) + 2, lo = strlen(out) + strlen(names[i]) + 2;
+
+		pin = malloc(ln);
+		pout = malloc(lo);
+		if (!pin || !pout)
+			tool_die("out of memory");
+		snprintf(pin, ln, "%s/%s", in, names[i]);
+		snprintf(pout, lo, "%s/%s", out, names[i]);
+		unwarp_file(c, pin, pout, gray, &dg, &dr);
+		free(pin);
+		free(pout);
+		free(names[i]);
+	}
+	free(names);
+	catacal_image_free(&dg);
+	catacal_image_free(&dr);
+}
+
+static int read_full(FILE *f, uint8_t *buf, size_t len)
+{
+	size_t got = fread(buf, 1, len, f);
+
+	if (got == len)
+		return 1;
+	if (got == 0 && feof(f))
+		return 0;
+	if (ferror(f))
+		tool_die_perror("reading the stream");
+	tool_die("the stream ends inside a frame: not a whole number of %zu-byte frames", len);
+}
+
+/* a raw YUYV stream to a raw gray or RGB stream; a file output is renamed into place */
+static void unwarp_stream(struct ctx *c, const char *in, const char *out, int rgb)
+{
+	struct catacal_image src, dst;
+	size_t ibytes, obytes;
+	char *tmp = NULL;
+	FILE *fi, *fo;
+	struct stat st;
+
+	if (catacal_image_alloc(&src, CATACAL_PIXFMT_YUYV, c->lut.source.width,
+	                        c->lut.source.height))
+		tool_die("the table's source width %d is odd: no YUYV frame has it",
+		         c->lut.source.width);
+	if (catacal_image_alloc(&dst, rgb ? CATACAL_PIXFMT_RGB24 : CATACAL_PIXFMT_GREY8,
+	                        c->lut.width, c->lut.height))
+		tool_die("out of memory");
+	ibytes = catacal_image_bytes(&src);
+	obytes = catacal_image_bytes(&dst);
+	fi = strcmp(in, "-") == 0 ? stdin : fopen(in, "rb");
+	if (!fi)
+		tool_die_perror("%s", in);
+	if (fi != stdin && fstat(fileno(fi), &st) == 0 && S_ISREG(st.st_mode) &&
+	    (size_t)st.st_size % ibytes != 0)
+		tool_die("%s: %lld bytes, not a whole number of %dx%d YUYV frames (%zu bytes each)",
+		         in, (long long)st.st_size, src.width, src.height, ibytes);
+	if (strcmp(out, "-") == 0) {
+		fo = stdout;
+	} else {
+		size_t len = strlen(out) + 16;
+		int fd;
+
+		tmp = malloc(len);
+		if (!tmp)
+			tool_die("out of memory");
+		snprintf(tmp, len, "%s.tmp.XXXXXX", out);
+		fd = mkstemp(tmp);
+		if (fd < 0)
+			tool_die_perror("%s: cannot create a temporary file", out);
+		fo = fdopen(fd, "wb");
+		if (!fo)
+			tool_die_perror("%s", tmp);
+	}
+	while (read_full(fi, src.data, ibytes)) {
+		remap(c, &src, &dst, in);
+		if (fwrite(dst.data, 1, obytes, fo) != obytes) {
+			if (tmp)
+				unlink(tmp);
+			tool_die_perror("%s: write failed", out);
+		}
+	}
+	if (fi != stdin)
+		fclose(fi);
+	if (tmp) {
+		if (fflush(fo) != 0 || fsync(fileno(fo)) != 0 || fclose(fo) != 0 ||
+		    rename(tmp, out) != 0) {
+			unlink(tmp);
+			tool_die_perror("%s: write failed", out);
+		}
+		free(tmp);
+	} else if (fflush(fo) != 0) {
+		tool_die_perror("writing to stdout");
+	}
+	catacal_image_free(&src);
+	catacal_image_free(&dst);
+}
+
+static enum catacal_simd parse_simd(const char *s)
+{
+	static const enum catacal_simd all[] = {CATACAL_SIMD_AUTO, CATACAL_SIMD_NONE,
+	                                        CATACAL_SIMD_SSE2, CATACAL_SIMD_AVX2,
+	                                        CATACAL_SIMD_NEON};
+	size_t i;
+
+	for (i = 0; i < sizeof all / sizeof all[0]; i++)
+		if (strcmp(s, catacal_simd_name(all[i])) == 0) {
+			if (!catacal_simd_compiled(all[i]))
+				tool_die("--simd %s: not in this build", s);
+			return all[i];
+		}
+	tool_die("--simd %s: expected auto, c, sse2, avx2 or neon", s);
+}
+
+int main(int argc, char **argv)
+{
+	enum { O_GRAY = 256, O_YUYV, O_RGB, O_FILL, O_PARAMS, O_SIMD };
+	static const struct option opts[] = {
+		{"output", required_argument, NULL, 'o'},
+		{"nearest", no_argument, NULL, 'n'},
+		{"gray", no_argument, NULL, O_GRAY},
+		{"yuyv", no_argument, NULL, O_YUYV},
+		{"rgb", no_argument, NULL, O_RGB},
+		{"fill", required_argument, NULL, O_FILL},
+		{"params", required_argument, NULL, O_PARAMS},
+		{"simd", required_argument, NULL, O_SIMD},
+		{"threads", required_argument, NULL, 'j'},
+		{"quiet", no_argument, NULL, 'q'},
+		{"help", no_argument, NULL, 'h'},
+		{"version", no_argument, NULL, 'V'},
+		{NULL, 0, NULL, 0},
+	};
+	const char *output = NULL, *params_path = NULL, *simd = NULL;
+	struct catacal_params params;
+	struct catacal_diag diag;
+	struct ctx c;
+	struct stat st;
+	double fill[3];
+	int opt, rc, gray = 0, yuyv = 0, rgb = 0, quiet = 0, nfill = 0, i;
+
+	tool_init(argv[0]);
+	memset(&c, 0, sizeof c);
+	catacal_remap_options_default(&c.o);
+	c.threads = 1;
+	while ((opt = getopt_long(argc, argv, "o:nj:qhV", opts, NULL)) != -1) {
+		switch (opt) {
+		case 'o': output = optarg; break;
+		case 'n': c.o.interp = CATACAL_INTERP_NEAREST; break;
+		case O_GRAY: gray = 1; break;
+		case O_YUYV: yuyv = 1; break;
+		case O_RGB: rgb = 1; break;
+		case O_FILL: nfill = tool_parse_list("--fill", optarg, fill, 3); break;
+		case O_PARAMS: params_path = optarg; break;
+		case O_SIMD: simd = optarg; break;
+		case 'j': c.threads = tool_parse_int("--threads", optarg, 1, MAX_THREADS); break;
+		case 'q': quiet = 1; break;
+		case 'h': usage(); return EXIT_SUCCESS;
+		case 'V': tool_version();
+		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return EXIT_FAILURE;
+		}
+	}
+	if (optind != argc - 2)
+		tool_die("expected VIEW.lut and IN (try --help)");
+	if (!output)
+		tool_die("-o OUT is required");
+	if (rgb && !yuyv)
+		tool_die("--rgb applies to --yuyv streams (PPM frames give RGB output already)");
+	if (gray && (yuyv || rgb))
+		tool_die("--gray applies to PGM/PPM frames (a YUYV stream gives gray by default)");
+	if (nfill != 1 && nfill != 3 && nfill != 0)
+		tool_die("--fill: one gray level or R,G,B");
+	for (i = 0; i < nfill; i++) {
+		if (fill[i] < 0 || fill[i] > 255)
+			tool_die("--fill: levels are 0 .. 255");
+		c.o.fill[i] = (uint8_t)(fill[i] + 0.5);
+	}
+	if (nfill == 1)
+		c.o.fill[1] = c.o.fill[2] = c.o.fill[0];
+	c.o.simd = simd ? parse_simd(simd) : catacal_simd_detect();
+
+	if (params_path) {
+		rc = catacal_params_read(params_path, &params, &diag);
+		if (rc)
+			tool_die("%s", diag.msg);
+	}
+	rc = catacal_lut_read(argv[optind], params_path ? &params.model : NULL, &c.lut, &diag);
+	if (rc)
+		tool_die("%s", diag.msg);
+
+	if (yuyv)
+		unwarp_stream(&c, argv[optind + 1], output, rgb);
+	else if (stat(argv[optind + 1], &st) == 0 && S_ISDIR(st.st_mode))
+		unwarp_dir(&c, argv[optind + 1], output, gray);
+	else {
+		struct catacal_image dg = {0}, dr = {0};
+
+		unwarp_file(&c, argv[optind + 1], output, gray, &dg, &dr);
+		catacal_image_free(&dg);
+		catacal_image_free(&dr);
+	}
+	if (!quiet && strcmp(output, "-") != 0)
+		printf("%s: %ld frame%s, %s %s, %d thread%s, %.3f ms per frame (remap only)\n",
+		       output, c.frames, c.frames == 1 ? "" : "s",
+		       c.o.interp ? "bilinear" : "nearest", catacal_simd_name(c.o.simd), c.threads,
+		       c.threads == 1 ? "" : "s", c.frames ? 1e3 * c.seconds / (double)c.frames : 0.0);
+	catacal_lut_free(&c.lut);
+	return EXIT_SUCCESS;
+}
