@@ -50,13 +50,15 @@ TOOL_SRC  := $(sort $(wildcard tools/catacal-*.c))
 TEST_SRC  := $(sort $(wildcard tests/check_*.c))
 TESTU_SRC := $(sort $(filter-out tests/check_%.c,$(wildcard tests/*.c)))
 BENCH_SRC := $(sort $(wildcard tests/bench/bench_*.c))
+BENCHXX_SRC := $(sort $(wildcard tests/bench/bench_*.cpp))
 
 CORE_OBJ  := $(CORE_SRC:%.c=$(BUILD)/obj/%.o)
 HOST_OBJ  := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
 TOOLU_OBJ := $(TOOLU_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_OBJ  := $(TEST_SRC:%.c=$(BUILD)/obj/%.o) $(TESTU_SRC:%.c=$(BUILD)/obj/%.o)
 TOOLS     := $(TOOL_SRC:tools/%.c=$(BUILD)/bin/%)
-BENCHES   := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
+BENCHES   := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%) \
+             $(BENCHXX_SRC:tests/bench/%.cpp=$(BUILD)/bench/%)
 SUITES    := $(TEST_SRC:tests/check_%.c=%)
 
 STATIC   := $(BUILD)/libcatacal.a
@@ -159,6 +161,17 @@ $(BUILD)/bench/%: tests/bench/%.c $(TOOLLIB) $(STATIC)
 	@mkdir -p $(@D)
 	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) -Itests $(CPPFLAGS) $(CFLAGS) \
 	  -DCATACAL_TOP='"$(CURDIR)"' $(LDFLAGS) -o $@ $< $(TOOLLIB) $(STATIC) $(LIB_LIBS)
+
+# C++ benchmarks set catacal beside OpenCV (Debian's libopencv-dev)
+CXX      ?= g++
+CXXFLAGS ?= -O2 -g
+OPENCV_CFLAGS = $(shell $(PKG_CONFIG) --cflags opencv4)
+OPENCV_LIBS   = $(shell $(PKG_CONFIG) --libs opencv4)
+
+$(BUILD)/bench/%: tests/bench/%.cpp $(TOOLLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CXX) -std=c++17 -Wall -Wextra -Werror -Iinclude -Itests $(OPENCV_CFLAGS) $(CPPFLAGS) \
+	  $(CXXFLAGS) $(LDFLAGS) -o $@ $< $(STATIC) $(LIB_LIBS) -Wl,--as-needed $(OPENCV_LIBS)
 
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done

@@ -279,6 +279,21 @@ static void unwarp_stream(struct ctx *c, const char *in, const char *out, int rg
 	catacal_image_free(&dst);
 }
 
+/* this process's peak resident memory in KiB (Linux: VmHWM), or -1 */
+static long peak_rss_kib(void)
+{
+	FILE *f = fopen("/proc/self/status", "r");
+	char line[256];
+	long kib = -1;
+
+	while (f && fgets(line, sizeof line, f))
+		if (strncmp(line, "VmHWM:", 6) == 0)
+			kib = strtol(line + 6, NULL, 10);
+	if (f)
+		fclose(f);
+	return kib;
+}
+
 static enum catacal_simd parse_simd(const char *s)
 {
 	static const enum catacal_simd all[] = {CATACAL_SIMD_AUTO, CATACAL_SIMD_NONE,
@@ -381,11 +396,14 @@ int main(int argc, char **argv)
 		catacal_image_free(&dg);
 		catacal_image_free(&dr);
 	}
-	if (!quiet && strcmp(output, "-") != 0)
-		printf("%s: %ld frame%s, %s %s, %d thread%s, %.3f ms per frame (remap only)\n",
-		       output, c.frames, c.frames == 1 ? "" : "s",
-		       c.o.interp ? "bilinear" : "nearest", catacal_simd_name(c.o.simd), c.threads,
-		       c.threads == 1 ? "" : "s", c.frames ? 1e3 * c.seconds / (double)c.frames : 0.0);
+	if (!quiet)
+		fprintf(strcmp(output, "-") == 0 ? stderr : stdout,
+		        "%s: %ld frame%s, %s %s, %d thread%s, %.3f ms per frame (remap only), "
+		        "peak RSS %ld KiB\n",
+		        output, c.frames, c.frames == 1 ? "" : "s",
+		        c.o.interp ? "bilinear" : "nearest", catacal_simd_name(c.o.simd), c.threads,
+		        c.threads == 1 ? "" : "s", c.frames ? 1e3 * c.seconds / (double)c.frames : 0.0,
+		        peak_rss_kib());
 	catacal_lut_free(&c.lut);
 	return EXIT_SUCCESS;
 }

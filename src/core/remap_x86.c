@@ -168,6 +168,95 @@ sse2_yuyv_g8_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *o
 	sse2_nearest(k, e, n, out, 1);
 }
 
+/*
+ * RGB24 bilinear, one pixel per 128-bit step, in the four-weight form of the same integer
+ * formula: p00 (S-fx)(S-fy) + p01 fx (S-fy) + p10 (S-fx) fy + p11 fx fy (the sum of the
+ * two-pass form, multiplied out: identical bytes). A footprint row is 6 bytes
+ * R0 G0 B0 R1 G1 B1, read as 4 + 2 bytes so nothing past it is touched; unpacking it with
+ * itself shifted by 3 bytes pairs R0 R1, G0 G1, B0 B1 for pmaddwd. Each pixel is stored
+ * as 4 bytes (R G B 0) whose 0 the next pixel overwrites, so the block stops one pixel
+ * before the end of the row.
+ */
+static inline uint64_t rgb_row(const uint8_t *p)
+{
+	uint32_t a;
+	uint16_t b;
+
+	cc_memcpy(&a, p, 4);
+	cc_memcpy(&b, p + 4, 2);
+	return (uint64_t)a | (uint64_t)b << 32;
+}
+
+__attribute__((target("sse2"))) static inline __m128i rgb_pairs(uint64_t row, __m128i zero)
+{
+	__m128i r = _mm_cvtsi64_si128((long long)row);
+
+	return _mm_unpacklo_epi8(_mm_unpacklo_epi8(r, _mm_srli_si128(r, 3)), zero);
+}
+
+__attribute__((target("sse2"))) static void
+sse2_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac, s = 1 << f;
+	const size_t st = k->stride;
+	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m128i fmask = _mm_set1_epi32((s - 1) * 0x10001);
+	const __m128i mul = _mm_set1_epi32((int)(st << 16) | 3), sv = _mm_set1_epi16((short)s);
+	const __m128i rnd = _mm_set1_epi32(1 << (2 * f - 1)), ones = _mm_set1_epi32(-1);
+	const __m128i zero = _mm_setzero_si128(), low16 = _mm_set1_epi32(0xFFFF);
+	const uint32_t fill = (uint32_t)k->fill[0] | (uint32_t)k->fill[1] << 8 |
+	                      (uint32_t)k->fill[2] << 16;
+	int i, j;
+
+	for (i = 0; i + 4 < n; i += 4) {
+		__m128i ev = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
+		__m128i o = _mm_cmpeq_epi32(ev, ones);
+		__m128i of = _mm_andnot_si128(o, _mm_madd_epi16(_mm_srl_epi16(ev, cnt), mul));
+		__m128i fr = _mm_and_si128(ev, fmask), ifr = _mm_sub_epi16(sv, fr), fx, fy, ifx, ify;
+		__m128i wa, wb, res[4];
+		uint32_t off[4], outside;
+
+		/* words: fx, fy (and S - fx, S - fy) per pixel, each duplicated into its dword */
+		fx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xA0), 0xA0);
+		fy = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xF5), 0xF5);
+		ifx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(ifr, 0xA0), 0xA0);
+		ify = _mm_shufflehi_epi16(_mm_shufflelo_epi16(ifr, 0xF5), 0xF5);
+		/* [S - fx, fx], then [w00, w01] and [w10, w11] per pixel (<= 4096: int16) */
+		fx = _mm_or_si128(_mm_and_si128(ifx, low16), _mm_andnot_si128(low16, fx));
+		wa = _mm_mullo_epi16(fx, ify);
+		wb = _mm_mullo_epi16(fx, fy);
+		_mm_storeu_si128((__m128i *)(void *)off, of);
+		for (j = 0; j < 4; j++) {
+			const uint8_t *p = k->src + off[j];
+			__m128i a = rgb_pairs(rgb_row(p), zero), b = rgb_pairs(rgb_row(p + st), zero);
+			__m128i w0, w1;
+
+			switch (j) { /* the shuffle immediate must be a constant */
+			case 0: w0 = _mm_shuffle_epi32(wa, 0x00), w1 = _mm_shuffle_epi32(wb, 0x00); break;
+			case 1: w0 = _mm_shuffle_epi32(wa, 0x55), w1 = _mm_shuffle_epi32(wb, 0x55); break;
+			case 2: w0 = _mm_shuffle_epi32(wa, 0xAA), w1 = _mm_shuffle_epi32(wb, 0xAA); break;
+			default: w0 = _mm_shuffle_epi32(wa, 0xFF), w1 = _mm_shuffle_epi32(wb, 0xFF); break;
+			}
+			res[j] = _mm_add_epi32(_mm_madd_epi16(a, w0), _mm_madd_epi16(b, w1));
+			res[j] = _mm_srl_epi32(_mm_add_epi32(res[j], rnd), cnt2); /* R G B x */
+		}
+		res[0] = _mm_packs_epi32(res[0], res[1]);
+		res[2] = _mm_packs_epi32(res[2], res[3]);
+		res[0] = _mm_packus_epi16(res[0], res[2]); /* R G B x, four pixels */
+		outside = (uint32_t)_mm_movemask_ps(_mm_castsi128_ps(o));
+		for (j = 0; j < 4; j++) {
+			uint32_t px = (uint32_t)_mm_cvtsi128_si32(res[0]);
+
+			if (outside & (1u << j))
+				px = fill;
+			cc_memcpy(out + 3 * (i + j), &px, 4); /* its 4th byte: the next pixel's R */
+			res[0] = _mm_srli_si128(res[0], 4);
+		}
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
+}
+
 /* ---- AVX2 ---------------------------------------------------------------------------- */
 
 /* YUYV: 4 bytes from each footprint row, Y samples at bytes 0 and 2 of each */
@@ -334,6 +423,7 @@ cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t 
 		case CC_G8_BILINEAR: return sse2_g8_bilinear;
 		case CC_YUYV_G8_NEAREST: return sse2_yuyv_g8_nearest;
 		case CC_YUYV_G8_BILINEAR: return sse2_yuyv_g8_bilinear;
+		case CC_RGB_BILINEAR: return sse2_rgb_bilinear;
 		default: break;
 		}
 	}
