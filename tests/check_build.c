@@ -69,8 +69,9 @@ START_TEST(t_core_freestanding)
 	free(objects);
 	ck_assert_int_ge(nobj, 5);
 
-	/* undefined symbols of every core object */
-	rc = tu_run(&out, "nm -u '%s'/obj/src/core/*.o", BUILD_DIR);
+	/* undefined symbols of the core as a whole (core objects may call each other) */
+	rc = tu_run(&out, "ld -r -o '%s' '%s'/obj/src/core/*.o && nm -u '%s'", tu_tmp("core-all.o"),
+	            BUILD_DIR, tu_tmp("core-all.o"));
 	ck_assert_int_eq(rc, 0);
 	nsym = check_undefined(out);
 	free(out);
@@ -103,8 +104,10 @@ START_TEST(t_core_cross_compiles)
 		printf("t_core_cross_compiles: arm-none-eabi-gcc not installed, skipped\n");
 		return;
 	}
-	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' cross && nm -u '%s'/cortex-m/*.o", TOP,
-	            BUILD_DIR, BUILD_DIR);
+	rc = tu_run(&out,
+	            "make -s -C '%s' BUILD='%s' cross && arm-none-eabi-ld -r -o '%s' '%s'/cortex-m/*.o "
+	            "&& nm -u '%s'",
+	            TOP, BUILD_DIR, tu_tmp("core-arm.o"), BUILD_DIR, tu_tmp("core-arm.o"));
 	ck_assert_msg(rc == 0, "cross compile failed:\n%s", out);
 	ck_assert_int_gt(check_undefined(out), 0);
 	free(out);

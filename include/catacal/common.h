@@ -102,6 +102,7 @@ enum catacal_error {
 	CATACAL_E_SOLVE_NOT_CONVERGED = -145, /**< an iterative solver hit its limit */
 	CATACAL_E_SOLVE_NLOPT = -146,        /**< NLopt reported a failure */
 	CATACAL_E_SOLVE_INVISIBLE = -147,    /**< the solution leaves points invisible */
+	CATACAL_E_SOLVE_FEW_CIRCLES = -148,  /**< fewer than 3 distinct heights (circles) */
 
 	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
 	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */

@@ -59,6 +59,7 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_SOLVE_NOT_CONVERGED: return "iterative solver did not converge";
 	case CATACAL_E_SOLVE_NLOPT: return "NLopt failed";
 	case CATACAL_E_SOLVE_INVISIBLE: return "solution leaves points invisible";
+	case CATACAL_E_SOLVE_FEW_CIRCLES: return "fewer than 3 distinct heights (circles)";
 	case CATACAL_E_LUT: return "invalid lookup table";
 	case CATACAL_E_LUT_VIEW: return "view parameters out of range";
 	case CATACAL_E_LUT_SIZE: return "size beyond the lookup-table limits";

@@ -1,0 +1,493 @@
+/*
+ * Calibration, last steps (DESIGN.md 4; paper section 3.2 and beyond): alpha in closed
+ * form for a given (dz, k), the (dz, k) cost the host's Nelder-Mead minimises, and the
+ * joint Levenberg-Marquardt refinement with its covariance.
+ *
+ * The paper finds alpha for a given (dz, k) through the reflection angle (its eqs. 19-20,
+ * whose physical root is the "-" one, not "+"). Since the pixel is linear in alpha, the
+ * least-squares alpha is simply sum(G . m) / sum(G . G); no angle is needed. The paper
+ * stops after (dz, k); measured on synthetic correspondences, that leaves the centre a
+ * factor ~2 above its Cramer-Rao bound, which the joint refinement removes.
+ *
+ * Levenberg-Marquardt: K. Madsen, H. B. Nielsen, O. Tingleff, "Methods for non-linear
+ * least squares problems", 2nd ed., IMM DTU 2004, section 3.2, with Marquardt's scaling
+ * diag(J^T J) and the simple x10 / /10 damping schedule. Weak points: no trust-region
+ * geometry, so on a badly scaled start it can take many rejected steps; here it always
+ * starts from the analytic + Nelder-Mead estimate, close to the minimum.
+ */
+#include <string.h>
+
+#include "catacal/solve.h"
+
+#include "cmath.h"
+#include "linalg.h"
+#include "solve_internal.h"
+
+#define NP CATACAL_NPARAMS
+
+/*
+ * Projection of one point for alpha = 1, (X, aspect Y) / (s rho - (k - 1) Z), or 0 with
+ * @p viol > 0 saying how far above the asymptote the point is (Z / rho - its limit).
+ */
+static int unit_projection(const struct catacal_model *m, const double pw[3], double g[2],
+                           double *viol)
+{
+	double pc[3], rho, lim, den;
+
+	catacal_model_world_to_mirror(m, pw, pc);
+	rho = cc_sqrt(pc[0] * pc[0] + pc[1] * pc[1] + pc[2] * pc[2]);
+	if (!(rho > 0.0)) {
+		*viol = 1.0;
+		return 0;
+	}
+	lim = cc_sqrt((m->k - 2.0) / m->k);
+	if (pc[2] / rho >= lim) {
+		*viol = pc[2] / rho - lim + 1e-3;
+		return 0;
+	}
+	den = cc_sqrt(m->k * (m->k - 2.0)) * rho - (m->k - 1.0) * pc[2];
+	g[0] = pc[0] / den;
+	g[1] = m->aspect * pc[1] / den;
+	*viol = 0.0;
+	return 1;
+}
+
+/*
+ * alpha and the cost in two passes: the one-pass form sum|m|^2 - (sum G.m)^2 / sum G.G
+ * cancels catastrophically near a perfect fit, which would stop Nelder-Mead early.
+ * @return 0, or the number of invisible points (their violations summed into @p viol).
+ */
+static int alpha_and_cost(const struct catacal_point *pts, int n, const struct catacal_model *m,
+                          double *alpha, double *cost, double *viol, double *cosine)
+{
+	double sgm = 0.0, sgg = 0.0, smm = 0.0, a, c = 0.0, v, g[2];
+	int i, bad = 0;
+
+	*viol = 0.0;
+	for (i = 0; i < n; i++) {
+		double mx = pts[i].px[0] - m->u0, my = pts[i].px[1] - m->v0;
+
+		if (!unit_projection(m, pts[i].pw, g, &v)) {
+			bad++;
+			*viol += v;
+			continue;
+		}
+		sgm += g[0] * mx + g[1] * my;
+		sgg += g[0] * g[0] + g[1] * g[1];
+		smm += mx * mx + my * my;
+	}
+	if (bad)
+		return bad;
+	*cosine = sgg > 0.0 && smm > 0.0 ? sgm / cc_sqrt(sgg * smm) : 0.0;
+	a = sgg > 0.0 ? sgm / sgg : 0.0;
+	for (i = 0; i < n; i++) {
+		double ru, rv;
+
+		unit_projection(m, pts[i].pw, g, &v);
+		ru = pts[i].px[0] - m->u0 - a * g[0];
+		rv = pts[i].px[1] - m->v0 - a * g[1];
+		c += ru * ru + rv * rv;
+	}
+	*alpha = a;
+	*cost = c;
+	return 0;
+}
+
+int catacal_solve_alpha(const struct catacal_point *pts, int n, const struct catacal_model *m,
+                        double *alpha, double *cost)
+{
+	struct catacal_model mm;
+	double a, c, viol, cosine;
+	int rc;
+
+	rc = catacal_solve_check_points(pts, n, NULL, NULL);
+	if (rc)
+		return rc;
+	if (!m)
+		return CATACAL_E_INVAL;
+	mm = *m;
+	mm.alpha = 1.0; /* ignored: only its validity is checked below */
+	rc = catacal_model_check(&mm);
+	if (rc)
+		return rc;
+	if (alpha_and_cost(pts, n, &mm, &a, &c, &viol, &cosine))
+		return CATACAL_E_SOLVE_INVISIBLE;
+	if (!(a > 0.0))
+		return CATACAL_E_SOLVE_DEGENERATE;
+	if (alpha)
+		*alpha = a;
+	if (cost)
+		*cost = c;
+	return CATACAL_OK;
+}
+
+double catacal_solve_dzk_cost(const struct catacal_point *pts, int n,
+                              const struct catacal_model *m, double dz, double k,
+                              double *alpha)
+{
+	struct catacal_model mm;
+	double a = 0.0, c = 0.0, viol = 0.0, cosine = 0.0;
+	int bad;
+
+	if (alpha)
+		*alpha = 0.0;
+	if (!pts || n < 1 || !m)
+		return 100.0 * CATACAL_SOLVE_PENALTY;
+	if (!cc_isfinite(dz) || !cc_isfinite(k))
+		return 100.0 * CATACAL_SOLVE_PENALTY;
+	if (!(k > 2.0))
+		/* grows as k goes further below 2, bounded so it stays finite */
+		return CATACAL_SOLVE_PENALTY * (2.0 + (2.0 - k < 1e6 ? 2.0 - k : 1e6));
+	mm = *m;
+	mm.dz = dz;
+	mm.k = k;
+	mm.alpha = 1.0;
+	if (catacal_model_check(&mm) != CATACAL_OK)
+		return 100.0 * CATACAL_SOLVE_PENALTY;
+	bad = alpha_and_cost(pts, n, &mm, &a, &c, &viol, &cosine);
+	if (bad)
+		return CATACAL_SOLVE_PENALTY * (1.0 + (double)bad / n + (viol < 1e6 ? viol : 1e6));
+	if (!(a > 0.0) || !cc_isfinite(c))
+		/* the pattern would be seen inverted: psi is off by pi */
+		return CATACAL_SOLVE_PENALTY * (1.0 + (1.0 - cosine));
+	if (alpha)
+		*alpha = a;
+	return c;
+}
+
+const char *catacal_solve_stop_string(int stop)
+{
+	switch (stop) {
+	case CATACAL_SOLVE_STOP_NONE: return "not run";
+	case CATACAL_SOLVE_STOP_FTOL: return "relative cost decrease below tolerance";
+	case CATACAL_SOLVE_STOP_XTOL: return "relative step below tolerance";
+	case CATACAL_SOLVE_STOP_ZERO: return "residuals vanished";
+	case CATACAL_SOLVE_STOP_DAMPING: return "no step decreases the cost (round-off limit)";
+	case CATACAL_SOLVE_STOP_MAXITER: return "iteration limit reached (not converged)";
+	default: return "unknown stop reason";
+	}
+}
+
+/*
+ * The refinement's parameters q = (u0, v0, k, gamma, dx, dy, dz, psi), gamma = alpha /
+ * (k - 1): k and alpha are 0.99 correlated, k and gamma much less.
+ */
+static void model_to_q(const struct catacal_model *m, double q[NP])
+{
+	catacal_model_get_params(m, q);
+	q[CATACAL_P_ALPHA] = m->alpha / (m->k - 1.0);
+}
+
+static void q_to_model(const double q[NP], double aspect, struct catacal_model *m)
+{
+	double p[NP];
+
+	memcpy(p, q, sizeof p);
+	p[CATACAL_P_ALPHA] = q[CATACAL_P_ALPHA] * (q[CATACAL_P_K] - 1.0);
+	catacal_model_set_params(m, p);
+	m->aspect = aspect;
+}
+
+/* d(model parameters) / d(q): the identity but for the alpha row. */
+static void dq_jacobian(const double q[NP], double t[NP * NP])
+{
+	int i;
+
+	memset(t, 0, sizeof(double) * NP * NP);
+	for (i = 0; i < NP; i++)
+		t[i * NP + i] = 1.0;
+	t[CATACAL_P_ALPHA * NP + CATACAL_P_K] = q[CATACAL_P_ALPHA];
+	t[CATACAL_P_ALPHA * NP + CATACAL_P_ALPHA] = q[CATACAL_P_K] - 1.0;
+}
+
+/* Huber weight of a point with 2-D error e (1 inside the threshold), and its cost term. */
+static double huber_weight(double e, double h)
+{
+	return h > 0.0 && e > h ? h / e : 1.0;
+}
+
+static double huber_cost(double e2, double h)
+{
+	double e;
+
+	if (!(h > 0.0) || e2 <= h * h)
+		return e2;
+	e = cc_sqrt(e2);
+	return 2.0 * h * e - h * h;
+}
+
+/*
+ * Cost at q (sum of squared errors, or the Huber cost), and optionally the weighted
+ * normal equations jtj = J^T W J, g = J^T W r of the residuals r = observed - projected,
+ * in the q parametrisation. @return 0, or -1 if q is not a valid model or a point does
+ * not project.
+ */
+static int evaluate(const struct catacal_point *pts, int n, const double q[NP], double aspect,
+                    double huber, double *cost, double *sse, double *jtj, double *g,
+                    int *down)
+{
+	struct catacal_model m;
+	double c = 0.0, s = 0.0, jp[2 * NP], px[2];
+	const double km1 = q[CATACAL_P_K] - 1.0, gam = q[CATACAL_P_ALPHA];
+	int i, j;
+
+	if (!(q[CATACAL_P_K] > 2.0) || !(gam > 0.0))
+		return -1;
+	q_to_model(q, aspect, &m);
+	if (catacal_model_check(&m) != CATACAL_OK)
+		return -1;
+	if (jtj) {
+		memset(jtj, 0, sizeof(double) * NP * NP);
+		memset(g, 0, sizeof(double) * NP);
+		*down = 0;
+	}
+	for (i = 0; i < n; i++) {
+		double ru, rv, e2, w;
+
+		if (catacal_model_project_jacobian(&m, pts[i].pw, px, jtj ? jp : NULL, NULL))
+			return -1;
+		ru = pts[i].px[0] - px[0];
+		rv = pts[i].px[1] - px[1];
+		e2 = ru * ru + rv * rv;
+		c += huber_cost(e2, huber);
+		w = huber_weight(cc_sqrt(e2), huber);
+		s += w * e2;
+		if (!jtj)
+			continue;
+		if (w < 1.0)
+			(*down)++;
+		for (j = 0; j < 2; j++) {
+			double *row = jp + j * NP;
+
+			/* to q: d/dk at fixed gamma, d/dgamma */
+			row[CATACAL_P_K] += gam * row[CATACAL_P_ALPHA];
+			row[CATACAL_P_ALPHA] *= km1;
+			catacal_la_accumulate(jtj, g, row, j == 0 ? ru : rv, w, NP);
+		}
+	}
+	if (!cc_isfinite(c))
+		return -1;
+	*cost = c;
+	if (sse)
+		*sse = s;
+	return 0;
+}
+
+/* cov_model = T C T^T for the q covariance C (in place into @p out). */
+static void covariance_to_model(const double q[NP], const double *cq, double *out)
+{
+	double t[NP * NP], tmp[NP * NP];
+	int i, j, k;
+
+	dq_jacobian(q, t);
+	for (i = 0; i < NP; i++)
+		for (j = 0; j < NP; j++) {
+			double s = 0.0;
+
+			for (k = 0; k < NP; k++)
+				s += t[i * NP + k] * cq[k * NP + j];
+			tmp[i * NP + j] = s;
+		}
+	for (i = 0; i < NP; i++)
+		for (j = 0; j < NP; j++) {
+			double s = 0.0;
+
+			for (k = 0; k < NP; k++)
+				s += tmp[i * NP + k] * t[j * NP + k];
+			out[i * NP + j] = s;
+		}
+}
+
+/*
+ * Invert J^T J after scaling it to unit diagonal (its entries span many decades: pixels
+ * against radians); returns -1 if it is not positive definite.
+ */
+static int scaled_inverse(double *a)
+{
+	double d[NP];
+	int i, j;
+
+	for (i = 0; i < NP; i++) {
+		if (!(a[i * NP + i] > 0.0))
+			return -1;
+		d[i] = 1.0 / cc_sqrt(a[i * NP + i]);
+	}
+	for (i = 0; i < NP; i++)
+		for (j = 0; j < NP; j++)
+			a[i * NP + j] *= d[i] * d[j];
+	if (catacal_la_spd_inverse(a, NP))
+		return -1;
+	for (i = 0; i < NP; i++)
+		for (j = 0; j < NP; j++)
+			a[i * NP + j] *= d[i] * d[j];
+	return 0;
+}
+
+int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_model *m,
+                         const struct catacal_solve_options *o, struct catacal_solve_report *r)
+{
+	double q[NP], qn[NP], jtj[NP * NP], g[NP], a[NP * NP], step[NP];
+	double cost, cost0, cost_new, sse, lambda = 1e-3;
+	struct catacal_solve_report rep;
+	struct catacal_model out;
+	int rc, nc, iter, i, down = 0, evals = 0, stop = CATACAL_SOLVE_STOP_MAXITER;
+
+	rc = catacal_solve_check_points(pts, n, NULL, &nc);
+	if (rc)
+		return rc;
+	if (nc < 3)
+		return CATACAL_E_SOLVE_FEW_CIRCLES;
+	rc = catacal_solve_options_check(o);
+	if (rc)
+		return rc;
+	rc = catacal_model_check(m);
+	if (rc)
+		return rc;
+	model_to_q(m, q);
+	memset(&rep, 0, sizeof rep);
+	evals++;
+	if (evaluate(pts, n, q, m->aspect, o->huber_px, &cost, &sse, jtj, g, &down))
+		return CATACAL_E_SOLVE_INVISIBLE;
+	cost0 = cost;
+
+	for (iter = 0; iter < o->lm_max_iter; iter++) {
+		int small = 1;
+
+		if (cost <= 1e-28 * n) {
+			stop = CATACAL_SOLVE_STOP_ZERO;
+			break;
+		}
+		memcpy(a, jtj, sizeof a);
+		for (i = 0; i < NP; i++)
+			a[i * NP + i] += lambda * (jtj[i * NP + i] > 0.0 ? jtj[i * NP + i] : 1.0);
+		memcpy(step, g, sizeof step);
+		if (catacal_la_cholesky(a, NP)) {
+			lambda *= 10.0;
+			if (lambda > 1e16) {
+				stop = CATACAL_SOLVE_STOP_DAMPING;
+				break;
+			}
+			continue;
+		}
+		catacal_la_cholesky_solve(a, NP, step);
+		for (i = 0; i < NP; i++) {
+			qn[i] = q[i] + step[i];
+			if (cc_fabs(step[i]) > o->lm_xtol * (cc_fabs(q[i]) + 1.0))
+				small = 0;
+		}
+		evals++;
+		if (evaluate(pts, n, qn, m->aspect, o->huber_px, &cost_new, NULL, NULL, NULL, NULL) ==
+		        0 &&
+		    cost_new < cost) {
+			double decrease = (cost - cost_new) / cost;
+
+			memcpy(q, qn, sizeof q);
+			evals++;
+			evaluate(pts, n, q, m->aspect, o->huber_px, &cost, &sse, jtj, g, &down);
+			lambda = lambda / 10.0 > 1e-12 ? lambda / 10.0 : 1e-12;
+			if (small) {
+				stop = CATACAL_SOLVE_STOP_XTOL;
+				iter++;
+				break;
+			}
+			if (decrease < o->lm_ftol) {
+				stop = CATACAL_SOLVE_STOP_FTOL;
+				iter++;
+				break;
+			}
+		} else {
+			if (small) {
+				/* even a negligible step does not help: we are at the minimum */
+				stop = CATACAL_SOLVE_STOP_XTOL;
+				iter++;
+				break;
+			}
+			lambda *= 10.0;
+			if (lambda > 1e16) {
+				stop = CATACAL_SOLVE_STOP_DAMPING;
+				iter++;
+				break;
+			}
+		}
+	}
+	q[CATACAL_P_PSI] = catacal_solve_wrap_pi(q[CATACAL_P_PSI]);
+
+	/* covariance from the final Jacobian (psi's wrap does not change it) */
+	rep.stop = stop;
+	rep.iterations = iter;
+	rep.evaluations = evals;
+	rep.points = n;
+	rep.dof = 2 * n - NP;
+	rep.cost_initial = cost0;
+	rep.cost = cost;
+	rep.downweighted = down;
+	memcpy(a, jtj, sizeof a);
+	if (scaled_inverse(a))
+		return CATACAL_E_SOLVE_SINGULAR;
+	rep.sigma_px = rep.dof > 0 ? cc_sqrt(sse / rep.dof) : 0.0;
+	for (i = 0; i < NP * NP; i++)
+		a[i] *= rep.sigma_px * rep.sigma_px;
+	covariance_to_model(q, a, rep.cov);
+	for (i = 0; i < NP; i++)
+		rep.sd[i] = cc_sqrt(rep.cov[i * NP + i] > 0.0 ? rep.cov[i * NP + i] : 0.0);
+	q_to_model(q, m->aspect, &out);
+	if (catacal_model_check(&out))
+		return CATACAL_E_SOLVE;
+	catacal_model_to_unified(&out, &rep.xi, &rep.gamma);
+	rep.sd_gamma = cc_sqrt(a[CATACAL_P_ALPHA * NP + CATACAL_P_ALPHA]);
+	rep.sd_xi = rep.sd[CATACAL_P_K] / (rep.xi * (out.k - 1.0) * (out.k - 1.0) * (out.k - 1.0));
+	rep.corr_k_alpha =
+		rep.sd[CATACAL_P_K] > 0.0 && rep.sd[CATACAL_P_ALPHA] > 0.0
+			? rep.cov[CATACAL_P_K * NP + CATACAL_P_ALPHA] /
+			      (rep.sd[CATACAL_P_K] * rep.sd[CATACAL_P_ALPHA])
+			: 0.0;
+	{
+		/* RMS of the 2-D errors (not the Huber cost) */
+		double px[2], s2 = 0.0;
+
+		for (i = 0; i < n; i++) {
+			double du, dv;
+
+			catacal_model_project(&out, pts[i].pw, px);
+			du = pts[i].px[0] - px[0];
+			dv = pts[i].px[1] - px[1];
+			s2 += du * du + dv * dv;
+		}
+		rep.rms_px = cc_sqrt(s2 / n);
+	}
+	*m = out;
+	if (r)
+		*r = rep;
+	return CATACAL_OK;
+}
+
+int catacal_solve_covariance(const struct catacal_point *pts, int n,
+                             const struct catacal_model *m, double sigma_px,
+                             double cov[NP * NP], double sd[NP])
+{
+	double q[NP], jtj[NP * NP], g[NP], c[NP * NP], cost;
+	int rc, i, down;
+
+	rc = catacal_solve_check_points(pts, n, NULL, NULL);
+	if (rc)
+		return rc;
+	rc = catacal_model_check(m);
+	if (rc)
+		return rc;
+	if (!(sigma_px >= 0.0) || !cc_isfinite(sigma_px))
+		return CATACAL_E_INVAL;
+	model_to_q(m, q);
+	if (evaluate(pts, n, q, m->aspect, 0.0, &cost, NULL, jtj, g, &down))
+		return CATACAL_E_SOLVE_INVISIBLE;
+	if (scaled_inverse(jtj))
+		return CATACAL_E_SOLVE_SINGULAR;
+	for (i = 0; i < NP * NP; i++)
+		jtj[i] *= sigma_px * sigma_px;
+	covariance_to_model(q, jtj, c);
+	if (cov)
+		memcpy(cov, c, sizeof c);
+	if (sd)
+		for (i = 0; i < NP; i++)
+			sd[i] = cc_sqrt(c[i * NP + i] > 0.0 ? c[i * NP + i] : 0.0);
+	return CATACAL_OK;
+}

@@ -1,0 +1,530 @@
+/*
+ * The calibration chain (DESIGN.md 4) and its Nelder-Mead stage. This is the only file
+ * of catacal that includes <nlopt.h>.
+ *
+ * Nelder-Mead over (dz, k) is the paper's section 3.2 ("un processus d'optimisation non
+ * linéaire"; the paper does not name the method, DESIGN.md 4 does). NLopt's
+ * NLOPT_LN_NELDERMEAD is Nelder and Mead's simplex (Computer Journal 7, 1965) with
+ * NLopt's handling of bound constraints (a point outside is moved onto the bound);
+ * it can stall on a non-smooth cost, which is why the penalty for invisible points grows
+ * with the violation instead of being a flat wall, and why the chain finishes with the
+ * joint Levenberg-Marquardt.
+ */
+#include <math.h>
+#include <nlopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "catacal/calib.h"
+#include "catacal/file.h"
+#include "host.h"
+
+void catacal_calib_options_default(struct catacal_calib_options *o)
+{
+	catacal_solve_options_default(&o->solve);
+	o->psi_method = CATACAL_CALIB_PSI_LINEAR;
+	o->centre = CATACAL_CALIB_CENTRE_POINTS;
+	o->refine = 1;
+	o->k_start = 3.0;
+	o->k_min = 2.001;
+	o->k_max = 1000.0;
+	o->k_step = 0.5;
+	o->dz_step_mm = 0.0;
+	o->nm_ftol_rel = 1e-13;
+	o->nm_xtol_rel = 1e-10;
+	o->nm_maxeval = 4000;
+}
+
+int catacal_calib_options_check(const struct catacal_calib_options *o, struct catacal_diag *diag)
+{
+	if (!o)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: no options");
+	if (catacal_solve_options_check(&o->solve))
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: a solver option is out of range");
+	if (o->psi_method != CATACAL_CALIB_PSI_LINEAR && o->psi_method != CATACAL_CALIB_PSI_TRIPLETS)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: psi_method = %d: unknown",
+		                        o->psi_method);
+	if (o->centre != CATACAL_CALIB_CENTRE_POINTS && o->centre != CATACAL_CALIB_CENTRE_GIVEN)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: centre = %d: unknown",
+		                        o->centre);
+	if (o->refine != 0 && o->refine != 1)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: refine must be 0 or 1");
+	if (!isfinite(o->k_min) || !isfinite(o->k_max) || !isfinite(o->k_start) ||
+	    !(o->k_min > 2.0) || !(o->k_start > o->k_min) || !(o->k_max > o->k_start))
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		                        "calib: need 2 < k_min (%g) < k_start (%g) < k_max (%g)",
+		                        o->k_min, o->k_start, o->k_max);
+	if (!isfinite(o->k_step) || !(o->k_step > 0.0) || !isfinite(o->dz_step_mm))
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		                        "calib: k_step must be > 0 and dz_step_mm finite");
+	if (!isfinite(o->nm_ftol_rel) || o->nm_ftol_rel < 0.0 || !isfinite(o->nm_xtol_rel) ||
+	    o->nm_xtol_rel < 0.0)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: NM tolerances must be >= 0");
+	if (o->nm_maxeval < 10 || o->nm_maxeval > 10000000)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: nm_maxeval = %d: need 10 .. 1e7",
+		                        o->nm_maxeval);
+	return CATACAL_OK;
+}
+
+const char *catacal_calib_stage_name(int stage)
+{
+	switch (stage) {
+	case CATACAL_CALIB_STAGE_INPUT: return "input";
+	case CATACAL_CALIB_STAGE_CENTRE: return "centre";
+	case CATACAL_CALIB_STAGE_PSI: return "psi";
+	case CATACAL_CALIB_STAGE_NM: return "nm";
+	case CATACAL_CALIB_STAGE_LM: return "lm";
+	case CATACAL_CALIB_STAGE_DONE: return "done";
+	default: return "unknown";
+	}
+}
+
+const char *catacal_calib_nlopt_string(int result)
+{
+	switch (result) {
+	case NLOPT_FAILURE: return "NLOPT_FAILURE";
+	case NLOPT_INVALID_ARGS: return "NLOPT_INVALID_ARGS";
+	case NLOPT_OUT_OF_MEMORY: return "NLOPT_OUT_OF_MEMORY";
+	case NLOPT_ROUNDOFF_LIMITED: return "NLOPT_ROUNDOFF_LIMITED";
+	case NLOPT_FORCED_STOP: return "NLOPT_FORCED_STOP";
+	case NLOPT_SUCCESS: return "NLOPT_SUCCESS";
+	case NLOPT_STOPVAL_REACHED: return "NLOPT_STOPVAL_REACHED";
+	case NLOPT_FTOL_REACHED: return "NLOPT_FTOL_REACHED";
+	case NLOPT_XTOL_REACHED: return "NLOPT_XTOL_REACHED";
+	case NLOPT_MAXEVAL_REACHED: return "NLOPT_MAXEVAL_REACHED";
+	case NLOPT_MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
+	default: return "unknown";
+	}
+}
+
+static double now_s(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+struct nm_data {
+	const struct catacal_point *pts;
+	int n;
+	const struct catacal_model *m;
+	int evals;
+};
+
+static double nm_cost(unsigned dim, const double *x, double *grad, void *data)
+{
+	struct nm_data *d = data;
+
+	(void)dim;
+	(void)grad; /* derivative-free: NLopt never asks */
+	d->evals++;
+	return catacal_solve_dzk_cost(d->pts, d->n, d->m, x[0], x[1], NULL);
+}
+
+int catacal_calib_nelder_mead(const struct catacal_point *pts, int n,
+                              const struct catacal_calib_options *o, struct catacal_model *m,
+                              struct catacal_calib_report *r, struct catacal_diag *diag)
+{
+	struct nm_data d;
+	struct catacal_model mm;
+	double zmin = HUGE_VAL, zmax = -HUGE_VAL, rmax = 0.0, size, x[2], lb[2], ub[2], step[2];
+	double f = 0.0, alpha = 0.0, xtol_abs[2];
+	nlopt_opt opt;
+	nlopt_result res;
+	int rc, nc, i;
+
+	catacal_diag_clear(diag);
+	rc = catacal_calib_options_check(o, diag);
+	if (rc)
+		return rc;
+	rc = catacal_solve_check_points(pts, n, NULL, &nc);
+	if (rc)
+		return catacal_diag_set(diag, rc, "nm: %s", catacal_strerror(rc));
+	if (nc < 3)
+		return catacal_diag_set(diag, CATACAL_E_SOLVE_FEW_CIRCLES,
+		                        "nm: points at only %d height(s): k, alpha and dz need 3", nc);
+	if (!m)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "nm: no model");
+	for (i = 0; i < n; i++) {
+		double rh = hypot(pts[i].pw[0], pts[i].pw[1]);
+
+		zmin = fmin(zmin, pts[i].pw[2]);
+		zmax = fmax(zmax, pts[i].pw[2]);
+		rmax = fmax(rmax, rh);
+	}
+	size = (zmax - zmin) + rmax;
+	if (!(size > 0.0))
+		return catacal_diag_set(diag, CATACAL_E_SOLVE_DEGENERATE, "nm: the points have no extent");
+
+	mm = *m;
+	/* dz at the top point: every point on or below the horizon, visible for any k > 2 */
+	x[0] = zmax;
+	x[1] = o->k_start;
+	lb[0] = zmin - 4.0 * size;
+	ub[0] = zmax + 4.0 * size;
+	lb[1] = o->k_min;
+	ub[1] = o->k_max;
+	step[0] = o->dz_step_mm > 0.0 ? o->dz_step_mm : 0.1 * size;
+	step[1] = o->k_step;
+	/* absolute floors so that dz near 0 mm still converges */
+	xtol_abs[0] = 1e-12 * size;
+	xtol_abs[1] = 1e-12;
+	if (r) {
+		r->nm_start[0] = x[0];
+		r->nm_start[1] = x[1];
+		r->nm_step[0] = step[0];
+		r->nm_step[1] = step[1];
+		memcpy(r->nm_lower, lb, sizeof lb);
+		memcpy(r->nm_upper, ub, sizeof ub);
+	}
+
+	d.pts = pts;
+	d.n = n;
+	d.m = &mm;
+	d.evals = 0;
+	opt = nlopt_create(NLOPT_LN_NELDERMEAD, 2);
+	if (!opt)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "nm: nlopt_create failed");
+	if (nlopt_set_min_objective(opt, nm_cost, &d) < 0 || nlopt_set_lower_bounds(opt, lb) < 0 ||
+	    nlopt_set_upper_bounds(opt, ub) < 0 || nlopt_set_initial_step(opt, step) < 0 ||
+	    nlopt_set_ftol_rel(opt, o->nm_ftol_rel) < 0 ||
+	    nlopt_set_xtol_rel(opt, o->nm_xtol_rel) < 0 || nlopt_set_xtol_abs(opt, xtol_abs) < 0 ||
+	    nlopt_set_maxeval(opt, o->nm_maxeval) < 0) {
+		nlopt_destroy(opt);
+		return catacal_diag_set(diag, CATACAL_E_SOLVE_NLOPT, "nm: NLopt refused the settings");
+	}
+	res = nlopt_optimize(opt, x, &f);
+	nlopt_destroy(opt);
+	if (r) {
+		r->nm_result = (int)res;
+		r->nm_evaluations = d.evals;
+		r->nm_cost = f;
+	}
+	if (res < 0)
+		return catacal_diag_set(diag, CATACAL_E_SOLVE_NLOPT,
+		                        "nm: Nelder-Mead failed (%s) after %d evaluations",
+		                        catacal_calib_nlopt_string((int)res), d.evals);
+	f = catacal_solve_dzk_cost(pts, n, &mm, x[0], x[1], &alpha);
+	if (r)
+		r->nm_cost = f;
+	if (!(f < CATACAL_SOLVE_PENALTY) || !(alpha > 0.0))
+		return catacal_diag_set(diag, CATACAL_E_SOLVE_INVISIBLE,
+		                        "nm: no (dz, k) within dz [%g, %g] mm, k [%g, %g] keeps every "
+		                        "point visible (is psi off by pi, or the image mirrored?)",
+		                        lb[0], ub[0], lb[1], ub[1]);
+	m->dz = x[0];
+	m->k = x[1];
+	m->alpha = alpha;
+	return CATACAL_OK;
+}
+
+static double rms_error(const struct catacal_point *pts, int n, const struct catacal_model *m)
+{
+	double s = 0.0, px[2];
+	int i;
+
+	for (i = 0; i < n; i++) {
+		if (catacal_model_project(m, pts[i].pw, px))
+			return HUGE_VAL;
+		s += (pts[i].px[0] - px[0]) * (pts[i].px[0] - px[0]) +
+		     (pts[i].px[1] - px[1]) * (pts[i].px[1] - px[1]);
+	}
+	return sqrt(s / n);
+}
+
+/* What to tell the user when a stage fails with a code. */
+static const char *advice(int stage, int rc)
+{
+	switch (rc) {
+	case CATACAL_E_SOLVE_FEW_POINTS:
+		return "more of the pattern must be seen: check focus, lighting and --pattern";
+	case CATACAL_E_SOLVE_FEW_LINES:
+		return "at least 3 vertical lines must be detected: check the pattern and the image";
+	case CATACAL_E_SOLVE_FEW_CIRCLES:
+		return "at least 3 circles must be detected: check the pattern's horizontal lines";
+	case CATACAL_E_SOLVE_INVISIBLE:
+		return "check that the points are matched to the right lines and circles, the "
+		       "image is not mirrored and --pattern is the printed one";
+	case CATACAL_E_SOLVE_SINGULAR:
+		return "the points do not determine all 8 parameters: use more lines and circles";
+	default: break;
+	}
+	if (stage == CATACAL_CALIB_STAGE_CENTRE)
+		return "the radial lines do not meet: give the centre (--centre) or check detection";
+	if (stage == CATACAL_CALIB_STAGE_PSI)
+		return "check the centre and that line numbers increase with the image azimuth";
+	return "check the correspondences";
+}
+
+int catacal_calib_solve(const struct catacal_point *pts, int n,
+                        const struct catacal_calib_options *o, struct catacal_model *m,
+                        struct catacal_calib_report *r, struct catacal_diag *diag)
+{
+	struct catacal_calib_report rep;
+	struct catacal_model mm;
+	double t0, t, centre[2];
+	void *ws = NULL;
+	int rc, stage;
+
+	catacal_diag_clear(diag);
+	memset(&rep, 0, sizeof rep);
+	t0 = now_s();
+
+	/* Stage 1: input */
+	stage = CATACAL_CALIB_STAGE_INPUT;
+	t = t0;
+	rc = catacal_calib_options_check(o, diag);
+	if (rc)
+		goto fail_msg;
+	if (!m) {
+		rc = catacal_diag_set(diag, CATACAL_E_INVAL, "input: no model");
+		goto fail_msg;
+	}
+	mm = *m;
+	if (!isfinite(mm.aspect) || !(mm.aspect > 0.0)) {
+		rc = CATACAL_E_MODEL_ASPECT;
+		goto fail;
+	}
+	rep.points = n;
+	rc = catacal_solve_check_points(pts, n, &rep.lines, &rep.circles);
+	if (rc)
+		goto fail;
+	if (rep.circles < 3) {
+		rc = CATACAL_E_SOLVE_FEW_CIRCLES;
+		goto fail;
+	}
+	rep.time_s[stage] = now_s() - t;
+
+	/* Stage 2: centre */
+	stage = CATACAL_CALIB_STAGE_CENTRE;
+	t = now_s();
+	if (o->centre == CATACAL_CALIB_CENTRE_POINTS) {
+		rc = catacal_solve_centre(pts, n, centre);
+		if (rc)
+			goto fail;
+		mm.u0 = centre[0];
+		mm.v0 = centre[1];
+	} else if (!isfinite(mm.u0) || !isfinite(mm.v0)) {
+		rc = CATACAL_E_MODEL_NONFINITE;
+		goto fail;
+	}
+	rep.centre[0] = mm.u0;
+	rep.centre[1] = mm.v0;
+	rep.time_s[stage] = now_s() - t;
+
+	/* Stage 3: psi, dx, dy */
+	stage = CATACAL_CALIB_STAGE_PSI;
+	t = now_s();
+	if (o->psi_method == CATACAL_CALIB_PSI_TRIPLETS) {
+		size_t bytes = catacal_solve_workspace_bytes(&o->solve);
+
+		ws = malloc(bytes);
+		if (!ws) {
+			rc = CATACAL_E_NOMEM;
+			goto fail;
+		}
+		rc = catacal_solve_psi_delta_triplets(pts, n, &mm, &o->solve, ws, bytes, &rep.psi);
+		free(ws);
+	} else {
+		rc = catacal_solve_psi_delta(pts, n, &mm, &rep.psi);
+	}
+	if (rc)
+		goto fail;
+	rep.time_s[stage] = now_s() - t;
+
+	/* Stage 4: (dz, k) by Nelder-Mead, alpha in closed form */
+	stage = CATACAL_CALIB_STAGE_NM;
+	t = now_s();
+	rc = catacal_calib_nelder_mead(pts, n, o, &mm, &rep, diag);
+	if (rc) {
+		rep.time_s[stage] = now_s() - t;
+		goto fail_msg;
+	}
+	rep.paper = mm;
+	rep.paper_rms_px = rms_error(pts, n, &mm);
+	rep.time_s[stage] = now_s() - t;
+
+	/* Stage 5: joint refinement */
+	stage = CATACAL_CALIB_STAGE_LM;
+	t = now_s();
+	if (o->refine) {
+		rc = catacal_solve_refine(pts, n, &mm, &o->solve, &rep.lm);
+		if (rc)
+			goto fail;
+		rep.refined = 1;
+	}
+	rep.time_s[stage] = now_s() - t;
+
+	rep.stage = CATACAL_CALIB_STAGE_DONE;
+	rep.time_s[0] = now_s() - t0;
+	*m = mm;
+	if (r)
+		*r = rep;
+	return CATACAL_OK;
+
+fail:
+	catacal_diag_set(diag, rc, "%s stage: %s; %s", catacal_calib_stage_name(stage),
+	                 catacal_strerror(rc), advice(stage, rc));
+fail_msg:
+	rep.stage = stage;
+	rep.time_s[0] = now_s() - t0;
+	if (r)
+		*r = rep;
+	return rc;
+}
+
+/* ---- correspondence files ---------------------------------------------------------------- */
+
+int catacal_points_read(const char *path, struct catacal_point **pts, int *n,
+                        struct catacal_diag *diag)
+{
+	struct catacal_kv kv;
+	struct catacal_point *out = NULL;
+	char *text = NULL;
+	size_t len;
+	int rc, count = 0, cap = 0, truth = -1;
+
+	catacal_diag_clear(diag);
+	if (!path || !pts || !n)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "points: no file name or output");
+	*pts = NULL;
+	*n = 0;
+	rc = catacal_file_read_all(path, 64u << 20, &text, &len, diag);
+	if (rc)
+		return rc;
+	if (strlen(text) != len) {
+		rc = catacal_diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte", path);
+		goto out;
+	}
+	catacal_kv_begin(&kv, text, path);
+	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
+		struct catacal_point p;
+		int visible = 1, got, consumed = 0;
+
+		if (truth < 0) {
+			int v;
+
+			if (strcmp(kv.key, "catacal_points") == 0)
+				truth = 0;
+			else if (strcmp(kv.key, "catacal_truth") == 0)
+				truth = 1;
+			else {
+				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+				                      "%s:%d: the first key must be 'catacal_points = %d' "
+				                      "(or a renderer truth file's 'catacal_truth')",
+				                      path, kv.lineno, CATACAL_POINTS_FILE_VERSION);
+				goto out;
+			}
+			rc = catacal_kv_int(&kv, 1, 1000000, &v, diag);
+			if (rc)
+				goto out;
+			if (truth == 0 && v > CATACAL_POINTS_FILE_VERSION) {
+				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+				                      "%s:%d: points format version %d is newer than this "
+				                      "library's %d",
+				                      path, kv.lineno, v, CATACAL_POINTS_FILE_VERSION);
+				goto out;
+			}
+			continue;
+		}
+		if (strcmp(kv.key, "point") != 0) {
+			if (truth)
+				continue; /* the truth file's model and pattern keys */
+			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
+			                      kv.lineno, kv.key);
+			goto out;
+		}
+		if (truth)
+			got = sscanf(kv.value, "%d %d %lf %lf %lf %lf %lf %d %n", &p.line, &p.circle,
+			             &p.pw[0], &p.pw[1], &p.pw[2], &p.px[0], &p.px[1], &visible,
+			             &consumed);
+		else
+			got = sscanf(kv.value, "%d %d %lf %lf %lf %lf %lf %n", &p.line, &p.circle, &p.pw[0],
+			             &p.pw[1], &p.pw[2], &p.px[0], &p.px[1], &consumed);
+		if (got != (truth ? 8 : 7) || kv.value[consumed] != '\0') {
+			rc = catacal_diag_set(diag, CATACAL_E_PARSE,
+			                      "%s:%d: expected 'point = line circle X_w Y_w Z_w u v%s'",
+			                      path, kv.lineno, truth ? " visible" : "");
+			goto out;
+		}
+		if (!isfinite(p.pw[0]) || !isfinite(p.pw[1]) || !isfinite(p.pw[2]) ||
+		    !isfinite(p.px[0]) || !isfinite(p.px[1])) {
+			rc = catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: a coordinate is not finite",
+			                      path, kv.lineno);
+			goto out;
+		}
+		if (p.line < 0 || p.line >= CATACAL_PATTERN_MAX_VLINES || p.circle < 0 ||
+		    p.circle >= CATACAL_PATTERN_MAX_HLINES) {
+			rc = catacal_diag_set(diag, CATACAL_E_RANGE,
+			                      "%s:%d: line %d / circle %d out of range (0..%d / 0..%d)",
+			                      path, kv.lineno, p.line, p.circle,
+			                      CATACAL_PATTERN_MAX_VLINES - 1, CATACAL_PATTERN_MAX_HLINES - 1);
+			goto out;
+		}
+		if (!visible)
+			continue;
+		if (count == CATACAL_POINTS_FILE_MAX) {
+			rc = catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: more than %d points", path,
+			                      kv.lineno, CATACAL_POINTS_FILE_MAX);
+			goto out;
+		}
+		if (count == cap) {
+			int ncap = cap ? 2 * cap : 128;
+			struct catacal_point *np = realloc(out, (size_t)ncap * sizeof *np);
+
+			if (!np) {
+				rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+				goto out;
+			}
+			out = np;
+			cap = ncap;
+		}
+		out[count++] = p;
+	}
+	if (rc < 0)
+		goto out;
+	if (truth < 0) {
+		rc = catacal_diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_points = %d' line", path,
+		                      CATACAL_POINTS_FILE_VERSION);
+		goto out;
+	}
+	*pts = out;
+	*n = count;
+	out = NULL;
+	rc = CATACAL_OK;
+out:
+	free(out);
+	free(text);
+	return rc;
+}
+
+int catacal_points_write(const char *path, const struct catacal_point *pts, int n,
+                         struct catacal_diag *diag)
+{
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f;
+	int i, rc;
+
+	catacal_diag_clear(diag);
+	if (!path || (!pts && n > 0) || n < 0)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "points: bad arguments");
+	f = open_memstream(&buf, &len);
+	if (!f)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	fprintf(f, "catacal_points = %d\n# point = line circle X_w Y_w Z_w (mm) u v (px)\n",
+	        CATACAL_POINTS_FILE_VERSION);
+	for (i = 0; i < n; i++)
+		fprintf(f, "point = %d %d %.17g %.17g %.17g %.17g %.17g\n", pts[i].line, pts[i].circle,
+		        pts[i].pw[0], pts[i].pw[1], pts[i].pw[2], pts[i].px[0], pts[i].px[1]);
+	if (fclose(f) != 0 || !buf) {
+		free(buf);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	}
+	rc = catacal_file_write_atomic(path, buf, len, diag);
+	free(buf);
+	return rc;
+}
