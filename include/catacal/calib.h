@@ -158,19 +158,25 @@ CATACAL_API const char *catacal_calib_nlopt_string(int result);
  *     point = 0 0 27.5 0 0 240.1 118.0
  *     ...
  *
- * `#` starts a comment. Also accepted: a truth file of the renderer (catacal/render.h;
- * `point = j i X Y Z u v visible` lines), of which only the visible points are kept, and
- * its other keys are ignored.
+ * `#` starts a comment; optional `image_width = W` and `image_height = H` keys give the
+ * size of the image the pixels belong to. Also accepted: a truth file of the renderer
+ * (catacal/render.h; `point = j i X Y Z u v visible` lines), of which only the visible
+ * points are kept; of its other keys only image_width and image_height are used.
  * @param[out] pts  malloc'd array (free() it), @param[out] n its length.
+ * @param[out] width, height  the image size if the file gives it, else 0 (either may be
+ *             NULL).
  * @return CATACAL_OK, CATACAL_E_NOENT, CATACAL_E_IO, CATACAL_E_VERSION, CATACAL_E_PARSE,
  *         CATACAL_E_KEY, CATACAL_E_RANGE or CATACAL_E_NOMEM, with file and line in @p diag.
  */
 CATACAL_API int catacal_points_read(const char *path, struct catacal_point **pts, int *n,
-                                    struct catacal_diag *diag);
+                                    int *width, int *height, struct catacal_diag *diag);
 
-/** Write a correspondence file atomically (17 significant digits). */
+/**
+ * Write a correspondence file atomically (17 significant digits); @p width and @p height
+ * are written when both are > 0.
+ */
 CATACAL_API int catacal_points_write(const char *path, const struct catacal_point *pts, int n,
-                                     struct catacal_diag *diag);
+                                     int width, int height, struct catacal_diag *diag);
 
 #ifdef __cplusplus
 }

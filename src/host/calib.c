@@ -19,6 +19,7 @@
 
 #include "catacal/calib.h"
 #include "catacal/file.h"
+#include "catacal/image.h"
 #include "host.h"
 
 void catacal_calib_options_default(struct catacal_calib_options *o)
@@ -378,14 +379,14 @@ fail_msg:
 
 /* ---- correspondence files ---------------------------------------------------------------- */
 
-int catacal_points_read(const char *path, struct catacal_point **pts, int *n,
-                        struct catacal_diag *diag)
+int catacal_points_read(const char *path, struct catacal_point **pts, int *n, int *width,
+                        int *height, struct catacal_diag *diag)
 {
 	struct catacal_kv kv;
 	struct catacal_point *out = NULL;
 	char *text = NULL;
 	size_t len;
-	int rc, count = 0, cap = 0, truth = -1;
+	int rc, count = 0, cap = 0, truth = -1, size[2] = {0, 0}, size_line[2] = {0, 0};
 
 	catacal_diag_clear(diag);
 	if (!path || !pts || !n)
@@ -428,6 +429,21 @@ int catacal_points_read(const char *path, struct catacal_point **pts, int *n,
 				                      path, kv.lineno, v, CATACAL_POINTS_FILE_VERSION);
 				goto out;
 			}
+			continue;
+		}
+		if (strcmp(kv.key, "image_width") == 0 || strcmp(kv.key, "image_height") == 0) {
+			int k = kv.key[6] == 'h';
+
+			if (size_line[k]) {
+				rc = catacal_diag_set(diag, CATACAL_E_KEY,
+				                      "%s:%d: '%s' given twice (first on line %d)", path,
+				                      kv.lineno, kv.key, size_line[k]);
+				goto out;
+			}
+			size_line[k] = kv.lineno;
+			rc = catacal_kv_int(&kv, 1, CATACAL_IMAGE_MAX_DIM, &size[k], diag);
+			if (rc)
+				goto out;
 			continue;
 		}
 		if (strcmp(kv.key, "point") != 0) {
@@ -491,8 +507,17 @@ int catacal_points_read(const char *path, struct catacal_point **pts, int *n,
 		                      CATACAL_POINTS_FILE_VERSION);
 		goto out;
 	}
+	if ((size[0] > 0) != (size[1] > 0)) {
+		rc = catacal_diag_set(diag, CATACAL_E_KEY,
+		                      "%s: image_width and image_height must be given together", path);
+		goto out;
+	}
 	*pts = out;
 	*n = count;
+	if (width)
+		*width = size[0];
+	if (height)
+		*height = size[1];
 	out = NULL;
 	rc = CATACAL_OK;
 out:
@@ -501,8 +526,8 @@ out:
 	return rc;
 }
 
-int catacal_points_write(const char *path, const struct catacal_point *pts, int n,
-                         struct catacal_diag *diag)
+int catacal_points_write(const char *path, const struct catacal_point *pts, int n, int width,
+                         int height, struct catacal_diag *diag)
 {
 	char *buf = NULL;
 	size_t len = 0;
@@ -517,6 +542,8 @@ int catacal_points_write(const char *path, const struct catacal_point *pts, int 
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	fprintf(f, "catacal_points = %d\n# point = line circle X_w Y_w Z_w (mm) u v (px)\n",
 	        CATACAL_POINTS_FILE_VERSION);
+	if (width > 0 && height > 0)
+		fprintf(f, "image_width = %d\nimage_height = %d\n", width, height);
 	for (i = 0; i < n; i++)
 		fprintf(f, "point = %d %d %.17g %.17g %.17g %.17g %.17g\n", pts[i].line, pts[i].circle,
 		        pts[i].pw[0], pts[i].pw[1], pts[i].pw[2], pts[i].px[0], pts[i].px[1]);

@@ -1,0 +1,72 @@
+/**
+ * @file catacal/export.h
+ * @brief Calibrations for other software (host): OpenCV cv::omnidir and Kalibr "omni".
+ *
+ * Both use the unified (Geyer / Mei) sphere model, which is exactly equivalent to
+ * catacal's hyperbolic model (DESIGN.md 3): xi = sqrt(k (k - 2)) / (k - 1),
+ * gamma = alpha / (k - 1), no distortion. Mei's sphere z axis points from the mirror focus
+ * towards the camera (z_mei = -Z); with the proper rotation diag(1, -1, -1) from R_c to
+ * Mei's frame the focal lengths are fx = +gamma and fy = -aspect * gamma. A calibration
+ * with two positive focal lengths would describe our frame reflected (a catadioptric
+ * image is a mirror image); catacal writes the exact, proper form:
+ *
+ *     K = [gamma, 0, u0; 0, -aspect gamma, v0; 0, 0, 1],  D = (0, 0, 0, 0),  xi
+ *     pattern pose: P_mei = R P_w + t,  R = diag(1, -1, -1) Rz(-psi),  t = -R Delta
+ *
+ * so that cv::omnidir::projectPoints(pattern points, rvec, tvec, K, xi, D) gives
+ * catacal's projections (a Check test does it with Python's cv2 to 1e-6 px). R is a
+ * rotation by pi about the horizontal axis at azimuth psi / 2, whose Rodrigues vector is
+ * rvec = pi (cos(psi / 2), sin(psi / 2), 0). Translations are in mm.
+ */
+#ifndef CATACAL_EXPORT_H
+#define CATACAL_EXPORT_H
+
+#include "model.h"
+#include "params.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** The unified-model view of a calibration (see the file comment). */
+struct catacal_unified {
+	double xi;       /**< mirror parameter, (0, 1) */
+	double gamma;    /**< generalised focal length alpha / (k - 1), px */
+	double k[9];     /**< camera matrix, row-major: fx = gamma, fy = -aspect gamma */
+	double r[9];     /**< rotation R_w -> Mei's frame, row-major */
+	double rvec[3];  /**< its Rodrigues vector, rad */
+	double tvec[3];  /**< translation, mm */
+};
+
+/**
+ * Compute the unified-model view of @p m.
+ * @return CATACAL_OK or a model code.
+ */
+CATACAL_API int catacal_export_unified(const struct catacal_model *m, struct catacal_unified *u);
+
+/**
+ * Write an OpenCV FileStorage YAML (`%YAML:1.0`) for cv::omnidir, atomically:
+ * image_width, image_height, camera_matrix (3x3), distortion_coefficients (1x4, zeros),
+ * xi (1x1, as cv::omnidir::calibrate() returns it), and the pattern pose rvec, tvec
+ * (3x1, rad and mm), all as `!!opencv-matrix` of doubles with 17 significant digits.
+ * @return CATACAL_OK, a params code, CATACAL_E_NOMEM or CATACAL_E_IO.
+ */
+CATACAL_API int catacal_export_opencv(const char *path, const struct catacal_params *p,
+                                      struct catacal_diag *diag);
+
+/**
+ * Write a Kalibr camchain YAML with one camera `cam0`, atomically: camera_model: omni,
+ * intrinsics [xi, fu, fv, pu, pv] (fv = -aspect gamma, see the file comment),
+ * distortion_model: radtan with zero coefficients, resolution [width, height], and
+ * rostopic (@p rostopic, or "/cam0/image_raw" if NULL).
+ * @return CATACAL_OK, CATACAL_E_INVAL (a rostopic with characters YAML would need to
+ *         quote), a params code, CATACAL_E_NOMEM or CATACAL_E_IO.
+ */
+CATACAL_API int catacal_export_kalibr(const char *path, const struct catacal_params *p,
+                                      const char *rostopic, struct catacal_diag *diag);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CATACAL_EXPORT_H */

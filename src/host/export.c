@@ -1,0 +1,158 @@
+/*
+ * Exporters to the unified (Mei) model: OpenCV FileStorage YAML and Kalibr camchain YAML
+ * (DESIGN.md 3 for the equivalence and the sign convention).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal/export.h"
+#include "catacal/file.h"
+#include "host.h"
+
+#define PI 3.14159265358979323846
+
+int catacal_export_unified(const struct catacal_model *m, struct catacal_unified *u)
+{
+	double c, s;
+	int rc = catacal_model_check(m);
+
+	if (rc)
+		return rc;
+	if (!u)
+		return CATACAL_E_INVAL;
+	memset(u, 0, sizeof *u);
+	catacal_model_to_unified(m, &u->xi, &u->gamma);
+	u->k[0] = u->gamma;
+	u->k[2] = m->u0;
+	u->k[4] = -m->aspect * u->gamma;
+	u->k[5] = m->v0;
+	u->k[8] = 1.0;
+	/* R = diag(1, -1, -1) Rz(-psi) */
+	c = cos(m->psi);
+	s = sin(m->psi);
+	u->r[0] = c;
+	u->r[1] = s;
+	u->r[3] = s;
+	u->r[4] = -c;
+	u->r[8] = -1.0;
+	u->rvec[0] = PI * cos(0.5 * m->psi);
+	u->rvec[1] = PI * sin(0.5 * m->psi);
+	u->tvec[0] = -(u->r[0] * m->dx + u->r[1] * m->dy);
+	u->tvec[1] = -(u->r[3] * m->dx + u->r[4] * m->dy);
+	u->tvec[2] = m->dz;
+	return CATACAL_OK;
+}
+
+static void opencv_matrix(FILE *f, const char *name, const double *v, int rows, int cols)
+{
+	int i;
+
+	fprintf(f, "%s: !!opencv-matrix\n   rows: %d\n   cols: %d\n   dt: d\n   data: [ ", name, rows,
+	        cols);
+	for (i = 0; i < rows * cols; i++)
+		fprintf(f, "%s%.17g", i ? ", " : "", v[i] == 0.0 ? 0.0 : v[i]);
+	fprintf(f, " ]\n");
+}
+
+static int finish(FILE *f, char *buf, size_t len, const char *path, struct catacal_diag *diag)
+{
+	int rc;
+
+	if (fclose(f) != 0 || !buf) {
+		free(buf);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	}
+	(void)len;
+	rc = catacal_file_write_atomic(path, buf, strlen(buf), diag);
+	free(buf);
+	return rc;
+}
+
+static int prepare(const char *path, const struct catacal_params *p, struct catacal_unified *u,
+                   struct catacal_diag *diag)
+{
+	int rc;
+
+	catacal_diag_clear(diag);
+	if (!path)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "export: no file name");
+	rc = catacal_params_check(p);
+	if (rc)
+		return catacal_diag_set(diag, rc, "%s: refusing to export invalid parameters: %s", path,
+		                        catacal_strerror(rc));
+	return catacal_export_unified(&p->model, u);
+}
+
+int catacal_export_opencv(const char *path, const struct catacal_params *p,
+                          struct catacal_diag *diag)
+{
+	static const double zeros[4] = {0.0, 0.0, 0.0, 0.0};
+	struct catacal_unified u;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f;
+	int rc = prepare(path, p, &u, diag);
+
+	if (rc)
+		return rc;
+	f = open_memstream(&buf, &len);
+	if (!f)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	fprintf(f, "%%YAML:1.0\n---\n");
+	fprintf(f, "# catacal %s calibration for cv::omnidir (Mei's unified model, exact).\n"
+	           "# Mei's z axis points from the mirror focus towards the camera: the proper\n"
+	           "# rotation diag(1,-1,-1) from catacal's mirror frame makes fy = -gamma.\n"
+	           "# rvec, tvec: pose of the pattern (mm) for cv::omnidir::projectPoints.\n"
+	           "# catacal: u0 %.17g v0 %.17g k %.17g alpha %.17g aspect %.17g\n",
+	        CATACAL_VERSION_STRING, p->model.u0, p->model.v0, p->model.k, p->model.alpha,
+	        p->model.aspect);
+	fprintf(f, "image_width: %d\nimage_height: %d\n", p->width, p->height);
+	opencv_matrix(f, "camera_matrix", u.k, 3, 3);
+	opencv_matrix(f, "distortion_coefficients", zeros, 1, 4);
+	opencv_matrix(f, "xi", &u.xi, 1, 1);
+	opencv_matrix(f, "rvec", u.rvec, 3, 1);
+	opencv_matrix(f, "tvec", u.tvec, 3, 1);
+	return finish(f, buf, len, path, diag);
+}
+
+int catacal_export_kalibr(const char *path, const struct catacal_params *p, const char *rostopic,
+                          struct catacal_diag *diag)
+{
+	struct catacal_unified u;
+	char *buf = NULL;
+	size_t len = 0, i;
+	FILE *f;
+	int rc = prepare(path, p, &u, diag);
+
+	if (rc)
+		return rc;
+	if (!rostopic)
+		rostopic = "/cam0/image_raw";
+	if (!*rostopic)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: empty rostopic", path);
+	for (i = 0; rostopic[i]; i++) {
+		char ch = rostopic[i];
+
+		if (!((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+		      ch == '/' || ch == '_' || ch == '-' || ch == '.'))
+			return catacal_diag_set(diag, CATACAL_E_INVAL,
+			                        "%s: rostopic '%.60s' may only hold letters, digits and "
+			                        "/_-.",
+			                        path, rostopic);
+	}
+	f = open_memstream(&buf, &len);
+	if (!f)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	fprintf(f, "# catacal %s calibration as a Kalibr camchain (omni = Mei's unified model).\n"
+	           "# fv = -gamma: Mei's z axis points from the mirror focus to the camera, the\n"
+	           "# proper rotation diag(1,-1,-1) from catacal's mirror frame flips v.\n",
+	        CATACAL_VERSION_STRING);
+	fprintf(f, "cam0:\n  camera_model: omni\n");
+	fprintf(f, "  intrinsics: [%.17g, %.17g, %.17g, %.17g, %.17g]\n", u.xi, u.k[0], u.k[4],
+	        u.k[2], u.k[5]);
+	fprintf(f, "  distortion_model: radtan\n  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]\n");
+	fprintf(f, "  resolution: [%d, %d]\n  rostopic: %s\n", p->width, p->height, rostopic);
+	return finish(f, buf, len, path, diag);
+}

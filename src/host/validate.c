@@ -1,0 +1,322 @@
+/*
+ * Validation statistics (paper section 5): residuals, cross-validation, jackknife.
+ *
+ * The jackknife follows Lecoutre and Tassi (1987), the paper's reference: leave-one-out
+ * estimates T^i, their mean Tbar, the bias estimate (n - 1)(Tbar - T_n), the jackknife
+ * estimate J = n T_n - (n - 1) Tbar and the covariance (n - 1)/n sum (T^i - Tbar)(T^i -
+ * Tbar)^T. The paper's "chi-square test of the bias" is read as the Mahalanobis norm
+ * bias^T V^-1 bias against chi-square(8); the paper gives the value (0.0043) but not the
+ * statistic's definition, so this is our reading.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../core/linalg.h"
+#include "catacal/rng.h"
+#include "catacal/validate.h"
+#include "host.h"
+
+#define NP CATACAL_NPARAMS
+#define PI 3.14159265358979323846
+
+int catacal_validate_residuals(const struct catacal_model *m, const struct catacal_point *pts,
+                               int n, double *errors, struct catacal_residuals *out)
+{
+	double sum = 0.0, sum2 = 0.0, mx = 0.0;
+	int i, rc, worst = 0;
+
+	if (!pts || n < 1 || !out)
+		return CATACAL_E_INVAL;
+	rc = catacal_model_check(m);
+	if (rc)
+		return rc;
+	for (i = 0; i < n; i++) {
+		double px[2], e;
+
+		if (catacal_model_project(m, pts[i].pw, px))
+			return CATACAL_E_SOLVE_INVISIBLE;
+		e = hypot(px[0] - pts[i].px[0], px[1] - pts[i].px[1]);
+		if (errors)
+			errors[i] = e;
+		sum += e;
+		sum2 += e * e;
+		if (e > mx) {
+			mx = e;
+			worst = i;
+		}
+	}
+	out->points = n;
+	out->mean_px = sum / n;
+	out->rms_px = sqrt(sum2 / n);
+	out->max_px = mx;
+	out->worst = worst;
+	return CATACAL_OK;
+}
+
+void catacal_crossval_options_default(struct catacal_crossval_options *o)
+{
+	o->fit_points = 15;
+	o->repetitions = 100;
+	o->seed = 1;
+	o->max_redraws = 1000;
+}
+
+/* Can the chain fit this subset at all: 3 lines, 3 heights, and (for the centre from the
+ * points) 2 lines with 2 points each? */
+static int fittable(const struct catacal_point *pts, int n, int centre_from_points)
+{
+	int count[CATACAL_PATTERN_MAX_VLINES], lines, circles, i, two = 0;
+
+	if (catacal_solve_check_points(pts, n, &lines, &circles) || circles < 3)
+		return 0;
+	if (!centre_from_points)
+		return 1;
+	memset(count, 0, sizeof count);
+	for (i = 0; i < n; i++)
+		if (++count[pts[i].line] == 2)
+			two++;
+	return two >= 2;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+int catacal_validate_crossval(const struct catacal_point *pts, int n,
+                              const struct catacal_calib_options *co,
+                              const struct catacal_model *start,
+                              const struct catacal_crossval_options *o,
+                              struct catacal_crossval *out, struct catacal_diag *diag)
+{
+	struct catacal_rng rng;
+	struct catacal_point *fit = NULL, *test = NULL;
+	struct catacal_crossval res;
+	double *means = NULL;
+	int *idx = NULL, rep, i, rc = CATACAL_OK, nfit, ntest;
+
+	catacal_diag_clear(diag);
+	if (!pts || !co || !start || !o || !out)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "crossval: missing argument");
+	rc = catacal_calib_options_check(co, diag);
+	if (rc)
+		return rc;
+	if (o->fit_points < CATACAL_SOLVE_MIN_POINTS || o->fit_points >= n)
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		                        "crossval: fit_points = %d: need %d .. %d (n - 1)", o->fit_points,
+		                        CATACAL_SOLVE_MIN_POINTS, n - 1);
+	if (o->repetitions < 1 || o->repetitions > 100000 || o->max_redraws < 0)
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		                        "crossval: repetitions must be 1 .. 100000, max_redraws >= 0");
+	nfit = o->fit_points;
+	ntest = n - nfit;
+	idx = malloc((size_t)n * sizeof *idx);
+	fit = malloc((size_t)nfit * sizeof *fit);
+	test = malloc((size_t)ntest * sizeof *test);
+	means = malloc((size_t)o->repetitions * sizeof *means);
+	if (!idx || !fit || !test || !means) {
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "crossval: out of memory");
+		goto out;
+	}
+	memset(&res, 0, sizeof res);
+	res.fit_points = nfit;
+	res.test_points = ntest;
+	catacal_rng_seed(&rng, o->seed);
+	for (rep = 0; rep < o->repetitions; rep++) {
+		struct catacal_model m = *start;
+		struct catacal_calib_report cr;
+		struct catacal_residuals tr;
+		double errs_max = 0.0;
+		int draws;
+
+		for (draws = 0;; draws++) {
+			/* a partial Fisher-Yates shuffle: the first nfit indices are the fit set */
+			for (i = 0; i < n; i++)
+				idx[i] = i;
+			for (i = 0; i < nfit; i++) {
+				int j = i + (int)catacal_rng_below(&rng, (uint32_t)(n - i)), t = idx[i];
+
+				idx[i] = idx[j];
+				idx[j] = t;
+			}
+			for (i = 0; i < nfit; i++)
+				fit[i] = pts[idx[i]];
+			if (fittable(fit, nfit, co->centre == CATACAL_CALIB_CENTRE_POINTS))
+				break;
+			if (draws == o->max_redraws) {
+				rc = catacal_diag_set(diag, CATACAL_E_INVAL,
+				                      "crossval: %d random draws of %d points never held 3 "
+				                      "lines and 3 heights: draw more points",
+				                      o->max_redraws + 1, nfit);
+				goto out;
+			}
+			res.redraws++;
+		}
+		for (i = 0; i < ntest; i++)
+			test[i] = pts[idx[nfit + i]];
+		if (catacal_calib_solve(fit, nfit, co, &m, &cr, NULL) ||
+		    catacal_validate_residuals(&m, test, ntest, NULL, &tr)) {
+			res.failures++;
+			continue;
+		}
+		errs_max = tr.max_px;
+		means[res.repetitions++] = tr.mean_px;
+		res.mean_test_px += tr.mean_px;
+		res.mean_max_px += errs_max;
+		res.worst_mean_px = fmax(res.worst_mean_px, tr.mean_px);
+		res.max_test_px = fmax(res.max_test_px, errs_max);
+		res.mean_fit_rms_px += cr.refined ? cr.lm.rms_px : cr.paper_rms_px;
+	}
+	if (res.repetitions == 0) {
+		rc = catacal_diag_set(diag, CATACAL_E_SOLVE, "crossval: all %d fits failed",
+		                      res.failures);
+		goto out;
+	}
+	res.mean_test_px /= res.repetitions;
+	res.mean_max_px /= res.repetitions;
+	res.mean_fit_rms_px /= res.repetitions;
+	qsort(means, (size_t)res.repetitions, sizeof *means, cmp_double);
+	res.median_test_px = res.repetitions % 2
+	                         ? means[res.repetitions / 2]
+	                         : 0.5 * (means[res.repetitions / 2 - 1] + means[res.repetitions / 2]);
+	*out = res;
+	rc = CATACAL_OK;
+out:
+	free(idx);
+	free(fit);
+	free(test);
+	free(means);
+	return rc;
+}
+
+double catacal_validate_chi2_sf(double x, int dof)
+{
+	/*
+	 * Q(x; 1) = erfc(sqrt(x / 2)), Q(x; 2) = exp(-x / 2), and
+	 * Q(x; k + 2) = Q(x; k) + (x / 2)^(k / 2) exp(-x / 2) / Gamma(k / 2 + 1).
+	 */
+	double h = 0.5 * x, q, term;
+	int k;
+
+	if (dof < 1 || !(x >= 0.0))
+		return dof < 1 || isnan(x) ? NAN : 1.0;
+	if (dof % 2) {
+		q = erfc(sqrt(h));
+		term = sqrt(h) * exp(-h) / (0.5 * sqrt(PI)); /* h^(1/2) e^-h / Gamma(3/2) */
+		k = 1;
+	} else {
+		q = exp(-h);
+		term = h * exp(-h); /* h e^-h / Gamma(2) */
+		k = 2;
+	}
+	for (; k + 2 <= dof; k += 2) {
+		q += term;
+		term *= h / (0.5 * k + 1.0); /* Gamma(k/2 + 2) = (k/2 + 1) Gamma(k/2 + 1) */
+	}
+	return q > 1.0 ? 1.0 : q;
+}
+
+int catacal_validate_jackknife(const struct catacal_point *pts, int n,
+                               const struct catacal_calib_options *co,
+                               const struct catacal_model *start, struct catacal_jackknife *out,
+                               struct catacal_diag *diag)
+{
+	struct catacal_jackknife res;
+	struct catacal_model m;
+	struct catacal_point *sub = NULL;
+	double *est = NULL, inv[NP * NP], d[NP], b[NP];
+	int rc, i, j, k, good = 0;
+
+	catacal_diag_clear(diag);
+	if (!pts || !co || !start || !out || n < CATACAL_SOLVE_MIN_POINTS + 1)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "jackknife: missing argument or n < %d",
+		                        CATACAL_SOLVE_MIN_POINTS + 1);
+	memset(&res, 0, sizeof res);
+	m = *start;
+	rc = catacal_calib_solve(pts, n, co, &m, NULL, diag);
+	if (rc)
+		return rc;
+	catacal_model_get_params(&m, res.full);
+	sub = malloc((size_t)(n - 1) * sizeof *sub);
+	est = malloc((size_t)n * NP * sizeof *est);
+	if (!sub || !est) {
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "jackknife: out of memory");
+		goto out;
+	}
+	for (i = 0; i < n; i++) {
+		struct catacal_model mi = *start;
+		double *t = est + (size_t)good * NP;
+
+		memcpy(sub, pts, (size_t)i * sizeof *sub);
+		memcpy(sub + i, pts + i + 1, (size_t)(n - 1 - i) * sizeof *sub);
+		if (catacal_calib_solve(sub, n - 1, co, &mi, NULL, NULL)) {
+			res.failures++;
+			continue;
+		}
+		catacal_model_get_params(&mi, t);
+		/* psi modulo 2 pi around the full fit */
+		t[CATACAL_P_PSI] = res.full[CATACAL_P_PSI] +
+		                   remainder(t[CATACAL_P_PSI] - res.full[CATACAL_P_PSI], 2.0 * PI);
+		good++;
+	}
+	res.n = good;
+	res.dof = NP;
+	if (good < NP + 1) {
+		rc = catacal_diag_set(diag, CATACAL_E_SOLVE_SINGULAR,
+		                      "jackknife: only %d of %d leave-one-out fits succeeded", good, n);
+		goto out;
+	}
+	for (k = 0; k < NP; k++) {
+		double s = 0.0;
+
+		for (i = 0; i < good; i++)
+			s += est[(size_t)i * NP + k];
+		res.mean[k] = s / good;
+		res.bias[k] = (good - 1) * (res.mean[k] - res.full[k]);
+		res.estimate[k] = res.full[k] - res.bias[k];
+	}
+	for (j = 0; j < NP; j++)
+		for (k = 0; k < NP; k++) {
+			double s = 0.0;
+
+			for (i = 0; i < good; i++)
+				s += (est[(size_t)i * NP + j] - res.mean[j]) *
+				     (est[(size_t)i * NP + k] - res.mean[k]);
+			res.cov[j * NP + k] = s * (good - 1) / good;
+		}
+	for (k = 0; k < NP; k++)
+		res.sd[k] = sqrt(res.cov[k * NP + k]);
+
+	/* chi2 = b^T V^-1 b, V scaled to unit diagonal first (mm against radians) */
+	for (k = 0; k < NP; k++) {
+		if (!(res.cov[k * NP + k] > 0.0)) {
+			rc = catacal_diag_set(diag, CATACAL_E_SOLVE_SINGULAR,
+			                      "jackknife: parameter %d does not vary between the fits", k);
+			goto out;
+		}
+		d[k] = 1.0 / res.sd[k];
+		b[k] = res.bias[k] * d[k];
+	}
+	for (j = 0; j < NP; j++)
+		for (k = 0; k < NP; k++)
+			inv[j * NP + k] = res.cov[j * NP + k] * d[j] * d[k];
+	if (catacal_la_spd_inverse(inv, NP)) {
+		rc = catacal_diag_set(diag, CATACAL_E_SOLVE_SINGULAR,
+		                      "jackknife: the covariance of the fits is singular");
+		goto out;
+	}
+	res.chi2 = 0.0;
+	for (j = 0; j < NP; j++)
+		for (k = 0; k < NP; k++)
+			res.chi2 += b[j] * inv[j * NP + k] * b[k];
+	res.p_value = catacal_validate_chi2_sf(res.chi2, res.dof);
+	*out = res;
+	rc = CATACAL_OK;
+out:
+	free(sub);
+	free(est);
+	return rc;
+}

@@ -1,0 +1,85 @@
+#!/usr/bin/python3
+"""Check catacal's exports with a real client: OpenCV's cv2.omnidir (and Kalibr's YAML).
+
+Usage: opencv_check.py OPENCV_YAML KALIBR_YAML POINTS [TOL_PX]
+
+POINTS is a catacal correspondence file whose pixels are catacal's own projections of
+the pattern points. The OpenCV YAML is loaded with cv2.FileStorage; the Kalibr YAML with
+PyYAML, its intrinsics [xi, fu, fv, pu, pv] turned into the same camera matrix. Both must
+reproduce every pixel through cv2.omnidir.projectPoints within TOL_PX (default 1e-6).
+Prints the worst differences; exits 0 on success, 1 on a mismatch, 2 on bad input.
+"""
+import sys
+
+import cv2
+import numpy as np
+import yaml
+
+
+def read_points(path):
+    pw, px = [], []
+    with open(path) as f:
+        for line in f:
+            line = line.split("#", 1)[0].strip()
+            if not line.startswith("point"):
+                continue
+            v = line.split("=", 1)[1].split()
+            pw.append([float(x) for x in v[2:5]])
+            px.append([float(x) for x in v[5:7]])
+    return np.array(pw, dtype=np.float64), np.array(px, dtype=np.float64)
+
+
+def project(pw, rvec, tvec, K, xi, D):
+    img, _ = cv2.omnidir.projectPoints(pw.reshape(-1, 1, 3), rvec, tvec, K, float(xi), D)
+    return img.reshape(-1, 2)
+
+
+def main():
+    if len(sys.argv) not in (4, 5):
+        print(__doc__)
+        return 2
+    tol = float(sys.argv[4]) if len(sys.argv) == 5 else 1e-6
+    pw, px = read_points(sys.argv[3])
+    if len(pw) == 0:
+        print("no points in", sys.argv[3])
+        return 2
+
+    fs = cv2.FileStorage(sys.argv[1], cv2.FILE_STORAGE_READ)
+    if not fs.isOpened():
+        print("cv2.FileStorage cannot open", sys.argv[1])
+        return 2
+    K = fs.getNode("camera_matrix").mat()
+    D = fs.getNode("distortion_coefficients").mat()
+    xi = fs.getNode("xi").mat()
+    rvec = fs.getNode("rvec").mat()
+    tvec = fs.getNode("tvec").mat()
+    width = int(fs.getNode("image_width").real())
+    height = int(fs.getNode("image_height").real())
+    fs.release()
+    if K is None or D is None or xi is None or rvec is None or tvec is None:
+        print("a node is missing from", sys.argv[1])
+        return 2
+    ocv = project(pw, rvec, tvec, K, xi[0, 0], D)
+    worst_ocv = float(np.max(np.abs(ocv - px)))
+
+    with open(sys.argv[2]) as f:
+        kal = yaml.safe_load(f)["cam0"]
+    if kal["camera_model"] != "omni" or kal["distortion_model"] != "radtan":
+        print("unexpected Kalibr models", kal["camera_model"], kal["distortion_model"])
+        return 2
+    k_xi, fu, fv, pu, pv = kal["intrinsics"]
+    Kk = np.array([[fu, 0.0, pu], [0.0, fv, pv], [0.0, 0.0, 1.0]])
+    Dk = np.array(kal["distortion_coeffs"], dtype=np.float64).reshape(1, 4)
+    kalibr = project(pw, rvec, tvec, Kk, k_xi, Dk)
+    worst_kalibr = float(np.max(np.abs(kalibr - px)))
+    same_size = kal["resolution"] == [width, height]
+
+    print("opencv %s: %d points, worst |cv2.omnidir - catacal| = %.3g px"
+          % (cv2.__version__, len(pw), worst_ocv))
+    print("kalibr intrinsics through cv2.omnidir: worst %.3g px, resolution %s"
+          % (worst_kalibr, "matches" if same_size else "DIFFERS"))
+    return 0 if worst_ocv <= tol and worst_kalibr <= tol and same_size else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

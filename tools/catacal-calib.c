@@ -1,0 +1,778 @@
+/*
+ * catacal-calib: calibrate a hyperbolic catadioptric camera from one image of the
+ * cylindrical pattern (or from correspondences), and report how good the result is.
+ *
+ * Stages (each timed, each failure named with what to try):
+ *   1. input       read the image, or the correspondences of --points
+ *   2. detection   correspondences from the image (catacal/detect.h; see detect_points())
+ *   3. solve       the calibration chain of catacal/calib.h: centre, psi, dx, dy,
+ *                  (dz, k) by Nelder-Mead, joint Levenberg-Marquardt
+ *   4. validation  residuals, cross-validation, jackknife (catacal/validate.h)
+ *   5. output      parameters, report, JSON, overlay, OpenCV and Kalibr exports
+ */
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "catacal.h"
+#include "catacal/calib.h"
+#include "catacal/export.h"
+#include "catacal/solve.h"
+#include "catacal/validate.h"
+#include "tool.h"
+
+#define DEG (180.0 / M_PI)
+
+struct config {
+	const char *image;        /* IMAGE argument, or NULL */
+	const char *points;       /* --points */
+	const char *pattern;      /* --pattern */
+	const char *output;       /* -o */
+	const char *report;       /* --report ("-": stdout) */
+	const char *json;         /* --json */
+	const char *overlay;      /* --overlay */
+	const char *opencv;       /* --export-opencv */
+	const char *kalibr;       /* --export-kalibr */
+	const char *rostopic;     /* --rostopic */
+	int width, height;        /* --size */
+	double aspect;            /* --aspect */
+	int has_centre;           /* --centre given */
+	double centre[2];
+	int psi_method;           /* --psi */
+	int refine;               /* 0 with --paper-only */
+	double huber;             /* --huber */
+	int xval_points, xval_reps; /* --crossval N,M (M = 0: off) */
+	int jackknife;            /* 0 with --no-jackknife */
+	unsigned long seed;       /* --seed */
+	double noise;             /* --noise */
+	int quiet;                /* -q */
+};
+
+static void usage(void)
+{
+	printf("Usage: %s [OPTIONS] IMAGE\n"
+	       "       %s [OPTIONS] --points FILE [IMAGE]\n"
+	       "Calibrate a hyperbolic catadioptric camera from one image of the cylindrical\n"
+	       "pattern, or from correspondences.\n\n"
+	       "Input:\n"
+	       "  -p, --pattern FILE        pattern file (default: the paper's 55 mm, 17 x 6)\n"
+	       "  -P, --points FILE         correspondences (catacal_points file, or a renderer\n"
+	       "                            truth file: its visible points) instead of detection;\n"
+	       "                            an IMAGE then only serves the overlay and the size\n"
+	       "      --size WxH            image size when there is no IMAGE and FILE has none\n"
+	       "      --aspect A            pixel aspect ratio alpha_v / alpha_u (default 1)\n"
+	       "      --centre U,V          use this image centre instead of the lines' intersection\n"
+	       "      --noise SIGMA         add Gaussian noise of SIGMA px to the points (testing)\n"
+	       "Solver:\n"
+	       "      --psi linear|triplets psi, dx, dy solver (default linear)\n"
+	       "      --paper-only          the paper's steps only, no joint refinement\n"
+	       "      --huber PX            Huber threshold on the reprojection error (default 0: off)\n"
+	       "      --crossval N,M        cross-validation: fit N points, M times (default 15,100;\n"
+	       "                            M = 0: off)\n"
+	       "      --no-jackknife        skip the jackknife\n"
+	       "      --seed S              seeds the cross-validation and --noise (default 1)\n"
+	       "Output:\n"
+	       "  -o, --output FILE         calibration (*.params)\n"
+	       "  -r, --report FILE         human-readable report (default: stdout; '-' = stdout)\n"
+	       "  -j, --json FILE           the same as JSON\n"
+	       "      --overlay FILE        PPM: the image with points (green) and reprojections (red)\n"
+	       "      --export-opencv FILE  OpenCV cv::omnidir FileStorage YAML\n"
+	       "      --export-kalibr FILE  Kalibr camchain YAML (camera_model: omni)\n"
+	       "      --rostopic TOPIC      rostopic of the Kalibr export (default /cam0/image_raw)\n"
+	       "  -q, --quiet               no report on stdout (files are still written)\n"
+	       "  -h, --help                this help\n"
+	       "  -V, --version             version\n\n"
+	       "Exit status: 0 on success; 1 with a message naming the failed stage otherwise.\n",
+	       tool_name(), tool_name());
+}
+
+static double now_s(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void parse_config(int argc, char **argv, struct config *c)
+{
+	enum {
+		O_SIZE = 256, O_ASPECT, O_CENTRE, O_NOISE, O_PSI, O_PAPER, O_HUBER, O_XVAL, O_NOJK,
+		O_SEED, O_OVERLAY, O_OPENCV, O_KALIBR, O_ROSTOPIC
+	};
+	static const struct option opts[] = {
+		{"pattern", required_argument, NULL, 'p'},
+		{"points", required_argument, NULL, 'P'},
+		{"size", required_argument, NULL, O_SIZE},
+		{"aspect", required_argument, NULL, O_ASPECT},
+		{"centre", required_argument, NULL, O_CENTRE},
+		{"noise", required_argument, NULL, O_NOISE},
+		{"psi", required_argument, NULL, O_PSI},
+		{"paper-only", no_argument, NULL, O_PAPER},
+		{"huber", required_argument, NULL, O_HUBER},
+		{"crossval", required_argument, NULL, O_XVAL},
+		{"no-jackknife", no_argument, NULL, O_NOJK},
+		{"seed", required_argument, NULL, O_SEED},
+		{"output", required_argument, NULL, 'o'},
+		{"report", required_argument, NULL, 'r'},
+		{"json", required_argument, NULL, 'j'},
+		{"overlay", required_argument, NULL, O_OVERLAY},
+		{"export-opencv", required_argument, NULL, O_OPENCV},
+		{"export-kalibr", required_argument, NULL, O_KALIBR},
+		{"rostopic", required_argument, NULL, O_ROSTOPIC},
+		{"quiet", no_argument, NULL, 'q'},
+		{"help", no_argument, NULL, 'h'},
+		{"version", no_argument, NULL, 'V'},
+		{NULL, 0, NULL, 0},
+	};
+	double v[2];
+	int ch;
+
+	memset(c, 0, sizeof *c);
+	c->aspect = 1.0;
+	c->psi_method = CATACAL_CALIB_PSI_LINEAR;
+	c->refine = 1;
+	c->xval_points = 15;
+	c->xval_reps = 100;
+	c->jackknife = 1;
+	c->seed = 1;
+	while ((ch = getopt_long(argc, argv, "p:P:o:r:j:qhV", opts, NULL)) != -1) {
+		switch (ch) {
+		case 'p': c->pattern = optarg; break;
+		case 'P': c->points = optarg; break;
+		case O_SIZE:
+			tool_parse_size("--size", optarg, CATACAL_IMAGE_MAX_DIM, &c->width, &c->height);
+			break;
+		case O_ASPECT:
+			c->aspect = tool_parse_double("--aspect", optarg);
+			if (!(c->aspect > 0.1 && c->aspect < 10.0))
+				tool_die("--aspect: %g is not a pixel aspect ratio (0.1 .. 10)", c->aspect);
+			break;
+		case O_CENTRE:
+			if (tool_parse_list("--centre", optarg, c->centre, 2) != 2)
+				tool_die("--centre: expected U,V");
+			c->has_centre = 1;
+			break;
+		case O_NOISE:
+			c->noise = tool_parse_double("--noise", optarg);
+			if (c->noise < 0.0 || c->noise > 100.0)
+				tool_die("--noise: %g px is out of range (0 .. 100)", c->noise);
+			break;
+		case O_PSI:
+			if (strcmp(optarg, "linear") == 0)
+				c->psi_method = CATACAL_CALIB_PSI_LINEAR;
+			else if (strcmp(optarg, "triplets") == 0)
+				c->psi_method = CATACAL_CALIB_PSI_TRIPLETS;
+			else
+				tool_die("--psi: '%s' is not 'linear' or 'triplets'", optarg);
+			break;
+		case O_PAPER: c->refine = 0; break;
+		case O_HUBER:
+			c->huber = tool_parse_double("--huber", optarg);
+			if (c->huber < 0.0)
+				tool_die("--huber: must be >= 0 px");
+			break;
+		case O_XVAL:
+			if (tool_parse_list("--crossval", optarg, v, 2) != 2 || v[0] != floor(v[0]) ||
+			    v[1] != floor(v[1]) || v[0] < CATACAL_SOLVE_MIN_POINTS || v[1] < 0 ||
+			    v[1] > 100000)
+				tool_die("--crossval: expected N,M with N >= %d and 0 <= M <= 100000",
+				         CATACAL_SOLVE_MIN_POINTS);
+			c->xval_points = (int)v[0];
+			c->xval_reps = (int)v[1];
+			break;
+		case O_NOJK: c->jackknife = 0; break;
+		case O_SEED: c->seed = (unsigned long)tool_parse_int("--seed", optarg, 0, 2147483647); break;
+		case 'o': c->output = optarg; break;
+		case 'r': c->report = optarg; break;
+		case 'j': c->json = optarg; break;
+		case O_OVERLAY: c->overlay = optarg; break;
+		case O_OPENCV: c->opencv = optarg; break;
+		case O_KALIBR: c->kalibr = optarg; break;
+		case O_ROSTOPIC: c->rostopic = optarg; break;
+		case 'q': c->quiet = 1; break;
+		case 'h': usage(); exit(EXIT_SUCCESS);
+		case 'V': tool_version();
+		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); exit(EXIT_FAILURE);
+		}
+	}
+	if (optind < argc)
+		c->image = argv[optind++];
+	if (optind < argc)
+		tool_die("unexpected argument '%s' (try --help)", argv[optind]);
+	if (!c->image && !c->points)
+		tool_die("expected an IMAGE or --points FILE (try --help)");
+	if (c->overlay && !c->image)
+		tool_die("--overlay needs the IMAGE to draw on");
+}
+
+/*
+ * Stage 2: correspondences from the image. The detector (catacal/detect.h, issue 4) is
+ * built on its own branch; when it lands this becomes one call to it, which also gives
+ * the centre (its least-squares intersection of the fitted lines) and optionally the
+ * pixel aspect ratio from the mirror rim.
+ */
+static int detect_points(const struct catacal_image *img, const struct catacal_pattern *pat,
+                         struct catacal_point **pts, int *n, struct catacal_diag *diag)
+{
+	(void)img;
+	(void)pat;
+	*pts = NULL;
+	*n = 0;
+	snprintf(diag->msg, sizeof diag->msg,
+	         "this build has no pattern detector yet (catacal/detect.h): calibrate from "
+	         "correspondences with --points FILE");
+	return CATACAL_E_UNSUPPORTED;
+}
+
+/* ---- drawing the overlay ------------------------------------------------------------------ */
+
+static void put(struct catacal_image *im, int x, int y, const unsigned char rgb[3])
+{
+	if (x < 0 || y < 0 || x >= im->width || y >= im->height)
+		return;
+	memcpy(im->data + (size_t)y * im->stride + 3 * (size_t)x, rgb, 3);
+}
+
+static void cross(struct catacal_image *im, double u, double v, int r, const unsigned char c[3])
+{
+	int x = (int)lround(u), y = (int)lround(v), i;
+
+	if (!isfinite(u) || !isfinite(v) || fabs(u) > 1e6 || fabs(v) > 1e6)
+		return;
+	for (i = -r; i <= r; i++) {
+		put(im, x + i, y, c);
+		put(im, x, y + i, c);
+	}
+}
+
+static void ring(struct catacal_image *im, double u, double v, double r, const unsigned char c[3])
+{
+	int i, steps = 8 + (int)(8 * r);
+
+	if (!isfinite(u) || !isfinite(v) || fabs(u) > 1e6 || fabs(v) > 1e6)
+		return;
+	for (i = 0; i < steps; i++) {
+		double a = 2.0 * M_PI * i / steps;
+
+		put(im, (int)lround(u + r * cos(a)), (int)lround(v + r * sin(a)), c);
+	}
+}
+
+static int write_overlay(const char *path, const struct catacal_image *grey,
+                         const struct catacal_model *m, const struct catacal_pattern *pat,
+                         const struct catacal_point *pts, int n, struct catacal_diag *diag)
+{
+	static const unsigned char green[3] = {0, 220, 0}, red[3] = {255, 40, 40},
+	                           blue[3] = {60, 120, 255};
+	struct catacal_image rgb;
+	int rc, i, j;
+
+	rc = catacal_image_alloc(&rgb, CATACAL_PIXFMT_RGB24, grey->width, grey->height);
+	if (rc == CATACAL_OK)
+		rc = catacal_image_convert(grey, 255, &rgb);
+	if (rc) {
+		catacal_image_free(&rgb);
+		snprintf(diag->msg, sizeof diag->msg, "%s", catacal_strerror(rc));
+		return rc;
+	}
+	/* the model's image of every pattern circle, thin, then points on top */
+	for (i = 0; i < pat->horizontal_lines; i++)
+		for (j = 0; j < 720; j++) {
+			double pw[3], px[2], a = 2.0 * M_PI * j / 720.0;
+
+			pw[0] = 0.5 * pat->diameter_mm * cos(a);
+			pw[1] = 0.5 * pat->diameter_mm * sin(a);
+			pw[2] = catacal_pattern_circle_z(pat, i);
+			if (catacal_model_project(m, pw, px) == CATACAL_OK)
+				put(&rgb, (int)lround(px[0]), (int)lround(px[1]), blue);
+		}
+	for (i = 0; i < n; i++) {
+		double px[2];
+
+		cross(&rgb, pts[i].px[0], pts[i].px[1], 3, green);
+		if (catacal_model_project(m, pts[i].pw, px) == CATACAL_OK)
+			ring(&rgb, px[0], px[1], 2.5, red);
+	}
+	cross(&rgb, m->u0, m->v0, 6, red);
+	rc = catacal_pnm_write(path, &rgb, diag);
+	catacal_image_free(&rgb);
+	return rc;
+}
+
+/* ---- the report ------------------------------------------------------------------------- */
+
+struct result {
+	const struct config *cfg;
+	const struct catacal_pattern *pat;
+	const struct catacal_point *pts;
+	int n;
+	int width, height;
+	struct catacal_model model;
+	struct catacal_calib_report cr;
+	struct catacal_residuals res;
+	double *errors;
+	int has_xval;
+	struct catacal_crossval xv;
+	int has_jk;
+	struct catacal_jackknife jk;
+	double t_input, t_detect, t_validate, t_output, t_total;
+};
+
+static const char *const pnames[CATACAL_NPARAMS] = {"u0", "v0", "k", "alpha", "dx", "dy", "dz",
+                                                    "psi"};
+static const char *const punits[CATACAL_NPARAMS] = {"px", "px", "", "px", "mm", "mm", "mm",
+                                                    "deg"};
+
+/* A parameter for people: psi in degrees. */
+static double show(int i, double v)
+{
+	return i == CATACAL_P_PSI ? v * DEG : v;
+}
+
+static void report_text(FILE *f, const struct result *r)
+{
+	const struct config *c = r->cfg;
+	const struct catacal_calib_report *cr = &r->cr;
+	double p[CATACAL_NPARAMS], pp[CATACAL_NPARAMS], xi, gamma;
+	int i;
+
+	catacal_model_get_params(&r->model, p);
+	catacal_model_get_params(&cr->paper, pp);
+	catacal_model_to_unified(&r->model, &xi, &gamma);
+	fprintf(f, "catacal-calib %s: %s %s\n", CATACAL_VERSION_STRING,
+	        c->points ? "correspondences" : "image", c->points ? c->points : c->image);
+	fprintf(f, "input: %d points on %d vertical lines and %d circles", r->n, cr->lines,
+	        cr->circles);
+	if (r->width > 0)
+		fprintf(f, ", image %dx%d", r->width, r->height);
+	fprintf(f, ", pixel aspect %g (given)\n", r->model.aspect);
+	if (c->noise > 0.0)
+		fprintf(f, "input: Gaussian noise of %g px added to the pixels (--noise, seed %lu)\n",
+		        c->noise, c->seed);
+
+	fprintf(f, "\ncalibration (the paper's Table 4 quantities; sd from the joint covariance)\n");
+	fprintf(f, "  %-8s %16s %12s   %16s\n", "", "result", "sd", "paper's steps");
+	for (i = 0; i < CATACAL_NPARAMS; i++) {
+		char name[24];
+
+		snprintf(name, sizeof name, "%s%s%s", pnames[i], *punits[i] ? " " : "", punits[i]);
+		if (cr->refined)
+			fprintf(f, "  %-8s %16.6f %12.6f   %16.6f\n", name, show(i, p[i]),
+			        show(i, cr->lm.sd[i]), show(i, pp[i]));
+		else
+			fprintf(f, "  %-8s %16.6f %12s   %16.6f\n", name, show(i, p[i]), "-",
+			        show(i, pp[i]));
+	}
+	fprintf(f, "  |Delta_xy| = %.4f mm; psi is defined modulo 360/%d = %.4f deg (line 0 is "
+	           "arbitrary)\n",
+	        hypot(r->model.dx, r->model.dy), r->pat->vertical_lines,
+	        360.0 / r->pat->vertical_lines);
+	fprintf(f, "  unified model: xi = %.8f", xi);
+	if (cr->refined)
+		fprintf(f, " (sd %.2g)", cr->lm.sd_xi);
+	fprintf(f, ", gamma = %.6f px", gamma);
+	if (cr->refined)
+		fprintf(f, " (sd %.4g); corr(k, alpha) = %.4f: prefer gamma to alpha", cr->lm.sd_gamma,
+		        cr->lm.corr_k_alpha);
+	fprintf(f, "\n  horizon radius %.3f px, asymptote radius %.3f px\n",
+	        catacal_model_horizon_radius(&r->model), catacal_model_asymptote_radius(&r->model));
+
+	fprintf(f, "\nreprojection errors (%d points)\n", r->res.points);
+	fprintf(f, "  mean %.4f px, RMS %.4f px, max %.4f px (line %d, circle %d)\n", r->res.mean_px,
+	        r->res.rms_px, r->res.max_px, r->pts[r->res.worst].line,
+	        r->pts[r->res.worst].circle);
+	if (cr->refined)
+		fprintf(f, "  residual sigma per coordinate %.4f px (%d degrees of freedom)\n",
+		        cr->lm.sigma_px, cr->lm.dof);
+	fprintf(f, "  paper's steps alone: RMS %.4f px\n", cr->paper_rms_px);
+	if (r->has_xval)
+		fprintf(f,
+		        "\ncross-validation (fit %d random points, test the other %d, %d times, seed "
+		        "%lu)\n"
+		        "  test error: mean %.4f px (median of the fits %.4f, worst fit %.4f), largest "
+		        "%.4f px (mean of the fits' largest %.4f)\n"
+		        "  fits: %d succeeded, %d failed, %d draws redrawn (too few lines or circles)\n",
+		        r->xv.fit_points, r->xv.test_points, r->xv.repetitions + r->xv.failures, c->seed,
+		        r->xv.mean_test_px, r->xv.median_test_px, r->xv.worst_mean_px, r->xv.max_test_px,
+		        r->xv.mean_max_px, r->xv.repetitions, r->xv.failures, r->xv.redraws);
+	if (r->has_jk) {
+		fprintf(f, "\njackknife (%d leave-one-out fits, %d failed)\n", r->jk.n, r->jk.failures);
+		fprintf(f, "  %-8s %14s %12s\n", "", "bias", "jackknife sd");
+		for (i = 0; i < CATACAL_NPARAMS; i++) {
+			char name[24];
+
+			snprintf(name, sizeof name, "%s%s%s", pnames[i], *punits[i] ? " " : "", punits[i]);
+			fprintf(f, "  %-8s %14.6g %12.6g\n", name, show(i, r->jk.bias[i]),
+			        show(i, r->jk.sd[i]));
+		}
+		fprintf(f, "  chi-square of the bias %.4g (%d dof), p = %.4g%s\n", r->jk.chi2, r->jk.dof,
+		        r->jk.p_value, r->jk.p_value < 0.05 ? ": the bias is significant" : "");
+	}
+
+	fprintf(f, "\nsolver\n");
+	fprintf(f, "  centre: %s (%.4f, %.4f) px\n",
+	        c->has_centre ? "given" : "least-squares intersection of the radial lines",
+	        cr->centre[0], cr->centre[1]);
+	if (c->psi_method == CATACAL_CALIB_PSI_TRIPLETS)
+		fprintf(f, "  psi, dx, dy: %d triplets drawn, %d degenerate, %d rejected, %d averaged\n",
+		        cr->psi.triplets_drawn, cr->psi.triplets_degenerate, cr->psi.triplets_rejected,
+		        cr->psi.triplets_used);
+	else
+		fprintf(f, "  psi, dx, dy: linear solver, singular value ratio %.3g\n",
+		        cr->psi.sv_ratio);
+	fprintf(f, "  points in front of the focus: %d of %d\n", cr->psi.votes_positive,
+	        cr->psi.votes_positive + cr->psi.votes_negative);
+	fprintf(f, "  (dz, k): Nelder-Mead %s after %d evaluations, cost %.6g px^2\n",
+	        catacal_calib_nlopt_string(cr->nm_result), cr->nm_evaluations, cr->nm_cost);
+	if (cr->refined)
+		fprintf(f, "  joint refinement: %s after %d iterations (%d evaluations), cost %.6g -> "
+		           "%.6g px^2%s\n",
+		        catacal_solve_stop_string(cr->lm.stop), cr->lm.iterations, cr->lm.evaluations,
+		        cr->lm.cost_initial, cr->lm.cost,
+		        cr->lm.downweighted ? " (Huber)" : "");
+	else
+		fprintf(f, "  joint refinement: skipped (--paper-only)\n");
+
+	fprintf(f, "\ntimings (ms)\n");
+	fprintf(f, "  input %.3f, detection %.3f, centre %.3f, psi %.3f, nm %.3f, lm %.3f, "
+	           "validation %.3f, output %.3f, total %.3f\n",
+	        1e3 * r->t_input, 1e3 * r->t_detect, 1e3 * cr->time_s[CATACAL_CALIB_STAGE_CENTRE],
+	        1e3 * cr->time_s[CATACAL_CALIB_STAGE_PSI], 1e3 * cr->time_s[CATACAL_CALIB_STAGE_NM],
+	        1e3 * cr->time_s[CATACAL_CALIB_STAGE_LM], 1e3 * r->t_validate, 1e3 * r->t_output,
+	        1e3 * r->t_total);
+}
+
+/* JSON numbers: finite values with 17 digits, null otherwise. */
+static void jnum(FILE *f, double v)
+{
+	if (isfinite(v))
+		fprintf(f, "%.17g", v);
+	else
+		fprintf(f, "null");
+}
+
+static void jstr(FILE *f, const char *s)
+{
+	fputc('"', f);
+	for (; *s; s++) {
+		unsigned char ch = (unsigned char)*s;
+
+		if (ch == '"' || ch == '\\')
+			fprintf(f, "\\%c", ch);
+		else if (ch < 0x20)
+			fprintf(f, "\\u%04x", ch);
+		else
+			fputc(ch, f);
+	}
+	fputc('"', f);
+}
+
+static void jparams_inline(FILE *f, const double *v)
+{
+	int i;
+
+	fprintf(f, "{");
+	for (i = 0; i < CATACAL_NPARAMS; i++) {
+		fprintf(f, "%s\"%s\": ", i ? ", " : "", pnames[i]);
+		jnum(f, v[i]);
+	}
+	fprintf(f, "}");
+}
+
+static void jparams(FILE *f, const char *key, const double *v, int last)
+{
+	fprintf(f, "  \"%s\": ", key);
+	jparams_inline(f, v);
+	fprintf(f, "%s\n", last ? "" : ",");
+}
+
+static void report_json(FILE *f, const struct result *r)
+{
+	const struct catacal_calib_report *cr = &r->cr;
+	double p[CATACAL_NPARAMS], pp[CATACAL_NPARAMS], xi, gamma;
+	int i;
+
+	catacal_model_get_params(&r->model, p);
+	catacal_model_get_params(&cr->paper, pp);
+	catacal_model_to_unified(&r->model, &xi, &gamma);
+	fprintf(f, "{\n  \"catacal_calib\": 1,\n  \"version\": ");
+	jstr(f, CATACAL_VERSION_STRING);
+	fprintf(f, ",\n  \"input\": ");
+	jstr(f, r->cfg->points ? r->cfg->points : r->cfg->image);
+	fprintf(f, ",\n  \"image_width\": %d,\n  \"image_height\": %d,\n", r->width, r->height);
+	fprintf(f, "  \"units\": \"px, mm, rad\",\n");
+	jparams(f, "model", p, 0);
+	fprintf(f, "  \"aspect\": ");
+	jnum(f, r->model.aspect);
+	fprintf(f, ",\n");
+	if (cr->refined)
+		jparams(f, "sd", cr->lm.sd, 0);
+	else
+		fprintf(f, "  \"sd\": null,\n");
+	jparams(f, "paper_steps", pp, 0);
+	fprintf(f, "  \"xi\": ");
+	jnum(f, xi);
+	fprintf(f, ", \"gamma\": ");
+	jnum(f, gamma);
+	fprintf(f, ", \"sd_xi\": ");
+	cr->refined ? jnum(f, cr->lm.sd_xi) : (void)fprintf(f, "null");
+	fprintf(f, ", \"sd_gamma\": ");
+	cr->refined ? jnum(f, cr->lm.sd_gamma) : (void)fprintf(f, "null");
+	fprintf(f, ",\n  \"covariance\": ");
+	if (cr->refined) {
+		fprintf(f, "[");
+		for (i = 0; i < CATACAL_NPARAMS * CATACAL_NPARAMS; i++) {
+			fprintf(f, "%s", i ? ", " : "");
+			jnum(f, cr->lm.cov[i]);
+		}
+		fprintf(f, "]");
+	} else {
+		fprintf(f, "null");
+	}
+	fprintf(f, ",\n  \"residuals\": {\"points\": %d, \"mean_px\": ", r->res.points);
+	jnum(f, r->res.mean_px);
+	fprintf(f, ", \"rms_px\": ");
+	jnum(f, r->res.rms_px);
+	fprintf(f, ", \"max_px\": ");
+	jnum(f, r->res.max_px);
+	fprintf(f, ", \"sigma_px\": ");
+	cr->refined ? jnum(f, cr->lm.sigma_px) : (void)fprintf(f, "null");
+	fprintf(f, "},\n");
+	if (r->has_xval) {
+		fprintf(f, "  \"crossval\": {\"fit_points\": %d, \"test_points\": %d, \"fits\": %d, "
+		           "\"failures\": %d, \"mean_test_px\": ",
+		        r->xv.fit_points, r->xv.test_points, r->xv.repetitions, r->xv.failures);
+		jnum(f, r->xv.mean_test_px);
+		fprintf(f, ", \"median_test_px\": ");
+		jnum(f, r->xv.median_test_px);
+		fprintf(f, ", \"max_test_px\": ");
+		jnum(f, r->xv.max_test_px);
+		fprintf(f, "},\n");
+	} else {
+		fprintf(f, "  \"crossval\": null,\n");
+	}
+	if (r->has_jk) {
+		fprintf(f, "  \"jackknife\": {\"fits\": %d, \"failures\": %d, \"chi2\": ", r->jk.n,
+		        r->jk.failures);
+		jnum(f, r->jk.chi2);
+		fprintf(f, ", \"dof\": %d, \"p_value\": ", r->jk.dof);
+		jnum(f, r->jk.p_value);
+		fprintf(f, ", \"bias\": ");
+		jparams_inline(f, r->jk.bias);
+		fprintf(f, ", \"sd\": ");
+		jparams_inline(f, r->jk.sd);
+		fprintf(f, "},\n");
+	} else {
+		fprintf(f, "  \"jackknife\": null,\n");
+	}
+	fprintf(f, "  \"solver\": {\"nm_result\": ");
+	jstr(f, catacal_calib_nlopt_string(cr->nm_result));
+	fprintf(f, ", \"nm_evaluations\": %d, \"lm_stop\": ", cr->nm_evaluations);
+	jstr(f, cr->refined ? catacal_solve_stop_string(cr->lm.stop) : "skipped");
+	fprintf(f, ", \"lm_iterations\": %d},\n", cr->refined ? cr->lm.iterations : 0);
+	fprintf(f, "  \"points\": [\n");
+	for (i = 0; i < r->n; i++) {
+		const struct catacal_point *pt = &r->pts[i];
+
+		fprintf(f, "    {\"line\": %d, \"circle\": %d, \"X\": ", pt->line, pt->circle);
+		jnum(f, pt->pw[0]);
+		fprintf(f, ", \"Y\": ");
+		jnum(f, pt->pw[1]);
+		fprintf(f, ", \"Z\": ");
+		jnum(f, pt->pw[2]);
+		fprintf(f, ", \"u\": ");
+		jnum(f, pt->px[0]);
+		fprintf(f, ", \"v\": ");
+		jnum(f, pt->px[1]);
+		fprintf(f, ", \"residual_px\": ");
+		jnum(f, r->errors[i]);
+		fprintf(f, "}%s\n", i + 1 < r->n ? "," : "");
+	}
+	fprintf(f, "  ],\n  \"timings_s\": {\"input\": ");
+	jnum(f, r->t_input);
+	fprintf(f, ", \"detection\": ");
+	jnum(f, r->t_detect);
+	for (i = CATACAL_CALIB_STAGE_CENTRE; i <= CATACAL_CALIB_STAGE_LM; i++) {
+		fprintf(f, ", \"%s\": ", catacal_calib_stage_name(i));
+		jnum(f, cr->time_s[i]);
+	}
+	fprintf(f, ", \"validation\": ");
+	jnum(f, r->t_validate);
+	fprintf(f, ", \"total\": ");
+	jnum(f, r->t_total);
+	fprintf(f, "}\n}\n");
+}
+
+/* Write text made by @p fn atomically to @p path, or to stdout for "-". */
+static void emit(const char *path, void (*fn)(FILE *, const struct result *),
+                 const struct result *r)
+{
+	struct catacal_diag diag;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f;
+
+	if (strcmp(path, "-") == 0) {
+		fn(stdout, r);
+		return;
+	}
+	f = open_memstream(&buf, &len);
+	if (!f)
+		tool_die("output: out of memory");
+	fn(f, r);
+	if (fclose(f) != 0 || !buf)
+		tool_die("output: out of memory");
+	if (catacal_file_write_atomic(path, buf, len, &diag))
+		tool_die("output stage: %s", diag.msg);
+	free(buf);
+}
+
+int main(int argc, char **argv)
+{
+	struct config cfg;
+	struct catacal_pattern pat;
+	struct catacal_image img = {0};
+	struct catacal_point *pts = NULL;
+	struct catacal_calib_options co;
+	struct catacal_diag diag;
+	struct result r;
+	double t0, t;
+	int rc, n = 0, fw = 0, fh = 0, i;
+
+	tool_init(argv[0]);
+	parse_config(argc, argv, &cfg);
+	memset(&r, 0, sizeof r);
+	r.cfg = &cfg;
+	r.pat = &pat;
+	t0 = now_s();
+
+	/* Stage 1: input */
+	catacal_pattern_default(&pat);
+	if (cfg.pattern && (rc = catacal_pattern_read(cfg.pattern, &pat, &diag)))
+		tool_die("input stage: %s", diag.msg);
+	if (cfg.image && (rc = catacal_pnm_read(cfg.image, CATACAL_PNM_GREY8, &img, &diag)))
+		tool_die("input stage: %s", diag.msg);
+	if (cfg.points && (rc = catacal_points_read(cfg.points, &pts, &n, &fw, &fh, &diag)))
+		tool_die("input stage: %s", diag.msg);
+	r.width = img.data ? img.width : cfg.width ? cfg.width : fw;
+	r.height = img.data ? img.height : cfg.height ? cfg.height : fh;
+	if (cfg.noise > 0.0 && pts) {
+		struct catacal_rng rng;
+
+		catacal_rng_seed(&rng, cfg.seed);
+		for (i = 0; i < n; i++) {
+			pts[i].px[0] += cfg.noise * catacal_rng_normal(&rng);
+			pts[i].px[1] += cfg.noise * catacal_rng_normal(&rng);
+		}
+	}
+	r.t_input = now_s() - t0;
+
+	/* Stage 2: detection */
+	t = now_s();
+	if (!cfg.points && (rc = detect_points(&img, &pat, &pts, &n, &diag)))
+		tool_die("detection stage: %s", diag.msg);
+	r.t_detect = now_s() - t;
+	r.pts = pts;
+	r.n = n;
+
+	/* Stage 3: the solver chain */
+	catacal_calib_options_default(&co);
+	co.psi_method = cfg.psi_method;
+	co.refine = cfg.refine;
+	co.solve.huber_px = cfg.huber;
+	co.centre = cfg.has_centre ? CATACAL_CALIB_CENTRE_GIVEN : CATACAL_CALIB_CENTRE_POINTS;
+	catacal_model_default(&r.model);
+	r.model.aspect = cfg.aspect;
+	if (cfg.has_centre) {
+		r.model.u0 = cfg.centre[0];
+		r.model.v0 = cfg.centre[1];
+	}
+	{
+		struct catacal_model start = r.model;
+
+		rc = catacal_calib_solve(pts, n, &co, &r.model, &r.cr, &diag);
+		if (rc)
+			tool_die("solve: %s", diag.msg);
+
+		/* Stage 4: validation */
+		t = now_s();
+		r.errors = calloc((size_t)n, sizeof *r.errors);
+		if (!r.errors)
+			tool_die("validation stage: out of memory");
+		rc = catacal_validate_residuals(&r.model, pts, n, r.errors, &r.res);
+		if (rc)
+			tool_die("validation stage: residuals: %s", catacal_strerror(rc));
+		if (cfg.xval_reps > 0) {
+			struct catacal_crossval_options xo;
+
+			catacal_crossval_options_default(&xo);
+			xo.fit_points = cfg.xval_points;
+			xo.repetitions = cfg.xval_reps;
+			xo.seed = cfg.seed;
+			if (xo.fit_points >= n)
+				tool_warn("cross-validation skipped: %d points, cannot fit %d and test the "
+				          "rest",
+				          n, xo.fit_points);
+			else if ((rc = catacal_validate_crossval(pts, n, &co, &start, &xo, &r.xv, &diag)))
+				tool_warn("cross-validation skipped: %s", diag.msg);
+			else
+				r.has_xval = 1;
+		}
+		if (cfg.jackknife) {
+			if ((rc = catacal_validate_jackknife(pts, n, &co, &start, &r.jk, &diag)))
+				tool_warn("jackknife skipped: %s", diag.msg);
+			else
+				r.has_jk = 1;
+		}
+		r.t_validate = now_s() - t;
+	}
+	if (r.cr.refined && r.cr.lm.stop == CATACAL_SOLVE_STOP_MAXITER)
+		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
+
+	/* Stage 5: output */
+	t = now_s();
+	if (cfg.output || cfg.opencv || cfg.kalibr) {
+		struct catacal_params params;
+
+		if (r.width < 1 || r.height < 1)
+			tool_die("output stage: the parameters need the image size: give the IMAGE or "
+			         "--size WxH");
+		catacal_params_init(&params);
+		params.model = r.model;
+		params.width = r.width;
+		params.height = r.height;
+		params.has_sd = r.cr.refined;
+		if (params.has_sd)
+			memcpy(params.sd, r.cr.lm.sd, sizeof params.sd);
+		params.has_residuals = 1;
+		params.residual_mean_px = r.res.mean_px;
+		params.residual_rms_px = r.res.rms_px;
+		params.residual_max_px = r.res.max_px;
+		params.residual_points = r.res.points;
+		if (cfg.output && catacal_params_write(cfg.output, &params, &diag))
+			tool_die("output stage: %s", diag.msg);
+		if (cfg.opencv && catacal_export_opencv(cfg.opencv, &params, &diag))
+			tool_die("output stage: %s", diag.msg);
+		if (cfg.kalibr && catacal_export_kalibr(cfg.kalibr, &params, cfg.rostopic, &diag))
+			tool_die("output stage: %s", diag.msg);
+	}
+	if (cfg.overlay && write_overlay(cfg.overlay, &img, &r.model, &pat, pts, n, &diag))
+		tool_die("output stage: overlay %s: %s", cfg.overlay, diag.msg);
+	r.t_output = now_s() - t;
+	r.t_total = now_s() - t0;
+	if (cfg.json)
+		emit(cfg.json, report_json, &r);
+	if (cfg.report)
+		emit(cfg.report, report_text, &r);
+	else if (!cfg.quiet)
+		report_text(stdout, &r);
+
+	free(r.errors);
+	free(pts);
+	catacal_image_free(&img);
+	return EXIT_SUCCESS;
+}
