@@ -163,6 +163,11 @@ $(BUILD)/bench/%: tests/bench/%.c $(TOOLLIB) $(STATIC)
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done
 
+# ---- bundled samples (data/README.md) -------------------------------------------------
+
+data: $(BUILD)/bin/catacal-render
+	data/make-data.sh $(BUILD)/bin/catacal-render data
+
 # ---- the main job on the bundled sample ------------------------------------------------
 
 demo: all

@@ -44,7 +44,7 @@ struct catacal_render_options {
 	int supersample;      /**< S, samples per pixel side, 1 .. 16; default 4 */
 	double rim_radius_px; /**< mirror rim image radius; <= 0: 0.98 x the asymptote radius
 	                           (default 0) */
-	double disc_radius_px; /**< radius of the camera's reflection; <= 0: 0.11 alpha
+	double disc_radius_px; /**< radius of the camera's reflection; <= 0: 0.104 alpha
 	                            (default 0; hides the paper's 6th circle, shows the 5th) */
 	double paper;         /**< white paper, default 225 */
 	double ink;           /**< printed lines, default 30 */
@@ -89,6 +89,17 @@ CATACAL_API int catacal_render_options_check(const struct catacal_render_options
 CATACAL_API int catacal_render(const struct catacal_model *m, const struct catacal_pattern *p,
                                const struct catacal_render_options *o,
                                struct catacal_image *img, struct catacal_diag *diag);
+
+/**
+ * The noiseless scene as floats (host): samples averaged, illumination and blur applied,
+ * before noise, salt and pepper and quantisation. @p out holds width * height floats,
+ * row-major. Same return codes as catacal_render(). Useful as a reference image and to
+ * check the supersampling's convergence.
+ */
+CATACAL_API int catacal_render_float(const struct catacal_model *m,
+                                     const struct catacal_pattern *p,
+                                     const struct catacal_render_options *o, float *out,
+                                     struct catacal_diag *diag);
 
 /* ---- ground truth ---------------------------------------------------------------------- */
 

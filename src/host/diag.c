@@ -118,9 +118,3 @@ int catacal_kv_int(const struct catacal_kv *kv, int lo, int hi, int *out,
 	*out = (int)x;
 	return CATACAL_OK;
 }
-
-const char *catacal_fmt_double(char *buf, size_t size, double x)
-{
-	snprintf(buf, size, "%.17g", x);
-	return buf;
-}

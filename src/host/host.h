@@ -7,6 +7,7 @@
 
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdio.h>
 
 #include "catacal/common.h"
 
@@ -49,7 +50,18 @@ int catacal_kv_double(const struct catacal_kv *kv, double *out, struct catacal_d
 int catacal_kv_int(const struct catacal_kv *kv, int lo, int hi, int *out,
                    struct catacal_diag *diag);
 
-/** Format a double with 17 significant digits into @p buf (>= 32 bytes). */
-const char *catacal_fmt_double(char *buf, size_t size, double x);
+/* Text formats embedded in other files (the truth file holds a params and a pattern). */
+struct catacal_params;
+struct catacal_pattern;
+
+/** Write the `*.params` text of a checked @p p to @p f. */
+int catacal_params_format(FILE *f, const struct catacal_params *p);
+
+/** Write the `*.pattern` text of a checked @p p to @p f. */
+int catacal_pattern_format(FILE *f, const struct catacal_pattern *p);
+
+/** 1 if @p key belongs to the `*.params` (resp. `*.pattern`) format, version key included. */
+int catacal_params_is_key(const char *key);
+int catacal_pattern_is_key(const char *key);
 
 #endif /* CATACAL_HOST_H */

@@ -242,23 +242,11 @@ int catacal_params_read(const char *path, struct catacal_params *p, struct catac
 	return rc;
 }
 
-int catacal_params_write(const char *path, const struct catacal_params *p,
-                         struct catacal_diag *diag)
+int catacal_params_format(FILE *f, const struct catacal_params *p)
 {
 	double v[CATACAL_NPARAMS], xi = 0.0, gamma = 0.0;
-	char *buf = NULL;
-	size_t len = 0;
-	FILE *f;
-	int rc, i;
+	int i;
 
-	catacal_diag_clear(diag);
-	rc = catacal_params_check(p);
-	if (rc)
-		return catacal_diag_set(diag, rc, "%s: refusing to write invalid parameters: %s",
-		                        path ? path : "(null)", catacal_strerror(rc));
-	f = open_memstream(&buf, &len);
-	if (!f)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	catacal_model_get_params(&p->model, v);
 	catacal_model_to_unified(&p->model, &xi, &gamma);
 	fprintf(f, "# catacal calibration (pixels, mm, radians; DESIGN.md 2 conventions)\n");
@@ -281,7 +269,37 @@ int catacal_params_write(const char *path, const struct catacal_params *p,
 		fprintf(f, "residual_max_px = %.17g\n", p->residual_max_px);
 		fprintf(f, "residual_points = %d\n", p->residual_points);
 	}
-	if (fclose(f) != 0 || !buf) {
+	return ferror(f) ? CATACAL_E_IO : CATACAL_OK;
+}
+
+int catacal_params_is_key(const char *key)
+{
+	int k;
+
+	for (k = 0; k < NKEYS; k++)
+		if (strcmp(key, params_keys[k].name) == 0)
+			return 1;
+	return 0;
+}
+
+int catacal_params_write(const char *path, const struct catacal_params *p,
+                         struct catacal_diag *diag)
+{
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f;
+	int rc;
+
+	catacal_diag_clear(diag);
+	rc = catacal_params_check(p);
+	if (rc)
+		return catacal_diag_set(diag, rc, "%s: refusing to write invalid parameters: %s",
+		                        path ? path : "(null)", catacal_strerror(rc));
+	f = open_memstream(&buf, &len);
+	if (!f)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	rc = catacal_params_format(f, p);
+	if (fclose(f) != 0 || !buf || rc) {
 		free(buf);
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}

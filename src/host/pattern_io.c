@@ -127,32 +127,57 @@ int catacal_pattern_read(const char *path, struct catacal_pattern *p, struct cat
 	return rc;
 }
 
+int catacal_pattern_format(FILE *f, const struct catacal_pattern *p)
+{
+	return fprintf(f,
+	               "# catacal cylindrical calibration pattern (lengths in mm)\n"
+	               "catacal_pattern = %d\n"
+	               "diameter_mm = %.17g\n"
+	               "vertical_lines = %d\n"
+	               "horizontal_lines = %d\n"
+	               "spacing_mm = %.17g\n"
+	               "line_width_mm = %.17g\n"
+	               "top_z_mm = %.17g\n"
+	               "margin_mm = %.17g\n",
+	               CATACAL_PATTERN_FILE_VERSION, p->diameter_mm, p->vertical_lines,
+	               p->horizontal_lines, p->spacing_mm, p->line_width_mm, p->top_z_mm,
+	               p->margin_mm) < 0
+	               ? CATACAL_E_IO
+	               : CATACAL_OK;
+}
+
+int catacal_pattern_is_key(const char *key)
+{
+	int k;
+
+	for (k = 0; k < K_N; k++)
+		if (strcmp(key, pattern_keys[k]) == 0)
+			return 1;
+	return 0;
+}
+
 int catacal_pattern_write(const char *path, const struct catacal_pattern *p,
                           struct catacal_diag *diag)
 {
-	char buf[1024], d[5][32];
-	int n, rc;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f;
+	int rc;
 
 	catacal_diag_clear(diag);
 	rc = catacal_pattern_check(p);
 	if (rc)
 		return catacal_diag_set(diag, rc, "%s: refusing to write an invalid pattern",
 		                        path ? path : "(null)");
-	n = snprintf(buf, sizeof buf,
-	             "# catacal cylindrical calibration pattern (lengths in mm)\n"
-	             "catacal_pattern = %d\n"
-	             "diameter_mm = %s\n"
-	             "vertical_lines = %d\n"
-	             "horizontal_lines = %d\n"
-	             "spacing_mm = %s\n"
-	             "line_width_mm = %s\n"
-	             "top_z_mm = %s\n"
-	             "margin_mm = %s\n",
-	             CATACAL_PATTERN_FILE_VERSION, catacal_fmt_double(d[0], 32, p->diameter_mm),
-	             p->vertical_lines, p->horizontal_lines,
-	             catacal_fmt_double(d[1], 32, p->spacing_mm),
-	             catacal_fmt_double(d[2], 32, p->line_width_mm),
-	             catacal_fmt_double(d[3], 32, p->top_z_mm),
-	             catacal_fmt_double(d[4], 32, p->margin_mm));
-	return catacal_file_write_atomic(path, buf, (size_t)n, diag);
+	f = open_memstream(&buf, &len);
+	if (!f)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	rc = catacal_pattern_format(f, p);
+	if (fclose(f) != 0 || !buf || rc) {
+		free(buf);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	}
+	rc = catacal_file_write_atomic(path, buf, len, diag);
+	free(buf);
+	return rc;
 }

@@ -1,0 +1,239 @@
+/*
+ * Ground-truth files: a render's model, image size and pattern, and the exact pixel of
+ * every intersection. The file embeds a `*.params` and a `*.pattern` text; the reader hands
+ * each embedded format to its own parser with the other lines blanked out, so their
+ * validation and their line numbers in messages are the ones of the whole file.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal/file.h"
+#include "catacal/render.h"
+#include "host.h"
+
+#define TRUTH_VERSION 1
+
+int catacal_truth_write(const char *path, const struct catacal_truth *t,
+                        struct catacal_diag *diag)
+{
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f;
+	int rc, k;
+
+	catacal_diag_clear(diag);
+	if (!t || !t->points || t->npoints != catacal_pattern_points(&t->pattern))
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no truth to write",
+		                        path ? path : "(null)");
+	rc = catacal_params_check(&t->params);
+	if (rc == CATACAL_OK)
+		rc = catacal_pattern_check(&t->pattern);
+	if (rc)
+		return catacal_diag_set(diag, rc, "%s: refusing to write an invalid truth: %s", path,
+		                        catacal_strerror(rc));
+	f = open_memstream(&buf, &len);
+	if (!f)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	fprintf(f, "# catacal ground truth: the scene of a render and its exact intersections\n");
+	fprintf(f, "catacal_truth = %d\n", TRUTH_VERSION);
+	rc = catacal_params_format(f, &t->params);
+	if (rc == CATACAL_OK)
+		rc = catacal_pattern_format(f, &t->pattern);
+	fprintf(f, "# %d of %d intersections visible\n", t->nvisible, t->npoints);
+	fprintf(f, "# point = line circle X_w Y_w Z_w (mm) u v (px) visible\n");
+	for (k = 0; k < t->npoints; k++) {
+		const struct catacal_truth_point *q = &t->points[k];
+
+		fprintf(f, "point = %d %d %.17g %.17g %.17g %.17g %.17g %d\n", q->line, q->circle,
+		        q->pw[0], q->pw[1], q->pw[2], q->px[0], q->px[1], q->visible);
+	}
+	if (fclose(f) != 0 || !buf || rc) {
+		free(buf);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	}
+	rc = catacal_file_write_atomic(path, buf, len, diag);
+	free(buf);
+	return rc;
+}
+
+/* Blank (with spaces) every line of @p text for which keep(line's key) is false. */
+static void keep_lines(char *text, int (*keep)(const char *key))
+{
+	char *line = text;
+
+	while (*line) {
+		char *nl = strchr(line, '\n'), *end = nl ? nl : line + strlen(line), *eq, *k, *ke;
+		char key[64];
+		size_t kl;
+
+		eq = memchr(line, '=', (size_t)(end - line));
+		if (eq && !memchr(line, '#', (size_t)(eq - line))) {
+			for (k = line; k < eq && (*k == ' ' || *k == '\t'); k++)
+				;
+			for (ke = eq; ke > k && (ke[-1] == ' ' || ke[-1] == '\t'); ke--)
+				;
+			kl = (size_t)(ke - k) < sizeof key - 1 ? (size_t)(ke - k) : sizeof key - 1;
+			memcpy(key, k, kl);
+			key[kl] = '\0';
+			if (!keep(key))
+				memset(line, ' ', (size_t)(end - line));
+		}
+		line = nl ? nl + 1 : end;
+	}
+}
+
+static int is_params_line(const char *key)
+{
+	return catacal_params_is_key(key);
+}
+
+static int is_pattern_line(const char *key)
+{
+	return catacal_pattern_is_key(key);
+}
+
+static int is_own_line(const char *key)
+{
+	return !catacal_params_is_key(key) && !catacal_pattern_is_key(key);
+}
+
+int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal_diag *diag)
+{
+	struct catacal_kv kv;
+	char *text = NULL, *copy = NULL, *seen = NULL;
+	size_t len;
+	int rc, version = 0, n = 0;
+
+	catacal_diag_clear(diag);
+	if (!t)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "truth: no output");
+	memset(t, 0, sizeof *t);
+	rc = catacal_file_read_all(path, 64u << 20, &text, &len, diag);
+	if (rc)
+		return rc;
+	if (strlen(text) != len) {
+		rc = catacal_diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte", path);
+		goto fail;
+	}
+	copy = malloc(len + 1);
+	if (!copy) {
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		goto fail;
+	}
+	/* the embedded formats first, each seeing only its own lines */
+	memcpy(copy, text, len + 1);
+	keep_lines(copy, is_params_line);
+	rc = catacal_params_parse(copy, path, &t->params, diag);
+	if (rc)
+		goto fail;
+	memcpy(copy, text, len + 1);
+	keep_lines(copy, is_pattern_line);
+	rc = catacal_pattern_parse(copy, path, &t->pattern, diag);
+	if (rc)
+		goto fail;
+	t->npoints = catacal_pattern_points(&t->pattern);
+	t->points = calloc((size_t)t->npoints, sizeof *t->points);
+	seen = calloc((size_t)t->npoints, 1);
+	if (!t->points || !seen) {
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		goto fail;
+	}
+	/* then the truth's own keys */
+	memcpy(copy, text, len + 1);
+	keep_lines(copy, is_own_line);
+	catacal_kv_begin(&kv, copy, path);
+	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
+		if (strcmp(kv.key, "catacal_truth") == 0) {
+			if (version) {
+				rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: version given twice", path,
+				                      kv.lineno);
+				goto fail;
+			}
+			rc = catacal_kv_int(&kv, 1, 1000000, &version, diag);
+			if (rc)
+				goto fail;
+			if (version > TRUTH_VERSION) {
+				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+				                      "%s:%d: truth format version %d is newer than this "
+				                      "library's %d",
+				                      path, kv.lineno, version, TRUTH_VERSION);
+				goto fail;
+			}
+		} else if (strcmp(kv.key, "point") == 0) {
+			struct catacal_truth_point q;
+			double exp_pw[3];
+			int used = 0;
+
+			if (!version) {
+				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+				                      "%s:%d: 'catacal_truth = %d' must come first", path,
+				                      kv.lineno, TRUTH_VERSION);
+				goto fail;
+			}
+			if (sscanf(kv.value, "%d %d %lf %lf %lf %lf %lf %d %n", &q.line, &q.circle,
+			           &q.pw[0], &q.pw[1], &q.pw[2], &q.px[0], &q.px[1], &q.visible,
+			           &used) != 8 ||
+			    kv.value[used] != '\0' || !isfinite(q.pw[0]) || !isfinite(q.pw[1]) ||
+			    !isfinite(q.pw[2]) || !isfinite(q.px[0]) || !isfinite(q.px[1]) ||
+			    (q.visible != 0 && q.visible != 1)) {
+				rc = catacal_diag_set(diag, CATACAL_E_PARSE,
+				                      "%s:%d: expected 'point = line circle X Y Z u v "
+				                      "visible(0/1)'",
+				                      path, kv.lineno);
+				goto fail;
+			}
+			if (catacal_pattern_point(&t->pattern, q.line, q.circle, exp_pw) != CATACAL_OK) {
+				rc = catacal_diag_set(diag, CATACAL_E_RANGE,
+				                      "%s:%d: point (%d, %d) is not on a %dx%d pattern", path,
+				                      kv.lineno, q.line, q.circle,
+				                      t->pattern.vertical_lines, t->pattern.horizontal_lines);
+				goto fail;
+			}
+			if (fabs(exp_pw[0] - q.pw[0]) > 1e-9 * (1 + fabs(exp_pw[0])) ||
+			    fabs(exp_pw[1] - q.pw[1]) > 1e-9 * (1 + fabs(exp_pw[1])) ||
+			    fabs(exp_pw[2] - q.pw[2]) > 1e-9 * (1 + fabs(exp_pw[2]))) {
+				rc = catacal_diag_set(diag, CATACAL_E_RANGE,
+				                      "%s:%d: point (%d, %d) is not where the pattern puts "
+				                      "it",
+				                      path, kv.lineno, q.line, q.circle);
+				goto fail;
+			}
+			if (seen[q.line * t->pattern.horizontal_lines + q.circle]++) {
+				rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: point (%d, %d) given twice",
+				                      path, kv.lineno, q.line, q.circle);
+				goto fail;
+			}
+			t->points[q.line * t->pattern.horizontal_lines + q.circle] = q;
+			t->nvisible += q.visible;
+			n++;
+		} else {
+			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
+			                      kv.lineno, kv.key);
+			goto fail;
+		}
+	}
+	if (rc < 0)
+		goto fail;
+	if (!version) {
+		rc = catacal_diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_truth = %d' line",
+		                      path, TRUTH_VERSION);
+		goto fail;
+	}
+	if (n != t->npoints) {
+		rc = catacal_diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, the pattern has %d",
+		                      path, n, t->npoints);
+		goto fail;
+	}
+	free(seen);
+	free(copy);
+	free(text);
+	return CATACAL_OK;
+fail:
+	free(seen);
+	free(copy);
+	free(text);
+	catacal_truth_free(t);
+	return rc;
+}

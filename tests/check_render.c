@@ -1,0 +1,514 @@
+/*
+ * The renderer and the ground truth: intersections are dark and their cells white,
+ * renders are deterministic and converge with supersampling, bad options and impossible
+ * scenes are refused, truth files round-trip and bad ones are rejected, and the bundled
+ * data are what data/make-data.sh makes.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal/render.h"
+#include "testutil.h"
+
+static double bilinear(const struct catacal_image *img, double u, double v)
+{
+	int x = (int)floor(u), y = (int)floor(v);
+	double fx = u - x, fy = v - y;
+	const uint8_t *p = img->data + (size_t)y * (size_t)img->stride + (size_t)x;
+
+	return (1 - fx) * (1 - fy) * p[0] + fx * (1 - fy) * p[1] + (1 - fx) * fy * p[img->stride] +
+	       fx * fy * p[img->stride + 1];
+}
+
+/*
+ * At every visible intersection the image is darker than at the centres of the four
+ * neighbouring white cells (those that are visible themselves). Returns the number of
+ * comparisons made.
+ */
+static int check_dark_junctions(const struct catacal_image *img, const struct catacal_truth *t,
+                                const struct catacal_render_options *o)
+{
+	const struct catacal_pattern *p = &t->pattern;
+	double step = 2 * M_PI / p->vertical_lines, r = 0.5 * p->diameter_mm;
+	int k, s, n = 0;
+
+	for (k = 0; k < t->npoints; k++) {
+		const struct catacal_truth_point *q = &t->points[k];
+		double dark;
+
+		if (!q->visible)
+			continue;
+		dark = bilinear(img, q->px[0], q->px[1]);
+		for (s = 0; s < 4; s++) {
+			double az = atan2(q->pw[1], q->pw[0]) + (s & 1 ? 0.5 : -0.5) * step;
+			double dz = q->circle == 0 && (s & 2)                      ? 0.5 * p->margin_mm
+			            : q->circle == p->horizontal_lines - 1 && !(s & 2) ? -0.5 * p->margin_mm
+			            : (s & 2)                                          ? 0.5 * p->spacing_mm
+			                                                               : -0.5 * p->spacing_mm;
+			double pw[3] = {r * cos(az), r * sin(az), q->pw[2] + dz}, px[2], du, dv, rad, th;
+			int j, occluded = 0;
+
+			if (catacal_model_project(&t->params.model, pw, px) != CATACAL_OK)
+				continue;
+			du = px[0] - t->params.model.u0;
+			dv = px[1] - t->params.model.v0;
+			rad = hypot(du, dv);
+			th = atan2(dv, du);
+			for (j = 0; j < o->occluders; j++)
+				if (fabs(remainder(th - o->occluder_azimuth[j], 2 * M_PI)) <
+				    0.5 * o->occluder_width[j] + 3.0 / rad)
+					occluded = 1;
+			/* the cell centre must be in the image and in the mirror, not in the disc */
+			if (occluded || px[0] < 2 || px[1] < 2 || px[0] > img->width - 3 ||
+			    px[1] > img->height - 3 || rad < 0.104 * t->params.model.alpha + 3 ||
+			    rad > 0.98 * catacal_model_asymptote_radius(&t->params.model) - 3)
+				continue;
+			ck_assert_msg(dark < bilinear(img, px[0], px[1]),
+			              "intersection (%d, %d) at (%.2f, %.2f) = %.1f is not darker than its "
+			              "cell %d at (%.2f, %.2f) = %.1f",
+			              q->line, q->circle, q->px[0], q->px[1], dark, s, px[0], px[1],
+			              bilinear(img, px[0], px[1]));
+			n++;
+		}
+	}
+	return n;
+}
+
+static void modern_scene(struct catacal_model *m, struct catacal_render_options *o)
+{
+	catacal_model_default(m);
+	m->u0 = 319.68;
+	m->v0 = 235.86;
+	m->alpha = 391.44;
+	m->dx = 0.6;
+	m->dy = -0.4;
+	m->dz = -3.7;
+	m->psi = 0.3;
+	catacal_render_options_default(o);
+	o->noise_sigma = 2;
+	o->blur_sigma_px = 0.7;
+}
+
+START_TEST(t_dark_junctions)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_image img;
+	struct catacal_truth t;
+	struct catacal_diag d;
+	int n;
+
+	catacal_pattern_default(&p);
+	modern_scene(&m, &o);
+	o.occluders = 2;
+	o.occluder_azimuth[0] = 1.0;
+	o.occluder_width[0] = 0.2;
+	o.occluder_azimuth[1] = -2.5;
+	o.occluder_width[1] = 0.3;
+	o.vignetting = 0.4;
+	o.gradient[0] = 0.2;
+	o.clutter = 1;
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &img, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	ck_assert_int_eq(t.npoints, 102);
+	ck_assert_int_lt(t.nvisible, 85); /* the occluders hide some */
+	ck_assert_int_gt(t.nvisible, 60);
+	n = check_dark_junctions(&img, &t, &o);
+	ck_assert_int_gt(n, 3 * t.nvisible);
+	catacal_truth_free(&t);
+	catacal_image_free(&img);
+}
+END_TEST
+
+START_TEST(t_truth_is_the_model)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_truth t;
+	struct catacal_diag d;
+	int k, vis = 0;
+
+	catacal_pattern_default(&p);
+	catacal_model_default(&m);
+	catacal_render_options_default(&o);
+	o.width = 320;
+	o.height = 240;
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	/* the paper's setup: 85 of the 102 intersections (the 6th circle is in the disc) */
+	ck_assert_int_eq(t.nvisible, 85);
+	for (k = 0; k < t.npoints; k++) {
+		double px[2];
+
+		ck_assert_int_eq(catacal_model_project(&m, t.points[k].pw, px), CATACAL_OK);
+		ck_assert_double_eq(px[0], t.points[k].px[0]);
+		ck_assert_double_eq(px[1], t.points[k].px[1]);
+		ck_assert_int_eq(t.points[k].visible, t.points[k].circle < 5);
+		vis += t.points[k].visible;
+	}
+	ck_assert_int_eq(vis, t.nvisible);
+	catacal_truth_free(&t);
+}
+END_TEST
+
+START_TEST(t_deterministic)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_image a, b, c;
+	struct catacal_diag d;
+
+	catacal_pattern_default(&p);
+	modern_scene(&m, &o);
+	o.salt_pepper = 0.01;
+	o.clutter = 1;
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &a, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &b, &d), CATACAL_OK);
+	ck_assert_mem_eq(a.data, b.data, catacal_image_bytes(&a));
+	o.seed = 2;
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &c, &d), CATACAL_OK);
+	ck_assert(memcmp(a.data, c.data, catacal_image_bytes(&a)) != 0);
+	catacal_image_free(&a);
+	catacal_image_free(&b);
+	catacal_image_free(&c);
+}
+END_TEST
+
+/* S = 8 and S = 16 agree to less than one gray level everywhere. */
+START_TEST(t_converges)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_diag d;
+	float *f8, *f16;
+	int pass;
+
+	catacal_pattern_default(&p);
+	catacal_model_default(&m);
+	catacal_render_options_default(&o);
+	o.width = 320;
+	o.height = 240;
+	f8 = malloc(sizeof *f8 * 320 * 240);
+	f16 = malloc(sizeof *f16 * 320 * 240);
+	for (pass = 0; pass < 2; pass++) {
+		double worst = 0, mean = 0;
+		size_t i;
+
+		o.clutter = pass;
+		o.occluders = pass;
+		o.occluder_azimuth[0] = 0.7;
+		o.occluder_width[0] = 0.15;
+		o.supersample = 8;
+		ck_assert_int_eq(catacal_render_float(&m, &p, &o, f8, &d), CATACAL_OK);
+		o.supersample = 16;
+		ck_assert_int_eq(catacal_render_float(&m, &p, &o, f16, &d), CATACAL_OK);
+		for (i = 0; i < 320 * 240; i++) {
+			worst = fmax(worst, fabs(f8[i] - f16[i]));
+			mean += fabs(f8[i] - f16[i]);
+		}
+		printf("render: S = 8 vs 16 (%s): max %.3f, mean %.5f gray levels\n",
+		       pass ? "clutter, occluder" : "plain", worst, mean / (320 * 240));
+		ck_assert_msg(worst < 1.0, "S = 8 and S = 16 differ by %.3f gray levels", worst);
+	}
+	free(f8);
+	free(f16);
+}
+END_TEST
+
+START_TEST(t_bad_options)
+{
+	static const struct {
+		const char *what;
+		int field;
+		double value;
+	} cases[] = {
+		{"supersample", 0, 0},   {"supersample", 0, 17},  {"width", 1, 0},
+		{"height", 2, 20000},    {"noise_sigma", 3, -1},  {"noise_sigma", 3, NAN},
+		{"blur_sigma_px", 4, 11}, {"gain", 5, INFINITY},  {"paper", 6, 256},
+		{"occluders", 7, 5},     {"occluder_width", 8, 0}, {"vignetting", 9, 1.5},
+		{"salt_pepper", 10, 0.6}, {"clutter", 11, 2},     {"gradient", 12, NAN},
+		{"disc", 13, 500},
+	};
+	struct catacal_model m;
+	struct catacal_pattern p;
+	size_t i;
+
+	catacal_pattern_default(&p);
+	catacal_model_default(&m);
+	for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		struct catacal_render_options o;
+		struct catacal_image img;
+		struct catacal_diag d;
+		int rc;
+
+		catacal_render_options_default(&o);
+		o.width = 320;
+		o.height = 240;
+		switch (cases[i].field) {
+		case 0: o.supersample = (int)cases[i].value; break;
+		case 1: o.width = (int)cases[i].value; break;
+		case 2: o.height = (int)cases[i].value; break;
+		case 3: o.noise_sigma = cases[i].value; break;
+		case 4: o.blur_sigma_px = cases[i].value; break;
+		case 5: o.gain = cases[i].value; break;
+		case 6: o.paper = cases[i].value; break;
+		case 7: o.occluders = (int)cases[i].value; break;
+		case 8: o.occluders = 1; o.occluder_width[0] = cases[i].value; break;
+		case 9: o.vignetting = cases[i].value; break;
+		case 10: o.salt_pepper = cases[i].value; break;
+		case 11: o.clutter = (int)cases[i].value; break;
+		case 12: o.gradient[1] = cases[i].value; break;
+		case 13: o.disc_radius_px = cases[i].value; break;
+		}
+		rc = catacal_render(&m, &p, &o, &img, &d);
+		ck_assert_msg(rc == CATACAL_E_RENDER, "%s: got %d", cases[i].what, rc);
+		ck_assert_msg(strstr(d.msg, cases[i].what) != NULL, "%s: message '%s'", cases[i].what,
+		              d.msg);
+		ck_assert_ptr_null(img.data);
+	}
+}
+END_TEST
+
+START_TEST(t_impossible_scenes)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_image img;
+	struct catacal_truth t;
+	struct catacal_diag d;
+
+	catacal_pattern_default(&p);
+	catacal_render_options_default(&o);
+	o.width = 320;
+	o.height = 240;
+	/* pattern far above the mirror: every point is above the asymptote */
+	catacal_model_default(&m);
+	m.dz = -2000;
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &img, &d), CATACAL_E_RENDER_SCENE);
+	ck_assert(strstr(d.msg, "no intersection") != NULL);
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_E_RENDER_SCENE);
+	ck_assert_ptr_null(t.points);
+	/* the mirror far outside the image */
+	catacal_model_default(&m);
+	m.u0 = -5000;
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &img, &d), CATACAL_E_RENDER_SCENE);
+	/* the focus outside the pattern's cylinder */
+	catacal_model_default(&m);
+	m.dx = 40;
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &img, &d), CATACAL_E_RENDER_SCENE);
+	ck_assert(strstr(d.msg, "cylinder") != NULL);
+	/* invalid model and pattern keep their own codes */
+	catacal_model_default(&m);
+	m.k = 1;
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &img, &d), CATACAL_E_MODEL_K);
+	catacal_model_default(&m);
+	p.vertical_lines = 2;
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &img, &d), CATACAL_E_PATTERN);
+}
+END_TEST
+
+START_TEST(t_truth_files)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_truth t, u;
+	struct catacal_diag d;
+	const char *path = tu_tmp("a.truth");
+	int k;
+
+	catacal_pattern_default(&p);
+	modern_scene(&m, &o);
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_truth_write(path, &t, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_truth_read(path, &u, &d), CATACAL_OK);
+	ck_assert_mem_eq(&t.params, &u.params, sizeof t.params);
+	ck_assert_mem_eq(&t.pattern, &u.pattern, sizeof t.pattern);
+	ck_assert_int_eq(t.npoints, u.npoints);
+	ck_assert_int_eq(t.nvisible, u.nvisible);
+	for (k = 0; k < t.npoints; k++) {
+		ck_assert_int_eq(t.points[k].line, u.points[k].line);
+		ck_assert_int_eq(t.points[k].circle, u.points[k].circle);
+		ck_assert_int_eq(t.points[k].visible, u.points[k].visible);
+		ck_assert_mem_eq(t.points[k].pw, u.points[k].pw, sizeof t.points[k].pw);
+		ck_assert_mem_eq(t.points[k].px, u.points[k].px, sizeof t.points[k].px);
+	}
+	catacal_truth_free(&u);
+	catacal_truth_free(&t);
+	catacal_truth_free(NULL);
+}
+END_TEST
+
+/* Edits of a good truth file, each rejected with its code and the line it is on. */
+START_TEST(t_truth_malformed)
+{
+	static const struct {
+		const char *what, *from, *to, *needle;
+		int code;
+	} edits[] = {
+		{"no version", "catacal_truth = 1", "", "'catacal_truth = 1'", CATACAL_E_VERSION},
+		{"newer version", "catacal_truth = 1", "catacal_truth = 9", ":2:", CATACAL_E_VERSION},
+		{"bad point", "point = 0 0 27.5", "point = 0 0 x27.5", ":", CATACAL_E_PARSE},
+		{"bad visible", " 1\npoint = 0 1 ", " 2\npoint = 0 1 ", ":", CATACAL_E_PARSE},
+		{"wrong place", "point = 0 0 27.5 0 0", "point = 0 0 27.6 0 0", "not where",
+		 CATACAL_E_RANGE},
+		{"off the pattern", "point = 0 0 27.5", "point = 0 9 27.5", "not on", CATACAL_E_RANGE},
+		{"twice", "\npoint = 0 1 ", "\npoint = 0 0 27.5 0 0 1 1 1\npoint = 0 1 ", "twice",
+		 CATACAL_E_KEY},
+		{"unknown key", "catacal_truth = 1", "catacal_truth = 1\ncolour = 3", ":3:",
+		 CATACAL_E_KEY},
+		{"bad params", "\nk = ", "\nk = 1.5 #", ":", CATACAL_E_MODEL_K},
+		{"bad pattern", "vertical_lines = 17", "vertical_lines = two", ":", CATACAL_E_PARSE},
+	};
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_truth t;
+	struct catacal_diag d;
+	const char *good = tu_tmp("good.truth"), *bad = tu_tmp("bad.truth");
+	char *text;
+	size_t i;
+
+	catacal_pattern_default(&p);
+	modern_scene(&m, &o);
+	m.k = 3.92;
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_truth_write(good, &t, &d), CATACAL_OK);
+	catacal_truth_free(&t);
+	text = tu_read_file(good, NULL);
+	ck_assert_ptr_nonnull(text);
+	for (i = 0; i < sizeof edits / sizeof edits[0]; i++) {
+		char *at = strstr(text, edits[i].from), *mod;
+		size_t fl = strlen(edits[i].from), tl = strlen(edits[i].to), n = strlen(text);
+		int rc;
+
+		ck_assert_msg(at != NULL, "%s: '%s' not in the file", edits[i].what, edits[i].from);
+		mod = malloc(n - fl + tl + 1);
+		memcpy(mod, text, (size_t)(at - text));
+		memcpy(mod + (at - text), edits[i].to, tl);
+		strcpy(mod + (at - text) + tl, at + fl);
+		tu_write_file(bad, mod, strlen(mod));
+		free(mod);
+		rc = catacal_truth_read(bad, &t, &d);
+		ck_assert_msg(rc == edits[i].code, "%s: got %d (%s)", edits[i].what, rc, d.msg);
+		ck_assert_msg(strstr(d.msg, "bad.truth") && strstr(d.msg, edits[i].needle),
+		              "%s: message '%s'", edits[i].what, d.msg);
+		ck_assert_ptr_null(t.points);
+	}
+	/* truncated: the last point missing */
+	*strrchr(text, '\n') = '\0';
+	*(strrchr(text, '\n') + 1) = '\0';
+	tu_write_file(bad, text, strlen(text));
+	ck_assert_int_eq(catacal_truth_read(bad, &t, &d), CATACAL_E_TRUNCATED);
+	free(text);
+}
+END_TEST
+
+/* The bundled images are exactly what data/make-data.sh renders, and look right. */
+START_TEST(t_bundled_data)
+{
+	static const char *const names[] = {"paper-320x240", "modern-640x480", "hard-640x480"};
+	char *out;
+	size_t i;
+	int rc;
+
+	rc = tu_run(&out, "mkdir -p '%s/data' && cp '%s'/data/*.pattern '%s'/data/*.params '%s/data' && "
+	            "'%s/data/make-data.sh' '%s/bin/catacal-render' '%s/data'",
+	            tu_tmpdir(), TOP, TOP, tu_tmpdir(), TOP, BUILD_DIR, tu_tmpdir());
+	ck_assert_msg(rc == 0, "make-data.sh failed:\n%s", out);
+	free(out);
+	for (i = 0; i < 3; i++) {
+		struct catacal_truth t;
+		struct catacal_image img;
+		struct catacal_render_options o;
+		struct catacal_diag d;
+
+		rc = tu_run(&out, "cmp '%s/data/%s.pgm' '%s/data/%s.pgm' && cmp '%s/data/%s.truth' "
+		            "'%s/data/%s.truth'",
+		            TOP, names[i], tu_tmpdir(), names[i], TOP, names[i], tu_tmpdir(),
+		            names[i]);
+		ck_assert_msg(rc == 0, "data/%s differs from a fresh render: %s", names[i], out);
+		free(out);
+		catacal_render_options_default(&o);
+		if (i == 2) { /* the mast of data/make-data.sh */
+			o.occluders = 1;
+			o.occluder_azimuth[0] = 72.7 * M_PI / 180;
+			o.occluder_width[0] = 10 * M_PI / 180;
+		}
+		{
+			char path[4200];
+
+			snprintf(path, sizeof path, "%s/data/%s.truth", TOP, names[i]);
+			ck_assert_int_eq(catacal_truth_read(path, &t, &d), CATACAL_OK);
+			snprintf(path, sizeof path, "%s/data/%s.pgm", TOP, names[i]);
+			ck_assert_int_eq(catacal_pnm_read(path, CATACAL_PNM_GREY8, &img, &d), CATACAL_OK);
+		}
+		ck_assert_int_eq(img.width, t.params.width);
+		ck_assert_int_gt(check_dark_junctions(&img, &t, &o), 3 * t.nvisible);
+		catacal_image_free(&img);
+		catacal_truth_free(&t);
+	}
+}
+END_TEST
+
+START_TEST(t_tool)
+{
+	char *out;
+	int rc;
+
+	rc = tu_run(&out, "'%s/bin/catacal-render' --noise 3 -o '%s' -t '%s'", BUILD_DIR,
+	            tu_tmp("t.pgm"), tu_tmp("t.truth"));
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	rc = tu_run(&out, "head -c 15 '%s'", tu_tmp("t.pgm"));
+	ck_assert_str_eq(out, "P5\n320 240\n255\n");
+	free(out);
+	rc = tu_run(&out, "'%s/bin/catacal-render' -S 0 -o '%s'", BUILD_DIR, tu_tmp("x.pgm"));
+	ck_assert_int_ne(rc, 0);
+	ck_assert(strstr(out, "--supersample") != NULL);
+	free(out);
+	rc = tu_run(&out, "'%s/bin/catacal-render' --delta 0,0,-5000 -o '%s'", BUILD_DIR,
+	            tu_tmp("x.pgm"));
+	ck_assert_int_ne(rc, 0);
+	ck_assert(strstr(out, "no intersection") != NULL);
+	free(out);
+	rc = tu_run(&out, "'%s/bin/catacal-render' --k 2 -o '%s'", BUILD_DIR, tu_tmp("x.pgm"));
+	ck_assert_int_ne(rc, 0);
+	ck_assert(strstr(out, "k must be > 2") != NULL);
+	free(out);
+	rc = tu_run(&out, "'%s/bin/catacal-render' --centre 3 -o '%s'", BUILD_DIR, tu_tmp("x.pgm"));
+	ck_assert_int_ne(rc, 0);
+	free(out);
+	rc = tu_run(&out, "test -e '%s'", tu_tmp("x.pgm")); /* no partial output */
+	ck_assert_int_ne(rc, 0);
+	free(out);
+}
+END_TEST
+
+Suite *catacal_suite_render(void);
+Suite *catacal_suite_render(void)
+{
+	Suite *s = suite_create("render");
+	TCase *tc = tu_tcase("scene", 120);
+
+	tcase_add_test(tc, t_dark_junctions);
+	tcase_add_test(tc, t_truth_is_the_model);
+	tcase_add_test(tc, t_deterministic);
+	tcase_add_test(tc, t_converges);
+	tcase_add_test(tc, t_bad_options);
+	tcase_add_test(tc, t_impossible_scenes);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("files", 120);
+	tcase_add_test(tc, t_truth_files);
+	tcase_add_test(tc, t_truth_malformed);
+	tcase_add_test(tc, t_bundled_data);
+	tcase_add_test(tc, t_tool);
+	suite_add_tcase(s, tc);
+	return s;
+}

@@ -1,0 +1,232 @@
+/*
+ * catacal-render: the image a catadioptric camera would see of the pattern, with its
+ * ground truth (include/catacal/render.h).
+ */
+#include <getopt.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal.h"
+#include "tool.h"
+
+static void usage(void)
+{
+	printf("Usage: %s [OPTIONS] -o OUT.pgm\n"
+	       "Render the image a hyperbolic catadioptric camera sees of the cylindrical\n"
+	       "pattern, and optionally its ground truth.\n"
+	       "\n"
+	       "Scene (default: the paper's Table 4 camera, 320x240, and its pattern):\n"
+	       "  -p, --params FILE        camera and image size from a *.params file\n"
+	       "      --pattern FILE       pattern (*.pattern; default: the paper's)\n"
+	       "      --size WxH           image size (default: from the params)\n"
+	       "      --centre U0,V0       image of the mirror axis, px\n"
+	       "      --k K                mirror parameter (> 2)\n"
+	       "      --alpha PX           focal length, px\n"
+	       "      --delta DX,DY,DZ     mirror focus in the pattern frame, mm\n"
+	       "      --psi RAD            rotation about the axis, radians\n"
+	       "      --psi-deg DEG        the same in degrees\n"
+	       "      --rim PX             mirror rim radius (default: 0.98 x asymptote radius)\n"
+	       "      --disc PX            camera reflection radius (default: 0.104 alpha)\n"
+	       "      --occlude AZ,W       occluded sector at image azimuth AZ, width W, degrees\n"
+	       "                           (up to 4 times)\n"
+	       "Imaging:\n"
+	       "  -S, --supersample N      samples per pixel side, 1..16 (default 4)\n"
+	       "      --paper L            paper gray level (default 225)\n"
+	       "      --ink L              line gray level (default 30)\n"
+	       "      --background L       beyond the band (default 120)\n"
+	       "      --clutter            random clutter instead of a uniform background\n"
+	       "      --gain G             illumination gain (default 1)\n"
+	       "      --offset O           added after the gain (default 0)\n"
+	       "      --gradient GU,GV     relative gain change per rim radius (default 0,0)\n"
+	       "      --vignetting V       relative gain loss at the rim, 0..1 (default 0)\n"
+	       "      --blur SIGMA         Gaussian blur, px (default 0)\n"
+	       "      --noise SIGMA        Gaussian noise, gray levels (default 0)\n"
+	       "      --salt F             salt-and-pepper fraction (default 0)\n"
+	       "      --seed N             random seed (default 1)\n"
+	       "Output:\n"
+	       "  -o, --output FILE        the image (PGM)\n"
+	       "  -t, --truth FILE         the ground truth (model, pattern, every intersection)\n"
+	       "  -h, --help               this help\n"
+	       "  -V, --version            version\n",
+	       tool_name());
+}
+
+enum {
+	OPT_PATTERN = 256, OPT_SIZE, OPT_CENTRE, OPT_K, OPT_ALPHA, OPT_DELTA, OPT_PSI, OPT_PSI_DEG,
+	OPT_RIM, OPT_DISC, OPT_OCCLUDE, OPT_PAPER, OPT_INK, OPT_BACKGROUND, OPT_CLUTTER, OPT_GAIN,
+	OPT_OFFSET, OPT_GRADIENT, OPT_VIGNETTING, OPT_BLUR, OPT_NOISE, OPT_SALT, OPT_SEED
+};
+
+int main(int argc, char **argv)
+{
+	static const struct option opts[] = {
+		{"params", required_argument, NULL, 'p'},
+		{"pattern", required_argument, NULL, OPT_PATTERN},
+		{"size", required_argument, NULL, OPT_SIZE},
+		{"centre", required_argument, NULL, OPT_CENTRE},
+		{"center", required_argument, NULL, OPT_CENTRE},
+		{"k", required_argument, NULL, OPT_K},
+		{"alpha", required_argument, NULL, OPT_ALPHA},
+		{"delta", required_argument, NULL, OPT_DELTA},
+		{"psi", required_argument, NULL, OPT_PSI},
+		{"psi-deg", required_argument, NULL, OPT_PSI_DEG},
+		{"rim", required_argument, NULL, OPT_RIM},
+		{"disc", required_argument, NULL, OPT_DISC},
+		{"occlude", required_argument, NULL, OPT_OCCLUDE},
+		{"supersample", required_argument, NULL, 'S'},
+		{"paper", required_argument, NULL, OPT_PAPER},
+		{"ink", required_argument, NULL, OPT_INK},
+		{"background", required_argument, NULL, OPT_BACKGROUND},
+		{"clutter", no_argument, NULL, OPT_CLUTTER},
+		{"gain", required_argument, NULL, OPT_GAIN},
+		{"offset", required_argument, NULL, OPT_OFFSET},
+		{"gradient", required_argument, NULL, OPT_GRADIENT},
+		{"vignetting", required_argument, NULL, OPT_VIGNETTING},
+		{"blur", required_argument, NULL, OPT_BLUR},
+		{"noise", required_argument, NULL, OPT_NOISE},
+		{"salt", required_argument, NULL, OPT_SALT},
+		{"seed", required_argument, NULL, OPT_SEED},
+		{"output", required_argument, NULL, 'o'},
+		{"truth", required_argument, NULL, 't'},
+		{"help", no_argument, NULL, 'h'},
+		{"version", no_argument, NULL, 'V'},
+		{NULL, 0, NULL, 0},
+	};
+	struct catacal_render_options ro;
+	struct catacal_params params;
+	struct catacal_pattern pat;
+	struct catacal_image img;
+	struct catacal_truth truth;
+	struct catacal_diag diag;
+	const char *out = NULL, *truth_path = NULL, *params_path = NULL, *pattern_path = NULL;
+	int c, rc, size_set = 0, w = 0, h = 0;
+	double v[3];
+	/* overrides, applied after the params file is read */
+	double u0 = NAN, v0 = NAN, k = NAN, alpha = NAN, dx = NAN, dy = NAN, dz = NAN, psi = NAN;
+
+	tool_init(argv[0]);
+	catacal_render_options_default(&ro);
+	while ((c = getopt_long(argc, argv, "p:S:o:t:hV", opts, NULL)) != -1) {
+		switch (c) {
+		case 'p': params_path = optarg; break;
+		case OPT_PATTERN: pattern_path = optarg; break;
+		case OPT_SIZE:
+			tool_parse_size("--size", optarg, CATACAL_IMAGE_MAX_DIM, &w, &h);
+			size_set = 1;
+			break;
+		case OPT_CENTRE:
+			if (tool_parse_list("--centre", optarg, v, 2) != 2)
+				tool_die("--centre: expected U0,V0");
+			u0 = v[0];
+			v0 = v[1];
+			break;
+		case OPT_K: k = tool_parse_double("--k", optarg); break;
+		case OPT_ALPHA: alpha = tool_parse_double("--alpha", optarg); break;
+		case OPT_DELTA:
+			if (tool_parse_list("--delta", optarg, v, 3) != 3)
+				tool_die("--delta: expected DX,DY,DZ");
+			dx = v[0];
+			dy = v[1];
+			dz = v[2];
+			break;
+		case OPT_PSI: psi = tool_parse_double("--psi", optarg); break;
+		case OPT_PSI_DEG: psi = tool_parse_double("--psi-deg", optarg) * M_PI / 180.0; break;
+		case OPT_RIM: ro.rim_radius_px = tool_parse_double("--rim", optarg); break;
+		case OPT_DISC: ro.disc_radius_px = tool_parse_double("--disc", optarg); break;
+		case OPT_OCCLUDE:
+			if (ro.occluders == CATACAL_RENDER_MAX_OCCLUDERS)
+				tool_die("--occlude: at most %d sectors", CATACAL_RENDER_MAX_OCCLUDERS);
+			if (tool_parse_list("--occlude", optarg, v, 2) != 2)
+				tool_die("--occlude: expected AZIMUTH,WIDTH in degrees");
+			ro.occluder_azimuth[ro.occluders] = v[0] * M_PI / 180.0;
+			ro.occluder_width[ro.occluders] = v[1] * M_PI / 180.0;
+			ro.occluders++;
+			break;
+		case 'S':
+			ro.supersample = tool_parse_int("--supersample", optarg, 1, 16);
+			break;
+		case OPT_PAPER: ro.paper = tool_parse_double("--paper", optarg); break;
+		case OPT_INK: ro.ink = tool_parse_double("--ink", optarg); break;
+		case OPT_BACKGROUND: ro.background = tool_parse_double("--background", optarg); break;
+		case OPT_CLUTTER: ro.clutter = 1; break;
+		case OPT_GAIN: ro.gain = tool_parse_double("--gain", optarg); break;
+		case OPT_OFFSET: ro.offset = tool_parse_double("--offset", optarg); break;
+		case OPT_GRADIENT:
+			if (tool_parse_list("--gradient", optarg, ro.gradient, 2) != 2)
+				tool_die("--gradient: expected GU,GV");
+			break;
+		case OPT_VIGNETTING: ro.vignetting = tool_parse_double("--vignetting", optarg); break;
+		case OPT_BLUR: ro.blur_sigma_px = tool_parse_double("--blur", optarg); break;
+		case OPT_NOISE: ro.noise_sigma = tool_parse_double("--noise", optarg); break;
+		case OPT_SALT: ro.salt_pepper = tool_parse_double("--salt", optarg); break;
+		case OPT_SEED: {
+			char *end;
+			unsigned long long s = strtoull(optarg, &end, 0);
+
+			if (end == optarg || *end || optarg[0] == '-')
+				tool_die("--seed: '%s' is not a non-negative integer", optarg);
+			ro.seed = (uint64_t)s;
+			break;
+		}
+		case 'o': out = optarg; break;
+		case 't': truth_path = optarg; break;
+		case 'h': usage(); return EXIT_SUCCESS;
+		case 'V': tool_version();
+		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return EXIT_FAILURE;
+		}
+	}
+	if (optind != argc)
+		tool_die("unexpected argument '%s' (try --help)", argv[optind]);
+	if (!out && !truth_path)
+		tool_die("no output: give -o OUT.pgm and/or --truth FILE");
+
+	catacal_params_init(&params);
+	if (params_path && (rc = catacal_params_read(params_path, &params, &diag)))
+		tool_die("%s", diag.msg);
+	catacal_pattern_default(&pat);
+	if (pattern_path && (rc = catacal_pattern_read(pattern_path, &pat, &diag)))
+		tool_die("%s", diag.msg);
+	if (!isnan(u0)) {
+		params.model.u0 = u0;
+		params.model.v0 = v0;
+	}
+	if (!isnan(k))
+		params.model.k = k;
+	if (!isnan(alpha))
+		params.model.alpha = alpha;
+	if (!isnan(dx)) {
+		params.model.dx = dx;
+		params.model.dy = dy;
+		params.model.dz = dz;
+	}
+	if (!isnan(psi))
+		params.model.psi = psi;
+	rc = catacal_model_check(&params.model);
+	if (rc)
+		tool_die("camera model: %s", catacal_strerror(rc));
+	ro.width = size_set ? w : params.width;
+	ro.height = size_set ? h : params.height;
+
+	if (truth_path) {
+		rc = catacal_truth_make(&params.model, &pat, &ro, &truth, &diag);
+		if (rc)
+			tool_die("%s", diag.msg);
+		rc = catacal_truth_write(truth_path, &truth, &diag);
+		catacal_truth_free(&truth);
+		if (rc)
+			tool_die("%s", diag.msg);
+	}
+	if (out) {
+		rc = catacal_render(&params.model, &pat, &ro, &img, &diag);
+		if (rc)
+			tool_die("%s", diag.msg);
+		rc = catacal_pnm_write(out, &img, &diag);
+		catacal_image_free(&img);
+		if (rc)
+			tool_die("%s", diag.msg);
+	}
+	return EXIT_SUCCESS;
+}
