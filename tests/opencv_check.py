@@ -24,6 +24,8 @@ def read_points(path):
             if not line.startswith("point"):
                 continue
             v = line.split("=", 1)[1].split()
+            if len(v) == 8 and v[7] == "0":
+                continue  # a renderer truth file's invisible point
             pw.append([float(x) for x in v[2:5]])
             px.append([float(x) for x in v[5:7]])
     return np.array(pw, dtype=np.float64), np.array(px, dtype=np.float64)

@@ -446,9 +446,9 @@ static int triplet(const struct catacal_model *m, const struct catacal_point *p0
 		return 0;
 	D1 = d1[0] * d0[1] - d0[0] * d1[1];
 	D2 = d2[0] * d0[1] - d0[0] * d2[1];
-	/* all three pairs must be well apart (P' and P'' on one radial line cancel out) */
-	if (cc_fabs(D1) < min_sin || cc_fabs(D2) < min_sin ||
-	    cc_fabs(d1[0] * d2[1] - d2[0] * d1[1]) < min_sin)
+	/* both pairs must be well apart (|D| ~ 0: lambda undefined); P' and P'' lie on two
+	 * different vertical lines, so their equations differ even when opposite */
+	if (cc_fabs(D1) < min_sin || cc_fabs(D2) < min_sin)
 		return 0;
 	t1[0] = p1->pw[0] - p0->pw[0]; /* T = P' - P (the paper prints P - P') */
 	t1[1] = p1->pw[1] - p0->pw[1];

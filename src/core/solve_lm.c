@@ -11,9 +11,10 @@
  *
  * Levenberg-Marquardt: K. Madsen, H. B. Nielsen, O. Tingleff, "Methods for non-linear
  * least squares problems", 2nd ed., IMM DTU 2004, section 3.2, with Marquardt's scaling
- * diag(J^T J) and the simple x10 / /10 damping schedule. Weak points: no trust-region
- * geometry, so on a badly scaled start it can take many rejected steps; here it always
- * starts from the analytic + Nelder-Mead estimate, close to the minimum.
+ * diag(J^T J) and Nielsen's damping update from the gain ratio. Weak point: no
+ * trust-region geometry, so from a poor start (a few % off in k when k ~ 10) it needs
+ * some 30 iterations; in the chain it starts from the analytic + Nelder-Mead estimate,
+ * close to the minimum, and takes a handful.
  */
 #include <string.h>
 
@@ -327,7 +328,7 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
                          const struct catacal_solve_options *o, struct catacal_solve_report *r)
 {
 	double q[NP], qn[NP], jtj[NP * NP], g[NP], a[NP * NP], step[NP];
-	double cost, cost0, cost_new, sse, lambda = 1e-3;
+	double cost, cost0, cost_new = 0.0, sse, lambda = 1e-3, nu = 2.0;
 	struct catacal_solve_report rep;
 	struct catacal_model out;
 	int rc, nc, iter, i, down = 0, evals = 0, stop = CATACAL_SOLVE_STOP_MAXITER;
@@ -351,7 +352,8 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 	cost0 = cost;
 
 	for (iter = 0; iter < o->lm_max_iter; iter++) {
-		int small = 1;
+		double pred = 0.0;
+		int small = 1, ok;
 
 		if (cost <= 1e-28 * n) {
 			stop = CATACAL_SOLVE_STOP_ZERO;
@@ -362,29 +364,39 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 			a[i * NP + i] += lambda * (jtj[i * NP + i] > 0.0 ? jtj[i * NP + i] : 1.0);
 		memcpy(step, g, sizeof step);
 		if (catacal_la_cholesky(a, NP)) {
-			lambda *= 10.0;
-			if (lambda > 1e16) {
-				stop = CATACAL_SOLVE_STOP_DAMPING;
-				break;
+			ok = 0;
+		} else {
+			catacal_la_cholesky_solve(a, NP, step);
+			for (i = 0; i < NP; i++) {
+				int j;
+
+				qn[i] = q[i] + step[i];
+				if (cc_fabs(step[i]) > o->lm_xtol * (cc_fabs(q[i]) + 1.0))
+					small = 0;
+				/* predicted decrease of the (weighted) sum of squares: 2 d.g - d.JtJ.d */
+				pred += 2.0 * step[i] * g[i];
+				for (j = 0; j < NP; j++)
+					pred -= step[i] * jtj[i * NP + j] * step[j];
 			}
-			continue;
+			evals++;
+			ok = evaluate(pts, n, qn, m->aspect, o->huber_px, &cost_new, NULL, NULL, NULL,
+			              NULL) == 0 &&
+			     cost_new < cost;
 		}
-		catacal_la_cholesky_solve(a, NP, step);
-		for (i = 0; i < NP; i++) {
-			qn[i] = q[i] + step[i];
-			if (cc_fabs(step[i]) > o->lm_xtol * (cc_fabs(q[i]) + 1.0))
-				small = 0;
-		}
-		evals++;
-		if (evaluate(pts, n, qn, m->aspect, o->huber_px, &cost_new, NULL, NULL, NULL, NULL) ==
-		        0 &&
-		    cost_new < cost) {
+		if (ok) {
 			double decrease = (cost - cost_new) / cost;
+			double rho = pred > 0.0 ? (cost - cost_new) / pred : 1.0, f;
 
 			memcpy(q, qn, sizeof q);
 			evals++;
 			evaluate(pts, n, q, m->aspect, o->huber_px, &cost, &sse, jtj, g, &down);
-			lambda = lambda / 10.0 > 1e-12 ? lambda / 10.0 : 1e-12;
+			/* Nielsen's damping update: shrink lambda by up to 3 when the model predicts well */
+			f = 2.0 * rho - 1.0;
+			f = 1.0 - f * f * f;
+			lambda *= f > 1.0 / 3.0 ? f : 1.0 / 3.0;
+			if (lambda < 1e-15)
+				lambda = 1e-15;
+			nu = 2.0;
 			if (small) {
 				stop = CATACAL_SOLVE_STOP_XTOL;
 				iter++;
@@ -402,7 +414,8 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 				iter++;
 				break;
 			}
-			lambda *= 10.0;
+			lambda *= nu;
+			nu *= 2.0;
 			if (lambda > 1e16) {
 				stop = CATACAL_SOLVE_STOP_DAMPING;
 				iter++;

@@ -56,17 +56,17 @@ static void opencv_matrix(FILE *f, const char *name, const double *v, int rows, 
 	fprintf(f, " ]\n");
 }
 
-static int finish(FILE *f, char *buf, size_t len, const char *path, struct catacal_diag *diag)
+/* Close the memory stream (which sets *buf and *len) and write it out atomically. */
+static int finish(FILE *f, char **buf, size_t *len, const char *path, struct catacal_diag *diag)
 {
 	int rc;
 
-	if (fclose(f) != 0 || !buf) {
-		free(buf);
+	if (fclose(f) != 0 || !*buf) {
+		free(*buf);
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
-	(void)len;
-	rc = catacal_file_write_atomic(path, buf, strlen(buf), diag);
-	free(buf);
+	rc = catacal_file_write_atomic(path, *buf, *len, diag);
+	free(*buf);
 	return rc;
 }
 
@@ -114,7 +114,7 @@ int catacal_export_opencv(const char *path, const struct catacal_params *p,
 	opencv_matrix(f, "xi", &u.xi, 1, 1);
 	opencv_matrix(f, "rvec", u.rvec, 3, 1);
 	opencv_matrix(f, "tvec", u.tvec, 3, 1);
-	return finish(f, buf, len, path, diag);
+	return finish(f, &buf, &len, path, diag);
 }
 
 int catacal_export_kalibr(const char *path, const struct catacal_params *p, const char *rostopic,
@@ -154,5 +154,5 @@ int catacal_export_kalibr(const char *path, const struct catacal_params *p, cons
 	        u.k[2], u.k[5]);
 	fprintf(f, "  distortion_model: radtan\n  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]\n");
 	fprintf(f, "  resolution: [%d, %d]\n  rostopic: %s\n", p->width, p->height, rostopic);
-	return finish(f, buf, len, path, diag);
+	return finish(f, &buf, &len, path, diag);
 }
