@@ -132,7 +132,7 @@ START_TEST(t_opencv_client)
 	opencv_roundtrip(&m, 640, 480, "aspect");
 	catacal_rng_seed(&r, 23);
 	for (t = 0; t < 3; t++) {
-		char tag[16];
+		char tag[32];
 
 		synth_random_model(&r, &m);
 		snprintf(tag, sizeof tag, "random%d", t);

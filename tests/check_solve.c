@@ -119,7 +119,7 @@ START_TEST(t_exact_steps)
 {
 	struct catacal_rng r;
 	struct catacal_solve_options o;
-	static struct catacal_point pts[17 * 6];
+	static struct catacal_point pts[33 * 6];
 	double ws[4 * 500], worst_c = 0.0, worst_psi = 0.0, worst_d = 0.0, worst_t = 0.0;
 	double worst_a = 0.0;
 	int t;
