@@ -26,27 +26,48 @@
 
 #define NP CATACAL_NPARAMS
 
+/* What a (dz, k) evaluation needs once, not per point. */
+struct unit_setup {
+	const struct catacal_model *m;
+	double c, s;   /* cos psi, sin psi */
+	double sk;     /* sqrt(k (k - 2)) */
+	double lim;    /* sqrt((k - 2) / k): Z / rho of the asymptote */
+};
+
+static void unit_setup_init(struct unit_setup *u, const struct catacal_model *m)
+{
+	u->m = m;
+	u->c = cos(m->psi);
+	u->s = sin(m->psi);
+	u->sk = cc_sqrt(m->k * (m->k - 2.0));
+	u->lim = cc_sqrt((m->k - 2.0) / m->k);
+}
+
 /*
  * Projection of one point for alpha = 1, (X, aspect Y) / (s rho - (k - 1) Z), or 0 with
  * @p viol > 0 saying how far above the asymptote the point is (Z / rho - its limit).
  */
-static int unit_projection(const struct catacal_model *m, const double pw[3], double g[2],
+static int unit_projection(const struct unit_setup *u, const double pw[3], double g[2],
                            double *viol)
 {
-	double pc[3], rho, lim, den;
+	const struct catacal_model *m = u->m;
+	const double x = pw[0] - m->dx, y = pw[1] - m->dy;
+	double pc[3], rho, den;
 
-	catacal_model_world_to_mirror(m, pw, pc);
+	/* P_c = Rz(-psi) (P_w - Delta), as catacal_model_world_to_mirror() */
+	pc[0] = u->c * x + u->s * y;
+	pc[1] = -u->s * x + u->c * y;
+	pc[2] = pw[2] - m->dz;
 	rho = cc_sqrt(pc[0] * pc[0] + pc[1] * pc[1] + pc[2] * pc[2]);
 	if (!(rho > 0.0)) {
 		*viol = 1.0;
 		return 0;
 	}
-	lim = cc_sqrt((m->k - 2.0) / m->k);
-	if (pc[2] / rho >= lim) {
-		*viol = pc[2] / rho - lim + 1e-3;
+	if (pc[2] / rho >= u->lim) {
+		*viol = pc[2] / rho - u->lim + 1e-3;
 		return 0;
 	}
-	den = cc_sqrt(m->k * (m->k - 2.0)) * rho - (m->k - 1.0) * pc[2];
+	den = u->sk * rho - (m->k - 1.0) * pc[2];
 	g[0] = pc[0] / den;
 	g[1] = m->aspect * pc[1] / den;
 	*viol = 0.0;
@@ -61,14 +82,16 @@ static int unit_projection(const struct catacal_model *m, const double pw[3], do
 static int alpha_and_cost(const struct catacal_point *pts, int n, const struct catacal_model *m,
                           double *alpha, double *cost, double *viol, double *cosine)
 {
+	struct unit_setup u;
 	double sgm = 0.0, sgg = 0.0, smm = 0.0, a, c = 0.0, v, g[2];
 	int i, bad = 0;
 
+	unit_setup_init(&u, m);
 	*viol = 0.0;
 	for (i = 0; i < n; i++) {
 		double mx = pts[i].px[0] - m->u0, my = pts[i].px[1] - m->v0;
 
-		if (!unit_projection(m, pts[i].pw, g, &v)) {
+		if (!unit_projection(&u, pts[i].pw, g, &v)) {
 			bad++;
 			*viol += v;
 			continue;
@@ -84,7 +107,7 @@ static int alpha_and_cost(const struct catacal_point *pts, int n, const struct c
 	for (i = 0; i < n; i++) {
 		double ru, rv;
 
-		unit_projection(m, pts[i].pw, g, &v);
+		unit_projection(&u, pts[i].pw, g, &v);
 		ru = pts[i].px[0] - m->u0 - a * g[0];
 		rv = pts[i].px[1] - m->v0 - a * g[1];
 		c += ru * ru + rv * rv;
