@@ -170,9 +170,17 @@ data: $(BUILD)/bin/catacal-render
 
 # ---- the main job on the bundled sample ------------------------------------------------
 
+# Until the detector lands, the calibration starts from the render's exact intersections
+# with 0.1 px of seeded noise (catacal-calib --points), not from the image itself.
 demo: all
 	@mkdir -p $(BUILD)/demo
-	$(BUILD)/bin/catacal-project --radii data/paper.params --pattern data/paper.pattern
+	$(BUILD)/bin/catacal-calib --points data/paper-320x240.truth --noise 0.1 \
+	  --pattern data/paper.pattern data/paper-320x240.pgm -o $(BUILD)/demo/paper.params \
+	  -r $(BUILD)/demo/paper-report.txt -j $(BUILD)/demo/paper-report.json \
+	  --overlay $(BUILD)/demo/paper-overlay.ppm --export-opencv $(BUILD)/demo/paper-opencv.yaml \
+	  --export-kalibr $(BUILD)/demo/paper-kalibr.yaml
+	@cat $(BUILD)/demo/paper-report.txt
+	@echo "demo: outputs in $(BUILD)/demo/ (params, report, JSON, overlay, OpenCV and Kalibr YAML)"
 
 # ---- the core for a microcontroller (newlib's libm) ------------------------------------
 # Default: Cortex-M7 with the double-precision FPU (the core computes in double; a

@@ -4,14 +4,16 @@
  *
  * catacal calibrates hyperbolic catadioptric cameras from one image of a cylindrical
  * grid and builds lookup tables that unwarp their frames. The freestanding core (no
- * allocation, no stdio) is declared in model.h, pattern.h, image.h and rng.h and in the
+ * allocation, no stdio) is declared in model.h, pattern.h, image.h, rng.h, solve.h and in the
  * core parts of the other headers; functions marked "(host)" need the host layer
  * (libc, NLopt, V4L2). Conventions: DESIGN.md 2, restated in catacal/model.h.
  */
 #ifndef CATACAL_H
 #define CATACAL_H
 
+#include "catacal/calib.h"
 #include "catacal/common.h"
+#include "catacal/export.h"
 #include "catacal/file.h"
 #include "catacal/image.h"
 #include "catacal/model.h"
@@ -19,5 +21,7 @@
 #include "catacal/pattern.h"
 #include "catacal/render.h"
 #include "catacal/rng.h"
+#include "catacal/solve.h"
+#include "catacal/validate.h"
 
 #endif /* CATACAL_H */

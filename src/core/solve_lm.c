@@ -212,18 +212,6 @@ static void q_to_model(const double q[NP], double aspect, struct catacal_model *
 	m->aspect = aspect;
 }
 
-/* d(model parameters) / d(q): the identity but for the alpha row. */
-static void dq_jacobian(const double q[NP], double t[NP * NP])
-{
-	int i;
-
-	memset(t, 0, sizeof(double) * NP * NP);
-	for (i = 0; i < NP; i++)
-		t[i * NP + i] = 1.0;
-	t[CATACAL_P_ALPHA * NP + CATACAL_P_K] = q[CATACAL_P_ALPHA];
-	t[CATACAL_P_ALPHA * NP + CATACAL_P_ALPHA] = q[CATACAL_P_K] - 1.0;
-}
-
 /* Huber weight of a point with 2-D error e (1 inside the threshold), and its cost term. */
 static double huber_weight(double e, double h)
 {
@@ -297,29 +285,27 @@ static int evaluate(const struct catacal_point *pts, int n, const double q[NP], 
 	return 0;
 }
 
-/* cov_model = T C T^T for the q covariance C (in place into @p out). */
+/*
+ * cov_model = T C T^T for the q covariance C, where T = d(model) / d(q) is the identity
+ * but for alpha = gamma (k - 1): d alpha = gamma dk + (k - 1) dgamma. Only the alpha row
+ * and column change, so no 8 x 8 product (and its stack) is needed.
+ */
 static void covariance_to_model(const double q[NP], const double *cq, double *out)
 {
-	double t[NP * NP], tmp[NP * NP];
-	int i, j, k;
+	const int K = CATACAL_P_K, A = CATACAL_P_ALPHA;
+	const double tk = q[A], tg = q[K] - 1.0;
+	int j;
 
-	dq_jacobian(q, t);
-	for (i = 0; i < NP; i++)
-		for (j = 0; j < NP; j++) {
-			double s = 0.0;
+	memcpy(out, cq, sizeof(double) * NP * NP);
+	for (j = 0; j < NP; j++)
+		if (j != A) {
+			double v = tk * cq[K * NP + j] + tg * cq[A * NP + j];
 
-			for (k = 0; k < NP; k++)
-				s += t[i * NP + k] * cq[k * NP + j];
-			tmp[i * NP + j] = s;
+			out[A * NP + j] = v;
+			out[j * NP + A] = v;
 		}
-	for (i = 0; i < NP; i++)
-		for (j = 0; j < NP; j++) {
-			double s = 0.0;
-
-			for (k = 0; k < NP; k++)
-				s += tmp[i * NP + k] * t[j * NP + k];
-			out[i * NP + j] = s;
-		}
+	out[A * NP + A] = tk * tk * cq[K * NP + K] + 2.0 * tk * tg * cq[K * NP + A] +
+	                  tg * tg * cq[A * NP + A];
 }
 
 /*
