@@ -132,6 +132,35 @@ START_TEST(t_chain_failures)
 }
 END_TEST
 
+/* A centre given by the caller (the detector's) is used, and the refinement corrects it. */
+START_TEST(t_centre_given)
+{
+	struct catacal_model m, e;
+	struct catacal_point pts[85];
+	struct catacal_calib_options o;
+	struct catacal_calib_report rep;
+	struct catacal_diag d;
+	int n = synth_paper(0.0, NULL, &m, pts);
+
+	catacal_calib_options_default(&o);
+	o.centre = CATACAL_CALIB_CENTRE_GIVEN;
+	start_model(&e);
+	e.u0 = m.u0 + 0.8;
+	e.v0 = m.v0 - 0.5;
+	ck_assert_int_eq(catacal_calib_solve(pts, n, &o, &e, &rep, &d), CATACAL_OK);
+	ck_assert_double_eq(rep.centre[0], m.u0 + 0.8); /* the stage kept it */
+	ck_assert_double_eq(rep.centre[1], m.v0 - 0.5);
+	ck_assert(fabs(rep.paper.u0 - m.u0 - 0.8) < 1e-12); /* the paper's steps do not move it */
+	ck_assert(rep.paper_rms_px > 0.1);
+	ck_assert(fabs(e.u0 - m.u0) < 1e-9 && fabs(e.v0 - m.v0) < 1e-9);
+	ck_assert(fabs(e.k - m.k) < 1e-9 * m.k);
+	start_model(&e);
+	e.u0 = NAN;
+	ck_assert_int_eq(catacal_calib_solve(pts, n, &o, &e, &rep, &d), CATACAL_E_MODEL_NONFINITE);
+	ck_assert_int_eq(rep.stage, CATACAL_CALIB_STAGE_CENTRE);
+}
+END_TEST
+
 /* NLopt's result code and evaluation count reach the report; psi + pi is refused. */
 START_TEST(t_nm_report)
 {
@@ -545,6 +574,7 @@ Suite *catacal_suite_calib(void)
 
 	tcase_add_test(tc, t_chain_exact);
 	tcase_add_test(tc, t_chain_failures);
+	tcase_add_test(tc, t_centre_given);
 	tcase_add_test(tc, t_nm_report);
 	tcase_add_test(tc, t_paper_vs_joint);
 	suite_add_tcase(s, tc);
