@@ -12,6 +12,7 @@
 #define CATACAL_H
 
 #include "catacal/common.h"
+#include "catacal/detect.h"
 #include "catacal/file.h"
 #include "catacal/image.h"
 #include "catacal/model.h"

@@ -92,6 +92,10 @@ enum catacal_error {
 	CATACAL_E_DETECT_ELLIPSE_FIT = -108, /**< an ellipse fit failed */
 	CATACAL_E_DETECT_INTERSECT = -109,   /**< a line and an ellipse do not intersect */
 	CATACAL_E_DETECT_MATCH = -110,       /**< features could not be matched to the pattern */
+	CATACAL_E_DETECT_CONTRAST = -111,    /**< too little contrast to tell dark from white */
+	CATACAL_E_DETECT_BORDER = -112,      /**< the pattern is cut by the image border */
+	CATACAL_E_DETECT_RIM = -113,         /**< the mirror rim is not seen well enough */
+	CATACAL_E_DETECT_CIRCLE_ORDER = -114, /**< circle spacing irregular: one missing or spurious */
 
 	/* solver: -140 .. -179 (see catacal/solve.h, catacal/calib.h) */
 	CATACAL_E_SOLVE = -140,              /**< the solver failed (generic) */

@@ -51,6 +51,10 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_DETECT_ELLIPSE_FIT: return "ellipse fit failed";
 	case CATACAL_E_DETECT_INTERSECT: return "a line and an ellipse do not intersect";
 	case CATACAL_E_DETECT_MATCH: return "features could not be matched to the pattern";
+	case CATACAL_E_DETECT_CONTRAST: return "too little contrast to tell dark lines from white paper";
+	case CATACAL_E_DETECT_BORDER: return "the pattern is cut by the image border";
+	case CATACAL_E_DETECT_RIM: return "the mirror rim is not seen well enough";
+	case CATACAL_E_DETECT_CIRCLE_ORDER: return "circle spacing irregular: one missing or spurious";
 	case CATACAL_E_SOLVE: return "calibration solver failed";
 	case CATACAL_E_SOLVE_FEW_POINTS: return "too few correspondences";
 	case CATACAL_E_SOLVE_FEW_LINES: return "fewer than 3 distinct vertical lines";
