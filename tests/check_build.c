@@ -39,8 +39,24 @@ static int allowed(const char *sym)
 	return 0;
 }
 
+/* Is @p sym defined (a global text symbol) by one of the core objects? @p defs is the
+ * output of `nm --defined-only` over them. Core objects may call each other. */
+static int core_defines(const char *defs, const char *sym)
+{
+	const char *p = defs;
+	size_t n = strlen(sym);
+
+	while ((p = strstr(p, sym)) != NULL) {
+		if (p - defs >= 3 && p[-1] == ' ' && p[-2] == 'T' && p[-3] == ' ' &&
+		    (p[n] == '\n' || p[n] == '\0'))
+			return 1;
+		p += n;
+	}
+	return 0;
+}
+
 /* Fail on any undefined symbol of `nm -u` output that is not allowed; count them. */
-static int check_undefined(char *nm_out)
+static int check_undefined(char *nm_out, const char *defs)
 {
 	char *line, *save = NULL;
 	int nsym = 0;
@@ -50,6 +66,8 @@ static int check_undefined(char *nm_out)
 
 		if (sscanf(line, " %7s %255s", type, sym) != 2 || strcmp(type, "U") != 0)
 			continue; /* file headers "x.o:" and blank lines */
+		if (defs && core_defines(defs, sym))
+			continue;
 		nsym++;
 		ck_assert_msg(allowed(sym), "core object needs '%s', which is not libm or mem*",
 		              sym);
@@ -59,7 +77,7 @@ static int check_undefined(char *nm_out)
 
 START_TEST(t_core_freestanding)
 {
-	char *out, *line, *save = NULL, *objects;
+	char *out, *line, *save = NULL, *objects, *defs;
 	int rc, nobj = 0, nsym = 0;
 
 	rc = tu_run(&objects, "ls '%s'/obj/src/core/*.o", BUILD_DIR);
@@ -69,11 +87,14 @@ START_TEST(t_core_freestanding)
 	free(objects);
 	ck_assert_int_ge(nobj, 5);
 
-	/* undefined symbols of every core object */
+	/* undefined symbols of every core object, less those another core object defines */
+	rc = tu_run(&defs, "nm --defined-only '%s'/obj/src/core/*.o", BUILD_DIR);
+	ck_assert_int_eq(rc, 0);
 	rc = tu_run(&out, "nm -u '%s'/obj/src/core/*.o", BUILD_DIR);
 	ck_assert_int_eq(rc, 0);
-	nsym = check_undefined(out);
+	nsym = check_undefined(out, defs);
 	free(out);
+	free(defs);
 	ck_assert_int_gt(nsym, 0); /* it does call libm: the check saw real output */
 
 	/* no writable data: no .data / .bss symbols, global or static */
@@ -96,7 +117,7 @@ END_TEST
 START_TEST(t_core_cross_compiles)
 {
 	/* the core builds freestanding for a Cortex-M7 when the cross compiler is present */
-	char *out;
+	char *out, *defs;
 	int rc = tu_run(NULL, "command -v arm-none-eabi-gcc >/dev/null");
 
 	if (rc != 0) {
@@ -106,8 +127,11 @@ START_TEST(t_core_cross_compiles)
 	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' cross && nm -u '%s'/cortex-m/*.o", TOP,
 	            BUILD_DIR, BUILD_DIR);
 	ck_assert_msg(rc == 0, "cross compile failed:\n%s", out);
-	ck_assert_int_gt(check_undefined(out), 0);
+	rc = tu_run(&defs, "nm --defined-only '%s'/cortex-m/*.o", BUILD_DIR);
+	ck_assert_int_eq(rc, 0);
+	ck_assert_int_gt(check_undefined(out, defs), 0);
 	free(out);
+	free(defs);
 }
 END_TEST
 

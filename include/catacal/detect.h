@@ -71,7 +71,7 @@ extern "C" {
 #define CATACAL_DETECT_MAX_POINTS (CATACAL_DETECT_MAX_LINES * CATACAL_DETECT_MAX_CIRCLES)
 /** Largest angular accumulator, cells over 2 pi (workspace: 16 bytes per cell). */
 #define CATACAL_DETECT_MAX_ANGULAR_CELLS 4096
-/** Largest radial accumulator, cells (workspace: 28 bytes per cell). */
+/** Largest radial accumulator, cells (workspace: 24 bytes per cell). */
 #define CATACAL_DETECT_MAX_RADIAL_CELLS 4096
 /** Most cells of the coarse grid the disc search works on (workspace: 2 bytes per cell). */
 #define CATACAL_DETECT_MAX_GRID_CELLS (320 * 240)
@@ -226,6 +226,9 @@ struct catacal_detect_result {
 	/* DISC */
 	double centre_init[2]; /**< centre of the central dark disc (u, v), px */
 	double disc_radius;    /**< its radius, px */
+	double blur_px;        /**< blur of the disc's edge: (75 % - 25 % rise) / 1.349, the
+	                            standard deviation of a Gaussian blur (optics, pixel and
+	                            defocus together), px; sets the margins kept around ridges */
 
 	/* ANGULAR, LINES */
 	int lines_expected;    /**< vertical_lines of the pattern */
@@ -434,14 +437,15 @@ struct catacal_detect_linefit {
  * @param xy 2 * n coordinates.
  * @param init starting line, or NULL for a deterministic least-median-of-squares start
  *        over pairs of points (handles up to ~45 % outliers).
- * @param keep n flags out (1 = inlier), or NULL.
+ * @param scratch n floats.
+ * @param keep n flags out (1 = inlier).
  * @return CATACAL_OK, CATACAL_E_INVAL, or CATACAL_E_DETECT_LINE_FIT (fewer than 2 points,
  *         or the points are all in one place).
  */
 CATACAL_API int catacal_detect_fit_line(const float *xy, int n,
                                         const struct catacal_detect_linefit *init,
-                                        double cutoff, struct catacal_detect_linefit *out,
-                                        uint8_t *keep);
+                                        double cutoff, float *scratch,
+                                        struct catacal_detect_linefit *out, uint8_t *keep);
 
 /**
  * Robust ellipse fit: algebraic (conic with trace 1, in normalised coordinates) on all
@@ -449,14 +453,17 @@ CATACAL_API int catacal_detect_fit_line(const float *xy, int n,
  * geometric distances (exact for circles, first order in the eccentricity otherwise),
  * with Hinich-Talwar rejection at @p cutoff robust standard deviations.
  * @param init starting ellipse (centre, m), or NULL for the algebraic start.
- * @param keep n flags out, or NULL.
+ * @param scratch n floats.
+ * @param keep n flags out (1 = inlier).
+ * On success out's centre, m, a, b, angle, rms_px and inliers are set (the other fields
+ * are left as they were).
  * @return CATACAL_OK, CATACAL_E_INVAL, or CATACAL_E_DETECT_ELLIPSE_FIT (fewer than 6
  *         points, no ellipse through them, or the iterations diverged).
  */
 CATACAL_API int catacal_detect_fit_ellipse(const float *xy, int n,
                                            const struct catacal_detect_ellipse *init,
-                                           double cutoff, struct catacal_detect_ellipse *out,
-                                           uint8_t *keep);
+                                           double cutoff, float *scratch,
+                                           struct catacal_detect_ellipse *out, uint8_t *keep);
 
 /**
  * Where the half-line from @p from along the line's dir meets the ellipse: the

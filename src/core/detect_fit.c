@@ -1,0 +1,757 @@
+/*
+ * Building blocks of the detector (paper, section 4): fuzzy 1-D accumulators, the running
+ * median that estimates their trend, mode extraction, and the robust line and ellipse
+ * fits. Nothing allocates: callers pass scratch memory.
+ */
+#include "catacal/detect.h"
+
+#include "cmath.h"
+#include "detect_internal.h"
+#include "linalg.h"
+
+/* ---- fuzzy accumulators ------------------------------------------------------------- */
+
+int catacal_detect_acc_init(struct catacal_detect_acc *a, int cells, int periodic, double origin,
+                            double step, double *vote, double *norm)
+{
+	int k;
+
+	if (!a || !vote || cells < 3 || !(step > 0.0) || !cc_isfinite(step) ||
+	    !cc_isfinite(origin))
+		return CATACAL_E_INVAL;
+	a->cells = cells;
+	a->periodic = periodic ? 1 : 0;
+	a->origin = origin;
+	a->step = step;
+	a->vote = vote;
+	a->norm = norm;
+	for (k = 0; k < cells; k++)
+		vote[k] = 0.0;
+	if (norm)
+		for (k = 0; k < cells; k++)
+			norm[k] = 0.0;
+	return CATACAL_OK;
+}
+
+void catacal_detect_acc_vote(struct catacal_detect_acc *a, double x, double weight)
+{
+	double t = (x - a->origin) / a->step, f;
+	int k, k1;
+
+	if (!cc_isfinite(t))
+		return;
+	if (a->periodic) {
+		double c = (double)a->cells;
+
+		t -= c * cc_floor(t / c); /* [0, cells) */
+		if (!(t < c))
+			t = 0.0;
+	} else if (t < 0.0 || t > (double)(a->cells - 1)) {
+		return;
+	}
+	k = (int)t;
+	f = t - (double)k;
+	k1 = k + 1;
+	if (k1 >= a->cells)
+		k1 = a->periodic ? 0 : k; /* non-periodic: t == cells - 1 exactly, f == 0 */
+	a->vote[k] += (1.0 - f) * weight;
+	a->vote[k1] += f * weight;
+	if (a->norm) {
+		a->norm[k] += 1.0 - f;
+		a->norm[k1] += f;
+	}
+}
+
+/* k-th smallest of a[0..n-1] (reorders a): Hoare's selection, middle pivot. */
+static float select_kth(float *a, int n, int k)
+{
+	int lo = 0, hi = n - 1;
+
+	while (lo < hi) {
+		float pivot = a[lo + (hi - lo) / 2];
+		int i = lo, j = hi;
+
+		while (i <= j) {
+			while (a[i] < pivot)
+				i++;
+			while (a[j] > pivot)
+				j--;
+			if (i <= j) {
+				float t = a[i];
+
+				a[i] = a[j];
+				a[j] = t;
+				i++;
+				j--;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			break;
+	}
+	return a[k];
+}
+
+/* Median of a[0..n-1] (reorders a); n >= 1. */
+static float median_of(float *a, int n)
+{
+	float hi = select_kth(a, n, n / 2), lo;
+	int i;
+
+	if (n & 1)
+		return hi;
+	/* the largest of the lower half */
+	lo = a[0];
+	for (i = 1; i < n / 2; i++)
+		if (a[i] > lo)
+			lo = a[i];
+	return 0.5f * (lo + hi);
+}
+
+float catacal_detect_median_(float *a, int n)
+{
+	return median_of(a, n);
+}
+
+int catacal_detect_acc_trend(const double *value, int cells, int periodic, int window,
+                             float *trend, float *residual, float *scratch)
+{
+	int half = window / 2, i, j;
+
+	if (!value || !scratch || cells < 3 || window < 3 || !(window & 1))
+		return CATACAL_E_INVAL;
+	if (periodic && window > cells)
+		return CATACAL_E_INVAL;
+	for (i = 0; i < cells; i++) {
+		int n = 0;
+		float med;
+
+		for (j = i - half; j <= i + half; j++) {
+			int k = j;
+
+			if (periodic)
+				k = ((k % cells) + cells) % cells;
+			else if (k < 0 || k >= cells)
+				continue;
+			scratch[n++] = (float)value[k];
+		}
+		med = median_of(scratch, n);
+		if (trend)
+			trend[i] = med;
+		if (residual)
+			residual[i] = (float)value[i] - med;
+	}
+	return CATACAL_OK;
+}
+
+/* Circular (or plain) distance between cells. */
+static int cell_dist(int a, int b, int cells, int periodic)
+{
+	int d = a > b ? a - b : b - a;
+
+	if (periodic && cells - d < d)
+		d = cells - d;
+	return d;
+}
+
+static int wrap(int k, int cells, int periodic, int *ok)
+{
+	if (periodic)
+		return ((k % cells) + cells) % cells;
+	*ok = k >= 0 && k < cells;
+	return k;
+}
+
+int catacal_detect_acc_modes(const float *residual, int cells, int periodic, double min_height,
+                             int min_separation, struct catacal_detect_mode *modes,
+                             int max_modes)
+{
+	int nm = 0, reach;
+
+	if (!residual || !modes || cells < 3 || max_modes < 1)
+		return 0;
+	if (min_separation < 1)
+		min_separation = 1;
+	reach = min_separation / 2 > 1 ? min_separation / 2 : 1;
+
+	/* repeatedly take the highest local maximum that is far enough from those taken */
+	while (nm < max_modes) {
+		int best = -1, i, m;
+		float bh = (float)min_height;
+		double sw = 0.0, swk = 0.0, half, width;
+		int lo, hi, k, ok;
+
+		for (i = 0; i < cells; i++) {
+			float r = residual[i], rl, rr;
+
+			if (!(r > bh))
+				continue;
+			ok = 1;
+			k = wrap(i - 1, cells, periodic, &ok);
+			rl = ok ? residual[k] : -1e30f;
+			ok = 1;
+			k = wrap(i + 1, cells, periodic, &ok);
+			rr = ok ? residual[k] : -1e30f;
+			if (!(r > rl && r >= rr))
+				continue;
+			for (m = 0; m < nm; m++)
+				if (cell_dist(i, (int)(modes[m].position + 0.5) % cells, cells,
+				              periodic) < min_separation)
+					break;
+			if (m < nm)
+				continue;
+			best = i;
+			bh = r;
+		}
+		if (best < 0)
+			break;
+
+		/* extent: while the residual stays positive, within reach */
+		for (lo = best; best - lo < reach; lo--) {
+			ok = 1;
+			k = wrap(lo - 1, cells, periodic, &ok);
+			if (!ok || !(residual[k] > 0.0f))
+				break;
+		}
+		for (hi = best; hi - best < reach; hi++) {
+			ok = 1;
+			k = wrap(hi + 1, cells, periodic, &ok);
+			if (!ok || !(residual[k] > 0.0f))
+				break;
+		}
+		/* membership-weighted mean over the mode (unwrapped cell numbers) */
+		for (i = lo; i <= hi; i++) {
+			double r;
+
+			ok = 1;
+			r = residual[wrap(i, cells, periodic, &ok)];
+			if (r > 0.0) {
+				sw += r;
+				swk += r * (double)i;
+			}
+		}
+		/* width at half height, the crossings interpolated linearly */
+		half = 0.5 * (double)bh;
+		width = 0.0;
+		{
+			double xl = (double)lo, xr = (double)hi, prev = bh, cur;
+
+			for (i = best - 1; i >= lo; i--) {
+				ok = 1;
+				cur = residual[wrap(i, cells, periodic, &ok)];
+				if (cur < half) {
+					xl = (double)i + (half - cur) / (prev - cur);
+					break;
+				}
+				prev = cur;
+			}
+			prev = bh;
+			for (i = best + 1; i <= hi; i++) {
+				ok = 1;
+				cur = residual[wrap(i, cells, periodic, &ok)];
+				if (cur < half) {
+					xr = (double)i - (half - cur) / (prev - cur);
+					break;
+				}
+				prev = cur;
+			}
+			width = xr - xl;
+		}
+		modes[nm].position = sw > 0.0 ? swk / sw : (double)best;
+		if (periodic) {
+			double c = (double)cells;
+
+			modes[nm].position -= c * cc_floor(modes[nm].position / c);
+		}
+		modes[nm].height = bh;
+		modes[nm].mass = sw;
+		modes[nm].width = width;
+		ok = 1;
+		modes[nm].lo = wrap(lo, cells, periodic, &ok);
+		modes[nm].hi = wrap(hi, cells, periodic, &ok);
+		nm++;
+	}
+	return nm;
+}
+
+/* ---- robust line fit (Hinich-Talwar) ------------------------------------------------ */
+
+/* Orthogonal least squares over the kept points. */
+static int tls_line(const float *xy, int n, const uint8_t *keep, struct catacal_detect_linefit *f)
+{
+	double mx = 0.0, my = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0, th;
+	int i, cnt = 0;
+
+	for (i = 0; i < n; i++)
+		if (keep[i]) {
+			mx += xy[2 * i];
+			my += xy[2 * i + 1];
+			cnt++;
+		}
+	if (cnt < 2)
+		return -1;
+	mx /= cnt;
+	my /= cnt;
+	for (i = 0; i < n; i++)
+		if (keep[i]) {
+			double dx = xy[2 * i] - mx, dy = xy[2 * i + 1] - my;
+
+			sxx += dx * dx;
+			sxy += dx * dy;
+			syy += dy * dy;
+		}
+	if (!(sxx + syy > 1e-12))
+		return -1;
+	th = 0.5 * atan2(2.0 * sxy, sxx - syy); /* direction of the largest spread */
+	f->n[0] = -sin(th);
+	f->n[1] = cos(th);
+	f->d = f->n[0] * mx + f->n[1] * my;
+	f->inliers = cnt;
+	return 0;
+}
+
+static double line_residual(const struct catacal_detect_linefit *f, const float *p)
+{
+	return f->n[0] * p[0] + f->n[1] * p[1] - f->d;
+}
+
+/* Median |residual| of all points to a line. */
+static double line_mad(const float *xy, int n, const struct catacal_detect_linefit *f,
+                       float *scratch)
+{
+	int i;
+
+	for (i = 0; i < n; i++)
+		scratch[i] = (float)cc_fabs(line_residual(f, xy + 2 * i));
+	return median_of(scratch, n);
+}
+
+/* Deterministic least-median-of-squares start over pairs of points. */
+static int lmeds_line(const float *xy, int n, float *scratch, struct catacal_detect_linefit *best)
+{
+	unsigned state = 12345u;
+	double best_med = -1.0;
+	int k, tries = n * (n - 1) / 2 < 300 ? n * (n - 1) / 2 : 300;
+
+	for (k = 0; k < tries; k++) {
+		struct catacal_detect_linefit f;
+		int i, j;
+		double dx, dy, len, med;
+
+		state = state * 1103515245u + 12345u;
+		i = (int)((state >> 8) % (unsigned)n);
+		state = state * 1103515245u + 12345u;
+		j = (int)((state >> 8) % (unsigned)n);
+		if (i == j)
+			continue;
+		dx = xy[2 * j] - xy[2 * i];
+		dy = xy[2 * j + 1] - xy[2 * i + 1];
+		len = cc_sqrt(dx * dx + dy * dy);
+		if (!(len > 1e-9))
+			continue;
+		f.n[0] = -dy / len;
+		f.n[1] = dx / len;
+		f.d = f.n[0] * xy[2 * i] + f.n[1] * xy[2 * i + 1];
+		med = line_mad(xy, n, &f, scratch);
+		if (best_med < 0.0 || med < best_med) {
+			best_med = med;
+			*best = f;
+		}
+	}
+	return best_med < 0.0 ? -1 : 0;
+}
+
+int catacal_detect_fit_line(const float *xy, int n, const struct catacal_detect_linefit *init,
+                            double cutoff, float *scratch, struct catacal_detect_linefit *out,
+                            uint8_t *keep)
+{
+	struct catacal_detect_linefit f;
+	double ss = 0.0;
+	int it, i, cnt;
+
+	if (!xy || !scratch || !out || !keep || n < 0 || !(cutoff > 0.0))
+		return CATACAL_E_INVAL;
+	if (n < 2)
+		return CATACAL_E_DETECT_LINE_FIT;
+	if (init) {
+		f = *init;
+	} else if (lmeds_line(xy, n, scratch, &f)) {
+		return CATACAL_E_DETECT_LINE_FIT;
+	}
+	for (i = 0; i < n; i++)
+		keep[i] = 2; /* "unknown": the first pass always counts as a change */
+	for (it = 0; it < 50; it++) {
+		double s = 1.4826 * line_mad(xy, n, &f, scratch);
+		int changed = 0;
+
+		if (s < 0.01)
+			s = 0.01;
+		cnt = 0;
+		for (i = 0; i < n; i++) {
+			uint8_t k = cc_fabs(line_residual(&f, xy + 2 * i)) <= cutoff * s;
+
+			changed |= k != keep[i];
+			keep[i] = k;
+			cnt += k;
+		}
+		if (cnt < 2)
+			return CATACAL_E_DETECT_LINE_FIT;
+		if (!changed)
+			break;
+		if (tls_line(xy, n, keep, &f))
+			return CATACAL_E_DETECT_LINE_FIT;
+	}
+	cnt = 0;
+	for (i = 0; i < n; i++)
+		if (keep[i]) {
+			double r = line_residual(&f, xy + 2 * i);
+
+			ss += r * r;
+			cnt++;
+		}
+	f.inliers = cnt;
+	f.rms = cc_sqrt(ss / cnt);
+	if (!cc_isfinite(f.d) || !cc_isfinite(f.rms))
+		return CATACAL_E_DETECT_LINE_FIT;
+	*out = f;
+	return CATACAL_OK;
+}
+
+/* ---- robust ellipse fit ------------------------------------------------------------- */
+
+/*
+ * Work in normalised coordinates x' = (x - m) / s (m = mean of the points, s = their RMS
+ * distance to it) so that the normal equations are well conditioned. An ellipse is
+ * (x - c)^T M (x - c) = 1; its parameters here are p = (c_x, c_y, M11, M12, M22).
+ *
+ * Geometric distance: with y = x - c, q = y^T M y, z = M y,
+ *     d = (q - sqrt(q)) / |z|
+ * which is exactly |y| - r for a circle of radius r and agrees with the orthogonal distance
+ * to first order in the eccentricity and in d (for the near-circles the pattern makes, far
+ * below 0.001 px).
+ */
+struct ell {
+	double c[2];
+	double m[3];
+};
+
+static int ell_distance(const struct ell *e, double x, double y, double *d, double jac[5])
+{
+	double y1 = x - e->c[0], y2 = y - e->c[1];
+	double z1 = e->m[0] * y1 + e->m[1] * y2, z2 = e->m[1] * y1 + e->m[2] * y2;
+	double q = y1 * z1 + y2 * z2, g = cc_sqrt(z1 * z1 + z2 * z2), sq;
+
+	if (!(q > 1e-12) || !(g > 1e-12))
+		return -1;
+	sq = cc_sqrt(q);
+	*d = (q - sq) / g;
+	if (jac) {
+		double ddq = (1.0 - 0.5 / sq) / g, ddg = -(q - sq) / (g * g);
+		/* dq/dp and dg/dp */
+		double dq[5], dg[5];
+		int k;
+
+		dq[0] = -2.0 * z1;
+		dq[1] = -2.0 * z2;
+		dq[2] = y1 * y1;
+		dq[3] = 2.0 * y1 * y2;
+		dq[4] = y2 * y2;
+		dg[0] = -(z1 * e->m[0] + z2 * e->m[1]) / g;
+		dg[1] = -(z1 * e->m[1] + z2 * e->m[2]) / g;
+		dg[2] = z1 * y1 / g;
+		dg[3] = (z1 * y2 + z2 * y1) / g;
+		dg[4] = z2 * y2 / g;
+		for (k = 0; k < 5; k++)
+			jac[k] = ddq * dq[k] + ddg * dg[k];
+	}
+	return 0;
+}
+
+static int ell_valid(const struct ell *e)
+{
+	return cc_isfinite(e->c[0]) && cc_isfinite(e->c[1]) && e->m[0] > 0.0 && e->m[2] > 0.0 &&
+	       e->m[0] * e->m[2] - e->m[1] * e->m[1] > 0.0;
+}
+
+/* Algebraic fit: A x^2 + B xy + C y^2 + D x + E y + F = 0 with A + C = 1. */
+static int ell_algebraic(const float *xy, int n, const uint8_t *keep, double mx, double my,
+                         double s, struct ell *e)
+{
+	double ata[25] = {0}, atb[5] = {0}, row[5];
+	double a, b, c, d, f, det, qc;
+	int i, cnt = 0;
+
+	for (i = 0; i < n; i++) {
+		double x, y;
+
+		if (keep && !keep[i])
+			continue;
+		x = (xy[2 * i] - mx) / s;
+		y = (xy[2 * i + 1] - my) / s;
+		row[0] = y * y - x * x;
+		row[1] = x * y;
+		row[2] = x;
+		row[3] = y;
+		row[4] = 1.0;
+		catacal_la_accumulate(ata, atb, row, -x * x, 1.0, 5);
+		cnt++;
+	}
+	if (cnt < 6 || catacal_la_cholesky(ata, 5))
+		return -1;
+	catacal_la_cholesky_solve(ata, 5, atb);
+	c = atb[0];
+	b = atb[1];
+	a = 1.0 - c;
+	d = atb[2];
+	f = atb[4];
+	det = a * c - 0.25 * b * b;
+	if (!(det > 0.0))
+		return -1; /* not an ellipse */
+	/* centre: -0.5 A2^-1 (D, E) */
+	e->c[0] = -0.5 * (c * d - 0.5 * b * atb[3]) / det;
+	e->c[1] = -0.5 * (a * atb[3] - 0.5 * b * d) / det;
+	qc = f + 0.5 * (d * e->c[0] + atb[3] * e->c[1]);
+	if (a < 0.0) { /* make A2 positive definite */
+		a = -a;
+		b = -b;
+		c = -c;
+		qc = -qc;
+	}
+	if (!(qc < 0.0))
+		return -1;
+	e->m[0] = a / -qc;
+	e->m[1] = 0.5 * b / -qc;
+	e->m[2] = c / -qc;
+	return ell_valid(e) ? 0 : -1;
+}
+
+/* Sum of squared geometric distances over the kept points; -1 if undefined. */
+static double ell_cost(const struct ell *e, const float *xy, int n, const uint8_t *keep, double mx,
+                       double my, double s)
+{
+	double ss = 0.0, d;
+	int i;
+
+	for (i = 0; i < n; i++) {
+		if (!keep[i])
+			continue;
+		if (ell_distance(e, (xy[2 * i] - mx) / s, (xy[2 * i + 1] - my) / s, &d, NULL))
+			return -1.0;
+		ss += d * d;
+	}
+	return ss;
+}
+
+/* Levenberg-Marquardt on the geometric distances of the kept points. */
+static int ell_geometric(struct ell *e, const float *xy, int n, const uint8_t *keep, double mx,
+                         double my, double s)
+{
+	double lambda = 1e-3, cost = ell_cost(e, xy, n, keep, mx, my, s);
+	int it;
+
+	if (cost < 0.0)
+		return -1;
+	for (it = 0; it < 40; it++) {
+		double ata[25] = {0}, atb[5] = {0}, jac[5], d, a2[25], step[5], nc;
+		struct ell t;
+		int i, k, tries;
+
+		for (i = 0; i < n; i++) {
+			if (!keep[i])
+				continue;
+			if (ell_distance(e, (xy[2 * i] - mx) / s, (xy[2 * i + 1] - my) / s, &d, jac))
+				return -1;
+			catacal_la_accumulate(ata, atb, jac, -d, 1.0, 5);
+		}
+		for (tries = 0; tries < 12; tries++) {
+			for (k = 0; k < 25; k++)
+				a2[k] = ata[k];
+			for (k = 0; k < 5; k++) {
+				a2[k * 6] += lambda * (ata[k * 6] > 1e-30 ? ata[k * 6] : 1e-30);
+				step[k] = atb[k];
+			}
+			if (catacal_la_cholesky(a2, 5)) {
+				lambda *= 10.0;
+				continue;
+			}
+			catacal_la_cholesky_solve(a2, 5, step);
+			t.c[0] = e->c[0] + step[0];
+			t.c[1] = e->c[1] + step[1];
+			t.m[0] = e->m[0] + step[2];
+			t.m[1] = e->m[1] + step[3];
+			t.m[2] = e->m[2] + step[4];
+			nc = ell_valid(&t) ? ell_cost(&t, xy, n, keep, mx, my, s) : -1.0;
+			if (nc >= 0.0 && nc <= cost)
+				break;
+			lambda *= 10.0;
+		}
+		if (tries == 12)
+			break; /* no decrease possible: at the minimum to rounding */
+		*e = t;
+		lambda = lambda * 0.1 > 1e-9 ? lambda * 0.1 : 1e-9;
+		if (cost - nc <= 1e-14 * cost + 1e-30) {
+			cost = nc;
+			break;
+		}
+		cost = nc;
+	}
+	return 0;
+}
+
+int catacal_detect_fit_ellipse(const float *xy, int n, const struct catacal_detect_ellipse *init,
+                               double cutoff, float *scratch, struct catacal_detect_ellipse *out,
+                               uint8_t *keep)
+{
+	double mx = 0.0, my = 0.0, s = 0.0, ss = 0.0, l1, l2, tr, det, disc, d;
+	struct ell e;
+	int i, it, cnt;
+
+	if (!xy || !scratch || !out || !keep || n < 0 || !(cutoff > 0.0))
+		return CATACAL_E_INVAL;
+	if (n < 6)
+		return CATACAL_E_DETECT_ELLIPSE_FIT;
+	for (i = 0; i < n; i++) {
+		mx += xy[2 * i];
+		my += xy[2 * i + 1];
+	}
+	mx /= n;
+	my /= n;
+	for (i = 0; i < n; i++) {
+		double dx = xy[2 * i] - mx, dy = xy[2 * i + 1] - my;
+
+		s += dx * dx + dy * dy;
+	}
+	s = cc_sqrt(s / n);
+	if (!(s > 1e-6))
+		return CATACAL_E_DETECT_ELLIPSE_FIT;
+
+	if (init) {
+		e.c[0] = (init->centre[0] - mx) / s;
+		e.c[1] = (init->centre[1] - my) / s;
+		e.m[0] = init->m[0] * s * s;
+		e.m[1] = init->m[1] * s * s;
+		e.m[2] = init->m[2] * s * s;
+		if (!ell_valid(&e))
+			return CATACAL_E_INVAL;
+	} else if (ell_algebraic(xy, n, NULL, mx, my, s, &e)) {
+		return CATACAL_E_DETECT_ELLIPSE_FIT;
+	}
+
+	for (i = 0; i < n; i++)
+		keep[i] = 2;
+	for (it = 0; it < 20; it++) {
+		double sc;
+		int changed = 0;
+
+		for (i = 0; i < n; i++) {
+			if (ell_distance(&e, (xy[2 * i] - mx) / s, (xy[2 * i + 1] - my) / s, &d, NULL))
+				d = 1e30;
+			scratch[i] = (float)cc_fabs(d);
+		}
+		sc = 1.4826 * median_of(scratch, n);
+		if (sc < 0.01 / s)
+			sc = 0.01 / s;
+		cnt = 0;
+		for (i = 0; i < n; i++) {
+			uint8_t k;
+
+			if (ell_distance(&e, (xy[2 * i] - mx) / s, (xy[2 * i + 1] - my) / s, &d, NULL))
+				d = 1e30;
+			k = cc_fabs(d) <= cutoff * sc;
+			changed |= k != keep[i];
+			keep[i] = k;
+			cnt += k;
+		}
+		if (cnt < 6)
+			return CATACAL_E_DETECT_ELLIPSE_FIT;
+		if (!changed)
+			break;
+		if (ell_geometric(&e, xy, n, keep, mx, my, s) || !ell_valid(&e))
+			return CATACAL_E_DETECT_ELLIPSE_FIT;
+	}
+
+	cnt = 0;
+	for (i = 0; i < n; i++)
+		if (keep[i]) {
+			if (ell_distance(&e, (xy[2 * i] - mx) / s, (xy[2 * i + 1] - my) / s, &d, NULL))
+				return CATACAL_E_DETECT_ELLIPSE_FIT;
+			ss += d * d;
+			cnt++;
+		}
+	out->centre[0] = mx + s * e.c[0];
+	out->centre[1] = my + s * e.c[1];
+	out->m[0] = e.m[0] / (s * s);
+	out->m[1] = e.m[1] / (s * s);
+	out->m[2] = e.m[2] / (s * s);
+	/* axes: eigenvalues l1 <= l2 of M give a = 1/sqrt(l1), b = 1/sqrt(l2) */
+	tr = out->m[0] + out->m[2];
+	det = out->m[0] * out->m[2] - out->m[1] * out->m[1];
+	disc = cc_sqrt(0.25 * tr * tr - det > 0.0 ? 0.25 * tr * tr - det : 0.0);
+	l1 = 0.5 * tr - disc;
+	l2 = 0.5 * tr + disc;
+	if (!(l1 > 0.0))
+		return CATACAL_E_DETECT_ELLIPSE_FIT;
+	out->a = 1.0 / cc_sqrt(l1);
+	out->b = 1.0 / cc_sqrt(l2);
+	/* eigenvector of l1: (m12, l1 - m11) or (l1 - m22, m12) */
+	out->angle = atan2(l1 - out->m[0], out->m[1]);
+	if (cc_fabs(out->m[1]) < 1e-300 && cc_fabs(l1 - out->m[0]) < 1e-300)
+		out->angle = out->m[0] <= out->m[2] ? 0.0 : 0.5 * CC_PI;
+	if (out->angle < 0.0)
+		out->angle += CC_PI;
+	if (out->angle >= CC_PI)
+		out->angle -= CC_PI;
+	out->rms_px = s * cc_sqrt(ss / cnt);
+	out->inliers = cnt;
+	if (!cc_isfinite(out->rms_px) || !cc_isfinite(out->a))
+		return CATACAL_E_DETECT_ELLIPSE_FIT;
+	return CATACAL_OK;
+}
+
+/* ---- line x ellipse ----------------------------------------------------------------- */
+
+int catacal_detect_intersect_line_ellipse(const struct catacal_detect_line *l,
+                                          const struct catacal_detect_ellipse *e,
+                                          const double from[2], double px[2])
+{
+	double p1, p2, d1, d2, md1, md2, a, b, c, disc, t1, t2, t;
+
+	if (!l || !e || !from || !px)
+		return CATACAL_E_INVAL;
+	/* points x = from' + t dir, from' = the foot of `from` on the line */
+	d1 = l->dir[0];
+	d2 = l->dir[1];
+	t = (from[0] - l->point[0]) * d1 + (from[1] - l->point[1]) * d2;
+	p1 = l->point[0] + t * d1 - e->centre[0];
+	p2 = l->point[1] + t * d2 - e->centre[1];
+	md1 = e->m[0] * d1 + e->m[1] * d2;
+	md2 = e->m[1] * d1 + e->m[2] * d2;
+	a = d1 * md1 + d2 * md2;
+	b = 2.0 * (p1 * md1 + p2 * md2);
+	c = p1 * (e->m[0] * p1 + e->m[1] * p2) + p2 * (e->m[1] * p1 + e->m[2] * p2) - 1.0;
+	disc = b * b - 4.0 * a * c;
+	if (!(a > 0.0) || !(disc >= 0.0) || !cc_isfinite(disc))
+		return CATACAL_E_DETECT_INTERSECT;
+	disc = cc_sqrt(disc);
+	/* the stable pair of roots */
+	{
+		double qq = -0.5 * (b + (b >= 0.0 ? disc : -disc));
+
+		t1 = qq / a;
+		t2 = qq != 0.0 ? c / qq : -t1;
+	}
+	if (t1 < t2) {
+		double tmp = t1;
+
+		t1 = t2;
+		t2 = tmp;
+	}
+	if (!(t1 > 0.0))
+		return CATACAL_E_DETECT_INTERSECT;
+	px[0] = e->centre[0] + p1 + t1 * d1;
+	px[1] = e->centre[1] + p2 + t1 * d2;
+	return CATACAL_OK;
+}

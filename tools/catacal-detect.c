@@ -1,0 +1,142 @@
+/*
+ * catacal-detect: find the pattern in an image and print its correspondences
+ * (include/catacal/detect.h).
+ */
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal.h"
+#include "eval.h"
+#include "tool.h"
+
+static void usage(void)
+{
+	printf("Usage: %s [OPTIONS] IMAGE\n"
+	       "Detect the cylindrical pattern in IMAGE (PGM or PPM) and print the\n"
+	       "intersections it found: 'j i X_w Y_w Z_w u v' per line (mm, px).\n"
+	       "\n"
+	       "Options:\n"
+	       "      --pattern FILE     the printed pattern (*.pattern; default: the paper's)\n"
+	       "  -o, --points FILE      write the points to FILE (catacal_points text format)\n"
+	       "      --overlay FILE     write a picture of the detection (PPM)\n"
+	       "      --truth FILE       compare with a render's ground truth (catacal-render -t)\n"
+	       "      --stages           print the time and count of every stage\n"
+	       "  -q, --quiet            do not print the points\n"
+	       "  -h, --help             this help\n"
+	       "  -V, --version          version\n"
+	       "\n"
+	       "Exit status: 0 when the pattern was found, 1 otherwise (the reason is printed).\n",
+	       tool_name());
+}
+
+enum { OPT_PATTERN = 256, OPT_OVERLAY, OPT_TRUTH, OPT_STAGES };
+
+int main(int argc, char **argv)
+{
+	static const struct option opts[] = {
+		{"pattern", required_argument, NULL, OPT_PATTERN},
+		{"points", required_argument, NULL, 'o'},
+		{"overlay", required_argument, NULL, OPT_OVERLAY},
+		{"truth", required_argument, NULL, OPT_TRUTH},
+		{"stages", no_argument, NULL, OPT_STAGES},
+		{"quiet", no_argument, NULL, 'q'},
+		{"help", no_argument, NULL, 'h'},
+		{"version", no_argument, NULL, 'V'},
+		{NULL, 0, NULL, 0},
+	};
+	const char *pattern_path = NULL, *points_path = NULL, *overlay_path = NULL,
+	           *truth_path = NULL;
+	struct catacal_detect_result *res;
+	struct catacal_pattern pat;
+	struct catacal_image img, pic;
+	struct catacal_point *pts;
+	struct catacal_diag diag;
+	char line[512];
+	int c, rc, k, quiet = 0, stages = 0;
+
+	tool_init(argv[0]);
+	while ((c = getopt_long(argc, argv, "o:qhV", opts, NULL)) != -1) {
+		switch (c) {
+		case OPT_PATTERN: pattern_path = optarg; break;
+		case 'o': points_path = optarg; break;
+		case OPT_OVERLAY: overlay_path = optarg; break;
+		case OPT_TRUTH: truth_path = optarg; break;
+		case OPT_STAGES: stages = 1; break;
+		case 'q': quiet = 1; break;
+		case 'h': usage(); return 0;
+		case 'V': tool_version();
+		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return 1;
+		}
+	}
+	if (optind != argc - 1)
+		tool_die("one IMAGE expected (try --help)");
+
+	if (pattern_path) {
+		if (catacal_pattern_read(pattern_path, &pat, &diag))
+			tool_die("%s", diag.msg);
+	} else {
+		catacal_pattern_default(&pat);
+	}
+	if (catacal_pnm_read(argv[optind], CATACAL_PNM_GREY8, &img, &diag))
+		tool_die("%s", diag.msg);
+
+	res = malloc(sizeof *res);
+	pts = calloc((size_t)catacal_pattern_points(&pat), sizeof *pts);
+	if (!res || !pts)
+		tool_die("out of memory");
+	rc = catacal_detect_image(&img, &pat, NULL, res, pts, catacal_pattern_points(&pat));
+	if (stages) {
+		double total = 0.0;
+
+		printf("# stage        ms  count\n");
+		for (k = 0; k < CATACAL_DETECT_NSTAGES; k++) {
+			total += res->seconds[k];
+			printf("# %-10s %6.2f  %d\n", catacal_detect_stage_name(k), 1e3 * res->seconds[k],
+			       res->count[k]);
+		}
+		printf("# total      %6.2f\n", 1e3 * total);
+	}
+	printf("# %s: %s\n", argv[optind], catacal_detect_describe(res, line, sizeof line));
+	if (rc == CATACAL_OK && !quiet)
+		for (k = 0; k < res->npoints; k++)
+			printf("%d %d %.3f %.3f %.3f %.4f %.4f\n", pts[k].line, pts[k].circle,
+			       pts[k].pw[0], pts[k].pw[1], pts[k].pw[2], pts[k].px[0], pts[k].px[1]);
+	if (truth_path) {
+		struct catacal_truth t;
+		struct eval_stats s;
+
+		if (catacal_truth_read(truth_path, &t, &diag))
+			tool_die("%s", diag.msg);
+		eval_points(&t, pts, rc == CATACAL_OK ? res->npoints : 0, 1.0, &s);
+		printf("# truth: %d points (%d visible in the truth), %d agree within 1 px, %d do "
+		       "not, %d not visible in the truth; line shift %d\n",
+		       s.npoints, s.nvisible, s.matched, s.wrong, s.invisible, s.shift);
+		printf("# error: rms %.4f px, max %.4f px, mean (%+.4f, %+.4f) px\n", s.rms, s.max,
+		       s.mean_dx, s.mean_dy);
+		for (k = 0; k < t.pattern.horizontal_lines; k++)
+			if (s.circle_n[k])
+				printf("#   circle %d: %d points, rms %.4f px\n", k, s.circle_n[k],
+				       s.circle_rms[k]);
+		printf("# centre error (%+.4f, %+.4f) px\n", res->centre[0] - t.params.model.u0,
+		       res->centre[1] - t.params.model.v0);
+		catacal_truth_free(&t);
+	}
+	if (points_path && rc == CATACAL_OK &&
+	    catacal_points_write(points_path, img.width, img.height, pts, res->npoints, &diag))
+		tool_die("%s", diag.msg);
+	if (overlay_path) {
+		if (catacal_overlay_draw(&img, res, pts, rc == CATACAL_OK ? res->npoints : 0, NULL,
+		                         NULL, &pic) != CATACAL_OK)
+			tool_die("cannot draw the overlay");
+		if (catacal_pnm_write(overlay_path, &pic, &diag))
+			tool_die("%s", diag.msg);
+		catacal_image_free(&pic);
+	}
+	catacal_image_free(&img);
+	free(pts);
+	free(res);
+	return rc == CATACAL_OK ? 0 : 1;
+}
