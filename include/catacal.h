@@ -13,6 +13,7 @@
 
 #include "catacal/calib.h"
 #include "catacal/common.h"
+#include "catacal/detect.h"
 #include "catacal/export.h"
 #include "catacal/file.h"
 #include "catacal/image.h"

@@ -11,6 +11,8 @@
 
 #include "catacal.h"
 #include "catacal/calib.h"
+#include "catacal/detect.h"
+#include "catacal/render.h"
 #include "catacal/validate.h"
 #include "synth.h"
 #include "testutil.h"
@@ -363,53 +365,75 @@ START_TEST(t_chi2_sf)
 }
 END_TEST
 
-START_TEST(t_points_file)
+/*
+ * Closed loop on the bundled 640x480 renders (noise sigma 2 and 6): detect, calibrate,
+ * compare with the truth against the issue's targets (u0, v0 <= 0.05 px, gamma <= 0.1 %,
+ * k and alpha <= 1 %, reprojection RMS <= 0.05 px; and psi within 0.01 deg, Rz(-psi) Delta
+ * within 0.01 mm, where 0.0002 deg and 0.0015 mm are measured). psi is compared modulo
+ * 2 pi / N_v and
+ * Delta by its length and by Rz(-psi) Delta (DESIGN.md 2: line 0 is arbitrary).
+ */
+START_TEST(t_end_to_end)
 {
-	struct catacal_model m;
-	struct catacal_point pts[85], *back = NULL;
-	struct catacal_diag d;
-	const char *path = tu_tmp("p.points");
-	static const struct {
-		const char *text;
-		int rc;
-		const char *msg;
-	} bad[] = {
-		{"point = 0 0 1 2 3 4 5\n", CATACAL_E_VERSION, ":1: the first key"},
-		{"catacal_points = 2\n", CATACAL_E_VERSION, "newer"},
-		{"catacal_points = 1\npoint = 0 0 1 2 3 4\n", CATACAL_E_PARSE, ":2: expected"},
-		{"catacal_points = 1\npoint = 0 0 1 2 3 4 5 6\n", CATACAL_E_PARSE, ":2: expected"},
-		{"catacal_points = 1\n\npoint = 0 0 1 2 nan 4 5\n", CATACAL_E_PARSE, ":3: a coordinate"},
-		{"catacal_points = 1\npoint = 300 0 1 2 3 4 5\n", CATACAL_E_RANGE, ":2: line 300"},
-		{"catacal_points = 1\nfoo = 3\n", CATACAL_E_KEY, ":2: unknown key 'foo'"},
-		{"catacal_points = 1\nimage_width = 5\n", CATACAL_E_KEY, "together"},
-		{"catacal_points = 1\nimage_width = 5\nimage_width = 6\nimage_height = 1\n",
-		 CATACAL_E_KEY, ":3: 'image_width' given twice"},
-		{"", CATACAL_E_VERSION, "no 'catacal_points"},
-	};
-	size_t i;
-	int n = synth_paper(0.0, NULL, &m, pts), nb = 0, w = 0, h = 0;
+	static const char *const names[] = {"modern-640x480", "hard-640x480"};
+	size_t f;
 
-	ck_assert_int_eq(catacal_points_write(path, pts, n, 320, 240, &d), CATACAL_OK);
-	ck_assert_int_eq(catacal_points_read(path, &back, &nb, &w, &h, &d), CATACAL_OK);
-	ck_assert_int_eq(nb, n);
-	ck_assert_int_eq(w, 320);
-	ck_assert_int_eq(h, 240);
-	ck_assert_int_eq(memcmp(back, pts, sizeof pts), 0); /* 17 digits: exact round trip */
-	free(back);
-	ck_assert_int_eq(catacal_points_read(tu_tmp("none.points"), &back, &nb, NULL, NULL, &d),
-	                 CATACAL_E_NOENT);
-	for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-		tu_write_file(path, bad[i].text, strlen(bad[i].text));
-		ck_assert_int_eq(catacal_points_read(path, &back, &nb, NULL, NULL, &d), bad[i].rc);
-		ck_assert_msg(strstr(d.msg, bad[i].msg) != NULL, "case %zu: '%s'", i, d.msg);
-		ck_assert_ptr_null(back);
+	for (f = 0; f < sizeof names / sizeof names[0]; f++) {
+		char path[512];
+		struct catacal_truth t;
+		struct catacal_image img;
+		struct catacal_detect_result *det = malloc(sizeof *det);
+		struct catacal_point *pts = calloc(CATACAL_PATTERN_MAX_POINTS, sizeof *pts);
+		struct catacal_calib_options o;
+		struct catacal_calib_report rep;
+		struct catacal_model e, m;
+		struct catacal_diag d;
+		double xi, gam, txi, tgam, dpsi, step, pe[2], pt[2];
+
+		ck_assert_ptr_nonnull(det);
+		ck_assert_ptr_nonnull(pts);
+		snprintf(path, sizeof path, "%s/data/%s.truth", TOP, names[f]);
+		ck_assert_int_eq(catacal_truth_read(path, &t, &d), CATACAL_OK);
+		snprintf(path, sizeof path, "%s/data/%s.pgm", TOP, names[f]);
+		ck_assert_int_eq(catacal_pnm_read(path, CATACAL_PNM_GREY8, &img, &d), CATACAL_OK);
+		ck_assert_int_eq(catacal_detect_image(&img, &t.pattern, NULL, det, pts,
+		                                      CATACAL_PATTERN_MAX_POINTS),
+		                 CATACAL_OK);
+		catacal_calib_options_default(&o);
+		o.centre = CATACAL_CALIB_CENTRE_GIVEN;
+		catacal_model_default(&e);
+		e.u0 = det->centre[0];
+		e.v0 = det->centre[1];
+		ck_assert_msg(catacal_calib_solve(pts, det->npoints, &o, &e, &rep, &d) == CATACAL_OK,
+		              "%s: %s", names[f], d.msg);
+		m = t.params.model;
+		catacal_model_to_unified(&e, &xi, &gam);
+		catacal_model_to_unified(&m, &txi, &tgam);
+		step = 2.0 * M_PI / t.pattern.vertical_lines;
+		dpsi = remainder(e.psi - m.psi, step);
+		/* Rz(-psi) Delta does not depend on which line is line 0 (DESIGN.md 2) */
+		pe[0] = cos(e.psi) * e.dx + sin(e.psi) * e.dy;
+		pe[1] = -sin(e.psi) * e.dx + cos(e.psi) * e.dy;
+		pt[0] = cos(m.psi) * m.dx + sin(m.psi) * m.dy;
+		pt[1] = -sin(m.psi) * m.dx + cos(m.psi) * m.dy;
+		printf("end to end %s: %d points; u0 %+.4f px, v0 %+.4f px, k %+.3f %%, alpha %+.3f %%, "
+		       "gamma %+.3f %%, xi %+.4f %%, |Delta| %+.4f mm, psi %+.4f deg (mod 360/%d), "
+		       "Rz(-psi) Delta off by %.4f mm, RMS %.4f px\n",
+		       names[f], det->npoints, e.u0 - m.u0, e.v0 - m.v0, 100 * (e.k / m.k - 1),
+		       100 * (e.alpha / m.alpha - 1), 100 * (gam / tgam - 1), 100 * (xi / txi - 1),
+		       hypot(e.dx, e.dy) - hypot(m.dx, m.dy), dpsi * 180 / M_PI,
+		       t.pattern.vertical_lines, hypot(pe[0] - pt[0], pe[1] - pt[1]), rep.lm.rms_px);
+		ck_assert(fabs(e.u0 - m.u0) <= 0.05 && fabs(e.v0 - m.v0) <= 0.05);
+		ck_assert(fabs(gam / tgam - 1) <= 0.001);
+		ck_assert(fabs(e.k / m.k - 1) <= 0.01 && fabs(e.alpha / m.alpha - 1) <= 0.01);
+		ck_assert(rep.lm.rms_px <= 0.05);
+		ck_assert(fabs(dpsi) < 0.01 * M_PI / 180);
+		ck_assert(hypot(pe[0] - pt[0], pe[1] - pt[1]) < 0.01); /* mm */
+		catacal_image_free(&img);
+		catacal_truth_free(&t);
+		free(det);
+		free(pts);
 	}
-	/* a renderer truth file: only its visible points */
-	ck_assert_int_eq(catacal_points_read(TOP "/data/paper-320x240.truth", &back, &nb, &w, &h, &d),
-	                 CATACAL_OK);
-	ck_assert_int_eq(nb, 85);
-	ck_assert_int_eq(w, 320);
-	free(back);
 }
 END_TEST
 
@@ -422,7 +446,7 @@ START_TEST(t_tool_errors)
 
 	rc = tu_run(&out, "%s", TOOL);
 	ck_assert_int_eq(rc, 1);
-	ck_assert_ptr_nonnull(strstr(out, "expected an IMAGE or --points"));
+	ck_assert_ptr_nonnull(strstr(out, "expected an IMAGE, --points FILE or --truth FILE"));
 	free(out);
 	rc = tu_run(&out, "%s --points %s/nope.points", TOOL, tu_tmpdir());
 	ck_assert_int_eq(rc, 1);
@@ -449,20 +473,40 @@ START_TEST(t_tool_errors)
 	ck_assert_int_eq(rc, 1);
 	ck_assert_ptr_nonnull(strstr(out, "--crossval"));
 	free(out);
-	rc = tu_run(&out, "%s --points %s/data/paper-320x240.truth --overlay x.ppm", TOOL, TOP);
+	rc = tu_run(&out, "%s --truth %s/data/paper-320x240.truth --overlay x.ppm", TOOL, TOP);
 	ck_assert_int_eq(rc, 1);
 	ck_assert_ptr_nonnull(strstr(out, "--overlay needs the IMAGE"));
 	free(out);
-	/* the image alone: detection is not in this build */
-	rc = tu_run(&out, "%s %s/data/paper-320x240.pgm", TOOL, TOP);
+	rc = tu_run(&out, "%s --points a --truth b", TOOL);
 	ck_assert_int_eq(rc, 1);
-	ck_assert_ptr_nonnull(strstr(out, "detection stage"));
-	ck_assert_ptr_nonnull(strstr(out, "--points"));
+	ck_assert_ptr_nonnull(strstr(out, "give one source"));
+	free(out);
+	/* an image without the pattern: the detection stage says what it did not find */
+	{
+		struct catacal_image img;
+		struct catacal_diag d;
+
+		ck_assert_int_eq(catacal_image_alloc(&img, CATACAL_PIXFMT_GREY8, 320, 240), CATACAL_OK);
+		memset(img.data, 128, 320 * 240);
+		ck_assert_int_eq(catacal_pnm_write(tu_tmp("grey.pgm"), &img, &d), CATACAL_OK);
+		catacal_image_free(&img);
+		rc = tu_run(&out, "%s %s", TOOL, tu_tmp("grey.pgm"));
+		ck_assert_int_eq(rc, 1);
+		ck_assert_ptr_nonnull(strstr(out, "detection stage"));
+		ck_assert_ptr_nonnull(strstr(out, "--overlay"));
+		free(out);
+	}
+	/* correspondences for another image size than the image */
+	rc = tu_run(&out, "%s --truth %s/data/modern-640x480.truth %s/data/paper-320x240.pgm", TOOL,
+	            TOP, TOP);
+	ck_assert_int_eq(rc, 1);
+	ck_assert_ptr_nonnull(strstr(out, "are for 640x480"));
 	free(out);
 	/* too few lines: the solver stage says so */
 	{
 		const char *p = tu_tmp("two.points");
-		static const char two[] = "catacal_points = 1\n"
+		static const char two[] = "catacal_points = 1\nimage_width = 320\nimage_height = 240\n"
+		                          "count = 6\n"
 		                          "point = 0 0 27.5 0 0 238 92\npoint = 0 1 27.5 0 -10 213 100\n"
 		                          "point = 0 2 27.5 0 -20 197 105\npoint = 1 0 25 11 0 220 50\n"
 		                          "point = 1 1 25 11 -10 200 70\npoint = 1 2 25 11 -20 190 80\n";
@@ -472,25 +516,6 @@ START_TEST(t_tool_errors)
 		ck_assert_int_eq(rc, 1);
 		ck_assert_ptr_nonnull(strstr(out, "solve: input stage"));
 		ck_assert_ptr_nonnull(strstr(out, "3 vertical lines"));
-		free(out);
-	}
-	/* parameters without an image size */
-	{
-		const char *p = tu_tmp("nosize.points");
-		struct catacal_model m;
-		struct catacal_point pts[85];
-		struct catacal_diag d;
-		int n = synth_paper(0.0, NULL, &m, pts);
-
-		ck_assert_int_eq(catacal_points_write(p, pts, n, 0, 0, &d), CATACAL_OK);
-		rc = tu_run(&out, "%s -q --crossval 15,0 --no-jackknife --points %s -o %s", TOOL, p,
-		            tu_tmp("x.params"));
-		ck_assert_int_eq(rc, 1);
-		ck_assert_ptr_nonnull(strstr(out, "--size"));
-		free(out);
-		rc = tu_run(&out, "%s -q --crossval 15,0 --no-jackknife --points %s --size 320x240 -o %s",
-		            TOOL, p, tu_tmp("x.params"));
-		ck_assert_msg(rc == 0, "%s", out);
 		free(out);
 	}
 }
@@ -505,7 +530,7 @@ START_TEST(t_tool_outputs)
 	int rc;
 
 	rc = tu_run(&out,
-	            "%s --points %s/data/modern-640x480.truth --noise 0.1 %s/data/modern-640x480.pgm "
+	            "%s --truth %s/data/modern-640x480.truth --noise 0.1 %s/data/modern-640x480.pgm "
 	            "-o %s -r %s -j %s --overlay %s --crossval 15,20",
 	            TOOL, TOP, TOP, tu_tmp("m.params"), tu_tmp("m.txt"), tu_tmp("m.json"),
 	            tu_tmp("m.ppm"));
@@ -548,7 +573,7 @@ START_TEST(t_tool_outputs)
 	}
 	/* --paper-only: no covariance in the JSON, the params have no sd */
 	rc = tu_run(&out,
-	            "%s -q --paper-only --psi triplets --no-jackknife --crossval 15,0 --points "
+	            "%s -q --paper-only --psi triplets --no-jackknife --crossval 15,0 --truth "
 	            "%s/data/paper-320x240.truth -o %s -j %s",
 	            TOOL, TOP, tu_tmp("p.params"), tu_tmp("p.json"));
 	ck_assert_msg(rc == 0, "%s", out);
@@ -577,12 +602,12 @@ Suite *catacal_suite_calib(void)
 	tcase_add_test(tc, t_centre_given);
 	tcase_add_test(tc, t_nm_report);
 	tcase_add_test(tc, t_paper_vs_joint);
+	tcase_add_test(tc, t_end_to_end);
 	suite_add_tcase(s, tc);
 	tcase_add_test(tv, t_residuals);
 	tcase_add_test(tv, t_crossval);
 	tcase_add_test(tv, t_jackknife);
 	tcase_add_test(tv, t_chi2_sf);
-	tcase_add_test(tv, t_points_file);
 	suite_add_tcase(s, tv);
 	tcase_add_test(tt, t_tool_errors);
 	tcase_add_test(tt, t_tool_outputs);

@@ -10,7 +10,7 @@
 #include <string.h>
 
 #include "catacal.h"
-#include "catacal/calib.h"
+#include "catacal/detect.h"
 #include "catacal/export.h"
 #include "synth.h"
 #include "testutil.h"
@@ -105,7 +105,7 @@ static void opencv_roundtrip(const struct catacal_model *m, int w, int h, const 
 	n = synth_points(m, 17, 6, 0.0, NULL, pts);
 	ck_assert_int_eq(catacal_export_opencv(tu_tmp(name[0]), &p, &d), CATACAL_OK);
 	ck_assert_int_eq(catacal_export_kalibr(tu_tmp(name[1]), &p, NULL, &d), CATACAL_OK);
-	ck_assert_int_eq(catacal_points_write(tu_tmp(name[2]), pts, n, w, h, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_points_write(tu_tmp(name[2]), w, h, pts, n, &d), CATACAL_OK);
 	rc = tu_run(&out, "%s %s/tests/opencv_check.py %s %s %s 1e-6", CATACAL_PYTHON, TOP,
 	            tu_tmp(name[0]), tu_tmp(name[1]), tu_tmp(name[2]));
 	printf("%s: %s", tag, out);
@@ -157,7 +157,7 @@ START_TEST(t_opencv_check_can_fail)
 	ck_assert_int_eq(catacal_export_opencv(tu_tmp("f.yaml"), &p, &d), CATACAL_OK);
 	ck_assert_int_eq(catacal_export_kalibr(tu_tmp("f-k.yaml"), &p, "/omni/image", &d),
 	                 CATACAL_OK);
-	ck_assert_int_eq(catacal_points_write(tu_tmp("f.points"), pts, n, 320, 240, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_points_write(tu_tmp("f.points"), 320, 240, pts, n, &d), CATACAL_OK);
 	yaml = tu_read_file(tu_tmp("f.yaml"), &len);
 	ck_assert_ptr_nonnull(yaml);
 	catacal_export_unified(&p.model, &u);

@@ -3,8 +3,8 @@
  * cylindrical pattern (or from correspondences), and report how good the result is.
  *
  * Stages (each timed, each failure named with what to try):
- *   1. input       read the image, or the correspondences of --points
- *   2. detection   correspondences from the image (catacal/detect.h; see detect_points())
+ *   1. input       read the image, or the correspondences of --points / --truth
+ *   2. detection   correspondences from the image (catacal_detect_image(), detect.h)
  *   3. solve       the calibration chain of catacal/calib.h: centre, psi, dx, dy,
  *                  (dz, k) by Nelder-Mead, joint Levenberg-Marquardt
  *   4. validation  residuals, cross-validation, jackknife (catacal/validate.h)
@@ -29,6 +29,7 @@
 struct config {
 	const char *image;        /* IMAGE argument, or NULL */
 	const char *points;       /* --points */
+	const char *truth;        /* --truth */
 	const char *pattern;      /* --pattern */
 	const char *output;       /* -o */
 	const char *report;       /* --report ("-": stdout) */
@@ -37,7 +38,6 @@ struct config {
 	const char *opencv;       /* --export-opencv */
 	const char *kalibr;       /* --export-kalibr */
 	const char *rostopic;     /* --rostopic */
-	int width, height;        /* --size */
 	double aspect;            /* --aspect */
 	int has_centre;           /* --centre given */
 	double centre[2];
@@ -54,15 +54,15 @@ struct config {
 static void usage(void)
 {
 	printf("Usage: %s [OPTIONS] IMAGE\n"
-	       "       %s [OPTIONS] --points FILE [IMAGE]\n"
+	       "       %s [OPTIONS] --points FILE | --truth FILE [IMAGE]\n"
 	       "Calibrate a hyperbolic catadioptric camera from one image of the cylindrical\n"
 	       "pattern, or from correspondences.\n\n"
 	       "Input:\n"
 	       "  -p, --pattern FILE        pattern file (default: the paper's 55 mm, 17 x 6)\n"
-	       "  -P, --points FILE         correspondences (catacal_points file, or a renderer\n"
-	       "                            truth file: its visible points) instead of detection;\n"
-	       "                            an IMAGE then only serves the overlay and the size\n"
-	       "      --size WxH            image size when there is no IMAGE and FILE has none\n"
+	       "  -P, --points FILE         correspondences (a catacal_points file, as written by\n"
+	       "                            catacal-detect -o) instead of detecting them\n"
+	       "  -T, --truth FILE          the visible points of a render's truth file instead\n"
+	       "                            (with --points or --truth an IMAGE only serves --overlay)\n"
 	       "      --aspect A            pixel aspect ratio alpha_v / alpha_u (default 1)\n"
 	       "      --centre U,V          use this image centre instead of the lines' intersection\n"
 	       "      --noise SIGMA         add Gaussian noise of SIGMA px to the points (testing)\n"
@@ -100,13 +100,13 @@ static double now_s(void)
 static void parse_config(int argc, char **argv, struct config *c)
 {
 	enum {
-		O_SIZE = 256, O_ASPECT, O_CENTRE, O_NOISE, O_PSI, O_PAPER, O_HUBER, O_XVAL, O_NOJK,
+		O_ASPECT = 256, O_CENTRE, O_NOISE, O_PSI, O_PAPER, O_HUBER, O_XVAL, O_NOJK,
 		O_SEED, O_OVERLAY, O_OPENCV, O_KALIBR, O_ROSTOPIC
 	};
 	static const struct option opts[] = {
 		{"pattern", required_argument, NULL, 'p'},
 		{"points", required_argument, NULL, 'P'},
-		{"size", required_argument, NULL, O_SIZE},
+		{"truth", required_argument, NULL, 'T'},
 		{"aspect", required_argument, NULL, O_ASPECT},
 		{"centre", required_argument, NULL, O_CENTRE},
 		{"noise", required_argument, NULL, O_NOISE},
@@ -139,13 +139,11 @@ static void parse_config(int argc, char **argv, struct config *c)
 	c->xval_reps = 100;
 	c->jackknife = 1;
 	c->seed = 1;
-	while ((ch = getopt_long(argc, argv, "p:P:o:r:j:qhV", opts, NULL)) != -1) {
+	while ((ch = getopt_long(argc, argv, "p:P:T:o:r:j:qhV", opts, NULL)) != -1) {
 		switch (ch) {
 		case 'p': c->pattern = optarg; break;
 		case 'P': c->points = optarg; break;
-		case O_SIZE:
-			tool_parse_size("--size", optarg, CATACAL_IMAGE_MAX_DIM, &c->width, &c->height);
-			break;
+		case 'T': c->truth = optarg; break;
 		case O_ASPECT:
 			c->aspect = tool_parse_double("--aspect", optarg);
 			if (!(c->aspect > 0.1 && c->aspect < 10.0))
@@ -203,103 +201,72 @@ static void parse_config(int argc, char **argv, struct config *c)
 		c->image = argv[optind++];
 	if (optind < argc)
 		tool_die("unexpected argument '%s' (try --help)", argv[optind]);
-	if (!c->image && !c->points)
-		tool_die("expected an IMAGE or --points FILE (try --help)");
+	if (!c->image && !c->points && !c->truth)
+		tool_die("expected an IMAGE, --points FILE or --truth FILE (try --help)");
+	if (c->points && c->truth)
+		tool_die("--points and --truth: give one source of correspondences");
 	if (c->overlay && !c->image)
 		tool_die("--overlay needs the IMAGE to draw on");
 }
 
 /*
- * Stage 2: correspondences from the image. The detector (catacal/detect.h, issue 4) is
- * built on its own branch; when it lands this becomes one call to it, which also gives
- * the centre (its least-squares intersection of the fitted lines) and optionally the
- * pixel aspect ratio from the mirror rim.
+ * Stage 2: correspondences from the image (catacal/detect.h). The detector also gives the
+ * centre (its least-squares intersection of the fitted lines), which starts the chain.
  */
 static int detect_points(const struct catacal_image *img, const struct catacal_pattern *pat,
-                         struct catacal_point **pts, int *n, struct catacal_diag *diag)
+                         struct catacal_detect_result *res, struct catacal_point **pts, int *n,
+                         struct catacal_diag *diag)
 {
-	(void)img;
-	(void)pat;
-	*pts = NULL;
+	int max = catacal_pattern_points(pat), rc;
+
 	*n = 0;
-	snprintf(diag->msg, sizeof diag->msg,
-	         "this build has no pattern detector yet (catacal/detect.h): calibrate from "
-	         "correspondences with --points FILE");
-	return CATACAL_E_UNSUPPORTED;
-}
-
-/* ---- drawing the overlay ------------------------------------------------------------------ */
-
-static void put(struct catacal_image *im, int x, int y, const unsigned char rgb[3])
-{
-	if (x < 0 || y < 0 || x >= im->width || y >= im->height)
-		return;
-	memcpy(im->data + (size_t)y * im->stride + 3 * (size_t)x, rgb, 3);
-}
-
-static void cross(struct catacal_image *im, double u, double v, int r, const unsigned char c[3])
-{
-	int x = (int)lround(u), y = (int)lround(v), i;
-
-	if (!isfinite(u) || !isfinite(v) || fabs(u) > 1e6 || fabs(v) > 1e6)
-		return;
-	for (i = -r; i <= r; i++) {
-		put(im, x + i, y, c);
-		put(im, x, y + i, c);
+	*pts = calloc((size_t)max, sizeof **pts);
+	if (!*pts) {
+		snprintf(diag->msg, sizeof diag->msg, "out of memory");
+		return CATACAL_E_NOMEM;
 	}
-}
-
-static void ring(struct catacal_image *im, double u, double v, double r, const unsigned char c[3])
-{
-	int i, steps = 8 + (int)(8 * r);
-
-	if (!isfinite(u) || !isfinite(v) || fabs(u) > 1e6 || fabs(v) > 1e6)
-		return;
-	for (i = 0; i < steps; i++) {
-		double a = 2.0 * M_PI * i / steps;
-
-		put(im, (int)lround(u + r * cos(a)), (int)lround(v + r * sin(a)), c);
-	}
-}
-
-static int write_overlay(const char *path, const struct catacal_image *grey,
-                         const struct catacal_model *m, const struct catacal_pattern *pat,
-                         const struct catacal_point *pts, int n, struct catacal_diag *diag)
-{
-	static const unsigned char green[3] = {0, 220, 0}, red[3] = {255, 40, 40},
-	                           blue[3] = {60, 120, 255};
-	struct catacal_image rgb;
-	int rc, i, j;
-
-	rc = catacal_image_alloc(&rgb, CATACAL_PIXFMT_RGB24, grey->width, grey->height);
-	if (rc == CATACAL_OK)
-		rc = catacal_image_convert(grey, 255, &rgb);
+	rc = catacal_detect_image(img, pat, NULL, res, *pts, max);
 	if (rc) {
-		catacal_image_free(&rgb);
-		snprintf(diag->msg, sizeof diag->msg, "%s", catacal_strerror(rc));
+		char why[CATACAL_DIAG_MAX - 80];
+
+		snprintf(diag->msg, sizeof diag->msg,
+		         "%s; look at what was found with --overlay, and check --pattern",
+		         catacal_detect_describe(res, why, sizeof why));
 		return rc;
 	}
-	/* the model's image of every pattern circle, thin, then points on top */
-	for (i = 0; i < pat->horizontal_lines; i++)
-		for (j = 0; j < 720; j++) {
-			double pw[3], px[2], a = 2.0 * M_PI * j / 720.0;
+	*n = res->npoints;
+	return CATACAL_OK;
+}
 
-			pw[0] = 0.5 * pat->diameter_mm * cos(a);
-			pw[1] = 0.5 * pat->diameter_mm * sin(a);
-			pw[2] = catacal_pattern_circle_z(pat, i);
-			if (catacal_model_project(m, pw, px) == CATACAL_OK)
-				put(&rgb, (int)lround(px[0]), (int)lround(px[1]), blue);
-		}
+/* The detection (or the given points) with each point's residual vector, magnified. */
+static int write_overlay(const char *path, const struct catacal_image *img,
+                         const struct catacal_detect_result *res, const struct catacal_model *m,
+                         const struct catacal_point *pts, int n, struct catacal_diag *diag)
+{
+	struct catacal_image pic;
+	double *resid = calloc((size_t)(2 * n > 0 ? 2 * n : 1), sizeof *resid);
+	int i, rc;
+
+	if (!resid) {
+		snprintf(diag->msg, sizeof diag->msg, "out of memory");
+		return CATACAL_E_NOMEM;
+	}
 	for (i = 0; i < n; i++) {
 		double px[2];
 
-		cross(&rgb, pts[i].px[0], pts[i].px[1], 3, green);
-		if (catacal_model_project(m, pts[i].pw, px) == CATACAL_OK)
-			ring(&rgb, px[0], px[1], 2.5, red);
+		if (catacal_model_project(m, pts[i].pw, px) == CATACAL_OK) {
+			resid[2 * i] = px[0] - pts[i].px[0];
+			resid[2 * i + 1] = px[1] - pts[i].px[1];
+		}
 	}
-	cross(&rgb, m->u0, m->v0, 6, red);
-	rc = catacal_pnm_write(path, &rgb, diag);
-	catacal_image_free(&rgb);
+	rc = catacal_overlay_draw(img, res, pts, n, resid, NULL, &pic);
+	free(resid);
+	if (rc) {
+		snprintf(diag->msg, sizeof diag->msg, "%s", catacal_strerror(rc));
+		return rc;
+	}
+	rc = catacal_pnm_write(path, &pic, diag);
+	catacal_image_free(&pic);
 	return rc;
 }
 
@@ -311,6 +278,8 @@ struct result {
 	const struct catacal_point *pts;
 	int n;
 	int width, height;
+	int detected;                      /* the points come from the detector */
+	struct catacal_detect_result *det; /* its result (or an empty one) */
 	struct catacal_model model;
 	struct catacal_calib_report cr;
 	struct catacal_residuals res;
@@ -344,7 +313,17 @@ static void report_text(FILE *f, const struct result *r)
 	catacal_model_get_params(&cr->paper, pp);
 	catacal_model_to_unified(&r->model, &xi, &gamma);
 	fprintf(f, "catacal-calib %s: %s %s\n", CATACAL_VERSION_STRING,
-	        c->points ? "correspondences" : "image", c->points ? c->points : c->image);
+	        c->points ? "correspondences" : c->truth ? "render truth" : "image",
+	        c->points ? c->points : c->truth ? c->truth : c->image);
+	if (r->detected) {
+		char line[256];
+
+		fprintf(f, "detection: %s\n", catacal_detect_describe(r->det, line, sizeof line));
+		fprintf(f, "detection: centre (%.4f, %.4f) px, lines %.4f px RMS from it\n",
+		        r->det->centre[0], r->det->centre[1], r->det->centre_rms_px);
+	} else {
+		fprintf(f, "detection: not run (correspondences given)\n");
+	}
 	fprintf(f, "input: %d points on %d vertical lines and %d circles", r->n, cr->lines,
 	        cr->circles);
 	if (r->width > 0)
@@ -415,7 +394,9 @@ static void report_text(FILE *f, const struct result *r)
 
 	fprintf(f, "\nsolver\n");
 	fprintf(f, "  centre: %s (%.4f, %.4f) px\n",
-	        c->has_centre ? "given" : "least-squares intersection of the radial lines",
+	        c->has_centre  ? "given (--centre)"
+	        : r->detected ? "the detector's least-squares intersection of the fitted lines"
+	                      : "least-squares intersection of the lines through the points",
 	        cr->centre[0], cr->centre[1]);
 	if (c->psi_method == CATACAL_CALIB_PSI_TRIPLETS)
 		fprintf(f, "  psi, dx, dy: %d triplets drawn, %d degenerate, %d rejected, %d averaged\n",
@@ -438,6 +419,12 @@ static void report_text(FILE *f, const struct result *r)
 		fprintf(f, "  joint refinement: skipped (--paper-only)\n");
 
 	fprintf(f, "\ntimings (ms)\n");
+	if (r->detected) {
+		fprintf(f, "  detection stages:");
+		for (i = 0; i < CATACAL_DETECT_NSTAGES; i++)
+			fprintf(f, " %s %.3f", catacal_detect_stage_name(i), 1e3 * r->det->seconds[i]);
+		fprintf(f, "\n");
+	}
 	fprintf(f, "  input %.3f, detection %.3f, centre %.3f, psi %.3f, nm %.3f, lm %.3f, "
 	           "validation %.3f, output %.3f, total %.3f\n",
 	        1e3 * r->t_input, 1e3 * r->t_detect, 1e3 * cr->time_s[CATACAL_CALIB_STAGE_CENTRE],
@@ -502,7 +489,8 @@ static void report_json(FILE *f, const struct result *r)
 	fprintf(f, "{\n  \"catacal_calib\": 1,\n  \"version\": ");
 	jstr(f, CATACAL_VERSION_STRING);
 	fprintf(f, ",\n  \"input\": ");
-	jstr(f, r->cfg->points ? r->cfg->points : r->cfg->image);
+	jstr(f, r->cfg->points ? r->cfg->points : r->cfg->truth ? r->cfg->truth : r->cfg->image);
+	fprintf(f, ",\n  \"detected\": %s", r->detected ? "true" : "false");
 	fprintf(f, ",\n  \"image_width\": %d,\n  \"image_height\": %d,\n", r->width, r->height);
 	fprintf(f, "  \"units\": \"px, mm, rad\",\n");
 	jparams(f, "model", p, 0);
@@ -641,13 +629,16 @@ int main(int argc, char **argv)
 	struct catacal_diag diag;
 	struct result r;
 	double t0, t;
-	int rc, n = 0, fw = 0, fh = 0, i;
+	int rc, n = 0, i;
 
 	tool_init(argv[0]);
 	parse_config(argc, argv, &cfg);
 	memset(&r, 0, sizeof r);
 	r.cfg = &cfg;
 	r.pat = &pat;
+	r.det = calloc(1, sizeof *r.det); /* about 23 kB */
+	if (!r.det)
+		tool_die("out of memory");
 	t0 = now_s();
 
 	/* Stage 1: input */
@@ -656,11 +647,49 @@ int main(int argc, char **argv)
 		tool_die("input stage: %s", diag.msg);
 	if (cfg.image && (rc = catacal_pnm_read(cfg.image, CATACAL_PNM_GREY8, &img, &diag)))
 		tool_die("input stage: %s", diag.msg);
-	if (cfg.points && (rc = catacal_points_read(cfg.points, &pts, &n, &fw, &fh, &diag)))
+	if (cfg.points &&
+	    (rc = catacal_points_read(cfg.points, &r.width, &r.height, &pts, &n, &diag)))
 		tool_die("input stage: %s", diag.msg);
-	r.width = img.data ? img.width : cfg.width ? cfg.width : fw;
-	r.height = img.data ? img.height : cfg.height ? cfg.height : fh;
-	if (cfg.noise > 0.0 && pts) {
+	if (cfg.truth) {
+		struct catacal_truth truth;
+
+		if ((rc = catacal_truth_read(cfg.truth, &truth, &diag)))
+			tool_die("input stage: %s", diag.msg);
+		pts = calloc((size_t)(truth.npoints > 0 ? truth.npoints : 1), sizeof *pts);
+		if (!pts)
+			tool_die("input stage: out of memory");
+		for (i = 0; i < truth.npoints; i++)
+			if (truth.points[i].visible) {
+				pts[n].line = truth.points[i].line;
+				pts[n].circle = truth.points[i].circle;
+				memcpy(pts[n].pw, truth.points[i].pw, sizeof pts[n].pw);
+				memcpy(pts[n].px, truth.points[i].px, sizeof pts[n].px);
+				n++;
+			}
+		r.width = truth.params.width;
+		r.height = truth.params.height;
+		catacal_truth_free(&truth);
+	}
+	if (img.data) {
+		if (r.width && (r.width != img.width || r.height != img.height))
+			tool_die("input stage: %s is %dx%d but the correspondences are for %dx%d",
+			         cfg.image, img.width, img.height, r.width, r.height);
+		r.width = img.width;
+		r.height = img.height;
+	}
+	r.t_input = now_s() - t0;
+
+	/* Stage 2: detection */
+	t = now_s();
+	if (!pts) {
+		r.detected = 1;
+		if ((rc = detect_points(&img, &pat, r.det, &pts, &n, &diag)))
+			tool_die("detection stage: %s", diag.msg);
+	} else if (img.data) {
+		/* nothing detected: the overlay shows the given points only */
+		catacal_detect_result_init(r.det, &img, &pat);
+	}
+	if (cfg.noise > 0.0) {
 		struct catacal_rng rng;
 
 		catacal_rng_seed(&rng, cfg.seed);
@@ -669,12 +698,6 @@ int main(int argc, char **argv)
 			pts[i].px[1] += cfg.noise * catacal_rng_normal(&rng);
 		}
 	}
-	r.t_input = now_s() - t0;
-
-	/* Stage 2: detection */
-	t = now_s();
-	if (!cfg.points && (rc = detect_points(&img, &pat, &pts, &n, &diag)))
-		tool_die("detection stage: %s", diag.msg);
 	r.t_detect = now_s() - t;
 	r.pts = pts;
 	r.n = n;
@@ -684,12 +707,18 @@ int main(int argc, char **argv)
 	co.psi_method = cfg.psi_method;
 	co.refine = cfg.refine;
 	co.solve.huber_px = cfg.huber;
-	co.centre = cfg.has_centre ? CATACAL_CALIB_CENTRE_GIVEN : CATACAL_CALIB_CENTRE_POINTS;
 	catacal_model_default(&r.model);
 	r.model.aspect = cfg.aspect;
+	co.centre = CATACAL_CALIB_CENTRE_POINTS;
 	if (cfg.has_centre) {
+		co.centre = CATACAL_CALIB_CENTRE_GIVEN;
 		r.model.u0 = cfg.centre[0];
 		r.model.v0 = cfg.centre[1];
+	} else if (r.detected) {
+		/* the detector's intersection of the fitted lines uses every line pixel */
+		co.centre = CATACAL_CALIB_CENTRE_GIVEN;
+		r.model.u0 = r.det->centre[0];
+		r.model.v0 = r.det->centre[1];
 	}
 	{
 		struct catacal_model start = r.model;
@@ -738,9 +767,6 @@ int main(int argc, char **argv)
 	if (cfg.output || cfg.opencv || cfg.kalibr) {
 		struct catacal_params params;
 
-		if (r.width < 1 || r.height < 1)
-			tool_die("output stage: the parameters need the image size: give the IMAGE or "
-			         "--size WxH");
 		catacal_params_init(&params);
 		params.model = r.model;
 		params.width = r.width;
@@ -760,7 +786,7 @@ int main(int argc, char **argv)
 		if (cfg.kalibr && catacal_export_kalibr(cfg.kalibr, &params, cfg.rostopic, &diag))
 			tool_die("output stage: %s", diag.msg);
 	}
-	if (cfg.overlay && write_overlay(cfg.overlay, &img, &r.model, &pat, pts, n, &diag))
+	if (cfg.overlay && write_overlay(cfg.overlay, &img, r.det, &r.model, pts, n, &diag))
 		tool_die("output stage: overlay %s: %s", cfg.overlay, diag.msg);
 	r.t_output = now_s() - t;
 	r.t_total = now_s() - t0;
@@ -772,6 +798,7 @@ int main(int argc, char **argv)
 		report_text(stdout, &r);
 
 	free(r.errors);
+	free(r.det);
 	free(pts);
 	catacal_image_free(&img);
 	return EXIT_SUCCESS;
