@@ -17,6 +17,7 @@
 #include "catacal/model.h"
 #include "catacal/params.h"
 #include "catacal/pattern.h"
+#include "catacal/print.h"
 #include "catacal/render.h"
 #include "catacal/rng.h"
 

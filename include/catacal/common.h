@@ -71,6 +71,8 @@ enum catacal_error {
 
 	/* pattern: -40 .. -49 */
 	CATACAL_E_PATTERN = -40, /**< a pattern value is out of range (see the pattern header) */
+	CATACAL_E_PRINT = -41,      /**< print options are out of range (see catacal/print.h) */
+	CATACAL_E_PRINT_PAGE = -42, /**< the printed pattern does not fit the sheet */
 
 	/* images: -50 .. -69 */
 	CATACAL_E_IMAGE = -50,        /**< an image view has bad size, stride or data pointer */
