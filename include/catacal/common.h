@@ -124,7 +124,14 @@ enum catacal_error {
 
 	/* renderer: -240 .. -249 (see catacal/render.h) */
 	CATACAL_E_RENDER = -240,       /**< render options are out of range */
-	CATACAL_E_RENDER_SCENE = -241  /**< the scene is impossible (pattern not in the mirror) */
+	CATACAL_E_RENDER_SCENE = -241, /**< the scene is impossible (pattern not in the mirror) */
+
+	/* button and LED: -250 .. -259 (see catacal/gpio.h) */
+	CATACAL_E_GPIO = -250,         /**< a GPIO request, read or write failed (generic) */
+	CATACAL_E_GPIO_NO_CHIP = -251, /**< no such GPIO chip, or no permission to open it */
+	CATACAL_E_GPIO_LINE = -252,    /**< the chip has no line with that offset */
+	CATACAL_E_GPIO_BUSY = -253,    /**< the line is used by another program */
+	CATACAL_E_GPIO_OPTIONS = -254  /**< button, LED or GPIO options are out of range */
 };
 
 /**

@@ -76,6 +76,11 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_GRAB_CONTROL: return "unknown or refused camera control";
 	case CATACAL_E_RENDER: return "render options out of range";
 	case CATACAL_E_RENDER_SCENE: return "impossible scene: the pattern is not seen in the mirror";
+	case CATACAL_E_GPIO: return "GPIO request, read or write failed";
+	case CATACAL_E_GPIO_NO_CHIP: return "no such GPIO chip, or no permission to open it";
+	case CATACAL_E_GPIO_LINE: return "no such line on the GPIO chip";
+	case CATACAL_E_GPIO_BUSY: return "GPIO line used by another program";
+	case CATACAL_E_GPIO_OPTIONS: return "button, LED or GPIO options out of range";
 	default: return "unknown error code";
 	}
 }

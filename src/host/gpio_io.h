@@ -1,0 +1,42 @@
+/*
+ * Internal to the host layer (not exported from the shared library): the four operations
+ * catacal_gpio_wait() needs from the lines and the clock. catacal_gpio_open() fills them
+ * with libgpiod and CLOCK_MONOTONIC; tests/check_gpio.c fills them with a simulated
+ * button and clock to test the wait loop where no GPIO chip exists (the Debian kernel has
+ * neither gpio-mockup nor gpio-sim; see firmware/README.md).
+ */
+#ifndef CATACAL_GPIO_IO_H
+#define CATACAL_GPIO_IO_H
+
+#include <stdint.h>
+
+#include "catacal/gpio.h"
+
+struct catacal_gpio_io {
+	void *ctx;
+	/** Logical button level: 1 pressed, 0 released, or -errno. */
+	int (*read_button)(void *ctx);
+	/** Set the LED (1 lit): 0 or -errno. */
+	int (*write_led)(void *ctx, int on);
+	/**
+	 * Sleep until a button edge or @p timeout_ms (>= 1) and consume the edges: 1 edge,
+	 * 0 timeout, -errno. NULL if the button has no edge events: the loop samples every
+	 * poll_ms and sleeps with sleep_ms.
+	 */
+	int (*wait_edge)(void *ctx, int timeout_ms);
+	/** Sleep @p ms (>= 1). */
+	void (*sleep_ms)(void *ctx, int ms);
+	/** Monotonic clock, ms (may wrap). */
+	uint32_t (*now_ms)(void *ctx);
+};
+
+/**
+ * catacal_gpio_open() without libgpiod: the lines are @p io (has_button / has_led say
+ * which exist; options' chips and offsets are not used, only the button options, poll_ms
+ * and the line presence). The handle does not own io->ctx.
+ */
+int catacal_gpio_open_io(const struct catacal_gpio_options *o, const struct catacal_gpio_io *io,
+                         int has_button, int has_led, struct catacal_gpio **g,
+                         struct catacal_diag *diag);
+
+#endif /* CATACAL_GPIO_IO_H */
