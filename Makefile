@@ -32,7 +32,9 @@ CORE_CFLAGS := -ffreestanding -fno-math-errno -DCATACAL_BUILDING
 HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
-LIB_LIBS   := -lnlopt -lv4l2 -lgpiod -lm
+LIB_LIBS   := -lnlopt -lv4l2 -lm
+# the firmware layer (firmware/*.c: GPIO through libgpiod) is a separate static library
+FW_LIBS    := -lgpiod
 CHECK_CFLAGS := $(shell $(PKG_CONFIG) --cflags check 2>/dev/null)
 CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
 
@@ -45,6 +47,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 CORE_SRC  := $(sort $(wildcard src/core/*.c))
 HOST_SRC  := $(sort $(wildcard src/host/*.c))
+FW_SRC    := $(sort $(wildcard firmware/*.c))
 TOOLU_SRC := $(sort $(filter-out tools/catacal-%.c,$(wildcard tools/*.c)))
 TOOL_SRC  := $(sort $(wildcard tools/catacal-*.c))
 TEST_SRC  := $(sort $(wildcard tests/check_*.c))
@@ -53,6 +56,7 @@ BENCH_SRC := $(sort $(wildcard tests/bench/bench_*.c))
 
 CORE_OBJ  := $(CORE_SRC:%.c=$(BUILD)/obj/%.o)
 HOST_OBJ  := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
+FW_OBJ    := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 TOOLU_OBJ := $(TOOLU_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_OBJ  := $(TEST_SRC:%.c=$(BUILD)/obj/%.o) $(TESTU_SRC:%.c=$(BUILD)/obj/%.o)
 TOOLS     := $(TOOL_SRC:tools/%.c=$(BUILD)/bin/%)
@@ -62,6 +66,7 @@ SUITES    := $(TEST_SRC:tests/check_%.c=%)
 STATIC   := $(BUILD)/libcatacal.a
 SHARED   := $(BUILD)/libcatacal.so.$(VERSION)
 TOOLLIB  := $(BUILD)/libcatacal-tools.a
+FWLIB    := $(BUILD)/libcatacal-firmware.a
 CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check asan bench demo deps install uninstall clean data cross size
@@ -70,7 +75,7 @@ CHECKBIN := $(BUILD)/tests/check_catacal
 
 all: lib tools
 
-lib: $(STATIC) $(SHARED) $(BUILD)/libcatacal.so.$(SOVERSION) $(BUILD)/libcatacal.so \
+lib: $(STATIC) $(FWLIB) $(SHARED) $(BUILD)/libcatacal.so.$(SOVERSION) $(BUILD)/libcatacal.so \
      $(BUILD)/catacal.pc
 
 tools: $(TOOLS)
@@ -82,6 +87,10 @@ $(BUILD)/obj/src/core/%.o: src/core/%.c
 $(BUILD)/obj/src/host/%.o: src/host/%.c
 	@mkdir -p $(@D)
 	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/firmware/%.o: firmware/%.c
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/obj/tools/%.o: tools/%.c
 	@mkdir -p $(@D)
@@ -113,7 +122,7 @@ $(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
 pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
   '' 'Name: catacal' \
   'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
-  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libgpiod' 'Cflags: -I$${includedir}' \
+  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2' 'Cflags: -I$${includedir}' \
   'Libs: -L$${libdir} -lcatacal' 'Libs.private: -lm'
 
 $(BUILD)/catacal.pc: Makefile
@@ -125,9 +134,14 @@ $(TOOLLIB): $(TOOLU_OBJ)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(TOOLLIB) $(STATIC)
+$(FWLIB): $(FW_OBJ)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(TOOLLIB) $(STATIC) $(LIB_LIBS)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(TOOLLIB) $(FWLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(TOOLLIB) $(FWLIB) $(STATIC) $(LIB_LIBS) $(FW_LIBS)
 
 # ---- tests ------------------------------------------------------------------------------
 
@@ -139,9 +153,10 @@ $(BUILD)/gen/suites.inc: $(TEST_SRC) Makefile
 
 $(BUILD)/obj/tests/runner.o: $(BUILD)/gen/suites.inc
 
-$(CHECKBIN): $(TEST_OBJ) $(TOOLLIB) $(STATIC)
+$(CHECKBIN): $(TEST_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(TOOLLIB) $(STATIC) $(LIB_LIBS) $(CHECK_LIBS)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC) $(LIB_LIBS) \
+	  $(FW_LIBS) $(CHECK_LIBS)
 
 check: all $(CHECKBIN)
 	CK_TIMEOUT_MULTIPLIER=$${CK_TIMEOUT_MULTIPLIER:-1} $(CHECKBIN)
@@ -219,7 +234,7 @@ install: all
 	install -d $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(BINDIR)
 	install -m 644 include/catacal.h $(DESTDIR)$(INCDIR)/
 	install -m 644 include/catacal/*.h $(DESTDIR)$(INCDIR)/catacal/
-	install -m 644 $(STATIC) $(DESTDIR)$(LIBDIR)/
+	install -m 644 $(STATIC) $(FWLIB) $(DESTDIR)$(LIBDIR)/
 	install -m 755 $(SHARED) $(DESTDIR)$(LIBDIR)/
 	ln -sf libcatacal.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so.$(SOVERSION)
 	ln -sf libcatacal.so.$(SOVERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so

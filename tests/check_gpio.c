@@ -12,7 +12,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "../src/host/gpio_io.h"
+#include "../firmware/gpio_io.h"
 #include "catacal/gpio.h"
 #include "catacal/rng.h"
 #include "testutil.h"

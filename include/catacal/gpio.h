@@ -14,8 +14,9 @@
  * microcontroller too and are tested sample by sample. Times are uint32_t milliseconds
  * and only their differences are used, so the clock may wrap (every 49.7 days).
  *
- * Host: struct catacal_gpio, an opaque handle on the two lines (libgpiod API v1, as in
- * Debian 12's libgpiod 1.6). It requests the button for both-edge events and sleeps until
+ * Firmware layer: struct catacal_gpio, an opaque handle on the two lines (libgpiod API v1,
+ * as in Debian 12's libgpiod 1.6). It is not in libcatacal (which does not depend on
+ * libgpiod): link build/libcatacal-firmware.a and -lgpiod (DESIGN.md 1: firmware/). It requests the button for both-edge events and sleeps until
  * an edge, a debounce deadline, an LED change or the timeout; on chips without edge
  * interrupts it falls back to sampling every poll_ms. The handle drives the LED pattern
  * only while a catacal_gpio_wait() is in progress: a daemon that blocks elsewhere for a

@@ -1,5 +1,5 @@
 /*
- * Internal to the host layer (not exported from the shared library): the four operations
+ * Internal to the firmware layer (libcatacal-firmware.a): the four operations
  * catacal_gpio_wait() needs from the lines and the clock. catacal_gpio_open() fills them
  * with libgpiod and CLOCK_MONOTONIC; tests/check_gpio.c fills them with a simulated
  * button and clock to test the wait loop where no GPIO chip exists (the Debian kernel has
