@@ -33,18 +33,21 @@ HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
 LIB_LIBS   := -lnlopt -lv4l2 -lm
+# the firmware layer (firmware/*.c: GPIO through libgpiod) is a separate static library
+FW_LIBS    := -lgpiod
 CHECK_CFLAGS := $(shell $(PKG_CONFIG) --cflags check 2>/dev/null)
 CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
 
 # Debian packages needed to build, test and benchmark everything (make deps).
 DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
-             v4l-utils ghostscript python3 python3-numpy python3-opencv libopencv-dev \
+             v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
              valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
              gcc-arm-none-eabi libnewlib-arm-none-eabi
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 CORE_SRC  := $(sort $(wildcard src/core/*.c))
 HOST_SRC  := $(sort $(wildcard src/host/*.c))
+FW_SRC    := $(sort $(wildcard firmware/*.c))
 TOOLU_SRC := $(sort $(filter-out tools/catacal-%.c,$(wildcard tools/*.c)))
 TOOL_SRC  := $(sort $(wildcard tools/catacal-*.c))
 TEST_SRC  := $(sort $(wildcard tests/check_*.c))
@@ -54,6 +57,7 @@ BENCHXX_SRC := $(sort $(wildcard tests/bench/bench_*.cpp))
 
 CORE_OBJ  := $(CORE_SRC:%.c=$(BUILD)/obj/%.o)
 HOST_OBJ  := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
+FW_OBJ    := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 TOOLU_OBJ := $(TOOLU_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_OBJ  := $(TEST_SRC:%.c=$(BUILD)/obj/%.o) $(TESTU_SRC:%.c=$(BUILD)/obj/%.o)
 TOOLS     := $(TOOL_SRC:tools/%.c=$(BUILD)/bin/%)
@@ -64,6 +68,7 @@ SUITES    := $(TEST_SRC:tests/check_%.c=%)
 STATIC   := $(BUILD)/libcatacal.a
 SHARED   := $(BUILD)/libcatacal.so.$(VERSION)
 TOOLLIB  := $(BUILD)/libcatacal-tools.a
+FWLIB    := $(BUILD)/libcatacal-firmware.a
 CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check asan bench demo deps install uninstall clean data cross size
@@ -72,7 +77,7 @@ CHECKBIN := $(BUILD)/tests/check_catacal
 
 all: lib tools
 
-lib: $(STATIC) $(SHARED) $(BUILD)/libcatacal.so.$(SOVERSION) $(BUILD)/libcatacal.so \
+lib: $(STATIC) $(FWLIB) $(SHARED) $(BUILD)/libcatacal.so.$(SOVERSION) $(BUILD)/libcatacal.so \
      $(BUILD)/catacal.pc
 
 tools: $(TOOLS)
@@ -84,6 +89,10 @@ $(BUILD)/obj/src/core/%.o: src/core/%.c
 $(BUILD)/obj/src/host/%.o: src/host/%.c
 	@mkdir -p $(@D)
 	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/firmware/%.o: firmware/%.c
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/obj/tools/%.o: tools/%.c
 	@mkdir -p $(@D)
@@ -127,9 +136,14 @@ $(TOOLLIB): $(TOOLU_OBJ)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(TOOLLIB) $(STATIC)
+$(FWLIB): $(FW_OBJ)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(TOOLLIB) $(STATIC) $(LIB_LIBS)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(TOOLLIB) $(FWLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(TOOLLIB) $(FWLIB) $(STATIC) $(LIB_LIBS) $(FW_LIBS)
 
 # ---- tests ------------------------------------------------------------------------------
 
@@ -141,9 +155,10 @@ $(BUILD)/gen/suites.inc: $(TEST_SRC) Makefile
 
 $(BUILD)/obj/tests/runner.o: $(BUILD)/gen/suites.inc
 
-$(CHECKBIN): $(TEST_OBJ) $(TOOLLIB) $(STATIC)
+$(CHECKBIN): $(TEST_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(TOOLLIB) $(STATIC) $(LIB_LIBS) $(CHECK_LIBS)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC) $(LIB_LIBS) \
+	  $(FW_LIBS) $(CHECK_LIBS)
 
 check: all $(CHECKBIN)
 	CK_TIMEOUT_MULTIPLIER=$${CK_TIMEOUT_MULTIPLIER:-1} $(CHECKBIN)
@@ -176,11 +191,22 @@ $(BUILD)/bench/%: tests/bench/%.cpp $(TOOLLIB) $(STATIC)
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done
 
+# ---- bundled samples (data/README.md) -------------------------------------------------
+
+data: $(BUILD)/bin/catacal-render
+	data/make-data.sh $(BUILD)/bin/catacal-render data
+
 # ---- the main job on the bundled sample ------------------------------------------------
 
 demo: all
 	@mkdir -p $(BUILD)/demo
-	$(BUILD)/bin/catacal-project --radii data/paper.params --pattern data/paper.pattern
+	$(BUILD)/bin/catacal-calib --pattern data/paper.pattern data/modern-640x480.pgm \
+	  -o $(BUILD)/demo/modern.params -r $(BUILD)/demo/modern-report.txt \
+	  -j $(BUILD)/demo/modern-report.json --overlay $(BUILD)/demo/modern-overlay.ppm \
+	  --export-opencv $(BUILD)/demo/modern-opencv.yaml \
+	  --export-kalibr $(BUILD)/demo/modern-kalibr.yaml
+	@cat $(BUILD)/demo/modern-report.txt
+	@echo "demo: outputs in $(BUILD)/demo/ (params, report, JSON, overlay, OpenCV and Kalibr YAML)"
 
 # ---- the core for a microcontroller (newlib's libm) ------------------------------------
 # Default: Cortex-M7 with the double-precision FPU (the core computes in double; a
@@ -227,7 +253,7 @@ install: all
 	install -d $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(BINDIR)
 	install -m 644 include/catacal.h $(DESTDIR)$(INCDIR)/
 	install -m 644 include/catacal/*.h $(DESTDIR)$(INCDIR)/catacal/
-	install -m 644 $(STATIC) $(DESTDIR)$(LIBDIR)/
+	install -m 644 $(STATIC) $(FWLIB) $(DESTDIR)$(LIBDIR)/
 	install -m 755 $(SHARED) $(DESTDIR)$(LIBDIR)/
 	ln -sf libcatacal.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so.$(SOVERSION)
 	ln -sf libcatacal.so.$(SOVERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so

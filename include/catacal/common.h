@@ -71,6 +71,8 @@ enum catacal_error {
 
 	/* pattern: -40 .. -49 */
 	CATACAL_E_PATTERN = -40, /**< a pattern value is out of range (see the pattern header) */
+	CATACAL_E_PRINT = -41,      /**< print options are out of range (see catacal/print.h) */
+	CATACAL_E_PRINT_PAGE = -42, /**< the printed pattern does not fit the sheet */
 
 	/* images: -50 .. -69 */
 	CATACAL_E_IMAGE = -50,        /**< an image view has bad size, stride or data pointer */
@@ -92,6 +94,10 @@ enum catacal_error {
 	CATACAL_E_DETECT_ELLIPSE_FIT = -108, /**< an ellipse fit failed */
 	CATACAL_E_DETECT_INTERSECT = -109,   /**< a line and an ellipse do not intersect */
 	CATACAL_E_DETECT_MATCH = -110,       /**< features could not be matched to the pattern */
+	CATACAL_E_DETECT_CONTRAST = -111,    /**< too little contrast to tell dark from white */
+	CATACAL_E_DETECT_BORDER = -112,      /**< the pattern is cut by the image border */
+	CATACAL_E_DETECT_RIM = -113,         /**< the mirror rim is not seen well enough */
+	CATACAL_E_DETECT_CIRCLE_ORDER = -114, /**< circle spacing irregular: one missing or spurious */
 
 	/* solver: -140 .. -179 (see catacal/solve.h, catacal/calib.h) */
 	CATACAL_E_SOLVE = -140,              /**< the solver failed (generic) */
@@ -102,6 +108,7 @@ enum catacal_error {
 	CATACAL_E_SOLVE_NOT_CONVERGED = -145, /**< an iterative solver hit its limit */
 	CATACAL_E_SOLVE_NLOPT = -146,        /**< NLopt reported a failure */
 	CATACAL_E_SOLVE_INVISIBLE = -147,    /**< the solution leaves points invisible */
+	CATACAL_E_SOLVE_FEW_CIRCLES = -148,  /**< fewer than 3 distinct heights (circles) */
 
 	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
 	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */
@@ -123,7 +130,14 @@ enum catacal_error {
 
 	/* renderer: -240 .. -249 (see catacal/render.h) */
 	CATACAL_E_RENDER = -240,       /**< render options are out of range */
-	CATACAL_E_RENDER_SCENE = -241  /**< the scene is impossible (pattern not in the mirror) */
+	CATACAL_E_RENDER_SCENE = -241, /**< the scene is impossible (pattern not in the mirror) */
+
+	/* button and LED: -250 .. -259 (see catacal/gpio.h) */
+	CATACAL_E_GPIO = -250,         /**< a GPIO request, read or write failed (generic) */
+	CATACAL_E_GPIO_NO_CHIP = -251, /**< no such GPIO chip, or no permission to open it */
+	CATACAL_E_GPIO_LINE = -252,    /**< the chip has no line with that offset */
+	CATACAL_E_GPIO_BUSY = -253,    /**< the line is used by another program */
+	CATACAL_E_GPIO_OPTIONS = -254  /**< button, LED or GPIO options are out of range */
 };
 
 /**

@@ -34,6 +34,8 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_UNIFIED_XI: return "unified-model xi must be in (0, 1)";
 	case CATACAL_E_UNIFIED_GAMMA: return "unified-model gamma must be > 0";
 	case CATACAL_E_PATTERN: return "pattern value out of range";
+	case CATACAL_E_PRINT: return "print options out of range";
+	case CATACAL_E_PRINT_PAGE: return "printed pattern does not fit the sheet";
 	case CATACAL_E_IMAGE: return "invalid image view";
 	case CATACAL_E_IMAGE_FORMAT: return "wrong pixel format";
 	case CATACAL_E_IMAGE_SIZE: return "image size is zero or beyond the limit";
@@ -51,6 +53,10 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_DETECT_ELLIPSE_FIT: return "ellipse fit failed";
 	case CATACAL_E_DETECT_INTERSECT: return "a line and an ellipse do not intersect";
 	case CATACAL_E_DETECT_MATCH: return "features could not be matched to the pattern";
+	case CATACAL_E_DETECT_CONTRAST: return "too little contrast to tell dark lines from white paper";
+	case CATACAL_E_DETECT_BORDER: return "the pattern is cut by the image border";
+	case CATACAL_E_DETECT_RIM: return "the mirror rim is not seen well enough";
+	case CATACAL_E_DETECT_CIRCLE_ORDER: return "circle spacing irregular: one missing or spurious";
 	case CATACAL_E_SOLVE: return "calibration solver failed";
 	case CATACAL_E_SOLVE_FEW_POINTS: return "too few correspondences";
 	case CATACAL_E_SOLVE_FEW_LINES: return "fewer than 3 distinct vertical lines";
@@ -59,6 +65,7 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_SOLVE_NOT_CONVERGED: return "iterative solver did not converge";
 	case CATACAL_E_SOLVE_NLOPT: return "NLopt failed";
 	case CATACAL_E_SOLVE_INVISIBLE: return "solution leaves points invisible";
+	case CATACAL_E_SOLVE_FEW_CIRCLES: return "fewer than 3 distinct heights (circles)";
 	case CATACAL_E_LUT: return "invalid lookup table";
 	case CATACAL_E_LUT_VIEW: return "view parameters out of range";
 	case CATACAL_E_LUT_SIZE: return "size beyond the lookup-table limits";
@@ -75,6 +82,11 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_GRAB_CONTROL: return "unknown or refused camera control";
 	case CATACAL_E_RENDER: return "render options out of range";
 	case CATACAL_E_RENDER_SCENE: return "impossible scene: the pattern is not seen in the mirror";
+	case CATACAL_E_GPIO: return "GPIO request, read or write failed";
+	case CATACAL_E_GPIO_NO_CHIP: return "no such GPIO chip, or no permission to open it";
+	case CATACAL_E_GPIO_LINE: return "no such line on the GPIO chip";
+	case CATACAL_E_GPIO_BUSY: return "GPIO line used by another program";
+	case CATACAL_E_GPIO_OPTIONS: return "button, LED or GPIO options out of range";
 	default: return "unknown error code";
 	}
 }
