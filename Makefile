@@ -42,7 +42,8 @@ CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -
 DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
              v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
              valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
-             gcc-arm-none-eabi libnewlib-arm-none-eabi
+             gcc-arm-none-eabi libnewlib-arm-none-eabi \
+             gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 CORE_SRC  := $(sort $(wildcard src/core/*.c))
@@ -206,7 +207,16 @@ demo: all
 	  --export-opencv $(BUILD)/demo/modern-opencv.yaml \
 	  --export-kalibr $(BUILD)/demo/modern-kalibr.yaml
 	@cat $(BUILD)/demo/modern-report.txt
-	@echo "demo: outputs in $(BUILD)/demo/ (params, report, JSON, overlay, OpenCV and Kalibr YAML)"
+	$(BUILD)/bin/catacal-lut $(BUILD)/demo/modern.params --view pano --height 360 \
+	  --elev-min -58 --elev-max 16 -o $(BUILD)/demo/pano.lut
+	$(BUILD)/bin/catacal-unwarp --params $(BUILD)/demo/modern.params $(BUILD)/demo/pano.lut \
+	  data/modern-640x480.pgm -o $(BUILD)/demo/pano.pgm
+	$(BUILD)/bin/catacal-lut $(BUILD)/demo/modern.params --view perspective --pitch -30 \
+	  --fov 100 -o $(BUILD)/demo/perspective.lut
+	$(BUILD)/bin/catacal-unwarp --params $(BUILD)/demo/modern.params \
+	  $(BUILD)/demo/perspective.lut data/modern-640x480.pgm -o $(BUILD)/demo/perspective.pgm
+	@echo "demo: outputs in $(BUILD)/demo/ (params, report, JSON, overlay, OpenCV and Kalibr YAML," \
+	  "panorama and perspective tables and views)"
 
 # ---- the core for a microcontroller (newlib's libm) ------------------------------------
 # Default: Cortex-M7 with the double-precision FPU (the core computes in double; a

@@ -400,9 +400,18 @@ static double callgrind(const char *self, const std::string &name, const char *c
 	if (fd < 0)
 		return -1;
 	close(fd);
-	cmd = std::string("valgrind --tool=callgrind --callgrind-out-file=") + out +
-	      " '--toggle-collect=" + collect + "' '" + self + "' --one '" + name +
-	      "' >/dev/null 2>&1";
+	/* @p collect: patterns separated by '|', none nested in another (a nested match would
+	 * toggle the collection off again) */
+	cmd = std::string("valgrind --tool=callgrind --callgrind-out-file=") + out;
+	for (std::string c = collect;;) {
+		size_t bar = c.find('|');
+
+		cmd += " '--toggle-collect=" + c.substr(0, bar) + "'";
+		if (bar == std::string::npos)
+			break;
+		c = c.substr(bar + 1);
+	}
+	cmd += std::string(" '") + self + "' --one '" + name + "' >/dev/null 2>&1";
 	if (system(cmd.c_str()) == 0) {
 		FILE *f = fopen(out, "r");
 		char line[512];
@@ -432,7 +441,7 @@ static void instructions(const char *self, std::vector<kernel> &k, size_t npx)
 		/* callgrind matches demangled names */
 		const char *collect = kk.name == "plain int32 gather" ? "plain_gather*"
 		                      : kk.name.rfind("OpenCV cvtColor", 0) == 0
-		                              ? "cv::*"
+		                              ? "cv::cvtColor(*|cv::remap(*"
 		                      : kk.name.rfind("OpenCV", 0) == 0 ? "cv::remap(*"
 		                                                        : "catacal_remap_rows";
 		double ir;
@@ -446,7 +455,8 @@ static void instructions(const char *self, std::vector<kernel> &k, size_t npx)
 			printf("| %s | %s | %.2f |\n", kk.group.c_str(), kk.name.c_str(),
 			       ir / ONE_RUNS / (double)npx);
 	}
-	printf("\nThe OpenCV cvtColor row counts every cv:: function (the conversion and the remap).\n\n");
+	printf("\nThe OpenCV cvtColor row counts both calls (Y extraction and remap). Under "
+	       "valgrind OpenCV dispatches to its AVX2 code (valgrind hides AVX-512).\n\n");
 }
 
 int main(int argc, char **argv)
