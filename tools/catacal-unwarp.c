@@ -251,6 +251,14 @@ static void unwarp_stream(struct ctx *c, const char *in, const char *out, int rg
 		fd = mkstemp(tmp);
 		if (fd < 0)
 			tool_die_perror("%s: cannot create a temporary file", out);
+		{
+			/* mkstemp makes 0600 files; give the usual 0666 & ~umask */
+			mode_t mask = umask(0);
+
+			umask(mask);
+			if (fchmod(fd, 0666 & ~mask) != 0)
+				tool_die_perror("%s", tmp);
+		}
 		fo = fdopen(fd, "wb");
 		if (!fo)
 			tool_die_perror("%s", tmp);
@@ -305,6 +313,8 @@ static enum catacal_simd parse_simd(const char *s)
 		if (strcmp(s, catacal_simd_name(all[i])) == 0) {
 			if (!catacal_simd_compiled(all[i]))
 				tool_die("--simd %s: not in this build", s);
+			if (all[i] == CATACAL_SIMD_AVX2 && catacal_simd_detect() != CATACAL_SIMD_AVX2)
+				tool_die("--simd avx2: this CPU has no AVX2");
 			return all[i];
 		}
 	tool_die("--simd %s: expected auto, c, sse2, avx2 or neon", s);
