@@ -323,7 +323,7 @@ enum catacal_simd {
 	                            CPU: SSE2 on x86-64, NEON on AArch64, else the C one */
 	CATACAL_SIMD_NONE = 1, /**< portable C (the reference) */
 	CATACAL_SIMD_SSE2 = 2, /**< x86 SSE2 */
-	CATACAL_SIMD_AVX2 = 3, /**< x86 AVX2 (gathers); only where the CPU has it: see
+	CATACAL_SIMD_AVX2 = 3, /**< x86 AVX2; only where the CPU has it: see
 	                            catacal_simd_detect() */
 	CATACAL_SIMD_NEON = 4  /**< ARM AdvSIMD (AArch64) */
 };

@@ -3,9 +3,9 @@
  * entry points. Nothing here is exported.
  *
  * A row kernel maps n consecutive entries to n output pixels. Every variant computes
- * exactly the integer formulas written in the C kernels (remap.c); a SIMD variant may
- * fall back on the C kernel for any block it cannot do safely (an AVX2 gather reads 4
- * bytes where 2 are needed, so blocks that would read past the end of the source go to C).
+ * exactly the integer formulas written in the C kernels (remap.c) and reads only the
+ * footprints the entries name; a SIMD variant hands the tail of a row (fewer than its
+ * block of pixels) to the C kernel.
  */
 #ifndef CATACAL_CORE_REMAP_IMPL_H
 #define CATACAL_CORE_REMAP_IMPL_H
