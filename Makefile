@@ -3,6 +3,7 @@
 #   make               static + shared library and the tools, in $(BUILD)/
 #   make check         the Check suites (ends with Check's summary line)
 #   make asan          the whole suite under AddressSanitizer + UBSan (in build-asan/)
+#   make check-vm      the grabber against the kernel's vivid driver, in a qemu VM
 #   make bench         the benchmarks (tables on stdout)
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
 #   make deps          install the Debian build dependencies (apt-get; idempotent)
@@ -32,7 +33,7 @@ CORE_CFLAGS := -ffreestanding -fno-math-errno -DCATACAL_BUILDING
 HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
-LIB_LIBS   := -lnlopt -lv4l2 -lm
+LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert -lm
 CHECK_CFLAGS := $(shell $(PKG_CONFIG) --cflags check 2>/dev/null)
 CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
 
@@ -64,7 +65,7 @@ SHARED   := $(BUILD)/libcatacal.so.$(VERSION)
 TOOLLIB  := $(BUILD)/libcatacal-tools.a
 CHECKBIN := $(BUILD)/tests/check_catacal
 
-.PHONY: all lib tools check asan bench demo deps install uninstall clean data cross size
+.PHONY: all lib tools check check-vm asan bench demo deps install uninstall clean data cross size
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -113,7 +114,7 @@ $(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
 pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
   '' 'Name: catacal' \
   'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
-  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2' 'Cflags: -I$${includedir}' \
+  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libv4lconvert' 'Cflags: -I$${includedir}' \
   'Libs: -L$${libdir} -lcatacal' 'Libs.private: -lm'
 
 $(BUILD)/catacal.pc: Makefile
@@ -152,6 +153,20 @@ asan:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=build-asan CFLAGS="$(SAN_FLAGS)" \
 	  LDFLAGS="-fsanitize=address,undefined" check
+
+# ---- the grabber against the kernel's own vivid driver, in a VM (tests/vm/run.sh) -------
+# tests/vm/vm-<name>.c are helpers that run inside the guest (catacal-vm-<name>).
+
+VM_SRC  := $(sort $(wildcard tests/vm/vm-*.c))
+VM_BINS := $(VM_SRC:tests/vm/vm-%.c=$(BUILD)/vm/bin/catacal-vm-%)
+
+$(BUILD)/vm/bin/catacal-vm-%: tests/vm/vm-%.c $(TOOLLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -o $@ $< \
+	  $(TOOLLIB) $(STATIC) $(LIB_LIBS)
+
+check-vm: all $(VM_BINS)
+	tests/vm/run.sh $(BUILD)
 
 # ---- benchmarks ------------------------------------------------------------------------
 

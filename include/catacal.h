@@ -13,6 +13,7 @@
 
 #include "catacal/common.h"
 #include "catacal/file.h"
+#include "catacal/grab.h"
 #include "catacal/image.h"
 #include "catacal/model.h"
 #include "catacal/params.h"

@@ -1,0 +1,1357 @@
+/*
+ * The V4L2 grabber. The structure follows the kernel's capture.c example
+ * (Documentation/userspace-api/media/v4l/capture.c): every ioctl argument is zeroed
+ * before use, ioctls and poll() are retried on EINTR and on nothing else, and the life of
+ * the device is split into one function per phase:
+ *
+ *     dev_open -> dev_init -> dev_start -> dev_read ... -> dev_stop -> dev_uninit -> dev_close
+ *
+ * The public functions in the second half of the file check the handle's state and call
+ * these. Where capture.c exits on an error, these return a code with a sentence in the
+ * caller's struct catacal_diag.
+ *
+ * What the driver reports is checked before use: bytesperline against width x bytes per
+ * pixel, each buffer's mapped length against the bytes the format needs, the index of a
+ * dequeued buffer against the number mapped, and bytesused only to reject short frames
+ * (and, for MJPEG, clamped to the mapped length). sizeimage is never used.
+ *
+ * MJPEG frames are decoded by libv4lconvert into YUV 4:2:0, whose first plane is the
+ * frame's luma; libv4lconvert is used for nothing else, so the uncompressed formats reach
+ * the caller exactly as the driver wrote them.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <poll.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/ioctl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <libv4lconvert.h>
+#include <linux/videodev2.h>
+
+#include "catacal/grab.h"
+#include "host.h"
+
+#define MAX_FORMATS 64      /* formats looked at when choosing one */
+#define MAX_BUFFERS 32      /* CATACAL_GRAB_OPTIONS buffers upper limit */
+#define MAX_CONTROLS 1024   /* controls looked at by index (VIDIOC_QUERYCTRL NEXT_CTRL) */
+#define MAX_MENU_ITEMS 256  /* menu items looked at when matching a name */
+
+struct grab_buffer {
+	void *start;   /* mmap'ed address */
+	size_t length; /* mmap'ed length (VIDIOC_QUERYBUF) */
+};
+
+struct catacal_grab {
+	int fd;
+	char path[64];
+	struct v4l2_capability cap;
+
+	/* after dev_init */
+	int configured;
+	struct catacal_grab_options opt;
+	struct v4l2_format fmt; /* as the driver returned it */
+	enum catacal_grab_format kind;
+	int width, height, bpl;  /* checked copies of fmt.fmt.pix */
+	size_t need;             /* bytes of one frame: (height - 1) * bpl + width * bpp */
+	struct grab_buffer bufs[MAX_BUFFERS];
+	unsigned nbufs;
+
+	/* MJPEG */
+	struct v4lconvert_data *conv;
+	uint8_t *decoded; /* YUV 4:2:0, width x height luma first */
+	size_t decoded_size;
+
+	/* after dev_start */
+	int streaming;
+	int held; /* index of the buffer lent to the caller, -1 if none */
+
+	uint8_t *grey;  /* luma copies for catacal_grab_grey() (YUYV, RGB24) */
+	uint16_t *acc;  /* accumulator for catacal_grab_average() */
+
+	unsigned long frames, corrupted;
+};
+
+/* ---- helpers ------------------------------------------------------------------------ */
+
+static int xioctl(int fd, unsigned long request, void *arg)
+{
+	int r;
+
+	do
+		r = ioctl(fd, request, arg);
+	while (r == -1 && errno == EINTR);
+	return r;
+}
+
+static double now_s(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static void fourcc_text(uint32_t f, char out[5])
+{
+	int i;
+
+	for (i = 0; i < 4; i++) {
+		char c = (char)((f >> (8 * i)) & 0xff);
+
+		out[i] = (c >= 32 && c < 127) ? c : '?';
+	}
+	out[4] = '\0';
+}
+
+static void copy_str(char *dst, size_t size, const void *src, size_t srclen)
+{
+	size_t n = strnlen((const char *)src, srclen);
+
+	if (n >= size)
+		n = size - 1;
+	memcpy(dst, src, n);
+	dst[n] = '\0';
+}
+
+/* An error of the device itself: vanished (ENODEV) or failed (EIO), else generic. */
+static int dev_error(const struct catacal_grab *g, struct catacal_diag *diag, const char *what,
+                     int err)
+{
+	if (err == ENODEV || err == ENXIO)
+		return catacal_diag_set(diag, CATACAL_E_GRAB_GONE,
+		                        "%s: the device vanished (%s: %s) — was the camera unplugged?",
+		                        g->path, what, strerror(err));
+	if (err == EIO)
+		return catacal_diag_set(diag, CATACAL_E_GRAB_GONE,
+		                        "%s: the device failed while streaming (%s: %s) — check the "
+		                        "cable and the kernel log (dmesg)",
+		                        g->path, what, strerror(err));
+	if (err == EBUSY)
+		return catacal_diag_set(diag, CATACAL_E_GRAB_BUSY,
+		                        "%s is busy (%s: %s): another program is capturing from it",
+		                        g->path, what, strerror(err));
+	return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: %s failed: %s", g->path, what,
+	                        strerror(err));
+}
+
+static enum catacal_grab_format kind_of(uint32_t fourcc)
+{
+	switch (fourcc) {
+	case V4L2_PIX_FMT_GREY: return CATACAL_GRAB_GREY;
+	case V4L2_PIX_FMT_YUYV: return CATACAL_GRAB_YUYV;
+	case V4L2_PIX_FMT_RGB24: return CATACAL_GRAB_RGB24;
+	case V4L2_PIX_FMT_MJPEG:
+	case V4L2_PIX_FMT_JPEG: return CATACAL_GRAB_MJPEG;
+	}
+	return CATACAL_GRAB_AUTO;
+}
+
+static int kind_bytes(enum catacal_grab_format k)
+{
+	switch (k) {
+	case CATACAL_GRAB_GREY: return 1;
+	case CATACAL_GRAB_YUYV: return 2;
+	case CATACAL_GRAB_RGB24: return 3;
+	default: return 0; /* compressed */
+	}
+}
+
+/* The control key v4l2-ctl uses: lower case alphanumerics, each run of anything else
+ * between two of them turned into one '_'. */
+static void control_key(const char *name, char *key, size_t size)
+{
+	size_t n = 0;
+	int gap = 0;
+
+	for (; *name && n + 2 < size; name++) {
+		unsigned char c = (unsigned char)*name;
+
+		if ((c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z')) {
+			if (gap && n)
+				key[n++] = '_';
+			gap = 0;
+			key[n++] = (char)(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+		} else {
+			gap = 1;
+		}
+	}
+	key[n] = '\0';
+}
+
+/* ---- format negotiation (pure) ------------------------------------------------------ */
+
+const char *catacal_grab_format_name(enum catacal_grab_format f)
+{
+	switch (f) {
+	case CATACAL_GRAB_AUTO: return "auto";
+	case CATACAL_GRAB_GREY: return "grey";
+	case CATACAL_GRAB_YUYV: return "yuyv";
+	case CATACAL_GRAB_RGB24: return "rgb";
+	case CATACAL_GRAB_MJPEG: return "mjpeg";
+	}
+	return NULL;
+}
+
+int catacal_grab_format_parse(const char *name, enum catacal_grab_format *f)
+{
+	static const struct {
+		const char *name;
+		enum catacal_grab_format f;
+	} names[] = {
+		{"auto", CATACAL_GRAB_AUTO},   {"grey", CATACAL_GRAB_GREY},
+		{"gray", CATACAL_GRAB_GREY},   {"grey8", CATACAL_GRAB_GREY},
+		{"yuyv", CATACAL_GRAB_YUYV},   {"rgb", CATACAL_GRAB_RGB24},
+		{"rgb24", CATACAL_GRAB_RGB24}, {"mjpeg", CATACAL_GRAB_MJPEG},
+		{"jpeg", CATACAL_GRAB_MJPEG},  {"mjpg", CATACAL_GRAB_MJPEG},
+	};
+	size_t i;
+
+	if (!name || !f)
+		return CATACAL_E_INVAL;
+	for (i = 0; i < sizeof names / sizeof names[0]; i++)
+		if (strcasecmp(name, names[i].name) == 0) {
+			*f = names[i].f;
+			return CATACAL_OK;
+		}
+	return CATACAL_E_INVAL;
+}
+
+int catacal_grab_choose_format(enum catacal_grab_format want, const uint32_t *fourccs, int n,
+                               uint32_t *fourcc)
+{
+	static const enum catacal_grab_format preference[] = {
+		CATACAL_GRAB_GREY, CATACAL_GRAB_YUYV, CATACAL_GRAB_RGB24, CATACAL_GRAB_MJPEG,
+	};
+	size_t p;
+	int i;
+
+	if ((!fourccs && n > 0) || n < 0 || !fourcc || !catacal_grab_format_name(want))
+		return CATACAL_E_INVAL;
+	for (p = 0; p < sizeof preference / sizeof preference[0]; p++) {
+		if (want != CATACAL_GRAB_AUTO && want != preference[p])
+			continue;
+		for (i = 0; i < n; i++)
+			if (kind_of(fourccs[i]) == preference[p]) {
+				*fourcc = fourccs[i];
+				return CATACAL_OK;
+			}
+	}
+	return CATACAL_E_GRAB_FORMAT;
+}
+
+void catacal_grab_options_default(struct catacal_grab_options *o)
+{
+	if (!o)
+		return;
+	memset(o, 0, sizeof *o);
+	o->width = 0;
+	o->height = 0;
+	o->format = CATACAL_GRAB_AUTO;
+	o->buffers = 4;
+	o->skip = 5;
+	o->timeout_s = 2.0;
+}
+
+int catacal_grab_options_check(const struct catacal_grab_options *o, struct catacal_diag *diag)
+{
+	if (!o)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab options: NULL");
+	if (o->width < 0 || o->height < 0 || o->width > CATACAL_IMAGE_MAX_DIM ||
+	    o->height > CATACAL_IMAGE_MAX_DIM || (o->width == 0) != (o->height == 0))
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		                        "grab options: size %dx%d: both sides 1 .. %d, or both 0 "
+		                        "(the device's current size)",
+		                        o->width, o->height, CATACAL_IMAGE_MAX_DIM);
+	if (!catacal_grab_format_name(o->format))
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab options: unknown format %d",
+		                        (int)o->format);
+	if (o->buffers < 2 || o->buffers > MAX_BUFFERS)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab options: buffers = %d: must be "
+		                        "2 .. %d", o->buffers, MAX_BUFFERS);
+	if (o->skip < 0 || o->skip > 10000)
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		                        "grab options: skip = %d: must be 0 .. 10000", o->skip);
+	if (!(o->timeout_s > 0.0 && o->timeout_s <= 3600.0))
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		                        "grab options: timeout = %g s: must be in (0, 3600]",
+		                        o->timeout_s);
+	return CATACAL_OK;
+}
+
+/* ---- phase 1: open ------------------------------------------------------------------ */
+
+static int dev_open(struct catacal_grab *g, const char *device, struct catacal_diag *diag)
+{
+	struct stat st;
+	uint32_t caps;
+	size_t i, len = strlen(device);
+	int err;
+
+	/* an index: "0" is /dev/video0 */
+	for (i = 0; i < len && device[i] >= '0' && device[i] <= '9'; i++)
+		;
+	if (len > 0 && len <= 3 && i == len)
+		snprintf(g->path, sizeof g->path, "/dev/video%s", device);
+	else if (len >= sizeof g->path)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "device path too long: %.60s...",
+		                        device);
+	else
+		memcpy(g->path, device, len + 1);
+
+	if (stat(g->path, &st) != 0) {
+		err = errno;
+		if (err == ENOENT || err == ENOTDIR)
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
+			                        "%s: no such device — is the camera plugged in? "
+			                        "(ls /dev/video* lists the video nodes)",
+			                        g->path);
+		return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: %s", g->path, strerror(err));
+	}
+	if (!S_ISCHR(st.st_mode))
+		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		                        "%s is not a device node, so not a camera", g->path);
+	g->fd = open(g->path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
+	if (g->fd < 0) {
+		err = errno;
+		switch (err) {
+		case ENOENT:
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
+			                        "%s: no such device (it vanished while opening)",
+			                        g->path);
+		case ENODEV:
+		case ENXIO:
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
+			                        "%s: the node exists but no device is behind it (%s)",
+			                        g->path, strerror(err));
+		case EBUSY:
+			return catacal_diag_set(diag, CATACAL_E_GRAB_BUSY,
+			                        "%s is busy: another program has it open", g->path);
+		case EACCES:
+		case EPERM:
+			return catacal_diag_set(diag, CATACAL_E_GRAB,
+			                        "%s: permission denied — add the user to group 'video' "
+			                        "or run as root",
+			                        g->path);
+		default:
+			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: cannot open: %s", g->path,
+			                        strerror(err));
+		}
+	}
+
+	memset(&g->cap, 0, sizeof g->cap);
+	if (xioctl(g->fd, VIDIOC_QUERYCAP, &g->cap) != 0) {
+		err = errno;
+		if (err == ENODEV)
+			return dev_error(g, diag, "VIDIOC_QUERYCAP", err);
+		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		                        "%s is not a V4L2 video device (VIDIOC_QUERYCAP: %s)", g->path,
+		                        strerror(err));
+	}
+	caps = (g->cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? g->cap.device_caps
+	                                                     : g->cap.capabilities;
+	if (!(caps & V4L2_CAP_VIDEO_CAPTURE)) {
+		char card[sizeof g->cap.card + 1];
+
+		copy_str(card, sizeof card, g->cap.card, sizeof g->cap.card);
+		if (caps & V4L2_CAP_VIDEO_CAPTURE_MPLANE)
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			                        "%s (%s) offers only multi-planar capture, which catacal "
+			                        "does not support",
+			                        g->path, card);
+		if (caps & (V4L2_CAP_VIDEO_OUTPUT | V4L2_CAP_VIDEO_OUTPUT_MPLANE))
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			                        "%s (%s) is a video output device, not a capture device "
+			                        "— try another /dev/video* node",
+			                        g->path, card);
+		if (caps & V4L2_CAP_META_CAPTURE)
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			                        "%s (%s) is a metadata node, not the video node — try "
+			                        "the node next to it",
+			                        g->path, card);
+		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		                        "%s (%s) is not a video capture device (capabilities 0x%08x)",
+		                        g->path, card, (unsigned)caps);
+	}
+	if (!(caps & V4L2_CAP_STREAMING))
+		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		                        "%s cannot stream (no V4L2_CAP_STREAMING); read() capture is "
+		                        "not supported",
+		                        g->path);
+	return CATACAL_OK;
+}
+
+/* ---- phase 2: init (format, size, buffers) ------------------------------------------ */
+
+/* "a, b, c" list of the formats offered, for messages */
+static void list_formats(struct catacal_grab *g, char *buf, size_t size)
+{
+	struct catacal_grab_fmtdesc d;
+	size_t n = 0;
+	int i;
+
+	buf[0] = '\0';
+	for (i = 0; i < MAX_FORMATS && catacal_grab_enum_format(g, i, &d) == CATACAL_OK; i++) {
+		int w = snprintf(buf + n, size - n, "%s%s", i ? ", " : "", d.fourcc_text);
+
+		if (w < 0 || (size_t)w >= size - n)
+			break;
+		n += (size_t)w;
+	}
+	if (!buf[0])
+		snprintf(buf, size, "none");
+}
+
+/* "320x180, 640x360" or "16x16 .. 4096x2160" for messages */
+static void list_sizes(struct catacal_grab *g, uint32_t fourcc, char *buf, size_t size)
+{
+	struct catacal_grab_size s;
+	size_t n = 0;
+	int i, w;
+
+	buf[0] = '\0';
+	for (i = 0; i < 64 && catacal_grab_enum_size(g, fourcc, i, &s) == CATACAL_OK; i++) {
+		if (s.stepwise)
+			w = snprintf(buf + n, size - n, "%s%dx%d .. %dx%d", i ? ", " : "", s.width,
+			             s.height, s.max_width, s.max_height);
+		else
+			w = snprintf(buf + n, size - n, "%s%dx%d", i ? ", " : "", s.width, s.height);
+		if (w < 0 || (size_t)w >= size - n)
+			break;
+		n += (size_t)w;
+	}
+}
+
+static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o,
+                    struct catacal_diag *diag)
+{
+	uint32_t offered[MAX_FORMATS], fourcc = 0;
+	struct v4l2_requestbuffers req;
+	struct catacal_grab_fmtdesc d;
+	char list[160], want[5], got[5];
+	int n = 0, rc, bpp, width, height;
+	unsigned i;
+
+	/* Step 1. The pixel format: what the device offers, then the preferred one. */
+	while (n < MAX_FORMATS && (rc = catacal_grab_enum_format(g, n, &d)) == CATACAL_OK)
+		offered[n++] = d.fourcc;
+	if (rc == CATACAL_E_GRAB_GONE)
+		return dev_error(g, diag, "VIDIOC_ENUM_FMT", ENODEV);
+	rc = catacal_grab_choose_format(o->format, offered, n, &fourcc);
+	if (rc) {
+		list_formats(g, list, sizeof list);
+		if (o->format == CATACAL_GRAB_AUTO)
+			return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
+			                        "%s offers none of GREY, YUYV, RGB3 (RGB24), MJPG; it "
+			                        "offers: %s",
+			                        g->path, list);
+		return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
+		                        "%s does not offer the %s format; it offers: %s (try "
+		                        "--format with one of grey, yuyv, rgb, mjpeg)",
+		                        g->path, catacal_grab_format_name(o->format), list);
+	}
+	g->kind = kind_of(fourcc);
+	bpp = kind_bytes(g->kind);
+
+	/* Step 2. The size: the requested one, or the device's current one. */
+	memset(&g->fmt, 0, sizeof g->fmt);
+	g->fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+	if (xioctl(g->fd, VIDIOC_G_FMT, &g->fmt) != 0)
+		return dev_error(g, diag, "VIDIOC_G_FMT", errno);
+	width = o->width ? o->width : (int)g->fmt.fmt.pix.width;
+	height = o->height ? o->height : (int)g->fmt.fmt.pix.height;
+
+	memset(&g->fmt, 0, sizeof g->fmt);
+	g->fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+	g->fmt.fmt.pix.width = (uint32_t)width;
+	g->fmt.fmt.pix.height = (uint32_t)height;
+	g->fmt.fmt.pix.pixelformat = fourcc;
+	g->fmt.fmt.pix.field = V4L2_FIELD_NONE;
+	if (xioctl(g->fd, VIDIOC_S_FMT, &g->fmt) != 0) {
+		int err = errno;
+
+		if (err == EINVAL)
+			return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
+			                        "%s refused the format %dx%d %s (VIDIOC_S_FMT: %s)",
+			                        g->path, width, height, catacal_grab_format_name(g->kind),
+			                        strerror(err));
+		return dev_error(g, diag, "VIDIOC_S_FMT", err);
+	}
+
+	/* Step 3. Check what the driver made of it. */
+	fourcc_text(fourcc, want);
+	fourcc_text(g->fmt.fmt.pix.pixelformat, got);
+	if (g->fmt.fmt.pix.pixelformat != fourcc)
+		return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
+		                        "%s: asked for %s, the driver set %s", g->path, want, got);
+	if ((int)g->fmt.fmt.pix.width != width || (int)g->fmt.fmt.pix.height != height) {
+		struct v4l2_dv_timings t;
+		int dv;
+
+		memset(&t, 0, sizeof t);
+		dv = xioctl(g->fd, VIDIOC_G_DV_TIMINGS, &t) == 0;
+		list_sizes(g, fourcc, list, sizeof list);
+		return catacal_diag_set(diag, CATACAL_E_GRAB_SIZE,
+		                        "%s: %dx%d %s is not offered (the driver set %ux%u)%s%s%s",
+		                        g->path, width, height, want, g->fmt.fmt.pix.width,
+		                        g->fmt.fmt.pix.height, list[0] ? "; sizes: " : "", list,
+		                        dv ? "; the size of this input follows its DV timings "
+		                             "(v4l2-ctl --set-dv-bt-timings)"
+		                           : "");
+	}
+	if (width < 1 || height < 1 || width > CATACAL_IMAGE_MAX_DIM ||
+	    height > CATACAL_IMAGE_MAX_DIM || (g->kind == CATACAL_GRAB_YUYV && (width & 1)))
+		return catacal_diag_set(diag, CATACAL_E_GRAB_SIZE, "%s: frame size %dx%d %s is not "
+		                        "usable", g->path, width, height, want);
+	g->width = width;
+	g->height = height;
+	if (bpp) {
+		uint32_t bpl = g->fmt.fmt.pix.bytesperline;
+
+		if (bpl == 0) /* allowed for some drivers: packed rows */
+			bpl = (uint32_t)(width * bpp);
+		if (bpl < (uint32_t)(width * bpp) || bpl > (uint32_t)(width * bpp) + 65536u)
+			return catacal_diag_set(diag, CATACAL_E_GRAB,
+			                        "%s: the driver reports %u bytes per line for %d pixels "
+			                        "of %s",
+			                        g->path, (unsigned)bpl, width, want);
+		g->bpl = (int)bpl;
+		g->need = (size_t)(height - 1) * bpl + (size_t)width * (size_t)bpp;
+	} else {
+		g->bpl = 0;
+		g->need = 1; /* a compressed frame has at least one byte */
+	}
+
+	/* Step 4. The buffers. */
+	memset(&req, 0, sizeof req);
+	req.count = (uint32_t)o->buffers;
+	req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+	req.memory = V4L2_MEMORY_MMAP;
+	if (xioctl(g->fd, VIDIOC_REQBUFS, &req) != 0) {
+		int err = errno;
+
+		if (err == EINVAL)
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			                        "%s does not support memory-mapped streaming", g->path);
+		return dev_error(g, diag, "VIDIOC_REQBUFS", err);
+	}
+	g->configured = 1; /* from here dev_uninit has something to release */
+	if (req.count < 2 || req.count > MAX_BUFFERS)
+		return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: the driver gave %u buffers "
+		                        "(2 .. %d needed)", g->path, (unsigned)req.count, MAX_BUFFERS);
+	for (i = 0; i < req.count; i++) {
+		struct v4l2_buffer buf;
+		void *p;
+
+		memset(&buf, 0, sizeof buf);
+		buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+		buf.memory = V4L2_MEMORY_MMAP;
+		buf.index = i;
+		if (xioctl(g->fd, VIDIOC_QUERYBUF, &buf) != 0)
+			return dev_error(g, diag, "VIDIOC_QUERYBUF", errno);
+		if (buf.length < g->need)
+			return catacal_diag_set(diag, CATACAL_E_GRAB,
+			                        "%s: buffer %u is %u bytes, a %dx%d %s frame needs %zu",
+			                        g->path, i, (unsigned)buf.length, width, height, want,
+			                        g->need);
+		p = mmap(NULL, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, g->fd, buf.m.offset);
+		if (p == MAP_FAILED)
+			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: mmap of buffer %u failed: %s",
+			                        g->path, i, strerror(errno));
+		g->bufs[i].start = p;
+		g->bufs[i].length = buf.length;
+		g->nbufs = i + 1;
+	}
+
+	/* Step 5. The decoder for MJPEG. */
+	if (g->kind == CATACAL_GRAB_MJPEG) {
+		g->conv = v4lconvert_create(g->fd);
+		if (!g->conv)
+			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: cannot set up the MJPEG "
+			                        "decoder (libv4lconvert)", g->path);
+		g->decoded_size = (size_t)width * (size_t)height * 3 / 2 + 16;
+		g->decoded = malloc(g->decoded_size);
+		if (!g->decoded)
+			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
+	}
+	g->opt = *o;
+	g->held = -1;
+	return CATACAL_OK;
+}
+
+/* ---- phase 3: start ----------------------------------------------------------------- */
+
+static int queue(struct catacal_grab *g, unsigned index, struct catacal_diag *diag)
+{
+	struct v4l2_buffer buf;
+
+	memset(&buf, 0, sizeof buf);
+	buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+	buf.memory = V4L2_MEMORY_MMAP;
+	buf.index = index;
+	if (xioctl(g->fd, VIDIOC_QBUF, &buf) != 0)
+		return dev_error(g, diag, "VIDIOC_QBUF", errno);
+	return CATACAL_OK;
+}
+
+static int dev_read(struct catacal_grab *g, struct catacal_diag *diag);
+
+static int dev_start(struct catacal_grab *g, struct catacal_diag *diag)
+{
+	enum v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+	unsigned i;
+	int rc, k;
+
+	for (i = 0; i < g->nbufs; i++)
+		if ((rc = queue(g, i, diag)))
+			return rc;
+	if (xioctl(g->fd, VIDIOC_STREAMON, &type) != 0)
+		return dev_error(g, diag, "VIDIOC_STREAMON", errno);
+	g->streaming = 1;
+	g->held = -1;
+	for (k = 0; k < g->opt.skip; k++)
+		if ((rc = dev_read(g, diag)))
+			return rc;
+	return CATACAL_OK;
+}
+
+/* ---- phase 4: read ------------------------------------------------------------------ */
+
+/* Give the lent buffer back to the driver. */
+static int release(struct catacal_grab *g, struct catacal_diag *diag)
+{
+	int rc = CATACAL_OK;
+
+	if (g->held >= 0) {
+		rc = queue(g, (unsigned)g->held, diag);
+		g->held = -1;
+	}
+	return rc;
+}
+
+/* Decode an MJPEG frame's luma into g->decoded; 0 or -1 with the decoder's reason. */
+static int decode(struct catacal_grab *g, const struct v4l2_buffer *buf)
+{
+	struct v4l2_format dst = g->fmt;
+	size_t used = buf->bytesused;
+
+	if (used == 0 || used > g->bufs[buf->index].length || used > INT_MAX)
+		return -1;
+	dst.fmt.pix.pixelformat = V4L2_PIX_FMT_YUV420;
+	dst.fmt.pix.bytesperline = (uint32_t)g->width;
+	dst.fmt.pix.sizeimage = (uint32_t)(g->decoded_size - 16);
+	return v4lconvert_convert(g->conv, &g->fmt, &dst, g->bufs[buf->index].start, (int)used,
+	                          g->decoded, (int)(g->decoded_size - 16)) < g->width * g->height
+	               ? -1
+	               : 0;
+}
+
+/*
+ * Wait for the next good frame and keep its buffer (g->held) until the next call. Frames
+ * flagged corrupt, short or undecodable are given back and counted; all of it within one
+ * deadline, so a device sending only bad frames ends in a timeout, not a hang.
+ */
+static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
+{
+	double deadline = now_s() + g->opt.timeout_s;
+	unsigned long bad = 0;
+	int rc;
+
+	if ((rc = release(g, diag)))
+		return rc;
+	for (;;) {
+		struct pollfd pfd;
+		struct v4l2_buffer buf;
+		double left = deadline - now_s();
+		int r, bad_frame = 0;
+
+		if (left <= 0.0)
+			r = 0;
+		else {
+			memset(&pfd, 0, sizeof pfd);
+			pfd.fd = g->fd;
+			pfd.events = POLLIN;
+			r = poll(&pfd, 1, (int)(left * 1000.0) + 1);
+			if (r < 0 && errno == EINTR)
+				continue;
+			if (r < 0)
+				return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: poll failed: %s",
+				                        g->path, strerror(errno));
+		}
+		if (r == 0) {
+			struct v4l2_capability cap;
+
+			/* a device that vanished may just go quiet: ask it */
+			memset(&cap, 0, sizeof cap);
+			if (xioctl(g->fd, VIDIOC_QUERYCAP, &cap) != 0 && errno == ENODEV)
+				return dev_error(g, diag, "VIDIOC_QUERYCAP", ENODEV);
+			if (bad)
+				return catacal_diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
+				                        "%s: no good frame in %g s — %lu frames were "
+				                        "corrupt or short",
+				                        g->path, g->opt.timeout_s, bad);
+			return catacal_diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
+			                        "%s: no frame in %g s — is the camera streaming?",
+			                        g->path, g->opt.timeout_s);
+		}
+
+		memset(&buf, 0, sizeof buf);
+		buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+		buf.memory = V4L2_MEMORY_MMAP;
+		if (xioctl(g->fd, VIDIOC_DQBUF, &buf) != 0) {
+			int err = errno;
+
+			if (err == EAGAIN) {
+				if (pfd.revents & (POLLERR | POLLHUP | POLLNVAL))
+					return catacal_diag_set(diag, CATACAL_E_GRAB_GONE,
+					                        "%s: the device stopped streaming (poll "
+					                        "reports an error) — was it unplugged?",
+					                        g->path);
+				continue; /* woken without a frame */
+			}
+			return dev_error(g, diag, "VIDIOC_DQBUF", err);
+		}
+		if (buf.index >= g->nbufs)
+			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: the driver returned buffer "
+			                        "%u of %u", g->path, (unsigned)buf.index, g->nbufs);
+		if (buf.flags & V4L2_BUF_FLAG_ERROR)
+			bad_frame = 1;
+		else if (g->kind == CATACAL_GRAB_MJPEG)
+			bad_frame = decode(g, &buf) != 0;
+		else if (buf.bytesused != 0 && buf.bytesused < g->need)
+			bad_frame = 1;
+		if (bad_frame) {
+			bad++;
+			g->corrupted++;
+			if ((rc = queue(g, buf.index, diag)))
+				return rc;
+			continue;
+		}
+		g->held = (int)buf.index;
+		g->frames++;
+		return CATACAL_OK;
+	}
+}
+
+/* ---- phases 5 - 7: stop, uninit, close ---------------------------------------------- */
+
+static void dev_stop(struct catacal_grab *g)
+{
+	enum v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+
+	if (!g->streaming)
+		return;
+	(void)xioctl(g->fd, VIDIOC_STREAMOFF, &type); /* fails only if the device is gone */
+	g->streaming = 0;
+	g->held = -1; /* STREAMOFF takes every buffer back */
+}
+
+static void dev_uninit(struct catacal_grab *g)
+{
+	struct v4l2_requestbuffers req;
+	unsigned i;
+
+	for (i = 0; i < g->nbufs; i++)
+		munmap(g->bufs[i].start, g->bufs[i].length);
+	g->nbufs = 0;
+	if (g->configured) {
+		memset(&req, 0, sizeof req);
+		req.count = 0;
+		req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+		req.memory = V4L2_MEMORY_MMAP;
+		(void)xioctl(g->fd, VIDIOC_REQBUFS, &req); /* frees the driver's buffers */
+	}
+	if (g->conv)
+		v4lconvert_destroy(g->conv);
+	g->conv = NULL;
+	free(g->decoded);
+	free(g->grey);
+	free(g->acc);
+	g->decoded = g->grey = NULL;
+	g->acc = NULL;
+	g->configured = 0;
+}
+
+static void dev_close(struct catacal_grab *g)
+{
+	if (g->fd >= 0)
+		close(g->fd);
+	g->fd = -1;
+}
+
+/* ---- the public functions ----------------------------------------------------------- */
+
+int catacal_grab_open(const char *device, catacal_grab **out, struct catacal_diag *diag)
+{
+	struct catacal_grab *g;
+	int rc;
+
+	catacal_diag_clear(diag);
+	if (out)
+		*out = NULL;
+	if (!device || !out)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab open: NULL argument");
+	g = calloc(1, sizeof *g);
+	if (!g)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "out of memory");
+	g->fd = -1;
+	g->held = -1;
+	rc = dev_open(g, device, diag);
+	if (rc) {
+		dev_close(g);
+		free(g);
+		return rc;
+	}
+	*out = g;
+	return CATACAL_OK;
+}
+
+void catacal_grab_close(catacal_grab *g)
+{
+	if (!g)
+		return;
+	dev_stop(g);
+	dev_uninit(g);
+	dev_close(g);
+	free(g);
+}
+
+int catacal_grab_get_info(const catacal_grab *g, struct catacal_grab_info *info)
+{
+	if (!g || !info)
+		return CATACAL_E_INVAL;
+	memset(info, 0, sizeof *info);
+	copy_str(info->device, sizeof info->device, g->path, sizeof g->path);
+	copy_str(info->driver, sizeof info->driver, g->cap.driver, sizeof g->cap.driver);
+	copy_str(info->card, sizeof info->card, g->cap.card, sizeof g->cap.card);
+	copy_str(info->bus, sizeof info->bus, g->cap.bus_info, sizeof g->cap.bus_info);
+	if (g->configured) {
+		info->fourcc = g->fmt.fmt.pix.pixelformat;
+		info->width = g->width;
+		info->height = g->height;
+		info->bytesperline = g->bpl;
+		info->buffers = (int)g->nbufs;
+	}
+	fourcc_text(info->fourcc, info->fourcc_text);
+	info->frames = g->frames;
+	info->corrupted = g->corrupted;
+	return CATACAL_OK;
+}
+
+int catacal_grab_enum_format(catacal_grab *g, int index, struct catacal_grab_fmtdesc *d)
+{
+	struct v4l2_fmtdesc f;
+
+	if (!g || !d || index < 0)
+		return CATACAL_E_INVAL;
+	memset(&f, 0, sizeof f);
+	f.index = (uint32_t)index;
+	f.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+	if (xioctl(g->fd, VIDIOC_ENUM_FMT, &f) != 0)
+		return errno == ENODEV ? CATACAL_E_GRAB_GONE : CATACAL_E_RANGE;
+	memset(d, 0, sizeof *d);
+	d->fourcc = f.pixelformat;
+	fourcc_text(f.pixelformat, d->fourcc_text);
+	copy_str(d->description, sizeof d->description, f.description, sizeof f.description);
+	d->compressed = (f.flags & V4L2_FMT_FLAG_COMPRESSED) != 0;
+	d->usable = kind_of(f.pixelformat);
+	return CATACAL_OK;
+}
+
+int catacal_grab_enum_size(catacal_grab *g, uint32_t fourcc, int index,
+                           struct catacal_grab_size *s)
+{
+	struct v4l2_frmsizeenum f;
+
+	if (!g || !s || index < 0)
+		return CATACAL_E_INVAL;
+	memset(&f, 0, sizeof f);
+	f.index = (uint32_t)index;
+	f.pixel_format = fourcc;
+	if (xioctl(g->fd, VIDIOC_ENUM_FRAMESIZES, &f) != 0)
+		return errno == ENODEV ? CATACAL_E_GRAB_GONE : CATACAL_E_RANGE;
+	memset(s, 0, sizeof *s);
+	if (f.type == V4L2_FRMSIZE_TYPE_DISCRETE) {
+		s->width = (int)f.discrete.width;
+		s->height = (int)f.discrete.height;
+	} else {
+		if (index > 0) /* stepwise and continuous have exactly one entry */
+			return CATACAL_E_RANGE;
+		s->stepwise = 1;
+		s->width = (int)f.stepwise.min_width;
+		s->height = (int)f.stepwise.min_height;
+		s->max_width = (int)f.stepwise.max_width;
+		s->max_height = (int)f.stepwise.max_height;
+		s->step_width = (int)f.stepwise.step_width;
+		s->step_height = (int)f.stepwise.step_height;
+	}
+	return CATACAL_OK;
+}
+
+/* Fill a public control from VIDIOC_QUERYCTRL and read its value. */
+static void control_fill(struct catacal_grab *g, const struct v4l2_queryctrl *q,
+                         struct catacal_grab_control *c)
+{
+	struct v4l2_control v;
+
+	memset(c, 0, sizeof *c);
+	c->id = q->id;
+	copy_str(c->name, sizeof c->name, q->name, sizeof q->name);
+	control_key(c->name, c->key, sizeof c->key);
+	switch (q->type) {
+	case V4L2_CTRL_TYPE_INTEGER: c->type = CATACAL_GRAB_CTRL_INT; break;
+	case V4L2_CTRL_TYPE_BOOLEAN: c->type = CATACAL_GRAB_CTRL_BOOL; break;
+	case V4L2_CTRL_TYPE_MENU: c->type = CATACAL_GRAB_CTRL_MENU; break;
+	case V4L2_CTRL_TYPE_BUTTON: c->type = CATACAL_GRAB_CTRL_BUTTON; break;
+	case V4L2_CTRL_TYPE_INTEGER_MENU: c->type = CATACAL_GRAB_CTRL_INTMENU; break;
+	default: c->type = CATACAL_GRAB_CTRL_OTHER; break;
+	}
+	c->minimum = q->minimum;
+	c->maximum = q->maximum;
+	c->step = q->step;
+	c->default_value = q->default_value;
+	c->readonly = (q->flags & V4L2_CTRL_FLAG_READ_ONLY) != 0;
+	c->inactive = (q->flags & V4L2_CTRL_FLAG_INACTIVE) != 0;
+	if (c->type != CATACAL_GRAB_CTRL_OTHER && c->type != CATACAL_GRAB_CTRL_BUTTON &&
+	    !(q->flags & V4L2_CTRL_FLAG_WRITE_ONLY)) {
+		memset(&v, 0, sizeof v);
+		v.id = q->id;
+		if (xioctl(g->fd, VIDIOC_G_CTRL, &v) == 0)
+			c->value = v.value;
+	}
+}
+
+/* Step through the controls (classes and disabled ones left out); calls @p fn on each
+ * until it returns non-zero, which is returned; CATACAL_E_RANGE at the end. */
+static int control_walk(struct catacal_grab *g,
+                        int (*fn)(struct catacal_grab *, const struct v4l2_queryctrl *, void *),
+                        void *ctx)
+{
+	struct v4l2_queryctrl q;
+	uint32_t id = 0;
+	int n, r;
+
+	for (n = 0; n < MAX_CONTROLS; n++) {
+		memset(&q, 0, sizeof q);
+		q.id = id | V4L2_CTRL_FLAG_NEXT_CTRL;
+		if (xioctl(g->fd, VIDIOC_QUERYCTRL, &q) != 0)
+			return errno == ENODEV ? CATACAL_E_GRAB_GONE : CATACAL_E_RANGE;
+		if (q.id <= id) /* a driver that does not advance */
+			return CATACAL_E_RANGE;
+		id = q.id;
+		if (q.type == V4L2_CTRL_TYPE_CTRL_CLASS || (q.flags & V4L2_CTRL_FLAG_DISABLED))
+			continue;
+		if ((r = fn(g, &q, ctx)) != 0)
+			return r;
+	}
+	return CATACAL_E_RANGE;
+}
+
+struct by_index {
+	int left;
+	struct catacal_grab_control *c;
+};
+
+static int take_index(struct catacal_grab *g, const struct v4l2_queryctrl *q, void *ctx)
+{
+	struct by_index *b = ctx;
+
+	if (b->left-- > 0)
+		return 0;
+	control_fill(g, q, b->c);
+	return 1;
+}
+
+int catacal_grab_enum_control(catacal_grab *g, int index, struct catacal_grab_control *c)
+{
+	struct by_index b;
+	int r;
+
+	if (!g || !c || index < 0)
+		return CATACAL_E_INVAL;
+	b.left = index;
+	b.c = c;
+	r = control_walk(g, take_index, &b);
+	return r == 1 ? CATACAL_OK : r;
+}
+
+int catacal_grab_control_menu(catacal_grab *g, uint32_t id, int64_t value, char *buf,
+                              size_t size)
+{
+	struct v4l2_querymenu m;
+	struct v4l2_queryctrl q;
+	int w;
+
+	if (!g || !buf || size == 0)
+		return CATACAL_E_INVAL;
+	if (value < 0 || value > UINT32_MAX)
+		return CATACAL_E_RANGE;
+	memset(&q, 0, sizeof q);
+	q.id = id;
+	if (xioctl(g->fd, VIDIOC_QUERYCTRL, &q) != 0)
+		return errno == ENODEV ? CATACAL_E_GRAB_GONE : CATACAL_E_RANGE;
+	memset(&m, 0, sizeof m);
+	m.id = id;
+	m.index = (uint32_t)value;
+	if (xioctl(g->fd, VIDIOC_QUERYMENU, &m) != 0)
+		return errno == ENODEV ? CATACAL_E_GRAB_GONE : CATACAL_E_RANGE;
+	if (q.type == V4L2_CTRL_TYPE_INTEGER_MENU)
+		w = snprintf(buf, size, "%lld", (long long)m.value);
+	else
+		w = snprintf(buf, size, "%.*s", (int)sizeof m.name, (const char *)m.name);
+	return w < 0 || (size_t)w >= size ? CATACAL_E_BUFFER : CATACAL_OK;
+}
+
+struct by_name {
+	const char *key; /* wanted, normalised */
+	const char *name;
+	struct catacal_grab_control *c;
+};
+
+static int take_name(struct catacal_grab *g, const struct v4l2_queryctrl *q, void *ctx)
+{
+	struct by_name *b = ctx;
+	char name[sizeof q->name + 1], key[48];
+
+	copy_str(name, sizeof name, q->name, sizeof q->name);
+	control_key(name, key, sizeof key);
+	if (strcmp(key, b->key) != 0 && strcasecmp(name, b->name) != 0)
+		return 0;
+	control_fill(g, q, b->c);
+	return 1;
+}
+
+static int find_control(struct catacal_grab *g, const char *name, struct catacal_grab_control *c)
+{
+	/* other spellings of the controls a calibration sets, tried when the name is absent */
+	static const char *const alias[][2] = {
+		{"exposure", "exposure_time_absolute"},
+		{"exposure", "exposure_absolute"},
+		{"auto_exposure", "exposure_auto"},
+		{"exposure_auto", "auto_exposure"},
+		{"autogain", "gain_automatic"},
+		{"auto_gain", "gain_automatic"},
+	};
+	struct by_name b;
+	char key[48];
+	size_t i;
+	int r;
+
+	control_key(name, key, sizeof key);
+	b.key = key;
+	b.name = name;
+	b.c = c;
+	r = control_walk(g, take_name, &b);
+	for (i = 0; r == CATACAL_E_RANGE && i < sizeof alias / sizeof alias[0]; i++)
+		if (strcmp(key, alias[i][0]) == 0) {
+			b.key = alias[i][1];
+			b.name = alias[i][1];
+			r = control_walk(g, take_name, &b);
+		}
+	return r == 1 ? CATACAL_OK : r;
+}
+
+int catacal_grab_find_control(catacal_grab *g, const char *name, struct catacal_grab_control *c,
+                              struct catacal_diag *diag)
+{
+	int r;
+
+	if (!g || !name || !c)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "find control: NULL argument");
+	r = find_control(g, name, c);
+	if (r == CATACAL_E_GRAB_GONE)
+		return dev_error(g, diag, "VIDIOC_QUERYCTRL", ENODEV);
+	if (r)
+		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
+		                        "%s has no control '%s' (catacal-grab --list shows them)",
+		                        g->path, name);
+	return CATACAL_OK;
+}
+
+/* Menu item whose normalised name equals @p want or starts with it and '_'. */
+static int menu_lookup(struct catacal_grab *g, const struct catacal_grab_control *c,
+                       const char *want, int64_t *value)
+{
+	char key[48], item[64], wkey[48];
+	int64_t v, found = -1;
+	size_t len;
+	int n = 0;
+
+	control_key(want, wkey, sizeof wkey);
+	len = strlen(wkey);
+	if (!len)
+		return -1;
+	for (v = c->minimum; v <= c->maximum && v - c->minimum < MAX_MENU_ITEMS; v++) {
+		if (catacal_grab_control_menu(g, c->id, v, item, sizeof item) != CATACAL_OK)
+			continue;
+		control_key(item, key, sizeof key);
+		if (strcmp(key, wkey) == 0) {
+			*value = v;
+			return 0;
+		}
+		if (strncmp(key, wkey, len) == 0 && key[len] == '_') {
+			found = v;
+			n++;
+		}
+	}
+	if (n != 1)
+		return -1;
+	*value = found;
+	return 0;
+}
+
+/* "1: Manual Mode, 3: Aperture Priority Mode" for messages */
+static void menu_items(struct catacal_grab *g, const struct catacal_grab_control *c, char *buf,
+                       size_t size)
+{
+	char item[64];
+	size_t n = 0;
+	int64_t v;
+
+	buf[0] = '\0';
+	for (v = c->minimum; v <= c->maximum && v - c->minimum < MAX_MENU_ITEMS; v++) {
+		int w;
+
+		if (catacal_grab_control_menu(g, c->id, v, item, sizeof item) != CATACAL_OK)
+			continue;
+		w = snprintf(buf + n, size - n, "%s%lld: %s", n ? ", " : "", (long long)v, item);
+		if (w < 0 || (size_t)w >= size - n)
+			break;
+		n += (size_t)w;
+	}
+}
+
+static int parse_value(struct catacal_grab *g, const struct catacal_grab_control *c,
+                       const char *s, int64_t *value)
+{
+	static const char *const yes[] = {"on", "true", "yes"}, *const no[] = {"off", "false", "no"};
+	char *end;
+	long long x;
+	size_t i;
+
+	errno = 0;
+	x = strtoll(s, &end, strncasecmp(s, "0x", 2) == 0 ? 16 : 10);
+	if (end != s && *end == '\0' && errno != ERANGE) {
+		*value = x;
+		return 0;
+	}
+	if (c->type == CATACAL_GRAB_CTRL_BOOL)
+		for (i = 0; i < 3; i++)
+			if (strcasecmp(s, yes[i]) == 0 || strcasecmp(s, no[i]) == 0) {
+				*value = strcasecmp(s, yes[i]) == 0;
+				return 0;
+			}
+	if (c->id == V4L2_CID_EXPOSURE_AUTO && strcasecmp(s, "off") == 0) {
+		*value = V4L2_EXPOSURE_MANUAL;
+		return 0;
+	}
+	if (c->type == CATACAL_GRAB_CTRL_MENU || c->type == CATACAL_GRAB_CTRL_INTMENU)
+		return menu_lookup(g, c, s, value);
+	if (c->type == CATACAL_GRAB_CTRL_BUTTON) {
+		*value = 0; /* any value presses a button */
+		return 0;
+	}
+	return -1;
+}
+
+int catacal_grab_set_control(catacal_grab *g, const char *name, const char *value,
+                             int64_t *actual, struct catacal_diag *diag)
+{
+	struct catacal_grab_control c;
+	struct v4l2_control v;
+	char items[200], probe[8];
+	int64_t x = 0;
+	int rc;
+
+	if (!g || !name || !value)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "set control: NULL argument");
+	if ((rc = catacal_grab_find_control(g, name, &c, diag)))
+		return rc;
+	if (c.type == CATACAL_GRAB_CTRL_OTHER)
+		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
+		                        "%s: control %s (%s) has a type catacal cannot set", g->path,
+		                        c.key, c.name);
+	if (c.readonly)
+		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: control %s is read-only",
+		                        g->path, c.key);
+	if (parse_value(g, &c, value, &x) != 0) {
+		if (c.type == CATACAL_GRAB_CTRL_MENU || c.type == CATACAL_GRAB_CTRL_INTMENU) {
+			menu_items(g, &c, items, sizeof items);
+			return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
+			                        "%s: %s = '%.40s': not one of the items (%s)", g->path,
+			                        c.key, value, items);
+		}
+		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: %s = '%.40s': not %s",
+		                        g->path, c.key, value,
+		                        c.type == CATACAL_GRAB_CTRL_BOOL ? "0, 1, on or off"
+		                                                         : "an integer");
+	}
+	if (c.type != CATACAL_GRAB_CTRL_BUTTON) {
+		if (x < c.minimum || x > c.maximum || x < INT32_MIN || x > INT32_MAX)
+			return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
+			                        "%s: %s = %lld is out of range (%lld .. %lld)", g->path,
+			                        c.key, (long long)x, (long long)c.minimum,
+			                        (long long)c.maximum);
+		if ((c.type == CATACAL_GRAB_CTRL_MENU || c.type == CATACAL_GRAB_CTRL_INTMENU) &&
+		    catacal_grab_control_menu(g, c.id, x, probe, sizeof probe) == CATACAL_E_RANGE) {
+			menu_items(g, &c, items, sizeof items);
+			return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
+			                        "%s: %s = %lld is not a menu item (%s)", g->path, c.key,
+			                        (long long)x, items);
+		}
+	}
+	memset(&v, 0, sizeof v);
+	v.id = c.id;
+	v.value = (int32_t)x;
+	if (xioctl(g->fd, VIDIOC_S_CTRL, &v) != 0) {
+		int err = errno;
+
+		if (err == ENODEV || err == EIO)
+			return dev_error(g, diag, "VIDIOC_S_CTRL", err);
+		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: the driver refused %s = "
+		                        "%lld: %s", g->path, c.key, (long long)x, strerror(err));
+	}
+	if (actual) {
+		*actual = x;
+		if (c.type != CATACAL_GRAB_CTRL_BUTTON) {
+			memset(&v, 0, sizeof v);
+			v.id = c.id;
+			if (xioctl(g->fd, VIDIOC_G_CTRL, &v) == 0)
+				*actual = v.value;
+		}
+	}
+	catacal_diag_clear(diag);
+	return CATACAL_OK;
+}
+
+int catacal_grab_configure(catacal_grab *g, const struct catacal_grab_options *o,
+                           struct catacal_diag *diag)
+{
+	int rc;
+
+	catacal_diag_clear(diag);
+	if (!g)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab configure: NULL handle");
+	if ((rc = catacal_grab_options_check(o, diag)))
+		return rc;
+	dev_stop(g);
+	dev_uninit(g);
+	rc = dev_init(g, o, diag);
+	if (rc)
+		dev_uninit(g);
+	return rc;
+}
+
+int catacal_grab_start(catacal_grab *g, struct catacal_diag *diag)
+{
+	catacal_diag_clear(diag);
+	if (!g || !g->configured)
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		                        "grab start: the device is not configured");
+	if (g->streaming)
+		return CATACAL_OK;
+	return dev_start(g, diag);
+}
+
+int catacal_grab_stop(catacal_grab *g)
+{
+	if (!g)
+		return CATACAL_E_INVAL;
+	dev_stop(g);
+	return CATACAL_OK;
+}
+
+int catacal_grab_frame(catacal_grab *g, struct catacal_image *frame, struct catacal_diag *diag)
+{
+	static const enum catacal_pixfmt pixfmt[] = {
+		[CATACAL_GRAB_GREY] = CATACAL_PIXFMT_GREY8,
+		[CATACAL_GRAB_YUYV] = CATACAL_PIXFMT_YUYV,
+		[CATACAL_GRAB_RGB24] = CATACAL_PIXFMT_RGB24,
+		[CATACAL_GRAB_MJPEG] = CATACAL_PIXFMT_GREY8,
+	};
+	int rc;
+
+	catacal_diag_clear(diag);
+	if (!g || !frame)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab frame: NULL argument");
+	if (!g->streaming)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: not streaming "
+		                        "(catacal_grab_start() first)", g->path);
+	if ((rc = dev_read(g, diag)))
+		return rc;
+	if (g->kind == CATACAL_GRAB_MJPEG)
+		return catacal_image_view(frame, CATACAL_PIXFMT_GREY8, g->width, g->height, g->width,
+		                          g->decoded);
+	return catacal_image_view(frame, pixfmt[g->kind], g->width, g->height, g->bpl,
+	                          g->bufs[g->held].start);
+}
+
+int catacal_grab_grey(catacal_grab *g, struct catacal_image *grey, struct catacal_diag *diag)
+{
+	struct catacal_image frame;
+	int rc;
+
+	if (!grey)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab grey: NULL argument");
+	if ((rc = catacal_grab_frame(g, &frame, diag)))
+		return rc;
+	if (frame.format == CATACAL_PIXFMT_GREY8) {
+		*grey = frame;
+		return CATACAL_OK;
+	}
+	if (!g->grey && !(g->grey = malloc((size_t)g->width * (size_t)g->height)))
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
+	if ((rc = catacal_image_view(grey, CATACAL_PIXFMT_GREY8, g->width, g->height, 0, g->grey)))
+		return rc;
+	return catacal_image_convert(&frame, 0, grey);
+}
+
+int catacal_grab_average(catacal_grab *g, int count, struct catacal_image *out,
+                         struct catacal_diag *diag)
+{
+	struct catacal_image acc, frame;
+	size_t n;
+	int rc, i;
+
+	catacal_diag_clear(diag);
+	if (!g || !out)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab average: NULL argument");
+	if (count < 1 || count > CATACAL_GRAB_MAX_AVERAGE)
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		                        "grab average: %d frames: must be 1 .. %d", count,
+		                        CATACAL_GRAB_MAX_AVERAGE);
+	if (!g->streaming)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: not streaming", g->path);
+	if ((rc = catacal_image_check(out)))
+		return catacal_diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
+	if (out->format != CATACAL_PIXFMT_GREY8 || out->width != g->width ||
+	    out->height != g->height)
+		return catacal_diag_set(diag, out->format != CATACAL_PIXFMT_GREY8
+		                                  ? CATACAL_E_IMAGE_FORMAT
+		                                  : CATACAL_E_IMAGE_SIZE,
+		                        "grab average: the output must be GREY8 %dx%d", g->width,
+		                        g->height);
+	n = (size_t)g->width * (size_t)g->height;
+	if (!g->acc && !(g->acc = malloc(n * sizeof *g->acc)))
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
+	memset(g->acc, 0, n * sizeof *g->acc);
+	if ((rc = catacal_image_view(&acc, CATACAL_PIXFMT_GREY16, g->width, g->height, 0, g->acc)))
+		return rc;
+	for (i = 0; i < count; i++) {
+		if ((rc = catacal_grab_frame(g, &frame, diag)))
+			return rc;
+		if ((rc = catacal_grab_accumulate(&acc, &frame)))
+			return catacal_diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
+	}
+	if ((rc = catacal_grab_mean(&acc, count, out)))
+		return catacal_diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
+	return CATACAL_OK;
+}
