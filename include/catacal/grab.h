@@ -65,7 +65,9 @@ CATACAL_API int catacal_grab_accumulate(struct catacal_image *acc,
 
 /**
  * Turn an accumulator of @p count frames into their mean, rounded to the nearest gray
- * level (halves up): out = (sum + count / 2) / count.
+ * level with halves to even (an exact half, possible when count is even, goes to the even
+ * level): unbiased, where rounding halves up would brighten the image by 1 / (2 count)
+ * of a level on average.
  * @param count 1 .. CATACAL_GRAB_MAX_AVERAGE.
  * @param out GREY8 view of the accumulator's size.
  * @return CATACAL_OK, CATACAL_E_INVAL (NULL, count out of range), CATACAL_E_IMAGE,
@@ -312,7 +314,8 @@ CATACAL_API int catacal_grab_grey(catacal_grab *g, struct catacal_image *grey,
 
 /**
  * Take @p count consecutive frames and write their mean luma into @p out (a GREY8 view
- * of the frame size, owned by the caller), rounded as catacal_grab_mean() does.
+ * of the frame size, owned by the caller), rounded as catacal_grab_mean() does (nearest,
+ * halves to even).
  * @param count 1 .. CATACAL_GRAB_MAX_AVERAGE.
  * @return CATACAL_OK, CATACAL_E_INVAL (count out of range, not streaming), the image
  *         codes for a bad @p out, CATACAL_E_NOMEM, or any code of catacal_grab_frame().

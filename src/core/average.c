@@ -109,7 +109,7 @@ int catacal_grab_accumulate(struct catacal_image *acc, const struct catacal_imag
 
 int catacal_grab_mean(const struct catacal_image *acc, int count, struct catacal_image *out)
 {
-	unsigned half = (unsigned)count / 2, limit = 255u * (unsigned)count;
+	unsigned limit = 255u * (unsigned)count;
 	int rc, x, y;
 
 	if (!acc || !out || count < 1 || count > CATACAL_GRAB_MAX_AVERAGE)
@@ -138,8 +138,16 @@ int catacal_grab_mean(const struct catacal_image *acc, int count, struct catacal
 		for (x = 0; x < acc->width; x++) {
 			uint16_t a;
 
+			unsigned q, r;
+
 			memcpy(&a, src + 2 * (size_t)x, 2);
-			dst[x] = (uint8_t)((a + half) / (unsigned)count);
+			q = a / (unsigned)count;
+			r = a % (unsigned)count;
+			/* nearest, halves to even: no bias (halves up would add 1 / (2 count) of a
+			 * level on average when count is even) */
+			if (2 * r > (unsigned)count || (2 * r == (unsigned)count && (q & 1)))
+				q++;
+			dst[x] = (uint8_t)q;
 		}
 	}
 	return CATACAL_OK;

@@ -38,6 +38,7 @@
 #include <linux/videodev2.h>
 
 #include "catacal/grab.h"
+#include "grab_mjpeg.h"
 #include "host.h"
 
 #define MAX_FORMATS 64      /* formats looked at when choosing one */
@@ -69,6 +70,7 @@ struct catacal_grab {
 	struct v4lconvert_data *conv;
 	uint8_t *decoded; /* YUV 4:2:0, width x height luma first */
 	size_t decoded_size;
+	char why[128];    /* why the last frame was dropped */
 
 	/* after dev_start */
 	int streaming;
@@ -577,7 +579,7 @@ static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o
 		if (!g->conv)
 			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: cannot set up the MJPEG "
 			                        "decoder (libv4lconvert)", g->path);
-		g->decoded_size = (size_t)width * (size_t)height * 3 / 2 + 16;
+		g->decoded_size = catacal_grab_mjpeg_bytes(width, height);
 		g->decoded = malloc(g->decoded_size);
 		if (!g->decoded)
 			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
@@ -637,21 +639,66 @@ static int release(struct catacal_grab *g, struct catacal_diag *diag)
 	return rc;
 }
 
-/* Decode an MJPEG frame's luma into g->decoded; 0 or -1 with the decoder's reason. */
+size_t catacal_grab_mjpeg_bytes(int width, int height)
+{
+	return (size_t)width * (size_t)height * 3 / 2 + 16;
+}
+
+int catacal_grab_mjpeg_decode(struct v4lconvert_data *conv, int width, int height,
+                              const uint8_t *src, size_t len, uint8_t *dst, size_t dstsize,
+                              char *why, size_t whysize)
+{
+	struct v4l2_format in, out;
+	size_t end;
+	int r;
+
+	if (len < 4 || len > INT_MAX || dstsize < catacal_grab_mjpeg_bytes(width, height) ||
+	    dstsize > INT_MAX) {
+		snprintf(why, whysize, "frame of %zu bytes", len);
+		return -1;
+	}
+	if (src[0] != 0xff || src[1] != 0xd8) {
+		snprintf(why, whysize, "no JPEG start-of-image marker");
+		return -1;
+	}
+	for (end = len; end >= 4 && !(src[end - 2] == 0xff && src[end - 1] == 0xd9); end--)
+		; /* cameras may pad a frame after its end-of-image marker */
+	if (end < 4) {
+		snprintf(why, whysize, "no JPEG end-of-image marker (a frame cut short)");
+		return -1;
+	}
+	memset(&in, 0, sizeof in);
+	in.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+	in.fmt.pix.width = (uint32_t)width;
+	in.fmt.pix.height = (uint32_t)height;
+	in.fmt.pix.pixelformat = V4L2_PIX_FMT_MJPEG;
+	in.fmt.pix.field = V4L2_FIELD_NONE;
+	out = in;
+	out.fmt.pix.pixelformat = V4L2_PIX_FMT_YUV420;
+	out.fmt.pix.bytesperline = (uint32_t)width;
+	out.fmt.pix.sizeimage = (uint32_t)((size_t)width * (size_t)height * 3 / 2);
+	r = v4lconvert_convert(conv, &in, &out, (unsigned char *)src, (int)end, dst, (int)dstsize);
+	if (r < width * height) {
+		snprintf(why, whysize, "%s", r < 0 ? v4lconvert_get_error_message(conv)
+		                                   : "decoded frame too small");
+		return -1;
+	}
+	return 0;
+}
+
+/* Decode an MJPEG frame's luma into g->decoded, trusting bytesused only up to the buffer. */
 static int decode(struct catacal_grab *g, const struct v4l2_buffer *buf)
 {
-	struct v4l2_format dst = g->fmt;
 	size_t used = buf->bytesused;
 
-	if (used == 0 || used > g->bufs[buf->index].length || used > INT_MAX)
+	if (used == 0 || used > g->bufs[buf->index].length) {
+		snprintf(g->why, sizeof g->why, "bytesused %zu of a %zu-byte buffer", used,
+		         g->bufs[buf->index].length);
 		return -1;
-	dst.fmt.pix.pixelformat = V4L2_PIX_FMT_YUV420;
-	dst.fmt.pix.bytesperline = (uint32_t)g->width;
-	dst.fmt.pix.sizeimage = (uint32_t)(g->decoded_size - 16);
-	return v4lconvert_convert(g->conv, &g->fmt, &dst, g->bufs[buf->index].start, (int)used,
-	                          g->decoded, (int)(g->decoded_size - 16)) < g->width * g->height
-	               ? -1
-	               : 0;
+	}
+	return catacal_grab_mjpeg_decode(g->conv, g->width, g->height, g->bufs[buf->index].start,
+	                                 used, g->decoded, g->decoded_size, g->why,
+	                                 sizeof g->why);
 }
 
 /*
@@ -696,8 +743,8 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 			if (bad)
 				return catacal_diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
 				                        "%s: no good frame in %g s — %lu frames were "
-				                        "corrupt or short",
-				                        g->path, g->opt.timeout_s, bad);
+				                        "dropped (last: %s)",
+				                        g->path, g->opt.timeout_s, bad, g->why);
 			return catacal_diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
 			                        "%s: no frame in %g s — is the camera streaming?",
 			                        g->path, g->opt.timeout_s);
@@ -722,12 +769,16 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 		if (buf.index >= g->nbufs)
 			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: the driver returned buffer "
 			                        "%u of %u", g->path, (unsigned)buf.index, g->nbufs);
-		if (buf.flags & V4L2_BUF_FLAG_ERROR)
+		if (buf.flags & V4L2_BUF_FLAG_ERROR) {
 			bad_frame = 1;
-		else if (g->kind == CATACAL_GRAB_MJPEG)
+			snprintf(g->why, sizeof g->why, "flagged corrupt by the driver");
+		} else if (g->kind == CATACAL_GRAB_MJPEG) {
 			bad_frame = decode(g, &buf) != 0;
-		else if (buf.bytesused != 0 && buf.bytesused < g->need)
+		} else if (buf.bytesused != 0 && buf.bytesused < g->need) {
 			bad_frame = 1;
+			snprintf(g->why, sizeof g->why, "%u bytes, the format needs %zu",
+			         (unsigned)buf.bytesused, g->need);
+		}
 		if (bad_frame) {
 			bad++;
 			g->corrupted++;
