@@ -13,6 +13,7 @@ failed=0
 dev_loop=/dev/video0
 dev_out=/dev/video1
 dev_cam=/dev/video2
+small="-s 320x180 --skip 0" # for the webcam node where the picture does not matter
 out_pid=
 
 now() { read -r t _ < /proc/uptime; echo "$t"; }
@@ -129,11 +130,11 @@ c_list() {
 # controls by v4l2-ctl key, by alias, booleans by word, menus by item name; a value set
 # on an inactive control is reported
 c_controls() {
-	catacal-grab -d $dev_cam --control gain=40 -o /tmp/x.pgm > /tmp/ctl.out 2>&1 ||
+	catacal-grab -d $dev_cam $small --control gain=40 -o /tmp/x.pgm > /tmp/ctl.out 2>&1 ||
 		{ cat /tmp/ctl.out; why="setting gain failed"; return 1; }
 	cat /tmp/ctl.out
 	grep -q "warning: gain is inactive" /tmp/ctl.out || { why="no warning for the inactive gain"; return 1; }
-	catacal-grab -d $dev_cam --control autogain=off --control gain=50 \
+	catacal-grab -d $dev_cam $small --control autogain=off --control gain=50 \
 		--control test_pattern=gray --control "Horizontal Movement=move left slow" \
 		-o /tmp/x.pgm || { why="setting the controls failed"; return 1; }
 	catacal-grab -d $dev_cam --list > /tmp/ctl.list
@@ -254,7 +255,7 @@ c_busy() {
 	v4l2-ctl -d $dev_cam --stream-mmap --stream-count=100000 --stream-to=/dev/null &
 	other=$!
 	sleep 1
-	expect_fail "is busy" catacal-grab -d $dev_cam -o /tmp/x.pgm
+	expect_fail "is busy" catacal-grab -d $dev_cam $small -o /tmp/x.pgm
 	rc=$?
 	kill $other
 	wait $other
@@ -264,7 +265,7 @@ c_busy() {
 # a camera that streams but delivers nothing: vivid drops every buffer
 c_timeout() {
 	expect_fail "no frame in 1 s — is the camera streaming?" \
-		catacal-grab -d $dev_cam --control percentage_of_dropped_buffers=100 --timeout 1 \
+		catacal-grab -d $dev_cam $small --control percentage_of_dropped_buffers=100 --timeout 1 \
 		-o /tmp/x.pgm
 	rc=$?
 	v4l2-ctl -d $dev_cam -c percentage_of_dropped_buffers=0
@@ -285,7 +286,7 @@ c_output_not_streaming() {
 
 # a frame flagged V4L2_BUF_FLAG_ERROR is dropped and counted, the next one taken
 c_corrupt_frame() {
-	catacal-grab -d $dev_cam --skip 0 --control inject_v4l2_buf_flag_error=1 -o /tmp/x.pgm \
+	catacal-grab -d $dev_cam $small --control inject_v4l2_buf_flag_error=1 -o /tmp/x.pgm \
 		> /tmp/corrupt.out 2>&1
 	rc=$?
 	cat /tmp/corrupt.out
@@ -295,14 +296,14 @@ c_corrupt_frame() {
 
 c_streamon_error() {
 	expect_fail "VIDIOC_STREAMON failed" \
-		catacal-grab -d $dev_cam --control inject_vidioc_streamon_error=1 -o /tmp/x.pgm
+		catacal-grab -d $dev_cam $small --control inject_vidioc_streamon_error=1 -o /tmp/x.pgm
 }
 
 # streaming_then CMD...: start a long catacal-grab on the webcam node, run CMD once its
 # first image is written, and expect the grab to fail with $msg
 streaming_then() {
 	rm -rf /tmp/seq
-	timeout 30 catacal-grab -d "$node" --skip 0 --count 100000 --output-dir /tmp/seq -q \
+	timeout 30 catacal-grab -d "$node" $size --skip 0 --count 100000 --output-dir /tmp/seq -q \
 		> /tmp/bg.out 2>&1 &
 	bg=$!
 	wait_file /tmp/seq/frame-0000.pgm || { why="the capture did not start"; kill $bg; return 1; }
@@ -316,12 +317,12 @@ streaming_then() {
 }
 
 c_fatal_error() {
-	node=$dev_cam msg="failed while streaming" \
+	node=$dev_cam size="-s 320x180" msg="failed while streaming" \
 		streaming_then v4l2-ctl -d $dev_cam -c inject_fatal_streaming_error=1
 }
 
 c_disconnect() {
-	node=$dev_cam msg="the device vanished" \
+	node=$dev_cam size="-s 320x180" msg="the device vanished" \
 		streaming_then v4l2-ctl -d $dev_cam -c disconnect=1
 }
 
@@ -333,7 +334,7 @@ unbind() {
 	echo vivid.0 > /sys/bus/platform/drivers/vivid/unbind
 }
 c_vivid_removed() {
-	node=$dev_loop msg="the device vanished" streaming_then unbind || return 1
+	node=$dev_loop size= msg="the device vanished" streaming_then unbind || return 1
 	[ ! -e $dev_loop ] || { why="$dev_loop still exists"; return 1; }
 	rmmod vivid || { why="rmmod vivid failed after the grabber exited"; return 1; }
 }

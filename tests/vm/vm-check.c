@@ -28,14 +28,31 @@
 
 #include "catacal.h"
 
+/* Every image loaded, freed at exit (so that a sanitizer build reports no leak). */
+static struct catacal_image *loaded[16];
+static int nloaded;
+
+static void free_loaded(void)
+{
+	while (nloaded > 0)
+		catacal_image_free(loaded[--nloaded]);
+}
+
 static void load(const char *path, struct catacal_image *img)
 {
 	struct catacal_diag diag;
 
+	if (nloaded == 0)
+		atexit(free_loaded);
+	if (nloaded == 16) {
+		printf("too many images\n");
+		exit(2);
+	}
 	if (catacal_pnm_read(path, CATACAL_PNM_ANY, img, &diag)) {
 		printf("%s\n", diag.msg);
 		exit(2);
 	}
+	loaded[nloaded++] = img;
 	if (img->format != CATACAL_PIXFMT_GREY8) {
 		printf("%s: not an 8-bit PGM\n", path);
 		exit(2);
@@ -115,7 +132,7 @@ static int search(const struct catacal_image *a, const struct catacal_image *img
 
 static int mean_of(int m, const char *path, int n, char **paths)
 {
-	struct catacal_image a, img[MAX_IMGS];
+	static struct catacal_image a, img[MAX_IMGS]; /* freed by free_loaded() at exit */
 	int counts[MAX_IMGS], i, sq = 0;
 
 	if (m < 1 || m > 16 || n < 1 || n > MAX_IMGS)
@@ -155,14 +172,20 @@ static int compare_params(const char *truth_path, const char *params_path)
 	double xa, ga, xb, gb, du0, dv0, dk, dal, dg, dxi, ddelta, dpsi, period;
 	int ok;
 
-	if (catacal_truth_read(truth_path, &t, &diag) || catacal_params_read(params_path, &p, &diag)) {
+	if (catacal_truth_read(truth_path, &t, &diag)) {
 		printf("%s\n", diag.msg);
+		return 2;
+	}
+	if (catacal_params_read(params_path, &p, &diag)) {
+		printf("%s\n", diag.msg);
+		catacal_truth_free(&t);
 		return 2;
 	}
 	a = &p.model;
 	b = &t.params.model;
 	if (catacal_model_to_unified(a, &xa, &ga) || catacal_model_to_unified(b, &xb, &gb)) {
 		printf("cannot convert to the unified model\n");
+		catacal_truth_free(&t);
 		return 2;
 	}
 	du0 = fabs(a->u0 - b->u0);
@@ -195,7 +218,7 @@ static int compare_params(const char *truth_path, const char *params_path)
 
 int main(int argc, char **argv)
 {
-	struct catacal_image a, b;
+	static struct catacal_image a, b; /* static: free_loaded() runs after main returns */
 
 	if (argc == 4 && strcmp(argv[1], "same") == 0) {
 		load(argv[2], &a);
@@ -208,7 +231,7 @@ int main(int argc, char **argv)
 	}
 	if (argc == 7 && strcmp(argv[1], "same-raw") == 0) {
 		int yuyv = strcmp(argv[3], "yuyv") == 0, rgb = strcmp(argv[3], "rgb") == 0;
-		int w = atoi(argv[4]), h = atoi(argv[5]), bpp = yuyv ? 2 : rgb ? 3 : 1;
+		int w = atoi(argv[4]), h = atoi(argv[5]), bpp = yuyv ? 2 : rgb ? 3 : 1, rc;
 		size_t need, got, i;
 		uint8_t *raw;
 		FILE *f;
@@ -223,19 +246,22 @@ int main(int argc, char **argv)
 		f = fopen(argv[2], "rb");
 		if (!raw || !f) {
 			printf("%s: cannot read\n", argv[2]);
-			return 2;
+			exit(2);
 		}
 		got = fread(raw, 1, need + 1, f);
 		fclose(f);
 		if (got < need) {
 			printf("%s: %zu bytes, a frame is %zu\n", argv[2], got, need);
+			free(raw);
 			return 1;
 		}
 		if (rgb) /* BT.601 luma, independently of the library: (77 R + 150 G + 29 B) / 256 */
 			for (i = 0; i < (size_t)w * (size_t)h; i++)
 				raw[i] = (uint8_t)((77u * raw[3 * i] + 150u * raw[3 * i + 1] +
 				                    29u * raw[3 * i + 2] + 128u) >> 8);
-		return compare(&a, raw, (size_t)w * (rgb ? 1 : (size_t)bpp), rgb ? 1 : bpp);
+		rc = compare(&a, raw, (size_t)w * (rgb ? 1 : (size_t)bpp), rgb ? 1 : bpp);
+		free(raw);
+		return rc;
 	}
 	if (argc == 4 && strcmp(argv[1], "rms") == 0) {
 		double s = 0;
@@ -259,17 +285,18 @@ int main(int argc, char **argv)
 		struct catacal_diag diag;
 		struct catacal_rng r;
 		size_t i;
+		int rc;
 
 		if (catacal_image_alloc(&a, CATACAL_PIXFMT_GREY8, atoi(argv[2]), atoi(argv[3])))
 			return 2;
 		catacal_rng_seed(&r, (uint64_t)strtoull(argv[4], NULL, 10));
 		for (i = 0; i < (size_t)a.width * (size_t)a.height; i++)
 			a.data[i] = (uint8_t)(catacal_rng_u64(&r) >> 56);
-		if (catacal_pnm_write(argv[5], &a, &diag)) {
+		rc = catacal_pnm_write(argv[5], &a, &diag);
+		if (rc)
 			printf("%s\n", diag.msg);
-			return 2;
-		}
-		return 0;
+		catacal_image_free(&a);
+		return rc ? 2 : 0;
 	}
 	if (argc >= 5 && strcmp(argv[1], "mean-of") == 0)
 		return mean_of(atoi(argv[2]), argv[3], argc - 4, argv + 4);
