@@ -616,7 +616,7 @@ END_TEST
 
 START_TEST(t_open_failures)
 {
-	static const struct {
+	struct {
 		const char *device;
 		int rc;
 		const char *message;
@@ -625,12 +625,16 @@ START_TEST(t_open_failures)
 		{"/nonexistent/dir/video0", CATACAL_E_GRAB_NO_DEVICE, "no such device"},
 		{"999", CATACAL_E_GRAB_NO_DEVICE, "/dev/video999: no such device"},
 		{"/dev/null", CATACAL_E_GRAB_NOT_CAPTURE, "/dev/null is not a V4L2 video device"},
-		{"/etc/hostname", CATACAL_E_GRAB_NOT_CAPTURE, "is not a device node"},
-		{"/tmp", CATACAL_E_GRAB_NOT_CAPTURE, "is not a device node"},
+		{NULL, CATACAL_E_GRAB_NOT_CAPTURE, "is not a device node"}, /* a regular file */
+		{NULL, CATACAL_E_GRAB_NOT_CAPTURE, "is not a device node"}, /* a directory */
 	};
 	struct catacal_diag diag;
 	catacal_grab *g;
 	size_t i;
+
+	cases[4].device = tu_tmp("video0");
+	tu_write_file(cases[4].device, "not a camera\n", 13);
+	cases[5].device = tu_tmpdir();
 
 	for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
 		g = (catacal_grab *)&diag; /* must come back NULL */

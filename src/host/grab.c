@@ -456,8 +456,8 @@ static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o
 			                        "offers: %s",
 			                        g->path, list);
 		return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
-		                        "%s does not offer the %s format; it offers: %s (try "
-		                        "--format with one of grey, yuyv, rgb, mjpeg)",
+		                        "%s does not offer the %s format; it offers: %s (catacal "
+		                        "takes grey, yuyv, rgb or mjpeg)",
 		                        g->path, catacal_grab_format_name(o->format), list);
 	}
 	g->kind = kind_of(fourcc);

@@ -4,7 +4,7 @@
  *
  *   catacal-vm-output [-d /dev/video1] [-f grey|yuyv] [-t SECONDS] [-r READY] IMAGE.pgm...
  *
- * Sets the output format to the images' size, maps 4 buffers, fills them in turn with
+ * Sets the output format to the images' size, maps 8 buffers, fills them in turn with
  * the images (cycling), starts streaming and keeps refilling each buffer the driver
  * returns until SECONDS have passed (default 30) or SIGTERM/SIGINT arrives. YUYV carries
  * the gray levels as Y with neutral chroma (U = V = 128). Writes READY (a file) once the
@@ -29,7 +29,7 @@
 
 #include "catacal.h"
 
-#define NBUF 4
+#define NBUF 8 /* 133 ms of slack at 60 Hz before the output runs dry */
 #define MAX_IMAGES 16
 
 static volatile sig_atomic_t stop;
