@@ -12,11 +12,12 @@
 # and none failed, 1 otherwise (including a VM that did not finish within VM_TIMEOUT).
 #
 # Environment: KVER (kernel version; default the newest /boot/vmlinuz-*-amd64),
-# VM_TIMEOUT (seconds, default 300), VM_ACCEL (default: tcg; see the note below).
+# VM_TIMEOUT (seconds, default 300), VM_ACCEL (auto, kvm or tcg; default auto).
 #
-# Note on acceleration: on this project's build machines /dev/kvm is either missing or a
-# nested software backend on which `-enable-kvm -cpu host` aborts, so the default is TCG
-# with multi-threading; VM_ACCEL=kvm tries KVM (with -cpu host) instead.
+# Acceleration: on this project's build machines /dev/kvm is either missing or a nested
+# software backend on which `-cpu host` aborts (MSR 0x10a) and other CPU models crawl.
+# auto tries KVM (-cpu host) only when /dev/kvm is usable and falls back to TCG
+# (multi-threaded, -cpu max) when the guest did not run to its end on it.
 set -eu
 
 top=$(cd "$(dirname "$0")/../.." && pwd)
@@ -103,25 +104,47 @@ chmod 755 "$root/init" "$root/catacal/cases.sh"
 (cd "$root" && find . | cpio -o -H newc --quiet) > "$vm/initramfs.cpio"
 
 # ---- boot ------------------------------------------------------------------------------
-case ${VM_ACCEL:-tcg} in
-kvm) accel="-accel kvm -cpu host" ;;
-*) accel="-accel tcg,thread=multi -cpu max" ;;
+# boot ACCEL...: run the VM once; sets status (qemu's exit status, 124 on timeout) and wall
+boot() {
+	rm -f "$vm/results.txt" "$vm/console.log"
+	echo "check-vm: booting $kimg ($(du -k "$vm/initramfs.cpio" | cut -f1) kB initramfs, $*)"
+	start=$(date +%s.%N)
+	status=0
+	timeout "$timeout_s" qemu-system-x86_64 "$@" -smp 2 -m 1024 -display none -monitor none \
+		-no-reboot -kernel "$kimg" -initrd "$vm/initramfs.cpio" \
+		-serial "file:$vm/console.log" -serial "file:$vm/results.txt" \
+		-append "console=ttyS0 quiet panic=-1" </dev/null || status=$?
+	end=$(date +%s.%N)
+	wall=$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')
+}
+tcg="-accel tcg,thread=multi -cpu max"
+case ${VM_ACCEL:-auto} in
+tcg)
+	# shellcheck disable=SC2086
+	boot $tcg ;;
+kvm)
+	boot -accel kvm -cpu host ;;
+*)
+	# KVM when /dev/kvm is usable and a guest really runs on it (a nested software KVM
+	# may abort on -cpu host); TCG otherwise
+	if [ -r /dev/kvm ] && [ -w /dev/kvm ]; then
+		boot -accel kvm -cpu host
+		if ! grep -q '^exit ' "$vm/results.txt" 2>/dev/null; then
+			echo "check-vm: KVM did not run the guest (qemu status $status); using TCG"
+			# shellcheck disable=SC2086
+			boot $tcg
+		fi
+	else
+		# shellcheck disable=SC2086
+		boot $tcg
+	fi ;;
 esac
-rm -f "$vm/results.txt" "$vm/console.log"
-echo "check-vm: booting $kimg ($(du -k "$vm/initramfs.cpio" | cut -f1) kB initramfs, $accel)"
-start=$(date +%s.%N)
-status=0
-# shellcheck disable=SC2086
-timeout "$timeout_s" qemu-system-x86_64 $accel -smp 2 -m 1024 -display none -monitor none \
-	-no-reboot -kernel "$kimg" -initrd "$vm/initramfs.cpio" \
-	-serial "file:$vm/console.log" -serial "file:$vm/results.txt" \
-	-append "console=ttyS0 quiet panic=-1" </dev/null || status=$?
-end=$(date +%s.%N)
-wall=$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')
 
-tr -d '\r' < "$vm/results.txt" > "$vm/results.clean" 2>/dev/null || : > "$vm/results.clean"
+: > "$vm/results.clean"
+[ -e "$vm/results.txt" ] && tr -d '\r' < "$vm/results.txt" > "$vm/results.clean"
 cat "$vm/results.clean"
 [ "$status" = 124 ] && echo "check-vm: the VM did not finish within $timeout_s s"
+[ "$status" != 0 ] && [ "$status" != 124 ] && echo "check-vm: qemu failed (exit status $status)"
 guest=$(sed -n 's/^exit \([0-9]*\)$/\1/p' "$vm/results.clean" | tail -n 1)
 npass=$(grep -c '^PASS ' "$vm/results.clean" || :)
 nfail=$(grep -c '^FAIL ' "$vm/results.clean" || :)
@@ -130,7 +153,7 @@ printf "check-vm: %d passed, %d failed, %d pending; VM wall time %.1f s\n" \
 	"$npass" "$nfail" "$npend" "$wall"
 if [ -z "$guest" ]; then
 	echo "check-vm: the guest did not report an exit status; last console lines:"
-	tail -n 30 "$vm/console.log" | tr -d '\r'
+	[ -e "$vm/console.log" ] && tail -n 30 "$vm/console.log" | tr -d '\r'
 	exit 1
 fi
 [ "$guest" = 0 ] && [ "$nfail" = 0 ] && [ "$npass" -gt 0 ]
