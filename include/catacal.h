@@ -13,11 +13,13 @@
 
 #include "catacal/common.h"
 #include "catacal/file.h"
+#include "catacal/gpio.h"
 #include "catacal/grab.h"
 #include "catacal/image.h"
 #include "catacal/model.h"
 #include "catacal/params.h"
 #include "catacal/pattern.h"
+#include "catacal/print.h"
 #include "catacal/render.h"
 #include "catacal/rng.h"
 
