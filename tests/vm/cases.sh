@@ -220,11 +220,21 @@ c_chain() {
 	catacal-grab -d $dev_loop -s 640x480 -f grey --skip 3 --average 4 -o /tmp/chain.pgm ||
 		{ why="catacal-grab failed"; return 1; }
 	stop_output
+	catacal-vm-check mean-of 4 /tmp/chain.pgm scene-1.pgm scene-2.pgm scene-3.pgm scene-4.pgm \
+		> /tmp/mean.out
+	rc=$?
+	cat /tmp/mean.out
+	[ $rc = 0 ] || { why="the average is not the mean of 4 looped frames"; return 1; }
+	taken=$(sed -n 's/.*exactly the mean of //p' /tmp/mean.out | sed 's/scene-\([0-9]\)\.pgm/#\1/g')
 	catacal-calib /tmp/chain.pgm --pattern paper.pattern -o /tmp/chain.params ||
 		{ why="catacal-calib failed"; return 1; }
 	cat /tmp/chain.params
-	catacal-vm-check params scene.truth /tmp/chain.params ||
-		{ why="the calibration is outside the tolerances"; return 1; }
+	catacal-vm-check params scene.truth /tmp/chain.params > /tmp/errors.out
+	rc=$?
+	cat /tmp/errors.out
+	[ $rc = 0 ] || { why="the calibration is outside the tolerances"; return 1; }
+	why="mean of $taken; $(sed -n 's/^errors against the truth: //p' /tmp/errors.out);"
+	why="$why reprojection $(sed -n 's/^reprojection: \(RMS [0-9.]* px\).*/\1/p' /tmp/errors.out)"
 }
 
 # ---- failures: each a clear message and exit status 1, never a hang ----------------------
