@@ -41,7 +41,7 @@ CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -
 
 # Debian packages needed to build, test and benchmark everything (make deps).
 DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
-             v4l-utils ghostscript python3 python3-numpy python3-opencv libopencv-dev \
+             v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
              valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
              gcc-arm-none-eabi libnewlib-arm-none-eabi
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -202,7 +202,13 @@ data: $(BUILD)/bin/catacal-render
 
 demo: all
 	@mkdir -p $(BUILD)/demo
-	$(BUILD)/bin/catacal-project --radii data/paper.params --pattern data/paper.pattern
+	$(BUILD)/bin/catacal-calib --pattern data/paper.pattern data/modern-640x480.pgm \
+	  -o $(BUILD)/demo/modern.params -r $(BUILD)/demo/modern-report.txt \
+	  -j $(BUILD)/demo/modern-report.json --overlay $(BUILD)/demo/modern-overlay.ppm \
+	  --export-opencv $(BUILD)/demo/modern-opencv.yaml \
+	  --export-kalibr $(BUILD)/demo/modern-kalibr.yaml
+	@cat $(BUILD)/demo/modern-report.txt
+	@echo "demo: outputs in $(BUILD)/demo/ (params, report, JSON, overlay, OpenCV and Kalibr YAML)"
 
 # ---- the core for a microcontroller (newlib's libm) ------------------------------------
 # Default: Cortex-M7 with the double-precision FPU (the core computes in double; a
