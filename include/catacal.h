@@ -17,6 +17,7 @@
 #include "catacal/export.h"
 #include "catacal/file.h"
 #include "catacal/gpio.h"
+#include "catacal/grab.h"
 #include "catacal/image.h"
 #include "catacal/lut.h"
 #include "catacal/model.h"
