@@ -22,6 +22,7 @@
 #include "catacal/export.h"
 #include "catacal/solve.h"
 #include "catacal/validate.h"
+#include "calib_chain.h"
 #include "tool.h"
 
 #define DEG (180.0 / M_PI)
@@ -38,15 +39,8 @@ struct config {
 	const char *opencv;       /* --export-opencv */
 	const char *kalibr;       /* --export-kalibr */
 	const char *rostopic;     /* --rostopic */
-	double aspect;            /* --aspect */
-	int has_centre;           /* --centre given */
-	double centre[2];
-	int psi_method;           /* --psi */
-	int refine;               /* 0 with --paper-only */
-	double huber;             /* --huber */
-	int xval_points, xval_reps; /* --crossval N,M (M = 0: off) */
-	int jackknife;            /* 0 with --no-jackknife */
-	unsigned long seed;       /* --seed */
+	struct calib_chain_options chain; /* --aspect, --centre, --psi, --paper-only, --huber,
+	                                     --crossval, --no-jackknife, --seed */
 	double noise;             /* --noise */
 	int quiet;                /* -q */
 };
@@ -132,27 +126,22 @@ static void parse_config(int argc, char **argv, struct config *c)
 	int ch;
 
 	memset(c, 0, sizeof *c);
-	c->aspect = 1.0;
-	c->psi_method = CATACAL_CALIB_PSI_LINEAR;
-	c->refine = 1;
-	c->xval_points = 15;
-	c->xval_reps = 100;
-	c->jackknife = 1;
-	c->seed = 1;
+	calib_chain_options_default(&c->chain);
 	while ((ch = getopt_long(argc, argv, "p:P:T:o:r:j:qhV", opts, NULL)) != -1) {
 		switch (ch) {
 		case 'p': c->pattern = optarg; break;
 		case 'P': c->points = optarg; break;
 		case 'T': c->truth = optarg; break;
 		case O_ASPECT:
-			c->aspect = tool_parse_double("--aspect", optarg);
-			if (!(c->aspect > 0.1 && c->aspect < 10.0))
-				tool_die("--aspect: %g is not a pixel aspect ratio (0.1 .. 10)", c->aspect);
+			c->chain.aspect = tool_parse_double("--aspect", optarg);
+			if (!(c->chain.aspect > 0.1 && c->chain.aspect < 10.0))
+				tool_die("--aspect: %g is not a pixel aspect ratio (0.1 .. 10)",
+				         c->chain.aspect);
 			break;
 		case O_CENTRE:
-			if (tool_parse_list("--centre", optarg, c->centre, 2) != 2)
+			if (tool_parse_list("--centre", optarg, c->chain.centre, 2) != 2)
 				tool_die("--centre: expected U,V");
-			c->has_centre = 1;
+			c->chain.has_centre = 1;
 			break;
 		case O_NOISE:
 			c->noise = tool_parse_double("--noise", optarg);
@@ -161,16 +150,16 @@ static void parse_config(int argc, char **argv, struct config *c)
 			break;
 		case O_PSI:
 			if (strcmp(optarg, "linear") == 0)
-				c->psi_method = CATACAL_CALIB_PSI_LINEAR;
+				c->chain.psi_method = CATACAL_CALIB_PSI_LINEAR;
 			else if (strcmp(optarg, "triplets") == 0)
-				c->psi_method = CATACAL_CALIB_PSI_TRIPLETS;
+				c->chain.psi_method = CATACAL_CALIB_PSI_TRIPLETS;
 			else
 				tool_die("--psi: '%s' is not 'linear' or 'triplets'", optarg);
 			break;
-		case O_PAPER: c->refine = 0; break;
+		case O_PAPER: c->chain.refine = 0; break;
 		case O_HUBER:
-			c->huber = tool_parse_double("--huber", optarg);
-			if (c->huber < 0.0)
+			c->chain.huber = tool_parse_double("--huber", optarg);
+			if (c->chain.huber < 0.0)
 				tool_die("--huber: must be >= 0 px");
 			break;
 		case O_XVAL:
@@ -179,11 +168,13 @@ static void parse_config(int argc, char **argv, struct config *c)
 			    v[1] > 100000)
 				tool_die("--crossval: expected N,M with N >= %d and 0 <= M <= 100000",
 				         CATACAL_SOLVE_MIN_POINTS);
-			c->xval_points = (int)v[0];
-			c->xval_reps = (int)v[1];
+			c->chain.xval_points = (int)v[0];
+			c->chain.xval_reps = (int)v[1];
 			break;
-		case O_NOJK: c->jackknife = 0; break;
-		case O_SEED: c->seed = (unsigned long)tool_parse_int("--seed", optarg, 0, 2147483647); break;
+		case O_NOJK: c->chain.jackknife = 0; break;
+		case O_SEED:
+			c->chain.seed = (unsigned long)tool_parse_int("--seed", optarg, 0, 2147483647);
+			break;
 		case 'o': c->output = optarg; break;
 		case 'r': c->report = optarg; break;
 		case 'j': c->json = optarg; break;
@@ -207,35 +198,6 @@ static void parse_config(int argc, char **argv, struct config *c)
 		tool_die("--points and --truth: give one source of correspondences");
 	if (c->overlay && !c->image)
 		tool_die("--overlay needs the IMAGE to draw on");
-}
-
-/*
- * Stage 2: correspondences from the image (catacal/detect.h). The detector also gives the
- * centre (its least-squares intersection of the fitted lines), which starts the chain.
- */
-static int detect_points(const struct catacal_image *img, const struct catacal_pattern *pat,
-                         struct catacal_detect_result *res, struct catacal_point **pts, int *n,
-                         struct catacal_diag *diag)
-{
-	int max = catacal_pattern_points(pat), rc;
-
-	*n = 0;
-	*pts = calloc((size_t)max, sizeof **pts);
-	if (!*pts) {
-		snprintf(diag->msg, sizeof diag->msg, "out of memory");
-		return CATACAL_E_NOMEM;
-	}
-	rc = catacal_detect_image(img, pat, NULL, res, *pts, max);
-	if (rc) {
-		char why[CATACAL_DIAG_MAX - 80];
-
-		snprintf(diag->msg, sizeof diag->msg,
-		         "%s; look at what was found with --overlay, and check --pattern",
-		         catacal_detect_describe(res, why, sizeof why));
-		return rc;
-	}
-	*n = res->npoints;
-	return CATACAL_OK;
 }
 
 /* The detection (or the given points) with each point's residual vector, magnified. */
@@ -275,19 +237,8 @@ static int write_overlay(const char *path, const struct catacal_image *img,
 struct result {
 	const struct config *cfg;
 	const struct catacal_pattern *pat;
-	const struct catacal_point *pts;
-	int n;
 	int width, height;
-	int detected;                      /* the points come from the detector */
-	struct catacal_detect_result *det; /* its result (or an empty one) */
-	struct catacal_model model;
-	struct catacal_calib_report cr;
-	struct catacal_residuals res;
-	double *errors;
-	int has_xval;
-	struct catacal_crossval xv;
-	int has_jk;
-	struct catacal_jackknife jk;
+	struct calib_chain ch; /* points, detection, calibration, validation */
 	double t_input, t_detect, t_validate, t_output, t_total;
 };
 
@@ -305,33 +256,33 @@ static double show(int i, double v)
 static void report_text(FILE *f, const struct result *r)
 {
 	const struct config *c = r->cfg;
-	const struct catacal_calib_report *cr = &r->cr;
+	const struct catacal_calib_report *cr = &r->ch.cr;
 	double p[CATACAL_NPARAMS], pp[CATACAL_NPARAMS], xi, gamma;
 	int i;
 
-	catacal_model_get_params(&r->model, p);
+	catacal_model_get_params(&r->ch.model, p);
 	catacal_model_get_params(&cr->paper, pp);
-	catacal_model_to_unified(&r->model, &xi, &gamma);
+	catacal_model_to_unified(&r->ch.model, &xi, &gamma);
 	fprintf(f, "catacal-calib %s: %s %s\n", CATACAL_VERSION_STRING,
 	        c->points ? "correspondences" : c->truth ? "render truth" : "image",
 	        c->points ? c->points : c->truth ? c->truth : c->image);
-	if (r->detected) {
+	if (r->ch.detected) {
 		char line[256];
 
-		fprintf(f, "detection: %s\n", catacal_detect_describe(r->det, line, sizeof line));
+		fprintf(f, "detection: %s\n", catacal_detect_describe(r->ch.det, line, sizeof line));
 		fprintf(f, "detection: centre (%.4f, %.4f) px, lines %.4f px RMS from it\n",
-		        r->det->centre[0], r->det->centre[1], r->det->centre_rms_px);
+		        r->ch.det->centre[0], r->ch.det->centre[1], r->ch.det->centre_rms_px);
 	} else {
 		fprintf(f, "detection: not run (correspondences given)\n");
 	}
-	fprintf(f, "input: %d points on %d vertical lines and %d circles", r->n, cr->lines,
+	fprintf(f, "input: %d points on %d vertical lines and %d circles", r->ch.n, cr->lines,
 	        cr->circles);
 	if (r->width > 0)
 		fprintf(f, ", image %dx%d", r->width, r->height);
-	fprintf(f, ", pixel aspect %g (given)\n", r->model.aspect);
+	fprintf(f, ", pixel aspect %g (given)\n", r->ch.model.aspect);
 	if (c->noise > 0.0)
 		fprintf(f, "input: Gaussian noise of %g px added to the pixels (--noise, seed %lu)\n",
-		        c->noise, c->seed);
+		        c->noise, c->chain.seed);
 
 	fprintf(f, "\ncalibration (the paper's Table 4 quantities; sd from the joint covariance)\n");
 	fprintf(f, "  %-8s %16s %12s   %16s\n", "", "result", "sd", "paper's steps");
@@ -348,7 +299,7 @@ static void report_text(FILE *f, const struct result *r)
 	}
 	fprintf(f, "  |Delta_xy| = %.4f mm; psi is defined modulo 360/%d = %.4f deg (line 0 is "
 	           "arbitrary)\n",
-	        hypot(r->model.dx, r->model.dy), r->pat->vertical_lines,
+	        hypot(r->ch.model.dx, r->ch.model.dy), r->pat->vertical_lines,
 	        360.0 / r->pat->vertical_lines);
 	fprintf(f, "  unified model: xi = %.8f", xi);
 	if (cr->refined)
@@ -358,47 +309,47 @@ static void report_text(FILE *f, const struct result *r)
 		fprintf(f, " (sd %.4g); corr(k, alpha) = %.4f: prefer gamma to alpha", cr->lm.sd_gamma,
 		        cr->lm.corr_k_alpha);
 	fprintf(f, "\n  horizon radius %.3f px, asymptote radius %.3f px\n",
-	        catacal_model_horizon_radius(&r->model), catacal_model_asymptote_radius(&r->model));
+	        catacal_model_horizon_radius(&r->ch.model), catacal_model_asymptote_radius(&r->ch.model));
 
-	fprintf(f, "\nreprojection errors (%d points)\n", r->res.points);
-	fprintf(f, "  mean %.4f px, RMS %.4f px, max %.4f px (line %d, circle %d)\n", r->res.mean_px,
-	        r->res.rms_px, r->res.max_px, r->pts[r->res.worst].line,
-	        r->pts[r->res.worst].circle);
+	fprintf(f, "\nreprojection errors (%d points)\n", r->ch.res.points);
+	fprintf(f, "  mean %.4f px, RMS %.4f px, max %.4f px (line %d, circle %d)\n", r->ch.res.mean_px,
+	        r->ch.res.rms_px, r->ch.res.max_px, r->ch.pts[r->ch.res.worst].line,
+	        r->ch.pts[r->ch.res.worst].circle);
 	if (cr->refined)
 		fprintf(f, "  residual sigma per coordinate %.4f px (%d degrees of freedom)\n",
 		        cr->lm.sigma_px, cr->lm.dof);
 	fprintf(f, "  paper's steps alone: RMS %.4f px\n", cr->paper_rms_px);
-	if (r->has_xval)
+	if (r->ch.has_xval)
 		fprintf(f,
 		        "\ncross-validation (fit %d random points, test the other %d, %d times, seed "
 		        "%lu)\n"
 		        "  test error: mean %.4f px (median of the fits %.4f, worst fit %.4f), largest "
 		        "%.4f px (mean of the fits' largest %.4f)\n"
 		        "  fits: %d succeeded, %d failed, %d draws redrawn (too few lines or circles)\n",
-		        r->xv.fit_points, r->xv.test_points, r->xv.repetitions + r->xv.failures, c->seed,
-		        r->xv.mean_test_px, r->xv.median_test_px, r->xv.worst_mean_px, r->xv.max_test_px,
-		        r->xv.mean_max_px, r->xv.repetitions, r->xv.failures, r->xv.redraws);
-	if (r->has_jk) {
-		fprintf(f, "\njackknife (%d leave-one-out fits, %d failed)\n", r->jk.n, r->jk.failures);
+		        r->ch.xv.fit_points, r->ch.xv.test_points, r->ch.xv.repetitions + r->ch.xv.failures, c->chain.seed,
+		        r->ch.xv.mean_test_px, r->ch.xv.median_test_px, r->ch.xv.worst_mean_px, r->ch.xv.max_test_px,
+		        r->ch.xv.mean_max_px, r->ch.xv.repetitions, r->ch.xv.failures, r->ch.xv.redraws);
+	if (r->ch.has_jk) {
+		fprintf(f, "\njackknife (%d leave-one-out fits, %d failed)\n", r->ch.jk.n, r->ch.jk.failures);
 		fprintf(f, "  %-8s %14s %12s\n", "", "bias", "jackknife sd");
 		for (i = 0; i < CATACAL_NPARAMS; i++) {
 			char name[24];
 
 			snprintf(name, sizeof name, "%s%s%s", pnames[i], *punits[i] ? " " : "", punits[i]);
-			fprintf(f, "  %-8s %14.6g %12.6g\n", name, show(i, r->jk.bias[i]),
-			        show(i, r->jk.sd[i]));
+			fprintf(f, "  %-8s %14.6g %12.6g\n", name, show(i, r->ch.jk.bias[i]),
+			        show(i, r->ch.jk.sd[i]));
 		}
-		fprintf(f, "  chi-square of the bias %.4g (%d dof), p = %.4g%s\n", r->jk.chi2, r->jk.dof,
-		        r->jk.p_value, r->jk.p_value < 0.05 ? ": the bias is significant" : "");
+		fprintf(f, "  chi-square of the bias %.4g (%d dof), p = %.4g%s\n", r->ch.jk.chi2, r->ch.jk.dof,
+		        r->ch.jk.p_value, r->ch.jk.p_value < 0.05 ? ": the bias is significant" : "");
 	}
 
 	fprintf(f, "\nsolver\n");
 	fprintf(f, "  centre: %s (%.4f, %.4f) px\n",
-	        c->has_centre  ? "given (--centre)"
-	        : r->detected ? "the detector's least-squares intersection of the fitted lines"
+	        c->chain.has_centre  ? "given (--centre)"
+	        : r->ch.detected ? "the detector's least-squares intersection of the fitted lines"
 	                      : "least-squares intersection of the lines through the points",
 	        cr->centre[0], cr->centre[1]);
-	if (c->psi_method == CATACAL_CALIB_PSI_TRIPLETS)
+	if (c->chain.psi_method == CATACAL_CALIB_PSI_TRIPLETS)
 		fprintf(f, "  psi, dx, dy: %d triplets drawn, %d degenerate, %d rejected, %d averaged\n",
 		        cr->psi.triplets_drawn, cr->psi.triplets_degenerate, cr->psi.triplets_rejected,
 		        cr->psi.triplets_used);
@@ -419,10 +370,10 @@ static void report_text(FILE *f, const struct result *r)
 		fprintf(f, "  joint refinement: skipped (--paper-only)\n");
 
 	fprintf(f, "\ntimings (ms)\n");
-	if (r->detected) {
+	if (r->ch.detected) {
 		fprintf(f, "  detection stages:");
 		for (i = 0; i < CATACAL_DETECT_NSTAGES; i++)
-			fprintf(f, " %s %.3f", catacal_detect_stage_name(i), 1e3 * r->det->seconds[i]);
+			fprintf(f, " %s %.3f", catacal_detect_stage_name(i), 1e3 * r->ch.det->seconds[i]);
 		fprintf(f, "\n");
 	}
 	fprintf(f, "  input %.3f, detection %.3f, centre %.3f, psi %.3f, nm %.3f, lm %.3f, "
@@ -479,23 +430,23 @@ static void jparams(FILE *f, const char *key, const double *v, int last)
 
 static void report_json(FILE *f, const struct result *r)
 {
-	const struct catacal_calib_report *cr = &r->cr;
+	const struct catacal_calib_report *cr = &r->ch.cr;
 	double p[CATACAL_NPARAMS], pp[CATACAL_NPARAMS], xi, gamma;
 	int i;
 
-	catacal_model_get_params(&r->model, p);
+	catacal_model_get_params(&r->ch.model, p);
 	catacal_model_get_params(&cr->paper, pp);
-	catacal_model_to_unified(&r->model, &xi, &gamma);
+	catacal_model_to_unified(&r->ch.model, &xi, &gamma);
 	fprintf(f, "{\n  \"catacal_calib\": 1,\n  \"version\": ");
 	jstr(f, CATACAL_VERSION_STRING);
 	fprintf(f, ",\n  \"input\": ");
 	jstr(f, r->cfg->points ? r->cfg->points : r->cfg->truth ? r->cfg->truth : r->cfg->image);
-	fprintf(f, ",\n  \"detected\": %s", r->detected ? "true" : "false");
+	fprintf(f, ",\n  \"detected\": %s", r->ch.detected ? "true" : "false");
 	fprintf(f, ",\n  \"image_width\": %d,\n  \"image_height\": %d,\n", r->width, r->height);
 	fprintf(f, "  \"units\": \"px, mm, rad\",\n");
 	jparams(f, "model", p, 0);
 	fprintf(f, "  \"aspect\": ");
-	jnum(f, r->model.aspect);
+	jnum(f, r->ch.model.aspect);
 	fprintf(f, ",\n");
 	if (cr->refined)
 		jparams(f, "sd", cr->lm.sd, 0);
@@ -521,38 +472,38 @@ static void report_json(FILE *f, const struct result *r)
 	} else {
 		fprintf(f, "null");
 	}
-	fprintf(f, ",\n  \"residuals\": {\"points\": %d, \"mean_px\": ", r->res.points);
-	jnum(f, r->res.mean_px);
+	fprintf(f, ",\n  \"residuals\": {\"points\": %d, \"mean_px\": ", r->ch.res.points);
+	jnum(f, r->ch.res.mean_px);
 	fprintf(f, ", \"rms_px\": ");
-	jnum(f, r->res.rms_px);
+	jnum(f, r->ch.res.rms_px);
 	fprintf(f, ", \"max_px\": ");
-	jnum(f, r->res.max_px);
+	jnum(f, r->ch.res.max_px);
 	fprintf(f, ", \"sigma_px\": ");
 	cr->refined ? jnum(f, cr->lm.sigma_px) : (void)fprintf(f, "null");
 	fprintf(f, "},\n");
-	if (r->has_xval) {
+	if (r->ch.has_xval) {
 		fprintf(f, "  \"crossval\": {\"fit_points\": %d, \"test_points\": %d, \"fits\": %d, "
 		           "\"failures\": %d, \"mean_test_px\": ",
-		        r->xv.fit_points, r->xv.test_points, r->xv.repetitions, r->xv.failures);
-		jnum(f, r->xv.mean_test_px);
+		        r->ch.xv.fit_points, r->ch.xv.test_points, r->ch.xv.repetitions, r->ch.xv.failures);
+		jnum(f, r->ch.xv.mean_test_px);
 		fprintf(f, ", \"median_test_px\": ");
-		jnum(f, r->xv.median_test_px);
+		jnum(f, r->ch.xv.median_test_px);
 		fprintf(f, ", \"max_test_px\": ");
-		jnum(f, r->xv.max_test_px);
+		jnum(f, r->ch.xv.max_test_px);
 		fprintf(f, "},\n");
 	} else {
 		fprintf(f, "  \"crossval\": null,\n");
 	}
-	if (r->has_jk) {
-		fprintf(f, "  \"jackknife\": {\"fits\": %d, \"failures\": %d, \"chi2\": ", r->jk.n,
-		        r->jk.failures);
-		jnum(f, r->jk.chi2);
-		fprintf(f, ", \"dof\": %d, \"p_value\": ", r->jk.dof);
-		jnum(f, r->jk.p_value);
+	if (r->ch.has_jk) {
+		fprintf(f, "  \"jackknife\": {\"fits\": %d, \"failures\": %d, \"chi2\": ", r->ch.jk.n,
+		        r->ch.jk.failures);
+		jnum(f, r->ch.jk.chi2);
+		fprintf(f, ", \"dof\": %d, \"p_value\": ", r->ch.jk.dof);
+		jnum(f, r->ch.jk.p_value);
 		fprintf(f, ", \"bias\": ");
-		jparams_inline(f, r->jk.bias);
+		jparams_inline(f, r->ch.jk.bias);
 		fprintf(f, ", \"sd\": ");
-		jparams_inline(f, r->jk.sd);
+		jparams_inline(f, r->ch.jk.sd);
 		fprintf(f, "},\n");
 	} else {
 		fprintf(f, "  \"jackknife\": null,\n");
@@ -563,8 +514,8 @@ static void report_json(FILE *f, const struct result *r)
 	jstr(f, cr->refined ? catacal_solve_stop_string(cr->lm.stop) : "skipped");
 	fprintf(f, ", \"lm_iterations\": %d},\n", cr->refined ? cr->lm.iterations : 0);
 	fprintf(f, "  \"points\": [\n");
-	for (i = 0; i < r->n; i++) {
-		const struct catacal_point *pt = &r->pts[i];
+	for (i = 0; i < r->ch.n; i++) {
+		const struct catacal_point *pt = &r->ch.pts[i];
 
 		fprintf(f, "    {\"line\": %d, \"circle\": %d, \"X\": ", pt->line, pt->circle);
 		jnum(f, pt->pw[0]);
@@ -577,8 +528,8 @@ static void report_json(FILE *f, const struct result *r)
 		fprintf(f, ", \"v\": ");
 		jnum(f, pt->px[1]);
 		fprintf(f, ", \"residual_px\": ");
-		jnum(f, r->errors[i]);
-		fprintf(f, "}%s\n", i + 1 < r->n ? "," : "");
+		jnum(f, r->ch.errors[i]);
+		fprintf(f, "}%s\n", i + 1 < r->ch.n ? "," : "");
 	}
 	fprintf(f, "  ],\n  \"timings_s\": {\"input\": ");
 	jnum(f, r->t_input);
@@ -625,7 +576,6 @@ int main(int argc, char **argv)
 	struct catacal_pattern pat;
 	struct catacal_image img = {0};
 	struct catacal_point *pts = NULL;
-	struct catacal_calib_options co;
 	struct catacal_diag diag;
 	struct result r;
 	double t0, t;
@@ -636,8 +586,7 @@ int main(int argc, char **argv)
 	memset(&r, 0, sizeof r);
 	r.cfg = &cfg;
 	r.pat = &pat;
-	r.det = calloc(1, sizeof *r.det); /* about 23 kB */
-	if (!r.det)
+	if (calib_chain_init(&r.ch))
 		tool_die("out of memory");
 	t0 = now_s();
 
@@ -682,84 +631,40 @@ int main(int argc, char **argv)
 	/* Stage 2: detection */
 	t = now_s();
 	if (!pts) {
-		r.detected = 1;
-		if ((rc = detect_points(&img, &pat, r.det, &pts, &n, &diag)))
+		if ((rc = calib_chain_detect(&r.ch, &img, &pat, &diag)))
 			tool_die("detection stage: %s", diag.msg);
+		pts = r.ch.pts;
+		n = r.ch.n;
 	} else if (img.data) {
 		/* nothing detected: the overlay shows the given points only */
-		catacal_detect_result_init(r.det, &img, &pat);
+		catacal_detect_result_init(r.ch.det, &img, &pat);
 	}
 	if (cfg.noise > 0.0) {
 		struct catacal_rng rng;
 
-		catacal_rng_seed(&rng, cfg.seed);
+		catacal_rng_seed(&rng, cfg.chain.seed);
 		for (i = 0; i < n; i++) {
 			pts[i].px[0] += cfg.noise * catacal_rng_normal(&rng);
 			pts[i].px[1] += cfg.noise * catacal_rng_normal(&rng);
 		}
 	}
 	r.t_detect = now_s() - t;
-	r.pts = pts;
-	r.n = n;
+	r.ch.pts = pts;
+	r.ch.n = n;
 
 	/* Stage 3: the solver chain */
-	catacal_calib_options_default(&co);
-	co.psi_method = cfg.psi_method;
-	co.refine = cfg.refine;
-	co.solve.huber_px = cfg.huber;
-	catacal_model_default(&r.model);
-	r.model.aspect = cfg.aspect;
-	co.centre = CATACAL_CALIB_CENTRE_POINTS;
-	if (cfg.has_centre) {
-		co.centre = CATACAL_CALIB_CENTRE_GIVEN;
-		r.model.u0 = cfg.centre[0];
-		r.model.v0 = cfg.centre[1];
-	} else if (r.detected) {
-		/* the detector's intersection of the fitted lines uses every line pixel */
-		co.centre = CATACAL_CALIB_CENTRE_GIVEN;
-		r.model.u0 = r.det->centre[0];
-		r.model.v0 = r.det->centre[1];
-	}
-	{
-		struct catacal_model start = r.model;
+	if ((rc = calib_chain_solve(&r.ch, &cfg.chain, &diag)))
+		tool_die("solve: %s", diag.msg);
 
-		rc = catacal_calib_solve(pts, n, &co, &r.model, &r.cr, &diag);
-		if (rc)
-			tool_die("solve: %s", diag.msg);
-
-		/* Stage 4: validation */
-		t = now_s();
-		r.errors = calloc((size_t)n, sizeof *r.errors);
-		if (!r.errors)
-			tool_die("validation stage: out of memory");
-		rc = catacal_validate_residuals(&r.model, pts, n, r.errors, &r.res);
-		if (rc)
-			tool_die("validation stage: residuals: %s", catacal_strerror(rc));
-		if (cfg.xval_reps > 0) {
-			struct catacal_crossval_options xo;
-
-			catacal_crossval_options_default(&xo);
-			xo.fit_points = cfg.xval_points;
-			xo.repetitions = cfg.xval_reps;
-			xo.seed = cfg.seed;
-			if (xo.fit_points >= n)
-				tool_warn("cross-validation skipped: %d points, cannot fit %d and test the "
-				          "rest",
-				          n, xo.fit_points);
-			else if ((rc = catacal_validate_crossval(pts, n, &co, &start, &xo, &r.xv, &diag)))
-				tool_warn("cross-validation skipped: %s", diag.msg);
-			else
-				r.has_xval = 1;
-		}
-		if (cfg.jackknife) {
-			if ((rc = catacal_validate_jackknife(pts, n, &co, &start, &r.jk, &diag)))
-				tool_warn("jackknife skipped: %s", diag.msg);
-			else
-				r.has_jk = 1;
-		}
-		r.t_validate = now_s() - t;
-	}
-	if (r.cr.refined && r.cr.lm.stop == CATACAL_SOLVE_STOP_MAXITER)
+	/* Stage 4: validation */
+	t = now_s();
+	calib_chain_validate(&r.ch, &cfg.chain);
+	if (r.ch.xval_note[0])
+		tool_warn("%s", r.ch.xval_note);
+	if (r.ch.jk_note[0])
+		tool_warn("%s", r.ch.jk_note);
+	r.t_validate = now_s() - t;
+	if (r.ch.cr.refined && r.ch.cr.lm.stop == CATACAL_SOLVE_STOP_MAXITER)
 		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
 
 	/* Stage 5: output */
@@ -767,18 +672,7 @@ int main(int argc, char **argv)
 	if (cfg.output || cfg.opencv || cfg.kalibr) {
 		struct catacal_params params;
 
-		catacal_params_init(&params);
-		params.model = r.model;
-		params.width = r.width;
-		params.height = r.height;
-		params.has_sd = r.cr.refined;
-		if (params.has_sd)
-			memcpy(params.sd, r.cr.lm.sd, sizeof params.sd);
-		params.has_residuals = 1;
-		params.residual_mean_px = r.res.mean_px;
-		params.residual_rms_px = r.res.rms_px;
-		params.residual_max_px = r.res.max_px;
-		params.residual_points = r.res.points;
+		calib_chain_params(&r.ch, r.width, r.height, &params);
 		if (cfg.output && catacal_params_write(cfg.output, &params, &diag))
 			tool_die("output stage: %s", diag.msg);
 		if (cfg.opencv && catacal_export_opencv(cfg.opencv, &params, &diag))
@@ -786,7 +680,7 @@ int main(int argc, char **argv)
 		if (cfg.kalibr && catacal_export_kalibr(cfg.kalibr, &params, cfg.rostopic, &diag))
 			tool_die("output stage: %s", diag.msg);
 	}
-	if (cfg.overlay && write_overlay(cfg.overlay, &img, r.det, &r.model, pts, n, &diag))
+	if (cfg.overlay && write_overlay(cfg.overlay, &img, r.ch.det, &r.ch.model, pts, n, &diag))
 		tool_die("output stage: overlay %s: %s", cfg.overlay, diag.msg);
 	r.t_output = now_s() - t;
 	r.t_total = now_s() - t0;
@@ -797,9 +691,7 @@ int main(int argc, char **argv)
 	else if (!cfg.quiet)
 		report_text(stdout, &r);
 
-	free(r.errors);
-	free(r.det);
-	free(pts);
+	calib_chain_free(&r.ch); /* also frees pts */
 	catacal_image_free(&img);
 	return EXIT_SUCCESS;
 }

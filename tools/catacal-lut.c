@@ -10,8 +10,7 @@
 
 #include "catacal.h"
 #include "tool.h"
-
-#define DEG (M_PI / 180.0)
+#include "view_opts.h"
 
 static void usage(void)
 {
@@ -49,66 +48,23 @@ static void usage(void)
 	       tool_name());
 }
 
-enum {
-	O_SOURCE = 256, O_RIM, O_DISC, O_WIDTH, O_HEIGHT, O_AZ_START, O_AZ_RANGE, O_ELEV_MIN,
-	O_ELEV_MAX, O_FLIP, O_YAW, O_PITCH, O_ROLL, O_FOV, O_CAM_HEIGHT, O_EXTENT, O_MMPP,
-	O_HEADING, O_LAST
-};
-
-/* which views an option applies to: bit (1 << kind) */
-static int applies(int opt)
-{
-	const int pano = 1 << CATACAL_VIEW_PANO | 1 << CATACAL_VIEW_EQUIRECT;
-
-	switch (opt) {
-	case O_WIDTH:
-	case O_HEIGHT: return pano | 1 << CATACAL_VIEW_PERSPECTIVE;
-	case O_AZ_START:
-	case O_AZ_RANGE:
-	case O_ELEV_MIN:
-	case O_ELEV_MAX:
-	case O_FLIP: return pano;
-	case O_YAW:
-	case O_PITCH:
-	case O_ROLL:
-	case O_FOV: return 1 << CATACAL_VIEW_PERSPECTIVE;
-	case O_CAM_HEIGHT:
-	case O_EXTENT:
-	case O_MMPP:
-	case O_HEADING: return 1 << CATACAL_VIEW_GROUND;
-	}
-	return ~0;
-}
+/* getopt values: the view options of view_opts.h from O_VIEW on */
+enum { O_SOURCE = 256, O_VIEW = 512 };
 
 int main(int argc, char **argv)
 {
-	static const struct option opts[] = {
+	static const struct option fixed[] = {
 		{"view", required_argument, NULL, 'v'},
 		{"output", required_argument, NULL, 'o'},
 		{"source", required_argument, NULL, O_SOURCE},
-		{"rim", required_argument, NULL, O_RIM},
-		{"disc", required_argument, NULL, O_DISC},
-		{"width", required_argument, NULL, O_WIDTH},
-		{"height", required_argument, NULL, O_HEIGHT},
-		{"azimuth-start", required_argument, NULL, O_AZ_START},
-		{"azimuth-range", required_argument, NULL, O_AZ_RANGE},
-		{"elev-min", required_argument, NULL, O_ELEV_MIN},
-		{"elev-max", required_argument, NULL, O_ELEV_MAX},
-		{"flip", no_argument, NULL, O_FLIP},
-		{"yaw", required_argument, NULL, O_YAW},
-		{"pitch", required_argument, NULL, O_PITCH},
-		{"roll", required_argument, NULL, O_ROLL},
-		{"fov", required_argument, NULL, O_FOV},
-		{"camera-height", required_argument, NULL, O_CAM_HEIGHT},
-		{"extent", required_argument, NULL, O_EXTENT},
-		{"mm-per-px", required_argument, NULL, O_MMPP},
-		{"heading", required_argument, NULL, O_HEADING},
 		{"quiet", no_argument, NULL, 'q'},
 		{"help", no_argument, NULL, 'h'},
 		{"version", no_argument, NULL, 'V'},
-		{NULL, 0, NULL, 0},
 	};
-	const char *kind_name = NULL, *output = NULL, *given[O_LAST] = {NULL};
+	enum { NFIXED = sizeof fixed / sizeof fixed[0] };
+	struct option opts[NFIXED + VIEW_OPT_COUNT + 1];
+	const char *kind_name = NULL, *output = NULL, *source = NULL;
+	const char *given[VIEW_OPT_COUNT] = {NULL};
 	struct catacal_params params;
 	struct catacal_lut_source src;
 	struct catacal_view view;
@@ -117,19 +73,27 @@ int main(int argc, char **argv)
 	struct timespec t0, t1;
 	int c, rc, quiet = 0, sw = 0, sh = 0, i;
 	size_t n, outside = 0;
-	double v;
+	char err[128];
 
 	tool_init(argv[0]);
+	memset(opts, 0, sizeof opts);
+	memcpy(opts, fixed, sizeof fixed);
+	for (i = 0; i < VIEW_OPT_COUNT; i++) {
+		opts[NFIXED + i].name = view_opts[i].name;
+		opts[NFIXED + i].has_arg = view_opts[i].flag ? no_argument : required_argument;
+		opts[NFIXED + i].val = O_VIEW + i;
+	}
 	while ((c = getopt_long(argc, argv, "v:o:qhV", opts, NULL)) != -1) {
 		switch (c) {
 		case 'v': kind_name = optarg; break;
 		case 'o': output = optarg; break;
+		case O_SOURCE: source = optarg; break;
 		case 'q': quiet = 1; break;
 		case 'h': usage(); return EXIT_SUCCESS;
 		case 'V': tool_version();
 		default:
-			if (c >= O_SOURCE && c < O_LAST) {
-				given[c] = optarg ? optarg : "";
+			if (c >= O_VIEW && c < O_VIEW + VIEW_OPT_COUNT) {
+				given[c - O_VIEW] = optarg ? optarg : "";
 				break;
 			}
 			fprintf(stderr, "Try '%s --help'.\n", tool_name());
@@ -146,118 +110,25 @@ int main(int argc, char **argv)
 	if (rc)
 		tool_die("%s", diag.msg);
 
-	memset(&view, 0, sizeof view);
-	if (strcmp(kind_name, "pano") == 0) {
-		view.kind = CATACAL_VIEW_PANO;
-		catacal_view_pano_default(&view.u.pano);
-	} else if (strcmp(kind_name, "equirect") == 0) {
-		view.kind = CATACAL_VIEW_EQUIRECT;
-		catacal_view_equirect_default(&view.u.equirect);
-	} else if (strcmp(kind_name, "perspective") == 0) {
-		view.kind = CATACAL_VIEW_PERSPECTIVE;
-		catacal_view_perspective_default(&view.u.perspective);
-	} else if (strcmp(kind_name, "ground") == 0) {
-		view.kind = CATACAL_VIEW_GROUND;
-		catacal_view_ground_default(&view.u.ground);
-	} else {
+	if (view_kind_parse(kind_name, &view))
 		tool_die("--view %s: not a view (pano, equirect, perspective or ground)", kind_name);
-	}
-	for (i = O_SOURCE; i < O_LAST; i++)
-		if (given[i] && !(applies(i) & (1 << view.kind))) {
-			const char *name = "?";
-			int j;
-
-			for (j = 0; opts[j].name; j++)
-				if (opts[j].val == i)
-					name = opts[j].name;
-			tool_die("--%s does not apply to a %s view", name, kind_name);
-		}
-
 	sw = params.width;
 	sh = params.height;
-	if (given[O_SOURCE])
-		tool_parse_size("--source", given[O_SOURCE], CATACAL_LUT_MAX_SRC_DIM, &sw, &sh);
+	if (source)
+		tool_parse_size("--source", source, CATACAL_LUT_MAX_SRC_DIM, &sw, &sh);
 	catacal_lut_source_default(&src, sw, sh);
-	if (given[O_RIM])
-		src.rim_radius_px = tool_parse_double("--rim", given[O_RIM]);
-	if (given[O_DISC])
-		src.disc_radius_px = tool_parse_double("--disc", given[O_DISC]);
+	for (i = 0; i < VIEW_OPT_COUNT; i++)
+		if (given[i] && view_opt_apply(i, view_opts[i].flag ? NULL : given[i], &view, &src,
+		                               err, sizeof err))
+			tool_die("--%s: %s", view_opts[i].name, err);
 	if (catacal_lut_source_check(&src))
 		tool_die("source %dx%d, rim %g px, disc %g px: sides must be 2 .. %d and the rim "
 		         "beyond the disc",
 		         sw, sh, src.rim_radius_px, src.disc_radius_px, CATACAL_LUT_MAX_SRC_DIM);
 
-	switch (view.kind) {
-	case CATACAL_VIEW_PANO:
-	case CATACAL_VIEW_EQUIRECT: {
-		/* the two panorama structs have the same fields */
-		struct catacal_view_pano *p = &view.u.pano;
-		struct catacal_view_equirect *q = &view.u.equirect;
-		int pano = view.kind == CATACAL_VIEW_PANO;
-
-		if (given[O_WIDTH]) {
-			i = tool_parse_int("--width", given[O_WIDTH], 1, CATACAL_LUT_MAX_DIM);
-			*(pano ? &p->width : &q->width) = i;
-		}
-		if (given[O_HEIGHT]) {
-			i = tool_parse_int("--height", given[O_HEIGHT], 0, CATACAL_LUT_MAX_DIM);
-			*(pano ? &p->height : &q->height) = i;
-		}
-		if (given[O_AZ_START]) {
-			v = tool_parse_double("--azimuth-start", given[O_AZ_START]) * DEG;
-			*(pano ? &p->azimuth_start : &q->azimuth_start) = v;
-		}
-		if (given[O_AZ_RANGE]) {
-			v = tool_parse_double("--azimuth-range", given[O_AZ_RANGE]) * DEG;
-			*(pano ? &p->azimuth_range : &q->azimuth_range) = v;
-		}
-		if (given[O_ELEV_MIN]) {
-			v = tool_parse_double("--elev-min", given[O_ELEV_MIN]) * DEG;
-			*(pano ? &p->elev_min : &q->elev_min) = v;
-		}
-		if (given[O_ELEV_MAX]) {
-			v = tool_parse_double("--elev-max", given[O_ELEV_MAX]) * DEG;
-			*(pano ? &p->elev_max : &q->elev_max) = v;
-		}
-		if (given[O_FLIP])
-			*(pano ? &p->flip : &q->flip) = 1;
-		break;
-	}
-	case CATACAL_VIEW_PERSPECTIVE: {
-		struct catacal_view_perspective *p = &view.u.perspective;
-
-		if (given[O_WIDTH])
-			p->width = tool_parse_int("--width", given[O_WIDTH], 1, CATACAL_LUT_MAX_DIM);
-		if (given[O_HEIGHT])
-			p->height = tool_parse_int("--height", given[O_HEIGHT], 1, CATACAL_LUT_MAX_DIM);
-		if (given[O_YAW])
-			p->yaw = tool_parse_double("--yaw", given[O_YAW]) * DEG;
-		if (given[O_PITCH])
-			p->pitch = tool_parse_double("--pitch", given[O_PITCH]) * DEG;
-		if (given[O_ROLL])
-			p->roll = tool_parse_double("--roll", given[O_ROLL]) * DEG;
-		if (given[O_FOV])
-			p->hfov = tool_parse_double("--fov", given[O_FOV]) * DEG;
-		break;
-	}
-	case CATACAL_VIEW_GROUND: {
-		struct catacal_view_ground *g = &view.u.ground;
-
-		if (given[O_CAM_HEIGHT])
-			g->camera_height_mm = tool_parse_double("--camera-height", given[O_CAM_HEIGHT]);
-		if (given[O_EXTENT])
-			g->extent_mm = tool_parse_double("--extent", given[O_EXTENT]);
-		if (given[O_MMPP])
-			g->mm_per_px = tool_parse_double("--mm-per-px", given[O_MMPP]);
-		if (given[O_HEADING])
-			g->heading = tool_parse_double("--heading", given[O_HEADING]) * DEG;
-		break;
-	}
-	}
 	if (catacal_view_check(&view))
-		tool_die("%s view: an option is out of range (see --help; sizes 1 .. %d px, "
-		         "pano elevations within +-89.9 deg, field of view 1 .. 170 deg)",
-		         kind_name, CATACAL_LUT_MAX_DIM);
+		tool_die("%s view: an option is out of range (see --help; %s)", kind_name,
+		         view_opts_ranges());
 
 	clock_gettime(CLOCK_MONOTONIC, &t0);
 	rc = catacal_lut_make(&params.model, &src, &view, &lut);

@@ -1,0 +1,85 @@
+/*
+ * The calibration chain as catacal-calib runs it, with its defaults, for catacal-calib and
+ * the onboard daemon (firmware/): detection, the solver chain of catacal/calib.h started
+ * from the detector's centre, the residuals, cross-validation and the jackknife, and the
+ * *.params record of the result. Nothing here exits or prints.
+ */
+#ifndef CATACAL_CALIB_CHAIN_H
+#define CATACAL_CALIB_CHAIN_H
+
+#include "catacal.h"
+#include "catacal/calib.h"
+#include "catacal/validate.h"
+
+/** How to calibrate: catacal-calib's options. */
+struct calib_chain_options {
+	double aspect;	    /* pixel aspect ratio alpha_v / alpha_u (--aspect); default 1 */
+	int has_centre;	    /* 1: use centre[] (--centre) instead of the detector's */
+	double centre[2];   /* (u0, v0), px */
+	int psi_method;	    /* enum catacal_calib_psi (--psi); default linear */
+	int refine;	    /* 0 with --paper-only; default 1 */
+	double huber;	    /* Huber threshold, px (--huber); default 0: off */
+	int xval_points;    /* cross-validation fits this many points (--crossval N,M); 15 */
+	int xval_reps;	    /* ... this many times; 0: off; default 100 */
+	int jackknife;	    /* 0 with --no-jackknife; default 1 */
+	unsigned long seed; /* seeds the cross-validation (--seed); default 1 */
+};
+
+/** Fill @p o with catacal-calib's defaults. */
+void calib_chain_options_default(struct calib_chain_options *o);
+
+/** What the chain found. calib_chain_init() first, calib_chain_free() at the end. */
+struct calib_chain {
+	struct catacal_detect_result *det; /* the detection (about 14 kB, allocated) */
+	int detected;			   /* 1 if the points come from the detector */
+	struct catacal_point *pts;	   /* the correspondences (allocated) */
+	int n;
+	struct catacal_calib_options co; /* the solver options used */
+	struct catacal_model start;	 /* the model the chain started from */
+	struct catacal_model model;	 /* the calibration */
+	struct catacal_calib_report cr;	 /* the solver's report */
+	struct catacal_residuals res;	 /* reprojection errors */
+	double *errors;			 /* per point, px (allocated) */
+	int has_xval;			 /* xv is valid */
+	struct catacal_crossval xv;
+	char xval_note[CATACAL_DIAG_MAX + 40]; /* why cross-validation was skipped, or "" */
+	int has_jk;			       /* jk is valid */
+	struct catacal_jackknife jk;
+	char jk_note[CATACAL_DIAG_MAX + 40]; /* why the jackknife was skipped, or "" */
+};
+
+/** Allocate the detection result. @return CATACAL_OK or CATACAL_E_NOMEM. */
+int calib_chain_init(struct calib_chain *c);
+
+/** Free everything the chain allocated (a zeroed or initialised chain is fine). */
+void calib_chain_free(struct calib_chain *c);
+
+/**
+ * Stage 2, detection: the correspondences of @p img (GREY8) for pattern @p pat into
+ * c->pts, c->n; c->det says what was found, also on failure.
+ * @return CATACAL_OK or the detector's code, with @p diag saying what failed and what to
+ *         look at.
+ */
+int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
+		       const struct catacal_pattern *pat, struct catacal_diag *diag);
+
+/**
+ * Stage 3, the solver chain on c->pts: started from the given centre, else from the
+ * detector's (when the points were detected), else from the lines through the points;
+ * then the residuals.
+ * @return CATACAL_OK or the chain's code, with @p diag naming the stage and what to try.
+ */
+int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o,
+		      struct catacal_diag *diag);
+
+/**
+ * Stage 4, validation: cross-validation and the jackknife as @p o asks. They only
+ * report: a skipped one leaves its note (xval_note, jk_note) and is no failure.
+ */
+void calib_chain_validate(struct calib_chain *c, const struct calib_chain_options *o);
+
+/** The *.params record of the calibration, for a @p width x @p height image. */
+void calib_chain_params(const struct calib_chain *c, int width, int height,
+			struct catacal_params *p);
+
+#endif /* CATACAL_CALIB_CHAIN_H */
