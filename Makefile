@@ -34,8 +34,9 @@ HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
 LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert -lm
-# the firmware layer (firmware/*.c: GPIO through libgpiod) is a separate static library
-FW_LIBS    := -lgpiod
+# the firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a separate static
+# library; it uses the tools' helpers (calib_chain.c, view_opts.c), so it links before them
+FW_LIBS    := -lgpiod -pthread
 CHECK_CFLAGS := $(shell $(PKG_CONFIG) --cflags check 2>/dev/null)
 CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
 
@@ -94,7 +95,7 @@ $(BUILD)/obj/src/host/%.o: src/host/%.c
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
 	@mkdir -p $(@D)
-	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host -Itools $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/obj/tools/%.o: tools/%.c
 	@mkdir -p $(@D)
@@ -145,7 +146,7 @@ $(FWLIB): $(FW_OBJ)
 
 $(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(TOOLLIB) $(FWLIB) $(STATIC)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(TOOLLIB) $(FWLIB) $(STATIC) $(LIB_LIBS) $(FW_LIBS)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(FWLIB) $(TOOLLIB) $(STATIC) $(LIB_LIBS) $(FW_LIBS)
 
 # ---- tests ------------------------------------------------------------------------------
 
@@ -159,7 +160,7 @@ $(BUILD)/obj/tests/runner.o: $(BUILD)/gen/suites.inc
 
 $(CHECKBIN): $(TEST_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC) $(LIB_LIBS) \
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(FWLIB) $(TOOLLIB) $(STATIC) $(LIB_LIBS) \
 	  $(FW_LIBS) $(CHECK_LIBS)
 
 check: all $(CHECKBIN)

@@ -7,7 +7,6 @@
 
 #include <stdarg.h>
 #include <stddef.h>
-#include <stdint.h>
 #include <stdio.h>
 
 #include "catacal/common.h"
@@ -50,16 +49,6 @@ int catacal_kv_double(const struct catacal_kv *kv, double *out, struct catacal_d
 /** Parse the current value as an int in [lo, hi]; CATACAL_E_PARSE / _E_RANGE otherwise. */
 int catacal_kv_int(const struct catacal_kv *kv, int lo, int hi, int *out,
                    struct catacal_diag *diag);
-
-/** CRC-32 (IEEE 802.3, reflected, as zlib's crc32()) of a byte stream. */
-struct catacal_crc32 {
-	uint32_t table[256];
-	uint32_t value;
-};
-
-void catacal_crc32_init(struct catacal_crc32 *c);
-void catacal_crc32_add(struct catacal_crc32 *c, const void *data, size_t len);
-uint32_t catacal_crc32_final(const struct catacal_crc32 *c);
 
 /* Text formats embedded in other files (the truth file holds a params and a pattern). */
 struct catacal_params;

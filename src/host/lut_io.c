@@ -69,6 +69,41 @@ void catacal_lut_free(struct catacal_lut *lut)
 	lut->entries = NULL;
 }
 
+/* ---- CRC-32 (IEEE 802.3, reflected, as zlib) ------------------------------------------ */
+
+struct crc {
+	uint32_t table[256];
+	uint32_t value;
+};
+
+static void crc_init(struct crc *c)
+{
+	uint32_t i, j, r;
+
+	for (i = 0; i < 256; i++) {
+		r = i;
+		for (j = 0; j < 8; j++)
+			r = r & 1 ? 0xEDB88320u ^ (r >> 1) : r >> 1;
+		c->table[i] = r;
+	}
+	c->value = 0xFFFFFFFFu;
+}
+
+static void crc_add(struct crc *c, const void *data, size_t len)
+{
+	const uint8_t *p = data;
+	uint32_t v = c->value;
+
+	while (len--)
+		v = c->table[(v ^ *p++) & 0xFFu] ^ (v >> 8);
+	c->value = v;
+}
+
+static uint32_t crc_final(const struct crc *c)
+{
+	return c->value ^ 0xFFFFFFFFu;
+}
+
 /* ---- little-endian fields ------------------------------------------------------------ */
 
 static void put32(uint8_t *p, uint32_t v)
@@ -197,7 +232,7 @@ int catacal_lut_write(const char *path, const struct catacal_lut *lut,
                       struct catacal_diag *diag)
 {
 	double p[NPARAMS];
-	struct catacal_crc32 crc;
+	struct crc crc;
 	uint8_t *buf, *q;
 	size_t n, len, i, bad;
 	int rc;
@@ -232,9 +267,9 @@ int catacal_lut_write(const char *path, const struct catacal_lut *lut,
 	q = buf + HEADER_BYTES;
 	for (i = 0; i < n; i++, q += 4)
 		put32(q, lut->entries[i]);
-	catacal_crc32_init(&crc);
-	catacal_crc32_add(&crc, buf, len - 4);
-	put32(q, catacal_crc32_final(&crc));
+	crc_init(&crc);
+	crc_add(&crc, buf, len - 4);
+	put32(q, crc_final(&crc));
 	rc = catacal_file_write_atomic(path, buf, len, diag);
 	free(buf);
 	return rc;
@@ -256,7 +291,7 @@ int catacal_lut_read(const char *path, const struct catacal_model *expect,
 	uint8_t hdr[HEADER_BYTES], tail[4], chunk[65536];
 	char why[CATACAL_DIAG_MAX - 64];
 	double p[NPARAMS];
-	struct catacal_crc32 crc;
+	struct crc crc;
 	struct stat st;
 	uint32_t version, hsize, sw, sh, w, h, fb, kind, stored;
 	unsigned long long want;
@@ -336,15 +371,15 @@ int catacal_lut_read(const char *path, const struct catacal_model *expect,
 	lut->entries = malloc(n * sizeof *lut->entries);
 	if (!lut->entries)
 		return read_fail(f, lut, diag, CATACAL_E_NOMEM, path, "out of memory");
-	catacal_crc32_init(&crc);
-	catacal_crc32_add(&crc, hdr, sizeof hdr);
+	crc_init(&crc);
+	crc_add(&crc, hdr, sizeof hdr);
 	for (done = 0; done < n;) {
 		size_t want_n = n - done < sizeof chunk / 4 ? n - done : sizeof chunk / 4, j;
 
 		if (fread(chunk, 4, want_n, f) != want_n)
 			return read_fail(f, lut, diag, CATACAL_E_TRUNCATED, path,
 			                 "the file shrank while it was read");
-		catacal_crc32_add(&crc, chunk, 4 * want_n);
+		crc_add(&crc, chunk, 4 * want_n);
 		for (j = 0; j < want_n; j++)
 			lut->entries[done + j] = get32(chunk + 4 * j);
 		done += want_n;
@@ -355,9 +390,9 @@ int catacal_lut_read(const char *path, const struct catacal_model *expect,
 	fclose(f);
 	f = NULL;
 	stored = get32(tail);
-	if (stored != catacal_crc32_final(&crc)) {
+	if (stored != crc_final(&crc)) {
 		snprintf(why, sizeof why, "CRC mismatch (stored 0x%08x, computed 0x%08x): corrupted",
-		         (unsigned)stored, (unsigned)catacal_crc32_final(&crc));
+		         (unsigned)stored, (unsigned)crc_final(&crc));
 		return read_fail(f, lut, diag, CATACAL_E_CORRUPT, path, why);
 	}
 

@@ -1,0 +1,223 @@
+/*
+ * catacal-robotd: the onboard daemon. A click of the robot's button captures the pattern,
+ * calibrates and installs the calibration with its unwarp tables; a long press goes back
+ * to the previous set; an LED says what it does. The logic is in firmware/robotd*.c.
+ */
+#include <getopt.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "../firmware/robotd.h"
+#include "tool.h"
+
+static struct robotd_flags flags;
+
+static void on_signal(int sig)
+{
+	if (sig == SIGUSR1)
+		flags.calibrate = 1;
+	else if (sig == SIGUSR2)
+		flags.revert = 1;
+	else
+		flags.stop = 1;
+}
+
+static void usage(void)
+{
+	printf("Usage: %s [-c CONFIG] [--once | --revert | --status] [--no-gpio] [--dry-run]\n"
+	       "The robot's calibration daemon: a click of the button captures the pattern,\n"
+	       "calibrates and installs the calibration and its unwarp tables; a long press\n"
+	       "goes back to the previous calibration; the LED shows what it does.\n\n"
+	       "  -c, --config FILE  configuration (default %s)\n"
+	       "      --once         calibrate once now, without the button, and exit\n"
+	       "                     (exit status 0: installed, 1: failed)\n"
+	       "      --revert       go back to the previous calibration now, and exit\n"
+	       "      --status       print what is installed (verified) and exit\n"
+	       "      --check-config parse the configuration, print a summary and exit\n"
+	       "      --no-gpio      no button and LED: SIGUSR1 calibrates, SIGUSR2 reverts\n"
+	       "      --dry-run      do everything but write the install directory\n"
+	       "  -h, --help         this help\n"
+	       "  -V, --version      version\n\n"
+	       "Signals: SIGTERM, SIGINT finish or abort the current step, turn the LED off and\n"
+	       "exit 0; SIGUSR1 calibrates and SIGUSR2 reverts, as the button does.\n"
+	       "Log: stderr, one timestamped line per event (with journald priorities under\n"
+	       "systemd). See firmware/README.md.\n",
+	       tool_name(), ROBOTD_DEFAULT_CONFIG);
+}
+
+static void print_summary(const struct robotd_config *c)
+{
+	int i;
+
+	printf("config %s\n", c->path);
+	printf("camera: %s%s", c->file_source ? "file:" : "", c->device);
+	if (c->grab.width)
+		printf(", %dx%d", c->grab.width, c->grab.height);
+	printf(", format %s, skip %d, average %d, %d control%s\n",
+	       catacal_grab_format_name(c->grab.format), c->grab.skip, c->average, c->ncontrols,
+	       c->ncontrols == 1 ? "" : "s");
+	printf("pattern: %s (%d vertical lines, %d circles, %g mm)\n", c->pattern_path,
+	       c->pattern.vertical_lines, c->pattern.horizontal_lines, c->pattern.diameter_mm);
+	printf("acceptance: min_points %d, max_rms_px %g, max_error_px %g, max_crossval_px %g\n",
+	       c->min_points, c->max_rms_px, c->max_error_px, c->max_crossval_px);
+	if (robotd_config_has_gpio(c))
+		printf("gpio: button %s:%d, LED %s:%d, long press %d ms\n", c->button_chip,
+		       c->gpio.button_line, c->led_chip, c->gpio.led_line, c->gpio.button.long_press_ms);
+	else
+		printf("gpio: none configured\n");
+	printf("install: %s\n", c->install_dir);
+	for (i = 0; i < c->nviews; i++) {
+		int w, h;
+
+		catacal_view_size(&c->views[i].view, &w, &h);
+		printf("view %s: %s %dx%d -> %s.lut\n", c->views[i].label,
+		       catacal_view_kind_name(c->views[i].view.kind), w, h, c->views[i].label);
+	}
+}
+
+static int print_status(const struct robotd_config *c)
+{
+	struct install_gen g, p;
+	struct catacal_diag diag;
+	int rc, i;
+
+	rc = install_current(c->install_dir, &g, &diag);
+	if (rc) {
+		printf("%s\n", diag.msg);
+		return rc == CATACAL_E_NOENT ? EXIT_SUCCESS : EXIT_FAILURE;
+	}
+	printf("current: %s/%s, installed %s, verified\n", c->install_dir, g.name, g.created);
+	for (i = 0; i < g.nfiles; i++)
+		printf("  %-24s %10llu bytes  hash %016llx\n", g.files[i].name, g.files[i].size,
+		       (unsigned long long)g.files[i].hash);
+	if (!g.previous[0]) {
+		printf("previous: none\n");
+		return EXIT_SUCCESS;
+	}
+	rc = install_read_gen(c->install_dir, g.previous, 1, &p, &diag);
+	if (rc)
+		printf("previous: %s: %s\n", g.previous, diag.msg);
+	else
+		printf("previous: %s, installed %s, verified\n", p.name, p.created);
+	return EXIT_SUCCESS;
+}
+
+int main(int argc, char **argv)
+{
+	enum { O_ONCE = 256, O_REVERT, O_STATUS, O_CHECK, O_NOGPIO, O_DRY };
+	static const struct option opts[] = {
+		{"config", required_argument, NULL, 'c'},
+		{"once", no_argument, NULL, O_ONCE},
+		{"revert", no_argument, NULL, O_REVERT},
+		{"status", no_argument, NULL, O_STATUS},
+		{"check-config", no_argument, NULL, O_CHECK},
+		{"no-gpio", no_argument, NULL, O_NOGPIO},
+		{"dry-run", no_argument, NULL, O_DRY},
+		{"help", no_argument, NULL, 'h'},
+		{"version", no_argument, NULL, 'V'},
+		{NULL, 0, NULL, 0},
+	};
+	static struct robotd_config cfg; /* a few kB: off the stack */
+	const char *config = ROBOTD_DEFAULT_CONFIG;
+	struct robotd_log log = {stderr, 0};
+	struct robotd_job_options jo;
+	struct robotd_loop loop;
+	struct robotd_worker *worker;
+	struct catacal_diag diag;
+	struct sigaction sa;
+	int ch, once = 0, status = 0, check = 0, no_gpio = 0, dry = 0, rc, installed;
+
+	tool_init(argv[0]);
+	while ((ch = getopt_long(argc, argv, "c:hV", opts, NULL)) != -1) {
+		switch (ch) {
+		case 'c': config = optarg; break;
+		case O_ONCE: once = ROBOTD_JOB_CALIBRATE; break;
+		case O_REVERT: once = ROBOTD_JOB_REVERT; break;
+		case O_STATUS: status = 1; break;
+		case O_CHECK: check = 1; break;
+		case O_NOGPIO: no_gpio = 1; break;
+		case O_DRY: dry = 1; break;
+		case 'h': usage(); return EXIT_SUCCESS;
+		case 'V': tool_version();
+		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return EXIT_FAILURE;
+		}
+	}
+	if (optind < argc)
+		tool_die("unexpected argument '%s' (try --help)", argv[optind]);
+	if ((once != 0) + status + check > 1)
+		tool_die("--once, --revert, --status and --check-config do not go together");
+	log.journal = getenv("JOURNAL_STREAM") != NULL;
+
+	if (robotd_config_read(config, &cfg, &diag))
+		tool_die("%s", diag.msg);
+	if (check) {
+		print_summary(&cfg);
+		return EXIT_SUCCESS;
+	}
+	if (status)
+		return print_status(&cfg);
+	if (!once && !no_gpio && !robotd_config_has_gpio(&cfg))
+		tool_die("%s: no button_line or led_line: wire them and name them, or run with "
+		         "--no-gpio (then SIGUSR1 calibrates)",
+		         config);
+
+	memset(&sa, 0, sizeof sa);
+	sa.sa_handler = on_signal; /* no SA_RESTART: a signal ends the loop's nap */
+	sigemptyset(&sa.sa_mask);
+	sigaction(SIGTERM, &sa, NULL);
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGUSR1, &sa, NULL);
+	sigaction(SIGUSR2, &sa, NULL);
+
+	memset(&jo, 0, sizeof jo);
+	jo.log = &log;
+	jo.dry_run = dry;
+	jo.flags = &flags;
+	robotd_log(&log, ROBOTD_NOTICE, "%s %s: config %s, camera %s%s, install %s, %d view%s%s",
+	           tool_name(), CATACAL_VERSION_STRING, config, cfg.file_source ? "file:" : "",
+	           cfg.device, cfg.install_dir, cfg.nviews, cfg.nviews == 1 ? "" : "s",
+	           dry ? " (dry run)" : "");
+	installed = robotd_startup(&cfg, &jo);
+	if (installed < 0)
+		return EXIT_FAILURE;
+
+	memset(&loop, 0, sizeof loop);
+	loop.cfg = &cfg;
+	loop.log = &log;
+	loop.clock = robotd_clock_real();
+	loop.flags = &flags;
+	loop.installed = installed;
+	loop.once = once;
+	loop.tick_ms = 100;
+	if (!no_gpio && robotd_config_has_gpio(&cfg)) {
+		struct catacal_gpio_options go;
+
+		robotd_config_gpio(&cfg, &go);
+		if (catacal_gpio_open(&go, &loop.gpio, &diag)) {
+			robotd_log(&log, ROBOTD_ERR, "%s (or run with --no-gpio)", diag.msg);
+			return EXIT_FAILURE;
+		}
+		robotd_log(&log, ROBOTD_INFO, "gpio: button %s:%d (%s), LED %s:%d", cfg.button_chip,
+		           cfg.gpio.button_line,
+		           catacal_gpio_has_events(loop.gpio) ? "edge events" : "sampled",
+		           cfg.led_chip, cfg.gpio.led_line);
+	} else if (!once) {
+		robotd_log(&log, ROBOTD_INFO, "no GPIO: SIGUSR1 calibrates, SIGUSR2 reverts (kill "
+		           "-USR1 %ld)", (long)getpid());
+	}
+	worker = robotd_worker_new(&cfg, &jo);
+	if (!worker) {
+		catacal_gpio_close(loop.gpio);
+		tool_die("out of memory");
+	}
+	loop.jobs = robotd_worker_jobs(worker);
+	rc = robotd_loop_run(&loop);
+	robotd_worker_free(worker);
+	catacal_gpio_close(loop.gpio); /* the LED off, the lines released */
+	if (!once)
+		robotd_log(&log, ROBOTD_NOTICE, "%s", rc < 0 ? "stopped: GPIO failure" : "stopped");
+	return rc == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+}
