@@ -17,11 +17,11 @@
 #include "host.h"
 #include "install.h"
 
-#define CURRENT "current"
-#define CURRENT_TMP ".current.tmp"
-#define MANIFEST "manifest"
-#define LOCKFILE ".lock"
-#define GEN_PREFIX "gen-"
+#define CURRENT	     "current"
+#define CURRENT_TMP  ".current.tmp"
+#define MANIFEST     "manifest"
+#define LOCKFILE     ".lock"
+#define GEN_PREFIX   "gen-"
 #define MANIFEST_MAX (64 * 1024)
 
 /* ---- names and paths ------------------------------------------------------------------ */
@@ -31,7 +31,8 @@ static int join(char *out, size_t size, const char *a, const char *b, struct cat
 	int n = b ? snprintf(out, size, "%s/%s", a, b) : snprintf(out, size, "%s", a);
 
 	if (n < 0 || (size_t)n >= size)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s/%s: path too long", a, b ? b : "");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s/%s: path too long", a,
+					b ? b : "");
 	return CATACAL_OK;
 }
 
@@ -155,9 +156,9 @@ int install_lock(const char *dir, int wait_ms, int *fd, struct catacal_diag *dia
 	close(*fd);
 	*fd = -1;
 	return catacal_diag_set(diag, CATACAL_E_IO,
-	                        "%s is locked by process %ld: another catacal-robotd is installing "
-	                        "(wait for it, or stop it)",
-	                        path, (long)fl.l_pid);
+				"%s is locked by process %ld: another catacal-robotd is installing "
+				"(wait for it, or stop it)",
+				path, (long)fl.l_pid);
 }
 
 void install_unlock(int fd)
@@ -174,7 +175,7 @@ void install_unlock(int fd)
  * constant for every file.
  */
 static int file_hash(const char *path, unsigned long long *size, uint64_t *hash,
-                     struct catacal_diag *diag)
+		     struct catacal_diag *diag)
 {
 	static const size_t chunk = 64 * 1024;
 	unsigned char *buf;
@@ -184,7 +185,7 @@ static int file_hash(const char *path, unsigned long long *size, uint64_t *hash,
 	fd = open(path, O_RDONLY);
 	if (fd < 0)
 		return catacal_diag_set(diag, errno == ENOENT ? CATACAL_E_NOENT : CATACAL_E_IO,
-		                        "cannot open %s: %s", path, strerror(errno));
+					"cannot open %s: %s", path, strerror(errno));
 	buf = malloc(chunk);
 	if (!buf) {
 		close(fd);
@@ -213,7 +214,7 @@ static int file_hash(const char *path, unsigned long long *size, uint64_t *hash,
 }
 
 static int parse_manifest(char *text, const char *path, const char *name, struct install_gen *g,
-                          struct catacal_diag *diag)
+			  struct catacal_diag *diag)
 {
 	struct catacal_kv kv;
 	int rc, seen_gen = 0, seen_created = 0, first = 1, v;
@@ -225,30 +226,33 @@ static int parse_manifest(char *text, const char *path, const char *name, struct
 	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
 		if (first || strcmp(kv.key, "catacal_install") == 0) {
 			if (strcmp(kv.key, "catacal_install") != 0 || !first)
-				return catacal_diag_set(diag, CATACAL_E_VERSION,
-				                        "%s:%d: the first key must be 'catacal_install = %d'",
-				                        path, kv.lineno, INSTALL_MANIFEST_VERSION);
+				return catacal_diag_set(
+				    diag, CATACAL_E_VERSION,
+				    "%s:%d: the first key must be 'catacal_install = %d'", path,
+				    kv.lineno, INSTALL_MANIFEST_VERSION);
 			first = 0;
 			if ((rc = catacal_kv_int(&kv, 1, 1000, &v, diag)))
 				return rc;
 			if (v > INSTALL_MANIFEST_VERSION)
-				return catacal_diag_set(diag, CATACAL_E_VERSION,
-				                        "%s:%d: manifest version %d is newer than this "
-				                        "program's %d",
-				                        path, kv.lineno, v, INSTALL_MANIFEST_VERSION);
+				return catacal_diag_set(
+				    diag, CATACAL_E_VERSION,
+				    "%s:%d: manifest version %d is newer than this "
+				    "program's %d",
+				    path, kv.lineno, v, INSTALL_MANIFEST_VERSION);
 		} else if (strcmp(kv.key, "generation") == 0) {
 			if ((rc = catacal_kv_int(&kv, 0, 999999999, &v, diag)))
 				return rc;
 			if (v != g->number)
 				return catacal_diag_set(diag, CATACAL_E_RANGE,
-				                        "%s:%d: generation %d in directory %s", path,
-				                        kv.lineno, v, name);
+							"%s:%d: generation %d in directory %s",
+							path, kv.lineno, v, name);
 			seen_gen = 1;
 		} else if (strcmp(kv.key, "previous") == 0) {
 			if (gen_number(kv.value) < 0 || strcmp(kv.value, name) == 0)
-				return catacal_diag_set(diag, CATACAL_E_RANGE,
-				                        "%s:%d: previous = '%.40s': not another generation",
-				                        path, kv.lineno, kv.value);
+				return catacal_diag_set(
+				    diag, CATACAL_E_RANGE,
+				    "%s:%d: previous = '%.40s': not another generation", path,
+				    kv.lineno, kv.value);
 			snprintf(g->previous, sizeof g->previous, "%s", kv.value);
 		} else if (strcmp(kv.key, "created") == 0) {
 			snprintf(g->created, sizeof g->created, "%s", kv.value);
@@ -260,25 +264,28 @@ static int parse_manifest(char *text, const char *path, const char *name, struct
 			int used = 0;
 
 			if (g->nfiles == INSTALL_MAX_FILES)
-				return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: more than %d files",
-				                        path, kv.lineno, INSTALL_MAX_FILES);
+				return catacal_diag_set(diag, CATACAL_E_RANGE,
+							"%s:%d: more than %d files", path,
+							kv.lineno, INSTALL_MAX_FILES);
 			if (sscanf(kv.value, "%64s %llu %llx%n", fname, &size, &hash, &used) != 3 ||
 			    kv.value[used] != '\0' || !valid_file_name(fname))
-				return catacal_diag_set(diag, CATACAL_E_PARSE,
-				                        "%s:%d: file = '%.60s': expected NAME SIZE HASH",
-				                        path, kv.lineno, kv.value);
-			memcpy(f->name, fname, strlen(fname) + 1); /* valid: shorter than the field */
+				return catacal_diag_set(
+				    diag, CATACAL_E_PARSE,
+				    "%s:%d: file = '%.60s': expected NAME SIZE HASH", path,
+				    kv.lineno, kv.value);
+			memcpy(f->name, fname,
+			       strlen(fname) + 1); /* valid: shorter than the field */
 			f->size = size;
 			f->hash = (uint64_t)hash;
 			for (v = 0; v < g->nfiles; v++)
 				if (strcmp(g->files[v].name, f->name) == 0)
 					return catacal_diag_set(diag, CATACAL_E_KEY,
-					                        "%s:%d: file %s listed twice", path, kv.lineno,
-					                        f->name);
+								"%s:%d: file %s listed twice", path,
+								kv.lineno, f->name);
 			g->nfiles++;
 		} else {
-			return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
-			                        kv.lineno, kv.key);
+			return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'",
+						path, kv.lineno, kv.key);
 		}
 	}
 	if (rc < 0)
@@ -287,12 +294,12 @@ static int parse_manifest(char *text, const char *path, const char *name, struct
 		return catacal_diag_set(diag, CATACAL_E_VERSION, "%s: empty manifest", path);
 	if (!seen_gen || !seen_created)
 		return catacal_diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", path,
-		                        seen_gen ? "created" : "generation");
+					seen_gen ? "created" : "generation");
 	return CATACAL_OK;
 }
 
 int install_read_gen(const char *dir, const char *name, int verify, struct install_gen *g,
-                     struct catacal_diag *diag)
+		     struct catacal_diag *diag)
 {
 	char gdir[PATH_MAX], path[PATH_MAX];
 	char *text;
@@ -303,8 +310,9 @@ int install_read_gen(const char *dir, const char *name, int verify, struct insta
 	memset(g, 0, sizeof *g);
 	if (gen_number(name) < 0)
 		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s/%s: not a generation name", dir,
-		                        name);
-	if (join(gdir, sizeof gdir, dir, name, diag) || join(path, sizeof path, gdir, MANIFEST, diag))
+					name);
+	if (join(gdir, sizeof gdir, dir, name, diag) ||
+	    join(path, sizeof path, gdir, MANIFEST, diag))
 		return CATACAL_E_INVAL;
 	rc = catacal_file_read_all(path, MANIFEST_MAX, &text, &len, diag);
 	if (rc)
@@ -321,20 +329,20 @@ int install_read_gen(const char *dir, const char *name, int verify, struct insta
 			return CATACAL_E_INVAL;
 		rc = file_hash(path, &size, &hash, diag);
 		if (rc == CATACAL_E_NOENT)
-			return catacal_diag_set(diag, CATACAL_E_CORRUPT, "%s: missing (listed in %s)",
-			                        path, MANIFEST);
+			return catacal_diag_set(diag, CATACAL_E_CORRUPT,
+						"%s: missing (listed in %s)", path, MANIFEST);
 		if (rc)
 			return rc;
 		if (size != g->files[i].size)
 			return catacal_diag_set(diag, CATACAL_E_CORRUPT,
-			                        "%s: %llu bytes, the manifest says %llu", path, size,
-			                        g->files[i].size);
+						"%s: %llu bytes, the manifest says %llu", path,
+						size, g->files[i].size);
 		if (hash != g->files[i].hash)
-			return catacal_diag_set(diag, CATACAL_E_CORRUPT,
-			                        "%s: hash %016llx, the manifest says %016llx: the file is "
-			                        "damaged",
-			                        path, (unsigned long long)hash,
-			                        (unsigned long long)g->files[i].hash);
+			return catacal_diag_set(
+			    diag, CATACAL_E_CORRUPT,
+			    "%s: hash %016llx, the manifest says %016llx: the file is "
+			    "damaged",
+			    path, (unsigned long long)hash, (unsigned long long)g->files[i].hash);
 	}
 	return CATACAL_OK;
 }
@@ -356,7 +364,7 @@ static int read_current_name(const char *dir, char *name, size_t size, struct ca
 	name[n] = '\0';
 	if (gen_number(name) < 0)
 		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s -> '%.60s': not a generation",
-		                        path, name);
+					path, name);
 	return 1;
 }
 
@@ -372,7 +380,7 @@ int install_current(const char *dir, struct install_gen *g, struct catacal_diag 
 		return rc;
 	if (rc == 0)
 		return catacal_diag_set(diag, CATACAL_E_NOENT, "%s: no calibration installed yet",
-		                        dir);
+					dir);
 	return install_read_gen(dir, name, 1, g, diag);
 }
 
@@ -384,21 +392,22 @@ static int write_manifest(const char *dir, const struct install_gen *g, struct c
 	FILE *f;
 	int i, rc;
 
-	if (join(gdir, sizeof gdir, dir, g->name, diag) || join(path, sizeof path, gdir, MANIFEST, diag))
+	if (join(gdir, sizeof gdir, dir, g->name, diag) ||
+	    join(path, sizeof path, gdir, MANIFEST, diag))
 		return CATACAL_E_INVAL;
 	f = open_memstream(&text, &len);
 	if (!f)
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	fprintf(f, "catacal_install = %d\n", INSTALL_MANIFEST_VERSION);
 	fprintf(f, "# written by catacal-robotd last, after every file below; a file that does "
-	           "not match is damaged\n");
+		   "not match is damaged\n");
 	fprintf(f, "generation = %ld\n", g->number);
 	if (g->previous[0])
 		fprintf(f, "previous = %s\n", g->previous);
 	fprintf(f, "created = %s\n", g->created);
 	for (i = 0; i < g->nfiles; i++)
 		fprintf(f, "file = %s %llu %016llx\n", g->files[i].name, g->files[i].size,
-		        (unsigned long long)g->files[i].hash);
+			(unsigned long long)g->files[i].hash);
 	if (fclose(f) != 0 || !text) {
 		free(text);
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
@@ -428,7 +437,8 @@ static int swap_link(const char *dir, struct catacal_diag *diag)
 {
 	char tmp[PATH_MAX], cur[PATH_MAX];
 
-	if (join(tmp, sizeof tmp, dir, CURRENT_TMP, diag) || join(cur, sizeof cur, dir, CURRENT, diag))
+	if (join(tmp, sizeof tmp, dir, CURRENT_TMP, diag) ||
+	    join(cur, sizeof cur, dir, CURRENT, diag))
 		return CATACAL_E_INVAL;
 	if (rename(tmp, cur) != 0)
 		return errno_diag(diag, "cannot rename the symlink over", cur);
@@ -541,7 +551,8 @@ static int next_number(const char *dir, long *next, struct catacal_diag *diag)
 	}
 	closedir(d);
 	if (max >= 999999999L)
-		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s: generation numbers exhausted", dir);
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s: generation numbers exhausted",
+					dir);
 	*next = max + 1;
 	return CATACAL_OK;
 }
@@ -551,16 +562,16 @@ int install_commit_steps(int n)
 	return n + 5;
 }
 
-#define STEP()                                                                                 \
-	do {                                                                                   \
-		if (steps >= 0 && ++done >= steps) {                                           \
-			rc = INSTALL_STOPPED;                                                  \
-			goto stopped;                                                          \
-		}                                                                              \
+#define STEP()                                                                                     \
+	do {                                                                                       \
+		if (steps >= 0 && ++done >= steps) {                                               \
+			rc = INSTALL_STOPPED;                                                      \
+			goto stopped;                                                              \
+		}                                                                                  \
 	} while (0)
 
 int install_commit(const char *dir, const struct install_item *items, int n, int steps,
-                   struct install_gen *out, struct catacal_diag *diag)
+		   struct install_gen *out, struct catacal_diag *diag)
 {
 	char cur[INSTALL_NAME_MAX] = "", gdir[PATH_MAX], path[PATH_MAX];
 	struct install_gen g;
@@ -570,16 +581,20 @@ int install_commit(const char *dir, const struct install_item *items, int n, int
 
 	catacal_diag_clear(diag);
 	if (!dir || (n > 0 && !items) || n < 0 || n > INSTALL_MAX_FILES)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "install: bad arguments (%d files, at "
-		                        "most %d)", n, INSTALL_MAX_FILES);
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+					"install: bad arguments (%d files, at "
+					"most %d)",
+					n, INSTALL_MAX_FILES);
 	for (i = 0; i < n; i++) {
 		if (!items[i].name || !valid_file_name(items[i].name) || !items[i].write)
-			return catacal_diag_set(diag, CATACAL_E_INVAL, "install: bad file name '%s'",
-			                        items[i].name ? items[i].name : "(null)");
+			return catacal_diag_set(diag, CATACAL_E_INVAL,
+						"install: bad file name '%s'",
+						items[i].name ? items[i].name : "(null)");
 		for (j = 0; j < i; j++)
 			if (strcmp(items[i].name, items[j].name) == 0)
 				return catacal_diag_set(diag, CATACAL_E_INVAL,
-				                        "install: file name '%s' given twice", items[i].name);
+							"install: file name '%s' given twice",
+							items[i].name);
 	}
 	memset(&g, 0, sizeof g);
 	rc = read_current_name(dir, cur, sizeof cur, diag);
@@ -681,19 +696,22 @@ int install_revert(const char *dir, int steps, struct install_gen *out, struct c
 	catacal_diag_clear(diag);
 	rc = install_current(dir, &cur, diag);
 	if (rc == CATACAL_E_NOENT)
-		return catacal_diag_set(diag, CATACAL_E_NOENT, "%s: nothing installed, nothing to "
-		                        "revert", dir);
+		return catacal_diag_set(diag, CATACAL_E_NOENT,
+					"%s: nothing installed, nothing to "
+					"revert",
+					dir);
 	if (rc)
 		return rc;
 	if (!cur.previous[0])
 		return catacal_diag_set(diag, CATACAL_E_NOENT,
-		                        "%s: %s is the first calibration installed: there is no "
-		                        "previous one to revert to",
-		                        dir, cur.name);
+					"%s: %s is the first calibration installed: there is no "
+					"previous one to revert to",
+					dir, cur.name);
 	rc = install_read_gen(dir, cur.previous, 1, &prev, diag);
 	if (rc == CATACAL_E_NOENT)
 		return catacal_diag_set(diag, CATACAL_E_NOENT,
-		                        "%s: the previous calibration %s is gone", dir, cur.previous);
+					"%s: the previous calibration %s is gone", dir,
+					cur.previous);
 	if (rc)
 		return rc;
 

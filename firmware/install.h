@@ -51,15 +51,15 @@
 struct install_file {
 	char name[INSTALL_NAME_MAX]; /* file name inside the generation */
 	unsigned long long size;     /* bytes */
-	uint64_t hash;               /* 64-bit FNV-1a of its bytes */
+	uint64_t hash;		     /* 64-bit FNV-1a of its bytes */
 };
 
 /** A generation, from its manifest. */
 struct install_gen {
-	char name[INSTALL_NAME_MAX];     /* "gen-000007" */
-	long number;                     /* 7 */
+	char name[INSTALL_NAME_MAX];	 /* "gen-000007" */
+	long number;			 /* 7 */
 	char previous[INSTALL_NAME_MAX]; /* the generation it replaced, "" for none */
-	char created[40];                /* UTC time it was installed, ISO 8601 */
+	char created[40];		 /* UTC time it was installed, ISO 8601 */
 	int nfiles;
 	struct install_file files[INSTALL_MAX_FILES];
 };
@@ -91,7 +91,7 @@ void install_unlock(int fd);
  *         (a file is missing, has another size or another hash), with @p diag naming it.
  */
 int install_read_gen(const char *dir, const char *name, int verify, struct install_gen *g,
-                     struct catacal_diag *diag);
+		     struct catacal_diag *diag);
 
 /**
  * The generation `current` names, verified.
@@ -112,7 +112,7 @@ int install_current(const char *dir, struct install_gen *g, struct catacal_diag 
  *         untouched.
  */
 int install_commit(const char *dir, const struct install_item *items, int n, int steps,
-                   struct install_gen *out, struct catacal_diag *diag);
+		   struct install_gen *out, struct catacal_diag *diag);
 
 /** Steps of a complete install_commit() of @p n items. */
 int install_commit_steps(int n);
@@ -125,8 +125,7 @@ int install_commit_steps(int n);
  * @return CATACAL_OK, INSTALL_STOPPED, CATACAL_E_NOENT (nothing installed, or no previous
  *         set), a damaged set's code, or CATACAL_E_IO.
  */
-int install_revert(const char *dir, int steps, struct install_gen *out,
-                   struct catacal_diag *diag);
+int install_revert(const char *dir, int steps, struct install_gen *out, struct catacal_diag *diag);
 
 /** Steps of a complete install_revert(). */
 #define INSTALL_REVERT_STEPS 3

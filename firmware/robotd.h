@@ -42,7 +42,7 @@ struct robotd_view {
 	char label[ROBOTD_LABEL_MAX];  /* [a-z0-9_-], the table is LABEL.lut */
 	struct catacal_view view;      /* kind and options (lut.h) */
 	struct catacal_lut_source src; /* rim and disc; the size is the capture's */
-	int line;                      /* line of `view.LABEL = KIND` */
+	int line;		       /* line of `view.LABEL = KIND` */
 };
 
 /**
@@ -50,35 +50,35 @@ struct robotd_view {
  * firmware/robotd.conf.example; relative paths are relative to the file's directory.
  */
 struct robotd_config {
-	char path[ROBOTD_PATH_MAX];        /* the file read */
+	char path[ROBOTD_PATH_MAX]; /* the file read */
 	/* camera */
-	char device[ROBOTD_PATH_MAX];      /* V4L2 node or index; or the file of file:PATH */
-	int file_source;                   /* 1: device = file:PATH.pgm (test and bring-up) */
-	struct catacal_grab_options grab;  /* size, format, skip, timeout_s, buffers */
-	int average;                       /* frames averaged, 1 .. 257; default 8 */
-	int ncontrols;                     /* `control = NAME=VALUE` lines, in order */
+	char device[ROBOTD_PATH_MAX];	  /* V4L2 node or index; or the file of file:PATH */
+	int file_source;		  /* 1: device = file:PATH.pgm (test and bring-up) */
+	struct catacal_grab_options grab; /* size, format, skip, timeout_s, buffers */
+	int average;			  /* frames averaged, 1 .. 257; default 8 */
+	int ncontrols;			  /* `control = NAME=VALUE` lines, in order */
 	char control_name[ROBOTD_MAX_CONTROLS][48];
 	char control_value[ROBOTD_MAX_CONTROLS][48];
 	/* calibration */
 	char pattern_path[ROBOTD_PATH_MAX]; /* the pattern file (required) */
-	struct catacal_pattern pattern;     /* its contents */
+	struct catacal_pattern pattern;	    /* its contents */
 	struct calib_chain_options chain;   /* aspect, centre, psi, paper_only, huber_px,
-	                                       crossval, jackknife, seed: catacal-calib's */
+					       crossval, jackknife, seed: catacal-calib's */
 	/* acceptance */
-	int min_points;                    /* fewest points detected; default 30 */
-	double max_rms_px;                 /* largest RMS reprojection error; default 0.5 */
-	double max_error_px;               /* largest single reprojection error; default 3 */
-	double max_crossval_px;            /* largest cross-validation test error; 0: not
-	                                      checked (default) */
+	int min_points;		/* fewest points detected; default 30 */
+	double max_rms_px;	/* largest RMS reprojection error; default 0.5 */
+	double max_error_px;	/* largest single reprojection error; default 3 */
+	double max_crossval_px; /* largest cross-validation test error; 0: not
+				   checked (default) */
 	/* button and LED */
 	char button_chip[48], led_chip[48];
-	struct catacal_gpio_options gpio;  /* lines, polarity, bias, debounce, long press
-	                                      (chip pointers unset: robotd_config_gpio()) */
-	int result_s;                      /* seconds the result pattern shows; default 15 */
+	struct catacal_gpio_options gpio; /* lines, polarity, bias, debounce, long press
+					     (chip pointers unset: robotd_config_gpio()) */
+	int result_s;			  /* seconds the result pattern shows; default 15 */
 	/* install */
 	char install_dir[ROBOTD_PATH_MAX]; /* required */
-	int save_capture;                  /* keep capture.pgm and failed-capture.pgm;
-	                                      default yes */
+	int save_capture;		   /* keep capture.pgm and failed-capture.pgm;
+					      default yes */
 	/* views */
 	int nviews;
 	struct robotd_view views[ROBOTD_MAX_VIEWS];
@@ -91,7 +91,7 @@ struct robotd_config {
  *         with @p diag naming the file and the line.
  */
 int robotd_config_parse(const char *text, const char *name, const char *base_dir,
-                        struct robotd_config *c, struct catacal_diag *diag);
+			struct robotd_config *c, struct catacal_diag *diag);
 
 /** Read and parse a configuration file. */
 int robotd_config_read(const char *path, struct robotd_config *c, struct catacal_diag *diag);
@@ -111,20 +111,20 @@ enum robotd_prio { ROBOTD_ERR = 3, ROBOTD_WARNING = 4, ROBOTD_NOTICE = 5, ROBOTD
 struct robotd_log {
 	FILE *f;     /* stderr in the daemon */
 	int journal; /* 1: prefix "<N>" so that journald keeps the priority (stderr is the
-	                journal: $JOURNAL_STREAM is set) */
+			journal: $JOURNAL_STREAM is set) */
 };
 
 void robotd_log(const struct robotd_log *l, int prio, const char *fmt, ...)
-	__attribute__((format(printf, 3, 4)));
+    __attribute__((format(printf, 3, 4)));
 
 /* ---- jobs -------------------------------------------------------------------------------- */
 
 /** What a job can fail at; also the number of blinks of the error pattern. */
 enum robotd_stage {
-	ROBOTD_STAGE_OK = 0,      /* nothing failed */
+	ROBOTD_STAGE_OK = 0,	  /* nothing failed */
 	ROBOTD_STAGE_CAMERA = 1,  /* opening the camera or taking frames */
 	ROBOTD_STAGE_DETECT = 2,  /* finding the pattern in the image */
-	ROBOTD_STAGE_SOLVE = 3,   /* the solver chain */
+	ROBOTD_STAGE_SOLVE = 3,	  /* the solver chain */
 	ROBOTD_STAGE_ACCEPT = 4,  /* the result is worse than the thresholds */
 	ROBOTD_STAGE_TABLES = 5,  /* building a table */
 	ROBOTD_STAGE_INSTALL = 6, /* writing the set */
@@ -140,29 +140,29 @@ enum robotd_job_kind { ROBOTD_JOB_CALIBRATE = 1, ROBOTD_JOB_REVERT = 2 };
 
 /** How a job ran. */
 struct robotd_outcome {
-	int kind;                   /* enum robotd_job_kind */
-	int stage;                  /* ROBOTD_STAGE_OK or the stage that failed */
-	int rc;                     /* CATACAL_OK or the failure's code */
+	int kind;			 /* enum robotd_job_kind */
+	int stage;			 /* ROBOTD_STAGE_OK or the stage that failed */
+	int rc;				 /* CATACAL_OK or the failure's code */
 	char msg[CATACAL_DIAG_MAX + 96]; /* what failed (or what was done) */
-	char hint[320];             /* what to try, "" if nothing */
-	char gen[INSTALL_NAME_MAX]; /* the generation installed or reverted to */
-	int points;                 /* points detected */
-	double rms_px, max_px;      /* reprojection errors */
-	double seconds;             /* the job's wall-clock time */
+	char hint[320];			 /* what to try, "" if nothing */
+	char gen[INSTALL_NAME_MAX];	 /* the generation installed or reverted to */
+	int points;			 /* points detected */
+	double rms_px, max_px;		 /* reprojection errors */
+	double seconds;			 /* the job's wall-clock time */
 };
 
 /** Signals, as the daemon's handlers set them (the job reads stop). */
 struct robotd_flags {
-	volatile sig_atomic_t stop;      /* SIGTERM, SIGINT: finish or abort, then exit */
+	volatile sig_atomic_t stop;	 /* SIGTERM, SIGINT: finish or abort, then exit */
 	volatile sig_atomic_t calibrate; /* SIGUSR1: as a click */
-	volatile sig_atomic_t revert;    /* SIGUSR2: as a long press */
+	volatile sig_atomic_t revert;	 /* SIGUSR2: as a long press */
 };
 
 /** What a job needs besides the configuration. */
 struct robotd_job_options {
 	const struct robotd_log *log;
-	int dry_run;                       /* do everything but write the install directory */
-	const struct robotd_flags *flags;  /* stop is checked between stages (may be NULL) */
+	int dry_run;			  /* do everything but write the install directory */
+	const struct robotd_flags *flags; /* stop is checked between stages (may be NULL) */
 };
 
 /**
@@ -172,11 +172,11 @@ struct robotd_job_options {
  * @return @p out->stage (ROBOTD_STAGE_OK on success).
  */
 int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_options *o,
-                     struct robotd_outcome *out);
+		     struct robotd_outcome *out);
 
 /** Go back to the previous set (install_revert()). @return @p out->stage. */
 int robotd_revert(const struct robotd_config *c, const struct robotd_job_options *o,
-                  struct robotd_outcome *out);
+		  struct robotd_outcome *out);
 
 /**
  * At start: create the install directory, remove what an interrupted install left and
@@ -210,16 +210,16 @@ struct robotd_clock robotd_clock_real(void);
 struct robotd_loop {
 	const struct robotd_config *cfg;
 	const struct robotd_log *log;
-	struct catacal_gpio *gpio;  /* the button and the LED, or NULL (--no-gpio) */
+	struct catacal_gpio *gpio; /* the button and the LED, or NULL (--no-gpio) */
 	struct robotd_jobs jobs;
 	struct robotd_clock clock;
 	struct robotd_flags *flags;
-	int installed;              /* a set is installed: idle is a heartbeat, else slow */
-	int once;                   /* 0: run until stopped; else the enum robotd_job_kind to
-	                               run once, then return */
-	int tick_ms;                /* longest wait between looks at the flags; 100 */
+	int installed;		    /* a set is installed: idle is a heartbeat, else slow */
+	int once;		    /* 0: run until stopped; else the enum robotd_job_kind to
+				       run once, then return */
+	int tick_ms;		    /* longest wait between looks at the flags; 100 */
 	struct robotd_outcome last; /* out: the last job's outcome */
-	int jobs_done;              /* out: jobs finished */
+	int jobs_done;		    /* out: jobs finished */
 };
 
 /**
@@ -235,7 +235,7 @@ struct robotd_worker;
 
 /** A worker for @p c and @p o (both must outlive it); NULL if out of memory. */
 struct robotd_worker *robotd_worker_new(const struct robotd_config *c,
-                                        const struct robotd_job_options *o);
+					const struct robotd_job_options *o);
 /** Wait for a running job, then free @p w (NULL is fine). */
 void robotd_worker_free(struct robotd_worker *w);
 /** The robotd_jobs of @p w. */

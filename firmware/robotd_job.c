@@ -13,8 +13,8 @@
 #include "host.h"
 #include "robotd.h"
 
-#define DEG (180.0 / 3.14159265358979323846)
-#define LOCK_WAIT_MS 5000
+#define DEG	       (180.0 / 3.14159265358979323846)
+#define LOCK_WAIT_MS   5000
 #define FAILED_CAPTURE "failed-capture.pgm"
 
 /* ---- the log ------------------------------------------------------------------------------ */
@@ -38,10 +38,10 @@ void robotd_log(const struct robotd_log *l, int prio, const char *fmt, ...)
 	/* journald takes a leading "<N>" as the priority */
 	if (l->journal)
 		n = snprintf(line, sizeof line, "<%d>%s.%03ld %s: ", prio, stamp,
-		             ts.tv_nsec / 1000000L, level[prio]);
+			     ts.tv_nsec / 1000000L, level[prio]);
 	else
 		n = snprintf(line, sizeof line, "%s.%03ld %s: ", stamp, ts.tv_nsec / 1000000L,
-		             level[prio]);
+			     level[prio]);
 	va_start(ap, fmt);
 	vsnprintf(line + n, sizeof line - (size_t)n - 1, fmt, ap);
 	va_end(ap);
@@ -52,9 +52,9 @@ void robotd_log(const struct robotd_log *l, int prio, const char *fmt, ...)
 
 const char *robotd_stage_name(int stage)
 {
-	static const char *const names[] = {"ok",         "camera", "detection",
-	                                    "calibration", "acceptance", "tables",
-	                                    "install",    "revert", "stopped"};
+	static const char *const names[] = {"ok",	   "camera",	 "detection",
+					    "calibration", "acceptance", "tables",
+					    "install",	   "revert",	 "stopped"};
 
 	return stage >= 0 && stage <= ROBOTD_STAGE_STOPPED ? names[stage] : "unknown";
 }
@@ -67,11 +67,11 @@ static double now_s(void)
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int fail(struct robotd_outcome *out, int stage, int rc, const char *hint,
-                const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+static int fail(struct robotd_outcome *out, int stage, int rc, const char *hint, const char *fmt,
+		...) __attribute__((format(printf, 5, 6)));
 
-static int fail(struct robotd_outcome *out, int stage, int rc, const char *hint,
-                const char *fmt, ...)
+static int fail(struct robotd_outcome *out, int stage, int rc, const char *hint, const char *fmt,
+		...)
 {
 	va_list ap;
 
@@ -92,7 +92,7 @@ static int stopping(const struct robotd_job_options *o)
 /* ---- stage 1: the frames ------------------------------------------------------------------- */
 
 static int capture(const struct robotd_config *c, const struct robotd_job_options *o,
-                   struct catacal_image *img, struct catacal_diag *diag)
+		   struct catacal_image *img, struct catacal_diag *diag)
 {
 	struct catacal_grab_info info;
 	catacal_grab *g;
@@ -103,15 +103,18 @@ static int capture(const struct robotd_config *c, const struct robotd_job_option
 		rc = catacal_pnm_read(c->device, CATACAL_PNM_GREY8, img, diag);
 		if (rc)
 			return rc;
-		if (c->grab.width && (img->width != c->grab.width || img->height != c->grab.height)) {
+		if (c->grab.width &&
+		    (img->width != c->grab.width || img->height != c->grab.height)) {
 			snprintf(diag->msg, sizeof diag->msg,
-			         "file:%s is %dx%d, but the configuration says size = %dx%d", c->device,
-			         img->width, img->height, c->grab.width, c->grab.height);
+				 "file:%s is %dx%d, but the configuration says size = %dx%d",
+				 c->device, img->width, img->height, c->grab.width, c->grab.height);
 			catacal_image_free(img);
 			return CATACAL_E_GRAB_SIZE;
 		}
-		robotd_log(o->log, ROBOTD_INFO, "camera: file:%s, %dx%d (a test source: skip and "
-		           "average do not apply)", c->device, img->width, img->height);
+		robotd_log(o->log, ROBOTD_INFO,
+			   "camera: file:%s, %dx%d (a test source: skip and "
+			   "average do not apply)",
+			   c->device, img->width, img->height);
 		return CATACAL_OK;
 	}
 	rc = catacal_grab_open(c->device, &g, diag);
@@ -121,7 +124,7 @@ static int capture(const struct robotd_config *c, const struct robotd_job_option
 		int64_t actual;
 
 		rc = catacal_grab_set_control(g, c->control_name[i], c->control_value[i], &actual,
-		                              diag);
+					      diag);
 		if (rc)
 			goto out;
 	}
@@ -143,10 +146,10 @@ static int capture(const struct robotd_config *c, const struct robotd_job_option
 	}
 	catacal_grab_get_info(g, &info);
 	robotd_log(o->log, ROBOTD_INFO,
-	           "camera: %s (%s, %s): %dx%d %s, %d frame%s averaged after %d skipped (%lu "
-	           "corrupt dropped)",
-	           info.device, info.card, info.driver, info.width, info.height, info.fourcc_text,
-	           c->average, c->average == 1 ? "" : "s", c->grab.skip, info.corrupted);
+		   "camera: %s (%s, %s): %dx%d %s, %d frame%s averaged after %d skipped (%lu "
+		   "corrupt dropped)",
+		   info.device, info.card, info.driver, info.width, info.height, info.fourcc_text,
+		   c->average, c->average == 1 ? "" : "s", c->grab.skip, info.corrupted);
 out:
 	catacal_grab_close(g);
 	return rc;
@@ -183,7 +186,7 @@ static int write_pgm(const char *path, const void *obj, struct catacal_diag *dia
 
 /* Keep the image of a failed attempt for the user to look at. */
 static void save_failed(const struct robotd_config *c, const struct robotd_job_options *o,
-                        const struct catacal_image *img)
+			const struct catacal_image *img)
 {
 	struct catacal_diag diag;
 	char path[ROBOTD_PATH_MAX + 32];
@@ -192,37 +195,38 @@ static void save_failed(const struct robotd_config *c, const struct robotd_job_o
 		return;
 	snprintf(path, sizeof path, "%s/%s", c->install_dir, FAILED_CAPTURE);
 	if (install_prepare(c->install_dir, &diag) || catacal_pnm_write(path, img, &diag))
-		robotd_log(o->log, ROBOTD_WARNING, "could not keep the failed capture: %s", diag.msg);
+		robotd_log(o->log, ROBOTD_WARNING, "could not keep the failed capture: %s",
+			   diag.msg);
 	else
 		robotd_log(o->log, ROBOTD_INFO,
-		           "the failed capture is %s: 'catacal-calib --pattern %s --overlay "
-		           "overlay.ppm %s' shows what was found",
-		           path, c->pattern_path, path);
+			   "the failed capture is %s: 'catacal-calib --pattern %s --overlay "
+			   "overlay.ppm %s' shows what was found",
+			   path, c->pattern_path, path);
 }
 
 /* ---- the job ------------------------------------------------------------------------------- */
 
 static const char hint_camera[] =
-	"check the camera's cable and 'device' in the configuration ('catacal-grab -d DEVICE "
-	"--list' shows what it offers); is another program using the camera?";
+    "check the camera's cable and 'device' in the configuration ('catacal-grab -d DEVICE "
+    "--list' shows what it offers); is another program using the camera?";
 static const char hint_detect[] =
-	"is the pattern wrapped around the mirror's glass, evenly lit, sharp, and did the robot "
-	"stay still? Does 'pattern' in the configuration describe the printed one?";
+    "is the pattern wrapped around the mirror's glass, evenly lit, sharp, and did the robot "
+    "stay still? Does 'pattern' in the configuration describe the printed one?";
 static const char hint_solve[] =
-	"the points found do not fit the camera model: check 'pattern' (diameter, numbers of "
-	"lines, spacing) and what was detected (the overlay of the failed capture)";
+    "the points found do not fit the camera model: check 'pattern' (diameter, numbers of "
+    "lines, spacing) and what was detected (the overlay of the failed capture)";
 static const char hint_accept[] =
-	"check that the pattern lies flat on the glass without wrinkles, that nothing moved "
-	"during the capture and that the image is sharp, then try again; relax the threshold in "
-	"the configuration only if this camera cannot do better";
+    "check that the pattern lies flat on the glass without wrinkles, that nothing moved "
+    "during the capture and that the image is sharp, then try again; relax the threshold in "
+    "the configuration only if this camera cannot do better";
 static const char hint_tables[] =
-	"check the view's options in the configuration against this camera (catacal-lut --help)";
+    "check the view's options in the configuration against this camera (catacal-lut --help)";
 static const char hint_install[] =
-	"is install_dir on a writable file system with free space? The installed calibration is "
-	"unchanged";
+    "is install_dir on a writable file system with free space? The installed calibration is "
+    "unchanged";
 
 int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_options *o,
-                     struct robotd_outcome *out)
+		     struct robotd_outcome *out)
 {
 	struct catacal_image img = {0};
 	struct calib_chain ch;
@@ -270,7 +274,7 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		char line[256];
 
 		robotd_log(o->log, ROBOTD_INFO, "detection: %s",
-		           catacal_detect_describe(ch.det, line, sizeof line));
+			   catacal_detect_describe(ch.det, line, sizeof line));
 	}
 
 	/* Stage 3: the solver chain, then the validation (which only reports) */
@@ -289,19 +293,21 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 	out->max_px = ch.res.max_px;
 	catacal_model_to_unified(&ch.model, &xi, &gamma);
 	robotd_log(o->log, ROBOTD_INFO,
-	           "calibration: u0 %.3f px, v0 %.3f px, k %.4f, alpha %.2f px (xi %.5f, gamma "
-	           "%.2f px), Delta (%.3f, %.3f, %.3f) mm, psi %.3f deg",
-	           ch.model.u0, ch.model.v0, ch.model.k, ch.model.alpha, xi, gamma, ch.model.dx,
-	           ch.model.dy, ch.model.dz, ch.model.psi * DEG);
+		   "calibration: u0 %.3f px, v0 %.3f px, k %.4f, alpha %.2f px (xi %.5f, gamma "
+		   "%.2f px), Delta (%.3f, %.3f, %.3f) mm, psi %.3f deg",
+		   ch.model.u0, ch.model.v0, ch.model.k, ch.model.alpha, xi, gamma, ch.model.dx,
+		   ch.model.dy, ch.model.dz, ch.model.psi * DEG);
 	robotd_log(o->log, ROBOTD_INFO,
-	           "calibration: reprojection RMS %.4f px, max %.4f px over %d points%s", ch.res.rms_px,
-	           ch.res.max_px, ch.res.points, ch.has_xval ? "" : "; no cross-validation");
+		   "calibration: reprojection RMS %.4f px, max %.4f px over %d points%s",
+		   ch.res.rms_px, ch.res.max_px, ch.res.points,
+		   ch.has_xval ? "" : "; no cross-validation");
 	if (ch.has_xval)
-		robotd_log(o->log, ROBOTD_INFO,
-		           "calibration: cross-validation (fit %d, test %d, %d times): mean test error "
-		           "%.4f px, largest %.4f px",
-		           ch.xv.fit_points, ch.xv.test_points, ch.xv.repetitions, ch.xv.mean_test_px,
-		           ch.xv.max_test_px);
+		robotd_log(
+		    o->log, ROBOTD_INFO,
+		    "calibration: cross-validation (fit %d, test %d, %d times): mean test error "
+		    "%.4f px, largest %.4f px",
+		    ch.xv.fit_points, ch.xv.test_points, ch.xv.repetitions, ch.xv.mean_test_px,
+		    ch.xv.max_test_px);
 
 	/* Stage 4: good enough? */
 	if (ch.n < c->min_points)
@@ -309,10 +315,12 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		     "%d points detected, fewer than min_points = %d", ch.n, c->min_points);
 	else if (ch.res.rms_px > c->max_rms_px)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
-		     "reprojection RMS %.4f px is above max_rms_px = %g", ch.res.rms_px, c->max_rms_px);
+		     "reprojection RMS %.4f px is above max_rms_px = %g", ch.res.rms_px,
+		     c->max_rms_px);
 	else if (ch.res.max_px > c->max_error_px)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
-		     "largest reprojection error %.4f px (line %d, circle %d) is above max_error_px = "
+		     "largest reprojection error %.4f px (line %d, circle %d) is above "
+		     "max_error_px = "
 		     "%g",
 		     ch.res.max_px, ch.pts[ch.res.worst].line, ch.pts[ch.res.worst].circle,
 		     c->max_error_px);
@@ -342,22 +350,25 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		if (rc == CATACAL_OK)
 			rc = catacal_lut_make(&params.model, &src, &v->view, &luts[i]);
 		if (rc) {
-			fail(out, ROBOTD_STAGE_TABLES, rc, hint_tables, "view '%s' (%s, %dx%d frames): %s",
-			     v->label, catacal_view_kind_name(v->view.kind), img.width, img.height,
+			fail(out, ROBOTD_STAGE_TABLES, rc, hint_tables,
+			     "view '%s' (%s, %dx%d frames): %s", v->label,
+			     catacal_view_kind_name(v->view.kind), img.width, img.height,
 			     catacal_strerror(rc));
 			goto done;
 		}
 		cells = (size_t)luts[i].width * (size_t)luts[i].height;
 		for (k = 0; k < cells; k++)
 			outside += luts[i].entries[k] == CATACAL_LUT_OUTSIDE;
-		robotd_log(o->log, ROBOTD_INFO, "table: %s.lut, %s %dx%d, %.1f %% outside the mirror",
-		           v->label, catacal_view_kind_name(v->view.kind), luts[i].width,
-		           luts[i].height, 100.0 * (double)outside / (double)cells);
+		robotd_log(o->log, ROBOTD_INFO,
+			   "table: %s.lut, %s %dx%d, %.1f %% outside the mirror", v->label,
+			   catacal_view_kind_name(v->view.kind), luts[i].width, luts[i].height,
+			   100.0 * (double)outside / (double)cells);
 		if (outside == cells)
-			robotd_log(o->log, ROBOTD_WARNING,
-			           "view '%s' shows nothing: every pixel is outside the mirror or the "
-			           "frame (check its options)",
-			           v->label);
+			robotd_log(
+			    o->log, ROBOTD_WARNING,
+			    "view '%s' shows nothing: every pixel is outside the mirror or the "
+			    "frame (check its options)",
+			    v->label);
 	}
 
 	/* Stage 6: the set, installed atomically */
@@ -373,8 +384,10 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 	if (c->save_capture)
 		items[n++] = (struct install_item){"capture.pgm", write_pgm, &img};
 	if (o->dry_run) {
-		snprintf(out->msg, sizeof out->msg, "dry run: would install %d files (camera.params, "
-		         "%d tables) into %s", n, c->nviews, c->install_dir);
+		snprintf(out->msg, sizeof out->msg,
+			 "dry run: would install %d files (camera.params, "
+			 "%d tables) into %s",
+			 n, c->nviews, c->install_dir);
 		robotd_log(o->log, ROBOTD_NOTICE, "%s", out->msg);
 		goto done;
 	}
@@ -395,18 +408,18 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 	}
 	snprintf(out->gen, sizeof out->gen, "%s", gen.name);
 	snprintf(out->msg, sizeof out->msg, "installed %s/%s (%d files; previous: %s)",
-	         c->install_dir, gen.name, gen.nfiles, gen.previous[0] ? gen.previous : "none");
+		 c->install_dir, gen.name, gen.nfiles, gen.previous[0] ? gen.previous : "none");
 
 done:
 	out->seconds = now_s() - t0;
 	if (out->stage == ROBOTD_STAGE_OK)
-		robotd_log(o->log, ROBOTD_NOTICE, "calibration succeeded in %.2f s: %s", out->seconds,
-		           out->msg);
+		robotd_log(o->log, ROBOTD_NOTICE, "calibration succeeded in %.2f s: %s",
+			   out->seconds, out->msg);
 	else
 		robotd_log(o->log, out->stage == ROBOTD_STAGE_STOPPED ? ROBOTD_NOTICE : ROBOTD_ERR,
-		           "calibration failed at the %s stage after %.2f s: %s%s%s",
-		           robotd_stage_name(out->stage), out->seconds, out->msg,
-		           out->hint[0] ? ". Try: " : "", out->hint);
+			   "calibration failed at the %s stage after %.2f s: %s%s%s",
+			   robotd_stage_name(out->stage), out->seconds, out->msg,
+			   out->hint[0] ? ". Try: " : "", out->hint);
 	for (i = 0; i < ROBOTD_MAX_VIEWS; i++)
 		catacal_lut_free(&luts[i]);
 	calib_chain_free(&ch);
@@ -415,7 +428,7 @@ done:
 }
 
 int robotd_revert(const struct robotd_config *c, const struct robotd_job_options *o,
-                  struct robotd_outcome *out)
+		  struct robotd_outcome *out)
 {
 	struct install_gen g;
 	struct catacal_diag diag;
@@ -425,15 +438,15 @@ int robotd_revert(const struct robotd_config *c, const struct robotd_job_options
 	memset(out, 0, sizeof *out);
 	out->kind = ROBOTD_JOB_REVERT;
 	robotd_log(o->log, ROBOTD_NOTICE, "reverting to the previous calibration%s",
-	           o->dry_run ? " (dry run)" : "");
+		   o->dry_run ? " (dry run)" : "");
 	if (o->dry_run) {
 		rc = install_current(c->install_dir, &g, &diag);
 		if (rc == CATACAL_OK && !g.previous[0])
-			rc = catacal_diag_set(&diag, CATACAL_E_NOENT, "%s has no previous calibration",
-			                      g.name);
+			rc = catacal_diag_set(&diag, CATACAL_E_NOENT,
+					      "%s has no previous calibration", g.name);
 		if (rc == CATACAL_OK)
 			snprintf(out->msg, sizeof out->msg, "dry run: would revert from %s to %s",
-			         g.name, g.previous);
+				 g.name, g.previous);
 	} else {
 		rc = install_lock(c->install_dir, LOCK_WAIT_MS, &lock, &diag);
 		if (rc == CATACAL_OK)
@@ -442,15 +455,15 @@ int robotd_revert(const struct robotd_config *c, const struct robotd_job_options
 		if (rc == CATACAL_OK) {
 			snprintf(out->gen, sizeof out->gen, "%s", g.name);
 			snprintf(out->msg, sizeof out->msg,
-			         "reverted to %s (installed %s); a long press again returns to %s",
-			         g.name, g.created, g.previous);
+				 "reverted to %s (installed %s); a long press again returns to %s",
+				 g.name, g.created, g.previous);
 		}
 	}
 	if (rc)
 		fail(out, ROBOTD_STAGE_REVERT, rc,
 		     rc == CATACAL_E_NOENT ? "there is nothing to go back to: calibrate (a click)"
-		                           : "the previous set cannot be used: calibrate again (a "
-		                             "click)",
+					   : "the previous set cannot be used: calibrate again (a "
+					     "click)",
 		     "%s", diag.msg);
 	out->seconds = now_s() - t0;
 	if (out->stage == ROBOTD_STAGE_OK)
@@ -477,27 +490,28 @@ int robotd_startup(const struct robotd_config *c, const struct robotd_job_option
 			rc = install_cleanup(c->install_dir, &removed, &diag);
 		install_unlock(lock);
 		if (rc)
-			robotd_log(o->log, ROBOTD_WARNING, "cleaning %s: %s", c->install_dir, diag.msg);
+			robotd_log(o->log, ROBOTD_WARNING, "cleaning %s: %s", c->install_dir,
+				   diag.msg);
 		else if (removed)
 			robotd_log(o->log, ROBOTD_NOTICE,
-			           "removed %d entr%s an interrupted install or revert left in %s",
-			           removed, removed == 1 ? "y" : "ies", c->install_dir);
+				   "removed %d entr%s an interrupted install or revert left in %s",
+				   removed, removed == 1 ? "y" : "ies", c->install_dir);
 	}
 	rc = install_current(c->install_dir, &g, &diag);
 	if (rc == CATACAL_OK) {
 		robotd_log(o->log, ROBOTD_INFO, "installed: %s/%s (%s, %d files; previous: %s)",
-		           c->install_dir, g.name, g.created, g.nfiles,
-		           g.previous[0] ? g.previous : "none");
+			   c->install_dir, g.name, g.created, g.nfiles,
+			   g.previous[0] ? g.previous : "none");
 		return 1;
 	}
 	if (rc == CATACAL_E_NOENT)
 		robotd_log(o->log, ROBOTD_NOTICE,
-		           "no calibration installed yet in %s: a click (or SIGUSR1) calibrates",
-		           c->install_dir);
+			   "no calibration installed yet in %s: a click (or SIGUSR1) calibrates",
+			   c->install_dir);
 	else
 		robotd_log(o->log, ROBOTD_ERR,
-		           "the installed calibration is damaged: %s; calibrate again (a click) or "
-		           "revert (a long press)",
-		           diag.msg);
+			   "the installed calibration is damaged: %s; calibrate again (a click) or "
+			   "revert (a long press)",
+			   diag.msg);
 	return 0;
 }

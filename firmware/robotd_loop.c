@@ -47,14 +47,14 @@ struct robotd_clock robotd_clock_real(void)
 
 /* ---- the loop ------------------------------------------------------------------------------ */
 
-static const char *const led_names[] = {"off", "on", "slow blink", "fast blink", "heartbeat",
-                                        "blink code"};
+static const char *const led_names[] = {"off",	      "on",	   "slow blink",
+					"fast blink", "heartbeat", "blink code"};
 
 struct state {
 	struct robotd_loop *l;
-	int mode, code;   /* the LED pattern shown */
-	int running;      /* a job runs */
-	int showing;      /* a result pattern is shown since shown_at */
+	int mode, code; /* the LED pattern shown */
+	int running;	/* a job runs */
+	int showing;	/* a result pattern is shown since shown_at */
 	uint32_t shown_at;
 };
 
@@ -86,12 +86,12 @@ static int start(struct state *s, int kind, const char *why)
 	struct robotd_loop *l = s->l;
 
 	robotd_log(l->log, ROBOTD_INFO, "%s: %s", why,
-	           kind == ROBOTD_JOB_CALIBRATE ? "calibrating" : "reverting");
+		   kind == ROBOTD_JOB_CALIBRATE ? "calibrating" : "reverting");
 	if (l->jobs.start(l->jobs.ctx, kind) != 0) {
 		robotd_log(l->log, ROBOTD_ERR, "cannot start the job (out of memory or threads?)");
-		return set_led(s, CATACAL_LED_CODE, kind == ROBOTD_JOB_CALIBRATE
-		                                            ? ROBOTD_STAGE_CAMERA
-		                                            : ROBOTD_STAGE_REVERT);
+		return set_led(s, CATACAL_LED_CODE,
+			       kind == ROBOTD_JOB_CALIBRATE ? ROBOTD_STAGE_CAMERA
+							    : ROBOTD_STAGE_REVERT);
 	}
 	s->running = 1;
 	return set_led(s, CATACAL_LED_FAST, 0);
@@ -141,8 +141,8 @@ int robotd_loop_run(struct robotd_loop *l)
 
 		if (l->gpio) {
 			if (catacal_gpio_wait(l->gpio, tick, &ev, &diag)) {
-				robotd_log(l->log, ROBOTD_ERR, "%s: the GPIO lines are gone, stopping",
-				           diag.msg);
+				robotd_log(l->log, ROBOTD_ERR,
+					   "%s: the GPIO lines are gone, stopping", diag.msg);
 				rc = -1;
 				if (!s.running)
 					break;
@@ -158,12 +158,12 @@ int robotd_loop_run(struct robotd_loop *l)
 				robotd_log(l->log, ROBOTD_INFO, "%s ignored: busy", event_name(ev));
 			if (l->flags->calibrate || l->flags->revert) {
 				robotd_log(l->log, ROBOTD_INFO, "%s ignored: busy",
-				           l->flags->calibrate ? "SIGUSR1" : "SIGUSR2");
+					   l->flags->calibrate ? "SIGUSR1" : "SIGUSR2");
 				l->flags->calibrate = l->flags->revert = 0;
 			}
 			if (l->flags->stop && !stop_logged) {
 				robotd_log(l->log, ROBOTD_NOTICE,
-				           "stopping once the current step has ended");
+					   "stopping once the current step has ended");
 				stop_logged = 1;
 			}
 			if (!l->jobs.poll(l->jobs.ctx, &l->last))
@@ -274,7 +274,7 @@ static int worker_poll(void *ctx, struct robotd_outcome *out)
 }
 
 struct robotd_worker *robotd_worker_new(const struct robotd_config *c,
-                                        const struct robotd_job_options *o)
+					const struct robotd_job_options *o)
 {
 	struct robotd_worker *w = calloc(1, sizeof *w);
 

@@ -65,7 +65,8 @@ static void print_summary(const struct robotd_config *c)
 	       c->min_points, c->max_rms_px, c->max_error_px, c->max_crossval_px);
 	if (robotd_config_has_gpio(c))
 		printf("gpio: button %s:%d, LED %s:%d, long press %d ms\n", c->button_chip,
-		       c->gpio.button_line, c->led_chip, c->gpio.led_line, c->gpio.button.long_press_ms);
+		       c->gpio.button_line, c->led_chip, c->gpio.led_line,
+		       c->gpio.button.long_press_ms);
 	else
 		printf("gpio: none configured\n");
 	printf("install: %s\n", c->install_dir);
@@ -109,16 +110,11 @@ int main(int argc, char **argv)
 {
 	enum { O_ONCE = 256, O_REVERT, O_STATUS, O_CHECK, O_NOGPIO, O_DRY };
 	static const struct option opts[] = {
-		{"config", required_argument, NULL, 'c'},
-		{"once", no_argument, NULL, O_ONCE},
-		{"revert", no_argument, NULL, O_REVERT},
-		{"status", no_argument, NULL, O_STATUS},
-		{"check-config", no_argument, NULL, O_CHECK},
-		{"no-gpio", no_argument, NULL, O_NOGPIO},
-		{"dry-run", no_argument, NULL, O_DRY},
-		{"help", no_argument, NULL, 'h'},
-		{"version", no_argument, NULL, 'V'},
-		{NULL, 0, NULL, 0},
+	    {"config", required_argument, NULL, 'c'},	  {"once", no_argument, NULL, O_ONCE},
+	    {"revert", no_argument, NULL, O_REVERT},	  {"status", no_argument, NULL, O_STATUS},
+	    {"check-config", no_argument, NULL, O_CHECK}, {"no-gpio", no_argument, NULL, O_NOGPIO},
+	    {"dry-run", no_argument, NULL, O_DRY},	  {"help", no_argument, NULL, 'h'},
+	    {"version", no_argument, NULL, 'V'},	  {NULL, 0, NULL, 0},
 	};
 	static struct robotd_config cfg; /* a few kB: off the stack */
 	const char *config = ROBOTD_DEFAULT_CONFIG;
@@ -161,8 +157,8 @@ int main(int argc, char **argv)
 		return print_status(&cfg);
 	if (!once && !no_gpio && !robotd_config_has_gpio(&cfg))
 		tool_die("%s: no button_line or led_line: wire them and name them, or run with "
-		         "--no-gpio (then SIGUSR1 calibrates)",
-		         config);
+			 "--no-gpio (then SIGUSR1 calibrates)",
+			 config);
 
 	memset(&sa, 0, sizeof sa);
 	sa.sa_handler = on_signal; /* no SA_RESTART: a signal ends the loop's nap */
@@ -177,9 +173,9 @@ int main(int argc, char **argv)
 	jo.dry_run = dry;
 	jo.flags = &flags;
 	robotd_log(&log, ROBOTD_NOTICE, "%s %s: config %s, camera %s%s, install %s, %d view%s%s",
-	           tool_name(), CATACAL_VERSION_STRING, config, cfg.file_source ? "file:" : "",
-	           cfg.device, cfg.install_dir, cfg.nviews, cfg.nviews == 1 ? "" : "s",
-	           dry ? " (dry run)" : "");
+		   tool_name(), CATACAL_VERSION_STRING, config, cfg.file_source ? "file:" : "",
+		   cfg.device, cfg.install_dir, cfg.nviews, cfg.nviews == 1 ? "" : "s",
+		   dry ? " (dry run)" : "");
 	installed = robotd_startup(&cfg, &jo);
 	if (installed < 0)
 		return EXIT_FAILURE;
@@ -201,12 +197,14 @@ int main(int argc, char **argv)
 			return EXIT_FAILURE;
 		}
 		robotd_log(&log, ROBOTD_INFO, "gpio: button %s:%d (%s), LED %s:%d", cfg.button_chip,
-		           cfg.gpio.button_line,
-		           catacal_gpio_has_events(loop.gpio) ? "edge events" : "sampled",
-		           cfg.led_chip, cfg.gpio.led_line);
+			   cfg.gpio.button_line,
+			   catacal_gpio_has_events(loop.gpio) ? "edge events" : "sampled",
+			   cfg.led_chip, cfg.gpio.led_line);
 	} else if (!once) {
-		robotd_log(&log, ROBOTD_INFO, "no GPIO: SIGUSR1 calibrates, SIGUSR2 reverts (kill "
-		           "-USR1 %ld)", (long)getpid());
+		robotd_log(&log, ROBOTD_INFO,
+			   "no GPIO: SIGUSR1 calibrates, SIGUSR2 reverts (kill "
+			   "-USR1 %ld)",
+			   (long)getpid());
 	}
 	worker = robotd_worker_new(&cfg, &jo);
 	if (!worker) {
