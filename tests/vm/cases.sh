@@ -237,6 +237,52 @@ c_chain() {
 	why="$why reprojection $(sed -n 's/^reprojection: \(RMS [0-9.]* px\).*/\1/p' /tmp/errors.out)"
 }
 
+# the onboard daemon: catacal-robotd --once --no-gpio grabs from the looped capture (the 4
+# noisy renders cycling, skip 3, average 4), calibrates and installs the parameters and a
+# panorama table; the set is verified (--status), the capture it kept is the exact mean of
+# 4 looped frames, the parameters are within the chain case's tolerances of the truth and
+# the table unwarps the capture
+c_robotd() {
+	if [ ! -x /bin/catacal-robotd ]; then
+		why="catacal-robotd is not built"
+		return 2
+	fi
+	loop_on && start_output grey scene-1.pgm scene-2.pgm scene-3.pgm scene-4.pgm || return 1
+	cat > /tmp/robotd.conf <<EOF
+catacal_robotd = 1
+device = $dev_loop
+size = 640x480
+format = grey
+skip = 3
+average = 4
+pattern = /catacal/paper.pattern
+install_dir = /tmp/robotd
+view.pano = pano
+view.pano.height = 360
+view.pano.elev-min = -58
+view.pano.elev-max = 16
+EOF
+	catacal-robotd -c /tmp/robotd.conf --once --no-gpio ||
+		{ why="catacal-robotd --once failed"; return 1; }
+	stop_output
+	catacal-robotd -c /tmp/robotd.conf --status || { why="catacal-robotd --status failed"; return 1; }
+	set -- /tmp/robotd/current
+	catacal-vm-check mean-of 4 "$1/capture.pgm" scene-1.pgm scene-2.pgm scene-3.pgm scene-4.pgm \
+		> /tmp/mean.out
+	rc=$?
+	cat /tmp/mean.out
+	[ $rc = 0 ] || { why="the capture is not the mean of 4 looped frames"; return 1; }
+	taken=$(sed -n 's/.*exactly the mean of //p' /tmp/mean.out | sed 's/scene-\([0-9]\)\.pgm/#\1/g')
+	catacal-vm-check params scene.truth "$1/camera.params" > /tmp/errors.out
+	rc=$?
+	cat /tmp/errors.out
+	[ $rc = 0 ] || { why="the installed calibration is outside the tolerances"; return 1; }
+	catacal-unwarp --params "$1/camera.params" "$1/pano.lut" "$1/capture.pgm" -o /tmp/pano.pgm ||
+		{ why="the installed table does not unwarp the capture"; return 1; }
+	why="mean of $taken; $(sed -n 's/^errors against the truth: //p' /tmp/errors.out);"
+	why="$why reprojection $(sed -n 's/^reprojection: \(RMS [0-9.]* px\).*/\1/p' /tmp/errors.out)"
+}
+
 # ---- failures: each a clear message and exit status 1, never a hang ----------------------
 
 c_no_device() { expect_fail "no such device" catacal-grab -d /dev/video9 -o /tmp/x.pgm; }
@@ -365,6 +411,7 @@ run_case loopback-render-yuyv c_loop_yuyv
 run_case loopback-average c_loop_average
 run_case average-noise c_average_noise
 run_case chain c_chain
+run_case robotd c_robotd
 run_case fail-no-device c_no_device
 run_case fail-not-v4l2 c_not_v4l2
 run_case fail-output-node c_output_node
