@@ -4,6 +4,7 @@
 #   make check         the Check suites (ends with Check's summary line)
 #   make asan          the whole suite under AddressSanitizer + UBSan (in build-asan/)
 #   make check-vm      the grabber against the kernel's vivid driver, in a qemu VM
+#   make check-m7      the core's example program on a Cortex-M7 in QEMU, against the host
 #   make bench         the benchmarks (tables on stdout)
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
 #   make deps          install the Debian build dependencies (apt-get; idempotent)
@@ -44,7 +45,7 @@ CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -
 DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
              v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
              valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
-             gcc-arm-none-eabi libnewlib-arm-none-eabi \
+             gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
              gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
@@ -74,7 +75,8 @@ TOOLLIB  := $(BUILD)/libcatacal-tools.a
 FWLIB    := $(BUILD)/libcatacal-firmware.a
 CHECKBIN := $(BUILD)/tests/check_catacal
 
-.PHONY: all lib tools check check-vm asan bench demo deps install uninstall clean data cross size
+.PHONY: all lib tools check check-vm asan bench demo deps install uninstall clean data cross size \
+        firmware-m7 check-m7
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -254,6 +256,45 @@ $(CROSS_DIR)/libcatacal-core.a: $(CROSS_OBJ)
 	$(CROSS)ar rcs $@ $^
 
 cross: $(CROSS_DIR)/libcatacal-core.a
+
+# ---- a freestanding example program for a Cortex-M7 (firmware/m7/): no OS, no malloc ------
+# It detects the pattern in a compiled-in 320x240 frame, calibrates with the core's solvers,
+# builds a panorama table and remaps the frame; the linker script limits RAM to 512 kB.
+# check-m7 runs it in qemu-system-arm (mps2-an500, a Cortex-M7) and compares its results
+# with the same program built for the host (firmware/README.md).
+
+M7_DIR   := $(BUILD)/m7
+M7_FRAME := data/paper-320x240.pgm
+M7_SRC   := firmware/m7/main.c firmware/m7/startup.c
+# $(call m7_qemu,ELF,OUTPUT): run ELF, its semihosting output into OUTPUT
+m7_qemu = timeout 300 qemu-system-arm -M mps2-an500 -nographic -monitor none -serial none \
+  -chardev file,id=sh,path=$(2) -semihosting-config enable=on,target=native,chardev=sh \
+  -kernel $(1)
+
+$(M7_DIR)/catacal-m7.elf: $(M7_SRC) firmware/m7/mps2-an500.ld $(CROSS_DIR)/libcatacal-core.a \
+                          $(M7_FRAME)
+	@mkdir -p $(@D)
+	$(CROSS)gcc $(WARN) -Os -g -ffunction-sections -fdata-sections $(CROSS_ARCH) -Iinclude \
+	  -DM7_FRAME='"$(M7_FRAME)"' --specs=nosys.specs -nostartfiles \
+	  -T firmware/m7/mps2-an500.ld -Wl,--gc-sections -Wl,-Map=$(M7_DIR)/catacal-m7.map \
+	  -o $@ $(M7_SRC) $(CROSS_DIR)/libcatacal-core.a -lm
+
+$(M7_DIR)/catacal-m7-host: firmware/m7/main.c $(CORE_OBJ) $(M7_FRAME)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -Iinclude -DM7_HOST -DM7_FRAME='"$(M7_FRAME)"' $(CPPFLAGS) $(CFLAGS) \
+	  $(LDFLAGS) -o $@ $< $(CORE_OBJ) -lm
+
+firmware-m7: $(M7_DIR)/catacal-m7.elf $(M7_DIR)/catacal-m7-host
+	@$(CROSS)size $(M7_DIR)/catacal-m7.elf
+
+check-m7: firmware-m7
+	$(M7_DIR)/catacal-m7-host > $(M7_DIR)/host.txt
+	$(call m7_qemu,$(M7_DIR)/catacal-m7.elf,$(M7_DIR)/target.txt)
+	@cat $(M7_DIR)/target.txt
+	@grep -v 'LM iterations' $(M7_DIR)/host.txt > $(M7_DIR)/host.cmp
+	@grep -v 'LM iterations\|^m7 target:' $(M7_DIR)/target.txt > $(M7_DIR)/target.cmp
+	@cmp $(M7_DIR)/host.cmp $(M7_DIR)/target.cmp && \
+	  echo "check-m7: the Cortex-M7 results equal the host's"
 
 # code size of the core objects, host and Cortex-M
 size: lib cross
