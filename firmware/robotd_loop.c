@@ -11,6 +11,7 @@
  */
 #include <errno.h>
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -81,22 +82,6 @@ static int idle_led(struct state *s)
 	return set_led(s, s->l->installed ? CATACAL_LED_HEARTBEAT : CATACAL_LED_SLOW, 0);
 }
 
-static int start(struct state *s, int kind, const char *why)
-{
-	struct robotd_loop *l = s->l;
-
-	robotd_log(l->log, ROBOTD_INFO, "%s: %s", why,
-		   kind == ROBOTD_JOB_CALIBRATE ? "calibrating" : "reverting");
-	if (l->jobs.start(l->jobs.ctx, kind) != 0) {
-		robotd_log(l->log, ROBOTD_ERR, "cannot start the job (out of memory or threads?)");
-		return set_led(s, CATACAL_LED_CODE,
-			       kind == ROBOTD_JOB_CALIBRATE ? ROBOTD_STAGE_CAMERA
-							    : ROBOTD_STAGE_REVERT);
-	}
-	s->running = 1;
-	return set_led(s, CATACAL_LED_FAST, 0);
-}
-
 /* A job has ended: show how, for result_s seconds. */
 static int finished(struct state *s, uint32_t now)
 {
@@ -116,6 +101,29 @@ static int finished(struct state *s, uint32_t now)
 	return set_led(s, CATACAL_LED_CODE, o->stage);
 }
 
+/* Start a job: 0 started, 1 it could not start (shown as its failure), -1 the LED failed. */
+static int start(struct state *s, int kind, const char *why, uint32_t now)
+{
+	struct robotd_loop *l = s->l;
+
+	robotd_log(l->log, ROBOTD_INFO, "%s: %s", why,
+		   kind == ROBOTD_JOB_CALIBRATE ? "calibrating" : "reverting");
+	if (l->jobs.start(l->jobs.ctx, kind) != 0) {
+		memset(&l->last, 0, sizeof l->last);
+		l->last.kind = kind;
+		l->last.stage =
+		    kind == ROBOTD_JOB_CALIBRATE ? ROBOTD_STAGE_CAMERA : ROBOTD_STAGE_REVERT;
+		l->last.rc = CATACAL_E_NOMEM;
+		snprintf(l->last.msg, sizeof l->last.msg,
+			 "the job could not start (no memory "
+			 "or threads left?)");
+		robotd_log(l->log, ROBOTD_ERR, "%s", l->last.msg);
+		return finished(s, now) ? -1 : 1;
+	}
+	s->running = 1;
+	return set_led(s, CATACAL_LED_FAST, 0);
+}
+
 static const char *event_name(int ev)
 {
 	return ev == CATACAL_BUTTON_CLICK ? "click" : "long press";
@@ -133,8 +141,14 @@ int robotd_loop_run(struct robotd_loop *l)
 	memset(&l->last, 0, sizeof l->last);
 	if (idle_led(&s))
 		return -1;
-	if (l->once && start(&s, l->once, l->once == ROBOTD_JOB_CALIBRATE ? "--once" : "--revert"))
-		return -1;
+	if (l->once) {
+		rc = start(&s, l->once, l->once == ROBOTD_JOB_CALIBRATE ? "--once" : "--revert",
+			   l->clock.now_ms(l->clock.ctx));
+		if (rc) {
+			set_led(&s, CATACAL_LED_OFF, 0);
+			return rc;
+		}
+	}
 	for (;;) {
 		int ev = CATACAL_BUTTON_NONE;
 		uint32_t now;
@@ -180,7 +194,7 @@ int robotd_loop_run(struct robotd_loop *l)
 			const char *why = ev == CATACAL_BUTTON_CLICK ? "click" : "SIGUSR1";
 
 			l->flags->calibrate = 0;
-			if (start(&s, ROBOTD_JOB_CALIBRATE, why))
+			if (start(&s, ROBOTD_JOB_CALIBRATE, why, now) < 0)
 				return -1;
 			continue;
 		}
@@ -188,7 +202,7 @@ int robotd_loop_run(struct robotd_loop *l)
 			const char *why = ev == CATACAL_BUTTON_LONG ? "long press" : "SIGUSR2";
 
 			l->flags->revert = 0;
-			if (start(&s, ROBOTD_JOB_REVERT, why))
+			if (start(&s, ROBOTD_JOB_REVERT, why, now) < 0)
 				return -1;
 			continue;
 		}

@@ -373,6 +373,7 @@ struct sim {
 	uint32_t done_at[8]; /* when the loop saw job i end */
 	uint32_t duration_ms;
 	int stage[8]; /* the outcome of job i */
+	int start_fails; /* jobs cannot start */
 	int polls_after_done;
 };
 
@@ -467,6 +468,8 @@ static int job_start(void *ctx, int kind)
 	struct sim *s = ctx;
 
 	ck_assert_int_lt(s->njobs, 8);
+	if (s->start_fails)
+		return -1;
 	s->kind[s->njobs] = kind;
 	s->started[s->njobs++] = s->now;
 	return 0;
@@ -669,6 +672,28 @@ START_TEST(t_loop_once)
 		ck_assert_int_eq(led_at(&s, 0xFFFFFFFFu), 0);
 		catacal_gpio_close(g);
 	}
+	/* a job that cannot start: --once fails at once; the daemon shows it and goes on */
+	memset(&s, 0, sizeof s);
+	s.start_fails = 1;
+	sim_loop(&s, &f, &l, 1, &g);
+	l.once = ROBOTD_JOB_REVERT;
+	ck_assert_int_eq(robotd_loop_run(&l), 1);
+	ck_assert_int_eq(l.last.stage, ROBOTD_STAGE_REVERT);
+	ck_assert_int_eq(led_at(&s, 0xFFFFFFFFu), 0);
+	catacal_gpio_close(g);
+	memset(&s, 0, sizeof s);
+	s.start_fails = 1;
+	s.calibrate_at = 1000;
+	s.stop_at = 5000;
+	sim_loop(&s, &f, &l, 1, &g);
+	l.installed = 1;
+	ck_assert_int_eq(robotd_loop_run(&l), 0);
+	ck_assert_int_eq(l.jobs_done, 1);
+	expect_pattern(&s, 0, 1000, 0, CATACAL_LED_HEARTBEAT, 0);
+	expect_pattern(&s, 1000, 4000, 1000, CATACAL_LED_CODE, ROBOTD_STAGE_CAMERA);
+	expect_pattern(&s, 4000, 5000, 4000, CATACAL_LED_HEARTBEAT, 0);
+	catacal_gpio_close(g);
+
 	/* idle without a calibration: the slow blink */
 	memset(&s, 0, sizeof s);
 	s.stop_at = 3000;
