@@ -8,6 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 #include "catacal.h"
 #include "eval.h"
 #include "tool.h"
@@ -24,6 +28,7 @@ static void usage(void)
 	       "      --overlay FILE     write a picture of the detection (PPM)\n"
 	       "      --truth FILE       compare with a render's ground truth (catacal-render -t)\n"
 	       "      --stages           print the time and count of every stage\n"
+	       "  -v, --verbose          print the lines and ellipses found\n"
 	       "  -q, --quiet            do not print the points\n"
 	       "  -h, --help             this help\n"
 	       "  -V, --version          version\n"
@@ -42,6 +47,7 @@ int main(int argc, char **argv)
 		{"overlay", required_argument, NULL, OPT_OVERLAY},
 		{"truth", required_argument, NULL, OPT_TRUTH},
 		{"stages", no_argument, NULL, OPT_STAGES},
+		{"verbose", no_argument, NULL, 'v'},
 		{"quiet", no_argument, NULL, 'q'},
 		{"help", no_argument, NULL, 'h'},
 		{"version", no_argument, NULL, 'V'},
@@ -55,10 +61,10 @@ int main(int argc, char **argv)
 	struct catacal_point *pts;
 	struct catacal_diag diag;
 	char line[512];
-	int c, rc, k, quiet = 0, stages = 0;
+	int c, rc, k, quiet = 0, stages = 0, verbose = 0;
 
 	tool_init(argv[0]);
-	while ((c = getopt_long(argc, argv, "o:qhV", opts, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, "o:qvhV", opts, NULL)) != -1) {
 		switch (c) {
 		case OPT_PATTERN: pattern_path = optarg; break;
 		case 'o': points_path = optarg; break;
@@ -66,6 +72,7 @@ int main(int argc, char **argv)
 		case OPT_TRUTH: truth_path = optarg; break;
 		case OPT_STAGES: stages = 1; break;
 		case 'q': quiet = 1; break;
+		case 'v': verbose = 1; break;
 		case 'h': usage(); return 0;
 		case 'V': tool_version();
 		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return 1;
@@ -100,6 +107,31 @@ int main(int argc, char **argv)
 		printf("# total      %6.2f\n", 1e3 * total);
 	}
 	printf("# %s: %s\n", argv[optind], catacal_detect_describe(res, line, sizeof line));
+	if (verbose) {
+		printf("# levels: dark %.0f, bright %.0f, noise %.2f; disc (%.3f, %.3f) radius %.2f, "
+		       "blur %.2f px\n",
+		       res->dark_level, res->bright_level, res->noise_sigma, res->centre_init[0],
+		       res->centre_init[1], res->disc_radius, res->blur_px);
+		for (k = 0; k < res->nlines; k++) {
+			const struct catacal_detect_line *l = &res->lines[k];
+
+			printf("# line %2d: j %2d azimuth %8.4f deg, hough %8.4f, strength %8.1f, r "
+			       "%.1f..%.1f%s, %d/%d samples, rms %.3f px\n",
+			       k, l->index, l->azimuth * 180 / M_PI, l->theta_hough * 180 / M_PI,
+			       l->strength, l->r_min, l->r_max, l->clipped ? " (clipped)" : "",
+			       l->inliers, l->samples, l->rms_px);
+		}
+		for (k = 0; k < res->ncircles; k++) {
+			const struct catacal_detect_ellipse *e = &res->circles[k];
+
+			printf("# circle %d: i %d hough r %.2f strength %.3f; centre (%.3f, %.3f) a %.3f b "
+			       "%.3f, %d/%d samples, rms %.3f px, coverage %.2f\n",
+			       k, e->index, e->radius_hough, e->strength, e->centre[0], e->centre[1], e->a,
+			       e->b, e->inliers, e->samples, e->rms_px, e->coverage);
+		}
+		printf("# band outer edge %.1f px; %d lines and %d circles rejected\n",
+		       res->band_outer_px, res->lines_rejected, res->circles_rejected);
+	}
 	if (rc == CATACAL_OK && !quiet)
 		for (k = 0; k < res->npoints; k++)
 			printf("%d %d %.3f %.3f %.3f %.4f %.4f\n", pts[k].line, pts[k].circle,

@@ -113,8 +113,11 @@ struct catacal_detect_params {
 	 *  2 pi / vertical_lines, 0.1 .. 0.9. Default 0.5 (the paper: "narrower than the gap
 	 *  between two maxima"). */
 	double angular_trend;
-	/** Median window of the radial trend, in ln(r), 0.02 .. 0.5. Default 0.1: the images
-	 *  of equally spaced circles differ by >= 20 % in radius, their widths are <= 6 %. */
+	/** Window of the radial trend, in ln(r), 0.05 .. 1. Default 0.3. The trend is the
+	 *  running 20 % quantile, not the median: a circle's ring about the axis is widened by
+	 *  the offset of its ellipse (up to +-6 % of its radius for |Delta_xy| = 2 mm), so rings
+	 *  fill up to ~60 % of the gaps between them (>= 20 % in radius), and the floor between
+	 *  them is what the trend must follow. */
 	double radial_trend;
 	/** A mode must reach this fraction of the typical strength of the strongest modes,
 	 *  0.01 .. 1. Default 0.25. Lower it for patterns partly outside the image. */
@@ -251,6 +254,9 @@ struct catacal_detect_result {
 	int circles_rejected;  /**< radial modes dropped by the ellipse stage */
 
 	/* INTERSECT, MATCH */
+	int points_unsupported; /**< intersections not reported because the line or the circle
+	                             is not seen on both sides of them (occluders, the disc, the
+	                             image border) */
 	int line_shift;        /**< always 0: line 0 is the first line at or after azimuth 0 */
 	int circles_matched;   /**< circles that got an index: they are 0 .. circles_matched - 1
 	                            (0 = the top circle; the inner ones may be hidden) */
@@ -352,7 +358,10 @@ CATACAL_API int catacal_detect_ellipses(const struct catacal_image *img,
                                         const struct catacal_detect_params *params, void *ws,
                                         size_t ws_bytes, struct catacal_detect_result *r);
 /** Intersections of every line with every ellipse into @p points (detection order; line
- *  and circle hold positions in r->lines / r->circles until MATCH relabels them). */
+ *  and circle hold positions in r->lines / r->circles until MATCH relabels them). Each is
+ *  checked locally: the circle's ridge must be found next to it on both sides of the line,
+ *  and the line's ridge on both sides of the circle, within 1 px of the fitted curves;
+ *  the others are counted in points_unsupported and not written. */
 CATACAL_API int catacal_detect_intersect(const struct catacal_image *img,
                                          const struct catacal_pattern *pattern,
                                          const struct catacal_detect_params *params, void *ws,
@@ -394,13 +403,14 @@ CATACAL_API void catacal_detect_acc_vote(struct catacal_detect_acc *a, double x,
                                          double weight);
 
 /**
- * Running median of @p value over @p window cells (odd, >= 3; periodic or with the window
- * truncated at the ends): the trend. @p residual = value - trend (either output may be
- * NULL). @p scratch holds 2 * window floats.
+ * Running quantile of @p value over @p window cells (odd, >= 3; periodic or with the window
+ * truncated at the ends): the trend. @p quantile 0.5 is the running median (the paper's
+ * filter); lower quantiles follow the floor between peaks that fill much of the window.
+ * @p residual = value - trend (either output may be NULL). @p scratch holds window floats.
  */
 CATACAL_API int catacal_detect_acc_trend(const double *value, int cells, int periodic,
-                                         int window, float *trend, float *residual,
-                                         float *scratch);
+                                         int window, double quantile, float *trend,
+                                         float *residual, float *scratch);
 
 /** One mode of a trend-removed accumulator. */
 struct catacal_detect_mode {
@@ -449,9 +459,13 @@ CATACAL_API int catacal_detect_fit_line(const float *xy, int n,
 
 /**
  * Robust ellipse fit: algebraic (conic with trace 1, in normalised coordinates) on all
- * points, then Gauss-Newton / Levenberg-Marquardt on the centre and M minimising the
- * geometric distances (exact for circles, first order in the eccentricity otherwise),
- * with Hinich-Talwar rejection at @p cutoff robust standard deviations.
+ * points, then Levenberg-Marquardt on the centre and M minimising the geometric distances
+ * (exact for circles, first order in the eccentricity otherwise), with Hinich-Talwar
+ * rejection at @p cutoff robust standard deviations.
+ * @param roundness if > 0, a prior on the shape: the relative anisotropy of M
+ *        ((M11 - M22) / mean and 2 M12 / mean, about 2 (a/b - 1)) is taken as Gaussian with
+ *        this standard deviation, weighed against the data at their robust scale. It only
+ *        matters where the points leave the shape free (a short arc). 0: none.
  * @param init starting ellipse (centre, m), or NULL for the algebraic start.
  * @param scratch n floats.
  * @param keep n flags out (1 = inlier).
@@ -462,7 +476,7 @@ CATACAL_API int catacal_detect_fit_line(const float *xy, int n,
  */
 CATACAL_API int catacal_detect_fit_ellipse(const float *xy, int n,
                                            const struct catacal_detect_ellipse *init,
-                                           double cutoff, float *scratch,
+                                           double cutoff, double roundness, float *scratch,
                                            struct catacal_detect_ellipse *out, uint8_t *keep);
 
 /**

@@ -238,6 +238,7 @@ struct ws {
 	float *scratch;      /* median window and fit scratch: scap floats */
 	float *sxy;          /* samples: 2 * scap floats */
 	float *saux;         /* per sample: the step coordinate (radius or azimuth) */
+	float *swid;         /* per sample: the ridge's width below half contrast, px */
 	uint8_t *skeep;      /* scap flags */
 	int scap;
 };
@@ -294,6 +295,7 @@ static size_t ws_layout(int width, int height, uint8_t *base, struct ws *w)
 	PLACE(scratch, float, smax);
 	PLACE(sxy, float, 2 * scap);
 	PLACE(saux, float, scap);
+	PLACE(swid, float, scap);
 	PLACE(grid, uint16_t, (size_t)gw * (size_t)gh);
 	PLACE(skeep, uint8_t, scap);
 	PLACE(lut, uint8_t, 256);
@@ -335,7 +337,7 @@ void catacal_detect_params_default(struct catacal_detect_params *p)
 	p->angular_cells = 1024;
 	p->radial_step = 0.004;
 	p->angular_trend = 0.5;
-	p->radial_trend = 0.1;
+	p->radial_trend = 0.3;
 	p->mode_min_height = 0.25;
 	p->centre_search = 0.6;
 	p->disc_min_radius_px = 6.0;
@@ -362,7 +364,7 @@ int catacal_detect_params_check(const struct catacal_detect_params *p)
 		return CATACAL_E_INVAL;
 	if (p->angular_cells < 64 || p->angular_cells > CATACAL_DETECT_MAX_ANGULAR_CELLS ||
 	    !in(p->radial_step, 0.0005, 0.05) || !in(p->angular_trend, 0.1, 0.9) ||
-	    !in(p->radial_trend, 0.02, 0.5) || !in(p->mode_min_height, 0.01, 1.0) ||
+	    !in(p->radial_trend, 0.05, 1.0) || !in(p->mode_min_height, 0.01, 1.0) ||
 	    !in(p->centre_search, 0.05, 1.5) || !in(p->disc_min_radius_px, 2.0, 1e6) ||
 	    !in(p->talwar_cutoff, 1.5, 10.0) || !in(p->sector, 0.1, 1.0) ||
 	    !in(p->min_contrast, 0.01, 1.0) || p->min_lines < 3 ||
@@ -464,12 +466,10 @@ static void debug_acc(const struct catacal_detect_params *p, int stage,
                       int cells, double origin, double step, const double *value,
                       const float *trend, const float *resid)
 {
-	struct catacal_detect_debug d;
+	struct catacal_detect_debug d = {0};
 
 	if (!p->debug)
 		return;
-	for (d.cells = 0; d.cells < (int)sizeof d; d.cells++)
-		((unsigned char *)&d)[d.cells] = 0;
 	d.stage = stage;
 	d.result = r;
 	d.image = img;
@@ -487,12 +487,10 @@ static void debug_fit(const struct catacal_detect_params *p, int stage,
                       const struct catacal_image *img, const struct catacal_detect_result *r,
                       int item, int n, const float *xy, const uint8_t *keep)
 {
-	struct catacal_detect_debug d;
+	struct catacal_detect_debug d = {0};
 
 	if (!p->debug)
 		return;
-	for (d.cells = 0; d.cells < (int)sizeof d; d.cells++)
-		((unsigned char *)&d)[d.cells] = 0;
 	d.stage = stage;
 	d.result = r;
 	d.image = img;
@@ -1043,7 +1041,7 @@ int catacal_detect_angular(const struct catacal_image *img, const struct catacal
 	window = odd_at_least_3(p->angular_trend * spacing_cells);
 	if (window > cells)
 		window = cells | 1;
-	catacal_detect_acc_trend(w.ang_vote, cells, 1, window, w.ang_trend, w.ang_resid,
+	catacal_detect_acc_trend(w.ang_vote, cells, 1, window, 0.5, w.ang_trend, w.ang_resid,
 	                         w.scratch);
 	sigma = resid_sigma(w.ang_resid, cells, w.scratch);
 	sep = (int)(0.5 * spacing_cells);
@@ -1119,9 +1117,41 @@ static int line_walk(const struct catacal_image *img, const struct catacal_detec
 		w->sxy[2 * n] = (float)(qx + rd.pos * nx);
 		w->sxy[2 * n + 1] = (float)(qy + rd.pos * ny);
 		w->saux[n] = (float)rr;
+		w->swid[n] = (float)rd.width;
 		n++;
 	}
 	return n;
+}
+
+/*
+ * Median ratio of the measured ridge width to the printed line's image width r * wang,
+ * over the inliers where that width is well above the blur (0 if too few): about 1 for a
+ * line of the pattern (+-7 % for |Delta_xy| = 2 mm), more for a mast.
+ */
+static double width_ratio(const struct ws *w, int n, double wang, double blur)
+{
+	int k, m = 0;
+
+	for (k = 0; k < n; k++) {
+		double we = w->saux[k] * wang;
+
+		if (w->skeep[k] && we >= 3.0 && we >= 4.0 * blur)
+			w->scratch[m++] = (float)(w->swid[k] / we);
+	}
+	return m >= 10 ? catacal_detect_median_(w->scratch, m) : 0.0;
+}
+
+/* Radius below which 95 % of the inliers lie (samples come by increasing radius). */
+static double inlier_far(const struct ws *w, int n)
+{
+	int k, total = 0, seen = 0;
+
+	for (k = 0; k < n; k++)
+		total += w->skeep[k];
+	for (k = n - 1; k >= 0; k--)
+		if (w->skeep[k] && ++seen > total / 20)
+			return w->saux[k];
+	return 0.0;
 }
 
 /* Outermost radius of the contiguous run of inliers from the inside (gaps up to the
@@ -1167,13 +1197,19 @@ static void line_from_fit(struct catacal_detect_line *l, const struct catacal_de
 	l->inliers = f->inliers;
 }
 
+/* Fewest inliers per px of a line's visible length (one sample per px). */
+#define LINE_MIN_SEEN 0.33
+/* Widest a line may look, relative to its printed width. */
+#define LINE_MAX_WIDTH_RATIO 1.25
+
 int catacal_detect_lines(const struct catacal_image *img, const struct catacal_pattern *pat,
                          const struct catacal_detect_params *p, void *ws, size_t bytes,
                          struct catacal_detect_result *r)
 {
 	struct ws w;
 	int rc, k, kept = 0, nv;
-	double cx, cy, wang, spacing, sector_half, r0, ends[CATACAL_DETECT_MAX_LINES];
+	double cx, cy, wang, spacing, sector_half, r0, ends[CATACAL_DETECT_MAX_LINES],
+	       far[CATACAL_DETECT_MAX_LINES], stop[CATACAL_DETECT_MAX_LINES];
 	int nends = 0;
 
 	rc = stage_begin(img, pat, p, ws, bytes, r, &w, CATACAL_DETECT_STAGE_LINES);
@@ -1218,15 +1254,19 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 		line_from_fit(&l, &fit, cx, cy, l.dir[0], l.dir[1]);
 		l.samples = n;
 		inlier_extent(&w, n, &rmin, &rmax);
-		/* a line of the pattern passes through the disc's centre */
+		/* a line of the pattern passes through the disc's centre, and is as wide as
+		 * printed: a mast a little wider than a line is not one */
 		off = cc_fabs(fit.n[0] * cx + fit.n[1] * cy - fit.d);
-		if (fit.inliers < 12 || rmax < 0.0 || off > 3.0 + 0.1 * r->disc_radius) {
+		if (fit.inliers < 12 || rmax < 0.0 || off > 3.0 + 0.1 * r->disc_radius ||
+		    width_ratio(&w, n, wang, r->blur_px) > LINE_MAX_WIDTH_RATIO) {
 			r->lines_rejected++;
 			continue;
 		}
 		l.r_min = rmin;
 		l.r_max = rmax;
 		l.clipped = rstop - rmax < 6.0 + 0.04 * rmax;
+		far[kept] = inlier_far(&w, n);
+		stop[kept] = rstop;
 		r->lines[kept] = l;
 		debug_fit(p, CATACAL_DETECT_STAGE_LINES, img, r, kept, n, w.sxy, w.skeep);
 		kept++;
@@ -1235,11 +1275,17 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 	/* by increasing azimuth */
 	for (k = 1; k < kept; k++) {
 		struct catacal_detect_line v = r->lines[k];
+		double fv = far[k], sv = stop[k];
 		int j;
 
-		for (j = k - 1; j >= 0 && r->lines[j].azimuth > v.azimuth; j--)
+		for (j = k - 1; j >= 0 && r->lines[j].azimuth > v.azimuth; j--) {
 			r->lines[j + 1] = r->lines[j];
+			far[j + 1] = far[j];
+			stop[j + 1] = stop[j];
+		}
 		r->lines[j + 1] = v;
+		far[j + 1] = fv;
+		stop[j + 1] = sv;
 	}
 	/* the printed band ends where the lines end (those whose end is in the image) */
 	for (k = 0; k < kept; k++)
@@ -1258,12 +1304,17 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 		}
 		r->band_outer_px = ends[nends / 2];
 		/* what runs on far beyond the band is not a line of the pattern: an occluder
-		 * (a mast) as narrow as a line looks like one, but reaches the rim */
+		 * (a mast) as narrow as a line looks like one, but reaches the rim; one a little
+		 * wider than a line passes for one only near the disc, where the blur margins
+		 * dominate: a line is seen over at least a third of its visible length */
 		if (nends >= 3) {
 			int m = 0;
 
 			for (k = 0; k < kept; k++) {
-				if (r->lines[k].r_max > 1.15 * r->band_outer_px + 5.0) {
+				double vis = (stop[k] < r->band_outer_px ? stop[k] : r->band_outer_px) - r0;
+
+				if (far[k] > 1.15 * r->band_outer_px + 5.0 ||
+				    r->lines[k].inliers < LINE_MIN_SEEN * vis) {
 					r->lines_rejected++;
 					continue;
 				}
@@ -1398,10 +1449,17 @@ int catacal_detect_centre(const struct catacal_image *img, const struct catacal_
 /*
  * Cells are equally spaced in ln(r) rather than in r (a departure from the paper): the
  * images of circles equally spaced in height are close to a geometric progression, so one
- * median window, narrower than every gap and wider than every circle, fits them all. The
- * second, membership-only accumulator counts the pixels of each ring; the quotient is the
- * ring's mean darkness (the paper's normalisation).
+ * window fits them all. The second, membership-only accumulator counts the pixels of each
+ * ring; the quotient is the ring's mean darkness (the paper's normalisation).
+ *
+ * The trend is a running low quantile rather than the median (a departure): about the
+ * axis, a circle's ring is spread by its ellipse's offset, up to +-6 % of the radius when
+ * |Delta_xy| = 2 mm (exact projections), and between two peaks ("horns") at its extremes;
+ * rings then fill up to ~60 % of the gaps, which are >= 20 % in radius (ln r >= 0.18).
+ * Modes closer than RADIAL_MIN_GAP are one circle.
  */
+#define RADIAL_QUANTILE 0.2
+#define RADIAL_MIN_GAP 0.14
 int catacal_detect_radial(const struct catacal_image *img, const struct catacal_pattern *pat,
                           const struct catacal_detect_params *p, void *ws, size_t bytes,
                           struct catacal_detect_result *r)
@@ -1409,7 +1467,7 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 	struct catacal_detect_mode modes[CATACAL_DETECT_MAX_CIRCLES];
 	struct catacal_detect_acc acc;
 	struct ws w;
-	int rc, x, y, k, cells, nm, window, x0, x1, y0, y1;
+	int rc, x, y, k, cells, nm, window, x0, x1, y0, y1, sep;
 	double cx, cy, rin, rout, lo, step, sigma, inv;
 
 	rc = stage_begin(img, pat, p, ws, bytes, r, &w, CATACAL_DETECT_STAGE_RADIAL);
@@ -1423,7 +1481,7 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 	cy = r->centre[1];
 	rin = r->disc_radius + 1.0;
 	if (r->band_outer_px > rin)
-		rout = 1.05 * r->band_outer_px + 3.0;
+		rout = r->band_outer_px;
 	else
 		rout = cc_sqrt((double)img->width * img->width + (double)img->height * img->height);
 	step = p->radial_step;
@@ -1477,10 +1535,12 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 		window = (cells - 1) | 1;
 	if (window < 3)
 		window = 3;
-	catacal_detect_acc_trend(w.rad_vote, cells, 0, window, w.rad_trend, w.rad_resid, w.scratch);
+	catacal_detect_acc_trend(w.rad_vote, cells, 0, window, RADIAL_QUANTILE, w.rad_trend,
+	                         w.rad_resid, w.scratch);
 	sigma = resid_sigma(w.rad_resid, cells, w.scratch);
+	sep = (int)(RADIAL_MIN_GAP / step + 0.5);
 	nm = catacal_detect_acc_modes(w.rad_resid, cells, 0, 5.0 * sigma > 0.02 ? 5.0 * sigma : 0.02,
-	                              window, modes, CATACAL_DETECT_MAX_CIRCLES);
+	                              sep, modes, CATACAL_DETECT_MAX_CIRCLES);
 	nm = modes_filter(modes, nm, pat->horizontal_lines, p->mode_min_height);
 	/* by decreasing radius */
 	for (k = 1; k < nm; k++) {
@@ -1497,8 +1557,12 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 		double rad = exp(lo + modes[k].position * step),
 		       inner = exp(lo + (modes[k].position - 0.5 * modes[k].width - 1.0) * step);
 
-		/* a circle whose band touches the disc cannot be measured */
+		/* a circle whose band touches the disc cannot be measured; the band's edge
+		 * (paper to background) is no circle */
 		if (inner < r->disc_radius + 2.0)
+			continue;
+		if (r->band_outer_px > 0.0 && pat->margin_mm >= 0.2 * pat->spacing_mm &&
+		    rad > 0.97 * r->band_outer_px)
 			continue;
 		for (x = 0; x < (int)sizeof *e; x++)
 			((unsigned char *)e)[x] = 0;
@@ -1518,6 +1582,17 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 }
 
 /* ---- 7. robust ellipse fits --------------------------------------------------------- */
+
+/*
+ * The images of the pattern's circles are round to 0.1 % (a/b - 1 <= 0.0011 for
+ * |Delta_xy| = 2 mm on a 55 mm pattern, from exact projections); the fits take a prior of
+ * 0.4 % on the relative anisotropy of M (~2 (a/b - 1)), which pins the shape of short arcs
+ * and is negligible for arcs around the centre.
+ */
+#define ELLIPSE_ROUNDNESS 0.004
+
+/* Circle profiles start this many blur sigmas outside the disc's edge. */
+#define DISC_CLEARANCE_SIGMAS 2.0
 
 /* Distance from (cx, cy) along (ux, uy) to the ellipse; < 0 if none. */
 static double ray_to_ellipse(const struct catacal_detect_ellipse *e, double cx, double cy,
@@ -1596,6 +1671,9 @@ static int circle_walk(const struct catacal_image *img, const struct catacal_det
 		if (rc < 0.0)
 			continue;
 		t0 = rc - hin;
+		/* the disc's blurred edge would darken the inner flank */
+		if (t0 < r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px)
+			continue;
 		if (!profile(img, cx, cy, ux, uy, t0, PROF_DS, np, prof))
 			continue;
 		if (!ridge_find(prof, np, t0, PROF_DS, klo, khi, mc, margin, &rd))
@@ -1662,8 +1740,8 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 		sin_ = 0.4 * gin;
 		sout = 0.4 * gout;
 		hin = sin_ + ext;
-		if (hin > rh - r->disc_radius - 0.5)
-			hin = rh - r->disc_radius - 0.5;
+		if (hin > rh - r->disc_radius - DISC_CLEARANCE_SIGMAS * r->blur_px)
+			hin = rh - r->disc_radius - DISC_CLEARANCE_SIGMAS * r->blur_px;
 		if (sin_ > hin)
 			sin_ = hin;
 		hout = sout + ext;
@@ -1684,14 +1762,14 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 			continue;
 		}
 		fit = e;
-		if (catacal_detect_fit_ellipse(w.sxy, n, NULL, p->talwar_cutoff, w.scratch, &fit,
+		if (catacal_detect_fit_ellipse(w.sxy, n, NULL, p->talwar_cutoff, ELLIPSE_ROUNDNESS, w.scratch, &fit,
 		                               w.skeep)) {
 			/* start from the accumulator's circle instead */
 			fit.centre[0] = r->centre[0];
 			fit.centre[1] = r->centre[1];
 			fit.m[0] = fit.m[2] = 1.0 / (rh * rh);
 			fit.m[1] = 0.0;
-			if (catacal_detect_fit_ellipse(w.sxy, n, &fit, p->talwar_cutoff, w.scratch, &fit,
+			if (catacal_detect_fit_ellipse(w.sxy, n, &fit, p->talwar_cutoff, ELLIPSE_ROUNDNESS, w.scratch, &fit,
 			                               w.skeep)) {
 				r->circles_rejected++;
 				continue;
@@ -1704,7 +1782,7 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 			n = circle_walk(img, p, r, &w, &fit, rh, h, h, s2, s2, wang, &width);
 		}
 		if (n < 12 ||
-		    catacal_detect_fit_ellipse(w.sxy, n, &fit, p->talwar_cutoff, w.scratch, &fit,
+		    catacal_detect_fit_ellipse(w.sxy, n, &fit, p->talwar_cutoff, ELLIPSE_ROUNDNESS, w.scratch, &fit,
 		                               w.skeep)) {
 			r->circles_rejected++;
 			continue;
@@ -1735,6 +1813,97 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 
 /* ---- 8. intersections --------------------------------------------------------------- */
 
+/* One radial probe of a circle at azimuth phi: the ridge within `tol` of the ellipse. */
+static int probe_circle(const struct catacal_image *img, const struct catacal_detect_result *r,
+                        const struct catacal_detect_ellipse *e, double phi, double hw,
+                        double mc, double tol)
+{
+	float prof[PROF_MAX];
+	double ux = cos(phi), uy = sin(phi), rc, h, margin = ridge_margin(r);
+	int np;
+	struct ridge rd;
+
+	rc = ray_to_ellipse(e, r->centre[0], r->centre[1], ux, uy);
+	if (rc < 0.0)
+		return 0;
+	h = hw + tol + margin + PROF_BASE + 1.0;
+	np = (int)(2.0 * h / PROF_DS) + 1;
+	if (np > PROF_MAX || rc - h < r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px)
+		return 0;
+	if (!profile(img, r->centre[0], r->centre[1], ux, uy, rc - h, PROF_DS, np, prof))
+		return 0;
+	if (!ridge_find(prof, np, rc - h, PROF_DS, (int)((h - hw - tol) / PROF_DS),
+	                (int)((h + hw + tol) / PROF_DS + 0.999), mc, margin, &rd))
+		return 0;
+	return cc_fabs(rd.pos - rc) <= tol;
+}
+
+/* One perpendicular probe of a line at distance rr from the centre. */
+static int probe_line(const struct catacal_image *img, const struct catacal_detect_result *r,
+                      const struct catacal_detect_line *l, double rr, double hw, double mc,
+                      double tol)
+{
+	float prof[PROF_MAX];
+	double qx = l->point[0] + rr * l->dir[0], qy = l->point[1] + rr * l->dir[1], nx = -l->dir[1],
+	       ny = l->dir[0], h, margin = ridge_margin(r);
+	int np;
+	struct ridge rd;
+
+	h = hw + tol + margin + PROF_BASE + 1.0;
+	np = (int)(2.0 * h / PROF_DS) + 1;
+	if (np > PROF_MAX)
+		return 0;
+	if (!profile(img, qx, qy, nx, ny, -h, PROF_DS, np, prof))
+		return 0;
+	if (!ridge_find(prof, np, -h, PROF_DS, (int)((h - hw - tol) / PROF_DS),
+	                (int)((h + hw + tol) / PROF_DS + 0.999), mc, margin, &rd))
+		return 0;
+	return cc_fabs(rd.pos) <= tol;
+}
+
+/*
+ * Is the junction of line l and circle e seen? Two probes of the circle on each side of
+ * the line (just beyond the line's width and blur), two of the line on each side of the
+ * circle; all must find their ridge within JUNCTION_TOL of the fitted curve.
+ */
+#define JUNCTION_TOL 0.5
+
+static int junction_supported(const struct catacal_image *img, const struct catacal_pattern *pat,
+                              const struct catacal_detect_params *p,
+                              const struct catacal_detect_result *r,
+                              const struct catacal_detect_line *l,
+                              const struct catacal_detect_ellipse *e, const double px[2])
+{
+	double rho = cc_sqrt((px[0] - r->centre[0]) * (px[0] - r->centre[0]) +
+	                     (px[1] - r->centre[1]) * (px[1] - r->centre[1])),
+	       phi = wrap_angle(atan2(px[1] - r->centre[1], px[0] - r->centre[0])),
+	       margin = ridge_margin(r), lw = 0.5 * line_angular_width(pat) * rho, mc, cw, side;
+	int s, k;
+
+
+	mc = p->min_contrast * (r->bright_level - r->dark_level);
+	if (mc < 4.0 * r->noise_sigma)
+		mc = 4.0 * r->noise_sigma;
+	/* circle's nominal half width: the width / spacing ratio of its local scale */
+	cw = 0.5 * pat->line_width_mm / pat->spacing_mm * 0.3 * rho + 0.5;
+	for (s = -1; s <= 1; s += 2)
+		for (k = 1; k <= 2; k++) {
+			side = lw + margin + PROF_BASE + 1.0 + 1.5 * k;
+			if (!probe_circle(img, r, e, phi + s * side / rho, cw, mc, JUNCTION_TOL))
+				return 0;
+			side = cw + margin + PROF_BASE + 1.0 + 1.5 * k;
+			/* inside the innermost circle the disc may leave no room: then the outer
+			 * side alone vouches for the line */
+			if (s < 0 && rho - side < r->disc_radius + margin + 2.0)
+				continue;
+			if (!probe_line(img, r, l, rho + s * side,
+			                0.5 * line_angular_width(pat) * (rho + s * side) + 0.5, mc,
+			                JUNCTION_TOL))
+				return 0;
+		}
+	return 1;
+}
+
 int catacal_detect_intersect(const struct catacal_image *img, const struct catacal_pattern *pat,
                              const struct catacal_detect_params *p, void *ws, size_t bytes,
                              struct catacal_detect_result *r, struct catacal_point *points,
@@ -1750,6 +1919,7 @@ int catacal_detect_intersect(const struct catacal_image *img, const struct catac
 		return fail(r, CATACAL_DETECT_STAGE_INTERSECT, CATACAL_E_BUFFER,
 		            "the points array is shorter than lines x circles", max_points,
 		            r->nlines * r->ncircles);
+	r->points_unsupported = 0;
 	for (j = 0; j < r->nlines; j++)
 		for (i = 0; i < r->ncircles; i++) {
 			struct catacal_point *q = &points[n];
@@ -1761,6 +1931,10 @@ int catacal_detect_intersect(const struct catacal_image *img, const struct catac
 			                                          r->centre, q->px))
 				return fail(r, CATACAL_DETECT_STAGE_INTERSECT, CATACAL_E_DETECT_INTERSECT,
 				            "a fitted line does not cross a fitted ellipse", j, i);
+			if (!junction_supported(img, pat, p, r, &r->lines[j], &r->circles[i], q->px)) {
+				r->points_unsupported++;
+				continue;
+			}
 			n++;
 		}
 	r->npoints = n;
@@ -1770,13 +1944,32 @@ int catacal_detect_intersect(const struct catacal_image *img, const struct catac
 
 /* ---- 9. matching -------------------------------------------------------------------- */
 
+/* Is the azimuth gap from line idx[a] to line idx[b] (positions modulo n, b after a) a
+ * whole number (>= 1) of spacings, to 0.3 spacing? */
+static int gap_whole(const struct catacal_detect_result *r, const int *idx, int n, int a, int b,
+                     double spacing)
+{
+	double g;
+	int ng;
+
+	a = ((a % n) + n) % n;
+	b = ((b % n) + n) % n;
+	g = r->lines[idx[b]].azimuth - r->lines[idx[a]].azimuth;
+	if (g <= 0.0)
+		g += TWO_PI;
+	g /= spacing;
+	ng = (int)cc_floor(g + 0.5);
+	return ng >= 1 && cc_fabs(g - ng) <= 0.3;
+}
+
 int catacal_detect_match(const struct catacal_image *img, const struct catacal_pattern *pat,
                          const struct catacal_detect_params *p, void *ws, size_t bytes,
                          struct catacal_detect_result *r, struct catacal_point *points,
                          int max_points)
 {
 	struct ws w;
-	int rc, k, j, i, n, nv = pat ? pat->vertical_lines : 0, sum = 0, nc;
+	int rc, k, j, i, n, nv = pat ? pat->vertical_lines : 0, sum = 0, nc, na,
+	                  idx[CATACAL_DETECT_MAX_LINES];
 	double spacing, gap_top, d0, mu;
 
 	rc = stage_begin(img, pat, p, ws, bytes, r, &w, CATACAL_DETECT_STAGE_MATCH);
@@ -1787,23 +1980,62 @@ int catacal_detect_match(const struct catacal_image *img, const struct catacal_p
 		            "the points array is shorter than the intersections", max_points,
 		            r->npoints);
 	/* lines: in azimuth order, the gaps are whole multiples of the spacing (occluded
-	 * lines leave gaps of 2, 3 ... spacings); line 0 is the first at or after azimuth 0 */
+	 * lines leave gaps of 2, 3 ... spacings). A line off that lattice (an occluder that
+	 * passed for a line) makes a gap that is not: of its two ends, drop the one whose
+	 * removal leaves whole gaps, the stronger mode if both do. Dropped lines stay in
+	 * r->lines (index -1) until the points are relabelled. */
 	spacing = TWO_PI / nv;
-	r->lines[0].index = 0;
 	for (k = 0; k < r->nlines; k++) {
-		double a = r->lines[k].azimuth,
-		       b = k + 1 < r->nlines ? r->lines[k + 1].azimuth : r->lines[0].azimuth + TWO_PI;
-		double g = (b - a) / spacing;
-		int ng = (int)cc_floor(g + 0.5);
+		idx[k] = k;
+		r->lines[k].index = -1;
+	}
+	na = r->nlines;
+	for (;;) {
+		int bad = -1, cand[2], ok[2], c, drop;
 
-		if (ng < 1 || cc_fabs(g - ng) > 0.3)
+		for (k = 0; k < na && bad < 0; k++)
+			if (!gap_whole(r, idx, na, k, k + 1, spacing))
+				bad = k;
+		if (bad < 0)
+			break;
+		if (na <= p->min_lines)
 			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_MATCH,
 			            "the gap between two neighbouring lines is not a whole number of "
 			            "line spacings",
-			            k, nv);
+			            idx[bad], nv);
+		cand[0] = bad;
+		cand[1] = (bad + 1) % na;
+		for (c = 0; c < 2; c++) {
+			int prev = cand[c] - 1, next = cand[c] + 1;
+
+			ok[c] = gap_whole(r, idx, na, prev, next, spacing) &&
+			        gap_whole(r, idx, na, prev - 1, prev, spacing) &&
+			        gap_whole(r, idx, na, next, next + 1, spacing);
+		}
+		if (!ok[0] && !ok[1])
+			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_MATCH,
+			            "the gap between two neighbouring lines is not a whole number of "
+			            "line spacings",
+			            idx[bad], nv);
+		drop = ok[0] && ok[1] ? (r->lines[idx[cand[0]]].strength >
+		                                 r->lines[idx[cand[1]]].strength
+		                             ? cand[0]
+		                             : cand[1])
+		                      : ok[0] ? cand[0] : cand[1];
+		for (k = drop; k + 1 < na; k++)
+			idx[k] = idx[k + 1];
+		na--;
+		r->lines_rejected++;
+	}
+	r->lines[idx[0]].index = 0;
+	for (k = 0; k < na; k++) {
+		double a = r->lines[idx[k]].azimuth,
+		       b = k + 1 < na ? r->lines[idx[k + 1]].azimuth : r->lines[idx[0]].azimuth + TWO_PI;
+		int ng = (int)cc_floor((b - a) / spacing + 0.5);
+
 		sum += ng;
-		if (k + 1 < r->nlines)
-			r->lines[k + 1].index = r->lines[k].index + ng;
+		if (k + 1 < na)
+			r->lines[idx[k + 1]].index = r->lines[idx[k]].index + ng;
 	}
 	if (sum != nv)
 		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_LINE_COUNT,
@@ -1863,6 +2095,8 @@ int catacal_detect_match(const struct catacal_image *img, const struct catacal_p
 			continue;
 		j = r->lines[q.line].index;
 		i = r->circles[q.circle].index;
+		if (j < 0)
+			continue; /* a dropped line */
 		q.line = j;
 		q.circle = i;
 		catacal_pattern_point(pat, j, i, q.pw);
@@ -1870,6 +2104,11 @@ int catacal_detect_match(const struct catacal_image *img, const struct catacal_p
 	}
 	r->npoints = n;
 	r->count[CATACAL_DETECT_STAGE_MATCH] = n;
+	/* now drop the lines off the lattice for good */
+	for (k = 0, j = 0; k < r->nlines; k++)
+		if (r->lines[k].index >= 0)
+			r->lines[j++] = r->lines[k];
+	r->nlines = j;
 	if (n == 0)
 		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_BORDER,
 		            "no intersection lies inside the image", 0, 1);

@@ -117,11 +117,12 @@ float catacal_detect_median_(float *a, int n)
 }
 
 int catacal_detect_acc_trend(const double *value, int cells, int periodic, int window,
-                             float *trend, float *residual, float *scratch)
+                             double quantile, float *trend, float *residual, float *scratch)
 {
 	int half = window / 2, i, j;
 
-	if (!value || !scratch || cells < 3 || window < 3 || !(window & 1))
+	if (!value || !scratch || cells < 3 || window < 3 || !(window & 1) || !(quantile >= 0.0) ||
+	    !(quantile <= 1.0))
 		return CATACAL_E_INVAL;
 	if (periodic && window > cells)
 		return CATACAL_E_INVAL;
@@ -138,7 +139,8 @@ int catacal_detect_acc_trend(const double *value, int cells, int periodic, int w
 				continue;
 			scratch[n++] = (float)value[k];
 		}
-		med = median_of(scratch, n);
+		med = quantile == 0.5 ? median_of(scratch, n)
+		                      : select_kth(scratch, n, (int)(quantile * (n - 1) + 0.5));
 		if (trend)
 			trend[i] = med;
 		if (residual)
@@ -528,11 +530,24 @@ static int ell_algebraic(const float *xy, int n, const uint8_t *keep, double mx,
 	return ell_valid(e) ? 0 : -1;
 }
 
-/* Sum of squared geometric distances over the kept points; -1 if undefined. */
-static double ell_cost(const struct ell *e, const float *xy, int n, const uint8_t *keep, double mx,
-                       double my, double s)
+/* The roundness prior: two pseudo-residuals w (M11 - M22) and w 2 M12, w = sigma /
+ * (roundness * mean0); wp = 0 for none. */
+struct prior {
+	double wp;
+};
+
+static double prior_cost(const struct ell *e, const struct prior *pr)
 {
-	double ss = 0.0, d;
+	double a = pr->wp * (e->m[0] - e->m[2]), b = pr->wp * 2.0 * e->m[1];
+
+	return a * a + b * b;
+}
+
+/* Sum of squared geometric distances over the kept points (+ the prior); -1 if undefined. */
+static double ell_cost(const struct ell *e, const float *xy, int n, const uint8_t *keep, double mx,
+                       double my, double s, const struct prior *pr)
+{
+	double ss = prior_cost(e, pr), d;
 	int i;
 
 	for (i = 0; i < n; i++) {
@@ -547,9 +562,9 @@ static double ell_cost(const struct ell *e, const float *xy, int n, const uint8_
 
 /* Levenberg-Marquardt on the geometric distances of the kept points. */
 static int ell_geometric(struct ell *e, const float *xy, int n, const uint8_t *keep, double mx,
-                         double my, double s)
+                         double my, double s, const struct prior *pr)
 {
-	double lambda = 1e-3, cost = ell_cost(e, xy, n, keep, mx, my, s);
+	double lambda = 1e-3, cost = ell_cost(e, xy, n, keep, mx, my, s, pr);
 	int it;
 
 	if (cost < 0.0)
@@ -565,6 +580,14 @@ static int ell_geometric(struct ell *e, const float *xy, int n, const uint8_t *k
 			if (ell_distance(e, (xy[2 * i] - mx) / s, (xy[2 * i + 1] - my) / s, &d, jac))
 				return -1;
 			catacal_la_accumulate(ata, atb, jac, -d, 1.0, 5);
+		}
+		if (pr->wp > 0.0) {
+			double row[5] = {0.0, 0.0, pr->wp, 0.0, -pr->wp};
+
+			catacal_la_accumulate(ata, atb, row, -pr->wp * (e->m[0] - e->m[2]), 1.0, 5);
+			row[2] = row[4] = 0.0;
+			row[3] = 2.0 * pr->wp;
+			catacal_la_accumulate(ata, atb, row, -pr->wp * 2.0 * e->m[1], 1.0, 5);
 		}
 		for (tries = 0; tries < 12; tries++) {
 			for (k = 0; k < 25; k++)
@@ -583,7 +606,7 @@ static int ell_geometric(struct ell *e, const float *xy, int n, const uint8_t *k
 			t.m[0] = e->m[0] + step[2];
 			t.m[1] = e->m[1] + step[3];
 			t.m[2] = e->m[2] + step[4];
-			nc = ell_valid(&t) ? ell_cost(&t, xy, n, keep, mx, my, s) : -1.0;
+			nc = ell_valid(&t) ? ell_cost(&t, xy, n, keep, mx, my, s, pr) : -1.0;
 			if (nc >= 0.0 && nc <= cost)
 				break;
 			lambda *= 10.0;
@@ -602,14 +625,16 @@ static int ell_geometric(struct ell *e, const float *xy, int n, const uint8_t *k
 }
 
 int catacal_detect_fit_ellipse(const float *xy, int n, const struct catacal_detect_ellipse *init,
-                               double cutoff, float *scratch, struct catacal_detect_ellipse *out,
-                               uint8_t *keep)
+                               double cutoff, double roundness, float *scratch,
+                               struct catacal_detect_ellipse *out, uint8_t *keep)
 {
 	double mx = 0.0, my = 0.0, s = 0.0, ss = 0.0, l1, l2, tr, det, disc, d;
+	struct prior pr = {0.0};
 	struct ell e;
 	int i, it, cnt;
 
-	if (!xy || !scratch || !out || !keep || n < 0 || !(cutoff > 0.0))
+	if (!xy || !scratch || !out || !keep || n < 0 || !(cutoff > 0.0) || !(roundness >= 0.0) ||
+	    !cc_isfinite(roundness))
 		return CATACAL_E_INVAL;
 	if (n < 6)
 		return CATACAL_E_DETECT_ELLIPSE_FIT;
@@ -669,7 +694,9 @@ int catacal_detect_fit_ellipse(const float *xy, int n, const struct catacal_dete
 			return CATACAL_E_DETECT_ELLIPSE_FIT;
 		if (!changed)
 			break;
-		if (ell_geometric(&e, xy, n, keep, mx, my, s) || !ell_valid(&e))
+		if (roundness > 0.0) /* the prior at the data's robust scale */
+			pr.wp = sc / (roundness * 0.5 * (e.m[0] + e.m[2]));
+		if (ell_geometric(&e, xy, n, keep, mx, my, s, &pr) || !ell_valid(&e))
 			return CATACAL_E_DETECT_ELLIPSE_FIT;
 	}
 
