@@ -25,7 +25,7 @@
 /* Profile geometry, px: samples 0.5 px apart; around a ridge a blur margin of
  * PROF_MARGIN_SIGMAS blur sigmas (at least PROF_MARGIN_MIN), then flanks of PROF_BASE that
  * give the local paper level. */
-#define PROF_DS 0.5
+#define PROF_DS 1.0
 #define PROF_MARGIN_SIGMAS 2.2
 #define PROF_MARGIN_MIN 1.0
 #define PROF_BASE 1.0
@@ -33,21 +33,26 @@
 
 /* ---- small helpers ------------------------------------------------------------------ */
 
-/* atan2 into [0, 2 pi), |error| < 1e-7 rad: the accumulators call it once per pixel. */
+/*
+ * atan2 into [0, 2 pi), |error| < 3e-7 rad, with one division: the angular accumulator
+ * calls it once per pixel. atan z on [0, 1] is an odd polynomial of degree 13, fitted by
+ * least squares at 4000 Chebyshev nodes (coefficients computed for catacal).
+ */
 static double fast_atan2(double y, double x)
 {
-	double ax = cc_fabs(x), ay = cc_fabs(y), z, z2, a, off = 0.0;
+	double ax = cc_fabs(x), ay = cc_fabs(y), z, z2, a;
 	int swap = ay > ax;
 
 	if (ax == 0.0 && ay == 0.0)
 		return 0.0;
 	z = swap ? ax / ay : ay / ax; /* [0, 1] */
-	if (z > 0.2679491924311227) { /* tan(pi / 12): atan z = pi/6 + atan((z - c) / (1 + cz)) */
-		z = (z - 0.5773502691896258) / (1.0 + 0.5773502691896258 * z);
-		off = CC_PI / 6.0;
-	}
 	z2 = z * z;
-	a = off + z * (1.0 + z2 * (-1.0 / 3.0 + z2 * (0.2 + z2 * (-1.0 / 7.0 + z2 * (1.0 / 9.0)))));
+	a = z * (0.99999663429407926 +
+	         z2 * (-0.33318301433094605 +
+	               z2 * (0.19813199511692223 +
+	                     z2 * (-0.1324746748331932 +
+	                           z2 * (0.079810165852111384 +
+	                                 z2 * (-0.033725014574595744 + z2 * 0.0068423127161035269))))));
 	if (swap)
 		a = 0.5 * CC_PI - a;
 	if (x < 0.0)
@@ -129,10 +134,21 @@ static int profile(const struct catacal_image *img, double px, double py, double
 	       y1 = y0 + (n - 1) * ds * uy;
 	int k;
 
+	const uint8_t *d = img->data;
+	size_t st = (size_t)img->stride;
+	double dx = ds * ux, dy = ds * uy, x = x0, y = y0;
+
 	if (!inside(img, x0, y0) || !inside(img, x1, y1))
 		return 0;
-	for (k = 0; k < n; k++)
-		out[k] = bilinear(img, x0 + k * ds * ux, y0 + k * ds * uy);
+	for (k = 0; k < n; k++, x += dx, y += dy) {
+		int ix = (int)x, iy = (int)y;
+		float fx = (float)(x - ix), fy = (float)(y - iy);
+		const uint8_t *q = d + (size_t)iy * st + (size_t)ix;
+		float top = q[0] + fx * (float)(q[1] - q[0]);
+		float bot = q[st] + fx * (float)(q[st + 1] - q[st]);
+
+		out[k] = top + fy * (bot - top);
+	}
 	return 1;
 }
 
@@ -593,6 +609,21 @@ int catacal_detect_classify(const struct catacal_image *img, const struct cataca
 
 /* ---- 2. the central disc ------------------------------------------------------------ */
 
+/* Lower quartile of a[0..n-1] (reorders a; a small insertion sort, n <= 64). */
+static float select_quartile(float *a, int n)
+{
+	int i, j;
+
+	for (i = 1; i < n; i++) {
+		float v = a[i];
+
+		for (j = i - 1; j >= 0 && a[j] > v; j--)
+			a[j + 1] = a[j];
+		a[j + 1] = v;
+	}
+	return a[n / 4];
+}
+
 /*
  * The paper takes the barycentre of the central dark zone. That zone is not isolated: the
  * radial lines, and any occluder, are dark and touch it, and would pull a pixel barycentre.
@@ -790,16 +821,32 @@ static int disc_edge(const struct catacal_image *img, const struct catacal_detec
 		if (!changed)
 			break;
 	}
+	/* a disc is round: its edge fits a circle to a fraction of a pixel (a square blob of
+	 * dark texture does not) */
 	*nkept = 0;
-	for (k = 0; k < n; k++)
-		*nkept += keep[k];
-	return *nkept >= DISC_RAYS / 2 ? 0 : -1;
+	{
+		double ss = 0.0;
+
+		for (k = 0; k < n; k++)
+			if (keep[k]) {
+				double d = cc_sqrt((ex[k] - *ox) * (ex[k] - *ox) + (ey[k] - *oy) * (ey[k] - *oy)) -
+				           *orad;
+
+				ss += d * d;
+				*nkept += 1;
+			}
+		if (*nkept < DISC_RAYS / 2 || cc_sqrt(ss / *nkept) > 0.3 + 0.03 * *orad)
+			return -1;
+	}
+	return 0;
 }
 
 /*
  * Blur of the disc's edge: on rays whose edge is where the circle says, the distance
  * between the 25 % and 75 % crossings of a blurred step is 1.349 sigma for a Gaussian.
- * Returns the median over the rays, or 0.7 px if too few rays qualify.
+ * The profile spans +-3 px about the edge (a circle of the pattern can lie just outside
+ * it and widen some rays): the lower quartile over the rays, or 0.7 px if too few rays
+ * qualify.
  */
 static double disc_blur(const struct catacal_image *img, double cx, double cy, double rad,
                         float *scratch)
@@ -809,24 +856,24 @@ static double disc_blur(const struct catacal_image *img, double cx, double cy, d
 	for (k = 0; k < DISC_RAYS; k++) {
 		double a = TWO_PI * (k + 0.5) / DISC_RAYS, ux = cos(a), uy = sin(a), lo, hi, t25 = -1.0,
 		       t75 = -1.0, t50 = -1.0, prev;
-		float g[41];
+		float g[25];
 		int i;
 
-		if (!profile(img, cx, cy, ux, uy, rad - 5.0, 0.25, 41, g))
+		if (!profile(img, cx, cy, ux, uy, rad - 3.0, 0.25, 25, g))
 			continue;
 		lo = hi = g[0];
-		for (i = 0; i < 41; i++) {
-			if (i <= 20 && g[i] < lo)
+		for (i = 0; i < 25; i++) {
+			if (g[i] < lo)
 				lo = g[i];
-			if (i >= 20 && g[i] > hi)
+			if (g[i] > hi)
 				hi = g[i];
 		}
 		if (!(hi - lo > 10.0))
 			continue;
 		prev = g[0];
-		for (i = 1; i < 41; i++) {
+		for (i = 1; i < 25; i++) {
 			double l25 = lo + 0.25 * (hi - lo), l50 = lo + 0.5 * (hi - lo),
-			       l75 = lo + 0.75 * (hi - lo), x = rad - 5.0 + 0.25 * i;
+			       l75 = lo + 0.75 * (hi - lo), x = rad - 3.0 + 0.25 * i;
 
 			if (t25 < 0.0 && g[i] >= l25)
 				t25 = x - 0.25 * (g[i] - l25) / (g[i] - prev);
@@ -844,7 +891,7 @@ static double disc_blur(const struct catacal_image *img, double cx, double cy, d
 	}
 	if (n < DISC_RAYS / 4)
 		return 0.7;
-	return catacal_detect_median_(scratch, n);
+	return select_quartile(scratch, n);
 }
 
 int catacal_detect_disc(const struct catacal_image *img, const struct catacal_pattern *pat,
@@ -861,19 +908,26 @@ int catacal_detect_disc(const struct catacal_image *img, const struct catacal_pa
 		return rc;
 	f = w.gf;
 	thr = r->dark_level + 0.5 * (r->bright_level - r->dark_level);
-	/* coarse grid: a cell is dark if the mean of its f x f block is below the midpoint */
-	for (gy = 0; gy < w.gh; gy++)
-		for (gx = 0; gx < w.gw; gx++) {
-			int x, y, cnt = 0;
-			unsigned sum = 0;
+	/* coarse grid: a cell is dark if the mean of its f x f block is below the midpoint
+	 * (block sums in the float scratch: exact, gw <= its length) */
+	for (gy = 0; gy < w.gh; gy++) {
+		int y0 = gy * f, y1 = y0 + f < img->height ? y0 + f : img->height, x, y;
+		float *sum = w.scratch;
 
-			for (y = gy * f; y < gy * f + f && y < img->height; y++)
-				for (x = gx * f; x < gx * f + f && x < img->width; x++) {
-					sum += img->data[(size_t)y * (size_t)img->stride + (size_t)x];
-					cnt++;
-				}
-			w.grid[gy * w.gw + gx] = (double)sum < thr * cnt ? 60000u : 0u;
+		for (gx = 0; gx < w.gw; gx++)
+			sum[gx] = 0.0f;
+		for (y = y0; y < y1; y++) {
+			const uint8_t *row = img->data + (size_t)y * (size_t)img->stride;
+
+			for (x = 0; x < img->width; x++)
+				sum[x / f] += (float)row[x];
 		}
+		for (gx = 0; gx < w.gw; gx++) {
+			int cw = (gx + 1) * f <= img->width ? f : img->width - gx * f;
+
+			w.grid[gy * w.gw + gx] = (double)sum[gx] < thr * cw * (y1 - y0) ? 60000u : 0u;
+		}
+	}
 	chamfer(w.grid, w.gw, w.gh);
 
 	icx = 0.5 * (img->width - 1);
@@ -990,8 +1044,8 @@ int catacal_detect_angular(const struct catacal_image *img, const struct catacal
 	struct catacal_detect_mode modes[CATACAL_DETECT_MAX_LINES];
 	struct catacal_detect_acc acc;
 	struct ws w;
-	int rc, x, y, k, cells = p ? p->angular_cells : 0, nm, window, sep, nv;
-	double cx, cy, rin, rin2, step, inv, spacing_cells, sigma;
+	int rc, x, y, k, cells = p ? p->angular_cells : 0, nm, window, sep, nv, x0, x1, y0, y1;
+	double cx, cy, rin, rin2, rmax, rmax2, step, inv, spacing_cells, sigma, floor_h;
 
 	rc = stage_begin(img, pat, p, ws, bytes, r, &w, CATACAL_DETECT_STAGE_ANGULAR);
 	if (rc)
@@ -1006,22 +1060,41 @@ int catacal_detect_angular(const struct catacal_image *img, const struct catacal
 	step = TWO_PI / cells;
 	inv = 1.0 / step;
 	catacal_detect_acc_init(&acc, cells, 1, 0.0, step, w.ang_vote, NULL);
-	/* skip the disc and its blurred edge */
+	/* skip the disc and its blurred edge; stop at the circle inscribed in the image, so
+	 * that every direction has the same extent (the image's corners would otherwise add
+	 * broad humps of background) */
 	rin = 1.1 * r->disc_radius + 2.0;
 	rin2 = rin * rin;
-	for (y = 0; y < img->height; y++) {
+	rmax = cx < cy ? cx : cy;
+	if (img->width - 1 - cx < rmax)
+		rmax = img->width - 1 - cx;
+	if (img->height - 1 - cy < rmax)
+		rmax = img->height - 1 - cy;
+	if (rmax < 3.0 * rin)
+		rmax = 3.0 * rin;
+	rmax2 = rmax * rmax;
+	y0 = (int)(cy - rmax);
+	y1 = (int)(cy + rmax) + 1;
+	x0 = (int)(cx - rmax);
+	x1 = (int)(cx + rmax) + 1;
+	y0 = y0 < 0 ? 0 : y0;
+	x0 = x0 < 0 ? 0 : x0;
+	y1 = y1 > img->height - 1 ? img->height - 1 : y1;
+	x1 = x1 > img->width - 1 ? img->width - 1 : x1;
+	for (y = y0; y <= y1; y++) {
 		const uint8_t *row = img->data + (size_t)y * (size_t)img->stride;
 		double dy = y - cy, dy2 = dy * dy;
 
-		for (x = 0; x < img->width; x++) {
+		for (x = x0; x <= x1; x++) {
 			unsigned mu = w.lut[row[x]];
-			double dx, t, f;
+			double dx, t, f, d2;
 			int c0, c1;
 
 			if (!mu)
 				continue;
 			dx = x - cx;
-			if (dx * dx + dy2 < rin2)
+			d2 = dx * dx + dy2;
+			if (d2 < rin2 || d2 > rmax2)
 				continue;
 			t = fast_atan2(dy, dx) * inv;
 			c0 = (int)t;
@@ -1043,9 +1116,16 @@ int catacal_detect_angular(const struct catacal_image *img, const struct catacal
 		window = cells | 1;
 	catacal_detect_acc_trend(w.ang_vote, cells, 1, window, 0.5, w.ang_trend, w.ang_resid,
 	                         w.scratch);
+	/* a mode must stand out of the noise (5 robust sigmas) and reach 5 % of the trend:
+	 * lines reach 60 .. 100 % of it on the bundled samples, the ripple of a smooth
+	 * accumulator (image corners, rings) far less */
 	sigma = resid_sigma(w.ang_resid, cells, w.scratch);
+	for (k = 0; k < cells; k++)
+		w.scratch[k] = w.ang_trend[k];
+	floor_h = 0.05 * catacal_detect_median_(w.scratch, cells);
 	sep = (int)(0.5 * spacing_cells);
-	nm = catacal_detect_acc_modes(w.ang_resid, cells, 1, 5.0 * sigma, sep, modes,
+	nm = catacal_detect_acc_modes(w.ang_resid, cells, 1,
+	                              5.0 * sigma > floor_h ? 5.0 * sigma : floor_h, sep, modes,
 	                              CATACAL_DETECT_MAX_LINES);
 	nm = modes_filter(modes, nm, nv, p->mode_min_height);
 	r->nlines = nm;
@@ -1075,18 +1155,19 @@ int catacal_detect_angular(const struct catacal_image *img, const struct catacal
  */
 static int line_walk(const struct catacal_image *img, const struct catacal_detect_params *p,
                      const struct catacal_detect_result *r, struct ws *w, double px, double py,
-                     double ux, double uy, double r0, double e0, double e1, double wang,
-                     double sector_half, double *r_stop)
+                     double ux, double uy, double r0, double step, double e0, double e1,
+                     double wang, double sector_half, double *r_stop, int *at_border)
 {
 	float prof[PROF_MAX];
 	double nx = -uy, ny = ux, rr, mc = p->min_contrast * (r->bright_level - r->dark_level),
-	       margin = ridge_margin(r);
+	       margin = ridge_margin(r), last = -1.0;
 	int n = 0;
 
 	if (mc < 4.0 * r->noise_sigma)
 		mc = 4.0 * r->noise_sigma;
 	*r_stop = r0;
-	for (rr = r0;; rr += 1.0) {
+	*at_border = 1;
+	for (rr = r0;; rr += step) {
 		double e = e0 + e1 * rr, half_w = 0.5 * wang * rr, hmax = sector_half * rr, H, qx, qy;
 		int np, klo, khi;
 		struct ridge rd;
@@ -1098,16 +1179,19 @@ static int line_walk(const struct catacal_image *img, const struct catacal_detec
 		qy = py + rr * uy;
 		if (!inside(img, qx, qy))
 			break;
+		/* past the band: nothing for a stretch longer than any circle crossing */
+		if (last > 0.0 && rr - last > 40.0 + 0.5 * last) {
+			*at_border = 0;
+			break;
+		}
 		*r_stop = rr;
 		if (H < half_w + margin + PROF_BASE + 0.5)
 			continue; /* too near the centre for a clean profile */
 		np = 2 * (int)(H / PROF_DS) + 1;
 		if (np > PROF_MAX)
 			np = PROF_MAX | 1;
-		if (!profile(img, qx, qy, nx, ny, -(np / 2) * PROF_DS, PROF_DS, np, prof)) {
-			/* the profile's ends left the image: go on while its centre is inside */
-			continue;
-		}
+		if (!profile(img, qx, qy, nx, ny, -(np / 2) * PROF_DS, PROF_DS, np, prof))
+			break; /* the profile leaves the image: the line reaches the border here */
 		klo = np / 2 - (int)((e + half_w) / PROF_DS + 0.5);
 		khi = np / 2 + (int)((e + half_w) / PROF_DS + 0.5);
 		if (!ridge_find(prof, np, -(np / 2) * PROF_DS, PROF_DS, klo, khi, mc, margin, &rd))
@@ -1118,6 +1202,7 @@ static int line_walk(const struct catacal_image *img, const struct catacal_detec
 		w->sxy[2 * n + 1] = (float)(qy + rd.pos * ny);
 		w->saux[n] = (float)rr;
 		w->swid[n] = (float)rd.width;
+		last = rr;
 		n++;
 	}
 	return n;
@@ -1227,12 +1312,12 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 		struct catacal_detect_line l = r->lines[k];
 		struct catacal_detect_linefit init, fit;
 		double ux = cos(l.theta_hough), uy = sin(l.theta_hough), rstop, rmin, rmax, off;
-		int n;
+		int n, border;
 
 		/* pass 1: around the accumulator's line through the initial centre; the
 		 * angle is known to a cell, the centre to a pixel or two */
-		n = line_walk(img, p, r, &w, cx, cy, ux, uy, r0, 2.0,
-		              1.5 * TWO_PI / p->angular_cells, wang, sector_half, &rstop);
+		n = line_walk(img, p, r, &w, cx, cy, ux, uy, r0, 2.0, 2.0,
+		              1.5 * TWO_PI / p->angular_cells, wang, sector_half, &rstop, &border);
 		init.n[0] = -uy;
 		init.n[1] = ux;
 		init.d = init.n[0] * cx + init.n[1] * cy;
@@ -1243,8 +1328,8 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 		}
 		line_from_fit(&l, &fit, cx, cy, ux, uy);
 		/* pass 2: narrow profiles around the fitted line */
-		n = line_walk(img, p, r, &w, l.point[0], l.point[1], l.dir[0], l.dir[1], r0, 1.0, 0.0,
-		              wang, sector_half, &rstop);
+		n = line_walk(img, p, r, &w, l.point[0], l.point[1], l.dir[0], l.dir[1], r0, 1.0, 1.0,
+		              0.0, wang, sector_half, &rstop, &border);
 		init = fit;
 		if (n < 8 || catacal_detect_fit_line(w.sxy, n, &init, p->talwar_cutoff, w.scratch,
 		                                     &fit, w.skeep)) {
@@ -1264,7 +1349,8 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 		}
 		l.r_min = rmin;
 		l.r_max = rmax;
-		l.clipped = rstop - rmax < 6.0 + 0.04 * rmax;
+		/* the line's end is seen unless the image border comes right after it */
+		l.clipped = border && rstop - rmax < 4.0 + 2.0 * r->blur_px;
 		far[kept] = inlier_far(&w, n);
 		stop[kept] = rstop;
 		r->lines[kept] = l;
@@ -1633,8 +1719,9 @@ static int near_line(const struct catacal_detect_result *r, double phi, double e
  */
 static int circle_walk(const struct catacal_image *img, const struct catacal_detect_params *p,
                        const struct catacal_detect_result *r, struct ws *w,
-                       const struct catacal_detect_ellipse *guide, double rguide, double hin,
-                       double hout, double sin_, double sout, double wang, double *mean_width)
+                       const struct catacal_detect_ellipse *guide, double rguide, double arc,
+                       double hin, double hout, double sin_, double sout, double wang,
+                       double *mean_width)
 {
 	float prof[PROF_MAX];
 	double cx = r->centre[0], cy = r->centre[1], dphi, phi, mc, widths_sum = 0.0,
@@ -1647,7 +1734,7 @@ static int circle_walk(const struct catacal_image *img, const struct catacal_det
 	mc = p->min_contrast * (r->bright_level - r->dark_level);
 	if (mc < 4.0 * r->noise_sigma)
 		mc = 4.0 * r->noise_sigma;
-	nsteps = (int)(TWO_PI * rguide);
+	nsteps = (int)(TWO_PI * rguide / arc);
 	if (nsteps > w->scap)
 		nsteps = w->scap;
 	if (nsteps < 16)
@@ -1756,7 +1843,7 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 		if (sout > hout)
 			sout = hout;
 		/* pass 1: the whole zone; algebraic start, then the geometric fit */
-		n = circle_walk(img, p, r, &w, NULL, rh, hin, hout, sin_, sout, wang, &width);
+		n = circle_walk(img, p, r, &w, NULL, rh, 2.0, hin, hout, sin_, sout, wang, &width);
 		if (n < 12) {
 			r->circles_rejected++;
 			continue;
@@ -1779,7 +1866,7 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 		{
 			double s2 = 0.5 * width + 1.0, h = s2 + ridge_margin(r) + PROF_BASE + 1.0;
 
-			n = circle_walk(img, p, r, &w, &fit, rh, h, h, s2, s2, wang, &width);
+			n = circle_walk(img, p, r, &w, &fit, rh, 1.0, h, h, s2, s2, wang, &width);
 		}
 		if (n < 12 ||
 		    catacal_detect_fit_ellipse(w.sxy, n, &fit, p->talwar_cutoff, ELLIPSE_ROUNDNESS, w.scratch, &fit,

@@ -615,7 +615,7 @@ static int ell_geometric(struct ell *e, const float *xy, int n, const uint8_t *k
 			break; /* no decrease possible: at the minimum to rounding */
 		*e = t;
 		lambda = lambda * 0.1 > 1e-9 ? lambda * 0.1 : 1e-9;
-		if (cost - nc <= 1e-14 * cost + 1e-30) {
+		if (cost - nc <= 1e-10 * cost + 1e-30) {
 			cost = nc;
 			break;
 		}
