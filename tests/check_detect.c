@@ -622,14 +622,15 @@ END_TEST
 
 START_TEST(t_closed_loop_data)
 {
+	/* requirements: no wrong label, no point the truth calls invisible, at least 75 % of
+	 * the visible points, RMS and worst errors in px */
 	static const struct {
 		const char *name;
-		int min_points;
 		double max_rms, max_err;
 	} cases[] = {
-		{"paper-320x240", 68, 0.03, 0.08},
-		{"modern-640x480", 68, 0.03, 0.08},
-		{"hard-640x480", 64, 0.04, 0.10},
+		{"paper-320x240", 0.03, 0.08},
+		{"modern-640x480", 0.03, 0.08},
+		{"hard-640x480", 0.04, 0.10},
 	};
 	struct catacal_pattern pat;
 	size_t c;
@@ -655,7 +656,7 @@ START_TEST(t_closed_loop_data)
 		       "max %.4f px, centre error %.4f px\n",
 		       cases[c].name, s.npoints, s.nvisible, s.wrong, s.invisible, s.rms, s.max,
 		       hypot(r->centre[0] - t.params.model.u0, r->centre[1] - t.params.model.v0));
-		ck_assert_int_ge(s.npoints, cases[c].min_points);
+		ck_assert_int_ge(4 * s.npoints, 3 * s.nvisible);
 		ck_assert_int_eq(s.wrong, 0);
 		ck_assert_int_eq(s.invisible, 0);
 		ck_assert_double_le(s.rms, cases[c].max_rms);
@@ -893,6 +894,80 @@ START_TEST(t_fail_arguments)
 }
 END_TEST
 
+/* ---- the rim's aspect ratio ------------------------------------------------------- */
+
+START_TEST(t_rim_aspect)
+{
+	static const double aspects[] = {1.0, 1.04, 0.95};
+	struct catacal_pattern pat;
+	size_t c;
+
+	catacal_pattern_default(&pat);
+	for (c = 0; c < sizeof aspects / sizeof aspects[0]; c++) {
+		struct catacal_model m;
+		struct catacal_render_options o;
+		struct catacal_image img;
+		struct catacal_detect_ellipse rim;
+		struct catacal_detect_params p;
+		struct catacal_detect_result *r = malloc(sizeof *r);
+		struct catacal_point *pts = calloc(CATACAL_PATTERN_MAX_POINTS, sizeof *pts);
+		size_t bytes;
+		void *ws;
+		double aspect = 0.0;
+
+		/* a 640x480 camera seeing the whole rim (radius 190 px along u) */
+		catacal_model_default(&m);
+		m.u0 = 321.3;
+		m.v0 = 238.6;
+		m.alpha = 300.0;
+		m.aspect = aspects[c];
+		catacal_render_options_default(&o);
+		o.rim_radius_px = 190.0;
+		o.noise_sigma = 2.0;
+		o.blur_sigma_px = 0.7;
+		o.seed = 51 + c;
+		ck_assert_int_eq(catacal_render(&m, &pat, &o, &img, NULL), CATACAL_OK);
+		bytes = catacal_detect_workspace_bytes(img.width, img.height);
+		ws = malloc(bytes);
+		/* the detector with the aspect ratio, then the rim about its centre */
+		catacal_detect_params_default(&p);
+		p.aspect = aspects[c];
+		ck_assert_int_eq(catacal_detect_run(&img, &pat, &p, ws, bytes, r, pts,
+		                                    CATACAL_PATTERN_MAX_POINTS),
+		                 CATACAL_OK);
+		ck_assert_int_eq(catacal_detect_rim_aspect(&img, r->centre, r->band_outer_px, ws, bytes,
+		                                           &rim, &aspect),
+		                 CATACAL_OK);
+		printf("rim: true aspect %.4f, measured %.5f (rim a %.2f b %.2f, %d rays)\n",
+		       aspects[c], aspect, rim.a, rim.b, rim.samples);
+		ck_assert_msg(fabs(aspect - aspects[c]) < 0.002, "aspect %.5f, true %.4f", aspect,
+		              aspects[c]);
+		ck_assert(fabs(rim.centre[0] - m.u0) < 0.2 && fabs(rim.centre[1] - m.v0) < 0.2);
+		/* no rim in the image: the default rim (0.98 x the asymptote) is far outside */
+		if (c == 0) {
+			struct catacal_image img2;
+
+			o.rim_radius_px = 0.0;
+			ck_assert_int_eq(catacal_render(&m, &pat, &o, &img2, NULL), CATACAL_OK);
+			ck_assert_int_eq(catacal_detect_rim_aspect(&img2, r->centre, r->band_outer_px, ws,
+			                                           bytes, &rim, &aspect),
+			                 CATACAL_E_DETECT_RIM);
+			catacal_image_free(&img2);
+			ck_assert_int_eq(catacal_detect_rim_aspect(&img, NULL, 0.0, ws, bytes, &rim,
+			                                           &aspect),
+			                 CATACAL_E_INVAL);
+			ck_assert_int_eq(catacal_detect_rim_aspect(&img, r->centre, 0.0, ws, 10, &rim,
+			                                           &aspect),
+			                 CATACAL_E_DETECT_WORKSPACE);
+		}
+		free(ws);
+		free(r);
+		free(pts);
+		catacal_image_free(&img);
+	}
+}
+END_TEST
+
 /* ---- files, overlay, tool ----------------------------------------------------------- */
 
 START_TEST(t_points_file)
@@ -1024,6 +1099,7 @@ Suite *catacal_suite_detect(void)
 	tcase_add_test(tc, t_fail_arguments);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("files", 60);
+	tcase_add_test(tc, t_rim_aspect);
 	tcase_add_test(tc, t_points_file);
 	tcase_add_test(tc, t_overlay_and_tool);
 	suite_add_tcase(s, tc);

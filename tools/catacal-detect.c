@@ -29,6 +29,8 @@ static void usage(void)
 	       "      --truth FILE       compare with a render's ground truth (catacal-render -t)\n"
 	       "      --stages           print the time and count of every stage\n"
 	       "  -v, --verbose          print the lines and ellipses found\n"
+	       "      --rim              also estimate the pixel aspect ratio from the mirror rim\n"
+	       "      --aspect A         pixel aspect ratio alpha_v / alpha_u (default 1)\n"
 	       "  -q, --quiet            do not print the points\n"
 	       "  -h, --help             this help\n"
 	       "  -V, --version          version\n"
@@ -37,7 +39,7 @@ static void usage(void)
 	       tool_name());
 }
 
-enum { OPT_PATTERN = 256, OPT_OVERLAY, OPT_TRUTH, OPT_STAGES };
+enum { OPT_PATTERN = 256, OPT_OVERLAY, OPT_TRUTH, OPT_STAGES, OPT_RIM, OPT_ASPECT };
 
 int main(int argc, char **argv)
 {
@@ -48,6 +50,8 @@ int main(int argc, char **argv)
 		{"truth", required_argument, NULL, OPT_TRUTH},
 		{"stages", no_argument, NULL, OPT_STAGES},
 		{"verbose", no_argument, NULL, 'v'},
+		{"rim", no_argument, NULL, OPT_RIM},
+		{"aspect", required_argument, NULL, OPT_ASPECT},
 		{"quiet", no_argument, NULL, 'q'},
 		{"help", no_argument, NULL, 'h'},
 		{"version", no_argument, NULL, 'V'},
@@ -61,9 +65,12 @@ int main(int argc, char **argv)
 	struct catacal_point *pts;
 	struct catacal_diag diag;
 	char line[512];
-	int c, rc, k, quiet = 0, stages = 0, verbose = 0;
+	struct catacal_detect_params params;
+	int c, rc, k, quiet = 0, stages = 0, verbose = 0, rim = 0;
 
 	tool_init(argv[0]);
+	catacal_detect_params_default(&params);
+	params.clock = catacal_detect_host_clock;
 	while ((c = getopt_long(argc, argv, "o:qvhV", opts, NULL)) != -1) {
 		switch (c) {
 		case OPT_PATTERN: pattern_path = optarg; break;
@@ -73,6 +80,8 @@ int main(int argc, char **argv)
 		case OPT_STAGES: stages = 1; break;
 		case 'q': quiet = 1; break;
 		case 'v': verbose = 1; break;
+		case OPT_RIM: rim = 1; break;
+		case OPT_ASPECT: params.aspect = tool_parse_double("--aspect", optarg); break;
 		case 'h': usage(); return 0;
 		case 'V': tool_version();
 		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return 1;
@@ -94,7 +103,9 @@ int main(int argc, char **argv)
 	pts = calloc((size_t)catacal_pattern_points(&pat), sizeof *pts);
 	if (!res || !pts)
 		tool_die("out of memory");
-	rc = catacal_detect_image(&img, &pat, NULL, res, pts, catacal_pattern_points(&pat));
+	if (catacal_detect_params_check(&params))
+		tool_die("--aspect must be in 0.5 .. 2");
+	rc = catacal_detect_image(&img, &pat, &params, res, pts, catacal_pattern_points(&pat));
 	if (stages) {
 		double total = 0.0;
 
@@ -136,6 +147,26 @@ int main(int argc, char **argv)
 		for (k = 0; k < res->npoints; k++)
 			printf("%d %d %.3f %.3f %.3f %.4f %.4f\n", pts[k].line, pts[k].circle,
 			       pts[k].pw[0], pts[k].pw[1], pts[k].pw[2], pts[k].px[0], pts[k].px[1]);
+	if (rim) {
+		struct catacal_detect_ellipse e;
+		size_t bytes = catacal_detect_workspace_bytes(img.width, img.height);
+		void *ws = malloc(bytes);
+		double aspect;
+		int rrc;
+
+		if (!ws)
+			tool_die("out of memory");
+		rrc = rc == CATACAL_OK ? catacal_detect_rim_aspect(&img, res->centre, res->band_outer_px,
+		                                                   ws, bytes, &e, &aspect)
+		                       : rc;
+		if (rrc == CATACAL_OK)
+			printf("# rim: centre (%.3f, %.3f), axes %.3f x %.3f px, %d rays; aspect "
+			       "alpha_v/alpha_u %.5f\n",
+			       e.centre[0], e.centre[1], e.a, e.b, e.samples, aspect);
+		else
+			printf("# rim: %s\n", catacal_strerror(rrc));
+		free(ws);
+	}
 	if (truth_path) {
 		struct catacal_truth t;
 		struct eval_stats s;

@@ -144,6 +144,10 @@ struct catacal_detect_params {
 	/** Intersections closer than this to the image border are not reported, px, >= 0.
 	 *  Default 2. */
 	double border_px;
+	/** Pixel aspect ratio alpha_v / alpha_u (the model's `aspect`), 0.5 .. 2. Default 1.
+	 *  With non-square pixels the circles image as ellipses stretched along v by this
+	 *  factor; the ellipse fits expect that shape. catacal_detect_rim_aspect() measures it. */
+	double aspect;
 	/** Optional clock for the stage timings: returns seconds from any origin (host:
 	 *  CLOCK_MONOTONIC). NULL (default): timings are 0. */
 	double (*clock)(void *user);
@@ -501,7 +505,7 @@ CATACAL_API int catacal_detect_intersect_line_ellipse(const struct catacal_detec
  * @param rim out: the fitted rim ellipse (may be NULL).
  * @return CATACAL_OK, CATACAL_E_INVAL, CATACAL_E_IMAGE*, CATACAL_E_DETECT_WORKSPACE or
  *         CATACAL_E_DETECT_RIM (the rim is not seen well enough: fewer than a quarter of
- *         the rays found it, or not on both axes).
+ *         the rays found it, or fewer than 4 rays within 25 deg of either axis).
  */
 CATACAL_API int catacal_detect_rim_aspect(const struct catacal_image *img,
                                           const double centre[2], double r_min, void *ws,

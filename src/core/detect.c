@@ -16,6 +16,8 @@
  */
 #include "catacal/detect.h"
 
+#include <string.h>
+
 #include "cmath.h"
 #include "detect_internal.h"
 #include "linalg.h"
@@ -363,6 +365,7 @@ void catacal_detect_params_default(struct catacal_detect_params *p)
 	p->min_lines = 3;
 	p->min_circles = 2;
 	p->border_px = 2.0;
+	p->aspect = 1.0;
 	p->clock = NULL;
 	p->clock_user = NULL;
 	p->debug = NULL;
@@ -385,7 +388,8 @@ int catacal_detect_params_check(const struct catacal_detect_params *p)
 	    !in(p->talwar_cutoff, 1.5, 10.0) || !in(p->sector, 0.1, 1.0) ||
 	    !in(p->min_contrast, 0.01, 1.0) || p->min_lines < 3 ||
 	    p->min_lines > CATACAL_DETECT_MAX_LINES || p->min_circles < 1 ||
-	    p->min_circles > CATACAL_DETECT_MAX_CIRCLES || !in(p->border_px, 0.0, 1e6))
+	    p->min_circles > CATACAL_DETECT_MAX_CIRCLES || !in(p->border_px, 0.0, 1e6) ||
+	    !in(p->aspect, 0.5, 2.0))
 		return CATACAL_E_INVAL;
 	return CATACAL_OK;
 }
@@ -414,8 +418,7 @@ void catacal_detect_result_init(struct catacal_detect_result *r, const struct ca
 
 	if (!r)
 		return;
-	for (k = 0; k < (int)sizeof *r; k++)
-		((unsigned char *)r)[k] = 0;
+	memset(r, 0, sizeof *r);
 	r->status = CATACAL_OK;
 	r->failed_stage = CATACAL_DETECT_STAGE_NONE;
 	r->detail = "";
@@ -728,24 +731,55 @@ static int disc_edge(const struct catacal_image *img, const struct catacal_detec
 			cnt++;
 		}
 	inner /= cnt;
-	level = 0.5 * (inner + r->bright_level);
+	/* first crossing of a quarter of the way to white, then the half-way crossing between
+	 * the disc and what lies just outside it (paper, or the gray background below the
+	 * printed band, which rings the disc when k is small) */
+	level = inner + 0.25 * (r->bright_level - inner);
 	for (k = 0; k < DISC_RAYS; k++) {
-		double a = TWO_PI * k / DISC_RAYS, ux = cos(a), uy = sin(a), prev = inner, t;
+		double a = TWO_PI * k / DISC_RAYS, ux = cos(a), uy = sin(a), prev = inner, t, g = inner;
 
 		er[k] = -1.0;
 		for (t = 0.5; t < 3.0 * rguess + 4.0; t += 0.5) {
-			double x = cx + t * ux, y = cy + t * uy, g;
+			double x = cx + t * ux, y = cy + t * uy;
 
 			if (!inside(img, x, y))
 				break;
 			g = bilinear(img, x, y);
-			if (g >= level) {
-				double f = (level - prev) / (g - prev);
-
-				er[k] = t - 0.5 + 0.5 * f;
+			if (g >= level)
 				break;
-			}
 			prev = g;
+		}
+		if (g >= level && t < 3.0 * rguess + 4.0) {
+			double out = g, half, t1 = t, x, y, gp = prev;
+			int s;
+
+			/* the outside level: where the rise ends, within 4 px */
+			for (s = 1; s <= 8; s++) {
+				x = cx + (t1 + 0.5 * s) * ux;
+				y = cy + (t1 + 0.5 * s) * uy;
+				if (!inside(img, x, y))
+					break;
+				g = bilinear(img, x, y);
+				if (g <= out + 1.0)
+					break;
+				out = g;
+			}
+			half = 0.5 * (inner + out);
+			/* the half-way crossing, searched from 2 px inside the first crossing */
+			t = t1 - 2.0 > 0.5 ? t1 - 2.0 : 0.5;
+			gp = -1.0;
+			for (; t < t1 + 4.0; t += 0.25) {
+				x = cx + t * ux;
+				y = cy + t * uy;
+				if (!inside(img, x, y))
+					break;
+				g = bilinear(img, x, y);
+				if (gp >= 0.0 && gp < half && g >= half) {
+					er[k] = t - 0.25 + 0.25 * (half - gp) / (g - gp);
+					break;
+				}
+				gp = g;
+			}
 		}
 		if (er[k] > 0.0) {
 			ex[n] = cx + er[k] * ux;
@@ -1650,8 +1684,7 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 		if (r->band_outer_px > 0.0 && pat->margin_mm >= 0.2 * pat->spacing_mm &&
 		    rad > 0.97 * r->band_outer_px)
 			continue;
-		for (x = 0; x < (int)sizeof *e; x++)
-			((unsigned char *)e)[x] = 0;
+		memset(e, 0, sizeof *e);
 		e->radius_hough = rad;
 		e->strength = modes[k].height;
 		e->index = -1;
@@ -1679,6 +1712,60 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 
 /* Circle profiles start this many blur sigmas outside the disc's edge. */
 #define DISC_CLEARANCE_SIGMAS 2.0
+
+/* Axes and orientation of an ellipse from its M. */
+static void ellipse_axes(struct catacal_detect_ellipse *e)
+{
+	double tr = e->m[0] + e->m[2], det = e->m[0] * e->m[2] - e->m[1] * e->m[1], disc, l1, l2;
+
+	disc = 0.25 * tr * tr - det;
+	disc = cc_sqrt(disc > 0.0 ? disc : 0.0);
+	l1 = 0.5 * tr - disc;
+	l2 = 0.5 * tr + disc;
+	e->a = l1 > 0.0 ? 1.0 / cc_sqrt(l1) : 0.0;
+	e->b = l2 > 0.0 ? 1.0 / cc_sqrt(l2) : 0.0;
+	e->angle = cc_fabs(e->m[1]) < 1e-300 && cc_fabs(l1 - e->m[0]) < 1e-300
+	                   ? (e->m[0] <= e->m[2] ? 0.0 : 0.5 * CC_PI)
+	                   : atan2(l1 - e->m[0], e->m[1]);
+	if (e->angle < 0.0)
+		e->angle += CC_PI;
+	if (e->angle >= CC_PI)
+		e->angle -= CC_PI;
+}
+
+/*
+ * Robust ellipse fit of n samples in w->sxy with the roundness prior, in coordinates where
+ * the pixels are square (v / aspect); init (may be NULL) and the result in image pixels.
+ */
+static int fit_ellipse_px(struct ws *w, int n, double aspect, const struct catacal_detect_params *p,
+                          const struct catacal_detect_ellipse *init,
+                          struct catacal_detect_ellipse *out)
+{
+	struct catacal_detect_ellipse in, res = *out;
+	int k, rc;
+
+	for (k = 0; k < n; k++)
+		w->sxy[2 * k + 1] = (float)(w->sxy[2 * k + 1] / aspect);
+	if (init) {
+		in = *init;
+		in.centre[1] /= aspect;
+		in.m[1] *= aspect;
+		in.m[2] *= aspect * aspect;
+	}
+	rc = catacal_detect_fit_ellipse(w->sxy, n, init ? &in : NULL, p->talwar_cutoff,
+	                                ELLIPSE_ROUNDNESS, w->scratch, &res, w->skeep);
+	for (k = 0; k < n; k++)
+		w->sxy[2 * k + 1] = (float)(w->sxy[2 * k + 1] * aspect);
+	if (rc)
+		return rc;
+	res.centre[1] *= aspect;
+	res.m[1] /= aspect;
+	res.m[2] /= aspect * aspect;
+	/* rms_px stays measured in the square-pixel frame (within a factor aspect) */
+	ellipse_axes(&res);
+	*out = res;
+	return CATACAL_OK;
+}
 
 /* Distance from (cx, cy) along (ux, uy) to the ellipse; < 0 if none. */
 static double ray_to_ellipse(const struct catacal_detect_ellipse *e, double cx, double cy,
@@ -1849,15 +1936,16 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 			continue;
 		}
 		fit = e;
-		if (catacal_detect_fit_ellipse(w.sxy, n, NULL, p->talwar_cutoff, ELLIPSE_ROUNDNESS, w.scratch, &fit,
-		                               w.skeep)) {
+		if (fit_ellipse_px(&w, n, p->aspect, p, NULL, &fit)) {
 			/* start from the accumulator's circle instead */
-			fit.centre[0] = r->centre[0];
-			fit.centre[1] = r->centre[1];
-			fit.m[0] = fit.m[2] = 1.0 / (rh * rh);
-			fit.m[1] = 0.0;
-			if (catacal_detect_fit_ellipse(w.sxy, n, &fit, p->talwar_cutoff, ELLIPSE_ROUNDNESS, w.scratch, &fit,
-			                               w.skeep)) {
+			struct catacal_detect_ellipse c0 = e;
+
+			c0.centre[0] = r->centre[0];
+			c0.centre[1] = r->centre[1];
+			c0.m[0] = 1.0 / (rh * rh);
+			c0.m[2] = 1.0 / (rh * rh * p->aspect * p->aspect);
+			c0.m[1] = 0.0;
+			if (fit_ellipse_px(&w, n, p->aspect, p, &c0, &fit)) {
 				r->circles_rejected++;
 				continue;
 			}
@@ -1868,9 +1956,7 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 
 			n = circle_walk(img, p, r, &w, &fit, rh, 1.0, h, h, s2, s2, wang, &width);
 		}
-		if (n < 12 ||
-		    catacal_detect_fit_ellipse(w.sxy, n, &fit, p->talwar_cutoff, ELLIPSE_ROUNDNESS, w.scratch, &fit,
-		                               w.skeep)) {
+		if (n < 12 || fit_ellipse_px(&w, n, p->aspect, p, &fit, &fit)) {
 			r->circles_rejected++;
 			continue;
 		}
@@ -1878,8 +1964,9 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 		fit.coverage = coverage_of(&w, n);
 		dc = cc_sqrt((fit.centre[0] - r->centre[0]) * (fit.centre[0] - r->centre[0]) +
 		             (fit.centre[1] - r->centre[1]) * (fit.centre[1] - r->centre[1]));
-		mean_r = cc_sqrt(fit.a * fit.b);
-		if (fit.inliers < 12 || fit.coverage < 0.1 || fit.b < 0.8 * fit.a ||
+		mean_r = cc_sqrt(fit.a * fit.b / (p->aspect > 1.0 ? p->aspect : 1.0 / p->aspect));
+		if (fit.inliers < 12 || fit.coverage < 0.1 ||
+		    fit.b < 0.8 * fit.a * (p->aspect < 1.0 ? p->aspect : 1.0 / p->aspect) ||
 		    dc > 0.15 * rh + 3.0 || mean_r < rh - sin_ - 2.0 || mean_r > rh + sout + 2.0) {
 			r->circles_rejected++;
 			continue;
@@ -2277,4 +2364,105 @@ int catacal_detect_run(const struct catacal_image *img, const struct catacal_pat
 		}
 	}
 	return rc;
+}
+
+/* ---- pixel aspect ratio from the mirror rim ----------------------------------------- */
+
+#define RIM_RAYS 180
+#define RIM_AXIS (25.0 * CC_PI / 180.0)
+
+/*
+ * The paper's 2.2: with non-square pixels the mirror's circular rim images as an ellipse
+ * whose vertical to horizontal diameter ratio is alpha_v / alpha_u. Along each ray, from
+ * the image border inwards, the mount beyond the rim is uniformly dark: the rim is where
+ * the ray first climbs out of that dark run by a clear step; its sub-pixel position is
+ * the half-way crossing between the levels on both sides.
+ */
+int catacal_detect_rim_aspect(const struct catacal_image *img, const double centre[2],
+                              double r_min, void *ws, size_t ws_bytes,
+                              struct catacal_detect_ellipse *rim, double *aspect)
+{
+	struct ws w;
+	struct catacal_detect_ellipse e;
+	float prof[PROF_MAX * 8];
+	int rc, k, n = 0, axes[2] = {0, 0};
+
+	if (!img || !centre || !aspect || !cc_isfinite(centre[0]) || !cc_isfinite(centre[1]) ||
+	    !(r_min >= 0.0))
+		return CATACAL_E_INVAL;
+	rc = catacal_image_check(img);
+	if (rc)
+		return rc;
+	if (img->format != CATACAL_PIXFMT_GREY8)
+		return CATACAL_E_IMAGE_FORMAT;
+	rc = ws_get(img, ws, ws_bytes, &w);
+	if (rc)
+		return rc;
+	for (k = 0; k < RIM_RAYS; k++) {
+		double a = TWO_PI * k / RIM_RAYS, ux = cos(a), uy = sin(a), len, mount, inner, mid, t;
+		int np, i, j;
+
+		/* the ray from r_min to 1 px inside the border */
+		len = 1e30;
+		if (ux > 1e-12)
+			len = (img->width - 2 - centre[0]) / ux;
+		else if (ux < -1e-12)
+			len = (1.0 - centre[0]) / ux;
+		if (uy > 1e-12 && (img->height - 2 - centre[1]) / uy < len)
+			len = (img->height - 2 - centre[1]) / uy;
+		else if (uy < -1e-12 && (1.0 - centre[1]) / uy < len)
+			len = (1.0 - centre[1]) / uy;
+		np = (int)(len - r_min);
+		if (np < 24)
+			continue;
+		if (np > PROF_MAX * 8)
+			np = PROF_MAX * 8;
+		if (!profile(img, centre[0], centre[1], ux, uy, len - (np - 1), 1.0, np, prof))
+			continue;
+		/* the dark run at the border end: the mount (its level: the outermost samples) */
+		mount = 0.0;
+		for (i = np - 4; i < np; i++)
+			mount += prof[i];
+		mount *= 0.25;
+		for (j = np - 1; j > 0 && prof[j] < mount + 20.0; j--)
+			;
+		if (j < 8 || np - 1 - j < 4)
+			continue; /* no dark run, or the rim is right at the border */
+		inner = 0.0;
+		for (i = j - 7; i <= j - 3; i++)
+			inner += prof[i];
+		inner /= 5.0;
+		if (!(inner - mount > 40.0))
+			continue; /* no clear step: an occluder or a dark scene inside the rim */
+		mid = 0.5 * (inner + mount);
+		for (i = j - 3; i < np - 1 && prof[i + 1] >= mid; i++)
+			;
+		if (i >= np - 1 || !(prof[i] > prof[i + 1]))
+			continue;
+		t = (len - (np - 1)) + i + (prof[i] - mid) / (prof[i] - prof[i + 1]);
+		if (n >= w.scap)
+			break;
+		w.sxy[2 * n] = (float)(centre[0] + t * ux);
+		w.sxy[2 * n + 1] = (float)(centre[1] + t * uy);
+		/* near the axes (within 25 deg): what the diameters along u and v rest on */
+		if (cc_fabs(angle_diff(a, 0.0)) < RIM_AXIS || cc_fabs(angle_diff(a, CC_PI)) < RIM_AXIS)
+			axes[0]++;
+		if (cc_fabs(angle_diff(a, 0.5 * CC_PI)) < RIM_AXIS ||
+		    cc_fabs(angle_diff(a, 1.5 * CC_PI)) < RIM_AXIS)
+			axes[1]++;
+		n++;
+	}
+	if (n < RIM_RAYS / 4 || axes[0] < 4 || axes[1] < 4)
+		return CATACAL_E_DETECT_RIM;
+	memset(&e, 0, sizeof e);
+	if (catacal_detect_fit_ellipse(w.sxy, n, NULL, 3.0, 0.0, w.scratch, &e, w.skeep) ||
+	    e.inliers < RIM_RAYS / 4)
+		return CATACAL_E_DETECT_RIM;
+	e.samples = n;
+	e.index = -1;
+	/* half-height / half-width of (x - c)^T M (x - c) = 1 is sqrt(M11 / M22) */
+	*aspect = cc_sqrt(e.m[0] / e.m[2]);
+	if (rim)
+		*rim = e;
+	return CATACAL_OK;
 }
