@@ -23,12 +23,13 @@
  *  7. ELLIPSES  per candidate a radial band with the line crossings removed, the darkest
  *               pixels across it, and a robust ellipse fit (algebraic start, geometric
  *               refinement).
- *  8. INTERSECT every line x every ellipse.
+ *  8. INTERSECT every line x every ellipse, each kept only where both are seen around it.
  *  9. MATCH     labels: the largest circle is circle 0 (Z_w = top_z_mm); lines are numbered
  *               in increasing image azimuth atan2(v - v0, u - u0) (DESIGN.md 2). The grid is
  *               symmetric, so line 0 is the first line found at or after azimuth 0: psi is
  *               defined modulo 2 pi / vertical_lines (compare labellings up to a constant
- *               shift of the line index).
+ *               shift of the line index). Then the band-centre correction of the circles
+ *               (correct_band) and the final points.
  *
  * Not every circle is visible: the inner ones can lie inside the central disc (the paper's
  * setup shows 5 of its 6). The result says which circles were found and matched
@@ -144,6 +145,12 @@ struct catacal_detect_params {
 	/** Intersections closer than this to the image border are not reported, px, >= 0.
 	 *  Default 2. */
 	double border_px;
+	/** Correct each circle for the band-centre bias (1, default) or not (0). A printed
+	 *  line between heights Z - w/2 and Z + w/2 images between r(Z - w/2) and r(Z + w/2),
+	 *  whose middle is r(Z) + r''(Z) w^2 / 8: up to 0.13 px outward on the top circle of a
+	 *  large image. MATCH fits the radial model r(Z) of the camera to the circles found
+	 *  (3 or more; 2: an exponential) and removes that term. */
+	int correct_band;
 	/** Pixel aspect ratio alpha_v / alpha_u (the model's `aspect`), 0.5 .. 2. Default 1.
 	 *  With non-square pixels the circles image as ellipses stretched along v by this
 	 *  factor; the ellipse fits expect that shape. catacal_detect_rim_aspect() measures it. */
@@ -199,6 +206,8 @@ struct catacal_detect_ellipse {
 	double angle;        /**< direction of the major axis from +u towards +v, rad, [0, pi) */
 	double rms_px;       /**< RMS geometric distance of the inliers, px */
 	double coverage;     /**< fraction of the circumference covered by inliers, 0 .. 1 */
+	double band_bias_px; /**< band-centre bias removed from the radius by MATCH, px (0 if
+	                          not corrected) */
 	int samples;         /**< samples taken across the band */
 	int inliers;         /**< samples kept by the robust fit */
 	int index;           /**< circle i after matching (0 = top, Z_w = top_z_mm), -1 before
@@ -207,7 +216,7 @@ struct catacal_detect_ellipse {
 
 /**
  * Everything a detection found, stage by stage, and how it went. A caller-owned value
- * (about 23 KB: keep it off small stacks); catacal_detect_run() initialises it.
+ * (about 14 KB: keep it off small stacks); catacal_detect_run() initialises it.
  */
 struct catacal_detect_result {
 	int status;           /**< CATACAL_OK or the failure code (also returned) */
@@ -291,7 +300,12 @@ struct catacal_detect_debug {
 
 /**
  * Workspace bytes a detection on a @p width x @p height image needs (any alignment is
- * fine: the detector aligns inside). 0 if the size is out of range.
+ * fine: the detector aligns inside). 0 if the size is out of range (8 .. 16384 per side).
+ * What it holds: the accumulators at their compile-time sizes (16 and 24 bytes per
+ * angular and radial cell: 160 KB), a coarse grid for the disc search (2 bytes per cell,
+ * at most CATACAL_DETECT_MAX_GRID_CELLS: 150 KB), and 21 bytes per fit sample for
+ * 2 (w + h) + 2 diag + 64 samples (and a float scratch of at least 8192). Measured: 417 KB
+ * at 640x480, 482 KB at 1280x960, 384 KB at 320x240.
  */
 CATACAL_API size_t catacal_detect_workspace_bytes(int width, int height);
 

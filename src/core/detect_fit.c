@@ -570,8 +570,8 @@ static int ell_geometric(struct ell *e, const float *xy, int n, const uint8_t *k
 	if (cost < 0.0)
 		return -1;
 	for (it = 0; it < 40; it++) {
-		double ata[25] = {0}, atb[5] = {0}, jac[5], d, a2[25], step[5], nc;
-		struct ell t;
+		double ata[25] = {0}, atb[5] = {0}, jac[5], d, a2[25], step[5], nc = -1.0;
+		struct ell t = *e;
 		int i, k, tries;
 
 		for (i = 0; i < n; i++) {

@@ -33,12 +33,14 @@ struct outcome {
 };
 
 static struct catacal_pattern pattern;
+static struct catacal_detect_params params; /* the defaults, with the host clock */
 
 static int run_detect(const struct catacal_image *img, struct catacal_detect_result *res,
                       struct catacal_point *pts, double *seconds)
 {
 	double t0 = bench_now();
-	int rc = catacal_detect_image(img, &pattern, NULL, res, pts, catacal_pattern_points(&pattern));
+	int rc = catacal_detect_image(img, &pattern, &params, res, pts,
+	                              catacal_pattern_points(&pattern));
 
 	*seconds = bench_now() - t0;
 	return rc;
@@ -144,13 +146,14 @@ static void sweep_one(const struct sweep_ranges *sr, uint64_t seed, int i,
 	o->rc = run_detect(&img, res, pts, &o->seconds);
 	o->stage = res->failed_stage;
 	eval_points(&t, pts, o->rc ? 0 : res->npoints, 1.0, &o->s);
-	if (getenv("CATACAL_BENCH_VERBOSE") && (o->rc || o->s.wrong)) {
+	if (getenv("CATACAL_BENCH_VERBOSE") && (o->rc || o->s.wrong || o->s.max > 0.15)) {
 		char buf[512];
 
 		printf("  scene %d: %s; k %.2f fill %.2f noise %.1f blur %.2f occl %d clutter %d "
-		       "centre (%.1f, %.1f) delta (%.2f, %.2f, %.2f); %d wrong\n",
+		       "centre (%.1f, %.1f) delta (%.2f, %.2f, %.2f); %d wrong, worst %.3f px\n",
 		       i, catacal_detect_describe(res, buf, sizeof buf), m.k, o->fill, o->noise,
-		       o->blur, ro.occluders, ro.clutter, m.u0, m.v0, m.dx, m.dy, m.dz, o->s.wrong);
+		       o->blur, ro.occluders, ro.clutter, m.u0, m.v0, m.dx, m.dy, m.dz, o->s.wrong,
+		       o->s.max);
 	}
 	catacal_truth_free(&t);
 	catacal_image_free(&img);
@@ -247,42 +250,52 @@ static void table_sweep(int n)
 	free(pts);
 }
 
-/* The accuracy target: 640x480, noise 2, blur 0.7, the rest of the sweep random. */
+/* The accuracy target: 640x480, noise 2, blur 0.7, the rest of the sweep random; with
+ * and without the band-centre correction. */
 static void table_accuracy(int n)
 {
 	struct sweep_ranges sr;
 	struct catacal_detect_result *res = malloc(sizeof *res);
 	struct catacal_point *pts = calloc(CATACAL_PATTERN_MAX_POINTS, sizeof *pts);
-	double *v = malloc(sizeof(double) * (size_t)n), ss = 0.0, worst = 0.0, sx = 0, sy = 0;
-	int i, ok = 0, npts = 0, wrong = 0;
+	double *v = malloc(sizeof(double) * (size_t)n);
+	int pass;
 
 	sweep_ranges_default(&sr);
 	sr.noise_lo = sr.noise_hi = 2.0;
 	sr.blur_lo = sr.blur_hi = 0.7;
-	for (i = 0; i < n; i++) {
-		struct outcome o;
-
-		sweep_one(&sr, SEED + 1, i, res, pts, &o);
-		if (o.rc)
-			continue;
-		v[ok++] = o.s.rms;
-		ss += o.s.rms * o.s.rms * o.s.matched;
-		sx += o.s.mean_dx * o.s.matched;
-		sy += o.s.mean_dy * o.s.matched;
-		npts += o.s.matched;
-		wrong += o.s.wrong;
-		if (o.s.max > worst)
-			worst = o.s.max;
-	}
 	printf("Accuracy at 640x480, noise sigma 2, blur 0.7 px (%d renders, the other conditions "
 	       "as in the sweep, seed %u):\n\n",
 	       n, SEED + 1);
-	printf("| success | points | wrong | pooled RMS px | median image RMS px | 90 %% | worst "
-	       "image RMS px | worst point px | mean error (u, v) px |\n| --- | --- | --- | --- | "
-	       "--- | --- | --- | --- | --- |\n");
-	printf("| %d / %d | %d | %d | %.4f | %.4f | %.4f | %.4f | %.4f | (%+.4f, %+.4f) |\n\n", ok, n,
-	       npts, wrong, npts ? sqrt(ss / npts) : 0.0, pct(v, ok, 0.5), pct(v, ok, 0.9),
-	       pct(v, ok, 1.0), worst, npts ? sx / npts : 0.0, npts ? sy / npts : 0.0);
+	printf("| band-centre correction | success | points | wrong | pooled RMS px | median image "
+	       "RMS px | 90 %% | worst image RMS px | worst point px | mean error (u, v) px |\n| "
+	       "--- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+	for (pass = 1; pass >= 0; pass--) {
+		double ss = 0.0, worst = 0.0, sx = 0, sy = 0;
+		int i, ok = 0, npts = 0, wrong = 0;
+
+		params.correct_band = pass;
+		for (i = 0; i < n; i++) {
+			struct outcome o;
+
+			sweep_one(&sr, SEED + 1, i, res, pts, &o);
+			if (o.rc)
+				continue;
+			v[ok++] = o.s.rms;
+			ss += o.s.rms * o.s.rms * o.s.matched;
+			sx += o.s.mean_dx * o.s.matched;
+			sy += o.s.mean_dy * o.s.matched;
+			npts += o.s.matched;
+			wrong += o.s.wrong;
+			if (o.s.max > worst)
+				worst = o.s.max;
+		}
+		printf("| %s | %d / %d | %d | %d | %.4f | %.4f | %.4f | %.4f | %.4f | (%+.4f, %+.4f) |\n",
+		       pass ? "on (default)" : "off", ok, n, npts, wrong, npts ? sqrt(ss / npts) : 0.0,
+		       pct(v, ok, 0.5), pct(v, ok, 0.9), pct(v, ok, 1.0), worst, npts ? sx / npts : 0.0,
+		       npts ? sy / npts : 0.0);
+	}
+	params.correct_band = 1;
+	printf("\n");
 	free(v);
 	free(res);
 	free(pts);
@@ -447,6 +460,8 @@ int main(int argc, char **argv)
 	int n = env ? atoi(env) : 200;
 
 	catacal_pattern_default(&pattern);
+	catacal_detect_params_default(&params);
+	params.clock = catacal_detect_host_clock;
 	if (argc == 3 && strcmp(argv[1], "--once") == 0)
 		return once(argv[2]);
 	if (argc == 5 && strcmp(argv[1], "--scene") == 0)
