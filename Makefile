@@ -3,6 +3,7 @@
 #   make               static + shared library and the tools, in $(BUILD)/
 #   make check         the Check suites (ends with Check's summary line)
 #   make asan          the whole suite under AddressSanitizer + UBSan (in build-asan/)
+#   make check-vm      the grabber against the kernel's vivid driver, in a qemu VM
 #   make bench         the benchmarks (tables on stdout)
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
 #   make deps          install the Debian build dependencies (apt-get; idempotent)
@@ -32,45 +33,53 @@ CORE_CFLAGS := -ffreestanding -fno-math-errno -DCATACAL_BUILDING
 HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
-LIB_LIBS   := -lnlopt -lv4l2 -lm
+LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert -lm
+# the firmware layer (firmware/*.c: GPIO through libgpiod) is a separate static library
+FW_LIBS    := -lgpiod
 CHECK_CFLAGS := $(shell $(PKG_CONFIG) --cflags check 2>/dev/null)
 CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
 
 # Debian packages needed to build, test and benchmark everything (make deps).
 DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
-             v4l-utils ghostscript python3 python3-numpy python3-opencv libopencv-dev \
+             v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
              valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
-             gcc-arm-none-eabi libnewlib-arm-none-eabi
+             gcc-arm-none-eabi libnewlib-arm-none-eabi \
+             gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 CORE_SRC  := $(sort $(wildcard src/core/*.c))
 HOST_SRC  := $(sort $(wildcard src/host/*.c))
+FW_SRC    := $(sort $(wildcard firmware/*.c))
 TOOLU_SRC := $(sort $(filter-out tools/catacal-%.c,$(wildcard tools/*.c)))
 TOOL_SRC  := $(sort $(wildcard tools/catacal-*.c))
 TEST_SRC  := $(sort $(wildcard tests/check_*.c))
 TESTU_SRC := $(sort $(filter-out tests/check_%.c,$(wildcard tests/*.c)))
 BENCH_SRC := $(sort $(wildcard tests/bench/bench_*.c))
+BENCHXX_SRC := $(sort $(wildcard tests/bench/bench_*.cpp))
 
 CORE_OBJ  := $(CORE_SRC:%.c=$(BUILD)/obj/%.o)
 HOST_OBJ  := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
+FW_OBJ    := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 TOOLU_OBJ := $(TOOLU_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_OBJ  := $(TEST_SRC:%.c=$(BUILD)/obj/%.o) $(TESTU_SRC:%.c=$(BUILD)/obj/%.o)
 TOOLS     := $(TOOL_SRC:tools/%.c=$(BUILD)/bin/%)
-BENCHES   := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
+BENCHES   := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%) \
+             $(BENCHXX_SRC:tests/bench/%.cpp=$(BUILD)/bench/%)
 SUITES    := $(TEST_SRC:tests/check_%.c=%)
 
 STATIC   := $(BUILD)/libcatacal.a
 SHARED   := $(BUILD)/libcatacal.so.$(VERSION)
 TOOLLIB  := $(BUILD)/libcatacal-tools.a
+FWLIB    := $(BUILD)/libcatacal-firmware.a
 CHECKBIN := $(BUILD)/tests/check_catacal
 
-.PHONY: all lib tools check asan bench demo deps install uninstall clean data cross size
+.PHONY: all lib tools check check-vm asan bench demo deps install uninstall clean data cross size
 .DELETE_ON_ERROR:
 .SECONDARY:
 
 all: lib tools
 
-lib: $(STATIC) $(SHARED) $(BUILD)/libcatacal.so.$(SOVERSION) $(BUILD)/libcatacal.so \
+lib: $(STATIC) $(FWLIB) $(SHARED) $(BUILD)/libcatacal.so.$(SOVERSION) $(BUILD)/libcatacal.so \
      $(BUILD)/catacal.pc
 
 tools: $(TOOLS)
@@ -82,6 +91,10 @@ $(BUILD)/obj/src/core/%.o: src/core/%.c
 $(BUILD)/obj/src/host/%.o: src/host/%.c
 	@mkdir -p $(@D)
 	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/firmware/%.o: firmware/%.c
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/obj/tools/%.o: tools/%.c
 	@mkdir -p $(@D)
@@ -113,7 +126,7 @@ $(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
 pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
   '' 'Name: catacal' \
   'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
-  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2' 'Cflags: -I$${includedir}' \
+  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libv4lconvert' 'Cflags: -I$${includedir}' \
   'Libs: -L$${libdir} -lcatacal' 'Libs.private: -lm'
 
 $(BUILD)/catacal.pc: Makefile
@@ -125,9 +138,14 @@ $(TOOLLIB): $(TOOLU_OBJ)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(TOOLLIB) $(STATIC)
+$(FWLIB): $(FW_OBJ)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(TOOLLIB) $(STATIC) $(LIB_LIBS)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(TOOLLIB) $(FWLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(TOOLLIB) $(FWLIB) $(STATIC) $(LIB_LIBS) $(FW_LIBS)
 
 # ---- tests ------------------------------------------------------------------------------
 
@@ -139,9 +157,10 @@ $(BUILD)/gen/suites.inc: $(TEST_SRC) Makefile
 
 $(BUILD)/obj/tests/runner.o: $(BUILD)/gen/suites.inc
 
-$(CHECKBIN): $(TEST_OBJ) $(TOOLLIB) $(STATIC)
+$(CHECKBIN): $(TEST_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(TOOLLIB) $(STATIC) $(LIB_LIBS) $(CHECK_LIBS)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC) $(LIB_LIBS) \
+	  $(FW_LIBS) $(CHECK_LIBS)
 
 check: all $(CHECKBIN)
 	CK_TIMEOUT_MULTIPLIER=$${CK_TIMEOUT_MULTIPLIER:-1} $(CHECKBIN)
@@ -153,12 +172,37 @@ asan:
 	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=build-asan CFLAGS="$(SAN_FLAGS)" \
 	  LDFLAGS="-fsanitize=address,undefined" check
 
+# ---- the grabber against the kernel's own vivid driver, in a VM (tests/vm/run.sh) -------
+# tests/vm/vm-<name>.c are helpers that run inside the guest (catacal-vm-<name>).
+
+VM_SRC  := $(sort $(wildcard tests/vm/vm-*.c))
+VM_BINS := $(VM_SRC:tests/vm/vm-%.c=$(BUILD)/vm/bin/catacal-vm-%)
+
+$(BUILD)/vm/bin/catacal-vm-%: tests/vm/vm-%.c $(TOOLLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -o $@ $< \
+	  $(TOOLLIB) $(STATIC) $(LIB_LIBS)
+
+check-vm: all $(VM_BINS)
+	tests/vm/run.sh $(BUILD)
+
 # ---- benchmarks ------------------------------------------------------------------------
 
 $(BUILD)/bench/%: tests/bench/%.c $(TOOLLIB) $(STATIC)
 	@mkdir -p $(@D)
 	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) -Itests $(CPPFLAGS) $(CFLAGS) \
 	  -DCATACAL_TOP='"$(CURDIR)"' $(LDFLAGS) -o $@ $< $(TOOLLIB) $(STATIC) $(LIB_LIBS)
+
+# C++ benchmarks set catacal beside OpenCV (Debian's libopencv-dev)
+CXX      ?= g++
+CXXFLAGS ?= -O2 -g
+OPENCV_CFLAGS = $(shell $(PKG_CONFIG) --cflags opencv4)
+OPENCV_LIBS   = $(shell $(PKG_CONFIG) --libs opencv4)
+
+$(BUILD)/bench/%: tests/bench/%.cpp $(TOOLLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CXX) -std=c++17 -Wall -Wextra -Werror -Iinclude -Itests $(OPENCV_CFLAGS) $(CPPFLAGS) \
+	  $(CXXFLAGS) $(LDFLAGS) -o $@ $< $(STATIC) $(LIB_LIBS) -Wl,--as-needed $(OPENCV_LIBS)
 
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done
@@ -172,7 +216,22 @@ data: $(BUILD)/bin/catacal-render
 
 demo: all
 	@mkdir -p $(BUILD)/demo
-	$(BUILD)/bin/catacal-project --radii data/paper.params --pattern data/paper.pattern
+	$(BUILD)/bin/catacal-calib --pattern data/paper.pattern data/modern-640x480.pgm \
+	  -o $(BUILD)/demo/modern.params -r $(BUILD)/demo/modern-report.txt \
+	  -j $(BUILD)/demo/modern-report.json --overlay $(BUILD)/demo/modern-overlay.ppm \
+	  --export-opencv $(BUILD)/demo/modern-opencv.yaml \
+	  --export-kalibr $(BUILD)/demo/modern-kalibr.yaml
+	@cat $(BUILD)/demo/modern-report.txt
+	$(BUILD)/bin/catacal-lut $(BUILD)/demo/modern.params --view pano --height 360 \
+	  --elev-min -58 --elev-max 16 -o $(BUILD)/demo/pano.lut
+	$(BUILD)/bin/catacal-unwarp --params $(BUILD)/demo/modern.params $(BUILD)/demo/pano.lut \
+	  data/modern-640x480.pgm -o $(BUILD)/demo/pano.pgm
+	$(BUILD)/bin/catacal-lut $(BUILD)/demo/modern.params --view perspective --pitch -30 \
+	  --fov 100 -o $(BUILD)/demo/perspective.lut
+	$(BUILD)/bin/catacal-unwarp --params $(BUILD)/demo/modern.params \
+	  $(BUILD)/demo/perspective.lut data/modern-640x480.pgm -o $(BUILD)/demo/perspective.pgm
+	@echo "demo: outputs in $(BUILD)/demo/ (params, report, JSON, overlay, OpenCV and Kalibr YAML," \
+	  "panorama and perspective tables and views)"
 
 # ---- the core for a microcontroller (newlib's libm) ------------------------------------
 # Default: Cortex-M7 with the double-precision FPU (the core computes in double; a
@@ -219,7 +278,7 @@ install: all
 	install -d $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(BINDIR)
 	install -m 644 include/catacal.h $(DESTDIR)$(INCDIR)/
 	install -m 644 include/catacal/*.h $(DESTDIR)$(INCDIR)/catacal/
-	install -m 644 $(STATIC) $(DESTDIR)$(LIBDIR)/
+	install -m 644 $(STATIC) $(FWLIB) $(DESTDIR)$(LIBDIR)/
 	install -m 755 $(SHARED) $(DESTDIR)$(LIBDIR)/
 	ln -sf libcatacal.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so.$(SOVERSION)
 	ln -sf libcatacal.so.$(SOVERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so

@@ -71,6 +71,8 @@ enum catacal_error {
 
 	/* pattern: -40 .. -49 */
 	CATACAL_E_PATTERN = -40, /**< a pattern value is out of range (see the pattern header) */
+	CATACAL_E_PRINT = -41,      /**< print options are out of range (see catacal/print.h) */
+	CATACAL_E_PRINT_PAGE = -42, /**< the printed pattern does not fit the sheet */
 
 	/* images: -50 .. -69 */
 	CATACAL_E_IMAGE = -50,        /**< an image view has bad size, stride or data pointer */
@@ -106,12 +108,14 @@ enum catacal_error {
 	CATACAL_E_SOLVE_NOT_CONVERGED = -145, /**< an iterative solver hit its limit */
 	CATACAL_E_SOLVE_NLOPT = -146,        /**< NLopt reported a failure */
 	CATACAL_E_SOLVE_INVISIBLE = -147,    /**< the solution leaves points invisible */
+	CATACAL_E_SOLVE_FEW_CIRCLES = -148,  /**< fewer than 3 distinct heights (circles) */
 
 	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
 	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */
 	CATACAL_E_LUT_VIEW = -181,    /**< view parameters are out of range */
 	CATACAL_E_LUT_SIZE = -182,    /**< source or destination size beyond the table limits */
 	CATACAL_E_LUT_MISMATCH = -183, /**< table and frame (or parameters) do not match */
+	CATACAL_E_LUT_ENTRY = -184,   /**< a table entry points outside its source frame */
 
 	/* grabber: -200 .. -239 (see catacal/grab.h) */
 	CATACAL_E_GRAB = -200,            /**< capture failed (generic) */
@@ -126,7 +130,14 @@ enum catacal_error {
 
 	/* renderer: -240 .. -249 (see catacal/render.h) */
 	CATACAL_E_RENDER = -240,       /**< render options are out of range */
-	CATACAL_E_RENDER_SCENE = -241  /**< the scene is impossible (pattern not in the mirror) */
+	CATACAL_E_RENDER_SCENE = -241, /**< the scene is impossible (pattern not in the mirror) */
+
+	/* button and LED: -250 .. -259 (see catacal/gpio.h) */
+	CATACAL_E_GPIO = -250,         /**< a GPIO request, read or write failed (generic) */
+	CATACAL_E_GPIO_NO_CHIP = -251, /**< no such GPIO chip, or no permission to open it */
+	CATACAL_E_GPIO_LINE = -252,    /**< the chip has no line with that offset */
+	CATACAL_E_GPIO_BUSY = -253,    /**< the line is used by another program */
+	CATACAL_E_GPIO_OPTIONS = -254  /**< button, LED or GPIO options are out of range */
 };
 
 /**

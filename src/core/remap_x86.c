@@ -1,0 +1,449 @@
+/*
+ * x86-64 remap kernels: SSE2 (the x86-64 baseline) and AVX2, each giving the bytes of the
+ * C kernels in remap.c exactly. Compiled with per-function target attributes so the rest
+ * of the library keeps the baseline instruction set; the caller picks AVX2 only where the
+ * CPU has it (catacal_simd_detect(), host).
+ *
+ * Per 8 output pixels, for entries E = U | V << 16:
+ *   offsets  x + y stride = pmaddwd(E >> F per 16-bit half, [bpp, stride]), outside -> 0
+ *   loads    the offsets go to general registers two at a time (movq) and the 2 x 2
+ *            footprints are read with scalar loads, packed two pixels per 64-bit register
+ *   weights  fx, fy = low F bits of each half; [S - fx, fx] as (fx ^ 0xFF..) + S + 1
+ *   rows     h0 = p00 (S - fx) + p01 fx and h1 likewise (<= 255 * 64, fits int16):
+ *            pmaddubsw (AVX2) or pmaddwd on unpacked bytes (SSE2)
+ *   result   (h0 (S - fy) + h1 fy + S^2 / 2) >> 2F   (pmaddwd then a shift)
+ * The 16-bit multiply-add needs the stride to fit an int16: wider sources use the C kernel.
+ *
+ * Why no vpgatherdd: measured on the development machine (AMD EPYC, 640x480 -> 1440x360),
+ * scalar loads fed from movq beat AVX2 gathers, 1550 against 1200 Mpx/s for bilinear and
+ * 3000 against 2400 for nearest, and they read exactly the footprint where a gather reads
+ * 4 bytes per lane (which would pass the end of the frame on its last row).
+ */
+#include "remap_impl.h"
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(CATACAL_NO_SIMD)
+
+#include <immintrin.h>
+
+#define OUTSIDE CATACAL_LUT_OUTSIDE
+
+/* the 2 x 2 footprint of one pixel as bytes p00 p01 p10 p11 (GREY8, or YUYV Y samples) */
+static inline uint32_t quad(const uint8_t *p, size_t st, int yuyv)
+{
+	uint16_t a, b;
+
+	if (yuyv)
+		return (uint32_t)p[0] | (uint32_t)p[2] << 8 | (uint32_t)p[st] << 16 |
+		       (uint32_t)p[st + 2] << 24;
+	cc_memcpy(&a, p, 2); /* little-endian: p[0] is the low byte */
+	cc_memcpy(&b, p + st, 2);
+	return (uint32_t)a | (uint32_t)b << 16;
+}
+
+/* footprints of the two pixels whose offsets are the halves of @p off2 */
+static inline uint64_t quad2(const uint8_t *src, size_t st, uint64_t off2, int yuyv)
+{
+	return (uint64_t)quad(src + (uint32_t)off2, st, yuyv) |
+	       (uint64_t)quad(src + (off2 >> 32), st, yuyv) << 32;
+}
+
+/* nearest: the bytes at the offsets in @p off2 (two pixels) */
+static inline uint64_t byte2(const uint8_t *src, uint64_t off2)
+{
+	return (uint64_t)src[(uint32_t)off2] | (uint64_t)src[off2 >> 32] << 8;
+}
+
+/* ---- SSE2 ---------------------------------------------------------------------------- */
+
+__attribute__((target("sse2"))) static inline uint64_t sse2_lo64(__m128i v)
+{
+	return (uint64_t)_mm_cvtsi128_si64(v);
+}
+
+__attribute__((target("sse2"))) static inline uint64_t sse2_hi64(__m128i v)
+{
+	return (uint64_t)_mm_cvtsi128_si64(_mm_unpackhi_epi64(v, v));
+}
+
+__attribute__((target("sse2"))) static CC_ALWAYS_INLINE void
+sse2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
+{
+	const int f = k->frac, s = 1 << f, bpp = yuyv ? 2 : 1;
+	const size_t st = k->stride;
+	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m128i fmask = _mm_set1_epi32((s - 1) * 0x10001);
+	const __m128i mul = _mm_set1_epi32((int)(st << 16) | bpp);
+	const __m128i xorw = _mm_set1_epi32(0xFFFF), addw = _mm_set1_epi32(s + 1);
+	const __m128i rnd = _mm_set1_epi32(1 << (2 * f - 1)), ones = _mm_set1_epi32(-1);
+	const __m128i zero = _mm_setzero_si128(), fillv = _mm_set1_epi32(k->fill[0]);
+	int i, j;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		__m128i res[2];
+
+		for (j = 0; j < 2; j++) {
+			__m128i ev = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4 * j));
+			__m128i o = _mm_cmpeq_epi32(ev, ones);
+			__m128i of = _mm_andnot_si128(o, _mm_madd_epi16(_mm_srl_epi16(ev, cnt), mul));
+			__m128i fr = _mm_and_si128(ev, fmask), p, wx, wy, lo, hi, h, r;
+
+			p = _mm_set_epi64x((long long)quad2(k->src, st, sse2_hi64(of), yuyv),
+			                   (long long)quad2(k->src, st, sse2_lo64(of), yuyv));
+			/* [S - fx, fx] per pixel, then doubled for the two rows */
+			wx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xA0), 0xA0);
+			wx = _mm_add_epi16(_mm_xor_si128(wx, xorw), addw);
+			lo = _mm_madd_epi16(_mm_unpacklo_epi8(p, zero), _mm_unpacklo_epi32(wx, wx));
+			hi = _mm_madd_epi16(_mm_unpackhi_epi8(p, zero), _mm_unpackhi_epi32(wx, wx));
+			h = _mm_packs_epi32(lo, hi); /* [h0, h1] per pixel */
+			wy = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xF5), 0xF5);
+			wy = _mm_add_epi16(_mm_xor_si128(wy, xorw), addw);
+			r = _mm_srl_epi32(_mm_add_epi32(_mm_madd_epi16(h, wy), rnd), cnt2);
+			res[j] = _mm_or_si128(_mm_andnot_si128(o, r), _mm_and_si128(o, fillv));
+		}
+		res[0] = _mm_packs_epi32(res[0], res[1]);
+		_mm_storel_epi64((__m128i *)(void *)(out + i), _mm_packus_epi16(res[0], res[0]));
+	}
+	if (i < n)
+		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR)(k, e + i, n - i,
+		                                                              out + i);
+}
+
+__attribute__((target("sse2"))) static void
+sse2_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	sse2_bilinear(k, e, n, out, 0);
+}
+
+__attribute__((target("sse2"))) static void
+sse2_yuyv_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	sse2_bilinear(k, e, n, out, 1);
+}
+
+/* nearest: offsets in SIMD, scalar byte loads gathered into one 64-bit store, outside
+ * pixels blended in with a byte mask */
+__attribute__((target("sse2"))) static CC_ALWAYS_INLINE void
+sse2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
+{
+	const int f = k->frac, bpp = yuyv ? 2 : 1;
+	const __m128i cnt = _mm_cvtsi32_si128(f);
+	const __m128i half = _mm_set1_epi32((1 << (f - 1)) * 0x10001);
+	const __m128i mul = _mm_set1_epi32((int)(k->stride << 16) | bpp);
+	const __m128i ones = _mm_set1_epi32(-1);
+	const uint64_t fill = 0x0101010101010101ull * k->fill[0];
+	const uint8_t *src = k->src;
+	int i;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		__m128i e0 = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
+		__m128i e1 = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4));
+		__m128i o0 = _mm_cmpeq_epi32(e0, ones), o1 = _mm_cmpeq_epi32(e1, ones), om;
+		uint64_t w, mask;
+
+		e0 = _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e0, half), cnt), mul);
+		e1 = _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e1, half), cnt), mul);
+		e0 = _mm_andnot_si128(o0, e0);
+		e1 = _mm_andnot_si128(o1, e1);
+		w = byte2(src, sse2_lo64(e0)) | byte2(src, sse2_hi64(e0)) << 16 |
+		    byte2(src, sse2_lo64(e1)) << 32 | byte2(src, sse2_hi64(e1)) << 48;
+		om = _mm_packs_epi32(o0, o1);
+		mask = sse2_lo64(_mm_packs_epi16(om, om));
+		w = (w & ~mask) | (fill & mask);
+		cc_memcpy(out + i, &w, 8);
+	}
+	if (i < n)
+		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
+		                                                            out + i);
+}
+
+__attribute__((target("sse2"))) static void
+sse2_g8_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	sse2_nearest(k, e, n, out, 0);
+}
+
+__attribute__((target("sse2"))) static void
+sse2_yuyv_g8_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	sse2_nearest(k, e, n, out, 1);
+}
+
+/*
+ * RGB24 bilinear, one pixel per 128-bit step, in the four-weight form of the same integer
+ * formula: p00 (S-fx)(S-fy) + p01 fx (S-fy) + p10 (S-fx) fy + p11 fx fy (the sum of the
+ * two-pass form, multiplied out: identical bytes). A footprint row is 6 bytes
+ * R0 G0 B0 R1 G1 B1, read as 4 + 2 bytes so nothing past it is touched; unpacking it with
+ * itself shifted by 3 bytes pairs R0 R1, G0 G1, B0 B1 for pmaddwd. Each pixel is stored
+ * as 4 bytes (R G B 0) whose 0 the next pixel overwrites, so the block stops one pixel
+ * before the end of the row.
+ */
+static inline uint64_t rgb_row(const uint8_t *p)
+{
+	uint32_t a;
+	uint16_t b;
+
+	cc_memcpy(&a, p, 4);
+	cc_memcpy(&b, p + 4, 2);
+	return (uint64_t)a | (uint64_t)b << 32;
+}
+
+__attribute__((target("sse2"))) static inline __m128i rgb_pairs(uint64_t row, __m128i zero)
+{
+	__m128i r = _mm_cvtsi64_si128((long long)row);
+
+	return _mm_unpacklo_epi8(_mm_unpacklo_epi8(r, _mm_srli_si128(r, 3)), zero);
+}
+
+__attribute__((target("sse2"))) static void
+sse2_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac, s = 1 << f;
+	const size_t st = k->stride;
+	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m128i fmask = _mm_set1_epi32((s - 1) * 0x10001);
+	const __m128i mul = _mm_set1_epi32((int)(st << 16) | 3), sv = _mm_set1_epi16((short)s);
+	const __m128i rnd = _mm_set1_epi32(1 << (2 * f - 1)), ones = _mm_set1_epi32(-1);
+	const __m128i zero = _mm_setzero_si128(), low16 = _mm_set1_epi32(0xFFFF);
+	const uint32_t fill = (uint32_t)k->fill[0] | (uint32_t)k->fill[1] << 8 |
+	                      (uint32_t)k->fill[2] << 16;
+	int i, j;
+
+	for (i = 0; i + 4 < n; i += 4) {
+		__m128i ev = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
+		__m128i o = _mm_cmpeq_epi32(ev, ones);
+		__m128i of = _mm_andnot_si128(o, _mm_madd_epi16(_mm_srl_epi16(ev, cnt), mul));
+		__m128i fr = _mm_and_si128(ev, fmask), ifr = _mm_sub_epi16(sv, fr), fx, fy, ifx, ify;
+		__m128i wa, wb, res[4];
+		uint32_t off[4], outside;
+
+		/* words: fx, fy (and S - fx, S - fy) per pixel, each duplicated into its dword */
+		fx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xA0), 0xA0);
+		fy = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xF5), 0xF5);
+		ifx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(ifr, 0xA0), 0xA0);
+		ify = _mm_shufflehi_epi16(_mm_shufflelo_epi16(ifr, 0xF5), 0xF5);
+		/* [S - fx, fx], then [w00, w01] and [w10, w11] per pixel (<= 4096: int16) */
+		fx = _mm_or_si128(_mm_and_si128(ifx, low16), _mm_andnot_si128(low16, fx));
+		wa = _mm_mullo_epi16(fx, ify);
+		wb = _mm_mullo_epi16(fx, fy);
+		_mm_storeu_si128((__m128i *)(void *)off, of);
+		for (j = 0; j < 4; j++) {
+			const uint8_t *p = k->src + off[j];
+			__m128i a = rgb_pairs(rgb_row(p), zero), b = rgb_pairs(rgb_row(p + st), zero);
+			__m128i w0, w1;
+
+			switch (j) { /* the shuffle immediate must be a constant */
+			case 0: w0 = _mm_shuffle_epi32(wa, 0x00), w1 = _mm_shuffle_epi32(wb, 0x00); break;
+			case 1: w0 = _mm_shuffle_epi32(wa, 0x55), w1 = _mm_shuffle_epi32(wb, 0x55); break;
+			case 2: w0 = _mm_shuffle_epi32(wa, 0xAA), w1 = _mm_shuffle_epi32(wb, 0xAA); break;
+			default: w0 = _mm_shuffle_epi32(wa, 0xFF), w1 = _mm_shuffle_epi32(wb, 0xFF); break;
+			}
+			res[j] = _mm_add_epi32(_mm_madd_epi16(a, w0), _mm_madd_epi16(b, w1));
+			res[j] = _mm_srl_epi32(_mm_add_epi32(res[j], rnd), cnt2); /* R G B x */
+		}
+		res[0] = _mm_packs_epi32(res[0], res[1]);
+		res[2] = _mm_packs_epi32(res[2], res[3]);
+		res[0] = _mm_packus_epi16(res[0], res[2]); /* R G B x, four pixels */
+		outside = (uint32_t)_mm_movemask_ps(_mm_castsi128_ps(o));
+		for (j = 0; j < 4; j++) {
+			uint32_t px = (uint32_t)_mm_cvtsi128_si32(res[0]);
+
+			if (outside & (1u << j))
+				px = fill;
+			cc_memcpy(out + 3 * (i + j), &px, 4); /* its 4th byte: the next pixel's R */
+			res[0] = _mm_srli_si128(res[0], 4);
+		}
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
+}
+
+/* ---- AVX2 ---------------------------------------------------------------------------- */
+
+/* YUYV: 4 bytes from each footprint row, Y samples at bytes 0 and 2 of each */
+static inline uint64_t yrows(const uint8_t *p, size_t st)
+{
+	uint32_t a, b;
+
+	cc_memcpy(&a, p, 4); /* x0 <= width - 2: bytes 2 x0 .. 2 x0 + 3 are in the row */
+	cc_memcpy(&b, p + st, 4);
+	return (uint64_t)a | (uint64_t)b << 32;
+}
+
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
+avx2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
+{
+	const int f = k->frac, s = 1 << f, bpp = yuyv ? 2 : 1;
+	const size_t st = k->stride;
+	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
+	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | bpp);
+	/* fx into all four bytes of its dword; fy into both words */
+	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
+	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
+	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
+	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
+	                                     14, -1, 14, -1);
+	/* YUYV: two pixels per 128-bit lane as [top 4 bytes, bottom 4 bytes] each; their Y
+	 * samples (bytes 0, 2, 4, 6) go to dwords 0-1 (first vector) or 2-3 (second) */
+	const __m256i y0 = _mm256_setr_epi8(0, 2, 4, 6, 8, 10, 12, 14, -1, -1, -1, -1, -1, -1,
+	                                    -1, -1, 0, 2, 4, 6, 8, 10, 12, 14, -1, -1, -1, -1,
+	                                    -1, -1, -1, -1);
+	const __m256i y1 = _mm256_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, 0, 2, 4, 6, 8, 10,
+	                                    12, 14, -1, -1, -1, -1, -1, -1, -1, -1, 0, 2, 4, 6,
+	                                    8, 10, 12, 14);
+	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
+	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
+	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
+	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
+	const __m256i fillv = _mm256_set1_epi32(k->fill[0]);
+	const uint8_t *src = k->src;
+	int i;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
+		__m256i o = _mm256_cmpeq_epi32(ev, ones);
+		__m256i off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_srl_epi16(ev, cnt), mul));
+		__m128i lo = _mm256_castsi256_si128(off), hi = _mm256_extracti128_si256(off, 1), w;
+		uint64_t a = (uint64_t)_mm_cvtsi128_si64(lo), b = (uint64_t)_mm_extract_epi64(lo, 1);
+		uint64_t c = (uint64_t)_mm_cvtsi128_si64(hi), d = (uint64_t)_mm_extract_epi64(hi, 1);
+		__m256i p, fr, wx, wy, r;
+
+		if (yuyv) {
+			__m256i v0 = _mm256_setr_epi64x(
+				(long long)yrows(src + (uint32_t)a, st), (long long)yrows(src + (a >> 32), st),
+				(long long)yrows(src + (uint32_t)c, st), (long long)yrows(src + (c >> 32), st));
+			__m256i v1 = _mm256_setr_epi64x(
+				(long long)yrows(src + (uint32_t)b, st), (long long)yrows(src + (b >> 32), st),
+				(long long)yrows(src + (uint32_t)d, st), (long long)yrows(src + (d >> 32), st));
+
+			p = _mm256_or_si256(_mm256_shuffle_epi8(v0, y0), _mm256_shuffle_epi8(v1, y1));
+		} else {
+			p = _mm256_setr_epi64x((long long)quad2(src, st, a, 0),
+			                       (long long)quad2(src, st, b, 0),
+			                       (long long)quad2(src, st, c, 0),
+			                       (long long)quad2(src, st, d, 0));
+		}
+		fr = _mm256_and_si256(ev, fmask);
+		wx = _mm256_shuffle_epi8(fr, shx);
+		wx = _mm256_add_epi8(_mm256_xor_si256(wx, xorb), addb); /* S-fx, fx, S-fx, fx */
+		wy = _mm256_shuffle_epi8(fr, shy);
+		wy = _mm256_add_epi16(_mm256_xor_si256(wy, xorw), addw); /* S-fy, fy */
+		r = _mm256_madd_epi16(_mm256_maddubs_epi16(p, wx), wy);
+		r = _mm256_srl_epi32(_mm256_add_epi32(r, rnd), cnt2);
+		r = _mm256_blendv_epi8(r, fillv, o);
+		w = _mm_packs_epi32(_mm256_castsi256_si128(r), _mm256_extracti128_si256(r, 1));
+		_mm_storel_epi64((__m128i *)(void *)(out + i), _mm_packus_epi16(w, w));
+	}
+	if (i < n)
+		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR)(k, e + i, n - i,
+		                                                              out + i);
+}
+
+__attribute__((target("avx2"))) static void
+avx2_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	avx2_bilinear(k, e, n, out, 0);
+}
+
+__attribute__((target("avx2"))) static void
+avx2_yuyv_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	avx2_bilinear(k, e, n, out, 1);
+}
+
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
+avx2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
+{
+	const int f = k->frac, bpp = yuyv ? 2 : 1;
+	const __m128i cnt = _mm_cvtsi32_si128(f);
+	const __m256i half = _mm256_set1_epi32((1 << (f - 1)) * 0x10001);
+	const __m256i mul = _mm256_set1_epi32((int)(k->stride << 16) | bpp);
+	const __m256i ones = _mm256_set1_epi32(-1);
+	const uint64_t fill = 0x0101010101010101ull * k->fill[0];
+	const uint8_t *src = k->src;
+	int i;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
+		__m256i o = _mm256_cmpeq_epi32(ev, ones), off;
+		__m128i lo, hi, om;
+		uint64_t w, mask;
+
+		off = _mm256_srl_epi16(_mm256_add_epi16(ev, half), cnt);
+		off = _mm256_andnot_si256(o, _mm256_madd_epi16(off, mul));
+		lo = _mm256_castsi256_si128(off);
+		hi = _mm256_extracti128_si256(off, 1);
+		w = byte2(src, (uint64_t)_mm_cvtsi128_si64(lo)) |
+		    byte2(src, (uint64_t)_mm_extract_epi64(lo, 1)) << 16 |
+		    byte2(src, (uint64_t)_mm_cvtsi128_si64(hi)) << 32 |
+		    byte2(src, (uint64_t)_mm_extract_epi64(hi, 1)) << 48;
+		om = _mm_packs_epi32(_mm256_castsi256_si128(o), _mm256_extracti128_si256(o, 1));
+		mask = (uint64_t)_mm_cvtsi128_si64(_mm_packs_epi16(om, om));
+		w = (w & ~mask) | (fill & mask);
+		cc_memcpy(out + i, &w, 8);
+	}
+	if (i < n)
+		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
+		                                                            out + i);
+}
+
+__attribute__((target("avx2"))) static void
+avx2_g8_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	avx2_nearest(k, e, n, out, 0);
+}
+
+__attribute__((target("avx2"))) static void
+avx2_yuyv_g8_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	avx2_nearest(k, e, n, out, 1);
+}
+
+int cc_remap_x86_compiled(enum catacal_simd simd)
+{
+	return simd == CATACAL_SIMD_SSE2 || simd == CATACAL_SIMD_AVX2;
+}
+
+cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride)
+{
+	if (stride > 32767) /* the offsets' multiply-add takes the stride as an int16 */
+		return NULL;
+	if (simd == CATACAL_SIMD_AVX2) {
+		switch (kind) {
+		case CC_G8_NEAREST: return avx2_g8_nearest;
+		case CC_G8_BILINEAR: return avx2_g8_bilinear;
+		case CC_YUYV_G8_NEAREST: return avx2_yuyv_g8_nearest;
+		case CC_YUYV_G8_BILINEAR: return avx2_yuyv_g8_bilinear;
+		default: break;
+		}
+	}
+	if (simd == CATACAL_SIMD_SSE2 || simd == CATACAL_SIMD_AVX2) {
+		switch (kind) {
+		case CC_G8_NEAREST: return sse2_g8_nearest;
+		case CC_G8_BILINEAR: return sse2_g8_bilinear;
+		case CC_YUYV_G8_NEAREST: return sse2_yuyv_g8_nearest;
+		case CC_YUYV_G8_BILINEAR: return sse2_yuyv_g8_bilinear;
+		case CC_RGB_BILINEAR: return sse2_rgb_bilinear;
+		default: break;
+		}
+	}
+	return NULL;
+}
+
+#else /* no x86 SIMD in this build */
+
+int cc_remap_x86_compiled(enum catacal_simd simd)
+{
+	(void)simd;
+	return 0;
+}
+
+cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride)
+{
+	(void)simd;
+	(void)kind;
+	(void)stride;
+	return NULL;
+}
+
+#endif
