@@ -137,7 +137,6 @@ int catacal_points_read(const char *path, int *width, int *height,
 	struct catacal_kv kv;
 	struct catacal_point *pts = NULL;
 	char *text = NULL;
-	size_t len;
 	int rc, version = 0, w = 0, h = 0, count = -1, got = 0;
 
 	catacal_diag_clear(diag);
@@ -145,13 +144,9 @@ int catacal_points_read(const char *path, int *width, int *height,
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "points: no output");
 	*points = NULL;
 	*n = 0;
-	rc = catacal_file_read_all(path, POINTS_MAX_FILE, &text, &len, diag);
+	rc = catacal_text_read(path, POINTS_MAX_FILE, &text, diag);
 	if (rc)
 		return rc;
-	if (strlen(text) != len) {
-		rc = catacal_diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte", path);
-		goto fail;
-	}
 	catacal_kv_begin(&kv, text, path);
 	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
 		if (!version && strcmp(kv.key, "catacal_points") != 0) {
@@ -166,16 +161,10 @@ int catacal_points_read(const char *path, int *width, int *height,
 				                      kv.lineno);
 				goto fail;
 			}
-			rc = catacal_kv_int(&kv, 1, 1000000, &version, diag);
+			rc = catacal_kv_version(&kv, "points", CATACAL_POINTS_FILE_VERSION, &version,
+			                        diag);
 			if (rc)
 				goto fail;
-			if (version > CATACAL_POINTS_FILE_VERSION) {
-				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
-				                      "%s:%d: points format version %d is newer than this "
-				                      "library's %d",
-				                      path, kv.lineno, version, CATACAL_POINTS_FILE_VERSION);
-				goto fail;
-			}
 		} else if (strcmp(kv.key, "image_width") == 0 || strcmp(kv.key, "image_height") == 0) {
 			int *dst = kv.key[6] == 'w' ? &w : &h;
 

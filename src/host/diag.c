@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "catacal/file.h"
 #include "host.h"
 
 int catacal_diag_set(struct catacal_diag *diag, int code, const char *fmt, ...)
@@ -116,5 +117,35 @@ int catacal_kv_int(const struct catacal_kv *kv, int lo, int hi, int *out,
 		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %.40s: must be %d .. %d",
 		                        kv->name, kv->lineno, kv->key, kv->value, lo, hi);
 	*out = (int)x;
+	return CATACAL_OK;
+}
+
+int catacal_kv_version(const struct catacal_kv *kv, const char *format, int supported,
+                       int *version, struct catacal_diag *diag)
+{
+	int rc = catacal_kv_int(kv, 1, 1000000, version, diag);
+
+	if (rc == CATACAL_OK && *version > supported)
+		rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+		                      "%s:%d: %s format version %d is newer than this library's %d",
+		                      kv->name, kv->lineno, format, *version, supported);
+	return rc;
+}
+
+int catacal_text_read(const char *path, size_t max_len, char **text, struct catacal_diag *diag)
+{
+	size_t len;
+	int rc = catacal_file_read_all(path, max_len, text, &len, diag);
+
+	if (rc)
+		return rc;
+	if (strlen(*text) != len) {
+		size_t at = strlen(*text);
+
+		free(*text);
+		*text = NULL;
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte at byte %zu",
+		                        path, at);
+	}
 	return CATACAL_OK;
 }

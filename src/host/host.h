@@ -43,6 +43,21 @@ void catacal_kv_begin(struct catacal_kv *kv, char *text, const char *name);
  */
 int catacal_kv_next(struct catacal_kv *kv, struct catacal_diag *diag);
 
+/**
+ * Parse the current value as a format version: an integer 1 .. 1000000 not newer than
+ * @p supported. CATACAL_E_PARSE, CATACAL_E_RANGE or CATACAL_E_VERSION ("... format version
+ * N is newer than this library's M", naming @p format) with a message otherwise.
+ */
+int catacal_kv_version(const struct catacal_kv *kv, const char *format, int supported,
+                       int *version, struct catacal_diag *diag);
+
+/**
+ * Read a whole text file of at most @p max_len bytes for a parser: like
+ * catacal_file_read_all(), and a NUL byte inside is CATACAL_E_PARSE. Free with free().
+ */
+int catacal_text_read(const char *path, size_t max_len, char **text,
+                      struct catacal_diag *diag);
+
 /** Parse the current value as a finite double; CATACAL_E_PARSE with a message otherwise. */
 int catacal_kv_double(const struct catacal_kv *kv, double *out, struct catacal_diag *diag);
 

@@ -142,20 +142,18 @@ int catacal_params_parse(const char *text, const char *name, struct catacal_para
 		}
 		seen[k] = 1;
 		lines[k] = kv.lineno;
-		if (params_keys[k].is_int) {
+		if (k == 0) {
 			int v;
 
-			/* version 1.., image size 1..max dimension, residual_points 0.. */
-			int lo = k <= 2 ? 1 : 0;
-			int hi = (k == 1 || k == 2) ? CATACAL_IMAGE_MAX_DIM : 1000000000;
+			rc = catacal_kv_version(&kv, "params", CATACAL_PARAMS_FILE_VERSION, &v, diag);
+			values[k] = v;
+		} else if (params_keys[k].is_int) {
+			/* image size 1 .. max dimension, residual_points 0 .. */
+			int v, lo = k <= 2 ? 1 : 0;
+			int hi = k <= 2 ? CATACAL_IMAGE_MAX_DIM : 1000000000;
 
 			rc = catacal_kv_int(&kv, lo, hi, &v, diag);
 			values[k] = v;
-			if (rc == CATACAL_OK && k == 0 && v > CATACAL_PARAMS_FILE_VERSION)
-				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
-				                      "%s:%d: params format version %d is newer than this "
-				                      "library's %d",
-				                      name, kv.lineno, v, CATACAL_PARAMS_FILE_VERSION);
 		} else {
 			rc = catacal_kv_double(&kv, &values[k], diag);
 			if (rc == CATACAL_OK && (params_keys[k].group == G_SD ||
@@ -229,15 +227,11 @@ out:
 int catacal_params_read(const char *path, struct catacal_params *p, struct catacal_diag *diag)
 {
 	char *text;
-	size_t len;
-	int rc = catacal_file_read_all(path, 1 << 20, &text, &len, diag);
+	int rc = catacal_text_read(path, 1 << 20, &text, diag);
 
 	if (rc)
 		return rc;
-	if (strlen(text) != len)
-		rc = catacal_diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte", path);
-	else
-		rc = catacal_params_parse(text, path, p, diag);
+	rc = catacal_params_parse(text, path, p, diag);
 	free(text);
 	return rc;
 }

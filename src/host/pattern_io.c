@@ -59,12 +59,8 @@ int catacal_pattern_parse(const char *text, const char *name, struct catacal_pat
 		lines[k] = kv.lineno;
 		switch (k) {
 		case K_VERSION:
-			rc = catacal_kv_int(&kv, 1, 1000000, &version, diag);
-			if (rc == CATACAL_OK && version > CATACAL_PATTERN_FILE_VERSION)
-				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
-				                      "%s:%d: pattern format version %d is newer than this "
-				                      "library's %d",
-				                      name, kv.lineno, version, CATACAL_PATTERN_FILE_VERSION);
+			rc = catacal_kv_version(&kv, "pattern", CATACAL_PATTERN_FILE_VERSION, &version,
+			                        diag);
 			break;
 		case K_DIAMETER: rc = catacal_kv_double(&kv, &out.diameter_mm, diag); break;
 		case K_VLINES:
@@ -114,15 +110,11 @@ out:
 int catacal_pattern_read(const char *path, struct catacal_pattern *p, struct catacal_diag *diag)
 {
 	char *text;
-	size_t len;
-	int rc = catacal_file_read_all(path, 1 << 20, &text, &len, diag);
+	int rc = catacal_text_read(path, 1 << 20, &text, diag);
 
 	if (rc)
 		return rc;
-	if (strlen(text) != len)
-		rc = catacal_diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte", path);
-	else
-		rc = catacal_pattern_parse(text, path, p, diag);
+	rc = catacal_pattern_parse(text, path, p, diag);
 	free(text);
 	return rc;
 }

@@ -110,13 +110,10 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 	if (!t)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "truth: no output");
 	memset(t, 0, sizeof *t);
-	rc = catacal_file_read_all(path, 64u << 20, &text, &len, diag);
+	rc = catacal_text_read(path, 64u << 20, &text, diag);
 	if (rc)
 		return rc;
-	if (strlen(text) != len) {
-		rc = catacal_diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte", path);
-		goto fail;
-	}
+	len = strlen(text);
 	copy = malloc(len + 1);
 	if (!copy) {
 		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
@@ -151,16 +148,9 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 				                      kv.lineno);
 				goto fail;
 			}
-			rc = catacal_kv_int(&kv, 1, 1000000, &version, diag);
+			rc = catacal_kv_version(&kv, "truth", TRUTH_VERSION, &version, diag);
 			if (rc)
 				goto fail;
-			if (version > TRUTH_VERSION) {
-				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
-				                      "%s:%d: truth format version %d is newer than this "
-				                      "library's %d",
-				                      path, kv.lineno, version, TRUTH_VERSION);
-				goto fail;
-			}
 		} else if (strcmp(kv.key, "point") == 0) {
 			struct catacal_truth_point q;
 			double exp_pw[3];
