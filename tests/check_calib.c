@@ -588,6 +588,55 @@ START_TEST(t_tool_outputs)
 }
 END_TEST
 
+/*
+ * Non-square pixels (aspect 1.04) measured on the mirror rim: --aspect rim recovers the
+ * ratio and the calibration, where assuming square pixels does not.
+ */
+START_TEST(t_tool_aspect_rim)
+{
+	static const char params_text[] =
+		"catacal_params = 1\nimage_width = 640\nimage_height = 480\nu0_px = 321.3\n"
+		"v0_px = 238.1\nk = 3.92\nalpha_px = 391.44\ndx_mm = 0.6\ndy_mm = -0.4\n"
+		"dz_mm = -3.7\npsi_rad = 0.3\naspect = 1.04\n";
+	struct catacal_params got, square;
+	struct catacal_diag d;
+	char *out;
+	int rc;
+
+	tu_write_file(tu_tmp("asp.params"), params_text, strlen(params_text));
+	rc = tu_run(&out, "%s/bin/catacal-render -p %s --noise 2 --blur 0.7 --rim 220 -o %s",
+	            BUILD_DIR, tu_tmp("asp.params"), tu_tmp("asp.pgm"));
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	rc = tu_run(&out, "%s -q --aspect rim --crossval 15,0 --no-jackknife %s -o %s -r %s", TOOL,
+	            tu_tmp("asp.pgm"), tu_tmp("asp.out"), tu_tmp("asp.txt"));
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	ck_assert_int_eq(catacal_params_read(tu_tmp("asp.out"), &got, &d), CATACAL_OK);
+	ck_assert_msg(fabs(got.model.aspect - 1.04) < 1e-3, "aspect %.5f", got.model.aspect);
+	ck_assert_msg(fabs(got.model.u0 - 321.3) < 0.05 && fabs(got.model.v0 - 238.1) < 0.05,
+	              "centre (%.3f, %.3f)", got.model.u0, got.model.v0);
+	ck_assert_msg(fabs(got.model.k / 3.92 - 1) < 0.01, "k %.4f", got.model.k);
+	out = tu_read_file(tu_tmp("asp.txt"), NULL);
+	ck_assert_ptr_nonnull(strstr(out, "measured on the mirror rim"));
+	free(out);
+	/* assuming square pixels fits far worse */
+	rc = tu_run(&out, "%s -q --crossval 15,0 --no-jackknife %s -o %s", TOOL, tu_tmp("asp.pgm"),
+	            tu_tmp("sq.out"));
+	free(out);
+	if (rc == 0) {
+		ck_assert_int_eq(catacal_params_read(tu_tmp("sq.out"), &square, &d), CATACAL_OK);
+		ck_assert_double_gt(square.residual_rms_px, 10 * got.residual_rms_px);
+	}
+	/* no image, no rim */
+	rc = tu_run(&out, "%s --aspect rim --truth %s/data/modern-640x480.truth -o %s", TOOL, TOP,
+	            tu_tmp("x.params"));
+	ck_assert_int_ne(rc, 0);
+	ck_assert_ptr_nonnull(strstr(out, "--aspect rim"));
+	free(out);
+}
+END_TEST
+
 Suite *catacal_suite_calib(void);
 
 Suite *catacal_suite_calib(void)
@@ -611,6 +660,7 @@ Suite *catacal_suite_calib(void)
 	suite_add_tcase(s, tv);
 	tcase_add_test(tt, t_tool_errors);
 	tcase_add_test(tt, t_tool_outputs);
+	tcase_add_test(tt, t_tool_aspect_rim);
 	suite_add_tcase(s, tt);
 	return s;
 }

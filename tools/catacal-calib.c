@@ -39,6 +39,7 @@ struct config {
 	const char *kalibr;       /* --export-kalibr */
 	const char *rostopic;     /* --rostopic */
 	double aspect;            /* --aspect */
+	int aspect_rim;           /* --aspect rim: measure it on the mirror rim */
 	int has_centre;           /* --centre given */
 	double centre[2];
 	int psi_method;           /* --psi */
@@ -63,7 +64,8 @@ static void usage(void)
 	       "                            catacal-detect -o) instead of detecting them\n"
 	       "  -T, --truth FILE          the visible points of a render's truth file instead\n"
 	       "                            (with --points or --truth an IMAGE only serves --overlay)\n"
-	       "      --aspect A            pixel aspect ratio alpha_v / alpha_u (default 1)\n"
+	       "      --aspect A|rim        pixel aspect ratio alpha_v / alpha_u (default 1), or\n"
+	       "                            'rim': measured on the image of the mirror rim\n"
 	       "      --centre U,V          use this image centre instead of the lines' intersection\n"
 	       "      --noise SIGMA         add Gaussian noise of SIGMA px to the points (testing)\n"
 	       "Solver:\n"
@@ -145,9 +147,14 @@ static void parse_config(int argc, char **argv, struct config *c)
 		case 'P': c->points = optarg; break;
 		case 'T': c->truth = optarg; break;
 		case O_ASPECT:
+			if (strcmp(optarg, "rim") == 0) {
+				c->aspect_rim = 1;
+				break;
+			}
 			c->aspect = tool_parse_double("--aspect", optarg);
-			if (!(c->aspect > 0.1 && c->aspect < 10.0))
-				tool_die("--aspect: %g is not a pixel aspect ratio (0.1 .. 10)", c->aspect);
+			if (!(c->aspect >= 0.5 && c->aspect <= 2.0))
+				tool_die("--aspect: %g is not a pixel aspect ratio (0.5 .. 2, or 'rim')",
+				         c->aspect);
 			break;
 		case O_CENTRE:
 			if (tool_parse_list("--centre", optarg, c->centre, 2) != 2)
@@ -214,18 +221,23 @@ static void parse_config(int argc, char **argv, struct config *c)
  * centre (its least-squares intersection of the fitted lines), which starts the chain.
  */
 static int detect_points(const struct catacal_image *img, const struct catacal_pattern *pat,
-                         struct catacal_detect_result *res, struct catacal_point **pts, int *n,
-                         struct catacal_diag *diag)
+                         double aspect, struct catacal_detect_result *res,
+                         struct catacal_point **pts, int *n, struct catacal_diag *diag)
 {
+	struct catacal_detect_params dp;
 	int max = catacal_pattern_points(pat), rc;
 
 	*n = 0;
+	free(*pts);
 	*pts = calloc((size_t)max, sizeof **pts);
 	if (!*pts) {
 		snprintf(diag->msg, sizeof diag->msg, "out of memory");
 		return CATACAL_E_NOMEM;
 	}
-	rc = catacal_detect_image(img, pat, NULL, res, *pts, max);
+	catacal_detect_params_default(&dp);
+	dp.clock = catacal_detect_host_clock;
+	dp.aspect = aspect;
+	rc = catacal_detect_image(img, pat, &dp, res, *pts, max);
 	if (rc) {
 		char why[CATACAL_DIAG_MAX - 80];
 
@@ -236,6 +248,32 @@ static int detect_points(const struct catacal_image *img, const struct catacal_p
 	}
 	*n = res->npoints;
 	return CATACAL_OK;
+}
+
+/*
+ * The pixel aspect ratio from the mirror rim (paper 2.2), around the centre of a first
+ * detection and beyond the printed band.
+ */
+static int rim_aspect(const struct catacal_image *img, const struct catacal_detect_result *res,
+                      double *aspect, struct catacal_diag *diag)
+{
+	size_t bytes = catacal_detect_workspace_bytes(img->width, img->height);
+	void *ws = malloc(bytes ? bytes : 1);
+	int rc;
+
+	if (!ws) {
+		snprintf(diag->msg, sizeof diag->msg, "out of memory");
+		return CATACAL_E_NOMEM;
+	}
+	rc = catacal_detect_rim_aspect(img, res->centre, res->band_outer_px, ws, bytes, NULL,
+	                               aspect);
+	free(ws);
+	if (rc)
+		snprintf(diag->msg, sizeof diag->msg,
+		         "the mirror rim is not seen well enough to measure the pixel aspect (%s): "
+		         "give --aspect A instead",
+		         catacal_strerror(rc));
+	return rc;
 }
 
 /* The detection (or the given points) with each point's residual vector, magnified. */
@@ -328,7 +366,8 @@ static void report_text(FILE *f, const struct result *r)
 	        cr->circles);
 	if (r->width > 0)
 		fprintf(f, ", image %dx%d", r->width, r->height);
-	fprintf(f, ", pixel aspect %g (given)\n", r->model.aspect);
+	fprintf(f, ", pixel aspect %.6g (%s)\n", r->model.aspect,
+	        c->aspect_rim ? "measured on the mirror rim" : "given");
 	if (c->noise > 0.0)
 		fprintf(f, "input: Gaussian noise of %g px added to the pixels (--noise, seed %lu)\n",
 		        c->noise, c->seed);
@@ -633,6 +672,9 @@ int main(int argc, char **argv)
 
 	tool_init(argv[0]);
 	parse_config(argc, argv, &cfg);
+	if (cfg.aspect_rim && (cfg.points || cfg.truth || !cfg.image))
+		tool_die("--aspect rim measures the rim on the IMAGE it detects the pattern in; with "
+		         "--points or --truth give --aspect A");
 	memset(&r, 0, sizeof r);
 	r.cfg = &cfg;
 	r.pat = &pat;
@@ -683,8 +725,16 @@ int main(int argc, char **argv)
 	t = now_s();
 	if (!pts) {
 		r.detected = 1;
-		if ((rc = detect_points(&img, &pat, r.det, &pts, &n, &diag)))
+		if ((rc = detect_points(&img, &pat, cfg.aspect, r.det, &pts, &n, &diag)))
 			tool_die("detection stage: %s", diag.msg);
+		if (cfg.aspect_rim) {
+			if ((rc = rim_aspect(&img, r.det, &cfg.aspect, &diag)))
+				tool_die("aspect stage: %s", diag.msg);
+			/* detect again: the ellipse fits expect circles stretched by the aspect */
+			if (fabs(cfg.aspect - 1.0) > 1e-4 &&
+			    (rc = detect_points(&img, &pat, cfg.aspect, r.det, &pts, &n, &diag)))
+				tool_die("detection stage (aspect %.5f): %s", cfg.aspect, diag.msg);
+		}
 	} else if (img.data) {
 		/* nothing detected: the overlay shows the given points only */
 		catacal_detect_result_init(r.det, &img, &pat);
