@@ -231,14 +231,9 @@ static int parse_manifest(char *text, const char *path, const char *name, struct
 				    "%s:%d: the first key must be 'catacal_install = %d'", path,
 				    kv.lineno, INSTALL_MANIFEST_VERSION);
 			first = 0;
-			if ((rc = catacal_kv_int(&kv, 1, 1000, &v, diag)))
+			if ((rc = catacal_kv_version(&kv, "install manifest",
+						     INSTALL_MANIFEST_VERSION, &v, diag)))
 				return rc;
-			if (v > INSTALL_MANIFEST_VERSION)
-				return catacal_diag_set(
-				    diag, CATACAL_E_VERSION,
-				    "%s:%d: manifest version %d is newer than this "
-				    "program's %d",
-				    path, kv.lineno, v, INSTALL_MANIFEST_VERSION);
 		} else if (strcmp(kv.key, "generation") == 0) {
 			if ((rc = catacal_kv_int(&kv, 0, 999999999, &v, diag)))
 				return rc;
@@ -303,7 +298,6 @@ int install_read_gen(const char *dir, const char *name, int verify, struct insta
 {
 	char gdir[PATH_MAX], path[PATH_MAX];
 	char *text;
-	size_t len;
 	int rc, i;
 
 	catacal_diag_clear(diag);
@@ -314,7 +308,7 @@ int install_read_gen(const char *dir, const char *name, int verify, struct insta
 	if (join(gdir, sizeof gdir, dir, name, diag) ||
 	    join(path, sizeof path, gdir, MANIFEST, diag))
 		return CATACAL_E_INVAL;
-	rc = catacal_file_read_all(path, MANIFEST_MAX, &text, &len, diag);
+	rc = catacal_text_read(path, MANIFEST_MAX, &text, diag);
 	if (rc)
 		return rc;
 	rc = parse_manifest(text, path, name, g, diag);

@@ -33,7 +33,8 @@ enum ktype {
 	K_NOTBOOL, /* yes/no into an int, inverted (paper_only -> refine) */
 	K_CENTRE,  /* U,V */
 	K_XVAL,	   /* N,M */
-	K_BIAS	   /* as-is | pull-up | pull-down | disable */
+	K_BIAS,	   /* as-is | pull-up | pull-down | disable */
+	K_ASPECT   /* a pixel aspect ratio or "rim" */
 };
 
 struct key {
@@ -60,7 +61,7 @@ static const struct key keys[] = {
     {"control", K_CONTROL, 0, 0, 0, 0, 0, 0},
     /* calibration */
     {"pattern", K_PATTERN, OFF(pattern_path), 0, 0, 0, 0, 1},
-    {"aspect", K_DOUBLE, OFF(chain.aspect), 0, 0, 0.1, 10, 0},
+    {"aspect", K_ASPECT, OFF(chain.aspect), 0, 0, 0.5, 2, 0},
     {"centre", K_CENTRE, 0, 0, 0, 0, 0, 0},
     {"psi", K_PSI, 0, 0, 0, 0, 0, 0},
     {"paper_only", K_NOTBOOL, OFF(chain.refine), 0, 0, 0, 0, 0},
@@ -223,13 +224,8 @@ static int set_key(struct robotd_config *c, const struct key *k, const struct ca
 
 	switch (k->type) {
 	case K_VERSION:
-		rc = catacal_kv_int(kv, 1, 1000000, &i, diag);
-		if (rc == CATACAL_OK && i > ROBOTD_CONFIG_VERSION)
-			rc = catacal_diag_set(diag, CATACAL_E_VERSION,
-					      "%s:%d: configuration version %d is newer than this "
-					      "program's %d",
-					      kv->name, kv->lineno, i, ROBOTD_CONFIG_VERSION);
-		return rc;
+		return catacal_kv_version(kv, "catacal-robotd configuration", ROBOTD_CONFIG_VERSION,
+					  &i, diag);
 	case K_STR: return copy_str(kv, field, (size_t)k->hi, diag);
 	case K_PATH: return resolve(kv, kv->value, base, field, diag);
 	case K_DEVICE:
@@ -246,14 +242,22 @@ static int set_key(struct robotd_config *c, const struct key *k, const struct ca
 			return rc;
 		}
 		return catacal_kv_int(kv, k->lo, k->hi, (int *)(void *)field, diag);
+	case K_ASPECT:
+		if (strcmp(kv->value, "rim") == 0) {
+			c->chain.aspect_rim = 1;
+			return CATACAL_OK;
+		}
+		c->chain.aspect_rim = 0;
+		/* fall through - a number */
 	case K_DOUBLE:
 		rc = catacal_kv_double(kv, &x, diag);
 		if (rc)
 			return rc;
 		if (x < k->dlo || x > k->dhi)
 			return catacal_diag_set(diag, CATACAL_E_RANGE,
-						"%s:%d: %s = %s: must be %g .. %g", kv->name,
-						kv->lineno, kv->key, kv->value, k->dlo, k->dhi);
+						"%s:%d: %s = %s: must be %g .. %g%s", kv->name,
+						kv->lineno, kv->key, kv->value, k->dlo, k->dhi,
+						k->type == K_ASPECT ? " (or rim)" : "");
 		*(double *)(void *)field = x;
 		return CATACAL_OK;
 	case K_BOOL: return parse_bool(kv, (int *)(void *)field, diag);
@@ -566,11 +570,10 @@ int robotd_config_read(const char *path, struct robotd_config *c, struct catacal
 {
 	char base[ROBOTD_PATH_MAX], *slash;
 	char *text;
-	size_t len;
 	int rc;
 
 	catacal_diag_clear(diag);
-	rc = catacal_file_read_all(path, 1 << 20, &text, &len, diag);
+	rc = catacal_text_read(path, 1 << 20, &text, diag);
 	if (rc)
 		return rc;
 	snprintf(base, sizeof base, "%s", path);

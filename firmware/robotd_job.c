@@ -212,6 +212,9 @@ static const char hint_camera[] =
 static const char hint_detect[] =
     "is the pattern wrapped around the mirror's glass, evenly lit, sharp, and did the robot "
     "stay still? Does 'pattern' in the configuration describe the printed one?";
+static const char hint_aspect[] =
+    "the pixel aspect could not be measured on the mirror rim: is the rim in the image, "
+    "against a darker mount? Or give 'aspect = A' (1 for square pixels)";
 static const char hint_solve[] =
     "the points found do not fit the camera model: check 'pattern' (diameter, numbers of "
     "lines, spacing) and what was detected (the overlay of the failed capture)";
@@ -263,12 +266,22 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		fail(out, ROBOTD_STAGE_DETECT, CATACAL_E_NOMEM, "", "out of memory");
 		goto done;
 	}
-	rc = calib_chain_detect(&ch, &img, &c->pattern, &diag);
+	rc = calib_chain_detect(&ch, &img, &c->pattern, &c->chain, &diag);
 	if (rc) {
-		fail(out, ROBOTD_STAGE_DETECT, rc, hint_detect, "%s", diag.msg);
+		if (ch.detect_step == CALIB_CHAIN_ASPECT)
+			fail(out, ROBOTD_STAGE_DETECT, rc, hint_aspect, "aspect = rim: %s",
+			     diag.msg);
+		else
+			fail(out, ROBOTD_STAGE_DETECT, rc, hint_detect, "%s%s", diag.msg,
+			     ch.detect_step == CALIB_CHAIN_REDETECT ? " (detected again with the "
+								      "aspect measured on the rim)"
+								    : "");
 		save_failed(c, o, &img);
 		goto done;
 	}
+	if (c->chain.aspect_rim)
+		robotd_log(o->log, ROBOTD_INFO, "aspect: %.6f, measured on the mirror rim",
+			   ch.aspect);
 	out->points = ch.n;
 	{
 		char line[256];

@@ -371,7 +371,7 @@ START_TEST(t_install_manifests)
 	    {"", CATACAL_E_VERSION, "manifest: empty manifest"},
 	    {"generation = 1\n", CATACAL_E_VERSION, "manifest:1: the first key must be"},
 	    {"# c\ncatacal_install = 2\n", CATACAL_E_VERSION,
-	     "manifest:2: manifest version 2 is newer"},
+	     "manifest:2: install manifest format version 2 is newer"},
 	    {"catacal_install = 1\ngeneration = 2\ncreated = x\n", CATACAL_E_RANGE,
 	     "manifest:2: generation 2 in directory gen-000001"},
 	    {"catacal_install = 1\ncreated = x\n", CATACAL_E_KEY, "missing key 'generation'"},

@@ -181,7 +181,7 @@ START_TEST(t_config_keys)
 	ck_assert_str_eq(c.control_name[1], "exposure_time_absolute");
 	ck_assert_str_eq(c.control_value[1], "200");
 	ck_assert_str_eq(c.pattern_path, PATTERN);
-	ck_assert(c.chain.aspect == 1.02);
+	ck_assert(c.chain.aspect == 1.02 && !c.chain.aspect_rim);
 	ck_assert(c.chain.has_centre && c.chain.centre[0] == 320.5 && c.chain.centre[1] == 240.25);
 	ck_assert_int_eq(c.chain.psi_method, CATACAL_CALIB_PSI_TRIPLETS);
 	ck_assert_int_eq(c.chain.refine, 0);
@@ -237,7 +237,7 @@ START_TEST(t_config_bad)
 	    {"", 0, "no 'catacal_robotd = 1' line"},
 	    {"# only comments\n\n", 0, "no 'catacal_robotd = 1' line"},
 	    {"# c\ndevice = /dev/video0\n", 2, "the first key must be 'catacal_robotd = 1'"},
-	    {"catacal_robotd = 2\n", 1, "configuration version 2 is newer"},
+	    {"catacal_robotd = 2\n", 1, "catacal-robotd configuration format version 2 is newer"},
 	    {"catacal_robotd = one\n", 1, "not an integer"},
 	    {HEAD "skip 5\n", 5, "expected 'key = value'"},
 	    {HEAD "= 5\n", 5, "empty key"},
@@ -261,7 +261,7 @@ START_TEST(t_config_bad)
 	     21, "more than 16 controls"},
 	    {"catacal_robotd = 1\npattern = nowhere.pattern\n", 2, "pattern: "},
 	    {"catacal_robotd = 1\npattern = paper.params\n", 2, "pattern: "},
-	    {HEAD "aspect = 20\n", 5, "aspect = 20: must be 0.1 .. 10"},
+	    {HEAD "aspect = 20\n", 5, "aspect = 20: must be 0.5 .. 2 (or rim)"},
 	    {HEAD "centre = 320\n", 5, "centre = '320': expected A,B"},
 	    {HEAD "psi = cubic\n", 5, "psi = 'cubic': not linear or triplets"},
 	    {HEAD "paper_only = maybe\n", 5, "paper_only = 'maybe': not yes or no"},
@@ -372,7 +372,7 @@ struct sim {
 	uint32_t started[8];
 	uint32_t done_at[8]; /* when the loop saw job i end */
 	uint32_t duration_ms;
-	int stage[8]; /* the outcome of job i */
+	int stage[8];	 /* the outcome of job i */
 	int start_fails; /* jobs cannot start */
 	int polls_after_done;
 };
@@ -839,6 +839,36 @@ START_TEST(t_job_calibrate)
 	ck_assert_str_eq(out.gen, "gen-000001");
 	ck_assert(install_current(dir, &g, &d) == CATACAL_OK &&
 		  strcmp(g.previous, "gen-000002") == 0);
+
+	/* aspect = rim on non-square pixels (1.04) with the rim drawn: measured, and the same
+	 * calibration as catacal-calib --aspect rim */
+	{
+		static const char asp[] =
+		    "catacal_params = 1\nimage_width = 640\nimage_height = 480\n"
+		    "u0_px = 321.3\nv0_px = 238.1\nk = 3.92\nalpha_px = 391.44\n"
+		    "dx_mm = 0.6\ndy_mm = -0.4\ndz_mm = -3.7\npsi_rad = 0.3\n"
+		    "aspect = 1.04\n";
+
+		tu_write_file(tu_tmp("asp.params"), asp, strlen(asp));
+		ck_assert_int_eq(
+		    tu_run(NULL,
+			   "'%s/bin/catacal-render' -p '%s' --noise 2 --blur 0.7 --rim 220 "
+			   "-o '%s' && '%s/bin/catacal-calib' -q -p '%s' --aspect rim '%s' "
+			   "-o '%s'",
+			   BUILD_DIR, tu_tmp("asp.params"), tu_tmp("asp.pgm"), BUILD_DIR, PATTERN,
+			   tu_tmp("asp.pgm"), tu_tmp("asp-calib.params")),
+		    0);
+		job_config(&c, tu_tmp("asp.pgm"), dir, "aspect = rim\n");
+		ck_assert_int_eq(robotd_calibrate(&c, &o, &out), ROBOTD_STAGE_OK);
+		snprintf(path, sizeof path, "%s/current/camera.params", dir);
+		ck_assert(catacal_params_read(path, &p, &d) == CATACAL_OK);
+		ck_assert_msg(fabs(p.model.aspect - 1.04) < 1e-3, "aspect %.5f", p.model.aspect);
+		a = tu_read_file(path, NULL);
+		b = tu_read_file(tu_tmp("asp-calib.params"), NULL);
+		ck_assert(a && b && strcmp(a, b) == 0);
+		free(a);
+		free(b);
+	}
 	free(dir);
 }
 END_TEST
@@ -914,6 +944,16 @@ START_TEST(t_job_failures)
 	ck_assert(install_current(dir, &g, &d) == CATACAL_OK);
 	ck_assert_str_eq(g.name, "gen-000001");
 	ck_assert_int_eq(g.nfiles, 5);
+
+	/* aspect = rim on a render whose mirror rim is not drawn: the detection stage fails
+	 * at the aspect step (catacal-calib --aspect rim says the same) */
+	job_config(&c, tu_tmp("scene.pgm"), dir, "aspect = rim\n");
+	ck_assert(c.chain.aspect_rim);
+	ck_assert_int_eq(robotd_calibrate(&c, &o, &out), ROBOTD_STAGE_DETECT);
+	ck_assert_msg(strstr(out.msg, "aspect = rim: the mirror rim is not seen well enough"), "%s",
+		      out.msg);
+	ck_assert(strstr(out.hint, "aspect = A"));
+	ck_assert(install_current(dir, &g, &d) == CATACAL_OK && strcmp(g.name, "gen-000001") == 0);
 	free(dir);
 	free(notadir);
 }

@@ -1,6 +1,7 @@
 /*
  * The calibration chain of catacal-calib (see calib_chain.h).
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,24 +37,24 @@ void calib_chain_free(struct calib_chain *c)
 	c->errors = NULL;
 }
 
-/*
- * The detector also gives the centre (its least-squares intersection of the fitted
- * lines), which starts the chain.
- */
-int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
-		       const struct catacal_pattern *pat, struct catacal_diag *diag)
+/* One detection with the pixel aspect @p aspect. */
+static int detect(struct calib_chain *c, const struct catacal_image *img,
+		  const struct catacal_pattern *pat, double aspect, struct catacal_diag *diag)
 {
+	struct catacal_detect_params dp;
 	int max = catacal_pattern_points(pat), rc;
 
 	free(c->pts);
 	c->n = 0;
-	c->detected = 1;
 	c->pts = calloc((size_t)(max > 0 ? max : 1), sizeof *c->pts);
 	if (!c->pts) {
 		snprintf(diag->msg, sizeof diag->msg, "out of memory");
 		return CATACAL_E_NOMEM;
 	}
-	rc = catacal_detect_image(img, pat, NULL, c->det, c->pts, max);
+	catacal_detect_params_default(&dp);
+	dp.clock = catacal_detect_host_clock;
+	dp.aspect = aspect;
+	rc = catacal_detect_image(img, pat, &dp, c->det, c->pts, max);
 	if (rc) {
 		char why[CATACAL_DIAG_MAX - 80];
 
@@ -66,6 +67,60 @@ int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
 	return CATACAL_OK;
 }
 
+/*
+ * The pixel aspect ratio from the mirror rim (paper 2.2), around the centre of a first
+ * detection and beyond the printed band.
+ */
+static int rim_aspect(const struct catacal_image *img, const struct catacal_detect_result *res,
+		      double *aspect, struct catacal_diag *diag)
+{
+	size_t bytes = catacal_detect_workspace_bytes(img->width, img->height);
+	void *ws = malloc(bytes ? bytes : 1);
+	int rc;
+
+	if (!ws) {
+		snprintf(diag->msg, sizeof diag->msg, "out of memory");
+		return CATACAL_E_NOMEM;
+	}
+	rc = catacal_detect_rim_aspect(img, res->centre, res->band_outer_px, ws, bytes, NULL,
+				       aspect);
+	free(ws);
+	if (rc)
+		snprintf(diag->msg, sizeof diag->msg,
+			 "the mirror rim is not seen well enough to measure the pixel aspect (%s): "
+			 "give --aspect A instead",
+			 catacal_strerror(rc));
+	return rc;
+}
+
+/*
+ * The detector also gives the centre (its least-squares intersection of the fitted
+ * lines), which starts the chain.
+ */
+int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
+		       const struct catacal_pattern *pat, const struct calib_chain_options *o,
+		       struct catacal_diag *diag)
+{
+	int rc;
+
+	c->detected = 1;
+	c->aspect = o->aspect;
+	c->detect_step = CALIB_CHAIN_DETECT;
+	rc = detect(c, img, pat, c->aspect, diag);
+	if (rc || !o->aspect_rim)
+		return rc;
+	c->detect_step = CALIB_CHAIN_ASPECT;
+	rc = rim_aspect(img, c->det, &c->aspect, diag);
+	if (rc)
+		return rc;
+	/* detect again: the ellipse fits expect circles stretched by the aspect */
+	if (fabs(c->aspect - 1.0) > 1e-4) {
+		c->detect_step = CALIB_CHAIN_REDETECT;
+		rc = detect(c, img, pat, c->aspect, diag);
+	}
+	return rc;
+}
+
 int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o,
 		      struct catacal_diag *diag)
 {
@@ -76,7 +131,7 @@ int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o
 	c->co.refine = o->refine;
 	c->co.solve.huber_px = o->huber;
 	catacal_model_default(&c->model);
-	c->model.aspect = o->aspect;
+	c->model.aspect = c->detected ? c->aspect : o->aspect;
 	c->co.centre = CATACAL_CALIB_CENTRE_POINTS;
 	if (o->has_centre) {
 		c->co.centre = CATACAL_CALIB_CENTRE_GIVEN;

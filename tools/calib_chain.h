@@ -13,7 +13,10 @@
 
 /** How to calibrate: catacal-calib's options. */
 struct calib_chain_options {
-	double aspect;	    /* pixel aspect ratio alpha_v / alpha_u (--aspect); default 1 */
+	double aspect;	    /* pixel aspect ratio alpha_v / alpha_u (--aspect), 0.5 .. 2;
+			       default 1 */
+	int aspect_rim;	    /* 1: measure it on the image of the mirror rim instead (--aspect
+			       rim; needs a detection); default 0 */
 	int has_centre;	    /* 1: use centre[] (--centre) instead of the detector's */
 	double centre[2];   /* (u0, v0), px */
 	int psi_method;	    /* enum catacal_calib_psi (--psi); default linear */
@@ -28,10 +31,19 @@ struct calib_chain_options {
 /** Fill @p o with catacal-calib's defaults. */
 void calib_chain_options_default(struct calib_chain_options *o);
 
+/** The steps of calib_chain_detect(), to say which one failed. */
+enum calib_chain_step {
+	CALIB_CHAIN_DETECT = 0,	 /* the detection */
+	CALIB_CHAIN_ASPECT = 1,	 /* the pixel aspect on the mirror rim */
+	CALIB_CHAIN_REDETECT = 2 /* the detection again, with that aspect */
+};
+
 /** What the chain found. calib_chain_init() first, calib_chain_free() at the end. */
 struct calib_chain {
 	struct catacal_detect_result *det; /* the detection (about 14 kB, allocated) */
 	int detected;			   /* 1 if the points come from the detector */
+	int detect_step;		   /* enum calib_chain_step reached */
+	double aspect;			   /* the pixel aspect detected with: given or measured */
 	struct catacal_point *pts;	   /* the correspondences (allocated) */
 	int n;
 	struct catacal_calib_options co; /* the solver options used */
@@ -56,17 +68,20 @@ void calib_chain_free(struct calib_chain *c);
 
 /**
  * Stage 2, detection: the correspondences of @p img (GREY8) for pattern @p pat into
- * c->pts, c->n; c->det says what was found, also on failure.
- * @return CATACAL_OK or the detector's code, with @p diag saying what failed and what to
- *         look at.
+ * c->pts, c->n, detected with the pixel aspect of @p o; with o->aspect_rim the aspect is
+ * measured on the mirror rim around that detection (c->aspect) and, if it is not 1, the
+ * pattern detected again with it. c->det says what was found, also on failure.
+ * @return CATACAL_OK or the detector's code, with c->detect_step the step that failed and
+ *         @p diag saying what failed and what to look at.
  */
 int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
-		       const struct catacal_pattern *pat, struct catacal_diag *diag);
+		       const struct catacal_pattern *pat, const struct calib_chain_options *o,
+		       struct catacal_diag *diag);
 
 /**
- * Stage 3, the solver chain on c->pts: started from the given centre, else from the
- * detector's (when the points were detected), else from the lines through the points;
- * then the residuals.
+ * Stage 3, the solver chain on c->pts with the pixel aspect of the detection (else
+ * o->aspect): started from the given centre, else from the detector's (when the points
+ * were detected), else from the lines through the points; then the residuals.
  * @return CATACAL_OK or the chain's code, with @p diag naming the stage and what to try.
  */
 int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o,

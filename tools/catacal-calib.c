@@ -57,7 +57,8 @@ static void usage(void)
 	       "                            catacal-detect -o) instead of detecting them\n"
 	       "  -T, --truth FILE          the visible points of a render's truth file instead\n"
 	       "                            (with --points or --truth an IMAGE only serves --overlay)\n"
-	       "      --aspect A            pixel aspect ratio alpha_v / alpha_u (default 1)\n"
+	       "      --aspect A|rim        pixel aspect ratio alpha_v / alpha_u (default 1), or\n"
+	       "                            'rim': measured on the image of the mirror rim\n"
 	       "      --centre U,V          use this image centre instead of the lines' intersection\n"
 	       "      --noise SIGMA         add Gaussian noise of SIGMA px to the points (testing)\n"
 	       "Solver:\n"
@@ -133,9 +134,13 @@ static void parse_config(int argc, char **argv, struct config *c)
 		case 'P': c->points = optarg; break;
 		case 'T': c->truth = optarg; break;
 		case O_ASPECT:
+			if (strcmp(optarg, "rim") == 0) {
+				c->chain.aspect_rim = 1;
+				break;
+			}
 			c->chain.aspect = tool_parse_double("--aspect", optarg);
-			if (!(c->chain.aspect > 0.1 && c->chain.aspect < 10.0))
-				tool_die("--aspect: %g is not a pixel aspect ratio (0.1 .. 10)",
+			if (!(c->chain.aspect >= 0.5 && c->chain.aspect <= 2.0))
+				tool_die("--aspect: %g is not a pixel aspect ratio (0.5 .. 2, or 'rim')",
 				         c->chain.aspect);
 			break;
 		case O_CENTRE:
@@ -279,7 +284,8 @@ static void report_text(FILE *f, const struct result *r)
 	        cr->circles);
 	if (r->width > 0)
 		fprintf(f, ", image %dx%d", r->width, r->height);
-	fprintf(f, ", pixel aspect %g (given)\n", r->ch.model.aspect);
+	fprintf(f, ", pixel aspect %.6g (%s)\n", r->ch.model.aspect,
+	        c->chain.aspect_rim ? "measured on the mirror rim" : "given");
 	if (c->noise > 0.0)
 		fprintf(f, "input: Gaussian noise of %g px added to the pixels (--noise, seed %lu)\n",
 		        c->noise, c->chain.seed);
@@ -583,6 +589,9 @@ int main(int argc, char **argv)
 
 	tool_init(argv[0]);
 	parse_config(argc, argv, &cfg);
+	if (cfg.chain.aspect_rim && (cfg.points || cfg.truth || !cfg.image))
+		tool_die("--aspect rim measures the rim on the IMAGE it detects the pattern in; with "
+		         "--points or --truth give --aspect A");
 	memset(&r, 0, sizeof r);
 	r.cfg = &cfg;
 	r.pat = &pat;
@@ -628,11 +637,16 @@ int main(int argc, char **argv)
 	}
 	r.t_input = now_s() - t0;
 
-	/* Stage 2: detection */
+	/* Stage 2: detection (and the pixel aspect on the mirror rim) */
 	t = now_s();
 	if (!pts) {
-		if ((rc = calib_chain_detect(&r.ch, &img, &pat, &diag)))
+		if ((rc = calib_chain_detect(&r.ch, &img, &pat, &cfg.chain, &diag))) {
+			if (r.ch.detect_step == CALIB_CHAIN_ASPECT)
+				tool_die("aspect stage: %s", diag.msg);
+			if (r.ch.detect_step == CALIB_CHAIN_REDETECT)
+				tool_die("detection stage (aspect %.5f): %s", r.ch.aspect, diag.msg);
 			tool_die("detection stage: %s", diag.msg);
+		}
 		pts = r.ch.pts;
 		n = r.ch.n;
 	} else if (img.data) {

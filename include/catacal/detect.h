@@ -23,12 +23,13 @@
  *  7. ELLIPSES  per candidate a radial band with the line crossings removed, the darkest
  *               pixels across it, and a robust ellipse fit (algebraic start, geometric
  *               refinement).
- *  8. INTERSECT every line x every ellipse.
+ *  8. INTERSECT every line x every ellipse, each kept only where both are seen around it.
  *  9. MATCH     labels: the largest circle is circle 0 (Z_w = top_z_mm); lines are numbered
  *               in increasing image azimuth atan2(v - v0, u - u0) (DESIGN.md 2). The grid is
  *               symmetric, so line 0 is the first line found at or after azimuth 0: psi is
  *               defined modulo 2 pi / vertical_lines (compare labellings up to a constant
- *               shift of the line index).
+ *               shift of the line index). Then the band-centre correction of the circles
+ *               (correct_band) and the final points.
  *
  * Not every circle is visible: the inner ones can lie inside the central disc (the paper's
  * setup shows 5 of its 6). The result says which circles were found and matched
@@ -113,8 +114,11 @@ struct catacal_detect_params {
 	 *  2 pi / vertical_lines, 0.1 .. 0.9. Default 0.5 (the paper: "narrower than the gap
 	 *  between two maxima"). */
 	double angular_trend;
-	/** Median window of the radial trend, in ln(r), 0.02 .. 0.5. Default 0.1: the images
-	 *  of equally spaced circles differ by >= 20 % in radius, their widths are <= 6 %. */
+	/** Window of the radial trend, in ln(r), 0.05 .. 1. Default 0.3. The trend is the
+	 *  running 20 % quantile, not the median: a circle's ring about the axis is widened by
+	 *  the offset of its ellipse (up to +-6 % of its radius for |Delta_xy| = 2 mm), so rings
+	 *  fill up to ~60 % of the gaps between them (>= 20 % in radius), and the floor between
+	 *  them is what the trend must follow. */
 	double radial_trend;
 	/** A mode must reach this fraction of the typical strength of the strongest modes,
 	 *  0.01 .. 1. Default 0.25. Lower it for patterns partly outside the image. */
@@ -141,6 +145,16 @@ struct catacal_detect_params {
 	/** Intersections closer than this to the image border are not reported, px, >= 0.
 	 *  Default 2. */
 	double border_px;
+	/** Correct each circle for the band-centre bias (1, default) or not (0). A printed
+	 *  line between heights Z - w/2 and Z + w/2 images between r(Z - w/2) and r(Z + w/2),
+	 *  whose middle is r(Z) + r''(Z) w^2 / 8: up to 0.13 px outward on the top circle of a
+	 *  large image. MATCH fits the radial model r(Z) of the camera to the circles found
+	 *  (3 or more; 2: an exponential) and removes that term. */
+	int correct_band;
+	/** Pixel aspect ratio alpha_v / alpha_u (the model's `aspect`), 0.5 .. 2. Default 1.
+	 *  With non-square pixels the circles image as ellipses stretched along v by this
+	 *  factor; the ellipse fits expect that shape. catacal_detect_rim_aspect() measures it. */
+	double aspect;
 	/** Optional clock for the stage timings: returns seconds from any origin (host:
 	 *  CLOCK_MONOTONIC). NULL (default): timings are 0. */
 	double (*clock)(void *user);
@@ -192,6 +206,8 @@ struct catacal_detect_ellipse {
 	double angle;        /**< direction of the major axis from +u towards +v, rad, [0, pi) */
 	double rms_px;       /**< RMS geometric distance of the inliers, px */
 	double coverage;     /**< fraction of the circumference covered by inliers, 0 .. 1 */
+	double band_bias_px; /**< band-centre bias removed from the radius by MATCH, px (0 if
+	                          not corrected) */
 	int samples;         /**< samples taken across the band */
 	int inliers;         /**< samples kept by the robust fit */
 	int index;           /**< circle i after matching (0 = top, Z_w = top_z_mm), -1 before
@@ -200,7 +216,7 @@ struct catacal_detect_ellipse {
 
 /**
  * Everything a detection found, stage by stage, and how it went. A caller-owned value
- * (about 23 KB: keep it off small stacks); catacal_detect_run() initialises it.
+ * (about 14 KB: keep it off small stacks); catacal_detect_run() initialises it.
  */
 struct catacal_detect_result {
 	int status;           /**< CATACAL_OK or the failure code (also returned) */
@@ -251,6 +267,9 @@ struct catacal_detect_result {
 	int circles_rejected;  /**< radial modes dropped by the ellipse stage */
 
 	/* INTERSECT, MATCH */
+	int points_unsupported; /**< intersections not reported because the line or the circle
+	                             is not seen on both sides of them (occluders, the disc, the
+	                             image border) */
 	int line_shift;        /**< always 0: line 0 is the first line at or after azimuth 0 */
 	int circles_matched;   /**< circles that got an index: they are 0 .. circles_matched - 1
 	                            (0 = the top circle; the inner ones may be hidden) */
@@ -281,7 +300,12 @@ struct catacal_detect_debug {
 
 /**
  * Workspace bytes a detection on a @p width x @p height image needs (any alignment is
- * fine: the detector aligns inside). 0 if the size is out of range.
+ * fine: the detector aligns inside). 0 if the size is out of range (8 .. 16384 per side).
+ * What it holds: the accumulators at their compile-time sizes (16 and 24 bytes per
+ * angular and radial cell: 160 KB), a coarse grid for the disc search (2 bytes per cell,
+ * at most CATACAL_DETECT_MAX_GRID_CELLS: 150 KB), and 21 bytes per fit sample for
+ * 2 (w + h) + 2 diag + 64 samples (and a float scratch of at least 8192). Measured: 417 KB
+ * at 640x480, 482 KB at 1280x960, 384 KB at 320x240.
  */
 CATACAL_API size_t catacal_detect_workspace_bytes(int width, int height);
 
@@ -352,7 +376,10 @@ CATACAL_API int catacal_detect_ellipses(const struct catacal_image *img,
                                         const struct catacal_detect_params *params, void *ws,
                                         size_t ws_bytes, struct catacal_detect_result *r);
 /** Intersections of every line with every ellipse into @p points (detection order; line
- *  and circle hold positions in r->lines / r->circles until MATCH relabels them). */
+ *  and circle hold positions in r->lines / r->circles until MATCH relabels them). Each is
+ *  checked locally: the circle's ridge must be found next to it on both sides of the line,
+ *  and the line's ridge on both sides of the circle, within 1 px of the fitted curves;
+ *  the others are counted in points_unsupported and not written. */
 CATACAL_API int catacal_detect_intersect(const struct catacal_image *img,
                                          const struct catacal_pattern *pattern,
                                          const struct catacal_detect_params *params, void *ws,
@@ -394,13 +421,14 @@ CATACAL_API void catacal_detect_acc_vote(struct catacal_detect_acc *a, double x,
                                          double weight);
 
 /**
- * Running median of @p value over @p window cells (odd, >= 3; periodic or with the window
- * truncated at the ends): the trend. @p residual = value - trend (either output may be
- * NULL). @p scratch holds 2 * window floats.
+ * Running quantile of @p value over @p window cells (odd, >= 3; periodic or with the window
+ * truncated at the ends): the trend. @p quantile 0.5 is the running median (the paper's
+ * filter); lower quantiles follow the floor between peaks that fill much of the window.
+ * @p residual = value - trend (either output may be NULL). @p scratch holds window floats.
  */
 CATACAL_API int catacal_detect_acc_trend(const double *value, int cells, int periodic,
-                                         int window, float *trend, float *residual,
-                                         float *scratch);
+                                         int window, double quantile, float *trend,
+                                         float *residual, float *scratch);
 
 /** One mode of a trend-removed accumulator. */
 struct catacal_detect_mode {
@@ -449,9 +477,13 @@ CATACAL_API int catacal_detect_fit_line(const float *xy, int n,
 
 /**
  * Robust ellipse fit: algebraic (conic with trace 1, in normalised coordinates) on all
- * points, then Gauss-Newton / Levenberg-Marquardt on the centre and M minimising the
- * geometric distances (exact for circles, first order in the eccentricity otherwise),
- * with Hinich-Talwar rejection at @p cutoff robust standard deviations.
+ * points, then Levenberg-Marquardt on the centre and M minimising the geometric distances
+ * (exact for circles, first order in the eccentricity otherwise), with Hinich-Talwar
+ * rejection at @p cutoff robust standard deviations.
+ * @param roundness if > 0, a prior on the shape: the relative anisotropy of M
+ *        ((M11 - M22) / mean and 2 M12 / mean, about 2 (a/b - 1)) is taken as Gaussian with
+ *        this standard deviation, weighed against the data at their robust scale. It only
+ *        matters where the points leave the shape free (a short arc). 0: none.
  * @param init starting ellipse (centre, m), or NULL for the algebraic start.
  * @param scratch n floats.
  * @param keep n flags out (1 = inlier).
@@ -462,7 +494,7 @@ CATACAL_API int catacal_detect_fit_line(const float *xy, int n,
  */
 CATACAL_API int catacal_detect_fit_ellipse(const float *xy, int n,
                                            const struct catacal_detect_ellipse *init,
-                                           double cutoff, float *scratch,
+                                           double cutoff, double roundness, float *scratch,
                                            struct catacal_detect_ellipse *out, uint8_t *keep);
 
 /**
@@ -487,7 +519,7 @@ CATACAL_API int catacal_detect_intersect_line_ellipse(const struct catacal_detec
  * @param rim out: the fitted rim ellipse (may be NULL).
  * @return CATACAL_OK, CATACAL_E_INVAL, CATACAL_E_IMAGE*, CATACAL_E_DETECT_WORKSPACE or
  *         CATACAL_E_DETECT_RIM (the rim is not seen well enough: fewer than a quarter of
- *         the rays found it, or not on both axes).
+ *         the rays found it, or fewer than 4 rays within 25 deg of either axis).
  */
 CATACAL_API int catacal_detect_rim_aspect(const struct catacal_image *img,
                                           const double centre[2], double r_min, void *ws,

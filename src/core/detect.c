@@ -16,6 +16,8 @@
  */
 #include "catacal/detect.h"
 
+#include <string.h>
+
 #include "cmath.h"
 #include "detect_internal.h"
 #include "linalg.h"
@@ -25,7 +27,7 @@
 /* Profile geometry, px: samples 0.5 px apart; around a ridge a blur margin of
  * PROF_MARGIN_SIGMAS blur sigmas (at least PROF_MARGIN_MIN), then flanks of PROF_BASE that
  * give the local paper level. */
-#define PROF_DS 0.5
+#define PROF_DS 1.0
 #define PROF_MARGIN_SIGMAS 2.2
 #define PROF_MARGIN_MIN 1.0
 #define PROF_BASE 1.0
@@ -33,21 +35,26 @@
 
 /* ---- small helpers ------------------------------------------------------------------ */
 
-/* atan2 into [0, 2 pi), |error| < 1e-7 rad: the accumulators call it once per pixel. */
+/*
+ * atan2 into [0, 2 pi), |error| < 3e-7 rad, with one division: the angular accumulator
+ * calls it once per pixel. atan z on [0, 1] is an odd polynomial of degree 13, fitted by
+ * least squares at 4000 Chebyshev nodes (coefficients computed for catacal).
+ */
 static double fast_atan2(double y, double x)
 {
-	double ax = cc_fabs(x), ay = cc_fabs(y), z, z2, a, off = 0.0;
+	double ax = cc_fabs(x), ay = cc_fabs(y), z, z2, a;
 	int swap = ay > ax;
 
 	if (ax == 0.0 && ay == 0.0)
 		return 0.0;
 	z = swap ? ax / ay : ay / ax; /* [0, 1] */
-	if (z > 0.2679491924311227) { /* tan(pi / 12): atan z = pi/6 + atan((z - c) / (1 + cz)) */
-		z = (z - 0.5773502691896258) / (1.0 + 0.5773502691896258 * z);
-		off = CC_PI / 6.0;
-	}
 	z2 = z * z;
-	a = off + z * (1.0 + z2 * (-1.0 / 3.0 + z2 * (0.2 + z2 * (-1.0 / 7.0 + z2 * (1.0 / 9.0)))));
+	a = z * (0.99999663429407926 +
+	         z2 * (-0.33318301433094605 +
+	               z2 * (0.19813199511692223 +
+	                     z2 * (-0.1324746748331932 +
+	                           z2 * (0.079810165852111384 +
+	                                 z2 * (-0.033725014574595744 + z2 * 0.0068423127161035269))))));
 	if (swap)
 		a = 0.5 * CC_PI - a;
 	if (x < 0.0)
@@ -129,10 +136,21 @@ static int profile(const struct catacal_image *img, double px, double py, double
 	       y1 = y0 + (n - 1) * ds * uy;
 	int k;
 
+	const uint8_t *d = img->data;
+	size_t st = (size_t)img->stride;
+	double dx = ds * ux, dy = ds * uy, x = x0, y = y0;
+
 	if (!inside(img, x0, y0) || !inside(img, x1, y1))
 		return 0;
-	for (k = 0; k < n; k++)
-		out[k] = bilinear(img, x0 + k * ds * ux, y0 + k * ds * uy);
+	for (k = 0; k < n; k++, x += dx, y += dy) {
+		int ix = (int)x, iy = (int)y;
+		float fx = (float)(x - ix), fy = (float)(y - iy);
+		const uint8_t *q = d + (size_t)iy * st + (size_t)ix;
+		float top = q[0] + fx * (float)(q[1] - q[0]);
+		float bot = q[st] + fx * (float)(q[st + 1] - q[st]);
+
+		out[k] = top + fy * (bot - top);
+	}
 	return 1;
 }
 
@@ -238,6 +256,7 @@ struct ws {
 	float *scratch;      /* median window and fit scratch: scap floats */
 	float *sxy;          /* samples: 2 * scap floats */
 	float *saux;         /* per sample: the step coordinate (radius or azimuth) */
+	float *swid;         /* per sample: the ridge's width below half contrast, px */
 	uint8_t *skeep;      /* scap flags */
 	int scap;
 };
@@ -294,6 +313,7 @@ static size_t ws_layout(int width, int height, uint8_t *base, struct ws *w)
 	PLACE(scratch, float, smax);
 	PLACE(sxy, float, 2 * scap);
 	PLACE(saux, float, scap);
+	PLACE(swid, float, scap);
 	PLACE(grid, uint16_t, (size_t)gw * (size_t)gh);
 	PLACE(skeep, uint8_t, scap);
 	PLACE(lut, uint8_t, 256);
@@ -335,7 +355,7 @@ void catacal_detect_params_default(struct catacal_detect_params *p)
 	p->angular_cells = 1024;
 	p->radial_step = 0.004;
 	p->angular_trend = 0.5;
-	p->radial_trend = 0.1;
+	p->radial_trend = 0.3;
 	p->mode_min_height = 0.25;
 	p->centre_search = 0.6;
 	p->disc_min_radius_px = 6.0;
@@ -345,6 +365,8 @@ void catacal_detect_params_default(struct catacal_detect_params *p)
 	p->min_lines = 3;
 	p->min_circles = 2;
 	p->border_px = 2.0;
+	p->aspect = 1.0;
+	p->correct_band = 1;
 	p->clock = NULL;
 	p->clock_user = NULL;
 	p->debug = NULL;
@@ -362,12 +384,13 @@ int catacal_detect_params_check(const struct catacal_detect_params *p)
 		return CATACAL_E_INVAL;
 	if (p->angular_cells < 64 || p->angular_cells > CATACAL_DETECT_MAX_ANGULAR_CELLS ||
 	    !in(p->radial_step, 0.0005, 0.05) || !in(p->angular_trend, 0.1, 0.9) ||
-	    !in(p->radial_trend, 0.02, 0.5) || !in(p->mode_min_height, 0.01, 1.0) ||
+	    !in(p->radial_trend, 0.05, 1.0) || !in(p->mode_min_height, 0.01, 1.0) ||
 	    !in(p->centre_search, 0.05, 1.5) || !in(p->disc_min_radius_px, 2.0, 1e6) ||
 	    !in(p->talwar_cutoff, 1.5, 10.0) || !in(p->sector, 0.1, 1.0) ||
 	    !in(p->min_contrast, 0.01, 1.0) || p->min_lines < 3 ||
 	    p->min_lines > CATACAL_DETECT_MAX_LINES || p->min_circles < 1 ||
-	    p->min_circles > CATACAL_DETECT_MAX_CIRCLES || !in(p->border_px, 0.0, 1e6))
+	    p->min_circles > CATACAL_DETECT_MAX_CIRCLES || !in(p->border_px, 0.0, 1e6) ||
+	    !in(p->aspect, 0.5, 2.0) || (p->correct_band != 0 && p->correct_band != 1))
 		return CATACAL_E_INVAL;
 	return CATACAL_OK;
 }
@@ -396,8 +419,7 @@ void catacal_detect_result_init(struct catacal_detect_result *r, const struct ca
 
 	if (!r)
 		return;
-	for (k = 0; k < (int)sizeof *r; k++)
-		((unsigned char *)r)[k] = 0;
+	memset(r, 0, sizeof *r);
 	r->status = CATACAL_OK;
 	r->failed_stage = CATACAL_DETECT_STAGE_NONE;
 	r->detail = "";
@@ -464,12 +486,10 @@ static void debug_acc(const struct catacal_detect_params *p, int stage,
                       int cells, double origin, double step, const double *value,
                       const float *trend, const float *resid)
 {
-	struct catacal_detect_debug d;
+	struct catacal_detect_debug d = {0};
 
 	if (!p->debug)
 		return;
-	for (d.cells = 0; d.cells < (int)sizeof d; d.cells++)
-		((unsigned char *)&d)[d.cells] = 0;
 	d.stage = stage;
 	d.result = r;
 	d.image = img;
@@ -487,12 +507,10 @@ static void debug_fit(const struct catacal_detect_params *p, int stage,
                       const struct catacal_image *img, const struct catacal_detect_result *r,
                       int item, int n, const float *xy, const uint8_t *keep)
 {
-	struct catacal_detect_debug d;
+	struct catacal_detect_debug d = {0};
 
 	if (!p->debug)
 		return;
-	for (d.cells = 0; d.cells < (int)sizeof d; d.cells++)
-		((unsigned char *)&d)[d.cells] = 0;
 	d.stage = stage;
 	d.result = r;
 	d.image = img;
@@ -594,6 +612,21 @@ int catacal_detect_classify(const struct catacal_image *img, const struct cataca
 }
 
 /* ---- 2. the central disc ------------------------------------------------------------ */
+
+/* Lower quartile of a[0..n-1] (reorders a; a small insertion sort, n <= 64). */
+static float select_quartile(float *a, int n)
+{
+	int i, j;
+
+	for (i = 1; i < n; i++) {
+		float v = a[i];
+
+		for (j = i - 1; j >= 0 && a[j] > v; j--)
+			a[j + 1] = a[j];
+		a[j + 1] = v;
+	}
+	return a[n / 4];
+}
 
 /*
  * The paper takes the barycentre of the central dark zone. That zone is not isolated: the
@@ -699,24 +732,55 @@ static int disc_edge(const struct catacal_image *img, const struct catacal_detec
 			cnt++;
 		}
 	inner /= cnt;
-	level = 0.5 * (inner + r->bright_level);
+	/* first crossing of a quarter of the way to white, then the half-way crossing between
+	 * the disc and what lies just outside it (paper, or the gray background below the
+	 * printed band, which rings the disc when k is small) */
+	level = inner + 0.25 * (r->bright_level - inner);
 	for (k = 0; k < DISC_RAYS; k++) {
-		double a = TWO_PI * k / DISC_RAYS, ux = cos(a), uy = sin(a), prev = inner, t;
+		double a = TWO_PI * k / DISC_RAYS, ux = cos(a), uy = sin(a), prev = inner, t, g = inner;
 
 		er[k] = -1.0;
 		for (t = 0.5; t < 3.0 * rguess + 4.0; t += 0.5) {
-			double x = cx + t * ux, y = cy + t * uy, g;
+			double x = cx + t * ux, y = cy + t * uy;
 
 			if (!inside(img, x, y))
 				break;
 			g = bilinear(img, x, y);
-			if (g >= level) {
-				double f = (level - prev) / (g - prev);
-
-				er[k] = t - 0.5 + 0.5 * f;
+			if (g >= level)
 				break;
-			}
 			prev = g;
+		}
+		if (g >= level && t < 3.0 * rguess + 4.0) {
+			double out = g, half, t1 = t, x, y, gp = prev;
+			int s;
+
+			/* the outside level: where the rise ends, within 4 px */
+			for (s = 1; s <= 8; s++) {
+				x = cx + (t1 + 0.5 * s) * ux;
+				y = cy + (t1 + 0.5 * s) * uy;
+				if (!inside(img, x, y))
+					break;
+				g = bilinear(img, x, y);
+				if (g <= out + 1.0)
+					break;
+				out = g;
+			}
+			half = 0.5 * (inner + out);
+			/* the half-way crossing, searched from 2 px inside the first crossing */
+			t = t1 - 2.0 > 0.5 ? t1 - 2.0 : 0.5;
+			gp = -1.0;
+			for (; t < t1 + 4.0; t += 0.25) {
+				x = cx + t * ux;
+				y = cy + t * uy;
+				if (!inside(img, x, y))
+					break;
+				g = bilinear(img, x, y);
+				if (gp >= 0.0 && gp < half && g >= half) {
+					er[k] = t - 0.25 + 0.25 * (half - gp) / (g - gp);
+					break;
+				}
+				gp = g;
+			}
 		}
 		if (er[k] > 0.0) {
 			ex[n] = cx + er[k] * ux;
@@ -792,16 +856,32 @@ static int disc_edge(const struct catacal_image *img, const struct catacal_detec
 		if (!changed)
 			break;
 	}
+	/* a disc is round: its edge fits a circle to a fraction of a pixel (a square blob of
+	 * dark texture does not) */
 	*nkept = 0;
-	for (k = 0; k < n; k++)
-		*nkept += keep[k];
-	return *nkept >= DISC_RAYS / 2 ? 0 : -1;
+	{
+		double ss = 0.0;
+
+		for (k = 0; k < n; k++)
+			if (keep[k]) {
+				double d = cc_sqrt((ex[k] - *ox) * (ex[k] - *ox) + (ey[k] - *oy) * (ey[k] - *oy)) -
+				           *orad;
+
+				ss += d * d;
+				*nkept += 1;
+			}
+		if (*nkept < DISC_RAYS / 2 || cc_sqrt(ss / *nkept) > 0.3 + 0.03 * *orad)
+			return -1;
+	}
+	return 0;
 }
 
 /*
  * Blur of the disc's edge: on rays whose edge is where the circle says, the distance
  * between the 25 % and 75 % crossings of a blurred step is 1.349 sigma for a Gaussian.
- * Returns the median over the rays, or 0.7 px if too few rays qualify.
+ * The profile spans +-3 px about the edge (a circle of the pattern can lie just outside
+ * it and widen some rays): the lower quartile over the rays, or 0.7 px if too few rays
+ * qualify.
  */
 static double disc_blur(const struct catacal_image *img, double cx, double cy, double rad,
                         float *scratch)
@@ -811,24 +891,24 @@ static double disc_blur(const struct catacal_image *img, double cx, double cy, d
 	for (k = 0; k < DISC_RAYS; k++) {
 		double a = TWO_PI * (k + 0.5) / DISC_RAYS, ux = cos(a), uy = sin(a), lo, hi, t25 = -1.0,
 		       t75 = -1.0, t50 = -1.0, prev;
-		float g[41];
+		float g[25];
 		int i;
 
-		if (!profile(img, cx, cy, ux, uy, rad - 5.0, 0.25, 41, g))
+		if (!profile(img, cx, cy, ux, uy, rad - 3.0, 0.25, 25, g))
 			continue;
 		lo = hi = g[0];
-		for (i = 0; i < 41; i++) {
-			if (i <= 20 && g[i] < lo)
+		for (i = 0; i < 25; i++) {
+			if (g[i] < lo)
 				lo = g[i];
-			if (i >= 20 && g[i] > hi)
+			if (g[i] > hi)
 				hi = g[i];
 		}
 		if (!(hi - lo > 10.0))
 			continue;
 		prev = g[0];
-		for (i = 1; i < 41; i++) {
+		for (i = 1; i < 25; i++) {
 			double l25 = lo + 0.25 * (hi - lo), l50 = lo + 0.5 * (hi - lo),
-			       l75 = lo + 0.75 * (hi - lo), x = rad - 5.0 + 0.25 * i;
+			       l75 = lo + 0.75 * (hi - lo), x = rad - 3.0 + 0.25 * i;
 
 			if (t25 < 0.0 && g[i] >= l25)
 				t25 = x - 0.25 * (g[i] - l25) / (g[i] - prev);
@@ -846,7 +926,7 @@ static double disc_blur(const struct catacal_image *img, double cx, double cy, d
 	}
 	if (n < DISC_RAYS / 4)
 		return 0.7;
-	return catacal_detect_median_(scratch, n);
+	return select_quartile(scratch, n);
 }
 
 int catacal_detect_disc(const struct catacal_image *img, const struct catacal_pattern *pat,
@@ -863,19 +943,26 @@ int catacal_detect_disc(const struct catacal_image *img, const struct catacal_pa
 		return rc;
 	f = w.gf;
 	thr = r->dark_level + 0.5 * (r->bright_level - r->dark_level);
-	/* coarse grid: a cell is dark if the mean of its f x f block is below the midpoint */
-	for (gy = 0; gy < w.gh; gy++)
-		for (gx = 0; gx < w.gw; gx++) {
-			int x, y, cnt = 0;
-			unsigned sum = 0;
+	/* coarse grid: a cell is dark if the mean of its f x f block is below the midpoint
+	 * (block sums in the float scratch: exact, gw <= its length) */
+	for (gy = 0; gy < w.gh; gy++) {
+		int y0 = gy * f, y1 = y0 + f < img->height ? y0 + f : img->height, x, y;
+		float *sum = w.scratch;
 
-			for (y = gy * f; y < gy * f + f && y < img->height; y++)
-				for (x = gx * f; x < gx * f + f && x < img->width; x++) {
-					sum += img->data[(size_t)y * (size_t)img->stride + (size_t)x];
-					cnt++;
-				}
-			w.grid[gy * w.gw + gx] = (double)sum < thr * cnt ? 60000u : 0u;
+		for (gx = 0; gx < w.gw; gx++)
+			sum[gx] = 0.0f;
+		for (y = y0; y < y1; y++) {
+			const uint8_t *row = img->data + (size_t)y * (size_t)img->stride;
+
+			for (x = 0; x < img->width; x++)
+				sum[x / f] += (float)row[x];
 		}
+		for (gx = 0; gx < w.gw; gx++) {
+			int cw = (gx + 1) * f <= img->width ? f : img->width - gx * f;
+
+			w.grid[gy * w.gw + gx] = (double)sum[gx] < thr * cw * (y1 - y0) ? 60000u : 0u;
+		}
+	}
 	chamfer(w.grid, w.gw, w.gh);
 
 	icx = 0.5 * (img->width - 1);
@@ -992,8 +1079,8 @@ int catacal_detect_angular(const struct catacal_image *img, const struct catacal
 	struct catacal_detect_mode modes[CATACAL_DETECT_MAX_LINES];
 	struct catacal_detect_acc acc;
 	struct ws w;
-	int rc, x, y, k, cells = p ? p->angular_cells : 0, nm, window, sep, nv;
-	double cx, cy, rin, rin2, step, inv, spacing_cells, sigma;
+	int rc, x, y, k, cells = p ? p->angular_cells : 0, nm, window, sep, nv, x0, x1, y0, y1;
+	double cx, cy, rin, rin2, rmax, rmax2, step, inv, spacing_cells, sigma, floor_h;
 
 	rc = stage_begin(img, pat, p, ws, bytes, r, &w, CATACAL_DETECT_STAGE_ANGULAR);
 	if (rc)
@@ -1008,22 +1095,41 @@ int catacal_detect_angular(const struct catacal_image *img, const struct catacal
 	step = TWO_PI / cells;
 	inv = 1.0 / step;
 	catacal_detect_acc_init(&acc, cells, 1, 0.0, step, w.ang_vote, NULL);
-	/* skip the disc and its blurred edge */
+	/* skip the disc and its blurred edge; stop at the circle inscribed in the image, so
+	 * that every direction has the same extent (the image's corners would otherwise add
+	 * broad humps of background) */
 	rin = 1.1 * r->disc_radius + 2.0;
 	rin2 = rin * rin;
-	for (y = 0; y < img->height; y++) {
+	rmax = cx < cy ? cx : cy;
+	if (img->width - 1 - cx < rmax)
+		rmax = img->width - 1 - cx;
+	if (img->height - 1 - cy < rmax)
+		rmax = img->height - 1 - cy;
+	if (rmax < 3.0 * rin)
+		rmax = 3.0 * rin;
+	rmax2 = rmax * rmax;
+	y0 = (int)(cy - rmax);
+	y1 = (int)(cy + rmax) + 1;
+	x0 = (int)(cx - rmax);
+	x1 = (int)(cx + rmax) + 1;
+	y0 = y0 < 0 ? 0 : y0;
+	x0 = x0 < 0 ? 0 : x0;
+	y1 = y1 > img->height - 1 ? img->height - 1 : y1;
+	x1 = x1 > img->width - 1 ? img->width - 1 : x1;
+	for (y = y0; y <= y1; y++) {
 		const uint8_t *row = img->data + (size_t)y * (size_t)img->stride;
 		double dy = y - cy, dy2 = dy * dy;
 
-		for (x = 0; x < img->width; x++) {
+		for (x = x0; x <= x1; x++) {
 			unsigned mu = w.lut[row[x]];
-			double dx, t, f;
+			double dx, t, f, d2;
 			int c0, c1;
 
 			if (!mu)
 				continue;
 			dx = x - cx;
-			if (dx * dx + dy2 < rin2)
+			d2 = dx * dx + dy2;
+			if (d2 < rin2 || d2 > rmax2)
 				continue;
 			t = fast_atan2(dy, dx) * inv;
 			c0 = (int)t;
@@ -1043,11 +1149,18 @@ int catacal_detect_angular(const struct catacal_image *img, const struct catacal
 	window = odd_at_least_3(p->angular_trend * spacing_cells);
 	if (window > cells)
 		window = cells | 1;
-	catacal_detect_acc_trend(w.ang_vote, cells, 1, window, w.ang_trend, w.ang_resid,
+	catacal_detect_acc_trend(w.ang_vote, cells, 1, window, 0.5, w.ang_trend, w.ang_resid,
 	                         w.scratch);
+	/* a mode must stand out of the noise (5 robust sigmas) and reach 5 % of the trend:
+	 * lines reach 60 .. 100 % of it on the bundled samples, the ripple of a smooth
+	 * accumulator (image corners, rings) far less */
 	sigma = resid_sigma(w.ang_resid, cells, w.scratch);
+	for (k = 0; k < cells; k++)
+		w.scratch[k] = w.ang_trend[k];
+	floor_h = 0.05 * catacal_detect_median_(w.scratch, cells);
 	sep = (int)(0.5 * spacing_cells);
-	nm = catacal_detect_acc_modes(w.ang_resid, cells, 1, 5.0 * sigma, sep, modes,
+	nm = catacal_detect_acc_modes(w.ang_resid, cells, 1,
+	                              5.0 * sigma > floor_h ? 5.0 * sigma : floor_h, sep, modes,
 	                              CATACAL_DETECT_MAX_LINES);
 	nm = modes_filter(modes, nm, nv, p->mode_min_height);
 	r->nlines = nm;
@@ -1077,18 +1190,19 @@ int catacal_detect_angular(const struct catacal_image *img, const struct catacal
  */
 static int line_walk(const struct catacal_image *img, const struct catacal_detect_params *p,
                      const struct catacal_detect_result *r, struct ws *w, double px, double py,
-                     double ux, double uy, double r0, double e0, double e1, double wang,
-                     double sector_half, double *r_stop)
+                     double ux, double uy, double r0, double step, double e0, double e1,
+                     double wang, double sector_half, double *r_stop, int *at_border)
 {
 	float prof[PROF_MAX];
 	double nx = -uy, ny = ux, rr, mc = p->min_contrast * (r->bright_level - r->dark_level),
-	       margin = ridge_margin(r);
+	       margin = ridge_margin(r), last = -1.0;
 	int n = 0;
 
 	if (mc < 4.0 * r->noise_sigma)
 		mc = 4.0 * r->noise_sigma;
 	*r_stop = r0;
-	for (rr = r0;; rr += 1.0) {
+	*at_border = 1;
+	for (rr = r0;; rr += step) {
 		double e = e0 + e1 * rr, half_w = 0.5 * wang * rr, hmax = sector_half * rr, H, qx, qy;
 		int np, klo, khi;
 		struct ridge rd;
@@ -1100,16 +1214,19 @@ static int line_walk(const struct catacal_image *img, const struct catacal_detec
 		qy = py + rr * uy;
 		if (!inside(img, qx, qy))
 			break;
+		/* past the band: nothing for a stretch longer than any circle crossing */
+		if (last > 0.0 && rr - last > 40.0 + 0.5 * last) {
+			*at_border = 0;
+			break;
+		}
 		*r_stop = rr;
 		if (H < half_w + margin + PROF_BASE + 0.5)
 			continue; /* too near the centre for a clean profile */
 		np = 2 * (int)(H / PROF_DS) + 1;
 		if (np > PROF_MAX)
 			np = PROF_MAX | 1;
-		if (!profile(img, qx, qy, nx, ny, -(np / 2) * PROF_DS, PROF_DS, np, prof)) {
-			/* the profile's ends left the image: go on while its centre is inside */
-			continue;
-		}
+		if (!profile(img, qx, qy, nx, ny, -(np / 2) * PROF_DS, PROF_DS, np, prof))
+			break; /* the profile leaves the image: the line reaches the border here */
 		klo = np / 2 - (int)((e + half_w) / PROF_DS + 0.5);
 		khi = np / 2 + (int)((e + half_w) / PROF_DS + 0.5);
 		if (!ridge_find(prof, np, -(np / 2) * PROF_DS, PROF_DS, klo, khi, mc, margin, &rd))
@@ -1119,9 +1236,42 @@ static int line_walk(const struct catacal_image *img, const struct catacal_detec
 		w->sxy[2 * n] = (float)(qx + rd.pos * nx);
 		w->sxy[2 * n + 1] = (float)(qy + rd.pos * ny);
 		w->saux[n] = (float)rr;
+		w->swid[n] = (float)rd.width;
+		last = rr;
 		n++;
 	}
 	return n;
+}
+
+/*
+ * Median ratio of the measured ridge width to the printed line's image width r * wang,
+ * over the inliers where that width is well above the blur (0 if too few): about 1 for a
+ * line of the pattern (+-7 % for |Delta_xy| = 2 mm), more for a mast.
+ */
+static double width_ratio(const struct ws *w, int n, double wang, double blur)
+{
+	int k, m = 0;
+
+	for (k = 0; k < n; k++) {
+		double we = w->saux[k] * wang;
+
+		if (w->skeep[k] && we >= 3.0 && we >= 4.0 * blur)
+			w->scratch[m++] = (float)(w->swid[k] / we);
+	}
+	return m >= 10 ? catacal_detect_median_(w->scratch, m) : 0.0;
+}
+
+/* Radius below which 95 % of the inliers lie (samples come by increasing radius). */
+static double inlier_far(const struct ws *w, int n)
+{
+	int k, total = 0, seen = 0;
+
+	for (k = 0; k < n; k++)
+		total += w->skeep[k];
+	for (k = n - 1; k >= 0; k--)
+		if (w->skeep[k] && ++seen > total / 20)
+			return w->saux[k];
+	return 0.0;
 }
 
 /* Outermost radius of the contiguous run of inliers from the inside (gaps up to the
@@ -1167,13 +1317,19 @@ static void line_from_fit(struct catacal_detect_line *l, const struct catacal_de
 	l->inliers = f->inliers;
 }
 
+/* Fewest inliers per px of a line's visible length (one sample per px). */
+#define LINE_MIN_SEEN 0.33
+/* Widest a line may look, relative to its printed width. */
+#define LINE_MAX_WIDTH_RATIO 1.25
+
 int catacal_detect_lines(const struct catacal_image *img, const struct catacal_pattern *pat,
                          const struct catacal_detect_params *p, void *ws, size_t bytes,
                          struct catacal_detect_result *r)
 {
 	struct ws w;
 	int rc, k, kept = 0, nv;
-	double cx, cy, wang, spacing, sector_half, r0, ends[CATACAL_DETECT_MAX_LINES];
+	double cx, cy, wang, spacing, sector_half, r0, ends[CATACAL_DETECT_MAX_LINES],
+	       far[CATACAL_DETECT_MAX_LINES], stop[CATACAL_DETECT_MAX_LINES];
 	int nends = 0;
 
 	rc = stage_begin(img, pat, p, ws, bytes, r, &w, CATACAL_DETECT_STAGE_LINES);
@@ -1191,12 +1347,12 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 		struct catacal_detect_line l = r->lines[k];
 		struct catacal_detect_linefit init, fit;
 		double ux = cos(l.theta_hough), uy = sin(l.theta_hough), rstop, rmin, rmax, off;
-		int n;
+		int n, border;
 
 		/* pass 1: around the accumulator's line through the initial centre; the
 		 * angle is known to a cell, the centre to a pixel or two */
-		n = line_walk(img, p, r, &w, cx, cy, ux, uy, r0, 2.0,
-		              1.5 * TWO_PI / p->angular_cells, wang, sector_half, &rstop);
+		n = line_walk(img, p, r, &w, cx, cy, ux, uy, r0, 2.0, 2.0,
+		              1.5 * TWO_PI / p->angular_cells, wang, sector_half, &rstop, &border);
 		init.n[0] = -uy;
 		init.n[1] = ux;
 		init.d = init.n[0] * cx + init.n[1] * cy;
@@ -1207,8 +1363,8 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 		}
 		line_from_fit(&l, &fit, cx, cy, ux, uy);
 		/* pass 2: narrow profiles around the fitted line */
-		n = line_walk(img, p, r, &w, l.point[0], l.point[1], l.dir[0], l.dir[1], r0, 1.0, 0.0,
-		              wang, sector_half, &rstop);
+		n = line_walk(img, p, r, &w, l.point[0], l.point[1], l.dir[0], l.dir[1], r0, 1.0, 1.0,
+		              0.0, wang, sector_half, &rstop, &border);
 		init = fit;
 		if (n < 8 || catacal_detect_fit_line(w.sxy, n, &init, p->talwar_cutoff, w.scratch,
 		                                     &fit, w.skeep)) {
@@ -1218,15 +1374,20 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 		line_from_fit(&l, &fit, cx, cy, l.dir[0], l.dir[1]);
 		l.samples = n;
 		inlier_extent(&w, n, &rmin, &rmax);
-		/* a line of the pattern passes through the disc's centre */
+		/* a line of the pattern passes through the disc's centre, and is as wide as
+		 * printed: a mast a little wider than a line is not one */
 		off = cc_fabs(fit.n[0] * cx + fit.n[1] * cy - fit.d);
-		if (fit.inliers < 12 || rmax < 0.0 || off > 3.0 + 0.1 * r->disc_radius) {
+		if (fit.inliers < 12 || rmax < 0.0 || off > 3.0 + 0.1 * r->disc_radius ||
+		    width_ratio(&w, n, wang, r->blur_px) > LINE_MAX_WIDTH_RATIO) {
 			r->lines_rejected++;
 			continue;
 		}
 		l.r_min = rmin;
 		l.r_max = rmax;
-		l.clipped = rstop - rmax < 6.0 + 0.04 * rmax;
+		/* the line's end is seen unless the image border comes right after it */
+		l.clipped = border && rstop - rmax < 4.0 + 2.0 * r->blur_px;
+		far[kept] = inlier_far(&w, n);
+		stop[kept] = rstop;
 		r->lines[kept] = l;
 		debug_fit(p, CATACAL_DETECT_STAGE_LINES, img, r, kept, n, w.sxy, w.skeep);
 		kept++;
@@ -1235,11 +1396,17 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 	/* by increasing azimuth */
 	for (k = 1; k < kept; k++) {
 		struct catacal_detect_line v = r->lines[k];
+		double fv = far[k], sv = stop[k];
 		int j;
 
-		for (j = k - 1; j >= 0 && r->lines[j].azimuth > v.azimuth; j--)
+		for (j = k - 1; j >= 0 && r->lines[j].azimuth > v.azimuth; j--) {
 			r->lines[j + 1] = r->lines[j];
+			far[j + 1] = far[j];
+			stop[j + 1] = stop[j];
+		}
 		r->lines[j + 1] = v;
+		far[j + 1] = fv;
+		stop[j + 1] = sv;
 	}
 	/* the printed band ends where the lines end (those whose end is in the image) */
 	for (k = 0; k < kept; k++)
@@ -1258,12 +1425,17 @@ int catacal_detect_lines(const struct catacal_image *img, const struct catacal_p
 		}
 		r->band_outer_px = ends[nends / 2];
 		/* what runs on far beyond the band is not a line of the pattern: an occluder
-		 * (a mast) as narrow as a line looks like one, but reaches the rim */
+		 * (a mast) as narrow as a line looks like one, but reaches the rim; one a little
+		 * wider than a line passes for one only near the disc, where the blur margins
+		 * dominate: a line is seen over at least a third of its visible length */
 		if (nends >= 3) {
 			int m = 0;
 
 			for (k = 0; k < kept; k++) {
-				if (r->lines[k].r_max > 1.15 * r->band_outer_px + 5.0) {
+				double vis = (stop[k] < r->band_outer_px ? stop[k] : r->band_outer_px) - r0;
+
+				if (far[k] > 1.15 * r->band_outer_px + 5.0 ||
+				    r->lines[k].inliers < LINE_MIN_SEEN * vis) {
 					r->lines_rejected++;
 					continue;
 				}
@@ -1306,7 +1478,7 @@ int catacal_detect_centre(const struct catacal_image *img, const struct catacal_
 	for (k = 0; k < r->nlines; k++)
 		use[k] = 1;
 	for (it = 0; it < 5; it++) {
-		double a[4] = {0}, b[2] = {0}, det, sc, sorted[CATACAL_DETECT_MAX_LINES];
+		double a[4] = {0}, b[2] = {0}, det, sc, sorted[CATACAL_DETECT_MAX_LINES] = {0};
 		int changed = 0, i, j;
 
 		n = 0;
@@ -1398,10 +1570,17 @@ int catacal_detect_centre(const struct catacal_image *img, const struct catacal_
 /*
  * Cells are equally spaced in ln(r) rather than in r (a departure from the paper): the
  * images of circles equally spaced in height are close to a geometric progression, so one
- * median window, narrower than every gap and wider than every circle, fits them all. The
- * second, membership-only accumulator counts the pixels of each ring; the quotient is the
- * ring's mean darkness (the paper's normalisation).
+ * window fits them all. The second, membership-only accumulator counts the pixels of each
+ * ring; the quotient is the ring's mean darkness (the paper's normalisation).
+ *
+ * The trend is a running low quantile rather than the median (a departure): about the
+ * axis, a circle's ring is spread by its ellipse's offset, up to +-6 % of the radius when
+ * |Delta_xy| = 2 mm (exact projections), and between two peaks ("horns") at its extremes;
+ * rings then fill up to ~60 % of the gaps, which are >= 20 % in radius (ln r >= 0.18).
+ * Modes closer than RADIAL_MIN_GAP are one circle.
  */
+#define RADIAL_QUANTILE 0.2
+#define RADIAL_MIN_GAP 0.14
 int catacal_detect_radial(const struct catacal_image *img, const struct catacal_pattern *pat,
                           const struct catacal_detect_params *p, void *ws, size_t bytes,
                           struct catacal_detect_result *r)
@@ -1409,7 +1588,7 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 	struct catacal_detect_mode modes[CATACAL_DETECT_MAX_CIRCLES];
 	struct catacal_detect_acc acc;
 	struct ws w;
-	int rc, x, y, k, cells, nm, window, x0, x1, y0, y1;
+	int rc, x, y, k, cells, nm, window, x0, x1, y0, y1, sep;
 	double cx, cy, rin, rout, lo, step, sigma, inv;
 
 	rc = stage_begin(img, pat, p, ws, bytes, r, &w, CATACAL_DETECT_STAGE_RADIAL);
@@ -1423,7 +1602,7 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 	cy = r->centre[1];
 	rin = r->disc_radius + 1.0;
 	if (r->band_outer_px > rin)
-		rout = 1.05 * r->band_outer_px + 3.0;
+		rout = r->band_outer_px;
 	else
 		rout = cc_sqrt((double)img->width * img->width + (double)img->height * img->height);
 	step = p->radial_step;
@@ -1477,10 +1656,12 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 		window = (cells - 1) | 1;
 	if (window < 3)
 		window = 3;
-	catacal_detect_acc_trend(w.rad_vote, cells, 0, window, w.rad_trend, w.rad_resid, w.scratch);
+	catacal_detect_acc_trend(w.rad_vote, cells, 0, window, RADIAL_QUANTILE, w.rad_trend,
+	                         w.rad_resid, w.scratch);
 	sigma = resid_sigma(w.rad_resid, cells, w.scratch);
+	sep = (int)(RADIAL_MIN_GAP / step + 0.5);
 	nm = catacal_detect_acc_modes(w.rad_resid, cells, 0, 5.0 * sigma > 0.02 ? 5.0 * sigma : 0.02,
-	                              window, modes, CATACAL_DETECT_MAX_CIRCLES);
+	                              sep, modes, CATACAL_DETECT_MAX_CIRCLES);
 	nm = modes_filter(modes, nm, pat->horizontal_lines, p->mode_min_height);
 	/* by decreasing radius */
 	for (k = 1; k < nm; k++) {
@@ -1497,11 +1678,14 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 		double rad = exp(lo + modes[k].position * step),
 		       inner = exp(lo + (modes[k].position - 0.5 * modes[k].width - 1.0) * step);
 
-		/* a circle whose band touches the disc cannot be measured */
+		/* a circle whose band touches the disc cannot be measured; the band's edge
+		 * (paper to background) is no circle */
 		if (inner < r->disc_radius + 2.0)
 			continue;
-		for (x = 0; x < (int)sizeof *e; x++)
-			((unsigned char *)e)[x] = 0;
+		if (r->band_outer_px > 0.0 && pat->margin_mm >= 0.2 * pat->spacing_mm &&
+		    rad > 0.97 * r->band_outer_px)
+			continue;
+		memset(e, 0, sizeof *e);
 		e->radius_hough = rad;
 		e->strength = modes[k].height;
 		e->index = -1;
@@ -1518,6 +1702,71 @@ int catacal_detect_radial(const struct catacal_image *img, const struct catacal_
 }
 
 /* ---- 7. robust ellipse fits --------------------------------------------------------- */
+
+/*
+ * The images of the pattern's circles are round to 0.1 % (a/b - 1 <= 0.0011 for
+ * |Delta_xy| = 2 mm on a 55 mm pattern, from exact projections); the fits take a prior of
+ * 0.4 % on the relative anisotropy of M (~2 (a/b - 1)), which pins the shape of short arcs
+ * and is negligible for arcs around the centre.
+ */
+#define ELLIPSE_ROUNDNESS 0.004
+
+/* Circle profiles start this many blur sigmas outside the disc's edge. */
+#define DISC_CLEARANCE_SIGMAS 3.0
+
+/* Axes and orientation of an ellipse from its M. */
+static void ellipse_axes(struct catacal_detect_ellipse *e)
+{
+	double tr = e->m[0] + e->m[2], det = e->m[0] * e->m[2] - e->m[1] * e->m[1], disc, l1, l2;
+
+	disc = 0.25 * tr * tr - det;
+	disc = cc_sqrt(disc > 0.0 ? disc : 0.0);
+	l1 = 0.5 * tr - disc;
+	l2 = 0.5 * tr + disc;
+	e->a = l1 > 0.0 ? 1.0 / cc_sqrt(l1) : 0.0;
+	e->b = l2 > 0.0 ? 1.0 / cc_sqrt(l2) : 0.0;
+	e->angle = cc_fabs(e->m[1]) < 1e-300 && cc_fabs(l1 - e->m[0]) < 1e-300
+	                   ? (e->m[0] <= e->m[2] ? 0.0 : 0.5 * CC_PI)
+	                   : atan2(l1 - e->m[0], e->m[1]);
+	if (e->angle < 0.0)
+		e->angle += CC_PI;
+	if (e->angle >= CC_PI)
+		e->angle -= CC_PI;
+}
+
+/*
+ * Robust ellipse fit of n samples in w->sxy with the roundness prior, in coordinates where
+ * the pixels are square (v / aspect); init (may be NULL) and the result in image pixels.
+ */
+static int fit_ellipse_px(struct ws *w, int n, double aspect, const struct catacal_detect_params *p,
+                          const struct catacal_detect_ellipse *init,
+                          struct catacal_detect_ellipse *out)
+{
+	struct catacal_detect_ellipse in, res = *out;
+	int k, rc;
+
+	for (k = 0; k < n; k++)
+		w->sxy[2 * k + 1] = (float)(w->sxy[2 * k + 1] / aspect);
+	if (init) {
+		in = *init;
+		in.centre[1] /= aspect;
+		in.m[1] *= aspect;
+		in.m[2] *= aspect * aspect;
+	}
+	rc = catacal_detect_fit_ellipse(w->sxy, n, init ? &in : NULL, p->talwar_cutoff,
+	                                ELLIPSE_ROUNDNESS, w->scratch, &res, w->skeep);
+	for (k = 0; k < n; k++)
+		w->sxy[2 * k + 1] = (float)(w->sxy[2 * k + 1] * aspect);
+	if (rc)
+		return rc;
+	res.centre[1] *= aspect;
+	res.m[1] /= aspect;
+	res.m[2] /= aspect * aspect;
+	/* rms_px stays measured in the square-pixel frame (within a factor aspect) */
+	ellipse_axes(&res);
+	*out = res;
+	return CATACAL_OK;
+}
 
 /* Distance from (cx, cy) along (ux, uy) to the ellipse; < 0 if none. */
 static double ray_to_ellipse(const struct catacal_detect_ellipse *e, double cx, double cy,
@@ -1558,8 +1807,9 @@ static int near_line(const struct catacal_detect_result *r, double phi, double e
  */
 static int circle_walk(const struct catacal_image *img, const struct catacal_detect_params *p,
                        const struct catacal_detect_result *r, struct ws *w,
-                       const struct catacal_detect_ellipse *guide, double rguide, double hin,
-                       double hout, double sin_, double sout, double wang, double *mean_width)
+                       const struct catacal_detect_ellipse *guide, double rguide, double arc,
+                       double hin, double hout, double sin_, double sout, double wang,
+                       double *mean_width)
 {
 	float prof[PROF_MAX];
 	double cx = r->centre[0], cy = r->centre[1], dphi, phi, mc, widths_sum = 0.0,
@@ -1572,7 +1822,7 @@ static int circle_walk(const struct catacal_image *img, const struct catacal_det
 	mc = p->min_contrast * (r->bright_level - r->dark_level);
 	if (mc < 4.0 * r->noise_sigma)
 		mc = 4.0 * r->noise_sigma;
-	nsteps = (int)(TWO_PI * rguide);
+	nsteps = (int)(TWO_PI * rguide / arc);
 	if (nsteps > w->scap)
 		nsteps = w->scap;
 	if (nsteps < 16)
@@ -1596,6 +1846,9 @@ static int circle_walk(const struct catacal_image *img, const struct catacal_det
 		if (rc < 0.0)
 			continue;
 		t0 = rc - hin;
+		/* the disc's blurred edge would darken the inner flank */
+		if (t0 < r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px)
+			continue;
 		if (!profile(img, cx, cy, ux, uy, t0, PROF_DS, np, prof))
 			continue;
 		if (!ridge_find(prof, np, t0, PROF_DS, klo, khi, mc, margin, &rd))
@@ -1662,8 +1915,8 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 		sin_ = 0.4 * gin;
 		sout = 0.4 * gout;
 		hin = sin_ + ext;
-		if (hin > rh - r->disc_radius - 0.5)
-			hin = rh - r->disc_radius - 0.5;
+		if (hin > rh - r->disc_radius - DISC_CLEARANCE_SIGMAS * r->blur_px)
+			hin = rh - r->disc_radius - DISC_CLEARANCE_SIGMAS * r->blur_px;
 		if (sin_ > hin)
 			sin_ = hin;
 		hout = sout + ext;
@@ -1678,21 +1931,22 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 		if (sout > hout)
 			sout = hout;
 		/* pass 1: the whole zone; algebraic start, then the geometric fit */
-		n = circle_walk(img, p, r, &w, NULL, rh, hin, hout, sin_, sout, wang, &width);
+		n = circle_walk(img, p, r, &w, NULL, rh, 2.0, hin, hout, sin_, sout, wang, &width);
 		if (n < 12) {
 			r->circles_rejected++;
 			continue;
 		}
 		fit = e;
-		if (catacal_detect_fit_ellipse(w.sxy, n, NULL, p->talwar_cutoff, w.scratch, &fit,
-		                               w.skeep)) {
+		if (fit_ellipse_px(&w, n, p->aspect, p, NULL, &fit)) {
 			/* start from the accumulator's circle instead */
-			fit.centre[0] = r->centre[0];
-			fit.centre[1] = r->centre[1];
-			fit.m[0] = fit.m[2] = 1.0 / (rh * rh);
-			fit.m[1] = 0.0;
-			if (catacal_detect_fit_ellipse(w.sxy, n, &fit, p->talwar_cutoff, w.scratch, &fit,
-			                               w.skeep)) {
+			struct catacal_detect_ellipse c0 = e;
+
+			c0.centre[0] = r->centre[0];
+			c0.centre[1] = r->centre[1];
+			c0.m[0] = 1.0 / (rh * rh);
+			c0.m[2] = 1.0 / (rh * rh * p->aspect * p->aspect);
+			c0.m[1] = 0.0;
+			if (fit_ellipse_px(&w, n, p->aspect, p, &c0, &fit)) {
 				r->circles_rejected++;
 				continue;
 			}
@@ -1701,11 +1955,9 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 		{
 			double s2 = 0.5 * width + 1.0, h = s2 + ridge_margin(r) + PROF_BASE + 1.0;
 
-			n = circle_walk(img, p, r, &w, &fit, rh, h, h, s2, s2, wang, &width);
+			n = circle_walk(img, p, r, &w, &fit, rh, 1.0, h, h, s2, s2, wang, &width);
 		}
-		if (n < 12 ||
-		    catacal_detect_fit_ellipse(w.sxy, n, &fit, p->talwar_cutoff, w.scratch, &fit,
-		                               w.skeep)) {
+		if (n < 12 || fit_ellipse_px(&w, n, p->aspect, p, &fit, &fit)) {
 			r->circles_rejected++;
 			continue;
 		}
@@ -1713,8 +1965,9 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 		fit.coverage = coverage_of(&w, n);
 		dc = cc_sqrt((fit.centre[0] - r->centre[0]) * (fit.centre[0] - r->centre[0]) +
 		             (fit.centre[1] - r->centre[1]) * (fit.centre[1] - r->centre[1]));
-		mean_r = cc_sqrt(fit.a * fit.b);
-		if (fit.inliers < 12 || fit.coverage < 0.1 || fit.b < 0.8 * fit.a ||
+		mean_r = cc_sqrt(fit.a * fit.b / (p->aspect > 1.0 ? p->aspect : 1.0 / p->aspect));
+		if (fit.inliers < 12 || fit.coverage < 0.1 ||
+		    fit.b < 0.8 * fit.a * (p->aspect < 1.0 ? p->aspect : 1.0 / p->aspect) ||
 		    dc > 0.15 * rh + 3.0 || mean_r < rh - sin_ - 2.0 || mean_r > rh + sout + 2.0) {
 			r->circles_rejected++;
 			continue;
@@ -1735,6 +1988,97 @@ int catacal_detect_ellipses(const struct catacal_image *img, const struct cataca
 
 /* ---- 8. intersections --------------------------------------------------------------- */
 
+/* One radial probe of a circle at azimuth phi: the ridge within `tol` of the ellipse. */
+static int probe_circle(const struct catacal_image *img, const struct catacal_detect_result *r,
+                        const struct catacal_detect_ellipse *e, double phi, double hw,
+                        double mc, double tol)
+{
+	float prof[PROF_MAX];
+	double ux = cos(phi), uy = sin(phi), rc, h, margin = ridge_margin(r);
+	int np;
+	struct ridge rd;
+
+	rc = ray_to_ellipse(e, r->centre[0], r->centre[1], ux, uy);
+	if (rc < 0.0)
+		return 0;
+	h = hw + tol + margin + PROF_BASE + 1.0;
+	np = (int)(2.0 * h / PROF_DS) + 1;
+	if (np > PROF_MAX || rc - h < r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px)
+		return 0;
+	if (!profile(img, r->centre[0], r->centre[1], ux, uy, rc - h, PROF_DS, np, prof))
+		return 0;
+	if (!ridge_find(prof, np, rc - h, PROF_DS, (int)((h - hw - tol) / PROF_DS),
+	                (int)((h + hw + tol) / PROF_DS + 0.999), mc, margin, &rd))
+		return 0;
+	return cc_fabs(rd.pos - rc) <= tol;
+}
+
+/* One perpendicular probe of a line at distance rr from the centre. */
+static int probe_line(const struct catacal_image *img, const struct catacal_detect_result *r,
+                      const struct catacal_detect_line *l, double rr, double hw, double mc,
+                      double tol)
+{
+	float prof[PROF_MAX];
+	double qx = l->point[0] + rr * l->dir[0], qy = l->point[1] + rr * l->dir[1], nx = -l->dir[1],
+	       ny = l->dir[0], h, margin = ridge_margin(r);
+	int np;
+	struct ridge rd;
+
+	h = hw + tol + margin + PROF_BASE + 1.0;
+	np = (int)(2.0 * h / PROF_DS) + 1;
+	if (np > PROF_MAX)
+		return 0;
+	if (!profile(img, qx, qy, nx, ny, -h, PROF_DS, np, prof))
+		return 0;
+	if (!ridge_find(prof, np, -h, PROF_DS, (int)((h - hw - tol) / PROF_DS),
+	                (int)((h + hw + tol) / PROF_DS + 0.999), mc, margin, &rd))
+		return 0;
+	return cc_fabs(rd.pos) <= tol;
+}
+
+/*
+ * Is the junction of line l and circle e seen? Two probes of the circle on each side of
+ * the line (just beyond the line's width and blur), two of the line on each side of the
+ * circle; all must find their ridge within JUNCTION_TOL of the fitted curve.
+ */
+#define JUNCTION_TOL 0.5
+
+static int junction_supported(const struct catacal_image *img, const struct catacal_pattern *pat,
+                              const struct catacal_detect_params *p,
+                              const struct catacal_detect_result *r,
+                              const struct catacal_detect_line *l,
+                              const struct catacal_detect_ellipse *e, const double px[2])
+{
+	double rho = cc_sqrt((px[0] - r->centre[0]) * (px[0] - r->centre[0]) +
+	                     (px[1] - r->centre[1]) * (px[1] - r->centre[1])),
+	       phi = wrap_angle(atan2(px[1] - r->centre[1], px[0] - r->centre[0])),
+	       margin = ridge_margin(r), lw = 0.5 * line_angular_width(pat) * rho, mc, cw, side;
+	int s, k;
+
+
+	mc = p->min_contrast * (r->bright_level - r->dark_level);
+	if (mc < 4.0 * r->noise_sigma)
+		mc = 4.0 * r->noise_sigma;
+	/* circle's nominal half width: the width / spacing ratio of its local scale */
+	cw = 0.5 * pat->line_width_mm / pat->spacing_mm * 0.3 * rho + 0.5;
+	for (s = -1; s <= 1; s += 2)
+		for (k = 1; k <= 2; k++) {
+			side = lw + margin + PROF_BASE + 1.0 + 1.5 * k;
+			if (!probe_circle(img, r, e, phi + s * side / rho, cw, mc, JUNCTION_TOL))
+				return 0;
+			side = cw + margin + PROF_BASE + 1.0 + 1.5 * k;
+			/* inside the innermost circle the disc may leave no room: then the outer
+			 * side alone vouches for the line */
+			if (s < 0 && rho - side < r->disc_radius + margin + 2.0)
+				continue;
+			if (!probe_line(img, r, l, rho + s * side,
+			                0.5 * line_angular_width(pat) * (rho + s * side) + 0.5, mc,
+			                JUNCTION_TOL))
+				return 0;
+		}
+	return 1;
+}
+
 int catacal_detect_intersect(const struct catacal_image *img, const struct catacal_pattern *pat,
                              const struct catacal_detect_params *p, void *ws, size_t bytes,
                              struct catacal_detect_result *r, struct catacal_point *points,
@@ -1750,6 +2094,7 @@ int catacal_detect_intersect(const struct catacal_image *img, const struct catac
 		return fail(r, CATACAL_DETECT_STAGE_INTERSECT, CATACAL_E_BUFFER,
 		            "the points array is shorter than lines x circles", max_points,
 		            r->nlines * r->ncircles);
+	r->points_unsupported = 0;
 	for (j = 0; j < r->nlines; j++)
 		for (i = 0; i < r->ncircles; i++) {
 			struct catacal_point *q = &points[n];
@@ -1761,6 +2106,10 @@ int catacal_detect_intersect(const struct catacal_image *img, const struct catac
 			                                          r->centre, q->px))
 				return fail(r, CATACAL_DETECT_STAGE_INTERSECT, CATACAL_E_DETECT_INTERSECT,
 				            "a fitted line does not cross a fitted ellipse", j, i);
+			if (!junction_supported(img, pat, p, r, &r->lines[j], &r->circles[i], q->px)) {
+				r->points_unsupported++;
+				continue;
+			}
 			n++;
 		}
 	r->npoints = n;
@@ -1770,13 +2119,171 @@ int catacal_detect_intersect(const struct catacal_image *img, const struct catac
 
 /* ---- 9. matching -------------------------------------------------------------------- */
 
+/*
+ * The band-centre bias. A horizontal line printed between Z - h and Z + h images as a
+ * ring between r(Z - h) and r(Z + h); the detector measures its middle, which differs from
+ * r(Z) by (r(Z + h) + r(Z - h)) / 2 - r(Z) ~ r'' h^2 / 2 (0.13 px on the top circle of a
+ * k = 2.5 mirror filling 95 % of a 480 px image). With Delta_xy = 0 the camera's model
+ * gives (DESIGN.md 3) r(Z) = A R / (s sqrt(R^2 + (Z - dz)^2) - (k - 1)(Z - dz)),
+ * s = sqrt(k (k - 2)); A, k and dz are fitted to the circles found (Levenberg-Marquardt,
+ * numerical derivatives) and the term computed from the fit. Exact projections show the
+ * bias recovered to ~1 % from 3 circles. With 2 circles ln r is taken linear in Z.
+ */
+static double band_model(const double q[3], double R, double z)
+{
+	double k = q[1], s = cc_sqrt(k * (k - 2.0)), zc = z - q[2];
+
+	return exp(q[0]) * R / (s * cc_sqrt(R * R + zc * zc) - (k - 1.0) * zc);
+}
+
+static double band_cost(const double q[3], double R, const double *z, const double *rho, int n)
+{
+	double ss = 0.0;
+	int i;
+
+	if (!(q[1] > 2.02) || !(q[1] < 100.0))
+		return -1.0;
+	for (i = 0; i < n; i++) {
+		double m = band_model(q, R, z[i]) - rho[i];
+
+		if (!cc_isfinite(m))
+			return -1.0;
+		ss += m * m;
+	}
+	return ss;
+}
+
+static int band_fit(double R, const double *z, const double *rho, int n, double q[3])
+{
+	double lambda = 1e-3, cost;
+	int it, i, j;
+
+	q[1] = 4.0;
+	q[2] = z[0] - 3.0;
+	q[0] = 0.0;
+	q[0] = cc_isfinite(band_model(q, R, z[0])) ? fast_ln(rho[0] / band_model(q, R, z[0])) : 0.0;
+	cost = band_cost(q, R, z, rho, n);
+	if (cost < 0.0)
+		return -1;
+	for (it = 0; it < 200; it++) {
+		double ata[9] = {0}, atb[3] = {0}, a2[9], st[3], t[3], nc = -1.0;
+		int tries;
+
+		for (i = 0; i < n; i++) {
+			double row[3], f0 = band_model(q, R, z[i]);
+
+			for (j = 0; j < 3; j++) {
+				double qq[3] = {q[0], q[1], q[2]}, d = j == 0 ? 1e-6 : 1e-5;
+
+				qq[j] += d;
+				row[j] = (band_model(qq, R, z[i]) - f0) / d;
+			}
+			catacal_la_accumulate(ata, atb, row, rho[i] - f0, 1.0, 3);
+		}
+		for (tries = 0; tries < 20; tries++) {
+			for (j = 0; j < 9; j++)
+				a2[j] = ata[j];
+			for (j = 0; j < 3; j++) {
+				a2[4 * j] += lambda * (ata[4 * j] > 1e-30 ? ata[4 * j] : 1e-30);
+				st[j] = atb[j];
+			}
+			if (catacal_la_cholesky(a2, 3) == 0) {
+				catacal_la_cholesky_solve(a2, 3, st);
+				for (j = 0; j < 3; j++)
+					t[j] = q[j] + st[j];
+				nc = band_cost(t, R, z, rho, n);
+				if (nc >= 0.0 && nc <= cost)
+					break;
+			}
+			lambda *= 10.0;
+		}
+		if (tries == 20)
+			break;
+		for (j = 0; j < 3; j++)
+			q[j] = t[j];
+		lambda = lambda * 0.3 > 1e-12 ? lambda * 0.3 : 1e-12;
+		if (cost - nc <= 1e-14 * cost + 1e-20)
+			break;
+		cost = nc;
+	}
+	return cc_isfinite(q[0]) && q[1] > 2.02 ? 0 : -1;
+}
+
+/* Bias of each circle's measured radius (rho[i] at height z[i]), px; 0 on failure. */
+static int band_bias(const struct catacal_pattern *pat, const double *z, const double *rho, int n,
+                     double *bias)
+{
+	double R = 0.5 * pat->diameter_mm, h = 0.5 * pat->line_width_mm, q[3], corr[CATACAL_DETECT_MAX_CIRCLES];
+	int i, pass;
+
+	for (i = 0; i < n; i++)
+		bias[i] = 0.0;
+	if (n == 2) { /* ln r linear in z: r'' = r (ln r')^2 */
+		double g = (fast_ln(rho[0]) - fast_ln(rho[1])) / (z[0] - z[1]);
+
+		for (i = 0; i < 2; i++)
+			bias[i] = rho[i] * g * g * h * h / 2.0;
+		return 0;
+	}
+	if (n < 2)
+		return -1;
+	/* fit to the measured radii, then once more to the corrected ones */
+	for (i = 0; i < n; i++)
+		corr[i] = rho[i];
+	for (pass = 0; pass < 2; pass++) {
+		double ss = 0.0;
+
+		if (band_fit(R, z, corr, n, q))
+			return -1;
+		for (i = 0; i < n; i++) {
+			double m = band_model(q, R, z[i]);
+
+			ss += (m - corr[i]) * (m - corr[i]);
+			bias[i] = 0.5 * (band_model(q, R, z[i] + h) + band_model(q, R, z[i] - h)) - m;
+			corr[i] = rho[i] - bias[i];
+		}
+		/* the model must describe the circles (their radii are good to ~0.05 px) */
+		if (cc_sqrt(ss / n) > 0.5) {
+			for (i = 0; i < n; i++)
+				bias[i] = 0.0;
+			return -1;
+		}
+	}
+	for (i = 0; i < n; i++)
+		if (!cc_isfinite(bias[i]) || cc_fabs(bias[i]) > 0.02 * rho[i]) {
+			for (i = 0; i < n; i++)
+				bias[i] = 0.0;
+			return -1;
+		}
+	return 0;
+}
+
+/* Is the azimuth gap from line idx[a] to line idx[b] (positions modulo n, b after a) a
+ * whole number (>= 1) of spacings, to 0.3 spacing? */
+static int gap_whole(const struct catacal_detect_result *r, const int *idx, int n, int a, int b,
+                     double spacing)
+{
+	double g;
+	int ng;
+
+	a = ((a % n) + n) % n;
+	b = ((b % n) + n) % n;
+	g = r->lines[idx[b]].azimuth - r->lines[idx[a]].azimuth;
+	if (g <= 0.0)
+		g += TWO_PI;
+	g /= spacing;
+	ng = (int)cc_floor(g + 0.5);
+	return ng >= 1 && cc_fabs(g - ng) <= 0.3;
+}
+
 int catacal_detect_match(const struct catacal_image *img, const struct catacal_pattern *pat,
                          const struct catacal_detect_params *p, void *ws, size_t bytes,
                          struct catacal_detect_result *r, struct catacal_point *points,
                          int max_points)
 {
 	struct ws w;
-	int rc, k, j, i, n, nv = pat ? pat->vertical_lines : 0, sum = 0, nc;
+	int rc, k, j, i, n, nv = pat ? pat->vertical_lines : 0, sum = 0, nc, na,
+	                  idx[CATACAL_DETECT_MAX_LINES];
 	double spacing, gap_top, d0, mu;
 
 	rc = stage_begin(img, pat, p, ws, bytes, r, &w, CATACAL_DETECT_STAGE_MATCH);
@@ -1787,23 +2294,62 @@ int catacal_detect_match(const struct catacal_image *img, const struct catacal_p
 		            "the points array is shorter than the intersections", max_points,
 		            r->npoints);
 	/* lines: in azimuth order, the gaps are whole multiples of the spacing (occluded
-	 * lines leave gaps of 2, 3 ... spacings); line 0 is the first at or after azimuth 0 */
+	 * lines leave gaps of 2, 3 ... spacings). A line off that lattice (an occluder that
+	 * passed for a line) makes a gap that is not: of its two ends, drop the one whose
+	 * removal leaves whole gaps, the stronger mode if both do. Dropped lines stay in
+	 * r->lines (index -1) until the points are relabelled. */
 	spacing = TWO_PI / nv;
-	r->lines[0].index = 0;
 	for (k = 0; k < r->nlines; k++) {
-		double a = r->lines[k].azimuth,
-		       b = k + 1 < r->nlines ? r->lines[k + 1].azimuth : r->lines[0].azimuth + TWO_PI;
-		double g = (b - a) / spacing;
-		int ng = (int)cc_floor(g + 0.5);
+		idx[k] = k;
+		r->lines[k].index = -1;
+	}
+	na = r->nlines;
+	for (;;) {
+		int bad = -1, cand[2], ok[2], c, drop;
 
-		if (ng < 1 || cc_fabs(g - ng) > 0.3)
+		for (k = 0; k < na && bad < 0; k++)
+			if (!gap_whole(r, idx, na, k, k + 1, spacing))
+				bad = k;
+		if (bad < 0)
+			break;
+		if (na <= p->min_lines)
 			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_MATCH,
 			            "the gap between two neighbouring lines is not a whole number of "
 			            "line spacings",
-			            k, nv);
+			            idx[bad], nv);
+		cand[0] = bad;
+		cand[1] = (bad + 1) % na;
+		for (c = 0; c < 2; c++) {
+			int prev = cand[c] - 1, next = cand[c] + 1;
+
+			ok[c] = gap_whole(r, idx, na, prev, next, spacing) &&
+			        gap_whole(r, idx, na, prev - 1, prev, spacing) &&
+			        gap_whole(r, idx, na, next, next + 1, spacing);
+		}
+		if (!ok[0] && !ok[1])
+			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_MATCH,
+			            "the gap between two neighbouring lines is not a whole number of "
+			            "line spacings",
+			            idx[bad], nv);
+		drop = ok[0] && ok[1] ? (r->lines[idx[cand[0]]].strength >
+		                                 r->lines[idx[cand[1]]].strength
+		                             ? cand[0]
+		                             : cand[1])
+		                      : ok[0] ? cand[0] : cand[1];
+		for (k = drop; k + 1 < na; k++)
+			idx[k] = idx[k + 1];
+		na--;
+		r->lines_rejected++;
+	}
+	r->lines[idx[0]].index = 0;
+	for (k = 0; k < na; k++) {
+		double a = r->lines[idx[k]].azimuth,
+		       b = k + 1 < na ? r->lines[idx[k + 1]].azimuth : r->lines[idx[0]].azimuth + TWO_PI;
+		int ng = (int)cc_floor((b - a) / spacing + 0.5);
+
 		sum += ng;
-		if (k + 1 < r->nlines)
-			r->lines[k + 1].index = r->lines[k].index + ng;
+		if (k + 1 < na)
+			r->lines[idx[k + 1]].index = r->lines[idx[k]].index + ng;
 	}
 	if (sum != nv)
 		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_LINE_COUNT,
@@ -1852,6 +2398,36 @@ int catacal_detect_match(const struct catacal_image *img, const struct catacal_p
 		r->circles[i].index = i;
 	r->circles_matched = nc;
 
+	/* the band-centre bias: shrink each ellipse about its centre, then intersect again */
+	if (p->correct_band && nc >= 2) {
+		double z[CATACAL_DETECT_MAX_CIRCLES], rho[CATACAL_DETECT_MAX_CIRCLES],
+		       bias[CATACAL_DETECT_MAX_CIRCLES];
+
+		for (i = 0; i < nc; i++) {
+			z[i] = catacal_pattern_circle_z(pat, i);
+			rho[i] = cc_sqrt(r->circles[i].a * r->circles[i].b / p->aspect);
+		}
+		if (band_bias(pat, z, rho, nc, bias) == 0) {
+			for (i = 0; i < nc; i++) {
+				struct catacal_detect_ellipse *e = &r->circles[i];
+				double f = rho[i] / (rho[i] - bias[i]);
+
+				e->m[0] *= f * f;
+				e->m[1] *= f * f;
+				e->m[2] *= f * f;
+				ellipse_axes(e);
+				e->band_bias_px = bias[i];
+			}
+			for (k = 0; k < r->npoints; k++)
+				if (catacal_detect_intersect_line_ellipse(&r->lines[points[k].line],
+				                                          &r->circles[points[k].circle],
+				                                          r->centre, points[k].px))
+					return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_INTERSECT,
+					            "a line does not cross a corrected ellipse", points[k].line,
+					            points[k].circle);
+		}
+	}
+
 	/* points: pattern labels, inside the image, line-major */
 	n = 0;
 	for (k = 0; k < r->npoints; k++) {
@@ -1863,6 +2439,8 @@ int catacal_detect_match(const struct catacal_image *img, const struct catacal_p
 			continue;
 		j = r->lines[q.line].index;
 		i = r->circles[q.circle].index;
+		if (j < 0)
+			continue; /* a dropped line */
 		q.line = j;
 		q.circle = i;
 		catacal_pattern_point(pat, j, i, q.pw);
@@ -1870,6 +2448,11 @@ int catacal_detect_match(const struct catacal_image *img, const struct catacal_p
 	}
 	r->npoints = n;
 	r->count[CATACAL_DETECT_STAGE_MATCH] = n;
+	/* now drop the lines off the lattice for good */
+	for (k = 0, j = 0; k < r->nlines; k++)
+		if (r->lines[k].index >= 0)
+			r->lines[j++] = r->lines[k];
+	r->nlines = j;
 	if (n == 0)
 		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_BORDER,
 		            "no intersection lies inside the image", 0, 1);
@@ -1951,4 +2534,105 @@ int catacal_detect_run(const struct catacal_image *img, const struct catacal_pat
 		}
 	}
 	return rc;
+}
+
+/* ---- pixel aspect ratio from the mirror rim ----------------------------------------- */
+
+#define RIM_RAYS 180
+#define RIM_AXIS (25.0 * CC_PI / 180.0)
+
+/*
+ * The paper's 2.2: with non-square pixels the mirror's circular rim images as an ellipse
+ * whose vertical to horizontal diameter ratio is alpha_v / alpha_u. Along each ray, from
+ * the image border inwards, the mount beyond the rim is uniformly dark: the rim is where
+ * the ray first climbs out of that dark run by a clear step; its sub-pixel position is
+ * the half-way crossing between the levels on both sides.
+ */
+int catacal_detect_rim_aspect(const struct catacal_image *img, const double centre[2],
+                              double r_min, void *ws, size_t ws_bytes,
+                              struct catacal_detect_ellipse *rim, double *aspect)
+{
+	struct ws w;
+	struct catacal_detect_ellipse e;
+	float prof[PROF_MAX * 8];
+	int rc, k, n = 0, axes[2] = {0, 0};
+
+	if (!img || !centre || !aspect || !cc_isfinite(centre[0]) || !cc_isfinite(centre[1]) ||
+	    !(r_min >= 0.0))
+		return CATACAL_E_INVAL;
+	rc = catacal_image_check(img);
+	if (rc)
+		return rc;
+	if (img->format != CATACAL_PIXFMT_GREY8)
+		return CATACAL_E_IMAGE_FORMAT;
+	rc = ws_get(img, ws, ws_bytes, &w);
+	if (rc)
+		return rc;
+	for (k = 0; k < RIM_RAYS; k++) {
+		double a = TWO_PI * k / RIM_RAYS, ux = cos(a), uy = sin(a), len, mount, inner, mid, t;
+		int np, i, j;
+
+		/* the ray from r_min to 1 px inside the border */
+		len = 1e30;
+		if (ux > 1e-12)
+			len = (img->width - 2 - centre[0]) / ux;
+		else if (ux < -1e-12)
+			len = (1.0 - centre[0]) / ux;
+		if (uy > 1e-12 && (img->height - 2 - centre[1]) / uy < len)
+			len = (img->height - 2 - centre[1]) / uy;
+		else if (uy < -1e-12 && (1.0 - centre[1]) / uy < len)
+			len = (1.0 - centre[1]) / uy;
+		np = (int)(len - r_min);
+		if (np < 24)
+			continue;
+		if (np > PROF_MAX * 8)
+			np = PROF_MAX * 8;
+		if (!profile(img, centre[0], centre[1], ux, uy, len - (np - 1), 1.0, np, prof))
+			continue;
+		/* the dark run at the border end: the mount (its level: the outermost samples) */
+		mount = 0.0;
+		for (i = np - 4; i < np; i++)
+			mount += prof[i];
+		mount *= 0.25;
+		for (j = np - 1; j > 0 && prof[j] < mount + 20.0; j--)
+			;
+		if (j < 8 || np - 1 - j < 4)
+			continue; /* no dark run, or the rim is right at the border */
+		inner = 0.0;
+		for (i = j - 7; i <= j - 3; i++)
+			inner += prof[i];
+		inner /= 5.0;
+		if (!(inner - mount > 40.0))
+			continue; /* no clear step: an occluder or a dark scene inside the rim */
+		mid = 0.5 * (inner + mount);
+		for (i = j - 3; i < np - 1 && prof[i + 1] >= mid; i++)
+			;
+		if (i >= np - 1 || !(prof[i] > prof[i + 1]))
+			continue;
+		t = (len - (np - 1)) + i + (prof[i] - mid) / (prof[i] - prof[i + 1]);
+		if (n >= w.scap)
+			break;
+		w.sxy[2 * n] = (float)(centre[0] + t * ux);
+		w.sxy[2 * n + 1] = (float)(centre[1] + t * uy);
+		/* near the axes (within 25 deg): what the diameters along u and v rest on */
+		if (cc_fabs(angle_diff(a, 0.0)) < RIM_AXIS || cc_fabs(angle_diff(a, CC_PI)) < RIM_AXIS)
+			axes[0]++;
+		if (cc_fabs(angle_diff(a, 0.5 * CC_PI)) < RIM_AXIS ||
+		    cc_fabs(angle_diff(a, 1.5 * CC_PI)) < RIM_AXIS)
+			axes[1]++;
+		n++;
+	}
+	if (n < RIM_RAYS / 4 || axes[0] < 4 || axes[1] < 4)
+		return CATACAL_E_DETECT_RIM;
+	memset(&e, 0, sizeof e);
+	if (catacal_detect_fit_ellipse(w.sxy, n, NULL, 3.0, 0.0, w.scratch, &e, w.skeep) ||
+	    e.inliers < RIM_RAYS / 4)
+		return CATACAL_E_DETECT_RIM;
+	e.samples = n;
+	e.index = -1;
+	/* half-height / half-width of (x - c)^T M (x - c) = 1 is sqrt(M11 / M22) */
+	*aspect = cc_sqrt(e.m[0] / e.m[2]);
+	if (rim)
+		*rim = e;
+	return CATACAL_OK;
 }
