@@ -1037,6 +1037,26 @@ START_TEST(t_tool_once)
 	rc = tu_run(&out, "'%s' -c '%s'", ROBOTD, tu_tmp("once.conf"));
 	ck_assert_msg(rc == 1 && strstr(out, "no button_line or led_line"), "%s", out);
 	free(out);
+	/* GPIO lines that cannot be had: the daemon refuses to run, --once goes on without */
+	{
+		char *conf = tu_read_file(tu_tmp("once.conf"), NULL), text[2048];
+
+		ck_assert_ptr_nonnull(conf);
+		snprintf(text, sizeof text, "%sbutton_chip = %s\nbutton_line = 17\nled_chip = %s\n"
+			 "led_line = 27\n", conf, tu_tmp("nochip"), tu_tmp("nochip"));
+		free(conf);
+		tu_write_file(tu_tmp("gpio.conf"), text, strlen(text));
+	}
+	rc = tu_run(&out, "'%s' -c '%s'", ROBOTD, tu_tmp("gpio.conf"));
+	ck_assert_msg(rc == 1 && strstr(out, "nochip") && strstr(out, "cannot open") &&
+			  strstr(out, "or run with --no-gpio"),
+		      "%s", out);
+	free(out);
+	rc = tu_run(&out, "'%s' -c '%s' --once", ROBOTD, tu_tmp("gpio.conf"));
+	ck_assert_msg(rc == 0 && strstr(out, "going on without the LED") &&
+			  strstr(out, "calibration succeeded"),
+		      "%s", out);
+	free(out);
 	tu_write_file(tu_tmp("bad.conf"), "catacal_robotd = 1\nskip = many\n", 31);
 	rc = tu_run(&out, "'%s' -c '%s' --once", ROBOTD, tu_tmp("bad.conf"));
 	ck_assert_msg(rc == 1 && strstr(out, "bad.conf:2: skip = 'many': not an integer"), "%s",

@@ -193,13 +193,19 @@ int main(int argc, char **argv)
 
 		robotd_config_gpio(&cfg, &go);
 		if (catacal_gpio_open(&go, &loop.gpio, &diag)) {
-			robotd_log(&log, ROBOTD_ERR, "%s (or run with --no-gpio)", diag.msg);
-			return EXIT_FAILURE;
+			if (!once) {
+				robotd_log(&log, ROBOTD_ERR, "%s (or run with --no-gpio)", diag.msg);
+				return EXIT_FAILURE;
+			}
+			/* e.g. the running service holds the lines: the job does not need them */
+			robotd_log(&log, ROBOTD_WARNING, "%s: going on without the LED", diag.msg);
+			loop.gpio = NULL;
+		} else {
+			robotd_log(&log, ROBOTD_INFO, "gpio: button %s:%d (%s), LED %s:%d",
+				   cfg.button_chip, cfg.gpio.button_line,
+				   catacal_gpio_has_events(loop.gpio) ? "edge events" : "sampled",
+				   cfg.led_chip, cfg.gpio.led_line);
 		}
-		robotd_log(&log, ROBOTD_INFO, "gpio: button %s:%d (%s), LED %s:%d", cfg.button_chip,
-			   cfg.gpio.button_line,
-			   catacal_gpio_has_events(loop.gpio) ? "edge events" : "sampled",
-			   cfg.led_chip, cfg.gpio.led_line);
 	} else if (!once) {
 		robotd_log(&log, ROBOTD_INFO,
 			   "no GPIO: SIGUSR1 calibrates, SIGUSR2 reverts (kill "
