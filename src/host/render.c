@@ -513,6 +513,16 @@ static int scene_visible(const struct catacal_model *m, const struct catacal_pat
 	return CATACAL_OK;
 }
 
+/* A scene ready to render: valid inputs, and something of the pattern visible. */
+static int scene_open(struct scene *sc, const struct catacal_model *m,
+                      const struct catacal_pattern *p, const struct catacal_render_options *o,
+                      struct catacal_diag *diag)
+{
+	int rc = scene_init(sc, m, p, o, diag);
+
+	return rc ? rc : scene_visible(m, p, o, sc, diag);
+}
+
 int catacal_render_float(const struct catacal_model *m, const struct catacal_pattern *p,
                          const struct catacal_render_options *o, float *out,
                          struct catacal_diag *diag)
@@ -522,10 +532,7 @@ int catacal_render_float(const struct catacal_model *m, const struct catacal_pat
 
 	if (!out)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "render: no output buffer");
-	rc = scene_init(&sc, m, p, o, diag);
-	if (rc)
-		return rc;
-	rc = scene_visible(m, p, o, &sc, diag);
+	rc = scene_open(&sc, m, p, o, diag);
 	if (rc)
 		return rc;
 	return render_float(&sc, out, diag);
@@ -544,10 +551,7 @@ int catacal_render(const struct catacal_model *m, const struct catacal_pattern *
 	if (!img)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "render: no output image");
 	memset(img, 0, sizeof *img);
-	rc = scene_init(&sc, m, p, o, diag);
-	if (rc)
-		return rc;
-	rc = scene_visible(m, p, o, &sc, diag);
+	rc = scene_open(&sc, m, p, o, diag);
 	if (rc)
 		return rc;
 	n = (size_t)o->width * (size_t)o->height;
@@ -624,10 +628,7 @@ int catacal_truth_make(const struct catacal_model *m, const struct catacal_patte
 	if (!t)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "truth: no output");
 	memset(t, 0, sizeof *t);
-	rc = scene_init(&sc, m, p, o, diag);
-	if (rc)
-		return rc;
-	rc = scene_visible(m, p, o, &sc, diag);
+	rc = scene_open(&sc, m, p, o, diag);
 	if (rc)
 		return rc;
 	t->npoints = catacal_pattern_points(p);
