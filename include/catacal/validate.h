@@ -118,6 +118,34 @@ CATACAL_API int catacal_validate_jackknife(const struct catacal_point *pts, int 
 /** P(X >= x) for X chi-square with @p dof >= 1 degrees of freedom (exact, by recursion). */
 CATACAL_API double catacal_validate_chi2_sf(double x, int dof);
 
+/** The angle between the rays of two models over a part of the image (catacal_ray_error). */
+struct catacal_ray_error {
+	int samples;     /**< pixels back-projected by both models */
+	int failed;      /**< pixels one of the models cannot back-project (beyond its asymptote) */
+	double mean_deg; /**< mean angle between the two rays, degrees */
+	double max_deg;  /**< largest angle, degrees */
+	double worst_u;  /**< the pixel of the largest angle */
+	double worst_v;
+};
+
+/**
+ * The angle between the rays that @p ref (e.g. the truth) and @p m (e.g. a calibration)
+ * assign to the same pixels: what a calibration error costs a user of the unwarp tables.
+ *
+ * Pixels are sampled on @p rings circles of radii r_min_px .. r_max_px (px along u,
+ * centred on ref's (u0, v0), squeezed by ref's aspect along v) times @p spokes azimuths;
+ * each is back-projected by both models in the mirror frame R_c, which is fixed to the
+ * camera, so the pattern's pose and labelling play no part. A useful field is from the
+ * camera's own reflection (the dark disc) out to the mirror rim; r_max_px <= 0 means
+ * 0.98 x ref's asymptote radius. Pixels that either model cannot back-project are counted
+ * in `failed`, not in the statistics.
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL, rings or spokes outside 1 .. 10000, radii not
+ *         0 <= r_min <= r_max), or a model code from catacal_model_check().
+ */
+CATACAL_API int catacal_ray_error(const struct catacal_model *ref, const struct catacal_model *m,
+                                  double r_min_px, double r_max_px, int rings, int spokes,
+                                  struct catacal_ray_error *out);
+
 #ifdef __cplusplus
 }
 #endif
