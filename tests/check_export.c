@@ -15,14 +15,15 @@
 #include "synth.h"
 #include "testutil.h"
 
-/* Mei's projection with the exported values, written out by hand. */
+/* Mei's projection with the exported values, written out by hand; the exported pose is
+   that of the mirrored pattern, object points (X_w, -Y_w, Z_w) (catacal/export.h). */
 static void mei_project(const struct catacal_unified *u, const double pw[3], double px[2])
 {
-	double p[3], n, x, y;
+	double p[3], n, x, y, q[3] = {pw[0], -pw[1], pw[2]};
 	int i;
 
 	for (i = 0; i < 3; i++)
-		p[i] = u->r[3 * i] * pw[0] + u->r[3 * i + 1] * pw[1] + u->r[3 * i + 2] * pw[2] +
+		p[i] = u->r[3 * i] * q[0] + u->r[3 * i + 1] * q[1] + u->r[3 * i + 2] * q[2] +
 		       u->tvec[i];
 	n = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
 	x = p[0] / (p[2] + u->xi * n);
@@ -70,7 +71,8 @@ START_TEST(t_unified_exact)
 		m.aspect = catacal_rng_range(&r, 0.85, 1.2);
 		n = synth_points(&m, 17, 6, 0.0, NULL, pts);
 		ck_assert_int_eq(catacal_export_unified(&m, &u), CATACAL_OK);
-		ck_assert_double_eq_tol(u.k[4], -m.aspect * u.gamma, 1e-12 * u.gamma);
+		ck_assert_double_eq_tol(u.k[4], m.aspect * u.gamma, 1e-12 * u.gamma);
+		ck_assert(u.k[0] > 0.0 && u.k[4] > 0.0);
 		ck_assert(u.xi > 0.0 && u.xi < 1.0);
 		for (i = 0; i < n; i++) {
 			double px[2];
@@ -141,14 +143,15 @@ START_TEST(t_opencv_client)
 }
 END_TEST
 
-/* The OpenCV check fails when the export is wrong: flip fy's sign in the file. */
+/* The OpenCV check fails when the export is wrong: flip fy's sign in the file (the old,
+   negative-focal convention is now a wrong file). */
 START_TEST(t_opencv_check_can_fail)
 {
 	struct catacal_model m;
 	struct catacal_params p;
 	struct catacal_point pts[85];
 	struct catacal_diag d;
-	char *yaml, *pos, *out, num[64];
+	char *yaml, *pos, *out, num[64], *flipped;
 	struct catacal_unified u;
 	size_t len;
 	int n = synth_paper(0.0, NULL, &m, pts), rc;
@@ -164,8 +167,13 @@ START_TEST(t_opencv_check_can_fail)
 	snprintf(num, sizeof num, "%.17g", u.k[4]);
 	pos = strstr(yaml, num);
 	ck_assert_ptr_nonnull(pos);
-	*pos = ' '; /* -gamma -> +gamma */
-	tu_write_file(tu_tmp("f.yaml"), yaml, len);
+	flipped = malloc(len + 2);
+	ck_assert_ptr_nonnull(flipped);
+	memcpy(flipped, yaml, (size_t)(pos - yaml));
+	flipped[pos - yaml] = '-'; /* +gamma -> -gamma */
+	memcpy(flipped + (pos - yaml) + 1, pos, len - (size_t)(pos - yaml));
+	tu_write_file(tu_tmp("f.yaml"), flipped, len + 1);
+	free(flipped);
 	free(yaml);
 	rc = tu_run(&out, "%s %s/tests/opencv_check.py %s %s %s", CATACAL_PYTHON, TOP,
 	            tu_tmp("f.yaml"), tu_tmp("f-k.yaml"), tu_tmp("f.points"));

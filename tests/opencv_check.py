@@ -6,7 +6,11 @@ Usage: opencv_check.py OPENCV_YAML KALIBR_YAML POINTS [TOL_PX]
 POINTS is a catacal correspondence file whose pixels are catacal's own projections of
 the pattern points. The OpenCV YAML is loaded with cv2.FileStorage; the Kalibr YAML with
 PyYAML, its intrinsics [xi, fu, fv, pu, pv] turned into the same camera matrix. Both must
-reproduce every pixel through cv2.omnidir.projectPoints within TOL_PX (default 1e-6).
+reproduce every pixel through cv2.omnidir.projectPoints within TOL_PX (default 1e-6),
+with positive focal lengths: the exported pose is that of the mirrored pattern, whose
+object points are (X_w, -Y_w, Z_w) (catacal/export.h). Kalibr's camchain conventions are
+checked too: the keys Kalibr reads for a camera, intrinsics [xi, fu, fv, pu, pv] with
+0 < xi < 1, fu, fv > 0, four radtan coefficients.
 Prints the worst differences; exits 0 on success, 1 on a mismatch, 2 on bad input.
 """
 import sys
@@ -45,6 +49,7 @@ def main():
     if len(pw) == 0:
         print("no points in", sys.argv[3])
         return 2
+    pw = pw * np.array([1.0, -1.0, 1.0])  # the mirrored pattern
 
     fs = cv2.FileStorage(sys.argv[1], cv2.FILE_STORAGE_READ)
     if not fs.isOpened():
@@ -69,7 +74,16 @@ def main():
     if kal["camera_model"] != "omni" or kal["distortion_model"] != "radtan":
         print("unexpected Kalibr models", kal["camera_model"], kal["distortion_model"])
         return 2
+    for key in ("camera_model", "intrinsics", "distortion_model", "distortion_coeffs",
+                "resolution", "rostopic"):
+        if key not in kal:
+            print("Kalibr camchain: cam0 has no", key)
+            return 1
+    if len(kal["intrinsics"]) != 4 + 1 or len(kal["distortion_coeffs"]) != 4:
+        print("Kalibr camchain: omni needs 5 intrinsics and radtan 4 coefficients")
+        return 1
     k_xi, fu, fv, pu, pv = kal["intrinsics"]
+    positive = K[0, 0] > 0 and K[1, 1] > 0 and fu > 0 and fv > 0 and 0 < k_xi < 1
     Kk = np.array([[fu, 0.0, pu], [0.0, fv, pv], [0.0, 0.0, 1.0]])
     Dk = np.array(kal["distortion_coeffs"], dtype=np.float64).reshape(1, 4)
     kalibr = project(pw, rvec, tvec, Kk, k_xi, Dk)
@@ -80,7 +94,10 @@ def main():
           % (cv2.__version__, len(pw), worst_ocv))
     print("kalibr intrinsics through cv2.omnidir: worst %.3g px, resolution %s"
           % (worst_kalibr, "matches" if same_size else "DIFFERS"))
-    return 0 if worst_ocv <= tol and worst_kalibr <= tol and same_size else 1
+    print("focal lengths: fx %.6g fy %.6g fu %.6g fv %.6g (%s)"
+          % (K[0, 0], K[1, 1], fu, fv, "positive" if positive else "NOT POSITIVE"))
+    ok = worst_ocv <= tol and worst_kalibr <= tol and same_size and positive
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

@@ -4,19 +4,26 @@
  *
  * Both use the unified (Geyer / Mei) sphere model, which is exactly equivalent to
  * catacal's hyperbolic model (DESIGN.md 3): xi = sqrt(k (k - 2)) / (k - 1),
- * gamma = alpha / (k - 1), no distortion. Mei's sphere z axis points from the mirror focus
- * towards the camera (z_mei = -Z); with the proper rotation diag(1, -1, -1) from R_c to
- * Mei's frame the focal lengths are fx = +gamma and fy = -aspect * gamma. A calibration
- * with two positive focal lengths would describe our frame reflected (a catadioptric
- * image is a mirror image); catacal writes the exact, proper form:
+ * gamma = alpha / (k - 1), no distortion.
  *
- *     K = [gamma, 0, u0; 0, -aspect gamma, v0; 0, 0, 1],  D = (0, 0, 0, 0),  xi
- *     pattern pose: P_mei = R P_w + t,  R = diag(1, -1, -1) Rz(-psi),  t = -R Delta
+ * Positive focal lengths. A catadioptric image is a mirror image of the scene: with
+ * Mei's z axis from the mirror focus towards the camera (z_mei = -Z) and x, y along +u,
+ * +v, Mei's frame is (X, Y, -Z) of catacal's mirror frame R_c, a reflection. Every
+ * checkerboard calibration of a mirror camera (cv::omnidir::calibrate, OCamCalib,
+ * Kalibr) absorbs that reflection into its board frames and reports fx, fy > 0; catacal
+ * does the same with its one pattern: the exported pose is that of the **mirrored
+ * pattern**, whose object points are S P_w = (X_w, -Y_w, Z_w) (vertical line j at azimuth
+ * -j 2 pi / N_v). Then
  *
- * so that cv::omnidir::projectPoints(pattern points, rvec, tvec, K, xi, D) gives
- * catacal's projections (a Check test does it with Python's cv2 to 1e-6 px). R is a
- * rotation by pi about the horizontal axis at azimuth psi / 2, whose Rodrigues vector is
- * rvec = pi (cos(psi / 2), sin(psi / 2), 0). Translations are in mm.
+ *     K = [gamma, 0, u0; 0, aspect gamma, v0; 0, 0, 1],  D = (0, 0, 0, 0),  xi
+ *     P_mei = R (S P_w) + t,  R = diag(1, 1, -1) Rz(-psi) S,  t = -R S Delta
+ *
+ * and cv::omnidir::projectPoints(mirrored pattern points, rvec, tvec, K, xi, D) gives
+ * catacal's projections (a Check test does it with Python's cv2 to 1e-6 px). R is a proper
+ * rotation by pi about the horizontal axis at azimuth -psi / 2, Rodrigues vector
+ * rvec = pi (cos(psi / 2), -sin(psi / 2), 0). Translations are in mm. For unwarping only
+ * K, D and xi matter: the ray of pixel (u, v) in Mei's frame is (x, y, z) =
+ * (X, Y, -Z) of catacal's ray, i.e. the same directions with "up" along -z_mei.
  */
 #ifndef CATACAL_EXPORT_H
 #define CATACAL_EXPORT_H
@@ -32,8 +39,8 @@ extern "C" {
 struct catacal_unified {
 	double xi;       /**< mirror parameter, (0, 1) */
 	double gamma;    /**< generalised focal length alpha / (k - 1), px */
-	double k[9];     /**< camera matrix, row-major: fx = gamma, fy = -aspect gamma */
-	double r[9];     /**< rotation R_w -> Mei's frame, row-major */
+	double k[9];     /**< camera matrix, row-major: fx = gamma, fy = aspect gamma (> 0) */
+	double r[9];     /**< rotation from the mirrored pattern frame (S P_w) to Mei's, row-major */
 	double rvec[3];  /**< its Rodrigues vector, rad */
 	double tvec[3];  /**< translation, mm */
 };
@@ -56,7 +63,7 @@ CATACAL_API int catacal_export_opencv(const char *path, const struct catacal_par
 
 /**
  * Write a Kalibr camchain YAML with one camera `cam0`, atomically: camera_model: omni,
- * intrinsics [xi, fu, fv, pu, pv] (fv = -aspect gamma, see the file comment),
+ * intrinsics [xi, fu, fv, pu, pv] (fu = gamma, fv = aspect gamma, both > 0),
  * distortion_model: radtan with zero coefficients, resolution [width, height], and
  * rostopic (@p rostopic, or "/cam0/image_raw" if NULL).
  * @return CATACAL_OK, CATACAL_E_INVAL (a rostopic with characters YAML would need to

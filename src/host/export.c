@@ -26,21 +26,22 @@ int catacal_export_unified(const struct catacal_model *m, struct catacal_unified
 	catacal_model_to_unified(m, &u->xi, &u->gamma);
 	u->k[0] = u->gamma;
 	u->k[2] = m->u0;
-	u->k[4] = -m->aspect * u->gamma;
+	u->k[4] = m->aspect * u->gamma;
 	u->k[5] = m->v0;
 	u->k[8] = 1.0;
-	/* R = diag(1, -1, -1) Rz(-psi) */
+	/* R = diag(1, 1, -1) Rz(-psi) S with S = diag(1, -1, 1), the mirrored pattern frame */
 	c = cos(m->psi);
 	s = sin(m->psi);
 	u->r[0] = c;
-	u->r[1] = s;
-	u->r[3] = s;
+	u->r[1] = -s;
+	u->r[3] = -s;
 	u->r[4] = -c;
 	u->r[8] = -1.0;
 	u->rvec[0] = PI * cos(0.5 * m->psi);
-	u->rvec[1] = PI * sin(0.5 * m->psi);
-	u->tvec[0] = -(u->r[0] * m->dx + u->r[1] * m->dy);
-	u->tvec[1] = -(u->r[3] * m->dx + u->r[4] * m->dy);
+	u->rvec[1] = -PI * sin(0.5 * m->psi);
+	/* t = -R S Delta */
+	u->tvec[0] = -(u->r[0] * m->dx - u->r[1] * m->dy);
+	u->tvec[1] = -(u->r[3] * m->dx - u->r[4] * m->dy);
 	u->tvec[2] = m->dz;
 	return CATACAL_OK;
 }
@@ -102,9 +103,10 @@ int catacal_export_opencv(const char *path, const struct catacal_params *p,
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	fprintf(f, "%%YAML:1.0\n---\n");
 	fprintf(f, "# catacal %s calibration for cv::omnidir (Mei's unified model, exact).\n"
-	           "# Mei's z axis points from the mirror focus towards the camera: the proper\n"
-	           "# rotation diag(1,-1,-1) from catacal's mirror frame makes fy = -gamma.\n"
-	           "# rvec, tvec: pose of the pattern (mm) for cv::omnidir::projectPoints.\n"
+	           "# fx, fy > 0. A catadioptric image is a mirror image: Mei's frame is\n"
+	           "# (X, Y, -Z) of catacal's mirror frame, so the pattern pose rvec, tvec (mm)\n"
+	           "# is that of the MIRRORED pattern, object points (X_w, -Y_w, Z_w), for\n"
+	           "# cv::omnidir::projectPoints. Unwarping needs only K, D, xi.\n"
 	           "# catacal: u0 %.17g v0 %.17g k %.17g alpha %.17g aspect %.17g\n",
 	        CATACAL_VERSION_STRING, p->model.u0, p->model.v0, p->model.k, p->model.alpha,
 	        p->model.aspect);
@@ -146,8 +148,8 @@ int catacal_export_kalibr(const char *path, const struct catacal_params *p, cons
 	if (!f)
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	fprintf(f, "# catacal %s calibration as a Kalibr camchain (omni = Mei's unified model).\n"
-	           "# fv = -gamma: Mei's z axis points from the mirror focus to the camera, the\n"
-	           "# proper rotation diag(1,-1,-1) from catacal's mirror frame flips v.\n",
+	           "# fu, fv > 0: Mei's frame is (X, Y, -Z) of catacal's mirror frame (a\n"
+	           "# catadioptric image is a mirror image; see catacal/export.h).\n",
 	        CATACAL_VERSION_STRING);
 	fprintf(f, "cam0:\n  camera_model: omni\n");
 	fprintf(f, "  intrinsics: [%.17g, %.17g, %.17g, %.17g, %.17g]\n", u.xi, u.k[0], u.k[4],
