@@ -36,6 +36,16 @@ extern "C" {
 #define CATACAL_API
 #endif
 
+/**
+ * The version of the library actually loaded, as "MAJOR.MINOR.PATCH" (a constant string).
+ * Compare with CATACAL_VERSION_STRING, the version of the headers a program was compiled
+ * against. Thread-safe (no state).
+ */
+CATACAL_API const char *catacal_version(void);
+
+/** The loaded library's version as MAJOR * 10000 + MINOR * 100 + PATCH. Thread-safe. */
+CATACAL_API int catacal_version_number(void);
+
 /** Result codes. 0 is success, every failure is negative. */
 enum catacal_error {
 	CATACAL_OK = 0,
