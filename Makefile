@@ -6,6 +6,8 @@
 #   make check-vm      the grabber against the kernel's vivid driver, in a qemu VM
 #   make check-m7      the core's example program on a Cortex-M7 in QEMU, against the host
 #   make bench         the benchmarks (tables on stdout)
+#   make abi-check     the shared library's ABI against tests/abi/ (abidiff); abi-baseline
+#                      rewrites the baseline (after a SONAME bump)
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
 #   make deps          install the Debian build dependencies (apt-get; idempotent)
 #   make install       PREFIX=/usr/local DESTDIR= (headers, libraries, tools, catacal.pc)
@@ -44,7 +46,7 @@ CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -
 # Debian packages needed to build, test and benchmark everything (make deps).
 DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
              v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
-             valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
+             valgrind abigail-tools qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
              gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
              gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -75,7 +77,7 @@ TOOLLIB  := $(BUILD)/libcatacal-tools.a
 FWLIB    := $(BUILD)/libcatacal-firmware.a
 CHECKBIN := $(BUILD)/tests/check_catacal
 
-.PHONY: all lib tools check check-vm asan bench demo deps install uninstall clean data cross size \
+.PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps install uninstall clean data cross size \
         firmware-m7 check-m7
 .DELETE_ON_ERROR:
 .SECONDARY:
@@ -209,6 +211,14 @@ $(BUILD)/bench/%: tests/bench/%.cpp $(TOOLLIB) $(STATIC)
 
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done
+
+# ---- the ABI against the committed baseline (tests/abi/abi.sh, Debian's abigail-tools) -----
+
+abi-check: $(BUILD)/libcatacal.so.$(VERSION)
+	tests/abi/abi.sh check $<
+
+abi-baseline: $(BUILD)/libcatacal.so.$(VERSION)
+	tests/abi/abi.sh baseline $<
 
 # ---- bundled samples (data/README.md) -------------------------------------------------
 
