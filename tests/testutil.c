@@ -48,12 +48,24 @@ const char *tu_tmpdir(void)
 
 const char *tu_tmp(const char *name)
 {
-	static char bufs[8][4200];
-	static int next;
-	char *b = bufs[next++ & 7];
+	/* every call gets its own buffer, so two paths never alias; a test that asks for more
+	   than the budget (per process: each Check test runs in its own fork) stops loudly */
+	static char *paths[TU_TMP_BUDGET];
+	static int used;
+	size_t n;
 
-	snprintf(b, sizeof bufs[0], "%s/%s", tu_tmpdir(), name);
-	return b;
+	if (used == TU_TMP_BUDGET) {
+		fprintf(stderr, "tu_tmp: more than %d paths in one test\n", TU_TMP_BUDGET);
+		abort();
+	}
+	n = strlen(tu_tmpdir()) + 1 + strlen(name) + 1;
+	paths[used] = malloc(n);
+	if (!paths[used]) {
+		perror("tu_tmp");
+		abort();
+	}
+	snprintf(paths[used], n, "%s/%s", tu_tmpdir(), name);
+	return paths[used++];
 }
 
 void tu_write_file(const char *path, const void *data, size_t len)

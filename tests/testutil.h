@@ -18,7 +18,13 @@ TCase *tu_tcase(const char *name, double seconds);
 /** A fresh empty directory under $TMPDIR (or /tmp) for this test; removed at exit. */
 const char *tu_tmpdir(void);
 
-/** Path of @p name inside tu_tmpdir() (a static buffer, one per call up to 8). */
+/** Most tu_tmp() paths one test (one process) may ask for. */
+#define TU_TMP_BUDGET 4096
+
+/**
+ * Path of @p name inside tu_tmpdir(): a new buffer at every call, so paths never alias;
+ * kept until the process exits. Aborts beyond TU_TMP_BUDGET calls.
+ */
 const char *tu_tmp(const char *name);
 
 /** Write @p len bytes to @p path (plain fopen/fwrite; for making test inputs). */
