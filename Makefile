@@ -34,7 +34,8 @@ CORE_CFLAGS := -ffreestanding -fno-math-errno -DCATACAL_BUILDING
 HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
-LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert -lm
+IMG_LIBS   := $(shell $(PKG_CONFIG) --libs libpng libjpeg 2>/dev/null || echo -lpng16 -lz -ljpeg)
+LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert $(IMG_LIBS) -lm
 # the firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a separate static
 # library; it uses the tools' helpers (calib_chain.c, view_opts.c), so it links before them
 FW_LIBS    := -lgpiod -pthread
@@ -46,7 +47,7 @@ DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod li
              v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
              valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
              gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
-             gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
+             gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libpng-dev libjpeg-dev
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 CORE_SRC  := $(sort $(wildcard src/core/*.c))
@@ -129,7 +130,7 @@ $(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
 pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
   '' 'Name: catacal' \
   'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
-  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libv4lconvert' 'Cflags: -I$${includedir}' \
+  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libv4lconvert libpng libjpeg' 'Cflags: -I$${includedir}' \
   'Libs: -L$${libdir} -lcatacal' 'Libs.private: -lm'
 
 $(BUILD)/catacal.pc: Makefile

@@ -19,6 +19,7 @@
 #include "catacal/gpio.h"
 #include "catacal/grab.h"
 #include "catacal/image.h"
+#include "catacal/imageio.h"
 #include "catacal/lut.h"
 #include "catacal/model.h"
 #include "catacal/params.h"

@@ -81,6 +81,8 @@ enum catacal_error {
 	CATACAL_E_PNM_HEADER = -53,   /**< a PGM/PPM header is malformed */
 	CATACAL_E_PNM_MAXVAL = -54,   /**< a PGM/PPM maxval is 0 or above 65535 */
 	CATACAL_E_PNM_PIXEL = -55,    /**< a plain (P2) sample is malformed or above maxval */
+	CATACAL_E_IMAGE_LIMIT = -56,  /**< an image file has more pixels than the reader's limit */
+	CATACAL_E_IMAGE_FILETYPE = -57, /**< not a PNG, JPEG or PGM/PPM (content or extension) */
 
 	/* detection: -100 .. -139 (see catacal/detect.h) */
 	CATACAL_E_DETECT = -100,             /**< detection failed (generic) */

@@ -42,6 +42,8 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_PNM_HEADER: return "malformed PGM/PPM header";
 	case CATACAL_E_PNM_MAXVAL: return "PGM/PPM maxval must be 1..65535";
 	case CATACAL_E_PNM_PIXEL: return "malformed PGM/PPM sample";
+	case CATACAL_E_IMAGE_LIMIT: return "image has more pixels than the reader's limit";
+	case CATACAL_E_IMAGE_FILETYPE: return "not a PNG, JPEG or PGM/PPM image file";
 	case CATACAL_E_DETECT: return "pattern detection failed";
 	case CATACAL_E_DETECT_WORKSPACE: return "detection workspace too small";
 	case CATACAL_E_DETECT_NO_DISC: return "no central dark disc found";
