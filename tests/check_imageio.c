@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "catacal/image.h"
 #include "catacal/imageio.h"
@@ -324,6 +325,182 @@ START_TEST(t_jpeg_damaged)
 }
 END_TEST
 
+/* ---- the streaming PNM reader ------------------------------------------------------- */
+
+/* Peak resident memory (VmHWM) in kB after resetting it to the current RSS; -1 if the
+ * kernel does not let this process reset it. */
+static long hwm_reset(void)
+{
+	FILE *f = fopen("/proc/self/clear_refs", "w");
+
+	if (!f)
+		return -1;
+	if (fputs("5", f) < 0) {
+		fclose(f);
+		return -1;
+	}
+	return fclose(f) == 0 ? 0 : -1;
+}
+
+static long hwm_kb(void)
+{
+	char line[256];
+	long kb = -1;
+	FILE *f = fopen("/proc/self/status", "r");
+
+	if (!f)
+		return -1;
+	while (fgets(line, sizeof line, f))
+		if (sscanf(line, "VmHWM: %ld kB", &kb) == 1)
+			break;
+	fclose(f);
+	return kb;
+}
+
+static long rss_kb(void)
+{
+	char line[256];
+	long kb = -1;
+	FILE *f = fopen("/proc/self/status", "r");
+
+	if (!f)
+		return -1;
+	while (fgets(line, sizeof line, f))
+		if (sscanf(line, "VmRSS: %ld kB", &kb) == 1)
+			break;
+	fclose(f);
+	return kb;
+}
+
+/* Write a w x h P5 (maxval 255) or P6 file of a pattern, row by row. */
+static void write_pnm(const char *path, int w, int h, int channels)
+{
+	FILE *f = fopen(path, "wb");
+	unsigned char *row = malloc((size_t)w * (size_t)channels);
+	int x, y;
+
+	ck_assert_ptr_nonnull(f);
+	ck_assert_ptr_nonnull(row);
+	fprintf(f, "P%d\n%d %d\n255\n", channels == 3 ? 6 : 5, w, h);
+	for (y = 0; y < h; y++) {
+		for (x = 0; x < w * channels; x++)
+			row[x] = (unsigned char)(x * 7 + y * 13);
+		ck_assert_uint_eq(fwrite(row, (size_t)channels, (size_t)w, f), (size_t)w);
+	}
+	free(row);
+	ck_assert_int_eq(fclose(f), 0);
+}
+
+START_TEST(t_pnm_peak_memory)
+{
+	/* The reader's peak memory above the image it returns: a 16 MB PGM and a 12 MB PPM
+	 * read as gray. The reader before the streaming one held the whole file plus a 4-byte
+	 * temporary per sample (about 6x the image for the PGM, 16x for the PPM read as gray);
+	 * the streaming one holds a 64 kB window and a few rows. Bound: the image + 50 % (room
+	 * for a sanitizer's shadow memory) + 1 MB. */
+	static const struct {
+		int w, h, channels;
+	} cases[] = {{4096, 4096, 1}, {2048, 2048, 3}};
+	size_t i;
+
+	for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		const char *path = tu_tmp("big.pnm");
+		struct catacal_image img;
+		struct catacal_diag d;
+		long before, peak;
+		double image_kb = cases[i].w * (double)cases[i].h / 1024.0;
+
+		write_pnm(path, cases[i].w, cases[i].h, cases[i].channels);
+		if (hwm_reset() != 0) {
+			printf("t_pnm_peak_memory: /proc/self/clear_refs not writable, skipped\n");
+			return;
+		}
+		before = rss_kb();
+		ck_assert_int_eq(catacal_pnm_read(path, CATACAL_PNM_GREY8, &img, &d), CATACAL_OK);
+		peak = hwm_kb();
+		ck_assert_int_gt(before, 0);
+		ck_assert_int_gt(peak, 0);
+		printf("pnm read %dx%d %s -> grey8: peak %.1f MB above the start for a %.1f MB "
+		       "image (%.2fx)\n",
+		       cases[i].w, cases[i].h, cases[i].channels == 3 ? "PPM" : "PGM",
+		       (peak - before) / 1024.0, image_kb / 1024.0, (peak - before) / image_kb);
+		ck_assert_double_le((double)(peak - before), 1.5 * image_kb + 1024.0);
+		ck_assert_int_eq(img.data[5 * img.stride + 3],
+		                 cases[i].channels == 1
+		                         ? (uint8_t)(3 * 7 + 5 * 13)
+		                         : (uint8_t)((77u * (uint8_t)(9 * 7 + 65) +
+		                                      150u * (uint8_t)(10 * 7 + 65) +
+		                                      29u * (uint8_t)(11 * 7 + 65) + 128u) >> 8));
+		catacal_image_free(&img);
+		unlink(path);
+	}
+}
+END_TEST
+
+START_TEST(t_pnm_stream_windows)
+{
+	/* files larger than the reader's 64 kB window, so header fields, plain samples and
+	 * binary rows straddle its refills: a plain PGM with comments, a 16-bit PGM with an
+	 * odd header length, a plain PPM; each compared with what was written */
+	const char *path = tu_tmp("win.pnm");
+	struct catacal_image img;
+	struct catacal_diag d;
+	int w = 301, h = 157, x, y, k;
+
+	for (k = 0; k < 3; k++) {
+		FILE *f = fopen(path, "wb");
+
+		ck_assert_ptr_nonnull(f);
+		if (k == 0)
+			fprintf(f, "P2\n# a comment\n%d %d\n# another\n1000\n", w, h);
+		else if (k == 1)
+			fprintf(f, "P5 %d %d 65535\n", w, h);
+		else
+			fprintf(f, "P3\n%d %d\n255\n", w, h);
+		for (y = 0; y < h; y++)
+			for (x = 0; x < w; x++) {
+				unsigned v = (unsigned)(x * 31 + y * 17);
+
+				if (k == 0)
+					fprintf(f, "%u%s", v % 1001, x % 17 == 16 ? "\n# c\n" : " ");
+				else if (k == 1)
+					fprintf(f, "%c%c", (int)((v * 37) >> 8 & 0xff), (int)(v * 37 & 0xff));
+				else
+					fprintf(f, "%u %u %u\n", v % 256, (v / 3) % 256, (v / 7) % 256);
+			}
+		ck_assert_int_eq(fclose(f), 0);
+		ck_assert_int_eq(catacal_pnm_read(path, CATACAL_PNM_ANY, &img, &d), CATACAL_OK);
+		ck_assert_int_eq(img.width, w);
+		ck_assert_int_eq(img.height, h);
+		for (y = 0; y < h; y++)
+			for (x = 0; x < w; x++) {
+				unsigned v = (unsigned)(x * 31 + y * 17);
+				const uint8_t *p = img.data + (size_t)y * (size_t)img.stride;
+
+				if (k == 0) {
+					ck_assert_int_eq(img.format, CATACAL_PIXFMT_GREY16);
+					ck_assert_uint_eq(((const uint16_t *)(const void *)p)[x],
+					                  ((v % 1001) * 65535u + 500u) / 1000u);
+				} else if (k == 1) {
+					ck_assert_uint_eq(((const uint16_t *)(const void *)p)[x],
+					                  (v * 37) & 0xffff);
+				} else {
+					ck_assert_int_eq(img.format, CATACAL_PIXFMT_RGB24);
+					ck_assert_uint_eq(p[3 * x], v % 256);
+					ck_assert_uint_eq(p[3 * x + 1], (v / 3) % 256);
+					ck_assert_uint_eq(p[3 * x + 2], (v / 7) % 256);
+				}
+			}
+		catacal_image_free(&img);
+	}
+	/* the same file cut anywhere in its raster: TRUNCATED, nothing returned */
+	ck_assert_int_eq(truncate(path, 70000), 0);
+	ck_assert_int_eq(catacal_pnm_read(path, CATACAL_PNM_ANY, &img, &d), CATACAL_E_TRUNCATED);
+	ck_assert_ptr_null(img.data);
+	ck_assert(strstr(d.msg, "win.pnm") != NULL);
+}
+END_TEST
+
 Suite *catacal_suite_imageio(void);
 Suite *catacal_suite_imageio(void)
 {
@@ -335,6 +512,10 @@ Suite *catacal_suite_imageio(void)
 	tcase_add_test(tc, t_jpeg_want);
 	tcase_add_test(tc, t_jpeg_encode_refuses);
 	tcase_add_test(tc, t_jpeg_damaged);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("pnm", 30);
+	tcase_add_test(tc, t_pnm_peak_memory);
+	tcase_add_test(tc, t_pnm_stream_windows);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -2,10 +2,13 @@
  * Image files by content (reading) and by extension (writing): one entry point in front of
  * the PNM, PNG and JPEG codecs, and the size rule they share.
  */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "catacal/imageio.h"
+#include "host.h"
 #include "imageio_int.h"
 
 int catacal_imageio_check_size(const char *name, unsigned long width, unsigned long height,
@@ -25,5 +28,31 @@ int catacal_imageio_check_size(const char *name, unsigned long width, unsigned l
 		         name, width, height, (size_t)width * (size_t)height, limit);
 		return CATACAL_E_IMAGE_LIMIT;
 	}
+	return CATACAL_OK;
+}
+
+int catacal_imageio_open(const char *path, FILE **f, unsigned long long *size,
+                         struct catacal_diag *diag)
+{
+	struct stat st;
+	int err;
+
+	*f = NULL;
+	*size = 0;
+	if (!path || !*path)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "read: no file name");
+	*f = fopen(path, "rb");
+	if (!*f) {
+		err = errno;
+		return catacal_diag_set(diag, err == ENOENT || err == EACCES ? CATACAL_E_NOENT
+		                                                             : CATACAL_E_IO,
+		                        "%s: cannot open: %s", path, strerror(err));
+	}
+	if (fstat(fileno(*f), &st) != 0 || !S_ISREG(st.st_mode)) {
+		fclose(*f);
+		*f = NULL;
+		return catacal_diag_set(diag, CATACAL_E_IO, "%s: not a regular file", path);
+	}
+	*size = (unsigned long long)st.st_size;
 	return CATACAL_OK;
 }

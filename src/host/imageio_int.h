@@ -6,6 +6,9 @@
 #define CATACAL_IMAGEIO_INT_H
 
 #include <stddef.h>
+#include <stdio.h>
+
+#include "catacal/imageio.h"
 
 /**
  * The one size rule of every reader, applied before anything is allocated: width and
@@ -21,5 +24,22 @@ static inline unsigned catacal_imageio_scale(unsigned v, unsigned maxval, unsign
 {
 	return (unsigned)(((unsigned long)v * full + maxval / 2u) / maxval);
 }
+
+/**
+ * Open @p path for reading as the whole-file reader does (catacal_file_read_all()): a
+ * missing or forbidden file is CATACAL_E_NOENT, anything but a regular file CATACAL_E_IO.
+ * @param[out] size the file's size in bytes.
+ */
+int catacal_imageio_open(const char *path, FILE **f, unsigned long long *size,
+                         struct catacal_diag *diag);
+
+/**
+ * Decode a PGM/PPM streamed from @p f (positioned at its first byte), with one row of
+ * staging. @p size is the bytes from there to the end if @p size_known, which lets a
+ * raster the file cannot hold be refused before the image is allocated.
+ */
+int catacal_pnm_read_stream(FILE *f, unsigned long long size, int size_known,
+                            const char *name, enum catacal_image_want want, size_t max_pixels,
+                            struct catacal_image *img, struct catacal_diag *diag);
 
 #endif /* CATACAL_IMAGEIO_INT_H */

@@ -1,8 +1,10 @@
 /*
  * PGM / PPM reading and writing (netpbm formats P2, P3, P5, P6).
  *
- * The decoder works on a buffer held in memory and checks every header field and every
- * size before it allocates or reads pixels; the file reader is a thin wrapper.
+ * One decoder reads from memory or streams from a file: it checks every header field and
+ * every size (against the data's length where known) before it allocates the image, then
+ * reads the raster row by row with one row of staging, so reading a file takes the image
+ * plus a few rows, not a copy of the file.
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -11,10 +13,9 @@
 
 #include "catacal/file.h"
 #include "catacal/image.h"
+#include "catacal/imageio.h"
 #include "host.h"
-
-/* The largest PNM file the reader accepts: 16384 x 16384 RGB at 16 bits, plus header. */
-#define PNM_MAX_FILE ((size_t)16384 * 16384 * 6 + 4096)
+#include "imageio_int.h"
 
 int catacal_image_alloc(struct catacal_image *img, enum catacal_pixfmt format, int width,
                         int height)
@@ -52,11 +53,78 @@ void catacal_image_free(struct catacal_image *img)
 
 /* ---- decoding ------------------------------------------------------------------------ */
 
-struct pnm_reader {
-	const uint8_t *begin, *p, *end;
+/*
+ * The bytes of a PNM, from memory or streamed from a file through a small window: the
+ * header is parsed byte by byte from the window, raster rows are read straight into the
+ * image (8-bit samples in the output's layout) or into one row of staging.
+ */
+#define PNM_WINDOW 65536
+
+struct pnm_src {
+	const uint8_t *p, *end;  /* unread part of the window */
+	FILE *f;                 /* NULL: the window is all there is */
+	uint8_t *buf;            /* the window's storage when streaming */
+	unsigned long long done; /* bytes before `end` (offset of end from the start) */
+	unsigned long long size; /* total bytes when known (memory, regular file), else 0 */
+	int size_known;
+	int ioerr;
 	const char *name;
 	struct catacal_diag *diag;
 };
+
+static unsigned long long src_pos(const struct pnm_src *s)
+{
+	return s->done - (unsigned long long)(s->end - s->p);
+}
+
+/* 1 if at least one unread byte is in the window (refilled from the file if need be). */
+static int src_more(struct pnm_src *s)
+{
+	size_t n;
+
+	if (s->p < s->end)
+		return 1;
+	if (!s->f)
+		return 0;
+	n = fread(s->buf, 1, PNM_WINDOW, s->f);
+	if (n == 0) {
+		s->ioerr = ferror(s->f) != 0;
+		return 0;
+	}
+	s->p = s->buf;
+	s->end = s->buf + n;
+	s->done += n;
+	return 1;
+}
+
+/* Copy up to @p n bytes to @p dst (the window first, then straight from the file). */
+static size_t src_read(struct pnm_src *s, uint8_t *dst, size_t n)
+{
+	size_t got = (size_t)(s->end - s->p);
+
+	if (got > n)
+		got = n;
+	memcpy(dst, s->p, got);
+	s->p += got;
+	if (got < n && s->f) {
+		size_t k = fread(dst + got, 1, n - got, s->f);
+
+		s->done += k;
+		got += k;
+		if (got < n)
+			s->ioerr = ferror(s->f) != 0;
+	}
+	return got;
+}
+
+static int src_eof_error(struct pnm_src *s, const char *what)
+{
+	if (s->ioerr)
+		return catacal_diag_set(s->diag, CATACAL_E_IO, "%s: read failed before the %s",
+		                        s->name, what);
+	return catacal_diag_set(s->diag, CATACAL_E_TRUNCATED, "%s: file ends before the %s",
+	                        s->name, what);
+}
 
 static int is_space(int c)
 {
@@ -64,14 +132,23 @@ static int is_space(int c)
 }
 
 /* Skip whitespace and '#' comments (which run to the end of the line). */
-static void skip_space(struct pnm_reader *r)
+static void skip_space(struct pnm_src *s)
 {
-	while (r->p < r->end) {
-		if (is_space(*r->p)) {
-			r->p++;
-		} else if (*r->p == '#') {
-			while (r->p < r->end && *r->p != '\n' && *r->p != '\r')
-				r->p++;
+	int comment = 0;
+
+	while (src_more(s)) {
+		uint8_t c = *s->p;
+
+		if (comment) {
+			if (c == '\n' || c == '\r')
+				comment = 0;
+			else
+				s->p++;
+		} else if (is_space(c)) {
+			s->p++;
+		} else if (c == '#') {
+			comment = 1;
+			s->p++;
 		} else {
 			break;
 		}
@@ -79,213 +156,319 @@ static void skip_space(struct pnm_reader *r)
 }
 
 /*
- * Read one unsigned decimal header field no larger than @p max. Anything else (a sign,
- * letters, an empty field, a number too large) is a header error naming the field.
+ * Read one unsigned decimal field no larger than @p max. Anything else (a sign, letters,
+ * an empty field, a number too large) is CATACAL_E_PNM_HEADER naming the field; the end of
+ * the data is CATACAL_E_TRUNCATED.
  */
-static int read_uint(struct pnm_reader *r, const char *what, unsigned long max,
+static int read_uint(struct pnm_src *s, const char *what, unsigned long max,
                      unsigned long *out)
 {
 	unsigned long x = 0;
-	const uint8_t *start;
+	int digits = 0;
 
-	skip_space(r);
-	start = r->p;
-	while (r->p < r->end && *r->p >= '0' && *r->p <= '9') {
-		x = x * 10 + (unsigned long)(*r->p - '0');
+	skip_space(s);
+	while (src_more(s) && *s->p >= '0' && *s->p <= '9') {
+		x = x * 10 + (unsigned long)(*s->p - '0');
 		if (x > max)
-			return catacal_diag_set(r->diag, CATACAL_E_PNM_HEADER,
-			                        "%s: %s is larger than %lu", r->name, what, max);
-		r->p++;
+			return catacal_diag_set(s->diag, CATACAL_E_PNM_HEADER,
+			                        "%s: %s is larger than %lu", s->name, what, max);
+		s->p++;
+		digits++;
 	}
-	if (r->p == start) {
-		if (r->p >= r->end)
-			return catacal_diag_set(r->diag, CATACAL_E_TRUNCATED,
-			                        "%s: file ends before the %s", r->name, what);
-		return catacal_diag_set(r->diag, CATACAL_E_PNM_HEADER,
-		                        "%s: %s: expected a decimal number at byte %ld", r->name,
-		                        what, (long)(r->p - r->begin));
+	if (!digits) {
+		if (!src_more(s))
+			return src_eof_error(s, what);
+		return catacal_diag_set(s->diag, CATACAL_E_PNM_HEADER,
+		                        "%s: %s: expected a decimal number at byte %llu", s->name,
+		                        what, src_pos(s));
 	}
-	if (r->p < r->end && !is_space(*r->p) && *r->p != '#')
-		return catacal_diag_set(r->diag, CATACAL_E_PNM_HEADER,
-		                        "%s: %s: garbage after the number", r->name, what);
+	if (src_more(s) && !is_space(*s->p) && *s->p != '#')
+		return catacal_diag_set(s->diag, CATACAL_E_PNM_HEADER,
+		                        "%s: %s: garbage after the number", s->name, what);
+	if (s->ioerr)
+		return src_eof_error(s, what);
 	*out = x;
 	return CATACAL_OK;
 }
 
-static unsigned scale_sample(unsigned v, unsigned maxval, unsigned full)
+struct pnm_header {
+	unsigned long w, h, maxval;
+	int channels, plain, bps;
+};
+
+static int read_header(struct pnm_src *s, struct pnm_header *h)
 {
-	return (unsigned)(((uint32_t)v * full + maxval / 2u) / maxval);
+	uint8_t magic[2];
+	size_t got = src_read(s, magic, 2);
+	int rc;
+
+	if (got < 2) {
+		if (s->ioerr)
+			return src_eof_error(s, "magic");
+		return catacal_diag_set(s->diag, CATACAL_E_TRUNCATED,
+		                        "%s: %zu bytes: not a PGM/PPM", s->name, got);
+	}
+	if (magic[0] != 'P' || (magic[1] != '2' && magic[1] != '3' && magic[1] != '5' &&
+	                        magic[1] != '6'))
+		return catacal_diag_set(s->diag, CATACAL_E_PNM_HEADER,
+		                        "%s: not a PGM (P2/P5) or PPM (P3/P6) file (magic '%c%c')",
+		                        s->name, magic[0] >= 32 && magic[0] < 127 ? magic[0] : '?',
+		                        magic[1] >= 32 && magic[1] < 127 ? magic[1] : '?');
+	h->channels = (magic[1] == '3' || magic[1] == '6') ? 3 : 1;
+	h->plain = (magic[1] == '2' || magic[1] == '3');
+	if (src_more(s) && !is_space(*s->p) && *s->p != '#')
+		return catacal_diag_set(s->diag, CATACAL_E_PNM_HEADER,
+		                        "%s: garbage after the magic", s->name);
+	if ((rc = read_uint(s, "width", 1000000000ul, &h->w)))
+		return rc;
+	if ((rc = read_uint(s, "height", 1000000000ul, &h->h)))
+		return rc;
+	/* the size rule is applied by the caller; a size beyond it is refused before maxval */
+	return CATACAL_OK;
+}
+
+/* Scaled and converted samples of one row into the output row (see pnm_decode()). */
+static void convert_row(const struct pnm_header *h, const uint16_t *samp, uint8_t *rgb8,
+                        struct catacal_image *img, uint8_t *dst)
+{
+	unsigned maxval = (unsigned)h->maxval;
+	size_t i, w = h->w;
+	struct catacal_image a, b;
+
+	switch (img->format) {
+	case CATACAL_PIXFMT_GREY16:
+		for (i = 0; i < w; i++)
+			((uint16_t *)(void *)dst)[i] =
+				(uint16_t)catacal_imageio_scale(samp[i], maxval, 65535u);
+		break;
+	case CATACAL_PIXFMT_GREY8:
+		if (h->channels == 1) {
+			/* the library's GREY16 -> GREY8 scaling by maxval, rounded */
+			catacal_image_view(&a, CATACAL_PIXFMT_GREY16, (int)w, 1, 0, (void *)samp);
+		} else {
+			for (i = 0; i < 3 * w; i++)
+				rgb8[i] = (uint8_t)catacal_imageio_scale(samp[i], maxval, 255u);
+			catacal_image_view(&a, CATACAL_PIXFMT_RGB24, (int)w, 1, 0, rgb8);
+		}
+		catacal_image_view(&b, CATACAL_PIXFMT_GREY8, (int)w, 1, 0, dst);
+		catacal_image_convert(&a, maxval, &b); /* the library's luma for colour */
+		break;
+	default: /* RGB24 */
+		for (i = 0; i < w * 3; i++)
+			dst[i] = (uint8_t)catacal_imageio_scale(samp[h->channels == 3 ? i : i / 3],
+			                                        maxval, 255u);
+		break;
+	}
+}
+
+/*
+ * The raster, row by row. Staging is one row: the raw bytes (binary), the samples as
+ * 16-bit numbers, and an RGB row for colour read as gray. Rows whose bytes are already
+ * the output's pixels (8-bit, maxval 255, same channels) are read into the image.
+ */
+static int read_raster(struct pnm_src *s, const struct pnm_header *h, struct catacal_image *img)
+{
+	size_t w = h->w, ns = w * (size_t)h->channels, rowbytes = ns * (size_t)h->bps, i;
+	int direct = !h->plain && h->bps == 1 && h->maxval == 255 &&
+	             (img->format == CATACAL_PIXFMT_RGB24) == (h->channels == 3);
+	uint8_t *raw = NULL, *rgb8 = NULL;
+	uint16_t *samp = NULL;
+	unsigned long y;
+	int rc = CATACAL_OK;
+
+	if (!direct) {
+		raw = h->plain ? NULL : malloc(rowbytes);
+		samp = malloc(ns * sizeof *samp);
+		rgb8 = malloc(w * 3);
+		if ((!h->plain && !raw) || !samp || !rgb8) {
+			rc = catacal_diag_set(s->diag, CATACAL_E_NOMEM, "%s: out of memory", s->name);
+			goto out;
+		}
+	}
+	for (y = 0; y < h->h; y++) {
+		uint8_t *dst = img->data + (size_t)y * (size_t)img->stride;
+
+		if (direct || !h->plain) {
+			size_t got = src_read(s, direct ? dst : raw, rowbytes);
+
+			if (got < rowbytes) {
+				rc = s->ioerr ? catacal_diag_set(s->diag, CATACAL_E_IO,
+				                                 "%s: read failed in row %lu", s->name, y)
+				              : catacal_diag_set(s->diag, CATACAL_E_TRUNCATED,
+				                                 "%s: file ends in row %lu of %lu", s->name,
+				                                 y, h->h);
+				goto out;
+			}
+			if (direct)
+				continue;
+		}
+		for (i = 0; i < ns; i++) {
+			unsigned long v;
+
+			if (h->plain) {
+				rc = read_uint(s, "sample", 65535ul, &v);
+				if (rc) {
+					rc = catacal_diag_set(
+						s->diag,
+						rc == CATACAL_E_TRUNCATED || rc == CATACAL_E_IO ? rc
+						                                                : CATACAL_E_PNM_PIXEL,
+						"%s: sample %zu of %zu (pixel %zu, %lu) is missing or malformed",
+						s->name, (size_t)y * ns + i + 1, ns * (size_t)h->h,
+						i / (size_t)h->channels, y);
+					goto out;
+				}
+			} else if (h->bps == 1) {
+				v = raw[i];
+			} else {
+				v = (unsigned long)raw[2 * i] << 8 | raw[2 * i + 1];
+			}
+			if (v > h->maxval) {
+				rc = catacal_diag_set(s->diag, CATACAL_E_PNM_PIXEL,
+				                      "%s: sample %lu at pixel (%zu, %lu) exceeds maxval %lu",
+				                      s->name, v, i / (size_t)h->channels, y, h->maxval);
+				goto out;
+			}
+			samp[i] = (uint16_t)v;
+		}
+		convert_row(h, samp, rgb8, img, dst);
+	}
+out:
+	free(raw);
+	free(samp);
+	free(rgb8);
+	return rc;
+}
+
+static int pnm_decode(struct pnm_src *s, enum catacal_image_want want, size_t max_pixels,
+                      struct catacal_image *img)
+{
+	struct pnm_header h;
+	enum catacal_pixfmt out_fmt;
+	size_t nsamp, raster;
+	unsigned long long left;
+	char msg[CATACAL_DIAG_MAX];
+	int rc;
+
+	if ((rc = read_header(s, &h)))
+		return rc;
+	if ((rc = catacal_imageio_check_size(s->name, h.w, h.h, max_pixels, msg, sizeof msg)))
+		return catacal_diag_set(s->diag, rc, "%s", msg);
+	if ((rc = read_uint(s, "maxval", 1000000000ul, &h.maxval)))
+		return rc;
+	if (h.maxval < 1 || h.maxval > 65535)
+		return catacal_diag_set(s->diag, CATACAL_E_PNM_MAXVAL,
+		                        "%s: maxval %lu: must be 1 .. 65535", s->name, h.maxval);
+	/* exactly one whitespace byte separates the header from a binary raster; a plain
+	 * raster's separator is skipped with the whitespace before its first sample */
+	if (!src_more(s))
+		return s->ioerr ? src_eof_error(s, "raster")
+		                : catacal_diag_set(s->diag, CATACAL_E_TRUNCATED,
+		                                   "%s: file ends after the header", s->name);
+	if (!h.plain)
+		s->p++;
+	h.bps = h.maxval > 255 ? 2 : 1;
+
+	/* w, h <= 16384: the products below fit in 64 bits; check them for 32-bit size_t */
+	if ((size_t)h.w > SIZE_MAX / (size_t)h.h / (size_t)(h.channels * 2) / 2u)
+		return catacal_diag_set(s->diag, CATACAL_E_OVERFLOW, "%s: %lux%lu is too large here",
+		                        s->name, h.w, h.h);
+	nsamp = (size_t)h.w * (size_t)h.h * (size_t)h.channels;
+	raster = nsamp * (size_t)h.bps;
+	/* refuse a raster the data cannot hold before allocating the image */
+	if (s->size_known) {
+		left = s->size - src_pos(s);
+		if (!h.plain && left < raster)
+			return catacal_diag_set(s->diag, CATACAL_E_TRUNCATED,
+			                        "%s: %lux%lu maxval %lu needs %zu bytes of pixels, the "
+			                        "file has %llu",
+			                        s->name, h.w, h.h, h.maxval, raster, left);
+		if (h.plain && left < nsamp) /* each sample takes at least one byte */
+			return catacal_diag_set(s->diag, CATACAL_E_TRUNCATED,
+			                        "%s: %lux%lu needs %zu samples, the file has only %llu "
+			                        "bytes left",
+			                        s->name, h.w, h.h, nsamp, left);
+	}
+
+	switch (want) {
+	case CATACAL_WANT_GREY8: out_fmt = CATACAL_PIXFMT_GREY8; break;
+	case CATACAL_WANT_RGB24: out_fmt = CATACAL_PIXFMT_RGB24; break;
+	case CATACAL_WANT_ANY:
+	default:
+		out_fmt = h.channels == 3 ? CATACAL_PIXFMT_RGB24
+		          : h.bps == 2    ? CATACAL_PIXFMT_GREY16
+		                          : CATACAL_PIXFMT_GREY8;
+		break;
+	}
+	rc = catacal_image_alloc(img, out_fmt, (int)h.w, (int)h.h);
+	if (rc)
+		return catacal_diag_set(s->diag, rc, "%s: cannot allocate %lux%lu: %s", s->name, h.w,
+		                        h.h, catacal_strerror(rc));
+	if ((rc = read_raster(s, &h, img)))
+		catacal_image_free(img);
+	return rc;
 }
 
 int catacal_pnm_decode(const void *buf, size_t len, enum catacal_pnm_want want,
                        const char *name, struct catacal_image *img, struct catacal_diag *diag)
 {
-	struct pnm_reader r;
-	unsigned long w, h, maxval;
-	int channels, plain, rc, bps;
-	enum catacal_pixfmt out_fmt;
-	size_t npix, nsamp, raster, i;
-	unsigned *tmp = NULL;
+	struct pnm_src s;
 
 	catacal_diag_clear(diag);
 	if (!img)
 		return CATACAL_E_INVAL;
 	memset(img, 0, sizeof *img);
+	name = name ? name : "(image)";
 	if (!buf)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "pnm: no data");
-	r.begin = r.p = buf;
-	r.end = r.p + len;
-	r.name = name ? name : "(image)";
-	r.diag = diag;
+	memset(&s, 0, sizeof s);
+	s.p = buf;
+	s.end = s.p + len;
+	s.done = s.size = len;
+	s.size_known = 1;
+	s.name = name;
+	s.diag = diag;
+	return pnm_decode(&s, (enum catacal_image_want)want, 0, img);
+}
 
-	if (len < 2)
-		return catacal_diag_set(diag, CATACAL_E_TRUNCATED, "%s: %zu bytes: not a PGM/PPM",
-		                        r.name, len);
-	if (r.p[0] != 'P' || (r.p[1] != '2' && r.p[1] != '3' && r.p[1] != '5' && r.p[1] != '6'))
-		return catacal_diag_set(diag, CATACAL_E_PNM_HEADER,
-		                        "%s: not a PGM (P2/P5) or PPM (P3/P6) file (magic '%c%c')",
-		                        r.name, r.p[0] >= 32 && r.p[0] < 127 ? r.p[0] : '?',
-		                        r.p[1] >= 32 && r.p[1] < 127 ? r.p[1] : '?');
-	channels = (r.p[1] == '3' || r.p[1] == '6') ? 3 : 1;
-	plain = (r.p[1] == '2' || r.p[1] == '3');
-	r.p += 2;
-	if (r.p < r.end && !is_space(*r.p) && *r.p != '#')
-		return catacal_diag_set(diag, CATACAL_E_PNM_HEADER, "%s: garbage after the magic",
-		                        r.name);
+int catacal_pnm_read_stream(FILE *f, unsigned long long size, int size_known,
+                            const char *name, enum catacal_image_want want, size_t max_pixels,
+                            struct catacal_image *img, struct catacal_diag *diag)
+{
+	struct pnm_src s;
+	int rc;
 
-	rc = read_uint(&r, "width", 1000000000ul, &w);
-	if (rc)
-		return rc;
-	rc = read_uint(&r, "height", 1000000000ul, &h);
-	if (rc)
-		return rc;
-	if (w < 1 || h < 1 || w > CATACAL_IMAGE_MAX_DIM || h > CATACAL_IMAGE_MAX_DIM)
-		return catacal_diag_set(diag, CATACAL_E_IMAGE_SIZE,
-		                        "%s: size %lux%lu: width and height must be 1 .. %d", r.name,
-		                        w, h, CATACAL_IMAGE_MAX_DIM);
-	rc = read_uint(&r, "maxval", 1000000000ul, &maxval);
-	if (rc)
-		return rc;
-	if (maxval < 1 || maxval > 65535)
-		return catacal_diag_set(diag, CATACAL_E_PNM_MAXVAL,
-		                        "%s: maxval %lu: must be 1 .. 65535", r.name, maxval);
-	/* exactly one whitespace byte separates the header from a binary raster */
-	if (r.p >= r.end)
-		return catacal_diag_set(diag, CATACAL_E_TRUNCATED, "%s: file ends after the header",
-		                        r.name);
-	r.p++;
-
-	bps = maxval > 255 ? 2 : 1;
-	/* w, h <= 16384: the products below fit in 64 bits; check them for 32-bit size_t */
-	if ((size_t)w > SIZE_MAX / (size_t)h / (size_t)(channels * bps) / sizeof(unsigned))
-		return catacal_diag_set(diag, CATACAL_E_OVERFLOW, "%s: %lux%lu is too large here",
-		                        r.name, w, h);
-	npix = (size_t)w * (size_t)h;
-	nsamp = npix * (size_t)channels;
-	raster = nsamp * (size_t)bps;
-	if (!plain && (size_t)(r.end - r.p) < raster)
-		return catacal_diag_set(diag, CATACAL_E_TRUNCATED,
-		                        "%s: %lux%lu maxval %lu needs %zu bytes of pixels, the file "
-		                        "has %zu",
-		                        r.name, w, h, maxval, raster, (size_t)(r.end - r.p));
-	if (plain && (size_t)(r.end - r.p) < nsamp) /* each sample takes at least one byte */
-		return catacal_diag_set(diag, CATACAL_E_TRUNCATED,
-		                        "%s: %lux%lu needs %zu samples, the file has only %zu bytes "
-		                        "left",
-		                        r.name, w, h, nsamp, (size_t)(r.end - r.p));
-	if (plain)
-		r.p--; /* the separator may be any whitespace; let the number reader skip it */
-
-	tmp = malloc(nsamp * sizeof *tmp);
-	if (!tmp)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", r.name);
-	for (i = 0; i < nsamp; i++) {
-		unsigned long v;
-
-		if (plain) {
-			rc = read_uint(&r, "sample", 65535ul, &v);
-			if (rc) {
-				free(tmp);
-				return catacal_diag_set(diag, rc == CATACAL_E_TRUNCATED ? rc
-				                                                        : CATACAL_E_PNM_PIXEL,
-				                        "%s: sample %zu of %zu (pixel %zu, %zu) is missing "
-				                        "or malformed",
-				                        r.name, i + 1, nsamp, (i / channels) % w,
-				                        (i / channels) / w);
-			}
-		} else if (bps == 1) {
-			v = r.p[i];
-		} else {
-			v = (unsigned long)r.p[2 * i] << 8 | r.p[2 * i + 1];
-		}
-		if (v > maxval) {
-			free(tmp);
-			return catacal_diag_set(diag, CATACAL_E_PNM_PIXEL,
-			                        "%s: sample %lu at pixel (%zu, %zu) exceeds maxval %lu",
-			                        r.name, v, (i / channels) % w, (i / channels) / w, maxval);
-		}
-		tmp[i] = (unsigned)v;
-	}
-
-	switch (want) {
-	case CATACAL_PNM_GREY8: out_fmt = CATACAL_PIXFMT_GREY8; break;
-	case CATACAL_PNM_RGB24: out_fmt = CATACAL_PIXFMT_RGB24; break;
-	case CATACAL_PNM_ANY:
-	default:
-		out_fmt = channels == 3 ? CATACAL_PIXFMT_RGB24
-		          : bps == 2    ? CATACAL_PIXFMT_GREY16
-		                        : CATACAL_PIXFMT_GREY8;
-		break;
-	}
-	rc = catacal_image_alloc(img, out_fmt, (int)w, (int)h);
-	if (rc) {
-		free(tmp);
-		return catacal_diag_set(diag, rc, "%s: cannot allocate %lux%lu: %s", r.name, w, h,
-		                        catacal_strerror(rc));
-	}
-	for (i = 0; i < npix; i++) {
-		const unsigned *s = tmp + i * (size_t)channels;
-
-		if (out_fmt == CATACAL_PIXFMT_GREY16) {
-			((uint16_t *)(void *)img->data)[i] =
-				(uint16_t)scale_sample(s[0], (unsigned)maxval, 65535u);
-		} else if (out_fmt == CATACAL_PIXFMT_GREY8) {
-			unsigned g;
-
-			if (channels == 3)
-				g = (77u * scale_sample(s[0], (unsigned)maxval, 255u) +
-				     150u * scale_sample(s[1], (unsigned)maxval, 255u) +
-				     29u * scale_sample(s[2], (unsigned)maxval, 255u) + 128u) >>
-				    8;
-			else
-				g = scale_sample(s[0], (unsigned)maxval, 255u);
-			img->data[i] = (uint8_t)g;
-		} else {
-			int c;
-
-			for (c = 0; c < 3; c++)
-				img->data[3 * i + (size_t)c] = (uint8_t)scale_sample(
-					s[channels == 3 ? c : 0], (unsigned)maxval, 255u);
-		}
-	}
-	free(tmp);
-	return CATACAL_OK;
+	memset(img, 0, sizeof *img);
+	memset(&s, 0, sizeof s);
+	s.buf = malloc(PNM_WINDOW);
+	if (!s.buf)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+	s.p = s.end = s.buf;
+	s.f = f;
+	s.size = size;
+	s.size_known = size_known;
+	s.name = name;
+	s.diag = diag;
+	rc = pnm_decode(&s, want, max_pixels, img);
+	free(s.buf);
+	return rc;
 }
 
 int catacal_pnm_read(const char *path, enum catacal_pnm_want want, struct catacal_image *img,
                      struct catacal_diag *diag)
 {
-	char *buf;
-	size_t len;
+	unsigned long long size;
+	FILE *f;
 	int rc;
 
-	if (img)
-		memset(img, 0, sizeof *img);
-	rc = catacal_file_read_all(path, PNM_MAX_FILE, &buf, &len, diag);
-	if (rc)
+	catacal_diag_clear(diag);
+	if (!img)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "pnm read: NULL image");
+	memset(img, 0, sizeof *img);
+	if ((rc = catacal_imageio_open(path, &f, &size, diag)))
 		return rc;
-	rc = catacal_pnm_decode(buf, len, want, path, img, diag);
-	free(buf);
+	rc = catacal_pnm_read_stream(f, size, 1, path, (enum catacal_image_want)want, 0, img,
+	                             diag);
+	fclose(f);
 	return rc;
 }
 
