@@ -319,8 +319,11 @@ enum catacal_interp {
  * Kernel variants. All give identical bytes; they differ in speed only.
  */
 enum catacal_simd {
-	CATACAL_SIMD_AUTO = 0, /**< the best variant this build can use without asking the
-	                            CPU: SSE2 on x86-64, NEON on AArch64, else the C one */
+	CATACAL_SIMD_AUTO = 0, /**< the best variant this build and this CPU run (AVX2 where
+	                            the CPU and OS have it, else SSE2 on x86-64; NEON on
+	                            AArch64; else C), asked of the CPU on every call that
+	                            passes it (CPUID: about 1.4 us in a virtual machine);
+	                            catacal_remap_options_default() asks once instead */
 	CATACAL_SIMD_NONE = 1, /**< portable C (the reference) */
 	CATACAL_SIMD_SSE2 = 2, /**< x86 SSE2 */
 	CATACAL_SIMD_AVX2 = 3, /**< x86 AVX2; only where the CPU has it: see
@@ -337,14 +340,20 @@ CATACAL_API int catacal_simd_compiled(enum catacal_simd s);
 /** How to remap. */
 struct catacal_remap_options {
 	enum catacal_interp interp; /**< default CATACAL_INTERP_BILINEAR */
-	enum catacal_simd simd;     /**< kernel variant, default CATACAL_SIMD_AUTO; a variant
-	                                 not compiled in is CATACAL_E_UNSUPPORTED; the caller
-	                                 vouches that the CPU runs it (catacal_simd_detect()) */
+	enum catacal_simd simd;     /**< kernel variant; default: the best this CPU runs,
+	                                 resolved once by catacal_remap_options_default()
+	                                 (what CATACAL_SIMD_AUTO means, without asking the
+	                                 CPU per call); a variant not compiled in is
+	                                 CATACAL_E_UNSUPPORTED; a variant set by hand: the
+	                                 caller vouches that the CPU runs it */
 	uint8_t fill[3];            /**< colour of outside pixels: gray output uses fill[0],
 	                                 RGB output all three; default 0, 0, 0 */
 };
 
-/** Fill @p o with the defaults listed in the struct. */
+/**
+ * Fill @p o with the defaults listed in the struct (asks the CPU which kernel variant it
+ * runs: build the options once, not per frame). Thread-safe: no state is kept.
+ */
 CATACAL_API void catacal_remap_options_default(struct catacal_remap_options *o);
 
 /** @return CATACAL_OK, CATACAL_E_INVAL or CATACAL_E_UNSUPPORTED (variant not compiled in). */

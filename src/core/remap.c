@@ -11,10 +11,28 @@
 
 #include "remap_impl.h"
 
+/*
+ * The best variant this CPU runs. The core has no globals to cache it in, and asking the
+ * CPU is not free (CPUID traps to the hypervisor in a virtual machine: 1.4 us measured),
+ * so the answer is asked once where a caller keeps it: catacal_remap_options_default()
+ * stores it in the options, which a caller builds once and passes with every frame. Only
+ * CATACAL_SIMD_AUTO set by hand (or NULL options) asks again on every call.
+ */
+static enum catacal_simd best_variant(void)
+{
+	enum catacal_simd s = cc_remap_x86_best();
+
+	if (s != CATACAL_SIMD_NONE)
+		return s;
+	if (cc_remap_neon_compiled())
+		return CATACAL_SIMD_NEON;
+	return CATACAL_SIMD_NONE;
+}
+
 void catacal_remap_options_default(struct catacal_remap_options *o)
 {
 	o->interp = CATACAL_INTERP_BILINEAR;
-	o->simd = CATACAL_SIMD_AUTO;
+	o->simd = best_variant();
 	o->fill[0] = o->fill[1] = o->fill[2] = 0;
 }
 
@@ -303,22 +321,17 @@ static int kind_of(enum catacal_pixfmt in, enum catacal_pixfmt out, enum catacal
 
 static enum catacal_simd resolve(enum catacal_simd s)
 {
-	if (s != CATACAL_SIMD_AUTO)
-		return s;
-	if (cc_remap_x86_compiled(CATACAL_SIMD_SSE2))
-		return CATACAL_SIMD_SSE2;
-	if (cc_remap_neon_compiled())
-		return CATACAL_SIMD_NEON;
-	return CATACAL_SIMD_NONE;
+	return s != CATACAL_SIMD_AUTO ? s : best_variant();
 }
 
 static cc_row_fn pick(enum catacal_simd s, enum cc_kind kind, size_t stride)
 {
 	cc_row_fn fn = NULL;
 
-	switch (resolve(s)) {
+	s = resolve(s);
+	switch (s) {
 	case CATACAL_SIMD_SSE2:
-	case CATACAL_SIMD_AVX2: fn = cc_remap_x86_kernel(resolve(s), kind, stride); break;
+	case CATACAL_SIMD_AVX2: fn = cc_remap_x86_kernel(s, kind, stride); break;
 	case CATACAL_SIMD_NEON: fn = cc_remap_neon_kernel(kind, stride); break;
 	case CATACAL_SIMD_AUTO:
 	case CATACAL_SIMD_NONE: break;

@@ -63,6 +63,9 @@ cc_row_fn cc_remap_c_kernel(enum cc_kind kind);
 cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride);
 cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride);
 
+/* the best x86 variant this CPU and OS run (CPUID, XGETBV), or CATACAL_SIMD_NONE */
+enum catacal_simd cc_remap_x86_best(void);
+
 /* 1 if this build has the variant */
 int cc_remap_x86_compiled(enum catacal_simd simd);
 int cc_remap_neon_compiled(void);

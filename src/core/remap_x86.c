@@ -23,6 +23,7 @@
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(CATACAL_NO_SIMD)
 
+#include <cpuid.h>
 #include <immintrin.h>
 
 #define OUTSIDE CATACAL_LUT_OUTSIDE
@@ -404,6 +405,20 @@ int cc_remap_x86_compiled(enum catacal_simd simd)
 	return simd == CATACAL_SIMD_SSE2 || simd == CATACAL_SIMD_AVX2;
 }
 
+/* AVX2 needs the CPU's flag (leaf 7) and the OS saving the YMM state (OSXSAVE, XCR0) */
+enum catacal_simd cc_remap_x86_best(void)
+{
+	unsigned a, b, c, d, lo, hi;
+
+	if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & bit_OSXSAVE) || !(c & bit_AVX))
+		return CATACAL_SIMD_SSE2;
+	__asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+	(void)hi;
+	if ((lo & 6) != 6 || !__get_cpuid_count(7, 0, &a, &b, &c, &d) || !(b & bit_AVX2))
+		return CATACAL_SIMD_SSE2;
+	return CATACAL_SIMD_AVX2;
+}
+
 cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride)
 {
 	if (stride > 32767) /* the offsets' multiply-add takes the stride as an int16 */
@@ -436,6 +451,11 @@ int cc_remap_x86_compiled(enum catacal_simd simd)
 {
 	(void)simd;
 	return 0;
+}
+
+enum catacal_simd cc_remap_x86_best(void)
+{
+	return CATACAL_SIMD_NONE;
 }
 
 cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride)
