@@ -35,6 +35,8 @@ HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
 LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert -lm
+# the remap pool (src/host/pool.c)
+LIB_LIBS   += -pthread
 # the firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a separate static
 # library; it uses the tools' helpers (calib_chain.c, view_opts.c), so it links before them
 FW_LIBS    := -lgpiod -pthread
@@ -206,6 +208,13 @@ $(BUILD)/bench/%: tests/bench/%.cpp $(TOOLLIB) $(STATIC)
 	@mkdir -p $(@D)
 	$(CXX) -std=c++17 -Wall -Wextra -Werror -Iinclude -Itests $(OPENCV_CFLAGS) $(CPPFLAGS) \
 	  $(CXXFLAGS) $(LDFLAGS) -o $@ $< $(STATIC) $(LIB_LIBS) -Wl,--as-needed $(OPENCV_LIBS)
+
+# the remap kernels and bench_remap's plain gathers are compared loop for loop: both sides
+# get the same loop alignment, so neither gains from where its loop happens to start
+REMAP_ALIGN := -falign-loops=32
+$(BUILD)/obj/src/core/remap.o $(BUILD)/obj/src/core/remap_x86.o \
+$(BUILD)/obj/src/core/remap_neon.o: CORE_CFLAGS += $(REMAP_ALIGN)
+$(BUILD)/bench/bench_remap: CXXFLAGS += $(REMAP_ALIGN)
 
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done

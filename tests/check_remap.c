@@ -491,6 +491,69 @@ START_TEST(t_refused)
 END_TEST
 
 /*
+ * The pool: the same bytes as one catacal_remap() for 1 .. 5 threads over random cases
+ * (tables with fewer rows than threads included), many frames through one pool, refused
+ * inputs refused with catacal_remap()'s code, and open/close limits.
+ */
+START_TEST(t_pool)
+{
+	struct catacal_remap_pool *pool;
+	struct catacal_rng r;
+	int threads, it;
+	long frames = 0;
+
+	catacal_rng_seed(&r, 17);
+	ck_assert_int_eq(catacal_remap_pool_open(&pool, 0), CATACAL_E_INVAL);
+	ck_assert_ptr_null(pool);
+	ck_assert_int_eq(catacal_remap_pool_open(&pool, CATACAL_REMAP_POOL_MAX_THREADS + 1),
+	                 CATACAL_E_INVAL);
+	ck_assert_int_eq(catacal_remap_pool_open(NULL, 2), CATACAL_E_INVAL);
+	ck_assert_int_eq(catacal_remap_pool_threads(NULL), 0);
+	catacal_remap_pool_close(NULL);
+	for (threads = 1; threads <= 5; threads++) {
+		ck_assert_int_eq(catacal_remap_pool_open(&pool, threads), CATACAL_OK);
+		ck_assert_int_eq(catacal_remap_pool_threads(pool), threads);
+		for (it = 0; it < 60; it++) {
+			struct frame src, dst, ref;
+			struct catacal_lut lut;
+			struct catacal_remap_options o;
+			int rep;
+
+			random_case(&r, it % NPAIRS, it % 5 == 4, &src, &lut, &dst, &o);
+			frame_make(&ref, &r, dst.img.format, lut.width, lut.height, 0);
+			ck_assert_int_eq(catacal_remap(&lut, &src.img, &ref.img, &o), 0);
+			for (rep = 0; rep < 3; rep++, frames++) {
+				memset(dst.mem, 0x5A, catacal_image_bytes(&dst.img));
+				ck_assert_int_eq(catacal_remap_pool_run(pool, &lut, &src.img, &dst.img,
+				                                        rep == 2 ? NULL : &o),
+				                 0);
+				if (rep == 2) /* NULL options: bilinear, fill 0 */
+					break;
+				ck_assert_msg(same_pixels(&dst.img, &ref.img),
+				              "%d threads differ from one remap: %s -> %s %s, %d rows",
+				              threads, catacal_pixfmt_name(pairs[it % NPAIRS].in),
+				              catacal_pixfmt_name(pairs[it % NPAIRS].out),
+				              o.interp ? "bilinear" : "nearest", lut.height);
+			}
+			/* refused: a source of another size, before any worker runs */
+			src.img.height--;
+			ck_assert_int_eq(catacal_remap_pool_run(pool, &lut, &src.img, &dst.img, &o),
+			                 CATACAL_E_LUT_MISMATCH);
+			src.img.height++;
+			o.interp = (enum catacal_interp)9;
+			ck_assert_int_eq(catacal_remap_pool_run(pool, &lut, &src.img, &dst.img, &o),
+			                 CATACAL_E_INVAL);
+			free(ref.mem);
+			case_free(&src, &lut, &dst);
+		}
+		ck_assert_int_eq(catacal_remap_pool_run(pool, NULL, NULL, NULL, NULL), CATACAL_E_INVAL);
+		catacal_remap_pool_close(pool);
+	}
+	printf("pool: 1 to 5 threads, %ld frames, identical to one remap\n", frames);
+}
+END_TEST
+
+/*
  * The NEON kernels, compiled for AArch64 and run under qemu-aarch64 (user mode): the
  * program tests/cross/remap_variants.c compares every variant it has with the C kernels
  * over random tables. Skipped when gcc-aarch64-linux-gnu or qemu-user is absent.
@@ -533,6 +596,7 @@ Suite *catacal_suite_remap(void)
 	tcase_add_test(tc, t_outside_fill);
 	tcase_add_test(tc, t_rows);
 	tcase_add_test(tc, t_refused);
+	tcase_add_test(tc, t_pool);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("neon", 300);
 	tcase_add_test(tc, t_neon_under_qemu);

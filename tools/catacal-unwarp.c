@@ -7,7 +7,6 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <getopt.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -46,26 +45,11 @@ static void usage(void)
 	       tool_name());
 }
 
-struct job {
-	const struct catacal_lut *lut;
-	const struct catacal_image *src;
-	struct catacal_image *dst;
-	const struct catacal_remap_options *o;
-	int row0, row1, rc;
-};
-
-static void *run_job(void *arg)
-{
-	struct job *j = arg;
-
-	j->rc = catacal_remap_rows(j->lut, j->src, j->dst, j->row0, j->row1, j->o);
-	return NULL;
-}
-
 struct ctx {
 	struct catacal_lut lut;
 	struct catacal_remap_options o;
 	int threads;
+	struct catacal_remap_pool *pool; /* the --threads workers, started once */
 	double seconds; /* remap time, all frames */
 	long frames;
 };
@@ -81,30 +65,13 @@ static double now(void)
 static void remap(struct ctx *c, const struct catacal_image *src, struct catacal_image *dst,
                   const char *what)
 {
-	struct job jobs[MAX_THREADS];
-	pthread_t tid[MAX_THREADS];
 	double t0 = now();
-	int i, rc = 0, h = c->lut.height;
+	int rc;
 
 	if (src->width != c->lut.source.width || src->height != c->lut.source.height)
 		tool_die("%s: a %dx%d frame, but the table maps %dx%d frames", what, src->width,
 		         src->height, c->lut.source.width, c->lut.source.height);
-	for (i = 0; i < c->threads; i++) {
-		jobs[i].lut = &c->lut;
-		jobs[i].src = src;
-		jobs[i].dst = dst;
-		jobs[i].o = &c->o;
-		jobs[i].row0 = (int)((long)h * i / c->threads);
-		jobs[i].row1 = (int)((long)h * (i + 1) / c->threads);
-		if (i > 0 && pthread_create(&tid[i], NULL, run_job, &jobs[i]) != 0)
-			tool_die("cannot start a thread");
-	}
-	run_job(&jobs[0]);
-	for (i = 1; i < c->threads; i++)
-		pthread_join(tid[i], NULL);
-	for (i = 0; i < c->threads; i++)
-		if (jobs[i].rc)
-			rc = jobs[i].rc;
+	rc = catacal_remap_pool_run(c->pool, &c->lut, src, dst, &c->o);
 	if (rc)
 		tool_die("%s: %s", what, catacal_strerror(rc));
 	c->seconds += now() - t0;
@@ -394,6 +361,8 @@ int main(int argc, char **argv)
 	rc = catacal_lut_read(argv[optind], params_path ? &params.model : NULL, &c.lut, &diag);
 	if (rc)
 		tool_die("%s", diag.msg);
+	if (catacal_remap_pool_open(&c.pool, c.threads) != CATACAL_OK)
+		tool_die("cannot start %d threads", c.threads);
 
 	if (yuyv)
 		unwarp_stream(&c, argv[optind + 1], output, rgb);
@@ -414,6 +383,7 @@ int main(int argc, char **argv)
 		        c.o.interp ? "bilinear" : "nearest", catacal_simd_name(c.o.simd), c.threads,
 		        c.threads == 1 ? "" : "s", c.frames ? 1e3 * c.seconds / (double)c.frames : 0.0,
 		        peak_rss_kib());
+	catacal_remap_pool_close(c.pool);
 	catacal_lut_free(&c.lut);
 	return EXIT_SUCCESS;
 }

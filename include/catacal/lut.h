@@ -397,6 +397,43 @@ CATACAL_API int catacal_remap_rows(const struct catacal_lut *lut,
  */
 CATACAL_API enum catacal_simd catacal_simd_detect(void);
 
+/** Most threads a remap pool runs (catacal_remap_pool_open()). */
+#define CATACAL_REMAP_POOL_MAX_THREADS 64
+
+/** A set of persistent worker threads that remap the rows of a frame in slices (host). */
+struct catacal_remap_pool;
+
+/**
+ * Start a remap pool of @p threads threads: the caller's thread plus threads - 1 workers
+ * that wait, asleep, for frames. Threads are created here only, never per frame.
+ * @param[out] pool the pool, or NULL on failure; close it with catacal_remap_pool_close().
+ * @param threads   1 .. CATACAL_REMAP_POOL_MAX_THREADS; 1 (no worker) is a plain remap;
+ *                  more than the CPU's cores only adds wake-ups.
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL, threads out of range) or CATACAL_E_NOMEM
+ *         (memory, or the system refused a thread).
+ */
+CATACAL_API int catacal_remap_pool_open(struct catacal_remap_pool **pool, int threads);
+
+/** Stop and join the workers, free the pool. NULL is accepted. */
+CATACAL_API void catacal_remap_pool_close(struct catacal_remap_pool *pool);
+
+/** Threads of a pool (including the caller's), 0 for NULL. */
+CATACAL_API int catacal_remap_pool_threads(const struct catacal_remap_pool *pool);
+
+/**
+ * catacal_remap() split over the pool: the output rows are cut into catacal_remap_pool_threads()
+ * slices of equal height, the caller's thread remaps the first and waits for the others.
+ * The bytes are those of catacal_remap() whatever the number of threads. One thread at a
+ * time drives a pool. Options as catacal_remap() (NULL: the defaults; CATACAL_SIMD_AUTO is
+ * resolved once, when the pool was opened).
+ * @return as catacal_remap(); refused inputs are refused before any worker wakes.
+ */
+CATACAL_API int catacal_remap_pool_run(struct catacal_remap_pool *pool,
+                                       const struct catacal_lut *lut,
+                                       const struct catacal_image *src,
+                                       struct catacal_image *dst,
+                                       const struct catacal_remap_options *o);
+
 /** Current version of the table file format. */
 #define CATACAL_LUT_FILE_VERSION 1
 

@@ -508,16 +508,107 @@ static void build_panorama(const struct catacal_model *m, const struct enc *e, i
 }
 
 /*
+ * build_planar()'s row loop, 4 pixels per step in AVX2 doubles: the same IEEE operations
+ * in the same order (no FMA: the target is "avx2" only; sqrt and division are correctly
+ * rounded in both; the division by S^2, a power of two, is a multiplication by its exact
+ * inverse), so the entries are identical to the scalar loop's, bit for bit. NaN fails
+ * every ordered comparison, as in the scalar tests. The row's tail (fewer than 4 pixels)
+ * is left to the caller.
+ */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(CATACAL_NO_SIMD)
+#include <immintrin.h>
+
+#include "remap_impl.h"
+
+#define PLANAR_AVX2 1
+
+struct planar {
+	double sk, k, k1, k2, as, aa, inv_s2;
+};
+
+__attribute__((target("avx2"))) static int planar_row_avx2(const struct planar *c,
+                                                           const struct enc *e,
+                                                           const double ry[3],
+                                                           const double dx[3], int w,
+                                                           uint32_t *row)
+{
+	const __m256d zero = _mm256_setzero_pd(), step = _mm256_set1_pd(4.0);
+	const __m256d dx0 = _mm256_set1_pd(dx[0]), dx1 = _mm256_set1_pd(dx[1]);
+	const __m256d dx2 = _mm256_set1_pd(dx[2]), r0 = _mm256_set1_pd(ry[0]);
+	const __m256d r1 = _mm256_set1_pd(ry[1]), r2v = _mm256_set1_pd(ry[2]);
+	const __m256d kk = _mm256_set1_pd(c->k), k2 = _mm256_set1_pd(c->k2);
+	const __m256d sk = _mm256_set1_pd(c->sk), k1 = _mm256_set1_pd(c->k1);
+	const __m256d as = _mm256_set1_pd(c->as), aa = _mm256_set1_pd(c->aa);
+	const __m256d is2 = _mm256_set1_pd(c->inv_s2), rim2 = _mm256_set1_pd(e->rim2);
+	const __m256d disc2 = _mm256_set1_pd(e->disc2), u0s = _mm256_set1_pd(e->u0s);
+	const __m256d v0s = _mm256_set1_pd(e->v0s), umax = _mm256_set1_pd(e->umax);
+	const __m256d vmax = _mm256_set1_pd(e->vmax);
+	const __m128i outside = _mm_set1_epi32(-1);
+	const int rim = e->rim2 >= 0.0;
+	__m256d xv = _mm256_setr_pd(0.0, 1.0, 2.0, 3.0);
+	int x;
+
+	for (x = 0; x + 4 <= w; x += 4, xv = _mm256_add_pd(xv, step)) {
+		__m256d X = _mm256_add_pd(r0, _mm256_mul_pd(xv, dx0));
+		__m256d Y = _mm256_add_pd(r1, _mm256_mul_pd(xv, dx1));
+		__m256d Z = _mm256_add_pd(r2v, _mm256_mul_pd(xv, dx2));
+		__m256d h2 = _mm256_add_pd(_mm256_mul_pd(X, X), _mm256_mul_pd(Y, Y));
+		__m256d rho2 = _mm256_add_pd(h2, _mm256_mul_pd(Z, Z)), q, rr, a, b, bad, ok;
+		__m128i ia, ib, ent;
+
+		/* (Z > 0 && Z Z k >= rho2 (k - 2)) || !(rho2 > 0) */
+		bad = _mm256_and_pd(_mm256_cmp_pd(Z, zero, _CMP_GT_OQ),
+		                    _mm256_cmp_pd(_mm256_mul_pd(_mm256_mul_pd(Z, Z), kk),
+		                                  _mm256_mul_pd(rho2, k2), _CMP_GE_OQ));
+		bad = _mm256_or_pd(bad, _mm256_cmp_pd(rho2, zero, _CMP_NGT_UQ));
+		q = _mm256_div_pd(as, _mm256_sub_pd(_mm256_mul_pd(sk, _mm256_sqrt_pd(rho2)),
+		                                    _mm256_mul_pd(k1, Z)));
+		rr = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(h2, q), q), is2);
+		if (rim)
+			bad = _mm256_or_pd(bad, _mm256_cmp_pd(rr, rim2, _CMP_GT_OQ));
+		bad = _mm256_or_pd(bad, _mm256_cmp_pd(rr, disc2, _CMP_LT_OQ));
+		a = _mm256_add_pd(u0s, _mm256_mul_pd(q, X));
+		b = _mm256_add_pd(v0s, _mm256_mul_pd(_mm256_mul_pd(aa, q), Y));
+		ok = _mm256_and_pd(_mm256_cmp_pd(a, zero, _CMP_GE_OQ), _mm256_cmp_pd(a, umax, _CMP_LT_OQ));
+		ok = _mm256_and_pd(ok, _mm256_cmp_pd(b, zero, _CMP_GE_OQ));
+		ok = _mm256_and_pd(ok, _mm256_cmp_pd(b, vmax, _CMP_LT_OQ));
+		ok = _mm256_andnot_pd(bad, ok);
+		/* where not ok the conversions may be garbage: replaced by OUTSIDE */
+		ia = _mm256_cvttpd_epi32(_mm256_and_pd(a, ok));
+		ib = _mm256_cvttpd_epi32(_mm256_and_pd(b, ok));
+		ent = _mm_or_si128(ia, _mm_slli_epi32(ib, 16));
+		{
+			__m256i okl = _mm256_castpd_si256(ok);
+			/* the low dword of each 64-bit mask, in order */
+			__m128i m = _mm_castps_si128(_mm_shuffle_ps(
+				_mm_castsi128_ps(_mm256_castsi256_si128(okl)),
+				_mm_castsi128_ps(_mm256_extracti128_si256(okl, 1)), 0x88));
+
+			ent = _mm_or_si128(_mm_and_si128(m, ent), _mm_andnot_si128(m, outside));
+		}
+		_mm_storeu_si128((__m128i *)(void *)(row + x), ent);
+	}
+	return x;
+}
+#endif
+
+/*
  * Perspective and ground views: the ray of pixel (x, y) is o + x dx + y dy (R_c, any
  * scale). Projection (DESIGN.md 3) with the asymptote test done explicitly.
  */
+/* avx2: 1 to run the rows through planar_row_avx2() (the CPU has it) */
 static void build_planar(const struct catacal_model *m, const struct enc *e, int w, int h,
                          const double o[3], const double dx[3], const double dy[3],
-                         uint32_t *entries)
+                         uint32_t *entries, int avx2)
 {
 	const double sk = cc_sqrt(m->k * (m->k - 2.0)), k1 = m->k - 1.0, k2 = m->k - 2.0;
 	const double as = m->alpha * e->s, aa = m->aspect;
 	int x, y;
+#ifdef PLANAR_AVX2
+	const struct planar c = {sk, m->k, k1, k2, as, aa, 1.0 / (e->s * e->s)};
+#else
+	(void)avx2;
+#endif
 
 	for (y = 0; y < h; y++) {
 		uint32_t *row = entries + (size_t)y * (size_t)w;
@@ -526,7 +617,12 @@ static void build_planar(const struct catacal_model *m, const struct enc *e, int
 		ry[0] = o[0] + (double)y * dy[0];
 		ry[1] = o[1] + (double)y * dy[1];
 		ry[2] = o[2] + (double)y * dy[2];
-		for (x = 0; x < w; x++) {
+		x = 0;
+#ifdef PLANAR_AVX2
+		if (avx2)
+			x = planar_row_avx2(&c, e, ry, dx, w, row);
+#endif
+		for (; x < w; x++) {
 			double X = ry[0] + (double)x * dx[0], Y = ry[1] + (double)x * dx[1];
 			double Z = ry[2] + (double)x * dx[2];
 			double h2 = X * X + Y * Y, rho2 = h2 + Z * Z, q, r2;
@@ -552,7 +648,7 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
                       size_t entries_bytes, struct catacal_lut *lut)
 {
 	struct enc e;
-	int w, h, rc, fb;
+	int w, h, rc, fb, avx2 = 0;
 
 	if (!m || !src || !view || !entries || !lut)
 		return CATACAL_E_INVAL;
@@ -570,6 +666,10 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
 		return CATACAL_E_BUFFER;
 	fb = catacal_lut_frac_bits(src->width, src->height);
 	enc_init(&e, m, src, fb);
+#ifdef PLANAR_AVX2
+	avx2 = (view->kind == CATACAL_VIEW_PERSPECTIVE || view->kind == CATACAL_VIEW_GROUND) &&
+	       cc_remap_x86_best() == CATACAL_SIMD_AVX2;
+#endif
 
 	switch (view->kind) {
 	case CATACAL_VIEW_PANO: {
@@ -598,7 +698,7 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
 			dy[i] = down[i] / f;
 			o[i] = fwd[i] - cx * dx[i] - cy * dy[i];
 		}
-		build_planar(m, &e, w, h, o, dx, dy, entries);
+		build_planar(m, &e, w, h, o, dx, dy, entries, avx2);
 		break;
 	}
 	case CATACAL_VIEW_GROUND: {
@@ -613,7 +713,7 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
 			o[i] = -c * dx[i] - c * dy[i];
 		}
 		o[2] = -p->camera_height_mm;
-		build_planar(m, &e, w, h, o, dx, dy, entries);
+		build_planar(m, &e, w, h, o, dx, dy, entries, avx2);
 		break;
 	}
 	}

@@ -54,6 +54,16 @@ static inline uint64_t byte2(const uint8_t *src, uint64_t off2)
 	return (uint64_t)src[(uint32_t)off2] | (uint64_t)src[off2 >> 32] << 8;
 }
 
+/* nearest YUYV: the 4 bytes of the pairs at the offsets in @p off2 (two pixels) */
+static inline uint64_t pair2(const uint8_t *src, uint64_t off2)
+{
+	uint32_t a, b;
+
+	cc_memcpy(&a, src + (uint32_t)off2, 4);
+	cc_memcpy(&b, src + (off2 >> 32), 4);
+	return (uint64_t)a | (uint64_t)b << 32;
+}
+
 /* ---- SSE2 ---------------------------------------------------------------------------- */
 
 __attribute__((target("sse2"))) static inline uint64_t sse2_lo64(__m128i v)
@@ -400,6 +410,327 @@ avx2_yuyv_g8_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *o
 	avx2_nearest(k, e, n, out, 1);
 }
 
+/* ---- three-channel output: RGB24 -> RGB24, YUYV -> RGB24 ---------------------------- */
+
+/*
+ * Nearest RGB24, any x86 (offsets in SSE2): each pixel is read as 4 bytes and stored as 4
+ * bytes whose last one the next pixel overwrites, so a block needs a pixel after it in the
+ * row, and the 4-byte read must end inside the frame: a block holding the frame's very last
+ * pixel (offset > bytes - 4) is left to the C kernel. Outside pixels get the fill after
+ * the block's stores.
+ */
+static inline void rgb_store8(const uint8_t *src, const uint32_t *off, unsigned outside,
+                              const uint8_t fill[3], uint8_t *out)
+{
+	int j;
+
+	for (j = 0; j < 8; j++) {
+		uint32_t px;
+
+		cc_memcpy(&px, src + off[j], 4);
+		cc_memcpy(out + 3 * j, &px, 4);
+	}
+	for (; outside; outside &= outside - 1) {
+		uint8_t *p = out + 3 * __builtin_ctz(outside);
+
+		p[0] = fill[0];
+		p[1] = fill[1];
+		p[2] = fill[2];
+	}
+}
+
+__attribute__((target("sse2"))) static void
+sse2_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac;
+	const __m128i cnt = _mm_cvtsi32_si128(f);
+	const __m128i half = _mm_set1_epi32((1 << (f - 1)) * 0x10001);
+	const __m128i mul = _mm_set1_epi32((int)(k->stride << 16) | 3);
+	const __m128i ones = _mm_set1_epi32(-1);
+	const __m128i lim = _mm_set1_epi32((int)(k->bytes - 4));
+	int i;
+
+	for (i = 0; i + 8 < n; i += 8) {
+		__m128i e0 = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
+		__m128i e1 = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4));
+		__m128i o0 = _mm_cmpeq_epi32(e0, ones), o1 = _mm_cmpeq_epi32(e1, ones);
+		uint32_t off[8];
+		unsigned outside;
+
+		e0 = _mm_andnot_si128(o0, _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e0, half), cnt), mul));
+		e1 = _mm_andnot_si128(o1, _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e1, half), cnt), mul));
+		if (_mm_movemask_epi8(_mm_or_si128(_mm_cmpgt_epi32(e0, lim), _mm_cmpgt_epi32(e1, lim)))) {
+			cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, 8, out + 3 * i);
+			continue;
+		}
+		_mm_storeu_si128((__m128i *)(void *)off, e0);
+		_mm_storeu_si128((__m128i *)(void *)(off + 4), e1);
+		outside = (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o0)) |
+		          (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o1)) << 4;
+		rgb_store8(k->src, off, outside, k->fill, out + 3 * i);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+}
+
+__attribute__((target("avx2"))) static void
+avx2_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac;
+	const __m128i cnt = _mm_cvtsi32_si128(f);
+	const __m256i half = _mm256_set1_epi32((1 << (f - 1)) * 0x10001);
+	const __m256i mul = _mm256_set1_epi32((int)(k->stride << 16) | 3);
+	const __m256i ones = _mm256_set1_epi32(-1);
+	const __m256i lim = _mm256_set1_epi32((int)(k->bytes - 4));
+	int i;
+
+	for (i = 0; i + 8 < n; i += 8) {
+		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
+		__m256i o = _mm256_cmpeq_epi32(ev, ones), off;
+		uint32_t offs[8];
+
+		off = _mm256_madd_epi16(_mm256_srl_epi16(_mm256_add_epi16(ev, half), cnt), mul);
+		off = _mm256_andnot_si256(o, off);
+		if (!_mm256_testz_si256(_mm256_cmpgt_epi32(off, lim), ones)) {
+			cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, 8, out + 3 * i);
+			continue;
+		}
+		_mm256_storeu_si256((__m256i *)(void *)offs, off);
+		rgb_store8(k->src, offs, (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(o)),
+		           k->fill, out + 3 * i);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+}
+
+/*
+ * Bilinear RGB24 and YUYV -> RGB24, AVX2, 8 pixels per step, in planes. Each pixel's two
+ * footprint rows are read as 8 bytes each (top in bytes 0-7, bottom in 8-15 of a 128-bit
+ * lane; pixels m and m + 4 share a register), a byte shuffle puts each channel's 2 x 2
+ * footprint into one dword (p00 p01 p10 p11, the layout of the grey kernel), a 4 x 4
+ * transpose makes three planes of 8 pixels in order, and each plane goes through the grey
+ * kernel's two multiply-adds. YUYV: a pixel's footprint starts at its pair (4 (x0 / 2));
+ * for an odd x0 the Y samples are 2 bytes further and the second column's U, V come from
+ * the next pair, so the shuffle control depends on the parity of x0. Then BT.601 in
+ * 32-bit lanes, exactly as yuv_to_rgb(): the products are pmaddwd of (Y, V) or (Y, U)
+ * word pairs, the clamp is the saturation of the two packs.
+ * The 8-byte reads pass the footprint by up to 2 (RGB) or 4 (YUYV, even x0 = width - 2)
+ * bytes: a block whose bottom-row read would pass the end of the frame goes to the C
+ * kernel (the last row's last pixels only).
+ */
+__attribute__((target("avx2"))) static inline __m128i rows16(const uint8_t *p, size_t st)
+{
+	uint64_t a, b;
+
+	cc_memcpy(&a, p, 8);
+	cc_memcpy(&b, p + st, 8);
+	return _mm_set_epi64x((long long)b, (long long)a);
+}
+
+__attribute__((target("avx2"))) static inline __m256i rows32(const uint8_t *src, size_t st,
+                                                             uint32_t a, uint32_t b)
+{
+	return _mm256_inserti128_si256(_mm256_castsi128_si256(rows16(src + a, st)),
+	                               rows16(src + b, st), 1);
+}
+
+/* BT.601 limited range of 8 pixels (Y, U, V in 32-bit lanes), as yuv_to_rgb() before the
+ * clamp: (298 (Y - 16) + ... + 128) >> 8 */
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
+avx2_yuv_rgb(__m256i y, __m256i u, __m256i v, __m256i *r, __m256i *g, __m256i *b)
+{
+	const __m256i kr = _mm256_set1_epi32(409 << 16 | 298);
+	const __m256i kg = _mm256_set1_epi32((int)((uint32_t)(uint16_t)-100 << 16 | 298));
+	const __m256i kgv = _mm256_set1_epi32((uint16_t)-208);
+	const __m256i kb = _mm256_set1_epi32(516 << 16 | 298);
+	__m256i yu = _mm256_or_si256(y, _mm256_slli_epi32(u, 16));
+	__m256i yv = _mm256_or_si256(y, _mm256_slli_epi32(v, 16));
+
+	*r = _mm256_add_epi32(_mm256_madd_epi16(yv, kr),
+	                      _mm256_set1_epi32(-298 * 16 - 409 * 128 + 128));
+	*g = _mm256_add_epi32(_mm256_add_epi32(_mm256_madd_epi16(yu, kg), _mm256_madd_epi16(v, kgv)),
+	                      _mm256_set1_epi32(-298 * 16 + 100 * 128 + 208 * 128 + 128));
+	*b = _mm256_add_epi32(_mm256_madd_epi16(yu, kb),
+	                      _mm256_set1_epi32(-298 * 16 - 516 * 128 + 128));
+	*r = _mm256_srai_epi32(*r, 8);
+	*g = _mm256_srai_epi32(*g, 8);
+	*b = _mm256_srai_epi32(*b, 8);
+}
+
+/* 8 pixels as three planes of bytes (values 0..255 or, YUYV, to be clamped) -> 24 bytes */
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
+avx2_store_rgb8(__m256i r, __m256i g, __m256i b, __m256i o, __m256i fr, __m256i fg,
+                __m256i fb, uint8_t *out)
+{
+	const __m256i pick = _mm256_setr_epi8(0, 4, 8, 1, 5, 9, 2, 6, 10, 3, 7, 11, -1, -1, -1,
+	                                      -1, 0, 4, 8, 1, 5, 9, 2, 6, 10, 3, 7, 11, -1, -1,
+	                                      -1, -1);
+	__m256i px;
+	__m128i lo, hi;
+
+	r = _mm256_blendv_epi8(r, fr, o);
+	g = _mm256_blendv_epi8(g, fg, o);
+	b = _mm256_blendv_epi8(b, fb, o);
+	/* per lane: R0-3 G0-3 B0-3 B0-3, saturated to 0..255 */
+	px = _mm256_packus_epi16(_mm256_packs_epi32(r, g), _mm256_packs_epi32(b, b));
+	px = _mm256_shuffle_epi8(px, pick);
+	lo = _mm256_castsi256_si128(px);
+	hi = _mm256_extracti128_si256(px, 1);
+	_mm_storeu_si128((__m128i *)(void *)out, lo); /* bytes 12-15 rewritten next */
+	_mm_storel_epi64((__m128i *)(void *)(out + 12), hi);
+	{
+		uint32_t t = (uint32_t)_mm_cvtsi128_si32(_mm_srli_si128(hi, 8));
+
+		cc_memcpy(out + 20, &t, 4);
+	}
+}
+
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
+avx2_rgb3_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
+{
+	const int f = k->frac, s = 1 << f;
+	const size_t st = k->stride;
+	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
+	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | (yuyv ? 2 : 3));
+	const __m256i xmask = _mm256_set1_epi32(yuyv ? (int)0xFFFFFFFE : -1);
+	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
+	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
+	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
+	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
+	                                     14, -1, 14, -1);
+	/* the three 2 x 2 footprints of a pixel: RGB, or YUYV for an even x0; odd: + delta */
+	const __m256i ctl = yuyv ? _mm256_setr_epi8(0, 2, 8, 10, 1, 1, 9, 9, 3, 3, 11, 11, -1, -1,
+	                                            -1, -1, 0, 2, 8, 10, 1, 1, 9, 9, 3, 3, 11, 11,
+	                                            -1, -1, -1, -1)
+	                         : _mm256_setr_epi8(0, 3, 8, 11, 1, 4, 9, 12, 2, 5, 10, 13, -1, -1,
+	                                            -1, -1, 0, 3, 8, 11, 1, 4, 9, 12, 2, 5, 10, 13,
+	                                            -1, -1, -1, -1);
+	const __m256i delta = _mm256_setr_epi8(2, 2, 2, 2, 0, 4, 0, 4, 0, 4, 0, 4, 0, 0, 0, 0, 2,
+	                                       2, 2, 2, 0, 4, 0, 4, 0, 4, 0, 4, 0, 0, 0, 0);
+	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
+	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
+	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
+	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
+	const __m256i one = _mm256_set1_epi32(1);
+	const __m256i fr = _mm256_set1_epi32(k->fill[0]), fg = _mm256_set1_epi32(k->fill[1]);
+	const __m256i fb = _mm256_set1_epi32(k->fill[2]);
+	const long lim = (long)k->bytes - (long)st - 8; /* largest offset an 8-byte read allows */
+	const __m256i limv = _mm256_set1_epi32((int)(lim < 0 ? 0 : lim));
+	const uint8_t *src = k->src;
+	const enum cc_kind ck = yuyv ? CC_YUYV_RGB_BILINEAR : CC_RGB_BILINEAR;
+	int i, m;
+
+	if (lim < 0) { /* a frame too small for any 8-byte read */
+		cc_remap_c_kernel(ck)(k, e, n, out);
+		return;
+	}
+	for (i = 0; i + 8 <= n; i += 8) {
+		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
+		__m256i o = _mm256_cmpeq_epi32(ev, ones), xy = _mm256_srl_epi16(ev, cnt), off, q[4];
+		__m256i odd = _mm256_setzero_si256(), t0, t1, t2, t3, w, wx, wy, c0, c1, c2;
+		uint32_t offs[8];
+
+		off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_and_si256(xy, xmask), mul));
+		if (!_mm256_testz_si256(_mm256_cmpgt_epi32(off, limv), ones)) {
+			cc_remap_c_kernel(ck)(k, e + i, 8, out + 3 * i);
+			continue;
+		}
+		if (yuyv) /* all ones where x0 is odd */
+			odd = _mm256_cmpeq_epi32(_mm256_and_si256(xy, one), one);
+		_mm256_storeu_si256((__m256i *)(void *)offs, off);
+		for (m = 0; m < 4; m++) {
+			__m256i c = ctl;
+
+			if (yuyv) {
+				const __m256i idx = _mm256_setr_epi32(m, m, m, m, m + 4, m + 4, m + 4, m + 4);
+
+				c = _mm256_add_epi8(c, _mm256_and_si256(
+				                           _mm256_permutevar8x32_epi32(odd, idx), delta));
+			}
+			q[m] = _mm256_shuffle_epi8(rows32(src, st, offs[m], offs[m + 4]), c);
+		}
+		/* lanes hold pixels (m, m + 4) as dwords [c0 c1 c2 0]: transpose to planes */
+		t0 = _mm256_unpacklo_epi32(q[0], q[1]);
+		t1 = _mm256_unpackhi_epi32(q[0], q[1]);
+		t2 = _mm256_unpacklo_epi32(q[2], q[3]);
+		t3 = _mm256_unpackhi_epi32(q[2], q[3]);
+		c0 = _mm256_unpacklo_epi64(t0, t2);
+		c1 = _mm256_unpackhi_epi64(t0, t2);
+		c2 = _mm256_unpacklo_epi64(t1, t3);
+		w = _mm256_and_si256(ev, fmask);
+		wx = _mm256_add_epi8(_mm256_xor_si256(_mm256_shuffle_epi8(w, shx), xorb), addb);
+		wy = _mm256_add_epi16(_mm256_xor_si256(_mm256_shuffle_epi8(w, shy), xorw), addw);
+		c0 = _mm256_madd_epi16(_mm256_maddubs_epi16(c0, wx), wy);
+		c1 = _mm256_madd_epi16(_mm256_maddubs_epi16(c1, wx), wy);
+		c2 = _mm256_madd_epi16(_mm256_maddubs_epi16(c2, wx), wy);
+		c0 = _mm256_srl_epi32(_mm256_add_epi32(c0, rnd), cnt2);
+		c1 = _mm256_srl_epi32(_mm256_add_epi32(c1, rnd), cnt2);
+		c2 = _mm256_srl_epi32(_mm256_add_epi32(c2, rnd), cnt2);
+		if (yuyv)
+			avx2_yuv_rgb(c0, c1, c2, &c0, &c1, &c2);
+		avx2_store_rgb8(c0, c1, c2, o, fr, fg, fb, out + 3 * i);
+	}
+	if (i < n)
+		cc_remap_c_kernel(ck)(k, e + i, n - i, out + 3 * i);
+}
+
+__attribute__((target("avx2"))) static void
+avx2_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	avx2_rgb3_bilinear(k, e, n, out, 0);
+}
+
+__attribute__((target("avx2"))) static void
+avx2_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	avx2_rgb3_bilinear(k, e, n, out, 1);
+}
+
+/* YUYV -> RGB24 nearest, AVX2: each pixel's pair Y0 U Y1 V read as one dword (inside its
+ * row), Y taken by the parity of x, then BT.601 as above */
+__attribute__((target("avx2"))) static void
+avx2_yuyv_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac;
+	const __m128i cnt = _mm_cvtsi32_si128(f);
+	const __m256i half = _mm256_set1_epi32((1 << (f - 1)) * 0x10001);
+	const __m256i mul = _mm256_set1_epi32((int)(k->stride << 16) | 2);
+	const __m256i xmask = _mm256_set1_epi32((int)0xFFFFFFFE), ones = _mm256_set1_epi32(-1);
+	const __m256i one = _mm256_set1_epi32(1), low = _mm256_set1_epi32(0xFF);
+	const __m256i fr = _mm256_set1_epi32(k->fill[0]), fg = _mm256_set1_epi32(k->fill[1]);
+	const __m256i fb = _mm256_set1_epi32(k->fill[2]);
+	const uint8_t *src = k->src;
+	int i;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
+		__m256i o = _mm256_cmpeq_epi32(ev, ones), xy, off, d, y, u, v;
+		__m128i lo, hi;
+		uint64_t a, b, c, dd;
+
+		xy = _mm256_srl_epi16(_mm256_add_epi16(ev, half), cnt);
+		off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_and_si256(xy, xmask), mul));
+		lo = _mm256_castsi256_si128(off);
+		hi = _mm256_extracti128_si256(off, 1);
+		a = (uint64_t)_mm_cvtsi128_si64(lo);
+		b = (uint64_t)_mm_extract_epi64(lo, 1);
+		c = (uint64_t)_mm_cvtsi128_si64(hi);
+		dd = (uint64_t)_mm_extract_epi64(hi, 1);
+		d = _mm256_setr_epi64x((long long)pair2(src, a), (long long)pair2(src, b),
+		                       (long long)pair2(src, c), (long long)pair2(src, dd));
+		/* Y: byte 0 for an even x, byte 2 for an odd one */
+		y = _mm256_srlv_epi32(d, _mm256_slli_epi32(_mm256_and_si256(xy, one), 4));
+		y = _mm256_and_si256(y, low);
+		u = _mm256_and_si256(_mm256_srli_epi32(d, 8), low);
+		v = _mm256_srli_epi32(d, 24);
+		avx2_yuv_rgb(y, u, v, &y, &u, &v);
+		avx2_store_rgb8(y, u, v, o, fr, fg, fb, out + 3 * i);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+}
+
 int cc_remap_x86_compiled(enum catacal_simd simd)
 {
 	return simd == CATACAL_SIMD_SSE2 || simd == CATACAL_SIMD_AVX2;
@@ -429,6 +760,10 @@ cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t 
 		case CC_G8_BILINEAR: return avx2_g8_bilinear;
 		case CC_YUYV_G8_NEAREST: return avx2_yuyv_g8_nearest;
 		case CC_YUYV_G8_BILINEAR: return avx2_yuyv_g8_bilinear;
+		case CC_RGB_NEAREST: return avx2_rgb_nearest;
+		case CC_RGB_BILINEAR: return avx2_rgb_bilinear;
+		case CC_YUYV_RGB_NEAREST: return avx2_yuyv_rgb_nearest;
+		case CC_YUYV_RGB_BILINEAR: return avx2_yuyv_rgb_bilinear;
 		default: break;
 		}
 	}
@@ -438,6 +773,7 @@ cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t 
 		case CC_G8_BILINEAR: return sse2_g8_bilinear;
 		case CC_YUYV_G8_NEAREST: return sse2_yuyv_g8_nearest;
 		case CC_YUYV_G8_BILINEAR: return sse2_yuyv_g8_bilinear;
+		case CC_RGB_NEAREST: return sse2_rgb_nearest;
 		case CC_RGB_BILINEAR: return sse2_rgb_bilinear;
 		default: break;
 		}

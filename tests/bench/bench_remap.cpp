@@ -1,15 +1,20 @@
 /*
- * Unwarping speed, one thread, in one run: catacal's tables and kernels beside
- * OpenCV 4 (cv::omnidir::initUndistortRectifyMap, cv::remap with CV_16SC2 maps) and beside
- * the practical limit of a table-driven remap, a plain int32-index gather loop
- * out[i] = src[idx[i]] over the same table. Every figure is a median over rounds that
- * visit all the contenders in turn, so a machine that slows down mid-run slows them all:
- * compare ratios within one run. Then the instructions each kernel executes per output
- * pixel (valgrind --tool=callgrind on this program, one kernel per run), which do not
- * depend on the machine's load, and the memory per output pixel.
+ * Unwarping speed in one run: catacal's tables and kernels beside OpenCV 4
+ * (cv::omnidir::initUndistortRectifyMap; cv::remap with CV_16SC2 and CV_32FC1 maps;
+ * cv::cvtColor first for YUYV) and beside the practical limit of a table-driven remap,
+ * a plain gather loop out[i] = src[idx[i]] (1 or 3 bytes) over the same table. Every
+ * figure is a median over rounds that visit all the contenders in turn, so a machine
+ * that slows down mid-run slows them all: compare ratios within one run. Beside every
+ * time, the instructions the kernel executes per output pixel (valgrind
+ * --tool=callgrind on this program, one kernel per run), which do not depend on the
+ * machine's load.
+ *
+ * Loop alignment: the plain gathers here and the remap kernels (src/core/remap*.c) are
+ * both compiled with -falign-loops=32 (Makefile: REMAP_ALIGN), so neither side gains
+ * from where its loop happens to start.
  *
  *   bench_remap              the tables (make bench)
- *   bench_remap --one NAME   run one kernel 20 times (what callgrind measures)
+ *   bench_remap --one NAME   run one kernel ONE_RUNS times (what callgrind measures)
  */
 #include <opencv2/ccalib/omnidir.hpp>
 #include <opencv2/core.hpp>
@@ -24,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "bench.h"
@@ -65,12 +71,33 @@ static catacal_view persp_view()
 	return v;
 }
 
-/* the plain gather: the loop any table-driven remap is bounded by */
+/* the plain gathers: the loops any table-driven remap is bounded by */
 __attribute__((noinline)) static void plain_gather(const uint8_t *src, const int32_t *idx,
                                                    uint8_t *out, size_t n)
 {
 	for (size_t i = 0; i < n; i++)
 		out[i] = src[idx[i]];
+}
+
+__attribute__((noinline)) static void plain_gather3(const uint8_t *src, const int32_t *idx,
+                                                    uint8_t *out, size_t n)
+{
+	for (size_t i = 0; i < n; i++, out += 3) {
+		const uint8_t *p = src + 3 * (size_t)idx[i];
+
+		out[0] = p[0];
+		out[1] = p[1];
+		out[2] = p[2];
+	}
+}
+
+static catacal_view ground_view()
+{
+	catacal_view v;
+
+	v.kind = CATACAL_VIEW_GROUND;
+	catacal_view_ground_default(&v.u.ground);
+	return v;
 }
 
 /* ---- OpenCV's description of the same views ------------------------------------------- */
@@ -118,6 +145,25 @@ static void omnidir_persp(const catacal_view_perspective &p, cv::Mat &R, cv::Mat
 	     0, 1);
 }
 
+/*
+ * The ground view's rays are affine in the output position too, ray = A (j, i, 1) with
+ * A = [dx dy o] (catacal_view_ray() at (0, 0), (1, 0), (0, 1)): a pinhole camera whose
+ * P R is (M A)^-1; RECTIFY_PERSPECTIVE with R = I and that P.
+ */
+static void omnidir_ground(const catacal_view &v, cv::Mat &R, cv::Mat &P)
+{
+	double r00[3], r10[3], r01[3];
+
+	catacal_view_ray(&v, 0, 0, r00);
+	catacal_view_ray(&v, 1, 0, r10);
+	catacal_view_ray(&v, 0, 1, r01);
+	cv::Matx33d A(r10[0] - r00[0], r01[0] - r00[0], r00[0], r10[1] - r00[1], r01[1] - r00[1],
+	              r00[1], r10[2] - r00[2], r01[2] - r00[2], r00[2]);
+
+	R = cv::Mat(cv::Matx33d::eye());
+	P = cv::Mat((M * A).inv());
+}
+
 /* largest distance between a catacal table and OpenCV's float maps of the same view */
 static double agreement(const catacal_lut &lut, const cv::Mat &mx, const cv::Mat &my, long *n)
 {
@@ -150,9 +196,9 @@ struct scene {
 	int sw, sh;
 	catacal_model m;
 	catacal_lut lut;
-	cv::Mat grey, rgb, yuyv, out_grey, out_rgb, yuyv_grey;
+	cv::Mat grey, rgb, yuyv, out_grey, out_rgb, yuyv_grey, yuyv_rgb;
 	cv::Mat map1_lin, map2_lin, map1_nn, mapx, mapy;
-	std::vector<int32_t> idx;
+	std::vector<int32_t> idx; /* nearest pixel's index, y width + x */
 	catacal_image cs_grey, cs_rgb, cs_yuyv, cd_grey, cd_rgb;
 };
 
@@ -207,6 +253,21 @@ static void scene_make(scene &s, int sw)
 	cv::convertMaps(s.mapx, s.mapy, s.map1_nn, cv::noArray(), CV_16SC2, true);
 }
 
+/* the ratio columns of a group: ref 1 and ref 2 are the names given here */
+struct group_refs {
+	const char *suffix, *ref1, *ref2;
+};
+
+static const group_refs refs[] = {
+	{" grey8 nearest", "plain gather", "OpenCV remap"},
+	{" grey8 bilinear", "OpenCV remap 16SC2", "OpenCV remap 32FC1"},
+	{" rgb24 nearest", "plain gather", "OpenCV remap"},
+	{" rgb24 bilinear", "OpenCV remap 16SC2", "OpenCV remap 32FC1"},
+	{" yuyv->grey bilinear", "OpenCV cvtColor + remap 16SC2", ""},
+	{" yuyv->rgb24 nearest", "OpenCV cvtColor + remap", ""},
+	{" yuyv->rgb24 bilinear", "OpenCV cvtColor + remap 16SC2", ""},
+};
+
 static void add_kernels(std::vector<kernel> &k, scene &s)
 {
 	const std::string g = std::to_string(s.sw) + "x" + std::to_string(s.sh);
@@ -215,30 +276,40 @@ static void add_kernels(std::vector<kernel> &k, scene &s)
 	const catacal_simd best = catacal_simd_detect();
 	scene *p = &s;
 	size_t n = (size_t)s.lut.width * s.lut.height;
+	struct fmt {
+		const char *suffix;
+		catacal_image *src, *dst;
+		catacal_interp interp;
+	} fmts[] = {
+		{" grey8 nearest", &s.cs_grey, &s.cd_grey, CATACAL_INTERP_NEAREST},
+		{" grey8 bilinear", &s.cs_grey, &s.cd_grey, CATACAL_INTERP_BILINEAR},
+		{" rgb24 nearest", &s.cs_rgb, &s.cd_rgb, CATACAL_INTERP_NEAREST},
+		{" rgb24 bilinear", &s.cs_rgb, &s.cd_rgb, CATACAL_INTERP_BILINEAR},
+		{" yuyv->grey bilinear", &s.cs_yuyv, &s.cd_grey, CATACAL_INTERP_BILINEAR},
+		{" yuyv->rgb24 nearest", &s.cs_yuyv, &s.cd_rgb, CATACAL_INTERP_NEAREST},
+		{" yuyv->rgb24 bilinear", &s.cs_yuyv, &s.cd_rgb, CATACAL_INTERP_BILINEAR},
+	};
 
-	k.push_back({"plain int32 gather", g + " grey8 nearest",
+	k.push_back({"plain gather", g + " grey8 nearest",
 	             [p, n] { plain_gather(p->grey.data, p->idx.data(), p->out_grey.data, n); }, {}});
-	for (catacal_simd sd : simds) {
-		if (sd == CATACAL_SIMD_AVX2 && best != CATACAL_SIMD_AVX2)
-			continue;
-		for (int interp = 0; interp < 2; interp++) {
-			catacal_remap_options o;
-
-			catacal_remap_options_default(&o);
-			o.simd = sd;
-			o.interp = (catacal_interp)interp;
-			k.push_back({std::string("catacal ") + catacal_simd_name(sd),
-			             g + (interp ? " grey8 bilinear" : " grey8 nearest"),
-			             [p, o] { catacal_remap(&p->lut, &p->cs_grey, &p->cd_grey, &o); }, {}});
-		}
+	k.push_back({"plain gather", g + " rgb24 nearest",
+	             [p, n] { plain_gather3(p->rgb.data, p->idx.data(), p->out_rgb.data, n); }, {}});
+	for (const fmt &f : fmts) {
+		catacal_image *src = f.src, *dst = f.dst;
 		catacal_remap_options o;
 
+		/* the default call: the options as catacal_remap_options_default() leaves them */
 		catacal_remap_options_default(&o);
-		o.simd = sd;
-		k.push_back({std::string("catacal ") + catacal_simd_name(sd), g + " rgb24 bilinear",
-		             [p, o] { catacal_remap(&p->lut, &p->cs_rgb, &p->cd_rgb, &o); }, {}});
-		k.push_back({std::string("catacal ") + catacal_simd_name(sd), g + " yuyv->grey bilinear",
-		             [p, o] { catacal_remap(&p->lut, &p->cs_yuyv, &p->cd_grey, &o); }, {}});
+		o.interp = f.interp;
+		k.push_back({"catacal default", g + f.suffix,
+		             [p, o, src, dst] { catacal_remap(&p->lut, src, dst, &o); }, {}});
+		for (catacal_simd sd : simds) {
+			if (sd == CATACAL_SIMD_AVX2 && best != CATACAL_SIMD_AVX2)
+				continue;
+			o.simd = sd;
+			k.push_back({std::string("catacal ") + catacal_simd_name(sd), g + f.suffix,
+			             [p, o, src, dst] { catacal_remap(&p->lut, src, dst, &o); }, {}});
+		}
 	}
 	k.push_back({"OpenCV remap", g + " grey8 nearest",
 	             [p] {
@@ -246,23 +317,48 @@ static void add_kernels(std::vector<kernel> &k, scene &s)
 		                       cv::BORDER_CONSTANT);
 	             },
 	             {}});
-	k.push_back({"OpenCV remap", g + " grey8 bilinear",
+	k.push_back({"OpenCV remap", g + " rgb24 nearest",
 	             [p] {
-		             cv::remap(p->grey, p->out_grey, p->map1_lin, p->map2_lin, cv::INTER_LINEAR,
+		             cv::remap(p->rgb, p->out_rgb, p->map1_nn, cv::noArray(), cv::INTER_NEAREST,
 		                       cv::BORDER_CONSTANT);
 	             },
 	             {}});
-	k.push_back({"OpenCV remap", g + " rgb24 bilinear",
-	             [p] {
-		             cv::remap(p->rgb, p->out_rgb, p->map1_lin, p->map2_lin, cv::INTER_LINEAR,
-		                       cv::BORDER_CONSTANT);
-	             },
-	             {}});
-	/* OpenCV has no YUYV remap: what one would write, Y extracted first */
-	k.push_back({"OpenCV cvtColor Y + remap", g + " yuyv->grey bilinear",
+	for (int c = 0; c < 2; c++) {
+		cv::Mat *img = c ? &s.rgb : &s.grey, *out = c ? &s.out_rgb : &s.out_grey;
+		std::string grp = g + (c ? " rgb24 bilinear" : " grey8 bilinear");
+
+		k.push_back({"OpenCV remap 16SC2", grp,
+		             [p, img, out] {
+			             cv::remap(*img, *out, p->map1_lin, p->map2_lin, cv::INTER_LINEAR,
+			                       cv::BORDER_CONSTANT);
+		             },
+		             {}});
+		k.push_back({"OpenCV remap 32FC1", grp,
+		             [p, img, out] {
+			             cv::remap(*img, *out, p->mapx, p->mapy, cv::INTER_LINEAR,
+			                       cv::BORDER_CONSTANT);
+		             },
+		             {}});
+	}
+	/* OpenCV has no YUYV remap: what one would write, the conversion first */
+	k.push_back({"OpenCV cvtColor + remap 16SC2", g + " yuyv->grey bilinear",
 	             [p] {
 		             cv::cvtColor(p->yuyv, p->yuyv_grey, cv::COLOR_YUV2GRAY_YUYV);
 		             cv::remap(p->yuyv_grey, p->out_grey, p->map1_lin, p->map2_lin,
+		                       cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+	             },
+	             {}});
+	k.push_back({"OpenCV cvtColor + remap", g + " yuyv->rgb24 nearest",
+	             [p] {
+		             cv::cvtColor(p->yuyv, p->yuyv_rgb, cv::COLOR_YUV2RGB_YUYV);
+		             cv::remap(p->yuyv_rgb, p->out_rgb, p->map1_nn, cv::noArray(),
+		                       cv::INTER_NEAREST, cv::BORDER_CONSTANT);
+	             },
+	             {}});
+	k.push_back({"OpenCV cvtColor + remap 16SC2", g + " yuyv->rgb24 bilinear",
+	             [p] {
+		             cv::cvtColor(p->yuyv, p->yuyv_rgb, cv::COLOR_YUV2RGB_YUYV);
+		             cv::remap(p->yuyv_rgb, p->out_rgb, p->map1_lin, p->map2_lin,
 		                       cv::INTER_LINEAR, cv::BORDER_CONSTANT);
 	             },
 	             {}});
@@ -282,18 +378,20 @@ static void builds()
 	catacal_lut_source src;
 	cv::Mat K, D, xi, R, P, m1, m2, fx, fy;
 	std::vector<uint32_t> buf(1440 * 480);
-	catacal_view views[2] = {pano_view(), persp_view()};
-	const char *names[2] = {"cylindrical panorama 1440x360", "perspective 640x480"};
-	int flags[2] = {cv::omnidir::RECTIFY_CYLINDRICAL, cv::omnidir::RECTIFY_PERSPECTIVE};
+	catacal_view views[3] = {pano_view(), persp_view(), ground_view()};
+	const char *names[3] = {"cylindrical panorama 1440x360", "perspective 640x480",
+	                        "ground 400x400"};
+	int flags[3] = {cv::omnidir::RECTIFY_CYLINDRICAL, cv::omnidir::RECTIFY_PERSPECTIVE,
+	                cv::omnidir::RECTIFY_PERSPECTIVE};
 
 	catacal_lut_source_default(&src, 640, 480);
 	omnidir_camera(m, K, D, xi);
-	printf("Table build, one thread, median of %d rounds (ms); 640x480 frames of the paper's "
-	       "mirror\n\n",
+	printf("Table build, one thread, median of %d interleaved rounds (ms); 640x480 frames of "
+	       "the paper's mirror\n\n",
 	       rounds);
 	printf("| view | catacal_lut_build | cv::omnidir::initUndistortRectifyMap (CV_16SC2) | "
 	       "ratio | largest difference between the two maps |\n| --- | --- | --- | --- | --- |\n");
-	for (int k = 0; k < 2; k++) {
+	for (int k = 0; k < 3; k++) {
 		std::vector<double> tc, to;
 		catacal_lut lut;
 		int w, h;
@@ -303,8 +401,10 @@ static void builds()
 		catacal_view_size(&views[k], &w, &h);
 		if (k == 0)
 			omnidir_pano(views[0].u.pano, h, R, P);
-		else
+		else if (k == 1)
 			omnidir_persp(views[1].u.perspective, R, P);
+		else
+			omnidir_ground(views[2], R, P);
 		for (int r = 0; r < rounds; r++) {
 			double t0 = bench_now();
 
@@ -318,17 +418,28 @@ static void builds()
 		cv::omnidir::initUndistortRectifyMap(K, D, xi, R, P, cv::Size(w, h), CV_32FC1, fx, fy,
 		                                     flags[k]);
 		diff = agreement(lut, fx, fy, &n);
-		printf("| %s | %.2f | %.2f | %.1fx | %.4f px over %ld pixels |\n", names[k],
+		printf("| %s | %.3f | %.3f | %.1fx | %.4f px over %ld pixels |\n", names[k],
 		       1e3 * median(tc), 1e3 * median(to), median(to) / median(tc), diff, n);
 	}
 	printf("\nThe difference column checks the geometry: OpenCV's unified-model maps of the same "
-	       "views (xi, gamma from DESIGN.md 3) agree with catacal's tables to within their\n"
-	       "fixed-point step (1/64 px) plus OpenCV's float32 rounding.\n\n");
+	       "views (xi, gamma from DESIGN.md 3; the ground view as the pinhole camera its affine "
+	       "rays make) agree with catacal's tables to within their fixed-point step (1/64 px) "
+	       "plus OpenCV's float32 rounding. The perspective and ground builds run 4 pixels per "
+	       "step in AVX2 doubles where the CPU has it, bit-identical to the scalar loop.\n\n");
 }
 
 /* ---- throughput ---------------------------------------------------------------------- */
 
-static void throughput(std::vector<kernel> &k, size_t npx)
+static const group_refs *refs_of(const std::string &group)
+{
+	for (const group_refs &r : refs)
+		if (group.size() >= strlen(r.suffix) &&
+		    group.compare(group.size() - strlen(r.suffix), std::string::npos, r.suffix) == 0)
+			return &r;
+	return nullptr;
+}
+
+static void throughput(std::vector<kernel> &k, size_t npx, const std::vector<double> &ir)
 {
 	const int rounds = 41;
 
@@ -342,39 +453,162 @@ static void throughput(std::vector<kernel> &k, size_t npx)
 			kk.t.push_back(bench_now() - t0);
 		}
 	printf("Remap throughput, one thread (cv::setNumThreads(1)), output 1440x360 cylindrical "
-	       "panorama, Mpx/s of output, median of %d rounds; the ratio is against the plain "
-	       "gather (nearest) or OpenCV (the rest) of the same source size\n\n",
+	       "panorama, Mpx/s of output, median of %d interleaved rounds; instructions per "
+	       "output pixel from callgrind; the ratios are against the group's references\n\n",
 	       rounds);
-	printf("| source, kernel | implementation | Mpx/s | ratio |\n| --- | --- | --- | --- |\n");
+	printf("| source, kernel | implementation | Mpx/s | instructions / px | ratio to ref 1 | "
+	       "ratio to ref 2 |\n| --- | --- | --- | --- | --- | --- |\n");
 	std::vector<std::string> groups;
 	for (auto &kk : k)
 		if (std::find(groups.begin(), groups.end(), kk.group) == groups.end())
 			groups.push_back(kk.group);
-	std::sort(groups.begin(), groups.end());
 	for (auto &g : groups) {
-		double ref = 0;
+		const group_refs *gr = refs_of(g);
+		double ref1 = 0, ref2 = 0, best = 0, def = 0;
 
-		for (auto &kk : k)
-			if (kk.group == g && (kk.name == "plain int32 gather" ||
-			                      (g.find("nearest") == std::string::npos &&
-			                       kk.name.rfind("OpenCV", 0) == 0)))
-				ref = npx / median(kk.t) / 1e6;
 		for (auto &kk : k) {
+			if (kk.group != g)
+				continue;
+			double mpx = npx / median(kk.t) / 1e6;
+
+			if (gr && kk.name == gr->ref1)
+				ref1 = mpx;
+			if (gr && kk.name == gr->ref2)
+				ref2 = mpx;
+			if (kk.name == "catacal default")
+				def = mpx;
+			else if (kk.name.rfind("catacal", 0) == 0)
+				best = std::max(best, mpx);
+		}
+		for (size_t i = 0; i < k.size(); i++) {
+			const kernel &kk = k[i];
 			double mpx;
+			char irs[32] = "-", r1[32] = "", r2[32] = "";
 
 			if (kk.group != g)
 				continue;
 			mpx = npx / median(kk.t) / 1e6;
-			printf("| %s | %s | %.0f | %.2f |\n", g.c_str(), kk.name.c_str(), mpx,
-			       ref > 0 ? mpx / ref : 0.0);
+			if (i < ir.size() && ir[i] >= 0)
+				snprintf(irs, sizeof irs, "%.2f", ir[i]);
+			if (ref1 > 0)
+				snprintf(r1, sizeof r1, "%.2f", mpx / ref1);
+			if (ref2 > 0)
+				snprintf(r2, sizeof r2, "%.2f", mpx / ref2);
+			printf("| %s | %s | %.0f | %s | %s | %s |\n", g.c_str(), kk.name.c_str(), mpx, irs,
+			       r1, r2);
 		}
+		printf("| %s | default / fastest catacal variant forced | | | %.3f | |\n", g.c_str(),
+		       best > 0 ? def / best : 0.0);
 	}
-	printf("\n");
+	printf("\nReferences: ref 1 = %s; ref 2 = %s.\n\n",
+	       "the plain gather (nearest), OpenCV 16SC2 maps (bilinear), cvtColor + remap (YUYV)",
+	       "OpenCV remap (nearest), OpenCV 32FC1 maps (bilinear)");
+}
+
+/* ---- threads ------------------------------------------------------------------------- */
+
+static double cpu_seconds()
+{
+	struct rusage ru;
+
+	getrusage(RUSAGE_SELF, &ru);
+	return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec +
+	       1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+static std::string loadavg()
+{
+	char line[128] = "?";
+	FILE *f = fopen("/proc/loadavg", "r");
+
+	if (f) {
+		if (!fgets(line, sizeof line, f))
+			line[0] = 0;
+		fclose(f);
+	}
+	line[strcspn(line, "\n")] = 0;
+	return line;
+}
+
+static void threads(scene &s)
+{
+	const int rounds = 41;
+	catacal_remap_pool *pool1, *pool2;
+	catacal_remap_options o;
+	catacal_lut tiny = s.lut;
+	catacal_image tdst_g, tdst_r;
+	std::vector<uint8_t> tb(3 * s.lut.width * 2);
+	struct run {
+		const char *name;
+		std::function<void()> f;
+		std::vector<double> t;
+	};
+	std::vector<run> runs;
+	double c0, w0, cpu2 = 0, wall2 = 0;
+	std::string la0 = loadavg();
+
+	catacal_remap_options_default(&o);
+	if (catacal_remap_pool_open(&pool1, 1) || catacal_remap_pool_open(&pool2, 2))
+		abort();
+	/* a 2-row table: the frame's work is nothing, what remains is the pool's overhead */
+	tiny.height = 2;
+	wrap(&tdst_g, s.out_grey, CATACAL_PIXFMT_GREY8, s.lut.width);
+	tdst_g.height = 2;
+	tdst_r = tdst_g;
+	if (catacal_image_view(&tdst_r, CATACAL_PIXFMT_RGB24, s.lut.width, 2, 0, tb.data()))
+		abort();
+	scene *p = &s;
+	runs.push_back({"grey8 bilinear, catacal_remap", [p, o] { catacal_remap(&p->lut, &p->cs_grey, &p->cd_grey, &o); }, {}});
+	runs.push_back({"grey8 bilinear, pool of 1", [p, o, pool1] { catacal_remap_pool_run(pool1, &p->lut, &p->cs_grey, &p->cd_grey, &o); }, {}});
+	runs.push_back({"grey8 bilinear, pool of 2", [p, o, pool2] { catacal_remap_pool_run(pool2, &p->lut, &p->cs_grey, &p->cd_grey, &o); }, {}});
+	runs.push_back({"rgb24 bilinear, catacal_remap", [p, o] { catacal_remap(&p->lut, &p->cs_rgb, &p->cd_rgb, &o); }, {}});
+	runs.push_back({"rgb24 bilinear, pool of 2", [p, o, pool2] { catacal_remap_pool_run(pool2, &p->lut, &p->cs_rgb, &p->cd_rgb, &o); }, {}});
+	runs.push_back({"yuyv->rgb24 bilinear, catacal_remap", [p, o] { catacal_remap(&p->lut, &p->cs_yuyv, &p->cd_rgb, &o); }, {}});
+	runs.push_back({"yuyv->rgb24 bilinear, pool of 2", [p, o, pool2] { catacal_remap_pool_run(pool2, &p->lut, &p->cs_yuyv, &p->cd_rgb, &o); }, {}});
+	catacal_lut *tl = &tiny;
+	catacal_image *tg = &tdst_g;
+	runs.push_back({"2-row table, catacal_remap", [p, o, tl, tg] { catacal_remap(tl, &p->cs_grey, tg, &o); }, {}});
+	runs.push_back({"2-row table, pool of 2", [p, o, tl, tg, pool2] { catacal_remap_pool_run(pool2, tl, &p->cs_grey, tg, &o); }, {}});
+	for (auto &r : runs)
+		r.f();
+	for (int i = 0; i < rounds; i++)
+		for (auto &r : runs) {
+			int two = strstr(r.name, "pool of 2") != nullptr;
+			double t0;
+
+			c0 = cpu_seconds();
+			w0 = t0 = bench_now();
+			r.f();
+			r.t.push_back(bench_now() - t0);
+			if (two && strstr(r.name, "2-row") == nullptr) {
+				cpu2 += cpu_seconds() - c0;
+				wall2 += bench_now() - w0;
+			}
+		}
+	printf("Threads (catacal_remap_pool_run, workers started once), source %dx%d, output 1440x360, "
+	       "default kernel, median of %d interleaved rounds, wall time\n\n",
+	       s.sw, s.sh, rounds);
+	printf("| what | ms per frame | speed-up against catacal_remap |\n| --- | --- | --- |\n");
+	double ref = 0;
+	for (auto &r : runs) {
+		double t = median(r.t);
+
+		if (strstr(r.name, "catacal_remap"))
+			ref = t;
+		printf("| %s | %.4f | %.2f |\n", r.name, 1e3 * t, ref / t);
+	}
+	printf("\nPool overhead per frame (2 threads: wake one worker, wait for it), from the 2-row "
+	       "table: %.1f us.\nMachine while measuring: /proc/loadavg %s before, %s after; CPU "
+	       "time / wall time of the 2-thread frames %.2f (2.00 = both cores ours throughout).\n\n",
+	       1e6 * (median(runs[8].t) - median(runs[7].t)), la0.c_str(), loadavg().c_str(),
+	       wall2 > 0 ? cpu2 / wall2 : 0.0);
+	catacal_remap_pool_close(pool1);
+	catacal_remap_pool_close(pool2);
 }
 
 /* ---- instructions -------------------------------------------------------------------- */
 
-/* the work callgrind counts: 20 runs of one kernel; the counted function is named too */
+/* the work callgrind counts: ONE_RUNS runs of one kernel, only inside the named functions */
 static const int ONE_RUNS = 5;
 
 static int run_one(std::vector<kernel> &k, const std::string &name)
@@ -426,37 +660,31 @@ static double callgrind(const char *self, const std::string &name, const char *c
 	return ir;
 }
 
-static void instructions(const char *self, std::vector<kernel> &k, size_t npx)
+/* instructions per output pixel of every kernel (-1: not measured) */
+static std::vector<double> instructions(const char *self, std::vector<kernel> &k, size_t npx)
 {
+	std::vector<double> ir(k.size(), -1);
+
 	if (system("command -v valgrind >/dev/null 2>&1") != 0) {
 		printf("Instructions per output pixel: valgrind not installed, skipped\n\n");
-		return;
+		return ir;
 	}
-	printf("Instructions per output pixel (valgrind --tool=callgrind, %d remaps of the "
-	       "1440x360 panorama, only inside the remap function; valgrind runs AVX2 but not "
-	       "AVX-512, as the kernels need)\n\n",
-	       ONE_RUNS);
-	printf("| source, kernel | implementation | instructions per pixel |\n| --- | --- | --- |\n");
-	for (auto &kk : k) {
+	for (size_t i = 0; i < k.size(); i++) {
+		const kernel &kk = k[i];
 		/* callgrind matches demangled names */
-		const char *collect = kk.name == "plain int32 gather" ? "plain_gather*"
+		const char *collect = kk.name == "plain gather"
+		                              ? (kk.group.find("rgb24") != std::string::npos
+		                                         ? "plain_gather3*"
+		                                         : "plain_gather(*")
 		                      : kk.name.rfind("OpenCV cvtColor", 0) == 0
 		                              ? "cv::cvtColor(*|cv::remap(*"
 		                      : kk.name.rfind("OpenCV", 0) == 0 ? "cv::remap(*"
 		                                                        : "catacal_remap_rows";
-		double ir;
+		double v = callgrind(self, kk.group + " / " + kk.name, collect);
 
-		if (kk.group.rfind("640", 0) != 0)
-			continue; /* the counts do not depend on the source size */
-		ir = callgrind(self, kk.group + " / " + kk.name, collect);
-		if (ir < 0)
-			printf("| %s | %s | (callgrind failed) |\n", kk.group.c_str(), kk.name.c_str());
-		else
-			printf("| %s | %s | %.2f |\n", kk.group.c_str(), kk.name.c_str(),
-			       ir / ONE_RUNS / (double)npx);
+		ir[i] = v < 0 ? -1 : v / ONE_RUNS / (double)npx;
 	}
-	printf("\nThe OpenCV cvtColor row counts both calls (Y extraction and remap). Under "
-	       "valgrind OpenCV dispatches to its AVX2 code (valgrind hides AVX-512).\n\n");
+	return ir;
 }
 
 int main(int argc, char **argv)
@@ -465,19 +693,37 @@ int main(int argc, char **argv)
 	scene s640, s1280;
 
 	cv::setNumThreads(1);
+	if (argc == 3 && strcmp(argv[1], "--one") == 0) {
+		int big = strncmp(argv[2], "1280", 4) == 0;
+
+		scene_make(big ? s1280 : s640, big ? 1280 : 640);
+		add_kernels(k, big ? s1280 : s640);
+		return run_one(k, argv[2]);
+	}
 	scene_make(s640, 640);
 	add_kernels(k, s640);
-	if (argc == 3 && strcmp(argv[1], "--one") == 0)
-		return run_one(k, argv[2]);
 	scene_make(s1280, 1280);
 	add_kernels(k, s1280);
 
-	printf("catacal unwarp benchmark: OpenCV %s, catacal kernels %s (CPU best: %s)\n"
-	       "This machine is shared and its load changes: read the ratios within one run.\n\n",
-	       CV_VERSION, "c, sse2, avx2", catacal_simd_name(catacal_simd_detect()));
+	printf("catacal unwarp benchmark: OpenCV %s, catacal kernels %s (CPU best: %s, default "
+	       "options: %s)\nThis machine is shared and its load changes: read the ratios within "
+	       "one run. /proc/loadavg at the start: %s\n\n",
+	       CV_VERSION, "c, sse2, avx2", catacal_simd_name(catacal_simd_detect()),
+	       [] {
+		       catacal_remap_options o;
+		       catacal_remap_options_default(&o);
+		       return catacal_simd_name(o.simd);
+	       }(),
+	       loadavg().c_str());
 	builds();
-	throughput(k, (size_t)s640.lut.width * s640.lut.height);
-	instructions(argv[0], k, (size_t)s640.lut.width * s640.lut.height);
+	std::vector<double> ir = instructions(argv[0], k, (size_t)s640.lut.width * s640.lut.height);
+	throughput(k, (size_t)s640.lut.width * s640.lut.height, ir);
+	printf("Instructions: valgrind --tool=callgrind, %d remaps of the 1440x360 panorama, only "
+	       "inside the remap function (catacal_remap_rows, cv::remap, cv::cvtColor, the plain "
+	       "gathers); valgrind runs AVX2 but hides AVX-512, so OpenCV runs its AVX2 code "
+	       "there.\n\n",
+	       ONE_RUNS);
+	threads(s640);
 	printf("Memory per output pixel: catacal table 4 bytes (uint32: U, V with 6 fractional bits "
 	       "for these sources); OpenCV CV_16SC2 + CV_16UC1 maps 6 bytes (bilinear) or\n"
 	       "CV_16SC2 alone 4 bytes (nearest only), two CV_32FC1 maps 8 bytes; the plain gather's "
