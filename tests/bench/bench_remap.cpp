@@ -15,6 +15,7 @@
  *
  *   bench_remap              the tables (make bench)
  *   bench_remap --one NAME   run one kernel ONE_RUNS times (what callgrind measures)
+ *   CATACAL_BENCH_NO_CALLGRIND=1 bench_remap   the times only
  */
 #include <opencv2/ccalib/omnidir.hpp>
 #include <opencv2/core.hpp>
@@ -665,6 +666,10 @@ static std::vector<double> instructions(const char *self, std::vector<kernel> &k
 {
 	std::vector<double> ir(k.size(), -1);
 
+	if (getenv("CATACAL_BENCH_NO_CALLGRIND")) {
+		printf("Instructions per output pixel: CATACAL_BENCH_NO_CALLGRIND set, skipped\n\n");
+		return ir;
+	}
 	if (system("command -v valgrind >/dev/null 2>&1") != 0) {
 		printf("Instructions per output pixel: valgrind not installed, skipped\n\n");
 		return ir;
