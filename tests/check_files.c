@@ -6,6 +6,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "catacal/file.h"
 #include "catacal/params.h"
@@ -251,6 +254,191 @@ START_TEST(t_read_limits)
 }
 END_TEST
 
+
+/* ---- atomic writes and sets of outputs (issue 15: D3, D6, D7, D9) ---------------------- */
+
+/* Files in tu_tmpdir() whose name contains @p needle. */
+static int count_names(const char *dir, const char *needle)
+{
+	char *out;
+	int n = 0, rc = tu_run(&out, "ls -a '%s'", dir);
+	char *line, *save = NULL;
+
+	ck_assert_int_eq(rc, 0);
+	for (line = strtok_r(out, "\n", &save); line; line = strtok_r(NULL, "\n", &save))
+		n += strstr(line, needle) != NULL;
+	free(out);
+	return n;
+}
+
+/* D7: a symlink is written through, the link stays a link. */
+START_TEST(t_atomic_symlink)
+{
+	struct catacal_diag d;
+	struct stat st;
+	char *text;
+	const char *real = tu_tmp("real.txt"), *link_path = tu_tmp("link.txt");
+
+	tu_write_file(real, "old\n", 4);
+	ck_assert_int_eq(symlink("real.txt", link_path), 0);
+	ck_assert_int_eq(catacal_file_write_atomic(link_path, "new\n", 4, &d), CATACAL_OK);
+	ck_assert_int_eq(lstat(link_path, &st), 0);
+	ck_assert_msg(S_ISLNK(st.st_mode), "the symlink was replaced by a file");
+	text = tu_read_file(real, NULL);
+	ck_assert_str_eq(text, "new\n");
+	free(text);
+	/* a dangling link: the file it names is created */
+	ck_assert_int_eq(symlink("made.txt", tu_tmp("dangling.txt")), 0);
+	ck_assert_int_eq(catacal_file_write_atomic(tu_tmp("dangling.txt"), "x", 1, &d), CATACAL_OK);
+	ck_assert_int_eq(lstat(tu_tmp("dangling.txt"), &st), 0);
+	ck_assert(S_ISLNK(st.st_mode));
+	ck_assert_int_eq(lstat(tu_tmp("made.txt"), &st), 0);
+	ck_assert(S_ISREG(st.st_mode));
+	/* a loop is an error, not a hang */
+	ck_assert_int_eq(symlink("loop2", tu_tmp("loop1")), 0);
+	ck_assert_int_eq(symlink("loop1", tu_tmp("loop2")), 0);
+	ck_assert_int_eq(catacal_file_write_atomic(tu_tmp("loop1"), "x", 1, &d), CATACAL_E_IO);
+	ck_assert_ptr_nonnull(strstr(d.msg, "symbolic links"));
+}
+END_TEST
+
+/* D7: a FIFO or a directory is refused and left as it was (as /dev/null would be). */
+START_TEST(t_atomic_nonregular)
+{
+	struct catacal_diag d;
+	struct stat st;
+	const char *fifo = tu_tmp("fifo"), *dir = tu_tmp("adir");
+
+	ck_assert_int_eq(mkfifo(fifo, 0600), 0);
+	ck_assert_int_eq(catacal_file_write_atomic(fifo, "x", 1, &d), CATACAL_E_IO);
+	ck_assert_ptr_nonnull(strstr(d.msg, "not a regular file"));
+	ck_assert_int_eq(lstat(fifo, &st), 0);
+	ck_assert_msg(S_ISFIFO(st.st_mode), "the FIFO was replaced");
+	ck_assert_int_eq(mkdir(dir, 0700), 0);
+	ck_assert_int_eq(catacal_file_write_atomic(dir, "x", 1, &d), CATACAL_E_IO);
+	ck_assert_int_eq(lstat(dir, &st), 0);
+	ck_assert(S_ISDIR(st.st_mode));
+	/* through a link to a FIFO, too */
+	ck_assert_int_eq(symlink("fifo", tu_tmp("to-fifo")), 0);
+	ck_assert_int_eq(catacal_file_write_atomic(tu_tmp("to-fifo"), "x", 1, &d), CATACAL_E_IO);
+	ck_assert_int_eq(count_names(tu_tmpdir(), ".tmp"), 0);
+}
+END_TEST
+
+/* D9: a name of NAME_MAX (255) bytes can be written: the temp name is cut to fit. */
+START_TEST(t_atomic_long_name)
+{
+	struct catacal_diag d;
+	char name[256], *text;
+	const char *path;
+
+	memset(name, 'n', 255);
+	name[255] = '\0';
+	memcpy(name + 248, ".params", 7);
+	path = tu_tmp(name);
+	ck_assert_msg(catacal_file_write_atomic(path, "long\n", 5, &d) == CATACAL_OK, "%s", d.msg);
+	text = tu_read_file(path, NULL);
+	ck_assert_ptr_nonnull(text);
+	ck_assert_str_eq(text, "long\n");
+	free(text);
+	ck_assert_int_eq(count_names(tu_tmpdir(), "catacal.tmp"), 0);
+}
+END_TEST
+
+/* D6: temps of a dead writer are removed, a live writer's are kept. */
+START_TEST(t_stale_temps)
+{
+	struct catacal_diag d;
+	char dead[64], live[64];
+	pid_t pid = fork();
+	int removed = -1, status;
+
+	ck_assert_int_ge(pid, 0);
+	if (pid == 0)
+		_exit(0);
+	ck_assert_int_eq(waitpid(pid, &status, 0), pid); /* pid is now a process that is gone */
+	snprintf(dead, sizeof dead, ".out.params.catacal.tmp.%ld.AbC123", (long)pid);
+	snprintf(live, sizeof live, ".out.params.catacal.tmp.%ld.XyZ789", (long)getppid());
+	tu_write_file(tu_tmp(dead), "torn", 4);
+	tu_write_file(tu_tmp(live), "busy", 4);
+	tu_write_file(tu_tmp("out.params.catacal.tmp.notapid"), "mine", 4);
+	ck_assert_int_eq(catacal_file_clean_stale(tu_tmpdir(), &removed, &d), CATACAL_OK);
+	ck_assert_int_eq(removed, 1);
+	ck_assert_int_eq(access(tu_tmp(dead), F_OK), -1);
+	ck_assert_int_eq(access(tu_tmp(live), F_OK), 0);
+	ck_assert_int_eq(access(tu_tmp("out.params.catacal.tmp.notapid"), F_OK), 0);
+	ck_assert_int_eq(catacal_file_clean_stale(tu_tmp("no-such-dir"), NULL, &d), CATACAL_E_IO);
+}
+END_TEST
+
+static void write_staged(const char *path, const char *text)
+{
+	struct catacal_diag d;
+
+	ck_assert_int_eq(catacal_file_write_atomic(path, text, strlen(text), &d), CATACAL_OK);
+}
+
+static void assert_text(const char *path, const char *want)
+{
+	char *text = tu_read_file(path, NULL);
+
+	ck_assert_ptr_nonnull(text);
+	ck_assert_str_eq(text, want);
+	free(text);
+}
+
+/* D3: a set's outputs change together, after all are written, or not at all. */
+START_TEST(t_file_set)
+{
+	struct catacal_file_set *s;
+	struct catacal_diag d;
+	const char *sa, *sb, *sc;
+	const char *a = tu_tmp("a.out"), *b = tu_tmp("b.out");
+
+	tu_write_file(a, "old a", 5);
+	tu_write_file(b, "old b", 5);
+	s = catacal_file_set_new();
+	ck_assert_ptr_nonnull(s);
+	ck_assert_int_eq(catacal_file_set_add(s, a, &sa, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_file_set_add(s, b, &sb, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_file_set_add(s, a, &sc, &d), CATACAL_E_INVAL); /* twice */
+	write_staged(sa, "new a");
+	write_staged(sb, "new b");
+	assert_text(a, "old a"); /* nothing changes before the commit */
+	assert_text(b, "old b");
+	ck_assert_int_eq(catacal_file_set_commit(s, &d), CATACAL_OK);
+	assert_text(a, "new a");
+	assert_text(b, "new b");
+	catacal_file_set_free(s);
+	ck_assert_int_eq(count_names(tu_tmpdir(), "catacal.tmp"), 0);
+
+	/* a set abandoned (the run failed): old files, no temps */
+	s = catacal_file_set_new();
+	ck_assert_int_eq(catacal_file_set_add(s, a, &sa, &d), CATACAL_OK);
+	write_staged(sa, "newer a");
+	catacal_file_set_free(s);
+	assert_text(a, "new a");
+	ck_assert_int_eq(count_names(tu_tmpdir(), "catacal.tmp"), 0);
+
+	/* the commit fails on the second target (it became a directory): the first keeps its
+	 * old contents */
+	s = catacal_file_set_new();
+	ck_assert_int_eq(catacal_file_set_add(s, a, &sa, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_file_set_add(s, tu_tmp("c.out"), &sc, &d), CATACAL_OK);
+	write_staged(sa, "newest a");
+	write_staged(sc, "new c");
+	ck_assert_int_eq(mkdir(tu_tmp("c.out"), 0700), 0);
+	ck_assert_int_eq(catacal_file_set_commit(s, &d), CATACAL_E_IO);
+	assert_text(a, "new a");
+	catacal_file_set_free(s);
+	ck_assert_int_eq(count_names(tu_tmpdir(), "catacal.tmp"), 0);
+	/* a non-regular target is refused when it is added, before anything is written */
+	s = catacal_file_set_new();
+	ck_assert_int_eq(catacal_file_set_add(s, tu_tmp("c.out"), &sc, &d), CATACAL_E_IO);
+	catacal_file_set_free(s);
+}
+END_TEST
+
 Suite *catacal_suite_files(void);
 Suite *catacal_suite_files(void)
 {
@@ -266,6 +454,13 @@ Suite *catacal_suite_files(void)
 	tcase_add_test(tc, t_params_round_trip);
 	tcase_add_test(tc, t_params_malformed);
 	tcase_add_test(tc, t_read_limits);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("atomic", 30);
+	tcase_add_test(tc, t_atomic_symlink);
+	tcase_add_test(tc, t_atomic_nonregular);
+	tcase_add_test(tc, t_atomic_long_name);
+	tcase_add_test(tc, t_stale_temps);
+	tcase_add_test(tc, t_file_set);
 	suite_add_tcase(s, tc);
 	return s;
 }
