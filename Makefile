@@ -175,6 +175,47 @@ asan:
 	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=build-asan CFLAGS="$(SAN_FLAGS)" \
 	  LDFLAGS="-fsanitize=address,undefined" check
 
+# ---- fuzzing (tests/fuzz/README.md) ---------------------------------------------------------
+# tests/fuzz/fuzz_*.c hold one function per parser (tests/fuzz/fuzz.h). make check replays
+# every corpus file through them (the "fuzz" suite, tests/check_fuzz.c, linked into the
+# runner); make fuzz builds one libFuzzer binary per target with clang, ASan and UBSan
+# (in $(FUZZ_BUILD)/fuzz/); make fuzz-run fuzzes each for FUZZ_SECONDS (tests/fuzz/run.sh).
+
+FUZZ_TARGETS := pnm pattern params points truth lut lut_crc config manifest detect
+FUZZ_SRC     := $(sort $(filter-out tests/fuzz/entry.c,$(wildcard tests/fuzz/*.c)))
+FUZZ_OBJ     := $(FUZZ_SRC:%.c=$(BUILD)/obj/%.o)
+# the runner's recipe expands TEST_OBJ when it runs, so the harnesses join it from here
+TEST_OBJ     += $(FUZZ_OBJ)
+$(CHECKBIN): $(FUZZ_OBJ)
+
+FUZZ_CC      ?= clang
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_SECONDS ?= 20
+FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_CFLAGS  := -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link
+# libFuzzer's runtime: Debian's clang ships it in libclang-rt-<version>-dev
+DEPS_PKGS    += clang libclang-rt-14-dev
+
+.PHONY: fuzz fuzz-bins fuzz-run fuzz-clean
+clean: fuzz-clean
+fuzz-clean:
+	rm -rf $(FUZZ_BUILD)
+
+fuzz:
+	$(MAKE) BUILD=$(FUZZ_BUILD) CC=$(FUZZ_CC) CFLAGS="$(FUZZ_CFLAGS)" LDFLAGS="$(FUZZ_SAN)" \
+	  fuzz-bins
+
+fuzz-bins: $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz-%)
+
+$(BUILD)/fuzz/fuzz-%: tests/fuzz/entry.c $(FUZZ_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -Iinclude -Itests $(CPPFLAGS) $(CFLAGS) -DFUZZ_FN=fuzz_$(subst -,_,$*) \
+	  -fsanitize=fuzzer $(LDFLAGS) -o $@ $< $(FUZZ_OBJ) $(FWLIB) $(TOOLLIB) $(STATIC) \
+	  $(LIB_LIBS) $(FW_LIBS)
+
+fuzz-run: fuzz
+	tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
 # ---- the grabber against the kernel's own vivid driver, in a VM (tests/vm/run.sh) -------
 # tests/vm/vm-<name>.c are helpers that run inside the guest (catacal-vm-<name>).
 
