@@ -31,6 +31,8 @@ static void random_model(struct catacal_rng *r, struct catacal_model *m, int wit
 	m->dz = catacal_rng_range(r, -20.0, 20.0);
 	m->psi = catacal_rng_range(r, -M_PI, M_PI);
 	m->aspect = with_aspect ? catacal_rng_range(r, 0.8, 1.25) : 1.0;
+	m->tilt_x = 0.0;
+	m->tilt_y = 0.0;
 }
 
 START_TEST(t_default_is_table4)

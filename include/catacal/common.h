@@ -68,11 +68,16 @@ enum catacal_error {
 	CATACAL_E_PIXEL_BEYOND_ASYMPTOTE = -28, /**< a pixel lies at or beyond the asymptote radius */
 	CATACAL_E_UNIFIED_XI = -29,            /**< unified-model xi is not in (0, 1) */
 	CATACAL_E_UNIFIED_GAMMA = -30,         /**< unified-model gamma is not > 0 */
+	CATACAL_E_MODEL_TILT = -31,            /**< a pattern tilt is not within +-pi/2 */
 
 	/* pattern: -40 .. -49 */
 	CATACAL_E_PATTERN = -40, /**< a pattern value is out of range (see the pattern header) */
 	CATACAL_E_PRINT = -41,      /**< print options are out of range (see catacal/print.h) */
 	CATACAL_E_PRINT_PAGE = -42, /**< the printed pattern does not fit the sheet */
+	CATACAL_E_WALL = -43,         /**< a glass wall value is out of range (catacal/pattern.h) */
+	CATACAL_E_WALL_INSIDE = -44,  /**< F is not inside the glass tube, or a point not beyond
+	                                   its inner face */
+	CATACAL_E_WALL_NO_PATH = -45, /**< no refracted path through the glass wall was found */
 
 	/* images: -50 .. -69 */
 	CATACAL_E_IMAGE = -50,        /**< an image view has bad size, stride or data pointer */

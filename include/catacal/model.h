@@ -12,7 +12,10 @@
  * - Pattern frame R_w: origin on the cylinder axis at the height of the top circle, Z_w up,
  *   vertical line j at azimuth j * 2 pi / N_v.
  * - Extrinsics: P_w = Rz(psi) P_c + Delta, i.e. P_c = Rz(-psi) (P_w - Delta), with
- *   Delta = (dx, dy, dz) the position of F in R_w, in mm. The Z axes are parallel.
+ *   Delta = (dx, dy, dz) the position of F in R_w, in mm. The Z axes are parallel, unless
+ *   the optional tilts are set: P_w = Rz(psi) Rx(tilt_x) Ry(tilt_y) P_c + Delta, so
+ *   P_c = Ry(-tilt_y) Rx(-tilt_x) Rz(-psi) (P_w - Delta) and the pattern's axis points
+ *   along (-cos tilt_x sin tilt_y, sin tilt_x, cos tilt_x cos tilt_y) in R_c, whatever psi.
  * - Units: mm, pixels, radians.
  *
  * Projection (DESIGN.md 3; verified by ray tracing, replaces the paper's eq. 4-6):
@@ -41,6 +44,12 @@ extern "C" {
 /** Number of calibrated parameters, in the order of enum catacal_param. */
 #define CATACAL_NPARAMS 8
 
+/**
+ * The 8 parameters and the optional ones (aspect, tilt_x, tilt_y), in enum catacal_param
+ * order: the size of extended Jacobians and covariances.
+ */
+#define CATACAL_NPARAMS_EXT 11
+
 /** Index of each parameter in parameter vectors, Jacobian columns and covariances. */
 enum catacal_param {
 	CATACAL_P_U0 = 0,    /**< u0, px */
@@ -50,7 +59,10 @@ enum catacal_param {
 	CATACAL_P_DX = 4,    /**< dx, mm */
 	CATACAL_P_DY = 5,    /**< dy, mm */
 	CATACAL_P_DZ = 6,    /**< dz, mm */
-	CATACAL_P_PSI = 7    /**< psi, rad */
+	CATACAL_P_PSI = 7,   /**< psi, rad */
+	CATACAL_P_ASPECT = 8, /**< aspect (optional, extended vectors only) */
+	CATACAL_P_TILT_X = 9, /**< tilt_x, rad (optional, extended vectors only) */
+	CATACAL_P_TILT_Y = 10 /**< tilt_y, rad (optional, extended vectors only) */
 };
 
 /**
@@ -67,12 +79,14 @@ struct catacal_model {
 	double dz;     /**< mirror focus F in R_w, mm (F below the top circle: dz < 0) */
 	double psi;    /**< rotation of R_c about Z relative to R_w, rad */
 	double aspect; /**< alpha_v / alpha_u, 1 for square pixels (not one of the 8 parameters) */
+	double tilt_x; /**< pattern tilt: rotation about X, rad, |tilt_x| < pi / 2; default 0 */
+	double tilt_y; /**< pattern tilt: rotation about Y, rad, |tilt_y| < pi / 2; default 0 */
 };
 
 /**
  * Set @p m to the paper's Table 4 calibration (DESIGN.md 5): u0 = 159.84, v0 = 117.93,
  * k = 3.92, alpha = 195.72, dx = -0.16, dy = 0.08, dz = -3.71 mm, psi = 18.05 deg,
- * aspect = 1. A useful default for 320x240 images of the paper's mirror.
+ * aspect = 1, no tilt. A useful default for 320x240 images of the paper's mirror.
  */
 CATACAL_API void catacal_model_default(struct catacal_model *m);
 
@@ -92,15 +106,25 @@ CATACAL_API void catacal_model_get_params(const struct catacal_model *m,
 CATACAL_API void catacal_model_set_params(struct catacal_model *m,
                                           const double p[CATACAL_NPARAMS]);
 
-/** P_c = Rz(-psi) (P_w - Delta): pattern frame to mirror frame. */
+/**
+ * Copy the 11 extended parameters (the 8, aspect, tilt_x, tilt_y) into @p p.
+ */
+CATACAL_API void catacal_model_get_params_ext(const struct catacal_model *m,
+                                              double p[CATACAL_NPARAMS_EXT]);
+
+/** Set the 11 extended parameters from @p p (enum catacal_param order). */
+CATACAL_API void catacal_model_set_params_ext(struct catacal_model *m,
+                                              const double p[CATACAL_NPARAMS_EXT]);
+
+/** P_c = Ry(-tilt_y) Rx(-tilt_x) Rz(-psi) (P_w - Delta): pattern frame to mirror frame. */
 CATACAL_API void catacal_model_world_to_mirror(const struct catacal_model *m,
                                                const double pw[3], double pc[3]);
 
-/** P_w = Rz(psi) P_c + Delta: mirror frame to pattern frame. */
+/** P_w = Rz(psi) Rx(tilt_x) Ry(tilt_y) P_c + Delta: mirror frame to pattern frame. */
 CATACAL_API void catacal_model_mirror_to_world(const struct catacal_model *m,
                                                const double pc[3], double pw[3]);
 
-/** Rotate a direction from R_c to R_w (Rz(psi), no translation). */
+/** Rotate a direction from R_c to R_w (Rz(psi) Rx(tilt_x) Ry(tilt_y), no translation). */
 CATACAL_API void catacal_model_dir_to_world(const struct catacal_model *m,
                                             const double dc[3], double dw[3]);
 
@@ -113,7 +137,11 @@ CATACAL_API void catacal_model_dir_to_world(const struct catacal_model *m,
 CATACAL_API int catacal_model_project_mirror(const struct catacal_model *m,
                                              const double pc[3], double px[2]);
 
-/** Project a point given in the pattern frame R_w (same results as project_mirror). */
+/**
+ * Project a point given in the pattern frame R_w (same results as project_mirror).
+ * Also returns CATACAL_E_MODEL_NONFINITE for a non-finite tilt and CATACAL_E_MODEL_TILT for
+ * |tilt| >= pi / 2.
+ */
 CATACAL_API int catacal_model_project(const struct catacal_model *m, const double pw[3],
                                       double px[2]);
 
@@ -129,6 +157,18 @@ CATACAL_API int catacal_model_project_jacobian(const struct catacal_model *m,
                                                const double pw[3], double px[2],
                                                double jp[2 * CATACAL_NPARAMS],
                                                double jx[2 * 3]);
+
+/**
+ * catacal_model_project_jacobian() with the extended parameter set.
+ * @param[out] jp d(u, v)/d(parameters), row-major 2 x CATACAL_NPARAMS_EXT in enum
+ *                catacal_param order (the first 8 columns are catacal_model_project_
+ *                jacobian()'s; then d/d aspect, d/d tilt_x, d/d tilt_y in rad), or NULL.
+ * Same outputs and return codes as catacal_model_project_jacobian().
+ */
+CATACAL_API int catacal_model_project_jacobian_ext(const struct catacal_model *m,
+                                                   const double pw[3], double px[2],
+                                                   double jp[2 * CATACAL_NPARAMS_EXT],
+                                                   double jx[2 * 3]);
 
 /**
  * Back-project a pixel to the unit direction of its ray from F, in R_c.

@@ -85,6 +85,18 @@ struct catacal_solve_options {
 	                         beyond it get weight huber_px / error (robust against
 	                         outliers); 0 = plain least squares (default). Typical 3 x the
 	                         detection noise, e.g. 0.5 */
+	struct catacal_wall wall; /**< the glass wall between the mirror and the print
+	                         (catacal_pattern_wall() of the pattern file); every stage that
+	                         projects pattern points (alpha, the (dz, k) cost, the joint LM,
+	                         the covariances) projects them through it. Default: none
+	                         (thickness 0). An input, never fitted: its thickness is 99.8 %
+	                         correlated with alpha and dz */
+	int fit_aspect;     /**< 1: the joint LM also fits the pixel aspect alpha_v / alpha_u
+	                         (a 9th parameter, from the pattern itself), starting from
+	                         m->aspect; 0: aspect held (default) */
+	int fit_tilt;       /**< 1: the joint LM also fits the pattern's tilts tilt_x, tilt_y
+	                         (catacal/model.h), starting from m->tilt_x, m->tilt_y; 0: held
+	                         (default) */
 };
 
 /** Fill @p o with the defaults listed in the struct. */
@@ -206,6 +218,27 @@ CATACAL_API double catacal_solve_dzk_cost(const struct catacal_point *pts, int n
                                           const struct catacal_model *m, double dz, double k,
                                           double *alpha);
 
+/**
+ * catacal_solve_alpha() for pattern points seen through a glass wall (catacal/pattern.h):
+ * G is the projection of each point's wall crossing (catacal_wall_refract() from F =
+ * (dx, dy, dz)) and honours the model's tilts. @p wall NULL or of thickness 0: exactly
+ * catacal_solve_alpha(). A point without a refracted path counts as invisible.
+ */
+CATACAL_API int catacal_solve_alpha_wall(const struct catacal_point *pts, int n,
+                                         const struct catacal_model *m,
+                                         const struct catacal_wall *wall, double *alpha,
+                                         double *cost);
+
+/**
+ * catacal_solve_dzk_cost() through a glass wall (the crossings move with dz, so they are
+ * recomputed at each evaluation). @p wall NULL or of thickness 0: exactly
+ * catacal_solve_dzk_cost().
+ */
+CATACAL_API double catacal_solve_dzk_cost_wall(const struct catacal_point *pts, int n,
+                                               const struct catacal_model *m,
+                                               const struct catacal_wall *wall, double dz,
+                                               double k, double *alpha);
+
 /** Why catacal_solve_refine() stopped (positive: success, NLopt-style). */
 enum catacal_solve_stop {
 	CATACAL_SOLVE_STOP_NONE = 0,    /**< not run */
@@ -242,6 +275,13 @@ struct catacal_solve_report {
 	                                   the refinement, xi a function of k) */
 	double corr_k_alpha;          /**< correlation of k and alpha (about 0.99: why the
 	                                   refinement works with gamma) */
+	int nfit;                     /**< parameters fitted: 8, + 1 with fit_aspect, + 2 with
+	                                   fit_tilt (dof = 2 points - nfit) */
+	double cov_ext[CATACAL_NPARAMS_EXT * CATACAL_NPARAMS_EXT]; /**< covariance of the 11
+	                                   extended parameters (enum catacal_param order; the
+	                                   rows and columns of the parameters held are 0); cov
+	                                   is its first 8 x 8 block */
+	double sd_ext[CATACAL_NPARAMS_EXT]; /**< square roots of cov_ext's diagonal */
 };
 
 /**
@@ -250,7 +290,9 @@ struct catacal_solve_report {
  * psi): k and alpha are 0.99 correlated, k and gamma are not (condition number 157 ->
  * 33). Analytic Jacobian (catacal_model_project_jacobian()), Marquardt's diagonal
  * scaling, steps that leave k <= 2 or a point invisible are rejected like steps that raise
- * the cost. With o->huber_px > 0, iteratively reweighted Huber cost. m->aspect is held.
+ * the cost. With o->huber_px > 0, iteratively reweighted Huber cost. m->aspect and the
+ * tilts are held unless o->fit_aspect / o->fit_tilt free them (then 9 to 11 parameters,
+ * analytic Jacobian columns too). Pattern points are projected through o->wall.
  *
  * @param[in,out] m start on entry, the result on exit (psi wrapped into [-pi, pi)); left
  *               unchanged on failure.
@@ -280,6 +322,19 @@ CATACAL_API int catacal_solve_covariance(const struct catacal_point *pts, int n,
                                          const struct catacal_model *m, double sigma_px,
                                          double cov[CATACAL_NPARAMS * CATACAL_NPARAMS],
                                          double sd[CATACAL_NPARAMS]);
+
+/**
+ * catacal_solve_covariance() for the parameter set and the wall of @p o (o->fit_aspect,
+ * o->fit_tilt, o->wall): the Cramer-Rao bound of the 8 to 11 fitted parameters.
+ * @param[out] cov CATACAL_NPARAMS_EXT^2 (enum catacal_param order; rows and columns of
+ *             held parameters are 0), @param[out] sd its diagonal's square roots (either
+ *             may be NULL).
+ * @return as catacal_solve_covariance(), or CATACAL_E_INVAL for bad options.
+ */
+CATACAL_API int catacal_solve_covariance_ext(
+	const struct catacal_point *pts, int n, const struct catacal_model *m,
+	const struct catacal_solve_options *o, double sigma_px,
+	double cov[CATACAL_NPARAMS_EXT * CATACAL_NPARAMS_EXT], double sd[CATACAL_NPARAMS_EXT]);
 
 #ifdef __cplusplus
 }

@@ -33,9 +33,13 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_PIXEL_BEYOND_ASYMPTOTE: return "pixel is at or beyond the asymptote radius";
 	case CATACAL_E_UNIFIED_XI: return "unified-model xi must be in (0, 1)";
 	case CATACAL_E_UNIFIED_GAMMA: return "unified-model gamma must be > 0";
+	case CATACAL_E_MODEL_TILT: return "pattern tilt must be within +-90 degrees";
 	case CATACAL_E_PATTERN: return "pattern value out of range";
 	case CATACAL_E_PRINT: return "print options out of range";
 	case CATACAL_E_PRINT_PAGE: return "printed pattern does not fit the sheet";
+	case CATACAL_E_WALL: return "glass wall value out of range";
+	case CATACAL_E_WALL_INSIDE: return "mirror focus not inside the glass tube's inner wall";
+	case CATACAL_E_WALL_NO_PATH: return "no refracted path through the glass wall";
 	case CATACAL_E_IMAGE: return "invalid image view";
 	case CATACAL_E_IMAGE_FORMAT: return "wrong pixel format";
 	case CATACAL_E_IMAGE_SIZE: return "image size is zero or beyond the limit";

@@ -22,6 +22,8 @@ void catacal_model_default(struct catacal_model *m)
 	m->dz = -3.71;
 	m->psi = 18.05 * CC_PI / 180.0;
 	m->aspect = 1.0;
+	m->tilt_x = 0.0;
+	m->tilt_y = 0.0;
 }
 
 int catacal_model_check(const struct catacal_model *m)
@@ -65,6 +67,52 @@ void catacal_model_set_params(struct catacal_model *m, const double p[CATACAL_NP
 	m->psi = p[CATACAL_P_PSI];
 }
 
+void catacal_model_get_params_ext(const struct catacal_model *m,
+                                  double p[CATACAL_NPARAMS_EXT])
+{
+	catacal_model_get_params(m, p);
+	p[CATACAL_P_ASPECT] = m->aspect;
+	p[CATACAL_P_TILT_X] = m->tilt_x;
+	p[CATACAL_P_TILT_Y] = m->tilt_y;
+}
+
+void catacal_model_set_params_ext(struct catacal_model *m, const double p[CATACAL_NPARAMS_EXT])
+{
+	catacal_model_set_params(m, p);
+	m->aspect = p[CATACAL_P_ASPECT];
+	m->tilt_x = p[CATACAL_P_TILT_X];
+	m->tilt_y = p[CATACAL_P_TILT_Y];
+}
+
+static int tilted(const struct catacal_model *m)
+{
+	return m->tilt_x != 0.0 || m->tilt_y != 0.0;
+}
+
+/* v <- Ry(-tilt_y) Rx(-tilt_x) v (R_w-aligned to R_c), in place */
+static void tilt_to_mirror(const struct catacal_model *m, double v[3])
+{
+	const double cx = cos(m->tilt_x), sx = sin(m->tilt_x);
+	const double cy = cos(m->tilt_y), sy = sin(m->tilt_y);
+	const double y = cx * v[1] + sx * v[2], z = -sx * v[1] + cx * v[2], x = v[0];
+
+	v[0] = cy * x - sy * z;
+	v[1] = y;
+	v[2] = sy * x + cy * z;
+}
+
+/* v <- Rx(tilt_x) Ry(tilt_y) v (R_c to R_w-aligned), in place */
+static void tilt_to_world(const struct catacal_model *m, double v[3])
+{
+	const double cx = cos(m->tilt_x), sx = sin(m->tilt_x);
+	const double cy = cos(m->tilt_y), sy = sin(m->tilt_y);
+	const double x = cy * v[0] + sy * v[2], z = -sy * v[0] + cy * v[2], y = v[1];
+
+	v[0] = x;
+	v[1] = cx * y - sx * z;
+	v[2] = sx * y + cx * z;
+}
+
 void catacal_model_world_to_mirror(const struct catacal_model *m, const double pw[3],
                                    double pc[3])
 {
@@ -74,28 +122,52 @@ void catacal_model_world_to_mirror(const struct catacal_model *m, const double p
 	pc[0] = c * x + s * y;
 	pc[1] = -s * x + c * y;
 	pc[2] = z;
+	if (tilted(m))
+		tilt_to_mirror(m, pc);
 }
 
 void catacal_model_mirror_to_world(const struct catacal_model *m, const double pc[3],
                                    double pw[3])
 {
 	const double c = cos(m->psi), s = sin(m->psi);
-	const double x = pc[0], y = pc[1], z = pc[2];
+	double v[3];
 
-	pw[0] = c * x - s * y + m->dx;
-	pw[1] = s * x + c * y + m->dy;
-	pw[2] = z + m->dz;
+	v[0] = pc[0];
+	v[1] = pc[1];
+	v[2] = pc[2];
+	if (tilted(m))
+		tilt_to_world(m, v);
+	pw[0] = c * v[0] - s * v[1] + m->dx;
+	pw[1] = s * v[0] + c * v[1] + m->dy;
+	pw[2] = v[2] + m->dz;
 }
 
 void catacal_model_dir_to_world(const struct catacal_model *m, const double dc[3],
                                 double dw[3])
 {
 	const double c = cos(m->psi), s = sin(m->psi);
-	const double x = dc[0], y = dc[1], z = dc[2];
+	double v[3];
 
-	dw[0] = c * x - s * y;
-	dw[1] = s * x + c * y;
-	dw[2] = z;
+	v[0] = dc[0];
+	v[1] = dc[1];
+	v[2] = dc[2];
+	if (tilted(m))
+		tilt_to_world(m, v);
+	dw[0] = c * v[0] - s * v[1];
+	dw[1] = s * v[0] + c * v[1];
+	dw[2] = v[2];
+}
+
+/* The tilts are not checked by catacal_model_check(): every world projection checks them. */
+static int tilt_check(const struct catacal_model *m)
+{
+	const double lim = 0.5 * CC_PI;
+
+	if (!cc_isfinite(m->tilt_x) || !cc_isfinite(m->tilt_y))
+		return CATACAL_E_MODEL_NONFINITE;
+	if (!(cc_fabs(m->tilt_x) < lim) || !(cc_fabs(m->tilt_y) < lim))
+		return CATACAL_E_MODEL_TILT;
+	return CATACAL_OK;
 }
 
 /*
@@ -165,6 +237,9 @@ int catacal_model_project(const struct catacal_model *m, const double pw[3], dou
 	rc = catacal_model_check(m);
 	if (rc)
 		return rc;
+	rc = tilt_check(m);
+	if (rc)
+		return rc;
 	if (!pw)
 		return CATACAL_E_INVAL;
 	if (!cc_isfinite(pw[0]) || !cc_isfinite(pw[1]) || !cc_isfinite(pw[2]))
@@ -173,16 +248,17 @@ int catacal_model_project(const struct catacal_model *m, const double pw[3], dou
 	return catacal_model_project_mirror(m, pc, px);
 }
 
-int catacal_model_project_jacobian(const struct catacal_model *m, const double pw[3],
-                                   double px[2], double jp[2 * CATACAL_NPARAMS],
-                                   double jx[2 * 3])
+int catacal_model_project_jacobian_ext(const struct catacal_model *m, const double pw[3],
+                                       double px[2], double jp[2 * CATACAL_NPARAMS_EXT],
+                                       double jx[2 * 3])
 {
-	double pc[3], uv[2], jq[2][3], g[3];
+	enum { NE = CATACAL_NPARAMS_EXT };
+	double pc[3], w[3], vv[3], uv[2], jq[2][3], jw[2][3], g[3];
 	double c, s, sk, rho, den, a, dden_dk;
-	int i, rc;
+	int i, rc, tilt;
 
 	if (jp)
-		for (i = 0; i < 2 * CATACAL_NPARAMS; i++)
+		for (i = 0; i < 2 * NE; i++)
 			jp[i] = 0.0;
 	if (jx)
 		for (i = 0; i < 6; i++)
@@ -199,9 +275,18 @@ int catacal_model_project_jacobian(const struct catacal_model *m, const double p
 	if (!jp && !jx)
 		return CATACAL_OK;
 
-	catacal_model_world_to_mirror(m, pw, pc);
 	c = cos(m->psi);
 	s = sin(m->psi);
+	/* W = Rz(-psi) (P_w - Delta); P_c = T W with T = Ry(-tilt_y) Rx(-tilt_x) */
+	w[0] = c * (pw[0] - m->dx) + s * (pw[1] - m->dy);
+	w[1] = -s * (pw[0] - m->dx) + c * (pw[1] - m->dy);
+	w[2] = pw[2] - m->dz;
+	tilt = tilted(m);
+	pc[0] = w[0];
+	pc[1] = w[1];
+	pc[2] = w[2];
+	if (tilt)
+		tilt_to_mirror(m, pc);
 	sk = cc_sqrt(m->k * (m->k - 2.0));
 	rho = cc_sqrt(pc[0] * pc[0] + pc[1] * pc[1] + pc[2] * pc[2]);
 	den = sk * rho - (m->k - 1.0) * pc[2];
@@ -218,17 +303,34 @@ int catacal_model_project_jacobian(const struct catacal_model *m, const double p
 	}
 	jq[0][0] += a;
 	jq[1][1] += m->aspect * a;
+	/* d(u, v)/dW = jq T: rows of jq times T, i.e. T^T applied to each row */
+	for (i = 0; i < 2; i++) {
+		jw[i][0] = jq[i][0];
+		jw[i][1] = jq[i][1];
+		jw[i][2] = jq[i][2];
+		if (tilt) {
+			const double cx = cos(m->tilt_x), sx = sin(m->tilt_x);
+			const double cy = cos(m->tilt_y), sy = sin(m->tilt_y);
+			/* T^T = Rx(tilt_x) Ry(tilt_y) */
+			const double x = cy * jq[i][0] + sy * jq[i][2], z = -sy * jq[i][0] + cy * jq[i][2];
+			const double y = jq[i][1];
+
+			jw[i][0] = x;
+			jw[i][1] = cx * y - sx * z;
+			jw[i][2] = sx * y + cx * z;
+		}
+	}
 
 	if (jx) {
-		/* d P_c / d P_w = Rz(-psi) */
+		/* d W / d P_w = Rz(-psi) */
 		for (i = 0; i < 2; i++) {
-			jx[3 * i + 0] = jq[i][0] * c - jq[i][1] * s;
-			jx[3 * i + 1] = jq[i][0] * s + jq[i][1] * c;
-			jx[3 * i + 2] = jq[i][2];
+			jx[3 * i + 0] = jw[i][0] * c - jw[i][1] * s;
+			jx[3 * i + 1] = jw[i][0] * s + jw[i][1] * c;
+			jx[3 * i + 2] = jw[i][2];
 		}
 	}
 	if (jp) {
-		double *ju = jp, *jv = jp + CATACAL_NPARAMS;
+		double *ju = jp, *jv = jp + NE;
 
 		dden_dk = rho * (m->k - 1.0) / sk - pc[2];
 		ju[CATACAL_P_U0] = 1.0;
@@ -237,18 +339,49 @@ int catacal_model_project_jacobian(const struct catacal_model *m, const double p
 		jv[CATACAL_P_K] = -(uv[1] - m->v0) * dden_dk / den;
 		ju[CATACAL_P_ALPHA] = pc[0] / den;
 		jv[CATACAL_P_ALPHA] = m->aspect * pc[1] / den;
-		for (i = 0; i < 2; i++) {
-			double *row = jp + i * CATACAL_NPARAMS;
+		/* v - v0 = aspect alpha Y / den */
+		jv[CATACAL_P_ASPECT] = m->alpha * pc[1] / den;
+		/* d P_c / d tilt_x = Ry(-tilt_y) (0, V_z, -V_y) with V = Rx(-tilt_x) W;
+		 * d P_c / d tilt_y = (-P_cz, 0, P_cx) */
+		{
+			const double cx = cos(m->tilt_x), sx = sin(m->tilt_x);
+			const double cy = cos(m->tilt_y), sy = sin(m->tilt_y);
+			const double vy = cx * w[1] + sx * w[2], vz = -sx * w[1] + cx * w[2];
 
-			/* d P_c / d Delta = -Rz(-psi) */
-			row[CATACAL_P_DX] = -(jq[i][0] * c - jq[i][1] * s);
-			row[CATACAL_P_DY] = -(jq[i][0] * s + jq[i][1] * c);
-			row[CATACAL_P_DZ] = -jq[i][2];
-			/* d P_c / d psi = (Y_c, -X_c, 0) */
-			row[CATACAL_P_PSI] = jq[i][0] * pc[1] - jq[i][1] * pc[0];
+			vv[0] = sy * vy;
+			vv[1] = vz;
+			vv[2] = -cy * vy;
+		}
+		for (i = 0; i < 2; i++) {
+			double *row = jp + i * NE;
+
+			/* d W / d Delta = -Rz(-psi) */
+			row[CATACAL_P_DX] = -(jw[i][0] * c - jw[i][1] * s);
+			row[CATACAL_P_DY] = -(jw[i][0] * s + jw[i][1] * c);
+			row[CATACAL_P_DZ] = -jw[i][2];
+			/* d W / d psi = (W_y, -W_x, 0) */
+			row[CATACAL_P_PSI] = jw[i][0] * w[1] - jw[i][1] * w[0];
+			row[CATACAL_P_TILT_X] = jq[i][0] * vv[0] + jq[i][1] * vv[1] + jq[i][2] * vv[2];
+			row[CATACAL_P_TILT_Y] = -jq[i][0] * pc[2] + jq[i][2] * pc[0];
 		}
 	}
 	return CATACAL_OK;
+}
+
+int catacal_model_project_jacobian(const struct catacal_model *m, const double pw[3],
+                                   double px[2], double jp[2 * CATACAL_NPARAMS],
+                                   double jx[2 * 3])
+{
+	double je[2 * CATACAL_NPARAMS_EXT];
+	int i, rc;
+
+	rc = catacal_model_project_jacobian_ext(m, pw, px, jp ? je : NULL, jx);
+	if (jp)
+		for (i = 0; i < CATACAL_NPARAMS; i++) {
+			jp[i] = je[i];
+			jp[CATACAL_NPARAMS + i] = je[CATACAL_NPARAMS_EXT + i];
+		}
+	return rc;
 }
 
 int catacal_model_backproject(const struct catacal_model *m, double u, double v, double ray[3])

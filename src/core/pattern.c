@@ -14,6 +14,9 @@ void catacal_pattern_default(struct catacal_pattern *p)
 	p->line_width_mm = 1.0;
 	p->top_z_mm = 0.0;
 	p->margin_mm = 5.0;
+	p->wall_mm = 0.0;
+	p->wall_index = 1.5;
+	p->print_face = CATACAL_PRINT_OUTER;
 }
 
 int catacal_pattern_check(const struct catacal_pattern *p)
@@ -24,7 +27,11 @@ int catacal_pattern_check(const struct catacal_pattern *p)
 		return CATACAL_E_INVAL;
 	if (!cc_isfinite(p->diameter_mm) || !cc_isfinite(p->spacing_mm) ||
 	    !cc_isfinite(p->line_width_mm) || !cc_isfinite(p->top_z_mm) ||
-	    !cc_isfinite(p->margin_mm))
+	    !cc_isfinite(p->margin_mm) || !cc_isfinite(p->wall_mm) || !cc_isfinite(p->wall_index))
+		return CATACAL_E_PATTERN;
+	if (!(p->wall_mm >= 0.0) || !(p->wall_mm < 0.5 * p->diameter_mm) ||
+	    !(p->wall_index >= 1.0) || !(p->wall_index <= 4.0) ||
+	    (p->print_face != CATACAL_PRINT_OUTER && p->print_face != CATACAL_PRINT_INNER))
 		return CATACAL_E_PATTERN;
 	if (!(p->diameter_mm > 0.0) || !(p->spacing_mm > 0.0) || !(p->line_width_mm > 0.0) ||
 	    !(p->margin_mm >= 0.0))
@@ -32,7 +39,7 @@ int catacal_pattern_check(const struct catacal_pattern *p)
 	if (p->vertical_lines < 3 || p->vertical_lines > CATACAL_PATTERN_MAX_VLINES ||
 	    p->horizontal_lines < 1 || p->horizontal_lines > CATACAL_PATTERN_MAX_HLINES)
 		return CATACAL_E_PATTERN;
-	cell = CC_PI * p->diameter_mm / p->vertical_lines;
+	cell = 2.0 * CC_PI * catacal_pattern_radius(p) / p->vertical_lines;
 	if (!(p->line_width_mm < cell) ||
 	    (p->horizontal_lines > 1 && !(p->line_width_mm < p->spacing_mm)))
 		return CATACAL_E_PATTERN;
@@ -63,9 +70,23 @@ int catacal_pattern_point(const struct catacal_pattern *p, int line, int circle,
 		return CATACAL_E_INVAL;
 	}
 	a = catacal_pattern_line_azimuth(p, line);
-	r = 0.5 * p->diameter_mm;
+	r = catacal_pattern_radius(p);
 	pw[0] = r * cos(a);
 	pw[1] = r * sin(a);
 	pw[2] = catacal_pattern_circle_z(p, circle);
 	return CATACAL_OK;
+}
+
+double catacal_pattern_radius(const struct catacal_pattern *p)
+{
+	double r = 0.5 * p->diameter_mm;
+
+	return p->print_face == CATACAL_PRINT_INNER ? r - p->wall_mm : r;
+}
+
+void catacal_pattern_wall(const struct catacal_pattern *p, struct catacal_wall *w)
+{
+	w->radius_mm = catacal_pattern_radius(p);
+	w->thickness_mm = p->print_face == CATACAL_PRINT_OUTER ? p->wall_mm : 0.0;
+	w->index = p->wall_index;
 }

@@ -29,6 +29,9 @@ void catacal_solve_options_default(struct catacal_solve_options *o)
 	o->lm_ftol = 1e-14;
 	o->lm_xtol = 1e-12;
 	o->huber_px = 0.0;
+	catacal_wall_none(&o->wall);
+	o->fit_aspect = 0;
+	o->fit_tilt = 0;
 }
 
 int catacal_solve_options_check(const struct catacal_solve_options *o)
@@ -47,6 +50,10 @@ int catacal_solve_options_check(const struct catacal_solve_options *o)
 	    !cc_isfinite(o->lm_xtol))
 		return CATACAL_E_INVAL;
 	if (!(o->huber_px >= 0.0) || !cc_isfinite(o->huber_px))
+		return CATACAL_E_INVAL;
+	if (catacal_wall_check(&o->wall) != CATACAL_OK)
+		return CATACAL_E_INVAL;
+	if ((o->fit_aspect != 0 && o->fit_aspect != 1) || (o->fit_tilt != 0 && o->fit_tilt != 1))
 		return CATACAL_E_INVAL;
 	return CATACAL_OK;
 }

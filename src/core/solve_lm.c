@@ -25,18 +25,22 @@
 #include "solve_internal.h"
 
 #define NP CATACAL_NPARAMS
+#define NE CATACAL_NPARAMS_EXT
 
 /* What a (dz, k) evaluation needs once, not per point. */
 struct unit_setup {
 	const struct catacal_model *m;
+	const struct catacal_wall *wall; /* NULL: no refraction */
 	double c, s;   /* cos psi, sin psi */
 	double sk;     /* sqrt(k (k - 2)) */
 	double lim;    /* sqrt((k - 2) / k): Z / rho of the asymptote */
 };
 
-static void unit_setup_init(struct unit_setup *u, const struct catacal_model *m)
+static void unit_setup_init(struct unit_setup *u, const struct catacal_model *m,
+                            const struct catacal_wall *wall)
 {
 	u->m = m;
+	u->wall = wall && wall->thickness_mm != 0.0 ? wall : NULL;
 	u->c = cos(m->psi);
 	u->s = sin(m->psi);
 	u->sk = cc_sqrt(m->k * (m->k - 2.0));
@@ -47,17 +51,33 @@ static void unit_setup_init(struct unit_setup *u, const struct catacal_model *m)
  * Projection of one point for alpha = 1, (X, aspect Y) / (s rho - (k - 1) Z), or 0 with
  * @p viol > 0 saying how far above the asymptote the point is (Z / rho - its limit).
  */
-static int unit_projection(const struct unit_setup *u, const double pw[3], double g[2],
+static int unit_projection(const struct unit_setup *u, const double pw0[3], double g[2],
                            double *viol)
 {
 	const struct catacal_model *m = u->m;
-	const double x = pw[0] - m->dx, y = pw[1] - m->dy;
-	double pc[3], rho, den;
+	const double *pw = pw0;
+	double pc[3], rho, den, q[3];
 
-	/* P_c = Rz(-psi) (P_w - Delta), as catacal_model_world_to_mirror() */
-	pc[0] = u->c * x + u->s * y;
-	pc[1] = -u->s * x + u->c * y;
-	pc[2] = pw[2] - m->dz;
+	if (u->wall) {
+		/* the mirror sees the print where the refracted path crosses the inner face */
+		const double f[3] = {m->dx, m->dy, m->dz};
+
+		if (catacal_wall_refract(u->wall, f, pw0, q, NULL, NULL) != CATACAL_OK) {
+			*viol = 1.0;
+			return 0;
+		}
+		pw = q;
+	}
+	if (m->tilt_x != 0.0 || m->tilt_y != 0.0) {
+		catacal_model_world_to_mirror(m, pw, pc);
+	} else {
+		const double x = pw[0] - m->dx, y = pw[1] - m->dy;
+
+		/* P_c = Rz(-psi) (P_w - Delta), as catacal_model_world_to_mirror() */
+		pc[0] = u->c * x + u->s * y;
+		pc[1] = -u->s * x + u->c * y;
+		pc[2] = pw[2] - m->dz;
+	}
 	rho = cc_sqrt(pc[0] * pc[0] + pc[1] * pc[1] + pc[2] * pc[2]);
 	if (!(rho > 0.0)) {
 		*viol = 1.0;
@@ -80,13 +100,14 @@ static int unit_projection(const struct unit_setup *u, const double pw[3], doubl
  * @return 0, or the number of invisible points (their violations summed into @p viol).
  */
 static int alpha_and_cost(const struct catacal_point *pts, int n, const struct catacal_model *m,
-                          double *alpha, double *cost, double *viol, double *cosine)
+                          const struct catacal_wall *wall, double *alpha, double *cost,
+                          double *viol, double *cosine)
 {
 	struct unit_setup u;
 	double sgm = 0.0, sgg = 0.0, smm = 0.0, a, c = 0.0, v, g[2];
 	int i, bad = 0;
 
-	unit_setup_init(&u, m);
+	unit_setup_init(&u, m, wall);
 	*viol = 0.0;
 	for (i = 0; i < n; i++) {
 		double mx = pts[i].px[0] - m->u0, my = pts[i].px[1] - m->v0;
@@ -120,6 +141,13 @@ static int alpha_and_cost(const struct catacal_point *pts, int n, const struct c
 int catacal_solve_alpha(const struct catacal_point *pts, int n, const struct catacal_model *m,
                         double *alpha, double *cost)
 {
+	return catacal_solve_alpha_wall(pts, n, m, NULL, alpha, cost);
+}
+
+int catacal_solve_alpha_wall(const struct catacal_point *pts, int n,
+                             const struct catacal_model *m, const struct catacal_wall *wall,
+                             double *alpha, double *cost)
+{
 	struct catacal_model mm;
 	double a, c, viol, cosine;
 	int rc;
@@ -134,7 +162,9 @@ int catacal_solve_alpha(const struct catacal_point *pts, int n, const struct cat
 	rc = catacal_model_check(&mm);
 	if (rc)
 		return rc;
-	if (alpha_and_cost(pts, n, &mm, &a, &c, &viol, &cosine))
+	if (wall && (rc = catacal_wall_check(wall)) != CATACAL_OK)
+		return rc;
+	if (alpha_and_cost(pts, n, &mm, wall, &a, &c, &viol, &cosine))
 		return CATACAL_E_SOLVE_INVISIBLE;
 	if (!(a > 0.0))
 		return CATACAL_E_SOLVE_DEGENERATE;
@@ -148,6 +178,14 @@ int catacal_solve_alpha(const struct catacal_point *pts, int n, const struct cat
 double catacal_solve_dzk_cost(const struct catacal_point *pts, int n,
                               const struct catacal_model *m, double dz, double k,
                               double *alpha)
+{
+	return catacal_solve_dzk_cost_wall(pts, n, m, NULL, dz, k, alpha);
+}
+
+double catacal_solve_dzk_cost_wall(const struct catacal_point *pts, int n,
+                                   const struct catacal_model *m,
+                                   const struct catacal_wall *wall, double dz, double k,
+                                   double *alpha)
 {
 	struct catacal_model mm;
 	double a = 0.0, c = 0.0, viol = 0.0, cosine = 0.0;
@@ -166,9 +204,10 @@ double catacal_solve_dzk_cost(const struct catacal_point *pts, int n,
 	mm.dz = dz;
 	mm.k = k;
 	mm.alpha = 1.0;
-	if (catacal_model_check(&mm) != CATACAL_OK)
+	if (catacal_model_check(&mm) != CATACAL_OK ||
+	    (wall && catacal_wall_check(wall) != CATACAL_OK))
 		return 100.0 * CATACAL_SOLVE_PENALTY;
-	bad = alpha_and_cost(pts, n, &mm, &a, &c, &viol, &cosine);
+	bad = alpha_and_cost(pts, n, &mm, wall, &a, &c, &viol, &cosine);
 	if (bad)
 		return CATACAL_SOLVE_PENALTY * (1.0 + (double)bad / n + (viol < 1e6 ? viol : 1e6));
 	if (!(a > 0.0) || !cc_isfinite(c))
@@ -193,23 +232,44 @@ const char *catacal_solve_stop_string(int stop)
 }
 
 /*
- * The refinement's parameters q = (u0, v0, k, gamma, dx, dy, dz, psi), gamma = alpha /
- * (k - 1): k and alpha are 0.99 correlated, k and gamma much less.
+ * The refinement's parameters q = (u0, v0, k, gamma, dx, dy, dz, psi, aspect, tilt_x,
+ * tilt_y), gamma = alpha / (k - 1): k and alpha are 0.99 correlated, k and gamma much
+ * less. Only the fitted ones (struct fitset) move; the others keep the start's values.
  */
-static void model_to_q(const struct catacal_model *m, double q[NP])
+static void model_to_q(const struct catacal_model *m, double q[NE])
 {
-	catacal_model_get_params(m, q);
+	catacal_model_get_params_ext(m, q);
 	q[CATACAL_P_ALPHA] = m->alpha / (m->k - 1.0);
 }
 
-static void q_to_model(const double q[NP], double aspect, struct catacal_model *m)
+static void q_to_model(const double q[NE], struct catacal_model *m)
 {
-	double p[NP];
+	double p[NE];
 
 	memcpy(p, q, sizeof p);
 	p[CATACAL_P_ALPHA] = q[CATACAL_P_ALPHA] * (q[CATACAL_P_K] - 1.0);
-	catacal_model_set_params(m, p);
-	m->aspect = aspect;
+	catacal_model_set_params_ext(m, p);
+}
+
+/* Which of the 11 parameters are fitted: the 8, then aspect, then the two tilts. */
+struct fitset {
+	int n;
+	int idx[NE];
+};
+
+static void fitset_init(struct fitset *f, const struct catacal_solve_options *o)
+{
+	int i;
+
+	f->n = 0;
+	for (i = 0; i < NP; i++)
+		f->idx[f->n++] = i;
+	if (o->fit_aspect)
+		f->idx[f->n++] = CATACAL_P_ASPECT;
+	if (o->fit_tilt) {
+		f->idx[f->n++] = CATACAL_P_TILT_X;
+		f->idx[f->n++] = CATACAL_P_TILT_Y;
+	}
 }
 
 /* Huber weight of a point with 2-D error e (1 inside the threshold), and its cost term. */
@@ -230,33 +290,34 @@ static double huber_cost(double e2, double h)
 
 /*
  * Cost at q (sum of squared errors, or the Huber cost), and optionally the weighted
- * normal equations jtj = J^T W J, g = J^T W r of the residuals r = observed - projected,
- * in the q parametrisation. @return 0, or -1 if q is not a valid model or a point does
- * not project.
+ * normal equations jtj = J^T W J, g = J^T W r (fs->n x fs->n, fs->n) of the residuals
+ * r = observed - projected, in the q parametrisation. @return 0, or -1 if q is not a
+ * valid model or a point does not project.
  */
-static int evaluate(const struct catacal_point *pts, int n, const double q[NP], double aspect,
-                    double huber, double *cost, double *sse, double *jtj, double *g,
-                    int *down)
+static int evaluate(const struct catacal_point *pts, int n, const double q[NE],
+                    const struct catacal_wall *wall, const struct fitset *fs, double huber,
+                    double *cost, double *sse, double *jtj, double *g, int *down)
 {
 	struct catacal_model m;
-	double c = 0.0, s = 0.0, jp[2 * NP], px[2];
+	double c = 0.0, s = 0.0, jp[2 * NE], px[2], red[NE];
 	const double km1 = q[CATACAL_P_K] - 1.0, gam = q[CATACAL_P_ALPHA];
-	int i, j;
+	const int nf = fs->n;
+	int i, j, l;
 
 	if (!(q[CATACAL_P_K] > 2.0) || !(gam > 0.0))
 		return -1;
-	q_to_model(q, aspect, &m);
+	q_to_model(q, &m);
 	if (catacal_model_check(&m) != CATACAL_OK)
 		return -1;
 	if (jtj) {
-		memset(jtj, 0, sizeof(double) * NP * NP);
-		memset(g, 0, sizeof(double) * NP);
+		memset(jtj, 0, sizeof(double) * nf * nf);
+		memset(g, 0, sizeof(double) * nf);
 		*down = 0;
 	}
 	for (i = 0; i < n; i++) {
 		double ru, rv, e2, w;
 
-		if (catacal_model_project_jacobian(&m, pts[i].pw, px, jtj ? jp : NULL, NULL))
+		if (catacal_pattern_project_jacobian(&m, wall, pts[i].pw, px, jtj ? jp : NULL, NULL))
 			return -1;
 		ru = pts[i].px[0] - px[0];
 		rv = pts[i].px[1] - px[1];
@@ -269,12 +330,14 @@ static int evaluate(const struct catacal_point *pts, int n, const double q[NP], 
 		if (w < 1.0)
 			(*down)++;
 		for (j = 0; j < 2; j++) {
-			double *row = jp + j * NP;
+			double *row = jp + j * NE;
 
 			/* to q: d/dk at fixed gamma, d/dgamma */
 			row[CATACAL_P_K] += gam * row[CATACAL_P_ALPHA];
 			row[CATACAL_P_ALPHA] *= km1;
-			catacal_la_accumulate(jtj, g, row, j == 0 ? ru : rv, w, NP);
+			for (l = 0; l < nf; l++)
+				red[l] = row[fs->idx[l]];
+			catacal_la_accumulate(jtj, g, red, j == 0 ? ru : rv, w, nf);
 		}
 	}
 	if (!cc_isfinite(c))
@@ -286,61 +349,74 @@ static int evaluate(const struct catacal_point *pts, int n, const double q[NP], 
 }
 
 /*
- * cov_model = T C T^T for the q covariance C, where T = d(model) / d(q) is the identity
- * but for alpha = gamma (k - 1): d alpha = gamma dk + (k - 1) dgamma. Only the alpha row
- * and column change, so no 8 x 8 product (and its stack) is needed.
+ * cov_model = T C T^T for the q covariance C (NE x NE), where T = d(model) / d(q) is the
+ * identity but for alpha = gamma (k - 1): d alpha = gamma dk + (k - 1) dgamma. Only the
+ * alpha row and column change.
  */
-static void covariance_to_model(const double q[NP], const double *cq, double *out)
+static void covariance_to_model(const double q[NE], const double *cq, double *out)
 {
 	const int K = CATACAL_P_K, A = CATACAL_P_ALPHA;
 	const double tk = q[A], tg = q[K] - 1.0;
 	int j;
 
-	memcpy(out, cq, sizeof(double) * NP * NP);
-	for (j = 0; j < NP; j++)
+	memcpy(out, cq, sizeof(double) * NE * NE);
+	for (j = 0; j < NE; j++)
 		if (j != A) {
-			double v = tk * cq[K * NP + j] + tg * cq[A * NP + j];
+			double v = tk * cq[K * NE + j] + tg * cq[A * NE + j];
 
-			out[A * NP + j] = v;
-			out[j * NP + A] = v;
+			out[A * NE + j] = v;
+			out[j * NE + A] = v;
 		}
-	out[A * NP + A] = tk * tk * cq[K * NP + K] + 2.0 * tk * tg * cq[K * NP + A] +
-	                  tg * tg * cq[A * NP + A];
+	out[A * NE + A] = tk * tk * cq[K * NE + K] + 2.0 * tk * tg * cq[K * NE + A] +
+	                  tg * tg * cq[A * NE + A];
 }
 
 /*
- * Invert J^T J after scaling it to unit diagonal (its entries span many decades: pixels
- * against radians); returns -1 if it is not positive definite.
+ * Invert J^T J (nf x nf) after scaling it to unit diagonal (its entries span many decades:
+ * pixels against radians); returns -1 if it is not positive definite.
  */
-static int scaled_inverse(double *a)
+static int scaled_inverse(double *a, int nf)
 {
-	double d[NP];
+	double d[NE];
 	int i, j;
 
-	for (i = 0; i < NP; i++) {
-		if (!(a[i * NP + i] > 0.0))
+	for (i = 0; i < nf; i++) {
+		if (!(a[i * nf + i] > 0.0))
 			return -1;
-		d[i] = 1.0 / cc_sqrt(a[i * NP + i]);
+		d[i] = 1.0 / cc_sqrt(a[i * nf + i]);
 	}
-	for (i = 0; i < NP; i++)
-		for (j = 0; j < NP; j++)
-			a[i * NP + j] *= d[i] * d[j];
-	if (catacal_la_spd_inverse(a, NP))
+	for (i = 0; i < nf; i++)
+		for (j = 0; j < nf; j++)
+			a[i * nf + j] *= d[i] * d[j];
+	if (catacal_la_spd_inverse(a, nf))
 		return -1;
-	for (i = 0; i < NP; i++)
-		for (j = 0; j < NP; j++)
-			a[i * NP + j] *= d[i] * d[j];
+	for (i = 0; i < nf; i++)
+		for (j = 0; j < nf; j++)
+			a[i * nf + j] *= d[i] * d[j];
 	return 0;
+}
+
+/* The fitted block @p a (nf x nf, scaled by s2) into a full NE x NE q covariance. */
+static void expand(const struct fitset *fs, const double *a, double s2, double *cq)
+{
+	int i, j;
+
+	memset(cq, 0, sizeof(double) * NE * NE);
+	for (i = 0; i < fs->n; i++)
+		for (j = 0; j < fs->n; j++)
+			cq[fs->idx[i] * NE + fs->idx[j]] = a[i * fs->n + j] * s2;
 }
 
 int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_model *m,
                          const struct catacal_solve_options *o, struct catacal_solve_report *r)
 {
-	double q[NP], qn[NP], jtj[NP * NP], g[NP], a[NP * NP], step[NP];
+	double q[NE], qn[NE], jtj[NE * NE], g[NE], a[NE * NE], step[NE], cq[NE * NE];
 	double cost, cost0, cost_new = 0.0, sse, lambda = 1e-3, nu = 2.0;
 	struct catacal_solve_report rep;
 	struct catacal_model out;
-	int rc, nc, iter, i, down = 0, evals = 0, stop = CATACAL_SOLVE_STOP_MAXITER;
+	struct fitset fs;
+	const struct catacal_wall *wall;
+	int rc, nc, iter, i, nf, down = 0, evals = 0, stop = CATACAL_SOLVE_STOP_MAXITER;
 
 	rc = catacal_solve_check_points(pts, n, NULL, &nc);
 	if (rc)
@@ -353,10 +429,13 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 	rc = catacal_model_check(m);
 	if (rc)
 		return rc;
+	wall = &o->wall;
+	fitset_init(&fs, o);
+	nf = fs.n;
 	model_to_q(m, q);
 	memset(&rep, 0, sizeof rep);
 	evals++;
-	if (evaluate(pts, n, q, m->aspect, o->huber_px, &cost, &sse, jtj, g, &down))
+	if (evaluate(pts, n, q, wall, &fs, o->huber_px, &cost, &sse, jtj, g, &down))
 		return CATACAL_E_SOLVE_INVISIBLE;
 	cost0 = cost;
 
@@ -368,27 +447,29 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 			stop = CATACAL_SOLVE_STOP_ZERO;
 			break;
 		}
-		memcpy(a, jtj, sizeof a);
-		for (i = 0; i < NP; i++)
-			a[i * NP + i] += lambda * (jtj[i * NP + i] > 0.0 ? jtj[i * NP + i] : 1.0);
-		memcpy(step, g, sizeof step);
-		if (catacal_la_cholesky(a, NP)) {
+		memcpy(a, jtj, sizeof(double) * nf * nf);
+		for (i = 0; i < nf; i++)
+			a[i * nf + i] += lambda * (jtj[i * nf + i] > 0.0 ? jtj[i * nf + i] : 1.0);
+		memcpy(step, g, sizeof(double) * nf);
+		if (catacal_la_cholesky(a, nf)) {
 			ok = 0;
 		} else {
-			catacal_la_cholesky_solve(a, NP, step);
-			for (i = 0; i < NP; i++) {
+			catacal_la_cholesky_solve(a, nf, step);
+			memcpy(qn, q, sizeof qn);
+			for (i = 0; i < nf; i++) {
+				const int pi = fs.idx[i];
 				int j;
 
-				qn[i] = q[i] + step[i];
-				if (cc_fabs(step[i]) > o->lm_xtol * (cc_fabs(q[i]) + 1.0))
+				qn[pi] = q[pi] + step[i];
+				if (cc_fabs(step[i]) > o->lm_xtol * (cc_fabs(q[pi]) + 1.0))
 					small = 0;
 				/* predicted decrease of the (weighted) sum of squares: 2 d.g - d.JtJ.d */
 				pred += 2.0 * step[i] * g[i];
-				for (j = 0; j < NP; j++)
-					pred -= step[i] * jtj[i * NP + j] * step[j];
+				for (j = 0; j < nf; j++)
+					pred -= step[i] * jtj[i * nf + j] * step[j];
 			}
 			evals++;
-			ok = evaluate(pts, n, qn, m->aspect, o->huber_px, &cost_new, NULL, NULL, NULL,
+			ok = evaluate(pts, n, qn, wall, &fs, o->huber_px, &cost_new, NULL, NULL, NULL,
 			              NULL) == 0 &&
 			     cost_new < cost;
 		}
@@ -398,7 +479,7 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 
 			memcpy(q, qn, sizeof q);
 			evals++;
-			evaluate(pts, n, q, m->aspect, o->huber_px, &cost, &sse, jtj, g, &down);
+			evaluate(pts, n, q, wall, &fs, o->huber_px, &cost, &sse, jtj, g, &down);
 			/* Nielsen's damping update: shrink lambda by up to 3 when the model predicts well */
 			f = 2.0 * rho - 1.0;
 			f = 1.0 - f * f * f;
@@ -439,24 +520,28 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 	rep.iterations = iter;
 	rep.evaluations = evals;
 	rep.points = n;
-	rep.dof = 2 * n - NP;
+	rep.nfit = nf;
+	rep.dof = 2 * n - nf;
 	rep.cost_initial = cost0;
 	rep.cost = cost;
 	rep.downweighted = down;
-	memcpy(a, jtj, sizeof a);
-	if (scaled_inverse(a))
+	memcpy(a, jtj, sizeof(double) * nf * nf);
+	if (scaled_inverse(a, nf))
 		return CATACAL_E_SOLVE_SINGULAR;
 	rep.sigma_px = rep.dof > 0 ? cc_sqrt(sse / rep.dof) : 0.0;
-	for (i = 0; i < NP * NP; i++)
-		a[i] *= rep.sigma_px * rep.sigma_px;
-	covariance_to_model(q, a, rep.cov);
-	for (i = 0; i < NP; i++)
-		rep.sd[i] = cc_sqrt(rep.cov[i * NP + i] > 0.0 ? rep.cov[i * NP + i] : 0.0);
-	q_to_model(q, m->aspect, &out);
+	expand(&fs, a, rep.sigma_px * rep.sigma_px, cq);
+	covariance_to_model(q, cq, rep.cov_ext);
+	for (i = 0; i < NE; i++)
+		rep.sd_ext[i] = cc_sqrt(rep.cov_ext[i * NE + i] > 0.0 ? rep.cov_ext[i * NE + i] : 0.0);
+	for (i = 0; i < NP; i++) {
+		memcpy(rep.cov + i * NP, rep.cov_ext + i * NE, sizeof(double) * NP);
+		rep.sd[i] = rep.sd_ext[i];
+	}
+	q_to_model(q, &out);
 	if (catacal_model_check(&out))
 		return CATACAL_E_SOLVE;
 	catacal_model_to_unified(&out, &rep.xi, &rep.gamma);
-	rep.sd_gamma = cc_sqrt(a[CATACAL_P_ALPHA * NP + CATACAL_P_ALPHA]);
+	rep.sd_gamma = cc_sqrt(cq[CATACAL_P_ALPHA * NE + CATACAL_P_ALPHA]);
 	rep.sd_xi = rep.sd[CATACAL_P_K] / (rep.xi * (out.k - 1.0) * (out.k - 1.0) * (out.k - 1.0));
 	rep.corr_k_alpha =
 		rep.sd[CATACAL_P_K] > 0.0 && rep.sd[CATACAL_P_ALPHA] > 0.0
@@ -470,7 +555,7 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 		for (i = 0; i < n; i++) {
 			double du, dv;
 
-			catacal_model_project(&out, pts[i].pw, px);
+			catacal_pattern_project(&out, wall, pts[i].pw, px);
 			du = pts[i].px[0] - px[0];
 			dv = pts[i].px[1] - px[1];
 			s2 += du * du + dv * dv;
@@ -483,11 +568,13 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 	return CATACAL_OK;
 }
 
-int catacal_solve_covariance(const struct catacal_point *pts, int n,
-                             const struct catacal_model *m, double sigma_px,
-                             double cov[NP * NP], double sd[NP])
+int catacal_solve_covariance_ext(const struct catacal_point *pts, int n,
+                                 const struct catacal_model *m,
+                                 const struct catacal_solve_options *o, double sigma_px,
+                                 double cov[NE * NE], double sd[NE])
 {
-	double q[NP], jtj[NP * NP], g[NP], c[NP * NP], cost;
+	double q[NE], jtj[NE * NE], g[NE], cq[NE * NE], c[NE * NE], cost;
+	struct fitset fs;
 	int rc, i, down;
 
 	rc = catacal_solve_check_points(pts, n, NULL, NULL);
@@ -496,20 +583,42 @@ int catacal_solve_covariance(const struct catacal_point *pts, int n,
 	rc = catacal_model_check(m);
 	if (rc)
 		return rc;
+	if (catacal_solve_options_check(o))
+		return CATACAL_E_INVAL;
 	if (!(sigma_px >= 0.0) || !cc_isfinite(sigma_px))
 		return CATACAL_E_INVAL;
+	fitset_init(&fs, o);
 	model_to_q(m, q);
-	if (evaluate(pts, n, q, m->aspect, 0.0, &cost, NULL, jtj, g, &down))
+	if (evaluate(pts, n, q, &o->wall, &fs, 0.0, &cost, NULL, jtj, g, &down))
 		return CATACAL_E_SOLVE_INVISIBLE;
-	if (scaled_inverse(jtj))
+	if (scaled_inverse(jtj, fs.n))
 		return CATACAL_E_SOLVE_SINGULAR;
-	for (i = 0; i < NP * NP; i++)
-		jtj[i] *= sigma_px * sigma_px;
-	covariance_to_model(q, jtj, c);
+	expand(&fs, jtj, sigma_px * sigma_px, cq);
+	covariance_to_model(q, cq, c);
 	if (cov)
 		memcpy(cov, c, sizeof c);
 	if (sd)
+		for (i = 0; i < NE; i++)
+			sd[i] = cc_sqrt(c[i * NE + i] > 0.0 ? c[i * NE + i] : 0.0);
+	return CATACAL_OK;
+}
+
+int catacal_solve_covariance(const struct catacal_point *pts, int n,
+                             const struct catacal_model *m, double sigma_px,
+                             double cov[NP * NP], double sd[NP])
+{
+	struct catacal_solve_options o;
+	double c[NE * NE], s[NE];
+	int rc, i;
+
+	catacal_solve_options_default(&o);
+	rc = catacal_solve_covariance_ext(pts, n, m, &o, sigma_px, c, s);
+	if (rc)
+		return rc;
+	if (cov)
 		for (i = 0; i < NP; i++)
-			sd[i] = cc_sqrt(c[i * NP + i] > 0.0 ? c[i * NP + i] : 0.0);
+			memcpy(cov + i * NP, c + i * NE, sizeof(double) * NP);
+	if (sd)
+		memcpy(sd, s, sizeof(double) * NP);
 	return CATACAL_OK;
 }

@@ -110,6 +110,7 @@ struct nm_data {
 	const struct catacal_point *pts;
 	int n;
 	const struct catacal_model *m;
+	const struct catacal_wall *wall; /* the glass wall the points are seen through */
 	int evals;
 };
 
@@ -120,7 +121,7 @@ static double nm_cost(unsigned dim, const double *x, double *grad, void *data)
 	(void)dim;
 	(void)grad; /* derivative-free: NLopt never asks */
 	d->evals++;
-	return catacal_solve_dzk_cost(d->pts, d->n, d->m, x[0], x[1], NULL);
+	return catacal_solve_dzk_cost_wall(d->pts, d->n, d->m, d->wall, x[0], x[1], NULL);
 }
 
 int catacal_calib_nelder_mead(const struct catacal_point *pts, int n,
@@ -183,6 +184,7 @@ int catacal_calib_nelder_mead(const struct catacal_point *pts, int n,
 	d.pts = pts;
 	d.n = n;
 	d.m = &mm;
+	d.wall = &o->solve.wall;
 	d.evals = 0;
 	opt = nlopt_create(NLOPT_LN_NELDERMEAD, 2);
 	if (!opt)
@@ -206,7 +208,7 @@ int catacal_calib_nelder_mead(const struct catacal_point *pts, int n,
 		return catacal_diag_set(diag, CATACAL_E_SOLVE_NLOPT,
 		                        "nm: Nelder-Mead failed (%s) after %d evaluations",
 		                        catacal_calib_nlopt_string((int)res), d.evals);
-	f = catacal_solve_dzk_cost(pts, n, &mm, x[0], x[1], &alpha);
+	f = catacal_solve_dzk_cost_wall(pts, n, &mm, &o->solve.wall, x[0], x[1], &alpha);
 	if (r)
 		r->nm_cost = f;
 	if (!(f < CATACAL_SOLVE_PENALTY) || !(alpha > 0.0))
@@ -220,13 +222,14 @@ int catacal_calib_nelder_mead(const struct catacal_point *pts, int n,
 	return CATACAL_OK;
 }
 
-static double rms_error(const struct catacal_point *pts, int n, const struct catacal_model *m)
+static double rms_error(const struct catacal_point *pts, int n, const struct catacal_model *m,
+                        const struct catacal_wall *wall)
 {
 	double s = 0.0, px[2];
 	int i;
 
 	for (i = 0; i < n; i++) {
-		if (catacal_model_project(m, pts[i].pw, px))
+		if (catacal_pattern_project(m, wall, pts[i].pw, px))
 			return HUGE_VAL;
 		s += (pts[i].px[0] - px[0]) * (pts[i].px[0] - px[0]) +
 		     (pts[i].px[1] - px[1]) * (pts[i].px[1] - px[1]);
@@ -343,7 +346,7 @@ int catacal_calib_solve(const struct catacal_point *pts, int n,
 		goto fail_msg;
 	}
 	rep.paper = mm;
-	rep.paper_rms_px = rms_error(pts, n, &mm);
+	rep.paper_rms_px = rms_error(pts, n, &mm, &o->solve.wall);
 	rep.time_s[stage] = now_s() - t;
 
 	/* Stage 5: joint refinement */

@@ -9,11 +9,15 @@
 #include "catacal/pattern.h"
 #include "host.h"
 
-enum { K_VERSION, K_DIAMETER, K_VLINES, K_HLINES, K_SPACING, K_WIDTH, K_TOP, K_MARGIN, K_N };
+enum {
+	K_VERSION, K_DIAMETER, K_VLINES, K_HLINES, K_SPACING, K_WIDTH, K_TOP, K_MARGIN,
+	K_WALL, K_WALL_INDEX, K_FACE, K_N
+};
 
 static const char *const pattern_keys[K_N] = {
 	"catacal_pattern", "diameter_mm",   "vertical_lines", "horizontal_lines",
 	"spacing_mm",      "line_width_mm", "top_z_mm",       "margin_mm",
+	"wall_mm",         "wall_index",    "print_face",
 };
 
 int catacal_pattern_parse(const char *text, const char *name, struct catacal_pattern *p,
@@ -74,6 +78,20 @@ int catacal_pattern_parse(const char *text, const char *name, struct catacal_pat
 		case K_WIDTH: rc = catacal_kv_double(&kv, &out.line_width_mm, diag); break;
 		case K_TOP: rc = catacal_kv_double(&kv, &out.top_z_mm, diag); break;
 		case K_MARGIN: rc = catacal_kv_double(&kv, &out.margin_mm, diag); break;
+		case K_WALL: rc = catacal_kv_double(&kv, &out.wall_mm, diag); break;
+		case K_WALL_INDEX: rc = catacal_kv_double(&kv, &out.wall_index, diag); break;
+		case K_FACE:
+			if (strcmp(kv.value, "outer") == 0)
+				out.print_face = CATACAL_PRINT_OUTER;
+			else if (strcmp(kv.value, "inner") == 0)
+				out.print_face = CATACAL_PRINT_INNER;
+			else
+				rc = catacal_diag_set(diag, CATACAL_E_RANGE,
+				                      "%s:%d: print_face = '%.40s': expected 'outer' (the "
+				                      "print on the tube's outer face, seen through the "
+				                      "glass) or 'inner'",
+				                      name, kv.lineno, kv.value);
+			break;
 		}
 		if (rc)
 			goto out;
@@ -91,6 +109,16 @@ int catacal_pattern_parse(const char *text, const char *name, struct catacal_pat
 			                      pattern_keys[i]);
 			goto out;
 		}
+	if ((seen[K_WALL] || seen[K_WALL_INDEX]) && out.diameter_mm > 0.0 &&
+	    (!(out.wall_mm >= 0.0) || !(out.wall_mm < 0.5 * out.diameter_mm) ||
+	     !(out.wall_index >= 1.0) || !(out.wall_index <= 4.0))) {
+		rc = catacal_diag_set(diag, CATACAL_E_PATTERN,
+		                      "%s:%d: the glass wall needs 0 <= wall_mm (%g) < the radius "
+		                      "(%g mm) and 1 <= wall_index (%g) <= 4",
+		                      name, lines[K_WALL] ? lines[K_WALL] : lines[K_WALL_INDEX],
+		                      out.wall_mm, 0.5 * out.diameter_mm, out.wall_index);
+		goto out;
+	}
 	rc = catacal_pattern_check(&out);
 	if (rc) {
 		rc = catacal_diag_set(diag, rc,
@@ -121,21 +149,26 @@ int catacal_pattern_read(const char *path, struct catacal_pattern *p, struct cat
 
 int catacal_pattern_format(FILE *f, const struct catacal_pattern *p)
 {
-	return fprintf(f,
-	               "# catacal cylindrical calibration pattern (lengths in mm)\n"
-	               "catacal_pattern = %d\n"
-	               "diameter_mm = %.17g\n"
-	               "vertical_lines = %d\n"
-	               "horizontal_lines = %d\n"
-	               "spacing_mm = %.17g\n"
-	               "line_width_mm = %.17g\n"
-	               "top_z_mm = %.17g\n"
-	               "margin_mm = %.17g\n",
-	               CATACAL_PATTERN_FILE_VERSION, p->diameter_mm, p->vertical_lines,
-	               p->horizontal_lines, p->spacing_mm, p->line_width_mm, p->top_z_mm,
-	               p->margin_mm) < 0
-	               ? CATACAL_E_IO
-	               : CATACAL_OK;
+	if (fprintf(f,
+	            "# catacal cylindrical calibration pattern (lengths in mm)\n"
+	            "catacal_pattern = %d\n"
+	            "diameter_mm = %.17g\n"
+	            "vertical_lines = %d\n"
+	            "horizontal_lines = %d\n"
+	            "spacing_mm = %.17g\n"
+	            "line_width_mm = %.17g\n"
+	            "top_z_mm = %.17g\n"
+	            "margin_mm = %.17g\n",
+	            CATACAL_PATTERN_FILE_VERSION, p->diameter_mm, p->vertical_lines,
+	            p->horizontal_lines, p->spacing_mm, p->line_width_mm, p->top_z_mm,
+	            p->margin_mm) < 0)
+		return CATACAL_E_IO;
+	/* the wall keys only when a wall is given: files without one stay as they were */
+	if ((p->wall_mm != 0.0 || p->print_face != CATACAL_PRINT_OUTER) &&
+	    fprintf(f, "wall_mm = %.17g\nwall_index = %.17g\nprint_face = %s\n", p->wall_mm,
+	            p->wall_index, p->print_face == CATACAL_PRINT_INNER ? "inner" : "outer") < 0)
+		return CATACAL_E_IO;
+	return CATACAL_OK;
 }
 
 int catacal_pattern_is_key(const char *key)
