@@ -1,7 +1,8 @@
 /*
- * Image files as people have them: JPEG (libjpeg-turbo) in memory, round trips with a
- * measured error, the chroma subsampling written into the frame header, and damaged or
- * oversized streams refused with their own code.
+ * Image files as people have them: JPEG (libjpeg-turbo) and PNG (libpng) in memory, round
+ * trips (PNG exact, JPEG with a measured error), every PNG colour type and depth, damaged
+ * or oversized streams refused with their own code, files chosen by content when read and
+ * by extension when written, the streaming PNM reader's memory.
  */
 #include <math.h>
 #include <stdint.h>
@@ -10,9 +11,16 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "catacal/image.h"
-#include "catacal/imageio.h"
+#include <png.h>
+
+#include "catacal.h"
+#include "eval.h"
 #include "testutil.h"
+
+/* How far detected points move between a PGM and its JPEG at quality 75, px (see
+ * t_detect_png_jpeg). */
+#define JPEG75_MOVE_RMS 0.03
+#define JPEG75_MOVE_MAX 0.08
 
 /* A smooth test card: gradients and a soft disc, the kind of content JPEG keeps well. */
 static void fill_smooth(struct catacal_image *img)
@@ -501,6 +509,571 @@ START_TEST(t_pnm_stream_windows)
 }
 END_TEST
 
+/* ---- PNG -------------------------------------------------------------------------- */
+
+/* A sample of channel c at (x, y) for a bit depth: every value of the range appears. */
+static unsigned test_sample(int x, int y, int c, int bd)
+{
+	unsigned max = bd == 16 ? 65535u : (1u << bd) - 1u;
+
+	return (unsigned)(x * 2654435761u + y * 40503u + (unsigned)c * 977u) % (max + 1u);
+}
+
+struct membuf {
+	unsigned char *p;
+	size_t len, cap;
+};
+
+static void mem_write(png_structp png, png_bytep data, size_t n)
+{
+	struct membuf *m = png_get_io_ptr(png);
+
+	if (m->len + n > m->cap) {
+		m->cap = 2 * (m->len + n);
+		m->p = realloc(m->p, m->cap);
+		ck_assert_ptr_nonnull(m->p);
+	}
+	memcpy(m->p + m->len, data, n);
+	m->len += n;
+}
+
+static void mem_flush(png_structp png)
+{
+	(void)png;
+}
+
+/*
+ * A PNG of any colour type, depth and interlacing written by libpng itself (errors abort
+ * the test), with test_sample() values; a palette image gets a palette of 2^bd colours
+ * (entry k = (3k, 5k, 7k) mod 256) and a tRNS chunk, pixel index test_sample(x, y, 0).
+ */
+static unsigned char *make_png(int ct, int bd, int interlace, int w, int h, size_t *len)
+{
+	png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+	png_infop info = png_create_info_struct(png);
+	struct membuf m = {NULL, 0, 0};
+	int ch = ct == PNG_COLOR_TYPE_GRAY || ct == PNG_COLOR_TYPE_PALETTE ? 1
+	         : ct == PNG_COLOR_TYPE_GRAY_ALPHA                         ? 2
+	         : ct == PNG_COLOR_TYPE_RGB                                ? 3
+	                                                                   : 4;
+	size_t rowbytes = ((size_t)w * (size_t)ch * (size_t)bd + 7) / 8;
+	unsigned char *rows = calloc((size_t)h, rowbytes);
+	png_bytep *rp = malloc((size_t)h * sizeof *rp);
+	int x, y, c;
+
+	ck_assert_ptr_nonnull(png);
+	ck_assert_ptr_nonnull(info);
+	ck_assert_ptr_nonnull(rows);
+	ck_assert_ptr_nonnull(rp);
+	png_set_write_fn(png, &m, mem_write, mem_flush);
+	png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, bd, ct,
+	             interlace ? PNG_INTERLACE_ADAM7 : PNG_INTERLACE_NONE,
+	             PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+	if (ct == PNG_COLOR_TYPE_PALETTE) {
+		png_color pal[256];
+		png_byte trns[256];
+		int k;
+
+		for (k = 0; k < (1 << bd); k++) {
+			pal[k].red = (png_byte)(3 * k);
+			pal[k].green = (png_byte)(5 * k);
+			pal[k].blue = (png_byte)(7 * k);
+			trns[k] = (png_byte)(255 - k);
+		}
+		png_set_PLTE(png, info, pal, 1 << bd);
+		png_set_tRNS(png, info, trns, 1 << bd, NULL);
+	}
+	for (y = 0; y < h; y++) {
+		unsigned char *r = rows + (size_t)y * rowbytes;
+
+		rp[y] = r;
+		for (x = 0; x < w; x++)
+			for (c = 0; c < ch; c++) {
+				unsigned v = test_sample(x, y, c, bd);
+				size_t bit = ((size_t)x * (size_t)ch + (size_t)c) * (size_t)bd;
+
+				if (bd == 16) {
+					r[bit / 8] = (unsigned char)(v >> 8);
+					r[bit / 8 + 1] = (unsigned char)(v & 0xff);
+				} else {
+					r[bit / 8] |= (unsigned char)(v << (8 - bd - (int)(bit % 8)));
+				}
+			}
+	}
+	png_write_info(png, info);
+	png_write_image(png, rp);
+	png_write_end(png, NULL);
+	png_destroy_write_struct(&png, &info);
+	free(rows);
+	free(rp);
+	*len = m.len;
+	return m.p;
+}
+
+static unsigned to8(unsigned v, int bd)
+{
+	return bd == 16 ? (v * 255u + 32767u) / 65535u : v * 255u / ((1u << bd) - 1u);
+}
+
+START_TEST(t_png_variants)
+{
+	/* every colour type and depth, interlaced or not, read three ways; each pixel checked
+	 * against the rule in imageio.h (alpha dropped, 16 -> 8 bits rounded, the library's
+	 * luma, a palette's colours) */
+	static const struct {
+		int ct, bd;
+	} v[] = {
+		{PNG_COLOR_TYPE_GRAY, 1},       {PNG_COLOR_TYPE_GRAY, 2},
+		{PNG_COLOR_TYPE_GRAY, 4},       {PNG_COLOR_TYPE_GRAY, 8},
+		{PNG_COLOR_TYPE_GRAY, 16},      {PNG_COLOR_TYPE_GRAY_ALPHA, 8},
+		{PNG_COLOR_TYPE_GRAY_ALPHA, 16}, {PNG_COLOR_TYPE_RGB, 8},
+		{PNG_COLOR_TYPE_RGB, 16},       {PNG_COLOR_TYPE_RGB_ALPHA, 8},
+		{PNG_COLOR_TYPE_RGB_ALPHA, 16}, {PNG_COLOR_TYPE_PALETTE, 4},
+		{PNG_COLOR_TYPE_PALETTE, 8},
+	};
+	static const enum catacal_image_want wants[] = {CATACAL_WANT_ANY, CATACAL_WANT_GREY8,
+	                                                CATACAL_WANT_RGB24};
+	const int w = 37, h = 23;
+	size_t i, k;
+	int il;
+
+	for (i = 0; i < sizeof v / sizeof v[0]; i++)
+		for (il = 0; il < 2; il++) {
+			size_t len;
+			unsigned char *png = make_png(v[i].ct, v[i].bd, il, w, h, &len);
+			int colour = v[i].ct == PNG_COLOR_TYPE_RGB || v[i].ct == PNG_COLOR_TYPE_RGB_ALPHA ||
+			             v[i].ct == PNG_COLOR_TYPE_PALETTE;
+
+			for (k = 0; k < 3; k++) {
+				struct catacal_image img;
+				struct catacal_diag d;
+				enum catacal_pixfmt want_fmt;
+				int x, y;
+
+				ck_assert_msg(catacal_png_decode(png, len, wants[k], 0, "v.png", &img, &d) ==
+				                      CATACAL_OK,
+				              "type %d depth %d interlace %d: %s", v[i].ct, v[i].bd, il, d.msg);
+				want_fmt = wants[k] == CATACAL_WANT_GREY8   ? CATACAL_PIXFMT_GREY8
+				           : wants[k] == CATACAL_WANT_RGB24 ? CATACAL_PIXFMT_RGB24
+				           : colour                         ? CATACAL_PIXFMT_RGB24
+				           : v[i].bd == 16                  ? CATACAL_PIXFMT_GREY16
+				                                            : CATACAL_PIXFMT_GREY8;
+				ck_assert_int_eq(img.format, want_fmt);
+				ck_assert_int_eq(img.width, w);
+				ck_assert_int_eq(img.height, h);
+				for (y = 0; y < h; y++)
+					for (x = 0; x < w; x++) {
+						const uint8_t *p = img.data + (size_t)y * (size_t)img.stride;
+						unsigned rgb[3], g;
+						int c;
+
+						for (c = 0; c < 3; c++) {
+							if (v[i].ct == PNG_COLOR_TYPE_PALETTE)
+								rgb[c] = (unsigned)((3 + 2 * c) *
+								                    (int)test_sample(x, y, 0, v[i].bd)) & 0xff;
+							else
+								rgb[c] = to8(test_sample(x, y, colour ? c : 0, v[i].bd),
+								             v[i].bd);
+						}
+						g = colour ? (77u * rgb[0] + 150u * rgb[1] + 29u * rgb[2] + 128u) >> 8
+						           : rgb[0];
+						if (want_fmt == CATACAL_PIXFMT_GREY16)
+							ck_assert_uint_eq(((const uint16_t *)(const void *)p)[x],
+							                  test_sample(x, y, 0, 16));
+						else if (want_fmt == CATACAL_PIXFMT_GREY8)
+							ck_assert_msg(p[x] == g, "type %d depth %d: (%d, %d) %u, want %u",
+							              v[i].ct, v[i].bd, x, y, p[x], g);
+						else
+							for (c = 0; c < 3; c++)
+								ck_assert_uint_eq(p[3 * x + c], rgb[c]);
+					}
+				catacal_image_free(&img);
+			}
+			free(png);
+		}
+}
+END_TEST
+
+START_TEST(t_png_round_trip)
+{
+	/* PNG is lossless: 8-bit gray, 16-bit gray and RGB come back bit for bit */
+	static const enum catacal_pixfmt fmts[] = {CATACAL_PIXFMT_GREY8, CATACAL_PIXFMT_GREY16,
+	                                           CATACAL_PIXFMT_RGB24};
+	size_t i;
+
+	for (i = 0; i < 3; i++) {
+		struct catacal_image a, b;
+		struct catacal_diag d;
+		unsigned char *png;
+		size_t len, n, y;
+
+		ck_assert_int_eq(catacal_image_alloc(&a, fmts[i], 53, 31), CATACAL_OK);
+		n = (size_t)a.height * (size_t)a.stride;
+		for (y = 0; y < n; y++)
+			a.data[y] = (uint8_t)(y * 131 + (y >> 7));
+		ck_assert_int_eq(catacal_png_encode(&a, &png, &len, &d), CATACAL_OK);
+		ck_assert_int_eq(catacal_filetype_of_data(png, len), CATACAL_FILETYPE_PNG);
+		ck_assert_int_eq(catacal_png_decode(png, len, CATACAL_WANT_ANY, 0, NULL, &b, &d),
+		                 CATACAL_OK);
+		ck_assert_int_eq(b.format, fmts[i]);
+		ck_assert_int_eq(b.width, 53);
+		ck_assert_int_eq(b.height, 31);
+		ck_assert_mem_eq(a.data, b.data, n);
+		catacal_image_free(&b);
+		free(png);
+		catacal_image_free(&a);
+	}
+}
+END_TEST
+
+static uint32_t crc32_of(const unsigned char *p, size_t n)
+{
+	uint32_t c = 0xffffffffu;
+	size_t i;
+	int k;
+
+	for (i = 0; i < n; i++) {
+		c ^= p[i];
+		for (k = 0; k < 8; k++)
+			c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
+	}
+	return c ^ 0xffffffffu;
+}
+
+/* Set the IHDR's width and height (bytes 16..23) and fix its CRC (bytes 29..32). */
+static void patch_ihdr(unsigned char *png, uint32_t w, uint32_t h)
+{
+	uint32_t crc;
+	int k;
+
+	for (k = 0; k < 4; k++) {
+		png[16 + k] = (unsigned char)(w >> (24 - 8 * k));
+		png[20 + k] = (unsigned char)(h >> (24 - 8 * k));
+	}
+	crc = crc32_of(png + 12, 17);
+	for (k = 0; k < 4; k++)
+		png[29 + k] = (unsigned char)(crc >> (24 - 8 * k));
+}
+
+START_TEST(t_png_damaged)
+{
+	size_t len, cut, i;
+	unsigned char *png = make_png(PNG_COLOR_TYPE_RGB, 8, 0, 64, 48, &len), *c;
+	struct catacal_image img;
+	struct catacal_diag d;
+	int rc;
+
+	c = malloc(len);
+	ck_assert_ptr_nonnull(c);
+	/* cut anywhere: TRUNCATED, no image, the name in the message */
+	for (cut = 0; cut < len; cut += 1 + cut / 16) {
+		memcpy(c, png, cut);
+		rc = catacal_png_decode(c, cut, CATACAL_WANT_ANY, 0, "cut.png", &img, &d);
+		ck_assert_msg(rc == CATACAL_E_TRUNCATED, "cut at %zu of %zu: %d %s", cut, len, rc,
+		              d.msg);
+		ck_assert_ptr_null(img.data);
+		ck_assert(strstr(d.msg, "cut.png") != NULL);
+	}
+	/* a byte flipped in each chunk's data: the CRC catches it */
+	for (i = 8; i + 12 <= len;) {
+		size_t n = (size_t)png[i] << 24 | (size_t)png[i + 1] << 16 | (size_t)png[i + 2] << 8 |
+		           png[i + 3];
+
+		if (n > 0) {
+			memcpy(c, png, len);
+			c[i + 8 + n / 2] ^= 0x10;
+			rc = catacal_png_decode(c, len, CATACAL_WANT_ANY, 0, "crc.png", &img, &d);
+			ck_assert_msg(rc == CATACAL_E_CORRUPT, "chunk %.4s: %d %s", png + i + 4, rc, d.msg);
+			ck_assert_ptr_null(img.data);
+		}
+		i += 12 + n;
+	}
+	/* not a PNG */
+	memcpy(c, png, len);
+	c[1] = 'X';
+	ck_assert_int_eq(catacal_png_decode(c, len, CATACAL_WANT_ANY, 0, "x", &img, &d),
+	                 CATACAL_E_CORRUPT);
+	/* a header claiming 16000 x 16000 (256 Mpx, within every limit) in a 200-byte file:
+	 * refused before the image is allocated, by what deflate can hold */
+	memcpy(c, png, len);
+	patch_ihdr(c, 16000, 16000);
+	rc = catacal_png_decode(c, len, CATACAL_WANT_ANY, 0, "huge.png", &img, &d);
+	ck_assert_msg(rc == CATACAL_E_TRUNCATED && strstr(d.msg, "more than deflate can pack"),
+	              "%d %s", rc, d.msg);
+	ck_assert_ptr_null(img.data);
+	/* beyond CATACAL_IMAGE_MAX_DIM, and beyond the caller's limit */
+	patch_ihdr(c, 16385, 2);
+	ck_assert_int_eq(catacal_png_decode(c, len, CATACAL_WANT_ANY, 0, "w.png", &img, &d),
+	                 CATACAL_E_IMAGE_SIZE);
+	ck_assert(strstr(d.msg, "16385x2") != NULL);
+	ck_assert_int_eq(catacal_png_decode(png, len, CATACAL_WANT_ANY, 1000, "l.png", &img, &d),
+	                 CATACAL_E_IMAGE_LIMIT);
+	ck_assert(strstr(d.msg, "3072 pixels") != NULL && strstr(d.msg, "1000") != NULL);
+	ck_assert_ptr_null(img.data);
+	/* encoder refusals */
+	{
+		uint8_t px[4];
+		unsigned char *out = c;
+		size_t olen = 3;
+
+		ck_assert_int_eq(catacal_image_view(&img, CATACAL_PIXFMT_YUYV, 2, 1, 0, px), 0);
+		ck_assert_int_eq(catacal_png_encode(&img, &out, &olen, &d), CATACAL_E_IMAGE_FORMAT);
+		ck_assert_ptr_null(out);
+		ck_assert_uint_eq(olen, 0);
+		ck_assert_int_eq(catacal_png_encode(NULL, &out, &olen, &d), CATACAL_E_INVAL);
+	}
+	free(c);
+	free(png);
+}
+END_TEST
+
+/* ---- by content, by name ----------------------------------------------------------- */
+
+START_TEST(t_read_by_content)
+{
+	/* the same picture as PNG, JPEG and PGM, each in a file named with the wrong extension:
+	 * the reader goes by the bytes */
+	struct catacal_image a, b;
+	struct catacal_diag d;
+	unsigned char *buf;
+	size_t len;
+	static const enum catacal_filetype types[] = {CATACAL_FILETYPE_PNG, CATACAL_FILETYPE_JPEG,
+	                                              CATACAL_FILETYPE_PNM};
+	size_t i;
+
+	ck_assert_int_eq(catacal_image_alloc(&a, CATACAL_PIXFMT_GREY8, 80, 60), CATACAL_OK);
+	fill_smooth(&a);
+	for (i = 0; i < 3; i++) {
+		const char *path = tu_tmp(i == 0 ? "png.jpg" : i == 1 ? "jpeg.pgm" : "pgm.png");
+		double rms;
+		int max;
+
+		ck_assert_int_eq(catacal_image_encode(&a, types[i], 95, &buf, &len, &d), CATACAL_OK);
+		ck_assert_int_eq(catacal_filetype_of_data(buf, len), types[i]);
+		tu_write_file(path, buf, len);
+		ck_assert_int_eq(catacal_image_read(path, CATACAL_WANT_ANY, 0, &b, &d), CATACAL_OK);
+		ck_assert_int_eq(b.format, CATACAL_PIXFMT_GREY8);
+		image_diff(&a, &b, &max, &rms);
+		ck_assert_int_le(max, types[i] == CATACAL_FILETYPE_JPEG ? 3 : 0);
+		catacal_image_free(&b);
+		/* the same through memory */
+		ck_assert_int_eq(catacal_image_decode(buf, len, CATACAL_WANT_RGB24, 0, NULL, &b, &d),
+		                 CATACAL_OK);
+		ck_assert_int_eq(b.format, CATACAL_PIXFMT_RGB24);
+		catacal_image_free(&b);
+		/* the pixel limit through the file reader */
+		ck_assert_int_eq(catacal_image_read(path, CATACAL_WANT_ANY, 80 * 60 - 1, &b, &d),
+		                 CATACAL_E_IMAGE_LIMIT);
+		ck_assert_ptr_null(b.data);
+		/* cut short in the file */
+		tu_write_file(path, buf, len - len / 3);
+		ck_assert_int_eq(catacal_image_read(path, CATACAL_WANT_ANY, 0, &b, &d),
+		                 CATACAL_E_TRUNCATED);
+		ck_assert(strstr(d.msg, path) != NULL);
+		free(buf);
+	}
+	/* neither of the three */
+	tu_write_file(tu_tmp("gif.png"), "GIF89a\x01\x00\x01\x00", 10);
+	ck_assert_int_eq(catacal_image_read(tu_tmp("gif.png"), CATACAL_WANT_ANY, 0, &b, &d),
+	                 CATACAL_E_IMAGE_FILETYPE);
+	ck_assert(strstr(d.msg, "not a PNG, JPEG, PGM or PPM") != NULL);
+	ck_assert_int_eq(catacal_image_decode("BM", 2, CATACAL_WANT_ANY, 0, "b", &b, &d),
+	                 CATACAL_E_IMAGE_FILETYPE);
+	tu_write_file(tu_tmp("empty"), "", 0);
+	ck_assert_int_eq(catacal_image_read(tu_tmp("empty"), CATACAL_WANT_ANY, 0, &b, &d),
+	                 CATACAL_E_TRUNCATED);
+	ck_assert_int_eq(catacal_image_read(tu_tmp("missing.png"), CATACAL_WANT_ANY, 0, &b, &d),
+	                 CATACAL_E_NOENT);
+	ck_assert_int_eq(catacal_image_read(tu_tmpdir(), CATACAL_WANT_ANY, 0, &b, &d),
+	                 CATACAL_E_IO);
+	ck_assert_int_eq(catacal_image_read(tu_tmp("empty"), (enum catacal_image_want)5, 0, &b, &d),
+	                 CATACAL_E_INVAL);
+	catacal_image_free(&a);
+}
+END_TEST
+
+START_TEST(t_write_by_name)
+{
+	static const struct {
+		const char *name;
+		enum catacal_filetype type;
+	} names[] = {
+		{"a.png", CATACAL_FILETYPE_PNG},   {"b.PNG", CATACAL_FILETYPE_PNG},
+		{"c.jpg", CATACAL_FILETYPE_JPEG},  {"d.JPEG", CATACAL_FILETYPE_JPEG},
+		{"e.pgm", CATACAL_FILETYPE_PNM},   {"f.ppm", CATACAL_FILETYPE_PNM},
+		{"g.pnm", CATACAL_FILETYPE_PNM},   {"h.tif", CATACAL_FILETYPE_UNKNOWN},
+		{"noext", CATACAL_FILETYPE_UNKNOWN}, {"dir.png/x", CATACAL_FILETYPE_UNKNOWN},
+		{"i.png.bak", CATACAL_FILETYPE_UNKNOWN}, {".png", CATACAL_FILETYPE_PNG},
+	};
+	struct catacal_image a, b;
+	struct catacal_diag d;
+	size_t i;
+
+	ck_assert_int_eq(catacal_image_alloc(&a, CATACAL_PIXFMT_RGB24, 40, 30), CATACAL_OK);
+	fill_smooth(&a);
+	for (i = 0; i < sizeof names / sizeof names[0]; i++) {
+		const char *path = tu_tmp(names[i].name);
+		char *bytes;
+		size_t len;
+		int rc;
+
+		ck_assert_int_eq(catacal_filetype_of_name(names[i].name), names[i].type);
+		if (strchr(names[i].name, '/'))
+			continue;
+		rc = catacal_image_write(path, &a, 0, &d);
+		if (names[i].type == CATACAL_FILETYPE_UNKNOWN) {
+			ck_assert_int_eq(rc, CATACAL_E_IMAGE_FILETYPE);
+			ck_assert(strstr(d.msg, names[i].name) && strstr(d.msg, ".png"));
+			ck_assert_int_ne(access(path, F_OK), 0); /* nothing written */
+			continue;
+		}
+		ck_assert_msg(rc == CATACAL_OK, "%s: %s", names[i].name, d.msg);
+		bytes = tu_read_file(path, &len);
+		ck_assert_ptr_nonnull(bytes);
+		ck_assert_int_eq(catacal_filetype_of_data(bytes, len), names[i].type);
+		free(bytes);
+		ck_assert_int_eq(catacal_image_read(path, CATACAL_WANT_ANY, 0, &b, &d), CATACAL_OK);
+		ck_assert_int_eq(b.format, CATACAL_PIXFMT_RGB24);
+		catacal_image_free(&b);
+	}
+	/* pixels the format cannot hold: a 16-bit image as JPEG; the old file stays */
+	tu_write_file(tu_tmp("keep.jpg"), "old", 3);
+	catacal_image_free(&a);
+	ck_assert_int_eq(catacal_image_alloc(&a, CATACAL_PIXFMT_GREY16, 4, 4), CATACAL_OK);
+	ck_assert_int_eq(catacal_image_write(tu_tmp("keep.jpg"), &a, 80, &d),
+	                 CATACAL_E_IMAGE_FORMAT);
+	ck_assert(strstr(d.msg, "keep.jpg") != NULL);
+	{
+		char *old = tu_read_file(tu_tmp("keep.jpg"), NULL);
+
+		ck_assert_str_eq(old, "old");
+		free(old);
+	}
+	ck_assert_int_eq(catacal_image_write(tu_tmp("g16.png"), &a, 0, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_image_write(tu_tmp("q.jpg"), &a, 101, &d), CATACAL_E_IMAGE_FORMAT);
+	catacal_image_free(&a);
+	ck_assert_int_eq(catacal_image_alloc(&a, CATACAL_PIXFMT_GREY8, 4, 4), CATACAL_OK);
+	ck_assert_int_eq(catacal_image_write(tu_tmp("q.jpg"), &a, 101, &d), CATACAL_E_INVAL);
+	ck_assert_int_eq(catacal_image_write(NULL, &a, 0, &d), CATACAL_E_INVAL);
+	ck_assert_str_eq(catacal_filetype_name(CATACAL_FILETYPE_JPEG), "jpeg");
+	catacal_image_free(&a);
+}
+END_TEST
+
+/* ---- detection through the readers ------------------------------------------------- */
+
+/* Detect in @p img; the points (malloc'd) and their number, or -1 with the reason. */
+static int detect(const struct catacal_image *img, const struct catacal_pattern *pat,
+                  struct catacal_point **pts)
+{
+	struct catacal_detect_result *r = malloc(sizeof *r);
+	int rc, n;
+
+	*pts = calloc(CATACAL_DETECT_MAX_POINTS, sizeof **pts);
+	ck_assert_ptr_nonnull(r);
+	ck_assert_ptr_nonnull(*pts);
+	rc = catacal_detect_image(img, pat, NULL, r, *pts, CATACAL_DETECT_MAX_POINTS);
+	n = rc == CATACAL_OK ? r->npoints : -1;
+	free(r);
+	return n;
+}
+
+/* Deviation of the points of @p b from those of @p a with the same labels. */
+static void point_diff(const struct catacal_point *a, int na, const struct catacal_point *b,
+                       int nb, int *common, double *rms, double *max)
+{
+	int i, k;
+	double s = 0.0;
+
+	*common = 0;
+	*max = 0.0;
+	for (i = 0; i < na; i++)
+		for (k = 0; k < nb; k++)
+			if (a[i].line == b[k].line && a[i].circle == b[k].circle) {
+				double e = hypot(a[i].px[0] - b[k].px[0], a[i].px[1] - b[k].px[1]);
+
+				s += e * e;
+				*max = e > *max ? e : *max;
+				(*common)++;
+			}
+	*rms = *common ? sqrt(s / *common) : 0.0;
+}
+
+START_TEST(t_detect_png_jpeg)
+{
+	/* The bundled samples as PNG (lossless: the very same points) and as JPEG at quality
+	 * 75, gray and tinted colour 4:2:0, read back through catacal_image_read() as GREY8 as
+	 * the tools do. Measured: the JPEG points move from the PGM's by 0.008 .. 0.020 px RMS,
+	 * 0.051 px at most, and sit 0.011 .. 0.024 px RMS from the truth (PGM: 0.007 ..
+	 * 0.022); at most one point is lost or gained. Bounds: the issue's 0.08 px RMS against
+	 * the truth at q75, and the moves below. */
+	static const char *names[] = {"paper-320x240", "modern-640x480", "hard-640x480"};
+	struct catacal_pattern pat;
+	size_t c;
+
+	ck_assert_int_eq(catacal_pattern_read(TOP "/data/paper.pattern", &pat, NULL), CATACAL_OK);
+	for (c = 0; c < sizeof names / sizeof names[0]; c++) {
+		char path[512];
+		struct catacal_image pgm, rgb, img;
+		struct catacal_truth t;
+		struct catacal_point *p0, *p1;
+		struct eval_stats e0, e1;
+		struct catacal_diag d;
+		int n0, n1, k, common;
+		double rms, max;
+
+		snprintf(path, sizeof path, "%s/data/%s.pgm", TOP, names[c]);
+		ck_assert_int_eq(catacal_image_read(path, CATACAL_WANT_GREY8, 0, &pgm, &d), 0);
+		snprintf(path, sizeof path, "%s/data/%s.truth", TOP, names[c]);
+		ck_assert_int_eq(catacal_truth_read(path, &t, NULL), CATACAL_OK);
+		n0 = detect(&pgm, &pat, &p0);
+		ck_assert_int_gt(n0, 0);
+		eval_points(&t, p0, n0, 1.0, &e0);
+		ck_assert_int_eq(catacal_image_alloc(&rgb, CATACAL_PIXFMT_RGB24, pgm.width, pgm.height),
+		                 0);
+		for (k = 0; k < pgm.width * pgm.height; k++) { /* a warm tint: chroma carries it */
+			unsigned g = pgm.data[k];
+
+			rgb.data[3 * k] = (uint8_t)g;
+			rgb.data[3 * k + 1] = (uint8_t)(20u + g * 200u / 255u);
+			rgb.data[3 * k + 2] = (uint8_t)(40u + g * 150u / 255u);
+		}
+		for (k = 0; k < 3; k++) {
+			const char *out = tu_tmp(k == 0 ? "s.png" : k == 1 ? "s.jpg" : "s-rgb.jpg");
+
+			ck_assert_int_eq(catacal_image_write(out, k == 2 ? &rgb : &pgm, 75, &d),
+			                 CATACAL_OK);
+			ck_assert_int_eq(catacal_image_read(out, CATACAL_WANT_GREY8, 0, &img, &d), 0);
+			n1 = detect(&img, &pat, &p1);
+			ck_assert_msg(n1 > 0, "%s as %s: detection failed", names[c], out);
+			eval_points(&t, p1, n1, 1.0, &e1);
+			point_diff(p0, n0, p1, n1, &common, &rms, &max);
+			printf("detect %s %-9s: %d points (PGM %d), %d in common, moved %.4f px RMS, "
+			       "%.4f max; against the truth %.4f px RMS (PGM %.4f), %d wrong\n",
+			       names[c], k == 0 ? "PNG" : k == 1 ? "JPEG q75" : "JPEG q75c", n1, n0,
+			       common, rms, max, e1.rms, e0.rms, e1.wrong);
+			ck_assert_int_eq(e1.wrong, 0);
+			if (k == 0) {
+				ck_assert_int_eq(n1, n0);
+				ck_assert_int_eq(common, n0);
+				ck_assert_double_eq(max, 0.0);
+			} else {
+				ck_assert_int_ge(common, n0 - n0 / 20);
+				ck_assert_double_le(rms, JPEG75_MOVE_RMS);
+				ck_assert_double_le(max, JPEG75_MOVE_MAX);
+				ck_assert_double_le(e1.rms, 0.08);
+			}
+			free(p1);
+			catacal_image_free(&img);
+		}
+		free(p0);
+		catacal_image_free(&rgb);
+		catacal_truth_free(&t);
+		catacal_image_free(&pgm);
+	}
+}
+END_TEST
+
 Suite *catacal_suite_imageio(void);
 Suite *catacal_suite_imageio(void)
 {
@@ -512,6 +1085,18 @@ Suite *catacal_suite_imageio(void)
 	tcase_add_test(tc, t_jpeg_want);
 	tcase_add_test(tc, t_jpeg_encode_refuses);
 	tcase_add_test(tc, t_jpeg_damaged);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("png", 30);
+	tcase_add_test(tc, t_png_variants);
+	tcase_add_test(tc, t_png_round_trip);
+	tcase_add_test(tc, t_png_damaged);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("files", 30);
+	tcase_add_test(tc, t_read_by_content);
+	tcase_add_test(tc, t_write_by_name);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("detect", 60);
+	tcase_add_test(tc, t_detect_png_jpeg);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("pnm", 30);
 	tcase_add_test(tc, t_pnm_peak_memory);

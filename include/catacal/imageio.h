@@ -87,6 +87,115 @@ CATACAL_API int catacal_jpeg_decode(const void *buf, size_t len, enum catacal_im
                                     size_t max_pixels, const char *name,
                                     struct catacal_image *img, struct catacal_diag *diag);
 
+/**
+ * Encode a GREY8 (8-bit gray), GREY16 (16-bit gray) or RGB24 (8-bit RGB) image as a
+ * non-interlaced PNG in memory (zlib's default level, libpng's adaptive filters).
+ * @param[out] out the PNG bytes, malloc'd; the caller frees them with free(). NULL on
+ *                 failure.
+ * @return CATACAL_OK, CATACAL_E_INVAL, CATACAL_E_IMAGE, CATACAL_E_IMAGE_FORMAT (YUYV),
+ *         CATACAL_E_NOMEM or CATACAL_E_UNSUPPORTED (libpng refused), with @p diag filled.
+ */
+CATACAL_API int catacal_png_encode(const struct catacal_image *img, unsigned char **out,
+                                   size_t *len, struct catacal_diag *diag);
+
+/**
+ * Decode a PNG held in memory: gray, gray + alpha, RGB, RGBA or palette, 1 to 16 bits,
+ * interlaced or not. Alpha is dropped (the colour is taken as stored, not composited);
+ * gamma, sRGB and ICC chunks are ignored. @p want CATACAL_WANT_ANY gives GREY8 for 1 .. 8
+ * bit gray, GREY16 for 16-bit gray (the samples as stored) and RGB24 for colour and
+ * palette images. 16-bit samples become 8-bit ones by v8 = (v16 * 255 + 32767) / 65535
+ * (rounded, as the PGM reader does); colour becomes gray by catacal_image_convert().
+ * Staging is one row, except for an interlaced PNG, which needs a copy of the whole image
+ * as libpng delivers it. Before the image is allocated, the header's size is checked
+ * against CATACAL_IMAGE_MAX_DIM and @p max_pixels, and against what the data can hold
+ * (deflate packs at most 1032:1), so a small file claiming a huge image is refused.
+ * @param max_pixels largest width x height accepted; 0 means CATACAL_IMAGE_MAX_PIXELS.
+ * @param name shown in diagnostics, may be NULL.
+ * @return CATACAL_OK, CATACAL_E_INVAL, CATACAL_E_TRUNCATED, CATACAL_E_CORRUPT (not a
+ *         PNG, a bad CRC, damaged compressed data), CATACAL_E_IMAGE_SIZE,
+ *         CATACAL_E_IMAGE_LIMIT, CATACAL_E_UNSUPPORTED or CATACAL_E_NOMEM; on failure
+ *         @p img is empty and @p diag says why.
+ */
+CATACAL_API int catacal_png_decode(const void *buf, size_t len, enum catacal_image_want want,
+                                   size_t max_pixels, const char *name,
+                                   struct catacal_image *img, struct catacal_diag *diag);
+
+/** Image file types. */
+enum catacal_filetype {
+	CATACAL_FILETYPE_UNKNOWN = 0,
+	CATACAL_FILETYPE_PNM = 1,  /**< PGM or PPM (P2, P3, P5, P6) */
+	CATACAL_FILETYPE_PNG = 2,
+	CATACAL_FILETYPE_JPEG = 3
+};
+
+/** Short name ("pnm", "png", "jpeg") or "unknown". */
+CATACAL_API const char *catacal_filetype_name(enum catacal_filetype type);
+
+/**
+ * The type of image data by its first bytes: the PNG signature, a JPEG start-of-image
+ * marker followed by a marker, or 'P' and one of 2, 3, 5, 6. Fewer than 2 bytes (8 for
+ * PNG) is CATACAL_FILETYPE_UNKNOWN.
+ */
+CATACAL_API enum catacal_filetype catacal_filetype_of_data(const void *buf, size_t len);
+
+/**
+ * The type an output file name asks for, by its extension, ignoring case: .png; .jpg,
+ * .jpeg; .pgm, .ppm, .pnm. Anything else (no extension included) is
+ * CATACAL_FILETYPE_UNKNOWN.
+ */
+CATACAL_API enum catacal_filetype catacal_filetype_of_name(const char *path);
+
+/**
+ * Decode image data held in memory, its type chosen by content
+ * (catacal_filetype_of_data()), with catacal_pnm_decode(), catacal_png_decode() or
+ * catacal_jpeg_decode(); see those for the outputs, @p want and the limits.
+ * @return as those, or CATACAL_E_IMAGE_FILETYPE when the data are none of the three.
+ */
+CATACAL_API int catacal_image_decode(const void *buf, size_t len, enum catacal_image_want want,
+                                     size_t max_pixels, const char *name,
+                                     struct catacal_image *img, struct catacal_diag *diag);
+
+/**
+ * Read a PNG, JPEG or PGM/PPM file, its type chosen by content (the extension does not
+ * matter). The file is streamed through the decoder: the memory taken is the image plus
+ * about one row of staging (an interlaced PNG: plus one copy of the image).
+ * @param max_pixels largest width x height accepted; 0 means CATACAL_IMAGE_MAX_PIXELS.
+ *                   A larger image is refused with CATACAL_E_IMAGE_LIMIT before its
+ *                   pixels are allocated.
+ * @return CATACAL_OK, CATACAL_E_NOENT (missing or forbidden), CATACAL_E_IO (not a
+ *         regular file, a read error), CATACAL_E_IMAGE_FILETYPE, or a decoder's code.
+ */
+CATACAL_API int catacal_image_read(const char *path, enum catacal_image_want want,
+                                   size_t max_pixels, struct catacal_image *img,
+                                   struct catacal_diag *diag);
+
+/** JPEG quality catacal_image_write() and catacal_image_encode() use for @p quality 0. */
+#define CATACAL_JPEG_QUALITY_DEFAULT 90
+
+/**
+ * Encode an image in memory as @p type: PNM (catacal_pnm_write()'s bytes: P5 for GREY8 and
+ * GREY16, P6 for RGB24), PNG (catacal_png_encode()) or JPEG (catacal_jpeg_encode() with
+ * 4:2:0 chroma; GREY8 or RGB24 only).
+ * @param quality JPEG quality 1 .. 100, 0 for CATACAL_JPEG_QUALITY_DEFAULT; ignored for
+ *                the lossless types.
+ * @param[out] out malloc'd bytes, the caller frees them with free().
+ * @return CATACAL_OK, CATACAL_E_IMAGE_FILETYPE (an unknown type), or an encoder's code.
+ */
+CATACAL_API int catacal_image_encode(const struct catacal_image *img,
+                                     enum catacal_filetype type, int quality,
+                                     unsigned char **out, size_t *len,
+                                     struct catacal_diag *diag);
+
+/**
+ * Write an image atomically (catacal_file_write_atomic()) in the format the file name's
+ * extension asks for (catacal_filetype_of_name()); see catacal_image_encode().
+ * @return CATACAL_OK; CATACAL_E_IMAGE_FILETYPE for a name without a known extension
+ *         (nothing is written); CATACAL_E_IMAGE_FORMAT for pixels the format cannot hold
+ *         (GREY16 as JPEG, YUYV); an encoder's or the writer's code.
+ */
+CATACAL_API int catacal_image_write(const char *path, const struct catacal_image *img,
+                                    int quality, struct catacal_diag *diag);
+
 #ifdef __cplusplus
 }
 #endif

@@ -4,9 +4,11 @@
  */
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
+#include "catacal/file.h"
 #include "catacal/imageio.h"
 #include "host.h"
 #include "imageio_int.h"
@@ -55,4 +57,196 @@ int catacal_imageio_open(const char *path, FILE **f, unsigned long long *size,
 	}
 	*size = (unsigned long long)st.st_size;
 	return CATACAL_OK;
+}
+
+/* ---- by content, by name ------------------------------------------------------------- */
+
+const char *catacal_filetype_name(enum catacal_filetype type)
+{
+	switch (type) {
+	case CATACAL_FILETYPE_PNM: return "pnm";
+	case CATACAL_FILETYPE_PNG: return "png";
+	case CATACAL_FILETYPE_JPEG: return "jpeg";
+	default: return "unknown";
+	}
+}
+
+enum catacal_filetype catacal_filetype_of_data(const void *buf, size_t len)
+{
+	static const unsigned char png_sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+	const unsigned char *b = buf;
+
+	if (!b || len < 2)
+		return CATACAL_FILETYPE_UNKNOWN;
+	if (len >= 8 && memcmp(b, png_sig, 8) == 0)
+		return CATACAL_FILETYPE_PNG;
+	if (len >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff)
+		return CATACAL_FILETYPE_JPEG;
+	if (b[0] == 'P' && (b[1] == '2' || b[1] == '3' || b[1] == '5' || b[1] == '6'))
+		return CATACAL_FILETYPE_PNM;
+	return CATACAL_FILETYPE_UNKNOWN;
+}
+
+enum catacal_filetype catacal_filetype_of_name(const char *path)
+{
+	static const struct {
+		const char *ext;
+		enum catacal_filetype type;
+	} ext[] = {
+		{".png", CATACAL_FILETYPE_PNG}, {".jpg", CATACAL_FILETYPE_JPEG},
+		{".jpeg", CATACAL_FILETYPE_JPEG}, {".pgm", CATACAL_FILETYPE_PNM},
+		{".ppm", CATACAL_FILETYPE_PNM}, {".pnm", CATACAL_FILETYPE_PNM},
+	};
+	const char *dot, *slash;
+	size_t i, k;
+
+	if (!path)
+		return CATACAL_FILETYPE_UNKNOWN;
+	dot = strrchr(path, '.');
+	slash = strrchr(path, '/');
+	if (!dot || (slash && slash > dot))
+		return CATACAL_FILETYPE_UNKNOWN;
+	for (i = 0; i < sizeof ext / sizeof ext[0]; i++) {
+		const char *e = ext[i].ext;
+
+		for (k = 0; e[k] && dot[k] && (dot[k] | 0x20) == e[k]; k++)
+			;
+		if (!e[k] && !dot[k])
+			return ext[i].type;
+	}
+	return CATACAL_FILETYPE_UNKNOWN;
+}
+
+/* ---- reading ------------------------------------------------------------------------- */
+
+static int unknown_type(const char *name, const unsigned char *b, size_t len,
+                        struct catacal_diag *diag)
+{
+	if (len < 2)
+		return catacal_diag_set(diag, CATACAL_E_TRUNCATED,
+		                        "%s: %zu bytes: not an image file", name, len);
+	return catacal_diag_set(diag, CATACAL_E_IMAGE_FILETYPE,
+	                        "%s: not a PNG, JPEG, PGM or PPM file (first bytes %02x %02x)",
+	                        name, b[0], b[1]);
+}
+
+int catacal_image_decode(const void *buf, size_t len, enum catacal_image_want want,
+                         size_t max_pixels, const char *name, struct catacal_image *img,
+                         struct catacal_diag *diag)
+{
+	catacal_diag_clear(diag);
+	if (!img)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "image decode: NULL image");
+	memset(img, 0, sizeof *img);
+	name = name ? name : "(image)";
+	if (!buf)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no data", name);
+	switch (catacal_filetype_of_data(buf, len)) {
+	case CATACAL_FILETYPE_PNG:
+		return catacal_png_decode(buf, len, want, max_pixels, name, img, diag);
+	case CATACAL_FILETYPE_JPEG:
+		return catacal_jpeg_decode(buf, len, want, max_pixels, name, img, diag);
+	case CATACAL_FILETYPE_PNM:
+		return catacal_pnm_decode_limit(buf, len, want, max_pixels, name, img, diag);
+	default:
+		return unknown_type(name, buf, len, diag);
+	}
+}
+
+int catacal_image_read(const char *path, enum catacal_image_want want, size_t max_pixels,
+                       struct catacal_image *img, struct catacal_diag *diag)
+{
+	unsigned char head[8];
+	unsigned long long size;
+	size_t got;
+	FILE *f;
+	int rc;
+
+	catacal_diag_clear(diag);
+	if (!img)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "image read: NULL image");
+	memset(img, 0, sizeof *img);
+	if (want != CATACAL_WANT_ANY && want != CATACAL_WANT_GREY8 && want != CATACAL_WANT_RGB24)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
+		                        path ? path : "(null)", (int)want);
+	if ((rc = catacal_imageio_open(path, &f, &size, diag)))
+		return rc;
+	got = fread(head, 1, sizeof head, f);
+	if (ferror(f) || fseek(f, 0, SEEK_SET) != 0) {
+		fclose(f);
+		return catacal_diag_set(diag, CATACAL_E_IO, "%s: read failed", path);
+	}
+	switch (catacal_filetype_of_data(head, got)) {
+	case CATACAL_FILETYPE_PNG:
+		rc = catacal_png_read_stream(f, size, 1, path, want, max_pixels, img, diag);
+		break;
+	case CATACAL_FILETYPE_JPEG:
+		rc = catacal_jpeg_read_stream(f, path, want, max_pixels, img, diag);
+		break;
+	case CATACAL_FILETYPE_PNM:
+		rc = catacal_pnm_read_stream(f, size, 1, path, want, max_pixels, img, diag);
+		break;
+	default:
+		rc = unknown_type(path, head, got, diag);
+		break;
+	}
+	fclose(f);
+	return rc;
+}
+
+/* ---- writing ------------------------------------------------------------------------- */
+
+int catacal_image_encode(const struct catacal_image *img, enum catacal_filetype type,
+                         int quality, unsigned char **out, size_t *len,
+                         struct catacal_diag *diag)
+{
+	catacal_diag_clear(diag);
+	if (!out || !len)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "image encode: NULL argument");
+	*out = NULL;
+	*len = 0;
+	switch (type) {
+	case CATACAL_FILETYPE_PNM: return catacal_pnm_encode(NULL, img, out, len, diag);
+	case CATACAL_FILETYPE_PNG: return catacal_png_encode(img, out, len, diag);
+	case CATACAL_FILETYPE_JPEG:
+		return catacal_jpeg_encode(img, quality ? quality : CATACAL_JPEG_QUALITY_DEFAULT,
+		                           CATACAL_JPEG_420, out, len, diag);
+	default:
+		return catacal_diag_set(diag, CATACAL_E_IMAGE_FILETYPE,
+		                        "image encode: file type %d is not pnm, png or jpeg",
+		                        (int)type);
+	}
+}
+
+int catacal_image_write(const char *path, const struct catacal_image *img, int quality,
+                        struct catacal_diag *diag)
+{
+	enum catacal_filetype type;
+	unsigned char *buf;
+	size_t len;
+	int rc;
+
+	catacal_diag_clear(diag);
+	if (!path || !*path)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "write: no file name");
+	type = catacal_filetype_of_name(path);
+	if (type == CATACAL_FILETYPE_UNKNOWN)
+		return catacal_diag_set(diag, CATACAL_E_IMAGE_FILETYPE,
+		                        "%s: unknown image file extension: name the output .png, "
+		                        ".jpg, .jpeg, .pgm, .ppm or .pnm",
+		                        path);
+	rc = catacal_image_encode(img, type, quality, &buf, &len, diag);
+	if (rc) {
+		/* the encoders name no file: put the name in front */
+		struct catacal_diag tmp;
+
+		if (diag) {
+			tmp = *diag;
+			catacal_diag_set(diag, rc, "%s: %s", path, tmp.msg);
+		}
+		return rc;
+	}
+	rc = catacal_file_write_atomic(path, buf, len, diag);
+	free(buf);
+	return rc;
 }

@@ -42,4 +42,21 @@ int catacal_pnm_read_stream(FILE *f, unsigned long long size, int size_known,
                             const char *name, enum catacal_image_want want, size_t max_pixels,
                             struct catacal_image *img, struct catacal_diag *diag);
 
+/** catacal_pnm_decode() with a pixel limit (0: CATACAL_IMAGE_MAX_PIXELS). */
+int catacal_pnm_decode_limit(const void *buf, size_t len, enum catacal_image_want want,
+                             size_t max_pixels, const char *name, struct catacal_image *img,
+                             struct catacal_diag *diag);
+
+/** The same for a PNG (png.c) and a JPEG (jpeg.c; the size is not needed). */
+int catacal_png_read_stream(FILE *f, unsigned long long size, int size_known, const char *name,
+                            enum catacal_image_want want, size_t max_pixels,
+                            struct catacal_image *img, struct catacal_diag *diag);
+int catacal_jpeg_read_stream(FILE *f, const char *name, enum catacal_image_want want,
+                             size_t max_pixels, struct catacal_image *img,
+                             struct catacal_diag *diag);
+
+/** The bytes catacal_pnm_write() writes (malloc'd), for catacal_image_encode(). */
+int catacal_pnm_encode(const char *name, const struct catacal_image *img, unsigned char **out,
+                       size_t *len, struct catacal_diag *diag);
+
 #endif /* CATACAL_IMAGEIO_INT_H */

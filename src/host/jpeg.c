@@ -199,6 +199,7 @@ struct dec {
 	struct jerr err;
 	struct jpeg_progress_mgr progress;
 	int created;
+	FILE *f; /* the source when streaming from a file, else the buffer */
 	const char *name;
 	size_t max_pixels;
 	struct catacal_image *img; /* the output, freed on failure */
@@ -230,7 +231,10 @@ static int decode_body(struct dec *s, const void *buf, size_t len, enum catacal_
 	s->created = 1;
 	s->progress.progress_monitor = on_progress;
 	s->d.progress = &s->progress;
-	jpeg_mem_src(&s->d, buf, (unsigned long)len);
+	if (s->f)
+		jpeg_stdio_src(&s->d, s->f);
+	else
+		jpeg_mem_src(&s->d, buf, (unsigned long)len);
 	jpeg_read_header(&s->d, TRUE);
 
 	rc = catacal_imageio_check_size(s->name, (unsigned long)s->d.image_width,
@@ -306,12 +310,34 @@ static int decode_run(struct dec *s, const void *buf, size_t len, enum catacal_i
 	return decode_body(s, buf, len, want);
 }
 
+static int jpeg_decode(struct dec *s, const void *buf, size_t len, enum catacal_image_want want,
+                       struct catacal_diag *diag)
+{
+	int rc;
+
+	if (want != CATACAL_WANT_ANY && want != CATACAL_WANT_GREY8 && want != CATACAL_WANT_RGB24)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
+		                        s->name, (int)want);
+	jerr_init(&s->err);
+	rc = decode_run(s, buf, len, want);
+	if (s->created)
+		jpeg_destroy_decompress(&s->d);
+	free(s->row);
+	if (rc) {
+		catacal_image_free(s->img);
+		if (s->limit_code)
+			return catacal_diag_set(diag, rc, "%s", s->limit_msg);
+		return catacal_diag_set(diag, rc, "%s: JPEG: %s", s->name,
+		                        s->err.msg[0] ? s->err.msg : catacal_strerror(rc));
+	}
+	return CATACAL_OK;
+}
+
 int catacal_jpeg_decode(const void *buf, size_t len, enum catacal_image_want want,
                         size_t max_pixels, const char *name, struct catacal_image *img,
                         struct catacal_diag *diag)
 {
 	struct dec s;
-	int rc;
 
 	catacal_diag_clear(diag);
 	if (!img)
@@ -320,27 +346,27 @@ int catacal_jpeg_decode(const void *buf, size_t len, enum catacal_image_want wan
 	name = name ? name : "(image)";
 	if (!buf)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no data", name);
-	if (want != CATACAL_WANT_ANY && want != CATACAL_WANT_GREY8 && want != CATACAL_WANT_RGB24)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
-		                        name, (int)want);
 	if (len < 2 || ((const uint8_t *)buf)[0] != 0xff || ((const uint8_t *)buf)[1] != 0xd8)
 		return catacal_diag_set(diag, len < 2 ? CATACAL_E_TRUNCATED : CATACAL_E_CORRUPT,
 		                        "%s: not a JPEG (no start-of-image marker)", name);
 	memset(&s, 0, sizeof s);
-	jerr_init(&s.err);
 	s.name = name;
 	s.max_pixels = max_pixels;
 	s.img = img;
-	rc = decode_run(&s, buf, len, want);
-	if (s.created)
-		jpeg_destroy_decompress(&s.d);
-	free(s.row);
-	if (rc) {
-		catacal_image_free(img);
-		if (s.limit_code)
-			return catacal_diag_set(diag, rc, "%s", s.limit_msg);
-		return catacal_diag_set(diag, rc, "%s: JPEG: %s", name,
-		                        s.err.msg[0] ? s.err.msg : catacal_strerror(rc));
-	}
-	return CATACAL_OK;
+	return jpeg_decode(&s, buf, len, want, diag);
+}
+
+int catacal_jpeg_read_stream(FILE *f, const char *name, enum catacal_image_want want,
+                             size_t max_pixels, struct catacal_image *img,
+                             struct catacal_diag *diag)
+{
+	struct dec s;
+
+	memset(img, 0, sizeof *img);
+	memset(&s, 0, sizeof s);
+	s.f = f;
+	s.name = name;
+	s.max_pixels = max_pixels;
+	s.img = img;
+	return jpeg_decode(&s, NULL, 0, want, diag);
 }

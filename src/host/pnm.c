@@ -411,6 +411,14 @@ static int pnm_decode(struct pnm_src *s, enum catacal_image_want want, size_t ma
 int catacal_pnm_decode(const void *buf, size_t len, enum catacal_pnm_want want,
                        const char *name, struct catacal_image *img, struct catacal_diag *diag)
 {
+	return catacal_pnm_decode_limit(buf, len, (enum catacal_image_want)want, 0, name, img,
+	                                diag);
+}
+
+int catacal_pnm_decode_limit(const void *buf, size_t len, enum catacal_image_want want,
+                             size_t max_pixels, const char *name, struct catacal_image *img,
+                             struct catacal_diag *diag)
+{
 	struct pnm_src s;
 
 	catacal_diag_clear(diag);
@@ -427,7 +435,7 @@ int catacal_pnm_decode(const void *buf, size_t len, enum catacal_pnm_want want,
 	s.size_known = 1;
 	s.name = name;
 	s.diag = diag;
-	return pnm_decode(&s, (enum catacal_image_want)want, 0, img);
+	return pnm_decode(&s, want, max_pixels, img);
 }
 
 int catacal_pnm_read_stream(FILE *f, unsigned long long size, int size_known,
@@ -472,19 +480,21 @@ int catacal_pnm_read(const char *path, enum catacal_pnm_want want, struct cataca
 	return rc;
 }
 
-int catacal_pnm_write(const char *path, const struct catacal_image *img,
-                      struct catacal_diag *diag)
+int catacal_pnm_encode(const char *name, const struct catacal_image *img, unsigned char **out,
+                       size_t *len, struct catacal_diag *diag)
 {
 	char header[64];
 	int hlen, x, y, bpp, rc;
 	size_t row, total;
-	uint8_t *out, *q;
+	uint8_t *buf, *q;
 
 	catacal_diag_clear(diag);
+	*out = NULL;
+	*len = 0;
+	name = name ? name : "(image)";
 	rc = catacal_image_check(img);
 	if (rc)
-		return catacal_diag_set(diag, rc, "%s: cannot write: %s", path ? path : "(null)",
-		                        catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "%s: cannot write: %s", name, catacal_strerror(rc));
 	switch (img->format) {
 	case CATACAL_PIXFMT_GREY8:
 		hlen = snprintf(header, sizeof header, "P5\n%d %d\n255\n", img->width, img->height);
@@ -498,17 +508,17 @@ int catacal_pnm_write(const char *path, const struct catacal_image *img,
 		break;
 	default:
 		return catacal_diag_set(diag, CATACAL_E_UNSUPPORTED,
-		                        "%s: cannot write %s pixels as PGM/PPM (convert first)", path,
+		                        "%s: cannot write %s pixels as PGM/PPM (convert first)", name,
 		                        catacal_pixfmt_name(img->format));
 	}
 	bpp = catacal_pixfmt_bytes(img->format);
 	row = (size_t)img->width * (size_t)bpp;
 	total = (size_t)hlen + row * (size_t)img->height;
-	out = malloc(total);
-	if (!out)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
-	memcpy(out, header, (size_t)hlen);
-	q = out + hlen;
+	buf = malloc(total);
+	if (!buf)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+	memcpy(buf, header, (size_t)hlen);
+	q = buf + hlen;
 	for (y = 0; y < img->height; y++) {
 		const uint8_t *s = img->data + (size_t)y * (size_t)img->stride;
 
@@ -524,7 +534,22 @@ int catacal_pnm_write(const char *path, const struct catacal_image *img,
 			q += row;
 		}
 	}
-	rc = catacal_file_write_atomic(path, out, total, diag);
-	free(out);
+	*out = buf;
+	*len = total;
+	return CATACAL_OK;
+}
+
+int catacal_pnm_write(const char *path, const struct catacal_image *img,
+                      struct catacal_diag *diag)
+{
+	unsigned char *buf;
+	size_t len;
+	int rc;
+
+	rc = catacal_pnm_encode(path ? path : "(null)", img, &buf, &len, diag);
+	if (rc)
+		return rc;
+	rc = catacal_file_write_atomic(path, buf, len, diag);
+	free(buf);
 	return rc;
 }
