@@ -100,7 +100,7 @@ static int capture(const struct robotd_config *c, const struct robotd_job_option
 
 	if (c->file_source) {
 		/* test and bring-up source: every "frame" is the image in the file, as it is now */
-		rc = catacal_pnm_read(c->device, CATACAL_PNM_GREY8, img, diag);
+		rc = catacal_image_read(c->device, CATACAL_WANT_GREY8, 0, img, diag);
 		if (rc)
 			return rc;
 		if (c->grab.width &&

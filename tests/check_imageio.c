@@ -1074,6 +1074,70 @@ START_TEST(t_detect_png_jpeg)
 }
 END_TEST
 
+/* ---- the tools --------------------------------------------------------------------- */
+
+static enum catacal_filetype file_type(const char *path)
+{
+	size_t len;
+	char *b = tu_read_file(path, &len);
+	enum catacal_filetype t = b ? catacal_filetype_of_data(b, len) : CATACAL_FILETYPE_UNKNOWN;
+
+	free(b);
+	return t;
+}
+
+START_TEST(t_tools_formats)
+{
+	/* catacal-calib reads a PNG and writes its overlay as the extension says;
+	 * catacal-unwarp reads a JPEG and writes PNG, JPEG or PGM by the extension, and refuses
+	 * an unknown extension without writing anything (it used to write PGM bytes into
+	 * x.png) */
+	struct catacal_image img;
+	struct catacal_diag d;
+	char *out;
+	int rc;
+
+	ck_assert_int_eq(catacal_image_read(TOP "/data/paper-320x240.pgm", CATACAL_WANT_GREY8, 0,
+	                                    &img, &d),
+	                 CATACAL_OK);
+	ck_assert_int_eq(catacal_image_write(tu_tmp("cam.png"), &img, 0, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_image_write(tu_tmp("cam.jpg"), &img, 75, &d), CATACAL_OK);
+	catacal_image_free(&img);
+	rc = tu_run(&out,
+	            "'%s/bin/catacal-calib' -q --pattern '%s/data/paper.pattern' '%s' -o '%s' "
+	            "--overlay '%s' && '%s/bin/catacal-lut' '%s' --view pano --height 60 -o '%s'",
+	            BUILD_DIR, TOP, tu_tmp("cam.png"), tu_tmp("cam.params"), tu_tmp("ov.png"),
+	            BUILD_DIR, tu_tmp("cam.params"), tu_tmp("pano.lut"));
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	ck_assert_int_eq(file_type(tu_tmp("ov.png")), CATACAL_FILETYPE_PNG);
+	rc = tu_run(&out, "'%s/bin/catacal-calib' -q --pattern '%s/data/paper.pattern' '%s' -o '%s' "
+	                  "--overlay '%s'",
+	            BUILD_DIR, TOP, tu_tmp("cam.jpg"), tu_tmp("cam2.params"), tu_tmp("ov.jpg"));
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	ck_assert_int_eq(file_type(tu_tmp("ov.jpg")), CATACAL_FILETYPE_JPEG);
+
+	/* (tu_tmp() keeps 8 names at a time: the shell expands the directory instead) */
+	rc = tu_run(&out, "cd '%s' && B='%s/bin' && $B/catacal-unwarp pano.lut cam.jpg -o p.png && "
+	                  "$B/catacal-unwarp pano.lut cam.jpg -o p.jpeg && "
+	                  "$B/catacal-unwarp pano.lut cam.jpg -o p.pgm",
+	            tu_tmpdir(), BUILD_DIR);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	ck_assert_int_eq(file_type(tu_tmp("p.png")), CATACAL_FILETYPE_PNG);
+	ck_assert_int_eq(file_type(tu_tmp("p.jpeg")), CATACAL_FILETYPE_JPEG);
+	ck_assert_int_eq(file_type(tu_tmp("p.pgm")), CATACAL_FILETYPE_PNM);
+	rc = tu_run(&out, "'%s/bin/catacal-unwarp' '%s' '%s' -o '%s'", BUILD_DIR,
+	            tu_tmp("pano.lut"), tu_tmp("cam.jpg"), tu_tmp("p.tif"));
+	ck_assert_int_ne(rc, 0);
+	ck_assert_msg(strstr(out, "p.tif") && strstr(out, "unknown image file extension"), "%s",
+	              out);
+	free(out);
+	ck_assert_int_ne(access(tu_tmp("p.tif"), F_OK), 0);
+}
+END_TEST
+
 Suite *catacal_suite_imageio(void);
 Suite *catacal_suite_imageio(void)
 {
@@ -1097,6 +1161,9 @@ Suite *catacal_suite_imageio(void)
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("detect", 60);
 	tcase_add_test(tc, t_detect_png_jpeg);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("tools", 60);
+	tcase_add_test(tc, t_tools_formats);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("pnm", 30);
 	tcase_add_test(tc, t_pnm_peak_memory);

@@ -73,7 +73,8 @@ static void usage(void)
 	       "  -o, --output FILE         calibration (*.params)\n"
 	       "  -r, --report FILE         human-readable report (default: stdout; '-' = stdout)\n"
 	       "  -j, --json FILE           the same as JSON\n"
-	       "      --overlay FILE        PPM: the image with points (green) and reprojections (red)\n"
+	       "      --overlay FILE        the image with points (green) and reprojections (red), as\n"
+	       "                            FILE's extension says: .png, .jpg, .jpeg, .ppm, .pnm\n"
 	       "      --export-opencv FILE  OpenCV cv::omnidir FileStorage YAML\n"
 	       "      --export-kalibr FILE  Kalibr camchain YAML (camera_model: omni)\n"
 	       "      --rostopic TOPIC      rostopic of the Kalibr export (default /cam0/image_raw)\n"
@@ -232,7 +233,7 @@ static int write_overlay(const char *path, const struct catacal_image *img,
 		snprintf(diag->msg, sizeof diag->msg, "%s", catacal_strerror(rc));
 		return rc;
 	}
-	rc = catacal_pnm_write(path, &pic, diag);
+	rc = catacal_image_write(path, &pic, 0, diag); /* the format by the extension */
 	catacal_image_free(&pic);
 	return rc;
 }
@@ -603,7 +604,7 @@ int main(int argc, char **argv)
 	catacal_pattern_default(&pat);
 	if (cfg.pattern && (rc = catacal_pattern_read(cfg.pattern, &pat, &diag)))
 		tool_die("input stage: %s", diag.msg);
-	if (cfg.image && (rc = catacal_pnm_read(cfg.image, CATACAL_PNM_GREY8, &img, &diag)))
+	if (cfg.image && (rc = catacal_image_read(cfg.image, CATACAL_WANT_GREY8, 0, &img, &diag)))
 		tool_die("input stage: %s", diag.msg);
 	if (cfg.points &&
 	    (rc = catacal_points_read(cfg.points, &r.width, &r.height, &pts, &n, &diag)))

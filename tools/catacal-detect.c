@@ -19,13 +19,13 @@
 static void usage(void)
 {
 	printf("Usage: %s [OPTIONS] IMAGE\n"
-	       "Detect the cylindrical pattern in IMAGE (PGM or PPM) and print the\n"
+	       "Detect the cylindrical pattern in IMAGE (PNG, JPEG, PGM or PPM) and print the\n"
 	       "intersections it found: 'j i X_w Y_w Z_w u v' per line (mm, px).\n"
 	       "\n"
 	       "Options:\n"
 	       "      --pattern FILE     the printed pattern (*.pattern; default: the paper's)\n"
 	       "  -o, --points FILE      write the points to FILE (catacal_points text format)\n"
-	       "      --overlay FILE     write a picture of the detection (PPM)\n"
+	       "      --overlay FILE     write a picture of the detection (.png, .jpg, .ppm)\n"
 	       "      --truth FILE       compare with a render's ground truth (catacal-render -t)\n"
 	       "      --stages           print the time and count of every stage\n"
 	       "  -v, --verbose          print the lines and ellipses found\n"
@@ -96,7 +96,7 @@ int main(int argc, char **argv)
 	} else {
 		catacal_pattern_default(&pat);
 	}
-	if (catacal_pnm_read(argv[optind], CATACAL_PNM_GREY8, &img, &diag))
+	if (catacal_image_read(argv[optind], CATACAL_WANT_GREY8, 0, &img, &diag))
 		tool_die("%s", diag.msg);
 
 	res = malloc(sizeof *res);
@@ -194,7 +194,7 @@ int main(int argc, char **argv)
 		if (catacal_overlay_draw(&img, res, pts, rc == CATACAL_OK ? res->npoints : 0, NULL,
 		                         NULL, &pic) != CATACAL_OK)
 			tool_die("cannot draw the overlay");
-		if (catacal_pnm_write(overlay_path, &pic, &diag))
+		if (catacal_image_write(overlay_path, &pic, 0, &diag))
 			tool_die("%s", diag.msg);
 		catacal_image_free(&pic);
 	}

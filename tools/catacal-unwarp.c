@@ -25,11 +25,12 @@ static void usage(void)
 {
 	printf("Usage: %s [OPTIONS] VIEW.lut IN -o OUT\n"
 	       "Unwarp frames with a table made by catacal-lut.\n\n"
-	       "IN is a PGM/PPM file (OUT: a PGM for gray frames, a PPM for colour ones), a\n"
-	       "directory of them (OUT: a directory, created if needed, same file names), or\n"
-	       "with --yuyv a raw stream of YUYV 4:2:2 frames of the table's source size (OUT:\n"
-	       "a raw stream of gray or RGB frames). '-' reads the stream from stdin or writes\n"
-	       "it to stdout. Files are written atomically.\n\n"
+	       "IN is a PNG, JPEG or PGM/PPM file, told by its content (OUT: written as its\n"
+	       "extension says, .png, .jpg/.jpeg (quality 90), .pgm/.ppm/.pnm; another one is\n"
+	       "refused), a directory of them (OUT: a directory, created if needed, same file\n"
+	       "names), or with --yuyv a raw stream of YUYV 4:2:2 frames of the table's source\n"
+	       "size (OUT: a raw stream of gray or RGB frames). '-' reads the stream from stdin\n"
+	       "or writes it to stdout. Files are written atomically.\n\n"
 	       "  -o, --output OUT     where to write\n"
 	       "  -n, --nearest        nearest neighbour (default: bilinear)\n"
 	       "      --gray           gray output from colour frames (BT.601 luma first)\n"
@@ -111,20 +112,20 @@ static void remap(struct ctx *c, const struct catacal_image *src, struct catacal
 	c->frames++;
 }
 
-/* one PGM/PPM file to another */
+/* one image file to another: PNG, JPEG or PGM/PPM in (by content), out (by extension) */
 static void unwarp_file(struct ctx *c, const char *in, const char *out, int gray,
                         struct catacal_image *dst_gray, struct catacal_image *dst_rgb)
 {
 	struct catacal_image src;
 	struct catacal_diag diag;
-	int rc = catacal_pnm_read(in, gray ? CATACAL_PNM_GREY8 : CATACAL_PNM_ANY, &src, &diag);
+	int rc = catacal_image_read(in, gray ? CATACAL_WANT_GREY8 : CATACAL_WANT_ANY, 0, &src, &diag);
 	struct catacal_image *dst;
 
 	if (rc)
 		tool_die("%s", diag.msg);
-	if (src.format == CATACAL_PIXFMT_GREY16) { /* 16-bit PGM: unwarp its 8-bit scaling */
+	if (src.format == CATACAL_PIXFMT_GREY16) { /* 16-bit gray: unwarp its 8-bit scaling */
 		catacal_image_free(&src);
-		rc = catacal_pnm_read(in, CATACAL_PNM_GREY8, &src, &diag);
+		rc = catacal_image_read(in, CATACAL_WANT_GREY8, 0, &src, &diag);
 		if (rc)
 			tool_die("%s", diag.msg);
 	}
@@ -133,7 +134,7 @@ static void unwarp_file(struct ctx *c, const char *in, const char *out, int gray
 		tool_die("out of memory");
 	remap(c, &src, dst, in);
 	catacal_image_free(&src);
-	rc = catacal_pnm_write(out, dst, &diag);
+	rc = catacal_image_write(out, dst, 0, &diag); /* refuses an unknown extension */
 	if (rc)
 		tool_die("%s", diag.msg);
 }
@@ -142,9 +143,7 @@ static int is_frame_name(const char *name)
 {
 	size_t n = strlen(name);
 
-	return n > 4 && name[0] != '.' &&
-	       (strcasecmp(name + n - 4, ".pgm") == 0 || strcasecmp(name + n - 4, ".ppm") == 0 ||
-	        strcasecmp(name + n - 4, ".pnm") == 0);
+	return n > 4 && name[0] != '.' && catacal_filetype_of_name(name) != CATACAL_FILETYPE_UNKNOWN;
 }
 
 static int cmp_names(const void *a, const void *b)
@@ -177,7 +176,7 @@ static void unwarp_dir(struct ctx *c, const char *in, const char *out, int gray)
 	}
 	closedir(d);
 	if (n == 0)
-		tool_die("%s: no .pgm, .ppm or .pnm frames in this directory", in);
+		tool_die("%s: no .png, .jpg, .jpeg, .pgm, .ppm or .pnm frames in this directory", in);
 	qsort(names, n, sizeof *names, cmp_names);
 	if (mkdir(out, 0777) != 0 && errno != EEXIST)
 		tool_die_perror("%s: cannot create the output directory", out);
