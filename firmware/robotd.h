@@ -129,7 +129,9 @@ enum robotd_stage {
 	ROBOTD_STAGE_TABLES = 5,  /* building a table */
 	ROBOTD_STAGE_INSTALL = 6, /* writing the set */
 	ROBOTD_STAGE_REVERT = 7,  /* no previous set, or it is damaged */
-	ROBOTD_STAGE_STOPPED = 8  /* SIGTERM or SIGINT arrived before the install */
+	ROBOTD_STAGE_STOPPED = 8, /* SIGTERM or SIGINT arrived before the install */
+	ROBOTD_STAGE_POOR_FIT = 9 /* the model does not explain the data: residuals far above
+				     the detection noise (goodness-of-fit test, calib_chain.h) */
 };
 
 /** "camera", "detection", ..., for messages. */

@@ -263,8 +263,10 @@ static int set_key(struct robotd_config *c, const struct key *k, const struct ca
 	case K_BOOL: return parse_bool(kv, (int *)(void *)field, diag);
 	case K_NOTBOOL:
 		rc = parse_bool(kv, &i, diag);
+		if (rc)
+			return rc; /* i is not set: leave the field as it was */
 		*(int *)(void *)field = !i;
-		return rc;
+		return CATACAL_OK;
 	case K_SIZE:
 		if (parse_pair(kv, 'x', v, diag))
 			return CATACAL_E_PARSE;

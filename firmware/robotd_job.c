@@ -54,9 +54,10 @@ const char *robotd_stage_name(int stage)
 {
 	static const char *const names[] = {"ok",	   "camera",	 "detection",
 					    "calibration", "acceptance", "tables",
-					    "install",	   "revert",	 "stopped"};
+					    "install",	   "revert",	 "stopped",
+					    "poor fit"};
 
-	return stage >= 0 && stage <= ROBOTD_STAGE_STOPPED ? names[stage] : "unknown";
+	return stage >= 0 && stage <= ROBOTD_STAGE_POOR_FIT ? names[stage] : "unknown";
 }
 
 static double now_s(void)
@@ -222,6 +223,11 @@ static const char hint_accept[] =
     "check that the pattern lies flat on the glass without wrinkles, that nothing moved "
     "during the capture and that the image is sharp, then try again; relax the threshold in "
     "the configuration only if this camera cannot do better";
+static const char hint_poor_fit[] =
+    "the camera model does not explain what the camera sees: straighten the mirror on its "
+    "mount (it must sit square above the lens, on its axis), check that the printed pattern "
+    "is the one in 'pattern' (diameter, spacing, line counts), or measure the pixel aspect "
+    "(aspect = rim); then calibrate again";
 static const char hint_tables[] =
     "check the view's options in the configuration against this camera (catacal-lut --help)";
 static const char hint_install[] =
@@ -345,6 +351,21 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
 		     "cross-validation test error %.4f px is above max_crossval_px = %g",
 		     ch.xv.mean_test_px, c->max_crossval_px);
+	/* the acceptance rule of catacal-calib: plausible, and a fit that explains the data */
+	if (!out->stage) {
+		rc = calib_chain_accept(&ch, &c->chain, img.width, img.height, &c->pattern);
+		if (ch.fit.tested)
+			robotd_log(o->log, ROBOTD_INFO,
+				   "calibration: goodness of fit: residual %.4f px, measurement noise "
+				   "%.4f px, %.3g times the noise, p = %.3g",
+				   ch.fit.rms_px, ch.fit.noise_px, ch.fit.ratio, ch.fit.p_value);
+		else if (ch.fit_note[0])
+			robotd_log(o->log, ROBOTD_WARNING, "calibration: %s", ch.fit_note);
+		if (rc == CATACAL_E_SOLVE_POOR_FIT)
+			fail(out, ROBOTD_STAGE_POOR_FIT, rc, hint_poor_fit, "%s", ch.verdict_msg);
+		else if (rc)
+			fail(out, ROBOTD_STAGE_ACCEPT, rc, hint_solve, "%s", ch.verdict_msg);
+	}
 	if (out->stage) {
 		save_failed(c, o, &img);
 		goto done;

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "catacal.h"
 #include "catacal/calib.h"
@@ -445,40 +446,40 @@ START_TEST(t_tool_errors)
 	int rc;
 
 	rc = tu_run(&out, "%s", TOOL);
-	ck_assert_int_eq(rc, 1);
+	ck_assert_int_eq(rc, 2);
 	ck_assert_ptr_nonnull(strstr(out, "expected an IMAGE, --points FILE or --truth FILE"));
 	free(out);
 	rc = tu_run(&out, "%s --points %s/nope.points", TOOL, tu_tmpdir());
-	ck_assert_int_eq(rc, 1);
+	ck_assert_int_eq(rc, 3);
 	ck_assert_ptr_nonnull(strstr(out, "input stage"));
 	ck_assert_ptr_nonnull(strstr(out, "nope.points"));
 	free(out);
 	rc = tu_run(&out, "%s %s/nope.pgm", TOOL, tu_tmpdir());
-	ck_assert_int_eq(rc, 1);
+	ck_assert_int_eq(rc, 3);
 	ck_assert_ptr_nonnull(strstr(out, "nope.pgm"));
 	free(out);
 	rc = tu_run(&out, "%s --bogus", TOOL);
-	ck_assert_int_eq(rc, 1);
+	ck_assert_int_eq(rc, 2);
 	ck_assert_ptr_nonnull(strstr(out, "--help"));
 	free(out);
 	rc = tu_run(&out, "%s --points x --aspect 0", TOOL);
-	ck_assert_int_eq(rc, 1);
+	ck_assert_int_eq(rc, 2);
 	ck_assert_ptr_nonnull(strstr(out, "--aspect"));
 	free(out);
 	rc = tu_run(&out, "%s --points x --psi quadratic", TOOL);
-	ck_assert_int_eq(rc, 1);
+	ck_assert_int_eq(rc, 2);
 	ck_assert_ptr_nonnull(strstr(out, "--psi"));
 	free(out);
 	rc = tu_run(&out, "%s --points x --crossval 3,10", TOOL);
-	ck_assert_int_eq(rc, 1);
+	ck_assert_int_eq(rc, 2);
 	ck_assert_ptr_nonnull(strstr(out, "--crossval"));
 	free(out);
 	rc = tu_run(&out, "%s --truth %s/data/paper-320x240.truth --overlay x.ppm", TOOL, TOP);
-	ck_assert_int_eq(rc, 1);
+	ck_assert_int_eq(rc, 2);
 	ck_assert_ptr_nonnull(strstr(out, "--overlay needs the IMAGE"));
 	free(out);
 	rc = tu_run(&out, "%s --points a --truth b", TOOL);
-	ck_assert_int_eq(rc, 1);
+	ck_assert_int_eq(rc, 2);
 	ck_assert_ptr_nonnull(strstr(out, "give one source"));
 	free(out);
 	/* an image without the pattern: the detection stage says what it did not find */
@@ -491,7 +492,7 @@ START_TEST(t_tool_errors)
 		ck_assert_int_eq(catacal_pnm_write(tu_tmp("grey.pgm"), &img, &d), CATACAL_OK);
 		catacal_image_free(&img);
 		rc = tu_run(&out, "%s %s", TOOL, tu_tmp("grey.pgm"));
-		ck_assert_int_eq(rc, 1);
+		ck_assert_int_eq(rc, 4);
 		ck_assert_ptr_nonnull(strstr(out, "detection stage"));
 		ck_assert_ptr_nonnull(strstr(out, "--overlay"));
 		free(out);
@@ -499,7 +500,7 @@ START_TEST(t_tool_errors)
 	/* correspondences for another image size than the image */
 	rc = tu_run(&out, "%s --truth %s/data/modern-640x480.truth %s/data/paper-320x240.pgm", TOOL,
 	            TOP, TOP);
-	ck_assert_int_eq(rc, 1);
+	ck_assert_int_eq(rc, 3);
 	ck_assert_ptr_nonnull(strstr(out, "are for 640x480"));
 	free(out);
 	/* too few lines: the solver stage says so */
@@ -513,7 +514,7 @@ START_TEST(t_tool_errors)
 
 		tu_write_file(p, two, sizeof two - 1);
 		rc = tu_run(&out, "%s --points %s", TOOL, p);
-		ck_assert_int_eq(rc, 1);
+		ck_assert_int_eq(rc, 5);
 		ck_assert_ptr_nonnull(strstr(out, "solve: input stage"));
 		ck_assert_ptr_nonnull(strstr(out, "3 vertical lines"));
 		free(out);
@@ -608,9 +609,12 @@ START_TEST(t_tool_aspect_rim)
 	            BUILD_DIR, tu_tmp("asp.params"), tu_tmp("asp.pgm"));
 	ck_assert_msg(rc == 0, "%s", out);
 	free(out);
-	rc = tu_run(&out, "%s -q --aspect rim --crossval 15,0 --no-jackknife %s -o %s -r %s", TOOL,
-	            tu_tmp("asp.pgm"), tu_tmp("asp.out"), tu_tmp("asp.txt"));
-	ck_assert_msg(rc == 0, "%s", out);
+	/* the fit test may find the measured aspect's residual above the noise (exit 6): the
+	 * calibration is checked anyway (--force writes it) */
+	rc = tu_run(&out,
+	            "%s -q --force --aspect rim --crossval 15,0 --no-jackknife %s -o %s -r %s",
+	            TOOL, tu_tmp("asp.pgm"), tu_tmp("asp.out"), tu_tmp("asp.txt"));
+	ck_assert_msg(rc == 0 || rc == 6, "%s", out);
 	free(out);
 	ck_assert_int_eq(catacal_params_read(tu_tmp("asp.out"), &got, &d), CATACAL_OK);
 	ck_assert_msg(fabs(got.model.aspect - 1.04) < 1e-3, "aspect %.5f", got.model.aspect);
@@ -621,18 +625,294 @@ START_TEST(t_tool_aspect_rim)
 	ck_assert_ptr_nonnull(strstr(out, "measured on the mirror rim"));
 	free(out);
 	/* assuming square pixels fits far worse */
-	rc = tu_run(&out, "%s -q --crossval 15,0 --no-jackknife %s -o %s", TOOL, tu_tmp("asp.pgm"),
-	            tu_tmp("sq.out"));
+	rc = tu_run(&out, "%s -q --force --crossval 15,0 --no-jackknife %s -o %s -j %s", TOOL,
+	            tu_tmp("asp.pgm"), tu_tmp("sq.out"), tu_tmp("sq.json"));
 	free(out);
-	if (rc == 0) {
-		ck_assert_int_eq(catacal_params_read(tu_tmp("sq.out"), &square, &d), CATACAL_OK);
-		ck_assert_double_gt(square.residual_rms_px, 10 * got.residual_rms_px);
-	}
+	/* and the acceptance refuses it: the fit is far worse than the detection noise */
+	ck_assert_int_eq(rc, 6);
+	ck_assert_int_eq(catacal_params_read(tu_tmp("sq.out"), &square, &d), CATACAL_OK);
+	ck_assert_double_gt(square.residual_rms_px, 10 * got.residual_rms_px);
+	out = tu_read_file(tu_tmp("sq.out"), NULL);
+	ck_assert_ptr_nonnull(strstr(out, "# FORCED"));
+	free(out);
+	rc = tu_run(&out,
+	            "%s -c \"import json; a=json.load(open('%s'))['acceptance']; "
+	            "assert a['verdict']=='poor_fit' and a['forced'] and not a['accepted']; "
+	            "assert a['fit_ratio']>10, a; print(a['fit_ratio'])\"",
+	            CATACAL_PYTHON, tu_tmp("sq.json"));
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
 	/* no image, no rim */
 	rc = tu_run(&out, "%s --aspect rim --truth %s/data/modern-640x480.truth -o %s", TOOL, TOP,
 	            tu_tmp("x.params"));
 	ck_assert_int_ne(rc, 0);
 	ck_assert_ptr_nonnull(strstr(out, "--aspect rim"));
+	free(out);
+}
+END_TEST
+
+/* ---- acceptance (issue 15: D1, D3, D5, D8; issue 11 item 1; issue 13 item 5) ------------- */
+
+/* D5: finite but absurd models are refused by the plausibility check, real ones pass. */
+START_TEST(t_plausible)
+{
+	static const struct {
+		int field; /* 0 u0, 1 v0, 2 alpha, 3 k, 4 dx, 5 dz, 6 aspect */
+		double value;
+		int which;
+	} bad[] = {
+	    {0, 1e300, CATACAL_LIMIT_CENTRE_U},   {0, -3.0, CATACAL_LIMIT_CENTRE_U},
+	    {1, 240.0, CATACAL_LIMIT_CENTRE_V},   {2, 1e-300, CATACAL_LIMIT_ALPHA},
+	    {2, 7.2e10, CATACAL_LIMIT_ALPHA},     {2, 30.0, CATACAL_LIMIT_ALPHA},
+	    {3, 1e308, CATACAL_LIMIT_HORIZON},    {3, 6.3e8, CATACAL_LIMIT_HORIZON},
+	    {4, 27.6, CATACAL_LIMIT_DELTA_XY},    {5, 1e6, CATACAL_LIMIT_DZ},
+	    {6, 3.0, CATACAL_LIMIT_ASPECT},
+	};
+	struct catacal_model_limits l;
+	struct catacal_pattern pat;
+	struct catacal_model m;
+	struct catacal_diag d;
+	size_t i;
+	int which;
+
+	catacal_pattern_default(&pat);
+	ck_assert_int_eq(catacal_model_limits(320, 240, &pat, &l), CATACAL_OK);
+	catacal_model_default(&m);
+	ck_assert_int_eq(catacal_model_plausible(&m, &l, &which), CATACAL_OK);
+	ck_assert_int_eq(which, CATACAL_LIMIT_NONE);
+	for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		catacal_model_default(&m);
+		switch (bad[i].field) {
+		case 0: m.u0 = bad[i].value; break;
+		case 1: m.v0 = bad[i].value; break;
+		case 2: m.alpha = bad[i].value; break;
+		case 3: m.k = bad[i].value; break;
+		case 4: m.dx = bad[i].value; break;
+		case 5: m.dz = bad[i].value; break;
+		default: m.aspect = bad[i].value; break;
+		}
+		ck_assert_int_eq(catacal_model_check(&m), CATACAL_OK); /* finite, k > 2, alpha > 0 */
+		ck_assert_msg(catacal_model_plausible(&m, &l, &which) == CATACAL_E_MODEL_IMPLAUSIBLE &&
+		                  which == bad[i].which,
+		              "case %zu: which %d, expected %d", i, which, bad[i].which);
+		ck_assert_int_eq(catacal_validate_plausible(&m, 320, 240, &pat, &d),
+		                 CATACAL_E_MODEL_IMPLAUSIBLE);
+		ck_assert_ptr_nonnull(strstr(d.msg, "physically implausible"));
+	}
+	/* the pattern wholly outside the image: the focus 400 mm below it */
+	catacal_model_default(&m);
+	m.dz = -400.0;
+	ck_assert_int_eq(catacal_model_plausible(&m, &l, &which), CATACAL_E_MODEL_IMPLAUSIBLE);
+	/* without a pattern only the image limits apply */
+	ck_assert_int_eq(catacal_model_limits(320, 240, NULL, &l), CATACAL_OK);
+	ck_assert_int_eq(catacal_model_plausible(&m, &l, &which), CATACAL_OK);
+	/* every bundled render's truth is plausible */
+	{
+		static const char *const names[] = {"paper-320x240", "modern-640x480", "hard-640x480"};
+		struct catacal_truth t;
+		char path[512];
+
+		for (i = 0; i < 3; i++) {
+			snprintf(path, sizeof path, "%s/data/%s.truth", TOP, names[i]);
+			ck_assert_int_eq(catacal_truth_read(path, &t, &d), CATACAL_OK);
+			ck_assert_msg(catacal_validate_plausible(&t.params.model, t.params.width,
+			                                         t.params.height, &t.pattern, &d) == 0,
+			              "%s: %s", names[i], d.msg);
+			catacal_truth_free(&t);
+		}
+	}
+	ck_assert_int_eq(catacal_model_limits(0, 240, NULL, &l), CATACAL_E_INVAL);
+}
+END_TEST
+
+/* The goodness-of-fit statistic on exact points with known Gaussian noise. */
+START_TEST(t_fit_test)
+{
+	struct catacal_truth t;
+	struct catacal_diag d;
+	struct catacal_point *pts;
+	struct catacal_fit_test ft;
+	struct catacal_rng rng;
+	int i, n = 0, rep, poor = 0;
+
+	ck_assert_int_eq(catacal_truth_read(TOP "/data/modern-640x480.truth", &t, &d), CATACAL_OK);
+	pts = calloc((size_t)t.npoints, sizeof *pts);
+	ck_assert_ptr_nonnull(pts);
+	for (i = 0; i < t.npoints; i++)
+		if (t.points[i].visible) {
+			pts[n].line = t.points[i].line;
+			pts[n].circle = t.points[i].circle;
+			memcpy(pts[n].pw, t.points[i].pw, sizeof pts[n].pw);
+			memcpy(pts[n].px, t.points[i].px, sizeof pts[n].px);
+			n++;
+		}
+	/* the true model, noise 0.1 px: chi2 / dof about 1, never poor */
+	catacal_rng_seed(&rng, 7);
+	for (rep = 0; rep < 50; rep++) {
+		struct catacal_point *q = malloc((size_t)n * sizeof *q);
+
+		ck_assert_ptr_nonnull(q);
+		memcpy(q, pts, (size_t)n * sizeof *q);
+		for (i = 0; i < n; i++) {
+			q[i].px[0] += 0.1 * catacal_rng_normal(&rng);
+			q[i].px[1] += 0.1 * catacal_rng_normal(&rng);
+		}
+		ck_assert_int_eq(catacal_validate_fit_test(&t.params.model, q, n, NULL, NULL, 0.1, 0,
+		                                           &ft),
+		                 CATACAL_OK);
+		ck_assert(ft.tested && ft.dof == 2 * n - 8 && ft.nu == 2 * n - 8);
+		ck_assert_double_lt(fabs(ft.noise_px - 0.1), 1e-12);
+		ck_assert_double_gt(ft.ratio, 0.8);
+		ck_assert_double_lt(ft.ratio, 1.3);
+		poor += ft.poor;
+		free(q);
+	}
+	ck_assert_int_eq(poor, 0);
+	/* a wrong model (k off by 2 %): the residual is many times the noise */
+	{
+		struct catacal_model m = t.params.model;
+
+		m.k *= 1.02;
+		ck_assert_int_eq(catacal_validate_fit_test(&m, pts, n, NULL, NULL, 0.1, 0, &ft),
+		                 CATACAL_OK);
+		ck_assert(ft.poor);
+		ck_assert_double_gt(ft.ratio, 5.0);
+		ck_assert_double_lt(ft.p_value, 1e-6);
+	}
+	ck_assert_int_eq(catacal_validate_fit_test(&t.params.model, pts, n, NULL, NULL, 0.0, 0, &ft),
+	                 CATACAL_E_INVAL);
+	free(pts);
+	catacal_truth_free(&t);
+}
+END_TEST
+
+/* D1, D8: points that no camera makes are refused with exit 5, and -o is not touched. */
+START_TEST(t_tool_implausible)
+{
+	struct catacal_pattern pat;
+	struct catacal_rng rng;
+	char *out, *text;
+	FILE *f;
+	int rc, i, j;
+
+	catacal_pattern_default(&pat);
+	catacal_rng_seed(&rng, 3);
+	f = fopen(tu_tmp("random.points"), "w");
+	ck_assert_ptr_nonnull(f);
+	fprintf(f, "catacal_points = 1\nimage_width = 640\nimage_height = 480\ncount = 85\n");
+	for (i = 0; i < 5; i++)
+		for (j = 0; j < 17; j++) {
+			double pw[3];
+
+			ck_assert_int_eq(catacal_pattern_point(&pat, j, i, pw), CATACAL_OK);
+			fprintf(f, "point = %d %d %.17g %.17g %.17g %.6f %.6f\n", j, i, pw[0], pw[1], pw[2],
+			        639.0 * catacal_rng_uniform(&rng), 479.0 * catacal_rng_uniform(&rng));
+		}
+	fclose(f);
+	tu_write_file(tu_tmp("old.params"), "old\n", 4);
+	rc = tu_run(&out, "%s -q --crossval 15,0 --no-jackknife --points %s -o %s", TOOL,
+	            tu_tmp("random.points"), tu_tmp("old.params"));
+	ck_assert_msg(rc == 5, "exit %d: %s", rc, out);
+	ck_assert_ptr_nonnull(strstr(out, "old calibration files are kept") ? out
+	                                                                     : strstr(out, "solve"));
+	free(out);
+	text = tu_read_file(tu_tmp("old.params"), NULL);
+	ck_assert_str_eq(text, "old\n");
+	free(text);
+
+	/* D8: a 2x2 image with points at u = 600 */
+	{
+		static const char tiny[] = "catacal_points = 1\nimage_width = 2\nimage_height = 2\n"
+		                           "count = 1\npoint = 0 0 27.5 0 0 600 1\n";
+		struct catacal_point *p;
+		struct catacal_diag d;
+		int n, w, h;
+
+		tu_write_file(tu_tmp("tiny.points"), tiny, sizeof tiny - 1);
+		ck_assert_int_eq(catacal_points_read(tu_tmp("tiny.points"), &w, &h, &p, &n, &d),
+		                 CATACAL_E_RANGE);
+		ck_assert_ptr_nonnull(strstr(d.msg, "outside the declared 2x2 image"));
+		rc = tu_run(&out, "%s -q --points %s -o %s", TOOL, tu_tmp("tiny.points"),
+		            tu_tmp("old.params"));
+		ck_assert_int_eq(rc, 3);
+		free(out);
+	}
+}
+END_TEST
+
+/*
+ * D3: the outputs are a set. An overlay that cannot be written (a FIFO) fails the run before
+ * anything changes: the old params stay. And a wrong pattern file is a poor fit (exit 6):
+ * the report and the JSON say so in words, the old params stay.
+ */
+START_TEST(t_tool_output_set)
+{
+	char *out, *text;
+	int rc;
+
+	tu_write_file(tu_tmp("keep.params"), "old\n", 4);
+	ck_assert_int_eq(mkfifo(tu_tmp("fifo.ppm"), 0600), 0);
+	rc = tu_run(&out,
+	            "%s -q --crossval 15,0 --no-jackknife %s/data/modern-640x480.pgm -o %s "
+	            "--overlay %s",
+	            TOOL, TOP, tu_tmp("keep.params"), tu_tmp("fifo.ppm"));
+	ck_assert_msg(rc == 7, "exit %d: %s", rc, out);
+	ck_assert_ptr_nonnull(strstr(out, "not a regular file"));
+	free(out);
+	text = tu_read_file(tu_tmp("keep.params"), NULL);
+	ck_assert_str_eq(text, "old\n");
+	free(text);
+	/* the same run with a writable overlay: every output is written */
+	rc = tu_run(&out,
+	            "%s -q --crossval 15,0 --no-jackknife %s/data/modern-640x480.pgm -o %s "
+	            "--overlay %s -j %s",
+	            TOOL, TOP, tu_tmp("keep.params"), tu_tmp("ov.ppm"), tu_tmp("ok.json"));
+	ck_assert_msg(rc == 0, "exit %d: %s", rc, out);
+	free(out);
+	text = tu_read_file(tu_tmp("keep.params"), NULL);
+	ck_assert_ptr_nonnull(strstr(text, "catacal_params"));
+	free(text);
+	rc = tu_run(&out,
+	            "%s -c \"import json; a=json.load(open('%s'))['acceptance']; "
+	            "assert a['accepted'] and a['fit_tested'] and a['fit_ratio'] < 2, a\"",
+	            CATACAL_PYTHON, tu_tmp("ok.json"));
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+
+	/* a pattern file 5 %% off in spacing */
+	{
+		static const char wrong[] = "catacal_pattern = 1\ndiameter_mm = 55\nvertical_lines = 17\n"
+		                            "horizontal_lines = 6\nspacing_mm = 10.5\nline_width_mm = 1\n"
+		                            "top_z_mm = 0\nmargin_mm = 5\n";
+
+		tu_write_file(tu_tmp("wrong.pattern"), wrong, sizeof wrong - 1);
+		tu_write_file(tu_tmp("keep.params"), "old\n", 4);
+		rc = tu_run(&out,
+		            "%s -q --crossval 15,0 --no-jackknife -p %s %s/data/modern-640x480.pgm -o %s "
+		            "-r %s -j %s",
+		            TOOL, tu_tmp("wrong.pattern"), TOP, tu_tmp("keep.params"), tu_tmp("w.txt"),
+		            tu_tmp("w.json"));
+		ck_assert_msg(rc == 6, "exit %d: %s", rc, out);
+		ck_assert_ptr_nonnull(strstr(out, "times the measurement noise"));
+		ck_assert_ptr_nonnull(strstr(out, "the pattern is not what its file says"));
+		free(out);
+		text = tu_read_file(tu_tmp("keep.params"), NULL);
+		ck_assert_str_eq(text, "old\n");
+		free(text);
+		text = tu_read_file(tu_tmp("w.txt"), NULL);
+		ck_assert_ptr_nonnull(strstr(text, "verdict: REFUSED: poor fit"));
+		free(text);
+		rc = tu_run(&out,
+		            "%s -c \"import json; a=json.load(open('%s'))['acceptance']; "
+		            "assert a['verdict']=='poor_fit' and not a['accepted'] and a['fit_ratio']>2\"",
+		            CATACAL_PYTHON, tu_tmp("w.json"));
+		ck_assert_msg(rc == 0, "%s", out);
+		free(out);
+	}
+	/* --help lists the exit statuses */
+	rc = tu_run(&out, "%s --help", TOOL);
+	ck_assert_int_eq(rc, 0);
+	ck_assert_ptr_nonnull(strstr(out, "6 poor fit"));
 	free(out);
 }
 END_TEST
@@ -661,6 +941,10 @@ Suite *catacal_suite_calib(void)
 	tcase_add_test(tt, t_tool_errors);
 	tcase_add_test(tt, t_tool_outputs);
 	tcase_add_test(tt, t_tool_aspect_rim);
+	tcase_add_test(tt, t_tool_implausible);
+	tcase_add_test(tt, t_tool_output_set);
+	tcase_add_test(tv, t_plausible);
+	tcase_add_test(tv, t_fit_test);
 	suite_add_tcase(s, tt);
 	return s;
 }

@@ -31,6 +31,56 @@ static int parse(const char *text, struct robotd_config *c, struct catacal_diag 
 	return robotd_config_parse(text, "robotd.conf", TOP "/data", c, d);
 }
 
+/* Fill a stretch of stack below this frame with non-zero bytes, then parse @p text. */
+static int __attribute__((noinline)) parse_on_dirty_stack(const char *text,
+							  struct robotd_config *c,
+							  struct catacal_diag *d)
+{
+	volatile unsigned char junk[8192];
+	size_t k;
+
+	for (k = 0; k < sizeof junk; k++)
+		junk[k] = 0xA5;
+	(void)junk[0];
+	return parse(text, c, d);
+}
+
+static void __attribute__((noinline)) dirty_stack(void)
+{
+	volatile unsigned char junk[8192];
+	size_t k;
+
+	for (k = 0; k < sizeof junk; k++)
+		junk[k] = 0xA5;
+	(void)junk[0];
+}
+
+/*
+ * D11 (issue 15): "paper_only = junk" read an uninitialised variable and stored !junk into
+ * the option. The option must keep its value (the default: refine) when the value is
+ * refused; the stack is made dirty first so that the old code's garbage is non-zero.
+ */
+START_TEST(t_config_bad_bool)
+{
+	static struct robotd_config c;
+	struct catacal_diag d;
+	static const char text[] = "catacal_robotd = 1\npattern = paper.pattern\n"
+				   "install_dir = /tmp\npaper_only = junk\n";
+	int rc;
+
+	dirty_stack();
+	memset(&c, 0x5a, sizeof c);
+	rc = parse(text, &c, &d);
+	ck_assert_int_eq(rc, CATACAL_E_PARSE);
+	ck_assert_msg(c.chain.refine == 1, "paper_only = junk set refine to %d", c.chain.refine);
+	memset(&c, 0x5a, sizeof c);
+	rc = parse_on_dirty_stack(text, &c, &d);
+	ck_assert_int_eq(rc, CATACAL_E_PARSE);
+	ck_assert_msg(c.chain.refine == 1, "paper_only = junk set refine to %d", c.chain.refine);
+	ck_assert_ptr_nonnull(strstr(d.msg, "paper_only = 'junk': not yes or no"));
+}
+END_TEST
+
 START_TEST(t_config_example)
 {
 	static struct robotd_config c;
@@ -1198,6 +1248,7 @@ Suite *catacal_suite_robotd(void)
 	tcase_add_test(tc, t_config_example);
 	tcase_add_test(tc, t_config_keys);
 	tcase_add_test(tc, t_config_bad);
+	tcase_add_test(tc, t_config_bad_bool);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("loop", 30);
 	tcase_add_test(tc, t_loop_button);

@@ -37,11 +37,98 @@ void calib_chain_free(struct calib_chain *c)
 	c->errors = NULL;
 }
 
+/*
+ * The fits' samples as the detector's debug callback shows them: the lag-1 correlation of
+ * the residuals of consecutive inliers (samples one pixel apart along a line or around a
+ * circle share pixels and blur). Items are the indices at the time of the fit; lines and
+ * circles may be reordered after, so each is matched later by its fitted parameters.
+ */
+struct rho_item {
+	double key[2]; /* line: point; circle: centre */
+	double rho;
+};
+
+struct rho_collect {
+	struct rho_item lines[CATACAL_DETECT_MAX_LINES];
+	struct rho_item circles[CATACAL_DETECT_MAX_CIRCLES];
+};
+
+static double lag1(const double *r, int n)
+{
+	double num = 0.0, den = 0.0;
+	int i;
+
+	for (i = 0; i < n; i++) {
+		den += r[i] * r[i];
+		if (i + 1 < n)
+			num += r[i] * r[i + 1];
+	}
+	return den > 0.0 ? num / den : 0.0;
+}
+
+static void collect_rho(void *user, const struct catacal_detect_debug *d)
+{
+	struct rho_collect *rc = user;
+	double res[4096];
+	int i, n = 0;
+
+	if (d->item < 0 || !d->sample_uv || !d->inlier)
+		return;
+	if (d->stage == CATACAL_DETECT_STAGE_LINES && d->item < CATACAL_DETECT_MAX_LINES) {
+		const struct catacal_detect_line *l = &d->result->lines[d->item];
+
+		for (i = 0; i < d->nsamples && n < 4096; i++)
+			if (d->inlier[i])
+				res[n++] = -(d->sample_uv[2 * i] - l->point[0]) * l->dir[1] +
+					   (d->sample_uv[2 * i + 1] - l->point[1]) * l->dir[0];
+		rc->lines[d->item].key[0] = l->point[0];
+		rc->lines[d->item].key[1] = l->point[1];
+		rc->lines[d->item].rho = lag1(res, n);
+	} else if (d->stage == CATACAL_DETECT_STAGE_ELLIPSES &&
+		   d->item < CATACAL_DETECT_MAX_CIRCLES) {
+		const struct catacal_detect_ellipse *e = &d->result->circles[d->item];
+
+		for (i = 0; i < d->nsamples && n < 4096; i++)
+			if (d->inlier[i]) {
+				double x = d->sample_uv[2 * i] - e->centre[0];
+				double y = d->sample_uv[2 * i + 1] - e->centre[1];
+				double q = e->m[0] * x * x + 2.0 * e->m[1] * x * y + e->m[2] * y * y;
+
+				res[n++] = q > 0.0 ? hypot(x, y) * (1.0 - 1.0 / sqrt(q)) : 0.0;
+			}
+		rc->circles[d->item].key[0] = e->centre[0];
+		rc->circles[d->item].key[1] = e->centre[1];
+		rc->circles[d->item].rho = lag1(res, n);
+	}
+}
+
+/* c->line_rho, c->circle_rho from what collect_rho() saw. */
+static void match_rho(struct calib_chain *c, const struct rho_collect *rc)
+{
+	int i, j;
+
+	for (i = 0; i < c->det->nlines && i < CATACAL_DETECT_MAX_LINES; i++) {
+		c->line_rho[i] = 0.0;
+		for (j = 0; j < CATACAL_DETECT_MAX_LINES; j++)
+			if (rc->lines[j].key[0] == c->det->lines[i].point[0] &&
+			    rc->lines[j].key[1] == c->det->lines[i].point[1])
+				c->line_rho[i] = rc->lines[j].rho;
+	}
+	for (i = 0; i < c->det->ncircles && i < CATACAL_DETECT_MAX_CIRCLES; i++) {
+		c->circle_rho[i] = 0.0;
+		for (j = 0; j < CATACAL_DETECT_MAX_CIRCLES; j++)
+			if (rc->circles[j].key[0] == c->det->circles[i].centre[0] &&
+			    rc->circles[j].key[1] == c->det->circles[i].centre[1])
+				c->circle_rho[i] = rc->circles[j].rho;
+	}
+}
+
 /* One detection with the pixel aspect @p aspect. */
 static int detect(struct calib_chain *c, const struct catacal_image *img,
 		  const struct catacal_pattern *pat, double aspect, struct catacal_diag *diag)
 {
 	struct catacal_detect_params dp;
+	struct rho_collect *col;
 	int max = catacal_pattern_points(pat), rc;
 
 	free(c->pts);
@@ -51,10 +138,19 @@ static int detect(struct calib_chain *c, const struct catacal_image *img,
 		snprintf(diag->msg, sizeof diag->msg, "out of memory");
 		return CATACAL_E_NOMEM;
 	}
+	col = calloc(1, sizeof *col);
+	if (!col) {
+		snprintf(diag->msg, sizeof diag->msg, "out of memory");
+		return CATACAL_E_NOMEM;
+	}
 	catacal_detect_params_default(&dp);
 	dp.clock = catacal_detect_host_clock;
 	dp.aspect = aspect;
+	dp.debug = collect_rho;
+	dp.debug_user = col;
 	rc = catacal_detect_image(img, pat, &dp, c->det, c->pts, max);
+	match_rho(c, col);
+	free(col);
 	if (rc) {
 		char why[CATACAL_DIAG_MAX - 80];
 
@@ -208,4 +304,81 @@ void calib_chain_params(const struct calib_chain *c, int width, int height,
 	p->residual_rms_px = c->res.rms_px;
 	p->residual_max_px = c->res.max_px;
 	p->residual_points = c->res.points;
+}
+
+int calib_chain_accept(struct calib_chain *c, const struct calib_chain_options *o, int width,
+		       int height, const struct catacal_pattern *pat)
+{
+	struct catacal_diag diag;
+	double *vt = NULL, *vr = NULL;
+	int rc, i, sources = 0;
+
+	c->verdict = CALIB_CHAIN_ACCEPTED;
+	c->verdict_msg[0] = c->fit_note[0] = '\0';
+	memset(&c->fit, 0, sizeof c->fit);
+	rc = catacal_validate_plausible(&c->model, width, height, pat, &diag);
+	if (rc) {
+		c->verdict = CALIB_CHAIN_IMPLAUSIBLE;
+		snprintf(c->verdict_msg, sizeof c->verdict_msg,
+			 "%s: the points do not determine a real camera (check that they come "
+			 "from this image and this pattern)",
+			 diag.msg);
+		return rc;
+	}
+	if (c->detected) {
+		vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
+		vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
+		if (!vt || !vr) {
+			snprintf(c->fit_note, sizeof c->fit_note, "fit not tested: out of memory");
+			goto out;
+		}
+		rc = catacal_validate_detect_noise(c->det, c->pts, c->n, c->model.u0, c->model.v0,
+						   c->line_rho, c->circle_rho, vt, vr, &sources);
+		if (rc) {
+			snprintf(c->fit_note, sizeof c->fit_note,
+				 "fit not tested: the detection gives no noise for every point (%s)",
+				 catacal_strerror(rc));
+			goto out;
+		}
+		for (i = 0; i < c->n; i++) {
+			vt[i] += o->added_noise * o->added_noise;
+			vr[i] += o->added_noise * o->added_noise;
+		}
+		if (o->added_noise > 0.0)
+			sources = 0; /* the added noise is independent for every coordinate */
+		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, vt, vr, 0.0, sources,
+					       &c->fit);
+	} else if (o->sigma > 0.0) {
+		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, NULL, NULL, o->sigma, 0,
+					       &c->fit);
+	} else {
+		snprintf(c->fit_note, sizeof c->fit_note,
+			 "fit not tested: the measurement noise of the given points is unknown "
+			 "(give --sigma)");
+		goto out;
+	}
+	if (rc) {
+		memset(&c->fit, 0, sizeof c->fit);
+		snprintf(c->fit_note, sizeof c->fit_note, "fit not tested: %s", catacal_strerror(rc));
+		goto out;
+	}
+	if (c->fit.poor) {
+		c->verdict = CALIB_CHAIN_POOR_FIT;
+		snprintf(c->verdict_msg, sizeof c->verdict_msg,
+			 "poor fit: the reprojection error is %.3g times the measurement noise "
+			 "(%.3g px against %.3g px per coordinate; chi-square test p = %.2g, below "
+			 "%g, and more than %g times): the model does not explain the data. The mirror is probably tilted or "
+			 "off-axis relative to the camera, the pixels are not square (try --aspect "
+			 "rim), or the pattern is not what its file says (check its diameter, spacing "
+			 "and line counts)",
+			 c->fit.ratio, c->fit.rms_px, c->fit.noise_px, c->fit.p_value, c->fit.level,
+			 c->fit.min_ratio);
+		free(vt);
+		free(vr);
+		return CATACAL_E_SOLVE_POOR_FIT;
+	}
+out:
+	free(vt);
+	free(vr);
+	return CATACAL_OK;
 }

@@ -26,6 +26,9 @@ struct calib_chain_options {
 	int xval_reps;	    /* ... this many times; 0: off; default 100 */
 	int jackknife;	    /* 0 with --no-jackknife; default 1 */
 	unsigned long seed; /* seeds the cross-validation (--seed); default 1 */
+	double sigma;	    /* measurement noise of given (not detected) points, px per
+			       coordinate (--sigma); 0: unknown, the fit is not tested */
+	double added_noise; /* noise added to the points after detection (--noise), px */
 };
 
 /** Fill @p o with catacal-calib's defaults. */
@@ -58,6 +61,22 @@ struct calib_chain {
 	int has_jk;			       /* jk is valid */
 	struct catacal_jackknife jk;
 	char jk_note[CATACAL_DIAG_MAX + 40]; /* why the jackknife was skipped, or "" */
+	/* the serial correlation of the detector's fit residuals, per fitted line and circle
+	   (index into det->lines, det->circles), measured while detecting */
+	double line_rho[CATACAL_DETECT_MAX_LINES];
+	double circle_rho[CATACAL_DETECT_MAX_CIRCLES];
+	/* calib_chain_accept() */
+	int verdict;			   /* enum calib_chain_verdict */
+	struct catacal_fit_test fit;	   /* the goodness-of-fit test (fit.tested 0: not run) */
+	char fit_note[CATACAL_DIAG_MAX];   /* why the fit was not tested, or "" */
+	char verdict_msg[CATACAL_DIAG_MAX + 400]; /* why it was refused, for people; or "" */
+};
+
+/** What calib_chain_accept() decided. */
+enum calib_chain_verdict {
+	CALIB_CHAIN_ACCEPTED = 0,    /* plausible, and the fit passes (or was not tested) */
+	CALIB_CHAIN_IMPLAUSIBLE = 1, /* a parameter outside its physical range */
+	CALIB_CHAIN_POOR_FIT = 2     /* the residuals are far above the measurement noise */
 };
 
 /** Allocate the detection result. @return CATACAL_OK or CATACAL_E_NOMEM. */
@@ -92,6 +111,20 @@ int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o
  * report: a skipped one leaves its note (xval_note, jk_note) and is no failure.
  */
 void calib_chain_validate(struct calib_chain *c, const struct calib_chain_options *o);
+
+/**
+ * Stage 4b, acceptance, the one rule of the tools and the daemon: the calibration is
+ * physically plausible for a @p width x @p height image of @p pat (NULL: the pattern's
+ * limits are skipped; catacal_validate_plausible()), and the model explains the data:
+ * the goodness-of-fit test (catacal_validate_fit_test()) against the measurement noise,
+ * predicted from the detector's own line and ellipse fits for detected points
+ * (plus o->added_noise), or o->sigma for given points (not tested when 0).
+ * Fills c->verdict, c->fit, c->fit_note and c->verdict_msg.
+ * @return CATACAL_OK, CATACAL_E_MODEL_IMPLAUSIBLE (or another model code) or
+ *         CATACAL_E_SOLVE_POOR_FIT.
+ */
+int calib_chain_accept(struct calib_chain *c, const struct calib_chain_options *o, int width,
+		       int height, const struct catacal_pattern *pat);
 
 /** The *.params record of the calibration, for a @p width x @p height image. */
 void calib_chain_params(const struct calib_chain *c, int width, int height,

@@ -8,7 +8,9 @@
  *   3. solve       the calibration chain of catacal/calib.h: centre, psi, dx, dy,
  *                  (dz, k) by Nelder-Mead, joint Levenberg-Marquardt
  *   4. validation  residuals, cross-validation, jackknife (catacal/validate.h)
- *   5. output      parameters, report, JSON, overlay, OpenCV and Kalibr exports
+ *   4b. acceptance physically plausible, and the goodness-of-fit test (calib_chain.h)
+ *   5. output      parameters, report, JSON, overlay, OpenCV and Kalibr exports, committed
+ *                  as a set (catacal_file_set_*): all or none
  */
 #include <getopt.h>
 #include <math.h>
@@ -24,6 +26,7 @@
 #include "catacal/validate.h"
 #include "calib_chain.h"
 #include "tool.h"
+#include "tool_status.h"
 
 #define DEG (180.0 / M_PI)
 
@@ -42,6 +45,7 @@ struct config {
 	struct calib_chain_options chain; /* --aspect, --centre, --psi, --paper-only, --huber,
 	                                     --crossval, --no-jackknife, --seed */
 	double noise;             /* --noise */
+	int force;                /* --force */
 	int quiet;                /* -q */
 };
 
@@ -61,6 +65,9 @@ static void usage(void)
 	       "                            'rim': measured on the image of the mirror rim\n"
 	       "      --centre U,V          use this image centre instead of the lines' intersection\n"
 	       "      --noise SIGMA         add Gaussian noise of SIGMA px to the points (testing)\n"
+	       "      --sigma PX            measurement noise of --points/--truth points, px per\n"
+	       "                            coordinate, for the fit test (default: --noise; detected\n"
+	       "                            points: predicted from the detector's own fits)\n"
 	       "Solver:\n"
 	       "      --psi linear|triplets psi, dx, dy solver (default linear)\n"
 	       "      --paper-only          the paper's steps only, no joint refinement\n"
@@ -77,10 +84,18 @@ static void usage(void)
 	       "      --export-opencv FILE  OpenCV cv::omnidir FileStorage YAML\n"
 	       "      --export-kalibr FILE  Kalibr camchain YAML (camera_model: omni)\n"
 	       "      --rostopic TOPIC      rostopic of the Kalibr export (default /cam0/image_raw)\n"
+	       "      --force               write a calibration the acceptance refused, marked as\n"
+	       "                            forced in the params and the JSON\n"
 	       "  -q, --quiet               no report on stdout (files are still written)\n"
 	       "  -h, --help                this help\n"
 	       "  -V, --version             version\n\n"
-	       "Exit status: 0 on success; 1 with a message naming the failed stage otherwise.\n",
+	       "Acceptance: the calibration (-o and the exports) is written only when it is\n"
+	       "physically plausible for the image and pattern and the model explains the data\n"
+	       "(a chi-square test of its residuals against the measurement noise at the 0.001\n"
+	       "level, and a residual over twice the noise); otherwise the report, JSON and overlay say why, the old calibration files\n"
+	       "are kept, and the exit status is 5 or 6 (also with --force, which writes them).\n"
+	       "All outputs are committed together: a failure leaves every old output as it was.\n\n"
+	       TOOL_EXIT_HELP,
 	       tool_name(), tool_name());
 }
 
@@ -96,7 +111,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 {
 	enum {
 		O_ASPECT = 256, O_CENTRE, O_NOISE, O_PSI, O_PAPER, O_HUBER, O_XVAL, O_NOJK,
-		O_SEED, O_OVERLAY, O_OPENCV, O_KALIBR, O_ROSTOPIC
+		O_SEED, O_OVERLAY, O_OPENCV, O_KALIBR, O_ROSTOPIC, O_SIGMA, O_FORCE
 	};
 	static const struct option opts[] = {
 		{"pattern", required_argument, NULL, 'p'},
@@ -118,6 +133,8 @@ static void parse_config(int argc, char **argv, struct config *c)
 		{"export-opencv", required_argument, NULL, O_OPENCV},
 		{"export-kalibr", required_argument, NULL, O_KALIBR},
 		{"rostopic", required_argument, NULL, O_ROSTOPIC},
+		{"sigma", required_argument, NULL, O_SIGMA},
+		{"force", no_argument, NULL, O_FORCE},
 		{"quiet", no_argument, NULL, 'q'},
 		{"help", no_argument, NULL, 'h'},
 		{"version", no_argument, NULL, 'V'},
@@ -140,18 +157,18 @@ static void parse_config(int argc, char **argv, struct config *c)
 			}
 			c->chain.aspect = tool_parse_double("--aspect", optarg);
 			if (!(c->chain.aspect >= 0.5 && c->chain.aspect <= 2.0))
-				tool_die("--aspect: %g is not a pixel aspect ratio (0.5 .. 2, or 'rim')",
+				tool_fail(TOOL_EXIT_USAGE, "--aspect: %g is not a pixel aspect ratio (0.5 .. 2, or 'rim')",
 				         c->chain.aspect);
 			break;
 		case O_CENTRE:
 			if (tool_parse_list("--centre", optarg, c->chain.centre, 2) != 2)
-				tool_die("--centre: expected U,V");
+				tool_fail(TOOL_EXIT_USAGE, "--centre: expected U,V");
 			c->chain.has_centre = 1;
 			break;
 		case O_NOISE:
 			c->noise = tool_parse_double("--noise", optarg);
 			if (c->noise < 0.0 || c->noise > 100.0)
-				tool_die("--noise: %g px is out of range (0 .. 100)", c->noise);
+				tool_fail(TOOL_EXIT_USAGE, "--noise: %g px is out of range (0 .. 100)", c->noise);
 			break;
 		case O_PSI:
 			if (strcmp(optarg, "linear") == 0)
@@ -159,19 +176,19 @@ static void parse_config(int argc, char **argv, struct config *c)
 			else if (strcmp(optarg, "triplets") == 0)
 				c->chain.psi_method = CATACAL_CALIB_PSI_TRIPLETS;
 			else
-				tool_die("--psi: '%s' is not 'linear' or 'triplets'", optarg);
+				tool_fail(TOOL_EXIT_USAGE, "--psi: '%s' is not 'linear' or 'triplets'", optarg);
 			break;
 		case O_PAPER: c->chain.refine = 0; break;
 		case O_HUBER:
 			c->chain.huber = tool_parse_double("--huber", optarg);
 			if (c->chain.huber < 0.0)
-				tool_die("--huber: must be >= 0 px");
+				tool_fail(TOOL_EXIT_USAGE, "--huber: must be >= 0 px");
 			break;
 		case O_XVAL:
 			if (tool_parse_list("--crossval", optarg, v, 2) != 2 || v[0] != floor(v[0]) ||
 			    v[1] != floor(v[1]) || v[0] < CATACAL_SOLVE_MIN_POINTS || v[1] < 0 ||
 			    v[1] > 100000)
-				tool_die("--crossval: expected N,M with N >= %d and 0 <= M <= 100000",
+				tool_fail(TOOL_EXIT_USAGE, "--crossval: expected N,M with N >= %d and 0 <= M <= 100000",
 				         CATACAL_SOLVE_MIN_POINTS);
 			c->chain.xval_points = (int)v[0];
 			c->chain.xval_reps = (int)v[1];
@@ -187,22 +204,34 @@ static void parse_config(int argc, char **argv, struct config *c)
 		case O_OPENCV: c->opencv = optarg; break;
 		case O_KALIBR: c->kalibr = optarg; break;
 		case O_ROSTOPIC: c->rostopic = optarg; break;
+		case O_SIGMA:
+			c->chain.sigma = tool_parse_double("--sigma", optarg);
+			if (!(c->chain.sigma > 0.0 && c->chain.sigma <= 100.0))
+				tool_fail(TOOL_EXIT_USAGE, "--sigma: %g px is out of range (> 0 .. 100)",
+				          c->chain.sigma);
+			break;
+		case O_FORCE: c->force = 1; break;
 		case 'q': c->quiet = 1; break;
 		case 'h': usage(); exit(EXIT_SUCCESS);
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); exit(EXIT_FAILURE);
+		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); exit(TOOL_EXIT_USAGE);
 		}
 	}
 	if (optind < argc)
 		c->image = argv[optind++];
 	if (optind < argc)
-		tool_die("unexpected argument '%s' (try --help)", argv[optind]);
+		tool_fail(TOOL_EXIT_USAGE, "unexpected argument '%s' (try --help)", argv[optind]);
 	if (!c->image && !c->points && !c->truth)
-		tool_die("expected an IMAGE, --points FILE or --truth FILE (try --help)");
+		tool_fail(TOOL_EXIT_USAGE, "expected an IMAGE, --points FILE or --truth FILE (try --help)");
 	if (c->points && c->truth)
-		tool_die("--points and --truth: give one source of correspondences");
+		tool_fail(TOOL_EXIT_USAGE, "--points and --truth: give one source of correspondences");
 	if (c->overlay && !c->image)
-		tool_die("--overlay needs the IMAGE to draw on");
+		tool_fail(TOOL_EXIT_USAGE, "--overlay needs the IMAGE to draw on");
+	/* the fit test's noise: --noise added to detected points, or the noise of given ones */
+	if (c->noise > 0.0 && !c->points && !c->truth)
+		c->chain.added_noise = c->noise;
+	else if (c->noise > 0.0 && !c->chain.sigma)
+		c->chain.sigma = c->noise;
 }
 
 /* The detection (or the given points) with each point's residual vector, magnified. */
@@ -245,6 +274,8 @@ struct result {
 	int width, height;
 	struct calib_chain ch; /* points, detection, calibration, validation */
 	double t_input, t_detect, t_validate, t_output, t_total;
+	int accepted; /* calib_chain_accept() passed */
+	int forced;   /* refused, written anyway (--force) */
 };
 
 static const char *const pnames[CATACAL_NPARAMS] = {"u0", "v0", "k", "alpha", "dx", "dy", "dz",
@@ -256,6 +287,31 @@ static const char *const punits[CATACAL_NPARAMS] = {"px", "px", "", "px", "mm", 
 static double show(int i, double v)
 {
 	return i == CATACAL_P_PSI ? v * DEG : v;
+}
+
+/* The acceptance: plausibility, the goodness-of-fit test, the verdict. */
+static void report_verdict(FILE *f, const struct result *r)
+{
+	const struct catacal_fit_test *ft = &r->ch.fit;
+
+	fprintf(f, "\nacceptance\n");
+	if (ft->tested)
+		fprintf(f,
+		        "  goodness of fit: residual %.4f px against a measurement noise of %.4f px "
+		        "per coordinate (%s): %.3g times the noise; chi-square %.4g for %d degrees "
+		        "of freedom (%d effective), p = %.3g (refused below %g and above %g times)\n",
+		        ft->rms_px, ft->noise_px,
+		        r->ch.detected ? "predicted from the detector's line and ellipse fits"
+		                       : "given",
+		        ft->ratio, ft->chi2, ft->dof, ft->nu, ft->p_value, ft->level, ft->min_ratio);
+	else
+		fprintf(f, "  goodness of fit: %s\n", r->ch.fit_note);
+	if (r->accepted)
+		fprintf(f, "  verdict: accepted (physically plausible%s)\n",
+		        ft->tested ? ", and the model explains the data" : "");
+	else
+		fprintf(f, "  verdict: REFUSED%s: %s\n",
+		        r->forced ? " (written anyway: --force)" : "", r->ch.verdict_msg);
 }
 
 static void report_text(FILE *f, const struct result *r)
@@ -325,6 +381,7 @@ static void report_text(FILE *f, const struct result *r)
 		fprintf(f, "  residual sigma per coordinate %.4f px (%d degrees of freedom)\n",
 		        cr->lm.sigma_px, cr->lm.dof);
 	fprintf(f, "  paper's steps alone: RMS %.4f px\n", cr->paper_rms_px);
+	report_verdict(f, r);
 	if (r->ch.has_xval)
 		fprintf(f,
 		        "\ncross-validation (fit %d random points, test the other %d, %d times, seed "
@@ -514,6 +571,32 @@ static void report_json(FILE *f, const struct result *r)
 	} else {
 		fprintf(f, "  \"jackknife\": null,\n");
 	}
+	fprintf(f, "  \"acceptance\": {\"accepted\": %s, \"forced\": %s, \"verdict\": ",
+	        r->accepted ? "true" : "false", r->forced ? "true" : "false");
+	jstr(f, r->accepted ? "accepted"
+	        : r->ch.verdict == CALIB_CHAIN_POOR_FIT ? "poor_fit" : "implausible");
+	fprintf(f, ", \"message\": ");
+	jstr(f, r->ch.verdict_msg);
+	fprintf(f, ", \"fit_tested\": %s", r->ch.fit.tested ? "true" : "false");
+	if (r->ch.fit.tested) {
+		fprintf(f, ", \"fit_ratio\": ");
+		jnum(f, r->ch.fit.ratio);
+		fprintf(f, ", \"noise_px\": ");
+		jnum(f, r->ch.fit.noise_px);
+		fprintf(f, ", \"residual_px\": ");
+		jnum(f, r->ch.fit.rms_px);
+		fprintf(f, ", \"chi2\": ");
+		jnum(f, r->ch.fit.chi2);
+		fprintf(f, ", \"dof\": %d, \"effective_dof\": %d, \"p_value\": ", r->ch.fit.dof,
+		        r->ch.fit.nu);
+		jnum(f, r->ch.fit.p_value);
+		fprintf(f, ", \"level\": ");
+		jnum(f, r->ch.fit.level);
+	} else {
+		fprintf(f, ", \"fit_note\": ");
+		jstr(f, r->ch.fit_note);
+	}
+	fprintf(f, "},\n");
 	fprintf(f, "  \"solver\": {\"nm_result\": ");
 	jstr(f, catacal_calib_nlopt_string(cr->nm_result));
 	fprintf(f, ", \"nm_evaluations\": %d, \"lm_stop\": ", cr->nm_evaluations);
@@ -552,7 +635,7 @@ static void report_json(FILE *f, const struct result *r)
 	fprintf(f, "}\n}\n");
 }
 
-/* Write text made by @p fn atomically to @p path, or to stdout for "-". */
+/* Write text made by @p fn to the staging file @p path, or to stdout for "-". */
 static void emit(const char *path, void (*fn)(FILE *, const struct result *),
                  const struct result *r)
 {
@@ -561,7 +644,7 @@ static void emit(const char *path, void (*fn)(FILE *, const struct result *),
 	size_t len = 0;
 	FILE *f;
 
-	if (strcmp(path, "-") == 0) {
+	if (!path) {
 		fn(stdout, r);
 		return;
 	}
@@ -572,8 +655,33 @@ static void emit(const char *path, void (*fn)(FILE *, const struct result *),
 	if (fclose(f) != 0 || !buf)
 		tool_die("output: out of memory");
 	if (catacal_file_write_atomic(path, buf, len, &diag))
-		tool_die("output stage: %s", diag.msg);
+		tool_fail(TOOL_EXIT_IO, "output stage: %s", diag.msg);
 	free(buf);
+}
+
+/* The staging file of output @p target in @p set ("-": NULL, stdout). */
+static const char *stage_output(struct catacal_file_set *set, const char *target)
+{
+	struct catacal_diag diag;
+	const char *staging;
+
+	if (strcmp(target, "-") == 0)
+		return NULL;
+	if (catacal_file_set_add(set, target, &staging, &diag))
+		tool_fail(TOOL_EXIT_IO, "output stage: %s (nothing written)", diag.msg);
+	return staging;
+}
+
+/* A comment at the end of a forced *.params file (readers skip comments). */
+static void mark_forced(const char *staging, const struct result *r)
+{
+	FILE *f = fopen(staging, "a");
+
+	if (!f || fprintf(f, "# FORCED (catacal-calib --force): the acceptance refused this "
+	                     "calibration: %s\n",
+	                  r->ch.verdict_msg) < 0 ||
+	    fclose(f) != 0)
+		tool_fail(TOOL_EXIT_IO, "output stage: cannot mark the forced calibration");
 }
 
 int main(int argc, char **argv)
@@ -583,15 +691,18 @@ int main(int argc, char **argv)
 	struct catacal_image img = {0};
 	struct catacal_point *pts = NULL;
 	struct catacal_diag diag;
+	struct catacal_file_set *set;
 	struct result r;
 	double t0, t;
-	int rc, n = 0, i;
+	int rc, n = 0, i, accept_rc, has_pattern;
 
 	tool_init(argv[0]);
+	tool_set_usage_status(TOOL_EXIT_USAGE);
 	parse_config(argc, argv, &cfg);
 	if (cfg.chain.aspect_rim && (cfg.points || cfg.truth || !cfg.image))
-		tool_die("--aspect rim measures the rim on the IMAGE it detects the pattern in; with "
-		         "--points or --truth give --aspect A");
+		tool_fail(TOOL_EXIT_USAGE,
+		          "--aspect rim measures the rim on the IMAGE it detects the pattern in; with "
+		          "--points or --truth give --aspect A");
 	memset(&r, 0, sizeof r);
 	r.cfg = &cfg;
 	r.pat = &pat;
@@ -601,18 +712,19 @@ int main(int argc, char **argv)
 
 	/* Stage 1: input */
 	catacal_pattern_default(&pat);
+	has_pattern = cfg.pattern || (!cfg.points && !cfg.truth);
 	if (cfg.pattern && (rc = catacal_pattern_read(cfg.pattern, &pat, &diag)))
-		tool_die("input stage: %s", diag.msg);
+		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.image && (rc = catacal_pnm_read(cfg.image, CATACAL_PNM_GREY8, &img, &diag)))
-		tool_die("input stage: %s", diag.msg);
+		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.points &&
 	    (rc = catacal_points_read(cfg.points, &r.width, &r.height, &pts, &n, &diag)))
-		tool_die("input stage: %s", diag.msg);
+		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.truth) {
 		struct catacal_truth truth;
 
 		if ((rc = catacal_truth_read(cfg.truth, &truth, &diag)))
-			tool_die("input stage: %s", diag.msg);
+			tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 		pts = calloc((size_t)(truth.npoints > 0 ? truth.npoints : 1), sizeof *pts);
 		if (!pts)
 			tool_die("input stage: out of memory");
@@ -626,12 +738,17 @@ int main(int argc, char **argv)
 			}
 		r.width = truth.params.width;
 		r.height = truth.params.height;
+		if (!cfg.pattern) {
+			pat = truth.pattern; /* the pattern the truth was rendered with */
+			has_pattern = 1;
+		}
 		catacal_truth_free(&truth);
 	}
 	if (img.data) {
 		if (r.width && (r.width != img.width || r.height != img.height))
-			tool_die("input stage: %s is %dx%d but the correspondences are for %dx%d",
-			         cfg.image, img.width, img.height, r.width, r.height);
+			tool_fail(TOOL_EXIT_INPUT,
+			          "input stage: %s is %dx%d but the correspondences are for %dx%d",
+			          cfg.image, img.width, img.height, r.width, r.height);
 		r.width = img.width;
 		r.height = img.height;
 	}
@@ -641,11 +758,14 @@ int main(int argc, char **argv)
 	t = now_s();
 	if (!pts) {
 		if ((rc = calib_chain_detect(&r.ch, &img, &pat, &cfg.chain, &diag))) {
+			int status = rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_NOT_FOUND;
+
 			if (r.ch.detect_step == CALIB_CHAIN_ASPECT)
-				tool_die("aspect stage: %s", diag.msg);
+				tool_fail(status, "aspect stage: %s", diag.msg);
 			if (r.ch.detect_step == CALIB_CHAIN_REDETECT)
-				tool_die("detection stage (aspect %.5f): %s", r.ch.aspect, diag.msg);
-			tool_die("detection stage: %s", diag.msg);
+				tool_fail(status, "detection stage (aspect %.5f): %s", r.ch.aspect,
+				          diag.msg);
+			tool_fail(status, "detection stage: %s", diag.msg);
 		}
 		pts = r.ch.pts;
 		n = r.ch.n;
@@ -668,44 +788,77 @@ int main(int argc, char **argv)
 
 	/* Stage 3: the solver chain */
 	if ((rc = calib_chain_solve(&r.ch, &cfg.chain, &diag)))
-		tool_die("solve: %s", diag.msg);
+		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_CALIB, "solve: %s",
+		          diag.msg);
 
-	/* Stage 4: validation */
+	/* Stage 4: validation and acceptance */
 	t = now_s();
 	calib_chain_validate(&r.ch, &cfg.chain);
 	if (r.ch.xval_note[0])
 		tool_warn("%s", r.ch.xval_note);
 	if (r.ch.jk_note[0])
 		tool_warn("%s", r.ch.jk_note);
+	accept_rc = calib_chain_accept(&r.ch, &cfg.chain, r.width, r.height,
+	                               has_pattern ? &pat : NULL);
+	r.accepted = accept_rc == CATACAL_OK;
+	r.forced = !r.accepted && cfg.force;
 	r.t_validate = now_s() - t;
 	if (r.ch.cr.refined && r.ch.cr.lm.stop == CATACAL_SOLVE_STOP_MAXITER)
 		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
 
-	/* Stage 5: output */
+	/* Stage 5: output, as a set: every file staged, then all renamed, or none */
 	t = now_s();
-	if (cfg.output || cfg.opencv || cfg.kalibr) {
+	set = catacal_file_set_new();
+	if (!set)
+		tool_die("out of memory");
+	if ((r.accepted || r.forced) && (cfg.output || cfg.opencv || cfg.kalibr)) {
 		struct catacal_params params;
+		const char *staging;
 
 		calib_chain_params(&r.ch, r.width, r.height, &params);
-		if (cfg.output && catacal_params_write(cfg.output, &params, &diag))
-			tool_die("output stage: %s", diag.msg);
-		if (cfg.opencv && catacal_export_opencv(cfg.opencv, &params, &diag))
-			tool_die("output stage: %s", diag.msg);
-		if (cfg.kalibr && catacal_export_kalibr(cfg.kalibr, &params, cfg.rostopic, &diag))
-			tool_die("output stage: %s", diag.msg);
+		if (cfg.output) {
+			staging = stage_output(set, cfg.output);
+			if (catacal_params_write(staging, &params, &diag))
+				tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.output, diag.msg);
+			if (r.forced)
+				mark_forced(staging, &r);
+		}
+		if (cfg.opencv &&
+		    catacal_export_opencv(stage_output(set, cfg.opencv), &params, &diag))
+			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.opencv, diag.msg);
+		if (cfg.kalibr &&
+		    catacal_export_kalibr(stage_output(set, cfg.kalibr), &params, cfg.rostopic, &diag))
+			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.kalibr, diag.msg);
 	}
-	if (cfg.overlay && write_overlay(cfg.overlay, &img, r.ch.det, &r.ch.model, pts, n, &diag))
-		tool_die("output stage: overlay %s: %s", cfg.overlay, diag.msg);
+	if (cfg.overlay && write_overlay(stage_output(set, cfg.overlay), &img, r.ch.det,
+	                                 &r.ch.model, pts, n, &diag))
+		tool_fail(TOOL_EXIT_IO, "output stage: overlay %s: %s", cfg.overlay, diag.msg);
 	r.t_output = now_s() - t;
 	r.t_total = now_s() - t0;
-	if (cfg.json)
-		emit(cfg.json, report_json, &r);
-	if (cfg.report)
-		emit(cfg.report, report_text, &r);
-	else if (!cfg.quiet)
+	if (cfg.json && strcmp(cfg.json, "-") != 0)
+		emit(stage_output(set, cfg.json), report_json, &r);
+	if (cfg.report && strcmp(cfg.report, "-") != 0)
+		emit(stage_output(set, cfg.report), report_text, &r);
+	if (catacal_file_set_commit(set, &diag))
+		tool_fail(TOOL_EXIT_IO, "output stage: %s (no output changed)", diag.msg);
+	catacal_file_set_free(set);
+	if (cfg.json && strcmp(cfg.json, "-") == 0)
+		report_json(stdout, &r);
+	if (cfg.report && strcmp(cfg.report, "-") == 0)
+		report_text(stdout, &r);
+	else if (!cfg.report && !cfg.quiet)
 		report_text(stdout, &r);
 
 	calib_chain_free(&r.ch); /* also frees pts */
 	catacal_image_free(&img);
-	return EXIT_SUCCESS;
+	if (r.accepted)
+		return TOOL_EXIT_OK;
+	if (r.forced)
+		tool_warn("--force: writing a refused calibration (marked as forced): %s",
+		          r.ch.verdict_msg);
+	else
+		tool_warn("%s; nothing written%s", r.ch.verdict_msg,
+		          cfg.output || cfg.opencv || cfg.kalibr ? " (the old calibration files are kept)"
+		                                                 : "");
+	return accept_rc == CATACAL_E_SOLVE_POOR_FIT ? TOOL_EXIT_POOR_FIT : TOOL_EXIT_CALIB;
 }

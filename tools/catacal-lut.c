@@ -10,6 +10,7 @@
 
 #include "catacal.h"
 #include "tool.h"
+#include "tool_status.h"
 #include "view_opts.h"
 
 static void usage(void)
@@ -44,7 +45,11 @@ static void usage(void)
 	       "      --heading DEG        azimuth of the map's up direction (default 0)\n\n"
 	       "  -q, --quiet              no summary\n"
 	       "  -h, --help               this help\n"
-	       "  -V, --version            version\n",
+	       "  -V, --version            version\n\n"
+	       "PARAMS must be physically plausible for its image size (centre inside the image,\n"
+	       "a focal length of a real lens, the horizon at least 1 px from the centre);\n"
+	       "otherwise nothing is written and the old table is kept.\n"
+	       TOOL_EXIT_HELP,
 	       tool_name());
 }
 
@@ -70,12 +75,15 @@ int main(int argc, char **argv)
 	struct catacal_view view;
 	struct catacal_lut lut;
 	struct catacal_diag diag;
+	struct catacal_file_set *set;
+	const char *staging;
 	struct timespec t0, t1;
 	int c, rc, quiet = 0, sw = 0, sh = 0, i;
 	size_t n, outside = 0;
 	char err[128];
 
 	tool_init(argv[0]);
+	tool_set_usage_status(TOOL_EXIT_USAGE);
 	memset(opts, 0, sizeof opts);
 	memcpy(opts, fixed, sizeof fixed);
 	for (i = 0; i < VIEW_OPT_COUNT; i++) {
@@ -97,21 +105,25 @@ int main(int argc, char **argv)
 				break;
 			}
 			fprintf(stderr, "Try '%s --help'.\n", tool_name());
-			return EXIT_FAILURE;
+			return TOOL_EXIT_USAGE;
 		}
 	}
 	if (optind != argc - 1)
-		tool_die("expected one PARAMS file (try --help)");
+		tool_fail(TOOL_EXIT_USAGE, "expected one PARAMS file (try --help)");
 	if (!kind_name)
-		tool_die("--view is required: pano, equirect, perspective or ground");
+		tool_fail(TOOL_EXIT_USAGE, "--view is required: pano, equirect, perspective or ground");
 	if (!output)
-		tool_die("-o VIEW.lut is required");
+		tool_fail(TOOL_EXIT_USAGE, "-o VIEW.lut is required");
 	rc = catacal_params_read(argv[optind], &params, &diag);
 	if (rc)
-		tool_die("%s", diag.msg);
+		tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+	/* a finite but absurd model (u0 = 1e300, alpha = 1e-300, k = 1e308) makes no table */
+	rc = catacal_validate_plausible(&params.model, params.width, params.height, NULL, &diag);
+	if (rc)
+		tool_fail(TOOL_EXIT_INPUT, "%s: %s; no table written", argv[optind], diag.msg);
 
 	if (view_kind_parse(kind_name, &view))
-		tool_die("--view %s: not a view (pano, equirect, perspective or ground)", kind_name);
+		tool_fail(TOOL_EXIT_USAGE, "--view %s: not a view (pano, equirect, perspective or ground)", kind_name);
 	sw = params.width;
 	sh = params.height;
 	if (source)
@@ -120,27 +132,37 @@ int main(int argc, char **argv)
 	for (i = 0; i < VIEW_OPT_COUNT; i++)
 		if (given[i] && view_opt_apply(i, view_opts[i].flag ? NULL : given[i], &view, &src,
 		                               err, sizeof err))
-			tool_die("--%s: %s", view_opts[i].name, err);
+			tool_fail(TOOL_EXIT_USAGE, "--%s: %s", view_opts[i].name, err);
 	if (catacal_lut_source_check(&src))
-		tool_die("source %dx%d, rim %g px, disc %g px: sides must be 2 .. %d and the rim "
+		tool_fail(TOOL_EXIT_USAGE, "source %dx%d, rim %g px, disc %g px: sides must be 2 .. %d and the rim "
 		         "beyond the disc",
 		         sw, sh, src.rim_radius_px, src.disc_radius_px, CATACAL_LUT_MAX_SRC_DIM);
 
 	if (catacal_view_check(&view))
-		tool_die("%s view: an option is out of range (see --help; %s)", kind_name,
+		tool_fail(TOOL_EXIT_USAGE, "%s view: an option is out of range (see --help; %s)", kind_name,
 		         view_opts_ranges());
 
 	clock_gettime(CLOCK_MONOTONIC, &t0);
 	rc = catacal_lut_make(&params.model, &src, &view, &lut);
 	clock_gettime(CLOCK_MONOTONIC, &t1);
 	if (rc)
-		tool_die("building the table: %s", catacal_strerror(rc));
+		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT,
+		          "building the table: %s", catacal_strerror(rc));
 	n = (size_t)lut.width * (size_t)lut.height;
 	for (i = 0; (size_t)i < n; i++)
 		outside += lut.entries[i] == CATACAL_LUT_OUTSIDE;
-	rc = catacal_lut_write(output, &lut, &diag);
+	/* one output, committed like every set: stale temps of killed runs go first */
+	set = catacal_file_set_new();
+	if (!set)
+		tool_die("out of memory");
+	if (catacal_file_set_add(set, output, &staging, &diag))
+		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
+	rc = catacal_lut_write(staging, &lut, &diag);
 	if (rc)
-		tool_die("%s", diag.msg);
+		tool_fail(TOOL_EXIT_IO, "%s: %s", output, diag.msg);
+	if (catacal_file_set_commit(set, &diag))
+		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
+	catacal_file_set_free(set);
 	if (!quiet)
 		printf("%s: %s %dx%d from %dx%d frames, %d fractional bits, %.1f %% outside, "
 		       "%zu bytes, built in %.2f ms\n",

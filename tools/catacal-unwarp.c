@@ -18,6 +18,7 @@
 
 #include "catacal.h"
 #include "tool.h"
+#include "tool_status.h"
 
 #define MAX_THREADS 16
 
@@ -42,8 +43,43 @@ static void usage(void)
 	       "  -j, --threads N      split each frame's rows across N threads (default 1)\n"
 	       "  -q, --quiet          no summary\n"
 	       "  -h, --help           this help\n"
-	       "  -V, --version        version\n",
+	       "  -V, --version        version\n\n"
+	       "A run's outputs are committed together when every frame is done: a failure or a\n"
+	       "kill leaves the old outputs (temps of killed runs are removed by the next run).\n"
+	       "OUT may not be IN, a file of IN's directory, or IN's directory.\n"
+	       TOOL_EXIT_HELP,
 	       tool_name());
+}
+
+/* Every output of the run, committed at the end (removed if the run fails). */
+static struct catacal_file_set *outputs;
+
+static void drop_outputs(void)
+{
+	catacal_file_set_free(outputs);
+	outputs = NULL;
+}
+
+/* The staging file for output @p target. */
+static const char *stage(const char *target)
+{
+	struct catacal_diag diag;
+	const char *staging;
+
+	if (catacal_file_set_add(outputs, target, &staging, &diag))
+		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
+	return staging;
+}
+
+/* D2: refuse to write @p out over input @p in (same device and inode, any name). */
+static void not_the_input(const char *in, const char *out)
+{
+	struct stat si, so;
+
+	if (strcmp(out, "-") != 0 && stat(in, &si) == 0 && stat(out, &so) == 0 &&
+	    si.st_dev == so.st_dev && si.st_ino == so.st_ino)
+		tool_fail(TOOL_EXIT_USAGE, "%s is the input %s: refusing to overwrite an input frame",
+		          out, in);
 }
 
 struct job {
@@ -87,8 +123,8 @@ static void remap(struct ctx *c, const struct catacal_image *src, struct catacal
 	int i, rc = 0, h = c->lut.height;
 
 	if (src->width != c->lut.source.width || src->height != c->lut.source.height)
-		tool_die("%s: a %dx%d frame, but the table maps %dx%d frames", what, src->width,
-		         src->height, c->lut.source.width, c->lut.source.height);
+		tool_fail(TOOL_EXIT_INPUT, "%s: a %dx%d frame, but the table maps %dx%d frames", what,
+		          src->width, src->height, c->lut.source.width, c->lut.source.height);
 	for (i = 0; i < c->threads; i++) {
 		jobs[i].lut = &c->lut;
 		jobs[i].src = src;
@@ -121,21 +157,22 @@ static void unwarp_file(struct ctx *c, const char *in, const char *out, int gray
 	struct catacal_image *dst;
 
 	if (rc)
-		tool_die("%s", diag.msg);
+		tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
 	if (src.format == CATACAL_PIXFMT_GREY16) { /* 16-bit PGM: unwarp its 8-bit scaling */
 		catacal_image_free(&src);
 		rc = catacal_pnm_read(in, CATACAL_PNM_GREY8, &src, &diag);
 		if (rc)
-			tool_die("%s", diag.msg);
+			tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
 	}
 	dst = src.format == CATACAL_PIXFMT_RGB24 ? dst_rgb : dst_gray;
 	if (!dst->data && catacal_image_alloc(dst, src.format, c->lut.width, c->lut.height))
 		tool_die("out of memory");
 	remap(c, &src, dst, in);
 	catacal_image_free(&src);
-	rc = catacal_pnm_write(out, dst, &diag);
+	not_the_input(in, out);
+	rc = catacal_pnm_write(stage(out), dst, &diag);
 	if (rc)
-		tool_die("%s", diag.msg);
+		tool_fail(TOOL_EXIT_IO, "%s: %s", out, diag.msg);
 }
 
 static int is_frame_name(const char *name)
@@ -161,7 +198,7 @@ static void unwarp_dir(struct ctx *c, const char *in, const char *out, int gray)
 	DIR *d = opendir(in);
 
 	if (!d)
-		tool_die_perror("%s", in);
+		tool_fail(TOOL_EXIT_INPUT, "%s: %s", in, strerror(errno));
 	while ((de = readdir(d))) {
 		if (!is_frame_name(de->d_name))
 			continue;
@@ -177,10 +214,21 @@ static void unwarp_dir(struct ctx *c, const char *in, const char *out, int gray)
 	}
 	closedir(d);
 	if (n == 0)
-		tool_die("%s: no .pgm, .ppm or .pnm frames in this directory", in);
+		tool_fail(TOOL_EXIT_INPUT, "%s: no .pgm, .ppm or .pnm frames in this directory", in);
 	qsort(names, n, sizeof *names, cmp_names);
 	if (mkdir(out, 0777) != 0 && errno != EEXIST)
-		tool_die_perror("%s: cannot create the output directory", out);
+		tool_fail(TOOL_EXIT_IO, "%s: cannot create the output directory: %s", out,
+		          strerror(errno));
+	{
+		struct stat si, so;
+
+		/* D2: the same directory under any name would overwrite the input frames */
+		if (stat(in, &si) == 0 && stat(out, &so) == 0 && si.st_dev == so.st_dev &&
+		    si.st_ino == so.st_ino)
+			tool_fail(TOOL_EXIT_USAGE,
+			          "%s is the input directory %s: refusing to overwrite the input frames",
+			          out, in);
+	}
 	for (i = 0; i < n; i++) {
 		size_t ln = strlen(in) + strlen(names[i]) + 2, lo = strlen(out) + strlen(names[i]) + 2;
 
@@ -209,23 +257,25 @@ static int read_full(FILE *f, uint8_t *buf, size_t len)
 	if (got == 0 && feof(f))
 		return 0;
 	if (ferror(f))
-		tool_die_perror("reading the stream");
-	tool_die("the stream ends inside a frame: not a whole number of %zu-byte frames", len);
+		tool_fail(TOOL_EXIT_INPUT, "reading the stream: %s", strerror(errno));
+	tool_fail(TOOL_EXIT_INPUT,
+	          "the stream ends inside a frame: not a whole number of %zu-byte frames; no "
+	          "output written",
+	          len);
 }
 
-/* a raw YUYV stream to a raw gray or RGB stream; a file output is renamed into place */
+/* a raw YUYV stream to a raw gray or RGB stream; a file output is committed at the end */
 static void unwarp_stream(struct ctx *c, const char *in, const char *out, int rgb)
 {
 	struct catacal_image src, dst;
 	size_t ibytes, obytes;
-	char *tmp = NULL;
 	FILE *fi, *fo;
 	struct stat st;
 
 	if (catacal_image_alloc(&src, CATACAL_PIXFMT_YUYV, c->lut.source.width,
 	                        c->lut.source.height))
-		tool_die("the table's source width %d is odd: no YUYV frame has it",
-		         c->lut.source.width);
+		tool_fail(TOOL_EXIT_INPUT, "the table's source width %d is odd: no YUYV frame has it",
+		          c->lut.source.width);
 	if (catacal_image_alloc(&dst, rgb ? CATACAL_PIXFMT_RGB24 : CATACAL_PIXFMT_GREY8,
 	                        c->lut.width, c->lut.height))
 		tool_die("out of memory");
@@ -233,55 +283,33 @@ static void unwarp_stream(struct ctx *c, const char *in, const char *out, int rg
 	obytes = catacal_image_bytes(&dst);
 	fi = strcmp(in, "-") == 0 ? stdin : fopen(in, "rb");
 	if (!fi)
-		tool_die_perror("%s", in);
+		tool_fail(TOOL_EXIT_INPUT, "%s: %s", in, strerror(errno));
 	if (fi != stdin && fstat(fileno(fi), &st) == 0 && S_ISREG(st.st_mode) &&
 	    (size_t)st.st_size % ibytes != 0)
-		tool_die("%s: %lld bytes, not a whole number of %dx%d YUYV frames (%zu bytes each)",
-		         in, (long long)st.st_size, src.width, src.height, ibytes);
+		tool_fail(TOOL_EXIT_INPUT,
+		          "%s: %lld bytes, not a whole number of %dx%d YUYV frames (%zu bytes each)",
+		          in, (long long)st.st_size, src.width, src.height, ibytes);
 	if (strcmp(out, "-") == 0) {
 		fo = stdout;
 	} else {
-		size_t len = strlen(out) + 16;
-		int fd;
-
-		tmp = malloc(len);
-		if (!tmp)
-			tool_die("out of memory");
-		snprintf(tmp, len, "%s.tmp.XXXXXX", out);
-		fd = mkstemp(tmp);
-		if (fd < 0)
-			tool_die_perror("%s: cannot create a temporary file", out);
-		{
-			/* mkstemp makes 0600 files; give the usual 0666 & ~umask */
-			mode_t mask = umask(0);
-
-			umask(mask);
-			if (fchmod(fd, 0666 & ~mask) != 0)
-				tool_die_perror("%s", tmp);
-		}
-		fo = fdopen(fd, "wb");
+		if (strcmp(in, "-") != 0)
+			not_the_input(in, out);
+		fo = fopen(stage(out), "wb");
 		if (!fo)
-			tool_die_perror("%s", tmp);
+			tool_fail(TOOL_EXIT_IO, "%s: %s", out, strerror(errno));
 	}
 	while (read_full(fi, src.data, ibytes)) {
 		remap(c, &src, &dst, in);
-		if (fwrite(dst.data, 1, obytes, fo) != obytes) {
-			if (tmp)
-				unlink(tmp);
-			tool_die_perror("%s: write failed", out);
-		}
+		if (fwrite(dst.data, 1, obytes, fo) != obytes)
+			tool_fail(TOOL_EXIT_IO, "%s: write failed: %s", out, strerror(errno));
 	}
 	if (fi != stdin)
 		fclose(fi);
-	if (tmp) {
-		if (fflush(fo) != 0 || fsync(fileno(fo)) != 0 || fclose(fo) != 0 ||
-		    rename(tmp, out) != 0) {
-			unlink(tmp);
-			tool_die_perror("%s: write failed", out);
-		}
-		free(tmp);
+	if (fo != stdout) {
+		if (fflush(fo) != 0 || fsync(fileno(fo)) != 0 || fclose(fo) != 0)
+			tool_fail(TOOL_EXIT_IO, "%s: write failed: %s", out, strerror(errno));
 	} else if (fflush(fo) != 0) {
-		tool_die_perror("writing to stdout");
+		tool_fail(TOOL_EXIT_IO, "writing to stdout: %s", strerror(errno));
 	}
 	catacal_image_free(&src);
 	catacal_image_free(&dst);
@@ -312,12 +340,12 @@ static enum catacal_simd parse_simd(const char *s)
 	for (i = 0; i < sizeof all / sizeof all[0]; i++)
 		if (strcmp(s, catacal_simd_name(all[i])) == 0) {
 			if (!catacal_simd_compiled(all[i]))
-				tool_die("--simd %s: not in this build", s);
+				tool_fail(TOOL_EXIT_USAGE, "--simd %s: not in this build", s);
 			if (all[i] == CATACAL_SIMD_AVX2 && catacal_simd_detect() != CATACAL_SIMD_AVX2)
-				tool_die("--simd avx2: this CPU has no AVX2");
+				tool_fail(TOOL_EXIT_USAGE, "--simd avx2: this CPU has no AVX2");
 			return all[i];
 		}
-	tool_die("--simd %s: expected auto, c, sse2, avx2 or neon", s);
+	tool_fail(TOOL_EXIT_USAGE, "--simd %s: expected auto, c, sse2, avx2 or neon", s);
 }
 
 int main(int argc, char **argv)
@@ -347,6 +375,7 @@ int main(int argc, char **argv)
 	int opt, rc, gray = 0, yuyv = 0, rgb = 0, quiet = 0, nfill = 0, i;
 
 	tool_init(argv[0]);
+	tool_set_usage_status(TOOL_EXIT_USAGE);
 	memset(&c, 0, sizeof c);
 	catacal_remap_options_default(&c.o);
 	c.threads = 1;
@@ -364,22 +393,22 @@ int main(int argc, char **argv)
 		case 'q': quiet = 1; break;
 		case 'h': usage(); return EXIT_SUCCESS;
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return EXIT_FAILURE;
+		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return TOOL_EXIT_USAGE;
 		}
 	}
 	if (optind != argc - 2)
-		tool_die("expected VIEW.lut and IN (try --help)");
+		tool_fail(TOOL_EXIT_USAGE, "expected VIEW.lut and IN (try --help)");
 	if (!output)
-		tool_die("-o OUT is required");
+		tool_fail(TOOL_EXIT_USAGE, "-o OUT is required");
 	if (rgb && !yuyv)
-		tool_die("--rgb applies to --yuyv streams (PPM frames give RGB output already)");
+		tool_fail(TOOL_EXIT_USAGE, "--rgb applies to --yuyv streams (PPM frames give RGB output already)");
 	if (gray && (yuyv || rgb))
-		tool_die("--gray applies to PGM/PPM frames (a YUYV stream gives gray by default)");
+		tool_fail(TOOL_EXIT_USAGE, "--gray applies to PGM/PPM frames (a YUYV stream gives gray by default)");
 	if (nfill != 1 && nfill != 3 && nfill != 0)
-		tool_die("--fill: one gray level or R,G,B");
+		tool_fail(TOOL_EXIT_USAGE, "--fill: one gray level or R,G,B");
 	for (i = 0; i < nfill; i++) {
 		if (fill[i] < 0 || fill[i] > 255)
-			tool_die("--fill: levels are 0 .. 255");
+			tool_fail(TOOL_EXIT_USAGE, "--fill: levels are 0 .. 255");
 		c.o.fill[i] = (uint8_t)(fill[i] + 0.5);
 	}
 	if (nfill == 1)
@@ -389,11 +418,15 @@ int main(int argc, char **argv)
 	if (params_path) {
 		rc = catacal_params_read(params_path, &params, &diag);
 		if (rc)
-			tool_die("%s", diag.msg);
+			tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
 	}
 	rc = catacal_lut_read(argv[optind], params_path ? &params.model : NULL, &c.lut, &diag);
 	if (rc)
-		tool_die("%s", diag.msg);
+		tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+	outputs = catacal_file_set_new();
+	if (!outputs)
+		tool_die("out of memory");
+	atexit(drop_outputs); /* a failed run leaves no staged file */
 
 	if (yuyv)
 		unwarp_stream(&c, argv[optind + 1], output, rgb);
@@ -402,10 +435,15 @@ int main(int argc, char **argv)
 	else {
 		struct catacal_image dg = {0}, dr = {0};
 
+		if (strcmp(output, "-") == 0)
+			tool_fail(TOOL_EXIT_USAGE, "-o -: frames are files (a stream needs --yuyv)");
 		unwarp_file(&c, argv[optind + 1], output, gray, &dg, &dr);
 		catacal_image_free(&dg);
 		catacal_image_free(&dr);
 	}
+	if (catacal_file_set_commit(outputs, &diag))
+		tool_fail(TOOL_EXIT_IO, "%s (no output changed)", diag.msg);
+	drop_outputs();
 	if (!quiet)
 		fprintf(strcmp(output, "-") == 0 ? stderr : stdout,
 		        "%s: %ld frame%s, %s %s, %d thread%s, %.3f ms per frame (remap only), "

@@ -72,6 +72,26 @@ void tool_version(void)
 	exit(EXIT_SUCCESS);
 }
 
+static int usage_status = EXIT_FAILURE;
+
+void tool_set_usage_status(int status)
+{
+	usage_status = status;
+}
+
+/* A bad option value: exit status usage_status (tool_status.h). */
+static TOOL_NORETURN void usage_die(const char *fmt, ...) TOOL_PRINTF(1, 2);
+
+static void usage_die(const char *fmt, ...)
+{
+	va_list ap;
+
+	va_start(ap, fmt);
+	vmsg(fmt, ap, 0);
+	va_end(ap);
+	exit(usage_status);
+}
+
 double tool_parse_double(const char *opt, const char *s)
 {
 	char *end;
@@ -80,7 +100,7 @@ double tool_parse_double(const char *opt, const char *s)
 	errno = 0;
 	x = strtod(s, &end);
 	if (end == s || *end || errno == ERANGE || !isfinite(x))
-		tool_die("%s: '%s' is not a finite number", opt, s);
+		usage_die("%s: '%s' is not a finite number", opt, s);
 	return x;
 }
 
@@ -92,9 +112,9 @@ int tool_parse_int(const char *opt, const char *s, int lo, int hi)
 	errno = 0;
 	x = strtol(s, &end, 10);
 	if (end == s || *end || errno == ERANGE)
-		tool_die("%s: '%s' is not an integer", opt, s);
+		usage_die("%s: '%s' is not an integer", opt, s);
 	if (x < lo || x > hi)
-		tool_die("%s: %ld is out of range (%d .. %d)", opt, x, lo, hi);
+		usage_die("%s: %ld is out of range (%d .. %d)", opt, x, lo, hi);
 	return (int)x;
 }
 
@@ -106,13 +126,13 @@ void tool_parse_size(const char *opt, const char *s, int max, int *w, int *h)
 	errno = 0;
 	a = strtol(s, &end, 10);
 	if (end == s || (*end != 'x' && *end != 'X'))
-		tool_die("%s: '%s' is not WIDTHxHEIGHT", opt, s);
+		usage_die("%s: '%s' is not WIDTHxHEIGHT", opt, s);
 	s = end + 1;
 	b = strtol(s, &end, 10);
 	if (end == s || *end || errno == ERANGE)
-		tool_die("%s: '%s' is not WIDTHxHEIGHT", opt, s);
+		usage_die("%s: '%s' is not WIDTHxHEIGHT", opt, s);
 	if (a < 1 || b < 1 || a > max || b > max)
-		tool_die("%s: %ldx%ld: each side must be 1 .. %d", opt, a, b, max);
+		usage_die("%s: %ldx%ld: each side must be 1 .. %d", opt, a, b, max);
 	*w = (int)a;
 	*h = (int)b;
 }
@@ -126,7 +146,7 @@ int tool_parse_list(const char *opt, const char *s, double *out, int max)
 		tool_die("out of memory");
 	for (tok = strtok_r(copy, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
 		if (n == max)
-			tool_die("%s: more than %d values", opt, max);
+			usage_die("%s: more than %d values", opt, max);
 		out[n++] = tool_parse_double(opt, tok);
 	}
 	free(copy);

@@ -16,6 +16,10 @@
 /** Set the program name used in messages (call first in main). */
 void tool_init(const char *argv0);
 
+/** The exit status of a bad option value in the tool_parse_*() helpers (default 1; the
+ * tools of tool_status.h set TOOL_EXIT_USAGE). */
+void tool_set_usage_status(int status);
+
 /** The program name given to tool_init(). */
 const char *tool_name(void);
 

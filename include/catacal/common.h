@@ -68,6 +68,8 @@ enum catacal_error {
 	CATACAL_E_PIXEL_BEYOND_ASYMPTOTE = -28, /**< a pixel lies at or beyond the asymptote radius */
 	CATACAL_E_UNIFIED_XI = -29,            /**< unified-model xi is not in (0, 1) */
 	CATACAL_E_UNIFIED_GAMMA = -30,         /**< unified-model gamma is not > 0 */
+	CATACAL_E_MODEL_IMPLAUSIBLE = -31,     /**< a model parameter is outside its physical
+	                                            range for the image and pattern */
 
 	/* pattern: -40 .. -49 */
 	CATACAL_E_PATTERN = -40, /**< a pattern value is out of range (see the pattern header) */
@@ -109,6 +111,8 @@ enum catacal_error {
 	CATACAL_E_SOLVE_NLOPT = -146,        /**< NLopt reported a failure */
 	CATACAL_E_SOLVE_INVISIBLE = -147,    /**< the solution leaves points invisible */
 	CATACAL_E_SOLVE_FEW_CIRCLES = -148,  /**< fewer than 3 distinct heights (circles) */
+	CATACAL_E_SOLVE_POOR_FIT = -149,     /**< the residuals are far above the measurement
+	                                          noise: the model does not explain the data */
 
 	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
 	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */

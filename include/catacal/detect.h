@@ -562,8 +562,10 @@ CATACAL_API int catacal_points_write(const char *path, int width, int height,
                                      struct catacal_diag *diag);
 
 /**
- * Read a points file (host): validated like the other text formats. @p points is
- * malloc'd (free() it); @p n receives the count; width, height may be NULL.
+ * Read a points file (host): validated like the other text formats; a point outside the
+ * declared image (pixel centres -0.5 .. width - 0.5, -0.5 .. height - 0.5) is
+ * CATACAL_E_RANGE. @p points is malloc'd (free() it); @p n receives the count; width,
+ * height may be NULL.
  */
 CATACAL_API int catacal_points_read(const char *path, int *width, int *height,
                                     struct catacal_point **points, int *n,

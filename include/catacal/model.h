@@ -33,6 +33,7 @@
 #define CATACAL_MODEL_H
 
 #include "common.h"
+#include "pattern.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -83,6 +84,76 @@ CATACAL_API void catacal_model_default(struct catacal_model *m);
  *         CATACAL_E_MODEL_ASPECT (aspect <= 0).
  */
 CATACAL_API int catacal_model_check(const struct catacal_model *m);
+
+/** Which physical limit a model breaks (catacal_model_plausible()). */
+enum catacal_model_limit {
+	CATACAL_LIMIT_NONE = 0,
+	CATACAL_LIMIT_CENTRE_U,  /**< u0 outside the image */
+	CATACAL_LIMIT_CENTRE_V,  /**< v0 outside the image */
+	CATACAL_LIMIT_ALPHA,     /**< alpha (or aspect * alpha) outside the focal range */
+	CATACAL_LIMIT_ASPECT,    /**< pixel aspect outside 0.5 .. 2 */
+	CATACAL_LIMIT_HORIZON,   /**< k so large that the horizon images within 1 px of the
+	                              centre */
+	CATACAL_LIMIT_DELTA_XY,  /**< the focus outside the pattern's cylinder */
+	CATACAL_LIMIT_DZ,        /**< the focus too far above or below the pattern */
+	CATACAL_LIMIT_PATTERN    /**< no crossing of the pattern images inside the image */
+};
+
+/**
+ * The physical ranges of a calibration of a @p width x @p height image of @p pattern
+ * (derived, not fitted to any data set; the reasons in model.c):
+ *
+ * - centre: inside the image, -0.5 .. width - 0.5 and -0.5 .. height - 0.5 (the camera
+ *   looks along the mirror's axis and sees its own reflection there);
+ * - alpha and aspect * alpha: between R / tan(75 deg) and R / tan(0.5 deg), R the half
+ *   diagonal: the camera's diagonal field of view between 1 and 150 degrees, the range of
+ *   lenses a pinhole describes (wider is a fisheye);
+ * - aspect: 0.5 .. 2;
+ * - k: the horizon images at least 1 px from the centre (alpha / sqrt(k (k - 2)) >= 1 px);
+ * - with a pattern: |Delta_xy| < diameter / 2 (the mirror and its focus are inside the
+ *   glass the pattern is wrapped on); dz within 4 pattern sizes (height + radius) of the
+ *   pattern's heights, the solver's search box; some crossing of the pattern images
+ *   inside the image.
+ */
+struct catacal_model_limits {
+	int width, height;        /**< image size, px */
+	double u_min, u_max;      /**< centre u0 range, px */
+	double v_min, v_max;      /**< centre v0 range, px */
+	double alpha_min;         /**< px */
+	double alpha_max;         /**< px */
+	double aspect_min;        /**< 0.5 */
+	double aspect_max;        /**< 2 */
+	double horizon_min_px;    /**< 1 */
+	int has_pattern;          /**< 1: the pattern limits below apply */
+	double delta_xy_max_mm;   /**< diameter / 2 */
+	double dz_min_mm;         /**< mm */
+	double dz_max_mm;         /**< mm */
+	struct catacal_pattern pattern; /**< a copy, for the last check */
+};
+
+/**
+ * Fill @p l for a @p width x @p height image (1 .. CATACAL_IMAGE_MAX_DIM) and, if not
+ * NULL, @p pattern (valid).
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL @p l, a size out of range) or
+ *         CATACAL_E_PATTERN.
+ */
+CATACAL_API int catacal_model_limits(int width, int height,
+                                     const struct catacal_pattern *pattern,
+                                     struct catacal_model_limits *l);
+
+/**
+ * Is @p m physically plausible within @p l? A model may pass catacal_model_check() (finite,
+ * k > 2, alpha > 0) and still be absurd (u0 = 1e300, alpha = 1e-300, k = 1e308).
+ * @param[out] which the enum catacal_model_limit broken (CATACAL_LIMIT_NONE if none), or
+ *             NULL.
+ * @return CATACAL_OK, a code of catacal_model_check(), CATACAL_E_INVAL (NULL @p l) or
+ *         CATACAL_E_MODEL_IMPLAUSIBLE.
+ */
+CATACAL_API int catacal_model_plausible(const struct catacal_model *m,
+                                        const struct catacal_model_limits *l, int *which);
+
+/** A constant English phrase for an enum catacal_model_limit ("the centre u0", ...). */
+CATACAL_API const char *catacal_model_limit_name(int which);
 
 /** Copy the 8 parameters into @p p in enum catacal_param order. */
 CATACAL_API void catacal_model_get_params(const struct catacal_model *m,

@@ -15,6 +15,7 @@
 #include <stdint.h>
 
 #include "calib.h"
+#include "detect.h"
 #include "model.h"
 #include "pattern.h"
 
@@ -114,6 +115,97 @@ CATACAL_API int catacal_validate_jackknife(const struct catacal_point *pts, int 
                                            const struct catacal_model *start,
                                            struct catacal_jackknife *out,
                                            struct catacal_diag *diag);
+
+/* ---- acceptance: plausibility and the goodness-of-fit test (issue 15, issue 11 item 1) -- */
+
+/**
+ * The physical plausibility of @p m for a @p width x @p height image of @p pattern (NULL:
+ * the pattern limits are skipped): catacal_model_limits() and catacal_model_plausible(),
+ * with a sentence naming the parameter, its value and its range in @p diag.
+ * @return CATACAL_OK, a code of catacal_model_check(), CATACAL_E_INVAL or
+ *         CATACAL_E_MODEL_IMPLAUSIBLE.
+ */
+CATACAL_API int catacal_validate_plausible(const struct catacal_model *m, int width, int height,
+                                           const struct catacal_pattern *pattern,
+                                           struct catacal_diag *diag);
+
+/**
+ * The measurement noise of detected points, predicted from the detector's own fits
+ * (independently of any calibration). Point i is line j x circle c; its tangential error
+ * comes from line j's fit, its radial error from circle c's: with s the fit's RMS
+ * residual over n inliers,
+ *   var_t = s_j^2 / (n_j - 2) (1 + 12 t^2 / L^2)   (a straight-line fit: t the position
+ *           along the line from the middle of its inliers, L their extent)
+ *   var_r = 5 s_c^2 / (n_c - 5)                     (a 5-parameter ellipse fit: the mean
+ *           leverage 5 / n)
+ * per coordinate, px^2. Radial and tangential are about (@p u0, @p v0). Consecutive samples
+ * of a fit are not independent (they are one pixel apart and share blurred pixels): with
+ * rho the lag-1 correlation of a fit's residuals (@p line_rho, @p circle_rho, indexed like
+ * det->lines and det->circles; NULL: 0), each variance is multiplied by
+ * (1 + rho) / (1 - rho), the AR(1) effective-sample-size factor (rho clipped to 0 .. 0.9).
+ * @param[out] var_t, var_r n values each.
+ * @param[out] sources the number of independent noise sources behind the points: 2 per
+ *             line and 5 per circle used (errors of points on one line are correlated).
+ * @return CATACAL_OK, CATACAL_E_INVAL, or CATACAL_E_RANGE when a point's line or circle is
+ *         not in @p det or its fit has too few inliers to give a noise.
+ */
+CATACAL_API int catacal_validate_detect_noise(const struct catacal_detect_result *det,
+                                              const struct catacal_point *pts, int n,
+                                              double u0, double v0, const double *line_rho,
+                                              const double *circle_rho, double *var_t,
+                                              double *var_r, int *sources);
+
+/** The goodness-of-fit test's result. */
+struct catacal_fit_test {
+	int tested;        /**< 1 if run; 0 when no measurement noise is known */
+	int points;        /**< n */
+	double rms_px;     /**< RMS residual per coordinate, px */
+	double noise_px;   /**< RMS predicted measurement noise per coordinate, px */
+	double chi2;       /**< sum over points of e_t^2 / var_t + e_r^2 / var_r */
+	int dof;           /**< 2 n - 8 */
+	double ratio;      /**< sqrt(chi2 / dof): the residual in units of the noise; ~1 when the
+	                        model explains the data */
+	int nu;            /**< effective degrees of freedom, min(2 n, sources) - 8 */
+	double p_value;    /**< P(chi-square(nu) >= nu * chi2 / dof) */
+	double level;      /**< CATACAL_FIT_LEVEL */
+	double min_ratio;  /**< CATACAL_FIT_MIN_RATIO */
+	int poor;          /**< 1: the model does not explain the data: p_value < level and
+	                        ratio > min_ratio */
+};
+
+/**
+ * The test's level: a calibration whose model is right is refused once in 1000. It is a
+ * false-alarm rate chosen before any measurement, not a threshold fitted to renders.
+ */
+#define CATACAL_FIT_LEVEL 1e-3
+
+/**
+ * And the misfit must matter: a residual more than twice the noise, i.e. a model error at
+ * least sqrt(3) = 1.7 times the noise itself. The chi-square test alone detects model
+ * errors far below the noise, and the detector's own small systematic errors (measured:
+ * the residual of aligned renders is 1.1 .. 1.5 times the predicted noise) would refuse
+ * good calibrations; a misaligned mirror, a wrong pattern file or non-square pixels give
+ * ratios of 10 to 1000 (tests/stress/fit_rates.sh).
+ */
+#define CATACAL_FIT_MIN_RATIO 2.0
+
+/**
+ * Goodness of fit of @p m to @p pts against their measurement noise: the residual of each
+ * point split into its radial and tangential parts about the model's centre, each divided
+ * by its predicted variance (@p var_t, @p var_r, or @p sigma_px^2 for every point when they
+ * are NULL), summed: chi2. If the model is right and the noise is as predicted, chi2 / dof
+ * is about 1 and nu chi2 / dof follows chi-square(nu) (Satterthwaite: points sharing a
+ * line or circle share its fit's error, so only @p sources of the 2 n errors are
+ * independent; @p sources <= 0 means all 2 n). Refused (poor) when p < CATACAL_FIT_LEVEL
+ * and sqrt(chi2 / dof) > CATACAL_FIT_MIN_RATIO.
+ * @return CATACAL_OK (also when poor: see out->poor), CATACAL_E_INVAL (n <= 4, or no
+ *         positive variance), a model code, or CATACAL_E_SOLVE_INVISIBLE.
+ */
+CATACAL_API int catacal_validate_fit_test(const struct catacal_model *m,
+                                          const struct catacal_point *pts, int n,
+                                          const double *var_t, const double *var_r,
+                                          double sigma_px, int sources,
+                                          struct catacal_fit_test *out);
 
 /** P(X >= x) for X chi-square with @p dof >= 1 degrees of freedom (exact, by recursion). */
 CATACAL_API double catacal_validate_chi2_sf(double x, int dof);

@@ -33,6 +33,7 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_PIXEL_BEYOND_ASYMPTOTE: return "pixel is at or beyond the asymptote radius";
 	case CATACAL_E_UNIFIED_XI: return "unified-model xi must be in (0, 1)";
 	case CATACAL_E_UNIFIED_GAMMA: return "unified-model gamma must be > 0";
+	case CATACAL_E_MODEL_IMPLAUSIBLE: return "model parameter outside its physical range";
 	case CATACAL_E_PATTERN: return "pattern value out of range";
 	case CATACAL_E_PRINT: return "print options out of range";
 	case CATACAL_E_PRINT_PAGE: return "printed pattern does not fit the sheet";
@@ -66,6 +67,7 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_SOLVE_NLOPT: return "NLopt failed";
 	case CATACAL_E_SOLVE_INVISIBLE: return "solution leaves points invisible";
 	case CATACAL_E_SOLVE_FEW_CIRCLES: return "fewer than 3 distinct heights (circles)";
+	case CATACAL_E_SOLVE_POOR_FIT: return "the model does not explain the data (poor fit)";
 	case CATACAL_E_LUT: return "invalid lookup table";
 	case CATACAL_E_LUT_VIEW: return "view parameters out of range";
 	case CATACAL_E_LUT_SIZE: return "size beyond the lookup-table limits";

@@ -9,6 +9,10 @@
  */
 #include "catacal/model.h"
 
+#include <string.h>
+
+#include "catacal/image.h"
+
 #include "cmath.h"
 
 void catacal_model_default(struct catacal_model *m)
@@ -39,6 +43,142 @@ int catacal_model_check(const struct catacal_model *m)
 	if (!(m->aspect > 0.0))
 		return CATACAL_E_MODEL_ASPECT;
 	return CATACAL_OK;
+}
+
+/*
+ * Physical ranges (catacal/model.h). The reasons:
+ * - the centre is where the mirror's axis meets the image: the camera looks along that
+ *   axis at the mirror and sees its own reflection there, so it is in the image;
+ * - alpha is the camera's focal length in pixels, R / tan(fov / 2) for a diagonal field of
+ *   view fov and half diagonal R: rectilinear lenses span about 1 deg (long telephoto) to
+ *   150 deg (beyond, a lens is a fisheye, which the pinhole model does not describe);
+ * - k: the horizon images at alpha / sqrt(k (k - 2)) px; a k that puts it within one pixel
+ *   of the centre describes a mirror whose whole lower hemisphere images inside a pixel,
+ *   which nothing can calibrate or use;
+ * - the pattern is wrapped on the mirror's glass, so the mirror's axis and its focus are
+ *   inside the cylinder: |Delta_xy| < diameter / 2; dz stays in the box the solver searches
+ *   (4 pattern sizes around the pattern's heights); and the pattern, where the model puts
+ *   it, is seen: at least one crossing projects inside the image.
+ */
+#define TAN_75_DEG 3.7320508075688772
+#define TAN_0_5_DEG 0.0087268677907587893
+
+int catacal_model_limits(int width, int height, const struct catacal_pattern *pattern,
+                         struct catacal_model_limits *l)
+{
+	double half_diag, size, bottom;
+
+	if (!l || width < 1 || height < 1 || width > CATACAL_IMAGE_MAX_DIM ||
+	    height > CATACAL_IMAGE_MAX_DIM)
+		return CATACAL_E_INVAL;
+	/* the fields used here (catacal_pattern_check() itself lives in pattern.c, which builds
+	 * of the core that only project, such as the remap cross check, leave out) */
+	if (pattern && !(cc_isfinite(pattern->diameter_mm) && pattern->diameter_mm > 0.0 &&
+	                 cc_isfinite(pattern->spacing_mm) && pattern->spacing_mm > 0.0 &&
+	                 cc_isfinite(pattern->top_z_mm) && pattern->vertical_lines >= 1 &&
+	                 pattern->vertical_lines <= 4096 && pattern->horizontal_lines >= 1 &&
+	                 pattern->horizontal_lines <= 4096))
+		return CATACAL_E_PATTERN;
+	half_diag = 0.5 * cc_sqrt((double)width * width + (double)height * height);
+	l->width = width;
+	l->height = height;
+	l->u_min = -0.5;
+	l->u_max = width - 0.5;
+	l->v_min = -0.5;
+	l->v_max = height - 0.5;
+	l->alpha_min = half_diag / TAN_75_DEG;
+	l->alpha_max = half_diag / TAN_0_5_DEG;
+	l->aspect_min = 0.5;
+	l->aspect_max = 2.0;
+	l->horizon_min_px = 1.0;
+	l->has_pattern = pattern != NULL;
+	if (pattern) {
+		bottom = pattern->top_z_mm - (pattern->horizontal_lines - 1) * pattern->spacing_mm;
+		size = (pattern->top_z_mm - bottom) + 0.5 * pattern->diameter_mm;
+		l->delta_xy_max_mm = 0.5 * pattern->diameter_mm;
+		l->dz_min_mm = bottom - 4.0 * size;
+		l->dz_max_mm = pattern->top_z_mm + 4.0 * size;
+		l->pattern = *pattern;
+	} else {
+		l->delta_xy_max_mm = l->dz_min_mm = l->dz_max_mm = 0.0;
+		memset(&l->pattern, 0, sizeof l->pattern);
+	}
+	return CATACAL_OK;
+}
+
+static int outside(double x, double lo, double hi)
+{
+	return !(x >= lo && x <= hi);
+}
+
+int catacal_model_plausible(const struct catacal_model *m, const struct catacal_model_limits *l,
+                            int *which)
+{
+	int rc = catacal_model_check(m), w = CATACAL_LIMIT_NONE, i, j;
+
+	if (which)
+		*which = CATACAL_LIMIT_NONE;
+	if (rc)
+		return rc;
+	if (!l)
+		return CATACAL_E_INVAL;
+	if (outside(m->u0, l->u_min, l->u_max))
+		w = CATACAL_LIMIT_CENTRE_U;
+	else if (outside(m->v0, l->v_min, l->v_max))
+		w = CATACAL_LIMIT_CENTRE_V;
+	else if (outside(m->aspect, l->aspect_min, l->aspect_max))
+		w = CATACAL_LIMIT_ASPECT;
+	else if (outside(m->alpha, l->alpha_min, l->alpha_max) ||
+	         outside(m->aspect * m->alpha, l->alpha_min, l->alpha_max))
+		w = CATACAL_LIMIT_ALPHA;
+	else if (!(catacal_model_horizon_radius(m) >= l->horizon_min_px))
+		w = CATACAL_LIMIT_HORIZON;
+	else if (l->has_pattern && !(m->dx * m->dx + m->dy * m->dy <
+	                             l->delta_xy_max_mm * l->delta_xy_max_mm))
+		w = CATACAL_LIMIT_DELTA_XY;
+	else if (l->has_pattern && outside(m->dz, l->dz_min_mm, l->dz_max_mm))
+		w = CATACAL_LIMIT_DZ;
+	else if (l->has_pattern) {
+		int seen = 0;
+
+		for (i = 0; i < l->pattern.horizontal_lines && !seen; i++)
+			for (j = 0; j < l->pattern.vertical_lines && !seen; j++) {
+				double az = 2.0 * CC_PI * j / l->pattern.vertical_lines, pw[3], px[2];
+
+				/* crossing (j, i), as catacal_pattern_point() places it */
+				pw[0] = 0.5 * l->pattern.diameter_mm * cos(az);
+				pw[1] = 0.5 * l->pattern.diameter_mm * sin(az);
+				pw[2] = l->pattern.top_z_mm - i * l->pattern.spacing_mm;
+				if (catacal_model_project(m, pw, px) == CATACAL_OK)
+					seen = !outside(px[0], l->u_min, l->u_max) &&
+					       !outside(px[1], l->v_min, l->v_max);
+			}
+		if (!seen)
+			w = CATACAL_LIMIT_PATTERN;
+	}
+	if (which)
+		*which = w;
+	return w == CATACAL_LIMIT_NONE ? CATACAL_OK : CATACAL_E_MODEL_IMPLAUSIBLE;
+}
+
+const char *catacal_model_limit_name(int which)
+{
+	switch (which) {
+	case CATACAL_LIMIT_NONE: return "nothing";
+	case CATACAL_LIMIT_CENTRE_U: return "the centre u0 (not inside the image)";
+	case CATACAL_LIMIT_CENTRE_V: return "the centre v0 (not inside the image)";
+	case CATACAL_LIMIT_ALPHA:
+		return "the focal length alpha (not that of a lens with a 1 to 150 degree field of "
+		       "view on this image)";
+	case CATACAL_LIMIT_ASPECT: return "the pixel aspect (not 0.5 .. 2)";
+	case CATACAL_LIMIT_HORIZON:
+		return "the mirror parameter k (the horizon would image within 1 px of the centre)";
+	case CATACAL_LIMIT_DELTA_XY:
+		return "the focus position dx, dy (outside the cylinder the pattern is wrapped on)";
+	case CATACAL_LIMIT_DZ: return "the focus height dz (far above or below the pattern)";
+	case CATACAL_LIMIT_PATTERN: return "the whole model (the pattern would image outside the image)";
+	default: return "an unknown limit";
+	}
 }
 
 void catacal_model_get_params(const struct catacal_model *m, double p[CATACAL_NPARAMS])

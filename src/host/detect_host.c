@@ -137,7 +137,7 @@ int catacal_points_read(const char *path, int *width, int *height,
 	struct catacal_kv kv;
 	struct catacal_point *pts = NULL;
 	char *text = NULL;
-	int rc, version = 0, w = 0, h = 0, count = -1, got = 0;
+	int rc, version = 0, w = 0, h = 0, count = -1, got = 0, k;
 
 	catacal_diag_clear(diag);
 	if (!points || !n)
@@ -242,6 +242,17 @@ int catacal_points_read(const char *path, int *width, int *height,
 		                      got, count);
 		goto fail;
 	}
+	/* every point is a pixel of the image the file declares (centres -0.5 .. w - 0.5) */
+	for (k = 0; k < got; k++)
+		if (!(pts[k].px[0] >= -0.5 && pts[k].px[0] <= w - 0.5 && pts[k].px[1] >= -0.5 &&
+		      pts[k].px[1] <= h - 0.5)) {
+			rc = catacal_diag_set(diag, CATACAL_E_RANGE,
+			                      "%s: point %d (line %d, circle %d) at (%.6g, %.6g) px is "
+			                      "outside the declared %dx%d image",
+			                      path, k + 1, pts[k].line, pts[k].circle, pts[k].px[0],
+			                      pts[k].px[1], w, h);
+			goto fail;
+		}
 	free(text);
 	if (width)
 		*width = w;

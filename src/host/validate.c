@@ -320,3 +320,187 @@ out:
 	free(est);
 	return rc;
 }
+
+/* ---- acceptance ------------------------------------------------------------------------- */
+
+int catacal_validate_plausible(const struct catacal_model *m, int width, int height,
+                               const struct catacal_pattern *pattern, struct catacal_diag *diag)
+{
+	struct catacal_model_limits l;
+	int rc, which = CATACAL_LIMIT_NONE;
+
+	catacal_diag_clear(diag);
+	rc = catacal_model_limits(width, height, pattern, &l);
+	if (rc)
+		return catacal_diag_set(diag, rc, "plausibility: image %dx%d or pattern invalid: %s",
+		                        width, height, catacal_strerror(rc));
+	rc = catacal_model_plausible(m, &l, &which);
+	if (rc && rc != CATACAL_E_MODEL_IMPLAUSIBLE)
+		return catacal_diag_set(diag, rc, "the calibration is invalid: %s",
+		                        catacal_strerror(rc));
+	switch (which) {
+	case CATACAL_LIMIT_NONE: return CATACAL_OK;
+	case CATACAL_LIMIT_CENTRE_U:
+	case CATACAL_LIMIT_CENTRE_V:
+		return catacal_diag_set(diag, rc,
+		                        "physically implausible: the centre (%.6g, %.6g) px is not inside "
+		                        "the %dx%d image",
+		                        m->u0, m->v0, width, height);
+	case CATACAL_LIMIT_ALPHA:
+		return catacal_diag_set(diag, rc,
+		                        "physically implausible: the focal length alpha = %.6g px (aspect "
+		                        "%.6g) is outside %.4g .. %.4g px, the range of lenses with a 1 to "
+		                        "150 degree field of view on a %dx%d image",
+		                        m->alpha, m->aspect, l.alpha_min, l.alpha_max, width, height);
+	case CATACAL_LIMIT_ASPECT:
+		return catacal_diag_set(diag, rc,
+		                        "physically implausible: the pixel aspect %.6g is outside 0.5 .. 2",
+		                        m->aspect);
+	case CATACAL_LIMIT_HORIZON:
+		return catacal_diag_set(diag, rc,
+		                        "physically implausible: with k = %.6g and alpha = %.6g px the "
+		                        "horizon would image %.3g px from the centre (at least 1 px)",
+		                        m->k, m->alpha, catacal_model_horizon_radius(m));
+	case CATACAL_LIMIT_DELTA_XY:
+		return catacal_diag_set(diag, rc,
+		                        "physically implausible: the mirror focus is %.4g mm off the axis "
+		                        "of the pattern, outside its %.4g mm cylinder",
+		                        hypot(m->dx, m->dy), pattern->diameter_mm);
+	case CATACAL_LIMIT_DZ:
+		return catacal_diag_set(diag, rc,
+		                        "physically implausible: the mirror focus is at dz = %.6g mm, "
+		                        "outside %.4g .. %.4g mm around the pattern",
+		                        m->dz, l.dz_min_mm, l.dz_max_mm);
+	default:
+		return catacal_diag_set(diag, rc, "physically implausible: %s",
+		                        catacal_model_limit_name(which));
+	}
+}
+
+static const struct catacal_detect_line *find_line(const struct catacal_detect_result *d, int j)
+{
+	int i;
+
+	for (i = 0; i < d->nlines && i < CATACAL_DETECT_MAX_LINES; i++)
+		if (d->lines[i].index == j)
+			return &d->lines[i];
+	return NULL;
+}
+
+static const struct catacal_detect_ellipse *find_circle(const struct catacal_detect_result *d,
+                                                        int c)
+{
+	int i;
+
+	for (i = 0; i < d->ncircles && i < CATACAL_DETECT_MAX_CIRCLES; i++)
+		if (d->circles[i].index == c)
+			return &d->circles[i];
+	return NULL;
+}
+
+/* The variance of a mean of AR(1) samples against independent ones, rho in 0 .. 0.9. */
+static double ar1_factor(double rho)
+{
+	rho = rho > 0.0 ? (rho < 0.9 ? rho : 0.9) : 0.0;
+	return (1.0 + rho) / (1.0 - rho);
+}
+
+int catacal_validate_detect_noise(const struct catacal_detect_result *det,
+                                  const struct catacal_point *pts, int n, double u0, double v0,
+                                  const double *line_rho, const double *circle_rho,
+                                  double *var_t, double *var_r, int *sources)
+{
+	unsigned char line_used[CATACAL_DETECT_MAX_LINES], circle_used[CATACAL_DETECT_MAX_CIRCLES];
+	int i, count = 0;
+
+	if (!det || !pts || n < 1 || !var_t || !var_r)
+		return CATACAL_E_INVAL;
+	memset(line_used, 0, sizeof line_used);
+	memset(circle_used, 0, sizeof circle_used);
+	for (i = 0; i < n; i++) {
+		const struct catacal_detect_line *l = find_line(det, pts[i].line);
+		const struct catacal_detect_ellipse *e = find_circle(det, pts[i].circle);
+		double r, mid, len, t, s2;
+
+		if (!l || !e || l->inliers < 3 || e->inliers < 6 || !(l->rms_px >= 0.0) ||
+		    !(e->rms_px >= 0.0))
+			return CATACAL_E_RANGE;
+		r = hypot(pts[i].px[0] - u0, pts[i].px[1] - v0);
+		mid = 0.5 * (l->r_min + l->r_max);
+		len = l->r_max - l->r_min;
+		t = r - mid;
+		/* rms is sqrt(RSS / n): RSS / (n - 2) is the unbiased sample variance */
+		s2 = l->rms_px * l->rms_px * l->inliers / (l->inliers - 2.0);
+		var_t[i] = s2 / l->inliers * (1.0 + (len > 0.0 ? 12.0 * t * t / (len * len) : 0.0));
+		s2 = e->rms_px * e->rms_px * e->inliers / (e->inliers - 5.0);
+		var_r[i] = 5.0 * s2 / e->inliers;
+		var_t[i] *= ar1_factor(line_rho ? line_rho[l - det->lines] : 0.0);
+		var_r[i] *= ar1_factor(circle_rho ? circle_rho[e - det->circles] : 0.0);
+		if (!(var_t[i] > 0.0) || !(var_r[i] > 0.0) || !isfinite(var_t[i]) ||
+		    !isfinite(var_r[i]))
+			return CATACAL_E_RANGE;
+		if (!line_used[l - det->lines]) {
+			line_used[l - det->lines] = 1;
+			count += 2;
+		}
+		if (!circle_used[e - det->circles]) {
+			circle_used[e - det->circles] = 1;
+			count += 5;
+		}
+	}
+	if (sources)
+		*sources = count;
+	return CATACAL_OK;
+}
+
+int catacal_validate_fit_test(const struct catacal_model *m, const struct catacal_point *pts,
+                              int n, const double *var_t, const double *var_r, double sigma_px,
+                              int sources, struct catacal_fit_test *out)
+{
+	struct catacal_fit_test t;
+	double sum_e2 = 0.0, sum_var = 0.0;
+	int i, rc;
+
+	if (!pts || !out || n <= CATACAL_NPARAMS / 2 || (!var_t != !var_r) ||
+	    (!var_t && !(sigma_px > 0.0 && isfinite(sigma_px))))
+		return CATACAL_E_INVAL;
+	rc = catacal_model_check(m);
+	if (rc)
+		return rc;
+	memset(&t, 0, sizeof t);
+	for (i = 0; i < n; i++) {
+		double px[2], ru, rv, r, cu, cv, et, er, vt, vr;
+
+		if (catacal_model_project(m, pts[i].pw, px))
+			return CATACAL_E_SOLVE_INVISIBLE;
+		ru = pts[i].px[0] - m->u0;
+		rv = pts[i].px[1] - m->v0;
+		r = hypot(ru, rv);
+		cu = r > 0.0 ? ru / r : 1.0;
+		cv = r > 0.0 ? rv / r : 0.0;
+		er = (px[0] - pts[i].px[0]) * cu + (px[1] - pts[i].px[1]) * cv;
+		et = -(px[0] - pts[i].px[0]) * cv + (px[1] - pts[i].px[1]) * cu;
+		vt = var_t ? var_t[i] : sigma_px * sigma_px;
+		vr = var_r ? var_r[i] : sigma_px * sigma_px;
+		if (!(vt > 0.0) || !(vr > 0.0))
+			return CATACAL_E_INVAL;
+		t.chi2 += et * et / vt + er * er / vr;
+		sum_e2 += et * et + er * er;
+		sum_var += vt + vr;
+	}
+	t.tested = 1;
+	t.points = n;
+	t.rms_px = sqrt(sum_e2 / (2.0 * n));
+	t.noise_px = sqrt(sum_var / (2.0 * n));
+	t.dof = 2 * n - CATACAL_NPARAMS;
+	t.ratio = sqrt(t.chi2 / t.dof);
+	t.nu = (sources > 0 && sources < 2 * n ? sources : 2 * n) - CATACAL_NPARAMS;
+	if (t.nu < 1)
+		t.nu = 1;
+	t.p_value = catacal_validate_chi2_sf(t.nu * t.chi2 / t.dof, t.nu);
+	t.level = CATACAL_FIT_LEVEL;
+	t.min_ratio = CATACAL_FIT_MIN_RATIO;
+	t.poor = t.p_value < t.level && t.ratio > t.min_ratio;
+	*out = t;
+	return CATACAL_OK;
+}
