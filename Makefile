@@ -76,7 +76,7 @@ FWLIB    := $(BUILD)/libcatacal-firmware.a
 CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check check-vm asan bench demo deps install uninstall clean data cross size \
-        firmware-m7 check-m7
+        firmware-m7 check-m7 kill9 fit-rates
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -174,6 +174,14 @@ asan:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=build-asan CFLAGS="$(SAN_FLAGS)" \
 	  LDFLAGS="-fsanitize=address,undefined" check
+
+# kill -9 the writing tools at random moments, 100 times each: no torn output, no stray temp
+# after the next run (tests/stress/kill9.sh); and the goodness-of-fit verdict on renders
+kill9: tools
+	sh tests/stress/kill9.sh $(BUILD) 100
+
+fit-rates: tools
+	sh tests/stress/fit_rates.sh $(BUILD) 8
 
 # ---- the grabber against the kernel's own vivid driver, in a VM (tests/vm/run.sh) -------
 # tests/vm/vm-<name>.c are helpers that run inside the guest (catacal-vm-<name>).

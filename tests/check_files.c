@@ -439,6 +439,124 @@ START_TEST(t_file_set)
 }
 END_TEST
 
+/* ---- the tools' outputs: catacal-lut and catacal-unwarp (D2, D5, D6) ------------------- */
+
+#define CAM_TEXT                                                                            \
+	"catacal_params = 1\nimage_width = 640\nimage_height = 480\nu0_px = 319.68\n"        \
+	"v0_px = 235.86\nk = 3.92\nalpha_px = 391.44\ndx_mm = 0.6\ndy_mm = -0.4\ndz_mm = -3.7\n" \
+	"psi_rad = 0.3\naspect = 1\n"
+
+/* D5: catacal-lut refuses finite absurd models and keeps the old table. */
+START_TEST(t_lut_absurd)
+{
+	static const char *const absurd[] = {"u0_px = 1e300", "alpha_px = 1e-300", "k = 1e308"};
+	char text[512], *out, *lut;
+	size_t i;
+	int rc;
+
+	tu_write_file(tu_tmp("old.lut"), "old", 3);
+	for (i = 0; i < sizeof absurd / sizeof absurd[0]; i++) {
+		const char *key = absurd[i];
+		char *p, *eq;
+
+		snprintf(text, sizeof text, "%s", CAM_TEXT);
+		eq = strchr(key, '=');
+		p = strstr(text, "\n") + 1;
+		while (strncmp(p, key, (size_t)(eq - key)) != 0)
+			p = strchr(p, '\n') + 1;
+		/* replace that line */
+		{
+			char rest[512], *nl = strchr(p, '\n');
+
+			snprintf(rest, sizeof rest, "%s", nl);
+			snprintf(p, sizeof text - (size_t)(p - text), "%s%s", key, rest);
+		}
+		tu_write_file(tu_tmp("absurd.params"), text, strlen(text));
+		rc = tu_run(&out, "%s/bin/catacal-lut %s --view pano -o %s", BUILD_DIR,
+		            tu_tmp("absurd.params"), tu_tmp("old.lut"));
+		ck_assert_msg(rc == 3, "%s: exit %d: %s", key, rc, out);
+		ck_assert_msg(strstr(out, "physically implausible") != NULL, "%s", out);
+		free(out);
+		lut = tu_read_file(tu_tmp("old.lut"), NULL);
+		ck_assert_str_eq(lut, "old");
+		free(lut);
+	}
+	tu_write_file(tu_tmp("cam.params"), CAM_TEXT, strlen(CAM_TEXT));
+	rc = tu_run(&out, "%s/bin/catacal-lut -q %s --view pano --width 360 -o %s", BUILD_DIR,
+	            tu_tmp("cam.params"), tu_tmp("old.lut"));
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	ck_assert_int_eq(count_names(tu_tmpdir(), "catacal.tmp"), 0);
+}
+END_TEST
+
+/* D2: catacal-unwarp never writes over its input frames, under any name. */
+START_TEST(t_unwarp_not_input)
+{
+	char *out, *before, *after;
+	size_t n0, n1;
+	int rc;
+
+	tu_write_file(tu_tmp("cam.params"), CAM_TEXT, strlen(CAM_TEXT));
+	rc = tu_run(&out,
+	            "%s/bin/catacal-lut -q %s --view pano --width 360 -o %s && mkdir %s && "
+	            "cp %s/data/modern-640x480.pgm %s/f.pgm && ln -s f.pgm %s/alias.pgm",
+	            BUILD_DIR, tu_tmp("cam.params"), tu_tmp("p.lut"), tu_tmp("in"), TOP, tu_tmp("in"),
+	            tu_tmp("in"));
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	before = tu_read_file(tu_tmp("in/f.pgm"), &n0);
+	/* the same file, through a symlink, and the same directory under another name */
+	rc = tu_run(&out, "%s/bin/catacal-unwarp -q %s %s -o %s", BUILD_DIR, tu_tmp("p.lut"),
+	            tu_tmp("in/f.pgm"), tu_tmp("in/f.pgm"));
+	ck_assert_msg(rc == 2 && strstr(out, "refusing to overwrite"), "exit %d: %s", rc, out);
+	free(out);
+	rc = tu_run(&out, "%s/bin/catacal-unwarp -q %s %s -o %s", BUILD_DIR, tu_tmp("p.lut"),
+	            tu_tmp("in/f.pgm"), tu_tmp("in/alias.pgm"));
+	ck_assert_msg(rc == 2, "exit %d: %s", rc, out);
+	free(out);
+	rc = tu_run(&out, "%s/bin/catacal-unwarp -q %s %s -o %s/../in", BUILD_DIR, tu_tmp("p.lut"),
+	            tu_tmp("in"), tu_tmp("in"));
+	ck_assert_msg(rc == 2 && strstr(out, "input directory"), "exit %d: %s", rc, out);
+	free(out);
+	after = tu_read_file(tu_tmp("in/f.pgm"), &n1);
+	ck_assert_uint_eq(n0, n1);
+	ck_assert(memcmp(before, after, n0) == 0);
+	free(before);
+	free(after);
+	/* another directory is fine */
+	rc = tu_run(&out, "%s/bin/catacal-unwarp -q %s %s -o %s", BUILD_DIR, tu_tmp("p.lut"),
+	            tu_tmp("in"), tu_tmp("out"));
+	ck_assert_msg(rc == 0, "exit %d: %s", rc, out);
+	free(out);
+	ck_assert_int_eq(access(tu_tmp("out/f.pgm"), F_OK), 0);
+}
+END_TEST
+
+/* D6: a YUYV stream ending inside a frame (through a pipe) leaves no temp and no output. */
+START_TEST(t_unwarp_stream_cut)
+{
+	char *out;
+	int rc;
+
+	tu_write_file(tu_tmp("cam.params"), CAM_TEXT, strlen(CAM_TEXT));
+	rc = tu_run(&out, "%s/bin/catacal-lut -q %s --view pano --width 360 -o %s", BUILD_DIR,
+	            tu_tmp("cam.params"), tu_tmp("p.lut"));
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	tu_write_file(tu_tmp("old.grey"), "old", 3);
+	/* one and a half 640x480 YUYV frames */
+	rc = tu_run(&out, "head -c 921600 /dev/zero | %s/bin/catacal-unwarp --yuyv %s - -o %s",
+	            BUILD_DIR, tu_tmp("p.lut"), tu_tmp("old.grey"));
+	ck_assert_msg(rc == 3 && strstr(out, "ends inside a frame"), "exit %d: %s", rc, out);
+	free(out);
+	out = tu_read_file(tu_tmp("old.grey"), NULL);
+	ck_assert_str_eq(out, "old");
+	free(out);
+	ck_assert_int_eq(count_names(tu_tmpdir(), ".tmp"), 0);
+}
+END_TEST
+
 Suite *catacal_suite_files(void);
 Suite *catacal_suite_files(void)
 {
@@ -461,6 +579,11 @@ Suite *catacal_suite_files(void)
 	tcase_add_test(tc, t_atomic_long_name);
 	tcase_add_test(tc, t_stale_temps);
 	tcase_add_test(tc, t_file_set);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("tools", 60);
+	tcase_add_test(tc, t_lut_absurd);
+	tcase_add_test(tc, t_unwarp_not_input);
+	tcase_add_test(tc, t_unwarp_stream_cut);
 	suite_add_tcase(s, tc);
 	return s;
 }

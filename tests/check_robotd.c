@@ -976,6 +976,36 @@ START_TEST(t_job_failures)
 	ck_assert_int_eq(robotd_calibrate(&c, &o, &out), ROBOTD_STAGE_ACCEPT);
 	ck_assert_msg(strstr(out.msg, "there is no cross-validation"), "%s", out.msg);
 
+	/* the printed pattern is not the configured one (spacing 10.5 mm, not 10): the same
+	 * acceptance rule as catacal-calib refuses it as a poor fit, with its own LED code */
+	{
+		static const char wrong[] = "catacal_pattern = 1\ndiameter_mm = 55\n"
+					    "vertical_lines = 17\nhorizontal_lines = 6\n"
+					    "spacing_mm = 10.5\nline_width_mm = 1\ntop_z_mm = 0\n"
+					    "margin_mm = 5\n";
+		int32_t next;
+
+		tu_write_file(tu_tmp("wrong.pattern"), wrong, sizeof wrong - 1);
+		ck_assert_int_eq(
+		    tu_run(NULL,
+			   "'%s/bin/catacal-render' --pattern '%s' --size 640x480 --centre "
+			   "331.2,228.4 --k 4.4 --alpha 420 --delta -0.5,0.8,-4.2 --psi 1.1 "
+			   "--blur 0.7 --noise 2 --seed 7 -o '%s'",
+			   BUILD_DIR, tu_tmp("wrong.pattern"), tu_tmp("wrong.pgm")),
+		    0);
+		job_config(&c, tu_tmp("wrong.pgm"), dir, NULL);
+		ck_assert_int_eq(robotd_calibrate(&c, &o, &out), ROBOTD_STAGE_POOR_FIT);
+		ck_assert_int_eq(out.rc, CATACAL_E_SOLVE_POOR_FIT);
+		ck_assert_msg(strstr(out.msg, "times the measurement noise"), "%s", out.msg);
+		ck_assert(strstr(out.hint, "straighten the mirror"));
+		ck_assert_str_eq(robotd_stage_name(ROBOTD_STAGE_POOR_FIT), "poor fit");
+		ck_assert(ROBOTD_STAGE_POOR_FIT <= CATACAL_LED_MAX_CODE);
+		ck_assert_int_eq(catacal_led_pattern(CATACAL_LED_CODE, ROBOTD_STAGE_POOR_FIT, 0, &next),
+				 1);
+		ck_assert_int_ge(next, 0);
+		ck_assert_int_eq(stat(path, &st), 0); /* the failed image is kept */
+	}
+
 	/* a stop request: nothing installed */
 	memset(&flags, 0, sizeof flags);
 	flags.stop = 1;
