@@ -55,6 +55,8 @@ enum catacal_error {
 	CATACAL_E_NOENT = -12,      /**< a file does not exist or cannot be opened */
 	CATACAL_E_KEY = -13,        /**< a text file has an unknown, duplicated or missing key */
 	CATACAL_E_RANGE = -14,      /**< a value read from a file is outside its valid range */
+	CATACAL_E_MODEL_IMPLAUSIBLE = -15, /**< a model parameter is outside its physical range for
+	                                        the image and pattern */
 
 	/* model: -20 .. -39 */
 	CATACAL_E_MODEL_K = -20,               /**< mirror parameter k is not > 2 */
@@ -68,8 +70,6 @@ enum catacal_error {
 	CATACAL_E_PIXEL_BEYOND_ASYMPTOTE = -28, /**< a pixel lies at or beyond the asymptote radius */
 	CATACAL_E_UNIFIED_XI = -29,            /**< unified-model xi is not in (0, 1) */
 	CATACAL_E_UNIFIED_GAMMA = -30,         /**< unified-model gamma is not > 0 */
-	CATACAL_E_MODEL_IMPLAUSIBLE = -31,     /**< a model parameter is outside its physical
-	                                            range for the image and pattern */
 
 	/* pattern: -40 .. -49 */
 	CATACAL_E_PATTERN = -40, /**< a pattern value is out of range (see the pattern header) */
