@@ -22,6 +22,7 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_NOENT: return "file not found or not readable";
 	case CATACAL_E_KEY: return "unknown, duplicated or missing key";
 	case CATACAL_E_RANGE: return "value out of range";
+	case CATACAL_E_MODEL_IMPLAUSIBLE: return "model parameter outside its physical range";
 	case CATACAL_E_MODEL_K: return "mirror parameter k must be > 2";
 	case CATACAL_E_MODEL_ALPHA: return "focal length alpha must be > 0";
 	case CATACAL_E_MODEL_NONFINITE: return "model parameter is NaN or infinite";
@@ -33,7 +34,6 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_PIXEL_BEYOND_ASYMPTOTE: return "pixel is at or beyond the asymptote radius";
 	case CATACAL_E_UNIFIED_XI: return "unified-model xi must be in (0, 1)";
 	case CATACAL_E_UNIFIED_GAMMA: return "unified-model gamma must be > 0";
-	case CATACAL_E_MODEL_IMPLAUSIBLE: return "model parameter outside its physical range";
 	case CATACAL_E_PATTERN: return "pattern value out of range";
 	case CATACAL_E_PRINT: return "print options out of range";
 	case CATACAL_E_PRINT_PAGE: return "printed pattern does not fit the sheet";
