@@ -65,6 +65,8 @@ enum catacal_error {
 	CATACAL_E_NOENT = -12,      /**< a file does not exist or cannot be opened */
 	CATACAL_E_KEY = -13,        /**< a text file has an unknown, duplicated or missing key */
 	CATACAL_E_RANGE = -14,      /**< a value read from a file is outside its valid range */
+	CATACAL_E_MODEL_IMPLAUSIBLE = -15, /**< a model parameter is outside its physical range for
+	                                        the image and pattern */
 
 	/* model: -20 .. -39 */
 	CATACAL_E_MODEL_K = -20,               /**< mirror parameter k is not > 2 */
@@ -126,6 +128,8 @@ enum catacal_error {
 	CATACAL_E_SOLVE_NLOPT = -146,        /**< NLopt reported a failure */
 	CATACAL_E_SOLVE_INVISIBLE = -147,    /**< the solution leaves points invisible */
 	CATACAL_E_SOLVE_FEW_CIRCLES = -148,  /**< fewer than 3 distinct heights (circles) */
+	CATACAL_E_SOLVE_POOR_FIT = -149,     /**< the residuals are far above the measurement
+	                                          noise: the model does not explain the data */
 
 	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
 	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */
