@@ -89,12 +89,13 @@ int catacal_kv_double(const struct catacal_kv *kv, double *out, struct catacal_d
 	char *end;
 	double x;
 
-	errno = 0;
 	x = strtod(kv->value, &end);
 	if (end == kv->value || *end != '\0')
 		return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s = '%.40s': not a number",
 		                        kv->name, kv->lineno, kv->key, kv->value);
-	if (errno == ERANGE || !isfinite(x))
+	/* ERANGE with a finite result is an underflow: strtod() gives the nearest double (0
+	 * or subnormal), which is what "%.17g" writes and reads back; only overflow is refused */
+	if (!isfinite(x))
 		return catacal_diag_set(diag, CATACAL_E_PARSE,
 		                        "%s:%d: %s = '%.40s': not a finite number", kv->name,
 		                        kv->lineno, kv->key, kv->value);
