@@ -36,6 +36,16 @@ extern "C" {
 #define CATACAL_API
 #endif
 
+/**
+ * The version of the library actually loaded, as "MAJOR.MINOR.PATCH" (a constant string).
+ * Compare with CATACAL_VERSION_STRING, the version of the headers a program was compiled
+ * against. Thread-safe (no state).
+ */
+CATACAL_API const char *catacal_version(void);
+
+/** The loaded library's version as MAJOR * 10000 + MINOR * 100 + PATCH. Thread-safe. */
+CATACAL_API int catacal_version_number(void);
+
 /** Result codes. 0 is success, every failure is negative. */
 enum catacal_error {
 	CATACAL_OK = 0,
@@ -68,11 +78,16 @@ enum catacal_error {
 	CATACAL_E_PIXEL_BEYOND_ASYMPTOTE = -28, /**< a pixel lies at or beyond the asymptote radius */
 	CATACAL_E_UNIFIED_XI = -29,            /**< unified-model xi is not in (0, 1) */
 	CATACAL_E_UNIFIED_GAMMA = -30,         /**< unified-model gamma is not > 0 */
+	CATACAL_E_MODEL_TILT = -31,            /**< a pattern tilt is not within +-pi/2 */
 
 	/* pattern: -40 .. -49 */
 	CATACAL_E_PATTERN = -40, /**< a pattern value is out of range (see the pattern header) */
 	CATACAL_E_PRINT = -41,      /**< print options are out of range (see catacal/print.h) */
 	CATACAL_E_PRINT_PAGE = -42, /**< the printed pattern does not fit the sheet */
+	CATACAL_E_WALL = -43,         /**< a glass wall value is out of range (catacal/pattern.h) */
+	CATACAL_E_WALL_INSIDE = -44,  /**< F is not inside the glass tube, or a point not beyond
+	                                   its inner face */
+	CATACAL_E_WALL_NO_PATH = -45, /**< no refracted path through the glass wall was found */
 
 	/* images: -50 .. -69 */
 	CATACAL_E_IMAGE = -50,        /**< an image view has bad size, stride or data pointer */
@@ -81,6 +96,8 @@ enum catacal_error {
 	CATACAL_E_PNM_HEADER = -53,   /**< a PGM/PPM header is malformed */
 	CATACAL_E_PNM_MAXVAL = -54,   /**< a PGM/PPM maxval is 0 or above 65535 */
 	CATACAL_E_PNM_PIXEL = -55,    /**< a plain (P2) sample is malformed or above maxval */
+	CATACAL_E_IMAGE_LIMIT = -56,  /**< an image file has more pixels than the reader's limit */
+	CATACAL_E_IMAGE_FILETYPE = -57, /**< not a PNG, JPEG or PGM/PPM (content or extension) */
 
 	/* detection: -100 .. -139 (see catacal/detect.h) */
 	CATACAL_E_DETECT = -100,             /**< detection failed (generic) */
