@@ -566,6 +566,102 @@ START_TEST(t_aspect)
 }
 END_TEST
 
+
+/*
+ * The pixel aspect as a 9th parameter: recovered exactly from the pattern itself on exact
+ * data from a square-pixel start, with its covariance; the 8-parameter block of the
+ * report is the extended covariance's.
+ */
+START_TEST(t_fit_aspect)
+{
+	struct catacal_model m, e;
+	struct catacal_point pts[85];
+	struct catacal_solve_options o;
+	struct catacal_solve_report rep;
+	double cov[CATACAL_NPARAMS_EXT * CATACAL_NPARAMS_EXT], sd[CATACAL_NPARAMS_EXT];
+	int n, i, j;
+
+	catacal_model_default(&m);
+	m.aspect = 1.03;
+	n = synth_points(&m, 17, 5, 0.0, NULL, pts);
+	catacal_solve_options_default(&o);
+	o.fit_aspect = 1;
+	e = m;
+	e.aspect = 1.0;
+	e.k += 0.05;
+	ck_assert_int_eq(catacal_solve_refine(pts, n, &e, &o, &rep), CATACAL_OK);
+	ck_assert_int_eq(rep.nfit, 9);
+	ck_assert_int_eq(rep.dof, 2 * n - 9);
+	ck_assert_double_eq_tol(e.aspect, 1.03, 1e-10);
+	ck_assert(worst_rel(&m, &e, NULL) < 1e-9);
+	ck_assert(rep.rms_px < 1e-9);
+	for (i = 0; i < NP; i++)
+		for (j = 0; j < NP; j++)
+			ck_assert(rep.cov[i * NP + j] == rep.cov_ext[i * CATACAL_NPARAMS_EXT + j]);
+	/* the Cramer-Rao bound with the aspect free: finite, and the tilts are not in it */
+	ck_assert_int_eq(catacal_solve_covariance_ext(pts, n, &m, &o, 0.1, cov, sd), CATACAL_OK);
+	printf("fit aspect: CRB sd(aspect) %.3g at 0.1 px (paper setup, 85 points)\n",
+	       sd[CATACAL_P_ASPECT]);
+	ck_assert(sd[CATACAL_P_ASPECT] > 0.0 && sd[CATACAL_P_ASPECT] < 0.01);
+	ck_assert_double_eq(sd[CATACAL_P_TILT_X], 0.0);
+	/* held (the default): the aspect does not move and the fit shows it */
+	o.fit_aspect = 0;
+	e = m;
+	e.aspect = 1.0;
+	ck_assert_int_eq(catacal_solve_refine(pts, n, &e, &o, &rep), CATACAL_OK);
+	ck_assert_int_eq(rep.nfit, 8);
+	ck_assert_double_eq(e.aspect, 1.0);
+	ck_assert(rep.rms_px > 0.3);
+	o.fit_aspect = 2;
+	ck_assert_int_eq(catacal_solve_options_check(&o), CATACAL_E_INVAL);
+}
+END_TEST
+
+/* The pattern's two tilts: absorbed when fitted, biasing k and alpha when held at 0. */
+START_TEST(t_fit_tilt)
+{
+	struct catacal_model m, e;
+	struct catacal_point pts[85];
+	struct catacal_solve_options o;
+	struct catacal_solve_report rep;
+	int n;
+
+	catacal_model_default(&m);
+	m.tilt_x = 0.6 * M_PI / 180.0;
+	m.tilt_y = -0.8 * M_PI / 180.0;
+	n = synth_points(&m, 17, 5, 0.0, NULL, pts);
+	ck_assert_int_eq(n, 85);
+	catacal_solve_options_default(&o);
+	e = m;
+	e.tilt_x = e.tilt_y = 0.0;
+	ck_assert_int_eq(catacal_solve_refine(pts, n, &e, &o, &rep), CATACAL_OK);
+	printf("tilt (0.6, -0.8) deg held at 0: k %+.3f %%, alpha %+.3f %%, rms %.3f px\n",
+	       100 * (e.k / m.k - 1), 100 * (e.alpha / m.alpha - 1), rep.rms_px);
+	ck_assert(rep.rms_px > 0.01);
+	o.fit_tilt = 1;
+	e = m;
+	e.tilt_x = e.tilt_y = 0.0;
+	ck_assert_int_eq(catacal_solve_refine(pts, n, &e, &o, &rep), CATACAL_OK);
+	ck_assert_int_eq(rep.nfit, 10);
+	ck_assert_double_eq_tol(e.tilt_x, m.tilt_x, 1e-10);
+	ck_assert_double_eq_tol(e.tilt_y, m.tilt_y, 1e-10);
+	ck_assert(worst_rel(&m, &e, NULL) < 1e-8);
+	ck_assert(rep.sd_ext[CATACAL_P_TILT_X] >= 0.0);
+	/* all three free at once */
+	o.fit_aspect = 1;
+	m.aspect = 1.02;
+	n = synth_points(&m, 17, 5, 0.0, NULL, pts);
+	e = m;
+	e.aspect = 1.0;
+	e.tilt_x = e.tilt_y = 0.0;
+	ck_assert_int_eq(catacal_solve_refine(pts, n, &e, &o, &rep), CATACAL_OK);
+	ck_assert_int_eq(rep.nfit, 11);
+	ck_assert_double_eq_tol(e.aspect, 1.02, 1e-10);
+	ck_assert_double_eq_tol(e.tilt_x, m.tilt_x, 1e-9);
+	ck_assert(worst_rel(&m, &e, NULL) < 1e-8);
+}
+END_TEST
+
 Suite *catacal_suite_solve(void);
 
 Suite *catacal_suite_solve(void)
@@ -584,6 +680,8 @@ Suite *catacal_suite_solve(void)
 	tcase_add_test(tc, t_covariance_vs_monte_carlo);
 	tcase_add_test(tc, t_huber);
 	tcase_add_test(tc, t_aspect);
+	tcase_add_test(tc, t_fit_aspect);
+	tcase_add_test(tc, t_fit_tilt);
 	suite_add_tcase(s, tc);
 	return s;
 }

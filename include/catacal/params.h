@@ -21,6 +21,11 @@
  *     residual_rms_px = ...
  *     residual_max_px = ...
  *     residual_points = 85
+ *     tilt_x_rad = ...            (optional, default 0: the pattern's tilts, catacal/model.h)
+ *     tilt_y_rad = ...
+ *     sd_aspect = ...             (optional: written when the aspect was fitted)
+ *     sd_tilt_x_rad = ...         (optional: written when the tilts were fitted)
+ *     sd_tilt_y_rad = ...
  *
  * The writer adds comments with psi in degrees and with xi and gamma; readers ignore
  * comments. Numbers are written with 17 significant digits so a round trip is exact.
@@ -51,6 +56,9 @@ struct catacal_params {
 	double residual_rms_px;     /**< RMS reprojection error, px */
 	double residual_max_px;     /**< largest reprojection error, px */
 	int residual_points;        /**< number of points the residuals are over */
+	double sd_aspect;           /**< sd of model.aspect when the fit estimated it
+	                                 (catacal_solve_options.fit_aspect), else 0 */
+	double sd_tilt[2];          /**< sd of model.tilt_x, tilt_y (rad) when fitted, else 0 */
 };
 
 /** Zero everything; model = catacal_model_default(); size 320x240 (the paper's). */

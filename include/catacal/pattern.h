@@ -124,7 +124,8 @@ CATACAL_API void catacal_wall_none(struct catacal_wall *w);
 
 /**
  * @return CATACAL_OK, CATACAL_E_INVAL (NULL) or CATACAL_E_WALL (a value non-finite or out
- *         of its range: radius > 0, 0 <= thickness < radius, 1 <= index <= 4).
+ *         of its range: radius > 0, 0 <= thickness < radius, 1 <= index <= 4). A thickness
+ *         of 0 is "no wall" whatever the other (finite) values, so a zeroed struct is valid.
  */
 CATACAL_API int catacal_wall_check(const struct catacal_wall *w);
 

@@ -34,6 +34,8 @@ int catacal_wall_check(const struct catacal_wall *w)
 		return CATACAL_E_INVAL;
 	if (!cc_isfinite(w->radius_mm) || !cc_isfinite(w->thickness_mm) || !cc_isfinite(w->index))
 		return CATACAL_E_WALL;
+	if (w->thickness_mm == 0.0)
+		return CATACAL_OK; /* no wall, whatever the rest says (a zeroed struct is "none") */
 	if (!(w->radius_mm > 0.0) || !(w->thickness_mm >= 0.0) ||
 	    !(w->thickness_mm < w->radius_mm) || !(w->index >= 1.0) || !(w->index <= 4.0))
 		return CATACAL_E_WALL;

@@ -11,7 +11,11 @@
 #include "catacal/params.h"
 #include "host.h"
 
-enum group { G_REQUIRED, G_OPTIONAL, G_SD, G_RESIDUAL };
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+enum group { G_REQUIRED, G_OPTIONAL, G_SD, G_RESIDUAL, G_SD_EXT };
 
 struct key {
 	const char *name;
@@ -45,6 +49,12 @@ static const struct key params_keys[] = {
 	{"residual_rms_px", G_RESIDUAL, 0},
 	{"residual_max_px", G_RESIDUAL, 0},
 	{"residual_points", G_RESIDUAL, 1},
+	/* optional extensions (catacal/model.h, catacal/solve.h), written only when used */
+	{"tilt_x_rad", G_OPTIONAL, 0},
+	{"tilt_y_rad", G_OPTIONAL, 0},
+	{"sd_aspect", G_SD_EXT, 0},
+	{"sd_tilt_x_rad", G_SD_EXT, 0},
+	{"sd_tilt_y_rad", G_SD_EXT, 0},
 };
 
 #define NKEYS ((int)(sizeof params_keys / sizeof params_keys[0]))
@@ -52,6 +62,8 @@ static const struct key params_keys[] = {
 #define KEY_ASPECT 11
 #define KEY_SD0 12
 #define KEY_RES0 20
+#define KEY_TILT0 24
+#define KEY_SDX0 26
 
 void catacal_params_init(struct catacal_params *p)
 {
@@ -77,6 +89,12 @@ int catacal_params_check(const struct catacal_params *p)
 		for (i = 0; i < CATACAL_NPARAMS; i++)
 			if (!isfinite(p->sd[i]) || p->sd[i] < 0.0)
 				return CATACAL_E_RANGE;
+	if (!isfinite(p->sd_aspect) || p->sd_aspect < 0.0 || !isfinite(p->sd_tilt[0]) ||
+	    p->sd_tilt[0] < 0.0 || !isfinite(p->sd_tilt[1]) || p->sd_tilt[1] < 0.0)
+		return CATACAL_E_RANGE;
+	if (!isfinite(p->model.tilt_x) || !isfinite(p->model.tilt_y) ||
+	    !(fabs(p->model.tilt_x) < 0.5 * M_PI) || !(fabs(p->model.tilt_y) < 0.5 * M_PI))
+		return CATACAL_E_MODEL_TILT;
 	if (p->has_residuals &&
 	    (!isfinite(p->residual_mean_px) || p->residual_mean_px < 0.0 ||
 	     !isfinite(p->residual_rms_px) || p->residual_rms_px < 0.0 ||
@@ -157,6 +175,7 @@ int catacal_params_parse(const char *text, const char *name, struct catacal_para
 		} else {
 			rc = catacal_kv_double(&kv, &values[k], diag);
 			if (rc == CATACAL_OK && (params_keys[k].group == G_SD ||
+			                         params_keys[k].group == G_SD_EXT ||
 			                         params_keys[k].group == G_RESIDUAL) &&
 			    values[k] < 0.0)
 				rc = catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be >= 0",
@@ -198,6 +217,18 @@ int catacal_params_parse(const char *text, const char *name, struct catacal_para
 	out.height = (int)values[2];
 	catacal_model_set_params(&out.model, values + KEY_PARAM0);
 	out.model.aspect = seen[KEY_ASPECT] ? values[KEY_ASPECT] : 1.0;
+	out.model.tilt_x = seen[KEY_TILT0] ? values[KEY_TILT0] : 0.0;
+	out.model.tilt_y = seen[KEY_TILT0 + 1] ? values[KEY_TILT0 + 1] : 0.0;
+	out.sd_aspect = seen[KEY_SDX0] ? values[KEY_SDX0] : 0.0;
+	out.sd_tilt[0] = seen[KEY_SDX0 + 1] ? values[KEY_SDX0 + 1] : 0.0;
+	out.sd_tilt[1] = seen[KEY_SDX0 + 2] ? values[KEY_SDX0 + 2] : 0.0;
+	if (!(fabs(out.model.tilt_x) < 0.5 * M_PI) || !(fabs(out.model.tilt_y) < 0.5 * M_PI)) {
+		rc = catacal_diag_set(diag, CATACAL_E_MODEL_TILT, "%s:%d: %s", name,
+		                      lines[fabs(out.model.tilt_x) < 0.5 * M_PI ? KEY_TILT0 + 1
+		                                                               : KEY_TILT0],
+		                      catacal_strerror(CATACAL_E_MODEL_TILT));
+		goto out;
+	}
 	out.has_sd = sd > 0;
 	if (out.has_sd)
 		memcpy(out.sd, values + KEY_SD0, sizeof out.sd);
@@ -251,11 +282,20 @@ int catacal_params_format(FILE *f, const struct catacal_params *p)
 	fprintf(f, "# psi = %.6f degrees; unified model xi = %.12g, gamma = %.12g px\n",
 	        p->model.psi * 180.0 / 3.14159265358979323846, xi, gamma);
 	fprintf(f, "aspect = %.17g\n", p->model.aspect);
+	if (p->model.tilt_x != 0.0 || p->model.tilt_y != 0.0)
+		fprintf(f, "# the pattern's tilt (its axis relative to the mirror's)\n"
+		           "tilt_x_rad = %.17g\ntilt_y_rad = %.17g\n",
+		        p->model.tilt_x, p->model.tilt_y);
 	if (p->has_sd) {
 		fprintf(f, "# one standard deviation of each parameter\n");
 		for (i = 0; i < CATACAL_NPARAMS; i++)
 			fprintf(f, "%s = %.17g\n", params_keys[KEY_SD0 + i].name, p->sd[i]);
 	}
+	if (p->sd_aspect > 0.0)
+		fprintf(f, "sd_aspect = %.17g\n", p->sd_aspect);
+	if (p->sd_tilt[0] > 0.0 || p->sd_tilt[1] > 0.0)
+		fprintf(f, "sd_tilt_x_rad = %.17g\nsd_tilt_y_rad = %.17g\n", p->sd_tilt[0],
+		        p->sd_tilt[1]);
 	if (p->has_residuals) {
 		fprintf(f, "# reprojection errors over the calibration points\n");
 		fprintf(f, "residual_mean_px = %.17g\n", p->residual_mean_px);

@@ -39,7 +39,7 @@
  * estimate errs towards a larger sheet. It only matters for choosing the sheet.
  */
 #define EM_AVG 0.56
-#define NCAPTION 6
+#define NCAPTION 8
 #define CAPTION_MAX 160
 
 /* ---- a growing byte buffer -------------------------------------------------------------- */
@@ -197,9 +197,19 @@ static void caption(const struct catacal_pattern *p, double cell, double tab,
 	         "margin %.6g mm.",
 	         cell, p->top_z_mm, p->margin_mm);
 	snprintf(lines[4], CAPTION_MAX,
-	         "Cut along the corner marks. Wrap around the glass, printed side out, top line up;");
+	         "Cut along the corner marks. Wrap PRINTED SIDE IN, ink against the glass, top line up;");
 	snprintf(lines[5], CAPTION_MAX,
 	         "glue the left end onto the tab, its edge on the seam line, lines continuing across.");
+	/* the mirror looks from inside the tube: through the paper the lines blur and move */
+	snprintf(lines[6], CAPTION_MAX,
+	         "(The mirror looks from inside the tube: through the paper the lines blur and fade.)");
+	if (p->wall_mm > 0.0)
+		snprintf(lines[7], CAPTION_MAX,
+		         "Measure the glass: %.6g mm is its outer diameter, wall %.6g mm, index %.3g.",
+		         p->diameter_mm, p->wall_mm, p->wall_index);
+	else
+		snprintf(lines[7], CAPTION_MAX,
+		         "Measure the glass (outer diameter, wall thickness): put both in the .pattern file.");
 }
 
 static double text_width(const char *s, double size)

@@ -139,6 +139,7 @@ struct scene {
 	const struct catacal_render_options *o;
 	double cpsi, spsi;    /* Rz(psi) */
 	double radius;        /* cylinder radius, mm */
+	struct catacal_wall wall; /* the glass wall the print is seen through (catacal_pattern_wall) */
 	double band_top;      /* Z_w of the printed band's edges */
 	double band_bottom;
 	double half_width;    /* half line width, mm */
@@ -174,7 +175,8 @@ static int scene_init(struct scene *sc, const struct catacal_model *m,
 	sc->o = o;
 	sc->cpsi = cos(m->psi);
 	sc->spsi = sin(m->psi);
-	sc->radius = 0.5 * p->diameter_mm;
+	sc->radius = catacal_pattern_radius(p);
+	catacal_pattern_wall(p, &sc->wall);
 	sc->band_top = p->top_z_mm + p->margin_mm;
 	sc->band_bottom = catacal_pattern_circle_z(p, p->horizontal_lines - 1) - p->margin_mm;
 	sc->half_width = 0.5 * p->line_width_mm;
@@ -247,6 +249,19 @@ static int hit(const struct scene *sc, double u, double v, double *z, double *az
 	d[0] = sc->cpsi * rc[0] - sc->spsi * rc[1];
 	d[1] = sc->spsi * rc[0] + sc->cpsi * rc[1];
 	d[2] = rc[2];
+	if (sc->m->tilt_x != 0.0 || sc->m->tilt_y != 0.0)
+		catacal_model_dir_to_world(sc->m, rc, d); /* a tilted pattern */
+	if (sc->wall.thickness_mm > 0.0) {
+		/* through the glass wall: refracted at its inner face, onto the print */
+		const double f[3] = {sc->m->dx, sc->m->dy, sc->m->dz};
+		double pt[3];
+
+		if (catacal_wall_trace(&sc->wall, f, d, pt) != CATACAL_OK)
+			return -1;
+		*z = pt[2];
+		*az = atan2(pt[1], pt[0]);
+		return 0;
+	}
 	/* |(dx, dy) + t (d0, d1)| = R, t > 0; F is inside the cylinder (checked by callers) */
 	a = d[0] * d[0] + d[1] * d[1];
 	if (a < 1e-18)
@@ -494,7 +509,8 @@ static int scene_visible(const struct catacal_model *m, const struct catacal_pat
 	struct catacal_truth_point *pts;
 	int n;
 
-	if (m->dx * m->dx + m->dy * m->dy >= sc->radius * sc->radius)
+	if (m->dx * m->dx + m->dy * m->dy >=
+	    (sc->radius - sc->wall.thickness_mm) * (sc->radius - sc->wall.thickness_mm))
 		return catacal_diag_set(diag, CATACAL_E_RENDER_SCENE,
 		                        "render: the mirror focus (dx, dy) = (%.2f, %.2f) mm is not "
 		                        "inside the %.2f mm pattern cylinder",
@@ -600,7 +616,7 @@ static int count_visible(const struct catacal_model *m, const struct catacal_pat
 			t->circle = i;
 			catacal_pattern_point(p, j, i, t->pw);
 			t->visible = 0;
-			if (catacal_model_project(m, t->pw, t->px) != CATACAL_OK)
+			if (catacal_pattern_project(m, &sc->wall, t->pw, t->px) != CATACAL_OK)
 				continue;
 			du = t->px[0] - m->u0;
 			dv = (t->px[1] - m->v0) / m->aspect;
