@@ -299,6 +299,70 @@ START_TEST(t_project_jacobian)
 }
 END_TEST
 
+/*
+ * Tilted frames: world_to_mirror and mirror_to_world are inverse, the pattern's axis points
+ * along the documented direction in R_c, and back-projection through R_w (the renderer's
+ * path) returns the ray towards the projected point.
+ */
+START_TEST(t_tilt_frames)
+{
+	struct catacal_rng r;
+	double worst_inv = 0.0, worst_ray = 0.0, worst_axis = 0.0;
+	int n;
+
+	catacal_rng_seed(&r, 5150);
+	for (n = 0; n < 2000; n++) {
+		struct catacal_model m;
+		double pw[3], pc[3], back[3], px[2], ray[3], d[3], ez[3] = {0, 0, 1}, ax[3], dn, c[3];
+		double a = catacal_rng_range(&r, -M_PI, M_PI);
+		int i;
+
+		random_model(&r, &m);
+		pw[0] = 27.5 * cos(a);
+		pw[1] = 27.5 * sin(a);
+		pw[2] = catacal_rng_range(&r, -45.0, 0.0);
+		catacal_model_world_to_mirror(&m, pw, pc);
+		catacal_model_mirror_to_world(&m, pc, back);
+		for (i = 0; i < 3; i++)
+			worst_inv = fmax(worst_inv, fabs(back[i] - pw[i]));
+		/* the axis: R_w's Z in R_c is (-cos tx sin ty, sin tx, cos tx cos ty) */
+		catacal_model_dir_to_world(&m, ez, ax); /* R_c's Z in R_w, the inverse direction */
+		{
+			double zc[3] = {-cos(m.tilt_x) * sin(m.tilt_y), sin(m.tilt_x),
+			                cos(m.tilt_x) * cos(m.tilt_y)}, w[3];
+
+			catacal_model_dir_to_world(&m, zc, w);
+			worst_axis = fmax(worst_axis, fabs(w[0]) + fabs(w[1]) + fabs(w[2] - 1.0));
+		}
+		(void)ax;
+		if (catacal_model_project(&m, pw, px) != CATACAL_OK)
+			continue;
+		ck_assert_int_eq(catacal_model_backproject_world(&m, px[0], px[1], ray), CATACAL_OK);
+		for (i = 0; i < 3; i++)
+			d[i] = pw[i] - (i == 0 ? m.dx : i == 1 ? m.dy : m.dz);
+		dn = sqrt(dot3(d, d));
+		c[0] = (ray[1] * d[2] - ray[2] * d[1]) / dn;
+		c[1] = (ray[2] * d[0] - ray[0] * d[2]) / dn;
+		c[2] = (ray[0] * d[1] - ray[1] * d[0]) / dn;
+		ck_assert(dot3(ray, d) > 0.0);
+		worst_ray = fmax(worst_ray, sqrt(dot3(c, c)));
+	}
+	ck_assert_msg(worst_inv < 1e-12, "tilted frames not inverse: %g mm", worst_inv);
+	ck_assert_msg(worst_axis < 1e-14, "pattern axis off by %g", worst_axis);
+	ck_assert_msg(worst_ray < 1e-10, "back-projection misses the point by %g rad", worst_ray);
+	{
+		struct catacal_model m;
+		double pw[3] = {27.5, 0, -10}, px[2];
+
+		catacal_model_default(&m);
+		m.tilt_x = NAN;
+		ck_assert_int_eq(catacal_model_project(&m, pw, px), CATACAL_E_MODEL_NONFINITE);
+		m.tilt_x = 2.0;
+		ck_assert_int_eq(catacal_model_project(&m, pw, px), CATACAL_E_MODEL_TILT);
+	}
+}
+END_TEST
+
 /* Without a wall (NULL or thickness 0) the projection is the model's, bit for bit. */
 START_TEST(t_no_wall_is_model)
 {
@@ -463,6 +527,7 @@ Suite *catacal_suite_refract(void)
 	tcase_add_test(tc, t_trace_round_trip);
 	tcase_add_test(tc, t_refract_jacobian);
 	tcase_add_test(tc, t_project_jacobian);
+	tcase_add_test(tc, t_tilt_frames);
 	tcase_add_test(tc, t_no_wall_is_model);
 	tcase_add_test(tc, t_pattern_wall_keys);
 	tcase_add_test(tc, t_invalid);

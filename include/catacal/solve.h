@@ -34,11 +34,13 @@
  *
  * Memory: catacal_solve_centre(), catacal_solve_psi_delta(), catacal_solve_alpha(),
  * catacal_solve_dzk_cost(), catacal_solve_refine() and catacal_solve_covariance() work in
- * O(1) memory: their deepest stack is catacal_solve_refine()'s, about 3 kB (8 x 8 normal
- * matrices and the report; measured with -fstack-usage on a Cortex-M7 at -Os). Only the
+ * O(1) memory: their deepest stack is catacal_solve_refine()'s, about 7.6 kB (its own
+ * 5.4 kB frame: normal matrices sized for the 11 extended parameters and the report with
+ * its 11 x 11 covariance; plus the 2.2 kB of the SPD inverse; measured with -fstack-usage
+ * on a Cortex-M7 at -Os). Only the
  * triplet solver needs a workspace, catacal_solve_workspace_bytes() = 32 bytes per triplet
  * (16 kB with the default 500 triplets). Nothing allocates. Code size of the solvers:
- * 8.3 kB on a Cortex-M7 (-Os).
+ * 9.0 kB on a Cortex-M7 (-Os), and 3.4 kB for the glass wall (src/core/refract.c).
  */
 #ifndef CATACAL_SOLVE_H
 #define CATACAL_SOLVE_H

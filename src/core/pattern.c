@@ -1,12 +1,16 @@
 /*
  * The cylindrical grid of the paper's section 4.1, in the pattern frame R_w.
  */
+#include <string.h>
+
 #include "catacal/pattern.h"
 
 #include "cmath.h"
 
 void catacal_pattern_default(struct catacal_pattern *p)
 {
+	/* padding too (after print_face): patterns are compared bytewise (truth files) */
+	memset(p, 0, sizeof *p);
 	p->diameter_mm = 55.0;
 	p->vertical_lines = 17;
 	p->horizontal_lines = 6;

@@ -93,8 +93,8 @@ static void aspect_synthetic(void)
 	       "row,\n   synthetic correspondences with Gaussian noise; start: square pixels:\n\n",
 	       TRIALS);
 	printf("| aspect | noise (px) | points | bias | MC sd | reported sd | CRB sd | within 2 sd "
-	       "| max corr(aspect, .) | fit RMS (px) | RMS vs real (px) | held at 1: RMS (px), k "
-	       "(%%) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+	       "| max corr(aspect, .) | fit RMS (px) | RMS vs real (px) | held at 1 (trial 1): RMS "
+	       "(px), k (%%) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
 	for (a = 0; a < 4; a++)
 		for (s = 0; s < 3; s++) {
 			struct catacal_model m = base;
@@ -202,6 +202,7 @@ static void aspect_renders(void)
 		if (chain(pts, det->npoints, 1, 0, det->centre, &e, &rep)) {
 			printf("| %.2f | %d | chain failed | | | | | | |\n", aspects[a], det->npoints);
 		} else {
+
 			catacal_ray_error(&m, &e, 0.104 * m.alpha, 0.0, 40, 180, &re);
 			printf("| %.2f | %d | %+.2e | %.2e | %+.3f | %+.3f | %.4f | %.4f / %.4f | %.3f, "
 			       "%.3f / %.3f |\n",
@@ -209,6 +210,22 @@ static void aspect_renders(void)
 			       rep.lm.sd_ext[CATACAL_P_ASPECT], 100 * (e.k / m.k - 1),
 			       100 * (e.alpha / m.alpha - 1), rep.lm.rms_px, re.mean_deg, re.max_deg,
 			       held, rh.mean_deg, rh.max_deg);
+			{
+				struct catacal_detect_params dp;
+				struct catacal_model e2;
+				struct catacal_calib_report rep2;
+
+				/* second pass: detect again with the fitted aspect (ellipses, not circles) */
+				catacal_detect_params_default(&dp);
+				dp.aspect = e.aspect;
+				if (catacal_detect_image(&img, &pat, &dp, det, pts, CATACAL_PATTERN_MAX_POINTS) ==
+				        CATACAL_OK &&
+				    chain(pts, det->npoints, 1, 0, det->centre, &e2, &rep2) == CATACAL_OK)
+					printf("| %.2f (2nd pass) | %d | %+.2e | %.2e | %+.3f | %+.3f | %.4f | | |\n",
+					       aspects[a], det->npoints, e2.aspect - m.aspect,
+					       rep2.lm.sd_ext[CATACAL_P_ASPECT], 100 * (e2.k / m.k - 1),
+					       100 * (e2.alpha / m.alpha - 1), rep2.lm.rms_px);
+			}
 		}
 		catacal_image_free(&img);
 	}
@@ -307,9 +324,9 @@ static void tilt_renders(void)
 		return;
 	printf("4. renders 640x480 of a tilted strip (az 30 deg; blur 0.7 px, noise 1 gray "
 	       "level) through the detector:\n\n");
-	printf("| tilt (deg) | points | held: k (%%), alpha (%%), RMS (px), rays (deg) | fitted: "
-	       "k (%%), alpha (%%), tilt err (deg), RMS (px), rays (deg) |\n| --- | --- | --- | "
-	       "--- |\n");
+	printf("| tilt (deg) | points | detection RMS vs truth (px) | held: k (%%), alpha (%%), RMS "
+	       "(px), rays (deg) | fitted: k (%%), alpha (%%), tilt err (deg), RMS (px), rays (deg) "
+	       "|\n| --- | --- | --- | --- | --- |\n");
 	for (c = 0; c < 3; c++) {
 		struct catacal_model m = base, e;
 		struct catacal_render_options ro;
@@ -326,11 +343,33 @@ static void tilt_renders(void)
 		if (catacal_render(&m, &pat, &ro, &img, NULL))
 			continue;
 		if (catacal_detect_image(&img, &pat, NULL, det, pts, CATACAL_PATTERN_MAX_POINTS)) {
-			printf("| %.2f | detection failed | | |\n", mags[c]);
+			printf("| %.2f | detection failed | | | |\n", mags[c]);
 			catacal_image_free(&img);
 			continue;
 		}
-		printf("| %.2f | %d |", mags[c], det->npoints);
+		{
+			/* detection error: each detected point against the nearest true crossing */
+			struct catacal_truth tr;
+			double s2 = 0.0;
+			int i, k, cnt = 0;
+
+			if (catacal_truth_make(&m, &pat, &ro, &tr, NULL) == CATACAL_OK) {
+				for (i = 0; i < det->npoints; i++) {
+					double bd = 3.0;
+
+					for (k = 0; k < tr.npoints; k++)
+						if (tr.points[k].visible)
+							bd = fmin(bd, hypot(pts[i].px[0] - tr.points[k].px[0],
+							                    pts[i].px[1] - tr.points[k].px[1]));
+					if (bd < 3.0) {
+						s2 += bd * bd;
+						cnt++;
+					}
+				}
+				catacal_truth_free(&tr);
+			}
+			printf("| %.2f | %d | %.4f |", mags[c], det->npoints, cnt ? sqrt(s2 / cnt) : NAN);
+		}
 		if (chain(pts, det->npoints, 0, 0, det->centre, &e, &rep) == CATACAL_OK) {
 			catacal_ray_error(&m, &e, 0.104 * m.alpha, 0.0, 40, 180, &re);
 			printf(" %+.3f, %+.3f, %.4f, %.4f / %.4f |", 100 * (e.k / m.k - 1),
