@@ -9,7 +9,7 @@
 
 void catacal_pattern_default(struct catacal_pattern *p)
 {
-	/* padding too: patterns are compared and written as bytes (tests, truth files) */
+	/* padding too (after print_face): patterns are compared bytewise (truth files) */
 	memset(p, 0, sizeof *p);
 	p->diameter_mm = 55.0;
 	p->vertical_lines = 17;
