@@ -36,7 +36,6 @@
 #define CATACAL_MODEL_H
 
 #include "common.h"
-#include "pattern.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -112,6 +111,9 @@ enum catacal_model_limit {
 	CATACAL_LIMIT_DZ,        /**< the focus too far above or below the pattern */
 	CATACAL_LIMIT_PATTERN    /**< no crossing of the pattern images inside the image */
 };
+
+/* the limits hold a pattern; pattern.h includes this header after its own types */
+#include "pattern.h"
 
 /**
  * The physical ranges of a calibration of a @p width x @p height image of @p pattern

@@ -32,7 +32,6 @@
 #define CATACAL_PATTERN_H
 
 #include "common.h"
-#include "model.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -87,6 +86,9 @@ struct catacal_point {
 	double pw[3]; /**< the intersection in R_w, mm (catacal_pattern_point()) */
 	double px[2]; /**< where it is seen: (u, v), px (DESIGN.md 2 pixel convention) */
 };
+
+/* after the pattern types: model.h holds a pattern in its limits (circular otherwise) */
+#include "model.h"
 
 /** The paper's pattern (see the file comment). */
 CATACAL_API void catacal_pattern_default(struct catacal_pattern *p);
