@@ -49,7 +49,7 @@ DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod li
              gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-CORE_SRC  := $(sort $(wildcard src/core/*.c))
+CORE_SRC  := $(sort $(wildcard src/core/*.c src/core/detect/*.c))
 HOST_SRC  := $(sort $(wildcard src/host/*.c))
 FW_SRC    := $(sort $(wildcard firmware/*.c))
 TOOLU_SRC := $(sort $(filter-out tools/catacal-%.c,$(wildcard tools/*.c)))

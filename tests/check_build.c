@@ -80,7 +80,8 @@ START_TEST(t_core_freestanding)
 	char *out, *line, *save = NULL, *objects, *defs;
 	int rc, nobj = 0, nsym = 0;
 
-	rc = tu_run(&objects, "ls '%s'/obj/src/core/*.o", BUILD_DIR);
+	rc = tu_run(&objects, "ls '%s'/obj/src/core/*.o '%s'/obj/src/core/detect/*.o",
+	            BUILD_DIR, BUILD_DIR);
 	ck_assert_int_eq(rc, 0);
 	for (line = objects; (line = strstr(line, ".o")); line += 2)
 		nobj++;
@@ -88,9 +89,11 @@ START_TEST(t_core_freestanding)
 	ck_assert_int_ge(nobj, 5);
 
 	/* undefined symbols of every core object, less those another core object defines */
-	rc = tu_run(&defs, "nm --defined-only '%s'/obj/src/core/*.o", BUILD_DIR);
+	rc = tu_run(&defs, "nm --defined-only '%s'/obj/src/core/*.o '%s'/obj/src/core/detect/*.o",
+	            BUILD_DIR, BUILD_DIR);
 	ck_assert_int_eq(rc, 0);
-	rc = tu_run(&out, "nm -u '%s'/obj/src/core/*.o", BUILD_DIR);
+	rc = tu_run(&out, "nm -u '%s'/obj/src/core/*.o '%s'/obj/src/core/detect/*.o",
+	            BUILD_DIR, BUILD_DIR);
 	ck_assert_int_eq(rc, 0);
 	nsym = check_undefined(out, defs);
 	free(out);
@@ -98,7 +101,8 @@ START_TEST(t_core_freestanding)
 	ck_assert_int_gt(nsym, 0); /* it does call libm: the check saw real output */
 
 	/* no writable data: no .data / .bss symbols, global or static */
-	rc = tu_run(&out, "nm '%s'/obj/src/core/*.o", BUILD_DIR);
+	rc = tu_run(&out, "nm '%s'/obj/src/core/*.o '%s'/obj/src/core/detect/*.o",
+	            BUILD_DIR, BUILD_DIR);
 	ck_assert_int_eq(rc, 0);
 	save = NULL;
 	for (line = strtok_r(out, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
@@ -124,10 +128,12 @@ START_TEST(t_core_cross_compiles)
 		printf("t_core_cross_compiles: arm-none-eabi-gcc not installed, skipped\n");
 		return;
 	}
-	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' cross && nm -u '%s'/cortex-m/*.o", TOP,
-	            BUILD_DIR, BUILD_DIR);
+	rc = tu_run(&out,
+	            "make -s -C '%s' BUILD='%s' cross && nm -u '%s'/cortex-m/*.o '%s'/cortex-m/detect/*.o",
+	            TOP, BUILD_DIR, BUILD_DIR, BUILD_DIR);
 	ck_assert_msg(rc == 0, "cross compile failed:\n%s", out);
-	rc = tu_run(&defs, "nm --defined-only '%s'/cortex-m/*.o", BUILD_DIR);
+	rc = tu_run(&defs, "nm --defined-only '%s'/cortex-m/*.o '%s'/cortex-m/detect/*.o", BUILD_DIR,
+	            BUILD_DIR);
 	ck_assert_int_eq(rc, 0);
 	ck_assert_int_gt(check_undefined(out, defs), 0);
 	free(out);

@@ -1,426 +1,9 @@
 /*
- * Building blocks of the detector (paper, section 4): fuzzy 1-D accumulators, the running
- * median that estimates their trend, mode extraction, and the robust line and ellipse
- * fits. Nothing allocates: callers pass scratch memory.
+ * Robust ellipse fit (algebraic start, geometric Levenberg-Marquardt refinement with
+ * Hinich-Talwar rejection and an optional roundness prior), and a line x ellipse.
  */
-#include "catacal/detect.h"
-
-#include "cmath.h"
-#include "detect_internal.h"
-#include "linalg.h"
-
-/* ---- fuzzy accumulators ------------------------------------------------------------- */
-
-int catacal_detect_acc_init(struct catacal_detect_acc *a, int cells, int periodic, double origin,
-                            double step, double *vote, double *norm)
-{
-	int k;
-
-	if (!a || !vote || cells < 3 || !(step > 0.0) || !cc_isfinite(step) ||
-	    !cc_isfinite(origin))
-		return CATACAL_E_INVAL;
-	a->cells = cells;
-	a->periodic = periodic ? 1 : 0;
-	a->origin = origin;
-	a->step = step;
-	a->vote = vote;
-	a->norm = norm;
-	for (k = 0; k < cells; k++)
-		vote[k] = 0.0;
-	if (norm)
-		for (k = 0; k < cells; k++)
-			norm[k] = 0.0;
-	return CATACAL_OK;
-}
-
-void catacal_detect_acc_vote(struct catacal_detect_acc *a, double x, double weight)
-{
-	double t = (x - a->origin) / a->step, f;
-	int k, k1;
-
-	if (!cc_isfinite(t))
-		return;
-	if (a->periodic) {
-		double c = (double)a->cells;
-
-		t -= c * cc_floor(t / c); /* [0, cells) */
-		if (!(t < c))
-			t = 0.0;
-	} else if (t < 0.0 || t > (double)(a->cells - 1)) {
-		return;
-	}
-	k = (int)t;
-	f = t - (double)k;
-	k1 = k + 1;
-	if (k1 >= a->cells)
-		k1 = a->periodic ? 0 : k; /* non-periodic: t == cells - 1 exactly, f == 0 */
-	a->vote[k] += (1.0 - f) * weight;
-	a->vote[k1] += f * weight;
-	if (a->norm) {
-		a->norm[k] += 1.0 - f;
-		a->norm[k1] += f;
-	}
-}
-
-/* k-th smallest of a[0..n-1] (reorders a): Hoare's selection, middle pivot. */
-static float select_kth(float *a, int n, int k)
-{
-	int lo = 0, hi = n - 1;
-
-	while (lo < hi) {
-		float pivot = a[lo + (hi - lo) / 2];
-		int i = lo, j = hi;
-
-		while (i <= j) {
-			while (a[i] < pivot)
-				i++;
-			while (a[j] > pivot)
-				j--;
-			if (i <= j) {
-				float t = a[i];
-
-				a[i] = a[j];
-				a[j] = t;
-				i++;
-				j--;
-			}
-		}
-		if (k <= j)
-			hi = j;
-		else if (k >= i)
-			lo = i;
-		else
-			break;
-	}
-	return a[k];
-}
-
-/* Median of a[0..n-1] (reorders a); n >= 1. */
-static float median_of(float *a, int n)
-{
-	float hi = select_kth(a, n, n / 2), lo;
-	int i;
-
-	if (n & 1)
-		return hi;
-	/* the largest of the lower half */
-	lo = a[0];
-	for (i = 1; i < n / 2; i++)
-		if (a[i] > lo)
-			lo = a[i];
-	return 0.5f * (lo + hi);
-}
-
-float catacal_detect_median_(float *a, int n)
-{
-	return median_of(a, n);
-}
-
-int catacal_detect_acc_trend(const double *value, int cells, int periodic, int window,
-                             double quantile, float *trend, float *residual, float *scratch)
-{
-	int half = window / 2, i, j;
-
-	if (!value || !scratch || cells < 3 || window < 3 || !(window & 1) || !(quantile >= 0.0) ||
-	    !(quantile <= 1.0))
-		return CATACAL_E_INVAL;
-	if (periodic && window > cells)
-		return CATACAL_E_INVAL;
-	for (i = 0; i < cells; i++) {
-		int n = 0;
-		float med;
-
-		for (j = i - half; j <= i + half; j++) {
-			int k = j;
-
-			if (periodic)
-				k = ((k % cells) + cells) % cells;
-			else if (k < 0 || k >= cells)
-				continue;
-			scratch[n++] = (float)value[k];
-		}
-		med = quantile == 0.5 ? median_of(scratch, n)
-		                      : select_kth(scratch, n, (int)(quantile * (n - 1) + 0.5));
-		if (trend)
-			trend[i] = med;
-		if (residual)
-			residual[i] = (float)value[i] - med;
-	}
-	return CATACAL_OK;
-}
-
-/* Circular (or plain) distance between cells. */
-static int cell_dist(int a, int b, int cells, int periodic)
-{
-	int d = a > b ? a - b : b - a;
-
-	if (periodic && cells - d < d)
-		d = cells - d;
-	return d;
-}
-
-static int wrap(int k, int cells, int periodic, int *ok)
-{
-	if (periodic)
-		return ((k % cells) + cells) % cells;
-	*ok = k >= 0 && k < cells;
-	return k;
-}
-
-int catacal_detect_acc_modes(const float *residual, int cells, int periodic, double min_height,
-                             int min_separation, struct catacal_detect_mode *modes,
-                             int max_modes)
-{
-	int nm = 0, reach;
-
-	if (!residual || !modes || cells < 3 || max_modes < 1)
-		return 0;
-	if (min_separation < 1)
-		min_separation = 1;
-	reach = min_separation / 2 > 1 ? min_separation / 2 : 1;
-
-	/* repeatedly take the highest local maximum that is far enough from those taken */
-	while (nm < max_modes) {
-		int best = -1, i, m;
-		float bh = (float)min_height;
-		double sw = 0.0, swk = 0.0, half, width;
-		int lo, hi, k, ok;
-
-		for (i = 0; i < cells; i++) {
-			float r = residual[i], rl, rr;
-
-			if (!(r > bh))
-				continue;
-			ok = 1;
-			k = wrap(i - 1, cells, periodic, &ok);
-			rl = ok ? residual[k] : -1e30f;
-			ok = 1;
-			k = wrap(i + 1, cells, periodic, &ok);
-			rr = ok ? residual[k] : -1e30f;
-			if (!(r > rl && r >= rr))
-				continue;
-			for (m = 0; m < nm; m++)
-				if (cell_dist(i, (int)(modes[m].position + 0.5) % cells, cells,
-				              periodic) < min_separation)
-					break;
-			if (m < nm)
-				continue;
-			best = i;
-			bh = r;
-		}
-		if (best < 0)
-			break;
-
-		/* extent: while the residual stays positive, within reach */
-		for (lo = best; best - lo < reach; lo--) {
-			ok = 1;
-			k = wrap(lo - 1, cells, periodic, &ok);
-			if (!ok || !(residual[k] > 0.0f))
-				break;
-		}
-		for (hi = best; hi - best < reach; hi++) {
-			ok = 1;
-			k = wrap(hi + 1, cells, periodic, &ok);
-			if (!ok || !(residual[k] > 0.0f))
-				break;
-		}
-		/* membership-weighted mean over the mode (unwrapped cell numbers) */
-		for (i = lo; i <= hi; i++) {
-			double r;
-
-			ok = 1;
-			r = residual[wrap(i, cells, periodic, &ok)];
-			if (r > 0.0) {
-				sw += r;
-				swk += r * (double)i;
-			}
-		}
-		/* width at half height, the crossings interpolated linearly */
-		half = 0.5 * (double)bh;
-		width = 0.0;
-		{
-			double xl = (double)lo, xr = (double)hi, prev = bh, cur;
-
-			for (i = best - 1; i >= lo; i--) {
-				ok = 1;
-				cur = residual[wrap(i, cells, periodic, &ok)];
-				if (cur < half) {
-					xl = (double)i + (half - cur) / (prev - cur);
-					break;
-				}
-				prev = cur;
-			}
-			prev = bh;
-			for (i = best + 1; i <= hi; i++) {
-				ok = 1;
-				cur = residual[wrap(i, cells, periodic, &ok)];
-				if (cur < half) {
-					xr = (double)i - (half - cur) / (prev - cur);
-					break;
-				}
-				prev = cur;
-			}
-			width = xr - xl;
-		}
-		modes[nm].position = sw > 0.0 ? swk / sw : (double)best;
-		if (periodic) {
-			double c = (double)cells;
-
-			modes[nm].position -= c * cc_floor(modes[nm].position / c);
-		}
-		modes[nm].height = bh;
-		modes[nm].mass = sw;
-		modes[nm].width = width;
-		ok = 1;
-		modes[nm].lo = wrap(lo, cells, periodic, &ok);
-		modes[nm].hi = wrap(hi, cells, periodic, &ok);
-		nm++;
-	}
-	return nm;
-}
-
-/* ---- robust line fit (Hinich-Talwar) ------------------------------------------------ */
-
-/* Orthogonal least squares over the kept points. */
-static int tls_line(const float *xy, int n, const uint8_t *keep, struct catacal_detect_linefit *f)
-{
-	double mx = 0.0, my = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0, th;
-	int i, cnt = 0;
-
-	for (i = 0; i < n; i++)
-		if (keep[i]) {
-			mx += xy[2 * i];
-			my += xy[2 * i + 1];
-			cnt++;
-		}
-	if (cnt < 2)
-		return -1;
-	mx /= cnt;
-	my /= cnt;
-	for (i = 0; i < n; i++)
-		if (keep[i]) {
-			double dx = xy[2 * i] - mx, dy = xy[2 * i + 1] - my;
-
-			sxx += dx * dx;
-			sxy += dx * dy;
-			syy += dy * dy;
-		}
-	if (!(sxx + syy > 1e-12))
-		return -1;
-	th = 0.5 * atan2(2.0 * sxy, sxx - syy); /* direction of the largest spread */
-	f->n[0] = -sin(th);
-	f->n[1] = cos(th);
-	f->d = f->n[0] * mx + f->n[1] * my;
-	f->inliers = cnt;
-	return 0;
-}
-
-static double line_residual(const struct catacal_detect_linefit *f, const float *p)
-{
-	return f->n[0] * p[0] + f->n[1] * p[1] - f->d;
-}
-
-/* Median |residual| of all points to a line. */
-static double line_mad(const float *xy, int n, const struct catacal_detect_linefit *f,
-                       float *scratch)
-{
-	int i;
-
-	for (i = 0; i < n; i++)
-		scratch[i] = (float)cc_fabs(line_residual(f, xy + 2 * i));
-	return median_of(scratch, n);
-}
-
-/* Deterministic least-median-of-squares start over pairs of points. */
-static int lmeds_line(const float *xy, int n, float *scratch, struct catacal_detect_linefit *best)
-{
-	unsigned state = 12345u;
-	double best_med = -1.0;
-	int k, tries = n * (n - 1) / 2 < 300 ? n * (n - 1) / 2 : 300;
-
-	for (k = 0; k < tries; k++) {
-		struct catacal_detect_linefit f;
-		int i, j;
-		double dx, dy, len, med;
-
-		state = state * 1103515245u + 12345u;
-		i = (int)((state >> 8) % (unsigned)n);
-		state = state * 1103515245u + 12345u;
-		j = (int)((state >> 8) % (unsigned)n);
-		if (i == j)
-			continue;
-		dx = xy[2 * j] - xy[2 * i];
-		dy = xy[2 * j + 1] - xy[2 * i + 1];
-		len = cc_sqrt(dx * dx + dy * dy);
-		if (!(len > 1e-9))
-			continue;
-		f.n[0] = -dy / len;
-		f.n[1] = dx / len;
-		f.d = f.n[0] * xy[2 * i] + f.n[1] * xy[2 * i + 1];
-		med = line_mad(xy, n, &f, scratch);
-		if (best_med < 0.0 || med < best_med) {
-			best_med = med;
-			*best = f;
-		}
-	}
-	return best_med < 0.0 ? -1 : 0;
-}
-
-int catacal_detect_fit_line(const float *xy, int n, const struct catacal_detect_linefit *init,
-                            double cutoff, float *scratch, struct catacal_detect_linefit *out,
-                            uint8_t *keep)
-{
-	struct catacal_detect_linefit f;
-	double ss = 0.0;
-	int it, i, cnt;
-
-	if (!xy || !scratch || !out || !keep || n < 0 || !(cutoff > 0.0))
-		return CATACAL_E_INVAL;
-	if (n < 2)
-		return CATACAL_E_DETECT_LINE_FIT;
-	if (init) {
-		f = *init;
-	} else if (lmeds_line(xy, n, scratch, &f)) {
-		return CATACAL_E_DETECT_LINE_FIT;
-	}
-	for (i = 0; i < n; i++)
-		keep[i] = 2; /* "unknown": the first pass always counts as a change */
-	for (it = 0; it < 50; it++) {
-		double s = 1.4826 * line_mad(xy, n, &f, scratch);
-		int changed = 0;
-
-		if (s < 0.01)
-			s = 0.01;
-		cnt = 0;
-		for (i = 0; i < n; i++) {
-			uint8_t k = cc_fabs(line_residual(&f, xy + 2 * i)) <= cutoff * s;
-
-			changed |= k != keep[i];
-			keep[i] = k;
-			cnt += k;
-		}
-		if (cnt < 2)
-			return CATACAL_E_DETECT_LINE_FIT;
-		if (!changed)
-			break;
-		if (tls_line(xy, n, keep, &f))
-			return CATACAL_E_DETECT_LINE_FIT;
-	}
-	cnt = 0;
-	for (i = 0; i < n; i++)
-		if (keep[i]) {
-			double r = line_residual(&f, xy + 2 * i);
-
-			ss += r * r;
-			cnt++;
-		}
-	f.inliers = cnt;
-	f.rms = cc_sqrt(ss / cnt);
-	if (!cc_isfinite(f.d) || !cc_isfinite(f.rms))
-		return CATACAL_E_DETECT_LINE_FIT;
-	*out = f;
-	return CATACAL_OK;
-}
+#include "internal.h"
+#include "../linalg.h"
 
 /* ---- robust ellipse fit ------------------------------------------------------------- */
 
@@ -676,7 +259,7 @@ int catacal_detect_fit_ellipse(const float *xy, int n, const struct catacal_dete
 				d = 1e30;
 			scratch[i] = (float)cc_fabs(d);
 		}
-		sc = 1.4826 * median_of(scratch, n);
+		sc = 1.4826 * catacal__detect_median(scratch, n);
 		if (sc < 0.01 / s)
 			sc = 0.01 / s;
 		cnt = 0;
@@ -781,4 +364,38 @@ int catacal_detect_intersect_line_ellipse(const struct catacal_detect_line *l,
 	px[0] = e->centre[0] + p1 + t1 * d1;
 	px[1] = e->centre[1] + p2 + t1 * d2;
 	return CATACAL_OK;
+}
+
+void catacal__detect_ellipse_axes(struct catacal_detect_ellipse *e)
+{
+	double tr = e->m[0] + e->m[2], det = e->m[0] * e->m[2] - e->m[1] * e->m[1], disc, l1, l2;
+
+	disc = 0.25 * tr * tr - det;
+	disc = cc_sqrt(disc > 0.0 ? disc : 0.0);
+	l1 = 0.5 * tr - disc;
+	l2 = 0.5 * tr + disc;
+	e->a = l1 > 0.0 ? 1.0 / cc_sqrt(l1) : 0.0;
+	e->b = l2 > 0.0 ? 1.0 / cc_sqrt(l2) : 0.0;
+	e->angle = cc_fabs(e->m[1]) < 1e-300 && cc_fabs(l1 - e->m[0]) < 1e-300
+	                   ? (e->m[0] <= e->m[2] ? 0.0 : 0.5 * CC_PI)
+	                   : atan2(l1 - e->m[0], e->m[1]);
+	if (e->angle < 0.0)
+		e->angle += CC_PI;
+	if (e->angle >= CC_PI)
+		e->angle -= CC_PI;
+}
+
+double catacal__detect_ray_to_ellipse(const struct catacal_detect_ellipse *e, double cx,
+                                      double cy, double ux, double uy)
+{
+	struct catacal_detect_line l;
+	double from[2] = {cx, cy}, px[2];
+
+	l.point[0] = cx;
+	l.point[1] = cy;
+	l.dir[0] = ux;
+	l.dir[1] = uy;
+	if (catacal_detect_intersect_line_ellipse(&l, e, from, px))
+		return -1.0;
+	return cc_sqrt((px[0] - cx) * (px[0] - cx) + (px[1] - cy) * (px[1] - cy));
 }

@@ -1,0 +1,307 @@
+/*
+ * Building blocks of the detector (the paper's section 4): fuzzy 1-D accumulators, the
+ * running median (or low quantile) that estimates their trend, mode extraction, and the
+ * medians the stages share. Nothing allocates: callers pass scratch memory.
+ */
+#include "internal.h"
+
+/* ---- fuzzy accumulators ------------------------------------------------------------- */
+
+int catacal_detect_acc_init(struct catacal_detect_acc *a, int cells, int periodic, double origin,
+                            double step, double *vote, double *norm)
+{
+	int k;
+
+	if (!a || !vote || cells < 3 || !(step > 0.0) || !cc_isfinite(step) ||
+	    !cc_isfinite(origin))
+		return CATACAL_E_INVAL;
+	a->cells = cells;
+	a->periodic = periodic ? 1 : 0;
+	a->origin = origin;
+	a->step = step;
+	a->vote = vote;
+	a->norm = norm;
+	for (k = 0; k < cells; k++)
+		vote[k] = 0.0;
+	if (norm)
+		for (k = 0; k < cells; k++)
+			norm[k] = 0.0;
+	return CATACAL_OK;
+}
+
+void catacal_detect_acc_vote(struct catacal_detect_acc *a, double x, double weight)
+{
+	double t = (x - a->origin) / a->step, f;
+	int k, k1;
+
+	if (!cc_isfinite(t))
+		return;
+	if (a->periodic) {
+		double c = (double)a->cells;
+
+		t -= c * cc_floor(t / c); /* [0, cells) */
+		if (!(t < c))
+			t = 0.0;
+	} else if (t < 0.0 || t > (double)(a->cells - 1)) {
+		return;
+	}
+	k = (int)t;
+	f = t - (double)k;
+	k1 = k + 1;
+	if (k1 >= a->cells)
+		k1 = a->periodic ? 0 : k; /* non-periodic: t == cells - 1 exactly, f == 0 */
+	a->vote[k] += (1.0 - f) * weight;
+	a->vote[k1] += f * weight;
+	if (a->norm) {
+		a->norm[k] += 1.0 - f;
+		a->norm[k1] += f;
+	}
+}
+
+/* k-th smallest of a[0..n-1] (reorders a): Hoare's selection, middle pivot. */
+static float select_kth(float *a, int n, int k)
+{
+	int lo = 0, hi = n - 1;
+
+	while (lo < hi) {
+		float pivot = a[lo + (hi - lo) / 2];
+		int i = lo, j = hi;
+
+		while (i <= j) {
+			while (a[i] < pivot)
+				i++;
+			while (a[j] > pivot)
+				j--;
+			if (i <= j) {
+				float t = a[i];
+
+				a[i] = a[j];
+				a[j] = t;
+				i++;
+				j--;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			break;
+	}
+	return a[k];
+}
+
+/* Median of a[0..n-1] (reorders a); n >= 1. */
+static float median_of(float *a, int n)
+{
+	float hi = select_kth(a, n, n / 2), lo;
+	int i;
+
+	if (n & 1)
+		return hi;
+	/* the largest of the lower half */
+	lo = a[0];
+	for (i = 1; i < n / 2; i++)
+		if (a[i] > lo)
+			lo = a[i];
+	return 0.5f * (lo + hi);
+}
+
+float catacal__detect_median(float *a, int n)
+{
+	return median_of(a, n);
+}
+
+int catacal_detect_acc_trend(const double *value, int cells, int periodic, int window,
+                             double quantile, float *trend, float *residual, float *scratch)
+{
+	int half = window / 2, i, j;
+
+	if (!value || !scratch || cells < 3 || window < 3 || !(window & 1) || !(quantile >= 0.0) ||
+	    !(quantile <= 1.0))
+		return CATACAL_E_INVAL;
+	if (periodic && window > cells)
+		return CATACAL_E_INVAL;
+	for (i = 0; i < cells; i++) {
+		int n = 0;
+		float med;
+
+		for (j = i - half; j <= i + half; j++) {
+			int k = j;
+
+			if (periodic)
+				k = ((k % cells) + cells) % cells;
+			else if (k < 0 || k >= cells)
+				continue;
+			scratch[n++] = (float)value[k];
+		}
+		med = quantile == 0.5 ? median_of(scratch, n)
+		                      : select_kth(scratch, n, (int)(quantile * (n - 1) + 0.5));
+		if (trend)
+			trend[i] = med;
+		if (residual)
+			residual[i] = (float)value[i] - med;
+	}
+	return CATACAL_OK;
+}
+
+/* Circular (or plain) distance between cells. */
+static int cell_dist(int a, int b, int cells, int periodic)
+{
+	int d = a > b ? a - b : b - a;
+
+	if (periodic && cells - d < d)
+		d = cells - d;
+	return d;
+}
+
+static int wrap(int k, int cells, int periodic, int *ok)
+{
+	if (periodic)
+		return ((k % cells) + cells) % cells;
+	*ok = k >= 0 && k < cells;
+	return k;
+}
+
+int catacal_detect_acc_modes(const float *residual, int cells, int periodic, double min_height,
+                             int min_separation, struct catacal_detect_mode *modes,
+                             int max_modes)
+{
+	int nm = 0, reach;
+
+	if (!residual || !modes || cells < 3 || max_modes < 1)
+		return 0;
+	if (min_separation < 1)
+		min_separation = 1;
+	reach = min_separation / 2 > 1 ? min_separation / 2 : 1;
+
+	/* repeatedly take the highest local maximum that is far enough from those taken */
+	while (nm < max_modes) {
+		int best = -1, i, m;
+		float bh = (float)min_height;
+		double sw = 0.0, swk = 0.0, half, width;
+		int lo, hi, k, ok;
+
+		for (i = 0; i < cells; i++) {
+			float r = residual[i], rl, rr;
+
+			if (!(r > bh))
+				continue;
+			ok = 1;
+			k = wrap(i - 1, cells, periodic, &ok);
+			rl = ok ? residual[k] : -1e30f;
+			ok = 1;
+			k = wrap(i + 1, cells, periodic, &ok);
+			rr = ok ? residual[k] : -1e30f;
+			if (!(r > rl && r >= rr))
+				continue;
+			for (m = 0; m < nm; m++)
+				if (cell_dist(i, (int)(modes[m].position + 0.5) % cells, cells,
+				              periodic) < min_separation)
+					break;
+			if (m < nm)
+				continue;
+			best = i;
+			bh = r;
+		}
+		if (best < 0)
+			break;
+
+		/* extent: while the residual stays positive, within reach */
+		for (lo = best; best - lo < reach; lo--) {
+			ok = 1;
+			k = wrap(lo - 1, cells, periodic, &ok);
+			if (!ok || !(residual[k] > 0.0f))
+				break;
+		}
+		for (hi = best; hi - best < reach; hi++) {
+			ok = 1;
+			k = wrap(hi + 1, cells, periodic, &ok);
+			if (!ok || !(residual[k] > 0.0f))
+				break;
+		}
+		/* membership-weighted mean over the mode (unwrapped cell numbers) */
+		for (i = lo; i <= hi; i++) {
+			double r;
+
+			ok = 1;
+			r = residual[wrap(i, cells, periodic, &ok)];
+			if (r > 0.0) {
+				sw += r;
+				swk += r * (double)i;
+			}
+		}
+		/* width at half height, the crossings interpolated linearly */
+		half = 0.5 * (double)bh;
+		width = 0.0;
+		{
+			double xl = (double)lo, xr = (double)hi, prev = bh, cur;
+
+			for (i = best - 1; i >= lo; i--) {
+				ok = 1;
+				cur = residual[wrap(i, cells, periodic, &ok)];
+				if (cur < half) {
+					xl = (double)i + (half - cur) / (prev - cur);
+					break;
+				}
+				prev = cur;
+			}
+			prev = bh;
+			for (i = best + 1; i <= hi; i++) {
+				ok = 1;
+				cur = residual[wrap(i, cells, periodic, &ok)];
+				if (cur < half) {
+					xr = (double)i - (half - cur) / (prev - cur);
+					break;
+				}
+				prev = cur;
+			}
+			width = xr - xl;
+		}
+		modes[nm].position = sw > 0.0 ? swk / sw : (double)best;
+		if (periodic) {
+			double c = (double)cells;
+
+			modes[nm].position -= c * cc_floor(modes[nm].position / c);
+		}
+		modes[nm].height = bh;
+		modes[nm].mass = sw;
+		modes[nm].width = width;
+		ok = 1;
+		modes[nm].lo = wrap(lo, cells, periodic, &ok);
+		modes[nm].hi = wrap(hi, cells, periodic, &ok);
+		nm++;
+	}
+	return nm;
+}
+
+/* ---- helpers of the stages' accumulators ---------------------------------------------- */
+
+double catacal__detect_resid_sigma(const float *res, int cells, float *scratch)
+{
+	double med;
+	int k;
+
+	for (k = 0; k < cells; k++)
+		scratch[k] = res[k];
+	med = catacal__detect_median(scratch, cells);
+	for (k = 0; k < cells; k++)
+		scratch[k] = (float)cc_fabs(res[k] - med);
+	return 1.4826 * catacal__detect_median(scratch, cells);
+}
+
+int catacal__detect_modes_filter(struct catacal_detect_mode *m, int n, int top, double frac)
+{
+	double h[CATACAL_DETECT_MAX_CIRCLES + CATACAL_DETECT_MAX_LINES], ref;
+	int k, nt = n < top ? n : top, kept = 0;
+
+	if (n == 0)
+		return 0;
+	for (k = 0; k < nt; k++)
+		h[k] = m[k].height; /* modes come by decreasing height */
+	ref = h[nt / 2];
+	for (k = 0; k < n; k++)
+		if (m[k].height >= frac * ref)
+			m[kept++] = m[k];
+	return kept;
+}

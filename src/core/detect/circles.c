@@ -1,0 +1,411 @@
+/*
+ * Stages 6 and 7 of the detector (the paper's section 4): the fuzzy radial accumulator and
+ * its modes, and a robust ellipse fit per circle.
+ */
+#include <string.h>
+
+#include "internal.h"
+#include "../linalg.h"
+
+/* ---- 6. the fuzzy radial accumulator ------------------------------------------------ */
+
+/*
+ * Cells are equally spaced in ln(r) rather than in r (a departure from the paper): the
+ * images of circles equally spaced in height are close to a geometric progression, so one
+ * window fits them all. The second, membership-only accumulator counts the pixels of each
+ * ring; the quotient is the ring's mean darkness (the paper's normalisation).
+ *
+ * The trend is a running low quantile rather than the median (a departure): about the
+ * axis, a circle's ring is spread by its ellipse's offset, up to +-6 % of the radius when
+ * |Delta_xy| = 2 mm (exact projections), and between two peaks ("horns") at its extremes;
+ * rings then fill up to ~60 % of the gaps, which are >= 20 % in radius (ln r >= 0.18).
+ * Modes closer than RADIAL_MIN_GAP are one circle.
+ */
+#define RADIAL_QUANTILE 0.2
+#define RADIAL_MIN_GAP 0.14
+int catacal__detect_radial(struct detect_ctx *c)
+{
+	const struct catacal_image *img = c->img;
+	const struct catacal_pattern *pat = c->pat;
+	const struct catacal_detect_params *p = c->p;
+	struct catacal_detect_result *r = c->r;
+	struct ws *w = &c->w;
+	struct catacal_detect_mode modes[CATACAL_DETECT_MAX_CIRCLES];
+	struct catacal_detect_acc acc;
+	int x, y, k, cells, nm, window, x0, x1, y0, y1, sep;
+	double cx, cy, rin, rout, lo, step, sigma, inv;
+
+	if (pat->horizontal_lines > CATACAL_DETECT_MAX_CIRCLES)
+		return fail(r, CATACAL_DETECT_STAGE_RADIAL, CATACAL_E_UNSUPPORTED,
+		            "the pattern has more circles than CATACAL_DETECT_MAX_CIRCLES",
+		            pat->horizontal_lines, CATACAL_DETECT_MAX_CIRCLES);
+	cx = r->centre[0];
+	cy = r->centre[1];
+	rin = r->disc_radius + 1.0;
+	if (r->band_outer_px > rin)
+		rout = r->band_outer_px;
+	else
+		rout = cc_sqrt((double)img->width * img->width + (double)img->height * img->height);
+	step = p->radial_step;
+	lo = fast_ln(rin);
+	cells = (int)((fast_ln(rout) - lo) / step) + 2;
+	if (cells > CATACAL_DETECT_MAX_RADIAL_CELLS) {
+		cells = CATACAL_DETECT_MAX_RADIAL_CELLS;
+		step = (fast_ln(rout) - lo) / (cells - 2);
+	}
+	if (cells < 8)
+		return fail(r, CATACAL_DETECT_STAGE_RADIAL, CATACAL_E_DETECT_FEW_CIRCLES,
+		            "no room between the disc and the band's outer edge", 0,
+		            p->min_circles);
+	inv = 1.0 / step;
+	catacal_detect_acc_init(&acc, cells, 0, lo, step, w->rad_vote, w->rad_norm);
+	x0 = (int)(cx - rout);
+	x1 = (int)(cx + rout) + 1;
+	y0 = (int)(cy - rout);
+	y1 = (int)(cy + rout) + 1;
+	x0 = x0 < 0 ? 0 : x0;
+	y0 = y0 < 0 ? 0 : y0;
+	x1 = x1 > img->width - 1 ? img->width - 1 : x1;
+	y1 = y1 > img->height - 1 ? img->height - 1 : y1;
+	for (y = y0; y <= y1; y++) {
+		const uint8_t *row = img->data + (size_t)y * (size_t)img->stride;
+		double dy = y - cy, dy2 = dy * dy, rin2 = rin * rin, rout2 = rout * rout;
+
+		for (x = x0; x <= x1; x++) {
+			double dx = x - cx, r2 = dx * dx + dy2, t, f, mu;
+			int c0;
+
+			if (r2 < rin2 || r2 > rout2)
+				continue;
+			t = (0.5 * fast_ln(r2) - lo) * inv;
+			c0 = (int)t;
+			if (c0 >= cells - 1)
+				continue;
+			f = t - c0;
+			mu = w->lut[row[x]];
+			w->rad_vote[c0] += (1.0 - f) * mu;
+			w->rad_vote[c0 + 1] += f * mu;
+			w->rad_norm[c0] += 1.0 - f;
+			w->rad_norm[c0 + 1] += f;
+		}
+	}
+	for (k = 0; k < cells; k++)
+		w->rad_vote[k] = w->rad_norm[k] > 0.25 ? w->rad_vote[k] / (255.0 * w->rad_norm[k]) : 0.0;
+
+	window = odd_at_least_3(p->radial_trend / step);
+	if (window >= cells)
+		window = (cells - 1) | 1;
+	if (window < 3)
+		window = 3;
+	catacal_detect_acc_trend(w->rad_vote, cells, 0, window, RADIAL_QUANTILE, w->rad_trend,
+	                         w->rad_resid, w->scratch);
+	sigma = catacal__detect_resid_sigma(w->rad_resid, cells, w->scratch);
+	sep = (int)(RADIAL_MIN_GAP / step + 0.5);
+	nm = catacal_detect_acc_modes(w->rad_resid, cells, 0, 5.0 * sigma > 0.02 ? 5.0 * sigma : 0.02,
+	                              sep, modes, CATACAL_DETECT_MAX_CIRCLES);
+	nm = catacal__detect_modes_filter(modes, nm, pat->horizontal_lines, p->mode_min_height);
+	/* by decreasing radius */
+	for (k = 1; k < nm; k++) {
+		struct catacal_detect_mode v = modes[k];
+		int j;
+
+		for (j = k - 1; j >= 0 && modes[j].position < v.position; j--)
+			modes[j + 1] = modes[j];
+		modes[j + 1] = v;
+	}
+	r->ncircles = 0;
+	for (k = 0; k < nm; k++) {
+		struct catacal_detect_ellipse *e = &r->circles[r->ncircles];
+		double rad = exp(lo + modes[k].position * step),
+		       inner = exp(lo + (modes[k].position - 0.5 * modes[k].width - 1.0) * step);
+
+		/* a circle whose band touches the disc cannot be measured; the band's edge
+		 * (paper to background) is no circle */
+		if (inner < r->disc_radius + 2.0)
+			continue;
+		if (r->band_outer_px > 0.0 && pat->margin_mm >= 0.2 * pat->spacing_mm &&
+		    rad > 0.97 * r->band_outer_px)
+			continue;
+		memset(e, 0, sizeof *e);
+		e->radius_hough = rad;
+		e->strength = modes[k].height;
+		e->index = -1;
+		r->ncircles++;
+	}
+	r->count[CATACAL_DETECT_STAGE_RADIAL] = r->ncircles;
+	catacal__detect_debug_acc(c, CATACAL_DETECT_STAGE_RADIAL, cells, lo, step, w->rad_vote,
+	                          w->rad_trend, w->rad_resid);
+	if (r->ncircles < p->min_circles)
+		return fail(r, CATACAL_DETECT_STAGE_RADIAL, CATACAL_E_DETECT_FEW_CIRCLES,
+		            "fewer modes in the radial accumulator than min_circles", r->ncircles,
+		            p->min_circles);
+	return CATACAL_OK;
+}
+
+/* ---- 7. robust ellipse fits --------------------------------------------------------- */
+
+/*
+ * The images of the pattern's circles are round to 0.1 % (a/b - 1 <= 0.0011 for
+ * |Delta_xy| = 2 mm on a 55 mm pattern, from exact projections); the fits take a prior of
+ * 0.4 % on the relative anisotropy of M (~2 (a/b - 1)), which pins the shape of short arcs
+ * and is negligible for arcs around the centre.
+ */
+#define ELLIPSE_ROUNDNESS 0.004
+
+/*
+ * Robust ellipse fit of n samples in w->sxy with the roundness prior, in coordinates where
+ * the pixels are square (v / aspect); init (may be NULL) and the result in image pixels.
+ */
+static int fit_ellipse_px(struct ws *w, int n, double aspect,
+                          const struct catacal_detect_params *p,
+                          const struct catacal_detect_ellipse *init,
+                          struct catacal_detect_ellipse *out)
+{
+	struct catacal_detect_ellipse in, res = *out;
+	int k, rc;
+
+	for (k = 0; k < n; k++)
+		w->sxy[2 * k + 1] = (float)(w->sxy[2 * k + 1] / aspect);
+	if (init) {
+		in = *init;
+		in.centre[1] /= aspect;
+		in.m[1] *= aspect;
+		in.m[2] *= aspect * aspect;
+	}
+	rc = catacal_detect_fit_ellipse(w->sxy, n, init ? &in : NULL, p->talwar_cutoff,
+	                                ELLIPSE_ROUNDNESS, w->scratch, &res, w->skeep);
+	for (k = 0; k < n; k++)
+		w->sxy[2 * k + 1] = (float)(w->sxy[2 * k + 1] * aspect);
+	if (rc)
+		return rc;
+	res.centre[1] *= aspect;
+	res.m[1] /= aspect;
+	res.m[2] /= aspect * aspect;
+	/* rms_px stays measured in the square-pixel frame (within a factor aspect) */
+	catacal__detect_ellipse_axes(&res);
+	*out = res;
+	return CATACAL_OK;
+}
+
+/* Is azimuth phi (about the centre) within `half` of a line? lines sorted by azimuth. */
+static int near_line(const struct catacal_detect_result *r, double phi, double extra_px,
+                     double radius, double wang)
+{
+	int k;
+
+	for (k = 0; k < r->nlines; k++) {
+		double d = cc_fabs(angle_diff(phi, r->lines[k].azimuth));
+
+		if (d * radius < 0.5 * wang * radius + extra_px)
+			return 1;
+	}
+	return 0;
+}
+
+/* A walk around a circle: radial profiles about the refined centre. */
+struct circle_walk_spec {
+	const struct catacal_detect_ellipse *guide; /* the profiles' middle, or NULL: rguide */
+	double rguide;    /* the circle's radius, px (the middle without a guide; the steps) */
+	double arc;       /* azimuth step, px of arc */
+	double hin, hout; /* the profile spans [rc - hin, rc + hout], px */
+	double sin_, sout; /* the ridge's darkest sample is searched in [rc - sin_, rc + sout] */
+	double wang;      /* angular width of the lines, rad (their crossings are skipped) */
+};
+
+/*
+ * Sample one circle: radial profiles about the refined centre at azimuth steps of ~arc px
+ * (coarser if the buffer is short), skipping the line crossings; rc is where the profile's
+ * ray meets the guide, or rguide. Returns the count; *mean_width is the ridges' mean width.
+ */
+static int circle_walk(const struct detect_ctx *c, const struct circle_walk_spec *s,
+                       double *mean_width)
+{
+	const struct catacal_image *img = c->img;
+	const struct catacal_detect_result *r = c->r;
+	const struct ws *w = &c->w;
+	const struct catacal_detect_ellipse *guide = s->guide;
+	float prof[PROF_MAX];
+	double rguide = s->rguide, arc = s->arc, hin = s->hin, hout = s->hout, sin_ = s->sin_,
+	       sout = s->sout, wang = s->wang;
+	double cx = r->centre[0], cy = r->centre[1], dphi, phi, mc, widths_sum = 0.0,
+	       margin = catacal__detect_ridge_margin(r);
+	int n = 0, nsteps, k, np, klo, khi;
+
+	*mean_width = 0.0;
+	if (sin_ < 0.0 || sout < 0.0 || hin < sin_ || hout < sout)
+		return 0;
+	mc = catacal__detect_min_contrast(c->p, r);
+	nsteps = (int)(TWO_PI * rguide / arc);
+	if (nsteps > w->scap)
+		nsteps = w->scap;
+	if (nsteps < 16)
+		nsteps = 16;
+	dphi = TWO_PI / nsteps;
+	np = (int)((hin + hout) / PROF_DS) + 1;
+	if (np > PROF_MAX)
+		np = PROF_MAX;
+	klo = (int)cc_floor((hin - sin_) / PROF_DS);
+	khi = (int)cc_floor((hin + sout) / PROF_DS + 0.999);
+	for (k = 0; k < nsteps; k++) {
+		double ux, uy, rc, t0;
+		struct ridge rd;
+
+		phi = k * dphi;
+		if (near_line(r, phi, margin + PROF_BASE + 1.0, rguide, wang))
+			continue;
+		ux = cos(phi);
+		uy = sin(phi);
+		rc = guide ? catacal__detect_ray_to_ellipse(guide, cx, cy, ux, uy) : rguide;
+		if (rc < 0.0)
+			continue;
+		t0 = rc - hin;
+		/* the disc's blurred edge would darken the inner flank */
+		if (t0 < r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px)
+			continue;
+		if (!catacal__detect_profile(img, cx, cy, ux, uy, t0, PROF_DS, np, prof))
+			continue;
+		if (!catacal__detect_ridge_find(prof, np, t0, PROF_DS, klo, khi, mc, margin, &rd))
+			continue;
+		w->sxy[2 * n] = (float)(cx + rd.pos * ux);
+		w->sxy[2 * n + 1] = (float)(cy + rd.pos * uy);
+		w->saux[n] = (float)phi;
+		widths_sum += rd.width;
+		n++;
+	}
+	if (n)
+		*mean_width = widths_sum / n;
+	return n;
+}
+
+static double coverage_of(const struct ws *w, int n)
+{
+	uint8_t bins[90];
+	int k, c = 0;
+
+	for (k = 0; k < 90; k++)
+		bins[k] = 0;
+	for (k = 0; k < n; k++)
+		if (w->skeep[k]) {
+			int b = (int)(w->saux[k] / TWO_PI * 90.0);
+
+			bins[b < 0 ? 0 : b > 89 ? 89 : b] = 1;
+		}
+	for (k = 0; k < 90; k++)
+		c += bins[k];
+	return c / 90.0;
+}
+
+int catacal__detect_ellipses(struct detect_ctx *c)
+{
+	const struct catacal_pattern *pat = c->pat;
+	const struct catacal_detect_params *p = c->p;
+	struct catacal_detect_result *r = c->r;
+	struct ws *w = &c->w;
+	int k, kept = 0;
+	double wang, rads[CATACAL_DETECT_MAX_CIRCLES];
+
+	wang = line_angular_width(pat);
+	for (k = 0; k < r->ncircles; k++)
+		rads[k] = r->circles[k].radius_hough;
+	r->circles_rejected = 0;
+	for (k = 0; k < r->ncircles; k++) {
+		struct catacal_detect_ellipse e = r->circles[k], fit;
+		struct circle_walk_spec cw;
+		double rh = rads[k], gin, gout, hin, hout, sin_, sout, wnom, ext, width, dc, mean_r;
+		int n;
+
+		/* zone: the darkest sample within 40 % of the way to the neighbouring circles
+		 * (or the disc); the profile reaches beyond it by the circle's nominal half
+		 * width (the pattern's width / spacing ratio of the local gap), the blur margin
+		 * and the flanks, but not into the disc nor onto the next circle */
+		gout = k > 0 ? rads[k - 1] - rh : 0.3 * rh;
+		gin = k + 1 < r->ncircles ? rh - rads[k + 1] : rh - r->disc_radius;
+		if (gin > rh - r->disc_radius)
+			gin = rh - r->disc_radius;
+		wnom = pat->line_width_mm / pat->spacing_mm * 0.5 * (gin + gout);
+		ext = 0.5 * wnom + catacal__detect_ridge_margin(r) + PROF_BASE + 0.5;
+		sin_ = 0.4 * gin;
+		sout = 0.4 * gout;
+		hin = sin_ + ext;
+		if (hin > rh - r->disc_radius - DISC_CLEARANCE_SIGMAS * r->blur_px)
+			hin = rh - r->disc_radius - DISC_CLEARANCE_SIGMAS * r->blur_px;
+		if (sin_ > hin)
+			sin_ = hin;
+		hout = sout + ext;
+		if (hout > 0.85 * gout)
+			hout = 0.85 * gout;
+		if (hin > 120.0)
+			hin = 120.0;
+		if (hout > 120.0)
+			hout = 120.0;
+		if (sin_ > hin)
+			sin_ = hin;
+		if (sout > hout)
+			sout = hout;
+		/* pass 1: the whole zone; algebraic start, then the geometric fit */
+		cw.guide = NULL;
+		cw.rguide = rh;
+		cw.arc = 2.0;
+		cw.hin = hin;
+		cw.hout = hout;
+		cw.sin_ = sin_;
+		cw.sout = sout;
+		cw.wang = wang;
+		n = circle_walk(c, &cw, &width);
+		if (n < 12) {
+			r->circles_rejected++;
+			continue;
+		}
+		fit = e;
+		if (fit_ellipse_px(w, n, p->aspect, p, NULL, &fit)) {
+			/* start from the accumulator's circle instead */
+			struct catacal_detect_ellipse c0 = e;
+
+			c0.centre[0] = r->centre[0];
+			c0.centre[1] = r->centre[1];
+			c0.m[0] = 1.0 / (rh * rh);
+			c0.m[2] = 1.0 / (rh * rh * p->aspect * p->aspect);
+			c0.m[1] = 0.0;
+			if (fit_ellipse_px(w, n, p->aspect, p, &c0, &fit)) {
+				r->circles_rejected++;
+				continue;
+			}
+		}
+		/* pass 2: narrow profiles about the fitted ellipse */
+		{
+			double s2 = 0.5 * width + 1.0, h = s2 + catacal__detect_ridge_margin(r) + PROF_BASE + 1.0;
+
+			cw.guide = &fit;
+			cw.arc = 1.0;
+			cw.hin = cw.hout = h;
+			cw.sin_ = cw.sout = s2;
+			n = circle_walk(c, &cw, &width);
+		}
+		if (n < 12 || fit_ellipse_px(w, n, p->aspect, p, &fit, &fit)) {
+			r->circles_rejected++;
+			continue;
+		}
+		fit.samples = n;
+		fit.coverage = coverage_of(w, n);
+		dc = cc_sqrt((fit.centre[0] - r->centre[0]) * (fit.centre[0] - r->centre[0]) +
+		             (fit.centre[1] - r->centre[1]) * (fit.centre[1] - r->centre[1]));
+		mean_r = cc_sqrt(fit.a * fit.b / (p->aspect > 1.0 ? p->aspect : 1.0 / p->aspect));
+		if (fit.inliers < 12 || fit.coverage < 0.1 ||
+		    fit.b < 0.8 * fit.a * (p->aspect < 1.0 ? p->aspect : 1.0 / p->aspect) ||
+		    dc > 0.15 * rh + 3.0 || mean_r < rh - sin_ - 2.0 || mean_r > rh + sout + 2.0) {
+			r->circles_rejected++;
+			continue;
+		}
+		fit.index = -1;
+		r->circles[kept] = fit;
+		catacal__detect_debug_fit(c, CATACAL_DETECT_STAGE_ELLIPSES, kept, n, w->sxy, w->skeep);
+		kept++;
+	}
+	r->ncircles = kept;
+	r->count[CATACAL_DETECT_STAGE_ELLIPSES] = kept;
+	if (kept < p->min_circles)
+		return fail(r, CATACAL_DETECT_STAGE_ELLIPSES, CATACAL_E_DETECT_ELLIPSE_FIT,
+		            "the ellipse fits left fewer circles than min_circles", kept,
+		            p->min_circles);
+	return CATACAL_OK;
+}

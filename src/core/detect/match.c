@@ -1,0 +1,374 @@
+/*
+ * Stages 8 and 9 of the detector (the paper's section 4): the intersections of every line
+ * with every ellipse, each checked locally, and the labels (lines in azimuth order, the
+ * largest circle the top one), the band-centre correction (band.c) and the final points.
+ */
+#include <string.h>
+
+#include "internal.h"
+#include "../linalg.h"
+
+/* ---- 8. intersections --------------------------------------------------------------- */
+
+/* One radial probe of a circle at azimuth phi: the ridge within `tol` of the ellipse. */
+static int probe_circle(const struct catacal_image *img, const struct catacal_detect_result *r,
+                        const struct catacal_detect_ellipse *e, double phi, double hw,
+                        double mc, double tol)
+{
+	float prof[PROF_MAX];
+	double ux = cos(phi), uy = sin(phi), rc, h, margin = catacal__detect_ridge_margin(r);
+	int np;
+	struct ridge rd;
+
+	rc = catacal__detect_ray_to_ellipse(e, r->centre[0], r->centre[1], ux, uy);
+	if (rc < 0.0)
+		return 0;
+	h = hw + tol + margin + PROF_BASE + 1.0;
+	np = (int)(2.0 * h / PROF_DS) + 1;
+	if (np > PROF_MAX || rc - h < r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px)
+		return 0;
+	if (!catacal__detect_profile(img, r->centre[0], r->centre[1], ux, uy, rc - h, PROF_DS, np,
+	                             prof))
+		return 0;
+	if (!catacal__detect_ridge_find(prof, np, rc - h, PROF_DS, (int)((h - hw - tol) / PROF_DS),
+	                                (int)((h + hw + tol) / PROF_DS + 0.999), mc, margin, &rd))
+		return 0;
+	return cc_fabs(rd.pos - rc) <= tol;
+}
+
+/* One perpendicular probe of a line at distance rr from the centre. */
+static int probe_line(const struct catacal_image *img, const struct catacal_detect_result *r,
+                      const struct catacal_detect_line *l, double rr, double hw, double mc,
+                      double tol)
+{
+	float prof[PROF_MAX];
+	double qx = l->point[0] + rr * l->dir[0], qy = l->point[1] + rr * l->dir[1], nx = -l->dir[1],
+	       ny = l->dir[0], h, margin = catacal__detect_ridge_margin(r);
+	int np;
+	struct ridge rd;
+
+	h = hw + tol + margin + PROF_BASE + 1.0;
+	np = (int)(2.0 * h / PROF_DS) + 1;
+	if (np > PROF_MAX)
+		return 0;
+	if (!catacal__detect_profile(img, qx, qy, nx, ny, -h, PROF_DS, np, prof))
+		return 0;
+	if (!catacal__detect_ridge_find(prof, np, -h, PROF_DS, (int)((h - hw - tol) / PROF_DS),
+	                                (int)((h + hw + tol) / PROF_DS + 0.999), mc, margin, &rd))
+		return 0;
+	return cc_fabs(rd.pos) <= tol;
+}
+
+/*
+ * Is the junction of line l and circle e seen? Two probes of the circle on each side of
+ * the line (just beyond the line's width and blur), two of the line on each side of the
+ * circle; all must find their ridge within JUNCTION_TOL of the fitted curve.
+ */
+#define JUNCTION_TOL 0.5
+
+static int junction_supported(const struct catacal_image *img, const struct catacal_pattern *pat,
+                              const struct catacal_detect_params *p,
+                              const struct catacal_detect_result *r,
+                              const struct catacal_detect_line *l,
+                              const struct catacal_detect_ellipse *e, const double px[2])
+{
+	double rho = cc_sqrt((px[0] - r->centre[0]) * (px[0] - r->centre[0]) +
+	                     (px[1] - r->centre[1]) * (px[1] - r->centre[1])),
+	       phi = wrap_angle(atan2(px[1] - r->centre[1], px[0] - r->centre[0])),
+	       margin = catacal__detect_ridge_margin(r), lw = 0.5 * line_angular_width(pat) * rho,
+	       mc = catacal__detect_min_contrast(p, r), cw, side;
+	int s, k;
+
+	/* circle's nominal half width: the width / spacing ratio of its local scale */
+	cw = 0.5 * pat->line_width_mm / pat->spacing_mm * 0.3 * rho + 0.5;
+	for (s = -1; s <= 1; s += 2)
+		for (k = 1; k <= 2; k++) {
+			side = lw + margin + PROF_BASE + 1.0 + 1.5 * k;
+			if (!probe_circle(img, r, e, phi + s * side / rho, cw, mc, JUNCTION_TOL))
+				return 0;
+			side = cw + margin + PROF_BASE + 1.0 + 1.5 * k;
+			/* inside the innermost circle the disc may leave no room: then the outer
+			 * side alone vouches for the line */
+			if (s < 0 && rho - side < r->disc_radius + margin + 2.0)
+				continue;
+			if (!probe_line(img, r, l, rho + s * side,
+			                0.5 * line_angular_width(pat) * (rho + s * side) + 0.5, mc,
+			                JUNCTION_TOL))
+				return 0;
+		}
+	return 1;
+}
+
+int catacal__detect_intersect(struct detect_ctx *c)
+{
+	const struct catacal_image *img = c->img;
+	const struct catacal_pattern *pat = c->pat;
+	const struct catacal_detect_params *p = c->p;
+	struct catacal_detect_result *r = c->r;
+	struct catacal_point *points = c->points;
+	int max_points = c->max_points;
+	int i, j, n = 0;
+
+	if (!points || max_points < r->nlines * r->ncircles)
+		return fail(r, CATACAL_DETECT_STAGE_INTERSECT, CATACAL_E_BUFFER,
+		            "the points array is shorter than lines x circles", max_points,
+		            r->nlines * r->ncircles);
+	r->points_unsupported = 0;
+	for (j = 0; j < r->nlines; j++)
+		for (i = 0; i < r->ncircles; i++) {
+			struct catacal_point *q = &points[n];
+
+			q->line = j;
+			q->circle = i;
+			q->pw[0] = q->pw[1] = q->pw[2] = 0.0;
+			if (catacal_detect_intersect_line_ellipse(&r->lines[j], &r->circles[i],
+			                                          r->centre, q->px))
+				return fail(r, CATACAL_DETECT_STAGE_INTERSECT, CATACAL_E_DETECT_INTERSECT,
+				            "a fitted line does not cross a fitted ellipse", j, i);
+			if (!junction_supported(img, pat, p, r, &r->lines[j], &r->circles[i], q->px)) {
+				r->points_unsupported++;
+				continue;
+			}
+			n++;
+		}
+	r->npoints = n;
+	r->count[CATACAL_DETECT_STAGE_INTERSECT] = n;
+	return CATACAL_OK;
+}
+
+/* ---- 9. matching -------------------------------------------------------------------- */
+
+/* Is the azimuth gap from line idx[a] to line idx[b] (positions modulo n, b after a) a
+ * whole number (>= 1) of spacings, to 0.3 spacing? */
+static int gap_whole(const struct catacal_detect_result *r, const int *idx, int n, int a, int b,
+                     double spacing)
+{
+	double g;
+	int ng;
+
+	a = ((a % n) + n) % n;
+	b = ((b % n) + n) % n;
+	g = r->lines[idx[b]].azimuth - r->lines[idx[a]].azimuth;
+	if (g <= 0.0)
+		g += TWO_PI;
+	g /= spacing;
+	ng = (int)cc_floor(g + 0.5);
+	return ng >= 1 && cc_fabs(g - ng) <= 0.3;
+}
+
+/*
+ * Lines: in azimuth order, the gaps are whole multiples of the spacing (occluded lines
+ * leave gaps of 2, 3 ... spacings). A line off that lattice (an occluder that passed for a
+ * line) makes a gap that is not: of its two ends, drop the one whose removal leaves whole
+ * gaps, the stronger mode if both do. Dropped lines stay in r->lines (index -1) until the
+ * points are relabelled.
+ */
+static int match_lines(struct detect_ctx *c)
+{
+	struct catacal_detect_result *r = c->r;
+	int k, nv = c->pat->vertical_lines, sum = 0, na, idx[CATACAL_DETECT_MAX_LINES];
+	double spacing = TWO_PI / nv;
+
+	for (k = 0; k < r->nlines; k++) {
+		idx[k] = k;
+		r->lines[k].index = -1;
+	}
+	na = r->nlines;
+	for (;;) {
+		int bad = -1, cand[2], ok[2], e, drop;
+
+		for (k = 0; k < na && bad < 0; k++)
+			if (!gap_whole(r, idx, na, k, k + 1, spacing))
+				bad = k;
+		if (bad < 0)
+			break;
+		if (na <= c->p->min_lines)
+			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_MATCH,
+			            "the gap between two neighbouring lines is not a whole number of "
+			            "line spacings",
+			            idx[bad], nv);
+		cand[0] = bad;
+		cand[1] = (bad + 1) % na;
+		for (e = 0; e < 2; e++) {
+			int prev = cand[e] - 1, next = cand[e] + 1;
+
+			ok[e] = gap_whole(r, idx, na, prev, next, spacing) &&
+			        gap_whole(r, idx, na, prev - 1, prev, spacing) &&
+			        gap_whole(r, idx, na, next, next + 1, spacing);
+		}
+		if (!ok[0] && !ok[1])
+			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_MATCH,
+			            "the gap between two neighbouring lines is not a whole number of "
+			            "line spacings",
+			            idx[bad], nv);
+		drop = ok[0] && ok[1] ? (r->lines[idx[cand[0]]].strength >
+		                                 r->lines[idx[cand[1]]].strength
+		                             ? cand[0]
+		                             : cand[1])
+		                      : ok[0] ? cand[0] : cand[1];
+		for (k = drop; k + 1 < na; k++)
+			idx[k] = idx[k + 1];
+		na--;
+		r->lines_rejected++;
+	}
+	r->lines[idx[0]].index = 0;
+	for (k = 0; k < na; k++) {
+		double a = r->lines[idx[k]].azimuth,
+		       b = k + 1 < na ? r->lines[idx[k + 1]].azimuth : r->lines[idx[0]].azimuth + TWO_PI;
+		int ng = (int)cc_floor((b - a) / spacing + 0.5);
+
+		sum += ng;
+		if (k + 1 < na)
+			r->lines[idx[k + 1]].index = r->lines[idx[k]].index + ng;
+	}
+	if (sum != nv)
+		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_LINE_COUNT,
+		            "the gaps between the lines do not add up to the pattern's vertical_lines",
+		            sum, nv);
+	r->line_shift = 0;
+	return CATACAL_OK;
+}
+
+/*
+ * Circles: the largest is the top one, if nothing fits between it and the band's outer
+ * edge (where the lines end); then no gaps.
+ */
+static int match_circles(struct detect_ctx *c)
+{
+	const struct catacal_pattern *pat = c->pat;
+	struct catacal_detect_result *r = c->r;
+	int i, nc = r->ncircles;
+	double gap_top, d0, mu;
+
+	if (nc > pat->horizontal_lines)
+		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_CIRCLE_ORDER,
+		            "more circles than the pattern's horizontal_lines", nc,
+		            pat->horizontal_lines);
+	if (!(r->band_outer_px > 0.0))
+		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_BORDER,
+		            "no line ends inside the image: the top circle cannot be told from the "
+		            "ones below",
+		            0, 1);
+	if (nc >= 2) {
+		double r0 = cc_sqrt(r->circles[0].a * r->circles[0].b),
+		       r1 = cc_sqrt(r->circles[1].a * r->circles[1].b);
+
+		mu = pat->margin_mm / pat->spacing_mm;
+		d0 = r0 - r1;
+		gap_top = r->band_outer_px - r0;
+		/* a present top circle: gap_top / d0 <= ~1.9 mu; a missing one: >= ~1.5 + 1.9 mu */
+		if (gap_top > (0.6 + 1.9 * mu) * d0)
+			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_CIRCLE_ORDER,
+			            "the largest circle found is too far inside the band's outer edge to "
+			            "be the top circle",
+			            (int)(gap_top + 0.5), (int)((0.6 + 1.9 * mu) * d0 + 0.5));
+		for (i = 0; i + 2 < nc; i++) {
+			double ra = cc_sqrt(r->circles[i].a * r->circles[i].b),
+			       rb = cc_sqrt(r->circles[i + 1].a * r->circles[i + 1].b),
+			       rcc = cc_sqrt(r->circles[i + 2].a * r->circles[i + 2].b);
+			double q = (rb - rcc) / (ra - rb);
+
+			if (q < 0.35 || q > 0.85)
+				return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_CIRCLE_ORDER,
+				            "the gaps between successive circles do not shrink steadily",
+				            i + 1, nc);
+		}
+	}
+	for (i = 0; i < nc; i++)
+		r->circles[i].index = i;
+	r->circles_matched = nc;
+	return CATACAL_OK;
+}
+
+/* The band-centre bias (band.c): shrink each ellipse about its centre, intersect again. */
+static int correct_band(struct detect_ctx *c)
+{
+	const struct catacal_pattern *pat = c->pat;
+	struct catacal_detect_result *r = c->r;
+	struct catacal_point *points = c->points;
+	double z[CATACAL_DETECT_MAX_CIRCLES], rho[CATACAL_DETECT_MAX_CIRCLES],
+	       bias[CATACAL_DETECT_MAX_CIRCLES];
+	int i, k, nc = r->ncircles;
+
+	if (!c->p->correct_band || nc < 2)
+		return CATACAL_OK;
+	for (i = 0; i < nc; i++) {
+		z[i] = catacal_pattern_circle_z(pat, i);
+		rho[i] = cc_sqrt(r->circles[i].a * r->circles[i].b / c->p->aspect);
+	}
+	if (catacal__detect_band_bias(pat, z, rho, nc, bias) != 0)
+		return CATACAL_OK;
+	for (i = 0; i < nc; i++) {
+		struct catacal_detect_ellipse *e = &r->circles[i];
+		double f = rho[i] / (rho[i] - bias[i]);
+
+		e->m[0] *= f * f;
+		e->m[1] *= f * f;
+		e->m[2] *= f * f;
+		catacal__detect_ellipse_axes(e);
+		e->band_bias_px = bias[i];
+	}
+	for (k = 0; k < r->npoints; k++)
+		if (catacal_detect_intersect_line_ellipse(&r->lines[points[k].line],
+		                                          &r->circles[points[k].circle], r->centre,
+		                                          points[k].px))
+			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_INTERSECT,
+			            "a line does not cross a corrected ellipse", points[k].line,
+			            points[k].circle);
+	return CATACAL_OK;
+}
+
+/* Points: pattern labels, inside the image by border_px, line-major; then the lines off
+ * the lattice are dropped for good. */
+static int relabel_points(struct detect_ctx *c)
+{
+	struct catacal_detect_result *r = c->r;
+	struct catacal_point *points = c->points;
+	double b = c->p->border_px;
+	int k, j, i, n = 0;
+
+	for (k = 0; k < r->npoints; k++) {
+		struct catacal_point q = points[k];
+
+		if (!(q.px[0] >= b && q.px[1] >= b && q.px[0] <= c->img->width - 1 - b &&
+		      q.px[1] <= c->img->height - 1 - b))
+			continue;
+		j = r->lines[q.line].index;
+		i = r->circles[q.circle].index;
+		if (j < 0)
+			continue; /* a dropped line */
+		q.line = j;
+		q.circle = i;
+		catacal_pattern_point(c->pat, j, i, q.pw);
+		points[n++] = q;
+	}
+	r->npoints = n;
+	r->count[CATACAL_DETECT_STAGE_MATCH] = n;
+	for (k = 0, j = 0; k < r->nlines; k++)
+		if (r->lines[k].index >= 0)
+			r->lines[j++] = r->lines[k];
+	r->nlines = j;
+	if (n == 0)
+		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_BORDER,
+		            "no intersection lies inside the image", 0, 1);
+	return CATACAL_OK;
+}
+
+int catacal__detect_match(struct detect_ctx *c)
+{
+	struct catacal_detect_result *r = c->r;
+	int rc;
+
+	if (!c->points || c->max_points < r->npoints)
+		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_BUFFER,
+		            "the points array is shorter than the intersections", c->max_points,
+		            r->npoints);
+	rc = match_lines(c);
+	if (!rc)
+		rc = match_circles(c);
+	if (!rc)
+		rc = correct_band(c);
+	if (!rc)
+		rc = relabel_points(c);
+	return rc;
+}
