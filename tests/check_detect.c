@@ -894,6 +894,39 @@ START_TEST(t_fail_arguments)
 }
 END_TEST
 
+/* Issue 15 D10: a pattern with fewer circles than the image names the mismatch (it said
+ * "buffer or workspace too small" when the points array had the pattern's size). */
+START_TEST(t_fail_fewer_circles_than_image)
+{
+	struct catacal_pattern pat;
+	struct catacal_image img;
+	struct catacal_detect_result *r = malloc(sizeof *r);
+	struct catacal_point *pts;
+	char buf[400];
+	int rc;
+
+	ck_assert_int_eq(catacal_pattern_read(TOP "/data/paper.pattern", &pat, NULL), CATACAL_OK);
+	ck_assert_int_eq(catacal_pnm_read(TOP "/data/modern-640x480.pgm", CATACAL_PNM_GREY8, &img,
+	                                  NULL),
+	                 CATACAL_OK);
+	pat.horizontal_lines = 3; /* the image shows 5 of the 6 printed circles, 4+ are found */
+	pts = calloc((size_t)catacal_pattern_points(&pat), sizeof *pts);
+	rc = catacal_detect_image(&img, &pat, NULL, r, pts, catacal_pattern_points(&pat));
+	catacal_detect_describe(r, buf, sizeof buf);
+	printf("  D10: %s\n", buf);
+	ck_assert_msg(rc == CATACAL_E_DETECT_PATTERN, "got %d (%s): %s", rc, catacal_strerror(rc),
+	              buf);
+	ck_assert_int_eq(r->failed_stage, CATACAL_DETECT_STAGE_ELLIPSES);
+	ck_assert_int_eq(r->found, r->ncircles);
+	ck_assert_int_gt(r->found, 3);
+	ck_assert_int_eq(r->expected, 3);
+	ck_assert(strstr(buf, "horizontal_lines") != NULL);
+	free(pts);
+	free(r);
+	catacal_image_free(&img);
+}
+END_TEST
+
 /* ---- the rim's aspect ratio ------------------------------------------------------- */
 
 START_TEST(t_rim_aspect)
@@ -1097,6 +1130,7 @@ Suite *catacal_suite_detect(void)
 	tcase_add_test(tc, t_fail_blank_and_noise);
 	tcase_add_test(tc, t_fail_crafted_grids);
 	tcase_add_test(tc, t_fail_arguments);
+	tcase_add_test(tc, t_fail_fewer_circles_than_image);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("files", 60);
 	tcase_add_test(tc, t_rim_aspect);

@@ -115,6 +115,11 @@ enum catacal_error {
 	CATACAL_E_DETECT_BORDER = -112,      /**< the pattern is cut by the image border */
 	CATACAL_E_DETECT_RIM = -113,         /**< the mirror rim is not seen well enough */
 	CATACAL_E_DETECT_CIRCLE_ORDER = -114, /**< circle spacing irregular: one missing or spurious */
+	CATACAL_E_DETECT_PATTERN = -115,     /**< the image shows another pattern than the one given
+	                                          (more circles, or another line spacing) */
+	CATACAL_E_DETECT_MIRRORED = -116,    /**< the heading mark reads backwards: the strip is
+	                                          printed mirrored or wrapped inside out */
+	CATACAL_E_DETECT_HEADING = -117,     /**< the pattern has a heading mark, none is seen */
 
 	/* solver: -140 .. -179 (see catacal/solve.h, catacal/calib.h) */
 	CATACAL_E_SOLVE = -140,              /**< the solver failed (generic) */

@@ -63,6 +63,9 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_DETECT_BORDER: return "the pattern is cut by the image border";
 	case CATACAL_E_DETECT_RIM: return "the mirror rim is not seen well enough";
 	case CATACAL_E_DETECT_CIRCLE_ORDER: return "circle spacing irregular: one missing or spurious";
+	case CATACAL_E_DETECT_PATTERN: return "the image shows another pattern than the one given";
+	case CATACAL_E_DETECT_MIRRORED: return "the heading mark reads backwards (a mirrored strip)";
+	case CATACAL_E_DETECT_HEADING: return "the pattern's heading mark is not seen";
 	case CATACAL_E_SOLVE: return "calibration solver failed";
 	case CATACAL_E_SOLVE_FEW_POINTS: return "too few correspondences";
 	case CATACAL_E_SOLVE_FEW_LINES: return "fewer than 3 distinct vertical lines";

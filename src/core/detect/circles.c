@@ -403,6 +403,12 @@ int catacal__detect_ellipses(struct detect_ctx *c)
 	}
 	r->ncircles = kept;
 	r->count[CATACAL_DETECT_STAGE_ELLIPSES] = kept;
+	/* issue 15 D10: say so before the points array (sized for the pattern) is too short */
+	if (kept > pat->horizontal_lines)
+		return fail(r, CATACAL_DETECT_STAGE_ELLIPSES, CATACAL_E_DETECT_PATTERN,
+		            "more circles in the image than the pattern's horizontal_lines: is the "
+		            "pattern file the one printed?",
+		            kept, pat->horizontal_lines);
 	if (kept < p->min_circles)
 		return fail(r, CATACAL_DETECT_STAGE_ELLIPSES, CATACAL_E_DETECT_ELLIPSE_FIT,
 		            "the ellipse fits left fewer circles than min_circles", kept,
