@@ -46,6 +46,35 @@ static void usage(void)
 	       "      --noise SIGMA        Gaussian noise, gray levels (default 0)\n"
 	       "      --salt F             salt-and-pepper fraction (default 0)\n"
 	       "      --seed N             random seed (default 1)\n"
+	       "Real cameras (each off by default; DEG in degrees, MM in mm):\n"
+	       "      --aspect A           pixel aspect alpha_v / alpha_u (default: the params')\n"
+	       "      --lens K1,K2[,P1,P2] lens distortion, OpenCV radtan on the normalised\n"
+	       "                           pinhole coordinates ((u-u0)/alpha, (v-v0)/(aspect alpha))\n"
+	       "      --defocus-rim PX     blur sigma added at the rim: --blur + PX (r/rim)^2\n"
+	       "      --motion-blur DEG    rotational motion blur about (u0, v0), total angle\n"
+	       "      --mirror-c MM        distance between the mirror's foci (default 30)\n"
+	       "      --mirror-tilt DEG,AZ mirror tilted DEG about its focus towards azimuth AZ\n"
+	       "      --pinhole-offset X,Y,Z  camera pinhole off its ideal place, mm (lateral X, Y;\n"
+	       "                           axial Z); with a tilt, real rays are traced\n"
+	       "Real targets:\n"
+	       "      --pattern-tilt AX,AY strip axis rotated about X_w then Y_w, degrees\n"
+	       "      --helix MM           helical wrap: the lines rise MM per turn\n"
+	       "      --seam MM[,AZ]       gap (> 0) or overlap (< 0) where the strip's ends meet,\n"
+	       "                           at azimuth AZ degrees (default 0)\n"
+	       "      --diameter-error MM  the glass is the pattern file's diameter + MM\n"
+	       "      --line-width-var F   relative line width variation along the print, 0..0.9\n"
+	       "Real sensors and scenes:\n"
+	       "      --exposure EV        exposure change in stops, clipped at 0 and 255\n"
+	       "      --shot-noise WELL[,GAIN[,READ]]  shot noise: WELL electrons at 255 and\n"
+	       "                           gain 1, sensor gain GAIN, read noise READ electrons\n"
+	       "      --bayer              RGGB Bayer mosaic, bilinear demosaic\n"
+	       "      --colour             write RGB (PPM) instead of the luminance (PGM)\n"
+	       "      --tint R,G,B         white balance gains (colour / Bayer)\n"
+	       "      --highlight L        specular highlight on the mirror, peak L gray levels\n"
+	       "      --windows N          bright windows seen beyond the band (0..8)\n"
+	       "      --dark-objects N     dark objects seen beyond the band (0..8)\n"
+	       "      --bars N             support bars across the image (0..4)\n"
+	       "      --cables N           cables across the image (0..4)\n"
 	       "Output:\n"
 	       "  -o, --output FILE        the image (PGM)\n"
 	       "  -t, --truth FILE         the ground truth (model, pattern, every intersection)\n"
@@ -57,7 +86,10 @@ static void usage(void)
 enum {
 	OPT_PATTERN = 256, OPT_SIZE, OPT_CENTRE, OPT_K, OPT_ALPHA, OPT_DELTA, OPT_PSI, OPT_PSI_DEG,
 	OPT_RIM, OPT_DISC, OPT_OCCLUDE, OPT_PAPER, OPT_INK, OPT_BACKGROUND, OPT_CLUTTER, OPT_GAIN,
-	OPT_OFFSET, OPT_GRADIENT, OPT_VIGNETTING, OPT_BLUR, OPT_NOISE, OPT_SALT, OPT_SEED
+	OPT_OFFSET, OPT_GRADIENT, OPT_VIGNETTING, OPT_BLUR, OPT_NOISE, OPT_SALT, OPT_SEED,
+	OPT_ASPECT, OPT_LENS, OPT_DEFOCUS, OPT_MOTION, OPT_MIRROR_C, OPT_MIRROR_TILT, OPT_PINHOLE,
+	OPT_PTILT, OPT_HELIX, OPT_SEAM, OPT_DIAM_ERR, OPT_WIDTH_VAR, OPT_EXPOSURE, OPT_SHOT,
+	OPT_BAYER, OPT_COLOUR, OPT_TINT, OPT_HIGHLIGHT, OPT_WINDOWS, OPT_DARK, OPT_BARS, OPT_CABLES
 };
 
 int main(int argc, char **argv)
@@ -89,6 +121,29 @@ int main(int argc, char **argv)
 		{"noise", required_argument, NULL, OPT_NOISE},
 		{"salt", required_argument, NULL, OPT_SALT},
 		{"seed", required_argument, NULL, OPT_SEED},
+		{"aspect", required_argument, NULL, OPT_ASPECT},
+		{"lens", required_argument, NULL, OPT_LENS},
+		{"defocus-rim", required_argument, NULL, OPT_DEFOCUS},
+		{"motion-blur", required_argument, NULL, OPT_MOTION},
+		{"mirror-c", required_argument, NULL, OPT_MIRROR_C},
+		{"mirror-tilt", required_argument, NULL, OPT_MIRROR_TILT},
+		{"pinhole-offset", required_argument, NULL, OPT_PINHOLE},
+		{"pattern-tilt", required_argument, NULL, OPT_PTILT},
+		{"helix", required_argument, NULL, OPT_HELIX},
+		{"seam", required_argument, NULL, OPT_SEAM},
+		{"diameter-error", required_argument, NULL, OPT_DIAM_ERR},
+		{"line-width-var", required_argument, NULL, OPT_WIDTH_VAR},
+		{"exposure", required_argument, NULL, OPT_EXPOSURE},
+		{"shot-noise", required_argument, NULL, OPT_SHOT},
+		{"bayer", no_argument, NULL, OPT_BAYER},
+		{"colour", no_argument, NULL, OPT_COLOUR},
+		{"color", no_argument, NULL, OPT_COLOUR},
+		{"tint", required_argument, NULL, OPT_TINT},
+		{"highlight", required_argument, NULL, OPT_HIGHLIGHT},
+		{"windows", required_argument, NULL, OPT_WINDOWS},
+		{"dark-objects", required_argument, NULL, OPT_DARK},
+		{"bars", required_argument, NULL, OPT_BARS},
+		{"cables", required_argument, NULL, OPT_CABLES},
 		{"output", required_argument, NULL, 'o'},
 		{"truth", required_argument, NULL, 't'},
 		{"help", no_argument, NULL, 'h'},
@@ -103,9 +158,10 @@ int main(int argc, char **argv)
 	struct catacal_diag diag;
 	const char *out = NULL, *truth_path = NULL, *params_path = NULL, *pattern_path = NULL;
 	int c, rc, size_set = 0, w = 0, h = 0;
-	double v[3];
+	double v[3], v4[4];
 	/* overrides, applied after the params file is read */
 	double u0 = NAN, v0 = NAN, k = NAN, alpha = NAN, dx = NAN, dy = NAN, dz = NAN, psi = NAN;
+	double aspect = NAN;
 
 	tool_init(argv[0]);
 	catacal_render_options_default(&ro);
@@ -171,6 +227,77 @@ int main(int argc, char **argv)
 			ro.seed = (uint64_t)s;
 			break;
 		}
+		case OPT_ASPECT: aspect = tool_parse_double("--aspect", optarg); break;
+		case OPT_LENS: {
+			int nl = tool_parse_list("--lens", optarg, v4, 4);
+
+			if (nl != 2 && nl != 4)
+				tool_die("--lens: expected K1,K2 or K1,K2,P1,P2");
+			ro.lens_k1 = v4[0];
+			ro.lens_k2 = v4[1];
+			ro.lens_p1 = nl == 4 ? v4[2] : 0.0;
+			ro.lens_p2 = nl == 4 ? v4[3] : 0.0;
+			break;
+		}
+		case OPT_DEFOCUS: ro.defocus_rim_px = tool_parse_double("--defocus-rim", optarg); break;
+		case OPT_MOTION:
+			ro.motion_blur = tool_parse_double("--motion-blur", optarg) * M_PI / 180.0;
+			break;
+		case OPT_MIRROR_C: ro.mirror_c_mm = tool_parse_double("--mirror-c", optarg); break;
+		case OPT_MIRROR_TILT:
+			if (tool_parse_list("--mirror-tilt", optarg, v, 2) != 2)
+				tool_die("--mirror-tilt: expected DEG,AZIMUTH_DEG");
+			ro.mirror_tilt = v[0] * M_PI / 180.0;
+			ro.mirror_tilt_azimuth = v[1] * M_PI / 180.0;
+			break;
+		case OPT_PINHOLE:
+			if (tool_parse_list("--pinhole-offset", optarg, ro.pinhole_offset_mm, 3) != 3)
+				tool_die("--pinhole-offset: expected X,Y,Z in mm");
+			break;
+		case OPT_PTILT:
+			if (tool_parse_list("--pattern-tilt", optarg, v, 2) != 2)
+				tool_die("--pattern-tilt: expected AX,AY in degrees");
+			ro.pattern_tilt[0] = v[0] * M_PI / 180.0;
+			ro.pattern_tilt[1] = v[1] * M_PI / 180.0;
+			break;
+		case OPT_HELIX: ro.helix_pitch_mm = tool_parse_double("--helix", optarg); break;
+		case OPT_SEAM: {
+			int ns = tool_parse_list("--seam", optarg, v, 2);
+
+			if (ns != 1 && ns != 2)
+				tool_die("--seam: expected MM or MM,AZIMUTH_DEG");
+			ro.seam_mm = v[0];
+			ro.seam_azimuth = ns == 2 ? v[1] * M_PI / 180.0 : 0.0;
+			break;
+		}
+		case OPT_DIAM_ERR:
+			ro.diameter_error_mm = tool_parse_double("--diameter-error", optarg);
+			break;
+		case OPT_WIDTH_VAR:
+			ro.line_width_var = tool_parse_double("--line-width-var", optarg);
+			break;
+		case OPT_EXPOSURE: ro.exposure_ev = tool_parse_double("--exposure", optarg); break;
+		case OPT_SHOT: {
+			int ns = tool_parse_list("--shot-noise", optarg, v, 3);
+
+			if (ns < 1)
+				tool_die("--shot-noise: expected WELL[,GAIN[,READ]]");
+			ro.full_well = v[0];
+			ro.iso_gain = ns >= 2 ? v[1] : 0.0;
+			ro.read_noise_e = ns >= 3 ? v[2] : 0.0;
+			break;
+		}
+		case OPT_BAYER: ro.bayer = 1; break;
+		case OPT_COLOUR: ro.colour = 1; break;
+		case OPT_TINT:
+			if (tool_parse_list("--tint", optarg, ro.tint, 3) != 3)
+				tool_die("--tint: expected R,G,B");
+			break;
+		case OPT_HIGHLIGHT: ro.highlight = tool_parse_double("--highlight", optarg); break;
+		case OPT_WINDOWS: ro.windows = tool_parse_int("--windows", optarg, 0, 8); break;
+		case OPT_DARK: ro.dark_objects = tool_parse_int("--dark-objects", optarg, 0, 8); break;
+		case OPT_BARS: ro.bars = tool_parse_int("--bars", optarg, 0, 4); break;
+		case OPT_CABLES: ro.cables = tool_parse_int("--cables", optarg, 0, 4); break;
 		case 'o': out = optarg; break;
 		case 't': truth_path = optarg; break;
 		case 'h': usage(); return EXIT_SUCCESS;
@@ -204,6 +331,8 @@ int main(int argc, char **argv)
 	}
 	if (!isnan(psi))
 		params.model.psi = psi;
+	if (!isnan(aspect))
+		params.model.aspect = aspect;
 	rc = catacal_model_check(&params.model);
 	if (rc)
 		tool_die("camera model: %s", catacal_strerror(rc));

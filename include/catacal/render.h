@@ -66,6 +66,65 @@ struct catacal_render_options {
 	double occluder_width[CATACAL_RENDER_MAX_OCCLUDERS];   /**< wedge width, 0 .. pi/2 */
 	double occluder_level; /**< gray level of the occluders, default 20 */
 	uint64_t seed;        /**< seeds the one generator; default 1 */
+
+	/*
+	 * ---- real cameras and targets (issue 10, 11): every value 0 / off by default, which
+	 * renders exactly what the fields above render. Whatever is drawn at random (line
+	 * width phases, windows, bars, the highlight's place) comes from `seed`. ----
+	 */
+	/* the camera lens, OpenCV's radtan convention on the normalised pinhole coordinates
+	   x = (u - u0) / alpha, y = (v - v0) / (aspect alpha) of the undistorted image:
+	   x_d = x (1 + k1 r^2 + k2 r^4) + 2 p1 x y + p2 (r^2 + 2 x^2),
+	   y_d = y (1 + k1 r^2 + k2 r^4) + p1 (r^2 + 2 y^2) + 2 p2 x y,  r^2 = x^2 + y^2;
+	   the pixel aspect is the model's `aspect` */
+	double lens_k1;        /**< radial, -1 .. 1 */
+	double lens_k2;        /**< radial, -1 .. 1 */
+	double lens_p1;        /**< tangential, -0.1 .. 0.1 */
+	double lens_p2;        /**< tangential, -0.1 .. 0.1 */
+	double defocus_rim_px; /**< defocus growing to the rim: blur sigma(r) = blur_sigma_px +
+	                            defocus_rim_px (r / rim)^2, 0 .. 10 */
+	double motion_blur;    /**< rotational motion blur: total angle swept about (u0, v0)
+	                            during the exposure, rad, 0 .. 0.1 */
+	/* a misaligned mirror: real rays are traced (pinhole, hyperboloid, reflection) */
+	double mirror_c_mm;    /**< distance between the mirror's foci, mm; <= 0: 30 (only used
+	                            when the mirror is misaligned) */
+	double mirror_tilt;    /**< rotation of the mirror about its focus F, rad, 0 .. 0.2 */
+	double mirror_tilt_azimuth; /**< direction in R_c towards which the mirror axis tilts */
+	double pinhole_offset_mm[3]; /**< camera pinhole minus its ideal place (0, 0, -c), in
+	                                  R_c: lateral x, y and axial z, mm, each -5 .. 5 */
+	/* the target as people make it */
+	double pattern_tilt[2]; /**< strip axis rotated about X_w, then Y_w (about R_w's
+	                             origin), rad, each -0.2 .. 0.2 */
+	double helix_pitch_mm; /**< helical wrap: the lines rise this much per turn, -20 .. 20 */
+	double seam_mm;        /**< where the strip's ends meet: a gap (> 0, bare glass) or an
+	                            overlap (< 0), mm, -20 .. 20; the other cells shrink or grow
+	                            evenly (the strip is 2 pi R - seam long) */
+	double seam_azimuth;   /**< R_w azimuth of the seam, rad; it is moved to the middle
+	                            between the two lines nearest to it */
+	double diameter_error_mm; /**< the render's cylinder is diameter_mm + this, -10 .. 10 */
+	double line_width_var; /**< relative line width change along the print (smooth, per
+	                            line phases from the seed), 0 .. 0.9 */
+	/* photometry */
+	double exposure_ev;    /**< exposure change, stops (x 2^ev before clipping), -4 .. 4 */
+	double full_well;      /**< shot noise: electrons at gray level 255 (at iso_gain 1);
+	                            0: none, else 100 .. 1e6 */
+	double iso_gain;       /**< sensor gain: electrons per gray level / iso_gain; 0 or 1 ..
+	                            64 (0: 1) */
+	double read_noise_e;   /**< read noise, electrons rms (needs full_well), 0 .. 1000 */
+	int bayer;             /**< 1: an RGGB Bayer mosaic, bilinear demosaic; default 0 */
+	int colour;            /**< 1: catacal_render() gives RGB24 (else the luminance
+	                            0.299 R + 0.587 G + 0.114 B as GREY8); default 0 */
+	double tint[3];        /**< white balance gains of R, G, B, 0 .. 4 each; all 0: 1 */
+	double highlight;      /**< specular highlight on the mirror: peak gray levels added,
+	                            0 .. 1000; place and size from the seed */
+	int windows;           /**< bright windows seen in the mirror outside the band, 0 .. 8 */
+	int dark_objects;      /**< dark objects seen in the mirror outside the band, 0 .. 8 */
+	int bars;              /**< support bars across the image (straight, 3 .. 12 px wide at
+	                            640x480, scaled with the image), 0 .. 4 */
+	int cables;            /**< cables across the image (straight, 1 .. 2.5 px wide at
+	                            640x480), 0 .. 4 */
+	int jpeg_quality;      /**< JPEG compression round trip, 0 (none) or 1 .. 100 */
+	int jpeg_subsampling;  /**< chroma of the JPEG: 444, 422 or 420; 0: 420 */
 };
 
 /** Fill @p o with the defaults listed in the struct. */
@@ -111,7 +170,12 @@ struct catacal_truth_point {
 	double px[2]; /**< exact projection (u, v); (0, 0) if it has none */
 	int visible;  /**< 1 if a detector can see it: projects validly, lies inside the image
 	                   by 2 px, between disc_radius + 2 px and rim_radius - 2 px from the
-	                   centre, and not within 2 px of an occluded sector */
+	                   centre, and not within 2 px of an occluded sector (or a bar) */
+	double margin; /**< px from the nearest edge a detector cannot see across (image border,
+	                    disc, rim, occluder, bar); -1 if it has no projection (truth format
+	                    1: -1 when invisible, 2 when visible) */
+	double pr[3]; /**< where the crossing really is in R_w, mm (diameter error, strip tilt,
+	                   helix, seam applied; = pw in truth format 1) */
 };
 
 /** What a render was made from and where every intersection is. */
@@ -121,7 +185,25 @@ struct catacal_truth {
 	int npoints;                        /**< vertical_lines * horizontal_lines */
 	int nvisible;                       /**< points with visible = 1 */
 	struct catacal_truth_point *points; /**< line-major: index j * horizontal_lines + i */
+	struct catacal_render_options render; /**< the render's options; a truth file carries
+	                                           the geometric ones (lens, mirror, strip; the
+	                                           others are the defaults when read) */
 };
+
+/**
+ * The real ray that pixel (@p u, @p v) of a render sees: through the lens (undistorted),
+ * from the pinhole to the mirror and reflected (traced when the mirror is misaligned, the
+ * closed form otherwise), expressed in R_w (the pattern's nominal frame).
+ * @param[out] origin where the ray leaves the mirror (F for an aligned mirror), mm.
+ * @param[out] dir    unit direction.
+ * @return CATACAL_OK, the validation codes of catacal_render(), or CATACAL_E_RENDER_SCENE
+ *         if the pixel sees no mirror (beyond the asymptote, or the lens cannot be
+ *         inverted there).
+ */
+CATACAL_API int catacal_render_ray(const struct catacal_model *m,
+                                   const struct catacal_pattern *p,
+                                   const struct catacal_render_options *o, double u, double v,
+                                   double origin[3], double dir[3], struct catacal_diag *diag);
 
 /**
  * Compute the truth of a scene (host; allocates points). Same validation as
@@ -137,9 +219,16 @@ CATACAL_API int catacal_truth_make(const struct catacal_model *m,
 CATACAL_API void catacal_truth_free(struct catacal_truth *t);
 
 /**
- * Write a truth file atomically: `catacal_truth = 1`, the `*.params` keys, the
- * `*.pattern` keys, then one `point = j i X_w Y_w Z_w u v visible` line per intersection
- * (17 significant digits).
+ * Write a truth file atomically: `catacal_truth = 2`, the `*.params` keys, the
+ * `*.pattern` keys, the render's geometric options (`render_lens = k1 k2 p1 p2`,
+ * `render_defocus_rim_px`, `render_motion_blur_rad`, `render_mirror_c_mm`,
+ * `render_mirror_tilt_rad = tilt azimuth`, `render_pinhole_offset_mm = x y z`,
+ * `render_pattern_tilt_rad = about_x about_y`, `render_helix_pitch_mm`,
+ * `render_seam_mm = gap azimuth_rad`, `render_diameter_error_mm`, `render_line_width_var`),
+ * then one `point = j i X_w Y_w Z_w u v visible margin Xr Yr Zr` line per intersection
+ * (17 significant digits): the labels' nominal R_w point, where the crossing appears in
+ * the image, the visibility, its margin (px) and where the crossing really is (R_w, mm).
+ * Format 1 (`point = j i X_w Y_w Z_w u v visible`, no render keys) is still read.
  */
 CATACAL_API int catacal_truth_write(const char *path, const struct catacal_truth *t,
                                     struct catacal_diag *diag);

@@ -13,7 +13,7 @@
 #include "catacal/render.h"
 #include "host.h"
 
-#define TRUTH_VERSION 1
+#define TRUTH_VERSION 2
 
 int catacal_truth_write(const char *path, const struct catacal_truth *t,
                         struct catacal_diag *diag)
@@ -41,13 +41,35 @@ int catacal_truth_write(const char *path, const struct catacal_truth *t,
 	rc = catacal_params_format(f, &t->params);
 	if (rc == CATACAL_OK)
 		rc = catacal_pattern_format(f, &t->pattern);
+	{
+		const struct catacal_render_options *o = &t->render;
+
+		fprintf(f, "# the render's geometry (catacal/render.h); all 0: the closed form\n");
+		fprintf(f, "render_lens = %.17g %.17g %.17g %.17g\n", o->lens_k1, o->lens_k2,
+		        o->lens_p1, o->lens_p2);
+		fprintf(f, "render_defocus_rim_px = %.17g\n", o->defocus_rim_px);
+		fprintf(f, "render_motion_blur_rad = %.17g\n", o->motion_blur);
+		fprintf(f, "render_mirror_c_mm = %.17g\n", o->mirror_c_mm);
+		fprintf(f, "render_mirror_tilt_rad = %.17g %.17g\n", o->mirror_tilt,
+		        o->mirror_tilt_azimuth);
+		fprintf(f, "render_pinhole_offset_mm = %.17g %.17g %.17g\n", o->pinhole_offset_mm[0],
+		        o->pinhole_offset_mm[1], o->pinhole_offset_mm[2]);
+		fprintf(f, "render_pattern_tilt_rad = %.17g %.17g\n", o->pattern_tilt[0],
+		        o->pattern_tilt[1]);
+		fprintf(f, "render_helix_pitch_mm = %.17g\n", o->helix_pitch_mm);
+		fprintf(f, "render_seam_mm = %.17g %.17g\n", o->seam_mm, o->seam_azimuth);
+		fprintf(f, "render_diameter_error_mm = %.17g\n", o->diameter_error_mm);
+		fprintf(f, "render_line_width_var = %.17g\n", o->line_width_var);
+	}
 	fprintf(f, "# %d of %d intersections visible\n", t->nvisible, t->npoints);
-	fprintf(f, "# point = line circle X_w Y_w Z_w (mm) u v (px) visible\n");
+	fprintf(f, "# point = line circle X_w Y_w Z_w (mm, the label's) u v (px, where it is seen) "
+	           "visible margin (px) Xr Yr Zr (mm, where it really is)\n");
 	for (k = 0; k < t->npoints; k++) {
 		const struct catacal_truth_point *q = &t->points[k];
 
-		fprintf(f, "point = %d %d %.17g %.17g %.17g %.17g %.17g %d\n", q->line, q->circle,
-		        q->pw[0], q->pw[1], q->pw[2], q->px[0], q->px[1], q->visible);
+		fprintf(f, "point = %d %d %.17g %.17g %.17g %.17g %.17g %d %.17g %.17g %.17g %.17g\n",
+		        q->line, q->circle, q->pw[0], q->pw[1], q->pw[2], q->px[0], q->px[1],
+		        q->visible, q->margin, q->pr[0], q->pr[1], q->pr[2]);
 	}
 	if (fclose(f) != 0 || !buf || rc) {
 		free(buf);
@@ -99,6 +121,57 @@ static int is_own_line(const char *key)
 	return !catacal_params_is_key(key) && !catacal_pattern_is_key(key);
 }
 
+/* One `render_*` key of a format 2 file into @p o (checked with the options at the end). */
+static int render_key(const struct catacal_kv *kv, struct catacal_render_options *o,
+                      const char *path, struct catacal_diag *diag)
+{
+	static const struct {
+		const char *key;
+		size_t off;
+		int n;
+	} keys[] = {
+#define K(k, f, n) {k, offsetof(struct catacal_render_options, f), n}
+		K("render_lens", lens_k1, 4), /* k1 k2 p1 p2 are consecutive */
+		K("render_defocus_rim_px", defocus_rim_px, 1),
+		K("render_motion_blur_rad", motion_blur, 1),
+		K("render_mirror_c_mm", mirror_c_mm, 1),
+		K("render_mirror_tilt_rad", mirror_tilt, 2), /* tilt, azimuth */
+		K("render_pinhole_offset_mm", pinhole_offset_mm, 3),
+		K("render_pattern_tilt_rad", pattern_tilt, 2),
+		K("render_helix_pitch_mm", helix_pitch_mm, 1),
+		K("render_seam_mm", seam_mm, 2), /* gap, azimuth */
+		K("render_diameter_error_mm", diameter_error_mm, 1),
+		K("render_line_width_var", line_width_var, 1),
+#undef K
+	};
+	size_t i;
+
+	for (i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+		double v[4];
+		const char *c;
+		char *end;
+		int k;
+
+		if (strcmp(kv->key, keys[i].key) != 0)
+			continue;
+		for (k = 0, c = kv->value; k < keys[i].n; k++, c = end) {
+			v[k] = strtod(c, &end);
+			if (end == c || !isfinite(v[k]))
+				break;
+		}
+		while (k == keys[i].n && (*c == ' ' || *c == '\t'))
+			c++;
+		if (k != keys[i].n || *c != '\0')
+			return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s: expected %d number%s",
+			                        path, kv->lineno, kv->key, keys[i].n,
+			                        keys[i].n > 1 ? "s" : "");
+		memcpy((char *)o + keys[i].off, v, sizeof v[0] * (size_t)keys[i].n);
+		return CATACAL_OK;
+	}
+	return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
+	                        kv->lineno, kv->key);
+}
+
 int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal_diag *diag)
 {
 	struct catacal_kv kv;
@@ -110,6 +183,8 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 	if (!t)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "truth: no output");
 	memset(t, 0, sizeof *t);
+	catacal_render_options_default(&t->render);
+	t->render.width = 0; /* set from the params below */
 	rc = catacal_text_read(path, 64u << 20, &text, diag);
 	if (rc)
 		return rc;
@@ -162,15 +237,29 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 				                      kv.lineno, TRUTH_VERSION);
 				goto fail;
 			}
-			if (sscanf(kv.value, "%d %d %lf %lf %lf %lf %lf %d %n", &q.line, &q.circle,
-			           &q.pw[0], &q.pw[1], &q.pw[2], &q.px[0], &q.px[1], &q.visible,
-			           &used) != 8 ||
-			    kv.value[used] != '\0' || !isfinite(q.pw[0]) || !isfinite(q.pw[1]) ||
-			    !isfinite(q.pw[2]) || !isfinite(q.px[0]) || !isfinite(q.px[1]) ||
-			    (q.visible != 0 && q.visible != 1)) {
+			if (version == 1) {
+				if (sscanf(kv.value, "%d %d %lf %lf %lf %lf %lf %d %n", &q.line, &q.circle,
+				           &q.pw[0], &q.pw[1], &q.pw[2], &q.px[0], &q.px[1], &q.visible,
+				           &used) != 8)
+					used = -1;
+				q.margin = q.visible ? 2.0 : -1.0;
+				memcpy(q.pr, q.pw, sizeof q.pr);
+			} else if (sscanf(kv.value, "%d %d %lf %lf %lf %lf %lf %d %lf %lf %lf %lf %n",
+			                  &q.line, &q.circle, &q.pw[0], &q.pw[1], &q.pw[2], &q.px[0],
+			                  &q.px[1], &q.visible, &q.margin, &q.pr[0], &q.pr[1], &q.pr[2],
+			                  &used) != 12) {
+				used = -1;
+			}
+			if (used < 0 || kv.value[used] != '\0' || !isfinite(q.pw[0]) ||
+			    !isfinite(q.pw[1]) || !isfinite(q.pw[2]) || !isfinite(q.px[0]) ||
+			    !isfinite(q.px[1]) || (q.visible != 0 && q.visible != 1) ||
+			    !isfinite(q.margin) || !isfinite(q.pr[0]) || !isfinite(q.pr[1]) ||
+			    !isfinite(q.pr[2])) {
 				rc = catacal_diag_set(diag, CATACAL_E_PARSE,
-				                      "%s:%d: expected 'point = line circle X Y Z u v "
-				                      "visible(0/1)'",
+				                      version == 1 ? "%s:%d: expected 'point = line circle X "
+				                                     "Y Z u v visible(0/1)'"
+				                                   : "%s:%d: expected 'point = line circle X "
+				                                     "Y Z u v visible(0/1) margin Xr Yr Zr'",
 				                      path, kv.lineno);
 				goto fail;
 			}
@@ -198,6 +287,16 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 			t->points[q.line * t->pattern.horizontal_lines + q.circle] = q;
 			t->nvisible += q.visible;
 			n++;
+		} else if (version != 1 && strncmp(kv.key, "render_", 7) == 0) {
+			if (!version) {
+				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+				                      "%s:%d: 'catacal_truth = %d' must come first", path,
+				                      kv.lineno, TRUTH_VERSION);
+				goto fail;
+			}
+			rc = render_key(&kv, &t->render, path, diag);
+			if (rc)
+				goto fail;
 		} else {
 			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
 			                      kv.lineno, kv.key);
@@ -214,6 +313,16 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 	if (n != t->npoints) {
 		rc = catacal_diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, the pattern has %d",
 		                      path, n, t->npoints);
+		goto fail;
+	}
+	t->render.width = t->params.width;
+	t->render.height = t->params.height;
+	rc = catacal_render_options_check(&t->render, diag);
+	if (rc) {
+		char msg[CATACAL_DIAG_MAX];
+
+		snprintf(msg, sizeof msg, "%s", diag ? diag->msg : "");
+		rc = catacal_diag_set(diag, CATACAL_E_RANGE, "%s: %s", path, msg);
 		goto fail;
 	}
 	free(seen);
