@@ -6,6 +6,8 @@
 #   make check-vm      the grabber against the kernel's vivid driver, in a qemu VM
 #   make check-m7      the core's example program on a Cortex-M7 in QEMU, against the host
 #   make bench         the benchmarks (tables on stdout)
+#   make abi-check     the shared library's ABI against tests/abi/ (abidiff); abi-baseline
+#                      rewrites the baseline (after a SONAME bump)
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
 #   make deps          install the Debian build dependencies (apt-get; idempotent)
 #   make install       PREFIX=/usr/local DESTDIR= (headers, libraries, tools, catacal.pc)
@@ -34,7 +36,10 @@ CORE_CFLAGS := -ffreestanding -fno-math-errno -DCATACAL_BUILDING
 HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
-LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert -lm
+IMG_LIBS   := $(shell $(PKG_CONFIG) --libs libpng libjpeg 2>/dev/null || echo -lpng16 -lz -ljpeg)
+LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert $(IMG_LIBS) -lm
+# the remap pool (src/host/pool.c)
+LIB_LIBS   += -pthread
 # the firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a separate static
 # library; it uses the tools' helpers (calib_chain.c, view_opts.c), so it links before them
 FW_LIBS    := -lgpiod -pthread
@@ -44,9 +49,9 @@ CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -
 # Debian packages needed to build, test and benchmark everything (make deps).
 DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
              v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
-             valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
+             valgrind abigail-tools qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
              gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
-             gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
+             gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libpng-dev libjpeg-dev
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 CORE_SRC  := $(sort $(wildcard src/core/*.c))
@@ -75,7 +80,7 @@ TOOLLIB  := $(BUILD)/libcatacal-tools.a
 FWLIB    := $(BUILD)/libcatacal-firmware.a
 CHECKBIN := $(BUILD)/tests/check_catacal
 
-.PHONY: all lib tools check check-vm asan bench demo deps install uninstall clean data cross size \
+.PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps install uninstall clean data cross size \
         firmware-m7 check-m7
 .DELETE_ON_ERROR:
 .SECONDARY:
@@ -129,7 +134,7 @@ $(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
 pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
   '' 'Name: catacal' \
   'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
-  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libv4lconvert' 'Cflags: -I$${includedir}' \
+  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libv4lconvert libpng libjpeg' 'Cflags: -I$${includedir}' \
   'Libs: -L$${libdir} -lcatacal' 'Libs.private: -lm'
 
 $(BUILD)/catacal.pc: Makefile
@@ -175,6 +180,47 @@ asan:
 	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=build-asan CFLAGS="$(SAN_FLAGS)" \
 	  LDFLAGS="-fsanitize=address,undefined" check
 
+# ---- fuzzing (tests/fuzz/README.md) ---------------------------------------------------------
+# tests/fuzz/fuzz_*.c hold one function per parser (tests/fuzz/fuzz.h). make check replays
+# every corpus file through them (the "fuzz" suite, tests/check_fuzz.c, linked into the
+# runner); make fuzz builds one libFuzzer binary per target with clang, ASan and UBSan
+# (in $(FUZZ_BUILD)/fuzz/); make fuzz-run fuzzes each for FUZZ_SECONDS (tests/fuzz/run.sh).
+
+FUZZ_TARGETS := pnm pattern params points truth lut lut_crc config manifest detect
+FUZZ_SRC     := $(sort $(filter-out tests/fuzz/entry.c,$(wildcard tests/fuzz/*.c)))
+FUZZ_OBJ     := $(FUZZ_SRC:%.c=$(BUILD)/obj/%.o)
+# the runner's recipe expands TEST_OBJ when it runs, so the harnesses join it from here
+TEST_OBJ     += $(FUZZ_OBJ)
+$(CHECKBIN): $(FUZZ_OBJ)
+
+FUZZ_CC      ?= clang
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_SECONDS ?= 20
+FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_CFLAGS  := -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link
+# libFuzzer's runtime: Debian's clang ships it in libclang-rt-<version>-dev
+DEPS_PKGS    += clang libclang-rt-14-dev
+
+.PHONY: fuzz fuzz-bins fuzz-run fuzz-clean
+clean: fuzz-clean
+fuzz-clean:
+	rm -rf $(FUZZ_BUILD)
+
+fuzz:
+	$(MAKE) BUILD=$(FUZZ_BUILD) CC=$(FUZZ_CC) CFLAGS="$(FUZZ_CFLAGS)" LDFLAGS="$(FUZZ_SAN)" \
+	  fuzz-bins
+
+fuzz-bins: $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz-%)
+
+$(BUILD)/fuzz/fuzz-%: tests/fuzz/entry.c $(FUZZ_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -Iinclude -Itests $(CPPFLAGS) $(CFLAGS) -DFUZZ_FN=fuzz_$(subst -,_,$*) \
+	  -fsanitize=fuzzer $(LDFLAGS) -o $@ $< $(FUZZ_OBJ) $(FWLIB) $(TOOLLIB) $(STATIC) \
+	  $(LIB_LIBS) $(FW_LIBS)
+
+fuzz-run: fuzz
+	tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
 # ---- the grabber against the kernel's own vivid driver, in a VM (tests/vm/run.sh) -------
 # tests/vm/vm-<name>.c are helpers that run inside the guest (catacal-vm-<name>).
 
@@ -207,8 +253,23 @@ $(BUILD)/bench/%: tests/bench/%.cpp $(TOOLLIB) $(STATIC)
 	$(CXX) -std=c++17 -Wall -Wextra -Werror -Iinclude -Itests $(OPENCV_CFLAGS) $(CPPFLAGS) \
 	  $(CXXFLAGS) $(LDFLAGS) -o $@ $< $(STATIC) $(LIB_LIBS) -Wl,--as-needed $(OPENCV_LIBS)
 
+# the remap kernels and bench_remap's plain gathers are compared loop for loop: both sides
+# get the same loop alignment, so neither gains from where its loop happens to start
+REMAP_ALIGN := -falign-loops=32
+$(BUILD)/obj/src/core/remap.o $(BUILD)/obj/src/core/remap_x86.o \
+$(BUILD)/obj/src/core/remap_neon.o: CORE_CFLAGS += $(REMAP_ALIGN)
+$(BUILD)/bench/bench_remap: CXXFLAGS += $(REMAP_ALIGN)
+
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done
+
+# ---- the ABI against the committed baseline (tests/abi/abi.sh, Debian's abigail-tools) -----
+
+abi-check: $(BUILD)/libcatacal.so.$(VERSION)
+	tests/abi/abi.sh check $<
+
+abi-baseline: $(BUILD)/libcatacal.so.$(VERSION)
+	tests/abi/abi.sh baseline $<
 
 # ---- bundled samples (data/README.md) -------------------------------------------------
 
@@ -333,6 +394,6 @@ uninstall:
 	rm -f $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(TOOLS)))
 
 clean:
-	rm -rf build build-asan
+	rm -rf $(BUILD) build-asan
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
