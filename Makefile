@@ -6,6 +6,7 @@
 #   make check-vm      the grabber against the kernel's vivid driver, in a qemu VM
 #   make check-m7      the core's example program on a Cortex-M7 in QEMU, against the host
 #   make bench         the benchmarks (tables on stdout)
+#   make sweep         the sweep of real cameras and targets (SWEEP_N=1000, SWEEP_M=100)
 #   make abi-check     the shared library's ABI against tests/abi/ (abidiff); abi-baseline
 #                      rewrites the baseline (after a SONAME bump)
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
@@ -262,6 +263,11 @@ $(BUILD)/bench/bench_remap: CXXFLAGS += $(REMAP_ALIGN)
 
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done
+
+# the sweep of real cameras and targets at full size (make bench runs a small one):
+# SWEEP_N scenes with every factor, SWEEP_M per factor alone
+sweep: all $(BUILD)/bench/bench_sweep
+	$(BUILD)/bench/bench_sweep $${SWEEP_N:-1000} $${SWEEP_M:-100}
 
 # ---- the ABI against the committed baseline (tests/abi/abi.sh, Debian's abigail-tools) -----
 

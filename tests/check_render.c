@@ -329,7 +329,17 @@ START_TEST(t_truth_files)
 	ck_assert_int_eq(catacal_truth_write(path, &t, &d), CATACAL_OK);
 	ck_assert_int_eq(catacal_truth_read(path, &u, &d), CATACAL_OK);
 	ck_assert_mem_eq(&t.params, &u.params, sizeof t.params);
-	ck_assert_mem_eq(&t.pattern, &u.pattern, sizeof t.pattern);
+	/* field by field: the struct has padding since the wall's print_face */
+	ck_assert(t.pattern.diameter_mm == u.pattern.diameter_mm);
+	ck_assert_int_eq(t.pattern.vertical_lines, u.pattern.vertical_lines);
+	ck_assert_int_eq(t.pattern.horizontal_lines, u.pattern.horizontal_lines);
+	ck_assert(t.pattern.spacing_mm == u.pattern.spacing_mm);
+	ck_assert(t.pattern.line_width_mm == u.pattern.line_width_mm);
+	ck_assert(t.pattern.top_z_mm == u.pattern.top_z_mm);
+	ck_assert(t.pattern.margin_mm == u.pattern.margin_mm);
+	ck_assert(t.pattern.wall_mm == u.pattern.wall_mm);
+	ck_assert(t.pattern.wall_index == u.pattern.wall_index);
+	ck_assert_int_eq(t.pattern.print_face, u.pattern.print_face);
 	ck_assert_int_eq(t.npoints, u.npoints);
 	ck_assert_int_eq(t.nvisible, u.nvisible);
 	for (k = 0; k < t.npoints; k++) {

@@ -45,8 +45,9 @@ static void usage(void)
 	       "      --blur SIGMA         Gaussian blur, px (default 0)\n"
 	       "      --noise SIGMA        Gaussian noise, gray levels (default 0)\n"
 	       "      --salt F             salt-and-pepper fraction (default 0)\n"
-	       "      --seed N             random seed (default 1)\n"
-	       "Real cameras (each off by default; DEG in degrees, MM in mm):\n"
+	       "      --seed N             random seed (default 1)\n",
+	       tool_name());
+	printf("Real cameras (each off by default; DEG in degrees, MM in mm):\n"
 	       "      --aspect A           pixel aspect alpha_v / alpha_u (default: the params')\n"
 	       "      --lens K1,K2[,P1,P2] lens distortion, OpenCV radtan on the normalised\n"
 	       "                           pinhole coordinates ((u-u0)/alpha, (v-v0)/(aspect alpha))\n"
@@ -75,12 +76,13 @@ static void usage(void)
 	       "      --dark-objects N     dark objects seen beyond the band (0..8)\n"
 	       "      --bars N             support bars across the image (0..4)\n"
 	       "      --cables N           cables across the image (0..4)\n"
+	       "      --jpeg Q[,CHROMA]    JPEG round trip at quality Q (1..100), chroma 420\n"
+	       "                           (default), 422 or 444 (colour images)\n"
 	       "Output:\n"
 	       "  -o, --output FILE        the image (PGM)\n"
 	       "  -t, --truth FILE         the ground truth (model, pattern, every intersection)\n"
 	       "  -h, --help               this help\n"
-	       "  -V, --version            version\n",
-	       tool_name());
+	       "  -V, --version            version\n");
 }
 
 enum {
@@ -89,7 +91,8 @@ enum {
 	OPT_OFFSET, OPT_GRADIENT, OPT_VIGNETTING, OPT_BLUR, OPT_NOISE, OPT_SALT, OPT_SEED,
 	OPT_ASPECT, OPT_LENS, OPT_DEFOCUS, OPT_MOTION, OPT_MIRROR_C, OPT_MIRROR_TILT, OPT_PINHOLE,
 	OPT_PTILT, OPT_HELIX, OPT_SEAM, OPT_DIAM_ERR, OPT_WIDTH_VAR, OPT_EXPOSURE, OPT_SHOT,
-	OPT_BAYER, OPT_COLOUR, OPT_TINT, OPT_HIGHLIGHT, OPT_WINDOWS, OPT_DARK, OPT_BARS, OPT_CABLES
+	OPT_BAYER, OPT_COLOUR, OPT_TINT, OPT_HIGHLIGHT, OPT_WINDOWS, OPT_DARK, OPT_BARS, OPT_CABLES,
+	OPT_JPEG
 };
 
 int main(int argc, char **argv)
@@ -144,6 +147,7 @@ int main(int argc, char **argv)
 		{"dark-objects", required_argument, NULL, OPT_DARK},
 		{"bars", required_argument, NULL, OPT_BARS},
 		{"cables", required_argument, NULL, OPT_CABLES},
+		{"jpeg", required_argument, NULL, OPT_JPEG},
 		{"output", required_argument, NULL, 'o'},
 		{"truth", required_argument, NULL, 't'},
 		{"help", no_argument, NULL, 'h'},
@@ -298,6 +302,17 @@ int main(int argc, char **argv)
 		case OPT_DARK: ro.dark_objects = tool_parse_int("--dark-objects", optarg, 0, 8); break;
 		case OPT_BARS: ro.bars = tool_parse_int("--bars", optarg, 0, 4); break;
 		case OPT_CABLES: ro.cables = tool_parse_int("--cables", optarg, 0, 4); break;
+		case OPT_JPEG: {
+			int nj = tool_parse_list("--jpeg", optarg, v, 2);
+
+			if (nj != 1 && nj != 2)
+				tool_die("--jpeg: expected QUALITY or QUALITY,CHROMA");
+			if (!(v[0] >= 1 && v[0] <= 100 && v[0] == floor(v[0])))
+				tool_die("--jpeg: quality %g must be an integer 1..100", v[0]);
+			ro.jpeg_quality = (int)v[0];
+			ro.jpeg_subsampling = nj == 2 ? (int)v[1] : 420;
+			break;
+		}
 		case 'o': out = optarg; break;
 		case 't': truth_path = optarg; break;
 		case 'h': usage(); return EXIT_SUCCESS;

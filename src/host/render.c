@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "catacal/imageio.h"
 #include "catacal/render.h"
 #include "catacal/rng.h"
 #include "host.h"
@@ -1512,6 +1513,37 @@ static int sensor(const struct scene *sc, const float *f, struct catacal_image *
 	return CATACAL_OK;
 }
 
+/*
+ * JPEG / MJPEG compression: the image encoded at jpeg_quality with the chroma subsampling
+ * asked for (colour images; gray ones are one-component JPEGs) and decoded again, in place.
+ */
+static int jpeg_round_trip(const struct catacal_render_options *o, struct catacal_image *img,
+                           struct catacal_diag *diag)
+{
+	enum catacal_jpeg_chroma ch = o->jpeg_subsampling == 444   ? CATACAL_JPEG_444
+	                              : o->jpeg_subsampling == 422 ? CATACAL_JPEG_422
+	                                                           : CATACAL_JPEG_420;
+	struct catacal_image dec;
+	unsigned char *buf = NULL;
+	size_t len = 0;
+	int rc;
+
+	if (o->jpeg_quality <= 0)
+		return CATACAL_OK;
+	rc = catacal_jpeg_encode(img, o->jpeg_quality, ch, &buf, &len, diag);
+	if (rc == CATACAL_OK)
+		rc = catacal_jpeg_decode(buf, len,
+		                         img->format == CATACAL_PIXFMT_RGB24 ? CATACAL_WANT_RGB24
+		                                                             : CATACAL_WANT_GREY8,
+		                         0, "render", &dec, diag);
+	free(buf);
+	catacal_image_free(img);
+	if (rc)
+		return rc;
+	*img = dec;
+	return CATACAL_OK;
+}
+
 int catacal_render(const struct catacal_model *m, const struct catacal_pattern *p,
                    const struct catacal_render_options *o, struct catacal_image *img,
                    struct catacal_diag *diag)
@@ -1536,7 +1568,7 @@ int catacal_render(const struct catacal_model *m, const struct catacal_pattern *
 	if (rc == CATACAL_OK && sensor_real(o)) {
 		rc = sensor(&sc, f, img, diag);
 		free(f);
-		return rc;
+		return rc ? rc : jpeg_round_trip(o, img, diag);
 	}
 	if (rc == CATACAL_OK && (rc = catacal_image_alloc(img, CATACAL_PIXFMT_GREY8, o->width,
 	                                                  o->height)))
@@ -1557,7 +1589,7 @@ int catacal_render(const struct catacal_model *m, const struct catacal_pattern *
 		img->data[i] = (uint8_t)(val < 0 ? 0 : val > 255 ? 255 : val);
 	}
 	free(f);
-	return CATACAL_OK;
+	return jpeg_round_trip(o, img, diag);
 }
 
 /* ---- ground truth --------------------------------------------------------------------- */

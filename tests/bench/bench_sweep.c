@@ -1,0 +1,569 @@
+/*
+ * The sweep of real cameras and targets (issue 10's "Must show", issue 11 item 5): seeded
+ * renders that draw every factor of catacal/render.h at random over wide ranges, each
+ * detected with the host chain of catacal-calib (tools/calib_chain.c) and calibrated, and
+ * measured against the render's truth. Prints one table row for the sweep with every
+ * factor drawn and one row per factor alone (that factor drawn, the others off), then the
+ * failures with their reasons. Asserts nothing.
+ *
+ *   bench_sweep [N [M]]    N scenes with every factor (default 40), M per factor alone
+ *                          (default N / 4); `make sweep` runs 1000 and 100
+ *   bench_sweep --scene I [FACTOR] OUT   write scene I (of the all-factor sweep, or of
+ *                          FACTOR's) as OUT.pgm / OUT.ppm and OUT.truth
+ *
+ * Per scene: detection success (the chain's return code), wrong labels (detected points
+ * whose nearest truth crossing, after the labelling shift the majority agrees on, is not
+ * the one their label names), recall (correctly labelled points among the truth's points
+ * with a margin >= 1.5 px), the RMS against where the crossings really are (truth format
+ * 2: after the lens, the aspect, the mirror, the strip), the calibration's errors against
+ * the truth in units of its Cramér-Rao sd at the measured detection noise (the solver's
+ * covariance rescaled from its residual sigma to the RMS per coordinate against the
+ * truth), and the angle between the calibrated rays and the truth: catacal_ray_error()
+ * against the truth's single-viewpoint model, and against the real rays of the render
+ * (catacal_render_ray(): lens, traced mirror), from the camera's disc to the rim.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench.h"
+#include "calib_chain.h"
+#include "catacal.h"
+#include "catacal/imageio.h"
+#include "catacal/render.h"
+#include "catacal/validate.h"
+#include "sweep.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#define SEED 20261218u
+#define DEG (M_PI / 180.0)
+
+/* The factors, each drawn over a range wider than real rigs (within "the pattern shows"). */
+enum factor {
+	F_NOISE,      /* Gaussian noise 0..8 and blur 0..1.5 px */
+	F_LENS,       /* k1 -0.3..0.1, k2 -0.05..0.05, p1, p2 +-0.002 */
+	F_ASPECT,     /* 0.95..1.05 */
+	F_DEFOCUS,    /* blur growing to 0.5..3 px at the rim */
+	F_MOTION,     /* rotational motion blur 0.05..0.5 deg */
+	F_TILT,       /* mirror tilt 0..1.5 deg, any azimuth */
+	F_PINHOLE,    /* lateral <= 0.5 mm, axial -0.5..0.5 mm */
+	F_PTILT,      /* strip tilt -1..1 deg about X and Y */
+	F_HELIX,      /* -3..3 mm per turn */
+	F_SEAM,       /* gap or overlap -3..3 mm */
+	F_WIDTH,      /* line width variation 0.1..0.6 */
+	F_DIAMETER,   /* -0.5..0.5 mm off the file's */
+	F_SHOT,       /* full well 2000..40000 e-, gain 1..8, read 0..20 e- */
+	F_EXPOSURE,   /* -2..1.5 stops */
+	F_BAYER,      /* RGGB + demosaic, tints 0.6..1.6 */
+	F_LIGHT,      /* one-sided light: gradient 0.3..1 per rim radius, any direction */
+	F_VIGNET,     /* vignetting 0.2..0.7 */
+	F_HIGHLIGHT,  /* 50..400 gray levels */
+	F_WINDOWS,    /* 1..4 windows and 1..4 dark objects */
+	F_BARS,       /* 0..2 bars and 1..2 cables */
+	F_OCCLUDERS,  /* 1..2 wedges 3..15 deg */
+	F_CLUTTER,    /* cluttered background */
+	F_JPEG,       /* quality 50..95, colour 4:2:0 or 4:2:2 */
+	F_SIZE,       /* 320x240 .. 2592x1944 */
+	F_COUNT
+};
+
+static const char *const factor_name[F_COUNT] = {
+	"noise+blur", "lens", "aspect", "defocus", "motion", "mirror-tilt", "pinhole",
+	"pattern-tilt", "helix", "seam", "line-width", "diameter", "shot-noise", "exposure",
+	"bayer+tint", "one-sided", "vignetting", "highlight", "windows", "bars+cables",
+	"occluders", "clutter", "jpeg", "size",
+};
+
+static const int sizes[][2] = {{320, 240}, {640, 480}, {1280, 960}, {1920, 1440}, {2592, 1944}};
+
+struct scene {
+	struct catacal_model m;
+	struct catacal_render_options o;
+	unsigned factors; /* bit per enum factor */
+	int jpeg_colour;
+};
+
+/* Scene @p index: every factor of @p mask drawn with probability @p p (1: always). */
+static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int index,
+                       unsigned mask, double p, struct scene *sc)
+{
+	struct sweep_ranges sr;
+	struct catacal_rng rng;
+	struct catacal_render_options *o = &sc->o;
+	int w = 640, h = 480, f, k;
+
+	catacal_rng_seed(&rng, seed * 7777777u + (uint64_t)index * 31u + mask);
+	sc->factors = 0;
+	for (f = 0; f < F_COUNT; f++)
+		if ((mask >> f & 1u) && catacal_rng_uniform(&rng) < p)
+			sc->factors |= 1u << f;
+	if (sc->factors & 1u << F_SIZE) {
+		k = (int)catacal_rng_below(&rng, 5);
+		w = sizes[k][0];
+		h = sizes[k][1];
+	}
+	sweep_ranges_default(&sr);
+	sr.width = w;
+	sr.height = h;
+	sr.centre_max_px *= h / 480.0;
+	/* the camera and the pattern pose: issue 4's ranges (tools/sweep.c) */
+	sweep_scene(&sr, pat, seed, index + (int)(mask & 0xffff) * 100003, &sc->m, o, NULL);
+	/* the base imaging: mild noise and blur, nothing else */
+	o->noise_sigma = 1.0;
+	o->blur_sigma_px = 0.5;
+	o->gradient[0] = o->gradient[1] = 0.0;
+	o->vignetting = 0.0;
+	o->occluders = 0;
+	o->clutter = 0;
+	o->supersample = w <= 640 ? 4 : w <= 1280 ? 3 : 2;
+	sc->jpeg_colour = 0;
+#define ON(x) (sc->factors & 1u << (x))
+#define U(lo, hi) catacal_rng_range(&rng, lo, hi)
+	if (ON(F_NOISE)) {
+		o->noise_sigma = U(0.0, 8.0);
+		o->blur_sigma_px = U(0.0, 1.5);
+	}
+	if (ON(F_LENS)) {
+		o->lens_k1 = U(-0.3, 0.1);
+		o->lens_k2 = U(-0.05, 0.05);
+		o->lens_p1 = U(-0.002, 0.002);
+		o->lens_p2 = U(-0.002, 0.002);
+	}
+	if (ON(F_ASPECT))
+		sc->m.aspect = U(0.95, 1.05);
+	if (ON(F_DEFOCUS))
+		o->defocus_rim_px = U(0.5, 3.0);
+	if (ON(F_MOTION))
+		o->motion_blur = U(0.05, 0.5) * DEG;
+	if (ON(F_TILT)) {
+		o->mirror_tilt = U(0.0, 1.5) * DEG;
+		o->mirror_tilt_azimuth = U(-M_PI, M_PI);
+	}
+	if (ON(F_PINHOLE)) {
+		double a = U(-M_PI, M_PI), r = U(0.0, 0.5);
+
+		o->pinhole_offset_mm[0] = r * cos(a);
+		o->pinhole_offset_mm[1] = r * sin(a);
+		o->pinhole_offset_mm[2] = U(-0.5, 0.5);
+	}
+	if (ON(F_PTILT)) {
+		o->pattern_tilt[0] = U(-1.0, 1.0) * DEG;
+		o->pattern_tilt[1] = U(-1.0, 1.0) * DEG;
+	}
+	if (ON(F_HELIX))
+		o->helix_pitch_mm = U(-3.0, 3.0);
+	if (ON(F_SEAM)) {
+		o->seam_mm = U(-3.0, 3.0);
+		o->seam_azimuth = U(-M_PI, M_PI);
+	}
+	if (ON(F_WIDTH))
+		o->line_width_var = U(0.1, 0.6);
+	if (ON(F_DIAMETER))
+		o->diameter_error_mm = U(-0.5, 0.5);
+	if (ON(F_SHOT)) {
+		o->full_well = U(2000.0, 40000.0);
+		o->iso_gain = U(1.0, 8.0);
+		o->read_noise_e = U(0.0, 20.0);
+	}
+	if (ON(F_EXPOSURE))
+		o->exposure_ev = U(-2.0, 1.5);
+	if (ON(F_BAYER)) {
+		o->bayer = 1;
+		o->tint[0] = U(0.6, 1.6);
+		o->tint[1] = 1.0;
+		o->tint[2] = U(0.6, 1.6);
+	}
+	if (ON(F_LIGHT)) {
+		double a = U(-M_PI, M_PI), g = U(0.3, 1.0);
+
+		o->gradient[0] = g * cos(a);
+		o->gradient[1] = g * sin(a);
+	}
+	if (ON(F_VIGNET))
+		o->vignetting = U(0.2, 0.7);
+	if (ON(F_HIGHLIGHT))
+		o->highlight = U(50.0, 400.0);
+	if (ON(F_WINDOWS)) {
+		o->windows = 1 + (int)catacal_rng_below(&rng, 4);
+		o->dark_objects = 1 + (int)catacal_rng_below(&rng, 4);
+	}
+	if (ON(F_BARS)) {
+		o->bars = (int)catacal_rng_below(&rng, 3);
+		o->cables = 1 + (int)catacal_rng_below(&rng, 2);
+	}
+	if (ON(F_OCCLUDERS)) {
+		o->occluders = 1 + (int)catacal_rng_below(&rng, 2);
+		for (k = 0; k < o->occluders; k++) {
+			o->occluder_azimuth[k] = U(-M_PI, M_PI);
+			o->occluder_width[k] = U(3.0, 15.0) * DEG;
+		}
+	}
+	if (ON(F_CLUTTER))
+		o->clutter = 1;
+	if (ON(F_JPEG)) {
+		o->jpeg_quality = 50 + (int)catacal_rng_below(&rng, 46);
+		o->jpeg_subsampling = catacal_rng_uniform(&rng) < 0.5 ? 420 : 422;
+		o->colour = 1;
+		sc->jpeg_colour = 1;
+	}
+#undef U
+#undef ON
+}
+
+/* What one scene gave. */
+struct outcome {
+	int drawn;        /* scenes drawn (redraws of scenes whose pattern does not show) */
+	int rc;           /* detection, then calibration code */
+	int stage;        /* 0 render, 1 detection, 2 calibration, 3 done */
+	char msg[CATACAL_DIAG_MAX];
+	int visible;      /* truth points with margin >= 1.5 px */
+	int found, right, wrong;
+	double sse;       /* squared errors of the right points, px^2 */
+	double zmax;      /* largest |error| / sd over u0, v0, k, alpha, dz, psi */
+	double z[6];
+	double ray_mean, ray_max;   /* catacal_ray_error against the truth's model, deg */
+	double real_mean, real_max; /* against the render's real rays, deg */
+	double sigma;     /* measured detection noise per coordinate, px */
+	double seconds;
+};
+
+/* The labelling shift s (detected line j = true line j + s) the most points agree on. */
+static int label_shift(const struct catacal_truth *t, const struct catacal_point *pts, int n,
+                       int *nearest)
+{
+	int votes[CATACAL_PATTERN_MAX_VLINES] = {0}, k, q, best = 0, nv = t->pattern.vertical_lines;
+
+	for (k = 0; k < n; k++) {
+		double bd = INFINITY;
+
+		nearest[k] = -1;
+		for (q = 0; q < t->npoints; q++) {
+			const struct catacal_truth_point *tp = &t->points[q];
+			double d;
+
+			if (tp->margin < 0)
+				continue;
+			d = hypot(tp->px[0] - pts[k].px[0], tp->px[1] - pts[k].px[1]);
+			if (d < bd) {
+				bd = d;
+				nearest[k] = q;
+			}
+		}
+		if (nearest[k] >= 0)
+			votes[((t->points[nearest[k]].line - pts[k].line) % nv + nv) % nv]++;
+	}
+	for (k = 1; k < nv; k++)
+		if (votes[k] > votes[best])
+			best = k;
+	return best;
+}
+
+/* The angle between the calibrated rays and the render's real rays, deg. */
+static void real_ray_error(const struct catacal_model *tm, const struct catacal_pattern *pat,
+                           const struct catacal_render_options *o, const struct catacal_model *cal,
+                           double *mean, double *max)
+{
+	double r0 = o->disc_radius_px > 0 ? o->disc_radius_px : 0.104 * tm->alpha;
+	double r1 = 0.98 * catacal_model_asymptote_radius(tm), sum = 0.0, mx = 0.0;
+	double cp = cos(tm->psi), sp = sin(tm->psi);
+	int i, j, n = 0;
+
+	for (i = 0; i < 20; i++)
+		for (j = 0; j < 72; j++) {
+			double r = r0 + (r1 - r0) * (i + 0.5) / 20, a = 2 * M_PI * j / 72;
+			double u = tm->u0 + r * cos(a), v = tm->v0 + tm->aspect * r * sin(a);
+			double org[3], dw[3], dc[3], rc[3], c, ang;
+
+			if (u < 0 || v < 0 || u > o->width - 1 || v > o->height - 1)
+				continue;
+			if (catacal_render_ray(tm, pat, o, u, v, org, dw, NULL) != CATACAL_OK ||
+			    catacal_model_backproject(cal, u, v, rc) != CATACAL_OK)
+				continue;
+			dc[0] = cp * dw[0] + sp * dw[1];
+			dc[1] = -sp * dw[0] + cp * dw[1];
+			dc[2] = dw[2];
+			c = dc[0] * rc[0] + dc[1] * rc[1] + dc[2] * rc[2];
+			ang = atan2(sqrt(fmax(0.0, 1.0 - c * c)), c) / DEG;
+			sum += ang;
+			mx = fmax(mx, ang);
+			n++;
+		}
+	*mean = n ? sum / n : NAN;
+	*max = n ? mx : NAN;
+}
+
+static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index, unsigned mask,
+                     double p, struct outcome *oc, const char *write_to)
+{
+	struct scene sc;
+	struct catacal_truth t;
+	struct catacal_image img, grey;
+	struct catacal_diag d;
+	struct calib_chain ch;
+	struct calib_chain_options co;
+	double t0 = bench_now();
+	int *nearest = NULL, k, s, rc, tries;
+
+	memset(oc, 0, sizeof *oc);
+	memset(&img, 0, sizeof img);
+	memset(&grey, 0, sizeof grey);
+	for (tries = 0; tries < 50; tries++) {
+		make_scene(pat, seed + (uint64_t)tries * 1000003u, index, mask, p, &sc);
+		oc->drawn++;
+		rc = catacal_truth_make(&sc.m, pat, &sc.o, &t, &d);
+		if (rc == CATACAL_OK && 2 * t.nvisible >= t.npoints)
+			break;
+		if (rc == CATACAL_OK)
+			catacal_truth_free(&t);
+	}
+	if (rc != CATACAL_OK || 2 * t.nvisible < t.npoints) {
+		if (rc == CATACAL_OK)
+			catacal_truth_free(&t);
+		oc->stage = 0;
+		oc->rc = rc ? rc : CATACAL_E_RENDER_SCENE;
+		snprintf(oc->msg, sizeof oc->msg, "render: no in-spec scene in 50 draws");
+		return -1;
+	}
+	rc = catacal_render(&sc.m, pat, &sc.o, &img, &d);
+	if (rc) {
+		oc->stage = 0;
+		oc->rc = rc;
+		snprintf(oc->msg, sizeof oc->msg, "%s", d.msg);
+		catacal_truth_free(&t);
+		return -1;
+	}
+	if (write_to) {
+		char path[1024];
+
+		snprintf(path, sizeof path, "%s.%s", write_to, img.format == CATACAL_PIXFMT_RGB24 ? "ppm" : "pgm");
+		if (catacal_pnm_write(path, &img, &d))
+			fprintf(stderr, "%s\n", d.msg);
+		snprintf(path, sizeof path, "%s.truth", write_to);
+		if (catacal_truth_write(path, &t, &d))
+			fprintf(stderr, "%s\n", d.msg);
+	}
+	if (img.format == CATACAL_PIXFMT_RGB24) {
+		if (catacal_image_alloc(&grey, CATACAL_PIXFMT_GREY8, img.width, img.height) ||
+		    catacal_image_convert(&img, 255, &grey)) {
+			fprintf(stderr, "bench_sweep: cannot convert to gray\n");
+			exit(1);
+		}
+		catacal_image_free(&img);
+		img = grey;
+	}
+	for (k = 0; k < t.npoints; k++)
+		oc->visible += t.points[k].margin >= 1.5;
+	calib_chain_options_default(&co);
+	co.xval_reps = 0;
+	co.jackknife = 0;
+	if (calib_chain_init(&ch)) {
+		fprintf(stderr, "bench_sweep: out of memory\n");
+		exit(1);
+	}
+	rc = calib_chain_detect(&ch, &img, pat, &co, &d);
+	if (rc) {
+		oc->stage = 1;
+		oc->rc = rc;
+		snprintf(oc->msg, sizeof oc->msg, "%s", d.msg);
+		goto done;
+	}
+	oc->found = ch.n;
+	nearest = malloc(sizeof *nearest * (size_t)(ch.n > 0 ? ch.n : 1));
+	if (!nearest) {
+		fprintf(stderr, "bench_sweep: out of memory\n");
+		exit(1);
+	}
+	s = label_shift(&t, ch.pts, ch.n, nearest);
+	for (k = 0; k < ch.n; k++) {
+		const struct catacal_truth_point *tp = nearest[k] >= 0 ? &t.points[nearest[k]] : NULL;
+
+		if (tp && tp->circle == ch.pts[k].circle &&
+		    tp->line == (ch.pts[k].line + s) % pat->vertical_lines) {
+			double du = tp->px[0] - ch.pts[k].px[0], dv = tp->px[1] - ch.pts[k].px[1];
+
+			oc->right += tp->margin >= 1.5;
+			oc->sse += du * du + dv * dv;
+		} else {
+			oc->wrong++;
+		}
+	}
+	oc->sigma = ch.n - oc->wrong > 0 ? sqrt(oc->sse / (2.0 * (ch.n - oc->wrong))) : NAN;
+	rc = calib_chain_solve(&ch, &co, &d);
+	if (rc) {
+		oc->stage = 2;
+		oc->rc = rc;
+		snprintf(oc->msg, sizeof oc->msg, "%s", d.msg);
+		goto done;
+	}
+	oc->stage = 3;
+	{
+		const struct catacal_model *m = &ch.model, *tm = &sc.m;
+		const double *sd = ch.cr.lm.sd;
+		double scale = ch.cr.lm.sigma_px > 0 ? oc->sigma / ch.cr.lm.sigma_px : 1.0;
+		double step = 2 * M_PI / pat->vertical_lines;
+		double err[6] = {m->u0 - tm->u0, m->v0 - tm->v0, m->k - tm->k, m->alpha - tm->alpha,
+		                 m->dz - tm->dz, remainder(m->psi - tm->psi, step)};
+		const int idx[6] = {CATACAL_P_U0, CATACAL_P_V0, CATACAL_P_K, CATACAL_P_ALPHA,
+		                    CATACAL_P_DZ, CATACAL_P_PSI};
+		struct catacal_ray_error re;
+
+		oc->zmax = 0.0;
+		for (k = 0; k < 6; k++) {
+			oc->z[k] = ch.cr.refined && sd[idx[k]] > 0 ? fabs(err[k]) / (sd[idx[k]] * scale)
+			                                            : NAN;
+			oc->zmax = fmax(oc->zmax, oc->z[k]);
+		}
+		if (catacal_ray_error(tm, m, 0.104 * tm->alpha, 0.0, 20, 72, &re) == CATACAL_OK) {
+			oc->ray_mean = re.mean_deg;
+			oc->ray_max = re.max_deg;
+		} else {
+			oc->ray_mean = oc->ray_max = NAN;
+		}
+		real_ray_error(tm, pat, &sc.o, m, &oc->real_mean, &oc->real_max);
+	}
+done:
+	free(nearest);
+	calib_chain_free(&ch);
+	catacal_image_free(&img);
+	catacal_truth_free(&t);
+	oc->seconds = bench_now() - t0;
+	return 0;
+}
+
+/* One table row over @p n outcomes. */
+static void row(const char *name, const struct outcome *oc, int n)
+{
+	int ok = 0, cal = 0, wrong = 0, wrong_scenes = 0, vis = 0, right = 0, within2 = 0, k;
+	double sse = 0.0, ray_sum = 0.0, ray_max = 0.0, real_sum = 0.0, real_max = 0.0, secs = 0.0;
+	double *z = malloc(sizeof *z * (size_t)(n > 0 ? n : 1));
+	int nz = 0, nright_pts = 0;
+
+	for (k = 0; k < n; k++) {
+		const struct outcome *o = &oc[k];
+
+		secs += o->seconds;
+		if (o->stage < 2)
+			continue;
+		ok++;
+		wrong += o->wrong;
+		wrong_scenes += o->wrong > 0;
+		vis += o->visible;
+		right += o->right;
+		sse += o->sse;
+		nright_pts += o->found - o->wrong;
+		if (o->stage < 3)
+			continue;
+		cal++;
+		within2 += o->zmax <= 2.0;
+		z[nz++] = o->zmax;
+		ray_sum += o->ray_mean;
+		ray_max = fmax(ray_max, o->ray_max);
+		real_sum += o->real_mean;
+		real_max = fmax(real_max, o->real_max);
+	}
+	printf("%-13s %5d %6.1f%% %6d %4d %6.1f%% %8.4f %6.1f%% %7.2f %7.3f %7.3f %7.3f %7.3f %6.2f\n",
+	       name, n, n ? 100.0 * ok / n : 0.0, wrong, wrong_scenes, vis ? 100.0 * right / vis : 0.0,
+	       nright_pts ? sqrt(sse / nright_pts) : 0.0, cal ? 100.0 * within2 / cal : 0.0,
+	       nz ? bench_median(z, nz) : 0.0, cal ? ray_sum / cal : 0.0, ray_max,
+	       cal ? real_sum / cal : 0.0, real_max, n ? secs / n : 0.0);
+	free(z);
+}
+
+static void header(void)
+{
+	printf("%-13s %5s %7s %6s %4s %7s %8s %7s %7s %7s %7s %7s %7s %6s\n", "factor", "N", "detect",
+	       "wrong", "(sc)", "recall", "rms px", "cal<=2sd", "med z", "ray deg", "ray max",
+	       "real", "real max", "s/scene");
+}
+
+static void failures(const char *name, const struct outcome *oc, int n)
+{
+	static const char *const stage[] = {"render", "detection", "calibration"};
+	int k;
+
+	for (k = 0; k < n; k++)
+		if (oc[k].stage < 3)
+			printf("  %-13s scene %4d: %s failed (%d): %s\n", name, k, stage[oc[k].stage],
+			       oc[k].rc, oc[k].msg);
+}
+
+int main(int argc, char **argv)
+{
+	struct catacal_pattern pat;
+	struct outcome *all, *one[F_COUNT];
+	int n = 40, m = -1, k, f;
+	unsigned every = (1u << F_COUNT) - 1u;
+
+	catacal_pattern_default(&pat);
+	if (argc >= 2 && strcmp(argv[1], "--scene") == 0) {
+		struct outcome oc;
+		unsigned mask = every;
+		double p = 0.5;
+
+		if (argc != 4 && argc != 5) {
+			fprintf(stderr, "usage: bench_sweep --scene I [FACTOR] OUT\n");
+			return 2;
+		}
+		if (argc == 5) {
+			for (f = 0; f < F_COUNT && strcmp(argv[3], factor_name[f]); f++)
+				;
+			if (f == F_COUNT) {
+				fprintf(stderr, "bench_sweep: no factor '%s'\n", argv[3]);
+				return 2;
+			}
+			mask = 1u << f;
+			p = 1.0;
+		}
+		run_scene(&pat, SEED, atoi(argv[2]), mask, p, &oc, argv[argc - 1]);
+		printf("stage %d rc %d %s: found %d right %d wrong %d visible %d sigma %.4f zmax %.2f "
+		       "ray %.4f/%.4f real %.4f/%.4f deg\n",
+		       oc.stage, oc.rc, oc.msg, oc.found, oc.right, oc.wrong, oc.visible, oc.sigma,
+		       oc.zmax, oc.ray_mean, oc.ray_max, oc.real_mean, oc.real_max);
+		return 0;
+	}
+	if (argc >= 2)
+		n = atoi(argv[1]);
+	if (argc >= 3)
+		m = atoi(argv[2]);
+	if (m < 0)
+		m = n / 4 > 1 ? n / 4 : 1;
+	if (n < 0 || n > 1000000 || m > 1000000) {
+		fprintf(stderr, "usage: bench_sweep [N [M]]\n");
+		return 2;
+	}
+	all = calloc((size_t)(n > 0 ? n : 1), sizeof *all);
+	for (f = 0; f < F_COUNT; f++)
+		one[f] = calloc((size_t)(m > 0 ? m : 1), sizeof *one[f]);
+	printf("Sweep of real cameras and targets (seed %u): %d scenes drawing every factor (each "
+	       "with probability 1/2), %d per factor alone; base: the camera of issue 4's sweep, "
+	       "noise 1, blur 0.5 px, 640x480\n",
+	       SEED, n, m);
+	printf("columns: detect = detection success; wrong = wrongly labelled points (scenes); "
+	       "recall of the crossings with margin >= 1.5 px; rms against the real crossings; "
+	       "cal<=2sd = calibrations with every parameter error within 2 CR sd (at the measured "
+	       "noise), med z = median of the largest |error| / sd; ray = catacal_ray_error against "
+	       "the truth's model, real = against the render's real rays (mean of means, max), "
+	       "deg\n\n");
+	fflush(stdout);
+	for (k = 0; k < n; k++)
+		run_scene(&pat, SEED, k, every, 0.5, &all[k], NULL);
+	for (f = 0; f < F_COUNT; f++)
+		for (k = 0; k < m; k++)
+			run_scene(&pat, SEED + 1u + (unsigned)f, k, 1u << f, 1.0, &one[f][k], NULL);
+	header();
+	row("every factor", all, n);
+	for (f = 0; f < F_COUNT; f++)
+		row(factor_name[f], one[f], m);
+	printf("\nFailures, with their reasons:\n");
+	failures("every factor", all, n);
+	for (f = 0; f < F_COUNT; f++)
+		failures(factor_name[f], one[f], m);
+	free(all);
+	for (f = 0; f < F_COUNT; f++)
+		free(one[f]);
+	return 0;
+}
