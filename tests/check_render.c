@@ -5,6 +5,7 @@
  * data are what data/make-data.sh makes.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -510,6 +511,384 @@ START_TEST(t_tool)
 }
 END_TEST
 
+
+/* ---- real cameras and targets ---------------------------------------------------------- */
+
+/* The lens is OpenCV's radtan on (x, y) = ((u - u0) / alpha, (v - v0) / (aspect alpha)). */
+START_TEST(t_lens_convention)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_truth t;
+	struct catacal_diag d;
+	int k, n = 0;
+
+	catacal_pattern_default(&p);
+	modern_scene(&m, &o);
+	m.aspect = 1.03;
+	o.lens_k1 = -0.2;
+	o.lens_k2 = 0.03;
+	o.lens_p1 = 0.001;
+	o.lens_p2 = -0.002;
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	for (k = 0; k < t.npoints; k++) {
+		const struct catacal_truth_point *q = &t.points[k];
+		double px[2], x, y, r2, rad, xd, yd;
+
+		if (catacal_model_project(&m, q->pw, px) != CATACAL_OK)
+			continue;
+		x = (px[0] - m.u0) / m.alpha;
+		y = (px[1] - m.v0) / (m.aspect * m.alpha);
+		r2 = x * x + y * y;
+		rad = 1 + o.lens_k1 * r2 + o.lens_k2 * r2 * r2;
+		xd = x * rad + 2 * o.lens_p1 * x * y + o.lens_p2 * (r2 + 2 * x * x);
+		yd = y * rad + o.lens_p1 * (r2 + 2 * y * y) + 2 * o.lens_p2 * x * y;
+		ck_assert_msg(fabs(q->px[0] - (m.u0 + m.alpha * xd)) < 1e-6 &&
+		                  fabs(q->px[1] - (m.v0 + m.aspect * m.alpha * yd)) < 1e-6,
+		              "point (%d, %d): truth (%.9f, %.9f), radtan (%.9f, %.9f)", q->line,
+		              q->circle, q->px[0], q->px[1], m.u0 + m.alpha * xd,
+		              m.v0 + m.aspect * m.alpha * yd);
+		/* the lens moves it: the truth is not the closed form */
+		ck_assert(hypot(q->px[0] - px[0], q->px[1] - px[1]) > 0.01);
+		n++;
+	}
+	ck_assert_int_gt(n, 80);
+	catacal_truth_free(&t);
+}
+END_TEST
+
+/* Cylinder x^2 + y^2 = r^2 met from inside by the ray o + t d, t > 0. */
+static void cyl(const double o[3], const double d[3], double r, double out[3])
+{
+	double a = d[0] * d[0] + d[1] * d[1], b = 2 * (o[0] * d[0] + o[1] * d[1]);
+	double c = o[0] * o[0] + o[1] * o[1] - r * r, t = (-b + sqrt(b * b - 4 * a * c)) / (2 * a);
+	int i;
+
+	for (i = 0; i < 3; i++)
+		out[i] = o[i] + t * d[i];
+}
+
+/*
+ * The traced mirror: aligned, its rays are the closed form's (through F, same direction);
+ * misaligned, the real ray of each truth pixel meets the glass where the truth says the
+ * crossing really is, and that is the labelled point on a cylinder of the real diameter.
+ */
+START_TEST(t_traced_mirror)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_truth t;
+	struct catacal_diag d;
+	double org[3], dir[3], ref[3], worst = 0.0;
+	int k, n = 0, i, j;
+
+	catacal_pattern_default(&p);
+	modern_scene(&m, &o);
+	o.mirror_tilt = 1e-15; /* traced, but aligned */
+	for (i = 0; i < 9; i++)
+		for (j = 0; j < 9; j++) {
+			double u = 120 + 50 * i, v = 40 + 50 * j, w[3], dist, c;
+
+			if (catacal_model_backproject_world(&m, u, v, ref) != CATACAL_OK)
+				continue;
+			ck_assert_int_eq(catacal_render_ray(&m, &p, &o, u, v, org, dir, &d), CATACAL_OK);
+			/* direction and the line through Delta (F) */
+			c = dir[0] * ref[0] + dir[1] * ref[1] + dir[2] * ref[2];
+			ck_assert_msg(c > 1 - 1e-12, "pixel (%g, %g): cos %.15f", u, v, c);
+			w[0] = m.dx - org[0];
+			w[1] = m.dy - org[1];
+			w[2] = m.dz - org[2];
+			dist = hypot(hypot(w[1] * dir[2] - w[2] * dir[1], w[2] * dir[0] - w[0] * dir[2]),
+			             w[0] * dir[1] - w[1] * dir[0]);
+			ck_assert_msg(dist < 1e-9, "pixel (%g, %g): the ray misses F by %g mm", u, v, dist);
+			n++;
+		}
+	ck_assert_int_gt(n, 40);
+	o.mirror_tilt = 1.2 * M_PI / 180;
+	o.mirror_tilt_azimuth = 0.7;
+	o.pinhole_offset_mm[0] = 0.3;
+	o.pinhole_offset_mm[1] = -0.2;
+	o.pinhole_offset_mm[2] = 0.4;
+	o.lens_k1 = 0.05;
+	o.diameter_error_mm = 0.5;
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	ck_assert_int_gt(t.nvisible, 70);
+	for (k = 0, n = 0; k < t.npoints; k++) {
+		const struct catacal_truth_point *q = &t.points[k];
+		double hitp[3], px[2], e, rr = hypot(q->pr[0], q->pr[1]);
+
+		if (!q->visible)
+			continue;
+		ck_assert_int_eq(catacal_render_ray(&m, &p, &o, q->px[0], q->px[1], org, dir, &d),
+		                 CATACAL_OK);
+		cyl(org, dir, 0.5 * (p.diameter_mm + o.diameter_error_mm), hitp);
+		e = hypot(hypot(hitp[0] - q->pr[0], hitp[1] - q->pr[1]), hitp[2] - q->pr[2]);
+		worst = fmax(worst, e);
+		ck_assert_msg(e < 1e-6, "point (%d, %d): the real ray meets the glass %g mm away",
+		              q->line, q->circle, e);
+		/* the real point: the label's azimuth and height, on the real cylinder */
+		ck_assert(fabs(rr - 27.75) < 1e-9 && fabs(q->pr[2] - q->pw[2]) < 1e-9);
+		ck_assert(fabs(remainder(atan2(q->pr[1], q->pr[0]) - atan2(q->pw[1], q->pw[0]),
+		                         2 * M_PI)) < 1e-9);
+		/* and not where the closed form puts it */
+		ck_assert_int_eq(catacal_model_project(&m, q->pw, px), CATACAL_OK);
+		ck_assert(hypot(px[0] - q->px[0], px[1] - q->px[1]) > 0.2);
+		n++;
+	}
+	ck_assert_int_eq(n, t.nvisible);
+	catacal_truth_free(&t);
+}
+END_TEST
+
+/*
+ * A real strip (tilted, helical, with a seam, uneven lines) behind a lens and a tilted
+ * mirror: at every visible crossing of the truth the noiseless image is dark (ink), and
+ * the real point lies on the tilted cylinder where the seam and the helix put it.
+ */
+START_TEST(t_real_strip)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_truth t;
+	struct catacal_diag d;
+	float *f;
+	int k, n = 0, seam_line_moved = 0;
+
+	catacal_pattern_default(&p);
+	modern_scene(&m, &o);
+	o.noise_sigma = 0;
+	o.blur_sigma_px = 0;
+	o.mirror_tilt = 0.8 * M_PI / 180;
+	o.lens_k1 = -0.1;
+	o.pattern_tilt[0] = 0.01;
+	o.pattern_tilt[1] = -0.012;
+	o.helix_pitch_mm = 2.5;
+	o.seam_mm = 1.5;
+	o.seam_azimuth = 1.0;
+	o.line_width_var = 0.5;
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	ck_assert_int_gt(t.nvisible, 70);
+	f = malloc(sizeof *f * 640 * 480);
+	ck_assert_int_eq(catacal_render_float(&m, &p, &o, f, &d), CATACAL_OK);
+	for (k = 0; k < t.npoints; k++) {
+		const struct catacal_truth_point *q = &t.points[k];
+		int x = (int)floor(q->px[0] + 0.5), y = (int)floor(q->px[1] + 0.5);
+		double ps[3], ct = cos(o.pattern_tilt[0]), st = sin(o.pattern_tilt[0]);
+		double cy = cos(o.pattern_tilt[1]), sy = sin(o.pattern_tilt[1]), a[3];
+
+		if (!q->visible)
+			continue;
+		ck_assert_msg(f[y * 640 + x] < 0.5 * (o.paper + o.ink),
+		              "crossing (%d, %d) at (%.2f, %.2f): %.1f is not ink", q->line, q->circle,
+		              q->px[0], q->px[1], f[y * 640 + x]);
+		/* P_s = Rx^T Ry^T P_w: on the strip's cylinder of the file's radius */
+		a[0] = cy * q->pr[0] - sy * q->pr[2];
+		a[1] = q->pr[1];
+		a[2] = sy * q->pr[0] + cy * q->pr[2];
+		ps[0] = a[0];
+		ps[1] = ct * a[1] + st * a[2];
+		ps[2] = -st * a[1] + ct * a[2];
+		ck_assert_msg(fabs(hypot(ps[0], ps[1]) - 27.5) < 1e-9, "radius %.12f",
+		              hypot(ps[0], ps[1]));
+		/* the helix: heights within half a pitch of the nominal */
+		ck_assert(fabs(ps[2] - q->pw[2]) <= 0.5 * o.helix_pitch_mm + 1e-9);
+		seam_line_moved += fabs(remainder(atan2(ps[1], ps[0]) - atan2(q->pw[1], q->pw[0]),
+		                                  2 * M_PI)) * 27.5 > 0.5;
+		n++;
+	}
+	ck_assert_int_eq(n, t.nvisible);
+	/* the seam's gap moves the lines next to it by about 0.75 mm */
+	ck_assert_int_gt(seam_line_moved, 0);
+	free(f);
+	catacal_truth_free(&t);
+}
+END_TEST
+
+/* The sensor and scene factors: seeded, bounded, and doing what they say. */
+START_TEST(t_real_sensor)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o, o2;
+	struct catacal_image a, b, c;
+	struct catacal_truth t, t2;
+	struct catacal_diag d;
+	double diff = 0.0;
+	size_t i;
+
+	catacal_pattern_default(&p);
+	modern_scene(&m, &o);
+	o.full_well = 5000;
+	o.iso_gain = 2;
+	o.read_noise_e = 5;
+	o.exposure_ev = 0.7;
+	o.bayer = 1;
+	o.colour = 1;
+	o.tint[0] = 1.3;
+	o.tint[1] = 1.0;
+	o.tint[2] = 0.7;
+	o.highlight = 300;
+	o.windows = 2;
+	o.dark_objects = 2;
+	o.bars = 1;
+	o.cables = 2;
+	o.defocus_rim_px = 1.5;
+	o.motion_blur = 0.003;
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &a, &d), CATACAL_OK);
+	ck_assert_int_eq(a.format, CATACAL_PIXFMT_RGB24);
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &b, &d), CATACAL_OK);
+	ck_assert_mem_eq(a.data, b.data, (size_t)a.stride * (size_t)a.height);
+	catacal_image_free(&b);
+	/* the tint: red above blue on the paper; over-exposed paper clips */
+	{
+		long sr = 0, sb = 0, clip = 0;
+
+		for (i = 0; i < (size_t)a.width * (size_t)a.height; i++) {
+			sr += a.data[3 * i];
+			sb += a.data[3 * i + 2];
+			clip += a.data[3 * i] == 255;
+		}
+		ck_assert_int_gt(sr, sb + sb / 4);
+		ck_assert_int_gt(clip, 1000);
+	}
+	catacal_image_free(&a);
+	/* another seed moves the bars: the truth's visibility follows them */
+	o2 = o;
+	o2.seed = 2;
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o2, &t2, &d), CATACAL_OK);
+	ck_assert_int_lt(t.nvisible, 85);
+	for (i = 0; i < (size_t)t.npoints; i++) {
+		ck_assert_double_eq(t.points[i].px[0], t2.points[i].px[0]);
+		ck_assert_int_eq(t.points[i].visible, t.points[i].margin >= 2.0);
+	}
+	catacal_truth_free(&t);
+	catacal_truth_free(&t2);
+	/* JPEG at quality 50: close to the original, not equal */
+	catacal_render_options_default(&o);
+	modern_scene(&m, &o);
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &a, &d), CATACAL_OK);
+	o.jpeg_quality = 50;
+	ck_assert_int_eq(catacal_render(&m, &p, &o, &c, &d), CATACAL_OK);
+	ck_assert_int_eq(c.format, CATACAL_PIXFMT_GREY8);
+	for (i = 0; i < (size_t)a.width * (size_t)a.height; i++)
+		diff += fabs((double)a.data[i] - c.data[i]);
+	diff /= (double)a.width * a.height;
+	ck_assert_msg(diff > 0.3 && diff < 6.0, "JPEG q50 mean difference %.2f", diff);
+	catacal_image_free(&a);
+	catacal_image_free(&c);
+}
+END_TEST
+
+/* A format 1 truth file (before the real cameras) is still read. */
+START_TEST(t_truth_version1)
+{
+	struct catacal_model m;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_truth t, u;
+	struct catacal_diag d;
+	const char *path = tu_tmp("v2.truth"), *old = tu_tmp("v1.truth");
+	char *text, *out, *line, *w;
+	int k;
+
+	catacal_pattern_default(&p);
+	modern_scene(&m, &o);
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_truth_write(path, &t, &d), CATACAL_OK);
+	text = tu_read_file(path, NULL);
+	ck_assert_ptr_nonnull(text);
+	out = calloc(strlen(text) + 1, 1);
+	/* format 1: version 1, no render keys, points without margin and real point */
+	for (line = strtok(text, "\n"), w = out; line; line = strtok(NULL, "\n")) {
+		if (strncmp(line, "render_", 7) == 0)
+			continue;
+		if (strcmp(line, "catacal_truth = 2") == 0)
+			line = "catacal_truth = 1";
+		if (strncmp(line, "point = ", 8) == 0) {
+			char *sp = line;
+			int fields = 0;
+
+			while ((sp = strchr(sp + 1, ' ')) && ++fields < 10)
+				;
+			if (sp)
+				*sp = '\0';
+		}
+		w += sprintf(w, "%s\n", line);
+	}
+	tu_write_file(old, out, strlen(out));
+	ck_assert_int_eq(catacal_truth_read(old, &u, &d), CATACAL_OK);
+	ck_assert_int_eq(u.nvisible, t.nvisible);
+	for (k = 0; k < t.npoints; k++) {
+		ck_assert_double_eq(u.points[k].px[0], t.points[k].px[0]);
+		ck_assert_double_eq(u.points[k].pr[2], t.points[k].pw[2]);
+		ck_assert(u.points[k].margin == (t.points[k].visible ? 2.0 : -1.0));
+	}
+	catacal_truth_free(&u);
+	/* format 1 has no render keys */
+	{
+		const char *key = "catacal_truth = 1\n", *at = strstr(out, key);
+		size_t head = (size_t)(at - out) + strlen(key);
+		char *mod = malloc(strlen(out) + 64);
+
+		memcpy(mod, out, head);
+		sprintf(mod + head, "render_seam_mm = 0 0\n%s", out + head);
+		tu_write_file(old, mod, strlen(mod));
+		free(mod);
+	}
+	ck_assert_int_eq(catacal_truth_read(old, &u, &d), CATACAL_E_KEY);
+	ck_assert(strstr(d.msg, "render_seam_mm") != NULL);
+	free(out);
+	free(text);
+	catacal_truth_free(&t);
+}
+END_TEST
+
+/* Each new option out of range is refused with its name. */
+START_TEST(t_real_bad_options)
+{
+	static const struct {
+		const char *name;
+		size_t off;
+		double v;
+	} bad_d[] = {
+#define B(f, v) {#f, offsetof(struct catacal_render_options, f), v}
+		B(lens_k1, 1.5), B(lens_p2, -0.2), B(defocus_rim_px, 11), B(motion_blur, 0.2),
+		B(mirror_tilt, -0.1), B(mirror_tilt, NAN), B(pinhole_offset_mm[2], 6),
+		B(pattern_tilt[1], 0.3), B(helix_pitch_mm, 25), B(seam_mm, -21),
+		B(diameter_error_mm, INFINITY), B(line_width_var, 0.95), B(exposure_ev, 5),
+		B(full_well, 50), B(iso_gain, 0.5), B(read_noise_e, -1), B(tint[2], 5),
+		B(highlight, -3),
+#undef B
+	};
+	struct catacal_render_options o;
+	struct catacal_diag d;
+	size_t i;
+
+	for (i = 0; i < sizeof bad_d / sizeof bad_d[0]; i++) {
+		catacal_render_options_default(&o);
+		memcpy((char *)&o + bad_d[i].off, &bad_d[i].v, sizeof(double));
+		ck_assert_int_eq(catacal_render_options_check(&o, &d), CATACAL_E_RENDER);
+		ck_assert_msg(strstr(d.msg, bad_d[i].name) != NULL, "%s: '%s'", bad_d[i].name, d.msg);
+	}
+	catacal_render_options_default(&o);
+	o.bars = 5;
+	ck_assert_int_eq(catacal_render_options_check(&o, &d), CATACAL_E_RENDER);
+	o.bars = 0;
+	o.jpeg_subsampling = 411;
+	ck_assert_int_eq(catacal_render_options_check(&o, &d), CATACAL_E_RENDER);
+	ck_assert(strstr(d.msg, "jpeg_subsampling") != NULL);
+	o.jpeg_subsampling = 0;
+	o.bayer = 2;
+	ck_assert_int_eq(catacal_render_options_check(&o, &d), CATACAL_E_RENDER);
+	o.bayer = 0;
+	ck_assert_int_eq(catacal_render_options_check(&o, &d), CATACAL_OK);
+}
+END_TEST
+
 Suite *catacal_suite_render(void);
 Suite *catacal_suite_render(void)
 {
@@ -522,10 +901,16 @@ Suite *catacal_suite_render(void)
 	tcase_add_test(tc, t_converges);
 	tcase_add_test(tc, t_bad_options);
 	tcase_add_test(tc, t_impossible_scenes);
+	tcase_add_test(tc, t_lens_convention);
+	tcase_add_test(tc, t_traced_mirror);
+	tcase_add_test(tc, t_real_strip);
+	tcase_add_test(tc, t_real_sensor);
+	tcase_add_test(tc, t_real_bad_options);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("files", 120);
 	tcase_add_test(tc, t_truth_files);
 	tcase_add_test(tc, t_truth_malformed);
+	tcase_add_test(tc, t_truth_version1);
 	tcase_add_test(tc, t_bundled_data);
 	tcase_add_test(tc, t_tool);
 	suite_add_tcase(s, tc);

@@ -501,7 +501,7 @@ int main(int argc, char **argv)
 	catacal_pattern_default(&pat);
 	if (argc >= 2 && strcmp(argv[1], "--scene") == 0) {
 		struct outcome oc;
-		unsigned mask = every;
+		unsigned mask = every, seed = SEED;
 		double p = 0.5;
 
 		if (argc != 4 && argc != 5) {
@@ -517,8 +517,9 @@ int main(int argc, char **argv)
 			}
 			mask = 1u << f;
 			p = 1.0;
+			seed = SEED + 1u + (unsigned)f; /* as in the per-factor tables */
 		}
-		run_scene(&pat, SEED, atoi(argv[2]), mask, p, &oc, argv[argc - 1]);
+		run_scene(&pat, seed, atoi(argv[2]), mask, p, &oc, argv[argc - 1]);
 		printf("stage %d rc %d %s: found %d right %d wrong %d visible %d sigma %.4f zmax %.2f "
 		       "ray %.4f/%.4f real %.4f/%.4f deg\n",
 		       oc.stage, oc.rc, oc.msg, oc.found, oc.right, oc.wrong, oc.visible, oc.sigma,
