@@ -3,7 +3,8 @@
  * exactly. NEON has no gather: the 2 x 2 footprints are loaded with scalar loads into
  * vector lanes, the fractions and the two interpolation passes run 8 pixels at a time in
  * widening multiplies (u8 x u8 -> u16 for the rows, u16 x u16 -> u32 for the column).
- * The nearest kernels are the C ones: a gather of bytes gains nothing from NEON.
+ * The nearest kernels are the C ones: a gather of bytes gains nothing from NEON. RGB24
+ * and YUYV -> RGB24 bilinear run the same passes on three planes and store with vst3.
  */
 #include "remap_impl.h"
 
@@ -89,6 +90,138 @@ static void neon_yuyv_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int 
 	neon_bilinear(k, e, n, out, 1);
 }
 
+/*
+ * Three-channel output (RGB24 -> RGB24, YUYV -> RGB24), bilinear: the footprints of each
+ * channel are gathered with scalar loads into 16-bit lanes (p00 | p01 << 8), the same
+ * widening multiplies as neon_bilinear() run per channel, and vst3 interleaves the three
+ * planes into RGB24. YUYV: Y, U, V are interpolated as in the C kernel (the U, V of each
+ * column's pair), then BT.601 in 32-bit lanes and a saturating narrow (the clamp).
+ */
+static inline uint16x8_t neon_lerp(uint16x8_t tv, uint16x8_t bv, uint8x8_t fx8, uint8x8_t ifx8,
+                                   uint16x8_t fy, uint16x8_t ify, uint32x4_t rnd, int32x4_t shr)
+{
+	uint16x8_t h0 = vmlal_u8(vmull_u8(vmovn_u16(tv), ifx8), vshrn_n_u16(tv, 8), fx8);
+	uint16x8_t h1 = vmlal_u8(vmull_u8(vmovn_u16(bv), ifx8), vshrn_n_u16(bv, 8), fx8);
+	uint32x4_t lo = vmlal_u16(vmull_u16(vget_low_u16(h0), vget_low_u16(ify)), vget_low_u16(h1),
+	                          vget_low_u16(fy));
+	uint32x4_t hi = vmlal_u16(vmull_u16(vget_high_u16(h0), vget_high_u16(ify)),
+	                          vget_high_u16(h1), vget_high_u16(fy));
+
+	lo = vshlq_u32(vaddq_u32(lo, rnd), shr);
+	hi = vshlq_u32(vaddq_u32(hi, rnd), shr);
+	return vcombine_u16(vmovn_u32(lo), vmovn_u32(hi));
+}
+
+/* (298 (Y - 16) + cu U + cv V + 128 + ...) >> 8 of 4 pixels, as yuv_to_rgb() before the clamp */
+static inline int32x4_t neon_bt601(int32x4_t c, int32x4_t d, int32x4_t e, int32_t kd,
+                                   int32_t ke)
+{
+	int32x4_t t = vmlaq_n_s32(vmlaq_n_s32(vmulq_n_s32(c, 298), d, kd), e, ke);
+
+	return vshrq_n_s32(vaddq_s32(t, vdupq_n_s32(128)), 8);
+}
+
+static inline uint8x8_t neon_clamp8(int32x4_t lo, int32x4_t hi)
+{
+	return vqmovun_s16(vcombine_s16(vmovn_s32(lo), vmovn_s32(hi)));
+}
+
+static CC_ALWAYS_INLINE void neon_rgb3_bilinear(const struct cc_rk *k, const uint32_t *e, int n,
+                                                uint8_t *out, int yuyv)
+{
+	const int f = k->frac;
+	const uint32_t s = 1u << f;
+	const size_t st = k->stride;
+	const uint16x8_t fm = vdupq_n_u16((uint16_t)(s - 1)), s16 = vdupq_n_u16((uint16_t)s);
+	const uint8x8_t s8 = vdup_n_u8((uint8_t)s);
+	const uint32x4_t rnd = vdupq_n_u32(1u << (2 * f - 1)), ones = vdupq_n_u32(OUTSIDE);
+	const int32x4_t shr = vdupq_n_s32(-2 * f);
+	const uint8x8_t f0 = vdup_n_u8(k->fill[0]), f1 = vdup_n_u8(k->fill[1]);
+	const uint8x8_t f2 = vdup_n_u8(k->fill[2]);
+	int i, j, c;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		uint32x4_t e0 = vld1q_u32(e + i), e1 = vld1q_u32(e + i + 4);
+		uint16_t t[3][8], b[3][8];
+		uint16x8_t u, v, fx, fy, ify, ch[3];
+		uint8x8_t fx8, ifx8, o8;
+		uint8x8x3_t px;
+
+		for (j = 0; j < 8; j++) {
+			uint32_t ej = e[i + j] == OUTSIDE ? 0 : e[i + j];
+			uint32_t x0 = (ej & 0xFFFFu) >> f, x1 = x0 + 1;
+			const uint8_t *r0 = k->src + (size_t)(ej >> (16 + f)) * st, *r1 = r0 + st;
+
+			if (yuyv) {
+				uint32_t a = 4 * (x0 >> 1), bb = 4 * (x1 >> 1);
+
+				t[0][j] = (uint16_t)(r0[2 * x0] | r0[2 * x1] << 8);
+				b[0][j] = (uint16_t)(r1[2 * x0] | r1[2 * x1] << 8);
+				t[1][j] = (uint16_t)(r0[a + 1] | r0[bb + 1] << 8);
+				b[1][j] = (uint16_t)(r1[a + 1] | r1[bb + 1] << 8);
+				t[2][j] = (uint16_t)(r0[a + 3] | r0[bb + 3] << 8);
+				b[2][j] = (uint16_t)(r1[a + 3] | r1[bb + 3] << 8);
+			} else {
+				for (c = 0; c < 3; c++) {
+					t[c][j] = (uint16_t)(r0[3 * x0 + c] | r0[3 * x0 + c + 3] << 8);
+					b[c][j] = (uint16_t)(r1[3 * x0 + c] | r1[3 * x0 + c + 3] << 8);
+				}
+			}
+		}
+		u = vcombine_u16(vmovn_u32(e0), vmovn_u32(e1));
+		v = vcombine_u16(vshrn_n_u32(e0, 16), vshrn_n_u32(e1, 16));
+		fx = vandq_u16(u, fm);
+		fy = vandq_u16(v, fm);
+		fx8 = vmovn_u16(fx);
+		ifx8 = vsub_u8(s8, fx8);
+		ify = vsubq_u16(s16, fy);
+		for (c = 0; c < 3; c++)
+			ch[c] = neon_lerp(vld1q_u16(t[c]), vld1q_u16(b[c]), fx8, ifx8, fy, ify, rnd, shr);
+		if (yuyv) {
+			int32x4_t yl = vsubq_s32(vreinterpretq_s32_u32(vmovl_u16(vget_low_u16(ch[0]))),
+			                         vdupq_n_s32(16));
+			int32x4_t yh = vsubq_s32(vreinterpretq_s32_u32(vmovl_u16(vget_high_u16(ch[0]))),
+			                         vdupq_n_s32(16));
+			int32x4_t ul = vsubq_s32(vreinterpretq_s32_u32(vmovl_u16(vget_low_u16(ch[1]))),
+			                         vdupq_n_s32(128));
+			int32x4_t uh = vsubq_s32(vreinterpretq_s32_u32(vmovl_u16(vget_high_u16(ch[1]))),
+			                         vdupq_n_s32(128));
+			int32x4_t vl = vsubq_s32(vreinterpretq_s32_u32(vmovl_u16(vget_low_u16(ch[2]))),
+			                         vdupq_n_s32(128));
+			int32x4_t vh = vsubq_s32(vreinterpretq_s32_u32(vmovl_u16(vget_high_u16(ch[2]))),
+			                         vdupq_n_s32(128));
+
+			px.val[0] = neon_clamp8(neon_bt601(yl, ul, vl, 0, 409), neon_bt601(yh, uh, vh, 0, 409));
+			px.val[1] = neon_clamp8(neon_bt601(yl, ul, vl, -100, -208),
+			                        neon_bt601(yh, uh, vh, -100, -208));
+			px.val[2] = neon_clamp8(neon_bt601(yl, ul, vl, 516, 0), neon_bt601(yh, uh, vh, 516, 0));
+		} else {
+			px.val[0] = vmovn_u16(ch[0]);
+			px.val[1] = vmovn_u16(ch[1]);
+			px.val[2] = vmovn_u16(ch[2]);
+		}
+		o8 = vmovn_u16(vcombine_u16(vmovn_u32(vceqq_u32(e0, ones)), vmovn_u32(vceqq_u32(e1, ones))));
+		px.val[0] = vbsl_u8(o8, f0, px.val[0]);
+		px.val[1] = vbsl_u8(o8, f1, px.val[1]);
+		px.val[2] = vbsl_u8(o8, f2, px.val[2]);
+		vst3_u8(out + 3 * i, px);
+	}
+	if (i < n)
+		cc_remap_c_kernel(yuyv ? CC_YUYV_RGB_BILINEAR : CC_RGB_BILINEAR)(k, e + i, n - i,
+		                                                                out + 3 * i);
+}
+
+static void neon_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	neon_rgb3_bilinear(k, e, n, out, 0);
+}
+
+static void neon_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n,
+                                   uint8_t *out)
+{
+	neon_rgb3_bilinear(k, e, n, out, 1);
+}
+
 int cc_remap_neon_compiled(void)
 {
 	return 1;
@@ -100,6 +233,8 @@ cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride)
 	switch (kind) {
 	case CC_G8_BILINEAR: return neon_g8_bilinear;
 	case CC_YUYV_G8_BILINEAR: return neon_yuyv_g8_bilinear;
+	case CC_RGB_BILINEAR: return neon_rgb_bilinear;
+	case CC_YUYV_RGB_BILINEAR: return neon_yuyv_rgb_bilinear;
 	default: return NULL;
 	}
 }
