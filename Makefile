@@ -81,6 +81,7 @@ FWLIB    := $(BUILD)/libcatacal-firmware.a
 CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps install uninstall clean data cross size \
+        cross-aarch64 \
         firmware-m7 check-m7
 .DELETE_ON_ERROR:
 .SECONDARY:
@@ -356,6 +357,17 @@ check-m7: firmware-m7
 	@grep -v 'LM iterations\|^m7 target:' $(M7_DIR)/target.txt > $(M7_DIR)/target.cmp
 	@cmp $(M7_DIR)/host.cmp $(M7_DIR)/target.cmp && \
 	  echo "check-m7: the Cortex-M7 results equal the host's"
+
+# the remap kernels for AArch64 under qemu-aarch64 (gcc-aarch64-linux-gnu, qemu-user): every
+# variant against the C kernels, then each kernel's instructions per output pixel
+cross-aarch64:
+	@mkdir -p $(BUILD)/cross
+	aarch64-linux-gnu-gcc -std=c99 -O2 -static -fno-math-errno $(WARN) -Iinclude \
+	  src/core/remap.c src/core/remap_neon.c src/core/remap_x86.c src/core/lut.c \
+	  src/core/model.c src/core/image.c src/core/rng.c src/core/error.c \
+	  tests/cross/remap_variants.c -lm -o $(BUILD)/cross/remap_variants-aarch64
+	qemu-aarch64 $(BUILD)/cross/remap_variants-aarch64 400
+	tests/cross/count.sh $(BUILD)
 
 # code size of the core objects, host and Cortex-M
 size: lib cross
