@@ -5,6 +5,9 @@
 #   make asan          the whole suite under AddressSanitizer + UBSan (in build-asan/)
 #   make check-vm      the grabber against the kernel's vivid driver, in a qemu VM
 #   make check-m7      the core's example program on a Cortex-M7 in QEMU, against the host
+#   make check-gpiod2  the firmware layer and the gpio suite against libgpiod 2.x (Debian 13's)
+#   make check-nogpiod libcatacal and the tools not about GPIO on a machine without libgpiod
+#   make check-powercut  installs on an ext4 disk in a VM, qemu killed at random moments
 #   make bench         the benchmarks (tables on stdout)
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
 #   make deps          install the Debian build dependencies (apt-get; idempotent)
@@ -35,9 +38,24 @@ HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
 LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert -lm
-# the firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a separate static
-# library; it uses the tools' helpers (calib_chain.c, view_opts.c), so it links before them
-FW_LIBS    := -lgpiod -pthread
+# The firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a private static
+# library (not installed) for the tools about GPIO, catacal-gpio and catacal-robotd; it
+# uses the tools' helpers (calib_chain.c, view_opts.c), so it links before them. libgpiod
+# API v1 (1.x, firmware/gpio_io_v1.c) or v2 (2.x, gpio_io_v2.c) as pkg-config's version
+# says; without libgpiod (GPIO=no, the default when pkg-config finds none) libcatacal,
+# catacal.pc and the other tools build alone.
+GPIOD_VERSION := $(shell $(PKG_CONFIG) --modversion libgpiod 2>/dev/null)
+GPIOD_API     := $(if $(filter 1.%,$(GPIOD_VERSION)),1,$(if $(filter 2.%,$(GPIOD_VERSION)),2))
+GPIO ?= $(if $(GPIOD_API),yes,no)
+ifeq ($(GPIO),yes)
+ifeq ($(GPIOD_API),)
+$(error GPIO=yes, but pkg-config finds no libgpiod 1.x or 2.x (libgpiod-dev))
+endif
+GPIOD_CFLAGS := $(shell $(PKG_CONFIG) --cflags libgpiod)
+GPIOD_LIBS   := $(shell $(PKG_CONFIG) --libs libgpiod)
+endif
+FW_LIBS    := $(GPIOD_LIBS) -pthread
+GPIO_TOOL_NAMES := catacal-gpio catacal-robotd
 CHECK_CFLAGS := $(shell $(PKG_CONFIG) --cflags check 2>/dev/null)
 CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
 
@@ -45,16 +63,24 @@ CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -
 DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
              v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
              valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
+             linux-source-6.1 linux-headers-amd64 xz-utils e2fsprogs \
              gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
              gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 CORE_SRC  := $(sort $(wildcard src/core/*.c))
 HOST_SRC  := $(sort $(wildcard src/host/*.c))
-FW_SRC    := $(sort $(wildcard firmware/*.c))
+FW_COMMON := $(sort $(filter-out firmware/gpio_io_v%.c,$(wildcard firmware/*.c)))
+FW_SRC    := $(if $(GPIOD_API),$(FW_COMMON) firmware/gpio_io_v$(GPIOD_API).c)
 TOOLU_SRC := $(sort $(filter-out tools/catacal-%.c,$(wildcard tools/*.c)))
 TOOL_SRC  := $(sort $(wildcard tools/catacal-*.c))
 TEST_SRC  := $(sort $(wildcard tests/check_*.c))
+ifneq ($(GPIO),yes)
+FW_SRC    :=
+TOOL_SRC  := $(filter-out $(GPIO_TOOL_NAMES:%=tools/%.c),$(TOOL_SRC))
+# the suites of the firmware layer
+TEST_SRC  := $(filter-out tests/check_gpio.c tests/check_robotd.c tests/check_install.c,$(TEST_SRC))
+endif
 TESTU_SRC := $(sort $(filter-out tests/check_%.c,$(wildcard tests/*.c)))
 BENCH_SRC := $(sort $(wildcard tests/bench/bench_*.c))
 BENCHXX_SRC := $(sort $(wildcard tests/bench/bench_*.cpp))
@@ -65,6 +91,7 @@ FW_OBJ    := $(FW_SRC:%.c=$(BUILD)/obj/%.o)
 TOOLU_OBJ := $(TOOLU_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_OBJ  := $(TEST_SRC:%.c=$(BUILD)/obj/%.o) $(TESTU_SRC:%.c=$(BUILD)/obj/%.o)
 TOOLS     := $(TOOL_SRC:tools/%.c=$(BUILD)/bin/%)
+GPIO_TOOLS := $(filter $(GPIO_TOOL_NAMES:%=$(BUILD)/bin/%),$(TOOLS))
 BENCHES   := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%) \
              $(BENCHXX_SRC:tests/bench/%.cpp=$(BUILD)/bench/%)
 SUITES    := $(TEST_SRC:tests/check_%.c=%)
@@ -72,11 +99,11 @@ SUITES    := $(TEST_SRC:tests/check_%.c=%)
 STATIC   := $(BUILD)/libcatacal.a
 SHARED   := $(BUILD)/libcatacal.so.$(VERSION)
 TOOLLIB  := $(BUILD)/libcatacal-tools.a
-FWLIB    := $(BUILD)/libcatacal-firmware.a
+FWLIB    := $(if $(FW_SRC),$(BUILD)/libcatacal-firmware.a)
 CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check check-vm asan bench demo deps install uninstall clean data cross size \
-        firmware-m7 check-m7
+        firmware-m7 check-m7 check-gpiod2 check-nogpiod check-powercut
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -97,7 +124,8 @@ $(BUILD)/obj/src/host/%.o: src/host/%.c
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
 	@mkdir -p $(@D)
-	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host -Itools $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host -Itools $(GPIOD_CFLAGS) $(CPPFLAGS) $(CFLAGS) \
+	  -c $< -o $@
 
 $(BUILD)/obj/tools/%.o: tools/%.c
 	@mkdir -p $(@D)
@@ -141,14 +169,19 @@ $(TOOLLIB): $(TOOLU_OBJ)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(FWLIB): $(FW_OBJ)
+$(BUILD)/libcatacal-firmware.a: $(FW_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(TOOLLIB) $(FWLIB) $(STATIC)
+# the tools about GPIO link the firmware layer and libgpiod; the others neither
+$(GPIO_TOOLS): $(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(FWLIB) $(TOOLLIB) $(STATIC)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(FWLIB) $(TOOLLIB) $(STATIC) $(LIB_LIBS) $(FW_LIBS)
+
+$(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(TOOLLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(TOOLLIB) $(STATIC) $(LIB_LIBS)
 
 # ---- tests ------------------------------------------------------------------------------
 
@@ -163,10 +196,15 @@ $(BUILD)/obj/tests/runner.o: $(BUILD)/gen/suites.inc
 $(CHECKBIN): $(TEST_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(FWLIB) $(TOOLLIB) $(STATIC) $(LIB_LIBS) \
-	  $(FW_LIBS) $(CHECK_LIBS)
+	  $(if $(FWLIB),$(FW_LIBS)) $(CHECK_LIBS)
 
 check: all $(CHECKBIN)
 	CK_TIMEOUT_MULTIPLIER=$${CK_TIMEOUT_MULTIPLIER:-1} $(CHECKBIN)
+	tests/nogpiod.sh $(BUILD)/nogpiod
+
+# libcatacal and the tools not about GPIO on a machine without libgpiod (~35 s)
+check-nogpiod:
+	tests/nogpiod.sh $(BUILD)/nogpiod
 
 SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer \
              -fno-sanitize-recover=all
@@ -174,6 +212,49 @@ asan:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=build-asan CFLAGS="$(SAN_FLAGS)" \
 	  LDFLAGS="-fsanitize=address,undefined" check
+
+# ---- the firmware layer against libgpiod 2.x ------------------------------------------------
+# Debian 13's libgpiod-dev and libgpiod3 (2.2), fetched once with apt-get into GPIOD2_DIR
+# (tests/gpiod2-fetch.sh); the firmware layer, the two tools about GPIO and the Check
+# runner are linked against it in $(BUILD)/gpiod2/. check-gpiod2 runs the gpio suite with
+# them; check-vm runs both builds on a gpio-sim chip.
+
+GPIOD2_DIR ?= build/trixie-gpiod
+G2         := $(BUILD)/gpiod2
+G2_PC      := $(GPIOD2_DIR)/pkgconfig/libgpiod.pc
+G2_PKG      = PKG_CONFIG_PATH=$(GPIOD2_DIR)/pkgconfig $(PKG_CONFIG)
+G2_FWLIB   := $(G2)/libcatacal-firmware.a
+G2_FW_OBJ  := $(FW_COMMON:%.c=$(G2)/obj/%.o) $(G2)/obj/firmware/gpio_io_v2.o
+G2_BINS    := $(GPIO_TOOL_NAMES:%=$(G2)/bin/%) $(G2)/check_catacal
+g2_libs     = $$($(G2_PKG) --libs libgpiod) -Wl,-rpath,$$($(G2_PKG) --variable=libdir libgpiod) \
+              -pthread
+
+$(G2_PC):
+	tests/gpiod2-fetch.sh $(GPIOD2_DIR)
+
+$(G2)/obj/firmware/%.o: firmware/%.c $(G2_PC)
+	@mkdir -p $(@D)
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host -Itools $$($(G2_PKG) --cflags libgpiod) \
+	  $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(G2_FWLIB): $(G2_FW_OBJ)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(G2)/bin/%: $(BUILD)/obj/tools/%.o $(G2_FWLIB) $(TOOLLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $< $(G2_FWLIB) $(TOOLLIB) $(STATIC) $(LIB_LIBS) $(g2_libs)
+
+$(G2)/check_catacal: $(TEST_OBJ) $(G2_FWLIB) $(TOOLLIB) $(STATIC)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(TEST_OBJ) $(G2_FWLIB) $(TOOLLIB) $(STATIC) $(LIB_LIBS) \
+	  $(g2_libs) $(CHECK_LIBS)
+
+check-gpiod2: $(G2_BINS)
+	@[ "$(GPIO)" = yes ] || { echo "check-gpiod2: the main build has no GPIO (GPIO=$(GPIO))"; exit 1; }
+	@for b in $(G2_BINS); do readelf -d $$b | grep -q 'libgpiod\.so\.3' || \
+	  { echo "check-gpiod2: $$b does not link libgpiod.so.3"; exit 1; }; done
+	CATACAL_TEST_GPIOD_API=2 CATACAL_GPIO_TOOL=$(G2)/bin/catacal-gpio CK_RUN_SUITE=gpio \
+	  CK_TIMEOUT_MULTIPLIER=$${CK_TIMEOUT_MULTIPLIER:-1} $(G2)/check_catacal
 
 # ---- the grabber against the kernel's own vivid driver, in a VM (tests/vm/run.sh) -------
 # tests/vm/vm-<name>.c are helpers that run inside the guest (catacal-vm-<name>).
@@ -316,11 +397,14 @@ deps:
 	    $$missing >/dev/null || exit 1; \
 	fi
 
+# the firmware layer and its header (catacal/gpio.h) stay private: the tools about GPIO
+# link them statically
+INSTALL_HDRS := $(filter-out include/catacal/gpio.h,$(wildcard include/catacal/*.h))
 install: all
 	install -d $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(BINDIR)
 	install -m 644 include/catacal.h $(DESTDIR)$(INCDIR)/
-	install -m 644 include/catacal/*.h $(DESTDIR)$(INCDIR)/catacal/
-	install -m 644 $(STATIC) $(FWLIB) $(DESTDIR)$(LIBDIR)/
+	install -m 644 $(INSTALL_HDRS) $(DESTDIR)$(INCDIR)/catacal/
+	install -m 644 $(STATIC) $(DESTDIR)$(LIBDIR)/
 	install -m 755 $(SHARED) $(DESTDIR)$(LIBDIR)/
 	ln -sf libcatacal.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so.$(SOVERSION)
 	ln -sf libcatacal.so.$(SOVERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so
@@ -330,9 +414,10 @@ install: all
 uninstall:
 	rm -rf $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(INCDIR)/catacal.h
 	rm -f $(DESTDIR)$(LIBDIR)/libcatacal.* $(DESTDIR)$(LIBDIR)/pkgconfig/catacal.pc
-	rm -f $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(TOOLS)))
+	rm -f $(DESTDIR)$(LIBDIR)/libcatacal-firmware.a # installed by 0.1.0 before it went private
+	rm -f $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(TOOLS)) $(GPIO_TOOL_NAMES))
 
 clean:
 	rm -rf build build-asan
 
--include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
+-include $(shell find $(BUILD)/obj $(G2)/obj -name '*.d' 2>/dev/null)

@@ -1,15 +1,13 @@
 /*
- * The button and the LED through libgpiod 1.x (API v1, Debian 12's libgpiod 1.6), and the
- * wait loop that debounces the button and drives the LED pattern.
+ * The button and the LED: the wait loop that debounces the button and drives the LED
+ * pattern, and the handle's life.
  *
  * The phases of a handle's life are separate functions, as in the kernel's capture.c:
- * open_line() finds a chip and a line, request_button() / request_led() take the lines,
- * catacal_gpio_wait() runs the loop, catacal_gpio_close() gives everything back. The loop
- * talks to the lines only through struct catacal_gpio_io, so tests can run it against a
- * simulated button and clock.
+ * gpio_lines_open() (gpio_io_v1.c or gpio_io_v2.c, per libgpiod API) finds the chips and
+ * takes the lines, catacal_gpio_wait() runs the loop, catacal_gpio_close() gives
+ * everything back. The loop talks to the lines only through struct catacal_gpio_io, so
+ * tests can run it against a simulated button and clock.
  */
-#include <errno.h>
-#include <gpiod.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -17,10 +15,6 @@
 #include "catacal/gpio.h"
 #include "gpio_io.h"
 #include "host.h"
-
-#ifndef GPIOD_BIT
-#error "catacal needs libgpiod 1.x (API v1, as in Debian 12's libgpiod-dev 1.6)"
-#endif
 
 struct catacal_gpio {
 	struct catacal_gpio_io io;
@@ -31,9 +25,7 @@ struct catacal_gpio {
 	int led_mode, led_code;
 	uint32_t led_start; /* when the pattern started, ms */
 	int led_level;      /* what the LED shows now; -1 before the first write */
-	/* libgpiod (NULL for handles made by catacal_gpio_open_io()) */
-	struct gpiod_chip *button_chip, *led_chip;
-	struct gpiod_line *button_line, *led_line;
+	int owns_lines; /* io.ctx is gpio_lines_open()'s (not for catacal_gpio_open_io()) */
 };
 
 /* ---- options ----------------------------------------------------------------------------- */
@@ -279,42 +271,7 @@ int catacal_gpio_open_io(const struct catacal_gpio_options *o, const struct cata
 	return CATACAL_OK;
 }
 
-/* ---- libgpiod ------------------------------------------------------------------------------ */
-
-static int real_read_button(void *ctx)
-{
-	struct catacal_gpio *g = ctx;
-	int v = gpiod_line_get_value(g->button_line);
-
-	return v < 0 ? -errno : v;
-}
-
-static int real_write_led(void *ctx, int on)
-{
-	struct catacal_gpio *g = ctx;
-
-	return gpiod_line_set_value(g->led_line, on) < 0 ? -errno : 0;
-}
-
-static int real_wait_edge(void *ctx, int timeout_ms)
-{
-	struct catacal_gpio *g = ctx;
-	struct gpiod_line_event ev[16];
-	struct timespec ts;
-	int rc;
-
-	ts.tv_sec = timeout_ms / 1000;
-	ts.tv_nsec = (long)(timeout_ms % 1000) * 1000000L;
-	rc = gpiod_line_event_wait(g->button_line, &ts);
-	if (rc < 0)
-		return errno == EINTR ? 0 : -errno;
-	if (rc == 0)
-		return 0;
-	/* consume what is queued (at least one event: the read does not block) */
-	if (gpiod_line_event_read_multiple(g->button_line, ev, 16) < 0)
-		return -errno;
-	return 1;
-}
+/* ---- the real lines and clock ------------------------------------------------------------ */
 
 static void real_sleep_ms(void *ctx, int ms)
 {
@@ -335,106 +292,6 @@ static uint32_t real_now_ms(void *ctx)
 	return (uint32_t)((uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u);
 }
 
-/* Open @p chip_name and find line @p offset on it. */
-static int open_line(const char *what, const char *chip_name, int offset,
-                     struct gpiod_chip **chip, struct gpiod_line **line,
-                     struct catacal_diag *diag)
-{
-	unsigned int n;
-	int err;
-
-	errno = 0;
-	*chip = gpiod_chip_open_lookup(chip_name);
-	if (!*chip) {
-		err = errno ? errno : ENOENT;
-		return catacal_diag_set(diag, CATACAL_E_GPIO_NO_CHIP,
-		                        "gpio: %s chip '%s': cannot open: %s%s", what, chip_name,
-		                        strerror(err),
-		                        err == EACCES || err == EPERM
-		                                ? " (the user needs access to /dev/gpiochip*)"
-		                        : err == ENOTTY || err == ENODEV
-		                                ? " (not a GPIO character device)"
-		                                : " (gpiodetect lists the chips)");
-	}
-	n = gpiod_chip_num_lines(*chip);
-	if ((unsigned int)offset >= n)
-		return catacal_diag_set(diag, CATACAL_E_GPIO_LINE,
-		                        "gpio: %s line %d: %s ('%s') has lines 0 .. %u", what, offset,
-		                        gpiod_chip_name(*chip), gpiod_chip_label(*chip), n - 1);
-	*line = gpiod_chip_get_line(*chip, (unsigned int)offset);
-	if (!*line)
-		return catacal_diag_set(diag, CATACAL_E_GPIO, "gpio: %s line %d of %s: %s", what,
-		                        offset, chip_name, strerror(errno));
-	return CATACAL_OK;
-}
-
-/* The error of a refused request, naming the program that holds a busy line. */
-static int request_error(const char *what, struct gpiod_line *line, const char *chip, int err,
-                         const char *hint, struct catacal_diag *diag)
-{
-	if (err == EBUSY) {
-		const char *user = NULL;
-
-		if (gpiod_line_update(line) == 0)
-			user = gpiod_line_consumer(line);
-		return catacal_diag_set(diag, CATACAL_E_GPIO_BUSY,
-		                        "gpio: %s line %u of %s is already used by '%s'", what,
-		                        gpiod_line_offset(line), chip, user ? user : "another program");
-	}
-	return catacal_diag_set(diag, CATACAL_E_GPIO, "gpio: %s line %u of %s: request refused: %s%s",
-	                        what, gpiod_line_offset(line), chip, strerror(err), hint);
-}
-
-static int request_button(struct catacal_gpio *g, const struct catacal_gpio_options *o,
-                          struct catacal_diag *diag)
-{
-	static const int bias_flag[] = {
-		[CATACAL_GPIO_BIAS_AS_IS] = 0,
-		[CATACAL_GPIO_BIAS_PULL_UP] = GPIOD_LINE_REQUEST_FLAG_BIAS_PULL_UP,
-		[CATACAL_GPIO_BIAS_PULL_DOWN] = GPIOD_LINE_REQUEST_FLAG_BIAS_PULL_DOWN,
-		[CATACAL_GPIO_BIAS_DISABLE] = GPIOD_LINE_REQUEST_FLAG_BIAS_DISABLE,
-	};
-	int flags = (o->button_active_low ? GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW : 0) |
-	            bias_flag[o->button_bias];
-	int rc, err;
-
-	rc = open_line("button", o->button_chip, o->button_line, &g->button_chip, &g->button_line,
-	               diag);
-	if (rc)
-		return rc;
-	if (gpiod_line_request_both_edges_events_flags(g->button_line, o->consumer, flags) == 0) {
-		g->events = 1;
-		return CATACAL_OK;
-	}
-	err = errno;
-	if (err == EBUSY)
-		return request_error("button", g->button_line, o->button_chip, err, "", diag);
-	/* a chip without edge interrupts (an I2C expander, USB GPIO): sample it instead */
-	if (gpiod_line_request_input_flags(g->button_line, o->consumer, flags) == 0) {
-		g->events = 0;
-		return CATACAL_OK;
-	}
-	return request_error("button", g->button_line, o->button_chip, errno,
-	                     o->button_bias != CATACAL_GPIO_BIAS_AS_IS
-	                             ? " (bias needs Linux 5.5 and a chip that has it: try as-is "
-	                               "and a resistor)"
-	                             : "",
-	                     diag);
-}
-
-static int request_led(struct catacal_gpio *g, const struct catacal_gpio_options *o,
-                       struct catacal_diag *diag)
-{
-	int flags = o->led_active_low ? GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW : 0;
-	int rc;
-
-	rc = open_line("LED", o->led_chip, o->led_line, &g->led_chip, &g->led_line, diag);
-	if (rc)
-		return rc;
-	if (gpiod_line_request_output_flags(g->led_line, o->consumer, flags, 0) != 0)
-		return request_error("LED", g->led_line, o->led_chip, errno, "", diag);
-	return CATACAL_OK;
-}
 
 int catacal_gpio_open(const struct catacal_gpio_options *o, struct catacal_gpio **g,
                       struct catacal_diag *diag)
@@ -452,25 +309,18 @@ int catacal_gpio_open(const struct catacal_gpio_options *o, struct catacal_gpio 
 	h = calloc(1, sizeof *h);
 	if (!h)
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
-	h->io.ctx = h;
-	h->io.read_button = real_read_button;
-	h->io.write_led = real_write_led;
 	h->io.sleep_ms = real_sleep_ms;
 	h->io.now_ms = real_now_ms;
 	h->led_level = -1;
-	if (o->button_line >= 0) {
-		rc = request_button(h, o, diag);
-		if (rc)
-			goto fail;
-		h->has_button = 1;
-		h->io.wait_edge = h->events ? real_wait_edge : NULL;
+	rc = gpio_lines_open(o, &h->io, diag);
+	if (rc) {
+		free(h);
+		return rc;
 	}
-	if (o->led_line >= 0) {
-		rc = request_led(h, o, diag);
-		if (rc)
-			goto fail;
-		h->has_led = 1;
-	}
+	h->owns_lines = 1;
+	h->has_button = o->button_line >= 0;
+	h->has_led = o->led_line >= 0;
+	h->events = h->has_button && h->io.wait_edge != NULL;
 	rc = gpio_start(h, o, diag);
 	if (rc)
 		goto fail;
@@ -487,10 +337,17 @@ void catacal_gpio_close(struct catacal_gpio *g)
 		return;
 	if (g->has_led && g->led_level != 0)
 		g->io.write_led(g->io.ctx, 0); /* best effort: the line may be gone */
-	/* closing a chip releases its requested lines */
-	if (g->button_chip)
-		gpiod_chip_close(g->button_chip);
-	if (g->led_chip)
-		gpiod_chip_close(g->led_chip);
+	if (g->owns_lines)
+		gpio_lines_close(g->io.ctx);
 	free(g);
+}
+
+const char *catacal_gpio_library(int *api)
+{
+	int a;
+	const char *v = gpio_lines_version(&a);
+
+	if (api)
+		*api = a;
+	return v;
 }

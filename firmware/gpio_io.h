@@ -1,9 +1,10 @@
 /*
- * Internal to the firmware layer (libcatacal-firmware.a): the four operations
+ * Internal to the firmware layer (libcatacal-firmware.a, private): the operations
  * catacal_gpio_wait() needs from the lines and the clock. catacal_gpio_open() fills them
- * with libgpiod and CLOCK_MONOTONIC; tests/check_gpio.c fills them with a simulated
- * button and clock to test the wait loop where no GPIO chip exists (the Debian kernel has
- * neither gpio-mockup nor gpio-sim; see firmware/README.md).
+ * with libgpiod (gpio_lines_open(): gpio_io_v1.c for libgpiod 1.x, gpio_io_v2.c for 2.x,
+ * the Makefile builds one) and CLOCK_MONOTONIC; tests/check_gpio.c fills them with a
+ * simulated button and clock to test the wait loop sample by sample (the real lines are
+ * tested on gpio-sim in make check-vm; see firmware/README.md).
  */
 #ifndef CATACAL_GPIO_IO_H
 #define CATACAL_GPIO_IO_H
@@ -38,5 +39,22 @@ struct catacal_gpio_io {
 int catacal_gpio_open_io(const struct catacal_gpio_options *o, const struct catacal_gpio_io *io,
                          int has_button, int has_led, struct catacal_gpio **g,
                          struct catacal_diag *diag);
+
+/*
+ * The lines through libgpiod (gpio_io_v1.c or gpio_io_v2.c). Requests the lines @p o
+ * names (options already checked): the LED as an output, off; the button for both-edge
+ * events, or as a plain input on a chip without edge interrupts. Fills io->ctx,
+ * read_button (button only), write_led (LED only) and wait_edge (NULL when the button is
+ * sampled); sleep_ms and now_ms are the caller's. Errors as catacal_gpio_open(); on
+ * failure nothing stays requested and io->ctx is untouched.
+ */
+int gpio_lines_open(const struct catacal_gpio_options *o, struct catacal_gpio_io *io,
+                    struct catacal_diag *diag);
+
+/* Release the lines and free what gpio_lines_open() put in io->ctx (NULL is fine). */
+void gpio_lines_close(void *ctx);
+
+/* The libgpiod API built in (*api: 1 or 2) and the library's version string at run time. */
+const char *gpio_lines_version(int *api);
 
 #endif /* CATACAL_GPIO_IO_H */

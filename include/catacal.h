@@ -11,12 +11,12 @@
 #ifndef CATACAL_H
 #define CATACAL_H
 
+#include "catacal/button.h"
 #include "catacal/calib.h"
 #include "catacal/common.h"
 #include "catacal/detect.h"
 #include "catacal/export.h"
 #include "catacal/file.h"
-#include "catacal/gpio.h"
 #include "catacal/grab.h"
 #include "catacal/image.h"
 #include "catacal/lut.h"

@@ -4,12 +4,18 @@
  * the wait loop against a simulated button and clock (no GPIO chip exists on the test
  * machines: see firmware/README.md), options, and libgpiod's refusals. With
  * CATACAL_TEST_GPIO=chip:out:in (an output line wired to an input line) a loopback test
- * runs on real hardware.
+ * runs on real hardware. With CATACAL_TEST_GPIO_SIM=dir:chip (make check-vm: a gpio-sim
+ * chip with line 0 the button, line 1 the LED; dir its sysfs directory, where
+ * sim_gpioN/pull sets an input and sim_gpioN/value shows an output) the lines are tested
+ * on a kernel GPIO chip; CATACAL_TEST_GPIO_SIM_LIVE=the bank's configfs live file adds the
+ * chip's removal. CATACAL_TEST_GPIOD_API=1 or 2 checks which libgpiod API is built in.
  */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "../firmware/gpio_io.h"
@@ -652,6 +658,36 @@ START_TEST(t_gpio_refusals)
 }
 END_TEST
 
+/* The catacal-gpio to test: CATACAL_GPIO_TOOL (make check-gpiod2's), or this build's. */
+static const char *gpio_tool(void)
+{
+	static char path[512];
+	const char *env = getenv("CATACAL_GPIO_TOOL");
+
+	if (env && *env)
+		return env;
+	snprintf(path, sizeof path, "%s/bin/catacal-gpio", BUILD_DIR);
+	return path;
+}
+
+/* The libgpiod API built in is the one asked for, and the library at run time is of it. */
+START_TEST(t_gpio_library)
+{
+	const char *want = getenv("CATACAL_TEST_GPIOD_API");
+	int api = 0;
+	const char *v = catacal_gpio_library(&api);
+
+	ck_assert_ptr_nonnull(v);
+	printf("gpio: built for libgpiod API v%d, runs with libgpiod %s\n", api, v);
+	ck_assert_msg(api == 1 || api == 2, "API %d", api);
+	ck_assert_msg(v[0] == '0' + api && v[1] == '.', "API v%d but library version '%s'", api, v);
+	ck_assert_ptr_eq(catacal_gpio_library(NULL), v);
+	if (want && *want)
+		ck_assert_msg(api == atoi(want), "CATACAL_TEST_GPIOD_API=%s, built for API v%d", want,
+		              api);
+}
+END_TEST
+
 /* The bring-up tool fails cleanly where there is no chip, and checks its options. */
 START_TEST(t_gpio_tool)
 {
@@ -671,7 +707,7 @@ START_TEST(t_gpio_tool)
 
 	for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
 		char *out;
-		int rc = tu_run(&out, "'%s/bin/catacal-gpio' %s", BUILD_DIR, bad[i].args);
+		int rc = tu_run(&out, "'%s' %s", gpio_tool(), bad[i].args);
 
 		ck_assert_msg(rc == 1 && strstr(out, bad[i].needle) && strstr(out, "catacal-gpio: "),
 		              "'%s': %d '%s' lacks '%s'", bad[i].args, rc, out, bad[i].needle);
@@ -725,6 +761,225 @@ START_TEST(t_gpio_loopback)
 }
 END_TEST
 
+/* ---- a kernel GPIO chip: gpio-sim (make check-vm) ------------------------------------------ */
+
+static char ks_dir[256], ks_chip[128];
+
+static void ks_env(void)
+{
+	const char *spec = getenv("CATACAL_TEST_GPIO_SIM");
+
+	ck_assert_ptr_nonnull(spec);
+	ck_assert_msg(sscanf(spec, "%255[^:]:%127s", ks_dir, ks_chip) == 2,
+	              "CATACAL_TEST_GPIO_SIM='%s' is not dir:chip", spec);
+}
+
+/* Write @p text to sysfs or configfs file dir/@p name (dir "" for an absolute name). */
+static void ks_write(const char *dir, const char *name, const char *text)
+{
+	char path[512];
+	FILE *f;
+
+	snprintf(path, sizeof path, "%s%s%s", dir, *dir ? "/" : "", name);
+	f = fopen(path, "w");
+	ck_assert_msg(f != NULL, "%s: %s", path, strerror(errno));
+	ck_assert_msg(fputs(text, f) >= 0 && fclose(f) == 0, "writing '%s' to %s failed", text,
+	              path);
+}
+
+/* Line @p line's value as the chip sees it (sim_gpioN/value: 0 or 1). */
+static int ks_value(int line)
+{
+	char path[512], buf[8] = "";
+	FILE *f;
+
+	snprintf(path, sizeof path, "%s/sim_gpio%d/value", ks_dir, line);
+	f = fopen(path, "r");
+	ck_assert_msg(f != NULL, "%s: %s", path, strerror(errno));
+	ck_assert(fgets(buf, sizeof buf, f) != NULL);
+	fclose(f);
+	return atoi(buf);
+}
+
+/* The button line's input level from outside: pressed (1) is low (active low). */
+static void ks_press(int pressed)
+{
+	ks_write(ks_dir, "sim_gpio0/pull", pressed ? "pull-down" : "pull-up");
+}
+
+static void ks_options(struct catacal_gpio_options *o)
+{
+	catacal_gpio_options_default(o);
+	o->button_chip = o->led_chip = ks_chip;
+	o->button_line = 0;
+	o->led_line = 1;
+	o->consumer = "catacal-check";
+}
+
+static void ms_sleep(int ms)
+{
+	struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+
+	nanosleep(&ts, NULL);
+}
+
+/* Levels both ways: the button read through libgpiod, the LED seen by the chip. */
+START_TEST(t_sim_levels)
+{
+	struct catacal_gpio_options o;
+	struct catacal_gpio *g;
+	struct catacal_diag d;
+	int pressed, i;
+
+	ks_env();
+	ks_options(&o);
+	ck_assert_msg(catacal_gpio_open(&o, &g, &d) == CATACAL_OK, "%s", d.msg);
+	ck_assert_int_eq(catacal_gpio_has_events(g), 1); /* gpio-sim has edge interrupts */
+	ck_assert_int_eq(ks_value(1), 0);               /* the LED starts off */
+	for (i = 0; i < 4; i++) {
+		ks_press(i & 1);
+		ck_assert_int_eq(catacal_gpio_button(g, &pressed, &d), CATACAL_OK);
+		ck_assert_msg(pressed == (i & 1), "pull %s: pressed = %d", i & 1 ? "down" : "up",
+		              pressed);
+		ck_assert_int_eq(catacal_gpio_led(g, i & 1 ? CATACAL_LED_ON : CATACAL_LED_OFF, 0, &d),
+		                 CATACAL_OK);
+		ck_assert_int_eq(ks_value(1), i & 1);
+	}
+	catacal_gpio_led(g, CATACAL_LED_ON, 0, &d);
+	catacal_gpio_close(g); /* turns the LED off before it lets go */
+	ck_assert_int_eq(ks_value(1), 0);
+	/* the other polarities: LED lit by a low line, button pressed when high */
+	o.led_active_low = 1;
+	o.button_active_low = 0;
+	o.button_bias = CATACAL_GPIO_BIAS_PULL_DOWN;
+	ck_assert_msg(catacal_gpio_open(&o, &g, &d) == CATACAL_OK, "%s", d.msg);
+	ck_assert_int_eq(ks_value(1), 1); /* off = high */
+	ck_assert_int_eq(catacal_gpio_led(g, CATACAL_LED_ON, 0, &d), CATACAL_OK);
+	ck_assert_int_eq(ks_value(1), 0);
+	ks_write(ks_dir, "sim_gpio0/pull", "pull-up");
+	ck_assert_int_eq(catacal_gpio_button(g, &pressed, &d), CATACAL_OK);
+	ck_assert_int_eq(pressed, 1);
+	catacal_gpio_close(g);
+	ks_press(0);
+}
+END_TEST
+
+/*
+ * Edges: a child process presses the button through the sim's pull attribute with the
+ * timings of @p script (ms of each level, starting pressed); the parent waits for events.
+ */
+static pid_t ks_script(const int *script, int n)
+{
+	pid_t pid = fork();
+	int i;
+
+	ck_assert_int_ge(pid, 0);
+	if (pid)
+		return pid;
+	ms_sleep(100);
+	for (i = 0; i < n; i++) {
+		ks_press(!(i & 1));
+		ms_sleep(script[i]);
+	}
+	ks_press(0);
+	_exit(0);
+}
+
+static const struct {
+	const char *what;
+	int script[16], n;
+	int ev; /* the one event expected */
+} ks_presses[] = {
+	{"click", {150}, 1, CATACAL_BUTTON_CLICK},
+	/* 2 ms bounces at both ends of a 200 ms press: one click */
+	{"bouncing click", {2, 2, 2, 2, 2, 2, 200, 2, 2, 2, 2, 2, 2}, 13, CATACAL_BUTTON_CLICK},
+	{"long press", {900}, 1, CATACAL_BUTTON_LONG},
+};
+
+START_TEST(t_sim_edges)
+{
+	struct catacal_gpio_options o;
+	struct catacal_gpio *g;
+	struct catacal_diag d;
+	int ev, n = 0, status;
+	pid_t pid;
+
+	ks_env();
+	ks_press(0);
+	ks_options(&o);
+	o.button.long_press_ms = 600;
+	ck_assert_msg(catacal_gpio_open(&o, &g, &d) == CATACAL_OK, "%s", d.msg);
+	pid = ks_script(ks_presses[_i].script, ks_presses[_i].n);
+	for (;;) {
+		ck_assert_msg(catacal_gpio_wait(g, 3000, &ev, &d) == CATACAL_OK, "%s", d.msg);
+		if (ev == CATACAL_BUTTON_NONE)
+			break; /* 3 s of quiet: the script has long ended */
+		ck_assert_msg(ev == ks_presses[_i].ev, "%s: event %d, expected %d",
+		              ks_presses[_i].what, ev, ks_presses[_i].ev);
+		n++;
+	}
+	ck_assert_int_eq(waitpid(pid, &status, 0), pid);
+	ck_assert_msg(n == 1, "%s: %d events", ks_presses[_i].what, n);
+	catacal_gpio_close(g);
+}
+END_TEST
+
+/* A line another program holds is refused with E_GPIO_BUSY, naming that program. */
+START_TEST(t_sim_busy)
+{
+	struct catacal_gpio_options o, other;
+	struct catacal_gpio *g, *h;
+	struct catacal_diag d;
+
+	ks_env();
+	ks_options(&o);
+	other = o;
+	other.consumer = "the-other-one";
+	other.button_line = -1; /* holds the LED only */
+	ck_assert_msg(catacal_gpio_open(&other, &h, &d) == CATACAL_OK, "%s", d.msg);
+	ck_assert_int_eq(catacal_gpio_open(&o, &g, &d), CATACAL_E_GPIO_BUSY);
+	ck_assert_ptr_null(g);
+	ck_assert_msg(strstr(d.msg, "LED line 1") && strstr(d.msg, "'the-other-one'"), "%s", d.msg);
+	/* the refused request released the button it had taken: it can be taken again */
+	o.led_line = -1;
+	ck_assert_msg(catacal_gpio_open(&o, &g, &d) == CATACAL_OK, "%s", d.msg);
+	catacal_gpio_close(g);
+	/* and a line beyond the chip's end */
+	o.button_line = 4096;
+	ck_assert_int_eq(catacal_gpio_open(&o, &g, &d), CATACAL_E_GPIO_LINE);
+	ck_assert_msg(strstr(d.msg, "has lines 0 .. "), "%s", d.msg);
+	catacal_gpio_close(h);
+}
+END_TEST
+
+/* The chip removed (live = 0) while the lines are held: the wait fails, cleanly; back. */
+START_TEST(t_sim_removed)
+{
+	const char *live = getenv("CATACAL_TEST_GPIO_SIM_LIVE");
+	struct catacal_gpio_options o;
+	struct catacal_gpio *g;
+	struct catacal_diag d;
+	int ev, rc, i;
+
+	ks_env();
+	ck_assert_ptr_nonnull(live);
+	ks_options(&o);
+	ck_assert_msg(catacal_gpio_open(&o, &g, &d) == CATACAL_OK, "%s", d.msg);
+	ck_assert_int_eq(catacal_gpio_led(g, CATACAL_LED_FAST, 0, &d), CATACAL_OK);
+	ks_write("", live, "0");
+	for (i = 0, rc = CATACAL_OK; i < 10 && rc == CATACAL_OK; i++)
+		rc = catacal_gpio_wait(g, 300, &ev, &d);
+	ck_assert_msg(rc == CATACAL_E_GPIO, "wait on a removed chip: %d '%s'", rc, d.msg);
+	printf("gpio-sim removed: %s\n", d.msg);
+	catacal_gpio_close(g);
+	ck_assert_int_eq(catacal_gpio_open(&o, &g, &d), CATACAL_E_GPIO_NO_CHIP);
+	ks_write("", live, "1");
+	/* a new device, possibly another gpiochipN: the label finds it */
+	ck_assert_msg(catacal_gpio_open(&o, &g, &d) == CATACAL_OK, "%s", d.msg);
+	catacal_gpio_close(g);
+}
+END_TEST
+
 Suite *catacal_suite_gpio(void);
 Suite *catacal_suite_gpio(void)
 {
@@ -745,7 +1000,17 @@ Suite *catacal_suite_gpio(void)
 	tcase_add_test(tc, t_gpio_options);
 	tcase_add_test(tc, t_gpio_refusals);
 	tcase_add_test(tc, t_gpio_tool);
+	tcase_add_test(tc, t_gpio_library);
 	suite_add_tcase(s, tc);
+	if (getenv("CATACAL_TEST_GPIO_SIM")) {
+		tc = tu_tcase("sim", 30);
+		tcase_add_test(tc, t_sim_levels);
+		tcase_add_loop_test(tc, t_sim_edges, 0, sizeof ks_presses / sizeof ks_presses[0]);
+		tcase_add_test(tc, t_sim_busy);
+		if (getenv("CATACAL_TEST_GPIO_SIM_LIVE"))
+			tcase_add_test(tc, t_sim_removed);
+		suite_add_tcase(s, tc);
+	}
 	if (getenv("CATACAL_TEST_GPIO")) {
 		tc = tu_tcase("hardware", 30);
 		tcase_add_test(tc, t_gpio_loopback);

@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include "catacal.h"
+#include "catacal/gpio.h"
 #include "tool.h"
 
 struct config {
@@ -167,7 +168,8 @@ int main(int argc, char **argv)
 	struct catacal_diag diag;
 	struct config cfg;
 	double t0;
-	int rc, ev;
+	const char *lib;
+	int rc, ev, api;
 
 	tool_init(argv[0]);
 	parse_config(argc, argv, &cfg);
@@ -180,6 +182,8 @@ int main(int argc, char **argv)
 	sigaction(SIGTERM, &sa, NULL);
 	if ((rc = catacal_gpio_led(g, cfg.mode, cfg.code, &diag)))
 		tool_die("%s", diag.msg);
+	lib = catacal_gpio_library(&api);
+	printf("libgpiod %s (API v%d)\n", lib, api);
 	if (cfg.gpio.button_line >= 0)
 		printf("button: line %d of %s, %s\n", cfg.gpio.button_line, cfg.gpio.button_chip,
 		       catacal_gpio_has_events(g) ? "edge events" : "sampled (no edge events)");

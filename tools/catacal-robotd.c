@@ -201,10 +201,10 @@ int main(int argc, char **argv)
 			robotd_log(&log, ROBOTD_WARNING, "%s: going on without the LED", diag.msg);
 			loop.gpio = NULL;
 		} else {
-			robotd_log(&log, ROBOTD_INFO, "gpio: button %s:%d (%s), LED %s:%d",
+			robotd_log(&log, ROBOTD_INFO, "gpio: button %s:%d (%s), LED %s:%d; libgpiod %s",
 				   cfg.button_chip, cfg.gpio.button_line,
 				   catacal_gpio_has_events(loop.gpio) ? "edge events" : "sampled",
-				   cfg.led_chip, cfg.gpio.led_line);
+				   cfg.led_chip, cfg.gpio.led_line, catacal_gpio_library(NULL));
 		}
 	} else if (!once) {
 		robotd_log(&log, ROBOTD_INFO,

@@ -3,7 +3,7 @@
  * millisecond times. Only differences of times are used (modulo 2^32), so a wrapping
  * clock is fine as long as two samples are less than 24.8 days apart.
  */
-#include "catacal/gpio.h"
+#include "catacal/button.h"
 
 /* Elapsed ms from @p since to @p now on a wrapping clock. */
 static uint32_t elapsed(uint32_t now, uint32_t since)
