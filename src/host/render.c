@@ -1295,8 +1295,8 @@ static int render_float(const struct scene *sc, float *out, struct catacal_diag 
 
 	for (y = 0; y < o->height; y++)
 		for (x = 0; x < o->width; x++) {
-			struct footprint fp;
-			struct footprint2 fp2;
+			struct footprint fp = {0.0, 0.0};
+			struct footprint2 fp2 = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 			double acc = 0.0, val, du, dv, r, illum;
 
 			if (sc->general)
