@@ -712,8 +712,8 @@ int main(int argc, char **argv)
 	t0 = now_s();
 
 	if (cfg.overlay && catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
-		tool_fail(TOOL_EXIT_USAGE, "--overlay %s: unknown image type (use .png, .jpg, .jpeg, "
-		          ".pgm, .ppm or .pnm)", cfg.overlay);
+		tool_fail(TOOL_EXIT_USAGE, "--overlay %s: unknown image file extension: name it .png, "
+		          ".jpg, .jpeg, .pgm, .ppm or .pnm", cfg.overlay);
 
 	/* Stage 1: input */
 	catacal_pattern_default(&pat);

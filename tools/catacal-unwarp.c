@@ -139,7 +139,8 @@ static void unwarp_file(struct ctx *c, const char *in, const char *out, int gray
 	catacal_image_free(&src);
 	not_the_input(in, out);
 	if (catacal_filetype_of_name(out) == CATACAL_FILETYPE_UNKNOWN)
-		tool_fail(TOOL_EXIT_USAGE, "%s: unknown image type (use .png, .jpg, .jpeg, .pgm, .ppm or .pnm)", out);
+		tool_fail(TOOL_EXIT_USAGE, "%s: unknown image file extension: name the output .png, "
+		          ".jpg, .jpeg, .pgm, .ppm or .pnm", out);
 	rc = tool_write_image(out, stage(out), dst, &diag);
 	if (rc)
 		tool_fail(TOOL_EXIT_IO, "%s: %s", out, diag.msg);
