@@ -31,6 +31,7 @@ PKG_CONFIG ?= pkg-config
 INCDIR  = $(PREFIX)/include
 LIBDIR  = $(PREFIX)/lib
 BINDIR  = $(PREFIX)/bin
+MANDIR  = $(PREFIX)/share/man
 
 WARN := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
         -Wmissing-prototypes -Werror
@@ -68,7 +69,7 @@ CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -
 # Debian packages needed to build, test and benchmark everything (make deps).
 DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
              v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
-             valgrind abigail-tools qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
+             valgrind abigail-tools help2man man-db qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
              linux-source-6.1 linux-headers-amd64 xz-utils e2fsprogs \
              gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
              gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libpng-dev libjpeg-dev
@@ -109,7 +110,7 @@ FWLIB    := $(if $(FW_SRC),$(BUILD)/libcatacal-firmware.a)
 CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps install uninstall clean data cross size \
-        cross-aarch64 firmware-m7 check-m7 kill9 fit-rates check-gpiod2 check-nogpiod check-powercut
+        cross-aarch64 firmware-m7 check-m7 man check-man kill9 fit-rates check-gpiod2 check-nogpiod check-powercut
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -366,6 +367,27 @@ abi-check: $(BUILD)/libcatacal.so.$(VERSION)
 abi-baseline: $(BUILD)/libcatacal.so.$(VERSION)
 	tests/abi/abi.sh baseline $<
 
+# ---- man pages: one per tool from its --help (help2man) plus docs/man/<tool>.h2m, and
+# the hand-written catacal(7); make check-man formats each with man's warnings on ---------
+
+MAN1 := $(TOOLS:$(BUILD)/bin/%=$(BUILD)/man/%.1)
+MAN7 := docs/man/catacal.7
+
+$(BUILD)/man/%.1: $(BUILD)/bin/% docs/man/%.h2m
+	@mkdir -p $(@D)
+	help2man --no-info --section=1 --source="catacal $(VERSION)" --manual="catacal" \
+	  --include=docs/man/$*.h2m --output=$@.tmp $< && mv $@.tmp $@
+
+man: $(MAN1)
+
+check-man: man
+	@for m in $(MAN1) $(MAN7); do \
+	  w=$$(MANWIDTH=80 man --warnings=w -l $$m 2>&1 >/dev/null); \
+	  [ -z "$$w" ] || { echo "check-man: $$m: $$w"; exit 1; }; \
+	  n=$$(MANWIDTH=80 man -l $$m 2>/dev/null | wc -l); \
+	  [ "$$n" -gt 20 ] || { echo "check-man: $$m formats to only $$n lines"; exit 1; }; \
+	  echo "check-man: $$m: $$n lines, no warnings"; done
+
 # ---- bundled samples (data/README.md) -------------------------------------------------
 
 data: $(BUILD)/bin/catacal-render
@@ -486,7 +508,7 @@ deps:
 # the firmware layer and its header (catacal/gpio.h) stay private: the tools about GPIO
 # link them statically
 INSTALL_HDRS := $(filter-out include/catacal/gpio.h,$(wildcard include/catacal/*.h))
-install: all
+install: all man
 	install -d $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(BINDIR)
 	install -m 644 include/catacal.h $(DESTDIR)$(INCDIR)/
 	install -m 644 $(INSTALL_HDRS) $(DESTDIR)$(INCDIR)/catacal/
@@ -496,12 +518,17 @@ install: all
 	ln -sf libcatacal.so.$(SOVERSION) $(DESTDIR)$(LIBDIR)/libcatacal.so
 	$(call pc_text,$(PREFIX)) > $(DESTDIR)$(LIBDIR)/pkgconfig/catacal.pc
 	install -m 755 $(TOOLS) $(DESTDIR)$(BINDIR)/
+	install -d $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(MANDIR)/man7
+	install -m 644 $(MAN1) $(DESTDIR)$(MANDIR)/man1/
+	install -m 644 $(MAN7) $(DESTDIR)$(MANDIR)/man7/
 
 uninstall:
 	rm -rf $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(INCDIR)/catacal.h
 	rm -f $(DESTDIR)$(LIBDIR)/libcatacal.* $(DESTDIR)$(LIBDIR)/pkgconfig/catacal.pc
 	rm -f $(DESTDIR)$(LIBDIR)/libcatacal-firmware.a # installed by 0.1.0 before it went private
 	rm -f $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(TOOLS)) $(GPIO_TOOL_NAMES))
+	rm -f $(addprefix $(DESTDIR)$(MANDIR)/man1/,$(notdir $(MAN1)) $(GPIO_TOOL_NAMES:%=%.1))
+	rm -f $(DESTDIR)$(MANDIR)/man7/catacal.7
 
 clean:
 	rm -rf $(BUILD) build-asan
