@@ -2,6 +2,9 @@
  * @file catacal/button.h
  * @brief The robot's button and status LED, the core part: a debouncer and LED patterns.
  *
+ * Thread safety: reentrant; a debouncer or LED pattern object belongs to one thread (no
+ * global state).
+ *
  * The onboard daemon (firmware/) has one push button (click: capture and calibrate; long
  * press: install the tables, or whatever the daemon binds) and one LED that tells the
  * user what it is doing without a screen (heartbeat: idle; fast blink: busy; n blinks and

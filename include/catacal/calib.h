@@ -4,6 +4,9 @@
  *        (dz, k) Nelder-Mead stage. (Correspondence files: catacal_points_read() in
  *        catacal/detect.h.)
  *
+ * Thread safety: reentrant: every call works on the caller's objects and its own NLopt
+ * object, so distinct calibrations may run in distinct threads at once.
+ *
  * catacal_calib_solve() runs DESIGN.md 4 in order, timing and reporting every stage:
  *
  *     1. input     check the correspondences (>= 3 lines, >= 3 heights, finite values)

@@ -2,6 +2,9 @@
  * @file catacal/common.h
  * @brief Version, export macro, error codes and diagnostics shared by every module.
  *
+ * Thread safety: catacal_strerror(), catacal_version() and the diagnostics helpers keep no
+ * state and may be called from any thread; a struct catacal_diag belongs to its caller.
+ *
  * One error convention (STYLE.md 3): every action returns ::CATACAL_OK (0) or a negative
  * `CATACAL_E_*` code; catacal_strerror() turns a code into a constant English sentence.
  * There is no global error state and the core never touches errno. Host functions that read

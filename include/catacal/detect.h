@@ -3,6 +3,9 @@
  * @brief Automatic detection of the cylindrical pattern (core, freestanding): the paper's
  *        section 4, as DESIGN.md 4 states it.
  *
+ * Thread safety: reentrant: all state lives in the caller's workspace and result, so
+ * distinct detections (distinct workspaces) may run in distinct threads at once.
+ *
  * One call, catacal_detect_run(), turns a GREY8 image of the pattern into correspondences
  * (struct catacal_point: pattern intersection (j, i), its R_w point and its pixel) with no
  * user intervention. It runs these stages in order, each a public function that can be

@@ -2,6 +2,8 @@
  * @file catacal/export.h
  * @brief Calibrations for other software (host): OpenCV cv::omnidir and Kalibr "omni".
  *
+ * Thread safety: reentrant (no global state); distinct exports may run in distinct threads.
+ *
  * Both use the unified (Geyer / Mei) sphere model, which is exactly equivalent to
  * catacal's hyperbolic model (DESIGN.md 3): xi = sqrt(k (k - 2)) / (k - 1),
  * gamma = alpha / (k - 1), no distortion.

@@ -3,6 +3,9 @@
  * @brief The robot's button and status LED on GPIO lines, through libgpiod (firmware
  *        layer; the debouncer and LED patterns it drives are in catacal/button.h).
  *
+ * Thread safety: a GPIO handle is used by one thread at a time; distinct handles are
+ * independent.
+ *
  * struct catacal_gpio is an opaque handle on the two lines. It is not in libcatacal
  * (which does not depend on libgpiod) and is not installed: it is built into the firmware
  * layer's private archive (build/libcatacal-firmware.a) that catacal-robotd and

@@ -2,6 +2,9 @@
  * @file catacal/grab.h
  * @brief Frames from a V4L2 camera (host, Linux), and frame averaging (core).
  *
+ * Thread safety: see below: a grabber handle is used by one thread at a time; averaging is
+ * reentrant.
+ *
  * A grabber is an opaque handle on one video capture node. Its life has the phases of the
  * kernel's capture.c, one call each:
  *

@@ -2,6 +2,8 @@
  * @file catacal/image.h
  * @brief Image views (core) and PGM/PPM files (host).
  *
+ * Thread safety: reentrant; an image is shared between threads only for reading.
+ *
  * A struct catacal_image is a view: width, height, stride and a pointer to pixels owned by
  * somebody else (a V4L2 buffer, a static array on a microcontroller, a malloc'd block).
  * Making a view never copies. Pixel (x, y) of an 8-bit gray view is

@@ -3,6 +3,10 @@
  * @brief Unwarp views, compact fixed-point lookup tables and the remap kernels (core);
  *        table files (host).
  *
+ * Thread safety: table builds and remaps are reentrant and a built table may be read by
+ * many threads at once; a remap pool is driven by one thread at a time (see
+ * catacal_remap_pool_open()).
+ *
  * What a robot runs on every frame: a table built once for a view (a panorama, a virtual
  * perspective camera, a bird's-eye view of the floor) gives, for every output pixel, the
  * source pixel it shows; a remap kernel applies it to each frame.

@@ -2,6 +2,8 @@
  * @file catacal/model.h
  * @brief The hyperbolic catadioptric camera model (core, freestanding).
  *
+ * Thread safety: pure functions of caller-owned values: thread-safe.
+ *
  * Conventions (DESIGN.md 2, fixed for every module and file):
  *
  * - Pixels: origin at the centre of the top-left pixel, u to the right, v down. A pixel's

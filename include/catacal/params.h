@@ -2,6 +2,8 @@
  * @file catacal/params.h
  * @brief The calibration result file `*.params` (host).
  *
+ * Thread safety: reentrant (no global state).
+ *
  * A versioned `key = value` text, one value per line, `#` comments:
  *
  *     catacal_params = 1          (format version, must come first)

@@ -2,6 +2,8 @@
  * @file catacal/pattern.h
  * @brief The cylindrical calibration pattern (core) and its `*.pattern` file (host).
  *
+ * Thread safety: reentrant (no global state).
+ *
  * A regular black grid printed on white paper and wrapped around the mirror's cylindrical
  * glass, its axis on the mirror axis (paper, section 4). In the pattern frame R_w
  * (DESIGN.md 2) the origin is on the cylinder axis at the height of the top horizontal

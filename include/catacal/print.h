@@ -3,6 +3,8 @@
  * @brief The printable pattern (host): a struct catacal_pattern drawn at exact physical
  *        scale as SVG, PostScript or PDF, ready to cut out and wrap around the glass.
  *
+ * Thread safety: reentrant (no global state).
+ *
  * What is on the sheet (all lengths in mm; page coordinates have their origin at the
  * sheet's top-left corner, x to the right, y down):
  *

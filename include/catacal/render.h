@@ -3,6 +3,8 @@
  * @brief Synthetic images with known truth (host): what the camera would see of the
  *        pattern, and the exact pixels of every intersection.
  *
+ * Thread safety: reentrant: each render works on its own options, generator and image.
+ *
  * Scene (DESIGN.md 2 frames): every pixel is sampled S x S times; each sample is
  * back-projected to a ray from F, expressed in R_w (psi and Delta applied) and intersected
  * with the pattern's cylinder (radius diameter_mm / 2, axis = Z_w). Where the ray meets

@@ -2,6 +2,8 @@
  * @file catacal/rng.h
  * @brief A small seeded random generator (core): xoshiro256** seeded by splitmix64.
  *
+ * Thread safety: a generator is a caller-owned value; give each thread its own.
+ *
  * Everything random in catacal (renders, cross-validation, benchmarks, tests) draws from
  * this generator so that the same seed gives the same bytes on every platform.
  */

@@ -2,6 +2,8 @@
  * @file catacal/solve.h
  * @brief The calibration solvers (core, freestanding): from correspondences to a model.
  *
+ * Thread safety: reentrant: all state lives in the caller's workspace and outputs.
+ *
  * DESIGN.md 4, in the order the calibration chain (catacal/calib.h) calls them:
  *
  * 1. catacal_solve_centre(): (u0, v0) as the least-squares intersection of the radial

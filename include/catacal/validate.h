@@ -3,6 +3,9 @@
  * @brief How good a calibration is (host): reprojection errors, the paper's
  *        cross-validation, the jackknife and its chi-square test of the bias.
  *
+ * Thread safety: reentrant (no global state); distinct validations may run in distinct
+ * threads.
+ *
  * The paper's section 5: the mean reprojection error over the 85 points (0.11 px, max
  * 1.81 px on its real image); 15 random points fitted, the other 70 tested, 100 times
  * (~0.3 px mean, ~2.3 px max); a jackknife over the 85 leave-one-out fits with a
