@@ -1,7 +1,7 @@
 /*
  * The grabber without a device: format negotiation, the luma of each pixel format, frame
  * averaging (rounding, the 16-bit accumulator's limits, the noise it removes), MJPEG
- * decoding through libv4lconvert against OpenCV, catacal-grab's command line, and the
+ * decoding through the library's JPEG reader against OpenCV, catacal-grab's command line, and the
  * failures that need no camera (no such node, not a V4L2 node). The grabber against a
  * real driver is `make check-vm` (tests/vm/).
  */
@@ -12,8 +12,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <libv4l-plugin.h>
-#include <libv4lconvert.h>
 #include <linux/videodev2.h>
 
 #include "../src/host/grab_mjpeg.h"
@@ -380,33 +378,13 @@ START_TEST(t_average_cuts_noise)
 }
 END_TEST
 
-/* ---- MJPEG through libv4lconvert ---------------------------------------------------- */
-
-/* libv4lconvert wants a device to ask for its capabilities: a fake capture device */
-static int fake_ioctl(void *priv, int fd, unsigned long request, void *arg)
-{
-	(void)priv;
-	(void)fd;
-	if (request == VIDIOC_QUERYCAP) {
-		struct v4l2_capability *c = arg;
-
-		memset(c, 0, sizeof *c);
-		memcpy(c->driver, "catacal-test", 13);
-		c->capabilities = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
-		c->device_caps = c->capabilities;
-		return 0;
-	}
-	errno = EINVAL;
-	return -1;
-}
+/* ---- MJPEG through the library's JPEG reader ---------------------------------------- */
 
 START_TEST(t_mjpeg_decode)
 {
 	/* a colour JPEG written by OpenCV; the grabber's MJPEG path must give the luma that
 	 * OpenCV's own grayscale decoding gives (both are libjpeg: exactly, in practice) */
 	const char *jpg = tu_tmp("t.jpg"), *luma = tu_tmp("t.y");
-	struct libv4l_dev_ops ops;
-	struct v4lconvert_data *conv;
 	uint8_t *src, *want, *dst, *cut;
 	size_t len, wlen, dsize, i;
 	char why[128];
@@ -433,14 +411,10 @@ START_TEST(t_mjpeg_decode)
 	ck_assert_ptr_nonnull(want);
 	ck_assert_uint_eq(wlen, 176 * 144);
 
-	memset(&ops, 0, sizeof ops);
-	ops.ioctl = fake_ioctl;
-	conv = v4lconvert_create_with_dev_ops(-1, NULL, &ops);
-	ck_assert_ptr_nonnull(conv);
 	dsize = catacal_grab_mjpeg_bytes(176, 144);
 	dst = malloc(dsize);
 	ck_assert_ptr_nonnull(dst);
-	rc = catacal_grab_mjpeg_decode(conv, 176, 144, src, len, dst, dsize, why, sizeof why);
+	rc = catacal_grab_mjpeg_decode(176, 144, src, len, dst, dsize, why, sizeof why);
 	ck_assert_msg(rc == 0, "decode failed: %s", why);
 	for (i = 0; i < wlen; i++) {
 		int d = abs((int)dst[i] - (int)want[i]);
@@ -454,35 +428,78 @@ START_TEST(t_mjpeg_decode)
 	cut = calloc(1, len + 100);
 	ck_assert_ptr_nonnull(cut);
 	memcpy(cut, src, len);
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(conv, 176, 144, cut, len + 100, dst, dsize, why,
+	ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, cut, len + 100, dst, dsize, why,
 	                                           sizeof why),
 	                 0);
 	/* cut short: no end-of-image marker, refused (libjpeg alone would pad it with gray) */
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(conv, 176, 144, src, len / 2, dst, dsize, why,
+	ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, src, len / 2, dst, dsize, why,
 	                                           sizeof why),
 	                 -1);
 	ck_assert_msg(strstr(why, "end-of-image"), "%s", why);
 	/* not a JPEG */
 	memset(cut, 0x55, 200);
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(conv, 176, 144, cut, 200, dst, dsize, why,
+	ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, cut, 200, dst, dsize, why,
 	                                           sizeof why),
 	                 -1);
 	ck_assert_msg(strstr(why, "start-of-image"), "%s", why);
 	/* a JPEG start and end with garbage between: libjpeg's own error comes back */
 	cut[0] = 0xff, cut[1] = 0xd8, cut[198] = 0xff, cut[199] = 0xd9;
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(conv, 176, 144, cut, 200, dst, dsize, why,
+	ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, cut, 200, dst, dsize, why,
 	                                           sizeof why),
 	                 -1);
 	ck_assert_msg(why[0], "no reason given");
 	/* a destination too small */
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(conv, 176, 144, src, len, dst, dsize - 20, why,
+	ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, src, len, dst, dsize - 20, why,
 	                                           sizeof why),
 	                 -1);
+	/* a frame of another size than the stream's */
+	ck_assert_int_eq(catacal_grab_mjpeg_decode(160, 144, src, len, dst, dsize, why, sizeof why),
+	                 -1);
+	ck_assert_msg(strstr(why, "176x144"), "%s", why);
+	/* an end-of-image marker, but a stretch of the entropy-coded data lost in between (a
+	 * dropped USB packet): refused, not decoded with gray blocks */
+	{
+		size_t gap = len / 3, k;
+
+		free(cut);
+		cut = malloc(len);
+		ck_assert_ptr_nonnull(cut);
+		memcpy(cut, src, len / 2);
+		memcpy(cut + len / 2, src + len / 2 + gap, len - len / 2 - gap);
+		ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, cut, len - gap, dst, dsize, why,
+		                                           sizeof why),
+		                 -1);
+		ck_assert_msg(strstr(why, "JPEG"), "%s", why);
+		/* most webcams leave out the Huffman tables (DHT) when they are the standard ones:
+		 * the same frame without them decodes to the same luma */
+		memcpy(cut, src, len);
+		for (i = 2, k = 2; i + 4 <= len;) {
+			size_t seg = (size_t)src[i + 2] << 8 | src[i + 3];
+
+			if (src[i] != 0xff || src[i + 1] == 0xda)
+				break; /* the scan: copy the rest as it is */
+			if (src[i + 1] != 0xc4) {
+				memcpy(cut + k, src + i, seg + 2);
+				k += seg + 2;
+			}
+			i += seg + 2;
+		}
+		ck_assert_uint_lt(k, i); /* some table was there and is gone */
+		memcpy(cut + k, src + i, len - i);
+		ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, cut, k + len - i, dst, dsize, why,
+		                                           sizeof why),
+		                 0);
+		for (i = 0, worst = 0; i < wlen; i++) {
+			int d = abs((int)dst[i] - (int)want[i]);
+
+			worst = d > worst ? d : worst;
+		}
+		ck_assert_int_le(worst, 1);
+	}
 	free(cut);
 	free(dst);
 	free(src);
 	free(want);
-	v4lconvert_destroy(conv);
 }
 END_TEST
 

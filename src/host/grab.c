@@ -15,8 +15,9 @@
  * dequeued buffer against the number mapped, and bytesused only to reject short frames
  * (and, for MJPEG, clamped to the mapped length). sizeimage is never used.
  *
- * MJPEG frames are decoded by libv4lconvert into YUV 4:2:0, whose first plane is the
- * frame's luma; libv4lconvert is used for nothing else, so the uncompressed formats reach
+ * MJPEG frames are decoded by the library's JPEG reader (src/host/jpeg.c, libjpeg-turbo)
+ * into their luma, the JPEG's Y channel, and refused as it refuses damaged files; nothing
+ * else converts pixels here, so the uncompressed formats reach
  * the caller exactly as the driver wrote them.
  */
 #include <errno.h>
@@ -34,12 +35,12 @@
 #include <time.h>
 #include <unistd.h>
 
-#include <libv4lconvert.h>
 #include <linux/videodev2.h>
 
 #include "catacal/grab.h"
 #include "grab_mjpeg.h"
 #include "host.h"
+#include "imageio_int.h"
 
 #define MAX_FORMATS 64      /* formats looked at when choosing one */
 #define MAX_BUFFERS 32      /* CATACAL_GRAB_OPTIONS buffers upper limit */
@@ -67,8 +68,7 @@ struct catacal_grab {
 	unsigned nbufs;
 
 	/* MJPEG */
-	struct v4lconvert_data *conv;
-	uint8_t *decoded; /* YUV 4:2:0, width x height luma first */
+	uint8_t *decoded; /* the decoded frame's luma, width x height, rows packed */
 	size_t decoded_size;
 	char why[128];    /* why the last frame was dropped */
 
@@ -573,12 +573,8 @@ static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o
 		g->nbufs = i + 1;
 	}
 
-	/* Step 5. The decoder for MJPEG. */
+	/* Step 5. Room for the MJPEG frames' decoded luma. */
 	if (g->kind == CATACAL_GRAB_MJPEG) {
-		g->conv = v4lconvert_create(g->fd);
-		if (!g->conv)
-			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: cannot set up the MJPEG "
-			                        "decoder (libv4lconvert)", g->path);
 		g->decoded_size = catacal_grab_mjpeg_bytes(width, height);
 		g->decoded = malloc(g->decoded_size);
 		if (!g->decoded)
@@ -641,19 +637,18 @@ static int release(struct catacal_grab *g, struct catacal_diag *diag)
 
 size_t catacal_grab_mjpeg_bytes(int width, int height)
 {
-	return (size_t)width * (size_t)height * 3 / 2 + 16;
+	return (size_t)width * (size_t)height;
 }
 
-int catacal_grab_mjpeg_decode(struct v4lconvert_data *conv, int width, int height,
-                              const uint8_t *src, size_t len, uint8_t *dst, size_t dstsize,
-                              char *why, size_t whysize)
+int catacal_grab_mjpeg_decode(int width, int height, const uint8_t *src, size_t len,
+                              uint8_t *dst, size_t dstsize, char *why, size_t whysize)
 {
-	struct v4l2_format in, out;
+	struct catacal_image view;
+	struct catacal_diag diag;
 	size_t end;
-	int r;
 
-	if (len < 4 || len > INT_MAX || dstsize < catacal_grab_mjpeg_bytes(width, height) ||
-	    dstsize > INT_MAX) {
+	if (len < 4 || dstsize < catacal_grab_mjpeg_bytes(width, height) ||
+	    catacal_image_view(&view, CATACAL_PIXFMT_GREY8, width, height, 0, dst) != CATACAL_OK) {
 		snprintf(why, whysize, "frame of %zu bytes", len);
 		return -1;
 	}
@@ -667,20 +662,8 @@ int catacal_grab_mjpeg_decode(struct v4lconvert_data *conv, int width, int heigh
 		snprintf(why, whysize, "no JPEG end-of-image marker (a frame cut short)");
 		return -1;
 	}
-	memset(&in, 0, sizeof in);
-	in.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-	in.fmt.pix.width = (uint32_t)width;
-	in.fmt.pix.height = (uint32_t)height;
-	in.fmt.pix.pixelformat = V4L2_PIX_FMT_MJPEG;
-	in.fmt.pix.field = V4L2_FIELD_NONE;
-	out = in;
-	out.fmt.pix.pixelformat = V4L2_PIX_FMT_YUV420;
-	out.fmt.pix.bytesperline = (uint32_t)width;
-	out.fmt.pix.sizeimage = (uint32_t)((size_t)width * (size_t)height * 3 / 2);
-	r = v4lconvert_convert(conv, &in, &out, (unsigned char *)src, (int)end, dst, (int)dstsize);
-	if (r < width * height) {
-		snprintf(why, whysize, "%s", r < 0 ? v4lconvert_get_error_message(conv)
-		                                   : "decoded frame too small");
+	if (catacal_jpeg_decode_into(src, end, &view, "frame", &diag) != CATACAL_OK) {
+		snprintf(why, whysize, "%s", diag.msg);
 		return -1;
 	}
 	return 0;
@@ -696,9 +679,8 @@ static int decode(struct catacal_grab *g, const struct v4l2_buffer *buf)
 		         g->bufs[buf->index].length);
 		return -1;
 	}
-	return catacal_grab_mjpeg_decode(g->conv, g->width, g->height, g->bufs[buf->index].start,
-	                                 used, g->decoded, g->decoded_size, g->why,
-	                                 sizeof g->why);
+	return catacal_grab_mjpeg_decode(g->width, g->height, g->bufs[buf->index].start, used,
+	                                 g->decoded, g->decoded_size, g->why, sizeof g->why);
 }
 
 /*
@@ -820,9 +802,6 @@ static void dev_uninit(struct catacal_grab *g)
 		req.memory = V4L2_MEMORY_MMAP;
 		(void)xioctl(g->fd, VIDIOC_REQBUFS, &req); /* frees the driver's buffers */
 	}
-	if (g->conv)
-		v4lconvert_destroy(g->conv);
-	g->conv = NULL;
 	free(g->decoded);
 	free(g->grey);
 	free(g->acc);

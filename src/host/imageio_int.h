@@ -55,6 +55,14 @@ int catacal_jpeg_read_stream(FILE *f, const char *name, enum catacal_image_want 
                              size_t max_pixels, struct catacal_image *img,
                              struct catacal_diag *diag);
 
+/**
+ * catacal_jpeg_decode() into the caller's GREY8 or RGB24 view @p dst, whose size the JPEG
+ * must have (else CATACAL_E_IMAGE_SIZE): the grabber's MJPEG frames, without an
+ * allocation per frame. On failure @p dst holds a partial frame.
+ */
+int catacal_jpeg_decode_into(const void *buf, size_t len, struct catacal_image *dst,
+                             const char *name, struct catacal_diag *diag);
+
 /** The bytes catacal_pnm_write() writes (malloc'd), for catacal_image_encode(). */
 int catacal_pnm_encode(const char *name, const struct catacal_image *img, unsigned char **out,
                        size_t *len, struct catacal_diag *diag);

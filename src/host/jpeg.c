@@ -202,7 +202,8 @@ struct dec {
 	FILE *f; /* the source when streaming from a file, else the buffer */
 	const char *name;
 	size_t max_pixels;
-	struct catacal_image *img; /* the output, freed on failure */
+	struct catacal_image *img; /* the output, freed on failure (unless `into`) */
+	int into;                  /* img is the caller's view: decode into it */
 	uint8_t *row;              /* RGB staging row (RGB-coded JPEG read as gray) */
 	int limit_code;            /* set when the size checks refuse the image */
 	char limit_msg[CATACAL_DIAG_MAX];
@@ -274,8 +275,16 @@ static int decode_body(struct dec *s, const void *buf, size_t len, enum catacal_
 		snprintf(s->err.msg, sizeof s->err.msg, "output size differs from the frame's");
 		return CATACAL_E_CORRUPT;
 	}
-	if ((rc = catacal_image_alloc(s->img, fmt, (int)s->d.output_width,
-	                              (int)s->d.output_height))) {
+	if (s->into) {
+		if ((int)s->d.output_width != s->img->width ||
+		    (int)s->d.output_height != s->img->height) {
+			snprintf(s->err.msg, sizeof s->err.msg, "the frame is %ux%u, not %dx%d",
+			         (unsigned)s->d.output_width, (unsigned)s->d.output_height,
+			         s->img->width, s->img->height);
+			return CATACAL_E_IMAGE_SIZE;
+		}
+	} else if ((rc = catacal_image_alloc(s->img, fmt, (int)s->d.output_width,
+	                                     (int)s->d.output_height))) {
 		snprintf(s->err.msg, sizeof s->err.msg, "cannot allocate the image: %s",
 		         catacal_strerror(rc));
 		return rc;
@@ -324,7 +333,8 @@ static int jpeg_decode(struct dec *s, const void *buf, size_t len, enum catacal_
 		jpeg_destroy_decompress(&s->d);
 	free(s->row);
 	if (rc) {
-		catacal_image_free(s->img);
+		if (!s->into)
+			catacal_image_free(s->img);
 		if (s->limit_code)
 			return catacal_diag_set(diag, rc, "%s", s->limit_msg);
 		return catacal_diag_set(diag, rc, "%s: JPEG: %s", s->name,
@@ -369,4 +379,32 @@ int catacal_jpeg_read_stream(FILE *f, const char *name, enum catacal_image_want 
 	s.max_pixels = max_pixels;
 	s.img = img;
 	return jpeg_decode(&s, NULL, 0, want, diag);
+}
+
+int catacal_jpeg_decode_into(const void *buf, size_t len, struct catacal_image *dst,
+                             const char *name, struct catacal_diag *diag)
+{
+	struct dec s;
+	int rc;
+
+	catacal_diag_clear(diag);
+	name = name ? name : "(frame)";
+	if ((rc = catacal_image_check(dst)))
+		return catacal_diag_set(diag, rc, "%s: %s", name, catacal_strerror(rc));
+	if (dst->format != CATACAL_PIXFMT_GREY8 && dst->format != CATACAL_PIXFMT_RGB24)
+		return catacal_diag_set(diag, CATACAL_E_IMAGE_FORMAT,
+		                        "%s: JPEG decodes to grey8 or rgb24, not %s", name,
+		                        catacal_pixfmt_name(dst->format));
+	if (!buf || len < 2 || ((const uint8_t *)buf)[0] != 0xff ||
+	    ((const uint8_t *)buf)[1] != 0xd8)
+		return catacal_diag_set(diag, CATACAL_E_CORRUPT,
+		                        "%s: not a JPEG (no start-of-image marker)", name);
+	memset(&s, 0, sizeof s);
+	s.name = name;
+	s.img = dst;
+	s.into = 1;
+	return jpeg_decode(&s, buf, len,
+	                   dst->format == CATACAL_PIXFMT_GREY8 ? CATACAL_WANT_GREY8
+	                                                      : CATACAL_WANT_RGB24,
+	                   diag);
 }
