@@ -141,7 +141,7 @@ int main(int argc, char **argv)
 		}
 		if ((rc = catacal_grab_average(g, cfg.average, &img, &diag)))
 			tool_die("%s", diag.msg);
-		if ((rc = catacal_pnm_write(out, &img, &diag)))
+		if ((rc = catacal_image_write(out, &img, 0, &diag))) /* format by extension */
 			tool_die("%s", diag.msg);
 	}
 	catacal_grab_get_info(g, &info);

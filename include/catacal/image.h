@@ -1,6 +1,6 @@
 /**
  * @file catacal/image.h
- * @brief Image views (core) and PGM/PPM files (host).
+ * @brief Image views (core) and PGM/PPM files (host; PNG and JPEG: catacal/imageio.h).
  *
  * A struct catacal_image is a view: width, height, stride and a pointer to pixels owned by
  * somebody else (a V4L2 buffer, a static array on a microcontroller, a malloc'd block).
@@ -105,7 +105,14 @@ CATACAL_API int catacal_pnm_decode(const void *buf, size_t len, enum catacal_pnm
                                    const char *name, struct catacal_image *img,
                                    struct catacal_diag *diag);
 
-/** Read a PGM/PPM file (see catacal_pnm_decode()); the file is read whole. */
+/**
+ * Read a PGM/PPM file (see catacal_pnm_decode()). The file is streamed: the memory taken
+ * is the image plus a 64 kB window and one row of staging, and a raster the file is too
+ * short to hold is refused before the image is allocated. Any image file (PNG, JPEG too,
+ * chosen by content, with a pixel limit): catacal_image_read() in catacal/imageio.h.
+ * @return as catacal_pnm_decode(), plus CATACAL_E_NOENT (missing or forbidden) and
+ *         CATACAL_E_IO (not a regular file, a read error).
+ */
 CATACAL_API int catacal_pnm_read(const char *path, enum catacal_pnm_want want,
                                  struct catacal_image *img, struct catacal_diag *diag);
 

@@ -6,8 +6,10 @@
  * program, which is measured the same way with a child that reads nothing and printed.
  * The time is the median of the reads in the children.
  *
- *   bench_imageio                      5 Mpx (2592x1944) PGM, 8-bit, and its 16-bit twin
- *   bench_imageio --big                also a 16384x16384 PGM (268 MB; needs ~2 GB free)
+ *   bench_imageio          5 Mpx (2592x1944): PGM 8 and 16-bit (catacal_pnm_read), the
+ *                          same picture as PNG, gray JPEG and colour JPEG
+ *                          (catacal_image_read)
+ *   bench_imageio --big    also a 16384x16384 PGM (268 MB; needs ~2 GB free)
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -20,6 +22,7 @@
 
 #include "bench/bench.h"
 #include "catacal/image.h"
+#include "catacal/imageio.h"
 
 /* Write a w x h PGM (maxval 255 or 65535) of a smooth pattern, streaming. */
 static int make_pgm(const char *path, int w, int h, int maxval)
@@ -54,8 +57,8 @@ static int make_pgm(const char *path, int w, int h, int maxval)
 }
 
 /* Read @p path (or nothing) in a child; its peak RSS in kB and its read time in s. */
-static int child_read(const char *path, enum catacal_pnm_want want, long *maxrss_kb,
-                      double *seconds)
+static int child_read(const char *path, enum catacal_pnm_want want, int generic,
+                      long *maxrss_kb, double *seconds)
 {
 	int fds[2], status;
 	pid_t pid;
@@ -73,7 +76,9 @@ static int child_read(const char *path, enum catacal_pnm_want want, long *maxrss
 
 		close(fds[0]);
 		if (path) {
-			rc = catacal_pnm_read(path, want, &img, NULL);
+			rc = generic ? catacal_image_read(path, (enum catacal_image_want)want, 0, &img,
+			                                  NULL)
+			             : catacal_pnm_read(path, want, &img, NULL);
 			if (rc == 0) {
 				bench_sink = img.data[img.height / 2 * img.stride];
 				catacal_image_free(&img);
@@ -95,14 +100,14 @@ static int child_read(const char *path, enum catacal_pnm_want want, long *maxrss
 }
 
 static void bench_file(const char *label, const char *path, enum catacal_pnm_want want,
-                       double image_mb, int runs, long base_kb)
+                       int generic, double image_mb, int runs, long base_kb)
 {
 	double t[9];
 	long peak = 0, rss;
 	int i;
 
 	for (i = 0; i < runs; i++) {
-		if (child_read(path, want, &rss, &t[i]) != 0) {
+		if (child_read(path, want, generic, &rss, &t[i]) != 0) {
 			printf("%-34s  read failed\n", label);
 			return;
 		}
@@ -110,6 +115,68 @@ static void bench_file(const char *label, const char *path, enum catacal_pnm_wan
 	}
 	printf("%-34s %9.1f ms %9.1f MB %8.1f MB %7.2fx\n", label, 1e3 * bench_median(t, runs),
 	       image_mb, (peak - base_kb) / 1024.0, (peak - base_kb) / 1024.0 / image_mb);
+}
+
+/* The 5 Mpx picture as PNG, gray JPEG and colour JPEG (q90), read as GREY8. */
+static void encoded_files(const char *dir, long base_kb)
+{
+	static const struct {
+		const char *label, *name;
+		enum catacal_filetype type;
+		int colour;
+	} f[] = {
+		{"2592x1944 PNG gray -> GREY8", "g.png", CATACAL_FILETYPE_PNG, 0},
+		{"2592x1944 PNG RGB -> GREY8", "c.png", CATACAL_FILETYPE_PNG, 1},
+		{"2592x1944 JPEG gray q90 -> GREY8", "g.jpg", CATACAL_FILETYPE_JPEG, 0},
+		{"2592x1944 JPEG 4:2:0 q90 -> GREY8", "c.jpg", CATACAL_FILETYPE_JPEG, 1},
+		{"2592x1944 JPEG 4:2:0 q90 -> RGB24", "c.jpg", CATACAL_FILETYPE_JPEG, 1},
+	};
+	struct catacal_image g, c;
+	char path[160];
+	size_t i;
+	int x, y;
+
+	if (catacal_image_alloc(&g, CATACAL_PIXFMT_GREY8, 2592, 1944) ||
+	    catacal_image_alloc(&c, CATACAL_PIXFMT_RGB24, 2592, 1944))
+		return;
+	for (y = 0; y < 1944; y++)
+		for (x = 0; x < 2592; x++) {
+			uint8_t v = (uint8_t)(128 + 100 * ((x / 37 + y / 29) % 2) - 50 + (x * 3 + y) % 7);
+
+			g.data[(size_t)y * 2592 + (size_t)x] = v;
+			c.data[3 * ((size_t)y * 2592 + (size_t)x)] = v;
+			c.data[3 * ((size_t)y * 2592 + (size_t)x) + 1] = (uint8_t)(v / 2 + 40);
+			c.data[3 * ((size_t)y * 2592 + (size_t)x) + 2] = (uint8_t)(255 - v);
+		}
+	/* every file first: the children must not inherit the pictures (their RSS would) */
+	for (i = 0; i < sizeof f / sizeof f[0]; i++) {
+		unsigned char *buf;
+		size_t len;
+		FILE *fp;
+
+		snprintf(path, sizeof path, "%s/%s", dir, f[i].name);
+		if (catacal_image_encode(f[i].colour ? &c : &g, f[i].type, 90, &buf, &len, NULL))
+			continue;
+		fp = fopen(path, "wb");
+		if (fp) {
+			fwrite(buf, 1, len, fp);
+			fclose(fp);
+		}
+		free(buf);
+	}
+	catacal_image_free(&g);
+	catacal_image_free(&c);
+	for (i = 0; i < sizeof f / sizeof f[0]; i++) {
+		int rgb = strstr(f[i].label, "RGB24") != NULL;
+
+		snprintf(path, sizeof path, "%s/%s", dir, f[i].name);
+		bench_file(f[i].label, path, rgb ? CATACAL_PNM_RGB24 : CATACAL_PNM_GREY8, 1,
+		           2592.0 * 1944 * (rgb ? 3 : 1) / 1048576.0, 5, base_kb);
+	}
+	for (i = 0; i < sizeof f / sizeof f[0]; i++) {
+		snprintf(path, sizeof path, "%s/%s", dir, f[i].name);
+		unlink(path);
+	}
 }
 
 int main(int argc, char **argv)
@@ -123,7 +190,7 @@ int main(int argc, char **argv)
 		perror("mkdtemp");
 		return 1;
 	}
-	if (child_read(NULL, CATACAL_PNM_ANY, &base_kb, &dummy) != 0)
+	if (child_read(NULL, CATACAL_PNM_ANY, 0, &base_kb, &dummy) != 0)
 		return 1;
 	printf("image readers: median of the reads, peak RSS above this program's base of "
 	       "%.1f MB (ru_maxrss of a forked child)\n\n",
@@ -133,21 +200,22 @@ int main(int argc, char **argv)
 
 	snprintf(path, sizeof path, "%s/5mpx.pgm", dir);
 	if (make_pgm(path, 2592, 1944, 255) == 0)
-		bench_file("2592x1944 PGM 8-bit -> GREY8", path, CATACAL_PNM_GREY8,
+		bench_file("2592x1944 PGM 8-bit -> GREY8", path, CATACAL_PNM_GREY8, 0,
 		           2592.0 * 1944 / 1048576.0, 9, base_kb);
 	unlink(path);
 	snprintf(path, sizeof path, "%s/5mpx16.pgm", dir);
 	if (make_pgm(path, 2592, 1944, 65535) == 0) {
-		bench_file("2592x1944 PGM 16-bit -> GREY8", path, CATACAL_PNM_GREY8,
+		bench_file("2592x1944 PGM 16-bit -> GREY8", path, CATACAL_PNM_GREY8, 0,
 		           2592.0 * 1944 / 1048576.0, 5, base_kb);
-		bench_file("2592x1944 PGM 16-bit -> GREY16", path, CATACAL_PNM_ANY,
+		bench_file("2592x1944 PGM 16-bit -> GREY16", path, CATACAL_PNM_ANY, 0,
 		           2592.0 * 1944 * 2 / 1048576.0, 5, base_kb);
 	}
 	unlink(path);
+	encoded_files(dir, base_kb);
 	if (big) {
 		snprintf(path, sizeof path, "%s/big.pgm", dir);
 		if (make_pgm(path, 16384, 16384, 255) == 0)
-			bench_file("16384x16384 PGM 8-bit -> GREY8", path, CATACAL_PNM_GREY8,
+			bench_file("16384x16384 PGM 8-bit -> GREY8", path, CATACAL_PNM_GREY8, 0,
 			           16384.0 * 16384 / 1048576.0, 1, base_kb);
 		unlink(path);
 	}
