@@ -306,14 +306,15 @@ START_TEST(t_jpeg_damaged)
 		memcpy(c, j, len);
 		c[sof + 5] = 0, c[sof + 6] = 0;
 		rc = catacal_jpeg_decode(c, len, CATACAL_WANT_ANY, 0, "h0.jpg", &img, &d);
-		ck_assert_msg(rc == CATACAL_E_CORRUPT || rc == CATACAL_E_IMAGE_SIZE, "%d %s", rc,
-		              d.msg);
-		printf("jpeg height 0: %s\n", d.msg);
+		ck_assert_msg(rc == CATACAL_E_IMAGE_SIZE, "%d %s", rc, d.msg);
 		memcpy(c, j, len);
 		c[sof + 7] = 0x40, c[sof + 8] = 0x01; /* width 16385 */
 		ck_assert_int_eq(catacal_jpeg_decode(c, len, CATACAL_WANT_ANY, 0, "w.jpg", &img, &d),
 		                 CATACAL_E_IMAGE_SIZE);
 		ck_assert(strstr(d.msg, "16385x48") != NULL);
+		c[sof + 7] = 0xff, c[sof + 8] = 0xff; /* width 65535: beyond libjpeg's own limit */
+		ck_assert_int_eq(catacal_jpeg_decode(c, len, CATACAL_WANT_ANY, 0, "w.jpg", &img, &d),
+		                 CATACAL_E_IMAGE_SIZE);
 		/* the caller's pixel limit */
 		ck_assert_int_eq(catacal_jpeg_decode(j, len, CATACAL_WANT_ANY, 64 * 48 - 1, "l.jpg",
 		                                     &img, &d),

@@ -12,6 +12,7 @@
  * calibration image repaired that way would bias the detection, so those warnings end
  * the decode like errors; only warnings about metadata are let through.
  */
+#include <limits.h>
 #include <setjmp.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -50,6 +51,10 @@ static void on_error(j_common_ptr cinfo)
 	case JERR_INPUT_EMPTY:
 	case JERR_INPUT_EOF:
 		e->code = CATACAL_E_TRUNCATED;
+		break;
+	case JERR_IMAGE_TOO_BIG: /* beyond libjpeg's 65500 */
+	case JERR_EMPTY_IMAGE:   /* a zero dimension */
+		e->code = CATACAL_E_IMAGE_SIZE;
 		break;
 	case JERR_NOT_COMPILED:
 	case JERR_NOTIMPL:
@@ -247,8 +252,11 @@ static int decode_body(struct dec *s, const void *buf, size_t len, enum catacal_
 	}
 	/* libjpeg's working memory (the coefficients of a progressive JPEG: 2 bytes per
 	 * sample) stays within a small multiple of the image */
-	s->d.mem->max_memory_to_use =
-		(long)((size_t)s->d.image_width * s->d.image_height * 8u + (32u << 20));
+	{
+		size_t bound = (size_t)s->d.image_width * s->d.image_height * 8u + (32u << 20);
+
+		s->d.mem->max_memory_to_use = bound > (size_t)LONG_MAX ? LONG_MAX : (long)bound;
+	}
 
 	switch (s->d.jpeg_color_space) {
 	case JCS_GRAYSCALE:
