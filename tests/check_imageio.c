@@ -1075,6 +1075,114 @@ START_TEST(t_detect_png_jpeg)
 }
 END_TEST
 
+/* ---- against OpenCV ---------------------------------------------------------------- */
+
+/* Largest difference between @p n bytes of @p img's rows and a packed buffer. */
+static int max_diff_packed(const struct catacal_image *img, const uint8_t *p, size_t rowbytes)
+{
+	int x, y, worst = 0;
+
+	for (y = 0; y < img->height; y++)
+		for (x = 0; x < (int)rowbytes; x++) {
+			int d = abs((int)img->data[(size_t)y * (size_t)img->stride + (size_t)x] -
+			            (int)p[(size_t)y * rowbytes + (size_t)x]);
+
+			worst = d > worst ? d : worst;
+		}
+	return worst;
+}
+
+START_TEST(t_opencv_interop)
+{
+	/* an independent reader and writer: files OpenCV writes (progressive and baseline
+	 * colour JPEG, 16-bit gray PNG, RGBA PNG) read here, and files written here read by
+	 * OpenCV, pixel by pixel (OpenCV's arrays come as raw dumps, BGR turned to RGB); both
+	 * sit on libjpeg-turbo and libpng, so the bound is 1 level (measured: 0) */
+	struct catacal_image a, b;
+	struct catacal_diag d;
+	char *out, *raw;
+	size_t len, i;
+	int rc, worst;
+
+	ck_assert_int_eq(catacal_image_alloc(&a, CATACAL_PIXFMT_RGB24, 96, 64), CATACAL_OK);
+	fill_smooth(&a);
+	ck_assert_int_eq(catacal_image_write(tu_tmp("ours.png"), &a, 0, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_image_write(tu_tmp("ours.jpg"), &a, 90, &d), CATACAL_OK);
+	rc = tu_run(&out,
+	            "cd '%s' && %s -c \"import cv2, numpy as np\n"
+	            "y, x = np.mgrid[0:64, 0:96]\n"
+	            "c = np.dstack([(x * 3) %% 256, (y * 4) %% 256, ((x + y) * 2) %% 256])\n"
+	            "c = cv2.GaussianBlur(c.astype(np.uint8), (5, 5), 1.5)\n"
+	            "cv2.imwrite('prog.jpg', c, [cv2.IMWRITE_JPEG_PROGRESSIVE, 1, "
+	            "cv2.IMWRITE_JPEG_QUALITY, 80])\n"
+	            "cv2.imwrite('base.jpg', c, [cv2.IMWRITE_JPEG_QUALITY, 70])\n"
+	            "cv2.imwrite('g16.png', ((x * 677 + y * 1031) %% 65536).astype(np.uint16))\n"
+	            "cv2.imwrite('rgba.png', np.dstack([c, (x %% 256).astype(np.uint8)]))\n"
+	            "def dump(name, a): open(name, 'wb').write(np.ascontiguousarray(a).tobytes())\n"
+	            "for f in ('prog.jpg', 'base.jpg', 'ours.jpg'):\n"
+	            "    dump(f + '.rgb', cv2.imread(f, cv2.IMREAD_COLOR)[:, :, ::-1])\n"
+	            "    dump(f + '.y', cv2.imread(f, cv2.IMREAD_GRAYSCALE))\n"
+	            "dump('g16.png.raw', cv2.imread('g16.png', cv2.IMREAD_UNCHANGED).astype('=u2'))\n"
+	            "dump('rgba.png.rgb', cv2.imread('rgba.png', cv2.IMREAD_UNCHANGED)[:, :, 2::-1])\n"
+	            "dump('ours.png.rgb', cv2.imread('ours.png', cv2.IMREAD_UNCHANGED)[:, :, ::-1])\"",
+	            tu_tmpdir(), CATACAL_PYTHON);
+	if (rc != 0) {
+		printf("t_opencv_interop: %s has no cv2 (%s), skipped\n", CATACAL_PYTHON, out);
+		free(out);
+		catacal_image_free(&a);
+		return;
+	}
+	free(out);
+	/* JPEGs: the colour decoding and the gray one (the Y channel) against OpenCV's */
+	for (i = 0; i < 3; i++) {
+		static const char *names[] = {"prog.jpg", "base.jpg", "ours.jpg"};
+		char f[64];
+
+		ck_assert_int_eq(catacal_image_read(tu_tmp(names[i]), CATACAL_WANT_RGB24, 0, &b, &d),
+		                 CATACAL_OK);
+		snprintf(f, sizeof f, "%s.rgb", names[i]);
+		raw = tu_read_file(tu_tmp(f), &len);
+		ck_assert_ptr_nonnull(raw);
+		ck_assert_uint_eq(len, (size_t)b.width * (size_t)b.height * 3u);
+		worst = max_diff_packed(&b, (const uint8_t *)raw, (size_t)b.width * 3u);
+		printf("opencv: %s as RGB24: largest difference %d\n", names[i], worst);
+		ck_assert_int_le(worst, 1);
+		free(raw);
+		catacal_image_free(&b);
+		ck_assert_int_eq(catacal_image_read(tu_tmp(names[i]), CATACAL_WANT_GREY8, 0, &b, &d),
+		                 CATACAL_OK);
+		snprintf(f, sizeof f, "%s.y", names[i]);
+		raw = tu_read_file(tu_tmp(f), &len);
+		ck_assert_ptr_nonnull(raw);
+		worst = max_diff_packed(&b, (const uint8_t *)raw, (size_t)b.width);
+		printf("opencv: %s as GREY8: largest difference %d\n", names[i], worst);
+		ck_assert_int_le(worst, 1);
+		free(raw);
+		catacal_image_free(&b);
+	}
+	/* PNGs: exact */
+	ck_assert_int_eq(catacal_image_read(tu_tmp("g16.png"), CATACAL_WANT_ANY, 0, &b, &d), 0);
+	ck_assert_int_eq(b.format, CATACAL_PIXFMT_GREY16);
+	raw = tu_read_file(tu_tmp("g16.png.raw"), &len);
+	ck_assert_ptr_nonnull(raw);
+	ck_assert_uint_eq(len, catacal_image_bytes(&b));
+	ck_assert_mem_eq(b.data, raw, len);
+	free(raw);
+	catacal_image_free(&b);
+	ck_assert_int_eq(catacal_image_read(tu_tmp("rgba.png"), CATACAL_WANT_ANY, 0, &b, &d), 0);
+	raw = tu_read_file(tu_tmp("rgba.png.rgb"), &len);
+	ck_assert_ptr_nonnull(raw);
+	ck_assert_int_eq(max_diff_packed(&b, (const uint8_t *)raw, (size_t)b.width * 3u), 0);
+	free(raw);
+	catacal_image_free(&b);
+	raw = tu_read_file(tu_tmp("ours.png.rgb"), &len);
+	ck_assert_ptr_nonnull(raw);
+	ck_assert_int_eq(max_diff_packed(&a, (const uint8_t *)raw, (size_t)a.width * 3u), 0);
+	free(raw);
+	catacal_image_free(&a);
+}
+END_TEST
+
 /* ---- the tools --------------------------------------------------------------------- */
 
 static enum catacal_filetype file_type(const char *path)
@@ -1162,6 +1270,9 @@ Suite *catacal_suite_imageio(void)
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("detect", 60);
 	tcase_add_test(tc, t_detect_png_jpeg);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("opencv", 60);
+	tcase_add_test(tc, t_opencv_interop);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("tools", 60);
 	tcase_add_test(tc, t_tools_formats);
