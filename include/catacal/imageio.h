@@ -74,7 +74,9 @@ CATACAL_API int catacal_jpeg_encode(const struct catacal_image *img, int quality
  * before any pixel memory is allocated, and libjpeg's own working memory is bounded by the
  * same limit. Data that libjpeg would decode with a warning (a stream cut short, which it
  * pads with gray; a corrupt entropy-coded segment) is refused. Trailing bytes after the
- * end-of-image marker are ignored.
+ * end-of-image marker are ignored, and so is an EXIF orientation tag: the pixels come in
+ * the sensor's order, the frame a calibration is about (a viewer's rotation would move
+ * every pixel coordinate).
  * @param max_pixels largest width x height accepted; 0 means CATACAL_IMAGE_MAX_PIXELS.
  * @param name shown in diagnostics (a file name), may be NULL.
  * @return CATACAL_OK, CATACAL_E_INVAL, CATACAL_E_TRUNCATED (the data end early),

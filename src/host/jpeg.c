@@ -56,6 +56,7 @@ static void on_error(j_common_ptr cinfo)
 	case JERR_EMPTY_IMAGE:   /* a zero dimension */
 		e->code = CATACAL_E_IMAGE_SIZE;
 		break;
+	case JERR_BAD_PRECISION: /* 12-bit JPEG in an 8-bit libjpeg */
 	case JERR_NOT_COMPILED:
 	case JERR_NOTIMPL:
 	case JERR_CONVERSION_NOTIMPL:
