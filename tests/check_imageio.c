@@ -893,6 +893,76 @@ START_TEST(t_read_by_content)
 }
 END_TEST
 
+START_TEST(t_read_stream)
+{
+	/* from a pipe (read whole, then decoded) and from an open file not at its start (a
+	 * header before the image, streamed): the same pixels as from the file */
+	static const enum catacal_filetype types[] = {CATACAL_FILETYPE_PNG, CATACAL_FILETYPE_JPEG,
+	                                              CATACAL_FILETYPE_PNM};
+	struct catacal_image a, b, c;
+	struct catacal_diag d;
+	size_t i;
+
+	ck_assert_int_eq(catacal_image_alloc(&a, CATACAL_PIXFMT_RGB24, 120, 90), CATACAL_OK);
+	fill_smooth(&a);
+	for (i = 0; i < 3; i++) {
+		char cmd[4300];
+		unsigned char *buf;
+		size_t len;
+		FILE *f;
+
+		ck_assert_int_eq(catacal_image_encode(&a, types[i], 80, &buf, &len, &d), CATACAL_OK);
+		tu_write_file(tu_tmp("s.img"), buf, len);
+		ck_assert_int_eq(catacal_image_read(tu_tmp("s.img"), CATACAL_WANT_ANY, 0, &b, &d), 0);
+		snprintf(cmd, sizeof cmd, "cat '%s'", tu_tmp("s.img"));
+		f = popen(cmd, "r");
+		ck_assert_ptr_nonnull(f);
+		ck_assert_int_eq(catacal_image_read_stream(f, "stdin", CATACAL_WANT_ANY, 0, &c, &d),
+		                 CATACAL_OK);
+		pclose(f);
+		ck_assert_int_eq(c.format, b.format);
+		ck_assert_mem_eq(b.data, c.data, catacal_image_bytes(&b));
+		catacal_image_free(&c);
+		/* the pixel limit, on a pipe */
+		f = popen(cmd, "r");
+		ck_assert_int_eq(catacal_image_read_stream(f, "stdin", CATACAL_WANT_ANY, 100, &c, &d),
+		                 CATACAL_E_IMAGE_LIMIT);
+		pclose(f);
+		ck_assert_ptr_null(c.data);
+		/* a file with 5 other bytes first, positioned after them */
+		f = fopen(tu_tmp("s2.img"), "wb");
+		ck_assert_ptr_nonnull(f);
+		fwrite("12345", 1, 5, f);
+		fwrite(buf, 1, len, f);
+		fclose(f);
+		f = fopen(tu_tmp("s2.img"), "rb");
+		ck_assert_ptr_nonnull(f);
+		ck_assert_int_eq(fseek(f, 5, SEEK_SET), 0);
+		ck_assert_int_eq(catacal_image_read_stream(f, NULL, CATACAL_WANT_ANY, 0, &c, &d),
+		                 CATACAL_OK);
+		fclose(f);
+		ck_assert_mem_eq(b.data, c.data, catacal_image_bytes(&b));
+		catacal_image_free(&c);
+		catacal_image_free(&b);
+		free(buf);
+	}
+	/* an empty pipe, a pipe of something else */
+	{
+		FILE *f = popen("printf ''", "r");
+
+		ck_assert_int_eq(catacal_image_read_stream(f, "stdin", CATACAL_WANT_ANY, 0, &c, &d),
+		                 CATACAL_E_TRUNCATED);
+		pclose(f);
+		f = popen("printf 'GIF89a'", "r");
+		ck_assert_int_eq(catacal_image_read_stream(f, "stdin", CATACAL_WANT_ANY, 0, &c, &d),
+		                 CATACAL_E_IMAGE_FILETYPE);
+		ck_assert(strstr(d.msg, "stdin") != NULL);
+		pclose(f);
+	}
+	catacal_image_free(&a);
+}
+END_TEST
+
 START_TEST(t_write_by_name)
 {
 	static const struct {
@@ -1267,6 +1337,7 @@ Suite *catacal_suite_imageio(void)
 	tc = tu_tcase("files", 30);
 	tcase_add_test(tc, t_read_by_content);
 	tcase_add_test(tc, t_write_by_name);
+	tcase_add_test(tc, t_read_stream);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("detect", 60);
 	tcase_add_test(tc, t_detect_png_jpeg);

@@ -20,6 +20,7 @@
 #define CATACAL_IMAGEIO_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "common.h"
 #include "image.h"
@@ -170,6 +171,21 @@ CATACAL_API int catacal_image_decode(const void *buf, size_t len, enum catacal_i
 CATACAL_API int catacal_image_read(const char *path, enum catacal_image_want want,
                                    size_t max_pixels, struct catacal_image *img,
                                    struct catacal_diag *diag);
+
+/**
+ * catacal_image_read() from an open stream, positioned at the image's first byte, which
+ * may be a pipe (`catacal-grab -o - | catacal-calib -`): a seekable regular file is
+ * streamed as catacal_image_read() does; anything else is read to its end first (at most
+ * 6 bytes per pixel of @p max_pixels plus 1 MiB, else CATACAL_E_IMAGE_LIMIT) and decoded
+ * from memory. The stream is not closed; on success it is left after the image's data
+ * (a regular file) or at its end.
+ * @param name shown in diagnostics ("stdin"), may be NULL.
+ * @return as catacal_image_read().
+ */
+CATACAL_API int catacal_image_read_stream(FILE *f, const char *name,
+                                          enum catacal_image_want want, size_t max_pixels,
+                                          struct catacal_image *img,
+                                          struct catacal_diag *diag);
 
 /** JPEG quality catacal_image_write() and catacal_image_encode() use for @p quality 0. */
 #define CATACAL_JPEG_QUALITY_DEFAULT 90

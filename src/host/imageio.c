@@ -153,12 +153,41 @@ int catacal_image_decode(const void *buf, size_t len, enum catacal_image_want wa
 	}
 }
 
+/* Decode the stream @p f whose regular-file size is @p size (size_known) by its first bytes. */
+static int read_seekable(FILE *f, unsigned long long size, const char *name,
+                         enum catacal_image_want want, size_t max_pixels,
+                         struct catacal_image *img, struct catacal_diag *diag)
+{
+	unsigned char head[8];
+	long start = ftell(f);
+	size_t got;
+
+	got = fread(head, 1, sizeof head, f);
+	if (start < 0 || ferror(f) || fseek(f, start, SEEK_SET) != 0)
+		return catacal_diag_set(diag, CATACAL_E_IO, "%s: read failed", name);
+	if (size >= (unsigned long long)start)
+		size -= (unsigned long long)start;
+	switch (catacal_filetype_of_data(head, got)) {
+	case CATACAL_FILETYPE_PNG:
+		return catacal_png_read_stream(f, size, 1, name, want, max_pixels, img, diag);
+	case CATACAL_FILETYPE_JPEG:
+		return catacal_jpeg_read_stream(f, name, want, max_pixels, img, diag);
+	case CATACAL_FILETYPE_PNM:
+		return catacal_pnm_read_stream(f, size, 1, name, want, max_pixels, img, diag);
+	default:
+		return unknown_type(name, head, got, diag);
+	}
+}
+
+static int valid_want(enum catacal_image_want want)
+{
+	return want == CATACAL_WANT_ANY || want == CATACAL_WANT_GREY8 || want == CATACAL_WANT_RGB24;
+}
+
 int catacal_image_read(const char *path, enum catacal_image_want want, size_t max_pixels,
                        struct catacal_image *img, struct catacal_diag *diag)
 {
-	unsigned char head[8];
 	unsigned long long size;
-	size_t got;
 	FILE *f;
 	int rc;
 
@@ -166,31 +195,69 @@ int catacal_image_read(const char *path, enum catacal_image_want want, size_t ma
 	if (!img)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "image read: NULL image");
 	memset(img, 0, sizeof *img);
-	if (want != CATACAL_WANT_ANY && want != CATACAL_WANT_GREY8 && want != CATACAL_WANT_RGB24)
+	if (!valid_want(want))
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
 		                        path ? path : "(null)", (int)want);
 	if ((rc = catacal_imageio_open(path, &f, &size, diag)))
 		return rc;
-	got = fread(head, 1, sizeof head, f);
-	if (ferror(f) || fseek(f, 0, SEEK_SET) != 0) {
-		fclose(f);
-		return catacal_diag_set(diag, CATACAL_E_IO, "%s: read failed", path);
-	}
-	switch (catacal_filetype_of_data(head, got)) {
-	case CATACAL_FILETYPE_PNG:
-		rc = catacal_png_read_stream(f, size, 1, path, want, max_pixels, img, diag);
-		break;
-	case CATACAL_FILETYPE_JPEG:
-		rc = catacal_jpeg_read_stream(f, path, want, max_pixels, img, diag);
-		break;
-	case CATACAL_FILETYPE_PNM:
-		rc = catacal_pnm_read_stream(f, size, 1, path, want, max_pixels, img, diag);
-		break;
-	default:
-		rc = unknown_type(path, head, got, diag);
-		break;
-	}
+	rc = read_seekable(f, size, path, want, max_pixels, img, diag);
 	fclose(f);
+	return rc;
+}
+
+int catacal_image_read_stream(FILE *f, const char *name, enum catacal_image_want want,
+                              size_t max_pixels, struct catacal_image *img,
+                              struct catacal_diag *diag)
+{
+	size_t limit = max_pixels ? max_pixels : CATACAL_IMAGE_MAX_PIXELS, cap, len = 0;
+	unsigned char *buf = NULL;
+	struct stat st;
+	int rc;
+
+	catacal_diag_clear(diag);
+	if (!img)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "image read: NULL image");
+	memset(img, 0, sizeof *img);
+	name = name ? name : "(stream)";
+	if (!f || !valid_want(want))
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no stream, or want %d is not a "
+		                        "reader output", name, (int)want);
+	if (fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode) && ftell(f) >= 0)
+		return read_seekable(f, (unsigned long long)st.st_size, name, want, max_pixels, img,
+		                     diag);
+	/* a pipe: the whole image into memory, bounded by what the pixel limit allows */
+	cap = limit > (SIZE_MAX - (1u << 20)) / 6 ? SIZE_MAX : limit * 6 + (1u << 20);
+	for (;;) {
+		size_t room = len < 65536 ? 65536 : len, n; /* doubling */
+		unsigned char *p;
+
+		if (room > cap - len)
+			room = cap - len;
+		if (room == 0) {
+			free(buf);
+			return catacal_diag_set(diag, CATACAL_E_IMAGE_LIMIT,
+			                        "%s: more than %zu bytes, more than an image of the %zu "
+			                        "pixel limit takes",
+			                        name, cap, limit);
+		}
+		if (!(p = realloc(buf, len + room))) {
+			free(buf);
+			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+		}
+		buf = p;
+		n = fread(buf + len, 1, room, f);
+		len += n;
+		if (n < room) {
+			if (ferror(f)) {
+				free(buf);
+				return catacal_diag_set(diag, CATACAL_E_IO, "%s: read failed", name);
+			}
+			break;
+		}
+	}
+	rc = catacal_image_decode(buf ? (const void *)buf : (const void *)"", len, want,
+	                          max_pixels, name, img, diag);
+	free(buf);
 	return rc;
 }
 
