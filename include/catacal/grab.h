@@ -13,7 +13,8 @@
  *     catacal_grab_close()      unmap, free, close (from any phase; NULL is fine)
  *
  * Pixel formats: GREY, YUYV and RGB24 are used as the device delivers them; MJPEG (the
- * cheap USB camera's format) is decoded by libv4lconvert into its luma plane. The
+ * cheap USB camera's format) is decoded into its luma by the library's JPEG reader
+ * (catacal_jpeg_decode()'s rules: a frame cut short or corrupt is dropped, not padded). The
  * calibration wants gray: catacal_grab_grey() gives every frame as GREY8 (a view of the
  * buffer itself for GREY and MJPEG, the Y samples of YUYV, BT.601 luma of RGB24), and
  * catacal_grab_average() averages M frames of a static scene in a 16-bit accumulator,
@@ -88,7 +89,7 @@ enum catacal_grab_format {
 	CATACAL_GRAB_GREY = 1,  /**< V4L2_PIX_FMT_GREY, 8-bit luma */
 	CATACAL_GRAB_YUYV = 2,  /**< V4L2_PIX_FMT_YUYV, 4:2:2 packed */
 	CATACAL_GRAB_RGB24 = 3, /**< V4L2_PIX_FMT_RGB24, R G B */
-	CATACAL_GRAB_MJPEG = 4  /**< V4L2_PIX_FMT_MJPEG (or JPEG), decoded by libv4lconvert */
+	CATACAL_GRAB_MJPEG = 4  /**< V4L2_PIX_FMT_MJPEG (or JPEG), decoded to its luma (Y) */
 };
 
 /** Name used by tools and messages ("auto", "grey", "yuyv", "rgb", "mjpeg"), or NULL. */
