@@ -306,14 +306,15 @@ START_TEST(t_jpeg_damaged)
 		memcpy(c, j, len);
 		c[sof + 5] = 0, c[sof + 6] = 0;
 		rc = catacal_jpeg_decode(c, len, CATACAL_WANT_ANY, 0, "h0.jpg", &img, &d);
-		ck_assert_msg(rc == CATACAL_E_CORRUPT || rc == CATACAL_E_IMAGE_SIZE, "%d %s", rc,
-		              d.msg);
-		printf("jpeg height 0: %s\n", d.msg);
+		ck_assert_msg(rc == CATACAL_E_IMAGE_SIZE, "%d %s", rc, d.msg);
 		memcpy(c, j, len);
 		c[sof + 7] = 0x40, c[sof + 8] = 0x01; /* width 16385 */
 		ck_assert_int_eq(catacal_jpeg_decode(c, len, CATACAL_WANT_ANY, 0, "w.jpg", &img, &d),
 		                 CATACAL_E_IMAGE_SIZE);
 		ck_assert(strstr(d.msg, "16385x48") != NULL);
+		c[sof + 7] = 0xff, c[sof + 8] = 0xff; /* width 65535: beyond libjpeg's own limit */
+		ck_assert_int_eq(catacal_jpeg_decode(c, len, CATACAL_WANT_ANY, 0, "w.jpg", &img, &d),
+		                 CATACAL_E_IMAGE_SIZE);
 		/* the caller's pixel limit */
 		ck_assert_int_eq(catacal_jpeg_decode(j, len, CATACAL_WANT_ANY, 64 * 48 - 1, "l.jpg",
 		                                     &img, &d),
@@ -892,6 +893,76 @@ START_TEST(t_read_by_content)
 }
 END_TEST
 
+START_TEST(t_read_stream)
+{
+	/* from a pipe (read whole, then decoded) and from an open file not at its start (a
+	 * header before the image, streamed): the same pixels as from the file */
+	static const enum catacal_filetype types[] = {CATACAL_FILETYPE_PNG, CATACAL_FILETYPE_JPEG,
+	                                              CATACAL_FILETYPE_PNM};
+	struct catacal_image a, b, c;
+	struct catacal_diag d;
+	size_t i;
+
+	ck_assert_int_eq(catacal_image_alloc(&a, CATACAL_PIXFMT_RGB24, 120, 90), CATACAL_OK);
+	fill_smooth(&a);
+	for (i = 0; i < 3; i++) {
+		char cmd[4300];
+		unsigned char *buf;
+		size_t len;
+		FILE *f;
+
+		ck_assert_int_eq(catacal_image_encode(&a, types[i], 80, &buf, &len, &d), CATACAL_OK);
+		tu_write_file(tu_tmp("s.img"), buf, len);
+		ck_assert_int_eq(catacal_image_read(tu_tmp("s.img"), CATACAL_WANT_ANY, 0, &b, &d), 0);
+		snprintf(cmd, sizeof cmd, "cat '%s'", tu_tmp("s.img"));
+		f = popen(cmd, "r");
+		ck_assert_ptr_nonnull(f);
+		ck_assert_int_eq(catacal_image_read_stream(f, "stdin", CATACAL_WANT_ANY, 0, &c, &d),
+		                 CATACAL_OK);
+		pclose(f);
+		ck_assert_int_eq(c.format, b.format);
+		ck_assert_mem_eq(b.data, c.data, catacal_image_bytes(&b));
+		catacal_image_free(&c);
+		/* the pixel limit, on a pipe */
+		f = popen(cmd, "r");
+		ck_assert_int_eq(catacal_image_read_stream(f, "stdin", CATACAL_WANT_ANY, 100, &c, &d),
+		                 CATACAL_E_IMAGE_LIMIT);
+		pclose(f);
+		ck_assert_ptr_null(c.data);
+		/* a file with 5 other bytes first, positioned after them */
+		f = fopen(tu_tmp("s2.img"), "wb");
+		ck_assert_ptr_nonnull(f);
+		fwrite("12345", 1, 5, f);
+		fwrite(buf, 1, len, f);
+		fclose(f);
+		f = fopen(tu_tmp("s2.img"), "rb");
+		ck_assert_ptr_nonnull(f);
+		ck_assert_int_eq(fseek(f, 5, SEEK_SET), 0);
+		ck_assert_int_eq(catacal_image_read_stream(f, NULL, CATACAL_WANT_ANY, 0, &c, &d),
+		                 CATACAL_OK);
+		fclose(f);
+		ck_assert_mem_eq(b.data, c.data, catacal_image_bytes(&b));
+		catacal_image_free(&c);
+		catacal_image_free(&b);
+		free(buf);
+	}
+	/* an empty pipe, a pipe of something else */
+	{
+		FILE *f = popen("printf ''", "r");
+
+		ck_assert_int_eq(catacal_image_read_stream(f, "stdin", CATACAL_WANT_ANY, 0, &c, &d),
+		                 CATACAL_E_TRUNCATED);
+		pclose(f);
+		f = popen("printf 'GIF89a'", "r");
+		ck_assert_int_eq(catacal_image_read_stream(f, "stdin", CATACAL_WANT_ANY, 0, &c, &d),
+		                 CATACAL_E_IMAGE_FILETYPE);
+		ck_assert(strstr(d.msg, "stdin") != NULL);
+		pclose(f);
+	}
+	catacal_image_free(&a);
+}
+END_TEST
+
 START_TEST(t_write_by_name)
 {
 	static const struct {
@@ -1074,6 +1145,114 @@ START_TEST(t_detect_png_jpeg)
 }
 END_TEST
 
+/* ---- against OpenCV ---------------------------------------------------------------- */
+
+/* Largest difference between @p n bytes of @p img's rows and a packed buffer. */
+static int max_diff_packed(const struct catacal_image *img, const uint8_t *p, size_t rowbytes)
+{
+	int x, y, worst = 0;
+
+	for (y = 0; y < img->height; y++)
+		for (x = 0; x < (int)rowbytes; x++) {
+			int d = abs((int)img->data[(size_t)y * (size_t)img->stride + (size_t)x] -
+			            (int)p[(size_t)y * rowbytes + (size_t)x]);
+
+			worst = d > worst ? d : worst;
+		}
+	return worst;
+}
+
+START_TEST(t_opencv_interop)
+{
+	/* an independent reader and writer: files OpenCV writes (progressive and baseline
+	 * colour JPEG, 16-bit gray PNG, RGBA PNG) read here, and files written here read by
+	 * OpenCV, pixel by pixel (OpenCV's arrays come as raw dumps, BGR turned to RGB); both
+	 * sit on libjpeg-turbo and libpng, so the bound is 1 level (measured: 0) */
+	struct catacal_image a, b;
+	struct catacal_diag d;
+	char *out, *raw;
+	size_t len, i;
+	int rc, worst;
+
+	ck_assert_int_eq(catacal_image_alloc(&a, CATACAL_PIXFMT_RGB24, 96, 64), CATACAL_OK);
+	fill_smooth(&a);
+	ck_assert_int_eq(catacal_image_write(tu_tmp("ours.png"), &a, 0, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_image_write(tu_tmp("ours.jpg"), &a, 90, &d), CATACAL_OK);
+	rc = tu_run(&out,
+	            "cd '%s' && %s -c \"import cv2, numpy as np\n"
+	            "y, x = np.mgrid[0:64, 0:96]\n"
+	            "c = np.dstack([(x * 3) %% 256, (y * 4) %% 256, ((x + y) * 2) %% 256])\n"
+	            "c = cv2.GaussianBlur(c.astype(np.uint8), (5, 5), 1.5)\n"
+	            "cv2.imwrite('prog.jpg', c, [cv2.IMWRITE_JPEG_PROGRESSIVE, 1, "
+	            "cv2.IMWRITE_JPEG_QUALITY, 80])\n"
+	            "cv2.imwrite('base.jpg', c, [cv2.IMWRITE_JPEG_QUALITY, 70])\n"
+	            "cv2.imwrite('g16.png', ((x * 677 + y * 1031) %% 65536).astype(np.uint16))\n"
+	            "cv2.imwrite('rgba.png', np.dstack([c, (x %% 256).astype(np.uint8)]))\n"
+	            "def dump(name, a): open(name, 'wb').write(np.ascontiguousarray(a).tobytes())\n"
+	            "for f in ('prog.jpg', 'base.jpg', 'ours.jpg'):\n"
+	            "    dump(f + '.rgb', cv2.imread(f, cv2.IMREAD_COLOR)[:, :, ::-1])\n"
+	            "    dump(f + '.y', cv2.imread(f, cv2.IMREAD_GRAYSCALE))\n"
+	            "dump('g16.png.raw', cv2.imread('g16.png', cv2.IMREAD_UNCHANGED).astype('=u2'))\n"
+	            "dump('rgba.png.rgb', cv2.imread('rgba.png', cv2.IMREAD_UNCHANGED)[:, :, 2::-1])\n"
+	            "dump('ours.png.rgb', cv2.imread('ours.png', cv2.IMREAD_UNCHANGED)[:, :, ::-1])\"",
+	            tu_tmpdir(), CATACAL_PYTHON);
+	if (rc != 0) {
+		printf("t_opencv_interop: %s has no cv2 (%s), skipped\n", CATACAL_PYTHON, out);
+		free(out);
+		catacal_image_free(&a);
+		return;
+	}
+	free(out);
+	/* JPEGs: the colour decoding and the gray one (the Y channel) against OpenCV's */
+	for (i = 0; i < 3; i++) {
+		static const char *names[] = {"prog.jpg", "base.jpg", "ours.jpg"};
+		char f[64];
+
+		ck_assert_int_eq(catacal_image_read(tu_tmp(names[i]), CATACAL_WANT_RGB24, 0, &b, &d),
+		                 CATACAL_OK);
+		snprintf(f, sizeof f, "%s.rgb", names[i]);
+		raw = tu_read_file(tu_tmp(f), &len);
+		ck_assert_ptr_nonnull(raw);
+		ck_assert_uint_eq(len, (size_t)b.width * (size_t)b.height * 3u);
+		worst = max_diff_packed(&b, (const uint8_t *)raw, (size_t)b.width * 3u);
+		printf("opencv: %s as RGB24: largest difference %d\n", names[i], worst);
+		ck_assert_int_le(worst, 1);
+		free(raw);
+		catacal_image_free(&b);
+		ck_assert_int_eq(catacal_image_read(tu_tmp(names[i]), CATACAL_WANT_GREY8, 0, &b, &d),
+		                 CATACAL_OK);
+		snprintf(f, sizeof f, "%s.y", names[i]);
+		raw = tu_read_file(tu_tmp(f), &len);
+		ck_assert_ptr_nonnull(raw);
+		worst = max_diff_packed(&b, (const uint8_t *)raw, (size_t)b.width);
+		printf("opencv: %s as GREY8: largest difference %d\n", names[i], worst);
+		ck_assert_int_le(worst, 1);
+		free(raw);
+		catacal_image_free(&b);
+	}
+	/* PNGs: exact */
+	ck_assert_int_eq(catacal_image_read(tu_tmp("g16.png"), CATACAL_WANT_ANY, 0, &b, &d), 0);
+	ck_assert_int_eq(b.format, CATACAL_PIXFMT_GREY16);
+	raw = tu_read_file(tu_tmp("g16.png.raw"), &len);
+	ck_assert_ptr_nonnull(raw);
+	ck_assert_uint_eq(len, catacal_image_bytes(&b));
+	ck_assert_mem_eq(b.data, raw, len);
+	free(raw);
+	catacal_image_free(&b);
+	ck_assert_int_eq(catacal_image_read(tu_tmp("rgba.png"), CATACAL_WANT_ANY, 0, &b, &d), 0);
+	raw = tu_read_file(tu_tmp("rgba.png.rgb"), &len);
+	ck_assert_ptr_nonnull(raw);
+	ck_assert_int_eq(max_diff_packed(&b, (const uint8_t *)raw, (size_t)b.width * 3u), 0);
+	free(raw);
+	catacal_image_free(&b);
+	raw = tu_read_file(tu_tmp("ours.png.rgb"), &len);
+	ck_assert_ptr_nonnull(raw);
+	ck_assert_int_eq(max_diff_packed(&a, (const uint8_t *)raw, (size_t)a.width * 3u), 0);
+	free(raw);
+	catacal_image_free(&a);
+}
+END_TEST
+
 /* ---- the tools --------------------------------------------------------------------- */
 
 static enum catacal_filetype file_type(const char *path)
@@ -1158,9 +1337,13 @@ Suite *catacal_suite_imageio(void)
 	tc = tu_tcase("files", 30);
 	tcase_add_test(tc, t_read_by_content);
 	tcase_add_test(tc, t_write_by_name);
+	tcase_add_test(tc, t_read_stream);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("detect", 60);
 	tcase_add_test(tc, t_detect_png_jpeg);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("opencv", 60);
+	tcase_add_test(tc, t_opencv_interop);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("tools", 60);
 	tcase_add_test(tc, t_tools_formats);
