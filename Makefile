@@ -267,7 +267,8 @@ $(BUILD)/vm/bin/catacal-vm-%: tests/vm/vm-%.c $(TOOLLIB) $(STATIC)
 	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -o $@ $< \
 	  $(TOOLLIB) $(STATIC) $(LIB_LIBS)
 
-check-vm: all $(VM_BINS)
+# with the gpio cases on a gpio-sim chip, for both libgpiod builds (BUILD/ and BUILD/gpiod2/)
+check-vm: all $(VM_BINS) $(if $(FWLIB),$(CHECKBIN) $(G2_BINS))
 	tests/vm/run.sh $(BUILD)
 
 # ---- benchmarks ------------------------------------------------------------------------

@@ -22,6 +22,7 @@ struct catacal_gpio {
 	int events;  /* the button is watched through edge events */
 	int poll_ms; /* sampling period without events */
 	struct catacal_button button;
+	uint32_t fed_at; /* the debouncer's last sample, ms */
 	int led_mode, led_code;
 	uint32_t led_start; /* when the pattern started, ms */
 	int led_level;      /* what the LED shows now; -1 before the first write */
@@ -121,6 +122,41 @@ static int32_t min_wait(int32_t a, int32_t b)
 	return a < b ? a : b;
 }
 
+/* Feed the debouncer, remembering when. */
+static int feed(struct catacal_gpio *g, int level, uint32_t t)
+{
+	g->fed_at = t;
+	return catacal_button_update(&g->button, level, t);
+}
+
+/*
+ * Replay @p n edges at their kernel times: the level held until each edge (which lets the
+ * debouncer settle it), then the edge's level (the kernel reads it when it handles the
+ * interrupt: fast bounces can give two edges of the same level, which the loop's sample
+ * at "now" then puts right). Times outside [last sample, now] (a kernel older than 5.7
+ * stamps events with CLOCK_REALTIME) are clamped to that range. @return the first event
+ * (later ones in the same batch are dropped: two clicks within one wake-up).
+ */
+static int replay_edges(struct catacal_gpio *g, const struct catacal_gpio_edge *edges, int n)
+{
+	uint32_t now = g->io.now_ms(g->io.ctx);
+	int i, ev, first = CATACAL_BUTTON_NONE;
+
+	for (i = 0; i < n; i++) {
+		uint32_t t = edges[i].t_ms;
+
+		if (t - g->fed_at > now - g->fed_at) /* before the last sample, or after now */
+			t = (int32_t)(t - g->fed_at) < 0 ? g->fed_at : now;
+		ev = feed(g, g->button.raw, t);
+		if (first == CATACAL_BUTTON_NONE)
+			first = ev;
+		ev = feed(g, edges[i].pressed, t);
+		if (first == CATACAL_BUTTON_NONE)
+			first = ev;
+	}
+	return first;
+}
+
 /*
  * Sample, debounce, show the LED; then sleep until the first moment anything can change:
  * a button edge (with events), the debouncer's next deadline, the LED's next change, the
@@ -147,7 +183,10 @@ int catacal_gpio_wait(struct catacal_gpio *g, int timeout_ms, int *event,
 
 			if (level < 0)
 				return io_error(diag, "reading the button", level);
-			*event = catacal_button_update(&g->button, level, now);
+			if (*event == CATACAL_BUTTON_NONE)
+				*event = feed(g, level, now);
+			else
+				feed(g, level, now);
 		}
 		rc = led_refresh(g, now, &led_next, diag);
 		if (rc)
@@ -172,9 +211,12 @@ int catacal_gpio_wait(struct catacal_gpio *g, int timeout_ms, int *event,
 		if (step < 1)
 			step = 1;
 		if (g->has_button && g->events) {
-			rc = g->io.wait_edge(g->io.ctx, (int)step);
+			struct catacal_gpio_edge edges[16];
+
+			rc = g->io.wait_edge(g->io.ctx, (int)step, edges, 16);
 			if (rc < 0)
 				return io_error(diag, "waiting for the button", rc);
+			*event = replay_edges(g, edges, rc < 16 ? rc : 16);
 		} else {
 			g->io.sleep_ms(g->io.ctx, (int)step);
 		}
@@ -231,6 +273,7 @@ static int gpio_start(struct catacal_gpio *g, const struct catacal_gpio_options 
 			return io_error(diag, "reading the button", level);
 	}
 	rc = catacal_button_init(&g->button, &o->button, level, now);
+	g->fed_at = now;
 	if (rc)
 		return catacal_diag_set(diag, rc, "gpio: bad button options");
 	return catacal_gpio_led(g, CATACAL_LED_OFF, 0, diag);

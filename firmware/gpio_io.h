@@ -13,6 +13,12 @@
 
 #include "catacal/gpio.h"
 
+/* A button edge as the kernel reports it: when, and the logical level it went to. */
+struct catacal_gpio_edge {
+	uint32_t t_ms; /* now_ms()'s clock */
+	int pressed;   /* 1: a press edge (to the active level), 0: a release */
+};
+
 struct catacal_gpio_io {
 	void *ctx;
 	/** Logical button level: 1 pressed, 0 released, or -errno. */
@@ -20,11 +26,13 @@ struct catacal_gpio_io {
 	/** Set the LED (1 lit): 0 or -errno. */
 	int (*write_led)(void *ctx, int on);
 	/**
-	 * Sleep until a button edge or @p timeout_ms (>= 1) and consume the edges: 1 edge,
-	 * 0 timeout, -errno. NULL if the button has no edge events: the loop samples every
-	 * poll_ms and sleeps with sleep_ms.
+	 * Sleep until a button edge or @p timeout_ms (>= 1) and consume the queued edges:
+	 * their number (0: timeout) or -errno. The first @p max go to @p edges, oldest
+	 * first, so that the loop replays a press and its release that both came before it
+	 * was scheduled again (a short press on a busy machine). NULL if the button has no
+	 * edge events: the loop samples every poll_ms and sleeps with sleep_ms.
 	 */
-	int (*wait_edge)(void *ctx, int timeout_ms);
+	int (*wait_edge)(void *ctx, int timeout_ms, struct catacal_gpio_edge *edges, int max);
 	/** Sleep @p ms (>= 1). */
 	void (*sleep_ms)(void *ctx, int ms);
 	/** Monotonic clock, ms (may wrap). */

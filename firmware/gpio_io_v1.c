@@ -36,12 +36,12 @@ static int v1_write_led(void *ctx, int on)
 	return gpiod_line_set_value(l->led_line, on) < 0 ? -errno : 0;
 }
 
-static int v1_wait_edge(void *ctx, int timeout_ms)
+static int v1_wait_edge(void *ctx, int timeout_ms, struct catacal_gpio_edge *edges, int max)
 {
 	struct lines *l = ctx;
 	struct gpiod_line_event ev[16];
 	struct timespec ts;
-	int rc;
+	int rc, i;
 
 	ts.tv_sec = timeout_ms / 1000;
 	ts.tv_nsec = (long)(timeout_ms % 1000) * 1000000L;
@@ -50,10 +50,18 @@ static int v1_wait_edge(void *ctx, int timeout_ms)
 		return errno == EINTR ? 0 : -errno;
 	if (rc == 0)
 		return 0;
-	/* consume what is queued (at least one event: the read does not block) */
-	if (gpiod_line_event_read_multiple(l->button_line, ev, 16) < 0)
+	/* consume what is queued (at least one event: the read does not block); the kernel
+	 * stamps line events with CLOCK_MONOTONIC since Linux 5.7, and gives their type in
+	 * logical levels (active low applied) */
+	rc = gpiod_line_event_read_multiple(l->button_line, ev, 16);
+	if (rc < 0)
 		return -errno;
-	return 1;
+	for (i = 0; i < rc && i < max; i++) {
+		edges[i].t_ms = (uint32_t)((uint64_t)ev[i].ts.tv_sec * 1000u +
+		                           (uint64_t)ev[i].ts.tv_nsec / 1000000u);
+		edges[i].pressed = ev[i].event_type == GPIOD_LINE_EVENT_RISING_EDGE;
+	}
+	return rc;
 }
 
 /* Open @p chip_name and find line @p offset on it. */

@@ -49,19 +49,29 @@ static int v2_write_led(void *ctx, int on)
 	return 0;
 }
 
-static int v2_wait_edge(void *ctx, int timeout_ms)
+static int v2_wait_edge(void *ctx, int timeout_ms, struct catacal_gpio_edge *edges, int max)
 {
 	struct lines *l = ctx;
-	int rc = gpiod_line_request_wait_edge_events(l->button, (int64_t)timeout_ms * 1000000);
+	int rc = gpiod_line_request_wait_edge_events(l->button, (int64_t)timeout_ms * 1000000), i;
 
 	if (rc < 0)
 		return errno == EINTR ? 0 : -errno;
 	if (rc == 0)
 		return 0;
-	/* consume what is queued (at least one event: the read does not block) */
-	if (gpiod_line_request_read_edge_events(l->button, l->events, 16) < 0)
+	/* consume what is queued (at least one event: the read does not block); the events
+	 * are stamped with CLOCK_MONOTONIC (the request's default event clock), their type
+	 * is in logical levels (active low applied) */
+	rc = gpiod_line_request_read_edge_events(l->button, l->events, 16);
+	if (rc < 0)
 		return -errno;
-	return 1;
+	for (i = 0; i < rc && i < max; i++) {
+		struct gpiod_edge_event *e = gpiod_edge_event_buffer_get_event(l->events, (unsigned long)i);
+
+		edges[i].t_ms = (uint32_t)(gpiod_edge_event_get_timestamp_ns(e) / 1000000u);
+		edges[i].pressed =
+		        gpiod_edge_event_get_event_type(e) == GPIOD_EDGE_EVENT_RISING_EDGE;
+	}
+	return rc;
 }
 
 /* A chip by path, "gpiochipN", number or label (as v1's gpiod_chip_open_lookup()). */

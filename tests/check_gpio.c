@@ -368,6 +368,7 @@ struct sim {
 	int n;
 	int reads, naps;
 	uint32_t fail_at; /* reads fail from this time on (0: never) */
+	uint32_t latency; /* with events: the waiter runs this late after an edge */
 	int nled;
 	uint32_t led_t[256];
 	int led_v[256];
@@ -409,19 +410,31 @@ static uint32_t sim_next_edge(const struct sim *s)
 	return 0;
 }
 
-static int sim_wait_edge(void *ctx, int timeout_ms)
+/* Wake at the next edge (plus the latency), with every edge up to then queued. */
+static int sim_wait_edge(void *ctx, int timeout_ms, struct catacal_gpio_edge *edges, int max)
 {
 	struct sim *s = ctx;
-	uint32_t e = sim_next_edge(s);
+	uint32_t e = sim_next_edge(s), wake;
+	int n = 0;
 
 	ck_assert_int_ge(timeout_ms, 1);
 	s->naps++;
-	if (e && e - s->now <= (uint32_t)timeout_ms) {
-		s->now = e;
-		return 1;
+	if (!e || e - s->now > (uint32_t)timeout_ms) {
+		s->now += (uint32_t)timeout_ms;
+		return 0;
 	}
-	s->now += (uint32_t)timeout_ms;
-	return 0;
+	wake = e + s->latency;
+	while (e && e <= wake) {
+		s->now = e;
+		if (n < max) {
+			edges[n].t_ms = e;
+			edges[n].pressed = sim_level(s);
+		}
+		n++;
+		e = sim_next_edge(s);
+	}
+	s->now = wake;
+	return n;
 }
 
 static void sim_sleep(void *ctx, int ms)
@@ -515,6 +528,54 @@ START_TEST(t_wait_button)
 	ck_assert_msg(strstr(d.msg, "reading the button") && strstr(d.msg, strerror(EIO)), "%s",
 	              d.msg);
 	ck_assert_int_eq(catacal_gpio_button(g, &ev, &d), CATACAL_E_GPIO);
+	catacal_gpio_close(g);
+}
+END_TEST
+
+/*
+ * A loaded machine: the waiter runs 200 ms after an edge. A 60 ms press and its release
+ * are then both queued when it looks; replayed at their times, they are still one click,
+ * and bounces within a wake-up are still one click.
+ */
+START_TEST(t_wait_late)
+{
+	static const struct step short_press[] = {{100, 1}, {160, 0}};
+	struct catacal_diag d;
+	struct catacal_gpio *g;
+	struct sim s;
+	int ev;
+
+	memset(&s, 0, sizeof s);
+	s.script = short_press;
+	s.n = 2;
+	s.latency = 200;
+	g = sim_open(&s, 1, 1, 0);
+	ck_assert_int_eq(catacal_gpio_wait(g, 1000, &ev, &d), CATACAL_OK);
+	ck_assert_int_eq(ev, CATACAL_BUTTON_CLICK);
+	ck_assert_uint_eq(s.now, 300); /* reported at the late wake-up */
+	ck_assert_int_eq(catacal_gpio_wait(g, 1000, &ev, &d), CATACAL_OK);
+	ck_assert_int_eq(ev, CATACAL_BUTTON_NONE);
+	catacal_gpio_close(g);
+
+	memset(&s, 0, sizeof s);
+	s.script = bouncy_click;
+	s.n = 8;
+	s.latency = 200;
+	g = sim_open(&s, 1, 1, 0);
+	ck_assert_int_eq(catacal_gpio_wait(g, 2000, &ev, &d), CATACAL_OK);
+	ck_assert_int_eq(ev, CATACAL_BUTTON_CLICK);
+	ck_assert_int_eq(catacal_gpio_wait(g, 1000, &ev, &d), CATACAL_OK);
+	ck_assert_int_eq(ev, CATACAL_BUTTON_NONE);
+	catacal_gpio_close(g);
+
+	/* a 20 ms glitch is still nothing */
+	memset(&s, 0, sizeof s);
+	s.script = (const struct step[]){{100, 1}, {120, 0}};
+	s.n = 2;
+	s.latency = 200;
+	g = sim_open(&s, 1, 1, 0);
+	ck_assert_int_eq(catacal_gpio_wait(g, 1000, &ev, &d), CATACAL_OK);
+	ck_assert_int_eq(ev, CATACAL_BUTTON_NONE);
 	catacal_gpio_close(g);
 }
 END_TEST
@@ -911,9 +972,11 @@ START_TEST(t_sim_edges)
 	ck_assert_msg(catacal_gpio_open(&o, &g, &d) == CATACAL_OK, "%s", d.msg);
 	pid = ks_script(ks_presses[_i].script, ks_presses[_i].n);
 	for (;;) {
-		ck_assert_msg(catacal_gpio_wait(g, 3000, &ev, &d) == CATACAL_OK, "%s", d.msg);
+		/* up to 3 s for the event; then 1.2 s of quiet: the script has ended */
+		ck_assert_msg(catacal_gpio_wait(g, n ? 1200 : 3000, &ev, &d) == CATACAL_OK, "%s",
+		              d.msg);
 		if (ev == CATACAL_BUTTON_NONE)
-			break; /* 3 s of quiet: the script has long ended */
+			break;
 		ck_assert_msg(ev == ks_presses[_i].ev, "%s: event %d, expected %d",
 		              ks_presses[_i].what, ev, ks_presses[_i].ev);
 		n++;
@@ -995,6 +1058,7 @@ Suite *catacal_suite_gpio(void)
 	tc = tu_tcase("wait", 10);
 	tcase_add_loop_test(tc, t_wait_button, 0, 2);
 	tcase_add_loop_test(tc, t_wait_led, 0, 2);
+	tcase_add_test(tc, t_wait_late);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("lines", 10);
 	tcase_add_test(tc, t_gpio_options);

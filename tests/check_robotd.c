@@ -435,13 +435,17 @@ static uint32_t sim_next_edge(const struct sim *s)
 	return best;
 }
 
-static int sim_wait_edge(void *ctx, int timeout_ms)
+static int sim_wait_edge(void *ctx, int timeout_ms, struct catacal_gpio_edge *edges, int max)
 {
 	struct sim *s = ctx;
 	uint32_t e = sim_next_edge(s);
 
 	if (e && e - s->now <= (uint32_t)timeout_ms) {
 		s->now = e;
+		if (max > 0) {
+			edges[0].t_ms = e;
+			edges[0].pressed = sim_level(s, e);
+		}
 		sim_events(s);
 		return 1;
 	}

@@ -22,6 +22,10 @@ since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.2f", b - a }'; }
 # run_case NAME FUNCTION: run FUNCTION with its output in /tmp/NAME.log; it returns 0 for
 # success, 1 for failure (the reason in $why) or 2 for pending (the reason in $why).
 run_case() {
+	# VM_ONLY=NAMES (tests/vm/run.sh) runs only those cases
+	if [ -s /catacal/only ] && ! grep -qx "$1" /catacal/only; then
+		return 0
+	fi
 	why=
 	t0=$(now)
 	"$2" > "/tmp/$1.log" 2>&1
@@ -395,6 +399,312 @@ c_vivid_removed() {
 	rmmod vivid || { why="rmmod vivid failed after the grabber exited"; return 1; }
 }
 
+# ---- GPIO: a gpio-sim chip, line 0 "button" and line 1 "led" --------------------------------
+# gpio-sim.ko and irq_sim.ko are built for this kernel by tests/vm/gpio-modules.sh. The
+# button is "pressed" through the sim's pull attribute (active low, as the default
+# configuration: pull-down is pressed), the LED is read from its value attribute, sampled
+# every 1 ms by catacal-vm-gpio. The cases run with both libgpiod builds: /bin (1.x, the
+# machine's) and /gpiod2/bin (2.x, Debian 13's).
+
+sim_cfg=/sys/kernel/config/gpio-sim/catacal
+sim_label=catacal-sim
+sim_dir=
+gpio_builds="1:/bin 2:/gpiod2/bin"
+
+# the chip's sysfs directory (a new one each time the chip comes back)
+sim_find() {
+	sim_chip=$(cat $sim_cfg/bank0/chip_name 2>/dev/null) &&
+		sim_dir=/sys/devices/platform/$(cat $sim_cfg/dev_name)/$sim_chip &&
+		[ -e "$sim_dir/sim_gpio0/pull" ]
+}
+
+c_gpio_sim() {
+	modprobe gpio-sim || { why="modprobe gpio-sim failed"; return 1; }
+	grep -q configfs /proc/mounts || mount -t configfs none /sys/kernel/config
+	mkdir $sim_cfg $sim_cfg/bank0 $sim_cfg/bank0/line0 $sim_cfg/bank0/line1 &&
+		echo 4 > $sim_cfg/bank0/num_lines && echo $sim_label > $sim_cfg/bank0/label &&
+		echo button > $sim_cfg/bank0/line0/name && echo led > $sim_cfg/bank0/line1/name &&
+		echo 1 > $sim_cfg/live || { why="making the chip through configfs failed"; return 1; }
+	sim_find || { why="no sysfs directory for the chip"; return 1; }
+	[ -c /dev/$sim_chip ] || { why="/dev/$sim_chip is missing"; return 1; }
+	lsmod | grep -E 'gpio_sim|irq_sim|configfs'
+	why="$sim_chip '$sim_label' ($sim_dir)"
+}
+
+now_ms() { catacal-vm-gpio now; }
+
+# wait_log LOG TEXT [N [SECONDS]]: print the time of the Nth line of LOG with TEXT, once
+# it is there (at most SECONDS, default 20)
+wait_log() {
+	i=0
+	while ! catacal-vm-gpio logtime "$1" "$2" "${3:-1}" 2>/dev/null; do
+		[ $i -ge $((${4:-20} * 10)) ] && return 1
+		sleep 0.1
+		i=$((i + 1))
+	done
+}
+
+# led_is FROM TO MODE [CODE [TOL_MS]]: the LED showed MODE between FROM and TO (ms):
+# catacal-vm-gpio pattern's test (median error <= TOL_MS / 5, at most a quarter of the
+# intervals beyond TOL_MS, default 50, none beyond 250 ms: the guest is emulated, on a
+# shared machine, and now and then runs a program tens of ms late); the measured
+# intervals go to the case's log, the largest error to $led_errors
+led_is() {
+	catacal-vm-gpio pattern /tmp/led.txt "$1" "$2" "$3" "${4:-0}" ${5:-50} > /tmp/led.out
+	rc=$?
+	cat /tmp/led.out
+	e=$(sed -n 's/.*largest error \([0-9]*\) ms.*/\1/p' /tmp/led.out)
+	[ -n "$e" ] && led_errors="$led_errors $3${4:-}:$e"
+	[ $rc = 0 ] || { why="the LED did not show '$3${4:-}' from $1 to $2: $(cat /tmp/led.out)"; return 1; }
+}
+
+watch_led() {
+	rm -f /tmp/led.txt
+	# above the programs it watches: what it measures is theirs, not its own lateness
+	catacal-vm-gpio watch "$sim_dir/sim_gpio1/value" /tmp/led.txt &
+	watch_pid=$!
+	renice -n -10 -p $watch_pid > /dev/null
+	sleep 0.2
+}
+stop_watch() { kill "$watch_pid" 2>/dev/null; wait "$watch_pid" 2>/dev/null; }
+press() { catacal-vm-gpio press "$sim_dir/sim_gpio0/pull" "$@"; }
+
+# the gpio suite's "sim" case (tests/check_gpio.c) with this build: levels both ways and
+# both polarities, clicks, bouncing clicks and long presses through edge events, a busy
+# line, the chip removed under the lines and back
+gpio_suite() {
+	CATACAL_TEST_GPIO_SIM=$sim_dir:$sim_label CATACAL_TEST_GPIO_SIM_LIVE=$sim_cfg/live \
+		CK_RUN_SUITE=gpio CK_RUN_CASE=sim "$1/catacal-check" > /tmp/suite.out 2>&1
+	rc=$?
+	cat /tmp/suite.out
+	sim_find || { why="the chip did not come back"; return 1; }
+	[ $rc = 0 ] || { why="the gpio suite failed on gpio-sim"; return 1; }
+	why="$(sed -n 's/^100%: //p' /tmp/suite.out)"
+	[ -n "$why" ] || { why="no Check summary"; return 1; }
+}
+
+# catacal-gpio: the LED patterns as the chip sees them (all four with libgpiod 1, one with
+# 2: the patterns are the same code above the line write), then a click, a bouncing click
+# and a long press read back as exactly those events
+gpio_tool() {
+	d=$1 api=$2 modes="code3 fast heartbeat slow"
+	[ "$api" = 1 ] || modes=code3
+	led_errors=
+	watch_led
+	for m in $modes; do
+		# long enough for 4 whole intervals, two cycles of the code
+		case $m in fast) w=1 ;; slow) w=2.2 ;; heartbeat) w=2.4 ;; *) w=4.8 ;; esac
+		"$d/catacal-gpio" --chip $sim_label --button 0 --led 1 --mode $m -t 9 \
+			> /tmp/tool.out 2>&1 &
+		tool=$!
+		sleep 0.3
+		ta=$(now_ms)
+		sleep $w
+		tb=$(now_ms)
+		kill -INT $tool
+		wait $tool || { cat /tmp/tool.out; why="catacal-gpio --mode $m failed"; stop_watch; return 1; }
+		cat /tmp/tool.out
+		case $m in
+		code*) led_is "$ta" "$tb" code "${m#code}" ;;
+		*) led_is "$ta" "$tb" $m ;;
+		esac || { stop_watch; return 1; }
+	done
+	t2=$(now_ms)
+	sleep 0.2
+	led_is "$t2" "$(now_ms)" off || { why="the LED stayed lit after catacal-gpio exited"; stop_watch; return 1; }
+	stop_watch
+	grep -q "^libgpiod $api\.[0-9.]* (API v$api)" /tmp/tool.out ||
+		{ why="catacal-gpio does not run libgpiod $api"; return 1; }
+	"$d/catacal-gpio" --chip $sim_label --button 0 --led 1 --long-press 800 -t 9 \
+		> /tmp/tool.out 2>&1 &
+	tool=$!
+	sleep 0.5
+	press 150
+	sleep 0.3
+	press 2 2 2 2 2 2 200 2 2 2 2 2 2
+	sleep 0.3
+	press 1200
+	sleep 0.3
+	kill -INT $tool
+	wait $tool
+	cat /tmp/tool.out
+	ev=$(sed -n 's/^ *[0-9.]* s  //p' /tmp/tool.out | tr '\n' ,)
+	[ "$ev" = "click,click,long press," ] || { why="events '$ev', expected click, click, long press"; return 1; }
+	why="libgpiod $api: largest LED interval error (ms):$led_errors"
+}
+
+# robotd_conf INSTALL_DIR DEVICE RESULT_S [AVERAGE]: without the cross-validation and
+# the jackknife (the robotd case checks the calibration; these check the button and LED)
+robotd_conf() {
+	printf '%s\n' "catacal_robotd = 1" "device = $2" "size = 640x480" "format = grey" \
+		"skip = 3" "average = ${4:-4}" "pattern = /catacal/paper.pattern" \
+		"install_dir = $1" "button_chip = $sim_label" "button_line = 0" \
+		"led_chip = $sim_label" "led_line = 1" "long_press_ms = 1000" "result_s = $3" \
+		"crossval = 15,0" "jackknife = no" \
+		"view.pano = pano" "view.pano.height = 360" "view.pano.elev-min = -58" \
+		"view.pano.elev-max = 16" > /tmp/rgpio.conf
+}
+
+# start_robotd BUILD_DIR: the daemon in the background (log /tmp/rgpio.log), once it holds
+# the lines; $t_up is when it took them
+start_robotd() {
+	"$1/catacal-robotd" -c /tmp/rgpio.conf 2>> /tmp/rgpio.log &
+	robotd=$!
+	nstarts=$((nstarts + 1))
+	t_up=$(wait_log /tmp/rgpio.log "gpio: button" $nstarts) || {
+		why="the daemon did not take the lines"
+		cat /tmp/rgpio.log
+		return 1
+	}
+}
+
+# stop_robotd: SIGTERM, exit status 0 expected
+stop_robotd() {
+	kill -TERM "$robotd"
+	wait "$robotd" || { why="the daemon exited with status $? on SIGTERM"; return 1; }
+}
+
+fail_robotd() {
+	kill "$robotd" 2>/dev/null
+	wait "$robotd" 2>/dev/null
+	stop_watch
+	cat /tmp/rgpio.log
+	return 1
+}
+
+# catacal-robotd end to end on the button and the LED: idle with nothing installed (slow
+# blink); a click captures from vivid, calibrates and installs (fast blink, then on for
+# result_s, then the heartbeat); a double press (the second click is ignored: busy); a
+# long press reverts (on); SIGTERM turns the LED off. (Bouncing presses: the suite's and
+# catacal-gpio's cases.)
+robotd_gpio() {
+	d=$1 api=$2 inst=/tmp/rgpio-$2
+	led_errors=
+	nstarts=0
+	rm -rf "$inst" /tmp/rgpio.log
+	robotd_conf "$inst" $dev_loop 1
+	loop_on && start_output grey scene-1.pgm scene-2.pgm scene-3.pgm scene-4.pgm || return 1
+	watch_led
+	start_robotd "$d" || fail_robotd || return 1
+	grep -q "libgpiod $api\." /tmp/rgpio.log || { why="the daemon does not run libgpiod $api"; fail_robotd; return 1; }
+	sleep 2.3
+	led_is $((t_up + 100)) "$(now_ms)" slow || fail_robotd || return 1
+	press 150
+	t_job=$(wait_log /tmp/rgpio.log "click: calibrating") &&
+		t_ok=$(wait_log /tmp/rgpio.log "calibration succeeded" 1 30) ||
+		{ why="a click did not calibrate"; fail_robotd; return 1; }
+	stop_output # the frames' emulation off while the LED is timed
+	sleep 4
+	# while the guest calibrates (both emulated CPUs busy) the fast blink's 100 ms
+	# intervals are timed twice as loosely
+	led_is $((t_job + 50)) "$t_ok" fast 0 100 &&
+		led_is $((t_ok + 100)) $((t_ok + 900)) on &&
+		led_is $((t_ok + 1300)) "$(now_ms)" heartbeat || fail_robotd || return 1
+	# double press: the second click comes while the first one's job runs
+	start_output grey scene-1.pgm scene-2.pgm scene-3.pgm scene-4.pgm || fail_robotd || return 1
+	press 100 200 100
+	wait_log /tmp/rgpio.log "calibration succeeded" 2 30 > /dev/null &&
+		grep -q "click ignored: busy" /tmp/rgpio.log ||
+		{ why="the double press was not a calibration and an ignored click"; fail_robotd; return 1; }
+	stop_output
+	sleep 1.2
+	# a long press goes back to the first calibration
+	press 1500
+	t_rev=$(wait_log /tmp/rgpio.log "reverted to gen-000001") ||
+		{ why="a long press did not revert"; fail_robotd; return 1; }
+	sleep 0.9
+	led_is $((t_rev + 100)) $((t_rev + 900)) on || fail_robotd || return 1
+	stop_robotd || fail_robotd || return 1
+	t_end=$(now_ms)
+	sleep 0.3
+	led_is "$t_end" "$(now_ms)" off || { stop_watch; return 1; }
+	stop_watch
+	cat /tmp/rgpio.log
+	n=$(grep -c "click: calibrating" /tmp/rgpio.log)
+	[ "$n" = 2 ] || { why="$n clicks started a calibration, expected 2"; return 1; }
+	grep -q "long press: reverting" /tmp/rgpio.log || { why="no long press in the log"; return 1; }
+	catacal-robotd -c /tmp/rgpio.conf --status > /tmp/status.out || { why="--status failed"; return 1; }
+	cat /tmp/status.out
+	grep -q "^current: $inst/gen-000001" /tmp/status.out || { why="gen-000001 is not current"; return 1; }
+	why="libgpiod $api: 2 calibrations, an ignored click, a revert; largest LED interval error (ms):$led_errors"
+}
+
+# faults: the LED line held by another program; the chip removed under the running daemon
+# and brought back: the daemon stops with status 1 (systemd's Restart=on-failure restarts
+# it, see firmware/catacal-robotd.service), the restarted daemon finds the new chip by its
+# label and takes a long press from it (a revert, which fails: nothing installed)
+gpio_faults() {
+	d=$1 api=$2
+	nstarts=0
+	rm -rf /tmp/rgpio.log /tmp/rgpio-f
+	robotd_conf /tmp/rgpio-f $dev_loop 2
+	"$d/catacal-gpio" --chip $sim_label --led 1 --mode on -t 30 > /tmp/holder.out 2>&1 &
+	holder=$!
+	sleep 0.5
+	expect_fail "LED line 1 of $sim_label is already used by 'catacal-gpio'" \
+		"$d/catacal-robotd" -c /tmp/rgpio.conf
+	rc=$?
+	[ "$(cat "$sim_dir/sim_gpio1/value")" = 1 ] || { why="the holder's LED was changed"; rc=1; }
+	kill $holder
+	wait $holder
+	[ $rc = 0 ] || return 1
+	start_robotd "$d" || fail_robotd || return 1
+	echo 0 > $sim_cfg/live
+	t_gone=$(now_ms)
+	i=0
+	while kill -0 "$robotd" 2>/dev/null && [ $i -lt 100 ]; do
+		sleep 0.05
+		i=$((i + 1))
+	done
+	t_exit=$(now_ms)
+	wait "$robotd"
+	rc=$?
+	cat /tmp/rgpio.log
+	[ $rc = 1 ] || { why="the daemon exited with status $rc when the chip went away, expected 1"; return 1; }
+	grep -q "the GPIO lines are gone, stopping" /tmp/rgpio.log ||
+		{ why="the log does not say the lines are gone"; return 1; }
+	echo 1 > $sim_cfg/live
+	sim_find || { why="the chip did not come back"; return 1; }
+	start_robotd "$d" || fail_robotd || return 1
+	press 1200
+	wait_log /tmp/rgpio.log "long press: reverting" > /dev/null ||
+		{ why="the restarted daemon did not see a long press"; fail_robotd; return 1; }
+	stop_robotd || fail_robotd || return 1
+	why="libgpiod $api: the busy line refused; the chip's removal ended the daemon within $((t_exit - t_gone)) ms; restarted, it read the new chip"
+}
+
+# the camera unbound mid-capture: the job fails at the camera stage, the LED shows code 1
+# for result_s, then the slow blink, the daemon keeps running (and stops cleanly on
+# SIGTERM); the camera's vivid instance is bound again at the end
+c_robotd_camera_gone() {
+	rm -rf /tmp/rgpio.log /tmp/rgpio-cam
+	nstarts=0
+	led_errors=
+	robotd_conf /tmp/rgpio-cam $dev_cam 4 200
+	watch_led
+	start_robotd /bin || fail_robotd || return 1
+	press 150
+	wait_log /tmp/rgpio.log "click: calibrating" > /dev/null || { why="no calibration"; fail_robotd; return 1; }
+	sleep 0.5
+	cam=$(basename "$(readlink -f /sys/class/video4linux/${dev_cam#/dev/}/device)")
+	echo "unbinding $cam"
+	echo "$cam" > /sys/bus/platform/drivers/vivid/unbind
+	t_fail=$(wait_log /tmp/rgpio.log "calibration failed at the camera stage" 1 30) ||
+		{ why="the capture did not fail"; fail_robotd; return 1; }
+	sleep 6.4
+	kill -0 "$robotd" || { why="the daemon is gone"; return 1; }
+	led_is $((t_fail + 100)) $((t_fail + 3900)) code 1 &&
+		led_is $((t_fail + 4300)) "$(now_ms)" slow || fail_robotd || return 1
+	stop_robotd || fail_robotd || return 1
+	stop_watch
+	cat /tmp/rgpio.log
+	# back as it was, for the cases that follow
+	echo "$cam" > /sys/bus/platform/drivers/vivid/bind && wait_file $dev_cam &&
+		v4l2-ctl -d $dev_cam -c osd_text_mode=2 || { why="$cam did not come back"; return 1; }
+	why="$(sed -n 's/.*calibration failed at the camera stage after \([0-9.]* s\).*/failed after \1/p' /tmp/rgpio.log);"
+	why="$why largest LED interval error (ms):$led_errors"
+}
+
 # ---- the run -----------------------------------------------------------------------------
 
 cd /catacal || exit 1
@@ -425,6 +735,25 @@ run_case corrupt-frame c_corrupt_frame
 run_case fail-streamon c_streamon_error
 run_case fail-fatal-error c_fatal_error
 run_case fail-disconnect c_disconnect
+run_case gpio-sim c_gpio_sim
+if [ -n "$sim_dir" ]; then
+	for b in $gpio_builds; do
+		api=${b%%:*} dir=${b#*:}
+		if [ ! -x "$dir/catacal-gpio" ]; then
+			echo "PENDING gpio-v$api: no libgpiod $api build in $dir"
+			continue
+		fi
+		eval "c_suite_v$api() { gpio_suite $dir; }; c_tool_v$api() { gpio_tool $dir $api; }"
+		eval "c_robotd_v$api() { robotd_gpio $dir $api; }; c_faults_v$api() { gpio_faults $dir $api; }"
+		run_case gpio-suite-v$api c_suite_v$api
+		run_case gpio-tool-v$api c_tool_v$api
+		run_case robotd-gpio-v$api c_robotd_v$api
+		run_case gpio-faults-v$api c_faults_v$api
+	done
+	run_case robotd-camera-gone c_robotd_camera_gone
+fi
 run_case fail-vivid-removed c_vivid_removed
 dmesg | grep -c "Call Trace" | sed 's/^/guest: kernel stack dumps (not failures): /'
+# the first one's warning line, for the log
+dmesg | grep -B 30 -m 1 "Call Trace" | grep -m 1 -E 'WARNING|BUG|error|warn' | sed 's/^/guest: first: /'
 exit $failed

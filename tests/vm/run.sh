@@ -5,14 +5,18 @@
 #
 # Builds a small initramfs (busybox-static, the catacal tools and test helpers with their
 # shared libraries, v4l2-ctl, the vivid module and its dependencies from the installed
-# Debian kernel), boots that kernel in qemu-system-x86_64 and runs CASES (default
+# Debian kernel, gpio-sim and irq_sim built for that kernel by tests/vm/gpio-modules.sh
+# and cached in BUILD_DIR/vm-gpio-modules, the GPIO tools and the Check runner of both
+# libgpiod builds: BUILD_DIR/ (libgpiod 1.x) and BUILD_DIR/gpiod2/ (2.x) as /bin and
+# /gpiod2/bin), boots that kernel in qemu-system-x86_64 and runs CASES (default
 # tests/vm/cases.sh) inside. The guest writes one "PASS name", "FAIL name: why" or
 # "PENDING name: why" line per case, and "exit N", to a second serial port; the kernel
 # console goes to BUILD_DIR/vm/console.log. Exit status: 0 when the guest ran every case
 # and none failed, 1 otherwise (including a VM that did not finish within VM_TIMEOUT).
 #
 # Environment: KVER (kernel version; default the newest /boot/vmlinuz-*-amd64),
-# VM_TIMEOUT (seconds, default 300), VM_ACCEL (auto, kvm or tcg; default auto).
+# VM_TIMEOUT (seconds, default 300), VM_ACCEL (auto, kvm or tcg; default auto), VM_ONLY
+# (names of the cases to run, default all).
 #
 # Acceleration: on this project's build machines /dev/kvm is either missing or a nested
 # software backend on which `-cpu host` aborts (MSR 0x10a) and other CPU models crawl.
@@ -61,8 +65,9 @@ copy_lib() {
 	mkdir -p "$root$(dirname "$1")"
 	cp -L "$1" "$root$1"
 }
+# add_prog PROGRAM [NAME [DIR]]: as /DIR/NAME (default /bin/its name)
 add_prog() {
-	cp "$1" "$root/bin/"
+	cp "$1" "$root/${3:-bin}/${2:-$(basename "$1")}"
 	for lib in $(ldd "$1" | sed -n 's/.*=> \(\/[^ ]*\).*/\1/p; s/^[[:space:]]*\(\/[^ ]*\) (.*/\1/p'); do
 		copy_lib "$lib"
 	done
@@ -71,12 +76,30 @@ add_prog "$(command -v v4l2-ctl)"
 for p in "$build"/bin/catacal-* "$build"/vm/bin/*; do
 	[ -x "$p" ] && add_prog "$p"
 done
+# the Check runner (its gpio suite runs on the gpio-sim chip) and the libgpiod 2.x build
+[ -x "$build/tests/check_catacal" ] && add_prog "$build/tests/check_catacal" catacal-check
+if [ -d "$build/gpiod2/bin" ]; then
+	mkdir -p "$root/gpiod2/bin"
+	for p in "$build"/gpiod2/bin/catacal-*; do
+		[ -x "$p" ] && add_prog "$p" "" gpiod2/bin
+	done
+	[ -x "$build/gpiod2/check_catacal" ] &&
+		add_prog "$build/gpiod2/check_catacal" catacal-check gpiod2/bin
+fi
 
 # vivid and the modules it needs, with a modules.dep for busybox's modprobe
 for m in $(modprobe -S "$KVER" --show-depends vivid | sed -n 's/^insmod \([^ ]*\).*/\1/p'); do
 	mkdir -p "$root$(dirname "$m")"
 	cp "$m" "$root$m"
 done
+# gpio-sim (a GPIO chip made through configfs) and irq_sim, built for this kernel; configfs
+"$top/tests/vm/gpio-modules.sh" "$KVER" "$build/vm-gpio-modules"
+for m in $(modprobe -S "$KVER" --show-depends configfs | sed -n 's/^insmod \([^ ]*\).*/\1/p'); do
+	mkdir -p "$root$(dirname "$m")"
+	cp "$m" "$root$m"
+done
+mkdir -p "$root$kmod/extra"
+cp "$build/vm-gpio-modules/gpio-sim.ko" "$build/vm-gpio-modules/irq_sim.ko" "$root$kmod/extra/"
 for f in modules.order modules.builtin modules.builtin.modinfo; do
 	[ -e "$kmod/$f" ] && cp "$kmod/$f" "$root$kmod/"
 done
@@ -99,6 +122,8 @@ done
 
 cp "$top/tests/vm/init" "$root/init"
 cp "$cases" "$root/catacal/cases.sh"
+# VM_ONLY="case names": run only those (for working on a few cases)
+echo "${VM_ONLY:-}" | tr ' ' '\n' | sed '/^$/d' > "$root/catacal/only"
 chmod 755 "$root/init" "$root/catacal/cases.sh"
 
 (cd "$root" && find . | cpio -o -H newc --quiet) > "$vm/initramfs.cpio"
