@@ -9,6 +9,9 @@
 #   make check-nogpiod libcatacal and the tools not about GPIO on a machine without libgpiod
 #   make check-powercut  installs on an ext4 disk in a VM, qemu killed at random moments
 #   make bench         the benchmarks (tables on stdout)
+#   make sweep         the sweep of real cameras and targets (SWEEP_N=1000, SWEEP_M=100)
+#   make abi-check     the shared library's ABI against tests/abi/ (abidiff); abi-baseline
+#                      rewrites the baseline (after a SONAME bump)
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
 #   make deps          install the Debian build dependencies (apt-get; idempotent)
 #   make install       PREFIX=/usr/local DESTDIR= (headers, libraries, tools, catacal.pc)
@@ -37,7 +40,10 @@ CORE_CFLAGS := -ffreestanding -fno-math-errno -DCATACAL_BUILDING
 HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
-LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert -lm
+IMG_LIBS   := $(shell $(PKG_CONFIG) --libs libpng libjpeg 2>/dev/null || echo -lpng16 -lz -ljpeg)
+LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert $(IMG_LIBS) -lm
+# the remap pool (src/host/pool.c)
+LIB_LIBS   += -pthread
 # The firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a private static
 # library (not installed) for the tools about GPIO, catacal-gpio and catacal-robotd; it
 # uses the tools' helpers (calib_chain.c, view_opts.c), so it links before them. libgpiod
@@ -62,13 +68,13 @@ CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -
 # Debian packages needed to build, test and benchmark everything (make deps).
 DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
              v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
-             valgrind qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
+             valgrind abigail-tools qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
              linux-source-6.1 linux-headers-amd64 xz-utils e2fsprogs \
              gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
-             gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
+             gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libpng-dev libjpeg-dev
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-CORE_SRC  := $(sort $(wildcard src/core/*.c))
+CORE_SRC  := $(sort $(wildcard src/core/*.c src/core/detect/*.c))
 HOST_SRC  := $(sort $(wildcard src/host/*.c))
 FW_COMMON := $(sort $(filter-out firmware/gpio_io_v%.c,$(wildcard firmware/*.c)))
 FW_SRC    := $(if $(GPIOD_API),$(FW_COMMON) firmware/gpio_io_v$(GPIOD_API).c)
@@ -102,8 +108,8 @@ TOOLLIB  := $(BUILD)/libcatacal-tools.a
 FWLIB    := $(if $(FW_SRC),$(BUILD)/libcatacal-firmware.a)
 CHECKBIN := $(BUILD)/tests/check_catacal
 
-.PHONY: all lib tools check check-vm asan bench demo deps install uninstall clean data cross size \
-        firmware-m7 check-m7 check-gpiod2 check-nogpiod check-powercut
+.PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps install uninstall clean data cross size \
+        cross-aarch64 firmware-m7 check-m7 kill9 fit-rates check-gpiod2 check-nogpiod check-powercut
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -157,7 +163,7 @@ $(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
 pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
   '' 'Name: catacal' \
   'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
-  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libv4lconvert' 'Cflags: -I$${includedir}' \
+  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libv4lconvert libpng libjpeg' 'Cflags: -I$${includedir}' \
   'Libs: -L$${libdir} -lcatacal' 'Libs.private: -lm'
 
 $(BUILD)/catacal.pc: Makefile
@@ -256,6 +262,55 @@ check-gpiod2: $(G2_BINS)
 	CATACAL_TEST_GPIOD_API=2 CATACAL_GPIO_TOOL=$(G2)/bin/catacal-gpio CK_RUN_SUITE=gpio \
 	  CK_TIMEOUT_MULTIPLIER=$${CK_TIMEOUT_MULTIPLIER:-1} $(G2)/check_catacal
 
+# ---- fuzzing (tests/fuzz/README.md) ---------------------------------------------------------
+# tests/fuzz/fuzz_*.c hold one function per parser (tests/fuzz/fuzz.h). make check replays
+# every corpus file through them (the "fuzz" suite, tests/check_fuzz.c, linked into the
+# runner); make fuzz builds one libFuzzer binary per target with clang, ASan and UBSan
+# (in $(FUZZ_BUILD)/fuzz/); make fuzz-run fuzzes each for FUZZ_SECONDS (tests/fuzz/run.sh).
+
+FUZZ_TARGETS := pnm pattern params points truth lut lut_crc config manifest detect
+FUZZ_SRC     := $(sort $(filter-out tests/fuzz/entry.c,$(wildcard tests/fuzz/*.c)))
+FUZZ_OBJ     := $(FUZZ_SRC:%.c=$(BUILD)/obj/%.o)
+# the runner's recipe expands TEST_OBJ when it runs, so the harnesses join it from here
+TEST_OBJ     += $(FUZZ_OBJ)
+$(CHECKBIN): $(FUZZ_OBJ)
+
+FUZZ_CC      ?= clang
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_SECONDS ?= 20
+FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_CFLAGS  := -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link
+# libFuzzer's runtime: Debian's clang ships it in libclang-rt-<version>-dev
+DEPS_PKGS    += clang libclang-rt-14-dev
+
+.PHONY: fuzz fuzz-bins fuzz-run fuzz-clean
+clean: fuzz-clean
+fuzz-clean:
+	rm -rf $(FUZZ_BUILD)
+
+fuzz:
+	$(MAKE) BUILD=$(FUZZ_BUILD) CC=$(FUZZ_CC) CFLAGS="$(FUZZ_CFLAGS)" LDFLAGS="$(FUZZ_SAN)" \
+	  fuzz-bins
+
+fuzz-bins: $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz-%)
+
+$(BUILD)/fuzz/fuzz-%: tests/fuzz/entry.c $(FUZZ_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -Iinclude -Itests $(CPPFLAGS) $(CFLAGS) -DFUZZ_FN=fuzz_$(subst -,_,$*) \
+	  -fsanitize=fuzzer $(LDFLAGS) -o $@ $< $(FUZZ_OBJ) $(FWLIB) $(TOOLLIB) $(STATIC) \
+	  $(LIB_LIBS) $(FW_LIBS)
+
+fuzz-run: fuzz
+	tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
+# ---- stress: kill -9 and the goodness-of-fit verdict (tests/stress/) ---------------------
+# kill -9 the writing tools at random moments, 100 times each: no torn output, no stray temp
+# after the next run (tests/stress/kill9.sh); and the goodness-of-fit verdict on renders
+kill9: tools
+	sh tests/stress/kill9.sh $(BUILD) 100
+
+fit-rates: tools
+
 # ---- the grabber against the kernel's own vivid driver, in a VM (tests/vm/run.sh) -------
 # tests/vm/vm-<name>.c are helpers that run inside the guest (catacal-vm-<name>).
 
@@ -289,8 +344,28 @@ $(BUILD)/bench/%: tests/bench/%.cpp $(TOOLLIB) $(STATIC)
 	$(CXX) -std=c++17 -Wall -Wextra -Werror -Iinclude -Itests $(OPENCV_CFLAGS) $(CPPFLAGS) \
 	  $(CXXFLAGS) $(LDFLAGS) -o $@ $< $(STATIC) $(LIB_LIBS) -Wl,--as-needed $(OPENCV_LIBS)
 
+# the remap kernels and bench_remap's plain gathers are compared loop for loop: both sides
+# get the same loop alignment, so neither gains from where its loop happens to start
+REMAP_ALIGN := -falign-loops=32
+$(BUILD)/obj/src/core/remap.o $(BUILD)/obj/src/core/remap_x86.o \
+$(BUILD)/obj/src/core/remap_neon.o: CORE_CFLAGS += $(REMAP_ALIGN)
+$(BUILD)/bench/bench_remap: CXXFLAGS += $(REMAP_ALIGN)
+
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done
+
+# the sweep of real cameras and targets at full size (make bench runs a small one):
+# SWEEP_N scenes with every factor, SWEEP_M per factor alone
+sweep: all $(BUILD)/bench/bench_sweep
+	$(BUILD)/bench/bench_sweep $${SWEEP_N:-1000} $${SWEEP_M:-100}
+
+# ---- the ABI against the committed baseline (tests/abi/abi.sh, Debian's abigail-tools) -----
+
+abi-check: $(BUILD)/libcatacal.so.$(VERSION)
+	tests/abi/abi.sh check $<
+
+abi-baseline: $(BUILD)/libcatacal.so.$(VERSION)
+	tests/abi/abi.sh baseline $<
 
 # ---- bundled samples (data/README.md) -------------------------------------------------
 
@@ -378,6 +453,17 @@ check-m7: firmware-m7
 	@cmp $(M7_DIR)/host.cmp $(M7_DIR)/target.cmp && \
 	  echo "check-m7: the Cortex-M7 results equal the host's"
 
+# the remap kernels for AArch64 under qemu-aarch64 (gcc-aarch64-linux-gnu, qemu-user): every
+# variant against the C kernels, then each kernel's instructions per output pixel
+cross-aarch64:
+	@mkdir -p $(BUILD)/cross
+	aarch64-linux-gnu-gcc -std=c99 -O2 -static -fno-math-errno $(WARN) -Iinclude \
+	  src/core/remap.c src/core/remap_neon.c src/core/remap_x86.c src/core/lut.c \
+	  src/core/model.c src/core/image.c src/core/rng.c src/core/error.c \
+	  tests/cross/remap_variants.c -lm -o $(BUILD)/cross/remap_variants-aarch64
+	qemu-aarch64 $(BUILD)/cross/remap_variants-aarch64 400
+	tests/cross/count.sh $(BUILD)
+
 # code size of the core objects, host and Cortex-M
 size: lib cross
 	@echo "core objects, $(shell $(CC) -dumpmachine) ($(CFLAGS)):"
@@ -419,6 +505,6 @@ uninstall:
 	rm -f $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(TOOLS)) $(GPIO_TOOL_NAMES))
 
 clean:
-	rm -rf build build-asan
+	rm -rf $(BUILD) build-asan
 
 -include $(shell find $(BUILD)/obj $(G2)/obj -name '*.d' 2>/dev/null)

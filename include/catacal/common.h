@@ -36,6 +36,16 @@ extern "C" {
 #define CATACAL_API
 #endif
 
+/**
+ * The version of the library actually loaded, as "MAJOR.MINOR.PATCH" (a constant string).
+ * Compare with CATACAL_VERSION_STRING, the version of the headers a program was compiled
+ * against. Thread-safe (no state).
+ */
+CATACAL_API const char *catacal_version(void);
+
+/** The loaded library's version as MAJOR * 10000 + MINOR * 100 + PATCH. Thread-safe. */
+CATACAL_API int catacal_version_number(void);
+
 /** Result codes. 0 is success, every failure is negative. */
 enum catacal_error {
 	CATACAL_OK = 0,
@@ -55,6 +65,8 @@ enum catacal_error {
 	CATACAL_E_NOENT = -12,      /**< a file does not exist or cannot be opened */
 	CATACAL_E_KEY = -13,        /**< a text file has an unknown, duplicated or missing key */
 	CATACAL_E_RANGE = -14,      /**< a value read from a file is outside its valid range */
+	CATACAL_E_MODEL_IMPLAUSIBLE = -15, /**< a model parameter is outside its physical range for
+	                                        the image and pattern */
 
 	/* model: -20 .. -39 */
 	CATACAL_E_MODEL_K = -20,               /**< mirror parameter k is not > 2 */
@@ -68,11 +80,16 @@ enum catacal_error {
 	CATACAL_E_PIXEL_BEYOND_ASYMPTOTE = -28, /**< a pixel lies at or beyond the asymptote radius */
 	CATACAL_E_UNIFIED_XI = -29,            /**< unified-model xi is not in (0, 1) */
 	CATACAL_E_UNIFIED_GAMMA = -30,         /**< unified-model gamma is not > 0 */
+	CATACAL_E_MODEL_TILT = -31,            /**< a pattern tilt is not within +-pi/2 */
 
 	/* pattern: -40 .. -49 */
 	CATACAL_E_PATTERN = -40, /**< a pattern value is out of range (see the pattern header) */
 	CATACAL_E_PRINT = -41,      /**< print options are out of range (see catacal/print.h) */
 	CATACAL_E_PRINT_PAGE = -42, /**< the printed pattern does not fit the sheet */
+	CATACAL_E_WALL = -43,         /**< a glass wall value is out of range (catacal/pattern.h) */
+	CATACAL_E_WALL_INSIDE = -44,  /**< F is not inside the glass tube, or a point not beyond
+	                                   its inner face */
+	CATACAL_E_WALL_NO_PATH = -45, /**< no refracted path through the glass wall was found */
 
 	/* images: -50 .. -69 */
 	CATACAL_E_IMAGE = -50,        /**< an image view has bad size, stride or data pointer */
@@ -81,6 +98,8 @@ enum catacal_error {
 	CATACAL_E_PNM_HEADER = -53,   /**< a PGM/PPM header is malformed */
 	CATACAL_E_PNM_MAXVAL = -54,   /**< a PGM/PPM maxval is 0 or above 65535 */
 	CATACAL_E_PNM_PIXEL = -55,    /**< a plain (P2) sample is malformed or above maxval */
+	CATACAL_E_IMAGE_LIMIT = -56,  /**< an image file has more pixels than the reader's limit */
+	CATACAL_E_IMAGE_FILETYPE = -57, /**< not a PNG, JPEG or PGM/PPM (content or extension) */
 
 	/* detection: -100 .. -139 (see catacal/detect.h) */
 	CATACAL_E_DETECT = -100,             /**< detection failed (generic) */
@@ -98,6 +117,11 @@ enum catacal_error {
 	CATACAL_E_DETECT_BORDER = -112,      /**< the pattern is cut by the image border */
 	CATACAL_E_DETECT_RIM = -113,         /**< the mirror rim is not seen well enough */
 	CATACAL_E_DETECT_CIRCLE_ORDER = -114, /**< circle spacing irregular: one missing or spurious */
+	CATACAL_E_DETECT_PATTERN = -115,     /**< the image shows another pattern than the one given
+	                                          (more circles, or another line spacing) */
+	CATACAL_E_DETECT_MIRRORED = -116,    /**< the heading mark reads backwards: the strip is
+	                                          printed mirrored or wrapped inside out */
+	CATACAL_E_DETECT_HEADING = -117,     /**< the pattern has a heading mark, none is seen */
 
 	/* solver: -140 .. -179 (see catacal/solve.h, catacal/calib.h) */
 	CATACAL_E_SOLVE = -140,              /**< the solver failed (generic) */
@@ -109,6 +133,8 @@ enum catacal_error {
 	CATACAL_E_SOLVE_NLOPT = -146,        /**< NLopt reported a failure */
 	CATACAL_E_SOLVE_INVISIBLE = -147,    /**< the solution leaves points invisible */
 	CATACAL_E_SOLVE_FEW_CIRCLES = -148,  /**< fewer than 3 distinct heights (circles) */
+	CATACAL_E_SOLVE_POOR_FIT = -149,     /**< the residuals are far above the measurement
+	                                          noise: the model does not explain the data */
 
 	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
 	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */

@@ -12,7 +12,10 @@
  * - Pattern frame R_w: origin on the cylinder axis at the height of the top circle, Z_w up,
  *   vertical line j at azimuth j * 2 pi / N_v.
  * - Extrinsics: P_w = Rz(psi) P_c + Delta, i.e. P_c = Rz(-psi) (P_w - Delta), with
- *   Delta = (dx, dy, dz) the position of F in R_w, in mm. The Z axes are parallel.
+ *   Delta = (dx, dy, dz) the position of F in R_w, in mm. The Z axes are parallel, unless
+ *   the optional tilts are set: P_w = Rz(psi) Rx(tilt_x) Ry(tilt_y) P_c + Delta, so
+ *   P_c = Ry(-tilt_y) Rx(-tilt_x) Rz(-psi) (P_w - Delta) and the pattern's axis points
+ *   along (-cos tilt_x sin tilt_y, sin tilt_x, cos tilt_x cos tilt_y) in R_c, whatever psi.
  * - Units: mm, pixels, radians.
  *
  * Projection (DESIGN.md 3; verified by ray tracing, replaces the paper's eq. 4-6):
@@ -41,6 +44,12 @@ extern "C" {
 /** Number of calibrated parameters, in the order of enum catacal_param. */
 #define CATACAL_NPARAMS 8
 
+/**
+ * The 8 parameters and the optional ones (aspect, tilt_x, tilt_y), in enum catacal_param
+ * order: the size of extended Jacobians and covariances.
+ */
+#define CATACAL_NPARAMS_EXT 11
+
 /** Index of each parameter in parameter vectors, Jacobian columns and covariances. */
 enum catacal_param {
 	CATACAL_P_U0 = 0,    /**< u0, px */
@@ -50,7 +59,10 @@ enum catacal_param {
 	CATACAL_P_DX = 4,    /**< dx, mm */
 	CATACAL_P_DY = 5,    /**< dy, mm */
 	CATACAL_P_DZ = 6,    /**< dz, mm */
-	CATACAL_P_PSI = 7    /**< psi, rad */
+	CATACAL_P_PSI = 7,   /**< psi, rad */
+	CATACAL_P_ASPECT = 8, /**< aspect (optional, extended vectors only) */
+	CATACAL_P_TILT_X = 9, /**< tilt_x, rad (optional, extended vectors only) */
+	CATACAL_P_TILT_Y = 10 /**< tilt_y, rad (optional, extended vectors only) */
 };
 
 /**
@@ -67,12 +79,14 @@ struct catacal_model {
 	double dz;     /**< mirror focus F in R_w, mm (F below the top circle: dz < 0) */
 	double psi;    /**< rotation of R_c about Z relative to R_w, rad */
 	double aspect; /**< alpha_v / alpha_u, 1 for square pixels (not one of the 8 parameters) */
+	double tilt_x; /**< pattern tilt: rotation about X, rad, |tilt_x| < pi / 2; default 0 */
+	double tilt_y; /**< pattern tilt: rotation about Y, rad, |tilt_y| < pi / 2; default 0 */
 };
 
 /**
  * Set @p m to the paper's Table 4 calibration (DESIGN.md 5): u0 = 159.84, v0 = 117.93,
  * k = 3.92, alpha = 195.72, dx = -0.16, dy = 0.08, dz = -3.71 mm, psi = 18.05 deg,
- * aspect = 1. A useful default for 320x240 images of the paper's mirror.
+ * aspect = 1, no tilt. A useful default for 320x240 images of the paper's mirror.
  */
 CATACAL_API void catacal_model_default(struct catacal_model *m);
 
@@ -84,6 +98,79 @@ CATACAL_API void catacal_model_default(struct catacal_model *m);
  */
 CATACAL_API int catacal_model_check(const struct catacal_model *m);
 
+/** Which physical limit a model breaks (catacal_model_plausible()). */
+enum catacal_model_limit {
+	CATACAL_LIMIT_NONE = 0,
+	CATACAL_LIMIT_CENTRE_U,  /**< u0 outside the image */
+	CATACAL_LIMIT_CENTRE_V,  /**< v0 outside the image */
+	CATACAL_LIMIT_ALPHA,     /**< alpha (or aspect * alpha) outside the focal range */
+	CATACAL_LIMIT_ASPECT,    /**< pixel aspect outside 0.5 .. 2 */
+	CATACAL_LIMIT_HORIZON,   /**< k so large that the horizon images within 1 px of the
+	                              centre */
+	CATACAL_LIMIT_DELTA_XY,  /**< the focus outside the pattern's cylinder */
+	CATACAL_LIMIT_DZ,        /**< the focus too far above or below the pattern */
+	CATACAL_LIMIT_PATTERN    /**< no crossing of the pattern images inside the image */
+};
+
+/* the limits hold a pattern; pattern.h includes this header after its own types */
+#include "pattern.h"
+
+/**
+ * The physical ranges of a calibration of a @p width x @p height image of @p pattern
+ * (derived, not fitted to any data set; the reasons in model.c):
+ *
+ * - centre: inside the image, -0.5 .. width - 0.5 and -0.5 .. height - 0.5 (the camera
+ *   looks along the mirror's axis and sees its own reflection there);
+ * - alpha and aspect * alpha: between R / tan(75 deg) and R / tan(0.5 deg), R the half
+ *   diagonal: the camera's diagonal field of view between 1 and 150 degrees, the range of
+ *   lenses a pinhole describes (wider is a fisheye);
+ * - aspect: 0.5 .. 2;
+ * - k: the horizon images at least 1 px from the centre (alpha / sqrt(k (k - 2)) >= 1 px);
+ * - with a pattern: |Delta_xy| < diameter / 2 (the mirror and its focus are inside the
+ *   glass the pattern is wrapped on); dz within 4 pattern sizes (height + radius) of the
+ *   pattern's heights, the solver's search box; some crossing of the pattern images
+ *   inside the image.
+ */
+struct catacal_model_limits {
+	int width, height;        /**< image size, px */
+	double u_min, u_max;      /**< centre u0 range, px */
+	double v_min, v_max;      /**< centre v0 range, px */
+	double alpha_min;         /**< px */
+	double alpha_max;         /**< px */
+	double aspect_min;        /**< 0.5 */
+	double aspect_max;        /**< 2 */
+	double horizon_min_px;    /**< 1 */
+	int has_pattern;          /**< 1: the pattern limits below apply */
+	double delta_xy_max_mm;   /**< diameter / 2 */
+	double dz_min_mm;         /**< mm */
+	double dz_max_mm;         /**< mm */
+	struct catacal_pattern pattern; /**< a copy, for the last check */
+};
+
+/**
+ * Fill @p l for a @p width x @p height image (1 .. CATACAL_IMAGE_MAX_DIM) and, if not
+ * NULL, @p pattern (valid).
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL @p l, a size out of range) or
+ *         CATACAL_E_PATTERN.
+ */
+CATACAL_API int catacal_model_limits(int width, int height,
+                                     const struct catacal_pattern *pattern,
+                                     struct catacal_model_limits *l);
+
+/**
+ * Is @p m physically plausible within @p l? A model may pass catacal_model_check() (finite,
+ * k > 2, alpha > 0) and still be absurd (u0 = 1e300, alpha = 1e-300, k = 1e308).
+ * @param[out] which the enum catacal_model_limit broken (CATACAL_LIMIT_NONE if none), or
+ *             NULL.
+ * @return CATACAL_OK, a code of catacal_model_check(), CATACAL_E_INVAL (NULL @p l) or
+ *         CATACAL_E_MODEL_IMPLAUSIBLE.
+ */
+CATACAL_API int catacal_model_plausible(const struct catacal_model *m,
+                                        const struct catacal_model_limits *l, int *which);
+
+/** A constant English phrase for an enum catacal_model_limit ("the centre u0", ...). */
+CATACAL_API const char *catacal_model_limit_name(int which);
+
 /** Copy the 8 parameters into @p p in enum catacal_param order. */
 CATACAL_API void catacal_model_get_params(const struct catacal_model *m,
                                           double p[CATACAL_NPARAMS]);
@@ -92,15 +179,25 @@ CATACAL_API void catacal_model_get_params(const struct catacal_model *m,
 CATACAL_API void catacal_model_set_params(struct catacal_model *m,
                                           const double p[CATACAL_NPARAMS]);
 
-/** P_c = Rz(-psi) (P_w - Delta): pattern frame to mirror frame. */
+/**
+ * Copy the 11 extended parameters (the 8, aspect, tilt_x, tilt_y) into @p p.
+ */
+CATACAL_API void catacal_model_get_params_ext(const struct catacal_model *m,
+                                              double p[CATACAL_NPARAMS_EXT]);
+
+/** Set the 11 extended parameters from @p p (enum catacal_param order). */
+CATACAL_API void catacal_model_set_params_ext(struct catacal_model *m,
+                                              const double p[CATACAL_NPARAMS_EXT]);
+
+/** P_c = Ry(-tilt_y) Rx(-tilt_x) Rz(-psi) (P_w - Delta): pattern frame to mirror frame. */
 CATACAL_API void catacal_model_world_to_mirror(const struct catacal_model *m,
                                                const double pw[3], double pc[3]);
 
-/** P_w = Rz(psi) P_c + Delta: mirror frame to pattern frame. */
+/** P_w = Rz(psi) Rx(tilt_x) Ry(tilt_y) P_c + Delta: mirror frame to pattern frame. */
 CATACAL_API void catacal_model_mirror_to_world(const struct catacal_model *m,
                                                const double pc[3], double pw[3]);
 
-/** Rotate a direction from R_c to R_w (Rz(psi), no translation). */
+/** Rotate a direction from R_c to R_w (Rz(psi) Rx(tilt_x) Ry(tilt_y), no translation). */
 CATACAL_API void catacal_model_dir_to_world(const struct catacal_model *m,
                                             const double dc[3], double dw[3]);
 
@@ -113,7 +210,11 @@ CATACAL_API void catacal_model_dir_to_world(const struct catacal_model *m,
 CATACAL_API int catacal_model_project_mirror(const struct catacal_model *m,
                                              const double pc[3], double px[2]);
 
-/** Project a point given in the pattern frame R_w (same results as project_mirror). */
+/**
+ * Project a point given in the pattern frame R_w (same results as project_mirror).
+ * Also returns CATACAL_E_MODEL_NONFINITE for a non-finite tilt and CATACAL_E_MODEL_TILT for
+ * |tilt| >= pi / 2.
+ */
 CATACAL_API int catacal_model_project(const struct catacal_model *m, const double pw[3],
                                       double px[2]);
 
@@ -129,6 +230,18 @@ CATACAL_API int catacal_model_project_jacobian(const struct catacal_model *m,
                                                const double pw[3], double px[2],
                                                double jp[2 * CATACAL_NPARAMS],
                                                double jx[2 * 3]);
+
+/**
+ * catacal_model_project_jacobian() with the extended parameter set.
+ * @param[out] jp d(u, v)/d(parameters), row-major 2 x CATACAL_NPARAMS_EXT in enum
+ *                catacal_param order (the first 8 columns are catacal_model_project_
+ *                jacobian()'s; then d/d aspect, d/d tilt_x, d/d tilt_y in rad), or NULL.
+ * Same outputs and return codes as catacal_model_project_jacobian().
+ */
+CATACAL_API int catacal_model_project_jacobian_ext(const struct catacal_model *m,
+                                                   const double pw[3], double px[2],
+                                                   double jp[2 * CATACAL_NPARAMS_EXT],
+                                                   double jx[2 * 3]);
 
 /**
  * Back-project a pixel to the unit direction of its ray from F, in R_c.

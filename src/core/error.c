@@ -22,6 +22,7 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_NOENT: return "file not found or not readable";
 	case CATACAL_E_KEY: return "unknown, duplicated or missing key";
 	case CATACAL_E_RANGE: return "value out of range";
+	case CATACAL_E_MODEL_IMPLAUSIBLE: return "model parameter outside its physical range";
 	case CATACAL_E_MODEL_K: return "mirror parameter k must be > 2";
 	case CATACAL_E_MODEL_ALPHA: return "focal length alpha must be > 0";
 	case CATACAL_E_MODEL_NONFINITE: return "model parameter is NaN or infinite";
@@ -33,15 +34,21 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_PIXEL_BEYOND_ASYMPTOTE: return "pixel is at or beyond the asymptote radius";
 	case CATACAL_E_UNIFIED_XI: return "unified-model xi must be in (0, 1)";
 	case CATACAL_E_UNIFIED_GAMMA: return "unified-model gamma must be > 0";
+	case CATACAL_E_MODEL_TILT: return "pattern tilt must be within +-90 degrees";
 	case CATACAL_E_PATTERN: return "pattern value out of range";
 	case CATACAL_E_PRINT: return "print options out of range";
 	case CATACAL_E_PRINT_PAGE: return "printed pattern does not fit the sheet";
+	case CATACAL_E_WALL: return "glass wall value out of range";
+	case CATACAL_E_WALL_INSIDE: return "mirror focus not inside the glass tube's inner wall";
+	case CATACAL_E_WALL_NO_PATH: return "no refracted path through the glass wall";
 	case CATACAL_E_IMAGE: return "invalid image view";
 	case CATACAL_E_IMAGE_FORMAT: return "wrong pixel format";
 	case CATACAL_E_IMAGE_SIZE: return "image size is zero or beyond the limit";
 	case CATACAL_E_PNM_HEADER: return "malformed PGM/PPM header";
 	case CATACAL_E_PNM_MAXVAL: return "PGM/PPM maxval must be 1..65535";
 	case CATACAL_E_PNM_PIXEL: return "malformed PGM/PPM sample";
+	case CATACAL_E_IMAGE_LIMIT: return "image has more pixels than the reader's limit";
+	case CATACAL_E_IMAGE_FILETYPE: return "not a PNG, JPEG or PGM/PPM image file";
 	case CATACAL_E_DETECT: return "pattern detection failed";
 	case CATACAL_E_DETECT_WORKSPACE: return "detection workspace too small";
 	case CATACAL_E_DETECT_NO_DISC: return "no central dark disc found";
@@ -57,6 +64,9 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_DETECT_BORDER: return "the pattern is cut by the image border";
 	case CATACAL_E_DETECT_RIM: return "the mirror rim is not seen well enough";
 	case CATACAL_E_DETECT_CIRCLE_ORDER: return "circle spacing irregular: one missing or spurious";
+	case CATACAL_E_DETECT_PATTERN: return "the image shows another pattern than the one given";
+	case CATACAL_E_DETECT_MIRRORED: return "the heading mark reads backwards (a mirrored strip)";
+	case CATACAL_E_DETECT_HEADING: return "the pattern's heading mark is not seen";
 	case CATACAL_E_SOLVE: return "calibration solver failed";
 	case CATACAL_E_SOLVE_FEW_POINTS: return "too few correspondences";
 	case CATACAL_E_SOLVE_FEW_LINES: return "fewer than 3 distinct vertical lines";
@@ -66,6 +76,7 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_SOLVE_NLOPT: return "NLopt failed";
 	case CATACAL_E_SOLVE_INVISIBLE: return "solution leaves points invisible";
 	case CATACAL_E_SOLVE_FEW_CIRCLES: return "fewer than 3 distinct heights (circles)";
+	case CATACAL_E_SOLVE_POOR_FIT: return "the model does not explain the data (poor fit)";
 	case CATACAL_E_LUT: return "invalid lookup table";
 	case CATACAL_E_LUT_VIEW: return "view parameters out of range";
 	case CATACAL_E_LUT_SIZE: return "size beyond the lookup-table limits";
