@@ -326,6 +326,12 @@ $(BUILD)/vm/bin/catacal-vm-%: tests/vm/vm-%.c $(TOOLLIB) $(STATIC)
 check-vm: all $(VM_BINS) $(if $(FWLIB),$(CHECKBIN) $(G2_BINS))
 	tests/vm/run.sh $(BUILD)
 
+# power cuts: qemu killed at random moments while catacal-robotd installs onto an ext4
+# disk image, POWERCUT_CUTS times; every boot finds a complete set (tests/vm/powercut.sh)
+POWERCUT_CUTS ?= 20
+check-powercut: all $(VM_BINS)
+	tests/vm/powercut.sh $(BUILD) $(POWERCUT_CUTS)
+
 # ---- benchmarks ------------------------------------------------------------------------
 
 $(BUILD)/bench/%: tests/bench/%.c $(TOOLLIB) $(STATIC)

@@ -925,13 +925,23 @@ START_TEST(t_sim_levels)
 }
 END_TEST
 
+static long long mono_ms(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (long long)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
 /*
  * Edges: a child process presses the button through the sim's pull attribute with the
- * timings of @p script (ms of each level, starting pressed); the parent waits for events.
+ * timings of @p script (ms of each level, starting pressed) and reports, through @p fd,
+ * how long each level really lasted; the parent waits for events.
  */
-static pid_t ks_script(const int *script, int n)
+static pid_t ks_script(const int *script, int n, int fd)
 {
 	pid_t pid = fork();
+	long long t[17];
 	int i;
 
 	ck_assert_int_ge(pid, 0);
@@ -940,9 +950,17 @@ static pid_t ks_script(const int *script, int n)
 	ms_sleep(100);
 	for (i = 0; i < n; i++) {
 		ks_press(!(i & 1));
+		t[i] = mono_ms();
 		ms_sleep(script[i]);
 	}
 	ks_press(0);
+	t[n] = mono_ms();
+	for (i = 0; i < n; i++) {
+		int d = (int)(t[i + 1] - t[i]);
+
+		if (write(fd, &d, sizeof d) != (ssize_t)sizeof d)
+			_exit(1);
+	}
 	_exit(0);
 }
 
@@ -953,7 +971,7 @@ static const struct {
 } ks_presses[] = {
 	{"click", {150}, 1, CATACAL_BUTTON_CLICK},
 	/* 2 ms bounces at both ends of a 200 ms press: one click */
-	{"bouncing click", {2, 2, 2, 2, 2, 2, 200, 2, 2, 2, 2, 2, 2}, 13, CATACAL_BUTTON_CLICK},
+	{"bouncing click", {2, 2, 2, 2, 200, 2, 2}, 7, CATACAL_BUTTON_CLICK},
 	{"long press", {900}, 1, CATACAL_BUTTON_LONG},
 };
 
@@ -962,7 +980,7 @@ START_TEST(t_sim_edges)
 	struct catacal_gpio_options o;
 	struct catacal_gpio *g;
 	struct catacal_diag d;
-	int ev, n = 0, status;
+	int ev, n, status, fds[2], attempt, i, late;
 	pid_t pid;
 
 	ks_env();
@@ -970,19 +988,48 @@ START_TEST(t_sim_edges)
 	ks_options(&o);
 	o.button.long_press_ms = 600;
 	ck_assert_msg(catacal_gpio_open(&o, &g, &d) == CATACAL_OK, "%s", d.msg);
-	pid = ks_script(ks_presses[_i].script, ks_presses[_i].n);
-	for (;;) {
-		/* up to 3 s for the event; then 1.2 s of quiet: the script has ended */
-		ck_assert_msg(catacal_gpio_wait(g, n ? 1200 : 3000, &ev, &d) == CATACAL_OK, "%s",
-		              d.msg);
-		if (ev == CATACAL_BUTTON_NONE)
+	/*
+	 * The emulated guest sometimes runs the presser tens of ms late: a 2 ms bounce that
+	 * lasted 30 ms is a press of its own. Such a run is not a test of the lines: it is
+	 * done again (up to 5 times), the levels' real lengths printed.
+	 */
+	for (attempt = 0;; attempt++) {
+		ck_assert_int_eq(pipe(fds), 0);
+		pid = ks_script(ks_presses[_i].script, ks_presses[_i].n, fds[1]);
+		close(fds[1]);
+		n = 0;
+		for (;;) {
+			/* up to 3 s for the event; then 1.2 s of quiet: the script has ended */
+			ck_assert_msg(catacal_gpio_wait(g, n ? 1200 : 3000, &ev, &d) == CATACAL_OK,
+			              "%s", d.msg);
+			if (ev == CATACAL_BUTTON_NONE)
+				break;
+			if (ev == ks_presses[_i].ev)
+				n++;
+			else
+				n += 100; /* a wrong kind of event */
+		}
+		ck_assert_int_eq(waitpid(pid, &status, 0), pid);
+		ck_assert(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+		printf("gpio-sim %s, attempt %d: levels lasted", ks_presses[_i].what, attempt + 1);
+		for (i = 0, late = 0; i < ks_presses[_i].n; i++) {
+			int dur;
+
+			ck_assert(read(fds[0], &dur, sizeof dur) == (ssize_t)sizeof dur);
+			printf(" %d", dur);
+			/* late enough to change what the debouncer sees: a bounce (< 30 ms) that
+			 * held 25 ms, a click that became a hold (long_press_ms 600) */
+			late |= (ks_presses[_i].script[i] < 30 && dur >= 25) ||
+			        (ks_presses[_i].script[i] < 500 && dur >= 500);
+		}
+		close(fds[0]);
+		printf(" ms: %d event%s%s\n", n, n == 1 ? "" : "s", late ? " (the presser was late)" : "");
+		fflush(stdout);
+		if (!late || attempt == 4)
 			break;
-		ck_assert_msg(ev == ks_presses[_i].ev, "%s: event %d, expected %d",
-		              ks_presses[_i].what, ev, ks_presses[_i].ev);
-		n++;
 	}
-	ck_assert_int_eq(waitpid(pid, &status, 0), pid);
-	ck_assert_msg(n == 1, "%s: %d events", ks_presses[_i].what, n);
+	ck_assert_msg(!late, "%s: the presser was late 5 times", ks_presses[_i].what);
+	ck_assert_msg(n == 1, "%s: %d events (100 per wrong kind)", ks_presses[_i].what, n);
 	catacal_gpio_close(g);
 }
 END_TEST

@@ -16,7 +16,8 @@
 #
 # Environment: KVER (kernel version; default the newest /boot/vmlinuz-*-amd64),
 # VM_TIMEOUT (seconds, default 300), VM_ACCEL (auto, kvm or tcg; default auto), VM_ONLY
-# (names of the cases to run, default all).
+# (names of the cases to run, default all), VM_DIR (default BUILD_DIR/vm), VM_PREPARE_ONLY=1
+# (build VM_DIR/initramfs.cpio and stop: tests/vm/powercut.sh boots it itself).
 #
 # Acceleration: on this project's build machines /dev/kvm is either missing or a nested
 # software backend on which `-cpu host` aborts (MSR 0x10a) and other CPU models crawl.
@@ -27,7 +28,7 @@ set -eu
 top=$(cd "$(dirname "$0")/../.." && pwd)
 build=$(cd "${1:?usage: run.sh BUILD_DIR [CASES]}" && pwd)
 cases=${2:-$top/tests/vm/cases.sh}
-vm=$build/vm
+vm=${VM_DIR:-$build/vm}
 root=$vm/root
 timeout_s=${VM_TIMEOUT:-300}
 
@@ -92,11 +93,14 @@ for m in $(modprobe -S "$KVER" --show-depends vivid | sed -n 's/^insmod \([^ ]*\
 	mkdir -p "$root$(dirname "$m")"
 	cp "$m" "$root$m"
 done
-# gpio-sim (a GPIO chip made through configfs) and irq_sim, built for this kernel; configfs
+# gpio-sim (a GPIO chip made through configfs) and irq_sim, built for this kernel; configfs;
+# a virtio disk with ext4 (make check-powercut)
 "$top/tests/vm/gpio-modules.sh" "$KVER" "$build/vm-gpio-modules"
-for m in $(modprobe -S "$KVER" --show-depends configfs | sed -n 's/^insmod \([^ ]*\).*/\1/p'); do
-	mkdir -p "$root$(dirname "$m")"
-	cp "$m" "$root$m"
+for dep in configfs virtio_pci virtio_blk ext4; do
+	for m in $(modprobe -S "$KVER" --show-depends $dep | sed -n 's/^insmod \([^ ]*\).*/\1/p'); do
+		mkdir -p "$root$(dirname "$m")"
+		cp "$m" "$root$m"
+	done
 done
 mkdir -p "$root$kmod/extra"
 cp "$build/vm-gpio-modules/gpio-sim.ko" "$build/vm-gpio-modules/irq_sim.ko" "$root$kmod/extra/"
@@ -127,6 +131,10 @@ echo "${VM_ONLY:-}" | tr ' ' '\n' | sed '/^$/d' > "$root/catacal/only"
 chmod 755 "$root/init" "$root/catacal/cases.sh"
 
 (cd "$root" && find . | cpio -o -H newc --quiet) > "$vm/initramfs.cpio"
+if [ "${VM_PREPARE_ONLY:-}" = 1 ]; then
+	echo "check-vm: $vm/initramfs.cpio ($(du -k "$vm/initramfs.cpio" | cut -f1) kB), kernel $kimg"
+	exit 0
+fi
 
 # ---- boot ------------------------------------------------------------------------------
 # boot ACCEL...: run the VM once; sets status (qemu's exit status, 124 on timeout) and wall

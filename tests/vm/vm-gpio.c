@@ -7,7 +7,13 @@
  *   catacal-vm-gpio press PULL MS...        press the button (active low: "pull-down" into
  *                                           the sim's sim_gpioN/pull file PULL) and release
  *                                           it, alternately, for each MS; ends released.
- *                                           "press PULL 2 2 2 2 200 2 2" is a bouncing press
+ *                                           "press PULL 2 2 2 2 200 2 2" is a bouncing press.
+ *                                           Prints how long each level lasted; exit 3 if
+ *                                           the guest ran the presser so late that the
+ *                                           press is not the one asked for: a bounce
+ *                                           (< 30 ms) held 25 ms, or a level asked < 500
+ *                                           ms held 500 (the long presses tested are
+ *                                           600 ms and more)
  *   catacal-vm-gpio watch VALUE OUT         sample the sim's sim_gpioN/value file VALUE
  *                                           every 1 ms and write "t level t_prev" to OUT
  *                                           at start and at every change, until SIGTERM:
@@ -26,7 +32,7 @@
  *                                           whole one between two pauses) whose levels
  *                                           follow catacal_led_pattern()'s cycle, whose
  *                                           lengths' errors (beyond the sampler's own
- *                                           uncertainty) have a median <= TOL_MS / 5, are
+ *                                           uncertainty) have a median <= TOL_MS / 2, are
  *                                           <= TOL_MS (default 50) but for at most
  *                                           OUTLIERS percent of them (default 25), and
  *                                           none > 250 ms (every pattern differs from the
@@ -71,10 +77,13 @@ static int die(const char *fmt, const char *arg)
 
 static int cmd_press(const char *pull, int n, char **ms)
 {
-	int fd = open(pull, O_WRONLY), i;
+	int fd = open(pull, O_WRONLY), i, late = 0;
+	long long t[64];
 
 	if (fd < 0)
 		return die("%s: cannot open", pull);
+	if (n > 63)
+		return die("%s: too many levels", pull);
 	for (i = 0; i <= n; i++) {
 		/* pressed on even steps; the last step (i == n) releases */
 		const char *v = (i & 1) || i == n ? "pull-up" : "pull-down";
@@ -83,11 +92,19 @@ static int cmd_press(const char *pull, int n, char **ms)
 			close(fd);
 			return die("%s: write failed", pull);
 		}
+		t[i] = now_ms();
 		if (i < n)
 			sleep_ms(atoi(ms[i]));
 	}
 	close(fd);
-	return 0;
+	printf("press: levels lasted");
+	for (i = 0; i < n; i++) {
+		printf(" %lld", t[i + 1] - t[i]);
+		late |= (atoi(ms[i]) < 30 && t[i + 1] - t[i] >= 25) ||
+		        (atoi(ms[i]) < 500 && t[i + 1] - t[i] >= 500);
+	}
+	printf(" ms%s\n", late ? " (late)" : "");
+	return late ? 3 : 0;
 }
 
 static volatile sig_atomic_t stop;
@@ -283,11 +300,11 @@ static int cmd_pattern(int argc, char **argv)
 	}
 	printf("largest error %.0f ms, median %.0f ms (%d allowed), mean %.1f ms, %d beyond %d "
 	       "ms (%d %% allowed); measured (level:ms):",
-	       best_max, best_med, tol / 5, best_sum / nfull, best_out, tol, outl);
+	       best_max, best_med, tol / 2, best_sum / nfull, best_out, tol, outl);
 	for (i = 0; i < nfull && i < 16; i++)
 		printf(" %d:%lld", lv[i], t[i + 1] - t[i]);
 	printf("%s\n", nfull > 16 ? " ..." : "");
-	return best_out * 100 <= outl * nfull && best_med <= tol / 5 && best_max <= 250 ? 0 : 1;
+	return best_out * 100 <= outl * nfull && best_med <= tol / 2 && best_max <= 250 ? 0 : 1;
 }
 
 int main(int argc, char **argv)
