@@ -323,8 +323,15 @@ $(BUILD)/vm/bin/catacal-vm-%: tests/vm/vm-%.c $(TOOLLIB) $(STATIC)
 	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -o $@ $< \
 	  $(TOOLLIB) $(STATIC) $(LIB_LIBS)
 
-check-vm: all $(VM_BINS)
+# with the gpio cases on a gpio-sim chip, for both libgpiod builds (BUILD/ and BUILD/gpiod2/)
+check-vm: all $(VM_BINS) $(if $(FWLIB),$(CHECKBIN) $(G2_BINS))
 	tests/vm/run.sh $(BUILD)
+
+# power cuts: qemu killed at random moments while catacal-robotd installs onto an ext4
+# disk image, POWERCUT_CUTS times; every boot finds a complete set (tests/vm/powercut.sh)
+POWERCUT_CUTS ?= 20
+check-powercut: all $(VM_BINS)
+	tests/vm/powercut.sh $(BUILD) $(POWERCUT_CUTS)
 
 # ---- benchmarks ------------------------------------------------------------------------
 
