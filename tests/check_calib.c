@@ -757,7 +757,7 @@ START_TEST(t_fit_test)
 			q[i].px[0] += 0.1 * catacal_rng_normal(&rng);
 			q[i].px[1] += 0.1 * catacal_rng_normal(&rng);
 		}
-		ck_assert_int_eq(catacal_validate_fit_test(&t.params.model, q, n, NULL, NULL, 0.1, 0,
+		ck_assert_int_eq(catacal_validate_fit_test(&t.params.model, q, n, NULL, NULL, 0.1, 0, 0,
 		                                           &ft),
 		                 CATACAL_OK);
 		ck_assert(ft.tested && ft.dof == 2 * n - 8 && ft.nu == 2 * n - 8);
@@ -773,14 +773,15 @@ START_TEST(t_fit_test)
 		struct catacal_model m = t.params.model;
 
 		m.k *= 1.02;
-		ck_assert_int_eq(catacal_validate_fit_test(&m, pts, n, NULL, NULL, 0.1, 0, &ft),
+		ck_assert_int_eq(catacal_validate_fit_test(&m, pts, n, NULL, NULL, 0.1, 0, 0, &ft),
 		                 CATACAL_OK);
 		ck_assert(ft.poor);
 		ck_assert_double_gt(ft.ratio, 5.0);
 		ck_assert_double_lt(ft.p_value, 1e-6);
 	}
-	ck_assert_int_eq(catacal_validate_fit_test(&t.params.model, pts, n, NULL, NULL, 0.0, 0, &ft),
-	                 CATACAL_E_INVAL);
+	ck_assert_int_eq(
+	    catacal_validate_fit_test(&t.params.model, pts, n, NULL, NULL, 0.0, 0, 0, &ft),
+	    CATACAL_E_INVAL);
 	free(pts);
 	catacal_truth_free(&t);
 }
