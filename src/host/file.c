@@ -306,12 +306,14 @@ struct set_entry {
 	char *final;  /* where it lands (symlinks followed) */
 	char *tmp;    /* the staging file */
 	char *backup; /* a hard link to the old file during the commit, or NULL */
+	int had_old;  /* the target existed when the commit began */
 };
 
 struct catacal_file_set {
 	struct set_entry *e;
 	int n, cap;
 	int committed;
+	char *cleaned; /* the directory cleaned of stale temps last (one scan per directory) */
 };
 
 struct catacal_file_set *catacal_file_set_new(void)
@@ -343,8 +345,11 @@ int catacal_file_set_add(struct catacal_file_set *s, const char *target, const c
 		}
 	/* the leftovers of killed runs in that directory go first */
 	dir = dir_of(final);
-	if (dir) {
+	if (dir && (!s->cleaned || strcmp(s->cleaned, dir) != 0)) {
 		catacal_file_clean_stale(dir, NULL, NULL);
+		free(s->cleaned);
+		s->cleaned = dir;
+	} else {
 		free(dir);
 	}
 	if (s->n == s->cap) {
@@ -388,8 +393,10 @@ static void set_roll_back(struct catacal_file_set *s, int upto)
 
 		if (e->backup)
 			rename(e->backup, e->final);
-		else
+		else if (!e->had_old)
 			unlink(e->final);
+		/* else: no hard link could be made (a file system without them): the new file
+		 * stays, as it would after catacal_file_write_atomic() */
 	}
 }
 
@@ -422,6 +429,7 @@ int catacal_file_set_commit(struct catacal_file_set *s, struct catacal_diag *dia
 
 		if (lstat(e->final, &st) != 0)
 			continue;
+		e->had_old = 1;
 		if (!S_ISREG(st.st_mode)) {
 			rc = catacal_diag_set(diag, CATACAL_E_IO,
 			                      "%s: no longer a regular file: refusing to replace it",
@@ -432,11 +440,17 @@ int catacal_file_set_commit(struct catacal_file_set *s, struct catacal_diag *dia
 		if (rc)
 			goto fail_backups;
 		close(fd);
-		if (unlink(e->backup) != 0 || link(e->final, e->backup) != 0) {
+		unlink(e->backup);
+		if (link(e->final, e->backup) != 0) {
 			int err = errno;
 
 			free(e->backup);
 			e->backup = NULL;
+			/* vfat and some network file systems have no hard links: commit without
+			 * the way back for this file rather than not at all */
+			if (err == EPERM || err == EXDEV || err == ENOTSUP || err == EOPNOTSUPP ||
+			    err == EMLINK)
+				continue;
 			rc = catacal_diag_set(diag, CATACAL_E_IO, "%s: cannot keep the old file: %s",
 			                      e->target, strerror(err));
 			goto fail_backups;
@@ -486,6 +500,7 @@ void catacal_file_set_free(struct catacal_file_set *s)
 		free(s->e[i].target);
 	}
 	free(s->e);
+	free(s->cleaned);
 	free(s);
 }
 

@@ -56,19 +56,22 @@ open(out, "w").write(
     r.uniform(-5, -2), r.uniform(0, 6.28), asp))
 PY
 	"$B/catacal-render" -p "$T/cam.params" --noise "$4" --blur "$5" --seed "$6" -o "$1" \
-		> /dev/null 2>&1 || echo "render failed" >&2
+		> /dev/null 2>&1
 }
 
 for s in $(seq 1 "$SEEDS"); do
 	for cfg in "320x240 1 1 0.5" "640x480 2 2 0.7" "640x480 2 4 1.0" "1280x960 4 2 0.8"; do
 		set -- $cfg
-		render "$T/img.pgm" "$1" "$2" "$3" "$4" "$s"
+		if ! render "$T/img.pgm" "$1" "$2" "$3" "$4" "$s"; then
+			echo "render-failed-$1 9 -"
+			continue
+		fi
 		run "aligned-$1-n$3" "$T/img.pgm"
 		for p in spacing+2 spacing-2 spacing+5 diameter+2 diameter-5; do
 			run "wrong-$p" --pattern "$T/$p.pattern" "$T/img.pgm"
 		done
 		for a in 1.01 1.03; do
-			render "$T/img.pgm" "$1" "$2" "$3" "$4" "$s" "$a"
+			render "$T/img.pgm" "$1" "$2" "$3" "$4" "$s" "$a" || continue
 			run "aspect-$a" "$T/img.pgm"
 		done
 	done
