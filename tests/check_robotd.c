@@ -31,34 +31,13 @@ static int parse(const char *text, struct robotd_config *c, struct catacal_diag 
 	return robotd_config_parse(text, "robotd.conf", TOP "/data", c, d);
 }
 
-/* Fill a stretch of stack below this frame with non-zero bytes, then parse @p text. */
-static int __attribute__((noinline)) parse_on_dirty_stack(const char *text,
-							  struct robotd_config *c,
-							  struct catacal_diag *d)
-{
-	volatile unsigned char junk[8192];
-	size_t k;
-
-	for (k = 0; k < sizeof junk; k++)
-		junk[k] = 0xA5;
-	(void)junk[0];
-	return parse(text, c, d);
-}
-
-static void __attribute__((noinline)) dirty_stack(void)
-{
-	volatile unsigned char junk[8192];
-	size_t k;
-
-	for (k = 0; k < sizeof junk; k++)
-		junk[k] = 0xA5;
-	(void)junk[0];
-}
-
 /*
  * D11 (issue 15): "paper_only = junk" read an uninitialised variable and stored !junk into
  * the option. The option must keep its value (the default: refine) when the value is
- * refused; the stack is made dirty first so that the old code's garbage is non-zero.
+ * refused. With -O2 the old read takes whatever a register holds, often 1 by chance; so the
+ * configuration reader is also compiled on its own with -ftrivial-auto-var-init=pattern
+ * (GCC 12: uninitialised locals filled with 0xFE bytes), where the old code always stored
+ * 0, and run on the same text (skipped if the compiler lacks the option).
  */
 START_TEST(t_config_bad_bool)
 {
@@ -66,18 +45,37 @@ START_TEST(t_config_bad_bool)
 	struct catacal_diag d;
 	static const char text[] = "catacal_robotd = 1\npattern = paper.pattern\n"
 				   "install_dir = /tmp\npaper_only = junk\n";
+	static const char prog[] =
+	    "#include <stdio.h>\n#include \"catacal.h\"\n#include \"../firmware/robotd.h\"\n"
+	    "static struct robotd_config c;\n"
+	    "int main(void)\n{\n\tstruct catacal_diag d;\n"
+	    "\tint rc = robotd_config_parse(\"catacal_robotd = 1\\npattern = paper.pattern\\n"
+	    "install_dir = /tmp\\npaper_only = junk\\n\", \"t\", \"" TOP "/data\", &c, &d);\n"
+	    "\tprintf(\"rc %d refine %d\\n\", rc, c.chain.refine);\n"
+	    "\treturn rc == CATACAL_E_PARSE && c.chain.refine == 1 ? 0 : 1;\n}\n";
+	char *out;
 	int rc;
 
-	dirty_stack();
-	memset(&c, 0x5a, sizeof c);
 	rc = parse(text, &c, &d);
 	ck_assert_int_eq(rc, CATACAL_E_PARSE);
-	ck_assert_msg(c.chain.refine == 1, "paper_only = junk set refine to %d", c.chain.refine);
-	memset(&c, 0x5a, sizeof c);
-	rc = parse_on_dirty_stack(text, &c, &d);
-	ck_assert_int_eq(rc, CATACAL_E_PARSE);
-	ck_assert_msg(c.chain.refine == 1, "paper_only = junk set refine to %d", c.chain.refine);
 	ck_assert_ptr_nonnull(strstr(d.msg, "paper_only = 'junk': not yes or no"));
+	ck_assert_msg(c.chain.refine == 1, "paper_only = junk set refine to %d", c.chain.refine);
+	if (tu_run(NULL, "echo | cc -ftrivial-auto-var-init=pattern -x c -c - -o /dev/null") != 0) {
+		printf("t_config_bad_bool: no -ftrivial-auto-var-init: that part skipped\n");
+		return;
+	}
+	tu_write_file(tu_tmp("d11.c"), prog, sizeof prog - 1);
+	rc = tu_run(&out,
+		    "cd '%s' && cc -std=c99 -O2 %s -ftrivial-auto-var-init=pattern "
+		    "-D_POSIX_C_SOURCE=200809L -Iinclude -Isrc/host -Itools -Ifirmware "
+		    "'%s' firmware/robotd_config.c -o '%s' '%s/libcatacal-firmware.a' "
+		    "'%s/libcatacal-tools.a' '%s/libcatacal.a' -lnlopt -lv4l2 -lv4lconvert "
+		    "$(pkg-config --libs libpng libjpeg 2>/dev/null) -lgpiod -lm -pthread && '%s'",
+		    TOP, CATACAL_TEST_CFLAGS, tu_tmp("d11.c"), tu_tmp("d11"), BUILD_DIR, BUILD_DIR,
+		    BUILD_DIR, tu_tmp("d11"));
+	ck_assert_msg(rc == 0, "the reader built with pattern-initialised locals (%d):\n%s", rc,
+		      out);
+	free(out);
 }
 END_TEST
 
@@ -1278,6 +1276,8 @@ Suite *catacal_suite_robotd(void)
 	tcase_add_test(tc, t_config_example);
 	tcase_add_test(tc, t_config_keys);
 	tcase_add_test(tc, t_config_bad);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("config_bool", 60);
 	tcase_add_test(tc, t_config_bad_bool);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("loop", 30);
