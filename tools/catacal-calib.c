@@ -80,7 +80,8 @@ static void usage(void)
 	       "  -o, --output FILE         calibration (*.params)\n"
 	       "  -r, --report FILE         human-readable report (default: stdout; '-' = stdout)\n"
 	       "  -j, --json FILE           the same as JSON\n"
-	       "      --overlay FILE        PPM: the image with points (green) and reprojections (red)\n"
+	       "      --overlay FILE        the image with points (green) and reprojections (red), as\n"
+	       "                            FILE's extension says: .png, .jpg, .jpeg, .ppm, .pnm\n"
 	       "      --export-opencv FILE  OpenCV cv::omnidir FileStorage YAML\n"
 	       "      --export-kalibr FILE  Kalibr camchain YAML (camera_model: omni)\n"
 	       "      --rostopic TOPIC      rostopic of the Kalibr export (default /cam0/image_raw)\n"
@@ -235,7 +236,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 }
 
 /* The detection (or the given points) with each point's residual vector, magnified. */
-static int write_overlay(const char *path, const struct catacal_image *img,
+static int write_overlay(const char *target, const char *path, const struct catacal_image *img,
                          const struct catacal_detect_result *res, const struct catacal_model *m,
                          const struct catacal_point *pts, int n, struct catacal_diag *diag)
 {
@@ -261,7 +262,7 @@ static int write_overlay(const char *path, const struct catacal_image *img,
 		snprintf(diag->msg, sizeof diag->msg, "%s", catacal_strerror(rc));
 		return rc;
 	}
-	rc = catacal_pnm_write(path, &pic, diag);
+	rc = tool_write_image(target, path, &pic, diag); /* the format by target's extension */
 	catacal_image_free(&pic);
 	return rc;
 }
@@ -710,12 +711,16 @@ int main(int argc, char **argv)
 		tool_die("out of memory");
 	t0 = now_s();
 
+	if (cfg.overlay && catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
+		tool_fail(TOOL_EXIT_USAGE, "--overlay %s: unknown image file extension: name it .png, "
+		          ".jpg, .jpeg, .pgm, .ppm or .pnm", cfg.overlay);
+
 	/* Stage 1: input */
 	catacal_pattern_default(&pat);
 	has_pattern = cfg.pattern || (!cfg.points && !cfg.truth);
 	if (cfg.pattern && (rc = catacal_pattern_read(cfg.pattern, &pat, &diag)))
 		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
-	if (cfg.image && (rc = catacal_pnm_read(cfg.image, CATACAL_PNM_GREY8, &img, &diag)))
+	if (cfg.image && (rc = catacal_image_read(cfg.image, CATACAL_WANT_GREY8, 0, &img, &diag)))
 		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.points &&
 	    (rc = catacal_points_read(cfg.points, &r.width, &r.height, &pts, &n, &diag)))
@@ -830,7 +835,7 @@ int main(int argc, char **argv)
 		    catacal_export_kalibr(stage_output(set, cfg.kalibr), &params, cfg.rostopic, &diag))
 			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.kalibr, diag.msg);
 	}
-	if (cfg.overlay && write_overlay(stage_output(set, cfg.overlay), &img, r.ch.det,
+	if (cfg.overlay && write_overlay(cfg.overlay, stage_output(set, cfg.overlay), &img, r.ch.det,
 	                                 &r.ch.model, pts, n, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: overlay %s: %s", cfg.overlay, diag.msg);
 	r.t_output = now_s() - t;

@@ -10,6 +10,8 @@
 #include <string.h>
 
 #include "catacal/common.h"
+#include "catacal/file.h"
+#include "catacal/imageio.h"
 #include "tool.h"
 
 static const char *progname = "catacal";
@@ -151,4 +153,17 @@ int tool_parse_list(const char *opt, const char *s, double *out, int max)
 	}
 	free(copy);
 	return n;
+}
+
+int tool_write_image(const char *target, const char *staging, const struct catacal_image *img,
+                     struct catacal_diag *diag)
+{
+	unsigned char *buf = NULL;
+	size_t len = 0;
+	int rc = catacal_image_encode(img, catacal_filetype_of_name(target), 0, &buf, &len, diag);
+
+	if (rc == CATACAL_OK)
+		rc = catacal_file_write_atomic(staging, buf, len, diag);
+	free(buf);
+	return rc;
 }

@@ -32,7 +32,6 @@
 #define CATACAL_PATTERN_H
 
 #include "common.h"
-#include "model.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -88,6 +87,9 @@ struct catacal_point {
 	double px[2]; /**< where it is seen: (u, v), px (DESIGN.md 2 pixel convention) */
 };
 
+/* after the pattern types: model.h holds a pattern in its limits (circular otherwise) */
+#include "model.h"
+
 /** The paper's pattern (see the file comment). */
 CATACAL_API void catacal_pattern_default(struct catacal_pattern *p);
 
@@ -124,7 +126,8 @@ CATACAL_API void catacal_wall_none(struct catacal_wall *w);
 
 /**
  * @return CATACAL_OK, CATACAL_E_INVAL (NULL) or CATACAL_E_WALL (a value non-finite or out
- *         of its range: radius > 0, 0 <= thickness < radius, 1 <= index <= 4).
+ *         of its range: radius > 0, 0 <= thickness < radius, 1 <= index <= 4). A thickness
+ *         of 0 is "no wall" whatever the other (finite) values, so a zeroed struct is valid.
  */
 CATACAL_API int catacal_wall_check(const struct catacal_wall *w);
 
