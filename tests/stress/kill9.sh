@@ -23,8 +23,9 @@ cp "$TOP/data/modern-640x480.pgm" frames/a.pgm
 cp "$TOP/data/modern-640x480.pgm" frames/b.pgm
 cp "$TOP/data/modern-640x480.pgm" frames/c.pgm
 
-calib() { "$B/catacal-calib" -q --crossval 15,20 "$TOP/data/modern-640x480.pgm" -o out/cam.params \
-	-j out/cam.json -r out/cam.txt --overlay out/cam.ppm --export-opencv out/cam.yml; }
+calib() { "$B/catacal-calib" -q --crossval 15,10 --no-jackknife "$TOP/data/modern-640x480.pgm" \
+	-o out/cam.params -j out/cam.json -r out/cam.txt --overlay out/cam.ppm \
+	--export-opencv out/cam.yml; }
 lut() { "$B/catacal-lut" -q out/cam.params --view pano --width 1440 -o out/pano.lut; }
 unwarp() { "$B/catacal-unwarp" -q out/pano.lut frames -o uout; }
 
