@@ -311,6 +311,7 @@ kill9: tools
 	sh tests/stress/kill9.sh $(BUILD) 100
 
 fit-rates: tools
+	sh tests/stress/fit_rates.sh $(BUILD) 8
 
 # ---- the grabber against the kernel's own vivid driver, in a VM (tests/vm/run.sh) -------
 # tests/vm/vm-<name>.c are helpers that run inside the guest (catacal-vm-<name>).

@@ -311,12 +311,14 @@ int calib_chain_accept(struct calib_chain *c, const struct calib_chain_options *
 {
 	struct catacal_diag diag;
 	double *vt = NULL, *vr = NULL;
-	int rc, i, sources = 0;
+	int rc, i, sources = 0, nfit = c->cr.refined && c->cr.lm.nfit > 0 ? c->cr.lm.nfit : 0;
 
 	c->verdict = CALIB_CHAIN_ACCEPTED;
 	c->verdict_msg[0] = c->fit_note[0] = '\0';
 	memset(&c->fit, 0, sizeof c->fit);
 	rc = catacal_validate_plausible(&c->model, width, height, pat, &diag);
+	if (!rc)
+		rc = catacal_validate_labels(&c->model, c->pts, c->n, NULL, NULL, &diag);
 	if (rc) {
 		c->verdict = CALIB_CHAIN_IMPLAUSIBLE;
 		snprintf(c->verdict_msg, sizeof c->verdict_msg,
@@ -346,10 +348,10 @@ int calib_chain_accept(struct calib_chain *c, const struct calib_chain_options *
 		}
 		if (o->added_noise > 0.0)
 			sources = 0; /* the added noise is independent for every coordinate */
-		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, vt, vr, 0.0, sources,
+		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, vt, vr, 0.0, sources, nfit,
 					       &c->fit);
 	} else if (o->sigma > 0.0) {
-		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, NULL, NULL, o->sigma, 0,
+		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, NULL, NULL, o->sigma, 0, nfit,
 					       &c->fit);
 	} else {
 		snprintf(c->fit_note, sizeof c->fit_note,

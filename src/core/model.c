@@ -9,9 +9,8 @@
  */
 #include "catacal/model.h"
 
-#include <string.h>
-
 #include "catacal/image.h"
+#include "catacal/pattern.h"
 
 #include "cmath.h"
 
@@ -100,10 +99,15 @@ int catacal_model_limits(int width, int height, const struct catacal_pattern *pa
 		l->delta_xy_max_mm = 0.5 * pattern->diameter_mm;
 		l->dz_min_mm = bottom - 4.0 * size;
 		l->dz_max_mm = pattern->top_z_mm + 4.0 * size;
-		l->pattern = *pattern;
+		l->diameter_mm = pattern->diameter_mm;
+		l->top_z_mm = pattern->top_z_mm;
+		l->spacing_mm = pattern->spacing_mm;
+		l->vertical_lines = pattern->vertical_lines;
+		l->horizontal_lines = pattern->horizontal_lines;
 	} else {
 		l->delta_xy_max_mm = l->dz_min_mm = l->dz_max_mm = 0.0;
-		memset(&l->pattern, 0, sizeof l->pattern);
+		l->diameter_mm = l->top_z_mm = l->spacing_mm = 0.0;
+		l->vertical_lines = l->horizontal_lines = 0;
 	}
 	return CATACAL_OK;
 }
@@ -143,14 +147,14 @@ int catacal_model_plausible(const struct catacal_model *m, const struct catacal_
 	else if (l->has_pattern) {
 		int seen = 0;
 
-		for (i = 0; i < l->pattern.horizontal_lines && !seen; i++)
-			for (j = 0; j < l->pattern.vertical_lines && !seen; j++) {
-				double az = 2.0 * CC_PI * j / l->pattern.vertical_lines, pw[3], px[2];
+		for (i = 0; i < l->horizontal_lines && !seen; i++)
+			for (j = 0; j < l->vertical_lines && !seen; j++) {
+				double az = 2.0 * CC_PI * j / l->vertical_lines, pw[3], px[2];
 
 				/* crossing (j, i), as catacal_pattern_point() places it */
-				pw[0] = 0.5 * l->pattern.diameter_mm * cos(az);
-				pw[1] = 0.5 * l->pattern.diameter_mm * sin(az);
-				pw[2] = l->pattern.top_z_mm - i * l->pattern.spacing_mm;
+				pw[0] = 0.5 * l->diameter_mm * cos(az);
+				pw[1] = 0.5 * l->diameter_mm * sin(az);
+				pw[2] = l->top_z_mm - i * l->spacing_mm;
 				if (catacal_model_project(m, pw, px) == CATACAL_OK)
 					seen = !outside(px[0], l->u_min, l->u_max) &&
 					       !outside(px[1], l->v_min, l->v_max);
