@@ -28,9 +28,12 @@ static const struct fuzz_target targets[] = {
 	{"pnm", fuzz_pnm},           {"pattern", fuzz_pattern},   {"params", fuzz_params},
 	{"points", fuzz_points},     {"truth", fuzz_truth},       {"lut", fuzz_lut},
 	{"lut_crc", fuzz_lut_crc},   {"config", fuzz_config},     {"manifest", fuzz_manifest},
-	{"detect", fuzz_detect},
+	{"detect", fuzz_detect},      {"png", fuzz_png},           {"jpeg", fuzz_jpeg},
 };
 #define NTARGETS ((int)(sizeof targets / sizeof targets[0]))
+
+/* Longest run of one input (libFuzzer's -timeout in tests/fuzz/run.sh is 10 s). */
+#define REPLAY_SECONDS 30
 
 static int by_name(const void *a, const void *b)
 {
@@ -79,6 +82,8 @@ static int replay(int (*run)(const uint8_t *, size_t), const char *dir, int *fai
 		if (pid == 0) {
 			size_t len = 0;
 			char *data = tu_read_file(path, &len);
+
+			alarm(REPLAY_SECONDS); /* a hang ends as SIGALRM, naming the file */
 
 			if (!data)
 				_exit(3);

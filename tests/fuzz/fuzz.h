@@ -25,6 +25,8 @@ struct fuzz_target {
 };
 
 int fuzz_pnm(const uint8_t *data, size_t size);
+int fuzz_png(const uint8_t *data, size_t size);
+int fuzz_jpeg(const uint8_t *data, size_t size);
 int fuzz_pattern(const uint8_t *data, size_t size);
 int fuzz_params(const uint8_t *data, size_t size);
 int fuzz_points(const uint8_t *data, size_t size);
@@ -64,6 +66,9 @@ const char *fuzz_file_in(const char *subdir, const char *name, const void *data,
  * code, and a failure comes with a message in @p diag. Aborts (naming @p what) otherwise.
  */
 void fuzz_check_rc(const char *what, int rc, const struct catacal_diag *diag);
+
+/** CRC-32 (IEEE 802.3, reflected, as zlib and PNG), bit by bit: inputs are small. */
+uint32_t fuzz_crc32(const uint8_t *p, size_t n);
 
 /** Abort with "fuzz TARGET: MESSAGE" on stderr: a broken contract. */
 void fuzz_fail(const char *target, const char *fmt, ...)

@@ -149,21 +149,6 @@ int fuzz_lut(const uint8_t *data, size_t size)
 	return read_table(data, size);
 }
 
-/* CRC-32 (IEEE 802.3, reflected, as zlib), bit by bit: inputs are small. */
-static uint32_t crc32_ieee(const uint8_t *p, size_t n)
-{
-	uint32_t c = 0xffffffffu;
-	size_t i;
-	int b;
-
-	for (i = 0; i < n; i++) {
-		c ^= p[i];
-		for (b = 0; b < 8; b++)
-			c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
-	}
-	return c ^ 0xffffffffu;
-}
-
 int fuzz_lut_crc(const uint8_t *data, size_t size)
 {
 	uint8_t *copy;
@@ -175,7 +160,7 @@ int fuzz_lut_crc(const uint8_t *data, size_t size)
 	if (!copy)
 		fuzz_fail("lut_crc", "out of memory");
 	memcpy(copy, data, size);
-	crc = crc32_ieee(copy, size - 4);
+	crc = fuzz_crc32(copy, size - 4);
 	copy[size - 4] = (uint8_t)crc;
 	copy[size - 3] = (uint8_t)(crc >> 8);
 	copy[size - 2] = (uint8_t)(crc >> 16);

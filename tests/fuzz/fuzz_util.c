@@ -175,3 +175,17 @@ void fuzz_check_rc(const char *what, int rc, const struct catacal_diag *diag)
 	if (rc == CATACAL_OK && diag->msg[0])
 		fuzz_fail(what, "succeeded with a message: %.*s", CATACAL_DIAG_MAX, diag->msg);
 }
+
+uint32_t fuzz_crc32(const uint8_t *p, size_t n)
+{
+	uint32_t c = 0xffffffffu;
+	size_t i;
+	int b;
+
+	for (i = 0; i < n; i++) {
+		c ^= p[i];
+		for (b = 0; b < 8; b++)
+			c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+	}
+	return c ^ 0xffffffffu;
+}

@@ -10,7 +10,7 @@ C=tests/fuzz/corpus
 PY=${PYTHON:-/usr/bin/python3}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-for t in pnm pattern params points truth lut lut_crc config manifest detect; do
+for t in pnm png jpeg pattern params points truth lut lut_crc config manifest detect; do
 	mkdir -p "$C/$t"
 	rm -f "$C/$t"/seed-*
 done
@@ -42,6 +42,55 @@ for (name, img, size) in [("paper-160x120", paper, (160, 120)), ("paper-96x72", 
                           ("paper-64x48", paper, (64, 48))]:
     im = cv2.resize(img, size, interpolation=cv2.INTER_AREA)
     w(f"detect/seed-{name}.pgm", b"P5\n%d %d\n255\n" % size + im.tobytes())
+PYEOF
+
+# ---- PNG (written here, every colour type and depth) and JPEG (OpenCV's libjpeg) ----------
+"$PY" - "$C" <<'PYEOF'
+import sys, struct, zlib, cv2, numpy as np
+c = sys.argv[1]
+paper = cv2.imread("data/paper-320x240.pgm", cv2.IMREAD_UNCHANGED)
+g = cv2.resize(paper, (16, 12), interpolation=cv2.INTER_AREA)
+def chunk(t, d):
+    return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
+def png(name, w, h, depth, ctype, rows, interlace=0, extra=b""):
+    raw = b"".join(b"\x00" + r for r in rows)  # filter 0 on every row
+    data = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, depth, ctype, 0, 0, interlace))
+            + extra + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
+    open(f"{c}/png/{name}", "wb").write(data)
+def pack(vals, depth):  # one row of samples below 8 bits, MSB first
+    bits = "".join(format(int(v), "0%db" % depth) for v in vals)
+    bits += "0" * (-len(bits) % 8)
+    return bytes(int(bits[i:i + 8], 2) for i in range(0, len(bits), 8))
+png("seed-gray8-16x12.png", 16, 12, 8, 0, [r.tobytes() for r in g])
+png("seed-gray16-8x6.png", 8, 6, 16, 0, [(r.astype(np.uint32) * 257).astype(">u2").tobytes() for r in g[:6, :8]])
+png("seed-gray1-16x4.png", 16, 4, 1, 0, [pack(r > 128, 1) for r in g[:4]])
+png("seed-gray4-8x4.png", 8, 4, 4, 0, [pack(r // 17, 4) for r in g[:4, :8]])
+rgb = np.dstack([g, g[::-1], 255 - g])
+png("seed-rgb8-16x12.png", 16, 12, 8, 2, [r.tobytes() for r in rgb])
+png("seed-rgb16-4x3.png", 4, 3, 16, 2, [(r.astype(np.uint32) * 257).astype(">u2").tobytes() for r in rgb[:3, :4]])
+png("seed-gray-alpha-8x6.png", 8, 6, 8, 4, [np.stack([r, 255 - r], axis=-1).tobytes() for r in g[:6, :8]])
+png("seed-rgba-8x6.png", 8, 6, 8, 6, [np.concatenate([rgb[y, :8], g[y, :8, None]], axis=1).tobytes() for y in range(6)])
+pal = bytes(v for i in range(4) for v in (60 * i, 255 - 60 * i, 30 * i))
+png("seed-palette2-8x4.png", 8, 4, 2, 3, [pack(r // 64, 2) for r in g[:4, :8]],
+    extra=chunk(b"PLTE", pal) + chunk(b"tRNS", b"\x80"))
+# Adam7 with 8-bit gray: pass rows built from the 8x8 image, filter 0
+img8 = cv2.resize(paper, (8, 8), interpolation=cv2.INTER_AREA)
+passes = [(0, 0, 8, 8), (4, 0, 8, 8), (0, 4, 4, 8), (2, 0, 4, 4), (0, 2, 2, 4), (1, 0, 2, 2), (0, 1, 1, 2)]
+raw = b""
+for (x0, y0, dx, dy) in passes:
+    for y in range(y0, 8, dy):
+        raw += b"\x00" + bytes(img8[y, x0::dx])
+data = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 8, 8, 8, 0, 0, 0, 1))
+        + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
+open(f"{c}/png/seed-gray8-adam7-8x8.png", "wb").write(data)
+j = lambda name, im, *p: open(f"{c}/jpeg/{name}", "wb").write(cv2.imencode(".jpg", im, list(p))[1].tobytes())
+j("seed-gray-32x24.jpg", cv2.resize(paper, (32, 24), interpolation=cv2.INTER_AREA), cv2.IMWRITE_JPEG_QUALITY, 75)
+col = cv2.cvtColor(cv2.resize(paper, (16, 16), interpolation=cv2.INTER_AREA), cv2.COLOR_GRAY2BGR)
+col[:, :8, 2] = 255
+j("seed-color420-16x16.jpg", col, cv2.IMWRITE_JPEG_QUALITY, 60)
+j("seed-color-progressive-16x16.jpg", col, cv2.IMWRITE_JPEG_QUALITY, 80, cv2.IMWRITE_JPEG_PROGRESSIVE, 1)
+j("seed-color-restart-16x16.jpg", col, cv2.IMWRITE_JPEG_QUALITY, 50, cv2.IMWRITE_JPEG_RST_INTERVAL, 1)
+j("seed-gray-optimized-8x8.jpg", img8, cv2.IMWRITE_JPEG_QUALITY, 95, cv2.IMWRITE_JPEG_OPTIMIZE, 1)
 PYEOF
 
 # ---- pattern and params ----------------------------------------------------------------
