@@ -6,13 +6,13 @@
 set -eu
 cd "$(dirname "$0")/../.."
 B=${1:-build}/bin
-C=tests/fuzz/corpus
 PY=${PYTHON:-/usr/bin/python3}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-for t in pnm png jpeg pattern params points truth lut lut_crc config manifest detect; do
+TARGETS="pnm png jpeg pattern params points truth lut lut_crc config manifest detect"
+C=$T/corpus # made there, replacing the seeds of tests/fuzz/corpus/ only when all are made
+for t in $TARGETS; do
 	mkdir -p "$C/$t"
-	rm -f "$C/$t"/seed-*
 done
 
 # ---- images: every PNM flavour, small; the detector's from the bundled samples -------
@@ -99,6 +99,10 @@ printf 'catacal_pattern = 1\ndiameter_mm = 80\nvertical_lines = 3\nhorizontal_li
 	> "$C/pattern/seed-required-only.pattern"
 printf 'catacal_pattern = 1 # version\n\n  diameter_mm=1e2\nvertical_lines = 256\nhorizontal_lines = 64\nspacing_mm = 2\nline_width_mm = 0.5\ntop_z_mm = -20\nmargin_mm = 0\n' \
 	> "$C/pattern/seed-limits.pattern"
+# with a glass wall: in pending/ until a written print_face reads back (pending/README.md)
+mkdir -p tests/fuzz/pending/pattern tests/fuzz/pending/truth
+printf 'catacal_pattern = 1\ndiameter_mm = 60\nvertical_lines = 8\nhorizontal_lines = 3\nspacing_mm = 10\nline_width_mm = 1\nwall_mm = 3.5\nwall_index = 1.52\n' \
+	> tests/fuzz/pending/pattern/seed-wall.pattern
 cp data/paper.params "$C/params/seed-paper.params"
 "$B"/catacal-detect -q --pattern data/paper.pattern data/modern-640x480.pgm -o "$T/modern.points" 2>/dev/null
 "$B"/catacal-calib -q --points "$T/modern.points" -o "$T/modern.params"
@@ -120,6 +124,9 @@ PYEOF
 printf 'catacal_pattern = 1\ndiameter_mm = 55\nvertical_lines = 3\nhorizontal_lines = 2\nspacing_mm = 10\nline_width_mm = 1\n' \
 	> "$T/small.pattern"
 "$B"/catacal-render --pattern "$T/small.pattern" -S 1 -o "$T/small.pgm" -t "$C/truth/seed-3x2.truth"
+printf 'wall_mm = 2\nwall_index = 1.5\n' | cat "$T/small.pattern" - > "$T/wall.pattern"
+"$B"/catacal-render --pattern "$T/wall.pattern" -S 1 -o "$T/wall.pgm" \
+	-t tests/fuzz/pending/truth/seed-3x2-wall.truth
 "$B"/catacal-render -p data/paper.params --pattern "$T/small.pattern" --size 64x48 --centre 31,25 \
 	--alpha 40 -S 1 -o "$T/small2.pgm" -t "$C/truth/seed-3x2-64x48.truth"
 
@@ -179,4 +186,9 @@ printf 'catacal_install = 1\n# a set\ngeneration = 7\nprevious = gen-000006\ncre
 	> "$C/manifest/seed-one-file"
 printf 'catacal_install = 1\ngeneration = 7\ncreated = 2026-12-18T12:00:00Z\n' \
 	> "$C/manifest/seed-no-files"
-du -sh "$C"/*
+for t in $TARGETS; do
+	mkdir -p "tests/fuzz/corpus/$t"
+	rm -f "tests/fuzz/corpus/$t"/seed-*
+	cp "$C/$t"/seed-* "tests/fuzz/corpus/$t/"
+done
+du -sh tests/fuzz/corpus/*
