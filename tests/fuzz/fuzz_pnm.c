@@ -1,10 +1,12 @@
 /*
  * PGM / PPM: catacal_pnm_decode() of the bytes in memory for each output the callers ask
- * for, and catacal_pnm_read() of the same bytes as a file, which must agree with it.
+ * for; catacal_pnm_read() (streaming) of the same bytes as a file, catacal_image_decode()
+ * and catacal_image_read() (by content, what the tools call) must agree with it.
  */
 #include <string.h>
 
 #include "catacal/image.h"
+#include "catacal/imageio.h"
 #include "fuzz.h"
 
 static int same_image(const struct catacal_image *a, const struct catacal_image *b)
@@ -46,8 +48,24 @@ int fuzz_pnm(const uint8_t *data, size_t size)
 		          rc[0], frc);
 	if (frc == CATACAL_OK && !same_image(&file, &img[0]))
 		fuzz_fail("pnm", "the file reader and the decoder give different images");
-
 	catacal_image_free(&file);
+
+	if (catacal_filetype_of_data(data, size) == CATACAL_FILETYPE_PNM) {
+		frc = catacal_image_decode(data, size, CATACAL_WANT_ANY, 0, "fuzz.pnm", &file, &diag);
+		fuzz_check_rc("image decode", frc, &diag);
+		if (frc != rc[0] || (frc == CATACAL_OK && !same_image(&file, &img[0])))
+			fuzz_fail("pnm", "catacal_image_decode() gives %d, the PNM decoder %d", frc,
+			          rc[0]);
+		catacal_image_free(&file);
+		frc = catacal_image_read(path, CATACAL_WANT_ANY, 0, &file, &diag);
+		fuzz_check_rc("image read", frc, &diag);
+		if ((frc == CATACAL_OK) != (rc[0] == CATACAL_OK) ||
+		    (frc == CATACAL_OK && !same_image(&file, &img[0])))
+			fuzz_fail("pnm", "catacal_image_read() gives %d, the PNM decoder %d", frc,
+			          rc[0]);
+		catacal_image_free(&file);
+	}
+
 	for (k = 0; k < 3; k++)
 		catacal_image_free(&img[k]);
 	return 0;

@@ -87,6 +87,10 @@ int fuzz_points(const uint8_t *data, size_t size)
 		    pts[k].circle < 0)
 			fuzz_fail("points", "accepted point %d with a bad index or a non-finite value",
 			          k);
+		else if (!(pts[k].px[0] >= -0.5 && pts[k].px[0] <= w - 0.5 &&
+		           pts[k].px[1] >= -0.5 && pts[k].px[1] <= h - 0.5))
+			fuzz_fail("points", "accepted point %d at (%g, %g), outside the %dx%d image", k,
+			          pts[k].px[0], pts[k].px[1], w, h);
 	if (catacal_points_write(out1, w, h, pts, n, &diag) != CATACAL_OK)
 		fuzz_fail("points", "points read cannot be written: %s", diag.msg);
 	if (catacal_points_read(out1, &bw, &bh, &back, &bn, &diag) != CATACAL_OK)
