@@ -5,8 +5,9 @@
 # FUZZ_BUILD/corpus/TARGET (kept between runs, new inputs go there), seeded from
 # tests/fuzz/corpus/TARGET, with its dictionary. Prints one line per target (executions,
 # corpus, findings). A finding (crash, leak, timeout, out of memory) is left in
-# FUZZ_BUILD/findings/TARGET/; the script prints its path and how to replay it, and
-# exits 1. FUZZ_ARGS adds libFuzzer options (e.g. FUZZ_ARGS=-jobs=2).
+# FUZZ_BUILD/findings/TARGET/ (an earlier run's move to FUZZ_BUILD/findings-earlier/); the
+# script prints its path and how to replay it, and exits 1. FUZZ_ARGS adds libFuzzer
+# options (e.g. FUZZ_ARGS=-jobs=2).
 set -u
 cd "$(dirname "$0")/../.."
 [ $# -ge 3 ] || { echo "usage: $0 FUZZ_BUILD SECONDS TARGET..." >&2; exit 2; }
@@ -27,6 +28,10 @@ for t in "$@"; do
 	log=$B/logs/$t.log
 	[ -x "$bin" ] || { echo "$0: $bin missing: run make fuzz" >&2; exit 2; }
 	mkdir -p "$work" "$out" "$B/logs"
+	if [ -n "$(ls "$out")" ]; then # an earlier run's findings: kept, but not counted again
+		mkdir -p "$B/findings-earlier/$t"
+		mv "$out"/* "$B/findings-earlier/$t/"
+	fi
 	"$bin" -max_total_time="$S" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
 		-dict="tests/fuzz/dict/$dict.dict" -artifact_prefix="$out/" ${FUZZ_ARGS:-} \
 		"$work" "tests/fuzz/corpus/$t" >"$log" 2>&1
