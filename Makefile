@@ -269,7 +269,7 @@ check-gpiod2: $(G2_BINS)
 # runner); make fuzz builds one libFuzzer binary per target with clang, ASan and UBSan
 # (in $(FUZZ_BUILD)/fuzz/); make fuzz-run fuzzes each for FUZZ_SECONDS (tests/fuzz/run.sh).
 
-FUZZ_TARGETS := pnm pattern params points truth lut lut_crc config manifest detect
+FUZZ_TARGETS := pnm png jpeg pattern params points truth lut lut_crc config manifest detect
 FUZZ_SRC     := $(sort $(filter-out tests/fuzz/entry.c,$(wildcard tests/fuzz/*.c)))
 FUZZ_OBJ     := $(FUZZ_SRC:%.c=$(BUILD)/obj/%.o)
 # the runner's recipe expands TEST_OBJ when it runs, so the harnesses join it from here
@@ -278,7 +278,7 @@ $(CHECKBIN): $(FUZZ_OBJ)
 
 FUZZ_CC      ?= clang
 FUZZ_BUILD   ?= build-fuzz
-FUZZ_SECONDS ?= 20
+FUZZ_SECONDS ?= 15
 FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_CFLAGS  := -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link
 # libFuzzer's runtime: Debian's clang ships it in libclang-rt-<version>-dev
