@@ -6,9 +6,12 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "catacal/calib.h"
+#include "catacal/params.h"
+#include "catacal/render.h"
 #include "catacal/model.h"
 #include "catacal/pattern.h"
 #include "catacal/rng.h"
@@ -434,6 +437,41 @@ START_TEST(t_pattern_wall_keys)
 }
 END_TEST
 
+/* The pattern file's wall keys: round trip, defaults, errors with the line. */
+START_TEST(t_pattern_file)
+{
+	static const char head[] = "catacal_pattern = 1\ndiameter_mm = 60\nvertical_lines = 17\n"
+	                           "horizontal_lines = 6\nspacing_mm = 10\nline_width_mm = 1\n";
+	struct catacal_pattern p, q;
+	struct catacal_diag d;
+	char text[512];
+
+	catacal_pattern_default(&p);
+	p.wall_mm = 2.5;
+	p.wall_index = 1.47;
+	p.print_face = CATACAL_PRINT_INNER;
+	ck_assert_int_eq(catacal_pattern_write(tu_tmp("a.pattern"), &p, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_pattern_read(tu_tmp("a.pattern"), &q, &d), CATACAL_OK);
+	ck_assert_mem_eq(&p, &q, sizeof p);
+	/* without the keys: no wall */
+	ck_assert_int_eq(catacal_pattern_parse(head, "h", &q, &d), CATACAL_OK);
+	ck_assert_double_eq(q.wall_mm, 0.0);
+	ck_assert_double_eq(q.wall_index, 1.5);
+	ck_assert_int_eq(q.print_face, CATACAL_PRINT_OUTER);
+	snprintf(text, sizeof text, "%swall_mm = 3\nprint_face = outer\n", head);
+	ck_assert_int_eq(catacal_pattern_parse(text, "h", &q, &d), CATACAL_OK);
+	ck_assert_double_eq(q.wall_mm, 3.0);
+	snprintf(text, sizeof text, "%swall_mm = 3\nprint_face = sideways\n", head);
+	ck_assert_int_eq(catacal_pattern_parse(text, "h", &q, &d), CATACAL_E_RANGE);
+	ck_assert_msg(strstr(d.msg, "h:8") && strstr(d.msg, "print_face"), "%s", d.msg);
+	snprintf(text, sizeof text, "%swall_mm = 31\n", head);
+	ck_assert_int_eq(catacal_pattern_parse(text, "h", &q, &d), CATACAL_E_PATTERN);
+	ck_assert_msg(strstr(d.msg, "h:7") && strstr(d.msg, "wall_mm"), "%s", d.msg);
+	snprintf(text, sizeof text, "%swall_index = 0.8\n", head);
+	ck_assert_int_eq(catacal_pattern_parse(text, "h", &q, &d), CATACAL_E_PATTERN);
+}
+END_TEST
+
 START_TEST(t_invalid)
 {
 	struct catacal_wall w = {27.5, 2.0, 1.5};
@@ -517,6 +555,58 @@ START_TEST(t_calib_through_wall)
 }
 END_TEST
 
+/*
+ * catacal-calib takes the wall from the pattern file: the truth of a render through a
+ * 2 mm wall calibrates to the truth with the wall's pattern file, and is biased without.
+ */
+START_TEST(t_tool_wall)
+{
+	struct catacal_pattern pat;
+	struct catacal_model m;
+	struct catacal_render_options ro;
+	struct catacal_truth t;
+	struct catacal_params got;
+	struct catacal_diag d;
+	char *out = NULL;
+	int rc;
+
+	catacal_pattern_default(&pat);
+	pat.wall_mm = 2.0;
+	catacal_model_default(&m);
+	m.u0 = 319.68;
+	m.v0 = 235.86;
+	m.alpha = 391.44;
+	catacal_render_options_default(&ro);
+	ck_assert_int_eq(catacal_truth_make(&m, &pat, &ro, &t, &d), CATACAL_OK);
+	ck_assert_int_eq(catacal_truth_write(tu_tmp("w.truth"), &t, &d), CATACAL_OK);
+	catacal_truth_free(&t);
+	ck_assert_int_eq(catacal_pattern_write(tu_tmp("w.pattern"), &pat, &d), CATACAL_OK);
+	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --pattern %s -o %s --no-jackknife "
+	            "--crossval 15,0", BUILD_DIR, tu_tmp("w.truth"), tu_tmp("w.pattern"),
+	            tu_tmp("w.params"));
+	ck_assert_msg(rc == 0, "catacal-calib failed: %s", out);
+	ck_assert_msg(strstr(out, "glass wall of 2 mm") != NULL, "report: %s", out);
+	free(out);
+	ck_assert_int_eq(catacal_params_read(tu_tmp("w.params"), &got, &d), CATACAL_OK);
+	ck_assert_double_eq_tol(got.model.k, m.k, 1e-6);
+	ck_assert_double_eq_tol(got.model.alpha, m.alpha, 1e-4);
+	ck_assert_double_eq_tol(got.model.dz, m.dz, 1e-6);
+	ck_assert(got.residual_rms_px < 1e-6);
+	/* the same crossings with the plain pattern: biased, with a small residual */
+	pat.wall_mm = 0.0;
+	ck_assert_int_eq(catacal_pattern_write(tu_tmp("p.pattern"), &pat, &d), CATACAL_OK);
+	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --pattern %s -o %s --no-jackknife "
+	            "--crossval 15,0", BUILD_DIR, tu_tmp("w.truth"), tu_tmp("p.pattern"),
+	            tu_tmp("p.params"));
+	free(out);
+	/* the truth file's own pattern has the wall: a different pattern is refused or biased */
+	if (rc == 0) {
+		ck_assert_int_eq(catacal_params_read(tu_tmp("p.params"), &got, &d), CATACAL_OK);
+		ck_assert(fabs(got.model.alpha / m.alpha - 1.0) > 0.05);
+	}
+}
+END_TEST
+
 Suite *catacal_suite_refract(void);
 Suite *catacal_suite_refract(void)
 {
@@ -530,8 +620,12 @@ Suite *catacal_suite_refract(void)
 	tcase_add_test(tc, t_tilt_frames);
 	tcase_add_test(tc, t_no_wall_is_model);
 	tcase_add_test(tc, t_pattern_wall_keys);
+	tcase_add_test(tc, t_pattern_file);
 	tcase_add_test(tc, t_invalid);
 	tcase_add_test(tc, t_calib_through_wall);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("tool", 60);
+	tcase_add_test(tc, t_tool_wall);
 	suite_add_tcase(s, tc);
 	return s;
 }

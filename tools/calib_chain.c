@@ -104,6 +104,7 @@ int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
 	int rc;
 
 	c->detected = 1;
+	catacal_pattern_wall(pat, &c->wall);
 	c->aspect = o->aspect;
 	c->detect_step = CALIB_CHAIN_DETECT;
 	rc = detect(c, img, pat, c->aspect, diag);
@@ -121,6 +122,34 @@ int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
 	return rc;
 }
 
+/*
+ * Residuals of the calibration. Through a glass wall the model images each point's wall
+ * crossing (catacal_wall_refract()), so those are what the residuals compare.
+ */
+static int wall_residuals(struct calib_chain *c)
+{
+	const double f[3] = {c->model.dx, c->model.dy, c->model.dz};
+	struct catacal_point *q;
+	int i, rc;
+
+	if (!(c->wall.thickness_mm > 0.0))
+		return catacal_validate_residuals(&c->model, c->pts, c->n, c->errors, &c->res);
+	q = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *q);
+	if (!q)
+		return CATACAL_E_NOMEM;
+	for (i = 0; i < c->n; i++) {
+		q[i] = c->pts[i];
+		rc = catacal_wall_refract(&c->wall, f, c->pts[i].pw, q[i].pw, NULL, NULL);
+		if (rc) {
+			free(q);
+			return rc;
+		}
+	}
+	rc = catacal_validate_residuals(&c->model, q, c->n, c->errors, &c->res);
+	free(q);
+	return rc;
+}
+
 int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o,
 		      struct catacal_diag *diag)
 {
@@ -130,6 +159,9 @@ int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o
 	c->co.psi_method = o->psi_method;
 	c->co.refine = o->refine;
 	c->co.solve.huber_px = o->huber;
+	c->co.solve.wall = c->wall; /* the points are seen through the pattern's glass wall */
+	c->co.solve.fit_aspect = o->fit_aspect;
+	c->co.solve.fit_tilt = o->fit_tilt;
 	catacal_model_default(&c->model);
 	c->model.aspect = c->detected ? c->aspect : o->aspect;
 	c->co.centre = CATACAL_CALIB_CENTRE_POINTS;
@@ -153,7 +185,7 @@ int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o
 		snprintf(diag->msg, sizeof diag->msg, "validation: out of memory");
 		return CATACAL_E_NOMEM;
 	}
-	rc = catacal_validate_residuals(&c->model, c->pts, c->n, c->errors, &c->res);
+	rc = wall_residuals(c);
 	if (rc)
 		snprintf(diag->msg, sizeof diag->msg, "validation: residuals: %s",
 			 catacal_strerror(rc));
@@ -203,6 +235,12 @@ void calib_chain_params(const struct calib_chain *c, int width, int height,
 	p->has_sd = c->cr.refined;
 	if (p->has_sd)
 		memcpy(p->sd, c->cr.lm.sd, sizeof p->sd);
+	if (p->has_sd && c->co.solve.fit_aspect)
+		p->sd_aspect = c->cr.lm.sd_ext[CATACAL_P_ASPECT];
+	if (p->has_sd && c->co.solve.fit_tilt) {
+		p->sd_tilt[0] = c->cr.lm.sd_ext[CATACAL_P_TILT_X];
+		p->sd_tilt[1] = c->cr.lm.sd_ext[CATACAL_P_TILT_Y];
+	}
 	p->has_residuals = 1;
 	p->residual_mean_px = c->res.mean_px;
 	p->residual_rms_px = c->res.rms_px;

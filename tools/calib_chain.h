@@ -26,6 +26,8 @@ struct calib_chain_options {
 	int xval_reps;	    /* ... this many times; 0: off; default 100 */
 	int jackknife;	    /* 0 with --no-jackknife; default 1 */
 	unsigned long seed; /* seeds the cross-validation (--seed); default 1 */
+	int fit_aspect;	    /* 1: the joint fit estimates the pixel aspect (--fit-aspect) */
+	int fit_tilt;	    /* 1: the joint fit estimates the pattern's tilts (--fit-tilt) */
 };
 
 /** Fill @p o with catacal-calib's defaults. */
@@ -58,6 +60,8 @@ struct calib_chain {
 	int has_jk;			       /* jk is valid */
 	struct catacal_jackknife jk;
 	char jk_note[CATACAL_DIAG_MAX + 40]; /* why the jackknife was skipped, or "" */
+	struct catacal_wall wall; /* the pattern's glass wall (catacal_pattern_wall(); set by
+	                             calib_chain_detect(), or by the caller); zeroed: none */
 };
 
 /** Allocate the detection result. @return CATACAL_OK or CATACAL_E_NOMEM. */

@@ -65,6 +65,8 @@ static void usage(void)
 	       "      --psi linear|triplets psi, dx, dy solver (default linear)\n"
 	       "      --paper-only          the paper's steps only, no joint refinement\n"
 	       "      --huber PX            Huber threshold on the reprojection error (default 0: off)\n"
+	       "      --fit-aspect          estimate the pixel aspect in the joint fit (from --aspect)\n"
+	       "      --fit-tilt            estimate the pattern's two tilts in the joint fit\n"
 	       "      --crossval N,M        cross-validation: fit N points, M times (default 15,100;\n"
 	       "                            M = 0: off)\n"
 	       "      --no-jackknife        skip the jackknife\n"
@@ -96,7 +98,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 {
 	enum {
 		O_ASPECT = 256, O_CENTRE, O_NOISE, O_PSI, O_PAPER, O_HUBER, O_XVAL, O_NOJK,
-		O_SEED, O_OVERLAY, O_OPENCV, O_KALIBR, O_ROSTOPIC
+		O_SEED, O_OVERLAY, O_OPENCV, O_KALIBR, O_ROSTOPIC, O_FIT_ASPECT, O_FIT_TILT
 	};
 	static const struct option opts[] = {
 		{"pattern", required_argument, NULL, 'p'},
@@ -108,6 +110,8 @@ static void parse_config(int argc, char **argv, struct config *c)
 		{"psi", required_argument, NULL, O_PSI},
 		{"paper-only", no_argument, NULL, O_PAPER},
 		{"huber", required_argument, NULL, O_HUBER},
+		{"fit-aspect", no_argument, NULL, O_FIT_ASPECT},
+		{"fit-tilt", no_argument, NULL, O_FIT_TILT},
 		{"crossval", required_argument, NULL, O_XVAL},
 		{"no-jackknife", no_argument, NULL, O_NOJK},
 		{"seed", required_argument, NULL, O_SEED},
@@ -162,6 +166,8 @@ static void parse_config(int argc, char **argv, struct config *c)
 				tool_die("--psi: '%s' is not 'linear' or 'triplets'", optarg);
 			break;
 		case O_PAPER: c->chain.refine = 0; break;
+		case O_FIT_ASPECT: c->chain.fit_aspect = 1; break;
+		case O_FIT_TILT: c->chain.fit_tilt = 1; break;
 		case O_HUBER:
 			c->chain.huber = tool_parse_double("--huber", optarg);
 			if (c->chain.huber < 0.0)
@@ -303,6 +309,17 @@ static void report_text(FILE *f, const struct result *r)
 			fprintf(f, "  %-8s %16.6f %12s   %16.6f\n", name, show(i, p[i]), "-",
 			        show(i, pp[i]));
 	}
+	if (cr->refined && c->chain.fit_aspect)
+		fprintf(f, "  %-8s %16.6f %12.6f   (fitted)\n", "aspect", r->ch.model.aspect,
+		        cr->lm.sd_ext[CATACAL_P_ASPECT]);
+	if (cr->refined && c->chain.fit_tilt)
+		fprintf(f, "  tilt deg %7.4f, %7.4f (sd %.4f, %.4f; fitted)\n",
+		        r->ch.model.tilt_x * 180.0 / M_PI, r->ch.model.tilt_y * 180.0 / M_PI,
+		        cr->lm.sd_ext[CATACAL_P_TILT_X] * 180.0 / M_PI,
+		        cr->lm.sd_ext[CATACAL_P_TILT_Y] * 180.0 / M_PI);
+	if (r->ch.wall.thickness_mm > 0.0)
+		fprintf(f, "  seen through a glass wall of %.4g mm, index %.4g (the pattern file)\n",
+		        r->ch.wall.thickness_mm, r->ch.wall.index);
 	fprintf(f, "  |Delta_xy| = %.4f mm; psi is defined modulo 360/%d = %.4f deg (line 0 is "
 	           "arbitrary)\n",
 	        hypot(r->ch.model.dx, r->ch.model.dy), r->pat->vertical_lines,
@@ -666,7 +683,8 @@ int main(int argc, char **argv)
 	r.ch.pts = pts;
 	r.ch.n = n;
 
-	/* Stage 3: the solver chain */
+	/* Stage 3: the solver chain (the points are seen through the pattern's glass wall) */
+	catacal_pattern_wall(&pat, &r.ch.wall);
 	if ((rc = calib_chain_solve(&r.ch, &cfg.chain, &diag)))
 		tool_die("solve: %s", diag.msg);
 

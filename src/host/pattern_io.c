@@ -81,6 +81,7 @@ int catacal_pattern_parse(const char *text, const char *name, struct catacal_pat
 		case K_WALL: rc = catacal_kv_double(&kv, &out.wall_mm, diag); break;
 		case K_WALL_INDEX: rc = catacal_kv_double(&kv, &out.wall_index, diag); break;
 		case K_FACE:
+			rc = CATACAL_OK;
 			if (strcmp(kv.value, "outer") == 0)
 				out.print_face = CATACAL_PRINT_OUTER;
 			else if (strcmp(kv.value, "inner") == 0)
