@@ -205,11 +205,13 @@ static void caption(const struct catacal_pattern *p, double cell, double tab,
 	         "(The mirror looks from inside the tube: through the paper the lines blur and fade.)");
 	if (p->wall_mm > 0.0)
 		snprintf(lines[7], CAPTION_MAX,
-		         "Measure the glass: %.6g mm is its outer diameter, wall %.6g mm, index %.3g.",
+		         "Measure the bare glass: outer diameter %.6g mm, wall %.6g mm, index %.3g (over "
+		         "the paper adds 2 x its thickness).",
 		         p->diameter_mm, p->wall_mm, p->wall_index);
 	else
 		snprintf(lines[7], CAPTION_MAX,
-		         "Measure the glass (outer diameter, wall thickness): put both in the .pattern file.");
+		         "Measure the bare glass (outer diameter, wall): both go in the .pattern file "
+		         "(over the paper adds 2 x its thickness).");
 }
 
 static double text_width(const char *s, double size)

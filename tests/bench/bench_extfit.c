@@ -158,6 +158,30 @@ static void aspect_synthetic(void)
 	printf("\n");
 }
 
+/* What freeing the aspect (and the tilts) costs the other parameters: their CRB sd. */
+static void crb_cost(void)
+{
+	static const char *const names[8] = {"u0", "v0", "k", "alpha", "dx", "dy", "dz", "psi"};
+	static struct catacal_point exact[CATACAL_PATTERN_MAX_POINTS];
+	struct catacal_solve_options so;
+	double s8[NE], s9[NE], s11[NE], cov[NE * NE];
+	int n = exact_points(&base, exact), i;
+
+	catacal_solve_options_default(&so);
+	catacal_solve_covariance_ext(exact, n, &base, &so, 0.1, cov, s8);
+	so.fit_aspect = 1;
+	catacal_solve_covariance_ext(exact, n, &base, &so, 0.1, cov, s9);
+	so.fit_tilt = 1;
+	catacal_solve_covariance_ext(exact, n, &base, &so, 0.1, cov, s11);
+	printf("   Cramer-Rao sd at 0.1 px of the 8 parameters: 8 fitted / + aspect / + aspect "
+	       "and tilts (ratio to 8):\n\n| parameter | 8 | 9 | 11 |\n| --- | --- | --- | --- |\n");
+	for (i = 0; i < 8; i++)
+		printf("| %s | %.4g | %.4g (%.3f) | %.4g (%.3f) |\n", names[i], s8[i], s9[i],
+		       s9[i] / s8[i], s11[i], s11[i] / s8[i]);
+	printf("| aspect | - | %.3g | %.3g |\n| tilt_x (deg) | - | - | %.4f |\n\n",
+	       s9[CATACAL_P_ASPECT], s11[CATACAL_P_ASPECT], s11[CATACAL_P_TILT_X] / DEG);
+}
+
 static void aspect_renders(void)
 {
 	static const double aspects[4] = {1.0, 1.02, 1.03, 1.05};
@@ -413,6 +437,7 @@ int main(void)
 	printf("bench_extfit: aspect and pattern tilts in the joint fit; camera of "
 	       "data/modern-640x480.truth, pattern data/paper.pattern\n\n");
 	aspect_synthetic();
+	crb_cost();
 	aspect_renders();
 	tilts();
 	tilt_renders();
