@@ -344,8 +344,8 @@ int catacal_model_project_jacobian_ext(const struct catacal_model *m, const doub
 		/* d P_c / d tilt_x = Ry(-tilt_y) (0, V_z, -V_y) with V = Rx(-tilt_x) W;
 		 * d P_c / d tilt_y = (-P_cz, 0, P_cx) */
 		{
-			const double cx = cos(m->tilt_x), sx = sin(m->tilt_x);
-			const double cy = cos(m->tilt_y), sy = sin(m->tilt_y);
+			const double cx = tilt ? cos(m->tilt_x) : 1.0, sx = tilt ? sin(m->tilt_x) : 0.0;
+			const double cy = tilt ? cos(m->tilt_y) : 1.0, sy = tilt ? sin(m->tilt_y) : 0.0;
 			const double vy = cx * w[1] + sx * w[2], vz = -sx * w[1] + cx * w[2];
 
 			vv[0] = sy * vy;

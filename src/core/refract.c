@@ -163,15 +163,14 @@ int catacal_wall_refract(const struct catacal_wall *w, const double f[3], const 
 	phi = atan2(f[1] + t * d[1], f[0] + t * d[0]);
 	z = f[2] + t * d[2];
 
+	if (path_eval(r, n, f, p, phi, z, 1, &pa))
+		return CATACAL_E_WALL_NO_PATH;
 	for (it = 0; it < REFRACT_MAX_ITER; it++) {
-		double step[2], gd, lam = 1.0, gn;
+		double step[2], gd, lam = 1.0;
 		int k;
 
-		if (path_eval(r, n, f, p, phi, z, 1, &pa))
-			return CATACAL_E_WALL_NO_PATH;
 		/* gradient in the metric of arc length (r phi) and z: dimensionless */
-		gn = cc_fabs(pa.g[0]) / r + cc_fabs(pa.g[1]);
-		if (gn < 1e-13) {
+		if (cc_fabs(pa.g[0]) / r + cc_fabs(pa.g[1]) < 1e-13) {
 			done = 1;
 			break;
 		}
@@ -185,8 +184,9 @@ int catacal_wall_refract(const struct catacal_wall *w, const double f[3], const 
 			step[1] = -pa.g[1] * w->thickness_mm;
 		}
 		gd = pa.g[0] * step[0] + pa.g[1] * step[1];
+		/* backtracking on L; the accepted point's derivatives serve the next step */
 		for (k = 0; k < 60; k++) {
-			if (path_eval(r, n, f, p, phi + lam * step[0], z + lam * step[1], 0, &pt) == 0 &&
+			if (path_eval(r, n, f, p, phi + lam * step[0], z + lam * step[1], 1, &pt) == 0 &&
 			    pt.len <= pa.len + 1e-4 * lam * gd + 4e-16 * pa.len)
 				break;
 			lam *= 0.5;
@@ -195,20 +195,16 @@ int catacal_wall_refract(const struct catacal_wall *w, const double f[3], const 
 			break; /* no decrease along a descent direction: round-off level */
 		phi += lam * step[0];
 		z += lam * step[1];
+		pa = pt;
 		if (cc_fabs(r * lam * step[0]) + cc_fabs(lam * step[1]) <
 		    1e-15 * (w->radius_mm + cc_fabs(z))) {
 			/* the step is below round-off: converged if the gradient is small */
-			if (path_eval(r, n, f, p, phi, z, 1, &pa))
-				return CATACAL_E_WALL_NO_PATH;
 			done = cc_fabs(pa.g[0]) / r + cc_fabs(pa.g[1]) < 1e-10;
 			break;
 		}
 	}
-	if (!done) {
-		if (path_eval(r, n, f, p, phi, z, 1, &pa) ||
-		    !(cc_fabs(pa.g[0]) / r + cc_fabs(pa.g[1]) < 1e-10))
-			return CATACAL_E_WALL_NO_PATH;
-	}
+	if (!done && !(cc_fabs(pa.g[0]) / r + cc_fabs(pa.g[1]) < 1e-10))
+		return CATACAL_E_WALL_NO_PATH;
 	det = pa.h[0] * pa.h[2] - pa.h[1] * pa.h[1];
 	if (!(pa.h[0] > 0.0) || !(det > 0.0))
 		return CATACAL_E_WALL_NO_PATH; /* not a minimum: no well-defined path */

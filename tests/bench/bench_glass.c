@@ -442,6 +442,65 @@ static void diameter(void)
 	printf("\n");
 }
 
+/* CPU time of this thread: less disturbed than wall time on a shared machine. */
+static double cpu_now(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The cost of the refraction: projections and the whole chain, with and without a wall. */
+static void timing(void)
+{
+	static struct catacal_point pts[CATACAL_PATTERN_MAX_POINTS];
+	struct catacal_pattern p = base_pattern;
+	struct catacal_wall w, none;
+	double t_proj[2], t_chain[2], sink = 0.0;
+	int n, k;
+
+	p.wall_mm = 2.0;
+	catacal_pattern_wall(&p, &w);
+	catacal_wall_none(&none);
+	n = exact_points(&p, &w, pts);
+	for (k = 0; k < 2; k++) {
+		const struct catacal_wall *wp = k ? &w : &none;
+		double rep[5], t0;
+		int r, it, i;
+
+		for (r = 0; r < 5; r++) {
+			t0 = cpu_now();
+			for (it = 0; it < 200; it++)
+				for (i = 0; i < n; i++) {
+					double px[2], jp[2 * CATACAL_NPARAMS_EXT];
+
+					catacal_pattern_project_jacobian(&truth_model, wp, pts[i].pw, px, jp, NULL);
+					sink += px[0];
+				}
+			rep[r] = (cpu_now() - t0) / (200.0 * n);
+		}
+		t_proj[k] = bench_median(rep, 5);
+		for (r = 0; r < 5; r++) {
+			struct catacal_calib_options o;
+			struct catacal_model e;
+
+			catacal_calib_options_default(&o);
+			o.solve.wall = *wp;
+			catacal_model_default(&e);
+			t0 = cpu_now();
+			catacal_calib_solve(pts, n, &o, &e, NULL, NULL);
+			rep[r] = cpu_now() - t0;
+		}
+		t_chain[k] = bench_median(rep, 5);
+	}
+	printf("5. cost (thread CPU time, median of 5 runs, %d points): projection + Jacobian %.3f us "
+	       "without a wall, %.3f us with one (x %.1f);\n   the whole chain (centre, psi, "
+	       "Nelder-Mead, LM) %.2f ms without, %.2f ms with (x %.1f)%s\n\n",
+	       n, 1e6 * t_proj[0], 1e6 * t_proj[1], t_proj[1] / t_proj[0], 1e3 * t_chain[0],
+	       1e3 * t_chain[1], t_chain[1] / t_chain[0], sink == 12345.0 ? " " : "");
+}
+
 int main(void)
 {
 	struct catacal_truth t;
@@ -468,5 +527,6 @@ int main(void)
 	correlation();
 	diameter();
 	render_table();
+	timing();
 	return 0;
 }
