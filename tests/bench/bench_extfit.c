@@ -417,6 +417,87 @@ static void tilt_renders(void)
 	printf("\n");
 }
 
+/*
+ * The renderer's own tilted strip (catacal_render_options.pattern_tilt, implemented
+ * independently of the model's tilts): its truth (nominal points, real pixels) fitted
+ * without and with the tilts, and its image through the detector.
+ */
+static void render_tilt_option(void)
+{
+	static const double mags[3] = {0.25, 0.5, 1.0};
+	static struct catacal_point pts[CATACAL_PATTERN_MAX_POINTS];
+	struct catacal_detect_result *det = malloc(sizeof *det);
+	int c;
+
+	if (!det)
+		return;
+	printf("5. the renderer's strip tilt option (about X_w then Y_w, az 30 deg), 640x480: "
+	       "exact truth points\n   and the image (blur 0.7 px, noise 1) through the "
+	       "detector; rays: mean / max deg:\n\n");
+	printf("| tilt (deg) | truth, held: k (%%), alpha (%%), RMS, rays | truth, fitted: k (%%), "
+	       "alpha (%%), |tilt| (deg), RMS, rays | image, fitted: k (%%), alpha (%%), RMS, rays "
+	       "|\n| --- | --- | --- | --- |\n");
+	for (c = 0; c < 3; c++) {
+		struct catacal_model m = base, e;
+		struct catacal_render_options ro;
+		struct catacal_calib_report rep;
+		struct catacal_ray_error re;
+		struct catacal_truth tr;
+		struct catacal_image img;
+		int i, n = 0, fit;
+
+		catacal_render_options_default(&ro);
+		ro.blur_sigma_px = 0.7;
+		ro.noise_sigma = 1.0;
+		ro.seed = 950 + c;
+		ro.pattern_tilt[0] = mags[c] * DEG * cos(30 * DEG);
+		ro.pattern_tilt[1] = mags[c] * DEG * sin(30 * DEG);
+		if (catacal_truth_make(&m, &pat, &ro, &tr, NULL))
+			continue;
+		for (i = 0; i < tr.npoints; i++)
+			if (tr.points[i].visible) {
+				pts[n].line = tr.points[i].line;
+				pts[n].circle = tr.points[i].circle;
+				memcpy(pts[n].pw, tr.points[i].pw, sizeof pts[n].pw);
+				memcpy(pts[n].px, tr.points[i].px, sizeof pts[n].px);
+				n++;
+			}
+		catacal_truth_free(&tr);
+		printf("| %.2f |", mags[c]);
+		for (fit = 0; fit < 2; fit++) {
+			if (chain(pts, n, 0, fit, NULL, &e, &rep)) {
+				printf(" failed |");
+				continue;
+			}
+			catacal_ray_error(&m, &e, 0.104 * m.alpha, 0.0, 40, 180, &re);
+			if (fit)
+				printf(" %+.4f, %+.4f, %.4f, %.2g px, %.4f / %.4f |", 100 * (e.k / m.k - 1),
+				       100 * (e.alpha / m.alpha - 1), hypot(e.tilt_x, e.tilt_y) / DEG,
+				       rep.lm.rms_px, re.mean_deg, re.max_deg);
+			else
+				printf(" %+.3f, %+.3f, %.4f px, %.4f / %.4f |", 100 * (e.k / m.k - 1),
+				       100 * (e.alpha / m.alpha - 1), rep.lm.rms_px, re.mean_deg,
+				       re.max_deg);
+		}
+		if (catacal_render(&m, &pat, &ro, &img, NULL) == CATACAL_OK) {
+			if (catacal_detect_image(&img, &pat, NULL, det, pts, CATACAL_PATTERN_MAX_POINTS) ==
+			        CATACAL_OK &&
+			    chain(pts, det->npoints, 0, 1, det->centre, &e, &rep) == CATACAL_OK) {
+				catacal_ray_error(&m, &e, 0.104 * m.alpha, 0.0, 40, 180, &re);
+				printf(" %+.3f, %+.3f, %.4f px, %.4f / %.4f |\n", 100 * (e.k / m.k - 1),
+				       100 * (e.alpha / m.alpha - 1), rep.lm.rms_px, re.mean_deg, re.max_deg);
+			} else {
+				printf(" failed |\n");
+			}
+			catacal_image_free(&img);
+		} else {
+			printf(" render failed |\n");
+		}
+	}
+	free(det);
+	printf("\n");
+}
+
 int main(void)
 {
 	struct catacal_truth t;
@@ -441,5 +522,6 @@ int main(void)
 	aspect_renders();
 	tilts();
 	tilt_renders();
+	render_tilt_option();
 	return 0;
 }
