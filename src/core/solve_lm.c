@@ -34,6 +34,7 @@ struct unit_setup {
 	double c, s;   /* cos psi, sin psi */
 	double sk;     /* sqrt(k (k - 2)) */
 	double lim;    /* sqrt((k - 2) / k): Z / rho of the asymptote */
+	int general;   /* a wall or a tilt: unit_projection_general() */
 };
 
 static void unit_setup_init(struct unit_setup *u, const struct catacal_model *m,
@@ -41,6 +42,7 @@ static void unit_setup_init(struct unit_setup *u, const struct catacal_model *m,
 {
 	u->m = m;
 	u->wall = wall && wall->thickness_mm != 0.0 ? wall : NULL;
+	u->general = u->wall || m->tilt_x != 0.0 || m->tilt_y != 0.0;
 	u->c = cos(m->psi);
 	u->s = sin(m->psi);
 	u->sk = cc_sqrt(m->k * (m->k - 2.0));
@@ -51,47 +53,63 @@ static void unit_setup_init(struct unit_setup *u, const struct catacal_model *m,
  * Projection of one point for alpha = 1, (X, aspect Y) / (s rho - (k - 1) Z), or 0 with
  * @p viol > 0 saying how far above the asymptote the point is (Z / rho - its limit).
  */
-static int unit_projection(const struct unit_setup *u, const double pw0[3], double g[2],
-                           double *viol)
+static inline int unit_finish(const struct unit_setup *u, double x, double y, double z,
+                              double g[2], double *viol)
 {
 	const struct catacal_model *m = u->m;
-	const double *pw = pw0;
-	double pc[3], rho, den, q[3];
+	const double rho = cc_sqrt(x * x + y * y + z * z);
+	double den;
 
-	if (u->wall) {
-		/* the mirror sees the print where the refracted path crosses the inner face */
-		const double f[3] = {m->dx, m->dy, m->dz};
-
-		if (catacal_wall_refract(u->wall, f, pw0, q, NULL, NULL) != CATACAL_OK) {
-			*viol = 1.0;
-			return 0;
-		}
-		pw = q;
-	}
-	if (m->tilt_x != 0.0 || m->tilt_y != 0.0) {
-		catacal_model_world_to_mirror(m, pw, pc);
-	} else {
-		const double x = pw[0] - m->dx, y = pw[1] - m->dy;
-
-		/* P_c = Rz(-psi) (P_w - Delta), as catacal_model_world_to_mirror() */
-		pc[0] = u->c * x + u->s * y;
-		pc[1] = -u->s * x + u->c * y;
-		pc[2] = pw[2] - m->dz;
-	}
-	rho = cc_sqrt(pc[0] * pc[0] + pc[1] * pc[1] + pc[2] * pc[2]);
 	if (!(rho > 0.0)) {
 		*viol = 1.0;
 		return 0;
 	}
-	if (pc[2] / rho >= u->lim) {
-		*viol = pc[2] / rho - u->lim + 1e-3;
+	if (z / rho >= u->lim) {
+		*viol = z / rho - u->lim + 1e-3;
 		return 0;
 	}
-	den = u->sk * rho - (m->k - 1.0) * pc[2];
-	g[0] = pc[0] / den;
-	g[1] = m->aspect * pc[1] / den;
+	den = u->sk * rho - (m->k - 1.0) * z;
+	g[0] = x / den;
+	g[1] = m->aspect * y / den;
 	*viol = 0.0;
 	return 1;
+}
+
+/* Through the glass wall, or with the pattern tilted: the general (slower) path. */
+static int unit_projection_general(const struct unit_setup *u, const double pw[3],
+                                   double g[2], double *viol)
+{
+	const struct catacal_model *m = u->m;
+	double q[3], pc[3];
+
+	q[0] = pw[0];
+	q[1] = pw[1];
+	q[2] = pw[2];
+	if (u->wall) {
+		/* the mirror sees the print where the refracted path crosses the inner face */
+		const double f[3] = {m->dx, m->dy, m->dz};
+
+		if (catacal_wall_refract(u->wall, f, pw, q, NULL, NULL) != CATACAL_OK) {
+			*viol = 1.0;
+			return 0;
+		}
+	}
+	catacal_model_world_to_mirror(m, q, pc);
+	return unit_finish(u, pc[0], pc[1], pc[2], g, viol);
+}
+
+static inline int unit_projection(const struct unit_setup *u, const double pw[3],
+                                  double g[2], double *viol)
+{
+	const struct catacal_model *m = u->m;
+	double x, y;
+
+	if (u->general)
+		return unit_projection_general(u, pw, g, viol);
+	x = pw[0] - m->dx;
+	y = pw[1] - m->dy;
+	/* P_c = Rz(-psi) (P_w - Delta), as catacal_model_world_to_mirror() */
+	return unit_finish(u, u->c * x + u->s * y, -u->s * x + u->c * y, pw[2] - m->dz, g, viol);
 }
 
 /*

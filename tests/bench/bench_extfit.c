@@ -94,7 +94,8 @@ static void aspect_synthetic(void)
 	       TRIALS);
 	printf("| aspect | noise (px) | points | bias | MC sd | reported sd | CRB sd | within 2 sd "
 	       "| max corr(aspect, .) | fit RMS (px) | RMS vs real (px) | held at 1 (trial 1): RMS "
-	       "(px), k (%%) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+	       "(px), k (%%) |\n"
+	       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
 	for (a = 0; a < 4; a++)
 		for (s = 0; s < 3; s++) {
 			struct catacal_model m = base;
