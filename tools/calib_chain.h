@@ -26,6 +26,8 @@ struct calib_chain_options {
 	int xval_reps;	    /* ... this many times; 0: off; default 100 */
 	int jackknife;	    /* 0 with --no-jackknife; default 1 */
 	unsigned long seed; /* seeds the cross-validation (--seed); default 1 */
+	int fit_aspect;	    /* 1: the joint fit estimates the pixel aspect (--fit-aspect) */
+	int fit_tilt;	    /* 1: the joint fit estimates the pattern's tilts (--fit-tilt) */
 	double sigma;	    /* measurement noise of given (not detected) points, px per
 			       coordinate (--sigma); 0: unknown, the fit is not tested */
 	double added_noise; /* noise added to the points after detection (--noise), px */
@@ -61,6 +63,8 @@ struct calib_chain {
 	int has_jk;			       /* jk is valid */
 	struct catacal_jackknife jk;
 	char jk_note[CATACAL_DIAG_MAX + 40]; /* why the jackknife was skipped, or "" */
+	struct catacal_wall wall; /* the pattern's glass wall (catacal_pattern_wall(); set by
+	                             calib_chain_detect(), or by the caller); zeroed: none */
 	/* the serial correlation of the detector's fit residuals, per fitted line and circle
 	   (index into det->lines, det->circles), measured while detecting */
 	double line_rho[CATACAL_DETECT_MAX_LINES];
