@@ -508,6 +508,35 @@ START_TEST(t_tool)
 	rc = tu_run(&out, "test -e '%s'", tu_tmp("x.pgm")); /* no partial output */
 	ck_assert_int_ne(rc, 0);
 	free(out);
+	/* the real cameras' options: documented, used, refused out of range */
+	rc = tu_run(&out, "'%s/bin/catacal-render' --help", BUILD_DIR);
+	ck_assert_int_eq(rc, 0);
+	{
+		static const char *const opts[] = {
+			"--lens", "--defocus-rim", "--motion-blur", "--mirror-c", "--mirror-tilt",
+			"--pinhole-offset", "--pattern-tilt", "--helix", "--seam", "--diameter-error",
+			"--line-width-var", "--exposure", "--shot-noise", "--bayer", "--colour", "--tint",
+			"--highlight", "--windows", "--dark-objects", "--bars", "--cables", "--jpeg",
+			"--aspect",
+		};
+		size_t i;
+
+		for (i = 0; i < sizeof opts / sizeof opts[0]; i++)
+			ck_assert_msg(strstr(out, opts[i]) != NULL, "--help lacks %s", opts[i]);
+	}
+	free(out);
+	rc = tu_run(&out, "'%s/bin/catacal-render' --mirror-tilt 1,30 --lens -0.1,0.01 --seam 1.5,20 "
+	            "--bayer --colour --jpeg 75,422 -o '%s' -t '%s' && head -c 2 '%s' && "
+	            "grep -c '^render_seam_mm = 1.5 ' '%s'",
+	            BUILD_DIR, tu_tmp("c.ppm"), tu_tmp("c.truth"), tu_tmp("c.ppm"), tu_tmp("c.truth"));
+	ck_assert_msg(rc == 0, "%s", out);
+	ck_assert_str_eq(out, "P61\n");
+	free(out);
+	rc = tu_run(&out, "'%s/bin/catacal-render' --mirror-tilt 20,0 -o '%s'", BUILD_DIR,
+	            tu_tmp("x.pgm"));
+	ck_assert_int_ne(rc, 0);
+	ck_assert_msg(strstr(out, "mirror_tilt") != NULL, "%s", out);
+	free(out);
 }
 END_TEST
 

@@ -19,6 +19,37 @@
  * Gaussian noise -> salt and pepper -> rounding to 8 bits with clamping. All randomness
  * (noise, salt and pepper, clutter) comes from one catacal_rng seeded with `seed`: the same
  * inputs give the same bytes.
+ *
+ * Real cameras and targets (the options after `seed`, all off by default: with them off
+ * the renders and truths are the ones above, byte for byte). A sample's pixel is first
+ * undistorted (the lens, OpenCV radtan, inverted by Newton's method), then:
+ * - aligned mirror: the closed-form back-projection from F;
+ * - misaligned mirror (tilt or pinhole offset): a real ray is traced from the pinhole at
+ *   (0, 0, -c) + offset along (x, y, 1) (camera axes = R_c's, principal point (u0, v0)),
+ *   intersected with the mirror, the upper sheet (2Z + c > 0) of the hyperboloid
+ *       (2Z + c)^2 - 2 (k - 2)(X^2 + Y^2) = c^2 (k - 2) / k
+ *   in the mirror's frame (foci at F = 0 and (0, 0, -c); this is the surface whose
+ *   single-viewpoint projection is the model's, for any c), rotated by mirror_tilt about
+ *   F, and reflected. The mirror's rim is then where the aligned mirror meets the rim
+ *   radius, or 0.95 of the glass's radius if that is smaller; the dark disc is the camera
+ *   body (the disc's radius seen from the aligned mirror) wherever the reflected ray
+ *   comes back to the pinhole's plane;
+ * - the ray in R_w meets the strip's cylinder (radius (diameter_mm + diameter_error_mm)
+ *   / 2, axis tilted by pattern_tilt) in strip coordinates: along the strip t and across
+ *   it h (rotated by the helix angle atan(pitch / circumference)), the strip 2 pi R -
+ *   seam_mm long starting half a gap after the seam, its N_v lines evenly spaced on it,
+ *   where the ends overlap the strip's start seen (it lies on the glass);
+ * - image-space layers in front: the wedges (occluders) and the bars and cables.
+ * Then the highlight (added after the illumination), the blur (sigma growing to the rim
+ * with defocus_rim_px), the rotational motion blur, and the sensor: exposure, tints, the
+ * RGGB mosaic, shot and read noise, the Gaussian noise, salt and pepper, 8 bits, the
+ * bilinear demosaic, RGB24 or its luminance, and the JPEG round trip.
+ *
+ * The truth of such a scene: each crossing's pixel is where the centres of its two lines
+ * are seen, found by Newton's method on the pixel through the same back-projection the
+ * renderer samples with (the closed-form projection, lens applied, as the start); the
+ * motion and defocus blurs are symmetric and leave it in place. Crossings that do not
+ * converge (hidden under the seam's overlap, outside the mirror) have no projection.
  */
 #ifndef CATACAL_RENDER_H
 #define CATACAL_RENDER_H

@@ -323,7 +323,8 @@ static void distort(const struct catacal_render_options *o, double x, double y, 
 static int undistort(const struct catacal_render_options *o, double xd, double yd, double *x,
                      double *y)
 {
-	double u = xd, v = yd, d[2], j[4], det, du, dv;
+	double r2 = xd * xd + yd * yd, g = 1.0 + r2 * (o->lens_k1 + r2 * o->lens_k2);
+	double u = g > 0.2 ? xd / g : xd, v = g > 0.2 ? yd / g : yd, d[2], j[4], det, du, dv;
 	int it;
 
 	for (it = 0; it < 30; it++) {
@@ -337,7 +338,7 @@ static int undistort(const struct catacal_render_options *o, double xd, double y
 		dv = (j[0] * d[1] - j[2] * d[0]) / det;
 		u -= du;
 		v -= dv;
-		if (fabs(du) + fabs(dv) < 1e-15 * (1.0 + fabs(u) + fabs(v))) {
+		if (fabs(du) + fabs(dv) < 1e-13 * (1.0 + fabs(u) + fabs(v))) {
 			distort(o, u, v, d, j);
 			if (!(j[0] * j[3] - j[1] * j[2] > 1e-6))
 				return -1;
@@ -1009,11 +1010,17 @@ static double sample2(const struct scene *sc, double u, double v, double fw,
 					fi = p->horizontal_lines - 1;
 				i = (int)fi;
 				zi = p->top_z_mm - fi * p->spacing_mm;
-				hw = sc->half_width * width_factor(sc, sc->wh_base[i], sc->wh_ph[i], lk.t, 61.0);
+				hw = o->line_width_var == 0.0
+				             ? sc->half_width
+				             : sc->half_width *
+				                       width_factor(sc, sc->wh_base[i], sc->wh_ph[i], lk.t, 61.0);
 				c_h = overlap(lk.h - zi, fz, -hw, hw);
 				fm = floor((lk.t + 0.5 * sc->L) / sc->q);
 				mi = fm < 0 ? 0 : fm > p->vertical_lines - 1 ? p->vertical_lines - 1 : (int)fm;
-				hw = sc->half_width * width_factor(sc, sc->wv_base[mi], sc->wv_ph[mi], lk.h, 23.0);
+				hw = o->line_width_var == 0.0
+				             ? sc->half_width
+				             : sc->half_width *
+				                       width_factor(sc, sc->wv_base[mi], sc->wv_ph[mi], lk.h, 23.0);
 				c_v = overlap(lk.t - strip_line_t(sc, mi), fa, -hw, hw);
 				ink = c_h + c_v - c_h * c_v;
 				paper = o->paper + (o->ink - o->paper) * ink;

@@ -6,10 +6,13 @@
  * factor drawn and one row per factor alone (that factor drawn, the others off), then the
  * failures with their reasons. Asserts nothing.
  *
- *   bench_sweep [N [M]]    N scenes with every factor (default 40), M per factor alone
- *                          (default N / 4); `make sweep` runs 1000 and 100
+ *   bench_sweep [N [M]]    N scenes with every factor (default 24), M per factor alone
+ *                          (default N / 12, at least 1); `make sweep` runs 1000 and 100
  *   bench_sweep --scene I [FACTOR] OUT   write scene I (of the all-factor sweep, or of
  *                          FACTOR's) as OUT.pgm / OUT.ppm and OUT.truth
+ *   bench_sweep --part K P N M   the scenes of index K mod P only, one raw line each (to
+ *                          run a sweep as P processes)
+ *   bench_sweep --tables RAW...  the tables of those raw lines
  *
  * Per scene: detection success (the chain's return code), wrong labels (detected points
  * whose nearest truth crossing, after the labelling shift the majority agrees on, is not
@@ -119,7 +122,7 @@ static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int ind
 	o->vignetting = 0.0;
 	o->occluders = 0;
 	o->clutter = 0;
-	o->supersample = w <= 640 ? 4 : w <= 1280 ? 3 : 2;
+	o->supersample = w <= 640 ? 2 : 1; /* the samples are box-filtered: S = 1 antialiases too */
 	sc->jpeg_colour = 0;
 #define ON(x) (sc->factors & 1u << (x))
 #define U(lo, hi) catacal_rng_range(&rng, lo, hi)
@@ -491,11 +494,54 @@ static void failures(const char *name, const struct outcome *oc, int n)
 			       oc[k].rc, oc[k].msg);
 }
 
+/* One outcome as a line of text (--part), and back (--tables). */
+static void raw_write(int group, int index, const struct outcome *o)
+{
+	char msg[CATACAL_DIAG_MAX];
+	size_t i;
+
+	snprintf(msg, sizeof msg, "%s", o->msg);
+	for (i = 0; msg[i]; i++)
+		if (msg[i] == '\n' || msg[i] == '\t')
+			msg[i] = ' ';
+	printf("R %d %d %d %d %d %d %d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\t%s\n",
+	       group, index, o->drawn, o->stage, o->rc, o->visible, o->found, o->right, o->wrong,
+	       o->sse, o->zmax, o->ray_mean, o->ray_max, o->real_mean, o->real_max, o->sigma,
+	       o->seconds, msg);
+}
+
+static int raw_read(const char *line, int *group, int *index, struct outcome *o)
+{
+	const char *tab = strchr(line, '\t');
+	size_t len;
+
+	memset(o, 0, sizeof *o);
+	if (!tab || sscanf(line, "R %d %d %d %d %d %d %d %d %d %lf %lf %lf %lf %lf %lf %lf %lf",
+	                   group, index, &o->drawn, &o->stage, &o->rc, &o->visible, &o->found,
+	                   &o->right, &o->wrong, &o->sse, &o->zmax, &o->ray_mean, &o->ray_max,
+	                   &o->real_mean, &o->real_max, &o->sigma, &o->seconds) != 17)
+		return -1;
+	len = strcspn(tab + 1, "\n");
+	if (len >= sizeof o->msg)
+		len = sizeof o->msg - 1;
+	memcpy(o->msg, tab + 1, len);
+	o->msg[len] = '\0';
+	return 0;
+}
+
+/* Scenes done, on stderr (a long sweep says how far it is). */
+static void progress(int done, int total, double t0)
+{
+	if (done % 10 == 0 || done == total)
+		fprintf(stderr, "\rbench_sweep: %d / %d scenes, %.0f s", done, total, bench_now() - t0);
+}
+
 int main(int argc, char **argv)
 {
 	struct catacal_pattern pat;
 	struct outcome *all, *one[F_COUNT];
-	int n = 40, m = -1, k, f;
+	double t0;
+	int n = 24, m = -1, k, f;
 	unsigned every = (1u << F_COUNT) - 1u;
 
 	catacal_pattern_default(&pat);
@@ -526,12 +572,84 @@ int main(int argc, char **argv)
 		       oc.zmax, oc.ray_mean, oc.ray_max, oc.real_mean, oc.real_max);
 		return 0;
 	}
+	if (argc == 6 && strcmp(argv[1], "--part") == 0) {
+		/* part K of P: the scenes whose index is K mod P, as raw lines */
+		int part = atoi(argv[2]), parts = atoi(argv[3]);
+
+		n = atoi(argv[4]);
+		m = atoi(argv[5]);
+		if (parts < 1 || part < 0 || part >= parts || n < 0 || m < 0) {
+			fprintf(stderr, "usage: bench_sweep --part K P N M\n");
+			return 2;
+		}
+		t0 = bench_now();
+		for (k = part; k < n; k += parts) {
+			struct outcome oc;
+
+			run_scene(&pat, SEED, k, every, 0.5, &oc, NULL);
+			raw_write(-1, k, &oc);
+			fflush(stdout);
+			progress(k + 1, n + F_COUNT * m, t0);
+		}
+		for (f = 0; f < F_COUNT; f++)
+			for (k = part; k < m; k += parts) {
+				struct outcome oc;
+
+				run_scene(&pat, SEED + 1u + (unsigned)f, k, 1u << f, 1.0, &oc, NULL);
+				raw_write(f, k, &oc);
+				fflush(stdout);
+				progress(n + f * m + k + 1, n + F_COUNT * m, t0);
+			}
+		fprintf(stderr, "\n");
+		return 0;
+	}
+	if (argc >= 3 && strcmp(argv[1], "--tables") == 0) {
+		/* the tables of the raw lines of --part runs */
+		int na = 0, nf[F_COUNT] = {0}, cap = 1 << 20, i;
+		char line[CATACAL_DIAG_MAX + 512];
+
+		all = calloc((size_t)cap / 16, sizeof *all);
+		for (f = 0; f < F_COUNT; f++)
+			one[f] = calloc((size_t)cap / 16, sizeof *one[f]);
+		for (i = 2; i < argc; i++) {
+			FILE *in = fopen(argv[i], "r");
+
+			if (!in) {
+				fprintf(stderr, "bench_sweep: cannot read %s\n", argv[i]);
+				return 1;
+			}
+			while (fgets(line, sizeof line, in)) {
+				struct outcome oc;
+				int g, idx;
+
+				if (raw_read(line, &g, &idx, &oc))
+					continue;
+				if (g < 0 && na < cap / 16)
+					all[na++] = oc;
+				else if (g < F_COUNT && nf[g] < cap / 16)
+					one[g][nf[g]++] = oc;
+			}
+			fclose(in);
+		}
+		printf("Sweep of real cameras and targets (seed %u), from %d raw files: %d scenes "
+		       "drawing every factor (each with probability 1/2), and per factor alone\n\n",
+		       SEED, argc - 2, na);
+		header();
+		row("every factor", all, na);
+		for (f = 0; f < F_COUNT; f++)
+			row(factor_name[f], one[f], nf[f]);
+		printf("\nFailures, with their reasons (scene numbers in the order read):\n");
+		failures("every factor", all, na);
+		for (f = 0; f < F_COUNT; f++)
+			failures(factor_name[f], one[f], nf[f]);
+		return 0;
+	}
 	if (argc >= 2)
 		n = atoi(argv[1]);
 	if (argc >= 3)
 		m = atoi(argv[2]);
 	if (m < 0)
-		m = n / 4 > 1 ? n / 4 : 1;
+		m = n / 12 > 1 ? n / 12 : 1;
 	if (n < 0 || n > 1000000 || m > 1000000) {
 		fprintf(stderr, "usage: bench_sweep [N [M]]\n");
 		return 2;
@@ -550,11 +668,17 @@ int main(int argc, char **argv)
 	       "the truth's model, real = against the render's real rays (mean of means, max), "
 	       "deg\n\n");
 	fflush(stdout);
-	for (k = 0; k < n; k++)
+	t0 = bench_now();
+	for (k = 0; k < n; k++) {
 		run_scene(&pat, SEED, k, every, 0.5, &all[k], NULL);
+		progress(k + 1, n + F_COUNT * m, t0);
+	}
 	for (f = 0; f < F_COUNT; f++)
-		for (k = 0; k < m; k++)
+		for (k = 0; k < m; k++) {
 			run_scene(&pat, SEED + 1u + (unsigned)f, k, 1u << f, 1.0, &one[f][k], NULL);
+			progress(n + f * m + k + 1, n + F_COUNT * m, t0);
+		}
+	fprintf(stderr, "\n");
 	header();
 	row("every factor", all, n);
 	for (f = 0; f < F_COUNT; f++)
