@@ -516,7 +516,7 @@ START_TEST(t_tool)
 			"--lens", "--defocus-rim", "--motion-blur", "--mirror-c", "--mirror-tilt",
 			"--pinhole-offset", "--pattern-tilt", "--helix", "--seam", "--diameter-error",
 			"--line-width-var", "--exposure", "--shot-noise", "--bayer", "--colour", "--tint",
-			"--highlight", "--windows", "--dark-objects", "--bars", "--cables", "--jpeg",
+			"--highlight", "--light", "--windows", "--dark-objects", "--bars", "--cables", "--jpeg",
 			"--aspect",
 		};
 		size_t i;
@@ -890,7 +890,7 @@ START_TEST(t_real_bad_options)
 		B(pattern_tilt[1], 0.3), B(helix_pitch_mm, 25), B(seam_mm, -21),
 		B(diameter_error_mm, INFINITY), B(line_width_var, 0.95), B(exposure_ev, 5),
 		B(full_well, 50), B(iso_gain, 0.5), B(read_noise_e, -1), B(tint[2], 5),
-		B(highlight, -3),
+		B(highlight, -3), B(light_ratio, 0.5), B(light_azimuth, NAN),
 #undef B
 	};
 	struct catacal_render_options o;

@@ -71,6 +71,8 @@ static void usage(void)
 	       "      --bayer              RGGB Bayer mosaic, bilinear demosaic\n"
 	       "      --colour             write RGB (PPM) instead of the luminance (PGM)\n"
 	       "      --tint R,G,B         white balance gains (colour / Bayer)\n"
+	       "      --light RATIO,AZ     one-sided light from image azimuth AZ degrees: RATIO\n"
+	       "                           between the bright and the dark side of the rim\n"
 	       "      --highlight L        specular highlight on the mirror, peak L gray levels\n"
 	       "      --windows N          bright windows seen beyond the band (0..8)\n"
 	       "      --dark-objects N     dark objects seen beyond the band (0..8)\n"
@@ -92,7 +94,7 @@ enum {
 	OPT_ASPECT, OPT_LENS, OPT_DEFOCUS, OPT_MOTION, OPT_MIRROR_C, OPT_MIRROR_TILT, OPT_PINHOLE,
 	OPT_PTILT, OPT_HELIX, OPT_SEAM, OPT_DIAM_ERR, OPT_WIDTH_VAR, OPT_EXPOSURE, OPT_SHOT,
 	OPT_BAYER, OPT_COLOUR, OPT_TINT, OPT_HIGHLIGHT, OPT_WINDOWS, OPT_DARK, OPT_BARS, OPT_CABLES,
-	OPT_JPEG
+	OPT_JPEG, OPT_LIGHT
 };
 
 int main(int argc, char **argv)
@@ -148,6 +150,7 @@ int main(int argc, char **argv)
 		{"bars", required_argument, NULL, OPT_BARS},
 		{"cables", required_argument, NULL, OPT_CABLES},
 		{"jpeg", required_argument, NULL, OPT_JPEG},
+		{"light", required_argument, NULL, OPT_LIGHT},
 		{"output", required_argument, NULL, 'o'},
 		{"truth", required_argument, NULL, 't'},
 		{"help", no_argument, NULL, 'h'},
@@ -296,6 +299,12 @@ int main(int argc, char **argv)
 		case OPT_TINT:
 			if (tool_parse_list("--tint", optarg, ro.tint, 3) != 3)
 				tool_die("--tint: expected R,G,B");
+			break;
+		case OPT_LIGHT:
+			if (tool_parse_list("--light", optarg, v, 2) != 2)
+				tool_die("--light: expected RATIO,AZIMUTH_DEG");
+			ro.light_ratio = v[0];
+			ro.light_azimuth = v[1] * M_PI / 180.0;
 			break;
 		case OPT_HIGHLIGHT: ro.highlight = tool_parse_double("--highlight", optarg); break;
 		case OPT_WINDOWS: ro.windows = tool_parse_int("--windows", optarg, 0, 8); break;

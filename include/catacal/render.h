@@ -146,6 +146,12 @@ struct catacal_render_options {
 	int colour;            /**< 1: catacal_render() gives RGB24 (else the luminance
 	                            0.299 R + 0.587 G + 0.114 B as GREY8); default 0 */
 	double tint[3];        /**< white balance gains of R, G, B, 0 .. 4 each; all 0: 1 */
+	double light_ratio;    /**< a one-sided light: the illumination is multiplied by
+	                            light_ratio^(((u - u0, v - v0) . l) / (2 rim)), l the unit
+	                            vector at light_azimuth (image azimuth): ratio light_ratio
+	                            between the bright and the dark side of the rim; 0 (off) or
+	                            1 .. 1000 */
+	double light_azimuth;  /**< where the light comes from, rad (image azimuth) */
 	double highlight;      /**< specular highlight on the mirror: peak gray levels added,
 	                            0 .. 1000; place and size from the seed */
 	int windows;           /**< bright windows seen in the mirror outside the band, 0 .. 8 */

@@ -121,6 +121,10 @@ static int check_real(const struct catacal_render_options *o, struct catacal_dia
 	}
 	if (!(o->full_well == 0.0 || in_range(o->full_well, 100.0, 1e6)))
 		return bad(diag, "full_well", o->full_well, "0 (none) or 100 .. 1e6 electrons");
+	if (!(o->light_ratio == 0.0 || in_range(o->light_ratio, 1.0, 1000.0)))
+		return bad(diag, "light_ratio", o->light_ratio, "0 (off) or 1 .. 1000");
+	if (!in_range(o->light_azimuth, -1e3, 1e3))
+		return bad(diag, "light_azimuth", o->light_azimuth, "finite, |.| <= 1000 rad");
 	if (!(o->iso_gain == 0.0 || in_range(o->iso_gain, 1.0, 64.0)))
 		return bad(diag, "iso_gain", o->iso_gain, "0 (1) or 1 .. 64");
 	if (o->bayer != 0 && o->bayer != 1)
@@ -1309,6 +1313,9 @@ static int render_float(const struct scene *sc, float *out, struct catacal_diag 
 			r = sqrt(du * du + dv * dv) / sc->rim;
 			illum = o->gain * (1.0 + (o->gradient[0] * du + o->gradient[1] * dv) / sc->rim) *
 			        (1.0 - o->vignetting * r * r);
+			if (o->light_ratio > 0.0)
+				illum *= pow(o->light_ratio, 0.5 * (du * cos(o->light_azimuth) +
+				                                    dv * sin(o->light_azimuth)) / sc->rim);
 			val = val * illum + o->offset;
 			if (o->highlight > 0.0) {
 				double hu = x - sc->hl_u, hv = y - sc->hl_v;

@@ -62,8 +62,8 @@ enum factor {
 	F_SHOT,       /* full well 2000..40000 e-, gain 1..8, read 0..20 e- */
 	F_EXPOSURE,   /* -2..1.5 stops */
 	F_BAYER,      /* RGGB + demosaic, tints 0.6..1.6 */
-	F_LIGHT,      /* one-sided light: gradient 0.3..1 per rim radius, any direction */
-	F_VIGNET,     /* vignetting 0.2..0.7 */
+	F_LIGHT,      /* one-sided light: ratio 2..30 across the rim (log-uniform), any side */
+	F_VIGNET,     /* vignetting 0.2..0.7 and a linear gradient 0..0.6 per rim radius */
 	F_HIGHLIGHT,  /* 50..400 gray levels */
 	F_WINDOWS,    /* 1..4 windows and 1..4 dark objects */
 	F_BARS,       /* 0..2 bars and 1..2 cables */
@@ -77,7 +77,7 @@ enum factor {
 static const char *const factor_name[F_COUNT] = {
 	"noise+blur", "lens", "aspect", "defocus", "motion", "mirror-tilt", "pinhole",
 	"pattern-tilt", "helix", "seam", "line-width", "diameter", "shot-noise", "exposure",
-	"bayer+tint", "one-sided", "vignetting", "highlight", "windows", "bars+cables",
+	"bayer+tint", "one-sided", "vignet+grad", "highlight", "windows", "bars+cables",
 	"occluders", "clutter", "jpeg", "size",
 };
 
@@ -181,13 +181,16 @@ static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int ind
 		o->tint[2] = U(0.6, 1.6);
 	}
 	if (ON(F_LIGHT)) {
-		double a = U(-M_PI, M_PI), g = U(0.3, 1.0);
+		o->light_ratio = exp(U(log(2.0), log(30.0)));
+		o->light_azimuth = U(-M_PI, M_PI);
+	}
+	if (ON(F_VIGNET)) {
+		double a = U(-M_PI, M_PI), g = U(0.0, 0.6);
 
+		o->vignetting = U(0.2, 0.7);
 		o->gradient[0] = g * cos(a);
 		o->gradient[1] = g * sin(a);
 	}
-	if (ON(F_VIGNET))
-		o->vignetting = U(0.2, 0.7);
 	if (ON(F_HIGHLIGHT))
 		o->highlight = U(50.0, 400.0);
 	if (ON(F_WINDOWS)) {
