@@ -532,6 +532,19 @@ static int raw_read(const char *line, int *group, int *index, struct outcome *o)
 	return 0;
 }
 
+/* A scene of a --part run: its sweep (-1: every factor), index, and place in the order. */
+struct task {
+	int group, index;
+	double key;
+};
+
+static int task_cmp(const void *a, const void *b)
+{
+	double x = ((const struct task *)a)->key, y = ((const struct task *)b)->key;
+
+	return (x > y) - (x < y);
+}
+
 /* Scenes done, on stderr (a long sweep says how far it is). */
 static void progress(int done, int total, double t0)
 {
@@ -585,25 +598,41 @@ int main(int argc, char **argv)
 			fprintf(stderr, "usage: bench_sweep --part K P N M\n");
 			return 2;
 		}
-		t0 = bench_now();
-		for (k = part; k < n; k += parts) {
-			struct outcome oc;
+		/*
+		 * Every sweep's scenes interleaved in proportion (a run stopped early still has
+		 * a fair share of each table), then every P-th from K.
+		 */
+		struct task *tasks = calloc((size_t)(n + F_COUNT * m) + 1, sizeof *tasks);
+		int nt = 0, i;
 
-			run_scene(&pat, SEED, k, every, 0.5, &oc, NULL);
-			raw_write(-1, k, &oc);
-			fflush(stdout);
-			progress(k + 1, n + F_COUNT * m, t0);
+		for (k = 0; k < n; k++) {
+			tasks[nt].group = -1;
+			tasks[nt].index = k;
+			tasks[nt++].key = (k + 0.5) / n;
 		}
 		for (f = 0; f < F_COUNT; f++)
-			for (k = part; k < m; k += parts) {
-				struct outcome oc;
-
-				run_scene(&pat, SEED + 1u + (unsigned)f, k, 1u << f, 1.0, &oc, NULL);
-				raw_write(f, k, &oc);
-				fflush(stdout);
-				progress(n + f * m + k + 1, n + F_COUNT * m, t0);
+			for (k = 0; k < m; k++) {
+				tasks[nt].group = f;
+				tasks[nt].index = k;
+				tasks[nt++].key = (k + 0.5) / m + 1e-6 * f;
 			}
+		qsort(tasks, (size_t)nt, sizeof *tasks, task_cmp);
+		t0 = bench_now();
+		for (i = part; i < nt; i += parts) {
+			struct outcome oc;
+			int g = tasks[i].group;
+
+			if (g < 0)
+				run_scene(&pat, SEED, tasks[i].index, every, 0.5, &oc, NULL);
+			else
+				run_scene(&pat, SEED + 1u + (unsigned)g, tasks[i].index, 1u << g, 1.0, &oc,
+				          NULL);
+			raw_write(g, tasks[i].index, &oc);
+			fflush(stdout);
+			progress(i + 1, nt, t0);
+		}
 		fprintf(stderr, "\n");
+		free(tasks);
 		return 0;
 	}
 	if (argc >= 3 && strcmp(argv[1], "--tables") == 0) {
