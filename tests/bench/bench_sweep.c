@@ -114,7 +114,7 @@ static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int ind
 	sr.height = h;
 	sr.centre_max_px *= h / 480.0;
 	/* the camera and the pattern pose: issue 4's ranges (tools/sweep.c) */
-	sweep_scene(&sr, pat, seed, index + (int)(mask & 0xffff) * 100003, &sc->m, o, NULL);
+	sweep_scene(&sr, pat, seed ^ ((uint64_t)mask << 32), index, &sc->m, o, NULL);
 	/* the base imaging: mild noise and blur, nothing else */
 	o->noise_sigma = 1.0;
 	o->blur_sigma_px = 0.5;
