@@ -16,6 +16,10 @@
 /** Set the program name used in messages (call first in main). */
 void tool_init(const char *argv0);
 
+/** The exit status of a bad option value in the tool_parse_*() helpers (default 1; the
+ * tools of tool_status.h set TOOL_EXIT_USAGE). */
+void tool_set_usage_status(int status);
+
 /** The program name given to tool_init(). */
 const char *tool_name(void);
 
@@ -42,5 +46,17 @@ void tool_parse_size(const char *opt, const char *s, int max, int *w, int *h);
 
 /** Parse a comma-separated list of up to @p max doubles; returns how many were read. */
 int tool_parse_list(const char *opt, const char *s, double *out, int max);
+
+struct catacal_image;
+struct catacal_diag;
+
+/**
+ * Write @p img to @p staging (a catacal_file_set staging file, or any path) in the image
+ * format that the name @p target asks for (.png, .jpg/.jpeg, .pgm/.ppm/.pnm): the staging
+ * name has no meaningful extension. An unknown extension is refused before anything is
+ * written (CATACAL_E_IMAGE_FILETYPE).
+ */
+int tool_write_image(const char *target, const char *staging, const struct catacal_image *img,
+                     struct catacal_diag *diag);
 
 #endif /* CATACAL_TOOL_H */
