@@ -668,6 +668,51 @@ START_TEST(t_traced_mirror)
 	}
 	ck_assert_int_eq(n, t.nvisible);
 	catacal_truth_free(&t);
+	/* a 2 mm glass wall under the print: aligned, the truth is the wall's projection */
+	p.wall_mm = 2.0;
+	o.diameter_error_mm = 0.0;
+	o.lens_k1 = 0.0;
+	memset(o.pinhole_offset_mm, 0, sizeof o.pinhole_offset_mm);
+	o.mirror_tilt = 1e-15;
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	for (k = 0, n = 0; k < t.npoints; k++) {
+		const struct catacal_truth_point *q = &t.points[k];
+		struct catacal_wall w;
+		double px[2];
+
+		catacal_pattern_wall(&p, &w);
+		if (!q->visible)
+			continue;
+		ck_assert_int_eq(catacal_pattern_project(&m, &w, q->pw, px), CATACAL_OK);
+		ck_assert_msg(hypot(px[0] - q->px[0], px[1] - q->px[1]) < 1e-6,
+		              "point (%d, %d): traced (%.9f, %.9f), the wall's projection (%.9f, %.9f)",
+		              q->line, q->circle, q->px[0], q->px[1], px[0], px[1]);
+		n++;
+	}
+	ck_assert_int_gt(n, 70);
+	catacal_truth_free(&t);
+	/* misaligned: the real ray refracted through the wall reaches the real crossing */
+	o.mirror_tilt = 1.0 * M_PI / 180;
+	o.pinhole_offset_mm[0] = 0.3;
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	for (k = 0, n = 0; k < t.npoints; k++) {
+		const struct catacal_truth_point *q = &t.points[k];
+		struct catacal_wall w;
+		double hitp[3];
+
+		catacal_pattern_wall(&p, &w);
+		if (!q->visible)
+			continue;
+		ck_assert_int_eq(catacal_render_ray(&m, &p, &o, q->px[0], q->px[1], org, dir, &d),
+		                 CATACAL_OK);
+		ck_assert_int_eq(catacal_wall_trace(&w, org, dir, hitp), CATACAL_OK);
+		ck_assert_msg(hypot(hypot(hitp[0] - q->pr[0], hitp[1] - q->pr[1]), hitp[2] - q->pr[2]) <
+		                  1e-6,
+		              "point (%d, %d) misses the print through the wall", q->line, q->circle);
+		n++;
+	}
+	ck_assert_int_gt(n, 70);
+	catacal_truth_free(&t);
 }
 END_TEST
 

@@ -245,6 +245,8 @@ struct scene {
 	double pin[3];        /* camera pinhole in R_c */
 	double rim_rho;       /* the mirror's rim: radius in its frame, mm */
 	double cam_r;         /* the camera's body seen in the mirror: radius at the pinhole, mm */
+	double rw[9];         /* R_c -> R_w directions: Rz(psi) Rx(tilt_x) Ry(tilt_y) */
+	struct catacal_wall wall_s; /* the glass wall under the real strip (radius R) */
 	/* the strip: P_w = rt P_s; cylinder of radius R in R_s */
 	double rt[9];
 	double R, C;          /* real radius and circumference, mm */
@@ -481,13 +483,12 @@ static int look(const struct scene *sc, double u, double v, struct look *lk)
 		dc[1] /= n;
 		dc[2] /= n;
 	}
-	/* R_c -> R_w -> R_s */
-	lk->o[0] = sc->cpsi * oc[0] - sc->spsi * oc[1] + m->dx;
-	lk->o[1] = sc->spsi * oc[0] + sc->cpsi * oc[1] + m->dy;
-	lk->o[2] = oc[2] + m->dz;
-	lk->d[0] = sc->cpsi * dc[0] - sc->spsi * dc[1];
-	lk->d[1] = sc->spsi * dc[0] + sc->cpsi * dc[1];
-	lk->d[2] = dc[2];
+	/* R_c -> R_w (the model's pose, its tilts included) -> R_s */
+	mul3(sc->rw, oc, lk->o);
+	lk->o[0] += m->dx;
+	lk->o[1] += m->dy;
+	lk->o[2] += m->dz;
+	mul3(sc->rw, dc, lk->d);
 	mul3t(sc->rt, lk->o, os);
 	mul3t(sc->rt, lk->d, ds);
 	lk->side = lk->on_strip = 0;
@@ -495,17 +496,24 @@ static int look(const struct scene *sc, double u, double v, struct look *lk)
 	a = ds[0] * ds[0] + ds[1] * ds[1];
 	if (a < 1e-18)
 		return 0;
-	b = 2.0 * (os[0] * ds[0] + os[1] * ds[1]);
-	c = os[0] * os[0] + os[1] * os[1] - sc->R * sc->R;
-	if (c >= 0.0)
+	c = sc->R - sc->wall_s.thickness_mm;
+	if (os[0] * os[0] + os[1] * os[1] >= c * c)
 		return 0; /* the mirror point is outside the glass: it sees the room */
-	disc = b * b - 4.0 * a * c;
-	t = (-b + sqrt(disc)) / (2.0 * a);
-	if (!(t > 0.0))
-		return 0;
-	ps[0] = os[0] + t * ds[0];
-	ps[1] = os[1] + t * ds[1];
-	ps[2] = os[2] + t * ds[2];
+	if (sc->wall_s.thickness_mm > 0.0) {
+		/* through the glass wall (catacal/pattern.h), onto the print */
+		if (catacal_wall_trace(&sc->wall_s, os, ds, ps) != CATACAL_OK)
+			return 0;
+	} else {
+		b = 2.0 * (os[0] * ds[0] + os[1] * ds[1]);
+		c = os[0] * os[0] + os[1] * os[1] - sc->R * sc->R;
+		disc = b * b - 4.0 * a * c;
+		t = (-b + sqrt(disc)) / (2.0 * a);
+		if (!(t > 0.0))
+			return 0;
+		ps[0] = os[0] + t * ds[0];
+		ps[1] = os[1] + t * ds[1];
+		ps[2] = os[2] + t * ds[2];
+	}
 	lk->side = 1;
 	lk->z = ps[2];
 	lk->az = atan2(ps[1], ps[0]);
@@ -620,6 +628,22 @@ static int scene_init_real(struct scene *sc, struct catacal_diag *diag)
 	sc->general = sc->lens || sc->traced || o->pattern_tilt[0] != 0.0 ||
 	              o->pattern_tilt[1] != 0.0 || o->helix_pitch_mm != 0.0 || o->seam_mm != 0.0 ||
 	              o->diameter_error_mm != 0.0 || o->line_width_var != 0.0;
+	/* the pose's rotation, the columns of catacal_model_dir_to_world() */
+	for (j = 0; j < 3; j++) {
+		double e[3] = {j == 0, j == 1, j == 2}, col[3];
+
+		catacal_model_dir_to_world(m, e, col);
+		for (i = 0; i < 3; i++)
+			sc->rw[3 * i + j] = col[i];
+	}
+	/* the real strip's radius, and the wall under it */
+	sc->R = catacal_pattern_radius(p) + 0.5 * o->diameter_error_mm;
+	sc->wall_s = sc->wall;
+	sc->wall_s.radius_mm = sc->R;
+	if (!(sc->R - sc->wall_s.thickness_mm > 0.0))
+		return catacal_diag_set(diag, CATACAL_E_RENDER,
+		                        "render: diameter %.3f mm + error %.3f mm leaves no glass",
+		                        p->diameter_mm, o->diameter_error_mm);
 	/* the mirror */
 	sc->c = o->mirror_c_mm > 0 ? o->mirror_c_mm : RENDER_DEFAULT_C_MM;
 	sc->qk = 2.0 * (m->k - 2.0);
@@ -646,7 +670,7 @@ static int scene_init_real(struct scene *sc, struct catacal_diag *diag)
 			                        "render: the rim radius %.2f px is beyond the mirror",
 			                        sc->rim);
 		/* the mirror fits in the glass: a mount holds it at 0.95 of the glass's radius */
-		sc->rim_rho = fmin(rho, 0.95 * 0.5 * (sc->p->diameter_mm + o->diameter_error_mm));
+		sc->rim_rho = fmin(rho, 0.95 * (sc->R - sc->wall_s.thickness_mm));
 		if (trace_mirror(&al, sc->disc / m->alpha, 0.0, mc, rc, &rho, &cam) || !isfinite(cam))
 			return catacal_diag_set(diag, CATACAL_E_RENDER,
 			                        "render: the disc radius %.2f px does not see the camera",
@@ -664,11 +688,6 @@ static int scene_init_real(struct scene *sc, struct catacal_diag *diag)
 				acc += ry[3 * i + k] * rx[3 * k + j];
 			sc->rt[3 * i + j] = acc;
 		}
-	sc->R = 0.5 * (p->diameter_mm + o->diameter_error_mm);
-	if (!(sc->R > 0.0))
-		return catacal_diag_set(diag, CATACAL_E_RENDER,
-		                        "render: diameter %.3f mm + error %.3f mm is not positive",
-		                        p->diameter_mm, o->diameter_error_mm);
 	sc->C = 2.0 * M_PI * sc->R;
 	{
 		/* the seam lies between the two lines around seam_azimuth */
@@ -1641,7 +1660,7 @@ static int solve_crossing(const struct scene *sc, int j, int i, const double pw[
 	double sp, z, az, ps[3];
 	int it;
 
-	if (catacal_model_project(m, pw, px) != CATACAL_OK)
+	if (catacal_pattern_project(m, &sc->wall, pw, px) != CATACAL_OK)
 		return -1;
 	if (sc->lens) {
 		double d[2];
