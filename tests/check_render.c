@@ -508,6 +508,35 @@ START_TEST(t_tool)
 	rc = tu_run(&out, "test -e '%s'", tu_tmp("x.pgm")); /* no partial output */
 	ck_assert_int_ne(rc, 0);
 	free(out);
+	/* the real cameras' options: documented, used, refused out of range */
+	rc = tu_run(&out, "'%s/bin/catacal-render' --help", BUILD_DIR);
+	ck_assert_int_eq(rc, 0);
+	{
+		static const char *const opts[] = {
+			"--lens", "--defocus-rim", "--motion-blur", "--mirror-c", "--mirror-tilt",
+			"--pinhole-offset", "--pattern-tilt", "--helix", "--seam", "--diameter-error",
+			"--line-width-var", "--exposure", "--shot-noise", "--bayer", "--colour", "--tint",
+			"--highlight", "--light", "--windows", "--dark-objects", "--bars", "--cables", "--jpeg",
+			"--aspect",
+		};
+		size_t i;
+
+		for (i = 0; i < sizeof opts / sizeof opts[0]; i++)
+			ck_assert_msg(strstr(out, opts[i]) != NULL, "--help lacks %s", opts[i]);
+	}
+	free(out);
+	rc = tu_run(&out, "'%s/bin/catacal-render' --mirror-tilt 1,30 --lens -0.1,0.01 --seam 1.5,20 "
+	            "--bayer --colour --jpeg 75,422 -o '%s' -t '%s' && head -c 2 '%s' && "
+	            "grep -c '^render_seam_mm = 1.5 ' '%s'",
+	            BUILD_DIR, tu_tmp("c.ppm"), tu_tmp("c.truth"), tu_tmp("c.ppm"), tu_tmp("c.truth"));
+	ck_assert_msg(rc == 0, "%s", out);
+	ck_assert_str_eq(out, "P61\n");
+	free(out);
+	rc = tu_run(&out, "'%s/bin/catacal-render' --mirror-tilt 20,0 -o '%s'", BUILD_DIR,
+	            tu_tmp("x.pgm"));
+	ck_assert_int_ne(rc, 0);
+	ck_assert_msg(strstr(out, "mirror_tilt") != NULL, "%s", out);
+	free(out);
 }
 END_TEST
 
@@ -638,6 +667,51 @@ START_TEST(t_traced_mirror)
 		n++;
 	}
 	ck_assert_int_eq(n, t.nvisible);
+	catacal_truth_free(&t);
+	/* a 2 mm glass wall under the print: aligned, the truth is the wall's projection */
+	p.wall_mm = 2.0;
+	o.diameter_error_mm = 0.0;
+	o.lens_k1 = 0.0;
+	memset(o.pinhole_offset_mm, 0, sizeof o.pinhole_offset_mm);
+	o.mirror_tilt = 1e-15;
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	for (k = 0, n = 0; k < t.npoints; k++) {
+		const struct catacal_truth_point *q = &t.points[k];
+		struct catacal_wall w;
+		double px[2];
+
+		catacal_pattern_wall(&p, &w);
+		if (!q->visible)
+			continue;
+		ck_assert_int_eq(catacal_pattern_project(&m, &w, q->pw, px), CATACAL_OK);
+		ck_assert_msg(hypot(px[0] - q->px[0], px[1] - q->px[1]) < 1e-6,
+		              "point (%d, %d): traced (%.9f, %.9f), the wall's projection (%.9f, %.9f)",
+		              q->line, q->circle, q->px[0], q->px[1], px[0], px[1]);
+		n++;
+	}
+	ck_assert_int_gt(n, 70);
+	catacal_truth_free(&t);
+	/* misaligned: the real ray refracted through the wall reaches the real crossing */
+	o.mirror_tilt = 1.0 * M_PI / 180;
+	o.pinhole_offset_mm[0] = 0.3;
+	ck_assert_int_eq(catacal_truth_make(&m, &p, &o, &t, &d), CATACAL_OK);
+	for (k = 0, n = 0; k < t.npoints; k++) {
+		const struct catacal_truth_point *q = &t.points[k];
+		struct catacal_wall w;
+		double hitp[3];
+
+		catacal_pattern_wall(&p, &w);
+		if (!q->visible)
+			continue;
+		ck_assert_int_eq(catacal_render_ray(&m, &p, &o, q->px[0], q->px[1], org, dir, &d),
+		                 CATACAL_OK);
+		ck_assert_int_eq(catacal_wall_trace(&w, org, dir, hitp), CATACAL_OK);
+		ck_assert_msg(hypot(hypot(hitp[0] - q->pr[0], hitp[1] - q->pr[1]), hitp[2] - q->pr[2]) <
+		                  1e-6,
+		              "point (%d, %d) misses the print through the wall", q->line, q->circle);
+		n++;
+	}
+	ck_assert_int_gt(n, 70);
 	catacal_truth_free(&t);
 }
 END_TEST
@@ -861,7 +935,7 @@ START_TEST(t_real_bad_options)
 		B(pattern_tilt[1], 0.3), B(helix_pitch_mm, 25), B(seam_mm, -21),
 		B(diameter_error_mm, INFINITY), B(line_width_var, 0.95), B(exposure_ev, 5),
 		B(full_well, 50), B(iso_gain, 0.5), B(read_noise_e, -1), B(tint[2], 5),
-		B(highlight, -3),
+		B(highlight, -3), B(light_ratio, 0.5), B(light_azimuth, NAN),
 #undef B
 	};
 	struct catacal_render_options o;

@@ -6,10 +6,13 @@
  * factor drawn and one row per factor alone (that factor drawn, the others off), then the
  * failures with their reasons. Asserts nothing.
  *
- *   bench_sweep [N [M]]    N scenes with every factor (default 40), M per factor alone
- *                          (default N / 4); `make sweep` runs 1000 and 100
+ *   bench_sweep [N [M]]    N scenes with every factor (default 24), M per factor alone
+ *                          (default N / 12, at least 1); `make sweep` runs 1000 and 100
  *   bench_sweep --scene I [FACTOR] OUT   write scene I (of the all-factor sweep, or of
  *                          FACTOR's) as OUT.pgm / OUT.ppm and OUT.truth
+ *   bench_sweep --part K P N M   the scenes of index K mod P only, one raw line each (to
+ *                          run a sweep as P processes)
+ *   bench_sweep --tables RAW...  the tables of those raw lines
  *
  * Per scene: detection success (the chain's return code), wrong labels (detected points
  * whose nearest truth crossing, after the labelling shift the majority agrees on, is not
@@ -59,8 +62,8 @@ enum factor {
 	F_SHOT,       /* full well 2000..40000 e-, gain 1..8, read 0..20 e- */
 	F_EXPOSURE,   /* -2..1.5 stops */
 	F_BAYER,      /* RGGB + demosaic, tints 0.6..1.6 */
-	F_LIGHT,      /* one-sided light: gradient 0.3..1 per rim radius, any direction */
-	F_VIGNET,     /* vignetting 0.2..0.7 */
+	F_LIGHT,      /* one-sided light: ratio 2..30 across the rim (log-uniform), any side */
+	F_VIGNET,     /* vignetting 0.2..0.7 and a linear gradient 0..0.6 per rim radius */
 	F_HIGHLIGHT,  /* 50..400 gray levels */
 	F_WINDOWS,    /* 1..4 windows and 1..4 dark objects */
 	F_BARS,       /* 0..2 bars and 1..2 cables */
@@ -74,7 +77,7 @@ enum factor {
 static const char *const factor_name[F_COUNT] = {
 	"noise+blur", "lens", "aspect", "defocus", "motion", "mirror-tilt", "pinhole",
 	"pattern-tilt", "helix", "seam", "line-width", "diameter", "shot-noise", "exposure",
-	"bayer+tint", "one-sided", "vignetting", "highlight", "windows", "bars+cables",
+	"bayer+tint", "one-sided", "vignet+grad", "highlight", "windows", "bars+cables",
 	"occluders", "clutter", "jpeg", "size",
 };
 
@@ -111,7 +114,7 @@ static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int ind
 	sr.height = h;
 	sr.centre_max_px *= h / 480.0;
 	/* the camera and the pattern pose: issue 4's ranges (tools/sweep.c) */
-	sweep_scene(&sr, pat, seed, index + (int)(mask & 0xffff) * 100003, &sc->m, o, NULL);
+	sweep_scene(&sr, pat, seed ^ ((uint64_t)mask << 32), index, &sc->m, o, NULL);
 	/* the base imaging: mild noise and blur, nothing else */
 	o->noise_sigma = 1.0;
 	o->blur_sigma_px = 0.5;
@@ -119,7 +122,7 @@ static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int ind
 	o->vignetting = 0.0;
 	o->occluders = 0;
 	o->clutter = 0;
-	o->supersample = w <= 640 ? 4 : w <= 1280 ? 3 : 2;
+	o->supersample = w <= 640 ? 2 : 1; /* the samples are box-filtered: S = 1 antialiases too */
 	sc->jpeg_colour = 0;
 #define ON(x) (sc->factors & 1u << (x))
 #define U(lo, hi) catacal_rng_range(&rng, lo, hi)
@@ -178,13 +181,16 @@ static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int ind
 		o->tint[2] = U(0.6, 1.6);
 	}
 	if (ON(F_LIGHT)) {
-		double a = U(-M_PI, M_PI), g = U(0.3, 1.0);
+		o->light_ratio = exp(U(log(2.0), log(30.0)));
+		o->light_azimuth = U(-M_PI, M_PI);
+	}
+	if (ON(F_VIGNET)) {
+		double a = U(-M_PI, M_PI), g = U(0.0, 0.6);
 
+		o->vignetting = U(0.2, 0.7);
 		o->gradient[0] = g * cos(a);
 		o->gradient[1] = g * sin(a);
 	}
-	if (ON(F_VIGNET))
-		o->vignetting = U(0.2, 0.7);
 	if (ON(F_HIGHLIGHT))
 		o->highlight = U(50.0, 400.0);
 	if (ON(F_WINDOWS)) {
@@ -491,11 +497,67 @@ static void failures(const char *name, const struct outcome *oc, int n)
 			       oc[k].rc, oc[k].msg);
 }
 
+/* One outcome as a line of text (--part), and back (--tables). */
+static void raw_write(int group, int index, const struct outcome *o)
+{
+	char msg[CATACAL_DIAG_MAX];
+	size_t i;
+
+	snprintf(msg, sizeof msg, "%s", o->msg);
+	for (i = 0; msg[i]; i++)
+		if (msg[i] == '\n' || msg[i] == '\t')
+			msg[i] = ' ';
+	printf("R %d %d %d %d %d %d %d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\t%s\n",
+	       group, index, o->drawn, o->stage, o->rc, o->visible, o->found, o->right, o->wrong,
+	       o->sse, o->zmax, o->ray_mean, o->ray_max, o->real_mean, o->real_max, o->sigma,
+	       o->seconds, msg);
+}
+
+static int raw_read(const char *line, int *group, int *index, struct outcome *o)
+{
+	const char *tab = strchr(line, '\t');
+	size_t len;
+
+	memset(o, 0, sizeof *o);
+	if (!tab || sscanf(line, "R %d %d %d %d %d %d %d %d %d %lf %lf %lf %lf %lf %lf %lf %lf",
+	                   group, index, &o->drawn, &o->stage, &o->rc, &o->visible, &o->found,
+	                   &o->right, &o->wrong, &o->sse, &o->zmax, &o->ray_mean, &o->ray_max,
+	                   &o->real_mean, &o->real_max, &o->sigma, &o->seconds) != 17)
+		return -1;
+	len = strcspn(tab + 1, "\n");
+	if (len >= sizeof o->msg)
+		len = sizeof o->msg - 1;
+	memcpy(o->msg, tab + 1, len);
+	o->msg[len] = '\0';
+	return 0;
+}
+
+/* A scene of a --part run: its sweep (-1: every factor), index, and place in the order. */
+struct task {
+	int group, index;
+	double key;
+};
+
+static int task_cmp(const void *a, const void *b)
+{
+	double x = ((const struct task *)a)->key, y = ((const struct task *)b)->key;
+
+	return (x > y) - (x < y);
+}
+
+/* Scenes done, on stderr (a long sweep says how far it is). */
+static void progress(int done, int total, double t0)
+{
+	if (done % 10 == 0 || done == total)
+		fprintf(stderr, "\rbench_sweep: %d / %d scenes, %.0f s", done, total, bench_now() - t0);
+}
+
 int main(int argc, char **argv)
 {
 	struct catacal_pattern pat;
 	struct outcome *all, *one[F_COUNT];
-	int n = 40, m = -1, k, f;
+	double t0;
+	int n = 24, m = -1, k, f;
 	unsigned every = (1u << F_COUNT) - 1u;
 
 	catacal_pattern_default(&pat);
@@ -526,12 +588,100 @@ int main(int argc, char **argv)
 		       oc.zmax, oc.ray_mean, oc.ray_max, oc.real_mean, oc.real_max);
 		return 0;
 	}
+	if (argc == 6 && strcmp(argv[1], "--part") == 0) {
+		/* part K of P: the scenes whose index is K mod P, as raw lines */
+		int part = atoi(argv[2]), parts = atoi(argv[3]);
+
+		n = atoi(argv[4]);
+		m = atoi(argv[5]);
+		if (parts < 1 || part < 0 || part >= parts || n < 0 || m < 0) {
+			fprintf(stderr, "usage: bench_sweep --part K P N M\n");
+			return 2;
+		}
+		/*
+		 * Every sweep's scenes interleaved in proportion (a run stopped early still has
+		 * a fair share of each table), then every P-th from K.
+		 */
+		struct task *tasks = calloc((size_t)(n + F_COUNT * m) + 1, sizeof *tasks);
+		int nt = 0, i;
+
+		for (k = 0; k < n; k++) {
+			tasks[nt].group = -1;
+			tasks[nt].index = k;
+			tasks[nt++].key = (k + 0.5) / n;
+		}
+		for (f = 0; f < F_COUNT; f++)
+			for (k = 0; k < m; k++) {
+				tasks[nt].group = f;
+				tasks[nt].index = k;
+				tasks[nt++].key = (k + 0.5) / m + 1e-6 * f;
+			}
+		qsort(tasks, (size_t)nt, sizeof *tasks, task_cmp);
+		t0 = bench_now();
+		for (i = part; i < nt; i += parts) {
+			struct outcome oc;
+			int g = tasks[i].group;
+
+			if (g < 0)
+				run_scene(&pat, SEED, tasks[i].index, every, 0.5, &oc, NULL);
+			else
+				run_scene(&pat, SEED + 1u + (unsigned)g, tasks[i].index, 1u << g, 1.0, &oc,
+				          NULL);
+			raw_write(g, tasks[i].index, &oc);
+			fflush(stdout);
+			progress(i + 1, nt, t0);
+		}
+		fprintf(stderr, "\n");
+		free(tasks);
+		return 0;
+	}
+	if (argc >= 3 && strcmp(argv[1], "--tables") == 0) {
+		/* the tables of the raw lines of --part runs */
+		int na = 0, nf[F_COUNT] = {0}, cap = 1 << 20, i;
+		char line[CATACAL_DIAG_MAX + 512];
+
+		all = calloc((size_t)cap / 16, sizeof *all);
+		for (f = 0; f < F_COUNT; f++)
+			one[f] = calloc((size_t)cap / 16, sizeof *one[f]);
+		for (i = 2; i < argc; i++) {
+			FILE *in = fopen(argv[i], "r");
+
+			if (!in) {
+				fprintf(stderr, "bench_sweep: cannot read %s\n", argv[i]);
+				return 1;
+			}
+			while (fgets(line, sizeof line, in)) {
+				struct outcome oc;
+				int g, idx;
+
+				if (raw_read(line, &g, &idx, &oc))
+					continue;
+				if (g < 0 && na < cap / 16)
+					all[na++] = oc;
+				else if (g < F_COUNT && nf[g] < cap / 16)
+					one[g][nf[g]++] = oc;
+			}
+			fclose(in);
+		}
+		printf("Sweep of real cameras and targets (seed %u), from %d raw files: %d scenes "
+		       "drawing every factor (each with probability 1/2), and per factor alone\n\n",
+		       SEED, argc - 2, na);
+		header();
+		row("every factor", all, na);
+		for (f = 0; f < F_COUNT; f++)
+			row(factor_name[f], one[f], nf[f]);
+		printf("\nFailures, with their reasons (scene numbers in the order read):\n");
+		failures("every factor", all, na);
+		for (f = 0; f < F_COUNT; f++)
+			failures(factor_name[f], one[f], nf[f]);
+		return 0;
+	}
 	if (argc >= 2)
 		n = atoi(argv[1]);
 	if (argc >= 3)
 		m = atoi(argv[2]);
 	if (m < 0)
-		m = n / 4 > 1 ? n / 4 : 1;
+		m = n / 12 > 1 ? n / 12 : 1;
 	if (n < 0 || n > 1000000 || m > 1000000) {
 		fprintf(stderr, "usage: bench_sweep [N [M]]\n");
 		return 2;
@@ -550,11 +700,17 @@ int main(int argc, char **argv)
 	       "the truth's model, real = against the render's real rays (mean of means, max), "
 	       "deg\n\n");
 	fflush(stdout);
-	for (k = 0; k < n; k++)
+	t0 = bench_now();
+	for (k = 0; k < n; k++) {
 		run_scene(&pat, SEED, k, every, 0.5, &all[k], NULL);
+		progress(k + 1, n + F_COUNT * m, t0);
+	}
 	for (f = 0; f < F_COUNT; f++)
-		for (k = 0; k < m; k++)
+		for (k = 0; k < m; k++) {
 			run_scene(&pat, SEED + 1u + (unsigned)f, k, 1u << f, 1.0, &one[f][k], NULL);
+			progress(n + f * m + k + 1, n + F_COUNT * m, t0);
+		}
+	fprintf(stderr, "\n");
 	header();
 	row("every factor", all, n);
 	for (f = 0; f < F_COUNT; f++)
