@@ -7,8 +7,10 @@
  * followed by catacal_model_project_mirror(). The builders compute the same numbers the
  * fast way: the panoramas are separable (a radius per row from the elevation, a cosine and
  * a sine per column), the perspective and ground views have rays affine in the output
- * position and need one square root and one division per pixel. The tests compare the
- * two entry by entry.
+ * position and need one square root and one division per pixel, computed 4 (AVX2) or 8
+ * (AVX-512) pixels at a time where the CPU has them, with the scalar loop's operations in
+ * its order, so the entries are the same bits on every CPU. The tests compare the two
+ * computations entry by entry.
  */
 #include <string.h>
 
@@ -590,16 +592,72 @@ __attribute__((target("avx2"))) static int planar_row_avx2(const struct planar *
 	}
 	return x;
 }
+
+/* the same, 8 pixels per step in AVX-512 (masks for the tests): 2.2x the AVX2 rows on the
+ * development machine (AMD EPYC, Zen 4: the 512-bit square root and division pay) */
+__attribute__((target("avx512f,avx512dq,avx512vl"))) static int
+planar_row_avx512(const struct planar *c, const struct enc *e, const double ry[3],
+                  const double dx[3], int w, uint32_t *row)
+{
+	const __m512d zero = _mm512_setzero_pd(), step = _mm512_set1_pd(8.0);
+	const __m512d dx0 = _mm512_set1_pd(dx[0]), dx1 = _mm512_set1_pd(dx[1]);
+	const __m512d dx2 = _mm512_set1_pd(dx[2]), r0 = _mm512_set1_pd(ry[0]);
+	const __m512d r1 = _mm512_set1_pd(ry[1]), r2v = _mm512_set1_pd(ry[2]);
+	const __m512d kk = _mm512_set1_pd(c->k), k2 = _mm512_set1_pd(c->k2);
+	const __m512d sk = _mm512_set1_pd(c->sk), k1 = _mm512_set1_pd(c->k1);
+	const __m512d as = _mm512_set1_pd(c->as), aa = _mm512_set1_pd(c->aa);
+	const __m512d is2 = _mm512_set1_pd(c->inv_s2), rim2 = _mm512_set1_pd(e->rim2);
+	const __m512d disc2 = _mm512_set1_pd(e->disc2), u0s = _mm512_set1_pd(e->u0s);
+	const __m512d v0s = _mm512_set1_pd(e->v0s), umax = _mm512_set1_pd(e->umax);
+	const __m512d vmax = _mm512_set1_pd(e->vmax);
+	const __m256i outside = _mm256_set1_epi32(-1);
+	const int rim = e->rim2 >= 0.0;
+	__m512d xv = _mm512_setr_pd(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
+	int x;
+
+	for (x = 0; x + 8 <= w; x += 8, xv = _mm512_add_pd(xv, step)) {
+		__m512d X = _mm512_add_pd(r0, _mm512_mul_pd(xv, dx0));
+		__m512d Y = _mm512_add_pd(r1, _mm512_mul_pd(xv, dx1));
+		__m512d Z = _mm512_add_pd(r2v, _mm512_mul_pd(xv, dx2));
+		__m512d h2 = _mm512_add_pd(_mm512_mul_pd(X, X), _mm512_mul_pd(Y, Y));
+		__m512d rho2 = _mm512_add_pd(h2, _mm512_mul_pd(Z, Z)), q, rr, a, b;
+		__mmask8 bad, ok;
+		__m256i ent;
+
+		bad = _mm512_cmp_pd_mask(Z, zero, _CMP_GT_OQ) &
+		      _mm512_cmp_pd_mask(_mm512_mul_pd(_mm512_mul_pd(Z, Z), kk), _mm512_mul_pd(rho2, k2),
+		                         _CMP_GE_OQ);
+		bad |= _mm512_cmp_pd_mask(rho2, zero, _CMP_NGT_UQ);
+		q = _mm512_div_pd(as, _mm512_sub_pd(_mm512_mul_pd(sk, _mm512_sqrt_pd(rho2)),
+		                                    _mm512_mul_pd(k1, Z)));
+		rr = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(h2, q), q), is2);
+		if (rim)
+			bad |= _mm512_cmp_pd_mask(rr, rim2, _CMP_GT_OQ);
+		bad |= _mm512_cmp_pd_mask(rr, disc2, _CMP_LT_OQ);
+		a = _mm512_add_pd(u0s, _mm512_mul_pd(q, X));
+		b = _mm512_add_pd(v0s, _mm512_mul_pd(_mm512_mul_pd(aa, q), Y));
+		ok = _mm512_cmp_pd_mask(a, zero, _CMP_GE_OQ) & _mm512_cmp_pd_mask(a, umax, _CMP_LT_OQ) &
+		     _mm512_cmp_pd_mask(b, zero, _CMP_GE_OQ) & _mm512_cmp_pd_mask(b, vmax, _CMP_LT_OQ) &
+		     (__mmask8)~bad;
+		ent = _mm256_or_si256(
+			_mm512_cvttpd_epi32(_mm512_maskz_mov_pd(ok, a)),
+			_mm256_slli_epi32(_mm512_cvttpd_epi32(_mm512_maskz_mov_pd(ok, b)), 16));
+		ent = _mm256_mask_mov_epi32(outside, ok, ent);
+		_mm256_storeu_si256((__m256i *)(void *)(row + x), ent);
+	}
+	return x;
+}
 #endif
 
 /*
  * Perspective and ground views: the ray of pixel (x, y) is o + x dx + y dy (R_c, any
  * scale). Projection (DESIGN.md 3) with the asymptote test done explicitly.
  */
-/* avx2: 1 to run the rows through planar_row_avx2() (the CPU has it) */
+/* simd: 2 to run the rows through planar_row_avx512(), 1 through planar_row_avx2() (what
+ * the CPU has), 0 for the scalar loop only */
 static void build_planar(const struct catacal_model *m, const struct enc *e, int w, int h,
                          const double o[3], const double dx[3], const double dy[3],
-                         uint32_t *entries, int avx2)
+                         uint32_t *entries, int simd)
 {
 	const double sk = cc_sqrt(m->k * (m->k - 2.0)), k1 = m->k - 1.0, k2 = m->k - 2.0;
 	const double as = m->alpha * e->s, aa = m->aspect;
@@ -607,7 +665,7 @@ static void build_planar(const struct catacal_model *m, const struct enc *e, int
 #ifdef PLANAR_AVX2
 	const struct planar c = {sk, m->k, k1, k2, as, aa, 1.0 / (e->s * e->s)};
 #else
-	(void)avx2;
+	(void)simd;
 #endif
 
 	for (y = 0; y < h; y++) {
@@ -619,7 +677,9 @@ static void build_planar(const struct catacal_model *m, const struct enc *e, int
 		ry[2] = o[2] + (double)y * dy[2];
 		x = 0;
 #ifdef PLANAR_AVX2
-		if (avx2)
+		if (simd == 2)
+			x = planar_row_avx512(&c, e, ry, dx, w, row);
+		else if (simd == 1)
 			x = planar_row_avx2(&c, e, ry, dx, w, row);
 #endif
 		for (; x < w; x++) {
@@ -648,7 +708,7 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
                       size_t entries_bytes, struct catacal_lut *lut)
 {
 	struct enc e;
-	int w, h, rc, fb, avx2 = 0;
+	int w, h, rc, fb, simd = 0;
 
 	if (!m || !src || !view || !entries || !lut)
 		return CATACAL_E_INVAL;
@@ -667,8 +727,8 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
 	fb = catacal_lut_frac_bits(src->width, src->height);
 	enc_init(&e, m, src, fb);
 #ifdef PLANAR_AVX2
-	avx2 = (view->kind == CATACAL_VIEW_PERSPECTIVE || view->kind == CATACAL_VIEW_GROUND) &&
-	       cc_remap_x86_best() == CATACAL_SIMD_AVX2;
+	if (view->kind == CATACAL_VIEW_PERSPECTIVE || view->kind == CATACAL_VIEW_GROUND)
+		simd = cc_x86_avx512() ? 2 : cc_remap_x86_best() == CATACAL_SIMD_AVX2;
 #endif
 
 	switch (view->kind) {
@@ -698,7 +758,7 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
 			dy[i] = down[i] / f;
 			o[i] = fwd[i] - cx * dx[i] - cy * dy[i];
 		}
-		build_planar(m, &e, w, h, o, dx, dy, entries, avx2);
+		build_planar(m, &e, w, h, o, dx, dy, entries, simd);
 		break;
 	}
 	case CATACAL_VIEW_GROUND: {
@@ -713,7 +773,7 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
 			o[i] = -c * dx[i] - c * dy[i];
 		}
 		o[2] = -p->camera_height_mm;
-		build_planar(m, &e, w, h, o, dx, dy, entries, avx2);
+		build_planar(m, &e, w, h, o, dx, dy, entries, simd);
 		break;
 	}
 	}

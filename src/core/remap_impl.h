@@ -66,6 +66,9 @@ cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride);
 /* the best x86 variant this CPU and OS run (CPUID, XGETBV), or CATACAL_SIMD_NONE */
 enum catacal_simd cc_remap_x86_best(void);
 
+/* 1 if this CPU and OS run AVX-512 F, DQ and VL (the table builders' rows) */
+int cc_x86_avx512(void);
+
 /* 1 if this build has the variant */
 int cc_remap_x86_compiled(enum catacal_simd simd);
 int cc_remap_neon_compiled(void);

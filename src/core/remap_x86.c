@@ -750,6 +750,19 @@ enum catacal_simd cc_remap_x86_best(void)
 	return CATACAL_SIMD_AVX2;
 }
 
+/* AVX-512: the flags (leaf 7) and the OS saving the opmask and ZMM state (XCR0 bits 5-7) */
+int cc_x86_avx512(void)
+{
+	const unsigned need = bit_AVX512F | bit_AVX512DQ | bit_AVX512VL;
+	unsigned a, b, c, d, lo, hi;
+
+	if (cc_remap_x86_best() != CATACAL_SIMD_AVX2)
+		return 0;
+	__asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+	(void)hi;
+	return (lo & 0xE6) == 0xE6 && __get_cpuid_count(7, 0, &a, &b, &c, &d) && (b & need) == need;
+}
+
 cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride)
 {
 	if (stride > 32767) /* the offsets' multiply-add takes the stride as an int16 */
@@ -792,6 +805,11 @@ int cc_remap_x86_compiled(enum catacal_simd simd)
 enum catacal_simd cc_remap_x86_best(void)
 {
 	return CATACAL_SIMD_NONE;
+}
+
+int cc_x86_avx512(void)
+{
+	return 0;
 }
 
 cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride)
