@@ -1266,6 +1266,32 @@ START_TEST(t_tools)
 }
 END_TEST
 
+/*
+ * The perspective and ground builders' SIMD rows (AVX2, AVX-512) against their scalar
+ * loop: tests/cross/lut_dump.c compiled with the core sources twice, the second time with
+ * -DCATACAL_NO_SIMD; the 120 tables must be the same bits.
+ */
+START_TEST(t_builds_same_bits)
+{
+	char *out;
+	int rc;
+
+	rc = tu_run(&out,
+	            "cd '%s' && mkdir -p '%s/lutdump' && for v in simd scalar; do "
+	            "d=; [ $v = scalar ] && d=-DCATACAL_NO_SIMD; "
+	            "cc -std=c99 -O2 -fno-math-errno $d -Iinclude tests/cross/lut_dump.c "
+	            "src/core/lut.c src/core/model.c src/core/remap.c src/core/remap_x86.c "
+	            "src/core/remap_neon.c src/core/image.c src/core/error.c -lm "
+	            "-o '%s/lutdump/lut_dump-'$v && '%s/lutdump/lut_dump-'$v "
+	            "'%s/lutdump/'$v.bin || exit 1; done && "
+	            "cmp '%s/lutdump/simd.bin' '%s/lutdump/scalar.bin' && echo same",
+	            TOP, BUILD_DIR, BUILD_DIR, BUILD_DIR, BUILD_DIR, BUILD_DIR, BUILD_DIR);
+	ck_assert_msg(rc == 0 && strstr(out, "same"), "the SIMD rows differ (%d):\n%s", rc, out);
+	printf("builds, SIMD rows against the scalar loop: %s", out);
+	free(out);
+}
+END_TEST
+
 Suite *catacal_suite_lut(void);
 
 Suite *catacal_suite_lut(void)
@@ -1276,6 +1302,7 @@ Suite *catacal_suite_lut(void)
 	tcase_add_test(tc, t_defaults_and_checks);
 	tcase_add_test(tc, t_build_refuses);
 	tcase_add_test(tc, t_entries_exact);
+	tcase_add_test(tc, t_builds_same_bits);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("geometry", 120);
 	tcase_add_test(tc, t_views_read_like_the_world);
