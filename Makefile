@@ -81,7 +81,7 @@ FWLIB    := $(BUILD)/libcatacal-firmware.a
 CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps install uninstall clean data cross size \
-        cross-aarch64 \
+        cross-aarch64 bench-ir \
         firmware-m7 check-m7
 .DELETE_ON_ERROR:
 .SECONDARY:
@@ -260,6 +260,10 @@ REMAP_ALIGN := -falign-loops=32
 $(BUILD)/obj/src/core/remap.o $(BUILD)/obj/src/core/remap_x86.o \
 $(BUILD)/obj/src/core/remap_neon.o: CORE_CFLAGS += $(REMAP_ALIGN)
 $(BUILD)/bench/bench_remap: CXXFLAGS += $(REMAP_ALIGN)
+
+# instructions per output pixel of every remap kernel and its references (callgrind)
+bench-ir: $(BUILD)/bench/bench_remap
+	$(BUILD)/bench/bench_remap --ir
 
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done

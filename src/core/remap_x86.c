@@ -268,6 +268,159 @@ sse2_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 		cc_remap_c_kernel(CC_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
 }
 
+/*
+ * YUYV -> RGB24 in SSE2 (no byte shuffle): the pixels' samples are gathered with scalar
+ * loads (a dword per pixel and plane: the pair Y0 U Y1 V for nearest, the 2 x 2 footprint
+ * of Y, U or V for bilinear, as yuyv_rgb_bilinear() picks them), the interpolation runs as
+ * in sse2_bilinear(), BT.601 as in avx2_yuv_rgb(), and each pixel is stored as 4 bytes
+ * whose last one the next pixel overwrites (so a block needs a pixel after it).
+ */
+__attribute__((target("sse2"))) static CC_ALWAYS_INLINE void
+sse2_yuv_rgb(__m128i y, __m128i u, __m128i v, __m128i *r, __m128i *g, __m128i *b)
+{
+	const __m128i kr = _mm_set1_epi32(409 << 16 | 298);
+	const __m128i kg = _mm_set1_epi32((int)((uint32_t)(uint16_t)-100 << 16 | 298));
+	const __m128i kgv = _mm_set1_epi32((uint16_t)-208);
+	const __m128i kb = _mm_set1_epi32(516 << 16 | 298);
+	__m128i yu = _mm_or_si128(y, _mm_slli_epi32(u, 16));
+	__m128i yv = _mm_or_si128(y, _mm_slli_epi32(v, 16));
+
+	*r = _mm_add_epi32(_mm_madd_epi16(yv, kr), _mm_set1_epi32(-298 * 16 - 409 * 128 + 128));
+	*g = _mm_add_epi32(_mm_add_epi32(_mm_madd_epi16(yu, kg), _mm_madd_epi16(v, kgv)),
+	                   _mm_set1_epi32(-298 * 16 + 100 * 128 + 208 * 128 + 128));
+	*b = _mm_add_epi32(_mm_madd_epi16(yu, kb), _mm_set1_epi32(-298 * 16 - 516 * 128 + 128));
+	*r = _mm_srai_epi32(*r, 8);
+	*g = _mm_srai_epi32(*g, 8);
+	*b = _mm_srai_epi32(*b, 8);
+}
+
+/* 8 pixels, planes as two vectors of 4 (values to clamp to 0..255) -> 4-byte stores */
+__attribute__((target("sse2"))) static CC_ALWAYS_INLINE void
+sse2_store_rgb8(const __m128i r[2], const __m128i g[2], const __m128i b[2], const __m128i o[2],
+                __m128i fill, uint8_t *out)
+{
+	const __m128i zero = _mm_setzero_si128();
+	__m128i rr = _mm_packus_epi16(_mm_packs_epi32(r[0], r[1]), zero);
+	__m128i gg = _mm_packus_epi16(_mm_packs_epi32(g[0], g[1]), zero);
+	__m128i bb = _mm_packus_epi16(_mm_packs_epi32(b[0], b[1]), zero);
+	__m128i rg = _mm_unpacklo_epi8(rr, gg), b0 = _mm_unpacklo_epi8(bb, zero), px[2];
+	uint32_t w[8];
+	int j;
+
+	px[0] = _mm_unpacklo_epi16(rg, b0); /* R G B 0, pixels 0-3 */
+	px[1] = _mm_unpackhi_epi16(rg, b0);
+	for (j = 0; j < 2; j++)
+		px[j] = _mm_or_si128(_mm_andnot_si128(o[j], px[j]), _mm_and_si128(o[j], fill));
+	_mm_storeu_si128((__m128i *)(void *)w, px[0]);
+	_mm_storeu_si128((__m128i *)(void *)(w + 4), px[1]);
+	for (j = 0; j < 8; j++)
+		cc_memcpy(out + 3 * j, &w[j], 4);
+}
+
+__attribute__((target("sse2"))) static void
+sse2_yuyv_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac;
+	const __m128i cnt = _mm_cvtsi32_si128(f);
+	const __m128i half = _mm_set1_epi32((1 << (f - 1)) * 0x10001);
+	const __m128i mul = _mm_set1_epi32((int)(k->stride << 16) | 2);
+	const __m128i xmask = _mm_set1_epi32((int)0xFFFFFFFE), ones = _mm_set1_epi32(-1);
+	const __m128i one = _mm_set1_epi32(1), low = _mm_set1_epi32(0xFF);
+	const __m128i fill = _mm_set1_epi32((int)((uint32_t)k->fill[0] | (uint32_t)k->fill[1] << 8 |
+	                                          (uint32_t)k->fill[2] << 16));
+	const uint8_t *src = k->src;
+	int i, j;
+
+	for (i = 0; i + 8 < n; i += 8) {
+		__m128i o[2], r[2], g[2], b[2];
+
+		for (j = 0; j < 2; j++) {
+			__m128i ev = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4 * j));
+			__m128i xy = _mm_srl_epi16(_mm_add_epi16(ev, half), cnt), off, d, odd, y;
+
+			o[j] = _mm_cmpeq_epi32(ev, ones);
+			off = _mm_andnot_si128(o[j], _mm_madd_epi16(_mm_and_si128(xy, xmask), mul));
+			d = _mm_set_epi64x((long long)pair2(src, sse2_hi64(off)),
+			                   (long long)pair2(src, sse2_lo64(off)));
+			/* Y: byte 0 for an even x, byte 2 for an odd one */
+			odd = _mm_cmpeq_epi32(_mm_and_si128(xy, one), one);
+			y = _mm_or_si128(_mm_andnot_si128(odd, d), _mm_and_si128(odd, _mm_srli_epi32(d, 16)));
+			sse2_yuv_rgb(_mm_and_si128(y, low), _mm_and_si128(_mm_srli_epi32(d, 8), low),
+			             _mm_srli_epi32(d, 24), &r[j], &g[j], &b[j]);
+		}
+		sse2_store_rgb8(r, g, b, o, fill, out + 3 * i);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+}
+
+/* the 2 x 2 footprints of Y, U and V of one pixel (entry @p v, valid), as dwords */
+static inline void yuyv_quads(const struct cc_rk *k, uint32_t v, uint32_t *qy, uint32_t *qu,
+                              uint32_t *qv)
+{
+	const int f = k->frac;
+	uint32_t x0 = (v & 0xFFFFu) >> f, a = 4 * (x0 >> 1) + 1, b = 4 * ((x0 + 1) >> 1) + 1;
+	const uint8_t *r0 = k->src + (size_t)(v >> (16 + f)) * k->stride, *r1 = r0 + k->stride;
+
+	*qy = quad(r0 + 2 * x0, k->stride, 1);
+	*qu = (uint32_t)r0[a] | (uint32_t)r0[b] << 8 | (uint32_t)r1[a] << 16 | (uint32_t)r1[b] << 24;
+	*qv = (uint32_t)r0[a + 2] | (uint32_t)r0[b + 2] << 8 | (uint32_t)r1[a + 2] << 16 |
+	      (uint32_t)r1[b + 2] << 24;
+}
+
+/* bilinear of 4 footprints p (dwords p00 p01 p10 p11) with weights as in sse2_bilinear() */
+__attribute__((target("sse2"))) static CC_ALWAYS_INLINE __m128i
+sse2_lerp4(__m128i p, __m128i wx, __m128i wy, __m128i rnd, __m128i cnt2)
+{
+	const __m128i zero = _mm_setzero_si128();
+	__m128i lo = _mm_madd_epi16(_mm_unpacklo_epi8(p, zero), _mm_unpacklo_epi32(wx, wx));
+	__m128i hi = _mm_madd_epi16(_mm_unpackhi_epi8(p, zero), _mm_unpackhi_epi32(wx, wx));
+
+	return _mm_srl_epi32(_mm_add_epi32(_mm_madd_epi16(_mm_packs_epi32(lo, hi), wy), rnd), cnt2);
+}
+
+__attribute__((target("sse2"))) static void
+sse2_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac, s = 1 << f;
+	const __m128i cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m128i fmask = _mm_set1_epi32((s - 1) * 0x10001);
+	const __m128i xorw = _mm_set1_epi32(0xFFFF), addw = _mm_set1_epi32(s + 1);
+	const __m128i rnd = _mm_set1_epi32(1 << (2 * f - 1)), ones = _mm_set1_epi32(-1);
+	const __m128i fill = _mm_set1_epi32((int)((uint32_t)k->fill[0] | (uint32_t)k->fill[1] << 8 |
+	                                          (uint32_t)k->fill[2] << 16));
+	int i, j, m;
+
+	for (i = 0; i + 8 < n; i += 8) {
+		__m128i o[2], r[2], g[2], b[2];
+
+		for (j = 0; j < 2; j++) {
+			__m128i ev = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4 * j));
+			__m128i fr = _mm_and_si128(ev, fmask), wx, wy, y, u, v;
+			uint32_t qy[4], qu[4], qv[4];
+
+			o[j] = _mm_cmpeq_epi32(ev, ones);
+			for (m = 0; m < 4; m++) {
+				uint32_t em = e[i + 4 * j + m];
+
+				yuyv_quads(k, em == OUTSIDE ? 0 : em, &qy[m], &qu[m], &qv[m]);
+			}
+			/* [S - fx, fx] and [S - fy, fy] per pixel */
+			wx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xA0), 0xA0);
+			wx = _mm_add_epi16(_mm_xor_si128(wx, xorw), addw);
+			wy = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xF5), 0xF5);
+			wy = _mm_add_epi16(_mm_xor_si128(wy, xorw), addw);
+			y = sse2_lerp4(_mm_loadu_si128((const __m128i *)(const void *)qy), wx, wy, rnd, cnt2);
+			u = sse2_lerp4(_mm_loadu_si128((const __m128i *)(const void *)qu), wx, wy, rnd, cnt2);
+			v = sse2_lerp4(_mm_loadu_si128((const __m128i *)(const void *)qv), wx, wy, rnd, cnt2);
+			sse2_yuv_rgb(y, u, v, &r[j], &g[j], &b[j]);
+		}
+		sse2_store_rgb8(r, g, b, o, fill, out + 3 * i);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_YUYV_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
+}
+
 /* ---- AVX2 ---------------------------------------------------------------------------- */
 
 /* YUYV: 4 bytes from each footprint row, Y samples at bytes 0 and 2 of each */
@@ -788,6 +941,8 @@ cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t 
 		case CC_YUYV_G8_BILINEAR: return sse2_yuyv_g8_bilinear;
 		case CC_RGB_NEAREST: return sse2_rgb_nearest;
 		case CC_RGB_BILINEAR: return sse2_rgb_bilinear;
+		case CC_YUYV_RGB_NEAREST: return sse2_yuyv_rgb_nearest;
+		case CC_YUYV_RGB_BILINEAR: return sse2_yuyv_rgb_bilinear;
 		default: break;
 		}
 	}

@@ -15,6 +15,7 @@
  *
  *   bench_remap              the tables (make bench)
  *   bench_remap --one NAME   run one kernel ONE_RUNS times (what callgrind measures)
+ *   bench_remap --ir         the instruction counts only (make bench-ir)
  *   CATACAL_BENCH_NO_CALLGRIND=1 bench_remap   the times only
  */
 #include <opencv2/ccalib/omnidir.hpp>
@@ -457,29 +458,34 @@ static void throughput(std::vector<kernel> &k, size_t npx, const std::vector<dou
 	       "panorama, Mpx/s of output, median of %d interleaved rounds; instructions per "
 	       "output pixel from callgrind; the ratios are against the group's references\n\n",
 	       rounds);
-	printf("| source, kernel | implementation | Mpx/s | instructions / px | ratio to ref 1 | "
-	       "ratio to ref 2 |\n| --- | --- | --- | --- | --- | --- |\n");
+	printf("| source, kernel | implementation | Mpx/s (median) | Mpx/s (best round) | "
+	       "instructions / px | ratio to ref 1 | ratio to ref 2 |\n"
+	       "| --- | --- | --- | --- | --- | --- | --- |\n");
 	std::vector<std::string> groups;
 	for (auto &kk : k)
 		if (std::find(groups.begin(), groups.end(), kk.group) == groups.end())
 			groups.push_back(kk.group);
 	for (auto &g : groups) {
 		const group_refs *gr = refs_of(g);
-		double ref1 = 0, ref2 = 0, best = 0, def = 0;
+		double ref1 = 0, ref2 = 0, best = 0, def = 0, bestmin = 0, defmin = 0;
 
 		for (auto &kk : k) {
 			if (kk.group != g)
 				continue;
 			double mpx = npx / median(kk.t) / 1e6;
+			double mpxmin = npx / *std::min_element(kk.t.begin(), kk.t.end()) / 1e6;
 
 			if (gr && kk.name == gr->ref1)
 				ref1 = mpx;
 			if (gr && kk.name == gr->ref2)
 				ref2 = mpx;
-			if (kk.name == "catacal default")
+			if (kk.name == "catacal default") {
 				def = mpx;
-			else if (kk.name.rfind("catacal", 0) == 0)
+				defmin = mpxmin;
+			} else if (kk.name.rfind("catacal", 0) == 0) {
 				best = std::max(best, mpx);
+				bestmin = std::max(bestmin, mpxmin);
+			}
 		}
 		for (size_t i = 0; i < k.size(); i++) {
 			const kernel &kk = k[i];
@@ -489,17 +495,18 @@ static void throughput(std::vector<kernel> &k, size_t npx, const std::vector<dou
 			if (kk.group != g)
 				continue;
 			mpx = npx / median(kk.t) / 1e6;
+			double mpxmin = npx / *std::min_element(kk.t.begin(), kk.t.end()) / 1e6;
 			if (i < ir.size() && ir[i] >= 0)
 				snprintf(irs, sizeof irs, "%.2f", ir[i]);
 			if (ref1 > 0)
 				snprintf(r1, sizeof r1, "%.2f", mpx / ref1);
 			if (ref2 > 0)
 				snprintf(r2, sizeof r2, "%.2f", mpx / ref2);
-			printf("| %s | %s | %.0f | %s | %s | %s |\n", g.c_str(), kk.name.c_str(), mpx, irs,
-			       r1, r2);
+			printf("| %s | %s | %.0f | %.0f | %s | %s | %s |\n", g.c_str(), kk.name.c_str(), mpx,
+			       mpxmin, irs, r1, r2);
 		}
-		printf("| %s | default / fastest catacal variant forced | | | %.3f | |\n", g.c_str(),
-		       best > 0 ? def / best : 0.0);
+		printf("| %s | default / fastest catacal variant forced | %.3f | %.3f | | | |\n",
+		       g.c_str(), best > 0 ? def / best : 0.0, bestmin > 0 ? defmin / bestmin : 0.0);
 	}
 	printf("\nReferences: ref 1 = %s; ref 2 = %s.\n\n",
 	       "the plain gather (nearest), OpenCV 16SC2 maps (bilinear), cvtColor + remap (YUYV)",
@@ -707,6 +714,15 @@ int main(int argc, char **argv)
 	}
 	scene_make(s640, 640);
 	add_kernels(k, s640);
+	if (argc == 2 && strcmp(argv[1], "--ir") == 0) { /* the instruction counts alone */
+		std::vector<double> ir = instructions(argv[0], k, (size_t)s640.lut.width * s640.lut.height);
+
+		printf("| source, kernel | implementation | instructions / px |\n| --- | --- | --- |\n");
+		for (size_t i = 0; i < k.size(); i++)
+			printf("| %s | %s | %.2f |\n", k[i].group.c_str(), k[i].name.c_str(), ir[i]);
+		catacal_lut_free(&s640.lut);
+		return 0;
+	}
 	scene_make(s1280, 1280);
 	add_kernels(k, s1280);
 
