@@ -48,10 +48,24 @@ static inline uint64_t quad2(const uint8_t *src, size_t st, uint64_t off2, int y
 	       (uint64_t)quad(src + (off2 >> 32), st, yuyv) << 32;
 }
 
-/* nearest: the bytes at the offsets in @p off2 (two pixels) */
-static inline uint64_t byte2(const uint8_t *src, uint64_t off2)
+/*
+ * nearest: the bytes at 8 offsets (spilled from SIMD to the stack: cheaper than moving
+ * them to general registers two by two) as one 64-bit store, then the outside pixels'
+ * fill (their offsets are 0). Measured against the plain gather (both loops aligned to
+ * 32 bytes): 0.93 - 0.96x, where extracting with movq / pextrq and blending a byte mask
+ * gave 0.86 - 0.88x.
+ */
+static inline void byte8_store(const uint8_t *src, const uint32_t *off, unsigned outside,
+                               uint8_t fill, uint8_t *out)
 {
-	return (uint64_t)src[(uint32_t)off2] | (uint64_t)src[off2 >> 32] << 8;
+	uint64_t w = (uint64_t)src[off[0]] | (uint64_t)src[off[1]] << 8 |
+	             (uint64_t)src[off[2]] << 16 | (uint64_t)src[off[3]] << 24 |
+	             (uint64_t)src[off[4]] << 32 | (uint64_t)src[off[5]] << 40 |
+	             (uint64_t)src[off[6]] << 48 | (uint64_t)src[off[7]] << 56;
+
+	cc_memcpy(out, &w, 8);
+	for (; outside; outside &= outside - 1)
+		out[__builtin_ctz(outside)] = fill;
 }
 
 /* nearest YUYV: the 4 bytes of the pairs at the offsets in @p off2 (two pixels) */
@@ -141,26 +155,23 @@ sse2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int 
 	const __m128i half = _mm_set1_epi32((1 << (f - 1)) * 0x10001);
 	const __m128i mul = _mm_set1_epi32((int)(k->stride << 16) | bpp);
 	const __m128i ones = _mm_set1_epi32(-1);
-	const uint64_t fill = 0x0101010101010101ull * k->fill[0];
 	const uint8_t *src = k->src;
 	int i;
 
 	for (i = 0; i + 8 <= n; i += 8) {
 		__m128i e0 = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
 		__m128i e1 = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4));
-		__m128i o0 = _mm_cmpeq_epi32(e0, ones), o1 = _mm_cmpeq_epi32(e1, ones), om;
-		uint64_t w, mask;
+		__m128i o0 = _mm_cmpeq_epi32(e0, ones), o1 = _mm_cmpeq_epi32(e1, ones);
+		uint32_t offs[8];
 
 		e0 = _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e0, half), cnt), mul);
 		e1 = _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e1, half), cnt), mul);
-		e0 = _mm_andnot_si128(o0, e0);
-		e1 = _mm_andnot_si128(o1, e1);
-		w = byte2(src, sse2_lo64(e0)) | byte2(src, sse2_hi64(e0)) << 16 |
-		    byte2(src, sse2_lo64(e1)) << 32 | byte2(src, sse2_hi64(e1)) << 48;
-		om = _mm_packs_epi32(o0, o1);
-		mask = sse2_lo64(_mm_packs_epi16(om, om));
-		w = (w & ~mask) | (fill & mask);
-		cc_memcpy(out + i, &w, 8);
+		_mm_storeu_si128((__m128i *)(void *)offs, _mm_andnot_si128(o0, e0));
+		_mm_storeu_si128((__m128i *)(void *)(offs + 4), _mm_andnot_si128(o1, e1));
+		byte8_store(src, offs,
+		            (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o0)) |
+		                    (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o1)) << 4,
+		            k->fill[0], out + i);
 	}
 	if (i < n)
 		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
@@ -523,28 +534,19 @@ avx2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int 
 	const __m256i half = _mm256_set1_epi32((1 << (f - 1)) * 0x10001);
 	const __m256i mul = _mm256_set1_epi32((int)(k->stride << 16) | bpp);
 	const __m256i ones = _mm256_set1_epi32(-1);
-	const uint64_t fill = 0x0101010101010101ull * k->fill[0];
 	const uint8_t *src = k->src;
 	int i;
 
 	for (i = 0; i + 8 <= n; i += 8) {
 		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
 		__m256i o = _mm256_cmpeq_epi32(ev, ones), off;
-		__m128i lo, hi, om;
-		uint64_t w, mask;
+		uint32_t offs[8];
 
 		off = _mm256_srl_epi16(_mm256_add_epi16(ev, half), cnt);
 		off = _mm256_andnot_si256(o, _mm256_madd_epi16(off, mul));
-		lo = _mm256_castsi256_si128(off);
-		hi = _mm256_extracti128_si256(off, 1);
-		w = byte2(src, (uint64_t)_mm_cvtsi128_si64(lo)) |
-		    byte2(src, (uint64_t)_mm_extract_epi64(lo, 1)) << 16 |
-		    byte2(src, (uint64_t)_mm_cvtsi128_si64(hi)) << 32 |
-		    byte2(src, (uint64_t)_mm_extract_epi64(hi, 1)) << 48;
-		om = _mm_packs_epi32(_mm256_castsi256_si128(o), _mm256_extracti128_si256(o, 1));
-		mask = (uint64_t)_mm_cvtsi128_si64(_mm_packs_epi16(om, om));
-		w = (w & ~mask) | (fill & mask);
-		cc_memcpy(out + i, &w, 8);
+		_mm256_storeu_si256((__m256i *)(void *)offs, off);
+		byte8_store(src, offs, (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(o)), k->fill[0],
+		            out + i);
 	}
 	if (i < n)
 		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,

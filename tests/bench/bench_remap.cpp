@@ -426,8 +426,8 @@ static void builds()
 	printf("\nThe difference column checks the geometry: OpenCV's unified-model maps of the same "
 	       "views (xi, gamma from DESIGN.md 3; the ground view as the pinhole camera its affine "
 	       "rays make) agree with catacal's tables to within their fixed-point step (1/64 px) "
-	       "plus OpenCV's float32 rounding. The perspective and ground builds run 4 pixels per "
-	       "step in AVX2 doubles where the CPU has it, bit-identical to the scalar loop.\n\n");
+	       "plus OpenCV's float32 rounding. The perspective and ground builds run 8 (AVX-512) or 4 (AVX2) pixels per "
+	       "step in doubles where the CPU has them, bit-identical to the scalar loop.\n\n");
 }
 
 /* ---- throughput ---------------------------------------------------------------------- */
@@ -511,6 +511,98 @@ static void throughput(std::vector<kernel> &k, size_t npx, const std::vector<dou
 	printf("\nReferences: ref 1 = %s; ref 2 = %s.\n\n",
 	       "the plain gather (nearest), OpenCV 16SC2 maps (bilinear), cvtColor + remap (YUYV)",
 	       "OpenCV remap (nearest), OpenCV 32FC1 maps (bilinear)");
+}
+
+/*
+ * Speed of @p a over speed of @p b, robust to the machine's load: the two alternate call
+ * by call and the figure is the median of the ratios of neighbours, so a slow stretch of
+ * the machine slows both sides of a pair; which side runs first alternates too (the
+ * second call of a pair runs measurably faster: warm caches, a settled core).
+ */
+static double pair_ratio(kernel &a, kernel &b, int pairs)
+{
+	std::vector<double> r;
+
+	r.reserve(pairs);
+	for (int i = 0; i < pairs; i++) {
+		kernel *x = i % 2 ? &b : &a, *y = i % 2 ? &a : &b;
+		double t0 = bench_now(), t1, t2;
+
+		x->run();
+		t1 = bench_now();
+		y->run();
+		t2 = bench_now();
+		r.push_back(i % 2 ? (t1 - t0) / (t2 - t1) : (t2 - t1) / (t1 - t0));
+	}
+	return median(r);
+}
+
+static kernel *find(std::vector<kernel> &k, const std::string &group, const std::string &name)
+{
+	for (auto &kk : k)
+		if (kk.group == group && kk.name == name)
+			return &kk;
+	return nullptr;
+}
+
+/* the targets, each a pair ratio (default call against its reference) */
+static void targets(std::vector<kernel> &k)
+{
+	const int pairs = 201;
+	static const struct {
+		const char *suffix, *ref;
+		double target;
+	} t[] = {
+		{" rgb24 bilinear", "OpenCV remap 16SC2", 2.0},
+		{" rgb24 bilinear", "OpenCV remap 32FC1", 2.0},
+		{" rgb24 nearest", "plain gather", 1.0},
+		{" yuyv->rgb24 bilinear", "OpenCV cvtColor + remap 16SC2", 2.0},
+		{" yuyv->rgb24 nearest", "OpenCV cvtColor + remap", 2.0},
+		{" grey8 nearest", "plain gather", 1.1},
+		{" grey8 bilinear", "OpenCV remap 16SC2", 1.5},
+	};
+
+	printf("Targets: the default call against its reference, %d pairs per line (each pair's "
+	       "order alternating), median of the pair ratios of speed\n\n"
+	       "| source, kernel | reference | catacal default / reference | target |\n"
+	       "| --- | --- | --- | --- |\n",
+	       pairs);
+	for (const char *src : {"640x480", "1280x960"})
+		for (const auto &tt : t) {
+			std::string g = std::string(src) + tt.suffix;
+			kernel *d = find(k, g, "catacal default"), *r = find(k, g, tt.ref);
+
+			if (d && r)
+				printf("| %s | %s | %.2f | >= %.1f |\n", g.c_str(), tt.ref, pair_ratio(*d, *r, pairs),
+				       tt.target);
+		}
+	printf("\n");
+}
+
+/* the default call against the fastest variant forced (the same code on this CPU) */
+static void default_vs_forced(std::vector<kernel> &k)
+{
+	const int pairs = 201;
+
+	printf("Default call (options from catacal_remap_options_default()) against the fastest "
+	       "variant forced, %d pairs (each pair's order alternating), median of the pair ratios "
+	       "(1.000 = the same speed)\n\n| source, kernel | fastest forced | default / forced |\n"
+	       "| --- | --- | --- |\n",
+	       pairs);
+	for (auto &d : k) {
+		kernel *best = nullptr;
+
+		if (d.name != "catacal default")
+			continue;
+		for (auto &kk : k) /* the fastest forced variant of the throughput run */
+			if (kk.group == d.group && kk.name.rfind("catacal ", 0) == 0 &&
+			    kk.name != "catacal default" && (!best || median(kk.t) < median(best->t)))
+				best = &kk;
+		if (best)
+			printf("| %s | %s | %.3f |\n", d.group.c_str(), best->name.c_str(),
+			       pair_ratio(d, *best, pairs));
+	}
+	printf("\n");
 }
 
 /* ---- threads ------------------------------------------------------------------------- */
@@ -739,6 +831,8 @@ int main(int argc, char **argv)
 	builds();
 	std::vector<double> ir = instructions(argv[0], k, (size_t)s640.lut.width * s640.lut.height);
 	throughput(k, (size_t)s640.lut.width * s640.lut.height, ir);
+	targets(k);
+	default_vs_forced(k);
 	printf("Instructions: valgrind --tool=callgrind, %d remaps of the 1440x360 panorama, only "
 	       "inside the remap function (catacal_remap_rows, cv::remap, cv::cvtColor, the plain "
 	       "gathers); valgrind runs AVX2 but hides AVX-512, so OpenCV runs its AVX2 code "
