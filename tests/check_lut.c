@@ -1220,6 +1220,24 @@ START_TEST(t_tools)
 		catacal_image_free(&ref);
 		free(raw);
 	}
+	/* the same stream to RGB24 over 3 threads (the remap pool): the library's remap */
+	rc = tu_run(&log, "%s/bin/catacal-unwarp --yuyv --rgb -j 3 '%s' '%s' -o '%s'", BUILD_DIR,
+	            tu_tmp("pano.lut"), tu_tmp("stream.yuyv"), tu_tmp("stream.rgb"));
+	ck_assert_msg(rc == 0, "%s", log);
+	ck_assert_msg(strstr(log, "3 threads") != NULL, "%s", log);
+	free(log);
+	{
+		char *raw = tu_read_file(tu_tmp("stream.rgb"), &len);
+		struct catacal_image ref;
+
+		ck_assert_uint_eq(len, 3 * 1440 * 360 * 3);
+		ck_assert_int_eq(catacal_image_alloc(&ref, CATACAL_PIXFMT_RGB24, 1440, 360), 0);
+		ck_assert_int_eq(catacal_remap(&lut, &yuyv, &ref, NULL), 0);
+		for (i = 0; i < 3; i++)
+			ck_assert(memcmp(raw + i * 1440 * 360 * 3, ref.data, 1440 * 360 * 3) == 0);
+		catacal_image_free(&ref);
+		free(raw);
+	}
 	/* a stream whose length is not a whole number of frames is refused */
 	{
 		FILE *f = fopen(tu_tmp("stream.yuyv"), "ab");
