@@ -211,9 +211,87 @@ static CC_ALWAYS_INLINE void neon_rgb3_bilinear(const struct cc_rk *k, const uin
 		                                                                out + 3 * i);
 }
 
-static void neon_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+/*
+ * RGB24 bilinear with table lookups: each pixel's two footprint rows are read as 8 bytes
+ * (R0 G0 B0 R1 G1 B1 and 2 more), four pixels' rows fill a 64-byte table, and one tbl
+ * per channel and row picks the (p00, p01) byte pairs of all 8 pixels at once. The 8-byte
+ * reads pass the footprint by 2 bytes: a block whose bottom-row read would pass the end
+ * of the frame goes to the C kernel (the last row's last pixels only).
+ */
+static void neon_rgb_bilinear_tbl(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 {
-	neon_rgb3_bilinear(k, e, n, out, 0);
+	static const uint8_t pick[3][16] = {
+		{0, 3, 8, 11, 16, 19, 24, 27, 32, 35, 40, 43, 48, 51, 56, 59},
+		{1, 4, 9, 12, 17, 20, 25, 28, 33, 36, 41, 44, 49, 52, 57, 60},
+		{2, 5, 10, 13, 18, 21, 26, 29, 34, 37, 42, 45, 50, 53, 58, 61},
+	};
+	const int f = k->frac;
+	const uint32_t s = 1u << f;
+	const size_t st = k->stride;
+	const long lim = (long)k->bytes - (long)st - 8;
+	const uint16x8_t fm = vdupq_n_u16((uint16_t)(s - 1)), s16 = vdupq_n_u16((uint16_t)s);
+	const uint8x8_t s8 = vdup_n_u8((uint8_t)s);
+	const uint32x4_t rnd = vdupq_n_u32(1u << (2 * f - 1)), ones = vdupq_n_u32(OUTSIDE);
+	const uint32x4_t umask = vdupq_n_u32(0xFFFFu), limv = vdupq_n_u32((uint32_t)(lim < 0 ? 0 : lim));
+	const int32x4_t shr = vdupq_n_s32(-2 * f), shf = vdupq_n_s32(-f), shv = vdupq_n_s32(-16 - f);
+	const uint8x8_t f0 = vdup_n_u8(k->fill[0]), f1 = vdup_n_u8(k->fill[1]);
+	const uint8x8_t f2 = vdup_n_u8(k->fill[2]);
+	const uint8x16_t p0 = vld1q_u8(pick[0]), p1 = vld1q_u8(pick[1]), p2 = vld1q_u8(pick[2]);
+	int i, m;
+
+	if (lim < 0) {
+		cc_remap_c_kernel(CC_RGB_BILINEAR)(k, e, n, out);
+		return;
+	}
+	for (i = 0; i + 8 <= n; i += 8) {
+		uint32x4_t e0 = vld1q_u32(e + i), e1 = vld1q_u32(e + i + 4);
+		uint32x4_t o0 = vceqq_u32(e0, ones), o1 = vceqq_u32(e1, ones), a0, a1;
+		uint32_t off[8];
+		uint8x16x4_t top, bot;
+		uint16x8_t u, v, fx, fy, ify, ch[3];
+		uint8x8_t fx8, ifx8, o8;
+		uint8x8x3_t px;
+
+		/* offsets (V >> F) stride + 3 (U >> F), 0 outside */
+		a0 = vmlaq_n_u32(vmulq_n_u32(vshlq_u32(vandq_u32(e0, umask), shf), 3),
+		                 vshlq_u32(e0, shv), (uint32_t)st);
+		a1 = vmlaq_n_u32(vmulq_n_u32(vshlq_u32(vandq_u32(e1, umask), shf), 3),
+		                 vshlq_u32(e1, shv), (uint32_t)st);
+		a0 = vbicq_u32(a0, o0);
+		a1 = vbicq_u32(a1, o1);
+		if (vmaxvq_u32(vorrq_u32(vcgtq_u32(a0, limv), vcgtq_u32(a1, limv)))) {
+			cc_remap_c_kernel(CC_RGB_BILINEAR)(k, e + i, 8, out + 3 * i);
+			continue;
+		}
+		vst1q_u32(off, a0);
+		vst1q_u32(off + 4, a1);
+		for (m = 0; m < 4; m++) {
+			const uint8_t *pa = k->src + off[2 * m], *pb = k->src + off[2 * m + 1];
+
+			top.val[m] = vcombine_u8(vld1_u8(pa), vld1_u8(pb));
+			bot.val[m] = vcombine_u8(vld1_u8(pa + st), vld1_u8(pb + st));
+		}
+		u = vcombine_u16(vmovn_u32(e0), vmovn_u32(e1));
+		v = vcombine_u16(vshrn_n_u32(e0, 16), vshrn_n_u32(e1, 16));
+		fx = vandq_u16(u, fm);
+		fy = vandq_u16(v, fm);
+		fx8 = vmovn_u16(fx);
+		ifx8 = vsub_u8(s8, fx8);
+		ify = vsubq_u16(s16, fy);
+		ch[0] = neon_lerp(vreinterpretq_u16_u8(vqtbl4q_u8(top, p0)),
+		                  vreinterpretq_u16_u8(vqtbl4q_u8(bot, p0)), fx8, ifx8, fy, ify, rnd, shr);
+		ch[1] = neon_lerp(vreinterpretq_u16_u8(vqtbl4q_u8(top, p1)),
+		                  vreinterpretq_u16_u8(vqtbl4q_u8(bot, p1)), fx8, ifx8, fy, ify, rnd, shr);
+		ch[2] = neon_lerp(vreinterpretq_u16_u8(vqtbl4q_u8(top, p2)),
+		                  vreinterpretq_u16_u8(vqtbl4q_u8(bot, p2)), fx8, ifx8, fy, ify, rnd, shr);
+		o8 = vmovn_u16(vcombine_u16(vmovn_u32(o0), vmovn_u32(o1)));
+		px.val[0] = vbsl_u8(o8, f0, vmovn_u16(ch[0]));
+		px.val[1] = vbsl_u8(o8, f1, vmovn_u16(ch[1]));
+		px.val[2] = vbsl_u8(o8, f2, vmovn_u16(ch[2]));
+		vst3_u8(out + 3 * i, px);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
 }
 
 static void neon_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n,
@@ -233,7 +311,7 @@ cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride)
 	switch (kind) {
 	case CC_G8_BILINEAR: return neon_g8_bilinear;
 	case CC_YUYV_G8_BILINEAR: return neon_yuyv_g8_bilinear;
-	case CC_RGB_BILINEAR: return neon_rgb_bilinear;
+	case CC_RGB_BILINEAR: return neon_rgb_bilinear_tbl;
 	case CC_YUYV_RGB_BILINEAR: return neon_yuyv_rgb_bilinear;
 	default: return NULL;
 	}

@@ -4,10 +4,19 @@
  * and runs it under qemu-aarch64 (t_neon_under_qemu). Links the core only.
  *
  *   remap_variants [CASES]     exit 0 and "<variant>: identical ..." lines, or exit 1
+ *
+ * Then reads at the very end of the frame: each source ends at a PROT_NONE page and the
+ * table points at its last rows and columns; a kernel reading one byte too far dies of
+ * SIGSEGV (qemu-user maps the guard page like the kernel does).
  */
+#ifndef _DEFAULT_SOURCE
+#define _DEFAULT_SOURCE
+#endif
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include "catacal/lut.h"
 #include "catacal/rng.h"
@@ -35,6 +44,68 @@ static uint8_t *random_frame(struct catacal_rng *r, struct catacal_image *img,
 	if (catacal_image_view(img, fmt, w, h, stride, mem) != CATACAL_OK)
 		exit(2);
 	return mem;
+}
+
+/* every variant on a frame that ends where a PROT_NONE page begins; 0 or exits */
+static int guard_page(struct catacal_rng *r)
+{
+	static const enum catacal_simd all[] = {CATACAL_SIMD_NONE, CATACAL_SIMD_SSE2,
+	                                        CATACAL_SIMD_AVX2, CATACAL_SIMD_NEON};
+	const size_t page = (size_t)sysconf(_SC_PAGESIZE);
+	int p, v, interp, runs = 0;
+
+	for (p = 0; p < 4; p++) {
+		int w = 64, h = 48, bpp = catacal_pixfmt_bytes(pairs[p].in);
+		size_t bytes = (size_t)w * (size_t)h * (size_t)bpp, span, i;
+		uint8_t *map, *data, out[40 * 8 * 3];
+		struct catacal_image src, dst;
+		struct catacal_lut lut;
+		uint32_t entries[40 * 8];
+
+		span = (bytes + page - 1) / page * page;
+		map = mmap(NULL, span + page, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS,
+		           -1, 0);
+		if (map == MAP_FAILED || mprotect(map + span, page, PROT_NONE) != 0)
+			return 2;
+		data = map + span - bytes;
+		for (i = 0; i < bytes; i++)
+			data[i] = (uint8_t)catacal_rng_below(r, 256);
+		memset(&lut, 0, sizeof lut);
+		catacal_lut_source_default(&lut.source, w, h);
+		lut.frac_bits = catacal_lut_frac_bits(w, h);
+		lut.width = 40;
+		lut.height = 8;
+		lut.view.kind = CATACAL_VIEW_PERSPECTIVE;
+		catacal_view_perspective_default(&lut.view.u.perspective);
+		lut.view.u.perspective.width = 40;
+		lut.view.u.perspective.height = 8;
+		lut.entries = entries;
+		for (i = 0; i < 320; i++) /* the last two rows' last columns, largest fractions */
+			entries[i] = (((uint32_t)(w - 1) << lut.frac_bits) - 1 -
+			              catacal_rng_below(r, 3u << lut.frac_bits)) |
+			             (((uint32_t)(h - 1) << lut.frac_bits) - 1 -
+			              catacal_rng_below(r, 2u << lut.frac_bits)) << 16;
+		if (catacal_lut_check(&lut, NULL) != CATACAL_OK ||
+		    catacal_image_view(&src, pairs[p].in, w, h, 0, data) != CATACAL_OK ||
+		    catacal_image_view(&dst, pairs[p].out, 40, 8, 0, out) != CATACAL_OK)
+			return 2;
+		for (interp = 0; interp < 2; interp++)
+			for (v = 0; v < 4; v++) {
+				struct catacal_remap_options o;
+
+				if (!catacal_simd_compiled(all[v]))
+					continue;
+				catacal_remap_options_default(&o);
+				o.interp = (enum catacal_interp)interp;
+				o.simd = all[v];
+				if (catacal_remap(&lut, &src, &dst, &o) != CATACAL_OK)
+					return 2;
+				runs++;
+			}
+		munmap(map, span + page);
+	}
+	printf("guard page: %d remaps of the frame's last bytes, no read past its end\n", runs);
+	return 0;
 }
 
 int main(int argc, char **argv)
@@ -122,5 +193,5 @@ int main(int argc, char **argv)
 			printf("%s: identical to C over %d random tables\n", catacal_simd_name(all[v]),
 			       ran[v]);
 	printf("%ld output pixels compared\n", pixels);
-	return 0;
+	return guard_page(&r);
 }
