@@ -91,11 +91,11 @@ static void neon_yuyv_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int 
 }
 
 /*
- * Three-channel output (RGB24 -> RGB24, YUYV -> RGB24), bilinear: the footprints of each
- * channel are gathered with scalar loads into 16-bit lanes (p00 | p01 << 8), the same
- * widening multiplies as neon_bilinear() run per channel, and vst3 interleaves the three
- * planes into RGB24. YUYV: Y, U, V are interpolated as in the C kernel (the U, V of each
- * column's pair), then BT.601 in 32-bit lanes and a saturating narrow (the clamp).
+ * Three-channel output, bilinear: the same widening multiplies as neon_bilinear() run per
+ * channel (neon_lerp()) and vst3 interleaves the three planes into RGB24. YUYV -> RGB24
+ * gathers Y, U, V footprints with scalar loads into 16-bit lanes (p00 | p01 << 8; the U,
+ * V of each column's pair, as the C kernel), then BT.601 in 32-bit lanes and a saturating
+ * narrow (the clamp); RGB24 picks its footprints with table lookups (below).
  */
 static inline uint16x8_t neon_lerp(uint16x8_t tv, uint16x8_t bv, uint8x8_t fx8, uint8x8_t ifx8,
                                    uint16x8_t fy, uint16x8_t ify, uint32x4_t rnd, int32x4_t shr)
@@ -126,8 +126,8 @@ static inline uint8x8_t neon_clamp8(int32x4_t lo, int32x4_t hi)
 	return vqmovun_s16(vcombine_s16(vmovn_s32(lo), vmovn_s32(hi)));
 }
 
-static CC_ALWAYS_INLINE void neon_rgb3_bilinear(const struct cc_rk *k, const uint32_t *e, int n,
-                                                uint8_t *out, int yuyv)
+static void neon_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n,
+                                   uint8_t *out)
 {
 	const int f = k->frac;
 	const uint32_t s = 1u << f;
@@ -152,21 +152,14 @@ static CC_ALWAYS_INLINE void neon_rgb3_bilinear(const struct cc_rk *k, const uin
 			uint32_t x0 = (ej & 0xFFFFu) >> f, x1 = x0 + 1;
 			const uint8_t *r0 = k->src + (size_t)(ej >> (16 + f)) * st, *r1 = r0 + st;
 
-			if (yuyv) {
-				uint32_t a = 4 * (x0 >> 1), bb = 4 * (x1 >> 1);
+			uint32_t a = 4 * (x0 >> 1), bb = 4 * (x1 >> 1);
 
-				t[0][j] = (uint16_t)(r0[2 * x0] | r0[2 * x1] << 8);
-				b[0][j] = (uint16_t)(r1[2 * x0] | r1[2 * x1] << 8);
-				t[1][j] = (uint16_t)(r0[a + 1] | r0[bb + 1] << 8);
-				b[1][j] = (uint16_t)(r1[a + 1] | r1[bb + 1] << 8);
-				t[2][j] = (uint16_t)(r0[a + 3] | r0[bb + 3] << 8);
-				b[2][j] = (uint16_t)(r1[a + 3] | r1[bb + 3] << 8);
-			} else {
-				for (c = 0; c < 3; c++) {
-					t[c][j] = (uint16_t)(r0[3 * x0 + c] | r0[3 * x0 + c + 3] << 8);
-					b[c][j] = (uint16_t)(r1[3 * x0 + c] | r1[3 * x0 + c + 3] << 8);
-				}
-			}
+			t[0][j] = (uint16_t)(r0[2 * x0] | r0[2 * x1] << 8);
+			b[0][j] = (uint16_t)(r1[2 * x0] | r1[2 * x1] << 8);
+			t[1][j] = (uint16_t)(r0[a + 1] | r0[bb + 1] << 8);
+			b[1][j] = (uint16_t)(r1[a + 1] | r1[bb + 1] << 8);
+			t[2][j] = (uint16_t)(r0[a + 3] | r0[bb + 3] << 8);
+			b[2][j] = (uint16_t)(r1[a + 3] | r1[bb + 3] << 8);
 		}
 		u = vcombine_u16(vmovn_u32(e0), vmovn_u32(e1));
 		v = vcombine_u16(vshrn_n_u32(e0, 16), vshrn_n_u32(e1, 16));
@@ -177,7 +170,7 @@ static CC_ALWAYS_INLINE void neon_rgb3_bilinear(const struct cc_rk *k, const uin
 		ify = vsubq_u16(s16, fy);
 		for (c = 0; c < 3; c++)
 			ch[c] = neon_lerp(vld1q_u16(t[c]), vld1q_u16(b[c]), fx8, ifx8, fy, ify, rnd, shr);
-		if (yuyv) {
+		{
 			int32x4_t yl = vsubq_s32(vreinterpretq_s32_u32(vmovl_u16(vget_low_u16(ch[0]))),
 			                         vdupq_n_s32(16));
 			int32x4_t yh = vsubq_s32(vreinterpretq_s32_u32(vmovl_u16(vget_high_u16(ch[0]))),
@@ -195,10 +188,6 @@ static CC_ALWAYS_INLINE void neon_rgb3_bilinear(const struct cc_rk *k, const uin
 			px.val[1] = neon_clamp8(neon_bt601(yl, ul, vl, -100, -208),
 			                        neon_bt601(yh, uh, vh, -100, -208));
 			px.val[2] = neon_clamp8(neon_bt601(yl, ul, vl, 516, 0), neon_bt601(yh, uh, vh, 516, 0));
-		} else {
-			px.val[0] = vmovn_u16(ch[0]);
-			px.val[1] = vmovn_u16(ch[1]);
-			px.val[2] = vmovn_u16(ch[2]);
 		}
 		o8 = vmovn_u16(vcombine_u16(vmovn_u32(vceqq_u32(e0, ones)), vmovn_u32(vceqq_u32(e1, ones))));
 		px.val[0] = vbsl_u8(o8, f0, px.val[0]);
@@ -207,8 +196,7 @@ static CC_ALWAYS_INLINE void neon_rgb3_bilinear(const struct cc_rk *k, const uin
 		vst3_u8(out + 3 * i, px);
 	}
 	if (i < n)
-		cc_remap_c_kernel(yuyv ? CC_YUYV_RGB_BILINEAR : CC_RGB_BILINEAR)(k, e + i, n - i,
-		                                                                out + 3 * i);
+		cc_remap_c_kernel(CC_YUYV_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
 }
 
 /*
@@ -292,12 +280,6 @@ static void neon_rgb_bilinear_tbl(const struct cc_rk *k, const uint32_t *e, int 
 	}
 	if (i < n)
 		cc_remap_c_kernel(CC_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
-}
-
-static void neon_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n,
-                                   uint8_t *out)
-{
-	neon_rgb3_bilinear(k, e, n, out, 1);
 }
 
 int cc_remap_neon_compiled(void)
