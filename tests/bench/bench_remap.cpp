@@ -15,6 +15,7 @@
  *
  *   bench_remap              the tables (make bench)
  *   bench_remap --one NAME   run one kernel ONE_RUNS times (what callgrind measures)
+ *   bench_remap --ir         the instruction counts only (make bench-ir)
  *   CATACAL_BENCH_NO_CALLGRIND=1 bench_remap   the times only
  */
 #include <opencv2/ccalib/omnidir.hpp>
@@ -425,8 +426,8 @@ static void builds()
 	printf("\nThe difference column checks the geometry: OpenCV's unified-model maps of the same "
 	       "views (xi, gamma from DESIGN.md 3; the ground view as the pinhole camera its affine "
 	       "rays make) agree with catacal's tables to within their fixed-point step (1/64 px) "
-	       "plus OpenCV's float32 rounding. The perspective and ground builds run 4 pixels per "
-	       "step in AVX2 doubles where the CPU has it, bit-identical to the scalar loop.\n\n");
+	       "plus OpenCV's float32 rounding. The perspective and ground builds run 8 (AVX-512) or 4 (AVX2) pixels per "
+	       "step in doubles where the CPU has them, bit-identical to the scalar loop.\n\n");
 }
 
 /* ---- throughput ---------------------------------------------------------------------- */
@@ -457,29 +458,34 @@ static void throughput(std::vector<kernel> &k, size_t npx, const std::vector<dou
 	       "panorama, Mpx/s of output, median of %d interleaved rounds; instructions per "
 	       "output pixel from callgrind; the ratios are against the group's references\n\n",
 	       rounds);
-	printf("| source, kernel | implementation | Mpx/s | instructions / px | ratio to ref 1 | "
-	       "ratio to ref 2 |\n| --- | --- | --- | --- | --- | --- |\n");
+	printf("| source, kernel | implementation | Mpx/s (median) | Mpx/s (best round) | "
+	       "instructions / px | ratio to ref 1 | ratio to ref 2 |\n"
+	       "| --- | --- | --- | --- | --- | --- | --- |\n");
 	std::vector<std::string> groups;
 	for (auto &kk : k)
 		if (std::find(groups.begin(), groups.end(), kk.group) == groups.end())
 			groups.push_back(kk.group);
 	for (auto &g : groups) {
 		const group_refs *gr = refs_of(g);
-		double ref1 = 0, ref2 = 0, best = 0, def = 0;
+		double ref1 = 0, ref2 = 0, best = 0, def = 0, bestmin = 0, defmin = 0;
 
 		for (auto &kk : k) {
 			if (kk.group != g)
 				continue;
 			double mpx = npx / median(kk.t) / 1e6;
+			double mpxmin = npx / *std::min_element(kk.t.begin(), kk.t.end()) / 1e6;
 
 			if (gr && kk.name == gr->ref1)
 				ref1 = mpx;
 			if (gr && kk.name == gr->ref2)
 				ref2 = mpx;
-			if (kk.name == "catacal default")
+			if (kk.name == "catacal default") {
 				def = mpx;
-			else if (kk.name.rfind("catacal", 0) == 0)
+				defmin = mpxmin;
+			} else if (kk.name.rfind("catacal", 0) == 0) {
 				best = std::max(best, mpx);
+				bestmin = std::max(bestmin, mpxmin);
+			}
 		}
 		for (size_t i = 0; i < k.size(); i++) {
 			const kernel &kk = k[i];
@@ -489,21 +495,114 @@ static void throughput(std::vector<kernel> &k, size_t npx, const std::vector<dou
 			if (kk.group != g)
 				continue;
 			mpx = npx / median(kk.t) / 1e6;
+			double mpxmin = npx / *std::min_element(kk.t.begin(), kk.t.end()) / 1e6;
 			if (i < ir.size() && ir[i] >= 0)
 				snprintf(irs, sizeof irs, "%.2f", ir[i]);
 			if (ref1 > 0)
 				snprintf(r1, sizeof r1, "%.2f", mpx / ref1);
 			if (ref2 > 0)
 				snprintf(r2, sizeof r2, "%.2f", mpx / ref2);
-			printf("| %s | %s | %.0f | %s | %s | %s |\n", g.c_str(), kk.name.c_str(), mpx, irs,
-			       r1, r2);
+			printf("| %s | %s | %.0f | %.0f | %s | %s | %s |\n", g.c_str(), kk.name.c_str(), mpx,
+			       mpxmin, irs, r1, r2);
 		}
-		printf("| %s | default / fastest catacal variant forced | | | %.3f | |\n", g.c_str(),
-		       best > 0 ? def / best : 0.0);
+		printf("| %s | default / fastest catacal variant forced | %.3f | %.3f | | | |\n",
+		       g.c_str(), best > 0 ? def / best : 0.0, bestmin > 0 ? defmin / bestmin : 0.0);
 	}
 	printf("\nReferences: ref 1 = %s; ref 2 = %s.\n\n",
 	       "the plain gather (nearest), OpenCV 16SC2 maps (bilinear), cvtColor + remap (YUYV)",
 	       "OpenCV remap (nearest), OpenCV 32FC1 maps (bilinear)");
+}
+
+/*
+ * Speed of @p a over speed of @p b, robust to the machine's load: the two alternate call
+ * by call and the figure is the median of the ratios of neighbours, so a slow stretch of
+ * the machine slows both sides of a pair; which side runs first alternates too (the
+ * second call of a pair runs measurably faster: warm caches, a settled core).
+ */
+static double pair_ratio(kernel &a, kernel &b, int pairs)
+{
+	std::vector<double> r;
+
+	r.reserve(pairs);
+	for (int i = 0; i < pairs; i++) {
+		kernel *x = i % 2 ? &b : &a, *y = i % 2 ? &a : &b;
+		double t0 = bench_now(), t1, t2;
+
+		x->run();
+		t1 = bench_now();
+		y->run();
+		t2 = bench_now();
+		r.push_back(i % 2 ? (t1 - t0) / (t2 - t1) : (t2 - t1) / (t1 - t0));
+	}
+	return median(r);
+}
+
+static kernel *find(std::vector<kernel> &k, const std::string &group, const std::string &name)
+{
+	for (auto &kk : k)
+		if (kk.group == group && kk.name == name)
+			return &kk;
+	return nullptr;
+}
+
+/* the targets, each a pair ratio (default call against its reference) */
+static void targets(std::vector<kernel> &k)
+{
+	const int pairs = 201;
+	static const struct {
+		const char *suffix, *ref;
+		double target;
+	} t[] = {
+		{" rgb24 bilinear", "OpenCV remap 16SC2", 2.0},
+		{" rgb24 bilinear", "OpenCV remap 32FC1", 2.0},
+		{" rgb24 nearest", "plain gather", 1.0},
+		{" yuyv->rgb24 bilinear", "OpenCV cvtColor + remap 16SC2", 2.0},
+		{" yuyv->rgb24 nearest", "OpenCV cvtColor + remap", 2.0},
+		{" grey8 nearest", "plain gather", 1.1},
+		{" grey8 bilinear", "OpenCV remap 16SC2", 1.5},
+	};
+
+	printf("Targets: the default call against its reference, %d pairs per line (each pair's "
+	       "order alternating), median of the pair ratios of speed\n\n"
+	       "| source, kernel | reference | catacal default / reference | target |\n"
+	       "| --- | --- | --- | --- |\n",
+	       pairs);
+	for (const char *src : {"640x480", "1280x960"})
+		for (const auto &tt : t) {
+			std::string g = std::string(src) + tt.suffix;
+			kernel *d = find(k, g, "catacal default"), *r = find(k, g, tt.ref);
+
+			if (d && r)
+				printf("| %s | %s | %.2f | >= %.1f |\n", g.c_str(), tt.ref, pair_ratio(*d, *r, pairs),
+				       tt.target);
+		}
+	printf("\n");
+}
+
+/* the default call against the fastest variant forced (the same code on this CPU) */
+static void default_vs_forced(std::vector<kernel> &k)
+{
+	const int pairs = 201;
+
+	printf("Default call (options from catacal_remap_options_default()) against the fastest "
+	       "variant forced, %d pairs (each pair's order alternating), median of the pair ratios "
+	       "(1.000 = the same speed)\n\n| source, kernel | fastest forced | default / forced |\n"
+	       "| --- | --- | --- |\n",
+	       pairs);
+	for (auto &d : k) {
+		kernel *best = nullptr;
+
+		if (d.name != "catacal default")
+			continue;
+		for (auto &kk : k) /* the fastest forced variant of the throughput run */
+			if (kk.group == d.group && kk.name.rfind("catacal ", 0) == 0 &&
+			    kk.name != "catacal default" && (!best || median(kk.t) < median(best->t)))
+				best = &kk;
+		if (best)
+			printf("| %s | %s | %.3f |\n", d.group.c_str(), best->name.c_str(),
+			       pair_ratio(d, *best, pairs));
+	}
+	printf("\n");
 }
 
 /* ---- threads ------------------------------------------------------------------------- */
@@ -707,6 +806,15 @@ int main(int argc, char **argv)
 	}
 	scene_make(s640, 640);
 	add_kernels(k, s640);
+	if (argc == 2 && strcmp(argv[1], "--ir") == 0) { /* the instruction counts alone */
+		std::vector<double> ir = instructions(argv[0], k, (size_t)s640.lut.width * s640.lut.height);
+
+		printf("| source, kernel | implementation | instructions / px |\n| --- | --- | --- |\n");
+		for (size_t i = 0; i < k.size(); i++)
+			printf("| %s | %s | %.2f |\n", k[i].group.c_str(), k[i].name.c_str(), ir[i]);
+		catacal_lut_free(&s640.lut);
+		return 0;
+	}
 	scene_make(s1280, 1280);
 	add_kernels(k, s1280);
 
@@ -723,6 +831,8 @@ int main(int argc, char **argv)
 	builds();
 	std::vector<double> ir = instructions(argv[0], k, (size_t)s640.lut.width * s640.lut.height);
 	throughput(k, (size_t)s640.lut.width * s640.lut.height, ir);
+	targets(k);
+	default_vs_forced(k);
 	printf("Instructions: valgrind --tool=callgrind, %d remaps of the 1440x360 panorama, only "
 	       "inside the remap function (catacal_remap_rows, cv::remap, cv::cvtColor, the plain "
 	       "gathers); valgrind runs AVX2 but hides AVX-512, so OpenCV runs its AVX2 code "
