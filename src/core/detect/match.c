@@ -230,6 +230,35 @@ static int match_lines(struct detect_ctx *c)
 }
 
 /*
+ * How far beyond the largest circle the band's outer edge may lie, in units of the gap d0
+ * between the two largest circles, for the largest to be the top one. Image gaps between
+ * successive circles grow outwards by a factor g per spacing (g = d0 / d1, measured from
+ * the three largest circles); with the radius growing as g^z between circles (z in
+ * spacings), the edge lies (g^mu - 1) g / (g - 1) d0 beyond a present top circle (mu =
+ * margin / spacing) and (g^(1 + mu) - 1) g / (g - 1) d0 beyond circle 1 when the top one is
+ * missing. The limit is the geometric mean of the two. With two circles only, g = 1.9 (the
+ * steepest of the bundled cameras; the old fixed rule 0.6 + 1.9 mu).
+ */
+static double top_gap_limit(const struct catacal_detect_result *r, double mu)
+{
+	double g = 1.9, present, missing;
+
+	if (r->ncircles >= 3) {
+		double r0 = cc_sqrt(r->circles[0].a * r->circles[0].b),
+		       r1 = cc_sqrt(r->circles[1].a * r->circles[1].b),
+		       r2 = cc_sqrt(r->circles[2].a * r->circles[2].b);
+
+		if (r1 - r2 > 0.0)
+			g = (r0 - r1) / (r1 - r2);
+		/* the order check below rejects g outside 1 / 0.85 .. 1 / 0.35 */
+		g = g < 1.15 ? 1.15 : g > 3.0 ? 3.0 : g;
+	}
+	present = (exp(mu * log(g)) - 1.0) * g / (g - 1.0);
+	missing = (exp((1.0 + mu) * log(g)) - 1.0) * g / (g - 1.0);
+	return cc_sqrt(present * missing);
+}
+
+/*
  * Circles: the largest is the top one, if nothing fits between it and the band's outer
  * edge (where the lines end); then no gaps.
  */
@@ -238,7 +267,7 @@ static int match_circles(struct detect_ctx *c)
 	const struct catacal_pattern *pat = c->pat;
 	struct catacal_detect_result *r = c->r;
 	int i, nc = r->ncircles;
-	double gap_top, d0, mu;
+	double gap_top, d0, mu, limit;
 
 	if (nc > pat->horizontal_lines)
 		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_CIRCLE_ORDER,
@@ -256,12 +285,12 @@ static int match_circles(struct detect_ctx *c)
 		mu = pat->margin_mm / pat->spacing_mm;
 		d0 = r0 - r1;
 		gap_top = r->band_outer_px - r0;
-		/* a present top circle: gap_top / d0 <= ~1.9 mu; a missing one: >= ~1.5 + 1.9 mu */
-		if (gap_top > (0.6 + 1.9 * mu) * d0)
+		limit = top_gap_limit(r, mu) * d0;
+		if (gap_top > limit)
 			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_CIRCLE_ORDER,
 			            "the largest circle found is too far inside the band's outer edge to "
 			            "be the top circle",
-			            (int)(gap_top + 0.5), (int)((0.6 + 1.9 * mu) * d0 + 0.5));
+			            (int)(gap_top + 0.5), (int)(limit + 0.5));
 		for (i = 0; i + 2 < nc; i++) {
 			double ra = cc_sqrt(r->circles[i].a * r->circles[i].b),
 			       rb = cc_sqrt(r->circles[i + 1].a * r->circles[i + 1].b),
