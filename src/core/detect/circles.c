@@ -42,8 +42,8 @@ int catacal__detect_radial(struct detect_ctx *c)
 	cx = r->centre[0];
 	cy = r->centre[1];
 	rin = r->disc_radius + 1.0;
-	if (r->band_outer_px > rin)
-		rout = r->band_outer_px;
+	if (r->band_outer_px > rin) /* and beyond: a wide circle where the lines stop */
+		rout = 1.25 * r->band_outer_px;
 	else
 		rout = cc_sqrt((double)img->width * img->width + (double)img->height * img->height);
 	step = p->radial_step;
@@ -99,11 +99,36 @@ int catacal__detect_radial(struct detect_ctx *c)
 		window = 3;
 	catacal_detect_acc_trend(w->rad_vote, cells, 0, window, RADIAL_QUANTILE, w->rad_trend,
 	                         w->rad_resid, w->scratch);
-	sigma = catacal__detect_resid_sigma(w->rad_resid, cells, w->scratch);
+	/* the noise of the residual inside the lines' extent (beyond it: the band's edge) */
+	{
+		int cin = cells;
+
+		if (r->band_outer_px > rin)
+			cin = (int)((fast_ln(r->band_outer_px) - lo) / step) + 1;
+		if (cin > cells || cin < 8)
+			cin = cells;
+		sigma = catacal__detect_resid_sigma(w->rad_resid, cin, w->scratch);
+	}
 	sep = (int)(RADIAL_MIN_GAP / step + 0.5);
 	nm = catacal_detect_acc_modes(w->rad_resid, cells, 0, 5.0 * sigma > 0.02 ? 5.0 * sigma : 0.02,
 	                              sep, modes, CATACAL_DETECT_MAX_CIRCLES);
-	nm = catacal__detect_modes_filter(modes, nm, pat->horizontal_lines, p->mode_min_height);
+	{
+		/* keep the modes that reach mode_min_height of the typical strength of the
+		 * strongest horizontal_lines modes inside the lines' extent (the extension beyond
+		 * it, for a wide top circle, also holds the band's edge, a strong step) */
+		double hin[CATACAL_DETECT_MAX_CIRCLES], lim = fast_ln(r->band_outer_px);
+		int nin = 0, kept = 0;
+
+		for (k = 0; k < nm; k++)
+			if (!(r->band_outer_px > rin) || lo + modes[k].position * step <= lim)
+				hin[nin++] = modes[k].height;
+		if (nin > pat->horizontal_lines)
+			nin = pat->horizontal_lines;
+		for (k = 0; k < nm && nin > 0; k++)
+			if (modes[k].height >= p->mode_min_height * hin[nin / 2])
+				modes[kept++] = modes[k];
+		nm = kept;
+	}
 	/* by decreasing radius */
 	for (k = 1; k < nm; k++) {
 		struct catacal_detect_mode v = modes[k];
@@ -119,13 +144,21 @@ int catacal__detect_radial(struct detect_ctx *c)
 		double rad = exp(lo + modes[k].position * step),
 		       inner = exp(lo + (modes[k].position - 0.5 * modes[k].width - 1.0) * step);
 
-		/* a circle whose band touches the disc cannot be measured; the band's edge
-		 * (paper to background) is no circle */
+		/* a circle whose band touches the disc cannot be measured */
 		if (inner < r->disc_radius + 2.0)
 			continue;
-		if (r->band_outer_px > 0.0 && pat->margin_mm >= 0.2 * pat->spacing_mm &&
-		    rad > 0.97 * r->band_outer_px)
-			continue;
+		/* near and beyond where the lines end: the band's edge (paper to background) is
+		 * a step, whose residual stays up beyond it; a circle is a ridge, whose residual
+		 * falls back (a wide top circle where the lines stop, near the image border).
+		 * Beyond the lines' end, only a ring that starts where they stop. */
+		if (r->band_outer_px > rin && rad > 0.97 * r->band_outer_px &&
+		    (pat->margin_mm >= 0.2 * pat->spacing_mm || rad > r->band_outer_px)) {
+			int after = modes[k].hi + 2;
+
+			if (after >= cells || w->rad_resid[after] > 0.5 * modes[k].height ||
+			    inner > r->band_outer_px + 2.0 * catacal__detect_ridge_margin(r))
+				continue;
+		}
 		memset(e, 0, sizeof *e);
 		e->radius_hough = rad;
 		e->strength = modes[k].height;

@@ -356,11 +356,8 @@ int catacal__detect_lines(struct detect_ctx *c)
 		}
 		l.r_min = rmin;
 		l.r_max = rmax;
-		/* the line's end is seen unless the image border comes soon after it: within the
-		 * blur, or within 5 % of its radius (a circle crossing hides a line over its
-		 * width, which near the top circle reaches 4 % of the radius; a line that stops
-		 * at a wide top circle just before the border would pass for the band's end) */
-		l.clipped = border && rstop - rmax < 4.0 + 2.0 * r->blur_px + 0.05 * rmax;
+		/* the line's end is seen unless the image border comes right after it */
+		l.clipped = border && rstop - rmax < 4.0 + 2.0 * r->blur_px;
 		far[kept] = inlier_far(w, n);
 		stop[kept] = rstop;
 		r->lines[kept] = l;

@@ -259,6 +259,39 @@ static double top_gap_limit(const struct catacal_detect_result *r, double mu)
 }
 
 /*
+ * The band's outer edge again, now that the circles are known: a line whose seen part
+ * stops on the largest circle (within the ring's nominal half width and the blur) did not
+ * end there — it was cut (the border right after a wide circle) — unless the pattern has
+ * no margin. Such ends are left out; 0 if none is left.
+ */
+static double band_outer_again(const struct detect_ctx *c)
+{
+	const struct catacal_pattern *pat = c->pat;
+	const struct catacal_detect_result *r = c->r;
+	double ends[CATACAL_DETECT_MAX_LINES], r0, half;
+	int k, i, j, n = 0;
+
+	if (r->ncircles < 2 || pat->margin_mm < 0.2 * pat->spacing_mm)
+		return r->band_outer_px;
+	r0 = cc_sqrt(r->circles[0].a * r->circles[0].b);
+	half = 0.5 * pat->line_width_mm / pat->spacing_mm *
+	               (r0 - cc_sqrt(r->circles[1].a * r->circles[1].b)) +
+	       catacal__detect_ridge_margin(r) + 2.0;
+	for (k = 0; k < r->nlines; k++)
+		if (!r->lines[k].clipped && r->lines[k].index >= 0 &&
+		    cc_fabs(r->lines[k].r_max - r0) > half)
+			ends[n++] = r->lines[k].r_max;
+	for (i = 1; i < n; i++) {
+		double v = ends[i];
+
+		for (j = i - 1; j >= 0 && ends[j] > v; j--)
+			ends[j + 1] = ends[j];
+		ends[j + 1] = v;
+	}
+	return n > 0 ? ends[n / 2] : 0.0;
+}
+
+/*
  * Circles: the largest is the top one, if nothing fits between it and the band's outer
  * edge (where the lines end); then no gaps.
  */
@@ -273,6 +306,7 @@ static int match_circles(struct detect_ctx *c)
 		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_CIRCLE_ORDER,
 		            "more circles than the pattern's horizontal_lines", nc,
 		            pat->horizontal_lines);
+	r->band_outer_px = band_outer_again(c);
 	if (!(r->band_outer_px > 0.0))
 		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_BORDER,
 		            "no line ends inside the image: the top circle cannot be told from the "
