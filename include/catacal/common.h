@@ -2,6 +2,9 @@
  * @file catacal/common.h
  * @brief Version, export macro, error codes and diagnostics shared by every module.
  *
+ * Thread safety: catacal_strerror(), catacal_version() and the diagnostics helpers keep no
+ * state and may be called from any thread; a struct catacal_diag belongs to its caller.
+ *
  * One error convention (STYLE.md 3): every action returns ::CATACAL_OK (0) or a negative
  * `CATACAL_E_*` code; catacal_strerror() turns a code into a constant English sentence.
  * There is no global error state and the core never touches errno. Host functions that read
@@ -65,6 +68,8 @@ enum catacal_error {
 	CATACAL_E_NOENT = -12,      /**< a file does not exist or cannot be opened */
 	CATACAL_E_KEY = -13,        /**< a text file has an unknown, duplicated or missing key */
 	CATACAL_E_RANGE = -14,      /**< a value read from a file is outside its valid range */
+	CATACAL_E_MODEL_IMPLAUSIBLE = -15, /**< a model parameter is outside its physical range for
+	                                        the image and pattern */
 
 	/* model: -20 .. -39 */
 	CATACAL_E_MODEL_K = -20,               /**< mirror parameter k is not > 2 */
@@ -131,6 +136,8 @@ enum catacal_error {
 	CATACAL_E_SOLVE_NLOPT = -146,        /**< NLopt reported a failure */
 	CATACAL_E_SOLVE_INVISIBLE = -147,    /**< the solution leaves points invisible */
 	CATACAL_E_SOLVE_FEW_CIRCLES = -148,  /**< fewer than 3 distinct heights (circles) */
+	CATACAL_E_SOLVE_POOR_FIT = -149,     /**< the residuals are far above the measurement
+	                                          noise: the model does not explain the data */
 
 	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
 	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */

@@ -3,6 +3,9 @@
  * @brief Automatic detection of the cylindrical pattern (core, freestanding): the paper's
  *        section 4, as DESIGN.md 4 states it.
  *
+ * Thread safety: reentrant: all state lives in the caller's workspace and result, so
+ * distinct detections (distinct workspaces) may run in distinct threads at once.
+ *
  * One call, catacal_detect_run(), turns a GREY8 image of the pattern into correspondences
  * (struct catacal_point: pattern intersection (j, i), its R_w point and its pixel) with no
  * user intervention. It runs these stages in order, each a public function that can be
@@ -562,8 +565,10 @@ CATACAL_API int catacal_points_write(const char *path, int width, int height,
                                      struct catacal_diag *diag);
 
 /**
- * Read a points file (host): validated like the other text formats. @p points is
- * malloc'd (free() it); @p n receives the count; width, height may be NULL.
+ * Read a points file (host): validated like the other text formats; a point outside the
+ * declared image (pixel centres -0.5 .. width - 0.5, -0.5 .. height - 0.5) is
+ * CATACAL_E_RANGE. @p points is malloc'd (free() it); @p n receives the count; width,
+ * height may be NULL.
  */
 CATACAL_API int catacal_points_read(const char *path, int *width, int *height,
                                     struct catacal_point **points, int *n,

@@ -2,6 +2,8 @@
  * @file catacal/solve.h
  * @brief The calibration solvers (core, freestanding): from correspondences to a model.
  *
+ * Thread safety: reentrant: all state lives in the caller's workspace and outputs.
+ *
  * DESIGN.md 4, in the order the calibration chain (catacal/calib.h) calls them:
  *
  * 1. catacal_solve_centre(): (u0, v0) as the least-squares intersection of the radial
@@ -34,11 +36,13 @@
  *
  * Memory: catacal_solve_centre(), catacal_solve_psi_delta(), catacal_solve_alpha(),
  * catacal_solve_dzk_cost(), catacal_solve_refine() and catacal_solve_covariance() work in
- * O(1) memory: their deepest stack is catacal_solve_refine()'s, about 3 kB (8 x 8 normal
- * matrices and the report; measured with -fstack-usage on a Cortex-M7 at -Os). Only the
+ * O(1) memory: their deepest stack is catacal_solve_refine()'s, about 7.6 kB (its own
+ * 5.4 kB frame: normal matrices sized for the 11 extended parameters and the report with
+ * its 11 x 11 covariance; plus the 2.2 kB of the SPD inverse; measured with -fstack-usage
+ * on a Cortex-M7 at -Os). Only the
  * triplet solver needs a workspace, catacal_solve_workspace_bytes() = 32 bytes per triplet
  * (16 kB with the default 500 triplets). Nothing allocates. Code size of the solvers:
- * 8.3 kB on a Cortex-M7 (-Os).
+ * 9.0 kB on a Cortex-M7 (-Os), and 3.4 kB for the glass wall (src/core/refract.c).
  */
 #ifndef CATACAL_SOLVE_H
 #define CATACAL_SOLVE_H
