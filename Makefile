@@ -41,7 +41,7 @@ HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
 IMG_LIBS   := $(shell $(PKG_CONFIG) --libs libpng libjpeg 2>/dev/null || echo -lpng16 -lz -ljpeg)
-LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert $(IMG_LIBS) -lm
+LIB_LIBS   := -lnlopt -lv4l2 $(IMG_LIBS) -lm
 # the remap pool (src/host/pool.c)
 LIB_LIBS   += -pthread
 # The firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a private static
@@ -163,7 +163,7 @@ $(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
 pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
   '' 'Name: catacal' \
   'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
-  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libv4lconvert libpng libjpeg' 'Cflags: -I$${includedir}' \
+  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libpng libjpeg' 'Cflags: -I$${includedir}' \
   'Libs: -L$${libdir} -lcatacal' 'Libs.private: -lm'
 
 $(BUILD)/catacal.pc: Makefile
