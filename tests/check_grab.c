@@ -411,10 +411,10 @@ START_TEST(t_mjpeg_decode)
 	ck_assert_ptr_nonnull(want);
 	ck_assert_uint_eq(wlen, 176 * 144);
 
-	dsize = catacal_grab_mjpeg_bytes(176, 144);
+	dsize = catacal__grab_mjpeg_bytes(176, 144);
 	dst = malloc(dsize);
 	ck_assert_ptr_nonnull(dst);
-	rc = catacal_grab_mjpeg_decode(176, 144, src, len, dst, dsize, why, sizeof why);
+	rc = catacal__grab_mjpeg_decode(176, 144, src, len, dst, dsize, why, sizeof why);
 	ck_assert_msg(rc == 0, "decode failed: %s", why);
 	for (i = 0; i < wlen; i++) {
 		int d = abs((int)dst[i] - (int)want[i]);
@@ -428,32 +428,32 @@ START_TEST(t_mjpeg_decode)
 	cut = calloc(1, len + 100);
 	ck_assert_ptr_nonnull(cut);
 	memcpy(cut, src, len);
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, cut, len + 100, dst, dsize, why,
+	ck_assert_int_eq(catacal__grab_mjpeg_decode(176, 144, cut, len + 100, dst, dsize, why,
 	                                           sizeof why),
 	                 0);
 	/* cut short: no end-of-image marker, refused (libjpeg alone would pad it with gray) */
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, src, len / 2, dst, dsize, why,
+	ck_assert_int_eq(catacal__grab_mjpeg_decode(176, 144, src, len / 2, dst, dsize, why,
 	                                           sizeof why),
 	                 -1);
 	ck_assert_msg(strstr(why, "end-of-image"), "%s", why);
 	/* not a JPEG */
 	memset(cut, 0x55, 200);
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, cut, 200, dst, dsize, why,
+	ck_assert_int_eq(catacal__grab_mjpeg_decode(176, 144, cut, 200, dst, dsize, why,
 	                                           sizeof why),
 	                 -1);
 	ck_assert_msg(strstr(why, "start-of-image"), "%s", why);
 	/* a JPEG start and end with garbage between: libjpeg's own error comes back */
 	cut[0] = 0xff, cut[1] = 0xd8, cut[198] = 0xff, cut[199] = 0xd9;
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, cut, 200, dst, dsize, why,
+	ck_assert_int_eq(catacal__grab_mjpeg_decode(176, 144, cut, 200, dst, dsize, why,
 	                                           sizeof why),
 	                 -1);
 	ck_assert_msg(why[0], "no reason given");
 	/* a destination too small */
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, src, len, dst, dsize - 20, why,
+	ck_assert_int_eq(catacal__grab_mjpeg_decode(176, 144, src, len, dst, dsize - 20, why,
 	                                           sizeof why),
 	                 -1);
 	/* a frame of another size than the stream's */
-	ck_assert_int_eq(catacal_grab_mjpeg_decode(160, 144, src, len, dst, dsize, why, sizeof why),
+	ck_assert_int_eq(catacal__grab_mjpeg_decode(160, 144, src, len, dst, dsize, why, sizeof why),
 	                 -1);
 	ck_assert_msg(strstr(why, "176x144"), "%s", why);
 	/* an end-of-image marker, but a stretch of the entropy-coded data lost in between (a
@@ -466,7 +466,7 @@ START_TEST(t_mjpeg_decode)
 		ck_assert_ptr_nonnull(cut);
 		memcpy(cut, src, len / 2);
 		memcpy(cut + len / 2, src + len / 2 + gap, len - len / 2 - gap);
-		ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, cut, len - gap, dst, dsize, why,
+		ck_assert_int_eq(catacal__grab_mjpeg_decode(176, 144, cut, len - gap, dst, dsize, why,
 		                                           sizeof why),
 		                 -1);
 		ck_assert_msg(strstr(why, "JPEG"), "%s", why);
@@ -486,7 +486,7 @@ START_TEST(t_mjpeg_decode)
 		}
 		ck_assert_uint_lt(k, i); /* some table was there and is gone */
 		memcpy(cut + k, src + i, len - i);
-		ck_assert_int_eq(catacal_grab_mjpeg_decode(176, 144, cut, k + len - i, dst, dsize, why,
+		ck_assert_int_eq(catacal__grab_mjpeg_decode(176, 144, cut, k + len - i, dst, dsize, why,
 		                                           sizeof why),
 		                 0);
 		for (i = 0, worst = 0; i < wlen; i++) {

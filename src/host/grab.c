@@ -575,7 +575,7 @@ static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o
 
 	/* Step 5. Room for the MJPEG frames' decoded luma. */
 	if (g->kind == CATACAL_GRAB_MJPEG) {
-		g->decoded_size = catacal_grab_mjpeg_bytes(width, height);
+		g->decoded_size = catacal__grab_mjpeg_bytes(width, height);
 		g->decoded = malloc(g->decoded_size);
 		if (!g->decoded)
 			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
@@ -635,19 +635,19 @@ static int release(struct catacal_grab *g, struct catacal_diag *diag)
 	return rc;
 }
 
-size_t catacal_grab_mjpeg_bytes(int width, int height)
+size_t catacal__grab_mjpeg_bytes(int width, int height)
 {
 	return (size_t)width * (size_t)height;
 }
 
-int catacal_grab_mjpeg_decode(int width, int height, const uint8_t *src, size_t len,
+int catacal__grab_mjpeg_decode(int width, int height, const uint8_t *src, size_t len,
                               uint8_t *dst, size_t dstsize, char *why, size_t whysize)
 {
 	struct catacal_image view;
 	struct catacal_diag diag;
 	size_t end;
 
-	if (len < 4 || dstsize < catacal_grab_mjpeg_bytes(width, height) ||
+	if (len < 4 || dstsize < catacal__grab_mjpeg_bytes(width, height) ||
 	    catacal_image_view(&view, CATACAL_PIXFMT_GREY8, width, height, 0, dst) != CATACAL_OK) {
 		snprintf(why, whysize, "frame of %zu bytes", len);
 		return -1;
@@ -662,7 +662,7 @@ int catacal_grab_mjpeg_decode(int width, int height, const uint8_t *src, size_t 
 		snprintf(why, whysize, "no JPEG end-of-image marker (a frame cut short)");
 		return -1;
 	}
-	if (catacal_jpeg_decode_into(src, end, &view, "frame", &diag) != CATACAL_OK) {
+	if (catacal__jpeg_decode_into(src, end, &view, "frame", &diag) != CATACAL_OK) {
 		snprintf(why, whysize, "%s", diag.msg);
 		return -1;
 	}
@@ -679,7 +679,7 @@ static int decode(struct catacal_grab *g, const struct v4l2_buffer *buf)
 		         g->bufs[buf->index].length);
 		return -1;
 	}
-	return catacal_grab_mjpeg_decode(g->width, g->height, g->bufs[buf->index].start, used,
+	return catacal__grab_mjpeg_decode(g->width, g->height, g->bufs[buf->index].start, used,
 	                                 g->decoded, g->decoded_size, g->why, sizeof g->why);
 }
 

@@ -8,8 +8,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/** Bytes catacal_grab_mjpeg_decode() needs in @p dst for a width x height frame. */
-size_t catacal_grab_mjpeg_bytes(int width, int height);
+/** Bytes catacal__grab_mjpeg_decode() needs in @p dst for a width x height frame. */
+size_t catacal__grab_mjpeg_bytes(int width, int height);
 
 /**
  * Decode one MJPEG frame's luma (its Y channel) into @p dst, width x height bytes, rows
@@ -19,7 +19,7 @@ size_t catacal_grab_mjpeg_bytes(int width, int height);
  * before decoding; bytes after the end-of-image marker (camera padding) are ignored.
  * @return 0, or -1 with the reason in @p why.
  */
-int catacal_grab_mjpeg_decode(int width, int height, const uint8_t *src, size_t len,
+int catacal__grab_mjpeg_decode(int width, int height, const uint8_t *src, size_t len,
                               uint8_t *dst, size_t dstsize, char *why, size_t whysize);
 
 #endif /* CATACAL_GRAB_MJPEG_H */

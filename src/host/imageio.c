@@ -13,7 +13,7 @@
 #include "host.h"
 #include "imageio_int.h"
 
-int catacal_imageio_check_size(const char *name, unsigned long width, unsigned long height,
+int catacal__imageio_check_size(const char *name, unsigned long width, unsigned long height,
                                size_t max_pixels, char *msg, size_t msgsize)
 {
 	size_t limit = max_pixels ? max_pixels : CATACAL_IMAGE_MAX_PIXELS;
@@ -33,7 +33,7 @@ int catacal_imageio_check_size(const char *name, unsigned long width, unsigned l
 	return CATACAL_OK;
 }
 
-int catacal_imageio_open(const char *path, FILE **f, unsigned long long *size,
+int catacal__imageio_open(const char *path, FILE **f, unsigned long long *size,
                          struct catacal_diag *diag)
 {
 	struct stat st;
@@ -147,7 +147,7 @@ int catacal_image_decode(const void *buf, size_t len, enum catacal_image_want wa
 	case CATACAL_FILETYPE_JPEG:
 		return catacal_jpeg_decode(buf, len, want, max_pixels, name, img, diag);
 	case CATACAL_FILETYPE_PNM:
-		return catacal_pnm_decode_limit(buf, len, want, max_pixels, name, img, diag);
+		return catacal__pnm_decode_limit(buf, len, want, max_pixels, name, img, diag);
 	default:
 		return unknown_type(name, buf, len, diag);
 	}
@@ -169,11 +169,11 @@ static int read_seekable(FILE *f, unsigned long long size, const char *name,
 		size -= (unsigned long long)start;
 	switch (catacal_filetype_of_data(head, got)) {
 	case CATACAL_FILETYPE_PNG:
-		return catacal_png_read_stream(f, size, 1, name, want, max_pixels, img, diag);
+		return catacal__png_read_stream(f, size, 1, name, want, max_pixels, img, diag);
 	case CATACAL_FILETYPE_JPEG:
-		return catacal_jpeg_read_stream(f, name, want, max_pixels, img, diag);
+		return catacal__jpeg_read_stream(f, name, want, max_pixels, img, diag);
 	case CATACAL_FILETYPE_PNM:
-		return catacal_pnm_read_stream(f, size, 1, name, want, max_pixels, img, diag);
+		return catacal__pnm_read_stream(f, size, 1, name, want, max_pixels, img, diag);
 	default:
 		return unknown_type(name, head, got, diag);
 	}
@@ -198,7 +198,7 @@ int catacal_image_read(const char *path, enum catacal_image_want want, size_t ma
 	if (!valid_want(want))
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
 		                        path ? path : "(null)", (int)want);
-	if ((rc = catacal_imageio_open(path, &f, &size, diag)))
+	if ((rc = catacal__imageio_open(path, &f, &size, diag)))
 		return rc;
 	rc = read_seekable(f, size, path, want, max_pixels, img, diag);
 	fclose(f);
@@ -273,7 +273,7 @@ int catacal_image_encode(const struct catacal_image *img, enum catacal_filetype 
 	*out = NULL;
 	*len = 0;
 	switch (type) {
-	case CATACAL_FILETYPE_PNM: return catacal_pnm_encode(NULL, img, out, len, diag);
+	case CATACAL_FILETYPE_PNM: return catacal__pnm_encode(NULL, img, out, len, diag);
 	case CATACAL_FILETYPE_PNG: return catacal_png_encode(img, out, len, diag);
 	case CATACAL_FILETYPE_JPEG:
 		return catacal_jpeg_encode(img, quality ? quality : CATACAL_JPEG_QUALITY_DEFAULT,

@@ -16,11 +16,11 @@
  * @p max_pixels, 0 meaning CATACAL_IMAGE_MAX_PIXELS (else CATACAL_E_IMAGE_LIMIT). On
  * failure the sentence, naming @p name and the size, is written to @p msg.
  */
-int catacal_imageio_check_size(const char *name, unsigned long width, unsigned long height,
+int catacal__imageio_check_size(const char *name, unsigned long width, unsigned long height,
                                size_t max_pixels, char *msg, size_t msgsize);
 
 /** Rescale a sample 0..@p maxval to 0..@p full, rounding half up (maxval >= 1). */
-static inline unsigned catacal_imageio_scale(unsigned v, unsigned maxval, unsigned full)
+static inline unsigned catacal__imageio_scale(unsigned v, unsigned maxval, unsigned full)
 {
 	return (unsigned)(((unsigned long)v * full + maxval / 2u) / maxval);
 }
@@ -30,7 +30,7 @@ static inline unsigned catacal_imageio_scale(unsigned v, unsigned maxval, unsign
  * missing or forbidden file is CATACAL_E_NOENT, anything but a regular file CATACAL_E_IO.
  * @param[out] size the file's size in bytes.
  */
-int catacal_imageio_open(const char *path, FILE **f, unsigned long long *size,
+int catacal__imageio_open(const char *path, FILE **f, unsigned long long *size,
                          struct catacal_diag *diag);
 
 /**
@@ -38,20 +38,20 @@ int catacal_imageio_open(const char *path, FILE **f, unsigned long long *size,
  * staging. @p size is the bytes from there to the end if @p size_known, which lets a
  * raster the file cannot hold be refused before the image is allocated.
  */
-int catacal_pnm_read_stream(FILE *f, unsigned long long size, int size_known,
+int catacal__pnm_read_stream(FILE *f, unsigned long long size, int size_known,
                             const char *name, enum catacal_image_want want, size_t max_pixels,
                             struct catacal_image *img, struct catacal_diag *diag);
 
 /** catacal_pnm_decode() with a pixel limit (0: CATACAL_IMAGE_MAX_PIXELS). */
-int catacal_pnm_decode_limit(const void *buf, size_t len, enum catacal_image_want want,
+int catacal__pnm_decode_limit(const void *buf, size_t len, enum catacal_image_want want,
                              size_t max_pixels, const char *name, struct catacal_image *img,
                              struct catacal_diag *diag);
 
 /** The same for a PNG (png.c) and a JPEG (jpeg.c; the size is not needed). */
-int catacal_png_read_stream(FILE *f, unsigned long long size, int size_known, const char *name,
+int catacal__png_read_stream(FILE *f, unsigned long long size, int size_known, const char *name,
                             enum catacal_image_want want, size_t max_pixels,
                             struct catacal_image *img, struct catacal_diag *diag);
-int catacal_jpeg_read_stream(FILE *f, const char *name, enum catacal_image_want want,
+int catacal__jpeg_read_stream(FILE *f, const char *name, enum catacal_image_want want,
                              size_t max_pixels, struct catacal_image *img,
                              struct catacal_diag *diag);
 
@@ -60,11 +60,11 @@ int catacal_jpeg_read_stream(FILE *f, const char *name, enum catacal_image_want 
  * must have (else CATACAL_E_IMAGE_SIZE): the grabber's MJPEG frames, without an
  * allocation per frame. On failure @p dst holds a partial frame.
  */
-int catacal_jpeg_decode_into(const void *buf, size_t len, struct catacal_image *dst,
+int catacal__jpeg_decode_into(const void *buf, size_t len, struct catacal_image *dst,
                              const char *name, struct catacal_diag *diag);
 
 /** The bytes catacal_pnm_write() writes (malloc'd), for catacal_image_encode(). */
-int catacal_pnm_encode(const char *name, const struct catacal_image *img, unsigned char **out,
+int catacal__pnm_encode(const char *name, const struct catacal_image *img, unsigned char **out,
                        size_t *len, struct catacal_diag *diag);
 
 #endif /* CATACAL_IMAGEIO_INT_H */

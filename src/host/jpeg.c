@@ -244,7 +244,7 @@ static int decode_body(struct dec *s, const void *buf, size_t len, enum catacal_
 		jpeg_mem_src(&s->d, buf, (unsigned long)len);
 	jpeg_read_header(&s->d, TRUE);
 
-	rc = catacal_imageio_check_size(s->name, (unsigned long)s->d.image_width,
+	rc = catacal__imageio_check_size(s->name, (unsigned long)s->d.image_width,
 	                                (unsigned long)s->d.image_height, s->max_pixels,
 	                                s->limit_msg, sizeof s->limit_msg);
 	if (rc) {
@@ -375,7 +375,7 @@ int catacal_jpeg_decode(const void *buf, size_t len, enum catacal_image_want wan
 	return jpeg_decode(&s, buf, len, want, diag);
 }
 
-int catacal_jpeg_read_stream(FILE *f, const char *name, enum catacal_image_want want,
+int catacal__jpeg_read_stream(FILE *f, const char *name, enum catacal_image_want want,
                              size_t max_pixels, struct catacal_image *img,
                              struct catacal_diag *diag)
 {
@@ -390,7 +390,7 @@ int catacal_jpeg_read_stream(FILE *f, const char *name, enum catacal_image_want 
 	return jpeg_decode(&s, NULL, 0, want, diag);
 }
 
-int catacal_jpeg_decode_into(const void *buf, size_t len, struct catacal_image *dst,
+int catacal__jpeg_decode_into(const void *buf, size_t len, struct catacal_image *dst,
                              const char *name, struct catacal_diag *diag)
 {
 	struct dec s;

@@ -89,7 +89,7 @@ static void convert_row(struct pdec *s, const uint8_t *src, int c, int bd, uint8
 	int gray = c <= 2, k;
 	struct catacal_image a, b;
 
-#define SAMPLE(i) (bd == 16 ? catacal_imageio_scale((unsigned)src[2 * (i)] << 8 | src[2 * (i) + 1], \
+#define SAMPLE(i) (bd == 16 ? catacal__imageio_scale((unsigned)src[2 * (i)] << 8 | src[2 * (i) + 1], \
                                                     65535u, 255u)                                 \
                             : (unsigned)src[i])
 	switch (s->img->format) {
@@ -130,7 +130,7 @@ static int decode_body(struct pdec *s, enum catacal_image_want want)
 
 	png_read_info(s->png, s->info);
 	png_get_IHDR(s->png, s->info, &w, &h, &bd, &ct, &il, NULL, NULL);
-	if ((rc = catacal_imageio_check_size(s->name, (unsigned long)w, (unsigned long)h,
+	if ((rc = catacal__imageio_check_size(s->name, (unsigned long)w, (unsigned long)h,
 	                                     s->max_pixels, s->msg, sizeof s->msg))) {
 		s->own_msg = 1;
 		return rc;
@@ -258,7 +258,7 @@ int catacal_png_decode(const void *buf, size_t len, enum catacal_image_want want
 	return png_decode(&s, want, diag);
 }
 
-int catacal_png_read_stream(FILE *f, unsigned long long size, int size_known, const char *name,
+int catacal__png_read_stream(FILE *f, unsigned long long size, int size_known, const char *name,
                             enum catacal_image_want want, size_t max_pixels,
                             struct catacal_image *img, struct catacal_diag *diag)
 {

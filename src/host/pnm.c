@@ -239,7 +239,7 @@ static void convert_row(const struct pnm_header *h, const uint16_t *samp, uint8_
 	case CATACAL_PIXFMT_GREY16:
 		for (i = 0; i < w; i++)
 			((uint16_t *)(void *)dst)[i] =
-				(uint16_t)catacal_imageio_scale(samp[i], maxval, 65535u);
+				(uint16_t)catacal__imageio_scale(samp[i], maxval, 65535u);
 		break;
 	case CATACAL_PIXFMT_GREY8:
 		if (h->channels == 1) {
@@ -247,7 +247,7 @@ static void convert_row(const struct pnm_header *h, const uint16_t *samp, uint8_
 			catacal_image_view(&a, CATACAL_PIXFMT_GREY16, (int)w, 1, 0, (void *)samp);
 		} else {
 			for (i = 0; i < 3 * w; i++)
-				rgb8[i] = (uint8_t)catacal_imageio_scale(samp[i], maxval, 255u);
+				rgb8[i] = (uint8_t)catacal__imageio_scale(samp[i], maxval, 255u);
 			catacal_image_view(&a, CATACAL_PIXFMT_RGB24, (int)w, 1, 0, rgb8);
 		}
 		catacal_image_view(&b, CATACAL_PIXFMT_GREY8, (int)w, 1, 0, dst);
@@ -255,7 +255,7 @@ static void convert_row(const struct pnm_header *h, const uint16_t *samp, uint8_
 		break;
 	default: /* RGB24 */
 		for (i = 0; i < w * 3; i++)
-			dst[i] = (uint8_t)catacal_imageio_scale(samp[h->channels == 3 ? i : i / 3],
+			dst[i] = (uint8_t)catacal__imageio_scale(samp[h->channels == 3 ? i : i / 3],
 			                                        maxval, 255u);
 		break;
 	}
@@ -351,7 +351,7 @@ static int pnm_decode(struct pnm_src *s, enum catacal_image_want want, size_t ma
 
 	if ((rc = read_header(s, &h)))
 		return rc;
-	if ((rc = catacal_imageio_check_size(s->name, h.w, h.h, max_pixels, msg, sizeof msg)))
+	if ((rc = catacal__imageio_check_size(s->name, h.w, h.h, max_pixels, msg, sizeof msg)))
 		return catacal_diag_set(s->diag, rc, "%s", msg);
 	if ((rc = read_uint(s, "maxval", 1000000000ul, &h.maxval)))
 		return rc;
@@ -411,11 +411,11 @@ static int pnm_decode(struct pnm_src *s, enum catacal_image_want want, size_t ma
 int catacal_pnm_decode(const void *buf, size_t len, enum catacal_pnm_want want,
                        const char *name, struct catacal_image *img, struct catacal_diag *diag)
 {
-	return catacal_pnm_decode_limit(buf, len, (enum catacal_image_want)want, 0, name, img,
+	return catacal__pnm_decode_limit(buf, len, (enum catacal_image_want)want, 0, name, img,
 	                                diag);
 }
 
-int catacal_pnm_decode_limit(const void *buf, size_t len, enum catacal_image_want want,
+int catacal__pnm_decode_limit(const void *buf, size_t len, enum catacal_image_want want,
                              size_t max_pixels, const char *name, struct catacal_image *img,
                              struct catacal_diag *diag)
 {
@@ -438,7 +438,7 @@ int catacal_pnm_decode_limit(const void *buf, size_t len, enum catacal_image_wan
 	return pnm_decode(&s, want, max_pixels, img);
 }
 
-int catacal_pnm_read_stream(FILE *f, unsigned long long size, int size_known,
+int catacal__pnm_read_stream(FILE *f, unsigned long long size, int size_known,
                             const char *name, enum catacal_image_want want, size_t max_pixels,
                             struct catacal_image *img, struct catacal_diag *diag)
 {
@@ -472,15 +472,15 @@ int catacal_pnm_read(const char *path, enum catacal_pnm_want want, struct cataca
 	if (!img)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "pnm read: NULL image");
 	memset(img, 0, sizeof *img);
-	if ((rc = catacal_imageio_open(path, &f, &size, diag)))
+	if ((rc = catacal__imageio_open(path, &f, &size, diag)))
 		return rc;
-	rc = catacal_pnm_read_stream(f, size, 1, path, (enum catacal_image_want)want, 0, img,
+	rc = catacal__pnm_read_stream(f, size, 1, path, (enum catacal_image_want)want, 0, img,
 	                             diag);
 	fclose(f);
 	return rc;
 }
 
-int catacal_pnm_encode(const char *name, const struct catacal_image *img, unsigned char **out,
+int catacal__pnm_encode(const char *name, const struct catacal_image *img, unsigned char **out,
                        size_t *len, struct catacal_diag *diag)
 {
 	char header[64];
@@ -546,7 +546,7 @@ int catacal_pnm_write(const char *path, const struct catacal_image *img,
 	size_t len;
 	int rc;
 
-	rc = catacal_pnm_encode(path ? path : "(null)", img, &buf, &len, diag);
+	rc = catacal__pnm_encode(path ? path : "(null)", img, &buf, &len, diag);
 	if (rc)
 		return rc;
 	rc = catacal_file_write_atomic(path, buf, len, diag);
