@@ -221,6 +221,10 @@ static int png_decode(struct pdec *s, enum catacal_image_want want, struct catac
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", s->name);
 	}
 	png_set_read_fn(s->png, s, read_bytes);
+	/* the pixels are bounded by the size checks; bound the ancillary chunks too (a zTXt or
+	 * iCCP that inflates to gigabytes, thousands of sPLT/text chunks) */
+	png_set_chunk_malloc_max(s->png, (png_alloc_size_t)8 << 20);
+	png_set_chunk_cache_max(s->png, 256);
 	rc = decode_run(s, want);
 	png_destroy_read_struct(&s->png, &s->info, NULL);
 	free(s->rows);
