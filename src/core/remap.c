@@ -211,10 +211,9 @@ static void yuyv_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int n, ui
 
 static inline uint8_t clamp8(int32_t t)
 {
-	/* t is a value times 256: negatives are 0 whatever the rounding */
-	if (t < 0)
-		return 0;
-	t >>= 8;
+	/* t is a value times 256: negatives are 0 whatever the rounding; written as selects
+	 * (no branch: on camera data the sign is as unpredictable as the data) */
+	t = t < 0 ? 0 : t >> 8;
 	return (uint8_t)(t > 255 ? 255 : t);
 }
 
