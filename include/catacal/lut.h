@@ -372,6 +372,9 @@ CATACAL_API int catacal_remap_options_check(const struct catacal_remap_options *
  * @param lut a table passing catacal_lut_check().
  * @param src frame of lut->source.width x height (any stride).
  * @param dst lut->width x lut->height, GREY8 or RGB24 (any stride, must not overlap src).
+ * @param o   options, or NULL for the defaults (which then ask the CPU on every call, a
+ *            few microseconds in a virtual machine: a frame loop passes options built once
+ *            with catacal_remap_options_default()).
  * @return CATACAL_OK, CATACAL_E_INVAL, CATACAL_E_IMAGE, CATACAL_E_LUT_MISMATCH (a size
  *         differs from the table's), CATACAL_E_UNSUPPORTED (format pair or variant).
  */
