@@ -225,6 +225,11 @@ static int png_decode(struct pdec *s, enum catacal_image_want want, struct catac
 	 * iCCP that inflates to gigabytes, thousands of sPLT/text chunks) */
 	png_set_chunk_malloc_max(s->png, (png_alloc_size_t)8 << 20);
 	png_set_chunk_cache_max(s->png, 256);
+	/* libpng 1.6.39 still allocates a zTXt/iTXt/iCCP chunk's announced length before it
+	 * reads it (a 49-byte file announcing 782 MB took 766 MB and 27 s): no ancillary
+	 * chunk changes the luminance read here (alpha is dropped, gamma and colour profiles
+	 * are ignored), so all of them are skipped unread, in small pieces */
+	png_set_keep_unknown_chunks(s->png, PNG_HANDLE_CHUNK_NEVER, NULL, -1);
 	rc = decode_run(s, want);
 	png_destroy_read_struct(&s->png, &s->info, NULL);
 	free(s->rows);

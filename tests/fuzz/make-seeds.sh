@@ -99,10 +99,9 @@ printf 'catacal_pattern = 1\ndiameter_mm = 80\nvertical_lines = 3\nhorizontal_li
 	> "$C/pattern/seed-required-only.pattern"
 printf 'catacal_pattern = 1 # version\n\n  diameter_mm=1e2\nvertical_lines = 256\nhorizontal_lines = 64\nspacing_mm = 2\nline_width_mm = 0.5\ntop_z_mm = -20\nmargin_mm = 0\n' \
 	> "$C/pattern/seed-limits.pattern"
-# with a glass wall: in pending/ until a written print_face reads back (pending/README.md)
-mkdir -p tests/fuzz/pending/pattern tests/fuzz/pending/truth
+# with a glass wall
 printf 'catacal_pattern = 1\ndiameter_mm = 60\nvertical_lines = 8\nhorizontal_lines = 3\nspacing_mm = 10\nline_width_mm = 1\nwall_mm = 3.5\nwall_index = 1.52\n' \
-	> tests/fuzz/pending/pattern/seed-wall.pattern
+	> "$C/pattern/seed-wall.pattern"
 cp data/paper.params "$C/params/seed-paper.params"
 "$B"/catacal-detect -q --pattern data/paper.pattern data/modern-640x480.pgm -o "$T/modern.points" 2>/dev/null
 "$B"/catacal-calib -q --points "$T/modern.points" -o "$T/modern.params"
@@ -126,7 +125,7 @@ printf 'catacal_pattern = 1\ndiameter_mm = 55\nvertical_lines = 3\nhorizontal_li
 "$B"/catacal-render --pattern "$T/small.pattern" -S 1 -o "$T/small.pgm" -t "$C/truth/seed-3x2.truth"
 printf 'wall_mm = 2\nwall_index = 1.5\n' | cat "$T/small.pattern" - > "$T/wall.pattern"
 "$B"/catacal-render --pattern "$T/wall.pattern" -S 1 -o "$T/wall.pgm" \
-	-t tests/fuzz/pending/truth/seed-3x2-wall.truth
+	-t "$C/truth/seed-3x2-wall.truth"
 "$B"/catacal-render -p data/paper.params --pattern "$T/small.pattern" --size 64x48 --centre 31,25 \
 	--alpha 40 -S 1 -o "$T/small2.pgm" -t "$C/truth/seed-3x2-64x48.truth"
 
