@@ -18,8 +18,8 @@
 #
 # CC, CFLAGS, CPPFLAGS and LDFLAGS are respected; the warning set and -std=c99 are always on.
 
-VERSION   := 0.1.0
-SOVERSION := 0
+VERSION   := 0.2.0
+SOVERSION := 1
 
 CC      ?= cc
 CFLAGS  ?= -O2 -g

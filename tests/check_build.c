@@ -166,7 +166,8 @@ START_TEST(t_exports)
 	ck_assert_int_gt(n, 30);
 	rc = tu_run(&out, "readelf -d '%s'/libcatacal.so | grep SONAME", BUILD_DIR);
 	ck_assert_int_eq(rc, 0);
-	ck_assert_msg(strstr(out, "[libcatacal.so.0]") != NULL, "SONAME: %s", out);
+	ck_assert_msg(strstr(out, "[libcatacal.so." TU_STR(CATACAL_ABI_VERSION) "]") != NULL,
+	              "SONAME: %s", out);
 	free(out);
 }
 END_TEST
@@ -258,7 +259,7 @@ START_TEST(t_install)
 	rc = tu_run(&out,
 	            "cd '%s/opt/cc' && test -f include/catacal.h && test -f include/catacal/model.h "
 	            "&& test -f lib/libcatacal.a && test -L lib/libcatacal.so && "
-	            "test -L lib/libcatacal.so.0 && test -f lib/libcatacal.so." CATACAL_VERSION_STRING
+	            "test -L lib/libcatacal.so." TU_STR(CATACAL_ABI_VERSION) " && test -f lib/libcatacal.so." CATACAL_VERSION_STRING
 	            " && test -x bin/catacal-project && grep -q 'Requires.private: nlopt' "
 	            "lib/pkgconfig/catacal.pc && grep -q 'Libs.private: -lm' lib/pkgconfig/catacal.pc",
 	            dest);

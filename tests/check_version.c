@@ -34,7 +34,7 @@ START_TEST(t_shared_library_named_by_version)
 	              "CATACAL_VERSION_STRING differ", path);
 	rc = tu_run(&out, "readelf -d %s | grep SONAME", path);
 	ck_assert_int_eq(rc, 0);
-	snprintf(soname, sizeof soname, "[libcatacal.so.%d]", CATACAL_VERSION_MAJOR);
+	snprintf(soname, sizeof soname, "[libcatacal.so.%d]", CATACAL_ABI_VERSION);
 	ck_assert_msg(strstr(out, soname) != NULL, "SONAME is not %s: %s", soname, out);
 	free(out);
 }

@@ -69,7 +69,7 @@ if ! env -u GPIO -u MAKEFLAGS -u MAKELEVEL -u MFLAGS -u CFLAGS -u LDFLAGS -u CPP
 	die "make lib tools failed without libgpiod (log: $log)"
 fi
 b=$out/build
-for f in libcatacal.a libcatacal.so libcatacal.so.0 catacal.pc bin/catacal-calib; do
+for f in libcatacal.a libcatacal.so "libcatacal.so.$(sed -n 's/^SOVERSION *:= *//p' "$top/Makefile")" catacal.pc bin/catacal-calib; do
 	[ -e "$b/$f" ] || die "$b/$f was not built"
 done
 for f in bin/catacal-gpio bin/catacal-robotd libcatacal-firmware.a; do

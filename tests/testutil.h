@@ -8,6 +8,10 @@
 #include <check.h>
 #include <stddef.h>
 
+/** A macro's value as a string literal. */
+#define TU_STR_(x) #x
+#define TU_STR(x) TU_STR_(x)
+
 /** Source tree root and build directory (absolute, compiled in). */
 #define TOP CATACAL_TOP
 #define BUILD_DIR CATACAL_BUILD_DIR

@@ -32,7 +32,7 @@ TOOL_NORETURN void tool_die_perror(const char *fmt, ...) TOOL_PRINTF(1, 2);
 /** Print "prog: message" to stderr (a warning; goes on). */
 void tool_warn(const char *fmt, ...) TOOL_PRINTF(1, 2);
 
-/** Print "--version" text ("prog (catacal) 0.1.0") and exit 0. */
+/** Print "--version" text ("prog (catacal) 0.2.0") and exit 0. */
 TOOL_NORETURN void tool_version(void);
 
 /** Parse a whole string as a finite double or die naming @p opt. */
