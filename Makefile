@@ -13,7 +13,8 @@
 #   make abi-check     the shared library's ABI against tests/abi/ (abidiff); abi-baseline
 #                      rewrites the baseline (after a SONAME bump)
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
-#   make deps          install the Debian build dependencies (apt-get; idempotent)
+#   make deps          install the Debian packages to build, run the demo, install (apt-get)
+#   make deps-test     also those of the whole test suite, benchmarks and CI (VM, OpenCV, ...)
 #   make install       PREFIX=/usr/local DESTDIR= (headers, libraries, tools, catacal.pc)
 #
 # CC, CFLAGS, CPPFLAGS and LDFLAGS are respected; the warning set and -std=c99 are always on.
@@ -66,13 +67,19 @@ GPIO_TOOL_NAMES := catacal-gpio catacal-robotd
 CHECK_CFLAGS := $(shell $(PKG_CONFIG) --cflags check 2>/dev/null)
 CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
 
-# Debian packages needed to build, test and benchmark everything (make deps).
-DEPS_PKGS := build-essential pkg-config check libnlopt-dev libgpiod-dev gpiod libv4l-dev \
-             v4l-utils ghostscript python3 python3-numpy python3-opencv python3-yaml libopencv-dev \
-             valgrind abigail-tools help2man man-db qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
-             linux-source-6.1 linux-headers-amd64 xz-utils e2fsprogs \
+# Debian packages. make deps: what building the library and the tools, the demo and
+# make install need (libgpiod is optional: without it the two GPIO tools are not built).
+# make deps-test adds what the whole test suite, the benchmarks and CI need: the Check
+# framework, OpenCV (the exports and benchmarks are checked against it), the VM and its
+# kernel sources (vivid, gpio-sim), the cross compilers and emulators, clang for fuzzing.
+DEPS_PKGS := build-essential pkg-config libnlopt-dev libgpiod-dev libv4l-dev libpng-dev \
+             libjpeg-dev help2man
+TEST_DEPS_PKGS := check gpiod v4l-utils ghostscript python3 python3-numpy python3-opencv \
+             python3-yaml libopencv-dev valgrind abigail-tools man-db \
+             qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
+             linux-source-6.1 linux-headers-amd64 xz-utils e2fsprogs debian-archive-keyring \
              gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
-             gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libpng-dev libjpeg-dev
+             gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 CORE_SRC  := $(sort $(wildcard src/core/*.c src/core/detect/*.c))
@@ -109,7 +116,7 @@ TOOLLIB  := $(BUILD)/libcatacal-tools.a
 FWLIB    := $(if $(FW_SRC),$(BUILD)/libcatacal-firmware.a)
 CHECKBIN := $(BUILD)/tests/check_catacal
 
-.PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps install uninstall clean data cross size \
+.PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps deps-test install uninstall clean data cross size \
         cross-aarch64 bench-ir firmware-m7 check-m7 man check-man kill9 fit-rates check-gpiod2 \
         check-nogpiod check-powercut
 .DELETE_ON_ERROR:
@@ -283,7 +290,7 @@ FUZZ_SECONDS ?= 15
 FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_CFLAGS  := -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link
 # libFuzzer's runtime: Debian's clang ships it in libclang-rt-<version>-dev
-DEPS_PKGS    += clang libclang-rt-14-dev
+TEST_DEPS_PKGS += clang libclang-rt-14-dev
 
 .PHONY: fuzz fuzz-bins fuzz-run fuzz-clean
 clean: fuzz-clean
@@ -507,16 +514,24 @@ size: lib cross
 
 # ---- dependencies, install -------------------------------------------------------------
 
-deps:
-	@missing=$$(for p in $(DEPS_PKGS); do \
+# install the packages of $(1) that are missing (idempotent)
+define apt_install
+	@missing=$$(for p in $(1); do \
 	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'ok installed' || echo $$p; \
 	done); \
 	if [ -n "$$missing" ]; then \
-	  echo "make deps: installing" $$missing; \
+	  echo "make $@: installing" $$missing; \
 	  $(SUDO) apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends \
 	    $$missing >/dev/null || exit 1; \
 	fi
+endef
+
+deps:
+	$(call apt_install,$(DEPS_PKGS))
+
+deps-test:
+	$(call apt_install,$(DEPS_PKGS) $(TEST_DEPS_PKGS))
 
 # the firmware layer and its header (catacal/gpio.h) stay private: the tools about GPIO
 # link them statically
