@@ -12,7 +12,9 @@
 export PATH=/bin
 fail() { echo "CHECK BAD $*"; exit 1; }
 
-modprobe virtio_pci && modprobe virtio_blk && modprobe ext4 || fail "modprobe failed"
+# ext4 asks the crypto API for crc32c, which a busybox initramfs cannot load on demand
+modprobe virtio_pci && modprobe virtio_blk && modprobe crc32c_generic && modprobe ext4 ||
+	fail "modprobe failed"
 i=0
 while [ ! -b /dev/vda ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
 mkdir -p /mnt

@@ -46,7 +46,7 @@ boot() {
 		-kernel "$kimg" -initrd "$vm/initramfs.cpio" \
 		-drive file="$img",format=raw,if=virtio,cache=writeback \
 		-serial "file:$vm/console-$1.log" -serial "file:$vm/boot-$1.txt" \
-		-append "console=ttyS0 quiet panic=-1 ${2:-}" < /dev/null &
+		-append "console=ttyS0 quiet panic=-1 no_timer_check ${2:-}" < /dev/null &
 	qpid=$!
 }
 # wait_for N TEXT SECONDS: until boot N's results have TEXT (0), or qemu ended / timeout (1)
@@ -68,12 +68,20 @@ inflight= # the one being installed when the power went (one more)
 total_installs=0
 n=0
 while [ $n -le "$cuts" ]; do
-	if [ $n = "$cuts" ]; then boot $n powercut_last; else boot $n; fi
-	if ! wait_for $n '^CHECK ' 180; then
+	# a guest that dies before /init (the emulated kernel panicking at boot on a busy
+	# machine) is booted again, up to 3 times: that is no power-cut result
+	for try in 1 2 3; do
+		if [ $n = "$cuts" ]; then boot $n powercut_last; else boot $n; fi
+		wait_for $n '^CHECK ' 180 && break
 		kill -9 "$qpid" 2> /dev/null || :
-		tr -d '\r' < "$vm/boot-$n.txt"
-		die "boot $n: no check within 180 s"
-	fi
+		wait "$qpid" 2> /dev/null || :
+		if grep -q '^guest: ' "$vm/boot-$n.txt" || [ $try = 3 ]; then
+			tr -d '\r' < "$vm/boot-$n.txt"
+			die "boot $n: no check within 180 s (console: $vm/console-$n.log)"
+		fi
+		echo "check-powercut: boot $n: the guest died before /init ($(tr -d '\r' < \
+			"$vm/console-$n.log" | grep -m 1 -o 'Kernel panic.*' || echo 'no panic message')); again"
+	done
 	check=$(tr -d '\r' < "$vm/boot-$n.txt" | sed -n 's/^CHECK //p' | head -n 1)
 	case $check in
 	BAD*)

@@ -96,7 +96,7 @@ done
 # gpio-sim (a GPIO chip made through configfs) and irq_sim, built for this kernel; configfs;
 # a virtio disk with ext4 (make check-powercut)
 "$top/tests/vm/gpio-modules.sh" "$KVER" "$build/vm-gpio-modules"
-for dep in configfs virtio_pci virtio_blk ext4; do
+for dep in configfs virtio_pci virtio_blk ext4 crc32c_generic; do
 	for m in $(modprobe -S "$KVER" --show-depends $dep | sed -n 's/^insmod \([^ ]*\).*/\1/p'); do
 		mkdir -p "$root$(dirname "$m")"
 		cp "$m" "$root$m"
@@ -146,7 +146,7 @@ boot() {
 	timeout "$timeout_s" qemu-system-x86_64 "$@" -smp 2 -m 1024 -display none -monitor none \
 		-no-reboot -kernel "$kimg" -initrd "$vm/initramfs.cpio" \
 		-serial "file:$vm/console.log" -serial "file:$vm/results.txt" \
-		-append "console=ttyS0 quiet panic=-1" </dev/null || status=$?
+		-append "console=ttyS0 quiet panic=-1 no_timer_check" </dev/null || status=$?
 	end=$(date +%s.%N)
 	wall=$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')
 }
