@@ -8,12 +8,23 @@
 # Leaves DIR/root (the packages' files) and DIR/pkgconfig/libgpiod.pc (prefix rewritten
 # to DIR/root/usr). Does nothing when DIR already holds them (delete DIR to refresh). The
 # library needs glibc 2.33, so it runs on Debian 12 (2.36) without a trixie chroot.
-# Environment: GPIOD2_MIRROR (default http://deb.debian.org/debian), GPIOD2_SUITE (trixie).
+# Environment: GPIOD2_MIRROR (default: the Debian archive of the machine's own apt sources),
+# GPIOD2_SUITE (trixie).
 set -eu
 dir=${1:?usage: gpiod2-fetch.sh DIR}
-mirror=${GPIOD2_MIRROR:-http://deb.debian.org/debian}
 suite=${GPIOD2_SUITE:-trixie}
 die() { echo "gpiod2-fetch: $*" >&2; exit 1; }
+# the URIs of the machine's apt sources (deb822 *.sources, then one-line *.list)
+machine_uris() {
+	for f in /etc/apt/sources.list.d/*.sources; do
+		[ -r "$f" ] && sed -n 's/^URIs:[[:space:]]*\([^[:space:]]*\).*/\1/p' "$f"
+	done
+	for f in /etc/apt/sources.list /etc/apt/sources.list.d/*.list; do
+		[ -r "$f" ] && sed -n 's/^deb[[:space:]][[:space:]]*\(\[[^]]*\][[:space:]]*\)\{0,1\}\([^[:space:]]*\).*/\2/p' "$f"
+	done
+}
+mirror=${GPIOD2_MIRROR:-$(machine_uris | grep -v -e '-security' -e '-updates' | head -n 1)}
+[ -n "$mirror" ] || die "no Debian archive in the machine's apt sources: set GPIOD2_MIRROR"
 
 if [ -f "$dir/pkgconfig/libgpiod.pc" ] && [ -d "$dir/root/usr/include" ]; then
 	echo "gpiod2-fetch: libgpiod $(sed -n 's/^Version: //p' "$dir/pkgconfig/libgpiod.pc") in $dir"
