@@ -421,9 +421,28 @@ int catacal__detect_lines(struct detect_ctx *c)
 	if (kept < p->min_lines)
 		return fail(r, CATACAL_DETECT_STAGE_LINES, CATACAL_E_DETECT_LINE_FIT,
 		            "the robust fits left fewer lines than min_lines", kept, p->min_lines);
-	if (kept > nv)
-		return fail(r, CATACAL_DETECT_STAGE_LINES, CATACAL_E_DETECT_LINE_COUNT,
-		            "more radial lines than the pattern's vertical_lines", kept, nv);
+	if (kept > nv) {
+		/* more lines than printed: a seam gap in the strip (the glass behind it is dark),
+		 * an occluder as narrow as a line. Keep those on the pattern's lattice of
+		 * azimuths, which one irregular spacing (the seam's, up to 0.3 cell) leaves */
+		int idx[CATACAL_DETECT_MAX_LINES], na = kept;
+
+		for (k = 0; k < kept; k++)
+			idx[k] = k;
+		if (catacal__detect_lattice(r, nv, p->min_lines, idx, &na) == CATACAL_OK &&
+		    na <= nv) {
+			for (k = 0; k < na; k++)
+				r->lines[k] = r->lines[idx[k]];
+			kept = na;
+			r->nlines = kept;
+			r->count[CATACAL_DETECT_STAGE_LINES] = kept;
+		}
+		if (kept > nv)
+			return fail(r, CATACAL_DETECT_STAGE_LINES, CATACAL_E_DETECT_LINE_COUNT,
+			            "more radial lines than the pattern's vertical_lines, even on its "
+			            "lattice of azimuths",
+			            kept, nv);
+	}
 	return CATACAL_OK;
 }
 

@@ -163,17 +163,12 @@ static int gap_whole(const struct catacal_detect_result *r, const int *idx, int 
  * gaps, the stronger mode if both do. Dropped lines stay in r->lines (index -1) until the
  * points are relabelled.
  */
-static int match_lines(struct detect_ctx *c)
+int catacal__detect_lattice(struct catacal_detect_result *r, int nv, int min_lines, int *idx,
+                            int *n)
 {
-	struct catacal_detect_result *r = c->r;
-	int k, nv = c->pat->vertical_lines, sum = 0, na, idx[CATACAL_DETECT_MAX_LINES];
+	int k, na = *n;
 	double spacing = TWO_PI / nv;
 
-	for (k = 0; k < r->nlines; k++) {
-		idx[k] = k;
-		r->lines[k].index = -1;
-	}
-	na = r->nlines;
 	for (;;) {
 		int bad = -1, cand[2], ok[2], e, drop;
 
@@ -182,7 +177,7 @@ static int match_lines(struct detect_ctx *c)
 				bad = k;
 		if (bad < 0)
 			break;
-		if (na <= c->p->min_lines)
+		if (na <= min_lines)
 			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_MATCH,
 			            "the gap between two neighbouring lines is not a whole number of "
 			            "line spacings",
@@ -211,6 +206,24 @@ static int match_lines(struct detect_ctx *c)
 		na--;
 		r->lines_rejected++;
 	}
+	*n = na;
+	return CATACAL_OK;
+}
+
+static int match_lines(struct detect_ctx *c)
+{
+	struct catacal_detect_result *r = c->r;
+	int k, nv = c->pat->vertical_lines, sum = 0, na, rc, idx[CATACAL_DETECT_MAX_LINES];
+	double spacing = TWO_PI / nv;
+
+	for (k = 0; k < r->nlines; k++) {
+		idx[k] = k;
+		r->lines[k].index = -1;
+	}
+	na = r->nlines;
+	rc = catacal__detect_lattice(r, nv, c->p->min_lines, idx, &na);
+	if (rc)
+		return rc;
 	r->lines[idx[0]].index = 0;
 	for (k = 0; k < na; k++) {
 		double a = r->lines[idx[k]].azimuth,
