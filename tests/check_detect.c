@@ -752,7 +752,7 @@ START_TEST(t_fail_crafted_grids)
 	/* a pattern with 3 lines, detected as the 12-line pattern: the gaps are 4 spacings,
 	 * they add up to 12, and only 3 lines carry points... that is a valid view of a
 	 * 12-line grid with 9 lines hidden; with the lines at 120 deg of a 17-line pattern
-	 * the gaps are 5.67 spacings: no labelling exists */
+	 * the gaps are 5.67 spacings: no labelling exists, another pattern */
 	g = g0;
 	pat = pat0;
 	g.nlines = 3;
@@ -760,7 +760,7 @@ START_TEST(t_fail_crafted_grids)
 		g.theta[k] = 0.1 + 2.0 * M_PI * k / 3.0;
 	scene_render(&g, &img, 1.0, 21);
 	pat.vertical_lines = 17;
-	run_on(&img, &pat, r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_MATCH);
+	run_on(&img, &pat, r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_PATTERN);
 	catacal_image_free(&img);
 
 	/* a disc on plain paper: the angular accumulator has no modes */

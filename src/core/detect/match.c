@@ -221,6 +221,25 @@ static int match_lines(struct detect_ctx *c)
 		r->lines[k].index = -1;
 	}
 	na = r->nlines;
+	/* the typical gap between neighbours is a whole number of spacings, or the image shows
+	 * another pattern (a 12-line cylinder read with a 17-line file: 1.42 spacings) */
+	if (na >= 3) {
+		float gaps[CATACAL_DETECT_MAX_LINES];
+		double med;
+
+		for (k = 0; k < na; k++) {
+			double g = (k + 1 < na ? r->lines[k + 1].azimuth : r->lines[0].azimuth + TWO_PI) -
+			           r->lines[k].azimuth;
+
+			gaps[k] = (float)(g / spacing);
+		}
+		med = catacal__detect_median(gaps, na);
+		if (cc_fabs(med - cc_floor(med + 0.5)) > 0.3 || med < 0.7)
+			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_PATTERN,
+			            "the lines are not spaced as the pattern's vertical_lines says (found: "
+			            "the typical gap in hundredths of a spacing)",
+			            (int)(100.0 * med + 0.5), nv);
+	}
 	rc = catacal__detect_lattice(r, nv, c->p->min_lines, idx, &na);
 	if (rc)
 		return rc;
@@ -305,6 +324,37 @@ static double band_outer_again(const struct detect_ctx *c)
 }
 
 /*
+ * Is the ring just beyond where the lines end as dark as the ink all around? Then they end
+ * at the mirror's rim (the dark mount beyond it) or at a dark background, and their end
+ * says nothing about the top circle: the band's edge lies beyond a present top circle by
+ * the margin, and when the rim cuts the band a missing top circle leaves the same gap.
+ * The ring is read 2 blur margins beyond the lines' end, every ~2 px of arc inside the
+ * image; dark = below a quarter of the way from the dark level to the paper's (the lines
+ * are darker than that only at their core), on 90 % of the ring read.
+ */
+static int beyond_is_dark(const struct detect_ctx *c)
+{
+	const struct catacal_detect_result *r = c->r;
+	double rr = r->band_outer_px + 2.0 * catacal__detect_ridge_margin(r) + 2.0,
+	       level = r->dark_level + 0.25 * (r->bright_level - r->dark_level);
+	int k, n, seen = 0, dark = 0;
+
+	n = (int)(TWO_PI * rr / 2.0);
+	if (n > 4096)
+		n = 4096;
+	for (k = 0; k < n; k++) {
+		double a = TWO_PI * k / n, x = r->centre[0] + rr * cos(a),
+		       y = r->centre[1] + rr * c->p->aspect * sin(a);
+
+		if (!inside(c->img, x, y))
+			continue;
+		seen++;
+		dark += bilinear(c->img, x, y) < level;
+	}
+	return seen >= n / 8 && dark >= 0.9 * seen;
+}
+
+/*
  * Circles: the largest is the top one, if nothing fits between it and the band's outer
  * edge (where the lines end); then no gaps.
  */
@@ -325,6 +375,11 @@ static int match_circles(struct detect_ctx *c)
 		            "no line ends inside the image: the top circle cannot be told from the "
 		            "ones below",
 		            0, 1);
+	if (beyond_is_dark(c))
+		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_BORDER,
+		            "the lines end where the image turns as dark as the ink all around (the "
+		            "mirror's rim?), not at the band's edge: the top circle cannot be told",
+		            (int)(r->band_outer_px + 0.5), 0);
 	if (nc >= 2) {
 		double r0 = cc_sqrt(r->circles[0].a * r->circles[0].b),
 		       r1 = cc_sqrt(r->circles[1].a * r->circles[1].b);
