@@ -323,35 +323,65 @@ static double band_outer_again(const struct detect_ctx *c)
 	return n > 0 ? ends[n / 2] : 0.0;
 }
 
-/*
- * Is the ring just beyond where the lines end as dark as the ink all around? Then they end
- * at the mirror's rim (the dark mount beyond it) or at a dark background, and their end
- * says nothing about the top circle: the band's edge lies beyond a present top circle by
- * the margin, and when the rim cuts the band a missing top circle leaves the same gap.
- * The ring is read 2 blur margins beyond the lines' end, every ~2 px of arc inside the
- * image; dark = below a quarter of the way from the dark level to the paper's (the lines
- * are darker than that only at their core), on 90 % of the ring read.
- */
-static int beyond_is_dark(const struct detect_ctx *c)
+/* Median gray level on the ring of radius rr about the centre (every ~2 px of arc inside the
+ * image); -1 if less than an eighth of it is inside. */
+static double ring_level(const struct detect_ctx *c, double rr)
 {
 	const struct catacal_detect_result *r = c->r;
-	double rr = r->band_outer_px + 2.0 * catacal__detect_ridge_margin(r) + 2.0,
-	       level = r->dark_level + 0.25 * (r->bright_level - r->dark_level);
-	int k, n, seen = 0, dark = 0;
+	float *v = c->w.scratch;
+	int k, n = (int)(TWO_PI * rr / 2.0), m = 0;
 
-	n = (int)(TWO_PI * rr / 2.0);
-	if (n > 4096)
-		n = 4096;
+	if (n > c->w.scap)
+		n = c->w.scap;
+	if (n < 16)
+		return -1.0;
 	for (k = 0; k < n; k++) {
 		double a = TWO_PI * k / n, x = r->centre[0] + rr * cos(a),
 		       y = r->centre[1] + rr * c->p->aspect * sin(a);
 
-		if (!inside(c->img, x, y))
-			continue;
-		seen++;
-		dark += bilinear(c->img, x, y) < level;
+		if (inside(c->img, x, y))
+			v[m++] = bilinear(c->img, x, y);
 	}
-	return seen >= n / 8 && dark >= 0.9 * seen;
+	return m >= n / 8 ? catacal__detect_median(v, m) : -1.0;
+}
+
+/*
+ * Is the ring just beyond where the lines end as dark as the ink? Then they end at the
+ * mirror's rim (the dark mount beyond it) or at a black background, and their end says
+ * nothing about the top circle: when the rim cuts the band, a missing top circle leaves
+ * the gap a present one would. The ink and paper levels are read locally: the median on
+ * the largest circle and halfway between the two largest; "as dark as the ink" = within a
+ * tenth of the way from the ink to the paper. The ring is read 2 blur margins beyond the
+ * lines' end (not when a circle lies there: the lines stopped at a wide top circle).
+ */
+static int beyond_is_dark(const struct detect_ctx *c)
+{
+	const struct catacal_detect_result *r = c->r;
+	double rr = r->band_outer_px + 2.0 * catacal__detect_ridge_margin(r) + 2.0, r0, r1, ink,
+	       paper, beyond;
+	int k;
+
+	if (r->ncircles < 2)
+		return 0;
+	for (k = 0; k < r->ncircles; k++) {
+		const struct catacal_detect_ellipse *e = &r->circles[k];
+		double re = cc_sqrt(e->a * e->b), d0 = k + 1 < r->ncircles
+		                                          ? re - cc_sqrt(r->circles[k + 1].a *
+		                                                         r->circles[k + 1].b)
+		                                          : 0.3 * re;
+
+		if (cc_fabs(rr - re) < 0.5 * c->pat->line_width_mm / c->pat->spacing_mm * d0 +
+		                           2.0 * catacal__detect_ridge_margin(r) + 2.0)
+			return 0;
+	}
+	r0 = cc_sqrt(r->circles[0].a * r->circles[0].b);
+	r1 = cc_sqrt(r->circles[1].a * r->circles[1].b);
+	ink = ring_level(c, r0);
+	paper = ring_level(c, 0.5 * (r0 + r1));
+	beyond = ring_level(c, rr);
+	if (ink < 0.0 || paper < 0.0 || beyond < 0.0 || !(paper > ink))
+		return 0;
+	return beyond <= ink + 0.1 * (paper - ink);
 }
 
 /*
