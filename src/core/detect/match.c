@@ -374,8 +374,9 @@ static int beyond_is_dark(const struct detect_ctx *c)
 		                           2.0 * catacal__detect_ridge_margin(r) + 2.0)
 			return 0;
 	}
-	r0 = cc_sqrt(r->circles[0].a * r->circles[0].b);
-	r1 = cc_sqrt(r->circles[1].a * r->circles[1].b);
+	/* radii along u (the rings are read stretched by the aspect along v) */
+	r0 = cc_sqrt(r->circles[0].a * r->circles[0].b / c->p->aspect);
+	r1 = cc_sqrt(r->circles[1].a * r->circles[1].b / c->p->aspect);
 	ink = ring_level(c, r0);
 	paper = ring_level(c, 0.5 * (r0 + r1));
 	beyond = ring_level(c, rr);
