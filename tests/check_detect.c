@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "catacal.h"
+#include "detect_scenes.h"
 #include "eval.h"
 #include "testutil.h"
 
@@ -927,6 +928,176 @@ START_TEST(t_fail_fewer_circles_than_image)
 }
 END_TEST
 
+/* ---- robustness (issue 10): renders with one factor each, and the negative set -------- */
+
+static void scene_scale(struct dscene *s, double f)
+{
+	s->o.width = (int)(640 * f + 0.5);
+	s->o.height = (int)(480 * f + 0.5);
+	s->m.u0 = (s->m.u0 + 0.5) * f - 0.5;
+	s->m.v0 = (s->m.v0 + 0.5) * f - 0.5;
+	s->m.alpha *= f;
+}
+
+/*
+ * Each case: detection succeeds, no wrong label, no point the truth calls invisible, at
+ * least min_recall of the visible points (margin 2 px), RMS against the truth below
+ * max_rms. The bounds are about 1.5 x what was measured when the case was added (in the
+ * comment: RMS, recall).
+ */
+START_TEST(t_robust_factors)
+{
+	static const struct {
+		const char *name;
+		double max_rms, min_recall;
+	} cases[] = {
+		{"one-sided light (exp(-d / 120 px))", 0.04, 0.75},   /* 0.0249, 80 % */
+		{"linear gradient 0.85 per rim radius", 0.02, 0.75},  /* 0.0106, 80 % */
+		{"defocus growing to 4 px at the rim", 0.015, 0.75},  /* 0.0070, 80 % */
+		{"rotational blur 0.3 deg at 1280x960", 0.012, 0.9},  /* 0.0056, 100 % */
+		{"2592x1944", 0.012, 0.65},                           /* 0.0063, 73 % */
+		{"line width 0.6 .. 1.6 mm along the print", 0.07, 0.45}, /* 0.0456, 51 % */
+		{"wide top circle at the border (k 2.4)", 0.02, 0.7}, /* 0.0106, 79 %; was 75 wrong */
+		{"seam gap 1 mm, glass dark behind", 0.015, 0.75},    /* 0.0082, 80 %; was 18 lines */
+	};
+	size_t c;
+
+	for (c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+		struct dscene s;
+		struct catacal_image img;
+		struct catacal_truth t;
+		struct catacal_detect_result *r = malloc(sizeof *r);
+		struct catacal_point *pts = calloc(CATACAL_DETECT_MAX_POINTS, sizeof *pts);
+		struct eval_stats st;
+		char buf[400];
+		int rc;
+
+		dscene_default(&s);
+		switch (c) {
+		case 0: s.light_px = 120.0; break;
+		case 1: s.o.gradient[0] = 0.85; break;
+		case 2: s.defocus_rim_px = 4.0; break;
+		case 3:
+			scene_scale(&s, 2.0);
+			s.rot_blur_deg = 0.3;
+			break;
+		case 4:
+			scene_scale(&s, 4.05);
+			s.o.supersample = 2;
+			s.o.blur_sigma_px = 1.5;
+			break;
+		case 5:
+			s.width_sectors = 8;
+			s.width_lo = 0.6;
+			s.width_hi = 1.6;
+			break;
+		case 6:
+			s.m.k = 2.4;
+			s.m.alpha = 250.0;
+			s.pat.margin_mm = 8.0;
+			s.o.noise_sigma = 4.0;
+			break;
+		case 7:
+			s.m.dx = s.m.dy = 0.0;
+			s.seam_gap_mm = 1.0;
+			s.seam_azimuth = 1.0;
+			s.o.background = 70.0;
+			break;
+		}
+		ck_assert_int_eq(dscene_make(&s, &img, &t), CATACAL_OK);
+		rc = catacal_detect_image(&img, &s.pat, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		ck_assert_msg(rc == CATACAL_OK, "%s: %s", cases[c].name, buf);
+		eval_points(&t, pts, r->npoints, 1.0, &st);
+		printf("robust %-42s %3d of %3d visible, %d wrong, rms %.4f px, max %.4f px\n",
+		       cases[c].name, st.matched, st.nvisible, st.wrong, st.rms, st.max);
+		ck_assert_msg(st.wrong == 0 && st.invisible == 0, "%s: %d wrong, %d invisible",
+		              cases[c].name, st.wrong, st.invisible);
+		ck_assert_msg(st.matched >= cases[c].min_recall * st.nvisible, "%s: recall %d of %d",
+		              cases[c].name, st.matched, st.nvisible);
+		ck_assert_msg(st.rms <= cases[c].max_rms, "%s: rms %.4f px", cases[c].name, st.rms);
+		catacal_truth_free(&t);
+		catacal_image_free(&img);
+		free(pts);
+		free(r);
+	}
+}
+END_TEST
+
+/* The negative set: each fails cleanly, with a detection code, a stage and a reason (blank
+ * images and pure noise: t_fail_blank_and_noise). */
+START_TEST(t_robust_negative)
+{
+	struct dscene s;
+	struct catacal_image img;
+	struct catacal_pattern p17;
+	struct catacal_detect_result *r = malloc(sizeof *r);
+	struct catacal_point *pts = calloc(CATACAL_DETECT_MAX_POINTS, sizeof *pts);
+	char buf[400];
+	int rc, c;
+
+	for (c = 0; c < 3; c++) {
+		dscene_default(&s);
+		p17 = s.pat;
+		if (c == 0) {
+			s.checkerboard = 1; /* a planar checkerboard seen in the mirror */
+		} else if (c == 1) {
+			s.pat.vertical_lines = 12; /* a 12-line cylinder, read with a 17-line file */
+		} else {
+			s.o.blur_sigma_px = 15.0; /* hopelessly defocused */
+		}
+		ck_assert_int_eq(dscene_make(&s, &img, NULL), CATACAL_OK);
+		rc = catacal_detect_image(&img, &p17, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		printf("  negative %d: %s\n", c, buf);
+		ck_assert_msg(rc <= CATACAL_E_DETECT && rc >= CATACAL_E_DETECT_HEADING, "%d: %s", c,
+		              buf);
+		ck_assert_int_eq(r->status, rc);
+		ck_assert(r->failed_stage >= 0 && r->failed_stage < CATACAL_DETECT_NSTAGES);
+		ck_assert_int_eq(r->npoints, 0);
+		ck_assert(r->detail && r->detail[0]);
+		if (c == 1)
+			ck_assert_int_eq(rc, CATACAL_E_DETECT_PATTERN);
+		catacal_image_free(&img);
+	}
+	free(pts);
+	free(r);
+}
+END_TEST
+
+/* The mirror's rim cuts the band below the top circle: the lines end at the rim, the top
+ * circle is not seen. No label may be wrong: fail, or label right. */
+START_TEST(t_robust_rim_cuts_band)
+{
+	struct dscene s;
+	struct catacal_image img;
+	struct catacal_truth t;
+	struct catacal_detect_result *r = malloc(sizeof *r);
+	struct catacal_point *pts = calloc(CATACAL_DETECT_MAX_POINTS, sizeof *pts);
+	struct eval_stats st;
+	char buf[400];
+	int rc;
+
+	dscene_default(&s);
+	s.o.rim_radius_px = 140.0; /* between the images of circles 0 (163 px) and 1 (111 px) */
+	ck_assert_int_eq(dscene_make(&s, &img, &t), CATACAL_OK);
+	rc = catacal_detect_image(&img, &s.pat, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+	catacal_detect_describe(r, buf, sizeof buf);
+	printf("  rim cuts the band: %s\n", buf);
+	if (rc == CATACAL_OK) {
+		eval_points(&t, pts, r->npoints, 1.0, &st);
+		ck_assert_msg(st.wrong == 0, "%d wrong labels", st.wrong);
+	} else {
+		ck_assert(r->detail && r->detail[0]);
+		ck_assert_int_eq(r->npoints, 0);
+	}
+	catacal_truth_free(&t);
+	catacal_image_free(&img);
+	free(pts);
+	free(r);
+}
+END_TEST
+
 /* ---- the rim's aspect ratio ------------------------------------------------------- */
 
 START_TEST(t_rim_aspect)
@@ -1131,6 +1302,11 @@ Suite *catacal_suite_detect(void)
 	tcase_add_test(tc, t_fail_crafted_grids);
 	tcase_add_test(tc, t_fail_arguments);
 	tcase_add_test(tc, t_fail_fewer_circles_than_image);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("robust", 300);
+	tcase_add_test(tc, t_robust_factors);
+	tcase_add_test(tc, t_robust_negative);
+	tcase_add_test(tc, t_robust_rim_cuts_band);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("files", 60);
 	tcase_add_test(tc, t_rim_aspect);
