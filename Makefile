@@ -18,8 +18,8 @@
 #
 # CC, CFLAGS, CPPFLAGS and LDFLAGS are respected; the warning set and -std=c99 are always on.
 
-VERSION   := 0.1.0
-SOVERSION := 0
+VERSION   := 0.2.0
+SOVERSION := 1
 
 CC      ?= cc
 CFLAGS  ?= -O2 -g
@@ -42,7 +42,7 @@ HOST_CFLAGS := -D_POSIX_C_SOURCE=200809L -DCATACAL_BUILDING
 TOOL_CFLAGS := -D_DEFAULT_SOURCE -Itools
 
 IMG_LIBS   := $(shell $(PKG_CONFIG) --libs libpng libjpeg 2>/dev/null || echo -lpng16 -lz -ljpeg)
-LIB_LIBS   := -lnlopt -lv4l2 -lv4lconvert $(IMG_LIBS) -lm
+LIB_LIBS   := -lnlopt -lv4l2 $(IMG_LIBS) -lm
 # the remap pool (src/host/pool.c)
 LIB_LIBS   += -pthread
 # The firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a private static
@@ -110,7 +110,8 @@ FWLIB    := $(if $(FW_SRC),$(BUILD)/libcatacal-firmware.a)
 CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps install uninstall clean data cross size \
-        cross-aarch64 firmware-m7 check-m7 man check-man kill9 fit-rates check-gpiod2 check-nogpiod check-powercut
+        cross-aarch64 bench-ir firmware-m7 check-m7 man check-man kill9 fit-rates check-gpiod2 \
+        check-nogpiod check-powercut
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -164,7 +165,7 @@ $(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
 pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
   '' 'Name: catacal' \
   'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
-  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libv4lconvert libpng libjpeg' 'Cflags: -I$${includedir}' \
+  'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libpng libjpeg' 'Cflags: -I$${includedir}' \
   'Libs: -L$${libdir} -lcatacal' 'Libs.private: -lm'
 
 $(BUILD)/catacal.pc: Makefile
@@ -269,7 +270,7 @@ check-gpiod2: $(G2_BINS)
 # runner); make fuzz builds one libFuzzer binary per target with clang, ASan and UBSan
 # (in $(FUZZ_BUILD)/fuzz/); make fuzz-run fuzzes each for FUZZ_SECONDS (tests/fuzz/run.sh).
 
-FUZZ_TARGETS := pnm pattern params points truth lut lut_crc config manifest detect
+FUZZ_TARGETS := pnm png jpeg pattern params points truth lut lut_crc config manifest detect
 FUZZ_SRC     := $(sort $(filter-out tests/fuzz/entry.c,$(wildcard tests/fuzz/*.c)))
 FUZZ_OBJ     := $(FUZZ_SRC:%.c=$(BUILD)/obj/%.o)
 # the runner's recipe expands TEST_OBJ when it runs, so the harnesses join it from here
@@ -278,7 +279,7 @@ $(CHECKBIN): $(FUZZ_OBJ)
 
 FUZZ_CC      ?= clang
 FUZZ_BUILD   ?= build-fuzz
-FUZZ_SECONDS ?= 20
+FUZZ_SECONDS ?= 15
 FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_CFLAGS  := -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link
 # libFuzzer's runtime: Debian's clang ships it in libclang-rt-<version>-dev
@@ -311,6 +312,7 @@ kill9: tools
 	sh tests/stress/kill9.sh $(BUILD) 100
 
 fit-rates: tools
+	sh tests/stress/fit_rates.sh $(BUILD) 8
 
 # ---- the grabber against the kernel's own vivid driver, in a VM (tests/vm/run.sh) -------
 # tests/vm/vm-<name>.c are helpers that run inside the guest (catacal-vm-<name>).
@@ -323,8 +325,15 @@ $(BUILD)/vm/bin/catacal-vm-%: tests/vm/vm-%.c $(TOOLLIB) $(STATIC)
 	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -o $@ $< \
 	  $(TOOLLIB) $(STATIC) $(LIB_LIBS)
 
-check-vm: all $(VM_BINS)
+# with the gpio cases on a gpio-sim chip, for both libgpiod builds (BUILD/ and BUILD/gpiod2/)
+check-vm: all $(VM_BINS) $(if $(FWLIB),$(CHECKBIN) $(G2_BINS))
 	tests/vm/run.sh $(BUILD)
+
+# power cuts: qemu killed at random moments while catacal-robotd installs onto an ext4
+# disk image, POWERCUT_CUTS times; every boot finds a complete set (tests/vm/powercut.sh)
+POWERCUT_CUTS ?= 20
+check-powercut: all $(VM_BINS)
+	tests/vm/powercut.sh $(BUILD) $(POWERCUT_CUTS)
 
 # ---- benchmarks ------------------------------------------------------------------------
 
@@ -350,6 +359,10 @@ REMAP_ALIGN := -falign-loops=32
 $(BUILD)/obj/src/core/remap.o $(BUILD)/obj/src/core/remap_x86.o \
 $(BUILD)/obj/src/core/remap_neon.o: CORE_CFLAGS += $(REMAP_ALIGN)
 $(BUILD)/bench/bench_remap: CXXFLAGS += $(REMAP_ALIGN)
+
+# instructions per output pixel of every remap kernel and its references (callgrind)
+bench-ir: $(BUILD)/bench/bench_remap
+	$(BUILD)/bench/bench_remap --ir
 
 bench: all $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; echo; done

@@ -200,6 +200,7 @@ int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
 	int rc;
 
 	c->detected = 1;
+	catacal_pattern_wall(pat, &c->wall);
 	c->aspect = o->aspect;
 	c->detect_step = CALIB_CHAIN_DETECT;
 	rc = detect(c, img, pat, c->aspect, diag);
@@ -217,6 +218,34 @@ int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
 	return rc;
 }
 
+/*
+ * Residuals of the calibration. Through a glass wall the model images each point's wall
+ * crossing (catacal_wall_refract()), so those are what the residuals compare.
+ */
+static int wall_residuals(struct calib_chain *c)
+{
+	const double f[3] = {c->model.dx, c->model.dy, c->model.dz};
+	struct catacal_point *q;
+	int i, rc;
+
+	if (!(c->wall.thickness_mm > 0.0))
+		return catacal_validate_residuals(&c->model, c->pts, c->n, c->errors, &c->res);
+	q = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *q);
+	if (!q)
+		return CATACAL_E_NOMEM;
+	for (i = 0; i < c->n; i++) {
+		q[i] = c->pts[i];
+		rc = catacal_wall_refract(&c->wall, f, c->pts[i].pw, q[i].pw, NULL, NULL);
+		if (rc) {
+			free(q);
+			return rc;
+		}
+	}
+	rc = catacal_validate_residuals(&c->model, q, c->n, c->errors, &c->res);
+	free(q);
+	return rc;
+}
+
 int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o,
 		      struct catacal_diag *diag)
 {
@@ -226,6 +255,9 @@ int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o
 	c->co.psi_method = o->psi_method;
 	c->co.refine = o->refine;
 	c->co.solve.huber_px = o->huber;
+	c->co.solve.wall = c->wall; /* the points are seen through the pattern's glass wall */
+	c->co.solve.fit_aspect = o->fit_aspect;
+	c->co.solve.fit_tilt = o->fit_tilt;
 	catacal_model_default(&c->model);
 	c->model.aspect = c->detected ? c->aspect : o->aspect;
 	c->co.centre = CATACAL_CALIB_CENTRE_POINTS;
@@ -249,7 +281,7 @@ int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o
 		snprintf(diag->msg, sizeof diag->msg, "validation: out of memory");
 		return CATACAL_E_NOMEM;
 	}
-	rc = catacal_validate_residuals(&c->model, c->pts, c->n, c->errors, &c->res);
+	rc = wall_residuals(c);
 	if (rc)
 		snprintf(diag->msg, sizeof diag->msg, "validation: residuals: %s",
 			 catacal_strerror(rc));
@@ -299,6 +331,12 @@ void calib_chain_params(const struct calib_chain *c, int width, int height,
 	p->has_sd = c->cr.refined;
 	if (p->has_sd)
 		memcpy(p->sd, c->cr.lm.sd, sizeof p->sd);
+	if (p->has_sd && c->co.solve.fit_aspect)
+		p->sd_aspect = c->cr.lm.sd_ext[CATACAL_P_ASPECT];
+	if (p->has_sd && c->co.solve.fit_tilt) {
+		p->sd_tilt[0] = c->cr.lm.sd_ext[CATACAL_P_TILT_X];
+		p->sd_tilt[1] = c->cr.lm.sd_ext[CATACAL_P_TILT_Y];
+	}
 	p->has_residuals = 1;
 	p->residual_mean_px = c->res.mean_px;
 	p->residual_rms_px = c->res.rms_px;
@@ -311,12 +349,14 @@ int calib_chain_accept(struct calib_chain *c, const struct calib_chain_options *
 {
 	struct catacal_diag diag;
 	double *vt = NULL, *vr = NULL;
-	int rc, i, sources = 0;
+	int rc, i, sources = 0, nfit = c->cr.refined && c->cr.lm.nfit > 0 ? c->cr.lm.nfit : 0;
 
 	c->verdict = CALIB_CHAIN_ACCEPTED;
 	c->verdict_msg[0] = c->fit_note[0] = '\0';
 	memset(&c->fit, 0, sizeof c->fit);
 	rc = catacal_validate_plausible(&c->model, width, height, pat, &diag);
+	if (!rc)
+		rc = catacal_validate_labels(&c->model, c->pts, c->n, NULL, NULL, &diag);
 	if (rc) {
 		c->verdict = CALIB_CHAIN_IMPLAUSIBLE;
 		snprintf(c->verdict_msg, sizeof c->verdict_msg,
@@ -346,10 +386,10 @@ int calib_chain_accept(struct calib_chain *c, const struct calib_chain_options *
 		}
 		if (o->added_noise > 0.0)
 			sources = 0; /* the added noise is independent for every coordinate */
-		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, vt, vr, 0.0, sources,
+		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, vt, vr, 0.0, sources, nfit,
 					       &c->fit);
 	} else if (o->sigma > 0.0) {
-		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, NULL, NULL, o->sigma, 0,
+		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, NULL, NULL, o->sigma, 0, nfit,
 					       &c->fit);
 	} else {
 		snprintf(c->fit_note, sizeof c->fit_note,

@@ -146,7 +146,12 @@ struct catacal_model_limits {
 	double delta_xy_max_mm;   /**< diameter / 2 */
 	double dz_min_mm;         /**< mm */
 	double dz_max_mm;         /**< mm */
-	struct catacal_pattern pattern; /**< a copy, for the last check */
+	/* the pattern's geometry, for the last check (catacal/pattern.h) */
+	double diameter_mm;       /**< cylinder diameter */
+	double top_z_mm;          /**< Z_w of the top circle */
+	double spacing_mm;        /**< between circles */
+	int vertical_lines;       /**< lines */
+	int horizontal_lines;     /**< circles */
 };
 
 /**

@@ -133,6 +133,23 @@ CATACAL_API int catacal_validate_plausible(const struct catacal_model *m, int wi
                                            struct catacal_diag *diag);
 
 /**
+ * Are the points the pattern's crossings at all? A point's label (line j, circle i) is only
+ * defined while its error is below half the distance to the neighbouring crossings in the
+ * image: beyond, the label could as well be the neighbour's. So the RMS reprojection error
+ * of @p m must be below half the median distance between the projections of neighbouring
+ * crossings (adjacent line on the same circle, adjacent circle on the same line) among
+ * @p pts. A bound from the pattern's image, not from any noise figure; it needs no noise
+ * estimate, so it also holds for given points whose noise is unknown.
+ * @param[out] rms_px, spacing_px the RMS error and the median neighbour distance (or NULL).
+ * @return CATACAL_OK, CATACAL_E_INVAL, a model code, CATACAL_E_SOLVE_INVISIBLE, or
+ *         CATACAL_E_MODEL_IMPLAUSIBLE (with the figures in @p diag).
+ */
+CATACAL_API int catacal_validate_labels(const struct catacal_model *m,
+                                        const struct catacal_point *pts, int n,
+                                        double *rms_px, double *spacing_px,
+                                        struct catacal_diag *diag);
+
+/**
  * The measurement noise of detected points, predicted from the detector's own fits
  * (independently of any calibration). Point i is line j x circle c; its tangential error
  * comes from line j's fit, its radial error from circle c's: with s the fit's RMS
@@ -165,10 +182,10 @@ struct catacal_fit_test {
 	double rms_px;     /**< RMS residual per coordinate, px */
 	double noise_px;   /**< RMS predicted measurement noise per coordinate, px */
 	double chi2;       /**< sum over points of e_t^2 / var_t + e_r^2 / var_r */
-	int dof;           /**< 2 n - 8 */
+	int dof;           /**< 2 n - nfit */
 	double ratio;      /**< sqrt(chi2 / dof): the residual in units of the noise; ~1 when the
 	                        model explains the data */
-	int nu;            /**< effective degrees of freedom, min(2 n, sources) - 8 */
+	int nu;            /**< effective degrees of freedom, min(2 n, sources) - nfit */
 	double p_value;    /**< P(chi-square(nu) >= nu * chi2 / dof) */
 	double level;      /**< CATACAL_FIT_LEVEL */
 	double min_ratio;  /**< CATACAL_FIT_MIN_RATIO */
@@ -200,14 +217,15 @@ struct catacal_fit_test {
  * is about 1 and nu chi2 / dof follows chi-square(nu) (Satterthwaite: points sharing a
  * line or circle share its fit's error, so only @p sources of the 2 n errors are
  * independent; @p sources <= 0 means all 2 n). Refused (poor) when p < CATACAL_FIT_LEVEL
- * and sqrt(chi2 / dof) > CATACAL_FIT_MIN_RATIO.
- * @return CATACAL_OK (also when poor: see out->poor), CATACAL_E_INVAL (n <= 4, or no
+ * and sqrt(chi2 / dof) > CATACAL_FIT_MIN_RATIO. @p nfit: the parameters the calibration
+ * fitted (8 .. CATACAL_NPARAMS_EXT; <= 0: 8), dof = 2 n - nfit.
+ * @return CATACAL_OK (also when poor: see out->poor), CATACAL_E_INVAL (2 n <= nfit, or no
  *         positive variance), a model code, or CATACAL_E_SOLVE_INVISIBLE.
  */
 CATACAL_API int catacal_validate_fit_test(const struct catacal_model *m,
                                           const struct catacal_point *pts, int n,
                                           const double *var_t, const double *var_r,
-                                          double sigma_px, int sources,
+                                          double sigma_px, int sources, int nfit,
                                           struct catacal_fit_test *out);
 
 /** P(X >= x) for X chi-square with @p dof >= 1 degrees of freedom (exact, by recursion). */

@@ -377,6 +377,74 @@ int catacal_validate_plausible(const struct catacal_model *m, int width, int hei
 	}
 }
 
+int catacal_validate_labels(const struct catacal_model *m, const struct catacal_point *pts,
+                            int n, double *rms_px, double *spacing_px, struct catacal_diag *diag)
+{
+	double *proj = NULL, *near = NULL, sum2 = 0.0, rms, spacing;
+	int i, j, k = 0, rc;
+
+	catacal_diag_clear(diag);
+	if (!pts || n < 2)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "labels: fewer than 2 points");
+	rc = catacal_model_check(m);
+	if (rc)
+		return catacal_diag_set(diag, rc, "labels: %s", catacal_strerror(rc));
+	proj = malloc((size_t)n * 2 * sizeof *proj);
+	near = malloc((size_t)n * sizeof *near);
+	if (!proj || !near) {
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "labels: out of memory");
+		goto out;
+	}
+	for (i = 0; i < n; i++) {
+		if (catacal_model_project(m, pts[i].pw, proj + 2 * i)) {
+			rc = catacal_diag_set(diag, CATACAL_E_SOLVE_INVISIBLE,
+			                      "labels: point %d does not project", i);
+			goto out;
+		}
+		sum2 += (proj[2 * i] - pts[i].px[0]) * (proj[2 * i] - pts[i].px[0]) +
+		        (proj[2 * i + 1] - pts[i].px[1]) * (proj[2 * i + 1] - pts[i].px[1]);
+	}
+	rms = sqrt(sum2 / n);
+	/* each point's nearest neighbouring crossing among the points */
+	for (i = 0; i < n; i++) {
+		double best = HUGE_VAL;
+
+		for (j = 0; j < n; j++) {
+			int dl = abs(pts[i].line - pts[j].line), dc = abs(pts[i].circle - pts[j].circle);
+
+			if (j == i || !((dl == 1 && dc == 0) || (dl == 0 && dc == 1)))
+				continue;
+			best = fmin(best, hypot(proj[2 * i] - proj[2 * j], proj[2 * i + 1] - proj[2 * j + 1]));
+		}
+		if (isfinite(best))
+			near[k++] = best;
+	}
+	if (k == 0) {
+		rc = CATACAL_OK; /* no neighbours: nothing to compare with */
+		spacing = 0.0;
+		goto done;
+	}
+	qsort(near, (size_t)k, sizeof *near, cmp_double);
+	spacing = k % 2 ? near[k / 2] : 0.5 * (near[k / 2 - 1] + near[k / 2]);
+	rc = CATACAL_OK;
+	if (!(rms < 0.5 * spacing))
+		rc = catacal_diag_set(diag, CATACAL_E_MODEL_IMPLAUSIBLE,
+		                      "the points are not the pattern's crossings: the reprojection "
+		                      "error (RMS %.4g px) is not below half the distance between "
+		                      "neighbouring crossings (%.4g px), so the points' labels mean "
+		                      "nothing",
+		                      rms, spacing);
+done:
+	if (rms_px)
+		*rms_px = rms;
+	if (spacing_px)
+		*spacing_px = spacing;
+out:
+	free(proj);
+	free(near);
+	return rc;
+}
+
 static const struct catacal_detect_line *find_line(const struct catacal_detect_result *d, int j)
 {
 	int i;
@@ -455,13 +523,15 @@ int catacal_validate_detect_noise(const struct catacal_detect_result *det,
 
 int catacal_validate_fit_test(const struct catacal_model *m, const struct catacal_point *pts,
                               int n, const double *var_t, const double *var_r, double sigma_px,
-                              int sources, struct catacal_fit_test *out)
+                              int sources, int nfit, struct catacal_fit_test *out)
 {
 	struct catacal_fit_test t;
 	double sum_e2 = 0.0, sum_var = 0.0;
 	int i, rc;
 
-	if (!pts || !out || n <= CATACAL_NPARAMS / 2 || (!var_t != !var_r) ||
+	if (nfit <= 0)
+		nfit = CATACAL_NPARAMS;
+	if (!pts || !out || 2 * n <= nfit || nfit > CATACAL_NPARAMS_EXT || (!var_t != !var_r) ||
 	    (!var_t && !(sigma_px > 0.0 && isfinite(sigma_px))))
 		return CATACAL_E_INVAL;
 	rc = catacal_model_check(m);
@@ -492,9 +562,9 @@ int catacal_validate_fit_test(const struct catacal_model *m, const struct cataca
 	t.points = n;
 	t.rms_px = sqrt(sum_e2 / (2.0 * n));
 	t.noise_px = sqrt(sum_var / (2.0 * n));
-	t.dof = 2 * n - CATACAL_NPARAMS;
+	t.dof = 2 * n - nfit;
 	t.ratio = sqrt(t.chi2 / t.dof);
-	t.nu = (sources > 0 && sources < 2 * n ? sources : 2 * n) - CATACAL_NPARAMS;
+	t.nu = (sources > 0 && sources < 2 * n ? sources : 2 * n) - nfit;
 	if (t.nu < 1)
 		t.nu = 1;
 	t.p_value = catacal_validate_chi2_sf(t.nu * t.chi2 / t.dof, t.nu);

@@ -94,7 +94,8 @@ static void aspect_synthetic(void)
 	       TRIALS);
 	printf("| aspect | noise (px) | points | bias | MC sd | reported sd | CRB sd | within 2 sd "
 	       "| max corr(aspect, .) | fit RMS (px) | RMS vs real (px) | held at 1 (trial 1): RMS "
-	       "(px), k (%%) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+	       "(px), k (%%) |\n"
+	       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
 	for (a = 0; a < 4; a++)
 		for (s = 0; s < 3; s++) {
 			struct catacal_model m = base;
@@ -156,6 +157,30 @@ static void aspect_synthetic(void)
 			}
 		}
 	printf("\n");
+}
+
+/* What freeing the aspect (and the tilts) costs the other parameters: their CRB sd. */
+static void crb_cost(void)
+{
+	static const char *const names[8] = {"u0", "v0", "k", "alpha", "dx", "dy", "dz", "psi"};
+	static struct catacal_point exact[CATACAL_PATTERN_MAX_POINTS];
+	struct catacal_solve_options so;
+	double s8[NE], s9[NE], s11[NE], cov[NE * NE];
+	int n = exact_points(&base, exact), i;
+
+	catacal_solve_options_default(&so);
+	catacal_solve_covariance_ext(exact, n, &base, &so, 0.1, cov, s8);
+	so.fit_aspect = 1;
+	catacal_solve_covariance_ext(exact, n, &base, &so, 0.1, cov, s9);
+	so.fit_tilt = 1;
+	catacal_solve_covariance_ext(exact, n, &base, &so, 0.1, cov, s11);
+	printf("   Cramer-Rao sd at 0.1 px of the 8 parameters: 8 fitted / + aspect / + aspect "
+	       "and tilts (ratio to 8):\n\n| parameter | 8 | 9 | 11 |\n| --- | --- | --- | --- |\n");
+	for (i = 0; i < 8; i++)
+		printf("| %s | %.4g | %.4g (%.3f) | %.4g (%.3f) |\n", names[i], s8[i], s9[i],
+		       s9[i] / s8[i], s11[i], s11[i] / s8[i]);
+	printf("| aspect | - | %.3g | %.3g |\n| tilt_x (deg) | - | - | %.4f |\n\n",
+	       s9[CATACAL_P_ASPECT], s11[CATACAL_P_ASPECT], s11[CATACAL_P_TILT_X] / DEG);
 }
 
 static void aspect_renders(void)
@@ -393,6 +418,87 @@ static void tilt_renders(void)
 	printf("\n");
 }
 
+/*
+ * The renderer's own tilted strip (catacal_render_options.pattern_tilt, implemented
+ * independently of the model's tilts): its truth (nominal points, real pixels) fitted
+ * without and with the tilts, and its image through the detector.
+ */
+static void render_tilt_option(void)
+{
+	static const double mags[3] = {0.25, 0.5, 1.0};
+	static struct catacal_point pts[CATACAL_PATTERN_MAX_POINTS];
+	struct catacal_detect_result *det = malloc(sizeof *det);
+	int c;
+
+	if (!det)
+		return;
+	printf("5. the renderer's strip tilt option (about X_w then Y_w, az 30 deg), 640x480: "
+	       "exact truth points\n   and the image (blur 0.7 px, noise 1) through the "
+	       "detector; rays: mean / max deg:\n\n");
+	printf("| tilt (deg) | truth, held: k (%%), alpha (%%), RMS, rays | truth, fitted: k (%%), "
+	       "alpha (%%), |tilt| (deg), RMS, rays | image, fitted: k (%%), alpha (%%), RMS, rays "
+	       "|\n| --- | --- | --- | --- |\n");
+	for (c = 0; c < 3; c++) {
+		struct catacal_model m = base, e;
+		struct catacal_render_options ro;
+		struct catacal_calib_report rep;
+		struct catacal_ray_error re;
+		struct catacal_truth tr;
+		struct catacal_image img;
+		int i, n = 0, fit;
+
+		catacal_render_options_default(&ro);
+		ro.blur_sigma_px = 0.7;
+		ro.noise_sigma = 1.0;
+		ro.seed = 950 + c;
+		ro.pattern_tilt[0] = mags[c] * DEG * cos(30 * DEG);
+		ro.pattern_tilt[1] = mags[c] * DEG * sin(30 * DEG);
+		if (catacal_truth_make(&m, &pat, &ro, &tr, NULL))
+			continue;
+		for (i = 0; i < tr.npoints; i++)
+			if (tr.points[i].visible) {
+				pts[n].line = tr.points[i].line;
+				pts[n].circle = tr.points[i].circle;
+				memcpy(pts[n].pw, tr.points[i].pw, sizeof pts[n].pw);
+				memcpy(pts[n].px, tr.points[i].px, sizeof pts[n].px);
+				n++;
+			}
+		catacal_truth_free(&tr);
+		printf("| %.2f |", mags[c]);
+		for (fit = 0; fit < 2; fit++) {
+			if (chain(pts, n, 0, fit, NULL, &e, &rep)) {
+				printf(" failed |");
+				continue;
+			}
+			catacal_ray_error(&m, &e, 0.104 * m.alpha, 0.0, 40, 180, &re);
+			if (fit)
+				printf(" %+.4f, %+.4f, %.4f, %.2g px, %.4f / %.4f |", 100 * (e.k / m.k - 1),
+				       100 * (e.alpha / m.alpha - 1), hypot(e.tilt_x, e.tilt_y) / DEG,
+				       rep.lm.rms_px, re.mean_deg, re.max_deg);
+			else
+				printf(" %+.3f, %+.3f, %.4f px, %.4f / %.4f |", 100 * (e.k / m.k - 1),
+				       100 * (e.alpha / m.alpha - 1), rep.lm.rms_px, re.mean_deg,
+				       re.max_deg);
+		}
+		if (catacal_render(&m, &pat, &ro, &img, NULL) == CATACAL_OK) {
+			if (catacal_detect_image(&img, &pat, NULL, det, pts, CATACAL_PATTERN_MAX_POINTS) ==
+			        CATACAL_OK &&
+			    chain(pts, det->npoints, 0, 1, det->centre, &e, &rep) == CATACAL_OK) {
+				catacal_ray_error(&m, &e, 0.104 * m.alpha, 0.0, 40, 180, &re);
+				printf(" %+.3f, %+.3f, %.4f px, %.4f / %.4f |\n", 100 * (e.k / m.k - 1),
+				       100 * (e.alpha / m.alpha - 1), rep.lm.rms_px, re.mean_deg, re.max_deg);
+			} else {
+				printf(" failed |\n");
+			}
+			catacal_image_free(&img);
+		} else {
+			printf(" render failed |\n");
+		}
+	}
+	free(det);
+	printf("\n");
+}
+
 int main(void)
 {
 	struct catacal_truth t;
@@ -413,8 +519,10 @@ int main(void)
 	printf("bench_extfit: aspect and pattern tilts in the joint fit; camera of "
 	       "data/modern-640x480.truth, pattern data/paper.pattern\n\n");
 	aspect_synthetic();
+	crb_cost();
 	aspect_renders();
 	tilts();
 	tilt_renders();
+	render_tilt_option();
 	return 0;
 }
