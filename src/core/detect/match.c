@@ -163,17 +163,12 @@ static int gap_whole(const struct catacal_detect_result *r, const int *idx, int 
  * gaps, the stronger mode if both do. Dropped lines stay in r->lines (index -1) until the
  * points are relabelled.
  */
-static int match_lines(struct detect_ctx *c)
+int catacal__detect_lattice(struct catacal_detect_result *r, int nv, int min_lines, int *idx,
+                            int *n)
 {
-	struct catacal_detect_result *r = c->r;
-	int k, nv = c->pat->vertical_lines, sum = 0, na, idx[CATACAL_DETECT_MAX_LINES];
+	int k, na = *n;
 	double spacing = TWO_PI / nv;
 
-	for (k = 0; k < r->nlines; k++) {
-		idx[k] = k;
-		r->lines[k].index = -1;
-	}
-	na = r->nlines;
 	for (;;) {
 		int bad = -1, cand[2], ok[2], e, drop;
 
@@ -182,7 +177,7 @@ static int match_lines(struct detect_ctx *c)
 				bad = k;
 		if (bad < 0)
 			break;
-		if (na <= c->p->min_lines)
+		if (na <= min_lines)
 			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_MATCH,
 			            "the gap between two neighbouring lines is not a whole number of "
 			            "line spacings",
@@ -211,6 +206,43 @@ static int match_lines(struct detect_ctx *c)
 		na--;
 		r->lines_rejected++;
 	}
+	*n = na;
+	return CATACAL_OK;
+}
+
+static int match_lines(struct detect_ctx *c)
+{
+	struct catacal_detect_result *r = c->r;
+	int k, nv = c->pat->vertical_lines, sum = 0, na, rc, idx[CATACAL_DETECT_MAX_LINES];
+	double spacing = TWO_PI / nv;
+
+	for (k = 0; k < r->nlines; k++) {
+		idx[k] = k;
+		r->lines[k].index = -1;
+	}
+	na = r->nlines;
+	/* the typical gap between neighbours is a whole number of spacings, or the image shows
+	 * another pattern (a 12-line cylinder read with a 17-line file: 1.42 spacings) */
+	if (na >= 3) {
+		float gaps[CATACAL_DETECT_MAX_LINES];
+		double med;
+
+		for (k = 0; k < na; k++) {
+			double g = (k + 1 < na ? r->lines[k + 1].azimuth : r->lines[0].azimuth + TWO_PI) -
+			           r->lines[k].azimuth;
+
+			gaps[k] = (float)(g / spacing);
+		}
+		med = catacal__detect_median(gaps, na);
+		if (cc_fabs(med - cc_floor(med + 0.5)) > 0.3 || med < 0.7)
+			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_PATTERN,
+			            "the lines are not spaced as the pattern's vertical_lines says (found: "
+			            "the typical gap in hundredths of a spacing)",
+			            (int)(100.0 * med + 0.5), nv);
+	}
+	rc = catacal__detect_lattice(r, nv, c->p->min_lines, idx, &na);
+	if (rc)
+		return rc;
 	r->lines[idx[0]].index = 0;
 	for (k = 0; k < na; k++) {
 		double a = r->lines[idx[k]].azimuth,
@@ -291,6 +323,68 @@ static double band_outer_again(const struct detect_ctx *c)
 	return n > 0 ? ends[n / 2] : 0.0;
 }
 
+/* Median gray level on the ring of radius rr about the centre (every ~2 px of arc inside the
+ * image); -1 if less than an eighth of it is inside. */
+static double ring_level(const struct detect_ctx *c, double rr)
+{
+	const struct catacal_detect_result *r = c->r;
+	float *v = c->w.scratch;
+	int k, n = (int)(TWO_PI * rr / 2.0), m = 0;
+
+	if (n > c->w.scap)
+		n = c->w.scap;
+	if (n < 16)
+		return -1.0;
+	for (k = 0; k < n; k++) {
+		double a = TWO_PI * k / n, x = r->centre[0] + rr * cos(a),
+		       y = r->centre[1] + rr * c->p->aspect * sin(a);
+
+		if (inside(c->img, x, y))
+			v[m++] = bilinear(c->img, x, y);
+	}
+	return m >= n / 8 ? catacal__detect_median(v, m) : -1.0;
+}
+
+/*
+ * Is the ring just beyond where the lines end as dark as the ink? Then they end at the
+ * mirror's rim (the dark mount beyond it) or at a black background, and their end says
+ * nothing about the top circle: when the rim cuts the band, a missing top circle leaves
+ * the gap a present one would. The ink and paper levels are read locally: the median on
+ * the largest circle and halfway between the two largest; "as dark as the ink" = within a
+ * tenth of the way from the ink to the paper. The ring is read 2 blur margins beyond the
+ * lines' end (not when a circle lies there: the lines stopped at a wide top circle).
+ */
+static int beyond_is_dark(const struct detect_ctx *c)
+{
+	const struct catacal_detect_result *r = c->r;
+	double rr = r->band_outer_px + 2.0 * catacal__detect_ridge_margin(r) + 2.0, r0, r1, ink,
+	       paper, beyond;
+	int k;
+
+	if (r->ncircles < 2)
+		return 0;
+	for (k = 0; k < r->ncircles; k++) {
+		const struct catacal_detect_ellipse *e = &r->circles[k];
+		double re = cc_sqrt(e->a * e->b), d0 = k + 1 < r->ncircles
+		                                          ? re - cc_sqrt(r->circles[k + 1].a *
+		                                                         r->circles[k + 1].b)
+		                                          : 0.3 * re;
+
+		if (cc_fabs(rr - re) < 0.5 * c->pat->line_width_mm / c->pat->spacing_mm * d0 +
+		                           2.0 * catacal__detect_ridge_margin(r) + 2.0)
+			return 0;
+	}
+	/* radii along u (the rings are read stretched by the aspect along v) */
+	r0 = cc_sqrt(r->circles[0].a * r->circles[0].b / c->p->aspect);
+	r1 = cc_sqrt(r->circles[1].a * r->circles[1].b / c->p->aspect);
+	ink = ring_level(c, r0);
+	paper = ring_level(c, 0.5 * (r0 + r1));
+	beyond = ring_level(c, rr);
+	if (ink < 0.0 || paper < 0.0 || beyond < 0.0 || !(paper > ink))
+		return 0;
+	return beyond <= ink + 0.1 * (paper - ink);
+}
+
 /*
  * Circles: the largest is the top one, if nothing fits between it and the band's outer
  * edge (where the lines end); then no gaps.
@@ -312,6 +406,11 @@ static int match_circles(struct detect_ctx *c)
 		            "no line ends inside the image: the top circle cannot be told from the "
 		            "ones below",
 		            0, 1);
+	if (beyond_is_dark(c))
+		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_BORDER,
+		            "the lines end where the image turns as dark as the ink all around (the "
+		            "mirror's rim?), not at the band's edge: the top circle cannot be told",
+		            (int)(r->band_outer_px + 0.5), 0);
 	if (nc >= 2) {
 		double r0 = cc_sqrt(r->circles[0].a * r->circles[0].b),
 		       r1 = cc_sqrt(r->circles[1].a * r->circles[1].b);
