@@ -1,12 +1,14 @@
 #!/bin/sh
-# kill -9 catacal-calib, catacal-lut and catacal-unwarp at random moments, N times each
-# (issue 15): after each kill, the outputs must be whole (the old set or the new one, each
+# kill -9 catacal-calib, catacal-lut and catacal-unwarp at random moments until each was
+# killed N times (a run that ends before its kill does not count; issue 15): after each kill, the outputs must be whole (the old set or the new one, each
 # file complete and valid) and, after the next run of the same tool, no temp file may be
 # left in the output directories.
-#   usage: tests/stress/kill9.sh [BUILD_DIR] [N]        (make kill9)
+#   usage: tests/stress/kill9.sh [BUILD_DIR] [N] [TOOLS]  (make kill9; TOOLS: a subset of
+#          "calib lut unwarp", the default)
 set -u
 B=$(cd "${1:-build}" && pwd)/bin
 N=${2:-100}
+TOOLS=${3:-calib lut unwarp}
 TOP=$(cd "$(dirname "$0")/../.." && pwd)
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
@@ -70,11 +72,11 @@ unwarp || { echo "unwarp failed"; exit 1; }
 # how long a run takes, to spread the kills over it (microseconds)
 dur() { s=$(date +%s%N); "$@" > /dev/null 2>&1; e=$(date +%s%N); echo $(( (e - s) / 1000 + 1 )); }
 
-for tool in calib lut unwarp; do
+for tool in $TOOLS; do
 	D=$(dur $tool)
 	killed=0 finished=0 torn=0 mixed=0 stray_after_kill=0 stray=0
 	i=0
-	while [ $i -lt "$N" ]; do
+	while [ $killed -lt "$N" ] && [ $i -lt $((3 * N)) ]; do
 		$tool > /dev/null 2>&1 &
 		pid=$!
 		usleep "$(rnd "$D")"
@@ -89,7 +91,7 @@ for tool in calib lut unwarp; do
 		stray=$((stray + $(temps out uout)))
 		i=$((i + 1))
 	done
-	echo "$tool: $N runs, run time ${D} us, killed $killed, finished before the kill $finished;" \
+	echo "$tool: $i runs, run time ${D} us, killed $killed, finished before the kill $finished;" \
 		"torn outputs $torn, mixed sets $mixed; temps left by the kills $stray_after_kill," \
 		"temps after the next run $stray"
 done
