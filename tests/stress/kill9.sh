@@ -74,13 +74,20 @@ dur() { s=$(date +%s%N); "$@" > /dev/null 2>&1; e=$(date +%s%N); echo $(( (e - s
 
 for tool in $TOOLS; do
 	D=$(dur $tool)
+	D0=$D
 	killed=0 finished=0 torn=0 mixed=0 stray_after_kill=0 stray=0
 	i=0
 	while [ $killed -lt "$N" ] && [ $i -lt $((3 * N)) ]; do
 		$tool > /dev/null 2>&1 &
 		pid=$!
 		usleep "$(rnd "$D")"
-		if kill -9 "$pid" 2> /dev/null; then killed=$((killed + 1)); else finished=$((finished + 1)); fi
+		if kill -9 "$pid" 2> /dev/null; then
+			killed=$((killed + 1))
+		else
+			# it ended first: the machine is faster than when D was measured
+			finished=$((finished + 1))
+			D=$((D * 3 / 4 + 1))
+		fi
 		wait "$pid" 2> /dev/null
 		stray_after_kill=$((stray_after_kill + $(temps out uout)))
 		check_$tool; r=$?
@@ -91,7 +98,7 @@ for tool in $TOOLS; do
 		stray=$((stray + $(temps out uout)))
 		i=$((i + 1))
 	done
-	echo "$tool: $i runs, run time ${D} us, killed $killed, finished before the kill $finished;" \
+	echo "$tool: $i runs, run time ${D0} us (kills spread over 0 .. $D us at the end), killed $killed, finished before the kill $finished;" \
 		"torn outputs $torn, mixed sets $mixed; temps left by the kills $stray_after_kill," \
 		"temps after the next run $stray"
 done
