@@ -83,6 +83,7 @@ for tool in $TOOLS; do
 		usleep "$(rnd "$D")"
 		if kill -9 "$pid" 2> /dev/null; then
 			killed=$((killed + 1))
+			D=$((D * 9 / 8 + 1)) # and back up: the kills stay spread over the run
 		else
 			# it ended first: the machine is faster than when D was measured
 			finished=$((finished + 1))
@@ -98,7 +99,7 @@ for tool in $TOOLS; do
 		stray=$((stray + $(temps out uout)))
 		i=$((i + 1))
 	done
-	echo "$tool: $i runs, run time ${D0} us (kills spread over 0 .. $D us at the end), killed $killed, finished before the kill $finished;" \
+	echo "$tool: $i runs, run time ${D0} us (kill window 0 .. $D us at the end), killed $killed, finished before the kill $finished;" \
 		"torn outputs $torn, mixed sets $mixed; temps left by the kills $stray_after_kill," \
 		"temps after the next run $stray"
 done
