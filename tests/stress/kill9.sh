@@ -1,12 +1,14 @@
 #!/bin/sh
-# kill -9 catacal-calib, catacal-lut and catacal-unwarp at random moments, N times each
-# (issue 15): after each kill, the outputs must be whole (the old set or the new one, each
+# kill -9 catacal-calib, catacal-lut and catacal-unwarp at random moments until each was
+# killed N times (a run that ends before its kill does not count; issue 15): after each kill, the outputs must be whole (the old set or the new one, each
 # file complete and valid) and, after the next run of the same tool, no temp file may be
 # left in the output directories.
-#   usage: tests/stress/kill9.sh [BUILD_DIR] [N]        (make kill9)
+#   usage: tests/stress/kill9.sh [BUILD_DIR] [N] [TOOLS]  (make kill9; TOOLS: a subset of
+#          "calib lut unwarp", the default)
 set -u
 B=$(cd "${1:-build}" && pwd)/bin
 N=${2:-100}
+TOOLS=${3:-calib lut unwarp}
 TOP=$(cd "$(dirname "$0")/../.." && pwd)
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
@@ -70,15 +72,23 @@ unwarp || { echo "unwarp failed"; exit 1; }
 # how long a run takes, to spread the kills over it (microseconds)
 dur() { s=$(date +%s%N); "$@" > /dev/null 2>&1; e=$(date +%s%N); echo $(( (e - s) / 1000 + 1 )); }
 
-for tool in calib lut unwarp; do
+for tool in $TOOLS; do
 	D=$(dur $tool)
+	D0=$D
 	killed=0 finished=0 torn=0 mixed=0 stray_after_kill=0 stray=0
 	i=0
-	while [ $i -lt "$N" ]; do
+	while [ $killed -lt "$N" ] && [ $i -lt $((3 * N)) ]; do
 		$tool > /dev/null 2>&1 &
 		pid=$!
 		usleep "$(rnd "$D")"
-		if kill -9 "$pid" 2> /dev/null; then killed=$((killed + 1)); else finished=$((finished + 1)); fi
+		if kill -9 "$pid" 2> /dev/null; then
+			killed=$((killed + 1))
+			D=$((D * 9 / 8 + 1)) # and back up: the kills stay spread over the run
+		else
+			# it ended first: the machine is faster than when D was measured
+			finished=$((finished + 1))
+			D=$((D * 3 / 4 + 1))
+		fi
 		wait "$pid" 2> /dev/null
 		stray_after_kill=$((stray_after_kill + $(temps out uout)))
 		check_$tool; r=$?
@@ -89,7 +99,7 @@ for tool in calib lut unwarp; do
 		stray=$((stray + $(temps out uout)))
 		i=$((i + 1))
 	done
-	echo "$tool: $N runs, run time ${D} us, killed $killed, finished before the kill $finished;" \
+	echo "$tool: $i runs, run time ${D0} us (kill window 0 .. $D us at the end), killed $killed, finished before the kill $finished;" \
 		"torn outputs $torn, mixed sets $mixed; temps left by the kills $stray_after_kill," \
 		"temps after the next run $stray"
 done
