@@ -1,0 +1,183 @@
+/*
+ * The camera lens (issue 11 item 4): renders of the camera of data/modern-640x480.truth
+ * (640x480, blur 0.7 px, noise 1 gray level) through a lens with OpenCV radtan distortion
+ * (catacal_render_options.lens_*), detected and calibrated by catacal-calib's chain
+ * (tools/calib_chain.c: detection, solver, acceptance) WITHOUT the lens as input.
+ *
+ * The truth rays come from the renderer itself (catacal_render_ray: the pixel undistorted
+ * by the lens, then the mirror), turned into R_c with the truth's pose, and compared with
+ * the calibration's back-projected rays over three parts of the field, radii along u from
+ * the truth's centre: the camera's disc (0.104 alpha) to the horizon (the rays that see
+ * the floor), the horizon to the rim (0.98 x asymptote; what sees the pattern and above),
+ * and the whole field. Also: the reprojection RMS, k and alpha against the truth, and the
+ * acceptance's goodness-of-fit verdict (ratio to the detection noise, accepted or not).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench.h"
+#include "catacal.h"
+#include "../tools/calib_chain.h"
+
+static struct catacal_model base;
+static struct catacal_pattern pat;
+
+struct field {
+	double mean, max;
+	int n, failed;
+};
+
+/* angle between two unit vectors, degrees */
+static double angle_deg(const double a[3], const double b[3])
+{
+	double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+	               a[0] * b[1] - a[1] * b[0]};
+	return atan2(sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]),
+	             a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * 180.0 / M_PI;
+}
+
+/*
+ * The calibration @p e against the render's real rays, pixels on rings r0 .. r1 (px along
+ * u, around the truth's centre). The truth ray in R_w is rotated into R_c by the truth's
+ * pose (no translation: a direction), where e's back-projection lives.
+ */
+static void field_error(const struct catacal_model *t, const struct catacal_render_options *ro,
+                        const struct catacal_model *e, double r0, double r1, struct field *f)
+{
+	struct catacal_model rot = *t;
+	int i, j;
+
+	rot.dx = rot.dy = rot.dz = 0.0;
+	memset(f, 0, sizeof *f);
+	for (i = 0; i < 30; i++) {
+		double r = r0 + (r1 - r0) * (i + 0.5) / 30;
+		for (j = 0; j < 120; j++) {
+			double a = 2.0 * M_PI * (j + 0.5) / 120;
+			double u = t->u0 + r * cos(a), v = t->v0 + t->aspect * r * sin(a);
+			double o[3], dw[3], dc[3], de[3], x;
+
+			if (catacal_render_ray(t, &pat, ro, u, v, o, dw, NULL) ||
+			    catacal_model_backproject(e, u, v, de)) {
+				f->failed++;
+				continue;
+			}
+			catacal_model_world_to_mirror(&rot, dw, dc);
+			x = angle_deg(dc, de);
+			f->mean += x;
+			if (x > f->max)
+				f->max = x;
+			f->n++;
+		}
+	}
+	if (f->n)
+		f->mean /= f->n;
+}
+
+struct lens_case {
+	double k1, k2, p1, p2;
+};
+
+static void run(const struct lens_case *lc, int ncase, int given)
+{
+	struct calib_chain_options co;
+	int c;
+
+	calib_chain_options_default(&co);
+	co.xval_reps = 0;
+	co.jackknife = 0;
+	printf("| k1 | k2 | p1, p2 | points | RMS px | k (%%) | alpha (%%) | fit ratio | verdict "
+	       "| rays disc-horizon mean / max deg | horizon-rim | whole field |\n"
+	       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+	for (c = 0; c < ncase; c++) {
+		struct catacal_render_options ro;
+		struct catacal_image img;
+		struct catacal_diag diag;
+		struct calib_chain ch;
+		struct field fl, fu, fa;
+		double hor, rim, disc;
+		int rc;
+
+		catacal_render_options_default(&ro);
+		ro.blur_sigma_px = 0.7;
+		ro.noise_sigma = 1.0;
+		ro.seed = 1100 + c;
+		ro.lens_k1 = lc[c].k1;
+		ro.lens_k2 = lc[c].k2;
+		ro.lens_p1 = lc[c].p1;
+		ro.lens_p2 = lc[c].p2;
+		printf("| %+.2f | %+.2f | %+.3f, %+.3f |", lc[c].k1, lc[c].k2, lc[c].p1, lc[c].p2);
+		if (catacal_render(&base, &pat, &ro, &img, &diag)) {
+			printf(" render failed: %s |\n", diag.msg);
+			continue;
+		}
+		if (calib_chain_init(&ch)) {
+			catacal_image_free(&img);
+			return;
+		}
+		(void)given;
+		if ((rc = calib_chain_detect(&ch, &img, &pat, &co, &diag))) {
+			printf(" detection failed: %s |\n", diag.msg);
+			goto next;
+		}
+		catacal_pattern_wall(&pat, &ch.wall);
+		if ((rc = calib_chain_solve(&ch, &co, &diag))) {
+			printf(" %d | solve failed: %s |\n", ch.n, diag.msg);
+			goto next;
+		}
+		rc = calib_chain_accept(&ch, &co, img.width, img.height, &pat);
+		disc = 0.104 * base.alpha;
+		hor = catacal_model_horizon_radius(&base);
+		rim = 0.98 * catacal_model_asymptote_radius(&base);
+		field_error(&base, &ro, &ch.model, disc, hor, &fl);
+		field_error(&base, &ro, &ch.model, hor, rim, &fu);
+		field_error(&base, &ro, &ch.model, disc, rim, &fa);
+		printf(" %d | %.4f | %+.2f | %+.2f | %.2f | %s | %.4f / %.4f | %.4f / %.4f | %.4f / "
+		       "%.4f |\n",
+		       ch.n, ch.res.rms_px, 100 * (ch.model.k / base.k - 1),
+		       100 * (ch.model.alpha / base.alpha - 1), ch.fit.tested ? ch.fit.ratio : NAN,
+		       rc == CATACAL_OK ? "accepted"
+		                        : ch.verdict == CALIB_CHAIN_POOR_FIT ? "poor fit" : "implausible",
+		       fl.mean, fl.max, fu.mean, fu.max, fa.mean, fa.max);
+		if (fl.failed + fu.failed)
+			printf("|  |  |  | (%d pixels of the field not back-projected) |\n",
+			       fl.failed + fu.failed);
+	next:
+		calib_chain_free(&ch);
+		catacal_image_free(&img);
+	}
+	printf("\n");
+}
+
+int main(void)
+{
+	static const struct lens_case cases[] = {
+		{-0.30, 0, 0, 0}, {-0.20, 0, 0, 0}, {-0.10, 0, 0, 0}, {-0.05, 0, 0, 0},
+		{-0.03, 0, 0, 0}, {0.00, 0, 0, 0},  {0.03, 0, 0, 0},  {0.05, 0, 0, 0},
+		{0.10, 0, 0, 0},  {0.00, 0.05, 0, 0}, {-0.10, 0.03, 0, 0}, {-0.25, 0.08, 0, 0},
+		{-0.05, 0, 0.002, -0.001},
+	};
+	struct catacal_truth t;
+	char path[512];
+
+	snprintf(path, sizeof path, "%s/data/modern-640x480.truth", CATACAL_TOP);
+	if (catacal_truth_read(path, &t, NULL)) {
+		fprintf(stderr, "bench_lens: cannot read %s\n", path);
+		return 1;
+	}
+	base = t.params.model;
+	catacal_truth_free(&t);
+	snprintf(path, sizeof path, "%s/data/paper.pattern", CATACAL_TOP);
+	if (catacal_pattern_read(path, &pat, NULL)) {
+		fprintf(stderr, "bench_lens: cannot read %s\n", path);
+		return 1;
+	}
+	printf("bench_lens: renders 640x480 (camera of data/modern-640x480.truth, blur 0.7 px, "
+	       "noise 1) through an OpenCV radtan lens,\ndetected and calibrated by catacal-calib's "
+	       "chain; rays against the renderer's real rays (horizon at %.1f px, rim %.1f px)\n\n",
+	       catacal_model_horizon_radius(&base), 0.98 * catacal_model_asymptote_radius(&base));
+	printf("1. the lens NOT given (the model has no lens):\n\n");
+	run(cases, (int)(sizeof cases / sizeof cases[0]), 0);
+	return 0;
+}
