@@ -132,6 +132,13 @@ START_TEST(t_opencv_client)
 	m.psi = 2.9;
 	m.aspect = 1.07;
 	opencv_roundtrip(&m, 640, 480, "aspect");
+	/* a camera lens given: D = (k1 / (k-1)^2, k2 / (k-1)^4, p1 / (k-1), p2 / (k-1)) */
+	m.lens[0] = -0.21;
+	m.lens[1] = 0.043;
+	m.lens[2] = 0.0017;
+	m.lens[3] = -0.0023;
+	opencv_roundtrip(&m, 640, 480, "lens");
+	m.lens[0] = m.lens[1] = m.lens[2] = m.lens[3] = 0.0;
 	catacal_rng_seed(&r, 23);
 	for (t = 0; t < 3; t++) {
 		char tag[32];

@@ -33,6 +33,7 @@ static void random_model(struct catacal_rng *r, struct catacal_model *m, int wit
 	m->aspect = with_aspect ? catacal_rng_range(r, 0.8, 1.25) : 1.0;
 	m->tilt_x = 0.0;
 	m->tilt_y = 0.0;
+	memset(m->lens, 0, sizeof m->lens);
 }
 
 START_TEST(t_default_is_table4)

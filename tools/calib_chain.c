@@ -53,6 +53,9 @@ struct rho_collect {
 	struct rho_item circles[CATACAL_DETECT_MAX_CIRCLES];
 };
 
+static int calib_chain_accept_plain(struct calib_chain *c, const struct calib_chain_options *o,
+				    int width, int height, const struct catacal_pattern *pat);
+
 static double lag1(const double *r, int n)
 {
 	double num = 0.0, den = 0.0;
@@ -260,6 +263,8 @@ int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o
 	c->co.solve.fit_tilt = o->fit_tilt;
 	catacal_model_default(&c->model);
 	c->model.aspect = c->detected ? c->aspect : o->aspect;
+	if (o->has_lens)
+		memcpy(c->model.lens, o->lens, sizeof c->model.lens);
 	c->co.centre = CATACAL_CALIB_CENTRE_POINTS;
 	if (o->has_centre) {
 		c->co.centre = CATACAL_CALIB_CENTRE_GIVEN;
@@ -344,8 +349,100 @@ void calib_chain_params(const struct calib_chain *c, int width, int height,
 	p->residual_points = c->res.points;
 }
 
+/*
+ * The fit test of @p m on c's points, the measurement noise predicted as calib_chain_accept()
+ * does. @return 1 if tested (into @p ft), 0 if no noise is known.
+ */
+static int fit_test_of(const struct calib_chain *c, const struct calib_chain_options *o,
+		       const struct catacal_model *m, int nfit, struct catacal_fit_test *ft)
+{
+	double *vt, *vr;
+	int i, sources = 0, ok = 0;
+
+	if (!c->detected)
+		return o->sigma > 0.0 && catacal_validate_fit_test(m, c->pts, c->n, NULL, NULL,
+								   o->sigma, 0, nfit, ft) == CATACAL_OK;
+	vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
+	vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
+	if (vt && vr &&
+	    catacal_validate_detect_noise(c->det, c->pts, c->n, m->u0, m->v0, c->line_rho,
+					  c->circle_rho, vt, vr, &sources) == CATACAL_OK) {
+		for (i = 0; i < c->n; i++) {
+			vt[i] += o->added_noise * o->added_noise;
+			vr[i] += o->added_noise * o->added_noise;
+		}
+		if (o->added_noise > 0.0)
+			sources = 0;
+		ok = catacal_validate_fit_test(m, c->pts, c->n, vt, vr, 0.0, sources, nfit, ft) ==
+		     CATACAL_OK;
+	}
+	free(vt);
+	free(vr);
+	return ok;
+}
+
+/*
+ * A refused calibration: would a strong radial camera lens explain the data? The chain
+ * again from the same start with k1 given on a grid spanning ordinary lenses (OpenCV
+ * reports k1 of -0.5 .. 0.3 for them); the best plausible k1 that passes the fit test
+ * (the same level and ratio as the plain model's) is kept. No threshold of its own.
+ */
+static int lens_probe(struct calib_chain *c, const struct calib_chain_options *o, int width,
+		      int height, const struct catacal_pattern *pat)
+{
+	struct catacal_calib_report rep;
+	struct catacal_fit_test ft;
+	struct catacal_diag diag;
+	struct catacal_model m;
+	int step;
+
+	c->lens_suspected = 0;
+	for (step = -12; step <= 8; step++) {
+		double k1 = 0.05 * step;
+
+		if (step == 0)
+			continue;
+		m = c->start;
+		m.lens[0] = k1;
+		if (catacal_calib_solve(c->pts, c->n, &c->co, &m, &rep, &diag) != CATACAL_OK ||
+		    catacal_validate_plausible(&m, width, height, pat, &diag) != CATACAL_OK ||
+		    !fit_test_of(c, o, &m, rep.refined ? rep.lm.nfit : 0, &ft) || ft.poor)
+			continue;
+		if (!c->lens_suspected || ft.ratio < c->lens_ratio) {
+			c->lens_suspected = 1;
+			c->lens_k1 = k1;
+			c->lens_ratio = ft.ratio;
+		}
+	}
+	return c->lens_suspected;
+}
+
+static int lens_refusal(struct calib_chain *c)
+{
+	c->verdict = CALIB_CHAIN_POOR_FIT;
+	snprintf(c->verdict_msg, sizeof c->verdict_msg,
+		 "the camera lens distorts strongly: calibrate it first (e.g. OpenCV "
+		 "calibrateCamera) and pass --lens k1,k2,p1,p2. Without a lens the model does not "
+		 "explain the data; with a radial lens k1 = %.2f given (a guess: one image cannot "
+		 "measure it) the fit passes, %.3g times the measurement noise",
+		 c->lens_k1, c->lens_ratio);
+	return CATACAL_E_SOLVE_POOR_FIT;
+}
+
 int calib_chain_accept(struct calib_chain *c, const struct calib_chain_options *o, int width,
 		       int height, const struct catacal_pattern *pat)
+{
+	int rc = calib_chain_accept_plain(c, o, width, height, pat);
+
+	c->lens_suspected = 0;
+	if (rc != CATACAL_OK && !catacal_model_has_lens(&c->model) &&
+	    (c->detected || o->sigma > 0.0) && lens_probe(c, o, width, height, pat))
+		return lens_refusal(c);
+	return rc;
+}
+
+static int calib_chain_accept_plain(struct calib_chain *c, const struct calib_chain_options *o,
+				    int width, int height, const struct catacal_pattern *pat)
 {
 	struct catacal_diag diag;
 	double *vt = NULL, *vr = NULL;

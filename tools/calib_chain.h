@@ -31,6 +31,8 @@ struct calib_chain_options {
 	double sigma;	    /* measurement noise of given (not detected) points, px per
 			       coordinate (--sigma); 0: unknown, the fit is not tested */
 	double added_noise; /* noise added to the points after detection (--noise), px */
+	int has_lens;       /* 1: the camera lens lens[] is given (--lens), a fixed input */
+	double lens[4];     /* k1, k2, p1, p2, OpenCV radtan (catacal/model.h) */
 };
 
 /** Fill @p o with catacal-calib's defaults. */
@@ -74,6 +76,10 @@ struct calib_chain {
 	struct catacal_fit_test fit;	   /* the goodness-of-fit test (fit.tested 0: not run) */
 	char fit_note[CATACAL_DIAG_MAX];   /* why the fit was not tested, or "" */
 	char verdict_msg[CATACAL_DIAG_MAX + 400]; /* why it was refused, for people; or "" */
+	/* the lens probe of a refused calibration (calib_chain_accept()) */
+	int lens_suspected;  /* 1: a strong camera lens explains what the plain model cannot */
+	double lens_k1;      /* the probe's k1 (a hint only: k1 is not identifiable) */
+	double lens_ratio;   /* the fit test's ratio with that lens */
 };
 
 /** What calib_chain_accept() decided. */
@@ -123,6 +129,10 @@ void calib_chain_validate(struct calib_chain *c, const struct calib_chain_option
  * the goodness-of-fit test (catacal_validate_fit_test()) against the measurement noise,
  * predicted from the detector's own line and ellipse fits for detected points
  * (plus o->added_noise), or o->sigma for given points (not tested when 0).
+ * A refused calibration without a given lens is probed for a strong camera lens: the
+ * chain again with radial lenses k1 = -0.6 .. 0.4 (step 0.05) given; if one of them is
+ * plausible and passes the same fit test, the lens is the likely cause and the refusal
+ * says so (c->lens_suspected; CATACAL_E_SOLVE_POOR_FIT, the poor-fit verdict).
  * Fills c->verdict, c->fit, c->fit_note and c->verdict_msg.
  * @return CATACAL_OK, CATACAL_E_MODEL_IMPLAUSIBLE (or another model code) or
  *         CATACAL_E_SOLVE_POOR_FIT.

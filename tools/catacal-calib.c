@@ -74,6 +74,8 @@ static void usage(void)
 	       "      --huber PX            Huber threshold on the reprojection error (default 0: off)\n"
 	       "      --fit-aspect          estimate the pixel aspect in the joint fit (from --aspect)\n"
 	       "      --fit-tilt            estimate the pattern's two tilts in the joint fit\n"
+	       "      --lens K1,K2,P1,P2    the camera lens, calibrated beforehand (OpenCV radtan\n"
+	       "                            distCoeffs; a fixed input, not fitted)\n"
 	       "      --crossval N,M        cross-validation: fit N points, M times (default 15,100;\n"
 	       "                            M = 0: off)\n"
 	       "      --no-jackknife        skip the jackknife\n"
@@ -115,7 +117,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 	enum {
 		O_ASPECT = 256, O_CENTRE, O_NOISE, O_PSI, O_PAPER, O_HUBER, O_XVAL, O_NOJK,
 		O_SEED, O_OVERLAY, O_OPENCV, O_KALIBR, O_ROSTOPIC, O_SIGMA, O_FORCE, O_FIT_ASPECT,
-		O_FIT_TILT
+		O_FIT_TILT, O_LENS
 	};
 	static const struct option opts[] = {
 		{"pattern", required_argument, NULL, 'p'},
@@ -129,6 +131,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 		{"huber", required_argument, NULL, O_HUBER},
 		{"fit-aspect", no_argument, NULL, O_FIT_ASPECT},
 		{"fit-tilt", no_argument, NULL, O_FIT_TILT},
+		{"lens", required_argument, NULL, O_LENS},
 		{"crossval", required_argument, NULL, O_XVAL},
 		{"no-jackknife", no_argument, NULL, O_NOJK},
 		{"seed", required_argument, NULL, O_SEED},
@@ -166,6 +169,19 @@ static void parse_config(int argc, char **argv, struct config *c)
 				tool_fail(TOOL_EXIT_USAGE, "--aspect: %g is not a pixel aspect ratio (0.5 .. 2, or 'rim')",
 				         c->chain.aspect);
 			break;
+		case O_LENS: {
+			struct catacal_model lm;
+
+			catacal_model_default(&lm);
+			if (tool_parse_list("--lens", optarg, c->chain.lens, 4) != 4)
+				tool_fail(TOOL_EXIT_USAGE, "--lens: expected K1,K2,P1,P2 (OpenCV radtan)");
+			memcpy(lm.lens, c->chain.lens, sizeof lm.lens);
+			if (catacal_model_check(&lm))
+				tool_fail(TOOL_EXIT_USAGE, "--lens %s: %s", optarg,
+				          catacal_strerror(CATACAL_E_MODEL_LENS));
+			c->chain.has_lens = 1;
+			break;
+		}
 		case O_CENTRE:
 			if (tool_parse_list("--centre", optarg, c->chain.centre, 2) != 2)
 				tool_fail(TOOL_EXIT_USAGE, "--centre: expected U,V");
@@ -375,6 +391,10 @@ static void report_text(FILE *f, const struct result *r)
 		        r->ch.model.tilt_x * 180.0 / M_PI, r->ch.model.tilt_y * 180.0 / M_PI,
 		        cr->lm.sd_ext[CATACAL_P_TILT_X] * 180.0 / M_PI,
 		        cr->lm.sd_ext[CATACAL_P_TILT_Y] * 180.0 / M_PI);
+	if (catacal_model_has_lens(&r->ch.model))
+		fprintf(f, "  camera lens (given): k1 %.6g, k2 %.6g, p1 %.6g, p2 %.6g\n",
+		        r->ch.model.lens[0], r->ch.model.lens[1], r->ch.model.lens[2],
+		        r->ch.model.lens[3]);
 	if (r->ch.wall.thickness_mm > 0.0)
 		fprintf(f, "  seen through a glass wall of %.4g mm, index %.4g (the pattern file)\n",
 		        r->ch.wall.thickness_mm, r->ch.wall.index);

@@ -84,6 +84,8 @@ enum catacal_error {
 	CATACAL_E_UNIFIED_XI = -29,            /**< unified-model xi is not in (0, 1) */
 	CATACAL_E_UNIFIED_GAMMA = -30,         /**< unified-model gamma is not > 0 */
 	CATACAL_E_MODEL_TILT = -31,            /**< a pattern tilt is not within +-pi/2 */
+	CATACAL_E_MODEL_LENS = -32,            /**< a lens coefficient is not finite or out of range */
+	CATACAL_E_LENS_FOLD = -33,             /**< the lens folds over there: it cannot be inverted */
 
 	/* pattern: -40 .. -49 */
 	CATACAL_E_PATTERN = -40, /**< a pattern value is out of range (see the pattern header) */

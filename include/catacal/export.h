@@ -6,7 +6,12 @@
  *
  * Both use the unified (Geyer / Mei) sphere model, which is exactly equivalent to
  * catacal's hyperbolic model (DESIGN.md 3): xi = sqrt(k (k - 2)) / (k - 1),
- * gamma = alpha / (k - 1), no distortion.
+ * gamma = alpha / (k - 1), no distortion unless the model has a camera lens.
+ *
+ * The camera lens (catacal_model.lens, radtan on catacal's normalised coordinates x):
+ * Mei's normalised coordinates are (k - 1) times catacal's (u - u0 = alpha x_d =
+ * gamma x_m,d), so the same lens has, exactly, D = (k1 / (k - 1)^2, k2 / (k - 1)^4,
+ * p1 / (k - 1), p2 / (k - 1)) in cv::omnidir and Kalibr's omni-radtan.
  *
  * Positive focal lengths. A catadioptric image is a mirror image of the scene: with
  * Mei's z axis from the mirror focus towards the camera (z_mei = -Z) and x, y along +u,
@@ -17,7 +22,7 @@
  * pattern**, whose object points are S P_w = (X_w, -Y_w, Z_w) (vertical line j at azimuth
  * -j 2 pi / N_v). Then
  *
- *     K = [gamma, 0, u0; 0, aspect gamma, v0; 0, 0, 1],  D = (0, 0, 0, 0),  xi
+ *     K = [gamma, 0, u0; 0, aspect gamma, v0; 0, 0, 1],  D (0 without a lens),  xi
  *     P_mei = R (S P_w) + t,  R = diag(1, 1, -1) Rz(-psi) S,  t = -R S Delta
  *
  * and cv::omnidir::projectPoints(mirrored pattern points, rvec, tvec, K, xi, D) gives
@@ -55,7 +60,7 @@ CATACAL_API int catacal_export_unified(const struct catacal_model *m, struct cat
 
 /**
  * Write an OpenCV FileStorage YAML (`%YAML:1.0`) for cv::omnidir, atomically:
- * image_width, image_height, camera_matrix (3x3), distortion_coefficients (1x4, zeros),
+ * image_width, image_height, camera_matrix (3x3), distortion_coefficients (1x4, the lens's D above; zeros without a lens),
  * xi (1x1, as cv::omnidir::calibrate() returns it), and the pattern pose rvec, tvec
  * (3x1, rad and mm), all as `!!opencv-matrix` of doubles with 17 significant digits.
  * @return CATACAL_OK, a params code, CATACAL_E_NOMEM or CATACAL_E_IO.
@@ -66,7 +71,7 @@ CATACAL_API int catacal_export_opencv(const char *path, const struct catacal_par
 /**
  * Write a Kalibr camchain YAML with one camera `cam0`, atomically: camera_model: omni,
  * intrinsics [xi, fu, fv, pu, pv] (fu = gamma, fv = aspect gamma, both > 0),
- * distortion_model: radtan with zero coefficients, resolution [width, height], and
+ * distortion_model: radtan with the lens's D above (zeros without a lens), resolution [width, height], and
  * rostopic (@p rostopic, or "/cam0/image_raw" if NULL).
  * @return CATACAL_OK, CATACAL_E_INVAL (a rostopic with characters YAML would need to
  *         quote), a params code, CATACAL_E_NOMEM or CATACAL_E_IO.

@@ -230,7 +230,9 @@ struct catacal_lut {
 
 /**
  * 64-bit FNV-1a hash of the intrinsics a table depends on (u0, v0, k, alpha, aspect, as
- * IEEE-754 bit patterns). Tables record it; the reader compares it with a model on demand.
+ * IEEE-754 bit patterns; then the lens's k1, k2, p1, p2 when the model has a lens, so
+ * lens-free hashes are unchanged). Tables record it; the reader compares it with a model
+ * on demand.
  */
 CATACAL_API uint64_t catacal_lut_model_hash(const struct catacal_model *m);
 

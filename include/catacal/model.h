@@ -33,6 +33,20 @@
  *     valid iff r < alpha * sqrt(2 / (k - 2))          (inside the asymptote radius)
  *
  * The horizon (Z = 0) images at radius alpha / s.
+ *
+ * The camera lens (optional, `lens`; all 0: none, the formulas above): a lens calibrated
+ * beforehand (e.g. by OpenCV's calibrateCamera) in OpenCV's radtan convention, applied to
+ * the normalised pinhole coordinates x = X / (s rho - (k - 1) Z), y = Y / (same):
+ *
+ *     x_d = x (1 + k1 r^2 + k2 r^4) + 2 p1 x y + p2 (r^2 + 2 x^2)
+ *     y_d = y (1 + k1 r^2 + k2 r^4) + p1 (r^2 + 2 y^2) + 2 p2 x y,    r^2 = x^2 + y^2
+ *     u = u0 + alpha x_d,  v = v0 + aspect alpha y_d
+ *
+ * (the renderer's lens, catacal/render.h). Back-projection inverts it by Newton's method
+ * first. The lens is a fixed input, never fitted: one cylinder image cannot tell k1 from
+ * k and alpha. Where the lens folds over (its Jacobian not positive) the model fails with
+ * CATACAL_E_LENS_FOLD. The horizon, asymptote and elevation radii below are those of the
+ * undistorted image (the lens not applied).
  */
 #ifndef CATACAL_MODEL_H
 #define CATACAL_MODEL_H
@@ -83,12 +97,18 @@ struct catacal_model {
 	double aspect; /**< alpha_v / alpha_u, 1 for square pixels (not one of the 8 parameters) */
 	double tilt_x; /**< pattern tilt: rotation about X, rad, |tilt_x| < pi / 2; default 0 */
 	double tilt_y; /**< pattern tilt: rotation about Y, rad, |tilt_y| < pi / 2; default 0 */
+	double lens[4]; /**< camera lens k1, k2, p1, p2 (OpenCV radtan, see above), a fixed input;
+	                     |k1|, |k2| <= 10, |p1|, |p2| <= 1; default all 0: none */
 };
+
+/** Index of each lens coefficient in catacal_model.lens. */
+enum catacal_lens_coef { CATACAL_LENS_K1 = 0, CATACAL_LENS_K2 = 1, CATACAL_LENS_P1 = 2,
+	                 CATACAL_LENS_P2 = 3 };
 
 /**
  * Set @p m to the paper's Table 4 calibration (DESIGN.md 5): u0 = 159.84, v0 = 117.93,
  * k = 3.92, alpha = 195.72, dx = -0.16, dy = 0.08, dz = -3.71 mm, psi = 18.05 deg,
- * aspect = 1, no tilt. A useful default for 320x240 images of the paper's mirror.
+ * aspect = 1, no tilt, no lens. A useful default for 320x240 images of the paper's mirror.
  */
 CATACAL_API void catacal_model_default(struct catacal_model *m);
 
@@ -96,9 +116,31 @@ CATACAL_API void catacal_model_default(struct catacal_model *m);
  * Validate a model.
  * @return CATACAL_OK, CATACAL_E_INVAL (NULL), CATACAL_E_MODEL_NONFINITE,
  *         CATACAL_E_MODEL_K (k <= 2), CATACAL_E_MODEL_ALPHA (alpha <= 0) or
- *         CATACAL_E_MODEL_ASPECT (aspect <= 0).
+ *         CATACAL_E_MODEL_ASPECT (aspect <= 0) or CATACAL_E_MODEL_LENS (a lens coefficient
+ *         not finite or out of range).
  */
 CATACAL_API int catacal_model_check(const struct catacal_model *m);
+
+/** 1 if @p m has a camera lens (a non-zero coefficient), else 0. */
+CATACAL_API int catacal_model_has_lens(const struct catacal_model *m);
+
+/**
+ * The lens of @p m on normalised pinhole coordinates (@p x, @p y): @p xd the distorted
+ * coordinates and, if not NULL, @p jac = d(xd)/d(x, y), row-major 2 x 2. Without a lens
+ * xd = (x, y) and jac = I. Pure arithmetic, no check.
+ */
+CATACAL_API void catacal_model_lens_distort(const struct catacal_model *m, double x, double y,
+                                            double xd[2], double jac[4]);
+
+/**
+ * Invert the lens: the normalised pinhole coordinates @p x whose distortion is (@p xd_x,
+ * @p xd_y), by Newton's method from the radial first guess (at most 50 steps, converged
+ * when a step is below 1e-14 of the coordinates; the Jacobian must stay positive).
+ * @return CATACAL_OK, CATACAL_E_PIXEL_NONFINITE or CATACAL_E_LENS_FOLD (the lens folds
+ *         over there or Newton's method did not converge; @p x set to (0, 0)).
+ */
+CATACAL_API int catacal_model_lens_undistort(const struct catacal_model *m, double xd_x,
+                                             double xd_y, double x[2]);
 
 /** Which physical limit a model breaks (catacal_model_plausible()). */
 enum catacal_model_limit {
@@ -212,7 +254,8 @@ CATACAL_API void catacal_model_dir_to_world(const struct catacal_model *m,
  * Project a point given in the mirror frame R_c to a pixel.
  * @param[out] px (u, v); set to (0, 0) on failure.
  * @return CATACAL_OK, a model code from catacal_model_check(), CATACAL_E_POINT_NONFINITE,
- *         CATACAL_E_POINT_AT_FOCUS or CATACAL_E_POINT_ABOVE_ASYMPTOTE.
+ *         CATACAL_E_POINT_AT_FOCUS, CATACAL_E_POINT_ABOVE_ASYMPTOTE or, with a lens,
+ *         CATACAL_E_LENS_FOLD (the point images where the lens folds over).
  */
 CATACAL_API int catacal_model_project_mirror(const struct catacal_model *m,
                                              const double pc[3], double px[2]);
@@ -253,8 +296,8 @@ CATACAL_API int catacal_model_project_jacobian_ext(const struct catacal_model *m
 /**
  * Back-project a pixel to the unit direction of its ray from F, in R_c.
  * @param[out] ray unit vector; set to (0, 0, 0) on failure.
- * @return CATACAL_OK, a model code, CATACAL_E_PIXEL_NONFINITE or
- *         CATACAL_E_PIXEL_BEYOND_ASYMPTOTE.
+ * @return CATACAL_OK, a model code, CATACAL_E_PIXEL_NONFINITE,
+ *         CATACAL_E_PIXEL_BEYOND_ASYMPTOTE or, with a lens, CATACAL_E_LENS_FOLD.
  */
 CATACAL_API int catacal_model_backproject(const struct catacal_model *m, double u, double v,
                                           double ray[3]);

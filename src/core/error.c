@@ -35,6 +35,10 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_UNIFIED_XI: return "unified-model xi must be in (0, 1)";
 	case CATACAL_E_UNIFIED_GAMMA: return "unified-model gamma must be > 0";
 	case CATACAL_E_MODEL_TILT: return "pattern tilt must be within +-90 degrees";
+	case CATACAL_E_MODEL_LENS:
+		return "lens coefficients must be finite, |k1|, |k2| <= 10 and |p1|, |p2| <= 1";
+	case CATACAL_E_LENS_FOLD:
+		return "the camera lens folds over at this pixel or point: it cannot be inverted there";
 	case CATACAL_E_PATTERN: return "pattern value out of range";
 	case CATACAL_E_PRINT: return "print options out of range";
 	case CATACAL_E_PRINT_PAGE: return "printed pattern does not fit the sheet";

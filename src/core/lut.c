@@ -374,8 +374,8 @@ uint64_t catacal_lut_model_hash(const struct catacal_model *m)
 	uint64_t h = 14695981039346656037ull, bits;
 	int i, b;
 
-	for (i = 0; i < 5; i++) {
-		memcpy(&bits, &v[i], sizeof bits);
+	for (i = 0; i < 5 + (catacal_model_has_lens(m) ? 4 : 0); i++) {
+		memcpy(&bits, i < 5 ? &v[i] : &m->lens[i - 5], sizeof bits);
 		for (b = 0; b < 8; b++) {
 			h ^= (bits >> (8 * b)) & 0xFFu;
 			h *= 1099511628211ull;
@@ -444,8 +444,10 @@ int catacal_lut_map(const struct catacal_model *m, const struct catacal_lut_sour
 	if (rc)
 		return rc;
 	rc = catacal_model_project_mirror(m, ray, px);
-	if (rc == CATACAL_E_POINT_ABOVE_ASYMPTOTE)
-		return CATACAL_OK; /* MISS */
+	if (rc == CATACAL_E_POINT_ABOVE_ASYMPTOTE || rc == CATACAL_E_LENS_FOLD) {
+		px[0] = px[1] = 0.0;
+		return CATACAL_OK; /* MISS (the lens folds over there: no pixel sees it) */
+	}
 	if (rc)
 		return rc;
 	enc_init(&e, m, src, catacal_lut_frac_bits(src->width, src->height));
@@ -703,6 +705,29 @@ static void build_planar(const struct catacal_model *m, const struct enc *e, int
 	}
 }
 
+/*
+ * A model with a camera lens: the fast builders above inline the lens-free projection, so
+ * every entry is catacal_lut_map()'s, the view's ray projected through the lens.
+ */
+static void build_generic(const struct catacal_model *m, const struct enc *e,
+                          const struct catacal_lut_source *src, const struct catacal_view *view,
+                          int w, int h, uint32_t *entries)
+{
+	int x, y, where;
+	double px[2];
+
+	for (y = 0; y < h; y++)
+		for (x = 0; x < w; x++) {
+			uint32_t *q = entries + (size_t)y * (size_t)w + (size_t)x;
+
+			*q = CATACAL_LUT_OUTSIDE;
+			if (catacal_lut_map(m, src, view, (double)x, (double)y, px, &where) ==
+			        CATACAL_OK &&
+			    where == CATACAL_LUT_INSIDE)
+				*q = encode(e, px[0] * e->s + 0.5, px[1] * e->s + 0.5);
+		}
+}
+
 int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_source *src,
                       const struct catacal_view *view, uint32_t *entries,
                       size_t entries_bytes, struct catacal_lut *lut)
@@ -731,6 +756,9 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
 		simd = cc_x86_avx512() ? 2 : cc_remap_x86_best() == CATACAL_SIMD_AVX2;
 #endif
 
+	if (catacal_model_has_lens(m))
+		build_generic(m, &e, src, view, w, h, entries);
+	else
 	switch (view->kind) {
 	case CATACAL_VIEW_PANO: {
 		const struct catacal_view_pano *p = &view->u.pano;

@@ -27,6 +27,7 @@ void catacal_model_default(struct catacal_model *m)
 	m->aspect = 1.0;
 	m->tilt_x = 0.0;
 	m->tilt_y = 0.0;
+	m->lens[0] = m->lens[1] = m->lens[2] = m->lens[3] = 0.0;
 }
 
 int catacal_model_check(const struct catacal_model *m)
@@ -43,7 +44,72 @@ int catacal_model_check(const struct catacal_model *m)
 		return CATACAL_E_MODEL_ALPHA;
 	if (!(m->aspect > 0.0))
 		return CATACAL_E_MODEL_ASPECT;
+	if (!(cc_fabs(m->lens[0]) <= 10.0) || !(cc_fabs(m->lens[1]) <= 10.0) ||
+	    !(cc_fabs(m->lens[2]) <= 1.0) || !(cc_fabs(m->lens[3]) <= 1.0))
+		return CATACAL_E_MODEL_LENS;
 	return CATACAL_OK;
+}
+
+int catacal_model_has_lens(const struct catacal_model *m)
+{
+	return m->lens[0] != 0.0 || m->lens[1] != 0.0 || m->lens[2] != 0.0 || m->lens[3] != 0.0;
+}
+
+void catacal_model_lens_distort(const struct catacal_model *m, double x, double y,
+                                double xd[2], double jac[4])
+{
+	const double k1 = m->lens[CATACAL_LENS_K1], k2 = m->lens[CATACAL_LENS_K2];
+	const double p1 = m->lens[CATACAL_LENS_P1], p2 = m->lens[CATACAL_LENS_P2];
+	const double r2 = x * x + y * y, rad = 1.0 + r2 * (k1 + r2 * k2);
+	const double g = 2.0 * k1 + 4.0 * k2 * r2; /* d rad / d(r^2), times 2 */
+
+	xd[0] = x * rad + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+	xd[1] = y * rad + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+	if (jac) {
+		jac[0] = rad + g * x * x + 2.0 * p1 * y + 6.0 * p2 * x;
+		jac[1] = g * x * y + 2.0 * p1 * x + 2.0 * p2 * y;
+		jac[2] = jac[1];
+		jac[3] = rad + g * y * y + 6.0 * p1 * y + 2.0 * p2 * x;
+	}
+}
+
+/* the lens's Jacobian must stay positive: where it is not the image folds over */
+#define LENS_MIN_DET 1e-6
+
+int catacal_model_lens_undistort(const struct catacal_model *m, double xd_x, double xd_y,
+                                 double x[2])
+{
+	const double r2 = xd_x * xd_x + xd_y * xd_y;
+	const double g = 1.0 + r2 * (m->lens[CATACAL_LENS_K1] + r2 * m->lens[CATACAL_LENS_K2]);
+	double a = g > 0.2 ? xd_x / g : xd_x, b = g > 0.2 ? xd_y / g : xd_y, d[2], j[4], det;
+	int it;
+
+	x[0] = x[1] = 0.0;
+	if (!cc_isfinite(xd_x) || !cc_isfinite(xd_y))
+		return CATACAL_E_PIXEL_NONFINITE;
+	for (it = 0; it < 50; it++) {
+		double da, db;
+
+		catacal_model_lens_distort(m, a, b, d, j);
+		det = j[0] * j[3] - j[1] * j[2];
+		if (!(det > LENS_MIN_DET))
+			return CATACAL_E_LENS_FOLD;
+		d[0] -= xd_x;
+		d[1] -= xd_y;
+		da = (j[3] * d[0] - j[1] * d[1]) / det;
+		db = (j[0] * d[1] - j[2] * d[0]) / det;
+		a -= da;
+		b -= db;
+		if (cc_fabs(da) + cc_fabs(db) < 1e-14 * (1.0 + cc_fabs(a) + cc_fabs(b))) {
+			catacal_model_lens_distort(m, a, b, d, j);
+			if (!(j[0] * j[3] - j[1] * j[2] > LENS_MIN_DET))
+				return CATACAL_E_LENS_FOLD;
+			x[0] = a;
+			x[1] = b;
+			return CATACAL_OK;
+		}
+	}
+	return CATACAL_E_LENS_FOLD;
 }
 
 /*
@@ -367,6 +433,16 @@ int catacal_model_project_mirror(const struct catacal_model *m, const double pc[
 	z = pc[2] / big;
 	rho = cc_sqrt(x * x + y * y + z * z);
 	den = cc_sqrt(m->k * (m->k - 2.0)) * rho - (m->k - 1.0) * z;
+	if (catacal_model_has_lens(m)) {
+		double d[2], j[4];
+
+		catacal_model_lens_distort(m, x / den, y / den, d, j);
+		if (!(j[0] * j[3] - j[1] * j[2] > LENS_MIN_DET))
+			return CATACAL_E_LENS_FOLD;
+		px[0] = m->u0 + m->alpha * d[0];
+		px[1] = m->v0 + m->aspect * m->alpha * d[1];
+		return CATACAL_OK;
+	}
 	px[0] = m->u0 + m->alpha * x / den;
 	px[1] = m->v0 + m->aspect * m->alpha * y / den;
 	return CATACAL_OK;
@@ -398,8 +474,8 @@ int catacal_model_project_jacobian_ext(const struct catacal_model *m, const doub
 {
 	enum { NE = CATACAL_NPARAMS_EXT };
 	double pc[3], w[3], vv[3], uv[2], jq[2][3], jw[2][3], g[3];
-	double c, s, sk, rho, den, a, dden_dk;
-	int i, rc, tilt;
+	double c, s, sk, rho, den, a, dden_dk, xn[2], xd[2], jd[4] = {1.0, 0.0, 0.0, 1.0};
+	int i, rc, tilt, lens;
 
 	if (jp)
 		for (i = 0; i < 2 * NE; i++)
@@ -447,6 +523,22 @@ int catacal_model_project_jacobian_ext(const struct catacal_model *m, const doub
 	}
 	jq[0][0] += a;
 	jq[1][1] += m->aspect * a;
+	/* the lens: (u - u0, (v - v0) / aspect) = alpha D(x, y), x = X / den, y = Y / den, so
+	 * d(u, v)/d(P_c) = diag(1, aspect) J_D diag(1, 1 / aspect) jq */
+	lens = catacal_model_has_lens(m);
+	xn[0] = pc[0] / den;
+	xn[1] = pc[1] / den;
+	xd[0] = xn[0];
+	xd[1] = xn[1];
+	if (lens) {
+		catacal_model_lens_distort(m, xn[0], xn[1], xd, jd);
+		for (i = 0; i < 3; i++) {
+			const double q0 = jq[0][i], q1 = jq[1][i] / m->aspect;
+
+			jq[0][i] = jd[0] * q0 + jd[1] * q1;
+			jq[1][i] = m->aspect * (jd[2] * q0 + jd[3] * q1);
+		}
+	}
 	/* d(u, v)/dW = jq T: rows of jq times T, i.e. T^T applied to each row */
 	for (i = 0; i < 2; i++) {
 		jw[i][0] = jq[i][0];
@@ -479,12 +571,14 @@ int catacal_model_project_jacobian_ext(const struct catacal_model *m, const doub
 		dden_dk = rho * (m->k - 1.0) / sk - pc[2];
 		ju[CATACAL_P_U0] = 1.0;
 		jv[CATACAL_P_V0] = 1.0;
-		ju[CATACAL_P_K] = -(uv[0] - m->u0) * dden_dk / den;
-		jv[CATACAL_P_K] = -(uv[1] - m->v0) * dden_dk / den;
-		ju[CATACAL_P_ALPHA] = pc[0] / den;
-		jv[CATACAL_P_ALPHA] = m->aspect * pc[1] / den;
-		/* v - v0 = aspect alpha Y / den */
-		jv[CATACAL_P_ASPECT] = m->alpha * pc[1] / den;
+		/* d(x, y)/dk = -(x, y) dden_dk / den, then through the lens */
+		ju[CATACAL_P_K] = -m->alpha * (jd[0] * xn[0] + jd[1] * xn[1]) * dden_dk / den;
+		jv[CATACAL_P_K] =
+			-m->aspect * m->alpha * (jd[2] * xn[0] + jd[3] * xn[1]) * dden_dk / den;
+		ju[CATACAL_P_ALPHA] = xd[0];
+		jv[CATACAL_P_ALPHA] = m->aspect * xd[1];
+		/* v - v0 = aspect alpha y_d */
+		jv[CATACAL_P_ASPECT] = m->alpha * xd[1];
 		/* d P_c / d tilt_x = Ry(-tilt_y) (0, V_z, -V_y) with V = Rx(-tilt_x) W;
 		 * d P_c / d tilt_y = (-P_cz, 0, P_cx) */
 		{
@@ -541,6 +635,16 @@ int catacal_model_backproject(const struct catacal_model *m, double u, double v,
 		return CATACAL_E_PIXEL_NONFINITE;
 	mu = u - m->u0;
 	mv = (v - m->v0) / m->aspect;
+	if (catacal_model_has_lens(m)) {
+		/* to the undistorted normalised coordinates, then back to pixels along u */
+		double xn[2];
+
+		rc = catacal_model_lens_undistort(m, mu / m->alpha, mv / m->alpha, xn);
+		if (rc)
+			return rc;
+		mu = m->alpha * xn[0];
+		mv = m->alpha * xn[1];
+	}
 	r2 = mu * mu + mv * mv;
 	lim2 = m->alpha * m->alpha * 2.0 / (m->k - 2.0);
 	if (!(r2 < lim2))

@@ -35,6 +35,7 @@ struct unit_setup {
 	double sk;     /* sqrt(k (k - 2)) */
 	double lim;    /* sqrt((k - 2) / k): Z / rho of the asymptote */
 	int general;   /* a wall or a tilt: unit_projection_general() */
+	int lens;      /* the model has a camera lens */
 };
 
 static void unit_setup_init(struct unit_setup *u, const struct catacal_model *m,
@@ -43,6 +44,7 @@ static void unit_setup_init(struct unit_setup *u, const struct catacal_model *m,
 	u->m = m;
 	u->wall = wall && wall->thickness_mm != 0.0 ? wall : NULL;
 	u->general = u->wall || m->tilt_x != 0.0 || m->tilt_y != 0.0;
+	u->lens = catacal_model_has_lens(m);
 	u->c = cos(m->psi);
 	u->s = sin(m->psi);
 	u->sk = cc_sqrt(m->k * (m->k - 2.0));
@@ -69,6 +71,20 @@ static inline int unit_finish(const struct unit_setup *u, double x, double y, do
 		return 0;
 	}
 	den = u->sk * rho - (m->k - 1.0) * z;
+	if (u->lens) {
+		/* the lens acts on the normalised coordinates: (u - u0) / alpha stays linear */
+		double d[2], j[4];
+
+		catacal_model_lens_distort(m, x / den, y / den, d, j);
+		if (!(j[0] * j[3] - j[1] * j[2] > 1e-6)) {
+			*viol = 1e-3;
+			return 0;
+		}
+		g[0] = d[0];
+		g[1] = m->aspect * d[1];
+		*viol = 0.0;
+		return 1;
+	}
 	g[0] = x / den;
 	g[1] = m->aspect * y / den;
 	*viol = 0.0;
@@ -260,10 +276,12 @@ static void model_to_q(const struct catacal_model *m, double q[NE])
 	q[CATACAL_P_ALPHA] = m->alpha / (m->k - 1.0);
 }
 
-static void q_to_model(const double q[NE], struct catacal_model *m)
+static void q_to_model(const double q[NE], const struct catacal_model *base,
+                       struct catacal_model *m)
 {
 	double p[NE];
 
+	*m = *base; /* what is not in q: the lens */
 	memcpy(p, q, sizeof p);
 	p[CATACAL_P_ALPHA] = q[CATACAL_P_ALPHA] * (q[CATACAL_P_K] - 1.0);
 	catacal_model_set_params_ext(m, p);
@@ -313,7 +331,7 @@ static double huber_cost(double e2, double h)
  * valid model or a point does not project.
  */
 static int evaluate(const struct catacal_point *pts, int n, const double q[NE],
-                    const struct catacal_wall *wall, const struct fitset *fs, double huber,
+                    const struct catacal_model *base, const struct catacal_wall *wall, const struct fitset *fs, double huber,
                     double *cost, double *sse, double *jtj, double *g, int *down)
 {
 	struct catacal_model m;
@@ -324,7 +342,7 @@ static int evaluate(const struct catacal_point *pts, int n, const double q[NE],
 
 	if (!(q[CATACAL_P_K] > 2.0) || !(gam > 0.0))
 		return -1;
-	q_to_model(q, &m);
+	q_to_model(q, base, &m);
 	if (catacal_model_check(&m) != CATACAL_OK)
 		return -1;
 	if (jtj) {
@@ -453,7 +471,7 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 	model_to_q(m, q);
 	memset(&rep, 0, sizeof rep);
 	evals++;
-	if (evaluate(pts, n, q, wall, &fs, o->huber_px, &cost, &sse, jtj, g, &down))
+	if (evaluate(pts, n, q, m, wall, &fs, o->huber_px, &cost, &sse, jtj, g, &down))
 		return CATACAL_E_SOLVE_INVISIBLE;
 	cost0 = cost;
 
@@ -487,7 +505,7 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 					pred -= step[i] * jtj[i * nf + j] * step[j];
 			}
 			evals++;
-			ok = evaluate(pts, n, qn, wall, &fs, o->huber_px, &cost_new, NULL, NULL, NULL,
+			ok = evaluate(pts, n, qn, m, wall, &fs, o->huber_px, &cost_new, NULL, NULL, NULL,
 			              NULL) == 0 &&
 			     cost_new < cost;
 		}
@@ -497,7 +515,7 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 
 			memcpy(q, qn, sizeof q);
 			evals++;
-			evaluate(pts, n, q, wall, &fs, o->huber_px, &cost, &sse, jtj, g, &down);
+			evaluate(pts, n, q, m, wall, &fs, o->huber_px, &cost, &sse, jtj, g, &down);
 			/* Nielsen's damping update: shrink lambda by up to 3 when the model predicts well */
 			f = 2.0 * rho - 1.0;
 			f = 1.0 - f * f * f;
@@ -555,7 +573,7 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 		memcpy(rep.cov + i * NP, rep.cov_ext + i * NE, sizeof(double) * NP);
 		rep.sd[i] = rep.sd_ext[i];
 	}
-	q_to_model(q, &out);
+	q_to_model(q, m, &out);
 	if (catacal_model_check(&out))
 		return CATACAL_E_SOLVE;
 	catacal_model_to_unified(&out, &rep.xi, &rep.gamma);
@@ -607,7 +625,7 @@ int catacal_solve_covariance_ext(const struct catacal_point *pts, int n,
 		return CATACAL_E_INVAL;
 	fitset_init(&fs, o);
 	model_to_q(m, q);
-	if (evaluate(pts, n, q, &o->wall, &fs, 0.0, &cost, NULL, jtj, g, &down))
+	if (evaluate(pts, n, q, m, &o->wall, &fs, 0.0, &cost, NULL, jtj, g, &down))
 		return CATACAL_E_SOLVE_INVISIBLE;
 	if (scaled_inverse(jtj, fs.n))
 		return CATACAL_E_SOLVE_SINGULAR;

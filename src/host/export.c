@@ -46,6 +46,28 @@ int catacal_export_unified(const struct catacal_model *m, struct catacal_unified
 	return CATACAL_OK;
 }
 
+/*
+ * The camera lens in Mei's normalised coordinates. catacal applies radtan to x = X / den
+ * (u - u0 = alpha x_d); Mei's projection to x_m with u - u0 = gamma x_m,d and
+ * gamma = alpha / (k - 1), so x_m = (k - 1) x and the distorted ones must agree the same
+ * way: x_m,d = (k - 1) x_d. With c = k - 1 and r_m^2 = c^2 r^2, term by term:
+ * K1 = k1 / c^2, K2 = k2 / c^4, P1 = p1 / c, P2 = p2 / c (exact; all 0 without a lens).
+ */
+static void mei_distortion(const struct catacal_model *m, double d[4])
+{
+	const double c = m->k - 1.0;
+
+	d[0] = m->lens[CATACAL_LENS_K1] / (c * c);
+	d[1] = m->lens[CATACAL_LENS_K2] / (c * c * c * c);
+	d[2] = m->lens[CATACAL_LENS_P1] / c;
+	d[3] = m->lens[CATACAL_LENS_P2] / c;
+	/* no negative zeros in the files */
+	d[0] += 0.0;
+	d[1] += 0.0;
+	d[2] += 0.0;
+	d[3] += 0.0;
+}
+
 static void opencv_matrix(FILE *f, const char *name, const double *v, int rows, int cols)
 {
 	int i;
@@ -89,8 +111,8 @@ static int prepare(const char *path, const struct catacal_params *p, struct cata
 int catacal_export_opencv(const char *path, const struct catacal_params *p,
                           struct catacal_diag *diag)
 {
-	static const double zeros[4] = {0.0, 0.0, 0.0, 0.0};
 	struct catacal_unified u;
+	double dist[4];
 	char *buf = NULL;
 	size_t len = 0;
 	FILE *f;
@@ -112,7 +134,8 @@ int catacal_export_opencv(const char *path, const struct catacal_params *p,
 	        p->model.aspect);
 	fprintf(f, "image_width: %d\nimage_height: %d\n", p->width, p->height);
 	opencv_matrix(f, "camera_matrix", u.k, 3, 3);
-	opencv_matrix(f, "distortion_coefficients", zeros, 1, 4);
+	mei_distortion(&p->model, dist);
+	opencv_matrix(f, "distortion_coefficients", dist, 1, 4);
 	opencv_matrix(f, "xi", &u.xi, 1, 1);
 	opencv_matrix(f, "rvec", u.rvec, 3, 1);
 	opencv_matrix(f, "tvec", u.tvec, 3, 1);
@@ -125,6 +148,7 @@ int catacal_export_kalibr(const char *path, const struct catacal_params *p, cons
 	struct catacal_unified u;
 	char *buf = NULL;
 	size_t len = 0, i;
+	double dist[4];
 	FILE *f;
 	int rc = prepare(path, p, &u, diag);
 
@@ -154,7 +178,12 @@ int catacal_export_kalibr(const char *path, const struct catacal_params *p, cons
 	fprintf(f, "cam0:\n  camera_model: omni\n");
 	fprintf(f, "  intrinsics: [%.17g, %.17g, %.17g, %.17g, %.17g]\n", u.xi, u.k[0], u.k[4],
 	        u.k[2], u.k[5]);
-	fprintf(f, "  distortion_model: radtan\n  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]\n");
+	mei_distortion(&p->model, dist);
+	if (dist[0] == 0.0 && dist[1] == 0.0 && dist[2] == 0.0 && dist[3] == 0.0)
+		fprintf(f, "  distortion_model: radtan\n  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]\n");
+	else
+		fprintf(f, "  distortion_model: radtan\n  distortion_coeffs: [%.17g, %.17g, %.17g, "
+		           "%.17g]\n", dist[0], dist[1], dist[2], dist[3]);
 	fprintf(f, "  resolution: [%d, %d]\n  rostopic: %s\n", p->width, p->height, rostopic);
 	return finish(f, &buf, &len, path, diag);
 }

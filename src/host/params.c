@@ -55,6 +55,11 @@ static const struct key params_keys[] = {
 	{"sd_aspect", G_SD_EXT, 0},
 	{"sd_tilt_x_rad", G_SD_EXT, 0},
 	{"sd_tilt_y_rad", G_SD_EXT, 0},
+	/* the camera lens given as input (catacal/model.h), written only when set */
+	{"lens_k1", G_OPTIONAL, 0},
+	{"lens_k2", G_OPTIONAL, 0},
+	{"lens_p1", G_OPTIONAL, 0},
+	{"lens_p2", G_OPTIONAL, 0},
 };
 
 #define NKEYS ((int)(sizeof params_keys / sizeof params_keys[0]))
@@ -64,6 +69,7 @@ static const struct key params_keys[] = {
 #define KEY_RES0 20
 #define KEY_TILT0 24
 #define KEY_SDX0 26
+#define KEY_LENS0 29
 
 void catacal_params_init(struct catacal_params *p)
 {
@@ -219,6 +225,8 @@ int catacal_params_parse(const char *text, const char *name, struct catacal_para
 	out.model.aspect = seen[KEY_ASPECT] ? values[KEY_ASPECT] : 1.0;
 	out.model.tilt_x = seen[KEY_TILT0] ? values[KEY_TILT0] : 0.0;
 	out.model.tilt_y = seen[KEY_TILT0 + 1] ? values[KEY_TILT0 + 1] : 0.0;
+	for (k = 0; k < 4; k++)
+		out.model.lens[k] = seen[KEY_LENS0 + k] ? values[KEY_LENS0 + k] : 0.0;
 	out.sd_aspect = seen[KEY_SDX0] ? values[KEY_SDX0] : 0.0;
 	out.sd_tilt[0] = seen[KEY_SDX0 + 1] ? values[KEY_SDX0 + 1] : 0.0;
 	out.sd_tilt[1] = seen[KEY_SDX0 + 2] ? values[KEY_SDX0 + 2] : 0.0;
@@ -244,6 +252,12 @@ int catacal_params_parse(const char *text, const char *name, struct catacal_para
 		int line = rc == CATACAL_E_MODEL_K       ? lines[KEY_PARAM0 + CATACAL_P_K]
 		           : rc == CATACAL_E_MODEL_ALPHA ? lines[KEY_PARAM0 + CATACAL_P_ALPHA]
 		                                         : lines[KEY_ASPECT];
+
+		if (rc == CATACAL_E_MODEL_LENS)
+			for (k = 0; k < 4; k++)
+				if (seen[KEY_LENS0 + k] &&
+				    !(fabs(values[KEY_LENS0 + k]) <= (k < 2 ? 10.0 : 1.0)))
+					line = lines[KEY_LENS0 + k];
 
 		rc = catacal_diag_set(diag, rc, "%s:%d: %s", name, line, catacal_strerror(rc));
 		goto out;
@@ -286,6 +300,11 @@ int catacal_params_format(FILE *f, const struct catacal_params *p)
 		fprintf(f, "# the pattern's tilt (its axis relative to the mirror's)\n"
 		           "tilt_x_rad = %.17g\ntilt_y_rad = %.17g\n",
 		        p->model.tilt_x, p->model.tilt_y);
+	if (catacal_model_has_lens(&p->model))
+		fprintf(f, "# the camera lens, given (OpenCV radtan on the normalised pinhole "
+		           "coordinates)\nlens_k1 = %.17g\nlens_k2 = %.17g\nlens_p1 = %.17g\n"
+		           "lens_p2 = %.17g\n",
+		        p->model.lens[0], p->model.lens[1], p->model.lens[2], p->model.lens[3]);
 	if (p->has_sd) {
 		fprintf(f, "# one standard deviation of each parameter\n");
 		for (i = 0; i < CATACAL_NPARAMS; i++)

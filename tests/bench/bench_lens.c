@@ -116,7 +116,13 @@ static void run(const struct lens_case *lc, int ncase, int given)
 			catacal_image_free(&img);
 			return;
 		}
-		(void)given;
+		if (given) {
+			co.lens[0] = lc[c].k1;
+			co.lens[1] = lc[c].k2;
+			co.lens[2] = lc[c].p1;
+			co.lens[3] = lc[c].p2;
+			co.has_lens = 1;
+		}
 		if ((rc = calib_chain_detect(&ch, &img, &pat, &co, &diag))) {
 			printf(" detection failed: %s |\n", diag.msg);
 			goto next;
@@ -179,5 +185,8 @@ int main(void)
 	       catacal_model_horizon_radius(&base), 0.98 * catacal_model_asymptote_radius(&base));
 	printf("1. the lens NOT given (the model has no lens):\n\n");
 	run(cases, (int)(sizeof cases / sizeof cases[0]), 0);
+	printf("2. the lens given (catacal-calib --lens k1,k2,p1,p2; the model projects through "
+	       "it):\n\n");
+	run(cases, (int)(sizeof cases / sizeof cases[0]), 1);
 	return 0;
 }
