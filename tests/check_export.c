@@ -132,13 +132,6 @@ START_TEST(t_opencv_client)
 	m.psi = 2.9;
 	m.aspect = 1.07;
 	opencv_roundtrip(&m, 640, 480, "aspect");
-	/* a camera lens given: D = (k1 / (k-1)^2, k2 / (k-1)^4, p1 / (k-1), p2 / (k-1)) */
-	m.lens[0] = -0.21;
-	m.lens[1] = 0.043;
-	m.lens[2] = 0.0017;
-	m.lens[3] = -0.0023;
-	opencv_roundtrip(&m, 640, 480, "lens");
-	m.lens[0] = m.lens[1] = m.lens[2] = m.lens[3] = 0.0;
 	catacal_rng_seed(&r, 23);
 	for (t = 0; t < 3; t++) {
 		char tag[32];
@@ -147,6 +140,26 @@ START_TEST(t_opencv_client)
 		snprintf(tag, sizeof tag, "random%d", t);
 		opencv_roundtrip(&m, 1280, 960, tag);
 	}
+}
+END_TEST
+
+/* A camera lens given: D = (k1 / (k-1)^2, k2 / (k-1)^4, p1 / (k-1), p2 / (k-1)) in Mei's
+   normalised coordinates, checked by cv2.omnidir.projectPoints. */
+START_TEST(t_opencv_lens)
+{
+	struct catacal_model m;
+
+	catacal_model_default(&m);
+	m.u0 = 319.68;
+	m.v0 = 235.86;
+	m.alpha = 391.44;
+	m.psi = 2.9;
+	m.aspect = 1.07;
+	m.lens[0] = -0.21;
+	m.lens[1] = 0.043;
+	m.lens[2] = 0.0017;
+	m.lens[3] = -0.0023;
+	opencv_roundtrip(&m, 640, 480, "lens");
 }
 END_TEST
 
@@ -225,6 +238,7 @@ Suite *catacal_suite_export(void)
 	tcase_add_test(tc, t_unified_exact);
 	tcase_add_test(tc, t_opencv_client);
 	tcase_add_test(tc, t_opencv_check_can_fail);
+	tcase_add_test(tc, t_opencv_lens);
 	tcase_add_test(tc, t_export_refuses);
 	suite_add_tcase(s, tc);
 	return s;

@@ -249,11 +249,156 @@ static int wall_residuals(struct calib_chain *c)
 	return rc;
 }
 
+/*
+ * The regularised incomplete beta function I_x(a, b) by its continued fraction
+ * (evaluated with the modified Lentz method), on the side where it converges fast.
+ */
+static double inc_beta(double x, double a, double b)
+{
+	double front, c, d, f, num;
+	int m, i;
+
+	if (x <= 0.0)
+		return 0.0;
+	if (x >= 1.0)
+		return 1.0;
+	if (x > (a + 1.0) / (a + b + 2.0))
+		return 1.0 - inc_beta(1.0 - x, b, a);
+	front = exp(lgamma(a + b) - lgamma(a) - lgamma(b) + a * log(x) + b * log1p(-x)) / a;
+	f = 1.0;
+	c = 1.0;
+	d = 0.0;
+	for (i = 0; i <= 400; i++) {
+		m = i / 2;
+		if (i == 0)
+			num = 1.0;
+		else if (i % 2 == 0)
+			num = m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m));
+		else
+			num = -((a + m) * (a + b + m) * x) / ((a + 2.0 * m) * (a + 2.0 * m + 1.0));
+		d = 1.0 + num * d;
+		if (fabs(d) < 1e-300)
+			d = 1e-300;
+		d = 1.0 / d;
+		c = 1.0 + num / c;
+		if (fabs(c) < 1e-300)
+			c = 1e-300;
+		f *= c * d;
+		if (fabs(1.0 - c * d) < 1e-15)
+			break;
+	}
+	return front * (f - 1.0);
+}
+
+double calib_chain_f_sf(double f, int d1, int d2)
+{
+	if (!(f > 0.0))
+		return 1.0;
+	return inc_beta(d2 / (d2 + d1 * f), 0.5 * d2, 0.5 * d1);
+}
+
+static int solve_once(struct calib_chain *c, const struct calib_chain_options *o,
+		      struct catacal_diag *diag);
+
+/*
+ * --fit auto: forward selection by the F-test. Each group not yet in is fitted on top of
+ * the current model; the most significant one joins if its p-value is below the level.
+ */
+static int solve_auto(struct calib_chain *c, const struct calib_chain_options *o,
+		      struct catacal_diag *diag)
+{
+	struct calib_chain_options t = *o;
+	struct catacal_model best_m;
+	struct catacal_calib_report best_r;
+	struct catacal_calib_options best_co;
+	double sse_cur;
+	int rc, g, nfit_cur, in[2] = {0, 0};
+
+	memset(c->sel_tried, 0, sizeof c->sel_tried);
+	t.fit_aspect = t.fit_tilt = 0;
+	rc = solve_once(c, &t, diag);
+	if (rc || !c->cr.refined)
+		return rc;
+	sse_cur = c->cr.lm.rms_px * c->cr.lm.rms_px * c->n;
+	nfit_cur = c->cr.lm.nfit;
+	best_m = c->model;
+	best_r = c->cr;
+	best_co = c->co;
+	for (;;) {
+		int pick = -1;
+		double pbest = 2.0;
+		struct catacal_model pm = best_m;
+		struct catacal_calib_report pr = best_r;
+		struct catacal_calib_options pco = best_co;
+
+		for (g = 0; g < 2; g++) {
+			double sse, f;
+			int q = g == 0 ? 1 : 2, d2;
+
+			if (in[g])
+				continue;
+			t.fit_aspect = in[0] || g == 0;
+			t.fit_tilt = in[1] || g == 1;
+			if (solve_once(c, &t, diag) != CATACAL_OK || !c->cr.refined)
+				continue;
+			sse = c->cr.lm.rms_px * c->cr.lm.rms_px * c->n;
+			d2 = 2 * c->n - c->cr.lm.nfit;
+			q = c->cr.lm.nfit - nfit_cur;
+			if (d2 < 1 || q < 1)
+				continue;
+			f = sse > 0.0 ? ((sse_cur - sse) / q) / (sse / d2) : 0.0;
+			c->sel_tried[g] = 1;
+			c->sel_f[g] = f;
+			c->sel_df[g][0] = q;
+			c->sel_df[g][1] = d2;
+			c->sel_p[g] = calib_chain_f_sf(f, q, d2);
+			if (c->sel_p[g] < pbest) {
+				pbest = c->sel_p[g];
+				pick = g;
+				pm = c->model;
+				pr = c->cr;
+				pco = c->co;
+			}
+		}
+		if (pick < 0 || !(pbest < CALIB_CHAIN_SELECT_LEVEL))
+			break;
+		in[pick] = 1;
+		best_m = pm;
+		best_r = pr;
+		best_co = pco;
+		sse_cur = pr.lm.rms_px * pr.lm.rms_px * c->n;
+		nfit_cur = pr.lm.nfit;
+	}
+	c->model = best_m;
+	c->cr = best_r;
+	c->co = best_co;
+	return CATACAL_OK;
+}
+
 int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o,
 		      struct catacal_diag *diag)
 {
 	int rc;
 
+	rc = o->fit_auto ? solve_auto(c, o, diag) : solve_once(c, o, diag);
+	if (rc)
+		return rc;
+	free(c->errors);
+	c->errors = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *c->errors);
+	if (!c->errors) {
+		snprintf(diag->msg, sizeof diag->msg, "validation: out of memory");
+		return CATACAL_E_NOMEM;
+	}
+	rc = wall_residuals(c);
+	if (rc)
+		snprintf(diag->msg, sizeof diag->msg, "validation: residuals: %s",
+			 catacal_strerror(rc));
+	return rc;
+}
+
+static int solve_once(struct calib_chain *c, const struct calib_chain_options *o,
+		      struct catacal_diag *diag)
+{
 	catacal_calib_options_default(&c->co);
 	c->co.psi_method = o->psi_method;
 	c->co.refine = o->refine;
@@ -277,20 +422,7 @@ int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o
 		c->model.v0 = c->det->centre[1];
 	}
 	c->start = c->model;
-	rc = catacal_calib_solve(c->pts, c->n, &c->co, &c->model, &c->cr, diag);
-	if (rc)
-		return rc;
-	free(c->errors);
-	c->errors = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *c->errors);
-	if (!c->errors) {
-		snprintf(diag->msg, sizeof diag->msg, "validation: out of memory");
-		return CATACAL_E_NOMEM;
-	}
-	rc = wall_residuals(c);
-	if (rc)
-		snprintf(diag->msg, sizeof diag->msg, "validation: residuals: %s",
-			 catacal_strerror(rc));
-	return rc;
+	return catacal_calib_solve(c->pts, c->n, &c->co, &c->model, &c->cr, diag);
 }
 
 void calib_chain_validate(struct calib_chain *c, const struct calib_chain_options *o)

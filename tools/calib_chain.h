@@ -31,6 +31,7 @@ struct calib_chain_options {
 	double sigma;	    /* measurement noise of given (not detected) points, px per
 			       coordinate (--sigma); 0: unknown, the fit is not tested */
 	double added_noise; /* noise added to the points after detection (--noise), px */
+	int fit_auto;       /* 1: choose aspect / tilts by the F-test (--fit auto) */
 	int has_lens;       /* 1: the camera lens lens[] is given (--lens), a fixed input */
 	double lens[4];     /* k1, k2, p1, p2, OpenCV radtan (catacal/model.h) */
 };
@@ -76,6 +77,11 @@ struct calib_chain {
 	struct catacal_fit_test fit;	   /* the goodness-of-fit test (fit.tested 0: not run) */
 	char fit_note[CATACAL_DIAG_MAX];   /* why the fit was not tested, or "" */
 	char verdict_msg[CATACAL_DIAG_MAX + 400]; /* why it was refused, for people; or "" */
+	/* --fit auto: the F-tests of the groups tried (0: aspect, 1: tilts), and the choice */
+	int sel_tried[2];   /* 1: that group was tested */
+	double sel_f[2];    /* F = ((SSE_0 - SSE_1) / q) / (SSE_1 / (2 n - p_1)) */
+	int sel_df[2][2];   /* its degrees of freedom (q, 2 n - p_1) */
+	double sel_p[2];    /* P(F(q, 2 n - p_1) >= F) */
 	/* the lens probe of a refused calibration (calib_chain_accept()) */
 	int lens_suspected;  /* 1: a strong camera lens explains what the plain model cannot */
 	double lens_k1;      /* the probe's k1 (a hint only: k1 is not identifiable) */
@@ -110,11 +116,23 @@ int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
 /**
  * Stage 3, the solver chain on c->pts with the pixel aspect of the detection (else
  * o->aspect): started from the given centre, else from the detector's (when the points
- * were detected), else from the lines through the points; then the residuals.
+ * were detected), else from the lines through the points; then the residuals. With
+ * o->fit_auto the optional groups (the aspect, the two tilts) are added one at a time by
+ * the F-test of the nested fits (CALIB_CHAIN_SELECT_LEVEL; c->sel_*), from the plain model.
  * @return CATACAL_OK or the chain's code, with @p diag naming the stage and what to try.
  */
 int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o,
 		      struct catacal_diag *diag);
+
+/**
+ * The model selection's level: a parameter group joins the model when the F-test of the
+ * nested least-squares fits rejects "the group is not needed" at this level (chosen before
+ * any measurement; the groups are tried in turn, the most significant first).
+ */
+#define CALIB_CHAIN_SELECT_LEVEL 0.01
+
+/** P(X >= f) for X ~ F(d1, d2), d1, d2 >= 1 (regularised incomplete beta); 1 for f <= 0. */
+double calib_chain_f_sf(double f, int d1, int d2);
 
 /**
  * Stage 4, validation: cross-validation and the jackknife as @p o asks. They only

@@ -74,6 +74,8 @@ static void usage(void)
 	       "      --huber PX            Huber threshold on the reprojection error (default 0: off)\n"
 	       "      --fit-aspect          estimate the pixel aspect in the joint fit (from --aspect)\n"
 	       "      --fit-tilt            estimate the pattern's two tilts in the joint fit\n"
+	       "      --fit auto            add the aspect and/or the tilts only when the data call\n"
+	       "                            for them (F-test of the nested fits, level 0.01)\n"
 	       "      --lens K1,K2,P1,P2    the camera lens, calibrated beforehand (OpenCV radtan\n"
 	       "                            distCoeffs; a fixed input, not fitted)\n"
 	       "      --crossval N,M        cross-validation: fit N points, M times (default 15,100;\n"
@@ -117,7 +119,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 	enum {
 		O_ASPECT = 256, O_CENTRE, O_NOISE, O_PSI, O_PAPER, O_HUBER, O_XVAL, O_NOJK,
 		O_SEED, O_OVERLAY, O_OPENCV, O_KALIBR, O_ROSTOPIC, O_SIGMA, O_FORCE, O_FIT_ASPECT,
-		O_FIT_TILT, O_LENS
+		O_FIT_TILT, O_LENS, O_FIT
 	};
 	static const struct option opts[] = {
 		{"pattern", required_argument, NULL, 'p'},
@@ -132,6 +134,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 		{"fit-aspect", no_argument, NULL, O_FIT_ASPECT},
 		{"fit-tilt", no_argument, NULL, O_FIT_TILT},
 		{"lens", required_argument, NULL, O_LENS},
+		{"fit", required_argument, NULL, O_FIT},
 		{"crossval", required_argument, NULL, O_XVAL},
 		{"no-jackknife", no_argument, NULL, O_NOJK},
 		{"seed", required_argument, NULL, O_SEED},
@@ -168,6 +171,11 @@ static void parse_config(int argc, char **argv, struct config *c)
 			if (!(c->chain.aspect >= 0.5 && c->chain.aspect <= 2.0))
 				tool_fail(TOOL_EXIT_USAGE, "--aspect: %g is not a pixel aspect ratio (0.5 .. 2, or 'rim')",
 				         c->chain.aspect);
+			break;
+		case O_FIT:
+			if (strcmp(optarg, "auto") != 0)
+				tool_fail(TOOL_EXIT_USAGE, "--fit: expected 'auto'");
+			c->chain.fit_auto = 1;
 			break;
 		case O_LENS: {
 			struct catacal_model lm;
@@ -383,10 +391,23 @@ static void report_text(FILE *f, const struct result *r)
 			fprintf(f, "  %-8s %16.6f %12s   %16.6f\n", name, show(i, p[i]), "-",
 			        show(i, pp[i]));
 	}
-	if (cr->refined && c->chain.fit_aspect)
+	if (c->chain.fit_auto) {
+		static const char *const gname[2] = {"aspect", "tilts"};
+		int g;
+
+		for (g = 0; g < 2; g++)
+			if (r->ch.sel_tried[g])
+				fprintf(f, "  --fit auto: %-6s F = %.3g, F(%d, %d), p = %.3g: %s\n",
+				        gname[g], r->ch.sel_f[g], r->ch.sel_df[g][0], r->ch.sel_df[g][1],
+				        r->ch.sel_p[g],
+				        (g == 0 ? r->ch.co.solve.fit_aspect : r->ch.co.solve.fit_tilt)
+				                ? "added"
+				                : "not needed");
+	}
+	if (cr->refined && (c->chain.fit_aspect || r->ch.co.solve.fit_aspect))
 		fprintf(f, "  %-8s %16.6f %12.6f   (fitted)\n", "aspect", r->ch.model.aspect,
 		        cr->lm.sd_ext[CATACAL_P_ASPECT]);
-	if (cr->refined && c->chain.fit_tilt)
+	if (cr->refined && (c->chain.fit_tilt || r->ch.co.solve.fit_tilt))
 		fprintf(f, "  tilt deg %7.4f, %7.4f (sd %.4f, %.4f; fitted)\n",
 		        r->ch.model.tilt_x * 180.0 / M_PI, r->ch.model.tilt_y * 180.0 / M_PI,
 		        cr->lm.sd_ext[CATACAL_P_TILT_X] * 180.0 / M_PI,

@@ -75,8 +75,20 @@ static void field_error(const struct catacal_model *t, const struct catacal_rend
 		f->mean /= f->n;
 }
 
+/* the refusal's lens probe: "lens (k1 ~ K1, ratio R)" */
+static const char *lens_note(const struct calib_chain *ch)
+{
+	static char buf[80];
+
+	snprintf(buf, sizeof buf, "refused: strong lens (probe k1 %.2f, ratio %.2f)", ch->lens_k1,
+	         ch->lens_ratio);
+	return buf;
+}
+
 struct lens_case {
 	double k1, k2, p1, p2;
+	double mirror_tilt_deg; /* a misaligned mirror instead (no lens): the probe's false alarm */
+	double strip_tilt_deg;  /* a tilted strip instead */
 };
 
 static void run(const struct lens_case *lc, int ncase, int given)
@@ -107,7 +119,17 @@ static void run(const struct lens_case *lc, int ncase, int given)
 		ro.lens_k2 = lc[c].k2;
 		ro.lens_p1 = lc[c].p1;
 		ro.lens_p2 = lc[c].p2;
-		printf("| %+.2f | %+.2f | %+.3f, %+.3f |", lc[c].k1, lc[c].k2, lc[c].p1, lc[c].p2);
+		ro.mirror_tilt = lc[c].mirror_tilt_deg * M_PI / 180.0;
+		ro.mirror_tilt_azimuth = 0.7;
+		ro.pattern_tilt[0] = lc[c].strip_tilt_deg * M_PI / 180.0 * cos(0.5);
+		ro.pattern_tilt[1] = lc[c].strip_tilt_deg * M_PI / 180.0 * sin(0.5);
+		if (lc[c].mirror_tilt_deg > 0.0 || lc[c].strip_tilt_deg > 0.0)
+			printf("| no lens: %s tilt %.2f deg | | |",
+			       lc[c].mirror_tilt_deg > 0.0 ? "mirror" : "strip",
+			       lc[c].mirror_tilt_deg + lc[c].strip_tilt_deg);
+		else
+			printf("| %+.2f | %+.2f | %+.3f, %+.3f |", lc[c].k1, lc[c].k2, lc[c].p1,
+			       lc[c].p2);
 		if (catacal_render(&base, &pat, &ro, &img, &diag)) {
 			printf(" render failed: %s |\n", diag.msg);
 			continue;
@@ -144,7 +166,8 @@ static void run(const struct lens_case *lc, int ncase, int given)
 		       ch.n, ch.res.rms_px, 100 * (ch.model.k / base.k - 1),
 		       100 * (ch.model.alpha / base.alpha - 1), ch.fit.tested ? ch.fit.ratio : NAN,
 		       rc == CATACAL_OK ? "accepted"
-		                        : ch.verdict == CALIB_CHAIN_POOR_FIT ? "poor fit" : "implausible",
+		       : ch.lens_suspected ? lens_note(&ch)
+		       : ch.verdict == CALIB_CHAIN_POOR_FIT ? "poor fit" : "implausible",
 		       fl.mean, fl.max, fu.mean, fu.max, fa.mean, fa.max);
 		if (fl.failed + fu.failed)
 			printf("|  |  |  | (%d pixels of the field not back-projected) |\n",
@@ -159,10 +182,13 @@ static void run(const struct lens_case *lc, int ncase, int given)
 int main(void)
 {
 	static const struct lens_case cases[] = {
-		{-0.30, 0, 0, 0}, {-0.20, 0, 0, 0}, {-0.10, 0, 0, 0}, {-0.05, 0, 0, 0},
-		{-0.03, 0, 0, 0}, {0.00, 0, 0, 0},  {0.03, 0, 0, 0},  {0.05, 0, 0, 0},
-		{0.10, 0, 0, 0},  {0.00, 0.05, 0, 0}, {-0.10, 0.03, 0, 0}, {-0.25, 0.08, 0, 0},
-		{-0.05, 0, 0.002, -0.001},
+		{-0.30, 0, 0, 0, 0, 0},  {-0.20, 0, 0, 0, 0, 0},   {-0.10, 0, 0, 0, 0, 0},
+		{-0.05, 0, 0, 0, 0, 0},  {-0.03, 0, 0, 0, 0, 0},   {0.00, 0, 0, 0, 0, 0},
+		{0.03, 0, 0, 0, 0, 0},   {0.05, 0, 0, 0, 0, 0},    {0.10, 0, 0, 0, 0, 0},
+		{0.00, 0.05, 0, 0, 0, 0}, {-0.10, 0.03, 0, 0, 0, 0}, {-0.25, 0.08, 0, 0, 0, 0},
+		{-0.05, 0, 0.002, -0.001, 0, 0},
+		/* no lens, a misaligned mirror or strip: what the refusal's lens probe says */
+		{0, 0, 0, 0, 0.5, 0},    {0, 0, 0, 0, 1.5, 0},     {0, 0, 0, 0, 0, 1.0},
 	};
 	struct catacal_truth t;
 	char path[512];
@@ -187,6 +213,6 @@ int main(void)
 	run(cases, (int)(sizeof cases / sizeof cases[0]), 0);
 	printf("2. the lens given (catacal-calib --lens k1,k2,p1,p2; the model projects through "
 	       "it):\n\n");
-	run(cases, (int)(sizeof cases / sizeof cases[0]), 1);
+	run(cases, (int)(sizeof cases / sizeof cases[0]) - 3, 1);
 	return 0;
 }
