@@ -143,6 +143,26 @@ START_TEST(t_opencv_client)
 }
 END_TEST
 
+/* A camera lens given: D = (k1 / (k-1)^2, k2 / (k-1)^4, p1 / (k-1), p2 / (k-1)) in Mei's
+   normalised coordinates, checked by cv2.omnidir.projectPoints. */
+START_TEST(t_opencv_lens)
+{
+	struct catacal_model m;
+
+	catacal_model_default(&m);
+	m.u0 = 319.68;
+	m.v0 = 235.86;
+	m.alpha = 391.44;
+	m.psi = 2.9;
+	m.aspect = 1.07;
+	m.lens[0] = -0.21;
+	m.lens[1] = 0.043;
+	m.lens[2] = 0.0017;
+	m.lens[3] = -0.0023;
+	opencv_roundtrip(&m, 640, 480, "lens");
+}
+END_TEST
+
 /* The OpenCV check fails when the export is wrong: flip fy's sign in the file (the old,
    negative-focal convention is now a wrong file). */
 START_TEST(t_opencv_check_can_fail)
@@ -218,6 +238,7 @@ Suite *catacal_suite_export(void)
 	tcase_add_test(tc, t_unified_exact);
 	tcase_add_test(tc, t_opencv_client);
 	tcase_add_test(tc, t_opencv_check_can_fail);
+	tcase_add_test(tc, t_opencv_lens);
 	tcase_add_test(tc, t_export_refuses);
 	suite_add_tcase(s, tc);
 	return s;

@@ -53,6 +53,9 @@ struct rho_collect {
 	struct rho_item circles[CATACAL_DETECT_MAX_CIRCLES];
 };
 
+static int calib_chain_accept_plain(struct calib_chain *c, const struct calib_chain_options *o,
+				    int width, int height, const struct catacal_pattern *pat);
+
 static double lag1(const double *r, int n)
 {
 	double num = 0.0, den = 0.0;
@@ -246,33 +249,138 @@ static int wall_residuals(struct calib_chain *c)
 	return rc;
 }
 
+/*
+ * The regularised incomplete beta function I_x(a, b) by its continued fraction
+ * (evaluated with the modified Lentz method), on the side where it converges fast.
+ */
+static double inc_beta(double x, double a, double b)
+{
+	double front, c, d, f, num;
+	int m, i;
+
+	if (x <= 0.0)
+		return 0.0;
+	if (x >= 1.0)
+		return 1.0;
+	if (x > (a + 1.0) / (a + b + 2.0))
+		return 1.0 - inc_beta(1.0 - x, b, a);
+	front = exp(lgamma(a + b) - lgamma(a) - lgamma(b) + a * log(x) + b * log1p(-x)) / a;
+	f = 1.0;
+	c = 1.0;
+	d = 0.0;
+	for (i = 0; i <= 400; i++) {
+		m = i / 2;
+		if (i == 0)
+			num = 1.0;
+		else if (i % 2 == 0)
+			num = m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m));
+		else
+			num = -((a + m) * (a + b + m) * x) / ((a + 2.0 * m) * (a + 2.0 * m + 1.0));
+		d = 1.0 + num * d;
+		if (fabs(d) < 1e-300)
+			d = 1e-300;
+		d = 1.0 / d;
+		c = 1.0 + num / c;
+		if (fabs(c) < 1e-300)
+			c = 1e-300;
+		f *= c * d;
+		if (fabs(1.0 - c * d) < 1e-15)
+			break;
+	}
+	return front * (f - 1.0);
+}
+
+double calib_chain_f_sf(double f, int d1, int d2)
+{
+	if (!(f > 0.0))
+		return 1.0;
+	return inc_beta(d2 / (d2 + d1 * f), 0.5 * d2, 0.5 * d1);
+}
+
+static int solve_once(struct calib_chain *c, const struct calib_chain_options *o,
+		      struct catacal_diag *diag);
+
+/*
+ * --fit auto: forward selection by the F-test. Each group not yet in is fitted on top of
+ * the current model; the most significant one joins if its p-value is below the level.
+ */
+static int solve_auto(struct calib_chain *c, const struct calib_chain_options *o,
+		      struct catacal_diag *diag)
+{
+	struct calib_chain_options t = *o;
+	struct catacal_model best_m;
+	struct catacal_calib_report best_r;
+	struct catacal_calib_options best_co;
+	double sse_cur;
+	int rc, g, nfit_cur, in[2] = {0, 0};
+
+	memset(c->sel_tried, 0, sizeof c->sel_tried);
+	t.fit_aspect = t.fit_tilt = 0;
+	rc = solve_once(c, &t, diag);
+	if (rc || !c->cr.refined)
+		return rc;
+	sse_cur = c->cr.lm.rms_px * c->cr.lm.rms_px * c->n;
+	nfit_cur = c->cr.lm.nfit;
+	best_m = c->model;
+	best_r = c->cr;
+	best_co = c->co;
+	for (;;) {
+		int pick = -1;
+		double pbest = 2.0;
+		struct catacal_model pm = best_m;
+		struct catacal_calib_report pr = best_r;
+		struct catacal_calib_options pco = best_co;
+
+		for (g = 0; g < 2; g++) {
+			double sse, f;
+			int q = g == 0 ? 1 : 2, d2;
+
+			if (in[g])
+				continue;
+			t.fit_aspect = in[0] || g == 0;
+			t.fit_tilt = in[1] || g == 1;
+			if (solve_once(c, &t, diag) != CATACAL_OK || !c->cr.refined)
+				continue;
+			sse = c->cr.lm.rms_px * c->cr.lm.rms_px * c->n;
+			d2 = 2 * c->n - c->cr.lm.nfit;
+			q = c->cr.lm.nfit - nfit_cur;
+			if (d2 < 1 || q < 1)
+				continue;
+			f = sse > 0.0 ? ((sse_cur - sse) / q) / (sse / d2) : 0.0;
+			c->sel_tried[g] = 1;
+			c->sel_f[g] = f;
+			c->sel_df[g][0] = q;
+			c->sel_df[g][1] = d2;
+			c->sel_p[g] = calib_chain_f_sf(f, q, d2);
+			if (c->sel_p[g] < pbest) {
+				pbest = c->sel_p[g];
+				pick = g;
+				pm = c->model;
+				pr = c->cr;
+				pco = c->co;
+			}
+		}
+		if (pick < 0 || !(pbest < CALIB_CHAIN_SELECT_LEVEL))
+			break;
+		in[pick] = 1;
+		best_m = pm;
+		best_r = pr;
+		best_co = pco;
+		sse_cur = pr.lm.rms_px * pr.lm.rms_px * c->n;
+		nfit_cur = pr.lm.nfit;
+	}
+	c->model = best_m;
+	c->cr = best_r;
+	c->co = best_co;
+	return CATACAL_OK;
+}
+
 int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o,
 		      struct catacal_diag *diag)
 {
 	int rc;
 
-	catacal_calib_options_default(&c->co);
-	c->co.psi_method = o->psi_method;
-	c->co.refine = o->refine;
-	c->co.solve.huber_px = o->huber;
-	c->co.solve.wall = c->wall; /* the points are seen through the pattern's glass wall */
-	c->co.solve.fit_aspect = o->fit_aspect;
-	c->co.solve.fit_tilt = o->fit_tilt;
-	catacal_model_default(&c->model);
-	c->model.aspect = c->detected ? c->aspect : o->aspect;
-	c->co.centre = CATACAL_CALIB_CENTRE_POINTS;
-	if (o->has_centre) {
-		c->co.centre = CATACAL_CALIB_CENTRE_GIVEN;
-		c->model.u0 = o->centre[0];
-		c->model.v0 = o->centre[1];
-	} else if (c->detected) {
-		/* the detector's intersection of the fitted lines uses every line pixel */
-		c->co.centre = CATACAL_CALIB_CENTRE_GIVEN;
-		c->model.u0 = c->det->centre[0];
-		c->model.v0 = c->det->centre[1];
-	}
-	c->start = c->model;
-	rc = catacal_calib_solve(c->pts, c->n, &c->co, &c->model, &c->cr, diag);
+	rc = o->fit_auto ? solve_auto(c, o, diag) : solve_once(c, o, diag);
 	if (rc)
 		return rc;
 	free(c->errors);
@@ -286,6 +394,35 @@ int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o
 		snprintf(diag->msg, sizeof diag->msg, "validation: residuals: %s",
 			 catacal_strerror(rc));
 	return rc;
+}
+
+static int solve_once(struct calib_chain *c, const struct calib_chain_options *o,
+		      struct catacal_diag *diag)
+{
+	catacal_calib_options_default(&c->co);
+	c->co.psi_method = o->psi_method;
+	c->co.refine = o->refine;
+	c->co.solve.huber_px = o->huber;
+	c->co.solve.wall = c->wall; /* the points are seen through the pattern's glass wall */
+	c->co.solve.fit_aspect = o->fit_aspect;
+	c->co.solve.fit_tilt = o->fit_tilt;
+	catacal_model_default(&c->model);
+	c->model.aspect = c->detected ? c->aspect : o->aspect;
+	if (o->has_lens)
+		memcpy(c->model.lens, o->lens, sizeof c->model.lens);
+	c->co.centre = CATACAL_CALIB_CENTRE_POINTS;
+	if (o->has_centre) {
+		c->co.centre = CATACAL_CALIB_CENTRE_GIVEN;
+		c->model.u0 = o->centre[0];
+		c->model.v0 = o->centre[1];
+	} else if (c->detected) {
+		/* the detector's intersection of the fitted lines uses every line pixel */
+		c->co.centre = CATACAL_CALIB_CENTRE_GIVEN;
+		c->model.u0 = c->det->centre[0];
+		c->model.v0 = c->det->centre[1];
+	}
+	c->start = c->model;
+	return catacal_calib_solve(c->pts, c->n, &c->co, &c->model, &c->cr, diag);
 }
 
 void calib_chain_validate(struct calib_chain *c, const struct calib_chain_options *o)
@@ -344,8 +481,100 @@ void calib_chain_params(const struct calib_chain *c, int width, int height,
 	p->residual_points = c->res.points;
 }
 
+/*
+ * The fit test of @p m on c's points, the measurement noise predicted as calib_chain_accept()
+ * does. @return 1 if tested (into @p ft), 0 if no noise is known.
+ */
+static int fit_test_of(const struct calib_chain *c, const struct calib_chain_options *o,
+		       const struct catacal_model *m, int nfit, struct catacal_fit_test *ft)
+{
+	double *vt, *vr;
+	int i, sources = 0, ok = 0;
+
+	if (!c->detected)
+		return o->sigma > 0.0 && catacal_validate_fit_test(m, c->pts, c->n, NULL, NULL,
+								   o->sigma, 0, nfit, ft) == CATACAL_OK;
+	vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
+	vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
+	if (vt && vr &&
+	    catacal_validate_detect_noise(c->det, c->pts, c->n, m->u0, m->v0, c->line_rho,
+					  c->circle_rho, vt, vr, &sources) == CATACAL_OK) {
+		for (i = 0; i < c->n; i++) {
+			vt[i] += o->added_noise * o->added_noise;
+			vr[i] += o->added_noise * o->added_noise;
+		}
+		if (o->added_noise > 0.0)
+			sources = 0;
+		ok = catacal_validate_fit_test(m, c->pts, c->n, vt, vr, 0.0, sources, nfit, ft) ==
+		     CATACAL_OK;
+	}
+	free(vt);
+	free(vr);
+	return ok;
+}
+
+/*
+ * A refused calibration: would a strong radial camera lens explain the data? The chain
+ * again from the same start with k1 given on a grid spanning ordinary lenses (OpenCV
+ * reports k1 of -0.5 .. 0.3 for them); the best plausible k1 that passes the fit test
+ * (the same level and ratio as the plain model's) is kept. No threshold of its own.
+ */
+static int lens_probe(struct calib_chain *c, const struct calib_chain_options *o, int width,
+		      int height, const struct catacal_pattern *pat)
+{
+	struct catacal_calib_report rep;
+	struct catacal_fit_test ft;
+	struct catacal_diag diag;
+	struct catacal_model m;
+	int step;
+
+	c->lens_suspected = 0;
+	for (step = -12; step <= 8; step++) {
+		double k1 = 0.05 * step;
+
+		if (step == 0)
+			continue;
+		m = c->start;
+		m.lens[0] = k1;
+		if (catacal_calib_solve(c->pts, c->n, &c->co, &m, &rep, &diag) != CATACAL_OK ||
+		    catacal_validate_plausible(&m, width, height, pat, &diag) != CATACAL_OK ||
+		    !fit_test_of(c, o, &m, rep.refined ? rep.lm.nfit : 0, &ft) || ft.poor)
+			continue;
+		if (!c->lens_suspected || ft.ratio < c->lens_ratio) {
+			c->lens_suspected = 1;
+			c->lens_k1 = k1;
+			c->lens_ratio = ft.ratio;
+		}
+	}
+	return c->lens_suspected;
+}
+
+static int lens_refusal(struct calib_chain *c)
+{
+	c->verdict = CALIB_CHAIN_POOR_FIT;
+	snprintf(c->verdict_msg, sizeof c->verdict_msg,
+		 "the camera lens distorts strongly: calibrate it first (e.g. OpenCV "
+		 "calibrateCamera) and pass --lens k1,k2,p1,p2. Without a lens the model does not "
+		 "explain the data; with a radial lens k1 = %.2f given (a guess: one image cannot "
+		 "measure it) the fit passes, %.3g times the measurement noise",
+		 c->lens_k1, c->lens_ratio);
+	return CATACAL_E_SOLVE_POOR_FIT;
+}
+
 int calib_chain_accept(struct calib_chain *c, const struct calib_chain_options *o, int width,
 		       int height, const struct catacal_pattern *pat)
+{
+	int rc = calib_chain_accept_plain(c, o, width, height, pat);
+
+	c->lens_suspected = 0;
+	if (rc != CATACAL_OK && !catacal_model_has_lens(&c->model) &&
+	    (c->detected || o->sigma > 0.0) && lens_probe(c, o, width, height, pat))
+		return lens_refusal(c);
+	return rc;
+}
+
+static int calib_chain_accept_plain(struct calib_chain *c, const struct calib_chain_options *o,
+				    int width, int height, const struct catacal_pattern *pat)
 {
 	struct catacal_diag diag;
 	double *vt = NULL, *vr = NULL;
