@@ -25,6 +25,7 @@
 #include "catacal/params.h"
 #include "catacal/pattern.h"
 #include "catacal/print.h"
+#include "catacal/quasi.h"
 #include "catacal/render.h"
 #include "catacal/rng.h"
 #include "catacal/solve.h"

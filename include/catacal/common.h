@@ -138,6 +138,9 @@ enum catacal_error {
 	CATACAL_E_SOLVE_FEW_CIRCLES = -148,  /**< fewer than 3 distinct heights (circles) */
 	CATACAL_E_SOLVE_POOR_FIT = -149,     /**< the residuals are far above the measurement
 	                                          noise: the model does not explain the data */
+	CATACAL_E_QUASI = -160,              /**< quasi-central model out of range (catacal/quasi.h) */
+	CATACAL_E_QUASI_MISS = -161,         /**< the pixel's pinhole ray misses the mirror */
+	CATACAL_E_QUASI_NOCONVERGE = -162,   /**< no reflection point found for a 3-D point */
 
 	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
 	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */

@@ -77,6 +77,9 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_SOLVE_INVISIBLE: return "solution leaves points invisible";
 	case CATACAL_E_SOLVE_FEW_CIRCLES: return "fewer than 3 distinct heights (circles)";
 	case CATACAL_E_SOLVE_POOR_FIT: return "the model does not explain the data (poor fit)";
+	case CATACAL_E_QUASI: return "quasi-central model parameters out of range";
+	case CATACAL_E_QUASI_MISS: return "the pixel's ray misses the tilted mirror";
+	case CATACAL_E_QUASI_NOCONVERGE: return "no reflection point on the mirror found for the point";
 	case CATACAL_E_LUT: return "invalid lookup table";
 	case CATACAL_E_LUT_VIEW: return "view parameters out of range";
 	case CATACAL_E_LUT_SIZE: return "size beyond the lookup-table limits";

@@ -1,0 +1,602 @@
+/*
+ * The quasi-central camera (catacal/quasi.h): exact back-projection through a tilted
+ * mirror and an offset pinhole, forward projection by Gauss-Newton on the reflection
+ * point, and a Levenberg-Marquardt fit of the extension from one image.
+ * Freestanding: no allocation, no I/O, no globals.
+ */
+#include "catacal/quasi.h"
+
+#include "cmath.h"
+#include "linalg.h"
+
+/* Limits of the extension (quasi.h). */
+#define QUASI_TILT_MAX 0.3
+#define QUASI_C_MAX 1e5
+
+/* Rotation by the vector (w0, w1, 0) (Rodrigues), row-major. */
+static void rot_vec(const double w[2], double r[9])
+{
+	double t = cc_sqrt(w[0] * w[0] + w[1] * w[1]), n0, n1, c, s, v;
+
+	if (t < 1e-300) {
+		r[0] = r[4] = r[8] = 1.0;
+		r[1] = r[2] = r[3] = r[5] = r[6] = r[7] = 0.0;
+		return;
+	}
+	n0 = w[0] / t;
+	n1 = w[1] / t;
+	c = cos(t);
+	s = sin(t);
+	v = 1.0 - c;
+	r[0] = c + n0 * n0 * v;
+	r[1] = n0 * n1 * v;
+	r[2] = n1 * s;
+	r[3] = n1 * n0 * v;
+	r[4] = c + n1 * n1 * v;
+	r[5] = -n0 * s;
+	r[6] = -n1 * s;
+	r[7] = n0 * s;
+	r[8] = c;
+}
+
+static void mul(const double r[9], const double a[3], double b[3])
+{
+	b[0] = r[0] * a[0] + r[1] * a[1] + r[2] * a[2];
+	b[1] = r[3] * a[0] + r[4] * a[1] + r[5] * a[2];
+	b[2] = r[6] * a[0] + r[7] * a[1] + r[8] * a[2];
+}
+
+static void mul_t(const double r[9], const double a[3], double b[3])
+{
+	b[0] = r[0] * a[0] + r[3] * a[1] + r[6] * a[2];
+	b[1] = r[1] * a[0] + r[4] * a[1] + r[7] * a[2];
+	b[2] = r[2] * a[0] + r[5] * a[1] + r[8] * a[2];
+}
+
+/* What back-projection needs, precomputed once per model. */
+struct qsetup {
+	double r[9];    /* mirror frame -> R_c */
+	double om[3];   /* the pinhole in the mirror frame */
+	double c, qk, qr;
+	double u0, v0, ia, iav; /* 1 / alpha, 1 / (aspect alpha) */
+};
+
+static void qsetup_init(struct qsetup *s, const struct catacal_quasi *q)
+{
+	double o[3] = {q->pinhole[0], q->pinhole[1], -q->c_mm};
+
+	rot_vec(q->tilt, s->r);
+	mul_t(s->r, o, s->om);
+	s->c = q->c_mm;
+	s->qk = 2.0 * (q->m.k - 2.0);
+	s->qr = q->c_mm * q->c_mm * (q->m.k - 2.0) / q->m.k;
+	s->u0 = q->m.u0;
+	s->v0 = q->m.v0;
+	s->ia = 1.0 / q->m.alpha;
+	s->iav = 1.0 / (q->m.aspect * q->m.alpha);
+}
+
+/*
+ * The reflected ray of the camera direction (x, y, 1): mirror point mc and unit direction
+ * rc in R_c. -1 if the pinhole ray misses the mirror's upper sheet.
+ */
+static int trace(const struct qsetup *s, double x, double y, double mc[3], double rc[3])
+{
+	double d[3] = {x, y, 1.0}, dm[3], mm[3], n[3], rr[3], nn, dn, t = -1.0, tt[2];
+	double A, B, a, b, cc, disc, qq;
+	int k, nt = 0;
+
+	mul_t(s->r, d, dm);
+	A = 2.0 * s->om[2] + s->c;
+	B = 2.0 * dm[2];
+	a = B * B - s->qk * (dm[0] * dm[0] + dm[1] * dm[1]);
+	b = 2.0 * A * B - 2.0 * s->qk * (s->om[0] * dm[0] + s->om[1] * dm[1]);
+	cc = A * A - s->qk * (s->om[0] * s->om[0] + s->om[1] * s->om[1]) - s->qr;
+	if (cc_fabs(a) < 1e-14 * (B * B + 1e-300)) {
+		if (b == 0.0)
+			return -1;
+		tt[nt++] = -cc / b;
+	} else {
+		disc = b * b - 4.0 * a * cc;
+		if (!(disc >= 0.0))
+			return -1;
+		qq = -0.5 * (b + (b >= 0 ? cc_sqrt(disc) : -cc_sqrt(disc)));
+		tt[nt++] = qq / a;
+		if (qq != 0.0)
+			tt[nt++] = cc / qq;
+	}
+	for (k = 0; k < nt; k++)
+		if (tt[k] > 1e-9 && A + B * tt[k] > 0.0 && (t < 0.0 || tt[k] < t))
+			t = tt[k];
+	if (!(t > 0.0) || !cc_isfinite(t))
+		return -1;
+	for (k = 0; k < 3; k++)
+		mm[k] = s->om[k] + t * dm[k];
+	n[0] = -s->qk * mm[0];
+	n[1] = -s->qk * mm[1];
+	n[2] = 2.0 * (2.0 * mm[2] + s->c);
+	nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+	dn = 2.0 * (dm[0] * n[0] + dm[1] * n[1] + dm[2] * n[2]) / nn;
+	for (k = 0; k < 3; k++)
+		rr[k] = dm[k] - dn * n[k];
+	nn = cc_sqrt(rr[0] * rr[0] + rr[1] * rr[1] + rr[2] * rr[2]);
+	if (!(nn > 0.0))
+		return -1;
+	rr[0] /= nn;
+	rr[1] /= nn;
+	rr[2] /= nn;
+	mul(s->r, mm, mc);
+	mul(s->r, rr, rc);
+	return 0;
+}
+
+void catacal_quasi_from_model(struct catacal_quasi *q, const struct catacal_model *m,
+                              double c_mm)
+{
+	if (!q || !m)
+		return;
+	q->m = *m;
+	q->c_mm = c_mm;
+	q->tilt[0] = q->tilt[1] = 0.0;
+	q->pinhole[0] = q->pinhole[1] = 0.0;
+}
+
+int catacal_quasi_check(const struct catacal_quasi *q)
+{
+	int rc;
+
+	if (!q)
+		return CATACAL_E_INVAL;
+	rc = catacal_model_check(&q->m);
+	if (rc != CATACAL_OK)
+		return rc;
+	if (!cc_isfinite(q->c_mm) || !(q->c_mm > 0.0) || q->c_mm > QUASI_C_MAX ||
+	    !cc_isfinite(q->tilt[0]) || !cc_isfinite(q->tilt[1]) ||
+	    !cc_isfinite(q->pinhole[0]) || !cc_isfinite(q->pinhole[1]))
+		return CATACAL_E_QUASI;
+	if (!(q->tilt[0] * q->tilt[0] + q->tilt[1] * q->tilt[1] < QUASI_TILT_MAX * QUASI_TILT_MAX))
+		return CATACAL_E_QUASI;
+	if (!(cc_fabs(q->pinhole[0]) < 0.5 * q->c_mm) || !(cc_fabs(q->pinhole[1]) < 0.5 * q->c_mm))
+		return CATACAL_E_QUASI;
+	return CATACAL_OK;
+}
+
+void catacal_quasi_get_params(const struct catacal_quasi *q, double p[CATACAL_QUASI_NPARAMS])
+{
+	catacal_model_get_params_ext(&q->m, p);
+	p[CATACAL_Q_TILT_X] = q->tilt[0];
+	p[CATACAL_Q_TILT_Y] = q->tilt[1];
+	p[CATACAL_Q_PIN_X] = q->pinhole[0];
+	p[CATACAL_Q_PIN_Y] = q->pinhole[1];
+}
+
+void catacal_quasi_set_params(struct catacal_quasi *q, const double p[CATACAL_QUASI_NPARAMS])
+{
+	catacal_model_set_params_ext(&q->m, p);
+	q->tilt[0] = p[CATACAL_Q_TILT_X];
+	q->tilt[1] = p[CATACAL_Q_TILT_Y];
+	q->pinhole[0] = p[CATACAL_Q_PIN_X];
+	q->pinhole[1] = p[CATACAL_Q_PIN_Y];
+}
+
+int catacal_quasi_backproject(const struct catacal_quasi *q, double u, double v,
+                              double origin[3], double dir[3])
+{
+	struct qsetup s;
+	int rc = catacal_quasi_check(q), k;
+
+	for (k = 0; k < 3; k++)
+		origin[k] = dir[k] = 0.0;
+	if (rc != CATACAL_OK)
+		return rc;
+	if (!cc_isfinite(u) || !cc_isfinite(v))
+		return CATACAL_E_PIXEL_NONFINITE;
+	qsetup_init(&s, q);
+	if (trace(&s, (u - s.u0) * s.ia, (v - s.v0) * s.iav, origin, dir)) {
+		for (k = 0; k < 3; k++)
+			origin[k] = dir[k] = 0.0;
+		return CATACAL_E_QUASI_MISS;
+	}
+	return CATACAL_OK;
+}
+
+/* The miss of the ray of (x, y) at point p: (p - M) / |p - M| - dir. -1: no ray. */
+static int miss(const struct qsetup *s, const double p[3], double x, double y, double f[3],
+                double *along)
+{
+	double mc[3], rc[3], d[3], n;
+
+	if (trace(s, x, y, mc, rc))
+		return -1;
+	d[0] = p[0] - mc[0];
+	d[1] = p[1] - mc[1];
+	d[2] = p[2] - mc[2];
+	n = cc_sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+	if (!(n > 0.0))
+		return -1;
+	/* zero only when the point is ahead on the ray (the line's far side is not) */
+	f[0] = d[0] / n - rc[0];
+	f[1] = d[1] / n - rc[1];
+	f[2] = d[2] / n - rc[2];
+	*along = (rc[0] * d[0] + rc[1] * d[1] + rc[2] * d[2]) / n;
+	return 0;
+}
+
+static double norm3(const double f[3])
+{
+	return cc_sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+}
+
+/*
+ * Gauss-Newton on (x, y) from the start in px[]; the result in px[]. A step that leaves
+ * the mirror or increases the miss is halved (up to 40 times).
+ */
+static int solve_point(const struct qsetup *s, const double p[3], double px[2])
+{
+	const double h = 1e-7;
+	double x = (px[0] - s->u0) * s->ia, y = (px[1] - s->v0) * s->iav;
+	double f[3], fx[3], fy[3], fn[3], al, tmp, e;
+	int it, k, half;
+
+	/* a start beyond the tilted mirror's edge moves in towards the axis */
+	for (it = 0; it < 60 && miss(s, p, x, y, f, &al); it++) {
+		x *= 0.95;
+		y *= 0.95;
+	}
+	if (it == 60)
+		return CATACAL_E_QUASI_NOCONVERGE;
+	e = norm3(f);
+	for (it = 0; it < 60; it++) {
+		double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0, det, sx, sy, en = 0.0;
+
+		if (miss(s, p, x + h, y, fx, &tmp) || miss(s, p, x, y + h, fy, &tmp))
+			return CATACAL_E_QUASI_NOCONVERGE;
+		for (k = 0; k < 3; k++) {
+			double jx = (fx[k] - f[k]) / h, jy = (fy[k] - f[k]) / h;
+
+			a00 += jx * jx;
+			a01 += jx * jy;
+			a11 += jy * jy;
+			b0 += jx * f[k];
+			b1 += jy * f[k];
+		}
+		det = a00 * a11 - a01 * a01;
+		if (!(det > 0.0) || !cc_isfinite(det))
+			return CATACAL_E_QUASI_NOCONVERGE;
+		sx = -(a11 * b0 - a01 * b1) / det;
+		sy = -(a00 * b1 - a01 * b0) / det;
+		if (!cc_isfinite(sx) || !cc_isfinite(sy))
+			return CATACAL_E_QUASI_NOCONVERGE;
+		for (half = 0; half < 40; half++) {
+			if (miss(s, p, x + sx, y + sy, fn, &tmp) == 0) {
+				en = norm3(fn);
+				if (en <= e || en < 1e-14)
+					break;
+			}
+			sx *= 0.5;
+			sy *= 0.5;
+		}
+		if (half == 40)
+			return CATACAL_E_QUASI_NOCONVERGE;
+		x += sx;
+		y += sy;
+		f[0] = fn[0];
+		f[1] = fn[1];
+		f[2] = fn[2];
+		e = en;
+		al = tmp;
+		if (cc_fabs(sx) + cc_fabs(sy) < 1e-12) {
+			/* converged: the ray must pass through the point, forwards */
+			if (!(al > 0.0) || !(e < 1e-10))
+				return CATACAL_E_QUASI_NOCONVERGE;
+			px[0] = s->u0 + x / s->ia;
+			px[1] = s->v0 + y / s->iav;
+			return CATACAL_OK;
+		}
+	}
+	return CATACAL_E_QUASI_NOCONVERGE;
+}
+
+static int project_mirror(const struct catacal_quasi *q, const struct qsetup *s,
+                          const double pc[3], double px[2])
+{
+	int rc = catacal_model_project_mirror(&q->m, pc, px);
+
+	if (rc == CATACAL_OK)
+		rc = solve_point(s, pc, px);
+	if (rc != CATACAL_OK)
+		px[0] = px[1] = 0.0;
+	return rc;
+}
+
+int catacal_quasi_project_mirror(const struct catacal_quasi *q, const double pc[3],
+                                 double px[2])
+{
+	struct qsetup s;
+	int rc = catacal_quasi_check(q);
+
+	px[0] = px[1] = 0.0;
+	if (rc != CATACAL_OK)
+		return rc;
+	if (!cc_isfinite(pc[0]) || !cc_isfinite(pc[1]) || !cc_isfinite(pc[2]))
+		return CATACAL_E_POINT_NONFINITE;
+	qsetup_init(&s, q);
+	return project_mirror(q, &s, pc, px);
+}
+
+int catacal_quasi_project(const struct catacal_quasi *q, const double pw[3], double px[2])
+{
+	double pc[3], tmp[2];
+	int rc;
+
+	px[0] = px[1] = 0.0;
+	if (!q)
+		return CATACAL_E_INVAL;
+	/* the pose's validation (tilts) and codes are the model's */
+	rc = catacal_model_project(&q->m, pw, tmp);
+	if (rc != CATACAL_OK && rc != CATACAL_E_POINT_ABOVE_ASYMPTOTE &&
+	    rc != CATACAL_E_POINT_AT_FOCUS)
+		return rc;
+	catacal_model_world_to_mirror(&q->m, pw, pc);
+	return catacal_quasi_project_mirror(q, pc, px);
+}
+
+/* Central-difference steps of the 15 parameters (quasi.h). */
+static const double qstep[CATACAL_QUASI_NPARAMS] = {1e-3, 1e-3, 1e-5, 1e-3, 1e-4, 1e-4, 1e-4,
+                                                    1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-4,
+                                                    1e-4};
+
+/* d(u, v)/d(p[idx[c]]) for the nc columns in idx; jp row-major 2 x nc. */
+static int jacobian_cols(const struct catacal_quasi *q, const double pw[3], const int *idx,
+                         int nc, double *jp)
+{
+	double p[CATACAL_QUASI_NPARAMS], a[2], b[2];
+	struct catacal_quasi t = *q;
+	int c, rc;
+
+	catacal_quasi_get_params(q, p);
+	for (c = 0; c < nc; c++) {
+		int i = idx[c];
+		double p0 = p[i], h = qstep[i];
+
+		p[i] = p0 + h;
+		catacal_quasi_set_params(&t, p);
+		rc = catacal_quasi_project(&t, pw, a);
+		if (rc == CATACAL_OK) {
+			p[i] = p0 - h;
+			catacal_quasi_set_params(&t, p);
+			rc = catacal_quasi_project(&t, pw, b);
+		}
+		p[i] = p0;
+		if (rc != CATACAL_OK)
+			return rc;
+		jp[c] = (a[0] - b[0]) / (2.0 * h);
+		jp[nc + c] = (a[1] - b[1]) / (2.0 * h);
+	}
+	return CATACAL_OK;
+}
+
+int catacal_quasi_project_jacobian(const struct catacal_quasi *q, const double pw[3],
+                                   double px[2], double jp[2 * CATACAL_QUASI_NPARAMS])
+{
+	int idx[CATACAL_QUASI_NPARAMS], i, rc;
+	double tmp[2];
+
+	if (!px)
+		px = tmp;
+	rc = catacal_quasi_project(q, pw, px);
+	for (i = 0; i < CATACAL_QUASI_NPARAMS; i++)
+		idx[i] = i;
+	if (rc == CATACAL_OK && jp)
+		rc = jacobian_cols(q, pw, idx, CATACAL_QUASI_NPARAMS, jp);
+	if (rc != CATACAL_OK) {
+		px[0] = px[1] = 0.0;
+		if (jp)
+			for (i = 0; i < 2 * CATACAL_QUASI_NPARAMS; i++)
+				jp[i] = 0.0;
+	}
+	return rc;
+}
+
+/* ---- the fit ------------------------------------------------------------------------- */
+
+void catacal_quasi_fit_options_default(struct catacal_quasi_fit_options *o)
+{
+	if (!o)
+		return;
+	o->fit_tilt = 1;
+	o->fit_pinhole = 0;
+	o->fit_aspect = 0;
+	o->fit_pattern_tilt = 0;
+	o->max_iterations = 50;
+	o->f_test_alpha = 0.01;
+}
+
+/* Sum of squared residuals; -1 if a point does not project. */
+static double cost(const struct catacal_point *pts, int n, const struct catacal_quasi *q)
+{
+	double s = 0.0, px[2];
+	int i;
+
+	if (catacal_quasi_check(q) != CATACAL_OK)
+		return -1.0;
+	for (i = 0; i < n; i++) {
+		if (catacal_quasi_project(q, pts[i].pw, px) != CATACAL_OK)
+			return -1.0;
+		s += (px[0] - pts[i].px[0]) * (px[0] - pts[i].px[0]) +
+		     (px[1] - pts[i].px[1]) * (px[1] - pts[i].px[1]);
+	}
+	return s;
+}
+
+/* LM over the parameters idx[0 .. nf - 1]; the normal matrix at the end in ata. */
+static int lm(const struct catacal_point *pts, int n, const int *idx, int nf, int maxit,
+              struct catacal_quasi *q, double *ssr, int *iters, double *ata_out)
+{
+	double ata[CATACAL_QUASI_NPARAMS * CATACAL_QUASI_NPARAMS], atb[CATACAL_QUASI_NPARAMS];
+	double a[CATACAL_QUASI_NPARAMS * CATACAL_QUASI_NPARAMS], b[CATACAL_QUASI_NPARAMS];
+	double jp[2 * CATACAL_QUASI_NPARAMS], p[CATACAL_QUASI_NPARAMS], lambda = 1e-3;
+	double c0 = cost(pts, n, q), c1 = 0.0;
+	int it, i, j, rc, ok;
+
+	if (c0 < 0.0)
+		return CATACAL_E_QUASI_NOCONVERGE;
+	for (it = 0; it < maxit; it++) {
+		for (i = 0; i < nf * nf; i++)
+			ata[i] = 0.0;
+		for (i = 0; i < nf; i++)
+			atb[i] = 0.0;
+		for (i = 0; i < n; i++) {
+			double px[2];
+
+			rc = catacal_quasi_project(q, pts[i].pw, px);
+			if (rc == CATACAL_OK)
+				rc = jacobian_cols(q, pts[i].pw, idx, nf, jp);
+			if (rc != CATACAL_OK)
+				return rc;
+			catacal_la_accumulate(ata, atb, jp, pts[i].px[0] - px[0], 1.0, nf);
+			catacal_la_accumulate(ata, atb, jp + nf, pts[i].px[1] - px[1], 1.0, nf);
+		}
+		ok = 0;
+		while (lambda < 1e10) {
+			struct catacal_quasi t = *q;
+
+			for (i = 0; i < nf * nf; i++)
+				a[i] = ata[i];
+			for (i = 0; i < nf; i++) {
+				a[i * nf + i] *= 1.0 + lambda;
+				b[i] = atb[i];
+			}
+			if (catacal_la_cholesky(a, nf) == 0) {
+				catacal_la_cholesky_solve(a, nf, b);
+				catacal_quasi_get_params(q, p);
+				for (i = 0; i < nf; i++)
+					p[idx[i]] += b[i];
+				catacal_quasi_set_params(&t, p);
+				c1 = cost(pts, n, &t);
+				if (c1 >= 0.0 && c1 <= c0) {
+					*q = t;
+					lambda = lambda * 0.1 > 1e-12 ? lambda * 0.1 : 1e-12;
+					ok = 1;
+					break;
+				}
+			}
+			lambda *= 10.0;
+		}
+		if (!ok || c0 - c1 <= 1e-12 * c0 + 1e-30) {
+			if (ok)
+				c0 = c1;
+			it++;
+			break;
+		}
+		c0 = c1;
+	}
+	*ssr = c0;
+	*iters = it;
+	/* the normal matrix at the solution (for the covariance) */
+	for (i = 0; i < nf * nf; i++)
+		ata[i] = 0.0;
+	for (i = 0; i < n; i++) {
+		rc = jacobian_cols(q, pts[i].pw, idx, nf, jp);
+		if (rc != CATACAL_OK)
+			return rc;
+		catacal_la_accumulate(ata, atb, jp, 0.0, 1.0, nf);
+		catacal_la_accumulate(ata, atb, jp + nf, 0.0, 1.0, nf);
+	}
+	for (i = 0; i < nf; i++)
+		for (j = 0; j < nf; j++)
+			ata_out[i * nf + j] = ata[i * nf + j];
+	return CATACAL_OK;
+}
+
+/* P(F > f) for F(d1, d2), d1 even: I_x(d2 / 2, d1 / 2), x = d2 / (d2 + d1 f). */
+static double f_survival(double f, int d1, int d2)
+{
+	double x, a = 0.5 * d2, term = 1.0, sum = 1.0;
+	int j;
+
+	if (!(f > 0.0))
+		return 1.0;
+	x = d2 / (d2 + d1 * f);
+	for (j = 1; j < d1 / 2; j++) {
+		term *= (a + j - 1) / j * (1.0 - x);
+		sum += term;
+	}
+	return exp(a * log(x)) * sum;
+}
+
+int catacal_quasi_fit(const struct catacal_point *pts, int n,
+                      const struct catacal_quasi_fit_options *o, struct catacal_quasi *q,
+                      struct catacal_quasi_fit_report *r)
+{
+	int idx[CATACAL_QUASI_NPARAMS], nb = 0, nf, i, rc, it0 = 0, it1 = 0, ext;
+	double ata[CATACAL_QUASI_NPARAMS * CATACAL_QUASI_NPARAMS], ssr0, ssr1, s2;
+	struct catacal_quasi q0, q1;
+
+	if (!pts || !o || !q || !r || n < 0 || o->max_iterations < 1 ||
+	    o->max_iterations > 1000 || !(o->f_test_alpha > 0.0 && o->f_test_alpha < 1.0))
+		return CATACAL_E_INVAL;
+	for (i = 0; i < (int)sizeof *r; i++)
+		((unsigned char *)r)[i] = 0;
+	rc = catacal_quasi_check(q);
+	if (rc != CATACAL_OK)
+		return rc;
+	for (i = 0; i < CATACAL_NPARAMS; i++)
+		idx[nb++] = i;
+	if (o->fit_aspect)
+		idx[nb++] = CATACAL_P_ASPECT;
+	if (o->fit_pattern_tilt) {
+		idx[nb++] = CATACAL_P_TILT_X;
+		idx[nb++] = CATACAL_P_TILT_Y;
+	}
+	nf = nb;
+	if (o->fit_tilt) {
+		idx[nf++] = CATACAL_Q_TILT_X;
+		idx[nf++] = CATACAL_Q_TILT_Y;
+	}
+	if (o->fit_pinhole) {
+		idx[nf++] = CATACAL_Q_PIN_X;
+		idx[nf++] = CATACAL_Q_PIN_Y;
+	}
+	ext = nf - nb;
+	if (2 * n <= nf)
+		return CATACAL_E_SOLVE_FEW_POINTS;
+	r->rms_start_px = 0.0;
+	ssr0 = cost(pts, n, q);
+	if (ssr0 < 0.0)
+		return CATACAL_E_QUASI_NOCONVERGE;
+	r->rms_start_px = cc_sqrt(ssr0 / (2.0 * n));
+	/* the nested fit without the extension (the extension as given, normally none) */
+	q0 = *q;
+	if (o->fit_tilt)
+		q0.tilt[0] = q0.tilt[1] = 0.0;
+	if (o->fit_pinhole)
+		q0.pinhole[0] = q0.pinhole[1] = 0.0;
+	rc = lm(pts, n, idx, nb, o->max_iterations, &q0, &ssr0, &it0, ata);
+	if (rc != CATACAL_OK)
+		return rc;
+	q1 = q0;
+	ssr1 = ssr0;
+	if (ext > 0) {
+		rc = lm(pts, n, idx, nf, o->max_iterations, &q1, &ssr1, &it1, ata);
+		if (rc != CATACAL_OK)
+			return rc;
+	}
+	r->iterations = it0 + it1;
+	r->nfree = nf;
+	r->rms_px = cc_sqrt(ssr1 / (2.0 * n));
+	if (catacal_la_spd_inverse(ata, nf))
+		return CATACAL_E_SOLVE_SINGULAR;
+	s2 = ssr1 / (2 * n - nf);
+	for (i = 0; i < nf; i++)
+		r->sd[idx[i]] = cc_sqrt(s2 * ata[i * nf + i]);
+	if (ext > 0 && ssr1 > 0.0) {
+		r->f_stat = ((ssr0 - ssr1) / ext) / (ssr1 / (2 * n - nf));
+		r->p_value = f_survival(r->f_stat, ext, 2 * n - nf);
+		r->keep = r->p_value < o->f_test_alpha;
+	} else {
+		r->p_value = 1.0;
+	}
+	*q = r->keep ? q1 : q0;
+	return CATACAL_OK;
+}
