@@ -1,0 +1,352 @@
+/*
+ * The quasi-central model (issue 11 item 3, catacal/quasi.h) on the renderer's traced
+ * truth: a 640x480 camera of the paper's mirror (alpha 391.4 px, k 3.92, c 30 mm), the
+ * default pattern, mirrors tilted 0.25 .. 1.5 deg about F (random azimuth), optionally
+ * a lateral pinhole offset. The correspondences are the truth file's real crossings
+ * (catacal_truth_make, traced) plus Gaussian noise of SIGMA px; the chain
+ * (catacal_calib_solve, single viewpoint) then catacal_quasi_fit (tilt free; with
+ * --pinhole also the lateral offset).
+ *
+ * Tables: the residual against the real (noise-free) crossings of the SVP and of the kept
+ * fit, the F-test's decision, the tilt's error against the truth with its Cramer-Rao sd,
+ * the centre's and k's, the ray angle against the traced truth over the field (rings from
+ * 0.15 to 0.9 of the asymptote radius), and the time of the extended fit and of one
+ * projection against the single-viewpoint one.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench.h"
+#include "catacal.h"
+
+#define DEG (M_PI / 180.0)
+
+static double sigma = 0.02;
+
+static struct catacal_quasi camera(void)
+{
+	struct catacal_model m;
+	struct catacal_quasi q;
+
+	catacal_model_default(&m);
+	m.u0 = 321.3;
+	m.v0 = 238.6;
+	m.alpha = 391.4;
+	catacal_quasi_from_model(&q, &m, 30.0);
+	return q;
+}
+
+struct scene {
+	struct catacal_quasi truth;
+	struct catacal_truth t;
+	struct catacal_point *pts, *exact;
+	int n;
+};
+
+static int scene_make(double tilt, double az, double pin, double paz, uint64_t seed,
+                      struct scene *s)
+{
+	struct catacal_render_options o;
+	struct catacal_pattern p;
+	struct catacal_diag dg;
+	struct catacal_rng rng;
+	int k;
+
+	catacal_pattern_default(&p);
+	s->truth = camera();
+	catacal_render_options_default(&o);
+	o.width = 640;
+	o.height = 480;
+	o.mirror_c_mm = s->truth.c_mm;
+	o.mirror_tilt = tilt;
+	o.mirror_tilt_azimuth = az;
+	o.pinhole_offset_mm[0] = pin * cos(paz);
+	o.pinhole_offset_mm[1] = pin * sin(paz);
+	if (catacal_truth_make(&s->truth.m, &p, &o, &s->t, &dg) != CATACAL_OK) {
+		fprintf(stderr, "truth: %s\n", dg.msg);
+		return -1;
+	}
+	s->truth.tilt[0] = -tilt * sin(az);
+	s->truth.tilt[1] = tilt * cos(az);
+	s->truth.pinhole[0] = o.pinhole_offset_mm[0];
+	s->truth.pinhole[1] = o.pinhole_offset_mm[1];
+	s->pts = malloc((size_t)s->t.npoints * sizeof *s->pts);
+	s->exact = malloc((size_t)s->t.npoints * sizeof *s->exact);
+	if (!s->pts || !s->exact)
+		return -1;
+	catacal_rng_seed(&rng, seed);
+	s->n = 0;
+	for (k = 0; k < s->t.npoints; k++) {
+		const struct catacal_truth_point *tp = &s->t.points[k];
+		struct catacal_point *q = &s->pts[s->n];
+
+		if (!tp->visible)
+			continue;
+		q->line = tp->line;
+		q->circle = tp->circle;
+		memcpy(q->pw, tp->pw, sizeof q->pw);
+		q->px[0] = tp->px[0];
+		q->px[1] = tp->px[1];
+		s->exact[s->n] = *q;
+		q->px[0] += sigma * catacal_rng_normal(&rng);
+		q->px[1] += sigma * catacal_rng_normal(&rng);
+		s->n++;
+	}
+	return 0;
+}
+
+static void scene_free(struct scene *s)
+{
+	free(s->pts);
+	free(s->exact);
+	catacal_truth_free(&s->t);
+}
+
+/* RMS against the real crossings */
+static double rms_real(const struct scene *s, const struct catacal_quasi *q)
+{
+	double acc = 0.0, px[2];
+	int i;
+
+	for (i = 0; i < s->n; i++) {
+		if (catacal_quasi_project(q, s->exact[i].pw, px) != CATACAL_OK)
+			return NAN;
+		acc += pow(px[0] - s->exact[i].px[0], 2) + pow(px[1] - s->exact[i].px[1], 2);
+	}
+	return sqrt(acc / (2.0 * s->n));
+}
+
+/* angle (deg) between the rays of q and of the truth over the field: mean and max */
+static void ray_error(const struct scene *s, const struct catacal_quasi *q, double *mean,
+                      double *max)
+{
+	const struct catacal_quasi *t = &s->truth;
+	double ar = catacal_model_asymptote_radius(&t->m), acc = 0.0;
+	int i, j, n = 0;
+
+	*max = 0.0;
+	for (i = 0; i < 20; i++)
+		for (j = 0; j < 64; j++) {
+			double r = ar * (0.15 + 0.75 * i / 19.0), th = 2.0 * M_PI * j / 64.0;
+			double u = t->m.u0 + r * cos(th), v = t->m.v0 + r * sin(th);
+			double o0[3], d0[3], o1[3], d1[3], c, a;
+
+			if (catacal_quasi_backproject(t, u, v, o0, d0) != CATACAL_OK ||
+			    catacal_quasi_backproject(q, u, v, o1, d1) != CATACAL_OK)
+				continue;
+			c = d0[0] * d1[0] + d0[1] * d1[1] + d0[2] * d1[2];
+			a = atan2(sqrt(fmax(0.0, 1.0 - c * c)), c) / DEG;
+			acc += a;
+			*max = fmax(*max, a);
+			n++;
+		}
+	*mean = n ? acc / n : NAN;
+}
+
+struct row {
+	int n, kept, fails;
+	double svp_rms, ext_rms, tilt_err, tilt_sd, tilt_z, u0_z, k_z, pin_err, pin_sd;
+	double ray_svp, ray_svp_max, ray_ext, ray_ext_max, ms;
+};
+
+static void run_row(double tilt_deg, double pin, int fit_pin, int trials, uint64_t seed,
+                    struct row *r)
+{
+	struct catacal_rng rng;
+	int k;
+
+	memset(r, 0, sizeof *r);
+	catacal_rng_seed(&rng, seed);
+	for (k = 0; k < trials; k++) {
+		struct scene s;
+		struct catacal_calib_options co;
+		struct catacal_quasi_fit_options fo;
+		struct catacal_quasi_fit_report fr;
+		struct catacal_quasi q;
+		struct catacal_model m;
+		struct catacal_diag dg;
+		double az = catacal_rng_range(&rng, -M_PI, M_PI), paz = catacal_rng_range(&rng, -M_PI, M_PI);
+		double t0, mean, max, e0, e1, z;
+
+		if (scene_make(tilt_deg * DEG, az, pin, paz, seed * 1000 + (uint64_t)k, &s)) {
+			r->fails++;
+			continue;
+		}
+		catacal_calib_options_default(&co);
+		catacal_model_default(&m);
+		if (catacal_calib_solve(s.pts, s.n, &co, &m, NULL, &dg) != CATACAL_OK) {
+			r->fails++;
+			scene_free(&s);
+			continue;
+		}
+		catacal_quasi_from_model(&q, &m, s.truth.c_mm);
+		r->svp_rms += rms_real(&s, &q);
+		ray_error(&s, &q, &mean, &max);
+		r->ray_svp += mean;
+		r->ray_svp_max = fmax(r->ray_svp_max, max);
+		catacal_quasi_fit_options_default(&fo);
+		fo.fit_pinhole = fit_pin;
+		t0 = bench_now();
+		if (catacal_quasi_fit(s.pts, s.n, &fo, &q, &fr) != CATACAL_OK) {
+			r->fails++;
+			scene_free(&s);
+			continue;
+		}
+		r->ms += 1e3 * (bench_now() - t0);
+		r->kept += fr.keep;
+		r->ext_rms += rms_real(&s, &q);
+		ray_error(&s, &q, &mean, &max);
+		r->ray_ext += mean;
+		r->ray_ext_max = fmax(r->ray_ext_max, max);
+		/* the extended fit's errors (also when the test dropped it: the report's sd) */
+		e0 = q.tilt[0] - s.truth.tilt[0];
+		e1 = q.tilt[1] - s.truth.tilt[1];
+		r->tilt_err += hypot(e0, e1) / DEG;
+		r->tilt_sd += hypot(fr.sd[CATACAL_Q_TILT_X], fr.sd[CATACAL_Q_TILT_Y]) / sqrt(2.0) / DEG;
+		if (fr.keep) {
+			z = fmax(fabs(e0) / fr.sd[CATACAL_Q_TILT_X], fabs(e1) / fr.sd[CATACAL_Q_TILT_Y]);
+			r->tilt_z = fmax(r->tilt_z, z);
+			r->u0_z = fmax(r->u0_z, fmax(fabs(q.m.u0 - s.truth.m.u0) / fr.sd[CATACAL_P_U0],
+			                             fabs(q.m.v0 - s.truth.m.v0) / fr.sd[CATACAL_P_V0]));
+			r->k_z = fmax(r->k_z, fabs(q.m.k - s.truth.m.k) / fr.sd[CATACAL_P_K]);
+			if (fit_pin) {
+				r->pin_err += hypot(q.pinhole[0] - s.truth.pinhole[0],
+				                    q.pinhole[1] - s.truth.pinhole[1]);
+				r->pin_sd += hypot(fr.sd[CATACAL_Q_PIN_X], fr.sd[CATACAL_Q_PIN_Y]) / sqrt(2.0);
+			}
+		}
+		r->n++;
+		scene_free(&s);
+	}
+	if (r->n) {
+		r->svp_rms /= r->n;
+		r->ext_rms /= r->n;
+		r->ray_svp /= r->n;
+		r->ray_ext /= r->n;
+		r->tilt_err /= r->n;
+		r->tilt_sd /= r->n;
+		r->ms /= r->n;
+		if (r->kept) {
+			r->pin_err /= r->kept;
+			r->pin_sd /= r->kept;
+		}
+	}
+}
+
+static void print_head(void)
+{
+	printf("| tilt deg | pin mm | fit | N | SVP rms px | kept rms px | kept %% | |tilt err| deg | "
+	       "CR sd deg | max err/sd tilt | u0,v0 | k | ray SVP mean/max deg | "
+	       "ray kept mean/max deg | fit ms |\n");
+	printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+}
+
+static void print_row(double tilt, double pin, int fit_pin, const struct row *r)
+{
+	printf("| %.2f | %.2f | %s | %d | %.4f | %.4f | %.0f | %.4f | %.4f | %.2f | %.2f | %.2f | "
+	       "%.4f / %.4f | %.4f / %.4f | %.1f |",
+	       tilt, pin, fit_pin ? "tilt+pin" : "tilt", r->n, r->svp_rms, r->ext_rms,
+	       r->n ? 100.0 * r->kept / r->n : 0.0, r->tilt_err, r->tilt_sd, r->tilt_z, r->u0_z,
+	       r->k_z, r->ray_svp, r->ray_svp_max, r->ray_ext, r->ray_ext_max, r->ms);
+	if (fit_pin)
+		printf(" pin err %.4f mm, CR sd %.4f mm |", r->pin_err, r->pin_sd);
+	if (r->fails)
+		printf(" (%d failed)", r->fails);
+	printf("\n");
+}
+
+/* the time of one extended fit and of one projection */
+static void timing(void)
+{
+	struct scene s;
+	struct catacal_calib_options co;
+	struct catacal_quasi_fit_options fo;
+	struct catacal_quasi_fit_report fr;
+	struct catacal_quasi q0, q;
+	struct catacal_model m;
+	struct catacal_diag dg;
+	double t[15], px[2], t0, svp, qua, acc = 0.0;
+	int k, i, reps = 200;
+
+	if (scene_make(1.0 * DEG, 0.7, 0.0, 0.0, 7, &s))
+		return;
+	catacal_calib_options_default(&co);
+	catacal_model_default(&m);
+	if (catacal_calib_solve(s.pts, s.n, &co, &m, NULL, &dg) != CATACAL_OK)
+		return;
+	catacal_quasi_from_model(&q0, &m, 30.0);
+	catacal_quasi_fit_options_default(&fo);
+	for (k = 0; k < 15; k++) {
+		q = q0;
+		t0 = bench_now();
+		catacal_quasi_fit(s.pts, s.n, &fo, &q, &fr);
+		t[k] = bench_now() - t0;
+	}
+	printf("\nextended calibration (catacal_quasi_fit, tilt free, %d points, 640x480, from the "
+	       "SVP solution; SVP refit + extended fit + F-test): median %.1f ms over 15 runs, "
+	       "%d LM iterations in all\n",
+	       s.n, 1e3 * bench_median(t, 15), fr.iterations);
+	q = q0;
+	q.tilt[0] = 0.01;
+	q.tilt[1] = -0.01;
+	for (k = 0; k < 5; k++) {
+		t0 = bench_now();
+		for (i = 0; i < reps * s.n; i++) {
+			catacal_model_project(&q.m, s.pts[i % s.n].pw, px);
+			acc += px[0];
+		}
+		t[k] = bench_now() - t0;
+	}
+	svp = bench_median(t, 5) / (reps * s.n);
+	for (k = 0; k < 5; k++) {
+		t0 = bench_now();
+		for (i = 0; i < reps * s.n; i++) {
+			catacal_quasi_project(&q, s.pts[i % s.n].pw, px);
+			acc += px[0];
+		}
+		t[k] = bench_now() - t0;
+	}
+	qua = bench_median(t, 5) / (reps * s.n);
+	bench_sink = acc;
+	printf("projection of a pattern point: SVP %.1f ns, quasi-central (tilt 0.81 deg) %.1f ns, "
+	       "ratio %.1f\n",
+	       1e9 * svp, 1e9 * qua, qua / svp);
+	scene_free(&s);
+}
+
+int main(int argc, char **argv)
+{
+	static const double tilts[] = {0.25, 0.5, 1.0, 1.5};
+	int trials = 10, i, quick = 0;
+	struct row r;
+
+	for (i = 1; i < argc; i++) {
+		if (!strcmp(argv[i], "--quick"))
+			quick = 1;
+		else if (!strcmp(argv[i], "--sigma") && i + 1 < argc)
+			sigma = atof(argv[++i]);
+		else if (!strcmp(argv[i], "--trials") && i + 1 < argc)
+			trials = atoi(argv[++i]);
+	}
+	if (quick)
+		trials = 3;
+	printf("quasi-central fit on traced truth, noise %.3f px, %d trials per row\n\n", sigma,
+	       trials);
+	print_head();
+	run_row(0.0, 0.0, 0, quick ? 10 : 5 * trials, 1, &r);
+	print_row(0.0, 0.0, 0, &r);
+	for (i = 0; i < 4; i++) {
+		run_row(tilts[i], 0.0, 0, trials, 10 + (uint64_t)i, &r);
+		print_row(tilts[i], 0.0, 0, &r);
+	}
+	run_row(0.0, 0.5, 0, trials, 30, &r);
+	print_row(0.0, 0.5, 0, &r);
+	run_row(0.0, 0.5, 1, trials, 30, &r);
+	print_row(0.0, 0.5, 1, &r);
+	run_row(1.0, 0.5, 1, trials, 31, &r);
+	print_row(1.0, 0.5, 1, &r);
+	timing();
+	return 0;
+}
