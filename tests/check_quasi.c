@@ -3,7 +3,9 @@
  * renderer's traced truth, Jacobians and the fit of the mirror tilt.
  */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "catacal/calib.h"
 #include "catacal/quasi.h"
@@ -477,6 +479,46 @@ START_TEST(t_fit_bad_args)
 }
 END_TEST
 
+/* catacal-calib --mirror-tilt on a traced render's truth: the tilt is found and reported */
+START_TEST(t_tool)
+{
+	struct catacal_quasi q0 = camera();
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_truth t;
+	struct catacal_diag dg;
+	const char *tf = tu_tmp("tilt.truth"), *rep = tu_tmp("tilt.txt");
+	char *out = NULL, *text;
+	double tilt, az;
+	int rc;
+
+	catacal_pattern_default(&p);
+	render_opts(&o, 1.0 * DEG, 40.0 * DEG, 0.0, 0.0);
+	ck_assert_int_eq(catacal_truth_make(&q0.m, &p, &o, &t, &dg), CATACAL_OK);
+	ck_assert_int_eq(catacal_truth_write(tf, &t, &dg), CATACAL_OK);
+	catacal_truth_free(&t);
+	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --noise 0.02 --mirror-tilt 30 -r %s",
+	            BUILD_DIR, tf, rep);
+	/* the single-viewpoint acceptance still refuses the tilted mirror's fit (exit 6) */
+	ck_assert_msg(rc == 6, "exit %d: %s", rc, out);
+	free(out);
+	text = tu_read_file(rep, NULL);
+	ck_assert_ptr_nonnull(text);
+	ck_assert_ptr_nonnull(strstr(text, "the data call for the extension"));
+	ck_assert_int_eq(sscanf(strstr(text, "mirror tilt "), "mirror tilt %lf deg towards azimuth %lf",
+	                        &tilt, &az), 2);
+	ck_assert_msg(fabs(tilt - 1.0) < 0.02 && fabs(az - 40.0) < 1.0, "tilt %g az %g", tilt, az);
+	free(text);
+	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --pinhole-offset", BUILD_DIR, tf);
+	ck_assert_int_eq(rc, 2);
+	ck_assert_ptr_nonnull(strstr(out, "--pinhole-offset needs --mirror-tilt"));
+	free(out);
+	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --mirror-tilt -3", BUILD_DIR, tf);
+	ck_assert_int_eq(rc, 2);
+	free(out);
+}
+END_TEST
+
 Suite *catacal_suite_quasi(void);
 Suite *catacal_suite_quasi(void)
 {
@@ -493,6 +535,7 @@ Suite *catacal_suite_quasi(void)
 	tcase_add_test(tf, t_fit_tilt);
 	tcase_add_test(tf, t_fit_aligned_keeps_svp);
 	tcase_add_test(tf, t_fit_bad_args);
+	tcase_add_test(tf, t_tool);
 	suite_add_tcase(s, tc);
 	suite_add_tcase(s, tf);
 	return s;

@@ -45,6 +45,8 @@ struct config {
 	struct calib_chain_options chain; /* --aspect, --centre, --psi, --paper-only, --huber,
 	                                     --crossval, --no-jackknife, --seed */
 	double noise;             /* --noise */
+	double mirror_c_mm;       /* --mirror-tilt C: the quasi-central fit, foci C mm apart */
+	int pinhole_offset;       /* --pinhole-offset: also the lateral pinhole offset */
 	int force;                /* --force */
 	int quiet;                /* -q */
 };
@@ -74,6 +76,11 @@ static void usage(void)
 	       "      --huber PX            Huber threshold on the reprojection error (default 0: off)\n"
 	       "      --fit-aspect          estimate the pixel aspect in the joint fit (from --aspect)\n"
 	       "      --fit-tilt            estimate the pattern's two tilts in the joint fit\n"
+	       "      --mirror-tilt C       also fit the mirror's tilt about its focus (quasi-central\n"
+	       "                            model; C = distance between the mirror's foci, mm) and\n"
+	       "                            report it when an F-test (1 %%) calls for it; the output\n"
+	       "                            files keep the single-viewpoint model\n"
+	       "      --pinhole-offset      with --mirror-tilt: also the lateral pinhole offset\n"
 	       "      --crossval N,M        cross-validation: fit N points, M times (default 15,100;\n"
 	       "                            M = 0: off)\n"
 	       "      --no-jackknife        skip the jackknife\n"
@@ -115,7 +122,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 	enum {
 		O_ASPECT = 256, O_CENTRE, O_NOISE, O_PSI, O_PAPER, O_HUBER, O_XVAL, O_NOJK,
 		O_SEED, O_OVERLAY, O_OPENCV, O_KALIBR, O_ROSTOPIC, O_SIGMA, O_FORCE, O_FIT_ASPECT,
-		O_FIT_TILT
+		O_FIT_TILT, O_MIRROR_TILT, O_PINHOLE_OFFSET
 	};
 	static const struct option opts[] = {
 		{"pattern", required_argument, NULL, 'p'},
@@ -129,6 +136,8 @@ static void parse_config(int argc, char **argv, struct config *c)
 		{"huber", required_argument, NULL, O_HUBER},
 		{"fit-aspect", no_argument, NULL, O_FIT_ASPECT},
 		{"fit-tilt", no_argument, NULL, O_FIT_TILT},
+		{"mirror-tilt", required_argument, NULL, O_MIRROR_TILT},
+		{"pinhole-offset", no_argument, NULL, O_PINHOLE_OFFSET},
 		{"crossval", required_argument, NULL, O_XVAL},
 		{"no-jackknife", no_argument, NULL, O_NOJK},
 		{"seed", required_argument, NULL, O_SEED},
@@ -187,6 +196,12 @@ static void parse_config(int argc, char **argv, struct config *c)
 		case O_PAPER: c->chain.refine = 0; break;
 		case O_FIT_ASPECT: c->chain.fit_aspect = 1; break;
 		case O_FIT_TILT: c->chain.fit_tilt = 1; break;
+		case O_MIRROR_TILT:
+			c->mirror_c_mm = tool_parse_double("--mirror-tilt", optarg);
+			if (!(c->mirror_c_mm > 0.0 && c->mirror_c_mm <= 1e5))
+				tool_fail(TOOL_EXIT_USAGE, "--mirror-tilt: the focal distance must be 0 .. 1e5 mm");
+			break;
+		case O_PINHOLE_OFFSET: c->pinhole_offset = 1; break;
 		case O_HUBER:
 			c->chain.huber = tool_parse_double("--huber", optarg);
 			if (c->chain.huber < 0.0)
@@ -233,6 +248,8 @@ static void parse_config(int argc, char **argv, struct config *c)
 		tool_fail(TOOL_EXIT_USAGE, "expected an IMAGE, --points FILE or --truth FILE (try --help)");
 	if (c->points && c->truth)
 		tool_fail(TOOL_EXIT_USAGE, "--points and --truth: give one source of correspondences");
+	if (c->pinhole_offset && !(c->mirror_c_mm > 0.0))
+		tool_fail(TOOL_EXIT_USAGE, "--pinhole-offset needs --mirror-tilt C");
 	if (c->overlay && !c->image)
 		tool_fail(TOOL_EXIT_USAGE, "--overlay needs the IMAGE to draw on");
 	/* the fit test's noise: --noise added to detected points, or the noise of given ones */
@@ -284,6 +301,9 @@ struct result {
 	double t_input, t_detect, t_validate, t_output, t_total;
 	int accepted; /* calib_chain_accept() passed */
 	int forced;   /* refused, written anyway (--force) */
+	int quasi_rc; /* --mirror-tilt: catacal_quasi_fit()'s result */
+	struct catacal_quasi quasi;
+	struct catacal_quasi_fit_report qrep;
 };
 
 static const char *const pnames[CATACAL_NPARAMS] = {"u0", "v0", "k", "alpha", "dx", "dy", "dz",
@@ -464,6 +484,30 @@ static void report_text(FILE *f, const struct result *r)
 	        1e3 * cr->time_s[CATACAL_CALIB_STAGE_PSI], 1e3 * cr->time_s[CATACAL_CALIB_STAGE_NM],
 	        1e3 * cr->time_s[CATACAL_CALIB_STAGE_LM], 1e3 * r->t_validate, 1e3 * r->t_output,
 	        1e3 * r->t_total);
+	if (r->cfg->mirror_c_mm > 0.0) {
+		const struct catacal_quasi_fit_report *q = &r->qrep;
+
+		fprintf(f, "\nquasi-central extension (--mirror-tilt %g mm%s)\n", r->cfg->mirror_c_mm,
+		        r->cfg->pinhole_offset ? ", --pinhole-offset" : "");
+		if (r->quasi_rc != CATACAL_OK) {
+			fprintf(f, "  failed: %s\n", catacal_strerror(r->quasi_rc));
+		} else {
+			fprintf(f, "  mirror tilt %.4f deg towards azimuth %.2f deg (x %.4f, y %.4f deg, "
+			           "sd %.4f, %.4f)\n",
+			        hypot(r->quasi.tilt[0], r->quasi.tilt[1]) * DEG,
+			        atan2(-r->quasi.tilt[0], r->quasi.tilt[1]) * DEG, r->quasi.tilt[0] * DEG,
+			        r->quasi.tilt[1] * DEG, q->sd[CATACAL_Q_TILT_X] * DEG,
+			        q->sd[CATACAL_Q_TILT_Y] * DEG);
+			if (r->cfg->pinhole_offset)
+				fprintf(f, "  pinhole offset %.4f, %.4f mm (sd %.4f, %.4f)\n", r->quasi.pinhole[0],
+				        r->quasi.pinhole[1], q->sd[CATACAL_Q_PIN_X], q->sd[CATACAL_Q_PIN_Y]);
+			fprintf(f, "  RMS per coordinate %.4f px with the extension, %.4f px single-viewpoint; F = %.4g, "
+			           "p = %.3g: %s\n",
+			        q->rms_px, q->rms_start_px, q->f_stat, q->p_value,
+			        q->keep ? "the data call for the extension (values above)"
+			                : "the single-viewpoint model is kept (values above not used)");
+		}
+	}
 }
 
 /* JSON numbers: finite values with 17 digits, null otherwise. */
@@ -814,6 +858,20 @@ int main(int argc, char **argv)
 	if ((rc = calib_chain_solve(&r.ch, &cfg.chain, &diag)))
 		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_CALIB, "solve: %s",
 		          diag.msg);
+
+	if (cfg.mirror_c_mm > 0.0) {
+		/* the quasi-central extension from the single-viewpoint solution (catacal/quasi.h) */
+		struct catacal_quasi_fit_options qo;
+
+		catacal_quasi_fit_options_default(&qo);
+		qo.fit_pinhole = cfg.pinhole_offset;
+		qo.fit_aspect = cfg.chain.fit_aspect;
+		qo.fit_pattern_tilt = cfg.chain.fit_tilt;
+		catacal_quasi_from_model(&r.quasi, &r.ch.model, cfg.mirror_c_mm);
+		r.quasi_rc = catacal_quasi_fit(r.ch.pts, r.ch.n, &qo, &r.quasi, &r.qrep);
+		if (r.quasi_rc != CATACAL_OK)
+			tool_warn("--mirror-tilt: %s", catacal_strerror(r.quasi_rc));
+	}
 
 	/* Stage 4: validation and acceptance */
 	t = now_s();
