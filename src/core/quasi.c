@@ -341,19 +341,71 @@ int catacal_quasi_project(const struct catacal_quasi *q, const double pw[3], dou
 	return catacal_quasi_project_mirror(q, pc, px);
 }
 
+/*
+ * catacal_quasi_project() from the start pixel @p start instead of the single-viewpoint
+ * projection (the Jacobian's neighbours start from the base point's pixel).
+ */
+static int project_from(const struct catacal_quasi *q, const double pw[3],
+                        const double start[2], double px[2])
+{
+	struct qsetup s;
+	double pc[3];
+	int rc = catacal_quasi_check(q);
+
+	if (rc != CATACAL_OK)
+		return rc;
+	if (!(cc_fabs(q->m.tilt_x) < 0.5 * CC_PI) || !(cc_fabs(q->m.tilt_y) < 0.5 * CC_PI))
+		return CATACAL_E_MODEL_TILT;
+	catacal_model_world_to_mirror(&q->m, pw, pc);
+	qsetup_init(&s, q);
+	px[0] = start[0];
+	px[1] = start[1];
+	rc = solve_point(&s, pc, px);
+	if (rc != CATACAL_OK)
+		px[0] = px[1] = 0.0;
+	return rc;
+}
+
+/* No tilt, no offset: every ray through F (the single-viewpoint model, quasi.h). */
+static int aligned(const struct catacal_quasi *q)
+{
+	return q->tilt[0] == 0.0 && q->tilt[1] == 0.0 && q->pinhole[0] == 0.0 &&
+	       q->pinhole[1] == 0.0;
+}
+
 /* Central-difference steps of the 15 parameters (quasi.h). */
 static const double qstep[CATACAL_QUASI_NPARAMS] = {1e-3, 1e-3, 1e-5, 1e-3, 1e-4, 1e-4, 1e-4,
                                                     1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-4,
                                                     1e-4};
 
-/* d(u, v)/d(p[idx[c]]) for the nc columns in idx; jp row-major 2 x nc. */
+/* d(u, v)/d(p[idx[c]]) for the nc columns in idx; jp row-major 2 x nc; the pixel in px. */
 static int jacobian_cols(const struct catacal_quasi *q, const double pw[3], const int *idx,
-                         int nc, double *jp)
+                         int nc, double *jp, double px[2])
 {
-	double p[CATACAL_QUASI_NPARAMS], a[2], b[2];
+	double p[CATACAL_QUASI_NPARAMS], a[2], b[2], base[2];
 	struct catacal_quasi t = *q;
 	int c, rc;
 
+	if (aligned(q)) {
+		/* the single-viewpoint model's analytic Jacobian, when no column moves the mirror */
+		double je[2 * CATACAL_NPARAMS_EXT];
+
+		for (c = 0; c < nc && idx[c] < CATACAL_NPARAMS_EXT; c++)
+			;
+		if (c == nc) {
+			rc = catacal_model_project_jacobian_ext(&q->m, pw, px, je, NULL);
+			if (rc != CATACAL_OK)
+				return rc;
+			for (c = 0; c < nc; c++) {
+				jp[c] = je[idx[c]];
+				jp[nc + c] = je[CATACAL_NPARAMS_EXT + idx[c]];
+			}
+			return CATACAL_OK;
+		}
+	}
+	rc = catacal_quasi_project(q, pw, base);
+	if (rc != CATACAL_OK)
+		return rc;
 	catacal_quasi_get_params(q, p);
 	for (c = 0; c < nc; c++) {
 		int i = idx[c];
@@ -361,11 +413,11 @@ static int jacobian_cols(const struct catacal_quasi *q, const double pw[3], cons
 
 		p[i] = p0 + h;
 		catacal_quasi_set_params(&t, p);
-		rc = catacal_quasi_project(&t, pw, a);
+		rc = project_from(&t, pw, base, a);
 		if (rc == CATACAL_OK) {
 			p[i] = p0 - h;
 			catacal_quasi_set_params(&t, p);
-			rc = catacal_quasi_project(&t, pw, b);
+			rc = project_from(&t, pw, base, b);
 		}
 		p[i] = p0;
 		if (rc != CATACAL_OK)
@@ -373,6 +425,8 @@ static int jacobian_cols(const struct catacal_quasi *q, const double pw[3], cons
 		jp[c] = (a[0] - b[0]) / (2.0 * h);
 		jp[nc + c] = (a[1] - b[1]) / (2.0 * h);
 	}
+	px[0] = base[0];
+	px[1] = base[1];
 	return CATACAL_OK;
 }
 
@@ -384,11 +438,12 @@ int catacal_quasi_project_jacobian(const struct catacal_quasi *q, const double p
 
 	if (!px)
 		px = tmp;
-	rc = catacal_quasi_project(q, pw, px);
 	for (i = 0; i < CATACAL_QUASI_NPARAMS; i++)
 		idx[i] = i;
-	if (rc == CATACAL_OK && jp)
-		rc = jacobian_cols(q, pw, idx, CATACAL_QUASI_NPARAMS, jp);
+	if (jp)
+		rc = jacobian_cols(q, pw, idx, CATACAL_QUASI_NPARAMS, jp, px);
+	else
+		rc = catacal_quasi_project(q, pw, px);
 	if (rc != CATACAL_OK) {
 		px[0] = px[1] = 0.0;
 		if (jp)
@@ -421,7 +476,9 @@ static double cost(const struct catacal_point *pts, int n, const struct catacal_
 	if (catacal_quasi_check(q) != CATACAL_OK)
 		return -1.0;
 	for (i = 0; i < n; i++) {
-		if (catacal_quasi_project(q, pts[i].pw, px) != CATACAL_OK)
+		/* aligned: the closed form, equal to the traced projection (tests: 1e-9 px) */
+		if ((aligned(q) ? catacal_model_project(&q->m, pts[i].pw, px)
+		                : catacal_quasi_project(q, pts[i].pw, px)) != CATACAL_OK)
 			return -1.0;
 		s += (px[0] - pts[i].px[0]) * (px[0] - pts[i].px[0]) +
 		     (px[1] - pts[i].px[1]) * (px[1] - pts[i].px[1]);
@@ -449,9 +506,7 @@ static int lm(const struct catacal_point *pts, int n, const int *idx, int nf, in
 		for (i = 0; i < n; i++) {
 			double px[2];
 
-			rc = catacal_quasi_project(q, pts[i].pw, px);
-			if (rc == CATACAL_OK)
-				rc = jacobian_cols(q, pts[i].pw, idx, nf, jp);
+			rc = jacobian_cols(q, pts[i].pw, idx, nf, jp, px);
 			if (rc != CATACAL_OK)
 				return rc;
 			catacal_la_accumulate(ata, atb, jp, pts[i].px[0] - px[0], 1.0, nf);
@@ -497,7 +552,9 @@ static int lm(const struct catacal_point *pts, int n, const int *idx, int nf, in
 	for (i = 0; i < nf * nf; i++)
 		ata[i] = 0.0;
 	for (i = 0; i < n; i++) {
-		rc = jacobian_cols(q, pts[i].pw, idx, nf, jp);
+		double px[2];
+
+		rc = jacobian_cols(q, pts[i].pw, idx, nf, jp, px);
 		if (rc != CATACAL_OK)
 			return rc;
 		catacal_la_accumulate(ata, atb, jp, 0.0, 1.0, nf);

@@ -25,6 +25,15 @@
 
 static double sigma = 0.02;
 
+/* CPU time of this process: the machine may be shared (wall time is printed too) */
+static double cpu_now(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static struct catacal_quasi camera(void)
 {
 	struct catacal_model m;
@@ -188,13 +197,13 @@ static void run_row(double tilt_deg, double pin, int fit_pin, int trials, uint64
 		r->ray_svp_max = fmax(r->ray_svp_max, max);
 		catacal_quasi_fit_options_default(&fo);
 		fo.fit_pinhole = fit_pin;
-		t0 = bench_now();
+		t0 = cpu_now();
 		if (catacal_quasi_fit(s.pts, s.n, &fo, &q, &fr) != CATACAL_OK) {
 			r->fails++;
 			scene_free(&s);
 			continue;
 		}
-		r->ms += 1e3 * (bench_now() - t0);
+		r->ms += 1e3 * (cpu_now() - t0);
 		r->kept += fr.keep;
 		r->ext_rms += rms_real(&s, &q);
 		ray_error(&s, &q, &mean, &max);
@@ -239,7 +248,7 @@ static void print_head(void)
 {
 	printf("| tilt deg | pin mm | fit | N | SVP rms px | kept rms px | kept %% | |tilt err| deg | "
 	       "CR sd deg | max err/sd tilt | u0,v0 | k | ray SVP mean/max deg | "
-	       "ray kept mean/max deg | fit ms |\n");
+	       "ray kept mean/max deg | fit ms CPU |\n");
 	printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 }
 
@@ -267,7 +276,7 @@ static void timing(void)
 	struct catacal_quasi q0, q;
 	struct catacal_model m;
 	struct catacal_diag dg;
-	double t[15], px[2], t0, svp, qua, acc = 0.0;
+	double t[15], w[15], px[2], t0, w0, svp, qua, acc = 0.0;
 	int k, i, reps = 200;
 
 	if (scene_make(1.0 * DEG, 0.7, 0.0, 0.0, 7, &s))
@@ -280,37 +289,39 @@ static void timing(void)
 	catacal_quasi_fit_options_default(&fo);
 	for (k = 0; k < 15; k++) {
 		q = q0;
-		t0 = bench_now();
+		t0 = cpu_now();
+		w0 = bench_now();
 		catacal_quasi_fit(s.pts, s.n, &fo, &q, &fr);
-		t[k] = bench_now() - t0;
+		t[k] = cpu_now() - t0;
+		w[k] = bench_now() - w0;
 	}
 	printf("\nextended calibration (catacal_quasi_fit, tilt free, %d points, 640x480, from the "
-	       "SVP solution; SVP refit + extended fit + F-test): median %.1f ms over 15 runs, "
-	       "%d LM iterations in all\n",
-	       s.n, 1e3 * bench_median(t, 15), fr.iterations);
+	       "SVP solution; SVP refit + extended fit + F-test): median %.1f ms CPU (%.1f ms wall) "
+	       "over 15 runs, %d LM iterations in all\n",
+	       s.n, 1e3 * bench_median(t, 15), 1e3 * bench_median(w, 15), fr.iterations);
 	q = q0;
 	q.tilt[0] = 0.01;
 	q.tilt[1] = -0.01;
 	for (k = 0; k < 5; k++) {
-		t0 = bench_now();
+		t0 = cpu_now();
 		for (i = 0; i < reps * s.n; i++) {
 			catacal_model_project(&q.m, s.pts[i % s.n].pw, px);
 			acc += px[0];
 		}
-		t[k] = bench_now() - t0;
+		t[k] = cpu_now() - t0;
 	}
 	svp = bench_median(t, 5) / (reps * s.n);
 	for (k = 0; k < 5; k++) {
-		t0 = bench_now();
+		t0 = cpu_now();
 		for (i = 0; i < reps * s.n; i++) {
 			catacal_quasi_project(&q, s.pts[i % s.n].pw, px);
 			acc += px[0];
 		}
-		t[k] = bench_now() - t0;
+		t[k] = cpu_now() - t0;
 	}
 	qua = bench_median(t, 5) / (reps * s.n);
 	bench_sink = acc;
-	printf("projection of a pattern point: SVP %.1f ns, quasi-central (tilt 0.81 deg) %.1f ns, "
+	printf("projection of a pattern point (CPU time): SVP %.1f ns, quasi-central (tilt 0.81 deg) %.1f ns, "
 	       "ratio %.1f\n",
 	       1e9 * svp, 1e9 * qua, qua / svp);
 	scene_free(&s);
