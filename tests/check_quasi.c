@@ -242,7 +242,7 @@ START_TEST(t_render_truth)
 			worst_ray = fmax(worst_ray, dd);
 		}
 		ck_assert_int_gt(nvis, 50);
-		ck_assert_msg(worst < 1e-6, "scene %d: %.3g px from the traced truth", (int)s, worst);
+		ck_assert_msg(worst < 1e-9, "scene %d: %.3g px from the traced truth", (int)s, worst);
 		ck_assert_msg(worst_ray < 1e-9, "scene %d: ray differs by %.3g", (int)s, worst_ray);
 		/* and the misalignment is real: the SVP projection is far off */
 		ck_assert_msg(svp > 0.1, "scene %d: SVP only %.3g px off", (int)s, svp);
