@@ -89,7 +89,8 @@ static void usage(void)
 	       "                            M = 0: off)\n"
 	       "      --no-jackknife        skip the jackknife\n"
 	       "      --seed S              seeds the cross-validation and --noise (default 1)\n"
-	       "Output:\n"
+	       , tool_name(), tool_name());
+	fputs("Output:\n"
 	       "  -o, --output FILE         calibration (*.params)\n"
 	       "  -r, --report FILE         human-readable report (default: stdout; '-' = stdout)\n"
 	       "  -j, --json FILE           the same as JSON\n"
@@ -106,11 +107,12 @@ static void usage(void)
 	       "Acceptance: the calibration (-o and the exports) is written only when it is\n"
 	       "physically plausible for the image and pattern and the model explains the data\n"
 	       "(a chi-square test of its residuals against the measurement noise at the 0.001\n"
-	       "level, and a residual over twice the noise); otherwise the report, JSON and overlay say why, the old calibration files\n"
-	       "are kept, and the exit status is 5 or 6 (also with --force, which writes them).\n"
+	       "level, and a residual over twice the noise); otherwise the report, JSON and\n"
+	       "overlay say why, the old calibration files are kept, and the exit status is 5\n"
+	       "or 6 (also with --force, which writes them).\n"
 	       "All outputs are committed together: a failure leaves every old output as it was.\n\n"
 	       TOOL_EXIT_HELP,
-	       tool_name(), tool_name());
+	       stdout);
 }
 
 static double now_s(void)
