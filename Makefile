@@ -215,7 +215,8 @@ $(CHECKBIN): $(TEST_OBJ) $(TOOLLIB) $(FWLIB) $(STATIC)
 
 check: all $(CHECKBIN)
 	CK_TIMEOUT_MULTIPLIER=$${CK_TIMEOUT_MULTIPLIER:-1} $(CHECKBIN)
-	tests/nogpiod.sh $(BUILD)/nogpiod
+	@[ "$(NOGPIOD_CHECK)" = no ] || { echo tests/nogpiod.sh $(BUILD)/nogpiod; \
+	  tests/nogpiod.sh $(BUILD)/nogpiod; }
 
 # libcatacal and the tools not about GPIO on a machine without libgpiod (~35 s)
 check-nogpiod:
@@ -226,7 +227,7 @@ SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer \
 asan:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=build-asan CFLAGS="$(SAN_FLAGS)" \
-	  LDFLAGS="-fsanitize=address,undefined" check
+	  LDFLAGS="-fsanitize=address,undefined" NOGPIOD_CHECK=no check
 
 # ---- the firmware layer against libgpiod 2.x ------------------------------------------------
 # Debian 13's libgpiod-dev and libgpiod3 (2.2), fetched once with apt-get into GPIOD2_DIR
