@@ -1182,7 +1182,8 @@ static int count_visible(const struct catacal_model *m, const struct catacal_pat
 
 /*
  * Defocus growing towards the rim: sigma(r) = s0 + s1 (r / rim)^2. The image is blurred at
- * levels of sigma 0.25 px apart (at most 16) and each pixel interpolates linearly between
+ * levels of sigma 0.5 px apart (at most 16; each level the last one blurred by the difference,
+ * as Gaussians compose) and each pixel interpolates linearly between
  * the two levels around its own sigma.
  */
 static int radial_blur(const struct scene *sc, float *img)
@@ -1191,7 +1192,7 @@ static int radial_blur(const struct scene *sc, float *img)
 	const int w = o->width, h = o->height;
 	const size_t n = (size_t)w * (size_t)h;
 	double rmax = 0.0, smin, smax, step;
-	float *src, *tmp, *acc;
+	float *tmp, *acc;
 	int x, y, l, nl;
 	size_t i;
 
@@ -1202,28 +1203,25 @@ static int radial_blur(const struct scene *sc, float *img)
 	}
 	smin = o->blur_sigma_px;
 	smax = smin + o->defocus_rim_px * (rmax / sc->rim) * (rmax / sc->rim);
-	nl = (int)ceil((smax - smin) / 0.25) + 1;
+	nl = (int)ceil((smax - smin) / 0.5) + 1;
 	if (nl > 16)
 		nl = 16;
 	if (nl < 2)
 		nl = 2;
 	step = (smax - smin) / (nl - 1);
-	src = malloc(n * sizeof *src);
 	tmp = malloc(n * sizeof *tmp);
 	acc = calloc(n, sizeof *acc);
-	if (!src || !tmp || !acc) {
-		free(src);
+	if (!tmp || !acc) {
 		free(tmp);
 		free(acc);
 		return -1;
 	}
-	memcpy(src, img, n * sizeof *src);
+	memcpy(tmp, img, n * sizeof *tmp);
 	for (l = 0; l < nl; l++) {
-		double sl = smin + l * step;
+		/* Gaussians compose: level l is level l - 1 blurred by sqrt(s_l^2 - s_(l-1)^2) */
+		double sl = smin + l * step, sp = l ? smin + (l - 1) * step : 0.0;
 
-		memcpy(tmp, src, n * sizeof *tmp);
-		if (blur(tmp, w, h, sl)) {
-			free(src);
+		if (blur(tmp, w, h, sqrt(sl * sl - sp * sp))) {
 			free(tmp);
 			free(acc);
 			return -1;
@@ -1242,7 +1240,6 @@ static int radial_blur(const struct scene *sc, float *img)
 			}
 	}
 	memcpy(img, acc, n * sizeof *img);
-	free(src);
 	free(tmp);
 	free(acc);
 	return 0;
@@ -1268,7 +1265,8 @@ static double bilinear_clamped(const float *img, int w, int h, double u, double 
 
 /*
  * Rotational motion blur: the mean of the image rotated about (u0, v0) by angles evenly
- * spread over [-a/2, a/2], one sample per 0.5 px of arc at the farthest corner. Symmetric,
+ * spread over [-a/2, a/2], one sample per pixel of arc at the farthest corner (each
+ * bilinear, so the streak is continuous). Symmetric,
  * so a crossing's streak stays centred on where it is without motion.
  */
 static int motion_blur(const struct scene *sc, float *img)
@@ -1277,7 +1275,7 @@ static int motion_blur(const struct scene *sc, float *img)
 	const int w = o->width, h = o->height;
 	const size_t n = (size_t)w * (size_t)h;
 	double rmax = hypot(w, h), u0 = sc->m->u0, v0 = sc->m->v0;
-	int x, y, k, ns = (int)ceil(o->motion_blur * rmax / 0.5) + 1;
+	int x, y, k, ns = (int)ceil(o->motion_blur * rmax) + 1;
 	double *ca, *sa;
 	float *src;
 
