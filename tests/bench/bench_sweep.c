@@ -6,7 +6,7 @@
  * factor drawn and one row per factor alone (that factor drawn, the others off), then the
  * failures with their reasons. Asserts nothing.
  *
- *   bench_sweep [N [M]]    N scenes with every factor (default 24), M per factor alone
+ *   bench_sweep [N [M]]    N scenes with every factor (default 12), M per factor alone
  *                          (default N / 12, at least 1); `make sweep` runs 1000 and 100
  *   bench_sweep --scene I [FACTOR] OUT   write scene I (of the all-factor sweep, or of
  *                          FACTOR's) as OUT.pgm / OUT.ppm and OUT.truth
@@ -557,7 +557,7 @@ int main(int argc, char **argv)
 	struct catacal_pattern pat;
 	struct outcome *all, *one[F_COUNT];
 	double t0;
-	int n = 24, m = -1, k, f;
+	int n = 12, m = -1, k, f;
 	unsigned every = (1u << F_COUNT) - 1u;
 
 	catacal_pattern_default(&pat);
