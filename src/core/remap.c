@@ -13,7 +13,7 @@
 
 /*
  * The best variant this CPU runs. The core has no globals to cache it in, and asking the
- * CPU is not free (CPUID traps to the hypervisor in a virtual machine: 1.4 us measured),
+ * CPU costs time (CPUID traps to the hypervisor in a virtual machine: 1.4 us measured),
  * so the answer is asked once where a caller keeps it: catacal_remap_options_default()
  * stores it in the options, which a caller builds once and passes with every frame. Only
  * CATACAL_SIMD_AUTO set by hand (or NULL options) asks again on every call.
