@@ -1280,6 +1280,164 @@ START_TEST(t_overlay_and_tool)
 }
 END_TEST
 
+/* ---- the heading mark (issue 10 item 5): line 0 doubled, found, mirrored, missing ---- */
+
+/* Flip a GREY8 image left-right: the image of the mirrored world (a strip printed
+ * mirrored, seen by a camera whose centre column is mirrored too). */
+static void flip_columns(struct catacal_image *img)
+{
+	int x, y;
+
+	for (y = 0; y < img->height; y++) {
+		uint8_t *row = img->data + (size_t)y * (size_t)img->stride;
+
+		for (x = 0; x < img->width / 2; x++) {
+			uint8_t t = row[x];
+
+			row[x] = row[img->width - 1 - x];
+			row[img->width - 1 - x] = t;
+		}
+	}
+}
+
+/* Scenes with the mark, over the pattern's turn and real-camera factors: line 0 is the
+ * doubled line (the truth's labels with no shift), no label wrong; mirrored, the detector
+ * says so; a pattern file declaring a mark the image lacks fails cleanly. */
+START_TEST(t_heading_mark)
+{
+	static const double psi_deg[] = {0.0, 7.0, 25.0, 100.0, 171.0, 250.0, 333.0};
+	struct catacal_detect_result *r = malloc(sizeof *r);
+	struct catacal_point *pts = calloc(CATACAL_DETECT_MAX_POINTS, sizeof *pts);
+	int c, found = 0, mirrored = 0, ncases = (int)(sizeof psi_deg / sizeof psi_deg[0]) + 4;
+
+	for (c = 0; c < ncases; c++) {
+		struct dscene s;
+		struct catacal_image img;
+		struct catacal_truth t;
+		struct catacal_pattern plain;
+		struct eval_stats st;
+		char buf[400];
+		int rc, k, np = (int)(sizeof psi_deg / sizeof psi_deg[0]);
+
+		dscene_default(&s);
+		s.pat.heading_mark = CATACAL_HEADING_DOUBLE;
+		s.m.psi = psi_deg[c % np] * (M_PI / 180.0);
+		if (c == np)
+			scene_scale(&s, 0.5); /* 320x240 */
+		else if (c == np + 1)
+			s.o.helix_pitch_mm = 1.0;
+		else if (c == np + 2)
+			s.o.line_width_var = 0.5;
+		else if (c == np + 3) {
+			s.o.mirror_tilt = 0.5 * (M_PI / 180.0);
+			s.o.mirror_tilt_azimuth = 0.7;
+		}
+		ck_assert_int_eq(dscene_make(&s, &img, &t), CATACAL_OK);
+		rc = catacal_detect_image(&img, &s.pat, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		ck_assert_msg(rc == CATACAL_OK, "case %d: %s", c, buf);
+		eval_points(&t, pts, r->npoints, 1.0, &st);
+		printf("heading case %2d: %3d of %3d visible, %d wrong, shift %d (line_shift %d)\n", c,
+		       st.matched, st.nvisible, st.wrong, st.shift, r->line_shift);
+		ck_assert_msg(st.wrong == 0 && st.shift == 0, "case %d: %d wrong, shift %d", c,
+		              st.wrong, st.shift);
+		ck_assert(r->line_shift >= 0 && r->line_shift < s.pat.vertical_lines);
+		ck_assert_int_eq(r->lines[0].index, 0);
+		for (k = 1; k < r->npoints; k++) /* line-major from line 0 */
+			ck_assert_int_ge(pts[k].line, pts[k - 1].line);
+		found++;
+		/* without the key the same image detects as before (the mark is not a line) */
+		plain = s.pat;
+		plain.heading_mark = CATACAL_HEADING_NONE;
+		rc = catacal_detect_image(&img, &plain, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		ck_assert_msg(rc == CATACAL_OK, "case %d without the key: %s", c, buf);
+		eval_points(&t, pts, r->npoints, 1.0, &st);
+		ck_assert_int_eq(st.wrong, 0);
+		ck_assert_int_eq(r->line_shift, 0);
+		/* mirrored */
+		flip_columns(&img);
+		rc = catacal_detect_image(&img, &s.pat, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		ck_assert_msg(rc == CATACAL_E_DETECT_MIRRORED, "case %d mirrored: %s", c, buf);
+		ck_assert_int_eq(r->status, rc);
+		ck_assert_int_eq(r->failed_stage, CATACAL_DETECT_STAGE_MATCH);
+		ck_assert_int_eq(r->npoints, 0);
+		mirrored++;
+		catacal_truth_free(&t);
+		catacal_image_free(&img);
+	}
+	printf("heading mark: found %d of %d, mirrored recognised %d of %d\n", found, ncases,
+	       mirrored, ncases);
+	{
+		/* a pattern file that declares a mark the image does not have */
+		struct dscene s;
+		struct catacal_image img;
+		struct catacal_pattern marked;
+		char buf[400];
+		int rc;
+
+		dscene_default(&s);
+		ck_assert_int_eq(dscene_make(&s, &img, NULL), CATACAL_OK);
+		marked = s.pat;
+		marked.heading_mark = CATACAL_HEADING_DOUBLE;
+		rc = catacal_detect_image(&img, &marked, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		printf("  no mark in the image: %s\n", buf);
+		ck_assert_int_eq(rc, CATACAL_E_DETECT_HEADING);
+		ck_assert_int_eq(r->npoints, 0);
+		ck_assert(r->detail && r->detail[0]);
+		catacal_image_free(&img);
+	}
+	free(pts);
+	free(r);
+}
+END_TEST
+
+/* The pattern file's key: parsed, written back, checked. */
+START_TEST(t_heading_pattern_file)
+{
+	static const char *const base = "catacal_pattern = 1\ndiameter_mm = 55\nvertical_lines = "
+	                                "17\nhorizontal_lines = 6\nspacing_mm = 10\n";
+	struct catacal_pattern p, q;
+	struct catacal_diag diag;
+	char text[512];
+
+	snprintf(text, sizeof text, "%sline_width_mm = 1\nheading_mark = double\n", base);
+	ck_assert_int_eq(catacal_pattern_parse(text, "t", &p, &diag), CATACAL_OK);
+	ck_assert_int_eq(p.heading_mark, CATACAL_HEADING_DOUBLE);
+	ck_assert_int_eq(catacal_pattern_write(tu_tmp("h.pattern"), &p, &diag), CATACAL_OK);
+	ck_assert_int_eq(catacal_pattern_read(tu_tmp("h.pattern"), &q, &diag), CATACAL_OK);
+	ck_assert_int_eq(q.heading_mark, CATACAL_HEADING_DOUBLE);
+	snprintf(text, sizeof text, "%sline_width_mm = 1\nheading_mark = none\n", base);
+	ck_assert_int_eq(catacal_pattern_parse(text, "t", &p, &diag), CATACAL_OK);
+	ck_assert_int_eq(p.heading_mark, CATACAL_HEADING_NONE);
+	/* no key: no mark, and a file without one is written as before (no key) */
+	snprintf(text, sizeof text, "%sline_width_mm = 1\n", base);
+	ck_assert_int_eq(catacal_pattern_parse(text, "t", &p, &diag), CATACAL_OK);
+	ck_assert_int_eq(p.heading_mark, CATACAL_HEADING_NONE);
+	ck_assert_int_eq(catacal_pattern_write(tu_tmp("n.pattern"), &p, &diag), CATACAL_OK);
+	{
+		size_t len;
+		char *f = tu_read_file(tu_tmp("n.pattern"), &len);
+
+		ck_assert_ptr_null(strstr(f, "heading_mark"));
+		free(f);
+	}
+	snprintf(text, sizeof text, "%sline_width_mm = 1\nheading_mark = yes\n", base);
+	ck_assert_int_eq(catacal_pattern_parse(text, "t", &p, &diag), CATACAL_E_RANGE);
+	ck_assert_ptr_nonnull(strstr(diag.msg, "heading_mark"));
+	/* 2 mm lines 10.2 mm apart: the mark would touch line 0 */
+	snprintf(text, sizeof text, "%sline_width_mm = 2\nheading_mark = double\n", base);
+	ck_assert_int_eq(catacal_pattern_parse(text, "t", &p, &diag), CATACAL_E_PATTERN);
+	ck_assert_ptr_nonnull(strstr(diag.msg, "heading_mark"));
+	catacal_pattern_default(&p);
+	ck_assert_int_eq(p.heading_mark, CATACAL_HEADING_NONE);
+	p.heading_mark = 2;
+	ck_assert_int_eq(catacal_pattern_check(&p), CATACAL_E_PATTERN);
+}
+END_TEST
+
 Suite *catacal_suite_detect(void);
 Suite *catacal_suite_detect(void)
 {
@@ -1312,6 +1470,10 @@ Suite *catacal_suite_detect(void)
 	tcase_add_test(tc, t_rim_aspect);
 	tcase_add_test(tc, t_points_file);
 	tcase_add_test(tc, t_overlay_and_tool);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("heading", 300);
+	tcase_add_test(tc, t_heading_mark);
+	tcase_add_test(tc, t_heading_pattern_file);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -50,7 +50,10 @@ static void usage(void)
 	       "      --spacing MM          distance between horizontal lines\n"
 	       "      --line-width MM       printed line width\n"
 	       "      --margin MM           paper above the top and below the bottom line\n"
-	       "      --top-z MM            Z_w of the top line\n\n"
+	       "      --top-z MM            Z_w of the top line\n"
+	       "      --heading-mark        double line 0 with a thinner line (the detector then\n"
+	       "                            ties line 0, psi and the panorama to it, and tells\n"
+	       "                            a mirrored strip; saved as heading_mark = double)\n\n"
 	       "  -q, --quiet               no summary on stderr\n"
 	       "  -h, --help                this help\n"
 	       "  -V, --version             version\n",
@@ -65,7 +68,8 @@ enum {
 	G_SPACING = 8,
 	G_WIDTH = 16,
 	G_MARGIN = 32,
-	G_TOP = 64
+	G_TOP = 64,
+	G_HEADING = 128
 };
 
 enum {
@@ -81,6 +85,7 @@ enum {
 	OPT_WIDTH,
 	OPT_MARGIN,
 	OPT_TOP,
+	OPT_HEADING,
 };
 
 static int parse_page(const char *s)
@@ -125,6 +130,7 @@ static void parse_config(int argc, char **argv, struct config *cfg)
 		{"line-width", required_argument, NULL, OPT_WIDTH},
 		{"margin", required_argument, NULL, OPT_MARGIN},
 		{"top-z", required_argument, NULL, OPT_TOP},
+		{"heading-mark", no_argument, NULL, OPT_HEADING},
 		{"quiet", no_argument, NULL, 'q'},
 		{"help", no_argument, NULL, 'h'},
 		{"version", no_argument, NULL, 'V'},
@@ -176,6 +182,7 @@ static void parse_config(int argc, char **argv, struct config *cfg)
 			cfg->set.top_z_mm = tool_parse_double("--top-z", optarg);
 			cfg->given |= G_TOP;
 			break;
+		case OPT_HEADING: cfg->given |= G_HEADING; break;
 		case 'q': cfg->quiet = 1; break;
 		case 'h': usage(); exit(EXIT_SUCCESS);
 		case 'V': tool_version();
@@ -219,6 +226,8 @@ static void load_pattern(const struct config *cfg, struct catacal_pattern *pat)
 		pat->margin_mm = cfg->set.margin_mm;
 	if (cfg->given & G_TOP)
 		pat->top_z_mm = cfg->set.top_z_mm;
+	if (cfg->given & G_HEADING)
+		pat->heading_mark = CATACAL_HEADING_DOUBLE;
 }
 
 /* Die unless the directory that will hold @p path exists and is writable. */

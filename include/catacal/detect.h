@@ -32,7 +32,10 @@
  *               symmetric, so line 0 is the first line found at or after azimuth 0: psi is
  *               defined modulo 2 pi / vertical_lines (compare labellings up to a constant
  *               shift of the line index). Then the band-centre correction of the circles
- *               (correct_band) and the final points.
+ *               (correct_band) and the final points. A pattern with a heading mark
+ *               (catacal_pattern.heading_mark) ties the labels instead: the doubled line
+ *               is line 0 (line_shift), a mark on the wrong side of its line fails with
+ *               CATACAL_E_DETECT_MIRRORED, no mark seen with CATACAL_E_DETECT_HEADING.
  *
  * Not every circle is visible: the inner ones can lie inside the central disc (the paper's
  * setup shows 5 of its 6). The result says which circles were found and matched
@@ -273,7 +276,10 @@ struct catacal_detect_result {
 	int points_unsupported; /**< intersections not reported because the line or the circle
 	                             is not seen on both sides of them (occluders, the disc, the
 	                             image border) */
-	int line_shift;        /**< always 0: line 0 is the first line at or after azimuth 0 */
+	int line_shift;        /**< 0 without a heading mark (line 0 is the first line at or
+	                            after azimuth 0); with one (catacal_pattern.heading_mark),
+	                            how many lines the labels were turned back so that the
+	                            marked line is line 0 */
 	int circles_matched;   /**< circles that got an index: they are 0 .. circles_matched - 1
 	                            (0 = the top circle; the inner ones may be hidden) */
 	int npoints;           /**< points written to the caller's array */

@@ -29,6 +29,18 @@
  * radius diameter_mm / 2 - wall_mm; with CATACAL_PRINT_INNER the print is on the inner
  * face (radius diameter_mm / 2 - wall_mm) and nothing refracts. wall_mm = 0 (the default)
  * is a print in air at diameter_mm / 2, as before.
+ *
+ * The heading mark (optional, heading_mark = CATACAL_HEADING_DOUBLE). A grid of identical
+ * lines reads the same turned by one line spacing, so which line is line 0 (and psi, and
+ * the panorama's first column) is otherwise arbitrary, and a strip printed mirrored reads
+ * the same as one printed right. The mark doubles line 0: a second vertical line, half as
+ * wide (CATACAL_HEADING_WIDTH of line_width_mm), its centre a third of the line spacing
+ * (CATACAL_HEADING_OFFSET) from line 0 towards line 1, over the whole band. The detector
+ * then labels the doubled line 0, and reports a mark on the other side of its line
+ * (a mirrored print) as CATACAL_E_DETECT_MIRRORED and a mark it cannot find as
+ * CATACAL_E_DETECT_HEADING. The field lives in what was the struct's tail padding (its
+ * size and the other members' offsets are unchanged on LP64 and ILP32 ARM); a pattern made
+ * by catacal_pattern_default() has no mark.
  */
 #ifndef CATACAL_PATTERN_H
 #define CATACAL_PATTERN_H
@@ -58,7 +70,19 @@ struct catacal_pattern {
 	                           below the radius; default 0 (no glass: a print in air) */
 	double wall_index;    /**< refractive index of the wall, 1 .. 4; default 1.5 */
 	int print_face;       /**< enum catacal_print_face; default CATACAL_PRINT_OUTER */
+	int heading_mark;     /**< enum catacal_heading_mark; default CATACAL_HEADING_NONE */
 };
+
+/** The heading mark (catacal_pattern.heading_mark; see the file comment). */
+enum catacal_heading_mark {
+	CATACAL_HEADING_NONE = 0,  /**< no mark: line 0 is the first line at or after azimuth 0 */
+	CATACAL_HEADING_DOUBLE = 1 /**< line 0 doubled by a thinner line towards line 1 */
+};
+
+/** Where the heading mark's line is, from line 0 towards line 1, in line spacings. */
+#define CATACAL_HEADING_OFFSET (1.0 / 3.0)
+/** Width of the heading mark's line, relative to line_width_mm. */
+#define CATACAL_HEADING_WIDTH 0.5
 
 /** Which face of the glass tube carries the print (catacal_pattern.print_face). */
 enum catacal_print_face {
@@ -95,7 +119,9 @@ struct catacal_point {
 /** The paper's pattern (see the file comment). */
 CATACAL_API void catacal_pattern_default(struct catacal_pattern *p);
 
-/** @return CATACAL_OK, CATACAL_E_INVAL (NULL) or CATACAL_E_PATTERN. */
+/** @return CATACAL_OK, CATACAL_E_INVAL (NULL) or CATACAL_E_PATTERN (also: a heading mark
+ *  that is not CATACAL_HEADING_NONE or _DOUBLE, or whose white gap to line 0 would be
+ *  narrower than a line width). */
 CATACAL_API int catacal_pattern_check(const struct catacal_pattern *p);
 
 /** Number of intersections: vertical_lines * horizontal_lines. */
@@ -217,6 +243,7 @@ CATACAL_API int catacal_pattern_project_jacobian(const struct catacal_model *m,
  *     wall_mm = 2                (optional, default 0: the glass between mirror and print)
  *     wall_index = 1.5           (optional, default 1.5)
  *     print_face = outer         (optional, default outer; or inner)
+ *     heading_mark = double      (optional, default none: line 0 doubled, see above)
  *
  * `#` starts a comment; blank lines are ignored. Unknown or duplicated keys, missing
  * required keys, malformed numbers and out-of-range values are errors, reported with the

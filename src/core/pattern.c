@@ -9,7 +9,7 @@
 
 void catacal_pattern_default(struct catacal_pattern *p)
 {
-	/* padding too (after print_face): patterns are compared bytewise (truth files) */
+	/* padding too (if any): patterns are compared bytewise (truth files) */
 	memset(p, 0, sizeof *p);
 	p->diameter_mm = 55.0;
 	p->vertical_lines = 17;
@@ -21,6 +21,7 @@ void catacal_pattern_default(struct catacal_pattern *p)
 	p->wall_mm = 0.0;
 	p->wall_index = 1.5;
 	p->print_face = CATACAL_PRINT_OUTER;
+	p->heading_mark = CATACAL_HEADING_NONE;
 }
 
 int catacal_pattern_check(const struct catacal_pattern *p)
@@ -46,6 +47,13 @@ int catacal_pattern_check(const struct catacal_pattern *p)
 	cell = 2.0 * CC_PI * catacal_pattern_radius(p) / p->vertical_lines;
 	if (!(p->line_width_mm < cell) ||
 	    (p->horizontal_lines > 1 && !(p->line_width_mm < p->spacing_mm)))
+		return CATACAL_E_PATTERN;
+	if (p->heading_mark != CATACAL_HEADING_NONE && p->heading_mark != CATACAL_HEADING_DOUBLE)
+		return CATACAL_E_PATTERN;
+	/* the mark's line stands clear of line 0 by at least a line width of paper */
+	if (p->heading_mark == CATACAL_HEADING_DOUBLE &&
+	    !(CATACAL_HEADING_OFFSET * cell - 0.5 * (1.0 + CATACAL_HEADING_WIDTH) * p->line_width_mm >=
+	      p->line_width_mm))
 		return CATACAL_E_PATTERN;
 	return CATACAL_OK;
 }

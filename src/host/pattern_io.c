@@ -11,13 +11,13 @@
 
 enum {
 	K_VERSION, K_DIAMETER, K_VLINES, K_HLINES, K_SPACING, K_WIDTH, K_TOP, K_MARGIN,
-	K_WALL, K_WALL_INDEX, K_FACE, K_N
+	K_WALL, K_WALL_INDEX, K_FACE, K_HEADING, K_N
 };
 
 static const char *const pattern_keys[K_N] = {
 	"catacal_pattern", "diameter_mm",   "vertical_lines", "horizontal_lines",
 	"spacing_mm",      "line_width_mm", "top_z_mm",       "margin_mm",
-	"wall_mm",         "wall_index",    "print_face",
+	"wall_mm",         "wall_index",    "print_face",     "heading_mark",
 };
 
 int catacal_pattern_parse(const char *text, const char *name, struct catacal_pattern *p,
@@ -93,6 +93,19 @@ int catacal_pattern_parse(const char *text, const char *name, struct catacal_pat
 				                      "glass) or 'inner'",
 				                      name, kv.lineno, kv.value);
 			break;
+		case K_HEADING:
+			rc = CATACAL_OK;
+			if (strcmp(kv.value, "none") == 0)
+				out.heading_mark = CATACAL_HEADING_NONE;
+			else if (strcmp(kv.value, "double") == 0)
+				out.heading_mark = CATACAL_HEADING_DOUBLE;
+			else
+				rc = catacal_diag_set(diag, CATACAL_E_RANGE,
+				                      "%s:%d: heading_mark = '%.40s': expected 'none' or "
+				                      "'double' (line 0 doubled by a thinner line a third "
+				                      "of a spacing towards line 1)",
+				                      name, kv.lineno, kv.value);
+			break;
 		}
 		if (rc)
 			goto out;
@@ -119,6 +132,22 @@ int catacal_pattern_parse(const char *text, const char *name, struct catacal_pat
 		                      name, lines[K_WALL] ? lines[K_WALL] : lines[K_WALL_INDEX],
 		                      out.wall_mm, 0.5 * out.diameter_mm, out.wall_index);
 		goto out;
+	}
+	if (out.heading_mark != CATACAL_HEADING_NONE && out.diameter_mm > 0.0 &&
+	    out.vertical_lines >= 3 && out.line_width_mm > 0.0 && catacal_pattern_check(&out)) {
+		struct catacal_pattern plain = out;
+
+		plain.heading_mark = CATACAL_HEADING_NONE;
+		if (catacal_pattern_check(&plain) == CATACAL_OK) {
+			rc = catacal_diag_set(diag, CATACAL_E_PATTERN,
+			                      "%s:%d: heading_mark = double needs a line spacing of at "
+			                      "least %g line widths (the mark's line a third of a spacing "
+			                      "from line 0, a line width of paper between them)",
+			                      name, lines[K_HEADING],
+			                      (1.0 + 0.5 * (1.0 + CATACAL_HEADING_WIDTH)) /
+			                          CATACAL_HEADING_OFFSET);
+			goto out;
+		}
 	}
 	rc = catacal_pattern_check(&out);
 	if (rc) {
@@ -168,6 +197,8 @@ int catacal_pattern_format(FILE *f, const struct catacal_pattern *p)
 	if ((p->wall_mm != 0.0 || p->print_face != CATACAL_PRINT_OUTER) &&
 	    fprintf(f, "wall_mm = %.17g\nwall_index = %.17g\nprint_face = %s\n", p->wall_mm,
 	            p->wall_index, p->print_face == CATACAL_PRINT_INNER ? "inner" : "outer") < 0)
+		return CATACAL_E_IO;
+	if (p->heading_mark == CATACAL_HEADING_DOUBLE && fprintf(f, "heading_mark = double\n") < 0)
 		return CATACAL_E_IO;
 	return CATACAL_OK;
 }

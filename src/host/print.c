@@ -192,10 +192,16 @@ static void caption(const struct catacal_pattern *p, double cell, double tab,
 	         "%d vertical lines every %.4f mm, %d horizontal lines every %.6g mm, lines %.6g mm "
 	         "wide.",
 	         p->vertical_lines, cell, p->horizontal_lines, p->spacing_mm, p->line_width_mm);
-	snprintf(lines[3], CAPTION_MAX,
-	         "Line j is (j + 1/2) x %.4f mm right of the left edge; top line Z_w = %.6g mm, "
-	         "margin %.6g mm.",
-	         cell, p->top_z_mm, p->margin_mm);
+	if (p->heading_mark == CATACAL_HEADING_DOUBLE)
+		snprintf(lines[3], CAPTION_MAX,
+		         "Heading mark: the first line, doubled on its left, is line 0 (point it at the "
+		         "robot's front); top line Z_w = %.6g mm.",
+		         p->top_z_mm);
+	else
+		snprintf(lines[3], CAPTION_MAX,
+		         "Line j is (j + 1/2) x %.4f mm right of the left edge; top line Z_w = %.6g mm, "
+		         "margin %.6g mm.",
+		         cell, p->top_z_mm, p->margin_mm);
 	snprintf(lines[4], CAPTION_MAX,
 	         "Cut along the corner marks. Wrap PRINTED SIDE IN, ink against the glass, top line up;");
 	snprintf(lines[5], CAPTION_MAX,
@@ -433,6 +439,14 @@ static void paint(struct painter *pt, const struct catacal_pattern *p,
 		double x = x0 + (j + 0.5) * l->strip_w_mm / p->vertical_lines;
 
 		paint_line(pt, "vline", x, y0, x, y1, lw);
+	}
+	if (p->heading_mark == CATACAL_HEADING_DOUBLE) {
+		/* the heading mark beside line 0, on its LEFT: wrapped printed side in, the
+		 * mirror reads the page from inside the tube, where the page's left is the
+		 * direction of increasing azimuth (towards line 1 of R_w) */
+		double x = x0 + (0.5 - CATACAL_HEADING_OFFSET) * l->cell_mm;
+
+		paint_line(pt, "heading", x, y0, x, y1, CATACAL_HEADING_WIDTH * lw);
 	}
 	for (i = 0; i < p->horizontal_lines; i++) {
 		double y = y0 + p->margin_mm + i * p->spacing_mm;

@@ -1061,6 +1061,21 @@ static double sample2(const struct scene *sc, double u, double v, double fw,
 				                       width_factor(sc, sc->wv_base[mi], sc->wv_ph[mi], lk.h, 23.0);
 				c_v = overlap(lk.t - strip_line_t(sc, mi), fa, -hw, hw);
 				ink = c_h + c_v - c_h * c_v;
+				if (p->heading_mark == CATACAL_HEADING_DOUBLE) {
+					/* the heading mark: beside line 0, towards line 1 */
+					int m0 = strip_index(sc, 0);
+					double hm = CATACAL_HEADING_WIDTH *
+					            (o->line_width_var == 0.0
+					                     ? sc->half_width
+					                     : sc->half_width * width_factor(sc, sc->wv_base[m0],
+					                                                     sc->wv_ph[m0], lk.h,
+					                                                     23.0));
+					double c_m = overlap(lk.t - strip_line_t(sc, m0) -
+					                             CATACAL_HEADING_OFFSET * sc->q,
+					                     fa, -hm, hm);
+
+					ink += c_m - ink * c_m;
+				}
 				paper = o->paper + (o->ink - o->paper) * ink;
 			}
 			val = c_band * paper + (1.0 - c_band) * bg;
@@ -1110,6 +1125,15 @@ static double sample(const struct scene *sc, double u, double v, double fw,
 				                      (az - sc->az_step * floor(az / sc->az_step + 0.5)),
 				              fa, -sc->half_width, sc->half_width);
 				ink = c_h + c_v - c_h * c_v;
+				if (p->heading_mark == CATACAL_HEADING_DOUBLE) {
+					/* the heading mark: beside line 0, towards line 1 */
+					double hm = CATACAL_HEADING_WIDTH * sc->half_width;
+					double c_m = overlap(sc->radius *
+					                             wrap(az - CATACAL_HEADING_OFFSET * sc->az_step),
+					                     fa, -hm, hm);
+
+					ink += c_m - ink * c_m;
+				}
 				paper = o->paper + (o->ink - o->paper) * ink;
 			}
 			scene_val = c_band * paper + (1.0 - c_band) * bg;

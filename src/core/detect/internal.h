@@ -11,6 +11,7 @@
  *   circles.c      6 RADIAL, 7 ELLIPSES
  *   match.c        8 INTERSECT, 9 MATCH
  *   band.c         the band-centre correction MATCH applies
+ *   heading.c      the heading mark MATCH reads last
  *   rim.c          the pixel aspect ratio from the mirror rim
  *   acc.c          fuzzy accumulators, trend, modes, medians
  *   fit_line.c     robust line fit (Hinich and Talwar 1975)
@@ -105,6 +106,8 @@ int catacal__detect_radial(struct detect_ctx *c);
 int catacal__detect_ellipses(struct detect_ctx *c);
 int catacal__detect_intersect(struct detect_ctx *c);
 int catacal__detect_match(struct detect_ctx *c);
+/* The end of MATCH (heading.c): the heading mark, if the pattern has one. */
+int catacal__detect_heading(struct detect_ctx *c);
 
 /* ---- small helpers (inline: the accumulators call some once per pixel) --------------- */
 

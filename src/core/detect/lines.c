@@ -449,66 +449,140 @@ int catacal__detect_lines(struct detect_ctx *c)
 /* ---- 5. centre refinement ----------------------------------------------------------- */
 
 /*
- * The least-squares intersection of all the fitted lines (DESIGN.md 4: better than the
- * paper's barycentre of the pairwise intersections, which weighs nearly parallel pairs
- * as much as orthogonal ones). A line farther than max(0.5 px, 4 robust sigmas) from the
- * intersection is dropped and the intersection recomputed.
+ * Where the lines meet. The lines of an ideal camera meet in the image of the mirror axis;
+ * three things make real ones miss it (DESIGN.md 4):
+ *  - a helical or slanted wrap turns every printed line by the same small angle: each
+ *    image line then passes the centre at the same signed distance delta (a swirl; 2 px at
+ *    1280x960 for a wrap rising 2.3 mm per turn). The centre of the swirl is where the
+ *    lines would meet without it;
+ *  - a tilted mirror or an off-axis pinhole (a non-central camera) moves each line by a
+ *    small amount that varies with its azimuth (0.1 .. 0.2 px for 1.5 deg or 0.5 mm at
+ *    640x480);
+ *  - the noise of each line's fit, which its samples give: sd_j = rms_j / sqrt(n_j) times
+ *    the lever arm from the middle of its samples to the centre.
+ * So the centre c and delta solve, by least squares, n_j . (c - p_j) = delta for every
+ * line (n_j the left normal of its outward direction, p_j a point of it); delta is left
+ * out (0) when the lines cover too little of the circle to tell it from the centre. A
+ * line whose residual exceeds 4 robust sigmas of the residuals, 4 sd_j of its own noise
+ * and half a pixel is not a line of the pattern (a mast, a cable): dropped, and the
+ * solution recomputed.
  */
+
+/* Standard deviation of line l's distance to a point at radius 0 (its fit's noise), px. */
+static double line_offset_sd(const struct catacal_detect_line *l)
+{
+	double len = l->r_max - l->r_min, mid = 0.5 * (l->r_max + l->r_min), n = l->inliers;
+
+	if (!(len > 1.0) || n < 2.0)
+		return l->rms_px;
+	/* the intercept's variance at distance mid from the samples' centroid, samples
+	 * spread evenly over len: sigma^2 / n (1 + 12 mid^2 / len^2) */
+	return l->rms_px / cc_sqrt(n) * cc_sqrt(1.0 + 12.0 * mid * mid / (len * len));
+}
+
+/*
+ * Least squares over the lines with use[k]: the centre c and, if swirl, the common signed
+ * distance *delta (else 0). Returns -1 when the lines do not determine the centre (too few
+ * or nearly parallel); *swirl_ok says whether delta could be told from the centre.
+ */
+static int centre_solve(const struct catacal_detect_result *r, const uint8_t *use, int swirl,
+                        double c[2], double *delta, int *swirl_ok)
+{
+	double ata[9] = {0}, atb[3] = {0}, a2[4], b2[2], det, sn[2] = {0.0, 0.0};
+	int k, n = 0;
+
+	for (k = 0; k < r->nlines; k++) {
+		const struct catacal_detect_line *l = &r->lines[k];
+		double row[3] = {-l->dir[1], l->dir[0], -1.0};
+
+		if (!use[k])
+			continue;
+		catacal_la_accumulate(ata, atb, row, row[0] * l->point[0] + row[1] * l->point[1],
+		                      1.0, 3);
+		sn[0] += row[0];
+		sn[1] += row[1];
+		n++;
+	}
+	det = ata[0] * ata[4] - ata[1] * ata[3];
+	if (n < 2 || !(det > 1e-6 * n * n))
+		return -1;
+	/* delta is told from the centre if it costs less than 4x its variance with the lines
+	 * evenly around: Schur complement n - sn^T (N^T N)^-1 sn >= n / 4 */
+	*swirl_ok = 0;
+	if (swirl && n >= 4) {
+		double q = (ata[4] * sn[0] * sn[0] - 2.0 * ata[1] * sn[0] * sn[1] +
+		            ata[0] * sn[1] * sn[1]) / det;
+
+		*swirl_ok = n - q >= 0.25 * n;
+	}
+	if (*swirl_ok) {
+		double a3[9], b3[3];
+
+		memcpy(a3, ata, sizeof a3);
+		memcpy(b3, atb, sizeof b3);
+		if (catacal_la_solve(a3, 3, b3) == 0 && cc_isfinite(b3[0]) && cc_isfinite(b3[1]) &&
+		    cc_isfinite(b3[2])) {
+			c[0] = b3[0];
+			c[1] = b3[1];
+			*delta = b3[2];
+			return 0;
+		}
+		*swirl_ok = 0;
+	}
+	a2[0] = ata[0];
+	a2[1] = ata[1];
+	a2[2] = ata[3];
+	a2[3] = ata[4];
+	b2[0] = atb[0];
+	b2[1] = atb[1];
+	c[0] = (a2[3] * b2[0] - a2[1] * b2[1]) / det;
+	c[1] = (a2[0] * b2[1] - a2[2] * b2[0]) / det;
+	*delta = 0.0;
+	return 0;
+}
+
+/* Signed distance of line l to c (positive: c left of the outward direction), px. */
+static double line_signed_dist(const struct catacal_detect_line *l, const double c[2])
+{
+	return -l->dir[1] * (c[0] - l->point[0]) + l->dir[0] * (c[1] - l->point[1]);
+}
+
 int catacal__detect_centre(struct detect_ctx *ctx)
 {
 	const struct catacal_detect_params *p = ctx->p;
 	struct catacal_detect_result *r = ctx->r;
 	uint8_t use[CATACAL_DETECT_MAX_LINES];
-	double c[2] = {0.0, 0.0}, dist[CATACAL_DETECT_MAX_LINES], ss = 0.0;
-	int k, it, n = 0, m;
+	double c[2] = {0.0, 0.0}, res[CATACAL_DETECT_MAX_LINES], sd[CATACAL_DETECT_MAX_LINES],
+	       delta = 0.0, ss = 0.0;
+	int k, it, m, swirl_ok = 0;
 
-	for (k = 0; k < r->nlines; k++)
+	for (k = 0; k < r->nlines; k++) {
 		use[k] = 1;
-	for (it = 0; it < 5; it++) {
-		double a[4] = {0}, b[2] = {0}, det, sc, sorted[CATACAL_DETECT_MAX_LINES] = {0};
-		int changed = 0, i, j;
+		sd[k] = line_offset_sd(&r->lines[k]);
+	}
+	for (it = 0; it < 8; it++) {
+		float sorted[CATACAL_DETECT_MAX_LINES];
+		double sc;
+		int changed = 0;
 
-		n = 0;
-		for (k = 0; k < r->nlines; k++) {
-			const struct catacal_detect_line *l = &r->lines[k];
-			double nx = -l->dir[1], ny = l->dir[0], d = nx * l->point[0] + ny * l->point[1];
-
-			if (!use[k])
-				continue;
-			a[0] += nx * nx;
-			a[1] += nx * ny;
-			a[3] += ny * ny;
-			b[0] += nx * d;
-			b[1] += ny * d;
-			n++;
-		}
-		det = a[0] * a[3] - a[1] * a[1];
-		if (n < p->min_lines || !(det > 1e-6 * n * n))
+		m = 0;
+		for (k = 0; k < r->nlines; k++)
+			m += use[k];
+		if (m < p->min_lines ||
+		    centre_solve(r, use, 1, c, &delta, &swirl_ok))
 			return fail(r, CATACAL_DETECT_STAGE_CENTRE, CATACAL_E_DETECT_CENTRE,
 			            "the lines are too few or too close to parallel to meet in a point",
-			            n, p->min_lines);
-		c[0] = (a[3] * b[0] - a[1] * b[1]) / det;
-		c[1] = (a[0] * b[1] - a[1] * b[0]) / det;
+			            m, p->min_lines);
 		m = 0;
 		for (k = 0; k < r->nlines; k++) {
-			const struct catacal_detect_line *l = &r->lines[k];
-
-			dist[k] = cc_fabs(-l->dir[1] * (c[0] - l->point[0]) + l->dir[0] * (c[1] - l->point[1]));
+			res[k] = line_signed_dist(&r->lines[k], c) - delta;
 			if (use[k])
-				sorted[m++] = dist[k];
+				sorted[m++] = (float)cc_fabs(res[k]);
 		}
-		for (i = 1; i < m; i++) {
-			double v = sorted[i];
-
-			for (j = i - 1; j >= 0 && sorted[j] > v; j--)
-				sorted[j + 1] = sorted[j];
-			sorted[j + 1] = v;
-		}
-		sc = 4.0 * 1.4826 * sorted[m / 2];
-		if (sc < 0.5)
-			sc = 0.5;
+		sc = 4.0 * 1.4826 * catacal__detect_median(sorted, m);
 		for (k = 0; k < r->nlines; k++) {
-			uint8_t u = dist[k] <= sc;
+			double lim = sc > 4.0 * sd[k] ? sc : 4.0 * sd[k];
+			uint8_t u = cc_fabs(res[k]) <= (lim > 0.5 ? lim : 0.5);
 
 			changed |= u != use[k];
 			use[k] = u;
@@ -524,7 +598,7 @@ int catacal__detect_centre(struct detect_ctx *ctx)
 			r->lines_rejected++;
 			continue;
 		}
-		ss += dist[k] * dist[k];
+		ss += res[k] * res[k];
 		r->lines[m++] = r->lines[k];
 	}
 	r->nlines = m;

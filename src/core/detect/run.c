@@ -187,6 +187,14 @@ struct stage {
 	int reports_itself; /* the stage calls the debug hook with its accumulator or fits */
 };
 
+/* MATCH, then the heading mark (heading.c) on the labelled lines and points. */
+static int match_and_heading(struct detect_ctx *c)
+{
+	int rc = catacal__detect_match(c);
+
+	return rc ? rc : catacal__detect_heading(c);
+}
+
 /*
  * Run stage s of the pipeline. The table is in block scope: at file scope a table of
  * function pointers compiled -fPIC lands in .data.rel.ro, which the freestanding check
@@ -203,7 +211,7 @@ static int stage_run(struct detect_ctx *c, int s, int *reports_itself)
 		[CATACAL_DETECT_STAGE_RADIAL] = {catacal__detect_radial, 1},
 		[CATACAL_DETECT_STAGE_ELLIPSES] = {catacal__detect_ellipses, 1},
 		[CATACAL_DETECT_STAGE_INTERSECT] = {catacal__detect_intersect, 0},
-		[CATACAL_DETECT_STAGE_MATCH] = {catacal__detect_match, 0},
+		[CATACAL_DETECT_STAGE_MATCH] = {match_and_heading, 0},
 	};
 
 	*reports_itself = pipeline[s].reports_itself;
