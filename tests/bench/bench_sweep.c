@@ -13,6 +13,10 @@
  *   bench_sweep --part K P N M   the scenes of index K mod P only, one raw line each (to
  *                          run a sweep as P processes)
  *   bench_sweep --tables RAW...  the tables of those raw lines
+ *   bench_sweep --heading ... / --heading-mirrored ...  any of the above with a heading
+ *                          mark on the pattern: labels must then agree with no shift
+ *                          (a wrong heading counts every point wrong); mirrored: every
+ *                          image flipped left-right, each should fail with -116
  *
  * Per scene: detection success (the chain's return code), wrong labels (detected points
  * whose nearest truth crossing, after the labelling shift the majority agrees on, is not
@@ -237,6 +241,28 @@ struct outcome {
 	double seconds;
 };
 
+/* --heading: the pattern has a heading mark, so the labels must agree with no shift;
+ * --heading-mirrored: and every image is flipped left-right (a mirrored strip) */
+static int heading_mode;
+
+/* Flip an image left-right in place (GREY8 or RGB24). */
+static void flip_image(struct catacal_image *img)
+{
+	int bpp = img->format == CATACAL_PIXFMT_RGB24 ? 3 : 1, x, y, c;
+
+	for (y = 0; y < img->height; y++) {
+		uint8_t *row = img->data + (size_t)y * (size_t)img->stride;
+
+		for (x = 0; x < img->width / 2; x++)
+			for (c = 0; c < bpp; c++) {
+				uint8_t t = row[bpp * x + c];
+
+				row[bpp * x + c] = row[bpp * (img->width - 1 - x) + c];
+				row[bpp * (img->width - 1 - x) + c] = t;
+			}
+	}
+}
+
 /* The labelling shift s (detected line j = true line j + s) the most points agree on. */
 static int label_shift(const struct catacal_truth *t, const struct catacal_point *pts, int n,
                        int *nearest)
@@ -262,7 +288,7 @@ static int label_shift(const struct catacal_truth *t, const struct catacal_point
 		if (nearest[k] >= 0)
 			votes[((t->points[nearest[k]].line - pts[k].line) % nv + nv) % nv]++;
 	}
-	for (k = 1; k < nv; k++)
+	for (k = 1; k < nv && !heading_mode; k++)
 		if (votes[k] > votes[best])
 			best = k;
 	return best;
@@ -352,6 +378,8 @@ static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index
 		if (catacal_truth_write(path, &t, &d))
 			fprintf(stderr, "%s\n", d.msg);
 	}
+	if (heading_mode == 2)
+		flip_image(&img);
 	if (img.format == CATACAL_PIXFMT_RGB24) {
 		if (catacal_image_alloc(&grey, CATACAL_PIXFMT_GREY8, img.width, img.height) ||
 		    catacal_image_convert(&img, 255, &grey)) {
@@ -561,6 +589,13 @@ int main(int argc, char **argv)
 	unsigned every = (1u << F_COUNT) - 1u;
 
 	catacal_pattern_default(&pat);
+	if (argc >= 2 && (strcmp(argv[1], "--heading") == 0 ||
+	                  strcmp(argv[1], "--heading-mirrored") == 0)) {
+		heading_mode = strcmp(argv[1], "--heading") == 0 ? 1 : 2;
+		pat.heading_mark = CATACAL_HEADING_DOUBLE;
+		argc--;
+		argv++;
+	}
 	if (argc >= 2 && strcmp(argv[1], "--scene") == 0) {
 		struct outcome oc;
 		unsigned mask = every, seed = SEED;

@@ -152,11 +152,16 @@ static int line_walk(const struct detect_ctx *c, const struct walk *k, struct wa
 	double *r_stop = &end->r_stop;
 	int *at_border = &end->at_border;
 	int n = 0;
+	/* how much wider than printed the line looks so far: a print's line width varies along
+	 * the strip, and profiles sized for the nominal width would lose a wide line's flanks
+	 * and end it early (its end is the band's outer edge, which labels the circles) */
+	double grow = 1.0;
 
 	*r_stop = r0;
 	*at_border = 1;
 	for (rr = r0;; rr += step) {
-		double e = e0 + e1 * rr, half_w = 0.5 * wang * rr, hmax = sector_half * rr, H, qx, qy;
+		double e = e0 + e1 * rr, half_w = 0.5 * wang * rr * grow, hmax = sector_half * rr, H,
+		       qx, qy;
 		int np, klo, khi;
 		struct ridge rd;
 
@@ -194,6 +199,11 @@ static int line_walk(const struct detect_ctx *c, const struct walk *k, struct wa
 		w->swid[n] = (float)rd.width;
 		last = rr;
 		n++;
+		if (wang * rr >= 2.0) {
+			double q = 1.25 * rd.width / (wang * rr);
+
+			grow = 0.8 * grow + 0.2 * (q > 1.0 ? (q < 2.5 ? q : 2.5) : 1.0);
+		}
 	}
 	return n;
 }
@@ -274,8 +284,8 @@ static void line_from_fit(struct catacal_detect_line *l, const struct catacal_de
 
 /* Fewest inliers per px of a line's visible length (one sample per px). */
 #define LINE_MIN_SEEN 0.33
-/* Widest a line may look, relative to its printed width. */
-#define LINE_MAX_WIDTH_RATIO 1.25
+/* Widest a line may look, relative to the typical line's width (at least the printed). */
+#define LINE_MAX_WIDTH_RATIO 1.4
 
 int catacal__detect_lines(struct detect_ctx *c)
 {
@@ -285,7 +295,8 @@ int catacal__detect_lines(struct detect_ctx *c)
 	struct ws *w = &c->w;
 	int k, kept = 0, nv;
 	double cx, cy, wang, spacing, sector_half, r0, ends[CATACAL_DETECT_MAX_LINES],
-	       far[CATACAL_DETECT_MAX_LINES], stop[CATACAL_DETECT_MAX_LINES];
+	       far[CATACAL_DETECT_MAX_LINES], stop[CATACAL_DETECT_MAX_LINES],
+	       wide[CATACAL_DETECT_MAX_LINES];
 	int nends = 0;
 
 	nv = pat->vertical_lines;
@@ -349,11 +360,11 @@ int catacal__detect_lines(struct detect_ctx *c)
 		/* a line of the pattern passes through the disc's centre, and is as wide as
 		 * printed: a mast a little wider than a line is not one */
 		off = cc_fabs(fit.n[0] * cx + fit.n[1] * cy - fit.d);
-		if (fit.inliers < 12 || rmax < 0.0 || off > 3.0 + 0.1 * r->disc_radius ||
-		    width_ratio(w, n, wang, r->blur_px) > LINE_MAX_WIDTH_RATIO) {
+		if (fit.inliers < 12 || rmax < 0.0 || off > 3.0 + 0.1 * r->disc_radius) {
 			r->lines_rejected++;
 			continue;
 		}
+		wide[kept] = width_ratio(w, n, wang, r->blur_px);
 		l.r_min = rmin;
 		l.r_max = rmax;
 		/* the line's end is seen unless the image border comes right after it */
@@ -363,6 +374,31 @@ int catacal__detect_lines(struct detect_ctx *c)
 		r->lines[kept] = l;
 		catacal__detect_debug_fit(c, CATACAL_DETECT_STAGE_LINES, kept, n, w->sxy, w->skeep);
 		kept++;
+	}
+	/* as wide as printed: the print's width varies along a strip and from strip to strip,
+	 * so a line is compared with the typical line found (the median ratio, at least 1); a
+	 * sector occluder (a mast) is wider than that */
+	{
+		float ratios[CATACAL_DETECT_MAX_LINES];
+		double typical = 1.0;
+		int m = 0, nr = 0;
+
+		for (k = 0; k < kept; k++)
+			if (wide[k] > 0.0)
+				ratios[nr++] = (float)wide[k];
+		if (nr >= 3 && catacal__detect_median(ratios, nr) > typical)
+			typical = catacal__detect_median(ratios, nr);
+		for (k = 0; k < kept; k++) {
+			if (wide[k] > LINE_MAX_WIDTH_RATIO * typical) {
+				r->lines_rejected++;
+				continue;
+			}
+			r->lines[m] = r->lines[k];
+			far[m] = far[k];
+			stop[m] = stop[k];
+			m++;
+		}
+		kept = m;
 	}
 	r->nlines = kept;
 	/* by increasing azimuth */
