@@ -48,7 +48,7 @@ LIB_LIBS   := -lnlopt -lv4l2 $(IMG_LIBS) -lm
 LIB_LIBS   += -pthread
 # The firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a private static
 # library (not installed) for the tools about GPIO, catacal-gpio and catacal-robotd; it
-# uses the tools' helpers (calib_chain.c, view_opts.c), so it links before them. libgpiod
+# uses the library's calibration chain (catacal/chain.h) like catacal-calib. libgpiod
 # API v1 (1.x, firmware/gpio_io_v1.c) or v2 (2.x, gpio_io_v2.c) as pkg-config's version
 # says; without libgpiod (GPIO=no, the default when pkg-config finds none) libcatacal,
 # catacal.pc and the other tools build alone.
@@ -139,7 +139,7 @@ $(BUILD)/obj/src/host/%.o: src/host/%.c
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
 	@mkdir -p $(@D)
-	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host -Itools $(GPIOD_CFLAGS) $(CPPFLAGS) $(CFLAGS) \
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host $(GPIOD_CFLAGS) $(CPPFLAGS) $(CFLAGS) \
 	  -c $< -o $@
 
 $(BUILD)/obj/tools/%.o: tools/%.c
@@ -250,7 +250,7 @@ $(G2_PC):
 
 $(G2)/obj/firmware/%.o: firmware/%.c $(G2_PC)
 	@mkdir -p $(@D)
-	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host -Itools $$($(G2_PKG) --cflags libgpiod) \
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host $$($(G2_PKG) --cflags libgpiod) \
 	  $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(G2_FWLIB): $(G2_FW_OBJ)

@@ -16,8 +16,8 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#include "calib_chain.h"
 #include "catacal.h"
+#include "catacal/chain.h"
 #include "catacal/gpio.h"
 #include "catacal/grab.h"
 #include "install.h"
@@ -62,7 +62,7 @@ struct robotd_config {
 	/* calibration */
 	char pattern_path[ROBOTD_PATH_MAX]; /* the pattern file (required) */
 	struct catacal_pattern pattern;	    /* its contents */
-	struct calib_chain_options chain;   /* aspect, centre, psi, paper_only, huber_px,
+	struct catacal_chain_options chain; /* aspect, centre, psi, paper_only, huber_px,
 					       crossval, jackknife, seed: catacal-calib's */
 	/* acceptance */
 	int min_points;		/* fewest points detected; default 30 */
@@ -131,7 +131,7 @@ enum robotd_stage {
 	ROBOTD_STAGE_REVERT = 7,  /* no previous set, or it is damaged */
 	ROBOTD_STAGE_STOPPED = 8, /* SIGTERM or SIGINT arrived before the install */
 	ROBOTD_STAGE_POOR_FIT = 9 /* the model does not explain the data: residuals far above
-				     the detection noise (goodness-of-fit test, calib_chain.h) */
+				     the detection noise (goodness-of-fit test, catacal/chain.h) */
 };
 
 /** "camera", "detection", ..., for messages. */

@@ -15,7 +15,6 @@
 #include "catacal/file.h"
 #include "host.h"
 #include "robotd.h"
-#include "view_opts.h"
 
 enum ktype {
 	K_VERSION, /* the format version */
@@ -111,7 +110,7 @@ static void defaults(struct robotd_config *c)
 	c->grab.skip = 10; /* the camera is opened for each calibration: let exposure settle */
 	c->average = 8;
 	catacal_pattern_default(&c->pattern);
-	calib_chain_options_default(&c->chain);
+	catacal_chain_options_default(&c->chain);
 	c->min_points = 30;
 	c->max_rms_px = 0.5;
 	c->max_error_px = 3.0;
@@ -385,12 +384,12 @@ static int valid_label(const char *s, size_t n)
 
 /* view.LABEL = KIND or view.LABEL.OPTION = VALUE; @p seen: per view, the option lines. */
 static int set_view(struct robotd_config *c, const struct catacal_kv *kv,
-		    int seen[ROBOTD_MAX_VIEWS][VIEW_OPT_COUNT], struct catacal_diag *diag)
+		    int seen[ROBOTD_MAX_VIEWS][CATACAL_VIEW_OPT_COUNT], struct catacal_diag *diag)
 {
 	const char *label = kv->key + 5, *dot = strchr(label, '.');
 	size_t n = dot ? (size_t)(dot - label) : strlen(label);
 	struct robotd_view *v = NULL;
-	char err[160];
+	struct catacal_diag vd;
 	int i, id;
 
 	if (!valid_label(label, n))
@@ -413,7 +412,7 @@ static int set_view(struct robotd_config *c, const struct catacal_kv *kv,
 						kv->name, kv->lineno, ROBOTD_MAX_VIEWS);
 		v = &c->views[c->nviews];
 		memset(v, 0, sizeof *v);
-		if (view_kind_parse(kv->value, &v->view))
+		if (catacal_view_kind_parse(kv->value, &v->view))
 			return catacal_diag_set(diag, CATACAL_E_PARSE,
 						"%s:%d: %s = '%.40s': not a view (pano, equirect, "
 						"perspective or ground)",
@@ -431,7 +430,7 @@ static int set_view(struct robotd_config *c, const struct catacal_kv *kv,
 					"KIND' before its options",
 					kv->name, kv->lineno, kv->key, (int)n, label, (int)n,
 					label);
-	id = view_opt_find(dot + 1);
+	id = catacal_view_option_find(dot + 1);
 	if (id < 0)
 		return catacal_diag_set(
 		    diag, CATACAL_E_KEY,
@@ -444,9 +443,9 @@ static int set_view(struct robotd_config *c, const struct catacal_kv *kv,
 					"%s:%d: '%s' given twice (first on line %d)", kv->name,
 					kv->lineno, kv->key, seen[i][id]);
 	seen[i][id] = kv->lineno;
-	if (view_opt_apply(id, kv->value, &v->view, &v->src, err, sizeof err))
+	if (catacal_view_option_set(&v->view, &v->src, id, kv->value, &vd))
 		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %.40s: %s", kv->name,
-					kv->lineno, kv->key, kv->value, err);
+					kv->lineno, kv->key, kv->value, vd.msg);
 	return CATACAL_OK;
 }
 
@@ -462,7 +461,7 @@ static int later(int a, int b)
 int robotd_config_parse(const char *text, const char *name, const char *base_dir,
 			struct robotd_config *c, struct catacal_diag *diag)
 {
-	int seen_views[ROBOTD_MAX_VIEWS][VIEW_OPT_COUNT];
+	int seen_views[ROBOTD_MAX_VIEWS][CATACAL_VIEW_OPT_COUNT];
 	struct catacal_kv kv;
 	struct catacal_gpio_options go;
 	struct catacal_diag d;
@@ -550,7 +549,7 @@ int robotd_config_parse(const char *text, const char *name, const char *base_dir
 			rc = catacal_diag_set(
 			    diag, CATACAL_E_RANGE,
 			    "%s:%d: view '%s' (%s): an option is out of range (%s)", name, v->line,
-			    v->label, catacal_view_kind_name(v->view.kind), view_opts_ranges());
+			    v->label, catacal_view_kind_name(v->view.kind), catacal_view_option_ranges());
 			goto out;
 		}
 		if (v->src.rim_radius_px < 0 || v->src.disc_radius_px < 0 ||

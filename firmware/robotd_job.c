@@ -159,7 +159,7 @@ out:
 /* ---- the writers of the set ----------------------------------------------------------------- */
 
 struct points_obj {
-	const struct calib_chain *ch;
+	const struct catacal_chain *ch;
 	int width, height;
 };
 
@@ -238,7 +238,7 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		     struct robotd_outcome *out)
 {
 	struct catacal_image img = {0};
-	struct calib_chain ch;
+	struct catacal_chain *ch = NULL;
 	struct catacal_params params;
 	struct catacal_lut luts[ROBOTD_MAX_VIEWS];
 	struct install_item items[ROBOTD_MAX_VIEWS + 3];
@@ -250,7 +250,6 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 	int rc, i, n = 0, lock = -1;
 
 	memset(out, 0, sizeof *out);
-	memset(&ch, 0, sizeof ch);
 	memset(luts, 0, sizeof luts);
 	diag.msg[0] = '\0';
 	out->kind = ROBOTD_JOB_CALIBRATE;
@@ -267,104 +266,101 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		goto done;
 	}
 
-	/* Stage 2: the pattern's points */
-	if (calib_chain_init(&ch)) {
+	/* Stages 2 and 3: the pattern's points, the solver chain, the validation (which only
+	   reports) and catacal-calib's acceptance (catacal/chain.h), judged below */
+	rc = catacal_calibrate_image(&img, &c->pattern, &c->chain, &ch, &diag);
+	if (!ch) {
 		fail(out, ROBOTD_STAGE_DETECT, CATACAL_E_NOMEM, "", "out of memory");
 		goto done;
 	}
-	rc = calib_chain_detect(&ch, &img, &c->pattern, &c->chain, &diag);
-	if (rc) {
-		if (ch.detect_step == CALIB_CHAIN_ASPECT)
+	if (rc && ch->stage <= CATACAL_CHAIN_REDETECT) {
+		if (ch->detect_step == CATACAL_CHAIN_ASPECT)
 			fail(out, ROBOTD_STAGE_DETECT, rc, hint_aspect, "aspect = rim: %s",
 			     diag.msg);
 		else
 			fail(out, ROBOTD_STAGE_DETECT, rc, hint_detect, "%s%s", diag.msg,
-			     ch.detect_step == CALIB_CHAIN_REDETECT ? " (detected again with the "
-								      "aspect measured on the rim)"
-								    : "");
+			     ch->detect_step == CATACAL_CHAIN_REDETECT ? " (detected again with the "
+									 "aspect measured on the rim)"
+								       : "");
 		save_failed(c, o, &img);
 		goto done;
 	}
 	if (c->chain.aspect_rim)
 		robotd_log(o->log, ROBOTD_INFO, "aspect: %.6f, measured on the mirror rim",
-			   ch.aspect);
-	out->points = ch.n;
+			   ch->aspect);
+	out->points = ch->n;
 	{
 		char line[256];
 
 		robotd_log(o->log, ROBOTD_INFO, "detection: %s",
-			   catacal_detect_describe(ch.det, line, sizeof line));
+			   catacal_detect_describe(ch->det, line, sizeof line));
 	}
-
-	/* Stage 3: the solver chain, then the validation (which only reports) */
-	rc = calib_chain_solve(&ch, &c->chain, &diag);
-	if (rc) {
+	if (rc && ch->stage == CATACAL_CHAIN_SOLVE) {
 		fail(out, ROBOTD_STAGE_SOLVE, rc, hint_solve, "%s", diag.msg);
 		save_failed(c, o, &img);
 		goto done;
 	}
-	calib_chain_validate(&ch, &c->chain);
-	if (ch.xval_note[0])
-		robotd_log(o->log, ROBOTD_WARNING, "%s", ch.xval_note);
-	if (ch.jk_note[0])
-		robotd_log(o->log, ROBOTD_WARNING, "%s", ch.jk_note);
-	out->rms_px = ch.res.rms_px;
-	out->max_px = ch.res.max_px;
-	catacal_model_to_unified(&ch.model, &xi, &gamma);
+	if (ch->xval_note[0])
+		robotd_log(o->log, ROBOTD_WARNING, "%s", ch->xval_note);
+	if (ch->jk_note[0])
+		robotd_log(o->log, ROBOTD_WARNING, "%s", ch->jk_note);
+	out->rms_px = ch->res.rms_px;
+	out->max_px = ch->res.max_px;
+	catacal_model_to_unified(&ch->model, &xi, &gamma);
 	robotd_log(o->log, ROBOTD_INFO,
 		   "calibration: u0 %.3f px, v0 %.3f px, k %.4f, alpha %.2f px (xi %.5f, gamma "
 		   "%.2f px), Delta (%.3f, %.3f, %.3f) mm, psi %.3f deg",
-		   ch.model.u0, ch.model.v0, ch.model.k, ch.model.alpha, xi, gamma, ch.model.dx,
-		   ch.model.dy, ch.model.dz, ch.model.psi * DEG);
+		   ch->model.u0, ch->model.v0, ch->model.k, ch->model.alpha, xi, gamma,
+		   ch->model.dx, ch->model.dy, ch->model.dz, ch->model.psi * DEG);
 	robotd_log(o->log, ROBOTD_INFO,
 		   "calibration: reprojection RMS %.4f px, max %.4f px over %d points%s",
-		   ch.res.rms_px, ch.res.max_px, ch.res.points,
-		   ch.has_xval ? "" : "; no cross-validation");
-	if (ch.has_xval)
+		   ch->res.rms_px, ch->res.max_px, ch->res.points,
+		   ch->has_xval ? "" : "; no cross-validation");
+	if (ch->has_xval)
 		robotd_log(
 		    o->log, ROBOTD_INFO,
 		    "calibration: cross-validation (fit %d, test %d, %d times): mean test error "
 		    "%.4f px, largest %.4f px",
-		    ch.xv.fit_points, ch.xv.test_points, ch.xv.repetitions, ch.xv.mean_test_px,
-		    ch.xv.max_test_px);
+		    ch->xv.fit_points, ch->xv.test_points, ch->xv.repetitions, ch->xv.mean_test_px,
+		    ch->xv.max_test_px);
 
 	/* Stage 4: good enough? */
-	if (ch.n < c->min_points)
+	if (ch->n < c->min_points)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
-		     "%d points detected, fewer than min_points = %d", ch.n, c->min_points);
-	else if (ch.res.rms_px > c->max_rms_px)
+		     "%d points detected, fewer than min_points = %d", ch->n, c->min_points);
+	else if (ch->res.rms_px > c->max_rms_px)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
-		     "reprojection RMS %.4f px is above max_rms_px = %g", ch.res.rms_px,
+		     "reprojection RMS %.4f px is above max_rms_px = %g", ch->res.rms_px,
 		     c->max_rms_px);
-	else if (ch.res.max_px > c->max_error_px)
+	else if (ch->res.max_px > c->max_error_px)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
 		     "largest reprojection error %.4f px (line %d, circle %d) is above "
 		     "max_error_px = "
 		     "%g",
-		     ch.res.max_px, ch.pts[ch.res.worst].line, ch.pts[ch.res.worst].circle,
+		     ch->res.max_px, ch->pts[ch->res.worst].line, ch->pts[ch->res.worst].circle,
 		     c->max_error_px);
-	else if (c->max_crossval_px > 0 && !ch.has_xval)
+	else if (c->max_crossval_px > 0 && !ch->has_xval)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
 		     "max_crossval_px = %g is set but there is no cross-validation (%s)",
-		     c->max_crossval_px, ch.xval_note[0] ? ch.xval_note : "crossval = N,0");
-	else if (c->max_crossval_px > 0 && ch.xv.mean_test_px > c->max_crossval_px)
+		     c->max_crossval_px, ch->xval_note[0] ? ch->xval_note : "crossval = N,0");
+	else if (c->max_crossval_px > 0 && ch->xv.mean_test_px > c->max_crossval_px)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
 		     "cross-validation test error %.4f px is above max_crossval_px = %g",
-		     ch.xv.mean_test_px, c->max_crossval_px);
+		     ch->xv.mean_test_px, c->max_crossval_px);
 	/* the acceptance rule of catacal-calib: plausible, and a fit that explains the data */
 	if (!out->stage) {
-		rc = calib_chain_accept(&ch, &c->chain, img.width, img.height, &c->pattern);
-		if (ch.fit.tested)
+		rc = ch->accept_rc;
+		if (ch->fit.tested)
 			robotd_log(o->log, ROBOTD_INFO,
 				   "calibration: goodness of fit: residual %.4f px, measurement noise "
 				   "%.4f px, %.3g times the noise, p = %.3g",
-				   ch.fit.rms_px, ch.fit.noise_px, ch.fit.ratio, ch.fit.p_value);
-		else if (ch.fit_note[0])
-			robotd_log(o->log, ROBOTD_WARNING, "calibration: %s", ch.fit_note);
+				   ch->fit.rms_px, ch->fit.noise_px, ch->fit.ratio, ch->fit.p_value);
+		else if (ch->fit_note[0])
+			robotd_log(o->log, ROBOTD_WARNING, "calibration: %s", ch->fit_note);
 		if (rc == CATACAL_E_SOLVE_POOR_FIT)
-			fail(out, ROBOTD_STAGE_POOR_FIT, rc, hint_poor_fit, "%s", ch.verdict_msg);
+			fail(out, ROBOTD_STAGE_POOR_FIT, rc, hint_poor_fit, "%s", ch->verdict_msg);
 		else if (rc)
-			fail(out, ROBOTD_STAGE_ACCEPT, rc, hint_solve, "%s", ch.verdict_msg);
+			fail(out, ROBOTD_STAGE_ACCEPT, rc, hint_solve, "%s", ch->verdict_msg);
 	}
 	if (out->stage) {
 		save_failed(c, o, &img);
@@ -372,7 +368,7 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 	}
 
 	/* Stage 5: the tables */
-	calib_chain_params(&ch, img.width, img.height, &params);
+	catacal_chain_params(ch, img.width, img.height, &params);
 	for (i = 0; i < c->nviews; i++) {
 		const struct robotd_view *v = &c->views[i];
 		struct catacal_lut_source src = v->src;
@@ -411,7 +407,7 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		snprintf(names[i], sizeof names[i], "%s.lut", c->views[i].label);
 		items[n++] = (struct install_item){names[i], write_lut, &luts[i]};
 	}
-	pobj.ch = &ch;
+	pobj.ch = ch;
 	pobj.width = img.width;
 	pobj.height = img.height;
 	items[n++] = (struct install_item){"points.txt", write_points, &pobj};
@@ -456,7 +452,7 @@ done:
 			   out->hint[0] ? ". Try: " : "", out->hint);
 	for (i = 0; i < ROBOTD_MAX_VIEWS; i++)
 		catacal_lut_free(&luts[i]);
-	calib_chain_free(&ch);
+	catacal_chain_free(ch);
 	catacal_image_free(&img);
 	return out->stage;
 }

@@ -13,6 +13,7 @@
 
 #include "catacal/button.h"
 #include "catacal/calib.h"
+#include "catacal/chain.h"
 #include "catacal/common.h"
 #include "catacal/detect.h"
 #include "catacal/export.h"

@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "catacal.h"
-#include "calib_chain.h"
+#include "catacal/chain.h"
 #include "catacal/rng.h"
 #include "testutil.h"
 
@@ -417,22 +417,24 @@ START_TEST(t_f_sf)
 	for (f = 0.01; f < 50.0; f *= 1.7) {
 		for (d = 1; d <= 400; d = d * 3 + 1)
 			/* F(2, d): (1 + 2 f / d)^(-d / 2) */
-			worst = fmax(worst, fabs(calib_chain_f_sf(f, 2, d) - pow(1.0 + 2.0 * f / d, -0.5 * d)));
+			worst = fmax(worst, fabs(catacal_chain_f_sf(f, 2, d) - pow(1.0 + 2.0 * f / d, -0.5 * d)));
 		/* F(1, 1) = Cauchy^2: 1 - (2 / pi) atan(sqrt f) */
-		worst = fmax(worst, fabs(calib_chain_f_sf(f, 1, 1) - (1.0 - 2.0 / M_PI * atan(sqrt(f)))));
+		worst = fmax(worst, fabs(catacal_chain_f_sf(f, 1, 1) - (1.0 - 2.0 / M_PI * atan(sqrt(f)))));
 		/* P(F(a, b) >= f) = 1 - P(F(b, a) >= 1 / f) */
-		worst = fmax(worst, fabs(calib_chain_f_sf(f, 3, 150) + calib_chain_f_sf(1.0 / f, 150, 3) - 1.0));
+		worst = fmax(worst, fabs(catacal_chain_f_sf(f, 3, 150) + catacal_chain_f_sf(1.0 / f, 150, 3) - 1.0));
 	}
 	printf("F tail: worst difference from closed forms %.2g\n", worst);
 	ck_assert_msg(worst < 1e-12, "F tail off by %g", worst);
-	ck_assert_double_eq(calib_chain_f_sf(0.0, 1, 10), 1.0);
+	ck_assert_double_eq(catacal_chain_f_sf(0.0, 1, 10), 1.0);
 }
 END_TEST
 
 /* exact points + noise, given sigma: --fit auto keeps the plain model, adds a real aspect */
-static int auto_pick(double aspect, double tilt, unsigned seed, struct calib_chain *ch)
+static int auto_pick(double aspect, double tilt, unsigned seed, struct catacal_chain **chp)
 {
-	struct calib_chain_options o;
+	struct catacal_chain *ch = catacal_chain_new();
+	struct catacal_point *pts;
+	struct catacal_chain_options o;
 	struct catacal_pattern pat;
 	struct catacal_diag diag;
 	struct catacal_model m;
@@ -443,13 +445,14 @@ static int auto_pick(double aspect, double tilt, unsigned seed, struct calib_cha
 	lens_model(&m, 0, 0, 0, 0);
 	m.aspect = aspect;
 	m.tilt_x = tilt;
-	ck_assert_int_eq(calib_chain_init(ch), CATACAL_OK);
-	ch->pts = calloc(CATACAL_PATTERN_MAX_POINTS, sizeof *ch->pts);
-	ck_assert_ptr_nonnull(ch->pts);
+	ck_assert_ptr_nonnull(ch);
+	*chp = ch;
+	pts = calloc(CATACAL_PATTERN_MAX_POINTS, sizeof *pts);
+	ck_assert_ptr_nonnull(pts);
 	catacal_rng_seed(&r, seed);
 	for (j = 0; j < pat.vertical_lines; j++)
 		for (i = 0; i < pat.horizontal_lines; i++) {
-			struct catacal_point *q = &ch->pts[n];
+			struct catacal_point *q = &pts[n];
 
 			q->line = j;
 			q->circle = i;
@@ -461,38 +464,39 @@ static int auto_pick(double aspect, double tilt, unsigned seed, struct calib_cha
 			q->px[1] += 0.05 * catacal_rng_normal(&r);
 			n++;
 		}
-	ch->n = n;
-	calib_chain_options_default(&o);
+	catacal_chain_options_default(&o);
 	o.fit_auto = 1;
 	o.sigma = 0.05;
-	ck_assert_int_eq(calib_chain_solve(ch, &o, &diag), CATACAL_OK);
+	ck_assert_int_eq(catacal_chain_set_points(ch, pts, n, NULL, &o, &diag), CATACAL_OK);
+	free(pts);
+	ck_assert_int_eq(catacal_chain_solve(ch, &o, &diag), CATACAL_OK);
 	return ch->co.solve.fit_aspect + 2 * ch->co.solve.fit_tilt;
 }
 
 START_TEST(t_fit_auto)
 {
-	struct calib_chain ch;
+	struct catacal_chain *ch;
 	int pick;
 
 	pick = auto_pick(1.0, 0.0, 11, &ch);
-	printf("fit auto, aligned: aspect p = %.3g, tilts p = %.3g -> %d\n", ch.sel_p[0], ch.sel_p[1],
+	printf("fit auto, aligned: aspect p = %.3g, tilts p = %.3g -> %d\n", ch->sel_p[0], ch->sel_p[1],
 	       pick);
-	ck_assert_int_eq(ch.sel_tried[0] + ch.sel_tried[1], 2);
-	ck_assert_int_eq(ch.sel_df[0][0], 1);
-	ck_assert_int_eq(ch.sel_df[1][0], 2);
-	ck_assert_int_eq(ch.sel_df[0][1], 2 * ch.n - 9);
+	ck_assert_int_eq(ch->sel_tried[0] + ch->sel_tried[1], 2);
+	ck_assert_int_eq(ch->sel_df[0][0], 1);
+	ck_assert_int_eq(ch->sel_df[1][0], 2);
+	ck_assert_int_eq(ch->sel_df[0][1], 2 * ch->n - 9);
 	ck_assert_int_eq(pick, 0);
-	calib_chain_free(&ch);
+	catacal_chain_free(ch);
 	pick = auto_pick(1.03, 0.0, 12, &ch);
-	printf("fit auto, aspect 1.03: aspect p = %.3g -> %d, aspect %.5f\n", ch.sel_p[0], pick,
-	       ch.model.aspect);
+	printf("fit auto, aspect 1.03: aspect p = %.3g -> %d, aspect %.5f\n", ch->sel_p[0], pick,
+	       ch->model.aspect);
 	ck_assert_int_eq(pick & 1, 1);
-	ck_assert(fabs(ch.model.aspect - 1.03) < 1e-3);
-	calib_chain_free(&ch);
+	ck_assert(fabs(ch->model.aspect - 1.03) < 1e-3);
+	catacal_chain_free(ch);
 	pick = auto_pick(1.0, 0.015, 13, &ch);
-	printf("fit auto, tilt 0.86 deg: tilts p = %.3g -> %d\n", ch.sel_p[1], pick);
+	printf("fit auto, tilt 0.86 deg: tilts p = %.3g -> %d\n", ch->sel_p[1], pick);
 	ck_assert_int_eq(pick & 2, 2);
-	calib_chain_free(&ch);
+	catacal_chain_free(ch);
 }
 END_TEST
 

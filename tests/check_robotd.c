@@ -146,9 +146,9 @@ START_TEST(t_config_example)
 		ck_assert(!robotd_config_has_gpio(&m));
 		/* and catacal-calib's defaults */
 		{
-			struct calib_chain_options co;
+			struct catacal_chain_options co;
 
-			calib_chain_options_default(&co);
+			catacal_chain_options_default(&co);
 			ck_assert(memcmp(&co, &m.chain, sizeof co) == 0);
 		}
 	}

@@ -8,7 +8,7 @@
  *   3. solve       the calibration chain of catacal/calib.h: centre, psi, dx, dy,
  *                  (dz, k) by Nelder-Mead, joint Levenberg-Marquardt
  *   4. validation  residuals, cross-validation, jackknife (catacal/validate.h)
- *   4b. acceptance physically plausible, and the goodness-of-fit test (calib_chain.h)
+ *   4b. acceptance physically plausible, and the goodness-of-fit test (catacal/chain.h)
  *   5. output      parameters, report, JSON, overlay, OpenCV and Kalibr exports, committed
  *                  as a set (catacal_file_set_*): all or none
  */
@@ -24,7 +24,6 @@
 #include "catacal/export.h"
 #include "catacal/solve.h"
 #include "catacal/validate.h"
-#include "calib_chain.h"
 #include "tool.h"
 #include "tool_status.h"
 
@@ -42,7 +41,7 @@ struct config {
 	const char *opencv;       /* --export-opencv */
 	const char *kalibr;       /* --export-kalibr */
 	const char *rostopic;     /* --rostopic */
-	struct calib_chain_options chain; /* --aspect, --centre, --psi, --paper-only, --huber,
+	struct catacal_chain_options chain; /* --aspect, --centre, --psi, --paper-only, --huber,
 	                                     --crossval, --no-jackknife, --seed */
 	double noise;             /* --noise */
 	double mirror_c_mm;       /* --mirror-tilt C: the quasi-central fit, foci C mm apart */
@@ -167,7 +166,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 	int ch;
 
 	memset(c, 0, sizeof *c);
-	calib_chain_options_default(&c->chain);
+	catacal_chain_options_default(&c->chain);
 	while ((ch = getopt_long(argc, argv, "p:P:T:o:r:j:qhV", opts, NULL)) != -1) {
 		switch (ch) {
 		case 'p': c->pattern = optarg; break;
@@ -278,11 +277,8 @@ static void parse_config(int argc, char **argv, struct config *c)
 		tool_fail(TOOL_EXIT_USAGE, "--pinhole-offset needs --mirror-tilt C");
 	if (c->overlay && !c->image)
 		tool_fail(TOOL_EXIT_USAGE, "--overlay needs the IMAGE to draw on");
-	/* the fit test's noise: --noise added to detected points, or the noise of given ones */
-	if (c->noise > 0.0 && !c->points && !c->truth)
-		c->chain.added_noise = c->noise;
-	else if (c->noise > 0.0 && !c->chain.sigma)
-		c->chain.sigma = c->noise;
+	/* added to the points by the chain, which tests the fit against it */
+	c->chain.noise = c->noise;
 }
 
 /* The detection (or the given points) with each point's residual vector, magnified. */
@@ -323,9 +319,9 @@ struct result {
 	const struct config *cfg;
 	const struct catacal_pattern *pat;
 	int width, height;
-	struct calib_chain ch; /* points, detection, calibration, validation */
+	struct catacal_chain *ch; /* points, detection, calibration, validation */
 	double t_input, t_detect, t_validate, t_output, t_total;
-	int accepted; /* calib_chain_accept() passed */
+	int accepted; /* catacal_chain_accept() passed */
 	int forced;   /* refused, written anyway (--force) */
 	int quasi_rc; /* --mirror-tilt: catacal_quasi_fit()'s result */
 	struct catacal_quasi quasi;
@@ -346,7 +342,7 @@ static double show(int i, double v)
 /* The acceptance: plausibility, the goodness-of-fit test, the verdict. */
 static void report_verdict(FILE *f, const struct result *r)
 {
-	const struct catacal_fit_test *ft = &r->ch.fit;
+	const struct catacal_fit_test *ft = &r->ch->fit;
 
 	fprintf(f, "\nacceptance\n");
 	if (ft->tested)
@@ -355,46 +351,46 @@ static void report_verdict(FILE *f, const struct result *r)
 		        "per coordinate (%s): %.3g times the noise; chi-square %.4g for %d degrees "
 		        "of freedom (%d effective), p = %.3g (refused below %g and above %g times)\n",
 		        ft->rms_px, ft->noise_px,
-		        r->ch.detected ? "predicted from the detector's line and ellipse fits"
+		        r->ch->detected ? "predicted from the detector's line and ellipse fits"
 		                       : "given",
 		        ft->ratio, ft->chi2, ft->dof, ft->nu, ft->p_value, ft->level, ft->min_ratio);
 	else
-		fprintf(f, "  goodness of fit: %s\n", r->ch.fit_note);
+		fprintf(f, "  goodness of fit: %s\n", r->ch->fit_note);
 	if (r->accepted)
 		fprintf(f, "  verdict: accepted (physically plausible%s)\n",
 		        ft->tested ? ", and the model explains the data" : "");
 	else
 		fprintf(f, "  verdict: REFUSED%s: %s\n",
-		        r->forced ? " (written anyway: --force)" : "", r->ch.verdict_msg);
+		        r->forced ? " (written anyway: --force)" : "", r->ch->verdict_msg);
 }
 
 static void report_text(FILE *f, const struct result *r)
 {
 	const struct config *c = r->cfg;
-	const struct catacal_calib_report *cr = &r->ch.cr;
+	const struct catacal_calib_report *cr = &r->ch->cr;
 	double p[CATACAL_NPARAMS], pp[CATACAL_NPARAMS], xi, gamma;
 	int i;
 
-	catacal_model_get_params(&r->ch.model, p);
+	catacal_model_get_params(&r->ch->model, p);
 	catacal_model_get_params(&cr->paper, pp);
-	catacal_model_to_unified(&r->ch.model, &xi, &gamma);
+	catacal_model_to_unified(&r->ch->model, &xi, &gamma);
 	fprintf(f, "catacal-calib %s: %s %s\n", CATACAL_VERSION_STRING,
 	        c->points ? "correspondences" : c->truth ? "render truth" : "image",
 	        c->points ? c->points : c->truth ? c->truth : c->image);
-	if (r->ch.detected) {
+	if (r->ch->detected) {
 		char line[256];
 
-		fprintf(f, "detection: %s\n", catacal_detect_describe(r->ch.det, line, sizeof line));
+		fprintf(f, "detection: %s\n", catacal_detect_describe(r->ch->det, line, sizeof line));
 		fprintf(f, "detection: centre (%.4f, %.4f) px, lines %.4f px RMS from it\n",
-		        r->ch.det->centre[0], r->ch.det->centre[1], r->ch.det->centre_rms_px);
+		        r->ch->det->centre[0], r->ch->det->centre[1], r->ch->det->centre_rms_px);
 	} else {
 		fprintf(f, "detection: not run (correspondences given)\n");
 	}
-	fprintf(f, "input: %d points on %d vertical lines and %d circles", r->ch.n, cr->lines,
+	fprintf(f, "input: %d points on %d vertical lines and %d circles", r->ch->n, cr->lines,
 	        cr->circles);
 	if (r->width > 0)
 		fprintf(f, ", image %dx%d", r->width, r->height);
-	fprintf(f, ", pixel aspect %.6g (%s)\n", r->ch.model.aspect,
+	fprintf(f, ", pixel aspect %.6g (%s)\n", r->ch->model.aspect,
 	        c->chain.aspect_rim ? "measured on the mirror rim" : "given");
 	if (c->noise > 0.0)
 		fprintf(f, "input: Gaussian noise of %g px added to the pixels (--noise, seed %lu)\n",
@@ -418,32 +414,32 @@ static void report_text(FILE *f, const struct result *r)
 		int g;
 
 		for (g = 0; g < 2; g++)
-			if (r->ch.sel_tried[g])
+			if (r->ch->sel_tried[g])
 				fprintf(f, "  --fit auto: %-6s F = %.3g, F(%d, %d), p = %.3g: %s\n",
-				        gname[g], r->ch.sel_f[g], r->ch.sel_df[g][0], r->ch.sel_df[g][1],
-				        r->ch.sel_p[g],
-				        (g == 0 ? r->ch.co.solve.fit_aspect : r->ch.co.solve.fit_tilt)
+				        gname[g], r->ch->sel_f[g], r->ch->sel_df[g][0], r->ch->sel_df[g][1],
+				        r->ch->sel_p[g],
+				        (g == 0 ? r->ch->co.solve.fit_aspect : r->ch->co.solve.fit_tilt)
 				                ? "added"
 				                : "not needed");
 	}
-	if (cr->refined && (c->chain.fit_aspect || r->ch.co.solve.fit_aspect))
-		fprintf(f, "  %-8s %16.6f %12.6f   (fitted)\n", "aspect", r->ch.model.aspect,
+	if (cr->refined && (c->chain.fit_aspect || r->ch->co.solve.fit_aspect))
+		fprintf(f, "  %-8s %16.6f %12.6f   (fitted)\n", "aspect", r->ch->model.aspect,
 		        cr->lm.sd_ext[CATACAL_P_ASPECT]);
-	if (cr->refined && (c->chain.fit_tilt || r->ch.co.solve.fit_tilt))
+	if (cr->refined && (c->chain.fit_tilt || r->ch->co.solve.fit_tilt))
 		fprintf(f, "  tilt deg %7.4f, %7.4f (sd %.4f, %.4f; fitted)\n",
-		        r->ch.model.tilt_x * 180.0 / M_PI, r->ch.model.tilt_y * 180.0 / M_PI,
+		        r->ch->model.tilt_x * 180.0 / M_PI, r->ch->model.tilt_y * 180.0 / M_PI,
 		        cr->lm.sd_ext[CATACAL_P_TILT_X] * 180.0 / M_PI,
 		        cr->lm.sd_ext[CATACAL_P_TILT_Y] * 180.0 / M_PI);
-	if (catacal_model_has_lens(&r->ch.model))
+	if (catacal_model_has_lens(&r->ch->model))
 		fprintf(f, "  camera lens (given): k1 %.6g, k2 %.6g, p1 %.6g, p2 %.6g\n",
-		        r->ch.model.lens[0], r->ch.model.lens[1], r->ch.model.lens[2],
-		        r->ch.model.lens[3]);
-	if (r->ch.wall.thickness_mm > 0.0)
+		        r->ch->model.lens[0], r->ch->model.lens[1], r->ch->model.lens[2],
+		        r->ch->model.lens[3]);
+	if (r->ch->wall.thickness_mm > 0.0)
 		fprintf(f, "  seen through a glass wall of %.4g mm, index %.4g (the pattern file)\n",
-		        r->ch.wall.thickness_mm, r->ch.wall.index);
+		        r->ch->wall.thickness_mm, r->ch->wall.index);
 	fprintf(f, "  |Delta_xy| = %.4f mm; psi is defined modulo 360/%d = %.4f deg (line 0 is "
 	           "arbitrary)\n",
-	        hypot(r->ch.model.dx, r->ch.model.dy), r->pat->vertical_lines,
+	        hypot(r->ch->model.dx, r->ch->model.dy), r->pat->vertical_lines,
 	        360.0 / r->pat->vertical_lines);
 	fprintf(f, "  unified model: xi = %.8f", xi);
 	if (cr->refined)
@@ -453,45 +449,45 @@ static void report_text(FILE *f, const struct result *r)
 		fprintf(f, " (sd %.4g); corr(k, alpha) = %.4f: prefer gamma to alpha", cr->lm.sd_gamma,
 		        cr->lm.corr_k_alpha);
 	fprintf(f, "\n  horizon radius %.3f px, asymptote radius %.3f px\n",
-	        catacal_model_horizon_radius(&r->ch.model), catacal_model_asymptote_radius(&r->ch.model));
+	        catacal_model_horizon_radius(&r->ch->model), catacal_model_asymptote_radius(&r->ch->model));
 
-	fprintf(f, "\nreprojection errors (%d points)\n", r->ch.res.points);
-	fprintf(f, "  mean %.4f px, RMS %.4f px, max %.4f px (line %d, circle %d)\n", r->ch.res.mean_px,
-	        r->ch.res.rms_px, r->ch.res.max_px, r->ch.pts[r->ch.res.worst].line,
-	        r->ch.pts[r->ch.res.worst].circle);
+	fprintf(f, "\nreprojection errors (%d points)\n", r->ch->res.points);
+	fprintf(f, "  mean %.4f px, RMS %.4f px, max %.4f px (line %d, circle %d)\n", r->ch->res.mean_px,
+	        r->ch->res.rms_px, r->ch->res.max_px, r->ch->pts[r->ch->res.worst].line,
+	        r->ch->pts[r->ch->res.worst].circle);
 	if (cr->refined)
 		fprintf(f, "  residual sigma per coordinate %.4f px (%d degrees of freedom)\n",
 		        cr->lm.sigma_px, cr->lm.dof);
 	fprintf(f, "  paper's steps alone: RMS %.4f px\n", cr->paper_rms_px);
 	report_verdict(f, r);
-	if (r->ch.has_xval)
+	if (r->ch->has_xval)
 		fprintf(f,
 		        "\ncross-validation (fit %d random points, test the other %d, %d times, seed "
 		        "%lu)\n"
 		        "  test error: mean %.4f px (median of the fits %.4f, worst fit %.4f), largest "
 		        "%.4f px (mean of the fits' largest %.4f)\n"
 		        "  fits: %d succeeded, %d failed, %d draws redrawn (too few lines or circles)\n",
-		        r->ch.xv.fit_points, r->ch.xv.test_points, r->ch.xv.repetitions + r->ch.xv.failures, c->chain.seed,
-		        r->ch.xv.mean_test_px, r->ch.xv.median_test_px, r->ch.xv.worst_mean_px, r->ch.xv.max_test_px,
-		        r->ch.xv.mean_max_px, r->ch.xv.repetitions, r->ch.xv.failures, r->ch.xv.redraws);
-	if (r->ch.has_jk) {
-		fprintf(f, "\njackknife (%d leave-one-out fits, %d failed)\n", r->ch.jk.n, r->ch.jk.failures);
+		        r->ch->xv.fit_points, r->ch->xv.test_points, r->ch->xv.repetitions + r->ch->xv.failures, c->chain.seed,
+		        r->ch->xv.mean_test_px, r->ch->xv.median_test_px, r->ch->xv.worst_mean_px, r->ch->xv.max_test_px,
+		        r->ch->xv.mean_max_px, r->ch->xv.repetitions, r->ch->xv.failures, r->ch->xv.redraws);
+	if (r->ch->has_jk) {
+		fprintf(f, "\njackknife (%d leave-one-out fits, %d failed)\n", r->ch->jk.n, r->ch->jk.failures);
 		fprintf(f, "  %-8s %14s %12s\n", "", "bias", "jackknife sd");
 		for (i = 0; i < CATACAL_NPARAMS; i++) {
 			char name[24];
 
 			snprintf(name, sizeof name, "%s%s%s", pnames[i], *punits[i] ? " " : "", punits[i]);
-			fprintf(f, "  %-8s %14.6g %12.6g\n", name, show(i, r->ch.jk.bias[i]),
-			        show(i, r->ch.jk.sd[i]));
+			fprintf(f, "  %-8s %14.6g %12.6g\n", name, show(i, r->ch->jk.bias[i]),
+			        show(i, r->ch->jk.sd[i]));
 		}
-		fprintf(f, "  chi-square of the bias %.4g (%d dof), p = %.4g%s\n", r->ch.jk.chi2, r->ch.jk.dof,
-		        r->ch.jk.p_value, r->ch.jk.p_value < 0.05 ? ": the bias is significant" : "");
+		fprintf(f, "  chi-square of the bias %.4g (%d dof), p = %.4g%s\n", r->ch->jk.chi2, r->ch->jk.dof,
+		        r->ch->jk.p_value, r->ch->jk.p_value < 0.05 ? ": the bias is significant" : "");
 	}
 
 	fprintf(f, "\nsolver\n");
 	fprintf(f, "  centre: %s (%.4f, %.4f) px\n",
 	        c->chain.has_centre  ? "given (--centre)"
-	        : r->ch.detected ? "the detector's least-squares intersection of the fitted lines"
+	        : r->ch->detected ? "the detector's least-squares intersection of the fitted lines"
 	                      : "least-squares intersection of the lines through the points",
 	        cr->centre[0], cr->centre[1]);
 	if (c->chain.psi_method == CATACAL_CALIB_PSI_TRIPLETS)
@@ -515,10 +511,10 @@ static void report_text(FILE *f, const struct result *r)
 		fprintf(f, "  joint refinement: skipped (--paper-only)\n");
 
 	fprintf(f, "\ntimings (ms)\n");
-	if (r->ch.detected) {
+	if (r->ch->detected) {
 		fprintf(f, "  detection stages:");
 		for (i = 0; i < CATACAL_DETECT_NSTAGES; i++)
-			fprintf(f, " %s %.3f", catacal_detect_stage_name(i), 1e3 * r->ch.det->seconds[i]);
+			fprintf(f, " %s %.3f", catacal_detect_stage_name(i), 1e3 * r->ch->det->seconds[i]);
 		fprintf(f, "\n");
 	}
 	fprintf(f, "  input %.3f, detection %.3f, centre %.3f, psi %.3f, nm %.3f, lm %.3f, "
@@ -599,23 +595,23 @@ static void jparams(FILE *f, const char *key, const double *v, int last)
 
 static void report_json(FILE *f, const struct result *r)
 {
-	const struct catacal_calib_report *cr = &r->ch.cr;
+	const struct catacal_calib_report *cr = &r->ch->cr;
 	double p[CATACAL_NPARAMS], pp[CATACAL_NPARAMS], xi, gamma;
 	int i;
 
-	catacal_model_get_params(&r->ch.model, p);
+	catacal_model_get_params(&r->ch->model, p);
 	catacal_model_get_params(&cr->paper, pp);
-	catacal_model_to_unified(&r->ch.model, &xi, &gamma);
+	catacal_model_to_unified(&r->ch->model, &xi, &gamma);
 	fprintf(f, "{\n  \"catacal_calib\": 1,\n  \"version\": ");
 	jstr(f, CATACAL_VERSION_STRING);
 	fprintf(f, ",\n  \"input\": ");
 	jstr(f, r->cfg->points ? r->cfg->points : r->cfg->truth ? r->cfg->truth : r->cfg->image);
-	fprintf(f, ",\n  \"detected\": %s", r->ch.detected ? "true" : "false");
+	fprintf(f, ",\n  \"detected\": %s", r->ch->detected ? "true" : "false");
 	fprintf(f, ",\n  \"image_width\": %d,\n  \"image_height\": %d,\n", r->width, r->height);
 	fprintf(f, "  \"units\": \"px, mm, rad\",\n");
 	jparams(f, "model", p, 0);
 	fprintf(f, "  \"aspect\": ");
-	jnum(f, r->ch.model.aspect);
+	jnum(f, r->ch->model.aspect);
 	fprintf(f, ",\n");
 	if (cr->refined)
 		jparams(f, "sd", cr->lm.sd, 0);
@@ -641,38 +637,38 @@ static void report_json(FILE *f, const struct result *r)
 	} else {
 		fprintf(f, "null");
 	}
-	fprintf(f, ",\n  \"residuals\": {\"points\": %d, \"mean_px\": ", r->ch.res.points);
-	jnum(f, r->ch.res.mean_px);
+	fprintf(f, ",\n  \"residuals\": {\"points\": %d, \"mean_px\": ", r->ch->res.points);
+	jnum(f, r->ch->res.mean_px);
 	fprintf(f, ", \"rms_px\": ");
-	jnum(f, r->ch.res.rms_px);
+	jnum(f, r->ch->res.rms_px);
 	fprintf(f, ", \"max_px\": ");
-	jnum(f, r->ch.res.max_px);
+	jnum(f, r->ch->res.max_px);
 	fprintf(f, ", \"sigma_px\": ");
 	cr->refined ? jnum(f, cr->lm.sigma_px) : (void)fprintf(f, "null");
 	fprintf(f, "},\n");
-	if (r->ch.has_xval) {
+	if (r->ch->has_xval) {
 		fprintf(f, "  \"crossval\": {\"fit_points\": %d, \"test_points\": %d, \"fits\": %d, "
 		           "\"failures\": %d, \"mean_test_px\": ",
-		        r->ch.xv.fit_points, r->ch.xv.test_points, r->ch.xv.repetitions, r->ch.xv.failures);
-		jnum(f, r->ch.xv.mean_test_px);
+		        r->ch->xv.fit_points, r->ch->xv.test_points, r->ch->xv.repetitions, r->ch->xv.failures);
+		jnum(f, r->ch->xv.mean_test_px);
 		fprintf(f, ", \"median_test_px\": ");
-		jnum(f, r->ch.xv.median_test_px);
+		jnum(f, r->ch->xv.median_test_px);
 		fprintf(f, ", \"max_test_px\": ");
-		jnum(f, r->ch.xv.max_test_px);
+		jnum(f, r->ch->xv.max_test_px);
 		fprintf(f, "},\n");
 	} else {
 		fprintf(f, "  \"crossval\": null,\n");
 	}
-	if (r->ch.has_jk) {
-		fprintf(f, "  \"jackknife\": {\"fits\": %d, \"failures\": %d, \"chi2\": ", r->ch.jk.n,
-		        r->ch.jk.failures);
-		jnum(f, r->ch.jk.chi2);
-		fprintf(f, ", \"dof\": %d, \"p_value\": ", r->ch.jk.dof);
-		jnum(f, r->ch.jk.p_value);
+	if (r->ch->has_jk) {
+		fprintf(f, "  \"jackknife\": {\"fits\": %d, \"failures\": %d, \"chi2\": ", r->ch->jk.n,
+		        r->ch->jk.failures);
+		jnum(f, r->ch->jk.chi2);
+		fprintf(f, ", \"dof\": %d, \"p_value\": ", r->ch->jk.dof);
+		jnum(f, r->ch->jk.p_value);
 		fprintf(f, ", \"bias\": ");
-		jparams_inline(f, r->ch.jk.bias);
+		jparams_inline(f, r->ch->jk.bias);
 		fprintf(f, ", \"sd\": ");
-		jparams_inline(f, r->ch.jk.sd);
+		jparams_inline(f, r->ch->jk.sd);
 		fprintf(f, "},\n");
 	} else {
 		fprintf(f, "  \"jackknife\": null,\n");
@@ -680,27 +676,27 @@ static void report_json(FILE *f, const struct result *r)
 	fprintf(f, "  \"acceptance\": {\"accepted\": %s, \"forced\": %s, \"verdict\": ",
 	        r->accepted ? "true" : "false", r->forced ? "true" : "false");
 	jstr(f, r->accepted ? "accepted"
-	        : r->ch.verdict == CALIB_CHAIN_POOR_FIT ? "poor_fit" : "implausible");
+	        : r->ch->verdict == CATACAL_CHAIN_POOR_FIT ? "poor_fit" : "implausible");
 	fprintf(f, ", \"message\": ");
-	jstr(f, r->ch.verdict_msg);
-	fprintf(f, ", \"fit_tested\": %s", r->ch.fit.tested ? "true" : "false");
-	if (r->ch.fit.tested) {
+	jstr(f, r->ch->verdict_msg);
+	fprintf(f, ", \"fit_tested\": %s", r->ch->fit.tested ? "true" : "false");
+	if (r->ch->fit.tested) {
 		fprintf(f, ", \"fit_ratio\": ");
-		jnum(f, r->ch.fit.ratio);
+		jnum(f, r->ch->fit.ratio);
 		fprintf(f, ", \"noise_px\": ");
-		jnum(f, r->ch.fit.noise_px);
+		jnum(f, r->ch->fit.noise_px);
 		fprintf(f, ", \"residual_px\": ");
-		jnum(f, r->ch.fit.rms_px);
+		jnum(f, r->ch->fit.rms_px);
 		fprintf(f, ", \"chi2\": ");
-		jnum(f, r->ch.fit.chi2);
-		fprintf(f, ", \"dof\": %d, \"effective_dof\": %d, \"p_value\": ", r->ch.fit.dof,
-		        r->ch.fit.nu);
-		jnum(f, r->ch.fit.p_value);
+		jnum(f, r->ch->fit.chi2);
+		fprintf(f, ", \"dof\": %d, \"effective_dof\": %d, \"p_value\": ", r->ch->fit.dof,
+		        r->ch->fit.nu);
+		jnum(f, r->ch->fit.p_value);
 		fprintf(f, ", \"level\": ");
-		jnum(f, r->ch.fit.level);
+		jnum(f, r->ch->fit.level);
 	} else {
 		fprintf(f, ", \"fit_note\": ");
-		jstr(f, r->ch.fit_note);
+		jstr(f, r->ch->fit_note);
 	}
 	fprintf(f, "},\n");
 	fprintf(f, "  \"solver\": {\"nm_result\": ");
@@ -709,8 +705,8 @@ static void report_json(FILE *f, const struct result *r)
 	jstr(f, cr->refined ? catacal_solve_stop_string(cr->lm.stop) : "skipped");
 	fprintf(f, ", \"lm_iterations\": %d},\n", cr->refined ? cr->lm.iterations : 0);
 	fprintf(f, "  \"points\": [\n");
-	for (i = 0; i < r->ch.n; i++) {
-		const struct catacal_point *pt = &r->ch.pts[i];
+	for (i = 0; i < r->ch->n; i++) {
+		const struct catacal_point *pt = &r->ch->pts[i];
 
 		fprintf(f, "    {\"line\": %d, \"circle\": %d, \"X\": ", pt->line, pt->circle);
 		jnum(f, pt->pw[0]);
@@ -723,8 +719,8 @@ static void report_json(FILE *f, const struct result *r)
 		fprintf(f, ", \"v\": ");
 		jnum(f, pt->px[1]);
 		fprintf(f, ", \"residual_px\": ");
-		jnum(f, r->ch.errors[i]);
-		fprintf(f, "}%s\n", i + 1 < r->ch.n ? "," : "");
+		jnum(f, r->ch->errors[i]);
+		fprintf(f, "}%s\n", i + 1 < r->ch->n ? "," : "");
 	}
 	fprintf(f, "  ],\n  \"timings_s\": {\"input\": ");
 	jnum(f, r->t_input);
@@ -785,7 +781,7 @@ static void mark_forced(const char *staging, const struct result *r)
 
 	if (!f || fprintf(f, "# FORCED (catacal-calib --force): the acceptance refused this "
 	                     "calibration: %s\n",
-	                  r->ch.verdict_msg) < 0 ||
+	                  r->ch->verdict_msg) < 0 ||
 	    fclose(f) != 0)
 		tool_fail(TOOL_EXIT_IO, "output stage: cannot mark the forced calibration");
 }
@@ -812,8 +808,6 @@ int main(int argc, char **argv)
 	memset(&r, 0, sizeof r);
 	r.cfg = &cfg;
 	r.pat = &pat;
-	if (calib_chain_init(&r.ch))
-		tool_die("out of memory");
 	t0 = now_s();
 
 	if (cfg.overlay && catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
@@ -864,41 +858,38 @@ int main(int argc, char **argv)
 	}
 	r.t_input = now_s() - t0;
 
-	/* Stage 2: detection (and the pixel aspect on the mirror rim) */
-	t = now_s();
+	/* Stages 2-4: detection (and the pixel aspect on the mirror rim), or the given points;
+	   the solver chain (through the pattern's glass wall); validation and acceptance */
 	if (!pts) {
-		if ((rc = calib_chain_detect(&r.ch, &img, &pat, &cfg.chain, &diag))) {
-			int status = rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_NOT_FOUND;
-
-			if (r.ch.detect_step == CALIB_CHAIN_ASPECT)
-				tool_fail(status, "aspect stage: %s", diag.msg);
-			if (r.ch.detect_step == CALIB_CHAIN_REDETECT)
-				tool_fail(status, "detection stage (aspect %.5f): %s", r.ch.aspect,
-				          diag.msg);
-			tool_fail(status, "detection stage: %s", diag.msg);
-		}
-		pts = r.ch.pts;
-		n = r.ch.n;
-	} else if (img.data) {
-		/* nothing detected: the overlay shows the given points only */
-		catacal_detect_result_init(r.ch.det, &img, &pat);
+		rc = catacal_calibrate_image(&img, &pat, &cfg.chain, &r.ch, &diag);
+	} else {
+		rc = catacal_calibrate_points(pts, n, r.width, r.height, has_pattern ? &pat : NULL,
+		                              &cfg.chain, &r.ch, &diag);
+		free(pts);
 	}
-	if (cfg.noise > 0.0) {
-		struct catacal_rng rng;
+	if (!r.ch)
+		tool_die("out of memory");
+	pts = r.ch->pts;
+	n = r.ch->n;
+	if (rc && r.ch->stage <= CATACAL_CHAIN_POINTS) {
+		int status = rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_NOT_FOUND;
 
-		catacal_rng_seed(&rng, cfg.chain.seed);
-		for (i = 0; i < n; i++) {
-			pts[i].px[0] += cfg.noise * catacal_rng_normal(&rng);
-			pts[i].px[1] += cfg.noise * catacal_rng_normal(&rng);
-		}
+		if (r.ch->stage == CATACAL_CHAIN_POINTS)
+			tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT,
+			          "input stage: %s", diag.msg);
+		if (r.ch->detect_step == CATACAL_CHAIN_ASPECT)
+			tool_fail(status, "aspect stage: %s: give --aspect A instead", diag.msg);
+		if (r.ch->detect_step == CATACAL_CHAIN_REDETECT)
+			tool_fail(status, "detection stage (aspect %.5f): %s; look at what was found "
+			          "with --overlay, and check --pattern", r.ch->aspect, diag.msg);
+		tool_fail(status, "detection stage: %s; look at what was found with --overlay, and "
+		          "check --pattern", diag.msg);
 	}
-	r.t_detect = now_s() - t;
-	r.ch.pts = pts;
-	r.ch.n = n;
-
-	/* Stage 3: the solver chain (the points are seen through the pattern's glass wall) */
-	catacal_pattern_wall(&pat, &r.ch.wall);
-	if ((rc = calib_chain_solve(&r.ch, &cfg.chain, &diag)))
+	if (!r.ch->detected && img.data) /* nothing detected: the overlay shows the given points */
+		catacal_detect_result_init(r.ch->det, &img, &pat);
+	r.t_detect = r.ch->seconds[CATACAL_CHAIN_DETECT] + r.ch->seconds[CATACAL_CHAIN_ASPECT] +
+	             r.ch->seconds[CATACAL_CHAIN_REDETECT] + r.ch->seconds[CATACAL_CHAIN_POINTS];
+	if (rc && r.ch->stage == CATACAL_CHAIN_SOLVE)
 		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_CALIB, "solve: %s",
 		          diag.msg);
 
@@ -910,25 +901,21 @@ int main(int argc, char **argv)
 		qo.fit_pinhole = cfg.pinhole_offset;
 		qo.fit_aspect = cfg.chain.fit_aspect;
 		qo.fit_pattern_tilt = cfg.chain.fit_tilt;
-		catacal_quasi_from_model(&r.quasi, &r.ch.model, cfg.mirror_c_mm);
-		r.quasi_rc = catacal_quasi_fit(r.ch.pts, r.ch.n, &qo, &r.quasi, &r.qrep);
+		catacal_quasi_from_model(&r.quasi, &r.ch->model, cfg.mirror_c_mm);
+		r.quasi_rc = catacal_quasi_fit(r.ch->pts, r.ch->n, &qo, &r.quasi, &r.qrep);
 		if (r.quasi_rc != CATACAL_OK)
 			tool_warn("--mirror-tilt: %s", catacal_strerror(r.quasi_rc));
 	}
 
-	/* Stage 4: validation and acceptance */
-	t = now_s();
-	calib_chain_validate(&r.ch, &cfg.chain);
-	if (r.ch.xval_note[0])
-		tool_warn("%s", r.ch.xval_note);
-	if (r.ch.jk_note[0])
-		tool_warn("%s", r.ch.jk_note);
-	accept_rc = calib_chain_accept(&r.ch, &cfg.chain, r.width, r.height,
-	                               has_pattern ? &pat : NULL);
+	if (r.ch->xval_note[0])
+		tool_warn("%s", r.ch->xval_note);
+	if (r.ch->jk_note[0])
+		tool_warn("%s", r.ch->jk_note);
+	accept_rc = r.ch->accept_rc;
 	r.accepted = accept_rc == CATACAL_OK;
 	r.forced = !r.accepted && cfg.force;
-	r.t_validate = now_s() - t;
-	if (r.ch.cr.refined && r.ch.cr.lm.stop == CATACAL_SOLVE_STOP_MAXITER)
+	r.t_validate = r.ch->seconds[CATACAL_CHAIN_VALIDATE] + r.ch->seconds[CATACAL_CHAIN_ACCEPT];
+	if (r.ch->cr.refined && r.ch->cr.lm.stop == CATACAL_SOLVE_STOP_MAXITER)
 		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
 
 	/* Stage 5: output, as a set: every file staged, then all renamed, or none */
@@ -940,7 +927,7 @@ int main(int argc, char **argv)
 		struct catacal_params params;
 		const char *staging;
 
-		calib_chain_params(&r.ch, r.width, r.height, &params);
+		catacal_chain_params(r.ch, r.width, r.height, &params);
 		if (cfg.output) {
 			staging = stage_output(set, cfg.output);
 			if (catacal_params_write(staging, &params, &diag))
@@ -955,8 +942,8 @@ int main(int argc, char **argv)
 		    catacal_export_kalibr(stage_output(set, cfg.kalibr), &params, cfg.rostopic, &diag))
 			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.kalibr, diag.msg);
 	}
-	if (cfg.overlay && write_overlay(cfg.overlay, stage_output(set, cfg.overlay), &img, r.ch.det,
-	                                 &r.ch.model, pts, n, &diag))
+	if (cfg.overlay && write_overlay(cfg.overlay, stage_output(set, cfg.overlay), &img, r.ch->det,
+	                                 &r.ch->model, pts, n, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: overlay %s: %s", cfg.overlay, diag.msg);
 	r.t_output = now_s() - t;
 	r.t_total = now_s() - t0;
@@ -974,15 +961,15 @@ int main(int argc, char **argv)
 	else if (!cfg.report && !cfg.quiet)
 		report_text(stdout, &r);
 
-	calib_chain_free(&r.ch); /* also frees pts */
+	catacal_chain_free(r.ch); /* also frees pts */
 	catacal_image_free(&img);
 	if (r.accepted)
 		return TOOL_EXIT_OK;
 	if (r.forced)
 		tool_warn("--force: writing a refused calibration (marked as forced): %s",
-		          r.ch.verdict_msg);
+		          r.ch->verdict_msg);
 	else
-		tool_warn("%s; nothing written%s", r.ch.verdict_msg,
+		tool_warn("%s; nothing written%s", r.ch->verdict_msg,
 		          cfg.output || cfg.opencv || cfg.kalibr ? " (the old calibration files are kept)"
 		                                                 : "");
 	return accept_rc == CATACAL_E_SOLVE_POOR_FIT ? TOOL_EXIT_POOR_FIT : TOOL_EXIT_CALIB;

@@ -11,7 +11,6 @@
 #include "catacal.h"
 #include "tool.h"
 #include "tool_status.h"
-#include "view_opts.h"
 
 static void usage(void)
 {
@@ -53,7 +52,7 @@ static void usage(void)
 	       tool_name());
 }
 
-/* getopt values: the view options of view_opts.h from O_VIEW on */
+/* getopt values: the view options of catacal/lut.h from O_VIEW on */
 enum { O_SOURCE = 256, O_VIEW = 512 };
 
 int main(int argc, char **argv)
@@ -67,9 +66,9 @@ int main(int argc, char **argv)
 		{"version", no_argument, NULL, 'V'},
 	};
 	enum { NFIXED = sizeof fixed / sizeof fixed[0] };
-	struct option opts[NFIXED + VIEW_OPT_COUNT + 1];
+	struct option opts[NFIXED + CATACAL_VIEW_OPT_COUNT + 1];
 	const char *kind_name = NULL, *output = NULL, *source = NULL;
-	const char *given[VIEW_OPT_COUNT] = {NULL};
+	const char *given[CATACAL_VIEW_OPT_COUNT] = {NULL};
 	struct catacal_params params;
 	struct catacal_lut_source src;
 	struct catacal_view view;
@@ -80,15 +79,16 @@ int main(int argc, char **argv)
 	struct timespec t0, t1;
 	int c, rc, quiet = 0, sw = 0, sh = 0, i;
 	size_t n, outside = 0;
-	char err[128];
 
 	tool_init(argv[0]);
 	tool_set_usage_status(TOOL_EXIT_USAGE);
 	memset(opts, 0, sizeof opts);
 	memcpy(opts, fixed, sizeof fixed);
-	for (i = 0; i < VIEW_OPT_COUNT; i++) {
-		opts[NFIXED + i].name = view_opts[i].name;
-		opts[NFIXED + i].has_arg = view_opts[i].flag ? no_argument : required_argument;
+	for (i = 0; i < CATACAL_VIEW_OPT_COUNT; i++) {
+		int is_switch;
+
+		opts[NFIXED + i].name = catacal_view_option_name(i, &is_switch, NULL);
+		opts[NFIXED + i].has_arg = is_switch ? no_argument : required_argument;
 		opts[NFIXED + i].val = O_VIEW + i;
 	}
 	while ((c = getopt_long(argc, argv, "v:o:qhV", opts, NULL)) != -1) {
@@ -100,7 +100,7 @@ int main(int argc, char **argv)
 		case 'h': usage(); return EXIT_SUCCESS;
 		case 'V': tool_version();
 		default:
-			if (c >= O_VIEW && c < O_VIEW + VIEW_OPT_COUNT) {
+			if (c >= O_VIEW && c < O_VIEW + CATACAL_VIEW_OPT_COUNT) {
 				given[c - O_VIEW] = optarg ? optarg : "";
 				break;
 			}
@@ -122,17 +122,21 @@ int main(int argc, char **argv)
 	if (rc)
 		tool_fail(TOOL_EXIT_INPUT, "%s: %s; no table written", argv[optind], diag.msg);
 
-	if (view_kind_parse(kind_name, &view))
+	if (catacal_view_kind_parse(kind_name, &view))
 		tool_fail(TOOL_EXIT_USAGE, "--view %s: not a view (pano, equirect, perspective or ground)", kind_name);
 	sw = params.width;
 	sh = params.height;
 	if (source)
 		tool_parse_size("--source", source, CATACAL_LUT_MAX_SRC_DIM, &sw, &sh);
 	catacal_lut_source_default(&src, sw, sh);
-	for (i = 0; i < VIEW_OPT_COUNT; i++)
-		if (given[i] && view_opt_apply(i, view_opts[i].flag ? NULL : given[i], &view, &src,
-		                               err, sizeof err))
-			tool_fail(TOOL_EXIT_USAGE, "--%s: %s", view_opts[i].name, err);
+	for (i = 0; i < CATACAL_VIEW_OPT_COUNT; i++) {
+		int is_switch;
+		const char *name = catacal_view_option_name(i, &is_switch, NULL);
+
+		if (given[i] &&
+		    catacal_view_option_set(&view, &src, i, is_switch ? NULL : given[i], &diag))
+			tool_fail(TOOL_EXIT_USAGE, "--%s: %s", name, diag.msg);
+	}
 	if (catacal_lut_source_check(&src))
 		tool_fail(TOOL_EXIT_USAGE, "source %dx%d, rim %g px, disc %g px: sides must be 2 .. %d and the rim "
 		         "beyond the disc",
@@ -140,32 +144,31 @@ int main(int argc, char **argv)
 
 	if (catacal_view_check(&view))
 		tool_fail(TOOL_EXIT_USAGE, "%s view: an option is out of range (see --help; %s)", kind_name,
-		         view_opts_ranges());
+		         catacal_view_option_ranges());
 
-	clock_gettime(CLOCK_MONOTONIC, &t0);
-	rc = catacal_lut_make(&params.model, &src, &view, &lut);
-	clock_gettime(CLOCK_MONOTONIC, &t1);
-	if (rc)
-		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT,
-		          "building the table: %s", catacal_strerror(rc));
-	n = (size_t)lut.width * (size_t)lut.height;
-	for (i = 0; (size_t)i < n; i++)
-		outside += lut.entries[i] == CATACAL_LUT_OUTSIDE;
 	/* one output, committed like every set: stale temps of killed runs go first */
 	set = catacal_file_set_new();
 	if (!set)
 		tool_die("out of memory");
 	if (catacal_file_set_add(set, output, &staging, &diag))
 		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
-	rc = catacal_lut_write(staging, &lut, &diag);
-	if (rc)
+	clock_gettime(CLOCK_MONOTONIC, &t0);
+	rc = catacal_lut_make_file(staging, &params.model, &src, &view, &lut, &diag);
+	clock_gettime(CLOCK_MONOTONIC, &t1);
+	if (rc == CATACAL_E_IO)
 		tool_fail(TOOL_EXIT_IO, "%s: %s", output, diag.msg);
+	if (rc)
+		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT,
+		          "building the table: %s", catacal_strerror(rc));
+	n = (size_t)lut.width * (size_t)lut.height;
+	for (i = 0; (size_t)i < n; i++)
+		outside += lut.entries[i] == CATACAL_LUT_OUTSIDE;
 	if (catacal_file_set_commit(set, &diag))
 		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
 	catacal_file_set_free(set);
 	if (!quiet)
 		printf("%s: %s %dx%d from %dx%d frames, %d fractional bits, %.1f %% outside, "
-		       "%zu bytes, built in %.2f ms\n",
+		       "%zu bytes, built and written in %.2f ms\n",
 		       output, kind_name, lut.width, lut.height, sw, sh, lut.frac_bits,
 		       100.0 * (double)outside / (double)n, 128 + 4 * n + 4,
 		       1e3 * ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec)));

@@ -498,6 +498,83 @@ CATACAL_API int catacal_lut_write(const char *path, const struct catacal_lut *lu
 CATACAL_API int catacal_lut_read(const char *path, const struct catacal_model *expect,
                                  struct catacal_lut *lut, struct catacal_diag *diag);
 
+/**
+ * Build the table of @p view for calibration @p m and frames @p src, and write it to
+ * @p path atomically, in one call (host): catacal_model_check(),
+ * catacal_lut_source_check() and catacal_view_check() first, with messages that say what
+ * is out of range, then catacal_lut_make() and catacal_lut_write().
+ * @param[out] out  the table built (free with catacal_lut_free()), or NULL: freed here.
+ *                  Empty on failure.
+ * @return CATACAL_OK; CATACAL_E_INVAL; a model code; CATACAL_E_LUT_SIZE or CATACAL_E_INVAL
+ *         for the source; CATACAL_E_LUT_VIEW; CATACAL_E_NOMEM; catacal_lut_write()'s
+ *         codes (CATACAL_E_IO), with @p diag naming @p path and what failed. On failure
+ *         the file at @p path is as it was.
+ */
+CATACAL_API int catacal_lut_make_file(const char *path, const struct catacal_model *m,
+                                      const struct catacal_lut_source *src,
+                                      const struct catacal_view *view,
+                                      struct catacal_lut *out, struct catacal_diag *diag);
+
+/* ---- the view options as text (host): catacal-lut's --NAME VALUE, catacal-robotd's
+ * view.LABEL.NAME = VALUE. Angles in degrees, lengths in mm, sizes in pixels (the view
+ * structs above hold radians). ------------------------------------------------------------ */
+
+/** The view options' ids, in the order catacal_view_option_name() lists them. Ids are
+ *  stable; later versions may append options (CATACAL_VIEW_OPT_COUNT grows). */
+enum catacal_view_opt {
+	CATACAL_VIEW_OPT_RIM = 0,    /**< source: mirror rim radius, px */
+	CATACAL_VIEW_OPT_DISC,       /**< source: camera reflection radius, px */
+	CATACAL_VIEW_OPT_WIDTH,      /**< pano, equirect, perspective, px */
+	CATACAL_VIEW_OPT_HEIGHT,     /**< pano, equirect (0: square pixels), perspective, px */
+	CATACAL_VIEW_OPT_AZ_START,   /**< pano, equirect: azimuth of the left edge, deg */
+	CATACAL_VIEW_OPT_AZ_RANGE,   /**< pano, equirect, deg */
+	CATACAL_VIEW_OPT_ELEV_MIN,   /**< pano, equirect: bottom edge, deg */
+	CATACAL_VIEW_OPT_ELEV_MAX,   /**< pano, equirect: top edge, deg */
+	CATACAL_VIEW_OPT_FLIP,       /**< pano, equirect: mirror image (a switch) */
+	CATACAL_VIEW_OPT_YAW,        /**< perspective, deg */
+	CATACAL_VIEW_OPT_PITCH,      /**< perspective, deg */
+	CATACAL_VIEW_OPT_ROLL,       /**< perspective, deg */
+	CATACAL_VIEW_OPT_FOV,        /**< perspective: horizontal field of view, deg */
+	CATACAL_VIEW_OPT_CAM_HEIGHT, /**< ground: height of the focus above the floor, mm */
+	CATACAL_VIEW_OPT_EXTENT,     /**< ground: side of the square shown, mm */
+	CATACAL_VIEW_OPT_MMPP,       /**< ground: mm per pixel */
+	CATACAL_VIEW_OPT_HEADING,    /**< ground: azimuth of the map's up direction, deg */
+	CATACAL_VIEW_OPT_COUNT
+};
+
+/**
+ * Start a view of kind @p name ("pano", "equirect", "perspective", "ground") with that
+ * kind's defaults (host).
+ * @return CATACAL_OK, or CATACAL_E_INVAL for an unknown name.
+ */
+CATACAL_API int catacal_view_kind_parse(const char *name, struct catacal_view *v);
+
+/** The id of the view option called @p name ("elev-min"), or CATACAL_E_KEY (host). */
+CATACAL_API int catacal_view_option_find(const char *name);
+
+/**
+ * The name of view option @p id (host), or NULL beyond the last; @p is_switch (or NULL)
+ * gets 1 for a switch (given without a value on a command line), @p kinds (or NULL) the
+ * views it applies to, bit (1 << enum catacal_view_kind).
+ */
+CATACAL_API const char *catacal_view_option_name(int id, int *is_switch, unsigned *kinds);
+
+/**
+ * Set option @p id of view @p v (whose kind is set) or of its source @p src from the text
+ * @p value (host); NULL for a switch given without a value: on. Switches take yes/no,
+ * on/off, true/false, 1/0. The message in @p diag (or NULL) does not name the option, for
+ * the caller to prefix with where it came from ("does not apply to a ground view",
+ * "'abc' is not a finite number").
+ * @return CATACAL_OK; CATACAL_E_KEY (no such option, or not for this kind of view),
+ *         CATACAL_E_PARSE (not a number, a switch without yes/no, no value),
+ *         CATACAL_E_RANGE (a size outside 1 .. CATACAL_LUT_MAX_DIM) or CATACAL_E_INVAL.
+ */
+CATACAL_API int catacal_view_option_set(struct catacal_view *v, struct catacal_lut_source *src,
+                                        int id, const char *value, struct catacal_diag *diag);
+
+/** What catacal_view_check() wants, for messages: "sizes 1 .. 8192 px, ..." (host). */
+CATACAL_API const char *catacal_view_option_ranges(void);
+
 #ifdef __cplusplus
 }
 #endif

@@ -2,7 +2,7 @@
  * The camera lens (issue 11 item 4): renders of the camera of data/modern-640x480.truth
  * (640x480, blur 0.7 px, noise 1 gray level) through a lens with OpenCV radtan distortion
  * (catacal_render_options.lens_*), detected and calibrated by catacal-calib's chain
- * (tools/calib_chain.c: detection, solver, acceptance) WITHOUT the lens as input.
+ * (src/host/chain.c: detection, solver, acceptance) WITHOUT the lens as input.
  *
  * The truth rays come from the renderer itself (catacal_render_ray: the pixel undistorted
  * by the lens, then the mirror), turned into R_c with the truth's pose, and compared with
@@ -19,7 +19,7 @@
 
 #include "bench.h"
 #include "catacal.h"
-#include "../tools/calib_chain.h"
+#include "catacal/chain.h"
 
 static struct catacal_model base;
 static struct catacal_pattern pat;
@@ -76,7 +76,7 @@ static void field_error(const struct catacal_model *t, const struct catacal_rend
 }
 
 /* the refusal's lens probe: "lens (k1 ~ K1, ratio R)" */
-static const char *lens_note(const struct calib_chain *ch)
+static const char *lens_note(const struct catacal_chain *ch)
 {
 	static char buf[80];
 
@@ -93,10 +93,10 @@ struct lens_case {
 
 static void run(const struct lens_case *lc, int ncase, int given)
 {
-	struct calib_chain_options co;
+	struct catacal_chain_options co;
 	int c;
 
-	calib_chain_options_default(&co);
+	catacal_chain_options_default(&co);
 	co.xval_reps = 0;
 	co.jackknife = 0;
 	printf("| k1 | k2 | p1, p2 | points | RMS px | k (%%) | alpha (%%) | fit ratio | verdict "
@@ -106,7 +106,7 @@ static void run(const struct lens_case *lc, int ncase, int given)
 		struct catacal_render_options ro;
 		struct catacal_image img;
 		struct catacal_diag diag;
-		struct calib_chain ch;
+		struct catacal_chain *ch;
 		struct field fl, fu, fa;
 		double hor, rim, disc;
 		int rc;
@@ -134,7 +134,7 @@ static void run(const struct lens_case *lc, int ncase, int given)
 			printf(" render failed: %s |\n", diag.msg);
 			continue;
 		}
-		if (calib_chain_init(&ch)) {
+		if (!(ch = catacal_chain_new())) {
 			catacal_image_free(&img);
 			return;
 		}
@@ -145,35 +145,35 @@ static void run(const struct lens_case *lc, int ncase, int given)
 			co.lens[3] = lc[c].p2;
 			co.has_lens = 1;
 		}
-		if ((rc = calib_chain_detect(&ch, &img, &pat, &co, &diag))) {
+		if ((rc = catacal_chain_detect(ch, &img, &pat, &co, &diag))) {
 			printf(" detection failed: %s |\n", diag.msg);
 			goto next;
 		}
-		catacal_pattern_wall(&pat, &ch.wall);
-		if ((rc = calib_chain_solve(&ch, &co, &diag))) {
-			printf(" %d | solve failed: %s |\n", ch.n, diag.msg);
+		catacal_pattern_wall(&pat, &ch->wall);
+		if ((rc = catacal_chain_solve(ch, &co, &diag))) {
+			printf(" %d | solve failed: %s |\n", ch->n, diag.msg);
 			goto next;
 		}
-		rc = calib_chain_accept(&ch, &co, img.width, img.height, &pat);
+		rc = catacal_chain_accept(ch, &co, img.width, img.height, &pat);
 		disc = 0.104 * base.alpha;
 		hor = catacal_model_horizon_radius(&base);
 		rim = 0.98 * catacal_model_asymptote_radius(&base);
-		field_error(&base, &ro, &ch.model, disc, hor, &fl);
-		field_error(&base, &ro, &ch.model, hor, rim, &fu);
-		field_error(&base, &ro, &ch.model, disc, rim, &fa);
+		field_error(&base, &ro, &ch->model, disc, hor, &fl);
+		field_error(&base, &ro, &ch->model, hor, rim, &fu);
+		field_error(&base, &ro, &ch->model, disc, rim, &fa);
 		printf(" %d | %.4f | %+.2f | %+.2f | %.2f | %s | %.4f / %.4f | %.4f / %.4f | %.4f / "
 		       "%.4f |\n",
-		       ch.n, ch.res.rms_px, 100 * (ch.model.k / base.k - 1),
-		       100 * (ch.model.alpha / base.alpha - 1), ch.fit.tested ? ch.fit.ratio : NAN,
+		       ch->n, ch->res.rms_px, 100 * (ch->model.k / base.k - 1),
+		       100 * (ch->model.alpha / base.alpha - 1), ch->fit.tested ? ch->fit.ratio : NAN,
 		       rc == CATACAL_OK ? "accepted"
-		       : ch.lens_suspected ? lens_note(&ch)
-		       : ch.verdict == CALIB_CHAIN_POOR_FIT ? "poor fit" : "implausible",
+		       : ch->lens_suspected ? lens_note(ch)
+		       : ch->verdict == CATACAL_CHAIN_POOR_FIT ? "poor fit" : "implausible",
 		       fl.mean, fl.max, fu.mean, fu.max, fa.mean, fa.max);
 		if (fl.failed + fu.failed)
 			printf("|  |  |  | (%d pixels of the field not back-projected) |\n",
 			       fl.failed + fu.failed);
 	next:
-		calib_chain_free(&ch);
+		catacal_chain_free(ch);
 		catacal_image_free(&img);
 	}
 	printf("\n");

@@ -1,8 +1,8 @@
 /*
  * Model selection for the optional parameters (issue 11 item 3): catacal-calib --fit auto
- * (tools/calib_chain.c: forward selection by the F-test of the nested least-squares fits,
+ * (src/host/chain.c: forward selection by the F-test of the nested least-squares fits,
  * F = ((SSE_0 - SSE_1) / q) / (SSE_1 / (2 n - p_1)) against F(q, 2 n - p_1), level
- * CALIB_CHAIN_SELECT_LEVEL), on renders of the camera of data/modern-640x480.truth:
+ * CATACAL_CHAIN_SELECT_LEVEL), on renders of the camera of data/modern-640x480.truth:
  *
  *  1. aligned renders (aspect 1, no tilt), several seeds, two sizes, three noise levels:
  *     how often the plain 8-parameter model is kept, and when it is not, how far the 8
@@ -17,7 +17,7 @@
 
 #include "bench.h"
 #include "catacal.h"
-#include "../tools/calib_chain.h"
+#include "catacal/chain.h"
 
 static struct catacal_model base;
 static struct catacal_pattern pat;
@@ -26,12 +26,12 @@ static struct catacal_pattern pat;
 static int one(double scale, double noise, double aspect, double tilt_deg, unsigned seed,
                double *move, int *aspect_in, int *tilt_in)
 {
-	struct calib_chain_options co;
+	struct catacal_chain_options co;
 	struct catacal_render_options ro;
 	struct catacal_model m = base, plain;
 	struct catacal_image img;
 	struct catacal_diag diag;
-	struct calib_chain ch;
+	struct catacal_chain *ch;
 	double sd[CATACAL_NPARAMS], p0[CATACAL_NPARAMS], p1[CATACAL_NPARAMS];
 	int rc = -1, i;
 
@@ -47,37 +47,37 @@ static int one(double scale, double noise, double aspect, double tilt_deg, unsig
 	ro.seed = seed;
 	ro.pattern_tilt[0] = tilt_deg * M_PI / 180.0 * cos(0.4 + seed);
 	ro.pattern_tilt[1] = tilt_deg * M_PI / 180.0 * sin(0.4 + seed);
-	calib_chain_options_default(&co);
+	catacal_chain_options_default(&co);
 	co.xval_reps = 0;
 	co.jackknife = 0;
 	*move = 0.0;
 	*aspect_in = *tilt_in = 0;
 	if (catacal_render(&m, &pat, &ro, &img, &diag))
 		return -1;
-	if (calib_chain_init(&ch)) {
+	if (!(ch = catacal_chain_new())) {
 		catacal_image_free(&img);
 		return -1;
 	}
-	if (calib_chain_detect(&ch, &img, &pat, &co, &diag))
+	if (catacal_chain_detect(ch, &img, &pat, &co, &diag))
 		goto out;
-	catacal_pattern_wall(&pat, &ch.wall);
-	if (calib_chain_solve(&ch, &co, &diag))
+	catacal_pattern_wall(&pat, &ch->wall);
+	if (catacal_chain_solve(ch, &co, &diag))
 		goto out;
-	plain = ch.model;
-	memcpy(sd, ch.cr.lm.sd, sizeof sd);
+	plain = ch->model;
+	memcpy(sd, ch->cr.lm.sd, sizeof sd);
 	co.fit_auto = 1;
-	if (calib_chain_solve(&ch, &co, &diag))
+	if (catacal_chain_solve(ch, &co, &diag))
 		goto out;
-	*aspect_in = ch.co.solve.fit_aspect;
-	*tilt_in = ch.co.solve.fit_tilt;
+	*aspect_in = ch->co.solve.fit_aspect;
+	*tilt_in = ch->co.solve.fit_tilt;
 	rc = *aspect_in || *tilt_in;
 	catacal_model_get_params(&plain, p0);
-	catacal_model_get_params(&ch.model, p1);
+	catacal_model_get_params(&ch->model, p1);
 	for (i = 0; i < CATACAL_NPARAMS; i++)
 		if (sd[i] > 0.0)
 			*move = fmax(*move, fabs(p1[i] - p0[i]) / sd[i]);
 out:
-	calib_chain_free(&ch);
+	catacal_chain_free(ch);
 	catacal_image_free(&img);
 	return rc;
 }
@@ -106,7 +106,7 @@ int main(void)
 	       "of data/modern-640x480.truth\n\n1. aligned renders (aspect 1, no tilt), 8 seeds "
 	       "each:\n\n| size | noise | renders | plain kept | extended (aspect / tilts) | "
 	       "largest move of the 8 when extended (sd) |\n| --- | --- | --- | --- | --- | --- |\n",
-	       CALIB_CHAIN_SELECT_LEVEL);
+	       CATACAL_CHAIN_SELECT_LEVEL);
 	for (s = 0; s < 2; s++)
 		for (nz = 0; nz < 3; nz++) {
 			int n = 0, kept = 0, ext = 0, na = 0, nt = 0;

@@ -1,7 +1,7 @@
 /*
  * The sweep of real cameras and targets (issue 10's "Must show", issue 11 item 5): seeded
  * renders that draw every factor of catacal/render.h at random over wide ranges, each
- * detected with the host chain of catacal-calib (tools/calib_chain.c) and calibrated, and
+ * detected with the host chain of catacal-calib (src/host/chain.c) and calibrated, and
  * measured against the render's truth. Prints one table row for the sweep with every
  * factor drawn and one row per factor alone (that factor drawn, the others off), then the
  * failures with their reasons. Asserts nothing.
@@ -31,7 +31,7 @@
 #include <string.h>
 
 #include "bench.h"
-#include "calib_chain.h"
+#include "catacal/chain.h"
 #include "catacal.h"
 #include "catacal/imageio.h"
 #include "catacal/render.h"
@@ -309,8 +309,8 @@ static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index
 	struct catacal_truth t;
 	struct catacal_image img, grey;
 	struct catacal_diag d;
-	struct calib_chain ch;
-	struct calib_chain_options co;
+	struct catacal_chain *ch;
+	struct catacal_chain_options co;
 	double t0 = bench_now();
 	int *nearest = NULL, k, s, rc, tries;
 
@@ -363,33 +363,33 @@ static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index
 	}
 	for (k = 0; k < t.npoints; k++)
 		oc->visible += t.points[k].margin >= 1.5;
-	calib_chain_options_default(&co);
+	catacal_chain_options_default(&co);
 	co.xval_reps = 0;
 	co.jackknife = 0;
-	if (calib_chain_init(&ch)) {
+	if (!(ch = catacal_chain_new())) {
 		fprintf(stderr, "bench_sweep: out of memory\n");
 		exit(1);
 	}
-	rc = calib_chain_detect(&ch, &img, pat, &co, &d);
+	rc = catacal_chain_detect(ch, &img, pat, &co, &d);
 	if (rc) {
 		oc->stage = 1;
 		oc->rc = rc;
 		snprintf(oc->msg, sizeof oc->msg, "%s", d.msg);
 		goto done;
 	}
-	oc->found = ch.n;
-	nearest = malloc(sizeof *nearest * (size_t)(ch.n > 0 ? ch.n : 1));
+	oc->found = ch->n;
+	nearest = malloc(sizeof *nearest * (size_t)(ch->n > 0 ? ch->n : 1));
 	if (!nearest) {
 		fprintf(stderr, "bench_sweep: out of memory\n");
 		exit(1);
 	}
-	s = label_shift(&t, ch.pts, ch.n, nearest);
-	for (k = 0; k < ch.n; k++) {
+	s = label_shift(&t, ch->pts, ch->n, nearest);
+	for (k = 0; k < ch->n; k++) {
 		const struct catacal_truth_point *tp = nearest[k] >= 0 ? &t.points[nearest[k]] : NULL;
 
-		if (tp && tp->circle == ch.pts[k].circle &&
-		    tp->line == (ch.pts[k].line + s) % pat->vertical_lines) {
-			double du = tp->px[0] - ch.pts[k].px[0], dv = tp->px[1] - ch.pts[k].px[1];
+		if (tp && tp->circle == ch->pts[k].circle &&
+		    tp->line == (ch->pts[k].line + s) % pat->vertical_lines) {
+			double du = tp->px[0] - ch->pts[k].px[0], dv = tp->px[1] - ch->pts[k].px[1];
 
 			oc->right += tp->margin >= 1.5;
 			oc->sse += du * du + dv * dv;
@@ -397,8 +397,8 @@ static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index
 			oc->wrong++;
 		}
 	}
-	oc->sigma = ch.n - oc->wrong > 0 ? sqrt(oc->sse / (2.0 * (ch.n - oc->wrong))) : NAN;
-	rc = calib_chain_solve(&ch, &co, &d);
+	oc->sigma = ch->n - oc->wrong > 0 ? sqrt(oc->sse / (2.0 * (ch->n - oc->wrong))) : NAN;
+	rc = catacal_chain_solve(ch, &co, &d);
 	if (rc) {
 		oc->stage = 2;
 		oc->rc = rc;
@@ -407,9 +407,9 @@ static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index
 	}
 	oc->stage = 3;
 	{
-		const struct catacal_model *m = &ch.model, *tm = &sc.m;
-		const double *sd = ch.cr.lm.sd;
-		double scale = ch.cr.lm.sigma_px > 0 ? oc->sigma / ch.cr.lm.sigma_px : 1.0;
+		const struct catacal_model *m = &ch->model, *tm = &sc.m;
+		const double *sd = ch->cr.lm.sd;
+		double scale = ch->cr.lm.sigma_px > 0 ? oc->sigma / ch->cr.lm.sigma_px : 1.0;
 		double step = 2 * M_PI / pat->vertical_lines;
 		double err[6] = {m->u0 - tm->u0, m->v0 - tm->v0, m->k - tm->k, m->alpha - tm->alpha,
 		                 m->dz - tm->dz, remainder(m->psi - tm->psi, step)};
@@ -419,7 +419,7 @@ static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index
 
 		oc->zmax = 0.0;
 		for (k = 0; k < 6; k++) {
-			oc->z[k] = ch.cr.refined && sd[idx[k]] > 0 ? fabs(err[k]) / (sd[idx[k]] * scale)
+			oc->z[k] = ch->cr.refined && sd[idx[k]] > 0 ? fabs(err[k]) / (sd[idx[k]] * scale)
 			                                            : NAN;
 			oc->zmax = fmax(oc->zmax, oc->z[k]);
 		}
@@ -433,7 +433,7 @@ static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index
 	}
 done:
 	free(nearest);
-	calib_chain_free(&ch);
+	catacal_chain_free(ch);
 	catacal_image_free(&img);
 	catacal_truth_free(&t);
 	oc->seconds = bench_now() - t0;

@@ -1,16 +1,23 @@
 /*
- * The calibration chain of catacal-calib (see calib_chain.h).
+ * The calibration chain of catacal-calib and the daemon (see catacal/chain.h): detect,
+ * solve, validate, accept, each timed, each failure recorded in the chain.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "calib_chain.h"
+#include "catacal/chain.h"
+#include "catacal/rng.h"
+#include "host.h"
 
-void calib_chain_options_default(struct calib_chain_options *o)
+/* the options of version 0.2 (the first with a size): a caller may not pass fewer */
+#define OPTIONS_V1_SIZE (offsetof(struct catacal_chain_options, lens) + 4 * sizeof(double))
+
+void catacal_chain_options_default(struct catacal_chain_options *o)
 {
 	memset(o, 0, sizeof *o);
+	o->size = sizeof *o;
 	o->aspect = 1.0;
 	o->psi_method = CATACAL_CALIB_PSI_LINEAR;
 	o->refine = 1;
@@ -20,21 +27,89 @@ void calib_chain_options_default(struct calib_chain_options *o)
 	o->seed = 1;
 }
 
-int calib_chain_init(struct calib_chain *c)
+/*
+ * The caller's options @p in (NULL: the defaults) as this library's struct: the fields a
+ * caller built against an older header does not know keep their defaults.
+ */
+static int options_get(const struct catacal_chain_options *in, struct catacal_chain_options *o,
+		       struct catacal_diag *diag)
 {
-	memset(c, 0, sizeof *c);
-	c->det = calloc(1, sizeof *c->det);
-	return c->det ? CATACAL_OK : CATACAL_E_NOMEM;
+	catacal_chain_options_default(o);
+	if (!in)
+		return CATACAL_OK;
+	if (in->size < OPTIONS_V1_SIZE)
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+					"chain options: size %zu is not that of struct "
+					"catacal_chain_options (call catacal_chain_options_default())",
+					in->size);
+	if (in->size > sizeof *o)
+		return catacal_diag_set(diag, CATACAL_E_VERSION,
+					"chain options: size %zu is that of a newer catacal than this "
+					"library (%zu)",
+					in->size, sizeof *o);
+	memcpy(o, in, in->size);
+	o->size = sizeof *o;
+	if (!(o->sigma > 0.0) && o->noise > 0.0)
+		o->sigma = o->noise; /* given points with added noise: that is their noise */
+	if (!(o->aspect >= 0.5 && o->aspect <= 2.0) || !(o->noise >= 0.0 && o->noise <= 100.0) ||
+	    !(o->sigma >= 0.0) || !(o->huber >= 0.0) || o->xval_reps < 0 || o->xval_points < 0 ||
+	    (o->has_centre && !(isfinite(o->centre[0]) && isfinite(o->centre[1]))))
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+					"chain options: aspect %g (0.5 .. 2), noise %g px (0 .. 100), "
+					"sigma %g px, huber %g px, crossval %d,%d or the centre out of "
+					"range",
+					o->aspect, o->noise, o->sigma, o->huber, o->xval_points,
+					o->xval_reps);
+	return CATACAL_OK;
 }
 
-void calib_chain_free(struct calib_chain *c)
+const char *catacal_chain_stage_name(int stage)
 {
+	static const char *const names[CATACAL_CHAIN_NSTAGES] = {
+	    "detect", "aspect", "redetect", "points", "solve", "validate", "accept", "done"};
+
+	return stage >= 0 && stage < CATACAL_CHAIN_NSTAGES ? names[stage] : "?";
+}
+
+static double now_s(void)
+{
+	return catacal_detect_host_clock(NULL);
+}
+
+/* Record where the chain is and how it went; @return rc. */
+static int at(struct catacal_chain *c, int stage, int rc, const struct catacal_diag *d,
+	      struct catacal_diag *out)
+{
+	c->stage = stage;
+	c->rc = rc;
+	snprintf(c->msg, sizeof c->msg, "%s", rc && d ? d->msg : "");
+	if (rc && out && d && out != d)
+		*out = *d;
+	return rc;
+}
+
+struct catacal_chain *catacal_chain_new(void)
+{
+	struct catacal_chain *c = calloc(1, sizeof *c);
+
+	if (!c)
+		return NULL;
+	c->det = calloc(1, sizeof *c->det);
+	if (!c->det) {
+		free(c);
+		return NULL;
+	}
+	return c;
+}
+
+void catacal_chain_free(struct catacal_chain *c)
+{
+	if (!c)
+		return;
 	free(c->det);
 	free(c->pts);
 	free(c->errors);
-	c->det = NULL;
-	c->pts = NULL;
-	c->errors = NULL;
+	free(c);
 }
 
 /*
@@ -53,7 +128,7 @@ struct rho_collect {
 	struct rho_item circles[CATACAL_DETECT_MAX_CIRCLES];
 };
 
-static int calib_chain_accept_plain(struct calib_chain *c, const struct calib_chain_options *o,
+static int accept_plain(struct catacal_chain *c, const struct catacal_chain_options *o,
 				    int width, int height, const struct catacal_pattern *pat);
 
 static double lag1(const double *r, int n)
@@ -106,7 +181,7 @@ static void collect_rho(void *user, const struct catacal_detect_debug *d)
 }
 
 /* c->line_rho, c->circle_rho from what collect_rho() saw. */
-static void match_rho(struct calib_chain *c, const struct rho_collect *rc)
+static void match_rho(struct catacal_chain *c, const struct rho_collect *rc)
 {
 	int i, j;
 
@@ -127,7 +202,7 @@ static void match_rho(struct calib_chain *c, const struct rho_collect *rc)
 }
 
 /* One detection with the pixel aspect @p aspect. */
-static int detect(struct calib_chain *c, const struct catacal_image *img,
+static int detect(struct catacal_chain *c, const struct catacal_image *img,
 		  const struct catacal_pattern *pat, double aspect, struct catacal_diag *diag)
 {
 	struct catacal_detect_params dp;
@@ -137,15 +212,11 @@ static int detect(struct calib_chain *c, const struct catacal_image *img,
 	free(c->pts);
 	c->n = 0;
 	c->pts = calloc((size_t)(max > 0 ? max : 1), sizeof *c->pts);
-	if (!c->pts) {
-		snprintf(diag->msg, sizeof diag->msg, "out of memory");
-		return CATACAL_E_NOMEM;
-	}
+	if (!c->pts)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
 	col = calloc(1, sizeof *col);
-	if (!col) {
-		snprintf(diag->msg, sizeof diag->msg, "out of memory");
-		return CATACAL_E_NOMEM;
-	}
+	if (!col)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
 	catacal_detect_params_default(&dp);
 	dp.clock = catacal_detect_host_clock;
 	dp.aspect = aspect;
@@ -157,10 +228,8 @@ static int detect(struct calib_chain *c, const struct catacal_image *img,
 	if (rc) {
 		char why[CATACAL_DIAG_MAX - 80];
 
-		snprintf(diag->msg, sizeof diag->msg,
-			 "%s; look at what was found with --overlay, and check --pattern",
-			 catacal_detect_describe(c->det, why, sizeof why));
-		return rc;
+		return catacal_diag_set(diag, rc, "%s",
+					catacal_detect_describe(c->det, why, sizeof why));
 	}
 	c->n = c->det->npoints;
 	return CATACAL_OK;
@@ -177,55 +246,125 @@ static int rim_aspect(const struct catacal_image *img, const struct catacal_dete
 	void *ws = malloc(bytes ? bytes : 1);
 	int rc;
 
-	if (!ws) {
-		snprintf(diag->msg, sizeof diag->msg, "out of memory");
-		return CATACAL_E_NOMEM;
-	}
+	if (!ws)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "aspect: out of memory");
 	rc = catacal_detect_rim_aspect(img, res->centre, res->band_outer_px, ws, bytes, NULL,
 				       aspect);
 	free(ws);
 	if (rc)
-		snprintf(diag->msg, sizeof diag->msg,
-			 "the mirror rim is not seen well enough to measure the pixel aspect (%s): "
-			 "give --aspect A instead",
-			 catacal_strerror(rc));
+		catacal_diag_set(diag, rc,
+				 "the mirror rim is not seen well enough to measure the pixel "
+				 "aspect (%s)",
+				 catacal_strerror(rc));
 	return rc;
+}
+
+/* The points plus o->noise (Gaussian, px per coordinate, seeded by o->seed). */
+static void add_noise(struct catacal_chain *c, const struct catacal_chain_options *o)
+{
+	struct catacal_rng rng;
+	int i;
+
+	if (!(o->noise > 0.0))
+		return;
+	catacal_rng_seed(&rng, o->seed);
+	for (i = 0; i < c->n; i++) {
+		c->pts[i].px[0] += o->noise * catacal_rng_normal(&rng);
+		c->pts[i].px[1] += o->noise * catacal_rng_normal(&rng);
+	}
 }
 
 /*
  * The detector also gives the centre (its least-squares intersection of the fitted
  * lines), which starts the chain.
  */
-int calib_chain_detect(struct calib_chain *c, const struct catacal_image *img,
-		       const struct catacal_pattern *pat, const struct calib_chain_options *o,
-		       struct catacal_diag *diag)
+int catacal_chain_detect(struct catacal_chain *c, const struct catacal_image *img,
+			 const struct catacal_pattern *pat, const struct catacal_chain_options *in,
+			 struct catacal_diag *diag)
 {
+	struct catacal_chain_options o;
+	struct catacal_diag d;
+	double t0 = now_s(), t;
 	int rc;
 
+	if (!c)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+	c->detect_step = CATACAL_CHAIN_DETECT;
+	if ((rc = options_get(in, &o, &d)))
+		return at(c, CATACAL_CHAIN_DETECT, rc, &d, diag);
+	if (!img || !pat) {
+		catacal_diag_set(&d, CATACAL_E_INVAL, "detection: no %s", img ? "pattern" : "image");
+		return at(c, CATACAL_CHAIN_DETECT, CATACAL_E_INVAL, &d, diag);
+	}
 	c->detected = 1;
 	catacal_pattern_wall(pat, &c->wall);
-	c->aspect = o->aspect;
-	c->detect_step = CALIB_CHAIN_DETECT;
-	rc = detect(c, img, pat, c->aspect, diag);
-	if (rc || !o->aspect_rim)
-		return rc;
-	c->detect_step = CALIB_CHAIN_ASPECT;
-	rc = rim_aspect(img, c->det, &c->aspect, diag);
-	if (rc)
-		return rc;
+	c->aspect = o.aspect;
+	rc = detect(c, img, pat, c->aspect, &d);
+	c->seconds[CATACAL_CHAIN_DETECT] = now_s() - t0;
+	if (rc || !o.aspect_rim)
+		goto out;
+	t = now_s();
+	c->detect_step = CATACAL_CHAIN_ASPECT;
+	rc = rim_aspect(img, c->det, &c->aspect, &d);
+	c->seconds[CATACAL_CHAIN_ASPECT] = now_s() - t;
 	/* detect again: the ellipse fits expect circles stretched by the aspect */
-	if (fabs(c->aspect - 1.0) > 1e-4) {
-		c->detect_step = CALIB_CHAIN_REDETECT;
-		rc = detect(c, img, pat, c->aspect, diag);
+	if (!rc && fabs(c->aspect - 1.0) > 1e-4) {
+		t = now_s();
+		c->detect_step = CATACAL_CHAIN_REDETECT;
+		rc = detect(c, img, pat, c->aspect, &d);
+		c->seconds[CATACAL_CHAIN_REDETECT] = now_s() - t;
 	}
-	return rc;
+out:
+	if (!rc)
+		add_noise(c, &o);
+	return at(c, c->detect_step, rc, &d, diag);
+}
+
+int catacal_chain_set_points(struct catacal_chain *c, const struct catacal_point *pts, int n,
+			     const struct catacal_pattern *pat,
+			     const struct catacal_chain_options *in, struct catacal_diag *diag)
+{
+	struct catacal_chain_options o;
+	struct catacal_diag d;
+	int rc;
+
+	if (!c)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+	if ((rc = options_get(in, &o, &d)))
+		return at(c, CATACAL_CHAIN_POINTS, rc, &d, diag);
+	if (n < 0 || (n > 0 && !pts)) {
+		catacal_diag_set(&d, CATACAL_E_INVAL, "points: %d points at %p", n, (void *)pts);
+		return at(c, CATACAL_CHAIN_POINTS, CATACAL_E_INVAL, &d, diag);
+	}
+	free(c->pts);
+	c->n = 0;
+	c->pts = malloc((size_t)(n > 0 ? n : 1) * sizeof *c->pts);
+	if (!c->pts) {
+		catacal_diag_set(&d, CATACAL_E_NOMEM, "points: out of memory");
+		return at(c, CATACAL_CHAIN_POINTS, CATACAL_E_NOMEM, &d, diag);
+	}
+	if (n > 0)
+		memcpy(c->pts, pts, (size_t)n * sizeof *c->pts);
+	c->n = n;
+	c->detected = 0;
+	c->aspect = o.aspect;
+	if (pat) {
+		catacal_pattern_wall(pat, &c->wall);
+	} else {
+		struct catacal_pattern none;
+
+		catacal_pattern_default(&none); /* no wall */
+		catacal_pattern_wall(&none, &c->wall);
+	}
+	add_noise(c, &o);
+	return at(c, CATACAL_CHAIN_POINTS, CATACAL_OK, &d, diag);
 }
 
 /*
  * Residuals of the calibration. Through a glass wall the model images each point's wall
  * crossing (catacal_wall_refract()), so those are what the residuals compare.
  */
-static int wall_residuals(struct calib_chain *c)
+static int wall_residuals(struct catacal_chain *c)
 {
 	const double f[3] = {c->model.dx, c->model.dy, c->model.dz};
 	struct catacal_point *q;
@@ -290,24 +429,24 @@ static double inc_beta(double x, double a, double b)
 	return front * (f - 1.0);
 }
 
-double calib_chain_f_sf(double f, int d1, int d2)
+double catacal_chain_f_sf(double f, int d1, int d2)
 {
 	if (!(f > 0.0))
 		return 1.0;
 	return inc_beta(d2 / (d2 + d1 * f), 0.5 * d2, 0.5 * d1);
 }
 
-static int solve_once(struct calib_chain *c, const struct calib_chain_options *o,
+static int solve_once(struct catacal_chain *c, const struct catacal_chain_options *o,
 		      struct catacal_diag *diag);
 
 /*
  * --fit auto: forward selection by the F-test. Each group not yet in is fitted on top of
  * the current model; the most significant one joins if its p-value is below the level.
  */
-static int solve_auto(struct calib_chain *c, const struct calib_chain_options *o,
+static int solve_auto(struct catacal_chain *c, const struct catacal_chain_options *o,
 		      struct catacal_diag *diag)
 {
-	struct calib_chain_options t = *o;
+	struct catacal_chain_options t = *o;
 	struct catacal_model best_m;
 	struct catacal_calib_report best_r;
 	struct catacal_calib_options best_co;
@@ -351,7 +490,7 @@ static int solve_auto(struct calib_chain *c, const struct calib_chain_options *o
 			c->sel_f[g] = f;
 			c->sel_df[g][0] = q;
 			c->sel_df[g][1] = d2;
-			c->sel_p[g] = calib_chain_f_sf(f, q, d2);
+			c->sel_p[g] = catacal_chain_f_sf(f, q, d2);
 			if (c->sel_p[g] < pbest) {
 				pbest = c->sel_p[g];
 				pick = g;
@@ -360,7 +499,7 @@ static int solve_auto(struct calib_chain *c, const struct calib_chain_options *o
 				pco = c->co;
 			}
 		}
-		if (pick < 0 || !(pbest < CALIB_CHAIN_SELECT_LEVEL))
+		if (pick < 0 || !(pbest < CATACAL_CHAIN_SELECT_LEVEL))
 			break;
 		in[pick] = 1;
 		best_m = pm;
@@ -375,8 +514,8 @@ static int solve_auto(struct calib_chain *c, const struct calib_chain_options *o
 	return CATACAL_OK;
 }
 
-int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o,
-		      struct catacal_diag *diag)
+static int solve(struct catacal_chain *c, const struct catacal_chain_options *o,
+		 struct catacal_diag *diag)
 {
 	int rc;
 
@@ -385,18 +524,34 @@ int calib_chain_solve(struct calib_chain *c, const struct calib_chain_options *o
 		return rc;
 	free(c->errors);
 	c->errors = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *c->errors);
-	if (!c->errors) {
-		snprintf(diag->msg, sizeof diag->msg, "validation: out of memory");
-		return CATACAL_E_NOMEM;
-	}
+	if (!c->errors)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "validation: out of memory");
 	rc = wall_residuals(c);
 	if (rc)
-		snprintf(diag->msg, sizeof diag->msg, "validation: residuals: %s",
-			 catacal_strerror(rc));
+		catacal_diag_set(diag, rc, "validation: residuals: %s", catacal_strerror(rc));
 	return rc;
 }
 
-static int solve_once(struct calib_chain *c, const struct calib_chain_options *o,
+int catacal_chain_solve(struct catacal_chain *c, const struct catacal_chain_options *in,
+			struct catacal_diag *diag)
+{
+	struct catacal_chain_options o;
+	struct catacal_diag d;
+	double t0 = now_s();
+	int rc;
+
+	if (!c)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+	rc = options_get(in, &o, &d);
+	if (!rc && !c->pts)
+		rc = catacal_diag_set(&d, CATACAL_E_INVAL, "solve: no points (detect or set them)");
+	if (!rc)
+		rc = solve(c, &o, &d);
+	c->seconds[CATACAL_CHAIN_SOLVE] = now_s() - t0;
+	return at(c, CATACAL_CHAIN_SOLVE, rc, &d, diag);
+}
+
+static int solve_once(struct catacal_chain *c, const struct catacal_chain_options *o,
 		      struct catacal_diag *diag)
 {
 	catacal_calib_options_default(&c->co);
@@ -425,7 +580,7 @@ static int solve_once(struct calib_chain *c, const struct calib_chain_options *o
 	return catacal_calib_solve(c->pts, c->n, &c->co, &c->model, &c->cr, diag);
 }
 
-void calib_chain_validate(struct calib_chain *c, const struct calib_chain_options *o)
+static void validate(struct catacal_chain *c, const struct catacal_chain_options *o)
 {
 	struct catacal_diag diag;
 
@@ -458,7 +613,26 @@ void calib_chain_validate(struct calib_chain *c, const struct calib_chain_option
 	}
 }
 
-void calib_chain_params(const struct calib_chain *c, int width, int height,
+void catacal_chain_validate(struct catacal_chain *c, const struct catacal_chain_options *in)
+{
+	struct catacal_chain_options o;
+	struct catacal_diag d;
+	double t0 = now_s();
+
+	if (!c)
+		return;
+	if (options_get(in, &o, &d)) {
+		c->has_xval = c->has_jk = 0;
+		snprintf(c->xval_note, sizeof c->xval_note, "cross-validation skipped: %s", d.msg);
+		snprintf(c->jk_note, sizeof c->jk_note, "jackknife skipped: %s", d.msg);
+	} else {
+		validate(c, &o);
+	}
+	c->seconds[CATACAL_CHAIN_VALIDATE] = now_s() - t0;
+	at(c, CATACAL_CHAIN_VALIDATE, CATACAL_OK, NULL, NULL);
+}
+
+void catacal_chain_params(const struct catacal_chain *c, int width, int height,
 			struct catacal_params *p)
 {
 	catacal_params_init(p);
@@ -482,10 +656,10 @@ void calib_chain_params(const struct calib_chain *c, int width, int height,
 }
 
 /*
- * The fit test of @p m on c's points, the measurement noise predicted as calib_chain_accept()
+ * The fit test of @p m on c's points, the measurement noise predicted as catacal_chain_accept()
  * does. @return 1 if tested (into @p ft), 0 if no noise is known.
  */
-static int fit_test_of(const struct calib_chain *c, const struct calib_chain_options *o,
+static int fit_test_of(const struct catacal_chain *c, const struct catacal_chain_options *o,
 		       const struct catacal_model *m, int nfit, struct catacal_fit_test *ft)
 {
 	double *vt, *vr;
@@ -500,10 +674,10 @@ static int fit_test_of(const struct calib_chain *c, const struct calib_chain_opt
 	    catacal_validate_detect_noise(c->det, c->pts, c->n, m->u0, m->v0, c->line_rho,
 					  c->circle_rho, vt, vr, &sources) == CATACAL_OK) {
 		for (i = 0; i < c->n; i++) {
-			vt[i] += o->added_noise * o->added_noise;
-			vr[i] += o->added_noise * o->added_noise;
+			vt[i] += o->noise * o->noise;
+			vr[i] += o->noise * o->noise;
 		}
-		if (o->added_noise > 0.0)
+		if (o->noise > 0.0)
 			sources = 0;
 		ok = catacal_validate_fit_test(m, c->pts, c->n, vt, vr, 0.0, sources, nfit, ft) ==
 		     CATACAL_OK;
@@ -519,7 +693,7 @@ static int fit_test_of(const struct calib_chain *c, const struct calib_chain_opt
  * reports k1 of -0.5 .. 0.3 for them); the best plausible k1 that passes the fit test
  * (the same level and ratio as the plain model's) is kept. No threshold of its own.
  */
-static int lens_probe(struct calib_chain *c, const struct calib_chain_options *o, int width,
+static int lens_probe(struct catacal_chain *c, const struct catacal_chain_options *o, int width,
 		      int height, const struct catacal_pattern *pat)
 {
 	struct catacal_calib_report rep;
@@ -549,9 +723,9 @@ static int lens_probe(struct calib_chain *c, const struct calib_chain_options *o
 	return c->lens_suspected;
 }
 
-static int lens_refusal(struct calib_chain *c)
+static int lens_refusal(struct catacal_chain *c)
 {
-	c->verdict = CALIB_CHAIN_POOR_FIT;
+	c->verdict = CATACAL_CHAIN_POOR_FIT;
 	snprintf(c->verdict_msg, sizeof c->verdict_msg,
 		 "the camera lens distorts strongly: calibrate it first (e.g. OpenCV "
 		 "calibrateCamera) and pass --lens k1,k2,p1,p2. Without a lens the model does not "
@@ -561,33 +735,22 @@ static int lens_refusal(struct calib_chain *c)
 	return CATACAL_E_SOLVE_POOR_FIT;
 }
 
-int calib_chain_accept(struct calib_chain *c, const struct calib_chain_options *o, int width,
-		       int height, const struct catacal_pattern *pat)
-{
-	int rc = calib_chain_accept_plain(c, o, width, height, pat);
 
-	c->lens_suspected = 0;
-	if (rc != CATACAL_OK && !catacal_model_has_lens(&c->model) &&
-	    (c->detected || o->sigma > 0.0) && lens_probe(c, o, width, height, pat))
-		return lens_refusal(c);
-	return rc;
-}
-
-static int calib_chain_accept_plain(struct calib_chain *c, const struct calib_chain_options *o,
+static int accept_plain(struct catacal_chain *c, const struct catacal_chain_options *o,
 				    int width, int height, const struct catacal_pattern *pat)
 {
 	struct catacal_diag diag;
 	double *vt = NULL, *vr = NULL;
 	int rc, i, sources = 0, nfit = c->cr.refined && c->cr.lm.nfit > 0 ? c->cr.lm.nfit : 0;
 
-	c->verdict = CALIB_CHAIN_ACCEPTED;
+	c->verdict = CATACAL_CHAIN_ACCEPTED;
 	c->verdict_msg[0] = c->fit_note[0] = '\0';
 	memset(&c->fit, 0, sizeof c->fit);
 	rc = catacal_validate_plausible(&c->model, width, height, pat, &diag);
 	if (!rc)
 		rc = catacal_validate_labels(&c->model, c->pts, c->n, NULL, NULL, &diag);
 	if (rc) {
-		c->verdict = CALIB_CHAIN_IMPLAUSIBLE;
+		c->verdict = CATACAL_CHAIN_IMPLAUSIBLE;
 		snprintf(c->verdict_msg, sizeof c->verdict_msg,
 			 "%s: the points do not determine a real camera (check that they come "
 			 "from this image and this pattern)",
@@ -610,10 +773,10 @@ static int calib_chain_accept_plain(struct calib_chain *c, const struct calib_ch
 			goto out;
 		}
 		for (i = 0; i < c->n; i++) {
-			vt[i] += o->added_noise * o->added_noise;
-			vr[i] += o->added_noise * o->added_noise;
+			vt[i] += o->noise * o->noise;
+			vr[i] += o->noise * o->noise;
 		}
-		if (o->added_noise > 0.0)
+		if (o->noise > 0.0)
 			sources = 0; /* the added noise is independent for every coordinate */
 		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, vt, vr, 0.0, sources, nfit,
 					       &c->fit);
@@ -632,7 +795,7 @@ static int calib_chain_accept_plain(struct calib_chain *c, const struct calib_ch
 		goto out;
 	}
 	if (c->fit.poor) {
-		c->verdict = CALIB_CHAIN_POOR_FIT;
+		c->verdict = CATACAL_CHAIN_POOR_FIT;
 		snprintf(c->verdict_msg, sizeof c->verdict_msg,
 			 "poor fit: the reprojection error is %.3g times the measurement noise "
 			 "(%.3g px against %.3g px per coordinate; chi-square test p = %.2g, below "
@@ -650,4 +813,97 @@ out:
 	free(vt);
 	free(vr);
 	return CATACAL_OK;
+}
+
+/*
+ * The acceptance: plausible, then the fit test; a refusal probed for a strong lens. This
+ * is the one function that decides (catacal_chain_accept() only times and records it).
+ */
+static int accept(struct catacal_chain *c, const struct catacal_chain_options *o, int width,
+		  int height, const struct catacal_pattern *pat)
+{
+	int rc = accept_plain(c, o, width, height, pat);
+
+	c->lens_suspected = 0;
+	if (rc != CATACAL_OK && !catacal_model_has_lens(&c->model) &&
+	    (c->detected || o->sigma > 0.0) && lens_probe(c, o, width, height, pat))
+		return lens_refusal(c);
+	return rc;
+}
+
+int catacal_chain_accept(struct catacal_chain *c, const struct catacal_chain_options *in,
+			 int width, int height, const struct catacal_pattern *pat)
+{
+	struct catacal_chain_options o;
+	struct catacal_diag d;
+	double t0 = now_s();
+	int rc;
+
+	if (!c)
+		return CATACAL_E_INVAL;
+	rc = options_get(in, &o, &d);
+	if (!rc && !c->pts)
+		rc = catacal_diag_set(&d, CATACAL_E_INVAL, "accept: nothing calibrated");
+	if (rc) {
+		c->verdict = CATACAL_CHAIN_IMPLAUSIBLE;
+		snprintf(c->verdict_msg, sizeof c->verdict_msg, "%s", d.msg);
+	} else {
+		rc = accept(c, &o, width, height, pat);
+		snprintf(d.msg, sizeof d.msg, "%.*s", (int)sizeof d.msg - 1, c->verdict_msg);
+	}
+	c->accept_rc = rc;
+	c->seconds[CATACAL_CHAIN_ACCEPT] = now_s() - t0;
+	return at(c, rc ? CATACAL_CHAIN_ACCEPT : CATACAL_CHAIN_DONE, rc, &d, NULL);
+}
+
+/* The whole chain after the points: solve, validate, accept. */
+static int run(struct catacal_chain *c, int width, int height, const struct catacal_pattern *pat,
+	       const struct catacal_chain_options *o, struct catacal_diag *diag)
+{
+	int rc = catacal_chain_solve(c, o, diag);
+
+	if (rc)
+		return rc;
+	catacal_chain_validate(c, o);
+	rc = catacal_chain_accept(c, o, width, height, pat);
+	if (rc)
+		catacal_diag_set(diag, rc, "%s", c->verdict_msg);
+	return rc;
+}
+
+int catacal_calibrate_image(const struct catacal_image *img, const struct catacal_pattern *pat,
+			    const struct catacal_chain_options *o, struct catacal_chain **out,
+			    struct catacal_diag *diag)
+{
+	struct catacal_chain *c;
+	int rc;
+
+	if (!out)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
+	*out = c = catacal_chain_new();
+	if (!c)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
+	rc = catacal_chain_detect(c, img, pat, o, diag);
+	if (rc)
+		return rc;
+	return run(c, img->width, img->height, pat, o, diag);
+}
+
+int catacal_calibrate_points(const struct catacal_point *pts, int n, int width, int height,
+			     const struct catacal_pattern *pat,
+			     const struct catacal_chain_options *o, struct catacal_chain **out,
+			     struct catacal_diag *diag)
+{
+	struct catacal_chain *c;
+	int rc;
+
+	if (!out)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
+	*out = c = catacal_chain_new();
+	if (!c)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
+	rc = catacal_chain_set_points(c, pts, n, pat, o, diag);
+	if (rc)
+		return rc;
+	return run(c, width, height, pat, o, diag);
 }
