@@ -279,6 +279,7 @@ check-gpiod2: $(G2_BINS)
 # (in $(FUZZ_BUILD)/fuzz/); make fuzz-run fuzzes each for FUZZ_SECONDS (tests/fuzz/run.sh).
 
 FUZZ_TARGETS := pnm png jpeg pattern params points truth lut lut_crc config manifest detect
+FUZZ_TARGETS += corners
 FUZZ_SRC     := $(sort $(filter-out tests/fuzz/entry.c,$(wildcard tests/fuzz/*.c)))
 FUZZ_OBJ     := $(FUZZ_SRC:%.c=$(BUILD)/obj/%.o)
 # the runner's recipe expands TEST_OBJ when it runs, so the harnesses join it from here

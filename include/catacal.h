@@ -14,6 +14,7 @@
 #include "catacal/button.h"
 #include "catacal/calib.h"
 #include "catacal/common.h"
+#include "catacal/corners.h"
 #include "catacal/detect.h"
 #include "catacal/export.h"
 #include "catacal/file.h"

@@ -29,6 +29,7 @@ static const struct fuzz_target targets[] = {
 	{"points", fuzz_points},     {"truth", fuzz_truth},       {"lut", fuzz_lut},
 	{"lut_crc", fuzz_lut_crc},   {"config", fuzz_config},     {"manifest", fuzz_manifest},
 	{"detect", fuzz_detect},      {"png", fuzz_png},           {"jpeg", fuzz_jpeg},
+	{"corners", fuzz_corners},
 };
 #define NTARGETS ((int)(sizeof targets / sizeof targets[0]))
 

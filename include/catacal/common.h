@@ -178,7 +178,10 @@ enum catacal_error {
 	CATACAL_E_GPIO_NO_CHIP = -251, /**< no such GPIO chip, or no permission to open it */
 	CATACAL_E_GPIO_LINE = -252,    /**< the chip has no line with that offset */
 	CATACAL_E_GPIO_BUSY = -253,    /**< the line is used by another program */
-	CATACAL_E_GPIO_OPTIONS = -254  /**< button, LED or GPIO options are out of range */
+	CATACAL_E_GPIO_OPTIONS = -254, /**< button, LED or GPIO options are out of range */
+
+	/* planar board corners: -280 .. -289 (see catacal/corners.h) */
+	CATACAL_E_CORNERS_SET = -280   /**< a corner set value is out of range (catacal/corners.h) */
 };
 
 /**

@@ -105,6 +105,7 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_GPIO_LINE: return "no such line on the GPIO chip";
 	case CATACAL_E_GPIO_BUSY: return "GPIO line used by another program";
 	case CATACAL_E_GPIO_OPTIONS: return "button, LED or GPIO options out of range";
+	case CATACAL_E_CORNERS_SET: return "corner set out of range (board, image size, index or position)";
 	default: return "unknown error code";
 	}
 }

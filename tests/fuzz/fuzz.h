@@ -36,6 +36,7 @@ int fuzz_lut_crc(const uint8_t *data, size_t size);
 int fuzz_config(const uint8_t *data, size_t size);
 int fuzz_manifest(const uint8_t *data, size_t size);
 int fuzz_detect(const uint8_t *data, size_t size);
+int fuzz_corners(const uint8_t *data, size_t size);
 
 /** A malloc'd NUL-terminated copy of the input (never NULL: aborts if out of memory). */
 char *fuzz_text(const uint8_t *data, size_t size);

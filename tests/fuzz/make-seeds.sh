@@ -10,6 +10,7 @@ PY=${PYTHON:-/usr/bin/python3}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 TARGETS="pnm png jpeg pattern params points truth lut lut_crc config manifest detect"
+TARGETS="$TARGETS corners"
 C=$T/corpus # made there, replacing the seeds of tests/fuzz/corpus/ only when all are made
 for t in $TARGETS; do
 	mkdir -p "$C/$t"
@@ -185,6 +186,11 @@ printf 'catacal_install = 1\n# a set\ngeneration = 7\nprevious = gen-000006\ncre
 	> "$C/manifest/seed-one-file"
 printf 'catacal_install = 1\ngeneration = 7\ncreated = 2026-12-18T12:00:00Z\n' \
 	> "$C/manifest/seed-no-files"
+# ---- planar board corners -------------------------------------------------------------
+printf 'catacal_corners = 1\nboard_cols = 3\nboard_rows = 2\nsquare_mm = 30\nimage_width = 100\nimage_height = 50\nviews = 2\nview = a b.jpg\ncorners = 3\ncorner = 0 0 1.5 2.25\ncorner = 2 1 99.5 -0.5 0.125\ncorner = 1 0 50 25 # comment\nview = empty.png\ncorners = 0\n' \
+	> "$C/corners/seed-two-views.corners"
+printf 'catacal_corners = 1\nviews = 0\nimage_height = 1\nimage_width = 1\nsquare_mm = 1e-3\nboard_rows = 64\nboard_cols = 64\n' \
+	> "$C/corners/seed-no-views.corners"
 for t in $TARGETS; do
 	mkdir -p "tests/fuzz/corpus/$t"
 	rm -f "tests/fuzz/corpus/$t"/seed-*
