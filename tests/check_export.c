@@ -236,10 +236,14 @@ Suite *catacal_suite_export(void)
 	TCase *tc = tu_tcase("unified", 60);
 
 	tcase_add_test(tc, t_unified_exact);
+	tcase_add_test(tc, t_export_refuses);
+	suite_add_tcase(s, tc);
+	/* each case starts Python and imports cv2 several times: a hang guard, not a speed test
+	   (on a loaded machine one import took over 10 s) */
+	tc = tu_tcase("opencv", 300);
 	tcase_add_test(tc, t_opencv_client);
 	tcase_add_test(tc, t_opencv_check_can_fail);
 	tcase_add_test(tc, t_opencv_lens);
-	tcase_add_test(tc, t_export_refuses);
 	suite_add_tcase(s, tc);
 	return s;
 }

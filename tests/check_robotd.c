@@ -1158,7 +1158,7 @@ static int wait_log(const char *path, const char *what, int nth)
 {
 	int i;
 
-	for (i = 0; i < 400; i++) {
+	for (i = 0; i < 1200; i++) { /* 60 s: a loaded machine */
 		char *text = tu_read_file(path, NULL), *p = text;
 		int found = 0;
 
@@ -1200,7 +1200,7 @@ static int signal_until(pid_t pid, int sig, const char *log, const char *what, i
 		int ignored = log_count(log, "ignored: busy");
 
 		kill(pid, sig);
-		for (i = 0; i < 400; i++) {
+		for (i = 0; i < 1200; i++) { /* 60 s: a loaded machine */
 			if (log_count(log, what) >= nth)
 				return 1;
 			if (log_count(log, "ignored: busy") != ignored)
@@ -1293,8 +1293,11 @@ Suite *catacal_suite_robotd(void)
 	tcase_add_test(tc, t_job_calibrate);
 	tcase_add_test(tc, t_job_failures);
 	tcase_add_test(tc, t_tool_once);
-	tcase_add_test(tc, t_tool_signals);
 	tcase_add_test(tc, t_unit_file);
+	suite_add_tcase(s, tc);
+	/* four calibrations by a separate daemon process: a hang guard for a loaded machine */
+	tc = tu_tcase("signals", 300);
+	tcase_add_test(tc, t_tool_signals);
 	suite_add_tcase(s, tc);
 	return s;
 }
