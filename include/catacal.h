@@ -15,6 +15,7 @@
 #include "catacal/calib.h"
 #include "catacal/chain.h"
 #include "catacal/common.h"
+#include "catacal/corners.h"
 #include "catacal/detect.h"
 #include "catacal/export.h"
 #include "catacal/file.h"
