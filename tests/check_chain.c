@@ -419,6 +419,46 @@ START_TEST(t_lut_make_file)
 }
 END_TEST
 
+/* '-' for stdin and stdout: the same calibration through a pipe; JSON alone on stdout */
+START_TEST(t_pipes)
+{
+	const char *file = tu_tmp("file.params"), *piped = tu_tmp("piped.params");
+	const char *json = tu_tmp("out.json");
+	char *out, *a, *b;
+	size_t la, lb;
+	int rc;
+
+	rc = tu_run(&out, "'%s'/bin/catacal-calib -q -o '%s' '%s'/data/modern-640x480.pgm",
+	            BUILD_DIR, file, TOP);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	rc = tu_run(&out, "cat '%s'/data/modern-640x480.pgm | '%s'/bin/catacal-calib -o - - > '%s'",
+	            TOP, BUILD_DIR, piped);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	a = tu_read_file(file, &la);
+	b = tu_read_file(piped, &lb);
+	ck_assert(a && b && la == lb && memcmp(a, b, la) == 0);
+	free(a);
+	free(b);
+	/* the pattern from stdin, the JSON report on stdout: only JSON there */
+	rc = tu_run(&out, "'%s'/bin/catacal-calib -p - -j - '%s'/data/modern-640x480.pgm < "
+	            "'%s'/data/paper.pattern > '%s' && " CATACAL_PYTHON " -c 'import json, sys; "
+	            "d = json.load(open(sys.argv[1])); print(d[\"model\"][\"u0\"])' '%s'",
+	            BUILD_DIR, TOP, TOP, json, json);
+	ck_assert_msg(rc == 0 && strstr(out, "319.68"), "%d: %s", rc, out);
+	free(out);
+	/* one output on stdout, one input from stdin */
+	rc = tu_run(&out, "'%s'/bin/catacal-calib -o - -j - '%s'/data/modern-640x480.pgm",
+	            BUILD_DIR, TOP);
+	ck_assert_msg(rc == 2 && strstr(out, "only one output can be '-'"), "%d: %s", rc, out);
+	free(out);
+	rc = tu_run(&out, "'%s'/bin/catacal-calib -p - - < /dev/null", BUILD_DIR);
+	ck_assert_msg(rc == 2 && strstr(out, "only one input can be '-'"), "%d: %s", rc, out);
+	free(out);
+}
+END_TEST
+
 Suite *catacal_suite_chain(void);
 Suite *catacal_suite_chain(void)
 {
@@ -432,6 +472,7 @@ Suite *catacal_suite_chain(void)
 	tcase_add_test(tc, t_options_size);
 	tcase_add_test(tc, t_view_options);
 	tcase_add_test(tc, t_lut_make_file);
+	tcase_add_test(tc, t_pipes);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("outside", 240);
 	tcase_add_test(tc, t_outside_program);

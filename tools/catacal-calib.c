@@ -103,6 +103,9 @@ static void usage(void)
 	       "  -q, --quiet               no report on stdout (files are still written)\n"
 	       "  -h, --help                this help\n"
 	       "  -V, --version             version\n\n"
+	       "Any FILE or IMAGE may be '-': stdin for one input (an image of any of the\n"
+	       "formats, read by its content), stdout for one output (no text report is then\n"
+	       "printed there: catacal-grab -o - | catacal-calib -j - -).\n\n"
 	       "Acceptance: the calibration (-o and the exports) is written only when it is\n"
 	       "physically plausible for the image and pattern and the model explains the data\n"
 	       "(a chi-square test of its residuals against the measurement noise at the 0.001\n"
@@ -277,6 +280,15 @@ static void parse_config(int argc, char **argv, struct config *c)
 		tool_fail(TOOL_EXIT_USAGE, "--pinhole-offset needs --mirror-tilt C");
 	if (c->overlay && !c->image)
 		tool_fail(TOOL_EXIT_USAGE, "--overlay needs the IMAGE to draw on");
+	/* '-': stdin for one input, stdout for one output */
+	if (tool_is_std(c->image) + tool_is_std(c->points) + tool_is_std(c->truth) +
+	        tool_is_std(c->pattern) > 1)
+		tool_fail(TOOL_EXIT_USAGE, "only one input can be '-' (stdin)");
+	if (tool_is_std(c->output) + tool_is_std(c->report) + tool_is_std(c->json) +
+	        tool_is_std(c->overlay) + tool_is_std(c->opencv) + tool_is_std(c->kalibr) > 1)
+		tool_fail(TOOL_EXIT_USAGE, "only one output can be '-' (stdout)");
+	if (tool_is_std(c->report) || tool_is_std(c->json))
+		tool_claim_stdout(tool_is_std(c->json) ? "--json" : "--report");
 	/* added to the points by the chain, which tests the fit against it */
 	c->chain.noise = c->noise;
 }
@@ -767,8 +779,8 @@ static const char *stage_output(struct catacal_file_set *set, const char *target
 	struct catacal_diag diag;
 	const char *staging;
 
-	if (strcmp(target, "-") == 0)
-		return NULL;
+	if (tool_is_std(target))
+		return tool_stage(set, target); /* copied to stdout after the commit */
 	if (catacal_file_set_add(set, target, &staging, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: %s (nothing written)", diag.msg);
 	return staging;
@@ -810,24 +822,25 @@ int main(int argc, char **argv)
 	r.pat = &pat;
 	t0 = now_s();
 
-	if (cfg.overlay && catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
+	if (cfg.overlay && !tool_is_std(cfg.overlay) &&
+	    catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
 		tool_fail(TOOL_EXIT_USAGE, "--overlay %s: unknown image file extension: name it .png, "
 		          ".jpg, .jpeg, .pgm, .ppm or .pnm", cfg.overlay);
 
 	/* Stage 1: input */
 	catacal_pattern_default(&pat);
 	has_pattern = cfg.pattern || (!cfg.points && !cfg.truth);
-	if (cfg.pattern && (rc = catacal_pattern_read(cfg.pattern, &pat, &diag)))
+	if (cfg.pattern && (rc = catacal_pattern_read(tool_input(cfg.pattern), &pat, &diag)))
 		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
-	if (cfg.image && (rc = catacal_image_read(cfg.image, CATACAL_WANT_GREY8, 0, &img, &diag)))
+	if (cfg.image && (rc = tool_read_image(cfg.image, CATACAL_WANT_GREY8, &img, &diag)))
 		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.points &&
-	    (rc = catacal_points_read(cfg.points, &r.width, &r.height, &pts, &n, &diag)))
+	    (rc = catacal_points_read(tool_input(cfg.points), &r.width, &r.height, &pts, &n, &diag)))
 		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.truth) {
 		struct catacal_truth truth;
 
-		if ((rc = catacal_truth_read(cfg.truth, &truth, &diag)))
+		if ((rc = catacal_truth_read(tool_input(cfg.truth), &truth, &diag)))
 			tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 		pts = calloc((size_t)(truth.npoints > 0 ? truth.npoints : 1), sizeof *pts);
 		if (!pts)
@@ -947,24 +960,27 @@ int main(int argc, char **argv)
 		tool_fail(TOOL_EXIT_IO, "output stage: overlay %s: %s", cfg.overlay, diag.msg);
 	r.t_output = now_s() - t;
 	r.t_total = now_s() - t0;
-	if (cfg.json && strcmp(cfg.json, "-") != 0)
+	if (cfg.json && !tool_is_std(cfg.json))
 		emit(stage_output(set, cfg.json), report_json, &r);
-	if (cfg.report && strcmp(cfg.report, "-") != 0)
+	if (cfg.report && !tool_is_std(cfg.report))
 		emit(stage_output(set, cfg.report), report_text, &r);
 	if (catacal_file_set_commit(set, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: %s (no output changed)", diag.msg);
 	catacal_file_set_free(set);
-	if (cfg.json && strcmp(cfg.json, "-") == 0)
+	if (tool_flush_stdout())
+		exit(TOOL_EXIT_IO);
+	if (tool_is_std(cfg.json))
 		report_json(stdout, &r);
-	if (cfg.report && strcmp(cfg.report, "-") == 0)
+	if (tool_is_std(cfg.report))
 		report_text(stdout, &r);
-	else if (!cfg.report && !cfg.quiet)
-		report_text(stdout, &r);
+	else if (!cfg.report && !cfg.quiet && !tool_stdout_taken())
+		report_text(stdout, &r); /* never mixed into an output on stdout */
 
-	catacal_chain_free(r.ch); /* also frees pts */
 	catacal_image_free(&img);
-	if (r.accepted)
+	if (r.accepted) {
+		catacal_chain_free(r.ch); /* also frees pts */
 		return TOOL_EXIT_OK;
+	}
 	if (r.forced)
 		tool_warn("--force: writing a refused calibration (marked as forced): %s",
 		          r.ch->verdict_msg);
@@ -972,5 +988,6 @@ int main(int argc, char **argv)
 		tool_warn("%s; nothing written%s", r.ch->verdict_msg,
 		          cfg.output || cfg.opencv || cfg.kalibr ? " (the old calibration files are kept)"
 		                                                 : "");
+	catacal_chain_free(r.ch);
 	return accept_rc == CATACAL_E_SOLVE_POOR_FIT ? TOOL_EXIT_POOR_FIT : TOOL_EXIT_CALIB;
 }

@@ -141,8 +141,18 @@ int main(int argc, char **argv)
 		}
 		if ((rc = catacal_grab_average(g, cfg.average, &img, &diag)))
 			tool_die("%s", diag.msg);
-		if ((rc = catacal_image_write(out, &img, 0, &diag))) /* format by extension */
+		if (tool_is_std(out)) { /* a PGM per image on stdout: a pipe into catacal-calib - */
+			unsigned char *buf = NULL;
+			size_t len = 0;
+
+			if ((rc = catacal_image_encode(&img, CATACAL_FILETYPE_PNM, 0, &buf, &len, &diag)))
+				tool_die("%s", diag.msg);
+			if (fwrite(buf, 1, len, stdout) != len || fflush(stdout) != 0)
+				tool_die_perror("stdout: write failed");
+			free(buf);
+		} else if ((rc = catacal_image_write(out, &img, 0, &diag))) { /* format by extension */
 			tool_die("%s", diag.msg);
+		}
 	}
 	catacal_grab_get_info(g, &info);
 	if (!cfg.quiet)

@@ -76,7 +76,8 @@ void grab_usage(FILE *f, const char *prog)
 	        "  -n, --count N            images to save (default: 1; above 1 needs -O)\n"
 	        "  -O, --output-dir DIR     save frame-0000.pgm, frame-0001.pgm, ... in DIR\n"
 	        "  -o, --output FILE        the image to write, as its extension says: .pgm,\n"
-	        "                           .png or .jpg (written atomically)\n"
+	        "                           .png or .jpg (written atomically); '-': a PGM on\n"
+	        "                           stdout (catacal-grab -o - | catacal-calib -)\n"
 	        "  -t, --timeout S          longest wait for one frame, seconds (default: 2)\n"
 	        "  -b, --buffers N          memory-mapped buffers, 2 .. 32 (default: 4)\n"
 	        "  -l, --list               print the device's formats, sizes and controls\n"
@@ -203,7 +204,8 @@ enum grab_args_result grab_parse_args(int argc, char **argv, struct grab_config 
 		return fail(err, errsize, "no output: give -o OUT.pgm or --output-dir DIR");
 	if (cfg->output && cfg->output_dir)
 		return fail(err, errsize, "-o and --output-dir do not go together");
-	if (cfg->count > 1 && !cfg->output_dir)
-		return fail(err, errsize, "--count %d needs --output-dir DIR", cfg->count);
+	if (cfg->count > 1 && !cfg->output_dir && strcmp(cfg->output, "-") != 0)
+		return fail(err, errsize, "--count %d needs --output-dir DIR (or -o - for a stream "
+		            "of PGMs)", cfg->count);
 	return GRAB_ARGS_RUN;
 }

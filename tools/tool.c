@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "catacal/common.h"
 #include "catacal/file.h"
@@ -160,10 +161,175 @@ int tool_write_image(const char *target, const char *staging, const struct catac
 {
 	unsigned char *buf = NULL;
 	size_t len = 0;
-	int rc = catacal_image_encode(img, catacal_filetype_of_name(target), 0, &buf, &len, diag);
+	/* stdout has no extension: PGM/PPM, which every reader of a pipe here takes */
+	enum catacal_filetype type =
+	    tool_is_std(target) ? CATACAL_FILETYPE_PNM : catacal_filetype_of_name(target);
+	int rc = catacal_image_encode(img, type, 0, &buf, &len, diag);
 
 	if (rc == CATACAL_OK)
 		rc = catacal_file_write_atomic(staging, buf, len, diag);
 	free(buf);
 	return rc;
+}
+
+/* ---- "-" for stdin and stdout ---------------------------------------------------------- */
+
+static char stdin_copy[4096];  /* tool_input()'s temp file, or "" */
+static char stdout_stage[4096]; /* tool_stage()'s temp file for "-", or "" */
+static const char *stdout_owner; /* what has stdout, or NULL */
+
+static void remove_temps(void)
+{
+	if (stdin_copy[0])
+		unlink(stdin_copy);
+	if (stdout_stage[0])
+		unlink(stdout_stage);
+}
+
+/* a temp file "catacal-WHAT.XXXXXX" in $TMPDIR (or /tmp), its name into @p path */
+static int temp_file(const char *what, char *path, size_t size)
+{
+	static int registered;
+	const char *dir = getenv("TMPDIR");
+	int fd;
+
+	if (!dir || !*dir)
+		dir = "/tmp";
+	if (snprintf(path, size, "%s/catacal-%s.XXXXXX", dir, what) >= (int)size) {
+		path[0] = '\0';
+		errno = ENAMETOOLONG;
+		return -1;
+	}
+	fd = mkstemp(path);
+	if (fd < 0) {
+		path[0] = '\0';
+		return -1;
+	}
+	if (!registered) {
+		atexit(remove_temps);
+		registered = 1;
+	}
+	return fd;
+}
+
+int tool_is_std(const char *path)
+{
+	return path && strcmp(path, "-") == 0;
+}
+
+const char *tool_input(const char *path)
+{
+	char buf[65536];
+	size_t n;
+	int fd;
+
+	if (!tool_is_std(path))
+		return path;
+	if (stdin_copy[0]) {
+		fprintf(stderr, "%s: only one input can be '-' (stdin)\n", progname);
+		exit(2);
+	}
+	fd = temp_file("stdin", stdin_copy, sizeof stdin_copy);
+	if (fd < 0) {
+		fprintf(stderr, "%s: stdin: cannot make a temp file: %s\n", progname, strerror(errno));
+		exit(3);
+	}
+	while ((n = fread(buf, 1, sizeof buf, stdin)) > 0) {
+		size_t off = 0;
+
+		while (off < n) {
+			ssize_t w = write(fd, buf + off, n - off);
+
+			if (w < 0 && errno == EINTR)
+				continue;
+			if (w < 0) {
+				fprintf(stderr, "%s: stdin: cannot copy to %s: %s\n", progname, stdin_copy,
+				        strerror(errno));
+				close(fd);
+				exit(3);
+			}
+			off += (size_t)w;
+		}
+	}
+	if (ferror(stdin)) {
+		fprintf(stderr, "%s: stdin: read failed\n", progname);
+		close(fd);
+		exit(3);
+	}
+	close(fd);
+	return stdin_copy;
+}
+
+int tool_read_image(const char *path, enum catacal_image_want want, struct catacal_image *img,
+                    struct catacal_diag *diag)
+{
+	if (!tool_is_std(path))
+		return catacal_image_read(path, want, 0, img, diag);
+	return catacal_image_read_stream(stdin, "stdin", want, 0, img,
+	                                 diag);
+}
+
+void tool_claim_stdout(const char *what)
+{
+	if (stdout_owner) {
+		fprintf(stderr, "%s: %s and %s both go to '-' (stdout): give one of them a file\n",
+		        progname, stdout_owner, what);
+		exit(2);
+	}
+	stdout_owner = what;
+}
+
+int tool_stdout_taken(void)
+{
+	return stdout_owner != NULL;
+}
+
+const char *tool_stage(struct catacal_file_set *set, const char *target)
+{
+	struct catacal_diag diag;
+	const char *staging;
+	int fd;
+
+	if (tool_is_std(target)) {
+		tool_claim_stdout("an output");
+		fd = temp_file("stdout", stdout_stage, sizeof stdout_stage);
+		if (fd < 0) {
+			fprintf(stderr, "%s: stdout: cannot make a temp file: %s\n", progname,
+			        strerror(errno));
+			exit(7);
+		}
+		close(fd);
+		return stdout_stage;
+	}
+	if (catacal_file_set_add(set, target, &staging, &diag)) {
+		fprintf(stderr, "%s: output stage: %s\n", progname, diag.msg);
+		exit(7);
+	}
+	return staging;
+}
+
+int tool_flush_stdout(void)
+{
+	char buf[65536];
+	size_t n;
+	FILE *f;
+	int ok = 1;
+
+	if (!stdout_stage[0])
+		return 0;
+	f = fopen(stdout_stage, "rb");
+	if (!f) {
+		fprintf(stderr, "%s: stdout: cannot reopen %s: %s\n", progname, stdout_stage,
+		        strerror(errno));
+		return -1;
+	}
+	while (ok && (n = fread(buf, 1, sizeof buf, f)) > 0)
+		ok = fwrite(buf, 1, n, stdout) == n;
+	ok = ok && !ferror(f) && fflush(stdout) == 0;
+	fclose(f);
+	unlink(stdout_stage);
+	stdout_stage[0] = '\0';
+	if (!ok)
+		fprintf(stderr, "%s: stdout: write failed: %s\n", progname, strerror(errno));
+	return ok ? 0 : -1;
 }

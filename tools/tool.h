@@ -5,6 +5,8 @@
 #ifndef CATACAL_TOOL_H
 #define CATACAL_TOOL_H
 
+#include "catacal/imageio.h"
+
 #if defined(__GNUC__)
 #define TOOL_PRINTF(a, b) __attribute__((format(printf, a, b)))
 #define TOOL_NORETURN __attribute__((noreturn))
@@ -58,5 +60,42 @@ struct catacal_diag;
  */
 int tool_write_image(const char *target, const char *staging, const struct catacal_image *img,
                      struct catacal_diag *diag);
+
+/* ---- "-" for stdin and stdout (issue 13 item 3) ---------------------------------------- */
+
+struct catacal_file_set;
+
+/** 1 if @p path is "-": stdin for an input, stdout for an output. */
+int tool_is_std(const char *path);
+
+/**
+ * A reader's file name for input @p path: @p path itself, or for "-" a private copy of
+ * stdin (a temp file, removed at exit) for the readers that take a file name. Read at
+ * most once per run; dies (status 3, an input) if stdin cannot be read.
+ */
+const char *tool_input(const char *path);
+
+/** Read an image (PNG, JPEG, PGM/PPM by its content) from @p path, "-" for stdin. */
+int tool_read_image(const char *path, enum catacal_image_want want, struct catacal_image *img,
+                    struct catacal_diag *diag);
+
+/**
+ * Where to write output @p target: a staging file of @p set (committed with the set), or
+ * for "-" a temp file that tool_flush_stdout() copies to stdout once the set is committed.
+ * Dies with status 7 (an output) on failure; at most one "-" output per run (status 2).
+ */
+const char *tool_stage(struct catacal_file_set *set, const char *target);
+
+/** Copy the "-" output staged by tool_stage() to stdout, then remove it. @return 0, or
+ *  -1 with the reason printed (the caller exits with status 7). */
+int tool_flush_stdout(void);
+
+/** 1 once an output of this run goes to stdout ("-" staged, or claimed by the caller with
+ *  tool_claim_stdout()): the tools then print no text report there. */
+int tool_stdout_taken(void);
+
+/** Claim stdout for @p what (a JSON or text report to "-"); dies (status 2) if an other
+ *  output already has it. */
+void tool_claim_stdout(const char *what);
 
 #endif /* CATACAL_TOOL_H */

@@ -326,6 +326,7 @@ int catacal_chain_set_points(struct catacal_chain *c, const struct catacal_point
 {
 	struct catacal_chain_options o;
 	struct catacal_diag d;
+	double t0 = now_s();
 	int rc;
 
 	if (!c)
@@ -357,6 +358,7 @@ int catacal_chain_set_points(struct catacal_chain *c, const struct catacal_point
 		catacal_pattern_wall(&none, &c->wall);
 	}
 	add_noise(c, &o);
+	c->seconds[CATACAL_CHAIN_POINTS] = now_s() - t0;
 	return at(c, CATACAL_CHAIN_POINTS, CATACAL_OK, &d, diag);
 }
 

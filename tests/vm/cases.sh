@@ -241,6 +241,23 @@ c_chain() {
 	why="$why reprojection $(sed -n 's/^reprojection: \(RMS [0-9.]* px\).*/\1/p' /tmp/errors.out)"
 }
 
+# a pipe: catacal-grab -o - | catacal-calib - (issue 13 item 3); the frame that went through
+# the pipe (tee'd) calibrates to the same parameters from a file, within the truth's tolerances
+c_pipe() {
+	loop_on && start_output grey scene-1.pgm scene-2.pgm scene-3.pgm scene-4.pgm || return 1
+	catacal-grab -q -d $dev_loop -s 640x480 -f grey --skip 3 --average 4 -o - |
+		tee /tmp/pipe.pgm | catacal-calib -q --pattern paper.pattern -o /tmp/pipe.params - ||
+		{ why="catacal-grab -o - | catacal-calib - failed"; stop_output; return 1; }
+	stop_output
+	catacal-calib -q --pattern paper.pattern -o /tmp/file.params /tmp/pipe.pgm ||
+		{ why="catacal-calib of the tee'd frame failed"; return 1; }
+	cmp /tmp/pipe.params /tmp/file.params ||
+		{ why="the pipe and the file give different parameters"; return 1; }
+	catacal-vm-check params scene.truth /tmp/pipe.params > /tmp/pipe-errors.out ||
+		{ cat /tmp/pipe-errors.out; why="the piped calibration is outside the tolerances"; return 1; }
+	why="$(sed -n 's/^errors against the truth: //p' /tmp/pipe-errors.out)"
+}
+
 # the onboard daemon: catacal-robotd --once --no-gpio grabs from the looped capture (the 4
 # noisy renders cycling, skip 3, average 4), calibrates and installs the parameters and a
 # panorama table; the set is verified (--status), the capture it kept is the exact mean of
@@ -755,6 +772,7 @@ run_case loopback-render-yuyv c_loop_yuyv
 run_case loopback-average c_loop_average
 run_case average-noise c_average_noise
 run_case chain c_chain
+run_case pipe c_pipe
 run_case robotd c_robotd
 run_case fail-no-device c_no_device
 run_case fail-not-v4l2 c_not_v4l2
