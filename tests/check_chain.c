@@ -459,6 +459,83 @@ START_TEST(t_pipes)
 }
 END_TEST
 
+/* @p cmd writes JSON to the file @p json; python prints the members @p keys (a Python
+   expression over d) and checks that the file holds nothing else than one document */
+static char *json_of(const char *cmd, const char *json, const char *expr, int *status)
+{
+	char *out;
+	int rc;
+
+	rc = tu_run(&out, "( %s )", cmd); /* its stderr stays out of a redirected stdout */
+	*status = rc;
+	free(out);
+	rc = tu_run(&out, CATACAL_PYTHON " -c 'import json, sys; d = json.load(open(sys.argv[1])); "
+	            "print(%s)' '%s'", expr, json);
+	ck_assert_msg(rc == 0, "%s: %s: not one JSON document:\n%s", cmd, json, out);
+	return out;
+}
+
+/* JSON on every outcome: success, refusal, failure at a stage, a bad option */
+START_TEST(t_json)
+{
+	const char *json = tu_tmp("out.json");
+	char cmd[4096], *out;
+	int status;
+
+	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-calib -q -j '%s' '%s'/data/modern-640x480.pgm",
+	         BUILD_DIR, json, TOP);
+	out = json_of(cmd, json, "d[\"catacal_calib\"], d[\"ok\"], d[\"tool\"], "
+	              "d[\"acceptance\"][\"verdict\"]", &status);
+	ck_assert_msg(status == 0 && strstr(out, "1 True catacal-calib accepted"), "%s", out);
+	free(out);
+	/* the detection fails: exit 4, stage and code in the JSON */
+	tu_write_file(tu_tmp("noise.pgm"), "P5 64 48 255\n", 13);
+	snprintf(cmd, sizeof cmd, "head -c 3072 /dev/urandom | cat '%s' - > '%s' && "
+	         "'%s'/bin/catacal-calib -j '%s' '%s'", tu_tmp("noise.pgm"), tu_tmp("n.pgm"),
+	         BUILD_DIR, json, tu_tmp("n.pgm"));
+	out = json_of(cmd, json, "d[\"ok\"], d[\"error\"][\"exit_status\"], "
+	              "d[\"error\"][\"stage\"], d[\"error\"][\"code\"] < -99", &status);
+	ck_assert_msg(status == 4 && strstr(out, "False 4 detect True"), "%d: %s", status, out);
+	free(out);
+	/* refused: exit 6, the verdict as the error */
+	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-calib --noise 2 --sigma 0.05 -T "
+	         "'%s'/data/paper-320x240.truth -j '%s'", BUILD_DIR, TOP, json);
+	out = json_of(cmd, json, "d[\"ok\"], d[\"error\"][\"exit_status\"], "
+	              "d[\"error\"][\"stage\"], d[\"error\"][\"code\"], "
+	              "d[\"acceptance\"][\"verdict\"]", &status);
+	ck_assert_msg(status == 6 && strstr(out, "False 6 accept -149 poor_fit"), "%d: %s", status,
+	              out);
+	free(out);
+	/* a bad option value, wherever -j stands: exit 2, stage usage */
+	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-calib --aspect 3 -j '%s' x.pgm", BUILD_DIR,
+	         json);
+	out = json_of(cmd, json, "d[\"ok\"], d[\"error\"][\"exit_status\"], "
+	              "d[\"error\"][\"stage\"], d[\"error\"][\"code\"]", &status);
+	ck_assert_msg(status == 2 && strstr(out, "False 2 usage None"), "%d: %s", status, out);
+	free(out);
+	/* JSON alone on stdout, also on failure */
+	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-calib -j - /nonexistent.pgm > '%s'", BUILD_DIR,
+	         json);
+	out = json_of(cmd, json, "d[\"error\"][\"stage\"], d[\"error\"][\"exit_status\"]",
+	              &status);
+	ck_assert_msg(status == 3 && strstr(out, "input 3"), "%d: %s", status, out);
+	free(out);
+	/* catacal-detect: the points, or the detector's failed stage */
+	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-detect -j - '%s'/data/paper-320x240.pgm > '%s'",
+	         BUILD_DIR, TOP, json);
+	out = json_of(cmd, json, "d[\"catacal_detect\"], d[\"ok\"], len(d[\"points\"]), "
+	              "d[\"lines\"]", &status);
+	ck_assert_msg(status == 0 && strstr(out, "1 True 68 17"), "%d: %s", status, out);
+	free(out);
+	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-detect -q -j '%s' '%s'", BUILD_DIR, json,
+	         tu_tmp("n.pgm"));
+	out = json_of(cmd, json, "d[\"ok\"], d[\"error\"][\"code\"] < -99, len(d[\"points\"])",
+	              &status);
+	ck_assert_msg(status == 1 && strstr(out, "False True 0"), "%d: %s", status, out);
+	free(out);
+}
+END_TEST
+
 Suite *catacal_suite_chain(void);
 Suite *catacal_suite_chain(void)
 {
@@ -473,6 +550,7 @@ Suite *catacal_suite_chain(void)
 	tcase_add_test(tc, t_view_options);
 	tcase_add_test(tc, t_lut_make_file);
 	tcase_add_test(tc, t_pipes);
+	tcase_add_test(tc, t_json);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("outside", 240);
 	tcase_add_test(tc, t_outside_program);

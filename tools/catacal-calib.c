@@ -170,6 +170,8 @@ static void parse_config(int argc, char **argv, struct config *c)
 
 	memset(c, 0, sizeof *c);
 	catacal_chain_options_default(&c->chain);
+	tool_json_prescan(argc, argv, "catacal_calib", 1);
+	tool_json_stage("usage");
 	while ((ch = getopt_long(argc, argv, "p:P:T:o:r:j:qhV", opts, NULL)) != -1) {
 		switch (ch) {
 		case 'p': c->pattern = optarg; break;
@@ -265,7 +267,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 		case 'q': c->quiet = 1; break;
 		case 'h': usage(); exit(EXIT_SUCCESS);
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); exit(TOOL_EXIT_USAGE);
+		default: tool_fail(TOOL_EXIT_USAGE, "a bad option (try --help)");
 		}
 	}
 	if (optind < argc)
@@ -289,6 +291,9 @@ static void parse_config(int argc, char **argv, struct config *c)
 		tool_fail(TOOL_EXIT_USAGE, "only one output can be '-' (stdout)");
 	if (tool_is_std(c->report) || tool_is_std(c->json))
 		tool_claim_stdout(tool_is_std(c->json) ? "--json" : "--report");
+	if (c->json) /* from here a failure writes its JSON there too */
+		tool_json_target(c->json, "catacal_calib", 1);
+	tool_json_stage("input");
 	/* added to the points by the chain, which tests the fit against it */
 	c->chain.noise = c->noise;
 }
@@ -614,8 +619,17 @@ static void report_json(FILE *f, const struct result *r)
 	catacal_model_get_params(&r->ch->model, p);
 	catacal_model_get_params(&cr->paper, pp);
 	catacal_model_to_unified(&r->ch->model, &xi, &gamma);
-	fprintf(f, "{\n  \"catacal_calib\": 1,\n  \"version\": ");
-	jstr(f, CATACAL_VERSION_STRING);
+	tool_json_head(f, r->accepted);
+	if (!r->accepted) { /* refused: the same "error" as a failure's (exit status 5 or 6) */
+		fprintf(f, ",\n  \"error\": {\"exit_status\": %d, \"code\": %d, \"code_text\": ",
+		        r->ch->accept_rc == CATACAL_E_SOLVE_POOR_FIT ? TOOL_EXIT_POOR_FIT
+		                                                     : TOOL_EXIT_CALIB,
+		        r->ch->accept_rc);
+		jstr(f, catacal_strerror(r->ch->accept_rc));
+		fprintf(f, ", \"stage\": \"accept\", \"message\": ");
+		jstr(f, r->ch->verdict_msg);
+		fprintf(f, "}");
+	}
 	fprintf(f, ",\n  \"input\": ");
 	jstr(f, r->cfg->points ? r->cfg->points : r->cfg->truth ? r->cfg->truth : r->cfg->image);
 	fprintf(f, ",\n  \"detected\": %s", r->ch->detected ? "true" : "false");
@@ -831,17 +845,17 @@ int main(int argc, char **argv)
 	catacal_pattern_default(&pat);
 	has_pattern = cfg.pattern || (!cfg.points && !cfg.truth);
 	if (cfg.pattern && (rc = catacal_pattern_read(tool_input(cfg.pattern), &pat, &diag)))
-		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.image && (rc = tool_read_image(cfg.image, CATACAL_WANT_GREY8, &img, &diag)))
-		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.points &&
 	    (rc = catacal_points_read(tool_input(cfg.points), &r.width, &r.height, &pts, &n, &diag)))
-		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.truth) {
 		struct catacal_truth truth;
 
 		if ((rc = catacal_truth_read(tool_input(cfg.truth), &truth, &diag)))
-			tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+			tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 		pts = calloc((size_t)(truth.npoints > 0 ? truth.npoints : 1), sizeof *pts);
 		if (!pts)
 			tool_die("input stage: out of memory");
@@ -882,6 +896,8 @@ int main(int argc, char **argv)
 	}
 	if (!r.ch)
 		tool_die("out of memory");
+	tool_json_code(rc);
+	tool_json_stage(catacal_chain_stage_name(r.ch->stage));
 	pts = r.ch->pts;
 	n = r.ch->n;
 	if (rc && r.ch->stage <= CATACAL_CHAIN_POINTS) {
@@ -930,6 +946,8 @@ int main(int argc, char **argv)
 	r.t_validate = r.ch->seconds[CATACAL_CHAIN_VALIDATE] + r.ch->seconds[CATACAL_CHAIN_ACCEPT];
 	if (r.ch->cr.refined && r.ch->cr.lm.stop == CATACAL_SOLVE_STOP_MAXITER)
 		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
+	tool_json_stage("output");
+	tool_json_code(0);
 
 	/* Stage 5: output, as a set: every file staged, then all renamed, or none */
 	t = now_s();
@@ -967,10 +985,14 @@ int main(int argc, char **argv)
 	if (catacal_file_set_commit(set, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: %s (no output changed)", diag.msg);
 	catacal_file_set_free(set);
+	if (cfg.json && !tool_is_std(cfg.json))
+		tool_json_target(NULL, "catacal_calib", 1); /* written: a later failure keeps it */
 	if (tool_flush_stdout())
 		exit(TOOL_EXIT_IO);
-	if (tool_is_std(cfg.json))
+	if (tool_is_std(cfg.json)) {
+		tool_json_target(NULL, "catacal_calib", 1);
 		report_json(stdout, &r);
+	}
 	if (tool_is_std(cfg.report))
 		report_text(stdout, &r);
 	else if (!cfg.report && !cfg.quiet && !tool_stdout_taken())

@@ -23,8 +23,10 @@ static void usage(void)
 	       "intersections it found: 'j i X_w Y_w Z_w u v' per line (mm, px).\n"
 	       "\n"
 	       "Options:\n"
-	       "      --pattern FILE     the printed pattern (*.pattern; default: the paper's)\n"
-	       "  -o, --points FILE      write the points to FILE (catacal_points text format)\n"
+	       "  -p, --pattern FILE     the printed pattern (*.pattern; default: the paper's)\n"
+	       "  -o, --output FILE      write the points to FILE (catacal_points text format;\n"
+	       "      --points FILE      the old name of -o)\n"
+	       "  -j, --json FILE        the result as JSON (catacal_detect 1), also on failure\n"
 	       "      --overlay FILE     write a picture of the detection (.png, .jpg, .ppm)\n"
 	       "      --truth FILE       compare with a render's ground truth (catacal-render -t)\n"
 	       "      --stages           print the time and count of every stage\n"
@@ -35,8 +37,85 @@ static void usage(void)
 	       "  -h, --help             this help\n"
 	       "  -V, --version          version\n"
 	       "\n"
+	       "Any FILE or IMAGE may be '-': stdin for one input, stdout for one output (then\n"
+	       "nothing else is printed there).\n"
 	       "Exit status: 0 when the pattern was found, 1 otherwise (the reason is printed).\n",
 	       tool_name());
+}
+
+/* --rim's answer, for the JSON */
+struct rim_result {
+	int asked, rc;
+	double aspect;
+};
+
+/* The detection as JSON (catacal_detect 1), to @p path ("-": stdout), atomically. */
+static void write_json(const char *path, const char *input, const struct catacal_image *img,
+                       const struct catacal_detect_result *res, const struct catacal_point *pts,
+                       int rc, const struct rim_result *rim)
+{
+	struct catacal_diag diag;
+	char *buf = NULL, line[512];
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+	int k;
+
+	if (!f)
+		tool_die("out of memory");
+	tool_json_head(f, rc == CATACAL_OK);
+	if (rc)
+		fprintf(f, ",\n  \"error\": {\"exit_status\": 1, \"code\": %d, \"code_text\": ", rc),
+		    tool_json_str(f, catacal_strerror(rc)), fprintf(f, ", \"stage\": "),
+		    tool_json_str(f, catacal_detect_stage_name(res->failed_stage)),
+		    fprintf(f, ", \"message\": "),
+		    tool_json_str(f, catacal_detect_describe(res, line, sizeof line)), fprintf(f, "}");
+	fprintf(f, ",\n  \"input\": ");
+	tool_json_str(f, input);
+	fprintf(f, ",\n  \"image_width\": %d,\n  \"image_height\": %d,\n  \"summary\": ",
+	        img->width, img->height);
+	tool_json_str(f, catacal_detect_describe(res, line, sizeof line));
+	fprintf(f, ",\n  \"centre\": [");
+	tool_json_num(f, res->centre[0]);
+	fprintf(f, ", ");
+	tool_json_num(f, res->centre[1]);
+	fprintf(f, "],\n  \"lines\": %d,\n  \"circles\": %d,\n  \"stages\": [", res->nlines,
+	        res->ncircles);
+	for (k = 0; k < CATACAL_DETECT_NSTAGES; k++) {
+		fprintf(f, "%s{\"name\": \"%s\", \"seconds\": ", k ? ", " : "",
+		        catacal_detect_stage_name(k));
+		tool_json_num(f, res->seconds[k]);
+		fprintf(f, ", \"count\": %d}", res->count[k]);
+	}
+	fprintf(f, "],\n  \"rim_aspect\": ");
+	if (rim->asked && rim->rc == CATACAL_OK)
+		tool_json_num(f, rim->aspect);
+	else
+		fprintf(f, "null");
+	fprintf(f, ",\n  \"points\": [");
+	for (k = 0; rc == CATACAL_OK && k < res->npoints; k++) {
+		fprintf(f, "%s\n    {\"line\": %d, \"circle\": %d, \"X\": ", k ? "," : "",
+		        pts[k].line, pts[k].circle);
+		tool_json_num(f, pts[k].pw[0]);
+		fprintf(f, ", \"Y\": ");
+		tool_json_num(f, pts[k].pw[1]);
+		fprintf(f, ", \"Z\": ");
+		tool_json_num(f, pts[k].pw[2]);
+		fprintf(f, ", \"u\": ");
+		tool_json_num(f, pts[k].px[0]);
+		fprintf(f, ", \"v\": ");
+		tool_json_num(f, pts[k].px[1]);
+		fprintf(f, "}");
+	}
+	fprintf(f, "\n  ]\n}\n");
+	if (fclose(f) != 0)
+		tool_die("out of memory");
+	if (tool_is_std(path)) {
+		if (fwrite(buf, 1, len, stdout) != len || fflush(stdout) != 0)
+			tool_die_perror("stdout");
+	} else if (catacal_file_write_atomic(path, buf, len, &diag)) {
+		tool_die("%s", diag.msg);
+	}
+	free(buf);
 }
 
 enum { OPT_PATTERN = 256, OPT_OVERLAY, OPT_TRUTH, OPT_STAGES, OPT_RIM, OPT_ASPECT };
@@ -44,8 +123,10 @@ enum { OPT_PATTERN = 256, OPT_OVERLAY, OPT_TRUTH, OPT_STAGES, OPT_RIM, OPT_ASPEC
 int main(int argc, char **argv)
 {
 	static const struct option opts[] = {
-		{"pattern", required_argument, NULL, OPT_PATTERN},
+		{"pattern", required_argument, NULL, 'p'},
+		{"output", required_argument, NULL, 'o'},
 		{"points", required_argument, NULL, 'o'},
+		{"json", required_argument, NULL, 'j'},
 		{"overlay", required_argument, NULL, OPT_OVERLAY},
 		{"truth", required_argument, NULL, OPT_TRUTH},
 		{"stages", no_argument, NULL, OPT_STAGES},
@@ -58,7 +139,8 @@ int main(int argc, char **argv)
 		{NULL, 0, NULL, 0},
 	};
 	const char *pattern_path = NULL, *points_path = NULL, *overlay_path = NULL,
-	           *truth_path = NULL;
+	           *truth_path = NULL, *json_path = NULL;
+	FILE *out = stdout; /* the text: /dev/null when an output has stdout */
 	struct catacal_detect_result *res;
 	struct catacal_pattern pat;
 	struct catacal_image img, pic;
@@ -66,14 +148,18 @@ int main(int argc, char **argv)
 	struct catacal_diag diag;
 	char line[512];
 	struct catacal_detect_params params;
+	struct rim_result rim_result = {0, 0, 0.0};
 	int c, rc, k, quiet = 0, stages = 0, verbose = 0, rim = 0;
 
 	tool_init(argv[0]);
+	tool_json_prescan(argc, argv, "catacal_detect", 1);
+	tool_json_stage("usage");
 	catacal_detect_params_default(&params);
 	params.clock = catacal_detect_host_clock;
-	while ((c = getopt_long(argc, argv, "o:qvhV", opts, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, "p:o:j:qvhV", opts, NULL)) != -1) {
 		switch (c) {
-		case OPT_PATTERN: pattern_path = optarg; break;
+		case 'p': pattern_path = optarg; break;
+		case 'j': json_path = optarg; break;
 		case 'o': points_path = optarg; break;
 		case OPT_OVERLAY: overlay_path = optarg; break;
 		case OPT_TRUTH: truth_path = optarg; break;
@@ -84,20 +170,32 @@ int main(int argc, char **argv)
 		case OPT_ASPECT: params.aspect = tool_parse_double("--aspect", optarg); break;
 		case 'h': usage(); return 0;
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return 1;
+		default: tool_die("a bad option (try --help)");
 		}
 	}
 	if (optind != argc - 1)
 		tool_die("one IMAGE expected (try --help)");
+	if (tool_is_std(argv[optind]) + tool_is_std(pattern_path) + tool_is_std(truth_path) > 1)
+		tool_die("only one input can be '-' (stdin)");
+	if (tool_is_std(points_path) + tool_is_std(overlay_path) + tool_is_std(json_path) > 1)
+		tool_die("only one output can be '-' (stdout)");
+	if (tool_is_std(json_path))
+		tool_claim_stdout("--json");
+	if (tool_is_std(json_path) || tool_is_std(points_path) || tool_is_std(overlay_path)) {
+		out = fopen("/dev/null", "w"); /* text never mixed into an output on stdout */
+		if (!out)
+			tool_die_perror("/dev/null");
+	}
+	tool_json_stage("input");
 
 	if (pattern_path) {
-		if (catacal_pattern_read(pattern_path, &pat, &diag))
-			tool_die("%s", diag.msg);
+		if ((rc = catacal_pattern_read(tool_input(pattern_path), &pat, &diag)))
+			tool_json_code(rc), tool_die("%s", diag.msg);
 	} else {
 		catacal_pattern_default(&pat);
 	}
-	if (catacal_image_read(argv[optind], CATACAL_WANT_GREY8, 0, &img, &diag))
-		tool_die("%s", diag.msg);
+	if ((rc = tool_read_image(argv[optind], CATACAL_WANT_GREY8, &img, &diag)))
+		tool_json_code(rc), tool_die("%s", diag.msg);
 
 	res = malloc(sizeof *res);
 	pts = calloc((size_t)catacal_pattern_points(&pat), sizeof *pts);
@@ -109,24 +207,24 @@ int main(int argc, char **argv)
 	if (stages) {
 		double total = 0.0;
 
-		printf("# stage        ms  count\n");
+		fprintf(out, "# stage        ms  count\n");
 		for (k = 0; k < CATACAL_DETECT_NSTAGES; k++) {
 			total += res->seconds[k];
-			printf("# %-10s %6.2f  %d\n", catacal_detect_stage_name(k), 1e3 * res->seconds[k],
+			fprintf(out, "# %-10s %6.2f  %d\n", catacal_detect_stage_name(k), 1e3 * res->seconds[k],
 			       res->count[k]);
 		}
-		printf("# total      %6.2f\n", 1e3 * total);
+		fprintf(out, "# total      %6.2f\n", 1e3 * total);
 	}
-	printf("# %s: %s\n", argv[optind], catacal_detect_describe(res, line, sizeof line));
+	fprintf(out, "# %s: %s\n", argv[optind], catacal_detect_describe(res, line, sizeof line));
 	if (verbose) {
-		printf("# levels: dark %.0f, bright %.0f, noise %.2f; disc (%.3f, %.3f) radius %.2f, "
+		fprintf(out, "# levels: dark %.0f, bright %.0f, noise %.2f; disc (%.3f, %.3f) radius %.2f, "
 		       "blur %.2f px\n",
 		       res->dark_level, res->bright_level, res->noise_sigma, res->centre_init[0],
 		       res->centre_init[1], res->disc_radius, res->blur_px);
 		for (k = 0; k < res->nlines; k++) {
 			const struct catacal_detect_line *l = &res->lines[k];
 
-			printf("# line %2d: j %2d azimuth %8.4f deg, hough %8.4f, strength %8.1f, r "
+			fprintf(out, "# line %2d: j %2d azimuth %8.4f deg, hough %8.4f, strength %8.1f, r "
 			       "%.1f..%.1f%s, %d/%d samples, rms %.3f px\n",
 			       k, l->index, l->azimuth * 180 / M_PI, l->theta_hough * 180 / M_PI,
 			       l->strength, l->r_min, l->r_max, l->clipped ? " (clipped)" : "",
@@ -135,18 +233,19 @@ int main(int argc, char **argv)
 		for (k = 0; k < res->ncircles; k++) {
 			const struct catacal_detect_ellipse *e = &res->circles[k];
 
-			printf("# circle %d: i %d hough r %.2f strength %.3f; centre (%.3f, %.3f) a %.3f b "
+			fprintf(out, "# circle %d: i %d hough r %.2f strength %.3f; centre (%.3f, %.3f) a %.3f b "
 			       "%.3f, %d/%d samples, rms %.3f px, coverage %.2f\n",
 			       k, e->index, e->radius_hough, e->strength, e->centre[0], e->centre[1], e->a,
 			       e->b, e->inliers, e->samples, e->rms_px, e->coverage);
 		}
-		printf("# band outer edge %.1f px; %d lines and %d circles rejected\n",
+		fprintf(out, "# band outer edge %.1f px; %d lines and %d circles rejected\n",
 		       res->band_outer_px, res->lines_rejected, res->circles_rejected);
 	}
 	if (rc == CATACAL_OK && !quiet)
 		for (k = 0; k < res->npoints; k++)
-			printf("%d %d %.3f %.3f %.3f %.4f %.4f\n", pts[k].line, pts[k].circle,
+			fprintf(out, "%d %d %.3f %.3f %.3f %.4f %.4f\n", pts[k].line, pts[k].circle,
 			       pts[k].pw[0], pts[k].pw[1], pts[k].pw[2], pts[k].px[0], pts[k].px[1]);
+	rim_result.asked = rim;
 	if (rim) {
 		struct catacal_detect_ellipse e;
 		size_t bytes = catacal_detect_workspace_bytes(img.width, img.height);
@@ -159,45 +258,58 @@ int main(int argc, char **argv)
 		rrc = rc == CATACAL_OK ? catacal_detect_rim_aspect(&img, res->centre, res->band_outer_px,
 		                                                   ws, bytes, &e, &aspect)
 		                       : rc;
+		rim_result.rc = rrc;
+		rim_result.aspect = aspect;
 		if (rrc == CATACAL_OK)
-			printf("# rim: centre (%.3f, %.3f), axes %.3f x %.3f px, %d rays; aspect "
+			fprintf(out, "# rim: centre (%.3f, %.3f), axes %.3f x %.3f px, %d rays; aspect "
 			       "alpha_v/alpha_u %.5f\n",
 			       e.centre[0], e.centre[1], e.a, e.b, e.samples, aspect);
 		else
-			printf("# rim: %s\n", catacal_strerror(rrc));
+			fprintf(out, "# rim: %s\n", catacal_strerror(rrc));
 		free(ws);
 	}
 	if (truth_path) {
 		struct catacal_truth t;
 		struct eval_stats s;
 
-		if (catacal_truth_read(truth_path, &t, &diag))
+		if (catacal_truth_read(tool_input(truth_path), &t, &diag))
 			tool_die("%s", diag.msg);
 		eval_points(&t, pts, rc == CATACAL_OK ? res->npoints : 0, 1.0, &s);
-		printf("# truth: %d points (%d visible in the truth), %d agree within 1 px, %d do "
+		fprintf(out, "# truth: %d points (%d visible in the truth), %d agree within 1 px, %d do "
 		       "not, %d not visible in the truth; line shift %d\n",
 		       s.npoints, s.nvisible, s.matched, s.wrong, s.invisible, s.shift);
-		printf("# error: rms %.4f px, max %.4f px, mean (%+.4f, %+.4f) px\n", s.rms, s.max,
+		fprintf(out, "# error: rms %.4f px, max %.4f px, mean (%+.4f, %+.4f) px\n", s.rms, s.max,
 		       s.mean_dx, s.mean_dy);
 		for (k = 0; k < t.pattern.horizontal_lines; k++)
 			if (s.circle_n[k])
-				printf("#   circle %d: %d points, rms %.4f px\n", k, s.circle_n[k],
+				fprintf(out, "#   circle %d: %d points, rms %.4f px\n", k, s.circle_n[k],
 				       s.circle_rms[k]);
-		printf("# centre error (%+.4f, %+.4f) px\n", res->centre[0] - t.params.model.u0,
+		fprintf(out, "# centre error (%+.4f, %+.4f) px\n", res->centre[0] - t.params.model.u0,
 		       res->centre[1] - t.params.model.v0);
 		catacal_truth_free(&t);
 	}
+	tool_json_stage("output");
 	if (points_path && rc == CATACAL_OK &&
-	    catacal_points_write(points_path, img.width, img.height, pts, res->npoints, &diag))
+	    catacal_points_write(tool_stage(NULL, points_path), img.width, img.height, pts,
+	                         res->npoints, &diag))
 		tool_die("%s", diag.msg);
 	if (overlay_path) {
 		if (catacal_overlay_draw(&img, res, pts, rc == CATACAL_OK ? res->npoints : 0, NULL,
 		                         NULL, &pic) != CATACAL_OK)
 			tool_die("cannot draw the overlay");
-		if (catacal_image_write(overlay_path, &pic, 0, &diag))
+		if (tool_is_std(overlay_path) ? tool_write_image("-", tool_stage(NULL, "-"), &pic, &diag)
+		                              : catacal_image_write(overlay_path, &pic, 0, &diag))
 			tool_die("%s", diag.msg);
 		catacal_image_free(&pic);
 	}
+	if (tool_flush_stdout())
+		exit(1);
+	if (json_path) {
+		tool_json_target(NULL, "catacal_detect", 1);
+		write_json(json_path, argv[optind], &img, res, pts, rc, &rim_result);
+	}
+	if (out != stdout)
+		fclose(out);
 	catacal_image_free(&img);
 	free(pts);
 	free(res);

@@ -39,12 +39,146 @@ static void vmsg(const char *fmt, va_list ap, int err)
 	fputc('\n', stderr);
 }
 
+/* ---- JSON, also on failure (issue 13 item 4) ------------------------------------------- */
+
+static const char *json_path; /* where this run's JSON goes ("-": stdout), or NULL */
+static const char *json_key = "catacal";
+static int json_version = 1;
+static const char *json_stage = "";
+static int json_code;
+
+void tool_json_str(FILE *f, const char *s)
+{
+	fputc('"', f);
+	for (; s && *s; s++) {
+		unsigned char ch = (unsigned char)*s;
+
+		if (ch == '"' || ch == '\\')
+			fprintf(f, "\\%c", ch);
+		else if (ch < 0x20)
+			fprintf(f, "\\u%04x", ch);
+		else
+			fputc(ch, f);
+	}
+	fputc('"', f);
+}
+
+void tool_json_num(FILE *f, double v)
+{
+	if (isfinite(v))
+		fprintf(f, "%.17g", v);
+	else
+		fprintf(f, "null");
+}
+
+void tool_json_head(FILE *f, int ok)
+{
+	fprintf(f, "{\n  \"%s\": %d,\n  \"tool\": ", json_key, json_version);
+	tool_json_str(f, progname);
+	fprintf(f, ",\n  \"version\": ");
+	tool_json_str(f, CATACAL_VERSION_STRING);
+	fprintf(f, ",\n  \"ok\": %s", ok ? "true" : "false");
+}
+
+void tool_json_target(const char *path, const char *key, int version)
+{
+	json_path = path;
+	json_key = key;
+	json_version = version;
+}
+
+void tool_json_prescan(int argc, char **argv, const char *key, int version)
+{
+	int i;
+
+	for (i = 1; i < argc; i++) {
+		const char *a = argv[i];
+
+		if (strcmp(a, "--") == 0)
+			break;
+		if ((strcmp(a, "-j") == 0 || strcmp(a, "--json") == 0) && i + 1 < argc)
+			tool_json_target(argv[i + 1], key, version);
+		else if (strncmp(a, "--json=", 7) == 0)
+			tool_json_target(a + 7, key, version);
+		else if (strncmp(a, "-j", 2) == 0 && a[2])
+			tool_json_target(a + 2, key, version);
+	}
+}
+
+void tool_json_stage(const char *stage)
+{
+	json_stage = stage ? stage : "";
+}
+
+void tool_json_code(int code)
+{
+	json_code = code;
+}
+
+/* The failure's JSON where the run's JSON goes: the exit status, the CATACAL_E_* code
+   (or null), the stage and the message; written once, atomically to a file. */
+static void json_failure(int status, const char *msg)
+{
+	struct catacal_diag diag;
+	const char *path = json_path;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f;
+
+	if (!path)
+		return;
+	json_path = NULL; /* once, and not again from a failure below */
+	f = open_memstream(&buf, &len);
+	if (!f)
+		return;
+	tool_json_head(f, 0);
+	fprintf(f, ",\n  \"error\": {\"exit_status\": %d, \"code\": ", status);
+	if (json_code)
+		fprintf(f, "%d, \"code_text\": ", json_code), tool_json_str(f, catacal_strerror(json_code));
+	else
+		fprintf(f, "null, \"code_text\": null");
+	fprintf(f, ", \"stage\": ");
+	tool_json_str(f, json_stage);
+	fprintf(f, ", \"message\": ");
+	tool_json_str(f, msg);
+	fprintf(f, "}\n}\n");
+	if (fclose(f) != 0) {
+		free(buf);
+		return;
+	}
+	if (tool_is_std(path)) {
+		fwrite(buf, 1, len, stdout);
+		fflush(stdout);
+	} else if (catacal_file_write_atomic(path, buf, len, &diag)) {
+		fprintf(stderr, "%s: %s\n", progname, diag.msg);
+	}
+	free(buf);
+}
+
+/* print "prog: message" and write the failure's JSON */
+static void vfail(int status, const char *fmt, va_list ap, int err)
+{
+	char msg[2048];
+	int n = vsnprintf(msg, sizeof msg, fmt, ap);
+
+	if (err && n >= 0 && (size_t)n < sizeof msg)
+		snprintf(msg + n, sizeof msg - (size_t)n, ": %s", strerror(err));
+	fprintf(stderr, "%s: %s\n", progname, msg);
+	json_failure(status, msg);
+}
+
+void tool_vfail(int status, const char *fmt, va_list ap)
+{
+	vfail(status, fmt, ap, 0);
+	exit(status);
+}
+
 void tool_die(const char *fmt, ...)
 {
 	va_list ap;
 
 	va_start(ap, fmt);
-	vmsg(fmt, ap, 0);
+	vfail(EXIT_FAILURE, fmt, ap, 0);
 	va_end(ap);
 	exit(EXIT_FAILURE);
 }
@@ -55,7 +189,7 @@ void tool_die_perror(const char *fmt, ...)
 	va_list ap;
 
 	va_start(ap, fmt);
-	vmsg(fmt, ap, err);
+	vfail(EXIT_FAILURE, fmt, ap, err);
 	va_end(ap);
 	exit(EXIT_FAILURE);
 }
@@ -90,7 +224,7 @@ static void usage_die(const char *fmt, ...)
 	va_list ap;
 
 	va_start(ap, fmt);
-	vmsg(fmt, ap, 0);
+	vfail(usage_status, fmt, ap, 0);
 	va_end(ap);
 	exit(usage_status);
 }
@@ -301,6 +435,8 @@ const char *tool_stage(struct catacal_file_set *set, const char *target)
 		close(fd);
 		return stdout_stage;
 	}
+	if (!set)
+		return target; /* no set: the writer writes there itself (atomically) */
 	if (catacal_file_set_add(set, target, &staging, &diag)) {
 		fprintf(stderr, "%s: output stage: %s\n", progname, diag.msg);
 		exit(7);

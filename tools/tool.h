@@ -5,6 +5,9 @@
 #ifndef CATACAL_TOOL_H
 #define CATACAL_TOOL_H
 
+#include <stdarg.h>
+#include <stdio.h>
+
 #include "catacal/imageio.h"
 
 #if defined(__GNUC__)
@@ -80,7 +83,8 @@ int tool_read_image(const char *path, enum catacal_image_want want, struct catac
                     struct catacal_diag *diag);
 
 /**
- * Where to write output @p target: a staging file of @p set (committed with the set), or
+ * Where to write output @p target: a staging file of @p set (committed with the set; with
+ * @p set NULL, @p target itself), or
  * for "-" a temp file that tool_flush_stdout() copies to stdout once the set is committed.
  * Dies with status 7 (an output) on failure; at most one "-" output per run (status 2).
  */
@@ -97,5 +101,34 @@ int tool_stdout_taken(void);
 /** Claim stdout for @p what (a JSON or text report to "-"); dies (status 2) if an other
  *  output already has it. */
 void tool_claim_stdout(const char *what);
+
+/* ---- JSON (issue 13 item 4): every tool's document starts {"catacal_TOOL": VERSION,
+ * "tool": ..., "version": ..., "ok": true|false, ...}; a failure's has "error":
+ * {"exit_status", "code", "code_text", "stage", "message"} ------------------------------- */
+
+/** A JSON string (escaped) or number (null when not finite). */
+void tool_json_str(FILE *f, const char *s);
+void tool_json_num(FILE *f, double v);
+
+/** The document's first members, through "ok" (no trailing comma). */
+void tool_json_head(FILE *f, int ok);
+
+/**
+ * Where this run's JSON goes (@p path, "-": stdout) and its schema key and version
+ * ("catacal_detect", 1): from then on a failure (tool_die(), tool_fail(), a bad option
+ * value) writes the failure's document there before exiting.
+ */
+void tool_json_target(const char *path, const char *key, int version);
+
+/** tool_json_target() from -j FILE / --json FILE found in @p argv before the options are
+ *  parsed, so that a bad option also answers in JSON (status 2, stage "usage"). */
+void tool_json_prescan(int argc, char **argv, const char *key, int version);
+
+/** The stage ("input", "detect", ...) and CATACAL_E_* code a failure's JSON names. */
+void tool_json_stage(const char *stage);
+void tool_json_code(int code);
+
+/** tool_fail()'s body: message, failure JSON, exit(@p status). */
+TOOL_NORETURN void tool_vfail(int status, const char *fmt, va_list ap);
 
 #endif /* CATACAL_TOOL_H */

@@ -38,12 +38,8 @@ static inline void tool_fail(int status, const char *fmt, ...)
 {
 	va_list ap;
 
-	fprintf(stderr, "%s: ", tool_name());
 	va_start(ap, fmt);
-	vfprintf(stderr, fmt, ap);
-	va_end(ap);
-	fputc('\n', stderr);
-	exit(status);
+	tool_vfail(status, fmt, ap); /* the message, the failure's JSON if asked, exit */
 }
 
 #endif /* CATACAL_TOOL_STATUS_H */
