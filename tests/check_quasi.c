@@ -8,6 +8,9 @@
 #include <string.h>
 
 #include "catacal/calib.h"
+#include "catacal/export.h"
+#include "catacal/params.h"
+#include "catacal/validate.h"
 #include "catacal/quasi.h"
 #include "catacal/render.h"
 #include "catacal/rng.h"
@@ -519,6 +522,483 @@ START_TEST(t_tool)
 }
 END_TEST
 
+/* a scene point at infinity: the pixel's ray has the direction asked for */
+START_TEST(t_project_dir)
+{
+	struct catacal_quasi q = camera(), a = camera();
+	struct catacal_rng rng;
+	int k, done = 0;
+
+	set_tilt(&q, 1.2 * DEG, 0.7);
+	q.pinhole[0] = 0.3;
+	q.pinhole[1] = -0.2;
+	catacal_rng_seed(&rng, 5);
+	for (k = 0; k < 300; k++) {
+		double e = catacal_rng_range(&rng, -50.0, 15.0) * DEG;
+		double phi = catacal_rng_range(&rng, -M_PI, M_PI);
+		double d[3] = {cos(e) * cos(phi), cos(e) * sin(phi), sin(e)}, px[2], o[3], r[3], b[2];
+
+		ck_assert_int_eq(catacal_quasi_project_dir(&q, d, px), CATACAL_OK);
+		ck_assert_int_eq(catacal_quasi_backproject(&q, px[0], px[1], o, r), CATACAL_OK);
+		ck_assert_msg(fabs(r[0] - d[0]) + fabs(r[1] - d[1]) + fabs(r[2] - d[2]) < 1e-9,
+		              "direction %d: ray differs", k);
+		/* aligned: the single-viewpoint projection of the direction */
+		ck_assert_int_eq(catacal_quasi_project_dir(&a, d, px), CATACAL_OK);
+		ck_assert_int_eq(catacal_model_project_mirror(&a.m, d, b), CATACAL_OK);
+		ck_assert(fabs(px[0] - b[0]) + fabs(px[1] - b[1]) < 1e-12);
+		done++;
+	}
+	ck_assert_int_eq(done, 300);
+	{
+		double z[3] = {0.0, 0.0, 0.0}, nn[3] = {NAN, 0.0, 1.0}, px[2];
+
+		ck_assert_int_eq(catacal_quasi_project_dir(&q, z, px), CATACAL_E_POINT_AT_FOCUS);
+		ck_assert_int_eq(catacal_quasi_project_dir(&q, nn, px), CATACAL_E_POINT_NONFINITE);
+	}
+}
+END_TEST
+
+/* the best single-viewpoint approximation: exact for an aligned camera, better than the
+   extended model's own single-viewpoint part otherwise, with its error stated */
+START_TEST(t_svp_approx)
+{
+	struct catacal_quasi q = camera();
+	struct catacal_quasi_approx ap;
+	struct catacal_model m;
+
+	ck_assert_int_eq(catacal_quasi_svp_approx(&q, 0.0, 0.0, &m, &ap), CATACAL_OK);
+	ck_assert_int_gt(ap.samples, 500);
+	ck_assert_msg(ap.rms_px < 1e-9 && ap.max_deg < 1e-6, "aligned: %g px", ap.rms_px);
+	ck_assert(fabs(m.u0 - q.m.u0) < 1e-9 && fabs(m.k - q.m.k) < 1e-9);
+	set_tilt(&q, 1.0 * DEG, 2.0);
+	q.pinhole[0] = 0.2;
+	ck_assert_int_eq(catacal_quasi_svp_approx(&q, 0.0, 0.0, &m, &ap), CATACAL_OK);
+	ck_assert_msg(ap.rms_px > 0.01 && ap.rms_px < 5.0 && ap.max_px >= ap.rms_px &&
+	              ap.max_deg > 0.0, "tilted: %g px", ap.rms_px);
+	{
+		/* independently, on other pixels: the stated error holds, and the fit beats the
+		   extended model's own single-viewpoint part used as it is */
+		struct catacal_rng rng;
+		double e_fit = 0.0, e_own = 0.0, ar = catacal_model_asymptote_radius(&q.m);
+		int k, n = 0;
+
+		struct catacal_model mf = m;
+
+		/* the approximation's frame: R_c rotated by frame_tilt, directions as points */
+		mf.dx = mf.dy = mf.dz = mf.psi = 0.0;
+		mf.tilt_x = ap.frame_tilt[0];
+		mf.tilt_y = ap.frame_tilt[1];
+		catacal_rng_seed(&rng, 9);
+		for (k = 0; k < 200; k++) {
+			double r = catacal_rng_range(&rng, 0.2, 0.85) * ar, a = catacal_rng_range(&rng, 0, 6.28);
+			double u = q.m.u0 + r * cos(a), v = q.m.v0 + r * sin(a), o[3], d[3], px[2], py[2];
+
+			if (catacal_quasi_backproject(&q, u, v, o, d) != CATACAL_OK)
+				continue;
+			ck_assert_int_eq(catacal_model_project(&mf, d, px), CATACAL_OK);
+			ck_assert_int_eq(catacal_model_project_mirror(&q.m, d, py), CATACAL_OK);
+			ck_assert_msg(hypot(px[0] - u, px[1] - v) <= 1.2 * ap.max_px, "sample %d", k);
+			e_fit += pow(px[0] - u, 2) + pow(px[1] - v, 2);
+			e_own += pow(py[0] - u, 2) + pow(py[1] - v, 2);
+			n++;
+		}
+		ck_assert_int_gt(n, 150);
+		ck_assert_msg(sqrt(e_fit / n) < 0.8 * sqrt(e_own / n), "fit %g, own %g px",
+		              sqrt(e_fit / n), sqrt(e_own / n));
+	}
+	ck_assert_int_eq(catacal_quasi_svp_approx(&q, 50.0, 40.0, &m, &ap), CATACAL_E_INVAL);
+	ck_assert_int_eq(catacal_quasi_svp_approx(NULL, 0.0, 0.0, &m, &ap), CATACAL_E_INVAL);
+}
+END_TEST
+
+/* target (R_c) of the renderer's traced ray at pixel (u, v): the miss of a direction, or of
+   a point (the ray's direction against the point seen from the ray's origin) */
+static int render_miss(const struct catacal_quasi *truth, const struct catacal_pattern *p,
+                       const struct catacal_render_options *o, double u, double v,
+                       const double t[3], int is_point, double f[3])
+{
+	struct catacal_diag dg;
+	double ow[3], dw[3], oc[3], dc[3], tip[3], n;
+	int i;
+
+	if (catacal_render_ray(&truth->m, p, o, u, v, ow, dw, &dg) != CATACAL_OK)
+		return -1;
+	for (i = 0; i < 3; i++)
+		tip[i] = ow[i] + dw[i];
+	catacal_model_world_to_mirror(&truth->m, ow, oc);
+	catacal_model_world_to_mirror(&truth->m, tip, dc);
+	for (i = 0; i < 3; i++)
+		dc[i] -= oc[i];
+	if (!is_point) {
+		for (i = 0; i < 3; i++)
+			f[i] = dc[i] - t[i];
+		return 0;
+	}
+	n = sqrt(pow(t[0] - oc[0], 2) + pow(t[1] - oc[1], 2) + pow(t[2] - oc[2], 2));
+	for (i = 0; i < 3; i++)
+		f[i] = dc[i] - (t[i] - oc[i]) / n;
+	return 0;
+}
+
+/* the pixel whose traced ray sees t (Gauss-Newton on the renderer's rays from px) */
+static int render_pixel(const struct catacal_quasi *truth, const struct catacal_pattern *p,
+                        const struct catacal_render_options *o, const double t[3],
+                        int is_point, double px[2])
+{
+	const double h = 1e-4;
+	int it;
+
+	for (it = 0; it < 20; it++) {
+		double f[3], fu[3], fv[3], a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0, det, su, sv;
+		int i;
+
+		if (render_miss(truth, p, o, px[0], px[1], t, is_point, f) ||
+		    render_miss(truth, p, o, px[0] + h, px[1], t, is_point, fu) ||
+		    render_miss(truth, p, o, px[0], px[1] + h, t, is_point, fv))
+			return -1;
+		for (i = 0; i < 3; i++) {
+			double ju = (fu[i] - f[i]) / h, jv = (fv[i] - f[i]) / h;
+
+			a00 += ju * ju;
+			a01 += ju * jv;
+			a11 += jv * jv;
+			b0 += ju * f[i];
+			b1 += jv * f[i];
+		}
+		det = a00 * a11 - a01 * a01;
+		su = -(a11 * b0 - a01 * b1) / det;
+		sv = -(a00 * b1 - a01 * b0) / det;
+		px[0] += su;
+		px[1] += sv;
+		if (fabs(su) + fabs(sv) < 1e-9)
+			return 0;
+	}
+	return -1;
+}
+
+/* the extended tables against the ray-traced truth: panorama and perspective views of
+   points at infinity, the ground view of the floor; the SVP tables of the same camera
+   fail the same test */
+START_TEST(t_lut_truth)
+{
+	static const double scenes[][4] = {{1.0, 0.6, 0.0, 0.0}, {1.5, -2.0, 0.4, -0.3}};
+	struct catacal_quasi q0 = camera();
+	struct catacal_pattern p;
+	size_t s;
+
+	catacal_pattern_default(&p);
+	for (s = 0; s < sizeof scenes / sizeof scenes[0]; s++) {
+		struct catacal_render_options o;
+		struct catacal_quasi q;
+		struct catacal_lut_source src;
+		int kind;
+
+		render_opts(&o, scenes[s][0] * DEG, scenes[s][1], scenes[s][2], scenes[s][3]);
+		quasi_of_render(&q0.m, &o, &q);
+		catacal_lut_source_default(&src, 640, 480);
+		src.disc_radius_px = 40.0;
+		for (kind = 0; kind < 3; kind++) {
+			struct catacal_view v;
+			struct catacal_lut lut, svp;
+			uint32_t *ent, *ent2;
+			double worst = 0.0, worst_svp = 0.0;
+			int w, h, x, y, valid = 0;
+			size_t bad;
+
+			memset(&v, 0, sizeof v);
+			if (kind == 0) {
+				v.kind = CATACAL_VIEW_PANO;
+				catacal_view_pano_default(&v.u.pano);
+				v.u.pano.width = 360;
+			} else if (kind == 1) {
+				v.kind = CATACAL_VIEW_PERSPECTIVE;
+				catacal_view_perspective_default(&v.u.perspective);
+				v.u.perspective.width = 160;
+				v.u.perspective.height = 120;
+				v.u.perspective.pitch = -30.0 * DEG;
+				v.u.perspective.yaw = 0.4;
+			} else {
+				v.kind = CATACAL_VIEW_GROUND;
+				catacal_view_ground_default(&v.u.ground);
+				v.u.ground.camera_height_mm = 120.0;
+				v.u.ground.extent_mm = 600.0;
+			}
+			ck_assert_int_eq(catacal_view_size(&v, &w, &h), CATACAL_OK);
+			ent = malloc((size_t)w * (size_t)h * 4);
+			ent2 = malloc((size_t)w * (size_t)h * 4);
+			ck_assert(ent && ent2);
+			ck_assert_int_eq(catacal_quasi_lut_build(&q, &src, &v, ent, (size_t)w * h * 4, &lut),
+			                 CATACAL_OK);
+			ck_assert_int_eq(catacal_lut_check(&lut, &bad), CATACAL_OK);
+			ck_assert(lut.model_hash == catacal_quasi_lut_hash(&q));
+			ck_assert(lut.model_hash != catacal_lut_model_hash(&q.m));
+			ck_assert_int_eq(catacal_lut_build(&q.m, &src, &v, ent2, (size_t)w * h * 4, &svp),
+			                 CATACAL_OK);
+			for (y = 0; y < h; y += 5)
+				for (x = 0; x < w; x += 7) {
+					double t[3], px[2], tp[2], n;
+					size_t i = (size_t)y * (size_t)w + (size_t)x;
+
+					if (!catacal_lut_decode(&lut, ent[i], px))
+						continue;
+					ck_assert_int_eq(catacal_view_ray(&v, x, y, t), CATACAL_OK);
+					if (kind < 2) {
+						n = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+						t[0] /= n;
+						t[1] /= n;
+						t[2] /= n;
+					}
+					tp[0] = px[0];
+					tp[1] = px[1];
+					ck_assert_msg(render_pixel(&q, &p, &o, t, kind == 2, tp) == 0,
+					              "scene %d view %d (%d, %d): no traced pixel", (int)s, kind, x,
+					              y);
+					worst = fmax(worst, hypot(px[0] - tp[0], px[1] - tp[1]));
+					if (catacal_lut_decode(&svp, ent2[i], px))
+						worst_svp = fmax(worst_svp, hypot(px[0] - tp[0], px[1] - tp[1]));
+					valid++;
+				}
+			ck_assert_int_gt(valid, 100);
+			ck_assert_msg(worst <= 0.05, "scene %d view %d: %.4f px from the traced truth",
+			              (int)s, kind, worst);
+			ck_assert_msg(worst_svp > 0.2, "scene %d view %d: the SVP table only %.4f px off",
+			              (int)s, kind, worst_svp);
+			free(ent);
+			free(ent2);
+		}
+	}
+}
+END_TEST
+
+/* the params file records the extended model; old files and old readers */
+START_TEST(t_params_file)
+{
+	struct catacal_quasi q = camera(), r;
+	struct catacal_params p, back;
+	struct catacal_params_quasi x, xb;
+	struct catacal_diag dg;
+	const char *f1 = tu_tmp("q.params"), *f2 = tu_tmp("plain.params"), *f3 = tu_tmp("x.params");
+	char *t1, *t2, *t3;
+
+	set_tilt(&q, 0.9 * DEG, 1.1);
+	q.pinhole[0] = 0.21;
+	q.pinhole[1] = -0.07;
+	catacal_params_init(&p);
+	p.model = q.m;
+	p.width = 640;
+	p.height = 480;
+	memset(&x, 0, sizeof x);
+	x.has_quasi = 1;
+	x.c_mm = q.c_mm;
+	memcpy(x.tilt, q.tilt, sizeof x.tilt);
+	memcpy(x.pinhole, q.pinhole, sizeof x.pinhole);
+	x.sd_tilt[0] = 1e-4;
+	x.sd_tilt[1] = 2e-4;
+	x.f_stat = 812.5;
+	x.p_value = 1e-30;
+	x.svp_rms_px = 0.61;
+	x.rms_px = 0.021;
+	ck_assert_int_eq(catacal_params_write_quasi(f1, &p, &x, &dg), CATACAL_OK);
+	ck_assert_int_eq(catacal_params_read_quasi(f1, &back, &xb, &dg), CATACAL_OK);
+	ck_assert_int_eq(xb.has_quasi, 1);
+	ck_assert(memcmp(&xb, &x, sizeof x) == 0);
+	ck_assert(back.model.u0 == p.model.u0 && back.model.psi == p.model.psi);
+	catacal_params_quasi_model(&back, &xb, &r);
+	ck_assert(memcmp(&r, &q, sizeof q) == 0);
+	/* a single-viewpoint reader refuses it, saying why and where */
+	ck_assert_int_eq(catacal_params_read(f1, &back, &dg), CATACAL_E_PARAMS_QUASI);
+	ck_assert_msg(strstr(dg.msg, "q.params:") && strstr(dg.msg, "quasi-central"), "%s", dg.msg);
+	/* single-viewpoint files: the same bytes as before, read by both readers */
+	ck_assert_int_eq(catacal_params_write(f2, &p, &dg), CATACAL_OK);
+	ck_assert_int_eq(catacal_params_write_quasi(f3, &p, NULL, &dg), CATACAL_OK);
+	t1 = tu_read_file(f1, NULL);
+	t2 = tu_read_file(f2, NULL);
+	t3 = tu_read_file(f3, NULL);
+	ck_assert(t1 && t2 && t3);
+	ck_assert_str_eq(t2, t3);
+	ck_assert_ptr_null(strstr(t2, "quasi"));
+	ck_assert_ptr_nonnull(strstr(t1, "quasi_tilt_x_rad = "));
+	ck_assert_int_eq(catacal_params_read_quasi(f2, &back, &xb, &dg), CATACAL_OK);
+	ck_assert_int_eq(xb.has_quasi, 0);
+	{
+		/* one of the five keys missing; a model out of range; an aligned extension reads
+		   as the single-viewpoint model it is */
+		char buf[8192], *cut;
+		struct catacal_params pp;
+
+		snprintf(buf, sizeof buf, "%s", t1);
+		cut = strstr(buf, "quasi_pinhole_y_mm");
+		memcpy(cut, "#", 1);
+		ck_assert_int_eq(catacal_params_parse_quasi(buf, "cut.params", &pp, &xb, &dg),
+		                 CATACAL_E_KEY);
+		ck_assert_msg(strstr(dg.msg, "quasi_pinhole_y_mm"), "%s", dg.msg);
+		snprintf(buf, sizeof buf, "%s", t1);
+		cut = strstr(buf, "quasi_tilt_x_rad = ");
+		memcpy(cut + 19, "9", 1);
+		ck_assert_int_eq(catacal_params_parse_quasi(buf, "big.params", &pp, &xb, &dg),
+		                 CATACAL_E_QUASI);
+		x.tilt[0] = x.tilt[1] = x.pinhole[0] = x.pinhole[1] = 0.0;
+		ck_assert_int_eq(catacal_params_write_quasi(f3, &p, &x, &dg), CATACAL_OK);
+		ck_assert_int_eq(catacal_params_read(f3, &pp, &dg), CATACAL_OK);
+		x.sd_tilt[0] = -1.0;
+		ck_assert_int_eq(catacal_params_write_quasi(f3, &p, &x, &dg), CATACAL_E_RANGE);
+		ck_assert_int_eq(catacal_params_read_quasi(f1, &pp, NULL, &dg), CATACAL_E_INVAL);
+	}
+	free(t1);
+	free(t2);
+	free(t3);
+}
+END_TEST
+
+/* table files record the model; exports write the approximation and say so */
+START_TEST(t_lut_file_export)
+{
+	struct catacal_quasi q = camera(), a = camera();
+	struct catacal_lut_source src;
+	struct catacal_view v;
+	struct catacal_lut lut, back;
+	struct catacal_diag dg;
+	struct catacal_params p, pa;
+	struct catacal_params_quasi x;
+	struct catacal_quasi_approx ap;
+	const char *lf = tu_tmp("q.lut"), *la = tu_tmp("a.lut"), *lb = tu_tmp("b.lut");
+	const char *ocv = tu_tmp("q.yaml"), *ocv2 = tu_tmp("p.yaml"), *kal = tu_tmp("k.yaml");
+	uint32_t *ent = malloc(160 * 120 * 4);
+	char *t, *t2;
+	int kind = -1;
+
+	ck_assert_ptr_nonnull(ent);
+	set_tilt(&q, 1.0 * DEG, -0.4);
+	catacal_lut_source_default(&src, 640, 480);
+	memset(&v, 0, sizeof v);
+	v.kind = CATACAL_VIEW_PERSPECTIVE;
+	catacal_view_perspective_default(&v.u.perspective);
+	v.u.perspective.width = 160;
+	v.u.perspective.height = 120;
+	v.u.perspective.pitch = -0.5;
+	ck_assert_int_eq(catacal_quasi_lut_build(&q, &src, &v, ent, 160 * 120 * 4, &lut), CATACAL_OK);
+	ck_assert_int_eq(catacal_lut_write_quasi(lf, &lut, &q, &dg), CATACAL_OK);
+	ck_assert_int_eq(catacal_lut_read_quasi(lf, &q, &back, &kind, &dg), CATACAL_OK);
+	ck_assert_int_eq(kind, CATACAL_LUT_MODEL_QUASI);
+	ck_assert(memcmp(back.entries, ent, 160 * 120 * 4) == 0);
+	catacal_lut_free(&back);
+	/* a single-viewpoint model's table is not this one; another tilt neither */
+	ck_assert_int_eq(catacal_lut_read(lf, &q.m, &back, &dg), CATACAL_E_LUT_MISMATCH);
+	ck_assert_msg(strstr(dg.msg, "quasi-central"), "%s", dg.msg);
+	a = q;
+	a.tilt[0] += 1e-6;
+	ck_assert_int_eq(catacal_lut_read_quasi(lf, &a, &back, &kind, &dg), CATACAL_E_LUT_MISMATCH);
+	ck_assert_int_eq(catacal_lut_write_quasi(lf, &lut, &a, &dg), CATACAL_E_LUT_MISMATCH);
+	/* without expectation the remap can use it (the entries are plain entries) */
+	ck_assert_int_eq(catacal_lut_read(lf, NULL, &back, &dg), CATACAL_OK);
+	catacal_lut_free(&back);
+	/* aligned: version 1, the bytes of catacal_lut_write() */
+	a = camera();
+	ck_assert_int_eq(catacal_quasi_lut_build(&a, &src, &v, ent, 160 * 120 * 4, &lut), CATACAL_OK);
+	ck_assert_int_eq(catacal_lut_write_quasi(la, &lut, &a, &dg), CATACAL_OK);
+	ck_assert_int_eq(catacal_lut_write(lb, &lut, &dg), CATACAL_OK);
+	{
+		size_t n1 = 0, n2 = 0;
+		char *b1 = tu_read_file(la, &n1), *b2 = tu_read_file(lb, &n2);
+
+		ck_assert(b1 && b2 && n1 == n2 && memcmp(b1, b2, n1) == 0 && b1[8] == 1);
+		free(b1);
+		free(b2);
+	}
+	ck_assert_int_eq(catacal_lut_read_quasi(la, &a, &back, &kind, &dg), CATACAL_OK);
+	ck_assert_int_eq(kind, CATACAL_LUT_MODEL_SVP);
+	catacal_lut_free(&back);
+
+	/* exports: the approximation, its residual stated */
+	catacal_params_init(&p);
+	p.model = q.m;
+	p.width = 640;
+	p.height = 480;
+	memset(&x, 0, sizeof x);
+	x.has_quasi = 1;
+	x.c_mm = q.c_mm;
+	memcpy(x.tilt, q.tilt, sizeof x.tilt);
+	ck_assert_int_eq(catacal_export_svp_approx(&p, &x, &pa, &ap), CATACAL_OK);
+	ck_assert_int_gt(ap.samples, 500);
+	ck_assert(pa.model.u0 != p.model.u0);
+	ck_assert_int_eq(catacal_export_opencv_quasi(ocv, &p, &x, &dg), CATACAL_OK);
+	ck_assert_int_eq(catacal_export_opencv(ocv2, &pa, &dg), CATACAL_OK);
+	t = tu_read_file(ocv, NULL);
+	t2 = tu_read_file(ocv2, NULL);
+	ck_assert(t && t2);
+	ck_assert_ptr_nonnull(strstr(t, "# APPROXIMATION"));
+	{
+		char want[64];
+
+		snprintf(want, sizeof want, "RMS %.4f px", ap.rms_px);
+		ck_assert_msg(strstr(t, want) != NULL, "%s not in %s", want, t);
+		/* the same matrices as the plain export of the approximation */
+		ck_assert_str_eq(strstr(t, "image_width"), strstr(t2, "image_width"));
+	}
+	free(t);
+	free(t2);
+	ck_assert_int_eq(catacal_export_kalibr_quasi(kal, &p, &x, NULL, &dg), CATACAL_OK);
+	t = tu_read_file(kal, NULL);
+	ck_assert(t && strstr(t, "# APPROXIMATION") && strstr(t, "camera_model: omni"));
+	free(t);
+	/* single-viewpoint: exactly the plain export */
+	x.has_quasi = 0;
+	ck_assert_int_eq(catacal_export_opencv_quasi(ocv, &p, &x, &dg), CATACAL_OK);
+	ck_assert_int_eq(catacal_export_opencv(ocv2, &p, &dg), CATACAL_OK);
+	t = tu_read_file(ocv, NULL);
+	t2 = tu_read_file(ocv2, NULL);
+	ck_assert(t && t2);
+	ck_assert_str_eq(t, t2);
+	free(t);
+	free(t2);
+	free(ent);
+}
+END_TEST
+
+/* the goodness-of-fit test of the extended model: a tilted mirror that the extended model
+   explains passes, the single-viewpoint model of it does not */
+START_TEST(t_fit_test_quasi)
+{
+	struct catacal_quasi q0 = camera(), q;
+	struct catacal_pattern p;
+	struct catacal_render_options o;
+	struct catacal_truth t;
+	struct catacal_diag dg;
+	struct catacal_point *pts;
+	struct catacal_fit_test ft, fs;
+	struct catacal_rng rng;
+	int k, n = 0;
+
+	catacal_pattern_default(&p);
+	render_opts(&o, 1.0 * DEG, 0.5, 0.0, 0.0);
+	ck_assert_int_eq(catacal_truth_make(&q0.m, &p, &o, &t, &dg), CATACAL_OK);
+	quasi_of_render(&q0.m, &o, &q);
+	pts = calloc((size_t)t.npoints, sizeof *pts);
+	ck_assert_ptr_nonnull(pts);
+	catacal_rng_seed(&rng, 3);
+	for (k = 0; k < t.npoints; k++)
+		if (t.points[k].visible) {
+			memcpy(pts[n].pw, t.points[k].pw, sizeof pts[n].pw);
+			pts[n].px[0] = t.points[k].px[0] + 0.02 * catacal_rng_normal(&rng);
+			pts[n].px[1] = t.points[k].px[1] + 0.02 * catacal_rng_normal(&rng);
+			n++;
+		}
+	ck_assert_int_eq(catacal_validate_fit_test_quasi(&q, pts, n, NULL, NULL, 0.02, 0, 10, &ft),
+	                 CATACAL_OK);
+	ck_assert_msg(!ft.poor && ft.ratio < 1.5, "ratio %g", ft.ratio);
+	ck_assert_int_eq(ft.dof, 2 * n - 10);
+	ck_assert_int_eq(catacal_validate_fit_test(&q.m, pts, n, NULL, NULL, 0.02, 0, 8, &fs),
+	                 CATACAL_OK);
+	ck_assert_msg(fs.poor && fs.ratio > 10.0, "SVP ratio %g", fs.ratio);
+	ck_assert_int_eq(catacal_validate_fit_test_quasi(&q, pts, n, NULL, NULL, 0.02, 0, 16, &ft),
+	                 CATACAL_E_INVAL);
+	ck_assert_int_eq(catacal_validate_fit_test_quasi(NULL, pts, n, NULL, NULL, 0.02, 0, 10, &ft),
+	                 CATACAL_E_INVAL);
+	free(pts);
+	catacal_truth_free(&t);
+}
+END_TEST
+
 Suite *catacal_suite_quasi(void);
 Suite *catacal_suite_quasi(void)
 {
@@ -532,6 +1012,12 @@ Suite *catacal_suite_quasi(void)
 	tcase_add_test(tc, t_render_truth);
 	tcase_add_test(tc, t_jacobian);
 	tcase_add_test(tc, t_bad_input);
+	tcase_add_test(tc, t_project_dir);
+	tcase_add_test(tc, t_svp_approx);
+	tcase_add_test(tf, t_lut_truth);
+	tcase_add_test(tf, t_params_file);
+	tcase_add_test(tf, t_lut_file_export);
+	tcase_add_test(tf, t_fit_test_quasi);
 	tcase_add_test(tf, t_fit_tilt);
 	tcase_add_test(tf, t_fit_aligned_keeps_svp);
 	tcase_add_test(tf, t_fit_bad_args);

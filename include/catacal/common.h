@@ -150,6 +150,9 @@ enum catacal_error {
 	CATACAL_E_QUASI = -160,              /**< quasi-central model out of range (catacal/quasi.h) */
 	CATACAL_E_QUASI_MISS = -161,         /**< the pixel's pinhole ray misses the mirror */
 	CATACAL_E_QUASI_NOCONVERGE = -162,   /**< no reflection point found for a 3-D point */
+	CATACAL_E_QUASI_LENS = -163,         /**< a camera lens with the quasi-central model */
+	CATACAL_E_PARAMS_QUASI = -164,       /**< a quasi-central calibration read as a
+	                                          single-viewpoint one (catacal/params.h) */
 
 	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
 	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */

@@ -79,6 +79,36 @@ CATACAL_API int catacal_export_opencv(const char *path, const struct catacal_par
 CATACAL_API int catacal_export_kalibr(const char *path, const struct catacal_params *p,
                                       const char *rostopic, struct catacal_diag *diag);
 
+struct catacal_params_quasi;
+struct catacal_quasi_approx;
+
+/**
+ * The calibration an export of @p p (with the quasi-central part @p x, or NULL) writes:
+ * @p p itself for a single-viewpoint calibration (ap->samples = 0), else the best
+ * single-viewpoint approximation (catacal_quasi_svp_approx(): intrinsics, the frame's
+ * rotation in the pattern pose) with its errors in @p ap; its sd are dropped (has_sd 0).
+ * @return CATACAL_OK, CATACAL_E_INVAL, a params code or a catacal_quasi_svp_approx() code.
+ */
+CATACAL_API int catacal_export_svp_approx(const struct catacal_params *p,
+                                          const struct catacal_params_quasi *x,
+                                          struct catacal_params *out,
+                                          struct catacal_quasi_approx *ap);
+
+/**
+ * catacal_export_opencv() of a calibration that may be quasi-central: the formats cannot
+ * hold the extended model, so a quasi-central @p x writes catacal_export_svp_approx() and
+ * comment lines that say so with its residual (RMS, max px, max ray angle over the field)
+ * and the frame's rotation. @p x NULL or single-viewpoint: catacal_export_opencv()'s bytes.
+ */
+CATACAL_API int catacal_export_opencv_quasi(const char *path, const struct catacal_params *p,
+                                            const struct catacal_params_quasi *x,
+                                            struct catacal_diag *diag);
+
+/** The same for catacal_export_kalibr(). */
+CATACAL_API int catacal_export_kalibr_quasi(const char *path, const struct catacal_params *p,
+                                            const struct catacal_params_quasi *x,
+                                            const char *rostopic, struct catacal_diag *diag);
+
 #ifdef __cplusplus
 }
 #endif

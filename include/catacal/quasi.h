@@ -34,7 +34,11 @@
 #ifndef CATACAL_QUASI_H
 #define CATACAL_QUASI_H
 
+#include <stddef.h>
+#include <stdint.h>
+
 #include "common.h"
+#include "lut.h"
 #include "model.h"
 
 #ifdef __cplusplus
@@ -68,8 +72,10 @@ CATACAL_API void catacal_quasi_from_model(struct catacal_quasi *q, const struct 
 
 /**
  * Validate @p q.
- * @return CATACAL_OK, CATACAL_E_INVAL (NULL), a code of catacal_model_check() or
- *         CATACAL_E_QUASI (c, tilt or offset non-finite or out of range).
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL), a code of catacal_model_check(),
+ *         CATACAL_E_QUASI (c, tilt or offset non-finite or out of range) or
+ *         CATACAL_E_QUASI_LENS (the model has a camera lens: the traced rays do not
+ *         model one, so the two cannot be combined yet).
  */
 CATACAL_API int catacal_quasi_check(const struct catacal_quasi *q);
 
@@ -120,6 +126,114 @@ CATACAL_API int catacal_quasi_project(const struct catacal_quasi *q, const doubl
 CATACAL_API int catacal_quasi_project_jacobian(const struct catacal_quasi *q,
                                                const double pw[3], double px[2],
                                                double jp[2 * CATACAL_QUASI_NPARAMS]);
+
+/** 1 if @p q has neither a mirror tilt nor a pinhole offset (every ray through F), else 0. */
+CATACAL_API int catacal_quasi_is_aligned(const struct catacal_quasi *q);
+
+/**
+ * Project a scene point at infinity: the pixel whose reflected ray has the direction
+ * @p dir (R_c, any length > 0), whatever the mirror point it leaves. The method is
+ * catacal_quasi_project_mirror()'s with the miss dir / |dir| - ray direction.
+ * @param[out] px (u, v); (0, 0) on failure.
+ * @return CATACAL_OK, a code of catacal_quasi_check(), CATACAL_E_POINT_NONFINITE,
+ *         CATACAL_E_POINT_AT_FOCUS (a zero direction), CATACAL_E_POINT_ABOVE_ASYMPTOTE
+ *         (the single-viewpoint start) or CATACAL_E_QUASI_NOCONVERGE.
+ */
+CATACAL_API int catacal_quasi_project_dir(const struct catacal_quasi *q, const double dir[3],
+                                          double px[2]);
+
+/** How well the single-viewpoint approximation of catacal_quasi_svp_approx() fits. */
+struct catacal_quasi_approx {
+	int samples;    /**< pixels compared (12 rings x 48 azimuths, less those that miss) */
+	double rms_px;  /**< RMS over the samples of |SVP image of the pixel's ray - pixel|, px */
+	double max_px;  /**< largest such error, px */
+	double max_deg; /**< largest angle between the SVP ray and the extended ray, degrees */
+	double frame_tilt[2]; /**< the rotation of the approximation's frame from R_c
+	                           (tilt_x, tilt_y as in catacal/model.h), rad */
+};
+
+/**
+ * The best single-viewpoint approximation of @p q for scene points at infinity (what
+ * OpenCV's and Kalibr's unified models can hold): u0, v0, k, alpha and a rotation of the
+ * frame (a tilted mirror's single-viewpoint frame follows the mirror's axis) fitted by
+ * Levenberg-Marquardt so that the single-viewpoint images of the directions of @p q's rays
+ * match their pixels, on 12 rings x 48 azimuths between @p r_min_px and @p r_max_px about
+ * @p q's centre (px along u; <= 0: 0.15 and 0.9 times the asymptote radius). What is left
+ * is the part no single viewpoint explains (the rays leave the mirror at different
+ * points), stated in @p out.
+ * @param[out] m   the approximation: its intrinsics, @p q's aspect and lens, and the
+ *                 pattern's pose in the approximation's frame (psi, tilt_x, tilt_y
+ *                 composed with the frame's rotation; Delta is @p q's).
+ * @param[out] out its errors against @p q over the same samples.
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL, radii not 0 < min < max), a code of
+ *         catacal_quasi_check() or CATACAL_E_QUASI_NOCONVERGE (fewer than 8 samples).
+ */
+CATACAL_API int catacal_quasi_svp_approx(const struct catacal_quasi *q, double r_min_px,
+                                         double r_max_px, struct catacal_model *m,
+                                         struct catacal_quasi_approx *out);
+
+/**
+ * The model hash of tables built from @p q (catacal/lut.h): catacal_lut_model_hash() of
+ * its intrinsics when @p q is aligned (the same tables as the single-viewpoint model),
+ * else that hash continued (FNV-1a) over c, the tilt and the pinhole offset.
+ */
+CATACAL_API uint64_t catacal_quasi_lut_hash(const struct catacal_quasi *q);
+
+/**
+ * catacal_lut_map() for the extended model: the panorama and perspective views see scene
+ * points at infinity (catacal_quasi_project_dir() of the view's direction), the ground
+ * view the floor point itself (catacal_quasi_project_mirror(), exact for the floor plane
+ * however far the rays' origins are from F). Rim and disc radii are about (u0, v0).
+ * @return CATACAL_OK (also when nothing is seen: @p where says why), CATACAL_E_INVAL, a
+ *         code of catacal_quasi_check(), catacal_lut_source_check() or catacal_view_check().
+ */
+CATACAL_API int catacal_quasi_lut_map(const struct catacal_quasi *q,
+                                      const struct catacal_lut_source *src,
+                                      const struct catacal_view *view, double x, double y,
+                                      double px[2], int *where);
+
+/**
+ * catacal_lut_build() for the extended model (core, no allocation): every entry is
+ * catacal_quasi_lut_map()'s, Newton's method started from the row's previous pixel. An
+ * aligned @p q builds catacal_lut_build()'s table. lut->model_hash is
+ * catacal_quasi_lut_hash(); write the table with catacal_lut_write_quasi() so the file
+ * records the model. Cost: a Newton solve per pixel (bench_quasi).
+ * @return as catacal_lut_build(), or a code of catacal_quasi_check().
+ */
+CATACAL_API int catacal_quasi_lut_build(const struct catacal_quasi *q,
+                                        const struct catacal_lut_source *src,
+                                        const struct catacal_view *view, uint32_t *entries,
+                                        size_t entries_bytes, struct catacal_lut *lut);
+
+/** Which camera model built a table (catacal_lut_read_quasi()). */
+enum catacal_lut_model_kind {
+	CATACAL_LUT_MODEL_SVP = 0,  /**< single viewpoint: table file version 1 */
+	CATACAL_LUT_MODEL_QUASI = 1 /**< quasi-central: version 2 (catacal_lut_write_quasi()) */
+};
+
+/**
+ * Write a table built by catacal_quasi_lut_build() (host): catacal_lut_write()'s layout,
+ * but, for a model that is not aligned, format version 2 with the header's last view slot
+ * (byte 120, unused by every view) = 1.0: the file records that the quasi-central model
+ * made it (and lut->model_hash which one). An aligned @p q writes a version-1 file, the
+ * same bytes as catacal_lut_write(). Readers before this release refuse version 2 with
+ * "table format version 2".
+ * @return catacal_lut_write()'s codes, CATACAL_E_INVAL (no valid @p q) or
+ *         CATACAL_E_LUT_MISMATCH (lut->model_hash is not catacal_quasi_lut_hash(q)).
+ */
+CATACAL_API int catacal_lut_write_quasi(const char *path, const struct catacal_lut *lut,
+                                        const struct catacal_quasi *q,
+                                        struct catacal_diag *diag);
+
+/**
+ * Read a table file of either version (host; catacal_lut_read() reads both too), checking
+ * the hash against catacal_quasi_lut_hash(@p expect) when @p expect is not NULL.
+ * @param[out] model_kind enum catacal_lut_model_kind of the file, or NULL.
+ * @return catacal_lut_read()'s codes (CATACAL_E_VERSION: version 2 without its mark).
+ */
+CATACAL_API int catacal_lut_read_quasi(const char *path, const struct catacal_quasi *expect,
+                                       struct catacal_lut *lut, int *model_kind,
+                                       struct catacal_diag *diag);
 
 /** Which parameters a quasi-central fit frees (the 8 of catacal_param always). */
 struct catacal_quasi_fit_options {

@@ -228,6 +228,22 @@ CATACAL_API int catacal_validate_fit_test(const struct catacal_model *m,
                                           double sigma_px, int sources, int nfit,
                                           struct catacal_fit_test *out);
 
+struct catacal_quasi;
+
+/**
+ * catacal_validate_fit_test() of a quasi-central model (catacal/quasi.h): the residuals
+ * are catacal_quasi_project()'s, the radial and tangential directions about q->m's centre,
+ * and @p nfit counts the extension's parameters too (8 .. CATACAL_QUASI_NPARAMS; <= 0: 8).
+ * Used when the model-selection test kept the extension, so a tilted mirror the extended
+ * model explains passes while one it does not explain is still refused.
+ * @return as catacal_validate_fit_test(), with catacal_quasi_check()'s codes.
+ */
+CATACAL_API int catacal_validate_fit_test_quasi(const struct catacal_quasi *q,
+                                                const struct catacal_point *pts, int n,
+                                                const double *var_t, const double *var_r,
+                                                double sigma_px, int sources, int nfit,
+                                                struct catacal_fit_test *out);
+
 /** P(X >= x) for X chi-square with @p dof >= 1 degrees of freedom (exact, by recursion). */
 CATACAL_API double catacal_validate_chi2_sf(double x, int dof);
 

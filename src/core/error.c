@@ -84,6 +84,8 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_QUASI: return "quasi-central model parameters out of range";
 	case CATACAL_E_QUASI_MISS: return "the pixel's ray misses the tilted mirror";
 	case CATACAL_E_QUASI_NOCONVERGE: return "no reflection point on the mirror found for the point";
+	case CATACAL_E_QUASI_LENS: return "the quasi-central model does not take a camera lens (yet)";
+	case CATACAL_E_PARAMS_QUASI: return "the file holds a quasi-central calibration (tilted mirror or offset pinhole), which a single-viewpoint reader cannot use";
 	case CATACAL_E_LUT: return "invalid lookup table";
 	case CATACAL_E_LUT_VIEW: return "view parameters out of range";
 	case CATACAL_E_LUT_SIZE: return "size beyond the lookup-table limits";

@@ -158,6 +158,8 @@ int catacal_quasi_check(const struct catacal_quasi *q)
 		return CATACAL_E_QUASI;
 	if (!(cc_fabs(q->pinhole[0]) < 0.5 * q->c_mm) || !(cc_fabs(q->pinhole[1]) < 0.5 * q->c_mm))
 		return CATACAL_E_QUASI;
+	if (catacal_model_has_lens(&q->m))
+		return CATACAL_E_QUASI_LENS;
 	return CATACAL_OK;
 }
 
@@ -200,14 +202,25 @@ int catacal_quasi_backproject(const struct catacal_quasi *q, double u, double v,
 	return CATACAL_OK;
 }
 
-/* The miss of the ray of (x, y) at point p: (p - M) / |p - M| - dir. -1: no ray. */
-static int miss(const struct qsetup *s, const double p[3], double x, double y, double f[3],
-                double *along)
+/*
+ * The miss of the ray of (x, y) at the target p: (p - M) / |p - M| - dir for a point,
+ * p - dir for a unit direction (dir_mode: a scene point at infinity, lut.h views).
+ * -1: no ray.
+ */
+static int miss(const struct qsetup *s, const double p[3], int dir_mode, double x, double y,
+                double f[3], double *along)
 {
 	double mc[3], rc[3], d[3], n;
 
 	if (trace(s, x, y, mc, rc))
 		return -1;
+	if (dir_mode) {
+		f[0] = p[0] - rc[0];
+		f[1] = p[1] - rc[1];
+		f[2] = p[2] - rc[2];
+		*along = rc[0] * p[0] + rc[1] * p[1] + rc[2] * p[2];
+		return 0;
+	}
 	d[0] = p[0] - mc[0];
 	d[1] = p[1] - mc[1];
 	d[2] = p[2] - mc[2];
@@ -231,7 +244,7 @@ static double norm3(const double f[3])
  * Gauss-Newton on (x, y) from the start in px[]; the result in px[]. A step that leaves
  * the mirror or increases the miss is halved (up to 40 times).
  */
-static int solve_point(const struct qsetup *s, const double p[3], double px[2])
+static int solve_point(const struct qsetup *s, const double p[3], int dir_mode, double px[2])
 {
 	const double h = 1e-7;
 	double x = (px[0] - s->u0) * s->ia, y = (px[1] - s->v0) * s->iav;
@@ -239,7 +252,7 @@ static int solve_point(const struct qsetup *s, const double p[3], double px[2])
 	int it, k, half;
 
 	/* a start beyond the tilted mirror's edge moves in towards the axis */
-	for (it = 0; it < 60 && miss(s, p, x, y, f, &al); it++) {
+	for (it = 0; it < 60 && miss(s, p, dir_mode, x, y, f, &al); it++) {
 		x *= 0.95;
 		y *= 0.95;
 	}
@@ -249,7 +262,7 @@ static int solve_point(const struct qsetup *s, const double p[3], double px[2])
 	for (it = 0; it < 60; it++) {
 		double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0, det, sx, sy, en = 0.0;
 
-		if (miss(s, p, x + h, y, fx, &tmp) || miss(s, p, x, y + h, fy, &tmp))
+		if (miss(s, p, dir_mode, x + h, y, fx, &tmp) || miss(s, p, dir_mode, x, y + h, fy, &tmp))
 			return CATACAL_E_QUASI_NOCONVERGE;
 		for (k = 0; k < 3; k++) {
 			double jx = (fx[k] - f[k]) / h, jy = (fy[k] - f[k]) / h;
@@ -268,7 +281,7 @@ static int solve_point(const struct qsetup *s, const double p[3], double px[2])
 		if (!cc_isfinite(sx) || !cc_isfinite(sy))
 			return CATACAL_E_QUASI_NOCONVERGE;
 		for (half = 0; half < 40; half++) {
-			if (miss(s, p, x + sx, y + sy, fn, &tmp) == 0) {
+			if (miss(s, p, dir_mode, x + sx, y + sy, fn, &tmp) == 0) {
 				en = norm3(fn);
 				if (en <= e || en < 1e-14)
 					break;
@@ -303,7 +316,7 @@ static int project_mirror(const struct catacal_quasi *q, const struct qsetup *s,
 	int rc = catacal_model_project_mirror(&q->m, pc, px);
 
 	if (rc == CATACAL_OK)
-		rc = solve_point(s, pc, px);
+		rc = solve_point(s, pc, 0, px);
 	if (rc != CATACAL_OK)
 		px[0] = px[1] = 0.0;
 	return rc;
@@ -360,7 +373,7 @@ static int project_from(const struct catacal_quasi *q, const double pw[3],
 	qsetup_init(&s, q);
 	px[0] = start[0];
 	px[1] = start[1];
-	rc = solve_point(&s, pc, px);
+	rc = solve_point(&s, pc, 0, px);
 	if (rc != CATACAL_OK)
 		px[0] = px[1] = 0.0;
 	return rc;
@@ -451,6 +464,418 @@ int catacal_quasi_project_jacobian(const struct catacal_quasi *q, const double p
 				jp[i] = 0.0;
 	}
 	return rc;
+}
+
+int catacal_quasi_is_aligned(const struct catacal_quasi *q)
+{
+	return q && aligned(q);
+}
+
+int catacal_quasi_project_dir(const struct catacal_quasi *q, const double dir[3], double px[2])
+{
+	struct qsetup s;
+	double d[3], n;
+	int rc = catacal_quasi_check(q);
+
+	px[0] = px[1] = 0.0;
+	if (rc != CATACAL_OK)
+		return rc;
+	if (!cc_isfinite(dir[0]) || !cc_isfinite(dir[1]) || !cc_isfinite(dir[2]))
+		return CATACAL_E_POINT_NONFINITE;
+	n = cc_sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+	if (!(n > 0.0))
+		return CATACAL_E_POINT_AT_FOCUS;
+	d[0] = dir[0] / n;
+	d[1] = dir[1] / n;
+	d[2] = dir[2] / n;
+	/* the start: the single-viewpoint image of the direction (every ray through F) */
+	rc = catacal_model_project_mirror(&q->m, d, px);
+	if (rc == CATACAL_OK && !aligned(q)) {
+		qsetup_init(&s, q);
+		rc = solve_point(&s, d, 1, px);
+	}
+	if (rc != CATACAL_OK)
+		px[0] = px[1] = 0.0;
+	return rc;
+}
+
+/* ---- the best single-viewpoint approximation ------------------------------------------ */
+
+#define APPROX_RINGS 12
+#define APPROX_SPOKES 48
+
+/* The sample pixel (ring i, spoke j) of the field r_min .. r_max about q's centre. */
+static void approx_pixel(const struct catacal_quasi *q, double r_min, double r_max, int i, int j,
+                         double *u, double *v)
+{
+	double r = r_min + (r_max - r_min) * (i + 0.5) / APPROX_RINGS;
+	double a = 2.0 * CC_PI * (j + 0.5) / APPROX_SPOKES;
+
+	*u = q->m.u0 + r * cos(a);
+	*v = q->m.v0 + q->m.aspect * r * sin(a);
+}
+
+/* The parameters of the approximation: u0, v0, k, alpha and the frame's rotation. */
+static const int approx_idx[6] = {CATACAL_P_U0, CATACAL_P_V0, CATACAL_P_K, CATACAL_P_ALPHA,
+                                  CATACAL_P_TILT_X, CATACAL_P_TILT_Y};
+
+/*
+ * Sum of squared pixel errors of the SVP model @p m on the samples, and with @p ata,
+ * @p atb the normal equations of approx_idx[] (NULL: the cost only). The directions of q's
+ * rays (R_c) are m's pattern-frame points: m's pose is zero but for its tilts, the
+ * rotation of the approximation's frame. -1: a sample the SVP model cannot project.
+ */
+static double approx_cost(const struct catacal_quasi *q, double r_min, double r_max,
+                          const struct catacal_model *m, double *ata, double *atb, int *nsamp)
+{
+	double sum = 0.0, o[3], d[3], u, v, px[2], je[2 * CATACAL_NPARAMS_EXT], row[2][6];
+	int i, j, k, ns = 0;
+
+	if (ata) {
+		for (k = 0; k < 36; k++)
+			ata[k] = 0.0;
+		for (k = 0; k < 6; k++)
+			atb[k] = 0.0;
+	}
+	for (i = 0; i < APPROX_RINGS; i++)
+		for (j = 0; j < APPROX_SPOKES; j++) {
+			approx_pixel(q, r_min, r_max, i, j, &u, &v);
+			if (catacal_quasi_backproject(q, u, v, o, d) != CATACAL_OK)
+				continue;
+			if (catacal_model_project_jacobian_ext(m, d, px, ata ? je : NULL, NULL) !=
+			    CATACAL_OK)
+				return -1.0;
+			sum += (px[0] - u) * (px[0] - u) + (px[1] - v) * (px[1] - v);
+			if (ata) {
+				for (k = 0; k < 6; k++) {
+					row[0][k] = je[approx_idx[k]];
+					row[1][k] = je[CATACAL_NPARAMS_EXT + approx_idx[k]];
+				}
+				catacal_la_accumulate(ata, atb, row[0], u - px[0], 1.0, 6);
+				catacal_la_accumulate(ata, atb, row[1], v - px[1], 1.0, 6);
+			}
+			ns++;
+		}
+	if (nsamp)
+		*nsamp = ns;
+	return sum;
+}
+
+/* R = Ry(-tilt_y) Rx(-tilt_x) Rz(-psi), row-major (catacal_model_world_to_mirror()). */
+static void pose_rot(double tx, double ty, double psi, double r[9])
+{
+	double a = -tx, b = -ty, c = -psi, ca = cos(a), sa = sin(a), cb = cos(b), sb = sin(b);
+	double cz = cos(c), sz = sin(c);
+	double m[9] = {cb, sb * sa, sb * ca, 0.0, ca, -sa, -sb, cb * sa, cb * ca};
+	int i;
+
+	for (i = 0; i < 3; i++) {
+		r[3 * i] = m[3 * i] * cz + m[3 * i + 1] * sz;
+		r[3 * i + 1] = -m[3 * i] * sz + m[3 * i + 1] * cz;
+		r[3 * i + 2] = m[3 * i + 2];
+	}
+}
+
+/* The inverse: tilt_x, tilt_y, psi of a rotation R = Ry(-ty) Rx(-tx) Rz(-psi). */
+static void pose_unrot(const double r[9], double *tx, double *ty, double *psi)
+{
+	double a = asin(r[5] > 1.0 ? -1.0 : r[5] < -1.0 ? 1.0 : -r[5]), b = atan2(r[2], r[8]);
+	double ca = cos(a), sa = sin(a), cb = cos(b), sb = sin(b);
+	/* Rz(c) = (Ry(b) Rx(a))^T R: its (1, 0) and (0, 0) entries */
+	double m00 = cb * r[0] - sb * r[6];
+	double m10 = sb * sa * r[0] + ca * r[3] + cb * sa * r[6];
+
+	*tx = -a;
+	*ty = -b;
+	*psi = -atan2(m10, m00);
+}
+
+int catacal_quasi_svp_approx(const struct catacal_quasi *q, double r_min_px, double r_max_px,
+                             struct catacal_model *m, struct catacal_quasi_approx *out)
+{
+	struct catacal_model cur, t;
+	double ata[36], atb[6], a[36], b[6], c0, c1 = 0.0, lambda = 1e-3, o[3], d[3], ray[3];
+	double sum = 0.0, mx = 0.0, mxd = 0.0, u, v, px[2], ra[9], rq[9], rr[9];
+	int rc, it, i, j, k, ns = 0, ok;
+
+	if (!q || !m || !out)
+		return CATACAL_E_INVAL;
+	for (i = 0; i < (int)sizeof *out; i++)
+		((unsigned char *)out)[i] = 0;
+	rc = catacal_quasi_check(q);
+	if (rc != CATACAL_OK)
+		return rc;
+	if (!(r_max_px > 0.0))
+		r_max_px = 0.9 * catacal_model_asymptote_radius(&q->m);
+	if (!(r_min_px > 0.0))
+		r_min_px = 0.15 * catacal_model_asymptote_radius(&q->m);
+	if (!cc_isfinite(r_min_px) || !cc_isfinite(r_max_px) || !(r_min_px < r_max_px))
+		return CATACAL_E_INVAL;
+	/* q's intrinsics; the pose zero but for the frame's rotation (the tilts), started at
+	   the mirror's tilt (the mirror axis is where a single-viewpoint frame sees it) */
+	cur = q->m;
+	cur.dx = cur.dy = cur.dz = cur.psi = 0.0;
+	cur.tilt_x = q->tilt[0];
+	cur.tilt_y = q->tilt[1];
+	c0 = approx_cost(q, r_min_px, r_max_px, &cur, ata, atb, &ns);
+	if (c0 < 0.0 || ns < 8)
+		return CATACAL_E_QUASI_NOCONVERGE;
+	for (it = 0; it < 50; it++) {
+		while (lambda < 1e10) {
+			double p[CATACAL_NPARAMS_EXT];
+
+			for (i = 0; i < 36; i++)
+				a[i] = ata[i];
+			for (i = 0; i < 6; i++) {
+				a[7 * i] *= 1.0 + lambda;
+				b[i] = atb[i];
+			}
+			if (catacal_la_cholesky(a, 6) == 0) {
+				catacal_la_cholesky_solve(a, 6, b);
+				t = cur;
+				catacal_model_get_params_ext(&t, p);
+				for (i = 0; i < 6; i++)
+					p[approx_idx[i]] += b[i];
+				catacal_model_set_params_ext(&t, p);
+				if (catacal_model_check(&t) == CATACAL_OK) {
+					c1 = approx_cost(q, r_min_px, r_max_px, &t, NULL, NULL, NULL);
+					if (c1 >= 0.0 && c1 <= c0)
+						break;
+				}
+			}
+			lambda *= 10.0;
+		}
+		if (lambda >= 1e10)
+			break;
+		ok = c0 - c1 > 1e-14 * c0 + 1e-24;
+		cur = t;
+		c0 = c1;
+		lambda = lambda * 0.1 > 1e-12 ? lambda * 0.1 : 1e-12;
+		if (!ok)
+			break;
+		if (approx_cost(q, r_min_px, r_max_px, &cur, ata, atb, &ns) < 0.0)
+			return CATACAL_E_QUASI_NOCONVERGE;
+	}
+	/* the figures of the approximation over the samples */
+	ns = 0;
+	for (i = 0; i < APPROX_RINGS; i++)
+		for (j = 0; j < APPROX_SPOKES; j++) {
+			double e, c, x0, x1, x2;
+
+			approx_pixel(q, r_min_px, r_max_px, i, j, &u, &v);
+			if (catacal_quasi_backproject(q, u, v, o, d) != CATACAL_OK ||
+			    catacal_model_project(&cur, d, px) != CATACAL_OK ||
+			    catacal_model_backproject_world(&cur, u, v, ray) != CATACAL_OK)
+				continue;
+			e = (px[0] - u) * (px[0] - u) + (px[1] - v) * (px[1] - v);
+			sum += e;
+			mx = cc_sqrt(e) > mx ? cc_sqrt(e) : mx;
+			/* the angle, accurate near 0: atan2(|ray x d|, ray . d) */
+			c = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
+			x0 = ray[1] * d[2] - ray[2] * d[1];
+			x1 = ray[2] * d[0] - ray[0] * d[2];
+			x2 = ray[0] * d[1] - ray[1] * d[0];
+			e = atan2(cc_sqrt(x0 * x0 + x1 * x1 + x2 * x2), c);
+			mxd = e > mxd ? e : mxd;
+			ns++;
+		}
+	if (ns == 0)
+		return CATACAL_E_QUASI_NOCONVERGE;
+	out->samples = ns;
+	out->rms_px = cc_sqrt(sum / ns);
+	out->max_px = mx;
+	out->max_deg = mxd * 180.0 / CC_PI;
+	out->frame_tilt[0] = cur.tilt_x;
+	out->frame_tilt[1] = cur.tilt_y;
+	/* the pattern's pose in the approximation's frame: its rotation after q's */
+	*m = q->m;
+	m->u0 = cur.u0;
+	m->v0 = cur.v0;
+	m->k = cur.k;
+	m->alpha = cur.alpha;
+	pose_rot(cur.tilt_x, cur.tilt_y, 0.0, ra);
+	pose_rot(q->m.tilt_x, q->m.tilt_y, q->m.psi, rq);
+	for (i = 0; i < 3; i++)
+		for (j = 0; j < 3; j++) {
+			rr[3 * i + j] = 0.0;
+			for (k = 0; k < 3; k++)
+				rr[3 * i + j] += ra[3 * i + k] * rq[3 * k + j];
+		}
+	pose_unrot(rr, &m->tilt_x, &m->tilt_y, &m->psi);
+	return CATACAL_OK;
+}
+
+/* ---- tables from the extended model (catacal/lut.h views) ----------------------------- */
+
+uint64_t catacal_quasi_lut_hash(const struct catacal_quasi *q)
+{
+	const double v[5] = {q->c_mm, q->tilt[0], q->tilt[1], q->pinhole[0], q->pinhole[1]};
+	uint64_t h = catacal_lut_model_hash(&q->m), bits;
+	int i, b;
+
+	if (aligned(q))
+		return h; /* the single-viewpoint tables, whatever c */
+	for (i = 0; i < 5; i++) {
+		for (b = 0; b < 8; b++)
+			((unsigned char *)&bits)[b] = ((const unsigned char *)&v[i])[b];
+		for (b = 0; b < 8; b++) {
+			h ^= (bits >> (8 * b)) & 0xFFu;
+			h *= 1099511628211ull;
+		}
+	}
+	return h;
+}
+
+/* What a view shows at a ray of catacal_view_ray(): a floor point, or a direction. */
+static int view_is_point(const struct catacal_view *view)
+{
+	return view->kind == CATACAL_VIEW_GROUND;
+}
+
+/* Classify the source pixel px (enum catacal_lut_where) and encode it (lut.h). */
+static int lut_classify(const struct catacal_quasi *q, const struct catacal_lut_source *src,
+                        double s, const double px[2], uint32_t *entry)
+{
+	double du = px[0] - q->m.u0, dv = (px[1] - q->m.v0) / q->m.aspect, r2 = du * du + dv * dv;
+	double a = px[0] * s + 0.5, b = px[1] * s + 0.5;
+
+	*entry = CATACAL_LUT_OUTSIDE;
+	if (src->rim_radius_px > 0.0 && r2 > src->rim_radius_px * src->rim_radius_px)
+		return CATACAL_LUT_RIM;
+	if (r2 < src->disc_radius_px * src->disc_radius_px)
+		return CATACAL_LUT_DISC;
+	if (!(a >= 0.0 && a < (double)(src->width - 1) * s && b >= 0.0 &&
+	      b < (double)(src->height - 1) * s))
+		return CATACAL_LUT_BORDER;
+	*entry = (uint32_t)a | ((uint32_t)b << 16);
+	return CATACAL_LUT_INSIDE;
+}
+
+/*
+ * The source pixel of target t (a floor point or a unit direction) from the start pixel
+ * @p start (NULL: the single-viewpoint projection). 0, or -1 when no pixel sees it.
+ */
+static int lut_solve(const struct catacal_quasi *q, const struct qsetup *s, const double t[3],
+                     int dir_mode, const double *start, double px[2])
+{
+	if (start) {
+		px[0] = start[0];
+		px[1] = start[1];
+		if (solve_point(s, t, dir_mode, px) == CATACAL_OK)
+			return 0;
+	}
+	if (catacal_model_project_mirror(&q->m, t, px) != CATACAL_OK)
+		return -1;
+	return solve_point(s, t, dir_mode, px) == CATACAL_OK ? 0 : -1;
+}
+
+/* The view's target at (x, y): ray[] becomes a unit direction unless the view is planar. */
+static int view_target(const struct catacal_view *view, double x, double y, double t[3])
+{
+	int rc = catacal_view_ray(view, x, y, t);
+	double n;
+
+	if (rc != CATACAL_OK || view_is_point(view))
+		return rc;
+	n = cc_sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+	t[0] /= n;
+	t[1] /= n;
+	t[2] /= n;
+	return CATACAL_OK;
+}
+
+int catacal_quasi_lut_map(const struct catacal_quasi *q, const struct catacal_lut_source *src,
+                          const struct catacal_view *view, double x, double y, double px[2],
+                          int *where)
+{
+	struct qsetup s;
+	double t[3];
+	uint32_t e;
+	int rc, wh;
+
+	if (!px)
+		return CATACAL_E_INVAL;
+	px[0] = px[1] = 0.0;
+	if (where)
+		*where = CATACAL_LUT_MISS;
+	if (!q || !src || !view)
+		return CATACAL_E_INVAL;
+	rc = catacal_quasi_check(q);
+	if (!rc)
+		rc = catacal_lut_source_check(src);
+	if (!rc)
+		rc = view_target(view, x, y, t);
+	if (rc)
+		return rc;
+	qsetup_init(&s, q);
+	if (lut_solve(q, &s, t, !view_is_point(view), NULL, px)) {
+		px[0] = px[1] = 0.0;
+		return CATACAL_OK; /* MISS */
+	}
+	wh = lut_classify(q, src, (double)(1 << catacal_lut_frac_bits(src->width, src->height)), px,
+	                  &e);
+	if (where)
+		*where = wh;
+	return CATACAL_OK;
+}
+
+int catacal_quasi_lut_build(const struct catacal_quasi *q, const struct catacal_lut_source *src,
+                            const struct catacal_view *view, uint32_t *entries,
+                            size_t entries_bytes, struct catacal_lut *lut)
+{
+	struct qsetup s;
+	double sc, t[3], px[2], prev[2] = {0.0, 0.0};
+	int w, h, rc, fb, x, y, have, dir_mode;
+
+	if (!q || !src || !view || !entries || !lut)
+		return CATACAL_E_INVAL;
+	rc = catacal_quasi_check(q);
+	if (rc)
+		return rc;
+	if (aligned(q))
+		return catacal_lut_build(&q->m, src, view, entries, entries_bytes, lut);
+	rc = catacal_lut_source_check(src);
+	if (rc)
+		return rc;
+	rc = catacal_view_size(view, &w, &h);
+	if (rc)
+		return rc;
+	if (entries_bytes / sizeof(uint32_t) < (size_t)w * (size_t)h)
+		return CATACAL_E_BUFFER;
+	fb = catacal_lut_frac_bits(src->width, src->height);
+	sc = (double)(1 << fb);
+	qsetup_init(&s, q);
+	dir_mode = !view_is_point(view);
+	for (y = 0; y < h; y++) {
+		have = 0;
+		for (x = 0; x < w; x++) {
+			uint32_t *e = entries + (size_t)y * (size_t)w + (size_t)x;
+
+			*e = CATACAL_LUT_OUTSIDE;
+			/* the row's previous solution starts Newton's method (a neighbour) */
+			if (view_target(view, (double)x, (double)y, t) != CATACAL_OK ||
+			    lut_solve(q, &s, t, dir_mode, have ? prev : NULL, px)) {
+				have = 0;
+				continue;
+			}
+			prev[0] = px[0];
+			prev[1] = px[1];
+			have = 1;
+			lut_classify(q, src, sc, px, e);
+		}
+	}
+	lut->width = w;
+	lut->height = h;
+	lut->frac_bits = fb;
+	lut->source = *src;
+	lut->view = *view;
+	if (view->kind == CATACAL_VIEW_PANO)
+		lut->view.u.pano.height = h;
+	if (view->kind == CATACAL_VIEW_EQUIRECT)
+		lut->view.u.equirect.height = h;
+	lut->model_hash = catacal_quasi_lut_hash(q);
+	lut->entries = entries;
+	return CATACAL_OK;
 }
 
 /* ---- the fit ------------------------------------------------------------------------- */

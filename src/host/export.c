@@ -9,6 +9,7 @@
 
 #include "catacal/export.h"
 #include "catacal/file.h"
+#include "catacal/quasi.h"
 #include "host.h"
 
 #define PI 3.14159265358979323846
@@ -108,8 +109,50 @@ static int prepare(const char *path, const struct catacal_params *p, struct cata
 	return catacal_export_unified(&p->model, u);
 }
 
-int catacal_export_opencv(const char *path, const struct catacal_params *p,
-                          struct catacal_diag *diag)
+/* The comment lines that say an export is a quasi-central model's approximation. */
+static void approx_note(FILE *f, const struct catacal_params_quasi *x,
+                        const struct catacal_quasi_approx *ap)
+{
+	if (!x)
+		return;
+	fprintf(f, "# APPROXIMATION: the calibration is quasi-central (mirror tilt %.4f deg, pinhole\n"
+	           "# offset %.4f, %.4f mm), which this format cannot hold. This is its best\n"
+	           "# single-viewpoint approximation for scene points at infinity: RMS %.4f px,\n"
+	           "# max %.4f px, rays up to %.4f deg astray over the field (%d samples);\n"
+	           "# its frame is the camera's rotated by (%.5f, %.5f) deg (tilt_x, tilt_y).\n",
+	        sqrt(x->tilt[0] * x->tilt[0] + x->tilt[1] * x->tilt[1]) * 180.0 / PI,
+	        x->pinhole[0], x->pinhole[1], ap->rms_px, ap->max_px, ap->max_deg, ap->samples,
+	        ap->frame_tilt[0] * 180.0 / PI, ap->frame_tilt[1] * 180.0 / PI);
+}
+
+int catacal_export_svp_approx(const struct catacal_params *p, const struct catacal_params_quasi *x,
+                              struct catacal_params *out, struct catacal_quasi_approx *ap)
+{
+	struct catacal_quasi q;
+	int rc;
+
+	if (!p || !out || !ap)
+		return CATACAL_E_INVAL;
+	memset(ap, 0, sizeof *ap);
+	rc = catacal_params_check(p);
+	if (rc)
+		return rc;
+	*out = *p;
+	catacal_params_quasi_model(p, x, &q);
+	if (!x || !x->has_quasi || catacal_quasi_is_aligned(&q))
+		return CATACAL_OK;
+	rc = catacal_quasi_svp_approx(&q, 0.0, 0.0, &out->model, ap);
+	if (rc)
+		return rc;
+	/* the uncertainties were the extended model's part's, not the approximation's */
+	out->has_sd = false;
+	out->sd_aspect = out->sd_tilt[0] = out->sd_tilt[1] = 0.0;
+	return catacal_params_check(out);
+}
+
+static int opencv_impl(const char *path, const struct catacal_params *p,
+                       const struct catacal_params_quasi *x,
+                       const struct catacal_quasi_approx *ap, struct catacal_diag *diag)
 {
 	struct catacal_unified u;
 	double dist[4];
@@ -132,6 +175,7 @@ int catacal_export_opencv(const char *path, const struct catacal_params *p,
 	           "# catacal: u0 %.17g v0 %.17g k %.17g alpha %.17g aspect %.17g\n",
 	        CATACAL_VERSION_STRING, p->model.u0, p->model.v0, p->model.k, p->model.alpha,
 	        p->model.aspect);
+	approx_note(f, x, ap);
 	fprintf(f, "image_width: %d\nimage_height: %d\n", p->width, p->height);
 	opencv_matrix(f, "camera_matrix", u.k, 3, 3);
 	mei_distortion(&p->model, dist);
@@ -142,8 +186,15 @@ int catacal_export_opencv(const char *path, const struct catacal_params *p,
 	return finish(f, &buf, &len, path, diag);
 }
 
-int catacal_export_kalibr(const char *path, const struct catacal_params *p, const char *rostopic,
+int catacal_export_opencv(const char *path, const struct catacal_params *p,
                           struct catacal_diag *diag)
+{
+	return opencv_impl(path, p, NULL, NULL, diag);
+}
+
+static int kalibr_impl(const char *path, const struct catacal_params *p, const char *rostopic,
+                       const struct catacal_params_quasi *x,
+                       const struct catacal_quasi_approx *ap, struct catacal_diag *diag)
 {
 	struct catacal_unified u;
 	char *buf = NULL;
@@ -175,6 +226,7 @@ int catacal_export_kalibr(const char *path, const struct catacal_params *p, cons
 	           "# fu, fv > 0: Mei's frame is (X, Y, -Z) of catacal's mirror frame (a\n"
 	           "# catadioptric image is a mirror image; see catacal/export.h).\n",
 	        CATACAL_VERSION_STRING);
+	approx_note(f, x, ap);
 	fprintf(f, "cam0:\n  camera_model: omni\n");
 	fprintf(f, "  intrinsics: [%.17g, %.17g, %.17g, %.17g, %.17g]\n", u.xi, u.k[0], u.k[4],
 	        u.k[2], u.k[5]);
@@ -186,4 +238,55 @@ int catacal_export_kalibr(const char *path, const struct catacal_params *p, cons
 		           "%.17g]\n", dist[0], dist[1], dist[2], dist[3]);
 	fprintf(f, "  resolution: [%d, %d]\n  rostopic: %s\n", p->width, p->height, rostopic);
 	return finish(f, &buf, &len, path, diag);
+}
+
+int catacal_export_kalibr(const char *path, const struct catacal_params *p, const char *rostopic,
+                          struct catacal_diag *diag)
+{
+	return kalibr_impl(path, p, rostopic, NULL, NULL, diag);
+}
+
+/* The approximation of a quasi-central @p x, or @p p itself (x_used NULL). */
+static int approx_for_export(const char *path, const struct catacal_params *p,
+                             const struct catacal_params_quasi *x, struct catacal_params *pa,
+                             struct catacal_quasi_approx *ap,
+                             const struct catacal_params_quasi **x_used,
+                             struct catacal_diag *diag)
+{
+	int rc;
+
+	catacal_diag_clear(diag);
+	if (!path)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "export: no file name");
+	rc = catacal_export_svp_approx(p, x, pa, ap);
+	if (rc)
+		return catacal_diag_set(diag, rc,
+		                        "%s: no single-viewpoint approximation of the calibration: %s",
+		                        path, catacal_strerror(rc));
+	*x_used = ap->samples > 0 ? x : NULL;
+	return CATACAL_OK;
+}
+
+int catacal_export_opencv_quasi(const char *path, const struct catacal_params *p,
+                                const struct catacal_params_quasi *x,
+                                struct catacal_diag *diag)
+{
+	struct catacal_params pa;
+	struct catacal_quasi_approx ap;
+	const struct catacal_params_quasi *xu = NULL;
+	int rc = approx_for_export(path, p, x, &pa, &ap, &xu, diag);
+
+	return rc ? rc : opencv_impl(path, &pa, xu, &ap, diag);
+}
+
+int catacal_export_kalibr_quasi(const char *path, const struct catacal_params *p,
+                                const struct catacal_params_quasi *x, const char *rostopic,
+                                struct catacal_diag *diag)
+{
+	struct catacal_params pa;
+	struct catacal_quasi_approx ap;
+	const struct catacal_params_quasi *xu = NULL;
+	int rc = approx_for_export(path, p, x, &pa, &ap, &xu, diag);
+
+	return rc ? rc : kalibr_impl(path, &pa, rostopic, xu, &ap, diag);
 }

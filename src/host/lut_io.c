@@ -16,6 +16,7 @@
 
 #include "catacal/file.h"
 #include "catacal/lut.h"
+#include "catacal/quasi.h"
 #include "host.h"
 
 #define HEADER_BYTES 128
@@ -228,7 +229,11 @@ static int params_to_view(uint32_t kind, const double p[NPARAMS], int w, int h,
 	return 0;
 }
 
-int catacal_lut_write(const char *path, const struct catacal_lut *lut,
+/* the version of a table file made by the quasi-central model (its last slot is 1) */
+#define VERSION_QUASI 2
+
+/* @p quasi: the table was built from a quasi-central model (version 2, slot 7 = 1) */
+static int write_impl(const char *path, const struct catacal_lut *lut, int quasi,
                       struct catacal_diag *diag)
 {
 	double p[NPARAMS];
@@ -250,7 +255,7 @@ int catacal_lut_write(const char *path, const struct catacal_lut *lut,
 	if (!buf)
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	memcpy(buf, magic, sizeof magic);
-	put32(buf + 8, CATACAL_LUT_FILE_VERSION);
+	put32(buf + 8, quasi ? VERSION_QUASI : CATACAL_LUT_FILE_VERSION);
 	put32(buf + 12, HEADER_BYTES);
 	put32(buf + 16, (uint32_t)lut->source.width);
 	put32(buf + 20, (uint32_t)lut->source.height);
@@ -262,6 +267,8 @@ int catacal_lut_write(const char *path, const struct catacal_lut *lut,
 	putd(buf + 48, lut->source.rim_radius_px);
 	putd(buf + 56, lut->source.disc_radius_px);
 	view_to_params(&lut->view, p);
+	if (quasi)
+		p[NPARAMS - 1] = 1.0; /* no view uses the last slot */
 	for (i = 0; i < NPARAMS; i++)
 		putd(buf + 64 + 8 * i, p[i]);
 	q = buf + HEADER_BYTES;
@@ -275,6 +282,25 @@ int catacal_lut_write(const char *path, const struct catacal_lut *lut,
 	return rc;
 }
 
+int catacal_lut_write(const char *path, const struct catacal_lut *lut,
+                      struct catacal_diag *diag)
+{
+	return write_impl(path, lut, 0, diag);
+}
+
+int catacal_lut_write_quasi(const char *path, const struct catacal_lut *lut,
+                            const struct catacal_quasi *q, struct catacal_diag *diag)
+{
+	catacal_diag_clear(diag);
+	if (!q || catacal_quasi_check(q) != CATACAL_OK)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no valid quasi-central model",
+		                        path ? path : "lut write");
+	if (lut && lut->model_hash != catacal_quasi_lut_hash(q))
+		return catacal_diag_set(diag, CATACAL_E_LUT_MISMATCH,
+		                        "%s: the table was not built from this model", path ? path : "");
+	return write_impl(path, lut, !catacal_quasi_is_aligned(q), diag);
+}
+
 static int read_fail(FILE *f, struct catacal_lut *lut, struct catacal_diag *diag, int code,
                      const char *path, const char *what)
 {
@@ -285,8 +311,9 @@ static int read_fail(FILE *f, struct catacal_lut *lut, struct catacal_diag *diag
 	return catacal_diag_set(diag, code, "%s: %s", path, what);
 }
 
-int catacal_lut_read(const char *path, const struct catacal_model *expect,
-                     struct catacal_lut *lut, struct catacal_diag *diag)
+/* @p has_hx: compare the hash with @p hx; @p kind: the model kind found (may be NULL) */
+static int read_impl(const char *path, int has_hx, uint64_t hx, struct catacal_lut *lut,
+                     int *kind_out, struct catacal_diag *diag)
 {
 	uint8_t hdr[HEADER_BYTES], tail[4], chunk[65536];
 	char why[CATACAL_DIAG_MAX - 64];
@@ -297,8 +324,10 @@ int catacal_lut_read(const char *path, const struct catacal_model *expect,
 	unsigned long long want;
 	size_t n, done, bad;
 	FILE *f;
-	int rc, used, i, vw, vh;
+	int rc, used, i, vw, vh, quasi;
 
+	if (kind_out)
+		*kind_out = CATACAL_LUT_MODEL_SVP;
 	catacal_diag_clear(diag);
 	if (!path || !lut)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "lut read: no file name or table");
@@ -322,9 +351,9 @@ int catacal_lut_read(const char *path, const struct catacal_model *expect,
 		return read_fail(f, lut, diag, CATACAL_E_CORRUPT, path,
 		                 "not a catacal lookup table (bad magic, expected \"CATACLUT\")");
 	version = get32(hdr + 8);
-	if (version != CATACAL_LUT_FILE_VERSION) {
-		snprintf(why, sizeof why, "table format version %u; this catacal reads version %d",
-		         (unsigned)version, CATACAL_LUT_FILE_VERSION);
+	if (version != CATACAL_LUT_FILE_VERSION && version != VERSION_QUASI) {
+		snprintf(why, sizeof why, "table format version %u; this catacal reads versions %d "
+		         "and %d", (unsigned)version, CATACAL_LUT_FILE_VERSION, VERSION_QUASI);
 		return read_fail(f, lut, diag, CATACAL_E_VERSION, path, why);
 	}
 	hsize = get32(hdr + 12);
@@ -399,6 +428,14 @@ int catacal_lut_read(const char *path, const struct catacal_model *expect,
 	/* the checksum is right: now what the fields mean */
 	for (i = 0; i < NPARAMS; i++)
 		p[i] = getd(hdr + 64 + 8 * i);
+	/* version 2: the last slot says the table comes from the quasi-central model */
+	quasi = version == VERSION_QUASI;
+	if (quasi && p[NPARAMS - 1] != 1.0)
+		return read_fail(f, lut, diag, CATACAL_E_VERSION, path,
+		                 "table format version 2 (quasi-central) without its model mark "
+		                 "(byte 120 = 1.0)");
+	if (quasi)
+		p[NPARAMS - 1] = 0.0;
 	used = params_to_view(kind, p, (int)w, (int)h, &lut->view);
 	if (used == 0) {
 		snprintf(why, sizeof why, "unknown view kind %u or bad flip flag", (unsigned)kind);
@@ -440,15 +477,42 @@ int catacal_lut_read(const char *path, const struct catacal_model *expect,
 		         catacal_strerror(rc), lut->source.rim_radius_px, lut->source.disc_radius_px);
 		return read_fail(f, lut, diag, rc, path, why);
 	}
-	if (expect) {
-		uint64_t hx = catacal_lut_model_hash(expect);
-
-		if (catacal_model_check(expect) != CATACAL_OK || hx != lut->model_hash) {
-			snprintf(why, sizeof why,
-			         "built from another calibration (model hash %016llx, expected %016llx)",
-			         (unsigned long long)lut->model_hash, (unsigned long long)hx);
-			return read_fail(f, lut, diag, CATACAL_E_LUT_MISMATCH, path, why);
-		}
+	if (has_hx && hx != lut->model_hash) {
+		snprintf(why, sizeof why,
+		         "built from another calibration%s (model hash %016llx, expected %016llx)",
+		         quasi ? " (a quasi-central one)" : "", (unsigned long long)lut->model_hash,
+		         (unsigned long long)hx);
+		return read_fail(f, lut, diag, CATACAL_E_LUT_MISMATCH, path, why);
 	}
+	if (kind_out)
+		*kind_out = quasi ? CATACAL_LUT_MODEL_QUASI : CATACAL_LUT_MODEL_SVP;
 	return CATACAL_OK;
+}
+
+int catacal_lut_read(const char *path, const struct catacal_model *expect,
+                     struct catacal_lut *lut, struct catacal_diag *diag)
+{
+	if (expect && catacal_model_check(expect) != CATACAL_OK) {
+		if (lut)
+			memset(lut, 0, sizeof *lut);
+		catacal_diag_clear(diag);
+		return catacal_diag_set(diag, CATACAL_E_LUT_MISMATCH,
+		                        "%s: the expected calibration is invalid", path ? path : "");
+	}
+	return read_impl(path, expect != NULL, expect ? catacal_lut_model_hash(expect) : 0, lut,
+	                 NULL, diag);
+}
+
+int catacal_lut_read_quasi(const char *path, const struct catacal_quasi *expect,
+                           struct catacal_lut *lut, int *model_kind, struct catacal_diag *diag)
+{
+	if (expect && catacal_quasi_check(expect) != CATACAL_OK) {
+		if (lut)
+			memset(lut, 0, sizeof *lut);
+		catacal_diag_clear(diag);
+		return catacal_diag_set(diag, CATACAL_E_LUT_MISMATCH,
+		                        "%s: the expected calibration is invalid", path ? path : "");
+	}
+	return read_impl(path, expect != NULL, expect ? catacal_quasi_lut_hash(expect) : 0, lut,
+	                 model_kind, diag);
 }

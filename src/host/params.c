@@ -9,13 +9,14 @@
 #include "catacal/file.h"
 #include "catacal/image.h"
 #include "catacal/params.h"
+#include "catacal/quasi.h"
 #include "host.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
 
-enum group { G_REQUIRED, G_OPTIONAL, G_SD, G_RESIDUAL, G_SD_EXT };
+enum group { G_REQUIRED, G_OPTIONAL, G_SD, G_RESIDUAL, G_SD_EXT, G_QUASI, G_QUASI_NN };
 
 struct key {
 	const char *name;
@@ -60,6 +61,21 @@ static const struct key params_keys[] = {
 	{"lens_k2", G_OPTIONAL, 0},
 	{"lens_p1", G_OPTIONAL, 0},
 	{"lens_p2", G_OPTIONAL, 0},
+	/* the quasi-central extension (catacal/quasi.h): all five or none */
+	{"quasi_mirror_c_mm", G_QUASI, 0},
+	{"quasi_tilt_x_rad", G_QUASI, 0},
+	{"quasi_tilt_y_rad", G_QUASI, 0},
+	{"quasi_pinhole_x_mm", G_QUASI, 0},
+	{"quasi_pinhole_y_mm", G_QUASI, 0},
+	/* and what chose it (optional, >= 0) */
+	{"sd_quasi_tilt_x_rad", G_QUASI_NN, 0},
+	{"sd_quasi_tilt_y_rad", G_QUASI_NN, 0},
+	{"sd_quasi_pinhole_x_mm", G_QUASI_NN, 0},
+	{"sd_quasi_pinhole_y_mm", G_QUASI_NN, 0},
+	{"quasi_f_stat", G_QUASI_NN, 0},
+	{"quasi_p_value", G_QUASI_NN, 0},
+	{"quasi_svp_rms_px", G_QUASI_NN, 0},
+	{"quasi_rms_px", G_QUASI_NN, 0},
 };
 
 #define NKEYS ((int)(sizeof params_keys / sizeof params_keys[0]))
@@ -70,6 +86,8 @@ static const struct key params_keys[] = {
 #define KEY_TILT0 24
 #define KEY_SDX0 26
 #define KEY_LENS0 29
+#define KEY_Q0 33
+#define KEY_QX0 38
 
 void catacal_params_init(struct catacal_params *p)
 {
@@ -125,15 +143,17 @@ static int group_complete(const int *seen, enum group g, int *missing)
 	return any ? (all ? 1 : -1) : 0;
 }
 
-int catacal_params_parse(const char *text, const char *name, struct catacal_params *p,
-                         struct catacal_diag *diag)
+/* The parser of both readers: @p x NULL refuses a quasi-central file (the plain reader). */
+static int parse(const char *text, const char *name, struct catacal_params *p,
+                 struct catacal_params_quasi *x, struct catacal_diag *diag)
 {
+	struct catacal_params_quasi qx;
 	struct catacal_kv kv;
 	struct catacal_params out;
 	double values[NKEYS];
 	int seen[NKEYS] = {0}, lines[NKEYS] = {0};
 	char *copy;
-	int rc, k, missing = 0, sd, res;
+	int rc, k, missing = 0, sd, res, qk;
 
 	catacal_diag_clear(diag);
 	if (!text || !p)
@@ -182,6 +202,7 @@ int catacal_params_parse(const char *text, const char *name, struct catacal_para
 			rc = catacal_kv_double(&kv, &values[k], diag);
 			if (rc == CATACAL_OK && (params_keys[k].group == G_SD ||
 			                         params_keys[k].group == G_SD_EXT ||
+			                         params_keys[k].group == G_QUASI_NN ||
 			                         params_keys[k].group == G_RESIDUAL) &&
 			    values[k] < 0.0)
 				rc = catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be >= 0",
@@ -218,6 +239,39 @@ int catacal_params_parse(const char *text, const char *name, struct catacal_para
 		goto out;
 	}
 
+	qk = group_complete(seen, G_QUASI, &missing);
+	if (qk < 0) {
+		rc = catacal_diag_set(diag, CATACAL_E_KEY,
+		                      "%s: the quasi-central model is given but '%s' is missing", name,
+		                      params_keys[missing].name);
+		goto out;
+	}
+	memset(&qx, 0, sizeof qx);
+	if (qk > 0) {
+		qx.has_quasi = 1;
+		qx.c_mm = values[KEY_Q0];
+		qx.tilt[0] = values[KEY_Q0 + 1];
+		qx.tilt[1] = values[KEY_Q0 + 2];
+		qx.pinhole[0] = values[KEY_Q0 + 3];
+		qx.pinhole[1] = values[KEY_Q0 + 4];
+		for (k = 0; k < 2; k++) {
+			qx.sd_tilt[k] = seen[KEY_QX0 + k] ? values[KEY_QX0 + k] : 0.0;
+			qx.sd_pinhole[k] = seen[KEY_QX0 + 2 + k] ? values[KEY_QX0 + 2 + k] : 0.0;
+		}
+		qx.f_stat = seen[KEY_QX0 + 4] ? values[KEY_QX0 + 4] : 0.0;
+		qx.p_value = seen[KEY_QX0 + 5] ? values[KEY_QX0 + 5] : 0.0;
+		qx.svp_rms_px = seen[KEY_QX0 + 6] ? values[KEY_QX0 + 6] : 0.0;
+		qx.rms_px = seen[KEY_QX0 + 7] ? values[KEY_QX0 + 7] : 0.0;
+		if (!x && (qx.tilt[0] != 0.0 || qx.tilt[1] != 0.0 || qx.pinhole[0] != 0.0 ||
+		           qx.pinhole[1] != 0.0)) {
+			rc = catacal_diag_set(diag, CATACAL_E_PARAMS_QUASI,
+			                      "%s:%d: %s: read it with catacal_params_read_quasi() (the "
+			                      "tools do), or export the single-viewpoint approximation "
+			                      "(catacal-calib --opencv/--kalibr)",
+			                      name, lines[KEY_Q0], catacal_strerror(CATACAL_E_PARAMS_QUASI));
+			goto out;
+		}
+	}
 	memset(&out, 0, sizeof out);
 	out.width = (int)values[1];
 	out.height = (int)values[2];
@@ -262,23 +316,80 @@ int catacal_params_parse(const char *text, const char *name, struct catacal_para
 		rc = catacal_diag_set(diag, rc, "%s:%d: %s", name, line, catacal_strerror(rc));
 		goto out;
 	}
+	if (qx.has_quasi) {
+		struct catacal_quasi q;
+
+		catacal_params_quasi_model(&out, &qx, &q);
+		rc = catacal_quasi_check(&q);
+		if (rc) {
+			rc = catacal_diag_set(diag, rc, "%s:%d: %s (the quasi-central model)", name,
+			                      lines[KEY_Q0], catacal_strerror(rc));
+			goto out;
+		}
+	}
 	*p = out;
+	if (x)
+		*x = qx;
 	rc = CATACAL_OK;
 out:
 	free(copy);
 	return rc;
 }
 
-int catacal_params_read(const char *path, struct catacal_params *p, struct catacal_diag *diag)
+int catacal_params_parse(const char *text, const char *name, struct catacal_params *p,
+                         struct catacal_diag *diag)
+{
+	return parse(text, name, p, NULL, diag);
+}
+
+int catacal_params_parse_quasi(const char *text, const char *name, struct catacal_params *p,
+                               struct catacal_params_quasi *x, struct catacal_diag *diag)
+{
+	if (!x) {
+		catacal_diag_clear(diag);
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "params: no quasi-central output");
+	}
+	return parse(text, name, p, x, diag);
+}
+
+void catacal_params_quasi_model(const struct catacal_params *p,
+                                const struct catacal_params_quasi *x, struct catacal_quasi *q)
+{
+	catacal_quasi_from_model(q, &p->model, x && x->has_quasi ? x->c_mm : 1.0);
+	if (x && x->has_quasi) {
+		q->tilt[0] = x->tilt[0];
+		q->tilt[1] = x->tilt[1];
+		q->pinhole[0] = x->pinhole[0];
+		q->pinhole[1] = x->pinhole[1];
+	}
+}
+
+static int read_impl(const char *path, struct catacal_params *p, struct catacal_params_quasi *x,
+                     struct catacal_diag *diag)
 {
 	char *text;
 	int rc = catacal_text_read(path, 1 << 20, &text, diag);
 
 	if (rc)
 		return rc;
-	rc = catacal_params_parse(text, path, p, diag);
+	rc = parse(text, path, p, x, diag);
 	free(text);
 	return rc;
+}
+
+int catacal_params_read(const char *path, struct catacal_params *p, struct catacal_diag *diag)
+{
+	return read_impl(path, p, NULL, diag);
+}
+
+int catacal_params_read_quasi(const char *path, struct catacal_params *p,
+                              struct catacal_params_quasi *x, struct catacal_diag *diag)
+{
+	if (!x) {
+		catacal_diag_clear(diag);
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "params: no quasi-central output");
+	}
+	return read_impl(path, p, x, diag);
 }
 
 int catacal_params_format(FILE *f, const struct catacal_params *p)
@@ -325,6 +436,33 @@ int catacal_params_format(FILE *f, const struct catacal_params *p)
 	return ferror(f) ? CATACAL_E_IO : CATACAL_OK;
 }
 
+/* The quasi-central section of a *.params file (after catacal_params_format()'s). */
+static int format_quasi(FILE *f, const struct catacal_params_quasi *x)
+{
+	fprintf(f, "# the quasi-central model (catacal/quasi.h): the mirror's tilt about its focus "
+	           "(%.4f deg) and the lateral pinhole offset; the keys above are its "
+	           "single-viewpoint part, not a single-viewpoint calibration\n",
+	        sqrt(x->tilt[0] * x->tilt[0] + x->tilt[1] * x->tilt[1]) * 180.0 / M_PI);
+	fprintf(f, "quasi_mirror_c_mm = %.17g\nquasi_tilt_x_rad = %.17g\nquasi_tilt_y_rad = %.17g\n"
+	           "quasi_pinhole_x_mm = %.17g\nquasi_pinhole_y_mm = %.17g\n",
+	        x->c_mm, x->tilt[0], x->tilt[1], x->pinhole[0], x->pinhole[1]);
+	if (x->sd_tilt[0] > 0.0 || x->sd_tilt[1] > 0.0)
+		fprintf(f, "sd_quasi_tilt_x_rad = %.17g\nsd_quasi_tilt_y_rad = %.17g\n", x->sd_tilt[0],
+		        x->sd_tilt[1]);
+	if (x->sd_pinhole[0] > 0.0 || x->sd_pinhole[1] > 0.0)
+		fprintf(f, "sd_quasi_pinhole_x_mm = %.17g\nsd_quasi_pinhole_y_mm = %.17g\n",
+		        x->sd_pinhole[0], x->sd_pinhole[1]);
+	if (x->f_stat > 0.0 || x->p_value > 0.0)
+		fprintf(f, "# why: the F-test of the extension against the single-viewpoint fit\n"
+		           "quasi_f_stat = %.17g\nquasi_p_value = %.17g\n",
+		        x->f_stat, x->p_value);
+	if (x->svp_rms_px > 0.0 || x->rms_px > 0.0)
+		fprintf(f, "# residual RMS per coordinate: single-viewpoint fit, extended fit\n"
+		           "quasi_svp_rms_px = %.17g\nquasi_rms_px = %.17g\n",
+		        x->svp_rms_px, x->rms_px);
+	return ferror(f) ? CATACAL_E_IO : CATACAL_OK;
+}
+
 int catacal_params_is_key(const char *key)
 {
 	int k;
@@ -335,23 +473,40 @@ int catacal_params_is_key(const char *key)
 	return 0;
 }
 
-int catacal_params_write(const char *path, const struct catacal_params *p,
-                         struct catacal_diag *diag)
+static int write_impl(const char *path, const struct catacal_params *p,
+                      const struct catacal_params_quasi *x, struct catacal_diag *diag)
 {
 	char *buf = NULL;
 	size_t len = 0;
 	FILE *f;
-	int rc;
+	int rc, i;
 
 	catacal_diag_clear(diag);
 	rc = catacal_params_check(p);
 	if (rc)
 		return catacal_diag_set(diag, rc, "%s: refusing to write invalid parameters: %s",
 		                        path ? path : "(null)", catacal_strerror(rc));
+	if (x && x->has_quasi) {
+		struct catacal_quasi q;
+		const double nn[8] = {x->sd_tilt[0], x->sd_tilt[1], x->sd_pinhole[0], x->sd_pinhole[1],
+		                      x->f_stat, x->p_value, x->svp_rms_px, x->rms_px};
+
+		catacal_params_quasi_model(p, x, &q);
+		rc = catacal_quasi_check(&q);
+		for (i = 0; i < 8 && rc == CATACAL_OK; i++)
+			if (!isfinite(nn[i]) || nn[i] < 0.0)
+				rc = CATACAL_E_RANGE;
+		if (rc)
+			return catacal_diag_set(diag, rc,
+			                        "%s: refusing to write an invalid quasi-central model: %s",
+			                        path ? path : "(null)", catacal_strerror(rc));
+	}
 	f = open_memstream(&buf, &len);
 	if (!f)
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	rc = catacal_params_format(f, p);
+	if (rc == CATACAL_OK && x && x->has_quasi)
+		rc = format_quasi(f, x);
 	if (fclose(f) != 0 || !buf || rc) {
 		free(buf);
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
@@ -359,4 +514,16 @@ int catacal_params_write(const char *path, const struct catacal_params *p,
 	rc = catacal_file_write_atomic(path, buf, len, diag);
 	free(buf);
 	return rc;
+}
+
+int catacal_params_write(const char *path, const struct catacal_params *p,
+                         struct catacal_diag *diag)
+{
+	return write_impl(path, p, NULL, diag);
+}
+
+int catacal_params_write_quasi(const char *path, const struct catacal_params *p,
+                               const struct catacal_params_quasi *x, struct catacal_diag *diag)
+{
+	return write_impl(path, p, x, diag);
 }

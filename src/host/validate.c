@@ -14,6 +14,7 @@
 
 #include "../core/linalg.h"
 #include "catacal/rng.h"
+#include "catacal/quasi.h"
 #include "catacal/validate.h"
 #include "host.h"
 
@@ -521,9 +522,11 @@ int catacal_validate_detect_noise(const struct catacal_detect_result *det,
 	return CATACAL_OK;
 }
 
-int catacal_validate_fit_test(const struct catacal_model *m, const struct catacal_point *pts,
-                              int n, const double *var_t, const double *var_r, double sigma_px,
-                              int sources, int nfit, struct catacal_fit_test *out)
+/* The test of either model: @p q (quasi-central) when not NULL, else @p m. */
+static int fit_test(const struct catacal_model *m, const struct catacal_quasi *q,
+                    const struct catacal_point *pts, int n, const double *var_t,
+                    const double *var_r, double sigma_px, int sources, int nfit, int nmax,
+                    struct catacal_fit_test *out)
 {
 	struct catacal_fit_test t;
 	double sum_e2 = 0.0, sum_var = 0.0;
@@ -531,17 +534,19 @@ int catacal_validate_fit_test(const struct catacal_model *m, const struct cataca
 
 	if (nfit <= 0)
 		nfit = CATACAL_NPARAMS;
-	if (!pts || !out || 2 * n <= nfit || nfit > CATACAL_NPARAMS_EXT || (!var_t != !var_r) ||
+	if (!pts || !out || 2 * n <= nfit || nfit > nmax || (!var_t != !var_r) ||
 	    (!var_t && !(sigma_px > 0.0 && isfinite(sigma_px))))
 		return CATACAL_E_INVAL;
-	rc = catacal_model_check(m);
+	rc = q ? catacal_quasi_check(q) : catacal_model_check(m);
 	if (rc)
 		return rc;
+	if (q)
+		m = &q->m;
 	memset(&t, 0, sizeof t);
 	for (i = 0; i < n; i++) {
 		double px[2], ru, rv, r, cu, cv, et, er, vt, vr;
 
-		if (catacal_model_project(m, pts[i].pw, px))
+		if (q ? catacal_quasi_project(q, pts[i].pw, px) : catacal_model_project(m, pts[i].pw, px))
 			return CATACAL_E_SOLVE_INVISIBLE;
 		ru = pts[i].px[0] - m->u0;
 		rv = pts[i].px[1] - m->v0;
@@ -573,4 +578,25 @@ int catacal_validate_fit_test(const struct catacal_model *m, const struct cataca
 	t.poor = t.p_value < t.level && t.ratio > t.min_ratio;
 	*out = t;
 	return CATACAL_OK;
+}
+
+int catacal_validate_fit_test(const struct catacal_model *m, const struct catacal_point *pts,
+                              int n, const double *var_t, const double *var_r, double sigma_px,
+                              int sources, int nfit, struct catacal_fit_test *out)
+{
+	if (!m)
+		return CATACAL_E_INVAL;
+	return fit_test(m, NULL, pts, n, var_t, var_r, sigma_px, sources, nfit,
+	                CATACAL_NPARAMS_EXT, out);
+}
+
+int catacal_validate_fit_test_quasi(const struct catacal_quasi *q,
+                                    const struct catacal_point *pts, int n,
+                                    const double *var_t, const double *var_r, double sigma_px,
+                                    int sources, int nfit, struct catacal_fit_test *out)
+{
+	if (!q)
+		return CATACAL_E_INVAL;
+	return fit_test(NULL, q, pts, n, var_t, var_r, sigma_px, sources, nfit,
+	                CATACAL_QUASI_NPARAMS, out);
 }
