@@ -71,6 +71,8 @@ enum factor {
 	F_CLUTTER,    /* cluttered background */
 	F_JPEG,       /* quality 50..95, colour 4:2:0 or 4:2:2 */
 	F_SIZE,       /* 320x240 .. 2592x1944 */
+	F_WALL,       /* the print on the outside of a glass wall 1..3 mm, n 1.45..1.55 (the
+	                 pattern file says so: the chain models the refraction) */
 	F_COUNT
 };
 
@@ -78,12 +80,13 @@ static const char *const factor_name[F_COUNT] = {
 	"noise+blur", "lens", "aspect", "defocus", "motion", "mirror-tilt", "pinhole",
 	"pattern-tilt", "helix", "seam", "line-width", "diameter", "shot-noise", "exposure",
 	"bayer+tint", "one-sided", "vignet+grad", "highlight", "windows", "bars+cables",
-	"occluders", "clutter", "jpeg", "size",
+	"occluders", "clutter", "jpeg", "size", "glass-wall",
 };
 
 static const int sizes[][2] = {{320, 240}, {640, 480}, {1280, 960}, {1920, 1440}, {2592, 1944}};
 
 struct scene {
+	struct catacal_pattern pat; /* the pattern file's, with the wall of F_WALL */
 	struct catacal_model m;
 	struct catacal_render_options o;
 	unsigned factors; /* bit per enum factor */
@@ -95,15 +98,28 @@ static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int ind
                        unsigned mask, double p, struct scene *sc)
 {
 	struct sweep_ranges sr;
-	struct catacal_rng rng;
+	struct catacal_rng rng, rwall;
 	struct catacal_render_options *o = &sc->o;
 	int w = 640, h = 480, f, k;
+	unsigned wall = 1u << F_WALL;
 
-	catacal_rng_seed(&rng, seed * 7777777u + (uint64_t)index * 31u + mask);
+	/* the wall has its own generator, and the masks in the seeds leave it out: the other
+	 * factors draw the scenes they drew before it was added */
+	catacal_rng_seed(&rng, seed * 7777777u + (uint64_t)index * 31u + (mask & ~wall));
+	catacal_rng_seed(&rwall, seed * 7777777u + (uint64_t)index * 31u + 0x5a11u);
 	sc->factors = 0;
 	for (f = 0; f < F_COUNT; f++)
-		if ((mask >> f & 1u) && catacal_rng_uniform(&rng) < p)
+		if (f != F_WALL && (mask >> f & 1u) && catacal_rng_uniform(&rng) < p)
 			sc->factors |= 1u << f;
+	if ((mask & wall) && catacal_rng_uniform(&rwall) < p)
+		sc->factors |= wall;
+	sc->pat = *pat;
+	if (sc->factors & wall) {
+		sc->pat.wall_mm = catacal_rng_range(&rwall, 1.0, 3.0);
+		sc->pat.wall_index = catacal_rng_range(&rwall, 1.45, 1.55);
+		sc->pat.print_face = CATACAL_PRINT_OUTER;
+	}
+	mask &= ~wall;
 	if (sc->factors & 1u << F_SIZE) {
 		k = (int)catacal_rng_below(&rng, 5);
 		w = sizes[k][0];
@@ -235,6 +251,8 @@ struct outcome {
 	double real_mean, real_max; /* against the render's real rays, deg */
 	double sigma;     /* measured detection noise per coordinate, px */
 	double seconds;
+	int accepted;     /* calib_chain_accept(), the tools' acceptance: 1 accepted, 0 refused
+	                     (msg says why), -1 not reached */
 };
 
 /* The labelling shift s (detected line j = true line j + s) the most points agree on. */
@@ -302,10 +320,39 @@ static void real_ray_error(const struct catacal_model *tm, const struct catacal_
 	*max = n ? mx : NAN;
 }
 
-static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index, unsigned mask,
+/* --scene: the circles found, and the visible crossings not found (with their margin). */
+static void scene_report(const struct catacal_truth *t, const struct catacal_detect_result *r,
+                         const struct catacal_point *pts, int n, int shift, int nv)
+{
+	int q, k;
+
+	fprintf(stderr, "disc (%.2f, %.2f) r %.2f blur %.2f; centre (%.2f, %.2f); %d circles "
+	        "(%d rejected):\n", r->centre_init[0], r->centre_init[1], r->disc_radius, r->blur_px,
+	        r->centre[0], r->centre[1], r->ncircles, r->circles_rejected);
+	for (k = 0; k < r->ncircles; k++)
+		fprintf(stderr, "  circle %d: index %d radius %.2f samples %d inliers %d coverage %.2f "
+		        "rms %.3f\n", k, r->circles[k].index, sqrt(r->circles[k].a * r->circles[k].b),
+		        r->circles[k].samples, r->circles[k].inliers, r->circles[k].coverage,
+		        r->circles[k].rms_px);
+	for (q = 0; q < t->npoints; q++) {
+		const struct catacal_truth_point *tp = &t->points[q];
+
+		if (tp->margin < 1.5)
+			continue;
+		for (k = 0; k < n; k++)
+			if (pts[k].circle == tp->circle && (pts[k].line + shift) % nv == tp->line)
+				break;
+		if (k == n)
+			fprintf(stderr, "  missed: line %d circle %d at (%.2f, %.2f), margin %.2f\n",
+			        tp->line, tp->circle, tp->px[0], tp->px[1], tp->margin);
+	}
+}
+
+static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int index, unsigned mask,
                      double p, struct outcome *oc, const char *write_to)
 {
 	struct scene sc;
+	const struct catacal_pattern *pat = &sc.pat;
 	struct catacal_truth t;
 	struct catacal_image img, grey;
 	struct catacal_diag d;
@@ -315,10 +362,11 @@ static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index
 	int *nearest = NULL, k, s, rc, tries;
 
 	memset(oc, 0, sizeof *oc);
+	oc->accepted = -1;
 	memset(&img, 0, sizeof img);
 	memset(&grey, 0, sizeof grey);
 	for (tries = 0; tries < 50; tries++) {
-		make_scene(pat, seed + (uint64_t)tries * 1000003u, index, mask, p, &sc);
+		make_scene(pat0, seed + (uint64_t)tries * 1000003u, index, mask, p, &sc);
 		oc->drawn++;
 		rc = catacal_truth_make(&sc.m, pat, &sc.o, &t, &d);
 		if (rc == CATACAL_OK && 2 * t.nvisible >= t.npoints)
@@ -398,6 +446,8 @@ static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index
 		}
 	}
 	oc->sigma = ch.n - oc->wrong > 0 ? sqrt(oc->sse / (2.0 * (ch.n - oc->wrong))) : NAN;
+	if (write_to)
+		scene_report(&t, ch.det, ch.pts, ch.n, s, pat->vertical_lines);
 	rc = calib_chain_solve(&ch, &co, &d);
 	if (rc) {
 		oc->stage = 2;
@@ -431,6 +481,12 @@ static int run_scene(const struct catacal_pattern *pat, uint64_t seed, int index
 		}
 		real_ray_error(tm, pat, &sc.o, m, &oc->real_mean, &oc->real_max);
 	}
+	/* the acceptance catacal-calib and the daemon apply (plausible, and the fit test) */
+	rc = calib_chain_accept(&ch, &co, img.width, img.height, pat);
+	oc->accepted = rc == CATACAL_OK;
+	if (rc)
+		snprintf(oc->msg, sizeof oc->msg, "%.60s (%d): %.240s", catacal_strerror(rc), rc,
+		         ch.verdict_msg);
 done:
 	free(nearest);
 	calib_chain_free(&ch);
@@ -444,6 +500,7 @@ done:
 static void row(const char *name, const struct outcome *oc, int n)
 {
 	int ok = 0, cal = 0, wrong = 0, wrong_scenes = 0, vis = 0, right = 0, within2 = 0, k;
+	int acc = 0, wrong_cal = 0, wrong_caught = 0;
 	double sse = 0.0, ray_sum = 0.0, ray_max = 0.0, real_sum = 0.0, real_max = 0.0, secs = 0.0;
 	double *z = malloc(sizeof *z * (size_t)(n > 0 ? n : 1));
 	int nz = 0, nright_pts = 0;
@@ -464,6 +521,9 @@ static void row(const char *name, const struct outcome *oc, int n)
 		if (o->stage < 3)
 			continue;
 		cal++;
+		acc += o->accepted == 1;
+		wrong_cal += o->wrong > 0;
+		wrong_caught += o->wrong > 0 && o->accepted == 0;
 		within2 += o->zmax <= 2.0;
 		z[nz++] = o->zmax;
 		ray_sum += o->ray_mean;
@@ -471,19 +531,33 @@ static void row(const char *name, const struct outcome *oc, int n)
 		real_sum += o->real_mean;
 		real_max = fmax(real_max, o->real_max);
 	}
-	printf("%-13s %5d %6.1f%% %6d %4d %6.1f%% %8.4f %6.1f%% %7.2f %7.3f %7.3f %7.3f %7.3f %6.2f\n",
+	printf("%-13s %5d %6.1f%% %6d %4d %6.1f%% %8.4f %6.1f%% %7.2f %7.3f %7.3f %7.3f %7.3f %6.1f%% "
+	       "%3d/%-3d %6.2f\n",
 	       name, n, n ? 100.0 * ok / n : 0.0, wrong, wrong_scenes, vis ? 100.0 * right / vis : 0.0,
 	       nright_pts ? sqrt(sse / nright_pts) : 0.0, cal ? 100.0 * within2 / cal : 0.0,
 	       nz ? bench_median(z, nz) : 0.0, cal ? ray_sum / cal : 0.0, ray_max,
-	       cal ? real_sum / cal : 0.0, real_max, n ? secs / n : 0.0);
+	       cal ? real_sum / cal : 0.0, real_max, cal ? 100.0 * acc / cal : 0.0, wrong_caught,
+	       wrong_cal, n ? secs / n : 0.0);
 	free(z);
+}
+
+static void legend(void)
+{
+	printf("columns: detect = detection success; wrong = wrongly labelled points (scenes); "
+	       "recall of the crossings with margin >= 1.5 px; rms against the real crossings; "
+	       "cal<=2sd = calibrations with every parameter error within 2 CR sd (at the measured "
+	       "noise), med z = median of the largest |error| / sd; ray = catacal_ray_error against "
+	       "the truth's model, real = against the render's real rays (mean of means, max), "
+	       "deg; accept = calibrations the tools' acceptance (calib_chain_accept: plausible, "
+	       "fit test) passes; caught = calibrated scenes with wrong labels it refused / all "
+	       "calibrated scenes with wrong labels\n\n");
 }
 
 static void header(void)
 {
-	printf("%-13s %5s %7s %6s %4s %7s %8s %7s %7s %7s %7s %7s %7s %6s\n", "factor", "N", "detect",
-	       "wrong", "(sc)", "recall", "rms px", "cal<=2sd", "med z", "ray deg", "ray max",
-	       "real", "real max", "s/scene");
+	printf("%-13s %5s %7s %6s %4s %7s %8s %7s %7s %7s %7s %7s %7s %7s %7s %6s\n", "factor", "N",
+	       "detect", "wrong", "(sc)", "recall", "rms px", "cal<=2sd", "med z", "ray deg",
+	       "ray max", "real", "real max", "accept", "caught", "s/scene");
 }
 
 static void failures(const char *name, const struct outcome *oc, int n)
@@ -495,6 +569,9 @@ static void failures(const char *name, const struct outcome *oc, int n)
 		if (oc[k].stage < 3)
 			printf("  %-13s scene %4d: %s failed (%d): %s\n", name, k, stage[oc[k].stage],
 			       oc[k].rc, oc[k].msg);
+		else if (oc[k].accepted == 0)
+			printf("  %-13s scene %4d: acceptance refused (%d wrong labels): %s\n", name, k,
+			       oc[k].wrong, oc[k].msg);
 }
 
 /* One outcome as a line of text (--part), and back (--tables). */
@@ -507,10 +584,10 @@ static void raw_write(int group, int index, const struct outcome *o)
 	for (i = 0; msg[i]; i++)
 		if (msg[i] == '\n' || msg[i] == '\t')
 			msg[i] = ' ';
-	printf("R %d %d %d %d %d %d %d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\t%s\n",
+	printf("R %d %d %d %d %d %d %d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %d\t%s\n",
 	       group, index, o->drawn, o->stage, o->rc, o->visible, o->found, o->right, o->wrong,
 	       o->sse, o->zmax, o->ray_mean, o->ray_max, o->real_mean, o->real_max, o->sigma,
-	       o->seconds, msg);
+	       o->seconds, o->accepted, msg);
 }
 
 static int raw_read(const char *line, int *group, int *index, struct outcome *o)
@@ -519,10 +596,11 @@ static int raw_read(const char *line, int *group, int *index, struct outcome *o)
 	size_t len;
 
 	memset(o, 0, sizeof *o);
-	if (!tab || sscanf(line, "R %d %d %d %d %d %d %d %d %d %lf %lf %lf %lf %lf %lf %lf %lf",
+	o->accepted = -1; /* raw lines written before the acceptance column: not reached */
+	if (!tab || sscanf(line, "R %d %d %d %d %d %d %d %d %d %lf %lf %lf %lf %lf %lf %lf %lf %d",
 	                   group, index, &o->drawn, &o->stage, &o->rc, &o->visible, &o->found,
 	                   &o->right, &o->wrong, &o->sse, &o->zmax, &o->ray_mean, &o->ray_max,
-	                   &o->real_mean, &o->real_max, &o->sigma, &o->seconds) != 17)
+	                   &o->real_mean, &o->real_max, &o->sigma, &o->seconds, &o->accepted) < 17)
 		return -1;
 	len = strcspn(tab + 1, "\n");
 	if (len >= sizeof o->msg)
@@ -583,9 +661,9 @@ int main(int argc, char **argv)
 		}
 		run_scene(&pat, seed, atoi(argv[2]), mask, p, &oc, argv[argc - 1]);
 		printf("stage %d rc %d %s: found %d right %d wrong %d visible %d sigma %.4f zmax %.2f "
-		       "ray %.4f/%.4f real %.4f/%.4f deg\n",
+		       "ray %.4f/%.4f real %.4f/%.4f deg accepted %d\n",
 		       oc.stage, oc.rc, oc.msg, oc.found, oc.right, oc.wrong, oc.visible, oc.sigma,
-		       oc.zmax, oc.ray_mean, oc.ray_max, oc.real_mean, oc.real_max);
+		       oc.zmax, oc.ray_mean, oc.ray_max, oc.real_mean, oc.real_max, oc.accepted);
 		return 0;
 	}
 	if (argc == 6 && strcmp(argv[1], "--part") == 0) {
@@ -666,6 +744,7 @@ int main(int argc, char **argv)
 		printf("Sweep of real cameras and targets (seed %u), from %d raw files: %d scenes "
 		       "drawing every factor (each with probability 1/2), and per factor alone\n\n",
 		       SEED, argc - 2, na);
+		legend();
 		header();
 		row("every factor", all, na);
 		for (f = 0; f < F_COUNT; f++)
@@ -693,12 +772,7 @@ int main(int argc, char **argv)
 	       "with probability 1/2), %d per factor alone; base: the camera of issue 4's sweep, "
 	       "noise 1, blur 0.5 px, 640x480\n",
 	       SEED, n, m);
-	printf("columns: detect = detection success; wrong = wrongly labelled points (scenes); "
-	       "recall of the crossings with margin >= 1.5 px; rms against the real crossings; "
-	       "cal<=2sd = calibrations with every parameter error within 2 CR sd (at the measured "
-	       "noise), med z = median of the largest |error| / sd; ray = catacal_ray_error against "
-	       "the truth's model, real = against the render's real rays (mean of means, max), "
-	       "deg\n\n");
+	legend();
 	fflush(stdout);
 	t0 = bench_now();
 	for (k = 0; k < n; k++) {
