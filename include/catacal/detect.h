@@ -143,7 +143,9 @@ struct catacal_detect_params {
 	/** Fewest radial lines to go on, 3 .. CATACAL_DETECT_MAX_LINES. Default 3 (the
 	 *  least the centre and the solver need). */
 	int min_lines;
-	/** Fewest circles to go on, 1 .. CATACAL_DETECT_MAX_CIRCLES. Default 2. */
+	/** Fewest circles to go on, 1 .. CATACAL_DETECT_MAX_CIRCLES; also the fewest circles
+	 *  the reported points must lie on (MATCH fails otherwise). Default 3 (the least the
+	 *  solver needs: a detection that succeeds can be calibrated). */
 	int min_circles;
 	/** Intersections closer than this to the image border are not reported, px, >= 0.
 	 *  Default 2. */

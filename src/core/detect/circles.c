@@ -144,8 +144,9 @@ int catacal__detect_radial(struct detect_ctx *c)
 		double rad = exp(lo + modes[k].position * step),
 		       inner = exp(lo + (modes[k].position - 0.5 * modes[k].width - 1.0) * step);
 
-		/* a circle whose band touches the disc cannot be measured */
-		if (inner < r->disc_radius + 2.0)
+		/* a circle whose ring peaks on the disc's blurred edge cannot be measured; one
+		 * whose ring only touches it can (the ellipse fit models the edge) */
+		if (rad < r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px)
 			continue;
 		/* near and beyond where the lines end: the band's edge (paper to background) is
 		 * a step, whose residual stays up beyond it; a circle is a ridge, whose residual
@@ -257,7 +258,7 @@ static int circle_walk(const struct detect_ctx *c, const struct circle_walk_spec
 	const struct catacal_detect_result *r = c->r;
 	const struct ws *w = &c->w;
 	const struct catacal_detect_ellipse *guide = s->guide;
-	float prof[PROF_MAX];
+	float prof[PROF_MAX], tmp[PROF_MAX];
 	double rguide = s->rguide, arc = s->arc, hin = s->hin, hout = s->hout, sin_ = s->sin_,
 	       sout = s->sout, wang = s->wang;
 	double cx = r->centre[0], cy = r->centre[1], dphi, phi, mc, widths_sum = 0.0,
@@ -282,6 +283,7 @@ static int circle_walk(const struct detect_ctx *c, const struct circle_walk_spec
 	for (k = 0; k < nsteps; k++) {
 		double ux, uy, rc, t0;
 		struct ridge rd;
+		struct disc_edge de;
 
 		phi = k * dphi;
 		if (near_line(r, phi, margin + PROF_BASE + 1.0, rguide, wang))
@@ -292,12 +294,10 @@ static int circle_walk(const struct detect_ctx *c, const struct circle_walk_spec
 		if (rc < 0.0)
 			continue;
 		t0 = rc - hin;
-		/* the disc's blurred edge would darken the inner flank */
-		if (t0 < r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px)
-			continue;
-		if (!catacal__detect_profile(img, cx, cy, ux, uy, t0, PROF_DS, np, prof))
-			continue;
-		if (!catacal__detect_ridge_find(prof, np, t0, PROF_DS, klo, khi, mc, margin, &rd))
+		/* near the disc, its blurred edge is modelled and taken out of the profile */
+		if (!catacal__detect_profile_radial(img, r, cx, cy, ux, uy, t0, np, prof, &de) ||
+		    !catacal__detect_ridge_find_disc(prof, np, t0, PROF_DS, klo, khi, mc, margin, &de,
+		                                     tmp, &rd))
 			continue;
 		w->sxy[2 * n] = (float)(cx + rd.pos * ux);
 		w->sxy[2 * n + 1] = (float)(cy + rd.pos * uy);
@@ -360,8 +360,10 @@ int catacal__detect_ellipses(struct detect_ctx *c)
 		sin_ = 0.4 * gin;
 		sout = 0.4 * gout;
 		hin = sin_ + ext;
-		if (hin > rh - r->disc_radius - DISC_CLEARANCE_SIGMAS * r->blur_px)
-			hin = rh - r->disc_radius - DISC_CLEARANCE_SIGMAS * r->blur_px;
+		/* the profiles may reach into the disc (its edge is modelled), not beyond half
+		 * its radius */
+		if (hin > rh - 0.5 * r->disc_radius)
+			hin = rh - 0.5 * r->disc_radius;
 		if (sin_ > hin)
 			sin_ = hin;
 		hout = sout + ext;

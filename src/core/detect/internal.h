@@ -214,11 +214,42 @@ struct ridge {
 	double pos;      /* centre, in the profile's t units (px) */
 	double contrast; /* paper level minus the darkest sample, gray levels */
 	double width;    /* px below half contrast */
+	double flank_in, flank_out; /* the paper levels read on the flanks (low t, high t) */
 };
 
 /** Sample n points p + (t0 + k ds) u; 0 if any falls outside the image. */
 int catacal__detect_profile(const struct catacal_image *img, double px, double py, double ux,
                             double uy, double t0, double ds, int n, float *out);
+
+/* The camera disc's blurred edge on one radial profile (profile.c). */
+struct disc_edge {
+	int near;     /* 0: the profile stays clear of the disc (the rest is unset) */
+	double te;    /* the edge's half-way crossing, in the profile's t (px) */
+	double disc;  /* the disc's level, gray levels */
+	double paper; /* a first paper level outside it */
+	double sigma; /* the edge's blur, px */
+	double t0;    /* the profile's start */
+};
+
+/**
+ * A radial profile from (cx, cy) along the unit (ux, uy), n samples PROF_DS apart from t0;
+ * where it comes within DISC_CLEARANCE_SIGMAS blur sigmas of the camera disc, the disc's
+ * edge measured on it into *e (e->near 1). 0 if the profile leaves the image or the disc's
+ * edge is not seen where its fitted circle says.
+ */
+int catacal__detect_profile_radial(const struct catacal_image *img,
+                                   const struct catacal_detect_result *r, double cx, double cy,
+                                   double ux, double uy, double t0, int n, float *out,
+                                   struct disc_edge *e);
+
+/**
+ * catacal__detect_ridge_find() on a profile of catacal__detect_profile_radial(): with the
+ * disc near, its modelled edge is taken out (into tmp[0..n-1]) and the ridge must lie
+ * outside the edge (profile.c).
+ */
+int catacal__detect_ridge_find_disc(const float *g, int n, double t0, double ds, int klo,
+                                    int khi, double min_contrast, double margin,
+                                    const struct disc_edge *e, float *tmp, struct ridge *out);
 
 /** The dark ridge whose darkest sample lies in [klo, khi] of g[0..n-1] (profile.c). */
 int catacal__detect_ridge_find(const float *g, int n, double t0, double ds, int klo, int khi,

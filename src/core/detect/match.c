@@ -15,23 +15,27 @@ static int probe_circle(const struct catacal_image *img, const struct catacal_de
                         const struct catacal_detect_ellipse *e, double phi, double hw,
                         double mc, double tol)
 {
-	float prof[PROF_MAX];
+	float prof[PROF_MAX], tmp[PROF_MAX];
 	double ux = cos(phi), uy = sin(phi), rc, h, margin = catacal__detect_ridge_margin(r);
 	int np;
 	struct ridge rd;
+	struct disc_edge de;
 
 	rc = catacal__detect_ray_to_ellipse(e, r->centre[0], r->centre[1], ux, uy);
 	if (rc < 0.0)
 		return 0;
 	h = hw + tol + margin + PROF_BASE + 1.0;
 	np = (int)(2.0 * h / PROF_DS) + 1;
-	if (np > PROF_MAX || rc - h < r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px)
+	if (np > PROF_MAX)
 		return 0;
-	if (!catacal__detect_profile(img, r->centre[0], r->centre[1], ux, uy, rc - h, PROF_DS, np,
-	                             prof))
+	/* near the disc, its blurred edge is modelled and taken out (profile.c) */
+	if (!catacal__detect_profile_radial(img, r, r->centre[0], r->centre[1], ux, uy, rc - h, np,
+	                                    prof, &de))
 		return 0;
-	if (!catacal__detect_ridge_find(prof, np, rc - h, PROF_DS, (int)((h - hw - tol) / PROF_DS),
-	                                (int)((h + hw + tol) / PROF_DS + 0.999), mc, margin, &rd))
+	if (!catacal__detect_ridge_find_disc(prof, np, rc - h, PROF_DS,
+	                                     (int)((h - hw - tol) / PROF_DS),
+	                                     (int)((h + hw + tol) / PROF_DS + 0.999), mc, margin, &de,
+	                                     tmp, &rd))
 		return 0;
 	return cc_fabs(rd.pos - rc) <= tol;
 }
@@ -513,6 +517,21 @@ static int relabel_points(struct detect_ctx *c)
 	if (n == 0)
 		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_BORDER,
 		            "no intersection lies inside the image", 0, 1);
+	/* a detection that succeeds must be one the solver can use: its points on min_circles
+	 * circles at least (the border and the junction checks may leave a circle without) */
+	{
+		int on[CATACAL_DETECT_MAX_CIRCLES] = {0}, nc = 0;
+
+		for (k = 0; k < n; k++)
+			if (points[k].circle >= 0 && points[k].circle < CATACAL_DETECT_MAX_CIRCLES &&
+			    !on[points[k].circle]++)
+				nc++;
+		if (nc < c->p->min_circles)
+			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_FEW_CIRCLES,
+			            "the intersections found lie on fewer circles than min_circles (the "
+			            "calibration needs 3)",
+			            nc, c->p->min_circles);
+	}
 	return CATACAL_OK;
 }
 

@@ -118,8 +118,126 @@ int catacal__detect_ridge_find(const float *g, int n, double t0, double ds, int 
 	}
 	out->pos = t0 + cen * ds;
 	out->contrast = contrast;
+	out->flank_in = bl;
+	out->flank_out = br;
 	out->width = (double)(b - a + 1) * ds;
 	return 1;
+}
+
+/*
+ * The camera's disc next to a circle (issue 10 item 3). The disc is dark and its edge, a
+ * step blurred like everything else, darkens the first pixels outside it, where the
+ * innermost circle often lies: a ridge profile there has no paper on its inner flank. The
+ * edge is modelled rather than the profile dropped: measured on the profile's own ray (the
+ * disc's level D inside it, the paper's P outside, the half-way crossing t_e near where
+ * the disc's fitted circle says), the blurred step D + (P - D) Phi((t - t_e) / sigma), with
+ * sigma the blur measured on the disc's edge (stage DISC), is taken out of the samples, so
+ * that the disc reads as paper. The ridge must then lie outside the edge: its half-contrast
+ * extent starts DISC_RIDGE_SIGMAS blur sigmas beyond t_e at least (closer, the step and
+ * the ridge overlap and the model's errors would move the centroid).
+ */
+#define DISC_RIDGE_SIGMAS 3.0
+
+/* Where the ray from (cx, cy) along (ux, uy) leaves the disc's fitted circle; -1 if the
+ * ray does not start inside it. */
+static double disc_exit(const struct catacal_detect_result *r, double cx, double cy, double ux,
+                        double uy)
+{
+	double wx = cx - r->centre_init[0], wy = cy - r->centre_init[1], b = wx * ux + wy * uy,
+	       q = b * b - (wx * wx + wy * wy) + r->disc_radius * r->disc_radius;
+
+	if (!(r->disc_radius > 0.0) || q < 0.0)
+		return -1.0;
+	return -b + cc_sqrt(q);
+}
+
+int catacal__detect_profile_radial(const struct catacal_image *img,
+                                   const struct catacal_detect_result *r, double cx, double cy,
+                                   double ux, double uy, double t0, int n, float *out,
+                                   struct disc_edge *e)
+{
+	double sigma = r->blur_px > 0.3 ? r->blur_px : 0.3, te0, te, d, pv, half, a, b;
+	float fine[64];
+	int k, nf, found = 0;
+
+	e->near = 0;
+	te0 = disc_exit(r, cx, cy, ux, uy);
+	if (te0 < 0.0 || t0 >= te0 + DISC_CLEARANCE_SIGMAS * sigma)
+		return catacal__detect_profile(img, cx, cy, ux, uy, t0, PROF_DS, n, out);
+	/* the profile must reach beyond the edge's blur, onto paper or the ridge */
+	if (t0 + (n - 1) * PROF_DS < te0 + 4.0 * sigma + 2.0 || te0 - 3.0 * sigma - 3.0 < 0.5)
+		return 0;
+	if (!catacal__detect_profile(img, cx, cy, ux, uy, t0, PROF_DS, n, out))
+		return 0;
+	/* a first paper level, for the crossing: the second brightest sample beyond the blur */
+	a = b = -1.0;
+	for (k = 0; k < n; k++)
+		if (t0 + k * PROF_DS > te0 + 3.0 * sigma) {
+			if (out[k] > a) {
+				b = a;
+				a = out[k];
+			} else if (out[k] > b) {
+				b = out[k];
+			}
+		}
+	pv = b >= 0.0 ? b : a;
+	/* the disc's level, and the edge's half-way crossing, on a fine profile across it */
+	nf = (int)((6.0 * sigma + 5.0) / 0.25) + 1;
+	if (nf > 64)
+		nf = 64;
+	if (!catacal__detect_profile(img, cx, cy, ux, uy, te0 - 3.0 * sigma - 3.0, 0.25, nf, fine))
+		return 0;
+	d = (fine[0] + fine[4] + fine[8]) / 3.0;
+	if (!(pv - d > 0.0))
+		return 0;
+	half = 0.5 * (d + pv);
+	te = 0.0;
+	for (k = 9; k < nf; k++)
+		if (fine[k - 1] < half && fine[k] >= half) {
+			te = te0 - 3.0 * sigma - 3.0 + 0.25 * (k - 1) +
+			     0.25 * (half - fine[k - 1]) / (fine[k] - fine[k - 1]);
+			found = 1;
+			break;
+		}
+	/* the edge is where the disc's circle says, to the blur and a pixel */
+	if (!found || cc_fabs(te - te0) > 2.0 * sigma + 1.0)
+		return 0;
+	e->near = 1;
+	e->te = te;
+	e->disc = d;
+	e->paper = pv;
+	e->sigma = sigma;
+	e->t0 = t0;
+	return 1;
+}
+
+int catacal__detect_ridge_find_disc(const float *g, int n, double t0, double ds, int klo,
+                                    int khi, double min_contrast, double margin,
+                                    const struct disc_edge *e, float *tmp, struct ridge *out)
+{
+	double pv;
+	int it, k;
+
+	if (!e->near)
+		return catacal__detect_ridge_find(g, n, t0, ds, klo, khi, min_contrast, margin, out);
+	/* the step added back must leave the disc at the level of the ridge's own flank, which
+	 * is what the ridge's baseline reads on the other side: the paper level is that flank,
+	 * found again after a first pass (the brightest samples would set it high by the
+	 * noise, and tilt the baseline) */
+	pv = e->paper;
+	for (it = 0; it < 3; it++) {
+		for (k = 0; k < n; k++) {
+			double z = (t0 + k * ds - e->te) / (e->sigma * 1.4142135623730951);
+
+			tmp[k] = g[k] + (z < 4.0 ? (float)((pv - e->disc) * 0.5 * erfc(z)) : 0.0f);
+		}
+		if (!catacal__detect_ridge_find(tmp, n, t0, ds, klo, khi, min_contrast, margin, out))
+			return 0;
+		if (cc_fabs(out->flank_out - pv) < 0.5)
+			break;
+		pv = out->flank_out;
+	}
+	return out->pos - 0.5 * out->width >= e->te + DISC_RIDGE_SIGMAS * e->sigma;
 }
 
 double catacal__detect_ridge_margin(const struct catacal_detect_result *r)

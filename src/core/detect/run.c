@@ -24,7 +24,7 @@ void catacal_detect_params_default(struct catacal_detect_params *p)
 	p->sector = 0.8;
 	p->min_contrast = 0.12;
 	p->min_lines = 3;
-	p->min_circles = 2;
+	p->min_circles = 3;
 	p->border_px = 2.0;
 	p->aspect = 1.0;
 	p->correct_band = 1;
