@@ -29,10 +29,11 @@ BUILD   ?= build
 PYTHON  ?= /usr/bin/python3
 PKG_CONFIG ?= pkg-config
 
-INCDIR  = $(PREFIX)/include
-LIBDIR  = $(PREFIX)/lib
-BINDIR  = $(PREFIX)/bin
-MANDIR  = $(PREFIX)/share/man
+INCDIR  ?= $(PREFIX)/include
+LIBDIR  ?= $(PREFIX)/lib
+BINDIR  ?= $(PREFIX)/bin
+MANDIR  ?= $(PREFIX)/share/man
+ASAN_BUILD ?= build-asan
 
 WARN := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
         -Wmissing-prototypes -Werror
@@ -168,8 +169,11 @@ $(BUILD)/libcatacal.so.$(SOVERSION): $(SHARED)
 $(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
 	ln -sf $(notdir $<) $@
 
-# pkg-config file for a given prefix: $(call pc_text,PREFIX)
-pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
+# pkg-config file for a given prefix: $(call pc_text,PREFIX); INCDIR and LIBDIR as given,
+# written relative to the prefix when they are below it (LIBDIR=/usr/lib/x86_64-linux-gnu)
+pc_dir  = $(patsubst $(1)/%,$${prefix}/%,$(2))
+pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$(call pc_dir,$(1),$(INCDIR))' \
+  'libdir=$(call pc_dir,$(1),$(LIBDIR))' \
   '' 'Name: catacal' \
   'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
   'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libpng libjpeg' 'Cflags: -I$${includedir}' \
@@ -226,7 +230,7 @@ SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer \
              -fno-sanitize-recover=all
 asan:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=build-asan CFLAGS="$(SAN_FLAGS)" \
+	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=$(ASAN_BUILD) CFLAGS="$(SAN_FLAGS)" \
 	  LDFLAGS="-fsanitize=address,undefined" NOGPIOD_CHECK=no check
 
 # ---- the firmware layer against libgpiod 2.x ------------------------------------------------
@@ -560,6 +564,6 @@ uninstall:
 	rm -f $(DESTDIR)$(MANDIR)/man7/catacal.7
 
 clean:
-	rm -rf $(BUILD) build-asan
+	rm -rf $(BUILD) $(ASAN_BUILD)
 
 -include $(shell find $(BUILD)/obj $(G2)/obj -name '*.d' 2>/dev/null)

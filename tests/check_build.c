@@ -172,6 +172,106 @@ START_TEST(t_exports)
 }
 END_TEST
 
+/* The layer graph (tests/layers.sh): nothing includes from or links to a layer above it,
+ * and firmware and tools use the library's public headers and exports only. The known
+ * violations being removed are in tests/layers.allow, printed here at every run. */
+START_TEST(t_layers)
+{
+	char *out;
+	int rc = tu_run(&out, "sh '%s/tests/layers.sh' -r '%s' -b '%s'", TOP, TOP, BUILD_DIR);
+
+	printf("%s", out);
+	ck_assert_msg(rc == 0, "tests/layers.sh: layer violations (exit %d):\n%s", rc, out);
+	ck_assert_msg(strstr(out, " 0 violations") != NULL, "no summary line:\n%s", out);
+	/* it read the tree and the objects: the counts are not zero */
+	ck_assert_msg(strstr(out, "layers: 0 files") == NULL && strstr(out, " 0 objects") == NULL,
+	              "tests/layers.sh read nothing:\n%s", out);
+	free(out);
+}
+END_TEST
+
+/* A small tree with one violation of each kind: the script must name every one, and an
+ * allow-list must excuse exactly what it lists and report its stale entries. */
+START_TEST(t_layers_fails)
+{
+	static const struct {
+		const char *path, *text;
+	} files[] = {
+		{"include/catacal/file.h", "/* a host header */\n"},
+		{"include/catacal/model.h", "/* a core header */\n"},
+		{"src/core/bad.c", "#include \"catacal/model.h\"\n#include \"catacal/file.h\"\n"
+		                   "#include <stdio.h>\n"},
+		{"src/host/ok.c", "#include \"catacal/file.h\"\n#include \"../core/bad.c\"\n"},
+		{"tools/tool.h", "/* a tool's header */\n"},
+		{"firmware/up.c", "#include \"tool.h\"\n"},
+		{"firmware/peek.c", "#include \"../src/host/ok.c\"\n"},
+		{"tools/gpio.c", "#include <gpiod.h>\n"},
+		{"up.c", "int catacal_zz_host(void);\nint catacal_zz_core(void);\n"
+		         "int catacal_zz_core(void) { return catacal_zz_host(); }\n"},
+		{"down.c", "int catacal_zz_host(void);\nint catacal_zz_host(void) { return 1; }\n"},
+	};
+	static const char *const expect[] = {
+		"VIOLATION: include src/core/bad.c include/catacal/file.h: core includes from host",
+		"VIOLATION: include src/core/bad.c <stdio.h>: the core is freestanding",
+		"VIOLATION: include firmware/up.c tools/tool.h: firmware includes from tools",
+		"VIOLATION: include firmware/peek.c src/host/ok.c: firmware reaches into the "
+		"internals of host",
+		"VIOLATION: include tools/gpio.c <gpiod.h>: only the firmware uses libgpiod",
+		"VIOLATION: symbol src/core/up.o catacal_zz_host: core needs it from host",
+		"layers: 8 files, 8 includes, 2 objects; 6 violations, 0 allowed",
+	};
+	const char *tree = tu_tmp("tree"), *allow = tu_tmp("layers.allow");
+	char *out, path[4096];
+	size_t i;
+	int rc;
+
+	rc = tu_run(&out, "mkdir -p '%s'/include/catacal '%s'/src/core '%s'/src/host '%s'/tools "
+	            "'%s'/firmware '%s'/build/obj/src/core '%s'/build/obj/src/host",
+	            tree, tree, tree, tree, tree, tree, tree);
+	ck_assert_int_eq(rc, 0);
+	free(out);
+	for (i = 0; i < sizeof files / sizeof files[0]; i++) {
+		snprintf(path, sizeof path, "%s/%s", tree, files[i].path);
+		tu_write_file(path, files[i].text, strlen(files[i].text));
+	}
+	rc = tu_run(&out, "cd '%s' && cc -c up.c -o build/obj/src/core/up.o && "
+	            "cc -c down.c -o build/obj/src/host/down.o", tree);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+
+	/* no allow-list: every violation is named, and the exit status says so */
+	tu_write_file(allow, "", 0);
+	rc = tu_run(&out, "sh '%s/tests/layers.sh' -r '%s' -b '%s/build' -a '%s'", TOP, tree, tree,
+	            allow);
+	printf("%s", out);
+	ck_assert_msg(rc == 1, "exit %d, not 1:\n%s", rc, out);
+	for (i = 0; i < sizeof expect / sizeof expect[0]; i++)
+		ck_assert_msg(strstr(out, expect[i]) != NULL, "'%s' missing:\n%s", expect[i], out);
+	/* what is allowed is not reported: the host may include the core's internals */
+	ck_assert_msg(strstr(out, "src/host/ok.c src/core") == NULL, "%s", out);
+	free(out);
+
+	/* an allow-list excuses what it lists, and names the entry nothing matches */
+	{
+		static const char list[] = "# known\ninclude src/core/* include/catacal/*\n"
+		                           "include src/core/bad.c <*>\ninclude firmware/* *\n"
+		                           "include tools/gpio.c <gpiod.h>\n"
+		                           "symbol src/core/*.o catacal_zz_*\n"
+		                           "symbol tools/* nothing_matches_this\n";
+
+		tu_write_file(allow, list, strlen(list));
+	}
+	rc = tu_run(&out, "sh '%s/tests/layers.sh' -r '%s' -b '%s/build' -a '%s'", TOP, tree, tree,
+	            allow);
+	ck_assert_msg(rc == 0, "exit %d with every violation listed:\n%s", rc, out);
+	ck_assert_msg(strstr(out, "allowed (layers.allow:2): include src/core/bad.c "
+	                          "include/catacal/file.h") != NULL, "%s", out);
+	ck_assert_msg(strstr(out, "stale allow-list entry 7") != NULL, "%s", out);
+	ck_assert_msg(strstr(out, "0 violations, 6 allowed") != NULL, "%s", out);
+	free(out);
+}
+END_TEST
+
 START_TEST(t_strerror)
 {
 	int code, known = 0, i;
@@ -274,6 +374,16 @@ START_TEST(t_install)
 	            tu_tmpdir(), dest, dest, CATACAL_TEST_CFLAGS, dest);
 	ck_assert_msg(rc == 0 && strstr(out, "238.0744 92.1841"), "outside program:\n%s", out);
 	free(out);
+	/* LIBDIR is honoured, by the files and by catacal.pc (not a hard-coded lib/) */
+	dest = tu_tmp("dest64");
+	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' PREFIX=/opt/cc LIBDIR=/opt/cc/lib64 "
+	            "DESTDIR='%s' install && cd '%s/opt/cc' && test -f lib64/libcatacal.a && "
+	            "test ! -e lib && grep -qxF 'libdir=${prefix}/lib64' lib64/pkgconfig/catacal.pc "
+	            "&& PKG_CONFIG_SYSROOT_DIR='%s' PKG_CONFIG_PATH='%s/opt/cc/lib64/pkgconfig' "
+	            "pkg-config --libs catacal",
+	            TOP, BUILD_DIR, dest, dest, dest, dest);
+	ck_assert_msg(rc == 0 && strstr(out, "/opt/cc/lib64 -lcatacal"), "LIBDIR=lib64:\n%s", out);
+	free(out);
 }
 END_TEST
 
@@ -287,6 +397,8 @@ Suite *catacal_suite_build(void)
 	tcase_add_test(tc, t_core_cross_compiles);
 	tcase_add_test(tc, t_exports);
 	tcase_add_test(tc, t_strerror);
+	tcase_add_test(tc, t_layers);
+	tcase_add_test(tc, t_layers_fails);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("tools", 120);
 	tcase_add_test(tc, t_tools_help);
