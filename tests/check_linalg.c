@@ -1,10 +1,15 @@
 /*
- * The core's small dense linear algebra against constructed answers.
+ * The core's small dense linear algebra against constructed answers, and its small
+ * kernels (order statistics, angle wrapping) exhaustively: every input of a small size.
  */
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "../src/core/angle.h"
 #include "../src/core/linalg.h"
+#include "../src/core/stats.h"
 #include "catacal/rng.h"
 #include "testutil.h"
 
@@ -120,6 +125,153 @@ START_TEST(t_eigen)
 }
 END_TEST
 
+/* ---- order statistics: every permutation of n <= 7 distinct values and every word over
+ * {0, 1, 2} of length <= 7 (all tie patterns), every k --------------------------------- */
+
+#define STATS_MAXN 7
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+/* Every selection, median and MAD of one input against the sorted copy. */
+static long check_stats_input(const double *x, int n)
+{
+	double sorted[STATS_MAXN], d[STATS_MAXN], strided[2 * STATS_MAXN], scratch[STATS_MAXN];
+	double dev[STATS_MAXN], med, mad_ref, centre = x[0] + 0.25;
+	float f[STATS_MAXN];
+	long nsel = 0;
+	int i, k;
+
+	memcpy(sorted, x, sizeof(double) * n);
+	qsort(sorted, n, sizeof sorted[0], cmp_double);
+	for (k = 0; k < n; k++) {
+		double vd;
+		float vf;
+
+		memcpy(d, x, sizeof(double) * n);
+		for (i = 0; i < n; i++)
+			f[i] = (float)x[i];
+		vd = catacal__select_d(d, n, k);
+		vf = catacal__select_f(f, n, k);
+		ck_assert_msg(vd == sorted[k] && vf == (float)sorted[k],
+		              "n %d k %d: select %g / %g, expected %g", n, k, vd, (double)vf,
+		              sorted[k]);
+		/* the partition the medians rely on */
+		for (i = 0; i < n; i++) {
+			ck_assert(i < k ? d[i] <= vd : i > k ? d[i] >= vd : d[i] == vd);
+			ck_assert(i < k ? f[i] <= vf : i > k ? f[i] >= vf : f[i] == vf);
+		}
+		qsort(d, n, sizeof d[0], cmp_double); /* a permutation of the input */
+		ck_assert(memcmp(d, sorted, sizeof(double) * n) == 0);
+		nsel += 2;
+	}
+	med = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+	memcpy(d, x, sizeof(double) * n);
+	for (i = 0; i < n; i++)
+		f[i] = (float)x[i];
+	ck_assert_msg(catacal__median_d(d, n) == med, "n %d: median", n);
+	ck_assert_msg(catacal__median_f(f, n) == (float)med, "n %d: median (float)", n);
+	for (i = 0; i < n; i++) {
+		strided[2 * i] = x[i];
+		strided[2 * i + 1] = 1e300; /* must not be read */
+		dev[i] = fabs(x[i] - centre);
+	}
+	qsort(dev, n, sizeof dev[0], cmp_double);
+	mad_ref = 1.4826 * (n % 2 ? dev[n / 2] : 0.5 * (dev[n / 2 - 1] + dev[n / 2]));
+	ck_assert_msg(catacal__mad_d(strided, 2, n, centre, scratch) == mad_ref, "n %d: MAD", n);
+	return nsel;
+}
+
+/* Next permutation in lexicographic order; 0 after the last. */
+static int next_permutation(int *p, int n)
+{
+	int i = n - 2, j, t;
+
+	while (i >= 0 && p[i] >= p[i + 1])
+		i--;
+	if (i < 0)
+		return 0;
+	for (j = n - 1; p[j] <= p[i]; j--)
+		;
+	t = p[i], p[i] = p[j], p[j] = t;
+	for (i++, j = n - 1; i < j; i++, j--)
+		t = p[i], p[i] = p[j], p[j] = t;
+	return 1;
+}
+
+START_TEST(t_stats_exhaustive)
+{
+	long inputs = 0, selections = 0;
+	int n;
+
+	for (n = 1; n <= STATS_MAXN; n++) {
+		int p[STATS_MAXN], i, w, words = 1;
+		double x[STATS_MAXN];
+
+		for (i = 0; i < n; i++)
+			p[i] = i;
+		do { /* distinct values, not equally spaced, of both signs */
+			for (i = 0; i < n; i++)
+				x[i] = 1.5 * p[i] * p[i] - 3.25;
+			selections += check_stats_input(x, n);
+			inputs++;
+		} while (next_permutation(p, n));
+		for (i = 0; i < n; i++)
+			words *= 3;
+		for (w = 0; w < words; w++) { /* ties: every word over {0, 1, 2} */
+			int c = w;
+
+			for (i = 0; i < n; i++, c /= 3)
+				x[i] = -0.5 + c % 3;
+			selections += check_stats_input(x, n);
+			inputs++;
+		}
+	}
+	/* 5913 permutations + 3279 words over n = 1 .. 7 */
+	ck_assert_int_eq(inputs, 5913 + 3279);
+	printf("stats: %ld inputs (n = 1 .. %d), %ld selections checked\n", inputs, STATS_MAXN,
+	       selections);
+}
+END_TEST
+
+/* ---- angles --------------------------------------------------------------------------- */
+
+START_TEST(t_angles)
+{
+	const double pi = 3.14159265358979323846;
+	int i, j;
+
+	/* every multiple of pi/8 from -64 pi to 64 pi, and points between them */
+	for (i = -8 * 64 * 4; i <= 8 * 64 * 4; i++) {
+		double a = i * pi / 32.0 + (i % 3) * 1e-3, w2 = catacal__wrap_2pi(a),
+		       w1 = catacal__wrap_pi(a);
+		double t2 = (a - w2) / (2.0 * pi), t1 = (a - w1) / (2.0 * pi);
+
+		ck_assert_msg(w2 >= 0.0 && w2 < 2.0 * pi, "wrap_2pi(%.17g) = %.17g", a, w2);
+		ck_assert_msg(w1 >= -pi && w1 < pi, "wrap_pi(%.17g) = %.17g", a, w1);
+		/* the same angle: a whole number of turns away */
+		ck_assert_msg(fabs(t2 - floor(t2 + 0.5)) < 1e-12, "wrap_2pi(%.17g)", a);
+		ck_assert_msg(fabs(t1 - floor(t1 + 0.5)) < 1e-12, "wrap_pi(%.17g)", a);
+		if (a >= -pi && a < pi)
+			ck_assert(w1 == a); /* already in range: untouched */
+		if (a >= 0.0 && a < 2.0 * pi)
+			ck_assert(w2 == a);
+		for (j = -3; j <= 3; j++) {
+			double b = j * 0.7, d = catacal__angle_diff(a, b), t = (a - b - d) / (2 * pi);
+
+			ck_assert_msg(d >= -pi && d < pi, "angle_diff(%.17g, %.17g) = %.17g", a, b, d);
+			ck_assert(fabs(t - floor(t + 0.5)) < 1e-12);
+		}
+	}
+	ck_assert(catacal__wrap_2pi(-1e-300) == 0.0); /* rounds up to 2 pi: 0 instead */
+	ck_assert(catacal__wrap_pi(pi) < pi + 1e-12 && catacal__wrap_pi(pi) > -pi - 1e-12);
+}
+END_TEST
+
 Suite *catacal_suite_linalg(void);
 Suite *catacal_suite_linalg(void)
 {
@@ -129,6 +281,10 @@ Suite *catacal_suite_linalg(void)
 	tcase_add_test(tc, t_cholesky_solve_inverse);
 	tcase_add_test(tc, t_singular);
 	tcase_add_test(tc, t_eigen);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("kernels", 30);
+	tcase_add_test(tc, t_stats_exhaustive);
+	tcase_add_test(tc, t_angles);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -16,8 +16,9 @@
 #include "catacal/rng.h"
 #include "catacal/solve.h"
 
+#include "angle.h"
 #include "cmath.h"
-#include "solve_internal.h"
+#include "stats.h"
 
 void catacal_solve_options_default(struct catacal_solve_options *o)
 {
@@ -105,15 +106,6 @@ int catacal_solve_check_points(const struct catacal_point *pts, int n, int *line
 	if (circles)
 		*circles = nc;
 	return nl < 3 ? CATACAL_E_SOLVE_FEW_LINES : CATACAL_OK;
-}
-
-double catacal_solve_wrap_pi(double a)
-{
-	const double two_pi = 2.0 * CC_PI;
-
-	if (a >= -CC_PI && a < CC_PI)
-		return a;
-	return a - two_pi * cc_floor((a + CC_PI) / two_pi);
 }
 
 /*
@@ -217,7 +209,7 @@ static void vote(const struct catacal_point *pts, int n, const struct catacal_mo
 /* Store psi, Delta = Rz(psi) (p, q), with (c, s) of unit norm. */
 static void set_psi_delta(struct catacal_model *m, double c, double s, double p, double q)
 {
-	m->psi = catacal_solve_wrap_pi(atan2(s, c));
+	m->psi = catacal__wrap_pi(atan2(s, c));
 	m->dx = c * p - s * q;
 	m->dy = s * p + c * q;
 }
@@ -369,60 +361,14 @@ int catacal_solve_psi_delta(const struct catacal_point *pts, int n, struct catac
 	return CATACAL_OK;
 }
 
-/* Quickselect: the k-th smallest of v[0..n-1] (v is reordered). */
-static double select_kth(double *v, int n, int k)
-{
-	int lo = 0, hi = n - 1;
-
-	while (lo < hi) {
-		double pivot = v[lo + (hi - lo) / 2];
-		int i = lo, j = hi;
-
-		while (i <= j) {
-			while (v[i] < pivot)
-				i++;
-			while (v[j] > pivot)
-				j--;
-			if (i <= j) {
-				double t = v[i];
-
-				v[i] = v[j];
-				v[j] = t;
-				i++;
-				j--;
-			}
-		}
-		if (k <= j)
-			hi = j;
-		else if (k >= i)
-			lo = i;
-		else
-			break;
-	}
-	return v[k];
-}
-
+/* Median of x[0], x[stride], ... (copied into @p scratch, n doubles). */
 static double median(const double *x, int stride, int n, double *scratch)
 {
 	int i;
 
 	for (i = 0; i < n; i++)
 		scratch[i] = x[i * stride];
-	if (n % 2)
-		return select_kth(scratch, n, n / 2);
-	return 0.5 * (select_kth(scratch, n, n / 2 - 1) + select_kth(scratch, n, n / 2));
-}
-
-/* 1.4826 x the median absolute deviation from @p med: a robust standard deviation. */
-static double robust_sd(const double *x, int stride, int n, double med, double *scratch)
-{
-	int i;
-
-	for (i = 0; i < n; i++)
-		scratch[i] = cc_fabs(x[i * stride] - med);
-	return 1.4826 * (n % 2 ? select_kth(scratch, n, n / 2)
-	                       : 0.5 * (select_kth(scratch, n, n / 2 - 1) +
-	                                select_kth(scratch, n, n / 2)));
+	return catacal__median_d(scratch, n);
 }
 
 /* Unit, centred, square-pixel direction of a point's pixel; 0 if it is at the centre. */
@@ -535,7 +481,7 @@ int catacal_solve_psi_delta_triplets(const struct catacal_point *pts, int n,
 		/* psi relative to the first estimate, so that the statistics do not see the cut */
 		if (good == 0)
 			ref = est[0];
-		est[3 * good] = catacal_solve_wrap_pi(est[3 * good] - ref);
+		est[3 * good] = catacal__wrap_pi(est[3 * good] - ref);
 		good++;
 	}
 	if (good == 0)
@@ -543,7 +489,7 @@ int catacal_solve_psi_delta_triplets(const struct catacal_point *pts, int n,
 
 	for (i = 0; i < 3; i++) {
 		med[i] = median(est + i, 3, good, scratch);
-		sd[i] = robust_sd(est + i, 3, good, med[i], scratch);
+		sd[i] = catacal__mad_d(est + i, 3, good, med[i], scratch);
 	}
 	for (t = 0; t < good; t++) {
 		int ok = 1;
@@ -565,7 +511,7 @@ int catacal_solve_psi_delta_triplets(const struct catacal_point *pts, int n,
 		for (i = 0; i < 3; i++)
 			sum[i] /= kept;
 	}
-	m->psi = catacal_solve_wrap_pi(sum[0] + ref);
+	m->psi = catacal__wrap_pi(sum[0] + ref);
 	m->dx = sum[1];
 	m->dy = sum[2];
 	c = cos(m->psi);

@@ -20,9 +20,9 @@
 
 #include "catacal/solve.h"
 
+#include "angle.h"
 #include "cmath.h"
 #include "linalg.h"
-#include "solve_internal.h"
 
 #define NP CATACAL_NPARAMS
 #define NE CATACAL_NPARAMS_EXT
@@ -549,7 +549,7 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 			}
 		}
 	}
-	q[CATACAL_P_PSI] = catacal_solve_wrap_pi(q[CATACAL_P_PSI]);
+	q[CATACAL_P_PSI] = catacal__wrap_pi(q[CATACAL_P_PSI]);
 
 	/* covariance from the final Jacobian (psi's wrap does not change it) */
 	rep.stop = stop;

@@ -5,6 +5,8 @@
  */
 #include "internal.h"
 
+#include "../stats.h"
+
 /* ---- fuzzy accumulators ------------------------------------------------------------- */
 
 int catacal_detect_acc_init(struct catacal_detect_acc *a, int cells, int periodic, double origin,
@@ -58,58 +60,9 @@ void catacal_detect_acc_vote(struct catacal_detect_acc *a, double x, double weig
 	}
 }
 
-/* k-th smallest of a[0..n-1] (reorders a): Hoare's selection, middle pivot. */
-static float select_kth(float *a, int n, int k)
-{
-	int lo = 0, hi = n - 1;
-
-	while (lo < hi) {
-		float pivot = a[lo + (hi - lo) / 2];
-		int i = lo, j = hi;
-
-		while (i <= j) {
-			while (a[i] < pivot)
-				i++;
-			while (a[j] > pivot)
-				j--;
-			if (i <= j) {
-				float t = a[i];
-
-				a[i] = a[j];
-				a[j] = t;
-				i++;
-				j--;
-			}
-		}
-		if (k <= j)
-			hi = j;
-		else if (k >= i)
-			lo = i;
-		else
-			break;
-	}
-	return a[k];
-}
-
-/* Median of a[0..n-1] (reorders a); n >= 1. */
-static float median_of(float *a, int n)
-{
-	float hi = select_kth(a, n, n / 2), lo;
-	int i;
-
-	if (n & 1)
-		return hi;
-	/* the largest of the lower half */
-	lo = a[0];
-	for (i = 1; i < n / 2; i++)
-		if (a[i] > lo)
-			lo = a[i];
-	return 0.5f * (lo + hi);
-}
-
 float catacal__detect_median(float *a, int n)
 {
-	return median_of(a, n);
+	return catacal__median_f(a, n);
 }
 
 int catacal_detect_acc_trend(const double *value, int cells, int periodic, int window,
@@ -135,8 +88,8 @@ int catacal_detect_acc_trend(const double *value, int cells, int periodic, int w
 				continue;
 			scratch[n++] = (float)value[k];
 		}
-		med = quantile == 0.5 ? median_of(scratch, n)
-		                      : select_kth(scratch, n, (int)(quantile * (n - 1) + 0.5));
+		med = quantile == 0.5 ? catacal__median_f(scratch, n)
+		                      : catacal__select_f(scratch, n, (int)(quantile * (n - 1) + 0.5));
 		if (trend)
 			trend[i] = med;
 		if (residual)

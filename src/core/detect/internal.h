@@ -24,6 +24,7 @@
 
 #include "catacal/detect.h"
 
+#include "../angle.h"
 #include "../cmath.h"
 
 #define TWO_PI (2.0 * CC_PI)
@@ -160,19 +161,9 @@ static inline double fast_ln(double x)
 	       2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (0.2 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0)))));
 }
 
-static inline double wrap_angle(double a)
-{
-	a -= TWO_PI * cc_floor(a / TWO_PI);
-	return a >= TWO_PI ? 0.0 : a;
-}
-
-/* a - b wrapped into [-pi, pi) */
-static inline double angle_diff(double a, double b)
-{
-	double d = wrap_angle(a - b + CC_PI) - CC_PI;
-
-	return d;
-}
+/* the detector's short names for the core's angle wrappers (../angle.h) */
+#define wrap_angle catacal__wrap_2pi /* into [0, 2 pi) */
+#define angle_diff catacal__angle_diff /* a - b into [-pi, pi) */
 
 static inline int odd_at_least_3(double x)
 {
