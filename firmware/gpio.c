@@ -326,7 +326,7 @@ static void real_sleep_ms(void *ctx, int ms)
 	nanosleep(&ts, NULL); /* a signal ends the nap early: the loop just looks again */
 }
 
-static uint32_t real_now_ms(void *ctx)
+uint32_t catacal__gpio_now_ms(void *ctx)
 {
 	struct timespec ts;
 
@@ -353,7 +353,7 @@ int catacal_gpio_open(const struct catacal_gpio_options *o, struct catacal_gpio 
 	if (!h)
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
 	h->io.sleep_ms = real_sleep_ms;
-	h->io.now_ms = real_now_ms;
+	h->io.now_ms = catacal__gpio_now_ms;
 	h->led_level = -1;
 	rc = gpio_lines_open(o, &h->io, diag);
 	if (rc) {

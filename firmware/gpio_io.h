@@ -39,6 +39,10 @@ struct catacal_gpio_io {
 	uint32_t (*now_ms)(void *ctx);
 };
 
+/** The firmware's one clock: CLOCK_MONOTONIC in ms (wraps after 49 days); @p ctx unused.
+ *  The default now_ms of a catacal_gpio, and catacal-robotd's loop clock. */
+uint32_t catacal__gpio_now_ms(void *ctx);
+
 /**
  * catacal_gpio_open() without libgpiod: the lines are @p io (has_button / has_led say
  * which exist; options' chips and offsets are not used, only the button options, poll_ms

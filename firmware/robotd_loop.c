@@ -16,18 +16,10 @@
 #include <string.h>
 #include <time.h>
 
+#include "gpio_io.h"
 #include "robotd.h"
 
 /* ---- the real clock -------------------------------------------------------------------------- */
-
-static uint32_t real_now_ms(void *ctx)
-{
-	struct timespec ts;
-
-	(void)ctx;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (uint32_t)((uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u);
-}
 
 static void real_sleep_ms(void *ctx, int ms)
 {
@@ -41,7 +33,7 @@ static void real_sleep_ms(void *ctx, int ms)
 
 struct robotd_clock robotd_clock_real(void)
 {
-	struct robotd_clock c = {NULL, real_now_ms, real_sleep_ms};
+	struct robotd_clock c = {NULL, catacal__gpio_now_ms, real_sleep_ms};
 
 	return c;
 }

@@ -17,7 +17,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "catacal.h"
 #include "catacal/calib.h"
@@ -113,14 +112,6 @@ static void usage(void)
 	       "All outputs are committed together: a failure leaves every old output as it was.\n\n"
 	       TOOL_EXIT_HELP,
 	       stdout);
-}
-
-static double now_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static void parse_config(int argc, char **argv, struct config *c)
@@ -814,7 +805,7 @@ int main(int argc, char **argv)
 	r.pat = &pat;
 	if (calib_chain_init(&r.ch))
 		tool_die("out of memory");
-	t0 = now_s();
+	t0 = tool_now_s();
 
 	if (cfg.overlay && catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
 		tool_fail(TOOL_EXIT_USAGE, "--overlay %s: unknown image file extension: name it .png, "
@@ -862,10 +853,10 @@ int main(int argc, char **argv)
 		r.width = img.width;
 		r.height = img.height;
 	}
-	r.t_input = now_s() - t0;
+	r.t_input = tool_now_s() - t0;
 
 	/* Stage 2: detection (and the pixel aspect on the mirror rim) */
-	t = now_s();
+	t = tool_now_s();
 	if (!pts) {
 		if ((rc = calib_chain_detect(&r.ch, &img, &pat, &cfg.chain, &diag))) {
 			int status = rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_NOT_FOUND;
@@ -892,7 +883,7 @@ int main(int argc, char **argv)
 			pts[i].px[1] += cfg.noise * catacal_rng_normal(&rng);
 		}
 	}
-	r.t_detect = now_s() - t;
+	r.t_detect = tool_now_s() - t;
 	r.ch.pts = pts;
 	r.ch.n = n;
 
@@ -917,7 +908,7 @@ int main(int argc, char **argv)
 	}
 
 	/* Stage 4: validation and acceptance */
-	t = now_s();
+	t = tool_now_s();
 	calib_chain_validate(&r.ch, &cfg.chain);
 	if (r.ch.xval_note[0])
 		tool_warn("%s", r.ch.xval_note);
@@ -927,12 +918,12 @@ int main(int argc, char **argv)
 	                               has_pattern ? &pat : NULL);
 	r.accepted = accept_rc == CATACAL_OK;
 	r.forced = !r.accepted && cfg.force;
-	r.t_validate = now_s() - t;
+	r.t_validate = tool_now_s() - t;
 	if (r.ch.cr.refined && r.ch.cr.lm.stop == CATACAL_SOLVE_STOP_MAXITER)
 		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
 
 	/* Stage 5: output, as a set: every file staged, then all renamed, or none */
-	t = now_s();
+	t = tool_now_s();
 	set = catacal_file_set_new();
 	if (!set)
 		tool_die("out of memory");
@@ -958,8 +949,8 @@ int main(int argc, char **argv)
 	if (cfg.overlay && write_overlay(cfg.overlay, stage_output(set, cfg.overlay), &img, r.ch.det,
 	                                 &r.ch.model, pts, n, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: overlay %s: %s", cfg.overlay, diag.msg);
-	r.t_output = now_s() - t;
-	r.t_total = now_s() - t0;
+	r.t_output = tool_now_s() - t;
+	r.t_total = tool_now_s() - t0;
 	if (cfg.json && strcmp(cfg.json, "-") != 0)
 		emit(stage_output(set, cfg.json), report_json, &r);
 	if (cfg.report && strcmp(cfg.report, "-") != 0)

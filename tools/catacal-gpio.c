@@ -7,7 +7,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "catacal.h"
 #include "catacal/gpio.h"
@@ -153,14 +152,6 @@ static void parse_config(int argc, char **argv, struct config *cfg)
 		tool_die("give --button, --led or both (try --help)");
 }
 
-static double now_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
 int main(int argc, char **argv)
 {
 	struct sigaction sa;
@@ -188,8 +179,8 @@ int main(int argc, char **argv)
 		printf("button: line %d of %s, %s\n", cfg.gpio.button_line, cfg.gpio.button_chip,
 		       catacal_gpio_has_events(g) ? "edge events" : "sampled (no edge events)");
 	fflush(stdout);
-	t0 = now_s();
-	while (!stop && (cfg.seconds < 0 || now_s() - t0 < cfg.seconds)) {
+	t0 = tool_now_s();
+	while (!stop && (cfg.seconds < 0 || tool_now_s() - t0 < cfg.seconds)) {
 		/* short waits, so that a signal or the time limit ends the loop promptly */
 		rc = catacal_gpio_wait(g, 200, &ev, &diag);
 		if (rc) {
@@ -197,7 +188,7 @@ int main(int argc, char **argv)
 			tool_die("%s", diag.msg);
 		}
 		if (ev != CATACAL_BUTTON_NONE) {
-			printf("%9.3f s  %s\n", now_s() - t0,
+			printf("%9.3f s  %s\n", tool_now_s() - t0,
 			       ev == CATACAL_BUTTON_CLICK ? "click" : "long press");
 			fflush(stdout);
 		}

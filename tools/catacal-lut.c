@@ -6,7 +6,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "catacal.h"
 #include "tool.h"
@@ -77,7 +76,7 @@ int main(int argc, char **argv)
 	struct catacal_diag diag;
 	struct catacal_file_set *set;
 	const char *staging;
-	struct timespec t0, t1;
+	double t0, t1;
 	int c, rc, quiet = 0, sw = 0, sh = 0, i;
 	size_t n, outside = 0;
 	char err[128];
@@ -142,9 +141,9 @@ int main(int argc, char **argv)
 		tool_fail(TOOL_EXIT_USAGE, "%s view: an option is out of range (see --help; %s)", kind_name,
 		         view_opts_ranges());
 
-	clock_gettime(CLOCK_MONOTONIC, &t0);
+	t0 = tool_now_s();
 	rc = catacal_lut_make(&params.model, &src, &view, &lut);
-	clock_gettime(CLOCK_MONOTONIC, &t1);
+	t1 = tool_now_s();
 	if (rc)
 		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT,
 		          "building the table: %s", catacal_strerror(rc));
@@ -168,7 +167,7 @@ int main(int argc, char **argv)
 		       "%zu bytes, built in %.2f ms\n",
 		       output, kind_name, lut.width, lut.height, sw, sh, lut.frac_bits,
 		       100.0 * (double)outside / (double)n, 128 + 4 * n + 4,
-		       1e3 * ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec)));
+		       1e3 * (t1 - t0));
 	if (outside == n)
 		tool_warn("every pixel of the view is outside the mirror or the frame");
 	catacal_lut_free(&lut);

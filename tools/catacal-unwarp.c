@@ -12,7 +12,6 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "catacal.h"
@@ -91,18 +90,10 @@ struct ctx {
 	long frames;
 };
 
-static double now(void)
-{
-	struct timespec t;
-
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 static void remap(struct ctx *c, const struct catacal_image *src, struct catacal_image *dst,
                   const char *what)
 {
-	double t0 = now();
+	double t0 = tool_now_s();
 	int rc;
 
 	if (src->width != c->lut.source.width || src->height != c->lut.source.height)
@@ -111,7 +102,7 @@ static void remap(struct ctx *c, const struct catacal_image *src, struct catacal
 	rc = catacal_remap_pool_run(c->pool, &c->lut, src, dst, &c->o);
 	if (rc)
 		tool_die("%s: %s", what, catacal_strerror(rc));
-	c->seconds += now() - t0;
+	c->seconds += tool_now_s() - t0;
 	c->frames++;
 }
 

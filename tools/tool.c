@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "catacal/common.h"
+#include "catacal/detect.h"
 #include "catacal/file.h"
 #include "catacal/imageio.h"
 #include "tool.h"
@@ -92,6 +93,11 @@ static void usage_die(const char *fmt, ...)
 	vmsg(fmt, ap, 0);
 	va_end(ap);
 	exit(usage_status);
+}
+
+double tool_now_s(void)
+{
+	return catacal_detect_host_clock(NULL);
 }
 
 double tool_parse_double(const char *opt, const char *s)

@@ -35,6 +35,9 @@ void tool_warn(const char *fmt, ...) TOOL_PRINTF(1, 2);
 /** Print "--version" text ("prog (catacal) 0.2.0") and exit 0. */
 TOOL_NORETURN void tool_version(void);
 
+/** Seconds on the monotonic clock, for the tools' timings (catacal_detect_host_clock()). */
+double tool_now_s(void);
+
 /** Parse a whole string as a finite double or die naming @p opt. */
 double tool_parse_double(const char *opt, const char *s);
 

@@ -15,7 +15,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "catacal/calib.h"
 #include "host.h"
@@ -96,14 +95,6 @@ const char *catacal_calib_nlopt_string(int result)
 	case NLOPT_MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
 	default: return "unknown";
 	}
-}
-
-static double now_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 struct nm_data {
@@ -273,7 +264,7 @@ int catacal_calib_solve(const struct catacal_point *pts, int n,
 
 	catacal_diag_clear(diag);
 	memset(&rep, 0, sizeof rep);
-	t0 = now_s();
+	t0 = catacal__now_s();
 
 	/* Stage 1: input */
 	stage = CATACAL_CALIB_STAGE_INPUT;
@@ -298,11 +289,11 @@ int catacal_calib_solve(const struct catacal_point *pts, int n,
 		rc = CATACAL_E_SOLVE_FEW_CIRCLES;
 		goto fail;
 	}
-	rep.time_s[stage] = now_s() - t;
+	rep.time_s[stage] = catacal__now_s() - t;
 
 	/* Stage 2: centre */
 	stage = CATACAL_CALIB_STAGE_CENTRE;
-	t = now_s();
+	t = catacal__now_s();
 	if (o->centre == CATACAL_CALIB_CENTRE_POINTS) {
 		rc = catacal_solve_centre(pts, n, centre);
 		if (rc)
@@ -315,11 +306,11 @@ int catacal_calib_solve(const struct catacal_point *pts, int n,
 	}
 	rep.centre[0] = mm.u0;
 	rep.centre[1] = mm.v0;
-	rep.time_s[stage] = now_s() - t;
+	rep.time_s[stage] = catacal__now_s() - t;
 
 	/* Stage 3: psi, dx, dy */
 	stage = CATACAL_CALIB_STAGE_PSI;
-	t = now_s();
+	t = catacal__now_s();
 	if (o->psi_method == CATACAL_CALIB_PSI_TRIPLETS) {
 		size_t bytes = catacal_solve_workspace_bytes(&o->solve);
 
@@ -335,33 +326,33 @@ int catacal_calib_solve(const struct catacal_point *pts, int n,
 	}
 	if (rc)
 		goto fail;
-	rep.time_s[stage] = now_s() - t;
+	rep.time_s[stage] = catacal__now_s() - t;
 
 	/* Stage 4: (dz, k) by Nelder-Mead, alpha in closed form */
 	stage = CATACAL_CALIB_STAGE_NM;
-	t = now_s();
+	t = catacal__now_s();
 	rc = catacal_calib_nelder_mead(pts, n, o, &mm, &rep, diag);
 	if (rc) {
-		rep.time_s[stage] = now_s() - t;
+		rep.time_s[stage] = catacal__now_s() - t;
 		goto fail_msg;
 	}
 	rep.paper = mm;
 	rep.paper_rms_px = rms_error(pts, n, &mm, &o->solve.wall);
-	rep.time_s[stage] = now_s() - t;
+	rep.time_s[stage] = catacal__now_s() - t;
 
 	/* Stage 5: joint refinement */
 	stage = CATACAL_CALIB_STAGE_LM;
-	t = now_s();
+	t = catacal__now_s();
 	if (o->refine) {
 		rc = catacal_solve_refine(pts, n, &mm, &o->solve, &rep.lm);
 		if (rc)
 			goto fail;
 		rep.refined = 1;
 	}
-	rep.time_s[stage] = now_s() - t;
+	rep.time_s[stage] = catacal__now_s() - t;
 
 	rep.stage = CATACAL_CALIB_STAGE_DONE;
-	rep.time_s[0] = now_s() - t0;
+	rep.time_s[0] = catacal__now_s() - t0;
 	*m = mm;
 	if (r)
 		*r = rep;
@@ -372,7 +363,7 @@ fail:
 	                 catacal_strerror(rc), advice(stage, rc));
 fail_msg:
 	rep.stage = stage;
-	rep.time_s[0] = now_s() - t0;
+	rep.time_s[0] = catacal__now_s() - t0;
 	if (r)
 		*r = rep;
 	return rc;

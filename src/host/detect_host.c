@@ -14,13 +14,19 @@
 
 #define POINTS_MAX_FILE (64u << 20)
 
-double catacal_detect_host_clock(void *user)
+/* The host's one monotonic clock (host.h); the detector's and the tools' too. */
+double catacal__now_s(void)
 {
 	struct timespec ts;
 
-	(void)user;
 	clock_gettime(CLOCK_MONOTONIC, &ts);
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+double catacal_detect_host_clock(void *user)
+{
+	(void)user;
+	return catacal__now_s();
 }
 
 int catacal_detect_image(const struct catacal_image *img, const struct catacal_pattern *pattern,

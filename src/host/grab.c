@@ -32,7 +32,6 @@
 #include <sys/ioctl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <linux/videodev2.h>
@@ -92,14 +91,6 @@ static int xioctl(int fd, unsigned long request, void *arg)
 		r = ioctl(fd, request, arg);
 	while (r == -1 && errno == EINTR);
 	return r;
-}
-
-static double now_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
 static void fourcc_text(uint32_t f, char out[5])
@@ -690,7 +681,7 @@ static int decode(struct catacal_grab *g, const struct v4l2_buffer *buf)
  */
 static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 {
-	double deadline = now_s() + g->opt.timeout_s;
+	double deadline = catacal__now_s() + g->opt.timeout_s;
 	unsigned long bad = 0;
 	int rc;
 
@@ -699,7 +690,7 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 	for (;;) {
 		struct pollfd pfd;
 		struct v4l2_buffer buf;
-		double left = deadline - now_s();
+		double left = deadline - catacal__now_s();
 		int r, bad_frame = 0;
 
 		if (left <= 0.0)

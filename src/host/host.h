@@ -24,6 +24,10 @@ int catacal_diag_set(struct catacal_diag *diag, int code, const char *fmt, ...)
 /** Clear @p diag (if not NULL). */
 void catacal_diag_clear(struct catacal_diag *diag);
 
+/** Seconds on the monotonic clock (CLOCK_MONOTONIC): the host's one clock, for timings
+ *  and deadlines. catacal_detect_host_clock() is its public face. */
+double catacal__now_s(void);
+
 /** One `key = value` line of a text file. */
 struct catacal_kv {
 	const char *name; /* file name for messages */
