@@ -114,14 +114,6 @@ static void usage(void)
 	       stdout);
 }
 
-static double now_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void parse_config(int argc, char **argv, struct config *c)
 {
 	enum {
@@ -808,7 +800,7 @@ int main(int argc, char **argv)
 	memset(&r, 0, sizeof r);
 	r.cfg = &cfg;
 	r.pat = &pat;
-	t0 = now_s();
+	t0 = tool_now_s();
 
 	if (cfg.overlay && catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
 		tool_fail(TOOL_EXIT_USAGE, "--overlay %s: unknown image file extension: name it .png, "
@@ -856,7 +848,7 @@ int main(int argc, char **argv)
 		r.width = img.width;
 		r.height = img.height;
 	}
-	r.t_input = now_s() - t0;
+	r.t_input = tool_now_s() - t0;
 
 	/* Stages 2-4: detection (and the pixel aspect on the mirror rim), or the given points;
 	   the solver chain (through the pattern's glass wall); validation and acceptance */
@@ -919,7 +911,7 @@ int main(int argc, char **argv)
 		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
 
 	/* Stage 5: output, as a set: every file staged, then all renamed, or none */
-	t = now_s();
+	t = tool_now_s();
 	set = catacal_file_set_new();
 	if (!set)
 		tool_die("out of memory");
@@ -945,8 +937,8 @@ int main(int argc, char **argv)
 	if (cfg.overlay && write_overlay(cfg.overlay, stage_output(set, cfg.overlay), &img, r.ch->det,
 	                                 &r.ch->model, pts, n, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: overlay %s: %s", cfg.overlay, diag.msg);
-	r.t_output = now_s() - t;
-	r.t_total = now_s() - t0;
+	r.t_output = tool_now_s() - t;
+	r.t_total = tool_now_s() - t0;
 	if (cfg.json && strcmp(cfg.json, "-") != 0)
 		emit(stage_output(set, cfg.json), report_json, &r);
 	if (cfg.report && strcmp(cfg.report, "-") != 0)
