@@ -49,19 +49,20 @@ static inline uint64_t quad2(const uint8_t *src, size_t st, uint64_t off2, int y
 }
 
 /*
- * nearest: the bytes at 8 offsets (spilled from SIMD to the stack: cheaper than moving
- * them to general registers two by two) as one 64-bit store, then the outside pixels'
- * fill (their offsets are 0). Measured against the plain gather (both loops aligned to
- * 32 bytes): 0.93 - 0.96x, where extracting with movq / pextrq and blending a byte mask
- * gave 0.86 - 0.88x.
+ * nearest: the bytes at 8 offsets (spilled from SIMD to the stack and read back two per
+ * 64-bit load: the loop is bound by its memory operations, and a pair load saves one per
+ * two pixels) as one 64-bit store, then the outside pixels' fill (their offsets are 0).
+ * Measured against the plain gather, both loops aligned to 64 bytes (tests/bench): 1.08x
+ * best, 1.18x median (SSE2); one 32-bit load per offset gave 0.87 - 0.96x.
  */
-static inline void byte8_store(const uint8_t *src, const uint32_t *off, unsigned outside,
+static inline void byte8_store(const uint8_t *src, const uint64_t *off, unsigned outside,
                                uint8_t fill, uint8_t *out)
 {
-	uint64_t w = (uint64_t)src[off[0]] | (uint64_t)src[off[1]] << 8 |
-	             (uint64_t)src[off[2]] << 16 | (uint64_t)src[off[3]] << 24 |
-	             (uint64_t)src[off[4]] << 32 | (uint64_t)src[off[5]] << 40 |
-	             (uint64_t)src[off[6]] << 48 | (uint64_t)src[off[7]] << 56;
+	uint64_t q0 = off[0], q1 = off[1], q2 = off[2], q3 = off[3];
+	uint64_t w = (uint64_t)src[(uint32_t)q0] | (uint64_t)src[q0 >> 32] << 8 |
+	             (uint64_t)src[(uint32_t)q1] << 16 | (uint64_t)src[q1 >> 32] << 24 |
+	             (uint64_t)src[(uint32_t)q2] << 32 | (uint64_t)src[q2 >> 32] << 40 |
+	             (uint64_t)src[(uint32_t)q3] << 48 | (uint64_t)src[q3 >> 32] << 56;
 
 	cc_memcpy(out, &w, 8);
 	for (; outside; outside &= outside - 1)
@@ -145,8 +146,7 @@ sse2_yuyv_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *
 	sse2_bilinear(k, e, n, out, 1);
 }
 
-/* nearest: offsets in SIMD, scalar byte loads gathered into one 64-bit store, outside
- * pixels blended in with a byte mask */
+/* nearest: offsets in SIMD, scalar byte loads gathered into one 64-bit store */
 __attribute__((target("sse2"))) static CC_ALWAYS_INLINE void
 sse2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
 {
@@ -162,12 +162,12 @@ sse2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int 
 		__m128i e0 = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
 		__m128i e1 = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4));
 		__m128i o0 = _mm_cmpeq_epi32(e0, ones), o1 = _mm_cmpeq_epi32(e1, ones);
-		uint32_t offs[8];
+		uint64_t offs[4]; /* two offsets per element, the first in the low half */
 
 		e0 = _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e0, half), cnt), mul);
 		e1 = _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e1, half), cnt), mul);
 		_mm_storeu_si128((__m128i *)(void *)offs, _mm_andnot_si128(o0, e0));
-		_mm_storeu_si128((__m128i *)(void *)(offs + 4), _mm_andnot_si128(o1, e1));
+		_mm_storeu_si128((__m128i *)(void *)(offs + 2), _mm_andnot_si128(o1, e1));
 		byte8_store(src, offs,
 		            (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o0)) |
 		                    (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o1)) << 4,
@@ -526,6 +526,14 @@ avx2_yuyv_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *
 	avx2_bilinear(k, e, n, out, 1);
 }
 
+/*
+ * nearest, AVX2: 16 pixels per step; the offsets are spilled and read back two per 64-bit
+ * load (as in byte8_store()), each byte goes straight into its vector lane (pinsrb from
+ * memory: one instruction per pixel, no shift and or), two chains of 8 inserts so they
+ * overlap, the outside pixels blended in, one 16-byte store. Measured against the plain
+ * gather, both loops aligned to 64 bytes: 1.17 - 1.32x best, 1.37 - 1.46x median (640x480
+ * source; 1.25x best at 1280x960), against 0.90 - 1.04x for the 8-pixel SSE2 form.
+ */
 __attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
 avx2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
 {
@@ -534,19 +542,39 @@ avx2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int 
 	const __m256i half = _mm256_set1_epi32((1 << (f - 1)) * 0x10001);
 	const __m256i mul = _mm256_set1_epi32((int)(k->stride << 16) | bpp);
 	const __m256i ones = _mm256_set1_epi32(-1);
+	const __m128i fillv = _mm_set1_epi8((char)k->fill[0]);
 	const uint8_t *src = k->src;
 	int i;
 
-	for (i = 0; i + 8 <= n; i += 8) {
-		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
-		__m256i o = _mm256_cmpeq_epi32(ev, ones), off;
-		uint32_t offs[8];
+	for (i = 0; i + 16 <= n; i += 16) {
+		__m256i e0 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
+		__m256i e1 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i + 8));
+		__m256i o0 = _mm256_cmpeq_epi32(e0, ones), o1 = _mm256_cmpeq_epi32(e1, ones), om;
+		__m128i a = _mm_setzero_si128(), b = _mm_setzero_si128(), m;
+		uint64_t off[8]; /* two offsets per element, the first in the low half */
 
-		off = _mm256_srl_epi16(_mm256_add_epi16(ev, half), cnt);
-		off = _mm256_andnot_si256(o, _mm256_madd_epi16(off, mul));
-		_mm256_storeu_si256((__m256i *)(void *)offs, off);
-		byte8_store(src, offs, (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(o)), k->fill[0],
-		            out + i);
+		e0 = _mm256_madd_epi16(_mm256_srl_epi16(_mm256_add_epi16(e0, half), cnt), mul);
+		e1 = _mm256_madd_epi16(_mm256_srl_epi16(_mm256_add_epi16(e1, half), cnt), mul);
+		_mm256_storeu_si256((__m256i *)(void *)off, _mm256_andnot_si256(o0, e0));
+		_mm256_storeu_si256((__m256i *)(void *)(off + 4), _mm256_andnot_si256(o1, e1));
+#define CC_NEAR2(j)                                                                            \
+	a = _mm_insert_epi8(a, src[(uint32_t)off[j]], 2 * (j));                                    \
+	b = _mm_insert_epi8(b, src[off[j] >> 32], 2 * (j) + 1)
+		CC_NEAR2(0);
+		CC_NEAR2(1);
+		CC_NEAR2(2);
+		CC_NEAR2(3);
+		CC_NEAR2(4);
+		CC_NEAR2(5);
+		CC_NEAR2(6);
+		CC_NEAR2(7);
+#undef CC_NEAR2
+		/* the outside masks as bytes: packs give dwords o0 0-3, o1 0-3, o0 4-7, o1 4-7 */
+		om = _mm256_packs_epi32(o0, o1);
+		m = _mm_packs_epi16(_mm256_castsi256_si128(om), _mm256_extracti128_si256(om, 1));
+		m = _mm_shuffle_epi32(m, _MM_SHUFFLE(3, 1, 2, 0));
+		_mm_storeu_si128((__m128i *)(void *)(out + i),
+		                 _mm_blendv_epi8(_mm_or_si128(a, b), fillv, m));
 	}
 	if (i < n)
 		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,

@@ -16,6 +16,9 @@
  *   bench_remap              the tables (make bench)
  *   bench_remap --one NAME   run one kernel ONE_RUNS times (what callgrind measures)
  *   bench_remap --ir         the instruction counts only (make bench-ir)
+ *   bench_remap --groups S   only the kernels whose group ("640x480 grey8 nearest") contains
+ *                            S: their times, counts, targets (no table builds, no threads)
+ *   bench_remap --threads    the thread pool's figures only
  *   CATACAL_BENCH_NO_CALLGRIND=1 bench_remap   the times only
  */
 #include <opencv2/ccalib/omnidir.hpp>
@@ -815,8 +818,31 @@ int main(int argc, char **argv)
 		catacal_lut_free(&s640.lut);
 		return 0;
 	}
+	if (argc == 2 && strcmp(argv[1], "--threads") == 0) {
+		printf("/proc/loadavg at the start: %s\n\n", loadavg().c_str());
+		threads(s640);
+		catacal_lut_free(&s640.lut);
+		return 0;
+	}
 	scene_make(s1280, 1280);
 	add_kernels(k, s1280);
+	if (argc == 3 && strcmp(argv[1], "--groups") == 0) {
+		std::vector<kernel> sel;
+		std::vector<double> ir;
+
+		for (auto &kk : k)
+			if (kk.group.find(argv[2]) != std::string::npos)
+				sel.push_back(kk);
+		printf("/proc/loadavg at the start: %s\n\n", loadavg().c_str());
+		ir = instructions(argv[0], sel, (size_t)s640.lut.width * s640.lut.height);
+		throughput(sel, (size_t)s640.lut.width * s640.lut.height, ir);
+		targets(sel);
+		default_vs_forced(sel);
+		printf("/proc/loadavg at the end: %s\n", loadavg().c_str());
+		catacal_lut_free(&s640.lut);
+		catacal_lut_free(&s1280.lut);
+		return 0;
+	}
 
 	printf("catacal unwarp benchmark: OpenCV %s, catacal kernels %s (CPU best: %s, default "
 	       "options: %s)\nThis machine is shared and its load changes: read the ratios within "
