@@ -24,6 +24,7 @@
 #include "catacal/model.h"
 #include "catacal/params.h"
 #include "catacal/pattern.h"
+#include "catacal/planar.h"
 #include "catacal/print.h"
 #include "catacal/quasi.h"
 #include "catacal/render.h"

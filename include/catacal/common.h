@@ -178,7 +178,15 @@ enum catacal_error {
 	CATACAL_E_GPIO_NO_CHIP = -251, /**< no such GPIO chip, or no permission to open it */
 	CATACAL_E_GPIO_LINE = -252,    /**< the chip has no line with that offset */
 	CATACAL_E_GPIO_BUSY = -253,    /**< the line is used by another program */
-	CATACAL_E_GPIO_OPTIONS = -254  /**< button, LED or GPIO options are out of range */
+	CATACAL_E_GPIO_OPTIONS = -254, /**< button, LED or GPIO options are out of range */
+
+	/* planar-target calibration: -270 .. -279 (see catacal/planar.h) */
+	CATACAL_E_PLANAR = -270,             /**< planar calibration options out of range */
+	CATACAL_E_PLANAR_FEW_VIEWS = -271,   /**< too few views with enough corners */
+	CATACAL_E_PLANAR_FEW_CORNERS = -272, /**< too few corners in a view */
+	CATACAL_E_PLANAR_INIT = -273,        /**< the linear start found no centre or mirror */
+	CATACAL_E_PLANAR_INVISIBLE = -274,   /**< a board corner cannot be projected */
+	CATACAL_E_PLANAR_SINGULAR = -275     /**< the views do not determine the parameters */
 };
 
 /**

@@ -105,6 +105,14 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_GPIO_LINE: return "no such line on the GPIO chip";
 	case CATACAL_E_GPIO_BUSY: return "GPIO line used by another program";
 	case CATACAL_E_GPIO_OPTIONS: return "button, LED or GPIO options out of range";
+	case CATACAL_E_PLANAR: return "planar calibration options out of range";
+	case CATACAL_E_PLANAR_FEW_VIEWS: return "too few board views with enough corners";
+	case CATACAL_E_PLANAR_FEW_CORNERS: return "too few board corners in a view";
+	case CATACAL_E_PLANAR_INIT:
+		return "the planar linear start found no consistent centre or mirror";
+	case CATACAL_E_PLANAR_INVISIBLE: return "a board corner cannot be projected by the model";
+	case CATACAL_E_PLANAR_SINGULAR:
+		return "the board views do not determine the parameters (singular normal matrix)";
 	default: return "unknown error code";
 	}
 }

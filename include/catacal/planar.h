@@ -1,0 +1,237 @@
+/**
+ * @file catacal/planar.h
+ * @brief Planar-target calibration (core, freestanding): many views of a flat board.
+ *
+ * Thread safety: reentrant: all state lives in the caller's workspace and outputs.
+ *
+ * The camera is the hyperbolic model of catacal/model.h: centre (u0, v0), mirror k, focal
+ * alpha, pixel aspect and the camera lens (k1, k2, p1, p2, OpenCV radtan on the normalised
+ * pinhole coordinates). A planar board (a checkerboard) is seen in V views; each view has
+ * its own pose, P_c = R P_b + t, with P_b = (x, y, 0) the corner on the board in mm and
+ * P_c the point in the mirror frame R_c (DESIGN.md 2). Unlike one cylinder image, many
+ * views at many distances and tilts can separate the camera lens from the mirror.
+ *
+ * The fit (DESIGN.md 7):
+ *
+ * 1. Centre without a prior: the image of any point lies on the radial line through the
+ *    centre and (X_c, Y_c) (a central, axially symmetric camera; the aspect only scales
+ *    v), so every view gives a 3 x 3 rank-2 matrix F with m^T F (x, y, 1)^T = 0 whose left
+ *    null vector is the centre (Hartley and Kang, "Parameter-free radial distortion
+ *    correction with centre of distortion estimation", PAMI 29(8), 2007). All views'
+ *    F are stacked and the centre is their common left null vector.
+ * 2. Per view, the 2 x 3 "radial" part of the pose [r11 r12 t1; r21 r22 t2] by a linear
+ *    fit, completed to a rotation by its orthonormality (two sign candidates), then t3
+ *    and a degree-4 polynomial of the radial profile jointly and linearly over all views
+ *    (Scaramuzza, Martinelli, Siegwart, IROS 2006, section IV); the candidate with the
+ *    smaller residual wins.
+ * 3. (xi, gamma) of the unified form of the model from the rays of step 2: gamma in closed
+ *    form for each xi, xi by a search on (0, 1).
+ * 4. Joint Levenberg-Marquardt over the intrinsics and the 6 V pose parameters (Schur
+ *    complement: the normal matrix is never formed whole), with the covariance.
+ * 5. Per-view outlier rejection: the view with the largest RMS is dropped while it
+ *    exceeds reject_ratio times the median view RMS, and the fit repeated.
+ *
+ * Views left out (disabled, too few corners, rejected) get their pose fitted on the final
+ * intrinsics (catacal_planar_pose()), so their RMS is a prediction: calibrating with one
+ * view disabled gives its leave-one-view-out error.
+ *
+ * The LM parameters: (u0, v0, xi, gamma, aspect, k1, k2, p1, p2) with xi =
+ * sqrt(k (k - 2)) / (k - 1) in (0, 1) and gamma = alpha / (k - 1) (model.h), so a mirror
+ * close to a paraboloid (k -> infinity) stays a finite parameter and k, alpha (0.99
+ * correlated) are not fitted directly.
+ *
+ * Memory: catacal_planar_workspace_bytes() for V views (about 1.4 kB per view); stack
+ * below 8 kB. Nothing allocates.
+ */
+#ifndef CATACAL_PLANAR_H
+#define CATACAL_PLANAR_H
+
+#include <stddef.h>
+
+#include "model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Most views in one planar calibration. */
+#define CATACAL_PLANAR_MAX_VIEWS 1000
+/** Fewest corners a view needs to take part (the linear centre step has 8 unknowns). */
+#define CATACAL_PLANAR_MIN_CORNERS 8
+/** Intrinsic parameters of the planar fit, in enum catacal_planar_param order. */
+#define CATACAL_PLANAR_NINTR 9
+
+/** Index of each intrinsic in catacal_planar_report.cov and .sd. */
+enum catacal_planar_param {
+	CATACAL_PLANAR_U0 = 0,     /**< px */
+	CATACAL_PLANAR_V0 = 1,     /**< px */
+	CATACAL_PLANAR_XI = 2,     /**< unified xi = sqrt(k (k - 2)) / (k - 1), in (0, 1) */
+	CATACAL_PLANAR_GAMMA = 3,  /**< gamma = alpha / (k - 1), px */
+	CATACAL_PLANAR_ASPECT = 4, /**< alpha_v / alpha_u */
+	CATACAL_PLANAR_K1 = 5,     /**< lens radial */
+	CATACAL_PLANAR_K2 = 6,     /**< lens radial */
+	CATACAL_PLANAR_P1 = 7,     /**< lens tangential */
+	CATACAL_PLANAR_P2 = 8      /**< lens tangential */
+};
+
+/** One corner seen in one view. */
+struct catacal_planar_obs {
+	int view;     /**< view index, 0 .. nviews - 1 */
+	double x, y;  /**< the corner on the board (z = 0), mm */
+	double u, v;  /**< where it is seen, px (DESIGN.md 2) */
+};
+
+/** A view's pose: P_c = R P_b + t. */
+struct catacal_planar_pose {
+	double rot[3]; /**< rotation vector (axis times angle, rad) of R */
+	double t[3];   /**< translation, mm: the board origin in R_c */
+};
+
+/** Why a view is not in the final fit. */
+enum catacal_planar_view_status {
+	CATACAL_PLANAR_VIEW_USED = 0,      /**< in the final fit */
+	CATACAL_PLANAR_VIEW_DISABLED = 1,  /**< the caller left it out (enabled = 0) */
+	CATACAL_PLANAR_VIEW_FEW = 2,       /**< fewer than CATACAL_PLANAR_MIN_CORNERS corners */
+	CATACAL_PLANAR_VIEW_REJECTED = 3,  /**< dropped as an outlier (reject_ratio) */
+	CATACAL_PLANAR_VIEW_NOPOSE = 4     /**< not used, and no pose could be fitted to it */
+};
+
+/** Per view: input flag and results. */
+struct catacal_planar_view {
+	int enabled;    /**< in: 1 to use the view, 0 to leave it out (its pose and RMS are
+	                     still predicted from the others) */
+	int status;     /**< out: enum catacal_planar_view_status */
+	int corners;    /**< out: its corners in the observations */
+	struct catacal_planar_pose pose; /**< out: pose (fitted with the intrinsics if used,
+	                     on the final intrinsics otherwise); in, with init = 0 */
+	double rms_px;  /**< out: RMS of its 2-D reprojection errors, px (-1: no pose) */
+	double sd[6];   /**< out: standard deviations of the pose: the rotation as a small
+	                     rotation vector (rad) applied on the left, then t (mm); 0 for
+	                     views not used */
+};
+
+/** How the planar fit works. Fill with catacal_planar_options_default(). */
+struct catacal_planar_options {
+	int init;           /**< 1: the linear start (steps 1-3) computes the start; 0: start
+	                         from the model and the views' poses given (default 1) */
+	int fit_aspect;     /**< 1: fit the pixel aspect (default 1) */
+	int fit_radial;     /**< 1: fit the lens's k1, k2 (default 1); 0: hold them */
+	int fit_tangential; /**< 1: fit the lens's p1, p2 (default 0: hold them) */
+	int fit_intrinsics; /**< 0: hold every intrinsic (those of the model given), fit only
+	                         the poses; needs init = 0 (default 1) */
+	int lm_max_iter;    /**< LM iterations per fit, 1 .. 10000 (default 200) */
+	double lm_ftol;     /**< stop when the cost decreases by less than this fraction,
+	                         >= 0 (default 1e-12) */
+	double reject_ratio; /**< drop the worst view while its RMS exceeds this many times
+	                         the median view RMS, > 1; 0: never reject (default 3) */
+	int min_views;      /**< fewest views in the fit, 2 .. CATACAL_PLANAR_MAX_VIEWS; the
+	                         rejection stops there (default 3) */
+};
+
+/** What the planar fit did. */
+struct catacal_planar_report {
+	int views_used;     /**< views in the final fit */
+	int views_rejected; /**< dropped by the outlier rule */
+	int points;         /**< corners in the final fit */
+	int nfit;           /**< parameters fitted: intrinsics + 6 per view */
+	int dof;            /**< 2 points - nfit */
+	int iterations;     /**< LM iterations, summed over the fits */
+	int stop;           /**< enum catacal_solve_stop of the last fit (catacal/solve.h) */
+	double init_centre[2]; /**< the centre of the linear start, px */
+	double init_xi, init_gamma; /**< the start's unified parameters */
+	double init_rms_px; /**< RMS at the start of the last fit, px */
+	double rms_px;      /**< RMS of the 2-D reprojection errors of the views used, px */
+	double sigma_px;    /**< residual standard deviation per coordinate, sqrt(SSR/dof) */
+	double cov[CATACAL_PLANAR_NINTR * CATACAL_PLANAR_NINTR]; /**< covariance of the
+	                         intrinsics (enum catacal_planar_param order; rows and columns
+	                         of held ones 0), sigma_px^2 (J^T J)^-1 with the poses
+	                         marginalised */
+	double sd[CATACAL_PLANAR_NINTR]; /**< square roots of its diagonal */
+	double sd_k, sd_alpha; /**< standard deviations of k and alpha (first order) */
+};
+
+/** Fill @p o with the defaults listed in the struct. */
+CATACAL_API void catacal_planar_options_default(struct catacal_planar_options *o);
+
+/** @return CATACAL_OK or CATACAL_E_PLANAR (NULL or a field out of its range). */
+CATACAL_API int catacal_planar_options_check(const struct catacal_planar_options *o);
+
+/**
+ * Workspace bytes for @p nviews views (1 .. CATACAL_PLANAR_MAX_VIEWS), or 0 out of range.
+ */
+CATACAL_API size_t catacal_planar_workspace_bytes(int nviews);
+
+/** Rotation matrix (row-major 3 x 3) of a rotation vector (Rodrigues). */
+CATACAL_API void catacal_planar_rotation(const double rot[3], double r[9]);
+
+/**
+ * Project board point (@p x, @p y, 0) mm seen with pose @p pose through @p m (only its
+ * intrinsics are used: u0, v0, k, alpha, aspect, lens; its cylinder pose is ignored).
+ * @return as catacal_model_project_mirror().
+ */
+CATACAL_API int catacal_planar_project(const struct catacal_model *m,
+                                       const struct catacal_planar_pose *pose, double x,
+                                       double y, double px[2]);
+
+/**
+ * Calibrate from the corners of @p nviews views (the numbered steps above).
+ * @param obs, n       the corners, any order; obs[i].view in 0 .. nviews - 1.
+ * @param views        nviews entries; `enabled` read (and, with o->init = 0, `pose`).
+ * @param ws, ws_bytes workspace of at least catacal_planar_workspace_bytes(nviews),
+ *                     aligned for double.
+ * @param[in,out] m    the intrinsics: the result on exit (dx, dy, dz, psi, tilts set to
+ *                     0); read as the start with o->init = 0, and for the intrinsics
+ *                     held. Untouched on failure.
+ * @param[out] r       report, or NULL.
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL, n < 1, a view index out of range),
+ *         CATACAL_E_NONFINITE (a coordinate), CATACAL_E_BUFFER, CATACAL_E_PLANAR (options),
+ *         CATACAL_E_PLANAR_FEW_VIEWS (fewer than o->min_views views with enough
+ *         corners), CATACAL_E_PLANAR_INIT (the linear start found no centre or no
+ *         consistent mirror), CATACAL_E_PLANAR_INVISIBLE (a corner cannot be projected
+ *         from the start), CATACAL_E_PLANAR_SINGULAR (the views do not determine the
+ *         parameters fitted), or a model code for an invalid start (o->init = 0).
+ */
+CATACAL_API int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
+                                         struct catacal_planar_view *views, int nviews,
+                                         const struct catacal_planar_options *o, void *ws,
+                                         size_t ws_bytes, struct catacal_model *m,
+                                         struct catacal_planar_report *r);
+
+/**
+ * The pose of one view on fixed intrinsics: the corners' rays (catacal_model_backproject())
+ * give a plane-to-ray homography (linear), decomposed into a pose, refined by
+ * Levenberg-Marquardt on the pixel errors. Only the observations with obs[i].view ==
+ * @p view are used.
+ * @param[out] pose  the pose; @param[out] rms_px  its RMS, px (may be NULL).
+ * @return CATACAL_OK, CATACAL_E_INVAL, CATACAL_E_NONFINITE, a model code,
+ *         CATACAL_E_PLANAR_FEW_CORNERS (fewer than 4 corners in the view),
+ *         CATACAL_E_PLANAR_INIT (a corner does not back-project, or no homography),
+ *         CATACAL_E_PLANAR_SINGULAR.
+ */
+CATACAL_API int catacal_planar_pose(const struct catacal_planar_obs *obs, int n, int view,
+                                    const struct catacal_model *m,
+                                    struct catacal_planar_pose *pose, double *rms_px);
+
+/**
+ * The Cramer-Rao bound of the intrinsics for these board points seen with model @p m and
+ * the views' poses (views[].pose, views with enabled = 0 or too few corners left out),
+ * for i.i.d. Gaussian noise of @p sigma_px on u and v, the parameters fitted as @p o says
+ * (the poses always fitted). The pixels in @p obs are not used.
+ * @param[out] cov  enum catacal_planar_param order (held rows and columns 0);
+ * @param[out] sd   its diagonal's square roots (either may be NULL).
+ * @return as catacal_planar_calibrate().
+ */
+CATACAL_API int catacal_planar_covariance(const struct catacal_planar_obs *obs, int n,
+                                          const struct catacal_planar_view *views,
+                                          int nviews, const struct catacal_model *m,
+                                          const struct catacal_planar_options *o,
+                                          double sigma_px, void *ws, size_t ws_bytes,
+                                          double cov[CATACAL_PLANAR_NINTR *
+                                                     CATACAL_PLANAR_NINTR],
+                                          double sd[CATACAL_PLANAR_NINTR]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CATACAL_PLANAR_H */
