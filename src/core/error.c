@@ -113,6 +113,7 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_PLANAR_INVISIBLE: return "a board corner cannot be projected by the model";
 	case CATACAL_E_PLANAR_SINGULAR:
 		return "the board views do not determine the parameters (singular normal matrix)";
+	case CATACAL_E_CORNERS_SET: return "corner set out of range (board, image size, index or position)";
 	default: return "unknown error code";
 	}
 }
