@@ -181,8 +181,9 @@ START_TEST(t_layers)
 	int rc = tu_run(&out, "sh '%s/tests/layers.sh' -r '%s' -b '%s'", TOP, TOP, BUILD_DIR);
 
 	printf("%s", out);
-	ck_assert_msg(rc == 0, "tests/layers.sh: layer violations (exit %d):\n%s", rc, out);
-	ck_assert_msg(strstr(out, " 0 violations") != NULL, "no summary line:\n%s", out);
+	/* the whole output is printed above: Check's messages hold 4 kB at most */
+	ck_assert_msg(rc == 0, "tests/layers.sh: layer violations (exit %d), listed above", rc);
+	ck_assert_msg(strstr(out, " 0 violations") != NULL, "no summary line (output above)");
 	/* it read the tree and the objects: the counts are not zero */
 	ck_assert_msg(strstr(out, "layers: 0 files") == NULL && strstr(out, " 0 objects") == NULL,
 	              "tests/layers.sh read nothing:\n%s", out);
