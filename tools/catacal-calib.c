@@ -117,14 +117,6 @@ static void usage(void)
 	       stdout);
 }
 
-static double now_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void parse_config(int argc, char **argv, struct config *c)
 {
 	enum {
@@ -834,7 +826,7 @@ int main(int argc, char **argv)
 	memset(&r, 0, sizeof r);
 	r.cfg = &cfg;
 	r.pat = &pat;
-	t0 = now_s();
+	t0 = tool_now_s();
 
 	if (cfg.overlay && !tool_is_std(cfg.overlay) &&
 	    catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
@@ -883,7 +875,7 @@ int main(int argc, char **argv)
 		r.width = img.width;
 		r.height = img.height;
 	}
-	r.t_input = now_s() - t0;
+	r.t_input = tool_now_s() - t0;
 
 	/* Stages 2-4: detection (and the pixel aspect on the mirror rim), or the given points;
 	   the solver chain (through the pattern's glass wall); validation and acceptance */
@@ -950,7 +942,7 @@ int main(int argc, char **argv)
 	tool_json_code(0);
 
 	/* Stage 5: output, as a set: every file staged, then all renamed, or none */
-	t = now_s();
+	t = tool_now_s();
 	set = catacal_file_set_new();
 	if (!set)
 		tool_die("out of memory");
@@ -976,8 +968,8 @@ int main(int argc, char **argv)
 	if (cfg.overlay && write_overlay(cfg.overlay, stage_output(set, cfg.overlay), &img, r.ch->det,
 	                                 &r.ch->model, pts, n, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: overlay %s: %s", cfg.overlay, diag.msg);
-	r.t_output = now_s() - t;
-	r.t_total = now_s() - t0;
+	r.t_output = tool_now_s() - t;
+	r.t_total = tool_now_s() - t0;
 	if (cfg.json && !tool_is_std(cfg.json))
 		emit(stage_output(set, cfg.json), report_json, &r);
 	if (cfg.report && !tool_is_std(cfg.report))

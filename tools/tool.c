@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "catacal/common.h"
+#include "catacal/detect.h"
 #include "catacal/file.h"
 #include "catacal/imageio.h"
 #include "tool.h"
@@ -227,6 +228,11 @@ static void usage_die(const char *fmt, ...)
 	vfail(usage_status, fmt, ap, 0);
 	va_end(ap);
 	exit(usage_status);
+}
+
+double tool_now_s(void)
+{
+	return catacal_detect_host_clock(NULL);
 }
 
 double tool_parse_double(const char *opt, const char *s)
