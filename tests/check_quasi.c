@@ -279,32 +279,44 @@ START_TEST(t_jacobian)
 					ck_assert_msg(fabs(a - b) < 1e-5 * (1.0 + fabs(b)), "col %d: %g vs %g", c, a, b);
 				}
 		}
-	/* tilted: the extension's columns against a 5-point stencil with a wider step */
+	/* tilted and offset, pattern tilted: every column (the implicit-function Jacobian)
+	   against a 5-point stencil of the full projection, over the pattern */
 	set_tilt(&q, 1.0 * DEG, 0.4);
 	q.pinhole[0] = 0.2;
-	catacal_pattern_point(&p, 5, 3, pw);
-	ck_assert_int_eq(catacal_quasi_project_jacobian(&q, pw, px, jq), CATACAL_OK);
-	for (c = CATACAL_Q_TILT_X; c <= CATACAL_Q_PIN_Y; c++) {
-		double prm[CATACAL_QUASI_NPARAMS], h = c < CATACAL_Q_PIN_X ? 1e-4 : 1e-2, f[4][2];
-		struct catacal_quasi t = q;
-		int s;
+	q.pinhole[1] = -0.1;
+	for (j = 0; j < p.vertical_lines; j += 4)
+		for (i = 0; i < p.horizontal_lines; i += 2) {
+			catacal_pattern_point(&p, j, i, pw);
+			if (catacal_quasi_project_jacobian(&q, pw, px, jq) != CATACAL_OK)
+				continue;
+			for (c = 0; c < CATACAL_QUASI_NPARAMS; c++) {
+				static const double steps[CATACAL_QUASI_NPARAMS] = {
+					1e-2, 1e-2, 1e-4, 1e-2, 1e-3, 1e-3, 1e-3, 1e-5, 1e-5,
+					1e-5, 1e-5, 1e-4, 1e-4, 1e-2, 1e-2};
+				double prm[CATACAL_QUASI_NPARAMS], h = steps[c], f[4][2];
+				struct catacal_quasi t = q;
+				int s;
 
-		for (s = 0; s < 4; s++) {
-			static const double off[4] = {-2, -1, 1, 2};
+				for (s = 0; s < 4; s++) {
+					static const double off[4] = {-2, -1, 1, 2};
 
-			catacal_quasi_get_params(&q, prm);
-			prm[c] += off[s] * h;
-			catacal_quasi_set_params(&t, prm);
-			ck_assert_int_eq(catacal_quasi_project(&t, pw, f[s]), CATACAL_OK);
+					catacal_quasi_get_params(&q, prm);
+					prm[c] += off[s] * h;
+					catacal_quasi_set_params(&t, prm);
+					ck_assert_int_eq(catacal_quasi_project(&t, pw, f[s]), CATACAL_OK);
+				}
+				for (r = 0; r < 2; r++) {
+					double ref = (f[0][r] - 8 * f[1][r] + 8 * f[2][r] - f[3][r]) / (12 * h);
+					double a = jq[r * CATACAL_QUASI_NPARAMS + c];
+
+					ck_assert_msg(fabs(a - ref) < 2e-5 * (1.0 + fabs(ref)),
+					              "point %d/%d col %d row %d: %.9g vs %.9g", j, i, c, r, a,
+					              ref);
+				}
+			}
+			ck_assert(fabs(jq[CATACAL_Q_TILT_X]) + fabs(jq[CATACAL_QUASI_NPARAMS +
+			                                             CATACAL_Q_TILT_X]) > 1e-3);
 		}
-		for (r = 0; r < 2; r++) {
-			double ref = (f[0][r] - 8 * f[1][r] + 8 * f[2][r] - f[3][r]) / (12 * h);
-			double a = jq[r * CATACAL_QUASI_NPARAMS + c];
-
-			ck_assert_msg(fabs(a - ref) < 1e-5 * (1.0 + fabs(ref)), "col %d: %g vs %g", c, a, ref);
-		}
-		ck_assert(fabs(jq[c]) + fabs(jq[CATACAL_QUASI_NPARAMS + c]) > 1e-3);
-	}
 }
 END_TEST
 

@@ -354,31 +354,6 @@ int catacal_quasi_project(const struct catacal_quasi *q, const double pw[3], dou
 	return catacal_quasi_project_mirror(q, pc, px);
 }
 
-/*
- * catacal_quasi_project() from the start pixel @p start instead of the single-viewpoint
- * projection (the Jacobian's neighbours start from the base point's pixel).
- */
-static int project_from(const struct catacal_quasi *q, const double pw[3],
-                        const double start[2], double px[2])
-{
-	struct qsetup s;
-	double pc[3];
-	int rc = catacal_quasi_check(q);
-
-	if (rc != CATACAL_OK)
-		return rc;
-	if (!(cc_fabs(q->m.tilt_x) < 0.5 * CC_PI) || !(cc_fabs(q->m.tilt_y) < 0.5 * CC_PI))
-		return CATACAL_E_MODEL_TILT;
-	catacal_model_world_to_mirror(&q->m, pw, pc);
-	qsetup_init(&s, q);
-	px[0] = start[0];
-	px[1] = start[1];
-	rc = solve_point(&s, pc, 0, px);
-	if (rc != CATACAL_OK)
-		px[0] = px[1] = 0.0;
-	return rc;
-}
-
 /* No tilt, no offset: every ray through F (the single-viewpoint model, quasi.h). */
 static int aligned(const struct catacal_quasi *q)
 {
@@ -391,12 +366,96 @@ static const double qstep[CATACAL_QUASI_NPARAMS] = {1e-3, 1e-3, 1e-5, 1e-3, 1e-4
                                                     1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-4,
                                                     1e-4};
 
+/*
+ * d(x, y)/d(p) at a solution of the reflection (the implicit function theorem): the miss
+ * F(x, y; p) is 0 there, so J_xy d(x, y) + F_p dp = 0 and d(x, y) = -(J^T J)^-1 J^T F_p
+ * (3 equations, 2 unknowns, consistent). J_xy and F_p by central differences of the miss
+ * at the fixed solution: two traces per parameter instead of two Newton solves.
+ */
+static int jacobian_implicit(const struct catacal_quasi *q, const double pw[3], const int *idx,
+                             int nc, double *jp, double px[2])
+{
+	const double hx = 1e-6;
+	double p[CATACAL_QUASI_NPARAMS], pc[3], f1[3], f2[3], jx[3], jy[3], tmp;
+	double a00 = 0.0, a01 = 0.0, a11 = 0.0, det, x, y;
+	struct catacal_quasi t = *q;
+	struct qsetup s;
+	int c, k, rc;
+
+	rc = catacal_quasi_project(q, pw, px);
+	if (rc != CATACAL_OK)
+		return rc;
+	qsetup_init(&s, q);
+	catacal_model_world_to_mirror(&q->m, pw, pc);
+	x = (px[0] - s.u0) * s.ia;
+	y = (px[1] - s.v0) * s.iav;
+	if (miss(&s, pc, 0, x + hx, y, f1, &tmp) || miss(&s, pc, 0, x - hx, y, f2, &tmp))
+		return CATACAL_E_QUASI_NOCONVERGE;
+	for (k = 0; k < 3; k++)
+		jx[k] = (f1[k] - f2[k]) / (2.0 * hx);
+	if (miss(&s, pc, 0, x, y + hx, f1, &tmp) || miss(&s, pc, 0, x, y - hx, f2, &tmp))
+		return CATACAL_E_QUASI_NOCONVERGE;
+	for (k = 0; k < 3; k++) {
+		jy[k] = (f1[k] - f2[k]) / (2.0 * hx);
+		a00 += jx[k] * jx[k];
+		a01 += jx[k] * jy[k];
+		a11 += jy[k] * jy[k];
+	}
+	det = a00 * a11 - a01 * a01;
+	if (!(det > 0.0) || !cc_isfinite(det))
+		return CATACAL_E_QUASI_NOCONVERGE;
+	catacal_quasi_get_params(q, p);
+	for (c = 0; c < nc; c++) {
+		int i = idx[c];
+		double du = 0.0, dv = 0.0;
+
+		switch (i) {
+		case CATACAL_P_U0: du = 1.0; break;
+		case CATACAL_P_V0: dv = 1.0; break;
+		case CATACAL_P_ALPHA:
+			du = x;
+			dv = q->m.aspect * y;
+			break;
+		case CATACAL_P_ASPECT: dv = q->m.alpha * y; break;
+		default: {
+			/* k, the pose and the extension move the miss at the fixed (x, y) */
+			double p0 = p[i], h = qstep[i], b0 = 0.0, b1 = 0.0, fp, dx, dy;
+			struct qsetup st;
+			double pt[3];
+
+			for (k = 0; k < 2; k++) {
+				p[i] = p0 + (k ? -h : h);
+				catacal_quasi_set_params(&t, p);
+				qsetup_init(&st, &t);
+				catacal_model_world_to_mirror(&t.m, pw, pt);
+				if (miss(&st, pt, 0, x, y, k ? f2 : f1, &tmp)) {
+					p[i] = p0;
+					return CATACAL_E_QUASI_NOCONVERGE;
+				}
+			}
+			p[i] = p0;
+			for (k = 0; k < 3; k++) {
+				fp = (f1[k] - f2[k]) / (2.0 * h);
+				b0 += jx[k] * fp;
+				b1 += jy[k] * fp;
+			}
+			dx = -(a11 * b0 - a01 * b1) / det;
+			dy = -(a00 * b1 - a01 * b0) / det;
+			du = q->m.alpha * dx;
+			dv = q->m.aspect * q->m.alpha * dy;
+			break;
+		}
+		}
+		jp[c] = du;
+		jp[nc + c] = dv;
+	}
+	return CATACAL_OK;
+}
+
 /* d(u, v)/d(p[idx[c]]) for the nc columns in idx; jp row-major 2 x nc; the pixel in px. */
 static int jacobian_cols(const struct catacal_quasi *q, const double pw[3], const int *idx,
                          int nc, double *jp, double px[2])
 {
-	double p[CATACAL_QUASI_NPARAMS], a[2], b[2], base[2];
-	struct catacal_quasi t = *q;
 	int c, rc;
 
 	if (aligned(q)) {
@@ -416,31 +475,7 @@ static int jacobian_cols(const struct catacal_quasi *q, const double pw[3], cons
 			return CATACAL_OK;
 		}
 	}
-	rc = catacal_quasi_project(q, pw, base);
-	if (rc != CATACAL_OK)
-		return rc;
-	catacal_quasi_get_params(q, p);
-	for (c = 0; c < nc; c++) {
-		int i = idx[c];
-		double p0 = p[i], h = qstep[i];
-
-		p[i] = p0 + h;
-		catacal_quasi_set_params(&t, p);
-		rc = project_from(&t, pw, base, a);
-		if (rc == CATACAL_OK) {
-			p[i] = p0 - h;
-			catacal_quasi_set_params(&t, p);
-			rc = project_from(&t, pw, base, b);
-		}
-		p[i] = p0;
-		if (rc != CATACAL_OK)
-			return rc;
-		jp[c] = (a[0] - b[0]) / (2.0 * h);
-		jp[nc + c] = (a[1] - b[1]) / (2.0 * h);
-	}
-	px[0] = base[0];
-	px[1] = base[1];
-	return CATACAL_OK;
+	return jacobian_implicit(q, pw, idx, nc, jp, px);
 }
 
 int catacal_quasi_project_jacobian(const struct catacal_quasi *q, const double pw[3],
