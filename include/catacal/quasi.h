@@ -154,14 +154,16 @@ struct catacal_quasi_approx {
 
 /**
  * The best single-viewpoint approximation of @p q for scene points at infinity (what
- * OpenCV's and Kalibr's unified models can hold): u0, v0, k, alpha and a rotation of the
- * frame (a tilted mirror's single-viewpoint frame follows the mirror's axis) fitted by
+ * OpenCV's and Kalibr's unified models can hold): u0, v0, k, alpha, a rotation of the
+ * frame (a tilted mirror's single-viewpoint frame follows the mirror's axis) and the
+ * lens's k1, p1, p2 (the camera is rotated relative to the mirror's axis: a keystone the
+ * radtan terms of both formats take up in part; k2 stays @p q's, 0) fitted by
  * Levenberg-Marquardt so that the single-viewpoint images of the directions of @p q's rays
  * match their pixels, on 12 rings x 48 azimuths between @p r_min_px and @p r_max_px about
  * @p q's centre (px along u; <= 0: 0.15 and 0.9 times the asymptote radius). What is left
  * is the part no single viewpoint explains (the rays leave the mirror at different
  * points), stated in @p out.
- * @param[out] m   the approximation: its intrinsics, @p q's aspect and lens, and the
+ * @param[out] m   the approximation: its intrinsics and lens, @p q's aspect, and the
  *                 pattern's pose in the approximation's frame (psi, tilt_x, tilt_y
  *                 composed with the frame's rotation; Delta is @p q's).
  * @param[out] out its errors against @p q over the same samples.

@@ -550,9 +550,15 @@ static void approx_pixel(const struct catacal_quasi *q, double r_min, double r_m
 	*v = q->m.v0 + q->m.aspect * r * sin(a);
 }
 
-/* The parameters of the approximation: u0, v0, k, alpha and the frame's rotation. */
+/*
+ * The parameters of the approximation: u0, v0, k, alpha, the frame's rotation, then the
+ * lens's k1, p1, p2 (a camera rotated relative to the mirror's axis makes a keystone, which
+ * the radtan terms of the exports take up in part).
+ */
+#define NA 9
 static const int approx_idx[6] = {CATACAL_P_U0, CATACAL_P_V0, CATACAL_P_K, CATACAL_P_ALPHA,
                                   CATACAL_P_TILT_X, CATACAL_P_TILT_Y};
+static const int approx_lens[NA - 6] = {CATACAL_LENS_K1, CATACAL_LENS_P1, CATACAL_LENS_P2};
 
 /*
  * Sum of squared pixel errors of the SVP model @p m on the samples, and with @p ata,
@@ -563,13 +569,13 @@ static const int approx_idx[6] = {CATACAL_P_U0, CATACAL_P_V0, CATACAL_P_K, CATAC
 static double approx_cost(const struct catacal_quasi *q, double r_min, double r_max,
                           const struct catacal_model *m, double *ata, double *atb, int *nsamp)
 {
-	double sum = 0.0, o[3], d[3], u, v, px[2], je[2 * CATACAL_NPARAMS_EXT], row[2][6];
+	double sum = 0.0, o[3], d[3], u, v, px[2], je[2 * CATACAL_NPARAMS_EXT], row[2][NA];
 	int i, j, k, ns = 0;
 
 	if (ata) {
-		for (k = 0; k < 36; k++)
+		for (k = 0; k < NA * NA; k++)
 			ata[k] = 0.0;
-		for (k = 0; k < 6; k++)
+		for (k = 0; k < NA; k++)
 			atb[k] = 0.0;
 	}
 	for (i = 0; i < APPROX_RINGS; i++)
@@ -586,8 +592,22 @@ static double approx_cost(const struct catacal_quasi *q, double r_min, double r_
 					row[0][k] = je[approx_idx[k]];
 					row[1][k] = je[CATACAL_NPARAMS_EXT + approx_idx[k]];
 				}
-				catacal_la_accumulate(ata, atb, row[0], u - px[0], 1.0, 6);
-				catacal_la_accumulate(ata, atb, row[1], v - px[1], 1.0, 6);
+				/* the lens's columns by central differences */
+				for (k = 6; k < NA; k++) {
+					struct catacal_model t = *m;
+					double a[2], b[2], hl = 1e-6;
+
+					t.lens[approx_lens[k - 6]] += hl;
+					if (catacal_model_project(&t, d, a) != CATACAL_OK)
+						return -1.0;
+					t.lens[approx_lens[k - 6]] -= 2.0 * hl;
+					if (catacal_model_project(&t, d, b) != CATACAL_OK)
+						return -1.0;
+					row[0][k] = (a[0] - b[0]) / (2.0 * hl);
+					row[1][k] = (a[1] - b[1]) / (2.0 * hl);
+				}
+				catacal_la_accumulate(ata, atb, row[0], u - px[0], 1.0, NA);
+				catacal_la_accumulate(ata, atb, row[1], v - px[1], 1.0, NA);
 			}
 			ns++;
 		}
@@ -629,7 +649,8 @@ int catacal_quasi_svp_approx(const struct catacal_quasi *q, double r_min_px, dou
                              struct catacal_model *m, struct catacal_quasi_approx *out)
 {
 	struct catacal_model cur, t;
-	double ata[36], atb[6], a[36], b[6], c0, c1 = 0.0, lambda = 1e-3, o[3], d[3], ray[3];
+	double ata[NA * NA], atb[NA], a[NA * NA], b[NA], c0, c1 = 0.0, lambda = 1e-3, o[3], d[3];
+	double ray[3];
 	double sum = 0.0, mx = 0.0, mxd = 0.0, u, v, px[2], ra[9], rq[9], rr[9];
 	int rc, it, i, j, k, ns = 0, ok;
 
@@ -659,19 +680,21 @@ int catacal_quasi_svp_approx(const struct catacal_quasi *q, double r_min_px, dou
 		while (lambda < 1e10) {
 			double p[CATACAL_NPARAMS_EXT];
 
-			for (i = 0; i < 36; i++)
+			for (i = 0; i < NA * NA; i++)
 				a[i] = ata[i];
-			for (i = 0; i < 6; i++) {
-				a[7 * i] *= 1.0 + lambda;
+			for (i = 0; i < NA; i++) {
+				a[(NA + 1) * i] *= 1.0 + lambda;
 				b[i] = atb[i];
 			}
-			if (catacal_la_cholesky(a, 6) == 0) {
-				catacal_la_cholesky_solve(a, 6, b);
+			if (catacal_la_cholesky(a, NA) == 0) {
+				catacal_la_cholesky_solve(a, NA, b);
 				t = cur;
 				catacal_model_get_params_ext(&t, p);
 				for (i = 0; i < 6; i++)
 					p[approx_idx[i]] += b[i];
 				catacal_model_set_params_ext(&t, p);
+				for (i = 6; i < NA; i++)
+					t.lens[approx_lens[i - 6]] += b[i];
 				if (catacal_model_check(&t) == CATACAL_OK) {
 					c1 = approx_cost(q, r_min_px, r_max_px, &t, NULL, NULL, NULL);
 					if (c1 >= 0.0 && c1 <= c0)
@@ -728,6 +751,8 @@ int catacal_quasi_svp_approx(const struct catacal_quasi *q, double r_min_px, dou
 	m->v0 = cur.v0;
 	m->k = cur.k;
 	m->alpha = cur.alpha;
+	for (i = 0; i < 4; i++)
+		m->lens[i] = cur.lens[i];
 	pose_rot(cur.tilt_x, cur.tilt_y, 0.0, ra);
 	pose_rot(q->m.tilt_x, q->m.tilt_y, q->m.psi, rq);
 	for (i = 0; i < 3; i++)

@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "bench.h"
 #include "catacal.h"
@@ -327,12 +328,282 @@ static void timing(void)
 	scene_free(&s);
 }
 
+/* ---- the single-viewpoint approximation (the exports) -------------------------------- */
+
+static void approx_table(void)
+{
+	static const double tilts[] = {0.25, 0.5, 1.0, 1.5, 0.0, 1.0};
+	static const double pins[] = {0.0, 0.0, 0.0, 0.0, 0.5, 0.5};
+	int i;
+
+	printf("\nbest single-viewpoint approximation for points at infinity (the OpenCV / Kalibr "
+	       "exports, catacal_quasi_svp_approx: u0, v0, k, alpha, the frame's rotation and the lens's k1, p1, p2), "
+	       "against the extended model over 0.15 .. 0.9 of the asymptote radius\n\n");
+	printf("| tilt deg | pin mm | RMS px | max px | max ray angle deg | frame tilt deg |\n"
+	       "|---|---|---|---|---|---|\n");
+	for (i = 0; i < 6; i++) {
+		struct catacal_quasi q = camera();
+		struct catacal_quasi_approx ap;
+		struct catacal_model m;
+
+		q.tilt[0] = -tilts[i] * DEG * sin(0.7);
+		q.tilt[1] = tilts[i] * DEG * cos(0.7);
+		q.pinhole[0] = pins[i];
+		if (catacal_quasi_svp_approx(&q, 0.0, 0.0, &m, &ap) != CATACAL_OK) {
+			printf("| %.2f | %.2f | failed |\n", tilts[i], pins[i]);
+			continue;
+		}
+		printf("| %.2f | %.2f | %.4f | %.4f | %.4f | %.4f |\n", tilts[i], pins[i], ap.rms_px,
+		       ap.max_px, ap.max_deg, hypot(ap.frame_tilt[0], ap.frame_tilt[1]) / DEG);
+	}
+}
+
+/* ---- tables from the extended model against the ray-traced truth --------------------- */
+
+/* the miss of the renderer's traced ray at (u, v) against a direction or a point (R_c) */
+static int render_miss(const struct catacal_quasi *truth, const struct catacal_pattern *p,
+                       const struct catacal_render_options *o, double u, double v,
+                       const double t[3], int is_point, double f[3])
+{
+	struct catacal_diag dg;
+	double ow[3], dw[3], oc[3], dc[3], tip[3], n;
+	int i;
+
+	if (catacal_render_ray(&truth->m, p, o, u, v, ow, dw, &dg) != CATACAL_OK)
+		return -1;
+	for (i = 0; i < 3; i++)
+		tip[i] = ow[i] + dw[i];
+	catacal_model_world_to_mirror(&truth->m, ow, oc);
+	catacal_model_world_to_mirror(&truth->m, tip, dc);
+	for (i = 0; i < 3; i++)
+		dc[i] -= oc[i];
+	if (!is_point) {
+		for (i = 0; i < 3; i++)
+			f[i] = dc[i] - t[i];
+		return 0;
+	}
+	n = sqrt(pow(t[0] - oc[0], 2) + pow(t[1] - oc[1], 2) + pow(t[2] - oc[2], 2));
+	for (i = 0; i < 3; i++)
+		f[i] = dc[i] - (t[i] - oc[i]) / n;
+	return 0;
+}
+
+/* the pixel whose traced ray sees t, by Gauss-Newton on the renderer's rays */
+static int render_pixel(const struct catacal_quasi *truth, const struct catacal_pattern *p,
+                        const struct catacal_render_options *o, const double t[3],
+                        int is_point, double px[2])
+{
+	const double h = 1e-4;
+	int it, i;
+
+	for (it = 0; it < 20; it++) {
+		double f[3], fu[3], fv[3], a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0, det, su, sv;
+
+		if (render_miss(truth, p, o, px[0], px[1], t, is_point, f) ||
+		    render_miss(truth, p, o, px[0] + h, px[1], t, is_point, fu) ||
+		    render_miss(truth, p, o, px[0], px[1] + h, t, is_point, fv))
+			return -1;
+		for (i = 0; i < 3; i++) {
+			double ju = (fu[i] - f[i]) / h, jv = (fv[i] - f[i]) / h;
+
+			a00 += ju * ju;
+			a01 += ju * jv;
+			a11 += jv * jv;
+			b0 += ju * f[i];
+			b1 += jv * f[i];
+		}
+		det = a00 * a11 - a01 * a01;
+		su = -(a11 * b0 - a01 * b1) / det;
+		sv = -(a00 * b1 - a01 * b0) / det;
+		px[0] += su;
+		px[1] += sv;
+		if (fabs(su) + fabs(sv) < 1e-9)
+			return 0;
+	}
+	return -1;
+}
+
+static void lut_table(void)
+{
+	static const double scenes[][3] = {{0.5, 0.0, 0.0}, {1.0, 0.0, 0.0}, {1.5, 0.0, 0.0},
+	                                   {1.0, 0.5, 0.0}};
+	struct catacal_pattern p;
+	size_t s;
+	int kind;
+
+	catacal_pattern_default(&p);
+	printf("\ntables from the extended model (catacal_quasi_lut_build; 640x480 source, disc "
+	       "40 px) against the ray-traced truth (catacal_render_ray, Gauss-Newton on its rays; "
+	       "every 3rd row and column), entries decoded (1/64 px steps); the single-viewpoint "
+	       "table of the same camera for comparison; build times CPU\n\n");
+	printf("| tilt deg | pin mm | view | size | valid sampled | ext mean / max px | "
+	       "SVP table mean / max px | build ext ms | build SVP ms |\n"
+	       "|---|---|---|---|---|---|---|---|---|\n");
+	for (s = 0; s < sizeof scenes / sizeof scenes[0]; s++) {
+		struct catacal_render_options o;
+		struct catacal_quasi q = camera();
+		struct catacal_lut_source src;
+
+		catacal_render_options_default(&o);
+		o.width = 640;
+		o.height = 480;
+		o.mirror_c_mm = q.c_mm;
+		o.mirror_tilt = scenes[s][0] * DEG;
+		o.mirror_tilt_azimuth = 0.9;
+		o.pinhole_offset_mm[0] = scenes[s][1];
+		q.tilt[0] = -o.mirror_tilt * sin(0.9);
+		q.tilt[1] = o.mirror_tilt * cos(0.9);
+		q.pinhole[0] = scenes[s][1];
+		catacal_lut_source_default(&src, 640, 480);
+		src.disc_radius_px = 40.0;
+		for (kind = 0; kind < 3; kind++) {
+			struct catacal_view v;
+			struct catacal_lut lut, svp;
+			uint32_t *ent, *ent2;
+			double sum = 0.0, mx = 0.0, ssum = 0.0, smx = 0.0, t0, te, ts;
+			int w, h, x, y, n = 0, ns = 0;
+
+			memset(&v, 0, sizeof v);
+			if (kind == 0) {
+				v.kind = CATACAL_VIEW_PANO;
+				catacal_view_pano_default(&v.u.pano);
+			} else if (kind == 1) {
+				v.kind = CATACAL_VIEW_PERSPECTIVE;
+				catacal_view_perspective_default(&v.u.perspective);
+				v.u.perspective.pitch = -30.0 * DEG;
+			} else {
+				v.kind = CATACAL_VIEW_GROUND;
+				catacal_view_ground_default(&v.u.ground);
+				v.u.ground.camera_height_mm = 120.0;
+				v.u.ground.extent_mm = 800.0;
+				v.u.ground.mm_per_px = 2.0;
+			}
+			catacal_view_size(&v, &w, &h);
+			ent = malloc((size_t)w * (size_t)h * 4);
+			ent2 = malloc((size_t)w * (size_t)h * 4);
+			if (!ent || !ent2)
+				return;
+			t0 = cpu_now();
+			if (catacal_quasi_lut_build(&q, &src, &v, ent, (size_t)w * h * 4, &lut) != CATACAL_OK)
+				return;
+			te = cpu_now() - t0;
+			t0 = cpu_now();
+			catacal_lut_build(&q.m, &src, &v, ent2, (size_t)w * h * 4, &svp);
+			ts = cpu_now() - t0;
+			for (y = 0; y < h; y += 3)
+				for (x = 0; x < w; x += 3) {
+					double t[3], px[2], tp[2], nn, e;
+					size_t i = (size_t)y * (size_t)w + (size_t)x;
+
+					if (!catacal_lut_decode(&lut, ent[i], px))
+						continue;
+					catacal_view_ray(&v, x, y, t);
+					if (kind < 2) {
+						nn = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+						t[0] /= nn;
+						t[1] /= nn;
+						t[2] /= nn;
+					}
+					tp[0] = px[0];
+					tp[1] = px[1];
+					if (render_pixel(&q, &p, &o, t, kind == 2, tp))
+						continue;
+					e = hypot(px[0] - tp[0], px[1] - tp[1]);
+					sum += e;
+					mx = fmax(mx, e);
+					n++;
+					if (catacal_lut_decode(&svp, ent2[i], px)) {
+						e = hypot(px[0] - tp[0], px[1] - tp[1]);
+						ssum += e;
+						smx = fmax(smx, e);
+						ns++;
+					}
+				}
+			printf("| %.2f | %.2f | %s | %dx%d | %d | %.4f / %.4f | %.3f / %.3f | %.0f | %.1f |\n",
+			       scenes[s][0], scenes[s][1], catacal_view_kind_name(v.kind), w, h, n,
+			       n ? sum / n : NAN, mx, ns ? ssum / ns : NAN, smx, 1e3 * te, 1e3 * ts);
+			free(ent);
+			free(ent2);
+		}
+	}
+}
+
+/* ---- instructions per projection (callgrind) ------------------------------------------ */
+
+#define IR_CALLS 2000
+
+/* what callgrind counts: IR_CALLS projections of the pattern's points */
+static int one_projection(const char *which)
+{
+	struct catacal_quasi q = camera();
+	struct catacal_pattern p;
+	double pw[3], px[2], acc = 0.0;
+	int i;
+
+	catacal_pattern_default(&p);
+	q.tilt[0] = 0.01;
+	q.tilt[1] = -0.01;
+	for (i = 0; i < IR_CALLS; i++) {
+		catacal_pattern_point(&p, i % p.vertical_lines, (i / p.vertical_lines) % 4 + 1, pw);
+		if (!strcmp(which, "svp"))
+			catacal_model_project(&q.m, pw, px);
+		else if (!strcmp(which, "quasi"))
+			catacal_quasi_project(&q, pw, px);
+		else
+			return 1;
+		acc += px[0];
+	}
+	bench_sink = acc;
+	return 0;
+}
+
+static double callgrind_ir(const char *self, const char *which, const char *fn)
+{
+	char out[] = "/tmp/catacal-cgq-XXXXXX", cmd[1024], line[512];
+	int fd = mkstemp(out);
+	double ir = -1.0;
+	FILE *f;
+
+	if (fd < 0)
+		return -1.0;
+	close(fd);
+	snprintf(cmd, sizeof cmd,
+	         "valgrind --tool=callgrind --callgrind-out-file=%s '--toggle-collect=%s' '%s' "
+	         "--one %s >/dev/null 2>&1",
+	         out, fn, self, which);
+	if (system(cmd) == 0 && (f = fopen(out, "r"))) {
+		while (fgets(line, sizeof line, f))
+			if (!strncmp(line, "summary:", 8) || !strncmp(line, "totals:", 7))
+				ir = atof(strchr(line, ':') + 1);
+		fclose(f);
+	}
+	unlink(out);
+	return ir;
+}
+
+static void instructions(const char *self)
+{
+	double svp, qua;
+
+	if (getenv("CATACAL_BENCH_NO_CALLGRIND") || system("command -v valgrind >/dev/null 2>&1")) {
+		printf("\ninstructions per projection: valgrind not run\n");
+		return;
+	}
+	svp = callgrind_ir(self, "svp", "catacal_model_project");
+	qua = callgrind_ir(self, "quasi", "catacal_quasi_project");
+	printf("\ninstructions per projection of a pattern point (callgrind, %d calls): SVP %.0f, "
+	       "quasi-central (tilt 0.81 deg) %.0f, ratio %.1f\n",
+	       IR_CALLS, svp / IR_CALLS, qua / IR_CALLS, svp > 0 ? qua / svp : NAN);
+}
+
 int main(int argc, char **argv)
 {
 	static const double tilts[] = {0.25, 0.5, 1.0, 1.5};
 	int trials = 10, i, quick = 0;
 	struct row r;
 
+	if (argc == 3 && !strcmp(argv[1], "--one"))
+		return one_projection(argv[2]);
 	for (i = 1; i < argc; i++) {
 		if (!strcmp(argv[i], "--quick"))
 			quick = 1;
@@ -359,5 +630,8 @@ int main(int argc, char **argv)
 	run_row(1.0, 0.5, 1, trials, 31, &r);
 	print_row(1.0, 0.5, 1, &r);
 	timing();
+	instructions(argv[0]);
+	approx_table();
+	lut_table();
 	return 0;
 }
