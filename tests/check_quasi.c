@@ -1011,6 +1011,58 @@ START_TEST(t_fit_test_quasi)
 }
 END_TEST
 
+/* catacal-lut builds the extended model's table from a quasi-central params file */
+START_TEST(t_tool_lut)
+{
+	struct catacal_quasi q = camera();
+	struct catacal_params p;
+	struct catacal_params_quasi x;
+	struct catacal_diag dg;
+	struct catacal_lut lut;
+	const char *pf = tu_tmp("t.params"), *lf = tu_tmp("t.lut");
+	char *out = NULL;
+	uint32_t *ent;
+	int rc, kind = -1, w, h;
+	struct catacal_view v;
+	struct catacal_lut_source src;
+	struct catacal_lut ref;
+
+	set_tilt(&q, 0.8 * DEG, 2.5);
+	catacal_params_init(&p);
+	p.model = q.m;
+	p.width = 640;
+	p.height = 480;
+	memset(&x, 0, sizeof x);
+	x.has_quasi = 1;
+	x.c_mm = q.c_mm;
+	memcpy(x.tilt, q.tilt, sizeof x.tilt);
+	ck_assert_int_eq(catacal_params_write_quasi(pf, &p, &x, &dg), CATACAL_OK);
+	rc = tu_run(&out, "%s/bin/catacal-lut %s --view perspective --width 64 --height 48 "
+	            "--pitch -20 -o %s", BUILD_DIR, pf, lf);
+	ck_assert_msg(rc == 0, "exit %d: %s", rc, out);
+	ck_assert_msg(strstr(out, "quasi-central"), "%s", out);
+	free(out);
+	ck_assert_int_eq(catacal_lut_read_quasi(lf, &q, &lut, &kind, &dg), CATACAL_OK);
+	ck_assert_int_eq(kind, CATACAL_LUT_MODEL_QUASI);
+	/* the library's table, entry for entry */
+	memset(&v, 0, sizeof v);
+	v.kind = CATACAL_VIEW_PERSPECTIVE;
+	catacal_view_perspective_default(&v.u.perspective);
+	v.u.perspective.width = 64;
+	v.u.perspective.height = 48;
+	v.u.perspective.pitch = -20.0 * DEG;
+	catacal_lut_source_default(&src, 640, 480);
+	ck_assert_int_eq(catacal_view_size(&v, &w, &h), CATACAL_OK);
+	ent = malloc((size_t)w * h * 4);
+	ck_assert_ptr_nonnull(ent);
+	ck_assert_int_eq(catacal_quasi_lut_build(&q, &src, &v, ent, (size_t)w * h * 4, &ref), CATACAL_OK);
+	ck_assert_int_eq(lut.width, w);
+	ck_assert(memcmp(lut.entries, ent, (size_t)w * h * 4) == 0);
+	free(ent);
+	catacal_lut_free(&lut);
+}
+END_TEST
+
 Suite *catacal_suite_quasi(void);
 Suite *catacal_suite_quasi(void)
 {
@@ -1030,6 +1082,7 @@ Suite *catacal_suite_quasi(void)
 	tcase_add_test(tf, t_params_file);
 	tcase_add_test(tf, t_lut_file_export);
 	tcase_add_test(tf, t_fit_test_quasi);
+	tcase_add_test(tf, t_tool_lut);
 	tcase_add_test(tf, t_fit_tilt);
 	tcase_add_test(tf, t_fit_aligned_keeps_svp);
 	tcase_add_test(tf, t_fit_bad_args);

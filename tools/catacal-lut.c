@@ -71,6 +71,8 @@ int main(int argc, char **argv)
 	const char *kind_name = NULL, *output = NULL, *source = NULL;
 	const char *given[VIEW_OPT_COUNT] = {NULL};
 	struct catacal_params params;
+	struct catacal_params_quasi qx; /* a quasi-central calibration (catacal/quasi.h) */
+	struct catacal_quasi quasi;
 	struct catacal_lut_source src;
 	struct catacal_view view;
 	struct catacal_lut lut;
@@ -114,9 +116,10 @@ int main(int argc, char **argv)
 		tool_fail(TOOL_EXIT_USAGE, "--view is required: pano, equirect, perspective or ground");
 	if (!output)
 		tool_fail(TOOL_EXIT_USAGE, "-o VIEW.lut is required");
-	rc = catacal_params_read(argv[optind], &params, &diag);
+	rc = catacal_params_read_quasi(argv[optind], &params, &qx, &diag);
 	if (rc)
 		tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+	catacal_params_quasi_model(&params, &qx, &quasi);
 	/* a finite but absurd model (u0 = 1e300, alpha = 1e-300, k = 1e308) makes no table */
 	rc = catacal_validate_plausible(&params.model, params.width, params.height, NULL, &diag);
 	if (rc)
@@ -143,7 +146,24 @@ int main(int argc, char **argv)
 		         view_opts_ranges());
 
 	clock_gettime(CLOCK_MONOTONIC, &t0);
-	rc = catacal_lut_make(&params.model, &src, &view, &lut);
+	if (catacal_quasi_is_aligned(&quasi)) {
+		rc = catacal_lut_make(&params.model, &src, &view, &lut);
+	} else {
+		/* the extended model's table: a Newton solve per pixel (catacal_quasi_lut_build) */
+		int vw, vh;
+		uint32_t *ent;
+
+		memset(&lut, 0, sizeof lut);
+		rc = catacal_view_size(&view, &vw, &vh);
+		ent = rc ? NULL : malloc((size_t)vw * (size_t)vh * sizeof *ent);
+		if (!rc && !ent)
+			rc = CATACAL_E_NOMEM;
+		if (!rc)
+			rc = catacal_quasi_lut_build(&quasi, &src, &view, ent,
+			                             (size_t)vw * (size_t)vh * sizeof *ent, &lut);
+		if (rc)
+			free(ent);
+	}
 	clock_gettime(CLOCK_MONOTONIC, &t1);
 	if (rc)
 		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT,
@@ -157,7 +177,7 @@ int main(int argc, char **argv)
 		tool_die("out of memory");
 	if (catacal_file_set_add(set, output, &staging, &diag))
 		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
-	rc = catacal_lut_write(staging, &lut, &diag);
+	rc = catacal_lut_write_quasi(staging, &lut, &quasi, &diag);
 	if (rc)
 		tool_fail(TOOL_EXIT_IO, "%s: %s", output, diag.msg);
 	if (catacal_file_set_commit(set, &diag))
@@ -165,10 +185,11 @@ int main(int argc, char **argv)
 	catacal_file_set_free(set);
 	if (!quiet)
 		printf("%s: %s %dx%d from %dx%d frames, %d fractional bits, %.1f %% outside, "
-		       "%zu bytes, built in %.2f ms\n",
+		       "%zu bytes, built in %.2f ms%s\n",
 		       output, kind_name, lut.width, lut.height, sw, sh, lut.frac_bits,
 		       100.0 * (double)outside / (double)n, 128 + 4 * n + 4,
-		       1e3 * ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec)));
+		       1e3 * ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec)),
+		       catacal_quasi_is_aligned(&quasi) ? "" : " (quasi-central model: tilted mirror)");
 	if (outside == n)
 		tool_warn("every pixel of the view is outside the mirror or the frame");
 	catacal_lut_free(&lut);
