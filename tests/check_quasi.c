@@ -428,6 +428,25 @@ START_TEST(t_fit_tilt)
 		              fr.sd[CATACAL_Q_TILT_Y]);
 		ck_assert(fabs(q.m.u0 - q0.m.u0) < 4 * fr.sd[CATACAL_P_U0] + 1e-9);
 		ck_assert(fabs(q.m.k - q0.m.k) < 4 * fr.sd[CATACAL_P_K]);
+		{
+			/* the F-test with fewer independent errors: the same fit, the statistic
+			   scaled by nu / (2 n - p), still keeping a real tilt; 2 n: unchanged */
+			struct catacal_quasi_fit_report f2;
+			struct catacal_quasi qa, qb;
+			int nf = fr.nfree;
+
+			catacal_quasi_from_model(&qa, &m, 30.0);
+			qb = qa;
+			ck_assert_int_eq(catacal_quasi_fit_sources(pts, n, &fo, 2 * n, &qa, &f2),
+			                 CATACAL_OK);
+			ck_assert(f2.f_stat == fr.f_stat && f2.p_value == fr.p_value);
+			ck_assert_int_eq(catacal_quasi_fit_sources(pts, n, &fo, 60, &qb, &f2),
+			                 CATACAL_OK);
+			ck_assert(fabs(f2.f_stat - fr.f_stat * (60.0 - nf) / (2.0 * n - nf)) <
+			          1e-9 * fr.f_stat);
+			ck_assert(f2.p_value >= fr.p_value && f2.keep);
+			ck_assert(memcmp(&qb, &q, sizeof q) == 0);
+		}
 		free(pts);
 		catacal_truth_free(&t);
 	}

@@ -256,7 +256,8 @@ struct catacal_quasi_fit_report {
 	double rms_start_px;              /**< same, at the start (usually the SVP solution) */
 	double sd[CATACAL_QUASI_NPARAMS]; /**< Cramér-Rao sd (s^2 (J^T J)^-1), 0 if fixed */
 	double f_stat;                    /**< F statistic of the extension vs the start's fixed
-	                                       extension (the start refitted without it) */
+	                                       extension (the start refitted without it; scaled
+	                                       by catacal_quasi_fit_sources()) */
 	double p_value;                   /**< its p-value */
 	int keep;                         /**< 1: the F-test keeps the extension (p < alpha) */
 };
@@ -279,6 +280,20 @@ CATACAL_API void catacal_quasi_fit_options_default(struct catacal_quasi_fit_opti
 CATACAL_API int catacal_quasi_fit(const struct catacal_point *pts, int n,
                                   const struct catacal_quasi_fit_options *o,
                                   struct catacal_quasi *q, struct catacal_quasi_fit_report *r);
+
+/**
+ * catacal_quasi_fit() with the F-test's error count: @p sources independent errors among
+ * the 2 n coordinates (points on one line or circle share the detector's fit error;
+ * catacal_validate_detect_noise() counts 2 per line and 5 per circle), so the statistic
+ * is F nu / (2 n - p) against F(ext, nu), nu = sources - p (the Satterthwaite scaling
+ * of the goodness-of-fit test, catacal/validate.h). @p sources <= 0 or >= 2 n: 2 n, which
+ * is catacal_quasi_fit(). The report's f_stat and p_value are the scaled ones.
+ * @return as catacal_quasi_fit().
+ */
+CATACAL_API int catacal_quasi_fit_sources(const struct catacal_point *pts, int n,
+                                          const struct catacal_quasi_fit_options *o,
+                                          int sources, struct catacal_quasi *q,
+                                          struct catacal_quasi_fit_report *r);
 
 #ifdef __cplusplus
 }

@@ -1071,6 +1071,13 @@ int catacal_quasi_fit(const struct catacal_point *pts, int n,
                       const struct catacal_quasi_fit_options *o, struct catacal_quasi *q,
                       struct catacal_quasi_fit_report *r)
 {
+	return catacal_quasi_fit_sources(pts, n, o, 0, q, r);
+}
+
+int catacal_quasi_fit_sources(const struct catacal_point *pts, int n,
+                              const struct catacal_quasi_fit_options *o, int sources,
+                              struct catacal_quasi *q, struct catacal_quasi_fit_report *r)
+{
 	int idx[CATACAL_QUASI_NPARAMS], nb = 0, nf, i, rc, it0 = 0, it1 = 0, ext;
 	double ata[CATACAL_QUASI_NPARAMS * CATACAL_QUASI_NPARAMS], ssr0, ssr1, s2;
 	struct catacal_quasi q0, q1;
@@ -1133,8 +1140,15 @@ int catacal_quasi_fit(const struct catacal_point *pts, int n,
 	for (i = 0; i < nf; i++)
 		r->sd[idx[i]] = cc_sqrt(s2 * ata[i * nf + i]);
 	if (ext > 0 && ssr1 > 0.0) {
-		r->f_stat = ((ssr0 - ssr1) / ext) / (ssr1 / (2 * n - nf));
-		r->p_value = f_survival(r->f_stat, ext, 2 * n - nf);
+		/* the errors of points on one line or circle are shared: with nu = sources - nf
+		   independent errors instead of 2 n - nf, F nu / (2 n - nf) follows F(ext, nu)
+		   (the Satterthwaite scaling of catacal_validate_fit_test()) */
+		int dof = 2 * n - nf, nu = sources > 0 && sources < 2 * n ? sources - nf : dof;
+
+		if (nu < 1)
+			nu = 1;
+		r->f_stat = ((ssr0 - ssr1) / ext) / (ssr1 / dof) * ((double)nu / dof);
+		r->p_value = f_survival(r->f_stat, ext, nu);
 		r->keep = r->p_value < o->f_test_alpha;
 	} else {
 		r->p_value = 1.0;
