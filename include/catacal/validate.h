@@ -275,6 +275,53 @@ CATACAL_API int catacal_ray_error(const struct catacal_model *ref, const struct 
                                   double r_min_px, double r_max_px, int rings, int spokes,
                                   struct catacal_ray_error *out);
 
+/** P(F >= f) for F with (@p d1, @p d2) degrees of freedom (NaN for d1 or d2 < 1). */
+CATACAL_API double catacal_validate_f_sf(double f, int d1, int d2);
+
+/** Level of the lens probe's F-test: chosen before any measurement, as the selection's. */
+#define CATACAL_LENS_PROBE_LEVEL 0.01
+/** The probe's grid of k1: steps of 0.05 from 0 down 12 steps and up 8 (-0.6 .. 0.4). */
+#define CATACAL_LENS_PROBE_STEP 0.05
+#define CATACAL_LENS_PROBE_STEPS_NEG 12
+#define CATACAL_LENS_PROBE_STEPS_POS 8
+
+/** What catacal_validate_lens_probe() found. */
+struct catacal_lens_probe {
+	int tested;           /**< 1 if run */
+	double k1;            /**< the radial k1 that explains the data best (a hint: one image
+	                           cannot tell k1 from k and alpha well) */
+	double rms0_px;       /**< residual RMS per coordinate without a lens, px */
+	double rms1_px;       /**< with that k1, px */
+	double f_stat;        /**< F of the one parameter k1, scaled for shared errors */
+	int df2;              /**< its denominator degrees of freedom, nu */
+	double p_value;       /**< P(F(1, nu) >= f_stat) */
+	double level;         /**< CATACAL_LENS_PROBE_LEVEL */
+	int suspected;        /**< 1: p_value < level: the data call for a camera lens */
+	double ray_mean_deg;  /**< angle between the rays of the two explanations (no lens, the
+	                           lens k1) from 0.1 alpha to 0.98 of the asymptote radius */
+	double ray_max_deg;
+	struct catacal_model with_lens; /**< the calibration with that k1 */
+};
+
+/**
+ * Would a camera lens explain the data better than @p m (no lens)? A lens with radial
+ * distortion k1 is nearly a change of k and alpha on one cylinder image, so a mild lens
+ * leaves a small residual and passes the fit test while its rays go astray. The probe
+ * refits (catacal_solve_refine(), options @p so or the defaults, wall and optional
+ * parameters as there) with k1 held on the grid above and refined by golden section,
+ * and tests the best k1 with the nested F-test, its statistic scaled by nu / (2 n - p)
+ * for @p sources independent errors (catacal_validate_detect_noise(); <= 0: 2 n). A
+ * significant k1 means the data show a lens the model absorbs; the ray angle between the
+ * two explanations says what is at stake. It cannot show a lens the data do not
+ * distinguish (bench_lens measures where that is).
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL, @p m has a lens), a model code,
+ *         CATACAL_E_SOLVE_FEW_POINTS or CATACAL_E_SOLVE (the refit of @p m failed).
+ */
+CATACAL_API int catacal_validate_lens_probe(const struct catacal_point *pts, int n,
+                                            const struct catacal_model *m,
+                                            const struct catacal_solve_options *so,
+                                            int sources, struct catacal_lens_probe *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -600,3 +600,190 @@ int catacal_validate_fit_test_quasi(const struct catacal_quasi *q,
 	return fit_test(NULL, q, pts, n, var_t, var_r, sigma_px, sources, nfit,
 	                CATACAL_QUASI_NPARAMS, out);
 }
+
+/* ---- the camera lens probe (issue 11 item 4) ------------------------------------------- */
+
+/*
+ * The regularised incomplete beta function I_x(a, b) by its continued fraction (modified
+ * Lentz), using the symmetry I_x(a, b) = 1 - I_{1-x}(b, a) where the fraction converges
+ * slowly.
+ */
+static double beta_cf(double x, double a, double b)
+{
+	double c = 1.0, d = 1.0 - (a + b) * x / (a + 1.0), h, num, del;
+	int m;
+
+	if (fabs(d) < 1e-300)
+		d = 1e-300;
+	d = 1.0 / d;
+	h = d;
+	for (m = 1; m <= 500; m++) {
+		num = m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m));
+		d = 1.0 + num * d;
+		c = 1.0 + num / c;
+		d = fabs(d) < 1e-300 ? 1e300 : 1.0 / d;
+		if (fabs(c) < 1e-300)
+			c = 1e-300;
+		h *= d * c;
+		num = -(a + m) * (a + b + m) * x / ((a + 2.0 * m) * (a + 2.0 * m + 1.0));
+		d = 1.0 + num * d;
+		c = 1.0 + num / c;
+		d = fabs(d) < 1e-300 ? 1e300 : 1.0 / d;
+		if (fabs(c) < 1e-300)
+			c = 1e-300;
+		del = d * c;
+		h *= del;
+		if (fabs(del - 1.0) < 1e-15)
+			break;
+	}
+	return h;
+}
+
+static double inc_beta(double x, double a, double b)
+{
+	double front;
+
+	if (!(x > 0.0))
+		return 0.0;
+	if (!(x < 1.0))
+		return 1.0;
+	front = exp(lgamma(a + b) - lgamma(a) - lgamma(b) + a * log(x) + b * log1p(-x));
+	if (x < (a + 1.0) / (a + b + 2.0))
+		return front * beta_cf(x, a, b) / a;
+	return 1.0 - front * beta_cf(1.0 - x, b, a) / b;
+}
+
+double catacal_validate_f_sf(double f, int d1, int d2)
+{
+	if (d1 < 1 || d2 < 1 || isnan(f))
+		return NAN;
+	if (!(f > 0.0))
+		return 1.0;
+	return inc_beta((double)d2 / (d2 + d1 * f), 0.5 * d2, 0.5 * d1);
+}
+
+/* The residual sum of squares of the refit from @p start with the lens's k1 = @p k1. */
+static double sse_with_k1(const struct catacal_point *pts, int n, const struct catacal_model *start,
+                          const struct catacal_solve_options *so, double k1,
+                          struct catacal_model *out)
+{
+	struct catacal_solve_report r;
+	struct catacal_model m = *start;
+
+	m.lens[CATACAL_LENS_K1] = k1;
+	if (catacal_solve_refine(pts, n, &m, so, &r) != CATACAL_OK)
+		return -1.0;
+	if (out)
+		*out = m;
+	return r.rms_px * r.rms_px * n; /* rms over points of the 2-D error: the SSE / n */
+}
+
+int catacal_validate_lens_probe(const struct catacal_point *pts, int n,
+                                const struct catacal_model *m,
+                                const struct catacal_solve_options *so, int sources,
+                                struct catacal_lens_probe *out)
+{
+	struct catacal_solve_options def;
+	struct catacal_model cur, best, t;
+	struct catacal_ray_error re;
+	double s0, sb, lo, hi, a, b, fa, fb, g = 0.5 * (sqrt(5.0) - 1.0), k;
+	int rc, i, dir, nfit, dof, nu;
+
+	if (!pts || !m || !out)
+		return CATACAL_E_INVAL;
+	memset(out, 0, sizeof *out);
+	rc = catacal_model_check(m);
+	if (rc)
+		return rc;
+	if (catacal_model_has_lens(m))
+		return CATACAL_E_INVAL; /* a lens given: nothing to probe */
+	if (!so) {
+		catacal_solve_options_default(&def);
+		so = &def;
+	}
+	nfit = CATACAL_NPARAMS + (so->fit_aspect ? 1 : 0) + (so->fit_tilt ? 2 : 0) + 1;
+	if (2 * n <= nfit + 1)
+		return CATACAL_E_SOLVE_FEW_POINTS;
+	s0 = sse_with_k1(pts, n, m, so, 0.0, &cur);
+	if (s0 < 0.0)
+		return CATACAL_E_SOLVE;
+	/* a profile over k1 on a grid of ordinary lenses, each refit started from its
+	   neighbour's, then golden-section search around the best */
+	best = cur;
+	sb = s0;
+	out->k1 = 0.0;
+	for (dir = -1; dir <= 1; dir += 2) {
+		t = cur;
+		for (i = 1; i <= (dir < 0 ? CATACAL_LENS_PROBE_STEPS_NEG : CATACAL_LENS_PROBE_STEPS_POS);
+		     i++) {
+			struct catacal_model r;
+			double s;
+
+			k = dir * CATACAL_LENS_PROBE_STEP * i;
+			s = sse_with_k1(pts, n, &t, so, k, &r);
+			if (s < 0.0)
+				break;
+			t = r;
+			if (s < sb) {
+				sb = s;
+				best = r;
+				out->k1 = k;
+			}
+		}
+	}
+	lo = out->k1 - CATACAL_LENS_PROBE_STEP;
+	hi = out->k1 + CATACAL_LENS_PROBE_STEP;
+	a = hi - g * (hi - lo);
+	b = lo + g * (hi - lo);
+	fa = sse_with_k1(pts, n, &best, so, a, NULL);
+	fb = sse_with_k1(pts, n, &best, so, b, NULL);
+	for (i = 0; i < 30 && fa >= 0.0 && fb >= 0.0; i++) {
+		if (fa < fb) {
+			hi = b;
+			b = a;
+			fb = fa;
+			a = hi - g * (hi - lo);
+			fa = sse_with_k1(pts, n, &best, so, a, NULL);
+		} else {
+			lo = a;
+			a = b;
+			fa = fb;
+			b = lo + g * (hi - lo);
+			fb = sse_with_k1(pts, n, &best, so, b, NULL);
+		}
+	}
+	k = 0.5 * (lo + hi);
+	{
+		struct catacal_model r;
+		double s = sse_with_k1(pts, n, &best, so, k, &r);
+
+		if (s >= 0.0 && s < sb) {
+			sb = s;
+			best = r;
+			out->k1 = k;
+		}
+	}
+	out->tested = 1;
+	out->rms0_px = sqrt(s0 / (2.0 * n));
+	out->rms1_px = sqrt(sb / (2.0 * n));
+	out->with_lens = best;
+	/* the F-test of k1 (1 parameter), errors shared along lines and circles as in the fit
+	   test: F nu / dof against F(1, nu) */
+	dof = 2 * n - nfit;
+	nu = sources > 0 && sources < 2 * n ? sources - nfit : dof;
+	if (nu < 1)
+		nu = 1;
+	out->df2 = nu;
+	out->f_stat = sb > 0.0 ? (s0 - sb) / (sb / dof) * ((double)nu / dof) : 0.0;
+	if (out->f_stat < 0.0)
+		out->f_stat = 0.0;
+	out->p_value = catacal_validate_f_sf(out->f_stat, 1, nu);
+	out->level = CATACAL_LENS_PROBE_LEVEL;
+	out->suspected = out->p_value < out->level;
+	/* what is at stake: the rays of the two explanations over the field */
+	if (catacal_ray_error(&best, &cur, 0.1 * best.alpha, 0.0, 20, 72, &re) == CATACAL_OK) {
+		out->ray_mean_deg = re.mean_deg;
+		out->ray_max_deg = re.max_deg;
+	}
+	return CATACAL_OK;
+}

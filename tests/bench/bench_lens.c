@@ -85,6 +85,22 @@ static const char *lens_note(const struct calib_chain *ch)
 	return buf;
 }
 
+/* the lens probe of an accepted calibration, with the detector's independent errors */
+static int probe_of(const struct calib_chain *ch, struct catacal_lens_probe *lp)
+{
+	double *vt = calloc((size_t)ch->n, sizeof *vt), *vr = calloc((size_t)ch->n, sizeof *vr);
+	int sources = 0, rc = -1;
+
+	if (vt && vr &&
+	    catacal_validate_detect_noise(ch->det, ch->pts, ch->n, ch->model.u0, ch->model.v0,
+	                                  ch->line_rho, ch->circle_rho, vt, vr, &sources) == 0)
+		rc = catacal_validate_lens_probe(ch->pts, ch->n, &ch->model, &ch->co.solve, sources,
+		                                 lp);
+	free(vt);
+	free(vr);
+	return rc;
+}
+
 struct lens_case {
 	double k1, k2, p1, p2;
 	double mirror_tilt_deg; /* a misaligned mirror instead (no lens): the probe's false alarm */
@@ -100,8 +116,9 @@ static void run(const struct lens_case *lc, int ncase, int given)
 	co.xval_reps = 0;
 	co.jackknife = 0;
 	printf("| k1 | k2 | p1, p2 | points | RMS px | k (%%) | alpha (%%) | fit ratio | verdict "
-	       "| rays disc-horizon mean / max deg | horizon-rim | whole field |\n"
-	       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+	       "| rays disc-horizon mean / max deg | horizon-rim | whole field | lens probe (accepted "
+	       "only): k1, p, rays at stake max deg |\n"
+	       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
 	for (c = 0; c < ncase; c++) {
 		struct catacal_render_options ro;
 		struct catacal_image img;
@@ -162,13 +179,22 @@ static void run(const struct lens_case *lc, int ncase, int given)
 		field_error(&base, &ro, &ch.model, hor, rim, &fu);
 		field_error(&base, &ro, &ch.model, disc, rim, &fa);
 		printf(" %d | %.4f | %+.2f | %+.2f | %.2f | %s | %.4f / %.4f | %.4f / %.4f | %.4f / "
-		       "%.4f |\n",
+		       "%.4f |",
 		       ch.n, ch.res.rms_px, 100 * (ch.model.k / base.k - 1),
 		       100 * (ch.model.alpha / base.alpha - 1), ch.fit.tested ? ch.fit.ratio : NAN,
 		       rc == CATACAL_OK ? "accepted"
 		       : ch.lens_suspected ? lens_note(&ch)
 		       : ch.verdict == CALIB_CHAIN_POOR_FIT ? "poor fit" : "implausible",
 		       fl.mean, fl.max, fu.mean, fu.max, fa.mean, fa.max);
+		{
+			struct catacal_lens_probe lp;
+
+			if (rc == CATACAL_OK && !given && probe_of(&ch, &lp) == 0)
+				printf(" %+.3f, p %.2g%s, %.3f |\n", lp.k1, lp.p_value,
+				       lp.suspected ? " (WARNED)" : "", lp.ray_max_deg);
+			else
+				printf(" |\n");
+		}
 		if (fl.failed + fu.failed)
 			printf("|  |  |  | (%d pixels of the field not back-projected) |\n",
 			       fl.failed + fu.failed);
@@ -177,6 +203,50 @@ static void run(const struct lens_case *lc, int ncase, int given)
 		catacal_image_free(&img);
 	}
 	printf("\n");
+}
+
+/* the probe on aligned renders without a lens: how often it would warn (false alarms) */
+static void false_alarms(int trials)
+{
+	struct calib_chain_options co;
+	int t, warned = 0, done = 0;
+	double worst = 0.0;
+
+	calib_chain_options_default(&co);
+	co.xval_reps = 0;
+	co.jackknife = 0;
+	for (t = 0; t < trials; t++) {
+		struct catacal_render_options ro;
+		struct catacal_image img;
+		struct catacal_diag diag;
+		struct calib_chain ch;
+		struct catacal_lens_probe lp;
+
+		catacal_render_options_default(&ro);
+		ro.blur_sigma_px = 0.5 + 0.05 * (t % 8);
+		ro.noise_sigma = 0.5 + 0.25 * (t % 5);
+		ro.seed = 5000 + t;
+		if (catacal_render(&base, &pat, &ro, &img, &diag))
+			continue;
+		if (calib_chain_init(&ch)) {
+			catacal_image_free(&img);
+			return;
+		}
+		if (calib_chain_detect(&ch, &img, &pat, &co, &diag) == 0 &&
+		    (catacal_pattern_wall(&pat, &ch.wall), calib_chain_solve(&ch, &co, &diag) == 0) &&
+		    calib_chain_accept(&ch, &co, img.width, img.height, &pat) == 0 &&
+		    probe_of(&ch, &lp) == 0) {
+			done++;
+			warned += lp.suspected;
+			worst = fmax(worst, lp.ray_max_deg);
+		}
+		calib_chain_free(&ch);
+		catacal_image_free(&img);
+	}
+	printf("3. the lens probe on %d accepted aligned renders without a lens (blur 0.5 .. 0.85 "
+	       "px, noise 0.5 .. 1.5 gray levels): warned on %d (%.1f %%; level %g), largest ray "
+	       "difference between the two explanations %.3f deg\n\n",
+	       done, warned, done ? 100.0 * warned / done : 0.0, CATACAL_LENS_PROBE_LEVEL, worst);
 }
 
 int main(void)
@@ -214,5 +284,6 @@ int main(void)
 	printf("2. the lens given (catacal-calib --lens k1,k2,p1,p2; the model projects through "
 	       "it):\n\n");
 	run(cases, (int)(sizeof cases / sizeof cases[0]) - 3, 1);
+	false_alarms(getenv("CATACAL_BENCH_QUICK") ? 10 : 40);
 	return 0;
 }
