@@ -13,6 +13,7 @@
 
 #include "catacal/button.h"
 #include "catacal/calib.h"
+#include "catacal/chain.h"
 #include "catacal/common.h"
 #include "catacal/corners.h"
 #include "catacal/detect.h"
@@ -25,6 +26,7 @@
 #include "catacal/model.h"
 #include "catacal/params.h"
 #include "catacal/pattern.h"
+#include "catacal/planar.h"
 #include "catacal/print.h"
 #include "catacal/quasi.h"
 #include "catacal/render.h"

@@ -237,6 +237,17 @@ CATACAL_API int catacal_lut_read_quasi(const char *path, const struct catacal_qu
                                        struct catacal_lut *lut, int *model_kind,
                                        struct catacal_diag *diag);
 
+/**
+ * catacal_lut_make_file() for the extended model (host): the checks, then
+ * catacal_quasi_lut_build() and catacal_lut_write_quasi(); an aligned @p q is
+ * catacal_lut_make_file() of its model (the same file).
+ * @return catacal_lut_make_file()'s codes or a code of catacal_quasi_check().
+ */
+CATACAL_API int catacal_lut_make_file_quasi(const char *path, const struct catacal_quasi *q,
+                                            const struct catacal_lut_source *src,
+                                            const struct catacal_view *view,
+                                            struct catacal_lut *out, struct catacal_diag *diag);
+
 /** Which parameters a quasi-central fit frees (the 8 of catacal_param always). */
 struct catacal_quasi_fit_options {
 	int fit_tilt;          /**< 1: the mirror tilt (2) */

@@ -516,3 +516,50 @@ int catacal_lut_read_quasi(const char *path, const struct catacal_quasi *expect,
 	return read_impl(path, expect != NULL, expect ? catacal_quasi_lut_hash(expect) : 0, lut,
 	                 model_kind, diag);
 }
+
+int catacal_lut_make_file_quasi(const char *path, const struct catacal_quasi *q,
+                                const struct catacal_lut_source *src,
+                                const struct catacal_view *view, struct catacal_lut *out,
+                                struct catacal_diag *diag)
+{
+	struct catacal_lut lut;
+	uint32_t *ent;
+	int rc, w, h;
+
+	memset(&lut, 0, sizeof lut);
+	if (out)
+		memset(out, 0, sizeof *out);
+	catacal_diag_clear(diag);
+	if (!path || !q || !src || !view)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "table: no %s",
+		                        !path ? "file name" : !q ? "model" : !src ? "source" : "view");
+	if ((rc = catacal_quasi_check(q)))
+		return catacal_diag_set(diag, rc, "%s: the model: %s", path, catacal_strerror(rc));
+	if (catacal_quasi_is_aligned(q))
+		return catacal_lut_make_file(path, &q->m, src, view, out, diag);
+	if ((rc = catacal_lut_source_check(src)))
+		return catacal_diag_set(diag, rc,
+		                        "%s: source %dx%d, rim %g px, disc %g px: sides must be 2 .. %d "
+		                        "and the rim beyond the disc",
+		                        path, src->width, src->height, src->rim_radius_px,
+		                        src->disc_radius_px, CATACAL_LUT_MAX_SRC_DIM);
+	if ((rc = catacal_view_size(view, &w, &h)))
+		return catacal_diag_set(diag, rc, "%s: %s view: an option is out of range (%s)", path,
+		                        catacal_view_kind_name(view->kind),
+		                        catacal_view_option_ranges());
+	ent = malloc((size_t)w * (size_t)h * sizeof *ent);
+	if (!ent)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	rc = catacal_quasi_lut_build(q, src, view, ent, (size_t)w * (size_t)h * sizeof *ent, &lut);
+	if (rc) {
+		free(ent);
+		return catacal_diag_set(diag, rc, "%s: building the table: %s", path,
+		                        catacal_strerror(rc));
+	}
+	rc = catacal_lut_write_quasi(path, &lut, q, diag);
+	if (rc || !out)
+		catacal_lut_free(&lut);
+	else
+		*out = lut;
+	return rc;
+}
