@@ -354,31 +354,6 @@ int catacal_quasi_project(const struct catacal_quasi *q, const double pw[3], dou
 	return catacal_quasi_project_mirror(q, pc, px);
 }
 
-/*
- * catacal_quasi_project() from the start pixel @p start instead of the single-viewpoint
- * projection (the Jacobian's neighbours start from the base point's pixel).
- */
-static int project_from(const struct catacal_quasi *q, const double pw[3],
-                        const double start[2], double px[2])
-{
-	struct qsetup s;
-	double pc[3];
-	int rc = catacal_quasi_check(q);
-
-	if (rc != CATACAL_OK)
-		return rc;
-	if (!(cc_fabs(q->m.tilt_x) < 0.5 * CC_PI) || !(cc_fabs(q->m.tilt_y) < 0.5 * CC_PI))
-		return CATACAL_E_MODEL_TILT;
-	catacal_model_world_to_mirror(&q->m, pw, pc);
-	qsetup_init(&s, q);
-	px[0] = start[0];
-	px[1] = start[1];
-	rc = solve_point(&s, pc, 0, px);
-	if (rc != CATACAL_OK)
-		px[0] = px[1] = 0.0;
-	return rc;
-}
-
 /* No tilt, no offset: every ray through F (the single-viewpoint model, quasi.h). */
 static int aligned(const struct catacal_quasi *q)
 {
@@ -391,12 +366,96 @@ static const double qstep[CATACAL_QUASI_NPARAMS] = {1e-3, 1e-3, 1e-5, 1e-3, 1e-4
                                                     1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-4,
                                                     1e-4};
 
+/*
+ * d(x, y)/d(p) at a solution of the reflection (the implicit function theorem): the miss
+ * F(x, y; p) is 0 there, so J_xy d(x, y) + F_p dp = 0 and d(x, y) = -(J^T J)^-1 J^T F_p
+ * (3 equations, 2 unknowns, consistent). J_xy and F_p by central differences of the miss
+ * at the fixed solution: two traces per parameter instead of two Newton solves.
+ */
+static int jacobian_implicit(const struct catacal_quasi *q, const double pw[3], const int *idx,
+                             int nc, double *jp, double px[2])
+{
+	const double hx = 1e-6;
+	double p[CATACAL_QUASI_NPARAMS], pc[3], f1[3], f2[3], jx[3], jy[3], tmp;
+	double a00 = 0.0, a01 = 0.0, a11 = 0.0, det, x, y;
+	struct catacal_quasi t = *q;
+	struct qsetup s;
+	int c, k, rc;
+
+	rc = catacal_quasi_project(q, pw, px);
+	if (rc != CATACAL_OK)
+		return rc;
+	qsetup_init(&s, q);
+	catacal_model_world_to_mirror(&q->m, pw, pc);
+	x = (px[0] - s.u0) * s.ia;
+	y = (px[1] - s.v0) * s.iav;
+	if (miss(&s, pc, 0, x + hx, y, f1, &tmp) || miss(&s, pc, 0, x - hx, y, f2, &tmp))
+		return CATACAL_E_QUASI_NOCONVERGE;
+	for (k = 0; k < 3; k++)
+		jx[k] = (f1[k] - f2[k]) / (2.0 * hx);
+	if (miss(&s, pc, 0, x, y + hx, f1, &tmp) || miss(&s, pc, 0, x, y - hx, f2, &tmp))
+		return CATACAL_E_QUASI_NOCONVERGE;
+	for (k = 0; k < 3; k++) {
+		jy[k] = (f1[k] - f2[k]) / (2.0 * hx);
+		a00 += jx[k] * jx[k];
+		a01 += jx[k] * jy[k];
+		a11 += jy[k] * jy[k];
+	}
+	det = a00 * a11 - a01 * a01;
+	if (!(det > 0.0) || !cc_isfinite(det))
+		return CATACAL_E_QUASI_NOCONVERGE;
+	catacal_quasi_get_params(q, p);
+	for (c = 0; c < nc; c++) {
+		int i = idx[c];
+		double du = 0.0, dv = 0.0;
+
+		switch (i) {
+		case CATACAL_P_U0: du = 1.0; break;
+		case CATACAL_P_V0: dv = 1.0; break;
+		case CATACAL_P_ALPHA:
+			du = x;
+			dv = q->m.aspect * y;
+			break;
+		case CATACAL_P_ASPECT: dv = q->m.alpha * y; break;
+		default: {
+			/* k, the pose and the extension move the miss at the fixed (x, y) */
+			double p0 = p[i], h = qstep[i], b0 = 0.0, b1 = 0.0, fp, dx, dy;
+			struct qsetup st;
+			double pt[3];
+
+			for (k = 0; k < 2; k++) {
+				p[i] = p0 + (k ? -h : h);
+				catacal_quasi_set_params(&t, p);
+				qsetup_init(&st, &t);
+				catacal_model_world_to_mirror(&t.m, pw, pt);
+				if (miss(&st, pt, 0, x, y, k ? f2 : f1, &tmp)) {
+					p[i] = p0;
+					return CATACAL_E_QUASI_NOCONVERGE;
+				}
+			}
+			p[i] = p0;
+			for (k = 0; k < 3; k++) {
+				fp = (f1[k] - f2[k]) / (2.0 * h);
+				b0 += jx[k] * fp;
+				b1 += jy[k] * fp;
+			}
+			dx = -(a11 * b0 - a01 * b1) / det;
+			dy = -(a00 * b1 - a01 * b0) / det;
+			du = q->m.alpha * dx;
+			dv = q->m.aspect * q->m.alpha * dy;
+			break;
+		}
+		}
+		jp[c] = du;
+		jp[nc + c] = dv;
+	}
+	return CATACAL_OK;
+}
+
 /* d(u, v)/d(p[idx[c]]) for the nc columns in idx; jp row-major 2 x nc; the pixel in px. */
 static int jacobian_cols(const struct catacal_quasi *q, const double pw[3], const int *idx,
                          int nc, double *jp, double px[2])
 {
-	double p[CATACAL_QUASI_NPARAMS], a[2], b[2], base[2];
-	struct catacal_quasi t = *q;
 	int c, rc;
 
 	if (aligned(q)) {
@@ -416,31 +475,7 @@ static int jacobian_cols(const struct catacal_quasi *q, const double pw[3], cons
 			return CATACAL_OK;
 		}
 	}
-	rc = catacal_quasi_project(q, pw, base);
-	if (rc != CATACAL_OK)
-		return rc;
-	catacal_quasi_get_params(q, p);
-	for (c = 0; c < nc; c++) {
-		int i = idx[c];
-		double p0 = p[i], h = qstep[i];
-
-		p[i] = p0 + h;
-		catacal_quasi_set_params(&t, p);
-		rc = project_from(&t, pw, base, a);
-		if (rc == CATACAL_OK) {
-			p[i] = p0 - h;
-			catacal_quasi_set_params(&t, p);
-			rc = project_from(&t, pw, base, b);
-		}
-		p[i] = p0;
-		if (rc != CATACAL_OK)
-			return rc;
-		jp[c] = (a[0] - b[0]) / (2.0 * h);
-		jp[nc + c] = (a[1] - b[1]) / (2.0 * h);
-	}
-	px[0] = base[0];
-	px[1] = base[1];
-	return CATACAL_OK;
+	return jacobian_implicit(q, pw, idx, nc, jp, px);
 }
 
 int catacal_quasi_project_jacobian(const struct catacal_quasi *q, const double pw[3],
@@ -515,9 +550,15 @@ static void approx_pixel(const struct catacal_quasi *q, double r_min, double r_m
 	*v = q->m.v0 + q->m.aspect * r * sin(a);
 }
 
-/* The parameters of the approximation: u0, v0, k, alpha and the frame's rotation. */
+/*
+ * The parameters of the approximation: u0, v0, k, alpha, the frame's rotation, then the
+ * lens's k1, p1, p2 (a camera rotated relative to the mirror's axis makes a keystone, which
+ * the radtan terms of the exports take up in part).
+ */
+#define NA 9
 static const int approx_idx[6] = {CATACAL_P_U0, CATACAL_P_V0, CATACAL_P_K, CATACAL_P_ALPHA,
                                   CATACAL_P_TILT_X, CATACAL_P_TILT_Y};
+static const int approx_lens[NA - 6] = {CATACAL_LENS_K1, CATACAL_LENS_P1, CATACAL_LENS_P2};
 
 /*
  * Sum of squared pixel errors of the SVP model @p m on the samples, and with @p ata,
@@ -528,13 +569,13 @@ static const int approx_idx[6] = {CATACAL_P_U0, CATACAL_P_V0, CATACAL_P_K, CATAC
 static double approx_cost(const struct catacal_quasi *q, double r_min, double r_max,
                           const struct catacal_model *m, double *ata, double *atb, int *nsamp)
 {
-	double sum = 0.0, o[3], d[3], u, v, px[2], je[2 * CATACAL_NPARAMS_EXT], row[2][6];
+	double sum = 0.0, o[3], d[3], u, v, px[2], je[2 * CATACAL_NPARAMS_EXT], row[2][NA];
 	int i, j, k, ns = 0;
 
 	if (ata) {
-		for (k = 0; k < 36; k++)
+		for (k = 0; k < NA * NA; k++)
 			ata[k] = 0.0;
-		for (k = 0; k < 6; k++)
+		for (k = 0; k < NA; k++)
 			atb[k] = 0.0;
 	}
 	for (i = 0; i < APPROX_RINGS; i++)
@@ -551,8 +592,22 @@ static double approx_cost(const struct catacal_quasi *q, double r_min, double r_
 					row[0][k] = je[approx_idx[k]];
 					row[1][k] = je[CATACAL_NPARAMS_EXT + approx_idx[k]];
 				}
-				catacal_la_accumulate(ata, atb, row[0], u - px[0], 1.0, 6);
-				catacal_la_accumulate(ata, atb, row[1], v - px[1], 1.0, 6);
+				/* the lens's columns by central differences */
+				for (k = 6; k < NA; k++) {
+					struct catacal_model t = *m;
+					double a[2], b[2], hl = 1e-6;
+
+					t.lens[approx_lens[k - 6]] += hl;
+					if (catacal_model_project(&t, d, a) != CATACAL_OK)
+						return -1.0;
+					t.lens[approx_lens[k - 6]] -= 2.0 * hl;
+					if (catacal_model_project(&t, d, b) != CATACAL_OK)
+						return -1.0;
+					row[0][k] = (a[0] - b[0]) / (2.0 * hl);
+					row[1][k] = (a[1] - b[1]) / (2.0 * hl);
+				}
+				catacal_la_accumulate(ata, atb, row[0], u - px[0], 1.0, NA);
+				catacal_la_accumulate(ata, atb, row[1], v - px[1], 1.0, NA);
 			}
 			ns++;
 		}
@@ -594,7 +649,8 @@ int catacal_quasi_svp_approx(const struct catacal_quasi *q, double r_min_px, dou
                              struct catacal_model *m, struct catacal_quasi_approx *out)
 {
 	struct catacal_model cur, t;
-	double ata[36], atb[6], a[36], b[6], c0, c1 = 0.0, lambda = 1e-3, o[3], d[3], ray[3];
+	double ata[NA * NA], atb[NA], a[NA * NA], b[NA], c0, c1 = 0.0, lambda = 1e-3, o[3], d[3];
+	double ray[3];
 	double sum = 0.0, mx = 0.0, mxd = 0.0, u, v, px[2], ra[9], rq[9], rr[9];
 	int rc, it, i, j, k, ns = 0, ok;
 
@@ -624,19 +680,21 @@ int catacal_quasi_svp_approx(const struct catacal_quasi *q, double r_min_px, dou
 		while (lambda < 1e10) {
 			double p[CATACAL_NPARAMS_EXT];
 
-			for (i = 0; i < 36; i++)
+			for (i = 0; i < NA * NA; i++)
 				a[i] = ata[i];
-			for (i = 0; i < 6; i++) {
-				a[7 * i] *= 1.0 + lambda;
+			for (i = 0; i < NA; i++) {
+				a[(NA + 1) * i] *= 1.0 + lambda;
 				b[i] = atb[i];
 			}
-			if (catacal_la_cholesky(a, 6) == 0) {
-				catacal_la_cholesky_solve(a, 6, b);
+			if (catacal_la_cholesky(a, NA) == 0) {
+				catacal_la_cholesky_solve(a, NA, b);
 				t = cur;
 				catacal_model_get_params_ext(&t, p);
 				for (i = 0; i < 6; i++)
 					p[approx_idx[i]] += b[i];
 				catacal_model_set_params_ext(&t, p);
+				for (i = 6; i < NA; i++)
+					t.lens[approx_lens[i - 6]] += b[i];
 				if (catacal_model_check(&t) == CATACAL_OK) {
 					c1 = approx_cost(q, r_min_px, r_max_px, &t, NULL, NULL, NULL);
 					if (c1 >= 0.0 && c1 <= c0)
@@ -693,6 +751,8 @@ int catacal_quasi_svp_approx(const struct catacal_quasi *q, double r_min_px, dou
 	m->v0 = cur.v0;
 	m->k = cur.k;
 	m->alpha = cur.alpha;
+	for (i = 0; i < 4; i++)
+		m->lens[i] = cur.lens[i];
 	pose_rot(cur.tilt_x, cur.tilt_y, 0.0, ra);
 	pose_rot(q->m.tilt_x, q->m.tilt_y, q->m.psi, rq);
 	for (i = 0; i < 3; i++)
@@ -1011,6 +1071,13 @@ int catacal_quasi_fit(const struct catacal_point *pts, int n,
                       const struct catacal_quasi_fit_options *o, struct catacal_quasi *q,
                       struct catacal_quasi_fit_report *r)
 {
+	return catacal_quasi_fit_sources(pts, n, o, 0, q, r);
+}
+
+int catacal_quasi_fit_sources(const struct catacal_point *pts, int n,
+                              const struct catacal_quasi_fit_options *o, int sources,
+                              struct catacal_quasi *q, struct catacal_quasi_fit_report *r)
+{
 	int idx[CATACAL_QUASI_NPARAMS], nb = 0, nf, i, rc, it0 = 0, it1 = 0, ext;
 	double ata[CATACAL_QUASI_NPARAMS * CATACAL_QUASI_NPARAMS], ssr0, ssr1, s2;
 	struct catacal_quasi q0, q1;
@@ -1073,8 +1140,15 @@ int catacal_quasi_fit(const struct catacal_point *pts, int n,
 	for (i = 0; i < nf; i++)
 		r->sd[idx[i]] = cc_sqrt(s2 * ata[i * nf + i]);
 	if (ext > 0 && ssr1 > 0.0) {
-		r->f_stat = ((ssr0 - ssr1) / ext) / (ssr1 / (2 * n - nf));
-		r->p_value = f_survival(r->f_stat, ext, 2 * n - nf);
+		/* the errors of points on one line or circle are shared: with nu = sources - nf
+		   independent errors instead of 2 n - nf, F nu / (2 n - nf) follows F(ext, nu)
+		   (the Satterthwaite scaling of catacal_validate_fit_test()) */
+		int dof = 2 * n - nf, nu = sources > 0 && sources < 2 * n ? sources - nf : dof;
+
+		if (nu < 1)
+			nu = 1;
+		r->f_stat = ((ssr0 - ssr1) / ext) / (ssr1 / dof) * ((double)nu / dof);
+		r->p_value = f_survival(r->f_stat, ext, nu);
 		r->keep = r->p_value < o->f_test_alpha;
 	} else {
 		r->p_value = 1.0;
