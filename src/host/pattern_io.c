@@ -1,6 +1,7 @@
 /*
  * The `*.pattern` text format (DESIGN.md 6).
  */
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -9,25 +10,74 @@
 #include "catacal/pattern.h"
 #include "host.h"
 
+/* print_face = outer | inner */
+static int parse_face(const struct catacal_kv *kv, const struct catacal_kv_key *key, void *target,
+                      void *user, struct catacal_diag *diag)
+{
+	struct catacal_pattern *p = target;
+
+	(void)key;
+	(void)user;
+	if (strcmp(kv->value, "outer") == 0)
+		p->print_face = CATACAL_PRINT_OUTER;
+	else if (strcmp(kv->value, "inner") == 0)
+		p->print_face = CATACAL_PRINT_INNER;
+	else
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
+		                        "%s:%d: print_face = '%.40s': expected 'outer' (the print on "
+		                        "the tube's outer face, seen through the glass) or 'inner'",
+		                        kv->name, kv->lineno, kv->value);
+	return CATACAL_OK;
+}
+
+/* The keys, in the order of a written file; a new key is one enum name and one entry. */
 enum {
 	K_VERSION, K_DIAMETER, K_VLINES, K_HLINES, K_SPACING, K_WIDTH, K_TOP, K_MARGIN,
 	K_WALL, K_WALL_INDEX, K_FACE, K_N
 };
 
-static const char *const pattern_keys[K_N] = {
-	"catacal_pattern", "diameter_mm",   "vertical_lines", "horizontal_lines",
-	"spacing_mm",      "line_width_mm", "top_z_mm",       "margin_mm",
-	"wall_mm",         "wall_index",    "print_face",
+#define OFF(f) offsetof(struct catacal_pattern, f)
+#define REQ CATACAL_KV_REQUIRED
+
+static const struct catacal_kv_key pattern_keys[K_N] = {
+	[K_VERSION] = {.name = "catacal_pattern", .type = CATACAL_KV_VERSION},
+	[K_DIAMETER] = {.name = "diameter_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(diameter_mm),
+	                .flags = REQ},
+	[K_VLINES] = {.name = "vertical_lines", .type = CATACAL_KV_INT,
+	              .offset = OFF(vertical_lines), .lo = 3, .hi = CATACAL_PATTERN_MAX_VLINES,
+	              .flags = REQ},
+	[K_HLINES] = {.name = "horizontal_lines", .type = CATACAL_KV_INT,
+	              .offset = OFF(horizontal_lines), .lo = 1, .hi = CATACAL_PATTERN_MAX_HLINES,
+	              .flags = REQ},
+	[K_SPACING] = {.name = "spacing_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(spacing_mm),
+	               .flags = REQ},
+	[K_WIDTH] = {.name = "line_width_mm", .type = CATACAL_KV_DOUBLE,
+	             .offset = OFF(line_width_mm), .flags = REQ},
+	[K_TOP] = {.name = "top_z_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(top_z_mm)},
+	[K_MARGIN] = {.name = "margin_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(margin_mm)},
+	[K_WALL] = {.name = "wall_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(wall_mm)},
+	[K_WALL_INDEX] = {.name = "wall_index", .type = CATACAL_KV_DOUBLE, .offset = OFF(wall_index)},
+	[K_FACE] = {.name = "print_face", .type = CATACAL_KV_CUSTOM, .parse = parse_face},
+};
+
+#undef REQ
+#undef OFF
+
+static const struct catacal_kv_table pattern_table = {
+	.format = "pattern",
+	.version = CATACAL_PATTERN_FILE_VERSION,
+	.keys = pattern_keys,
+	.nkeys = K_N,
+	.lookup_first = 1,
 };
 
 int catacal_pattern_parse(const char *text, const char *name, struct catacal_pattern *p,
                           struct catacal_diag *diag)
 {
-	struct catacal_kv kv;
 	struct catacal_pattern out;
-	int seen[K_N] = {0}, lines[K_N] = {0};
+	int lines[K_N];
 	char *copy;
-	int rc, i, k, version = 0;
+	int rc;
 
 	catacal_diag_clear(diag);
 	if (!text || !p)
@@ -37,80 +87,11 @@ int catacal_pattern_parse(const char *text, const char *name, struct catacal_pat
 	if (!copy)
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
 	catacal_pattern_default(&out);
-	catacal_kv_begin(&kv, copy, name);
-	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
-		for (k = 0; k < K_N; k++)
-			if (strcmp(kv.key, pattern_keys[k]) == 0)
-				break;
-		if (k == K_N) {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", name,
-			                      kv.lineno, kv.key);
-			goto out;
-		}
-		if (seen[k]) {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY,
-			                      "%s:%d: '%s' given twice (first on line %d)", name,
-			                      kv.lineno, kv.key, lines[k]);
-			goto out;
-		}
-		if (k != K_VERSION && !seen[K_VERSION]) {
-			rc = catacal_diag_set(diag, CATACAL_E_VERSION,
-			                      "%s:%d: the first key must be 'catacal_pattern = %d'", name,
-			                      kv.lineno, CATACAL_PATTERN_FILE_VERSION);
-			goto out;
-		}
-		seen[k] = 1;
-		lines[k] = kv.lineno;
-		switch (k) {
-		case K_VERSION:
-			rc = catacal_kv_version(&kv, "pattern", CATACAL_PATTERN_FILE_VERSION, &version,
-			                        diag);
-			break;
-		case K_DIAMETER: rc = catacal_kv_double(&kv, &out.diameter_mm, diag); break;
-		case K_VLINES:
-			rc = catacal_kv_int(&kv, 3, CATACAL_PATTERN_MAX_VLINES, &out.vertical_lines, diag);
-			break;
-		case K_HLINES:
-			rc = catacal_kv_int(&kv, 1, CATACAL_PATTERN_MAX_HLINES, &out.horizontal_lines,
-			                    diag);
-			break;
-		case K_SPACING: rc = catacal_kv_double(&kv, &out.spacing_mm, diag); break;
-		case K_WIDTH: rc = catacal_kv_double(&kv, &out.line_width_mm, diag); break;
-		case K_TOP: rc = catacal_kv_double(&kv, &out.top_z_mm, diag); break;
-		case K_MARGIN: rc = catacal_kv_double(&kv, &out.margin_mm, diag); break;
-		case K_WALL: rc = catacal_kv_double(&kv, &out.wall_mm, diag); break;
-		case K_WALL_INDEX: rc = catacal_kv_double(&kv, &out.wall_index, diag); break;
-		case K_FACE:
-			rc = CATACAL_OK;
-			if (strcmp(kv.value, "outer") == 0)
-				out.print_face = CATACAL_PRINT_OUTER;
-			else if (strcmp(kv.value, "inner") == 0)
-				out.print_face = CATACAL_PRINT_INNER;
-			else
-				rc = catacal_diag_set(diag, CATACAL_E_RANGE,
-				                      "%s:%d: print_face = '%.40s': expected 'outer' (the "
-				                      "print on the tube's outer face, seen through the "
-				                      "glass) or 'inner'",
-				                      name, kv.lineno, kv.value);
-			break;
-		}
-		if (rc)
-			goto out;
-	}
-	if (rc < 0)
+	rc = catacal_kv_read_table(copy, name, &pattern_table, &out, NULL, lines, NULL, diag);
+	if (rc)
 		goto out;
-	if (!seen[K_VERSION]) {
-		rc = catacal_diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_pattern = %d' line",
-		                      name, CATACAL_PATTERN_FILE_VERSION);
-		goto out;
-	}
-	for (i = K_DIAMETER; i <= K_WIDTH; i++)
-		if (!seen[i]) {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", name,
-			                      pattern_keys[i]);
-			goto out;
-		}
-	if ((seen[K_WALL] || seen[K_WALL_INDEX]) && out.diameter_mm > 0.0 &&
+	/* what single lines cannot tell */
+	if ((lines[K_WALL] || lines[K_WALL_INDEX]) && out.diameter_mm > 0.0 &&
 	    (!(out.wall_mm >= 0.0) || !(out.wall_mm < 0.5 * out.diameter_mm) ||
 	     !(out.wall_index >= 1.0) || !(out.wall_index <= 4.0))) {
 		rc = catacal_diag_set(diag, CATACAL_E_PATTERN,
@@ -177,7 +158,7 @@ int catacal_pattern_is_key(const char *key)
 	int k;
 
 	for (k = 0; k < K_N; k++)
-		if (strcmp(key, pattern_keys[k]) == 0)
+		if (strcmp(key, pattern_keys[k].name) == 0)
 			return 1;
 	return 0;
 }
