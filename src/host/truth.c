@@ -172,17 +172,120 @@ static int render_key(const struct catacal_kv *kv, struct catacal_render_options
 	                        kv->lineno, kv->key);
 }
 
+/* The truth's own keys, read into one of these. */
+struct truth_read {
+	struct catacal_truth *t;
+	char *seen; /* per point of the pattern: given */
+	int version, n;
+};
+
+static int parse_version(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+                         void *target, void *user, struct catacal_diag *diag)
+{
+	(void)key;
+	(void)user;
+	return catacal_kv_version(kv, "truth", TRUTH_VERSION, &((struct truth_read *)target)->version,
+	                          diag);
+}
+
+/* point = line circle X Y Z u v visible [margin Xr Yr Zr] (the bracket: version 2) */
+static int parse_point(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+                       void *target, void *user, struct catacal_diag *diag)
+{
+	struct truth_read *r = target;
+	struct catacal_pattern *pat = &r->t->pattern;
+	struct catacal_truth_point q;
+	double exp_pw[3];
+	int used = 0;
+
+	(void)key;
+	(void)user;
+	if (r->version == 1) {
+		if (sscanf(kv->value, "%d %d %lf %lf %lf %lf %lf %d %n", &q.line, &q.circle, &q.pw[0],
+		           &q.pw[1], &q.pw[2], &q.px[0], &q.px[1], &q.visible, &used) != 8)
+			used = -1;
+		q.margin = q.visible ? 2.0 : -1.0;
+		memcpy(q.pr, q.pw, sizeof q.pr);
+	} else if (sscanf(kv->value, "%d %d %lf %lf %lf %lf %lf %d %lf %lf %lf %lf %n", &q.line,
+	                  &q.circle, &q.pw[0], &q.pw[1], &q.pw[2], &q.px[0], &q.px[1], &q.visible,
+	                  &q.margin, &q.pr[0], &q.pr[1], &q.pr[2], &used) != 12) {
+		used = -1;
+	}
+	if (used < 0 || kv->value[used] != '\0' || !isfinite(q.pw[0]) || !isfinite(q.pw[1]) ||
+	    !isfinite(q.pw[2]) || !isfinite(q.px[0]) || !isfinite(q.px[1]) ||
+	    (q.visible != 0 && q.visible != 1) || !isfinite(q.margin) || !isfinite(q.pr[0]) ||
+	    !isfinite(q.pr[1]) || !isfinite(q.pr[2]))
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
+		                        r->version == 1 ? "%s:%d: expected 'point = line circle X Y Z "
+		                                          "u v visible(0/1)'"
+		                                        : "%s:%d: expected 'point = line circle X Y Z "
+		                                          "u v visible(0/1) margin Xr Yr Zr'",
+		                        kv->name, kv->lineno);
+	if (catacal_pattern_point(pat, q.line, q.circle, exp_pw) != CATACAL_OK)
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
+		                        "%s:%d: point (%d, %d) is not on a %dx%d pattern", kv->name,
+		                        kv->lineno, q.line, q.circle, pat->vertical_lines,
+		                        pat->horizontal_lines);
+	if (fabs(exp_pw[0] - q.pw[0]) > 1e-9 * (1 + fabs(exp_pw[0])) ||
+	    fabs(exp_pw[1] - q.pw[1]) > 1e-9 * (1 + fabs(exp_pw[1])) ||
+	    fabs(exp_pw[2] - q.pw[2]) > 1e-9 * (1 + fabs(exp_pw[2])))
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
+		                        "%s:%d: point (%d, %d) is not where the pattern puts it",
+		                        kv->name, kv->lineno, q.line, q.circle);
+	if (r->seen[q.line * pat->horizontal_lines + q.circle]++)
+		return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: point (%d, %d) given twice",
+		                        kv->name, kv->lineno, q.line, q.circle);
+	r->t->points[q.line * pat->horizontal_lines + q.circle] = q;
+	r->t->nvisible += q.visible;
+	r->n++;
+	return CATACAL_OK;
+}
+
+static const struct catacal_kv_table truth_table;
+
+/* render_* keys (version 2; before the version line: "the first key must be"); anything
+ * else is unknown */
+static int other_key(const struct catacal_kv *kv, void *target, void *user,
+                     struct catacal_diag *diag)
+{
+	struct truth_read *r = target;
+
+	(void)user;
+	if (r->version != 1 && strncmp(kv->key, "render_", 7) == 0)
+		return r->version ? render_key(kv, &r->t->render, kv->name, diag)
+		                  : catacal_kv_first_key(kv, &truth_table, diag);
+	return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", kv->name,
+	                        kv->lineno, kv->key);
+}
+
+static const struct catacal_kv_key truth_keys[] = {
+	{.name = "catacal_truth", .type = CATACAL_KV_VERSION, .parse = parse_version},
+	{.name = "point", .type = CATACAL_KV_CUSTOM, .parse = parse_point,
+	 .flags = CATACAL_KV_REPEAT},
+};
+
+static const struct catacal_kv_table truth_table = {
+	.format = "truth",
+	.version = TRUTH_VERSION,
+	.keys = truth_keys,
+	.nkeys = (int)(sizeof truth_keys / sizeof truth_keys[0]),
+	.other = other_key,
+	.lookup_first = 1,
+};
+
 int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal_diag *diag)
 {
-	struct catacal_kv kv;
-	char *text = NULL, *copy = NULL, *seen = NULL;
+	struct truth_read r;
+	char *text = NULL, *copy = NULL;
 	size_t len;
-	int rc, version = 0, n = 0;
+	int rc, lines[2];
 
 	catacal_diag_clear(diag);
 	if (!t)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "truth: no output");
 	memset(t, 0, sizeof *t);
+	memset(&r, 0, sizeof r);
+	r.t = t;
 	catacal_render_options_default(&t->render);
 	t->render.width = 0; /* set from the params below */
 	rc = catacal_text_read(path, 64u << 20, &text, diag);
@@ -207,112 +310,20 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 		goto fail;
 	t->npoints = catacal_pattern_points(&t->pattern);
 	t->points = calloc((size_t)t->npoints, sizeof *t->points);
-	seen = calloc((size_t)t->npoints, 1);
-	if (!t->points || !seen) {
+	r.seen = calloc((size_t)t->npoints, 1);
+	if (!t->points || !r.seen) {
 		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 		goto fail;
 	}
 	/* then the truth's own keys */
 	memcpy(copy, text, len + 1);
 	keep_lines(copy, is_own_line);
-	catacal_kv_begin(&kv, copy, path);
-	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
-		if (strcmp(kv.key, "catacal_truth") == 0) {
-			if (version) {
-				rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: version given twice", path,
-				                      kv.lineno);
-				goto fail;
-			}
-			rc = catacal_kv_version(&kv, "truth", TRUTH_VERSION, &version, diag);
-			if (rc)
-				goto fail;
-		} else if (strcmp(kv.key, "point") == 0) {
-			struct catacal_truth_point q;
-			double exp_pw[3];
-			int used = 0;
-
-			if (!version) {
-				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
-				                      "%s:%d: 'catacal_truth = %d' must come first", path,
-				                      kv.lineno, TRUTH_VERSION);
-				goto fail;
-			}
-			if (version == 1) {
-				if (sscanf(kv.value, "%d %d %lf %lf %lf %lf %lf %d %n", &q.line, &q.circle,
-				           &q.pw[0], &q.pw[1], &q.pw[2], &q.px[0], &q.px[1], &q.visible,
-				           &used) != 8)
-					used = -1;
-				q.margin = q.visible ? 2.0 : -1.0;
-				memcpy(q.pr, q.pw, sizeof q.pr);
-			} else if (sscanf(kv.value, "%d %d %lf %lf %lf %lf %lf %d %lf %lf %lf %lf %n",
-			                  &q.line, &q.circle, &q.pw[0], &q.pw[1], &q.pw[2], &q.px[0],
-			                  &q.px[1], &q.visible, &q.margin, &q.pr[0], &q.pr[1], &q.pr[2],
-			                  &used) != 12) {
-				used = -1;
-			}
-			if (used < 0 || kv.value[used] != '\0' || !isfinite(q.pw[0]) ||
-			    !isfinite(q.pw[1]) || !isfinite(q.pw[2]) || !isfinite(q.px[0]) ||
-			    !isfinite(q.px[1]) || (q.visible != 0 && q.visible != 1) ||
-			    !isfinite(q.margin) || !isfinite(q.pr[0]) || !isfinite(q.pr[1]) ||
-			    !isfinite(q.pr[2])) {
-				rc = catacal_diag_set(diag, CATACAL_E_PARSE,
-				                      version == 1 ? "%s:%d: expected 'point = line circle X "
-				                                     "Y Z u v visible(0/1)'"
-				                                   : "%s:%d: expected 'point = line circle X "
-				                                     "Y Z u v visible(0/1) margin Xr Yr Zr'",
-				                      path, kv.lineno);
-				goto fail;
-			}
-			if (catacal_pattern_point(&t->pattern, q.line, q.circle, exp_pw) != CATACAL_OK) {
-				rc = catacal_diag_set(diag, CATACAL_E_RANGE,
-				                      "%s:%d: point (%d, %d) is not on a %dx%d pattern", path,
-				                      kv.lineno, q.line, q.circle,
-				                      t->pattern.vertical_lines, t->pattern.horizontal_lines);
-				goto fail;
-			}
-			if (fabs(exp_pw[0] - q.pw[0]) > 1e-9 * (1 + fabs(exp_pw[0])) ||
-			    fabs(exp_pw[1] - q.pw[1]) > 1e-9 * (1 + fabs(exp_pw[1])) ||
-			    fabs(exp_pw[2] - q.pw[2]) > 1e-9 * (1 + fabs(exp_pw[2]))) {
-				rc = catacal_diag_set(diag, CATACAL_E_RANGE,
-				                      "%s:%d: point (%d, %d) is not where the pattern puts "
-				                      "it",
-				                      path, kv.lineno, q.line, q.circle);
-				goto fail;
-			}
-			if (seen[q.line * t->pattern.horizontal_lines + q.circle]++) {
-				rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: point (%d, %d) given twice",
-				                      path, kv.lineno, q.line, q.circle);
-				goto fail;
-			}
-			t->points[q.line * t->pattern.horizontal_lines + q.circle] = q;
-			t->nvisible += q.visible;
-			n++;
-		} else if (version != 1 && strncmp(kv.key, "render_", 7) == 0) {
-			if (!version) {
-				rc = catacal_diag_set(diag, CATACAL_E_VERSION,
-				                      "%s:%d: 'catacal_truth = %d' must come first", path,
-				                      kv.lineno, TRUTH_VERSION);
-				goto fail;
-			}
-			rc = render_key(&kv, &t->render, path, diag);
-			if (rc)
-				goto fail;
-		} else {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
-			                      kv.lineno, kv.key);
-			goto fail;
-		}
-	}
-	if (rc < 0)
+	rc = catacal_kv_read_table(copy, path, &truth_table, &r, NULL, lines, NULL, diag);
+	if (rc)
 		goto fail;
-	if (!version) {
-		rc = catacal_diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_truth = %d' line",
-		                      path, TRUTH_VERSION);
-		goto fail;
-	}
-	if (n != t->npoints) {
+	if (r.n != t->npoints) {
 		rc = catacal_diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, the pattern has %d",
-		                      path, n, t->npoints);
+		                      path, r.n, t->npoints);
 		goto fail;
 	}
 	t->render.width = t->params.width;
@@ -325,12 +336,12 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 		rc = catacal_diag_set(diag, CATACAL_E_RANGE, "%s: %s", path, msg);
 		goto fail;
 	}
-	free(seen);
+	free(r.seen);
 	free(copy);
 	free(text);
 	return CATACAL_OK;
 fail:
-	free(seen);
+	free(r.seen);
 	free(copy);
 	free(text);
 	catacal_truth_free(t);
