@@ -1,7 +1,7 @@
 /*
  * catacal-robotd's configuration file: versioned `key = value` lines read with the host's
- * key-value reader (src/host/host.h), every error with its file and line. The keys are
- * listed in firmware/robotd.conf.example.
+ * table-driven reader (catacal_kv_read_table(), src/host/host.h), every error with its file
+ * and line. The keys are listed in firmware/robotd.conf.example.
  */
 #include <errno.h>
 #include <limits.h>
@@ -10,99 +10,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 
 #include "catacal/file.h"
 #include "host.h"
 #include "robotd.h"
 #include "view_opts.h"
-
-enum ktype {
-	K_VERSION, /* the format version */
-	K_STR,	   /* a string into a char array of size hi */
-	K_PATH,	   /* a path, resolved against the file's directory */
-	K_DEVICE,  /* a V4L2 node or file:PATH */
-	K_INT,	   /* an int in [lo, hi] */
-	K_DOUBLE,  /* a double in [dlo, dhi] */
-	K_BOOL,	   /* yes/no into an int */
-	K_SIZE,	   /* WxH */
-	K_FORMAT,  /* a grab format */
-	K_CONTROL, /* NAME=VALUE, repeatable */
-	K_PATTERN, /* the pattern file: read it */
-	K_PSI,	   /* linear | triplets */
-	K_NOTBOOL, /* yes/no into an int, inverted (paper_only -> refine) */
-	K_CENTRE,  /* U,V */
-	K_XVAL,	   /* N,M */
-	K_BIAS,	   /* as-is | pull-up | pull-down | disable */
-	K_ASPECT   /* a pixel aspect ratio or "rim" */
-};
-
-struct key {
-	const char *name;
-	enum ktype type;
-	size_t off; /* offset in struct robotd_config */
-	int lo, hi;
-	double dlo, dhi;
-	int required;
-};
-
-#define OFF(f) offsetof(struct robotd_config, f)
-
-static const struct key keys[] = {
-    {"catacal_robotd", K_VERSION, 0, 1, ROBOTD_CONFIG_VERSION, 0, 0, 1},
-    /* camera */
-    {"device", K_DEVICE, OFF(device), 0, 0, 0, 0, 1},
-    {"size", K_SIZE, 0, 0, 0, 0, 0, 0},
-    {"format", K_FORMAT, 0, 0, 0, 0, 0, 0},
-    {"skip", K_INT, OFF(grab.skip), 0, 10000, 0, 0, 0},
-    {"average", K_INT, OFF(average), 1, CATACAL_GRAB_MAX_AVERAGE, 0, 0, 0},
-    {"timeout_s", K_DOUBLE, OFF(grab.timeout_s), 0, 0, 0.001, 3600, 0},
-    {"buffers", K_INT, OFF(grab.buffers), 2, 32, 0, 0, 0},
-    {"control", K_CONTROL, 0, 0, 0, 0, 0, 0},
-    /* calibration */
-    {"pattern", K_PATTERN, OFF(pattern_path), 0, 0, 0, 0, 1},
-    {"aspect", K_ASPECT, OFF(chain.aspect), 0, 0, 0.5, 2, 0},
-    {"centre", K_CENTRE, 0, 0, 0, 0, 0, 0},
-    {"psi", K_PSI, 0, 0, 0, 0, 0, 0},
-    {"paper_only", K_NOTBOOL, OFF(chain.refine), 0, 0, 0, 0, 0},
-    {"huber_px", K_DOUBLE, OFF(chain.huber), 0, 0, 0, 100, 0},
-    {"crossval", K_XVAL, 0, 0, 0, 0, 0, 0},
-    {"jackknife", K_BOOL, OFF(chain.jackknife), 0, 0, 0, 0, 0},
-    {"seed", K_INT, 0, 0, 2147483647, 0, 0, 0},
-    /* acceptance */
-    {"min_points", K_INT, OFF(min_points), 1, 100000, 0, 0, 0},
-    {"max_rms_px", K_DOUBLE, OFF(max_rms_px), 0, 0, 1e-6, 100, 0},
-    {"max_error_px", K_DOUBLE, OFF(max_error_px), 0, 0, 1e-6, 1000, 0},
-    {"max_crossval_px", K_DOUBLE, OFF(max_crossval_px), 0, 0, 0, 1000, 0},
-    /* button and LED */
-    {"button_chip", K_STR, OFF(button_chip), 0, sizeof(((struct robotd_config *)0)->button_chip), 0,
-     0, 0},
-    {"button_line", K_INT, OFF(gpio.button_line), -1, 65535, 0, 0, 0},
-    {"button_active_low", K_BOOL, OFF(gpio.button_active_low), 0, 0, 0, 0, 0},
-    {"button_bias", K_BIAS, 0, 0, 0, 0, 0, 0},
-    {"led_chip", K_STR, OFF(led_chip), 0, sizeof(((struct robotd_config *)0)->led_chip), 0, 0, 0},
-    {"led_line", K_INT, OFF(gpio.led_line), -1, 65535, 0, 0, 0},
-    {"led_active_low", K_BOOL, OFF(gpio.led_active_low), 0, 0, 0, 0, 0},
-    {"debounce_ms", K_INT, OFF(gpio.button.debounce_ms), 1, 1000, 0, 0, 0},
-    {"long_press_ms", K_INT, OFF(gpio.button.long_press_ms), 0, 60000, 0, 0, 0},
-    {"poll_ms", K_INT, OFF(gpio.poll_ms), 1, 100, 0, 0, 0},
-    {"result_s", K_INT, OFF(result_s), 1, 3600, 0, 0, 0},
-    /* install */
-    {"install_dir", K_PATH, OFF(install_dir), 0, 0, 0, 0, 1},
-    {"save_capture", K_BOOL, OFF(save_capture), 0, 0, 0, 0, 0},
-};
-
-#define NKEYS ((int)(sizeof keys / sizeof keys[0]))
-
-static int find_key(const char *name)
-{
-	int i;
-
-	for (i = 0; i < NKEYS; i++)
-		if (strcmp(keys[i].name, name) == 0)
-			return i;
-	return -1;
-}
 
 static void defaults(struct robotd_config *c)
 {
@@ -139,41 +51,6 @@ int robotd_config_has_gpio(const struct robotd_config *c)
 }
 
 /* ---- values ------------------------------------------------------------------------------- */
-
-static int parse_bool(const struct catacal_kv *kv, int *out, struct catacal_diag *diag)
-{
-	static const char *const on[] = {"yes", "on", "true", "1"};
-	static const char *const off[] = {"no", "off", "false", "0"};
-	int i;
-
-	for (i = 0; i < 4; i++) {
-		if (strcasecmp(kv->value, on[i]) == 0) {
-			*out = 1;
-			return CATACAL_OK;
-		}
-		if (strcasecmp(kv->value, off[i]) == 0) {
-			*out = 0;
-			return CATACAL_OK;
-		}
-	}
-	return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s = '%.40s': not yes or no",
-				kv->name, kv->lineno, kv->key, kv->value);
-}
-
-static int copy_str(const struct catacal_kv *kv, char *dst, size_t size, struct catacal_diag *diag)
-{
-	size_t n = strlen(kv->value);
-
-	if (n == 0)
-		return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s: empty value", kv->name,
-					kv->lineno, kv->key);
-	if (n >= size)
-		return catacal_diag_set(diag, CATACAL_E_RANGE,
-					"%s:%d: %s: longer than %zu characters", kv->name,
-					kv->lineno, kv->key, size - 1);
-	memcpy(dst, kv->value, n + 1);
-	return CATACAL_OK;
-}
 
 /* @p value, relative to @p base unless absolute, into @p dst. */
 static int resolve(const struct catacal_kv *kv, const char *value, const char *base, char *dst,
@@ -214,158 +91,314 @@ bad:
 				kv->name, kv->lineno, kv->key, kv->value, sep);
 }
 
-/* One key of the table. */
-static int set_key(struct robotd_config *c, const struct key *k, const struct catacal_kv *kv,
-		   const char *base, struct catacal_diag *diag)
-{
-	char *field = (char *)c + k->off;
-	double v[2], x;
-	int rc, i;
+/* What the key parsers need besides the configuration. */
+struct parse_ctx {
+	const char *base; /* the file's folder: relative paths are resolved against it */
+	int (*seen_views)[VIEW_OPT_COUNT]; /* per view, the line of each option */
+};
 
-	switch (k->type) {
-	case K_VERSION:
-		return catacal_kv_version(kv, "catacal-robotd configuration", ROBOTD_CONFIG_VERSION,
-					  &i, diag);
-	case K_STR: return copy_str(kv, field, (size_t)k->hi, diag);
-	case K_PATH: return resolve(kv, kv->value, base, field, diag);
-	case K_DEVICE:
-		if (strncmp(kv->value, "file:", 5) == 0) {
-			c->file_source = 1;
-			return resolve(kv, kv->value + 5, base, c->device, diag);
-		}
-		c->file_source = 0;
-		return copy_str(kv, c->device, sizeof c->device, diag);
-	case K_INT:
-		if (strcmp(k->name, "seed") == 0) {
-			rc = catacal_kv_int(kv, k->lo, k->hi, &i, diag);
-			c->chain.seed = (unsigned long)i;
-			return rc;
-		}
-		return catacal_kv_int(kv, k->lo, k->hi, (int *)(void *)field, diag);
-	case K_ASPECT:
-		if (strcmp(kv->value, "rim") == 0) {
-			c->chain.aspect_rim = 1;
+/* a path, resolved against the file's folder, into the char array at the key's offset */
+static int parse_path(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		      void *target, void *user, struct catacal_diag *diag)
+{
+	const struct parse_ctx *x = user;
+
+	return resolve(kv, kv->value, x->base, (char *)target + key->offset, diag);
+}
+
+/* a V4L2 node or file:PATH */
+static int parse_device(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		        void *target, void *user, struct catacal_diag *diag)
+{
+	struct robotd_config *c = target;
+	const struct parse_ctx *x = user;
+
+	(void)key;
+	if (strncmp(kv->value, "file:", 5) == 0) {
+		c->file_source = 1;
+		return resolve(kv, kv->value + 5, x->base, c->device, diag);
+	}
+	c->file_source = 0;
+	return catacal_kv_string(kv, c->device, sizeof c->device, diag);
+}
+
+/* 0 .. 2147483647 into the chain's unsigned long */
+static int parse_seed(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		      void *target, void *user, struct catacal_diag *diag)
+{
+	struct robotd_config *c = target;
+	int i, rc = catacal_kv_int(kv, (int)key->lo, (int)key->hi, &i, diag);
+
+	(void)user;
+	if (rc == CATACAL_OK)
+		c->chain.seed = (unsigned long)i;
+	return rc;
+}
+
+/* a pixel aspect ratio in the key's range, or "rim" (measure it) */
+static int parse_aspect(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		        void *target, void *user, struct catacal_diag *diag)
+{
+	struct robotd_config *c = target;
+
+	(void)user;
+	if (strcmp(kv->value, "rim") == 0) {
+		c->chain.aspect_rim = 1;
+		return CATACAL_OK;
+	}
+	c->chain.aspect_rim = 0;
+	return catacal_kv_double_in(kv, key, &c->chain.aspect, diag);
+}
+
+/* yes/no into an int, inverted (paper_only -> refine) */
+static int parse_not_bool(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		          void *target, void *user, struct catacal_diag *diag)
+{
+	int i, rc = catacal_kv_bool(kv, &i, diag);
+
+	(void)user;
+	if (rc)
+		return rc; /* i is not set: leave the field as it was */
+	*(int *)(void *)((char *)target + key->offset) = !i;
+	return CATACAL_OK;
+}
+
+/* WxH */
+static int parse_size(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		      void *target, void *user, struct catacal_diag *diag)
+{
+	struct robotd_config *c = target;
+	double v[2];
+
+	(void)key;
+	(void)user;
+	if (parse_pair(kv, 'x', v, diag))
+		return CATACAL_E_PARSE;
+	if (v[0] != floor(v[0]) || v[1] != floor(v[1]) || v[0] < 2 || v[1] < 2 ||
+	    v[0] > CATACAL_LUT_MAX_SRC_DIM || v[1] > CATACAL_LUT_MAX_SRC_DIM)
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
+					"%s:%d: size = %s: sides must be whole pixels, 2 .. %d",
+					kv->name, kv->lineno, kv->value, CATACAL_LUT_MAX_SRC_DIM);
+	c->grab.width = (int)v[0];
+	c->grab.height = (int)v[1];
+	return CATACAL_OK;
+}
+
+/* a grab format */
+static int parse_format(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		        void *target, void *user, struct catacal_diag *diag)
+{
+	struct robotd_config *c = target;
+
+	(void)key;
+	(void)user;
+	if (catacal_grab_format_parse(kv->value, &c->grab.format))
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
+					"%s:%d: format = '%.40s': not auto, grey, yuyv, rgb or mjpeg",
+					kv->name, kv->lineno, kv->value);
+	return CATACAL_OK;
+}
+
+/* NAME=VALUE, repeatable */
+static int parse_control(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		         void *target, void *user, struct catacal_diag *diag)
+{
+	struct robotd_config *c = target;
+	const char *eq = strchr(kv->value, '=');
+	size_t nlen = eq ? (size_t)(eq - kv->value) : 0;
+
+	(void)key;
+	(void)user;
+	if (c->ncontrols == ROBOTD_MAX_CONTROLS)
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: more than %d controls",
+					kv->name, kv->lineno, ROBOTD_MAX_CONTROLS);
+	if (!eq || nlen == 0 || !eq[1])
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
+					"%s:%d: control = '%.40s': expected NAME=VALUE "
+					"(e.g. auto_exposure=off)",
+					kv->name, kv->lineno, kv->value);
+	if (nlen >= sizeof c->control_name[0] || strlen(eq + 1) >= sizeof c->control_value[0])
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: control: too long",
+					kv->name, kv->lineno);
+	memcpy(c->control_name[c->ncontrols], kv->value, nlen);
+	c->control_name[c->ncontrols][nlen] = '\0';
+	strcpy(c->control_value[c->ncontrols], eq + 1);
+	c->ncontrols++;
+	return CATACAL_OK;
+}
+
+/* the pattern file: resolve it and read it */
+static int parse_pattern(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		         void *target, void *user, struct catacal_diag *diag)
+{
+	struct robotd_config *c = target;
+	const struct parse_ctx *x = user;
+	struct catacal_diag d;
+	int rc;
+
+	(void)key;
+	rc = resolve(kv, kv->value, x->base, c->pattern_path, diag);
+	if (rc)
+		return rc;
+	rc = catacal_pattern_read(c->pattern_path, &c->pattern, &d);
+	if (rc)
+		return catacal_diag_set(diag, rc, "%s:%d: pattern: %s", kv->name, kv->lineno,
+					d.msg);
+	return CATACAL_OK;
+}
+
+/* linear | triplets */
+static int parse_psi(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		     void *target, void *user, struct catacal_diag *diag)
+{
+	struct robotd_config *c = target;
+
+	(void)key;
+	(void)user;
+	if (strcmp(kv->value, "linear") == 0)
+		c->chain.psi_method = CATACAL_CALIB_PSI_LINEAR;
+	else if (strcmp(kv->value, "triplets") == 0)
+		c->chain.psi_method = CATACAL_CALIB_PSI_TRIPLETS;
+	else
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
+					"%s:%d: psi = '%.40s': not linear or triplets", kv->name,
+					kv->lineno, kv->value);
+	return CATACAL_OK;
+}
+
+/* U,V */
+static int parse_centre(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		        void *target, void *user, struct catacal_diag *diag)
+{
+	struct robotd_config *c = target;
+
+	(void)key;
+	(void)user;
+	if (parse_pair(kv, ',', c->chain.centre, diag))
+		return CATACAL_E_PARSE;
+	c->chain.has_centre = 1;
+	return CATACAL_OK;
+}
+
+/* N,M */
+static int parse_xval(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		      void *target, void *user, struct catacal_diag *diag)
+{
+	struct robotd_config *c = target;
+	double v[2];
+
+	(void)key;
+	(void)user;
+	if (parse_pair(kv, ',', v, diag))
+		return CATACAL_E_PARSE;
+	if (v[0] != floor(v[0]) || v[1] != floor(v[1]) || v[0] < CATACAL_SOLVE_MIN_POINTS ||
+	    v[0] > 100000 || v[1] < 0 || v[1] > 100000)
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
+					"%s:%d: crossval = %s: expected N,M with N >= %d and 0 <= "
+					"M <= 100000 (M = 0: off)",
+					kv->name, kv->lineno, kv->value, CATACAL_SOLVE_MIN_POINTS);
+	c->chain.xval_points = (int)v[0];
+	c->chain.xval_reps = (int)v[1];
+	return CATACAL_OK;
+}
+
+/* as-is | pull-up | pull-down | disable */
+static int parse_bias(const struct catacal_kv *kv, const struct catacal_kv_key *key,
+		      void *target, void *user, struct catacal_diag *diag)
+{
+	static const char *const names[] = {"as-is", "pull-up", "pull-down", "disable"};
+	struct robotd_config *c = target;
+	int i;
+
+	(void)key;
+	(void)user;
+	for (i = 0; i < 4; i++)
+		if (strcmp(kv->value, names[i]) == 0) {
+			c->gpio.button_bias = CATACAL_GPIO_BIAS_AS_IS + i;
 			return CATACAL_OK;
 		}
-		c->chain.aspect_rim = 0;
-		/* fall through - a number */
-	case K_DOUBLE:
-		rc = catacal_kv_double(kv, &x, diag);
-		if (rc)
-			return rc;
-		if (x < k->dlo || x > k->dhi)
-			return catacal_diag_set(diag, CATACAL_E_RANGE,
-						"%s:%d: %s = %s: must be %g .. %g%s", kv->name,
-						kv->lineno, kv->key, kv->value, k->dlo, k->dhi,
-						k->type == K_ASPECT ? " (or rim)" : "");
-		*(double *)(void *)field = x;
-		return CATACAL_OK;
-	case K_BOOL: return parse_bool(kv, (int *)(void *)field, diag);
-	case K_NOTBOOL:
-		rc = parse_bool(kv, &i, diag);
-		if (rc)
-			return rc; /* i is not set: leave the field as it was */
-		*(int *)(void *)field = !i;
-		return CATACAL_OK;
-	case K_SIZE:
-		if (parse_pair(kv, 'x', v, diag))
-			return CATACAL_E_PARSE;
-		if (v[0] != floor(v[0]) || v[1] != floor(v[1]) || v[0] < 2 || v[1] < 2 ||
-		    v[0] > CATACAL_LUT_MAX_SRC_DIM || v[1] > CATACAL_LUT_MAX_SRC_DIM)
-			return catacal_diag_set(
-			    diag, CATACAL_E_RANGE,
-			    "%s:%d: size = %s: sides must be whole pixels, 2 .. %d", kv->name,
-			    kv->lineno, kv->value, CATACAL_LUT_MAX_SRC_DIM);
-		c->grab.width = (int)v[0];
-		c->grab.height = (int)v[1];
-		return CATACAL_OK;
-	case K_FORMAT:
-		if (catacal_grab_format_parse(kv->value, &c->grab.format))
-			return catacal_diag_set(
-			    diag, CATACAL_E_PARSE,
-			    "%s:%d: format = '%.40s': not auto, grey, yuyv, rgb or "
-			    "mjpeg",
-			    kv->name, kv->lineno, kv->value);
-		return CATACAL_OK;
-	case K_CONTROL: {
-		const char *eq = strchr(kv->value, '=');
-		size_t nlen = eq ? (size_t)(eq - kv->value) : 0;
+	return catacal_diag_set(diag, CATACAL_E_PARSE,
+				"%s:%d: button_bias = '%.40s': not as-is, pull-up, pull-down or "
+				"disable",
+				kv->name, kv->lineno, kv->value);
+}
 
-		if (c->ncontrols == ROBOTD_MAX_CONTROLS)
-			return catacal_diag_set(diag, CATACAL_E_RANGE,
-						"%s:%d: more than %d controls", kv->name,
-						kv->lineno, ROBOTD_MAX_CONTROLS);
-		if (!eq || nlen == 0 || !eq[1])
-			return catacal_diag_set(diag, CATACAL_E_PARSE,
-						"%s:%d: control = '%.40s': expected NAME=VALUE "
-						"(e.g. auto_exposure=off)",
-						kv->name, kv->lineno, kv->value);
-		if (nlen >= sizeof c->control_name[0] ||
-		    strlen(eq + 1) >= sizeof c->control_value[0])
-			return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: control: too long",
-						kv->name, kv->lineno);
-		memcpy(c->control_name[c->ncontrols], kv->value, nlen);
-		c->control_name[c->ncontrols][nlen] = '\0';
-		strcpy(c->control_value[c->ncontrols], eq + 1);
-		c->ncontrols++;
-		return CATACAL_OK;
-	}
-	case K_PATTERN: {
-		struct catacal_diag d;
+/* ---- the keys ----------------------------------------------------------------------------- */
 
-		rc = resolve(kv, kv->value, base, c->pattern_path, diag);
-		if (rc)
-			return rc;
-		rc = catacal_pattern_read(c->pattern_path, &c->pattern, &d);
-		if (rc)
-			return catacal_diag_set(diag, rc, "%s:%d: pattern: %s", kv->name,
-						kv->lineno, d.msg);
-		return CATACAL_OK;
-	}
-	case K_PSI:
-		if (strcmp(kv->value, "linear") == 0)
-			c->chain.psi_method = CATACAL_CALIB_PSI_LINEAR;
-		else if (strcmp(kv->value, "triplets") == 0)
-			c->chain.psi_method = CATACAL_CALIB_PSI_TRIPLETS;
-		else
-			return catacal_diag_set(diag, CATACAL_E_PARSE,
-						"%s:%d: psi = '%.40s': not linear or triplets",
-						kv->name, kv->lineno, kv->value);
-		return CATACAL_OK;
-	case K_CENTRE:
-		if (parse_pair(kv, ',', c->chain.centre, diag))
-			return CATACAL_E_PARSE;
-		c->chain.has_centre = 1;
-		return CATACAL_OK;
-	case K_XVAL:
-		if (parse_pair(kv, ',', v, diag))
-			return CATACAL_E_PARSE;
-		if (v[0] != floor(v[0]) || v[1] != floor(v[1]) || v[0] < CATACAL_SOLVE_MIN_POINTS ||
-		    v[0] > 100000 || v[1] < 0 || v[1] > 100000)
-			return catacal_diag_set(
-			    diag, CATACAL_E_RANGE,
-			    "%s:%d: crossval = %s: expected N,M with N >= %d and 0 <= "
-			    "M <= 100000 (M = 0: off)",
-			    kv->name, kv->lineno, kv->value, CATACAL_SOLVE_MIN_POINTS);
-		c->chain.xval_points = (int)v[0];
-		c->chain.xval_reps = (int)v[1];
-		return CATACAL_OK;
-	case K_BIAS: {
-		static const char *const names[] = {"as-is", "pull-up", "pull-down", "disable"};
+#define OFF(f) offsetof(struct robotd_config, f)
+#define SIZE(f) sizeof(((struct robotd_config *)0)->f)
+#define REQ CATACAL_KV_REQUIRED
 
-		for (i = 0; i < 4; i++)
-			if (strcmp(kv->value, names[i]) == 0) {
-				c->gpio.button_bias = CATACAL_GPIO_BIAS_AS_IS + i;
-				return CATACAL_OK;
-			}
-		return catacal_diag_set(
-		    diag, CATACAL_E_PARSE,
-		    "%s:%d: button_bias = '%.40s': not as-is, pull-up, pull-down "
-		    "or disable",
-		    kv->name, kv->lineno, kv->value);
-	}
-	}
-	return CATACAL_E_INVAL;
+static const struct catacal_kv_key keys[] = {
+	{.name = "catacal_robotd", .type = CATACAL_KV_VERSION},
+	/* camera */
+	{.name = "device", .parse = parse_device, .flags = REQ},
+	{.name = "size", .parse = parse_size},
+	{.name = "format", .parse = parse_format},
+	{.name = "skip", .type = CATACAL_KV_INT, .offset = OFF(grab.skip), .hi = 10000},
+	{.name = "average", .type = CATACAL_KV_INT, .offset = OFF(average), .lo = 1,
+	 .hi = CATACAL_GRAB_MAX_AVERAGE},
+	{.name = "timeout_s", .type = CATACAL_KV_DOUBLE, .offset = OFF(grab.timeout_s),
+	 .lo = 0.001, .hi = 3600},
+	{.name = "buffers", .type = CATACAL_KV_INT, .offset = OFF(grab.buffers), .lo = 2, .hi = 32},
+	{.name = "control", .parse = parse_control, .flags = CATACAL_KV_REPEAT},
+	/* calibration */
+	{.name = "pattern", .parse = parse_pattern, .flags = REQ},
+	{.name = "aspect", .parse = parse_aspect, .lo = 0.5, .hi = 2, .hint = " (or rim)"},
+	{.name = "centre", .parse = parse_centre},
+	{.name = "psi", .parse = parse_psi},
+	{.name = "paper_only", .parse = parse_not_bool, .offset = OFF(chain.refine)},
+	{.name = "huber_px", .type = CATACAL_KV_DOUBLE, .offset = OFF(chain.huber), .hi = 100},
+	{.name = "crossval", .parse = parse_xval},
+	{.name = "jackknife", .type = CATACAL_KV_BOOL, .offset = OFF(chain.jackknife)},
+	{.name = "seed", .parse = parse_seed, .hi = 2147483647},
+	/* acceptance */
+	{.name = "min_points", .type = CATACAL_KV_INT, .offset = OFF(min_points), .lo = 1,
+	 .hi = 100000},
+	{.name = "max_rms_px", .type = CATACAL_KV_DOUBLE, .offset = OFF(max_rms_px), .lo = 1e-6,
+	 .hi = 100},
+	{.name = "max_error_px", .type = CATACAL_KV_DOUBLE, .offset = OFF(max_error_px),
+	 .lo = 1e-6, .hi = 1000},
+	{.name = "max_crossval_px", .type = CATACAL_KV_DOUBLE, .offset = OFF(max_crossval_px),
+	 .hi = 1000},
+	/* button and LED */
+	{.name = "button_chip", .type = CATACAL_KV_STRING, .offset = OFF(button_chip),
+	 .size = SIZE(button_chip)},
+	{.name = "button_line", .type = CATACAL_KV_INT, .offset = OFF(gpio.button_line), .lo = -1,
+	 .hi = 65535},
+	{.name = "button_active_low", .type = CATACAL_KV_BOOL, .offset = OFF(gpio.button_active_low)},
+	{.name = "button_bias", .parse = parse_bias},
+	{.name = "led_chip", .type = CATACAL_KV_STRING, .offset = OFF(led_chip),
+	 .size = SIZE(led_chip)},
+	{.name = "led_line", .type = CATACAL_KV_INT, .offset = OFF(gpio.led_line), .lo = -1,
+	 .hi = 65535},
+	{.name = "led_active_low", .type = CATACAL_KV_BOOL, .offset = OFF(gpio.led_active_low)},
+	{.name = "debounce_ms", .type = CATACAL_KV_INT, .offset = OFF(gpio.button.debounce_ms),
+	 .lo = 1, .hi = 1000},
+	{.name = "long_press_ms", .type = CATACAL_KV_INT,
+	 .offset = OFF(gpio.button.long_press_ms), .hi = 60000},
+	{.name = "poll_ms", .type = CATACAL_KV_INT, .offset = OFF(gpio.poll_ms), .lo = 1, .hi = 100},
+	{.name = "result_s", .type = CATACAL_KV_INT, .offset = OFF(result_s), .lo = 1, .hi = 3600},
+	/* install */
+	{.name = "install_dir", .parse = parse_path, .offset = OFF(install_dir), .flags = REQ},
+	{.name = "save_capture", .type = CATACAL_KV_BOOL, .offset = OFF(save_capture)},
+};
+
+#undef REQ
+#undef SIZE
+#undef OFF
+
+#define NKEYS ((int)(sizeof keys / sizeof keys[0]))
+
+/* The line of key @p name (0: not given), for messages about pairs of keys. */
+static int line_of(const int *lines, const char *name)
+{
+	int i;
+
+	for (i = 0; i < NKEYS; i++)
+		if (strcmp(keys[i].name, name) == 0)
+			return lines[i];
+	return 0;
 }
 
 /* ---- views ---------------------------------------------------------------------------------- */
@@ -459,16 +492,34 @@ static int later(int a, int b)
 	return a > b ? a : b;
 }
 
+/* keys outside the table: view.LABEL and view.LABEL.OPTION */
+static int other_key(const struct catacal_kv *kv, void *target, void *user,
+		     struct catacal_diag *diag)
+{
+	if (strncmp(kv->key, "view.", 5) == 0)
+		return set_view(target, kv, ((struct parse_ctx *)user)->seen_views, diag);
+	return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", kv->name,
+				kv->lineno, kv->key);
+}
+
+static const struct catacal_kv_table table = {
+	.format = "catacal-robotd configuration",
+	.version = ROBOTD_CONFIG_VERSION,
+	.keys = keys,
+	.nkeys = NKEYS,
+	.other = other_key,
+};
+
 int robotd_config_parse(const char *text, const char *name, const char *base_dir,
 			struct robotd_config *c, struct catacal_diag *diag)
 {
 	int seen_views[ROBOTD_MAX_VIEWS][VIEW_OPT_COUNT];
-	struct catacal_kv kv;
+	struct parse_ctx x = {base_dir, seen_views};
 	struct catacal_gpio_options go;
 	struct catacal_diag d;
-	int lines[NKEYS] = {0};
+	int lines[NKEYS];
 	char *copy;
-	int rc, k, i, first = 1;
+	int rc, i;
 
 	catacal_diag_clear(diag);
 	name = name ? name : "(config)";
@@ -478,52 +529,9 @@ int robotd_config_parse(const char *text, const char *name, const char *base_dir
 	copy = strdup(text ? text : "");
 	if (!copy)
 		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
-	catacal_kv_begin(&kv, copy, name);
-	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
-		if (first && strcmp(kv.key, "catacal_robotd") != 0) {
-			rc = catacal_diag_set(diag, CATACAL_E_VERSION,
-					      "%s:%d: the first key must be 'catacal_robotd = %d'",
-					      name, kv.lineno, ROBOTD_CONFIG_VERSION);
-			goto out;
-		}
-		first = 0;
-		if (strncmp(kv.key, "view.", 5) == 0) {
-			rc = set_view(c, &kv, seen_views, diag);
-			if (rc)
-				goto out;
-			continue;
-		}
-		k = find_key(kv.key);
-		if (k < 0) {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'",
-					      name, kv.lineno, kv.key);
-			goto out;
-		}
-		if (lines[k] && keys[k].type != K_CONTROL) {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY,
-					      "%s:%d: '%s' given twice (first on line %d)", name,
-					      kv.lineno, kv.key, lines[k]);
-			goto out;
-		}
-		lines[k] = kv.lineno;
-		rc = set_key(c, &keys[k], &kv, base_dir, diag);
-		if (rc)
-			goto out;
-	}
-	if (rc < 0)
+	rc = catacal_kv_read_table(copy, name, &table, c, &x, lines, NULL, diag);
+	if (rc)
 		goto out;
-	rc = CATACAL_OK;
-	if (first) {
-		rc = catacal_diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_robotd = %d' line",
-				      name, ROBOTD_CONFIG_VERSION);
-		goto out;
-	}
-	for (k = 0; k < NKEYS; k++)
-		if (keys[k].required && !lines[k]) {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", name,
-					      keys[k].name);
-			goto out;
-		}
 
 	/* what single lines cannot tell: pairs of keys, views as a whole */
 	if (c->gpio.button.long_press_ms != 0 &&
@@ -532,7 +540,7 @@ int robotd_config_parse(const char *text, const char *name, const char *base_dir
 		    diag, CATACAL_E_RANGE,
 		    "%s:%d: long_press_ms = %d must be above debounce_ms = %d (or 0: "
 		    "no long presses)",
-		    name, later(lines[find_key("long_press_ms")], lines[find_key("debounce_ms")]),
+		    name, later(line_of(lines, "long_press_ms"), line_of(lines, "debounce_ms")),
 		    c->gpio.button.long_press_ms, c->gpio.button.debounce_ms);
 		goto out;
 	}
@@ -540,7 +548,7 @@ int robotd_config_parse(const char *text, const char *name, const char *base_dir
 	if (robotd_config_has_gpio(c) && catacal_gpio_options_check(&go, &d)) {
 		rc = catacal_diag_set(
 		    diag, CATACAL_E_RANGE, "%s:%d: %s", name,
-		    later(lines[find_key("button_line")], lines[find_key("led_line")]), d.msg);
+		    later(line_of(lines, "button_line"), line_of(lines, "led_line")), d.msg);
 		goto out;
 	}
 	for (i = 0; i < c->nviews; i++) {
