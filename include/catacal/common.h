@@ -150,6 +150,9 @@ enum catacal_error {
 	CATACAL_E_QUASI = -160,              /**< quasi-central model out of range (catacal/quasi.h) */
 	CATACAL_E_QUASI_MISS = -161,         /**< the pixel's pinhole ray misses the mirror */
 	CATACAL_E_QUASI_NOCONVERGE = -162,   /**< no reflection point found for a 3-D point */
+	CATACAL_E_QUASI_LENS = -163,         /**< a camera lens with the quasi-central model */
+	CATACAL_E_PARAMS_QUASI = -164,       /**< a quasi-central calibration read as a
+	                                          single-viewpoint one (catacal/params.h) */
 
 	/* lookup tables: -180 .. -199 (see catacal/lut.h) */
 	CATACAL_E_LUT = -180,         /**< a table is invalid (generic) */
@@ -178,7 +181,18 @@ enum catacal_error {
 	CATACAL_E_GPIO_NO_CHIP = -251, /**< no such GPIO chip, or no permission to open it */
 	CATACAL_E_GPIO_LINE = -252,    /**< the chip has no line with that offset */
 	CATACAL_E_GPIO_BUSY = -253,    /**< the line is used by another program */
-	CATACAL_E_GPIO_OPTIONS = -254  /**< button, LED or GPIO options are out of range */
+	CATACAL_E_GPIO_OPTIONS = -254, /**< button, LED or GPIO options are out of range */
+
+	/* planar-target calibration: -270 .. -279 (see catacal/planar.h) */
+	CATACAL_E_PLANAR = -270,             /**< planar calibration options out of range */
+	CATACAL_E_PLANAR_FEW_VIEWS = -271,   /**< too few views with enough corners */
+	CATACAL_E_PLANAR_FEW_CORNERS = -272, /**< too few corners in a view */
+	CATACAL_E_PLANAR_INIT = -273,        /**< the linear start found no centre or mirror */
+	CATACAL_E_PLANAR_INVISIBLE = -274,   /**< a board corner cannot be projected */
+	CATACAL_E_PLANAR_SINGULAR = -275,    /**< the views do not determine the parameters */
+
+	/* planar board corners: -280 .. -289 (see catacal/corners.h) */
+	CATACAL_E_CORNERS_SET = -280   /**< a corner set value is out of range (catacal/corners.h) */
 };
 
 /**
