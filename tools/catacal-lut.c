@@ -6,7 +6,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "catacal.h"
 #include "tool.h"
@@ -76,7 +75,7 @@ int main(int argc, char **argv)
 	struct catacal_diag diag;
 	struct catacal_file_set *set;
 	const char *staging;
-	struct timespec t0, t1;
+	double t0, t1;
 	int c, rc, quiet = 0, sw = 0, sh = 0, i;
 	size_t n, outside = 0;
 
@@ -152,9 +151,9 @@ int main(int argc, char **argv)
 		tool_die("out of memory");
 	if (catacal_file_set_add(set, output, &staging, &diag))
 		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
-	clock_gettime(CLOCK_MONOTONIC, &t0);
+	t0 = tool_now_s();
 	rc = catacal_lut_make_file(staging, &params.model, &src, &view, &lut, &diag);
-	clock_gettime(CLOCK_MONOTONIC, &t1);
+	t1 = tool_now_s();
 	if (rc == CATACAL_E_IO)
 		tool_fail(TOOL_EXIT_IO, "%s: %s", output, diag.msg);
 	if (rc)
@@ -171,7 +170,7 @@ int main(int argc, char **argv)
 		       "%zu bytes, built and written in %.2f ms\n",
 		       output, kind_name, lut.width, lut.height, sw, sh, lut.frac_bits,
 		       100.0 * (double)outside / (double)n, 128 + 4 * n + 4,
-		       1e3 * ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec)));
+		       1e3 * (t1 - t0));
 	if (outside == n)
 		tool_warn("every pixel of the view is outside the mirror or the frame");
 	catacal_lut_free(&lut);
