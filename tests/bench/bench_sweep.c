@@ -253,6 +253,7 @@ struct outcome {
 	double seconds;
 	int accepted;     /* calib_chain_accept(), the tools' acceptance: 1 accepted, 0 refused
 	                     (msg says why), -1 not reached */
+	int index;        /* the scene's index in its sweep (--scene I reproduces it) */
 };
 
 /* The labelling shift s (detected line j = true line j + s) the most points agree on. */
@@ -363,6 +364,7 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 
 	memset(oc, 0, sizeof *oc);
 	oc->accepted = -1;
+	oc->index = index;
 	memset(&img, 0, sizeof img);
 	memset(&grey, 0, sizeof grey);
 	for (tries = 0; tries < 50; tries++) {
@@ -567,11 +569,11 @@ static void failures(const char *name, const struct outcome *oc, int n)
 
 	for (k = 0; k < n; k++)
 		if (oc[k].stage < 3)
-			printf("  %-13s scene %4d: %s failed (%d): %s\n", name, k, stage[oc[k].stage],
-			       oc[k].rc, oc[k].msg);
+			printf("  %-13s scene %4d: %s failed (%d): %s\n", name, oc[k].index,
+			       stage[oc[k].stage], oc[k].rc, oc[k].msg);
 		else if (oc[k].accepted == 0)
-			printf("  %-13s scene %4d: acceptance refused (%d wrong labels): %s\n", name, k,
-			       oc[k].wrong, oc[k].msg);
+			printf("  %-13s scene %4d: acceptance refused (%d wrong labels): %s\n", name,
+			       oc[k].index, oc[k].wrong, oc[k].msg);
 }
 
 /* One outcome as a line of text (--part), and back (--tables). */
@@ -734,6 +736,7 @@ int main(int argc, char **argv)
 
 				if (raw_read(line, &g, &idx, &oc))
 					continue;
+				oc.index = idx;
 				if (g < 0 && na < cap / 16)
 					all[na++] = oc;
 				else if (g < F_COUNT && nf[g] < cap / 16)
@@ -749,7 +752,8 @@ int main(int argc, char **argv)
 		row("every factor", all, na);
 		for (f = 0; f < F_COUNT; f++)
 			row(factor_name[f], one[f], nf[f]);
-		printf("\nFailures, with their reasons (scene numbers in the order read):\n");
+		printf("\nFailures, with their reasons (scene numbers: --scene I [FACTOR] reproduces "
+		       "one):\n");
 		failures("every factor", all, na);
 		for (f = 0; f < F_COUNT; f++)
 			failures(factor_name[f], one[f], nf[f]);

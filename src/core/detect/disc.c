@@ -121,6 +121,7 @@ static float select_quartile(float *a, int n)
  * is its barycentre.
  */
 #define DISC_RAYS 64
+#define DISC_CANDIDATES 16
 
 static void chamfer(uint16_t *d, int gw, int gh)
 {
@@ -215,14 +216,28 @@ static int disc_edge(const struct catacal_image *img, const struct catacal_detec
 			cnt++;
 		}
 	inner /= cnt;
-	/* first crossing of a quarter of the way to white, then the half-way crossing between
-	 * the disc and what lies just outside it (paper, or the gray background below the
-	 * printed band, which rings the disc when k is small) */
-	level = inner + 0.25 * (r->bright_level - inner);
+	/* first crossing of a quarter of the way to the brightest level on the ray (read on
+	 * each ray: under a one-sided light the paper's level varies around the disc), then
+	 * the half-way crossing between the disc and what lies just outside it (paper, or the
+	 * gray background below the printed band, which rings the disc when k is small) */
 	for (k = 0; k < DISC_RAYS; k++) {
-		double a = TWO_PI * k / DISC_RAYS, ux = cos(a), uy = sin(a), prev = inner, t, g = inner;
+		double a = TWO_PI * k / DISC_RAYS, ux = cos(a), uy = sin(a), prev = inner, t, g = inner,
+		       top = inner;
 
 		er[k] = -1.0;
+		for (t = 0.5; t < 3.0 * rguess + 4.0; t += 0.5) {
+			double x = cx + t * ux, y = cy + t * uy;
+
+			if (!inside(img, x, y))
+				break;
+			g = bilinear(img, x, y);
+			if (g > top)
+				top = g;
+		}
+		if (!(top - inner >= 4.0 * r->noise_sigma && top - inner >= 4.0))
+			continue;
+		level = inner + 0.25 * (top - inner);
+		g = inner;
 		for (t = 0.5; t < 3.0 * rguess + 4.0; t += 0.5) {
 			double x = cx + t * ux, y = cy + t * uy;
 
@@ -412,20 +427,15 @@ static double disc_blur(const struct catacal_image *img, double cx, double cy, d
 	return select_quartile(scratch, n);
 }
 
-int catacal__detect_disc(struct detect_ctx *c)
+/*
+ * The dark cells at one threshold: a cell is dark if the mean of its f x f block is below
+ * thr (block sums in the float scratch: exact, gw <= its length); then the chamfer
+ * distances.
+ */
+static void grid_dark(const struct catacal_image *img, struct ws *w, double thr)
 {
-	const struct catacal_image *img = c->img;
-	const struct catacal_detect_params *p = c->p;
-	struct catacal_detect_result *r = c->r;
-	struct ws *w = &c->w;
-	int gx, gy, cand, f;
-	double thr, icx, icy, search, tried[16][3];
-	int ntried = 0;
+	int f = w->gf, gx, gy;
 
-	f = w->gf;
-	thr = r->dark_level + 0.5 * (r->bright_level - r->dark_level);
-	/* coarse grid: a cell is dark if the mean of its f x f block is below the midpoint
-	 * (block sums in the float scratch: exact, gw <= its length) */
 	for (gy = 0; gy < w->gh; gy++) {
 		int y0 = gy * f, y1 = y0 + f < img->height ? y0 + f : img->height, x, y;
 		float *sum = w->scratch;
@@ -445,63 +455,113 @@ int catacal__detect_disc(struct detect_ctx *c)
 		}
 	}
 	chamfer(w->grid, w->gw, w->gh);
+}
 
-	icx = 0.5 * (img->width - 1);
-	icy = 0.5 * (img->height - 1);
-	search = p->centre_search * 0.5 * (img->width < img->height ? img->width : img->height);
-	for (cand = 0; cand < 16; cand++) {
-		unsigned best = 0;
-		int bx = -1, by = -1, k, nkept;
-		double px, py, ox, oy, orad, rguess;
+/*
+ * The candidates on the grid: the round local maxima of the distance within the search
+ * radius, the DISC_CANDIDATES deepest first into tried[][] (grid x, y, distance). The
+ * deepest dark cells alone are not enough: when the band is small in a dark frame, the
+ * background around it is dark and deeper than the disc, and its ridges would use up
+ * every try.
+ */
+static int grid_candidates(const struct catacal_image *img, const struct ws *w, double search,
+                           double min_radius, double tried[DISC_CANDIDATES][3])
+{
+	double icx = 0.5 * (img->width - 1), icy = 0.5 * (img->height - 1);
+	int f = w->gf, gx, gy, n = 0;
 
-		for (gy = 0; gy < w->gh; gy++) {
-			double cy = (gy + 0.5) * f - 0.5 - icy;
+	for (gy = 0; gy < w->gh; gy++) {
+		double cy = (gy + 0.5) * f - 0.5 - icy;
 
-			for (gx = 0; gx < w->gw; gx++) {
-				double cx = (gx + 0.5) * f - 0.5 - icx;
-				unsigned v = w->grid[gy * w->gw + gx];
+		for (gx = 0; gx < w->gw; gx++) {
+			double cx = (gx + 0.5) * f - 0.5 - icx;
+			unsigned v = w->grid[gy * w->gw + gx];
+			int k, dx, dy, is_max = 1;
 
-				if (v <= best || cx * cx + cy * cy > search * search)
-					continue;
-				for (k = 0; k < ntried; k++) {
-					double dx = gx - tried[k][0], dy = gy - tried[k][1];
+			if (v == 0 || (double)v / 3.0 * f < min_radius ||
+			    cx * cx + cy * cy > search * search)
+				continue;
+			if (n == DISC_CANDIDATES && (double)v <= tried[n - 1][2])
+				continue;
+			for (dy = -1; dy <= 1 && is_max; dy++)
+				for (dx = -1; dx <= 1; dx++) {
+					unsigned u = grid_at(w, gx + dx, gy + dy);
 
-					if (dx * dx + dy * dy <= tried[k][2] * tried[k][2])
+					/* plateaus: the first cell in scan order stands for them */
+					if (u > v || (u == v && (dy < 0 || (dy == 0 && dx < 0)))) {
+						is_max = 0;
 						break;
+					}
 				}
-				if (k < ntried)
-					continue;
-				best = v;
-				bx = gx;
-				by = gy;
+			if (!is_max || !grid_round(w, gx, gy, v))
+				continue;
+			/* insert by decreasing depth */
+			k = n < DISC_CANDIDATES ? n++ : DISC_CANDIDATES - 1;
+			for (; k > 0 && tried[k - 1][2] < (double)v; k--) {
+				tried[k][0] = tried[k - 1][0];
+				tried[k][1] = tried[k - 1][1];
+				tried[k][2] = tried[k - 1][2];
 			}
+			tried[k][0] = gx;
+			tried[k][1] = gy;
+			tried[k][2] = (double)v;
 		}
-		rguess = (double)best / 3.0 * f;
-		if (bx < 0 || rguess < p->disc_min_radius_px)
+	}
+	return n;
+}
+
+/*
+ * The thresholds of the coarse grid, as fractions of the way from the dark level to the
+ * bright one: the midpoint first, then lower ones. Under a one-sided light the paper on
+ * the dim side is below the midpoint (a light ratio of 30 puts it at 1/30 of the bright
+ * paper) and the disc merges with it there; at some lower threshold the disc is a dark
+ * island again. Each level's candidates are checked by disc_edge(), whose levels are
+ * read on each ray (nothing global decides).
+ */
+#define DISC_LEVELS 5
+
+int catacal__detect_disc(struct detect_ctx *c)
+{
+	const struct catacal_image *img = c->img;
+	const struct catacal_detect_params *p = c->p;
+	struct catacal_detect_result *r = c->r;
+	struct ws *w = &c->w;
+	int cand, f, level, ntried = 0, total = 0;
+	double search, tried[DISC_CANDIDATES][3], frac = 0.5;
+
+	f = w->gf;
+	search = p->centre_search * 0.5 * (img->width < img->height ? img->width : img->height);
+	for (level = 0; level < DISC_LEVELS; level++, frac *= 0.5) {
+		double thr = r->dark_level + frac * (r->bright_level - r->dark_level);
+
+		/* a threshold within 3 noise sigmas of the dark level is noise */
+		if (level > 0 && thr < r->dark_level + 3.0 * r->noise_sigma)
 			break;
-		tried[ntried][0] = bx;
-		tried[ntried][1] = by;
-		tried[ntried][2] = (double)best / 3.0 + 1.0;
-		ntried++;
-		if (!grid_round(w, bx, by, best))
-			continue;
-		px = (bx + 0.5) * f - 0.5;
-		py = (by + 0.5) * f - 0.5;
-		if (disc_edge(img, r, px, py, rguess, &ox, &oy, &orad, &nkept))
-			continue;
-		/* a second pass from the fitted centre makes the rays radial */
-		if (disc_edge(img, r, ox, oy, orad, &ox, &oy, &orad, &nkept))
-			continue;
-		if (orad < p->disc_min_radius_px)
-			continue;
-		r->centre_init[0] = ox;
-		r->centre_init[1] = oy;
-		r->disc_radius = orad;
-		r->blur_px = disc_blur(img, ox, oy, orad, w->scratch);
-		r->count[CATACAL_DETECT_STAGE_DISC] = nkept;
-		return CATACAL_OK;
+		grid_dark(img, w, thr);
+		ntried = grid_candidates(img, w, search, p->disc_min_radius_px, tried);
+		total += ntried;
+		for (cand = 0; cand < ntried; cand++) {
+			int nkept;
+			double px, py, ox, oy, orad, rguess = tried[cand][2] / 3.0 * f;
+
+			px = (tried[cand][0] + 0.5) * f - 0.5;
+			py = (tried[cand][1] + 0.5) * f - 0.5;
+			if (disc_edge(img, r, px, py, rguess, &ox, &oy, &orad, &nkept))
+				continue;
+			/* a second pass from the fitted centre makes the rays radial */
+			if (disc_edge(img, r, ox, oy, orad, &ox, &oy, &orad, &nkept))
+				continue;
+			if (orad < p->disc_min_radius_px)
+				continue;
+			r->centre_init[0] = ox;
+			r->centre_init[1] = oy;
+			r->disc_radius = orad;
+			r->blur_px = disc_blur(img, ox, oy, orad, w->scratch);
+			r->count[CATACAL_DETECT_STAGE_DISC] = nkept;
+			return CATACAL_OK;
+		}
 	}
 	return fail(r, CATACAL_DETECT_STAGE_DISC, CATACAL_E_DETECT_NO_DISC,
 	            "no round dark region of at least disc_min_radius_px near the image centre",
-	            ntried, 1);
+	            total, 1);
 }
