@@ -85,6 +85,7 @@ static int sample(const struct catacal_image *im, int x, int y, int c, int rgb_o
 	switch (im->format) {
 	case CATACAL_PIXFMT_GREY8: return row[x];
 	case CATACAL_PIXFMT_RGB24: return row[3 * x + c];
+	case CATACAL_PIXFMT_RGBX32: return row[4 * x + c];
 	case CATACAL_PIXFMT_YUYV:
 		if (!rgb_out || c == 0)
 			return row[2 * x];
@@ -108,42 +109,88 @@ static void ref_rgb(int y, int u, int v, uint8_t *out)
 	out[2] = sat((int)floor((298 * c + 516 * d + 128) / 256.0));
 }
 
+/* channel c of the remap at a valid entry @p e (rgb: the YUYV source's chroma for c > 0) */
+static uint8_t ref_channel(const struct catacal_lut *lut, const struct catacal_image *src,
+                           enum catacal_interp interp, uint32_t e, int c, int rgb)
+{
+	const int s = 1 << lut->frac_bits;
+	double px[2];
+
+	if (!catacal_lut_decode(lut, e, px))
+		ck_abort_msg("invalid entry 0x%08x", e);
+	if (interp == CATACAL_INTERP_NEAREST) {
+		/* round half up, as (U + S/2) >> F */
+		int xn = (int)floor(px[0] + 0.5), yn = (int)floor(px[1] + 0.5);
+
+		return (uint8_t)sample(src, xn, yn, c, rgb);
+	} else {
+		int x0 = (int)floor(px[0]), y0 = (int)floor(px[1]);
+		long fx = lround((px[0] - x0) * s), fy = lround((px[1] - y0) * s);
+		long top = sample(src, x0, y0, c, rgb) * (s - fx) + sample(src, x0 + 1, y0, c, rgb) * fx;
+		long bot = sample(src, x0, y0 + 1, c, rgb) * (s - fx) +
+		           sample(src, x0 + 1, y0 + 1, c, rgb) * fx;
+
+		return (uint8_t)((top * (s - fy) + bot * fy + s * s / 2) / (s * s));
+	}
+}
+
+/* BT.601 limited range from RGB, from its definition: 16 + floor((66 R + 129 G + 25 B +
+ * 128) / 256) and 128 + floor((... + 128) / 256) for U, V */
+static void ref_yuv(const uint8_t rgb[3], uint8_t yuv[3])
+{
+	double r = rgb[0], g = rgb[1], b = rgb[2];
+
+	yuv[0] = (uint8_t)(16 + floor((66 * r + 129 * g + 25 * b + 128) / 256.0));
+	yuv[1] = (uint8_t)(128 + floor((-38 * r - 74 * g + 112 * b + 128) / 256.0));
+	yuv[2] = (uint8_t)(128 + floor((112 * r - 94 * g - 18 * b + 128) / 256.0));
+}
+
+/* YUYV output: Y per pixel, the pair's U, V at its first inside pixel */
+static void reference_yuyv(const struct catacal_lut *lut, const struct catacal_image *src,
+                           const struct catacal_remap_options *o, struct catacal_image *dst)
+{
+	uint8_t fy[3];
+	int x, y, j;
+
+	ref_yuv(o->fill, fy);
+	for (y = 0; y < lut->height; y++)
+		for (x = 0; x < lut->width; x += 2) {
+			const uint32_t *e = lut->entries + (size_t)y * lut->width + x;
+			uint8_t *out = dst->data + (size_t)y * dst->stride + 2 * x;
+			uint32_t c = e[0] != CATACAL_LUT_OUTSIDE ? e[0] : e[1];
+
+			for (j = 0; j < 2; j++)
+				out[2 * j] = e[j] == CATACAL_LUT_OUTSIDE
+				                     ? fy[0]
+				                     : ref_channel(lut, src, o->interp, e[j], 0, 0);
+			out[1] = c == CATACAL_LUT_OUTSIDE ? fy[1] : ref_channel(lut, src, o->interp, c, 1, 1);
+			out[3] = c == CATACAL_LUT_OUTSIDE ? fy[2] : ref_channel(lut, src, o->interp, c, 2, 1);
+		}
+}
+
 static void reference(const struct catacal_lut *lut, const struct catacal_image *src,
                       const struct catacal_remap_options *o, struct catacal_image *dst)
 {
-	const int s = 1 << lut->frac_bits, rgb = dst->format == CATACAL_PIXFMT_RGB24;
-	const int nch = rgb ? 3 : 1;
+	const int rgb = dst->format == CATACAL_PIXFMT_RGB24, nch = catacal_pixfmt_bytes(dst->format);
 	int x, y, c;
 
+	if (dst->format == CATACAL_PIXFMT_YUYV) {
+		reference_yuyv(lut, src, o, dst);
+		return;
+	}
 	for (y = 0; y < lut->height; y++)
 		for (x = 0; x < lut->width; x++) {
 			uint32_t e = lut->entries[(size_t)y * lut->width + x];
-			uint8_t *out = dst->data + (size_t)y * dst->stride + x * nch, v[3];
-			double px[2];
+			uint8_t *out = dst->data + (size_t)y * dst->stride + x * nch, v[4];
 
-			if (!catacal_lut_decode(lut, e, px)) {
-				if (e != CATACAL_LUT_OUTSIDE)
-					ck_abort_msg("invalid entry 0x%08x", e);
-				memcpy(out, o->fill, (size_t)nch);
+			if (e == CATACAL_LUT_OUTSIDE) {
+				memcpy(out, o->fill, (size_t)(nch < 3 ? nch : 3));
+				if (nch == 4)
+					out[3] = 0; /* RGBX: the fill colour, 0 in the fourth byte */
 				continue;
 			}
-			for (c = 0; c < 3; c++) {
-				if (o->interp == CATACAL_INTERP_NEAREST) {
-					/* round half up, as (U + S/2) >> F */
-					int xn = (int)floor(px[0] + 0.5), yn = (int)floor(px[1] + 0.5);
-
-					v[c] = (uint8_t)sample(src, xn, yn, c, rgb);
-				} else {
-					int x0 = (int)floor(px[0]), y0 = (int)floor(px[1]);
-					long fx = lround((px[0] - x0) * s), fy = lround((px[1] - y0) * s);
-					long top = sample(src, x0, y0, c, rgb) * (s - fx) +
-					           sample(src, x0 + 1, y0, c, rgb) * fx;
-					long bot = sample(src, x0, y0 + 1, c, rgb) * (s - fx) +
-					           sample(src, x0 + 1, y0 + 1, c, rgb) * fx;
-
-					v[c] = (uint8_t)((top * (s - fy) + bot * fy + s * s / 2) / (s * s));
-				}
-			}
+			for (c = 0; c < nch; c++)
+				v[c] = ref_channel(lut, src, o->interp, e, c, rgb);
 			if (rgb && src->format == CATACAL_PIXFMT_YUYV)
 				ref_rgb(v[0], v[1], v[2], out);
 			else
@@ -159,6 +206,8 @@ static const struct {
 	{CATACAL_PIXFMT_RGB24, CATACAL_PIXFMT_RGB24},
 	{CATACAL_PIXFMT_YUYV, CATACAL_PIXFMT_GREY8},
 	{CATACAL_PIXFMT_YUYV, CATACAL_PIXFMT_RGB24},
+	{CATACAL_PIXFMT_RGBX32, CATACAL_PIXFMT_RGBX32},
+	{CATACAL_PIXFMT_YUYV, CATACAL_PIXFMT_YUYV},
 };
 #define NPAIRS ((int)(sizeof pairs / sizeof pairs[0]))
 
@@ -175,6 +224,8 @@ static void random_case(struct catacal_rng *r, int pair, int big, struct frame *
 		sh = 2 + (int)catacal_rng_below(r, 4095), sw = 2 + (int)catacal_rng_below(r, 200);
 	if (pairs[pair].in == CATACAL_PIXFMT_YUYV)
 		sw += sw & 1;
+	if (pairs[pair].out == CATACAL_PIXFMT_YUYV)
+		w += w & 1;
 	frame_make(src, r, pairs[pair].in, sw, sh, (int)catacal_rng_below(r, 18));
 	table_make(lut, r, sw, sh, w, h);
 	frame_make(dst, r, pairs[pair].out, w, h, (int)catacal_rng_below(r, 5));
@@ -351,17 +402,27 @@ START_TEST(t_outside_fill)
 	int nv = variants(v), j, interp, pair;
 
 	catacal_rng_seed(&r, 14);
+	{ /* the reference's BT.601: black and white are Y 16 and 235, U = V = 128 */
+		const uint8_t black[3] = {0, 0, 0}, white[3] = {255, 255, 255};
+		uint8_t yuv[3];
+
+		ref_yuv(black, yuv);
+		ck_assert(yuv[0] == 16 && yuv[1] == 128 && yuv[2] == 128);
+		ref_yuv(white, yuv);
+		ck_assert(yuv[0] == 235 && yuv[1] == 128 && yuv[2] == 128);
+	}
 	for (pair = 0; pair < NPAIRS; pair++) {
 		struct frame src, dst;
 		struct catacal_lut lut;
-		int x, y, c, nch = pairs[pair].out == CATACAL_PIXFMT_RGB24 ? 3 : 1;
+		const int w = pairs[pair].out == CATACAL_PIXFMT_YUYV ? 38 : 37;
+		int x, y, c, nch = catacal_pixfmt_bytes(pairs[pair].out);
 
 		frame_make(&src, &r, pairs[pair].in, 16, 16, 3);
-		table_make(&lut, &r, 16, 16, 37, 3);
-		for (x = 0; x < 37 * 3; x++)
+		table_make(&lut, &r, 16, 16, w, 3);
+		for (x = 0; x < w * 3; x++)
 			if (x % 3 != 1)
 				lut.entries[x] = CATACAL_LUT_OUTSIDE;
-		frame_make(&dst, &r, pairs[pair].out, 37, 3, 0);
+		frame_make(&dst, &r, pairs[pair].out, w, 3, 0);
 		for (interp = 0; interp < 2; interp++)
 			for (j = 0; j < nv; j++) {
 				struct catacal_remap_options o;
@@ -374,13 +435,24 @@ START_TEST(t_outside_fill)
 				o.fill[2] = 99;
 				ck_assert_int_eq(catacal_remap(&lut, &src.img, &dst.img, &o), 0);
 				for (y = 0; y < 3; y++)
-					for (x = 0; x < 37; x++) {
+					for (x = 0; x < w; x++) {
+						const uint32_t *e = lut.entries + y * w;
 						const uint8_t *p = dst.img.data + y * dst.img.stride + x * nch;
+						uint8_t yuv[3];
 
-						if (lut.entries[y * 37 + x] != CATACAL_LUT_OUTSIDE)
+						if (e[x] != CATACAL_LUT_OUTSIDE)
 							continue;
+						if (pairs[pair].out == CATACAL_PIXFMT_YUYV) {
+							ref_yuv(o.fill, yuv);
+							ck_assert_uint_eq(p[0], yuv[0]);
+							if (e[x ^ 1] == CATACAL_LUT_OUTSIDE) { /* the pair's chroma */
+								ck_assert_uint_eq(p[x & 1 ? -1 : 1], yuv[1]);
+								ck_assert_uint_eq(p[x & 1 ? 1 : 3], yuv[2]);
+							}
+							continue;
+						}
 						for (c = 0; c < nch; c++)
-							ck_assert_uint_eq(p[c], o.fill[c]);
+							ck_assert_uint_eq(p[c], c < 3 ? o.fill[c] : 0);
 					}
 			}
 		case_free(&src, &lut, &dst);

@@ -28,7 +28,9 @@ enum catacal_pixfmt {
 	CATACAL_PIXFMT_GREY8 = 1,  /**< 1 byte per pixel */
 	CATACAL_PIXFMT_GREY16 = 2, /**< 2 bytes per pixel, native-endian uint16_t */
 	CATACAL_PIXFMT_RGB24 = 3,  /**< 3 bytes per pixel, R, G, B */
-	CATACAL_PIXFMT_YUYV = 4    /**< V4L2 YUYV 4:2:2: Y0 U Y1 V per 2 pixels; width even */
+	CATACAL_PIXFMT_YUYV = 4,   /**< V4L2 YUYV 4:2:2: Y0 U Y1 V per 2 pixels; width even */
+	CATACAL_PIXFMT_RGBX32 = 5  /**< 4 bytes per pixel, R, G, B, X (V4L2 RGBX32; RGBA alike:
+	                                the remap carries the fourth byte as a channel) */
 };
 
 /** A view of pixels owned elsewhere. */
@@ -63,7 +65,7 @@ CATACAL_API size_t catacal_image_bytes(const struct catacal_image *img);
 
 /**
  * Convert between views of the same size (core, no allocation). Supported: any of GREY8,
- * GREY16, RGB24, YUYV to GREY8 (RGB by the BT.601 luma weights 77/150/29 / 256, GREY16
+ * GREY16, RGB24, RGBX32, YUYV to GREY8 (RGB by the BT.601 luma weights 77/150/29 / 256, GREY16
  * scaled by @p maxval16 with rounding, YUYV from its Y samples); GREY8 to RGB24.
  * @param maxval16 full scale of GREY16 input (1..65535; ignored for other formats).
  * @return CATACAL_OK, CATACAL_E_IMAGE, CATACAL_E_IMAGE_SIZE (sizes differ) or

@@ -353,7 +353,9 @@ struct catacal_remap_options {
 	                                 CATACAL_E_UNSUPPORTED; a variant set by hand: the
 	                                 caller vouches that the CPU runs it */
 	uint8_t fill[3];            /**< colour of outside pixels: gray output uses fill[0],
-	                                 RGB output all three; default 0, 0, 0 */
+	                                 RGB output all three (RGBX: and 0), YUYV output
+	                                 the three in BT.601 (see catacal_remap());
+	                                 default 0, 0, 0 */
 };
 
 /**
@@ -367,9 +369,15 @@ CATACAL_API int catacal_remap_options_check(const struct catacal_remap_options *
 
 /**
  * Apply a table to a frame (core, no allocation). Supported formats, source -> output:
- * GREY8 -> GREY8, RGB24 -> RGB24, YUYV -> GREY8 (its Y samples, no conversion) and YUYV ->
- * RGB24 (each pixel takes the U, V of its pair; Y, U and V are interpolated, then
- * converted with BT.601 limited-range integer coefficients).
+ * GREY8 -> GREY8, RGB24 -> RGB24, RGBX32 -> RGBX32 (the fourth byte interpolated like a
+ * channel; an outside pixel is fill[0..2] and 0), YUYV -> GREY8 (its Y samples, no
+ * conversion), YUYV -> RGB24 (each pixel takes the U, V of its pair; Y, U and V are
+ * interpolated, then converted with BT.601 limited-range integer coefficients) and YUYV ->
+ * YUYV (each pixel's Y as YUYV -> GREY8; an output pair's U, V interpolated as YUYV ->
+ * RGB24 does at its first pixel, or at its second where the first is outside; outside
+ * samples take the fill colour converted to BT.601 limited range,
+ * Y = (66 R + 129 G + 25 B + 4224) >> 8, U = (112 B - 38 R - 74 G + 32896) >> 8,
+ * V = (112 R - 94 G - 18 B + 32896) >> 8).
  *
  * Bilinear, for each channel with fractions fx, fy (0 .. 2^F - 1) and S = 2^F:
  * `((p00 (S - fx) + p01 fx) (S - fy) + (p10 (S - fx) + p11 fx) fy + S^2 / 2) >> 2F`,
@@ -377,7 +385,8 @@ CATACAL_API int catacal_remap_options_check(const struct catacal_remap_options *
  *
  * @param lut a table passing catacal_lut_check().
  * @param src frame of lut->source.width x height (any stride).
- * @param dst lut->width x lut->height, GREY8 or RGB24 (any stride, must not overlap src).
+ * @param dst lut->width x lut->height in the output format (any stride, must not overlap
+ *            src).
  * @param o   options, or NULL for the defaults (which then ask the CPU on every call, a
  *            few microseconds in a virtual machine: a frame loop passes options built once
  *            with catacal_remap_options_default()).

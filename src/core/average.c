@@ -24,6 +24,7 @@ static int pixfmt_bytes(enum catacal_pixfmt f)
 	case CATACAL_PIXFMT_GREY16: return 2;
 	case CATACAL_PIXFMT_RGB24: return 3;
 	case CATACAL_PIXFMT_YUYV: return 2;
+	case CATACAL_PIXFMT_RGBX32: return 4;
 	}
 	return 0;
 }
@@ -33,6 +34,7 @@ static unsigned sample(const uint8_t *row, enum catacal_pixfmt f, int x)
 	switch (f) {
 	case CATACAL_PIXFMT_YUYV: return row[2 * x]; /* Y0 U Y1 V: Y of pixel x at 2x */
 	case CATACAL_PIXFMT_RGB24: return luma(row + 3 * x);
+	case CATACAL_PIXFMT_RGBX32: return luma(row + 4 * x);
 	default: return row[x];
 	}
 }

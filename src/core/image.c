@@ -10,6 +10,7 @@ int catacal_pixfmt_bytes(enum catacal_pixfmt format)
 	case CATACAL_PIXFMT_GREY16: return 2;
 	case CATACAL_PIXFMT_RGB24: return 3;
 	case CATACAL_PIXFMT_YUYV: return 2;
+	case CATACAL_PIXFMT_RGBX32: return 4;
 	}
 	return 0;
 }
@@ -21,6 +22,7 @@ const char *catacal_pixfmt_name(enum catacal_pixfmt format)
 	case CATACAL_PIXFMT_GREY16: return "grey16";
 	case CATACAL_PIXFMT_RGB24: return "rgb24";
 	case CATACAL_PIXFMT_YUYV: return "yuyv";
+	case CATACAL_PIXFMT_RGBX32: return "rgbx32";
 	}
 	return "unknown";
 }
@@ -122,6 +124,11 @@ int catacal_image_convert(const struct catacal_image *src, unsigned maxval16,
 			case CATACAL_PIXFMT_YUYV:
 				for (x = 0; x < src->width; x++)
 					d[x] = s[2 * x];
+				break;
+			case CATACAL_PIXFMT_RGBX32:
+				for (x = 0; x < src->width; x++)
+					d[x] = (uint8_t)((77u * s[4 * x] + 150u * s[4 * x + 1] +
+					                  29u * s[4 * x + 2] + 128u) >> 8);
 				break;
 			}
 		}

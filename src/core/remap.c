@@ -283,6 +283,134 @@ static void yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, u
 	}
 }
 
+/* RGBX32: four channels; an outside pixel is the fill colour with 0 in its fourth byte */
+static void rgbx_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const uint32_t half = (1u << (k->frac - 1)) * 0x10001u;
+	const int f = k->frac;
+	int i;
+
+	for (i = 0; i < n; i++, out += 4) {
+		uint32_t v = e[i];
+
+		if (v == OUTSIDE) {
+			out[0] = k->fill[0];
+			out[1] = k->fill[1];
+			out[2] = k->fill[2];
+			out[3] = 0;
+			continue;
+		}
+		v += half;
+		cc_memcpy(out, k->src + (size_t)(v >> (16 + f)) * k->stride + 4 * ((v & 0xFFFFu) >> f),
+		          4);
+	}
+}
+
+static void rgbx_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac;
+	const uint32_t m = (1u << f) - 1u;
+	const size_t st = k->stride;
+	int i, c;
+
+	for (i = 0; i < n; i++, out += 4) {
+		uint32_t v = e[i], U = v & 0xFFFFu, V = v >> 16;
+		const uint8_t *p;
+
+		if (v == OUTSIDE) {
+			out[0] = k->fill[0];
+			out[1] = k->fill[1];
+			out[2] = k->fill[2];
+			out[3] = 0;
+			continue;
+		}
+		p = k->src + (size_t)(V >> f) * st + 4 * (U >> f);
+		for (c = 0; c < 4; c++)
+			out[c] = bilerp(p[c], p[c + 4], p[st + c], p[st + c + 4], U & m, V & m, f);
+	}
+}
+
+/*
+ * YUYV -> YUYV: output pixels in pairs (n is even: a YUYV row's width). Each pixel's Y
+ * is that of YUYV -> GREY8; the pair's U and V are those YUYV -> RGB24 gives its first
+ * pixel (the second's when the first is outside); outside samples take the fill colour
+ * in BT.601 (fill_yuv).
+ */
+static void yuyv_yuyv_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const uint32_t half = (1u << (k->frac - 1)) * 0x10001u;
+	const int f = k->frac;
+	int i, j;
+
+	for (i = 0; i + 1 < n; i += 2, out += 4) {
+		uint32_t c = e[i] != OUTSIDE ? e[i] : e[i + 1], x;
+		const uint8_t *row;
+
+		for (j = 0; j < 2; j++) {
+			uint32_t v = e[i + j];
+
+			if (v == OUTSIDE) {
+				out[2 * j] = k->fill_yuv[0];
+				continue;
+			}
+			v += half;
+			out[2 * j] = k->src[(size_t)(v >> (16 + f)) * k->stride + 2 * ((v & 0xFFFFu) >> f)];
+		}
+		if (c == OUTSIDE) {
+			out[1] = k->fill_yuv[1];
+			out[3] = k->fill_yuv[2];
+			continue;
+		}
+		c += half;
+		x = (c & 0xFFFFu) >> f;
+		row = k->src + (size_t)(c >> (16 + f)) * k->stride;
+		out[1] = row[4 * (x >> 1) + 1];
+		out[3] = row[4 * (x >> 1) + 3];
+	}
+}
+
+static void yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac;
+	const uint32_t m = (1u << f) - 1u;
+	const size_t st = k->stride;
+	int i, j;
+
+	for (i = 0; i + 1 < n; i += 2, out += 4) {
+		uint32_t c = e[i] != OUTSIDE ? e[i] : e[i + 1], U, V, x0, x1, a0, a1;
+		const uint8_t *r0, *r1;
+
+		for (j = 0; j < 2; j++) {
+			uint32_t v = e[i + j];
+			const uint8_t *p;
+
+			if (v == OUTSIDE) {
+				out[2 * j] = k->fill_yuv[0];
+				continue;
+			}
+			U = v & 0xFFFFu;
+			V = v >> 16;
+			p = k->src + (size_t)(V >> f) * st + 2 * (U >> f);
+			out[2 * j] = bilerp(p[0], p[2], p[st], p[st + 2], U & m, V & m, f);
+		}
+		if (c == OUTSIDE) {
+			out[1] = k->fill_yuv[1];
+			out[3] = k->fill_yuv[2];
+			continue;
+		}
+		U = c & 0xFFFFu;
+		V = c >> 16;
+		x0 = U >> f;
+		x1 = x0 + 1;
+		a0 = 4 * (x0 >> 1);
+		a1 = 4 * (x1 >> 1);
+		r0 = k->src + (size_t)(V >> f) * st;
+		r1 = r0 + st;
+		out[1] = bilerp(r0[a0 + 1], r0[a1 + 1], r1[a0 + 1], r1[a1 + 1], U & m, V & m, f);
+		out[3] = bilerp(r0[a0 + 3], r0[a1 + 3], r1[a0 + 3], r1[a1 + 3], U & m, V & m, f);
+	}
+}
+
 cc_row_fn cc_remap_c_kernel(enum cc_kind kind)
 {
 	switch (kind) {
@@ -294,6 +422,10 @@ cc_row_fn cc_remap_c_kernel(enum cc_kind kind)
 	case CC_YUYV_G8_BILINEAR: return yuyv_g8_bilinear;
 	case CC_YUYV_RGB_NEAREST: return yuyv_rgb_nearest;
 	case CC_YUYV_RGB_BILINEAR: return yuyv_rgb_bilinear;
+	case CC_RGBX_NEAREST: return rgbx_nearest;
+	case CC_RGBX_BILINEAR: return rgbx_bilinear;
+	case CC_YUYV_YUYV_NEAREST: return yuyv_yuyv_nearest;
+	case CC_YUYV_YUYV_BILINEAR: return yuyv_yuyv_bilinear;
 	}
 	return g8_nearest;
 }
@@ -313,9 +445,23 @@ static int kind_of(enum catacal_pixfmt in, enum catacal_pixfmt out, enum catacal
 		*kind = bl ? CC_YUYV_G8_BILINEAR : CC_YUYV_G8_NEAREST;
 	else if (in == CATACAL_PIXFMT_YUYV && out == CATACAL_PIXFMT_RGB24)
 		*kind = bl ? CC_YUYV_RGB_BILINEAR : CC_YUYV_RGB_NEAREST;
+	else if (in == CATACAL_PIXFMT_RGBX32 && out == CATACAL_PIXFMT_RGBX32)
+		*kind = bl ? CC_RGBX_BILINEAR : CC_RGBX_NEAREST;
+	else if (in == CATACAL_PIXFMT_YUYV && out == CATACAL_PIXFMT_YUYV)
+		*kind = bl ? CC_YUYV_YUYV_BILINEAR : CC_YUYV_YUYV_NEAREST;
 	else
 		return CATACAL_E_UNSUPPORTED;
 	return CATACAL_OK;
+}
+
+/* BT.601 limited range from RGB, the usual 8-bit integer form (offsets keep sums >= 0) */
+static void rgb_to_yuv(const uint8_t rgb[3], uint8_t yuv[3])
+{
+	const uint32_t r = rgb[0], g = rgb[1], b = rgb[2];
+
+	yuv[0] = (uint8_t)((66 * r + 129 * g + 25 * b + 4224) >> 8);
+	yuv[1] = (uint8_t)((32896 + 112 * b - 38 * r - 74 * g) >> 8);
+	yuv[2] = (uint8_t)((32896 + 112 * r - 94 * g - 18 * b) >> 8);
 }
 
 static enum catacal_simd resolve(enum catacal_simd s)
@@ -382,6 +528,7 @@ int catacal_remap_rows(const struct catacal_lut *lut, const struct catacal_image
 	k.fill[0] = o->fill[0];
 	k.fill[1] = o->fill[1];
 	k.fill[2] = o->fill[2];
+	rgb_to_yuv(o->fill, k.fill_yuv);
 	fn = pick(o->simd, kind, k.stride);
 	for (y = row_begin; y < row_end; y++)
 		fn(&k, lut->entries + (size_t)y * (size_t)lut->width, lut->width,

@@ -36,6 +36,7 @@ struct cc_rk {
 	size_t bytes;       /* readable bytes from src: (height - 1) stride + width bpp */
 	int frac;           /* F */
 	uint8_t fill[3];    /* outside colour */
+	uint8_t fill_yuv[3]; /* the same colour in BT.601 Y, U, V (YUYV output) */
 };
 
 typedef void (*cc_row_fn)(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out);
@@ -49,7 +50,11 @@ enum cc_kind {
 	CC_YUYV_G8_NEAREST,
 	CC_YUYV_G8_BILINEAR,
 	CC_YUYV_RGB_NEAREST,
-	CC_YUYV_RGB_BILINEAR
+	CC_YUYV_RGB_BILINEAR,
+	CC_RGBX_NEAREST,
+	CC_RGBX_BILINEAR,
+	CC_YUYV_YUYV_NEAREST,
+	CC_YUYV_YUYV_BILINEAR
 };
 
 /* the portable kernels (remap.c) */

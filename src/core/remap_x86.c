@@ -432,6 +432,126 @@ sse2_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t 
 		cc_remap_c_kernel(CC_YUYV_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
 }
 
+/*
+ * RGBX32 (four bytes per pixel, no byte ever read outside a footprint: a footprint row is
+ * exactly 8 bytes). Nearest: one dword per pixel, four per vector, the fill (R G B 0)
+ * blended in. Bilinear SSE2: one pixel per 128-bit step in the four-weight form of
+ * sse2_rgb_bilinear(), both footprint rows unpacked into (c, c + 4) byte pairs for
+ * pmaddwd. Bilinear AVX2: the planes of avx2_rgb3_bilinear() with a fourth channel.
+ */
+static inline uint32_t rd32(const uint8_t *p)
+{
+	uint32_t a;
+
+	cc_memcpy(&a, p, 4);
+	return a;
+}
+
+__attribute__((target("sse2"))) static CC_ALWAYS_INLINE __m128i
+rgbx4(const uint8_t *src, const uint64_t *off)
+{
+	return _mm_set_epi32((int)rd32(src + (off[1] >> 32)), (int)rd32(src + (uint32_t)off[1]),
+	                     (int)rd32(src + (off[0] >> 32)), (int)rd32(src + (uint32_t)off[0]));
+}
+
+__attribute__((target("sse2"))) static void
+sse2_rgbx_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac;
+	const __m128i cnt = _mm_cvtsi32_si128(f);
+	const __m128i half = _mm_set1_epi32((1 << (f - 1)) * 0x10001);
+	const __m128i mul = _mm_set1_epi32((int)(k->stride << 16) | 4);
+	const __m128i ones = _mm_set1_epi32(-1);
+	const __m128i fill = _mm_set1_epi32((int)((uint32_t)k->fill[0] | (uint32_t)k->fill[1] << 8 |
+	                                          (uint32_t)k->fill[2] << 16));
+	int i;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		__m128i e0 = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
+		__m128i e1 = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4));
+		__m128i o0 = _mm_cmpeq_epi32(e0, ones), o1 = _mm_cmpeq_epi32(e1, ones), a, b;
+		uint64_t off[4];
+
+		e0 = _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e0, half), cnt), mul);
+		e1 = _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e1, half), cnt), mul);
+		_mm_storeu_si128((__m128i *)(void *)off, _mm_andnot_si128(o0, e0));
+		_mm_storeu_si128((__m128i *)(void *)(off + 2), _mm_andnot_si128(o1, e1));
+		a = rgbx4(k->src, off);
+		b = rgbx4(k->src, off + 2);
+		a = _mm_or_si128(_mm_andnot_si128(o0, a), _mm_and_si128(o0, fill));
+		b = _mm_or_si128(_mm_andnot_si128(o1, b), _mm_and_si128(o1, fill));
+		_mm_storeu_si128((__m128i *)(void *)(out + 4 * i), a);
+		_mm_storeu_si128((__m128i *)(void *)(out + 4 * i + 16), b);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGBX_NEAREST)(k, e + i, n - i, out + 4 * i);
+}
+
+/* one footprint row R0 G0 B0 X0 R1 G1 B1 X1 as words R0 R1 G0 G1 B0 B1 X0 X1 */
+__attribute__((target("sse2"))) static inline __m128i rgbx_pairs(const uint8_t *p, __m128i zero)
+{
+	uint64_t row;
+	__m128i r;
+
+	cc_memcpy(&row, p, 8);
+	r = _mm_cvtsi64_si128((long long)row);
+	return _mm_unpacklo_epi8(_mm_unpacklo_epi8(r, _mm_srli_si128(r, 4)), zero);
+}
+
+__attribute__((target("sse2"))) static void
+sse2_rgbx_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac, s = 1 << f;
+	const size_t st = k->stride;
+	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m128i fmask = _mm_set1_epi32((s - 1) * 0x10001);
+	const __m128i mul = _mm_set1_epi32((int)(st << 16) | 4), sv = _mm_set1_epi16((short)s);
+	const __m128i rnd = _mm_set1_epi32(1 << (2 * f - 1)), ones = _mm_set1_epi32(-1);
+	const __m128i zero = _mm_setzero_si128(), low16 = _mm_set1_epi32(0xFFFF);
+	const __m128i fill = _mm_set1_epi32((int)((uint32_t)k->fill[0] | (uint32_t)k->fill[1] << 8 |
+	                                          (uint32_t)k->fill[2] << 16));
+	int i, j;
+
+	for (i = 0; i + 4 <= n; i += 4) {
+		__m128i ev = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
+		__m128i o = _mm_cmpeq_epi32(ev, ones);
+		__m128i of = _mm_andnot_si128(o, _mm_madd_epi16(_mm_srl_epi16(ev, cnt), mul));
+		__m128i fr = _mm_and_si128(ev, fmask), ifr = _mm_sub_epi16(sv, fr), fx, fy, ifx, ify;
+		__m128i wa, wb, res[4];
+		uint32_t off[4];
+
+		/* as sse2_rgb_bilinear(): [w00, w01] and [w10, w11] per pixel */
+		fx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xA0), 0xA0);
+		fy = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xF5), 0xF5);
+		ifx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(ifr, 0xA0), 0xA0);
+		ify = _mm_shufflehi_epi16(_mm_shufflelo_epi16(ifr, 0xF5), 0xF5);
+		fx = _mm_or_si128(_mm_and_si128(ifx, low16), _mm_andnot_si128(low16, fx));
+		wa = _mm_mullo_epi16(fx, ify);
+		wb = _mm_mullo_epi16(fx, fy);
+		_mm_storeu_si128((__m128i *)(void *)off, of);
+		for (j = 0; j < 4; j++) {
+			const uint8_t *p = k->src + off[j];
+			__m128i a = rgbx_pairs(p, zero), b = rgbx_pairs(p + st, zero), w0, w1;
+
+			switch (j) { /* the shuffle immediate must be a constant */
+			case 0: w0 = _mm_shuffle_epi32(wa, 0x00), w1 = _mm_shuffle_epi32(wb, 0x00); break;
+			case 1: w0 = _mm_shuffle_epi32(wa, 0x55), w1 = _mm_shuffle_epi32(wb, 0x55); break;
+			case 2: w0 = _mm_shuffle_epi32(wa, 0xAA), w1 = _mm_shuffle_epi32(wb, 0xAA); break;
+			default: w0 = _mm_shuffle_epi32(wa, 0xFF), w1 = _mm_shuffle_epi32(wb, 0xFF); break;
+			}
+			res[j] = _mm_add_epi32(_mm_madd_epi16(a, w0), _mm_madd_epi16(b, w1));
+			res[j] = _mm_srl_epi32(_mm_add_epi32(res[j], rnd), cnt2); /* R G B X */
+		}
+		res[0] = _mm_packs_epi32(res[0], res[1]);
+		res[2] = _mm_packs_epi32(res[2], res[3]);
+		res[0] = _mm_packus_epi16(res[0], res[2]); /* four pixels R G B X */
+		res[0] = _mm_or_si128(_mm_andnot_si128(o, res[0]), _mm_and_si128(o, fill));
+		_mm_storeu_si128((__m128i *)(void *)(out + 4 * i), res[0]);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGBX_BILINEAR)(k, e + i, n - i, out + 4 * i);
+}
+
 /* ---- AVX2 ---------------------------------------------------------------------------- */
 
 /* YUYV: 4 bytes from each footprint row, Y samples at bytes 0 and 2 of each */
@@ -914,6 +1034,95 @@ avx2_yuyv_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *
 		cc_remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
 }
 
+
+__attribute__((target("avx2"))) static void
+avx2_rgbx_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac;
+	const __m128i cnt = _mm_cvtsi32_si128(f);
+	const __m256i half = _mm256_set1_epi32((1 << (f - 1)) * 0x10001);
+	const __m256i mul = _mm256_set1_epi32((int)(k->stride << 16) | 4);
+	const __m256i ones = _mm256_set1_epi32(-1);
+	const __m256i fill = _mm256_set1_epi32((int)((uint32_t)k->fill[0] |
+	                                             (uint32_t)k->fill[1] << 8 |
+	                                             (uint32_t)k->fill[2] << 16));
+	int i;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
+		__m256i o = _mm256_cmpeq_epi32(ev, ones), px;
+		uint64_t off[4];
+
+		ev = _mm256_madd_epi16(_mm256_srl_epi16(_mm256_add_epi16(ev, half), cnt), mul);
+		_mm256_storeu_si256((__m256i *)(void *)off, _mm256_andnot_si256(o, ev));
+		px = _mm256_inserti128_si256(_mm256_castsi128_si256(rgbx4(k->src, off)),
+		                             rgbx4(k->src, off + 2), 1);
+		_mm256_storeu_si256((__m256i *)(void *)(out + 4 * i), _mm256_blendv_epi8(px, fill, o));
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGBX_NEAREST)(k, e + i, n - i, out + 4 * i);
+}
+
+__attribute__((target("avx2"))) static void
+avx2_rgbx_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac, s = 1 << f;
+	const size_t st = k->stride;
+	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
+	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | 4);
+	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
+	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
+	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
+	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
+	                                     14, -1, 14, -1);
+	/* top row bytes 0-7, bottom 8-15: channel c's footprint is bytes c, c + 4, c + 8, c + 12 */
+	const __m256i ctl = _mm256_setr_epi8(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15,
+	                                     0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
+	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
+	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
+	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
+	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
+	const __m256i fill = _mm256_set1_epi32((int)((uint32_t)k->fill[0] |
+	                                             (uint32_t)k->fill[1] << 8 |
+	                                             (uint32_t)k->fill[2] << 16));
+	const uint8_t *src = k->src;
+	int i, m;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
+		__m256i o = _mm256_cmpeq_epi32(ev, ones), off, q[4], t0, t1, t2, t3, c[4], w, wx, wy;
+		uint32_t offs[8];
+
+		off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_srl_epi16(ev, cnt), mul));
+		_mm256_storeu_si256((__m256i *)(void *)offs, off);
+		for (m = 0; m < 4; m++)
+			q[m] = _mm256_shuffle_epi8(rows32(src, st, offs[m], offs[m + 4]), ctl);
+		/* lanes hold pixels (m, m + 4) as dwords [c0 c1 c2 c3]: transpose to planes */
+		t0 = _mm256_unpacklo_epi32(q[0], q[1]);
+		t1 = _mm256_unpackhi_epi32(q[0], q[1]);
+		t2 = _mm256_unpacklo_epi32(q[2], q[3]);
+		t3 = _mm256_unpackhi_epi32(q[2], q[3]);
+		c[0] = _mm256_unpacklo_epi64(t0, t2);
+		c[1] = _mm256_unpackhi_epi64(t0, t2);
+		c[2] = _mm256_unpacklo_epi64(t1, t3);
+		c[3] = _mm256_unpackhi_epi64(t1, t3);
+		w = _mm256_and_si256(ev, fmask);
+		wx = _mm256_add_epi8(_mm256_xor_si256(_mm256_shuffle_epi8(w, shx), xorb), addb);
+		wy = _mm256_add_epi16(_mm256_xor_si256(_mm256_shuffle_epi8(w, shy), xorw), addw);
+		for (m = 0; m < 4; m++) {
+			c[m] = _mm256_madd_epi16(_mm256_maddubs_epi16(c[m], wx), wy);
+			c[m] = _mm256_srl_epi32(_mm256_add_epi32(c[m], rnd), cnt2);
+		}
+		c[0] = _mm256_or_si256(_mm256_or_si256(c[0], _mm256_slli_epi32(c[1], 8)),
+		                       _mm256_or_si256(_mm256_slli_epi32(c[2], 16),
+		                                       _mm256_slli_epi32(c[3], 24)));
+		_mm256_storeu_si256((__m256i *)(void *)(out + 4 * i), _mm256_blendv_epi8(c[0], fill, o));
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGBX_BILINEAR)(k, e + i, n - i, out + 4 * i);
+}
+
 int cc_remap_x86_compiled(enum catacal_simd simd)
 {
 	return simd == CATACAL_SIMD_SSE2 || simd == CATACAL_SIMD_AVX2;
@@ -960,6 +1169,8 @@ cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t 
 		case CC_RGB_BILINEAR: return avx2_rgb_bilinear;
 		case CC_YUYV_RGB_NEAREST: return avx2_yuyv_rgb_nearest;
 		case CC_YUYV_RGB_BILINEAR: return avx2_yuyv_rgb_bilinear;
+		case CC_RGBX_NEAREST: return avx2_rgbx_nearest;
+		case CC_RGBX_BILINEAR: return avx2_rgbx_bilinear;
 		default: break;
 		}
 	}
@@ -973,6 +1184,8 @@ cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t 
 		case CC_RGB_BILINEAR: return sse2_rgb_bilinear;
 		case CC_YUYV_RGB_NEAREST: return sse2_yuyv_rgb_nearest;
 		case CC_YUYV_RGB_BILINEAR: return sse2_yuyv_rgb_bilinear;
+		case CC_RGBX_NEAREST: return sse2_rgbx_nearest;
+		case CC_RGBX_BILINEAR: return sse2_rgbx_bilinear;
 		default: break;
 		}
 	}

@@ -2,7 +2,7 @@
  * Unwarping speed in one run: catacal's tables and kernels beside OpenCV 4
  * (cv::omnidir::initUndistortRectifyMap; cv::remap with CV_16SC2 and CV_32FC1 maps;
  * cv::cvtColor first for YUYV) and beside the practical limit of a table-driven remap,
- * a plain gather loop out[i] = src[idx[i]] (1 or 3 bytes) over the same table. Every
+ * a plain gather loop out[i] = src[idx[i]] (1, 3 or 4 bytes) over the same table. Every
  * figure is a median over rounds that visit all the contenders in turn, so a machine
  * that slows down mid-run slows them all: compare ratios within one run. Beside every
  * time, the instructions the kernel executes per output pixel (valgrind
@@ -82,6 +82,13 @@ __attribute__((noinline)) static void plain_gather(const uint8_t *src, const int
 {
 	for (size_t i = 0; i < n; i++)
 		out[i] = src[idx[i]];
+}
+
+__attribute__((noinline)) static void plain_gather4(const uint8_t *src, const int32_t *idx,
+                                                    uint8_t *out, size_t n)
+{
+	for (size_t i = 0; i < n; i++, out += 4)
+		memcpy(out, src + 4 * (size_t)idx[i], 4);
 }
 
 __attribute__((noinline)) static void plain_gather3(const uint8_t *src, const int32_t *idx,
@@ -201,10 +208,10 @@ struct scene {
 	int sw, sh;
 	catacal_model m;
 	catacal_lut lut;
-	cv::Mat grey, rgb, yuyv, out_grey, out_rgb, yuyv_grey, yuyv_rgb;
+	cv::Mat grey, rgb, yuyv, out_grey, out_rgb, yuyv_grey, yuyv_rgb, rgbx, out_rgbx, out_yuyv;
 	cv::Mat map1_lin, map2_lin, map1_nn, mapx, mapy;
 	std::vector<int32_t> idx; /* nearest pixel's index, y width + x */
-	catacal_image cs_grey, cs_rgb, cs_yuyv, cd_grey, cd_rgb;
+	catacal_image cs_grey, cs_rgb, cs_yuyv, cd_grey, cd_rgb, cs_rgbx, cd_rgbx, cd_yuyv;
 };
 
 static void wrap(catacal_image *v, cv::Mat &mat, catacal_pixfmt fmt, int w)
@@ -233,13 +240,20 @@ static void scene_make(scene &s, int sw)
 	rng.fill(s.grey, cv::RNG::UNIFORM, 0, 256);
 	rng.fill(s.rgb, cv::RNG::UNIFORM, 0, 256);
 	rng.fill(s.yuyv, cv::RNG::UNIFORM, 0, 256);
+	s.rgbx.create(s.sh, s.sw, CV_8UC4);
+	rng.fill(s.rgbx, cv::RNG::UNIFORM, 0, 256);
 	s.out_grey.create(s.lut.height, s.lut.width, CV_8UC1);
 	s.out_rgb.create(s.lut.height, s.lut.width, CV_8UC3);
+	s.out_rgbx.create(s.lut.height, s.lut.width, CV_8UC4);
+	s.out_yuyv.create(s.lut.height, s.lut.width, CV_8UC2);
 	wrap(&s.cs_grey, s.grey, CATACAL_PIXFMT_GREY8, s.sw);
 	wrap(&s.cs_rgb, s.rgb, CATACAL_PIXFMT_RGB24, s.sw);
 	wrap(&s.cs_yuyv, s.yuyv, CATACAL_PIXFMT_YUYV, s.sw);
 	wrap(&s.cd_grey, s.out_grey, CATACAL_PIXFMT_GREY8, s.lut.width);
 	wrap(&s.cd_rgb, s.out_rgb, CATACAL_PIXFMT_RGB24, s.lut.width);
+	wrap(&s.cs_rgbx, s.rgbx, CATACAL_PIXFMT_RGBX32, s.sw);
+	wrap(&s.cd_rgbx, s.out_rgbx, CATACAL_PIXFMT_RGBX32, s.lut.width);
+	wrap(&s.cd_yuyv, s.out_yuyv, CATACAL_PIXFMT_YUYV, s.lut.width);
 
 	/* the same table for the others: float maps -> OpenCV's fixed-point maps, and the
 	 * nearest pixel's index for the plain gather */
@@ -271,6 +285,10 @@ static const group_refs refs[] = {
 	{" yuyv->grey bilinear", "OpenCV cvtColor + remap 16SC2", ""},
 	{" yuyv->rgb24 nearest", "OpenCV cvtColor + remap", ""},
 	{" yuyv->rgb24 bilinear", "OpenCV cvtColor + remap 16SC2", ""},
+	{" rgbx32 nearest", "plain gather", "OpenCV remap"},
+	{" rgbx32 bilinear", "OpenCV remap 16SC2", "OpenCV remap 32FC1"},
+	{" yuyv->yuyv nearest", "the YUYV->GREY8 view (default)", ""},
+	{" yuyv->yuyv bilinear", "the YUYV->GREY8 view (default)", ""},
 };
 
 static void add_kernels(std::vector<kernel> &k, scene &s)
@@ -293,12 +311,27 @@ static void add_kernels(std::vector<kernel> &k, scene &s)
 		{" yuyv->grey bilinear", &s.cs_yuyv, &s.cd_grey, CATACAL_INTERP_BILINEAR},
 		{" yuyv->rgb24 nearest", &s.cs_yuyv, &s.cd_rgb, CATACAL_INTERP_NEAREST},
 		{" yuyv->rgb24 bilinear", &s.cs_yuyv, &s.cd_rgb, CATACAL_INTERP_BILINEAR},
+		{" rgbx32 nearest", &s.cs_rgbx, &s.cd_rgbx, CATACAL_INTERP_NEAREST},
+		{" rgbx32 bilinear", &s.cs_rgbx, &s.cd_rgbx, CATACAL_INTERP_BILINEAR},
+		{" yuyv->yuyv nearest", &s.cs_yuyv, &s.cd_yuyv, CATACAL_INTERP_NEAREST},
+		{" yuyv->yuyv bilinear", &s.cs_yuyv, &s.cd_yuyv, CATACAL_INTERP_BILINEAR},
 	};
 
 	k.push_back({"plain gather", g + " grey8 nearest",
 	             [p, n] { plain_gather(p->grey.data, p->idx.data(), p->out_grey.data, n); }, {}});
 	k.push_back({"plain gather", g + " rgb24 nearest",
 	             [p, n] { plain_gather3(p->rgb.data, p->idx.data(), p->out_rgb.data, n); }, {}});
+	k.push_back({"plain gather", g + " rgbx32 nearest",
+	             [p, n] { plain_gather4(p->rgbx.data, p->idx.data(), p->out_rgbx.data, n); }, {}});
+	/* the YUYV view's reference: the gray view of the same frame (what it adds to it) */
+	for (int bl = 0; bl < 2; bl++) {
+		catacal_remap_options o;
+
+		catacal_remap_options_default(&o);
+		o.interp = bl ? CATACAL_INTERP_BILINEAR : CATACAL_INTERP_NEAREST;
+		k.push_back({"the YUYV->GREY8 view (default)", g + (bl ? " yuyv->yuyv bilinear" : " yuyv->yuyv nearest"),
+		             [p, o] { catacal_remap(&p->lut, &p->cs_yuyv, &p->cd_grey, &o); }, {}});
+	}
 	for (const fmt &f : fmts) {
 		catacal_image *src = f.src, *dst = f.dst;
 		catacal_remap_options o;
@@ -322,15 +355,22 @@ static void add_kernels(std::vector<kernel> &k, scene &s)
 		                       cv::BORDER_CONSTANT);
 	             },
 	             {}});
+	k.push_back({"OpenCV remap", g + " rgbx32 nearest",
+	             [p] {
+		             cv::remap(p->rgbx, p->out_rgbx, p->map1_nn, cv::noArray(), cv::INTER_NEAREST,
+		                       cv::BORDER_CONSTANT);
+	             },
+	             {}});
 	k.push_back({"OpenCV remap", g + " rgb24 nearest",
 	             [p] {
 		             cv::remap(p->rgb, p->out_rgb, p->map1_nn, cv::noArray(), cv::INTER_NEAREST,
 		                       cv::BORDER_CONSTANT);
 	             },
 	             {}});
-	for (int c = 0; c < 2; c++) {
-		cv::Mat *img = c ? &s.rgb : &s.grey, *out = c ? &s.out_rgb : &s.out_grey;
-		std::string grp = g + (c ? " rgb24 bilinear" : " grey8 bilinear");
+	for (int c = 0; c < 3; c++) {
+		cv::Mat *img = c == 2 ? &s.rgbx : c ? &s.rgb : &s.grey;
+		cv::Mat *out = c == 2 ? &s.out_rgbx : c ? &s.out_rgb : &s.out_grey;
+		std::string grp = g + (c == 2 ? " rgbx32 bilinear" : c ? " rgb24 bilinear" : " grey8 bilinear");
 
 		k.push_back({"OpenCV remap 16SC2", grp,
 		             [p, img, out] {
@@ -563,6 +603,8 @@ static void targets(std::vector<kernel> &k)
 		{" yuyv->rgb24 nearest", "OpenCV cvtColor + remap", 2.0},
 		{" grey8 nearest", "plain gather", 1.1},
 		{" grey8 bilinear", "OpenCV remap 16SC2", 1.5},
+		{" rgbx32 bilinear", "OpenCV remap 16SC2", 2.0},
+		{" rgbx32 nearest", "plain gather", 1.0},
 	};
 
 	printf("Targets: the default call against its reference, %d pairs per line (each pair's "
@@ -782,6 +824,8 @@ static std::vector<double> instructions(const char *self, std::vector<kernel> &k
 		const char *collect = kk.name == "plain gather"
 		                              ? (kk.group.find("rgb24") != std::string::npos
 		                                         ? "plain_gather3*"
+		                                 : kk.group.find("rgbx32") != std::string::npos
+		                                         ? "plain_gather4*"
 		                                         : "plain_gather(*")
 		                      : kk.name.rfind("OpenCV cvtColor", 0) == 0
 		                              ? "cv::cvtColor(*|cv::remap(*"

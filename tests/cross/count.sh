@@ -37,7 +37,8 @@ count() { # variant pair interp runs
 echo "| source -> output, kernel | C instructions / px | NEON instructions / px | ratio |"
 echo "| --- | --- | --- | --- |"
 for k in "grey8 nearest" "grey8 bilinear" "rgb24 nearest" "rgb24 bilinear" \
-	"yuyv-grey8 nearest" "yuyv-grey8 bilinear" "yuyv-rgb24 nearest" "yuyv-rgb24 bilinear"; do
+	"rgbx32 nearest" "rgbx32 bilinear" "yuyv-grey8 nearest" "yuyv-grey8 bilinear" \
+	"yuyv-rgb24 nearest" "yuyv-rgb24 bilinear" "yuyv-yuyv nearest" "yuyv-yuyv bilinear"; do
 	set -- $k
 	px=$(qemu-aarch64 "$B/remap_count" c "$1" "$2" 0)
 	c=$(count c "$1" "$2" 2)
@@ -46,4 +47,4 @@ for k in "grey8 nearest" "grey8 bilinear" "rgb24 nearest" "rgb24 bilinear" \
 		printf "| %s | %.2f | %.2f | %.2fx |\n", k, c / 2 / px, n / 2 / px, c / n }'
 done
 echo
-echo "(2 remaps of a 360x90 panorama of a 640x480 frame, qemu-aarch64 $(qemu-aarch64 --version | head -1 | awk '{print $3}'), $CC -O2; the nearest NEON kernels are the C ones)"
+echo "(2 remaps of a 360x90 panorama of a 640x480 frame, qemu-aarch64 $(qemu-aarch64 --version | head -1 | awk '{print $3}'), $CC -O2 -falign-loops=32 for both; a ratio of 1.00x: NEON has no kernel of its own there, the C one runs)"

@@ -4,7 +4,8 @@
  * kernel variant and one format pair. Links the core only.
  *
  *   remap_count VARIANT PAIR INTERP RUNS
- *     VARIANT c | neon | sse2 | avx2    PAIR grey8 | rgb24 | yuyv-grey8 | yuyv-rgb24
+ *     VARIANT c | neon | sse2 | avx2    PAIR grey8 | rgb24 | rgbx32 | yuyv-grey8 |
+ *                                            yuyv-rgb24 | yuyv-yuyv
  *     INTERP  nearest | bilinear        prints the output pixels of one remap
  */
 #include <stdio.h>
@@ -24,7 +25,10 @@ int main(int argc, char **argv)
 		{"rgb24", CATACAL_PIXFMT_RGB24, CATACAL_PIXFMT_RGB24},
 		{"yuyv-grey8", CATACAL_PIXFMT_YUYV, CATACAL_PIXFMT_GREY8},
 		{"yuyv-rgb24", CATACAL_PIXFMT_YUYV, CATACAL_PIXFMT_RGB24},
+		{"rgbx32", CATACAL_PIXFMT_RGBX32, CATACAL_PIXFMT_RGBX32},
+		{"yuyv-yuyv", CATACAL_PIXFMT_YUYV, CATACAL_PIXFMT_YUYV},
 	};
+	const int np = (int)(sizeof pairs / sizeof pairs[0]);
 	static const enum catacal_simd simds[] = {CATACAL_SIMD_NONE, CATACAL_SIMD_SSE2,
 	                                          CATACAL_SIMD_AVX2, CATACAL_SIMD_NEON};
 	struct catacal_model m;
@@ -41,12 +45,12 @@ int main(int argc, char **argv)
 
 	if (argc != 5)
 		return 2;
-	for (p = 0; p < 4 && strcmp(argv[2], pairs[p].name) != 0; p++)
+	for (p = 0; p < np && strcmp(argv[2], pairs[p].name) != 0; p++)
 		;
 	for (s = 0; s < 4 && strcmp(argv[1], catacal_simd_name(simds[s])) != 0; s++)
 		;
 	runs = atoi(argv[4]);
-	if (p == 4 || s == 4 || runs < 0 || !catacal_simd_compiled(simds[s]))
+	if (p == np || s == 4 || runs < 0 || !catacal_simd_compiled(simds[s]))
 		return 2;
 	catacal_model_default(&m);
 	m.u0 = 319.68;
@@ -60,7 +64,7 @@ int main(int argc, char **argv)
 	entries = malloc(360 * 90 * sizeof *entries);
 	sn = (size_t)640 * 480 * (size_t)catacal_pixfmt_bytes(pairs[p].in);
 	sm = malloc(sn);
-	dm = malloc((size_t)360 * 90 * 3);
+	dm = malloc((size_t)360 * 90 * 4);
 	if (!entries || !sm || !dm)
 		return 2;
 	if (catacal_lut_build(&m, &ls, &v, entries, 360 * 90 * sizeof *entries, &lut) != CATACAL_OK)

@@ -28,7 +28,10 @@ static const struct {
 	{CATACAL_PIXFMT_RGB24, CATACAL_PIXFMT_RGB24},
 	{CATACAL_PIXFMT_YUYV, CATACAL_PIXFMT_GREY8},
 	{CATACAL_PIXFMT_YUYV, CATACAL_PIXFMT_RGB24},
+	{CATACAL_PIXFMT_RGBX32, CATACAL_PIXFMT_RGBX32},
+	{CATACAL_PIXFMT_YUYV, CATACAL_PIXFMT_YUYV},
 };
+#define NPAIRS ((int)(sizeof pairs / sizeof pairs[0]))
 
 static uint8_t *random_frame(struct catacal_rng *r, struct catacal_image *img,
                              enum catacal_pixfmt fmt, int w, int h, int pad)
@@ -54,10 +57,10 @@ static int guard_page(struct catacal_rng *r)
 	const size_t page = (size_t)sysconf(_SC_PAGESIZE);
 	int p, v, interp, runs = 0;
 
-	for (p = 0; p < 4; p++) {
+	for (p = 0; p < NPAIRS; p++) {
 		int w = 64, h = 48, bpp = catacal_pixfmt_bytes(pairs[p].in);
 		size_t bytes = (size_t)w * (size_t)h * (size_t)bpp, span, i;
-		uint8_t *map, *data, out[40 * 8 * 3];
+		uint8_t *map, *data, out[40 * 8 * 4];
 		struct catacal_image src, dst;
 		struct catacal_lut lut;
 		uint32_t entries[40 * 8];
@@ -118,7 +121,7 @@ int main(int argc, char **argv)
 
 	catacal_rng_seed(&r, 99);
 	for (it = 0; it < cases; it++) {
-		int pair = it % 4, big = it % 5 == 4;
+		int pair = it % NPAIRS, big = it % 5 == 4;
 		int sw = 2 + (int)catacal_rng_below(&r, big ? 3000 : 300);
 		int sh = 2 + (int)catacal_rng_below(&r, big ? 100 : 300);
 		int w = 1 + (int)catacal_rng_below(&r, 90), h = 1 + (int)catacal_rng_below(&r, 6);
@@ -132,6 +135,9 @@ int main(int argc, char **argv)
 
 		if (pairs[pair].in == CATACAL_PIXFMT_YUYV)
 			sw += sw & 1;
+		if (pairs[pair].out == CATACAL_PIXFMT_YUYV)
+			w += w & 1;
+		n = (size_t)w * (size_t)h;
 		ms = random_frame(&r, &src, pairs[pair].in, sw, sh, (int)catacal_rng_below(&r, 9));
 		md = random_frame(&r, &dst, pairs[pair].out, w, h, 0);
 		mr = random_frame(&r, &ref, pairs[pair].out, w, h, 0);
@@ -159,8 +165,10 @@ int main(int argc, char **argv)
 		if (catacal_lut_check(&lut, NULL) != CATACAL_OK)
 			return 2;
 		catacal_remap_options_default(&o);
-		o.interp = (it / 4) & 1 ? CATACAL_INTERP_BILINEAR : CATACAL_INTERP_NEAREST;
+		o.interp = (it / NPAIRS) & 1 ? CATACAL_INTERP_BILINEAR : CATACAL_INTERP_NEAREST;
 		o.fill[0] = 7;
+		o.fill[1] = 200;
+		o.fill[2] = 91;
 		o.simd = CATACAL_SIMD_NONE;
 		if (catacal_remap(&lut, &src, &ref, &o) != CATACAL_OK)
 			return 2;
