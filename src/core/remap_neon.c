@@ -3,9 +3,10 @@
  * exactly. NEON has no gather: the 2 x 2 footprints are loaded with scalar loads into
  * vector lanes, the fractions and the two interpolation passes run 8 pixels at a time in
  * widening multiplies (u8 x u8 -> u16 for the rows, u16 x u16 -> u32 for the column).
- * The nearest kernels are the C ones: a gather of bytes gains nothing from NEON. RGB24
- * and YUYV -> RGB24 bilinear gather with table lookups, run the same passes on three
- * planes and store with vst3.
+ * RGB24, RGBX32 and YUYV -> RGB24 bilinear gather with table lookups, run the same passes
+ * on three (four) planes and store with vst3 (vst4). The nearest kernels compute 8
+ * offsets at a time in vector lanes and gather with scalar loads, two offsets per 64-bit
+ * read (what bounds a gather is its memory operations).
  */
 #include "remap_impl.h"
 
@@ -157,24 +158,36 @@ static inline void neon_yuv_rgb8(const uint16x8_t ch[3], uint8x8x3_t *px)
  * to 2 (RGB24) or 4 (YUYV) bytes: a block whose bottom-row read would pass the end of the
  * frame goes to the C kernel (the last row's last pixels only).
  */
+enum { TBL_RGB = 0, TBL_YUYV = 1, TBL_RGBX = 2 };
+
 static CC_ALWAYS_INLINE void neon_tbl_bilinear(const struct cc_rk *k, const uint32_t *e, int n,
-                                               uint8_t *out, int yuyv)
+                                               uint8_t *out, int mode)
 {
 	/* RGB24: bytes (c, c + 3) of each pixel's 8; YUYV (from the pair's first byte): Y
-	 * (0, 2), U (1, 1), V (3, 3) for an even x0, + (2, 2), (0, 4), (0, 4) for an odd one */
-	static const uint8_t pick[2][3][16] = {
+	 * (0, 2), U (1, 1), V (3, 3) for an even x0, + (2, 2), (0, 4), (0, 4) for an odd one;
+	 * RGBX32: (c, c + 4), four channels */
+	static const uint8_t pick[3][4][16] = {
 		{{0, 3, 8, 11, 16, 19, 24, 27, 32, 35, 40, 43, 48, 51, 56, 59},
 		 {1, 4, 9, 12, 17, 20, 25, 28, 33, 36, 41, 44, 49, 52, 57, 60},
-		 {2, 5, 10, 13, 18, 21, 26, 29, 34, 37, 42, 45, 50, 53, 58, 61}},
+		 {2, 5, 10, 13, 18, 21, 26, 29, 34, 37, 42, 45, 50, 53, 58, 61},
+		 {0}},
 		{{0, 2, 8, 10, 16, 18, 24, 26, 32, 34, 40, 42, 48, 50, 56, 58},
 		 {1, 1, 9, 9, 17, 17, 25, 25, 33, 33, 41, 41, 49, 49, 57, 57},
-		 {3, 3, 11, 11, 19, 19, 27, 27, 35, 35, 43, 43, 51, 51, 59, 59}},
+		 {3, 3, 11, 11, 19, 19, 27, 27, 35, 35, 43, 43, 51, 51, 59, 59},
+		 {0}},
+		{{0, 4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60},
+		 {1, 5, 9, 13, 17, 21, 25, 29, 33, 37, 41, 45, 49, 53, 57, 61},
+		 {2, 6, 10, 14, 18, 22, 26, 30, 34, 38, 42, 46, 50, 54, 58, 62},
+		 {3, 7, 11, 15, 19, 23, 27, 31, 35, 39, 43, 47, 51, 55, 59, 63}},
 	};
+	const int yuyv = mode == TBL_YUYV, rgbx = mode == TBL_RGBX;
+	const uint32_t bpp = yuyv ? 2 : rgbx ? 4 : 3, obpp = rgbx ? 4 : 3; /* source, output */
 	const int f = k->frac;
 	const uint32_t s = 1u << f;
 	const size_t st = k->stride;
 	const long lim = (long)k->bytes - (long)st - 8;
-	const enum cc_kind ck = yuyv ? CC_YUYV_RGB_BILINEAR : CC_RGB_BILINEAR;
+	const enum cc_kind ck = yuyv ? CC_YUYV_RGB_BILINEAR : rgbx ? CC_RGBX_BILINEAR
+	                                                            : CC_RGB_BILINEAR;
 	const uint16x8_t fm = vdupq_n_u16((uint16_t)(s - 1)), s16 = vdupq_n_u16((uint16_t)s);
 	const uint16x8_t one16 = vdupq_n_u16(1);
 	const uint16x8_t dy = vdupq_n_u16(0x0202), duv = vdupq_n_u16(0x0400);
@@ -185,9 +198,9 @@ static CC_ALWAYS_INLINE void neon_tbl_bilinear(const struct cc_rk *k, const uint
 	const int16x8_t shf16 = vdupq_n_s16((int16_t)-f);
 	const int32x4_t shr = vdupq_n_s32(-2 * f), shf = vdupq_n_s32(-f), shv = vdupq_n_s32(-16 - f);
 	const uint8x8_t f0 = vdup_n_u8(k->fill[0]), f1 = vdup_n_u8(k->fill[1]);
-	const uint8x8_t f2 = vdup_n_u8(k->fill[2]);
-	const uint8x16_t p0 = vld1q_u8(pick[yuyv][0]), p1 = vld1q_u8(pick[yuyv][1]);
-	const uint8x16_t p2 = vld1q_u8(pick[yuyv][2]);
+	const uint8x8_t f2 = vdup_n_u8(k->fill[2]), f3 = vdup_n_u8(0);
+	const uint8x16_t p0 = vld1q_u8(pick[mode][0]), p1 = vld1q_u8(pick[mode][1]);
+	const uint8x16_t p2 = vld1q_u8(pick[mode][2]), p3 = vld1q_u8(pick[mode][3]);
 	int i, m;
 
 	if (lim < 0) {
@@ -199,20 +212,21 @@ static CC_ALWAYS_INLINE void neon_tbl_bilinear(const struct cc_rk *k, const uint
 		uint32x4_t o0 = vceqq_u32(e0, ones), o1 = vceqq_u32(e1, ones), a0, a1;
 		uint32_t off[8];
 		uint8x16x4_t top, bot;
-		uint16x8_t u, v, fx, fy, ify, ch[3];
+		uint16x8_t u, v, fx, fy, ify, ch[4];
 		uint8x16_t q0 = p0, q1 = p1, q2 = p2;
 		uint8x8_t fx8, ifx8, o8;
 		uint8x8x3_t px;
+		uint8x8x4_t px4;
 
-		/* offsets: (V >> F) stride + 3 (U >> F), or + 2 ((U >> F) & ~1) for YUYV; 0 outside */
+		/* offsets: (V >> F) stride + bpp (U >> F) (YUYV: 2 ((U >> F) & ~1)); 0 outside */
 		a0 = vandq_u32(vshlq_u32(vandq_u32(e0, vdupq_n_u32(0xFFFFu)), shf), umask);
 		a1 = vandq_u32(vshlq_u32(vandq_u32(e1, vdupq_n_u32(0xFFFFu)), shf), umask);
-		a0 = vmlaq_n_u32(vmulq_n_u32(a0, yuyv ? 2 : 3), vshlq_u32(e0, shv), (uint32_t)st);
-		a1 = vmlaq_n_u32(vmulq_n_u32(a1, yuyv ? 2 : 3), vshlq_u32(e1, shv), (uint32_t)st);
+		a0 = vmlaq_n_u32(vmulq_n_u32(a0, bpp), vshlq_u32(e0, shv), (uint32_t)st);
+		a1 = vmlaq_n_u32(vmulq_n_u32(a1, bpp), vshlq_u32(e1, shv), (uint32_t)st);
 		a0 = vbicq_u32(a0, o0);
 		a1 = vbicq_u32(a1, o1);
 		if (vmaxvq_u32(vorrq_u32(vcgtq_u32(a0, limv), vcgtq_u32(a1, limv)))) {
-			cc_remap_c_kernel(ck)(k, e + i, 8, out + 3 * i);
+			cc_remap_c_kernel(ck)(k, e + i, 8, out + obpp * (size_t)i);
 			continue;
 		}
 		vst1q_u32(off, a0);
@@ -243,6 +257,18 @@ static CC_ALWAYS_INLINE void neon_tbl_bilinear(const struct cc_rk *k, const uint
 		                  vreinterpretq_u16_u8(vqtbl4q_u8(bot, q1)), fx8, ifx8, fy, ify, rnd, shr);
 		ch[2] = neon_lerp(vreinterpretq_u16_u8(vqtbl4q_u8(top, q2)),
 		                  vreinterpretq_u16_u8(vqtbl4q_u8(bot, q2)), fx8, ifx8, fy, ify, rnd, shr);
+		o8 = vmovn_u16(vcombine_u16(vmovn_u32(o0), vmovn_u32(o1)));
+		if (rgbx) {
+			ch[3] = neon_lerp(vreinterpretq_u16_u8(vqtbl4q_u8(top, p3)),
+			                  vreinterpretq_u16_u8(vqtbl4q_u8(bot, p3)), fx8, ifx8, fy, ify,
+			                  rnd, shr);
+			px4.val[0] = vbsl_u8(o8, f0, vmovn_u16(ch[0]));
+			px4.val[1] = vbsl_u8(o8, f1, vmovn_u16(ch[1]));
+			px4.val[2] = vbsl_u8(o8, f2, vmovn_u16(ch[2]));
+			px4.val[3] = vbsl_u8(o8, f3, vmovn_u16(ch[3]));
+			vst4_u8(out + 4 * i, px4);
+			continue;
+		}
 		if (yuyv)
 			neon_yuv_rgb8(ch, &px);
 		else {
@@ -250,25 +276,225 @@ static CC_ALWAYS_INLINE void neon_tbl_bilinear(const struct cc_rk *k, const uint
 			px.val[1] = vmovn_u16(ch[1]);
 			px.val[2] = vmovn_u16(ch[2]);
 		}
-		o8 = vmovn_u16(vcombine_u16(vmovn_u32(o0), vmovn_u32(o1)));
 		px.val[0] = vbsl_u8(o8, f0, px.val[0]);
 		px.val[1] = vbsl_u8(o8, f1, px.val[1]);
 		px.val[2] = vbsl_u8(o8, f2, px.val[2]);
 		vst3_u8(out + 3 * i, px);
 	}
 	if (i < n)
-		cc_remap_c_kernel(ck)(k, e + i, n - i, out + 3 * i);
+		cc_remap_c_kernel(ck)(k, e + i, n - i, out + obpp * (size_t)i);
 }
 
 static void neon_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 {
-	neon_tbl_bilinear(k, e, n, out, 0);
+	neon_tbl_bilinear(k, e, n, out, TBL_RGB);
 }
 
 static void neon_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n,
                                        uint8_t *out)
 {
-	neon_tbl_bilinear(k, e, n, out, 1);
+	neon_tbl_bilinear(k, e, n, out, TBL_YUYV);
+}
+
+static void neon_rgbx_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	neon_tbl_bilinear(k, e, n, out, TBL_RGBX);
+}
+
+/*
+ * Nearest: 8 entries per step; offsets (V' stride + bpp U', with U' V' the rounded
+ * coordinates; YUYV -> RGB24: the pixel's pair, 4 (U' / 2)) in vector lanes, 0 outside,
+ * spilled and read back two per 64-bit load. GREY8 and YUYV -> GREY8: the 8 bytes
+ * merged in a register, the outside ones blended in. RGB24 and RGBX32: each pixel is one
+ * 4-byte load and store (RGB24: the store's 4th byte is the next pixel's R, so the block
+ * stops before the row's last pixel and a read that would pass the frame's end sends the
+ * block to the C kernel), the outside pixels filled after. YUYV -> RGB24: the pairs'
+ * dwords, Y by the parity of x, BT.601 as in the bilinear kernel, vst3.
+ */
+static CC_ALWAYS_INLINE void neon_offsets8(const struct cc_rk *k, const uint32_t *e,
+                                           uint32_t bpp, int pair, uint64_t off[4],
+                                           uint32x4_t o[2], uint32x4_t x[2])
+{
+	const int f = k->frac;
+	const uint32x4_t half = vdupq_n_u32((1u << (f - 1)) * 0x10001u);
+	const uint32x4_t ones = vdupq_n_u32(OUTSIDE), lo16 = vdupq_n_u32(0xFFFFu);
+	const int32x4_t shf = vdupq_n_s32(-f), shv = vdupq_n_s32(-16 - f);
+	int j;
+
+	for (j = 0; j < 2; j++) {
+		uint32x4_t ev = vld1q_u32(e + 4 * j), a = vaddq_u32(ev, half), u;
+
+		o[j] = vceqq_u32(ev, ones);
+		x[j] = vshlq_u32(vandq_u32(a, lo16), shf);
+		u = pair ? vandq_u32(x[j], vdupq_n_u32(~1u)) : x[j];
+		a = vmlaq_n_u32(vmulq_n_u32(u, bpp), vshlq_u32(a, shv), (uint32_t)k->stride);
+		vst1q_u64(off + 2 * j, vreinterpretq_u64_u32(vbicq_u32(a, o[j])));
+	}
+}
+
+static CC_ALWAYS_INLINE void neon_nearest(const struct cc_rk *k, const uint32_t *e, int n,
+                                          uint8_t *out, int yuyv)
+{
+	const uint8_t *src = k->src;
+	const uint8x8_t fillv = vdup_n_u8(k->fill[0]);
+	int i;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		uint64_t off[4], q0, q1, q2, q3, w;
+		uint32x4_t o[2], x[2];
+		uint8x8_t o8;
+
+		neon_offsets8(k, e + i, yuyv ? 2 : 1, 0, off, o, x);
+		q0 = off[0];
+		q1 = off[1];
+		q2 = off[2];
+		q3 = off[3];
+		w = (uint64_t)src[(uint32_t)q0] | (uint64_t)src[q0 >> 32] << 8 |
+		    (uint64_t)src[(uint32_t)q1] << 16 | (uint64_t)src[q1 >> 32] << 24 |
+		    (uint64_t)src[(uint32_t)q2] << 32 | (uint64_t)src[q2 >> 32] << 40 |
+		    (uint64_t)src[(uint32_t)q3] << 48 | (uint64_t)src[q3 >> 32] << 56;
+		o8 = vmovn_u16(vcombine_u16(vmovn_u32(o[0]), vmovn_u32(o[1])));
+		vst1_u8(out + i, vbsl_u8(o8, fillv, vcreate_u8(w)));
+	}
+	if (i < n)
+		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
+		                                                            out + i);
+}
+
+static void neon_g8_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	neon_nearest(k, e, n, out, 0);
+}
+
+static void neon_yuyv_g8_nearest(const struct cc_rk *k, const uint32_t *e, int n,
+                                 uint8_t *out)
+{
+	neon_nearest(k, e, n, out, 1);
+}
+
+static CC_ALWAYS_INLINE void neon_copy4(const uint8_t *src, const uint64_t *off, uint8_t *out,
+                                        size_t bpp)
+{
+	int j;
+
+	for (j = 0; j < 4; j++) {
+		uint32_t a, b;
+
+		cc_memcpy(&a, src + (uint32_t)off[j], 4);
+		cc_memcpy(&b, src + (off[j] >> 32), 4);
+		cc_memcpy(out + bpp * (size_t)(2 * j), &a, 4);
+		cc_memcpy(out + bpp * (size_t)(2 * j + 1), &b, 4);
+	}
+}
+
+static CC_ALWAYS_INLINE void neon_fill(uint32x4_t o0, uint32x4_t o1, const uint8_t fill[3],
+                                       int rgbx, uint8_t *out)
+{
+	uint32_t m[8];
+	int j;
+
+	if (!vmaxvq_u32(vorrq_u32(o0, o1)))
+		return;
+	vst1q_u32(m, o0);
+	vst1q_u32(m + 4, o1);
+	for (j = 0; j < 8; j++)
+		if (m[j]) {
+			uint8_t *p = out + (rgbx ? 4 : 3) * j;
+
+			p[0] = fill[0];
+			p[1] = fill[1];
+			p[2] = fill[2];
+			if (rgbx)
+				p[3] = 0;
+		}
+}
+
+static void neon_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const uint64_t lim = k->bytes - 4; /* largest offset a 4-byte read allows */
+	int i;
+
+	if (k->bytes < 4) { /* a frame too small for any 4-byte read */
+		cc_remap_c_kernel(CC_RGB_NEAREST)(k, e, n, out);
+		return;
+	}
+	for (i = 0; i + 8 < n; i += 8) {
+		uint64_t off[4];
+		uint32x4_t o[2], x[2];
+		int j, far = 0;
+
+		neon_offsets8(k, e + i, 3, 0, off, o, x);
+		for (j = 0; j < 4; j++)
+			far |= (uint32_t)off[j] > lim || (off[j] >> 32) > lim;
+		if (far) {
+			cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, 8, out + 3 * i);
+			continue;
+		}
+		neon_copy4(k->src, off, out + 3 * i, 3);
+		neon_fill(o[0], o[1], k->fill, 0, out + 3 * i);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+}
+
+static void neon_rgbx_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	int i;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		uint64_t off[4];
+		uint32x4_t o[2], x[2];
+
+		neon_offsets8(k, e + i, 4, 0, off, o, x);
+		neon_copy4(k->src, off, out + 4 * i, 4);
+		neon_fill(o[0], o[1], k->fill, 1, out + 4 * i);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_RGBX_NEAREST)(k, e + i, n - i, out + 4 * i);
+}
+
+static void neon_yuyv_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n,
+                                  uint8_t *out)
+{
+	const uint8x8_t f0 = vdup_n_u8(k->fill[0]), f1 = vdup_n_u8(k->fill[1]);
+	const uint8x8_t f2 = vdup_n_u8(k->fill[2]);
+	const uint32x4_t low = vdupq_n_u32(0xFFu), one = vdupq_n_u32(1);
+	int i, j;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		uint64_t off[4];
+		uint32_t d[8];
+		uint32x4_t o[2], x[2], y[2], u[2], v[2];
+		uint16x8_t ch[3];
+		uint8x8x3_t px;
+		uint8x8_t o8;
+
+		neon_offsets8(k, e + i, 2, 1, off, o, x);
+		for (j = 0; j < 4; j++) {
+			cc_memcpy(&d[2 * j], k->src + (uint32_t)off[j], 4);
+			cc_memcpy(&d[2 * j + 1], k->src + (off[j] >> 32), 4);
+		}
+		for (j = 0; j < 2; j++) {
+			uint32x4_t dv = vld1q_u32(d + 4 * j);
+			/* Y: byte 0 for an even x, byte 2 for an odd one */
+			int32x4_t sh = vnegq_s32(vreinterpretq_s32_u32(vshlq_n_u32(vandq_u32(x[j], one), 4)));
+
+			y[j] = vandq_u32(vshlq_u32(dv, sh), low);
+			u[j] = vandq_u32(vshrq_n_u32(dv, 8), low);
+			v[j] = vshrq_n_u32(dv, 24);
+		}
+		ch[0] = vcombine_u16(vmovn_u32(y[0]), vmovn_u32(y[1]));
+		ch[1] = vcombine_u16(vmovn_u32(u[0]), vmovn_u32(u[1]));
+		ch[2] = vcombine_u16(vmovn_u32(v[0]), vmovn_u32(v[1]));
+		neon_yuv_rgb8(ch, &px);
+		o8 = vmovn_u16(vcombine_u16(vmovn_u32(o[0]), vmovn_u32(o[1])));
+		px.val[0] = vbsl_u8(o8, f0, px.val[0]);
+		px.val[1] = vbsl_u8(o8, f1, px.val[1]);
+		px.val[2] = vbsl_u8(o8, f2, px.val[2]);
+		vst3_u8(out + 3 * i, px);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
 }
 
 int cc_remap_neon_compiled(void)
@@ -284,6 +510,12 @@ cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride)
 	case CC_YUYV_G8_BILINEAR: return neon_yuyv_g8_bilinear;
 	case CC_RGB_BILINEAR: return neon_rgb_bilinear;
 	case CC_YUYV_RGB_BILINEAR: return neon_yuyv_rgb_bilinear;
+	case CC_RGBX_BILINEAR: return neon_rgbx_bilinear;
+	case CC_G8_NEAREST: return neon_g8_nearest;
+	case CC_YUYV_G8_NEAREST: return neon_yuyv_g8_nearest;
+	case CC_RGB_NEAREST: return neon_rgb_nearest;
+	case CC_RGBX_NEAREST: return neon_rgbx_nearest;
+	case CC_YUYV_RGB_NEAREST: return neon_yuyv_rgb_nearest;
 	default: return NULL;
 	}
 }

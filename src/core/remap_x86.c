@@ -1123,6 +1123,81 @@ avx2_rgbx_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out
 		cc_remap_c_kernel(CC_RGBX_BILINEAR)(k, e + i, n - i, out + 4 * i);
 }
 
+/*
+ * YUYV -> YUYV nearest, AVX2: 16 pixels (8 output pairs) per step. The Y samples as in
+ * avx2_nearest(); each pair's chroma entry (its first pixel's, or its second's where the
+ * first is outside) from the even and odd entries deinterleaved, its pair Y0 U Y1 V read
+ * as one dword, U and V kept; then Y and (U, V) interleaved into the 32 output bytes.
+ */
+__attribute__((target("avx2"))) static void
+avx2_yuyv_yuyv_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac;
+	const __m128i cnt = _mm_cvtsi32_si128(f);
+	const __m256i half = _mm256_set1_epi32((1 << (f - 1)) * 0x10001);
+	const __m256i mul = _mm256_set1_epi32((int)(k->stride << 16) | 2);
+	const __m256i ones = _mm256_set1_epi32(-1), low = _mm256_set1_epi32(0xFF);
+	const __m256i deint = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+	const __m256i xpair = _mm256_set1_epi32((int)0xFFFFFFFE); /* 2 (U' & ~1): the pair */
+	const __m128i fy = _mm_set1_epi8((char)k->fill_yuv[0]);
+	const __m256i fuv = _mm256_set1_epi32(k->fill_yuv[1] | k->fill_yuv[2] << 8);
+	const uint8_t *src = k->src;
+	int i;
+
+	for (i = 0; i + 16 <= n; i += 16) {
+		__m256i e0 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
+		__m256i e1 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i + 8));
+		__m256i o0 = _mm256_cmpeq_epi32(e0, ones), o1 = _mm256_cmpeq_epi32(e1, ones), om;
+		__m256i d0, d1, ev, od, c, oc, d, uv;
+		__m128i a = _mm_setzero_si128(), b = _mm_setzero_si128(), m, y, cc;
+		uint64_t off[8], po[4]; /* two offsets per element, the first in the low half */
+
+		/* the pairs' chroma entries, in order */
+		d0 = _mm256_permutevar8x32_epi32(e0, deint); /* e0 e2 e4 e6 | e1 e3 e5 e7 */
+		d1 = _mm256_permutevar8x32_epi32(e1, deint);
+		ev = _mm256_permute2x128_si256(d0, d1, 0x20);
+		od = _mm256_permute2x128_si256(d0, d1, 0x31);
+		c = _mm256_blendv_epi8(ev, od, _mm256_cmpeq_epi32(ev, ones));
+		oc = _mm256_cmpeq_epi32(c, ones);
+		c = _mm256_and_si256(_mm256_srl_epi16(_mm256_add_epi16(c, half), cnt), xpair);
+		_mm256_storeu_si256((__m256i *)(void *)po, _mm256_andnot_si256(oc, _mm256_madd_epi16(c, mul)));
+		/* the Y samples */
+		e0 = _mm256_madd_epi16(_mm256_srl_epi16(_mm256_add_epi16(e0, half), cnt), mul);
+		e1 = _mm256_madd_epi16(_mm256_srl_epi16(_mm256_add_epi16(e1, half), cnt), mul);
+		_mm256_storeu_si256((__m256i *)(void *)off, _mm256_andnot_si256(o0, e0));
+		_mm256_storeu_si256((__m256i *)(void *)(off + 4), _mm256_andnot_si256(o1, e1));
+#define CC_NEAR2(j)                                                                            \
+	a = _mm_insert_epi8(a, src[(uint32_t)off[j]], 2 * (j));                                    \
+	b = _mm_insert_epi8(b, src[off[j] >> 32], 2 * (j) + 1)
+		CC_NEAR2(0);
+		CC_NEAR2(1);
+		CC_NEAR2(2);
+		CC_NEAR2(3);
+		CC_NEAR2(4);
+		CC_NEAR2(5);
+		CC_NEAR2(6);
+		CC_NEAR2(7);
+#undef CC_NEAR2
+		om = _mm256_packs_epi32(o0, o1);
+		m = _mm_packs_epi16(_mm256_castsi256_si128(om), _mm256_extracti128_si256(om, 1));
+		m = _mm_shuffle_epi32(m, _MM_SHUFFLE(3, 1, 2, 0));
+		y = _mm_blendv_epi8(_mm_or_si128(a, b), fy, m);
+		/* the pairs' dwords Y0 U Y1 V -> U | V << 8, the fill where both are outside */
+		d = _mm256_setr_epi32((int)rd32(src + (uint32_t)po[0]), (int)rd32(src + (po[0] >> 32)),
+		                      (int)rd32(src + (uint32_t)po[1]), (int)rd32(src + (po[1] >> 32)),
+		                      (int)rd32(src + (uint32_t)po[2]), (int)rd32(src + (po[2] >> 32)),
+		                      (int)rd32(src + (uint32_t)po[3]), (int)rd32(src + (po[3] >> 32)));
+		uv = _mm256_or_si256(_mm256_and_si256(_mm256_srli_epi32(d, 8), low),
+		                     _mm256_slli_epi32(_mm256_srli_epi32(d, 24), 8));
+		uv = _mm256_blendv_epi8(uv, fuv, oc);
+		cc = _mm_packus_epi32(_mm256_castsi256_si128(uv), _mm256_extracti128_si256(uv, 1));
+		_mm_storeu_si128((__m128i *)(void *)(out + 2 * i), _mm_unpacklo_epi8(y, cc));
+		_mm_storeu_si128((__m128i *)(void *)(out + 2 * i + 16), _mm_unpackhi_epi8(y, cc));
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_YUYV_YUYV_NEAREST)(k, e + i, n - i, out + 2 * i);
+}
+
 int cc_remap_x86_compiled(enum catacal_simd simd)
 {
 	return simd == CATACAL_SIMD_SSE2 || simd == CATACAL_SIMD_AVX2;
@@ -1171,6 +1246,7 @@ cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t 
 		case CC_YUYV_RGB_BILINEAR: return avx2_yuyv_rgb_bilinear;
 		case CC_RGBX_NEAREST: return avx2_rgbx_nearest;
 		case CC_RGBX_BILINEAR: return avx2_rgbx_bilinear;
+		case CC_YUYV_YUYV_NEAREST: return avx2_yuyv_yuyv_nearest;
 		default: break;
 		}
 	}
