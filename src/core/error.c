@@ -84,6 +84,8 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_QUASI: return "quasi-central model parameters out of range";
 	case CATACAL_E_QUASI_MISS: return "the pixel's ray misses the tilted mirror";
 	case CATACAL_E_QUASI_NOCONVERGE: return "no reflection point on the mirror found for the point";
+	case CATACAL_E_QUASI_LENS: return "the quasi-central model does not take a camera lens (yet)";
+	case CATACAL_E_PARAMS_QUASI: return "the file holds a quasi-central calibration (tilted mirror or offset pinhole), which a single-viewpoint reader cannot use";
 	case CATACAL_E_LUT: return "invalid lookup table";
 	case CATACAL_E_LUT_VIEW: return "view parameters out of range";
 	case CATACAL_E_LUT_SIZE: return "size beyond the lookup-table limits";
@@ -105,6 +107,15 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_GPIO_LINE: return "no such line on the GPIO chip";
 	case CATACAL_E_GPIO_BUSY: return "GPIO line used by another program";
 	case CATACAL_E_GPIO_OPTIONS: return "button, LED or GPIO options out of range";
+	case CATACAL_E_PLANAR: return "planar calibration options out of range";
+	case CATACAL_E_PLANAR_FEW_VIEWS: return "too few board views with enough corners";
+	case CATACAL_E_PLANAR_FEW_CORNERS: return "too few board corners in a view";
+	case CATACAL_E_PLANAR_INIT:
+		return "the planar linear start found no consistent centre or mirror";
+	case CATACAL_E_PLANAR_INVISIBLE: return "a board corner cannot be projected by the model";
+	case CATACAL_E_PLANAR_SINGULAR:
+		return "the board views do not determine the parameters (singular normal matrix)";
+	case CATACAL_E_CORNERS_SET: return "corner set out of range (board, image size, index or position)";
 	default: return "unknown error code";
 	}
 }
