@@ -38,7 +38,12 @@
  * The LM parameters: (u0, v0, xi, gamma, aspect, k1, k2, p1, p2) with xi =
  * sqrt(k (k - 2)) / (k - 1) in (0, 1) and gamma = alpha / (k - 1) (model.h), so a mirror
  * close to a paraboloid (k -> infinity) stays a finite parameter and k, alpha (0.99
- * correlated) are not fitted directly.
+ * correlated) are not fitted directly. The lens coefficients of the fit (and of its
+ * covariance) are those on the unified plane x_u = (k - 1) x, OpenCV omnidir's convention:
+ * model.lens = (k1 (k - 1)^2, k2 (k - 1)^4, p1 (k - 1), p2 (k - 1)); the same image, but a
+ * lens that stays finite as the mirror nears a paraboloid (on the pinhole plane the camera's
+ * field shrinks like 1 / (k - 1) and its coefficients grow without bound). The model's
+ * limits (|model.lens k| <= 10, |p| <= 1) bound the fit.
  *
  * Memory: catacal_planar_workspace_bytes() for V views (about 1.4 kB per view); stack
  * below 8 kB. Nothing allocates.
@@ -68,10 +73,10 @@ enum catacal_planar_param {
 	CATACAL_PLANAR_XI = 2,     /**< unified xi = sqrt(k (k - 2)) / (k - 1), in (0, 1) */
 	CATACAL_PLANAR_GAMMA = 3,  /**< gamma = alpha / (k - 1), px */
 	CATACAL_PLANAR_ASPECT = 4, /**< alpha_v / alpha_u */
-	CATACAL_PLANAR_K1 = 5,     /**< lens radial */
-	CATACAL_PLANAR_K2 = 6,     /**< lens radial */
-	CATACAL_PLANAR_P1 = 7,     /**< lens tangential */
-	CATACAL_PLANAR_P2 = 8      /**< lens tangential */
+	CATACAL_PLANAR_K1 = 5,     /**< lens radial, unified plane (k1 / (k - 1)^2 of model.lens) */
+	CATACAL_PLANAR_K2 = 6,     /**< lens radial, unified plane (k2 / (k - 1)^4) */
+	CATACAL_PLANAR_P1 = 7,     /**< lens tangential, unified plane (p1 / (k - 1)) */
+	CATACAL_PLANAR_P2 = 8      /**< lens tangential, unified plane (p2 / (k - 1)) */
 };
 
 /** One corner seen in one view. */
@@ -229,6 +234,48 @@ CATACAL_API int catacal_planar_covariance(const struct catacal_planar_obs *obs, 
                                           double cov[CATACAL_PLANAR_NINTR *
                                                      CATACAL_PLANAR_NINTR],
                                           double sd[CATACAL_PLANAR_NINTR]);
+
+/* ---- host: corner files, allocation, leave-one-view-out ---- */
+
+struct catacal_corner_set;
+
+/**
+ * The observations of a corner set (catacal/corners.h; host): corner (i, j) of view v
+ * becomes {v, i * square_mm, j * square_mm, u, v}, in file order.
+ * @param[out] obs  malloc'd array of *n entries (free()); NULL when *n = 0.
+ * @return CATACAL_OK, CATACAL_E_INVAL, CATACAL_E_CORNERS_SET (catacal_corners_check()
+ *         refused the set, @p diag says where), CATACAL_E_PLANAR_FEW_CORNERS (no corner at
+ *         all) or CATACAL_E_NOMEM.
+ */
+CATACAL_API int catacal_planar_obs_from_corners(const struct catacal_corner_set *s,
+                                                struct catacal_planar_obs **obs, int *n,
+                                                struct catacal_diag *diag);
+
+/**
+ * catacal_planar_calibrate() with its workspace allocated (host); the same arguments and
+ * codes, plus CATACAL_E_NOMEM; @p diag says what failed.
+ */
+CATACAL_API int catacal_planar_run(const struct catacal_planar_obs *obs, int n,
+                                   struct catacal_planar_view *views, int nviews,
+                                   const struct catacal_planar_options *o,
+                                   struct catacal_model *m, struct catacal_planar_report *r,
+                                   struct catacal_diag *diag);
+
+/**
+ * Leave-one-view-out prediction errors (host): for every view whose status in @p views
+ * (the full fit's result) is CATACAL_PLANAR_VIEW_USED, calibrate on the other views
+ * (views left out of the full fit stay out), fit that view's pose on the resulting
+ * intrinsics and take the RMS of its corners (catacal_planar_pose()): the error of
+ * predicting a view the calibration has not seen, given only its pose.
+ * @param[out] pred_px  nviews entries: the RMS, px, or -1 for views not used in the full
+ *                      fit and for folds that failed.
+ * @param[out] folds_failed  how many folds failed (may be NULL).
+ * @return CATACAL_OK (also when some folds failed), CATACAL_E_INVAL or CATACAL_E_NOMEM.
+ */
+CATACAL_API int catacal_planar_lovo(const struct catacal_planar_obs *obs, int n,
+                                    const struct catacal_planar_view *views, int nviews,
+                                    const struct catacal_planar_options *o, double *pred_px,
+                                    int *folds_failed, struct catacal_diag *diag);
 
 #ifdef __cplusplus
 }

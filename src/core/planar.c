@@ -250,10 +250,14 @@ static void intr_to_model(const double q[NI], struct catacal_model *m)
 	m->k = 1.0 + 1.0 / cc_sqrt(1.0 - xi * xi);
 	m->alpha = q[CATACAL_PLANAR_GAMMA] * (m->k - 1.0);
 	m->aspect = q[CATACAL_PLANAR_ASPECT];
-	m->lens[CATACAL_LENS_K1] = q[CATACAL_PLANAR_K1];
-	m->lens[CATACAL_LENS_K2] = q[CATACAL_PLANAR_K2];
-	m->lens[CATACAL_LENS_P1] = q[CATACAL_PLANAR_P1];
-	m->lens[CATACAL_LENS_P2] = q[CATACAL_PLANAR_P2];
+	{ /* the lens of q is on the unified plane, x_u = (k - 1) x (see lens_scale) */
+		double km1 = m->k - 1.0;
+
+		m->lens[CATACAL_LENS_K1] = q[CATACAL_PLANAR_K1] * km1 * km1;
+		m->lens[CATACAL_LENS_K2] = q[CATACAL_PLANAR_K2] * km1 * km1 * km1 * km1;
+		m->lens[CATACAL_LENS_P1] = q[CATACAL_PLANAR_P1] * km1;
+		m->lens[CATACAL_LENS_P2] = q[CATACAL_PLANAR_P2] * km1;
+	}
 }
 
 /* q from a model; CATACAL_OK or a model code. */
@@ -268,10 +272,14 @@ static int intr_from_model(const struct catacal_model *m, double q[NI])
 	q[CATACAL_PLANAR_XI] = cc_sqrt(m->k * (m->k - 2.0)) / (m->k - 1.0);
 	q[CATACAL_PLANAR_GAMMA] = m->alpha / (m->k - 1.0);
 	q[CATACAL_PLANAR_ASPECT] = m->aspect;
-	q[CATACAL_PLANAR_K1] = m->lens[CATACAL_LENS_K1];
-	q[CATACAL_PLANAR_K2] = m->lens[CATACAL_LENS_K2];
-	q[CATACAL_PLANAR_P1] = m->lens[CATACAL_LENS_P1];
-	q[CATACAL_PLANAR_P2] = m->lens[CATACAL_LENS_P2];
+	{
+		double km1 = m->k - 1.0;
+
+		q[CATACAL_PLANAR_K1] = m->lens[CATACAL_LENS_K1] / (km1 * km1);
+		q[CATACAL_PLANAR_K2] = m->lens[CATACAL_LENS_K2] / (km1 * km1 * km1 * km1);
+		q[CATACAL_PLANAR_P1] = m->lens[CATACAL_LENS_P1] / km1;
+		q[CATACAL_PLANAR_P2] = m->lens[CATACAL_LENS_P2] / km1;
+	}
 	return CATACAL_OK;
 }
 
@@ -320,14 +328,29 @@ static int proj(const struct catacal_model *m, const double r[9], const double t
 			o[CATACAL_PLANAR_GAMMA] = (k - 1.0) * row[CATACAL_P_ALPHA];
 			o[CATACAL_PLANAR_ASPECT] = row[CATACAL_P_ASPECT];
 		}
-		ji[CATACAL_PLANAR_K1] = a * xn * r2;
-		ji[NI + CATACAL_PLANAR_K1] = as * a * yn * r2;
-		ji[CATACAL_PLANAR_K2] = a * xn * r2 * r2;
-		ji[NI + CATACAL_PLANAR_K2] = as * a * yn * r2 * r2;
-		ji[CATACAL_PLANAR_P1] = a * 2.0 * xn * yn;
-		ji[NI + CATACAL_PLANAR_P1] = as * a * (r2 + 2.0 * yn * yn);
-		ji[CATACAL_PLANAR_P2] = a * (r2 + 2.0 * xn * xn);
-		ji[NI + CATACAL_PLANAR_P2] = as * a * 2.0 * xn * yn;
+		/* d px / d(model lens), then to the unified-plane coefficients of q: model
+		 * lens = q (k - 1)^(2, 4, 1, 1), which also moves with xi through k */
+		double lj[2][4] = {{a * xn * r2, a * xn * r2 * r2, a * 2.0 * xn * yn,
+		                    a * (r2 + 2.0 * xn * xn)},
+		                   {as * a * yn * r2, as * a * yn * r2 * r2,
+		                    as * a * (r2 + 2.0 * yn * yn), as * a * 2.0 * xn * yn}};
+		double km1 = k - 1.0, sc[4], dsc[4];
+
+		sc[0] = km1 * km1;
+		sc[1] = sc[0] * sc[0];
+		sc[2] = sc[3] = km1;
+		dsc[0] = 2.0 * km1;
+		dsc[1] = 4.0 * km1 * km1 * km1;
+		dsc[2] = dsc[3] = 1.0;
+		for (i = 0; i < 2; i++) {
+			double *o = ji + i * NI;
+			int l;
+
+			for (l = 0; l < 4; l++) {
+				o[CATACAL_PLANAR_K1 + l] = lj[i][l] * sc[l];
+				o[CATACAL_PLANAR_XI] += lj[i][l] * (m->lens[l] / sc[l]) * dsc[l] * dk;
+			}
+		}
 	}
 	for (i = 0; i < 2; i++) {
 		const double *j = jx + i * 3;
@@ -948,18 +971,23 @@ static double joint_poly(const struct catacal_planar_obs *obs, int n, struct vst
 	return total;
 }
 
-/* The unified (xi, gamma) that best maps the start's rays to the radii: r = gamma g(xi),
- * g = sqrt(1 - dz^2) / (xi - dz) for unit rays (dz their Z); gamma in closed form.
- * @return the sum of squared radius errors (px^2), 1e300 where a ray is beyond xi. */
+/* The unified (xi, gamma) and, with @p lens, the radial lens (k1, k2 on the unified plane)
+ * that best map the start's rays to the radii: r = gamma D(g), g = sqrt(1 - dz^2) /
+ * (xi - dz) for unit rays (dz their Z), D(g) = g (1 + k1 g^2 + k2 g^4). For a given xi
+ * that is linear in (gamma, gamma k1, gamma k2). @p c receives (gamma, k1, k2).
+ * @return the sum of squared radius errors (px^2), 1e300 where a ray is beyond xi, the
+ * system is singular or the lens leaves the model's limits. */
 static double xi_cost(const struct catacal_planar_obs *obs, int n, const struct vstate *vs,
-                      const double centre[2], double xi, double *gam)
+                      const double centre[2], double xi, int lens, double c[3])
 {
-	double sgm = 0.0, sgg = 0.0, srr = 0.0;
-	int i;
+	double ata[9], atb[3], srr = 0.0, x[3], a[9], cost, km1;
+	int i, nl = lens ? 3 : 1;
 
+	memset(ata, 0, sizeof ata);
+	memset(atb, 0, sizeof atb);
 	for (i = 0; i < n; i++) {
 		const struct vstate *p = &vs[obs[i].view];
-		double pc[3], rx[3], nrm, dz, g, rr;
+		double pc[3], rx[3], nrm, dz, g, rr, row[3];
 
 		if (!p->active)
 			continue;
@@ -971,22 +999,41 @@ static double xi_cost(const struct catacal_planar_obs *obs, int n, const struct 
 		rr = cc_sqrt((obs[i].u - centre[0]) * (obs[i].u - centre[0]) +
 		             (obs[i].v - centre[1]) * (obs[i].v - centre[1]));
 		g = cc_sqrt(1.0 - dz * dz) / (xi - dz);
-		sgm += g * rr;
-		sgg += g * g;
+		row[0] = g;
+		row[1] = g * g * g;
+		row[2] = g * g * g * g * g;
+		catacal_la_accumulate(ata, atb, row, rr, 1.0, nl);
 		srr += rr * rr;
 	}
-	if (!(sgg > 0.0) || !(sgm > 0.0))
+	memcpy(a, ata, sizeof a);
+	memcpy(x, atb, sizeof x);
+	if (nl == 1) {
+		if (!(ata[0] > 0.0))
+			return 1e300;
+		x[0] = atb[0] / ata[0];
+	} else if (catacal_la_solve(a, nl, x) != 0) {
 		return 1e300;
-	*gam = sgm / sgg;
-	return srr - sgm * sgm / sgg;
+	}
+	if (!(x[0] > 0.0))
+		return 1e300;
+	cost = srr;
+	for (i = 0; i < nl; i++)
+		cost -= atb[i] * x[i];
+	c[0] = x[0];
+	c[1] = nl > 1 ? x[1] / x[0] : 0.0;
+	c[2] = nl > 1 ? x[2] / x[0] : 0.0;
+	km1 = 1.0 / cc_sqrt(1.0 - xi * xi); /* k - 1: the model's limits on the lens */
+	if (!(cc_fabs(c[1] * km1 * km1) <= 10.0) || !(cc_fabs(c[2] * km1 * km1 * km1 * km1) <= 10.0))
+		return 1e300;
+	return cost;
 }
 
 static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct vstate *vs,
-                           int nviews, double q[NI],
+                           int nviews, int lens, double q[NI],
                            struct catacal_planar_report *rep)
 {
 	double centre[2], rs = 0.0;
-	double best = 1e300, bxi = 0.0, bgam = 0.0, lo, hi;
+	double best = 1e300, bxi = 0.0, bc[3] = {0.0, 0.0, 0.0}, lo, hi;
 	int i, v, k;
 
 	if (init_centre(obs, n, vs, nviews, centre) != 0)
@@ -1045,14 +1092,14 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 		if (vs[v].active && rot_nearest(vs[v].r) != 0)
 			return CATACAL_E_PLANAR_INIT;
 	best = 1e300;
-	/* (xi, gamma) from the rays: a grid on (0, 1), then golden section */
+	/* (xi, gamma) and the radial lens from the rays: a grid on (0, 1), then golden section */
 	for (k = 0; k <= 200; k++) {
-		double xi = 0.005 + 0.99 * k / 200.0, g, c = xi_cost(obs, n, vs, centre, xi, &g);
+		double xi = 0.005 + 0.99 * k / 200.0, cf[3], c = xi_cost(obs, n, vs, centre, xi, lens, cf);
 
 		if (c < best) {
 			best = c;
 			bxi = xi;
-			bgam = g;
+			memcpy(bc, cf, sizeof bc);
 		}
 	}
 	if (!(best < 1e300))
@@ -1062,10 +1109,9 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 	lo = lo > 1e-4 ? lo : 1e-4;
 	hi = hi < 0.9999 ? hi : 0.9999;
 	for (k = 0; k < 60; k++) {
-		double x1 = hi - 0.618034 * (hi - lo), x2 = lo + 0.618034 * (hi - lo), g1 = 0.0,
-		       g2 = 0.0;
-		double c1 = xi_cost(obs, n, vs, centre, x1, &g1);
-		double c2 = xi_cost(obs, n, vs, centre, x2, &g2);
+		double x1 = hi - 0.618034 * (hi - lo), x2 = lo + 0.618034 * (hi - lo), c1f[3], c2f[3];
+		double c1 = xi_cost(obs, n, vs, centre, x1, lens, c1f);
+		double c2 = xi_cost(obs, n, vs, centre, x2, lens, c2f);
 
 		if (c1 < c2)
 			hi = x2;
@@ -1074,26 +1120,28 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 		if (c1 < best) {
 			best = c1;
 			bxi = x1;
-			bgam = g1;
+			memcpy(bc, c1f, sizeof bc);
 		}
 		if (c2 < best) {
 			best = c2;
 			bxi = x2;
-			bgam = g2;
+			memcpy(bc, c2f, sizeof bc);
 		}
 	}
 	q[CATACAL_PLANAR_U0] = centre[0];
 	q[CATACAL_PLANAR_V0] = centre[1];
 	q[CATACAL_PLANAR_XI] = bxi;
-	q[CATACAL_PLANAR_GAMMA] = bgam;
+	q[CATACAL_PLANAR_GAMMA] = bc[0];
 	q[CATACAL_PLANAR_ASPECT] = 1.0;
 	for (i = CATACAL_PLANAR_K1; i < NI; i++)
 		q[i] = 0.0;
+	q[CATACAL_PLANAR_K1] = bc[1];
+	q[CATACAL_PLANAR_K2] = bc[2];
 	if (rep) {
 		rep->init_centre[0] = centre[0];
 		rep->init_centre[1] = centre[1];
 		rep->init_xi = bxi;
-		rep->init_gamma = bgam;
+		rep->init_gamma = bc[0];
 	}
 	return CATACAL_OK;
 }
@@ -1250,11 +1298,11 @@ static int trial_cost(const struct catacal_planar_obs *obs, int n, struct vstate
 	struct catacal_model m;
 	int i;
 
-	if (!intr_valid(q) || !(cc_fabs(q[CATACAL_PLANAR_K1]) <= 10.0) ||
-	    !(cc_fabs(q[CATACAL_PLANAR_K2]) <= 10.0) || !(cc_fabs(q[CATACAL_PLANAR_P1]) <= 1.0) ||
-	    !(cc_fabs(q[CATACAL_PLANAR_P2]) <= 1.0))
+	if (!intr_valid(q))
 		return -1;
 	intr_to_model(q, &m);
+	if (catacal_model_check(&m) != CATACAL_OK) /* the model's lens limits */
+		return -1;
 	*ssr = 0.0;
 	for (i = 0; i < n; i++) {
 		const struct vstate *s = &vs[obs[i].view];
@@ -1420,6 +1468,27 @@ static int setup(const struct catacal_planar_obs *obs, int n,
 	return CATACAL_OK;
 }
 
+/* Every active view's pose from the rays of intrinsics q (catacal_planar_pose()); a view
+ * whose pose fails keeps the one it had. */
+static void repose(const struct catacal_planar_obs *obs, int n, struct vstate *vs, int nviews,
+                   const double q[NI])
+{
+	struct catacal_model mm;
+	int v;
+
+	intr_to_model(q, &mm);
+	for (v = 0; v < nviews; v++) {
+		struct catacal_planar_pose p;
+
+		if (!vs[v].active)
+			continue;
+		if (catacal_planar_pose(obs, n, v, &mm, &p, NULL) == CATACAL_OK) {
+			catacal_planar_rotation(p.rot, vs[v].r);
+			memcpy(vs[v].t, p.t, sizeof p.t);
+		}
+	}
+}
+
 int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
                              struct catacal_planar_view *views, int nviews,
                              const struct catacal_planar_options *o, void *ws,
@@ -1442,24 +1511,10 @@ int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
 		return CATACAL_E_PLANAR_FEW_VIEWS;
 	fit_mask(o, fit);
 	if (o->init) {
-		rc = init_intrinsics(obs, n, vs, nviews, q, &rep);
+		rc = init_intrinsics(obs, n, vs, nviews, fit[CATACAL_PLANAR_K1], q, &rep);
 		if (rc)
 			return rc;
-		{ /* every pose again from the model's rays; keep the polynomial's if that fails */
-			struct catacal_model mm;
-
-			intr_to_model(q, &mm);
-			for (v = 0; v < nviews; v++) {
-				struct catacal_planar_pose p;
-
-				if (!vs[v].active)
-					continue;
-				if (catacal_planar_pose(obs, n, v, &mm, &p, NULL) == CATACAL_OK) {
-					catacal_planar_rotation(p.rot, vs[v].r);
-					memcpy(vs[v].t, p.t, sizeof p.t);
-				}
-			}
-		}
+		repose(obs, n, vs, nviews, q);
 	} else {
 		rc = intr_from_model(m, q);
 		if (rc)

@@ -1,0 +1,385 @@
+/*
+ * catacal-planar: calibrate the catadioptric camera from many views of a planar board
+ * (a corner file, catacal/corners.h), with per-view outlier rejection and, on request,
+ * leave-one-view-out prediction errors (catacal/planar.h).
+ *
+ * A tool of its own rather than an option block of catacal-calib: catacal-calib's input is
+ * one image of the cylinder and its stages (detection, the cylinder solver, the
+ * validation of one image, the acceptance rules) have no planar counterpart; this one
+ * reads corners and writes the same *.params, so every later tool takes its output.
+ */
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal.h"
+#include "catacal/corners.h"
+#include "tool.h"
+#include "tool_status.h"
+
+struct config {
+	const char *input;
+	const char *output; /* -o *.params */
+	const char *json;   /* --json, "-" stdout */
+	int lovo;
+	int quiet;
+	struct catacal_planar_options po;
+};
+
+struct result {
+	const struct config *cfg;
+	struct catacal_corner_set set;
+	struct catacal_planar_obs *obs;
+	int n;
+	struct catacal_planar_view *views;
+	struct catacal_model model;
+	struct catacal_planar_report rep;
+	double *lovo;      /* nviews, or NULL */
+	int lovo_failed;
+};
+
+static void usage(void)
+{
+	printf("Usage: %s [OPTIONS] CORNERS\n"
+	       "Calibrate the camera from the board corners of many views (a *.corners file)\n"
+	       "with the hyperbolic model, the pixel aspect and the camera lens.\n\n"
+	       "  -o, --output FILE      the calibration (*.params; the pose fields are 0)\n"
+	       "  -j, --json FILE        the result as JSON (\"-\": stdout): intrinsics with\n"
+	       "                         covariance, every view's pose, RMS and status\n"
+	       "  -l, --lovo             leave-one-view-out: calibrate without each view, fit\n"
+	       "                         its pose on those intrinsics, report its RMS\n"
+	       "      --no-aspect        hold the pixel aspect at 1\n"
+	       "      --no-radial        hold the lens's k1, k2 at 0\n"
+	       "      --tangential       also fit the lens's p1, p2\n"
+	       "      --reject-ratio R   drop the worst view while its RMS exceeds R times the\n"
+	       "                         median view RMS (> 1; 0: never; default 3)\n"
+	       "      --min-views N      fewest views kept (default 3)\n"
+	       "  -q, --quiet            no summary\n"
+	       "  -h, --help             this help\n"
+	       "  -V, --version          version\n\n"
+	       "The centre needs no prior: it is found from the corners alone (DESIGN.md 7).\n"
+	       TOOL_EXIT_HELP,
+	       tool_name());
+}
+
+enum { O_NO_ASPECT = 256, O_NO_RADIAL, O_TANGENTIAL, O_REJECT, O_MIN_VIEWS };
+
+static void parse_config(int argc, char **argv, struct config *c)
+{
+	static const struct option longopts[] = {
+		{"output", required_argument, NULL, 'o'},
+		{"json", required_argument, NULL, 'j'},
+		{"lovo", no_argument, NULL, 'l'},
+		{"no-aspect", no_argument, NULL, O_NO_ASPECT},
+		{"no-radial", no_argument, NULL, O_NO_RADIAL},
+		{"tangential", no_argument, NULL, O_TANGENTIAL},
+		{"reject-ratio", required_argument, NULL, O_REJECT},
+		{"min-views", required_argument, NULL, O_MIN_VIEWS},
+		{"quiet", no_argument, NULL, 'q'},
+		{"help", no_argument, NULL, 'h'},
+		{"version", no_argument, NULL, 'V'},
+		{NULL, 0, NULL, 0}};
+	int ch;
+
+	memset(c, 0, sizeof *c);
+	catacal_planar_options_default(&c->po);
+	while ((ch = getopt_long(argc, argv, "o:j:lqhV", longopts, NULL)) != -1) {
+		switch (ch) {
+		case 'o': c->output = optarg; break;
+		case 'j': c->json = optarg; break;
+		case 'l': c->lovo = 1; break;
+		case O_NO_ASPECT: c->po.fit_aspect = 0; break;
+		case O_NO_RADIAL: c->po.fit_radial = 0; break;
+		case O_TANGENTIAL: c->po.fit_tangential = 1; break;
+		case O_REJECT:
+			c->po.reject_ratio = tool_parse_double("--reject-ratio", optarg);
+			if (!(c->po.reject_ratio == 0.0 || c->po.reject_ratio > 1.0))
+				tool_fail(TOOL_EXIT_USAGE, "--reject-ratio %s: expected 0 or > 1", optarg);
+			break;
+		case O_MIN_VIEWS:
+			c->po.min_views = tool_parse_int("--min-views", optarg, 2,
+			                                 CATACAL_PLANAR_MAX_VIEWS);
+			break;
+		case 'q': c->quiet = 1; break;
+		case 'h': usage(); exit(TOOL_EXIT_OK);
+		case 'V': tool_version();
+		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); exit(TOOL_EXIT_USAGE);
+		}
+	}
+	if (optind != argc - 1)
+		tool_fail(TOOL_EXIT_USAGE, "expected one corner file (try --help)");
+	c->input = argv[optind];
+}
+
+static const char *status_name(int s)
+{
+	switch (s) {
+	case CATACAL_PLANAR_VIEW_USED: return "used";
+	case CATACAL_PLANAR_VIEW_DISABLED: return "disabled";
+	case CATACAL_PLANAR_VIEW_FEW: return "too few corners";
+	case CATACAL_PLANAR_VIEW_REJECTED: return "rejected";
+	default: return "no pose";
+	}
+}
+
+static void json_string(FILE *f, const char *s)
+{
+	fputc('"', f);
+	for (; *s; s++) {
+		unsigned char ch = (unsigned char)*s;
+
+		if (ch == '"' || ch == '\\')
+			fprintf(f, "\\%c", ch);
+		else if (ch < 0x20)
+			fprintf(f, "\\u%04x", ch);
+		else
+			fputc(ch, f);
+	}
+	fputc('"', f);
+}
+
+/* median, max and RMS of the non-negative entries */
+static void stats(const double *x, int n, double *med, double *max, double *rms, int *cnt)
+{
+	double *tmp = malloc((size_t)(n > 0 ? n : 1) * sizeof *tmp), ss = 0.0;
+	int i, k = 0, a, b;
+
+	if (!tmp)
+		tool_die("out of memory");
+	*max = 0.0;
+	for (i = 0; i < n; i++)
+		if (x[i] >= 0.0) {
+			tmp[k++] = x[i];
+			ss += x[i] * x[i];
+			*max = x[i] > *max ? x[i] : *max;
+		}
+	for (a = 1; a < k; a++)
+		for (b = a; b > 0 && tmp[b - 1] > tmp[b]; b--) {
+			double t = tmp[b];
+
+			tmp[b] = tmp[b - 1];
+			tmp[b - 1] = t;
+		}
+	*med = k ? (k % 2 ? tmp[k / 2] : 0.5 * (tmp[k / 2 - 1] + tmp[k / 2])) : -1.0;
+	*rms = k ? sqrt(ss / k) : -1.0;
+	*cnt = k;
+	free(tmp);
+}
+
+static void report_json(FILE *f, const struct result *r)
+{
+	static const char *const names[CATACAL_PLANAR_NINTR] = {
+		"u0_px", "v0_px", "xi", "gamma_px", "aspect", "k1", "k2", "p1", "p2"};
+	const struct catacal_model *m = &r->model;
+	const struct catacal_planar_report *p = &r->rep;
+	double xi, gamma;
+	int i, j, v;
+
+	catacal_model_to_unified(m, &xi, &gamma);
+	fprintf(f, "{\n  \"tool\": \"catacal-planar\",\n  \"version\": \"%s\",\n  \"input\": ",
+	        catacal_version());
+	json_string(f, r->cfg->input);
+	fprintf(f, ",\n  \"image_width\": %d,\n  \"image_height\": %d,\n", r->set.width,
+	        r->set.height);
+	fprintf(f, "  \"board\": {\"cols\": %d, \"rows\": %d, \"square_mm\": %.17g},\n", r->set.cols,
+	        r->set.rows, r->set.square_mm);
+	fprintf(f, "  \"options\": {\"fit_aspect\": %d, \"fit_radial\": %d, \"fit_tangential\": %d, "
+	           "\"reject_ratio\": %.17g, \"min_views\": %d},\n",
+	        r->cfg->po.fit_aspect, r->cfg->po.fit_radial, r->cfg->po.fit_tangential,
+	        r->cfg->po.reject_ratio, r->cfg->po.min_views);
+	fprintf(f, "  \"model\": {\"u0_px\": %.17g, \"v0_px\": %.17g, \"k\": %.17g, \"alpha_px\": "
+	           "%.17g, \"aspect\": %.17g, \"xi\": %.17g, \"gamma_px\": %.17g, \"lens\": "
+	           "[%.17g, %.17g, %.17g, %.17g]},\n",
+	        m->u0, m->v0, m->k, m->alpha, m->aspect, xi, gamma, m->lens[0], m->lens[1],
+	        m->lens[2], m->lens[3]);
+	fprintf(f, "  \"sd\": {");
+	for (i = 0; i < CATACAL_PLANAR_NINTR; i++)
+		fprintf(f, "\"%s\": %.17g, ", names[i], p->sd[i]);
+	fprintf(f, "\"k\": %.17g, \"alpha_px\": %.17g},\n", p->sd_k, p->sd_alpha);
+	fprintf(f, "  \"covariance_order\": [");
+	for (i = 0; i < CATACAL_PLANAR_NINTR; i++)
+		fprintf(f, "%s\"%s\"", i ? ", " : "", names[i]);
+	fprintf(f, "],\n  \"covariance\": [");
+	for (i = 0; i < CATACAL_PLANAR_NINTR; i++) {
+		fprintf(f, "%s\n    [", i ? "," : "");
+		for (j = 0; j < CATACAL_PLANAR_NINTR; j++)
+			fprintf(f, "%s%.17g", j ? ", " : "", p->cov[i * CATACAL_PLANAR_NINTR + j]);
+		fprintf(f, "]");
+	}
+	fprintf(f, "],\n");
+	fprintf(f, "  \"fit\": {\"views\": %d, \"views_used\": %d, \"views_rejected\": %d, "
+	           "\"points\": %d, \"parameters\": %d, \"dof\": %d, \"rms_px\": %.17g, "
+	           "\"sigma_px\": %.17g, \"iterations\": %d, \"stop\": ",
+	        r->set.nviews, p->views_used, p->views_rejected, p->points, p->nfit, p->dof,
+	        p->rms_px, p->sigma_px, p->iterations);
+	json_string(f, catacal_solve_stop_string(p->stop));
+	fprintf(f, ",\n          \"init_centre_px\": [%.17g, %.17g], \"init_xi\": %.17g, "
+	           "\"init_gamma_px\": %.17g},\n",
+	        p->init_centre[0], p->init_centre[1], p->init_xi, p->init_gamma);
+	if (r->lovo) {
+		double med, max, rms;
+		int cnt;
+
+		stats(r->lovo, r->set.nviews, &med, &max, &rms, &cnt);
+		fprintf(f, "  \"lovo\": {\"folds\": %d, \"folds_failed\": %d, \"median_px\": %.17g, "
+		           "\"rms_px\": %.17g, \"max_px\": %.17g},\n",
+		        cnt, r->lovo_failed, med, rms, max);
+	}
+	fprintf(f, "  \"views\": [");
+	for (v = 0; v < r->set.nviews; v++) {
+		const struct catacal_planar_view *w = &r->views[v];
+
+		fprintf(f, "%s\n    {\"image\": ", v ? "," : "");
+		json_string(f, r->set.views[v].image);
+		fprintf(f, ", \"status\": \"%s\", \"corners\": %d, \"rms_px\": %.17g",
+		        status_name(w->status), w->corners, w->rms_px);
+		if (r->lovo)
+			fprintf(f, ", \"lovo_px\": %.17g", r->lovo[v]);
+		fprintf(f, ", \"rot\": [%.17g, %.17g, %.17g], \"t_mm\": [%.17g, %.17g, %.17g], "
+		           "\"sd\": [%.6g, %.6g, %.6g, %.6g, %.6g, %.6g]}",
+		        w->pose.rot[0], w->pose.rot[1], w->pose.rot[2], w->pose.t[0], w->pose.t[1],
+		        w->pose.t[2], w->sd[0], w->sd[1], w->sd[2], w->sd[3], w->sd[4], w->sd[5]);
+	}
+	fprintf(f, "\n  ]\n}\n");
+}
+
+static void report_text(FILE *f, const struct result *r)
+{
+	const struct catacal_model *m = &r->model;
+	const struct catacal_planar_report *p = &r->rep;
+	double xi, gamma;
+	int v;
+
+	catacal_model_to_unified(m, &xi, &gamma);
+	fprintf(f, "%s: %d views of a %d x %d board (%.6g mm), %d x %d images\n", r->cfg->input,
+	        r->set.nviews, r->set.cols, r->set.rows, r->set.square_mm, r->set.width,
+	        r->set.height);
+	fprintf(f, "  start (no centre prior): centre (%.2f, %.2f) px, xi %.4f, gamma %.2f px\n",
+	        p->init_centre[0], p->init_centre[1], p->init_xi, p->init_gamma);
+	fprintf(f, "  views used %d (rejected %d), %d corners, RMS %.4f px, sigma %.4f px, "
+	           "%d iterations (%s)\n",
+	        p->views_used, p->views_rejected, p->points, p->rms_px, p->sigma_px, p->iterations,
+	        catacal_solve_stop_string(p->stop));
+	fprintf(f, "  centre    u0 %.3f +- %.3f px, v0 %.3f +- %.3f px\n", m->u0,
+	        p->sd[CATACAL_PLANAR_U0], m->v0, p->sd[CATACAL_PLANAR_V0]);
+	fprintf(f, "  mirror    xi %.5f +- %.5f, gamma %.3f +- %.3f px (k %.4f +- %.4f, alpha "
+	           "%.3f +- %.3f px)\n",
+	        xi, p->sd[CATACAL_PLANAR_XI], gamma, p->sd[CATACAL_PLANAR_GAMMA], m->k, p->sd_k,
+	        m->alpha, p->sd_alpha);
+	fprintf(f, "  aspect    %.6f +- %.6f\n", m->aspect, p->sd[CATACAL_PLANAR_ASPECT]);
+	fprintf(f, "  lens      k1 %.5g +- %.2g, k2 %.5g +- %.2g, p1 %.4g +- %.2g, p2 %.4g +- %.2g\n",
+	        m->lens[0], p->sd[CATACAL_PLANAR_K1], m->lens[1], p->sd[CATACAL_PLANAR_K2],
+	        m->lens[2], p->sd[CATACAL_PLANAR_P1], m->lens[3], p->sd[CATACAL_PLANAR_P2]);
+	for (v = 0; v < r->set.nviews; v++) {
+		const struct catacal_planar_view *w = &r->views[v];
+
+		fprintf(f, "  view %-3d %-24.24s %-15s %3d corners, RMS %.4f px", v,
+		        r->set.views[v].image, status_name(w->status), w->corners, w->rms_px);
+		if (r->lovo && r->lovo[v] >= 0.0)
+			fprintf(f, ", left out %.4f px", r->lovo[v]);
+		fputc('\n', f);
+	}
+	if (r->lovo) {
+		double med, max, rms;
+		int cnt;
+
+		stats(r->lovo, r->set.nviews, &med, &max, &rms, &cnt);
+		fprintf(f, "  leave-one-view-out: %d folds (%d failed), median %.4f px, RMS %.4f px, "
+		           "worst %.4f px\n",
+		        cnt, r->lovo_failed, med, rms, max);
+	}
+}
+
+static void emit(const char *staging, void (*fn)(FILE *, const struct result *),
+                 const struct result *r)
+{
+	FILE *f = fopen(staging, "w");
+
+	if (!f)
+		tool_fail(TOOL_EXIT_IO, "output stage: %s: cannot open", staging);
+	fn(f, r);
+	if (fclose(f) != 0)
+		tool_fail(TOOL_EXIT_IO, "output stage: %s: write failed", staging);
+}
+
+int main(int argc, char **argv)
+{
+	struct config cfg;
+	struct result r;
+	struct catacal_diag diag;
+	struct catacal_file_set *set;
+	const char *staging;
+	int rc, v;
+
+	tool_init(argv[0]);
+	tool_set_usage_status(TOOL_EXIT_USAGE);
+	parse_config(argc, argv, &cfg);
+	memset(&r, 0, sizeof r);
+	r.cfg = &cfg;
+	if ((rc = catacal_corners_read(cfg.input, &r.set, &diag)))
+		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT, "%s", diag.msg);
+	if (r.set.nviews < 1)
+		tool_fail(TOOL_EXIT_INPUT, "%s: no views", cfg.input);
+	if ((rc = catacal_planar_obs_from_corners(&r.set, &r.obs, &r.n, &diag)))
+		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT, "%s: %s",
+		          cfg.input, diag.msg);
+	r.views = calloc((size_t)r.set.nviews, sizeof *r.views);
+	if (!r.views)
+		tool_die("out of memory");
+	for (v = 0; v < r.set.nviews; v++)
+		r.views[v].enabled = 1;
+	if ((rc = catacal_planar_run(r.obs, r.n, r.views, r.set.nviews, &cfg.po, &r.model, &r.rep,
+	                             &diag)))
+		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_CALIB, "%s: %s",
+		          cfg.input, diag.msg);
+	if (r.rep.stop == CATACAL_SOLVE_STOP_MAXITER)
+		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
+	if (cfg.lovo) {
+		r.lovo = malloc((size_t)r.set.nviews * sizeof *r.lovo);
+		if (!r.lovo)
+			tool_die("out of memory");
+		if ((rc = catacal_planar_lovo(r.obs, r.n, r.views, r.set.nviews, &cfg.po, r.lovo,
+		                              &r.lovo_failed, &diag)))
+			tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_CALIB, "%s",
+			          diag.msg);
+		if (r.lovo_failed)
+			tool_warn("leave-one-view-out: %d of the folds failed", r.lovo_failed);
+	}
+
+	/* outputs as a set: every file staged, then all renamed, or none */
+	set = catacal_file_set_new();
+	if (!set)
+		tool_die("out of memory");
+	if (cfg.output) {
+		struct catacal_params params;
+
+		catacal_params_init(&params);
+		params.model = r.model;
+		params.width = r.set.width;
+		params.height = r.set.height;
+		params.has_residuals = false;
+		params.sd_aspect = cfg.po.fit_aspect ? r.rep.sd[CATACAL_PLANAR_ASPECT] : 0.0;
+		if (catacal_file_set_add(set, cfg.output, &staging, &diag) ||
+		    catacal_params_write(staging, &params, &diag))
+			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.output, diag.msg);
+	}
+	if (cfg.json && strcmp(cfg.json, "-") != 0) {
+		if (catacal_file_set_add(set, cfg.json, &staging, &diag))
+			tool_fail(TOOL_EXIT_IO, "output stage: %s", diag.msg);
+		emit(staging, report_json, &r);
+	}
+	if (catacal_file_set_commit(set, &diag))
+		tool_fail(TOOL_EXIT_IO, "output stage: %s (no output changed)", diag.msg);
+	catacal_file_set_free(set);
+	if (cfg.json && strcmp(cfg.json, "-") == 0)
+		report_json(stdout, &r);
+	else if (!cfg.quiet)
+		report_text(stdout, &r);
+	free(r.lovo);
+	free(r.views);
+	free(r.obs);
+	catacal_corners_free(&r.set);
+	return TOOL_EXIT_OK;
+}
