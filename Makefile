@@ -9,6 +9,7 @@
 #   make check-nogpiod libcatacal and the tools not about GPIO on a machine without libgpiod
 #   make check-powercut  installs on an ext4 disk in a VM, qemu killed at random moments
 #   make bench         the benchmarks (tables on stdout)
+#   make check-realdata  catacal-planar vs cv2.omnidir and OCamCalib on ../shared/realdata
 #   make sweep         the sweep of real cameras and targets (SWEEP_N=1000, SWEEP_M=100)
 #   make abi-check     the shared library's ABI against tests/abi/ (abidiff); abi-baseline
 #                      rewrites the baseline (after a SONAME bump)
@@ -118,7 +119,7 @@ CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps deps-test install uninstall clean data cross size \
         cross-aarch64 bench-ir firmware-m7 check-m7 man check-man kill9 fit-rates check-gpiod2 \
-        check-nogpiod check-powercut
+        check-nogpiod check-powercut check-realdata
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -343,6 +344,15 @@ check-vm: all $(VM_BINS) $(if $(FWLIB),$(CHECKBIN) $(G2_BINS))
 POWERCUT_CUTS ?= 20
 check-powercut: all $(VM_BINS)
 	tests/vm/powercut.sh $(BUILD) $(POWERCUT_CUTS)
+
+# ---- real images (third-party, outside the project; not part of make check) ------------
+# catacal-planar beside cv2.omnidir and OCamCalib on the three OCamCalib sample sets,
+# read in place from $(REALDATA) (skips with a message where it or OpenCV is absent)
+REALDATA ?= ../shared/realdata
+check-realdata: all
+	@mkdir -p $(BUILD)/realdata
+	$(PYTHON) tests/realdata/compare.py --realdata $(REALDATA) --build $(BUILD) \
+	  --json $(BUILD)/realdata/compare.json
 
 # ---- benchmarks ------------------------------------------------------------------------
 
