@@ -86,6 +86,255 @@ START_TEST(t_exact)
 }
 END_TEST
 
+/* Noise of 0.3 px: every fitted intrinsic within 4 of its Cramer-Rao standard deviations
+ * of the truth. Case 0: no lens, the lens held (a well-conditioned fit): the reported
+ * standard deviations are also those of the bound. Case 1: the full lens fitted, where the
+ * centre and the tangential terms trade (the bound on u0 grows to ~1.4 px) and xi with
+ * the radial terms: the covariance then changes visibly between the estimate and the
+ * truth, so only the errors are checked (the Monte Carlo efficiency is in
+ * tests/bench/bench_planar.c). */
+START_TEST(t_noise_crb)
+{
+	static struct scene s;
+	struct catacal_planar_options o;
+	struct catacal_planar_report r;
+	struct catacal_model m;
+	double qt[CATACAL_PLANAR_NINTR], qe[CATACAL_PLANAR_NINTR], crb[CATACAL_PLANAR_NINTR];
+	const double sigma = 0.3;
+	int rc, i, lens = _i;
+
+	scene_make(&s, lens, sigma, 5);
+	catacal_planar_options_default(&o);
+	o.fit_radial = lens;
+	o.fit_tangential = lens;
+	rc = catacal_planar_covariance(s.obs, s.n, s.views, NV, &s.truth, &o, sigma, s.ws,
+	                               s.ws_bytes, NULL, crb);
+	ck_assert_msg(rc == CATACAL_OK, "%s", catacal_strerror(rc));
+	memset(&m, 0, sizeof m);
+	rc = catacal_planar_calibrate(s.obs, s.n, s.views, NV, &o, s.ws, s.ws_bytes, &m, &r);
+	ck_assert_msg(rc == CATACAL_OK, "%s", catacal_strerror(rc));
+	intr_of(&s.truth, qt);
+	intr_of(&m, qe);
+	/* the model's lens is on the pinhole plane, the fit's on the unified plane */
+	for (i = 0; i < 4; i++) {
+		double km1t = s.truth.k - 1.0, km1e = m.k - 1.0, p = i == 0 ? 2 : i == 1 ? 4 : 1;
+
+		qt[CATACAL_PLANAR_K1 + i] /= pow(km1t, p);
+		qe[CATACAL_PLANAR_K1 + i] /= pow(km1e, p);
+	}
+	ck_assert_int_eq(r.views_used, NV);
+	ck_assert_msg(fabs(r.sigma_px - sigma) < 0.1 * sigma, "sigma %.4f", r.sigma_px);
+	for (i = 0; i < CATACAL_PLANAR_NINTR; i++) {
+		int fitted = i < CATACAL_PLANAR_K1 || lens;
+
+		fprintf(stderr, "lens %d param %d: error %+.3g, crb sd %.3g, reported sd %.3g\n", lens,
+		        i, qe[i] - qt[i], crb[i], r.sd[i]);
+		if (!fitted) {
+			ck_assert(crb[i] == 0.0 && r.sd[i] == 0.0 && qe[i] == qt[i]);
+			continue;
+		}
+		ck_assert(crb[i] > 0.0);
+		ck_assert_msg(fabs(qe[i] - qt[i]) < 4.0 * crb[i], "param %d: error %.3g, bound %.3g", i,
+		              qe[i] - qt[i], crb[i]);
+		if (!lens)
+			ck_assert_msg(r.sd[i] > 0.8 * crb[i] && r.sd[i] < 1.25 * crb[i],
+			              "param %d: sd %.3g vs bound %.3g", i, r.sd[i], crb[i]);
+	}
+	free(s.ws);
+}
+END_TEST
+
+/* A view whose corners are off by 3 px is rejected; the others fit to the noise. */
+START_TEST(t_outlier_view)
+{
+	static struct scene s;
+	struct catacal_planar_options o;
+	struct catacal_planar_report r;
+	struct catacal_model m;
+	struct catacal_rng rng;
+	int rc, i, bad = 4;
+
+	scene_make(&s, 0, 0.2, 9);
+	catacal_rng_seed(&rng, 77);
+	for (i = 0; i < s.n; i++)
+		if (s.obs[i].view == bad) {
+			s.obs[i].u += 3.0 * catacal_rng_normal(&rng);
+			s.obs[i].v += 3.0 * catacal_rng_normal(&rng);
+		}
+	catacal_planar_options_default(&o);
+	memset(&m, 0, sizeof m);
+	rc = catacal_planar_calibrate(s.obs, s.n, s.views, NV, &o, s.ws, s.ws_bytes, &m, &r);
+	ck_assert_msg(rc == CATACAL_OK, "%s", catacal_strerror(rc));
+	ck_assert_int_eq(r.views_rejected, 1);
+	ck_assert_int_eq(r.views_used, NV - 1);
+	ck_assert_int_eq(s.views[bad].status, CATACAL_PLANAR_VIEW_REJECTED);
+	ck_assert(s.views[bad].rms_px > 2.0); /* its pose on the final intrinsics */
+	/* the RMS of 2-D errors is sqrt(2) sigma, less the fitted parameters' share */
+	ck_assert_msg(r.rms_px < 1.1 * sqrt(2.0) * 0.2, "rms %.3f", r.rms_px);
+	ck_assert(fabs(m.u0 - s.truth.u0) < 4.0 * r.sd[CATACAL_PLANAR_U0]);
+	ck_assert(fabs(m.v0 - s.truth.v0) < 4.0 * r.sd[CATACAL_PLANAR_V0]);
+	/* with rejection off the bad view stays and spoils the fit */
+	o.reject_ratio = 0.0;
+	rc = catacal_planar_calibrate(s.obs, s.n, s.views, NV, &o, s.ws, s.ws_bytes, &m, &r);
+	ck_assert_int_eq(rc, CATACAL_OK);
+	ck_assert_int_eq(r.views_used, NV);
+	ck_assert(r.rms_px > 0.5);
+	free(s.ws);
+}
+END_TEST
+
+/* A view left out is predicted: its pose on the others' intrinsics fits it to the noise;
+ * the host's leave-one-view-out gives every view such a figure. */
+START_TEST(t_left_out)
+{
+	static struct scene s;
+	struct catacal_planar_options o;
+	struct catacal_planar_report r;
+	struct catacal_model m;
+	struct catacal_diag d;
+	double pred[NV], truth_t[NV][3];
+	int rc, i, failed = -1;
+
+	scene_make(&s, 0, 0.2, 21);
+	for (i = 0; i < NV; i++)
+		memcpy(truth_t[i], s.views[i].pose.t, sizeof truth_t[i]);
+	catacal_planar_options_default(&o);
+	s.views[3].enabled = 0;
+	memset(&m, 0, sizeof m);
+	rc = catacal_planar_calibrate(s.obs, s.n, s.views, NV, &o, s.ws, s.ws_bytes, &m, &r);
+	ck_assert_msg(rc == CATACAL_OK, "%s", catacal_strerror(rc));
+	ck_assert_int_eq(r.views_used, NV - 1);
+	ck_assert_int_eq(s.views[3].status, CATACAL_PLANAR_VIEW_DISABLED);
+	/* 2-D RMS of a view predicted with its pose fitted: about sqrt(2) sigma */
+	ck_assert_msg(s.views[3].rms_px > 0.6 * sqrt(2.0) * 0.2 &&
+	              s.views[3].rms_px < 1.5 * sqrt(2.0) * 0.2, "%.3f", s.views[3].rms_px);
+	s.views[3].enabled = 1;
+	rc = catacal_planar_run(s.obs, s.n, s.views, NV, &o, &m, &r, &d);
+	ck_assert_msg(rc == CATACAL_OK, "%s", d.msg);
+	rc = catacal_planar_lovo(s.obs, s.n, s.views, NV, &o, pred, &failed, &d);
+	ck_assert_msg(rc == CATACAL_OK, "%s", d.msg);
+	ck_assert_int_eq(failed, 0);
+	for (i = 0; i < NV; i++)
+		ck_assert_msg(pred[i] > 0.6 * sqrt(2.0) * 0.2 && pred[i] < 1.5 * sqrt(2.0) * 0.2,
+		              "view %d: %.3f", i, pred[i]);
+	/* the fitted poses are the true ones, within 5 of their standard deviations */
+	for (i = 0; i < NV; i++) {
+		int k;
+
+		for (k = 0; k < 3; k++) {
+			ck_assert(s.views[i].sd[3 + k] > 0.0);
+			ck_assert_msg(fabs(s.views[i].pose.t[k] - truth_t[i][k]) < 5.0 * s.views[i].sd[3 + k],
+			              "view %d t%d: %.3f vs %.3f (sd %.3f)", i, k, s.views[i].pose.t[k],
+			              truth_t[i][k], s.views[i].sd[3 + k]);
+		}
+	}
+	free(s.ws);
+}
+END_TEST
+
+/* The pose of one view on the true intrinsics, from exact corners. */
+START_TEST(t_pose)
+{
+	static struct scene s;
+	struct catacal_planar_pose p;
+	double rms, ra[9], rb[9];
+	int v, k;
+
+	scene_make(&s, 1, 0.0, 3);
+	for (v = 0; v < NV; v++) {
+		ck_assert_int_eq(catacal_planar_pose(s.obs, s.n, v, &s.truth, &p, &rms), CATACAL_OK);
+		ck_assert(rms < 1e-8);
+		catacal_planar_rotation(p.rot, ra);
+		catacal_planar_rotation(s.views[v].pose.rot, rb);
+		for (k = 0; k < 9; k++)
+			ck_assert(fabs(ra[k] - rb[k]) < 1e-9);
+		for (k = 0; k < 3; k++)
+			ck_assert(fabs(p.t[k] - s.views[v].pose.t[k]) < 1e-6);
+	}
+	ck_assert_int_eq(catacal_planar_pose(s.obs, 3, 0, &s.truth, &p, &rms),
+	                 CATACAL_E_PLANAR_FEW_CORNERS);
+	ck_assert(rms == -1.0);
+	ck_assert_int_eq(catacal_planar_pose(s.obs, s.n, NV, &s.truth, &p, &rms),
+	                 CATACAL_E_PLANAR_FEW_CORNERS);
+	ck_assert_int_eq(catacal_planar_pose(NULL, s.n, 0, &s.truth, &p, &rms), CATACAL_E_INVAL);
+	free(s.ws);
+}
+END_TEST
+
+/* Bad input: the exact codes. */
+START_TEST(t_errors)
+{
+	static struct scene s;
+	struct catacal_planar_options o, d;
+	struct catacal_model m;
+	double keep;
+	int rc, i;
+
+	scene_make(&s, 0, 0.1, 4);
+	catacal_planar_options_default(&d);
+	ck_assert_int_eq(catacal_planar_options_check(&d), CATACAL_OK);
+	ck_assert_int_eq(catacal_planar_options_check(NULL), CATACAL_E_PLANAR);
+	o = d;
+	o.reject_ratio = 1.0;
+	ck_assert_int_eq(catacal_planar_options_check(&o), CATACAL_E_PLANAR);
+	o = d;
+	o.min_views = 1;
+	ck_assert_int_eq(catacal_planar_options_check(&o), CATACAL_E_PLANAR);
+	o = d;
+	o.fit_intrinsics = 0; /* with init = 1 */
+	ck_assert_int_eq(catacal_planar_options_check(&o), CATACAL_E_PLANAR);
+	o = d;
+	o.lm_max_iter = 0;
+	ck_assert_int_eq(catacal_planar_calibrate(s.obs, s.n, s.views, NV, &o, s.ws, s.ws_bytes,
+	                                          &m, NULL), CATACAL_E_PLANAR);
+	ck_assert_int_eq(catacal_planar_workspace_bytes(0), 0);
+	ck_assert_int_eq(catacal_planar_workspace_bytes(CATACAL_PLANAR_MAX_VIEWS + 1), 0);
+	ck_assert_int_eq(catacal_planar_calibrate(s.obs, s.n, s.views, NV, &d, s.ws,
+	                                          s.ws_bytes - 1, &m, NULL), CATACAL_E_BUFFER);
+	ck_assert_int_eq(catacal_planar_calibrate(s.obs, s.n, s.views, NV, &d, NULL, s.ws_bytes,
+	                                          &m, NULL), CATACAL_E_INVAL);
+	ck_assert_int_eq(catacal_planar_calibrate(s.obs, 0, s.views, NV, &d, s.ws, s.ws_bytes, &m,
+	                                          NULL), CATACAL_E_INVAL);
+	s.obs[5].view = NV;
+	ck_assert_int_eq(catacal_planar_calibrate(s.obs, s.n, s.views, NV, &d, s.ws, s.ws_bytes,
+	                                          &m, NULL), CATACAL_E_INVAL);
+	s.obs[5].view = 0;
+	keep = s.obs[7].u;
+	s.obs[7].u = NAN;
+	ck_assert_int_eq(catacal_planar_calibrate(s.obs, s.n, s.views, NV, &d, s.ws, s.ws_bytes,
+	                                          &m, NULL), CATACAL_E_NONFINITE);
+	s.obs[7].u = keep;
+	/* too few views: all but two disabled */
+	for (i = 2; i < NV; i++)
+		s.views[i].enabled = 0;
+	ck_assert_int_eq(catacal_planar_calibrate(s.obs, s.n, s.views, NV, &d, s.ws, s.ws_bytes,
+	                                          &m, NULL), CATACAL_E_PLANAR_FEW_VIEWS);
+	for (i = 0; i < NV; i++)
+		s.views[i].enabled = 1;
+	/* a view with 7 corners (spread over the board: its pose stays determined) takes no
+	 * part in the fit and says why */
+	{
+		static struct catacal_planar_obs few[NV * COLS * ROWS];
+		int k = 0;
+
+		for (i = 0; i < s.n; i++) {
+			int ci = (int)(s.obs[i].x / SQ + 0.5), cj = (int)(s.obs[i].y / SQ + 0.5);
+
+			if (s.obs[i].view != 2 || ((ci == 0 || ci == COLS - 1) &&
+			                           (cj == 0 || cj == 3 || cj == ROWS - 1)) ||
+			    (ci == 2 && cj == 2))
+				few[k++] = s.obs[i];
+		}
+		rc = catacal_planar_calibrate(few, k, s.views, NV, &d, s.ws, s.ws_bytes, &m, NULL);
+		ck_assert_msg(rc == CATACAL_OK, "%s", catacal_strerror(rc));
+		ck_assert_int_eq(s.views[2].status, CATACAL_PLANAR_VIEW_FEW);
+		ck_assert_int_eq(s.views[2].corners, 7);
+		ck_assert(s.views[2].rms_px >= 0.0 && s.views[2].rms_px < 1.5 * sqrt(2.0) * 0.1);
+	}
+	free(s.ws);
+}
+END_TEST
+
 Suite *catacal_suite_planar(void);
 Suite *catacal_suite_planar(void)
 {
@@ -93,6 +342,11 @@ Suite *catacal_suite_planar(void)
 	TCase *tc = tu_tcase("planar", 60);
 
 	tcase_add_loop_test(tc, t_exact, 0, 2);
+	tcase_add_loop_test(tc, t_noise_crb, 0, 2);
+	tcase_add_test(tc, t_outlier_view);
+	tcase_add_test(tc, t_left_out);
+	tcase_add_test(tc, t_pose);
+	tcase_add_test(tc, t_errors);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -405,7 +405,7 @@ static int obs_check(const struct catacal_planar_obs *obs, int n, int nviews)
 /* ---- pose of one view on fixed intrinsics ---- */
 
 /* Smallest eigenvector of a symmetric n x n matrix (destroyed). @return 0 or -1. */
-static int smallest_eigvec(double *a, int n, double *vec, double *w0)
+static int smallest_eigvec(double *a, int n, double *vec, double *w0, double *w1)
 {
 	double w[CATACAL_LA_MAX], v[CATACAL_LA_MAX * CATACAL_LA_MAX];
 	int i;
@@ -416,6 +416,8 @@ static int smallest_eigvec(double *a, int n, double *vec, double *w0)
 		vec[i] = v[i * n];
 	if (w0)
 		*w0 = w[0];
+	if (w1)
+		*w1 = w[1];
 	return 0;
 }
 
@@ -567,7 +569,7 @@ int catacal_planar_pose(const struct catacal_planar_obs *obs, int n, int view,
 			catacal_la_accumulate(ata, atb, row, 0.0, 1.0, 9);
 		}
 	}
-	if (smallest_eigvec(ata, 9, hh, NULL) != 0)
+	if (smallest_eigvec(ata, 9, hh, NULL, NULL) != 0)
 		return CATACAL_E_PLANAR_INIT;
 	/* undo the normalisation: H = Hn T, T p_mm = p_n */
 	for (i = 0; i < 3; i++) {
@@ -616,12 +618,12 @@ int catacal_planar_pose(const struct catacal_planar_obs *obs, int n, int view,
 /* ---- the linear start ---- */
 
 /* The radial misalignment of view v for centre (u0, v0): the 6-vector h of the radial
- * rows [r11 r12 t1; r21 r22 t2] (board coordinates divided by @p sb), and the smallest
- * eigenvalue per corner. */
+ * rows [r11 r12 t1; r21 r22 t2] (board coordinates divided by @p sb), and the ratio of the
+ * two smallest eigenvalues of its normal matrix. */
 static int radial_fit(const struct catacal_planar_obs *obs, int n, int view, double u0,
                       double v0, double sb, double h[6], double *cost)
 {
-	double ata[36], atb[6], w0, vote = 0.0;
+	double ata[36], atb[6], w0, w1, vote = 0.0;
 	int i, cnt = 0;
 
 	memset(ata, 0, sizeof ata);
@@ -650,7 +652,7 @@ static int radial_fit(const struct catacal_planar_obs *obs, int n, int view, dou
 		catacal_la_accumulate(ata, atb, row, 0.0, 1.0, 6);
 		cnt++;
 	}
-	if (cnt < 6 || smallest_eigvec(ata, 6, h, &w0) != 0)
+	if (cnt < 6 || smallest_eigvec(ata, 6, h, &w0, &w1) != 0 || !(w1 > 0.0))
 		return -1;
 	for (i = 0; i < n; i++) {
 		double x, y;
@@ -665,7 +667,10 @@ static int radial_fit(const struct catacal_planar_obs *obs, int n, int view, dou
 	if (vote < 0.0)
 		for (i = 0; i < 6; i++)
 			h[i] = -h[i];
-	*cost = w0 / cnt;
+	/* the smallest eigenvalue alone would prefer a centre at infinity, where every
+	 * direction is the same and h2 = 0 fits any board (a 3-D null space); its ratio to
+	 * the next one measures how well one radial pose stands out */
+	*cost = w0 / w1;
 	return 0;
 }
 
@@ -750,7 +755,7 @@ static int init_centre(const struct catacal_planar_obs *obs, int n, struct vstat
 					row[a * 3 + b] = m3[a] * p3[b];
 			catacal_la_accumulate(ata, atb, row, 0.0, 1.0, 9);
 		}
-		if (smallest_eigvec(ata, 9, f, NULL) != 0)
+		if (smallest_eigvec(ata, 9, f, NULL, NULL) != 0)
 			continue;
 		for (a = 0; a < 9; a++)
 			nrm += f[a] * f[a];
@@ -765,33 +770,49 @@ static int init_centre(const struct catacal_planar_obs *obs, int n, struct vstat
 			}
 		views++;
 	}
-	if (views < 1 || smallest_eigvec(msum, 3, cn, NULL) != 0 || !(cc_fabs(cn[2]) > 1e-12))
+	if (views < 1 || smallest_eigvec(msum, 3, cn, NULL, NULL) != 0 || !(cc_fabs(cn[2]) > 1e-12))
 		return -1;
 	centre[0] = mu + ms * cn[0] / cn[2];
 	centre[1] = mv + ms * cn[1] / cn[2];
 	if (!cc_isfinite(centre[0]) || !cc_isfinite(centre[1]))
 		return -1;
-	/* pattern search on the radial misalignment, from the F estimate */
-	best = centre_cost(obs, n, vs, nviews, centre[0], centre[1]);
-	step = 0.05 * ms;
-	for (iter = 0; iter < 400 && step > 1e-4; iter++) {
-		const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
-		int d, moved = 0;
+	/* pattern search on the radial misalignment, from the F estimate and from the
+	 * corners' centroid (corners seen in a mirror surround its axis); the better wins */
+	{
+		double start[2][2] = {{centre[0], centre[1]}, {mu, mv}}, bestc = 1e300;
+		int s0;
 
-		for (d = 0; d < 4; d++) {
-			double cu = centre[0] + step * du[d], cvv = centre[1] + step * dv[d];
-			double c = centre_cost(obs, n, vs, nviews, cu, cvv);
+		for (s0 = 0; s0 < 2; s0++) {
+			double c0[2] = {start[s0][0], start[s0][1]};
 
-			if (c < best) {
-				best = c;
-				centre[0] = cu;
-				centre[1] = cvv;
-				moved = 1;
-				break;
+			best = centre_cost(obs, n, vs, nviews, c0[0], c0[1]);
+			step = 0.05 * ms;
+			for (iter = 0; iter < 400 && step > 1e-4 * ms; iter++) {
+				const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+				int d, moved = 0;
+
+				for (d = 0; d < 4; d++) {
+					double cu = c0[0] + step * du[d], cvv = c0[1] + step * dv[d];
+					double c = centre_cost(obs, n, vs, nviews, cu, cvv);
+
+					if (c < best) {
+						best = c;
+						c0[0] = cu;
+						c0[1] = cvv;
+						moved = 1;
+						break;
+					}
+				}
+				if (!moved)
+					step *= 0.5;
+			}
+			if (best < bestc) {
+				bestc = best;
+				centre[0] = c0[0];
+				centre[1] = c0[1];
 			}
 		}
-		if (!moved)
-			step *= 0.5;
+		best = bestc;
 	}
 	return best < 1e300 ? 0 : -1;
 }
@@ -865,24 +886,6 @@ static void poly_accumulate(const struct catacal_planar_obs *obs, int n, int vie
 		catacal_la_accumulate(ata, atb, row, -z0, 1.0, 5);
 		*yy += z0 * z0;
 	}
-}
-
-/* Residual of a least-squares system: y^T y - atb^T x. */
-static double ls_solve_cost(double *ata, double *atb, int k, double yy, double *x)
-{
-	double a[25], b[5], c;
-	int i;
-
-	memcpy(a, ata, sizeof(double) * k * k);
-	memcpy(b, atb, sizeof(double) * k);
-	if (catacal_la_solve(a, k, b) != 0)
-		return 1e300;
-	c = yy;
-	for (i = 0; i < k; i++)
-		c -= atb[i] * b[i];
-	if (x)
-		memcpy(x, b, sizeof(double) * k);
-	return c;
 }
 
 /* cov(Z_c / rho_xy, image radius) over a view's corners. */
@@ -1052,7 +1055,7 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 	 * which a ray's elevation grows with the image radius, as it does on any convex
 	 * mirror seen from below, is taken */
 	for (v = 0; v < nviews; v++) {
-		double hs[6], c, rc[2][9], tc[2][3], ata[25], atb[5], yy = 0.0, x[5];
+		double hs[6], c, rc[2][9], tc[2][3], ata[25], atb[5], yy = 0.0;
 
 		if (!vs[v].active)
 			continue;
@@ -1063,10 +1066,20 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 		memset(ata, 0, sizeof ata);
 		memset(atb, 0, sizeof atb);
 		poly_accumulate(obs, n, v, rc[0], tc[0], centre[0], centre[1], rs, ata, atb, &yy);
-		if (!(ls_solve_cost(ata, atb, 5, yy, x) < 1e300))
-			return CATACAL_E_PLANAR_INIT;
-		tc[0][2] = x[4];
-		k = elevation_slope(obs, n, v, rc[0], tc[0], centre) < 0.0;
+		/* a view over a narrow band of radii cannot hold the whole polynomial: its own
+		 * fit keeps (b0, b2) and t3 only; where even that is singular, the joint fit's
+		 * flips below decide */
+		{
+			double a3[9] = {ata[0], ata[1], ata[4], ata[5], ata[6], ata[9], ata[20], ata[21],
+			                ata[24]};
+			double b3[3] = {atb[0], atb[1], atb[4]};
+
+			k = 0;
+			if (catacal_la_solve(a3, 3, b3) == 0) {
+				tc[0][2] = b3[2];
+				k = elevation_slope(obs, n, v, rc[0], tc[0], centre) < 0.0;
+			}
+		}
 		memcpy(vs[v].r, rc[k], sizeof rc[k]);
 		memcpy(vs[v].t, tc[k], sizeof tc[k]);
 	}
@@ -1074,17 +1087,25 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 	 * flipped (a view covering a narrow band of radii has a weak slope) */
 	if (!(joint_poly(obs, n, vs, nviews, centre, rs, &best) < 1e300))
 		return CATACAL_E_PLANAR_INIT;
-	for (v = 0; v < nviews; v++) {
-		double c;
+	for (k = 0; k < 3; k++) { /* passes, until no view flips */
+		int flipped = 0;
 
-		if (!vs[v].active)
-			continue;
-		candidate_flip(vs[v].r);
-		c = joint_poly(obs, n, vs, nviews, centre, rs, &c);
-		if (c < best)
-			best = c;
-		else
+		for (v = 0; v < nviews; v++) {
+			double c;
+
+			if (!vs[v].active)
+				continue;
 			candidate_flip(vs[v].r);
+			c = joint_poly(obs, n, vs, nviews, centre, rs, &c);
+			if (c < best) {
+				best = c;
+				flipped++;
+			} else {
+				candidate_flip(vs[v].r);
+			}
+		}
+		if (!flipped)
+			break;
 	}
 	if (!(joint_poly(obs, n, vs, nviews, centre, rs, &best) < 1e300))
 		return CATACAL_E_PLANAR_INIT;
@@ -1468,6 +1489,26 @@ static int setup(const struct catacal_planar_obs *obs, int n,
 	return CATACAL_OK;
 }
 
+/* CATACAL_OK if every active corner projects with intrinsics q and the current poses. */
+static int start_projects(const struct catacal_planar_obs *obs, int n, const struct vstate *vs,
+                          const double q[NI])
+{
+	struct catacal_model m;
+	int i;
+
+	intr_to_model(q, &m);
+	if (catacal_model_check(&m) != CATACAL_OK)
+		return CATACAL_E_PLANAR_INVISIBLE;
+	for (i = 0; i < n; i++) {
+		const struct vstate *p = &vs[obs[i].view];
+		double px[2];
+
+		if (p->active && proj(&m, p->r, p->t, obs[i].x, obs[i].y, px, NULL, NULL) != CATACAL_OK)
+			return CATACAL_E_PLANAR_INVISIBLE;
+	}
+	return CATACAL_OK;
+}
+
 /* Every active view's pose from the rays of intrinsics q (catacal_planar_pose()); a view
  * whose pose fails keeps the one it had. */
 static void repose(const struct catacal_planar_obs *obs, int n, struct vstate *vs, int nviews,
@@ -1512,9 +1553,17 @@ int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
 	fit_mask(o, fit);
 	if (o->init) {
 		rc = init_intrinsics(obs, n, vs, nviews, fit[CATACAL_PLANAR_K1], q, &rep);
+		if (rc && fit[CATACAL_PLANAR_K1]) /* no start with a lens: one without */
+			rc = init_intrinsics(obs, n, vs, nviews, 0, q, &rep);
 		if (rc)
 			return rc;
 		repose(obs, n, vs, nviews, q);
+		if (start_projects(obs, n, vs, q) != CATACAL_OK &&
+		    (q[CATACAL_PLANAR_K1] != 0.0 || q[CATACAL_PLANAR_K2] != 0.0)) {
+			/* the start's lens folds over some corner: start without it */
+			q[CATACAL_PLANAR_K1] = q[CATACAL_PLANAR_K2] = 0.0;
+			repose(obs, n, vs, nviews, q);
+		}
 	} else {
 		rc = intr_from_model(m, q);
 		if (rc)
