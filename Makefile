@@ -30,10 +30,11 @@ BUILD   ?= build
 PYTHON  ?= /usr/bin/python3
 PKG_CONFIG ?= pkg-config
 
-INCDIR  = $(PREFIX)/include
-LIBDIR  = $(PREFIX)/lib
-BINDIR  = $(PREFIX)/bin
-MANDIR  = $(PREFIX)/share/man
+INCDIR  ?= $(PREFIX)/include
+LIBDIR  ?= $(PREFIX)/lib
+BINDIR  ?= $(PREFIX)/bin
+MANDIR  ?= $(PREFIX)/share/man
+ASAN_BUILD ?= build-asan
 
 WARN := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
         -Wmissing-prototypes -Werror
@@ -49,7 +50,7 @@ LIB_LIBS   := -lnlopt -lv4l2 $(IMG_LIBS) -lm
 LIB_LIBS   += -pthread
 # The firmware layer (firmware/*.c: GPIO through libgpiod, the daemon) is a private static
 # library (not installed) for the tools about GPIO, catacal-gpio and catacal-robotd; it
-# uses the tools' helpers (calib_chain.c, view_opts.c), so it links before them. libgpiod
+# uses the library's calibration chain (catacal/chain.h) like catacal-calib. libgpiod
 # API v1 (1.x, firmware/gpio_io_v1.c) or v2 (2.x, gpio_io_v2.c) as pkg-config's version
 # says; without libgpiod (GPIO=no, the default when pkg-config finds none) libcatacal,
 # catacal.pc and the other tools build alone.
@@ -140,7 +141,7 @@ $(BUILD)/obj/src/host/%.o: src/host/%.c
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c
 	@mkdir -p $(@D)
-	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host -Itools $(GPIOD_CFLAGS) $(CPPFLAGS) $(CFLAGS) \
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host $(GPIOD_CFLAGS) $(CPPFLAGS) $(CFLAGS) \
 	  -c $< -o $@
 
 $(BUILD)/obj/tools/%.o: tools/%.c
@@ -169,8 +170,11 @@ $(BUILD)/libcatacal.so.$(SOVERSION): $(SHARED)
 $(BUILD)/libcatacal.so: $(BUILD)/libcatacal.so.$(SOVERSION)
 	ln -sf $(notdir $<) $@
 
-# pkg-config file for a given prefix: $(call pc_text,PREFIX)
-pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$${prefix}/include' 'libdir=$${prefix}/lib' \
+# pkg-config file for a given prefix: $(call pc_text,PREFIX); INCDIR and LIBDIR as given,
+# written relative to the prefix when they are below it (LIBDIR=/usr/lib/x86_64-linux-gnu)
+pc_dir  = $(patsubst $(1)/%,$${prefix}/%,$(2))
+pc_text = printf '%s\n' 'prefix=$(1)' 'includedir=$(call pc_dir,$(1),$(INCDIR))' \
+  'libdir=$(call pc_dir,$(1),$(LIBDIR))' \
   '' 'Name: catacal' \
   'Description: one-image calibration and unwarping for hyperbolic catadioptric cameras' \
   'Version: $(VERSION)' 'Requires.private: nlopt libv4l2 libpng libjpeg' 'Cflags: -I$${includedir}' \
@@ -227,7 +231,7 @@ SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer \
              -fno-sanitize-recover=all
 asan:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=build-asan CFLAGS="$(SAN_FLAGS)" \
+	CK_TIMEOUT_MULTIPLIER=4 $(MAKE) BUILD=$(ASAN_BUILD) CFLAGS="$(SAN_FLAGS)" \
 	  LDFLAGS="-fsanitize=address,undefined" NOGPIOD_CHECK=no check
 
 # ---- the firmware layer against libgpiod 2.x ------------------------------------------------
@@ -251,7 +255,7 @@ $(G2_PC):
 
 $(G2)/obj/firmware/%.o: firmware/%.c $(G2_PC)
 	@mkdir -p $(@D)
-	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host -Itools $$($(G2_PKG) --cflags libgpiod) \
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) -Isrc/host $$($(G2_PKG) --cflags libgpiod) \
 	  $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(G2_FWLIB): $(G2_FW_OBJ)
@@ -571,6 +575,6 @@ uninstall:
 	rm -f $(DESTDIR)$(MANDIR)/man7/catacal.7
 
 clean:
-	rm -rf $(BUILD) build-asan
+	rm -rf $(BUILD) $(ASAN_BUILD)
 
 -include $(shell find $(BUILD)/obj $(G2)/obj -name '*.d' 2>/dev/null)
