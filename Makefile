@@ -351,6 +351,11 @@ $(BUILD)/bench/%: tests/bench/%.c $(TOOLLIB) $(STATIC)
 	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) -Itests $(CPPFLAGS) $(CFLAGS) \
 	  -DCATACAL_TOP='"$(CURDIR)"' $(LDFLAGS) -o $@ $< $(TOOLLIB) $(STATIC) $(LIB_LIBS)
 
+# the real catadioptric images (third-party data, never copied into the project): read in
+# place by bench_corners, skipped with a message when absent
+REALDATA ?= ../shared/realdata
+$(BUILD)/bench/bench_corners: CPPFLAGS += -DCATACAL_REALDATA='"$(abspath $(REALDATA))"'
+
 # C++ benchmarks set catacal beside OpenCV (Debian's libopencv-dev)
 CXX      ?= g++
 CXXFLAGS ?= -O2 -g

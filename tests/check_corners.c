@@ -8,6 +8,8 @@
 #include <string.h>
 
 #include "catacal/corners.h"
+#include "catacal/image.h"
+#include "catacal/render.h"
 #include "catacal/rng.h"
 #include "testutil.h"
 
@@ -293,6 +295,348 @@ START_TEST(t_corners_refused)
 }
 END_TEST
 
+
+/*
+ * A synthetic board for the finder: a checkerboard of (cols + 1) x (rows + 1) squares of
+ * `sq` px with a white margin, through a homography (rotation, shear, perspective) and a
+ * strong radial distortion about the image centre, 4 x 4 samples per pixel. Pixel p sees
+ * board point H^-1 (c + (p - c)(1 + kr |p - c|^2)); a corner's pixel inverts that.
+ */
+struct synth {
+	int cols, rows, w, h;
+	double hinv[9], hm[9], kr, sq;
+};
+
+static void synth_board(const struct synth *s, double u, double v, double *bx, double *by)
+{
+	double dx = u - 0.5 * s->w, dy = v - 0.5 * s->h, f = 1.0 + s->kr * (dx * dx + dy * dy);
+	double qx = 0.5 * s->w + dx * f, qy = 0.5 * s->h + dy * f;
+	double z = s->hinv[6] * qx + s->hinv[7] * qy + s->hinv[8];
+
+	*bx = (s->hinv[0] * qx + s->hinv[1] * qy + s->hinv[2]) / z;
+	*by = (s->hinv[3] * qx + s->hinv[4] * qy + s->hinv[5]) / z;
+}
+
+static void synth_corner(const struct synth *s, int i, int j, double *u, double *v)
+{
+	double bx = (i + 1) * s->sq, by = (j + 1) * s->sq; /* the first corner after a square */
+	double z = s->hm[6] * bx + s->hm[7] * by + s->hm[8];
+	double qx = (s->hm[0] * bx + s->hm[1] * by + s->hm[2]) / z - 0.5 * s->w;
+	double qy = (s->hm[3] * bx + s->hm[4] * by + s->hm[5]) / z - 0.5 * s->h;
+	double q = hypot(qx, qy), r = q;
+	int it;
+
+	for (it = 0; it < 50; it++) /* r (1 + kr r^2) = q */
+		r -= (r * (1.0 + s->kr * r * r) - q) / (1.0 + 3.0 * s->kr * r * r);
+	*u = 0.5 * s->w + (q > 0 ? qx * r / q : 0.0);
+	*v = 0.5 * s->h + (q > 0 ? qy * r / q : 0.0);
+}
+
+static void inv3(const double a[9], double b[9])
+{
+	double d = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
+	           a[2] * (a[3] * a[7] - a[4] * a[6]);
+
+	b[0] = (a[4] * a[8] - a[5] * a[7]) / d;
+	b[1] = (a[2] * a[7] - a[1] * a[8]) / d;
+	b[2] = (a[1] * a[5] - a[2] * a[4]) / d;
+	b[3] = (a[5] * a[6] - a[3] * a[8]) / d;
+	b[4] = (a[0] * a[8] - a[2] * a[6]) / d;
+	b[5] = (a[2] * a[3] - a[0] * a[5]) / d;
+	b[6] = (a[3] * a[7] - a[4] * a[6]) / d;
+	b[7] = (a[1] * a[6] - a[0] * a[7]) / d;
+	b[8] = (a[0] * a[4] - a[1] * a[3]) / d;
+}
+
+/* Draw the board: rotation `rot`, perspective `persp`, offset (ox, oy), radial kr. */
+static void synth_make(struct synth *s, struct catacal_image *img, int cols, int rows, double sq,
+                       double rot, double persp, double ox, double oy, double kr)
+{
+	double c = cos(rot), sn = sin(rot);
+	int x, y, a, b;
+
+	s->cols = cols;
+	s->rows = rows;
+	s->w = 640;
+	s->h = 480;
+	s->sq = sq;
+	s->kr = kr;
+	s->hm[0] = c;
+	s->hm[1] = -sn + 0.15;
+	s->hm[2] = ox;
+	s->hm[3] = sn;
+	s->hm[4] = c;
+	s->hm[5] = oy;
+	s->hm[6] = persp;
+	s->hm[7] = 0.3 * persp;
+	s->hm[8] = 1.0;
+	inv3(s->hm, s->hinv);
+	ck_assert_int_eq(catacal_image_alloc(img, CATACAL_PIXFMT_GREY8, s->w, s->h), CATACAL_OK);
+	for (y = 0; y < s->h; y++)
+		for (x = 0; x < s->w; x++) {
+			double acc = 0;
+
+			for (b = 0; b < 4; b++)
+				for (a = 0; a < 4; a++) {
+					double bx, by;
+					int ci, cj;
+
+					synth_board(s, x - 0.375 + 0.25 * a, y - 0.375 + 0.25 * b, &bx, &by);
+					ci = (int)floor(bx / sq);
+					cj = (int)floor(by / sq);
+					if (bx < -0.6 * sq || by < -0.6 * sq || bx > (cols + 1.6) * sq ||
+					    by > (rows + 1.6) * sq)
+						acc += 60; /* the background */
+					else if (ci < 0 || cj < 0 || ci > cols || cj > rows)
+						acc += 215; /* the white margin */
+					else
+						acc += ((ci + cj) & 1) ? 215 : 35;
+				}
+			img->data[(size_t)y * img->stride + x] = (uint8_t)(acc / 16 + 0.5);
+		}
+}
+
+START_TEST(t_corners_find_synthetic)
+{
+	static const struct {
+		double sq, rot, persp, ox, oy, kr;
+	} cases[] = {
+		{30, 0.3, 0.0, 200, 120, 0.0},       /* plain, rotated */
+		{26, 2.2, 4e-4, 260, 100, 1.5e-6},   /* perspective and barrel */
+		{14, -0.9, -6e-4, 250, 180, 2.5e-6}, /* small squares, strong bend */
+	};
+	size_t c;
+
+	for (c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+		struct catacal_corner_options o;
+		struct catacal_corner_view view;
+		struct catacal_corner_info info;
+		struct catacal_image img;
+		struct catacal_diag d;
+		struct synth s;
+		double worst = 0, sum = 0;
+		int k, rc, flipi = -1, flipj = -1, tr = -1;
+
+		synth_make(&s, &img, 6, 7, cases[c].sq, cases[c].rot, cases[c].persp, cases[c].ox,
+		           cases[c].oy, cases[c].kr);
+		catacal_corner_options_default(&o, 6, 7);
+		rc = catacal_corners_find(&img, &o, &view, &info, &d);
+		ck_assert_msg(rc == CATACAL_OK, "case %zu: %s", c, d.msg);
+		ck_assert_int_eq(view.n, 42);
+		for (k = 0; k < view.n; k++) {
+			const struct catacal_corner *q = &view.corners[k];
+			double best = 1e30, u, v;
+			int i, j, bi = 0, bj = 0;
+
+			/* the true corner it sits on */
+			for (j = 0; j < 7; j++)
+				for (i = 0; i < 6; i++) {
+					synth_corner(&s, i, j, &u, &v);
+					if (hypot(u - q->u, v - q->v) < best) {
+						best = hypot(u - q->u, v - q->v);
+						bi = i;
+						bj = j;
+					}
+				}
+			worst = best > worst ? best : worst;
+			sum += best * best;
+			/* the labels are one symmetry of the board for every corner */
+			if (flipi < 0) {
+				flipi = q->i != bi;
+				flipj = q->j != bj;
+				tr = 0;
+			}
+			ck_assert_msg(q->i == (flipi ? 5 - bi : bi) && q->j == (flipj ? 6 - bj : bj),
+			              "case %zu: corner (%d, %d) sits on true (%d, %d)", c, q->i, q->j,
+			              bi, bj);
+			ck_assert_msg(q->sigma > 0.0 && q->sigma < 1.0, "case %zu: sigma %g", c, q->sigma);
+		}
+		(void)tr;
+		ck_assert_msg(worst < 0.15, "case %zu: worst corner %.3f px off (rms %.3f)", c, worst,
+		              sqrt(sum / view.n));
+		free(view.corners);
+		/* the wrong board: smaller (the grid is larger), larger (only part is found) */
+		catacal_corner_options_default(&o, 5, 7);
+		ck_assert_int_eq(catacal_corners_find(&img, &o, &view, &info, &d), CATACAL_E_CORNERS_SIZE);
+		ck_assert_msg(strstr(d.msg, "more than the 5x7 board"), "%s", d.msg);
+		ck_assert_int_eq(view.n, 0);
+		catacal_corner_options_default(&o, 7, 8);
+		ck_assert_int_eq(catacal_corners_find(&img, &o, &view, &info, &d),
+		                 CATACAL_E_CORNERS_PARTIAL);
+		ck_assert_msg(strstr(d.msg, "only part of the board"), "%s", d.msg);
+		catacal_image_free(&img);
+	}
+}
+END_TEST
+
+START_TEST(t_corners_find_refused)
+{
+	struct catacal_corner_options o;
+	struct catacal_corner_view view;
+	struct catacal_image img;
+	struct catacal_diag d;
+	int x, y;
+
+	ck_assert_int_eq(catacal_image_alloc(&img, CATACAL_PIXFMT_GREY8, 200, 100), CATACAL_OK);
+	for (y = 0; y < 100; y++) /* a smooth ramp and one step: no saddle anywhere */
+		for (x = 0; x < 200; x++)
+			img.data[y * img.stride + x] = (uint8_t)(x < 120 ? x : 250);
+	catacal_corner_options_default(&o, 6, 7);
+	ck_assert_int_eq(catacal_corners_find(&img, &o, &view, NULL, &d), CATACAL_E_CORNERS_NONE);
+	ck_assert_msg(strstr(d.msg, "no checkerboard"), "%s", d.msg);
+	ck_assert_int_eq(view.n, 0);
+	ck_assert_ptr_null(view.corners);
+	o.cols = 1;
+	ck_assert_int_eq(catacal_corners_find(&img, &o, &view, NULL, &d), CATACAL_E_CORNERS_OPTIONS);
+	catacal_corner_options_default(&o, 6, 7);
+	o.blur_px = NAN;
+	ck_assert_int_eq(catacal_corners_find(&img, &o, &view, NULL, &d), CATACAL_E_CORNERS_OPTIONS);
+	catacal_corner_options_default(&o, 6, 7);
+	o.min_contrast = 0;
+	ck_assert_int_eq(catacal_corners_find(&img, &o, &view, NULL, &d), CATACAL_E_CORNERS_OPTIONS);
+	ck_assert_int_eq(catacal_corners_find(NULL, &o, &view, NULL, &d), CATACAL_E_INVAL);
+	img.width = 0;
+	catacal_corner_options_default(&o, 6, 7);
+	ck_assert_int_ne(catacal_corners_find(&img, &o, &view, NULL, &d), CATACAL_OK);
+	img.width = 200;
+	catacal_image_free(&img);
+}
+END_TEST
+
+START_TEST(t_corners_tool)
+{
+	struct catacal_corner_set set;
+	struct catacal_image img;
+	struct catacal_diag d;
+	struct synth s;
+	const char *a = tu_tmp("a.pgm"), *b = tu_tmp("b.pgm"), *out = tu_tmp("t.corners");
+	char *text;
+	int rc;
+
+	synth_make(&s, &img, 6, 7, 26, 2.2, 4e-4, 260, 100, 1.5e-6);
+	ck_assert_int_eq(catacal_pnm_write(a, &img, &d), CATACAL_OK);
+	memset(img.data, 128, (size_t)img.stride * (size_t)img.height); /* no board */
+	ck_assert_int_eq(catacal_pnm_write(b, &img, &d), CATACAL_OK);
+	catacal_image_free(&img);
+	rc = tu_run(&text, "'%s'/bin/catacal-corners --board 6x7 --square 30 '%s' '%s' -o '%s'",
+	            BUILD_DIR, a, b, out);
+	ck_assert_msg(rc == 0 && strstr(text, "a.pgm: 42 corners") &&
+	                      strstr(text, "b.pgm: not found: corners: no checkerboard") &&
+	                      strstr(text, "found in 1 of 2 images"),
+	              "exit %d: %s", rc, text);
+	free(text);
+	ck_assert_msg(catacal_corners_read(out, &set, &d) == CATACAL_OK, "%s", d.msg);
+	ck_assert_int_eq(set.nviews, 2);
+	ck_assert_int_eq(set.views[0].n, 42);
+	ck_assert_int_eq(set.views[1].n, 0);
+	ck_assert_int_eq(set.width, 640);
+	ck_assert_double_eq(set.square_mm, 30.0);
+	catacal_corners_free(&set);
+	/* nothing found anywhere: 4, the file still written */
+	rc = tu_run(&text, "'%s'/bin/catacal-corners --board 6x7 --square 30 '%s' -o '%s'",
+	            BUILD_DIR, b, out);
+	ck_assert_msg(rc == 4, "exit %d: %s", rc, text);
+	free(text);
+	/* usage and input errors */
+	rc = tu_run(&text, "'%s'/bin/catacal-corners --square 30 '%s'", BUILD_DIR, a);
+	ck_assert_msg(rc == 2 && strstr(text, "--board and --square are required"), "%d %s", rc, text);
+	free(text);
+	rc = tu_run(&text, "'%s'/bin/catacal-corners --board 1x7 --square 30 '%s'", BUILD_DIR, a);
+	ck_assert_msg(rc == 2 && strstr(text, "2 .. 64"), "%d %s", rc, text);
+	free(text);
+	rc = tu_run(&text, "'%s'/bin/catacal-corners --board 6x7 --square -3 '%s'", BUILD_DIR, a);
+	ck_assert_msg(rc == 2 && strstr(text, "must be > 0"), "%d %s", rc, text);
+	free(text);
+	rc = tu_run(&text, "'%s'/bin/catacal-corners --board 6x7 --square 30 '%s'", BUILD_DIR,
+	            tu_tmp("absent.png"));
+	ck_assert_msg(rc == 3, "%d %s", rc, text);
+	free(text);
+	rc = tu_run(&text, "'%s'/bin/catacal-corners --board 6x7 --square 30 --blur 50 '%s'",
+	            BUILD_DIR, a);
+	ck_assert_msg(rc == 2 && strstr(text, "--blur"), "%d %s", rc, text);
+	free(text);
+}
+END_TEST
+
+/* A board rendered in the mirror (catacal_render_board()): its truth is the model's
+ * projection of each corner, and the finder finds it near the truth. */
+START_TEST(t_corners_render_board)
+{
+	struct catacal_render_options ro;
+	struct catacal_render_board b;
+	struct catacal_corner_view truth, view;
+	struct catacal_corner_options o;
+	struct catacal_image img;
+	struct catacal_model m;
+	struct catacal_diag d;
+	double worst = 0;
+	int k, rc;
+
+	catacal_model_default(&m);
+	m.u0 = 320.3;
+	m.v0 = 241.1;
+	m.alpha = 391.44;
+	m.dx = m.dy = m.dz = 0.0;
+	catacal_render_options_default(&ro);
+	ro.supersample = 3;
+	catacal_render_board_default(&b, 6, 7, 30.0);
+	b.centre[2] = -120;
+	b.roll = 0.35;
+	b.tilt[0] = 0.3;
+	rc = catacal_render_board(&m, &b, &ro, &img, &truth, &d);
+	ck_assert_msg(rc == CATACAL_OK, "%s", d.msg);
+	ck_assert_int_eq(truth.n, 42);
+	for (k = 0; k < truth.n; k++) {
+		double pw[3], px[2];
+
+		ck_assert_int_eq(catacal_render_board_point(&m, &b, truth.corners[k].i * 30.0,
+		                                            truth.corners[k].j * 30.0, pw),
+		                 CATACAL_OK);
+		ck_assert_int_eq(catacal_model_project(&m, pw, px), CATACAL_OK);
+		ck_assert(fabs(px[0] - truth.corners[k].u) < 1e-9 && fabs(px[1] - truth.corners[k].v) < 1e-9);
+	}
+	catacal_corner_options_default(&o, 6, 7);
+	rc = catacal_corners_find(&img, &o, &view, NULL, &d);
+	ck_assert_msg(rc == CATACAL_OK, "%s", d.msg);
+	ck_assert_int_eq(view.n, 42);
+	for (k = 0; k < view.n; k++) {
+		double best = 1e30;
+		int t;
+
+		for (t = 0; t < truth.n; t++) {
+			double e = hypot(view.corners[k].u - truth.corners[t].u,
+			                 view.corners[k].v - truth.corners[t].v);
+
+			best = e < best ? e : best;
+		}
+		worst = best > worst ? best : worst;
+	}
+	ck_assert_msg(worst < 0.3, "worst corner %.3f px from the truth", worst);
+	free(view.corners);
+	free(truth.corners);
+	catacal_image_free(&img);
+	/* the truth alone; refusals */
+	ck_assert_int_eq(catacal_render_board(&m, &b, &ro, NULL, &truth, &d), CATACAL_OK);
+	ck_assert_int_eq(truth.n, 42);
+	free(truth.corners);
+	b.cols = 1;
+	ck_assert_int_eq(catacal_render_board(&m, &b, &ro, &img, &truth, &d), CATACAL_E_RENDER);
+	ck_assert_msg(strstr(d.msg, "board out of range"), "%s", d.msg);
+	b.cols = 6;
+	b.tilt[1] = 2.0;
+	ck_assert_int_eq(catacal_render_board(&m, &b, &ro, &img, &truth, &d), CATACAL_E_RENDER);
+	b.tilt[1] = 0.0;
+	b.centre[0] = b.centre[1] = b.centre[2] = 0.0; /* at F */
+	ck_assert_int_eq(catacal_render_board(&m, &b, &ro, &img, &truth, &d), CATACAL_E_RENDER_SCENE);
+	b.centre[0] = 100.0;
+	b.centre[2] = 3000.0; /* far above the mirror: no corner is seen */
+	ck_assert_int_eq(catacal_render_board(&m, &b, &ro, NULL, &truth, &d), CATACAL_E_RENDER_SCENE);
+	ck_assert_int_eq(truth.n, 0);
+	ck_assert_ptr_null(truth.corners);
+	ck_assert_int_eq(catacal_render_board(&m, &b, &ro, NULL, NULL, &d), CATACAL_E_INVAL);
+}
+END_TEST
+
 Suite *catacal_suite_corners(void);
 Suite *catacal_suite_corners(void)
 {
@@ -303,6 +647,12 @@ Suite *catacal_suite_corners(void)
 	tcase_add_test(tc, t_corners_parse);
 	tcase_add_test(tc, t_corners_malformed);
 	tcase_add_test(tc, t_corners_refused);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("find", 60);
+	tcase_add_test(tc, t_corners_find_synthetic);
+	tcase_add_test(tc, t_corners_find_refused);
+	tcase_add_test(tc, t_corners_tool);
+	tcase_add_test(tc, t_corners_render_board);
 	suite_add_tcase(s, tc);
 	return s;
 }

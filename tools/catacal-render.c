@@ -80,6 +80,12 @@ static void usage(void)
 	       "      --cables N           cables across the image (0..4)\n"
 	       "      --jpeg Q[,CHROMA]    JPEG round trip at quality Q (1..100), chroma 420\n"
 	       "                           (default), 422 or 444 (colour images)\n"
+	       "A planar checkerboard instead of the cylinder (its truth: a corner file):\n"
+	       "      --board CxR          a board of C x R inner corners seen in the mirror\n"
+	       "      --square MM          its square size (default 30)\n"
+	       "      --board-centre X,Y,Z its centre in the pattern frame, mm (default 300,0,-100)\n"
+	       "      --board-tilt A,B     tilts about its i and j axes after facing F, degrees\n"
+	       "      --board-roll DEG     rotation about its normal, degrees\n"
 	       "Output:\n"
 	       "  -o, --output FILE        the image (PGM)\n"
 	       "  -t, --truth FILE         the ground truth (model, pattern, every intersection)\n"
@@ -94,7 +100,7 @@ enum {
 	OPT_ASPECT, OPT_LENS, OPT_DEFOCUS, OPT_MOTION, OPT_MIRROR_C, OPT_MIRROR_TILT, OPT_PINHOLE,
 	OPT_PTILT, OPT_HELIX, OPT_SEAM, OPT_DIAM_ERR, OPT_WIDTH_VAR, OPT_EXPOSURE, OPT_SHOT,
 	OPT_BAYER, OPT_COLOUR, OPT_TINT, OPT_HIGHLIGHT, OPT_WINDOWS, OPT_DARK, OPT_BARS, OPT_CABLES,
-	OPT_JPEG, OPT_LIGHT
+	OPT_JPEG, OPT_LIGHT, OPT_BOARD, OPT_SQUARE, OPT_BCENTRE, OPT_BTILT, OPT_BROLL
 };
 
 int main(int argc, char **argv)
@@ -151,6 +157,11 @@ int main(int argc, char **argv)
 		{"cables", required_argument, NULL, OPT_CABLES},
 		{"jpeg", required_argument, NULL, OPT_JPEG},
 		{"light", required_argument, NULL, OPT_LIGHT},
+		{"board", required_argument, NULL, OPT_BOARD},
+		{"square", required_argument, NULL, OPT_SQUARE},
+		{"board-centre", required_argument, NULL, OPT_BCENTRE},
+		{"board-tilt", required_argument, NULL, OPT_BTILT},
+		{"board-roll", required_argument, NULL, OPT_BROLL},
 		{"output", required_argument, NULL, 'o'},
 		{"truth", required_argument, NULL, 't'},
 		{"help", no_argument, NULL, 'h'},
@@ -164,8 +175,9 @@ int main(int argc, char **argv)
 	struct catacal_truth truth;
 	struct catacal_diag diag;
 	const char *out = NULL, *truth_path = NULL, *params_path = NULL, *pattern_path = NULL;
-	int c, rc, size_set = 0, w = 0, h = 0;
+	int c, rc, size_set = 0, w = 0, h = 0, board = 0;
 	double v[3], v4[4];
+	struct catacal_render_board bd;
 	/* overrides, applied after the params file is read */
 	double u0 = NAN, v0 = NAN, k = NAN, alpha = NAN, dx = NAN, dy = NAN, dz = NAN, psi = NAN;
 	double aspect = NAN;
@@ -322,6 +334,35 @@ int main(int argc, char **argv)
 			ro.jpeg_subsampling = nj == 2 ? (int)v[1] : 420;
 			break;
 		}
+		case OPT_BOARD:
+			if (!board) {
+				catacal_render_board_default(&bd, 2, 2, 30.0);
+				board = 1;
+			}
+			tool_parse_size("--board", optarg, CATACAL_CORNERS_MAX_SIDE, &bd.cols, &bd.rows);
+			board = 2;
+			break;
+		case OPT_SQUARE:
+		case OPT_BCENTRE:
+		case OPT_BTILT:
+		case OPT_BROLL:
+			if (!board) {
+				catacal_render_board_default(&bd, 2, 2, 30.0);
+				board = 1;
+			}
+			if (c == OPT_SQUARE)
+				bd.square_mm = tool_parse_double("--square", optarg);
+			else if (c == OPT_BROLL)
+				bd.roll = tool_parse_double("--board-roll", optarg) * M_PI / 180.0;
+			else if (c == OPT_BCENTRE && tool_parse_list("--board-centre", optarg, bd.centre, 3) != 3)
+				tool_die("--board-centre: expected X,Y,Z (mm)");
+			else if (c == OPT_BTILT) {
+				if (tool_parse_list("--board-tilt", optarg, v, 2) != 2)
+					tool_die("--board-tilt: expected A,B (degrees)");
+				bd.tilt[0] = v[0] * M_PI / 180.0;
+				bd.tilt[1] = v[1] * M_PI / 180.0;
+			}
+			break;
 		case 'o': out = optarg; break;
 		case 't': truth_path = optarg; break;
 		case 'h': usage(); return EXIT_SUCCESS;
@@ -363,6 +404,39 @@ int main(int argc, char **argv)
 	ro.width = size_set ? w : params.width;
 	ro.height = size_set ? h : params.height;
 
+	if (board == 1)
+		tool_die("--square and the other board options need --board CxR");
+	if (board) {
+		struct catacal_corner_set set;
+		struct catacal_corner_view view;
+
+		memset(&set, 0, sizeof set);
+		rc = catacal_render_board(&params.model, &bd, &ro, out ? &img : NULL,
+		                          truth_path ? &view : NULL, &diag);
+		if (rc)
+			tool_die("%s", diag.msg);
+		if (truth_path) {
+			set.cols = bd.cols;
+			set.rows = bd.rows;
+			set.square_mm = bd.square_mm;
+			set.width = ro.width;
+			set.height = ro.height;
+			set.nviews = 1;
+			set.views = &view;
+			snprintf(view.image, sizeof view.image, "%s", out ? out : "render");
+			rc = catacal_corners_write(truth_path, &set, &diag);
+			free(view.corners);
+			if (rc)
+				tool_die("%s", diag.msg);
+		}
+		if (out) {
+			rc = catacal_pnm_write(out, &img, &diag);
+			catacal_image_free(&img);
+			if (rc)
+				tool_die("%s", diag.msg);
+		}
+		return EXIT_SUCCESS;
+	}
 	if (truth_path) {
 		rc = catacal_truth_make(&params.model, &pat, &ro, &truth, &diag);
 		if (rc)

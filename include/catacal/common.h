@@ -181,7 +181,11 @@ enum catacal_error {
 	CATACAL_E_GPIO_OPTIONS = -254, /**< button, LED or GPIO options are out of range */
 
 	/* planar board corners: -280 .. -289 (see catacal/corners.h) */
-	CATACAL_E_CORNERS_SET = -280   /**< a corner set value is out of range (catacal/corners.h) */
+	CATACAL_E_CORNERS_SET = -280,     /**< a corner set value is out of range (catacal/corners.h) */
+	CATACAL_E_CORNERS_NONE = -281,    /**< no checkerboard found in the image */
+	CATACAL_E_CORNERS_PARTIAL = -282, /**< only part of the checkerboard was found */
+	CATACAL_E_CORNERS_SIZE = -283,    /**< the checkerboard found is larger than the one given */
+	CATACAL_E_CORNERS_OPTIONS = -284  /**< corner finder options are out of range */
 };
 
 /**

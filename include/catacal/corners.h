@@ -129,6 +129,68 @@ CATACAL_API int catacal_corners_write(const char *path, const struct catacal_cor
  */
 CATACAL_API void catacal_corners_free(struct catacal_corner_set *s);
 
+/* ---- the corner finder (host) ---------------------------------------------------------- */
+
+struct catacal_image;
+
+/**
+ * What catacal_corners_find() looks for and how hard. catacal_corner_options_default()
+ * gives values measured on the three OCamCalib sets and on renders (docs/RESULTS.md);
+ * none depends on the image size.
+ */
+struct catacal_corner_options {
+	int cols;             /**< the board's inner corners along i, 2 .. CATACAL_CORNERS_MAX_SIDE */
+	int rows;             /**< ... along j (the board may appear either way round) */
+	double blur_px;       /**< Gaussian blur before the saddle response, px, 0.3 .. 10
+	                           (default 1) */
+	double min_contrast;  /**< least difference between the bright and the dark squares
+	                           around a corner and across an edge, grey levels (0, 255]
+	                           (default 20) */
+	double min_response;  /**< least saddle response -det(Hessian) of a candidate, grey
+	                           levels per px^2 squared, >= 0 (default 0.5) */
+	int max_candidates;   /**< strongest candidates examined, 1 .. 1000000 (default 6000) */
+	int allow_partial;    /**< 1: accept a grid with the board's extent but holes (the
+	                           corners found are labelled); 0 (default): all corners */
+};
+
+/** What the finder saw (for messages and benchmarks). */
+struct catacal_corner_info {
+	int candidates;   /**< local maxima of the saddle response examined */
+	int saddles;      /**< candidates that read as X-junctions */
+	int seeds;        /**< grids grown */
+	int grid_cols;    /**< extent of the largest grid along its first axis, corners */
+	int grid_rows;    /**< ... along its second axis */
+	int grid_corners; /**< corners in the largest grid */
+	int unrefined;    /**< corners whose sub-pixel refinement failed (saddle fit kept) */
+};
+
+/** Defaults for a board of @p cols x @p rows inner corners (host). NULL is ignored. */
+CATACAL_API void catacal_corner_options_default(struct catacal_corner_options *o, int cols,
+                                                int rows);
+
+/**
+ * Find the checkerboard of @p o in @p img (GREY8, GREY16, RGB24 or YUYV; host).
+ * Saddle points are read as X-junctions and joined into a grid through their nearest
+ * neighbours only, so curved, shrunken and rotated boards (a board in a convex mirror)
+ * are found; each corner is refined to the saddle of the image blurred at 0.08 x the local
+ * square size, whose fit residual gives its sigma. The labelling: i along the board's @p cols, and of
+ * the board's symmetric labellings the one whose corner (0, 0) is nearest the top-left of
+ * the image.
+ * @param[out] view  n and corners (malloc'd; free() them, or catacal_corners_free() of a
+ *                   set holding the view); image is left untouched. Empty on failure.
+ * @param[out] info  what the finder saw, or NULL; filled on failure too.
+ * @return CATACAL_OK, CATACAL_E_INVAL, CATACAL_E_NOMEM, an image code
+ *         (catacal_image_check()), CATACAL_E_CORNERS_OPTIONS, CATACAL_E_CORNERS_NONE
+ *         (no grid of saddle points), CATACAL_E_CORNERS_PARTIAL (a grid smaller than the
+ *         board, or with holes) or CATACAL_E_CORNERS_SIZE (a grid larger than the board:
+ *         the board size given is wrong), with @p diag saying what was found.
+ */
+CATACAL_API int catacal_corners_find(const struct catacal_image *img,
+                                     const struct catacal_corner_options *o,
+                                     struct catacal_corner_view *view,
+                                     struct catacal_corner_info *info,
+                                     struct catacal_diag *diag);
+
 #ifdef __cplusplus
 }
 #endif

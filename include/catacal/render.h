@@ -58,6 +58,7 @@
 
 #include <stdint.h>
 
+#include "corners.h"
 #include "image.h"
 #include "model.h"
 #include "params.h"
@@ -275,6 +276,67 @@ CATACAL_API int catacal_truth_write(const char *path, const struct catacal_truth
 /** Read a truth file (validated like the `*.params` and `*.pattern` readers). */
 CATACAL_API int catacal_truth_read(const char *path, struct catacal_truth *t,
                                    struct catacal_diag *diag);
+
+/* ---- a planar checkerboard seen in the mirror (host) ----------------------------------- */
+
+/**
+ * A planar checkerboard for catacal_render_board(): (cols + 1) x (rows + 1) squares with
+ * a white margin, inner corner (i, j) at board point (i, j) * square_mm (the corner file's
+ * labelling, catacal/corners.h), placed in R_w.
+ */
+struct catacal_render_board {
+	int cols;              /**< inner corners along i, 2 .. CATACAL_CORNERS_MAX_SIDE */
+	int rows;              /**< inner corners along j */
+	double square_mm;      /**< square size, mm, > 0 */
+	double margin_squares; /**< white margin around the squares, in squares, 0 .. 5
+	                            (default 0.5) */
+	double centre[3];      /**< centre of the inner-corner grid in R_w, mm (default
+	                            (300, 0, -100): beside and below the mirror) */
+	double roll;           /**< rotation about the board's normal, rad (|roll| <= 10) */
+	double tilt[2];        /**< the board faces F (its normal points at the mirror's focus
+	                            Delta, its i axis horizontal), then is rotated by roll, then
+	                            tilted about its i axis by tilt[0] and about its j axis by
+	                            tilt[1], rad, each |t| <= 1.3 */
+	double white;          /**< gray level of the white squares and margin; < 0: the render
+	                            options' paper (default -1) */
+	double black;          /**< of the black squares; < 0: the options' ink (default -1) */
+};
+
+/** Defaults (listed in the struct) for a board of @p cols x @p rows inner corners. */
+CATACAL_API void catacal_render_board_default(struct catacal_render_board *b, int cols,
+                                              int rows, double square_mm);
+
+/**
+ * Where board point (@p x, @p y) (mm, in the board's plane; corner (i, j) is at (i, j) *
+ * square_mm) lies in R_w, mm.
+ * @return CATACAL_OK or CATACAL_E_INVAL (NULL, or the board's centre at the focus).
+ */
+CATACAL_API int catacal_render_board_point(const struct catacal_model *m,
+                                           const struct catacal_render_board *b, double x,
+                                           double y, double pw[3]);
+
+/**
+ * Render a planar checkerboard seen in the mirror (host; allocates), with the truth of
+ * every corner: the image position by the model's own projection (catacal_model_project(),
+ * the model's lens included). Each pixel is the average of S x S samples whose rays
+ * (catacal_model_backproject_world()) meet the board's plane; beyond the rim radius the
+ * mirror mount, inside the disc radius the camera's reflection, elsewhere the options'
+ * uniform background. Of the options, the image size, supersample, rim and disc radii, the
+ * levels (paper, ink, background, mount, disc), gain, offset, blur, noise, salt and
+ * pepper, seed and JPEG round trip are used; the others (the cylinder's strip, the
+ * misaligned mirror, the sensor models) do not apply to a board.
+ * @param[out] img   GREY8 of o->width x o->height, or NULL for the truth alone.
+ * @param[out] truth the corners inside the image, the rim and outside the disc (sigma 0),
+ *                   malloc'd, or NULL.
+ * @return CATACAL_OK, CATACAL_E_INVAL, a model code, CATACAL_E_RENDER (options or board
+ *         out of range), CATACAL_E_RENDER_SCENE (no corner seen) or CATACAL_E_NOMEM.
+ */
+CATACAL_API int catacal_render_board(const struct catacal_model *m,
+                                     const struct catacal_render_board *b,
+                                     const struct catacal_render_options *o,
+                                     struct catacal_image *img,
+                                     struct catacal_corner_view *truth,
+                                     struct catacal_diag *diag);
 
 #ifdef __cplusplus
 }

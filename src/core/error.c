@@ -106,6 +106,10 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_GPIO_BUSY: return "GPIO line used by another program";
 	case CATACAL_E_GPIO_OPTIONS: return "button, LED or GPIO options out of range";
 	case CATACAL_E_CORNERS_SET: return "corner set out of range (board, image size, index or position)";
+	case CATACAL_E_CORNERS_NONE: return "no checkerboard found in the image";
+	case CATACAL_E_CORNERS_PARTIAL: return "only part of the checkerboard found";
+	case CATACAL_E_CORNERS_SIZE: return "the checkerboard found is larger than the board given";
+	case CATACAL_E_CORNERS_OPTIONS: return "corner finder options out of range";
 	default: return "unknown error code";
 	}
 }

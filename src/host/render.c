@@ -1850,3 +1850,272 @@ int catacal_render_ray(const struct catacal_model *m, const struct catacal_patte
 	memcpy(dir, lk.d, sizeof lk.d);
 	return CATACAL_OK;
 }
+
+/* ---- a planar checkerboard seen in the mirror (issue 17) -------------------------------- */
+
+void catacal_render_board_default(struct catacal_render_board *b, int cols, int rows,
+                                  double square_mm)
+{
+	if (!b)
+		return;
+	memset(b, 0, sizeof *b);
+	b->cols = cols;
+	b->rows = rows;
+	b->square_mm = square_mm;
+	b->margin_squares = 0.5;
+	b->centre[0] = 300.0;
+	b->centre[2] = -100.0;
+	b->white = -1.0;
+	b->black = -1.0;
+}
+
+/* The board's axes in R_w: a along i, c along j, n its normal (towards F before the tilts). */
+static int board_axes(const struct catacal_model *m, const struct catacal_render_board *b,
+                      double a[3], double c[3], double n[3])
+{
+	double f[3] = {m->dx, m->dy, m->dz}, r[9], t[3], len;
+	int k;
+
+	for (k = 0; k < 3; k++)
+		n[k] = f[k] - b->centre[k];
+	len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+	if (!(len > 1e-6))
+		return -1;
+	for (k = 0; k < 3; k++)
+		n[k] /= len;
+	/* a horizontal in-plane axis, c = n x a */
+	a[0] = -n[1];
+	a[1] = n[0];
+	a[2] = 0.0;
+	len = hypot(a[0], a[1]);
+	if (len < 1e-9) {
+		a[0] = 1.0;
+		a[1] = 0.0;
+	} else {
+		a[0] /= len;
+		a[1] /= len;
+	}
+	c[0] = n[1] * a[2] - n[2] * a[1];
+	c[1] = n[2] * a[0] - n[0] * a[2];
+	c[2] = n[0] * a[1] - n[1] * a[0];
+	/* roll about n, then the tilts about the board's own axes */
+	rot_axis(n, b->roll, r);
+	mul3(r, a, t);
+	memcpy(a, t, sizeof t);
+	mul3(r, c, t);
+	memcpy(c, t, sizeof t);
+	rot_axis(a, b->tilt[0], r);
+	mul3(r, c, t);
+	memcpy(c, t, sizeof t);
+	mul3(r, n, t);
+	memcpy(n, t, sizeof t);
+	rot_axis(c, b->tilt[1], r);
+	mul3(r, a, t);
+	memcpy(a, t, sizeof t);
+	mul3(r, n, t);
+	memcpy(n, t, sizeof t);
+	return 0;
+}
+
+int catacal_render_board_point(const struct catacal_model *m, const struct catacal_render_board *b,
+                               double x, double y, double pw[3])
+{
+	double a[3], c[3], n[3];
+	double xc = 0.5 * (b->cols - 1) * b->square_mm, yc = 0.5 * (b->rows - 1) * b->square_mm;
+	int k;
+
+	if (!m || !b || !pw || board_axes(m, b, a, c, n))
+		return CATACAL_E_INVAL;
+	for (k = 0; k < 3; k++)
+		pw[k] = b->centre[k] + (x - xc) * a[k] + (y - yc) * c[k];
+	return CATACAL_OK;
+}
+
+static int board_check(const struct catacal_model *m, const struct catacal_render_board *b,
+                       struct catacal_diag *diag)
+{
+	double a[3], c[3], n[3];
+
+	if (!b)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "render: no board");
+	if (b->cols < 2 || b->cols > CATACAL_CORNERS_MAX_SIDE || b->rows < 2 ||
+	    b->rows > CATACAL_CORNERS_MAX_SIDE || !(b->square_mm > 0.0 && b->square_mm < 1e4) ||
+	    !(b->margin_squares >= 0.0 && b->margin_squares <= 5.0) || !isfinite(b->centre[0]) ||
+	    !isfinite(b->centre[1]) || !isfinite(b->centre[2]) || !(fabs(b->roll) <= 10.0) ||
+	    !(fabs(b->tilt[0]) <= 1.3) || !(fabs(b->tilt[1]) <= 1.3) || !(b->white <= 255.0) ||
+	    !(b->black <= 255.0))
+		return catacal_diag_set(diag, CATACAL_E_RENDER,
+		                        "render: board out of range: %dx%d inner corners (2 .. %d), "
+		                        "square %g mm (> 0), margin %g squares (0 .. 5), tilts %g, %g "
+		                        "rad (|t| <= 1.3), roll %g rad, levels <= 255, a finite centre",
+		                        b->cols, b->rows, CATACAL_CORNERS_MAX_SIDE, b->square_mm,
+		                        b->margin_squares, b->tilt[0], b->tilt[1], b->roll);
+	if (board_axes(m, b, a, c, n))
+		return catacal_diag_set(diag, CATACAL_E_RENDER_SCENE,
+		                        "render: the board's centre is at the mirror's focus");
+	return CATACAL_OK;
+}
+
+int catacal_render_board(const struct catacal_model *m, const struct catacal_render_board *b,
+                         const struct catacal_render_options *o, struct catacal_image *img,
+                         struct catacal_corner_view *truth, struct catacal_diag *diag)
+{
+	double a[3], c[3], n[3], f[3], rim, disc, white, black, sq, xc, yc;
+	const int S = o ? o->supersample : 1;
+	struct catacal_rng rng;
+	float *buf = NULL;
+	int rc, x, y, i, j, nt = 0;
+	size_t px;
+
+	catacal_diag_clear(diag);
+	if (img)
+		memset(img, 0, sizeof *img);
+	if (truth) {
+		truth->n = 0;
+		truth->corners = NULL;
+	}
+	if (!m || !o || (!img && !truth))
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "render: no model, options or output");
+	rc = catacal_model_check(m);
+	if (rc)
+		return catacal_diag_set(diag, rc, "render: invalid model: %s", catacal_strerror(rc));
+	rc = catacal_render_options_check(o, diag);
+	if (rc)
+		return rc;
+	rc = board_check(m, b, diag);
+	if (rc)
+		return rc;
+	board_axes(m, b, a, c, n);
+	f[0] = m->dx;
+	f[1] = m->dy;
+	f[2] = m->dz;
+	sq = b->square_mm;
+	xc = 0.5 * (b->cols - 1) * sq;
+	yc = 0.5 * (b->rows - 1) * sq;
+	rim = o->rim_radius_px > 0 ? o->rim_radius_px : 0.98 * catacal_model_asymptote_radius(m);
+	disc = o->disc_radius_px > 0 ? o->disc_radius_px : 0.104 * m->alpha;
+	white = b->white >= 0 ? b->white : o->paper;
+	black = b->black >= 0 ? b->black : o->ink;
+	if (truth) {
+		truth->corners = calloc((size_t)(b->cols * b->rows), sizeof *truth->corners);
+		if (!truth->corners)
+			return catacal_diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
+		for (j = 0; j < b->rows; j++)
+			for (i = 0; i < b->cols; i++) {
+				double pw[3], uv[2], du, dv;
+				int k;
+
+				for (k = 0; k < 3; k++)
+					pw[k] = b->centre[k] + (i * sq - xc) * a[k] + (j * sq - yc) * c[k];
+				if (catacal_model_project(m, pw, uv) != CATACAL_OK)
+					continue;
+				du = uv[0] - m->u0;
+				dv = (uv[1] - m->v0) / m->aspect;
+				if (!(uv[0] >= 0.0 && uv[0] <= o->width - 1.0 && uv[1] >= 0.0 &&
+				      uv[1] <= o->height - 1.0) ||
+				    hypot(du, dv) >= rim || hypot(du, dv) <= disc)
+					continue;
+				truth->corners[nt].i = i;
+				truth->corners[nt].j = j;
+				truth->corners[nt].u = uv[0];
+				truth->corners[nt].v = uv[1];
+				truth->corners[nt].sigma = 0.0;
+				nt++;
+			}
+		truth->n = nt;
+		if (nt == 0) {
+			free(truth->corners);
+			truth->corners = NULL;
+			return catacal_diag_set(diag, CATACAL_E_RENDER_SCENE,
+			                        "render: no corner of the board is seen in the mirror");
+		}
+	}
+	if (!img)
+		return CATACAL_OK;
+	buf = malloc((size_t)o->width * (size_t)o->height * sizeof *buf);
+	if (!buf)
+		goto nomem;
+	for (y = 0; y < o->height; y++)
+		for (x = 0; x < o->width; x++) {
+			double acc = 0.0;
+			int sx, sy;
+
+			for (sy = 0; sy < S; sy++)
+				for (sx = 0; sx < S; sx++) {
+					double u = x - 0.5 + (sx + 0.5) / S, v = y - 0.5 + (sy + 0.5) / S;
+					double du = u - m->u0, dv = (v - m->v0) / m->aspect, r = hypot(du, dv);
+					double ray[3], den, t, p[3], bx, by, val = o->background;
+					int k;
+
+					if (r >= rim) {
+						acc += o->mount;
+						continue;
+					}
+					if (r <= disc) {
+						acc += o->disc;
+						continue;
+					}
+					if (catacal_model_backproject_world(m, u, v, ray) == CATACAL_OK &&
+					    fabs(den = ray[0] * n[0] + ray[1] * n[1] + ray[2] * n[2]) > 1e-12 &&
+					    (t = ((b->centre[0] - f[0]) * n[0] + (b->centre[1] - f[1]) * n[1] +
+					          (b->centre[2] - f[2]) * n[2]) / den) > 0.0) {
+						double mg = (1.0 + b->margin_squares) * sq;
+
+						for (k = 0; k < 3; k++)
+							p[k] = f[k] + t * ray[k] - b->centre[k];
+						bx = p[0] * a[0] + p[1] * a[1] + p[2] * a[2] + xc;
+						by = p[0] * c[0] + p[1] * c[1] + p[2] * c[2] + yc;
+						if (bx >= -mg && by >= -mg && bx <= (b->cols - 1) * sq + mg &&
+						    by <= (b->rows - 1) * sq + mg) {
+							int ci = (int)floor(bx / sq) + 1, cj = (int)floor(by / sq) + 1;
+
+							if (ci < 0 || cj < 0 || ci > b->cols || cj > b->rows)
+								val = white; /* the margin */
+							else
+								val = ((ci + cj) & 1) ? white : black;
+						}
+					}
+					acc += val;
+				}
+			buf[(size_t)y * o->width + x] = (float)(o->gain * acc / (S * S) + o->offset);
+		}
+	if (blur(buf, o->width, o->height, o->blur_sigma_px))
+		goto nomem;
+	rc = catacal_image_alloc(img, CATACAL_PIXFMT_GREY8, o->width, o->height);
+	if (rc) {
+		free(buf);
+		if (truth) {
+			free(truth->corners);
+			truth->corners = NULL;
+			truth->n = 0;
+		}
+		return catacal_diag_set(diag, rc, "render: cannot allocate %dx%d", o->width, o->height);
+	}
+	catacal_rng_seed(&rng, o->seed);
+	for (px = 0; px < (size_t)o->width * (size_t)o->height; px++) {
+		double val = buf[px];
+
+		if (o->noise_sigma > 0.0)
+			val += o->noise_sigma * catacal_rng_normal(&rng);
+		if (o->salt_pepper > 0.0 && catacal_rng_uniform(&rng) < o->salt_pepper)
+			val = catacal_rng_uniform(&rng) < 0.5 ? 0.0 : 255.0;
+		img->data[(px / (size_t)o->width) * (size_t)img->stride + px % (size_t)o->width] =
+		        quantise(val);
+	}
+	free(buf);
+	rc = jpeg_round_trip(o, img, diag);
+	if (rc && truth) {
+		free(truth->corners);
+		truth->corners = NULL;
+		truth->n = 0;
+	}
+	return rc;
+nomem:
+	free(buf);
+	if (truth) {
+		free(truth->corners);
+		truth->corners = NULL;
+		truth->n = 0;
+	}
+	return catacal_diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
+}
