@@ -1098,6 +1098,128 @@ START_TEST(t_robust_rim_cuts_band)
 }
 END_TEST
 
+/* ---- the circle next to the camera's disc, the one-sided light, the circle count ------ */
+
+/*
+ * A ring 3.4 px outside the disc (its inner edge; the disc's blurred edge reaches into the
+ * profiles of that ring): the disc's edge is modelled in the profiles, so the ring is
+ * fitted and its 12 intersections reported, at the analytic radius.
+ */
+START_TEST(t_circle_next_to_disc)
+{
+	static const double radius[5] = {150.0, 102.0, 72.0, 54.0, 42.0};
+	struct grid_scene g;
+	struct catacal_pattern pat;
+	struct catacal_image img;
+	struct detect_fixture f;
+	int k, on4 = 0;
+
+	scene_default(&g, &pat);
+	g.ncircles = 5;
+	for (k = 0; k < 5; k++) {
+		g.radius[k] = radius[k];
+		g.ring_width[k] = 0.1 * (k == 0 ? radius[0] - radius[1] : radius[k - 1] - radius[k]);
+	}
+	g.disc = 38.0; /* the innermost ring spans 41.4 .. 42.6 px */
+	pat.horizontal_lines = 5;
+	scene_render(&g, &img, 2.0, 21);
+	fixture_open(&f, &img);
+	ck_assert_int_eq(catacal_detect_run(&img, &pat, &f.p, f.ws, f.bytes, f.r, f.pts,
+	                                    CATACAL_DETECT_MAX_POINTS),
+	                 CATACAL_OK);
+	ck_assert_int_eq(f.r->ncircles, 5);
+	ck_assert_msg(fabs(f.r->circles[4].a - 42.0) < 0.05 && fabs(f.r->circles[4].b - 42.0) < 0.05,
+	              "innermost ring: axes %g %g, true 42", f.r->circles[4].a, f.r->circles[4].b);
+	for (k = 0; k < f.r->npoints; k++)
+		if (f.pts[k].circle == 4) {
+			double d = hypot(f.pts[k].px[0] - g.cx, f.pts[k].px[1] - g.cy);
+
+			ck_assert_msg(fabs(d - 42.0) < 0.05, "point %d at %g px from the centre", k, d);
+			on4++;
+		}
+	ck_assert_int_eq(on4, 12);
+	fixture_close(&f);
+	catacal_image_free(&img);
+}
+END_TEST
+
+/*
+ * A strong one-sided light (the paper 30 times brighter on one side of the rim than on the
+ * other): the dim paper is darker than the midpoint of the image's levels, where the disc
+ * stage used to merge it with the disc ("no central dark disc").
+ */
+START_TEST(t_disc_one_sided_light)
+{
+	static const double azimuth[3] = {0.3, 2.2, 4.4};
+	int c;
+
+	for (c = 0; c < 3; c++) {
+		struct dscene s;
+		struct catacal_image img;
+		struct catacal_truth t;
+		struct catacal_detect_result *r = malloc(sizeof *r);
+		struct catacal_point *pts = calloc(CATACAL_DETECT_MAX_POINTS, sizeof *pts);
+		struct eval_stats st;
+		char buf[400];
+		int rc;
+
+		dscene_default(&s);
+		s.o.light_ratio = 30.0;
+		s.o.light_azimuth = azimuth[c];
+		ck_assert_int_eq(dscene_make(&s, &img, &t), CATACAL_OK);
+		rc = catacal_detect_image(&img, &s.pat, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		ck_assert_msg(rc == CATACAL_OK, "light from %g rad: %s", azimuth[c], buf);
+		ck_assert_msg(hypot(r->centre_init[0] - s.m.u0, r->centre_init[1] - s.m.v0) < 1.0,
+		              "disc at (%g, %g), camera centre (%g, %g)", r->centre_init[0],
+		              r->centre_init[1], s.m.u0, s.m.v0);
+		eval_points(&t, pts, r->npoints, 1.0, &st);
+		printf("one-sided light 30 from %.1f rad: %d of %d visible, %d wrong, rms %.4f px\n",
+		       azimuth[c], st.matched, st.nvisible, st.wrong, st.rms);
+		ck_assert_int_eq(st.wrong, 0);
+		ck_assert_int_eq(st.invisible, 0);
+		catacal_truth_free(&t);
+		catacal_image_free(&img);
+		free(pts);
+		free(r);
+	}
+}
+END_TEST
+
+/*
+ * A detection that succeeds can be calibrated: with 2 rings in the image (the solver needs
+ * 3 circles) the default parameters fail with CATACAL_E_DETECT_FEW_CIRCLES; asked for 2
+ * (min_circles), the same image is detected.
+ */
+START_TEST(t_min_circles)
+{
+	struct grid_scene g;
+	struct catacal_pattern pat;
+	struct catacal_image img;
+	struct detect_fixture f;
+	int rc;
+
+	scene_default(&g, &pat);
+	g.ncircles = 2;
+	pat.horizontal_lines = 2;
+	scene_render(&g, &img, 2.0, 23);
+	fixture_open(&f, &img);
+	ck_assert_int_eq(f.p.min_circles, 3);
+	rc = catacal_detect_run(&img, &pat, &f.p, f.ws, f.bytes, f.r, f.pts,
+	                        CATACAL_DETECT_MAX_POINTS);
+	ck_assert_int_eq(rc, CATACAL_E_DETECT_FEW_CIRCLES);
+	ck_assert_int_eq(f.r->npoints, 0);
+	ck_assert(f.r->detail && f.r->detail[0]);
+	f.p.min_circles = 2;
+	rc = catacal_detect_run(&img, &pat, &f.p, f.ws, f.bytes, f.r, f.pts,
+	                        CATACAL_DETECT_MAX_POINTS);
+	ck_assert_msg(rc == CATACAL_OK, "min_circles 2: %s", catacal_strerror(rc));
+	ck_assert_int_eq(f.r->npoints, 24);
+	fixture_close(&f);
+	catacal_image_free(&img);
+}
+END_TEST
+
 /* ---- the rim's aspect ratio ------------------------------------------------------- */
 
 START_TEST(t_rim_aspect)
@@ -1307,6 +1429,9 @@ Suite *catacal_suite_detect(void)
 	tcase_add_test(tc, t_robust_factors);
 	tcase_add_test(tc, t_robust_negative);
 	tcase_add_test(tc, t_robust_rim_cuts_band);
+	tcase_add_test(tc, t_circle_next_to_disc);
+	tcase_add_test(tc, t_disc_one_sided_light);
+	tcase_add_test(tc, t_min_circles);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("files", 60);
 	tcase_add_test(tc, t_rim_aspect);

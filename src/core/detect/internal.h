@@ -244,12 +244,23 @@ int catacal__detect_profile_radial(const struct catacal_image *img,
 
 /**
  * catacal__detect_ridge_find() on a profile of catacal__detect_profile_radial(): with the
- * disc near, its modelled edge is taken out (into tmp[0..n-1]) and the ridge must lie
- * outside the edge (profile.c).
+ * disc near, its modelled edge is taken out (into tmp[0..n-1]) and the ridge's
+ * half-contrast extent must start DISC_RIDGE_CLEAR blur sigmas outside the edge
+ * (profile.c).
  */
 int catacal__detect_ridge_find_disc(const float *g, int n, double t0, double ds, int klo,
                                     int khi, double min_contrast, double margin,
                                     const struct disc_edge *e, float *tmp, struct ridge *out);
+
+/*
+ * How far outside the disc's edge a ridge must start, in blur sigmas (the fits' samples
+ * and the junction probes alike: a junction is reported only where its circle was
+ * sampled). At 3 the Gaussian step's own tail is 0.1 % of the step, and what the model
+ * gets wrong about the edge (its sigma, a blur that is not Gaussian, the chroma of a
+ * colour JPEG) no longer moves the centroid by more than the noise: on the bundled renders
+ * samples at 1.5 sigmas were off by 0.2 px, at 3 within the noise.
+ */
+#define DISC_RIDGE_CLEAR 3.0
 
 /** The dark ridge whose darkest sample lies in [klo, khi] of g[0..n-1] (profile.c). */
 int catacal__detect_ridge_find(const float *g, int n, double t0, double ds, int klo, int khi,

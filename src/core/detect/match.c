@@ -66,7 +66,9 @@ static int probe_line(const struct catacal_image *img, const struct catacal_dete
 /*
  * Is the junction of line l and circle e seen? Two probes of the circle on each side of
  * the line (just beyond the line's width and blur), two of the line on each side of the
- * circle; all must find their ridge within JUNCTION_TOL of the fitted curve.
+ * circle; on each side, one of the two must find its ridge within JUNCTION_TOL of the
+ * fitted curve (an occluder or the image's end on one side fails both there; a single
+ * probe that noise or JPEG blocks throw off does not drop the point).
  */
 #define JUNCTION_TOL 0.5
 
@@ -85,21 +87,25 @@ static int junction_supported(const struct catacal_image *img, const struct cata
 
 	/* circle's nominal half width: the width / spacing ratio of its local scale */
 	cw = 0.5 * pat->line_width_mm / pat->spacing_mm * 0.3 * rho + 0.5;
-	for (s = -1; s <= 1; s += 2)
+	for (s = -1; s <= 1; s += 2) {
+		int circle_seen = 0, line_seen = 0, line_tried = 0;
+
 		for (k = 1; k <= 2; k++) {
 			side = lw + margin + PROF_BASE + 1.0 + 1.5 * k;
-			if (!probe_circle(img, r, e, phi + s * side / rho, cw, mc, JUNCTION_TOL))
-				return 0;
+			circle_seen |= probe_circle(img, r, e, phi + s * side / rho, cw, mc, JUNCTION_TOL);
 			side = cw + margin + PROF_BASE + 1.0 + 1.5 * k;
 			/* inside the innermost circle the disc may leave no room: then the outer
 			 * side alone vouches for the line */
 			if (s < 0 && rho - side < r->disc_radius + margin + 2.0)
 				continue;
-			if (!probe_line(img, r, l, rho + s * side,
-			                0.5 * line_angular_width(pat) * (rho + s * side) + 0.5, mc,
-			                JUNCTION_TOL))
-				return 0;
+			line_tried = 1;
+			line_seen |= probe_line(img, r, l, rho + s * side,
+			                        0.5 * line_angular_width(pat) * (rho + s * side) + 0.5, mc,
+			                        JUNCTION_TOL);
 		}
+		if (!circle_seen || (line_tried && !line_seen))
+			return 0;
+	}
 	return 1;
 }
 

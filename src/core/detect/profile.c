@@ -133,10 +133,8 @@ int catacal__detect_ridge_find(const float *g, int n, double t0, double ds, int 
  * the disc's fitted circle says), the blurred step D + (P - D) Phi((t - t_e) / sigma), with
  * sigma the blur measured on the disc's edge (stage DISC), is taken out of the samples, so
  * that the disc reads as paper. The ridge must then lie outside the edge: its half-contrast
- * extent starts DISC_RIDGE_SIGMAS blur sigmas beyond t_e at least (closer, the step and
- * the ridge overlap and the model's errors would move the centroid).
+ * extent starts DISC_RIDGE_CLEAR blur sigmas beyond t_e at least (internal.h).
  */
-#define DISC_RIDGE_SIGMAS 3.0
 
 /* Where the ray from (cx, cy) along (ux, uy) leaves the disc's fitted circle; -1 if the
  * ray does not start inside it. */
@@ -237,7 +235,7 @@ int catacal__detect_ridge_find_disc(const float *g, int n, double t0, double ds,
 			break;
 		pv = out->flank_out;
 	}
-	return out->pos - 0.5 * out->width >= e->te + DISC_RIDGE_SIGMAS * e->sigma;
+	return out->pos - 0.5 * out->width >= e->te + DISC_RIDGE_CLEAR * e->sigma;
 }
 
 double catacal__detect_ridge_margin(const struct catacal_detect_result *r)
