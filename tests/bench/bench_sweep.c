@@ -335,7 +335,7 @@ static void scene_report(const struct catacal_truth *t, const struct catacal_det
 		        "rms %.3f\n", k, r->circles[k].index, sqrt(r->circles[k].a * r->circles[k].b),
 		        r->circles[k].samples, r->circles[k].inliers, r->circles[k].coverage,
 		        r->circles[k].rms_px);
-	for (q = 0; q < t->npoints; q++) {
+	for (q = 0; pts && q < t->npoints; q++) {
 		const struct catacal_truth_point *tp = &t->points[q];
 
 		if (tp->margin < 1.5)
@@ -421,6 +421,8 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 		exit(1);
 	}
 	rc = calib_chain_detect(&ch, &img, pat, &co, &d);
+	if (rc && write_to)
+		scene_report(&t, ch.det, NULL, 0, 0, pat->vertical_lines);
 	if (rc) {
 		oc->stage = 1;
 		oc->rc = rc;

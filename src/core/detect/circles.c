@@ -185,6 +185,7 @@ int catacal__detect_radial(struct detect_ctx *c)
  * and is negligible for arcs around the centre.
  */
 #define ELLIPSE_ROUNDNESS 0.004
+#define CIRCLE_RMS_FACTOR 6.0
 
 /*
  * Robust ellipse fit of n samples in w->sxy with the roundness prior, in coordinates where
@@ -435,6 +436,30 @@ int catacal__detect_ellipses(struct detect_ctx *c)
 		r->circles[kept] = fit;
 		catacal__detect_debug_fit(c, CATACAL_DETECT_STAGE_ELLIPSES, kept, n, w->sxy, w->skeep);
 		kept++;
+	}
+	/*
+	 * Every circle's samples are ridge centroids under the same blur and noise: their
+	 * scatter about the fit (rms_px) is of one size, within the spread of contrast and
+	 * arc length (a factor 2 or so on the bundled renders). A fit whose scatter is
+	 * CIRCLE_RMS_FACTOR times the median of the circles' is not a circle of the pattern
+	 * (a bar or a cable whose edge the walk followed for a tenth of a turn): dropped.
+	 */
+	if (kept >= 3) {
+		float v[CATACAL_DETECT_MAX_CIRCLES];
+		double med;
+		int j = 0;
+
+		for (k = 0; k < kept; k++)
+			v[k] = (float)r->circles[k].rms_px;
+		med = catacal__detect_median(v, kept);
+		for (k = 0; k < kept; k++) {
+			if (r->circles[k].rms_px > CIRCLE_RMS_FACTOR * med) {
+				r->circles_rejected++;
+				continue;
+			}
+			r->circles[j++] = r->circles[k];
+		}
+		kept = j;
 	}
 	r->ncircles = kept;
 	r->count[CATACAL_DETECT_STAGE_ELLIPSES] = kept;
