@@ -522,6 +522,7 @@ START_TEST(t_tool)
 	struct catacal_truth t;
 	struct catacal_diag dg;
 	const char *tf = tu_tmp("tilt.truth"), *rep = tu_tmp("tilt.txt");
+	const char *pf = tu_tmp("tilt.params"), *jf = tu_tmp("tilt.json"), *yf = tu_tmp("tilt.yaml");
 	char *out = NULL, *text;
 	double tilt, az;
 	int rc;
@@ -531,14 +532,37 @@ START_TEST(t_tool)
 	ck_assert_int_eq(catacal_truth_make(&q0.m, &p, &o, &t, &dg), CATACAL_OK);
 	ck_assert_int_eq(catacal_truth_write(tf, &t, &dg), CATACAL_OK);
 	catacal_truth_free(&t);
-	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --noise 0.02 --mirror-tilt 30 -r %s",
-	            BUILD_DIR, tf, rep);
-	/* the single-viewpoint acceptance still refuses the tilted mirror's fit (exit 6) */
+	/* without the extension the single-viewpoint acceptance refuses the tilted mirror */
+	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --noise 0.02 -r %s", BUILD_DIR, tf, rep);
 	ck_assert_msg(rc == 6, "exit %d: %s", rc, out);
+	free(out);
+	/* with it the extended model explains the crossings: accepted, written, stated */
+	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --noise 0.02 --mirror-tilt 30 -r %s "
+	            "-o %s -j %s --export-opencv %s", BUILD_DIR, tf, rep, pf, jf, yf);
+	ck_assert_msg(rc == 0, "exit %d: %s", rc, out);
 	free(out);
 	text = tu_read_file(rep, NULL);
 	ck_assert_ptr_nonnull(text);
-	ck_assert_ptr_nonnull(strstr(text, "the data call for the extension"));
+	ck_assert_ptr_nonnull(strstr(text, "the data call for the extension: the calibration is "
+	                                   "the quasi-central model"));
+	ck_assert_ptr_nonnull(strstr(text, "model: quasi-central: the mirror is tilted"));
+	ck_assert_ptr_nonnull(strstr(text, "(the single-viewpoint model alone: "));
+	{
+		struct catacal_params pp;
+		struct catacal_params_quasi xx;
+		char *js = tu_read_file(jf, NULL), *yy = tu_read_file(yf, NULL);
+
+		ck_assert_int_eq(catacal_params_read_quasi(pf, &pp, &xx, &dg), CATACAL_OK);
+		ck_assert_int_eq(xx.has_quasi, 1);
+		ck_assert_msg(fabs(hypot(xx.tilt[0], xx.tilt[1]) / DEG - 1.0) < 0.02, "tilt %g",
+		              hypot(xx.tilt[0], xx.tilt[1]) / DEG);
+		ck_assert(xx.p_value < 0.01 && xx.svp_rms_px > 0.3 && xx.rms_px < 0.03);
+		ck_assert_int_eq(catacal_params_read(pf, &pp, &dg), CATACAL_E_PARAMS_QUASI);
+		ck_assert(js && strstr(js, "\"model\": \"quasi_central\""));
+		ck_assert(yy && strstr(yy, "# APPROXIMATION"));
+		free(js);
+		free(yy);
+	}
 	ck_assert_int_eq(sscanf(strstr(text, "mirror tilt "), "mirror tilt %lf deg towards azimuth %lf",
 	                        &tilt, &az), 2);
 	ck_assert_msg(fabs(tilt - 1.0) < 0.02 && fabs(az - 40.0) < 1.0, "tilt %g az %g", tilt, az);

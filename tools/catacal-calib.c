@@ -315,9 +315,6 @@ struct result {
 	double t_input, t_detect, t_validate, t_output, t_total;
 	int accepted; /* catacal_chain_accept() passed */
 	int forced;   /* refused, written anyway (--force) */
-	int quasi_rc; /* --mirror-tilt: catacal_quasi_fit()'s result */
-	struct catacal_quasi quasi;
-	struct catacal_quasi_fit_report qrep;
 };
 
 static const char *const pnames[CATACAL_NPARAMS] = {"u0", "v0", "k", "alpha", "dx", "dy", "dz",
@@ -348,6 +345,17 @@ static void report_verdict(FILE *f, const struct result *r)
 		        ft->ratio, ft->chi2, ft->dof, ft->nu, ft->p_value, ft->level, ft->min_ratio);
 	else
 		fprintf(f, "  goodness of fit: %s\n", r->ch->fit_note);
+	if (r->ch->quasi_kept && r->ch->fit_svp.tested)
+		fprintf(f, "  (the single-viewpoint model alone: %.3g times the noise, p = %.3g)\n",
+		        r->ch->fit_svp.ratio, r->ch->fit_svp.p_value);
+	if (r->ch->model_note[0])
+		fprintf(f, "  model: %s\n", r->ch->model_note);
+	if (r->ch->lens_note[0])
+		fprintf(f, "  WARNING: %s\n", r->ch->lens_note);
+	else if (r->ch->lens_probed)
+		fprintf(f, "  camera lens probe: no lens called for (best k1 %.3f, p = %.2g; a lens "
+		           "below what the data resolve can still bend the rays)\n",
+		        r->ch->lens.k1, r->ch->lens.p_value);
 	if (r->accepted)
 		fprintf(f, "  verdict: accepted (physically plausible%s)\n",
 		        ft->tested ? ", and the model explains the data" : "");
@@ -516,27 +524,37 @@ static void report_text(FILE *f, const struct result *r)
 	        1e3 * cr->time_s[CATACAL_CALIB_STAGE_LM], 1e3 * r->t_validate, 1e3 * r->t_output,
 	        1e3 * r->t_total);
 	if (r->cfg->mirror_c_mm > 0.0) {
-		const struct catacal_quasi_fit_report *q = &r->qrep;
+		const struct catacal_quasi_fit_report *q = &r->ch->qrep;
+		const struct catacal_quasi *qq = &r->ch->quasi;
 
 		fprintf(f, "\nquasi-central extension (--mirror-tilt %g mm%s)\n", r->cfg->mirror_c_mm,
 		        r->cfg->pinhole_offset ? ", --pinhole-offset" : "");
-		if (r->quasi_rc != CATACAL_OK) {
-			fprintf(f, "  failed: %s\n", catacal_strerror(r->quasi_rc));
+		if (!r->ch->quasi_tried) {
+			fprintf(f, "  not fitted\n");
+		} else if (r->ch->quasi_rc != CATACAL_OK) {
+			fprintf(f, "  failed: %s\n", catacal_strerror(r->ch->quasi_rc));
 		} else {
 			fprintf(f, "  mirror tilt %.4f deg towards azimuth %.2f deg (x %.4f, y %.4f deg, "
 			           "sd %.4f, %.4f)\n",
-			        hypot(r->quasi.tilt[0], r->quasi.tilt[1]) * DEG,
-			        atan2(-r->quasi.tilt[0], r->quasi.tilt[1]) * DEG, r->quasi.tilt[0] * DEG,
-			        r->quasi.tilt[1] * DEG, q->sd[CATACAL_Q_TILT_X] * DEG,
+			        hypot(qq->tilt[0], qq->tilt[1]) * DEG,
+			        atan2(-qq->tilt[0], qq->tilt[1]) * DEG, qq->tilt[0] * DEG,
+			        qq->tilt[1] * DEG, q->sd[CATACAL_Q_TILT_X] * DEG,
 			        q->sd[CATACAL_Q_TILT_Y] * DEG);
 			if (r->cfg->pinhole_offset)
-				fprintf(f, "  pinhole offset %.4f, %.4f mm (sd %.4f, %.4f)\n", r->quasi.pinhole[0],
-				        r->quasi.pinhole[1], q->sd[CATACAL_Q_PIN_X], q->sd[CATACAL_Q_PIN_Y]);
+				fprintf(f, "  pinhole offset %.4f, %.4f mm (sd %.4f, %.4f)\n", qq->pinhole[0],
+				        qq->pinhole[1], q->sd[CATACAL_Q_PIN_X], q->sd[CATACAL_Q_PIN_Y]);
 			fprintf(f, "  RMS per coordinate %.4f px with the extension, %.4f px single-viewpoint; F = %.4g, "
 			           "p = %.3g: %s\n",
 			        q->rms_px, q->rms_start_px, q->f_stat, q->p_value,
-			        q->keep ? "the data call for the extension (values above)"
-			                : "the single-viewpoint model is kept (values above not used)");
+			        !q->keep ? "the single-viewpoint model is kept (the tilt is not significant)"
+			        : r->ch->quasi_kept ? "the data call for the extension: the calibration is "
+			                              "the quasi-central model (written and exported)"
+			                            : "the data call for the extension, but it does not "
+			                              "explain them either (refused)");
+			if (q->keep)
+				fprintf(f, "  extended model: u0 %.4f, v0 %.4f px, k %.6f, alpha %.4f px, "
+				           "dz %.4f mm\n",
+				        qq->m.u0, qq->m.v0, qq->m.k, qq->m.alpha, qq->m.dz);
 		}
 	}
 }
@@ -671,6 +689,49 @@ static void report_json(FILE *f, const struct result *r)
 	        : r->ch->verdict == CATACAL_CHAIN_POOR_FIT ? "poor_fit" : "implausible");
 	fprintf(f, ", \"message\": ");
 	jstr(f, r->ch->verdict_msg);
+	fprintf(f, ", \"model\": ");
+	jstr(f, r->ch->quasi_kept ? "quasi_central" : "single_viewpoint");
+	fprintf(f, ", \"model_note\": ");
+	jstr(f, r->ch->model_note);
+	if (r->ch->quasi_tried && r->ch->quasi_rc == CATACAL_OK) {
+		const struct catacal_quasi *qq = &r->ch->quasi;
+
+		fprintf(f, ", \"quasi\": {\"selected\": %s, \"kept\": %s, \"mirror_c_mm\": ",
+		        r->ch->qrep.keep ? "true" : "false", r->ch->quasi_kept ? "true" : "false");
+		jnum(f, qq->c_mm);
+		fprintf(f, ", \"tilt_rad\": [");
+		jnum(f, qq->tilt[0]);
+		fprintf(f, ", ");
+		jnum(f, qq->tilt[1]);
+		fprintf(f, "], \"pinhole_mm\": [");
+		jnum(f, qq->pinhole[0]);
+		fprintf(f, ", ");
+		jnum(f, qq->pinhole[1]);
+		fprintf(f, "], \"f_stat\": ");
+		jnum(f, r->ch->qrep.f_stat);
+		fprintf(f, ", \"p_value\": ");
+		jnum(f, r->ch->qrep.p_value);
+		fprintf(f, ", \"rms_px\": ");
+		jnum(f, r->ch->qrep.rms_px);
+		fprintf(f, ", \"svp_rms_px\": ");
+		jnum(f, r->ch->qrep.rms_start_px);
+		if (r->ch->quasi_kept && r->ch->fit_svp.tested) {
+			fprintf(f, ", \"svp_fit_ratio\": ");
+			jnum(f, r->ch->fit_svp.ratio);
+		}
+		fprintf(f, "}");
+	}
+	fprintf(f, ", \"lens_warning\": ");
+	jstr(f, r->ch->lens_note);
+	if (r->ch->lens_probed) {
+		fprintf(f, ", \"lens_probe\": {\"k1\": ");
+		jnum(f, r->ch->lens.k1);
+		fprintf(f, ", \"p_value\": ");
+		jnum(f, r->ch->lens.p_value);
+		fprintf(f, ", \"suspected\": %s, \"ray_max_deg\": ", r->ch->lens.suspected ? "true" : "false");
+		jnum(f, r->ch->lens.ray_max_deg);
+		fprintf(f, "}");
+	}
 	fprintf(f, ", \"fit_tested\": %s", r->ch->fit.tested ? "true" : "false");
 	if (r->ch->fit.tested) {
 		fprintf(f, ", \"fit_ratio\": ");
@@ -793,6 +854,8 @@ int main(int argc, char **argv)
 	tool_init(argv[0]);
 	tool_set_usage_status(TOOL_EXIT_USAGE);
 	parse_config(argc, argv, &cfg);
+	cfg.chain.mirror_c_mm = cfg.mirror_c_mm; /* the quasi-central extension in the chain */
+	cfg.chain.pinhole_offset = cfg.pinhole_offset;
 	if (cfg.chain.aspect_rim && (cfg.points || cfg.truth || !cfg.image))
 		tool_fail(TOOL_EXIT_USAGE,
 		          "--aspect rim measures the rim on the IMAGE it detects the pattern in; with "
@@ -885,19 +948,10 @@ int main(int argc, char **argv)
 		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_CALIB, "solve: %s",
 		          diag.msg);
 
-	if (cfg.mirror_c_mm > 0.0) {
-		/* the quasi-central extension from the single-viewpoint solution (catacal/quasi.h) */
-		struct catacal_quasi_fit_options qo;
-
-		catacal_quasi_fit_options_default(&qo);
-		qo.fit_pinhole = cfg.pinhole_offset;
-		qo.fit_aspect = cfg.chain.fit_aspect;
-		qo.fit_pattern_tilt = cfg.chain.fit_tilt;
-		catacal_quasi_from_model(&r.quasi, &r.ch->model, cfg.mirror_c_mm);
-		r.quasi_rc = catacal_quasi_fit(r.ch->pts, r.ch->n, &qo, &r.quasi, &r.qrep);
-		if (r.quasi_rc != CATACAL_OK)
-			tool_warn("--mirror-tilt: %s", catacal_strerror(r.quasi_rc));
-	}
+	if (r.ch->quasi_tried && r.ch->quasi_rc != CATACAL_OK)
+		tool_warn("--mirror-tilt: %s", catacal_strerror(r.ch->quasi_rc));
+	if (r.ch->lens_note[0])
+		tool_warn("%s", r.ch->lens_note);
 
 	if (r.ch->xval_note[0])
 		tool_warn("%s", r.ch->xval_note);
@@ -917,21 +971,23 @@ int main(int argc, char **argv)
 		tool_die("out of memory");
 	if ((r.accepted || r.forced) && (cfg.output || cfg.opencv || cfg.kalibr)) {
 		struct catacal_params params;
+		struct catacal_params_quasi qx;
 		const char *staging;
 
-		catacal_chain_params(r.ch, r.width, r.height, &params);
+		catacal_chain_params_quasi(r.ch, r.width, r.height, &params, &qx);
 		if (cfg.output) {
 			staging = stage_output(set, cfg.output);
-			if (catacal_params_write(staging, &params, &diag))
+			if (catacal_params_write_quasi(staging, &params, &qx, &diag))
 				tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.output, diag.msg);
 			if (r.forced)
 				mark_forced(staging, &r);
 		}
 		if (cfg.opencv &&
-		    catacal_export_opencv(stage_output(set, cfg.opencv), &params, &diag))
+		    catacal_export_opencv_quasi(stage_output(set, cfg.opencv), &params, &qx, &diag))
 			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.opencv, diag.msg);
 		if (cfg.kalibr &&
-		    catacal_export_kalibr(stage_output(set, cfg.kalibr), &params, cfg.rostopic, &diag))
+		    catacal_export_kalibr_quasi(stage_output(set, cfg.kalibr), &params, &qx, cfg.rostopic,
+		                                &diag))
 			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.kalibr, diag.msg);
 	}
 	if (cfg.overlay && write_overlay(cfg.overlay, stage_output(set, cfg.overlay), &img, r.ch->det,

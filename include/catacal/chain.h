@@ -49,6 +49,7 @@
 #include "image.h"
 #include "params.h"
 #include "pattern.h"
+#include "quasi.h"
 #include "validate.h"
 
 #ifdef __cplusplus
@@ -83,6 +84,14 @@ struct catacal_chain_options {
 			         nested fits calls for them (CATACAL_CHAIN_SELECT_LEVEL) */
 	int has_lens;       /**< 1: the camera lens lens[] is given, a fixed input */
 	double lens[4];     /**< k1, k2, p1, p2, OpenCV radtan (catacal/model.h) */
+	/* appended after 0.2.0 */
+	double mirror_c_mm; /**< > 0: also fit the quasi-central extension (the mirror's tilt
+	                         about its focus, catacal/quasi.h), the foci this far apart,
+	                         mm (0 .. 1e5); the F-test selects it; default 0: off */
+	int pinhole_offset; /**< with mirror_c_mm: the lateral pinhole offset too; default 0 */
+	int lens_probe;     /**< 1: probe an accepted calibration without a given lens for a
+	                         camera lens the model absorbs (catacal_validate_lens_probe()):
+	                         a warning (c->lens_note), not a refusal; default 1 */
 };
 
 /** Fill @p o with the defaults above (and o->size). */
@@ -166,6 +175,25 @@ struct catacal_chain {
 	int lens_suspected; /**< 1: a strong camera lens explains what the plain model cannot */
 	double lens_k1;	    /**< the probe's k1 (a hint only: one image cannot measure it) */
 	double lens_ratio;  /**< the fit test's ratio with that lens */
+	/* appended after 0.2.0: the quasi-central extension (options mirror_c_mm) */
+	int quasi_tried;    /**< 1: the extension was fitted (stage solve) */
+	int quasi_rc;       /**< catacal_quasi_fit_sources()'s code (its failure is no failure
+	                         of the chain: the single-viewpoint model stays) */
+	struct catacal_quasi quasi; /**< the fit the F-test kept (the extension zero if it
+	                                 dropped it) */
+	struct catacal_quasi_fit_report qrep; /**< the extended fit and its F-test */
+	int quasi_kept;     /**< 1: the F-test selected the extension and the acceptance tested
+	                         the extended model: the calibration is c->quasi
+	                         (catacal_chain_params_quasi()); c->model, c->res stay the
+	                         single-viewpoint fit's */
+	struct catacal_fit_test fit_svp; /**< with quasi_kept: the single-viewpoint model's
+	                                      fit test (c->fit is the extended model's) */
+	char model_note[CATACAL_DIAG_MAX + 200]; /**< which model and why, for people */
+	/* the lens probe of an accepted calibration (options lens_probe) */
+	int lens_probed;    /**< 1: probed (lens holds the result) */
+	struct catacal_lens_probe lens; /**< the probe */
+	char lens_note[CATACAL_DIAG_MAX + 200]; /**< a warning for people when the probe finds
+	                                             a lens, or "" */
 };
 
 /**
@@ -273,6 +301,12 @@ CATACAL_API void catacal_chain_validate(struct catacal_chain *c,
  * chain again with radial lenses k1 = -0.6 .. 0.4 (step 0.05) given; if one of them is
  * plausible and passes the same fit test, the lens is the likely cause and the refusal
  * says so (c->lens_suspected; CATACAL_E_SOLVE_POOR_FIT, the poor-fit verdict).
+ * With o->mirror_c_mm and the extension selected by its F-test (c->qrep.keep), the test
+ * is the extended model's (catacal_validate_fit_test_quasi(), plausibility of its
+ * single-viewpoint part): a tilted mirror the extended model explains is accepted with
+ * c->quasi_kept, c->model_note saying which model and why, c->fit_svp the refused
+ * single-viewpoint test. An accepted calibration without a given lens is then probed for
+ * a camera lens the model absorbs (o->lens_probe; c->lens_note warns, the verdict stays).
  * Fills c->verdict, c->accept_rc, c->fit, c->fit_note and c->verdict_msg.
  * @return CATACAL_OK, CATACAL_E_MODEL_IMPLAUSIBLE (or another model code) or
  *         CATACAL_E_SOLVE_POOR_FIT.
@@ -280,6 +314,16 @@ CATACAL_API void catacal_chain_validate(struct catacal_chain *c,
 CATACAL_API int catacal_chain_accept(struct catacal_chain *c,
 				     const struct catacal_chain_options *o, int width,
 				     int height, const struct catacal_pattern *pat);
+
+/**
+ * The *.params record of the calibration with its quasi-central part: @p p as
+ * catacal_chain_params() but, with c->quasi_kept, the model c->quasi.m, and @p x the
+ * extension (its sd, the F-test, both residuals); x->has_quasi 0 otherwise. Write them
+ * with catacal_params_write_quasi(), export with catacal_export_opencv_quasi().
+ */
+CATACAL_API void catacal_chain_params_quasi(const struct catacal_chain *c, int width,
+                                            int height, struct catacal_params *p,
+                                            struct catacal_params_quasi *x);
 
 /** The *.params record of the calibration, for a @p width x @p height image. */
 CATACAL_API void catacal_chain_params(const struct catacal_chain *c, int width, int height,

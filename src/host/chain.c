@@ -11,6 +11,10 @@
 #include "catacal/rng.h"
 #include "host.h"
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 /* the options of version 0.2 (the first with a size): a caller may not pass fewer */
 #define OPTIONS_V1_SIZE (offsetof(struct catacal_chain_options, lens) + 4 * sizeof(double))
 
@@ -25,6 +29,7 @@ void catacal_chain_options_default(struct catacal_chain_options *o)
 	o->xval_reps = 100;
 	o->jackknife = 1;
 	o->seed = 1;
+	o->lens_probe = 1;
 }
 
 /*
@@ -51,6 +56,10 @@ static int options_get(const struct catacal_chain_options *in, struct catacal_ch
 	o->size = sizeof *o;
 	if (!(o->sigma > 0.0) && o->noise > 0.0)
 		o->sigma = o->noise; /* given points with added noise: that is their noise */
+	if (!(o->mirror_c_mm >= 0.0 && o->mirror_c_mm <= 1e5))
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+					"chain options: mirror_c_mm %g: the focal distance must be 0 .. "
+					"1e5 mm", o->mirror_c_mm);
 	if (!(o->aspect >= 0.5 && o->aspect <= 2.0) || !(o->noise >= 0.0 && o->noise <= 100.0) ||
 	    !(o->sigma >= 0.0) || !(o->huber >= 0.0) || o->xval_reps < 0 || o->xval_points < 0 ||
 	    (o->has_centre && !(isfinite(o->centre[0]) && isfinite(o->centre[1]))))
@@ -514,6 +523,60 @@ static int solve_auto(struct catacal_chain *c, const struct catacal_chain_option
 	return CATACAL_OK;
 }
 
+/*
+ * The independent errors among c's 2 n coordinates: 2 per line and 5 per circle of the
+ * detection (catacal_validate_detect_noise()), 0 (all 2 n) for given points or with
+ * added noise. Optionally the predicted variances (vt, vr: n each, or NULL).
+ */
+static int noise_sources(const struct catacal_chain *c, const struct catacal_chain_options *o,
+			 double u0, double v0, double *vt, double *vr)
+{
+	double *t = vt, *r = vr;
+	int sources = 0, i;
+
+	if (!c->detected)
+		return 0;
+	if (!t)
+		t = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *t);
+	if (!r)
+		r = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *r);
+	if (t && r &&
+	    catacal_validate_detect_noise(c->det, c->pts, c->n, u0, v0, c->line_rho,
+					  c->circle_rho, t, r, &sources) != CATACAL_OK)
+		sources = -1;
+	if (t && r && sources >= 0)
+		for (i = 0; i < c->n; i++) {
+			t[i] += o->noise * o->noise;
+			r[i] += o->noise * o->noise;
+		}
+	if (o->noise > 0.0 && sources > 0)
+		sources = 0; /* the added noise is independent for every coordinate */
+	if (t != vt)
+		free(t);
+	if (r != vr)
+		free(r);
+	return sources;
+}
+
+/*
+ * The quasi-central extension from the single-viewpoint solution (catacal/quasi.h), its
+ * F-test counting the detector's independent errors. Its failure leaves the model alone.
+ */
+static void quasi_fit(struct catacal_chain *c, const struct catacal_chain_options *o)
+{
+	struct catacal_quasi_fit_options qo;
+	int sources = noise_sources(c, o, c->model.u0, c->model.v0, NULL, NULL);
+
+	catacal_quasi_fit_options_default(&qo);
+	qo.fit_pinhole = o->pinhole_offset;
+	qo.fit_aspect = c->co.solve.fit_aspect;
+	qo.fit_pattern_tilt = c->co.solve.fit_tilt;
+	c->quasi_tried = 1;
+	catacal_quasi_from_model(&c->quasi, &c->model, o->mirror_c_mm);
+	c->quasi_rc = catacal_quasi_fit_sources(c->pts, c->n, &qo, sources > 0 ? sources : 0,
+						&c->quasi, &c->qrep);
+}
+
 static int solve(struct catacal_chain *c, const struct catacal_chain_options *o,
 		 struct catacal_diag *diag)
 {
@@ -529,6 +592,8 @@ static int solve(struct catacal_chain *c, const struct catacal_chain_options *o,
 	rc = wall_residuals(c);
 	if (rc)
 		catacal_diag_set(diag, rc, "validation: residuals: %s", catacal_strerror(rc));
+	if (!rc && o->mirror_c_mm > 0.0)
+		quasi_fit(c, o);
 	return rc;
 }
 
@@ -653,6 +718,32 @@ void catacal_chain_params(const struct catacal_chain *c, int width, int height,
 	p->residual_rms_px = c->res.rms_px;
 	p->residual_max_px = c->res.max_px;
 	p->residual_points = c->res.points;
+}
+
+void catacal_chain_params_quasi(const struct catacal_chain *c, int width, int height,
+				struct catacal_params *p, struct catacal_params_quasi *x)
+{
+	catacal_chain_params(c, width, height, p);
+	memset(x, 0, sizeof *x);
+	if (!c->quasi_kept)
+		return;
+	p->model = c->quasi.m;
+	x->has_quasi = 1;
+	x->c_mm = c->quasi.c_mm;
+	memcpy(x->tilt, c->quasi.tilt, sizeof x->tilt);
+	memcpy(x->pinhole, c->quasi.pinhole, sizeof x->pinhole);
+	x->sd_tilt[0] = c->qrep.sd[CATACAL_Q_TILT_X];
+	x->sd_tilt[1] = c->qrep.sd[CATACAL_Q_TILT_Y];
+	x->sd_pinhole[0] = c->qrep.sd[CATACAL_Q_PIN_X];
+	x->sd_pinhole[1] = c->qrep.sd[CATACAL_Q_PIN_Y];
+	x->f_stat = c->qrep.f_stat > 0.0 ? c->qrep.f_stat : 0.0;
+	x->p_value = c->qrep.p_value > 0.0 ? c->qrep.p_value : 0.0;
+	x->svp_rms_px = c->qrep.rms_start_px;
+	x->rms_px = c->qrep.rms_px;
+	/* the sd of the 8 are the extended fit's; the residuals the single-viewpoint fit's */
+	if (p->has_sd)
+		memcpy(p->sd, c->qrep.sd, sizeof p->sd);
+	p->has_residuals = 0;
 }
 
 /*
@@ -819,15 +910,127 @@ out:
  * The acceptance: plausible, then the fit test; a refusal probed for a strong lens. This
  * is the one function that decides (catacal_chain_accept() only times and records it).
  */
+/*
+ * The extended model selected by its F-test: plausible (its single-viewpoint part) and
+ * its own goodness-of-fit test against the same noise as the plain model's.
+ */
+static int accept_quasi(struct catacal_chain *c, const struct catacal_chain_options *o,
+			int width, int height, const struct catacal_pattern *pat)
+{
+	const struct catacal_quasi *q = &c->quasi;
+	struct catacal_fit_test ft;
+	struct catacal_diag diag;
+	double *vt = NULL, *vr = NULL, tilt = hypot(q->tilt[0], q->tilt[1]) * 180.0 / M_PI;
+	int rc, sources = 0;
+
+	c->fit_svp = c->fit;
+	rc = catacal_validate_plausible(&q->m, width, height, pat, &diag);
+	if (rc) {
+		c->verdict = CATACAL_CHAIN_IMPLAUSIBLE;
+		snprintf(c->verdict_msg, sizeof c->verdict_msg,
+			 "the quasi-central model (mirror tilt %.3f deg) is implausible: %s", tilt,
+			 diag.msg);
+		return rc;
+	}
+	memset(&ft, 0, sizeof ft);
+	if (c->detected) {
+		vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
+		vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
+		if (!vt || !vr)
+			rc = CATACAL_E_NOMEM;
+		else if ((sources = noise_sources(c, o, q->m.u0, q->m.v0, vt, vr)) < 0)
+			rc = CATACAL_E_RANGE;
+		else
+			rc = catacal_validate_fit_test_quasi(q, c->pts, c->n, vt, vr, 0.0, sources,
+							     c->qrep.nfree, &ft);
+	} else if (o->sigma > 0.0) {
+		rc = catacal_validate_fit_test_quasi(q, c->pts, c->n, NULL, NULL, o->sigma, 0,
+						     c->qrep.nfree, &ft);
+	} else {
+		rc = -1; /* not testable: as the plain model, accepted untested */
+	}
+	free(vt);
+	free(vr);
+	if (rc > 0 || rc < -1 || (rc == 0 && ft.poor)) {
+		c->verdict = CATACAL_CHAIN_POOR_FIT;
+		if (rc == 0) {
+			c->fit = ft;
+			snprintf(c->verdict_msg, sizeof c->verdict_msg,
+				 "poor fit even with the mirror's tilt (%.3f deg) in the model: the "
+				 "reprojection error is %.3g times the measurement noise (%.3g px "
+				 "against %.3g px; the single-viewpoint model %.3g times): the mirror "
+				 "or the camera is misaligned in a way the quasi-central model does not "
+				 "describe, or the pattern is not what its file says",
+				 tilt, ft.ratio, ft.rms_px, ft.noise_px, c->fit_svp.ratio);
+		} else {
+			snprintf(c->verdict_msg, sizeof c->verdict_msg,
+				 "the quasi-central model could not be tested: %s",
+				 catacal_strerror(rc));
+		}
+		return CATACAL_E_SOLVE_POOR_FIT;
+	}
+	if (rc == 0)
+		c->fit = ft;
+	c->quasi_kept = 1;
+	c->verdict = CATACAL_CHAIN_ACCEPTED;
+	c->verdict_msg[0] = '\0';
+	snprintf(c->model_note, sizeof c->model_note,
+		 "quasi-central: the mirror is tilted %.3f deg (sd %.3f) about its focus%s; the "
+		 "F-test selected it over the single-viewpoint model (F = %.4g, p = %.2g, level "
+		 "%g), whose residual is %.3g px%s, against %.3g px with the tilt",
+		 tilt,
+		 hypot(c->qrep.sd[CATACAL_Q_TILT_X], c->qrep.sd[CATACAL_Q_TILT_Y]) / sqrt(2.0) *
+		     180.0 / M_PI,
+		 o->pinhole_offset ? ", with the lateral pinhole offset" : "", c->qrep.f_stat,
+		 c->qrep.p_value, CATACAL_CHAIN_SELECT_LEVEL, c->qrep.rms_start_px,
+		 c->fit_svp.tested ? " (refused alone)" : "", c->qrep.rms_px);
+	return CATACAL_OK;
+}
+
+/* An accepted calibration: would a camera lens explain the data better? A warning. */
+static void lens_warning(struct catacal_chain *c, const struct catacal_chain_options *o)
+{
+	int sources = noise_sources(c, o, c->model.u0, c->model.v0, NULL, NULL);
+
+	if (catacal_validate_lens_probe(c->pts, c->n, &c->model, &c->co.solve,
+					sources > 0 ? sources : 0, &c->lens) != CATACAL_OK)
+		return;
+	c->lens_probed = 1;
+	if (c->lens.suspected)
+		snprintf(c->lens_note, sizeof c->lens_note,
+			 "the data show a camera lens the model absorbs into k and alpha: a radial "
+			 "k1 of about %.2f fits better (F = %.3g, p = %.2g, below %g), and the rays "
+			 "of the two explanations differ by up to %.2f deg over the field. One image "
+			 "cannot measure the lens: calibrate it first (e.g. OpenCV calibrateCamera) "
+			 "and pass --lens k1,k2,p1,p2",
+			 c->lens.k1, c->lens.f_stat, c->lens.p_value, c->lens.level,
+			 c->lens.ray_max_deg);
+}
+
 static int accept(struct catacal_chain *c, const struct catacal_chain_options *o, int width,
 		  int height, const struct catacal_pattern *pat)
 {
 	int rc = accept_plain(c, o, width, height, pat);
 
 	c->lens_suspected = 0;
+	c->quasi_kept = 0;
+	c->lens_probed = 0;
+	c->model_note[0] = c->lens_note[0] = '\0';
+	memset(&c->fit_svp, 0, sizeof c->fit_svp);
+	if (c->quasi_tried && c->quasi_rc == CATACAL_OK && c->qrep.keep)
+		return accept_quasi(c, o, width, height, pat);
 	if (rc != CATACAL_OK && !catacal_model_has_lens(&c->model) &&
 	    (c->detected || o->sigma > 0.0) && lens_probe(c, o, width, height, pat))
 		return lens_refusal(c);
+	if (rc == CATACAL_OK && o->lens_probe && !catacal_model_has_lens(&c->model) &&
+	    (c->detected || o->sigma > 0.0))
+		lens_warning(c, o);
+	if (rc == CATACAL_OK)
+		snprintf(c->model_note, sizeof c->model_note, "single-viewpoint%s",
+			 c->quasi_tried ? c->quasi_rc == CATACAL_OK
+					      ? ": the F-test did not call for the mirror's tilt"
+					      : ": the quasi-central fit failed"
+					: "");
 	return rc;
 }
 
