@@ -500,6 +500,70 @@ START_TEST(t_fit_auto)
 }
 END_TEST
 
+/* the lens probe of an accepted calibration: a mild lens the plain model absorbs is found
+   (k1 and k2), none is claimed without a lens; the rays at stake are stated */
+START_TEST(t_lens_probe)
+{
+	static const double cases[][3] = {{0.0, 0.0, 0}, {-0.1, 0.0, 1}, {0.0, 0.08, 1}};
+	struct catacal_pattern pat;
+	struct catacal_point pts[CATACAL_PATTERN_MAX_POINTS];
+	size_t c;
+
+	catacal_pattern_default(&pat);
+	for (c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+		struct catacal_calib_options o;
+		struct catacal_diag diag;
+		struct catacal_model m, e;
+		struct catacal_lens_probe lp;
+		struct catacal_rng rng;
+		int j, i, n = 0;
+
+		lens_model(&m, cases[c][0], cases[c][1], 0.0, 0.0);
+		catacal_rng_seed(&rng, 40 + c);
+		for (j = 0; j < pat.vertical_lines; j++)
+			for (i = 0; i < pat.horizontal_lines; i++) {
+				pts[n].line = j;
+				pts[n].circle = i;
+				catacal_pattern_point(&pat, j, i, pts[n].pw);
+				if (catacal_model_project(&m, pts[n].pw, pts[n].px) == CATACAL_OK &&
+				    hypot(pts[n].px[0] - m.u0, pts[n].px[1] - m.v0) > 0.104 * m.alpha) {
+					pts[n].px[0] += 0.005 * catacal_rng_normal(&rng);
+					pts[n].px[1] += 0.005 * catacal_rng_normal(&rng);
+					n++;
+				}
+			}
+		catacal_calib_options_default(&o);
+		catacal_model_default(&e);
+		ck_assert_int_eq(catacal_calib_solve(pts, n, &o, &e, NULL, &diag), CATACAL_OK);
+		ck_assert_int_eq(catacal_validate_lens_probe(pts, n, &e, &o.solve, 0, &lp), CATACAL_OK);
+		ck_assert_int_eq(lp.tested, 1);
+		ck_assert_msg(lp.suspected == (int)cases[c][2], "case %d: p %g (k1 %g, k2 %g)", (int)c,
+		              lp.p_value, lp.k1, lp.k2);
+		ck_assert(lp.rms1_px <= lp.rms0_px && lp.p_value >= 0.0 && lp.p_value <= 1.0);
+		if (cases[c][2]) {
+			/* the rays of the two explanations differ, and the probe's is the closer to
+			   the truth (k1 and k2 are nearly interchangeable here: either may win) */
+			struct catacal_ray_error r_plain, r_lens;
+
+			ck_assert_msg(lp.ray_max_deg > 0.1, "case %d: rays %g deg", (int)c,
+			              lp.ray_max_deg);
+			ck_assert_int_eq(catacal_ray_error(&m, &e, 0.1 * m.alpha, 0.0, 10, 36, &r_plain),
+			                 CATACAL_OK);
+			ck_assert_int_eq(catacal_ray_error(&m, &lp.with_lens, 0.1 * m.alpha, 0.0, 10, 36,
+			                                   &r_lens),
+			                 CATACAL_OK);
+			ck_assert_msg(r_lens.mean_deg < 0.5 * r_plain.mean_deg,
+			              "case %d: rays %g deg with the probe's lens, %g without", (int)c,
+			              r_lens.mean_deg, r_plain.mean_deg);
+		}
+		/* a lens given: nothing to probe */
+		e.lens[0] = 0.01;
+		ck_assert_int_eq(catacal_validate_lens_probe(pts, n, &e, &o.solve, 0, &lp),
+		                 CATACAL_E_INVAL);
+	}
+}
+END_TEST
+
 Suite *catacal_suite_lens(void);
 Suite *catacal_suite_lens(void)
 {
@@ -516,6 +580,7 @@ Suite *catacal_suite_lens(void)
 	tcase_add_test(tc, t_lut_through_lens);
 	tcase_add_test(tc, t_f_sf);
 	tcase_add_test(tc, t_fit_auto);
+	tcase_add_test(tc, t_lens_probe);
 	suite_add_tcase(s, tc);
 	return s;
 }

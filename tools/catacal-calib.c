@@ -353,9 +353,9 @@ static void report_verdict(FILE *f, const struct result *r)
 	if (r->ch->lens_note[0])
 		fprintf(f, "  WARNING: %s\n", r->ch->lens_note);
 	else if (r->ch->lens_probed)
-		fprintf(f, "  camera lens probe: no lens called for (best k1 %.3f, p = %.2g; a lens "
-		           "below what the data resolve can still bend the rays)\n",
-		        r->ch->lens.k1, r->ch->lens.p_value);
+		fprintf(f, "  camera lens probe: no lens called for (best k1 %.3f, k2 %.3f, p = %.2g; "
+		           "a lens below what the data resolve can still bend the rays)\n",
+		        r->ch->lens.k1, r->ch->lens.k2, r->ch->lens.p_value);
 	if (r->accepted)
 		fprintf(f, "  verdict: accepted (physically plausible%s)\n",
 		        ft->tested ? ", and the model explains the data" : "");
@@ -726,6 +726,8 @@ static void report_json(FILE *f, const struct result *r)
 	if (r->ch->lens_probed) {
 		fprintf(f, ", \"lens_probe\": {\"k1\": ");
 		jnum(f, r->ch->lens.k1);
+		fprintf(f, ", \"k2\": ");
+		jnum(f, r->ch->lens.k2);
 		fprintf(f, ", \"p_value\": ");
 		jnum(f, r->ch->lens.p_value);
 		fprintf(f, ", \"suspected\": %s, \"ray_max_deg\": ", r->ch->lens.suspected ? "true" : "false");

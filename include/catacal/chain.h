@@ -156,9 +156,12 @@ struct catacal_chain {
 	double *errors;			 /**< per point, px (owned) */
 	/* fit_auto: the F-tests of the groups tried (0: aspect, 1: tilts) */
 	int sel_tried[2]; /**< 1: that group was tested */
-	double sel_f[2];  /**< F = ((SSE_0 - SSE_1) / q) / (SSE_1 / (2 n - p_1)) */
-	int sel_df[2][2]; /**< its degrees of freedom (q, 2 n - p_1) */
-	double sel_p[2];  /**< P(F(q, 2 n - p_1) >= F) */
+	double sel_f[2];  /**< F = ((SSE_0 - SSE_1) / q) / (SSE_1 / (2 n - p_1)) nu / (2 n - p_1):
+	                       nu = sources - p_1 independent errors (2 per line and 5 per circle
+	                       of the detection, catacal_validate_detect_noise(); 2 n - p_1 for
+	                       given points or added noise) */
+	int sel_df[2][2]; /**< its degrees of freedom (q, nu) */
+	double sel_p[2];  /**< P(F(q, nu) >= F) */
 	/* the validation */
 	int has_xval;			      /**< xv is valid */
 	struct catacal_crossval xv;	      /**< cross-validation */

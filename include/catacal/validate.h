@@ -284,23 +284,29 @@ CATACAL_API double catacal_validate_f_sf(double f, int d1, int d2);
 #define CATACAL_LENS_PROBE_STEP 0.05
 #define CATACAL_LENS_PROBE_STEPS_NEG 12
 #define CATACAL_LENS_PROBE_STEPS_POS 8
+/** ... and of k2: the same steps, 6 each way (-0.3 .. 0.3). */
+#define CATACAL_LENS_PROBE_STEPS_K2 6
 
 /** What catacal_validate_lens_probe() found. */
 struct catacal_lens_probe {
 	int tested;           /**< 1 if run */
-	double k1;            /**< the radial k1 that explains the data best (a hint: one image
-	                           cannot tell k1 from k and alpha well) */
+	int coef;             /**< the coefficient that explains the data best:
+	                           CATACAL_LENS_K1 or CATACAL_LENS_K2 */
+	double value;         /**< its value (a hint: one image cannot tell a radial lens from
+	                           k and alpha well) */
+	double k1;            /**< the best k1 alone (k2 = 0) */
+	double k2;            /**< the best k2 alone (k1 = 0) */
 	double rms0_px;       /**< residual RMS per coordinate without a lens, px */
-	double rms1_px;       /**< with that k1, px */
-	double f_stat;        /**< F of the one parameter k1, scaled for shared errors */
+	double rms1_px;       /**< with that coefficient, px */
+	double f_stat;        /**< F of that one coefficient, scaled for shared errors */
 	int df2;              /**< its denominator degrees of freedom, nu */
-	double p_value;       /**< P(F(1, nu) >= f_stat) */
+	double p_value;       /**< 2 P(F(1, nu) >= F), the better of the two (Bonferroni), <= 1 */
 	double level;         /**< CATACAL_LENS_PROBE_LEVEL */
 	int suspected;        /**< 1: p_value < level: the data call for a camera lens */
-	double ray_mean_deg;  /**< angle between the rays of the two explanations (no lens, the
-	                           lens k1) from 0.1 alpha to 0.98 of the asymptote radius */
+	double ray_mean_deg;  /**< angle between the rays of the two explanations (no lens, that
+	                           coefficient) from 0.1 alpha to 0.98 of the asymptote radius */
 	double ray_max_deg;
-	struct catacal_model with_lens; /**< the calibration with that k1 */
+	struct catacal_model with_lens; /**< the calibration with that coefficient */
 };
 
 /**
@@ -308,9 +314,10 @@ struct catacal_lens_probe {
  * distortion k1 is nearly a change of k and alpha on one cylinder image, so a mild lens
  * leaves a small residual and passes the fit test while its rays go astray. The probe
  * refits (catacal_solve_refine(), options @p so or the defaults, wall and optional
- * parameters as there) with k1 held on the grid above and refined by golden section,
- * and tests the best k1 with the nested F-test, its statistic scaled by nu / (2 n - p)
- * for @p sources independent errors (catacal_validate_detect_noise(); <= 0: 2 n). A
+ * parameters as there) with k1 (k2 = 0), then k2 (k1 = 0), held on the grids above and
+ * refined by golden section, and tests the better with the nested F-test (one parameter,
+ * two tried: twice its p-value), its statistic scaled by nu / (2 n - p) for @p sources
+ * independent errors (catacal_validate_detect_noise(); <= 0: 2 n). A
  * significant k1 means the data show a lens the model absorbs; the ray angle between the
  * two explanations says what is at stake. It cannot show a lens the data do not
  * distinguish (bench_lens measures where that is).

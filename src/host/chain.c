@@ -452,6 +452,9 @@ static int solve_once(struct catacal_chain *c, const struct catacal_chain_option
  * --fit auto: forward selection by the F-test. Each group not yet in is fitted on top of
  * the current model; the most significant one joins if its p-value is below the level.
  */
+static int noise_sources(const struct catacal_chain *c, const struct catacal_chain_options *o,
+			 double u0, double v0, double *vt, double *vr);
+
 static int solve_auto(struct catacal_chain *c, const struct catacal_chain_options *o,
 		      struct catacal_diag *diag)
 {
@@ -460,7 +463,7 @@ static int solve_auto(struct catacal_chain *c, const struct catacal_chain_option
 	struct catacal_calib_report best_r;
 	struct catacal_calib_options best_co;
 	double sse_cur;
-	int rc, g, nfit_cur, in[2] = {0, 0};
+	int rc, g, nfit_cur, in[2] = {0, 0}, sources;
 
 	memset(c->sel_tried, 0, sizeof c->sel_tried);
 	t.fit_aspect = t.fit_tilt = 0;
@@ -469,6 +472,9 @@ static int solve_auto(struct catacal_chain *c, const struct catacal_chain_option
 		return rc;
 	sse_cur = c->cr.lm.rms_px * c->cr.lm.rms_px * c->n;
 	nfit_cur = c->cr.lm.nfit;
+	/* the errors of the points of one line or circle are one error of the detector's fit:
+	   the test counts the independent ones (as the goodness-of-fit test does) */
+	sources = noise_sources(c, o, c->model.u0, c->model.v0, NULL, NULL);
 	best_m = c->model;
 	best_r = c->cr;
 	best_co = c->co;
@@ -481,7 +487,7 @@ static int solve_auto(struct catacal_chain *c, const struct catacal_chain_option
 
 		for (g = 0; g < 2; g++) {
 			double sse, f;
-			int q = g == 0 ? 1 : 2, d2;
+			int q = g == 0 ? 1 : 2, d2, nu;
 
 			if (in[g])
 				continue;
@@ -495,11 +501,17 @@ static int solve_auto(struct catacal_chain *c, const struct catacal_chain_option
 			if (d2 < 1 || q < 1)
 				continue;
 			f = sse > 0.0 ? ((sse_cur - sse) / q) / (sse / d2) : 0.0;
+			/* nu independent errors instead of 2 n: F nu / (2 n - p) follows F(q, nu)
+			   (the Satterthwaite scaling of catacal_validate_fit_test()) */
+			nu = sources > 0 && sources < 2 * c->n ? sources - c->cr.lm.nfit : d2;
+			if (nu < 1)
+				nu = 1;
+			f *= (double)nu / d2;
 			c->sel_tried[g] = 1;
 			c->sel_f[g] = f;
 			c->sel_df[g][0] = q;
-			c->sel_df[g][1] = d2;
-			c->sel_p[g] = catacal_chain_f_sf(f, q, d2);
+			c->sel_df[g][1] = nu;
+			c->sel_p[g] = catacal_chain_f_sf(f, q, nu);
 			if (c->sel_p[g] < pbest) {
 				pbest = c->sel_p[g];
 				pick = g;
@@ -999,11 +1011,12 @@ static void lens_warning(struct catacal_chain *c, const struct catacal_chain_opt
 	if (c->lens.suspected)
 		snprintf(c->lens_note, sizeof c->lens_note,
 			 "the data show a camera lens the model absorbs into k and alpha: a radial "
-			 "k1 of about %.2f fits better (F = %.3g, p = %.2g, below %g), and the rays "
+			 "%s of about %.2f fits better (F = %.3g, p = %.2g, below %g), and the rays "
 			 "of the two explanations differ by up to %.2f deg over the field. One image "
 			 "cannot measure the lens: calibrate it first (e.g. OpenCV calibrateCamera) "
 			 "and pass --lens k1,k2,p1,p2",
-			 c->lens.k1, c->lens.f_stat, c->lens.p_value, c->lens.level,
+			 c->lens.coef == CATACAL_LENS_K2 ? "k2" : "k1", c->lens.value, c->lens.f_stat,
+			 c->lens.p_value, c->lens.level,
 			 c->lens.ray_max_deg);
 }
 

@@ -662,20 +662,84 @@ double catacal_validate_f_sf(double f, int d1, int d2)
 	return inc_beta((double)d2 / (d2 + d1 * f), 0.5 * d2, 0.5 * d1);
 }
 
-/* The residual sum of squares of the refit from @p start with the lens's k1 = @p k1. */
-static double sse_with_k1(const struct catacal_point *pts, int n, const struct catacal_model *start,
-                          const struct catacal_solve_options *so, double k1,
-                          struct catacal_model *out)
+/* The residual sum of squares of the refit from @p start with the lens coefficient
+   @p coef (enum catacal_lens_coef) = @p v. */
+static double sse_with(const struct catacal_point *pts, int n, const struct catacal_model *start,
+                       const struct catacal_solve_options *so, int coef, double v,
+                       struct catacal_model *out)
 {
 	struct catacal_solve_report r;
 	struct catacal_model m = *start;
 
-	m.lens[CATACAL_LENS_K1] = k1;
+	m.lens[coef] = v;
 	if (catacal_solve_refine(pts, n, &m, so, &r) != CATACAL_OK)
 		return -1.0;
 	if (out)
 		*out = m;
 	return r.rms_px * r.rms_px * n; /* rms over points of the 2-D error: the SSE / n */
+}
+
+/*
+ * The profile of the SSE over one radial coefficient: a grid from 0 outwards (each refit
+ * started from its neighbour's), then golden-section search around the grid's best.
+ * @return the best SSE (s0 if none is better), its value in *best_v, model in *best.
+ */
+static double profile(const struct catacal_point *pts, int n, const struct catacal_model *cur,
+                      const struct catacal_solve_options *so, int coef, double step, int nneg,
+                      int npos, double s0, double *best_v, struct catacal_model *best)
+{
+	const double g = 0.5 * (sqrt(5.0) - 1.0);
+	struct catacal_model t, r;
+	double sb = s0, lo, hi, a, b, fa, fb, k, s;
+	int dir, i;
+
+	*best = *cur;
+	*best_v = 0.0;
+	for (dir = -1; dir <= 1; dir += 2) {
+		t = *cur;
+		for (i = 1; i <= (dir < 0 ? nneg : npos); i++) {
+			k = dir * step * i;
+			s = sse_with(pts, n, &t, so, coef, k, &r);
+			if (s < 0.0)
+				break;
+			t = r;
+			if (s < sb) {
+				sb = s;
+				*best = r;
+				*best_v = k;
+			}
+		}
+	}
+	lo = *best_v - step;
+	hi = *best_v + step;
+	a = hi - g * (hi - lo);
+	b = lo + g * (hi - lo);
+	t = *best;
+	fa = sse_with(pts, n, &t, so, coef, a, NULL);
+	fb = sse_with(pts, n, &t, so, coef, b, NULL);
+	for (i = 0; i < 30 && fa >= 0.0 && fb >= 0.0; i++) {
+		if (fa < fb) {
+			hi = b;
+			b = a;
+			fb = fa;
+			a = hi - g * (hi - lo);
+			fa = sse_with(pts, n, &t, so, coef, a, NULL);
+		} else {
+			lo = a;
+			a = b;
+			fa = fb;
+			b = lo + g * (hi - lo);
+			fb = sse_with(pts, n, &t, so, coef, b, NULL);
+		}
+	}
+	k = 0.5 * (lo + hi);
+	s = sse_with(pts, n, &t, so, coef, k, &r);
+	if (s >= 0.0 && s < sb) {
+		sb = s;
+		*best = r;
+		*best_v = k;
+	}
+	return sb;
 }
 
 int catacal_validate_lens_probe(const struct catacal_point *pts, int n,
@@ -684,10 +748,10 @@ int catacal_validate_lens_probe(const struct catacal_point *pts, int n,
                                 struct catacal_lens_probe *out)
 {
 	struct catacal_solve_options def;
-	struct catacal_model cur, best, t;
+	struct catacal_model cur, b1, b2;
 	struct catacal_ray_error re;
-	double s0, sb, lo, hi, a, b, fa, fb, g = 0.5 * (sqrt(5.0) - 1.0), k;
-	int rc, i, dir, nfit, dof, nu;
+	double s0, s1, s2, v1, v2, sb, p1, p2;
+	int rc, nfit, dof, nu;
 
 	if (!pts || !m || !out)
 		return CATACAL_E_INVAL;
@@ -704,84 +768,40 @@ int catacal_validate_lens_probe(const struct catacal_point *pts, int n,
 	nfit = CATACAL_NPARAMS + (so->fit_aspect ? 1 : 0) + (so->fit_tilt ? 2 : 0) + 1;
 	if (2 * n <= nfit + 1)
 		return CATACAL_E_SOLVE_FEW_POINTS;
-	s0 = sse_with_k1(pts, n, m, so, 0.0, &cur);
+	s0 = sse_with(pts, n, m, so, CATACAL_LENS_K1, 0.0, &cur);
 	if (s0 < 0.0)
 		return CATACAL_E_SOLVE;
-	/* a profile over k1 on a grid of ordinary lenses, each refit started from its
-	   neighbour's, then golden-section search around the best */
-	best = cur;
-	sb = s0;
-	out->k1 = 0.0;
-	for (dir = -1; dir <= 1; dir += 2) {
-		t = cur;
-		for (i = 1; i <= (dir < 0 ? CATACAL_LENS_PROBE_STEPS_NEG : CATACAL_LENS_PROBE_STEPS_POS);
-		     i++) {
-			struct catacal_model r;
-			double s;
-
-			k = dir * CATACAL_LENS_PROBE_STEP * i;
-			s = sse_with_k1(pts, n, &t, so, k, &r);
-			if (s < 0.0)
-				break;
-			t = r;
-			if (s < sb) {
-				sb = s;
-				best = r;
-				out->k1 = k;
-			}
-		}
-	}
-	lo = out->k1 - CATACAL_LENS_PROBE_STEP;
-	hi = out->k1 + CATACAL_LENS_PROBE_STEP;
-	a = hi - g * (hi - lo);
-	b = lo + g * (hi - lo);
-	fa = sse_with_k1(pts, n, &best, so, a, NULL);
-	fb = sse_with_k1(pts, n, &best, so, b, NULL);
-	for (i = 0; i < 30 && fa >= 0.0 && fb >= 0.0; i++) {
-		if (fa < fb) {
-			hi = b;
-			b = a;
-			fb = fa;
-			a = hi - g * (hi - lo);
-			fa = sse_with_k1(pts, n, &best, so, a, NULL);
-		} else {
-			lo = a;
-			a = b;
-			fa = fb;
-			b = lo + g * (hi - lo);
-			fb = sse_with_k1(pts, n, &best, so, b, NULL);
-		}
-	}
-	k = 0.5 * (lo + hi);
-	{
-		struct catacal_model r;
-		double s = sse_with_k1(pts, n, &best, so, k, &r);
-
-		if (s >= 0.0 && s < sb) {
-			sb = s;
-			best = r;
-			out->k1 = k;
-		}
-	}
+	s1 = profile(pts, n, &cur, so, CATACAL_LENS_K1, CATACAL_LENS_PROBE_STEP,
+	             CATACAL_LENS_PROBE_STEPS_NEG, CATACAL_LENS_PROBE_STEPS_POS, s0, &v1, &b1);
+	s2 = profile(pts, n, &cur, so, CATACAL_LENS_K2, CATACAL_LENS_PROBE_STEP,
+	             CATACAL_LENS_PROBE_STEPS_K2, CATACAL_LENS_PROBE_STEPS_K2, s0, &v2, &b2);
 	out->tested = 1;
-	out->rms0_px = sqrt(s0 / (2.0 * n));
-	out->rms1_px = sqrt(sb / (2.0 * n));
-	out->with_lens = best;
-	/* the F-test of k1 (1 parameter), errors shared along lines and circles as in the fit
-	   test: F nu / dof against F(1, nu) */
+	/* the F-test of one coefficient, errors shared along lines and circles as in the fit
+	   test: F nu / dof against F(1, nu); two coefficients tried: Bonferroni, 2 p */
 	dof = 2 * n - nfit;
 	nu = sources > 0 && sources < 2 * n ? sources - nfit : dof;
 	if (nu < 1)
 		nu = 1;
 	out->df2 = nu;
-	out->f_stat = sb > 0.0 ? (s0 - sb) / (sb / dof) * ((double)nu / dof) : 0.0;
-	if (out->f_stat < 0.0)
-		out->f_stat = 0.0;
-	out->p_value = catacal_validate_f_sf(out->f_stat, 1, nu);
+	p1 = s1 > 0.0 ? catacal_validate_f_sf(fmax(0.0, (s0 - s1) / (s1 / dof) * nu / dof), 1, nu)
+	              : 1.0;
+	p2 = s2 > 0.0 ? catacal_validate_f_sf(fmax(0.0, (s0 - s2) / (s2 / dof) * nu / dof), 1, nu)
+	              : 1.0;
+	out->coef = p2 < p1 ? CATACAL_LENS_K2 : CATACAL_LENS_K1;
+	out->value = p2 < p1 ? v2 : v1;
+	out->k1 = v1;
+	out->k2 = v2;
+	sb = p2 < p1 ? s2 : s1;
+	out->with_lens = p2 < p1 ? b2 : b1;
+	out->rms0_px = sqrt(s0 / (2.0 * n));
+	out->rms1_px = sqrt(sb / (2.0 * n));
+	out->f_stat = sb > 0.0 ? fmax(0.0, (s0 - sb) / (sb / dof) * nu / dof) : 0.0;
+	out->p_value = fmin(1.0, 2.0 * fmin(p1, p2));
 	out->level = CATACAL_LENS_PROBE_LEVEL;
 	out->suspected = out->p_value < out->level;
 	/* what is at stake: the rays of the two explanations over the field */
-	if (catacal_ray_error(&best, &cur, 0.1 * best.alpha, 0.0, 20, 72, &re) == CATACAL_OK) {
+	if (catacal_ray_error(&out->with_lens, &cur, 0.1 * out->with_lens.alpha, 0.0, 20, 72, &re) ==
+	    CATACAL_OK) {
 		out->ray_mean_deg = re.mean_deg;
 		out->ray_max_deg = re.max_deg;
 	}

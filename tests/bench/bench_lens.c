@@ -117,7 +117,7 @@ static void run(const struct lens_case *lc, int ncase, int given)
 	co.jackknife = 0;
 	printf("| k1 | k2 | p1, p2 | points | RMS px | k (%%) | alpha (%%) | fit ratio | verdict "
 	       "| rays disc-horizon mean / max deg | horizon-rim | whole field | lens probe (accepted "
-	       "only): k1, p, rays at stake max deg |\n"
+	       "only): coefficient, p, rays at stake max deg |\n"
 	       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
 	for (c = 0; c < ncase; c++) {
 		struct catacal_render_options ro;
@@ -190,7 +190,8 @@ static void run(const struct lens_case *lc, int ncase, int given)
 			struct catacal_lens_probe lp;
 
 			if (rc == CATACAL_OK && !given && probe_of(ch, &lp) == 0)
-				printf(" %+.3f, p %.2g%s, %.3f |\n", lp.k1, lp.p_value,
+				printf(" %s %+.3f, p %.2g%s, %.3f |\n",
+				       lp.coef == CATACAL_LENS_K2 ? "k2" : "k1", lp.value, lp.p_value,
 				       lp.suspected ? " (WARNED)" : "", lp.ray_max_deg);
 			else
 				printf(" |\n");

@@ -528,6 +528,149 @@ static void lut_table(void)
 	}
 }
 
+/* ---- the whole chain on a 640x480 render with the extension ---------------------------- */
+
+static void chain_timing(void)
+{
+	static const double tilts[2] = {0.0, 1.0};
+	struct catacal_pattern p;
+	int t, probe;
+
+	catacal_pattern_default(&p);
+	printf("\nthe chain on 640x480 renders (catacal_calibrate_image: detection, solver, the "
+	       "extended fit with the detector's independent errors, acceptance; no "
+	       "cross-validation or jackknife), CPU ms, median of 5:\n\n"
+	       "| mirror tilt deg | lens probe | detect | solve (with the extended fit) | accept | "
+	       "model | verdict |\n|---|---|---|---|---|---|---|\n");
+	for (t = 0; t < 2; t++)
+		for (probe = 0; probe < 2; probe++) {
+			struct catacal_render_options o;
+			struct catacal_chain_options co;
+			struct catacal_quasi q = camera();
+			struct catacal_image img;
+			struct catacal_diag dg;
+			double ts[3][5];
+			int k, rc = -1, kept = 0;
+
+			catacal_render_options_default(&o);
+			o.width = 640;
+			o.height = 480;
+			o.blur_sigma_px = 0.7;
+			o.noise_sigma = 1.0;
+			o.mirror_c_mm = 30.0;
+			o.mirror_tilt = tilts[t] * DEG;
+			o.mirror_tilt_azimuth = 0.7;
+			if (catacal_render(&q.m, &p, &o, &img, &dg) != CATACAL_OK)
+				return;
+			catacal_chain_options_default(&co);
+			co.xval_reps = 0;
+			co.jackknife = 0;
+			co.mirror_c_mm = 30.0;
+			co.lens_probe = probe;
+			for (k = 0; k < 5; k++) {
+				struct catacal_chain *c = catacal_chain_new();
+				double t0;
+
+				if (!c)
+					return;
+				t0 = cpu_now();
+				catacal_chain_detect(c, &img, &p, &co, &dg);
+				ts[0][k] = cpu_now() - t0;
+				t0 = cpu_now();
+				catacal_chain_solve(c, &co, &dg);
+				ts[1][k] = cpu_now() - t0;
+				t0 = cpu_now();
+				rc = catacal_chain_accept(c, &co, 640, 480, &p);
+				ts[2][k] = cpu_now() - t0;
+				kept = c->quasi_kept;
+				catacal_chain_free(c);
+			}
+			printf("| %.1f | %s | %.1f | %.1f | %.1f | %s | %s |\n", tilts[t],
+			       probe ? "on" : "off", 1e3 * bench_median(ts[0], 5),
+			       1e3 * bench_median(ts[1], 5), 1e3 * bench_median(ts[2], 5),
+			       kept ? "quasi-central" : "single-viewpoint",
+			       rc == CATACAL_OK ? "accepted" : catacal_strerror(rc));
+			catacal_image_free(&img);
+		}
+}
+
+/* ---- detected crossings of a tilted mirror against the real ones ----------------------- */
+
+static void detector_table(void)
+{
+	static const double tilts[5] = {0.0, 0.25, 0.5, 1.0, 1.5};
+	struct catacal_pattern p;
+	int t;
+
+	catacal_pattern_default(&p);
+	printf("\ndetected crossings of a tilted mirror (640x480 renders, blur 0.7 px, noise 1 gray "
+	       "level, azimuth 0.7 rad) against the render's real crossings (nearest within 1 px), "
+	       "and the chain with the extension (--mirror-tilt 30): the extended fit's residual "
+	       "in units of the detector's predicted noise, the verdict\n\n"
+	       "| mirror tilt deg | points | detected - real RMS px | max px | SVP fit ratio | "
+	       "extended fit ratio | tilt found deg | verdict |\n|---|---|---|---|---|---|---|---|\n");
+	for (t = 0; t < 5; t++) {
+		struct catacal_render_options o;
+		struct catacal_chain_options co;
+		struct catacal_quasi q = camera();
+		struct catacal_image img;
+		struct catacal_truth tr;
+		struct catacal_diag dg;
+		struct catacal_chain *c;
+		double acc = 0.0, mx = 0.0;
+		int i, k, n = 0, rc;
+
+		catacal_render_options_default(&o);
+		o.width = 640;
+		o.height = 480;
+		o.blur_sigma_px = 0.7;
+		o.noise_sigma = 1.0;
+		o.mirror_c_mm = 30.0;
+		o.mirror_tilt = tilts[t] * DEG;
+		o.mirror_tilt_azimuth = 0.7;
+		if (catacal_render(&q.m, &p, &o, &img, &dg) != CATACAL_OK ||
+		    catacal_truth_make(&q.m, &p, &o, &tr, &dg) != CATACAL_OK)
+			return;
+		catacal_chain_options_default(&co);
+		co.xval_reps = 0;
+		co.jackknife = 0;
+		co.lens_probe = 0;
+		co.mirror_c_mm = 30.0;
+		rc = catacal_calibrate_image(&img, &p, &co, &c, &dg);
+		if (!c || c->stage < CATACAL_CHAIN_ACCEPT) {
+			printf("| %.2f | detection or solve failed: %s |\n", tilts[t], dg.msg);
+			catacal_chain_free(c);
+			catacal_truth_free(&tr);
+			catacal_image_free(&img);
+			continue;
+		}
+		for (i = 0; i < c->n; i++) {
+			double best = 1.0;
+
+			for (k = 0; k < tr.npoints; k++)
+				if (tr.points[k].visible)
+					best = fmin(best, hypot(c->pts[i].px[0] - tr.points[k].px[0],
+					                        c->pts[i].px[1] - tr.points[k].px[1]));
+			if (best < 1.0) {
+				acc += best * best;
+				mx = fmax(mx, best);
+				n++;
+			}
+		}
+		printf("| %.2f | %d | %.4f | %.4f | %.2f | %s%.2f | %.3f | %s |\n", tilts[t], n,
+		       n ? sqrt(acc / n) : NAN, mx,
+		       c->qrep.keep ? c->fit_svp.ratio : c->fit.ratio, c->qrep.keep ? "" : "(not selected) ",
+		       c->qrep.keep ? c->fit.ratio : NAN,
+		       hypot(c->quasi.tilt[0], c->quasi.tilt[1]) / DEG,
+		       rc == CATACAL_OK ? (c->quasi_kept ? "accepted, quasi-central"
+		                                         : "accepted, single-viewpoint")
+		                        : "refused (poor fit)");
+		catacal_chain_free(c);
+		catacal_truth_free(&tr);
+		catacal_image_free(&img);
+	}
+}
+
 /* ---- instructions per projection (callgrind) ------------------------------------------ */
 
 #define IR_CALLS 2000
@@ -630,6 +773,8 @@ int main(int argc, char **argv)
 	run_row(1.0, 0.5, 1, trials, 31, &r);
 	print_row(1.0, 0.5, 1, &r);
 	timing();
+	chain_timing();
+	detector_table();
 	instructions(argv[0]);
 	approx_table();
 	lut_table();
