@@ -456,6 +456,16 @@ START_TEST(t_pipes)
 	rc = tu_run(&out, "'%s'/bin/catacal-calib -p - - < /dev/null", BUILD_DIR);
 	ck_assert_msg(rc == 2 && strstr(out, "only one input can be '-'"), "%d: %s", rc, out);
 	free(out);
+	/* a table from a calibration on stdin to stdout, then a frame through it both ways */
+	rc = tu_run(&out, "cd '%s' && B='%s'/bin && $B/catacal-lut -q '%s'/data/paper.params "
+	            "--view pano --height 100 -o file.lut && $B/catacal-lut - --view pano "
+	            "--height 100 -o - < '%s'/data/paper.params > piped.lut && cmp file.lut piped.lut "
+	            "&& $B/catacal-unwarp -q file.lut '%s'/data/paper-320x240.pgm -o file.pgm && "
+	            "$B/catacal-unwarp -q piped.lut - -o - < '%s'/data/paper-320x240.pgm > piped.pgm "
+	            "&& cmp file.pgm piped.pgm && head -c 2 piped.pgm",
+	            tu_tmpdir(), BUILD_DIR, TOP, TOP, TOP, TOP);
+	ck_assert_msg(rc == 0 && strcmp(out, "P5") == 0, "%d: %s", rc, out);
+	free(out);
 }
 END_TEST
 
@@ -532,6 +542,27 @@ START_TEST(t_json)
 	out = json_of(cmd, json, "d[\"ok\"], d[\"error\"][\"code\"] < -99, len(d[\"points\"])",
 	              &status);
 	ck_assert_msg(status == 1 && strstr(out, "False True 0"), "%d: %s", status, out);
+	free(out);
+	/* catacal-lut and catacal-unwarp (whose old -j N still means threads) */
+	snprintf(cmd, sizeof cmd, "cd '%s' && '%s'/bin/catacal-lut '%s'/data/paper.params --view "
+	         "perspective -o p.lut -j '%s' && '%s'/bin/catacal-unwarp -j 2 p.lut "
+	         "'%s'/data/paper-320x240.pgm -o p.pgm", tu_tmpdir(), BUILD_DIR, TOP, json,
+	         BUILD_DIR, TOP);
+	out = json_of(cmd, json, "d[\"catacal_lut\"], d[\"ok\"], d[\"width\"], d[\"view\"]",
+	              &status);
+	ck_assert_msg(status == 0 && strstr(out, "1 True 640 perspective"), "%d: %s", status, out);
+	free(out);
+	snprintf(cmd, sizeof cmd, "cd '%s' && '%s'/bin/catacal-unwarp -j 2 --json '%s' p.lut "
+	         "'%s'/data/paper-320x240.pgm -o p.pgm", tu_tmpdir(), BUILD_DIR, json, TOP);
+	out = json_of(cmd, json, "d[\"catacal_unwarp\"], d[\"ok\"], d[\"threads\"], "
+	              "d[\"frames\"]", &status);
+	ck_assert_msg(status == 0 && strstr(out, "1 True 2 1"), "%d: %s", status, out);
+	free(out);
+	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-lut '%s'/data/paper.params --view pano "
+	         "--elev-max 95 -o x.lut -j '%s'", BUILD_DIR, TOP, json);
+	out = json_of(cmd, json, "d[\"ok\"], d[\"error\"][\"exit_status\"], "
+	              "d[\"error\"][\"stage\"]", &status);
+	ck_assert_msg(status == 2 && strstr(out, "False 2 view"), "%d: %s", status, out);
 	free(out);
 }
 END_TEST

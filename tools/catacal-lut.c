@@ -6,7 +6,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "catacal.h"
 #include "tool.h"
@@ -18,8 +17,10 @@ static void usage(void)
 	       "Build a lookup table that unwarps frames of the calibrated camera PARAMS.\n"
 	       "Views are in the mirror frame: azimuth 0 along +u of the source image,\n"
 	       "counter-clockwise seen from above; angles in degrees.\n\n"
-	       "  -v, --view KIND          pano (cylindrical), equirect, perspective or ground\n"
+	       "      --view KIND          pano (cylindrical), equirect, perspective or ground\n"
+	       "                           (-v KIND: the old spelling, kept)\n"
 	       "  -o, --output FILE        the table to write (atomically)\n"
+	       "  -j, --json FILE          the summary as JSON (catacal_lut 1), also on failure\n"
 	       "      --source WxH         frame size (default: the calibration's image size)\n"
 	       "      --rim PX             mirror rim radius in the frame; beyond is outside\n"
 	       "      --disc PX            camera reflection radius; nearer is outside\n"
@@ -45,6 +46,7 @@ static void usage(void)
 	       "  -q, --quiet              no summary\n"
 	       "  -h, --help               this help\n"
 	       "  -V, --version            version\n\n"
+	       "PARAMS and FILE may be '-' (stdin, stdout; nothing else is then printed there).\n"
 	       "PARAMS must be physically plausible for its image size (centre inside the image,\n"
 	       "a focal length of a real lens, the horizon at least 1 px from the centre);\n"
 	       "otherwise nothing is written and the old table is kept.\n"
@@ -60,6 +62,7 @@ int main(int argc, char **argv)
 	static const struct option fixed[] = {
 		{"view", required_argument, NULL, 'v'},
 		{"output", required_argument, NULL, 'o'},
+		{"json", required_argument, NULL, 'j'},
 		{"source", required_argument, NULL, O_SOURCE},
 		{"quiet", no_argument, NULL, 'q'},
 		{"help", no_argument, NULL, 'h'},
@@ -67,7 +70,7 @@ int main(int argc, char **argv)
 	};
 	enum { NFIXED = sizeof fixed / sizeof fixed[0] };
 	struct option opts[NFIXED + CATACAL_VIEW_OPT_COUNT + 1];
-	const char *kind_name = NULL, *output = NULL, *source = NULL;
+	const char *kind_name = NULL, *output = NULL, *source = NULL, *json = NULL;
 	const char *given[CATACAL_VIEW_OPT_COUNT] = {NULL};
 	struct catacal_params params;
 	struct catacal_lut_source src;
@@ -76,7 +79,7 @@ int main(int argc, char **argv)
 	struct catacal_diag diag;
 	struct catacal_file_set *set;
 	const char *staging;
-	struct timespec t0, t1;
+	double t0, seconds;
 	int c, rc, quiet = 0, sw = 0, sh = 0, i;
 	size_t n, outside = 0;
 
@@ -91,10 +94,13 @@ int main(int argc, char **argv)
 		opts[NFIXED + i].has_arg = is_switch ? no_argument : required_argument;
 		opts[NFIXED + i].val = O_VIEW + i;
 	}
-	while ((c = getopt_long(argc, argv, "v:o:qhV", opts, NULL)) != -1) {
+	tool_json_prescan(argc, argv, "catacal_lut", 1);
+	tool_json_stage("usage");
+	while ((c = getopt_long(argc, argv, "v:o:j:qhV", opts, NULL)) != -1) {
 		switch (c) {
 		case 'v': kind_name = optarg; break;
 		case 'o': output = optarg; break;
+		case 'j': json = optarg; break;
 		case O_SOURCE: source = optarg; break;
 		case 'q': quiet = 1; break;
 		case 'h': usage(); return EXIT_SUCCESS;
@@ -104,8 +110,7 @@ int main(int argc, char **argv)
 				given[c - O_VIEW] = optarg ? optarg : "";
 				break;
 			}
-			fprintf(stderr, "Try '%s --help'.\n", tool_name());
-			return TOOL_EXIT_USAGE;
+			tool_fail(TOOL_EXIT_USAGE, "a bad option (try --help)");
 		}
 	}
 	if (optind != argc - 1)
@@ -114,14 +119,21 @@ int main(int argc, char **argv)
 		tool_fail(TOOL_EXIT_USAGE, "--view is required: pano, equirect, perspective or ground");
 	if (!output)
 		tool_fail(TOOL_EXIT_USAGE, "-o VIEW.lut is required");
-	rc = catacal_params_read(argv[optind], &params, &diag);
+	if (tool_is_std(output) && tool_is_std(json))
+		tool_fail(TOOL_EXIT_USAGE, "only one output can be '-' (stdout)");
+	if (tool_is_std(output) || tool_is_std(json))
+		quiet = 1; /* the summary never mixed into an output on stdout */
+	tool_json_stage("input");
+	rc = catacal_params_read(tool_input(argv[optind]), &params, &diag);
 	if (rc)
-		tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
 	/* a finite but absurd model (u0 = 1e300, alpha = 1e-300, k = 1e308) makes no table */
 	rc = catacal_validate_plausible(&params.model, params.width, params.height, NULL, &diag);
 	if (rc)
-		tool_fail(TOOL_EXIT_INPUT, "%s: %s; no table written", argv[optind], diag.msg);
+		tool_json_code(rc),
+		    tool_fail(TOOL_EXIT_INPUT, "%s: %s; no table written", argv[optind], diag.msg);
 
+	tool_json_stage("view");
 	if (catacal_view_kind_parse(kind_name, &view))
 		tool_fail(TOOL_EXIT_USAGE, "--view %s: not a view (pano, equirect, perspective or ground)", kind_name);
 	sw = params.width;
@@ -147,14 +159,15 @@ int main(int argc, char **argv)
 		         catacal_view_option_ranges());
 
 	/* one output, committed like every set: stale temps of killed runs go first */
+	tool_json_stage("tables");
 	set = catacal_file_set_new();
 	if (!set)
 		tool_die("out of memory");
-	if (catacal_file_set_add(set, output, &staging, &diag))
-		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
-	clock_gettime(CLOCK_MONOTONIC, &t0);
+	staging = tool_stage(set, output);
+	t0 = tool_now_s();
 	rc = catacal_lut_make_file(staging, &params.model, &src, &view, &lut, &diag);
-	clock_gettime(CLOCK_MONOTONIC, &t1);
+	seconds = tool_now_s() - t0;
+	tool_json_code(rc);
 	if (rc == CATACAL_E_IO)
 		tool_fail(TOOL_EXIT_IO, "%s: %s", output, diag.msg);
 	if (rc)
@@ -163,15 +176,49 @@ int main(int argc, char **argv)
 	n = (size_t)lut.width * (size_t)lut.height;
 	for (i = 0; (size_t)i < n; i++)
 		outside += lut.entries[i] == CATACAL_LUT_OUTSIDE;
+	tool_json_stage("output");
 	if (catacal_file_set_commit(set, &diag))
 		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
 	catacal_file_set_free(set);
+	if (tool_flush_stdout())
+		exit(TOOL_EXIT_IO);
+	if (json) {
+		FILE *f;
+		char *buf = NULL;
+		size_t len = 0;
+
+		tool_json_target(NULL, "catacal_lut", 1);
+		f = open_memstream(&buf, &len);
+		if (!f)
+			tool_die("out of memory");
+		tool_json_head(f, 1);
+		fprintf(f, ",\n  \"input\": ");
+		tool_json_str(f, argv[optind]);
+		fprintf(f, ",\n  \"output\": ");
+		tool_json_str(f, output);
+		fprintf(f, ",\n  \"view\": ");
+		tool_json_str(f, kind_name);
+		fprintf(f, ",\n  \"width\": %d,\n  \"height\": %d,\n  \"source_width\": %d,\n"
+		           "  \"source_height\": %d,\n  \"frac_bits\": %d,\n  \"outside_fraction\": ",
+		        lut.width, lut.height, sw, sh, lut.frac_bits);
+		tool_json_num(f, (double)outside / (double)n);
+		fprintf(f, ",\n  \"bytes\": %zu,\n  \"seconds\": ", 128 + 4 * n + 4);
+		tool_json_num(f, seconds);
+		fprintf(f, "\n}\n");
+		if (fclose(f) != 0)
+			tool_die("out of memory");
+		if (tool_is_std(json) ? fwrite(buf, 1, len, stdout) != len || fflush(stdout) != 0
+		                      : catacal_file_write_atomic(json, buf, len, &diag) != CATACAL_OK)
+			tool_fail(TOOL_EXIT_IO, "--json %s: %s", json,
+			          tool_is_std(json) ? "write failed" : diag.msg);
+		free(buf);
+	}
 	if (!quiet)
 		printf("%s: %s %dx%d from %dx%d frames, %d fractional bits, %.1f %% outside, "
 		       "%zu bytes, built and written in %.2f ms\n",
 		       output, kind_name, lut.width, lut.height, sw, sh, lut.frac_bits,
 		       100.0 * (double)outside / (double)n, 128 + 4 * n + 4,
-		       1e3 * ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec)));
+		       1e3 * seconds);
 	if (outside == n)
 		tool_warn("every pixel of the view is outside the mirror or the frame");
 	catacal_lut_free(&lut);

@@ -29,7 +29,8 @@ static void usage(void)
 	       "refused), a directory of them (OUT: a directory, created if needed, same file\n"
 	       "names), or with --yuyv a raw stream of YUYV 4:2:2 frames of the table's source\n"
 	       "size (OUT: a raw stream of gray or RGB frames). '-' reads the stream from stdin\n"
-	       "or writes it to stdout. Files are written atomically.\n\n"
+	       "or writes it to stdout; so do IN '-' and -o - for one frame (OUT: a PGM/PPM).\n"
+	       "Files are written atomically.\n\n"
 	       "  -o, --output OUT     where to write\n"
 	       "  -n, --nearest        nearest neighbour (default: bilinear)\n"
 	       "      --gray           gray output from colour frames (BT.601 luma first)\n"
@@ -39,7 +40,9 @@ static void usage(void)
 	       "      --params FILE    refuse a table not built from this calibration\n"
 	       "      --simd NAME      auto, c, sse2, avx2 or neon (default: the best this CPU\n"
 	       "                       runs)\n"
-	       "  -j, --threads N      split each frame's rows across N threads (default 1)\n"
+	       "      --threads N      split each frame's rows across N threads (default 1;\n"
+	       "                       -j N, a number, is the old spelling, kept)\n"
+	       "  -j, --json FILE      the summary as JSON (catacal_unwarp 1), also on failure\n"
 	       "  -q, --quiet          no summary\n"
 	       "  -h, --help           this help\n"
 	       "  -V, --version        version\n\n"
@@ -112,8 +115,11 @@ static void unwarp_file(struct ctx *c, const char *in, const char *out, int gray
 {
 	struct catacal_image src;
 	struct catacal_diag diag;
-	int rc = catacal_image_read(in, gray ? CATACAL_WANT_GREY8 : CATACAL_WANT_ANY, 0, &src, &diag);
+	int rc;
 	struct catacal_image *dst;
+
+	in = tool_input(in); /* '-': stdin, copied (a 16-bit frame is read twice) */
+	rc = catacal_image_read(in, gray ? CATACAL_WANT_GREY8 : CATACAL_WANT_ANY, 0, &src, &diag);
 
 	if (rc)
 		tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
@@ -129,10 +135,12 @@ static void unwarp_file(struct ctx *c, const char *in, const char *out, int gray
 	remap(c, &src, dst, in);
 	catacal_image_free(&src);
 	not_the_input(in, out);
-	if (catacal_filetype_of_name(out) == CATACAL_FILETYPE_UNKNOWN)
+	if (!tool_is_std(out) && catacal_filetype_of_name(out) == CATACAL_FILETYPE_UNKNOWN)
 		tool_fail(TOOL_EXIT_USAGE, "%s: unknown image file extension: name the output .png, "
 		          ".jpg, .jpeg, .pgm, .ppm or .pnm", out);
-	rc = tool_write_image(out, stage(out), dst, &diag);
+	/* '-': a PGM/PPM on stdout once the run is committed */
+	rc = tool_write_image(out, tool_is_std(out) ? tool_stage(NULL, out) : stage(out), dst,
+	                      &diag);
 	if (rc)
 		tool_fail(TOOL_EXIT_IO, "%s: %s", out, diag.msg);
 }
@@ -309,9 +317,43 @@ static enum catacal_simd parse_simd(const char *s)
 	tool_fail(TOOL_EXIT_USAGE, "--simd %s: expected auto, c, sse2, avx2 or neon", s);
 }
 
+/* The run as JSON (catacal_unwarp 1), to @p path ("-": stdout), atomically. */
+static void write_json(const char *path, const char *lut, const char *in, const char *out,
+                       const struct ctx *c)
+{
+	struct catacal_diag diag;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+
+	tool_json_target(NULL, "catacal_unwarp", 1);
+	if (!f)
+		tool_die("out of memory");
+	tool_json_head(f, 1);
+	fprintf(f, ",\n  \"table\": ");
+	tool_json_str(f, lut);
+	fprintf(f, ",\n  \"input\": ");
+	tool_json_str(f, in);
+	fprintf(f, ",\n  \"output\": ");
+	tool_json_str(f, out);
+	fprintf(f, ",\n  \"width\": %d,\n  \"height\": %d,\n  \"frames\": %ld,\n"
+	           "  \"interpolation\": \"%s\",\n  \"simd\": \"%s\",\n  \"threads\": %d,\n"
+	           "  \"seconds_per_frame\": ",
+	        c->lut.width, c->lut.height, c->frames, c->o.interp ? "bilinear" : "nearest",
+	        catacal_simd_name(c->o.simd), c->threads);
+	tool_json_num(f, c->frames ? c->seconds / (double)c->frames : 0.0);
+	fprintf(f, ",\n  \"peak_rss_kib\": %ld\n}\n", peak_rss_kib());
+	if (fclose(f) != 0)
+		tool_die("out of memory");
+	if (tool_is_std(path) ? fwrite(buf, 1, len, stdout) != len || fflush(stdout) != 0
+	                      : catacal_file_write_atomic(path, buf, len, &diag) != CATACAL_OK)
+		tool_fail(TOOL_EXIT_IO, "--json %s: %s", path, tool_is_std(path) ? "write failed" : diag.msg);
+	free(buf);
+}
+
 int main(int argc, char **argv)
 {
-	enum { O_GRAY = 256, O_YUYV, O_RGB, O_FILL, O_PARAMS, O_SIMD };
+	enum { O_GRAY = 256, O_YUYV, O_RGB, O_FILL, O_PARAMS, O_SIMD, O_THREADS, O_JSON };
 	static const struct option opts[] = {
 		{"output", required_argument, NULL, 'o'},
 		{"nearest", no_argument, NULL, 'n'},
@@ -321,13 +363,14 @@ int main(int argc, char **argv)
 		{"fill", required_argument, NULL, O_FILL},
 		{"params", required_argument, NULL, O_PARAMS},
 		{"simd", required_argument, NULL, O_SIMD},
-		{"threads", required_argument, NULL, 'j'},
+		{"threads", required_argument, NULL, O_THREADS},
+		{"json", required_argument, NULL, O_JSON},
 		{"quiet", no_argument, NULL, 'q'},
 		{"help", no_argument, NULL, 'h'},
 		{"version", no_argument, NULL, 'V'},
 		{NULL, 0, NULL, 0},
 	};
-	const char *output = NULL, *params_path = NULL, *simd = NULL;
+	const char *output = NULL, *params_path = NULL, *simd = NULL, *json = NULL;
 	struct catacal_params params;
 	struct catacal_diag diag;
 	struct ctx c;
@@ -337,6 +380,8 @@ int main(int argc, char **argv)
 
 	tool_init(argv[0]);
 	tool_set_usage_status(TOOL_EXIT_USAGE);
+	tool_json_prescan(argc, argv, "catacal_unwarp", 1);
+	tool_json_stage("usage");
 	memset(&c, 0, sizeof c);
 	catacal_remap_options_default(&c.o);
 	c.threads = 1;
@@ -350,11 +395,18 @@ int main(int argc, char **argv)
 		case O_FILL: nfill = tool_parse_list("--fill", optarg, fill, 3); break;
 		case O_PARAMS: params_path = optarg; break;
 		case O_SIMD: simd = optarg; break;
-		case 'j': c.threads = tool_parse_int("--threads", optarg, 1, MAX_THREADS); break;
+		case 'j': /* -j N (digits): the old spelling of --threads; else the JSON file */
+			if (optarg[0] && strspn(optarg, "0123456789") == strlen(optarg))
+				c.threads = tool_parse_int("--threads", optarg, 1, MAX_THREADS);
+			else
+				json = optarg;
+			break;
+		case O_THREADS: c.threads = tool_parse_int("--threads", optarg, 1, MAX_THREADS); break;
+		case O_JSON: json = optarg; break;
 		case 'q': quiet = 1; break;
 		case 'h': usage(); return EXIT_SUCCESS;
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return TOOL_EXIT_USAGE;
+		default: tool_fail(TOOL_EXIT_USAGE, "a bad option (try --help)");
 		}
 	}
 	if (optind != argc - 2)
@@ -376,14 +428,23 @@ int main(int argc, char **argv)
 		c.o.fill[1] = c.o.fill[2] = c.o.fill[0];
 	c.o.simd = simd ? parse_simd(simd) : catacal_simd_detect();
 
-	if (params_path) {
-		rc = catacal_params_read(params_path, &params, &diag);
-		if (rc)
-			tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+	if (tool_is_std(output) && tool_is_std(json))
+		tool_fail(TOOL_EXIT_USAGE, "only one output can be '-' (stdout)");
+	if (tool_is_std(json)) {
+		tool_claim_stdout("--json");
+		quiet = 1; /* the summary never mixed into the JSON */
 	}
-	rc = catacal_lut_read(argv[optind], params_path ? &params.model : NULL, &c.lut, &diag);
+	tool_json_stage("input");
+	if (params_path) {
+		rc = catacal_params_read(tool_input(params_path), &params, &diag);
+		if (rc)
+			tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+	}
+	rc = catacal_lut_read(tool_input(argv[optind]), params_path ? &params.model : NULL, &c.lut,
+	                      &diag);
 	if (rc)
-		tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+	tool_json_stage("unwarp");
 	if (catacal_remap_pool_open(&c.pool, c.threads) != CATACAL_OK)
 		tool_die("cannot start %d threads", c.threads);
 	outputs = catacal_file_set_new();
@@ -393,20 +454,24 @@ int main(int argc, char **argv)
 
 	if (yuyv)
 		unwarp_stream(&c, argv[optind + 1], output, rgb);
-	else if (stat(argv[optind + 1], &st) == 0 && S_ISDIR(st.st_mode))
+	else if (!tool_is_std(argv[optind + 1]) && stat(argv[optind + 1], &st) == 0 &&
+	         S_ISDIR(st.st_mode))
 		unwarp_dir(&c, argv[optind + 1], output, gray);
 	else {
 		struct catacal_image dg = {0}, dr = {0};
 
-		if (strcmp(output, "-") == 0)
-			tool_fail(TOOL_EXIT_USAGE, "-o -: frames are files (a stream needs --yuyv)");
 		unwarp_file(&c, argv[optind + 1], output, gray, &dg, &dr);
 		catacal_image_free(&dg);
 		catacal_image_free(&dr);
 	}
+	tool_json_stage("output");
 	if (catacal_file_set_commit(outputs, &diag))
 		tool_fail(TOOL_EXIT_IO, "%s (no output changed)", diag.msg);
 	drop_outputs();
+	if (tool_flush_stdout())
+		exit(TOOL_EXIT_IO);
+	if (json)
+		write_json(json, argv[optind], argv[optind + 1], output, &c);
 	if (!quiet)
 		fprintf(strcmp(output, "-") == 0 ? stderr : stdout,
 		        "%s: %ld frame%s, %s %s, %d thread%s, %.3f ms per frame (remap only), "

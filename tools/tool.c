@@ -94,15 +94,19 @@ void tool_json_prescan(int argc, char **argv, const char *key, int version)
 
 	for (i = 1; i < argc; i++) {
 		const char *a = argv[i];
+		const char *v = NULL;
 
 		if (strcmp(a, "--") == 0)
 			break;
 		if ((strcmp(a, "-j") == 0 || strcmp(a, "--json") == 0) && i + 1 < argc)
-			tool_json_target(argv[i + 1], key, version);
+			v = argv[i + 1];
 		else if (strncmp(a, "--json=", 7) == 0)
-			tool_json_target(a + 7, key, version);
+			v = a + 7;
 		else if (strncmp(a, "-j", 2) == 0 && a[2])
-			tool_json_target(a + 2, key, version);
+			v = a + 2;
+		/* all digits: catacal-unwarp's old -j N (threads), not a file */
+		if (v && *v && strspn(v, "0123456789") != strlen(v))
+			tool_json_target(v, key, version);
 	}
 }
 
