@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "catacal.h"
 #include "testutil.h"
@@ -558,6 +559,41 @@ START_TEST(t_json)
 	              "d[\"frames\"]", &status);
 	ck_assert_msg(status == 0 && strstr(out, "1 True 2 1"), "%d: %s", status, out);
 	free(out);
+	/* catacal-grab: the camera that is not there, with the grabber's code */
+	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-grab -d /dev/video99 -o x.pgm -j '%s'",
+	         BUILD_DIR, json);
+	out = json_of(cmd, json, "d[\"catacal_grab\"], d[\"ok\"], d[\"error\"][\"code\"], "
+	              "d[\"error\"][\"stage\"]", &status);
+	ck_assert_msg(status == 1 && strstr(out, "1 False -201 camera"), "%d: %s", status, out);
+	free(out);
+	/* catacal-robotd --status (built with libgpiod only): nothing, then one set installed */
+	snprintf(cmd, sizeof cmd, "%s/bin/catacal-robotd", BUILD_DIR);
+	if (access(cmd, X_OK) == 0) {
+		const char *conf = tu_tmp("r.conf");
+		char text[1024];
+
+		snprintf(text, sizeof text,
+		         "catacal_robotd = 1\ndevice = file:%s/data/modern-640x480.pgm\n"
+		         "pattern = %s/data/paper.pattern\ninstall_dir = %s\nview.p = pano\n"
+		         "view.p.height = 100\n", TOP, TOP, tu_tmp("inst"));
+		tu_write_file(conf, text, strlen(text));
+		snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-robotd -c '%s' --status -j - > '%s'",
+		         BUILD_DIR, conf, json);
+		out = json_of(cmd, json, "d[\"catacal_robotd\"], d[\"ok\"], d[\"current\"]", &status);
+		ck_assert_msg(status == 0 && strstr(out, "1 True None"), "%d: %s", status, out);
+		free(out);
+		snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-robotd -c '%s' --once --no-gpio && "
+		         "'%s'/bin/catacal-robotd -c '%s' --status --json '%s'", BUILD_DIR, conf,
+		         BUILD_DIR, conf, json);
+		out = json_of(cmd, json, "d[\"ok\"], d[\"current\"][\"name\"], "
+		              "sorted(f[\"name\"] for f in d[\"current\"][\"files\"])", &status);
+		ck_assert_msg(status == 0 && strstr(out, "True gen-000001 ['camera.params', "
+		                                         "'capture.pgm', 'p.lut', 'points.txt']"),
+		              "%d: %s", status, out);
+		free(out);
+	} else {
+		printf("chain: no catacal-robotd in this build (GPIO=no): its --status -j not run\n");
+	}
 	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-lut '%s'/data/paper.params --view pano "
 	         "--elev-max 95 -o x.lut -j '%s'", BUILD_DIR, TOP, json);
 	out = json_of(cmd, json, "d[\"ok\"], d[\"error\"][\"exit_status\"], "

@@ -98,6 +98,40 @@ static void set_controls(catacal_grab *g, const struct grab_config *cfg, int qui
 	}
 }
 
+/* The run as JSON (catacal_grab 1), to cfg->json ("-": stdout), atomically. */
+static void write_json(const struct grab_config *cfg, const struct catacal_grab_info *info)
+{
+	struct catacal_diag diag;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+
+	tool_json_target(NULL, "catacal_grab", 1);
+	if (!f)
+		tool_die("out of memory");
+	tool_json_head(f, 1);
+	fprintf(f, ",\n  \"device\": ");
+	tool_json_str(f, info->device);
+	fprintf(f, ",\n  \"card\": ");
+	tool_json_str(f, info->card);
+	fprintf(f, ",\n  \"driver\": ");
+	tool_json_str(f, info->driver);
+	fprintf(f, ",\n  \"width\": %d,\n  \"height\": %d,\n  \"fourcc\": ", info->width,
+	        info->height);
+	tool_json_str(f, info->fourcc_text);
+	fprintf(f, ",\n  \"images\": %d,\n  \"average\": %d,\n  \"skip\": %d,\n"
+	           "  \"frames\": %lu,\n  \"corrupt_dropped\": %lu,\n  \"output\": ",
+	        cfg->count, cfg->average, cfg->opt.skip, info->frames, info->corrupted);
+	tool_json_str(f, cfg->output_dir ? cfg->output_dir : cfg->output);
+	fprintf(f, "\n}\n");
+	if (fclose(f) != 0)
+		tool_die("out of memory");
+	if (tool_is_std(cfg->json) ? fwrite(buf, 1, len, stdout) != len || fflush(stdout) != 0
+	                           : catacal_file_write_atomic(cfg->json, buf, len, &diag) != 0)
+		tool_die("--json %s: %s", cfg->json, tool_is_std(cfg->json) ? "write failed" : diag.msg);
+	free(buf);
+}
+
 int main(int argc, char **argv)
 {
 	struct grab_config cfg;
@@ -109,23 +143,31 @@ int main(int argc, char **argv)
 	int i, rc;
 
 	tool_init(argv[0]);
+	tool_json_prescan(argc, argv, "catacal_grab", 1);
+	tool_json_stage("usage");
 	switch (grab_parse_args(argc, argv, &cfg, err, sizeof err)) {
 	case GRAB_ARGS_HELP: grab_usage(stdout, tool_name()); return EXIT_SUCCESS;
 	case GRAB_ARGS_VERSION: tool_version();
 	case GRAB_ARGS_ERROR: tool_die("%s", err);
 	case GRAB_ARGS_RUN: break;
 	}
+	if (tool_is_std(cfg.json) && tool_is_std(cfg.output))
+		tool_die("only one output can be '-' (stdout)");
+	if (tool_is_std(cfg.json))
+		tool_claim_stdout("--json");
+	tool_json_stage("camera");
 
-	if (catacal_grab_open(cfg.device, &g, &diag))
-		tool_die("%s", diag.msg);
+	if ((rc = catacal_grab_open(cfg.device, &g, &diag)))
+		tool_json_code(rc), tool_die("%s", diag.msg);
 	if (cfg.list) {
 		list_device(g);
 		catacal_grab_close(g);
 		return EXIT_SUCCESS;
 	}
 	set_controls(g, &cfg, cfg.quiet);
-	if (catacal_grab_configure(g, &cfg.opt, &diag) || catacal_grab_start(g, &diag))
-		tool_die("%s", diag.msg);
+	if ((rc = catacal_grab_configure(g, &cfg.opt, &diag)) ||
+	    (rc = catacal_grab_start(g, &diag)))
+		tool_json_code(rc), tool_die("%s", diag.msg);
 	catacal_grab_get_info(g, &info);
 	if (catacal_image_alloc(&img, CATACAL_PIXFMT_GREY8, info.width, info.height))
 		tool_die("out of memory");
@@ -140,7 +182,7 @@ int main(int argc, char **argv)
 			out = path;
 		}
 		if ((rc = catacal_grab_average(g, cfg.average, &img, &diag)))
-			tool_die("%s", diag.msg);
+			tool_json_code(rc), tool_die("%s", diag.msg);
 		if (tool_is_std(out)) { /* a PGM per image on stdout: a pipe into catacal-calib - */
 			unsigned char *buf = NULL;
 			size_t len = 0;
@@ -162,6 +204,8 @@ int main(int argc, char **argv)
 		        cfg.count, cfg.count == 1 ? "" : "s", cfg.average, cfg.average == 1 ? "" : "s",
 		        cfg.output_dir ? cfg.output_dir : cfg.output, info.frames, cfg.opt.skip,
 		        info.corrupted);
+	if (cfg.json)
+		write_json(&cfg, &info);
 	catacal_image_free(&img);
 	catacal_grab_close(g);
 	return EXIT_SUCCESS;

@@ -36,6 +36,8 @@ static void usage(void)
 	       "                     (exit status 0: installed, 1: failed)\n"
 	       "      --revert       go back to the previous calibration now, and exit\n"
 	       "      --status       print what is installed (verified) and exit\n"
+	       "  -j, --json FILE    with --status: the status as JSON (catacal_robotd 1; '-':\n"
+	       "                     stdout, instead of the text), also on failure\n"
 	       "      --check-config parse the configuration, print a summary and exit\n"
 	       "      --no-gpio      no button and LED: SIGUSR1 calibrates, SIGUSR2 reverts\n"
 	       "      --dry-run      do everything but write the install directory\n"
@@ -106,6 +108,76 @@ static int print_status(const struct robotd_config *c)
 	return EXIT_SUCCESS;
 }
 
+/* --status as JSON (catacal_robotd 1) to @p path ("-": stdout), atomically. */
+static int json_gen(FILE *f, const struct install_gen *g)
+{
+	int i;
+
+	fprintf(f, "{\"name\": ");
+	tool_json_str(f, g->name);
+	fprintf(f, ", \"created\": ");
+	tool_json_str(f, g->created);
+	fprintf(f, ", \"verified\": true, \"files\": [");
+	for (i = 0; i < g->nfiles; i++) {
+		fprintf(f, "%s{\"name\": ", i ? ", " : "");
+		tool_json_str(f, g->files[i].name);
+		fprintf(f, ", \"bytes\": %llu, \"hash\": \"%016llx\"}", g->files[i].size,
+			(unsigned long long)g->files[i].hash);
+	}
+	return fprintf(f, "]}");
+}
+
+static int json_status(const struct robotd_config *c, const char *path)
+{
+	struct install_gen g, p;
+	struct catacal_diag diag;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f;
+	int rc;
+
+	rc = install_current(c->install_dir, &g, &diag);
+	if (rc && rc != CATACAL_E_NOENT)
+		tool_json_code(rc), tool_die("%s", diag.msg);
+	f = open_memstream(&buf, &len);
+	if (!f)
+		tool_die("out of memory");
+	tool_json_head(f, 1);
+	fprintf(f, ",\n  \"config\": ");
+	tool_json_str(f, c->path);
+	fprintf(f, ",\n  \"install_dir\": ");
+	tool_json_str(f, c->install_dir);
+	fprintf(f, ",\n  \"current\": ");
+	if (rc) {
+		fprintf(f, "null,\n  \"note\": ");
+		tool_json_str(f, diag.msg);
+		fprintf(f, ",\n  \"previous\": null");
+	} else {
+		json_gen(f, &g);
+		fprintf(f, ",\n  \"previous\": ");
+		if (!g.previous[0]) {
+			fprintf(f, "null");
+		} else if (install_read_gen(c->install_dir, g.previous, 1, &p, &diag)) {
+			fprintf(f, "{\"name\": ");
+			tool_json_str(f, g.previous);
+			fprintf(f, ", \"verified\": false, \"error\": ");
+			tool_json_str(f, diag.msg);
+			fprintf(f, "}");
+		} else {
+			json_gen(f, &p);
+		}
+	}
+	fprintf(f, "\n}\n");
+	if (fclose(f) != 0)
+		tool_die("out of memory");
+	tool_json_target(NULL, "catacal_robotd", 1);
+	if (tool_is_std(path) ? fwrite(buf, 1, len, stdout) != len || fflush(stdout) != 0
+			      : catacal_file_write_atomic(path, buf, len, &diag) != CATACAL_OK)
+		tool_die("--json %s: %s", path, tool_is_std(path) ? "write failed" : diag.msg);
+	free(buf);
+	return EXIT_SUCCESS;
+}
+
 int main(int argc, char **argv)
 {
 	enum { O_ONCE = 256, O_REVERT, O_STATUS, O_CHECK, O_NOGPIO, O_DRY };
@@ -114,10 +186,11 @@ int main(int argc, char **argv)
 	    {"revert", no_argument, NULL, O_REVERT},	  {"status", no_argument, NULL, O_STATUS},
 	    {"check-config", no_argument, NULL, O_CHECK}, {"no-gpio", no_argument, NULL, O_NOGPIO},
 	    {"dry-run", no_argument, NULL, O_DRY},	  {"help", no_argument, NULL, 'h'},
-	    {"version", no_argument, NULL, 'V'},	  {NULL, 0, NULL, 0},
+	    {"version", no_argument, NULL, 'V'},	  {"json", required_argument, NULL, 'j'},
+	    {NULL, 0, NULL, 0},
 	};
 	static struct robotd_config cfg; /* a few kB: off the stack */
-	const char *config = ROBOTD_DEFAULT_CONFIG;
+	const char *config = ROBOTD_DEFAULT_CONFIG, *json = NULL;
 	struct robotd_log log = {stderr, 0};
 	struct robotd_job_options jo;
 	struct robotd_loop loop;
@@ -127,9 +200,12 @@ int main(int argc, char **argv)
 	int ch, once = 0, status = 0, check = 0, no_gpio = 0, dry = 0, rc, installed;
 
 	tool_init(argv[0]);
-	while ((ch = getopt_long(argc, argv, "c:hV", opts, NULL)) != -1) {
+	tool_json_prescan(argc, argv, "catacal_robotd", 1);
+	tool_json_stage("usage");
+	while ((ch = getopt_long(argc, argv, "c:j:hV", opts, NULL)) != -1) {
 		switch (ch) {
 		case 'c': config = optarg; break;
+		case 'j': json = optarg; break;
 		case O_ONCE: once = ROBOTD_JOB_CALIBRATE; break;
 		case O_REVERT: once = ROBOTD_JOB_REVERT; break;
 		case O_STATUS: status = 1; break;
@@ -138,23 +214,27 @@ int main(int argc, char **argv)
 		case O_DRY: dry = 1; break;
 		case 'h': usage(); return EXIT_SUCCESS;
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return EXIT_FAILURE;
+		default: tool_die("a bad option (try --help)");
 		}
 	}
 	if (optind < argc)
 		tool_die("unexpected argument '%s' (try --help)", argv[optind]);
 	if ((once != 0) + status + check > 1)
 		tool_die("--once, --revert, --status and --check-config do not go together");
+	if (json && !status)
+		tool_die("-j/--json goes with --status");
 	log.journal = getenv("JOURNAL_STREAM") != NULL;
 
-	if (robotd_config_read(config, &cfg, &diag))
-		tool_die("%s", diag.msg);
+	tool_json_stage("config");
+	if ((rc = robotd_config_read(config, &cfg, &diag)))
+		tool_json_code(rc), tool_die("%s", diag.msg);
 	if (check) {
 		print_summary(&cfg);
 		return EXIT_SUCCESS;
 	}
+	tool_json_stage("status");
 	if (status)
-		return print_status(&cfg);
+		return json ? json_status(&cfg, json) : print_status(&cfg);
 	if (!once && !no_gpio && !robotd_config_has_gpio(&cfg))
 		tool_die("%s: no button_line or led_line: wire them and name them, or run with "
 			 "--no-gpio (then SIGUSR1 calibrates)",

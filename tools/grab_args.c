@@ -82,6 +82,7 @@ void grab_usage(FILE *f, const char *prog)
 	        "  -b, --buffers N          memory-mapped buffers, 2 .. 32 (default: 4)\n"
 	        "  -l, --list               print the device's formats, sizes and controls\n"
 	        "  -q, --quiet              no summary line on stderr\n"
+	        "  -j, --json FILE          the summary as JSON (catacal_grab 1), also on failure\n"
 	        "  -h, --help               this help\n"
 	        "  -V, --version            version\n\n"
 	        "Exit status: 0 on success, 1 on any failure (with a message on stderr).\n",
@@ -105,6 +106,7 @@ enum grab_args_result grab_parse_args(int argc, char **argv, struct grab_config 
 		{"buffers", required_argument, NULL, 'b'},
 		{"list", no_argument, NULL, 'l'},
 		{"quiet", no_argument, NULL, 'q'},
+		{"json", required_argument, NULL, 'j'},
 		{"help", no_argument, NULL, 'h'},
 		{"version", no_argument, NULL, 'V'},
 		{NULL, 0, NULL, 0},
@@ -120,7 +122,7 @@ enum grab_args_result grab_parse_args(int argc, char **argv, struct grab_config 
 
 	optind = 0; /* glibc: start over, also after an earlier parse */
 	opterr = 0;
-	while ((c = getopt_long(argc, argv, ":d:s:f:k:a:c:n:O:o:t:b:lqhV", opts, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, ":d:s:f:k:a:c:n:O:o:t:b:lqj:hV", opts, NULL)) != -1) {
 		switch (c) {
 		case 'd': cfg->device = optarg; break;
 		case 's':
@@ -185,6 +187,7 @@ enum grab_args_result grab_parse_args(int argc, char **argv, struct grab_config 
 			break;
 		case 'l': cfg->list = 1; break;
 		case 'q': cfg->quiet = 1; break;
+		case 'j': cfg->json = optarg; break;
 		case 'h': return GRAB_ARGS_HELP;
 		case 'V': return GRAB_ARGS_VERSION;
 		case ':':

@@ -23,6 +23,7 @@ struct grab_config {
 	const char *output_dir;   /**< -O: directory for frame-NNNN.pgm */
 	int list;                 /**< -l: print formats, sizes, controls and exit */
 	int quiet;                /**< -q: no summary on stderr */
+	const char *json;         /**< -j: the summary as JSON ("-": stdout), or NULL */
 	int ncontrols;            /**< number of --control options */
 	const char *control_name[GRAB_MAX_CONTROLS];  /**< NAME of each NAME=VALUE ... */
 	const char *control_value[GRAB_MAX_CONTROLS]; /**< ... and its VALUE */
