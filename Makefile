@@ -15,7 +15,8 @@
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
 #   make deps          install the Debian packages to build, run the demo, install (apt-get)
 #   make deps-test     also those of the whole test suite, benchmarks and CI (VM, OpenCV, ...)
-#   make install       PREFIX=/usr/local DESTDIR= (headers, libraries, tools, catacal.pc)
+#   make install       PREFIX=/usr/local DESTDIR= (headers, libraries, tools, catacal.pc, man
+#                      pages, docs, the pattern file, the daemon's systemd unit and config)
 #
 # CC, CFLAGS, CPPFLAGS and LDFLAGS are respected; the warning set and -std=c99 are always on.
 
@@ -542,7 +543,28 @@ deps-test:
 # the firmware layer and its header (catacal/gpio.h) stay private: the tools about GPIO
 # link them statically
 INSTALL_HDRS := $(filter-out include/catacal/gpio.h,$(wildcard include/catacal/*.h))
-install: all man
+# the daemon's unit and example configuration (with the installed paths; the configuration
+# in SYSCONFDIR is installed only if none is there, and uninstalled only if unedited), the
+# pattern file, the documentation
+SYSCONFDIR ?= $(if $(filter /usr,$(PREFIX)),/etc,$(PREFIX)/etc)
+DATADIR    ?= $(PREFIX)/share/catacal
+DOCDIR     ?= $(PREFIX)/share/doc/catacal
+# (systemd's own directory, lib/ whatever LIBDIR is)
+UNITDIR    ?= $(PREFIX)/lib/systemd/system
+INSTALL_DATA := data/paper.pattern
+INSTALL_DOCS := README.md LICENSE docs/MANUAL.md docs/DESIGN.md docs/RESULTS.md
+
+# made at every install (PREFIX and the other directories may differ from the last time)
+.PHONY: install-paths
+$(BUILD)/etc/robotd.conf: firmware/robotd.conf.example install-paths
+	@mkdir -p $(@D)
+	sed -e 's|^pattern = paper.pattern |pattern = $(DATADIR)/paper.pattern |' $< > $@.tmp && \
+	  grep -q '^pattern = $(DATADIR)/paper.pattern ' $@.tmp && mv $@.tmp $@
+
+$(BUILD)/etc/catacal-robotd.service: firmware/catacal-robotd.service install-paths
+	@mkdir -p $(@D)
+	sed -e 's|/usr/local/bin/|$(BINDIR)/|g; s|/etc/catacal/|$(SYSCONFDIR)/catacal/|g' $< > $@
+install: all man $(if $(FWLIB),$(BUILD)/etc/robotd.conf $(BUILD)/etc/catacal-robotd.service)
 	install -d $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(BINDIR)
 	install -m 644 include/catacal.h $(DESTDIR)$(INCDIR)/
 	install -m 644 $(INSTALL_HDRS) $(DESTDIR)$(INCDIR)/catacal/
@@ -555,9 +577,32 @@ install: all man
 	install -d $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(MANDIR)/man7
 	install -m 644 $(MAN1) $(DESTDIR)$(MANDIR)/man1/
 	install -m 644 $(MAN7) $(DESTDIR)$(MANDIR)/man7/
+	install -d $(DESTDIR)$(DATADIR) $(DESTDIR)$(DOCDIR)
+	install -m 644 $(INSTALL_DATA) $(DESTDIR)$(DATADIR)/
+	install -m 644 $(INSTALL_DOCS) $(DESTDIR)$(DOCDIR)/
+	install -m 644 firmware/README.md $(DESTDIR)$(DOCDIR)/robotd.md
+ifneq ($(FWLIB),)
+	install -d $(DESTDIR)$(UNITDIR) $(DESTDIR)$(SYSCONFDIR)/catacal
+	install -m 644 $(BUILD)/etc/catacal-robotd.service $(DESTDIR)$(UNITDIR)/
+	install -m 644 $(BUILD)/etc/robotd.conf $(DESTDIR)$(DATADIR)/robotd.conf.example
+	@if [ -e $(DESTDIR)$(SYSCONFDIR)/catacal/robotd.conf ]; then \
+	  echo "install: $(DESTDIR)$(SYSCONFDIR)/catacal/robotd.conf exists: kept (the example" \
+	    "is $(DATADIR)/robotd.conf.example)"; \
+	else install -m 644 $(BUILD)/etc/robotd.conf $(DESTDIR)$(SYSCONFDIR)/catacal/; fi
+endif
 
-uninstall:
-	rm -rf $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(INCDIR)/catacal.h
+uninstall: $(if $(FWLIB),$(BUILD)/etc/robotd.conf)
+	rm -f $(addprefix $(DESTDIR)$(INCDIR)/catacal/,$(notdir $(INSTALL_HDRS))) \
+	  $(DESTDIR)$(INCDIR)/catacal.h
+	rm -f $(addprefix $(DESTDIR)$(DATADIR)/,$(notdir $(INSTALL_DATA)) robotd.conf.example)
+	rm -f $(addprefix $(DESTDIR)$(DOCDIR)/,$(notdir $(INSTALL_DOCS)) robotd.md)
+	rm -f $(DESTDIR)$(UNITDIR)/catacal-robotd.service
+	@# the configuration only as installed: an edited one is the user's
+	@c=$(DESTDIR)$(SYSCONFDIR)/catacal/robotd.conf; if [ -e $$c ]; then \
+	  if [ -f $(BUILD)/etc/robotd.conf ] && cmp -s $(BUILD)/etc/robotd.conf $$c; then \
+	    echo rm -f $$c; rm -f $$c; else echo "uninstall: $$c was edited: kept"; fi; fi
+	-rmdir $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(DATADIR) $(DESTDIR)$(DOCDIR) \
+	  $(DESTDIR)$(SYSCONFDIR)/catacal 2>/dev/null
 	rm -f $(DESTDIR)$(LIBDIR)/libcatacal.* $(DESTDIR)$(LIBDIR)/pkgconfig/catacal.pc
 	rm -f $(DESTDIR)$(LIBDIR)/libcatacal-firmware.a # installed by 0.1.0 before it went private
 	rm -f $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(TOOLS)) $(GPIO_TOOL_NAMES))

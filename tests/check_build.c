@@ -379,7 +379,7 @@ START_TEST(t_install)
 	dest = tu_tmp("dest64");
 	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' PREFIX=/opt/cc LIBDIR=/opt/cc/lib64 "
 	            "DESTDIR='%s' install && cd '%s/opt/cc' && test -f lib64/libcatacal.a && "
-	            "test ! -e lib && grep -qxF 'libdir=${prefix}/lib64' lib64/pkgconfig/catacal.pc "
+	            "test ! -e lib/libcatacal.a && test ! -e lib/pkgconfig && grep -qxF 'libdir=${prefix}/lib64' lib64/pkgconfig/catacal.pc "
 	            "&& PKG_CONFIG_SYSROOT_DIR='%s' PKG_CONFIG_PATH='%s/opt/cc/lib64/pkgconfig' "
 	            "pkg-config --libs catacal",
 	            TOP, BUILD_DIR, dest, dest, dest, dest);

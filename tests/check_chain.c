@@ -603,6 +603,70 @@ START_TEST(t_json)
 }
 END_TEST
 
+/* make install: the unit and the configuration with the installed paths (the
+   configuration passes --check-config where it lands), the pattern, the docs; make
+   uninstall removes exactly those, and keeps an edited configuration */
+START_TEST(t_make_install)
+{
+	const char *prefix = tu_tmp("prefix");
+	char robotd[4096], *out;
+	int rc, daemon;
+
+	snprintf(robotd, sizeof robotd, "%s/bin/catacal-robotd", BUILD_DIR);
+	daemon = access(robotd, X_OK) == 0;
+	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' PREFIX='%s' install", TOP, BUILD_DIR, prefix);
+	ck_assert_msg(rc == 0, "make install:\n%s", out);
+	free(out);
+	rc = tu_run(&out, "cd '%s' && test -f share/catacal/paper.pattern && "
+	            "test -f share/doc/catacal/README.md && test -f share/doc/catacal/MANUAL.md && "
+	            "test -f share/doc/catacal/robotd.md && test -f share/man/man7/catacal.7 && "
+	            "test -f share/man/man1/catacal-calib.1", prefix);
+	ck_assert_msg(rc == 0, "installed tree incomplete:\n%s", out);
+	free(out);
+	if (daemon) {
+		rc = tu_run(&out, "cd '%s' && grep -q '^ExecStart=%s/bin/catacal-robotd -c "
+		            "%s/etc/catacal/robotd.conf$' lib/systemd/system/catacal-robotd.service && "
+		            "bin/catacal-robotd -c etc/catacal/robotd.conf --check-config && "
+		            "cmp etc/catacal/robotd.conf share/catacal/robotd.conf.example",
+		            prefix, prefix, prefix);
+		ck_assert_msg(rc == 0 && strstr(out, "pattern: ") && strstr(out, "17 vertical lines"),
+		              "the installed configuration:\n%s", out);
+		free(out);
+		if (tu_run(NULL, "command -v systemd-analyze >/dev/null") == 0) {
+			rc = tu_run(&out, "systemd-analyze verify '%s/lib/systemd/system/"
+			            "catacal-robotd.service'", prefix);
+			ck_assert_msg(rc == 0 && !*out, "systemd-analyze verify: %d\n%s", rc, out);
+			free(out);
+		}
+	}
+	/* a file of the user's in an installed directory, an edited configuration: both stay */
+	tu_write_file(tu_tmp("prefix/share/doc/catacal/NOTES"), "mine\n", 5);
+	if (daemon)
+		ck_assert_int_eq(tu_run(NULL, "echo 'min_points = 40' >> '%s/etc/catacal/robotd.conf'",
+		                        prefix), 0);
+	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' PREFIX='%s' uninstall && cd '%s' && "
+	            "find . -type f -o -type l | sort", TOP, BUILD_DIR, prefix, prefix);
+	ck_assert_msg(rc == 0, "make uninstall:\n%s", out);
+	ck_assert_msg(strstr(out, "./share/doc/catacal/NOTES\n") != NULL, "%s", out);
+	if (daemon)
+		ck_assert_msg(strstr(out, "was edited: kept") &&
+		              strstr(out, "./etc/catacal/robotd.conf\n"), "%s", out);
+	ck_assert_msg(!strstr(out, "./bin/") && !strstr(out, "./lib/") && !strstr(out, "./include/") &&
+	              !strstr(out, "./share/man/") && !strstr(out, "paper.pattern") &&
+	              !strstr(out, "README.md"), "uninstall left:\n%s", out);
+	free(out);
+	/* unedited, it goes */
+	if (daemon) {
+		rc = tu_run(&out, "rm '%s/etc/catacal/robotd.conf' && make -s -C '%s' BUILD='%s' "
+		            "PREFIX='%s' install >/dev/null && make -s -C '%s' BUILD='%s' PREFIX='%s' "
+		            "uninstall >/dev/null && test ! -e '%s/etc/catacal'", prefix, TOP, BUILD_DIR,
+		            prefix, TOP, BUILD_DIR, prefix, prefix);
+		ck_assert_msg(rc == 0, "%s", out);
+		free(out);
+	}
+}
+END_TEST
+
 Suite *catacal_suite_chain(void);
 Suite *catacal_suite_chain(void)
 {
@@ -621,6 +685,7 @@ Suite *catacal_suite_chain(void)
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("outside", 240);
 	tcase_add_test(tc, t_outside_program);
+	tcase_add_test(tc, t_make_install);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -27,10 +27,13 @@ static void usage(void)
 {
 	printf("Usage: %s [OPTIONS] [PATTERN]\n"
 	       "Write the printable cylindrical calibration pattern at exact physical scale.\n"
-	       "PATTERN is a *.pattern file (default: the paper's 55 mm, 17 x 6 grid, the same\n"
+	       "PATTERN (or -p FILE; '-': stdin) is a *.pattern file (default: the paper's 55 mm, 17 x 6 grid, the same\n"
 	       "as data/paper.pattern). Print at 100 %%, check the scale bar: it must measure\n"
 	       "50 mm.\n\n"
 	       "Outputs (at least one; '-' writes to stdout):\n"
+	       "  -o, --output FILE         by its extension: .svg, .ps, .pdf or .pattern (as the\n"
+	       "                            four below; -o auto|portrait|landscape is the old\n"
+	       "                            spelling of --orientation)\n"
 	       "      --svg FILE            SVG, units mm\n"
 	       "      --ps FILE             PostScript, units pt\n"
 	       "      --pdf FILE            PDF, units pt\n"
@@ -39,7 +42,7 @@ static void usage(void)
 	       "Sheet:\n"
 	       "  -P, --page NAME           a4, letter, a3 or fit (the drawing's own size)\n"
 	       "                            (default: a4)\n"
-	       "  -o, --orientation NAME    auto, portrait or landscape (default: auto:\n"
+	       "      --orientation NAME    auto, portrait or landscape (default: auto:\n"
 	       "                            portrait if it fits, else landscape)\n"
 	       "      --tab MM              glue tab width, 3 .. 50 (default: 10)\n"
 	       "      --page-margin MM      blank border of the sheet, 0 .. 50 (default: 10)\n\n"
@@ -70,6 +73,7 @@ enum {
 
 enum {
 	OPT_SVG = 256,
+	OPT_ORIENTATION,
 	OPT_PS,
 	OPT_PDF,
 	OPT_SAVE,
@@ -96,6 +100,24 @@ static int parse_page(const char *s)
 	tool_die("--page: '%s' is not a4, letter, a3 or fit", s);
 }
 
+/* -o FILE: the output its extension names */
+static void set_output(struct config *cfg, const char *path)
+{
+	const char *dot = strrchr(path, '.');
+
+	if (dot && strcmp(dot, ".svg") == 0)
+		cfg->out[CATACAL_PRINT_SVG] = path;
+	else if (dot && strcmp(dot, ".ps") == 0)
+		cfg->out[CATACAL_PRINT_PS] = path;
+	else if (dot && strcmp(dot, ".pdf") == 0)
+		cfg->out[CATACAL_PRINT_PDF] = path;
+	else if (dot && strcmp(dot, ".pattern") == 0)
+		cfg->save_pattern = path;
+	else
+		tool_die("-o %s: name the output .svg, .ps, .pdf or .pattern (or give --svg, --ps, "
+		         "--pdf, --save-pattern; the orientation is --orientation)", path);
+}
+
 static int parse_orientation(const char *s)
 {
 	if (strcmp(s, "auto") == 0)
@@ -115,7 +137,9 @@ static void parse_config(int argc, char **argv, struct config *cfg)
 		{"pdf", required_argument, NULL, OPT_PDF},
 		{"save-pattern", required_argument, NULL, OPT_SAVE},
 		{"page", required_argument, NULL, 'P'},
-		{"orientation", required_argument, NULL, 'o'},
+		{"orientation", required_argument, NULL, OPT_ORIENTATION},
+		{"output", required_argument, NULL, 'o'},
+		{"pattern", required_argument, NULL, 'p'},
 		{"tab", required_argument, NULL, OPT_TAB},
 		{"page-margin", required_argument, NULL, OPT_PAGE_MARGIN},
 		{"diameter", required_argument, NULL, 'd'},
@@ -134,14 +158,23 @@ static void parse_config(int argc, char **argv, struct config *cfg)
 
 	memset(cfg, 0, sizeof *cfg);
 	catacal_print_options_default(&cfg->print);
-	while ((c = getopt_long(argc, argv, "P:o:d:qhV", opts, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, "P:o:p:d:qhV", opts, NULL)) != -1) {
 		switch (c) {
 		case OPT_SVG: cfg->out[CATACAL_PRINT_SVG] = optarg; break;
 		case OPT_PS: cfg->out[CATACAL_PRINT_PS] = optarg; break;
 		case OPT_PDF: cfg->out[CATACAL_PRINT_PDF] = optarg; break;
 		case OPT_SAVE: cfg->save_pattern = optarg; break;
 		case 'P': cfg->print.page = parse_page(optarg); break;
-		case 'o': cfg->print.orientation = parse_orientation(optarg); break;
+		case 'o': /* -o FILE by its extension; -o auto|portrait|landscape: the old spelling
+		             of --orientation */
+			if (!strcmp(optarg, "auto") || !strcmp(optarg, "portrait") ||
+			    !strcmp(optarg, "landscape"))
+				cfg->print.orientation = parse_orientation(optarg);
+			else
+				set_output(cfg, optarg);
+			break;
+		case OPT_ORIENTATION: cfg->print.orientation = parse_orientation(optarg); break;
+		case 'p': cfg->pattern_path = optarg; break;
 		case OPT_TAB: cfg->print.tab_mm = tool_parse_double("--tab", optarg); break;
 		case OPT_PAGE_MARGIN:
 			cfg->print.page_margin_mm = tool_parse_double("--page-margin", optarg);
@@ -179,10 +212,10 @@ static void parse_config(int argc, char **argv, struct config *cfg)
 		case 'q': cfg->quiet = 1; break;
 		case 'h': usage(); exit(EXIT_SUCCESS);
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); exit(EXIT_FAILURE);
+		default: tool_die("a bad option (try --help)");
 		}
 	}
-	if (optind < argc - 1)
+	if (optind < argc - 1 || (optind == argc - 1 && cfg->pattern_path))
 		tool_die("expected at most one PATTERN file (try --help)");
 	if (optind == argc - 1)
 		cfg->pattern_path = argv[optind];
@@ -203,7 +236,7 @@ static void load_pattern(const struct config *cfg, struct catacal_pattern *pat)
 	struct catacal_diag diag;
 
 	catacal_pattern_default(pat);
-	if (cfg->pattern_path && catacal_pattern_read(cfg->pattern_path, pat, &diag))
+	if (cfg->pattern_path && catacal_pattern_read(tool_input(cfg->pattern_path), pat, &diag))
 		tool_die("%s", diag.msg);
 	if (cfg->given & G_DIAMETER)
 		pat->diameter_mm = cfg->set.diameter_mm;

@@ -19,8 +19,10 @@ static void usage(void)
 	       "pattern, and optionally its ground truth.\n"
 	       "\n"
 	       "Scene (default: the paper's Table 4 camera, 320x240, and its pattern):\n"
-	       "  -p, --params FILE        camera and image size from a *.params file\n"
-	       "      --pattern FILE       pattern (*.pattern; default: the paper's)\n"
+	       "      --params FILE        camera and image size from a *.params file\n"
+	       "  -p, --pattern FILE       pattern (*.pattern; default: the paper's); -p with a\n"
+	       "                           *.params file (the old spelling, told by content)\n"
+	       "                           is --params\n"
 	       "      --size WxH           image size (default: from the params)\n"
 	       "      --centre U0,V0       image of the mirror axis, px\n"
 	       "      --k K                mirror parameter (> 2)\n"
@@ -88,7 +90,7 @@ static void usage(void)
 }
 
 enum {
-	OPT_PATTERN = 256, OPT_SIZE, OPT_CENTRE, OPT_K, OPT_ALPHA, OPT_DELTA, OPT_PSI, OPT_PSI_DEG,
+	OPT_PATTERN = 256, OPT_PARAMS, OPT_SIZE, OPT_CENTRE, OPT_K, OPT_ALPHA, OPT_DELTA, OPT_PSI, OPT_PSI_DEG,
 	OPT_RIM, OPT_DISC, OPT_OCCLUDE, OPT_PAPER, OPT_INK, OPT_BACKGROUND, OPT_CLUTTER, OPT_GAIN,
 	OPT_OFFSET, OPT_GRADIENT, OPT_VIGNETTING, OPT_BLUR, OPT_NOISE, OPT_SALT, OPT_SEED,
 	OPT_ASPECT, OPT_LENS, OPT_DEFOCUS, OPT_MOTION, OPT_MIRROR_C, OPT_MIRROR_TILT, OPT_PINHOLE,
@@ -100,7 +102,7 @@ enum {
 int main(int argc, char **argv)
 {
 	static const struct option opts[] = {
-		{"params", required_argument, NULL, 'p'},
+		{"params", required_argument, NULL, OPT_PARAMS},
 		{"pattern", required_argument, NULL, OPT_PATTERN},
 		{"size", required_argument, NULL, OPT_SIZE},
 		{"centre", required_argument, NULL, OPT_CENTRE},
@@ -174,7 +176,14 @@ int main(int argc, char **argv)
 	catacal_render_options_default(&ro);
 	while ((c = getopt_long(argc, argv, "p:S:o:t:hV", opts, NULL)) != -1) {
 		switch (c) {
-		case 'p': params_path = optarg; break;
+		case 'p': /* a pattern; a *.params file: the old meaning of -p */
+			optarg = (char *)tool_input(optarg);
+			if (tool_first_key_is(optarg, "catacal_params"))
+				params_path = optarg;
+			else
+				pattern_path = optarg;
+			break;
+		case OPT_PARAMS: params_path = optarg; break;
 		case OPT_PATTERN: pattern_path = optarg; break;
 		case OPT_SIZE:
 			tool_parse_size("--size", optarg, CATACAL_IMAGE_MAX_DIM, &w, &h);
@@ -326,7 +335,7 @@ int main(int argc, char **argv)
 		case 't': truth_path = optarg; break;
 		case 'h': usage(); return EXIT_SUCCESS;
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return EXIT_FAILURE;
+		default: tool_die("a bad option (try --help)");
 		}
 	}
 	if (optind != argc)
@@ -334,11 +343,13 @@ int main(int argc, char **argv)
 	if (!out && !truth_path)
 		tool_die("no output: give -o OUT.pgm and/or --truth FILE");
 
+	if (tool_is_std(out) && tool_is_std(truth_path))
+		tool_die("only one output can be '-' (stdout)");
 	catacal_params_init(&params);
-	if (params_path && (rc = catacal_params_read(params_path, &params, &diag)))
+	if (params_path && (rc = catacal_params_read(tool_input(params_path), &params, &diag)))
 		tool_die("%s", diag.msg);
 	catacal_pattern_default(&pat);
-	if (pattern_path && (rc = catacal_pattern_read(pattern_path, &pat, &diag)))
+	if (pattern_path && (rc = catacal_pattern_read(tool_input(pattern_path), &pat, &diag)))
 		tool_die("%s", diag.msg);
 	if (!isnan(u0)) {
 		params.model.u0 = u0;
@@ -367,7 +378,7 @@ int main(int argc, char **argv)
 		rc = catacal_truth_make(&params.model, &pat, &ro, &truth, &diag);
 		if (rc)
 			tool_die("%s", diag.msg);
-		rc = catacal_truth_write(truth_path, &truth, &diag);
+		rc = catacal_truth_write(tool_stage(NULL, truth_path), &truth, &diag);
 		catacal_truth_free(&truth);
 		if (rc)
 			tool_die("%s", diag.msg);
@@ -376,10 +387,12 @@ int main(int argc, char **argv)
 		rc = catacal_render(&params.model, &pat, &ro, &img, &diag);
 		if (rc)
 			tool_die("%s", diag.msg);
-		rc = catacal_pnm_write(out, &img, &diag);
+		rc = catacal_pnm_write(tool_stage(NULL, out), &img, &diag);
 		catacal_image_free(&img);
 		if (rc)
 			tool_die("%s", diag.msg);
 	}
+	if (tool_flush_stdout())
+		return EXIT_FAILURE;
 	return EXIT_SUCCESS;
 }

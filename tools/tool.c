@@ -479,3 +479,24 @@ int tool_flush_stdout(void)
 		fprintf(stderr, "%s: stdout: write failed: %s\n", progname, strerror(errno));
 	return ok ? 0 : -1;
 }
+
+int tool_first_key_is(const char *path, const char *key)
+{
+	char line[512];
+	size_t n = strlen(key);
+	FILE *f = fopen(path, "r");
+	int is = 0;
+
+	if (!f)
+		return 0;
+	while (fgets(line, sizeof line, f)) {
+		const char *p = line + strspn(line, " \t");
+
+		if (*p == '#' || *p == '\n' || *p == '\r' || !*p)
+			continue;
+		is = strncmp(p, key, n) == 0 && (p[n] == ' ' || p[n] == '\t' || p[n] == '=');
+		break;
+	}
+	fclose(f);
+	return is;
+}

@@ -71,6 +71,9 @@ int tool_write_image(const char *target, const char *staging, const struct catac
 
 struct catacal_file_set;
 
+/** 1 if the first key of the `key = value` file @p path is @p key ("catacal_params"). */
+int tool_first_key_is(const char *path, const char *key);
+
 /** 1 if @p path is "-": stdin for an input, stdout for an output. */
 int tool_is_std(const char *path);
 
