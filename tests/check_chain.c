@@ -667,6 +667,49 @@ START_TEST(t_make_install)
 }
 END_TEST
 
+/* the one vocabulary, and the old spellings that still work */
+START_TEST(t_vocabulary)
+{
+	char *out;
+	int rc;
+
+	/* render: -p takes the pattern, and (the old spelling) a *.params file by its content */
+	rc = tu_run(&out, "cd '%s' && B='%s'/bin && $B/catacal-render -p '%s'/data/paper.params "
+	            "-o old.pgm && $B/catacal-render --params '%s'/data/paper.params -p "
+	            "'%s'/data/paper.pattern -o - > new.pgm && cmp old.pgm new.pgm && "
+	            "$B/catacal-render -p '%s'/data/paper.params --pattern '%s'/data/paper.pattern "
+	            "-o again.pgm && cmp old.pgm again.pgm",
+	            tu_tmpdir(), BUILD_DIR, TOP, TOP, TOP, TOP, TOP);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	/* pattern: -o FILE by extension; -o portrait the old --orientation; -p the input */
+	rc = tu_run(&out, "cd '%s' && B='%s'/bin && $B/catacal-pattern -q -o a.svg && "
+	            "$B/catacal-pattern -q --svg b.svg && cmp a.svg b.svg && "
+	            "$B/catacal-pattern -q -p - -o c.pattern < '%s'/data/paper.pattern && "
+	            "$B/catacal-pattern -q -P a3 -o portrait -o d.pdf && "
+	            "$B/catacal-pattern -q -P a3 --orientation portrait --pdf e.pdf && cmp d.pdf e.pdf "
+	            "&& grep -q '^diameter_mm = 55' c.pattern", tu_tmpdir(), BUILD_DIR, TOP);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	rc = tu_run(&out, "'%s'/bin/catacal-pattern -o x.txt", BUILD_DIR);
+	ck_assert_msg(rc != 0 && strstr(out, "name the output .svg, .ps, .pdf or .pattern"), "%s",
+	              out);
+	free(out);
+	/* detect: -p, -o (--points kept) */
+	rc = tu_run(&out, "cd '%s' && B='%s'/bin && $B/catacal-detect -q -p '%s'/data/paper.pattern "
+	            "-o a.pts '%s'/data/paper-320x240.pgm && $B/catacal-detect -q --pattern "
+	            "'%s'/data/paper.pattern --points b.pts '%s'/data/paper-320x240.pgm && "
+	            "cmp a.pts b.pts", tu_tmpdir(), BUILD_DIR, TOP, TOP, TOP, TOP);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	/* every tool answers -h and -V */
+	rc = tu_run(&out, "cd '%s'/bin && for t in catacal-*; do ./$t -h | grep -q Usage && "
+	            "./$t -V | grep -q catacal || { echo $t; exit 1; }; done", BUILD_DIR);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+}
+END_TEST
+
 Suite *catacal_suite_chain(void);
 Suite *catacal_suite_chain(void)
 {
@@ -682,6 +725,7 @@ Suite *catacal_suite_chain(void)
 	tcase_add_test(tc, t_lut_make_file);
 	tcase_add_test(tc, t_pipes);
 	tcase_add_test(tc, t_json);
+	tcase_add_test(tc, t_vocabulary);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("outside", 240);
 	tcase_add_test(tc, t_outside_program);
