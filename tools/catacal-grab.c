@@ -81,7 +81,7 @@ static void set_controls(catacal_grab *g, const struct grab_config *cfg, int qui
 
 		if (catacal_grab_set_control(g, cfg->control_name[i], cfg->control_value[i], &actual,
 		                             &diag))
-			tool_die("%s", diag.msg);
+			tool_die("%s (%s --list shows the device's controls)", diag.msg, tool_name());
 		if (!quiet)
 			fprintf(stderr, "%s: %s = %lld\n", tool_name(), cfg->control_name[i],
 			        (long long)actual);

@@ -233,20 +233,20 @@ static const char *advice(int stage, int rc)
 {
 	switch (rc) {
 	case CATACAL_E_SOLVE_FEW_POINTS:
-		return "more of the pattern must be seen: check focus, lighting and --pattern";
+		return "more of the pattern must be seen: check focus, lighting and the pattern file";
 	case CATACAL_E_SOLVE_FEW_LINES:
 		return "at least 3 vertical lines must be detected: check the pattern and the image";
 	case CATACAL_E_SOLVE_FEW_CIRCLES:
 		return "at least 3 circles must be detected: check the pattern's horizontal lines";
 	case CATACAL_E_SOLVE_INVISIBLE:
 		return "check that the points are matched to the right lines and circles, the "
-		       "image is not mirrored and --pattern is the printed one";
+		       "image is not mirrored and the pattern file describes the printed pattern";
 	case CATACAL_E_SOLVE_SINGULAR:
 		return "the points do not determine all 8 parameters: use more lines and circles";
 	default: break;
 	}
 	if (stage == CATACAL_CALIB_STAGE_CENTRE)
-		return "the radial lines do not meet: give the centre (--centre) or check detection";
+		return "the radial lines do not meet: give the image centre or check detection";
 	if (stage == CATACAL_CALIB_STAGE_PSI)
 		return "check the centre and that line numbers increase with the image azimuth";
 	return "check the correspondences";

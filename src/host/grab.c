@@ -1092,7 +1092,7 @@ int catacal_grab_find_control(catacal_grab *g, const char *name, struct catacal_
 		return dev_error(g, diag, "VIDIOC_QUERYCTRL", ENODEV);
 	if (r)
 		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
-		                        "%s has no control '%s' (catacal-grab --list shows them)",
+		                        "%s has no control '%s' (catacal_grab_enum_control() lists them)",
 		                        g->path, name);
 	return CATACAL_OK;
 }
