@@ -423,22 +423,20 @@ static void list_sizes(struct catacal_grab *g, uint32_t fourcc, char *buf, size_
 	}
 }
 
-static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o,
-                    struct catacal_diag *diag)
+/* Step 1. The pixel format: what the device offers, then the preferred one. */
+static int dev_init_format(struct catacal_grab *g, const struct catacal_grab_options *o,
+                           uint32_t *fourcc, struct catacal_diag *diag)
 {
-	uint32_t offered[MAX_FORMATS], fourcc = 0;
-	struct v4l2_requestbuffers req;
+	uint32_t offered[MAX_FORMATS];
 	struct catacal_grab_fmtdesc d;
-	char list[160], want[5], got[5];
-	int n = 0, rc, bpp, width, height;
-	unsigned i;
+	char list[160];
+	int n = 0, rc;
 
-	/* Step 1. The pixel format: what the device offers, then the preferred one. */
 	while (n < MAX_FORMATS && (rc = catacal_grab_enum_format(g, n, &d)) == CATACAL_OK)
 		offered[n++] = d.fourcc;
 	if (rc == CATACAL_E_GRAB_GONE)
 		return dev_error(g, diag, "VIDIOC_ENUM_FMT", ENODEV);
-	rc = catacal_grab_choose_format(o->format, offered, n, &fourcc);
+	rc = catacal_grab_choose_format(o->format, offered, n, fourcc);
 	if (rc) {
 		list_formats(g, list, sizeof list);
 		if (o->format == CATACAL_GRAB_AUTO)
@@ -451,21 +449,25 @@ static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o
 		                        "takes grey, yuyv, rgb or mjpeg)",
 		                        g->path, catacal_grab_format_name(o->format), list);
 	}
-	g->kind = kind_of(fourcc);
-	bpp = kind_bytes(g->kind);
+	g->kind = kind_of(*fourcc);
+	return CATACAL_OK;
+}
 
-	/* Step 2. The size: the requested one, or the device's current one. */
+/* Step 2. The size: the requested one, or the device's current one. */
+static int dev_init_size(struct catacal_grab *g, const struct catacal_grab_options *o,
+                         uint32_t fourcc, int *width, int *height, struct catacal_diag *diag)
+{
 	memset(&g->fmt, 0, sizeof g->fmt);
 	g->fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
 	if (xioctl(g->fd, VIDIOC_G_FMT, &g->fmt) != 0)
 		return dev_error(g, diag, "VIDIOC_G_FMT", errno);
-	width = o->width ? o->width : (int)g->fmt.fmt.pix.width;
-	height = o->height ? o->height : (int)g->fmt.fmt.pix.height;
+	*width = o->width ? o->width : (int)g->fmt.fmt.pix.width;
+	*height = o->height ? o->height : (int)g->fmt.fmt.pix.height;
 
 	memset(&g->fmt, 0, sizeof g->fmt);
 	g->fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-	g->fmt.fmt.pix.width = (uint32_t)width;
-	g->fmt.fmt.pix.height = (uint32_t)height;
+	g->fmt.fmt.pix.width = (uint32_t)*width;
+	g->fmt.fmt.pix.height = (uint32_t)*height;
 	g->fmt.fmt.pix.pixelformat = fourcc;
 	g->fmt.fmt.pix.field = V4L2_FIELD_NONE;
 	if (xioctl(g->fd, VIDIOC_S_FMT, &g->fmt) != 0) {
@@ -474,12 +476,19 @@ static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o
 		if (err == EINVAL)
 			return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
 			                        "%s refused the format %dx%d %s (VIDIOC_S_FMT: %s)",
-			                        g->path, width, height, catacal_grab_format_name(g->kind),
-			                        strerror(err));
+			                        g->path, *width, *height,
+			                        catacal_grab_format_name(g->kind), strerror(err));
 		return dev_error(g, diag, "VIDIOC_S_FMT", err);
 	}
+	return CATACAL_OK;
+}
 
-	/* Step 3. Check what the driver made of it. */
+/* Step 3. Check what the driver made of it: the format and size asked for, usable. */
+static int dev_check_size(struct catacal_grab *g, uint32_t fourcc, int width, int height,
+                          struct catacal_diag *diag)
+{
+	char list[160], want[5], got[5];
+
 	fourcc_text(fourcc, want);
 	fourcc_text(g->fmt.fmt.pix.pixelformat, got);
 	if (g->fmt.fmt.pix.pixelformat != fourcc)
@@ -506,24 +515,44 @@ static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o
 		                        "usable", g->path, width, height, want);
 	g->width = width;
 	g->height = height;
+	return CATACAL_OK;
+}
+
+/* Step 3, continued: the line pitch the driver reports, and the bytes a frame needs. */
+static int dev_check_pitch(struct catacal_grab *g, struct catacal_diag *diag)
+{
+	int bpp = kind_bytes(g->kind);
+	char want[5];
+
 	if (bpp) {
 		uint32_t bpl = g->fmt.fmt.pix.bytesperline;
 
 		if (bpl == 0) /* allowed for some drivers: packed rows */
-			bpl = (uint32_t)(width * bpp);
-		if (bpl < (uint32_t)(width * bpp) || bpl > (uint32_t)(width * bpp) + 65536u)
+			bpl = (uint32_t)(g->width * bpp);
+		if (bpl < (uint32_t)(g->width * bpp) || bpl > (uint32_t)(g->width * bpp) + 65536u) {
+			fourcc_text(g->fmt.fmt.pix.pixelformat, want);
 			return catacal_diag_set(diag, CATACAL_E_GRAB,
 			                        "%s: the driver reports %u bytes per line for %d pixels "
 			                        "of %s",
-			                        g->path, (unsigned)bpl, width, want);
+			                        g->path, (unsigned)bpl, g->width, want);
+		}
 		g->bpl = (int)bpl;
-		g->need = (size_t)(height - 1) * bpl + (size_t)width * (size_t)bpp;
+		g->need = (size_t)(g->height - 1) * bpl + (size_t)g->width * (size_t)bpp;
 	} else {
 		g->bpl = 0;
 		g->need = 1; /* a compressed frame has at least one byte */
 	}
+	return CATACAL_OK;
+}
 
-	/* Step 4. The buffers. */
+/* Step 4. The buffers: requested, checked against the frame size, mapped. */
+static int dev_init_buffers(struct catacal_grab *g, const struct catacal_grab_options *o,
+                            struct catacal_diag *diag)
+{
+	struct v4l2_requestbuffers req;
+	char want[5];
+	unsigned i;
+
 	memset(&req, 0, sizeof req);
 	req.count = (uint32_t)o->buffers;
 	req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -540,6 +569,7 @@ static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o
 	if (req.count < 2 || req.count > MAX_BUFFERS)
 		return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: the driver gave %u buffers "
 		                        "(2 .. %d needed)", g->path, (unsigned)req.count, MAX_BUFFERS);
+	fourcc_text(g->fmt.fmt.pix.pixelformat, want);
 	for (i = 0; i < req.count; i++) {
 		struct v4l2_buffer buf;
 		void *p;
@@ -553,8 +583,8 @@ static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o
 		if (buf.length < g->need)
 			return catacal_diag_set(diag, CATACAL_E_GRAB,
 			                        "%s: buffer %u is %u bytes, a %dx%d %s frame needs %zu",
-			                        g->path, i, (unsigned)buf.length, width, height, want,
-			                        g->need);
+			                        g->path, i, (unsigned)buf.length, g->width, g->height,
+			                        want, g->need);
 		p = mmap(NULL, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, g->fd, buf.m.offset);
 		if (p == MAP_FAILED)
 			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: mmap of buffer %u failed: %s",
@@ -563,14 +593,35 @@ static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o
 		g->bufs[i].length = buf.length;
 		g->nbufs = i + 1;
 	}
+	return CATACAL_OK;
+}
 
-	/* Step 5. Room for the MJPEG frames' decoded luma. */
-	if (g->kind == CATACAL_GRAB_MJPEG) {
-		g->decoded_size = catacal__grab_mjpeg_bytes(width, height);
-		g->decoded = malloc(g->decoded_size);
-		if (!g->decoded)
-			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
-	}
+/* Step 5. Room for the MJPEG frames' decoded luma. */
+static int dev_init_mjpeg(struct catacal_grab *g, struct catacal_diag *diag)
+{
+	if (g->kind != CATACAL_GRAB_MJPEG)
+		return CATACAL_OK;
+	g->decoded_size = catacal__grab_mjpeg_bytes(g->width, g->height);
+	g->decoded = malloc(g->decoded_size);
+	if (!g->decoded)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
+	return CATACAL_OK;
+}
+
+/* Configure the device (capture.c's init_device and init_mmap), in the steps above. */
+static int dev_init(struct catacal_grab *g, const struct catacal_grab_options *o,
+                    struct catacal_diag *diag)
+{
+	uint32_t fourcc = 0;
+	int rc, width = 0, height = 0;
+
+	if ((rc = dev_init_format(g, o, &fourcc, diag)) ||
+	    (rc = dev_init_size(g, o, fourcc, &width, &height, diag)) ||
+	    (rc = dev_check_size(g, fourcc, width, height, diag)) ||
+	    (rc = dev_check_pitch(g, diag)) ||
+	    (rc = dev_init_buffers(g, o, diag)) ||
+	    (rc = dev_init_mjpeg(g, diag)))
+		return rc;
 	g->opt = *o;
 	g->held = -1;
 	return CATACAL_OK;
