@@ -102,6 +102,9 @@ static void usage(void)
 	       "  -q, --quiet               no report on stdout (files are still written)\n"
 	       "  -h, --help                this help\n"
 	       "  -V, --version             version\n\n"
+	       "Any FILE or IMAGE may be '-': stdin for one input (an image of any of the\n"
+	       "formats, read by its content), stdout for one output (no text report is then\n"
+	       "printed there: catacal-grab -o - | catacal-calib -j - -).\n\n"
 	       "Acceptance: the calibration (-o and the exports) is written only when it is\n"
 	       "physically plausible for the image and pattern and the model explains the data\n"
 	       "(a chi-square test of its residuals against the measurement noise at the 0.001\n"
@@ -158,6 +161,8 @@ static void parse_config(int argc, char **argv, struct config *c)
 
 	memset(c, 0, sizeof *c);
 	catacal_chain_options_default(&c->chain);
+	tool_json_prescan(argc, argv, "catacal_calib", 1);
+	tool_json_stage("usage");
 	while ((ch = getopt_long(argc, argv, "p:P:T:o:r:j:qhV", opts, NULL)) != -1) {
 		switch (ch) {
 		case 'p': c->pattern = optarg; break;
@@ -253,7 +258,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 		case 'q': c->quiet = 1; break;
 		case 'h': usage(); exit(EXIT_SUCCESS);
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); exit(TOOL_EXIT_USAGE);
+		default: tool_fail(TOOL_EXIT_USAGE, "a bad option (try --help)");
 		}
 	}
 	if (optind < argc)
@@ -268,6 +273,18 @@ static void parse_config(int argc, char **argv, struct config *c)
 		tool_fail(TOOL_EXIT_USAGE, "--pinhole-offset needs --mirror-tilt C");
 	if (c->overlay && !c->image)
 		tool_fail(TOOL_EXIT_USAGE, "--overlay needs the IMAGE to draw on");
+	/* '-': stdin for one input, stdout for one output */
+	if (tool_is_std(c->image) + tool_is_std(c->points) + tool_is_std(c->truth) +
+	        tool_is_std(c->pattern) > 1)
+		tool_fail(TOOL_EXIT_USAGE, "only one input can be '-' (stdin)");
+	if (tool_is_std(c->output) + tool_is_std(c->report) + tool_is_std(c->json) +
+	        tool_is_std(c->overlay) + tool_is_std(c->opencv) + tool_is_std(c->kalibr) > 1)
+		tool_fail(TOOL_EXIT_USAGE, "only one output can be '-' (stdout)");
+	if (tool_is_std(c->report) || tool_is_std(c->json))
+		tool_claim_stdout(tool_is_std(c->json) ? "--json" : "--report");
+	if (c->json) /* from here a failure writes its JSON there too */
+		tool_json_target(c->json, "catacal_calib", 1);
+	tool_json_stage("input");
 	/* added to the points by the chain, which tests the fit against it */
 	c->chain.noise = c->noise;
 }
@@ -593,8 +610,17 @@ static void report_json(FILE *f, const struct result *r)
 	catacal_model_get_params(&r->ch->model, p);
 	catacal_model_get_params(&cr->paper, pp);
 	catacal_model_to_unified(&r->ch->model, &xi, &gamma);
-	fprintf(f, "{\n  \"catacal_calib\": 1,\n  \"version\": ");
-	jstr(f, CATACAL_VERSION_STRING);
+	tool_json_head(f, r->accepted);
+	if (!r->accepted) { /* refused: the same "error" as a failure's (exit status 5 or 6) */
+		fprintf(f, ",\n  \"error\": {\"exit_status\": %d, \"code\": %d, \"code_text\": ",
+		        r->ch->accept_rc == CATACAL_E_SOLVE_POOR_FIT ? TOOL_EXIT_POOR_FIT
+		                                                     : TOOL_EXIT_CALIB,
+		        r->ch->accept_rc);
+		jstr(f, catacal_strerror(r->ch->accept_rc));
+		fprintf(f, ", \"stage\": \"accept\", \"message\": ");
+		jstr(f, r->ch->verdict_msg);
+		fprintf(f, "}");
+	}
 	fprintf(f, ",\n  \"input\": ");
 	jstr(f, r->cfg->points ? r->cfg->points : r->cfg->truth ? r->cfg->truth : r->cfg->image);
 	fprintf(f, ",\n  \"detected\": %s", r->ch->detected ? "true" : "false");
@@ -758,8 +784,8 @@ static const char *stage_output(struct catacal_file_set *set, const char *target
 	struct catacal_diag diag;
 	const char *staging;
 
-	if (strcmp(target, "-") == 0)
-		return NULL;
+	if (tool_is_std(target))
+		return tool_stage(set, target); /* copied to stdout after the commit */
 	if (catacal_file_set_add(set, target, &staging, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: %s (nothing written)", diag.msg);
 	return staging;
@@ -801,25 +827,26 @@ int main(int argc, char **argv)
 	r.pat = &pat;
 	t0 = tool_now_s();
 
-	if (cfg.overlay && catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
+	if (cfg.overlay && !tool_is_std(cfg.overlay) &&
+	    catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
 		tool_fail(TOOL_EXIT_USAGE, "--overlay %s: unknown image file extension: name it .png, "
 		          ".jpg, .jpeg, .pgm, .ppm or .pnm", cfg.overlay);
 
 	/* Stage 1: input */
 	catacal_pattern_default(&pat);
 	has_pattern = cfg.pattern || (!cfg.points && !cfg.truth);
-	if (cfg.pattern && (rc = catacal_pattern_read(cfg.pattern, &pat, &diag)))
-		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
-	if (cfg.image && (rc = catacal_image_read(cfg.image, CATACAL_WANT_GREY8, 0, &img, &diag)))
-		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+	if (cfg.pattern && (rc = catacal_pattern_read(tool_input(cfg.pattern), &pat, &diag)))
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+	if (cfg.image && (rc = tool_read_image(cfg.image, CATACAL_WANT_GREY8, &img, &diag)))
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.points &&
-	    (rc = catacal_points_read(cfg.points, &r.width, &r.height, &pts, &n, &diag)))
-		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+	    (rc = catacal_points_read(tool_input(cfg.points), &r.width, &r.height, &pts, &n, &diag)))
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.truth) {
 		struct catacal_truth truth;
 
-		if ((rc = catacal_truth_read(cfg.truth, &truth, &diag)))
-			tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+		if ((rc = catacal_truth_read(tool_input(cfg.truth), &truth, &diag)))
+			tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 		pts = calloc((size_t)(truth.npoints > 0 ? truth.npoints : 1), sizeof *pts);
 		if (!pts)
 			tool_die("input stage: out of memory");
@@ -860,6 +887,8 @@ int main(int argc, char **argv)
 	}
 	if (!r.ch)
 		tool_die("out of memory");
+	tool_json_code(rc);
+	tool_json_stage(catacal_chain_stage_name(r.ch->stage));
 	pts = r.ch->pts;
 	n = r.ch->n;
 	if (rc && r.ch->stage <= CATACAL_CHAIN_POINTS) {
@@ -908,6 +937,8 @@ int main(int argc, char **argv)
 	r.t_validate = r.ch->seconds[CATACAL_CHAIN_VALIDATE] + r.ch->seconds[CATACAL_CHAIN_ACCEPT];
 	if (r.ch->cr.refined && r.ch->cr.lm.stop == CATACAL_SOLVE_STOP_MAXITER)
 		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
+	tool_json_stage("output");
+	tool_json_code(0);
 
 	/* Stage 5: output, as a set: every file staged, then all renamed, or none */
 	t = tool_now_s();
@@ -938,24 +969,31 @@ int main(int argc, char **argv)
 		tool_fail(TOOL_EXIT_IO, "output stage: overlay %s: %s", cfg.overlay, diag.msg);
 	r.t_output = tool_now_s() - t;
 	r.t_total = tool_now_s() - t0;
-	if (cfg.json && strcmp(cfg.json, "-") != 0)
+	if (cfg.json && !tool_is_std(cfg.json))
 		emit(stage_output(set, cfg.json), report_json, &r);
-	if (cfg.report && strcmp(cfg.report, "-") != 0)
+	if (cfg.report && !tool_is_std(cfg.report))
 		emit(stage_output(set, cfg.report), report_text, &r);
 	if (catacal_file_set_commit(set, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: %s (no output changed)", diag.msg);
 	catacal_file_set_free(set);
-	if (cfg.json && strcmp(cfg.json, "-") == 0)
+	if (cfg.json && !tool_is_std(cfg.json))
+		tool_json_target(NULL, "catacal_calib", 1); /* written: a later failure keeps it */
+	if (tool_flush_stdout())
+		exit(TOOL_EXIT_IO);
+	if (tool_is_std(cfg.json)) {
+		tool_json_target(NULL, "catacal_calib", 1);
 		report_json(stdout, &r);
-	if (cfg.report && strcmp(cfg.report, "-") == 0)
+	}
+	if (tool_is_std(cfg.report))
 		report_text(stdout, &r);
-	else if (!cfg.report && !cfg.quiet)
-		report_text(stdout, &r);
+	else if (!cfg.report && !cfg.quiet && !tool_stdout_taken())
+		report_text(stdout, &r); /* never mixed into an output on stdout */
 
-	catacal_chain_free(r.ch); /* also frees pts */
 	catacal_image_free(&img);
-	if (r.accepted)
+	if (r.accepted) {
+		catacal_chain_free(r.ch); /* also frees pts */
 		return TOOL_EXIT_OK;
+	}
 	if (r.forced)
 		tool_warn("--force: writing a refused calibration (marked as forced): %s",
 		          r.ch->verdict_msg);
@@ -963,5 +1001,6 @@ int main(int argc, char **argv)
 		tool_warn("%s; nothing written%s", r.ch->verdict_msg,
 		          cfg.output || cfg.opencv || cfg.kalibr ? " (the old calibration files are kept)"
 		                                                 : "");
+	catacal_chain_free(r.ch);
 	return accept_rc == CATACAL_E_SOLVE_POOR_FIT ? TOOL_EXIT_POOR_FIT : TOOL_EXIT_CALIB;
 }

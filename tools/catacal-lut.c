@@ -69,6 +69,8 @@ int main(int argc, char **argv)
 	const char *kind_name = NULL, *output = NULL, *source = NULL;
 	const char *given[CATACAL_VIEW_OPT_COUNT] = {NULL};
 	struct catacal_params params;
+	struct catacal_params_quasi qx; /* a quasi-central calibration (catacal/quasi.h) */
+	struct catacal_quasi quasi;
 	struct catacal_lut_source src;
 	struct catacal_view view;
 	struct catacal_lut lut;
@@ -113,9 +115,10 @@ int main(int argc, char **argv)
 		tool_fail(TOOL_EXIT_USAGE, "--view is required: pano, equirect, perspective or ground");
 	if (!output)
 		tool_fail(TOOL_EXIT_USAGE, "-o VIEW.lut is required");
-	rc = catacal_params_read(argv[optind], &params, &diag);
+	rc = catacal_params_read_quasi(argv[optind], &params, &qx, &diag);
 	if (rc)
 		tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+	catacal_params_quasi_model(&params, &qx, &quasi);
 	/* a finite but absurd model (u0 = 1e300, alpha = 1e-300, k = 1e308) makes no table */
 	rc = catacal_validate_plausible(&params.model, params.width, params.height, NULL, &diag);
 	if (rc)
@@ -152,7 +155,7 @@ int main(int argc, char **argv)
 	if (catacal_file_set_add(set, output, &staging, &diag))
 		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
 	t0 = tool_now_s();
-	rc = catacal_lut_make_file(staging, &params.model, &src, &view, &lut, &diag);
+	rc = catacal_lut_make_file_quasi(staging, &quasi, &src, &view, &lut, &diag);
 	t1 = tool_now_s();
 	if (rc == CATACAL_E_IO)
 		tool_fail(TOOL_EXIT_IO, "%s: %s", output, diag.msg);
@@ -167,10 +170,11 @@ int main(int argc, char **argv)
 	catacal_file_set_free(set);
 	if (!quiet)
 		printf("%s: %s %dx%d from %dx%d frames, %d fractional bits, %.1f %% outside, "
-		       "%zu bytes, built and written in %.2f ms\n",
+		       "%zu bytes, built and written in %.2f ms%s\n",
 		       output, kind_name, lut.width, lut.height, sw, sh, lut.frac_bits,
 		       100.0 * (double)outside / (double)n, 128 + 4 * n + 4,
-		       1e3 * (t1 - t0));
+		       1e3 * (t1 - t0),
+		       catacal_quasi_is_aligned(&quasi) ? "" : " (quasi-central model: tilted mirror)");
 	if (outside == n)
 		tool_warn("every pixel of the view is outside the mirror or the frame");
 	catacal_lut_free(&lut);

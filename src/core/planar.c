@@ -250,10 +250,14 @@ static void intr_to_model(const double q[NI], struct catacal_model *m)
 	m->k = 1.0 + 1.0 / cc_sqrt(1.0 - xi * xi);
 	m->alpha = q[CATACAL_PLANAR_GAMMA] * (m->k - 1.0);
 	m->aspect = q[CATACAL_PLANAR_ASPECT];
-	m->lens[CATACAL_LENS_K1] = q[CATACAL_PLANAR_K1];
-	m->lens[CATACAL_LENS_K2] = q[CATACAL_PLANAR_K2];
-	m->lens[CATACAL_LENS_P1] = q[CATACAL_PLANAR_P1];
-	m->lens[CATACAL_LENS_P2] = q[CATACAL_PLANAR_P2];
+	{ /* the lens of q is on the unified plane, x_u = (k - 1) x (see lens_scale) */
+		double km1 = m->k - 1.0;
+
+		m->lens[CATACAL_LENS_K1] = q[CATACAL_PLANAR_K1] * km1 * km1;
+		m->lens[CATACAL_LENS_K2] = q[CATACAL_PLANAR_K2] * km1 * km1 * km1 * km1;
+		m->lens[CATACAL_LENS_P1] = q[CATACAL_PLANAR_P1] * km1;
+		m->lens[CATACAL_LENS_P2] = q[CATACAL_PLANAR_P2] * km1;
+	}
 }
 
 /* q from a model; CATACAL_OK or a model code. */
@@ -268,10 +272,14 @@ static int intr_from_model(const struct catacal_model *m, double q[NI])
 	q[CATACAL_PLANAR_XI] = cc_sqrt(m->k * (m->k - 2.0)) / (m->k - 1.0);
 	q[CATACAL_PLANAR_GAMMA] = m->alpha / (m->k - 1.0);
 	q[CATACAL_PLANAR_ASPECT] = m->aspect;
-	q[CATACAL_PLANAR_K1] = m->lens[CATACAL_LENS_K1];
-	q[CATACAL_PLANAR_K2] = m->lens[CATACAL_LENS_K2];
-	q[CATACAL_PLANAR_P1] = m->lens[CATACAL_LENS_P1];
-	q[CATACAL_PLANAR_P2] = m->lens[CATACAL_LENS_P2];
+	{
+		double km1 = m->k - 1.0;
+
+		q[CATACAL_PLANAR_K1] = m->lens[CATACAL_LENS_K1] / (km1 * km1);
+		q[CATACAL_PLANAR_K2] = m->lens[CATACAL_LENS_K2] / (km1 * km1 * km1 * km1);
+		q[CATACAL_PLANAR_P1] = m->lens[CATACAL_LENS_P1] / km1;
+		q[CATACAL_PLANAR_P2] = m->lens[CATACAL_LENS_P2] / km1;
+	}
 	return CATACAL_OK;
 }
 
@@ -320,14 +328,29 @@ static int proj(const struct catacal_model *m, const double r[9], const double t
 			o[CATACAL_PLANAR_GAMMA] = (k - 1.0) * row[CATACAL_P_ALPHA];
 			o[CATACAL_PLANAR_ASPECT] = row[CATACAL_P_ASPECT];
 		}
-		ji[CATACAL_PLANAR_K1] = a * xn * r2;
-		ji[NI + CATACAL_PLANAR_K1] = as * a * yn * r2;
-		ji[CATACAL_PLANAR_K2] = a * xn * r2 * r2;
-		ji[NI + CATACAL_PLANAR_K2] = as * a * yn * r2 * r2;
-		ji[CATACAL_PLANAR_P1] = a * 2.0 * xn * yn;
-		ji[NI + CATACAL_PLANAR_P1] = as * a * (r2 + 2.0 * yn * yn);
-		ji[CATACAL_PLANAR_P2] = a * (r2 + 2.0 * xn * xn);
-		ji[NI + CATACAL_PLANAR_P2] = as * a * 2.0 * xn * yn;
+		/* d px / d(model lens), then to the unified-plane coefficients of q: model
+		 * lens = q (k - 1)^(2, 4, 1, 1), which also moves with xi through k */
+		double lj[2][4] = {{a * xn * r2, a * xn * r2 * r2, a * 2.0 * xn * yn,
+		                    a * (r2 + 2.0 * xn * xn)},
+		                   {as * a * yn * r2, as * a * yn * r2 * r2,
+		                    as * a * (r2 + 2.0 * yn * yn), as * a * 2.0 * xn * yn}};
+		double km1 = k - 1.0, sc[4], dsc[4];
+
+		sc[0] = km1 * km1;
+		sc[1] = sc[0] * sc[0];
+		sc[2] = sc[3] = km1;
+		dsc[0] = 2.0 * km1;
+		dsc[1] = 4.0 * km1 * km1 * km1;
+		dsc[2] = dsc[3] = 1.0;
+		for (i = 0; i < 2; i++) {
+			double *o = ji + i * NI;
+			int l;
+
+			for (l = 0; l < 4; l++) {
+				o[CATACAL_PLANAR_K1 + l] = lj[i][l] * sc[l];
+				o[CATACAL_PLANAR_XI] += lj[i][l] * (m->lens[l] / sc[l]) * dsc[l] * dk;
+			}
+		}
 	}
 	for (i = 0; i < 2; i++) {
 		const double *j = jx + i * 3;
@@ -382,7 +405,7 @@ static int obs_check(const struct catacal_planar_obs *obs, int n, int nviews)
 /* ---- pose of one view on fixed intrinsics ---- */
 
 /* Smallest eigenvector of a symmetric n x n matrix (destroyed). @return 0 or -1. */
-static int smallest_eigvec(double *a, int n, double *vec, double *w0)
+static int smallest_eigvec(double *a, int n, double *vec, double *w0, double *w1)
 {
 	double w[CATACAL_LA_MAX], v[CATACAL_LA_MAX * CATACAL_LA_MAX];
 	int i;
@@ -393,6 +416,8 @@ static int smallest_eigvec(double *a, int n, double *vec, double *w0)
 		vec[i] = v[i * n];
 	if (w0)
 		*w0 = w[0];
+	if (w1)
+		*w1 = w[1];
 	return 0;
 }
 
@@ -544,7 +569,7 @@ int catacal_planar_pose(const struct catacal_planar_obs *obs, int n, int view,
 			catacal_la_accumulate(ata, atb, row, 0.0, 1.0, 9);
 		}
 	}
-	if (smallest_eigvec(ata, 9, hh, NULL) != 0)
+	if (smallest_eigvec(ata, 9, hh, NULL, NULL) != 0)
 		return CATACAL_E_PLANAR_INIT;
 	/* undo the normalisation: H = Hn T, T p_mm = p_n */
 	for (i = 0; i < 3; i++) {
@@ -593,12 +618,12 @@ int catacal_planar_pose(const struct catacal_planar_obs *obs, int n, int view,
 /* ---- the linear start ---- */
 
 /* The radial misalignment of view v for centre (u0, v0): the 6-vector h of the radial
- * rows [r11 r12 t1; r21 r22 t2] (board coordinates divided by @p sb), and the smallest
- * eigenvalue per corner. */
+ * rows [r11 r12 t1; r21 r22 t2] (board coordinates divided by @p sb), and the ratio of the
+ * two smallest eigenvalues of its normal matrix. */
 static int radial_fit(const struct catacal_planar_obs *obs, int n, int view, double u0,
                       double v0, double sb, double h[6], double *cost)
 {
-	double ata[36], atb[6], w0, vote = 0.0;
+	double ata[36], atb[6], w0, w1, vote = 0.0;
 	int i, cnt = 0;
 
 	memset(ata, 0, sizeof ata);
@@ -627,7 +652,7 @@ static int radial_fit(const struct catacal_planar_obs *obs, int n, int view, dou
 		catacal_la_accumulate(ata, atb, row, 0.0, 1.0, 6);
 		cnt++;
 	}
-	if (cnt < 6 || smallest_eigvec(ata, 6, h, &w0) != 0)
+	if (cnt < 6 || smallest_eigvec(ata, 6, h, &w0, &w1) != 0 || !(w1 > 0.0))
 		return -1;
 	for (i = 0; i < n; i++) {
 		double x, y;
@@ -642,7 +667,10 @@ static int radial_fit(const struct catacal_planar_obs *obs, int n, int view, dou
 	if (vote < 0.0)
 		for (i = 0; i < 6; i++)
 			h[i] = -h[i];
-	*cost = w0 / cnt;
+	/* the smallest eigenvalue alone would prefer a centre at infinity, where every
+	 * direction is the same and h2 = 0 fits any board (a 3-D null space); its ratio to
+	 * the next one measures how well one radial pose stands out */
+	*cost = w0 / w1;
 	return 0;
 }
 
@@ -727,7 +755,7 @@ static int init_centre(const struct catacal_planar_obs *obs, int n, struct vstat
 					row[a * 3 + b] = m3[a] * p3[b];
 			catacal_la_accumulate(ata, atb, row, 0.0, 1.0, 9);
 		}
-		if (smallest_eigvec(ata, 9, f, NULL) != 0)
+		if (smallest_eigvec(ata, 9, f, NULL, NULL) != 0)
 			continue;
 		for (a = 0; a < 9; a++)
 			nrm += f[a] * f[a];
@@ -742,33 +770,49 @@ static int init_centre(const struct catacal_planar_obs *obs, int n, struct vstat
 			}
 		views++;
 	}
-	if (views < 1 || smallest_eigvec(msum, 3, cn, NULL) != 0 || !(cc_fabs(cn[2]) > 1e-12))
+	if (views < 1 || smallest_eigvec(msum, 3, cn, NULL, NULL) != 0 || !(cc_fabs(cn[2]) > 1e-12))
 		return -1;
 	centre[0] = mu + ms * cn[0] / cn[2];
 	centre[1] = mv + ms * cn[1] / cn[2];
 	if (!cc_isfinite(centre[0]) || !cc_isfinite(centre[1]))
 		return -1;
-	/* pattern search on the radial misalignment, from the F estimate */
-	best = centre_cost(obs, n, vs, nviews, centre[0], centre[1]);
-	step = 0.05 * ms;
-	for (iter = 0; iter < 400 && step > 1e-4; iter++) {
-		const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
-		int d, moved = 0;
+	/* pattern search on the radial misalignment, from the F estimate and from the
+	 * corners' centroid (corners seen in a mirror surround its axis); the better wins */
+	{
+		double start[2][2] = {{centre[0], centre[1]}, {mu, mv}}, bestc = 1e300;
+		int s0;
 
-		for (d = 0; d < 4; d++) {
-			double cu = centre[0] + step * du[d], cvv = centre[1] + step * dv[d];
-			double c = centre_cost(obs, n, vs, nviews, cu, cvv);
+		for (s0 = 0; s0 < 2; s0++) {
+			double c0[2] = {start[s0][0], start[s0][1]};
 
-			if (c < best) {
-				best = c;
-				centre[0] = cu;
-				centre[1] = cvv;
-				moved = 1;
-				break;
+			best = centre_cost(obs, n, vs, nviews, c0[0], c0[1]);
+			step = 0.05 * ms;
+			for (iter = 0; iter < 400 && step > 1e-4 * ms; iter++) {
+				const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+				int d, moved = 0;
+
+				for (d = 0; d < 4; d++) {
+					double cu = c0[0] + step * du[d], cvv = c0[1] + step * dv[d];
+					double c = centre_cost(obs, n, vs, nviews, cu, cvv);
+
+					if (c < best) {
+						best = c;
+						c0[0] = cu;
+						c0[1] = cvv;
+						moved = 1;
+						break;
+					}
+				}
+				if (!moved)
+					step *= 0.5;
+			}
+			if (best < bestc) {
+				bestc = best;
+				centre[0] = c0[0];
+				centre[1] = c0[1];
 			}
 		}
-		if (!moved)
-			step *= 0.5;
+		best = bestc;
 	}
 	return best < 1e300 ? 0 : -1;
 }
@@ -842,24 +886,6 @@ static void poly_accumulate(const struct catacal_planar_obs *obs, int n, int vie
 		catacal_la_accumulate(ata, atb, row, -z0, 1.0, 5);
 		*yy += z0 * z0;
 	}
-}
-
-/* Residual of a least-squares system: y^T y - atb^T x. */
-static double ls_solve_cost(double *ata, double *atb, int k, double yy, double *x)
-{
-	double a[25], b[5], c;
-	int i;
-
-	memcpy(a, ata, sizeof(double) * k * k);
-	memcpy(b, atb, sizeof(double) * k);
-	if (catacal_la_solve(a, k, b) != 0)
-		return 1e300;
-	c = yy;
-	for (i = 0; i < k; i++)
-		c -= atb[i] * b[i];
-	if (x)
-		memcpy(x, b, sizeof(double) * k);
-	return c;
 }
 
 /* cov(Z_c / rho_xy, image radius) over a view's corners. */
@@ -948,18 +974,23 @@ static double joint_poly(const struct catacal_planar_obs *obs, int n, struct vst
 	return total;
 }
 
-/* The unified (xi, gamma) that best maps the start's rays to the radii: r = gamma g(xi),
- * g = sqrt(1 - dz^2) / (xi - dz) for unit rays (dz their Z); gamma in closed form.
- * @return the sum of squared radius errors (px^2), 1e300 where a ray is beyond xi. */
+/* The unified (xi, gamma) and, with @p lens, the radial lens (k1, k2 on the unified plane)
+ * that best map the start's rays to the radii: r = gamma D(g), g = sqrt(1 - dz^2) /
+ * (xi - dz) for unit rays (dz their Z), D(g) = g (1 + k1 g^2 + k2 g^4). For a given xi
+ * that is linear in (gamma, gamma k1, gamma k2). @p c receives (gamma, k1, k2).
+ * @return the sum of squared radius errors (px^2), 1e300 where a ray is beyond xi, the
+ * system is singular or the lens leaves the model's limits. */
 static double xi_cost(const struct catacal_planar_obs *obs, int n, const struct vstate *vs,
-                      const double centre[2], double xi, double *gam)
+                      const double centre[2], double xi, int lens, double c[3])
 {
-	double sgm = 0.0, sgg = 0.0, srr = 0.0;
-	int i;
+	double ata[9], atb[3], srr = 0.0, x[3], a[9], cost, km1;
+	int i, nl = lens ? 3 : 1;
 
+	memset(ata, 0, sizeof ata);
+	memset(atb, 0, sizeof atb);
 	for (i = 0; i < n; i++) {
 		const struct vstate *p = &vs[obs[i].view];
-		double pc[3], rx[3], nrm, dz, g, rr;
+		double pc[3], rx[3], nrm, dz, g, rr, row[3];
 
 		if (!p->active)
 			continue;
@@ -971,22 +1002,41 @@ static double xi_cost(const struct catacal_planar_obs *obs, int n, const struct 
 		rr = cc_sqrt((obs[i].u - centre[0]) * (obs[i].u - centre[0]) +
 		             (obs[i].v - centre[1]) * (obs[i].v - centre[1]));
 		g = cc_sqrt(1.0 - dz * dz) / (xi - dz);
-		sgm += g * rr;
-		sgg += g * g;
+		row[0] = g;
+		row[1] = g * g * g;
+		row[2] = g * g * g * g * g;
+		catacal_la_accumulate(ata, atb, row, rr, 1.0, nl);
 		srr += rr * rr;
 	}
-	if (!(sgg > 0.0) || !(sgm > 0.0))
+	memcpy(a, ata, sizeof a);
+	memcpy(x, atb, sizeof x);
+	if (nl == 1) {
+		if (!(ata[0] > 0.0))
+			return 1e300;
+		x[0] = atb[0] / ata[0];
+	} else if (catacal_la_solve(a, nl, x) != 0) {
 		return 1e300;
-	*gam = sgm / sgg;
-	return srr - sgm * sgm / sgg;
+	}
+	if (!(x[0] > 0.0))
+		return 1e300;
+	cost = srr;
+	for (i = 0; i < nl; i++)
+		cost -= atb[i] * x[i];
+	c[0] = x[0];
+	c[1] = nl > 1 ? x[1] / x[0] : 0.0;
+	c[2] = nl > 1 ? x[2] / x[0] : 0.0;
+	km1 = 1.0 / cc_sqrt(1.0 - xi * xi); /* k - 1: the model's limits on the lens */
+	if (!(cc_fabs(c[1] * km1 * km1) <= 10.0) || !(cc_fabs(c[2] * km1 * km1 * km1 * km1) <= 10.0))
+		return 1e300;
+	return cost;
 }
 
 static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct vstate *vs,
-                           int nviews, double q[NI],
+                           int nviews, int lens, double q[NI],
                            struct catacal_planar_report *rep)
 {
 	double centre[2], rs = 0.0;
-	double best = 1e300, bxi = 0.0, bgam = 0.0, lo, hi;
+	double best = 1e300, bxi = 0.0, bc[3] = {0.0, 0.0, 0.0}, lo, hi;
 	int i, v, k;
 
 	if (init_centre(obs, n, vs, nviews, centre) != 0)
@@ -1005,7 +1055,7 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 	 * which a ray's elevation grows with the image radius, as it does on any convex
 	 * mirror seen from below, is taken */
 	for (v = 0; v < nviews; v++) {
-		double hs[6], c, rc[2][9], tc[2][3], ata[25], atb[5], yy = 0.0, x[5];
+		double hs[6], c, rc[2][9], tc[2][3], ata[25], atb[5], yy = 0.0;
 
 		if (!vs[v].active)
 			continue;
@@ -1016,10 +1066,20 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 		memset(ata, 0, sizeof ata);
 		memset(atb, 0, sizeof atb);
 		poly_accumulate(obs, n, v, rc[0], tc[0], centre[0], centre[1], rs, ata, atb, &yy);
-		if (!(ls_solve_cost(ata, atb, 5, yy, x) < 1e300))
-			return CATACAL_E_PLANAR_INIT;
-		tc[0][2] = x[4];
-		k = elevation_slope(obs, n, v, rc[0], tc[0], centre) < 0.0;
+		/* a view over a narrow band of radii cannot hold the whole polynomial: its own
+		 * fit keeps (b0, b2) and t3 only; where even that is singular, the joint fit's
+		 * flips below decide */
+		{
+			double a3[9] = {ata[0], ata[1], ata[4], ata[5], ata[6], ata[9], ata[20], ata[21],
+			                ata[24]};
+			double b3[3] = {atb[0], atb[1], atb[4]};
+
+			k = 0;
+			if (catacal_la_solve(a3, 3, b3) == 0) {
+				tc[0][2] = b3[2];
+				k = elevation_slope(obs, n, v, rc[0], tc[0], centre) < 0.0;
+			}
+		}
 		memcpy(vs[v].r, rc[k], sizeof rc[k]);
 		memcpy(vs[v].t, tc[k], sizeof tc[k]);
 	}
@@ -1027,17 +1087,25 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 	 * flipped (a view covering a narrow band of radii has a weak slope) */
 	if (!(joint_poly(obs, n, vs, nviews, centre, rs, &best) < 1e300))
 		return CATACAL_E_PLANAR_INIT;
-	for (v = 0; v < nviews; v++) {
-		double c;
+	for (k = 0; k < 3; k++) { /* passes, until no view flips */
+		int flipped = 0;
 
-		if (!vs[v].active)
-			continue;
-		candidate_flip(vs[v].r);
-		c = joint_poly(obs, n, vs, nviews, centre, rs, &c);
-		if (c < best)
-			best = c;
-		else
+		for (v = 0; v < nviews; v++) {
+			double c;
+
+			if (!vs[v].active)
+				continue;
 			candidate_flip(vs[v].r);
+			c = joint_poly(obs, n, vs, nviews, centre, rs, &c);
+			if (c < best) {
+				best = c;
+				flipped++;
+			} else {
+				candidate_flip(vs[v].r);
+			}
+		}
+		if (!flipped)
+			break;
 	}
 	if (!(joint_poly(obs, n, vs, nviews, centre, rs, &best) < 1e300))
 		return CATACAL_E_PLANAR_INIT;
@@ -1045,14 +1113,14 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 		if (vs[v].active && rot_nearest(vs[v].r) != 0)
 			return CATACAL_E_PLANAR_INIT;
 	best = 1e300;
-	/* (xi, gamma) from the rays: a grid on (0, 1), then golden section */
+	/* (xi, gamma) and the radial lens from the rays: a grid on (0, 1), then golden section */
 	for (k = 0; k <= 200; k++) {
-		double xi = 0.005 + 0.99 * k / 200.0, g, c = xi_cost(obs, n, vs, centre, xi, &g);
+		double xi = 0.005 + 0.99 * k / 200.0, cf[3], c = xi_cost(obs, n, vs, centre, xi, lens, cf);
 
 		if (c < best) {
 			best = c;
 			bxi = xi;
-			bgam = g;
+			memcpy(bc, cf, sizeof bc);
 		}
 	}
 	if (!(best < 1e300))
@@ -1062,10 +1130,9 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 	lo = lo > 1e-4 ? lo : 1e-4;
 	hi = hi < 0.9999 ? hi : 0.9999;
 	for (k = 0; k < 60; k++) {
-		double x1 = hi - 0.618034 * (hi - lo), x2 = lo + 0.618034 * (hi - lo), g1 = 0.0,
-		       g2 = 0.0;
-		double c1 = xi_cost(obs, n, vs, centre, x1, &g1);
-		double c2 = xi_cost(obs, n, vs, centre, x2, &g2);
+		double x1 = hi - 0.618034 * (hi - lo), x2 = lo + 0.618034 * (hi - lo), c1f[3], c2f[3];
+		double c1 = xi_cost(obs, n, vs, centre, x1, lens, c1f);
+		double c2 = xi_cost(obs, n, vs, centre, x2, lens, c2f);
 
 		if (c1 < c2)
 			hi = x2;
@@ -1074,26 +1141,28 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 		if (c1 < best) {
 			best = c1;
 			bxi = x1;
-			bgam = g1;
+			memcpy(bc, c1f, sizeof bc);
 		}
 		if (c2 < best) {
 			best = c2;
 			bxi = x2;
-			bgam = g2;
+			memcpy(bc, c2f, sizeof bc);
 		}
 	}
 	q[CATACAL_PLANAR_U0] = centre[0];
 	q[CATACAL_PLANAR_V0] = centre[1];
 	q[CATACAL_PLANAR_XI] = bxi;
-	q[CATACAL_PLANAR_GAMMA] = bgam;
+	q[CATACAL_PLANAR_GAMMA] = bc[0];
 	q[CATACAL_PLANAR_ASPECT] = 1.0;
 	for (i = CATACAL_PLANAR_K1; i < NI; i++)
 		q[i] = 0.0;
+	q[CATACAL_PLANAR_K1] = bc[1];
+	q[CATACAL_PLANAR_K2] = bc[2];
 	if (rep) {
 		rep->init_centre[0] = centre[0];
 		rep->init_centre[1] = centre[1];
 		rep->init_xi = bxi;
-		rep->init_gamma = bgam;
+		rep->init_gamma = bc[0];
 	}
 	return CATACAL_OK;
 }
@@ -1250,11 +1319,11 @@ static int trial_cost(const struct catacal_planar_obs *obs, int n, struct vstate
 	struct catacal_model m;
 	int i;
 
-	if (!intr_valid(q) || !(cc_fabs(q[CATACAL_PLANAR_K1]) <= 10.0) ||
-	    !(cc_fabs(q[CATACAL_PLANAR_K2]) <= 10.0) || !(cc_fabs(q[CATACAL_PLANAR_P1]) <= 1.0) ||
-	    !(cc_fabs(q[CATACAL_PLANAR_P2]) <= 1.0))
+	if (!intr_valid(q))
 		return -1;
 	intr_to_model(q, &m);
+	if (catacal_model_check(&m) != CATACAL_OK) /* the model's lens limits */
+		return -1;
 	*ssr = 0.0;
 	for (i = 0; i < n; i++) {
 		const struct vstate *s = &vs[obs[i].view];
@@ -1420,6 +1489,47 @@ static int setup(const struct catacal_planar_obs *obs, int n,
 	return CATACAL_OK;
 }
 
+/* CATACAL_OK if every active corner projects with intrinsics q and the current poses. */
+static int start_projects(const struct catacal_planar_obs *obs, int n, const struct vstate *vs,
+                          const double q[NI])
+{
+	struct catacal_model m;
+	int i;
+
+	intr_to_model(q, &m);
+	if (catacal_model_check(&m) != CATACAL_OK)
+		return CATACAL_E_PLANAR_INVISIBLE;
+	for (i = 0; i < n; i++) {
+		const struct vstate *p = &vs[obs[i].view];
+		double px[2];
+
+		if (p->active && proj(&m, p->r, p->t, obs[i].x, obs[i].y, px, NULL, NULL) != CATACAL_OK)
+			return CATACAL_E_PLANAR_INVISIBLE;
+	}
+	return CATACAL_OK;
+}
+
+/* Every active view's pose from the rays of intrinsics q (catacal_planar_pose()); a view
+ * whose pose fails keeps the one it had. */
+static void repose(const struct catacal_planar_obs *obs, int n, struct vstate *vs, int nviews,
+                   const double q[NI])
+{
+	struct catacal_model mm;
+	int v;
+
+	intr_to_model(q, &mm);
+	for (v = 0; v < nviews; v++) {
+		struct catacal_planar_pose p;
+
+		if (!vs[v].active)
+			continue;
+		if (catacal_planar_pose(obs, n, v, &mm, &p, NULL) == CATACAL_OK) {
+			catacal_planar_rotation(p.rot, vs[v].r);
+			memcpy(vs[v].t, p.t, sizeof p.t);
+		}
+	}
+}
+
 int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
                              struct catacal_planar_view *views, int nviews,
                              const struct catacal_planar_options *o, void *ws,
@@ -1442,23 +1552,17 @@ int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
 		return CATACAL_E_PLANAR_FEW_VIEWS;
 	fit_mask(o, fit);
 	if (o->init) {
-		rc = init_intrinsics(obs, n, vs, nviews, q, &rep);
+		rc = init_intrinsics(obs, n, vs, nviews, fit[CATACAL_PLANAR_K1], q, &rep);
+		if (rc && fit[CATACAL_PLANAR_K1]) /* no start with a lens: one without */
+			rc = init_intrinsics(obs, n, vs, nviews, 0, q, &rep);
 		if (rc)
 			return rc;
-		{ /* every pose again from the model's rays; keep the polynomial's if that fails */
-			struct catacal_model mm;
-
-			intr_to_model(q, &mm);
-			for (v = 0; v < nviews; v++) {
-				struct catacal_planar_pose p;
-
-				if (!vs[v].active)
-					continue;
-				if (catacal_planar_pose(obs, n, v, &mm, &p, NULL) == CATACAL_OK) {
-					catacal_planar_rotation(p.rot, vs[v].r);
-					memcpy(vs[v].t, p.t, sizeof p.t);
-				}
-			}
+		repose(obs, n, vs, nviews, q);
+		if (start_projects(obs, n, vs, q) != CATACAL_OK &&
+		    (q[CATACAL_PLANAR_K1] != 0.0 || q[CATACAL_PLANAR_K2] != 0.0)) {
+			/* the start's lens folds over some corner: start without it */
+			q[CATACAL_PLANAR_K1] = q[CATACAL_PLANAR_K2] = 0.0;
+			repose(obs, n, vs, nviews, q);
 		}
 	} else {
 		rc = intr_from_model(m, q);
