@@ -8,6 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "catacal/corners.h"
+#include "catacal/params.h"
 #include "catacal/planar.h"
 #include "planar_synth.h"
 #include "testutil.h"
@@ -335,6 +337,76 @@ START_TEST(t_errors)
 }
 END_TEST
 
+/* The host path: a corner file written, read by catacal-planar, its *.params and JSON. */
+START_TEST(t_tool)
+{
+	static struct scene s;
+	struct catacal_corner_set set;
+	struct catacal_params p;
+	struct catacal_diag d;
+	struct catacal_planar_obs *obs = NULL;
+	const char *cf = tu_tmp("views.corners"), *pf = tu_tmp("planar.params");
+	const char *jf = tu_tmp("planar.json");
+	char *out = NULL, *json;
+	int v, i, k, n2 = 0, rc;
+
+	scene_make(&s, 0, 0.1, 8);
+	memset(&set, 0, sizeof set);
+	set.cols = COLS;
+	set.rows = ROWS;
+	set.square_mm = SQ;
+	set.width = 1024;
+	set.height = 768;
+	set.nviews = NV;
+	set.views = calloc(NV, sizeof *set.views);
+	ck_assert_ptr_nonnull(set.views);
+	for (v = 0; v < NV; v++) {
+		snprintf(set.views[v].image, sizeof set.views[v].image, "view%02d.png", v);
+		set.views[v].corners = calloc(COLS * ROWS, sizeof(struct catacal_corner));
+		ck_assert_ptr_nonnull(set.views[v].corners);
+		for (i = 0, k = 0; i < s.n; i++)
+			if (s.obs[i].view == v) {
+				struct catacal_corner *c = &set.views[v].corners[k++];
+
+				c->i = (int)(s.obs[i].x / SQ + 0.5);
+				c->j = (int)(s.obs[i].y / SQ + 0.5);
+				c->u = s.obs[i].u;
+				c->v = s.obs[i].v;
+			}
+		set.views[v].n = k;
+	}
+	ck_assert_int_eq(catacal_planar_obs_from_corners(&set, &obs, &n2, &d), CATACAL_OK);
+	ck_assert_int_eq(n2, s.n);
+	for (i = 0; i < n2; i++) /* same order: views in turn, corners as written */
+		ck_assert(obs[i].view == s.obs[i].view && fabs(obs[i].x - s.obs[i].x) < 1e-12 &&
+		          obs[i].u == s.obs[i].u);
+	free(obs);
+	ck_assert_msg(catacal_corners_write(cf, &set, &d) == CATACAL_OK, "%s", d.msg);
+	catacal_corners_free(&set);
+	rc = tu_run(&out, "'%s/bin/catacal-planar' -q --lovo -o '%s' --json '%s' '%s'", BUILD_DIR,
+	            pf, jf, cf);
+	ck_assert_msg(rc == 0, "exit %d: %s", rc, out);
+	free(out);
+	ck_assert_msg(catacal_params_read(pf, &p, &d) == CATACAL_OK, "%s", d.msg);
+	ck_assert_msg(fabs(p.model.u0 - s.truth.u0) < 1.0 && fabs(p.model.v0 - s.truth.v0) < 1.0,
+	              "centre (%.3f, %.3f)", p.model.u0, p.model.v0);
+	ck_assert(fabs(p.model.aspect - s.truth.aspect) < 0.005);
+	ck_assert_int_eq(p.width, 1024);
+	json = tu_read_file(jf, NULL);
+	ck_assert_ptr_nonnull(json);
+	ck_assert_msg(strstr(json, "\"views_used\": 12,") != NULL, "%s", json);
+	ck_assert(strstr(json, "\"lovo\": {\"folds\": 12, \"folds_failed\": 0") != NULL);
+	free(json);
+	/* a missing file: exit 3 (input), nothing written */
+	rc = tu_run(&out, "'%s/bin/catacal-planar' -q -o '%s' '%s'", BUILD_DIR,
+	            tu_tmp("none.params"), tu_tmp("missing.corners"));
+	ck_assert_msg(rc == 3, "exit %d: %s", rc, out);
+	free(out);
+	ck_assert_ptr_null(tu_read_file(tu_tmp("none.params"), NULL));
+	free(s.ws);
+}
+END_TEST
+
 Suite *catacal_suite_planar(void);
 Suite *catacal_suite_planar(void)
 {
@@ -347,6 +419,7 @@ Suite *catacal_suite_planar(void)
 	tcase_add_test(tc, t_left_out);
 	tcase_add_test(tc, t_pose);
 	tcase_add_test(tc, t_errors);
+	tcase_add_test(tc, t_tool);
 	suite_add_tcase(s, tc);
 	return s;
 }

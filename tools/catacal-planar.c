@@ -56,6 +56,7 @@ static void usage(void)
 	       "      --reject-ratio R   drop the worst view while its RMS exceeds R times the\n"
 	       "                         median view RMS (> 1; 0: never; default 3)\n"
 	       "      --min-views N      fewest views kept (default 3)\n"
+	       "      --max-iter N       LM iterations per fit (default 200)\n"
 	       "  -q, --quiet            no summary\n"
 	       "  -h, --help             this help\n"
 	       "  -V, --version          version\n\n"
@@ -64,7 +65,7 @@ static void usage(void)
 	       tool_name());
 }
 
-enum { O_NO_ASPECT = 256, O_NO_RADIAL, O_TANGENTIAL, O_REJECT, O_MIN_VIEWS };
+enum { O_NO_ASPECT = 256, O_NO_RADIAL, O_TANGENTIAL, O_REJECT, O_MIN_VIEWS, O_MAX_ITER };
 
 static void parse_config(int argc, char **argv, struct config *c)
 {
@@ -77,6 +78,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 		{"tangential", no_argument, NULL, O_TANGENTIAL},
 		{"reject-ratio", required_argument, NULL, O_REJECT},
 		{"min-views", required_argument, NULL, O_MIN_VIEWS},
+		{"max-iter", required_argument, NULL, O_MAX_ITER},
 		{"quiet", no_argument, NULL, 'q'},
 		{"help", no_argument, NULL, 'h'},
 		{"version", no_argument, NULL, 'V'},
@@ -101,6 +103,9 @@ static void parse_config(int argc, char **argv, struct config *c)
 		case O_MIN_VIEWS:
 			c->po.min_views = tool_parse_int("--min-views", optarg, 2,
 			                                 CATACAL_PLANAR_MAX_VIEWS);
+			break;
+		case O_MAX_ITER:
+			c->po.lm_max_iter = tool_parse_int("--max-iter", optarg, 1, 10000);
 			break;
 		case 'q': c->quiet = 1; break;
 		case 'h': usage(); exit(TOOL_EXIT_OK);

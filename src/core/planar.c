@@ -1031,12 +1031,62 @@ static double xi_cost(const struct catacal_planar_obs *obs, int n, const struct 
 	return cost;
 }
 
+/* (xi, gamma) and, with @p lens, the radial lens from the start's rays: xi_cost() on a grid
+ * over (0, 1), then golden section; q's XI, GAMMA, K1, K2 set. @return 0 or -1. */
+static int xi_search(const struct catacal_planar_obs *obs, int n, const struct vstate *vs,
+                     const double centre[2], int lens, double q[NI])
+{
+	double best = 1e300, bxi = 0.0, bc[3] = {0.0, 0.0, 0.0}, lo, hi;
+	int k;
+
+	for (k = 0; k <= 200; k++) {
+		double xi = 0.005 + 0.99 * k / 200.0, cf[3], c = xi_cost(obs, n, vs, centre, xi, lens, cf);
+
+		if (c < best) {
+			best = c;
+			bxi = xi;
+			memcpy(bc, cf, sizeof bc);
+		}
+	}
+	if (!(best < 1e300))
+		return -1;
+	lo = bxi - 0.99 / 200.0;
+	hi = bxi + 0.99 / 200.0;
+	lo = lo > 1e-4 ? lo : 1e-4;
+	hi = hi < 0.9999 ? hi : 0.9999;
+	for (k = 0; k < 60; k++) {
+		double x1 = hi - 0.618034 * (hi - lo), x2 = lo + 0.618034 * (hi - lo), c1f[3], c2f[3];
+		double c1 = xi_cost(obs, n, vs, centre, x1, lens, c1f);
+		double c2 = xi_cost(obs, n, vs, centre, x2, lens, c2f);
+
+		if (c1 < c2)
+			hi = x2;
+		else
+			lo = x1;
+		if (c1 < best) {
+			best = c1;
+			bxi = x1;
+			memcpy(bc, c1f, sizeof bc);
+		}
+		if (c2 < best) {
+			best = c2;
+			bxi = x2;
+			memcpy(bc, c2f, sizeof bc);
+		}
+	}
+	q[CATACAL_PLANAR_XI] = bxi;
+	q[CATACAL_PLANAR_GAMMA] = bc[0];
+	q[CATACAL_PLANAR_K1] = bc[1];
+	q[CATACAL_PLANAR_K2] = bc[2];
+	return 0;
+}
+
 static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct vstate *vs,
-                           int nviews, int lens, double q[NI],
+                           int nviews, double q[NI], double *q_lens,
                            struct catacal_planar_report *rep)
 {
 	double centre[2], rs = 0.0;
-	double best = 1e300, bxi = 0.0, bc[3] = {0.0, 0.0, 0.0}, lo, hi;
+	double best = 1e300;
 	int i, v, k;
 
 	if (init_centre(obs, n, vs, nviews, centre) != 0)
@@ -1112,57 +1162,23 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 	for (v = 0; v < nviews; v++)
 		if (vs[v].active && rot_nearest(vs[v].r) != 0)
 			return CATACAL_E_PLANAR_INIT;
-	best = 1e300;
-	/* (xi, gamma) and the radial lens from the rays: a grid on (0, 1), then golden section */
-	for (k = 0; k <= 200; k++) {
-		double xi = 0.005 + 0.99 * k / 200.0, cf[3], c = xi_cost(obs, n, vs, centre, xi, lens, cf);
-
-		if (c < best) {
-			best = c;
-			bxi = xi;
-			memcpy(bc, cf, sizeof bc);
-		}
-	}
-	if (!(best < 1e300))
-		return CATACAL_E_PLANAR_INIT;
-	lo = bxi - 0.99 / 200.0;
-	hi = bxi + 0.99 / 200.0;
-	lo = lo > 1e-4 ? lo : 1e-4;
-	hi = hi < 0.9999 ? hi : 0.9999;
-	for (k = 0; k < 60; k++) {
-		double x1 = hi - 0.618034 * (hi - lo), x2 = lo + 0.618034 * (hi - lo), c1f[3], c2f[3];
-		double c1 = xi_cost(obs, n, vs, centre, x1, lens, c1f);
-		double c2 = xi_cost(obs, n, vs, centre, x2, lens, c2f);
-
-		if (c1 < c2)
-			hi = x2;
-		else
-			lo = x1;
-		if (c1 < best) {
-			best = c1;
-			bxi = x1;
-			memcpy(bc, c1f, sizeof bc);
-		}
-		if (c2 < best) {
-			best = c2;
-			bxi = x2;
-			memcpy(bc, c2f, sizeof bc);
-		}
-	}
 	q[CATACAL_PLANAR_U0] = centre[0];
 	q[CATACAL_PLANAR_V0] = centre[1];
-	q[CATACAL_PLANAR_XI] = bxi;
-	q[CATACAL_PLANAR_GAMMA] = bc[0];
 	q[CATACAL_PLANAR_ASPECT] = 1.0;
 	for (i = CATACAL_PLANAR_K1; i < NI; i++)
 		q[i] = 0.0;
-	q[CATACAL_PLANAR_K1] = bc[1];
-	q[CATACAL_PLANAR_K2] = bc[2];
+	if (xi_search(obs, n, vs, centre, 0, q) != 0)
+		return CATACAL_E_PLANAR_INIT;
 	if (rep) {
 		rep->init_centre[0] = centre[0];
 		rep->init_centre[1] = centre[1];
-		rep->init_xi = bxi;
-		rep->init_gamma = bc[0];
+		rep->init_xi = q[CATACAL_PLANAR_XI];
+		rep->init_gamma = q[CATACAL_PLANAR_GAMMA];
+	}
+	if (q_lens) { /* the same with the radial lens; a copy of q where that fails */
+		memcpy(q_lens, q, sizeof(double) * NI);
+		if (xi_search(obs, n, vs, centre, 1, q_lens) != 0)
+			memcpy(q_lens, q, sizeof(double) * NI);
 	}
 	return CATACAL_OK;
 }
@@ -1552,18 +1568,40 @@ int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
 		return CATACAL_E_PLANAR_FEW_VIEWS;
 	fit_mask(o, fit);
 	if (o->init) {
-		rc = init_intrinsics(obs, n, vs, nviews, fit[CATACAL_PLANAR_K1], q, &rep);
-		if (rc && fit[CATACAL_PLANAR_K1]) /* no start with a lens: one without */
-			rc = init_intrinsics(obs, n, vs, nviews, 0, q, &rep);
+		double ql[NI], s2, best_ssr = 1e300;
+		int it, st, k, win = 0;
+
+		rc = init_intrinsics(obs, n, vs, nviews, q, fit[CATACAL_PLANAR_K1] ? ql : NULL, &rep);
 		if (rc)
 			return rc;
-		repose(obs, n, vs, nviews, q);
-		if (start_projects(obs, n, vs, q) != CATACAL_OK &&
-		    (q[CATACAL_PLANAR_K1] != 0.0 || q[CATACAL_PLANAR_K2] != 0.0)) {
-			/* the start's lens folds over some corner: start without it */
-			q[CATACAL_PLANAR_K1] = q[CATACAL_PLANAR_K2] = 0.0;
-			repose(obs, n, vs, nviews, q);
+		/* With the lens fitted, two starts: the mirror alone (the lens 0), and the mirror
+		 * with the radial lens fitted to the same rays; the ridge between lens and mirror
+		 * (xi against k1, k2) has local minima, and either start can be the one that
+		 * reaches the lower one. Each runs the LM; the lower cost wins and is refitted
+		 * below (with the outlier rule). */
+		if (fit[CATACAL_PLANAR_K1]) {
+			double qs[2][NI];
+
+			memcpy(qs[0], q, sizeof qs[0]);
+			memcpy(qs[1], ql, sizeof qs[1]);
+			for (k = 0; k < 2; k++) {
+				memcpy(q, qs[k], sizeof qs[k]);
+				repose(obs, n, vs, nviews, q);
+				if (start_projects(obs, n, vs, q) != CATACAL_OK)
+					continue;
+				it = 0;
+				if (lm(obs, n, vs, nviews, q, fit, o, &it, &st, &s2, NULL) == CATACAL_OK &&
+				    s2 < best_ssr) {
+					best_ssr = s2;
+					win = k;
+				}
+				rep.iterations += it;
+			}
+			memcpy(q, qs[win], sizeof qs[win]);
 		}
+		repose(obs, n, vs, nviews, q);
+		if (start_projects(obs, n, vs, q) != CATACAL_OK)
+			return CATACAL_E_PLANAR_INVISIBLE;
 	} else {
 		rc = intr_from_model(m, q);
 		if (rc)
