@@ -17,17 +17,19 @@
  *    centre and (X_c, Y_c) (a central, axially symmetric camera; the aspect only scales
  *    v), so every view gives a 3 x 3 rank-2 matrix F with m^T F (x, y, 1)^T = 0 whose left
  *    null vector is the centre (Hartley and Kang, "Parameter-free radial distortion
- *    correction with centre of distortion estimation", PAMI 29(8), 2007). All views'
- *    F are stacked and the centre is their common left null vector.
+ *    correction with centre of distortion estimation", PAMI 29(8), 2007). The common left
+ *    null vector of all views' F, then a pattern search on the views' radial misalignment
+ *    from it and from the corners' centroid.
  * 2. Per view, the 2 x 3 "radial" part of the pose [r11 r12 t1; r21 r22 t2] by a linear
  *    fit, completed to a rotation by its orthonormality (two sign candidates), then t3
  *    and a degree-4 polynomial of the radial profile jointly and linearly over all views
- *    (Scaramuzza, Martinelli, Siegwart, IROS 2006, section IV); the candidate with the
- *    smaller residual wins.
- * 3. (xi, gamma) of the unified form of the model from the rays of step 2: gamma in closed
- *    form for each xi, xi by a search on (0, 1).
+ *    (Scaramuzza, Martinelli, Siegwart, IROS 2006, section IV), the signs chosen so that
+ *    elevation grows with the radius and the joint fit is best.
+ * 3. (xi, gamma), and with the lens (k1, k2), from the rays of step 2: linear for each xi,
+ *    xi searched on (0, 1). Every pose again from the model's rays (catacal_planar_pose()).
  * 4. Joint Levenberg-Marquardt over the intrinsics and the 6 V pose parameters (Schur
- *    complement: the normal matrix is never formed whole), with the covariance.
+ *    complement: the normal matrix is never formed whole), with the covariance. With the
+ *    lens fitted it runs from the lens-free and from the lens start; the lower cost wins.
  * 5. Per-view outlier rejection: the view with the largest RMS is dropped while it
  *    exceeds reject_ratio times the median view RMS, and the fit repeated.
  *
@@ -45,8 +47,9 @@
  * field shrinks like 1 / (k - 1) and its coefficients grow without bound). The model's
  * limits (|model.lens k| <= 10, |p| <= 1) bound the fit.
  *
- * Memory: catacal_planar_workspace_bytes() for V views (about 1.4 kB per view); stack
- * below 8 kB. Nothing allocates.
+ * Memory: catacal_planar_workspace_bytes() for V views (1768 bytes per view on x86-64); the
+ * deepest stack is about 10 kB (x86-64 -O2, -fstack-usage: catacal_planar_calibrate() 4.5 kB
+ * calling catacal_planar_pose() 4.2 kB, then the model). Nothing allocates.
  */
 #ifndef CATACAL_PLANAR_H
 #define CATACAL_PLANAR_H
