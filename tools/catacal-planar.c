@@ -176,7 +176,8 @@ static void stats(const double *x, int n, double *med, double *max, double *rms,
 static void report_json(FILE *f, const struct result *r)
 {
 	static const char *const names[CATACAL_PLANAR_NINTR] = {
-		"u0_px", "v0_px", "xi", "gamma_px", "aspect", "k1", "k2", "p1", "p2"};
+		"u0_px", "v0_px", "xi", "gamma_px", "aspect", "k1_unified", "k2_unified", "p1_unified",
+		"p2_unified"};
 	const struct catacal_model *m = &r->model;
 	const struct catacal_planar_report *p = &r->rep;
 	double xi, gamma;
@@ -199,6 +200,12 @@ static void report_json(FILE *f, const struct result *r)
 	           "[%.17g, %.17g, %.17g, %.17g]},\n",
 	        m->u0, m->v0, m->k, m->alpha, m->aspect, xi, gamma, m->lens[0], m->lens[1],
 	        m->lens[2], m->lens[3]);
+	{
+		double km1 = m->k - 1.0;
+
+		fprintf(f, "  \"lens_unified\": [%.17g, %.17g, %.17g, %.17g],\n", m->lens[0] / (km1 * km1),
+		        m->lens[1] / (km1 * km1 * km1 * km1), m->lens[2] / km1, m->lens[3] / km1);
+	}
 	fprintf(f, "  \"sd\": {");
 	for (i = 0; i < CATACAL_PLANAR_NINTR; i++)
 		fprintf(f, "\"%s\": %.17g, ", names[i], p->sd[i]);
@@ -274,9 +281,18 @@ static void report_text(FILE *f, const struct result *r)
 	        xi, p->sd[CATACAL_PLANAR_XI], gamma, p->sd[CATACAL_PLANAR_GAMMA], m->k, p->sd_k,
 	        m->alpha, p->sd_alpha);
 	fprintf(f, "  aspect    %.6f +- %.6f\n", m->aspect, p->sd[CATACAL_PLANAR_ASPECT]);
-	fprintf(f, "  lens      k1 %.5g +- %.2g, k2 %.5g +- %.2g, p1 %.4g +- %.2g, p2 %.4g +- %.2g\n",
-	        m->lens[0], p->sd[CATACAL_PLANAR_K1], m->lens[1], p->sd[CATACAL_PLANAR_K2],
-	        m->lens[2], p->sd[CATACAL_PLANAR_P1], m->lens[3], p->sd[CATACAL_PLANAR_P2]);
+	{ /* the fit's lens is on the unified plane (omnidir's D), the model's on the pinhole
+	   * plane: lens = D (k - 1)^(2, 4, 1, 1) */
+		double km1 = m->k - 1.0, sc[4] = {km1 * km1, km1 * km1 * km1 * km1, km1, km1};
+
+		fprintf(f, "  lens      unified plane: k1 %.5g +- %.2g, k2 %.5g +- %.2g, p1 %.4g +- %.2g, "
+		           "p2 %.4g +- %.2g\n",
+		        m->lens[0] / sc[0], p->sd[CATACAL_PLANAR_K1], m->lens[1] / sc[1],
+		        p->sd[CATACAL_PLANAR_K2], m->lens[2] / sc[2], p->sd[CATACAL_PLANAR_P1],
+		        m->lens[3] / sc[3], p->sd[CATACAL_PLANAR_P2]);
+		fprintf(f, "            pinhole plane (the params file): k1 %.5g, k2 %.5g, p1 %.4g, "
+		           "p2 %.4g\n", m->lens[0], m->lens[1], m->lens[2], m->lens[3]);
+	}
 	for (v = 0; v < r->set.nviews; v++) {
 		const struct catacal_planar_view *w = &r->views[v];
 
