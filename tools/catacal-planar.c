@@ -125,7 +125,7 @@ static const char *status_name(int s)
 	case CATACAL_PLANAR_VIEW_DISABLED: return "disabled";
 	case CATACAL_PLANAR_VIEW_FEW: return "too few corners";
 	case CATACAL_PLANAR_VIEW_REJECTED: return "rejected";
-	default: return "no pose";
+	default: return "unknown";
 	}
 }
 

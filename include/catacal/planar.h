@@ -100,8 +100,7 @@ enum catacal_planar_view_status {
 	CATACAL_PLANAR_VIEW_USED = 0,      /**< in the final fit */
 	CATACAL_PLANAR_VIEW_DISABLED = 1,  /**< the caller left it out (enabled = 0) */
 	CATACAL_PLANAR_VIEW_FEW = 2,       /**< fewer than CATACAL_PLANAR_MIN_CORNERS corners */
-	CATACAL_PLANAR_VIEW_REJECTED = 3,  /**< dropped as an outlier (reject_ratio) */
-	CATACAL_PLANAR_VIEW_NOPOSE = 4     /**< not used, and no pose could be fitted to it */
+	CATACAL_PLANAR_VIEW_REJECTED = 3   /**< dropped as an outlier (reject_ratio) */
 };
 
 /** Per view: input flag and results. */
@@ -112,7 +111,9 @@ struct catacal_planar_view {
 	int corners;    /**< out: its corners in the observations */
 	struct catacal_planar_pose pose; /**< out: pose (fitted with the intrinsics if used,
 	                     on the final intrinsics otherwise); in, with init = 0 */
-	double rms_px;  /**< out: RMS of its 2-D reprojection errors, px (-1: no pose) */
+	double rms_px;  /**< out: RMS of its 2-D reprojection errors, px; -1 when no pose could
+	                     be fitted (a view left out with fewer than 4 corners, or
+	                     degenerate ones: then pose is all 0) */
 	double sd[6];   /**< out: standard deviations of the pose: the rotation as a small
 	                     rotation vector (rad) applied on the left, then t (mm); 0 for
 	                     views not used */

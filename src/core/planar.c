@@ -1705,11 +1705,8 @@ int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
 		w->status = vs[v].rejected ? CATACAL_PLANAR_VIEW_REJECTED
 		            : !w->enabled ? CATACAL_PLANAR_VIEW_DISABLED : CATACAL_PLANAR_VIEW_FEW;
 		if (catacal_planar_pose(obs, n, v, m, &w->pose, &w->rms_px) != CATACAL_OK) {
-			memset(&w->pose, 0, sizeof w->pose);
+			memset(&w->pose, 0, sizeof w->pose); /* no pose: rms_px -1 says so */
 			w->rms_px = -1.0;
-			if (w->status != CATACAL_PLANAR_VIEW_REJECTED)
-				w->status = w->status == CATACAL_PLANAR_VIEW_DISABLED
-				            ? CATACAL_PLANAR_VIEW_DISABLED : CATACAL_PLANAR_VIEW_NOPOSE;
 		}
 	}
 	if (r)
