@@ -56,6 +56,7 @@ static void usage(void)
 	       "      --reject-ratio R   drop the worst view while its RMS exceeds R times the\n"
 	       "                         median view RMS (> 1; 0: never; default 3)\n"
 	       "      --min-views N      fewest views kept (default 3)\n"
+	       "      --max-iter N       LM iterations per fit (default 200)\n"
 	       "  -q, --quiet            no summary\n"
 	       "  -h, --help             this help\n"
 	       "  -V, --version          version\n\n"
@@ -64,7 +65,7 @@ static void usage(void)
 	       tool_name());
 }
 
-enum { O_NO_ASPECT = 256, O_NO_RADIAL, O_TANGENTIAL, O_REJECT, O_MIN_VIEWS };
+enum { O_NO_ASPECT = 256, O_NO_RADIAL, O_TANGENTIAL, O_REJECT, O_MIN_VIEWS, O_MAX_ITER };
 
 static void parse_config(int argc, char **argv, struct config *c)
 {
@@ -77,6 +78,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 		{"tangential", no_argument, NULL, O_TANGENTIAL},
 		{"reject-ratio", required_argument, NULL, O_REJECT},
 		{"min-views", required_argument, NULL, O_MIN_VIEWS},
+		{"max-iter", required_argument, NULL, O_MAX_ITER},
 		{"quiet", no_argument, NULL, 'q'},
 		{"help", no_argument, NULL, 'h'},
 		{"version", no_argument, NULL, 'V'},
@@ -102,6 +104,9 @@ static void parse_config(int argc, char **argv, struct config *c)
 			c->po.min_views = tool_parse_int("--min-views", optarg, 2,
 			                                 CATACAL_PLANAR_MAX_VIEWS);
 			break;
+		case O_MAX_ITER:
+			c->po.lm_max_iter = tool_parse_int("--max-iter", optarg, 1, 10000);
+			break;
 		case 'q': c->quiet = 1; break;
 		case 'h': usage(); exit(TOOL_EXIT_OK);
 		case 'V': tool_version();
@@ -120,7 +125,7 @@ static const char *status_name(int s)
 	case CATACAL_PLANAR_VIEW_DISABLED: return "disabled";
 	case CATACAL_PLANAR_VIEW_FEW: return "too few corners";
 	case CATACAL_PLANAR_VIEW_REJECTED: return "rejected";
-	default: return "no pose";
+	default: return "unknown";
 	}
 }
 
@@ -171,7 +176,8 @@ static void stats(const double *x, int n, double *med, double *max, double *rms,
 static void report_json(FILE *f, const struct result *r)
 {
 	static const char *const names[CATACAL_PLANAR_NINTR] = {
-		"u0_px", "v0_px", "xi", "gamma_px", "aspect", "k1", "k2", "p1", "p2"};
+		"u0_px", "v0_px", "xi", "gamma_px", "aspect", "k1_unified", "k2_unified", "p1_unified",
+		"p2_unified"};
 	const struct catacal_model *m = &r->model;
 	const struct catacal_planar_report *p = &r->rep;
 	double xi, gamma;
@@ -194,6 +200,12 @@ static void report_json(FILE *f, const struct result *r)
 	           "[%.17g, %.17g, %.17g, %.17g]},\n",
 	        m->u0, m->v0, m->k, m->alpha, m->aspect, xi, gamma, m->lens[0], m->lens[1],
 	        m->lens[2], m->lens[3]);
+	{
+		double km1 = m->k - 1.0;
+
+		fprintf(f, "  \"lens_unified\": [%.17g, %.17g, %.17g, %.17g],\n", m->lens[0] / (km1 * km1),
+		        m->lens[1] / (km1 * km1 * km1 * km1), m->lens[2] / km1, m->lens[3] / km1);
+	}
 	fprintf(f, "  \"sd\": {");
 	for (i = 0; i < CATACAL_PLANAR_NINTR; i++)
 		fprintf(f, "\"%s\": %.17g, ", names[i], p->sd[i]);
@@ -269,9 +281,18 @@ static void report_text(FILE *f, const struct result *r)
 	        xi, p->sd[CATACAL_PLANAR_XI], gamma, p->sd[CATACAL_PLANAR_GAMMA], m->k, p->sd_k,
 	        m->alpha, p->sd_alpha);
 	fprintf(f, "  aspect    %.6f +- %.6f\n", m->aspect, p->sd[CATACAL_PLANAR_ASPECT]);
-	fprintf(f, "  lens      k1 %.5g +- %.2g, k2 %.5g +- %.2g, p1 %.4g +- %.2g, p2 %.4g +- %.2g\n",
-	        m->lens[0], p->sd[CATACAL_PLANAR_K1], m->lens[1], p->sd[CATACAL_PLANAR_K2],
-	        m->lens[2], p->sd[CATACAL_PLANAR_P1], m->lens[3], p->sd[CATACAL_PLANAR_P2]);
+	{ /* the fit's lens is on the unified plane (omnidir's D), the model's on the pinhole
+	   * plane: lens = D (k - 1)^(2, 4, 1, 1) */
+		double km1 = m->k - 1.0, sc[4] = {km1 * km1, km1 * km1 * km1 * km1, km1, km1};
+
+		fprintf(f, "  lens      unified plane: k1 %.5g +- %.2g, k2 %.5g +- %.2g, p1 %.4g +- %.2g, "
+		           "p2 %.4g +- %.2g\n",
+		        m->lens[0] / sc[0], p->sd[CATACAL_PLANAR_K1], m->lens[1] / sc[1],
+		        p->sd[CATACAL_PLANAR_K2], m->lens[2] / sc[2], p->sd[CATACAL_PLANAR_P1],
+		        m->lens[3] / sc[3], p->sd[CATACAL_PLANAR_P2]);
+		fprintf(f, "            pinhole plane (the params file): k1 %.5g, k2 %.5g, p1 %.4g, "
+		           "p2 %.4g\n", m->lens[0], m->lens[1], m->lens[2], m->lens[3]);
+	}
 	for (v = 0; v < r->set.nviews; v++) {
 		const struct catacal_planar_view *w = &r->views[v];
 
