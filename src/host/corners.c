@@ -569,13 +569,14 @@ static int add_saddle(struct finder *f, double x, double y, double resp, double 
 static int read_saddle(const struct finder *f, double *x, double *y, double sp, double e[2][2],
                        double *radius)
 {
-	static const double radii[3] = {3.0, 5.0, 2.0};
+	double radii[4] = {3.0, 5.0, 2.0, 0.0};
 	int k;
 
 	if (!saddle_fit(&f->blur, x, y))
 		return 0;
-	for (k = 0; k < 3; k++) {
-		if (sp > 0 && radii[k] > 0.45 * sp && k > 0)
+	radii[3] = sp > 20.0 ? 0.25 * sp : 0.0; /* large squares, blurred: a wider ring */
+	for (k = 0; k < 4; k++) {
+		if (radii[k] <= 0.0 || (sp > 0 && radii[k] > 0.45 * sp && k > 0))
 			continue;
 		if (ring_test(&f->blur, *x, *y, radii[k], f->o->min_contrast, e)) {
 			*radius = radii[k];
@@ -722,15 +723,29 @@ static int fill_grid(struct finder *f, struct extent *ext, int want_i, int want_
 
 				if (!nd || nd->s >= 0)
 					continue;
-				/* linear predictions from two nodes in a row on each side */
+				/* predictions from two nodes in a row on each side, the step scaled by
+				 * the ratio of the last two steps when a third node is there (the squares
+				 * grow or shrink steadily across a board in a mirror) */
 				for (k = 0; k < 4; k++) {
+					struct node *cc;
+					double ax, ay, ratio = 1.0;
+
 					a = at(f, i + di[k], j + dj[k]);
 					b = at(f, i + 2 * di[k], j + 2 * dj[k]);
 					if (!a || !b || a->s < 0 || b->s < 0)
 						continue;
-					px += 2.0 * f->sd[a->s].x - f->sd[b->s].x;
-					py += 2.0 * f->sd[a->s].y - f->sd[b->s].y;
-					sp += hypot(f->sd[a->s].x - f->sd[b->s].x, f->sd[a->s].y - f->sd[b->s].y);
+					ax = f->sd[a->s].x - f->sd[b->s].x;
+					ay = f->sd[a->s].y - f->sd[b->s].y;
+					cc = at(f, i + 3 * di[k], j + 3 * dj[k]);
+					if (cc && cc->s >= 0) {
+						double l1 = hypot(ax, ay);
+						double l2 = hypot(f->sd[b->s].x - f->sd[cc->s].x, f->sd[b->s].y - f->sd[cc->s].y);
+
+						ratio = l2 > 0 ? clampd(l1 / l2, 0.7, 1.5) : 1.0;
+					}
+					px += f->sd[a->s].x + ratio * ax;
+					py += f->sd[a->s].y + ratio * ay;
+					sp += ratio * hypot(ax, ay);
 					np++;
 					from = k;
 				}
@@ -745,8 +760,16 @@ static int fill_grid(struct finder *f, struct extent *ext, int want_i, int want_
 					struct node *fn = at(f, i + di[from], j + dj[from]);
 
 					fs = &f->sd[fn->s];
-					if (!read_saddle(f, &sx, &sy, sp, e, &r))
+					/* a saddle found already near the prediction, else a new reading */
+					m = find_near(f, fs->x, fs->y, px, py, 0.35 * sp);
+					if (m >= 0) {
+						sx = f->sd[m].x;
+						sy = f->sd[m].y;
+						r = f->sd[m].r;
+						memcpy(e, f->sd[m].e, sizeof e);
+					} else if (!read_saddle(f, &sx, &sy, sp, e, &r)) {
 						continue;
+					}
 					if (hypot(sx - px, sy - py) > 0.35 * sp)
 						continue;
 					if (!edge_test(&f->blur, fs->x, fs->y, sx, sy, f->o->min_contrast))

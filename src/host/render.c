@@ -1964,7 +1964,7 @@ int catacal_render_board(const struct catacal_model *m, const struct catacal_ren
 	const int S = o ? o->supersample : 1;
 	struct catacal_rng rng;
 	float *buf = NULL;
-	int rc, x, y, i, j, nt = 0;
+	int rc, x, y, i, j, nt = 0, box[4];
 	size_t px;
 
 	catacal_diag_clear(diag);
@@ -2035,10 +2035,41 @@ int catacal_render_board(const struct catacal_model *m, const struct catacal_ren
 	buf = malloc((size_t)o->width * (size_t)o->height * sizeof *buf);
 	if (!buf)
 		goto nomem;
+	/* the board's image is inside the box of its outline's projections (pixels outside it
+	 * are traced only when part of the outline does not project) */
+	{
+		double mg = (1.0 + b->margin_squares) * sq, lo[2] = {1e30, 1e30}, hi[2] = {-1e30, -1e30};
+		int e, q, all = 1;
+
+		for (e = 0; e < 4 && all; e++)
+			for (q = 0; q <= 64 && all; q++) {
+				double t = q / 64.0, bx, by, pw[3], uv[2];
+				int k;
+
+				bx = e < 2 ? -mg + t * ((b->cols - 1) * sq + 2 * mg) : (e == 2 ? -mg : (b->cols - 1) * sq + mg);
+				by = e >= 2 ? -mg + t * ((b->rows - 1) * sq + 2 * mg) : (e == 0 ? -mg : (b->rows - 1) * sq + mg);
+				for (k = 0; k < 3; k++)
+					pw[k] = b->centre[k] + (bx - xc) * a[k] + (by - yc) * c[k];
+				if (catacal_model_project(m, pw, uv) != CATACAL_OK) {
+					all = 0;
+					break;
+				}
+				for (k = 0; k < 2; k++) {
+					lo[k] = uv[k] < lo[k] ? uv[k] : lo[k];
+					hi[k] = uv[k] > hi[k] ? uv[k] : hi[k];
+				}
+			}
+		/* the outline of a board seen whole bounds its image; the margin of 3 px covers the
+		 * bending of the outline between the 65 points of a side */
+		box[0] = all ? (int)floor(lo[0]) - 3 : 0;
+		box[1] = all ? (int)floor(lo[1]) - 3 : 0;
+		box[2] = all ? (int)ceil(hi[0]) + 3 : o->width - 1;
+		box[3] = all ? (int)ceil(hi[1]) + 3 : o->height - 1;
+	}
 	for (y = 0; y < o->height; y++)
 		for (x = 0; x < o->width; x++) {
 			double acc = 0.0;
-			int sx, sy;
+			int sx, sy, inbox = x >= box[0] && x <= box[2] && y >= box[1] && y <= box[3];
 
 			for (sy = 0; sy < S; sy++)
 				for (sx = 0; sx < S; sx++) {
@@ -2055,7 +2086,7 @@ int catacal_render_board(const struct catacal_model *m, const struct catacal_ren
 						acc += o->disc;
 						continue;
 					}
-					if (catacal_model_backproject_world(m, u, v, ray) == CATACAL_OK &&
+					if (inbox && catacal_model_backproject_world(m, u, v, ray) == CATACAL_OK &&
 					    fabs(den = ray[0] * n[0] + ray[1] * n[1] + ray[2] * n[2]) > 1e-12 &&
 					    (t = ((b->centre[0] - f[0]) * n[0] + (b->centre[1] - f[1]) * n[1] +
 					          (b->centre[2] - f[2]) * n[2]) / den) > 0.0) {
