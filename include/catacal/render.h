@@ -326,7 +326,8 @@ CATACAL_API int catacal_render_board_point(const struct catacal_model *m,
  * pepper, seed and JPEG round trip are used; the others (the cylinder's strip, the
  * misaligned mirror, the sensor models) do not apply to a board.
  * @param[out] img   GREY8 of o->width x o->height, or NULL for the truth alone.
- * @param[out] truth the corners inside the image, the rim and outside the disc (sigma 0),
+ * @param[out] truth the corners 3 px or more inside the image and the rim and outside the
+ *                   disc (sigma 0),
  *                   malloc'd, or NULL.
  * @return CATACAL_OK, CATACAL_E_INVAL, a model code, CATACAL_E_RENDER (options or board
  *         out of range), CATACAL_E_RENDER_SCENE (no corner seen) or CATACAL_E_NOMEM.

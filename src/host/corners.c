@@ -294,6 +294,14 @@ static int ring_test(const struct fimg *im, double x, double y, double r, double
 	}
 	if (fabs(0.5 * (mean[0] + mean[2]) - 0.5 * (mean[1] + mean[3])) < min_contrast)
 		return 0;
+	/* the two bright sectors alike, and the two dark ones: a black square, the white
+	 * margin and a gray background beyond it make four sectors too, but unequal ones */
+	{
+		double con = fabs(0.5 * (mean[0] + mean[2]) - 0.5 * (mean[1] + mean[3]));
+
+		if (fabs(mean[0] - mean[2]) > 0.5 * con || fabs(mean[1] - mean[3]) > 0.5 * con)
+			return 0;
+	}
 	/* transitions 0 and 2 lie on one edge line, 1 and 3 on the other: on a ring centred on
 	 * the corner they are opposite (the board's edges are straight at this scale) */
 	for (k = 0; k < 2; k++) {

@@ -2011,9 +2011,11 @@ int catacal_render_board(const struct catacal_model *m, const struct catacal_ren
 					continue;
 				du = uv[0] - m->u0;
 				dv = (uv[1] - m->v0) / m->aspect;
-				if (!(uv[0] >= 0.0 && uv[0] <= o->width - 1.0 && uv[1] >= 0.0 &&
-				      uv[1] <= o->height - 1.0) ||
-				    hypot(du, dv) >= rim || hypot(du, dv) <= disc)
+				/* seen: 3 px or more inside the image, the rim and outside the disc (a
+				 * corner half under the disc is not a corner any more) */
+				if (!(uv[0] >= 3.0 && uv[0] <= o->width - 4.0 && uv[1] >= 3.0 &&
+				      uv[1] <= o->height - 4.0) ||
+				    hypot(du, dv) >= rim - 3.0 || hypot(du, dv) <= disc + 3.0)
 					continue;
 				truth->corners[nt].i = i;
 				truth->corners[nt].j = j;

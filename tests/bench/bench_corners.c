@@ -11,7 +11,8 @@
  *      board, labels a symmetry of the truth's), RMS and max error against the truth, and
  *      the finder's sigma beside the real error.
  *
- *   bench_corners [POSES] [REALDATA_DIR]     (defaults: 24 poses, the Makefile's REALDATA)
+ *   bench_corners [POSES] [REALDATA_DIR] [-v]  (defaults: 24 poses, the Makefile's REALDATA;
+ *                                               -v: every failure and corner off by > 0.5 px)
  */
 #include <math.h>
 #include <stdio.h>
@@ -340,7 +341,7 @@ struct condition {
 	int jpeg;
 };
 
-static void renders(int poses)
+static void renders(int poses, int verbose)
 {
 	static const struct condition conds[] = {
 		{"clean", 0.0, 0.0, 0}, {"noise 3", 3.0, 0.0, 0}, {"noise 8", 8.0, 0.0, 0},
@@ -419,6 +420,8 @@ static void renders(int poses)
 				struct catacal_corner_options o;
 				struct catacal_corner_view view;
 				struct catacal_image img;
+				struct catacal_diag d;
+				int rc;
 
 				ro.noise_sigma = conds[c].noise;
 				ro.blur_sigma_px = conds[c].blur;
@@ -426,7 +429,13 @@ static void renders(int poses)
 				if (catacal_render_board(&m, &bd, &ro, &img, NULL, NULL) != CATACAL_OK)
 					continue;
 				catacal_corner_options_default(&o, cols, rows);
-				if (catacal_corners_find(&img, &o, &view, NULL, NULL) == CATACAL_OK) {
+				rc = catacal_corners_find(&img, &o, &view, NULL, &d);
+				if (rc != CATACAL_OK && verbose)
+					printf("#   %dx%d pose %d (centre %.0f %.0f %.0f, roll %.2f, tilts %.2f %.2f) %s: "
+					       "%s\n",
+					       cols, rows, np, bd.centre[0], bd.centre[1], bd.centre[2], bd.roll,
+					       bd.tilt[0], bd.tilt[1], conds[c].name, d.msg);
+				if (rc == CATACAL_OK) {
 					found[c]++;
 					lab[c] += labels_agree(view.corners, view.n, ti, tj, tu, tv, truth.n, cols,
 					                       rows, 2.0);
@@ -441,6 +450,11 @@ static void renders(int poses)
 						}
 						sig[c][ne[c]] = view.corners[k].sigma;
 						err[c][ne[c]++] = best;
+						if (verbose && best > 0.5)
+							printf("#   %dx%d pose %d %s: corner (%d, %d) at (%.2f, %.2f) is %.2f px "
+							       "from the truth\n",
+							       cols, rows, np, conds[c].name, view.corners[k].i,
+							       view.corners[k].j, view.corners[k].u, view.corners[k].v, best);
 					}
 					free(view.corners);
 				}
@@ -478,12 +492,13 @@ int main(int argc, char **argv)
 {
 	int poses = argc > 1 ? atoi(argv[1]) : 24;
 	const char *root = argc > 2 ? argv[2] : CATACAL_REALDATA;
+	int verbose = argc > 3 && strcmp(argv[3], "-v") == 0;
 
 	if (poses < 1 || poses > 100000) {
 		fprintf(stderr, "usage: bench_corners [POSES] [REALDATA_DIR]\n");
 		return 2;
 	}
 	real_sets(root);
-	renders(poses);
+	renders(poses, verbose);
 	return 0;
 }
