@@ -13,7 +13,9 @@
 
 #include "catacal/button.h"
 #include "catacal/calib.h"
+#include "catacal/chain.h"
 #include "catacal/common.h"
+#include "catacal/corners.h"
 #include "catacal/detect.h"
 #include "catacal/export.h"
 #include "catacal/file.h"
@@ -24,6 +26,7 @@
 #include "catacal/model.h"
 #include "catacal/params.h"
 #include "catacal/pattern.h"
+#include "catacal/planar.h"
 #include "catacal/print.h"
 #include "catacal/quasi.h"
 #include "catacal/render.h"

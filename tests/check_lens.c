@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "catacal.h"
-#include "calib_chain.h"
+#include "catacal/chain.h"
 #include "catacal/rng.h"
 #include "testutil.h"
 
@@ -417,22 +417,24 @@ START_TEST(t_f_sf)
 	for (f = 0.01; f < 50.0; f *= 1.7) {
 		for (d = 1; d <= 400; d = d * 3 + 1)
 			/* F(2, d): (1 + 2 f / d)^(-d / 2) */
-			worst = fmax(worst, fabs(calib_chain_f_sf(f, 2, d) - pow(1.0 + 2.0 * f / d, -0.5 * d)));
+			worst = fmax(worst, fabs(catacal_chain_f_sf(f, 2, d) - pow(1.0 + 2.0 * f / d, -0.5 * d)));
 		/* F(1, 1) = Cauchy^2: 1 - (2 / pi) atan(sqrt f) */
-		worst = fmax(worst, fabs(calib_chain_f_sf(f, 1, 1) - (1.0 - 2.0 / M_PI * atan(sqrt(f)))));
+		worst = fmax(worst, fabs(catacal_chain_f_sf(f, 1, 1) - (1.0 - 2.0 / M_PI * atan(sqrt(f)))));
 		/* P(F(a, b) >= f) = 1 - P(F(b, a) >= 1 / f) */
-		worst = fmax(worst, fabs(calib_chain_f_sf(f, 3, 150) + calib_chain_f_sf(1.0 / f, 150, 3) - 1.0));
+		worst = fmax(worst, fabs(catacal_chain_f_sf(f, 3, 150) + catacal_chain_f_sf(1.0 / f, 150, 3) - 1.0));
 	}
 	printf("F tail: worst difference from closed forms %.2g\n", worst);
 	ck_assert_msg(worst < 1e-12, "F tail off by %g", worst);
-	ck_assert_double_eq(calib_chain_f_sf(0.0, 1, 10), 1.0);
+	ck_assert_double_eq(catacal_chain_f_sf(0.0, 1, 10), 1.0);
 }
 END_TEST
 
 /* exact points + noise, given sigma: --fit auto keeps the plain model, adds a real aspect */
-static int auto_pick(double aspect, double tilt, unsigned seed, struct calib_chain *ch)
+static int auto_pick(double aspect, double tilt, unsigned seed, struct catacal_chain **chp)
 {
-	struct calib_chain_options o;
+	struct catacal_chain *ch = catacal_chain_new();
+	struct catacal_point *pts;
+	struct catacal_chain_options o;
 	struct catacal_pattern pat;
 	struct catacal_diag diag;
 	struct catacal_model m;
@@ -443,13 +445,14 @@ static int auto_pick(double aspect, double tilt, unsigned seed, struct calib_cha
 	lens_model(&m, 0, 0, 0, 0);
 	m.aspect = aspect;
 	m.tilt_x = tilt;
-	ck_assert_int_eq(calib_chain_init(ch), CATACAL_OK);
-	ch->pts = calloc(CATACAL_PATTERN_MAX_POINTS, sizeof *ch->pts);
-	ck_assert_ptr_nonnull(ch->pts);
+	ck_assert_ptr_nonnull(ch);
+	*chp = ch;
+	pts = calloc(CATACAL_PATTERN_MAX_POINTS, sizeof *pts);
+	ck_assert_ptr_nonnull(pts);
 	catacal_rng_seed(&r, seed);
 	for (j = 0; j < pat.vertical_lines; j++)
 		for (i = 0; i < pat.horizontal_lines; i++) {
-			struct catacal_point *q = &ch->pts[n];
+			struct catacal_point *q = &pts[n];
 
 			q->line = j;
 			q->circle = i;
@@ -461,38 +464,103 @@ static int auto_pick(double aspect, double tilt, unsigned seed, struct calib_cha
 			q->px[1] += 0.05 * catacal_rng_normal(&r);
 			n++;
 		}
-	ch->n = n;
-	calib_chain_options_default(&o);
+	catacal_chain_options_default(&o);
 	o.fit_auto = 1;
 	o.sigma = 0.05;
-	ck_assert_int_eq(calib_chain_solve(ch, &o, &diag), CATACAL_OK);
+	ck_assert_int_eq(catacal_chain_set_points(ch, pts, n, NULL, &o, &diag), CATACAL_OK);
+	free(pts);
+	ck_assert_int_eq(catacal_chain_solve(ch, &o, &diag), CATACAL_OK);
 	return ch->co.solve.fit_aspect + 2 * ch->co.solve.fit_tilt;
 }
 
 START_TEST(t_fit_auto)
 {
-	struct calib_chain ch;
+	struct catacal_chain *ch;
 	int pick;
 
 	pick = auto_pick(1.0, 0.0, 11, &ch);
-	printf("fit auto, aligned: aspect p = %.3g, tilts p = %.3g -> %d\n", ch.sel_p[0], ch.sel_p[1],
+	printf("fit auto, aligned: aspect p = %.3g, tilts p = %.3g -> %d\n", ch->sel_p[0], ch->sel_p[1],
 	       pick);
-	ck_assert_int_eq(ch.sel_tried[0] + ch.sel_tried[1], 2);
-	ck_assert_int_eq(ch.sel_df[0][0], 1);
-	ck_assert_int_eq(ch.sel_df[1][0], 2);
-	ck_assert_int_eq(ch.sel_df[0][1], 2 * ch.n - 9);
+	ck_assert_int_eq(ch->sel_tried[0] + ch->sel_tried[1], 2);
+	ck_assert_int_eq(ch->sel_df[0][0], 1);
+	ck_assert_int_eq(ch->sel_df[1][0], 2);
+	ck_assert_int_eq(ch->sel_df[0][1], 2 * ch->n - 9);
 	ck_assert_int_eq(pick, 0);
-	calib_chain_free(&ch);
+	catacal_chain_free(ch);
 	pick = auto_pick(1.03, 0.0, 12, &ch);
-	printf("fit auto, aspect 1.03: aspect p = %.3g -> %d, aspect %.5f\n", ch.sel_p[0], pick,
-	       ch.model.aspect);
+	printf("fit auto, aspect 1.03: aspect p = %.3g -> %d, aspect %.5f\n", ch->sel_p[0], pick,
+	       ch->model.aspect);
 	ck_assert_int_eq(pick & 1, 1);
-	ck_assert(fabs(ch.model.aspect - 1.03) < 1e-3);
-	calib_chain_free(&ch);
+	ck_assert(fabs(ch->model.aspect - 1.03) < 1e-3);
+	catacal_chain_free(ch);
 	pick = auto_pick(1.0, 0.015, 13, &ch);
-	printf("fit auto, tilt 0.86 deg: tilts p = %.3g -> %d\n", ch.sel_p[1], pick);
+	printf("fit auto, tilt 0.86 deg: tilts p = %.3g -> %d\n", ch->sel_p[1], pick);
 	ck_assert_int_eq(pick & 2, 2);
-	calib_chain_free(&ch);
+	catacal_chain_free(ch);
+}
+END_TEST
+
+/* the lens probe of an accepted calibration: a mild lens the plain model absorbs is found
+   (k1 and k2), none is claimed without a lens; the rays at stake are stated */
+START_TEST(t_lens_probe)
+{
+	static const double cases[][3] = {{0.0, 0.0, 0}, {-0.1, 0.0, 1}, {0.0, 0.08, 1}};
+	struct catacal_pattern pat;
+	struct catacal_point pts[CATACAL_PATTERN_MAX_POINTS];
+	size_t c;
+
+	catacal_pattern_default(&pat);
+	for (c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+		struct catacal_calib_options o;
+		struct catacal_diag diag;
+		struct catacal_model m, e;
+		struct catacal_lens_probe lp;
+		struct catacal_rng rng;
+		int j, i, n = 0;
+
+		lens_model(&m, cases[c][0], cases[c][1], 0.0, 0.0);
+		catacal_rng_seed(&rng, 40 + c);
+		for (j = 0; j < pat.vertical_lines; j++)
+			for (i = 0; i < pat.horizontal_lines; i++) {
+				pts[n].line = j;
+				pts[n].circle = i;
+				catacal_pattern_point(&pat, j, i, pts[n].pw);
+				if (catacal_model_project(&m, pts[n].pw, pts[n].px) == CATACAL_OK &&
+				    hypot(pts[n].px[0] - m.u0, pts[n].px[1] - m.v0) > 0.104 * m.alpha) {
+					pts[n].px[0] += 0.005 * catacal_rng_normal(&rng);
+					pts[n].px[1] += 0.005 * catacal_rng_normal(&rng);
+					n++;
+				}
+			}
+		catacal_calib_options_default(&o);
+		catacal_model_default(&e);
+		ck_assert_int_eq(catacal_calib_solve(pts, n, &o, &e, NULL, &diag), CATACAL_OK);
+		ck_assert_int_eq(catacal_validate_lens_probe(pts, n, &e, &o.solve, 0, &lp), CATACAL_OK);
+		ck_assert_int_eq(lp.tested, 1);
+		ck_assert_msg(lp.suspected == (int)cases[c][2], "case %d: p %g (k1 %g, k2 %g)", (int)c,
+		              lp.p_value, lp.k1, lp.k2);
+		ck_assert(lp.rms1_px <= lp.rms0_px && lp.p_value >= 0.0 && lp.p_value <= 1.0);
+		if (cases[c][2]) {
+			/* the rays of the two explanations differ, and the probe's is the closer to
+			   the truth (k1 and k2 are nearly interchangeable here: either may win) */
+			struct catacal_ray_error r_plain, r_lens;
+
+			ck_assert_msg(lp.ray_max_deg > 0.1, "case %d: rays %g deg", (int)c,
+			              lp.ray_max_deg);
+			ck_assert_int_eq(catacal_ray_error(&m, &e, 0.1 * m.alpha, 0.0, 10, 36, &r_plain),
+			                 CATACAL_OK);
+			ck_assert_int_eq(catacal_ray_error(&m, &lp.with_lens, 0.1 * m.alpha, 0.0, 10, 36,
+			                                   &r_lens),
+			                 CATACAL_OK);
+			ck_assert_msg(r_lens.mean_deg < 0.5 * r_plain.mean_deg,
+			              "case %d: rays %g deg with the probe's lens, %g without", (int)c,
+			              r_lens.mean_deg, r_plain.mean_deg);
+		}
+		/* a lens given: nothing to probe */
+		e.lens[0] = 0.01;
+		ck_assert_int_eq(catacal_validate_lens_probe(pts, n, &e, &o.solve, 0, &lp),
+		                 CATACAL_E_INVAL);
+	}
 }
 END_TEST
 
@@ -512,6 +580,7 @@ Suite *catacal_suite_lens(void)
 	tcase_add_test(tc, t_lut_through_lens);
 	tcase_add_test(tc, t_f_sf);
 	tcase_add_test(tc, t_fit_auto);
+	tcase_add_test(tc, t_lens_probe);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -2,7 +2,7 @@
  * The camera lens (issue 11 item 4): renders of the camera of data/modern-640x480.truth
  * (640x480, blur 0.7 px, noise 1 gray level) through a lens with OpenCV radtan distortion
  * (catacal_render_options.lens_*), detected and calibrated by catacal-calib's chain
- * (tools/calib_chain.c: detection, solver, acceptance) WITHOUT the lens as input.
+ * (src/host/chain.c: detection, solver, acceptance) WITHOUT the lens as input.
  *
  * The truth rays come from the renderer itself (catacal_render_ray: the pixel undistorted
  * by the lens, then the mirror), turned into R_c with the truth's pose, and compared with
@@ -19,7 +19,7 @@
 
 #include "bench.h"
 #include "catacal.h"
-#include "../tools/calib_chain.h"
+#include "catacal/chain.h"
 
 static struct catacal_model base;
 static struct catacal_pattern pat;
@@ -76,13 +76,29 @@ static void field_error(const struct catacal_model *t, const struct catacal_rend
 }
 
 /* the refusal's lens probe: "lens (k1 ~ K1, ratio R)" */
-static const char *lens_note(const struct calib_chain *ch)
+static const char *lens_note(const struct catacal_chain *ch)
 {
 	static char buf[80];
 
 	snprintf(buf, sizeof buf, "refused: strong lens (probe k1 %.2f, ratio %.2f)", ch->lens_k1,
 	         ch->lens_ratio);
 	return buf;
+}
+
+/* the lens probe of an accepted calibration, with the detector's independent errors */
+static int probe_of(const struct catacal_chain *ch, struct catacal_lens_probe *lp)
+{
+	double *vt = calloc((size_t)ch->n, sizeof *vt), *vr = calloc((size_t)ch->n, sizeof *vr);
+	int sources = 0, rc = -1;
+
+	if (vt && vr &&
+	    catacal_validate_detect_noise(ch->det, ch->pts, ch->n, ch->model.u0, ch->model.v0,
+	                                  ch->line_rho, ch->circle_rho, vt, vr, &sources) == 0)
+		rc = catacal_validate_lens_probe(ch->pts, ch->n, &ch->model, &ch->co.solve, sources,
+		                                 lp);
+	free(vt);
+	free(vr);
+	return rc;
 }
 
 struct lens_case {
@@ -93,20 +109,21 @@ struct lens_case {
 
 static void run(const struct lens_case *lc, int ncase, int given)
 {
-	struct calib_chain_options co;
+	struct catacal_chain_options co;
 	int c;
 
-	calib_chain_options_default(&co);
+	catacal_chain_options_default(&co);
 	co.xval_reps = 0;
 	co.jackknife = 0;
 	printf("| k1 | k2 | p1, p2 | points | RMS px | k (%%) | alpha (%%) | fit ratio | verdict "
-	       "| rays disc-horizon mean / max deg | horizon-rim | whole field |\n"
-	       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+	       "| rays disc-horizon mean / max deg | horizon-rim | whole field | lens probe (accepted "
+	       "only): coefficient, p, rays at stake max deg |\n"
+	       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
 	for (c = 0; c < ncase; c++) {
 		struct catacal_render_options ro;
 		struct catacal_image img;
 		struct catacal_diag diag;
-		struct calib_chain ch;
+		struct catacal_chain *ch;
 		struct field fl, fu, fa;
 		double hor, rim, disc;
 		int rc;
@@ -134,7 +151,7 @@ static void run(const struct lens_case *lc, int ncase, int given)
 			printf(" render failed: %s |\n", diag.msg);
 			continue;
 		}
-		if (calib_chain_init(&ch)) {
+		if (!(ch = catacal_chain_new())) {
 			catacal_image_free(&img);
 			return;
 		}
@@ -145,38 +162,92 @@ static void run(const struct lens_case *lc, int ncase, int given)
 			co.lens[3] = lc[c].p2;
 			co.has_lens = 1;
 		}
-		if ((rc = calib_chain_detect(&ch, &img, &pat, &co, &diag))) {
+		if ((rc = catacal_chain_detect(ch, &img, &pat, &co, &diag))) {
 			printf(" detection failed: %s |\n", diag.msg);
 			goto next;
 		}
-		catacal_pattern_wall(&pat, &ch.wall);
-		if ((rc = calib_chain_solve(&ch, &co, &diag))) {
-			printf(" %d | solve failed: %s |\n", ch.n, diag.msg);
+		catacal_pattern_wall(&pat, &ch->wall);
+		if ((rc = catacal_chain_solve(ch, &co, &diag))) {
+			printf(" %d | solve failed: %s |\n", ch->n, diag.msg);
 			goto next;
 		}
-		rc = calib_chain_accept(&ch, &co, img.width, img.height, &pat);
+		rc = catacal_chain_accept(ch, &co, img.width, img.height, &pat);
 		disc = 0.104 * base.alpha;
 		hor = catacal_model_horizon_radius(&base);
 		rim = 0.98 * catacal_model_asymptote_radius(&base);
-		field_error(&base, &ro, &ch.model, disc, hor, &fl);
-		field_error(&base, &ro, &ch.model, hor, rim, &fu);
-		field_error(&base, &ro, &ch.model, disc, rim, &fa);
+		field_error(&base, &ro, &ch->model, disc, hor, &fl);
+		field_error(&base, &ro, &ch->model, hor, rim, &fu);
+		field_error(&base, &ro, &ch->model, disc, rim, &fa);
 		printf(" %d | %.4f | %+.2f | %+.2f | %.2f | %s | %.4f / %.4f | %.4f / %.4f | %.4f / "
-		       "%.4f |\n",
-		       ch.n, ch.res.rms_px, 100 * (ch.model.k / base.k - 1),
-		       100 * (ch.model.alpha / base.alpha - 1), ch.fit.tested ? ch.fit.ratio : NAN,
+		       "%.4f |",
+		       ch->n, ch->res.rms_px, 100 * (ch->model.k / base.k - 1),
+		       100 * (ch->model.alpha / base.alpha - 1), ch->fit.tested ? ch->fit.ratio : NAN,
 		       rc == CATACAL_OK ? "accepted"
-		       : ch.lens_suspected ? lens_note(&ch)
-		       : ch.verdict == CALIB_CHAIN_POOR_FIT ? "poor fit" : "implausible",
+		       : ch->lens_suspected ? lens_note(ch)
+		       : ch->verdict == CATACAL_CHAIN_POOR_FIT ? "poor fit" : "implausible",
 		       fl.mean, fl.max, fu.mean, fu.max, fa.mean, fa.max);
+		{
+			struct catacal_lens_probe lp;
+
+			if (rc == CATACAL_OK && !given && probe_of(ch, &lp) == 0)
+				printf(" %s %+.3f, p %.2g%s, %.3f |\n",
+				       lp.coef == CATACAL_LENS_K2 ? "k2" : "k1", lp.value, lp.p_value,
+				       lp.suspected ? " (WARNED)" : "", lp.ray_max_deg);
+			else
+				printf(" |\n");
+		}
 		if (fl.failed + fu.failed)
 			printf("|  |  |  | (%d pixels of the field not back-projected) |\n",
 			       fl.failed + fu.failed);
 	next:
-		calib_chain_free(&ch);
+		catacal_chain_free(ch);
 		catacal_image_free(&img);
 	}
 	printf("\n");
+}
+
+/* the probe on aligned renders without a lens: how often it would warn (false alarms) */
+static void false_alarms(int trials)
+{
+	struct catacal_chain_options co;
+	int t, warned = 0, done = 0;
+	double worst = 0.0;
+
+	catacal_chain_options_default(&co);
+	co.xval_reps = 0;
+	co.jackknife = 0;
+	for (t = 0; t < trials; t++) {
+		struct catacal_render_options ro;
+		struct catacal_image img;
+		struct catacal_diag diag;
+		struct catacal_chain *ch;
+		struct catacal_lens_probe lp;
+
+		catacal_render_options_default(&ro);
+		ro.blur_sigma_px = 0.5 + 0.05 * (t % 8);
+		ro.noise_sigma = 0.5 + 0.25 * (t % 5);
+		ro.seed = 5000 + t;
+		if (catacal_render(&base, &pat, &ro, &img, &diag))
+			continue;
+		if (!(ch = catacal_chain_new())) {
+			catacal_image_free(&img);
+			return;
+		}
+		if (catacal_chain_detect(ch, &img, &pat, &co, &diag) == 0 &&
+		    (catacal_pattern_wall(&pat, &ch->wall), catacal_chain_solve(ch, &co, &diag) == 0) &&
+		    catacal_chain_accept(ch, &co, img.width, img.height, &pat) == 0 &&
+		    probe_of(ch, &lp) == 0) {
+			done++;
+			warned += lp.suspected;
+			worst = fmax(worst, lp.ray_max_deg);
+		}
+		catacal_chain_free(ch);
+		catacal_image_free(&img);
+	}
+	printf("3. the lens probe on %d accepted aligned renders without a lens (blur 0.5 .. 0.85 "
+	       "px, noise 0.5 .. 1.5 gray levels): warned on %d (%.1f %%; level %g), largest ray "
+	       "difference between the two explanations %.3f deg\n\n",
+	       done, warned, done ? 100.0 * warned / done : 0.0, CATACAL_LENS_PROBE_LEVEL, worst);
 }
 
 int main(void)
@@ -214,5 +285,6 @@ int main(void)
 	printf("2. the lens given (catacal-calib --lens k1,k2,p1,p2; the model projects through "
 	       "it):\n\n");
 	run(cases, (int)(sizeof cases / sizeof cases[0]) - 3, 1);
+	false_alarms(getenv("CATACAL_BENCH_QUICK") ? 10 : 40);
 	return 0;
 }

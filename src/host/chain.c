@@ -1,0 +1,1127 @@
+/*
+ * The calibration chain of catacal-calib and the daemon (see catacal/chain.h): detect,
+ * solve, validate, accept, each timed, each failure recorded in the chain.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "catacal/chain.h"
+#include "catacal/rng.h"
+#include "host.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* the options of version 0.2 (the first with a size): a caller may not pass fewer */
+#define OPTIONS_V1_SIZE (offsetof(struct catacal_chain_options, lens) + 4 * sizeof(double))
+
+void catacal_chain_options_default(struct catacal_chain_options *o)
+{
+	memset(o, 0, sizeof *o);
+	o->size = sizeof *o;
+	o->aspect = 1.0;
+	o->psi_method = CATACAL_CALIB_PSI_LINEAR;
+	o->refine = 1;
+	o->xval_points = 15;
+	o->xval_reps = 100;
+	o->jackknife = 1;
+	o->seed = 1;
+	o->lens_probe = 1;
+}
+
+/*
+ * The caller's options @p in (NULL: the defaults) as this library's struct: the fields a
+ * caller built against an older header does not know keep their defaults.
+ */
+static int options_get(const struct catacal_chain_options *in, struct catacal_chain_options *o,
+		       struct catacal_diag *diag)
+{
+	catacal_chain_options_default(o);
+	if (!in)
+		return CATACAL_OK;
+	if (in->size < OPTIONS_V1_SIZE)
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+					"chain options: size %zu is not that of struct "
+					"catacal_chain_options (call catacal_chain_options_default())",
+					in->size);
+	if (in->size > sizeof *o)
+		return catacal_diag_set(diag, CATACAL_E_VERSION,
+					"chain options: size %zu is that of a newer catacal than this "
+					"library (%zu)",
+					in->size, sizeof *o);
+	memcpy(o, in, in->size);
+	o->size = sizeof *o;
+	if (!(o->sigma > 0.0) && o->noise > 0.0)
+		o->sigma = o->noise; /* given points with added noise: that is their noise */
+	if (!(o->mirror_c_mm >= 0.0 && o->mirror_c_mm <= 1e5))
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+					"chain options: mirror_c_mm %g: the focal distance must be 0 .. "
+					"1e5 mm", o->mirror_c_mm);
+	if (!(o->aspect >= 0.5 && o->aspect <= 2.0) || !(o->noise >= 0.0 && o->noise <= 100.0) ||
+	    !(o->sigma >= 0.0) || !(o->huber >= 0.0) || o->xval_reps < 0 || o->xval_points < 0 ||
+	    (o->has_centre && !(isfinite(o->centre[0]) && isfinite(o->centre[1]))))
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+					"chain options: aspect %g (0.5 .. 2), noise %g px (0 .. 100), "
+					"sigma %g px, huber %g px, crossval %d,%d or the centre out of "
+					"range",
+					o->aspect, o->noise, o->sigma, o->huber, o->xval_points,
+					o->xval_reps);
+	return CATACAL_OK;
+}
+
+const char *catacal_chain_stage_name(int stage)
+{
+	static const char *const names[CATACAL_CHAIN_NSTAGES] = {
+	    "detect", "aspect", "redetect", "points", "solve", "validate", "accept", "done"};
+
+	return stage >= 0 && stage < CATACAL_CHAIN_NSTAGES ? names[stage] : "?";
+}
+
+static double now_s(void)
+{
+	return catacal_detect_host_clock(NULL);
+}
+
+/* Record where the chain is and how it went; @return rc. */
+static int at(struct catacal_chain *c, int stage, int rc, const struct catacal_diag *d,
+	      struct catacal_diag *out)
+{
+	c->stage = stage;
+	c->rc = rc;
+	snprintf(c->msg, sizeof c->msg, "%s", rc && d ? d->msg : "");
+	if (rc && out && d && out != d)
+		*out = *d;
+	return rc;
+}
+
+struct catacal_chain *catacal_chain_new(void)
+{
+	struct catacal_chain *c = calloc(1, sizeof *c);
+
+	if (!c)
+		return NULL;
+	c->det = calloc(1, sizeof *c->det);
+	if (!c->det) {
+		free(c);
+		return NULL;
+	}
+	return c;
+}
+
+void catacal_chain_free(struct catacal_chain *c)
+{
+	if (!c)
+		return;
+	free(c->det);
+	free(c->pts);
+	free(c->errors);
+	free(c);
+}
+
+/*
+ * The fits' samples as the detector's debug callback shows them: the lag-1 correlation of
+ * the residuals of consecutive inliers (samples one pixel apart along a line or around a
+ * circle share pixels and blur). Items are the indices at the time of the fit; lines and
+ * circles may be reordered after, so each is matched later by its fitted parameters.
+ */
+struct rho_item {
+	double key[2]; /* line: point; circle: centre */
+	double rho;
+};
+
+struct rho_collect {
+	struct rho_item lines[CATACAL_DETECT_MAX_LINES];
+	struct rho_item circles[CATACAL_DETECT_MAX_CIRCLES];
+};
+
+static int accept_plain(struct catacal_chain *c, const struct catacal_chain_options *o,
+				    int width, int height, const struct catacal_pattern *pat);
+
+static double lag1(const double *r, int n)
+{
+	double num = 0.0, den = 0.0;
+	int i;
+
+	for (i = 0; i < n; i++) {
+		den += r[i] * r[i];
+		if (i + 1 < n)
+			num += r[i] * r[i + 1];
+	}
+	return den > 0.0 ? num / den : 0.0;
+}
+
+static void collect_rho(void *user, const struct catacal_detect_debug *d)
+{
+	struct rho_collect *rc = user;
+	double res[4096];
+	int i, n = 0;
+
+	if (d->item < 0 || !d->sample_uv || !d->inlier)
+		return;
+	if (d->stage == CATACAL_DETECT_STAGE_LINES && d->item < CATACAL_DETECT_MAX_LINES) {
+		const struct catacal_detect_line *l = &d->result->lines[d->item];
+
+		for (i = 0; i < d->nsamples && n < 4096; i++)
+			if (d->inlier[i])
+				res[n++] = -(d->sample_uv[2 * i] - l->point[0]) * l->dir[1] +
+					   (d->sample_uv[2 * i + 1] - l->point[1]) * l->dir[0];
+		rc->lines[d->item].key[0] = l->point[0];
+		rc->lines[d->item].key[1] = l->point[1];
+		rc->lines[d->item].rho = lag1(res, n);
+	} else if (d->stage == CATACAL_DETECT_STAGE_ELLIPSES &&
+		   d->item < CATACAL_DETECT_MAX_CIRCLES) {
+		const struct catacal_detect_ellipse *e = &d->result->circles[d->item];
+
+		for (i = 0; i < d->nsamples && n < 4096; i++)
+			if (d->inlier[i]) {
+				double x = d->sample_uv[2 * i] - e->centre[0];
+				double y = d->sample_uv[2 * i + 1] - e->centre[1];
+				double q = e->m[0] * x * x + 2.0 * e->m[1] * x * y + e->m[2] * y * y;
+
+				res[n++] = q > 0.0 ? hypot(x, y) * (1.0 - 1.0 / sqrt(q)) : 0.0;
+			}
+		rc->circles[d->item].key[0] = e->centre[0];
+		rc->circles[d->item].key[1] = e->centre[1];
+		rc->circles[d->item].rho = lag1(res, n);
+	}
+}
+
+/* c->line_rho, c->circle_rho from what collect_rho() saw. */
+static void match_rho(struct catacal_chain *c, const struct rho_collect *rc)
+{
+	int i, j;
+
+	for (i = 0; i < c->det->nlines && i < CATACAL_DETECT_MAX_LINES; i++) {
+		c->line_rho[i] = 0.0;
+		for (j = 0; j < CATACAL_DETECT_MAX_LINES; j++)
+			if (rc->lines[j].key[0] == c->det->lines[i].point[0] &&
+			    rc->lines[j].key[1] == c->det->lines[i].point[1])
+				c->line_rho[i] = rc->lines[j].rho;
+	}
+	for (i = 0; i < c->det->ncircles && i < CATACAL_DETECT_MAX_CIRCLES; i++) {
+		c->circle_rho[i] = 0.0;
+		for (j = 0; j < CATACAL_DETECT_MAX_CIRCLES; j++)
+			if (rc->circles[j].key[0] == c->det->circles[i].centre[0] &&
+			    rc->circles[j].key[1] == c->det->circles[i].centre[1])
+				c->circle_rho[i] = rc->circles[j].rho;
+	}
+}
+
+/* One detection with the pixel aspect @p aspect. */
+static int detect(struct catacal_chain *c, const struct catacal_image *img,
+		  const struct catacal_pattern *pat, double aspect, struct catacal_diag *diag)
+{
+	struct catacal_detect_params dp;
+	struct rho_collect *col;
+	int max = catacal_pattern_points(pat), rc;
+
+	free(c->pts);
+	c->n = 0;
+	c->pts = calloc((size_t)(max > 0 ? max : 1), sizeof *c->pts);
+	if (!c->pts)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
+	col = calloc(1, sizeof *col);
+	if (!col)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
+	catacal_detect_params_default(&dp);
+	dp.clock = catacal_detect_host_clock;
+	dp.aspect = aspect;
+	dp.debug = collect_rho;
+	dp.debug_user = col;
+	rc = catacal_detect_image(img, pat, &dp, c->det, c->pts, max);
+	match_rho(c, col);
+	free(col);
+	if (rc) {
+		char why[CATACAL_DIAG_MAX - 80];
+
+		return catacal_diag_set(diag, rc, "%s",
+					catacal_detect_describe(c->det, why, sizeof why));
+	}
+	c->n = c->det->npoints;
+	return CATACAL_OK;
+}
+
+/*
+ * The pixel aspect ratio from the mirror rim (paper 2.2), around the centre of a first
+ * detection and beyond the printed band.
+ */
+static int rim_aspect(const struct catacal_image *img, const struct catacal_detect_result *res,
+		      double *aspect, struct catacal_diag *diag)
+{
+	size_t bytes = catacal_detect_workspace_bytes(img->width, img->height);
+	void *ws = malloc(bytes ? bytes : 1);
+	int rc;
+
+	if (!ws)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "aspect: out of memory");
+	rc = catacal_detect_rim_aspect(img, res->centre, res->band_outer_px, ws, bytes, NULL,
+				       aspect);
+	free(ws);
+	if (rc)
+		catacal_diag_set(diag, rc,
+				 "the mirror rim is not seen well enough to measure the pixel "
+				 "aspect (%s)",
+				 catacal_strerror(rc));
+	return rc;
+}
+
+/* The points plus o->noise (Gaussian, px per coordinate, seeded by o->seed). */
+static void add_noise(struct catacal_chain *c, const struct catacal_chain_options *o)
+{
+	struct catacal_rng rng;
+	int i;
+
+	if (!(o->noise > 0.0))
+		return;
+	catacal_rng_seed(&rng, o->seed);
+	for (i = 0; i < c->n; i++) {
+		c->pts[i].px[0] += o->noise * catacal_rng_normal(&rng);
+		c->pts[i].px[1] += o->noise * catacal_rng_normal(&rng);
+	}
+}
+
+/*
+ * The detector also gives the centre (its least-squares intersection of the fitted
+ * lines), which starts the chain.
+ */
+int catacal_chain_detect(struct catacal_chain *c, const struct catacal_image *img,
+			 const struct catacal_pattern *pat, const struct catacal_chain_options *in,
+			 struct catacal_diag *diag)
+{
+	struct catacal_chain_options o;
+	struct catacal_diag d;
+	double t0 = now_s(), t;
+	int rc;
+
+	if (!c)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+	c->detect_step = CATACAL_CHAIN_DETECT;
+	if ((rc = options_get(in, &o, &d)))
+		return at(c, CATACAL_CHAIN_DETECT, rc, &d, diag);
+	if (!img || !pat) {
+		catacal_diag_set(&d, CATACAL_E_INVAL, "detection: no %s", img ? "pattern" : "image");
+		return at(c, CATACAL_CHAIN_DETECT, CATACAL_E_INVAL, &d, diag);
+	}
+	c->detected = 1;
+	catacal_pattern_wall(pat, &c->wall);
+	c->aspect = o.aspect;
+	rc = detect(c, img, pat, c->aspect, &d);
+	c->seconds[CATACAL_CHAIN_DETECT] = now_s() - t0;
+	if (rc || !o.aspect_rim)
+		goto out;
+	t = now_s();
+	c->detect_step = CATACAL_CHAIN_ASPECT;
+	rc = rim_aspect(img, c->det, &c->aspect, &d);
+	c->seconds[CATACAL_CHAIN_ASPECT] = now_s() - t;
+	/* detect again: the ellipse fits expect circles stretched by the aspect */
+	if (!rc && fabs(c->aspect - 1.0) > 1e-4) {
+		t = now_s();
+		c->detect_step = CATACAL_CHAIN_REDETECT;
+		rc = detect(c, img, pat, c->aspect, &d);
+		c->seconds[CATACAL_CHAIN_REDETECT] = now_s() - t;
+	}
+out:
+	if (!rc)
+		add_noise(c, &o);
+	return at(c, c->detect_step, rc, &d, diag);
+}
+
+int catacal_chain_set_points(struct catacal_chain *c, const struct catacal_point *pts, int n,
+			     const struct catacal_pattern *pat,
+			     const struct catacal_chain_options *in, struct catacal_diag *diag)
+{
+	struct catacal_chain_options o;
+	struct catacal_diag d;
+	double t0 = now_s();
+	int rc;
+
+	if (!c)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+	if ((rc = options_get(in, &o, &d)))
+		return at(c, CATACAL_CHAIN_POINTS, rc, &d, diag);
+	if (n < 0 || (n > 0 && !pts)) {
+		catacal_diag_set(&d, CATACAL_E_INVAL, "points: %d points at %p", n, (void *)pts);
+		return at(c, CATACAL_CHAIN_POINTS, CATACAL_E_INVAL, &d, diag);
+	}
+	free(c->pts);
+	c->n = 0;
+	c->pts = malloc((size_t)(n > 0 ? n : 1) * sizeof *c->pts);
+	if (!c->pts) {
+		catacal_diag_set(&d, CATACAL_E_NOMEM, "points: out of memory");
+		return at(c, CATACAL_CHAIN_POINTS, CATACAL_E_NOMEM, &d, diag);
+	}
+	if (n > 0)
+		memcpy(c->pts, pts, (size_t)n * sizeof *c->pts);
+	c->n = n;
+	c->detected = 0;
+	c->aspect = o.aspect;
+	if (pat) {
+		catacal_pattern_wall(pat, &c->wall);
+	} else {
+		struct catacal_pattern none;
+
+		catacal_pattern_default(&none); /* no wall */
+		catacal_pattern_wall(&none, &c->wall);
+	}
+	add_noise(c, &o);
+	c->seconds[CATACAL_CHAIN_POINTS] = now_s() - t0;
+	return at(c, CATACAL_CHAIN_POINTS, CATACAL_OK, &d, diag);
+}
+
+/*
+ * Residuals of the calibration. Through a glass wall the model images each point's wall
+ * crossing (catacal_wall_refract()), so those are what the residuals compare.
+ */
+static int wall_residuals(struct catacal_chain *c)
+{
+	const double f[3] = {c->model.dx, c->model.dy, c->model.dz};
+	struct catacal_point *q;
+	int i, rc;
+
+	if (!(c->wall.thickness_mm > 0.0))
+		return catacal_validate_residuals(&c->model, c->pts, c->n, c->errors, &c->res);
+	q = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *q);
+	if (!q)
+		return CATACAL_E_NOMEM;
+	for (i = 0; i < c->n; i++) {
+		q[i] = c->pts[i];
+		rc = catacal_wall_refract(&c->wall, f, c->pts[i].pw, q[i].pw, NULL, NULL);
+		if (rc) {
+			free(q);
+			return rc;
+		}
+	}
+	rc = catacal_validate_residuals(&c->model, q, c->n, c->errors, &c->res);
+	free(q);
+	return rc;
+}
+
+/*
+ * The regularised incomplete beta function I_x(a, b) by its continued fraction
+ * (evaluated with the modified Lentz method), on the side where it converges fast.
+ */
+static double inc_beta(double x, double a, double b)
+{
+	double front, c, d, f, num;
+	int m, i;
+
+	if (x <= 0.0)
+		return 0.0;
+	if (x >= 1.0)
+		return 1.0;
+	if (x > (a + 1.0) / (a + b + 2.0))
+		return 1.0 - inc_beta(1.0 - x, b, a);
+	front = exp(lgamma(a + b) - lgamma(a) - lgamma(b) + a * log(x) + b * log1p(-x)) / a;
+	f = 1.0;
+	c = 1.0;
+	d = 0.0;
+	for (i = 0; i <= 400; i++) {
+		m = i / 2;
+		if (i == 0)
+			num = 1.0;
+		else if (i % 2 == 0)
+			num = m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m));
+		else
+			num = -((a + m) * (a + b + m) * x) / ((a + 2.0 * m) * (a + 2.0 * m + 1.0));
+		d = 1.0 + num * d;
+		if (fabs(d) < 1e-300)
+			d = 1e-300;
+		d = 1.0 / d;
+		c = 1.0 + num / c;
+		if (fabs(c) < 1e-300)
+			c = 1e-300;
+		f *= c * d;
+		if (fabs(1.0 - c * d) < 1e-15)
+			break;
+	}
+	return front * (f - 1.0);
+}
+
+double catacal_chain_f_sf(double f, int d1, int d2)
+{
+	if (!(f > 0.0))
+		return 1.0;
+	return inc_beta(d2 / (d2 + d1 * f), 0.5 * d2, 0.5 * d1);
+}
+
+static int solve_once(struct catacal_chain *c, const struct catacal_chain_options *o,
+		      struct catacal_diag *diag);
+
+/*
+ * --fit auto: forward selection by the F-test. Each group not yet in is fitted on top of
+ * the current model; the most significant one joins if its p-value is below the level.
+ */
+static int noise_sources(const struct catacal_chain *c, const struct catacal_chain_options *o,
+			 double u0, double v0, double *vt, double *vr);
+
+static int solve_auto(struct catacal_chain *c, const struct catacal_chain_options *o,
+		      struct catacal_diag *diag)
+{
+	struct catacal_chain_options t = *o;
+	struct catacal_model best_m;
+	struct catacal_calib_report best_r;
+	struct catacal_calib_options best_co;
+	double sse_cur;
+	int rc, g, nfit_cur, in[2] = {0, 0}, sources;
+
+	memset(c->sel_tried, 0, sizeof c->sel_tried);
+	t.fit_aspect = t.fit_tilt = 0;
+	rc = solve_once(c, &t, diag);
+	if (rc || !c->cr.refined)
+		return rc;
+	sse_cur = c->cr.lm.rms_px * c->cr.lm.rms_px * c->n;
+	nfit_cur = c->cr.lm.nfit;
+	/* the errors of the points of one line or circle are one error of the detector's fit:
+	   the test counts the independent ones (as the goodness-of-fit test does) */
+	sources = noise_sources(c, o, c->model.u0, c->model.v0, NULL, NULL);
+	best_m = c->model;
+	best_r = c->cr;
+	best_co = c->co;
+	for (;;) {
+		int pick = -1;
+		double pbest = 2.0;
+		struct catacal_model pm = best_m;
+		struct catacal_calib_report pr = best_r;
+		struct catacal_calib_options pco = best_co;
+
+		for (g = 0; g < 2; g++) {
+			double sse, f;
+			int q = g == 0 ? 1 : 2, d2, nu;
+
+			if (in[g])
+				continue;
+			t.fit_aspect = in[0] || g == 0;
+			t.fit_tilt = in[1] || g == 1;
+			if (solve_once(c, &t, diag) != CATACAL_OK || !c->cr.refined)
+				continue;
+			sse = c->cr.lm.rms_px * c->cr.lm.rms_px * c->n;
+			d2 = 2 * c->n - c->cr.lm.nfit;
+			q = c->cr.lm.nfit - nfit_cur;
+			if (d2 < 1 || q < 1)
+				continue;
+			f = sse > 0.0 ? ((sse_cur - sse) / q) / (sse / d2) : 0.0;
+			/* nu independent errors instead of 2 n: F nu / (2 n - p) follows F(q, nu)
+			   (the Satterthwaite scaling of catacal_validate_fit_test()) */
+			nu = sources > 0 && sources < 2 * c->n ? sources - c->cr.lm.nfit : d2;
+			if (nu < 1)
+				nu = 1;
+			f *= (double)nu / d2;
+			c->sel_tried[g] = 1;
+			c->sel_f[g] = f;
+			c->sel_df[g][0] = q;
+			c->sel_df[g][1] = nu;
+			c->sel_p[g] = catacal_chain_f_sf(f, q, nu);
+			if (c->sel_p[g] < pbest) {
+				pbest = c->sel_p[g];
+				pick = g;
+				pm = c->model;
+				pr = c->cr;
+				pco = c->co;
+			}
+		}
+		if (pick < 0 || !(pbest < CATACAL_CHAIN_SELECT_LEVEL))
+			break;
+		in[pick] = 1;
+		best_m = pm;
+		best_r = pr;
+		best_co = pco;
+		sse_cur = pr.lm.rms_px * pr.lm.rms_px * c->n;
+		nfit_cur = pr.lm.nfit;
+	}
+	c->model = best_m;
+	c->cr = best_r;
+	c->co = best_co;
+	return CATACAL_OK;
+}
+
+/*
+ * The independent errors among c's 2 n coordinates: 2 per line and 5 per circle of the
+ * detection (catacal_validate_detect_noise()), 0 (all 2 n) for given points or with
+ * added noise. Optionally the predicted variances (vt, vr: n each, or NULL).
+ */
+static int noise_sources(const struct catacal_chain *c, const struct catacal_chain_options *o,
+			 double u0, double v0, double *vt, double *vr)
+{
+	double *t = vt, *r = vr;
+	int sources = 0, i;
+
+	if (!c->detected)
+		return 0;
+	if (!t)
+		t = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *t);
+	if (!r)
+		r = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *r);
+	if (t && r &&
+	    catacal_validate_detect_noise(c->det, c->pts, c->n, u0, v0, c->line_rho,
+					  c->circle_rho, t, r, &sources) != CATACAL_OK)
+		sources = -1;
+	if (t && r && sources >= 0)
+		for (i = 0; i < c->n; i++) {
+			t[i] += o->noise * o->noise;
+			r[i] += o->noise * o->noise;
+		}
+	if (o->noise > 0.0 && sources > 0)
+		sources = 0; /* the added noise is independent for every coordinate */
+	if (t != vt)
+		free(t);
+	if (r != vr)
+		free(r);
+	return sources;
+}
+
+/*
+ * The quasi-central extension from the single-viewpoint solution (catacal/quasi.h), its
+ * F-test counting the detector's independent errors. Its failure leaves the model alone.
+ */
+static void quasi_fit(struct catacal_chain *c, const struct catacal_chain_options *o)
+{
+	struct catacal_quasi_fit_options qo;
+	int sources = noise_sources(c, o, c->model.u0, c->model.v0, NULL, NULL);
+
+	catacal_quasi_fit_options_default(&qo);
+	qo.fit_pinhole = o->pinhole_offset;
+	qo.fit_aspect = c->co.solve.fit_aspect;
+	qo.fit_pattern_tilt = c->co.solve.fit_tilt;
+	c->quasi_tried = 1;
+	catacal_quasi_from_model(&c->quasi, &c->model, o->mirror_c_mm);
+	c->quasi_rc = catacal_quasi_fit_sources(c->pts, c->n, &qo, sources > 0 ? sources : 0,
+						&c->quasi, &c->qrep);
+}
+
+static int solve(struct catacal_chain *c, const struct catacal_chain_options *o,
+		 struct catacal_diag *diag)
+{
+	int rc;
+
+	rc = o->fit_auto ? solve_auto(c, o, diag) : solve_once(c, o, diag);
+	if (rc)
+		return rc;
+	free(c->errors);
+	c->errors = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *c->errors);
+	if (!c->errors)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "validation: out of memory");
+	rc = wall_residuals(c);
+	if (rc)
+		catacal_diag_set(diag, rc, "validation: residuals: %s", catacal_strerror(rc));
+	if (!rc && o->mirror_c_mm > 0.0)
+		quasi_fit(c, o);
+	return rc;
+}
+
+int catacal_chain_solve(struct catacal_chain *c, const struct catacal_chain_options *in,
+			struct catacal_diag *diag)
+{
+	struct catacal_chain_options o;
+	struct catacal_diag d;
+	double t0 = now_s();
+	int rc;
+
+	if (!c)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+	rc = options_get(in, &o, &d);
+	if (!rc && !c->pts)
+		rc = catacal_diag_set(&d, CATACAL_E_INVAL, "solve: no points (detect or set them)");
+	if (!rc)
+		rc = solve(c, &o, &d);
+	c->seconds[CATACAL_CHAIN_SOLVE] = now_s() - t0;
+	return at(c, CATACAL_CHAIN_SOLVE, rc, &d, diag);
+}
+
+static int solve_once(struct catacal_chain *c, const struct catacal_chain_options *o,
+		      struct catacal_diag *diag)
+{
+	catacal_calib_options_default(&c->co);
+	c->co.psi_method = o->psi_method;
+	c->co.refine = o->refine;
+	c->co.solve.huber_px = o->huber;
+	c->co.solve.wall = c->wall; /* the points are seen through the pattern's glass wall */
+	c->co.solve.fit_aspect = o->fit_aspect;
+	c->co.solve.fit_tilt = o->fit_tilt;
+	catacal_model_default(&c->model);
+	c->model.aspect = c->detected ? c->aspect : o->aspect;
+	if (o->has_lens)
+		memcpy(c->model.lens, o->lens, sizeof c->model.lens);
+	c->co.centre = CATACAL_CALIB_CENTRE_POINTS;
+	if (o->has_centre) {
+		c->co.centre = CATACAL_CALIB_CENTRE_GIVEN;
+		c->model.u0 = o->centre[0];
+		c->model.v0 = o->centre[1];
+	} else if (c->detected) {
+		/* the detector's intersection of the fitted lines uses every line pixel */
+		c->co.centre = CATACAL_CALIB_CENTRE_GIVEN;
+		c->model.u0 = c->det->centre[0];
+		c->model.v0 = c->det->centre[1];
+	}
+	c->start = c->model;
+	return catacal_calib_solve(c->pts, c->n, &c->co, &c->model, &c->cr, diag);
+}
+
+static void validate(struct catacal_chain *c, const struct catacal_chain_options *o)
+{
+	struct catacal_diag diag;
+
+	c->has_xval = c->has_jk = 0;
+	c->xval_note[0] = c->jk_note[0] = '\0';
+	if (o->xval_reps > 0) {
+		struct catacal_crossval_options xo;
+
+		catacal_crossval_options_default(&xo);
+		xo.fit_points = o->xval_points;
+		xo.repetitions = o->xval_reps;
+		xo.seed = o->seed;
+		if (xo.fit_points >= c->n)
+			snprintf(
+			    c->xval_note, sizeof c->xval_note,
+			    "cross-validation skipped: %d points, cannot fit %d and test the rest",
+			    c->n, xo.fit_points);
+		else if (catacal_validate_crossval(c->pts, c->n, &c->co, &c->start, &xo, &c->xv,
+						   &diag))
+			snprintf(c->xval_note, sizeof c->xval_note, "cross-validation skipped: %s",
+				 diag.msg);
+		else
+			c->has_xval = 1;
+	}
+	if (o->jackknife) {
+		if (catacal_validate_jackknife(c->pts, c->n, &c->co, &c->start, &c->jk, &diag))
+			snprintf(c->jk_note, sizeof c->jk_note, "jackknife skipped: %s", diag.msg);
+		else
+			c->has_jk = 1;
+	}
+}
+
+void catacal_chain_validate(struct catacal_chain *c, const struct catacal_chain_options *in)
+{
+	struct catacal_chain_options o;
+	struct catacal_diag d;
+	double t0 = now_s();
+
+	if (!c)
+		return;
+	if (options_get(in, &o, &d)) {
+		c->has_xval = c->has_jk = 0;
+		snprintf(c->xval_note, sizeof c->xval_note, "cross-validation skipped: %s", d.msg);
+		snprintf(c->jk_note, sizeof c->jk_note, "jackknife skipped: %s", d.msg);
+	} else {
+		validate(c, &o);
+	}
+	c->seconds[CATACAL_CHAIN_VALIDATE] = now_s() - t0;
+	at(c, CATACAL_CHAIN_VALIDATE, CATACAL_OK, NULL, NULL);
+}
+
+void catacal_chain_params(const struct catacal_chain *c, int width, int height,
+			struct catacal_params *p)
+{
+	catacal_params_init(p);
+	p->model = c->model;
+	p->width = width;
+	p->height = height;
+	p->has_sd = c->cr.refined;
+	if (p->has_sd)
+		memcpy(p->sd, c->cr.lm.sd, sizeof p->sd);
+	if (p->has_sd && c->co.solve.fit_aspect)
+		p->sd_aspect = c->cr.lm.sd_ext[CATACAL_P_ASPECT];
+	if (p->has_sd && c->co.solve.fit_tilt) {
+		p->sd_tilt[0] = c->cr.lm.sd_ext[CATACAL_P_TILT_X];
+		p->sd_tilt[1] = c->cr.lm.sd_ext[CATACAL_P_TILT_Y];
+	}
+	p->has_residuals = 1;
+	p->residual_mean_px = c->res.mean_px;
+	p->residual_rms_px = c->res.rms_px;
+	p->residual_max_px = c->res.max_px;
+	p->residual_points = c->res.points;
+}
+
+void catacal_chain_params_quasi(const struct catacal_chain *c, int width, int height,
+				struct catacal_params *p, struct catacal_params_quasi *x)
+{
+	catacal_chain_params(c, width, height, p);
+	memset(x, 0, sizeof *x);
+	if (!c->quasi_kept)
+		return;
+	p->model = c->quasi.m;
+	x->has_quasi = 1;
+	x->c_mm = c->quasi.c_mm;
+	memcpy(x->tilt, c->quasi.tilt, sizeof x->tilt);
+	memcpy(x->pinhole, c->quasi.pinhole, sizeof x->pinhole);
+	x->sd_tilt[0] = c->qrep.sd[CATACAL_Q_TILT_X];
+	x->sd_tilt[1] = c->qrep.sd[CATACAL_Q_TILT_Y];
+	x->sd_pinhole[0] = c->qrep.sd[CATACAL_Q_PIN_X];
+	x->sd_pinhole[1] = c->qrep.sd[CATACAL_Q_PIN_Y];
+	x->f_stat = c->qrep.f_stat > 0.0 ? c->qrep.f_stat : 0.0;
+	x->p_value = c->qrep.p_value > 0.0 ? c->qrep.p_value : 0.0;
+	x->svp_rms_px = c->qrep.rms_start_px;
+	x->rms_px = c->qrep.rms_px;
+	/* the sd of the 8 are the extended fit's; the residuals the single-viewpoint fit's */
+	if (p->has_sd)
+		memcpy(p->sd, c->qrep.sd, sizeof p->sd);
+	p->has_residuals = 0;
+}
+
+/*
+ * The fit test of @p m on c's points, the measurement noise predicted as catacal_chain_accept()
+ * does. @return 1 if tested (into @p ft), 0 if no noise is known.
+ */
+static int fit_test_of(const struct catacal_chain *c, const struct catacal_chain_options *o,
+		       const struct catacal_model *m, int nfit, struct catacal_fit_test *ft)
+{
+	double *vt, *vr;
+	int i, sources = 0, ok = 0;
+
+	if (!c->detected)
+		return o->sigma > 0.0 && catacal_validate_fit_test(m, c->pts, c->n, NULL, NULL,
+								   o->sigma, 0, nfit, ft) == CATACAL_OK;
+	vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
+	vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
+	if (vt && vr &&
+	    catacal_validate_detect_noise(c->det, c->pts, c->n, m->u0, m->v0, c->line_rho,
+					  c->circle_rho, vt, vr, &sources) == CATACAL_OK) {
+		for (i = 0; i < c->n; i++) {
+			vt[i] += o->noise * o->noise;
+			vr[i] += o->noise * o->noise;
+		}
+		if (o->noise > 0.0)
+			sources = 0;
+		ok = catacal_validate_fit_test(m, c->pts, c->n, vt, vr, 0.0, sources, nfit, ft) ==
+		     CATACAL_OK;
+	}
+	free(vt);
+	free(vr);
+	return ok;
+}
+
+/*
+ * A refused calibration: would a strong radial camera lens explain the data? The chain
+ * again from the same start with k1 given on a grid spanning ordinary lenses (OpenCV
+ * reports k1 of -0.5 .. 0.3 for them); the best plausible k1 that passes the fit test
+ * (the same level and ratio as the plain model's) is kept. No threshold of its own.
+ */
+static int lens_probe(struct catacal_chain *c, const struct catacal_chain_options *o, int width,
+		      int height, const struct catacal_pattern *pat)
+{
+	struct catacal_calib_report rep;
+	struct catacal_fit_test ft;
+	struct catacal_diag diag;
+	struct catacal_model m;
+	int step;
+
+	c->lens_suspected = 0;
+	for (step = -12; step <= 8; step++) {
+		double k1 = 0.05 * step;
+
+		if (step == 0)
+			continue;
+		m = c->start;
+		m.lens[0] = k1;
+		if (catacal_calib_solve(c->pts, c->n, &c->co, &m, &rep, &diag) != CATACAL_OK ||
+		    catacal_validate_plausible(&m, width, height, pat, &diag) != CATACAL_OK ||
+		    !fit_test_of(c, o, &m, rep.refined ? rep.lm.nfit : 0, &ft) || ft.poor)
+			continue;
+		if (!c->lens_suspected || ft.ratio < c->lens_ratio) {
+			c->lens_suspected = 1;
+			c->lens_k1 = k1;
+			c->lens_ratio = ft.ratio;
+		}
+	}
+	return c->lens_suspected;
+}
+
+static int lens_refusal(struct catacal_chain *c)
+{
+	c->verdict = CATACAL_CHAIN_POOR_FIT;
+	snprintf(c->verdict_msg, sizeof c->verdict_msg,
+		 "the camera lens distorts strongly: calibrate it first (e.g. OpenCV "
+		 "calibrateCamera) and pass --lens k1,k2,p1,p2. Without a lens the model does not "
+		 "explain the data; with a radial lens k1 = %.2f given (a guess: one image cannot "
+		 "measure it) the fit passes, %.3g times the measurement noise",
+		 c->lens_k1, c->lens_ratio);
+	return CATACAL_E_SOLVE_POOR_FIT;
+}
+
+
+static int accept_plain(struct catacal_chain *c, const struct catacal_chain_options *o,
+				    int width, int height, const struct catacal_pattern *pat)
+{
+	struct catacal_diag diag;
+	double *vt = NULL, *vr = NULL;
+	int rc, i, sources = 0, nfit = c->cr.refined && c->cr.lm.nfit > 0 ? c->cr.lm.nfit : 0;
+
+	c->verdict = CATACAL_CHAIN_ACCEPTED;
+	c->verdict_msg[0] = c->fit_note[0] = '\0';
+	memset(&c->fit, 0, sizeof c->fit);
+	rc = catacal_validate_plausible(&c->model, width, height, pat, &diag);
+	if (!rc)
+		rc = catacal_validate_labels(&c->model, c->pts, c->n, NULL, NULL, &diag);
+	if (rc) {
+		c->verdict = CATACAL_CHAIN_IMPLAUSIBLE;
+		snprintf(c->verdict_msg, sizeof c->verdict_msg,
+			 "%s: the points do not determine a real camera (check that they come "
+			 "from this image and this pattern)",
+			 diag.msg);
+		return rc;
+	}
+	if (c->detected) {
+		vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
+		vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
+		if (!vt || !vr) {
+			snprintf(c->fit_note, sizeof c->fit_note, "fit not tested: out of memory");
+			goto out;
+		}
+		rc = catacal_validate_detect_noise(c->det, c->pts, c->n, c->model.u0, c->model.v0,
+						   c->line_rho, c->circle_rho, vt, vr, &sources);
+		if (rc) {
+			snprintf(c->fit_note, sizeof c->fit_note,
+				 "fit not tested: the detection gives no noise for every point (%s)",
+				 catacal_strerror(rc));
+			goto out;
+		}
+		for (i = 0; i < c->n; i++) {
+			vt[i] += o->noise * o->noise;
+			vr[i] += o->noise * o->noise;
+		}
+		if (o->noise > 0.0)
+			sources = 0; /* the added noise is independent for every coordinate */
+		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, vt, vr, 0.0, sources, nfit,
+					       &c->fit);
+	} else if (o->sigma > 0.0) {
+		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, NULL, NULL, o->sigma, 0, nfit,
+					       &c->fit);
+	} else {
+		snprintf(c->fit_note, sizeof c->fit_note,
+			 "fit not tested: the measurement noise of the given points is unknown "
+			 "(give --sigma)");
+		goto out;
+	}
+	if (rc) {
+		memset(&c->fit, 0, sizeof c->fit);
+		snprintf(c->fit_note, sizeof c->fit_note, "fit not tested: %s", catacal_strerror(rc));
+		goto out;
+	}
+	if (c->fit.poor) {
+		c->verdict = CATACAL_CHAIN_POOR_FIT;
+		snprintf(c->verdict_msg, sizeof c->verdict_msg,
+			 "poor fit: the reprojection error is %.3g times the measurement noise "
+			 "(%.3g px against %.3g px per coordinate; chi-square test p = %.2g, below "
+			 "%g, and more than %g times): the model does not explain the data. The mirror is probably tilted or "
+			 "off-axis relative to the camera, the pixels are not square (try --aspect "
+			 "rim), or the pattern is not what its file says (check its diameter, spacing "
+			 "and line counts)",
+			 c->fit.ratio, c->fit.rms_px, c->fit.noise_px, c->fit.p_value, c->fit.level,
+			 c->fit.min_ratio);
+		free(vt);
+		free(vr);
+		return CATACAL_E_SOLVE_POOR_FIT;
+	}
+out:
+	free(vt);
+	free(vr);
+	return CATACAL_OK;
+}
+
+/*
+ * The acceptance: plausible, then the fit test; a refusal probed for a strong lens. This
+ * is the one function that decides (catacal_chain_accept() only times and records it).
+ */
+/*
+ * The extended model selected by its F-test: plausible (its single-viewpoint part) and
+ * its own goodness-of-fit test against the same noise as the plain model's.
+ */
+static int accept_quasi(struct catacal_chain *c, const struct catacal_chain_options *o,
+			int width, int height, const struct catacal_pattern *pat)
+{
+	const struct catacal_quasi *q = &c->quasi;
+	struct catacal_fit_test ft;
+	struct catacal_diag diag;
+	double *vt = NULL, *vr = NULL, tilt = hypot(q->tilt[0], q->tilt[1]) * 180.0 / M_PI;
+	int rc, sources = 0;
+
+	c->fit_svp = c->fit;
+	rc = catacal_validate_plausible(&q->m, width, height, pat, &diag);
+	if (rc) {
+		c->verdict = CATACAL_CHAIN_IMPLAUSIBLE;
+		snprintf(c->verdict_msg, sizeof c->verdict_msg,
+			 "the quasi-central model (mirror tilt %.3f deg) is implausible: %s", tilt,
+			 diag.msg);
+		return rc;
+	}
+	memset(&ft, 0, sizeof ft);
+	if (c->detected) {
+		vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
+		vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
+		if (!vt || !vr)
+			rc = CATACAL_E_NOMEM;
+		else if ((sources = noise_sources(c, o, q->m.u0, q->m.v0, vt, vr)) < 0)
+			rc = CATACAL_E_RANGE;
+		else
+			rc = catacal_validate_fit_test_quasi(q, c->pts, c->n, vt, vr, 0.0, sources,
+							     c->qrep.nfree, &ft);
+	} else if (o->sigma > 0.0) {
+		rc = catacal_validate_fit_test_quasi(q, c->pts, c->n, NULL, NULL, o->sigma, 0,
+						     c->qrep.nfree, &ft);
+	} else {
+		rc = -1; /* not testable: as the plain model, accepted untested */
+	}
+	free(vt);
+	free(vr);
+	if (rc > 0 || rc < -1 || (rc == 0 && ft.poor)) {
+		c->verdict = CATACAL_CHAIN_POOR_FIT;
+		if (rc == 0) {
+			c->fit = ft;
+			snprintf(c->verdict_msg, sizeof c->verdict_msg,
+				 "poor fit even with the mirror's tilt (%.3f deg) in the model: the "
+				 "reprojection error is %.3g times the measurement noise (%.3g px "
+				 "against %.3g px; the single-viewpoint model %.3g times): the mirror "
+				 "or the camera is misaligned in a way the quasi-central model does not "
+				 "describe, or the pattern is not what its file says",
+				 tilt, ft.ratio, ft.rms_px, ft.noise_px, c->fit_svp.ratio);
+		} else {
+			snprintf(c->verdict_msg, sizeof c->verdict_msg,
+				 "the quasi-central model could not be tested: %s",
+				 catacal_strerror(rc));
+		}
+		return CATACAL_E_SOLVE_POOR_FIT;
+	}
+	if (rc == 0)
+		c->fit = ft;
+	c->quasi_kept = 1;
+	c->verdict = CATACAL_CHAIN_ACCEPTED;
+	c->verdict_msg[0] = '\0';
+	snprintf(c->model_note, sizeof c->model_note,
+		 "quasi-central: the mirror is tilted %.3f deg (sd %.3f) about its focus%s; the "
+		 "F-test selected it over the single-viewpoint model (F = %.4g, p = %.2g, level "
+		 "%g), whose residual is %.3g px%s, against %.3g px with the tilt",
+		 tilt,
+		 hypot(c->qrep.sd[CATACAL_Q_TILT_X], c->qrep.sd[CATACAL_Q_TILT_Y]) / sqrt(2.0) *
+		     180.0 / M_PI,
+		 o->pinhole_offset ? ", with the lateral pinhole offset" : "", c->qrep.f_stat,
+		 c->qrep.p_value, CATACAL_CHAIN_SELECT_LEVEL, c->qrep.rms_start_px,
+		 c->fit_svp.tested ? " (refused alone)" : "", c->qrep.rms_px);
+	return CATACAL_OK;
+}
+
+/* An accepted calibration: would a camera lens explain the data better? A warning. */
+static void lens_warning(struct catacal_chain *c, const struct catacal_chain_options *o)
+{
+	int sources = noise_sources(c, o, c->model.u0, c->model.v0, NULL, NULL);
+
+	if (catacal_validate_lens_probe(c->pts, c->n, &c->model, &c->co.solve,
+					sources > 0 ? sources : 0, &c->lens) != CATACAL_OK)
+		return;
+	c->lens_probed = 1;
+	if (c->lens.suspected)
+		snprintf(c->lens_note, sizeof c->lens_note,
+			 "the data show a camera lens the model absorbs into k and alpha: a radial "
+			 "%s of about %.2f fits better (F = %.3g, p = %.2g, below %g), and the rays "
+			 "of the two explanations differ by up to %.2f deg over the field. One image "
+			 "cannot measure the lens: calibrate it first (e.g. OpenCV calibrateCamera) "
+			 "and pass --lens k1,k2,p1,p2",
+			 c->lens.coef == CATACAL_LENS_K2 ? "k2" : "k1", c->lens.value, c->lens.f_stat,
+			 c->lens.p_value, c->lens.level,
+			 c->lens.ray_max_deg);
+}
+
+static int accept(struct catacal_chain *c, const struct catacal_chain_options *o, int width,
+		  int height, const struct catacal_pattern *pat)
+{
+	int rc = accept_plain(c, o, width, height, pat);
+
+	c->lens_suspected = 0;
+	c->quasi_kept = 0;
+	c->lens_probed = 0;
+	c->model_note[0] = c->lens_note[0] = '\0';
+	memset(&c->fit_svp, 0, sizeof c->fit_svp);
+	if (c->quasi_tried && c->quasi_rc == CATACAL_OK && c->qrep.keep)
+		return accept_quasi(c, o, width, height, pat);
+	if (rc != CATACAL_OK && !catacal_model_has_lens(&c->model) &&
+	    (c->detected || o->sigma > 0.0) && lens_probe(c, o, width, height, pat))
+		return lens_refusal(c);
+	if (rc == CATACAL_OK && o->lens_probe && !catacal_model_has_lens(&c->model) &&
+	    (c->detected || o->sigma > 0.0))
+		lens_warning(c, o);
+	if (rc == CATACAL_OK)
+		snprintf(c->model_note, sizeof c->model_note, "single-viewpoint%s",
+			 c->quasi_tried ? c->quasi_rc == CATACAL_OK
+					      ? ": the F-test did not call for the mirror's tilt"
+					      : ": the quasi-central fit failed"
+					: "");
+	return rc;
+}
+
+int catacal_chain_accept(struct catacal_chain *c, const struct catacal_chain_options *in,
+			 int width, int height, const struct catacal_pattern *pat)
+{
+	struct catacal_chain_options o;
+	struct catacal_diag d;
+	double t0 = now_s();
+	int rc;
+
+	if (!c)
+		return CATACAL_E_INVAL;
+	rc = options_get(in, &o, &d);
+	if (!rc && !c->pts)
+		rc = catacal_diag_set(&d, CATACAL_E_INVAL, "accept: nothing calibrated");
+	if (rc) {
+		c->verdict = CATACAL_CHAIN_IMPLAUSIBLE;
+		snprintf(c->verdict_msg, sizeof c->verdict_msg, "%s", d.msg);
+	} else {
+		rc = accept(c, &o, width, height, pat);
+		snprintf(d.msg, sizeof d.msg, "%.*s", (int)sizeof d.msg - 1, c->verdict_msg);
+	}
+	c->accept_rc = rc;
+	c->seconds[CATACAL_CHAIN_ACCEPT] = now_s() - t0;
+	return at(c, rc ? CATACAL_CHAIN_ACCEPT : CATACAL_CHAIN_DONE, rc, &d, NULL);
+}
+
+/* The whole chain after the points: solve, validate, accept. */
+static int run(struct catacal_chain *c, int width, int height, const struct catacal_pattern *pat,
+	       const struct catacal_chain_options *o, struct catacal_diag *diag)
+{
+	int rc = catacal_chain_solve(c, o, diag);
+
+	if (rc)
+		return rc;
+	catacal_chain_validate(c, o);
+	rc = catacal_chain_accept(c, o, width, height, pat);
+	if (rc)
+		catacal_diag_set(diag, rc, "%s", c->verdict_msg);
+	return rc;
+}
+
+int catacal_calibrate_image(const struct catacal_image *img, const struct catacal_pattern *pat,
+			    const struct catacal_chain_options *o, struct catacal_chain **out,
+			    struct catacal_diag *diag)
+{
+	struct catacal_chain *c;
+	int rc;
+
+	if (!out)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
+	*out = c = catacal_chain_new();
+	if (!c)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
+	rc = catacal_chain_detect(c, img, pat, o, diag);
+	if (rc)
+		return rc;
+	return run(c, img->width, img->height, pat, o, diag);
+}
+
+int catacal_calibrate_points(const struct catacal_point *pts, int n, int width, int height,
+			     const struct catacal_pattern *pat,
+			     const struct catacal_chain_options *o, struct catacal_chain **out,
+			     struct catacal_diag *diag)
+{
+	struct catacal_chain *c;
+	int rc;
+
+	if (!out)
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
+	*out = c = catacal_chain_new();
+	if (!c)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
+	rc = catacal_chain_set_points(c, pts, n, pat, o, diag);
+	if (rc)
+		return rc;
+	return run(c, width, height, pat, o, diag);
+}
