@@ -329,112 +329,156 @@ static double coverage_of(const struct ws *w, int n)
 	return c / 90.0;
 }
 
-int catacal__detect_ellipses(struct detect_ctx *c)
+/*
+ * Fit circle k (its accumulator radius rads[k], the neighbours' in rads[]) with the pixel
+ * aspect `aspect`: the two walks and fits, and the checks. 1 and *out if kept.
+ */
+static int ellipse_one(struct detect_ctx *c, int k, const double *rads, int nrads,
+                       double aspect, struct catacal_detect_ellipse *out)
 {
 	const struct catacal_pattern *pat = c->pat;
 	const struct catacal_detect_params *p = c->p;
 	struct catacal_detect_result *r = c->r;
 	struct ws *w = &c->w;
-	int k, kept = 0;
-	double wang, rads[CATACAL_DETECT_MAX_CIRCLES];
+	struct catacal_detect_ellipse e = r->circles[k], fit;
+	struct circle_walk_spec cw;
+	double rh = rads[k], gin, gout, hin, hout, sin_, sout, wnom, ext, width, dc, mean_r,
+	       wang = line_angular_width(pat);
+	int n;
 
-	wang = line_angular_width(pat);
-	for (k = 0; k < r->ncircles; k++)
+	/* zone: the darkest sample within 40 % of the way to the neighbouring circles
+	 * (or the disc); the profile reaches beyond it by the circle's nominal half
+	 * width (the pattern's width / spacing ratio of the local gap), the blur margin
+	 * and the flanks, but not into the disc nor onto the next circle */
+	gout = k > 0 ? rads[k - 1] - rh : 0.3 * rh;
+	gin = k + 1 < nrads ? rh - rads[k + 1] : rh - r->disc_radius;
+	if (gin > rh - r->disc_radius)
+		gin = rh - r->disc_radius;
+	wnom = pat->line_width_mm / pat->spacing_mm * 0.5 * (gin + gout);
+	ext = 0.5 * wnom + catacal__detect_ridge_margin(r) + PROF_BASE + 0.5;
+	sin_ = 0.4 * gin;
+	sout = 0.4 * gout;
+	hin = sin_ + ext;
+	/* the profiles may reach into the disc (its edge is modelled), not beyond half
+	 * its radius */
+	if (hin > rh - 0.5 * r->disc_radius)
+		hin = rh - 0.5 * r->disc_radius;
+	if (sin_ > hin)
+		sin_ = hin;
+	hout = sout + ext;
+	if (hout > 0.85 * gout)
+		hout = 0.85 * gout;
+	if (hin > 120.0)
+		hin = 120.0;
+	if (hout > 120.0)
+		hout = 120.0;
+	if (sin_ > hin)
+		sin_ = hin;
+	if (sout > hout)
+		sout = hout;
+	/* pass 1: the whole zone; algebraic start, then the geometric fit */
+	cw.guide = NULL;
+	cw.rguide = rh;
+	cw.arc = 2.0;
+	cw.hin = hin;
+	cw.hout = hout;
+	cw.sin_ = sin_;
+	cw.sout = sout;
+	cw.wang = wang;
+	n = circle_walk(c, &cw, &width);
+	if (n < 12)
+		return 0;
+	fit = e;
+	if (fit_ellipse_px(w, n, aspect, p, NULL, &fit)) {
+		/* start from the accumulator's circle instead */
+		struct catacal_detect_ellipse c0 = e;
+
+		c0.centre[0] = r->centre[0];
+		c0.centre[1] = r->centre[1];
+		c0.m[0] = 1.0 / (rh * rh);
+		c0.m[2] = 1.0 / (rh * rh * aspect * aspect);
+		c0.m[1] = 0.0;
+		if (fit_ellipse_px(w, n, aspect, p, &c0, &fit))
+			return 0;
+	}
+	/* pass 2: narrow profiles about the fitted ellipse */
+	{
+		double s2 = 0.5 * width + 1.0, h = s2 + catacal__detect_ridge_margin(r) + PROF_BASE + 1.0;
+
+		cw.guide = &fit;
+		cw.arc = 1.0;
+		cw.hin = cw.hout = h;
+		cw.sin_ = cw.sout = s2;
+		n = circle_walk(c, &cw, &width);
+	}
+	if (n < 12 || fit_ellipse_px(w, n, aspect, p, &fit, &fit))
+		return 0;
+	fit.samples = n;
+	fit.coverage = coverage_of(w, n);
+	dc = cc_sqrt((fit.centre[0] - r->centre[0]) * (fit.centre[0] - r->centre[0]) +
+	             (fit.centre[1] - r->centre[1]) * (fit.centre[1] - r->centre[1]));
+	mean_r = cc_sqrt(fit.a * fit.b / (aspect > 1.0 ? aspect : 1.0 / aspect));
+	if (fit.inliers < 12 || fit.coverage < 0.1 ||
+	    fit.b < 0.8 * fit.a * (aspect < 1.0 ? aspect : 1.0 / aspect) ||
+	    dc > 0.15 * rh + 3.0 || mean_r < rh - sin_ - 2.0 || mean_r > rh + sout + 2.0)
+		return 0;
+	fit.index = -1;
+	*out = fit;
+	/* the debug hook sees every fit kept (item: the circle's place in the radial list) */
+	catacal__detect_debug_fit(c, CATACAL_DETECT_STAGE_ELLIPSES, k, n, w->sxy, w->skeep);
+	return 1;
+}
+
+/*
+ * The shape the well-covered circles show, as a pixel aspect sqrt(M11 / M22) (their
+ * median; circles covered on COVERED_ARC of the turn at least, 2 or more of them), or 0.
+ * The roundness prior holds a short arc's shape to the aspect it is fitted with: when the
+ * image's circles are stretched (pixels not square and the aspect not given), a short arc
+ * (the circle next to the disc) must be fitted with the stretch the others measured.
+ */
+#define COVERED_ARC 0.7
+static double measured_aspect(const struct catacal_detect_result *r, const uint8_t *ok,
+                              const struct catacal_detect_ellipse *fits, int n)
+{
+	float v[CATACAL_DETECT_MAX_CIRCLES];
+	int k, m = 0;
+
+	(void)r;
+	for (k = 0; k < n; k++)
+		if (ok[k] && fits[k].coverage >= COVERED_ARC && fits[k].m[0] > 0.0 &&
+		    fits[k].m[2] > 0.0)
+			v[m++] = (float)cc_sqrt(fits[k].m[0] / fits[k].m[2]);
+	return m >= 2 ? catacal__detect_median(v, m) : 0.0;
+}
+
+int catacal__detect_ellipses(struct detect_ctx *c)
+{
+	const struct catacal_pattern *pat = c->pat;
+	const struct catacal_detect_params *p = c->p;
+	struct catacal_detect_result *r = c->r;
+	struct catacal_detect_ellipse fits[CATACAL_DETECT_MAX_CIRCLES];
+	uint8_t ok[CATACAL_DETECT_MAX_CIRCLES];
+	int k, kept = 0, n = r->ncircles;
+	double rads[CATACAL_DETECT_MAX_CIRCLES], am;
+
+	for (k = 0; k < n; k++)
 		rads[k] = r->circles[k].radius_hough;
 	r->circles_rejected = 0;
-	for (k = 0; k < r->ncircles; k++) {
-		struct catacal_detect_ellipse e = r->circles[k], fit;
-		struct circle_walk_spec cw;
-		double rh = rads[k], gin, gout, hin, hout, sin_, sout, wnom, ext, width, dc, mean_r;
-		int n;
-
-		/* zone: the darkest sample within 40 % of the way to the neighbouring circles
-		 * (or the disc); the profile reaches beyond it by the circle's nominal half
-		 * width (the pattern's width / spacing ratio of the local gap), the blur margin
-		 * and the flanks, but not into the disc nor onto the next circle */
-		gout = k > 0 ? rads[k - 1] - rh : 0.3 * rh;
-		gin = k + 1 < r->ncircles ? rh - rads[k + 1] : rh - r->disc_radius;
-		if (gin > rh - r->disc_radius)
-			gin = rh - r->disc_radius;
-		wnom = pat->line_width_mm / pat->spacing_mm * 0.5 * (gin + gout);
-		ext = 0.5 * wnom + catacal__detect_ridge_margin(r) + PROF_BASE + 0.5;
-		sin_ = 0.4 * gin;
-		sout = 0.4 * gout;
-		hin = sin_ + ext;
-		/* the profiles may reach into the disc (its edge is modelled), not beyond half
-		 * its radius */
-		if (hin > rh - 0.5 * r->disc_radius)
-			hin = rh - 0.5 * r->disc_radius;
-		if (sin_ > hin)
-			sin_ = hin;
-		hout = sout + ext;
-		if (hout > 0.85 * gout)
-			hout = 0.85 * gout;
-		if (hin > 120.0)
-			hin = 120.0;
-		if (hout > 120.0)
-			hout = 120.0;
-		if (sin_ > hin)
-			sin_ = hin;
-		if (sout > hout)
-			sout = hout;
-		/* pass 1: the whole zone; algebraic start, then the geometric fit */
-		cw.guide = NULL;
-		cw.rguide = rh;
-		cw.arc = 2.0;
-		cw.hin = hin;
-		cw.hout = hout;
-		cw.sin_ = sin_;
-		cw.sout = sout;
-		cw.wang = wang;
-		n = circle_walk(c, &cw, &width);
-		if (n < 12) {
+	for (k = 0; k < n; k++)
+		ok[k] = (uint8_t)ellipse_one(c, k, rads, n, p->aspect, &fits[k]);
+	/* the short arcs again, with the stretch the long ones show, if the prior would not
+	 * allow it (DESIGN.md 4) */
+	am = measured_aspect(r, ok, fits, n);
+	if (am > 0.0 && cc_fabs(am / p->aspect - 1.0) > 0.5 * ELLIPSE_ROUNDNESS)
+		for (k = 0; k < n; k++)
+			if (!ok[k] || fits[k].coverage < COVERED_ARC)
+				ok[k] = (uint8_t)ellipse_one(c, k, rads, n, am, &fits[k]);
+	for (k = 0; k < n; k++) {
+		if (!ok[k]) {
 			r->circles_rejected++;
 			continue;
 		}
-		fit = e;
-		if (fit_ellipse_px(w, n, p->aspect, p, NULL, &fit)) {
-			/* start from the accumulator's circle instead */
-			struct catacal_detect_ellipse c0 = e;
-
-			c0.centre[0] = r->centre[0];
-			c0.centre[1] = r->centre[1];
-			c0.m[0] = 1.0 / (rh * rh);
-			c0.m[2] = 1.0 / (rh * rh * p->aspect * p->aspect);
-			c0.m[1] = 0.0;
-			if (fit_ellipse_px(w, n, p->aspect, p, &c0, &fit)) {
-				r->circles_rejected++;
-				continue;
-			}
-		}
-		/* pass 2: narrow profiles about the fitted ellipse */
-		{
-			double s2 = 0.5 * width + 1.0, h = s2 + catacal__detect_ridge_margin(r) + PROF_BASE + 1.0;
-
-			cw.guide = &fit;
-			cw.arc = 1.0;
-			cw.hin = cw.hout = h;
-			cw.sin_ = cw.sout = s2;
-			n = circle_walk(c, &cw, &width);
-		}
-		if (n < 12 || fit_ellipse_px(w, n, p->aspect, p, &fit, &fit)) {
-			r->circles_rejected++;
-			continue;
-		}
-		fit.samples = n;
-		fit.coverage = coverage_of(w, n);
-		dc = cc_sqrt((fit.centre[0] - r->centre[0]) * (fit.centre[0] - r->centre[0]) +
-		             (fit.centre[1] - r->centre[1]) * (fit.centre[1] - r->centre[1]));
-		mean_r = cc_sqrt(fit.a * fit.b / (p->aspect > 1.0 ? p->aspect : 1.0 / p->aspect));
-		if (fit.inliers < 12 || fit.coverage < 0.1 ||
-		    fit.b < 0.8 * fit.a * (p->aspect < 1.0 ? p->aspect : 1.0 / p->aspect) ||
-		    dc > 0.15 * rh + 3.0 || mean_r < rh - sin_ - 2.0 || mean_r > rh + sout + 2.0) {
-			r->circles_rejected++;
-			continue;
-		}
-		fit.index = -1;
-		r->circles[kept] = fit;
-		catacal__detect_debug_fit(c, CATACAL_DETECT_STAGE_ELLIPSES, kept, n, w->sxy, w->skeep);
+		r->circles[kept] = fits[k];
 		kept++;
 	}
 	/*
