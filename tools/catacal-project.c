@@ -18,7 +18,8 @@ static void usage(void)
 	       "  -r, --radii          also print each circle's image radius with dx = dy = 0\n"
 	       "  -h, --help           this help\n"
 	       "  -V, --version        version\n\n"
-	       "Output: one line per intersection: line circle X_w Y_w Z_w (mm) u v (px) status\n",
+	       "Output: one line per intersection: line circle X_w Y_w Z_w (mm) u v (px) status\n"
+	       "PARAMS or FILE may be '-' (stdin).\n",
 	       tool_name());
 }
 
@@ -44,16 +45,18 @@ int main(int argc, char **argv)
 		case 'r': radii = 1; break;
 		case 'h': usage(); return EXIT_SUCCESS;
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return EXIT_FAILURE;
+		default: tool_die("a bad option (try --help)");
 		}
 	}
 	if (optind != argc - 1)
 		tool_die("expected one PARAMS file (try --help)");
-	rc = catacal_params_read(argv[optind], &params, &diag);
+	if (tool_is_std(argv[optind]) && tool_is_std(pattern_path))
+		tool_die("only one input can be '-' (stdin)");
+	rc = catacal_params_read(tool_input(argv[optind]), &params, &diag);
 	if (rc)
 		tool_die("%s", diag.msg);
 	catacal_pattern_default(&pat);
-	if (pattern_path && (rc = catacal_pattern_read(pattern_path, &pat, &diag)))
+	if (pattern_path && (rc = catacal_pattern_read(tool_input(pattern_path), &pat, &diag)))
 		tool_die("%s", diag.msg);
 
 	printf("# %s: u0 %.4f v0 %.4f k %.4f alpha %.4f dx %.4f dy %.4f dz %.4f psi %.4f deg\n",
