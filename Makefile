@@ -9,6 +9,7 @@
 #   make check-nogpiod libcatacal and the tools not about GPIO on a machine without libgpiod
 #   make check-powercut  installs on an ext4 disk in a VM, qemu killed at random moments
 #   make bench         the benchmarks (tables on stdout)
+#   make check-realdata  catacal-planar vs cv2.omnidir and OCamCalib on ../shared/realdata
 #   make sweep         the sweep of real cameras and targets (SWEEP_N=1000, SWEEP_M=100)
 #   make abi-check     the shared library's ABI against tests/abi/ (abidiff); abi-baseline
 #                      rewrites the baseline (after a SONAME bump)
@@ -120,7 +121,7 @@ CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps deps-test install uninstall clean data cross size \
         cross-aarch64 bench-ir firmware-m7 check-m7 man check-man kill9 fit-rates check-gpiod2 \
-        check-nogpiod check-powercut
+        check-nogpiod check-powercut check-realdata
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -349,12 +350,26 @@ POWERCUT_CUTS ?= 20
 check-powercut: all $(VM_BINS)
 	tests/vm/powercut.sh $(BUILD) $(POWERCUT_CUTS)
 
+# ---- real images (third-party, outside the project; not part of make check) ------------
+# catacal-planar beside cv2.omnidir and OCamCalib on the three OCamCalib sample sets,
+# read in place from $(REALDATA) (skips with a message where it or OpenCV is absent)
+REALDATA ?= ../shared/realdata
+check-realdata: all
+	@mkdir -p $(BUILD)/realdata
+	$(PYTHON) tests/realdata/compare.py --realdata $(REALDATA) --build $(BUILD) \
+	  --json $(BUILD)/realdata/compare.json
+
 # ---- benchmarks ------------------------------------------------------------------------
 
 $(BUILD)/bench/%: tests/bench/%.c $(TOOLLIB) $(STATIC)
 	@mkdir -p $(@D)
 	$(CC) $(BASE_CFLAGS) $(TOOL_CFLAGS) -Itests $(CPPFLAGS) $(CFLAGS) \
 	  -DCATACAL_TOP='"$(CURDIR)"' $(LDFLAGS) -o $@ $< $(TOOLLIB) $(STATIC) $(LIB_LIBS)
+
+# the real catadioptric images (third-party data, never copied into the project): read in
+# place by bench_corners, skipped with a message when absent
+REALDATA ?= ../shared/realdata
+$(BUILD)/bench/bench_corners: CPPFLAGS += -DCATACAL_REALDATA='"$(abspath $(REALDATA))"'
 
 # C++ benchmarks set catacal beside OpenCV (Debian's libopencv-dev)
 CXX      ?= g++

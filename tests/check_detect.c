@@ -1098,6 +1098,128 @@ START_TEST(t_robust_rim_cuts_band)
 }
 END_TEST
 
+/* ---- the circle next to the camera's disc, the one-sided light, the circle count ------ */
+
+/*
+ * A ring 3.4 px outside the disc (its inner edge; the disc's blurred edge reaches into the
+ * profiles of that ring): the disc's edge is modelled in the profiles, so the ring is
+ * fitted and its 12 intersections reported, at the analytic radius.
+ */
+START_TEST(t_circle_next_to_disc)
+{
+	static const double radius[5] = {150.0, 102.0, 72.0, 54.0, 42.0};
+	struct grid_scene g;
+	struct catacal_pattern pat;
+	struct catacal_image img;
+	struct detect_fixture f;
+	int k, on4 = 0;
+
+	scene_default(&g, &pat);
+	g.ncircles = 5;
+	for (k = 0; k < 5; k++) {
+		g.radius[k] = radius[k];
+		g.ring_width[k] = 0.1 * (k == 0 ? radius[0] - radius[1] : radius[k - 1] - radius[k]);
+	}
+	g.disc = 38.0; /* the innermost ring spans 41.4 .. 42.6 px */
+	pat.horizontal_lines = 5;
+	scene_render(&g, &img, 2.0, 21);
+	fixture_open(&f, &img);
+	ck_assert_int_eq(catacal_detect_run(&img, &pat, &f.p, f.ws, f.bytes, f.r, f.pts,
+	                                    CATACAL_DETECT_MAX_POINTS),
+	                 CATACAL_OK);
+	ck_assert_int_eq(f.r->ncircles, 5);
+	ck_assert_msg(fabs(f.r->circles[4].a - 42.0) < 0.05 && fabs(f.r->circles[4].b - 42.0) < 0.05,
+	              "innermost ring: axes %g %g, true 42", f.r->circles[4].a, f.r->circles[4].b);
+	for (k = 0; k < f.r->npoints; k++)
+		if (f.pts[k].circle == 4) {
+			double d = hypot(f.pts[k].px[0] - g.cx, f.pts[k].px[1] - g.cy);
+
+			ck_assert_msg(fabs(d - 42.0) < 0.05, "point %d at %g px from the centre", k, d);
+			on4++;
+		}
+	ck_assert_int_eq(on4, 12);
+	fixture_close(&f);
+	catacal_image_free(&img);
+}
+END_TEST
+
+/*
+ * A strong one-sided light (the paper 30 times brighter on one side of the rim than on the
+ * other): the dim paper is darker than the midpoint of the image's levels, where the disc
+ * stage used to merge it with the disc ("no central dark disc").
+ */
+START_TEST(t_disc_one_sided_light)
+{
+	static const double azimuth[3] = {0.3, 2.2, 4.4};
+	int c;
+
+	for (c = 0; c < 3; c++) {
+		struct dscene s;
+		struct catacal_image img;
+		struct catacal_truth t;
+		struct catacal_detect_result *r = malloc(sizeof *r);
+		struct catacal_point *pts = calloc(CATACAL_DETECT_MAX_POINTS, sizeof *pts);
+		struct eval_stats st;
+		char buf[400];
+		int rc;
+
+		dscene_default(&s);
+		s.o.light_ratio = 30.0;
+		s.o.light_azimuth = azimuth[c];
+		ck_assert_int_eq(dscene_make(&s, &img, &t), CATACAL_OK);
+		rc = catacal_detect_image(&img, &s.pat, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		ck_assert_msg(rc == CATACAL_OK, "light from %g rad: %s", azimuth[c], buf);
+		ck_assert_msg(hypot(r->centre_init[0] - s.m.u0, r->centre_init[1] - s.m.v0) < 1.0,
+		              "disc at (%g, %g), camera centre (%g, %g)", r->centre_init[0],
+		              r->centre_init[1], s.m.u0, s.m.v0);
+		eval_points(&t, pts, r->npoints, 1.0, &st);
+		printf("one-sided light 30 from %.1f rad: %d of %d visible, %d wrong, rms %.4f px\n",
+		       azimuth[c], st.matched, st.nvisible, st.wrong, st.rms);
+		ck_assert_int_eq(st.wrong, 0);
+		ck_assert_int_eq(st.invisible, 0);
+		catacal_truth_free(&t);
+		catacal_image_free(&img);
+		free(pts);
+		free(r);
+	}
+}
+END_TEST
+
+/*
+ * A detection that succeeds can be calibrated: with 2 rings in the image (the solver needs
+ * 3 circles) the default parameters fail with CATACAL_E_DETECT_FEW_CIRCLES; asked for 2
+ * (min_circles), the same image is detected.
+ */
+START_TEST(t_min_circles)
+{
+	struct grid_scene g;
+	struct catacal_pattern pat;
+	struct catacal_image img;
+	struct detect_fixture f;
+	int rc;
+
+	scene_default(&g, &pat);
+	g.ncircles = 2;
+	pat.horizontal_lines = 2;
+	scene_render(&g, &img, 2.0, 23);
+	fixture_open(&f, &img);
+	ck_assert_int_eq(f.p.min_circles, 3);
+	rc = catacal_detect_run(&img, &pat, &f.p, f.ws, f.bytes, f.r, f.pts,
+	                        CATACAL_DETECT_MAX_POINTS);
+	ck_assert_int_eq(rc, CATACAL_E_DETECT_FEW_CIRCLES);
+	ck_assert_int_eq(f.r->npoints, 0);
+	ck_assert(f.r->detail && f.r->detail[0]);
+	f.p.min_circles = 2;
+	rc = catacal_detect_run(&img, &pat, &f.p, f.ws, f.bytes, f.r, f.pts,
+	                        CATACAL_DETECT_MAX_POINTS);
+	ck_assert_msg(rc == CATACAL_OK, "min_circles 2: %s", catacal_strerror(rc));
+	ck_assert_int_eq(f.r->npoints, 24);
+	fixture_close(&f);
+	catacal_image_free(&img);
+}
+END_TEST
+
 /* ---- the rim's aspect ratio ------------------------------------------------------- */
 
 START_TEST(t_rim_aspect)
@@ -1280,6 +1402,164 @@ START_TEST(t_overlay_and_tool)
 }
 END_TEST
 
+/* ---- the heading mark (issue 10 item 5): line 0 doubled, found, mirrored, missing ---- */
+
+/* Flip a GREY8 image left-right: the image of the mirrored world (a strip printed
+ * mirrored, seen by a camera whose centre column is mirrored too). */
+static void flip_columns(struct catacal_image *img)
+{
+	int x, y;
+
+	for (y = 0; y < img->height; y++) {
+		uint8_t *row = img->data + (size_t)y * (size_t)img->stride;
+
+		for (x = 0; x < img->width / 2; x++) {
+			uint8_t t = row[x];
+
+			row[x] = row[img->width - 1 - x];
+			row[img->width - 1 - x] = t;
+		}
+	}
+}
+
+/* Scenes with the mark, over the pattern's turn and real-camera factors: line 0 is the
+ * doubled line (the truth's labels with no shift), no label wrong; mirrored, the detector
+ * says so; a pattern file declaring a mark the image lacks fails cleanly. */
+START_TEST(t_heading_mark)
+{
+	static const double psi_deg[] = {0.0, 7.0, 25.0, 100.0, 171.0, 250.0, 333.0};
+	struct catacal_detect_result *r = malloc(sizeof *r);
+	struct catacal_point *pts = calloc(CATACAL_DETECT_MAX_POINTS, sizeof *pts);
+	int c, found = 0, mirrored = 0, ncases = (int)(sizeof psi_deg / sizeof psi_deg[0]) + 4;
+
+	for (c = 0; c < ncases; c++) {
+		struct dscene s;
+		struct catacal_image img;
+		struct catacal_truth t;
+		struct catacal_pattern plain;
+		struct eval_stats st;
+		char buf[400];
+		int rc, k, np = (int)(sizeof psi_deg / sizeof psi_deg[0]);
+
+		dscene_default(&s);
+		s.pat.heading_mark = CATACAL_HEADING_DOUBLE;
+		s.m.psi = psi_deg[c % np] * (M_PI / 180.0);
+		if (c == np)
+			scene_scale(&s, 0.5); /* 320x240 */
+		else if (c == np + 1)
+			s.o.helix_pitch_mm = 1.0;
+		else if (c == np + 2)
+			s.o.line_width_var = 0.5;
+		else if (c == np + 3) {
+			s.o.mirror_tilt = 0.5 * (M_PI / 180.0);
+			s.o.mirror_tilt_azimuth = 0.7;
+		}
+		ck_assert_int_eq(dscene_make(&s, &img, &t), CATACAL_OK);
+		rc = catacal_detect_image(&img, &s.pat, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		ck_assert_msg(rc == CATACAL_OK, "case %d: %s", c, buf);
+		eval_points(&t, pts, r->npoints, 1.0, &st);
+		printf("heading case %2d: %3d of %3d visible, %d wrong, shift %d (line_shift %d)\n", c,
+		       st.matched, st.nvisible, st.wrong, st.shift, r->line_shift);
+		ck_assert_msg(st.wrong == 0 && st.shift == 0, "case %d: %d wrong, shift %d", c,
+		              st.wrong, st.shift);
+		ck_assert(r->line_shift >= 0 && r->line_shift < s.pat.vertical_lines);
+		ck_assert_int_eq(r->lines[0].index, 0);
+		for (k = 1; k < r->npoints; k++) /* line-major from line 0 */
+			ck_assert_int_ge(pts[k].line, pts[k - 1].line);
+		found++;
+		/* without the key the same image detects as before (the mark is not a line) */
+		plain = s.pat;
+		plain.heading_mark = CATACAL_HEADING_NONE;
+		rc = catacal_detect_image(&img, &plain, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		ck_assert_msg(rc == CATACAL_OK, "case %d without the key: %s", c, buf);
+		eval_points(&t, pts, r->npoints, 1.0, &st);
+		ck_assert_int_eq(st.wrong, 0);
+		ck_assert_int_eq(r->line_shift, 0);
+		/* mirrored */
+		flip_columns(&img);
+		rc = catacal_detect_image(&img, &s.pat, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		ck_assert_msg(rc == CATACAL_E_DETECT_MIRRORED, "case %d mirrored: %s", c, buf);
+		ck_assert_int_eq(r->status, rc);
+		ck_assert_int_eq(r->failed_stage, CATACAL_DETECT_STAGE_MATCH);
+		ck_assert_int_eq(r->npoints, 0);
+		mirrored++;
+		catacal_truth_free(&t);
+		catacal_image_free(&img);
+	}
+	printf("heading mark: found %d of %d, mirrored recognised %d of %d\n", found, ncases,
+	       mirrored, ncases);
+	{
+		/* a pattern file that declares a mark the image does not have */
+		struct dscene s;
+		struct catacal_image img;
+		struct catacal_pattern marked;
+		char buf[400];
+		int rc;
+
+		dscene_default(&s);
+		ck_assert_int_eq(dscene_make(&s, &img, NULL), CATACAL_OK);
+		marked = s.pat;
+		marked.heading_mark = CATACAL_HEADING_DOUBLE;
+		rc = catacal_detect_image(&img, &marked, NULL, r, pts, CATACAL_DETECT_MAX_POINTS);
+		catacal_detect_describe(r, buf, sizeof buf);
+		printf("  no mark in the image: %s\n", buf);
+		ck_assert_int_eq(rc, CATACAL_E_DETECT_HEADING);
+		ck_assert_int_eq(r->npoints, 0);
+		ck_assert(r->detail && r->detail[0]);
+		catacal_image_free(&img);
+	}
+	free(pts);
+	free(r);
+}
+END_TEST
+
+/* The pattern file's key: parsed, written back, checked. */
+START_TEST(t_heading_pattern_file)
+{
+	static const char *const base = "catacal_pattern = 1\ndiameter_mm = 55\nvertical_lines = "
+	                                "17\nhorizontal_lines = 6\nspacing_mm = 10\n";
+	struct catacal_pattern p, q;
+	struct catacal_diag diag;
+	char text[512];
+
+	snprintf(text, sizeof text, "%sline_width_mm = 1\nheading_mark = double\n", base);
+	ck_assert_int_eq(catacal_pattern_parse(text, "t", &p, &diag), CATACAL_OK);
+	ck_assert_int_eq(p.heading_mark, CATACAL_HEADING_DOUBLE);
+	ck_assert_int_eq(catacal_pattern_write(tu_tmp("h.pattern"), &p, &diag), CATACAL_OK);
+	ck_assert_int_eq(catacal_pattern_read(tu_tmp("h.pattern"), &q, &diag), CATACAL_OK);
+	ck_assert_int_eq(q.heading_mark, CATACAL_HEADING_DOUBLE);
+	snprintf(text, sizeof text, "%sline_width_mm = 1\nheading_mark = none\n", base);
+	ck_assert_int_eq(catacal_pattern_parse(text, "t", &p, &diag), CATACAL_OK);
+	ck_assert_int_eq(p.heading_mark, CATACAL_HEADING_NONE);
+	/* no key: no mark, and a file without one is written as before (no key) */
+	snprintf(text, sizeof text, "%sline_width_mm = 1\n", base);
+	ck_assert_int_eq(catacal_pattern_parse(text, "t", &p, &diag), CATACAL_OK);
+	ck_assert_int_eq(p.heading_mark, CATACAL_HEADING_NONE);
+	ck_assert_int_eq(catacal_pattern_write(tu_tmp("n.pattern"), &p, &diag), CATACAL_OK);
+	{
+		size_t len;
+		char *f = tu_read_file(tu_tmp("n.pattern"), &len);
+
+		ck_assert_ptr_null(strstr(f, "heading_mark"));
+		free(f);
+	}
+	snprintf(text, sizeof text, "%sline_width_mm = 1\nheading_mark = yes\n", base);
+	ck_assert_int_eq(catacal_pattern_parse(text, "t", &p, &diag), CATACAL_E_RANGE);
+	ck_assert_ptr_nonnull(strstr(diag.msg, "heading_mark"));
+	/* 2 mm lines 10.2 mm apart: the mark would touch line 0 */
+	snprintf(text, sizeof text, "%sline_width_mm = 2\nheading_mark = double\n", base);
+	ck_assert_int_eq(catacal_pattern_parse(text, "t", &p, &diag), CATACAL_E_PATTERN);
+	ck_assert_ptr_nonnull(strstr(diag.msg, "heading_mark"));
+	catacal_pattern_default(&p);
+	ck_assert_int_eq(p.heading_mark, CATACAL_HEADING_NONE);
+	p.heading_mark = 2;
+	ck_assert_int_eq(catacal_pattern_check(&p), CATACAL_E_PATTERN);
+}
+END_TEST
+
 Suite *catacal_suite_detect(void);
 Suite *catacal_suite_detect(void)
 {
@@ -1307,11 +1587,18 @@ Suite *catacal_suite_detect(void)
 	tcase_add_test(tc, t_robust_factors);
 	tcase_add_test(tc, t_robust_negative);
 	tcase_add_test(tc, t_robust_rim_cuts_band);
+	tcase_add_test(tc, t_circle_next_to_disc);
+	tcase_add_test(tc, t_disc_one_sided_light);
+	tcase_add_test(tc, t_min_circles);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("files", 60);
 	tcase_add_test(tc, t_rim_aspect);
 	tcase_add_test(tc, t_points_file);
 	tcase_add_test(tc, t_overlay_and_tool);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("heading", 300);
+	tcase_add_test(tc, t_heading_mark);
+	tcase_add_test(tc, t_heading_pattern_file);
 	suite_add_tcase(s, tc);
 	return s;
 }

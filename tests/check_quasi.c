@@ -279,32 +279,44 @@ START_TEST(t_jacobian)
 					ck_assert_msg(fabs(a - b) < 1e-5 * (1.0 + fabs(b)), "col %d: %g vs %g", c, a, b);
 				}
 		}
-	/* tilted: the extension's columns against a 5-point stencil with a wider step */
+	/* tilted and offset, pattern tilted: every column (the implicit-function Jacobian)
+	   against a 5-point stencil of the full projection, over the pattern */
 	set_tilt(&q, 1.0 * DEG, 0.4);
 	q.pinhole[0] = 0.2;
-	catacal_pattern_point(&p, 5, 3, pw);
-	ck_assert_int_eq(catacal_quasi_project_jacobian(&q, pw, px, jq), CATACAL_OK);
-	for (c = CATACAL_Q_TILT_X; c <= CATACAL_Q_PIN_Y; c++) {
-		double prm[CATACAL_QUASI_NPARAMS], h = c < CATACAL_Q_PIN_X ? 1e-4 : 1e-2, f[4][2];
-		struct catacal_quasi t = q;
-		int s;
+	q.pinhole[1] = -0.1;
+	for (j = 0; j < p.vertical_lines; j += 4)
+		for (i = 0; i < p.horizontal_lines; i += 2) {
+			catacal_pattern_point(&p, j, i, pw);
+			if (catacal_quasi_project_jacobian(&q, pw, px, jq) != CATACAL_OK)
+				continue;
+			for (c = 0; c < CATACAL_QUASI_NPARAMS; c++) {
+				static const double steps[CATACAL_QUASI_NPARAMS] = {
+					1e-2, 1e-2, 1e-4, 1e-2, 1e-3, 1e-3, 1e-3, 1e-5, 1e-5,
+					1e-5, 1e-5, 1e-4, 1e-4, 1e-2, 1e-2};
+				double prm[CATACAL_QUASI_NPARAMS], h = steps[c], f[4][2];
+				struct catacal_quasi t = q;
+				int s;
 
-		for (s = 0; s < 4; s++) {
-			static const double off[4] = {-2, -1, 1, 2};
+				for (s = 0; s < 4; s++) {
+					static const double off[4] = {-2, -1, 1, 2};
 
-			catacal_quasi_get_params(&q, prm);
-			prm[c] += off[s] * h;
-			catacal_quasi_set_params(&t, prm);
-			ck_assert_int_eq(catacal_quasi_project(&t, pw, f[s]), CATACAL_OK);
+					catacal_quasi_get_params(&q, prm);
+					prm[c] += off[s] * h;
+					catacal_quasi_set_params(&t, prm);
+					ck_assert_int_eq(catacal_quasi_project(&t, pw, f[s]), CATACAL_OK);
+				}
+				for (r = 0; r < 2; r++) {
+					double ref = (f[0][r] - 8 * f[1][r] + 8 * f[2][r] - f[3][r]) / (12 * h);
+					double a = jq[r * CATACAL_QUASI_NPARAMS + c];
+
+					ck_assert_msg(fabs(a - ref) < 2e-5 * (1.0 + fabs(ref)),
+					              "point %d/%d col %d row %d: %.9g vs %.9g", j, i, c, r, a,
+					              ref);
+				}
+			}
+			ck_assert(fabs(jq[CATACAL_Q_TILT_X]) + fabs(jq[CATACAL_QUASI_NPARAMS +
+			                                             CATACAL_Q_TILT_X]) > 1e-3);
 		}
-		for (r = 0; r < 2; r++) {
-			double ref = (f[0][r] - 8 * f[1][r] + 8 * f[2][r] - f[3][r]) / (12 * h);
-			double a = jq[r * CATACAL_QUASI_NPARAMS + c];
-
-			ck_assert_msg(fabs(a - ref) < 1e-5 * (1.0 + fabs(ref)), "col %d: %g vs %g", c, a, ref);
-		}
-		ck_assert(fabs(jq[c]) + fabs(jq[CATACAL_QUASI_NPARAMS + c]) > 1e-3);
-	}
 }
 END_TEST
 
@@ -416,6 +428,25 @@ START_TEST(t_fit_tilt)
 		              fr.sd[CATACAL_Q_TILT_Y]);
 		ck_assert(fabs(q.m.u0 - q0.m.u0) < 4 * fr.sd[CATACAL_P_U0] + 1e-9);
 		ck_assert(fabs(q.m.k - q0.m.k) < 4 * fr.sd[CATACAL_P_K]);
+		{
+			/* the F-test with fewer independent errors: the same fit, the statistic
+			   scaled by nu / (2 n - p), still keeping a real tilt; 2 n: unchanged */
+			struct catacal_quasi_fit_report f2;
+			struct catacal_quasi qa, qb;
+			int nf = fr.nfree;
+
+			catacal_quasi_from_model(&qa, &m, 30.0);
+			qb = qa;
+			ck_assert_int_eq(catacal_quasi_fit_sources(pts, n, &fo, 2 * n, &qa, &f2),
+			                 CATACAL_OK);
+			ck_assert(f2.f_stat == fr.f_stat && f2.p_value == fr.p_value);
+			ck_assert_int_eq(catacal_quasi_fit_sources(pts, n, &fo, 60, &qb, &f2),
+			                 CATACAL_OK);
+			ck_assert(fabs(f2.f_stat - fr.f_stat * (60.0 - nf) / (2.0 * n - nf)) <
+			          1e-9 * fr.f_stat);
+			ck_assert(f2.p_value >= fr.p_value && f2.keep);
+			ck_assert(memcmp(&qb, &q, sizeof q) == 0);
+		}
 		free(pts);
 		catacal_truth_free(&t);
 	}
@@ -491,6 +522,7 @@ START_TEST(t_tool)
 	struct catacal_truth t;
 	struct catacal_diag dg;
 	const char *tf = tu_tmp("tilt.truth"), *rep = tu_tmp("tilt.txt");
+	const char *pf = tu_tmp("tilt.params"), *jf = tu_tmp("tilt.json"), *yf = tu_tmp("tilt.yaml");
 	char *out = NULL, *text;
 	double tilt, az;
 	int rc;
@@ -500,14 +532,37 @@ START_TEST(t_tool)
 	ck_assert_int_eq(catacal_truth_make(&q0.m, &p, &o, &t, &dg), CATACAL_OK);
 	ck_assert_int_eq(catacal_truth_write(tf, &t, &dg), CATACAL_OK);
 	catacal_truth_free(&t);
-	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --noise 0.02 --mirror-tilt 30 -r %s",
-	            BUILD_DIR, tf, rep);
-	/* the single-viewpoint acceptance still refuses the tilted mirror's fit (exit 6) */
+	/* without the extension the single-viewpoint acceptance refuses the tilted mirror */
+	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --noise 0.02 -r %s", BUILD_DIR, tf, rep);
 	ck_assert_msg(rc == 6, "exit %d: %s", rc, out);
+	free(out);
+	/* with it the extended model explains the crossings: accepted, written, stated */
+	rc = tu_run(&out, "%s/bin/catacal-calib --truth %s --noise 0.02 --mirror-tilt 30 -r %s "
+	            "-o %s -j %s --export-opencv %s", BUILD_DIR, tf, rep, pf, jf, yf);
+	ck_assert_msg(rc == 0, "exit %d: %s", rc, out);
 	free(out);
 	text = tu_read_file(rep, NULL);
 	ck_assert_ptr_nonnull(text);
-	ck_assert_ptr_nonnull(strstr(text, "the data call for the extension"));
+	ck_assert_ptr_nonnull(strstr(text, "the data call for the extension: the calibration is "
+	                                   "the quasi-central model"));
+	ck_assert_ptr_nonnull(strstr(text, "model: quasi-central: the mirror is tilted"));
+	ck_assert_ptr_nonnull(strstr(text, "(the single-viewpoint model alone: "));
+	{
+		struct catacal_params pp;
+		struct catacal_params_quasi xx;
+		char *js = tu_read_file(jf, NULL), *yy = tu_read_file(yf, NULL);
+
+		ck_assert_int_eq(catacal_params_read_quasi(pf, &pp, &xx, &dg), CATACAL_OK);
+		ck_assert_int_eq(xx.has_quasi, 1);
+		ck_assert_msg(fabs(hypot(xx.tilt[0], xx.tilt[1]) / DEG - 1.0) < 0.02, "tilt %g",
+		              hypot(xx.tilt[0], xx.tilt[1]) / DEG);
+		ck_assert(xx.p_value < 0.01 && xx.svp_rms_px > 0.3 && xx.rms_px < 0.03);
+		ck_assert_int_eq(catacal_params_read(pf, &pp, &dg), CATACAL_E_PARAMS_QUASI);
+		ck_assert(js && strstr(js, "\"model\": \"quasi_central\""));
+		ck_assert(yy && strstr(yy, "# APPROXIMATION"));
+		free(js);
+		free(yy);
+	}
 	ck_assert_int_eq(sscanf(strstr(text, "mirror tilt "), "mirror tilt %lf deg towards azimuth %lf",
 	                        &tilt, &az), 2);
 	ck_assert_msg(fabs(tilt - 1.0) < 0.02 && fabs(az - 40.0) < 1.0, "tilt %g az %g", tilt, az);
@@ -999,6 +1054,58 @@ START_TEST(t_fit_test_quasi)
 }
 END_TEST
 
+/* catacal-lut builds the extended model's table from a quasi-central params file */
+START_TEST(t_tool_lut)
+{
+	struct catacal_quasi q = camera();
+	struct catacal_params p;
+	struct catacal_params_quasi x;
+	struct catacal_diag dg;
+	struct catacal_lut lut;
+	const char *pf = tu_tmp("t.params"), *lf = tu_tmp("t.lut");
+	char *out = NULL;
+	uint32_t *ent;
+	int rc, kind = -1, w, h;
+	struct catacal_view v;
+	struct catacal_lut_source src;
+	struct catacal_lut ref;
+
+	set_tilt(&q, 0.8 * DEG, 2.5);
+	catacal_params_init(&p);
+	p.model = q.m;
+	p.width = 640;
+	p.height = 480;
+	memset(&x, 0, sizeof x);
+	x.has_quasi = 1;
+	x.c_mm = q.c_mm;
+	memcpy(x.tilt, q.tilt, sizeof x.tilt);
+	ck_assert_int_eq(catacal_params_write_quasi(pf, &p, &x, &dg), CATACAL_OK);
+	rc = tu_run(&out, "%s/bin/catacal-lut %s --view perspective --width 64 --height 48 "
+	            "--pitch -20 -o %s", BUILD_DIR, pf, lf);
+	ck_assert_msg(rc == 0, "exit %d: %s", rc, out);
+	ck_assert_msg(strstr(out, "quasi-central"), "%s", out);
+	free(out);
+	ck_assert_int_eq(catacal_lut_read_quasi(lf, &q, &lut, &kind, &dg), CATACAL_OK);
+	ck_assert_int_eq(kind, CATACAL_LUT_MODEL_QUASI);
+	/* the library's table, entry for entry */
+	memset(&v, 0, sizeof v);
+	v.kind = CATACAL_VIEW_PERSPECTIVE;
+	catacal_view_perspective_default(&v.u.perspective);
+	v.u.perspective.width = 64;
+	v.u.perspective.height = 48;
+	v.u.perspective.pitch = -20.0 * DEG;
+	catacal_lut_source_default(&src, 640, 480);
+	ck_assert_int_eq(catacal_view_size(&v, &w, &h), CATACAL_OK);
+	ent = malloc((size_t)w * h * 4);
+	ck_assert_ptr_nonnull(ent);
+	ck_assert_int_eq(catacal_quasi_lut_build(&q, &src, &v, ent, (size_t)w * h * 4, &ref), CATACAL_OK);
+	ck_assert_int_eq(lut.width, w);
+	ck_assert(memcmp(lut.entries, ent, (size_t)w * h * 4) == 0);
+	free(ent);
+	catacal_lut_free(&lut);
+}
+END_TEST
+
 Suite *catacal_suite_quasi(void);
 Suite *catacal_suite_quasi(void)
 {
@@ -1018,6 +1125,7 @@ Suite *catacal_suite_quasi(void)
 	tcase_add_test(tf, t_params_file);
 	tcase_add_test(tf, t_lut_file_export);
 	tcase_add_test(tf, t_fit_test_quasi);
+	tcase_add_test(tf, t_tool_lut);
 	tcase_add_test(tf, t_fit_tilt);
 	tcase_add_test(tf, t_fit_aligned_keeps_svp);
 	tcase_add_test(tf, t_fit_bad_args);

@@ -73,6 +73,8 @@ int main(int argc, char **argv)
 	const char *kind_name = NULL, *output = NULL, *source = NULL, *json = NULL;
 	const char *given[CATACAL_VIEW_OPT_COUNT] = {NULL};
 	struct catacal_params params;
+	struct catacal_params_quasi qx; /* a quasi-central calibration (catacal/quasi.h) */
+	struct catacal_quasi quasi;
 	struct catacal_lut_source src;
 	struct catacal_view view;
 	struct catacal_lut lut;
@@ -124,9 +126,10 @@ int main(int argc, char **argv)
 	if (tool_is_std(output) || tool_is_std(json))
 		quiet = 1; /* the summary never mixed into an output on stdout */
 	tool_json_stage("input");
-	rc = catacal_params_read(tool_input(argv[optind]), &params, &diag);
+	rc = catacal_params_read_quasi(tool_input(argv[optind]), &params, &qx, &diag);
 	if (rc)
 		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+	catacal_params_quasi_model(&params, &qx, &quasi);
 	/* a finite but absurd model (u0 = 1e300, alpha = 1e-300, k = 1e308) makes no table */
 	rc = catacal_validate_plausible(&params.model, params.width, params.height, NULL, &diag);
 	if (rc)
@@ -165,7 +168,7 @@ int main(int argc, char **argv)
 		tool_die("out of memory");
 	staging = tool_stage(set, output);
 	t0 = tool_now_s();
-	rc = catacal_lut_make_file(staging, &params.model, &src, &view, &lut, &diag);
+	rc = catacal_lut_make_file_quasi(staging, &quasi, &src, &view, &lut, &diag);
 	seconds = tool_now_s() - t0;
 	tool_json_code(rc);
 	if (rc == CATACAL_E_IO)
@@ -215,10 +218,11 @@ int main(int argc, char **argv)
 	}
 	if (!quiet)
 		printf("%s: %s %dx%d from %dx%d frames, %d fractional bits, %.1f %% outside, "
-		       "%zu bytes, built and written in %.2f ms\n",
+		       "%zu bytes, built and written in %.2f ms%s\n",
 		       output, kind_name, lut.width, lut.height, sw, sh, lut.frac_bits,
 		       100.0 * (double)outside / (double)n, 128 + 4 * n + 4,
-		       1e3 * seconds);
+		       1e3 * seconds,
+		       catacal_quasi_is_aligned(&quasi) ? "" : " (quasi-central model: tilted mirror)");
 	if (outside == n)
 		tool_warn("every pixel of the view is outside the mirror or the frame");
 	catacal_lut_free(&lut);
