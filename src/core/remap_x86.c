@@ -1198,6 +1198,148 @@ avx2_yuyv_yuyv_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t 
 		cc_remap_c_kernel(CC_YUYV_YUYV_NEAREST)(k, e + i, n - i, out + 2 * i);
 }
 
+/*
+ * YUYV -> YUYV bilinear, AVX2: 16 pixels (8 output pairs) per step. Y of each pixel as in
+ * avx2_bilinear() (two blocks of 8); the U, V of the 8 pairs at their chroma entries
+ * (deinterleaved as in avx2_yuyv_yuyv_nearest()) as avx2_rgb3_bilinear() interpolates
+ * them, its Y plane skipped; then interleaved into the 32 output bytes. A step whose
+ * chroma reads (8 bytes per footprint row) would pass the end of the frame goes to the C
+ * kernel.
+ */
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE __m256i
+avx2_yuyv_y8(const uint8_t *src, size_t st, int f, __m256i ev, __m256i fy)
+{
+	const int s = 1 << f;
+	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
+	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | 2);
+	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
+	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
+	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
+	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
+	                                     14, -1, 14, -1);
+	const __m256i y0 = _mm256_setr_epi8(0, 2, 4, 6, 8, 10, 12, 14, -1, -1, -1, -1, -1, -1,
+	                                    -1, -1, 0, 2, 4, 6, 8, 10, 12, 14, -1, -1, -1, -1,
+	                                    -1, -1, -1, -1);
+	const __m256i y1 = _mm256_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, 0, 2, 4, 6, 8, 10,
+	                                    12, 14, -1, -1, -1, -1, -1, -1, -1, -1, 0, 2, 4, 6,
+	                                    8, 10, 12, 14);
+	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
+	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
+	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
+	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
+	__m256i o = _mm256_cmpeq_epi32(ev, ones);
+	__m256i off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_srl_epi16(ev, cnt), mul));
+	__m128i lo = _mm256_castsi256_si128(off), hi = _mm256_extracti128_si256(off, 1);
+	uint64_t a = (uint64_t)_mm_cvtsi128_si64(lo), b = (uint64_t)_mm_extract_epi64(lo, 1);
+	uint64_t c = (uint64_t)_mm_cvtsi128_si64(hi), d = (uint64_t)_mm_extract_epi64(hi, 1);
+	__m256i v0 = _mm256_setr_epi64x(
+		(long long)yrows(src + (uint32_t)a, st), (long long)yrows(src + (a >> 32), st),
+		(long long)yrows(src + (uint32_t)c, st), (long long)yrows(src + (c >> 32), st));
+	__m256i v1 = _mm256_setr_epi64x(
+		(long long)yrows(src + (uint32_t)b, st), (long long)yrows(src + (b >> 32), st),
+		(long long)yrows(src + (uint32_t)d, st), (long long)yrows(src + (d >> 32), st));
+	__m256i p = _mm256_or_si256(_mm256_shuffle_epi8(v0, y0), _mm256_shuffle_epi8(v1, y1));
+	__m256i fr = _mm256_and_si256(ev, fmask), wx, wy, r;
+
+	wx = _mm256_add_epi8(_mm256_xor_si256(_mm256_shuffle_epi8(fr, shx), xorb), addb);
+	wy = _mm256_add_epi16(_mm256_xor_si256(_mm256_shuffle_epi8(fr, shy), xorw), addw);
+	r = _mm256_madd_epi16(_mm256_maddubs_epi16(p, wx), wy);
+	r = _mm256_srl_epi32(_mm256_add_epi32(r, rnd), cnt2);
+	return _mm256_blendv_epi8(r, fy, o);
+}
+
+__attribute__((target("avx2"))) static void
+avx2_yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac, s = 1 << f;
+	const size_t st = k->stride;
+	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
+	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | 2);
+	const __m256i xmask = _mm256_set1_epi32((int)0xFFFFFFFE);
+	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
+	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
+	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
+	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
+	                                     14, -1, 14, -1);
+	/* U and V footprints from the pair's first byte (avx2_rgb3_bilinear()'s YUYV control
+	 * without its Y dword), for an even x0; odd: + delta */
+	const __m256i ctl = _mm256_setr_epi8(1, 1, 9, 9, 3, 3, 11, 11, -1, -1, -1, -1, -1, -1,
+	                                     -1, -1, 1, 1, 9, 9, 3, 3, 11, 11, -1, -1, -1, -1,
+	                                     -1, -1, -1, -1);
+	const __m256i delta = _mm256_setr_epi8(0, 4, 0, 4, 0, 4, 0, 4, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+	                                       4, 0, 4, 0, 4, 0, 4, 0, 0, 0, 0, 0, 0, 0, 0);
+	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
+	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
+	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
+	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
+	const __m256i one = _mm256_set1_epi32(1), deint = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+	const __m256i fy = _mm256_set1_epi32(k->fill_yuv[0]);
+	const __m256i fuv = _mm256_set1_epi32(k->fill_yuv[1] | k->fill_yuv[2] << 8);
+	const long lim = (long)k->bytes - (long)st - 8; /* largest offset an 8-byte read allows */
+	const __m256i limv = _mm256_set1_epi32((int)(lim < 0 ? 0 : lim));
+	const uint8_t *src = k->src;
+	int i, m;
+
+	if (lim < 0) { /* a frame too small for any 8-byte read */
+		cc_remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e, n, out);
+		return;
+	}
+	for (i = 0; i + 16 <= n; i += 16) {
+		__m256i e0 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
+		__m256i e1 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i + 8));
+		__m256i d0 = _mm256_permutevar8x32_epi32(e0, deint), d1, ev, od, cv, oc, xy, off;
+		__m256i odd, q[4], t0, t1, u, v, w, wx, wy, ya, yb, uv;
+		__m128i y16, cc;
+		uint32_t offs[8];
+
+		d1 = _mm256_permutevar8x32_epi32(e1, deint);
+		ev = _mm256_permute2x128_si256(d0, d1, 0x20);
+		od = _mm256_permute2x128_si256(d0, d1, 0x31);
+		cv = _mm256_blendv_epi8(ev, od, _mm256_cmpeq_epi32(ev, ones));
+		oc = _mm256_cmpeq_epi32(cv, ones);
+		xy = _mm256_srl_epi16(cv, cnt);
+		off = _mm256_andnot_si256(oc, _mm256_madd_epi16(_mm256_and_si256(xy, xmask), mul));
+		if (!_mm256_testz_si256(_mm256_cmpgt_epi32(off, limv), ones)) {
+			cc_remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e + i, 16, out + 2 * i);
+			continue;
+		}
+		odd = _mm256_cmpeq_epi32(_mm256_and_si256(xy, one), one);
+		_mm256_storeu_si256((__m256i *)(void *)offs, off);
+		for (m = 0; m < 4; m++) {
+			const __m256i idx = _mm256_setr_epi32(m, m, m, m, m + 4, m + 4, m + 4, m + 4);
+			__m256i c = _mm256_add_epi8(
+				ctl, _mm256_and_si256(_mm256_permutevar8x32_epi32(odd, idx), delta));
+
+			q[m] = _mm256_shuffle_epi8(rows32(src, st, offs[m], offs[m + 4]), c);
+		}
+		/* lanes hold pairs (m, m + 4) as dwords [U V 0 0]: transpose to planes */
+		t0 = _mm256_unpacklo_epi32(q[0], q[1]);
+		t1 = _mm256_unpacklo_epi32(q[2], q[3]);
+		u = _mm256_unpacklo_epi64(t0, t1);
+		v = _mm256_unpackhi_epi64(t0, t1);
+		w = _mm256_and_si256(cv, fmask);
+		wx = _mm256_add_epi8(_mm256_xor_si256(_mm256_shuffle_epi8(w, shx), xorb), addb);
+		wy = _mm256_add_epi16(_mm256_xor_si256(_mm256_shuffle_epi8(w, shy), xorw), addw);
+		u = _mm256_srl_epi32(_mm256_add_epi32(_mm256_madd_epi16(_mm256_maddubs_epi16(u, wx), wy),
+		                                      rnd), cnt2);
+		v = _mm256_srl_epi32(_mm256_add_epi32(_mm256_madd_epi16(_mm256_maddubs_epi16(v, wx), wy),
+		                                      rnd), cnt2);
+		uv = _mm256_blendv_epi8(_mm256_or_si256(u, _mm256_slli_epi32(v, 8)), fuv, oc);
+		ya = avx2_yuyv_y8(src, st, f, e0, fy);
+		yb = avx2_yuyv_y8(src, st, f, e1, fy);
+		y16 = _mm_packus_epi16(
+			_mm_packs_epi32(_mm256_castsi256_si128(ya), _mm256_extracti128_si256(ya, 1)),
+			_mm_packs_epi32(_mm256_castsi256_si128(yb), _mm256_extracti128_si256(yb, 1)));
+		cc = _mm_packus_epi32(_mm256_castsi256_si128(uv), _mm256_extracti128_si256(uv, 1));
+		_mm_storeu_si128((__m128i *)(void *)(out + 2 * i), _mm_unpacklo_epi8(y16, cc));
+		_mm_storeu_si128((__m128i *)(void *)(out + 2 * i + 16), _mm_unpackhi_epi8(y16, cc));
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e + i, n - i, out + 2 * i);
+}
+
 int cc_remap_x86_compiled(enum catacal_simd simd)
 {
 	return simd == CATACAL_SIMD_SSE2 || simd == CATACAL_SIMD_AVX2;
@@ -1247,6 +1389,7 @@ cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t 
 		case CC_RGBX_NEAREST: return avx2_rgbx_nearest;
 		case CC_RGBX_BILINEAR: return avx2_rgbx_bilinear;
 		case CC_YUYV_YUYV_NEAREST: return avx2_yuyv_yuyv_nearest;
+		case CC_YUYV_YUYV_BILINEAR: return avx2_yuyv_yuyv_bilinear;
 		default: break;
 		}
 	}

@@ -15,7 +15,8 @@
  *
  *   bench_remap              the tables (make bench)
  *   bench_remap --one NAME   run one kernel ONE_RUNS times (what callgrind measures)
- *   bench_remap --ir         the instruction counts only (make bench-ir)
+ *   bench_remap --ir [S]     the instruction counts only (make bench-ir), of the 640x480
+ *                            groups (those containing S)
  *   bench_remap --groups S   only the kernels whose group ("640x480 grey8 nearest") contains
  *                            S: their times, counts, targets (no table builds, no threads)
  *   bench_remap --threads    the thread pool's figures only
@@ -490,16 +491,22 @@ static void throughput(std::vector<kernel> &k, size_t npx, const std::vector<dou
 
 	for (auto &kk : k)
 		kk.run(); /* warm the caches and OpenCV's lazy init */
+	/* each timed call follows an untimed call of the same contender, so every one runs with
+	 * its own frame, table and output in the caches, as in a frame loop (without it the
+	 * first contender of a group ran 20 - 50 % slower than the same code later in it) */
 	for (int r = 0; r < rounds; r++)
 		for (auto &kk : k) {
-			double t0 = bench_now();
+			double t0;
 
+			kk.run();
+			t0 = bench_now();
 			kk.run();
 			kk.t.push_back(bench_now() - t0);
 		}
 	printf("Remap throughput, one thread (cv::setNumThreads(1)), output 1440x360 cylindrical "
-	       "panorama, Mpx/s of output, median of %d interleaved rounds; instructions per "
-	       "output pixel from callgrind; the ratios are against the group's references\n\n",
+	       "panorama, Mpx/s of output, median of %d interleaved rounds (each timed call after "
+	       "an untimed one of the same contender); instructions per output pixel from "
+	       "callgrind; the ratios are against the group's references\n\n",
 	       rounds);
 	printf("| source, kernel | implementation | Mpx/s (median) | Mpx/s (best round) | "
 	       "instructions / px | ratio to ref 1 | ratio to ref 2 |\n"
@@ -853,8 +860,16 @@ int main(int argc, char **argv)
 	}
 	scene_make(s640, 640);
 	add_kernels(k, s640);
-	if (argc == 2 && strcmp(argv[1], "--ir") == 0) { /* the instruction counts alone */
-		std::vector<double> ir = instructions(argv[0], k, (size_t)s640.lut.width * s640.lut.height);
+	if ((argc == 2 || argc == 3) && strcmp(argv[1], "--ir") == 0) { /* the counts alone */
+		std::vector<double> ir;
+
+		if (argc == 3) /* only the groups containing argv[2] */
+			k.erase(std::remove_if(k.begin(), k.end(),
+			                       [&](const kernel &kk) {
+				                       return kk.group.find(argv[2]) == std::string::npos;
+			                       }),
+			        k.end());
+		ir = instructions(argv[0], k, (size_t)s640.lut.width * s640.lut.height);
 
 		printf("| source, kernel | implementation | instructions / px |\n| --- | --- | --- |\n");
 		for (size_t i = 0; i < k.size(); i++)
