@@ -16,13 +16,17 @@
 
 #define OUTSIDE CATACAL_LUT_OUTSIDE
 
-/* p00 | p01 << 8 of one row of a footprint (GREY8, or the Y samples of YUYV) */
+/* p00 | p01 << 8 of one row of a footprint (GREY8, or the Y samples of YUYV: bytes 0 and
+ * 2 of a 4-byte read, inside the row since x0 <= width - 2) */
 static inline uint16_t pair(const uint8_t *p, int yuyv)
 {
 	uint16_t a;
+	uint32_t w;
 
-	if (yuyv)
-		return (uint16_t)(p[0] | p[2] << 8);
+	if (yuyv) {
+		cc_memcpy(&w, p, 4);
+		return (uint16_t)((w & 0xFFu) | ((w >> 8) & 0xFF00u));
+	}
 	cc_memcpy(&a, p, 2); /* little-endian: p[0] is the low byte */
 	return a;
 }
@@ -36,24 +40,32 @@ static CC_ALWAYS_INLINE void neon_bilinear(const struct cc_rk *k, const uint32_t
 	const uint16x8_t fm = vdupq_n_u16((uint16_t)(s - 1)), s16 = vdupq_n_u16((uint16_t)s);
 	const uint8x8_t s8 = vdup_n_u8((uint8_t)s);
 	const uint32x4_t rnd = vdupq_n_u32(1u << (2 * f - 1)), ones = vdupq_n_u32(OUTSIDE);
-	const uint32x4_t fillv = vdupq_n_u32(k->fill[0]);
-	const int32x4_t shr = vdupq_n_s32(-2 * f);
+	const uint32x4_t fillv = vdupq_n_u32(k->fill[0]), lo16 = vdupq_n_u32(0xFFFFu);
+	const int32x4_t shr = vdupq_n_s32(-2 * f), shf = vdupq_n_s32(-f), shv = vdupq_n_s32(-16 - f);
 	int i, j;
 
 	for (i = 0; i + 8 <= n; i += 8) {
-		uint32x4_t e0 = vld1q_u32(e + i), e1 = vld1q_u32(e + i + 4);
+		uint32x4_t e0 = vld1q_u32(e + i), e1 = vld1q_u32(e + i + 4), a0, a1;
 		uint16_t t[8], b[8];
+		uint64_t off[4]; /* two offsets per element, the first in the low half */
 		uint16x8_t tv, bv, u, v, fx, fy, h0, h1, ify;
 		uint8x8_t fx8, ifx8;
 		uint32x4_t rlo, rhi;
 
-		for (j = 0; j < 8; j++) {
-			uint32_t ej = e[i + j] == OUTSIDE ? 0 : e[i + j];
-			const uint8_t *p = k->src + (size_t)(ej >> (16 + f)) * st +
-			                   (size_t)bpp * ((ej & 0xFFFFu) >> f);
+		/* offsets (V >> F) stride + bpp (U >> F) in vector lanes, 0 outside */
+		a0 = vmlaq_n_u32(vmulq_n_u32(vshlq_u32(vandq_u32(e0, lo16), shf), (uint32_t)bpp),
+		                 vshlq_u32(e0, shv), (uint32_t)st);
+		a1 = vmlaq_n_u32(vmulq_n_u32(vshlq_u32(vandq_u32(e1, lo16), shf), (uint32_t)bpp),
+		                 vshlq_u32(e1, shv), (uint32_t)st);
+		vst1q_u64(off, vreinterpretq_u64_u32(vbicq_u32(a0, vceqq_u32(e0, ones))));
+		vst1q_u64(off + 2, vreinterpretq_u64_u32(vbicq_u32(a1, vceqq_u32(e1, ones))));
+		for (j = 0; j < 4; j++) {
+			const uint8_t *p = k->src + (uint32_t)off[j], *q = k->src + (off[j] >> 32);
 
-			t[j] = pair(p, yuyv);
-			b[j] = pair(p + st, yuyv);
+			t[2 * j] = pair(p, yuyv);
+			b[2 * j] = pair(p + st, yuyv);
+			t[2 * j + 1] = pair(q, yuyv);
+			b[2 * j + 1] = pair(q + st, yuyv);
 		}
 		tv = vld1q_u16(t);
 		bv = vld1q_u16(b);
@@ -497,6 +509,55 @@ static void neon_yuyv_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int 
 		cc_remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
 }
 
+/* YUYV -> YUYV nearest: the Y samples as neon_nearest(), each pair's U, V (at its chroma
+ * entry, as yuyv_yuyv_nearest()) read one pair at a time, then zipped into Y U Y V */
+static void neon_yuyv_yuyv_nearest(const struct cc_rk *k, const uint32_t *e, int n,
+                                   uint8_t *out)
+{
+	const int f = k->frac;
+	const uint32_t half = (1u << (f - 1)) * 0x10001u;
+	const uint8_t *src = k->src;
+	const uint8x8_t fy = vdup_n_u8(k->fill_yuv[0]);
+	int i, j;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		uint64_t off[4], q0, q1, q2, q3, w, c8 = 0;
+		uint32x4_t o[2], x[2];
+		uint8x8_t o8;
+		uint8x8x2_t z;
+
+		neon_offsets8(k, e + i, 2, 0, off, o, x);
+		q0 = off[0];
+		q1 = off[1];
+		q2 = off[2];
+		q3 = off[3];
+		w = (uint64_t)src[(uint32_t)q0] | (uint64_t)src[q0 >> 32] << 8 |
+		    (uint64_t)src[(uint32_t)q1] << 16 | (uint64_t)src[q1 >> 32] << 24 |
+		    (uint64_t)src[(uint32_t)q2] << 32 | (uint64_t)src[q2 >> 32] << 40 |
+		    (uint64_t)src[(uint32_t)q3] << 48 | (uint64_t)src[q3 >> 32] << 56;
+		for (j = 0; j < 4; j++) {
+			uint32_t c = e[i + 2 * j] != OUTSIDE ? e[i + 2 * j] : e[i + 2 * j + 1], xx;
+			uint64_t uv = (uint64_t)(k->fill_yuv[1] | k->fill_yuv[2] << 8);
+
+			if (c != OUTSIDE) {
+				const uint8_t *p;
+
+				c += half;
+				xx = (c & 0xFFFFu) >> f;
+				p = src + (size_t)(c >> (16 + f)) * k->stride + 4 * (xx >> 1);
+				uv = (uint64_t)(p[1] | p[3] << 8);
+			}
+			c8 |= uv << (16 * j);
+		}
+		o8 = vmovn_u16(vcombine_u16(vmovn_u32(o[0]), vmovn_u32(o[1])));
+		z = vzip_u8(vbsl_u8(o8, fy, vcreate_u8(w)), vcreate_u8(c8));
+		vst1_u8(out + 2 * i, z.val[0]);
+		vst1_u8(out + 2 * i + 8, z.val[1]);
+	}
+	if (i < n)
+		cc_remap_c_kernel(CC_YUYV_YUYV_NEAREST)(k, e + i, n - i, out + 2 * i);
+}
+
 int cc_remap_neon_compiled(void)
 {
 	return 1;
@@ -516,6 +577,7 @@ cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride)
 	case CC_RGB_NEAREST: return neon_rgb_nearest;
 	case CC_RGBX_NEAREST: return neon_rgbx_nearest;
 	case CC_YUYV_RGB_NEAREST: return neon_yuyv_rgb_nearest;
+	case CC_YUYV_YUYV_NEAREST: return neon_yuyv_yuyv_nearest;
 	default: return NULL;
 	}
 }
