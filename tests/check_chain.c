@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "catacal.h"
 #include "testutil.h"
@@ -456,6 +457,16 @@ START_TEST(t_pipes)
 	rc = tu_run(&out, "'%s'/bin/catacal-calib -p - - < /dev/null", BUILD_DIR);
 	ck_assert_msg(rc == 2 && strstr(out, "only one input can be '-'"), "%d: %s", rc, out);
 	free(out);
+	/* a table from a calibration on stdin to stdout, then a frame through it both ways */
+	rc = tu_run(&out, "cd '%s' && B='%s'/bin && $B/catacal-lut -q '%s'/data/paper.params "
+	            "--view pano --height 100 -o file.lut && $B/catacal-lut - --view pano "
+	            "--height 100 -o - < '%s'/data/paper.params > piped.lut && cmp file.lut piped.lut "
+	            "&& $B/catacal-unwarp -q file.lut '%s'/data/paper-320x240.pgm -o file.pgm && "
+	            "$B/catacal-unwarp -q piped.lut - -o - < '%s'/data/paper-320x240.pgm > piped.pgm "
+	            "&& cmp file.pgm piped.pgm && head -c 2 piped.pgm",
+	            tu_tmpdir(), BUILD_DIR, TOP, TOP, TOP, TOP);
+	ck_assert_msg(rc == 0 && strcmp(out, "P5") == 0, "%d: %s", rc, out);
+	free(out);
 }
 END_TEST
 
@@ -533,6 +544,169 @@ START_TEST(t_json)
 	              &status);
 	ck_assert_msg(status == 1 && strstr(out, "False True 0"), "%d: %s", status, out);
 	free(out);
+	/* catacal-lut and catacal-unwarp (whose old -j N still means threads) */
+	snprintf(cmd, sizeof cmd, "cd '%s' && '%s'/bin/catacal-lut '%s'/data/paper.params --view "
+	         "perspective -o p.lut -j '%s' && '%s'/bin/catacal-unwarp -j 2 p.lut "
+	         "'%s'/data/paper-320x240.pgm -o p.pgm", tu_tmpdir(), BUILD_DIR, TOP, json,
+	         BUILD_DIR, TOP);
+	out = json_of(cmd, json, "d[\"catacal_lut\"], d[\"ok\"], d[\"width\"], d[\"view\"]",
+	              &status);
+	ck_assert_msg(status == 0 && strstr(out, "1 True 640 perspective"), "%d: %s", status, out);
+	free(out);
+	snprintf(cmd, sizeof cmd, "cd '%s' && '%s'/bin/catacal-unwarp -j 2 --json '%s' p.lut "
+	         "'%s'/data/paper-320x240.pgm -o p.pgm", tu_tmpdir(), BUILD_DIR, json, TOP);
+	out = json_of(cmd, json, "d[\"catacal_unwarp\"], d[\"ok\"], d[\"threads\"], "
+	              "d[\"frames\"]", &status);
+	ck_assert_msg(status == 0 && strstr(out, "1 True 2 1"), "%d: %s", status, out);
+	free(out);
+	/* catacal-grab: the camera that is not there, with the grabber's code */
+	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-grab -d /dev/video99 -o x.pgm -j '%s'",
+	         BUILD_DIR, json);
+	out = json_of(cmd, json, "d[\"catacal_grab\"], d[\"ok\"], d[\"error\"][\"code\"], "
+	              "d[\"error\"][\"stage\"]", &status);
+	ck_assert_msg(status == 1 && strstr(out, "1 False -201 camera"), "%d: %s", status, out);
+	free(out);
+	/* catacal-robotd --status (built with libgpiod only): nothing, then one set installed */
+	snprintf(cmd, sizeof cmd, "%s/bin/catacal-robotd", BUILD_DIR);
+	if (access(cmd, X_OK) == 0) {
+		const char *conf = tu_tmp("r.conf");
+		char text[1024];
+
+		snprintf(text, sizeof text,
+		         "catacal_robotd = 1\ndevice = file:%s/data/modern-640x480.pgm\n"
+		         "pattern = %s/data/paper.pattern\ninstall_dir = %s\nview.p = pano\n"
+		         "view.p.height = 100\n", TOP, TOP, tu_tmp("inst"));
+		tu_write_file(conf, text, strlen(text));
+		snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-robotd -c '%s' --status -j - > '%s'",
+		         BUILD_DIR, conf, json);
+		out = json_of(cmd, json, "d[\"catacal_robotd\"], d[\"ok\"], d[\"current\"]", &status);
+		ck_assert_msg(status == 0 && strstr(out, "1 True None"), "%d: %s", status, out);
+		free(out);
+		snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-robotd -c '%s' --once --no-gpio && "
+		         "'%s'/bin/catacal-robotd -c '%s' --status --json '%s'", BUILD_DIR, conf,
+		         BUILD_DIR, conf, json);
+		out = json_of(cmd, json, "d[\"ok\"], d[\"current\"][\"name\"], "
+		              "sorted(f[\"name\"] for f in d[\"current\"][\"files\"])", &status);
+		ck_assert_msg(status == 0 && strstr(out, "True gen-000001 ['camera.params', "
+		                                         "'capture.pgm', 'p.lut', 'points.txt']"),
+		              "%d: %s", status, out);
+		free(out);
+	} else {
+		printf("chain: no catacal-robotd in this build (GPIO=no): its --status -j not run\n");
+	}
+	snprintf(cmd, sizeof cmd, "'%s'/bin/catacal-lut '%s'/data/paper.params --view pano "
+	         "--elev-max 95 -o x.lut -j '%s'", BUILD_DIR, TOP, json);
+	out = json_of(cmd, json, "d[\"ok\"], d[\"error\"][\"exit_status\"], "
+	              "d[\"error\"][\"stage\"]", &status);
+	ck_assert_msg(status == 2 && strstr(out, "False 2 view"), "%d: %s", status, out);
+	free(out);
+}
+END_TEST
+
+/* make install: the unit and the configuration with the installed paths (the
+   configuration passes --check-config where it lands), the pattern, the docs; make
+   uninstall removes exactly those, and keeps an edited configuration */
+START_TEST(t_make_install)
+{
+	const char *prefix = tu_tmp("prefix");
+	char robotd[4096], *out;
+	int rc, daemon;
+
+	snprintf(robotd, sizeof robotd, "%s/bin/catacal-robotd", BUILD_DIR);
+	daemon = access(robotd, X_OK) == 0;
+	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' PREFIX='%s' install", TOP, BUILD_DIR, prefix);
+	ck_assert_msg(rc == 0, "make install:\n%s", out);
+	free(out);
+	rc = tu_run(&out, "cd '%s' && test -f share/catacal/paper.pattern && "
+	            "test -f share/doc/catacal/README.md && test -f share/doc/catacal/MANUAL.md && "
+	            "test -f share/doc/catacal/robotd.md && test -f share/man/man7/catacal.7 && "
+	            "test -f share/man/man1/catacal-calib.1", prefix);
+	ck_assert_msg(rc == 0, "installed tree incomplete:\n%s", out);
+	free(out);
+	if (daemon) {
+		rc = tu_run(&out, "cd '%s' && grep -q '^ExecStart=%s/bin/catacal-robotd -c "
+		            "%s/etc/catacal/robotd.conf$' lib/systemd/system/catacal-robotd.service && "
+		            "bin/catacal-robotd -c etc/catacal/robotd.conf --check-config && "
+		            "cmp etc/catacal/robotd.conf share/catacal/robotd.conf.example",
+		            prefix, prefix, prefix);
+		ck_assert_msg(rc == 0 && strstr(out, "pattern: ") && strstr(out, "17 vertical lines"),
+		              "the installed configuration:\n%s", out);
+		free(out);
+		if (tu_run(NULL, "command -v systemd-analyze >/dev/null") == 0) {
+			rc = tu_run(&out, "systemd-analyze verify '%s/lib/systemd/system/"
+			            "catacal-robotd.service'", prefix);
+			ck_assert_msg(rc == 0 && !*out, "systemd-analyze verify: %d\n%s", rc, out);
+			free(out);
+		}
+	}
+	/* a file of the user's in an installed directory, an edited configuration: both stay */
+	tu_write_file(tu_tmp("prefix/share/doc/catacal/NOTES"), "mine\n", 5);
+	if (daemon)
+		ck_assert_int_eq(tu_run(NULL, "echo 'min_points = 40' >> '%s/etc/catacal/robotd.conf'",
+		                        prefix), 0);
+	rc = tu_run(&out, "make -s -C '%s' BUILD='%s' PREFIX='%s' uninstall && cd '%s' && "
+	            "find . -type f -o -type l | sort", TOP, BUILD_DIR, prefix, prefix);
+	ck_assert_msg(rc == 0, "make uninstall:\n%s", out);
+	ck_assert_msg(strstr(out, "./share/doc/catacal/NOTES\n") != NULL, "%s", out);
+	if (daemon)
+		ck_assert_msg(strstr(out, "was edited: kept") &&
+		              strstr(out, "./etc/catacal/robotd.conf\n"), "%s", out);
+	ck_assert_msg(!strstr(out, "./bin/") && !strstr(out, "./lib/") && !strstr(out, "./include/") &&
+	              !strstr(out, "./share/man/") && !strstr(out, "paper.pattern") &&
+	              !strstr(out, "README.md"), "uninstall left:\n%s", out);
+	free(out);
+	/* unedited, it goes */
+	if (daemon) {
+		rc = tu_run(&out, "rm '%s/etc/catacal/robotd.conf' && make -s -C '%s' BUILD='%s' "
+		            "PREFIX='%s' install >/dev/null && make -s -C '%s' BUILD='%s' PREFIX='%s' "
+		            "uninstall >/dev/null && test ! -e '%s/etc/catacal'", prefix, TOP, BUILD_DIR,
+		            prefix, TOP, BUILD_DIR, prefix, prefix);
+		ck_assert_msg(rc == 0, "%s", out);
+		free(out);
+	}
+}
+END_TEST
+
+/* the one vocabulary, and the old spellings that still work */
+START_TEST(t_vocabulary)
+{
+	char *out;
+	int rc;
+
+	/* render: -p takes the pattern, and (the old spelling) a *.params file by its content */
+	rc = tu_run(&out, "cd '%s' && B='%s'/bin && $B/catacal-render -p '%s'/data/paper.params "
+	            "-o old.pgm && $B/catacal-render --params '%s'/data/paper.params -p "
+	            "'%s'/data/paper.pattern -o - > new.pgm && cmp old.pgm new.pgm && "
+	            "$B/catacal-render -p '%s'/data/paper.params --pattern '%s'/data/paper.pattern "
+	            "-o again.pgm && cmp old.pgm again.pgm",
+	            tu_tmpdir(), BUILD_DIR, TOP, TOP, TOP, TOP, TOP);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	/* pattern: -o FILE by extension; -o portrait the old --orientation; -p the input */
+	rc = tu_run(&out, "cd '%s' && B='%s'/bin && $B/catacal-pattern -q -o a.svg && "
+	            "$B/catacal-pattern -q --svg b.svg && cmp a.svg b.svg && "
+	            "$B/catacal-pattern -q -p - -o c.pattern < '%s'/data/paper.pattern && "
+	            "$B/catacal-pattern -q -P a3 -o portrait -o d.pdf && "
+	            "$B/catacal-pattern -q -P a3 --orientation portrait --pdf e.pdf && cmp d.pdf e.pdf "
+	            "&& grep -q '^diameter_mm = 55' c.pattern", tu_tmpdir(), BUILD_DIR, TOP);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	rc = tu_run(&out, "'%s'/bin/catacal-pattern -o x.txt", BUILD_DIR);
+	ck_assert_msg(rc != 0 && strstr(out, "name the output .svg, .ps, .pdf or .pattern"), "%s",
+	              out);
+	free(out);
+	/* detect: -p, -o (--points kept) */
+	rc = tu_run(&out, "cd '%s' && B='%s'/bin && $B/catacal-detect -q -p '%s'/data/paper.pattern "
+	            "-o a.pts '%s'/data/paper-320x240.pgm && $B/catacal-detect -q --pattern "
+	            "'%s'/data/paper.pattern --points b.pts '%s'/data/paper-320x240.pgm && "
+	            "cmp a.pts b.pts", tu_tmpdir(), BUILD_DIR, TOP, TOP, TOP, TOP);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
+	/* every tool answers -h and -V */
+	rc = tu_run(&out, "cd '%s'/bin && for t in catacal-*; do ./$t -h | grep -q Usage && "
+	            "./$t -V | grep -q catacal || { echo $t; exit 1; }; done", BUILD_DIR);
+	ck_assert_msg(rc == 0, "%s", out);
+	free(out);
 }
 END_TEST
 
@@ -551,9 +725,11 @@ Suite *catacal_suite_chain(void)
 	tcase_add_test(tc, t_lut_make_file);
 	tcase_add_test(tc, t_pipes);
 	tcase_add_test(tc, t_json);
+	tcase_add_test(tc, t_vocabulary);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("outside", 240);
 	tcase_add_test(tc, t_outside_program);
+	tcase_add_test(tc, t_make_install);
 	suite_add_tcase(s, tc);
 	return s;
 }

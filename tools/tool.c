@@ -94,15 +94,19 @@ void tool_json_prescan(int argc, char **argv, const char *key, int version)
 
 	for (i = 1; i < argc; i++) {
 		const char *a = argv[i];
+		const char *v = NULL;
 
 		if (strcmp(a, "--") == 0)
 			break;
 		if ((strcmp(a, "-j") == 0 || strcmp(a, "--json") == 0) && i + 1 < argc)
-			tool_json_target(argv[i + 1], key, version);
+			v = argv[i + 1];
 		else if (strncmp(a, "--json=", 7) == 0)
-			tool_json_target(a + 7, key, version);
+			v = a + 7;
 		else if (strncmp(a, "-j", 2) == 0 && a[2])
-			tool_json_target(a + 2, key, version);
+			v = a + 2;
+		/* all digits: catacal-unwarp's old -j N (threads), not a file */
+		if (v && *v && strspn(v, "0123456789") != strlen(v))
+			tool_json_target(v, key, version);
 	}
 }
 
@@ -474,4 +478,25 @@ int tool_flush_stdout(void)
 	if (!ok)
 		fprintf(stderr, "%s: stdout: write failed: %s\n", progname, strerror(errno));
 	return ok ? 0 : -1;
+}
+
+int tool_first_key_is(const char *path, const char *key)
+{
+	char line[512];
+	size_t n = strlen(key);
+	FILE *f = fopen(path, "r");
+	int is = 0;
+
+	if (!f)
+		return 0;
+	while (fgets(line, sizeof line, f)) {
+		const char *p = line + strspn(line, " \t");
+
+		if (*p == '#' || *p == '\n' || *p == '\r' || !*p)
+			continue;
+		is = strncmp(p, key, n) == 0 && (p[n] == ' ' || p[n] == '\t' || p[n] == '=');
+		break;
+	}
+	fclose(f);
+	return is;
 }
