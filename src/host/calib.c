@@ -252,119 +252,149 @@ static const char *advice(int stage, int rc)
 	return "check the correspondences";
 }
 
+/* What the stages of catacal_calib_solve() share. */
+struct calib_run {
+	const struct catacal_point *pts;
+	int n;
+	const struct catacal_calib_options *o;
+	struct catacal_model mm; /* the model being solved */
+	struct catacal_calib_report rep;
+	struct catacal_diag *diag;
+	int said; /* the failing stage wrote its own message into diag */
+};
+
+/* Stage 1: the options and the correspondences (at least 3 lines and 3 circles). */
+static int stage_input(struct calib_run *c)
+{
+	int rc = catacal_calib_options_check(c->o, c->diag);
+
+	if (rc) {
+		c->said = 1;
+		return rc;
+	}
+	if (!isfinite(c->mm.aspect) || !(c->mm.aspect > 0.0))
+		return CATACAL_E_MODEL_ASPECT;
+	c->rep.points = c->n;
+	rc = catacal_solve_check_points(c->pts, c->n, &c->rep.lines, &c->rep.circles);
+	if (rc)
+		return rc;
+	return c->rep.circles < 3 ? CATACAL_E_SOLVE_FEW_CIRCLES : CATACAL_OK;
+}
+
+/* Stage 2: the centre (u0, v0), from the radial lines or as given. */
+static int stage_centre(struct calib_run *c)
+{
+	double centre[2];
+	int rc;
+
+	if (c->o->centre == CATACAL_CALIB_CENTRE_POINTS) {
+		rc = catacal_solve_centre(c->pts, c->n, centre);
+		if (rc)
+			return rc;
+		c->mm.u0 = centre[0];
+		c->mm.v0 = centre[1];
+	} else if (!isfinite(c->mm.u0) || !isfinite(c->mm.v0)) {
+		return CATACAL_E_MODEL_NONFINITE;
+	}
+	c->rep.centre[0] = c->mm.u0;
+	c->rep.centre[1] = c->mm.v0;
+	return CATACAL_OK;
+}
+
+/* Stage 3: psi, dx, dy (linear, or robust over triplets). */
+static int stage_psi(struct calib_run *c)
+{
+	size_t bytes;
+	void *ws;
+	int rc;
+
+	if (c->o->psi_method != CATACAL_CALIB_PSI_TRIPLETS)
+		return catacal_solve_psi_delta(c->pts, c->n, &c->mm, &c->rep.psi);
+	bytes = catacal_solve_workspace_bytes(&c->o->solve);
+	ws = malloc(bytes);
+	if (!ws)
+		return CATACAL_E_NOMEM;
+	rc = catacal_solve_psi_delta_triplets(c->pts, c->n, &c->mm, &c->o->solve, ws, bytes,
+	                                      &c->rep.psi);
+	free(ws);
+	return rc;
+}
+
+/* Stage 4: (dz, k) by Nelder-Mead, alpha in closed form: the paper's estimate. */
+static int stage_paper(struct calib_run *c)
+{
+	int rc = catacal_calib_nelder_mead(c->pts, c->n, c->o, &c->mm, &c->rep, c->diag);
+
+	if (rc) {
+		c->said = 1;
+		return rc;
+	}
+	c->rep.paper = c->mm;
+	c->rep.paper_rms_px = rms_error(c->pts, c->n, &c->mm, &c->o->solve.wall);
+	return CATACAL_OK;
+}
+
+/* Stage 5: the joint refinement (unless the options ask for the paper's steps only). */
+static int stage_refine(struct calib_run *c)
+{
+	int rc;
+
+	if (!c->o->refine)
+		return CATACAL_OK;
+	rc = catacal_solve_refine(c->pts, c->n, &c->mm, &c->o->solve, &c->rep.lm);
+	if (rc == CATACAL_OK)
+		c->rep.refined = 1;
+	return rc;
+}
+
 int catacal_calib_solve(const struct catacal_point *pts, int n,
                         const struct catacal_calib_options *o, struct catacal_model *m,
                         struct catacal_calib_report *r, struct catacal_diag *diag)
 {
-	struct catacal_calib_report rep;
-	struct catacal_model mm;
-	double t0, t, centre[2];
-	void *ws = NULL;
-	int rc, stage;
+	static int (*const stages[CATACAL_CALIB_STAGE_DONE])(struct calib_run *) = {
+		[CATACAL_CALIB_STAGE_INPUT] = stage_input,
+		[CATACAL_CALIB_STAGE_CENTRE] = stage_centre,
+		[CATACAL_CALIB_STAGE_PSI] = stage_psi,
+		[CATACAL_CALIB_STAGE_NM] = stage_paper,
+		[CATACAL_CALIB_STAGE_LM] = stage_refine,
+	};
+	struct calib_run c;
+	double t0, t;
+	int rc = CATACAL_OK, stage;
 
 	catacal_diag_clear(diag);
-	memset(&rep, 0, sizeof rep);
+	memset(&c, 0, sizeof c);
+	c.pts = pts;
+	c.n = n;
+	c.o = o;
+	c.diag = diag;
 	t0 = catacal__now_s();
-
-	/* Stage 1: input */
-	stage = CATACAL_CALIB_STAGE_INPUT;
-	t = t0;
-	rc = catacal_calib_options_check(o, diag);
-	if (rc)
-		goto fail_msg;
 	if (!m) {
-		rc = catacal_diag_set(diag, CATACAL_E_INVAL, "input: no model");
-		goto fail_msg;
+		rc = catacal_calib_options_check(o, diag);
+		if (rc == CATACAL_OK)
+			rc = catacal_diag_set(diag, CATACAL_E_INVAL, "input: no model");
+		c.rep.stage = CATACAL_CALIB_STAGE_INPUT;
+		c.rep.time_s[0] = catacal__now_s() - t0;
+		if (r)
+			*r = c.rep;
+		return rc;
 	}
-	mm = *m;
-	if (!isfinite(mm.aspect) || !(mm.aspect > 0.0)) {
-		rc = CATACAL_E_MODEL_ASPECT;
-		goto fail;
-	}
-	rep.points = n;
-	rc = catacal_solve_check_points(pts, n, &rep.lines, &rep.circles);
-	if (rc)
-		goto fail;
-	if (rep.circles < 3) {
-		rc = CATACAL_E_SOLVE_FEW_CIRCLES;
-		goto fail;
-	}
-	rep.time_s[stage] = catacal__now_s() - t;
-
-	/* Stage 2: centre */
-	stage = CATACAL_CALIB_STAGE_CENTRE;
-	t = catacal__now_s();
-	if (o->centre == CATACAL_CALIB_CENTRE_POINTS) {
-		rc = catacal_solve_centre(pts, n, centre);
+	c.mm = *m;
+	for (stage = CATACAL_CALIB_STAGE_INPUT; stage < CATACAL_CALIB_STAGE_DONE; stage++) {
+		t = catacal__now_s();
+		rc = stages[stage](&c);
+		c.rep.time_s[stage] = catacal__now_s() - t;
 		if (rc)
-			goto fail;
-		mm.u0 = centre[0];
-		mm.v0 = centre[1];
-	} else if (!isfinite(mm.u0) || !isfinite(mm.v0)) {
-		rc = CATACAL_E_MODEL_NONFINITE;
-		goto fail;
+			break;
 	}
-	rep.centre[0] = mm.u0;
-	rep.centre[1] = mm.v0;
-	rep.time_s[stage] = catacal__now_s() - t;
-
-	/* Stage 3: psi, dx, dy */
-	stage = CATACAL_CALIB_STAGE_PSI;
-	t = catacal__now_s();
-	if (o->psi_method == CATACAL_CALIB_PSI_TRIPLETS) {
-		size_t bytes = catacal_solve_workspace_bytes(&o->solve);
-
-		ws = malloc(bytes);
-		if (!ws) {
-			rc = CATACAL_E_NOMEM;
-			goto fail;
-		}
-		rc = catacal_solve_psi_delta_triplets(pts, n, &mm, &o->solve, ws, bytes, &rep.psi);
-		free(ws);
-	} else {
-		rc = catacal_solve_psi_delta(pts, n, &mm, &rep.psi);
-	}
-	if (rc)
-		goto fail;
-	rep.time_s[stage] = catacal__now_s() - t;
-
-	/* Stage 4: (dz, k) by Nelder-Mead, alpha in closed form */
-	stage = CATACAL_CALIB_STAGE_NM;
-	t = catacal__now_s();
-	rc = catacal_calib_nelder_mead(pts, n, o, &mm, &rep, diag);
-	if (rc) {
-		rep.time_s[stage] = catacal__now_s() - t;
-		goto fail_msg;
-	}
-	rep.paper = mm;
-	rep.paper_rms_px = rms_error(pts, n, &mm, &o->solve.wall);
-	rep.time_s[stage] = catacal__now_s() - t;
-
-	/* Stage 5: joint refinement */
-	stage = CATACAL_CALIB_STAGE_LM;
-	t = catacal__now_s();
-	if (o->refine) {
-		rc = catacal_solve_refine(pts, n, &mm, &o->solve, &rep.lm);
-		if (rc)
-			goto fail;
-		rep.refined = 1;
-	}
-	rep.time_s[stage] = catacal__now_s() - t;
-
-	rep.stage = CATACAL_CALIB_STAGE_DONE;
-	rep.time_s[0] = catacal__now_s() - t0;
-	*m = mm;
+	if (rc && !c.said)
+		catacal_diag_set(diag, rc, "%s stage: %s; %s", catacal_calib_stage_name(stage),
+		                 catacal_strerror(rc), advice(stage, rc));
+	c.rep.stage = rc ? stage : CATACAL_CALIB_STAGE_DONE;
+	c.rep.time_s[0] = catacal__now_s() - t0;
+	if (rc == CATACAL_OK)
+		*m = c.mm;
 	if (r)
-		*r = rep;
-	return CATACAL_OK;
-
-fail:
-	catacal_diag_set(diag, rc, "%s stage: %s; %s", catacal_calib_stage_name(stage),
-	                 catacal_strerror(rc), advice(stage, rc));
-fail_msg:
-	rep.stage = stage;
-	rep.time_s[0] = catacal__now_s() - t0;
-	if (r)
-		*r = rep;
+		*r = c.rep;
 	return rc;
 }
