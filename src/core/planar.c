@@ -1355,6 +1355,31 @@ static int trial_cost(const struct catacal_planar_obs *obs, int n, struct vstate
 	return 0;
 }
 
+/* Project q's lens onto the model's limits (|k1|, |k2| <= 10, |p1|, |p2| <= 1 on the
+ * pinhole plane, catacal_model_check()): a step that would cross a limit moves along it
+ * instead of being refused, or the LM stalls against it (measured: MiniOmni stuck at
+ * k2 = 10 with p1, p2 unable to move). */
+static void lens_clamp(double q[NI])
+{
+	double xi = q[CATACAL_PLANAR_XI], km1, sc[4], lim[4] = {10.0, 10.0, 1.0, 1.0};
+	int l;
+
+	if (!(xi > 0.0 && xi < 1.0))
+		return; /* intr_valid() refuses it */
+	km1 = 1.0 / cc_sqrt(1.0 - xi * xi);
+	sc[0] = km1 * km1;
+	sc[1] = sc[0] * sc[0];
+	sc[2] = sc[3] = km1;
+	for (l = 0; l < 4; l++) {
+		double b = lim[l] * (1.0 - 1e-12) / sc[l];
+
+		if (q[CATACAL_PLANAR_K1 + l] > b)
+			q[CATACAL_PLANAR_K1 + l] = b;
+		else if (q[CATACAL_PLANAR_K1 + l] < -b)
+			q[CATACAL_PLANAR_K1 + l] = -b;
+	}
+}
+
 /* LM over q and the active views' poses. @return CATACAL_OK or a code. */
 static int lm(const struct catacal_planar_obs *obs, int n, struct vstate *vs, int nviews,
               double q[NI], const int fit[NI], const struct catacal_planar_options *o,
@@ -1387,6 +1412,7 @@ static int lm(const struct catacal_planar_obs *obs, int n, struct vstate *vs, in
 		}
 		for (j = 0; j < NI; j++)
 			qn[j] = q[j] + da[j];
+		lens_clamp(qn);
 		for (v = 0; v < nviews; v++) {
 			if (!vs[v].active)
 				continue;

@@ -254,7 +254,10 @@ def main():
     tool = os.path.join(args.build, "bin", "catacal-planar")
     lib = ctypes.CDLL(os.path.join(args.build, "libcatacal.so"))
     lib.catacal_model_backproject.restype = ctypes.c_int
-    configs = [("catacal", []), ("catacal-nolens", ["--no-radial"])]
+    # catacal's default (aspect, k1, k2), with p1, p2 as omnidir fits them by default, and
+    # the pure hyperbola
+    configs = [("catacal", []), ("catacal-tangential", ["--tangential"]),
+               ("catacal-nolens", ["--no-radial"])]
     results = {}
     with tempfile.TemporaryDirectory() as tmp:
         for name, folder in SETS:
