@@ -19,8 +19,10 @@ static void usage(void)
 	       "pattern, and optionally its ground truth.\n"
 	       "\n"
 	       "Scene (default: the paper's Table 4 camera, 320x240, and its pattern):\n"
-	       "  -p, --params FILE        camera and image size from a *.params file\n"
-	       "      --pattern FILE       pattern (*.pattern; default: the paper's)\n"
+	       "      --params FILE        camera and image size from a *.params file\n"
+	       "  -p, --pattern FILE       pattern (*.pattern; default: the paper's); -p with a\n"
+	       "                           *.params file (the old spelling, told by content)\n"
+	       "                           is --params\n"
 	       "      --size WxH           image size (default: from the params)\n"
 	       "      --centre U0,V0       image of the mirror axis, px\n"
 	       "      --k K                mirror parameter (> 2)\n"
@@ -80,6 +82,12 @@ static void usage(void)
 	       "      --cables N           cables across the image (0..4)\n"
 	       "      --jpeg Q[,CHROMA]    JPEG round trip at quality Q (1..100), chroma 420\n"
 	       "                           (default), 422 or 444 (colour images)\n"
+	       "A planar checkerboard instead of the cylinder (its truth: a corner file):\n"
+	       "      --board CxR          a board of C x R inner corners seen in the mirror\n"
+	       "      --square MM          its square size (default 30)\n"
+	       "      --board-centre X,Y,Z its centre in the pattern frame, mm (default 300,0,-100)\n"
+	       "      --board-tilt A,B     tilts about its i and j axes after facing F, degrees\n"
+	       "      --board-roll DEG     rotation about its normal, degrees\n"
 	       "Output:\n"
 	       "  -o, --output FILE        the image (PGM)\n"
 	       "  -t, --truth FILE         the ground truth (model, pattern, every intersection)\n"
@@ -88,19 +96,19 @@ static void usage(void)
 }
 
 enum {
-	OPT_PATTERN = 256, OPT_SIZE, OPT_CENTRE, OPT_K, OPT_ALPHA, OPT_DELTA, OPT_PSI, OPT_PSI_DEG,
+	OPT_PATTERN = 256, OPT_PARAMS, OPT_SIZE, OPT_CENTRE, OPT_K, OPT_ALPHA, OPT_DELTA, OPT_PSI, OPT_PSI_DEG,
 	OPT_RIM, OPT_DISC, OPT_OCCLUDE, OPT_PAPER, OPT_INK, OPT_BACKGROUND, OPT_CLUTTER, OPT_GAIN,
 	OPT_OFFSET, OPT_GRADIENT, OPT_VIGNETTING, OPT_BLUR, OPT_NOISE, OPT_SALT, OPT_SEED,
 	OPT_ASPECT, OPT_LENS, OPT_DEFOCUS, OPT_MOTION, OPT_MIRROR_C, OPT_MIRROR_TILT, OPT_PINHOLE,
 	OPT_PTILT, OPT_HELIX, OPT_SEAM, OPT_DIAM_ERR, OPT_WIDTH_VAR, OPT_EXPOSURE, OPT_SHOT,
 	OPT_BAYER, OPT_COLOUR, OPT_TINT, OPT_HIGHLIGHT, OPT_WINDOWS, OPT_DARK, OPT_BARS, OPT_CABLES,
-	OPT_JPEG, OPT_LIGHT
+	OPT_JPEG, OPT_LIGHT, OPT_BOARD, OPT_SQUARE, OPT_BCENTRE, OPT_BTILT, OPT_BROLL
 };
 
 int main(int argc, char **argv)
 {
 	static const struct option opts[] = {
-		{"params", required_argument, NULL, 'p'},
+		{"params", required_argument, NULL, OPT_PARAMS},
 		{"pattern", required_argument, NULL, OPT_PATTERN},
 		{"size", required_argument, NULL, OPT_SIZE},
 		{"centre", required_argument, NULL, OPT_CENTRE},
@@ -151,6 +159,11 @@ int main(int argc, char **argv)
 		{"cables", required_argument, NULL, OPT_CABLES},
 		{"jpeg", required_argument, NULL, OPT_JPEG},
 		{"light", required_argument, NULL, OPT_LIGHT},
+		{"board", required_argument, NULL, OPT_BOARD},
+		{"square", required_argument, NULL, OPT_SQUARE},
+		{"board-centre", required_argument, NULL, OPT_BCENTRE},
+		{"board-tilt", required_argument, NULL, OPT_BTILT},
+		{"board-roll", required_argument, NULL, OPT_BROLL},
 		{"output", required_argument, NULL, 'o'},
 		{"truth", required_argument, NULL, 't'},
 		{"help", no_argument, NULL, 'h'},
@@ -164,8 +177,9 @@ int main(int argc, char **argv)
 	struct catacal_truth truth;
 	struct catacal_diag diag;
 	const char *out = NULL, *truth_path = NULL, *params_path = NULL, *pattern_path = NULL;
-	int c, rc, size_set = 0, w = 0, h = 0;
+	int c, rc, size_set = 0, w = 0, h = 0, board = 0;
 	double v[3], v4[4];
+	struct catacal_render_board bd;
 	/* overrides, applied after the params file is read */
 	double u0 = NAN, v0 = NAN, k = NAN, alpha = NAN, dx = NAN, dy = NAN, dz = NAN, psi = NAN;
 	double aspect = NAN;
@@ -174,7 +188,14 @@ int main(int argc, char **argv)
 	catacal_render_options_default(&ro);
 	while ((c = getopt_long(argc, argv, "p:S:o:t:hV", opts, NULL)) != -1) {
 		switch (c) {
-		case 'p': params_path = optarg; break;
+		case 'p': /* a pattern; a *.params file: the old meaning of -p */
+			optarg = (char *)tool_input(optarg);
+			if (tool_first_key_is(optarg, "catacal_params"))
+				params_path = optarg;
+			else
+				pattern_path = optarg;
+			break;
+		case OPT_PARAMS: params_path = optarg; break;
 		case OPT_PATTERN: pattern_path = optarg; break;
 		case OPT_SIZE:
 			tool_parse_size("--size", optarg, CATACAL_IMAGE_MAX_DIM, &w, &h);
@@ -322,11 +343,40 @@ int main(int argc, char **argv)
 			ro.jpeg_subsampling = nj == 2 ? (int)v[1] : 420;
 			break;
 		}
+		case OPT_BOARD:
+			if (!board) {
+				catacal_render_board_default(&bd, 2, 2, 30.0);
+				board = 1;
+			}
+			tool_parse_size("--board", optarg, CATACAL_CORNERS_MAX_SIDE, &bd.cols, &bd.rows);
+			board = 2;
+			break;
+		case OPT_SQUARE:
+		case OPT_BCENTRE:
+		case OPT_BTILT:
+		case OPT_BROLL:
+			if (!board) {
+				catacal_render_board_default(&bd, 2, 2, 30.0);
+				board = 1;
+			}
+			if (c == OPT_SQUARE)
+				bd.square_mm = tool_parse_double("--square", optarg);
+			else if (c == OPT_BROLL)
+				bd.roll = tool_parse_double("--board-roll", optarg) * M_PI / 180.0;
+			else if (c == OPT_BCENTRE && tool_parse_list("--board-centre", optarg, bd.centre, 3) != 3)
+				tool_die("--board-centre: expected X,Y,Z (mm)");
+			else if (c == OPT_BTILT) {
+				if (tool_parse_list("--board-tilt", optarg, v, 2) != 2)
+					tool_die("--board-tilt: expected A,B (degrees)");
+				bd.tilt[0] = v[0] * M_PI / 180.0;
+				bd.tilt[1] = v[1] * M_PI / 180.0;
+			}
+			break;
 		case 'o': out = optarg; break;
 		case 't': truth_path = optarg; break;
 		case 'h': usage(); return EXIT_SUCCESS;
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); return EXIT_FAILURE;
+		default: tool_die("a bad option (try --help)");
 		}
 	}
 	if (optind != argc)
@@ -334,11 +384,13 @@ int main(int argc, char **argv)
 	if (!out && !truth_path)
 		tool_die("no output: give -o OUT.pgm and/or --truth FILE");
 
+	if (tool_is_std(out) && tool_is_std(truth_path))
+		tool_die("only one output can be '-' (stdout)");
 	catacal_params_init(&params);
-	if (params_path && (rc = catacal_params_read(params_path, &params, &diag)))
+	if (params_path && (rc = catacal_params_read(tool_input(params_path), &params, &diag)))
 		tool_die("%s", diag.msg);
 	catacal_pattern_default(&pat);
-	if (pattern_path && (rc = catacal_pattern_read(pattern_path, &pat, &diag)))
+	if (pattern_path && (rc = catacal_pattern_read(tool_input(pattern_path), &pat, &diag)))
 		tool_die("%s", diag.msg);
 	if (!isnan(u0)) {
 		params.model.u0 = u0;
@@ -363,11 +415,44 @@ int main(int argc, char **argv)
 	ro.width = size_set ? w : params.width;
 	ro.height = size_set ? h : params.height;
 
+	if (board == 1)
+		tool_die("--square and the other board options need --board CxR");
+	if (board) {
+		struct catacal_corner_set set;
+		struct catacal_corner_view view;
+
+		memset(&set, 0, sizeof set);
+		rc = catacal_render_board(&params.model, &bd, &ro, out ? &img : NULL,
+		                          truth_path ? &view : NULL, &diag);
+		if (rc)
+			tool_die("%s", diag.msg);
+		if (truth_path) {
+			set.cols = bd.cols;
+			set.rows = bd.rows;
+			set.square_mm = bd.square_mm;
+			set.width = ro.width;
+			set.height = ro.height;
+			set.nviews = 1;
+			set.views = &view;
+			snprintf(view.image, sizeof view.image, "%s", out ? out : "render");
+			rc = catacal_corners_write(truth_path, &set, &diag);
+			free(view.corners);
+			if (rc)
+				tool_die("%s", diag.msg);
+		}
+		if (out) {
+			rc = catacal_pnm_write(out, &img, &diag);
+			catacal_image_free(&img);
+			if (rc)
+				tool_die("%s", diag.msg);
+		}
+		return EXIT_SUCCESS;
+	}
 	if (truth_path) {
 		rc = catacal_truth_make(&params.model, &pat, &ro, &truth, &diag);
 		if (rc)
 			tool_die("%s", diag.msg);
-		rc = catacal_truth_write(truth_path, &truth, &diag);
+		rc = catacal_truth_write(tool_stage(NULL, truth_path), &truth, &diag);
 		catacal_truth_free(&truth);
 		if (rc)
 			tool_die("%s", diag.msg);
@@ -376,10 +461,12 @@ int main(int argc, char **argv)
 		rc = catacal_render(&params.model, &pat, &ro, &img, &diag);
 		if (rc)
 			tool_die("%s", diag.msg);
-		rc = catacal_pnm_write(out, &img, &diag);
+		rc = catacal_pnm_write(tool_stage(NULL, out), &img, &diag);
 		catacal_image_free(&img);
 		if (rc)
 			tool_die("%s", diag.msg);
 	}
+	if (tool_flush_stdout())
+		return EXIT_FAILURE;
 	return EXIT_SUCCESS;
 }
