@@ -220,6 +220,47 @@ def aligned_angles(a, b):
     return np.degrees(np.arccos(c))
 
 
+def run_omnidir(views, sq, W, H):
+    """cv2.omnidir on the views with corners: the fit, its leave-one-view-out."""
+    nonempty = [i for i, (_, c) in enumerate(views) if c]
+    obj = [np.array([[[i * sq, jj * sq, 0.0]] for i, jj, _, _ in views[v][1]])
+           for v in nonempty]
+    img = [np.array([[[u, vv]] for _, _, u, vv in views[v][1]]) for v in nonempty]
+    rms, K, xi, D, used = om_calibrate(obj, img, (W, H))
+    lovo = []
+    for k in range(len(obj)):
+        o2 = [x for i, x in enumerate(obj) if i != k]
+        i2 = [x for i, x in enumerate(img) if i != k]
+        try:
+            _, K2, xi2, D2, _ = om_calibrate(o2, i2, (W, H))
+            lovo.append(om_fit_pose(obj[k], img[k], K2, xi2, D2))
+        except cv2.error:
+            lovo.append(None)
+    return {"views_used": len(used), "rms_px": float(rms),
+            "centre": [float(K[0, 2]), float(K[1, 2])], "xi": xi,
+            "gamma": float(K[0, 0]), "aspect": float(K[1, 1] / K[0, 0]),
+            "skew": float(K[0, 1]), "D": [float(d) for d in D],
+            "lovo": summary(lovo), "lovo_failed": sum(1 for x in lovo if x is None),
+            "_lift": (K, xi, D)}
+
+
+def catacal_entry(j):
+    return {"views_used": j["fit"]["views_used"], "rms_px": j["fit"]["rms_px"],
+            "centre": [j["model"]["u0_px"], j["model"]["v0_px"]],
+            "xi": j["model"]["xi"], "gamma": j["model"]["gamma_px"],
+            "aspect": j["model"]["aspect"], "lens_model": j["model"]["lens"],
+            "sd_centre": [j["sd"]["u0_px"], j["sd"]["v0_px"]],
+            "lovo": summary([v.get("lovo_px") for v in j["views"]]),
+            "model": j["model"]}
+
+
+# the images of each set and the board as catacal-corners takes it (cols x rows as the
+# corner file of ocam_to_corners has them)
+IMAGES = {"VMRImage": ("VMRImage%d.jpg", range(0, 10), "7x6"),
+          "KaidanOmni": ("KaidanOmni%d.jpg", range(1, 18), "11x7"),
+          "MiniOmni": ("MiniOmni%d.jpg", range(1, 16), "11x7")}
+
+
 def run_catacal(tool, corners, extra):
     out = subprocess.run([tool, "--lovo", "--json", "-"] + extra + [corners],
                          capture_output=True, text=True)
@@ -275,35 +316,26 @@ def main():
                 if "error" in j:
                     R["tools"][cname] = {"error": j["error"]}
                     continue
-                R["tools"][cname] = {
-                    "views_used": j["fit"]["views_used"], "rms_px": j["fit"]["rms_px"],
-                    "centre": [j["model"]["u0_px"], j["model"]["v0_px"]],
-                    "xi": j["model"]["xi"], "gamma": j["model"]["gamma_px"],
-                    "aspect": j["model"]["aspect"], "lens_model": j["model"]["lens"],
-                    "sd_centre": [j["sd"]["u0_px"], j["sd"]["v0_px"]],
-                    "lovo": summary([v.get("lovo_px") for v in j["views"]]),
-                    "model": j["model"]}
-            # omnidir, on the views with corners
-            obj = [np.array([[[i * sq, jj * sq, 0.0]] for i, jj, _, _ in views[v][1]])
-                   for v in nonempty]
-            img = [np.array([[[u, vv]] for _, _, u, vv in views[v][1]]) for v in nonempty]
-            rms, K, xi, D, used = om_calibrate(obj, img, (W, H))
-            lovo = []
-            for k in range(len(obj)):
-                o2 = [x for i, x in enumerate(obj) if i != k]
-                i2 = [x for i, x in enumerate(img) if i != k]
-                try:
-                    _, K2, xi2, D2, _ = om_calibrate(o2, i2, (W, H))
-                    lovo.append(om_fit_pose(obj[k], img[k], K2, xi2, D2))
-                except cv2.error:
-                    lovo.append(None)
-            R["tools"]["omnidir"] = {
-                "views_used": len(used), "rms_px": float(rms),
-                "centre": [float(K[0, 2]), float(K[1, 2])], "xi": xi,
-                "gamma": float(K[0, 0]), "aspect": float(K[1, 1] / K[0, 0]),
-                "skew": float(K[0, 1]), "D": [float(d) for d in D],
-                "lovo": summary(lovo),
-                "lovo_failed": sum(1 for x in lovo if x is None)}
+                R["tools"][cname] = catacal_entry(j)
+            R["tools"]["omnidir"] = run_omnidir(views, sq, W, H)
+            # the same two on catacal's own corner finder's corners, where it is built
+            finder = os.path.join(args.build, "bin", "catacal-corners")
+            if os.path.exists(finder) and name in IMAGES:
+                pat, idx, board = IMAGES[name]
+                own = os.path.join(tmp, name + "-own.corners")
+                imgs = [os.path.join(args.realdata, folder, pat % i) for i in idx]
+                out = subprocess.run([finder, "--board", board, "--square", "%g" % sq, "-q",
+                                      "-o", own] + imgs, capture_output=True, text=True)
+                if out.returncode == 0:
+                    ov, osq, oW, oH = read_corners(own)
+                    R["own_corner_views"] = "%d of %d images" % (
+                        sum(1 for _, c in ov if c), len(ov))
+                    j = run_catacal(tool, own, ["--tangential"])
+                    R["tools"]["catacal-tangential, own corners"] = (
+                        {"error": j["error"]} if "error" in j else catacal_entry(j))
+                    R["tools"]["omnidir, own corners"] = run_omnidir(ov, osq, oW, oH)
+                else:
+                    R["own_corner_views"] = "catacal-corners failed: " + out.stderr.strip()
             om = e["ocam_model"]
             R["tools"]["ocamcalib"] = {
                 "views_used": len(e["errMean_per_image_px"]),
@@ -312,10 +344,11 @@ def main():
             # rays at every corner pixel
             uv = np.array([(u, vv) for v in nonempty for _, _, u, vv in views[v][1]])
             rays = {"ocamcalib": (ocam_rays(uv, om), np.ones(len(uv), bool))}
-            rays["omnidir"] = om_lift(uv, K, xi, D)
-            for cname, _ in configs:
-                if "model" in R["tools"][cname]:
-                    rays[cname] = catacal_rays(lib, uv, R["tools"][cname].pop("model"))
+            for tname, t in R["tools"].items():
+                if "model" in t:
+                    rays[tname] = catacal_rays(lib, uv, t.pop("model"))
+                elif "_lift" in t:
+                    rays[tname] = om_lift(uv, *t.pop("_lift"))
             names = list(rays)
             R["ray_angles_deg"] = {}
             for a in range(len(names)):
@@ -332,6 +365,8 @@ def main():
     for name, R in results.items():
         print("\n### %s (%d views with corners; OCamCalib sample set, %s)\n" %
               (name, R["views_with_corners"], R["source"]))
+        if "own_corner_views" in R:
+            print("catacal-corners found the whole board in %s.\n" % R["own_corner_views"])
         print("| tool | views used | RMS px | centre (u, v) px | xi | LOVO median px | "
               "LOVO RMS px | LOVO worst px |")
         print("|---|---|---|---|---|---|---|---|")
