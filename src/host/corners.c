@@ -962,7 +962,7 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 {
 	struct finder f;
 	struct catacal_corner_info inf;
-	struct node *best = NULL;
+	struct node *best = NULL, *spare = NULL;
 	struct extent ext, bext = {0, 0, 0, 0, 0};
 	int rc, k, seeds = 0, cols, rows;
 
@@ -1021,7 +1021,8 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 	f.hash_next = malloc((size_t)f.nsd * 2 * sizeof *f.hash_next);
 	f.grid = malloc((size_t)GRID_SIDE * GRID_SIDE * sizeof *f.grid);
 	best = malloc((size_t)GRID_SIDE * GRID_SIDE * sizeof *best);
-	if (!f.hash_head || !f.hash_next || !f.grid || !best)
+	spare = malloc((size_t)GRID_SIDE * GRID_SIDE * sizeof *spare);
+	if (!f.hash_head || !f.hash_next || !f.grid || !best || !spare)
 		goto nomem;
 	hash_build(&f);
 	/* the saddles in a grown grid are not tried as seeds again */
@@ -1032,7 +1033,7 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 		if (!tried)
 			goto nomem;
 		for (k = 0; k < nsd0 && seeds < MAX_SEEDS; k++) {
-			int n, ni, nj, wi, wj, fits;
+			int n, ni, nj, wi, wj, k2, fits;
 
 			if (tried[k])
 				continue;
@@ -1064,6 +1065,21 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 			} else {
 				wi = o->rows;
 				wj = o->cols;
+			}
+			/* a grid longer than the board both ways round (a spurious line on a nearly
+			 * square board): the orientation whose trimming makes it fit */
+			if (o->cols != o->rows && (ni > wi || nj > wj)) {
+				struct extent e0 = ext;
+
+				memcpy(spare, f.grid, (size_t)GRID_SIDE * GRID_SIDE * sizeof *spare);
+				trim_grid(&f, &ext, wi, wj);
+				if (ext.i1 - ext.i0 + 1 > wi || ext.j1 - ext.j0 + 1 > wj) {
+					memcpy(f.grid, spare, (size_t)GRID_SIDE * GRID_SIDE * sizeof *spare);
+					ext = e0;
+					k2 = wi;
+					wi = wj;
+					wj = k2;
+				}
 			}
 			trim_grid(&f, &ext, wi, wj);
 			fill_grid(&f, &ext, wi, wj);
@@ -1197,5 +1213,6 @@ out:
 	free(f.hash_next);
 	free(f.grid);
 	free(best);
+	free(spare);
 	return rc;
 }
