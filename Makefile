@@ -9,13 +9,15 @@
 #   make check-nogpiod libcatacal and the tools not about GPIO on a machine without libgpiod
 #   make check-powercut  installs on an ext4 disk in a VM, qemu killed at random moments
 #   make bench         the benchmarks (tables on stdout)
+#   make check-realdata  catacal-planar vs cv2.omnidir and OCamCalib on ../shared/realdata
 #   make sweep         the sweep of real cameras and targets (SWEEP_N=1000, SWEEP_M=100)
 #   make abi-check     the shared library's ABI against tests/abi/ (abidiff); abi-baseline
 #                      rewrites the baseline (after a SONAME bump)
 #   make demo          the main job on the bundled sample, outputs in $(BUILD)/demo/
 #   make deps          install the Debian packages to build, run the demo, install (apt-get)
 #   make deps-test     also those of the whole test suite, benchmarks and CI (VM, OpenCV, ...)
-#   make install       PREFIX=/usr/local DESTDIR= (headers, libraries, tools, catacal.pc)
+#   make install       PREFIX=/usr/local DESTDIR= (headers, libraries, tools, catacal.pc, man
+#                      pages, docs, the pattern file, the daemon's systemd unit and config)
 #
 # CC, CFLAGS, CPPFLAGS and LDFLAGS are respected; the warning set and -std=c99 are always on.
 
@@ -119,7 +121,7 @@ CHECKBIN := $(BUILD)/tests/check_catacal
 
 .PHONY: all lib tools check check-vm asan bench demo abi-check abi-baseline deps deps-test install uninstall clean data cross size \
         cross-aarch64 bench-ir firmware-m7 check-m7 man check-man kill9 fit-rates check-gpiod2 \
-        check-nogpiod check-powercut
+        check-nogpiod check-powercut check-realdata
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -348,6 +350,15 @@ POWERCUT_CUTS ?= 20
 check-powercut: all $(VM_BINS)
 	tests/vm/powercut.sh $(BUILD) $(POWERCUT_CUTS)
 
+# ---- real images (third-party, outside the project; not part of make check) ------------
+# catacal-planar beside cv2.omnidir and OCamCalib on the three OCamCalib sample sets,
+# read in place from $(REALDATA) (skips with a message where it or OpenCV is absent)
+REALDATA ?= ../shared/realdata
+check-realdata: all
+	@mkdir -p $(BUILD)/realdata
+	$(PYTHON) tests/realdata/compare.py --realdata $(REALDATA) --build $(BUILD) \
+	  --json $(BUILD)/realdata/compare.json
+
 # ---- benchmarks ------------------------------------------------------------------------
 
 $(BUILD)/bench/%: tests/bench/%.c $(TOOLLIB) $(STATIC)
@@ -547,7 +558,28 @@ deps-test:
 # the firmware layer and its header (catacal/gpio.h) stay private: the tools about GPIO
 # link them statically
 INSTALL_HDRS := $(filter-out include/catacal/gpio.h,$(wildcard include/catacal/*.h))
-install: all man
+# the daemon's unit and example configuration (with the installed paths; the configuration
+# in SYSCONFDIR is installed only if none is there, and uninstalled only if unedited), the
+# pattern file, the documentation
+SYSCONFDIR ?= $(if $(filter /usr,$(PREFIX)),/etc,$(PREFIX)/etc)
+DATADIR    ?= $(PREFIX)/share/catacal
+DOCDIR     ?= $(PREFIX)/share/doc/catacal
+# (systemd's own directory, lib/ whatever LIBDIR is)
+UNITDIR    ?= $(PREFIX)/lib/systemd/system
+INSTALL_DATA := data/paper.pattern
+INSTALL_DOCS := README.md LICENSE docs/MANUAL.md docs/DESIGN.md docs/RESULTS.md
+
+# made at every install (PREFIX and the other directories may differ from the last time)
+.PHONY: install-paths
+$(BUILD)/etc/robotd.conf: firmware/robotd.conf.example install-paths
+	@mkdir -p $(@D)
+	sed -e 's|^pattern = paper.pattern |pattern = $(DATADIR)/paper.pattern |' $< > $@.tmp && \
+	  grep -q '^pattern = $(DATADIR)/paper.pattern ' $@.tmp && mv $@.tmp $@
+
+$(BUILD)/etc/catacal-robotd.service: firmware/catacal-robotd.service install-paths
+	@mkdir -p $(@D)
+	sed -e 's|/usr/local/bin/|$(BINDIR)/|g; s|/etc/catacal/|$(SYSCONFDIR)/catacal/|g' $< > $@
+install: all man $(if $(FWLIB),$(BUILD)/etc/robotd.conf $(BUILD)/etc/catacal-robotd.service)
 	install -d $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(BINDIR)
 	install -m 644 include/catacal.h $(DESTDIR)$(INCDIR)/
 	install -m 644 $(INSTALL_HDRS) $(DESTDIR)$(INCDIR)/catacal/
@@ -560,9 +592,32 @@ install: all man
 	install -d $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(MANDIR)/man7
 	install -m 644 $(MAN1) $(DESTDIR)$(MANDIR)/man1/
 	install -m 644 $(MAN7) $(DESTDIR)$(MANDIR)/man7/
+	install -d $(DESTDIR)$(DATADIR) $(DESTDIR)$(DOCDIR)
+	install -m 644 $(INSTALL_DATA) $(DESTDIR)$(DATADIR)/
+	install -m 644 $(INSTALL_DOCS) $(DESTDIR)$(DOCDIR)/
+	install -m 644 firmware/README.md $(DESTDIR)$(DOCDIR)/robotd.md
+ifneq ($(FWLIB),)
+	install -d $(DESTDIR)$(UNITDIR) $(DESTDIR)$(SYSCONFDIR)/catacal
+	install -m 644 $(BUILD)/etc/catacal-robotd.service $(DESTDIR)$(UNITDIR)/
+	install -m 644 $(BUILD)/etc/robotd.conf $(DESTDIR)$(DATADIR)/robotd.conf.example
+	@if [ -e $(DESTDIR)$(SYSCONFDIR)/catacal/robotd.conf ]; then \
+	  echo "install: $(DESTDIR)$(SYSCONFDIR)/catacal/robotd.conf exists: kept (the example" \
+	    "is $(DATADIR)/robotd.conf.example)"; \
+	else install -m 644 $(BUILD)/etc/robotd.conf $(DESTDIR)$(SYSCONFDIR)/catacal/; fi
+endif
 
-uninstall:
-	rm -rf $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(INCDIR)/catacal.h
+uninstall: $(if $(FWLIB),$(BUILD)/etc/robotd.conf)
+	rm -f $(addprefix $(DESTDIR)$(INCDIR)/catacal/,$(notdir $(INSTALL_HDRS))) \
+	  $(DESTDIR)$(INCDIR)/catacal.h
+	rm -f $(addprefix $(DESTDIR)$(DATADIR)/,$(notdir $(INSTALL_DATA)) robotd.conf.example)
+	rm -f $(addprefix $(DESTDIR)$(DOCDIR)/,$(notdir $(INSTALL_DOCS)) robotd.md)
+	rm -f $(DESTDIR)$(UNITDIR)/catacal-robotd.service
+	@# the configuration only as installed: an edited one is the user's
+	@c=$(DESTDIR)$(SYSCONFDIR)/catacal/robotd.conf; if [ -e $$c ]; then \
+	  if [ -f $(BUILD)/etc/robotd.conf ] && cmp -s $(BUILD)/etc/robotd.conf $$c; then \
+	    echo rm -f $$c; rm -f $$c; else echo "uninstall: $$c was edited: kept"; fi; fi
+	-rmdir $(DESTDIR)$(INCDIR)/catacal $(DESTDIR)$(DATADIR) $(DESTDIR)$(DOCDIR) \
+	  $(DESTDIR)$(SYSCONFDIR)/catacal 2>/dev/null
 	rm -f $(DESTDIR)$(LIBDIR)/libcatacal.* $(DESTDIR)$(LIBDIR)/pkgconfig/catacal.pc
 	rm -f $(DESTDIR)$(LIBDIR)/libcatacal-firmware.a # installed by 0.1.0 before it went private
 	rm -f $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(TOOLS)) $(GPIO_TOOL_NAMES))

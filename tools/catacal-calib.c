@@ -17,7 +17,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "catacal.h"
 #include "catacal/calib.h"
@@ -103,6 +102,9 @@ static void usage(void)
 	       "  -q, --quiet               no report on stdout (files are still written)\n"
 	       "  -h, --help                this help\n"
 	       "  -V, --version             version\n\n"
+	       "Any FILE or IMAGE may be '-': stdin for one input (an image of any of the\n"
+	       "formats, read by its content), stdout for one output (no text report is then\n"
+	       "printed there: catacal-grab -o - | catacal-calib -j - -).\n\n"
 	       "Acceptance: the calibration (-o and the exports) is written only when it is\n"
 	       "physically plausible for the image and pattern and the model explains the data\n"
 	       "(a chi-square test of its residuals against the measurement noise at the 0.001\n"
@@ -159,6 +161,8 @@ static void parse_config(int argc, char **argv, struct config *c)
 
 	memset(c, 0, sizeof *c);
 	catacal_chain_options_default(&c->chain);
+	tool_json_prescan(argc, argv, "catacal_calib", 1);
+	tool_json_stage("usage");
 	while ((ch = getopt_long(argc, argv, "p:P:T:o:r:j:qhV", opts, NULL)) != -1) {
 		switch (ch) {
 		case 'p': c->pattern = optarg; break;
@@ -254,7 +258,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 		case 'q': c->quiet = 1; break;
 		case 'h': usage(); exit(EXIT_SUCCESS);
 		case 'V': tool_version();
-		default: fprintf(stderr, "Try '%s --help'.\n", tool_name()); exit(TOOL_EXIT_USAGE);
+		default: tool_fail(TOOL_EXIT_USAGE, "a bad option (try --help)");
 		}
 	}
 	if (optind < argc)
@@ -269,6 +273,18 @@ static void parse_config(int argc, char **argv, struct config *c)
 		tool_fail(TOOL_EXIT_USAGE, "--pinhole-offset needs --mirror-tilt C");
 	if (c->overlay && !c->image)
 		tool_fail(TOOL_EXIT_USAGE, "--overlay needs the IMAGE to draw on");
+	/* '-': stdin for one input, stdout for one output */
+	if (tool_is_std(c->image) + tool_is_std(c->points) + tool_is_std(c->truth) +
+	        tool_is_std(c->pattern) > 1)
+		tool_fail(TOOL_EXIT_USAGE, "only one input can be '-' (stdin)");
+	if (tool_is_std(c->output) + tool_is_std(c->report) + tool_is_std(c->json) +
+	        tool_is_std(c->overlay) + tool_is_std(c->opencv) + tool_is_std(c->kalibr) > 1)
+		tool_fail(TOOL_EXIT_USAGE, "only one output can be '-' (stdout)");
+	if (tool_is_std(c->report) || tool_is_std(c->json))
+		tool_claim_stdout(tool_is_std(c->json) ? "--json" : "--report");
+	if (c->json) /* from here a failure writes its JSON there too */
+		tool_json_target(c->json, "catacal_calib", 1);
+	tool_json_stage("input");
 	/* added to the points by the chain, which tests the fit against it */
 	c->chain.noise = c->noise;
 }
@@ -315,9 +331,6 @@ struct result {
 	double t_input, t_detect, t_validate, t_output, t_total;
 	int accepted; /* catacal_chain_accept() passed */
 	int forced;   /* refused, written anyway (--force) */
-	int quasi_rc; /* --mirror-tilt: catacal_quasi_fit()'s result */
-	struct catacal_quasi quasi;
-	struct catacal_quasi_fit_report qrep;
 };
 
 static const char *const pnames[CATACAL_NPARAMS] = {"u0", "v0", "k", "alpha", "dx", "dy", "dz",
@@ -348,6 +361,17 @@ static void report_verdict(FILE *f, const struct result *r)
 		        ft->ratio, ft->chi2, ft->dof, ft->nu, ft->p_value, ft->level, ft->min_ratio);
 	else
 		fprintf(f, "  goodness of fit: %s\n", r->ch->fit_note);
+	if (r->ch->quasi_kept && r->ch->fit_svp.tested)
+		fprintf(f, "  (the single-viewpoint model alone: %.3g times the noise, p = %.3g)\n",
+		        r->ch->fit_svp.ratio, r->ch->fit_svp.p_value);
+	if (r->ch->model_note[0])
+		fprintf(f, "  model: %s\n", r->ch->model_note);
+	if (r->ch->lens_note[0])
+		fprintf(f, "  WARNING: %s\n", r->ch->lens_note);
+	else if (r->ch->lens_probed)
+		fprintf(f, "  camera lens probe: no lens called for (best k1 %.3f, k2 %.3f, p = %.2g; "
+		           "a lens below what the data resolve can still bend the rays)\n",
+		        r->ch->lens.k1, r->ch->lens.k2, r->ch->lens.p_value);
 	if (r->accepted)
 		fprintf(f, "  verdict: accepted (physically plausible%s)\n",
 		        ft->tested ? ", and the model explains the data" : "");
@@ -516,27 +540,37 @@ static void report_text(FILE *f, const struct result *r)
 	        1e3 * cr->time_s[CATACAL_CALIB_STAGE_LM], 1e3 * r->t_validate, 1e3 * r->t_output,
 	        1e3 * r->t_total);
 	if (r->cfg->mirror_c_mm > 0.0) {
-		const struct catacal_quasi_fit_report *q = &r->qrep;
+		const struct catacal_quasi_fit_report *q = &r->ch->qrep;
+		const struct catacal_quasi *qq = &r->ch->quasi;
 
 		fprintf(f, "\nquasi-central extension (--mirror-tilt %g mm%s)\n", r->cfg->mirror_c_mm,
 		        r->cfg->pinhole_offset ? ", --pinhole-offset" : "");
-		if (r->quasi_rc != CATACAL_OK) {
-			fprintf(f, "  failed: %s\n", catacal_strerror(r->quasi_rc));
+		if (!r->ch->quasi_tried) {
+			fprintf(f, "  not fitted\n");
+		} else if (r->ch->quasi_rc != CATACAL_OK) {
+			fprintf(f, "  failed: %s\n", catacal_strerror(r->ch->quasi_rc));
 		} else {
 			fprintf(f, "  mirror tilt %.4f deg towards azimuth %.2f deg (x %.4f, y %.4f deg, "
 			           "sd %.4f, %.4f)\n",
-			        hypot(r->quasi.tilt[0], r->quasi.tilt[1]) * DEG,
-			        atan2(-r->quasi.tilt[0], r->quasi.tilt[1]) * DEG, r->quasi.tilt[0] * DEG,
-			        r->quasi.tilt[1] * DEG, q->sd[CATACAL_Q_TILT_X] * DEG,
+			        hypot(qq->tilt[0], qq->tilt[1]) * DEG,
+			        atan2(-qq->tilt[0], qq->tilt[1]) * DEG, qq->tilt[0] * DEG,
+			        qq->tilt[1] * DEG, q->sd[CATACAL_Q_TILT_X] * DEG,
 			        q->sd[CATACAL_Q_TILT_Y] * DEG);
 			if (r->cfg->pinhole_offset)
-				fprintf(f, "  pinhole offset %.4f, %.4f mm (sd %.4f, %.4f)\n", r->quasi.pinhole[0],
-				        r->quasi.pinhole[1], q->sd[CATACAL_Q_PIN_X], q->sd[CATACAL_Q_PIN_Y]);
+				fprintf(f, "  pinhole offset %.4f, %.4f mm (sd %.4f, %.4f)\n", qq->pinhole[0],
+				        qq->pinhole[1], q->sd[CATACAL_Q_PIN_X], q->sd[CATACAL_Q_PIN_Y]);
 			fprintf(f, "  RMS per coordinate %.4f px with the extension, %.4f px single-viewpoint; F = %.4g, "
 			           "p = %.3g: %s\n",
 			        q->rms_px, q->rms_start_px, q->f_stat, q->p_value,
-			        q->keep ? "the data call for the extension (values above)"
-			                : "the single-viewpoint model is kept (values above not used)");
+			        !q->keep ? "the single-viewpoint model is kept (the tilt is not significant)"
+			        : r->ch->quasi_kept ? "the data call for the extension: the calibration is "
+			                              "the quasi-central model (written and exported)"
+			                            : "the data call for the extension, but it does not "
+			                              "explain them either (refused)");
+			if (q->keep)
+				fprintf(f, "  extended model: u0 %.4f, v0 %.4f px, k %.6f, alpha %.4f px, "
+				           "dz %.4f mm\n",
+				        qq->m.u0, qq->m.v0, qq->m.k, qq->m.alpha, qq->m.dz);
 		}
 	}
 }
@@ -594,8 +628,17 @@ static void report_json(FILE *f, const struct result *r)
 	catacal_model_get_params(&r->ch->model, p);
 	catacal_model_get_params(&cr->paper, pp);
 	catacal_model_to_unified(&r->ch->model, &xi, &gamma);
-	fprintf(f, "{\n  \"catacal_calib\": 1,\n  \"version\": ");
-	jstr(f, CATACAL_VERSION_STRING);
+	tool_json_head(f, r->accepted);
+	if (!r->accepted) { /* refused: the same "error" as a failure's (exit status 5 or 6) */
+		fprintf(f, ",\n  \"error\": {\"exit_status\": %d, \"code\": %d, \"code_text\": ",
+		        r->ch->accept_rc == CATACAL_E_SOLVE_POOR_FIT ? TOOL_EXIT_POOR_FIT
+		                                                     : TOOL_EXIT_CALIB,
+		        r->ch->accept_rc);
+		jstr(f, catacal_strerror(r->ch->accept_rc));
+		fprintf(f, ", \"stage\": \"accept\", \"message\": ");
+		jstr(f, r->ch->verdict_msg);
+		fprintf(f, "}");
+	}
 	fprintf(f, ",\n  \"input\": ");
 	jstr(f, r->cfg->points ? r->cfg->points : r->cfg->truth ? r->cfg->truth : r->cfg->image);
 	fprintf(f, ",\n  \"detected\": %s", r->ch->detected ? "true" : "false");
@@ -671,6 +714,51 @@ static void report_json(FILE *f, const struct result *r)
 	        : r->ch->verdict == CATACAL_CHAIN_POOR_FIT ? "poor_fit" : "implausible");
 	fprintf(f, ", \"message\": ");
 	jstr(f, r->ch->verdict_msg);
+	fprintf(f, ", \"model\": ");
+	jstr(f, r->ch->quasi_kept ? "quasi_central" : "single_viewpoint");
+	fprintf(f, ", \"model_note\": ");
+	jstr(f, r->ch->model_note);
+	if (r->ch->quasi_tried && r->ch->quasi_rc == CATACAL_OK) {
+		const struct catacal_quasi *qq = &r->ch->quasi;
+
+		fprintf(f, ", \"quasi\": {\"selected\": %s, \"kept\": %s, \"mirror_c_mm\": ",
+		        r->ch->qrep.keep ? "true" : "false", r->ch->quasi_kept ? "true" : "false");
+		jnum(f, qq->c_mm);
+		fprintf(f, ", \"tilt_rad\": [");
+		jnum(f, qq->tilt[0]);
+		fprintf(f, ", ");
+		jnum(f, qq->tilt[1]);
+		fprintf(f, "], \"pinhole_mm\": [");
+		jnum(f, qq->pinhole[0]);
+		fprintf(f, ", ");
+		jnum(f, qq->pinhole[1]);
+		fprintf(f, "], \"f_stat\": ");
+		jnum(f, r->ch->qrep.f_stat);
+		fprintf(f, ", \"p_value\": ");
+		jnum(f, r->ch->qrep.p_value);
+		fprintf(f, ", \"rms_px\": ");
+		jnum(f, r->ch->qrep.rms_px);
+		fprintf(f, ", \"svp_rms_px\": ");
+		jnum(f, r->ch->qrep.rms_start_px);
+		if (r->ch->quasi_kept && r->ch->fit_svp.tested) {
+			fprintf(f, ", \"svp_fit_ratio\": ");
+			jnum(f, r->ch->fit_svp.ratio);
+		}
+		fprintf(f, "}");
+	}
+	fprintf(f, ", \"lens_warning\": ");
+	jstr(f, r->ch->lens_note);
+	if (r->ch->lens_probed) {
+		fprintf(f, ", \"lens_probe\": {\"k1\": ");
+		jnum(f, r->ch->lens.k1);
+		fprintf(f, ", \"k2\": ");
+		jnum(f, r->ch->lens.k2);
+		fprintf(f, ", \"p_value\": ");
+		jnum(f, r->ch->lens.p_value);
+		fprintf(f, ", \"suspected\": %s, \"ray_max_deg\": ", r->ch->lens.suspected ? "true" : "false");
+		jnum(f, r->ch->lens.ray_max_deg);
+		fprintf(f, "}");
+	}
 	fprintf(f, ", \"fit_tested\": %s", r->ch->fit.tested ? "true" : "false");
 	if (r->ch->fit.tested) {
 		fprintf(f, ", \"fit_ratio\": ");
@@ -759,8 +847,8 @@ static const char *stage_output(struct catacal_file_set *set, const char *target
 	struct catacal_diag diag;
 	const char *staging;
 
-	if (strcmp(target, "-") == 0)
-		return NULL;
+	if (tool_is_std(target))
+		return tool_stage(set, target); /* copied to stdout after the commit */
 	if (catacal_file_set_add(set, target, &staging, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: %s (nothing written)", diag.msg);
 	return staging;
@@ -793,6 +881,8 @@ int main(int argc, char **argv)
 	tool_init(argv[0]);
 	tool_set_usage_status(TOOL_EXIT_USAGE);
 	parse_config(argc, argv, &cfg);
+	cfg.chain.mirror_c_mm = cfg.mirror_c_mm; /* the quasi-central extension in the chain */
+	cfg.chain.pinhole_offset = cfg.pinhole_offset;
 	if (cfg.chain.aspect_rim && (cfg.points || cfg.truth || !cfg.image))
 		tool_fail(TOOL_EXIT_USAGE,
 		          "--aspect rim measures the rim on the IMAGE it detects the pattern in; with "
@@ -802,25 +892,26 @@ int main(int argc, char **argv)
 	r.pat = &pat;
 	t0 = tool_now_s();
 
-	if (cfg.overlay && catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
+	if (cfg.overlay && !tool_is_std(cfg.overlay) &&
+	    catacal_filetype_of_name(cfg.overlay) == CATACAL_FILETYPE_UNKNOWN)
 		tool_fail(TOOL_EXIT_USAGE, "--overlay %s: unknown image file extension: name it .png, "
 		          ".jpg, .jpeg, .pgm, .ppm or .pnm", cfg.overlay);
 
 	/* Stage 1: input */
 	catacal_pattern_default(&pat);
 	has_pattern = cfg.pattern || (!cfg.points && !cfg.truth);
-	if (cfg.pattern && (rc = catacal_pattern_read(cfg.pattern, &pat, &diag)))
-		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
-	if (cfg.image && (rc = catacal_image_read(cfg.image, CATACAL_WANT_GREY8, 0, &img, &diag)))
-		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+	if (cfg.pattern && (rc = catacal_pattern_read(tool_input(cfg.pattern), &pat, &diag)))
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+	if (cfg.image && (rc = tool_read_image(cfg.image, CATACAL_WANT_GREY8, &img, &diag)))
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.points &&
-	    (rc = catacal_points_read(cfg.points, &r.width, &r.height, &pts, &n, &diag)))
-		tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+	    (rc = catacal_points_read(tool_input(cfg.points), &r.width, &r.height, &pts, &n, &diag)))
+		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 	if (cfg.truth) {
 		struct catacal_truth truth;
 
-		if ((rc = catacal_truth_read(cfg.truth, &truth, &diag)))
-			tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
+		if ((rc = catacal_truth_read(tool_input(cfg.truth), &truth, &diag)))
+			tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "input stage: %s", diag.msg);
 		pts = calloc((size_t)(truth.npoints > 0 ? truth.npoints : 1), sizeof *pts);
 		if (!pts)
 			tool_die("input stage: out of memory");
@@ -861,6 +952,8 @@ int main(int argc, char **argv)
 	}
 	if (!r.ch)
 		tool_die("out of memory");
+	tool_json_code(rc);
+	tool_json_stage(catacal_chain_stage_name(r.ch->stage));
 	pts = r.ch->pts;
 	n = r.ch->n;
 	if (rc && r.ch->stage <= CATACAL_CHAIN_POINTS) {
@@ -885,19 +978,10 @@ int main(int argc, char **argv)
 		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_CALIB, "solve: %s",
 		          diag.msg);
 
-	if (cfg.mirror_c_mm > 0.0) {
-		/* the quasi-central extension from the single-viewpoint solution (catacal/quasi.h) */
-		struct catacal_quasi_fit_options qo;
-
-		catacal_quasi_fit_options_default(&qo);
-		qo.fit_pinhole = cfg.pinhole_offset;
-		qo.fit_aspect = cfg.chain.fit_aspect;
-		qo.fit_pattern_tilt = cfg.chain.fit_tilt;
-		catacal_quasi_from_model(&r.quasi, &r.ch->model, cfg.mirror_c_mm);
-		r.quasi_rc = catacal_quasi_fit(r.ch->pts, r.ch->n, &qo, &r.quasi, &r.qrep);
-		if (r.quasi_rc != CATACAL_OK)
-			tool_warn("--mirror-tilt: %s", catacal_strerror(r.quasi_rc));
-	}
+	if (r.ch->quasi_tried && r.ch->quasi_rc != CATACAL_OK)
+		tool_warn("--mirror-tilt: %s", catacal_strerror(r.ch->quasi_rc));
+	if (r.ch->lens_note[0])
+		tool_warn("%s", r.ch->lens_note);
 
 	if (r.ch->xval_note[0])
 		tool_warn("%s", r.ch->xval_note);
@@ -909,6 +993,8 @@ int main(int argc, char **argv)
 	r.t_validate = r.ch->seconds[CATACAL_CHAIN_VALIDATE] + r.ch->seconds[CATACAL_CHAIN_ACCEPT];
 	if (r.ch->cr.refined && r.ch->cr.lm.stop == CATACAL_SOLVE_STOP_MAXITER)
 		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
+	tool_json_stage("output");
+	tool_json_code(0);
 
 	/* Stage 5: output, as a set: every file staged, then all renamed, or none */
 	t = tool_now_s();
@@ -917,21 +1003,23 @@ int main(int argc, char **argv)
 		tool_die("out of memory");
 	if ((r.accepted || r.forced) && (cfg.output || cfg.opencv || cfg.kalibr)) {
 		struct catacal_params params;
+		struct catacal_params_quasi qx;
 		const char *staging;
 
-		catacal_chain_params(r.ch, r.width, r.height, &params);
+		catacal_chain_params_quasi(r.ch, r.width, r.height, &params, &qx);
 		if (cfg.output) {
 			staging = stage_output(set, cfg.output);
-			if (catacal_params_write(staging, &params, &diag))
+			if (catacal_params_write_quasi(staging, &params, &qx, &diag))
 				tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.output, diag.msg);
 			if (r.forced)
 				mark_forced(staging, &r);
 		}
 		if (cfg.opencv &&
-		    catacal_export_opencv(stage_output(set, cfg.opencv), &params, &diag))
+		    catacal_export_opencv_quasi(stage_output(set, cfg.opencv), &params, &qx, &diag))
 			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.opencv, diag.msg);
 		if (cfg.kalibr &&
-		    catacal_export_kalibr(stage_output(set, cfg.kalibr), &params, cfg.rostopic, &diag))
+		    catacal_export_kalibr_quasi(stage_output(set, cfg.kalibr), &params, &qx, cfg.rostopic,
+		                                &diag))
 			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.kalibr, diag.msg);
 	}
 	if (cfg.overlay && write_overlay(cfg.overlay, stage_output(set, cfg.overlay), &img, r.ch->det,
@@ -939,24 +1027,31 @@ int main(int argc, char **argv)
 		tool_fail(TOOL_EXIT_IO, "output stage: overlay %s: %s", cfg.overlay, diag.msg);
 	r.t_output = tool_now_s() - t;
 	r.t_total = tool_now_s() - t0;
-	if (cfg.json && strcmp(cfg.json, "-") != 0)
+	if (cfg.json && !tool_is_std(cfg.json))
 		emit(stage_output(set, cfg.json), report_json, &r);
-	if (cfg.report && strcmp(cfg.report, "-") != 0)
+	if (cfg.report && !tool_is_std(cfg.report))
 		emit(stage_output(set, cfg.report), report_text, &r);
 	if (catacal_file_set_commit(set, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: %s (no output changed)", diag.msg);
 	catacal_file_set_free(set);
-	if (cfg.json && strcmp(cfg.json, "-") == 0)
+	if (cfg.json && !tool_is_std(cfg.json))
+		tool_json_target(NULL, "catacal_calib", 1); /* written: a later failure keeps it */
+	if (tool_flush_stdout())
+		exit(TOOL_EXIT_IO);
+	if (tool_is_std(cfg.json)) {
+		tool_json_target(NULL, "catacal_calib", 1);
 		report_json(stdout, &r);
-	if (cfg.report && strcmp(cfg.report, "-") == 0)
+	}
+	if (tool_is_std(cfg.report))
 		report_text(stdout, &r);
-	else if (!cfg.report && !cfg.quiet)
-		report_text(stdout, &r);
+	else if (!cfg.report && !cfg.quiet && !tool_stdout_taken())
+		report_text(stdout, &r); /* never mixed into an output on stdout */
 
-	catacal_chain_free(r.ch); /* also frees pts */
 	catacal_image_free(&img);
-	if (r.accepted)
+	if (r.accepted) {
+		catacal_chain_free(r.ch); /* also frees pts */
 		return TOOL_EXIT_OK;
+	}
 	if (r.forced)
 		tool_warn("--force: writing a refused calibration (marked as forced): %s",
 		          r.ch->verdict_msg);
@@ -964,5 +1059,6 @@ int main(int argc, char **argv)
 		tool_warn("%s; nothing written%s", r.ch->verdict_msg,
 		          cfg.output || cfg.opencv || cfg.kalibr ? " (the old calibration files are kept)"
 		                                                 : "");
+	catacal_chain_free(r.ch);
 	return accept_rc == CATACAL_E_SOLVE_POOR_FIT ? TOOL_EXIT_POOR_FIT : TOOL_EXIT_CALIB;
 }

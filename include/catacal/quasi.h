@@ -154,14 +154,16 @@ struct catacal_quasi_approx {
 
 /**
  * The best single-viewpoint approximation of @p q for scene points at infinity (what
- * OpenCV's and Kalibr's unified models can hold): u0, v0, k, alpha and a rotation of the
- * frame (a tilted mirror's single-viewpoint frame follows the mirror's axis) fitted by
+ * OpenCV's and Kalibr's unified models can hold): u0, v0, k, alpha, a rotation of the
+ * frame (a tilted mirror's single-viewpoint frame follows the mirror's axis) and the
+ * lens's k1, p1, p2 (the camera is rotated relative to the mirror's axis: a keystone the
+ * radtan terms of both formats take up in part; k2 stays @p q's, 0) fitted by
  * Levenberg-Marquardt so that the single-viewpoint images of the directions of @p q's rays
  * match their pixels, on 12 rings x 48 azimuths between @p r_min_px and @p r_max_px about
  * @p q's centre (px along u; <= 0: 0.15 and 0.9 times the asymptote radius). What is left
  * is the part no single viewpoint explains (the rays leave the mirror at different
  * points), stated in @p out.
- * @param[out] m   the approximation: its intrinsics, @p q's aspect and lens, and the
+ * @param[out] m   the approximation: its intrinsics and lens, @p q's aspect, and the
  *                 pattern's pose in the approximation's frame (psi, tilt_x, tilt_y
  *                 composed with the frame's rotation; Delta is @p q's).
  * @param[out] out its errors against @p q over the same samples.
@@ -235,6 +237,17 @@ CATACAL_API int catacal_lut_read_quasi(const char *path, const struct catacal_qu
                                        struct catacal_lut *lut, int *model_kind,
                                        struct catacal_diag *diag);
 
+/**
+ * catacal_lut_make_file() for the extended model (host): the checks, then
+ * catacal_quasi_lut_build() and catacal_lut_write_quasi(); an aligned @p q is
+ * catacal_lut_make_file() of its model (the same file).
+ * @return catacal_lut_make_file()'s codes or a code of catacal_quasi_check().
+ */
+CATACAL_API int catacal_lut_make_file_quasi(const char *path, const struct catacal_quasi *q,
+                                            const struct catacal_lut_source *src,
+                                            const struct catacal_view *view,
+                                            struct catacal_lut *out, struct catacal_diag *diag);
+
 /** Which parameters a quasi-central fit frees (the 8 of catacal_param always). */
 struct catacal_quasi_fit_options {
 	int fit_tilt;          /**< 1: the mirror tilt (2) */
@@ -254,7 +267,8 @@ struct catacal_quasi_fit_report {
 	double rms_start_px;              /**< same, at the start (usually the SVP solution) */
 	double sd[CATACAL_QUASI_NPARAMS]; /**< Cramér-Rao sd (s^2 (J^T J)^-1), 0 if fixed */
 	double f_stat;                    /**< F statistic of the extension vs the start's fixed
-	                                       extension (the start refitted without it) */
+	                                       extension (the start refitted without it; scaled
+	                                       by catacal_quasi_fit_sources()) */
 	double p_value;                   /**< its p-value */
 	int keep;                         /**< 1: the F-test keeps the extension (p < alpha) */
 };
@@ -277,6 +291,20 @@ CATACAL_API void catacal_quasi_fit_options_default(struct catacal_quasi_fit_opti
 CATACAL_API int catacal_quasi_fit(const struct catacal_point *pts, int n,
                                   const struct catacal_quasi_fit_options *o,
                                   struct catacal_quasi *q, struct catacal_quasi_fit_report *r);
+
+/**
+ * catacal_quasi_fit() with the F-test's error count: @p sources independent errors among
+ * the 2 n coordinates (points on one line or circle share the detector's fit error;
+ * catacal_validate_detect_noise() counts 2 per line and 5 per circle), so the statistic
+ * is F nu / (2 n - p) against F(ext, nu), nu = sources - p (the Satterthwaite scaling
+ * of the goodness-of-fit test, catacal/validate.h). @p sources <= 0 or >= 2 n: 2 n, which
+ * is catacal_quasi_fit(). The report's f_stat and p_value are the scaled ones.
+ * @return as catacal_quasi_fit().
+ */
+CATACAL_API int catacal_quasi_fit_sources(const struct catacal_point *pts, int n,
+                                          const struct catacal_quasi_fit_options *o,
+                                          int sources, struct catacal_quasi *q,
+                                          struct catacal_quasi_fit_report *r);
 
 #ifdef __cplusplus
 }
