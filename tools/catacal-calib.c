@@ -1011,10 +1011,12 @@ int main(int argc, char **argv)
 	else if (!cfg.report && !cfg.quiet)
 		report_text(stdout, &r);
 
-	catacal_chain_free(r.ch); /* also frees pts */
 	catacal_image_free(&img);
-	if (r.accepted)
+	if (r.accepted) {
+		catacal_chain_free(r.ch); /* also frees pts */
 		return TOOL_EXIT_OK;
+	}
+	/* the verdict lives in the chain: warn before it is freed */
 	if (r.forced)
 		tool_warn("--force: writing a refused calibration (marked as forced): %s",
 		          r.ch->verdict_msg);
@@ -1022,5 +1024,6 @@ int main(int argc, char **argv)
 		tool_warn("%s; nothing written%s", r.ch->verdict_msg,
 		          cfg.output || cfg.opencv || cfg.kalibr ? " (the old calibration files are kept)"
 		                                                 : "");
+	catacal_chain_free(r.ch);
 	return accept_rc == CATACAL_E_SOLVE_POOR_FIT ? TOOL_EXIT_POOR_FIT : TOOL_EXIT_CALIB;
 }
