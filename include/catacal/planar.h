@@ -17,17 +17,19 @@
  *    centre and (X_c, Y_c) (a central, axially symmetric camera; the aspect only scales
  *    v), so every view gives a 3 x 3 rank-2 matrix F with m^T F (x, y, 1)^T = 0 whose left
  *    null vector is the centre (Hartley and Kang, "Parameter-free radial distortion
- *    correction with centre of distortion estimation", PAMI 29(8), 2007). All views'
- *    F are stacked and the centre is their common left null vector.
+ *    correction with centre of distortion estimation", PAMI 29(8), 2007). The common left
+ *    null vector of all views' F, then a pattern search on the views' radial misalignment
+ *    from it and from the corners' centroid.
  * 2. Per view, the 2 x 3 "radial" part of the pose [r11 r12 t1; r21 r22 t2] by a linear
  *    fit, completed to a rotation by its orthonormality (two sign candidates), then t3
  *    and a degree-4 polynomial of the radial profile jointly and linearly over all views
- *    (Scaramuzza, Martinelli, Siegwart, IROS 2006, section IV); the candidate with the
- *    smaller residual wins.
- * 3. (xi, gamma) of the unified form of the model from the rays of step 2: gamma in closed
- *    form for each xi, xi by a search on (0, 1).
+ *    (Scaramuzza, Martinelli, Siegwart, IROS 2006, section IV), the signs chosen so that
+ *    elevation grows with the radius and the joint fit is best.
+ * 3. (xi, gamma), and with the lens (k1, k2), from the rays of step 2: linear for each xi,
+ *    xi searched on (0, 1). Every pose again from the model's rays (catacal_planar_pose()).
  * 4. Joint Levenberg-Marquardt over the intrinsics and the 6 V pose parameters (Schur
- *    complement: the normal matrix is never formed whole), with the covariance.
+ *    complement: the normal matrix is never formed whole), with the covariance. With the
+ *    lens fitted it runs from the lens-free and from the lens start; the lower cost wins.
  * 5. Per-view outlier rejection: the view with the largest RMS is dropped while it
  *    exceeds reject_ratio times the median view RMS, and the fit repeated.
  *
@@ -38,10 +40,16 @@
  * The LM parameters: (u0, v0, xi, gamma, aspect, k1, k2, p1, p2) with xi =
  * sqrt(k (k - 2)) / (k - 1) in (0, 1) and gamma = alpha / (k - 1) (model.h), so a mirror
  * close to a paraboloid (k -> infinity) stays a finite parameter and k, alpha (0.99
- * correlated) are not fitted directly.
+ * correlated) are not fitted directly. The lens coefficients of the fit (and of its
+ * covariance) are those on the unified plane x_u = (k - 1) x, OpenCV omnidir's convention:
+ * model.lens = (k1 (k - 1)^2, k2 (k - 1)^4, p1 (k - 1), p2 (k - 1)); the same image, but a
+ * lens that stays finite as the mirror nears a paraboloid (on the pinhole plane the camera's
+ * field shrinks like 1 / (k - 1) and its coefficients grow without bound). The model's
+ * limits (|model.lens k| <= 10, |p| <= 1) bound the fit.
  *
- * Memory: catacal_planar_workspace_bytes() for V views (about 1.4 kB per view); stack
- * below 8 kB. Nothing allocates.
+ * Memory: catacal_planar_workspace_bytes() for V views (1768 bytes per view on x86-64); the
+ * deepest stack is about 10 kB (x86-64 -O2, -fstack-usage: catacal_planar_calibrate() 4.5 kB
+ * calling catacal_planar_pose() 4.2 kB, then the model). Nothing allocates.
  */
 #ifndef CATACAL_PLANAR_H
 #define CATACAL_PLANAR_H
@@ -68,10 +76,10 @@ enum catacal_planar_param {
 	CATACAL_PLANAR_XI = 2,     /**< unified xi = sqrt(k (k - 2)) / (k - 1), in (0, 1) */
 	CATACAL_PLANAR_GAMMA = 3,  /**< gamma = alpha / (k - 1), px */
 	CATACAL_PLANAR_ASPECT = 4, /**< alpha_v / alpha_u */
-	CATACAL_PLANAR_K1 = 5,     /**< lens radial */
-	CATACAL_PLANAR_K2 = 6,     /**< lens radial */
-	CATACAL_PLANAR_P1 = 7,     /**< lens tangential */
-	CATACAL_PLANAR_P2 = 8      /**< lens tangential */
+	CATACAL_PLANAR_K1 = 5,     /**< lens radial, unified plane (k1 / (k - 1)^2 of model.lens) */
+	CATACAL_PLANAR_K2 = 6,     /**< lens radial, unified plane (k2 / (k - 1)^4) */
+	CATACAL_PLANAR_P1 = 7,     /**< lens tangential, unified plane (p1 / (k - 1)) */
+	CATACAL_PLANAR_P2 = 8      /**< lens tangential, unified plane (p2 / (k - 1)) */
 };
 
 /** One corner seen in one view. */
@@ -92,8 +100,7 @@ enum catacal_planar_view_status {
 	CATACAL_PLANAR_VIEW_USED = 0,      /**< in the final fit */
 	CATACAL_PLANAR_VIEW_DISABLED = 1,  /**< the caller left it out (enabled = 0) */
 	CATACAL_PLANAR_VIEW_FEW = 2,       /**< fewer than CATACAL_PLANAR_MIN_CORNERS corners */
-	CATACAL_PLANAR_VIEW_REJECTED = 3,  /**< dropped as an outlier (reject_ratio) */
-	CATACAL_PLANAR_VIEW_NOPOSE = 4     /**< not used, and no pose could be fitted to it */
+	CATACAL_PLANAR_VIEW_REJECTED = 3   /**< dropped as an outlier (reject_ratio) */
 };
 
 /** Per view: input flag and results. */
@@ -104,7 +111,9 @@ struct catacal_planar_view {
 	int corners;    /**< out: its corners in the observations */
 	struct catacal_planar_pose pose; /**< out: pose (fitted with the intrinsics if used,
 	                     on the final intrinsics otherwise); in, with init = 0 */
-	double rms_px;  /**< out: RMS of its 2-D reprojection errors, px (-1: no pose) */
+	double rms_px;  /**< out: RMS of its 2-D reprojection errors, px; -1 when no pose could
+	                     be fitted (a view left out with fewer than 4 corners, or
+	                     degenerate ones: then pose is all 0) */
 	double sd[6];   /**< out: standard deviations of the pose: the rotation as a small
 	                     rotation vector (rad) applied on the left, then t (mm); 0 for
 	                     views not used */
@@ -229,6 +238,48 @@ CATACAL_API int catacal_planar_covariance(const struct catacal_planar_obs *obs, 
                                           double cov[CATACAL_PLANAR_NINTR *
                                                      CATACAL_PLANAR_NINTR],
                                           double sd[CATACAL_PLANAR_NINTR]);
+
+/* ---- host: corner files, allocation, leave-one-view-out ---- */
+
+struct catacal_corner_set;
+
+/**
+ * The observations of a corner set (catacal/corners.h; host): corner (i, j) of view v
+ * becomes {v, i * square_mm, j * square_mm, u, v}, in file order.
+ * @param[out] obs  malloc'd array of *n entries (free()); NULL when *n = 0.
+ * @return CATACAL_OK, CATACAL_E_INVAL, CATACAL_E_CORNERS_SET (catacal_corners_check()
+ *         refused the set, @p diag says where), CATACAL_E_PLANAR_FEW_CORNERS (no corner at
+ *         all) or CATACAL_E_NOMEM.
+ */
+CATACAL_API int catacal_planar_obs_from_corners(const struct catacal_corner_set *s,
+                                                struct catacal_planar_obs **obs, int *n,
+                                                struct catacal_diag *diag);
+
+/**
+ * catacal_planar_calibrate() with its workspace allocated (host); the same arguments and
+ * codes, plus CATACAL_E_NOMEM; @p diag says what failed.
+ */
+CATACAL_API int catacal_planar_run(const struct catacal_planar_obs *obs, int n,
+                                   struct catacal_planar_view *views, int nviews,
+                                   const struct catacal_planar_options *o,
+                                   struct catacal_model *m, struct catacal_planar_report *r,
+                                   struct catacal_diag *diag);
+
+/**
+ * Leave-one-view-out prediction errors (host): for every view whose status in @p views
+ * (the full fit's result) is CATACAL_PLANAR_VIEW_USED, calibrate on the other views
+ * (views left out of the full fit stay out), fit that view's pose on the resulting
+ * intrinsics and take the RMS of its corners (catacal_planar_pose()): the error of
+ * predicting a view the calibration has not seen, given only its pose.
+ * @param[out] pred_px  nviews entries: the RMS, px, or -1 for views not used in the full
+ *                      fit and for folds that failed.
+ * @param[out] folds_failed  how many folds failed (may be NULL).
+ * @return CATACAL_OK (also when some folds failed), CATACAL_E_INVAL or CATACAL_E_NOMEM.
+ */
+CATACAL_API int catacal_planar_lovo(const struct catacal_planar_obs *obs, int n,
+                                    const struct catacal_planar_view *views, int nviews,
+                                    const struct catacal_planar_options *o, double *pred_px,
+                                    int *folds_failed, struct catacal_diag *diag);
 
 #ifdef __cplusplus
 }

@@ -116,6 +116,10 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_PLANAR_SINGULAR:
 		return "the board views do not determine the parameters (singular normal matrix)";
 	case CATACAL_E_CORNERS_SET: return "corner set out of range (board, image size, index or position)";
+	case CATACAL_E_CORNERS_NONE: return "no checkerboard found in the image";
+	case CATACAL_E_CORNERS_PARTIAL: return "only part of the checkerboard found";
+	case CATACAL_E_CORNERS_SIZE: return "the checkerboard found is larger than the board given";
+	case CATACAL_E_CORNERS_OPTIONS: return "corner finder options out of range";
 	default: return "unknown error code";
 	}
 }

@@ -13,6 +13,10 @@
  *   bench_sweep --part K P N M   the scenes of index K mod P only, one raw line each (to
  *                          run a sweep as P processes)
  *   bench_sweep --tables RAW...  the tables of those raw lines
+ *   bench_sweep --heading ... / --heading-mirrored ...  any of the above with a heading
+ *                          mark on the pattern: labels must then agree with no shift
+ *                          (a wrong heading counts every point wrong); mirrored: every
+ *                          image flipped left-right, each should fail with -116
  *
  * Per scene: detection success (the chain's return code), wrong labels (detected points
  * whose nearest truth crossing, after the labelling shift the majority agrees on, is not
@@ -253,7 +257,30 @@ struct outcome {
 	double seconds;
 	int accepted;     /* catacal_chain_accept(), the tools' acceptance: 1 accepted, 0 refused
 	                     (msg says why), -1 not reached */
+	int index;        /* the scene's index in its sweep (--scene I reproduces it) */
 };
+
+/* --heading: the pattern has a heading mark, so the labels must agree with no shift;
+ * --heading-mirrored: and every image is flipped left-right (a mirrored strip) */
+static int heading_mode;
+
+/* Flip an image left-right in place (GREY8 or RGB24). */
+static void flip_image(struct catacal_image *img)
+{
+	int bpp = img->format == CATACAL_PIXFMT_RGB24 ? 3 : 1, x, y, c;
+
+	for (y = 0; y < img->height; y++) {
+		uint8_t *row = img->data + (size_t)y * (size_t)img->stride;
+
+		for (x = 0; x < img->width / 2; x++)
+			for (c = 0; c < bpp; c++) {
+				uint8_t t = row[bpp * x + c];
+
+				row[bpp * x + c] = row[bpp * (img->width - 1 - x) + c];
+				row[bpp * (img->width - 1 - x) + c] = t;
+			}
+	}
+}
 
 /* The labelling shift s (detected line j = true line j + s) the most points agree on. */
 static int label_shift(const struct catacal_truth *t, const struct catacal_point *pts, int n,
@@ -280,7 +307,7 @@ static int label_shift(const struct catacal_truth *t, const struct catacal_point
 		if (nearest[k] >= 0)
 			votes[((t->points[nearest[k]].line - pts[k].line) % nv + nv) % nv]++;
 	}
-	for (k = 1; k < nv; k++)
+	for (k = 1; k < nv && !heading_mode; k++)
 		if (votes[k] > votes[best])
 			best = k;
 	return best;
@@ -334,7 +361,7 @@ static void scene_report(const struct catacal_truth *t, const struct catacal_det
 		        "rms %.3f\n", k, r->circles[k].index, sqrt(r->circles[k].a * r->circles[k].b),
 		        r->circles[k].samples, r->circles[k].inliers, r->circles[k].coverage,
 		        r->circles[k].rms_px);
-	for (q = 0; q < t->npoints; q++) {
+	for (q = 0; pts && q < t->npoints; q++) {
 		const struct catacal_truth_point *tp = &t->points[q];
 
 		if (tp->margin < 1.5)
@@ -363,6 +390,7 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 
 	memset(oc, 0, sizeof *oc);
 	oc->accepted = -1;
+	oc->index = index;
 	memset(&img, 0, sizeof img);
 	memset(&grey, 0, sizeof grey);
 	for (tries = 0; tries < 50; tries++) {
@@ -400,6 +428,8 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 		if (catacal_truth_write(path, &t, &d))
 			fprintf(stderr, "%s\n", d.msg);
 	}
+	if (heading_mode == 2)
+		flip_image(&img);
 	if (img.format == CATACAL_PIXFMT_RGB24) {
 		if (catacal_image_alloc(&grey, CATACAL_PIXFMT_GREY8, img.width, img.height) ||
 		    catacal_image_convert(&img, 255, &grey)) {
@@ -419,6 +449,8 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 		exit(1);
 	}
 	rc = catacal_chain_detect(ch, &img, pat, &co, &d);
+	if (rc && write_to)
+		scene_report(&t, ch->det, NULL, 0, 0, pat->vertical_lines);
 	if (rc) {
 		oc->stage = 1;
 		oc->rc = rc;
@@ -567,11 +599,11 @@ static void failures(const char *name, const struct outcome *oc, int n)
 
 	for (k = 0; k < n; k++)
 		if (oc[k].stage < 3)
-			printf("  %-13s scene %4d: %s failed (%d): %s\n", name, k, stage[oc[k].stage],
-			       oc[k].rc, oc[k].msg);
+			printf("  %-13s scene %4d: %s failed (%d): %s\n", name, oc[k].index,
+			       stage[oc[k].stage], oc[k].rc, oc[k].msg);
 		else if (oc[k].accepted == 0)
-			printf("  %-13s scene %4d: acceptance refused (%d wrong labels): %s\n", name, k,
-			       oc[k].wrong, oc[k].msg);
+			printf("  %-13s scene %4d: acceptance refused (%d wrong labels): %s\n", name,
+			       oc[k].index, oc[k].wrong, oc[k].msg);
 }
 
 /* One outcome as a line of text (--part), and back (--tables). */
@@ -639,6 +671,13 @@ int main(int argc, char **argv)
 	unsigned every = (1u << F_COUNT) - 1u;
 
 	catacal_pattern_default(&pat);
+	if (argc >= 2 && (strcmp(argv[1], "--heading") == 0 ||
+	                  strcmp(argv[1], "--heading-mirrored") == 0)) {
+		heading_mode = strcmp(argv[1], "--heading") == 0 ? 1 : 2;
+		pat.heading_mark = CATACAL_HEADING_DOUBLE;
+		argc--;
+		argv++;
+	}
 	if (argc >= 2 && strcmp(argv[1], "--scene") == 0) {
 		struct outcome oc;
 		unsigned mask = every, seed = SEED;
@@ -734,6 +773,7 @@ int main(int argc, char **argv)
 
 				if (raw_read(line, &g, &idx, &oc))
 					continue;
+				oc.index = idx;
 				if (g < 0 && na < cap / 16)
 					all[na++] = oc;
 				else if (g < F_COUNT && nf[g] < cap / 16)
@@ -749,7 +789,8 @@ int main(int argc, char **argv)
 		row("every factor", all, na);
 		for (f = 0; f < F_COUNT; f++)
 			row(factor_name[f], one[f], nf[f]);
-		printf("\nFailures, with their reasons (scene numbers in the order read):\n");
+		printf("\nFailures, with their reasons (scene numbers: --scene I [FACTOR] reproduces "
+		       "one):\n");
 		failures("every factor", all, na);
 		for (f = 0; f < F_COUNT; f++)
 			failures(factor_name[f], one[f], nf[f]);
