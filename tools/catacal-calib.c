@@ -1052,6 +1052,7 @@ int main(int argc, char **argv)
 		catacal_chain_free(r.ch); /* also frees pts */
 		return TOOL_EXIT_OK;
 	}
+	/* the verdict lives in the chain: warn before it is freed */
 	if (r.forced)
 		tool_warn("--force: writing a refused calibration (marked as forced): %s",
 		          r.ch->verdict_msg);
