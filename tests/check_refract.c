@@ -607,6 +607,41 @@ START_TEST(t_tool_wall)
 }
 END_TEST
 
+/*
+ * The acceptance sees the points through the wall too: a detected render through a 2 mm
+ * wall is accepted with the wall's pattern file (it was refused as a poor fit, 228 times
+ * the noise, when the fit test compared the paper's points instead of their wall
+ * crossings), and refused with the plain pattern, whose model cannot explain it.
+ */
+START_TEST(t_tool_wall_accepted)
+{
+	struct catacal_pattern pat;
+	struct catacal_diag d;
+	char *out = NULL;
+	int rc;
+
+	catacal_pattern_default(&pat);
+	pat.wall_mm = 2.0;
+	ck_assert_int_eq(catacal_pattern_write(tu_tmp("wa.pattern"), &pat, &d), CATACAL_OK);
+	pat.wall_mm = 0.0;
+	ck_assert_int_eq(catacal_pattern_write(tu_tmp("pa.pattern"), &pat, &d), CATACAL_OK);
+	rc = tu_run(&out, "%s/bin/catacal-render -p %s --size 640x480 --centre 319.68,235.86 "
+	            "--alpha 391.44 --noise 2 --blur 0.7 -o %s", BUILD_DIR, tu_tmp("wa.pattern"),
+	            tu_tmp("wa.pgm"));
+	ck_assert_msg(rc == 0, "catacal-render failed: %s", out);
+	free(out);
+	rc = tu_run(&out, "%s/bin/catacal-calib %s -p %s -o %s -q --no-jackknife", BUILD_DIR,
+	            tu_tmp("wa.pgm"), tu_tmp("wa.pattern"), tu_tmp("wa.params"));
+	ck_assert_msg(rc == 0, "with the wall's pattern: exit %d: %s", rc, out);
+	free(out);
+	rc = tu_run(&out, "%s/bin/catacal-calib %s -p %s -o %s -q --no-jackknife", BUILD_DIR,
+	            tu_tmp("wa.pgm"), tu_tmp("pa.pattern"), tu_tmp("pa.params"));
+	ck_assert_msg(rc == 6 && strstr(out, "poor fit"),
+	              "without the wall: exit %d, expected 6 (poor fit): %s", rc, out);
+	free(out);
+}
+END_TEST
+
 Suite *catacal_suite_refract(void);
 Suite *catacal_suite_refract(void)
 {
@@ -623,6 +658,7 @@ Suite *catacal_suite_refract(void)
 	tcase_add_test(tc, t_pattern_file);
 	tcase_add_test(tc, t_invalid);
 	tcase_add_test(tc, t_calib_through_wall);
+	tcase_add_test(tc, t_tool_wall_accepted);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("tool", 60);
 	tcase_add_test(tc, t_tool_wall);

@@ -372,30 +372,50 @@ int catacal_chain_set_points(struct catacal_chain *c, const struct catacal_point
 }
 
 /*
- * Residuals of the calibration. Through a glass wall the model images each point's wall
- * crossing (catacal_wall_refract()), so those are what the residuals compare.
+ * The points as model @p m images them: through a glass wall each point's wall crossing
+ * (catacal_wall_refract(), from m's focus), else the points themselves. *q is c->pts
+ * without a wall, else a copy the caller frees with free_seen().
  */
-static int wall_residuals(struct catacal_chain *c)
+static int seen_points(const struct catacal_chain *c, const struct catacal_model *m,
+		       struct catacal_point **q)
 {
-	const double f[3] = {c->model.dx, c->model.dy, c->model.dz};
-	struct catacal_point *q;
+	const double f[3] = {m->dx, m->dy, m->dz};
 	int i, rc;
 
+	*q = c->pts;
 	if (!(c->wall.thickness_mm > 0.0))
-		return catacal_validate_residuals(&c->model, c->pts, c->n, c->errors, &c->res);
-	q = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *q);
-	if (!q)
+		return CATACAL_OK;
+	*q = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof **q);
+	if (!*q)
 		return CATACAL_E_NOMEM;
 	for (i = 0; i < c->n; i++) {
-		q[i] = c->pts[i];
-		rc = catacal_wall_refract(&c->wall, f, c->pts[i].pw, q[i].pw, NULL, NULL);
+		(*q)[i] = c->pts[i];
+		rc = catacal_wall_refract(&c->wall, f, c->pts[i].pw, (*q)[i].pw, NULL, NULL);
 		if (rc) {
-			free(q);
+			free(*q);
+			*q = NULL;
 			return rc;
 		}
 	}
+	return CATACAL_OK;
+}
+
+static void free_seen(const struct catacal_chain *c, struct catacal_point *q)
+{
+	if (q != c->pts)
+		free(q);
+}
+
+/* Residuals of the calibration: what the model images (seen_points()) against the points. */
+static int wall_residuals(struct catacal_chain *c)
+{
+	struct catacal_point *q;
+	int rc = seen_points(c, &c->model, &q);
+
+	if (rc)
+		return rc;
 	rc = catacal_validate_residuals(&c->model, q, c->n, c->errors, &c->res);
-	free(q);
+	free_seen(c, q);
 	return rc;
 }
 
@@ -767,12 +787,18 @@ void catacal_chain_params_quasi(const struct catacal_chain *c, int width, int he
 static int fit_test_of(const struct catacal_chain *c, const struct catacal_chain_options *o,
 		       const struct catacal_model *m, int nfit, struct catacal_fit_test *ft)
 {
+	struct catacal_point *q;
 	double *vt, *vr;
 	int i, sources = 0, ok = 0;
 
-	if (!c->detected)
-		return o->sigma > 0.0 && catacal_validate_fit_test(m, c->pts, c->n, NULL, NULL,
-								   o->sigma, 0, nfit, ft) == CATACAL_OK;
+	if (seen_points(c, m, &q))
+		return 0;
+	if (!c->detected) {
+		ok = o->sigma > 0.0 && catacal_validate_fit_test(m, q, c->n, NULL, NULL, o->sigma, 0,
+								 nfit, ft) == CATACAL_OK;
+		free_seen(c, q);
+		return ok;
+	}
 	vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
 	vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
 	if (vt && vr &&
@@ -784,9 +810,10 @@ static int fit_test_of(const struct catacal_chain *c, const struct catacal_chain
 		}
 		if (o->noise > 0.0)
 			sources = 0;
-		ok = catacal_validate_fit_test(m, c->pts, c->n, vt, vr, 0.0, sources, nfit, ft) ==
+		ok = catacal_validate_fit_test(m, q, c->n, vt, vr, 0.0, sources, nfit, ft) ==
 		     CATACAL_OK;
 	}
+	free_seen(c, q);
 	free(vt);
 	free(vr);
 	return ok;
@@ -845,16 +872,20 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 				    int width, int height, const struct catacal_pattern *pat)
 {
 	struct catacal_diag diag;
+	struct catacal_point *q; /* what the model images: through the glass wall */
 	double *vt = NULL, *vr = NULL;
 	int rc, i, sources = 0, nfit = c->cr.refined && c->cr.lm.nfit > 0 ? c->cr.lm.nfit : 0;
 
 	c->verdict = CATACAL_CHAIN_ACCEPTED;
 	c->verdict_msg[0] = c->fit_note[0] = '\0';
 	memset(&c->fit, 0, sizeof c->fit);
+	if ((rc = seen_points(c, &c->model, &q)))
+		return rc;
 	rc = catacal_validate_plausible(&c->model, width, height, pat, &diag);
 	if (!rc)
-		rc = catacal_validate_labels(&c->model, c->pts, c->n, NULL, NULL, &diag);
+		rc = catacal_validate_labels(&c->model, q, c->n, NULL, NULL, &diag);
 	if (rc) {
+		free_seen(c, q);
 		c->verdict = CATACAL_CHAIN_IMPLAUSIBLE;
 		snprintf(c->verdict_msg, sizeof c->verdict_msg,
 			 "%s: the points do not determine a real camera (check that they come "
@@ -883,10 +914,10 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 		}
 		if (o->noise > 0.0)
 			sources = 0; /* the added noise is independent for every coordinate */
-		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, vt, vr, 0.0, sources, nfit,
+		rc = catacal_validate_fit_test(&c->model, q, c->n, vt, vr, 0.0, sources, nfit,
 					       &c->fit);
 	} else if (o->sigma > 0.0) {
-		rc = catacal_validate_fit_test(&c->model, c->pts, c->n, NULL, NULL, o->sigma, 0, nfit,
+		rc = catacal_validate_fit_test(&c->model, q, c->n, NULL, NULL, o->sigma, 0, nfit,
 					       &c->fit);
 	} else {
 		snprintf(c->fit_note, sizeof c->fit_note,
@@ -912,11 +943,13 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 			 c->fit.min_ratio);
 		free(vt);
 		free(vr);
+		free_seen(c, q);
 		return CATACAL_E_SOLVE_POOR_FIT;
 	}
 out:
 	free(vt);
 	free(vr);
+	free_seen(c, q);
 	return CATACAL_OK;
 }
 
