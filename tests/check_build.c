@@ -172,6 +172,31 @@ START_TEST(t_exports)
 }
 END_TEST
 
+/* The converse of t_exports: every global symbol libcatacal.a defines is either exported by
+ * libcatacal.so or spelt catacal__ (an internal, STYLE.md 1), so that a reader tells the API
+ * from the internals at the call site. */
+START_TEST(t_exports_converse)
+{
+	char *out;
+	int rc, n;
+
+	rc = tu_run(&out, "nm -g --defined-only '%s'/libcatacal.a | awk 'NF == 3 && $2 ~ /[TDRB]/ "
+	            "{ print $3 }' | sort -u > '%s' && nm -D --defined-only '%s'/libcatacal.so | "
+	            "awk 'NF == 3 { print $3 }' | sort -u > '%s' && wc -l < '%s'",
+	            BUILD_DIR, tu_tmp("archive"), BUILD_DIR, tu_tmp("exports"), tu_tmp("archive"));
+	ck_assert_int_eq(rc, 0);
+	n = atoi(out);
+	free(out);
+	ck_assert_int_gt(n, 100); /* nm saw the archive */
+	rc = tu_run(&out, "comm -23 '%s' '%s' | grep -v '^catacal__'", tu_tmp("archive"),
+	            tu_tmp("exports"));
+	ck_assert_msg(rc == 1, "global symbols of libcatacal.a neither exported nor catacal__:\n%s",
+	              out);
+	printf("exports converse: %d global symbols in libcatacal.a, all exported or catacal__\n", n);
+	free(out);
+}
+END_TEST
+
 /* The layer graph (tests/layers.sh): nothing includes from or links to a layer above it,
  * and firmware and tools use the library's public headers and exports only. The known
  * violations being removed are in tests/layers.allow, printed here at every run. */
@@ -397,6 +422,7 @@ Suite *catacal_suite_build(void)
 	tcase_add_test(tc, t_core_freestanding);
 	tcase_add_test(tc, t_core_cross_compiles);
 	tcase_add_test(tc, t_exports);
+	tcase_add_test(tc, t_exports_converse);
 	tcase_add_test(tc, t_strerror);
 	tcase_add_test(tc, t_layers);
 	tcase_add_test(tc, t_layers_fails);

@@ -16,7 +16,7 @@
 /* A random SPD matrix M = B B^T + n I. */
 static void random_spd(struct catacal_rng *r, double *m, int n)
 {
-	double b[CATACAL_LA_MAX * CATACAL_LA_MAX];
+	double b[CATACAL__LA_MAX * CATACAL__LA_MAX];
 	int i, j, k;
 
 	for (i = 0; i < n * n; i++)
@@ -37,7 +37,7 @@ START_TEST(t_cholesky_solve_inverse)
 	int n, trial;
 
 	catacal_rng_seed(&r, 3);
-	for (n = 1; n <= CATACAL_LA_MAX; n++)
+	for (n = 1; n <= CATACAL__LA_MAX; n++)
 		for (trial = 0; trial < 20; trial++) {
 			double m[256], l[256], inv[256], x[16], b[16], g[256], bb[16];
 			int i, j, k;
@@ -51,18 +51,18 @@ START_TEST(t_cholesky_solve_inverse)
 					b[i] += m[i * n + j] * x[j];
 			}
 			memcpy(l, m, sizeof(double) * n * n);
-			ck_assert_int_eq(catacal_la_cholesky(l, n), 0);
+			ck_assert_int_eq(catacal__la_cholesky(l, n), 0);
 			memcpy(bb, b, sizeof(double) * n);
-			catacal_la_cholesky_solve(l, n, bb);
+			catacal__la_cholesky_solve(l, n, bb);
 			for (i = 0; i < n; i++)
 				ck_assert_double_eq_tol(bb[i], x[i], 1e-10);
 			memcpy(g, m, sizeof(double) * n * n);
 			memcpy(bb, b, sizeof(double) * n);
-			ck_assert_int_eq(catacal_la_solve(g, n, bb), 0);
+			ck_assert_int_eq(catacal__la_solve(g, n, bb), 0);
 			for (i = 0; i < n; i++)
 				ck_assert_double_eq_tol(bb[i], x[i], 1e-10);
 			memcpy(inv, m, sizeof(double) * n * n);
-			ck_assert_int_eq(catacal_la_spd_inverse(inv, n), 0);
+			ck_assert_int_eq(catacal__la_spd_inverse(inv, n), 0);
 			for (i = 0; i < n; i++)
 				for (j = 0; j < n; j++) {
 					double s = 0;
@@ -79,10 +79,10 @@ START_TEST(t_singular)
 {
 	double a[4] = {1, 2, 2, 4}, b[2] = {1, 2}, c[4] = {1, 2, 2, 4};
 
-	ck_assert_int_eq(catacal_la_solve(a, 2, b), -1);
-	ck_assert_int_eq(catacal_la_cholesky(c, 2), -1);
-	ck_assert_int_eq(catacal_la_cholesky(c, 0), -1);
-	ck_assert_int_eq(catacal_la_cholesky(c, CATACAL_LA_MAX + 1), -1);
+	ck_assert_int_eq(catacal__la_solve(a, 2, b), -1);
+	ck_assert_int_eq(catacal__la_cholesky(c, 2), -1);
+	ck_assert_int_eq(catacal__la_cholesky(c, 0), -1);
+	ck_assert_int_eq(catacal__la_cholesky(c, CATACAL__LA_MAX + 1), -1);
 }
 END_TEST
 
@@ -92,7 +92,7 @@ START_TEST(t_eigen)
 	int n, trial;
 
 	catacal_rng_seed(&r, 4);
-	for (n = 1; n <= CATACAL_LA_MAX; n++)
+	for (n = 1; n <= CATACAL__LA_MAX; n++)
 		for (trial = 0; trial < 20; trial++) {
 			double m[256], a[256], w[16], v[256];
 			int i, j, k;
@@ -101,7 +101,7 @@ START_TEST(t_eigen)
 			for (i = 0; i < n; i++) /* make it indefinite too */
 				m[i * n + i] -= 1.5 * n;
 			memcpy(a, m, sizeof(double) * n * n);
-			ck_assert_int_eq(catacal_la_sym_eigen(a, n, w, v), 0);
+			ck_assert_int_eq(catacal__la_sym_eigen(a, n, w, v), 0);
 			for (k = 0; k < n; k++) {
 				if (k > 0)
 					ck_assert(w[k] >= w[k - 1]);

@@ -8,11 +8,11 @@
 
 #include "cmath.h"
 
-int catacal_la_cholesky(double *a, int n)
+int catacal__la_cholesky(double *a, int n)
 {
 	int i, j, k;
 
-	if (n < 1 || n > CATACAL_LA_MAX)
+	if (n < 1 || n > CATACAL__LA_MAX)
 		return -1;
 	for (j = 0; j < n; j++) {
 		double d = a[j * n + j];
@@ -36,7 +36,7 @@ int catacal_la_cholesky(double *a, int n)
 	return 0;
 }
 
-void catacal_la_cholesky_solve(const double *l, int n, double *b)
+void catacal__la_cholesky_solve(const double *l, int n, double *b)
 {
 	int i, k;
 
@@ -56,21 +56,21 @@ void catacal_la_cholesky_solve(const double *l, int n, double *b)
 	}
 }
 
-int catacal_la_spd_inverse(double *a, int n)
+int catacal__la_spd_inverse(double *a, int n)
 {
-	double l[CATACAL_LA_MAX * CATACAL_LA_MAX], col[CATACAL_LA_MAX];
+	double l[CATACAL__LA_MAX * CATACAL__LA_MAX], col[CATACAL__LA_MAX];
 	int i, j;
 
-	if (n < 1 || n > CATACAL_LA_MAX)
+	if (n < 1 || n > CATACAL__LA_MAX)
 		return -1;
 	for (i = 0; i < n * n; i++)
 		l[i] = a[i];
-	if (catacal_la_cholesky(l, n))
+	if (catacal__la_cholesky(l, n))
 		return -1;
 	for (j = 0; j < n; j++) {
 		for (i = 0; i < n; i++)
 			col[i] = i == j ? 1.0 : 0.0;
-		catacal_la_cholesky_solve(l, n, col);
+		catacal__la_cholesky_solve(l, n, col);
 		for (i = 0; i < n; i++)
 			a[i * n + j] = col[i];
 	}
@@ -81,12 +81,12 @@ int catacal_la_spd_inverse(double *a, int n)
 	return 0;
 }
 
-int catacal_la_solve(double *a, int n, double *b)
+int catacal__la_solve(double *a, int n, double *b)
 {
 	int i, j, k;
 	double scale = 0.0;
 
-	if (n < 1 || n > CATACAL_LA_MAX)
+	if (n < 1 || n > CATACAL__LA_MAX)
 		return -1;
 	for (i = 0; i < n * n; i++)
 		scale = cc_fabs(a[i]) > scale ? cc_fabs(a[i]) : scale;
@@ -133,11 +133,11 @@ int catacal_la_solve(double *a, int n, double *b)
 	return 0;
 }
 
-int catacal_la_sym_eigen(double *a, int n, double *w, double *v)
+int catacal__la_sym_eigen(double *a, int n, double *w, double *v)
 {
 	int i, j, k, sweep;
 
-	if (n < 1 || n > CATACAL_LA_MAX)
+	if (n < 1 || n > CATACAL__LA_MAX)
 		return -1;
 	for (i = 0; i < n; i++)
 		for (j = 0; j < n; j++)
@@ -211,7 +211,7 @@ int catacal_la_sym_eigen(double *a, int n, double *w, double *v)
 	return 0;
 }
 
-void catacal_la_accumulate(double *ata, double *atb, const double *row, double y, double wt,
+void catacal__la_accumulate(double *ata, double *atb, const double *row, double y, double wt,
                            int n)
 {
 	int i, j;

@@ -753,7 +753,7 @@ int catacal_lut_build(const struct catacal_model *m, const struct catacal_lut_so
 	enc_init(&e, m, src, fb);
 #ifdef PLANAR_AVX2
 	if (view->kind == CATACAL_VIEW_PERSPECTIVE || view->kind == CATACAL_VIEW_GROUND)
-		simd = cc_x86_avx512() ? 2 : cc_remap_x86_best() == CATACAL_SIMD_AVX2;
+		simd = catacal__x86_avx512() ? 2 : catacal__remap_x86_best() == CATACAL_SIMD_AVX2;
 #endif
 
 	if (catacal_model_has_lens(m))

@@ -188,7 +188,7 @@ static int rot_nearest(double r[9])
 				s += r[l * 3 + i] * r[l * 3 + j];
 			mtm[i * 3 + j] = s;
 		}
-	if (catacal_la_sym_eigen(mtm, 3, w, v) != 0 || !(w[0] > 1e-12 * w[2]))
+	if (catacal__la_sym_eigen(mtm, 3, w, v) != 0 || !(w[0] > 1e-12 * w[2]))
 		return -1;
 	for (i = 0; i < 3; i++)
 		for (j = 0; j < 3; j++) {
@@ -407,10 +407,10 @@ static int obs_check(const struct catacal_planar_obs *obs, int n, int nviews)
 /* Smallest eigenvector of a symmetric n x n matrix (destroyed). @return 0 or -1. */
 static int smallest_eigvec(double *a, int n, double *vec, double *w0, double *w1)
 {
-	double w[CATACAL_LA_MAX], v[CATACAL_LA_MAX * CATACAL_LA_MAX];
+	double w[CATACAL__LA_MAX], v[CATACAL__LA_MAX * CATACAL__LA_MAX];
 	int i;
 
-	if (catacal_la_sym_eigen(a, n, w, v) != 0)
+	if (catacal__la_sym_eigen(a, n, w, v) != 0)
 		return -1;
 	for (i = 0; i < n; i++)
 		vec[i] = v[i * n];
@@ -449,8 +449,8 @@ static int pose_lm(const struct catacal_planar_obs *obs, int n, int view,
 				double e[2] = {obs[i].u - px[0], obs[i].v - px[1]};
 
 				ssr += e[0] * e[0] + e[1] * e[1];
-				catacal_la_accumulate(c, g, jp, e[0], 1.0, 6);
-				catacal_la_accumulate(c, g, jp + 6, e[1], 1.0, 6);
+				catacal__la_accumulate(c, g, jp, e[0], 1.0, 6);
+				catacal__la_accumulate(c, g, jp + 6, e[1], 1.0, 6);
 			}
 			cnt++;
 		}
@@ -461,12 +461,12 @@ static int pose_lm(const struct catacal_planar_obs *obs, int n, int view,
 			memcpy(l, c, sizeof l);
 			for (a = 0; a < 6; a++)
 				l[a * 6 + a] += lambda * (c[a * 6 + a] > 0.0 ? c[a * 6 + a] : 1.0);
-			if (catacal_la_cholesky(l, 6) != 0) {
+			if (catacal__la_cholesky(l, 6) != 0) {
 				lambda *= 10.0;
 				continue;
 			}
 			memcpy(d, g, sizeof d);
-			catacal_la_cholesky_solve(l, 6, d);
+			catacal__la_cholesky_solve(l, 6, d);
 			rot_left(d, r, rn);
 			for (b = 0; b < 3; b++)
 				tn[b] = t[b] + d[3 + b];
@@ -566,7 +566,7 @@ int catacal_planar_pose(const struct catacal_planar_obs *obs, int n, int view,
 				row[a2 * 3 + b] = d[a1] * p[b];
 				row[a1 * 3 + b] = -d[a2] * p[b];
 			}
-			catacal_la_accumulate(ata, atb, row, 0.0, 1.0, 9);
+			catacal__la_accumulate(ata, atb, row, 0.0, 1.0, 9);
 		}
 	}
 	if (smallest_eigvec(ata, 9, hh, NULL, NULL) != 0)
@@ -649,7 +649,7 @@ static int radial_fit(const struct catacal_planar_obs *obs, int n, int view, dou
 		row[3] = mu * x;
 		row[4] = mu * y;
 		row[5] = mu;
-		catacal_la_accumulate(ata, atb, row, 0.0, 1.0, 6);
+		catacal__la_accumulate(ata, atb, row, 0.0, 1.0, 6);
 		cnt++;
 	}
 	if (cnt < 6 || smallest_eigvec(ata, 6, h, &w0, &w1) != 0 || !(w1 > 0.0))
@@ -753,7 +753,7 @@ static int init_centre(const struct catacal_planar_obs *obs, int n, struct vstat
 			for (a = 0; a < 3; a++)
 				for (b = 0; b < 3; b++)
 					row[a * 3 + b] = m3[a] * p3[b];
-			catacal_la_accumulate(ata, atb, row, 0.0, 1.0, 9);
+			catacal__la_accumulate(ata, atb, row, 0.0, 1.0, 9);
 		}
 		if (smallest_eigvec(ata, 9, f, NULL, NULL) != 0)
 			continue;
@@ -883,7 +883,7 @@ static void poly_accumulate(const struct catacal_planar_obs *obs, int n, int vie
 		row[2] = -rho * q * q * q / rr;
 		row[3] = -rho * q * q * q * q / rr;
 		row[4] = 1.0;
-		catacal_la_accumulate(ata, atb, row, -z0, 1.0, 5);
+		catacal__la_accumulate(ata, atb, row, -z0, 1.0, 5);
 		*yy += z0 * z0;
 	}
 }
@@ -953,7 +953,7 @@ static double joint_poly(const struct catacal_planar_obs *obs, int n, struct vst
 		total += yy - atb[4] * atb[4] / ata[24];
 	}
 	memcpy(bcoef, nbr, sizeof bcoef);
-	if (catacal_la_solve(nbb, 4, bcoef) != 0)
+	if (catacal__la_solve(nbb, 4, bcoef) != 0)
 		return 1e300;
 	for (a = 0; a < 4; a++)
 		total -= nbr[a] * bcoef[a];
@@ -1005,7 +1005,7 @@ static double xi_cost(const struct catacal_planar_obs *obs, int n, const struct 
 		row[0] = g;
 		row[1] = g * g * g;
 		row[2] = g * g * g * g * g;
-		catacal_la_accumulate(ata, atb, row, rr, 1.0, nl);
+		catacal__la_accumulate(ata, atb, row, rr, 1.0, nl);
 		srr += rr * rr;
 	}
 	memcpy(a, ata, sizeof a);
@@ -1014,7 +1014,7 @@ static double xi_cost(const struct catacal_planar_obs *obs, int n, const struct 
 		if (!(ata[0] > 0.0))
 			return 1e300;
 		x[0] = atb[0] / ata[0];
-	} else if (catacal_la_solve(a, nl, x) != 0) {
+	} else if (catacal__la_solve(a, nl, x) != 0) {
 		return 1e300;
 	}
 	if (!(x[0] > 0.0))
@@ -1125,7 +1125,7 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 			double b3[3] = {atb[0], atb[1], atb[4]};
 
 			k = 0;
-			if (catacal_la_solve(a3, 3, b3) == 0) {
+			if (catacal__la_solve(a3, 3, b3) == 0) {
 				tc[0][2] = b3[2];
 				k = elevation_slope(obs, n, v, rc[0], tc[0], centre) < 0.0;
 			}
@@ -1233,8 +1233,8 @@ static int build(const struct catacal_planar_obs *obs, int n, struct vstate *vs,
 			for (j = 0; j < NI; j++)
 				if (!fit[j])
 					jr[j] = 0.0;
-			catacal_la_accumulate(a, ga, jr, e[k], 1.0, NI);
-			catacal_la_accumulate(s->c, s->g, pr, e[k], 1.0, 6);
+			catacal__la_accumulate(a, ga, jr, e[k], 1.0, NI);
+			catacal__la_accumulate(s->c, s->g, pr, e[k], 1.0, 6);
 			for (j = 0; j < NI; j++)
 				for (l = 0; l < 6; l++)
 					s->b[j * 6 + l] += jr[j] * pr[l];
@@ -1277,19 +1277,19 @@ static int schur_solve(struct vstate *vs, int nviews, const double a[NI * NI],
 		memcpy(p->l, p->c, sizeof p->l);
 		for (i = 0; i < 6; i++)
 			p->l[i * 6 + i] += lambda * p->l[i * 6 + i];
-		if (catacal_la_cholesky(p->l, 6) != 0)
+		if (catacal__la_cholesky(p->l, 6) != 0)
 			return -1;
 		for (j = 0; j < NI; j++) { /* y = c^-1 b^T, column j */
 			double col[6];
 
 			for (l = 0; l < 6; l++)
 				col[l] = p->b[j * 6 + l];
-			catacal_la_cholesky_solve(p->l, 6, col);
+			catacal__la_cholesky_solve(p->l, 6, col);
 			for (l = 0; l < 6; l++)
 				p->y[l * NI + j] = col[l];
 		}
 		memcpy(z, p->g, sizeof z);
-		catacal_la_cholesky_solve(p->l, 6, z);
+		catacal__la_cholesky_solve(p->l, 6, z);
 		for (i = 0; i < NI; i++) {
 			if (!fit[i])
 				continue;
@@ -1308,10 +1308,10 @@ static int schur_solve(struct vstate *vs, int nviews, const double a[NI * NI],
 	}
 	if (s_out)
 		memcpy(s_out, s, sizeof s);
-	if (catacal_la_cholesky(s, NI) != 0)
+	if (catacal__la_cholesky(s, NI) != 0)
 		return -1;
 	memcpy(da, rhs, sizeof rhs);
-	catacal_la_cholesky_solve(s, NI, da);
+	catacal__la_cholesky_solve(s, NI, da);
 	for (v = 0; v < nviews; v++) {
 		struct vstate *p = &vs[v];
 
@@ -1324,7 +1324,7 @@ static int schur_solve(struct vstate *vs, int nviews, const double a[NI * NI],
 				acc -= p->b[j * 6 + l] * da[j];
 			p->d[l] = acc;
 		}
-		catacal_la_cholesky_solve(p->l, 6, p->d);
+		catacal__la_cholesky_solve(p->l, 6, p->d);
 	}
 	return 0;
 }
@@ -1465,7 +1465,7 @@ static int covariance(const struct catacal_planar_obs *obs, int n, struct vstate
 		return rc;
 	if (schur_solve(vs, nviews, a, ga, fit, 0.0, da, s) != 0)
 		return CATACAL_E_PLANAR_SINGULAR;
-	if (catacal_la_spd_inverse(s, NI) != 0)
+	if (catacal__la_spd_inverse(s, NI) != 0)
 		return CATACAL_E_PLANAR_SINGULAR;
 	for (i = 0; i < NI; i++)
 		for (j = 0; j < NI; j++)
@@ -1481,7 +1481,7 @@ static int covariance(const struct catacal_planar_obs *obs, int n, struct vstate
 			double e[6] = {0, 0, 0, 0, 0, 0}, acc;
 
 			e[l] = 1.0;
-			catacal_la_cholesky_solve(p->l, 6, e);
+			catacal__la_cholesky_solve(p->l, 6, e);
 			acc = e[l];
 			for (i = 0; i < NI; i++)
 				for (j = 0; j < NI; j++)

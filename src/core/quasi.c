@@ -606,8 +606,8 @@ static double approx_cost(const struct catacal_quasi *q, double r_min, double r_
 					row[0][k] = (a[0] - b[0]) / (2.0 * hl);
 					row[1][k] = (a[1] - b[1]) / (2.0 * hl);
 				}
-				catacal_la_accumulate(ata, atb, row[0], u - px[0], 1.0, NA);
-				catacal_la_accumulate(ata, atb, row[1], v - px[1], 1.0, NA);
+				catacal__la_accumulate(ata, atb, row[0], u - px[0], 1.0, NA);
+				catacal__la_accumulate(ata, atb, row[1], v - px[1], 1.0, NA);
 			}
 			ns++;
 		}
@@ -686,8 +686,8 @@ int catacal_quasi_svp_approx(const struct catacal_quasi *q, double r_min_px, dou
 				a[(NA + 1) * i] *= 1.0 + lambda;
 				b[i] = atb[i];
 			}
-			if (catacal_la_cholesky(a, NA) == 0) {
-				catacal_la_cholesky_solve(a, NA, b);
+			if (catacal__la_cholesky(a, NA) == 0) {
+				catacal__la_cholesky_solve(a, NA, b);
 				t = cur;
 				catacal_model_get_params_ext(&t, p);
 				for (i = 0; i < 6; i++)
@@ -994,8 +994,8 @@ static int lm(const struct catacal_point *pts, int n, const int *idx, int nf, in
 			rc = jacobian_cols(q, pts[i].pw, idx, nf, jp, px);
 			if (rc != CATACAL_OK)
 				return rc;
-			catacal_la_accumulate(ata, atb, jp, pts[i].px[0] - px[0], 1.0, nf);
-			catacal_la_accumulate(ata, atb, jp + nf, pts[i].px[1] - px[1], 1.0, nf);
+			catacal__la_accumulate(ata, atb, jp, pts[i].px[0] - px[0], 1.0, nf);
+			catacal__la_accumulate(ata, atb, jp + nf, pts[i].px[1] - px[1], 1.0, nf);
 		}
 		ok = 0;
 		while (lambda < 1e10) {
@@ -1007,8 +1007,8 @@ static int lm(const struct catacal_point *pts, int n, const int *idx, int nf, in
 				a[i * nf + i] *= 1.0 + lambda;
 				b[i] = atb[i];
 			}
-			if (catacal_la_cholesky(a, nf) == 0) {
-				catacal_la_cholesky_solve(a, nf, b);
+			if (catacal__la_cholesky(a, nf) == 0) {
+				catacal__la_cholesky_solve(a, nf, b);
 				catacal_quasi_get_params(q, p);
 				for (i = 0; i < nf; i++)
 					p[idx[i]] += b[i];
@@ -1042,8 +1042,8 @@ static int lm(const struct catacal_point *pts, int n, const int *idx, int nf, in
 		rc = jacobian_cols(q, pts[i].pw, idx, nf, jp, px);
 		if (rc != CATACAL_OK)
 			return rc;
-		catacal_la_accumulate(ata, atb, jp, 0.0, 1.0, nf);
-		catacal_la_accumulate(ata, atb, jp + nf, 0.0, 1.0, nf);
+		catacal__la_accumulate(ata, atb, jp, 0.0, 1.0, nf);
+		catacal__la_accumulate(ata, atb, jp + nf, 0.0, 1.0, nf);
 	}
 	for (i = 0; i < nf; i++)
 		for (j = 0; j < nf; j++)
@@ -1134,7 +1134,7 @@ int catacal_quasi_fit_sources(const struct catacal_point *pts, int n,
 	r->iterations = it0 + it1;
 	r->nfree = nf;
 	r->rms_px = cc_sqrt(ssr1 / (2.0 * n));
-	if (catacal_la_spd_inverse(ata, nf))
+	if (catacal__la_spd_inverse(ata, nf))
 		return CATACAL_E_SOLVE_SINGULAR;
 	s2 = ssr1 / (2 * n - nf);
 	for (i = 0; i < nf; i++)

@@ -20,11 +20,11 @@
  */
 static enum catacal_simd best_variant(void)
 {
-	enum catacal_simd s = cc_remap_x86_best();
+	enum catacal_simd s = catacal__remap_x86_best();
 
 	if (s != CATACAL_SIMD_NONE)
 		return s;
-	if (cc_remap_neon_compiled())
+	if (catacal__remap_neon_compiled())
 		return CATACAL_SIMD_NEON;
 	return CATACAL_SIMD_NONE;
 }
@@ -54,8 +54,8 @@ int catacal_simd_compiled(enum catacal_simd s)
 	case CATACAL_SIMD_AUTO:
 	case CATACAL_SIMD_NONE: return 1;
 	case CATACAL_SIMD_SSE2:
-	case CATACAL_SIMD_AVX2: return cc_remap_x86_compiled(s);
-	case CATACAL_SIMD_NEON: return cc_remap_neon_compiled();
+	case CATACAL_SIMD_AVX2: return catacal__remap_x86_compiled(s);
+	case CATACAL_SIMD_NEON: return catacal__remap_neon_compiled();
 	}
 	return 0;
 }
@@ -411,7 +411,7 @@ static void yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, 
 	}
 }
 
-cc_row_fn cc_remap_c_kernel(enum cc_kind kind)
+cc_row_fn catacal__remap_c_kernel(enum cc_kind kind)
 {
 	switch (kind) {
 	case CC_G8_NEAREST: return g8_nearest;
@@ -476,12 +476,12 @@ static cc_row_fn pick(enum catacal_simd s, enum cc_kind kind, size_t stride)
 	s = resolve(s);
 	switch (s) {
 	case CATACAL_SIMD_SSE2:
-	case CATACAL_SIMD_AVX2: fn = cc_remap_x86_kernel(s, kind, stride); break;
-	case CATACAL_SIMD_NEON: fn = cc_remap_neon_kernel(kind, stride); break;
+	case CATACAL_SIMD_AVX2: fn = catacal__remap_x86_kernel(s, kind, stride); break;
+	case CATACAL_SIMD_NEON: fn = catacal__remap_neon_kernel(kind, stride); break;
 	case CATACAL_SIMD_AUTO:
 	case CATACAL_SIMD_NONE: break;
 	}
-	return fn ? fn : cc_remap_c_kernel(kind);
+	return fn ? fn : catacal__remap_c_kernel(kind);
 }
 
 int catacal_remap_rows(const struct catacal_lut *lut, const struct catacal_image *src,

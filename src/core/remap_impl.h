@@ -58,24 +58,24 @@ enum cc_kind {
 };
 
 /* the portable kernels (remap.c) */
-cc_row_fn cc_remap_c_kernel(enum cc_kind kind);
+cc_row_fn catacal__remap_c_kernel(enum cc_kind kind);
 
 /*
  * The SIMD kernel of a kind for a source stride, or NULL when the variant has none (the
  * C kernel is then used). Defined in remap_x86.c and remap_neon.c; they return NULL for
  * variants not compiled into this build.
  */
-cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride);
-cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride);
+cc_row_fn catacal__remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride);
+cc_row_fn catacal__remap_neon_kernel(enum cc_kind kind, size_t stride);
 
 /* the best x86 variant this CPU and OS run (CPUID, XGETBV), or CATACAL_SIMD_NONE */
-enum catacal_simd cc_remap_x86_best(void);
+enum catacal_simd catacal__remap_x86_best(void);
 
 /* 1 if this CPU and OS run AVX-512 F, DQ and VL (the table builders' rows) */
-int cc_x86_avx512(void);
+int catacal__x86_avx512(void);
 
 /* 1 if this build has the variant */
-int cc_remap_x86_compiled(enum catacal_simd simd);
-int cc_remap_neon_compiled(void);
+int catacal__remap_x86_compiled(enum catacal_simd simd);
+int catacal__remap_neon_compiled(void);
 
 #endif /* CATACAL_CORE_REMAP_IMPL_H */

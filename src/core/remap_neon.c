@@ -89,7 +89,7 @@ static CC_ALWAYS_INLINE void neon_bilinear(const struct cc_rk *k, const uint32_t
 		vst1_u8(out + i, vmovn_u16(vcombine_u16(vmovn_u32(rlo), vmovn_u32(rhi))));
 	}
 	if (i < n)
-		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR)(k, e + i, n - i,
+		catacal__remap_c_kernel(yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR)(k, e + i, n - i,
 		                                                              out + i);
 }
 
@@ -216,7 +216,7 @@ static CC_ALWAYS_INLINE void neon_tbl_bilinear(const struct cc_rk *k, const uint
 	int i, m;
 
 	if (lim < 0) {
-		cc_remap_c_kernel(ck)(k, e, n, out);
+		catacal__remap_c_kernel(ck)(k, e, n, out);
 		return;
 	}
 	for (i = 0; i + 8 <= n; i += 8) {
@@ -238,7 +238,7 @@ static CC_ALWAYS_INLINE void neon_tbl_bilinear(const struct cc_rk *k, const uint
 		a0 = vbicq_u32(a0, o0);
 		a1 = vbicq_u32(a1, o1);
 		if (vmaxvq_u32(vorrq_u32(vcgtq_u32(a0, limv), vcgtq_u32(a1, limv)))) {
-			cc_remap_c_kernel(ck)(k, e + i, 8, out + obpp * (size_t)i);
+			catacal__remap_c_kernel(ck)(k, e + i, 8, out + obpp * (size_t)i);
 			continue;
 		}
 		vst1q_u32(off, a0);
@@ -294,7 +294,7 @@ static CC_ALWAYS_INLINE void neon_tbl_bilinear(const struct cc_rk *k, const uint
 		vst3_u8(out + 3 * i, px);
 	}
 	if (i < n)
-		cc_remap_c_kernel(ck)(k, e + i, n - i, out + obpp * (size_t)i);
+		catacal__remap_c_kernel(ck)(k, e + i, n - i, out + obpp * (size_t)i);
 }
 
 static void neon_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
@@ -369,7 +369,7 @@ static CC_ALWAYS_INLINE void neon_nearest(const struct cc_rk *k, const uint32_t 
 		vst1_u8(out + i, vbsl_u8(o8, fillv, vcreate_u8(w)));
 	}
 	if (i < n)
-		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
+		catacal__remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
 		                                                            out + i);
 }
 
@@ -427,7 +427,7 @@ static void neon_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, ui
 	int i;
 
 	if (k->bytes < 4) { /* a frame too small for any 4-byte read */
-		cc_remap_c_kernel(CC_RGB_NEAREST)(k, e, n, out);
+		catacal__remap_c_kernel(CC_RGB_NEAREST)(k, e, n, out);
 		return;
 	}
 	for (i = 0; i + 8 < n; i += 8) {
@@ -439,14 +439,14 @@ static void neon_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, ui
 		for (j = 0; j < 4; j++)
 			far |= (uint32_t)off[j] > lim || (off[j] >> 32) > lim;
 		if (far) {
-			cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, 8, out + 3 * i);
+			catacal__remap_c_kernel(CC_RGB_NEAREST)(k, e + i, 8, out + 3 * i);
 			continue;
 		}
 		neon_copy4(k->src, off, out + 3 * i, 3);
 		neon_fill(o[0], o[1], k->fill, 0, out + 3 * i);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+		catacal__remap_c_kernel(CC_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
 }
 
 static void neon_rgbx_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
@@ -462,7 +462,7 @@ static void neon_rgbx_nearest(const struct cc_rk *k, const uint32_t *e, int n, u
 		neon_fill(o[0], o[1], k->fill, 1, out + 4 * i);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_RGBX_NEAREST)(k, e + i, n - i, out + 4 * i);
+		catacal__remap_c_kernel(CC_RGBX_NEAREST)(k, e + i, n - i, out + 4 * i);
 }
 
 static void neon_yuyv_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n,
@@ -506,7 +506,7 @@ static void neon_yuyv_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int 
 		vst3_u8(out + 3 * i, px);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+		catacal__remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
 }
 
 /* YUYV -> YUYV nearest: the Y samples as neon_nearest(), each pair's U, V (at its chroma
@@ -555,15 +555,15 @@ static void neon_yuyv_yuyv_nearest(const struct cc_rk *k, const uint32_t *e, int
 		vst1_u8(out + 2 * i + 8, z.val[1]);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_YUYV_YUYV_NEAREST)(k, e + i, n - i, out + 2 * i);
+		catacal__remap_c_kernel(CC_YUYV_YUYV_NEAREST)(k, e + i, n - i, out + 2 * i);
 }
 
-int cc_remap_neon_compiled(void)
+int catacal__remap_neon_compiled(void)
 {
 	return 1;
 }
 
-cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride)
+cc_row_fn catacal__remap_neon_kernel(enum cc_kind kind, size_t stride)
 {
 	(void)stride;
 	switch (kind) {
@@ -584,12 +584,12 @@ cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride)
 
 #else /* no NEON in this build */
 
-int cc_remap_neon_compiled(void)
+int catacal__remap_neon_compiled(void)
 {
 	return 0;
 }
 
-cc_row_fn cc_remap_neon_kernel(enum cc_kind kind, size_t stride)
+cc_row_fn catacal__remap_neon_kernel(enum cc_kind kind, size_t stride)
 {
 	(void)kind;
 	(void)stride;

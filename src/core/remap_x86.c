@@ -130,7 +130,7 @@ sse2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int
 		_mm_storel_epi64((__m128i *)(void *)(out + i), _mm_packus_epi16(res[0], res[0]));
 	}
 	if (i < n)
-		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR)(k, e + i, n - i,
+		catacal__remap_c_kernel(yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR)(k, e + i, n - i,
 		                                                              out + i);
 }
 
@@ -174,7 +174,7 @@ sse2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int 
 		            k->fill[0], out + i);
 	}
 	if (i < n)
-		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
+		catacal__remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
 		                                                            out + i);
 }
 
@@ -276,7 +276,7 @@ sse2_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 		}
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
+		catacal__remap_c_kernel(CC_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
 }
 
 /*
@@ -362,7 +362,7 @@ sse2_yuyv_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *
 		sse2_store_rgb8(r, g, b, o, fill, out + 3 * i);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+		catacal__remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
 }
 
 /* the 2 x 2 footprints of Y, U and V of one pixel (entry @p v, valid), as dwords */
@@ -429,7 +429,7 @@ sse2_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t 
 		sse2_store_rgb8(r, g, b, o, fill, out + 3 * i);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_YUYV_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
+		catacal__remap_c_kernel(CC_YUYV_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
 }
 
 /*
@@ -484,7 +484,7 @@ sse2_rgbx_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 		_mm_storeu_si128((__m128i *)(void *)(out + 4 * i + 16), b);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_RGBX_NEAREST)(k, e + i, n - i, out + 4 * i);
+		catacal__remap_c_kernel(CC_RGBX_NEAREST)(k, e + i, n - i, out + 4 * i);
 }
 
 /* one footprint row R0 G0 B0 X0 R1 G1 B1 X1 as words R0 R1 G0 G1 B0 B1 X0 X1 */
@@ -549,7 +549,7 @@ sse2_rgbx_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out
 		_mm_storeu_si128((__m128i *)(void *)(out + 4 * i), res[0]);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_RGBX_BILINEAR)(k, e + i, n - i, out + 4 * i);
+		catacal__remap_c_kernel(CC_RGBX_BILINEAR)(k, e + i, n - i, out + 4 * i);
 }
 
 /* ---- AVX2 ---------------------------------------------------------------------------- */
@@ -630,7 +630,7 @@ avx2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int
 		_mm_storel_epi64((__m128i *)(void *)(out + i), _mm_packus_epi16(w, w));
 	}
 	if (i < n)
-		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR)(k, e + i, n - i,
+		catacal__remap_c_kernel(yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR)(k, e + i, n - i,
 		                                                              out + i);
 }
 
@@ -697,7 +697,7 @@ avx2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int 
 		                 _mm_blendv_epi8(_mm_or_si128(a, b), fillv, m));
 	}
 	if (i < n)
-		cc_remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
+		catacal__remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
 		                                                            out + i);
 }
 
@@ -763,7 +763,7 @@ sse2_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 		e0 = _mm_andnot_si128(o0, _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e0, half), cnt), mul));
 		e1 = _mm_andnot_si128(o1, _mm_madd_epi16(_mm_srl_epi16(_mm_add_epi16(e1, half), cnt), mul));
 		if (_mm_movemask_epi8(_mm_or_si128(_mm_cmpgt_epi32(e0, lim), _mm_cmpgt_epi32(e1, lim)))) {
-			cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, 8, out + 3 * i);
+			catacal__remap_c_kernel(CC_RGB_NEAREST)(k, e + i, 8, out + 3 * i);
 			continue;
 		}
 		_mm_storeu_si128((__m128i *)(void *)off, e0);
@@ -773,7 +773,7 @@ sse2_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 		rgb_store8(k->src, off, outside, k->fill, out + 3 * i);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+		catacal__remap_c_kernel(CC_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
 }
 
 __attribute__((target("avx2"))) static void
@@ -795,7 +795,7 @@ avx2_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 		off = _mm256_madd_epi16(_mm256_srl_epi16(_mm256_add_epi16(ev, half), cnt), mul);
 		off = _mm256_andnot_si256(o, off);
 		if (!_mm256_testz_si256(_mm256_cmpgt_epi32(off, lim), ones)) {
-			cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, 8, out + 3 * i);
+			catacal__remap_c_kernel(CC_RGB_NEAREST)(k, e + i, 8, out + 3 * i);
 			continue;
 		}
 		_mm256_storeu_si256((__m256i *)(void *)offs, off);
@@ -803,7 +803,7 @@ avx2_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 		           k->fill, out + 3 * i);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+		catacal__remap_c_kernel(CC_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
 }
 
 /*
@@ -925,7 +925,7 @@ avx2_rgb3_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out
 	int i, m;
 
 	if (lim < 0) { /* a frame too small for any 8-byte read */
-		cc_remap_c_kernel(ck)(k, e, n, out);
+		catacal__remap_c_kernel(ck)(k, e, n, out);
 		return;
 	}
 	for (i = 0; i + 8 <= n; i += 8) {
@@ -936,7 +936,7 @@ avx2_rgb3_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out
 
 		off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_and_si256(xy, xmask), mul));
 		if (!_mm256_testz_si256(_mm256_cmpgt_epi32(off, limv), ones)) {
-			cc_remap_c_kernel(ck)(k, e + i, 8, out + 3 * i);
+			catacal__remap_c_kernel(ck)(k, e + i, 8, out + 3 * i);
 			continue;
 		}
 		if (yuyv) /* all ones where x0 is odd */
@@ -975,7 +975,7 @@ avx2_rgb3_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out
 		avx2_store_rgb8(c0, c1, c2, o, fr, fg, fb, out + 3 * i);
 	}
 	if (i < n)
-		cc_remap_c_kernel(ck)(k, e + i, n - i, out + 3 * i);
+		catacal__remap_c_kernel(ck)(k, e + i, n - i, out + 3 * i);
 }
 
 __attribute__((target("avx2"))) static void
@@ -1031,7 +1031,7 @@ avx2_yuyv_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *
 		avx2_store_rgb8(y, u, v, o, fr, fg, fb, out + 3 * i);
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
+		catacal__remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
 }
 
 
@@ -1060,7 +1060,7 @@ avx2_rgbx_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 		_mm256_storeu_si256((__m256i *)(void *)(out + 4 * i), _mm256_blendv_epi8(px, fill, o));
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_RGBX_NEAREST)(k, e + i, n - i, out + 4 * i);
+		catacal__remap_c_kernel(CC_RGBX_NEAREST)(k, e + i, n - i, out + 4 * i);
 }
 
 __attribute__((target("avx2"))) static void
@@ -1120,7 +1120,7 @@ avx2_rgbx_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out
 		_mm256_storeu_si256((__m256i *)(void *)(out + 4 * i), _mm256_blendv_epi8(c[0], fill, o));
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_RGBX_BILINEAR)(k, e + i, n - i, out + 4 * i);
+		catacal__remap_c_kernel(CC_RGBX_BILINEAR)(k, e + i, n - i, out + 4 * i);
 }
 
 /*
@@ -1195,7 +1195,7 @@ avx2_yuyv_yuyv_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t 
 		_mm_storeu_si128((__m128i *)(void *)(out + 2 * i + 16), _mm_unpackhi_epi8(y, cc));
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_YUYV_YUYV_NEAREST)(k, e + i, n - i, out + 2 * i);
+		catacal__remap_c_kernel(CC_YUYV_YUYV_NEAREST)(k, e + i, n - i, out + 2 * i);
 }
 
 /*
@@ -1283,7 +1283,7 @@ avx2_yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t
 	int i, m;
 
 	if (lim < 0) { /* a frame too small for any 8-byte read */
-		cc_remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e, n, out);
+		catacal__remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e, n, out);
 		return;
 	}
 	for (i = 0; i + 16 <= n; i += 16) {
@@ -1302,7 +1302,7 @@ avx2_yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t
 		xy = _mm256_srl_epi16(cv, cnt);
 		off = _mm256_andnot_si256(oc, _mm256_madd_epi16(_mm256_and_si256(xy, xmask), mul));
 		if (!_mm256_testz_si256(_mm256_cmpgt_epi32(off, limv), ones)) {
-			cc_remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e + i, 16, out + 2 * i);
+			catacal__remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e + i, 16, out + 2 * i);
 			continue;
 		}
 		odd = _mm256_cmpeq_epi32(_mm256_and_si256(xy, one), one);
@@ -1337,16 +1337,16 @@ avx2_yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t
 		_mm_storeu_si128((__m128i *)(void *)(out + 2 * i + 16), _mm_unpackhi_epi8(y16, cc));
 	}
 	if (i < n)
-		cc_remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e + i, n - i, out + 2 * i);
+		catacal__remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e + i, n - i, out + 2 * i);
 }
 
-int cc_remap_x86_compiled(enum catacal_simd simd)
+int catacal__remap_x86_compiled(enum catacal_simd simd)
 {
 	return simd == CATACAL_SIMD_SSE2 || simd == CATACAL_SIMD_AVX2;
 }
 
 /* AVX2 needs the CPU's flag (leaf 7) and the OS saving the YMM state (OSXSAVE, XCR0) */
-enum catacal_simd cc_remap_x86_best(void)
+enum catacal_simd catacal__remap_x86_best(void)
 {
 	unsigned a, b, c, d, lo, hi;
 
@@ -1360,19 +1360,19 @@ enum catacal_simd cc_remap_x86_best(void)
 }
 
 /* AVX-512: the flags (leaf 7) and the OS saving the opmask and ZMM state (XCR0 bits 5-7) */
-int cc_x86_avx512(void)
+int catacal__x86_avx512(void)
 {
 	const unsigned need = bit_AVX512F | bit_AVX512DQ | bit_AVX512VL;
 	unsigned a, b, c, d, lo, hi;
 
-	if (cc_remap_x86_best() != CATACAL_SIMD_AVX2)
+	if (catacal__remap_x86_best() != CATACAL_SIMD_AVX2)
 		return 0;
 	__asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
 	(void)hi;
 	return (lo & 0xE6) == 0xE6 && __get_cpuid_count(7, 0, &a, &b, &c, &d) && (b & need) == need;
 }
 
-cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride)
+cc_row_fn catacal__remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride)
 {
 	if (stride > 32767) /* the offsets' multiply-add takes the stride as an int16 */
 		return NULL;
@@ -1413,23 +1413,23 @@ cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t 
 
 #else /* no x86 SIMD in this build */
 
-int cc_remap_x86_compiled(enum catacal_simd simd)
+int catacal__remap_x86_compiled(enum catacal_simd simd)
 {
 	(void)simd;
 	return 0;
 }
 
-enum catacal_simd cc_remap_x86_best(void)
+enum catacal_simd catacal__remap_x86_best(void)
 {
 	return CATACAL_SIMD_NONE;
 }
 
-int cc_x86_avx512(void)
+int catacal__x86_avx512(void)
 {
 	return 0;
 }
 
-cc_row_fn cc_remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride)
+cc_row_fn catacal__remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, size_t stride)
 {
 	(void)simd;
 	(void)kind;

@@ -373,7 +373,7 @@ static int evaluate(const struct catacal_point *pts, int n, const double q[NE],
 			row[CATACAL_P_ALPHA] *= km1;
 			for (l = 0; l < nf; l++)
 				red[l] = row[fs->idx[l]];
-			catacal_la_accumulate(jtj, g, red, j == 0 ? ru : rv, w, nf);
+			catacal__la_accumulate(jtj, g, red, j == 0 ? ru : rv, w, nf);
 		}
 	}
 	if (!cc_isfinite(c))
@@ -424,7 +424,7 @@ static int scaled_inverse(double *a, int nf)
 	for (i = 0; i < nf; i++)
 		for (j = 0; j < nf; j++)
 			a[i * nf + j] *= d[i] * d[j];
-	if (catacal_la_spd_inverse(a, nf))
+	if (catacal__la_spd_inverse(a, nf))
 		return -1;
 	for (i = 0; i < nf; i++)
 		for (j = 0; j < nf; j++)
@@ -487,10 +487,10 @@ int catacal_solve_refine(const struct catacal_point *pts, int n, struct catacal_
 		for (i = 0; i < nf; i++)
 			a[i * nf + i] += lambda * (jtj[i * nf + i] > 0.0 ? jtj[i * nf + i] : 1.0);
 		memcpy(step, g, sizeof(double) * nf);
-		if (catacal_la_cholesky(a, nf)) {
+		if (catacal__la_cholesky(a, nf)) {
 			ok = 0;
 		} else {
-			catacal_la_cholesky_solve(a, nf, step);
+			catacal__la_cholesky_solve(a, nf, step);
 			memcpy(qn, q, sizeof qn);
 			for (i = 0; i < nf; i++) {
 				const int pi = fs.idx[i];

@@ -43,12 +43,12 @@ static int options_get(const struct catacal_chain_options *in, struct catacal_ch
 	if (!in)
 		return CATACAL_OK;
 	if (in->size < OPTIONS_V1_SIZE)
-		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		return catacal__diag_set(diag, CATACAL_E_INVAL,
 					"chain options: size %zu is not that of struct "
 					"catacal_chain_options (call catacal_chain_options_default())",
 					in->size);
 	if (in->size > sizeof *o)
-		return catacal_diag_set(diag, CATACAL_E_VERSION,
+		return catacal__diag_set(diag, CATACAL_E_VERSION,
 					"chain options: size %zu is that of a newer catacal than this "
 					"library (%zu)",
 					in->size, sizeof *o);
@@ -57,13 +57,13 @@ static int options_get(const struct catacal_chain_options *in, struct catacal_ch
 	if (!(o->sigma > 0.0) && o->noise > 0.0)
 		o->sigma = o->noise; /* given points with added noise: that is their noise */
 	if (!(o->mirror_c_mm >= 0.0 && o->mirror_c_mm <= 1e5))
-		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		return catacal__diag_set(diag, CATACAL_E_INVAL,
 					"chain options: mirror_c_mm %g: the focal distance must be 0 .. "
 					"1e5 mm", o->mirror_c_mm);
 	if (!(o->aspect >= 0.5 && o->aspect <= 2.0) || !(o->noise >= 0.0 && o->noise <= 100.0) ||
 	    !(o->sigma >= 0.0) || !(o->huber >= 0.0) || o->xval_reps < 0 || o->xval_points < 0 ||
 	    (o->has_centre && !(isfinite(o->centre[0]) && isfinite(o->centre[1]))))
-		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		return catacal__diag_set(diag, CATACAL_E_INVAL,
 					"chain options: aspect %g (0.5 .. 2), noise %g px (0 .. 100), "
 					"sigma %g px, huber %g px, crossval %d,%d or the centre out of "
 					"range",
@@ -222,10 +222,10 @@ static int detect(struct catacal_chain *c, const struct catacal_image *img,
 	c->n = 0;
 	c->pts = calloc((size_t)(max > 0 ? max : 1), sizeof *c->pts);
 	if (!c->pts)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
 	col = calloc(1, sizeof *col);
 	if (!col)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
 	catacal_detect_params_default(&dp);
 	dp.clock = catacal_detect_host_clock;
 	dp.aspect = aspect;
@@ -237,7 +237,7 @@ static int detect(struct catacal_chain *c, const struct catacal_image *img,
 	if (rc) {
 		char why[CATACAL_DIAG_MAX - 80];
 
-		return catacal_diag_set(diag, rc, "%s",
+		return catacal__diag_set(diag, rc, "%s",
 					catacal_detect_describe(c->det, why, sizeof why));
 	}
 	c->n = c->det->npoints;
@@ -256,12 +256,12 @@ static int rim_aspect(const struct catacal_image *img, const struct catacal_dete
 	int rc;
 
 	if (!ws)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "aspect: out of memory");
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "aspect: out of memory");
 	rc = catacal_detect_rim_aspect(img, res->centre, res->band_outer_px, ws, bytes, NULL,
 				       aspect);
 	free(ws);
 	if (rc)
-		catacal_diag_set(diag, rc,
+		catacal__diag_set(diag, rc,
 				 "the mirror rim is not seen well enough to measure the pixel "
 				 "aspect (%s)",
 				 catacal_strerror(rc));
@@ -297,12 +297,12 @@ int catacal_chain_detect(struct catacal_chain *c, const struct catacal_image *im
 	int rc;
 
 	if (!c)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
 	c->detect_step = CATACAL_CHAIN_DETECT;
 	if ((rc = options_get(in, &o, &d)))
 		return at(c, CATACAL_CHAIN_DETECT, rc, &d, diag);
 	if (!img || !pat) {
-		catacal_diag_set(&d, CATACAL_E_INVAL, "detection: no %s", img ? "pattern" : "image");
+		catacal__diag_set(&d, CATACAL_E_INVAL, "detection: no %s", img ? "pattern" : "image");
 		return at(c, CATACAL_CHAIN_DETECT, CATACAL_E_INVAL, &d, diag);
 	}
 	c->detected = 1;
@@ -339,18 +339,18 @@ int catacal_chain_set_points(struct catacal_chain *c, const struct catacal_point
 	int rc;
 
 	if (!c)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
 	if ((rc = options_get(in, &o, &d)))
 		return at(c, CATACAL_CHAIN_POINTS, rc, &d, diag);
 	if (n < 0 || (n > 0 && !pts)) {
-		catacal_diag_set(&d, CATACAL_E_INVAL, "points: %d points at %p", n, (void *)pts);
+		catacal__diag_set(&d, CATACAL_E_INVAL, "points: %d points at %p", n, (void *)pts);
 		return at(c, CATACAL_CHAIN_POINTS, CATACAL_E_INVAL, &d, diag);
 	}
 	free(c->pts);
 	c->n = 0;
 	c->pts = malloc((size_t)(n > 0 ? n : 1) * sizeof *c->pts);
 	if (!c->pts) {
-		catacal_diag_set(&d, CATACAL_E_NOMEM, "points: out of memory");
+		catacal__diag_set(&d, CATACAL_E_NOMEM, "points: out of memory");
 		return at(c, CATACAL_CHAIN_POINTS, CATACAL_E_NOMEM, &d, diag);
 	}
 	if (n > 0)
@@ -622,10 +622,10 @@ static int solve(struct catacal_chain *c, const struct catacal_chain_options *o,
 	free(c->errors);
 	c->errors = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *c->errors);
 	if (!c->errors)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "validation: out of memory");
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "validation: out of memory");
 	rc = wall_residuals(c);
 	if (rc)
-		catacal_diag_set(diag, rc, "validation: residuals: %s", catacal_strerror(rc));
+		catacal__diag_set(diag, rc, "validation: residuals: %s", catacal_strerror(rc));
 	if (!rc && o->mirror_c_mm > 0.0)
 		quasi_fit(c, o);
 	return rc;
@@ -640,10 +640,10 @@ int catacal_chain_solve(struct catacal_chain *c, const struct catacal_chain_opti
 	int rc;
 
 	if (!c)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
 	rc = options_get(in, &o, &d);
 	if (!rc && !c->pts)
-		rc = catacal_diag_set(&d, CATACAL_E_INVAL, "solve: no points (detect or set them)");
+		rc = catacal__diag_set(&d, CATACAL_E_INVAL, "solve: no points (detect or set them)");
 	if (!rc)
 		rc = solve(c, &o, &d);
 	c->seconds[CATACAL_CHAIN_SOLVE] = now_s() - t0;
@@ -1094,7 +1094,7 @@ int catacal_chain_accept(struct catacal_chain *c, const struct catacal_chain_opt
 		return CATACAL_E_INVAL;
 	rc = options_get(in, &o, &d);
 	if (!rc && !c->pts)
-		rc = catacal_diag_set(&d, CATACAL_E_INVAL, "accept: nothing calibrated");
+		rc = catacal__diag_set(&d, CATACAL_E_INVAL, "accept: nothing calibrated");
 	if (rc) {
 		c->verdict = CATACAL_CHAIN_IMPLAUSIBLE;
 		snprintf(c->verdict_msg, sizeof c->verdict_msg, "%s", d.msg);
@@ -1118,7 +1118,7 @@ static int run(struct catacal_chain *c, int width, int height, const struct cata
 	catacal_chain_validate(c, o);
 	rc = catacal_chain_accept(c, o, width, height, pat);
 	if (rc)
-		catacal_diag_set(diag, rc, "%s", c->verdict_msg);
+		catacal__diag_set(diag, rc, "%s", c->verdict_msg);
 	return rc;
 }
 
@@ -1130,10 +1130,10 @@ int catacal_calibrate_image(const struct catacal_image *img, const struct cataca
 	int rc;
 
 	if (!out)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
 	*out = c = catacal_chain_new();
 	if (!c)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
 	rc = catacal_chain_detect(c, img, pat, o, diag);
 	if (rc)
 		return rc;
@@ -1149,10 +1149,10 @@ int catacal_calibrate_points(const struct catacal_point *pts, int n, int width, 
 	int rc;
 
 	if (!out)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
 	*out = c = catacal_chain_new();
 	if (!c)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
 	rc = catacal_chain_set_points(c, pts, n, pat, o, diag);
 	if (rc)
 		return rc;

@@ -106,20 +106,20 @@ int catacal_points_write(const char *path, int width, int height,
 	FILE *f;
 	int k, rc;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (!path || n < 0 || (n > 0 && !points) || width < 1 || height < 1 ||
 	    width > CATACAL_IMAGE_MAX_DIM || height > CATACAL_IMAGE_MAX_DIM)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: nothing valid to write",
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: nothing valid to write",
 		                        path ? path : "(null)");
 	for (k = 0; k < n; k++)
 		if (!isfinite(points[k].px[0]) || !isfinite(points[k].px[1]) ||
 		    !isfinite(points[k].pw[0]) || !isfinite(points[k].pw[1]) ||
 		    !isfinite(points[k].pw[2]))
-			return catacal_diag_set(diag, CATACAL_E_NONFINITE,
+			return catacal__diag_set(diag, CATACAL_E_NONFINITE,
 			                        "%s: point %d is not finite; nothing written", path, k);
 	f = open_memstream(&buf, &len);
 	if (!f)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	fprintf(f, "# catacal correspondences: pattern intersections and their pixels\n");
 	fprintf(f, "catacal_points = %d\n", CATACAL_POINTS_FILE_VERSION);
 	fprintf(f, "image_width = %d\nimage_height = %d\ncount = %d\n", width, height, n);
@@ -130,7 +130,7 @@ int catacal_points_write(const char *path, int width, int height,
 		        points[k].px[0], points[k].px[1]);
 	if (fclose(f) != 0 || !buf) {
 		free(buf);
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
 	rc = catacal_file_write_atomic(path, buf, len, diag);
 	free(buf);
@@ -145,29 +145,29 @@ int catacal_points_read(const char *path, int *width, int *height,
 	char *text = NULL;
 	int rc, version = 0, w = 0, h = 0, count = -1, got = 0, k;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (!points || !n)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "points: no output");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "points: no output");
 	*points = NULL;
 	*n = 0;
-	rc = catacal_text_read(path, POINTS_MAX_FILE, &text, diag);
+	rc = catacal__text_read(path, POINTS_MAX_FILE, &text, diag);
 	if (rc)
 		return rc;
-	catacal_kv_begin(&kv, text, path);
-	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
+	catacal__kv_begin(&kv, text, path);
+	while ((rc = catacal__kv_next(&kv, diag)) == 1) {
 		if (!version && strcmp(kv.key, "catacal_points") != 0) {
-			rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+			rc = catacal__diag_set(diag, CATACAL_E_VERSION,
 			                      "%s:%d: the first key must be 'catacal_points = %d'", path,
 			                      kv.lineno, CATACAL_POINTS_FILE_VERSION);
 			goto fail;
 		}
 		if (strcmp(kv.key, "catacal_points") == 0) {
 			if (version) {
-				rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: version given twice", path,
+				rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: version given twice", path,
 				                      kv.lineno);
 				goto fail;
 			}
-			rc = catacal_kv_version(&kv, "points", CATACAL_POINTS_FILE_VERSION, &version,
+			rc = catacal__kv_version(&kv, "points", CATACAL_POINTS_FILE_VERSION, &version,
 			                        diag);
 			if (rc)
 				goto fail;
@@ -175,25 +175,25 @@ int catacal_points_read(const char *path, int *width, int *height,
 			int *dst = kv.key[6] == 'w' ? &w : &h;
 
 			if (*dst) {
-				rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: '%s' given twice", path,
+				rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: '%s' given twice", path,
 				                      kv.lineno, kv.key);
 				goto fail;
 			}
-			rc = catacal_kv_int(&kv, 1, CATACAL_IMAGE_MAX_DIM, dst, diag);
+			rc = catacal__kv_int(&kv, 1, CATACAL_IMAGE_MAX_DIM, dst, diag);
 			if (rc)
 				goto fail;
 		} else if (strcmp(kv.key, "count") == 0) {
 			if (count >= 0) {
-				rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: 'count' given twice", path,
+				rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: 'count' given twice", path,
 				                      kv.lineno);
 				goto fail;
 			}
-			rc = catacal_kv_int(&kv, 0, CATACAL_PATTERN_MAX_POINTS, &count, diag);
+			rc = catacal__kv_int(&kv, 0, CATACAL_PATTERN_MAX_POINTS, &count, diag);
 			if (rc)
 				goto fail;
 			pts = calloc((size_t)(count > 0 ? count : 1), sizeof *pts);
 			if (!pts) {
-				rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+				rc = catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 				goto fail;
 			}
 		} else if (strcmp(kv.key, "point") == 0) {
@@ -201,13 +201,13 @@ int catacal_points_read(const char *path, int *width, int *height,
 			int used = 0;
 
 			if (count < 0) {
-				rc = catacal_diag_set(diag, CATACAL_E_KEY,
+				rc = catacal__diag_set(diag, CATACAL_E_KEY,
 				                      "%s:%d: 'count' must come before the points", path,
 				                      kv.lineno);
 				goto fail;
 			}
 			if (got >= count) {
-				rc = catacal_diag_set(diag, CATACAL_E_RANGE,
+				rc = catacal__diag_set(diag, CATACAL_E_RANGE,
 				                      "%s:%d: more points than count = %d", path, kv.lineno,
 				                      count);
 				goto fail;
@@ -218,7 +218,7 @@ int catacal_points_read(const char *path, int *width, int *height,
 			    !isfinite(q.pw[2]) || !isfinite(q.px[0]) || !isfinite(q.px[1]) ||
 			    q.line < 0 || q.line >= CATACAL_PATTERN_MAX_VLINES || q.circle < 0 ||
 			    q.circle >= CATACAL_PATTERN_MAX_HLINES) {
-				rc = catacal_diag_set(diag, CATACAL_E_PARSE,
+				rc = catacal__diag_set(diag, CATACAL_E_PARSE,
 				                      "%s:%d: expected 'point = line circle X Y Z u v' with "
 				                      "finite numbers and indices in range",
 				                      path, kv.lineno);
@@ -226,7 +226,7 @@ int catacal_points_read(const char *path, int *width, int *height,
 			}
 			pts[got++] = q;
 		} else {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
+			rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
 			                      kv.lineno, kv.key);
 			goto fail;
 		}
@@ -234,17 +234,17 @@ int catacal_points_read(const char *path, int *width, int *height,
 	if (rc < 0)
 		goto fail;
 	if (!version) {
-		rc = catacal_diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_points = %d' line",
+		rc = catacal__diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_points = %d' line",
 		                      path, CATACAL_POINTS_FILE_VERSION);
 		goto fail;
 	}
 	if (!w || !h || count < 0) {
-		rc = catacal_diag_set(diag, CATACAL_E_KEY,
+		rc = catacal__diag_set(diag, CATACAL_E_KEY,
 		                      "%s: missing 'image_width', 'image_height' or 'count'", path);
 		goto fail;
 	}
 	if (got != count) {
-		rc = catacal_diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, count says %d", path,
+		rc = catacal__diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, count says %d", path,
 		                      got, count);
 		goto fail;
 	}
@@ -252,7 +252,7 @@ int catacal_points_read(const char *path, int *width, int *height,
 	for (k = 0; k < got; k++)
 		if (!(pts[k].px[0] >= -0.5 && pts[k].px[0] <= w - 0.5 && pts[k].px[1] >= -0.5 &&
 		      pts[k].px[1] <= h - 0.5)) {
-			rc = catacal_diag_set(diag, CATACAL_E_RANGE,
+			rc = catacal__diag_set(diag, CATACAL_E_RANGE,
 			                      "%s: point %d (line %d, circle %d) at (%.6g, %.6g) px is "
 			                      "outside the declared %dx%d image",
 			                      path, k + 1, pts[k].line, pts[k].circle, pts[k].px[0],

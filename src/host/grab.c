@@ -120,19 +120,19 @@ static int dev_error(const struct catacal_grab *g, struct catacal_diag *diag, co
                      int err)
 {
 	if (err == ENODEV || err == ENXIO)
-		return catacal_diag_set(diag, CATACAL_E_GRAB_GONE,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_GONE,
 		                        "%s: the device vanished (%s: %s) — was the camera unplugged?",
 		                        g->path, what, strerror(err));
 	if (err == EIO)
-		return catacal_diag_set(diag, CATACAL_E_GRAB_GONE,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_GONE,
 		                        "%s: the device failed while streaming (%s: %s) — check the "
 		                        "cable and the kernel log (dmesg)",
 		                        g->path, what, strerror(err));
 	if (err == EBUSY)
-		return catacal_diag_set(diag, CATACAL_E_GRAB_BUSY,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_BUSY,
 		                        "%s is busy (%s: %s): another program is capturing from it",
 		                        g->path, what, strerror(err));
-	return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: %s failed: %s", g->path, what,
+	return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: %s failed: %s", g->path, what,
 	                        strerror(err));
 }
 
@@ -257,24 +257,24 @@ void catacal_grab_options_default(struct catacal_grab_options *o)
 int catacal_grab_options_check(const struct catacal_grab_options *o, struct catacal_diag *diag)
 {
 	if (!o)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab options: NULL");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: NULL");
 	if (o->width < 0 || o->height < 0 || o->width > CATACAL_IMAGE_MAX_DIM ||
 	    o->height > CATACAL_IMAGE_MAX_DIM || (o->width == 0) != (o->height == 0))
-		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		return catacal__diag_set(diag, CATACAL_E_INVAL,
 		                        "grab options: size %dx%d: both sides 1 .. %d, or both 0 "
 		                        "(the device's current size)",
 		                        o->width, o->height, CATACAL_IMAGE_MAX_DIM);
 	if (!catacal_grab_format_name(o->format))
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab options: unknown format %d",
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: unknown format %d",
 		                        (int)o->format);
 	if (o->buffers < 2 || o->buffers > MAX_BUFFERS)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab options: buffers = %d: must be "
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: buffers = %d: must be "
 		                        "2 .. %d", o->buffers, MAX_BUFFERS);
 	if (o->skip < 0 || o->skip > 10000)
-		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		return catacal__diag_set(diag, CATACAL_E_INVAL,
 		                        "grab options: skip = %d: must be 0 .. 10000", o->skip);
 	if (!(o->timeout_s > 0.0 && o->timeout_s <= 3600.0))
-		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		return catacal__diag_set(diag, CATACAL_E_INVAL,
 		                        "grab options: timeout = %g s: must be in (0, 3600]",
 		                        o->timeout_s);
 	return CATACAL_OK;
@@ -295,7 +295,7 @@ static int dev_open(struct catacal_grab *g, const char *device, struct catacal_d
 	if (len > 0 && len <= 3 && i == len)
 		snprintf(g->path, sizeof g->path, "/dev/video%s", device);
 	else if (len >= sizeof g->path)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "device path too long: %.60s...",
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "device path too long: %.60s...",
 		                        device);
 	else
 		memcpy(g->path, device, len + 1);
@@ -303,39 +303,39 @@ static int dev_open(struct catacal_grab *g, const char *device, struct catacal_d
 	if (stat(g->path, &st) != 0) {
 		err = errno;
 		if (err == ENOENT || err == ENOTDIR)
-			return catacal_diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
 			                        "%s: no such device — is the camera plugged in? "
 			                        "(ls /dev/video* lists the video nodes)",
 			                        g->path);
-		return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: %s", g->path, strerror(err));
+		return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: %s", g->path, strerror(err));
 	}
 	if (!S_ISCHR(st.st_mode))
-		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 		                        "%s is not a device node, so not a camera", g->path);
 	g->fd = open(g->path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
 	if (g->fd < 0) {
 		err = errno;
 		switch (err) {
 		case ENOENT:
-			return catacal_diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
 			                        "%s: no such device (it vanished while opening)",
 			                        g->path);
 		case ENODEV:
 		case ENXIO:
-			return catacal_diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
 			                        "%s: the node exists but no device is behind it (%s)",
 			                        g->path, strerror(err));
 		case EBUSY:
-			return catacal_diag_set(diag, CATACAL_E_GRAB_BUSY,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_BUSY,
 			                        "%s is busy: another program has it open", g->path);
 		case EACCES:
 		case EPERM:
-			return catacal_diag_set(diag, CATACAL_E_GRAB,
+			return catacal__diag_set(diag, CATACAL_E_GRAB,
 			                        "%s: permission denied — add the user to group 'video' "
 			                        "or run as root",
 			                        g->path);
 		default:
-			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: cannot open: %s", g->path,
+			return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: cannot open: %s", g->path,
 			                        strerror(err));
 		}
 	}
@@ -345,7 +345,7 @@ static int dev_open(struct catacal_grab *g, const char *device, struct catacal_d
 		err = errno;
 		if (err == ENODEV)
 			return dev_error(g, diag, "VIDIOC_QUERYCAP", err);
-		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 		                        "%s is not a V4L2 video device (VIDIOC_QUERYCAP: %s)", g->path,
 		                        strerror(err));
 	}
@@ -356,26 +356,26 @@ static int dev_open(struct catacal_grab *g, const char *device, struct catacal_d
 
 		copy_str(card, sizeof card, g->cap.card, sizeof g->cap.card);
 		if (caps & V4L2_CAP_VIDEO_CAPTURE_MPLANE)
-			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 			                        "%s (%s) offers only multi-planar capture, which catacal "
 			                        "does not support",
 			                        g->path, card);
 		if (caps & (V4L2_CAP_VIDEO_OUTPUT | V4L2_CAP_VIDEO_OUTPUT_MPLANE))
-			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 			                        "%s (%s) is a video output device, not a capture device "
 			                        "— try another /dev/video* node",
 			                        g->path, card);
 		if (caps & V4L2_CAP_META_CAPTURE)
-			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 			                        "%s (%s) is a metadata node, not the video node — try "
 			                        "the node next to it",
 			                        g->path, card);
-		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 		                        "%s (%s) is not a video capture device (capabilities 0x%08x)",
 		                        g->path, card, (unsigned)caps);
 	}
 	if (!(caps & V4L2_CAP_STREAMING))
-		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 		                        "%s cannot stream (no V4L2_CAP_STREAMING); read() capture is "
 		                        "not supported",
 		                        g->path);
@@ -440,11 +440,11 @@ static int dev_init_format(struct catacal_grab *g, const struct catacal_grab_opt
 	if (rc) {
 		list_formats(g, list, sizeof list);
 		if (o->format == CATACAL_GRAB_AUTO)
-			return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_FORMAT,
 			                        "%s offers none of GREY, YUYV, RGB3 (RGB24), MJPG; it "
 			                        "offers: %s",
 			                        g->path, list);
-		return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_FORMAT,
 		                        "%s does not offer the %s format; it offers: %s (catacal "
 		                        "takes grey, yuyv, rgb or mjpeg)",
 		                        g->path, catacal_grab_format_name(o->format), list);
@@ -474,7 +474,7 @@ static int dev_init_size(struct catacal_grab *g, const struct catacal_grab_optio
 		int err = errno;
 
 		if (err == EINVAL)
-			return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_FORMAT,
 			                        "%s refused the format %dx%d %s (VIDIOC_S_FMT: %s)",
 			                        g->path, *width, *height,
 			                        catacal_grab_format_name(g->kind), strerror(err));
@@ -492,7 +492,7 @@ static int dev_check_size(struct catacal_grab *g, uint32_t fourcc, int width, in
 	fourcc_text(fourcc, want);
 	fourcc_text(g->fmt.fmt.pix.pixelformat, got);
 	if (g->fmt.fmt.pix.pixelformat != fourcc)
-		return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_FORMAT,
 		                        "%s: asked for %s, the driver set %s", g->path, want, got);
 	if ((int)g->fmt.fmt.pix.width != width || (int)g->fmt.fmt.pix.height != height) {
 		struct v4l2_dv_timings t;
@@ -501,7 +501,7 @@ static int dev_check_size(struct catacal_grab *g, uint32_t fourcc, int width, in
 		memset(&t, 0, sizeof t);
 		dv = xioctl(g->fd, VIDIOC_G_DV_TIMINGS, &t) == 0;
 		list_sizes(g, fourcc, list, sizeof list);
-		return catacal_diag_set(diag, CATACAL_E_GRAB_SIZE,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_SIZE,
 		                        "%s: %dx%d %s is not offered (the driver set %ux%u)%s%s%s",
 		                        g->path, width, height, want, g->fmt.fmt.pix.width,
 		                        g->fmt.fmt.pix.height, list[0] ? "; sizes: " : "", list,
@@ -511,7 +511,7 @@ static int dev_check_size(struct catacal_grab *g, uint32_t fourcc, int width, in
 	}
 	if (width < 1 || height < 1 || width > CATACAL_IMAGE_MAX_DIM ||
 	    height > CATACAL_IMAGE_MAX_DIM || (g->kind == CATACAL_GRAB_YUYV && (width & 1)))
-		return catacal_diag_set(diag, CATACAL_E_GRAB_SIZE, "%s: frame size %dx%d %s is not "
+		return catacal__diag_set(diag, CATACAL_E_GRAB_SIZE, "%s: frame size %dx%d %s is not "
 		                        "usable", g->path, width, height, want);
 	g->width = width;
 	g->height = height;
@@ -531,7 +531,7 @@ static int dev_check_pitch(struct catacal_grab *g, struct catacal_diag *diag)
 			bpl = (uint32_t)(g->width * bpp);
 		if (bpl < (uint32_t)(g->width * bpp) || bpl > (uint32_t)(g->width * bpp) + 65536u) {
 			fourcc_text(g->fmt.fmt.pix.pixelformat, want);
-			return catacal_diag_set(diag, CATACAL_E_GRAB,
+			return catacal__diag_set(diag, CATACAL_E_GRAB,
 			                        "%s: the driver reports %u bytes per line for %d pixels "
 			                        "of %s",
 			                        g->path, (unsigned)bpl, g->width, want);
@@ -561,13 +561,13 @@ static int dev_init_buffers(struct catacal_grab *g, const struct catacal_grab_op
 		int err = errno;
 
 		if (err == EINVAL)
-			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 			                        "%s does not support memory-mapped streaming", g->path);
 		return dev_error(g, diag, "VIDIOC_REQBUFS", err);
 	}
 	g->configured = 1; /* from here dev_uninit has something to release */
 	if (req.count < 2 || req.count > MAX_BUFFERS)
-		return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: the driver gave %u buffers "
+		return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: the driver gave %u buffers "
 		                        "(2 .. %d needed)", g->path, (unsigned)req.count, MAX_BUFFERS);
 	fourcc_text(g->fmt.fmt.pix.pixelformat, want);
 	for (i = 0; i < req.count; i++) {
@@ -581,13 +581,13 @@ static int dev_init_buffers(struct catacal_grab *g, const struct catacal_grab_op
 		if (xioctl(g->fd, VIDIOC_QUERYBUF, &buf) != 0)
 			return dev_error(g, diag, "VIDIOC_QUERYBUF", errno);
 		if (buf.length < g->need)
-			return catacal_diag_set(diag, CATACAL_E_GRAB,
+			return catacal__diag_set(diag, CATACAL_E_GRAB,
 			                        "%s: buffer %u is %u bytes, a %dx%d %s frame needs %zu",
 			                        g->path, i, (unsigned)buf.length, g->width, g->height,
 			                        want, g->need);
 		p = mmap(NULL, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, g->fd, buf.m.offset);
 		if (p == MAP_FAILED)
-			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: mmap of buffer %u failed: %s",
+			return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: mmap of buffer %u failed: %s",
 			                        g->path, i, strerror(errno));
 		g->bufs[i].start = p;
 		g->bufs[i].length = buf.length;
@@ -604,7 +604,7 @@ static int dev_init_mjpeg(struct catacal_grab *g, struct catacal_diag *diag)
 	g->decoded_size = catacal__grab_mjpeg_bytes(g->width, g->height);
 	g->decoded = malloc(g->decoded_size);
 	if (!g->decoded)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
 	return CATACAL_OK;
 }
 
@@ -754,7 +754,7 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 			if (r < 0 && errno == EINTR)
 				continue;
 			if (r < 0)
-				return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: poll failed: %s",
+				return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: poll failed: %s",
 				                        g->path, strerror(errno));
 		}
 		if (r == 0) {
@@ -765,11 +765,11 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 			if (xioctl(g->fd, VIDIOC_QUERYCAP, &cap) != 0 && errno == ENODEV)
 				return dev_error(g, diag, "VIDIOC_QUERYCAP", ENODEV);
 			if (bad)
-				return catacal_diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
+				return catacal__diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
 				                        "%s: no good frame in %g s — %lu frames were "
 				                        "dropped (last: %s)",
 				                        g->path, g->opt.timeout_s, bad, g->why);
-			return catacal_diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
 			                        "%s: no frame in %g s — is the camera streaming?",
 			                        g->path, g->opt.timeout_s);
 		}
@@ -782,7 +782,7 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 
 			if (err == EAGAIN) {
 				if (pfd.revents & (POLLERR | POLLHUP | POLLNVAL))
-					return catacal_diag_set(diag, CATACAL_E_GRAB_GONE,
+					return catacal__diag_set(diag, CATACAL_E_GRAB_GONE,
 					                        "%s: the device stopped streaming (poll "
 					                        "reports an error) — was it unplugged?",
 					                        g->path);
@@ -791,7 +791,7 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 			return dev_error(g, diag, "VIDIOC_DQBUF", err);
 		}
 		if (buf.index >= g->nbufs)
-			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: the driver returned buffer "
+			return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: the driver returned buffer "
 			                        "%u of %u", g->path, (unsigned)buf.index, g->nbufs);
 		if (buf.flags & V4L2_BUF_FLAG_ERROR) {
 			bad_frame = 1;
@@ -866,14 +866,14 @@ int catacal_grab_open(const char *device, catacal_grab **out, struct catacal_dia
 	struct catacal_grab *g;
 	int rc;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (out)
 		*out = NULL;
 	if (!device || !out)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab open: NULL argument");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab open: NULL argument");
 	g = calloc(1, sizeof *g);
 	if (!g)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "out of memory");
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "out of memory");
 	g->fd = -1;
 	g->held = -1;
 	rc = dev_open(g, device, diag);
@@ -1137,12 +1137,12 @@ int catacal_grab_find_control(catacal_grab *g, const char *name, struct catacal_
 	int r;
 
 	if (!g || !name || !c)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "find control: NULL argument");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "find control: NULL argument");
 	r = find_control(g, name, c);
 	if (r == CATACAL_E_GRAB_GONE)
 		return dev_error(g, diag, "VIDIOC_QUERYCTRL", ENODEV);
 	if (r)
-		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
 		                        "%s has no control '%s' (catacal_grab_enum_control() lists them)",
 		                        g->path, name);
 	return CATACAL_OK;
@@ -1244,38 +1244,38 @@ int catacal_grab_set_control(catacal_grab *g, const char *name, const char *valu
 	int rc;
 
 	if (!g || !name || !value)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "set control: NULL argument");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "set control: NULL argument");
 	if ((rc = catacal_grab_find_control(g, name, &c, diag)))
 		return rc;
 	if (c.type == CATACAL_GRAB_CTRL_OTHER)
-		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
+		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
 		                        "%s: control %s (%s) has a type catacal cannot set", g->path,
 		                        c.key, c.name);
 	if (c.readonly)
-		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: control %s is read-only",
+		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: control %s is read-only",
 		                        g->path, c.key);
 	if (parse_value(g, &c, value, &x) != 0) {
 		if (c.type == CATACAL_GRAB_CTRL_MENU || c.type == CATACAL_GRAB_CTRL_INTMENU) {
 			menu_items(g, &c, items, sizeof items);
-			return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
 			                        "%s: %s = '%.40s': not one of the items (%s)", g->path,
 			                        c.key, value, items);
 		}
-		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: %s = '%.40s': not %s",
+		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: %s = '%.40s': not %s",
 		                        g->path, c.key, value,
 		                        c.type == CATACAL_GRAB_CTRL_BOOL ? "0, 1, on or off"
 		                                                         : "an integer");
 	}
 	if (c.type != CATACAL_GRAB_CTRL_BUTTON) {
 		if (x < c.minimum || x > c.maximum || x < INT32_MIN || x > INT32_MAX)
-			return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
 			                        "%s: %s = %lld is out of range (%lld .. %lld)", g->path,
 			                        c.key, (long long)x, (long long)c.minimum,
 			                        (long long)c.maximum);
 		if ((c.type == CATACAL_GRAB_CTRL_MENU || c.type == CATACAL_GRAB_CTRL_INTMENU) &&
 		    catacal_grab_control_menu(g, c.id, x, probe, sizeof probe) == CATACAL_E_RANGE) {
 			menu_items(g, &c, items, sizeof items);
-			return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
+			return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
 			                        "%s: %s = %lld is not a menu item (%s)", g->path, c.key,
 			                        (long long)x, items);
 		}
@@ -1288,7 +1288,7 @@ int catacal_grab_set_control(catacal_grab *g, const char *name, const char *valu
 
 		if (err == ENODEV || err == EIO)
 			return dev_error(g, diag, "VIDIOC_S_CTRL", err);
-		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: the driver refused %s = "
+		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: the driver refused %s = "
 		                        "%lld: %s", g->path, c.key, (long long)x, strerror(err));
 	}
 	if (actual) {
@@ -1300,7 +1300,7 @@ int catacal_grab_set_control(catacal_grab *g, const char *name, const char *valu
 				*actual = v.value;
 		}
 	}
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	return CATACAL_OK;
 }
 
@@ -1309,9 +1309,9 @@ int catacal_grab_configure(catacal_grab *g, const struct catacal_grab_options *o
 {
 	int rc;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (!g)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab configure: NULL handle");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab configure: NULL handle");
 	if ((rc = catacal_grab_options_check(o, diag)))
 		return rc;
 	dev_stop(g);
@@ -1324,9 +1324,9 @@ int catacal_grab_configure(catacal_grab *g, const struct catacal_grab_options *o
 
 int catacal_grab_start(catacal_grab *g, struct catacal_diag *diag)
 {
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (!g || !g->configured)
-		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		return catacal__diag_set(diag, CATACAL_E_INVAL,
 		                        "grab start: the device is not configured");
 	if (g->streaming)
 		return CATACAL_OK;
@@ -1351,11 +1351,11 @@ int catacal_grab_frame(catacal_grab *g, struct catacal_image *frame, struct cata
 	};
 	int rc;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (!g || !frame)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab frame: NULL argument");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab frame: NULL argument");
 	if (!g->streaming)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: not streaming "
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: not streaming "
 		                        "(catacal_grab_start() first)", g->path);
 	if ((rc = dev_read(g, diag)))
 		return rc;
@@ -1372,7 +1372,7 @@ int catacal_grab_grey(catacal_grab *g, struct catacal_image *grey, struct cataca
 	int rc;
 
 	if (!grey)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab grey: NULL argument");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab grey: NULL argument");
 	if ((rc = catacal_grab_frame(g, &frame, diag)))
 		return rc;
 	if (frame.format == CATACAL_PIXFMT_GREY8) {
@@ -1380,7 +1380,7 @@ int catacal_grab_grey(catacal_grab *g, struct catacal_image *grey, struct cataca
 		return CATACAL_OK;
 	}
 	if (!g->grey && !(g->grey = malloc((size_t)g->width * (size_t)g->height)))
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
 	if ((rc = catacal_image_view(grey, CATACAL_PIXFMT_GREY8, g->width, g->height, 0, g->grey)))
 		return rc;
 	return catacal_image_convert(&frame, 0, grey);
@@ -1393,27 +1393,27 @@ int catacal_grab_average(catacal_grab *g, int count, struct catacal_image *out,
 	size_t n;
 	int rc, i;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (!g || !out)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab average: NULL argument");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab average: NULL argument");
 	if (count < 1 || count > CATACAL_GRAB_MAX_AVERAGE)
-		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		return catacal__diag_set(diag, CATACAL_E_INVAL,
 		                        "grab average: %d frames: must be 1 .. %d", count,
 		                        CATACAL_GRAB_MAX_AVERAGE);
 	if (!g->streaming)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: not streaming", g->path);
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: not streaming", g->path);
 	if ((rc = catacal_image_check(out)))
-		return catacal_diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
+		return catacal__diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
 	if (out->format != CATACAL_PIXFMT_GREY8 || out->width != g->width ||
 	    out->height != g->height)
-		return catacal_diag_set(diag, out->format != CATACAL_PIXFMT_GREY8
+		return catacal__diag_set(diag, out->format != CATACAL_PIXFMT_GREY8
 		                                  ? CATACAL_E_IMAGE_FORMAT
 		                                  : CATACAL_E_IMAGE_SIZE,
 		                        "grab average: the output must be GREY8 %dx%d", g->width,
 		                        g->height);
 	n = (size_t)g->width * (size_t)g->height;
 	if (!g->acc && !(g->acc = malloc(n * sizeof *g->acc)))
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
 	memset(g->acc, 0, n * sizeof *g->acc);
 	if ((rc = catacal_image_view(&acc, CATACAL_PIXFMT_GREY16, g->width, g->height, 0, g->acc)))
 		return rc;
@@ -1421,9 +1421,9 @@ int catacal_grab_average(catacal_grab *g, int count, struct catacal_image *out,
 		if ((rc = catacal_grab_frame(g, &frame, diag)))
 			return rc;
 		if ((rc = catacal_grab_accumulate(&acc, &frame)))
-			return catacal_diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
+			return catacal__diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
 	}
 	if ((rc = catacal_grab_mean(&acc, count, out)))
-		return catacal_diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
+		return catacal__diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
 	return CATACAL_OK;
 }

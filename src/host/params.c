@@ -155,31 +155,31 @@ static int parse(const char *text, const char *name, struct catacal_params *p,
 	char *copy;
 	int rc, k, missing = 0, sd, res, qk;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (!text || !p)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "params: no text");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "params: no text");
 	name = name ? name : "(params)";
 	copy = strdup(text);
 	if (!copy)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
-	catacal_kv_begin(&kv, copy, name);
-	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+	catacal__kv_begin(&kv, copy, name);
+	while ((rc = catacal__kv_next(&kv, diag)) == 1) {
 		for (k = 0; k < NKEYS; k++)
 			if (strcmp(kv.key, params_keys[k].name) == 0)
 				break;
 		if (k == NKEYS) {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", name,
+			rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", name,
 			                      kv.lineno, kv.key);
 			goto out;
 		}
 		if (seen[k]) {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY,
+			rc = catacal__diag_set(diag, CATACAL_E_KEY,
 			                      "%s:%d: '%s' given twice (first on line %d)", name,
 			                      kv.lineno, kv.key, lines[k]);
 			goto out;
 		}
 		if (k != 0 && !seen[0]) {
-			rc = catacal_diag_set(diag, CATACAL_E_VERSION,
+			rc = catacal__diag_set(diag, CATACAL_E_VERSION,
 			                      "%s:%d: the first key must be 'catacal_params = %d'", name,
 			                      kv.lineno, CATACAL_PARAMS_FILE_VERSION);
 			goto out;
@@ -189,23 +189,23 @@ static int parse(const char *text, const char *name, struct catacal_params *p,
 		if (k == 0) {
 			int v;
 
-			rc = catacal_kv_version(&kv, "params", CATACAL_PARAMS_FILE_VERSION, &v, diag);
+			rc = catacal__kv_version(&kv, "params", CATACAL_PARAMS_FILE_VERSION, &v, diag);
 			values[k] = v;
 		} else if (params_keys[k].is_int) {
 			/* image size 1 .. max dimension, residual_points 0 .. */
 			int v, lo = k <= 2 ? 1 : 0;
 			int hi = k <= 2 ? CATACAL_IMAGE_MAX_DIM : 1000000000;
 
-			rc = catacal_kv_int(&kv, lo, hi, &v, diag);
+			rc = catacal__kv_int(&kv, lo, hi, &v, diag);
 			values[k] = v;
 		} else {
-			rc = catacal_kv_double(&kv, &values[k], diag);
+			rc = catacal__kv_double(&kv, &values[k], diag);
 			if (rc == CATACAL_OK && (params_keys[k].group == G_SD ||
 			                         params_keys[k].group == G_SD_EXT ||
 			                         params_keys[k].group == G_QUASI_NN ||
 			                         params_keys[k].group == G_RESIDUAL) &&
 			    values[k] < 0.0)
-				rc = catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be >= 0",
+				rc = catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be >= 0",
 				                      name, kv.lineno, kv.key, kv.value);
 		}
 		if (rc)
@@ -214,26 +214,26 @@ static int parse(const char *text, const char *name, struct catacal_params *p,
 	if (rc < 0)
 		goto out;
 	if (!seen[0]) {
-		rc = catacal_diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_params = %d' line",
+		rc = catacal__diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_params = %d' line",
 		                      name, CATACAL_PARAMS_FILE_VERSION);
 		goto out;
 	}
 	for (k = 0; k < NKEYS; k++)
 		if (params_keys[k].group == G_REQUIRED && !seen[k]) {
-			rc = catacal_diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", name,
+			rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", name,
 			                      params_keys[k].name);
 			goto out;
 		}
 	sd = group_complete(seen, G_SD, &missing);
 	if (sd < 0) {
-		rc = catacal_diag_set(diag, CATACAL_E_KEY,
+		rc = catacal__diag_set(diag, CATACAL_E_KEY,
 		                      "%s: standard deviations are given but '%s' is missing", name,
 		                      params_keys[missing].name);
 		goto out;
 	}
 	res = group_complete(seen, G_RESIDUAL, &missing);
 	if (res < 0) {
-		rc = catacal_diag_set(diag, CATACAL_E_KEY,
+		rc = catacal__diag_set(diag, CATACAL_E_KEY,
 		                      "%s: residual statistics are given but '%s' is missing", name,
 		                      params_keys[missing].name);
 		goto out;
@@ -241,7 +241,7 @@ static int parse(const char *text, const char *name, struct catacal_params *p,
 
 	qk = group_complete(seen, G_QUASI, &missing);
 	if (qk < 0) {
-		rc = catacal_diag_set(diag, CATACAL_E_KEY,
+		rc = catacal__diag_set(diag, CATACAL_E_KEY,
 		                      "%s: the quasi-central model is given but '%s' is missing", name,
 		                      params_keys[missing].name);
 		goto out;
@@ -264,7 +264,7 @@ static int parse(const char *text, const char *name, struct catacal_params *p,
 		qx.rms_px = seen[KEY_QX0 + 7] ? values[KEY_QX0 + 7] : 0.0;
 		if (!x && (qx.tilt[0] != 0.0 || qx.tilt[1] != 0.0 || qx.pinhole[0] != 0.0 ||
 		           qx.pinhole[1] != 0.0)) {
-			rc = catacal_diag_set(diag, CATACAL_E_PARAMS_QUASI,
+			rc = catacal__diag_set(diag, CATACAL_E_PARAMS_QUASI,
 			                      "%s:%d: %s: read it with catacal_params_read_quasi() (the "
 			                      "tools do), or export the single-viewpoint approximation "
 			                      "(catacal-calib --opencv/--kalibr)",
@@ -285,7 +285,7 @@ static int parse(const char *text, const char *name, struct catacal_params *p,
 	out.sd_tilt[0] = seen[KEY_SDX0 + 1] ? values[KEY_SDX0 + 1] : 0.0;
 	out.sd_tilt[1] = seen[KEY_SDX0 + 2] ? values[KEY_SDX0 + 2] : 0.0;
 	if (!(fabs(out.model.tilt_x) < 0.5 * M_PI) || !(fabs(out.model.tilt_y) < 0.5 * M_PI)) {
-		rc = catacal_diag_set(diag, CATACAL_E_MODEL_TILT, "%s:%d: %s", name,
+		rc = catacal__diag_set(diag, CATACAL_E_MODEL_TILT, "%s:%d: %s", name,
 		                      lines[fabs(out.model.tilt_x) < 0.5 * M_PI ? KEY_TILT0 + 1
 		                                                               : KEY_TILT0],
 		                      catacal_strerror(CATACAL_E_MODEL_TILT));
@@ -313,7 +313,7 @@ static int parse(const char *text, const char *name, struct catacal_params *p,
 				    !(fabs(values[KEY_LENS0 + k]) <= (k < 2 ? 10.0 : 1.0)))
 					line = lines[KEY_LENS0 + k];
 
-		rc = catacal_diag_set(diag, rc, "%s:%d: %s", name, line, catacal_strerror(rc));
+		rc = catacal__diag_set(diag, rc, "%s:%d: %s", name, line, catacal_strerror(rc));
 		goto out;
 	}
 	if (qx.has_quasi) {
@@ -322,7 +322,7 @@ static int parse(const char *text, const char *name, struct catacal_params *p,
 		catacal_params_quasi_model(&out, &qx, &q);
 		rc = catacal_quasi_check(&q);
 		if (rc) {
-			rc = catacal_diag_set(diag, rc, "%s:%d: %s (the quasi-central model)", name,
+			rc = catacal__diag_set(diag, rc, "%s:%d: %s (the quasi-central model)", name,
 			                      lines[KEY_Q0], catacal_strerror(rc));
 			goto out;
 		}
@@ -346,8 +346,8 @@ int catacal_params_parse_quasi(const char *text, const char *name, struct cataca
                                struct catacal_params_quasi *x, struct catacal_diag *diag)
 {
 	if (!x) {
-		catacal_diag_clear(diag);
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "params: no quasi-central output");
+		catacal__diag_clear(diag);
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "params: no quasi-central output");
 	}
 	return parse(text, name, p, x, diag);
 }
@@ -368,7 +368,7 @@ static int read_impl(const char *path, struct catacal_params *p, struct catacal_
                      struct catacal_diag *diag)
 {
 	char *text;
-	int rc = catacal_text_read(path, 1 << 20, &text, diag);
+	int rc = catacal__text_read(path, 1 << 20, &text, diag);
 
 	if (rc)
 		return rc;
@@ -386,13 +386,13 @@ int catacal_params_read_quasi(const char *path, struct catacal_params *p,
                               struct catacal_params_quasi *x, struct catacal_diag *diag)
 {
 	if (!x) {
-		catacal_diag_clear(diag);
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "params: no quasi-central output");
+		catacal__diag_clear(diag);
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "params: no quasi-central output");
 	}
 	return read_impl(path, p, x, diag);
 }
 
-int catacal_params_format(FILE *f, const struct catacal_params *p)
+int catacal__params_format(FILE *f, const struct catacal_params *p)
 {
 	double v[CATACAL_NPARAMS], xi = 0.0, gamma = 0.0;
 	int i;
@@ -436,7 +436,7 @@ int catacal_params_format(FILE *f, const struct catacal_params *p)
 	return ferror(f) ? CATACAL_E_IO : CATACAL_OK;
 }
 
-/* The quasi-central section of a *.params file (after catacal_params_format()'s). */
+/* The quasi-central section of a *.params file (after catacal__params_format()'s). */
 static int format_quasi(FILE *f, const struct catacal_params_quasi *x)
 {
 	fprintf(f, "# the quasi-central model (catacal/quasi.h): the mirror's tilt about its focus "
@@ -463,7 +463,7 @@ static int format_quasi(FILE *f, const struct catacal_params_quasi *x)
 	return ferror(f) ? CATACAL_E_IO : CATACAL_OK;
 }
 
-int catacal_params_is_key(const char *key)
+int catacal__params_is_key(const char *key)
 {
 	int k;
 
@@ -481,10 +481,10 @@ static int write_impl(const char *path, const struct catacal_params *p,
 	FILE *f;
 	int rc, i;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	rc = catacal_params_check(p);
 	if (rc)
-		return catacal_diag_set(diag, rc, "%s: refusing to write invalid parameters: %s",
+		return catacal__diag_set(diag, rc, "%s: refusing to write invalid parameters: %s",
 		                        path ? path : "(null)", catacal_strerror(rc));
 	if (x && x->has_quasi) {
 		struct catacal_quasi q;
@@ -497,19 +497,19 @@ static int write_impl(const char *path, const struct catacal_params *p,
 			if (!isfinite(nn[i]) || nn[i] < 0.0)
 				rc = CATACAL_E_RANGE;
 		if (rc)
-			return catacal_diag_set(diag, rc,
+			return catacal__diag_set(diag, rc,
 			                        "%s: refusing to write an invalid quasi-central model: %s",
 			                        path ? path : "(null)", catacal_strerror(rc));
 	}
 	f = open_memstream(&buf, &len);
 	if (!f)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
-	rc = catacal_params_format(f, p);
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+	rc = catacal__params_format(f, p);
 	if (rc == CATACAL_OK && x && x->has_quasi)
 		rc = format_quasi(f, x);
 	if (fclose(f) != 0 || !buf || rc) {
 		free(buf);
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
 	rc = catacal_file_write_atomic(path, buf, len, diag);
 	free(buf);

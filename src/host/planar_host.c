@@ -18,29 +18,29 @@ int catacal_planar_obs_from_corners(const struct catacal_corner_set *s,
 	long total = 0;
 	int v, k, rc, i = 0;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (obs)
 		*obs = NULL;
 	if (n)
 		*n = 0;
 	if (!s || !obs || !n)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "planar: no corner set or outputs");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "planar: no corner set or outputs");
 	rc = catacal_corners_check(s, diag);
 	if (rc)
 		return rc;
 	if (s->nviews > CATACAL_PLANAR_MAX_VIEWS)
-		return catacal_diag_set(diag, CATACAL_E_INVAL,
+		return catacal__diag_set(diag, CATACAL_E_INVAL,
 		                        "planar: %d views, more than the %d a calibration takes",
 		                        s->nviews, CATACAL_PLANAR_MAX_VIEWS);
 	for (v = 0; v < s->nviews; v++)
 		total += s->views[v].n;
 	if (total == 0)
-		return catacal_diag_set(diag, CATACAL_E_PLANAR_FEW_CORNERS,
+		return catacal__diag_set(diag, CATACAL_E_PLANAR_FEW_CORNERS,
 		                        "planar: the corner set has no corner in any of its %d views",
 		                        s->nviews);
 	o = malloc((size_t)total * sizeof *o);
 	if (!o)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "planar: out of memory");
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "planar: out of memory");
 	for (v = 0; v < s->nviews; v++)
 		for (k = 0; k < s->views[v].n; k++) {
 			const struct catacal_corner *c = &s->views[v].corners[k];
@@ -66,17 +66,17 @@ int catacal_planar_run(const struct catacal_planar_obs *obs, int n,
 	void *ws;
 	int rc;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (bytes == 0)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "planar: %d views (1 .. %d)", nviews,
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "planar: %d views (1 .. %d)", nviews,
 		                        CATACAL_PLANAR_MAX_VIEWS);
 	ws = malloc(bytes);
 	if (!ws)
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "planar: out of memory");
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "planar: out of memory");
 	rc = catacal_planar_calibrate(obs, n, views, nviews, o, ws, bytes, m, r);
 	free(ws);
 	if (rc)
-		return catacal_diag_set(diag, rc, "planar calibration over %d views: %s", nviews,
+		return catacal__diag_set(diag, rc, "planar calibration over %d views: %s", nviews,
 		                        catacal_strerror(rc));
 	return CATACAL_OK;
 }
@@ -91,17 +91,17 @@ int catacal_planar_lovo(const struct catacal_planar_obs *obs, int n,
 	void *ws;
 	int v, k, failed = 0;
 
-	catacal_diag_clear(diag);
+	catacal__diag_clear(diag);
 	if (folds_failed)
 		*folds_failed = 0;
 	if (!obs || !views || !o || !pred_px || bytes == 0)
-		return catacal_diag_set(diag, CATACAL_E_INVAL, "planar lovo: bad arguments");
+		return catacal__diag_set(diag, CATACAL_E_INVAL, "planar lovo: bad arguments");
 	w = malloc((size_t)nviews * sizeof *w);
 	ws = malloc(bytes);
 	if (!w || !ws) {
 		free(w);
 		free(ws);
-		return catacal_diag_set(diag, CATACAL_E_NOMEM, "planar lovo: out of memory");
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "planar lovo: out of memory");
 	}
 	for (v = 0; v < nviews; v++) {
 		struct catacal_model m;

@@ -13,8 +13,8 @@
 #include "catacal/lut.h"
 
 /* internal to the core (remap_impl.h) */
-int cc_x86_avx512(void);
-enum catacal_simd cc_remap_x86_best(void);
+int catacal__x86_avx512(void);
+enum catacal_simd catacal__remap_x86_best(void);
 
 int main(int argc, char **argv)
 {
@@ -75,6 +75,6 @@ int main(int argc, char **argv)
 	if (fclose(f) != 0)
 		return 2;
 	printf("%ld entries, rows: %s\n", n,
-	       cc_x86_avx512() ? "avx512" : cc_remap_x86_best() == CATACAL_SIMD_AVX2 ? "avx2" : "scalar");
+	       catacal__x86_avx512() ? "avx512" : catacal__remap_x86_best() == CATACAL_SIMD_AVX2 ? "avx2" : "scalar");
 	return 0;
 }

@@ -66,7 +66,7 @@ static int band_fit(double R, const double *z, const double *rho, int n, double 
 				qq[j] += d;
 				row[j] = (band_model(qq, R, z[i]) - f0) / d;
 			}
-			catacal_la_accumulate(ata, atb, row, rho[i] - f0, 1.0, 3);
+			catacal__la_accumulate(ata, atb, row, rho[i] - f0, 1.0, 3);
 		}
 		for (tries = 0; tries < 20; tries++) {
 			for (j = 0; j < 9; j++)
@@ -75,8 +75,8 @@ static int band_fit(double R, const double *z, const double *rho, int n, double 
 				a2[4 * j] += lambda * (ata[4 * j] > 1e-30 ? ata[4 * j] : 1e-30);
 				st[j] = atb[j];
 			}
-			if (catacal_la_cholesky(a2, 3) == 0) {
-				catacal_la_cholesky_solve(a2, 3, st);
+			if (catacal__la_cholesky(a2, 3) == 0) {
+				catacal__la_cholesky_solve(a2, 3, st);
 				for (j = 0; j < 3; j++)
 					t[j] = q[j] + st[j];
 				nc = band_cost(t, R, z, rho, n);

@@ -317,13 +317,13 @@ static int disc_edge(const struct catacal_image *img, const struct catacal_detec
 			row[0] = ex[k] - cx;
 			row[1] = ey[k] - cy;
 			row[2] = 1.0;
-			catacal_la_accumulate(ata, atb, row, row[0] * row[0] + row[1] * row[1], 1.0,
+			catacal__la_accumulate(ata, atb, row, row[0] * row[0] + row[1] * row[1], 1.0,
 			                      3);
 			m++;
 		}
-		if (m < DISC_RAYS / 3 || catacal_la_cholesky(ata, 3))
+		if (m < DISC_RAYS / 3 || catacal__la_cholesky(ata, 3))
 			return -1;
-		catacal_la_cholesky_solve(ata, 3, atb);
+		catacal__la_cholesky_solve(ata, 3, atb);
 		*ox = cx + 0.5 * atb[0];
 		*oy = cy + 0.5 * atb[1];
 		s = atb[2] + 0.25 * (atb[0] * atb[0] + atb[1] * atb[1]);

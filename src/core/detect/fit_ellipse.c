@@ -81,12 +81,12 @@ static int ell_algebraic(const float *xy, int n, const uint8_t *keep, double mx,
 		row[2] = x;
 		row[3] = y;
 		row[4] = 1.0;
-		catacal_la_accumulate(ata, atb, row, -x * x, 1.0, 5);
+		catacal__la_accumulate(ata, atb, row, -x * x, 1.0, 5);
 		cnt++;
 	}
-	if (cnt < 6 || catacal_la_cholesky(ata, 5))
+	if (cnt < 6 || catacal__la_cholesky(ata, 5))
 		return -1;
-	catacal_la_cholesky_solve(ata, 5, atb);
+	catacal__la_cholesky_solve(ata, 5, atb);
 	c = atb[0];
 	b = atb[1];
 	a = 1.0 - c;
@@ -162,15 +162,15 @@ static int ell_geometric(struct ell *e, const float *xy, int n, const uint8_t *k
 				continue;
 			if (ell_distance(e, (xy[2 * i] - mx) / s, (xy[2 * i + 1] - my) / s, &d, jac))
 				return -1;
-			catacal_la_accumulate(ata, atb, jac, -d, 1.0, 5);
+			catacal__la_accumulate(ata, atb, jac, -d, 1.0, 5);
 		}
 		if (pr->wp > 0.0) {
 			double row[5] = {0.0, 0.0, pr->wp, 0.0, -pr->wp};
 
-			catacal_la_accumulate(ata, atb, row, -pr->wp * (e->m[0] - e->m[2]), 1.0, 5);
+			catacal__la_accumulate(ata, atb, row, -pr->wp * (e->m[0] - e->m[2]), 1.0, 5);
 			row[2] = row[4] = 0.0;
 			row[3] = 2.0 * pr->wp;
-			catacal_la_accumulate(ata, atb, row, -pr->wp * 2.0 * e->m[1], 1.0, 5);
+			catacal__la_accumulate(ata, atb, row, -pr->wp * 2.0 * e->m[1], 1.0, 5);
 		}
 		for (tries = 0; tries < 12; tries++) {
 			for (k = 0; k < 25; k++)
@@ -179,11 +179,11 @@ static int ell_geometric(struct ell *e, const float *xy, int n, const uint8_t *k
 				a2[k * 6] += lambda * (ata[k * 6] > 1e-30 ? ata[k * 6] : 1e-30);
 				step[k] = atb[k];
 			}
-			if (catacal_la_cholesky(a2, 5)) {
+			if (catacal__la_cholesky(a2, 5)) {
 				lambda *= 10.0;
 				continue;
 			}
-			catacal_la_cholesky_solve(a2, 5, step);
+			catacal__la_cholesky_solve(a2, 5, step);
 			t.c[0] = e->c[0] + step[0];
 			t.c[1] = e->c[1] + step[1];
 			t.m[0] = e->m[0] + step[2];

@@ -533,7 +533,7 @@ static int centre_solve(const struct catacal_detect_result *r, const uint8_t *us
 
 		if (!use[k])
 			continue;
-		catacal_la_accumulate(ata, atb, row, row[0] * l->point[0] + row[1] * l->point[1],
+		catacal__la_accumulate(ata, atb, row, row[0] * l->point[0] + row[1] * l->point[1],
 		                      1.0, 3);
 		sn[0] += row[0];
 		sn[1] += row[1];
@@ -556,7 +556,7 @@ static int centre_solve(const struct catacal_detect_result *r, const uint8_t *us
 
 		memcpy(a3, ata, sizeof a3);
 		memcpy(b3, atb, sizeof b3);
-		if (catacal_la_solve(a3, 3, b3) == 0 && cc_isfinite(b3[0]) && cc_isfinite(b3[1]) &&
+		if (catacal__la_solve(a3, 3, b3) == 0 && cc_isfinite(b3[0]) && cc_isfinite(b3[1]) &&
 		    cc_isfinite(b3[2])) {
 			c[0] = b3[0];
 			c[1] = b3[1];
