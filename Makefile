@@ -21,8 +21,8 @@
 #
 # CC, CFLAGS, CPPFLAGS and LDFLAGS are respected; the warning set and -std=c99 are always on.
 
-VERSION   := 0.2.0
-SOVERSION := 1
+VERSION   := 0.3.0
+SOVERSION := 2
 
 CC      ?= cc
 CFLAGS  ?= -O2 -g

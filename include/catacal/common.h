@@ -25,16 +25,17 @@ extern "C" {
 
 /** Library version (semantic versioning); the shared library's SONAME carries the major. */
 #define CATACAL_VERSION_MAJOR 0
-#define CATACAL_VERSION_MINOR 2
+#define CATACAL_VERSION_MINOR 3
 #define CATACAL_VERSION_PATCH 0
-#define CATACAL_VERSION_STRING "0.2.0"
+#define CATACAL_VERSION_STRING "0.3.0"
 
 /**
  * The ABI of the shared library: its SONAME is libcatacal.so.CATACAL_ABI_VERSION. Bumped
  * with every incompatible change of a public function or struct (make abi-check); 1 since
- * 0.2.0, whose structs grew (the glass wall, the fitted extensions, the acceptance).
+ * 0.2.0, whose structs grew (the glass wall, the fitted extensions, the acceptance); 2 since
+ * 0.3.0 (the pattern's heading mark, the internal symbols spelt catacal__).
  */
-#define CATACAL_ABI_VERSION 1
+#define CATACAL_ABI_VERSION 2
 
 /**
  * Marks a function as part of the public ABI. The library is built with
