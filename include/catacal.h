@@ -19,6 +19,7 @@
 #include "catacal/detect.h"
 #include "catacal/export.h"
 #include "catacal/file.h"
+#include "catacal/average.h"
 #include "catacal/grab.h"
 #include "catacal/image.h"
 #include "catacal/imageio.h"

@@ -9,7 +9,7 @@
  */
 #include <string.h>
 
-#include "catacal/grab.h"
+#include "catacal/average.h"
 
 /* BT.601 luma, the weights of catacal_image_convert(): (77 R + 150 G + 29 B + 128) / 256 */
 static unsigned luma(const uint8_t *p)
