@@ -542,7 +542,7 @@ START_TEST(t_json)
 	         tu_tmp("n.pgm"));
 	out = json_of(cmd, json, "d[\"ok\"], d[\"error\"][\"code\"] < -99, len(d[\"points\"])",
 	              &status);
-	ck_assert_msg(status == 1 && strstr(out, "False True 0"), "%d: %s", status, out);
+	ck_assert_msg(status == 4 && strstr(out, "False True 0"), "%d: %s", status, out);
 	free(out);
 	/* catacal-lut and catacal-unwarp (whose old -j N still means threads) */
 	snprintf(cmd, sizeof cmd, "cd '%s' && '%s'/bin/catacal-lut '%s'/data/paper.params --view "

@@ -1395,7 +1395,11 @@ START_TEST(t_overlay_and_tool)
 	ck_assert_str_eq(out, "P6");
 	free(out);
 	rc = tu_run(&out, "'%s/bin/catacal-detect' -q '%s/data/paper.pattern'", BUILD_DIR, TOP);
-	ck_assert_int_ne(rc, 0);
+	ck_assert_msg(rc == 3, "a pattern file as the image: exit %d, expected 3 (input): %s", rc,
+	              out);
+	free(out);
+	rc = tu_run(&out, "'%s/bin/catacal-detect' -q --bogus x.pgm", BUILD_DIR);
+	ck_assert_msg(rc == 2, "a bad option: exit %d, expected 2 (usage): %s", rc, out);
 	free(out);
 	catacal_image_free(&img);
 	free(r);

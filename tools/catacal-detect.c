@@ -15,6 +15,7 @@
 #include "catacal.h"
 #include "eval.h"
 #include "tool.h"
+#include "tool_status.h"
 
 static void usage(void)
 {
@@ -38,8 +39,8 @@ static void usage(void)
 	       "  -V, --version          version\n"
 	       "\n"
 	       "Any FILE or IMAGE may be '-': stdin for one input, stdout for one output (then\n"
-	       "nothing else is printed there).\n"
-	       "Exit status: 0 when the pattern was found, 1 otherwise (the reason is printed).\n",
+	       "nothing else is printed there).\n\n"
+	       TOOL_EXIT_HELP,
 	       tool_name());
 }
 
@@ -170,15 +171,15 @@ int main(int argc, char **argv)
 		case OPT_ASPECT: params.aspect = tool_parse_double("--aspect", optarg); break;
 		case 'h': usage(); return 0;
 		case 'V': tool_version();
-		default: tool_die("a bad option (try --help)");
+		default: tool_fail(TOOL_EXIT_USAGE, "a bad option (try --help)");
 		}
 	}
 	if (optind != argc - 1)
-		tool_die("one IMAGE expected (try --help)");
+		tool_fail(TOOL_EXIT_USAGE, "one IMAGE expected (try --help)");
 	if (tool_is_std(argv[optind]) + tool_is_std(pattern_path) + tool_is_std(truth_path) > 1)
-		tool_die("only one input can be '-' (stdin)");
+		tool_fail(TOOL_EXIT_USAGE, "only one input can be '-' (stdin)");
 	if (tool_is_std(points_path) + tool_is_std(overlay_path) + tool_is_std(json_path) > 1)
-		tool_die("only one output can be '-' (stdout)");
+		tool_fail(TOOL_EXIT_USAGE, "only one output can be '-' (stdout)");
 	if (tool_is_std(json_path))
 		tool_claim_stdout("--json");
 	if (tool_is_std(json_path) || tool_is_std(points_path) || tool_is_std(overlay_path)) {
@@ -190,19 +191,20 @@ int main(int argc, char **argv)
 
 	if (pattern_path) {
 		if ((rc = catacal_pattern_read(tool_input(pattern_path), &pat, &diag)))
-			tool_json_code(rc), tool_die("%s", diag.msg);
+			tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
 	} else {
 		catacal_pattern_default(&pat);
 	}
 	if ((rc = tool_read_image(argv[optind], CATACAL_WANT_GREY8, &img, &diag)))
-		tool_json_code(rc), tool_die("%s", diag.msg);
+		tool_json_code(rc), tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT,
+		                              "%s", diag.msg);
 
 	res = malloc(sizeof *res);
 	pts = calloc((size_t)catacal_pattern_points(&pat), sizeof *pts);
 	if (!res || !pts)
 		tool_die("out of memory");
 	if (catacal_detect_params_check(&params))
-		tool_die("--aspect must be in 0.5 .. 2");
+		tool_fail(TOOL_EXIT_USAGE, "--aspect must be in 0.5 .. 2");
 	rc = catacal_detect_image(&img, &pat, &params, res, pts, catacal_pattern_points(&pat));
 	if (stages) {
 		double total = 0.0;
@@ -273,7 +275,7 @@ int main(int argc, char **argv)
 		struct eval_stats s;
 
 		if (catacal_truth_read(tool_input(truth_path), &t, &diag))
-			tool_die("%s", diag.msg);
+			tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
 		eval_points(&t, pts, rc == CATACAL_OK ? res->npoints : 0, 1.0, &s);
 		fprintf(out, "# truth: %d points (%d visible in the truth), %d agree within 1 px, %d do "
 		       "not, %d not visible in the truth; line shift %d\n",
@@ -292,18 +294,18 @@ int main(int argc, char **argv)
 	if (points_path && rc == CATACAL_OK &&
 	    catacal_points_write(tool_stage(NULL, points_path), img.width, img.height, pts,
 	                         res->npoints, &diag))
-		tool_die("%s", diag.msg);
+		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
 	if (overlay_path) {
 		if (catacal_overlay_draw(&img, res, pts, rc == CATACAL_OK ? res->npoints : 0, NULL,
 		                         NULL, &pic) != CATACAL_OK)
 			tool_die("cannot draw the overlay");
 		if (tool_is_std(overlay_path) ? tool_write_image("-", tool_stage(NULL, "-"), &pic, &diag)
 		                              : catacal_image_write(overlay_path, &pic, 0, &diag))
-			tool_die("%s", diag.msg);
+			tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
 		catacal_image_free(&pic);
 	}
 	if (tool_flush_stdout())
-		exit(1);
+		exit(TOOL_EXIT_IO);
 	if (json_path) {
 		tool_json_target(NULL, "catacal_detect", 1);
 		write_json(json_path, argv[optind], &img, res, pts, rc, &rim_result);
@@ -313,5 +315,7 @@ int main(int argc, char **argv)
 	catacal_image_free(&img);
 	free(pts);
 	free(res);
-	return rc == CATACAL_OK ? 0 : 1;
+	if (rc == CATACAL_OK)
+		return TOOL_EXIT_OK;
+	return rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_NOT_FOUND;
 }
