@@ -6,7 +6,7 @@
  *
  *     dev_open -> dev_init -> dev_start -> dev_read ... -> dev_stop -> dev_uninit -> dev_close
  *
- * The public functions in the second half of the file check the handle's state and call
+ * The public functions after the phases check the handle's state and call
  * these. Where capture.c exits on an error, these return a code with a sentence in the
  * caller's struct catacal_diag.
  *
@@ -20,70 +20,12 @@
  * else converts pixels here, so the uncompressed formats reach
  * the caller exactly as the driver wrote them.
  */
-#include <errno.h>
-#include <fcntl.h>
-#include <limits.h>
-#include <poll.h>
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#include <strings.h>
-#include <sys/ioctl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
-#include <linux/videodev2.h>
-
-#include "catacal/grab.h"
-#include "grab_mjpeg.h"
-#include "host.h"
-#include "imageio_int.h"
-
-#define MAX_FORMATS 64      /* formats looked at when choosing one */
-#define MAX_BUFFERS 32      /* CATACAL_GRAB_OPTIONS buffers upper limit */
-#define MAX_CONTROLS 1024   /* controls looked at by index (VIDIOC_QUERYCTRL NEXT_CTRL) */
-#define MAX_MENU_ITEMS 256  /* menu items looked at when matching a name */
-
-struct grab_buffer {
-	void *start;   /* mmap'ed address */
-	size_t length; /* mmap'ed length (VIDIOC_QUERYBUF) */
-};
-
-struct catacal_grab {
-	int fd;
-	char path[64];
-	struct v4l2_capability cap;
-
-	/* after dev_init */
-	int configured;
-	struct catacal_grab_options opt;
-	struct v4l2_format fmt; /* as the driver returned it */
-	enum catacal_grab_format kind;
-	int width, height, bpl;  /* checked copies of fmt.fmt.pix */
-	size_t need;             /* bytes of one frame: (height - 1) * bpl + width * bpp */
-	struct grab_buffer bufs[MAX_BUFFERS];
-	unsigned nbufs;
-
-	/* MJPEG */
-	uint8_t *decoded; /* the decoded frame's luma, width x height, rows packed */
-	size_t decoded_size;
-	char why[128];    /* why the last frame was dropped */
-
-	/* after dev_start */
-	int streaming;
-	int held; /* index of the buffer lent to the caller, -1 if none */
-
-	uint8_t *grey;  /* luma copies for catacal_grab_grey() (YUYV, RGB24) */
-	uint16_t *acc;  /* accumulator for catacal_grab_average() */
-
-	unsigned long frames, corrupted;
-};
+#include "grab_int.h"
 
 /* ---- helpers ------------------------------------------------------------------------ */
 
-static int xioctl(int fd, unsigned long request, void *arg)
+int catacal__grab_xioctl(int fd, unsigned long request, void *arg)
 {
 	int r;
 
@@ -93,7 +35,7 @@ static int xioctl(int fd, unsigned long request, void *arg)
 	return r;
 }
 
-static void fourcc_text(uint32_t f, char out[5])
+void catacal__grab_fourcc_text(uint32_t f, char out[5])
 {
 	int i;
 
@@ -105,7 +47,7 @@ static void fourcc_text(uint32_t f, char out[5])
 	out[4] = '\0';
 }
 
-static void copy_str(char *dst, size_t size, const void *src, size_t srclen)
+void catacal__grab_copy_str(char *dst, size_t size, const void *src, size_t srclen)
 {
 	size_t n = strnlen((const char *)src, srclen);
 
@@ -116,7 +58,7 @@ static void copy_str(char *dst, size_t size, const void *src, size_t srclen)
 }
 
 /* An error of the device itself: vanished (ENODEV) or failed (EIO), else generic. */
-static int dev_error(const struct catacal_grab *g, struct catacal_diag *diag, const char *what,
+int catacal__grab_dev_error(const struct catacal_grab *g, struct catacal_diag *diag, const char *what,
                      int err)
 {
 	if (err == ENODEV || err == ENXIO)
@@ -136,7 +78,7 @@ static int dev_error(const struct catacal_grab *g, struct catacal_diag *diag, co
 	                        strerror(err));
 }
 
-static enum catacal_grab_format kind_of(uint32_t fourcc)
+enum catacal_grab_format catacal__grab_kind_of(uint32_t fourcc)
 {
 	switch (fourcc) {
 	case V4L2_PIX_FMT_GREY: return CATACAL_GRAB_GREY;
@@ -148,7 +90,7 @@ static enum catacal_grab_format kind_of(uint32_t fourcc)
 	return CATACAL_GRAB_AUTO;
 }
 
-static int kind_bytes(enum catacal_grab_format k)
+int catacal__grab_kind_bytes(enum catacal_grab_format k)
 {
 	switch (k) {
 	case CATACAL_GRAB_GREY: return 1;
@@ -160,7 +102,7 @@ static int kind_bytes(enum catacal_grab_format k)
 
 /* The control key v4l2-ctl uses: lower case alphanumerics, each run of anything else
  * between two of them turned into one '_'. */
-static void control_key(const char *name, char *key, size_t size)
+void catacal__grab_control_key(const char *name, char *key, size_t size)
 {
 	size_t n = 0;
 	int gap = 0;
@@ -178,106 +120,6 @@ static void control_key(const char *name, char *key, size_t size)
 		}
 	}
 	key[n] = '\0';
-}
-
-/* ---- format negotiation (pure) ------------------------------------------------------ */
-
-const char *catacal_grab_format_name(enum catacal_grab_format f)
-{
-	switch (f) {
-	case CATACAL_GRAB_AUTO: return "auto";
-	case CATACAL_GRAB_GREY: return "grey";
-	case CATACAL_GRAB_YUYV: return "yuyv";
-	case CATACAL_GRAB_RGB24: return "rgb";
-	case CATACAL_GRAB_MJPEG: return "mjpeg";
-	}
-	return NULL;
-}
-
-int catacal_grab_format_parse(const char *name, enum catacal_grab_format *f)
-{
-	static const struct {
-		const char *name;
-		enum catacal_grab_format f;
-	} names[] = {
-		{"auto", CATACAL_GRAB_AUTO},   {"grey", CATACAL_GRAB_GREY},
-		{"gray", CATACAL_GRAB_GREY},   {"grey8", CATACAL_GRAB_GREY},
-		{"yuyv", CATACAL_GRAB_YUYV},   {"rgb", CATACAL_GRAB_RGB24},
-		{"rgb24", CATACAL_GRAB_RGB24}, {"mjpeg", CATACAL_GRAB_MJPEG},
-		{"jpeg", CATACAL_GRAB_MJPEG},  {"mjpg", CATACAL_GRAB_MJPEG},
-	};
-	size_t i;
-
-	if (!name || !f)
-		return CATACAL_E_INVAL;
-	for (i = 0; i < sizeof names / sizeof names[0]; i++)
-		if (strcasecmp(name, names[i].name) == 0) {
-			*f = names[i].f;
-			return CATACAL_OK;
-		}
-	return CATACAL_E_INVAL;
-}
-
-int catacal_grab_choose_format(enum catacal_grab_format want, const uint32_t *fourccs, int n,
-                               uint32_t *fourcc)
-{
-	static const enum catacal_grab_format preference[] = {
-		CATACAL_GRAB_GREY, CATACAL_GRAB_YUYV, CATACAL_GRAB_RGB24, CATACAL_GRAB_MJPEG,
-	};
-	size_t p;
-	int i;
-
-	if ((!fourccs && n > 0) || n < 0 || !fourcc || !catacal_grab_format_name(want))
-		return CATACAL_E_INVAL;
-	for (p = 0; p < sizeof preference / sizeof preference[0]; p++) {
-		if (want != CATACAL_GRAB_AUTO && want != preference[p])
-			continue;
-		for (i = 0; i < n; i++)
-			if (kind_of(fourccs[i]) == preference[p]) {
-				*fourcc = fourccs[i];
-				return CATACAL_OK;
-			}
-	}
-	return CATACAL_E_GRAB_FORMAT;
-}
-
-void catacal_grab_options_default(struct catacal_grab_options *o)
-{
-	if (!o)
-		return;
-	memset(o, 0, sizeof *o);
-	o->width = 0;
-	o->height = 0;
-	o->format = CATACAL_GRAB_AUTO;
-	o->buffers = 4;
-	o->skip = 5;
-	o->timeout_s = 2.0;
-}
-
-int catacal_grab_options_check(const struct catacal_grab_options *o, struct catacal_diag *diag)
-{
-	if (!o)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: NULL");
-	if (o->width < 0 || o->height < 0 || o->width > CATACAL_IMAGE_MAX_DIM ||
-	    o->height > CATACAL_IMAGE_MAX_DIM || (o->width == 0) != (o->height == 0))
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
-		                        "grab options: size %dx%d: both sides 1 .. %d, or both 0 "
-		                        "(the device's current size)",
-		                        o->width, o->height, CATACAL_IMAGE_MAX_DIM);
-	if (!catacal_grab_format_name(o->format))
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: unknown format %d",
-		                        (int)o->format);
-	if (o->buffers < 2 || o->buffers > MAX_BUFFERS)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: buffers = %d: must be "
-		                        "2 .. %d", o->buffers, MAX_BUFFERS);
-	if (o->skip < 0 || o->skip > 10000)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
-		                        "grab options: skip = %d: must be 0 .. 10000", o->skip);
-	if (!(o->timeout_s > 0.0 && o->timeout_s <= 3600.0))
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
-		                        "grab options: timeout = %g s: must be in (0, 3600]",
-		                        o->timeout_s);
-	return CATACAL_OK;
 }
 
 /* ---- phase 1: open ------------------------------------------------------------------ */
@@ -341,10 +183,10 @@ static int dev_open(struct catacal_grab *g, const char *device, struct catacal_d
 	}
 
 	memset(&g->cap, 0, sizeof g->cap);
-	if (xioctl(g->fd, VIDIOC_QUERYCAP, &g->cap) != 0) {
+	if (catacal__grab_xioctl(g->fd, VIDIOC_QUERYCAP, &g->cap) != 0) {
 		err = errno;
 		if (err == ENODEV)
-			return dev_error(g, diag, "VIDIOC_QUERYCAP", err);
+			return catacal__grab_dev_error(g, diag, "VIDIOC_QUERYCAP", err);
 		return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 		                        "%s is not a V4L2 video device (VIDIOC_QUERYCAP: %s)", g->path,
 		                        strerror(err));
@@ -354,7 +196,7 @@ static int dev_open(struct catacal_grab *g, const char *device, struct catacal_d
 	if (!(caps & V4L2_CAP_VIDEO_CAPTURE)) {
 		char card[sizeof g->cap.card + 1];
 
-		copy_str(card, sizeof card, g->cap.card, sizeof g->cap.card);
+		catacal__grab_copy_str(card, sizeof card, g->cap.card, sizeof g->cap.card);
 		if (caps & V4L2_CAP_VIDEO_CAPTURE_MPLANE)
 			return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 			                        "%s (%s) offers only multi-planar capture, which catacal "
@@ -435,7 +277,7 @@ static int dev_init_format(struct catacal_grab *g, const struct catacal_grab_opt
 	while (n < MAX_FORMATS && (rc = catacal_grab_enum_format(g, n, &d)) == CATACAL_OK)
 		offered[n++] = d.fourcc;
 	if (rc == CATACAL_E_GRAB_GONE)
-		return dev_error(g, diag, "VIDIOC_ENUM_FMT", ENODEV);
+		return catacal__grab_dev_error(g, diag, "VIDIOC_ENUM_FMT", ENODEV);
 	rc = catacal_grab_choose_format(o->format, offered, n, fourcc);
 	if (rc) {
 		list_formats(g, list, sizeof list);
@@ -449,7 +291,7 @@ static int dev_init_format(struct catacal_grab *g, const struct catacal_grab_opt
 		                        "takes grey, yuyv, rgb or mjpeg)",
 		                        g->path, catacal_grab_format_name(o->format), list);
 	}
-	g->kind = kind_of(*fourcc);
+	g->kind = catacal__grab_kind_of(*fourcc);
 	return CATACAL_OK;
 }
 
@@ -459,8 +301,8 @@ static int dev_init_size(struct catacal_grab *g, const struct catacal_grab_optio
 {
 	memset(&g->fmt, 0, sizeof g->fmt);
 	g->fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-	if (xioctl(g->fd, VIDIOC_G_FMT, &g->fmt) != 0)
-		return dev_error(g, diag, "VIDIOC_G_FMT", errno);
+	if (catacal__grab_xioctl(g->fd, VIDIOC_G_FMT, &g->fmt) != 0)
+		return catacal__grab_dev_error(g, diag, "VIDIOC_G_FMT", errno);
 	*width = o->width ? o->width : (int)g->fmt.fmt.pix.width;
 	*height = o->height ? o->height : (int)g->fmt.fmt.pix.height;
 
@@ -470,7 +312,7 @@ static int dev_init_size(struct catacal_grab *g, const struct catacal_grab_optio
 	g->fmt.fmt.pix.height = (uint32_t)*height;
 	g->fmt.fmt.pix.pixelformat = fourcc;
 	g->fmt.fmt.pix.field = V4L2_FIELD_NONE;
-	if (xioctl(g->fd, VIDIOC_S_FMT, &g->fmt) != 0) {
+	if (catacal__grab_xioctl(g->fd, VIDIOC_S_FMT, &g->fmt) != 0) {
 		int err = errno;
 
 		if (err == EINVAL)
@@ -478,7 +320,7 @@ static int dev_init_size(struct catacal_grab *g, const struct catacal_grab_optio
 			                        "%s refused the format %dx%d %s (VIDIOC_S_FMT: %s)",
 			                        g->path, *width, *height,
 			                        catacal_grab_format_name(g->kind), strerror(err));
-		return dev_error(g, diag, "VIDIOC_S_FMT", err);
+		return catacal__grab_dev_error(g, diag, "VIDIOC_S_FMT", err);
 	}
 	return CATACAL_OK;
 }
@@ -489,8 +331,8 @@ static int dev_check_size(struct catacal_grab *g, uint32_t fourcc, int width, in
 {
 	char list[160], want[5], got[5];
 
-	fourcc_text(fourcc, want);
-	fourcc_text(g->fmt.fmt.pix.pixelformat, got);
+	catacal__grab_fourcc_text(fourcc, want);
+	catacal__grab_fourcc_text(g->fmt.fmt.pix.pixelformat, got);
 	if (g->fmt.fmt.pix.pixelformat != fourcc)
 		return catacal__diag_set(diag, CATACAL_E_GRAB_FORMAT,
 		                        "%s: asked for %s, the driver set %s", g->path, want, got);
@@ -499,7 +341,7 @@ static int dev_check_size(struct catacal_grab *g, uint32_t fourcc, int width, in
 		int dv;
 
 		memset(&t, 0, sizeof t);
-		dv = xioctl(g->fd, VIDIOC_G_DV_TIMINGS, &t) == 0;
+		dv = catacal__grab_xioctl(g->fd, VIDIOC_G_DV_TIMINGS, &t) == 0;
 		list_sizes(g, fourcc, list, sizeof list);
 		return catacal__diag_set(diag, CATACAL_E_GRAB_SIZE,
 		                        "%s: %dx%d %s is not offered (the driver set %ux%u)%s%s%s",
@@ -521,7 +363,7 @@ static int dev_check_size(struct catacal_grab *g, uint32_t fourcc, int width, in
 /* Step 3, continued: the line pitch the driver reports, and the bytes a frame needs. */
 static int dev_check_pitch(struct catacal_grab *g, struct catacal_diag *diag)
 {
-	int bpp = kind_bytes(g->kind);
+	int bpp = catacal__grab_kind_bytes(g->kind);
 	char want[5];
 
 	if (bpp) {
@@ -530,7 +372,7 @@ static int dev_check_pitch(struct catacal_grab *g, struct catacal_diag *diag)
 		if (bpl == 0) /* allowed for some drivers: packed rows */
 			bpl = (uint32_t)(g->width * bpp);
 		if (bpl < (uint32_t)(g->width * bpp) || bpl > (uint32_t)(g->width * bpp) + 65536u) {
-			fourcc_text(g->fmt.fmt.pix.pixelformat, want);
+			catacal__grab_fourcc_text(g->fmt.fmt.pix.pixelformat, want);
 			return catacal__diag_set(diag, CATACAL_E_GRAB,
 			                        "%s: the driver reports %u bytes per line for %d pixels "
 			                        "of %s",
@@ -557,19 +399,19 @@ static int dev_init_buffers(struct catacal_grab *g, const struct catacal_grab_op
 	req.count = (uint32_t)o->buffers;
 	req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
 	req.memory = V4L2_MEMORY_MMAP;
-	if (xioctl(g->fd, VIDIOC_REQBUFS, &req) != 0) {
+	if (catacal__grab_xioctl(g->fd, VIDIOC_REQBUFS, &req) != 0) {
 		int err = errno;
 
 		if (err == EINVAL)
 			return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 			                        "%s does not support memory-mapped streaming", g->path);
-		return dev_error(g, diag, "VIDIOC_REQBUFS", err);
+		return catacal__grab_dev_error(g, diag, "VIDIOC_REQBUFS", err);
 	}
 	g->configured = 1; /* from here dev_uninit has something to release */
 	if (req.count < 2 || req.count > MAX_BUFFERS)
 		return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: the driver gave %u buffers "
 		                        "(2 .. %d needed)", g->path, (unsigned)req.count, MAX_BUFFERS);
-	fourcc_text(g->fmt.fmt.pix.pixelformat, want);
+	catacal__grab_fourcc_text(g->fmt.fmt.pix.pixelformat, want);
 	for (i = 0; i < req.count; i++) {
 		struct v4l2_buffer buf;
 		void *p;
@@ -578,8 +420,8 @@ static int dev_init_buffers(struct catacal_grab *g, const struct catacal_grab_op
 		buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
 		buf.memory = V4L2_MEMORY_MMAP;
 		buf.index = i;
-		if (xioctl(g->fd, VIDIOC_QUERYBUF, &buf) != 0)
-			return dev_error(g, diag, "VIDIOC_QUERYBUF", errno);
+		if (catacal__grab_xioctl(g->fd, VIDIOC_QUERYBUF, &buf) != 0)
+			return catacal__grab_dev_error(g, diag, "VIDIOC_QUERYBUF", errno);
 		if (buf.length < g->need)
 			return catacal__diag_set(diag, CATACAL_E_GRAB,
 			                        "%s: buffer %u is %u bytes, a %dx%d %s frame needs %zu",
@@ -637,8 +479,8 @@ static int queue(struct catacal_grab *g, unsigned index, struct catacal_diag *di
 	buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
 	buf.memory = V4L2_MEMORY_MMAP;
 	buf.index = index;
-	if (xioctl(g->fd, VIDIOC_QBUF, &buf) != 0)
-		return dev_error(g, diag, "VIDIOC_QBUF", errno);
+	if (catacal__grab_xioctl(g->fd, VIDIOC_QBUF, &buf) != 0)
+		return catacal__grab_dev_error(g, diag, "VIDIOC_QBUF", errno);
 	return CATACAL_OK;
 }
 
@@ -653,8 +495,8 @@ static int dev_start(struct catacal_grab *g, struct catacal_diag *diag)
 	for (i = 0; i < g->nbufs; i++)
 		if ((rc = queue(g, i, diag)))
 			return rc;
-	if (xioctl(g->fd, VIDIOC_STREAMON, &type) != 0)
-		return dev_error(g, diag, "VIDIOC_STREAMON", errno);
+	if (catacal__grab_xioctl(g->fd, VIDIOC_STREAMON, &type) != 0)
+		return catacal__grab_dev_error(g, diag, "VIDIOC_STREAMON", errno);
 	g->streaming = 1;
 	g->held = -1;
 	for (k = 0; k < g->opt.skip; k++)
@@ -762,8 +604,8 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 
 			/* a device that vanished may just go quiet: ask it */
 			memset(&cap, 0, sizeof cap);
-			if (xioctl(g->fd, VIDIOC_QUERYCAP, &cap) != 0 && errno == ENODEV)
-				return dev_error(g, diag, "VIDIOC_QUERYCAP", ENODEV);
+			if (catacal__grab_xioctl(g->fd, VIDIOC_QUERYCAP, &cap) != 0 && errno == ENODEV)
+				return catacal__grab_dev_error(g, diag, "VIDIOC_QUERYCAP", ENODEV);
 			if (bad)
 				return catacal__diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
 				                        "%s: no good frame in %g s — %lu frames were "
@@ -777,7 +619,7 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 		memset(&buf, 0, sizeof buf);
 		buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
 		buf.memory = V4L2_MEMORY_MMAP;
-		if (xioctl(g->fd, VIDIOC_DQBUF, &buf) != 0) {
+		if (catacal__grab_xioctl(g->fd, VIDIOC_DQBUF, &buf) != 0) {
 			int err = errno;
 
 			if (err == EAGAIN) {
@@ -788,7 +630,7 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 					                        g->path);
 				continue; /* woken without a frame */
 			}
-			return dev_error(g, diag, "VIDIOC_DQBUF", err);
+			return catacal__grab_dev_error(g, diag, "VIDIOC_DQBUF", err);
 		}
 		if (buf.index >= g->nbufs)
 			return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: the driver returned buffer "
@@ -824,7 +666,7 @@ static void dev_stop(struct catacal_grab *g)
 
 	if (!g->streaming)
 		return;
-	(void)xioctl(g->fd, VIDIOC_STREAMOFF, &type); /* fails only if the device is gone */
+	(void)catacal__grab_xioctl(g->fd, VIDIOC_STREAMOFF, &type); /* fails only if the device is gone */
 	g->streaming = 0;
 	g->held = -1; /* STREAMOFF takes every buffer back */
 }
@@ -842,7 +684,7 @@ static void dev_uninit(struct catacal_grab *g)
 		req.count = 0;
 		req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
 		req.memory = V4L2_MEMORY_MMAP;
-		(void)xioctl(g->fd, VIDIOC_REQBUFS, &req); /* frees the driver's buffers */
+		(void)catacal__grab_xioctl(g->fd, VIDIOC_REQBUFS, &req); /* frees the driver's buffers */
 	}
 	free(g->decoded);
 	free(g->grey);
@@ -901,10 +743,10 @@ int catacal_grab_get_info(const catacal_grab *g, struct catacal_grab_info *info)
 	if (!g || !info)
 		return CATACAL_E_INVAL;
 	memset(info, 0, sizeof *info);
-	copy_str(info->device, sizeof info->device, g->path, sizeof g->path);
-	copy_str(info->driver, sizeof info->driver, g->cap.driver, sizeof g->cap.driver);
-	copy_str(info->card, sizeof info->card, g->cap.card, sizeof g->cap.card);
-	copy_str(info->bus, sizeof info->bus, g->cap.bus_info, sizeof g->cap.bus_info);
+	catacal__grab_copy_str(info->device, sizeof info->device, g->path, sizeof g->path);
+	catacal__grab_copy_str(info->driver, sizeof info->driver, g->cap.driver, sizeof g->cap.driver);
+	catacal__grab_copy_str(info->card, sizeof info->card, g->cap.card, sizeof g->cap.card);
+	catacal__grab_copy_str(info->bus, sizeof info->bus, g->cap.bus_info, sizeof g->cap.bus_info);
 	if (g->configured) {
 		info->fourcc = g->fmt.fmt.pix.pixelformat;
 		info->width = g->width;
@@ -912,395 +754,9 @@ int catacal_grab_get_info(const catacal_grab *g, struct catacal_grab_info *info)
 		info->bytesperline = g->bpl;
 		info->buffers = (int)g->nbufs;
 	}
-	fourcc_text(info->fourcc, info->fourcc_text);
+	catacal__grab_fourcc_text(info->fourcc, info->fourcc_text);
 	info->frames = g->frames;
 	info->corrupted = g->corrupted;
-	return CATACAL_OK;
-}
-
-int catacal_grab_enum_format(catacal_grab *g, int index, struct catacal_grab_fmtdesc *d)
-{
-	struct v4l2_fmtdesc f;
-
-	if (!g || !d || index < 0)
-		return CATACAL_E_INVAL;
-	memset(&f, 0, sizeof f);
-	f.index = (uint32_t)index;
-	f.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-	if (xioctl(g->fd, VIDIOC_ENUM_FMT, &f) != 0)
-		return errno == ENODEV ? CATACAL_E_GRAB_GONE : CATACAL_E_RANGE;
-	memset(d, 0, sizeof *d);
-	d->fourcc = f.pixelformat;
-	fourcc_text(f.pixelformat, d->fourcc_text);
-	copy_str(d->description, sizeof d->description, f.description, sizeof f.description);
-	d->compressed = (f.flags & V4L2_FMT_FLAG_COMPRESSED) != 0;
-	d->usable = kind_of(f.pixelformat);
-	return CATACAL_OK;
-}
-
-int catacal_grab_enum_size(catacal_grab *g, uint32_t fourcc, int index,
-                           struct catacal_grab_size *s)
-{
-	struct v4l2_frmsizeenum f;
-
-	if (!g || !s || index < 0)
-		return CATACAL_E_INVAL;
-	memset(&f, 0, sizeof f);
-	f.index = (uint32_t)index;
-	f.pixel_format = fourcc;
-	if (xioctl(g->fd, VIDIOC_ENUM_FRAMESIZES, &f) != 0)
-		return errno == ENODEV ? CATACAL_E_GRAB_GONE : CATACAL_E_RANGE;
-	memset(s, 0, sizeof *s);
-	if (f.type == V4L2_FRMSIZE_TYPE_DISCRETE) {
-		s->width = (int)f.discrete.width;
-		s->height = (int)f.discrete.height;
-	} else {
-		if (index > 0) /* stepwise and continuous have exactly one entry */
-			return CATACAL_E_RANGE;
-		s->stepwise = 1;
-		s->width = (int)f.stepwise.min_width;
-		s->height = (int)f.stepwise.min_height;
-		s->max_width = (int)f.stepwise.max_width;
-		s->max_height = (int)f.stepwise.max_height;
-		s->step_width = (int)f.stepwise.step_width;
-		s->step_height = (int)f.stepwise.step_height;
-	}
-	return CATACAL_OK;
-}
-
-/* Fill a public control from VIDIOC_QUERYCTRL and read its value. */
-static void control_fill(struct catacal_grab *g, const struct v4l2_queryctrl *q,
-                         struct catacal_grab_control *c)
-{
-	struct v4l2_control v;
-
-	memset(c, 0, sizeof *c);
-	c->id = q->id;
-	copy_str(c->name, sizeof c->name, q->name, sizeof q->name);
-	control_key(c->name, c->key, sizeof c->key);
-	switch (q->type) {
-	case V4L2_CTRL_TYPE_INTEGER: c->type = CATACAL_GRAB_CTRL_INT; break;
-	case V4L2_CTRL_TYPE_BOOLEAN: c->type = CATACAL_GRAB_CTRL_BOOL; break;
-	case V4L2_CTRL_TYPE_MENU: c->type = CATACAL_GRAB_CTRL_MENU; break;
-	case V4L2_CTRL_TYPE_BUTTON: c->type = CATACAL_GRAB_CTRL_BUTTON; break;
-	case V4L2_CTRL_TYPE_INTEGER_MENU: c->type = CATACAL_GRAB_CTRL_INTMENU; break;
-	default: c->type = CATACAL_GRAB_CTRL_OTHER; break;
-	}
-	c->minimum = q->minimum;
-	c->maximum = q->maximum;
-	c->step = q->step;
-	c->default_value = q->default_value;
-	c->readonly = (q->flags & V4L2_CTRL_FLAG_READ_ONLY) != 0;
-	c->inactive = (q->flags & V4L2_CTRL_FLAG_INACTIVE) != 0;
-	if (c->type != CATACAL_GRAB_CTRL_OTHER && c->type != CATACAL_GRAB_CTRL_BUTTON &&
-	    !(q->flags & V4L2_CTRL_FLAG_WRITE_ONLY)) {
-		memset(&v, 0, sizeof v);
-		v.id = q->id;
-		if (xioctl(g->fd, VIDIOC_G_CTRL, &v) == 0)
-			c->value = v.value;
-	}
-}
-
-/* Step through the controls (classes and disabled ones left out); calls @p fn on each
- * until it returns non-zero, which is returned; CATACAL_E_RANGE at the end. */
-static int control_walk(struct catacal_grab *g,
-                        int (*fn)(struct catacal_grab *, const struct v4l2_queryctrl *, void *),
-                        void *ctx)
-{
-	struct v4l2_queryctrl q;
-	uint32_t id = 0;
-	int n, r;
-
-	for (n = 0; n < MAX_CONTROLS; n++) {
-		memset(&q, 0, sizeof q);
-		q.id = id | V4L2_CTRL_FLAG_NEXT_CTRL;
-		if (xioctl(g->fd, VIDIOC_QUERYCTRL, &q) != 0)
-			return errno == ENODEV ? CATACAL_E_GRAB_GONE : CATACAL_E_RANGE;
-		if (q.id <= id) /* a driver that does not advance */
-			return CATACAL_E_RANGE;
-		id = q.id;
-		if (q.type == V4L2_CTRL_TYPE_CTRL_CLASS || (q.flags & V4L2_CTRL_FLAG_DISABLED))
-			continue;
-		if ((r = fn(g, &q, ctx)) != 0)
-			return r;
-	}
-	return CATACAL_E_RANGE;
-}
-
-struct by_index {
-	int left;
-	struct catacal_grab_control *c;
-};
-
-static int take_index(struct catacal_grab *g, const struct v4l2_queryctrl *q, void *ctx)
-{
-	struct by_index *b = ctx;
-
-	if (b->left-- > 0)
-		return 0;
-	control_fill(g, q, b->c);
-	return 1;
-}
-
-int catacal_grab_enum_control(catacal_grab *g, int index, struct catacal_grab_control *c)
-{
-	struct by_index b;
-	int r;
-
-	if (!g || !c || index < 0)
-		return CATACAL_E_INVAL;
-	b.left = index;
-	b.c = c;
-	r = control_walk(g, take_index, &b);
-	return r == 1 ? CATACAL_OK : r;
-}
-
-int catacal_grab_control_menu(catacal_grab *g, uint32_t id, int64_t value, char *buf,
-                              size_t size)
-{
-	struct v4l2_querymenu m;
-	struct v4l2_queryctrl q;
-	int w;
-
-	if (!g || !buf || size == 0)
-		return CATACAL_E_INVAL;
-	if (value < 0 || value > UINT32_MAX)
-		return CATACAL_E_RANGE;
-	memset(&q, 0, sizeof q);
-	q.id = id;
-	if (xioctl(g->fd, VIDIOC_QUERYCTRL, &q) != 0)
-		return errno == ENODEV ? CATACAL_E_GRAB_GONE : CATACAL_E_RANGE;
-	memset(&m, 0, sizeof m);
-	m.id = id;
-	m.index = (uint32_t)value;
-	if (xioctl(g->fd, VIDIOC_QUERYMENU, &m) != 0)
-		return errno == ENODEV ? CATACAL_E_GRAB_GONE : CATACAL_E_RANGE;
-	if (q.type == V4L2_CTRL_TYPE_INTEGER_MENU)
-		w = snprintf(buf, size, "%lld", (long long)m.value);
-	else
-		w = snprintf(buf, size, "%.*s", (int)sizeof m.name, (const char *)m.name);
-	return w < 0 || (size_t)w >= size ? CATACAL_E_BUFFER : CATACAL_OK;
-}
-
-struct by_name {
-	const char *key; /* wanted, normalised */
-	const char *name;
-	struct catacal_grab_control *c;
-};
-
-static int take_name(struct catacal_grab *g, const struct v4l2_queryctrl *q, void *ctx)
-{
-	struct by_name *b = ctx;
-	char name[sizeof q->name + 1], key[48];
-
-	copy_str(name, sizeof name, q->name, sizeof q->name);
-	control_key(name, key, sizeof key);
-	if (strcmp(key, b->key) != 0 && strcasecmp(name, b->name) != 0)
-		return 0;
-	control_fill(g, q, b->c);
-	return 1;
-}
-
-static int find_control(struct catacal_grab *g, const char *name, struct catacal_grab_control *c)
-{
-	/* other spellings of the controls a calibration sets, tried when the name is absent */
-	static const char *const alias[][2] = {
-		{"exposure", "exposure_time_absolute"},
-		{"exposure", "exposure_absolute"},
-		{"auto_exposure", "exposure_auto"},
-		{"exposure_auto", "auto_exposure"},
-		{"autogain", "gain_automatic"},
-		{"auto_gain", "gain_automatic"},
-	};
-	struct by_name b;
-	char key[48];
-	size_t i;
-	int r;
-
-	control_key(name, key, sizeof key);
-	b.key = key;
-	b.name = name;
-	b.c = c;
-	r = control_walk(g, take_name, &b);
-	for (i = 0; r == CATACAL_E_RANGE && i < sizeof alias / sizeof alias[0]; i++)
-		if (strcmp(key, alias[i][0]) == 0) {
-			b.key = alias[i][1];
-			b.name = alias[i][1];
-			r = control_walk(g, take_name, &b);
-		}
-	return r == 1 ? CATACAL_OK : r;
-}
-
-int catacal_grab_find_control(catacal_grab *g, const char *name, struct catacal_grab_control *c,
-                              struct catacal_diag *diag)
-{
-	int r;
-
-	if (!g || !name || !c)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "find control: NULL argument");
-	r = find_control(g, name, c);
-	if (r == CATACAL_E_GRAB_GONE)
-		return dev_error(g, diag, "VIDIOC_QUERYCTRL", ENODEV);
-	if (r)
-		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
-		                        "%s has no control '%s' (catacal_grab_enum_control() lists them)",
-		                        g->path, name);
-	return CATACAL_OK;
-}
-
-/* Menu item whose normalised name equals @p want or starts with it and '_'. */
-static int menu_lookup(struct catacal_grab *g, const struct catacal_grab_control *c,
-                       const char *want, int64_t *value)
-{
-	char key[48], item[64], wkey[48];
-	int64_t v, found = -1;
-	size_t len;
-	int n = 0;
-
-	control_key(want, wkey, sizeof wkey);
-	len = strlen(wkey);
-	if (!len)
-		return -1;
-	for (v = c->minimum; v <= c->maximum && v - c->minimum < MAX_MENU_ITEMS; v++) {
-		if (catacal_grab_control_menu(g, c->id, v, item, sizeof item) != CATACAL_OK)
-			continue;
-		control_key(item, key, sizeof key);
-		if (strcmp(key, wkey) == 0) {
-			*value = v;
-			return 0;
-		}
-		if (strncmp(key, wkey, len) == 0 && key[len] == '_') {
-			found = v;
-			n++;
-		}
-	}
-	if (n != 1)
-		return -1;
-	*value = found;
-	return 0;
-}
-
-/* "1: Manual Mode, 3: Aperture Priority Mode" for messages */
-static void menu_items(struct catacal_grab *g, const struct catacal_grab_control *c, char *buf,
-                       size_t size)
-{
-	char item[64];
-	size_t n = 0;
-	int64_t v;
-
-	buf[0] = '\0';
-	for (v = c->minimum; v <= c->maximum && v - c->minimum < MAX_MENU_ITEMS; v++) {
-		int w;
-
-		if (catacal_grab_control_menu(g, c->id, v, item, sizeof item) != CATACAL_OK)
-			continue;
-		w = snprintf(buf + n, size - n, "%s%lld: %s", n ? ", " : "", (long long)v, item);
-		if (w < 0 || (size_t)w >= size - n)
-			break;
-		n += (size_t)w;
-	}
-}
-
-static int parse_value(struct catacal_grab *g, const struct catacal_grab_control *c,
-                       const char *s, int64_t *value)
-{
-	static const char *const yes[] = {"on", "true", "yes"}, *const no[] = {"off", "false", "no"};
-	char *end;
-	long long x;
-	size_t i;
-
-	errno = 0;
-	x = strtoll(s, &end, strncasecmp(s, "0x", 2) == 0 ? 16 : 10);
-	if (end != s && *end == '\0' && errno != ERANGE) {
-		*value = x;
-		return 0;
-	}
-	if (c->type == CATACAL_GRAB_CTRL_BOOL)
-		for (i = 0; i < 3; i++)
-			if (strcasecmp(s, yes[i]) == 0 || strcasecmp(s, no[i]) == 0) {
-				*value = strcasecmp(s, yes[i]) == 0;
-				return 0;
-			}
-	if (c->id == V4L2_CID_EXPOSURE_AUTO && strcasecmp(s, "off") == 0) {
-		*value = V4L2_EXPOSURE_MANUAL;
-		return 0;
-	}
-	if (c->type == CATACAL_GRAB_CTRL_MENU || c->type == CATACAL_GRAB_CTRL_INTMENU)
-		return menu_lookup(g, c, s, value);
-	if (c->type == CATACAL_GRAB_CTRL_BUTTON) {
-		*value = 0; /* any value presses a button */
-		return 0;
-	}
-	return -1;
-}
-
-int catacal_grab_set_control(catacal_grab *g, const char *name, const char *value,
-                             int64_t *actual, struct catacal_diag *diag)
-{
-	struct catacal_grab_control c;
-	struct v4l2_control v;
-	char items[200], probe[8];
-	int64_t x = 0;
-	int rc;
-
-	if (!g || !name || !value)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "set control: NULL argument");
-	if ((rc = catacal_grab_find_control(g, name, &c, diag)))
-		return rc;
-	if (c.type == CATACAL_GRAB_CTRL_OTHER)
-		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
-		                        "%s: control %s (%s) has a type catacal cannot set", g->path,
-		                        c.key, c.name);
-	if (c.readonly)
-		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: control %s is read-only",
-		                        g->path, c.key);
-	if (parse_value(g, &c, value, &x) != 0) {
-		if (c.type == CATACAL_GRAB_CTRL_MENU || c.type == CATACAL_GRAB_CTRL_INTMENU) {
-			menu_items(g, &c, items, sizeof items);
-			return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
-			                        "%s: %s = '%.40s': not one of the items (%s)", g->path,
-			                        c.key, value, items);
-		}
-		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: %s = '%.40s': not %s",
-		                        g->path, c.key, value,
-		                        c.type == CATACAL_GRAB_CTRL_BOOL ? "0, 1, on or off"
-		                                                         : "an integer");
-	}
-	if (c.type != CATACAL_GRAB_CTRL_BUTTON) {
-		if (x < c.minimum || x > c.maximum || x < INT32_MIN || x > INT32_MAX)
-			return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
-			                        "%s: %s = %lld is out of range (%lld .. %lld)", g->path,
-			                        c.key, (long long)x, (long long)c.minimum,
-			                        (long long)c.maximum);
-		if ((c.type == CATACAL_GRAB_CTRL_MENU || c.type == CATACAL_GRAB_CTRL_INTMENU) &&
-		    catacal_grab_control_menu(g, c.id, x, probe, sizeof probe) == CATACAL_E_RANGE) {
-			menu_items(g, &c, items, sizeof items);
-			return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
-			                        "%s: %s = %lld is not a menu item (%s)", g->path, c.key,
-			                        (long long)x, items);
-		}
-	}
-	memset(&v, 0, sizeof v);
-	v.id = c.id;
-	v.value = (int32_t)x;
-	if (xioctl(g->fd, VIDIOC_S_CTRL, &v) != 0) {
-		int err = errno;
-
-		if (err == ENODEV || err == EIO)
-			return dev_error(g, diag, "VIDIOC_S_CTRL", err);
-		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: the driver refused %s = "
-		                        "%lld: %s", g->path, c.key, (long long)x, strerror(err));
-	}
-	if (actual) {
-		*actual = x;
-		if (c.type != CATACAL_GRAB_CTRL_BUTTON) {
-			memset(&v, 0, sizeof v);
-			v.id = c.id;
-			if (xioctl(g->fd, VIDIOC_G_CTRL, &v) == 0)
-				*actual = v.value;
-		}
-	}
-	catacal__diag_clear(diag);
 	return CATACAL_OK;
 }
 
