@@ -575,31 +575,6 @@ static void report_text(FILE *f, const struct result *r)
 	}
 }
 
-/* JSON numbers: finite values with 17 digits, null otherwise. */
-static void jnum(FILE *f, double v)
-{
-	if (isfinite(v))
-		fprintf(f, "%.17g", v);
-	else
-		fprintf(f, "null");
-}
-
-static void jstr(FILE *f, const char *s)
-{
-	fputc('"', f);
-	for (; *s; s++) {
-		unsigned char ch = (unsigned char)*s;
-
-		if (ch == '"' || ch == '\\')
-			fprintf(f, "\\%c", ch);
-		else if (ch < 0x20)
-			fprintf(f, "\\u%04x", ch);
-		else
-			fputc(ch, f);
-	}
-	fputc('"', f);
-}
-
 static void jparams_inline(FILE *f, const double *v)
 {
 	int i;
@@ -607,7 +582,7 @@ static void jparams_inline(FILE *f, const double *v)
 	fprintf(f, "{");
 	for (i = 0; i < CATACAL_NPARAMS; i++) {
 		fprintf(f, "%s\"%s\": ", i ? ", " : "", pnames[i]);
-		jnum(f, v[i]);
+		tool_json_num(f, v[i]);
 	}
 	fprintf(f, "}");
 }
@@ -634,19 +609,19 @@ static void report_json(FILE *f, const struct result *r)
 		        r->ch->accept_rc == CATACAL_E_SOLVE_POOR_FIT ? TOOL_EXIT_POOR_FIT
 		                                                     : TOOL_EXIT_CALIB,
 		        r->ch->accept_rc);
-		jstr(f, catacal_strerror(r->ch->accept_rc));
+		tool_json_str(f, catacal_strerror(r->ch->accept_rc));
 		fprintf(f, ", \"stage\": \"accept\", \"message\": ");
-		jstr(f, r->ch->verdict_msg);
+		tool_json_str(f, r->ch->verdict_msg);
 		fprintf(f, "}");
 	}
 	fprintf(f, ",\n  \"input\": ");
-	jstr(f, r->cfg->points ? r->cfg->points : r->cfg->truth ? r->cfg->truth : r->cfg->image);
+	tool_json_str(f, r->cfg->points ? r->cfg->points : r->cfg->truth ? r->cfg->truth : r->cfg->image);
 	fprintf(f, ",\n  \"detected\": %s", r->ch->detected ? "true" : "false");
 	fprintf(f, ",\n  \"image_width\": %d,\n  \"image_height\": %d,\n", r->width, r->height);
 	fprintf(f, "  \"units\": \"px, mm, rad\",\n");
 	jparams(f, "model", p, 0);
 	fprintf(f, "  \"aspect\": ");
-	jnum(f, r->ch->model.aspect);
+	tool_json_num(f, r->ch->model.aspect);
 	fprintf(f, ",\n");
 	if (cr->refined)
 		jparams(f, "sd", cr->lm.sd, 0);
@@ -654,42 +629,42 @@ static void report_json(FILE *f, const struct result *r)
 		fprintf(f, "  \"sd\": null,\n");
 	jparams(f, "paper_steps", pp, 0);
 	fprintf(f, "  \"xi\": ");
-	jnum(f, xi);
+	tool_json_num(f, xi);
 	fprintf(f, ", \"gamma\": ");
-	jnum(f, gamma);
+	tool_json_num(f, gamma);
 	fprintf(f, ", \"sd_xi\": ");
-	cr->refined ? jnum(f, cr->lm.sd_xi) : (void)fprintf(f, "null");
+	cr->refined ? tool_json_num(f, cr->lm.sd_xi) : (void)fprintf(f, "null");
 	fprintf(f, ", \"sd_gamma\": ");
-	cr->refined ? jnum(f, cr->lm.sd_gamma) : (void)fprintf(f, "null");
+	cr->refined ? tool_json_num(f, cr->lm.sd_gamma) : (void)fprintf(f, "null");
 	fprintf(f, ",\n  \"covariance\": ");
 	if (cr->refined) {
 		fprintf(f, "[");
 		for (i = 0; i < CATACAL_NPARAMS * CATACAL_NPARAMS; i++) {
 			fprintf(f, "%s", i ? ", " : "");
-			jnum(f, cr->lm.cov[i]);
+			tool_json_num(f, cr->lm.cov[i]);
 		}
 		fprintf(f, "]");
 	} else {
 		fprintf(f, "null");
 	}
 	fprintf(f, ",\n  \"residuals\": {\"points\": %d, \"mean_px\": ", r->ch->res.points);
-	jnum(f, r->ch->res.mean_px);
+	tool_json_num(f, r->ch->res.mean_px);
 	fprintf(f, ", \"rms_px\": ");
-	jnum(f, r->ch->res.rms_px);
+	tool_json_num(f, r->ch->res.rms_px);
 	fprintf(f, ", \"max_px\": ");
-	jnum(f, r->ch->res.max_px);
+	tool_json_num(f, r->ch->res.max_px);
 	fprintf(f, ", \"sigma_px\": ");
-	cr->refined ? jnum(f, cr->lm.sigma_px) : (void)fprintf(f, "null");
+	cr->refined ? tool_json_num(f, cr->lm.sigma_px) : (void)fprintf(f, "null");
 	fprintf(f, "},\n");
 	if (r->ch->has_xval) {
 		fprintf(f, "  \"crossval\": {\"fit_points\": %d, \"test_points\": %d, \"fits\": %d, "
 		           "\"failures\": %d, \"mean_test_px\": ",
 		        r->ch->xv.fit_points, r->ch->xv.test_points, r->ch->xv.repetitions, r->ch->xv.failures);
-		jnum(f, r->ch->xv.mean_test_px);
+		tool_json_num(f, r->ch->xv.mean_test_px);
 		fprintf(f, ", \"median_test_px\": ");
-		jnum(f, r->ch->xv.median_test_px);
+		tool_json_num(f, r->ch->xv.median_test_px);
 		fprintf(f, ", \"max_test_px\": ");
-		jnum(f, r->ch->xv.max_test_px);
+		tool_json_num(f, r->ch->xv.max_test_px);
 		fprintf(f, "},\n");
 	} else {
 		fprintf(f, "  \"crossval\": null,\n");
@@ -697,9 +672,9 @@ static void report_json(FILE *f, const struct result *r)
 	if (r->ch->has_jk) {
 		fprintf(f, "  \"jackknife\": {\"fits\": %d, \"failures\": %d, \"chi2\": ", r->ch->jk.n,
 		        r->ch->jk.failures);
-		jnum(f, r->ch->jk.chi2);
+		tool_json_num(f, r->ch->jk.chi2);
 		fprintf(f, ", \"dof\": %d, \"p_value\": ", r->ch->jk.dof);
-		jnum(f, r->ch->jk.p_value);
+		tool_json_num(f, r->ch->jk.p_value);
 		fprintf(f, ", \"bias\": ");
 		jparams_inline(f, r->ch->jk.bias);
 		fprintf(f, ", \"sd\": ");
@@ -710,110 +685,110 @@ static void report_json(FILE *f, const struct result *r)
 	}
 	fprintf(f, "  \"acceptance\": {\"accepted\": %s, \"forced\": %s, \"verdict\": ",
 	        r->accepted ? "true" : "false", r->forced ? "true" : "false");
-	jstr(f, r->accepted ? "accepted"
+	tool_json_str(f, r->accepted ? "accepted"
 	        : r->ch->verdict == CATACAL_CHAIN_POOR_FIT ? "poor_fit" : "implausible");
 	fprintf(f, ", \"message\": ");
-	jstr(f, r->ch->verdict_msg);
+	tool_json_str(f, r->ch->verdict_msg);
 	fprintf(f, ", \"model\": ");
-	jstr(f, r->ch->quasi_kept ? "quasi_central" : "single_viewpoint");
+	tool_json_str(f, r->ch->quasi_kept ? "quasi_central" : "single_viewpoint");
 	fprintf(f, ", \"model_note\": ");
-	jstr(f, r->ch->model_note);
+	tool_json_str(f, r->ch->model_note);
 	if (r->ch->quasi_tried && r->ch->quasi_rc == CATACAL_OK) {
 		const struct catacal_quasi *qq = &r->ch->quasi;
 
 		fprintf(f, ", \"quasi\": {\"selected\": %s, \"kept\": %s, \"mirror_c_mm\": ",
 		        r->ch->qrep.keep ? "true" : "false", r->ch->quasi_kept ? "true" : "false");
-		jnum(f, qq->c_mm);
+		tool_json_num(f, qq->c_mm);
 		fprintf(f, ", \"tilt_rad\": [");
-		jnum(f, qq->tilt[0]);
+		tool_json_num(f, qq->tilt[0]);
 		fprintf(f, ", ");
-		jnum(f, qq->tilt[1]);
+		tool_json_num(f, qq->tilt[1]);
 		fprintf(f, "], \"pinhole_mm\": [");
-		jnum(f, qq->pinhole[0]);
+		tool_json_num(f, qq->pinhole[0]);
 		fprintf(f, ", ");
-		jnum(f, qq->pinhole[1]);
+		tool_json_num(f, qq->pinhole[1]);
 		fprintf(f, "], \"f_stat\": ");
-		jnum(f, r->ch->qrep.f_stat);
+		tool_json_num(f, r->ch->qrep.f_stat);
 		fprintf(f, ", \"p_value\": ");
-		jnum(f, r->ch->qrep.p_value);
+		tool_json_num(f, r->ch->qrep.p_value);
 		fprintf(f, ", \"rms_px\": ");
-		jnum(f, r->ch->qrep.rms_px);
+		tool_json_num(f, r->ch->qrep.rms_px);
 		fprintf(f, ", \"svp_rms_px\": ");
-		jnum(f, r->ch->qrep.rms_start_px);
+		tool_json_num(f, r->ch->qrep.rms_start_px);
 		if (r->ch->quasi_kept && r->ch->fit_svp.tested) {
 			fprintf(f, ", \"svp_fit_ratio\": ");
-			jnum(f, r->ch->fit_svp.ratio);
+			tool_json_num(f, r->ch->fit_svp.ratio);
 		}
 		fprintf(f, "}");
 	}
 	fprintf(f, ", \"lens_warning\": ");
-	jstr(f, r->ch->lens_note);
+	tool_json_str(f, r->ch->lens_note);
 	if (r->ch->lens_probed) {
 		fprintf(f, ", \"lens_probe\": {\"k1\": ");
-		jnum(f, r->ch->lens.k1);
+		tool_json_num(f, r->ch->lens.k1);
 		fprintf(f, ", \"k2\": ");
-		jnum(f, r->ch->lens.k2);
+		tool_json_num(f, r->ch->lens.k2);
 		fprintf(f, ", \"p_value\": ");
-		jnum(f, r->ch->lens.p_value);
+		tool_json_num(f, r->ch->lens.p_value);
 		fprintf(f, ", \"suspected\": %s, \"ray_max_deg\": ", r->ch->lens.suspected ? "true" : "false");
-		jnum(f, r->ch->lens.ray_max_deg);
+		tool_json_num(f, r->ch->lens.ray_max_deg);
 		fprintf(f, "}");
 	}
 	fprintf(f, ", \"fit_tested\": %s", r->ch->fit.tested ? "true" : "false");
 	if (r->ch->fit.tested) {
 		fprintf(f, ", \"fit_ratio\": ");
-		jnum(f, r->ch->fit.ratio);
+		tool_json_num(f, r->ch->fit.ratio);
 		fprintf(f, ", \"noise_px\": ");
-		jnum(f, r->ch->fit.noise_px);
+		tool_json_num(f, r->ch->fit.noise_px);
 		fprintf(f, ", \"residual_px\": ");
-		jnum(f, r->ch->fit.rms_px);
+		tool_json_num(f, r->ch->fit.rms_px);
 		fprintf(f, ", \"chi2\": ");
-		jnum(f, r->ch->fit.chi2);
+		tool_json_num(f, r->ch->fit.chi2);
 		fprintf(f, ", \"dof\": %d, \"effective_dof\": %d, \"p_value\": ", r->ch->fit.dof,
 		        r->ch->fit.nu);
-		jnum(f, r->ch->fit.p_value);
+		tool_json_num(f, r->ch->fit.p_value);
 		fprintf(f, ", \"level\": ");
-		jnum(f, r->ch->fit.level);
+		tool_json_num(f, r->ch->fit.level);
 	} else {
 		fprintf(f, ", \"fit_note\": ");
-		jstr(f, r->ch->fit_note);
+		tool_json_str(f, r->ch->fit_note);
 	}
 	fprintf(f, "},\n");
 	fprintf(f, "  \"solver\": {\"nm_result\": ");
-	jstr(f, catacal_calib_nlopt_string(cr->nm_result));
+	tool_json_str(f, catacal_calib_nlopt_string(cr->nm_result));
 	fprintf(f, ", \"nm_evaluations\": %d, \"lm_stop\": ", cr->nm_evaluations);
-	jstr(f, cr->refined ? catacal_solve_stop_string(cr->lm.stop) : "skipped");
+	tool_json_str(f, cr->refined ? catacal_solve_stop_string(cr->lm.stop) : "skipped");
 	fprintf(f, ", \"lm_iterations\": %d},\n", cr->refined ? cr->lm.iterations : 0);
 	fprintf(f, "  \"points\": [\n");
 	for (i = 0; i < r->ch->n; i++) {
 		const struct catacal_point *pt = &r->ch->pts[i];
 
 		fprintf(f, "    {\"line\": %d, \"circle\": %d, \"X\": ", pt->line, pt->circle);
-		jnum(f, pt->pw[0]);
+		tool_json_num(f, pt->pw[0]);
 		fprintf(f, ", \"Y\": ");
-		jnum(f, pt->pw[1]);
+		tool_json_num(f, pt->pw[1]);
 		fprintf(f, ", \"Z\": ");
-		jnum(f, pt->pw[2]);
+		tool_json_num(f, pt->pw[2]);
 		fprintf(f, ", \"u\": ");
-		jnum(f, pt->px[0]);
+		tool_json_num(f, pt->px[0]);
 		fprintf(f, ", \"v\": ");
-		jnum(f, pt->px[1]);
+		tool_json_num(f, pt->px[1]);
 		fprintf(f, ", \"residual_px\": ");
-		jnum(f, r->ch->errors[i]);
+		tool_json_num(f, r->ch->errors[i]);
 		fprintf(f, "}%s\n", i + 1 < r->ch->n ? "," : "");
 	}
 	fprintf(f, "  ],\n  \"timings_s\": {\"input\": ");
-	jnum(f, r->t_input);
+	tool_json_num(f, r->t_input);
 	fprintf(f, ", \"detection\": ");
-	jnum(f, r->t_detect);
+	tool_json_num(f, r->t_detect);
 	for (i = CATACAL_CALIB_STAGE_CENTRE; i <= CATACAL_CALIB_STAGE_LM; i++) {
 		fprintf(f, ", \"%s\": ", catacal_calib_stage_name(i));
-		jnum(f, cr->time_s[i]);
+		tool_json_num(f, cr->time_s[i]);
 	}
 	fprintf(f, ", \"validation\": ");
-	jnum(f, r->t_validate);
+	tool_json_num(f, r->t_validate);
 	fprintf(f, ", \"total\": ");
-	jnum(f, r->t_total);
+	tool_json_num(f, r->t_total);
 	fprintf(f, "}\n}\n");
 }
 

@@ -129,22 +129,6 @@ static const char *status_name(int s)
 	}
 }
 
-static void json_string(FILE *f, const char *s)
-{
-	fputc('"', f);
-	for (; *s; s++) {
-		unsigned char ch = (unsigned char)*s;
-
-		if (ch == '"' || ch == '\\')
-			fprintf(f, "\\%c", ch);
-		else if (ch < 0x20)
-			fprintf(f, "\\u%04x", ch);
-		else
-			fputc(ch, f);
-	}
-	fputc('"', f);
-}
-
 /* median, max and RMS of the non-negative entries */
 static void stats(const double *x, int n, double *med, double *max, double *rms, int *cnt)
 {
@@ -186,7 +170,7 @@ static void report_json(FILE *f, const struct result *r)
 	catacal_model_to_unified(m, &xi, &gamma);
 	fprintf(f, "{\n  \"tool\": \"catacal-planar\",\n  \"version\": \"%s\",\n  \"input\": ",
 	        catacal_version());
-	json_string(f, r->cfg->input);
+	tool_json_str(f, r->cfg->input);
 	fprintf(f, ",\n  \"image_width\": %d,\n  \"image_height\": %d,\n", r->set.width,
 	        r->set.height);
 	fprintf(f, "  \"board\": {\"cols\": %d, \"rows\": %d, \"square_mm\": %.17g},\n", r->set.cols,
@@ -226,7 +210,7 @@ static void report_json(FILE *f, const struct result *r)
 	           "\"sigma_px\": %.17g, \"iterations\": %d, \"stop\": ",
 	        r->set.nviews, p->views_used, p->views_rejected, p->points, p->nfit, p->dof,
 	        p->rms_px, p->sigma_px, p->iterations);
-	json_string(f, catacal_solve_stop_string(p->stop));
+	tool_json_str(f, catacal_solve_stop_string(p->stop));
 	fprintf(f, ",\n          \"init_centre_px\": [%.17g, %.17g], \"init_xi\": %.17g, "
 	           "\"init_gamma_px\": %.17g},\n",
 	        p->init_centre[0], p->init_centre[1], p->init_xi, p->init_gamma);
@@ -244,7 +228,7 @@ static void report_json(FILE *f, const struct result *r)
 		const struct catacal_planar_view *w = &r->views[v];
 
 		fprintf(f, "%s\n    {\"image\": ", v ? "," : "");
-		json_string(f, r->set.views[v].image);
+		tool_json_str(f, r->set.views[v].image);
 		fprintf(f, ", \"status\": \"%s\", \"corners\": %d, \"rms_px\": %.17g",
 		        status_name(w->status), w->corners, w->rms_px);
 		if (r->lovo)
