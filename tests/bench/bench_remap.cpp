@@ -19,7 +19,10 @@
  *                            groups (those containing S)
  *   bench_remap --groups S   only the kernels whose group ("640x480 grey8 nearest") contains
  *                            S: their times, counts, targets (no table builds, no threads)
- *   bench_remap --threads    the thread pool's figures only
+ *   bench_remap --threads    the thread pool's figures only: the 2-thread speed-up and
+ *                            the per-frame overhead, printed only when the machine was
+ *                            quiet (other processes used <= 0.1 cores in the second
+ *                            before and during the run, from /proc/stat); exit 3 when not
  *   CATACAL_BENCH_NO_CALLGRIND=1 bench_remap   the times only
  */
 #include <opencv2/ccalib/omnidir.hpp>
@@ -682,9 +685,54 @@ static std::string loadavg()
 	return line;
 }
 
-static void threads(scene &s)
+/*
+ * How busy the machine is, from /proc/stat: the CPU time all processes used (user, nice,
+ * system, irq, softirq, steal) less this process's own (getrusage), in cores, over a
+ * window. A speed-up on 2 threads means something only when nobody else wanted the cores.
+ */
+struct machine {
+	double wall, busy, self; /* seconds: wall clock, the machine's busy CPU time, ours */
+};
+
+static int machine_now(machine &m)
 {
-	const int rounds = 41;
+	unsigned long long v[8] = {0};
+	FILE *f = fopen("/proc/stat", "r");
+	int n = 0;
+
+	if (f) {
+		n = fscanf(f, "cpu %llu %llu %llu %llu %llu %llu %llu %llu", &v[0], &v[1], &v[2],
+		           &v[3], &v[4], &v[5], &v[6], &v[7]);
+		fclose(f);
+	}
+	m.wall = bench_now();
+	m.self = cpu_seconds();
+	if (n != 8)
+		return -1;
+	/* user nice system idle iowait irq softirq steal: all but idle and iowait */
+	m.busy = (double)(v[0] + v[1] + v[2] + v[5] + v[6] + v[7]) / (double)sysconf(_SC_CLK_TCK);
+	return 0;
+}
+
+/* the other processes' CPU use between a and b, in cores (-1: unknown) */
+static double others_cores(const machine &a, const machine &b, int ok)
+{
+	double w = b.wall - a.wall;
+
+	if (!ok || w <= 0)
+		return -1;
+	return std::max(0.0, (b.busy - a.busy) - (b.self - a.self)) / w;
+}
+
+/* at most this many cores used by others, before and during the run, counts as quiet */
+static const double QUIET_CORES = 0.10;
+
+/* the pool's figures; 0 when measured on a quiet machine, 3 when refused (busy/unknown) */
+static int threads(scene &s)
+{
+	const double min_seconds = 2.0; /* rounds until this much wall time: jiffies are coarse */
+	const int min_rounds = 41;
+	const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
 	catacal_remap_pool *pool1, *pool2;
 	catacal_remap_options o;
 	catacal_lut tiny = s.lut;
@@ -696,8 +744,10 @@ static void threads(scene &s)
 		std::vector<double> t;
 	};
 	std::vector<run> runs;
-	double c0, w0, cpu2 = 0, wall2 = 0;
+	double cpu2 = 0, wall2 = 0, before, during;
+	machine m0, m1, m2;
 	std::string la0 = loadavg();
+	int ok, rounds = 0;
 
 	catacal_remap_options_default(&o);
 	if (catacal_remap_pool_open(&pool1, 1) || catacal_remap_pool_open(&pool2, 2))
@@ -721,25 +771,46 @@ static void threads(scene &s)
 	catacal_image *tg = &tdst_g;
 	runs.push_back({"2-row table, catacal_remap", [p, o, tl, tg] { catacal_remap(tl, &p->cs_grey, tg, &o); }, {}});
 	runs.push_back({"2-row table, pool of 2", [p, o, tl, tg, pool2] { catacal_remap_pool_run(pool2, tl, &p->cs_grey, tg, &o); }, {}});
+	/* the machine idle under us: one second asleep */
+	ok = machine_now(m0) == 0;
+	usleep(1000000);
+	ok = machine_now(m1) == 0 && ok;
 	for (auto &r : runs)
 		r.f();
-	for (int i = 0; i < rounds; i++)
+	while (rounds < min_rounds || bench_now() - m1.wall < min_seconds) {
 		for (auto &r : runs) {
-			int two = strstr(r.name, "pool of 2") != nullptr;
-			double t0;
+			int two = strstr(r.name, "pool of 2") != nullptr && !strstr(r.name, "2-row");
+			double c0 = cpu_seconds(), t0 = bench_now();
 
-			c0 = cpu_seconds();
-			w0 = t0 = bench_now();
 			r.f();
 			r.t.push_back(bench_now() - t0);
-			if (two && strstr(r.name, "2-row") == nullptr) {
+			if (two) {
 				cpu2 += cpu_seconds() - c0;
-				wall2 += bench_now() - w0;
+				wall2 += r.t.back();
 			}
 		}
+		rounds++;
+	}
+	ok = machine_now(m2) == 0 && ok;
+	before = others_cores(m0, m1, ok);
+	during = others_cores(m1, m2, ok);
+	bool quiet = ok && ncpu >= 2 && before <= QUIET_CORES && during <= QUIET_CORES;
+
 	printf("Threads (catacal_remap_pool_run, workers started once), source %dx%d, output 1440x360, "
-	       "default kernel, median of %d interleaved rounds, wall time\n\n",
-	       s.sw, s.sh, rounds);
+	       "default kernel (%s), median of %d interleaved rounds, wall time\n\n",
+	       s.sw, s.sh, catacal_simd_name(o.simd), rounds);
+	printf("Machine: %ld cores online; /proc/loadavg %s before, %s after; the other processes "
+	       "used ",
+	       ncpu, la0.c_str(), loadavg().c_str());
+	if (ok)
+		printf("%.3f cores in the second before (we slept) and %.3f cores during the %.1f s "
+		       "run (/proc/stat less our getrusage; quiet: <= %.2f in both)",
+		       before, during, m2.wall - m1.wall, QUIET_CORES);
+	else
+		printf("? cores (/proc/stat unreadable)");
+	printf("; CPU time / wall time of the 2-thread frames %.2f (2.00 = both threads on a core "
+	       "throughout).\n\n",
+	       wall2 > 0 ? cpu2 / wall2 : 0.0);
 	printf("| what | ms per frame | speed-up against catacal_remap |\n| --- | --- | --- |\n");
 	double ref = 0;
 	for (auto &r : runs) {
@@ -747,15 +818,24 @@ static void threads(scene &s)
 
 		if (strstr(r.name, "catacal_remap"))
 			ref = t;
-		printf("| %s | %.4f | %.2f |\n", r.name, 1e3 * t, ref / t);
+		if (quiet)
+			printf("| %s | %.4f | %.2f |\n", r.name, 1e3 * t, ref / t);
+		else
+			printf("| %s | %.4f | (busy) |\n", r.name, 1e3 * t);
 	}
-	printf("\nPool overhead per frame (2 threads: wake one worker, wait for it), from the 2-row "
-	       "table: %.1f us.\nMachine while measuring: /proc/loadavg %s before, %s after; CPU "
-	       "time / wall time of the 2-thread frames %.2f (2.00 = both cores ours throughout).\n\n",
-	       1e6 * (median(runs[8].t) - median(runs[7].t)), la0.c_str(), loadavg().c_str(),
-	       wall2 > 0 ? cpu2 / wall2 : 0.0);
+	if (quiet)
+		printf("\nPool overhead per frame (2 threads: wake one worker, wait for it), from the "
+		       "2-row table: %.1f us.\n\n",
+		       1e6 * (median(runs[8].t) - median(runs[7].t)));
+	else
+		printf("\n**Machine busy: no speed-up and no pool overhead printed** (%s). Run "
+		       "`bench_remap --threads` again when the other processes leave the cores "
+		       "free.\n\n",
+		       !ok ? "/proc/stat unreadable" : ncpu < 2 ? "fewer than 2 cores online"
+		                                      : "other processes used the cores");
 	catacal_remap_pool_close(pool1);
 	catacal_remap_pool_close(pool2);
+	return quiet ? 0 : 3;
 }
 
 /* ---- instructions -------------------------------------------------------------------- */
@@ -878,10 +958,10 @@ int main(int argc, char **argv)
 		return 0;
 	}
 	if (argc == 2 && strcmp(argv[1], "--threads") == 0) {
-		printf("/proc/loadavg at the start: %s\n\n", loadavg().c_str());
-		threads(s640);
+		int rc = threads(s640);
+
 		catacal_lut_free(&s640.lut);
-		return 0;
+		return rc;
 	}
 	scene_make(s1280, 1280);
 	add_kernels(k, s1280);
