@@ -91,41 +91,51 @@ __attribute__((target("sse2"))) static inline uint64_t sse2_hi64(__m128i v)
 	return (uint64_t)_mm_cvtsi128_si64(_mm_unpackhi_epi64(v, v));
 }
 
-__attribute__((target("sse2"))) static CC_ALWAYS_INLINE void
-sse2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
+/* 4 pixels of sse2_bilinear() at entries @p ev: their values as dwords, the fill outside */
+__attribute__((target("sse2"))) static CC_ALWAYS_INLINE __m128i
+sse2_bilinear4(const uint8_t *src, size_t st, int f, __m128i ev, int yuyv, __m128i fillv)
 {
-	const int f = k->frac, s = 1 << f, bpp = yuyv ? 2 : 1;
-	const size_t st = k->stride;
+	const int s = 1 << f, bpp = yuyv ? 2 : 1;
 	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
 	const __m128i fmask = _mm_set1_epi32((s - 1) * 0x10001);
 	const __m128i mul = _mm_set1_epi32((int)(st << 16) | bpp);
 	const __m128i xorw = _mm_set1_epi32(0xFFFF), addw = _mm_set1_epi32(s + 1);
 	const __m128i rnd = _mm_set1_epi32(1 << (2 * f - 1)), ones = _mm_set1_epi32(-1);
-	const __m128i zero = _mm_setzero_si128(), fillv = _mm_set1_epi32(k->fill[0]);
+	const __m128i zero = _mm_setzero_si128();
+	__m128i o = _mm_cmpeq_epi32(ev, ones);
+	__m128i of = _mm_andnot_si128(o, _mm_madd_epi16(_mm_srl_epi16(ev, cnt), mul));
+	__m128i fr = _mm_and_si128(ev, fmask), p, wx, wy, lo, hi, h, r;
+
+	p = _mm_set_epi64x((long long)quad2(src, st, sse2_hi64(of), yuyv),
+	                   (long long)quad2(src, st, sse2_lo64(of), yuyv));
+	/* [S - fx, fx] per pixel, then doubled for the two rows */
+	wx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xA0), 0xA0);
+	wx = _mm_add_epi16(_mm_xor_si128(wx, xorw), addw);
+	lo = _mm_madd_epi16(_mm_unpacklo_epi8(p, zero), _mm_unpacklo_epi32(wx, wx));
+	hi = _mm_madd_epi16(_mm_unpackhi_epi8(p, zero), _mm_unpackhi_epi32(wx, wx));
+	h = _mm_packs_epi32(lo, hi); /* [h0, h1] per pixel */
+	wy = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xF5), 0xF5);
+	wy = _mm_add_epi16(_mm_xor_si128(wy, xorw), addw);
+	r = _mm_srl_epi32(_mm_add_epi32(_mm_madd_epi16(h, wy), rnd), cnt2);
+	return _mm_or_si128(_mm_andnot_si128(o, r), _mm_and_si128(o, fillv));
+}
+
+__attribute__((target("sse2"))) static CC_ALWAYS_INLINE void
+sse2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
+{
+	const uint8_t *src = k->src; /* locals: the stores to out may alias *k */
+	const size_t st = k->stride;
+	const int f = k->frac;
+	const __m128i fillv = _mm_set1_epi32(k->fill[0]);
 	int i, j;
 
 	for (i = 0; i + 8 <= n; i += 8) {
 		__m128i res[2];
 
-		for (j = 0; j < 2; j++) {
-			__m128i ev = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4 * j));
-			__m128i o = _mm_cmpeq_epi32(ev, ones);
-			__m128i of = _mm_andnot_si128(o, _mm_madd_epi16(_mm_srl_epi16(ev, cnt), mul));
-			__m128i fr = _mm_and_si128(ev, fmask), p, wx, wy, lo, hi, h, r;
-
-			p = _mm_set_epi64x((long long)quad2(k->src, st, sse2_hi64(of), yuyv),
-			                   (long long)quad2(k->src, st, sse2_lo64(of), yuyv));
-			/* [S - fx, fx] per pixel, then doubled for the two rows */
-			wx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xA0), 0xA0);
-			wx = _mm_add_epi16(_mm_xor_si128(wx, xorw), addw);
-			lo = _mm_madd_epi16(_mm_unpacklo_epi8(p, zero), _mm_unpacklo_epi32(wx, wx));
-			hi = _mm_madd_epi16(_mm_unpackhi_epi8(p, zero), _mm_unpackhi_epi32(wx, wx));
-			h = _mm_packs_epi32(lo, hi); /* [h0, h1] per pixel */
-			wy = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xF5), 0xF5);
-			wy = _mm_add_epi16(_mm_xor_si128(wy, xorw), addw);
-			r = _mm_srl_epi32(_mm_add_epi32(_mm_madd_epi16(h, wy), rnd), cnt2);
-			res[j] = _mm_or_si128(_mm_andnot_si128(o, r), _mm_and_si128(o, fillv));
-		}
+		for (j = 0; j < 2; j++)
+			res[j] = sse2_bilinear4(
+				src, st, f, _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4 * j)),
+				yuyv, fillv);
 		res[0] = _mm_packs_epi32(res[0], res[1]);
 		_mm_storel_epi64((__m128i *)(void *)(out + i), _mm_packus_epi16(res[0], res[0]));
 	}
@@ -365,18 +375,25 @@ sse2_yuyv_rgb_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *
 		catacal__remap_c_kernel(CC_YUYV_RGB_NEAREST)(k, e + i, n - i, out + 3 * i);
 }
 
-/* the 2 x 2 footprints of Y, U and V of one pixel (entry @p v, valid), as dwords */
-static inline void yuyv_quads(const struct cc_rk *k, uint32_t v, uint32_t *qy, uint32_t *qu,
-                              uint32_t *qv)
+/* the 2 x 2 footprints of U and V of one pixel (entry @p v, valid), as dwords, and the
+ * first byte of its footprint's top row */
+static inline const uint8_t *uv_quads(const uint8_t *src, size_t st, int f, uint32_t v,
+                                      uint32_t *qu, uint32_t *qv)
 {
-	const int f = k->frac;
 	uint32_t x0 = (v & 0xFFFFu) >> f, a = 4 * (x0 >> 1) + 1, b = 4 * ((x0 + 1) >> 1) + 1;
-	const uint8_t *r0 = k->src + (size_t)(v >> (16 + f)) * k->stride, *r1 = r0 + k->stride;
+	const uint8_t *r0 = src + (size_t)(v >> (16 + f)) * st, *r1 = r0 + st;
 
-	*qy = quad(r0 + 2 * x0, k->stride, 1);
 	*qu = (uint32_t)r0[a] | (uint32_t)r0[b] << 8 | (uint32_t)r1[a] << 16 | (uint32_t)r1[b] << 24;
 	*qv = (uint32_t)r0[a + 2] | (uint32_t)r0[b + 2] << 8 | (uint32_t)r1[a + 2] << 16 |
 	      (uint32_t)r1[b + 2] << 24;
+	return r0 + 2 * x0;
+}
+
+/* the 2 x 2 footprints of Y, U and V of one pixel (entry @p v, valid), as dwords */
+static inline void yuyv_quads(const uint8_t *src, size_t st, int f, uint32_t v, uint32_t *qy,
+                              uint32_t *qu, uint32_t *qv)
+{
+	*qy = quad(uv_quads(src, st, f, v, qu, qv), st, 1);
 }
 
 /* bilinear of 4 footprints p (dwords p00 p01 p10 p11) with weights as in sse2_bilinear() */
@@ -400,6 +417,8 @@ sse2_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t 
 	const __m128i rnd = _mm_set1_epi32(1 << (2 * f - 1)), ones = _mm_set1_epi32(-1);
 	const __m128i fill = _mm_set1_epi32((int)((uint32_t)k->fill[0] | (uint32_t)k->fill[1] << 8 |
 	                                          (uint32_t)k->fill[2] << 16));
+	const uint8_t *src = k->src; /* locals: the stores to out may alias *k */
+	const size_t st = k->stride;
 	int i, j, m;
 
 	for (i = 0; i + 8 < n; i += 8) {
@@ -414,7 +433,7 @@ sse2_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t 
 			for (m = 0; m < 4; m++) {
 				uint32_t em = e[i + 4 * j + m];
 
-				yuyv_quads(k, em == OUTSIDE ? 0 : em, &qy[m], &qu[m], &qv[m]);
+				yuyv_quads(src, st, f, em == OUTSIDE ? 0 : em, &qy[m], &qu[m], &qv[m]);
 			}
 			/* [S - fx, fx] and [S - fy, fy] per pixel */
 			wx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xA0), 0xA0);
@@ -430,6 +449,64 @@ sse2_yuyv_rgb_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t 
 	}
 	if (i < n)
 		catacal__remap_c_kernel(CC_YUYV_RGB_BILINEAR)(k, e + i, n - i, out + 3 * i);
+}
+
+/*
+ * YUYV -> YUYV bilinear, SSE2: 8 pixels (4 output pairs) per step. Y of each pixel as in
+ * sse2_bilinear(); the U, V of each pair at its chroma entry (the first pixel's, the
+ * second's where the first is outside) as sse2_yuyv_rgb_bilinear() interpolates them;
+ * then Y and U V interleaved into the 16 output bytes.
+ */
+__attribute__((target("sse2"))) static void
+sse2_yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
+{
+	const int f = k->frac, s = 1 << f;
+	const __m128i cnt2 = _mm_cvtsi32_si128(2 * f);
+	const __m128i fmask = _mm_set1_epi32((s - 1) * 0x10001);
+	const __m128i xorw = _mm_set1_epi32(0xFFFF), addw = _mm_set1_epi32(s + 1);
+	const __m128i rnd = _mm_set1_epi32(1 << (2 * f - 1)), ones = _mm_set1_epi32(-1);
+	const __m128i fy = _mm_set1_epi32(k->fill_yuv[0]), fu = _mm_set1_epi32(k->fill_yuv[1]);
+	const __m128i fv = _mm_set1_epi32(k->fill_yuv[2]);
+	const uint8_t *src = k->src; /* locals: the stores to out may alias *k */
+	const size_t st = k->stride;
+	int i, m;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		__m128i e0 = _mm_loadu_si128((const __m128i *)(const void *)(e + i));
+		__m128i e1 = _mm_loadu_si128((const __m128i *)(const void *)(e + i + 4));
+		__m128i y0 = sse2_bilinear4(src, st, f, e0, 1, fy);
+		__m128i y1 = sse2_bilinear4(src, st, f, e1, 1, fy);
+		/* the pairs' chroma entries: the even entries, the odd ones where those are outside */
+		__m128i ce = _mm_castps_si128(_mm_shuffle_ps(_mm_castsi128_ps(e0), _mm_castsi128_ps(e1),
+		                                             _MM_SHUFFLE(2, 0, 2, 0)));
+		__m128i co = _mm_castps_si128(_mm_shuffle_ps(_mm_castsi128_ps(e0), _mm_castsi128_ps(e1),
+		                                             _MM_SHUFFLE(3, 1, 3, 1)));
+		__m128i oe = _mm_cmpeq_epi32(ce, ones), cv, oc, fr, wx, wy, u, v, yy, uv;
+		uint32_t c[4], qu[4], qv[4];
+
+		cv = _mm_or_si128(_mm_andnot_si128(oe, ce), _mm_and_si128(oe, co));
+		oc = _mm_cmpeq_epi32(cv, ones);
+		_mm_storeu_si128((__m128i *)(void *)c, _mm_andnot_si128(oc, cv));
+		for (m = 0; m < 4; m++)
+			(void)uv_quads(src, st, f, c[m], &qu[m], &qv[m]);
+		fr = _mm_and_si128(cv, fmask);
+		wx = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xA0), 0xA0);
+		wx = _mm_add_epi16(_mm_xor_si128(wx, xorw), addw);
+		wy = _mm_shufflehi_epi16(_mm_shufflelo_epi16(fr, 0xF5), 0xF5);
+		wy = _mm_add_epi16(_mm_xor_si128(wy, xorw), addw);
+		u = sse2_lerp4(_mm_loadu_si128((const __m128i *)(const void *)qu), wx, wy, rnd, cnt2);
+		v = sse2_lerp4(_mm_loadu_si128((const __m128i *)(const void *)qv), wx, wy, rnd, cnt2);
+		u = _mm_or_si128(_mm_andnot_si128(oc, u), _mm_and_si128(oc, fu));
+		v = _mm_or_si128(_mm_andnot_si128(oc, v), _mm_and_si128(oc, fv));
+		yy = _mm_packs_epi32(y0, y1);
+		yy = _mm_packus_epi16(yy, yy);                          /* Y0 .. Y7 */
+		uv = _mm_packs_epi32(u, v);
+		uv = _mm_packus_epi16(uv, uv);                          /* U0 .. U3 V0 .. V3 */
+		uv = _mm_unpacklo_epi8(uv, _mm_srli_si128(uv, 4));      /* U0 V0 .. U3 V3 */
+		_mm_storeu_si128((__m128i *)(void *)(out + 2 * i), _mm_unpacklo_epi8(yy, uv));
+	}
+	if (i < n)
+		catacal__remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e + i, n - i, out + 2 * i);
 }
 
 /*
@@ -1405,6 +1482,7 @@ cc_row_fn catacal__remap_x86_kernel(enum catacal_simd simd, enum cc_kind kind, s
 		case CC_YUYV_RGB_BILINEAR: return sse2_yuyv_rgb_bilinear;
 		case CC_RGBX_NEAREST: return sse2_rgbx_nearest;
 		case CC_RGBX_BILINEAR: return sse2_rgbx_bilinear;
+		case CC_YUYV_YUYV_BILINEAR: return sse2_yuyv_yuyv_bilinear;
 		default: break;
 		}
 	}
