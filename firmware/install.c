@@ -213,84 +213,142 @@ static int file_hash(const char *path, unsigned long long *size, uint64_t *hash,
 	return rc;
 }
 
+/* ---- the manifest's keys, read with the host's table-driven reader ---- */
+
+/* What the key parsers need besides the generation. */
+struct manifest_ctx {
+	const char *name; /* the generation's directory name */
+	int version_seen;
+};
+
+/* catacal_install = 1: the first line, and only there (a second one is "the first key must
+ * be", CATACAL_E_VERSION, as if a manifest started anew) */
+static int parse_version(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+			 void *target, void *user, struct catacal_diag *diag)
+{
+	struct manifest_ctx *x = user;
+	int v;
+
+	(void)target;
+	if (x->version_seen)
+		return catacal__diag_set(diag, CATACAL_E_VERSION,
+					"%s:%d: the first key must be '%s = %d'", kv->name,
+					kv->lineno, key->name, INSTALL_MANIFEST_VERSION);
+	x->version_seen = 1;
+	return catacal__kv_version(kv, "install manifest", INSTALL_MANIFEST_VERSION, &v, diag);
+}
+
+/* generation = N, the number of the directory's name */
+static int parse_generation(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+			    void *target, void *user, struct catacal_diag *diag)
+{
+	const struct install_gen *g = target;
+	const struct manifest_ctx *x = user;
+	int v, rc = catacal__kv_int(kv, 0, 999999999, &v, diag);
+
+	(void)key;
+	if (rc)
+		return rc;
+	if (v != g->number)
+		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: generation %d in directory %s",
+					kv->name, kv->lineno, v, x->name);
+	return CATACAL_OK;
+}
+
+/* previous = gen-N, another generation */
+static int parse_previous(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+			  void *target, void *user, struct catacal_diag *diag)
+{
+	struct install_gen *g = target;
+	const struct manifest_ctx *x = user;
+
+	(void)key;
+	if (gen_number(kv->value) < 0 || strcmp(kv->value, x->name) == 0)
+		return catacal__diag_set(diag, CATACAL_E_RANGE,
+					"%s:%d: previous = '%.40s': not another generation",
+					kv->name, kv->lineno, kv->value);
+	snprintf(g->previous, sizeof g->previous, "%s", kv->value);
+	return CATACAL_OK;
+}
+
+/* created = TIME (UTC, ISO 8601, as written; truncated to the field) */
+static int parse_created(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+			 void *target, void *user, struct catacal_diag *diag)
+{
+	struct install_gen *g = target;
+
+	(void)key;
+	(void)user;
+	(void)diag;
+	snprintf(g->created, sizeof g->created, "%s", kv->value);
+	return CATACAL_OK;
+}
+
+/* file = NAME SIZE HASH, each name once, at most INSTALL_MAX_FILES */
+static int parse_file(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+		      void *target, void *user, struct catacal_diag *diag)
+{
+	struct install_gen *g = target;
+	struct install_file *f = &g->files[g->nfiles];
+	char fname[INSTALL_NAME_MAX + 1];
+	unsigned long long size, hash;
+	int used = 0, i;
+
+	(void)key;
+	(void)user;
+	if (g->nfiles == INSTALL_MAX_FILES)
+		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: more than %d files",
+					kv->name, kv->lineno, INSTALL_MAX_FILES);
+	if (sscanf(kv->value, "%64s %llu %llx%n", fname, &size, &hash, &used) != 3 ||
+	    kv->value[used] != '\0' || !valid_file_name(fname))
+		return catacal__diag_set(diag, CATACAL_E_PARSE,
+					"%s:%d: file = '%.60s': expected NAME SIZE HASH", kv->name,
+					kv->lineno, kv->value);
+	memcpy(f->name, fname, strlen(fname) + 1); /* valid: shorter than the field */
+	f->size = size;
+	f->hash = (uint64_t)hash;
+	for (i = 0; i < g->nfiles; i++)
+		if (strcmp(g->files[i].name, f->name) == 0)
+			return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: file %s listed twice",
+						kv->name, kv->lineno, f->name);
+	g->nfiles++;
+	return CATACAL_OK;
+}
+
+/* generation, previous and created may repeat (the last one counts), as manifests always
+ * could: a set installed by an older daemon must still read */
+#define REQ CATACAL__KV_REQUIRED
+#define REP CATACAL__KV_REPEAT
+
+static const struct catacal__kv_key manifest_keys[] = {
+	{.name = "catacal_install", .type = CATACAL__KV_VERSION, .parse = parse_version,
+	 .flags = REP},
+	{.name = "generation", .parse = parse_generation, .flags = REQ | REP},
+	{.name = "previous", .parse = parse_previous, .flags = REP},
+	{.name = "created", .parse = parse_created, .flags = REQ | REP},
+	{.name = "file", .parse = parse_file, .flags = REP},
+};
+
+#undef REP
+#undef REQ
+
+static const struct catacal__kv_table manifest_table = {
+	.format = "install manifest",
+	.version = INSTALL_MANIFEST_VERSION,
+	.keys = manifest_keys,
+	.nkeys = (int)(sizeof manifest_keys / sizeof manifest_keys[0]),
+};
+
 static int parse_manifest(char *text, const char *path, const char *name, struct install_gen *g,
 			  struct catacal_diag *diag)
 {
-	struct catacal_kv kv;
-	int rc, seen_gen = 0, seen_created = 0, first = 1, v;
+	struct manifest_ctx x = {name, 0};
+	int lines[sizeof manifest_keys / sizeof manifest_keys[0]];
 
 	memset(g, 0, sizeof *g);
 	snprintf(g->name, sizeof g->name, "%s", name);
 	g->number = gen_number(name);
-	catacal__kv_begin(&kv, text, path);
-	while ((rc = catacal__kv_next(&kv, diag)) == 1) {
-		if (first || strcmp(kv.key, "catacal_install") == 0) {
-			if (strcmp(kv.key, "catacal_install") != 0 || !first)
-				return catacal__diag_set(
-				    diag, CATACAL_E_VERSION,
-				    "%s:%d: the first key must be 'catacal_install = %d'", path,
-				    kv.lineno, INSTALL_MANIFEST_VERSION);
-			first = 0;
-			if ((rc = catacal__kv_version(&kv, "install manifest",
-						     INSTALL_MANIFEST_VERSION, &v, diag)))
-				return rc;
-		} else if (strcmp(kv.key, "generation") == 0) {
-			if ((rc = catacal__kv_int(&kv, 0, 999999999, &v, diag)))
-				return rc;
-			if (v != g->number)
-				return catacal__diag_set(diag, CATACAL_E_RANGE,
-							"%s:%d: generation %d in directory %s",
-							path, kv.lineno, v, name);
-			seen_gen = 1;
-		} else if (strcmp(kv.key, "previous") == 0) {
-			if (gen_number(kv.value) < 0 || strcmp(kv.value, name) == 0)
-				return catacal__diag_set(
-				    diag, CATACAL_E_RANGE,
-				    "%s:%d: previous = '%.40s': not another generation", path,
-				    kv.lineno, kv.value);
-			snprintf(g->previous, sizeof g->previous, "%s", kv.value);
-		} else if (strcmp(kv.key, "created") == 0) {
-			snprintf(g->created, sizeof g->created, "%s", kv.value);
-			seen_created = 1;
-		} else if (strcmp(kv.key, "file") == 0) {
-			struct install_file *f = &g->files[g->nfiles];
-			char fname[INSTALL_NAME_MAX + 1];
-			unsigned long long size, hash;
-			int used = 0;
-
-			if (g->nfiles == INSTALL_MAX_FILES)
-				return catacal__diag_set(diag, CATACAL_E_RANGE,
-							"%s:%d: more than %d files", path,
-							kv.lineno, INSTALL_MAX_FILES);
-			if (sscanf(kv.value, "%64s %llu %llx%n", fname, &size, &hash, &used) != 3 ||
-			    kv.value[used] != '\0' || !valid_file_name(fname))
-				return catacal__diag_set(
-				    diag, CATACAL_E_PARSE,
-				    "%s:%d: file = '%.60s': expected NAME SIZE HASH", path,
-				    kv.lineno, kv.value);
-			memcpy(f->name, fname,
-			       strlen(fname) + 1); /* valid: shorter than the field */
-			f->size = size;
-			f->hash = (uint64_t)hash;
-			for (v = 0; v < g->nfiles; v++)
-				if (strcmp(g->files[v].name, f->name) == 0)
-					return catacal__diag_set(diag, CATACAL_E_KEY,
-								"%s:%d: file %s listed twice", path,
-								kv.lineno, f->name);
-			g->nfiles++;
-		} else {
-			return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'",
-						path, kv.lineno, kv.key);
-		}
-	}
-	if (rc < 0)
-		return rc;
-	if (first)
-		return catacal__diag_set(diag, CATACAL_E_VERSION, "%s: empty manifest", path);
-	if (!seen_gen || !seen_created)
-		return catacal__diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", path,
-					seen_gen ? "created" : "generation");
-	return CATACAL_OK;
+	return catacal__kv_read_table(text, path, &manifest_table, g, &x, lines, NULL, diag);
 }
 
 int install_read_gen(const char *dir, const char *name, int verify, struct install_gen *g,

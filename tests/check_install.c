@@ -368,7 +368,12 @@ START_TEST(t_install_manifests)
 		int code;
 		const char *msg;
 	} cases[] = {
-	    {"", CATACAL_E_VERSION, "manifest: empty manifest"},
+	    {"", CATACAL_E_VERSION, "manifest: no 'catacal_install = 1' line"},
+	    {"catacal_install = 1\ngeneration = 1\ncatacal_install = 1\n", CATACAL_E_VERSION,
+	     "manifest:3: the first key must be 'catacal_install = 1'"},
+	    /* generation, created and previous may repeat (the last counts), as they always could */
+	    {"catacal_install = 1\ngeneration = 1\ngeneration = 1\ncreated = x\ncreated = y\n",
+	     CATACAL_OK, ""},
 	    {"generation = 1\n", CATACAL_E_VERSION, "manifest:1: the first key must be"},
 	    {"# c\ncatacal_install = 2\n", CATACAL_E_VERSION,
 	     "manifest:2: install manifest format version 2 is newer"},

@@ -2,6 +2,7 @@
  * The table-driven `key = value` reader (src/host/kv.c): each shared check with its exact
  * code and message, in the order the reader makes them, on a small table of every type.
  */
+#include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,7 +15,7 @@ static int user_token; /* what the caller passes as user */
 
 struct target {
 	int i, b, reps, other;
-	double d, dr;
+	double d, dr, nn;
 	char s[8];
 };
 
@@ -45,7 +46,7 @@ static int other(const struct catacal_kv *kv, void *target, void *user,
 	return CATACAL_OK;
 }
 
-enum { K_VERSION, K_I, K_D, K_DR, K_B, K_S, K_REP, K_N };
+enum { K_VERSION, K_I, K_D, K_DR, K_B, K_S, K_REP, K_NN, K_N };
 
 #define OFF(f) offsetof(struct target, f)
 static const struct catacal__kv_key keys[K_N] = {
@@ -59,6 +60,8 @@ static const struct catacal__kv_key keys[K_N] = {
 	[K_S] = {.name = "s", .type = CATACAL__KV_STRING, .offset = OFF(s), .size = 8},
 	[K_REP] = {.name = "rep", .type = CATACAL__KV_CUSTOM, .parse = parse_rep,
 	           .flags = CATACAL__KV_REPEAT},
+	[K_NN] = {.name = "nn", .type = CATACAL__KV_DOUBLE, .offset = OFF(nn), .lo = 0,
+	          .hi = HUGE_VAL},
 };
 #undef OFF
 
@@ -97,6 +100,7 @@ static const struct {
 	{V "i = 1\nd = nan\n", "t:3: d = 'nan': not a finite number", CATACAL_E_PARSE, 0},
 	{V "i = 1\nd = 1e999\n", "t:3: d = '1e999': not a finite number", CATACAL_E_PARSE, 0},
 	{V "i = 1\ndr = 3\n", "t:3: dr = 3: must be 0.5 .. 2 (or rim)", CATACAL_E_RANGE, 0},
+	{V "i = 1\nnn = -1e-300\n", "t:3: nn = -1e-300: must be >= 0", CATACAL_E_RANGE, 0},
 	{V "i = 1\nb = maybe\n", "t:3: b = 'maybe': not yes or no", CATACAL_E_PARSE, 0},
 	{V "i = 1\ns = 12345678\n", "t:3: s: longer than 7 characters", CATACAL_E_RANGE, 0},
 	{V "i = 1\ns =\n", "t:3: s: empty value", CATACAL_E_PARSE, 0},
@@ -126,7 +130,7 @@ END_TEST
 START_TEST(t_kv_reads)
 {
 	static const char good[] = "# a test file\n" V "rep = 1\ni = 7 # seven\n\nx.one = 1\n"
-	                           "b = Yes\nrep = 2\ns = abc\ndr = 0.5\nx.two = 2\nrep = 3\n";
+	                           "b = Yes\nrep = 2\ns = abc\ndr = 0.5\nx.two = 2\nrep = 3\nnn = 1e300\n";
 	struct target t;
 	struct catacal_diag d;
 	int lines[K_N], version = 0;
@@ -141,7 +145,7 @@ START_TEST(t_kv_reads)
 	ck_assert_int_eq(t.i, 7);
 	ck_assert_int_eq(t.b, 1);
 	ck_assert_str_eq(t.s, "abc");
-	ck_assert(t.dr == 0.5 && t.d == 42.0);
+	ck_assert(t.dr == 0.5 && t.d == 42.0 && t.nn == 1e300);
 	ck_assert_int_eq(t.reps, 3);
 	ck_assert_int_eq(t.other, 2);
 	/* the line of each key, the last for a repeated one, 0 for an absent one */

@@ -3,6 +3,7 @@
  * sentence about a result, and the correspondences text file (`catacal_points = 1`).
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -137,13 +138,112 @@ int catacal_points_write(const char *path, int width, int height,
 	return rc;
 }
 
+/* What a points file says, filled key by key. */
+struct points_text {
+	int width, height, count, got;
+	struct catacal_point *pts; /* count of them (at least one), after the count line */
+};
+
+/* count = N: 0 .. CATACAL_PATTERN_MAX_POINTS, the points' array */
+static int parse_count(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+                       void *target, void *user, struct catacal_diag *diag)
+{
+	struct points_text *t = target;
+	int rc = catacal__kv_int(kv, 0, CATACAL_PATTERN_MAX_POINTS, &t->count, diag);
+
+	(void)key;
+	(void)user;
+	if (rc)
+		return rc;
+	t->pts = calloc((size_t)(t->count > 0 ? t->count : 1), sizeof *t->pts);
+	if (!t->pts)
+		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", kv->name);
+	return CATACAL_OK;
+}
+
+/* point = line circle X_w Y_w Z_w u v, after the count line, at most count of them */
+static int parse_point(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+                       void *target, void *user, struct catacal_diag *diag)
+{
+	struct points_text *t = target;
+	struct catacal_point q;
+	int used = 0;
+
+	(void)key;
+	(void)user;
+	if (!t->pts)
+		return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: 'count' must come before the points",
+		                        kv->name, kv->lineno);
+	if (t->got >= t->count)
+		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: more points than count = %d",
+		                        kv->name, kv->lineno, t->count);
+	if (sscanf(kv->value, "%d %d %lf %lf %lf %lf %lf %n", &q.line, &q.circle, &q.pw[0], &q.pw[1],
+	           &q.pw[2], &q.px[0], &q.px[1], &used) != 7 ||
+	    kv->value[used] != '\0' || !isfinite(q.pw[0]) || !isfinite(q.pw[1]) ||
+	    !isfinite(q.pw[2]) || !isfinite(q.px[0]) || !isfinite(q.px[1]) || q.line < 0 ||
+	    q.line >= CATACAL_PATTERN_MAX_VLINES || q.circle < 0 ||
+	    q.circle >= CATACAL_PATTERN_MAX_HLINES)
+		return catacal__diag_set(diag, CATACAL_E_PARSE,
+		                        "%s:%d: expected 'point = line circle X Y Z u v' with finite "
+		                        "numbers and indices in range",
+		                        kv->name, kv->lineno);
+	t->pts[t->got++] = q;
+	return CATACAL_OK;
+}
+
+enum { P_VERSION, P_WIDTH, P_HEIGHT, P_COUNT, P_POINT, P_N };
+
+#define OFF(f) offsetof(struct points_text, f)
+
+static const struct catacal__kv_key points_keys[P_N] = {
+	[P_VERSION] = {.name = "catacal_points", .type = CATACAL__KV_VERSION},
+	[P_WIDTH] = {.name = "image_width", .type = CATACAL__KV_INT, .offset = OFF(width), .lo = 1,
+	             .hi = CATACAL_IMAGE_MAX_DIM, .flags = CATACAL__KV_REQUIRED},
+	[P_HEIGHT] = {.name = "image_height", .type = CATACAL__KV_INT, .offset = OFF(height),
+	              .lo = 1, .hi = CATACAL_IMAGE_MAX_DIM, .flags = CATACAL__KV_REQUIRED},
+	[P_COUNT] = {.name = "count", .parse = parse_count, .flags = CATACAL__KV_REQUIRED},
+	[P_POINT] = {.name = "point", .parse = parse_point, .flags = CATACAL__KV_REPEAT},
+};
+
+#undef OFF
+
+static const struct catacal__kv_table points_table = {
+	.format = "points",
+	.version = CATACAL_POINTS_FILE_VERSION,
+	.keys = points_keys,
+	.nkeys = P_N,
+};
+
+/* What single lines cannot tell: all the points are there, each a pixel of the image the
+ * file declares (centres -0.5 .. w - 0.5). */
+static int check_points(const struct points_text *t, const char *path, struct catacal_diag *diag)
+{
+	int k;
+
+	if (t->got != t->count)
+		return catacal__diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, count says %d",
+		                        path, t->got, t->count);
+	for (k = 0; k < t->got; k++) {
+		const struct catacal_point *q = &t->pts[k];
+
+		if (!(q->px[0] >= -0.5 && q->px[0] <= t->width - 0.5 && q->px[1] >= -0.5 &&
+		      q->px[1] <= t->height - 0.5))
+			return catacal__diag_set(diag, CATACAL_E_RANGE,
+			                        "%s: point %d (line %d, circle %d) at (%.6g, %.6g) px is "
+			                        "outside the declared %dx%d image",
+			                        path, k + 1, q->line, q->circle, q->px[0], q->px[1],
+			                        t->width, t->height);
+	}
+	return CATACAL_OK;
+}
+
 int catacal_points_read(const char *path, int *width, int *height,
                         struct catacal_point **points, int *n, struct catacal_diag *diag)
 {
-	struct catacal_kv kv;
-	struct catacal_point *pts = NULL;
+	struct points_text t;
+	int lines[P_N];
 	char *text = NULL;
-	int rc, version = 0, w = 0, h = 0, count = -1, got = 0, k;
+	int rc;
 
 	catacal__diag_clear(diag);
 	if (!points || !n)
@@ -153,122 +253,20 @@ int catacal_points_read(const char *path, int *width, int *height,
 	rc = catacal__text_read(path, POINTS_MAX_FILE, &text, diag);
 	if (rc)
 		return rc;
-	catacal__kv_begin(&kv, text, path);
-	while ((rc = catacal__kv_next(&kv, diag)) == 1) {
-		if (!version && strcmp(kv.key, "catacal_points") != 0) {
-			rc = catacal__diag_set(diag, CATACAL_E_VERSION,
-			                      "%s:%d: the first key must be 'catacal_points = %d'", path,
-			                      kv.lineno, CATACAL_POINTS_FILE_VERSION);
-			goto fail;
-		}
-		if (strcmp(kv.key, "catacal_points") == 0) {
-			if (version) {
-				rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: version given twice", path,
-				                      kv.lineno);
-				goto fail;
-			}
-			rc = catacal__kv_version(&kv, "points", CATACAL_POINTS_FILE_VERSION, &version,
-			                        diag);
-			if (rc)
-				goto fail;
-		} else if (strcmp(kv.key, "image_width") == 0 || strcmp(kv.key, "image_height") == 0) {
-			int *dst = kv.key[6] == 'w' ? &w : &h;
-
-			if (*dst) {
-				rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: '%s' given twice", path,
-				                      kv.lineno, kv.key);
-				goto fail;
-			}
-			rc = catacal__kv_int(&kv, 1, CATACAL_IMAGE_MAX_DIM, dst, diag);
-			if (rc)
-				goto fail;
-		} else if (strcmp(kv.key, "count") == 0) {
-			if (count >= 0) {
-				rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: 'count' given twice", path,
-				                      kv.lineno);
-				goto fail;
-			}
-			rc = catacal__kv_int(&kv, 0, CATACAL_PATTERN_MAX_POINTS, &count, diag);
-			if (rc)
-				goto fail;
-			pts = calloc((size_t)(count > 0 ? count : 1), sizeof *pts);
-			if (!pts) {
-				rc = catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
-				goto fail;
-			}
-		} else if (strcmp(kv.key, "point") == 0) {
-			struct catacal_point q;
-			int used = 0;
-
-			if (count < 0) {
-				rc = catacal__diag_set(diag, CATACAL_E_KEY,
-				                      "%s:%d: 'count' must come before the points", path,
-				                      kv.lineno);
-				goto fail;
-			}
-			if (got >= count) {
-				rc = catacal__diag_set(diag, CATACAL_E_RANGE,
-				                      "%s:%d: more points than count = %d", path, kv.lineno,
-				                      count);
-				goto fail;
-			}
-			if (sscanf(kv.value, "%d %d %lf %lf %lf %lf %lf %n", &q.line, &q.circle,
-			           &q.pw[0], &q.pw[1], &q.pw[2], &q.px[0], &q.px[1], &used) != 7 ||
-			    kv.value[used] != '\0' || !isfinite(q.pw[0]) || !isfinite(q.pw[1]) ||
-			    !isfinite(q.pw[2]) || !isfinite(q.px[0]) || !isfinite(q.px[1]) ||
-			    q.line < 0 || q.line >= CATACAL_PATTERN_MAX_VLINES || q.circle < 0 ||
-			    q.circle >= CATACAL_PATTERN_MAX_HLINES) {
-				rc = catacal__diag_set(diag, CATACAL_E_PARSE,
-				                      "%s:%d: expected 'point = line circle X Y Z u v' with "
-				                      "finite numbers and indices in range",
-				                      path, kv.lineno);
-				goto fail;
-			}
-			pts[got++] = q;
-		} else {
-			rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
-			                      kv.lineno, kv.key);
-			goto fail;
-		}
-	}
-	if (rc < 0)
-		goto fail;
-	if (!version) {
-		rc = catacal__diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_points = %d' line",
-		                      path, CATACAL_POINTS_FILE_VERSION);
-		goto fail;
-	}
-	if (!w || !h || count < 0) {
-		rc = catacal__diag_set(diag, CATACAL_E_KEY,
-		                      "%s: missing 'image_width', 'image_height' or 'count'", path);
-		goto fail;
-	}
-	if (got != count) {
-		rc = catacal__diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, count says %d", path,
-		                      got, count);
-		goto fail;
-	}
-	/* every point is a pixel of the image the file declares (centres -0.5 .. w - 0.5) */
-	for (k = 0; k < got; k++)
-		if (!(pts[k].px[0] >= -0.5 && pts[k].px[0] <= w - 0.5 && pts[k].px[1] >= -0.5 &&
-		      pts[k].px[1] <= h - 0.5)) {
-			rc = catacal__diag_set(diag, CATACAL_E_RANGE,
-			                      "%s: point %d (line %d, circle %d) at (%.6g, %.6g) px is "
-			                      "outside the declared %dx%d image",
-			                      path, k + 1, pts[k].line, pts[k].circle, pts[k].px[0],
-			                      pts[k].px[1], w, h);
-			goto fail;
-		}
+	memset(&t, 0, sizeof t);
+	rc = catacal__kv_read_table(text, path, &points_table, &t, NULL, lines, NULL, diag);
 	free(text);
+	if (rc == CATACAL_OK)
+		rc = check_points(&t, path, diag);
+	if (rc) {
+		free(t.pts);
+		return rc;
+	}
 	if (width)
-		*width = w;
+		*width = t.width;
 	if (height)
-		*height = h;
-	*points = pts;
-	*n = got;
+		*height = t.height;
+	*points = t.pts;
+	*n = t.got;
 	return CATACAL_OK;
-fail:
-	free(text);
-	free(pts);
-	return rc;
 }

@@ -98,7 +98,8 @@ struct catacal__kv_key {
 	const char *name;
 	enum catacal__kv_type type;
 	size_t offset;             /* of the field in the target struct */
-	double lo, hi;             /* INT, DOUBLE: the inclusive range, checked when lo < hi */
+	double lo, hi;             /* INT, DOUBLE: the inclusive range, checked when lo < hi; DOUBLE:
+	                              hi = HUGE_VAL for "must be >= lo" */
 	size_t size;               /* STRING: the size of the char array */
 	unsigned flags;            /* CATACAL__KV_REQUIRED, CATACAL__KV_REPEAT */
 	const char *hint;          /* DOUBLE: after a range error's "must be lo .. hi" */
@@ -149,7 +150,8 @@ int catacal__kv_bool(const struct catacal_kv *kv, int *out, struct catacal_diag 
 int catacal__kv_string(const struct catacal_kv *kv, char *dst, size_t size,
                       struct catacal_diag *diag);
 
-/** A finite double, in [key->lo, key->hi] when lo < hi (CATACAL_E_RANGE "must be lo .. hi"
+/** A finite double, in [key->lo, key->hi] when lo < hi (CATACAL_E_RANGE "must be lo .. hi",
+ *  "must be >= lo" when hi is HUGE_VAL,
  *  and key->hint); for custom parsers that take a number or a word. */
 int catacal__kv_double_in(const struct catacal_kv *kv, const struct catacal__kv_key *key,
                          double *out, struct catacal_diag *diag);

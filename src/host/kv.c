@@ -3,6 +3,7 @@
  * shares, done once. A format is a table of keys with designated initialisers; what is
  * left to its reader is the cross-field checks (pairs of keys, a struct's _check()).
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -52,10 +53,15 @@ int catacal__kv_double_in(const struct catacal_kv *kv, const struct catacal__kv_
 
 	if (rc)
 		return rc;
-	if (key->lo < key->hi && (x < key->lo || x > key->hi))
+	if (key->lo < key->hi && (x < key->lo || x > key->hi)) {
+		if (isinf(key->hi))
+			return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be >= %g%s",
+			                        kv->name, kv->lineno, kv->key, kv->value, key->lo,
+			                        key->hint ? key->hint : "");
 		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be %g .. %g%s",
 		                        kv->name, kv->lineno, kv->key, kv->value, key->lo, key->hi,
 		                        key->hint ? key->hint : "");
+	}
 	*out = x;
 	return CATACAL_OK;
 }

@@ -2,6 +2,7 @@
  * The `*.params` text format (DESIGN.md 6): a calibration with its uncertainty.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,78 +17,106 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-enum group { G_REQUIRED, G_OPTIONAL, G_SD, G_RESIDUAL, G_SD_EXT, G_QUASI, G_QUASI_NN };
-
-struct key {
-	const char *name;
-	enum group group;
-	int is_int;
-};
-
-/* Order: version, image size, the 8 parameters in catacal_param order, aspect, sd, residuals. */
-static const struct key params_keys[] = {
-	{"catacal_params", G_REQUIRED, 1},
-	{"image_width", G_REQUIRED, 1},
-	{"image_height", G_REQUIRED, 1},
-	{"u0_px", G_REQUIRED, 0},
-	{"v0_px", G_REQUIRED, 0},
-	{"k", G_REQUIRED, 0},
-	{"alpha_px", G_REQUIRED, 0},
-	{"dx_mm", G_REQUIRED, 0},
-	{"dy_mm", G_REQUIRED, 0},
-	{"dz_mm", G_REQUIRED, 0},
-	{"psi_rad", G_REQUIRED, 0},
-	{"aspect", G_OPTIONAL, 0},
-	{"sd_u0_px", G_SD, 0},
-	{"sd_v0_px", G_SD, 0},
-	{"sd_k", G_SD, 0},
-	{"sd_alpha_px", G_SD, 0},
-	{"sd_dx_mm", G_SD, 0},
-	{"sd_dy_mm", G_SD, 0},
-	{"sd_dz_mm", G_SD, 0},
-	{"sd_psi_rad", G_SD, 0},
-	{"residual_mean_px", G_RESIDUAL, 0},
-	{"residual_rms_px", G_RESIDUAL, 0},
-	{"residual_max_px", G_RESIDUAL, 0},
-	{"residual_points", G_RESIDUAL, 1},
+/* The keys, in the order of a written file: version, image size, the 8 parameters in
+ * catacal_param order, aspect, sd, residuals, then the optional extensions. A group (the sd,
+ * the residuals, the quasi-central model) is a run of keys: all of it or none. */
+enum {
+	K_VERSION, K_WIDTH, K_HEIGHT,
+	K_PARAM0, K_PARAM_END = K_PARAM0 + CATACAL_NPARAMS - 1,
+	K_ASPECT,
+	K_SD0, K_SD_END = K_SD0 + CATACAL_NPARAMS - 1,
+	K_RES_MEAN, K_RES_RMS, K_RES_MAX, K_RES_POINTS,
 	/* optional extensions (catacal/model.h, catacal/solve.h), written only when used */
-	{"tilt_x_rad", G_OPTIONAL, 0},
-	{"tilt_y_rad", G_OPTIONAL, 0},
-	{"sd_aspect", G_SD_EXT, 0},
-	{"sd_tilt_x_rad", G_SD_EXT, 0},
-	{"sd_tilt_y_rad", G_SD_EXT, 0},
+	K_TILT_X, K_TILT_Y, K_SD_ASPECT, K_SD_TILT_X, K_SD_TILT_Y,
 	/* the camera lens given as input (catacal/model.h), written only when set */
-	{"lens_k1", G_OPTIONAL, 0},
-	{"lens_k2", G_OPTIONAL, 0},
-	{"lens_p1", G_OPTIONAL, 0},
-	{"lens_p2", G_OPTIONAL, 0},
+	K_LENS0, K_LENS_END = K_LENS0 + 3,
 	/* the quasi-central extension (catacal/quasi.h): all five or none */
-	{"quasi_mirror_c_mm", G_QUASI, 0},
-	{"quasi_tilt_x_rad", G_QUASI, 0},
-	{"quasi_tilt_y_rad", G_QUASI, 0},
-	{"quasi_pinhole_x_mm", G_QUASI, 0},
-	{"quasi_pinhole_y_mm", G_QUASI, 0},
+	K_Q_C, K_Q_TILT_X, K_Q_TILT_Y, K_Q_PIN_X, K_Q_PIN_Y,
 	/* and what chose it (optional, >= 0) */
-	{"sd_quasi_tilt_x_rad", G_QUASI_NN, 0},
-	{"sd_quasi_tilt_y_rad", G_QUASI_NN, 0},
-	{"sd_quasi_pinhole_x_mm", G_QUASI_NN, 0},
-	{"sd_quasi_pinhole_y_mm", G_QUASI_NN, 0},
-	{"quasi_f_stat", G_QUASI_NN, 0},
-	{"quasi_p_value", G_QUASI_NN, 0},
-	{"quasi_svp_rms_px", G_QUASI_NN, 0},
-	{"quasi_rms_px", G_QUASI_NN, 0},
+	K_Q_SD_TILT_X, K_Q_SD_TILT_Y, K_Q_SD_PIN_X, K_Q_SD_PIN_Y, K_Q_F, K_Q_P, K_Q_SVP_RMS, K_Q_RMS,
+	K_N
 };
 
-#define NKEYS ((int)(sizeof params_keys / sizeof params_keys[0]))
-#define KEY_PARAM0 3
-#define KEY_ASPECT 11
-#define KEY_SD0 12
-#define KEY_RES0 20
-#define KEY_TILT0 24
-#define KEY_SDX0 26
-#define KEY_LENS0 29
-#define KEY_Q0 33
-#define KEY_QX0 38
+/* What a file says, before the cross-field checks: the parameters and the quasi-central
+ * section, each field at its key's offset. */
+struct params_text {
+	struct catacal_params p;
+	struct catacal_params_quasi x;
+};
+
+#define OFF(f) offsetof(struct params_text, f)
+#define REQ CATACAL__KV_REQUIRED
+/* a finite double, any / required / >= 0 (standard deviations, statistics) */
+#define D(f) .type = CATACAL__KV_DOUBLE, .offset = OFF(f)
+#define DR(f) D(f), .flags = REQ
+#define NN(f) D(f), .lo = 0, .hi = HUGE_VAL
+
+static const struct catacal__kv_key params_keys[K_N] = {
+	[K_VERSION] = {.name = "catacal_params", .type = CATACAL__KV_VERSION},
+	/* the image size as catacal_params_check() takes it */
+	[K_WIDTH] = {.name = "image_width", .type = CATACAL__KV_INT, .offset = OFF(p.width),
+	             .lo = 1, .hi = CATACAL_IMAGE_MAX_DIM, .flags = REQ},
+	[K_HEIGHT] = {.name = "image_height", .type = CATACAL__KV_INT, .offset = OFF(p.height),
+	              .lo = 1, .hi = CATACAL_IMAGE_MAX_DIM, .flags = REQ},
+	[K_PARAM0 + CATACAL_P_U0] = {.name = "u0_px", DR(p.model.u0)},
+	[K_PARAM0 + CATACAL_P_V0] = {.name = "v0_px", DR(p.model.v0)},
+	[K_PARAM0 + CATACAL_P_K] = {.name = "k", DR(p.model.k)},
+	[K_PARAM0 + CATACAL_P_ALPHA] = {.name = "alpha_px", DR(p.model.alpha)},
+	[K_PARAM0 + CATACAL_P_DX] = {.name = "dx_mm", DR(p.model.dx)},
+	[K_PARAM0 + CATACAL_P_DY] = {.name = "dy_mm", DR(p.model.dy)},
+	[K_PARAM0 + CATACAL_P_DZ] = {.name = "dz_mm", DR(p.model.dz)},
+	[K_PARAM0 + CATACAL_P_PSI] = {.name = "psi_rad", DR(p.model.psi)},
+	[K_ASPECT] = {.name = "aspect", D(p.model.aspect)},
+	[K_SD0 + CATACAL_P_U0] = {.name = "sd_u0_px", NN(p.sd[CATACAL_P_U0])},
+	[K_SD0 + CATACAL_P_V0] = {.name = "sd_v0_px", NN(p.sd[CATACAL_P_V0])},
+	[K_SD0 + CATACAL_P_K] = {.name = "sd_k", NN(p.sd[CATACAL_P_K])},
+	[K_SD0 + CATACAL_P_ALPHA] = {.name = "sd_alpha_px", NN(p.sd[CATACAL_P_ALPHA])},
+	[K_SD0 + CATACAL_P_DX] = {.name = "sd_dx_mm", NN(p.sd[CATACAL_P_DX])},
+	[K_SD0 + CATACAL_P_DY] = {.name = "sd_dy_mm", NN(p.sd[CATACAL_P_DY])},
+	[K_SD0 + CATACAL_P_DZ] = {.name = "sd_dz_mm", NN(p.sd[CATACAL_P_DZ])},
+	[K_SD0 + CATACAL_P_PSI] = {.name = "sd_psi_rad", NN(p.sd[CATACAL_P_PSI])},
+	[K_RES_MEAN] = {.name = "residual_mean_px", NN(p.residual_mean_px)},
+	[K_RES_RMS] = {.name = "residual_rms_px", NN(p.residual_rms_px)},
+	[K_RES_MAX] = {.name = "residual_max_px", NN(p.residual_max_px)},
+	[K_RES_POINTS] = {.name = "residual_points", .type = CATACAL__KV_INT,
+	                  .offset = OFF(p.residual_points), .lo = 0, .hi = 1000000000},
+	[K_TILT_X] = {.name = "tilt_x_rad", D(p.model.tilt_x)},
+	[K_TILT_Y] = {.name = "tilt_y_rad", D(p.model.tilt_y)},
+	[K_SD_ASPECT] = {.name = "sd_aspect", NN(p.sd_aspect)},
+	[K_SD_TILT_X] = {.name = "sd_tilt_x_rad", NN(p.sd_tilt[0])},
+	[K_SD_TILT_Y] = {.name = "sd_tilt_y_rad", NN(p.sd_tilt[1])},
+	[K_LENS0 + CATACAL_LENS_K1] = {.name = "lens_k1", D(p.model.lens[CATACAL_LENS_K1])},
+	[K_LENS0 + CATACAL_LENS_K2] = {.name = "lens_k2", D(p.model.lens[CATACAL_LENS_K2])},
+	[K_LENS0 + CATACAL_LENS_P1] = {.name = "lens_p1", D(p.model.lens[CATACAL_LENS_P1])},
+	[K_LENS0 + CATACAL_LENS_P2] = {.name = "lens_p2", D(p.model.lens[CATACAL_LENS_P2])},
+	[K_Q_C] = {.name = "quasi_mirror_c_mm", D(x.c_mm)},
+	[K_Q_TILT_X] = {.name = "quasi_tilt_x_rad", D(x.tilt[0])},
+	[K_Q_TILT_Y] = {.name = "quasi_tilt_y_rad", D(x.tilt[1])},
+	[K_Q_PIN_X] = {.name = "quasi_pinhole_x_mm", D(x.pinhole[0])},
+	[K_Q_PIN_Y] = {.name = "quasi_pinhole_y_mm", D(x.pinhole[1])},
+	[K_Q_SD_TILT_X] = {.name = "sd_quasi_tilt_x_rad", NN(x.sd_tilt[0])},
+	[K_Q_SD_TILT_Y] = {.name = "sd_quasi_tilt_y_rad", NN(x.sd_tilt[1])},
+	[K_Q_SD_PIN_X] = {.name = "sd_quasi_pinhole_x_mm", NN(x.sd_pinhole[0])},
+	[K_Q_SD_PIN_Y] = {.name = "sd_quasi_pinhole_y_mm", NN(x.sd_pinhole[1])},
+	[K_Q_F] = {.name = "quasi_f_stat", NN(x.f_stat)},
+	[K_Q_P] = {.name = "quasi_p_value", NN(x.p_value)},
+	[K_Q_SVP_RMS] = {.name = "quasi_svp_rms_px", NN(x.svp_rms_px)},
+	[K_Q_RMS] = {.name = "quasi_rms_px", NN(x.rms_px)},
+};
+
+#undef NN
+#undef DR
+#undef D
+#undef REQ
+#undef OFF
+
+static const struct catacal__kv_table params_table = {
+	.format = "params",
+	.version = CATACAL_PARAMS_FILE_VERSION,
+	.keys = params_keys,
+	.nkeys = K_N,
+	.lookup_first = 1,
+};
 
 void catacal_params_init(struct catacal_params *p)
 {
@@ -127,33 +156,110 @@ int catacal_params_check(const struct catacal_params *p)
 	return CATACAL_OK;
 }
 
-static int group_complete(const int *seen, enum group g, int *missing)
+/* Keys first .. last, a group: 1 all given, 0 none, -1 some (@p missing: the first absent). */
+static int group_complete(const int *lines, int first, int last, int *missing)
 {
-	int i, any = 0, all = 1;
+	int k, any = 0, all = 1;
 
-	for (i = 0; i < NKEYS; i++)
-		if (params_keys[i].group == g) {
-			if (seen[i])
-				any = 1;
-			else if (all) {
-				all = 0;
-				*missing = i;
-			}
+	for (k = first; k <= last; k++) {
+		if (lines[k])
+			any = 1;
+		else if (all) {
+			all = 0;
+			*missing = k;
 		}
+	}
 	return any ? (all ? 1 : -1) : 0;
 }
 
-/* The parser of both readers: @p x NULL refuses a quasi-central file (the plain reader). */
+/* Step 2: the groups are whole (sd, residuals, quasi-central model); their flags set. */
+static int check_groups(struct params_text *t, const int *lines, const char *name,
+                        struct catacal_diag *diag)
+{
+	static const struct {
+		int first, last;
+		const char *what;
+	} groups[] = {
+		{K_SD0, K_SD_END, "standard deviations are given"},
+		{K_RES_MEAN, K_RES_POINTS, "residual statistics are given"},
+		{K_Q_C, K_Q_PIN_Y, "the quasi-central model is given"},
+	};
+	int g, missing = 0, whole[3];
+
+	for (g = 0; g < 3; g++) {
+		whole[g] = group_complete(lines, groups[g].first, groups[g].last, &missing);
+		if (whole[g] < 0)
+			return catacal__diag_set(diag, CATACAL_E_KEY, "%s: %s but '%s' is missing", name,
+			                        groups[g].what, params_keys[missing].name);
+	}
+	t->p.has_sd = whole[0] > 0;
+	t->p.has_residuals = whole[1] > 0;
+	if (whole[2] == 0)
+		memset(&t->x, 0, sizeof t->x); /* what chose a model that is not there: ignored */
+	t->x.has_quasi = whole[2] > 0;
+	return CATACAL_OK;
+}
+
+/* The line of the key that catacal_model_check()'s code @p rc is about. */
+static int model_line(const struct catacal_model *m, const int *lines, int rc)
+{
+	int k, line = rc == CATACAL_E_MODEL_K       ? lines[K_PARAM0 + CATACAL_P_K]
+	               : rc == CATACAL_E_MODEL_ALPHA ? lines[K_PARAM0 + CATACAL_P_ALPHA]
+	                                             : lines[K_ASPECT];
+
+	if (rc == CATACAL_E_MODEL_LENS)
+		for (k = 0; k < 4; k++)
+			if (lines[K_LENS0 + k] && !(fabs(m->lens[k]) <= (k < 2 ? 10.0 : 1.0)))
+				line = lines[K_LENS0 + k];
+	return line;
+}
+
+/* Step 3: the model as catacal_model_check() and catacal_quasi_check() take it; @p quasi
+ * 0 (the plain reader) refuses a quasi-central model that is not single-viewpoint. */
+static int check_model(const struct params_text *t, const int *lines, const char *name,
+                       int quasi, struct catacal_diag *diag)
+{
+	const struct catacal_model *m = &t->p.model;
+	const struct catacal_params_quasi *x = &t->x;
+	int rc;
+
+	if (x->has_quasi && !quasi &&
+	    (x->tilt[0] != 0.0 || x->tilt[1] != 0.0 || x->pinhole[0] != 0.0 || x->pinhole[1] != 0.0))
+		return catacal__diag_set(diag, CATACAL_E_PARAMS_QUASI,
+		                        "%s:%d: %s: read it with catacal_params_read_quasi() (the "
+		                        "tools do), or export the single-viewpoint approximation "
+		                        "(catacal-calib --opencv/--kalibr)",
+		                        name, lines[K_Q_C], catacal_strerror(CATACAL_E_PARAMS_QUASI));
+	if (!(fabs(m->tilt_x) < 0.5 * M_PI) || !(fabs(m->tilt_y) < 0.5 * M_PI))
+		return catacal__diag_set(diag, CATACAL_E_MODEL_TILT, "%s:%d: %s", name,
+		                        lines[fabs(m->tilt_x) < 0.5 * M_PI ? K_TILT_Y : K_TILT_X],
+		                        catacal_strerror(CATACAL_E_MODEL_TILT));
+	rc = catacal_model_check(m);
+	if (rc)
+		return catacal__diag_set(diag, rc, "%s:%d: %s", name, model_line(m, lines, rc),
+		                        catacal_strerror(rc));
+	if (x->has_quasi) {
+		struct catacal_quasi q;
+
+		catacal_params_quasi_model(&t->p, x, &q);
+		rc = catacal_quasi_check(&q);
+		if (rc)
+			return catacal__diag_set(diag, rc, "%s:%d: %s (the quasi-central model)", name,
+			                        lines[K_Q_C], catacal_strerror(rc));
+	}
+	return CATACAL_OK;
+}
+
+/* The parser of both readers: @p x NULL refuses a quasi-central file (the plain reader).
+ * Step 1, the lines: the table's checks (version first, no unknown key, none twice, the
+ * required ones, each value finite and in its range). */
 static int parse(const char *text, const char *name, struct catacal_params *p,
                  struct catacal_params_quasi *x, struct catacal_diag *diag)
 {
-	struct catacal_params_quasi qx;
-	struct catacal_kv kv;
-	struct catacal_params out;
-	double values[NKEYS];
-	int seen[NKEYS] = {0}, lines[NKEYS] = {0};
+	struct params_text t;
+	int lines[K_N];
 	char *copy;
-	int rc, k, missing = 0, sd, res, qk;
+	int rc;
 
 	catacal__diag_clear(diag);
 	if (!text || !p)
@@ -162,178 +268,20 @@ static int parse(const char *text, const char *name, struct catacal_params *p,
 	copy = strdup(text);
 	if (!copy)
 		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
-	catacal__kv_begin(&kv, copy, name);
-	while ((rc = catacal__kv_next(&kv, diag)) == 1) {
-		for (k = 0; k < NKEYS; k++)
-			if (strcmp(kv.key, params_keys[k].name) == 0)
-				break;
-		if (k == NKEYS) {
-			rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", name,
-			                      kv.lineno, kv.key);
-			goto out;
-		}
-		if (seen[k]) {
-			rc = catacal__diag_set(diag, CATACAL_E_KEY,
-			                      "%s:%d: '%s' given twice (first on line %d)", name,
-			                      kv.lineno, kv.key, lines[k]);
-			goto out;
-		}
-		if (k != 0 && !seen[0]) {
-			rc = catacal__diag_set(diag, CATACAL_E_VERSION,
-			                      "%s:%d: the first key must be 'catacal_params = %d'", name,
-			                      kv.lineno, CATACAL_PARAMS_FILE_VERSION);
-			goto out;
-		}
-		seen[k] = 1;
-		lines[k] = kv.lineno;
-		if (k == 0) {
-			int v;
-
-			rc = catacal__kv_version(&kv, "params", CATACAL_PARAMS_FILE_VERSION, &v, diag);
-			values[k] = v;
-		} else if (params_keys[k].is_int) {
-			/* image size 1 .. max dimension, residual_points 0 .. */
-			int v, lo = k <= 2 ? 1 : 0;
-			int hi = k <= 2 ? CATACAL_IMAGE_MAX_DIM : 1000000000;
-
-			rc = catacal__kv_int(&kv, lo, hi, &v, diag);
-			values[k] = v;
-		} else {
-			rc = catacal__kv_double(&kv, &values[k], diag);
-			if (rc == CATACAL_OK && (params_keys[k].group == G_SD ||
-			                         params_keys[k].group == G_SD_EXT ||
-			                         params_keys[k].group == G_QUASI_NN ||
-			                         params_keys[k].group == G_RESIDUAL) &&
-			    values[k] < 0.0)
-				rc = catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be >= 0",
-				                      name, kv.lineno, kv.key, kv.value);
-		}
-		if (rc)
-			goto out;
-	}
-	if (rc < 0)
-		goto out;
-	if (!seen[0]) {
-		rc = catacal__diag_set(diag, CATACAL_E_VERSION, "%s: no 'catacal_params = %d' line",
-		                      name, CATACAL_PARAMS_FILE_VERSION);
-		goto out;
-	}
-	for (k = 0; k < NKEYS; k++)
-		if (params_keys[k].group == G_REQUIRED && !seen[k]) {
-			rc = catacal__diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", name,
-			                      params_keys[k].name);
-			goto out;
-		}
-	sd = group_complete(seen, G_SD, &missing);
-	if (sd < 0) {
-		rc = catacal__diag_set(diag, CATACAL_E_KEY,
-		                      "%s: standard deviations are given but '%s' is missing", name,
-		                      params_keys[missing].name);
-		goto out;
-	}
-	res = group_complete(seen, G_RESIDUAL, &missing);
-	if (res < 0) {
-		rc = catacal__diag_set(diag, CATACAL_E_KEY,
-		                      "%s: residual statistics are given but '%s' is missing", name,
-		                      params_keys[missing].name);
-		goto out;
-	}
-
-	qk = group_complete(seen, G_QUASI, &missing);
-	if (qk < 0) {
-		rc = catacal__diag_set(diag, CATACAL_E_KEY,
-		                      "%s: the quasi-central model is given but '%s' is missing", name,
-		                      params_keys[missing].name);
-		goto out;
-	}
-	memset(&qx, 0, sizeof qx);
-	if (qk > 0) {
-		qx.has_quasi = 1;
-		qx.c_mm = values[KEY_Q0];
-		qx.tilt[0] = values[KEY_Q0 + 1];
-		qx.tilt[1] = values[KEY_Q0 + 2];
-		qx.pinhole[0] = values[KEY_Q0 + 3];
-		qx.pinhole[1] = values[KEY_Q0 + 4];
-		for (k = 0; k < 2; k++) {
-			qx.sd_tilt[k] = seen[KEY_QX0 + k] ? values[KEY_QX0 + k] : 0.0;
-			qx.sd_pinhole[k] = seen[KEY_QX0 + 2 + k] ? values[KEY_QX0 + 2 + k] : 0.0;
-		}
-		qx.f_stat = seen[KEY_QX0 + 4] ? values[KEY_QX0 + 4] : 0.0;
-		qx.p_value = seen[KEY_QX0 + 5] ? values[KEY_QX0 + 5] : 0.0;
-		qx.svp_rms_px = seen[KEY_QX0 + 6] ? values[KEY_QX0 + 6] : 0.0;
-		qx.rms_px = seen[KEY_QX0 + 7] ? values[KEY_QX0 + 7] : 0.0;
-		if (!x && (qx.tilt[0] != 0.0 || qx.tilt[1] != 0.0 || qx.pinhole[0] != 0.0 ||
-		           qx.pinhole[1] != 0.0)) {
-			rc = catacal__diag_set(diag, CATACAL_E_PARAMS_QUASI,
-			                      "%s:%d: %s: read it with catacal_params_read_quasi() (the "
-			                      "tools do), or export the single-viewpoint approximation "
-			                      "(catacal-calib --opencv/--kalibr)",
-			                      name, lines[KEY_Q0], catacal_strerror(CATACAL_E_PARAMS_QUASI));
-			goto out;
-		}
-	}
-	memset(&out, 0, sizeof out);
-	out.width = (int)values[1];
-	out.height = (int)values[2];
-	catacal_model_set_params(&out.model, values + KEY_PARAM0);
-	out.model.aspect = seen[KEY_ASPECT] ? values[KEY_ASPECT] : 1.0;
-	out.model.tilt_x = seen[KEY_TILT0] ? values[KEY_TILT0] : 0.0;
-	out.model.tilt_y = seen[KEY_TILT0 + 1] ? values[KEY_TILT0 + 1] : 0.0;
-	for (k = 0; k < 4; k++)
-		out.model.lens[k] = seen[KEY_LENS0 + k] ? values[KEY_LENS0 + k] : 0.0;
-	out.sd_aspect = seen[KEY_SDX0] ? values[KEY_SDX0] : 0.0;
-	out.sd_tilt[0] = seen[KEY_SDX0 + 1] ? values[KEY_SDX0 + 1] : 0.0;
-	out.sd_tilt[1] = seen[KEY_SDX0 + 2] ? values[KEY_SDX0 + 2] : 0.0;
-	if (!(fabs(out.model.tilt_x) < 0.5 * M_PI) || !(fabs(out.model.tilt_y) < 0.5 * M_PI)) {
-		rc = catacal__diag_set(diag, CATACAL_E_MODEL_TILT, "%s:%d: %s", name,
-		                      lines[fabs(out.model.tilt_x) < 0.5 * M_PI ? KEY_TILT0 + 1
-		                                                               : KEY_TILT0],
-		                      catacal_strerror(CATACAL_E_MODEL_TILT));
-		goto out;
-	}
-	out.has_sd = sd > 0;
-	if (out.has_sd)
-		memcpy(out.sd, values + KEY_SD0, sizeof out.sd);
-	out.has_residuals = res > 0;
-	if (out.has_residuals) {
-		out.residual_mean_px = values[KEY_RES0];
-		out.residual_rms_px = values[KEY_RES0 + 1];
-		out.residual_max_px = values[KEY_RES0 + 2];
-		out.residual_points = (int)values[KEY_RES0 + 3];
-	}
-	rc = catacal_model_check(&out.model);
-	if (rc) {
-		int line = rc == CATACAL_E_MODEL_K       ? lines[KEY_PARAM0 + CATACAL_P_K]
-		           : rc == CATACAL_E_MODEL_ALPHA ? lines[KEY_PARAM0 + CATACAL_P_ALPHA]
-		                                         : lines[KEY_ASPECT];
-
-		if (rc == CATACAL_E_MODEL_LENS)
-			for (k = 0; k < 4; k++)
-				if (seen[KEY_LENS0 + k] &&
-				    !(fabs(values[KEY_LENS0 + k]) <= (k < 2 ? 10.0 : 1.0)))
-					line = lines[KEY_LENS0 + k];
-
-		rc = catacal__diag_set(diag, rc, "%s:%d: %s", name, line, catacal_strerror(rc));
-		goto out;
-	}
-	if (qx.has_quasi) {
-		struct catacal_quasi q;
-
-		catacal_params_quasi_model(&out, &qx, &q);
-		rc = catacal_quasi_check(&q);
-		if (rc) {
-			rc = catacal__diag_set(diag, rc, "%s:%d: %s (the quasi-central model)", name,
-			                      lines[KEY_Q0], catacal_strerror(rc));
-			goto out;
-		}
-	}
-	*p = out;
-	if (x)
-		*x = qx;
-	rc = CATACAL_OK;
-out:
+	memset(&t, 0, sizeof t);
+	t.p.model.aspect = 1.0;
+	rc = catacal__kv_read_table(copy, name, &params_table, &t, NULL, lines, NULL, diag);
 	free(copy);
-	return rc;
+	if (rc == CATACAL_OK)
+		rc = check_groups(&t, lines, name, diag);
+	if (rc == CATACAL_OK)
+		rc = check_model(&t, lines, name, x != NULL, diag);
+	if (rc)
+		return rc;
+	*p = t.p;
+	if (x)
+		*x = t.x;
+	return CATACAL_OK;
 }
 
 int catacal_params_parse(const char *text, const char *name, struct catacal_params *p,
@@ -403,7 +351,7 @@ int catacal__params_format(FILE *f, const struct catacal_params *p)
 	fprintf(f, "catacal_params = %d\n", CATACAL_PARAMS_FILE_VERSION);
 	fprintf(f, "image_width = %d\nimage_height = %d\n", p->width, p->height);
 	for (i = 0; i < CATACAL_NPARAMS; i++)
-		fprintf(f, "%s = %.17g\n", params_keys[KEY_PARAM0 + i].name, v[i]);
+		fprintf(f, "%s = %.17g\n", params_keys[K_PARAM0 + i].name, v[i]);
 	fprintf(f, "# psi = %.6f degrees; unified model xi = %.12g, gamma = %.12g px\n",
 	        p->model.psi * 180.0 / 3.14159265358979323846, xi, gamma);
 	fprintf(f, "aspect = %.17g\n", p->model.aspect);
@@ -419,7 +367,7 @@ int catacal__params_format(FILE *f, const struct catacal_params *p)
 	if (p->has_sd) {
 		fprintf(f, "# one standard deviation of each parameter\n");
 		for (i = 0; i < CATACAL_NPARAMS; i++)
-			fprintf(f, "%s = %.17g\n", params_keys[KEY_SD0 + i].name, p->sd[i]);
+			fprintf(f, "%s = %.17g\n", params_keys[K_SD0 + i].name, p->sd[i]);
 	}
 	if (p->sd_aspect > 0.0)
 		fprintf(f, "sd_aspect = %.17g\n", p->sd_aspect);
@@ -467,7 +415,7 @@ int catacal__params_is_key(const char *key)
 {
 	int k;
 
-	for (k = 0; k < NKEYS; k++)
+	for (k = 0; k < K_N; k++)
 		if (strcmp(key, params_keys[k].name) == 0)
 			return 1;
 	return 0;
