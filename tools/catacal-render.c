@@ -105,368 +105,452 @@ enum {
 	OPT_JPEG, OPT_LIGHT, OPT_BOARD, OPT_SQUARE, OPT_BCENTRE, OPT_BTILT, OPT_BROLL
 };
 
-int main(int argc, char **argv)
-{
-	static const struct option opts[] = {
-		{"params", required_argument, NULL, OPT_PARAMS},
-		{"pattern", required_argument, NULL, OPT_PATTERN},
-		{"size", required_argument, NULL, OPT_SIZE},
-		{"centre", required_argument, NULL, OPT_CENTRE},
-		{"center", required_argument, NULL, OPT_CENTRE},
-		{"k", required_argument, NULL, OPT_K},
-		{"alpha", required_argument, NULL, OPT_ALPHA},
-		{"delta", required_argument, NULL, OPT_DELTA},
-		{"psi", required_argument, NULL, OPT_PSI},
-		{"psi-deg", required_argument, NULL, OPT_PSI_DEG},
-		{"rim", required_argument, NULL, OPT_RIM},
-		{"disc", required_argument, NULL, OPT_DISC},
-		{"occlude", required_argument, NULL, OPT_OCCLUDE},
-		{"supersample", required_argument, NULL, 'S'},
-		{"paper", required_argument, NULL, OPT_PAPER},
-		{"ink", required_argument, NULL, OPT_INK},
-		{"background", required_argument, NULL, OPT_BACKGROUND},
-		{"clutter", no_argument, NULL, OPT_CLUTTER},
-		{"gain", required_argument, NULL, OPT_GAIN},
-		{"offset", required_argument, NULL, OPT_OFFSET},
-		{"gradient", required_argument, NULL, OPT_GRADIENT},
-		{"vignetting", required_argument, NULL, OPT_VIGNETTING},
-		{"blur", required_argument, NULL, OPT_BLUR},
-		{"noise", required_argument, NULL, OPT_NOISE},
-		{"salt", required_argument, NULL, OPT_SALT},
-		{"seed", required_argument, NULL, OPT_SEED},
-		{"aspect", required_argument, NULL, OPT_ASPECT},
-		{"lens", required_argument, NULL, OPT_LENS},
-		{"defocus-rim", required_argument, NULL, OPT_DEFOCUS},
-		{"motion-blur", required_argument, NULL, OPT_MOTION},
-		{"mirror-c", required_argument, NULL, OPT_MIRROR_C},
-		{"mirror-tilt", required_argument, NULL, OPT_MIRROR_TILT},
-		{"pinhole-offset", required_argument, NULL, OPT_PINHOLE},
-		{"pattern-tilt", required_argument, NULL, OPT_PTILT},
-		{"helix", required_argument, NULL, OPT_HELIX},
-		{"seam", required_argument, NULL, OPT_SEAM},
-		{"diameter-error", required_argument, NULL, OPT_DIAM_ERR},
-		{"line-width-var", required_argument, NULL, OPT_WIDTH_VAR},
-		{"exposure", required_argument, NULL, OPT_EXPOSURE},
-		{"shot-noise", required_argument, NULL, OPT_SHOT},
-		{"bayer", no_argument, NULL, OPT_BAYER},
-		{"colour", no_argument, NULL, OPT_COLOUR},
-		{"color", no_argument, NULL, OPT_COLOUR},
-		{"tint", required_argument, NULL, OPT_TINT},
-		{"highlight", required_argument, NULL, OPT_HIGHLIGHT},
-		{"windows", required_argument, NULL, OPT_WINDOWS},
-		{"dark-objects", required_argument, NULL, OPT_DARK},
-		{"bars", required_argument, NULL, OPT_BARS},
-		{"cables", required_argument, NULL, OPT_CABLES},
-		{"jpeg", required_argument, NULL, OPT_JPEG},
-		{"light", required_argument, NULL, OPT_LIGHT},
-		{"board", required_argument, NULL, OPT_BOARD},
-		{"square", required_argument, NULL, OPT_SQUARE},
-		{"board-centre", required_argument, NULL, OPT_BCENTRE},
-		{"board-tilt", required_argument, NULL, OPT_BTILT},
-		{"board-roll", required_argument, NULL, OPT_BROLL},
-		{"output", required_argument, NULL, 'o'},
-		{"truth", required_argument, NULL, 't'},
-		{"help", no_argument, NULL, 'h'},
-		{"version", no_argument, NULL, 'V'},
-		{NULL, 0, NULL, 0},
-	};
-	struct catacal_render_options ro;
-	struct catacal_params params;
-	struct catacal_pattern pat;
-	struct catacal_image img;
-	struct catacal_truth truth;
-	struct catacal_diag diag;
-	const char *out = NULL, *truth_path = NULL, *params_path = NULL, *pattern_path = NULL;
-	int c, rc, size_set = 0, w = 0, h = 0, board = 0;
-	double v[3], v4[4];
-	struct catacal_render_board bd;
-	/* overrides, applied after the params file is read */
-	double u0 = NAN, v0 = NAN, k = NAN, alpha = NAN, dx = NAN, dy = NAN, dz = NAN, psi = NAN;
-	double aspect = NAN;
+static const struct option opts[] = {
+	{"params", required_argument, NULL, OPT_PARAMS},
+	{"pattern", required_argument, NULL, OPT_PATTERN},
+	{"size", required_argument, NULL, OPT_SIZE},
+	{"centre", required_argument, NULL, OPT_CENTRE},
+	{"center", required_argument, NULL, OPT_CENTRE},
+	{"k", required_argument, NULL, OPT_K},
+	{"alpha", required_argument, NULL, OPT_ALPHA},
+	{"delta", required_argument, NULL, OPT_DELTA},
+	{"psi", required_argument, NULL, OPT_PSI},
+	{"psi-deg", required_argument, NULL, OPT_PSI_DEG},
+	{"rim", required_argument, NULL, OPT_RIM},
+	{"disc", required_argument, NULL, OPT_DISC},
+	{"occlude", required_argument, NULL, OPT_OCCLUDE},
+	{"supersample", required_argument, NULL, 'S'},
+	{"paper", required_argument, NULL, OPT_PAPER},
+	{"ink", required_argument, NULL, OPT_INK},
+	{"background", required_argument, NULL, OPT_BACKGROUND},
+	{"clutter", no_argument, NULL, OPT_CLUTTER},
+	{"gain", required_argument, NULL, OPT_GAIN},
+	{"offset", required_argument, NULL, OPT_OFFSET},
+	{"gradient", required_argument, NULL, OPT_GRADIENT},
+	{"vignetting", required_argument, NULL, OPT_VIGNETTING},
+	{"blur", required_argument, NULL, OPT_BLUR},
+	{"noise", required_argument, NULL, OPT_NOISE},
+	{"salt", required_argument, NULL, OPT_SALT},
+	{"seed", required_argument, NULL, OPT_SEED},
+	{"aspect", required_argument, NULL, OPT_ASPECT},
+	{"lens", required_argument, NULL, OPT_LENS},
+	{"defocus-rim", required_argument, NULL, OPT_DEFOCUS},
+	{"motion-blur", required_argument, NULL, OPT_MOTION},
+	{"mirror-c", required_argument, NULL, OPT_MIRROR_C},
+	{"mirror-tilt", required_argument, NULL, OPT_MIRROR_TILT},
+	{"pinhole-offset", required_argument, NULL, OPT_PINHOLE},
+	{"pattern-tilt", required_argument, NULL, OPT_PTILT},
+	{"helix", required_argument, NULL, OPT_HELIX},
+	{"seam", required_argument, NULL, OPT_SEAM},
+	{"diameter-error", required_argument, NULL, OPT_DIAM_ERR},
+	{"line-width-var", required_argument, NULL, OPT_WIDTH_VAR},
+	{"exposure", required_argument, NULL, OPT_EXPOSURE},
+	{"shot-noise", required_argument, NULL, OPT_SHOT},
+	{"bayer", no_argument, NULL, OPT_BAYER},
+	{"colour", no_argument, NULL, OPT_COLOUR},
+	{"color", no_argument, NULL, OPT_COLOUR},
+	{"tint", required_argument, NULL, OPT_TINT},
+	{"highlight", required_argument, NULL, OPT_HIGHLIGHT},
+	{"windows", required_argument, NULL, OPT_WINDOWS},
+	{"dark-objects", required_argument, NULL, OPT_DARK},
+	{"bars", required_argument, NULL, OPT_BARS},
+	{"cables", required_argument, NULL, OPT_CABLES},
+	{"jpeg", required_argument, NULL, OPT_JPEG},
+	{"light", required_argument, NULL, OPT_LIGHT},
+	{"board", required_argument, NULL, OPT_BOARD},
+	{"square", required_argument, NULL, OPT_SQUARE},
+	{"board-centre", required_argument, NULL, OPT_BCENTRE},
+	{"board-tilt", required_argument, NULL, OPT_BTILT},
+	{"board-roll", required_argument, NULL, OPT_BROLL},
+	{"output", required_argument, NULL, 'o'},
+	{"truth", required_argument, NULL, 't'},
+	{"help", no_argument, NULL, 'h'},
+	{"version", no_argument, NULL, 'V'},
+	{NULL, 0, NULL, 0},
+};
 
-	tool_init(argv[0]);
-	catacal_render_options_default(&ro);
+/* What the command line asks for. */
+struct config {
+	struct catacal_render_options ro;
+	struct catacal_render_board bd;
+	int board; /* 0 no board option, 1 a board option without --board, 2 --board given */
+	const char *out, *truth_path, *params_path, *pattern_path;
+	int size_set, w, h;
+	/* overrides, applied after the params file is read (NAN: not given) */
+	double u0, v0, k, alpha, dx, dy, dz, psi, aspect;
+};
+
+/* The scene's options (the camera, the mirror's rim and disc, the occluders); 0 if @p c is
+ * not one of them. */
+static int parse_scene(int c, const char *arg, struct config *g)
+{
+	struct catacal_render_options *ro = &g->ro;
+	double v[3];
+
+	switch (c) {
+	case OPT_SIZE:
+		tool_parse_size("--size", arg, CATACAL_IMAGE_MAX_DIM, &g->w, &g->h);
+		g->size_set = 1;
+		break;
+	case OPT_CENTRE:
+		if (tool_parse_list("--centre", arg, v, 2) != 2)
+			tool_die("--centre: expected U0,V0");
+		g->u0 = v[0];
+		g->v0 = v[1];
+		break;
+	case OPT_K: g->k = tool_parse_double("--k", arg); break;
+	case OPT_ALPHA: g->alpha = tool_parse_double("--alpha", arg); break;
+	case OPT_DELTA:
+		if (tool_parse_list("--delta", arg, v, 3) != 3)
+			tool_die("--delta: expected DX,DY,DZ");
+		g->dx = v[0];
+		g->dy = v[1];
+		g->dz = v[2];
+		break;
+	case OPT_PSI: g->psi = tool_parse_double("--psi", arg); break;
+	case OPT_PSI_DEG: g->psi = tool_parse_double("--psi-deg", arg) * M_PI / 180.0; break;
+	case OPT_RIM: ro->rim_radius_px = tool_parse_double("--rim", arg); break;
+	case OPT_DISC: ro->disc_radius_px = tool_parse_double("--disc", arg); break;
+	case OPT_OCCLUDE:
+		if (ro->occluders == CATACAL_RENDER_MAX_OCCLUDERS)
+			tool_die("--occlude: at most %d sectors", CATACAL_RENDER_MAX_OCCLUDERS);
+		if (tool_parse_list("--occlude", arg, v, 2) != 2)
+			tool_die("--occlude: expected AZIMUTH,WIDTH in degrees");
+		ro->occluder_azimuth[ro->occluders] = v[0] * M_PI / 180.0;
+		ro->occluder_width[ro->occluders] = v[1] * M_PI / 180.0;
+		ro->occluders++;
+		break;
+	default: return 0;
+	}
+	return 1;
+}
+
+/* The imaging options (gray levels, illumination, blur, noise, seed); 0 if not one. */
+static int parse_imaging(int c, const char *arg, struct catacal_render_options *ro)
+{
+	switch (c) {
+	case 'S': ro->supersample = tool_parse_int("--supersample", arg, 1, 16); break;
+	case OPT_PAPER: ro->paper = tool_parse_double("--paper", arg); break;
+	case OPT_INK: ro->ink = tool_parse_double("--ink", arg); break;
+	case OPT_BACKGROUND: ro->background = tool_parse_double("--background", arg); break;
+	case OPT_CLUTTER: ro->clutter = 1; break;
+	case OPT_GAIN: ro->gain = tool_parse_double("--gain", arg); break;
+	case OPT_OFFSET: ro->offset = tool_parse_double("--offset", arg); break;
+	case OPT_GRADIENT:
+		if (tool_parse_list("--gradient", arg, ro->gradient, 2) != 2)
+			tool_die("--gradient: expected GU,GV");
+		break;
+	case OPT_VIGNETTING: ro->vignetting = tool_parse_double("--vignetting", arg); break;
+	case OPT_BLUR: ro->blur_sigma_px = tool_parse_double("--blur", arg); break;
+	case OPT_NOISE: ro->noise_sigma = tool_parse_double("--noise", arg); break;
+	case OPT_SALT: ro->salt_pepper = tool_parse_double("--salt", arg); break;
+	case OPT_SEED: {
+		char *end;
+		unsigned long long s = strtoull(arg, &end, 0);
+
+		if (end == arg || *end || arg[0] == '-')
+			tool_die("--seed: '%s' is not a non-negative integer", arg);
+		ro->seed = (uint64_t)s;
+		break;
+	}
+	default: return 0;
+	}
+	return 1;
+}
+
+/* The real cameras' and real targets' options; 0 if not one. */
+static int parse_real(int c, const char *arg, struct config *g)
+{
+	struct catacal_render_options *ro = &g->ro;
+	double v[4];
+	int n;
+
+	switch (c) {
+	case OPT_ASPECT: g->aspect = tool_parse_double("--aspect", arg); break;
+	case OPT_LENS:
+		n = tool_parse_list("--lens", arg, v, 4);
+		if (n != 2 && n != 4)
+			tool_die("--lens: expected K1,K2 or K1,K2,P1,P2");
+		ro->lens_k1 = v[0];
+		ro->lens_k2 = v[1];
+		ro->lens_p1 = n == 4 ? v[2] : 0.0;
+		ro->lens_p2 = n == 4 ? v[3] : 0.0;
+		break;
+	case OPT_DEFOCUS: ro->defocus_rim_px = tool_parse_double("--defocus-rim", arg); break;
+	case OPT_MOTION:
+		ro->motion_blur = tool_parse_double("--motion-blur", arg) * M_PI / 180.0;
+		break;
+	case OPT_MIRROR_C: ro->mirror_c_mm = tool_parse_double("--mirror-c", arg); break;
+	case OPT_MIRROR_TILT:
+		if (tool_parse_list("--mirror-tilt", arg, v, 2) != 2)
+			tool_die("--mirror-tilt: expected DEG,AZIMUTH_DEG");
+		ro->mirror_tilt = v[0] * M_PI / 180.0;
+		ro->mirror_tilt_azimuth = v[1] * M_PI / 180.0;
+		break;
+	case OPT_PINHOLE:
+		if (tool_parse_list("--pinhole-offset", arg, ro->pinhole_offset_mm, 3) != 3)
+			tool_die("--pinhole-offset: expected X,Y,Z in mm");
+		break;
+	case OPT_PTILT:
+		if (tool_parse_list("--pattern-tilt", arg, v, 2) != 2)
+			tool_die("--pattern-tilt: expected AX,AY in degrees");
+		ro->pattern_tilt[0] = v[0] * M_PI / 180.0;
+		ro->pattern_tilt[1] = v[1] * M_PI / 180.0;
+		break;
+	case OPT_HELIX: ro->helix_pitch_mm = tool_parse_double("--helix", arg); break;
+	case OPT_SEAM:
+		n = tool_parse_list("--seam", arg, v, 2);
+		if (n != 1 && n != 2)
+			tool_die("--seam: expected MM or MM,AZIMUTH_DEG");
+		ro->seam_mm = v[0];
+		ro->seam_azimuth = n == 2 ? v[1] * M_PI / 180.0 : 0.0;
+		break;
+	case OPT_DIAM_ERR:
+		ro->diameter_error_mm = tool_parse_double("--diameter-error", arg);
+		break;
+	case OPT_WIDTH_VAR: ro->line_width_var = tool_parse_double("--line-width-var", arg); break;
+	default: return 0;
+	}
+	return 1;
+}
+
+/* The real sensors' and scenes' options; 0 if not one. */
+static int parse_sensor(int c, const char *arg, struct catacal_render_options *ro)
+{
+	double v[3];
+	int n;
+
+	switch (c) {
+	case OPT_EXPOSURE: ro->exposure_ev = tool_parse_double("--exposure", arg); break;
+	case OPT_SHOT:
+		n = tool_parse_list("--shot-noise", arg, v, 3);
+		if (n < 1)
+			tool_die("--shot-noise: expected WELL[,GAIN[,READ]]");
+		ro->full_well = v[0];
+		ro->iso_gain = n >= 2 ? v[1] : 0.0;
+		ro->read_noise_e = n >= 3 ? v[2] : 0.0;
+		break;
+	case OPT_BAYER: ro->bayer = 1; break;
+	case OPT_COLOUR: ro->colour = 1; break;
+	case OPT_TINT:
+		if (tool_parse_list("--tint", arg, ro->tint, 3) != 3)
+			tool_die("--tint: expected R,G,B");
+		break;
+	case OPT_LIGHT:
+		if (tool_parse_list("--light", arg, v, 2) != 2)
+			tool_die("--light: expected RATIO,AZIMUTH_DEG");
+		ro->light_ratio = v[0];
+		ro->light_azimuth = v[1] * M_PI / 180.0;
+		break;
+	case OPT_HIGHLIGHT: ro->highlight = tool_parse_double("--highlight", arg); break;
+	case OPT_WINDOWS: ro->windows = tool_parse_int("--windows", arg, 0, 8); break;
+	case OPT_DARK: ro->dark_objects = tool_parse_int("--dark-objects", arg, 0, 8); break;
+	case OPT_BARS: ro->bars = tool_parse_int("--bars", arg, 0, 4); break;
+	case OPT_CABLES: ro->cables = tool_parse_int("--cables", arg, 0, 4); break;
+	case OPT_JPEG:
+		n = tool_parse_list("--jpeg", arg, v, 2);
+		if (n != 1 && n != 2)
+			tool_die("--jpeg: expected QUALITY or QUALITY,CHROMA");
+		if (!(v[0] >= 1 && v[0] <= 100 && v[0] == floor(v[0])))
+			tool_die("--jpeg: quality %g must be an integer 1..100", v[0]);
+		ro->jpeg_quality = (int)v[0];
+		ro->jpeg_subsampling = n == 2 ? (int)v[1] : 420;
+		break;
+	default: return 0;
+	}
+	return 1;
+}
+
+/* The planar checkerboard's options; 0 if not one. */
+static int parse_board(int c, const char *arg, struct config *g)
+{
+	struct catacal_render_board *bd = &g->bd;
+	double v[2];
+
+	if (c != OPT_BOARD && c != OPT_SQUARE && c != OPT_BCENTRE && c != OPT_BTILT &&
+	    c != OPT_BROLL)
+		return 0;
+	if (!g->board) {
+		catacal_render_board_default(bd, 2, 2, 30.0);
+		g->board = 1;
+	}
+	switch (c) {
+	case OPT_BOARD:
+		tool_parse_size("--board", arg, CATACAL_CORNERS_MAX_SIDE, &bd->cols, &bd->rows);
+		g->board = 2;
+		break;
+	case OPT_SQUARE: bd->square_mm = tool_parse_double("--square", arg); break;
+	case OPT_BROLL: bd->roll = tool_parse_double("--board-roll", arg) * M_PI / 180.0; break;
+	case OPT_BCENTRE:
+		if (tool_parse_list("--board-centre", arg, bd->centre, 3) != 3)
+			tool_die("--board-centre: expected X,Y,Z (mm)");
+		break;
+	case OPT_BTILT:
+		if (tool_parse_list("--board-tilt", arg, v, 2) != 2)
+			tool_die("--board-tilt: expected A,B (degrees)");
+		bd->tilt[0] = v[0] * M_PI / 180.0;
+		bd->tilt[1] = v[1] * M_PI / 180.0;
+		break;
+	}
+	return 1;
+}
+
+/* The command line into @p g, its defaults first; dies on a bad one. */
+static void parse_args(int argc, char **argv, struct config *g)
+{
+	int c;
+
+	memset(g, 0, sizeof *g);
+	catacal_render_options_default(&g->ro);
+	g->u0 = g->v0 = g->k = g->alpha = g->dx = g->dy = g->dz = g->psi = g->aspect = NAN;
 	while ((c = getopt_long(argc, argv, "p:S:o:t:hV", opts, NULL)) != -1) {
+		if (parse_scene(c, optarg, g) || parse_imaging(c, optarg, &g->ro) ||
+		    parse_real(c, optarg, g) || parse_sensor(c, optarg, &g->ro) ||
+		    parse_board(c, optarg, g))
+			continue;
 		switch (c) {
 		case 'p': /* a pattern; a *.params file: the old meaning of -p */
 			optarg = (char *)tool_input(optarg);
 			if (tool_first_key_is(optarg, "catacal_params"))
-				params_path = optarg;
+				g->params_path = optarg;
 			else
-				pattern_path = optarg;
+				g->pattern_path = optarg;
 			break;
-		case OPT_PARAMS: params_path = optarg; break;
-		case OPT_PATTERN: pattern_path = optarg; break;
-		case OPT_SIZE:
-			tool_parse_size("--size", optarg, CATACAL_IMAGE_MAX_DIM, &w, &h);
-			size_set = 1;
-			break;
-		case OPT_CENTRE:
-			if (tool_parse_list("--centre", optarg, v, 2) != 2)
-				tool_die("--centre: expected U0,V0");
-			u0 = v[0];
-			v0 = v[1];
-			break;
-		case OPT_K: k = tool_parse_double("--k", optarg); break;
-		case OPT_ALPHA: alpha = tool_parse_double("--alpha", optarg); break;
-		case OPT_DELTA:
-			if (tool_parse_list("--delta", optarg, v, 3) != 3)
-				tool_die("--delta: expected DX,DY,DZ");
-			dx = v[0];
-			dy = v[1];
-			dz = v[2];
-			break;
-		case OPT_PSI: psi = tool_parse_double("--psi", optarg); break;
-		case OPT_PSI_DEG: psi = tool_parse_double("--psi-deg", optarg) * M_PI / 180.0; break;
-		case OPT_RIM: ro.rim_radius_px = tool_parse_double("--rim", optarg); break;
-		case OPT_DISC: ro.disc_radius_px = tool_parse_double("--disc", optarg); break;
-		case OPT_OCCLUDE:
-			if (ro.occluders == CATACAL_RENDER_MAX_OCCLUDERS)
-				tool_die("--occlude: at most %d sectors", CATACAL_RENDER_MAX_OCCLUDERS);
-			if (tool_parse_list("--occlude", optarg, v, 2) != 2)
-				tool_die("--occlude: expected AZIMUTH,WIDTH in degrees");
-			ro.occluder_azimuth[ro.occluders] = v[0] * M_PI / 180.0;
-			ro.occluder_width[ro.occluders] = v[1] * M_PI / 180.0;
-			ro.occluders++;
-			break;
-		case 'S':
-			ro.supersample = tool_parse_int("--supersample", optarg, 1, 16);
-			break;
-		case OPT_PAPER: ro.paper = tool_parse_double("--paper", optarg); break;
-		case OPT_INK: ro.ink = tool_parse_double("--ink", optarg); break;
-		case OPT_BACKGROUND: ro.background = tool_parse_double("--background", optarg); break;
-		case OPT_CLUTTER: ro.clutter = 1; break;
-		case OPT_GAIN: ro.gain = tool_parse_double("--gain", optarg); break;
-		case OPT_OFFSET: ro.offset = tool_parse_double("--offset", optarg); break;
-		case OPT_GRADIENT:
-			if (tool_parse_list("--gradient", optarg, ro.gradient, 2) != 2)
-				tool_die("--gradient: expected GU,GV");
-			break;
-		case OPT_VIGNETTING: ro.vignetting = tool_parse_double("--vignetting", optarg); break;
-		case OPT_BLUR: ro.blur_sigma_px = tool_parse_double("--blur", optarg); break;
-		case OPT_NOISE: ro.noise_sigma = tool_parse_double("--noise", optarg); break;
-		case OPT_SALT: ro.salt_pepper = tool_parse_double("--salt", optarg); break;
-		case OPT_SEED: {
-			char *end;
-			unsigned long long s = strtoull(optarg, &end, 0);
-
-			if (end == optarg || *end || optarg[0] == '-')
-				tool_die("--seed: '%s' is not a non-negative integer", optarg);
-			ro.seed = (uint64_t)s;
-			break;
-		}
-		case OPT_ASPECT: aspect = tool_parse_double("--aspect", optarg); break;
-		case OPT_LENS: {
-			int nl = tool_parse_list("--lens", optarg, v4, 4);
-
-			if (nl != 2 && nl != 4)
-				tool_die("--lens: expected K1,K2 or K1,K2,P1,P2");
-			ro.lens_k1 = v4[0];
-			ro.lens_k2 = v4[1];
-			ro.lens_p1 = nl == 4 ? v4[2] : 0.0;
-			ro.lens_p2 = nl == 4 ? v4[3] : 0.0;
-			break;
-		}
-		case OPT_DEFOCUS: ro.defocus_rim_px = tool_parse_double("--defocus-rim", optarg); break;
-		case OPT_MOTION:
-			ro.motion_blur = tool_parse_double("--motion-blur", optarg) * M_PI / 180.0;
-			break;
-		case OPT_MIRROR_C: ro.mirror_c_mm = tool_parse_double("--mirror-c", optarg); break;
-		case OPT_MIRROR_TILT:
-			if (tool_parse_list("--mirror-tilt", optarg, v, 2) != 2)
-				tool_die("--mirror-tilt: expected DEG,AZIMUTH_DEG");
-			ro.mirror_tilt = v[0] * M_PI / 180.0;
-			ro.mirror_tilt_azimuth = v[1] * M_PI / 180.0;
-			break;
-		case OPT_PINHOLE:
-			if (tool_parse_list("--pinhole-offset", optarg, ro.pinhole_offset_mm, 3) != 3)
-				tool_die("--pinhole-offset: expected X,Y,Z in mm");
-			break;
-		case OPT_PTILT:
-			if (tool_parse_list("--pattern-tilt", optarg, v, 2) != 2)
-				tool_die("--pattern-tilt: expected AX,AY in degrees");
-			ro.pattern_tilt[0] = v[0] * M_PI / 180.0;
-			ro.pattern_tilt[1] = v[1] * M_PI / 180.0;
-			break;
-		case OPT_HELIX: ro.helix_pitch_mm = tool_parse_double("--helix", optarg); break;
-		case OPT_SEAM: {
-			int ns = tool_parse_list("--seam", optarg, v, 2);
-
-			if (ns != 1 && ns != 2)
-				tool_die("--seam: expected MM or MM,AZIMUTH_DEG");
-			ro.seam_mm = v[0];
-			ro.seam_azimuth = ns == 2 ? v[1] * M_PI / 180.0 : 0.0;
-			break;
-		}
-		case OPT_DIAM_ERR:
-			ro.diameter_error_mm = tool_parse_double("--diameter-error", optarg);
-			break;
-		case OPT_WIDTH_VAR:
-			ro.line_width_var = tool_parse_double("--line-width-var", optarg);
-			break;
-		case OPT_EXPOSURE: ro.exposure_ev = tool_parse_double("--exposure", optarg); break;
-		case OPT_SHOT: {
-			int ns = tool_parse_list("--shot-noise", optarg, v, 3);
-
-			if (ns < 1)
-				tool_die("--shot-noise: expected WELL[,GAIN[,READ]]");
-			ro.full_well = v[0];
-			ro.iso_gain = ns >= 2 ? v[1] : 0.0;
-			ro.read_noise_e = ns >= 3 ? v[2] : 0.0;
-			break;
-		}
-		case OPT_BAYER: ro.bayer = 1; break;
-		case OPT_COLOUR: ro.colour = 1; break;
-		case OPT_TINT:
-			if (tool_parse_list("--tint", optarg, ro.tint, 3) != 3)
-				tool_die("--tint: expected R,G,B");
-			break;
-		case OPT_LIGHT:
-			if (tool_parse_list("--light", optarg, v, 2) != 2)
-				tool_die("--light: expected RATIO,AZIMUTH_DEG");
-			ro.light_ratio = v[0];
-			ro.light_azimuth = v[1] * M_PI / 180.0;
-			break;
-		case OPT_HIGHLIGHT: ro.highlight = tool_parse_double("--highlight", optarg); break;
-		case OPT_WINDOWS: ro.windows = tool_parse_int("--windows", optarg, 0, 8); break;
-		case OPT_DARK: ro.dark_objects = tool_parse_int("--dark-objects", optarg, 0, 8); break;
-		case OPT_BARS: ro.bars = tool_parse_int("--bars", optarg, 0, 4); break;
-		case OPT_CABLES: ro.cables = tool_parse_int("--cables", optarg, 0, 4); break;
-		case OPT_JPEG: {
-			int nj = tool_parse_list("--jpeg", optarg, v, 2);
-
-			if (nj != 1 && nj != 2)
-				tool_die("--jpeg: expected QUALITY or QUALITY,CHROMA");
-			if (!(v[0] >= 1 && v[0] <= 100 && v[0] == floor(v[0])))
-				tool_die("--jpeg: quality %g must be an integer 1..100", v[0]);
-			ro.jpeg_quality = (int)v[0];
-			ro.jpeg_subsampling = nj == 2 ? (int)v[1] : 420;
-			break;
-		}
-		case OPT_BOARD:
-			if (!board) {
-				catacal_render_board_default(&bd, 2, 2, 30.0);
-				board = 1;
-			}
-			tool_parse_size("--board", optarg, CATACAL_CORNERS_MAX_SIDE, &bd.cols, &bd.rows);
-			board = 2;
-			break;
-		case OPT_SQUARE:
-		case OPT_BCENTRE:
-		case OPT_BTILT:
-		case OPT_BROLL:
-			if (!board) {
-				catacal_render_board_default(&bd, 2, 2, 30.0);
-				board = 1;
-			}
-			if (c == OPT_SQUARE)
-				bd.square_mm = tool_parse_double("--square", optarg);
-			else if (c == OPT_BROLL)
-				bd.roll = tool_parse_double("--board-roll", optarg) * M_PI / 180.0;
-			else if (c == OPT_BCENTRE && tool_parse_list("--board-centre", optarg, bd.centre, 3) != 3)
-				tool_die("--board-centre: expected X,Y,Z (mm)");
-			else if (c == OPT_BTILT) {
-				if (tool_parse_list("--board-tilt", optarg, v, 2) != 2)
-					tool_die("--board-tilt: expected A,B (degrees)");
-				bd.tilt[0] = v[0] * M_PI / 180.0;
-				bd.tilt[1] = v[1] * M_PI / 180.0;
-			}
-			break;
-		case 'o': out = optarg; break;
-		case 't': truth_path = optarg; break;
-		case 'h': usage(); return EXIT_SUCCESS;
+		case OPT_PARAMS: g->params_path = optarg; break;
+		case OPT_PATTERN: g->pattern_path = optarg; break;
+		case 'o': g->out = optarg; break;
+		case 't': g->truth_path = optarg; break;
+		case 'h': usage(); exit(EXIT_SUCCESS);
 		case 'V': tool_version();
 		default: tool_die("a bad option (try --help)");
 		}
 	}
 	if (optind != argc)
 		tool_die("unexpected argument '%s' (try --help)", argv[optind]);
-	if (!out && !truth_path)
+	if (!g->out && !g->truth_path)
 		tool_die("no output: give -o OUT.pgm and/or --truth FILE");
-
-	if (tool_is_std(out) && tool_is_std(truth_path))
+	if (tool_is_std(g->out) && tool_is_std(g->truth_path))
 		tool_die("only one output can be '-' (stdout)");
-	catacal_params_init(&params);
-	if (params_path && (rc = catacal_params_read(tool_input(params_path), &params, &diag)))
+}
+
+/* The camera (the params file, then the overrides, checked), the pattern and the size. */
+static void load_scene(struct config *g, struct catacal_params *params,
+                       struct catacal_pattern *pat)
+{
+	struct catacal_model *m = &params->model;
+	struct catacal_diag diag;
+	int rc;
+
+	catacal_params_init(params);
+	if (g->params_path && catacal_params_read(tool_input(g->params_path), params, &diag))
 		tool_die("%s", diag.msg);
-	catacal_pattern_default(&pat);
-	if (pattern_path && (rc = catacal_pattern_read(tool_input(pattern_path), &pat, &diag)))
+	catacal_pattern_default(pat);
+	if (g->pattern_path && catacal_pattern_read(tool_input(g->pattern_path), pat, &diag))
 		tool_die("%s", diag.msg);
-	if (!isnan(u0)) {
-		params.model.u0 = u0;
-		params.model.v0 = v0;
+	if (!isnan(g->u0)) {
+		m->u0 = g->u0;
+		m->v0 = g->v0;
 	}
-	if (!isnan(k))
-		params.model.k = k;
-	if (!isnan(alpha))
-		params.model.alpha = alpha;
-	if (!isnan(dx)) {
-		params.model.dx = dx;
-		params.model.dy = dy;
-		params.model.dz = dz;
+	if (!isnan(g->k))
+		m->k = g->k;
+	if (!isnan(g->alpha))
+		m->alpha = g->alpha;
+	if (!isnan(g->dx)) {
+		m->dx = g->dx;
+		m->dy = g->dy;
+		m->dz = g->dz;
 	}
-	if (!isnan(psi))
-		params.model.psi = psi;
-	if (!isnan(aspect))
-		params.model.aspect = aspect;
-	rc = catacal_model_check(&params.model);
+	if (!isnan(g->psi))
+		m->psi = g->psi;
+	if (!isnan(g->aspect))
+		m->aspect = g->aspect;
+	rc = catacal_model_check(m);
 	if (rc)
 		tool_die("camera model: %s", catacal_strerror(rc));
-	ro.width = size_set ? w : params.width;
-	ro.height = size_set ? h : params.height;
+	g->ro.width = g->size_set ? g->w : params->width;
+	g->ro.height = g->size_set ? g->h : params->height;
+}
 
-	if (board == 1)
+/* The checkerboard: its image and its truth, a corner file of one view. */
+static void render_board(const struct config *g, const struct catacal_model *m)
+{
+	struct catacal_corner_set set;
+	struct catacal_corner_view view;
+	struct catacal_image img;
+	struct catacal_diag diag;
+	int rc;
+
+	if (g->board == 1)
 		tool_die("--square and the other board options need --board CxR");
-	if (board) {
-		struct catacal_corner_set set;
-		struct catacal_corner_view view;
-
-		memset(&set, 0, sizeof set);
-		rc = catacal_render_board(&params.model, &bd, &ro, out ? &img : NULL,
-		                          truth_path ? &view : NULL, &diag);
-		if (rc)
-			tool_die("%s", diag.msg);
-		if (truth_path) {
-			set.cols = bd.cols;
-			set.rows = bd.rows;
-			set.square_mm = bd.square_mm;
-			set.width = ro.width;
-			set.height = ro.height;
-			set.nviews = 1;
-			set.views = &view;
-			snprintf(view.image, sizeof view.image, "%s", out ? out : "render");
-			rc = catacal_corners_write(truth_path, &set, &diag);
-			free(view.corners);
-			if (rc)
-				tool_die("%s", diag.msg);
-		}
-		if (out) {
-			rc = catacal_pnm_write(out, &img, &diag);
-			catacal_image_free(&img);
-			if (rc)
-				tool_die("%s", diag.msg);
-		}
-		return EXIT_SUCCESS;
-	}
-	if (truth_path) {
-		rc = catacal_truth_make(&params.model, &pat, &ro, &truth, &diag);
-		if (rc)
-			tool_die("%s", diag.msg);
-		rc = catacal_truth_write(tool_stage(NULL, truth_path), &truth, &diag);
-		catacal_truth_free(&truth);
+	memset(&set, 0, sizeof set);
+	rc = catacal_render_board(m, &g->bd, &g->ro, g->out ? &img : NULL,
+	                          g->truth_path ? &view : NULL, &diag);
+	if (rc)
+		tool_die("%s", diag.msg);
+	if (g->truth_path) {
+		set.cols = g->bd.cols;
+		set.rows = g->bd.rows;
+		set.square_mm = g->bd.square_mm;
+		set.width = g->ro.width;
+		set.height = g->ro.height;
+		set.nviews = 1;
+		set.views = &view;
+		snprintf(view.image, sizeof view.image, "%s", g->out ? g->out : "render");
+		rc = catacal_corners_write(g->truth_path, &set, &diag);
+		free(view.corners);
 		if (rc)
 			tool_die("%s", diag.msg);
 	}
-	if (out) {
-		rc = catacal_render(&params.model, &pat, &ro, &img, &diag);
-		if (rc)
-			tool_die("%s", diag.msg);
-		rc = catacal_pnm_write(tool_stage(NULL, out), &img, &diag);
+	if (g->out) {
+		rc = catacal_pnm_write(g->out, &img, &diag);
 		catacal_image_free(&img);
 		if (rc)
 			tool_die("%s", diag.msg);
 	}
-	if (tool_flush_stdout())
-		return EXIT_FAILURE;
-	return EXIT_SUCCESS;
+}
+
+/* The cylinder: its truth, then its image. */
+static void render_cylinder(const struct config *g, const struct catacal_model *m,
+                            const struct catacal_pattern *pat)
+{
+	struct catacal_truth truth;
+	struct catacal_image img;
+	struct catacal_diag diag;
+	int rc;
+
+	if (g->truth_path) {
+		rc = catacal_truth_make(m, pat, &g->ro, &truth, &diag);
+		if (rc)
+			tool_die("%s", diag.msg);
+		rc = catacal_truth_write(tool_stage(NULL, g->truth_path), &truth, &diag);
+		catacal_truth_free(&truth);
+		if (rc)
+			tool_die("%s", diag.msg);
+	}
+	if (g->out) {
+		rc = catacal_render(m, pat, &g->ro, &img, &diag);
+		if (rc)
+			tool_die("%s", diag.msg);
+		rc = catacal_pnm_write(tool_stage(NULL, g->out), &img, &diag);
+		catacal_image_free(&img);
+		if (rc)
+			tool_die("%s", diag.msg);
+	}
+}
+
+int main(int argc, char **argv)
+{
+	struct config g;
+	struct catacal_params params;
+	struct catacal_pattern pat;
+
+	tool_init(argv[0]);
+	parse_args(argc, argv, &g);
+	load_scene(&g, &params, &pat);
+	if (g.board) {
+		render_board(&g, &params.model);
+		return EXIT_SUCCESS;
+	}
+	render_cylinder(&g, &params.model, &pat);
+	return tool_flush_stdout() ? EXIT_FAILURE : EXIT_SUCCESS;
 }
