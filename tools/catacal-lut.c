@@ -57,36 +57,32 @@ static void usage(void)
 /* getopt values: the view options of catacal/lut.h from O_VIEW on */
 enum { O_SOURCE = 256, O_VIEW = 512 };
 
-int main(int argc, char **argv)
-{
-	static const struct option fixed[] = {
-		{"view", required_argument, NULL, 'v'},
-		{"output", required_argument, NULL, 'o'},
-		{"json", required_argument, NULL, 'j'},
-		{"source", required_argument, NULL, O_SOURCE},
-		{"quiet", no_argument, NULL, 'q'},
-		{"help", no_argument, NULL, 'h'},
-		{"version", no_argument, NULL, 'V'},
-	};
-	enum { NFIXED = sizeof fixed / sizeof fixed[0] };
-	struct option opts[NFIXED + CATACAL_VIEW_OPT_COUNT + 1];
-	const char *kind_name = NULL, *output = NULL, *source = NULL, *json = NULL;
-	const char *given[CATACAL_VIEW_OPT_COUNT] = {NULL};
-	struct catacal_params params;
-	struct catacal_params_quasi qx; /* a quasi-central calibration (catacal/quasi.h) */
-	struct catacal_quasi quasi;
-	struct catacal_lut_source src;
-	struct catacal_view view;
-	struct catacal_lut lut;
-	struct catacal_diag diag;
-	struct catacal_file_set *set;
-	const char *staging;
-	double t0, seconds;
-	int c, rc, quiet = 0, sw = 0, sh = 0, i;
-	size_t n, outside = 0;
+static const struct option fixed[] = {
+	{"view", required_argument, NULL, 'v'},
+	{"output", required_argument, NULL, 'o'},
+	{"json", required_argument, NULL, 'j'},
+	{"source", required_argument, NULL, O_SOURCE},
+	{"quiet", no_argument, NULL, 'q'},
+	{"help", no_argument, NULL, 'h'},
+	{"version", no_argument, NULL, 'V'},
+};
+enum { NFIXED = sizeof fixed / sizeof fixed[0] };
 
-	tool_init(argv[0]);
-	tool_set_usage_status(TOOL_EXIT_USAGE);
+/* What the command line asks for. */
+struct config {
+	const char *input, *kind_name, *output, *source, *json;
+	const char *given[CATACAL_VIEW_OPT_COUNT]; /* the view options' values, "" for a switch */
+	int quiet;
+};
+
+/* The command line into @p g: the fixed options and one per view option of catacal/lut.h;
+ * fails with status 2 on a bad one. */
+static void parse_args(int argc, char **argv, struct config *g)
+{
+	struct option opts[NFIXED + CATACAL_VIEW_OPT_COUNT + 1];
+	int c, i;
+
+	memset(g, 0, sizeof *g);
 	memset(opts, 0, sizeof opts);
 	memcpy(opts, fixed, sizeof fixed);
 	for (i = 0; i < CATACAL_VIEW_OPT_COUNT; i++) {
@@ -100,16 +96,16 @@ int main(int argc, char **argv)
 	tool_json_stage("usage");
 	while ((c = getopt_long(argc, argv, "v:o:j:qhV", opts, NULL)) != -1) {
 		switch (c) {
-		case 'v': kind_name = optarg; break;
-		case 'o': output = optarg; break;
-		case 'j': json = optarg; break;
-		case O_SOURCE: source = optarg; break;
-		case 'q': quiet = 1; break;
-		case 'h': usage(); return EXIT_SUCCESS;
+		case 'v': g->kind_name = optarg; break;
+		case 'o': g->output = optarg; break;
+		case 'j': g->json = optarg; break;
+		case O_SOURCE: g->source = optarg; break;
+		case 'q': g->quiet = 1; break;
+		case 'h': usage(); exit(EXIT_SUCCESS);
 		case 'V': tool_version();
 		default:
 			if (c >= O_VIEW && c < O_VIEW + CATACAL_VIEW_OPT_COUNT) {
-				given[c - O_VIEW] = optarg ? optarg : "";
+				g->given[c - O_VIEW] = optarg ? optarg : "";
 				break;
 			}
 			tool_fail(TOOL_EXIT_USAGE, "a bad option (try --help)");
@@ -117,58 +113,85 @@ int main(int argc, char **argv)
 	}
 	if (optind != argc - 1)
 		tool_fail(TOOL_EXIT_USAGE, "expected one PARAMS file (try --help)");
-	if (!kind_name)
+	g->input = argv[optind];
+	if (!g->kind_name)
 		tool_fail(TOOL_EXIT_USAGE, "--view is required: pano, equirect, perspective or ground");
-	if (!output)
+	if (!g->output)
 		tool_fail(TOOL_EXIT_USAGE, "-o VIEW.lut is required");
-	if (tool_is_std(output) && tool_is_std(json))
+	if (tool_is_std(g->output) && tool_is_std(g->json))
 		tool_fail(TOOL_EXIT_USAGE, "only one output can be '-' (stdout)");
-	if (tool_is_std(output) || tool_is_std(json))
-		quiet = 1; /* the summary never mixed into an output on stdout */
-	tool_json_stage("input");
-	rc = catacal_params_read_quasi(tool_input(argv[optind]), &params, &qx, &diag);
+	if (tool_is_std(g->output) || tool_is_std(g->json))
+		g->quiet = 1; /* the summary never mixed into an output on stdout */
+}
+
+/* The calibration (single-viewpoint or quasi-central), refused if absurd. */
+static void read_camera(const char *path, struct catacal_params *params,
+                        struct catacal_quasi *quasi)
+{
+	struct catacal_params_quasi qx; /* a quasi-central calibration (catacal/quasi.h) */
+	struct catacal_diag diag;
+	int rc;
+
+	rc = catacal_params_read_quasi(tool_input(path), params, &qx, &diag);
 	if (rc)
 		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
-	catacal_params_quasi_model(&params, &qx, &quasi);
+	catacal_params_quasi_model(params, &qx, quasi);
 	/* a finite but absurd model (u0 = 1e300, alpha = 1e-300, k = 1e308) makes no table */
-	rc = catacal_validate_plausible(&params.model, params.width, params.height, NULL, &diag);
+	rc = catacal_validate_plausible(&params->model, params->width, params->height, NULL, &diag);
 	if (rc)
 		tool_json_code(rc),
-		    tool_fail(TOOL_EXIT_INPUT, "%s: %s; no table written", argv[optind], diag.msg);
+		    tool_fail(TOOL_EXIT_INPUT, "%s: %s; no table written", path, diag.msg);
+}
 
-	tool_json_stage("view");
-	if (catacal_view_kind_parse(kind_name, &view))
-		tool_fail(TOOL_EXIT_USAGE, "--view %s: not a view (pano, equirect, perspective or ground)", kind_name);
-	sw = params.width;
-	sh = params.height;
-	if (source)
-		tool_parse_size("--source", source, CATACAL_LUT_MAX_SRC_DIM, &sw, &sh);
-	catacal_lut_source_default(&src, sw, sh);
+/* The view and the source frames as the options say, checked. */
+static void make_view(const struct config *g, const struct catacal_params *params,
+                      struct catacal_view *view, struct catacal_lut_source *src)
+{
+	struct catacal_diag diag;
+	int sw = params->width, sh = params->height, i;
+
+	if (catacal_view_kind_parse(g->kind_name, view))
+		tool_fail(TOOL_EXIT_USAGE,
+		          "--view %s: not a view (pano, equirect, perspective or ground)", g->kind_name);
+	if (g->source)
+		tool_parse_size("--source", g->source, CATACAL_LUT_MAX_SRC_DIM, &sw, &sh);
+	catacal_lut_source_default(src, sw, sh);
 	for (i = 0; i < CATACAL_VIEW_OPT_COUNT; i++) {
 		int is_switch;
 		const char *name = catacal_view_option_name(i, &is_switch, NULL);
 
-		if (given[i] &&
-		    catacal_view_option_set(&view, &src, i, is_switch ? NULL : given[i], &diag))
+		if (g->given[i] &&
+		    catacal_view_option_set(view, src, i, is_switch ? NULL : g->given[i], &diag))
 			tool_fail(TOOL_EXIT_USAGE, "--%s: %s", name, diag.msg);
 	}
-	if (catacal_lut_source_check(&src))
-		tool_fail(TOOL_EXIT_USAGE, "source %dx%d, rim %g px, disc %g px: sides must be 2 .. %d and the rim "
-		         "beyond the disc",
-		         sw, sh, src.rim_radius_px, src.disc_radius_px, CATACAL_LUT_MAX_SRC_DIM);
+	if (catacal_lut_source_check(src))
+		tool_fail(TOOL_EXIT_USAGE,
+		          "source %dx%d, rim %g px, disc %g px: sides must be 2 .. %d and the rim "
+		          "beyond the disc",
+		          sw, sh, src->rim_radius_px, src->disc_radius_px, CATACAL_LUT_MAX_SRC_DIM);
 
-	if (catacal_view_check(&view))
-		tool_fail(TOOL_EXIT_USAGE, "%s view: an option is out of range (see --help; %s)", kind_name,
-		         catacal_view_option_ranges());
+	if (catacal_view_check(view))
+		tool_fail(TOOL_EXIT_USAGE, "%s view: an option is out of range (see --help; %s)",
+		          g->kind_name, catacal_view_option_ranges());
+}
 
-	/* one output, committed like every set: stale temps of killed runs go first */
-	tool_json_stage("tables");
-	set = catacal_file_set_new();
+/* Build the table into its output, committed like every set (stale temps of killed runs go
+ * first); the seconds it took. */
+static double build_table(const char *output, const struct catacal_quasi *quasi,
+                          const struct catacal_lut_source *src, const struct catacal_view *view,
+                          struct catacal_lut *lut)
+{
+	struct catacal_file_set *set = catacal_file_set_new();
+	struct catacal_diag diag;
+	const char *staging;
+	double t0, seconds;
+	int rc;
+
 	if (!set)
 		tool_die("out of memory");
 	staging = tool_stage(set, output);
 	t0 = tool_now_s();
-	rc = catacal_lut_make_file_quasi(staging, &quasi, &src, &view, &lut, &diag);
+	rc = catacal_lut_make_file_quasi(staging, quasi, src, view, lut, &diag);
 	seconds = tool_now_s() - t0;
 	tool_json_code(rc);
 	if (rc == CATACAL_E_IO)
@@ -176,51 +199,81 @@ int main(int argc, char **argv)
 	if (rc)
 		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT,
 		          "building the table: %s", catacal_strerror(rc));
-	n = (size_t)lut.width * (size_t)lut.height;
-	for (i = 0; (size_t)i < n; i++)
-		outside += lut.entries[i] == CATACAL_LUT_OUTSIDE;
 	tool_json_stage("output");
 	if (catacal_file_set_commit(set, &diag))
 		tool_fail(TOOL_EXIT_IO, "%s", diag.msg);
 	catacal_file_set_free(set);
+	return seconds;
+}
+
+/* --json: what was built (catacal_lut 1). */
+static void write_json(const struct config *g, const struct catacal_lut *lut,
+                       const struct catacal_lut_source *src, size_t outside, double seconds)
+{
+	size_t n = (size_t)lut->width * (size_t)lut->height, len = 0;
+	struct catacal_diag diag;
+	char *buf = NULL;
+	FILE *f;
+
+	tool_json_target(NULL, "catacal_lut", 1);
+	f = open_memstream(&buf, &len);
+	if (!f)
+		tool_die("out of memory");
+	tool_json_head(f, 1);
+	fprintf(f, ",\n  \"input\": ");
+	tool_json_str(f, g->input);
+	fprintf(f, ",\n  \"output\": ");
+	tool_json_str(f, g->output);
+	fprintf(f, ",\n  \"view\": ");
+	tool_json_str(f, g->kind_name);
+	fprintf(f, ",\n  \"width\": %d,\n  \"height\": %d,\n  \"source_width\": %d,\n"
+	           "  \"source_height\": %d,\n  \"frac_bits\": %d,\n  \"outside_fraction\": ",
+	        lut->width, lut->height, src->width, src->height, lut->frac_bits);
+	tool_json_num(f, (double)outside / (double)n);
+	fprintf(f, ",\n  \"bytes\": %zu,\n  \"seconds\": ", 128 + 4 * n + 4);
+	tool_json_num(f, seconds);
+	fprintf(f, "\n}\n");
+	if (fclose(f) != 0)
+		tool_die("out of memory");
+	if (tool_is_std(g->json) ? fwrite(buf, 1, len, stdout) != len || fflush(stdout) != 0
+	                         : catacal_file_write_atomic(g->json, buf, len, &diag) != CATACAL_OK)
+		tool_fail(TOOL_EXIT_IO, "--json %s: %s", g->json,
+		          tool_is_std(g->json) ? "write failed" : diag.msg);
+	free(buf);
+}
+
+int main(int argc, char **argv)
+{
+	struct config g;
+	struct catacal_params params;
+	struct catacal_quasi quasi;
+	struct catacal_lut_source src;
+	struct catacal_view view;
+	struct catacal_lut lut;
+	double seconds;
+	size_t n, i, outside = 0;
+
+	tool_init(argv[0]);
+	tool_set_usage_status(TOOL_EXIT_USAGE);
+	parse_args(argc, argv, &g);
+	tool_json_stage("input");
+	read_camera(g.input, &params, &quasi);
+	tool_json_stage("view");
+	make_view(&g, &params, &view, &src);
+	tool_json_stage("tables");
+	seconds = build_table(g.output, &quasi, &src, &view, &lut);
+	n = (size_t)lut.width * (size_t)lut.height;
+	for (i = 0; i < n; i++)
+		outside += lut.entries[i] == CATACAL_LUT_OUTSIDE;
 	if (tool_flush_stdout())
 		exit(TOOL_EXIT_IO);
-	if (json) {
-		FILE *f;
-		char *buf = NULL;
-		size_t len = 0;
-
-		tool_json_target(NULL, "catacal_lut", 1);
-		f = open_memstream(&buf, &len);
-		if (!f)
-			tool_die("out of memory");
-		tool_json_head(f, 1);
-		fprintf(f, ",\n  \"input\": ");
-		tool_json_str(f, argv[optind]);
-		fprintf(f, ",\n  \"output\": ");
-		tool_json_str(f, output);
-		fprintf(f, ",\n  \"view\": ");
-		tool_json_str(f, kind_name);
-		fprintf(f, ",\n  \"width\": %d,\n  \"height\": %d,\n  \"source_width\": %d,\n"
-		           "  \"source_height\": %d,\n  \"frac_bits\": %d,\n  \"outside_fraction\": ",
-		        lut.width, lut.height, sw, sh, lut.frac_bits);
-		tool_json_num(f, (double)outside / (double)n);
-		fprintf(f, ",\n  \"bytes\": %zu,\n  \"seconds\": ", 128 + 4 * n + 4);
-		tool_json_num(f, seconds);
-		fprintf(f, "\n}\n");
-		if (fclose(f) != 0)
-			tool_die("out of memory");
-		if (tool_is_std(json) ? fwrite(buf, 1, len, stdout) != len || fflush(stdout) != 0
-		                      : catacal_file_write_atomic(json, buf, len, &diag) != CATACAL_OK)
-			tool_fail(TOOL_EXIT_IO, "--json %s: %s", json,
-			          tool_is_std(json) ? "write failed" : diag.msg);
-		free(buf);
-	}
-	if (!quiet)
+	if (g.json)
+		write_json(&g, &lut, &src, outside, seconds);
+	if (!g.quiet)
 		printf("%s: %s %dx%d from %dx%d frames, %d fractional bits, %.1f %% outside, "
 		       "%zu bytes, built and written in %.2f ms%s\n",
-		       output, kind_name, lut.width, lut.height, sw, sh, lut.frac_bits,
-		       100.0 * (double)outside / (double)n, 128 + 4 * n + 4,
+		       g.output, g.kind_name, lut.width, lut.height, src.width, src.height,
+		       lut.frac_bits, 100.0 * (double)outside / (double)n, 128 + 4 * n + 4,
 		       1e3 * seconds,
 		       catacal_quasi_is_aligned(&quasi) ? "" : " (quasi-central model: tilted mirror)");
 	if (outside == n)
