@@ -13,8 +13,8 @@
 #include <time.h>
 
 #include "catacal/gpio.h"
+#include "catacal/text.h"
 #include "gpio_io.h"
-#include "host.h"
 
 struct catacal_gpio {
 	struct catacal_gpio_io io;
@@ -48,36 +48,36 @@ void catacal_gpio_options_default(struct catacal_gpio_options *o)
 
 int catacal_gpio_options_check(const struct catacal_gpio_options *o, struct catacal_diag *diag)
 {
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!o)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "gpio: no options");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "gpio: no options");
 	if (o->button_line < -1 || o->led_line < -1)
-		return catacal__diag_set(diag, CATACAL_E_GPIO_OPTIONS,
+		return catacal_diag_set(diag, CATACAL_E_GPIO_OPTIONS,
 		                        "gpio: button_line = %d, led_line = %d: offsets are >= 0 "
 		                        "(-1: not used)",
 		                        o->button_line, o->led_line);
 	if (o->button_line < 0 && o->led_line < 0)
-		return catacal__diag_set(diag, CATACAL_E_GPIO_OPTIONS,
+		return catacal_diag_set(diag, CATACAL_E_GPIO_OPTIONS,
 		                        "gpio: neither button_line nor led_line is given");
 	if (o->button_line >= 0 && (!o->button_chip || !*o->button_chip))
-		return catacal__diag_set(diag, CATACAL_E_GPIO_OPTIONS, "gpio: no button_chip");
+		return catacal_diag_set(diag, CATACAL_E_GPIO_OPTIONS, "gpio: no button_chip");
 	if (o->led_line >= 0 && (!o->led_chip || !*o->led_chip))
-		return catacal__diag_set(diag, CATACAL_E_GPIO_OPTIONS, "gpio: no led_chip");
+		return catacal_diag_set(diag, CATACAL_E_GPIO_OPTIONS, "gpio: no led_chip");
 	if (o->button_line >= 0 && o->button_line == o->led_line &&
 	    strcmp(o->button_chip, o->led_chip) == 0)
-		return catacal__diag_set(diag, CATACAL_E_GPIO_OPTIONS,
+		return catacal_diag_set(diag, CATACAL_E_GPIO_OPTIONS,
 		                        "gpio: button and LED are both line %d of %s", o->led_line,
 		                        o->led_chip);
 	if (o->button_bias < CATACAL_GPIO_BIAS_AS_IS || o->button_bias > CATACAL_GPIO_BIAS_DISABLE)
-		return catacal__diag_set(diag, CATACAL_E_GPIO_OPTIONS,
+		return catacal_diag_set(diag, CATACAL_E_GPIO_OPTIONS,
 		                        "gpio: button_bias = %d: not as-is, pull-up, pull-down or "
 		                        "disable",
 		                        o->button_bias);
 	if (o->poll_ms < 1 || o->poll_ms > 100)
-		return catacal__diag_set(diag, CATACAL_E_GPIO_OPTIONS,
+		return catacal_diag_set(diag, CATACAL_E_GPIO_OPTIONS,
 		                        "gpio: poll_ms = %d: must be 1 .. 100", o->poll_ms);
 	if (catacal_button_options_check(&o->button))
-		return catacal__diag_set(diag, CATACAL_E_GPIO_OPTIONS,
+		return catacal_diag_set(diag, CATACAL_E_GPIO_OPTIONS,
 		                        "gpio: debounce_ms = %d, long_press_ms = %d: debounce must be "
 		                        "1 .. 1000 ms, long press 0 (none) or above the debounce, up "
 		                        "to 60000 ms",
@@ -89,7 +89,7 @@ int catacal_gpio_options_check(const struct catacal_gpio_options *o, struct cata
 
 static int io_error(struct catacal_diag *diag, const char *what, int neg_errno)
 {
-	return catacal__diag_set(diag, CATACAL_E_GPIO, "gpio: %s failed: %s", what,
+	return catacal_diag_set(diag, CATACAL_E_GPIO, "gpio: %s failed: %s", what,
 	                        strerror(-neg_errno));
 }
 
@@ -168,11 +168,11 @@ int catacal_gpio_wait(struct catacal_gpio *g, int timeout_ms, int *event,
 	uint32_t start, now;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (event)
 		*event = CATACAL_BUTTON_NONE;
 	if (!g || !event || timeout_ms < -1)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "gpio: wait: bad arguments");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "gpio: wait: bad arguments");
 	start = g->io.now_ms(g->io.ctx);
 	for (;;) {
 		int32_t step = -1, led_next;
@@ -227,10 +227,10 @@ int catacal_gpio_led(struct catacal_gpio *g, int mode, int code, struct catacal_
 {
 	int32_t next;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!g || mode < CATACAL_LED_OFF || mode > CATACAL_LED_CODE ||
 	    (mode == CATACAL_LED_CODE && (code < 1 || code > CATACAL_LED_MAX_CODE)))
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "gpio: LED mode %d code %d: no such pattern (codes 1 .. %d)",
 		                        mode, code, CATACAL_LED_MAX_CODE);
 	g->led_mode = mode;
@@ -243,9 +243,9 @@ int catacal_gpio_button(struct catacal_gpio *g, int *pressed, struct catacal_dia
 {
 	int level;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!g || !pressed || !g->has_button)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "gpio: no button line");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "gpio: no button line");
 	level = g->io.read_button(g->io.ctx);
 	if (level < 0)
 		return io_error(diag, "reading the button", level);
@@ -275,7 +275,7 @@ static int gpio_start(struct catacal_gpio *g, const struct catacal_gpio_options 
 	rc = catacal_button_init(&g->button, &o->button, level, now);
 	g->fed_at = now;
 	if (rc)
-		return catacal__diag_set(diag, rc, "gpio: bad button options");
+		return catacal_diag_set(diag, rc, "gpio: bad button options");
 	return catacal_gpio_led(g, CATACAL_LED_OFF, 0, diag);
 }
 
@@ -286,21 +286,21 @@ int catacal_gpio_open_io(const struct catacal_gpio_options *o, const struct cata
 	struct catacal_gpio *h;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!g)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "gpio: no handle");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "gpio: no handle");
 	*g = NULL;
 	if (!o || !io || !io->now_ms || (!has_button && !has_led) ||
 	    (has_button && !io->read_button) || (has_led && !io->write_led) || !io->sleep_ms)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "gpio: incomplete line operations");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "gpio: incomplete line operations");
 	rc = catacal_button_options_check(&o->button);
 	if (rc == CATACAL_OK && (o->poll_ms < 1 || o->poll_ms > 100))
 		rc = CATACAL_E_GPIO_OPTIONS;
 	if (rc)
-		return catacal__diag_set(diag, rc, "gpio: bad button options or poll_ms");
+		return catacal_diag_set(diag, rc, "gpio: bad button options or poll_ms");
 	h = calloc(1, sizeof *h);
 	if (!h)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
 	h->io = *io;
 	h->has_button = has_button != 0;
 	h->has_led = has_led != 0;
@@ -342,16 +342,16 @@ int catacal_gpio_open(const struct catacal_gpio_options *o, struct catacal_gpio 
 	struct catacal_gpio *h;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!g)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "gpio: no handle");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "gpio: no handle");
 	*g = NULL;
 	rc = catacal_gpio_options_check(o, diag);
 	if (rc)
 		return rc;
 	h = calloc(1, sizeof *h);
 	if (!h)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
 	h->io.sleep_ms = real_sleep_ms;
 	h->io.now_ms = catacal__gpio_now_ms;
 	h->led_level = -1;

@@ -9,8 +9,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "catacal/text.h"
 #include "gpio_io.h"
-#include "host.h"
 
 #ifndef GPIOD_BIT
 #error "gpio_io_v1.c needs libgpiod 1.x (API v1); libgpiod 2.x builds gpio_io_v2.c"
@@ -76,7 +76,7 @@ static int open_line(const char *what, const char *chip_name, int offset,
 	*chip = gpiod_chip_open_lookup(chip_name);
 	if (!*chip) {
 		err = errno ? errno : ENOENT;
-		return catacal__diag_set(diag, CATACAL_E_GPIO_NO_CHIP,
+		return catacal_diag_set(diag, CATACAL_E_GPIO_NO_CHIP,
 		                        "gpio: %s chip '%s': cannot open: %s%s", what, chip_name,
 		                        strerror(err),
 		                        err == EACCES || err == EPERM
@@ -87,12 +87,12 @@ static int open_line(const char *what, const char *chip_name, int offset,
 	}
 	n = gpiod_chip_num_lines(*chip);
 	if ((unsigned int)offset >= n)
-		return catacal__diag_set(diag, CATACAL_E_GPIO_LINE,
+		return catacal_diag_set(diag, CATACAL_E_GPIO_LINE,
 		                        "gpio: %s line %d: %s ('%s') has lines 0 .. %u", what, offset,
 		                        gpiod_chip_name(*chip), gpiod_chip_label(*chip), n - 1);
 	*line = gpiod_chip_get_line(*chip, (unsigned int)offset);
 	if (!*line)
-		return catacal__diag_set(diag, CATACAL_E_GPIO, "gpio: %s line %d of %s: %s", what,
+		return catacal_diag_set(diag, CATACAL_E_GPIO, "gpio: %s line %d of %s: %s", what,
 		                        offset, chip_name, strerror(errno));
 	return CATACAL_OK;
 }
@@ -106,11 +106,11 @@ static int request_error(const char *what, struct gpiod_line *line, const char *
 
 		if (gpiod_line_update(line) == 0)
 			user = gpiod_line_consumer(line);
-		return catacal__diag_set(diag, CATACAL_E_GPIO_BUSY,
+		return catacal_diag_set(diag, CATACAL_E_GPIO_BUSY,
 		                        "gpio: %s line %u of %s is already used by '%s'", what,
 		                        gpiod_line_offset(line), chip, user ? user : "another program");
 	}
-	return catacal__diag_set(diag, CATACAL_E_GPIO, "gpio: %s line %u of %s: request refused: %s%s",
+	return catacal_diag_set(diag, CATACAL_E_GPIO, "gpio: %s line %u of %s: request refused: %s%s",
 	                        what, gpiod_line_offset(line), chip, strerror(err), hint);
 }
 
@@ -172,7 +172,7 @@ int gpio_lines_open(const struct catacal_gpio_options *o, struct catacal_gpio_io
 	int rc, events = 0;
 
 	if (!l)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
 	if (o->button_line >= 0) {
 		rc = request_button(l, o, &events, diag);
 		if (rc)

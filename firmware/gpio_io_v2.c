@@ -15,8 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "catacal/text.h"
 #include "gpio_io.h"
-#include "host.h"
 
 #ifdef GPIOD_BIT
 #error "gpio_io_v2.c needs libgpiod 2.x (API v2); libgpiod 1.x builds gpio_io_v1.c"
@@ -131,7 +131,7 @@ static int open_chip(const char *what, const char *chip_name, int offset,
 	*chip = chip_open(chip_name);
 	if (!*chip) {
 		err = errno ? errno : ENOENT;
-		return catacal__diag_set(diag, CATACAL_E_GPIO_NO_CHIP,
+		return catacal_diag_set(diag, CATACAL_E_GPIO_NO_CHIP,
 		                        "gpio: %s chip '%s': cannot open: %s%s", what, chip_name,
 		                        strerror(err),
 		                        err == EACCES || err == EPERM
@@ -142,11 +142,11 @@ static int open_chip(const char *what, const char *chip_name, int offset,
 	}
 	info = gpiod_chip_get_info(*chip);
 	if (!info)
-		return catacal__diag_set(diag, CATACAL_E_GPIO, "gpio: %s chip '%s': %s", what,
+		return catacal_diag_set(diag, CATACAL_E_GPIO, "gpio: %s chip '%s': %s", what,
 		                        chip_name, strerror(errno));
 	n = (unsigned int)gpiod_chip_info_get_num_lines(info);
 	if ((unsigned int)offset >= n) {
-		catacal__diag_set(diag, CATACAL_E_GPIO_LINE,
+		catacal_diag_set(diag, CATACAL_E_GPIO_LINE,
 		                 "gpio: %s line %d: %s ('%s') has lines 0 .. %u", what, offset,
 		                 gpiod_chip_info_get_name(info), gpiod_chip_info_get_label(info),
 		                 n - 1);
@@ -165,14 +165,14 @@ static int request_error(const char *what, struct gpiod_chip *chip, unsigned int
 	if (err == EBUSY) {
 		struct gpiod_line_info *info = gpiod_chip_get_line_info(chip, offset);
 		const char *user = info ? gpiod_line_info_get_consumer(info) : NULL;
-		int rc = catacal__diag_set(diag, CATACAL_E_GPIO_BUSY,
+		int rc = catacal_diag_set(diag, CATACAL_E_GPIO_BUSY,
 		                          "gpio: %s line %u of %s is already used by '%s'", what,
 		                          offset, chip_name, user ? user : "another program");
 
 		gpiod_line_info_free(info);
 		return rc;
 	}
-	return catacal__diag_set(diag, CATACAL_E_GPIO, "gpio: %s line %u of %s: request refused: %s%s",
+	return catacal_diag_set(diag, CATACAL_E_GPIO, "gpio: %s line %u of %s: request refused: %s%s",
 	                        what, offset, chip_name, strerror(err), hint);
 }
 
@@ -219,7 +219,7 @@ static int request_button(struct lines *l, const struct catacal_gpio_options *o,
 	l->events = gpiod_edge_event_buffer_new(16);
 	if (!s || !l->events) {
 		gpiod_line_settings_free(s);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
 	}
 	gpiod_line_settings_set_direction(s, GPIOD_LINE_DIRECTION_INPUT);
 	gpiod_line_settings_set_active_low(s, o->button_active_low != 0);
@@ -259,7 +259,7 @@ static int request_led(struct lines *l, const struct catacal_gpio_options *o,
 	l->led_offset = (unsigned int)o->led_line;
 	s = gpiod_line_settings_new();
 	if (!s)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
 	gpiod_line_settings_set_direction(s, GPIOD_LINE_DIRECTION_OUTPUT);
 	gpiod_line_settings_set_active_low(s, o->led_active_low != 0);
 	gpiod_line_settings_set_output_value(s, GPIOD_LINE_VALUE_INACTIVE);
@@ -278,7 +278,7 @@ int gpio_lines_open(const struct catacal_gpio_options *o, struct catacal_gpio_io
 	int rc, events = 0;
 
 	if (!l)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "gpio: out of memory");
 	if (o->button_line >= 0) {
 		rc = request_button(l, o, &events, diag);
 		if (rc)

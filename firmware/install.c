@@ -14,7 +14,7 @@
 #include <unistd.h>
 
 #include "catacal/file.h"
-#include "host.h"
+#include "catacal/text.h"
 #include "install.h"
 
 #define CURRENT	     "current"
@@ -31,7 +31,7 @@ static int join(char *out, size_t size, const char *a, const char *b, struct cat
 	int n = b ? snprintf(out, size, "%s/%s", a, b) : snprintf(out, size, "%s", a);
 
 	if (n < 0 || (size_t)n >= size)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s/%s: path too long", a,
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s/%s: path too long", a,
 					b ? b : "");
 	return CATACAL_OK;
 }
@@ -72,7 +72,7 @@ static int errno_diag(struct catacal_diag *diag, const char *what, const char *p
 {
 	int err = errno;
 
-	return catacal__diag_set(diag, CATACAL_E_IO, "%s %s: %s", what, path, strerror(err));
+	return catacal_diag_set(diag, CATACAL_E_IO, "%s %s: %s", what, path, strerror(err));
 }
 
 /* Make the directory entries of @p dir durable (best effort, as file.c does). */
@@ -91,7 +91,7 @@ int install_prepare(const char *dir, struct catacal_diag *diag)
 	char path[PATH_MAX], *p;
 	struct stat st;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (join(path, sizeof path, dir, NULL, diag))
 		return CATACAL_E_INVAL;
 	for (p = path + 1;; p++) {
@@ -107,7 +107,7 @@ int install_prepare(const char *dir, struct catacal_diag *diag)
 		}
 	}
 	if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
-		return catacal__diag_set(diag, CATACAL_E_IO, "%s: not a directory", dir);
+		return catacal_diag_set(diag, CATACAL_E_IO, "%s: not a directory", dir);
 	return CATACAL_OK;
 }
 
@@ -119,7 +119,7 @@ int install_lock(const char *dir, int wait_ms, int *fd, struct catacal_diag *dia
 	struct flock fl;
 	int waited = 0;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	*fd = -1;
 	if (join(path, sizeof path, dir, LOCKFILE, diag))
 		return CATACAL_E_INVAL;
@@ -155,7 +155,7 @@ int install_lock(const char *dir, int wait_ms, int *fd, struct catacal_diag *dia
 	fcntl(*fd, F_GETLK, &fl);
 	close(*fd);
 	*fd = -1;
-	return catacal__diag_set(diag, CATACAL_E_IO,
+	return catacal_diag_set(diag, CATACAL_E_IO,
 				"%s is locked by process %ld: another catacal-robotd is installing "
 				"(wait for it, or stop it)",
 				path, (long)fl.l_pid);
@@ -184,12 +184,12 @@ static int file_hash(const char *path, unsigned long long *size, uint64_t *hash,
 
 	fd = open(path, O_RDONLY);
 	if (fd < 0)
-		return catacal__diag_set(diag, errno == ENOENT ? CATACAL_E_NOENT : CATACAL_E_IO,
+		return catacal_diag_set(diag, errno == ENOENT ? CATACAL_E_NOENT : CATACAL_E_IO,
 					"cannot open %s: %s", path, strerror(errno));
 	buf = malloc(chunk);
 	if (!buf) {
 		close(fd);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
 	*size = 0;
 	for (;;) {
@@ -223,7 +223,7 @@ struct manifest_ctx {
 
 /* catacal_install = 1: the first line, and only there (a second one is "the first key must
  * be", CATACAL_E_VERSION, as if a manifest started anew) */
-static int parse_version(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_version(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 			 void *target, void *user, struct catacal_diag *diag)
 {
 	struct manifest_ctx *x = user;
@@ -231,32 +231,32 @@ static int parse_version(const struct catacal_kv *kv, const struct catacal__kv_k
 
 	(void)target;
 	if (x->version_seen)
-		return catacal__diag_set(diag, CATACAL_E_VERSION,
+		return catacal_diag_set(diag, CATACAL_E_VERSION,
 					"%s:%d: the first key must be '%s = %d'", kv->name,
 					kv->lineno, key->name, INSTALL_MANIFEST_VERSION);
 	x->version_seen = 1;
-	return catacal__kv_version(kv, "install manifest", INSTALL_MANIFEST_VERSION, &v, diag);
+	return catacal_kv_version(kv, "install manifest", INSTALL_MANIFEST_VERSION, &v, diag);
 }
 
 /* generation = N, the number of the directory's name */
-static int parse_generation(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_generation(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 			    void *target, void *user, struct catacal_diag *diag)
 {
 	const struct install_gen *g = target;
 	const struct manifest_ctx *x = user;
-	int v, rc = catacal__kv_int(kv, 0, 999999999, &v, diag);
+	int v, rc = catacal_kv_int(kv, 0, 999999999, &v, diag);
 
 	(void)key;
 	if (rc)
 		return rc;
 	if (v != g->number)
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: generation %d in directory %s",
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: generation %d in directory %s",
 					kv->name, kv->lineno, v, x->name);
 	return CATACAL_OK;
 }
 
 /* previous = gen-N, another generation */
-static int parse_previous(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_previous(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 			  void *target, void *user, struct catacal_diag *diag)
 {
 	struct install_gen *g = target;
@@ -264,7 +264,7 @@ static int parse_previous(const struct catacal_kv *kv, const struct catacal__kv_
 
 	(void)key;
 	if (gen_number(kv->value) < 0 || strcmp(kv->value, x->name) == 0)
-		return catacal__diag_set(diag, CATACAL_E_RANGE,
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
 					"%s:%d: previous = '%.40s': not another generation",
 					kv->name, kv->lineno, kv->value);
 	snprintf(g->previous, sizeof g->previous, "%s", kv->value);
@@ -272,7 +272,7 @@ static int parse_previous(const struct catacal_kv *kv, const struct catacal__kv_
 }
 
 /* created = TIME (UTC, ISO 8601, as written; truncated to the field) */
-static int parse_created(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_created(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 			 void *target, void *user, struct catacal_diag *diag)
 {
 	struct install_gen *g = target;
@@ -285,7 +285,7 @@ static int parse_created(const struct catacal_kv *kv, const struct catacal__kv_k
 }
 
 /* file = NAME SIZE HASH, each name once, at most INSTALL_MAX_FILES */
-static int parse_file(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_file(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		      void *target, void *user, struct catacal_diag *diag)
 {
 	struct install_gen *g = target;
@@ -297,11 +297,11 @@ static int parse_file(const struct catacal_kv *kv, const struct catacal__kv_key 
 	(void)key;
 	(void)user;
 	if (g->nfiles == INSTALL_MAX_FILES)
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: more than %d files",
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: more than %d files",
 					kv->name, kv->lineno, INSTALL_MAX_FILES);
 	if (sscanf(kv->value, "%64s %llu %llx%n", fname, &size, &hash, &used) != 3 ||
 	    kv->value[used] != '\0' || !valid_file_name(fname))
-		return catacal__diag_set(diag, CATACAL_E_PARSE,
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
 					"%s:%d: file = '%.60s': expected NAME SIZE HASH", kv->name,
 					kv->lineno, kv->value);
 	memcpy(f->name, fname, strlen(fname) + 1); /* valid: shorter than the field */
@@ -309,7 +309,7 @@ static int parse_file(const struct catacal_kv *kv, const struct catacal__kv_key 
 	f->hash = (uint64_t)hash;
 	for (i = 0; i < g->nfiles; i++)
 		if (strcmp(g->files[i].name, f->name) == 0)
-			return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: file %s listed twice",
+			return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: file %s listed twice",
 						kv->name, kv->lineno, f->name);
 	g->nfiles++;
 	return CATACAL_OK;
@@ -317,11 +317,11 @@ static int parse_file(const struct catacal_kv *kv, const struct catacal__kv_key 
 
 /* generation, previous and created may repeat (the last one counts), as manifests always
  * could: a set installed by an older daemon must still read */
-#define REQ CATACAL__KV_REQUIRED
-#define REP CATACAL__KV_REPEAT
+#define REQ CATACAL_KV_REQUIRED
+#define REP CATACAL_KV_REPEAT
 
-static const struct catacal__kv_key manifest_keys[] = {
-	{.name = "catacal_install", .type = CATACAL__KV_VERSION, .parse = parse_version,
+static const struct catacal_kv_key manifest_keys[] = {
+	{.name = "catacal_install", .type = CATACAL_KV_VERSION, .parse = parse_version,
 	 .flags = REP},
 	{.name = "generation", .parse = parse_generation, .flags = REQ | REP},
 	{.name = "previous", .parse = parse_previous, .flags = REP},
@@ -332,7 +332,7 @@ static const struct catacal__kv_key manifest_keys[] = {
 #undef REP
 #undef REQ
 
-static const struct catacal__kv_table manifest_table = {
+static const struct catacal_kv_table manifest_table = {
 	.format = "install manifest",
 	.version = INSTALL_MANIFEST_VERSION,
 	.keys = manifest_keys,
@@ -348,7 +348,7 @@ static int parse_manifest(char *text, const char *path, const char *name, struct
 	memset(g, 0, sizeof *g);
 	snprintf(g->name, sizeof g->name, "%s", name);
 	g->number = gen_number(name);
-	return catacal__kv_read_table(text, path, &manifest_table, g, &x, lines, NULL, diag);
+	return catacal_kv_read_table(text, path, &manifest_table, g, &x, lines, NULL, diag);
 }
 
 int install_read_gen(const char *dir, const char *name, int verify, struct install_gen *g,
@@ -358,15 +358,15 @@ int install_read_gen(const char *dir, const char *name, int verify, struct insta
 	char *text;
 	int rc, i;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	memset(g, 0, sizeof *g);
 	if (gen_number(name) < 0)
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s/%s: not a generation name", dir,
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s/%s: not a generation name", dir,
 					name);
 	if (join(gdir, sizeof gdir, dir, name, diag) ||
 	    join(path, sizeof path, gdir, MANIFEST, diag))
 		return CATACAL_E_INVAL;
-	rc = catacal__text_read(path, MANIFEST_MAX, &text, diag);
+	rc = catacal_text_read(path, MANIFEST_MAX, &text, diag);
 	if (rc)
 		return rc;
 	rc = parse_manifest(text, path, name, g, diag);
@@ -381,16 +381,16 @@ int install_read_gen(const char *dir, const char *name, int verify, struct insta
 			return CATACAL_E_INVAL;
 		rc = file_hash(path, &size, &hash, diag);
 		if (rc == CATACAL_E_NOENT)
-			return catacal__diag_set(diag, CATACAL_E_CORRUPT,
+			return catacal_diag_set(diag, CATACAL_E_CORRUPT,
 						"%s: missing (listed in %s)", path, MANIFEST);
 		if (rc)
 			return rc;
 		if (size != g->files[i].size)
-			return catacal__diag_set(diag, CATACAL_E_CORRUPT,
+			return catacal_diag_set(diag, CATACAL_E_CORRUPT,
 						"%s: %llu bytes, the manifest says %llu", path,
 						size, g->files[i].size);
 		if (hash != g->files[i].hash)
-			return catacal__diag_set(
+			return catacal_diag_set(
 			    diag, CATACAL_E_CORRUPT,
 			    "%s: hash %016llx, the manifest says %016llx: the file is "
 			    "damaged",
@@ -415,7 +415,7 @@ static int read_current_name(const char *dir, char *name, size_t size, struct ca
 	}
 	name[n] = '\0';
 	if (gen_number(name) < 0)
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s -> '%.60s': not a generation",
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s -> '%.60s': not a generation",
 					path, name);
 	return 1;
 }
@@ -425,13 +425,13 @@ int install_current(const char *dir, struct install_gen *g, struct catacal_diag 
 	char name[INSTALL_NAME_MAX];
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	memset(g, 0, sizeof *g);
 	rc = read_current_name(dir, name, sizeof name, diag);
 	if (rc < 0)
 		return rc;
 	if (rc == 0)
-		return catacal__diag_set(diag, CATACAL_E_NOENT, "%s: no calibration installed yet",
+		return catacal_diag_set(diag, CATACAL_E_NOENT, "%s: no calibration installed yet",
 					dir);
 	return install_read_gen(dir, name, 1, g, diag);
 }
@@ -449,7 +449,7 @@ static int write_manifest(const char *dir, const struct install_gen *g, struct c
 		return CATACAL_E_INVAL;
 	f = open_memstream(&text, &len);
 	if (!f)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	fprintf(f, "catacal_install = %d\n", INSTALL_MANIFEST_VERSION);
 	fprintf(f, "# written by catacal-robotd last, after every file below; a file that does "
 		   "not match is damaged\n");
@@ -462,7 +462,7 @@ static int write_manifest(const char *dir, const struct install_gen *g, struct c
 			(unsigned long long)g->files[i].hash);
 	if (fclose(f) != 0 || !text) {
 		free(text);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
 	rc = catacal_file_write_atomic(path, text, len, diag);
 	free(text);
@@ -539,7 +539,7 @@ int install_cleanup(const char *dir, int *removed, struct catacal_diag *diag)
 	DIR *d;
 	int rc, count = 0;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (removed)
 		*removed = 0;
 	rc = read_current_name(dir, cur, sizeof cur, diag);
@@ -603,7 +603,7 @@ static int next_number(const char *dir, long *next, struct catacal_diag *diag)
 	}
 	closedir(d);
 	if (max >= 999999999L)
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s: generation numbers exhausted",
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s: generation numbers exhausted",
 					dir);
 	*next = max + 1;
 	return CATACAL_OK;
@@ -631,20 +631,20 @@ int install_commit(const char *dir, const struct install_item *items, int n, int
 	time_t now;
 	int rc, i, j, done = 0, made = 0;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!dir || (n > 0 && !items) || n < 0 || n > INSTALL_MAX_FILES)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 					"install: bad arguments (%d files, at "
 					"most %d)",
 					n, INSTALL_MAX_FILES);
 	for (i = 0; i < n; i++) {
 		if (!items[i].name || !valid_file_name(items[i].name) || !items[i].write)
-			return catacal__diag_set(diag, CATACAL_E_INVAL,
+			return catacal_diag_set(diag, CATACAL_E_INVAL,
 						"install: bad file name '%s'",
 						items[i].name ? items[i].name : "(null)");
 		for (j = 0; j < i; j++)
 			if (strcmp(items[i].name, items[j].name) == 0)
-				return catacal__diag_set(diag, CATACAL_E_INVAL,
+				return catacal_diag_set(diag, CATACAL_E_INVAL,
 							"install: file name '%s' given twice",
 							items[i].name);
 	}
@@ -745,23 +745,23 @@ int install_revert(const char *dir, int steps, struct install_gen *out, struct c
 	struct install_gen cur, prev;
 	int rc, done = 0;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	rc = install_current(dir, &cur, diag);
 	if (rc == CATACAL_E_NOENT)
-		return catacal__diag_set(diag, CATACAL_E_NOENT,
+		return catacal_diag_set(diag, CATACAL_E_NOENT,
 					"%s: nothing installed, nothing to "
 					"revert",
 					dir);
 	if (rc)
 		return rc;
 	if (!cur.previous[0])
-		return catacal__diag_set(diag, CATACAL_E_NOENT,
+		return catacal_diag_set(diag, CATACAL_E_NOENT,
 					"%s: %s is the first calibration installed: there is no "
 					"previous one to revert to",
 					dir, cur.name);
 	rc = install_read_gen(dir, cur.previous, 1, &prev, diag);
 	if (rc == CATACAL_E_NOENT)
-		return catacal__diag_set(diag, CATACAL_E_NOENT,
+		return catacal_diag_set(diag, CATACAL_E_NOENT,
 					"%s: the previous calibration %s is gone", dir,
 					cur.previous);
 	if (rc)

@@ -1,6 +1,6 @@
 /*
  * catacal-robotd's configuration file: versioned `key = value` lines read with the host's
- * table-driven reader (catacal__kv_read_table(), src/host/host.h), every error with its file
+ * table-driven reader (catacal_kv_read_table(), src/host/host.h), every error with its file
  * and line. The keys are listed in firmware/robotd.conf.example.
  */
 #include <errno.h>
@@ -12,7 +12,7 @@
 #include <string.h>
 
 #include "catacal/file.h"
-#include "host.h"
+#include "catacal/text.h"
 #include "robotd.h"
 
 static void defaults(struct robotd_config *c)
@@ -58,14 +58,14 @@ static int resolve(const struct catacal_kv *kv, const char *value, const char *b
 	int n;
 
 	if (!*value)
-		return catacal__diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s: empty path", kv->name,
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s: empty path", kv->name,
 					kv->lineno, kv->key);
 	if (value[0] == '/' || !base || !*base)
 		n = snprintf(dst, ROBOTD_PATH_MAX, "%s", value);
 	else
 		n = snprintf(dst, ROBOTD_PATH_MAX, "%s/%s", base, value);
 	if (n < 0 || n >= ROBOTD_PATH_MAX)
-		return catacal__diag_set(diag, CATACAL_E_RANGE,
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
 					"%s:%d: %s: the path is longer than %d characters",
 					kv->name, kv->lineno, kv->key, ROBOTD_PATH_MAX - 1);
 	return CATACAL_OK;
@@ -86,7 +86,7 @@ static int parse_pair(const struct catacal_kv *kv, char sep, double v[2], struct
 		goto bad;
 	return CATACAL_OK;
 bad:
-	return catacal__diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s = '%.40s': expected A%cB",
+	return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s = '%.40s': expected A%cB",
 				kv->name, kv->lineno, kv->key, kv->value, sep);
 }
 
@@ -97,7 +97,7 @@ struct parse_ctx {
 };
 
 /* a path, resolved against the file's folder, into the char array at the key's offset */
-static int parse_path(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_path(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		      void *target, void *user, struct catacal_diag *diag)
 {
 	const struct parse_ctx *x = user;
@@ -106,7 +106,7 @@ static int parse_path(const struct catacal_kv *kv, const struct catacal__kv_key 
 }
 
 /* a V4L2 node or file:PATH */
-static int parse_device(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_device(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		        void *target, void *user, struct catacal_diag *diag)
 {
 	struct robotd_config *c = target;
@@ -118,15 +118,15 @@ static int parse_device(const struct catacal_kv *kv, const struct catacal__kv_ke
 		return resolve(kv, kv->value + 5, x->base, c->device, diag);
 	}
 	c->file_source = 0;
-	return catacal__kv_string(kv, c->device, sizeof c->device, diag);
+	return catacal_kv_string(kv, c->device, sizeof c->device, diag);
 }
 
 /* 0 .. 2147483647 into the chain's unsigned long */
-static int parse_seed(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_seed(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		      void *target, void *user, struct catacal_diag *diag)
 {
 	struct robotd_config *c = target;
-	int i, rc = catacal__kv_int(kv, (int)key->lo, (int)key->hi, &i, diag);
+	int i, rc = catacal_kv_int(kv, (int)key->lo, (int)key->hi, &i, diag);
 
 	(void)user;
 	if (rc == CATACAL_OK)
@@ -135,7 +135,7 @@ static int parse_seed(const struct catacal_kv *kv, const struct catacal__kv_key 
 }
 
 /* a pixel aspect ratio in the key's range, or "rim" (measure it) */
-static int parse_aspect(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_aspect(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		        void *target, void *user, struct catacal_diag *diag)
 {
 	struct robotd_config *c = target;
@@ -146,14 +146,14 @@ static int parse_aspect(const struct catacal_kv *kv, const struct catacal__kv_ke
 		return CATACAL_OK;
 	}
 	c->chain.aspect_rim = 0;
-	return catacal__kv_double_in(kv, key, &c->chain.aspect, diag);
+	return catacal_kv_double_in(kv, key, &c->chain.aspect, diag);
 }
 
 /* yes/no into an int, inverted (paper_only -> refine) */
-static int parse_not_bool(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_not_bool(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		          void *target, void *user, struct catacal_diag *diag)
 {
-	int i, rc = catacal__kv_bool(kv, &i, diag);
+	int i, rc = catacal_kv_bool(kv, &i, diag);
 
 	(void)user;
 	if (rc)
@@ -163,7 +163,7 @@ static int parse_not_bool(const struct catacal_kv *kv, const struct catacal__kv_
 }
 
 /* WxH */
-static int parse_size(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_size(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		      void *target, void *user, struct catacal_diag *diag)
 {
 	struct robotd_config *c = target;
@@ -175,7 +175,7 @@ static int parse_size(const struct catacal_kv *kv, const struct catacal__kv_key 
 		return CATACAL_E_PARSE;
 	if (v[0] != floor(v[0]) || v[1] != floor(v[1]) || v[0] < 2 || v[1] < 2 ||
 	    v[0] > CATACAL_LUT_MAX_SRC_DIM || v[1] > CATACAL_LUT_MAX_SRC_DIM)
-		return catacal__diag_set(diag, CATACAL_E_RANGE,
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
 					"%s:%d: size = %s: sides must be whole pixels, 2 .. %d",
 					kv->name, kv->lineno, kv->value, CATACAL_LUT_MAX_SRC_DIM);
 	c->grab.width = (int)v[0];
@@ -184,7 +184,7 @@ static int parse_size(const struct catacal_kv *kv, const struct catacal__kv_key 
 }
 
 /* a grab format */
-static int parse_format(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_format(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		        void *target, void *user, struct catacal_diag *diag)
 {
 	struct robotd_config *c = target;
@@ -192,14 +192,14 @@ static int parse_format(const struct catacal_kv *kv, const struct catacal__kv_ke
 	(void)key;
 	(void)user;
 	if (catacal_grab_format_parse(kv->value, &c->grab.format))
-		return catacal__diag_set(diag, CATACAL_E_PARSE,
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
 					"%s:%d: format = '%.40s': not auto, grey, yuyv, rgb or mjpeg",
 					kv->name, kv->lineno, kv->value);
 	return CATACAL_OK;
 }
 
 /* NAME=VALUE, repeatable */
-static int parse_control(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_control(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		         void *target, void *user, struct catacal_diag *diag)
 {
 	struct robotd_config *c = target;
@@ -209,15 +209,15 @@ static int parse_control(const struct catacal_kv *kv, const struct catacal__kv_k
 	(void)key;
 	(void)user;
 	if (c->ncontrols == ROBOTD_MAX_CONTROLS)
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: more than %d controls",
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: more than %d controls",
 					kv->name, kv->lineno, ROBOTD_MAX_CONTROLS);
 	if (!eq || nlen == 0 || !eq[1])
-		return catacal__diag_set(diag, CATACAL_E_PARSE,
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
 					"%s:%d: control = '%.40s': expected NAME=VALUE "
 					"(e.g. auto_exposure=off)",
 					kv->name, kv->lineno, kv->value);
 	if (nlen >= sizeof c->control_name[0] || strlen(eq + 1) >= sizeof c->control_value[0])
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: control: too long",
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: control: too long",
 					kv->name, kv->lineno);
 	memcpy(c->control_name[c->ncontrols], kv->value, nlen);
 	c->control_name[c->ncontrols][nlen] = '\0';
@@ -227,7 +227,7 @@ static int parse_control(const struct catacal_kv *kv, const struct catacal__kv_k
 }
 
 /* the pattern file: resolve it and read it */
-static int parse_pattern(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_pattern(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		         void *target, void *user, struct catacal_diag *diag)
 {
 	struct robotd_config *c = target;
@@ -241,13 +241,13 @@ static int parse_pattern(const struct catacal_kv *kv, const struct catacal__kv_k
 		return rc;
 	rc = catacal_pattern_read(c->pattern_path, &c->pattern, &d);
 	if (rc)
-		return catacal__diag_set(diag, rc, "%s:%d: pattern: %s", kv->name, kv->lineno,
+		return catacal_diag_set(diag, rc, "%s:%d: pattern: %s", kv->name, kv->lineno,
 					d.msg);
 	return CATACAL_OK;
 }
 
 /* linear | triplets */
-static int parse_psi(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_psi(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		     void *target, void *user, struct catacal_diag *diag)
 {
 	struct robotd_config *c = target;
@@ -259,14 +259,14 @@ static int parse_psi(const struct catacal_kv *kv, const struct catacal__kv_key *
 	else if (strcmp(kv->value, "triplets") == 0)
 		c->chain.psi_method = CATACAL_CALIB_PSI_TRIPLETS;
 	else
-		return catacal__diag_set(diag, CATACAL_E_PARSE,
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
 					"%s:%d: psi = '%.40s': not linear or triplets", kv->name,
 					kv->lineno, kv->value);
 	return CATACAL_OK;
 }
 
 /* U,V */
-static int parse_centre(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_centre(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		        void *target, void *user, struct catacal_diag *diag)
 {
 	struct robotd_config *c = target;
@@ -280,7 +280,7 @@ static int parse_centre(const struct catacal_kv *kv, const struct catacal__kv_ke
 }
 
 /* N,M */
-static int parse_xval(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_xval(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		      void *target, void *user, struct catacal_diag *diag)
 {
 	struct robotd_config *c = target;
@@ -292,7 +292,7 @@ static int parse_xval(const struct catacal_kv *kv, const struct catacal__kv_key 
 		return CATACAL_E_PARSE;
 	if (v[0] != floor(v[0]) || v[1] != floor(v[1]) || v[0] < CATACAL_SOLVE_MIN_POINTS ||
 	    v[0] > 100000 || v[1] < 0 || v[1] > 100000)
-		return catacal__diag_set(diag, CATACAL_E_RANGE,
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
 					"%s:%d: crossval = %s: expected N,M with N >= %d and 0 <= "
 					"M <= 100000 (M = 0: off)",
 					kv->name, kv->lineno, kv->value, CATACAL_SOLVE_MIN_POINTS);
@@ -302,7 +302,7 @@ static int parse_xval(const struct catacal_kv *kv, const struct catacal__kv_key 
 }
 
 /* as-is | pull-up | pull-down | disable */
-static int parse_bias(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_bias(const struct catacal_kv *kv, const struct catacal_kv_key *key,
 		      void *target, void *user, struct catacal_diag *diag)
 {
 	static const char *const names[] = {"as-is", "pull-up", "pull-down", "disable"};
@@ -316,7 +316,7 @@ static int parse_bias(const struct catacal_kv *kv, const struct catacal__kv_key 
 			c->gpio.button_bias = CATACAL_GPIO_BIAS_AS_IS + i;
 			return CATACAL_OK;
 		}
-	return catacal__diag_set(diag, CATACAL_E_PARSE,
+	return catacal_diag_set(diag, CATACAL_E_PARSE,
 				"%s:%d: button_bias = '%.40s': not as-is, pull-up, pull-down or "
 				"disable",
 				kv->name, kv->lineno, kv->value);
@@ -326,61 +326,61 @@ static int parse_bias(const struct catacal_kv *kv, const struct catacal__kv_key 
 
 #define OFF(f) offsetof(struct robotd_config, f)
 #define SIZE(f) sizeof(((struct robotd_config *)0)->f)
-#define REQ CATACAL__KV_REQUIRED
+#define REQ CATACAL_KV_REQUIRED
 
-static const struct catacal__kv_key keys[] = {
-	{.name = "catacal_robotd", .type = CATACAL__KV_VERSION},
+static const struct catacal_kv_key keys[] = {
+	{.name = "catacal_robotd", .type = CATACAL_KV_VERSION},
 	/* camera */
 	{.name = "device", .parse = parse_device, .flags = REQ},
 	{.name = "size", .parse = parse_size},
 	{.name = "format", .parse = parse_format},
-	{.name = "skip", .type = CATACAL__KV_INT, .offset = OFF(grab.skip), .hi = 10000},
-	{.name = "average", .type = CATACAL__KV_INT, .offset = OFF(average), .lo = 1,
+	{.name = "skip", .type = CATACAL_KV_INT, .offset = OFF(grab.skip), .hi = 10000},
+	{.name = "average", .type = CATACAL_KV_INT, .offset = OFF(average), .lo = 1,
 	 .hi = CATACAL_GRAB_MAX_AVERAGE},
-	{.name = "timeout_s", .type = CATACAL__KV_DOUBLE, .offset = OFF(grab.timeout_s),
+	{.name = "timeout_s", .type = CATACAL_KV_DOUBLE, .offset = OFF(grab.timeout_s),
 	 .lo = 0.001, .hi = 3600},
-	{.name = "buffers", .type = CATACAL__KV_INT, .offset = OFF(grab.buffers), .lo = 2, .hi = 32},
-	{.name = "control", .parse = parse_control, .flags = CATACAL__KV_REPEAT},
+	{.name = "buffers", .type = CATACAL_KV_INT, .offset = OFF(grab.buffers), .lo = 2, .hi = 32},
+	{.name = "control", .parse = parse_control, .flags = CATACAL_KV_REPEAT},
 	/* calibration */
 	{.name = "pattern", .parse = parse_pattern, .flags = REQ},
 	{.name = "aspect", .parse = parse_aspect, .lo = 0.5, .hi = 2, .hint = " (or rim)"},
 	{.name = "centre", .parse = parse_centre},
 	{.name = "psi", .parse = parse_psi},
 	{.name = "paper_only", .parse = parse_not_bool, .offset = OFF(chain.refine)},
-	{.name = "huber_px", .type = CATACAL__KV_DOUBLE, .offset = OFF(chain.huber), .hi = 100},
+	{.name = "huber_px", .type = CATACAL_KV_DOUBLE, .offset = OFF(chain.huber), .hi = 100},
 	{.name = "crossval", .parse = parse_xval},
-	{.name = "jackknife", .type = CATACAL__KV_BOOL, .offset = OFF(chain.jackknife)},
+	{.name = "jackknife", .type = CATACAL_KV_BOOL, .offset = OFF(chain.jackknife)},
 	{.name = "seed", .parse = parse_seed, .hi = 2147483647},
 	/* acceptance */
-	{.name = "min_points", .type = CATACAL__KV_INT, .offset = OFF(min_points), .lo = 1,
+	{.name = "min_points", .type = CATACAL_KV_INT, .offset = OFF(min_points), .lo = 1,
 	 .hi = 100000},
-	{.name = "max_rms_px", .type = CATACAL__KV_DOUBLE, .offset = OFF(max_rms_px), .lo = 1e-6,
+	{.name = "max_rms_px", .type = CATACAL_KV_DOUBLE, .offset = OFF(max_rms_px), .lo = 1e-6,
 	 .hi = 100},
-	{.name = "max_error_px", .type = CATACAL__KV_DOUBLE, .offset = OFF(max_error_px),
+	{.name = "max_error_px", .type = CATACAL_KV_DOUBLE, .offset = OFF(max_error_px),
 	 .lo = 1e-6, .hi = 1000},
-	{.name = "max_crossval_px", .type = CATACAL__KV_DOUBLE, .offset = OFF(max_crossval_px),
+	{.name = "max_crossval_px", .type = CATACAL_KV_DOUBLE, .offset = OFF(max_crossval_px),
 	 .hi = 1000},
 	/* button and LED */
-	{.name = "button_chip", .type = CATACAL__KV_STRING, .offset = OFF(button_chip),
+	{.name = "button_chip", .type = CATACAL_KV_STRING, .offset = OFF(button_chip),
 	 .size = SIZE(button_chip)},
-	{.name = "button_line", .type = CATACAL__KV_INT, .offset = OFF(gpio.button_line), .lo = -1,
+	{.name = "button_line", .type = CATACAL_KV_INT, .offset = OFF(gpio.button_line), .lo = -1,
 	 .hi = 65535},
-	{.name = "button_active_low", .type = CATACAL__KV_BOOL, .offset = OFF(gpio.button_active_low)},
+	{.name = "button_active_low", .type = CATACAL_KV_BOOL, .offset = OFF(gpio.button_active_low)},
 	{.name = "button_bias", .parse = parse_bias},
-	{.name = "led_chip", .type = CATACAL__KV_STRING, .offset = OFF(led_chip),
+	{.name = "led_chip", .type = CATACAL_KV_STRING, .offset = OFF(led_chip),
 	 .size = SIZE(led_chip)},
-	{.name = "led_line", .type = CATACAL__KV_INT, .offset = OFF(gpio.led_line), .lo = -1,
+	{.name = "led_line", .type = CATACAL_KV_INT, .offset = OFF(gpio.led_line), .lo = -1,
 	 .hi = 65535},
-	{.name = "led_active_low", .type = CATACAL__KV_BOOL, .offset = OFF(gpio.led_active_low)},
-	{.name = "debounce_ms", .type = CATACAL__KV_INT, .offset = OFF(gpio.button.debounce_ms),
+	{.name = "led_active_low", .type = CATACAL_KV_BOOL, .offset = OFF(gpio.led_active_low)},
+	{.name = "debounce_ms", .type = CATACAL_KV_INT, .offset = OFF(gpio.button.debounce_ms),
 	 .lo = 1, .hi = 1000},
-	{.name = "long_press_ms", .type = CATACAL__KV_INT,
+	{.name = "long_press_ms", .type = CATACAL_KV_INT,
 	 .offset = OFF(gpio.button.long_press_ms), .hi = 60000},
-	{.name = "poll_ms", .type = CATACAL__KV_INT, .offset = OFF(gpio.poll_ms), .lo = 1, .hi = 100},
-	{.name = "result_s", .type = CATACAL__KV_INT, .offset = OFF(result_s), .lo = 1, .hi = 3600},
+	{.name = "poll_ms", .type = CATACAL_KV_INT, .offset = OFF(gpio.poll_ms), .lo = 1, .hi = 100},
+	{.name = "result_s", .type = CATACAL_KV_INT, .offset = OFF(result_s), .lo = 1, .hi = 3600},
 	/* install */
 	{.name = "install_dir", .parse = parse_path, .offset = OFF(install_dir), .flags = REQ},
-	{.name = "save_capture", .type = CATACAL__KV_BOOL, .offset = OFF(save_capture)},
+	{.name = "save_capture", .type = CATACAL_KV_BOOL, .offset = OFF(save_capture)},
 };
 
 #undef REQ
@@ -426,7 +426,7 @@ static int set_view(struct robotd_config *c, const struct catacal_kv *kv,
 	int i, id;
 
 	if (!valid_label(label, n))
-		return catacal__diag_set(
+		return catacal_diag_set(
 		    diag, CATACAL_E_KEY,
 		    "%s:%d: '%.60s': a view label is 1 .. %d of a-z, 0-9, _ and - "
 		    "(view.LABEL = KIND)",
@@ -436,17 +436,17 @@ static int set_view(struct robotd_config *c, const struct catacal_kv *kv,
 			v = &c->views[i];
 	if (!dot) {
 		if (v)
-			return catacal__diag_set(
+			return catacal_diag_set(
 			    diag, CATACAL_E_KEY,
 			    "%s:%d: view '%s' declared twice (first on line %d)", kv->name,
 			    kv->lineno, v->label, v->line);
 		if (c->nviews == ROBOTD_MAX_VIEWS)
-			return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: more than %d views",
+			return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: more than %d views",
 						kv->name, kv->lineno, ROBOTD_MAX_VIEWS);
 		v = &c->views[c->nviews];
 		memset(v, 0, sizeof *v);
 		if (catacal_view_kind_parse(kv->value, &v->view))
-			return catacal__diag_set(diag, CATACAL_E_PARSE,
+			return catacal_diag_set(diag, CATACAL_E_PARSE,
 						"%s:%d: %s = '%.40s': not a view (pano, equirect, "
 						"perspective or ground)",
 						kv->name, kv->lineno, kv->key, kv->value);
@@ -458,26 +458,26 @@ static int set_view(struct robotd_config *c, const struct catacal_kv *kv,
 		return CATACAL_OK;
 	}
 	if (!v)
-		return catacal__diag_set(diag, CATACAL_E_KEY,
+		return catacal_diag_set(diag, CATACAL_E_KEY,
 					"%s:%d: %s: view '%.*s' is not declared: put 'view.%.*s = "
 					"KIND' before its options",
 					kv->name, kv->lineno, kv->key, (int)n, label, (int)n,
 					label);
 	id = catacal_view_option_find(dot + 1);
 	if (id < 0)
-		return catacal__diag_set(
+		return catacal_diag_set(
 		    diag, CATACAL_E_KEY,
 		    "%s:%d: %s: '%.40s' is not a view option (catacal-lut --help "
 		    "lists them)",
 		    kv->name, kv->lineno, kv->key, dot + 1);
 	i = (int)(v - c->views);
 	if (seen[i][id])
-		return catacal__diag_set(diag, CATACAL_E_KEY,
+		return catacal_diag_set(diag, CATACAL_E_KEY,
 					"%s:%d: '%s' given twice (first on line %d)", kv->name,
 					kv->lineno, kv->key, seen[i][id]);
 	seen[i][id] = kv->lineno;
 	if (catacal_view_option_set(&v->view, &v->src, id, kv->value, &vd))
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %.40s: %s", kv->name,
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %.40s: %s", kv->name,
 					kv->lineno, kv->key, kv->value, vd.msg);
 	return CATACAL_OK;
 }
@@ -497,11 +497,11 @@ static int other_key(const struct catacal_kv *kv, void *target, void *user,
 {
 	if (strncmp(kv->key, "view.", 5) == 0)
 		return set_view(target, kv, ((struct parse_ctx *)user)->seen_views, diag);
-	return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", kv->name,
+	return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", kv->name,
 				kv->lineno, kv->key);
 }
 
-static const struct catacal__kv_table table = {
+static const struct catacal_kv_table table = {
 	.format = "catacal-robotd configuration",
 	.version = ROBOTD_CONFIG_VERSION,
 	.keys = keys,
@@ -520,22 +520,22 @@ int robotd_config_parse(const char *text, const char *name, const char *base_dir
 	char *copy;
 	int rc, i;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	name = name ? name : "(config)";
 	defaults(c);
 	snprintf(c->path, sizeof c->path, "%s", name);
 	memset(seen_views, 0, sizeof seen_views);
 	copy = strdup(text ? text : "");
 	if (!copy)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
-	rc = catacal__kv_read_table(copy, name, &table, c, &x, lines, NULL, diag);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+	rc = catacal_kv_read_table(copy, name, &table, c, &x, lines, NULL, diag);
 	if (rc)
 		goto out;
 
 	/* what single lines cannot tell: pairs of keys, views as a whole */
 	if (c->gpio.button.long_press_ms != 0 &&
 	    c->gpio.button.long_press_ms <= c->gpio.button.debounce_ms) {
-		rc = catacal__diag_set(
+		rc = catacal_diag_set(
 		    diag, CATACAL_E_RANGE,
 		    "%s:%d: long_press_ms = %d must be above debounce_ms = %d (or 0: "
 		    "no long presses)",
@@ -545,7 +545,7 @@ int robotd_config_parse(const char *text, const char *name, const char *base_dir
 	}
 	robotd_config_gpio(c, &go);
 	if (robotd_config_has_gpio(c) && catacal_gpio_options_check(&go, &d)) {
-		rc = catacal__diag_set(
+		rc = catacal_diag_set(
 		    diag, CATACAL_E_RANGE, "%s:%d: %s", name,
 		    later(line_of(lines, "button_line"), line_of(lines, "led_line")), d.msg);
 		goto out;
@@ -554,7 +554,7 @@ int robotd_config_parse(const char *text, const char *name, const char *base_dir
 		struct robotd_view *v = &c->views[i];
 
 		if (catacal_view_check(&v->view)) {
-			rc = catacal__diag_set(
+			rc = catacal_diag_set(
 			    diag, CATACAL_E_RANGE,
 			    "%s:%d: view '%s' (%s): an option is out of range (%s)", name, v->line,
 			    v->label, catacal_view_kind_name(v->view.kind), catacal_view_option_ranges());
@@ -562,7 +562,7 @@ int robotd_config_parse(const char *text, const char *name, const char *base_dir
 		}
 		if (v->src.rim_radius_px < 0 || v->src.disc_radius_px < 0 ||
 		    (v->src.rim_radius_px > 0 && v->src.rim_radius_px <= v->src.disc_radius_px)) {
-			rc = catacal__diag_set(
+			rc = catacal_diag_set(
 			    diag, CATACAL_E_RANGE,
 			    "%s:%d: view '%s': rim %g px, disc %g px: radii are >= 0 and "
 			    "the rim beyond the disc",
@@ -581,8 +581,8 @@ int robotd_config_read(const char *path, struct robotd_config *c, struct catacal
 	char *text;
 	int rc;
 
-	catacal__diag_clear(diag);
-	rc = catacal__text_read(path, 1 << 20, &text, diag);
+	catacal_diag_clear(diag);
+	rc = catacal_text_read(path, 1 << 20, &text, diag);
 	if (rc)
 		return rc;
 	snprintf(base, sizeof base, "%s", path);

@@ -33,6 +33,7 @@
 #include "catacal/render.h"
 #include "catacal/rng.h"
 #include "catacal/solve.h"
+#include "catacal/text.h"
 #include "catacal/validate.h"
 
 #endif /* CATACAL_H */

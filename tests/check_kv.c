@@ -20,7 +20,7 @@ struct target {
 };
 
 /* a custom key: counts its lines, refuses "bad" */
-static int parse_rep(const struct catacal_kv *kv, const struct catacal__kv_key *key, void *target,
+static int parse_rep(const struct catacal_kv *kv, const struct catacal_kv_key *key, void *target,
                      void *user, struct catacal_diag *diag)
 {
 	struct target *t = target;
@@ -28,7 +28,7 @@ static int parse_rep(const struct catacal_kv *kv, const struct catacal__kv_key *
 	(void)key;
 	ck_assert_ptr_eq(user, &user_token); /* the caller's pointer comes through */
 	if (strcmp(kv->value, "bad") == 0)
-		return catacal__diag_set(diag, CATACAL_E_PARSE, "%s:%d: rep: bad", kv->name,
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: rep: bad", kv->name,
 		                        kv->lineno);
 	t->reps++;
 	return CATACAL_OK;
@@ -40,7 +40,7 @@ static int other(const struct catacal_kv *kv, void *target, void *user,
 {
 	(void)user;
 	if (strncmp(kv->key, "x.", 2) != 0)
-		return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: not x.*: '%s'", kv->name,
+		return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: not x.*: '%s'", kv->name,
 		                        kv->lineno, kv->key);
 	((struct target *)target)->other++;
 	return CATACAL_OK;
@@ -49,29 +49,29 @@ static int other(const struct catacal_kv *kv, void *target, void *user,
 enum { K_VERSION, K_I, K_D, K_DR, K_B, K_S, K_REP, K_NN, K_N };
 
 #define OFF(f) offsetof(struct target, f)
-static const struct catacal__kv_key keys[K_N] = {
-	[K_VERSION] = {.name = "catacal_test", .type = CATACAL__KV_VERSION},
-	[K_I] = {.name = "i", .type = CATACAL__KV_INT, .offset = OFF(i), .lo = 1, .hi = 9,
-	         .flags = CATACAL__KV_REQUIRED},
-	[K_D] = {.name = "d", .type = CATACAL__KV_DOUBLE, .offset = OFF(d)},
-	[K_DR] = {.name = "dr", .type = CATACAL__KV_DOUBLE, .offset = OFF(dr), .lo = 0.5, .hi = 2,
+static const struct catacal_kv_key keys[K_N] = {
+	[K_VERSION] = {.name = "catacal_test", .type = CATACAL_KV_VERSION},
+	[K_I] = {.name = "i", .type = CATACAL_KV_INT, .offset = OFF(i), .lo = 1, .hi = 9,
+	         .flags = CATACAL_KV_REQUIRED},
+	[K_D] = {.name = "d", .type = CATACAL_KV_DOUBLE, .offset = OFF(d)},
+	[K_DR] = {.name = "dr", .type = CATACAL_KV_DOUBLE, .offset = OFF(dr), .lo = 0.5, .hi = 2,
 	          .hint = " (or rim)"},
-	[K_B] = {.name = "b", .type = CATACAL__KV_BOOL, .offset = OFF(b)},
-	[K_S] = {.name = "s", .type = CATACAL__KV_STRING, .offset = OFF(s), .size = 8},
-	[K_REP] = {.name = "rep", .type = CATACAL__KV_CUSTOM, .parse = parse_rep,
-	           .flags = CATACAL__KV_REPEAT},
-	[K_NN] = {.name = "nn", .type = CATACAL__KV_DOUBLE, .offset = OFF(nn), .lo = 0,
+	[K_B] = {.name = "b", .type = CATACAL_KV_BOOL, .offset = OFF(b)},
+	[K_S] = {.name = "s", .type = CATACAL_KV_STRING, .offset = OFF(s), .size = 8},
+	[K_REP] = {.name = "rep", .type = CATACAL_KV_CUSTOM, .parse = parse_rep,
+	           .flags = CATACAL_KV_REPEAT},
+	[K_NN] = {.name = "nn", .type = CATACAL_KV_DOUBLE, .offset = OFF(nn), .lo = 0,
 	          .hi = HUGE_VAL},
 };
 #undef OFF
 
-static const struct catacal__kv_table table = {
+static const struct catacal_kv_table table = {
 	.format = "test", .version = 2, .keys = keys, .nkeys = K_N};
-static const struct catacal__kv_table table_other = {
+static const struct catacal_kv_table table_other = {
 	.format = "test", .version = 2, .keys = keys, .nkeys = K_N, .other = other};
-static const struct catacal__kv_table table_lookup = {
+static const struct catacal_kv_table table_lookup = {
 	.format = "test", .version = 2, .keys = keys, .nkeys = K_N, .lookup_first = 1};
-static const struct catacal__kv_table *const tables[] = {&table, &table_other, &table_lookup};
+static const struct catacal_kv_table *const tables[] = {&table, &table_other, &table_lookup};
 
 #define V "catacal_test = 2\n"
 
@@ -117,7 +117,7 @@ START_TEST(t_kv_refuses)
 	char *text = strdup(bad[_i].text);
 
 	memset(&t, 0, sizeof t);
-	rc = catacal__kv_read_table(text, "t", tables[bad[_i].table], &t,
+	rc = catacal_kv_read_table(text, "t", tables[bad[_i].table], &t,
 	                           &user_token, lines, NULL, &d);
 	ck_assert_msg(rc == bad[_i].code, "case %d: code %d, not %d (%s)", _i, rc, bad[_i].code,
 	              d.msg);
@@ -138,7 +138,7 @@ START_TEST(t_kv_reads)
 
 	memset(&t, 0, sizeof t);
 	t.d = 42.0; /* absent: left as it was */
-	ck_assert_int_eq(catacal__kv_read_table(text, "t", &table_other, &t, &user_token,
+	ck_assert_int_eq(catacal_kv_read_table(text, "t", &table_other, &t, &user_token,
 	                                       lines, &version, &d),
 	                 CATACAL_OK);
 	ck_assert_int_eq(version, 2);

@@ -67,7 +67,7 @@ START_TEST(t_config_bad_bool)
 	tu_write_file(tu_tmp("d11.c"), prog, sizeof prog - 1);
 	rc = tu_run(&out,
 		    "cd '%s' && cc -std=c99 -O2 %s -ftrivial-auto-var-init=pattern "
-		    "-D_POSIX_C_SOURCE=200809L -Iinclude -Isrc/host -Itools -Ifirmware "
+		    "-D_POSIX_C_SOURCE=200809L -Iinclude -Ifirmware "
 		    "'%s' firmware/robotd_config.c -o '%s' '%s/libcatacal-firmware.a' "
 		    "'%s/libcatacal-tools.a' '%s/libcatacal.a' -lnlopt -lv4l2 -lv4lconvert "
 		    "$(pkg-config --libs libpng libjpeg 2>/dev/null) -lgpiod -lm -pthread && '%s'",

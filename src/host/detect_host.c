@@ -107,20 +107,20 @@ int catacal_points_write(const char *path, int width, int height,
 	FILE *f;
 	int k, rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!path || n < 0 || (n > 0 && !points) || width < 1 || height < 1 ||
 	    width > CATACAL_IMAGE_MAX_DIM || height > CATACAL_IMAGE_MAX_DIM)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: nothing valid to write",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: nothing valid to write",
 		                        path ? path : "(null)");
 	for (k = 0; k < n; k++)
 		if (!isfinite(points[k].px[0]) || !isfinite(points[k].px[1]) ||
 		    !isfinite(points[k].pw[0]) || !isfinite(points[k].pw[1]) ||
 		    !isfinite(points[k].pw[2]))
-			return catacal__diag_set(diag, CATACAL_E_NONFINITE,
+			return catacal_diag_set(diag, CATACAL_E_NONFINITE,
 			                        "%s: point %d is not finite; nothing written", path, k);
 	f = open_memstream(&buf, &len);
 	if (!f)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	fprintf(f, "# catacal correspondences: pattern intersections and their pixels\n");
 	fprintf(f, "catacal_points = %d\n", CATACAL_POINTS_FILE_VERSION);
 	fprintf(f, "image_width = %d\nimage_height = %d\ncount = %d\n", width, height, n);
@@ -131,7 +131,7 @@ int catacal_points_write(const char *path, int width, int height,
 		        points[k].px[0], points[k].px[1]);
 	if (fclose(f) != 0 || !buf) {
 		free(buf);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
 	rc = catacal_file_write_atomic(path, buf, len, diag);
 	free(buf);
@@ -145,11 +145,11 @@ struct points_text {
 };
 
 /* count = N: 0 .. CATACAL_PATTERN_MAX_POINTS, the points' array */
-static int parse_count(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_count(const struct catacal_kv *kv, const struct catacal_kv_key *key,
                        void *target, void *user, struct catacal_diag *diag)
 {
 	struct points_text *t = target;
-	int rc = catacal__kv_int(kv, 0, CATACAL_PATTERN_MAX_POINTS, &t->count, diag);
+	int rc = catacal_kv_int(kv, 0, CATACAL_PATTERN_MAX_POINTS, &t->count, diag);
 
 	(void)key;
 	(void)user;
@@ -157,12 +157,12 @@ static int parse_count(const struct catacal_kv *kv, const struct catacal__kv_key
 		return rc;
 	t->pts = calloc((size_t)(t->count > 0 ? t->count : 1), sizeof *t->pts);
 	if (!t->pts)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", kv->name);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", kv->name);
 	return CATACAL_OK;
 }
 
 /* point = line circle X_w Y_w Z_w u v, after the count line, at most count of them */
-static int parse_point(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_point(const struct catacal_kv *kv, const struct catacal_kv_key *key,
                        void *target, void *user, struct catacal_diag *diag)
 {
 	struct points_text *t = target;
@@ -172,10 +172,10 @@ static int parse_point(const struct catacal_kv *kv, const struct catacal__kv_key
 	(void)key;
 	(void)user;
 	if (!t->pts)
-		return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: 'count' must come before the points",
+		return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: 'count' must come before the points",
 		                        kv->name, kv->lineno);
 	if (t->got >= t->count)
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: more points than count = %d",
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: more points than count = %d",
 		                        kv->name, kv->lineno, t->count);
 	if (sscanf(kv->value, "%d %d %lf %lf %lf %lf %lf %n", &q.line, &q.circle, &q.pw[0], &q.pw[1],
 	           &q.pw[2], &q.px[0], &q.px[1], &used) != 7 ||
@@ -183,7 +183,7 @@ static int parse_point(const struct catacal_kv *kv, const struct catacal__kv_key
 	    !isfinite(q.pw[2]) || !isfinite(q.px[0]) || !isfinite(q.px[1]) || q.line < 0 ||
 	    q.line >= CATACAL_PATTERN_MAX_VLINES || q.circle < 0 ||
 	    q.circle >= CATACAL_PATTERN_MAX_HLINES)
-		return catacal__diag_set(diag, CATACAL_E_PARSE,
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
 		                        "%s:%d: expected 'point = line circle X Y Z u v' with finite "
 		                        "numbers and indices in range",
 		                        kv->name, kv->lineno);
@@ -195,19 +195,19 @@ enum { P_VERSION, P_WIDTH, P_HEIGHT, P_COUNT, P_POINT, P_N };
 
 #define OFF(f) offsetof(struct points_text, f)
 
-static const struct catacal__kv_key points_keys[P_N] = {
-	[P_VERSION] = {.name = "catacal_points", .type = CATACAL__KV_VERSION},
-	[P_WIDTH] = {.name = "image_width", .type = CATACAL__KV_INT, .offset = OFF(width), .lo = 1,
-	             .hi = CATACAL_IMAGE_MAX_DIM, .flags = CATACAL__KV_REQUIRED},
-	[P_HEIGHT] = {.name = "image_height", .type = CATACAL__KV_INT, .offset = OFF(height),
-	              .lo = 1, .hi = CATACAL_IMAGE_MAX_DIM, .flags = CATACAL__KV_REQUIRED},
-	[P_COUNT] = {.name = "count", .parse = parse_count, .flags = CATACAL__KV_REQUIRED},
-	[P_POINT] = {.name = "point", .parse = parse_point, .flags = CATACAL__KV_REPEAT},
+static const struct catacal_kv_key points_keys[P_N] = {
+	[P_VERSION] = {.name = "catacal_points", .type = CATACAL_KV_VERSION},
+	[P_WIDTH] = {.name = "image_width", .type = CATACAL_KV_INT, .offset = OFF(width), .lo = 1,
+	             .hi = CATACAL_IMAGE_MAX_DIM, .flags = CATACAL_KV_REQUIRED},
+	[P_HEIGHT] = {.name = "image_height", .type = CATACAL_KV_INT, .offset = OFF(height),
+	              .lo = 1, .hi = CATACAL_IMAGE_MAX_DIM, .flags = CATACAL_KV_REQUIRED},
+	[P_COUNT] = {.name = "count", .parse = parse_count, .flags = CATACAL_KV_REQUIRED},
+	[P_POINT] = {.name = "point", .parse = parse_point, .flags = CATACAL_KV_REPEAT},
 };
 
 #undef OFF
 
-static const struct catacal__kv_table points_table = {
+static const struct catacal_kv_table points_table = {
 	.format = "points",
 	.version = CATACAL_POINTS_FILE_VERSION,
 	.keys = points_keys,
@@ -221,14 +221,14 @@ static int check_points(const struct points_text *t, const char *path, struct ca
 	int k;
 
 	if (t->got != t->count)
-		return catacal__diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, count says %d",
+		return catacal_diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, count says %d",
 		                        path, t->got, t->count);
 	for (k = 0; k < t->got; k++) {
 		const struct catacal_point *q = &t->pts[k];
 
 		if (!(q->px[0] >= -0.5 && q->px[0] <= t->width - 0.5 && q->px[1] >= -0.5 &&
 		      q->px[1] <= t->height - 0.5))
-			return catacal__diag_set(diag, CATACAL_E_RANGE,
+			return catacal_diag_set(diag, CATACAL_E_RANGE,
 			                        "%s: point %d (line %d, circle %d) at (%.6g, %.6g) px is "
 			                        "outside the declared %dx%d image",
 			                        path, k + 1, q->line, q->circle, q->px[0], q->px[1],
@@ -245,16 +245,16 @@ int catacal_points_read(const char *path, int *width, int *height,
 	char *text = NULL;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!points || !n)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "points: no output");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "points: no output");
 	*points = NULL;
 	*n = 0;
-	rc = catacal__text_read(path, POINTS_MAX_FILE, &text, diag);
+	rc = catacal_text_read(path, POINTS_MAX_FILE, &text, diag);
 	if (rc)
 		return rc;
 	memset(&t, 0, sizeof t);
-	rc = catacal__kv_read_table(text, path, &points_table, &t, NULL, lines, NULL, diag);
+	rc = catacal_kv_read_table(text, path, &points_table, &t, NULL, lines, NULL, diag);
 	free(text);
 	if (rc == CATACAL_OK)
 		rc = check_points(&t, path, diag);

@@ -11,7 +11,7 @@
 #include "catacal/file.h"
 #include "host.h"
 
-int catacal__diag_set(struct catacal_diag *diag, int code, const char *fmt, ...)
+int catacal_diag_set(struct catacal_diag *diag, int code, const char *fmt, ...)
 {
 	va_list ap;
 
@@ -23,13 +23,13 @@ int catacal__diag_set(struct catacal_diag *diag, int code, const char *fmt, ...)
 	return code;
 }
 
-void catacal__diag_clear(struct catacal_diag *diag)
+void catacal_diag_clear(struct catacal_diag *diag)
 {
 	if (diag)
 		diag->msg[0] = '\0';
 }
 
-void catacal__kv_begin(struct catacal_kv *kv, char *text, const char *name)
+void catacal_kv_begin(struct catacal_kv *kv, char *text, const char *name)
 {
 	kv->name = name ? name : "(text)";
 	kv->cursor = text;
@@ -50,7 +50,7 @@ static char *trim(char *s)
 	return s;
 }
 
-int catacal__kv_next(struct catacal_kv *kv, struct catacal_diag *diag)
+int catacal_kv_next(struct catacal_kv *kv, struct catacal_diag *diag)
 {
 	while (kv->cursor && *kv->cursor) {
 		char *line = kv->cursor, *nl = strchr(line, '\n'), *hash, *eq;
@@ -70,40 +70,40 @@ int catacal__kv_next(struct catacal_kv *kv, struct catacal_diag *diag)
 			continue;
 		eq = strchr(line, '=');
 		if (!eq)
-			return catacal__diag_set(diag, CATACAL_E_PARSE,
+			return catacal_diag_set(diag, CATACAL_E_PARSE,
 			                        "%s:%d: expected 'key = value', got '%.60s'", kv->name,
 			                        kv->lineno, line);
 		*eq = '\0';
 		kv->key = trim(line);
 		kv->value = trim(eq + 1);
 		if (!*kv->key)
-			return catacal__diag_set(diag, CATACAL_E_PARSE, "%s:%d: empty key before '='",
+			return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: empty key before '='",
 			                        kv->name, kv->lineno);
 		return 1;
 	}
 	return 0;
 }
 
-int catacal__kv_double(const struct catacal_kv *kv, double *out, struct catacal_diag *diag)
+int catacal_kv_double(const struct catacal_kv *kv, double *out, struct catacal_diag *diag)
 {
 	char *end;
 	double x;
 
 	x = strtod(kv->value, &end);
 	if (end == kv->value || *end != '\0')
-		return catacal__diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s = '%.40s': not a number",
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s = '%.40s': not a number",
 		                        kv->name, kv->lineno, kv->key, kv->value);
 	/* ERANGE with a finite result is an underflow: strtod() gives the nearest double (0
 	 * or subnormal), which is what "%.17g" writes and reads back; only overflow is refused */
 	if (!isfinite(x))
-		return catacal__diag_set(diag, CATACAL_E_PARSE,
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
 		                        "%s:%d: %s = '%.40s': not a finite number", kv->name,
 		                        kv->lineno, kv->key, kv->value);
 	*out = x;
 	return CATACAL_OK;
 }
 
-int catacal__kv_int(const struct catacal_kv *kv, int lo, int hi, int *out,
+int catacal_kv_int(const struct catacal_kv *kv, int lo, int hi, int *out,
                    struct catacal_diag *diag)
 {
 	char *end;
@@ -112,28 +112,28 @@ int catacal__kv_int(const struct catacal_kv *kv, int lo, int hi, int *out,
 	errno = 0;
 	x = strtol(kv->value, &end, 10);
 	if (end == kv->value || *end != '\0')
-		return catacal__diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s = '%.40s': not an integer",
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s = '%.40s': not an integer",
 		                        kv->name, kv->lineno, kv->key, kv->value);
 	if (errno == ERANGE || x < lo || x > hi)
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %.40s: must be %d .. %d",
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %.40s: must be %d .. %d",
 		                        kv->name, kv->lineno, kv->key, kv->value, lo, hi);
 	*out = (int)x;
 	return CATACAL_OK;
 }
 
-int catacal__kv_version(const struct catacal_kv *kv, const char *format, int supported,
+int catacal_kv_version(const struct catacal_kv *kv, const char *format, int supported,
                        int *version, struct catacal_diag *diag)
 {
-	int rc = catacal__kv_int(kv, 1, 1000000, version, diag);
+	int rc = catacal_kv_int(kv, 1, 1000000, version, diag);
 
 	if (rc == CATACAL_OK && *version > supported)
-		rc = catacal__diag_set(diag, CATACAL_E_VERSION,
+		rc = catacal_diag_set(diag, CATACAL_E_VERSION,
 		                      "%s:%d: %s format version %d is newer than this library's %d",
 		                      kv->name, kv->lineno, format, *version, supported);
 	return rc;
 }
 
-int catacal__text_read(const char *path, size_t max_len, char **text, struct catacal_diag *diag)
+int catacal_text_read(const char *path, size_t max_len, char **text, struct catacal_diag *diag)
 {
 	size_t len;
 	int rc = catacal_file_read_all(path, max_len, text, &len, diag);
@@ -145,7 +145,7 @@ int catacal__text_read(const char *path, size_t max_len, char **text, struct cat
 
 		free(*text);
 		*text = NULL;
-		return catacal__diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte at byte %zu",
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "%s: contains a NUL byte at byte %zu",
 		                        path, at);
 	}
 	return CATACAL_OK;

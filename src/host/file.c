@@ -86,13 +86,13 @@ int catacal_file_resolve(const char *path, char **final, struct catacal_diag *di
 	char *cur, *next;
 	int depth;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!path || !*path || !final)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "write: no file name");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "write: no file name");
 	*final = NULL;
 	cur = strdup(path);
 	if (!cur)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	for (depth = 0;; depth++) {
 		struct stat st;
 		char buf[PATH_MAX];
@@ -104,21 +104,21 @@ int catacal_file_resolve(const char *path, char **final, struct catacal_diag *di
 			if (err == ENOENT)
 				break; /* a new file */
 			free(cur);
-			return catacal__diag_set(diag, CATACAL_E_IO, "%s: cannot look at it: %s", path,
+			return catacal_diag_set(diag, CATACAL_E_IO, "%s: cannot look at it: %s", path,
 			                        strerror(err));
 		}
 		if (S_ISREG(st.st_mode))
 			break;
 		if (!S_ISLNK(st.st_mode)) {
 			free(cur);
-			return catacal__diag_set(diag, CATACAL_E_IO,
+			return catacal_diag_set(diag, CATACAL_E_IO,
 			                        "%s: not a regular file (a directory, device, FIFO or "
 			                        "socket): refusing to replace it",
 			                        path);
 		}
 		if (depth == LINK_MAX_DEPTH) {
 			free(cur);
-			return catacal__diag_set(diag, CATACAL_E_IO, "%s: too many levels of symbolic links",
+			return catacal_diag_set(diag, CATACAL_E_IO, "%s: too many levels of symbolic links",
 			                        path);
 		}
 		n = readlink(cur, buf, sizeof buf - 1);
@@ -126,7 +126,7 @@ int catacal_file_resolve(const char *path, char **final, struct catacal_diag *di
 			int err = errno;
 
 			free(cur);
-			return catacal__diag_set(diag, CATACAL_E_IO, "%s: cannot read the link: %s", path,
+			return catacal_diag_set(diag, CATACAL_E_IO, "%s: cannot read the link: %s", path,
 			                        strerror(err));
 		}
 		buf[n] = '\0';
@@ -144,7 +144,7 @@ int catacal_file_resolve(const char *path, char **final, struct catacal_diag *di
 		}
 		free(cur);
 		if (!next)
-			return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 		cur = next;
 	}
 	*final = cur;
@@ -170,7 +170,7 @@ static int temp_create(const char *final, char **tmp, int *fd, struct catacal_di
 	total = dlen + 1 + blen + strlen(tail) + 1;
 	*tmp = malloc(total);
 	if (!*tmp)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", final);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", final);
 	memcpy(*tmp, final, dlen);
 	(*tmp)[dlen] = '.';
 	memcpy(*tmp + dlen + 1, base, blen);
@@ -180,7 +180,7 @@ static int temp_create(const char *final, char **tmp, int *fd, struct catacal_di
 		err = errno;
 		free(*tmp);
 		*tmp = NULL;
-		return catacal__diag_set(diag, CATACAL_E_IO, "%s: cannot create a temporary file: %s",
+		return catacal_diag_set(diag, CATACAL_E_IO, "%s: cannot create a temporary file: %s",
 		                        final, strerror(err));
 	}
 	/* mkstemp makes 0600 files; give the usual 0666 & ~umask */
@@ -196,9 +196,9 @@ int catacal_file_write_atomic(const char *path, const void *data, size_t len,
 	char *final = NULL, *tmp = NULL;
 	int fd, err, rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!path || !*path || (!data && len > 0))
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "write: no file name or no data");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "write: no file name or no data");
 	rc = catacal_file_resolve(path, &final, diag);
 	if (rc)
 		return rc;
@@ -210,19 +210,19 @@ int catacal_file_write_atomic(const char *path, const void *data, size_t len,
 	if (write_full(fd, data, len) != 0 || fsync(fd) != 0) {
 		err = errno;
 		close(fd);
-		rc = catacal__diag_set(diag, CATACAL_E_IO, "%s: write failed: %s", path,
+		rc = catacal_diag_set(diag, CATACAL_E_IO, "%s: write failed: %s", path,
 		                      strerror(err));
 		goto fail;
 	}
 	if (close(fd) != 0) {
 		err = errno;
-		rc = catacal__diag_set(diag, CATACAL_E_IO, "%s: close failed: %s", path,
+		rc = catacal_diag_set(diag, CATACAL_E_IO, "%s: close failed: %s", path,
 		                      strerror(err));
 		goto fail;
 	}
 	if (rename(tmp, final) != 0) {
 		err = errno;
-		rc = catacal__diag_set(diag, CATACAL_E_IO, "%s: rename failed: %s", path,
+		rc = catacal_diag_set(diag, CATACAL_E_IO, "%s: rename failed: %s", path,
 		                      strerror(err));
 		goto fail;
 	}
@@ -262,16 +262,16 @@ int catacal_file_clean_stale(const char *dir, int *removed, struct catacal_diag 
 	DIR *d;
 	int count = 0;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (removed)
 		*removed = 0;
 	if (!dir || !*dir)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "clean: no directory");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "clean: no directory");
 	d = opendir(dir);
 	if (!d) {
 		int err = errno;
 
-		return catacal__diag_set(diag, CATACAL_E_IO, "%s: cannot read the directory: %s", dir,
+		return catacal_diag_set(diag, CATACAL_E_IO, "%s: cannot read the directory: %s", dir,
 		                        strerror(err));
 	}
 	while ((de = readdir(d)) != NULL) {
@@ -328,19 +328,19 @@ int catacal_file_set_add(struct catacal_file_set *s, const char *target, const c
 	char *final = NULL, *dir;
 	int rc, fd, i;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!s || !target || !*target || !staging)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "output set: no file name");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "output set: no file name");
 	*staging = NULL;
 	if (s->committed)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "output set: already committed");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "output set: already committed");
 	rc = catacal_file_resolve(target, &final, diag);
 	if (rc)
 		return rc;
 	for (i = 0; i < s->n; i++)
 		if (strcmp(s->e[i].final, final) == 0) {
 			free(final);
-			return catacal__diag_set(diag, CATACAL_E_INVAL,
+			return catacal_diag_set(diag, CATACAL_E_INVAL,
 			                        "%s: given as two outputs of the same run", target);
 		}
 	/* the leftovers of killed runs in that directory go first */
@@ -358,7 +358,7 @@ int catacal_file_set_add(struct catacal_file_set *s, const char *target, const c
 
 		if (!ne) {
 			free(final);
-			return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", target);
+			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", target);
 		}
 		s->e = ne;
 		s->cap = cap;
@@ -369,7 +369,7 @@ int catacal_file_set_add(struct catacal_file_set *s, const char *target, const c
 	e->target = strdup(target);
 	if (!e->target) {
 		free(final);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", target);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", target);
 	}
 	rc = temp_create(final, &e->tmp, &fd, diag);
 	if (rc) {
@@ -404,9 +404,9 @@ int catacal_file_set_commit(struct catacal_file_set *s, struct catacal_diag *dia
 {
 	int i, rc = CATACAL_OK;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!s || s->committed)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "output set: nothing to commit");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "output set: nothing to commit");
 	/* every staged file is on disk before any target changes */
 	for (i = 0; i < s->n; i++) {
 		int fd = open(s->e[i].tmp, O_RDONLY);
@@ -416,7 +416,7 @@ int catacal_file_set_commit(struct catacal_file_set *s, struct catacal_diag *dia
 
 			if (fd >= 0)
 				close(fd);
-			return catacal__diag_set(diag, CATACAL_E_IO, "%s: cannot sync the new file: %s",
+			return catacal_diag_set(diag, CATACAL_E_IO, "%s: cannot sync the new file: %s",
 			                        s->e[i].target, strerror(err));
 		}
 		close(fd);
@@ -431,7 +431,7 @@ int catacal_file_set_commit(struct catacal_file_set *s, struct catacal_diag *dia
 			continue;
 		e->had_old = 1;
 		if (!S_ISREG(st.st_mode)) {
-			rc = catacal__diag_set(diag, CATACAL_E_IO,
+			rc = catacal_diag_set(diag, CATACAL_E_IO,
 			                      "%s: no longer a regular file: refusing to replace it",
 			                      e->target);
 			goto fail_backups;
@@ -451,7 +451,7 @@ int catacal_file_set_commit(struct catacal_file_set *s, struct catacal_diag *dia
 			if (err == EPERM || err == EXDEV || err == ENOTSUP || err == EOPNOTSUPP ||
 			    err == EMLINK)
 				continue;
-			rc = catacal__diag_set(diag, CATACAL_E_IO, "%s: cannot keep the old file: %s",
+			rc = catacal_diag_set(diag, CATACAL_E_IO, "%s: cannot keep the old file: %s",
 			                      e->target, strerror(err));
 			goto fail_backups;
 		}
@@ -460,7 +460,7 @@ int catacal_file_set_commit(struct catacal_file_set *s, struct catacal_diag *dia
 		if (rename(s->e[i].tmp, s->e[i].final) != 0) {
 			int err = errno;
 
-			rc = catacal__diag_set(diag, CATACAL_E_IO, "%s: rename failed: %s",
+			rc = catacal_diag_set(diag, CATACAL_E_IO, "%s: rename failed: %s",
 			                      s->e[i].target, strerror(err));
 			set_roll_back(s, i);
 			goto fail_backups;
@@ -512,32 +512,32 @@ int catacal_file_read_all(const char *path, size_t max_len, char **data, size_t 
 	size_t got = 0;
 	int fd, err;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!path || !data || !len)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "read: no file name");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "read: no file name");
 	*data = NULL;
 	*len = 0;
 	fd = open(path, O_RDONLY);
 	if (fd < 0) {
 		err = errno;
-		return catacal__diag_set(diag, err == ENOENT || err == EACCES ? CATACAL_E_NOENT
+		return catacal_diag_set(diag, err == ENOENT || err == EACCES ? CATACAL_E_NOENT
 		                                                             : CATACAL_E_IO,
 		                        "%s: cannot open: %s", path, strerror(err));
 	}
 	if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
 		close(fd);
-		return catacal__diag_set(diag, CATACAL_E_IO, "%s: not a regular file", path);
+		return catacal_diag_set(diag, CATACAL_E_IO, "%s: not a regular file", path);
 	}
 	if ((unsigned long long)st.st_size > (unsigned long long)max_len) {
 		close(fd);
-		return catacal__diag_set(diag, CATACAL_E_RANGE,
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
 		                        "%s: %lld bytes, more than the %zu this reader accepts", path,
 		                        (long long)st.st_size, max_len);
 	}
 	buf = malloc((size_t)st.st_size + 1);
 	if (!buf) {
 		close(fd);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
 	while (got < (size_t)st.st_size) {
 		ssize_t n = read(fd, buf + got, (size_t)st.st_size - got);
@@ -548,7 +548,7 @@ int catacal_file_read_all(const char *path, size_t max_len, char **data, size_t 
 			err = errno;
 			free(buf);
 			close(fd);
-			return catacal__diag_set(diag, CATACAL_E_IO, "%s: read failed: %s", path,
+			return catacal_diag_set(diag, CATACAL_E_IO, "%s: read failed: %s", path,
 			                        strerror(err));
 		}
 		if (n == 0)

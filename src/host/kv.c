@@ -10,7 +10,7 @@
 
 #include "host.h"
 
-int catacal__kv_bool(const struct catacal_kv *kv, int *out, struct catacal_diag *diag)
+int catacal_kv_bool(const struct catacal_kv *kv, int *out, struct catacal_diag *diag)
 {
 	static const char *const on[] = {"yes", "on", "true", "1"};
 	static const char *const off[] = {"no", "off", "false", "0"};
@@ -26,39 +26,39 @@ int catacal__kv_bool(const struct catacal_kv *kv, int *out, struct catacal_diag 
 			return CATACAL_OK;
 		}
 	}
-	return catacal__diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s = '%.40s': not yes or no",
+	return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s = '%.40s': not yes or no",
 	                        kv->name, kv->lineno, kv->key, kv->value);
 }
 
-int catacal__kv_string(const struct catacal_kv *kv, char *dst, size_t size,
+int catacal_kv_string(const struct catacal_kv *kv, char *dst, size_t size,
                       struct catacal_diag *diag)
 {
 	size_t n = strlen(kv->value);
 
 	if (n == 0)
-		return catacal__diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s: empty value", kv->name,
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s: empty value", kv->name,
 		                        kv->lineno, kv->key);
 	if (n >= size)
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s: longer than %zu characters",
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s: longer than %zu characters",
 		                        kv->name, kv->lineno, kv->key, size - 1);
 	memcpy(dst, kv->value, n + 1);
 	return CATACAL_OK;
 }
 
-int catacal__kv_double_in(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+int catacal_kv_double_in(const struct catacal_kv *kv, const struct catacal_kv_key *key,
                          double *out, struct catacal_diag *diag)
 {
 	double x;
-	int rc = catacal__kv_double(kv, &x, diag);
+	int rc = catacal_kv_double(kv, &x, diag);
 
 	if (rc)
 		return rc;
 	if (key->lo < key->hi && (x < key->lo || x > key->hi)) {
 		if (isinf(key->hi))
-			return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be >= %g%s",
+			return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be >= %g%s",
 			                        kv->name, kv->lineno, kv->key, kv->value, key->lo,
 			                        key->hint ? key->hint : "");
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be %g .. %g%s",
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%s:%d: %s = %s: must be %g .. %g%s",
 		                        kv->name, kv->lineno, kv->key, kv->value, key->lo, key->hi,
 		                        key->hint ? key->hint : "");
 	}
@@ -67,7 +67,7 @@ int catacal__kv_double_in(const struct catacal_kv *kv, const struct catacal__kv_
 }
 
 /* One line's value into its field. */
-static int set_value(const struct catacal__kv_table *t, const struct catacal__kv_key *key,
+static int set_value(const struct catacal_kv_table *t, const struct catacal_kv_key *key,
                      const struct catacal_kv *kv, void *target, void *user, int *version,
                      struct catacal_diag *diag)
 {
@@ -77,30 +77,30 @@ static int set_value(const struct catacal__kv_table *t, const struct catacal__kv
 	if (key->parse)
 		return key->parse(kv, key, target, user, diag);
 	switch (key->type) {
-	case CATACAL__KV_VERSION: return catacal__kv_version(kv, t->format, t->version, version, diag);
-	case CATACAL__KV_INT:
+	case CATACAL_KV_VERSION: return catacal_kv_version(kv, t->format, t->version, version, diag);
+	case CATACAL_KV_INT:
 		if (!(lo < hi)) {
 			lo = -2147483647.0 - 1.0;
 			hi = 2147483647.0;
 		}
-		return catacal__kv_int(kv, (int)lo, (int)hi, (int *)(void *)field, diag);
-	case CATACAL__KV_DOUBLE: return catacal__kv_double_in(kv, key, (double *)(void *)field, diag);
-	case CATACAL__KV_BOOL: return catacal__kv_bool(kv, (int *)(void *)field, diag);
-	case CATACAL__KV_STRING: return catacal__kv_string(kv, field, key->size, diag);
-	case CATACAL__KV_CUSTOM: break;
+		return catacal_kv_int(kv, (int)lo, (int)hi, (int *)(void *)field, diag);
+	case CATACAL_KV_DOUBLE: return catacal_kv_double_in(kv, key, (double *)(void *)field, diag);
+	case CATACAL_KV_BOOL: return catacal_kv_bool(kv, (int *)(void *)field, diag);
+	case CATACAL_KV_STRING: return catacal_kv_string(kv, field, key->size, diag);
+	case CATACAL_KV_CUSTOM: break;
 	}
-	return catacal__diag_set(diag, CATACAL_E_INVAL, "%s:%d: %s: the reader's table has no parser",
+	return catacal_diag_set(diag, CATACAL_E_INVAL, "%s:%d: %s: the reader's table has no parser",
 	                        kv->name, kv->lineno, kv->key);
 }
 
-int catacal__kv_first_key(const struct catacal_kv *kv, const struct catacal__kv_table *t,
+int catacal_kv_first_key(const struct catacal_kv *kv, const struct catacal_kv_table *t,
                          struct catacal_diag *diag)
 {
-	return catacal__diag_set(diag, CATACAL_E_VERSION, "%s:%d: the first key must be '%s = %d'",
+	return catacal_diag_set(diag, CATACAL_E_VERSION, "%s:%d: the first key must be '%s = %d'",
 	                        kv->name, kv->lineno, t->keys[0].name, t->version);
 }
 
-static int find(const struct catacal__kv_table *t, const char *name)
+static int find(const struct catacal_kv_table *t, const char *name)
 {
 	int k;
 
@@ -110,32 +110,32 @@ static int find(const struct catacal__kv_table *t, const char *name)
 	return -1;
 }
 
-int catacal__kv_read_table(char *text, const char *name, const struct catacal__kv_table *t,
+int catacal_kv_read_table(char *text, const char *name, const struct catacal_kv_table *t,
                           void *target, void *user, int *lines, int *version,
                           struct catacal_diag *diag)
 {
 	struct catacal_kv kv;
-	const struct catacal__kv_key *vkey = &t->keys[0];
+	const struct catacal_kv_key *vkey = &t->keys[0];
 	int rc, k, v = 0;
 
 	for (k = 0; k < t->nkeys; k++)
 		lines[k] = 0;
-	catacal__kv_begin(&kv, text, name);
-	while ((rc = catacal__kv_next(&kv, diag)) == 1) {
+	catacal_kv_begin(&kv, text, name);
+	while ((rc = catacal_kv_next(&kv, diag)) == 1) {
 		k = find(t, kv.key);
 		if (!lines[0] && k != 0 && !(t->lookup_first && k < 0))
-			return catacal__kv_first_key(&kv, t, diag);
+			return catacal_kv_first_key(&kv, t, diag);
 		if (k < 0) {
 			if (!t->other)
-				return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'",
+				return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'",
 				                        kv.name, kv.lineno, kv.key);
 			rc = t->other(&kv, target, user, diag);
 			if (rc)
 				return rc;
 			continue;
 		}
-		if (lines[k] && !(t->keys[k].flags & CATACAL__KV_REPEAT))
-			return catacal__diag_set(diag, CATACAL_E_KEY,
+		if (lines[k] && !(t->keys[k].flags & CATACAL_KV_REPEAT))
+			return catacal_diag_set(diag, CATACAL_E_KEY,
 			                        "%s:%d: '%s' given twice (first on line %d)", kv.name,
 			                        kv.lineno, kv.key, lines[k]);
 		lines[k] = kv.lineno;
@@ -146,11 +146,11 @@ int catacal__kv_read_table(char *text, const char *name, const struct catacal__k
 	if (rc < 0)
 		return rc;
 	if (!lines[0])
-		return catacal__diag_set(diag, CATACAL_E_VERSION, "%s: no '%s = %d' line", kv.name,
+		return catacal_diag_set(diag, CATACAL_E_VERSION, "%s: no '%s = %d' line", kv.name,
 		                        vkey->name, t->version);
 	for (k = 1; k < t->nkeys; k++)
-		if ((t->keys[k].flags & CATACAL__KV_REQUIRED) && !lines[k])
-			return catacal__diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", kv.name,
+		if ((t->keys[k].flags & CATACAL_KV_REQUIRED) && !lines[k])
+			return catacal_diag_set(diag, CATACAL_E_KEY, "%s: missing key '%s'", kv.name,
 			                        t->keys[k].name);
 	if (version)
 		*version = v;

@@ -45,18 +45,18 @@ struct params_text {
 };
 
 #define OFF(f) offsetof(struct params_text, f)
-#define REQ CATACAL__KV_REQUIRED
+#define REQ CATACAL_KV_REQUIRED
 /* a finite double, any / required / >= 0 (standard deviations, statistics) */
-#define D(f) .type = CATACAL__KV_DOUBLE, .offset = OFF(f)
+#define D(f) .type = CATACAL_KV_DOUBLE, .offset = OFF(f)
 #define DR(f) D(f), .flags = REQ
 #define NN(f) D(f), .lo = 0, .hi = HUGE_VAL
 
-static const struct catacal__kv_key params_keys[K_N] = {
-	[K_VERSION] = {.name = "catacal_params", .type = CATACAL__KV_VERSION},
+static const struct catacal_kv_key params_keys[K_N] = {
+	[K_VERSION] = {.name = "catacal_params", .type = CATACAL_KV_VERSION},
 	/* the image size as catacal_params_check() takes it */
-	[K_WIDTH] = {.name = "image_width", .type = CATACAL__KV_INT, .offset = OFF(p.width),
+	[K_WIDTH] = {.name = "image_width", .type = CATACAL_KV_INT, .offset = OFF(p.width),
 	             .lo = 1, .hi = CATACAL_IMAGE_MAX_DIM, .flags = REQ},
-	[K_HEIGHT] = {.name = "image_height", .type = CATACAL__KV_INT, .offset = OFF(p.height),
+	[K_HEIGHT] = {.name = "image_height", .type = CATACAL_KV_INT, .offset = OFF(p.height),
 	              .lo = 1, .hi = CATACAL_IMAGE_MAX_DIM, .flags = REQ},
 	[K_PARAM0 + CATACAL_P_U0] = {.name = "u0_px", DR(p.model.u0)},
 	[K_PARAM0 + CATACAL_P_V0] = {.name = "v0_px", DR(p.model.v0)},
@@ -78,7 +78,7 @@ static const struct catacal__kv_key params_keys[K_N] = {
 	[K_RES_MEAN] = {.name = "residual_mean_px", NN(p.residual_mean_px)},
 	[K_RES_RMS] = {.name = "residual_rms_px", NN(p.residual_rms_px)},
 	[K_RES_MAX] = {.name = "residual_max_px", NN(p.residual_max_px)},
-	[K_RES_POINTS] = {.name = "residual_points", .type = CATACAL__KV_INT,
+	[K_RES_POINTS] = {.name = "residual_points", .type = CATACAL_KV_INT,
 	                  .offset = OFF(p.residual_points), .lo = 0, .hi = 1000000000},
 	[K_TILT_X] = {.name = "tilt_x_rad", D(p.model.tilt_x)},
 	[K_TILT_Y] = {.name = "tilt_y_rad", D(p.model.tilt_y)},
@@ -110,7 +110,7 @@ static const struct catacal__kv_key params_keys[K_N] = {
 #undef REQ
 #undef OFF
 
-static const struct catacal__kv_table params_table = {
+static const struct catacal_kv_table params_table = {
 	.format = "params",
 	.version = CATACAL_PARAMS_FILE_VERSION,
 	.keys = params_keys,
@@ -189,7 +189,7 @@ static int check_groups(struct params_text *t, const int *lines, const char *nam
 	for (g = 0; g < 3; g++) {
 		whole[g] = group_complete(lines, groups[g].first, groups[g].last, &missing);
 		if (whole[g] < 0)
-			return catacal__diag_set(diag, CATACAL_E_KEY, "%s: %s but '%s' is missing", name,
+			return catacal_diag_set(diag, CATACAL_E_KEY, "%s: %s but '%s' is missing", name,
 			                        groups[g].what, params_keys[missing].name);
 	}
 	t->p.has_sd = whole[0] > 0;
@@ -225,18 +225,18 @@ static int check_model(const struct params_text *t, const int *lines, const char
 
 	if (x->has_quasi && !quasi &&
 	    (x->tilt[0] != 0.0 || x->tilt[1] != 0.0 || x->pinhole[0] != 0.0 || x->pinhole[1] != 0.0))
-		return catacal__diag_set(diag, CATACAL_E_PARAMS_QUASI,
+		return catacal_diag_set(diag, CATACAL_E_PARAMS_QUASI,
 		                        "%s:%d: %s: read it with catacal_params_read_quasi() (the "
 		                        "tools do), or export the single-viewpoint approximation "
 		                        "(catacal-calib --opencv/--kalibr)",
 		                        name, lines[K_Q_C], catacal_strerror(CATACAL_E_PARAMS_QUASI));
 	if (!(fabs(m->tilt_x) < 0.5 * M_PI) || !(fabs(m->tilt_y) < 0.5 * M_PI))
-		return catacal__diag_set(diag, CATACAL_E_MODEL_TILT, "%s:%d: %s", name,
+		return catacal_diag_set(diag, CATACAL_E_MODEL_TILT, "%s:%d: %s", name,
 		                        lines[fabs(m->tilt_x) < 0.5 * M_PI ? K_TILT_Y : K_TILT_X],
 		                        catacal_strerror(CATACAL_E_MODEL_TILT));
 	rc = catacal_model_check(m);
 	if (rc)
-		return catacal__diag_set(diag, rc, "%s:%d: %s", name, model_line(m, lines, rc),
+		return catacal_diag_set(diag, rc, "%s:%d: %s", name, model_line(m, lines, rc),
 		                        catacal_strerror(rc));
 	if (x->has_quasi) {
 		struct catacal_quasi q;
@@ -244,7 +244,7 @@ static int check_model(const struct params_text *t, const int *lines, const char
 		catacal_params_quasi_model(&t->p, x, &q);
 		rc = catacal_quasi_check(&q);
 		if (rc)
-			return catacal__diag_set(diag, rc, "%s:%d: %s (the quasi-central model)", name,
+			return catacal_diag_set(diag, rc, "%s:%d: %s (the quasi-central model)", name,
 			                        lines[K_Q_C], catacal_strerror(rc));
 	}
 	return CATACAL_OK;
@@ -261,16 +261,16 @@ static int parse(const char *text, const char *name, struct catacal_params *p,
 	char *copy;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!text || !p)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "params: no text");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "params: no text");
 	name = name ? name : "(params)";
 	copy = strdup(text);
 	if (!copy)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
 	memset(&t, 0, sizeof t);
 	t.p.model.aspect = 1.0;
-	rc = catacal__kv_read_table(copy, name, &params_table, &t, NULL, lines, NULL, diag);
+	rc = catacal_kv_read_table(copy, name, &params_table, &t, NULL, lines, NULL, diag);
 	free(copy);
 	if (rc == CATACAL_OK)
 		rc = check_groups(&t, lines, name, diag);
@@ -294,8 +294,8 @@ int catacal_params_parse_quasi(const char *text, const char *name, struct cataca
                                struct catacal_params_quasi *x, struct catacal_diag *diag)
 {
 	if (!x) {
-		catacal__diag_clear(diag);
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "params: no quasi-central output");
+		catacal_diag_clear(diag);
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "params: no quasi-central output");
 	}
 	return parse(text, name, p, x, diag);
 }
@@ -316,7 +316,7 @@ static int read_impl(const char *path, struct catacal_params *p, struct catacal_
                      struct catacal_diag *diag)
 {
 	char *text;
-	int rc = catacal__text_read(path, 1 << 20, &text, diag);
+	int rc = catacal_text_read(path, 1 << 20, &text, diag);
 
 	if (rc)
 		return rc;
@@ -334,8 +334,8 @@ int catacal_params_read_quasi(const char *path, struct catacal_params *p,
                               struct catacal_params_quasi *x, struct catacal_diag *diag)
 {
 	if (!x) {
-		catacal__diag_clear(diag);
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "params: no quasi-central output");
+		catacal_diag_clear(diag);
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "params: no quasi-central output");
 	}
 	return read_impl(path, p, x, diag);
 }
@@ -429,10 +429,10 @@ static int write_impl(const char *path, const struct catacal_params *p,
 	FILE *f;
 	int rc, i;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	rc = catacal_params_check(p);
 	if (rc)
-		return catacal__diag_set(diag, rc, "%s: refusing to write invalid parameters: %s",
+		return catacal_diag_set(diag, rc, "%s: refusing to write invalid parameters: %s",
 		                        path ? path : "(null)", catacal_strerror(rc));
 	if (x && x->has_quasi) {
 		struct catacal_quasi q;
@@ -445,19 +445,19 @@ static int write_impl(const char *path, const struct catacal_params *p,
 			if (!isfinite(nn[i]) || nn[i] < 0.0)
 				rc = CATACAL_E_RANGE;
 		if (rc)
-			return catacal__diag_set(diag, rc,
+			return catacal_diag_set(diag, rc,
 			                        "%s: refusing to write an invalid quasi-central model: %s",
 			                        path ? path : "(null)", catacal_strerror(rc));
 	}
 	f = open_memstream(&buf, &len);
 	if (!f)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	rc = catacal__params_format(f, p);
 	if (rc == CATACAL_OK && x && x->has_quasi)
 		rc = format_quasi(f, x);
 	if (fclose(f) != 0 || !buf || rc) {
 		free(buf);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
 	rc = catacal_file_write_atomic(path, buf, len, diag);
 	free(buf);
