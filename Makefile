@@ -559,9 +559,10 @@ deps:
 deps-test:
 	$(call apt_install,$(DEPS_PKGS) $(TEST_DEPS_PKGS))
 
-# the firmware layer and its header (catacal/gpio.h) stay private: the tools about GPIO
-# link them statically
-INSTALL_HDRS := $(filter-out include/catacal/gpio.h,$(wildcard include/catacal/*.h))
+# the firmware layer and its headers (catacal/gpio.h, robotd.h, robotd_install.h) stay
+# private: the tools about GPIO link them statically
+INSTALL_HDRS := $(filter-out $(addprefix include/catacal/,gpio.h robotd.h robotd_install.h),\
+                $(wildcard include/catacal/*.h))
 # the daemon's unit and example configuration (with the installed paths; the configuration
 # in SYSCONFDIR is installed only if none is there, and uninstalled only if unedited), the
 # pattern file, the documentation

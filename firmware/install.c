@@ -15,7 +15,7 @@
 
 #include "catacal/file.h"
 #include "catacal/text.h"
-#include "install.h"
+#include "catacal/robotd_install.h"
 
 #define CURRENT	     "current"
 #define CURRENT_TMP  ".current.tmp"

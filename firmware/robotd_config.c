@@ -10,10 +10,14 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "catacal/file.h"
 #include "catacal/text.h"
-#include "robotd.h"
+#include "catacal/robotd.h"
+
+/* The largest configuration file read. */
+#define CONFIG_MAX_BYTES (1u << 20)
 
 static void defaults(struct robotd_config *c)
 {
@@ -575,25 +579,74 @@ out:
 	return rc;
 }
 
+/* All of stdin (at most @p max_len bytes, no NUL byte) as a NUL-terminated text. */
+static int read_stdin(size_t max_len, char **text, struct catacal_diag *diag)
+{
+	size_t len = 0, cap = 4096, n;
+	char *buf = malloc(cap), *more;
+
+	*text = NULL;
+	if (!buf)
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "stdin: out of memory");
+	while ((n = fread(buf + len, 1, cap - 1 - len, stdin)) > 0) {
+		len += n;
+		if (len > max_len) {
+			free(buf);
+			return catacal_diag_set(diag, CATACAL_E_RANGE, "stdin: larger than %zu bytes",
+						max_len);
+		}
+		if (len == cap - 1) {
+			more = realloc(buf, 2 * cap);
+			if (!more) {
+				free(buf);
+				return catacal_diag_set(diag, CATACAL_E_NOMEM, "stdin: out of memory");
+			}
+			buf = more;
+			cap *= 2;
+		}
+	}
+	if (ferror(stdin)) {
+		free(buf);
+		return catacal_diag_set(diag, CATACAL_E_IO, "stdin: read failed");
+	}
+	buf[len] = '\0';
+	if (strlen(buf) != len) {
+		n = strlen(buf);
+		free(buf);
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "stdin: contains a NUL byte at byte %zu",
+					n);
+	}
+	*text = buf;
+	return CATACAL_OK;
+}
+
 int robotd_config_read(const char *path, struct robotd_config *c, struct catacal_diag *diag)
 {
 	char base[ROBOTD_PATH_MAX], *slash;
 	char *text;
-	int rc;
+	int rc, std = strcmp(path, "-") == 0;
 
 	catacal_diag_clear(diag);
-	rc = catacal_text_read(path, 1 << 20, &text, diag);
+	rc = std ? read_stdin(CONFIG_MAX_BYTES, &text, diag)
+		 : catacal_text_read(path, CONFIG_MAX_BYTES, &text, diag);
 	if (rc)
 		return rc;
-	snprintf(base, sizeof base, "%s", path);
-	slash = strrchr(base, '/');
-	if (slash == base)
-		base[1] = '\0';
-	else if (slash)
-		*slash = '\0';
-	else
-		strcpy(base, ".");
-	rc = robotd_config_parse(text, path, base, c, diag);
+	/* relative paths: against the file's folder; for stdin, the current directory (as an
+	 * absolute path, so that the paths stay right if the daemon changes directory) */
+	if (std) {
+		if (!getcwd(base, sizeof base))
+			strcpy(base, ".");
+	} else {
+		snprintf(base, sizeof base, "%s", path);
+		slash = strrchr(base, '/');
+		if (slash == base)
+			base[1] = '\0';
+		else if (slash)
+			*slash = '\0';
+		else
+			strcpy(base, ".");
+	}
+	rc = robotd_config_parse(text, std ? "stdin" : path, base, c, diag);
 	free(text);
 	return rc;
 }

@@ -11,7 +11,7 @@
 #include <time.h>
 
 #include "host.h"
-#include "robotd.h"
+#include "catacal/robotd.h"
 
 #define DEG	       (180.0 / 3.14159265358979323846)
 #define LOCK_WAIT_MS   5000

@@ -17,7 +17,7 @@
 #include <time.h>
 
 #include "gpio_io.h"
-#include "robotd.h"
+#include "catacal/robotd.h"
 
 /* ---- the real clock -------------------------------------------------------------------------- */
 

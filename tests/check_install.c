@@ -14,7 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "../firmware/install.h"
+#include "catacal/robotd_install.h"
 #include "catacal/file.h"
 #include "testutil.h"
 

@@ -18,7 +18,7 @@
 #include <unistd.h>
 
 #include "../firmware/gpio_io.h"
-#include "../firmware/robotd.h"
+#include "catacal/robotd.h"
 #include "testutil.h"
 
 #define PATTERN TOP "/data/paper.pattern"
@@ -46,7 +46,7 @@ START_TEST(t_config_bad_bool)
 	static const char text[] = "catacal_robotd = 1\npattern = paper.pattern\n"
 				   "install_dir = /tmp\npaper_only = junk\n";
 	static const char prog[] =
-	    "#include <stdio.h>\n#include \"catacal.h\"\n#include \"../firmware/robotd.h\"\n"
+	    "#include <stdio.h>\n#include \"catacal.h\"\n#include \"catacal/robotd.h\"\n"
 	    "static struct robotd_config c;\n"
 	    "int main(void)\n{\n\tstruct catacal_diag d;\n"
 	    "\tint rc = robotd_config_parse(\"catacal_robotd = 1\\npattern = paper.pattern\\n"
@@ -67,7 +67,7 @@ START_TEST(t_config_bad_bool)
 	tu_write_file(tu_tmp("d11.c"), prog, sizeof prog - 1);
 	rc = tu_run(&out,
 		    "cd '%s' && cc -std=c99 -O2 %s -ftrivial-auto-var-init=pattern "
-		    "-D_POSIX_C_SOURCE=200809L -Iinclude -Ifirmware "
+		    "-D_POSIX_C_SOURCE=200809L -Iinclude "
 		    "'%s' firmware/robotd_config.c -o '%s' '%s/libcatacal-firmware.a' "
 		    "'%s/libcatacal-tools.a' '%s/libcatacal.a' -lnlopt -lv4l2 -lv4lconvert "
 		    "$(pkg-config --libs libpng libjpeg 2>/dev/null) -lgpiod -lm -pthread && '%s'",
@@ -1153,6 +1153,40 @@ START_TEST(t_tool_once)
 }
 END_TEST
 
+/* -c -: the configuration from stdin, its relative paths from the current directory; the
+ * same summary as from the file but for its name, and its errors named "stdin". */
+START_TEST(t_tool_stdin_config)
+{
+	static const char conf[] = "catacal_robotd = 1\npattern = paper.pattern\n"
+				   "install_dir = inst\ndevice = /dev/video9\nview.pano = pano\n";
+	char *a, *b;
+	int rc;
+
+	ck_assert_int_eq(tu_run(NULL, "mkdir -p '%s' && cp '%s' '%s'", tu_tmp("stdin"), PATTERN,
+				tu_tmp("stdin/paper.pattern")),
+			 0);
+	tu_write_file(tu_tmp("stdin/robotd.conf"), conf, sizeof conf - 1);
+	rc = tu_run(&a, "cd '%s' && '%s' -c - --check-config < robotd.conf", tu_tmp("stdin"),
+		    ROBOTD);
+	ck_assert_msg(rc == 0 && strncmp(a, "config stdin\n", 13) == 0, "%d: %s", rc, a);
+	rc = tu_run(&b, "cd / && '%s' -c '%s' --check-config", ROBOTD, tu_tmp("stdin/robotd.conf"));
+	ck_assert_msg(rc == 0 && strchr(a, '\n') && strchr(b, '\n'), "%d: %s", rc, b);
+	ck_assert_str_eq(strchr(a, '\n'), strchr(b, '\n'));
+	free(a);
+	free(b);
+	/* from elsewhere, the relative pattern is not found: read from the current directory */
+	rc = tu_run(&a, "cd / && '%s' -c - --check-config < '%s'", ROBOTD,
+		    tu_tmp("stdin/robotd.conf"));
+	ck_assert_msg(rc == 1 && strstr(a, "/paper.pattern"), "%d: %s", rc, a);
+	free(a);
+	rc = tu_run(&a, "printf 'catacal_robotd = 1\\nskip = many\\n' | '%s' -c - --check-config",
+		    ROBOTD);
+	ck_assert_msg(rc == 1 && strstr(a, "stdin:2: skip = 'many': not an integer"), "%d: %s", rc,
+		      a);
+	free(a);
+}
+END_TEST
+
 /* Read the log until it holds @p what (at most 20 s). */
 static int wait_log(const char *path, const char *what, int nth)
 {
@@ -1280,6 +1314,7 @@ Suite *catacal_suite_robotd(void)
 	tcase_add_test(tc, t_config_example);
 	tcase_add_test(tc, t_config_keys);
 	tcase_add_test(tc, t_config_bad);
+	tcase_add_test(tc, t_tool_stdin_config);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("config_bool", 60);
 	tcase_add_test(tc, t_config_bad_bool);

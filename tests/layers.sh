@@ -44,7 +44,7 @@ trap 'rm -rf "$tmp"' EXIT HUP INT TERM
 # The public headers of the core: those the freestanding core may include; every other
 # public header belongs to the host, gpio.h to the firmware.
 CORE_HEADERS="common.h image.h model.h pattern.h rng.h solve.h detect.h lut.h quasi.h button.h planar.h average.h"
-FIRMWARE_HEADERS="gpio.h"
+FIRMWARE_HEADERS="gpio.h robotd.h robotd_install.h"
 # The C headers a freestanding core may include (C99 4p6), and the compilers' intrinsics.
 CORE_SYSTEM="float.h iso646.h limits.h stdarg.h stdbool.h stddef.h stdint.h math.h string.h
 arm_neon.h immintrin.h cpuid.h"

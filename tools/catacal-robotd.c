@@ -1,7 +1,8 @@
 /*
  * catacal-robotd: the onboard daemon. A click of the robot's button captures the pattern,
  * calibrates and installs the calibration with its unwarp tables; a long press goes back
- * to the previous set; an LED says what it does. The logic is in firmware/robotd*.c.
+ * to the previous set; an LED says what it does. The logic is in firmware/robotd*.c, its
+ * API in catacal/robotd.h.
  */
 #include <getopt.h>
 #include <signal.h>
@@ -10,7 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "../firmware/robotd.h"
+#include "catacal/robotd.h"
 #include "tool.h"
 
 static struct robotd_flags flags;
@@ -31,7 +32,8 @@ static void usage(void)
 	       "The robot's calibration daemon: a click of the button captures the pattern,\n"
 	       "calibrates and installs the calibration and its unwarp tables; a long press\n"
 	       "goes back to the previous calibration; the LED shows what it does.\n\n"
-	       "  -c, --config FILE  configuration (default %s)\n"
+	       "  -c, --config FILE  configuration (default %s; '-': stdin, relative paths\n"
+	       "                     in it then from the current directory)\n"
 	       "      --once         calibrate once now, without the button, and exit\n"
 	       "                     (exit status 0: installed, 1: failed)\n"
 	       "      --revert       go back to the previous calibration now, and exit\n"
@@ -178,67 +180,56 @@ static int json_status(const struct robotd_config *c, const char *path)
 	return EXIT_SUCCESS;
 }
 
-int main(int argc, char **argv)
-{
-	enum { O_ONCE = 256, O_REVERT, O_STATUS, O_CHECK, O_NOGPIO, O_DRY };
-	static const struct option opts[] = {
-	    {"config", required_argument, NULL, 'c'},	  {"once", no_argument, NULL, O_ONCE},
-	    {"revert", no_argument, NULL, O_REVERT},	  {"status", no_argument, NULL, O_STATUS},
-	    {"check-config", no_argument, NULL, O_CHECK}, {"no-gpio", no_argument, NULL, O_NOGPIO},
-	    {"dry-run", no_argument, NULL, O_DRY},	  {"help", no_argument, NULL, 'h'},
-	    {"version", no_argument, NULL, 'V'},	  {"json", required_argument, NULL, 'j'},
-	    {NULL, 0, NULL, 0},
-	};
-	static struct robotd_config cfg; /* a few kB: off the stack */
-	const char *config = ROBOTD_DEFAULT_CONFIG, *json = NULL;
-	struct robotd_log log = {stderr, 0};
-	struct robotd_job_options jo;
-	struct robotd_loop loop;
-	struct robotd_worker *worker;
-	struct catacal_diag diag;
-	struct sigaction sa;
-	int ch, once = 0, status = 0, check = 0, no_gpio = 0, dry = 0, rc, installed;
+enum { O_ONCE = 256, O_REVERT, O_STATUS, O_CHECK, O_NOGPIO, O_DRY };
+static const struct option opts[] = {
+    {"config", required_argument, NULL, 'c'},	  {"once", no_argument, NULL, O_ONCE},
+    {"revert", no_argument, NULL, O_REVERT},	  {"status", no_argument, NULL, O_STATUS},
+    {"check-config", no_argument, NULL, O_CHECK}, {"no-gpio", no_argument, NULL, O_NOGPIO},
+    {"dry-run", no_argument, NULL, O_DRY},	  {"help", no_argument, NULL, 'h'},
+    {"version", no_argument, NULL, 'V'},	  {"json", required_argument, NULL, 'j'},
+    {NULL, 0, NULL, 0},
+};
 
-	tool_init(argv[0]);
-	tool_json_prescan(argc, argv, "catacal_robotd", 1);
-	tool_json_stage("usage");
+/* What the command line asks for. */
+struct args {
+	const char *config, *json;
+	int once; /* 0, ROBOTD_JOB_CALIBRATE or ROBOTD_JOB_REVERT */
+	int status, check, no_gpio, dry;
+};
+
+static void parse_args(int argc, char **argv, struct args *a)
+{
+	int ch;
+
+	memset(a, 0, sizeof *a);
+	a->config = ROBOTD_DEFAULT_CONFIG;
 	while ((ch = getopt_long(argc, argv, "c:j:hV", opts, NULL)) != -1) {
 		switch (ch) {
-		case 'c': config = optarg; break;
-		case 'j': json = optarg; break;
-		case O_ONCE: once = ROBOTD_JOB_CALIBRATE; break;
-		case O_REVERT: once = ROBOTD_JOB_REVERT; break;
-		case O_STATUS: status = 1; break;
-		case O_CHECK: check = 1; break;
-		case O_NOGPIO: no_gpio = 1; break;
-		case O_DRY: dry = 1; break;
-		case 'h': usage(); return EXIT_SUCCESS;
+		case 'c': a->config = optarg; break;
+		case 'j': a->json = optarg; break;
+		case O_ONCE: a->once = ROBOTD_JOB_CALIBRATE; break;
+		case O_REVERT: a->once = ROBOTD_JOB_REVERT; break;
+		case O_STATUS: a->status = 1; break;
+		case O_CHECK: a->check = 1; break;
+		case O_NOGPIO: a->no_gpio = 1; break;
+		case O_DRY: a->dry = 1; break;
+		case 'h': usage(); exit(EXIT_SUCCESS);
 		case 'V': tool_version();
 		default: tool_die("a bad option (try --help)");
 		}
 	}
 	if (optind < argc)
 		tool_die("unexpected argument '%s' (try --help)", argv[optind]);
-	if ((once != 0) + status + check > 1)
+	if ((a->once != 0) + a->status + a->check > 1)
 		tool_die("--once, --revert, --status and --check-config do not go together");
-	if (json && !status)
+	if (a->json && !a->status)
 		tool_die("-j/--json goes with --status");
-	log.journal = getenv("JOURNAL_STREAM") != NULL;
+}
 
-	tool_json_stage("config");
-	if ((rc = robotd_config_read(config, &cfg, &diag)))
-		tool_json_code(rc), tool_die("%s", diag.msg);
-	if (check) {
-		print_summary(&cfg);
-		return EXIT_SUCCESS;
-	}
-	tool_json_stage("status");
-	if (status)
-		return json ? json_status(&cfg, json) : print_status(&cfg);
-	if (!once && !no_gpio && !robotd_config_has_gpio(&cfg))
-		tool_die("%s: no button_line or led_line: wire them and name them, or run with "
-			 "--no-gpio (then SIGUSR1 calibrates)",
-			 config);
+/* SIGTERM, SIGINT stop; SIGUSR1 calibrates, SIGUSR2 reverts (on_signal()). */
+static void catch_signals(void)
+{
+	struct sigaction sa;
 
 	memset(&sa, 0, sizeof sa);
 	sa.sa_handler = on_signal; /* no SA_RESTART: a signal ends the loop's nap */
@@ -247,52 +238,75 @@ int main(int argc, char **argv)
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGUSR1, &sa, NULL);
 	sigaction(SIGUSR2, &sa, NULL);
+}
 
+/* The button and the LED into @p loop (NULL: none); -1 if the daemon cannot go on. */
+static int open_gpio(const struct robotd_config *cfg, const struct args *a,
+                     struct robotd_log *log, struct robotd_loop *loop)
+{
+	struct catacal_gpio_options go;
+	struct catacal_diag diag;
+
+	loop->gpio = NULL;
+	if (a->no_gpio || !robotd_config_has_gpio(cfg)) {
+		if (!a->once)
+			robotd_log(log, ROBOTD_INFO,
+				   "no GPIO: SIGUSR1 calibrates, SIGUSR2 reverts (kill "
+				   "-USR1 %ld)",
+				   (long)getpid());
+		return 0;
+	}
+	robotd_config_gpio(cfg, &go);
+	if (catacal_gpio_open(&go, &loop->gpio, &diag)) {
+		if (!a->once) {
+			robotd_log(log, ROBOTD_ERR, "%s (or run with --no-gpio)", diag.msg);
+			return -1;
+		}
+		/* e.g. the running service holds the lines: the job does not need them */
+		robotd_log(log, ROBOTD_WARNING, "%s: going on without the LED", diag.msg);
+		loop->gpio = NULL;
+		return 0;
+	}
+	robotd_log(log, ROBOTD_INFO, "gpio: button %s:%d (%s), LED %s:%d; libgpiod %s",
+		   cfg->button_chip, cfg->gpio.button_line,
+		   catacal_gpio_has_events(loop->gpio) ? "edge events" : "sampled", cfg->led_chip,
+		   cfg->gpio.led_line, catacal_gpio_library(NULL));
+	return 0;
+}
+
+/* The daemon (or the one job of --once / --revert): startup, then the loop until a
+ * signal stops it. */
+static int run(const struct robotd_config *cfg, const struct args *a, struct robotd_log *log)
+{
+	struct robotd_job_options jo;
+	struct robotd_loop loop;
+	struct robotd_worker *worker;
+	int rc, installed;
+
+	catch_signals();
 	memset(&jo, 0, sizeof jo);
-	jo.log = &log;
-	jo.dry_run = dry;
+	jo.log = log;
+	jo.dry_run = a->dry;
 	jo.flags = &flags;
-	robotd_log(&log, ROBOTD_NOTICE, "%s %s: config %s, camera %s%s, install %s, %d view%s%s",
-		   tool_name(), CATACAL_VERSION_STRING, config, cfg.file_source ? "file:" : "",
-		   cfg.device, cfg.install_dir, cfg.nviews, cfg.nviews == 1 ? "" : "s",
-		   dry ? " (dry run)" : "");
-	installed = robotd_startup(&cfg, &jo);
+	robotd_log(log, ROBOTD_NOTICE, "%s %s: config %s, camera %s%s, install %s, %d view%s%s",
+		   tool_name(), CATACAL_VERSION_STRING, cfg->path, cfg->file_source ? "file:" : "",
+		   cfg->device, cfg->install_dir, cfg->nviews, cfg->nviews == 1 ? "" : "s",
+		   a->dry ? " (dry run)" : "");
+	installed = robotd_startup(cfg, &jo);
 	if (installed < 0)
 		return EXIT_FAILURE;
 
 	memset(&loop, 0, sizeof loop);
-	loop.cfg = &cfg;
-	loop.log = &log;
+	loop.cfg = cfg;
+	loop.log = log;
 	loop.clock = robotd_clock_real();
 	loop.flags = &flags;
 	loop.installed = installed;
-	loop.once = once;
+	loop.once = a->once;
 	loop.tick_ms = 100;
-	if (!no_gpio && robotd_config_has_gpio(&cfg)) {
-		struct catacal_gpio_options go;
-
-		robotd_config_gpio(&cfg, &go);
-		if (catacal_gpio_open(&go, &loop.gpio, &diag)) {
-			if (!once) {
-				robotd_log(&log, ROBOTD_ERR, "%s (or run with --no-gpio)", diag.msg);
-				return EXIT_FAILURE;
-			}
-			/* e.g. the running service holds the lines: the job does not need them */
-			robotd_log(&log, ROBOTD_WARNING, "%s: going on without the LED", diag.msg);
-			loop.gpio = NULL;
-		} else {
-			robotd_log(&log, ROBOTD_INFO, "gpio: button %s:%d (%s), LED %s:%d; libgpiod %s",
-				   cfg.button_chip, cfg.gpio.button_line,
-				   catacal_gpio_has_events(loop.gpio) ? "edge events" : "sampled",
-				   cfg.led_chip, cfg.gpio.led_line, catacal_gpio_library(NULL));
-		}
-	} else if (!once) {
-		robotd_log(&log, ROBOTD_INFO,
-			   "no GPIO: SIGUSR1 calibrates, SIGUSR2 reverts (kill "
-			   "-USR1 %ld)",
-			   (long)getpid());
-	}
-	worker = robotd_worker_new(&cfg, &jo);
+	if (open_gpio(cfg, a, log, &loop))
+		return EXIT_FAILURE;
+	worker = robotd_worker_new(cfg, &jo);
 	if (!worker) {
 		catacal_gpio_close(loop.gpio);
 		tool_die("out of memory");
@@ -301,7 +315,38 @@ int main(int argc, char **argv)
 	rc = robotd_loop_run(&loop);
 	robotd_worker_free(worker);
 	catacal_gpio_close(loop.gpio); /* the LED off, the lines released */
-	if (!once)
-		robotd_log(&log, ROBOTD_NOTICE, "%s", rc < 0 ? "stopped: GPIO failure" : "stopped");
+	if (!a->once)
+		robotd_log(log, ROBOTD_NOTICE, "%s", rc < 0 ? "stopped: GPIO failure" : "stopped");
 	return rc == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+}
+
+int main(int argc, char **argv)
+{
+	static struct robotd_config cfg; /* a few kB: off the stack */
+	struct robotd_log log = {stderr, 0};
+	struct catacal_diag diag;
+	struct args a;
+	int rc;
+
+	tool_init(argv[0]);
+	tool_json_prescan(argc, argv, "catacal_robotd", 1);
+	tool_json_stage("usage");
+	parse_args(argc, argv, &a);
+	log.journal = getenv("JOURNAL_STREAM") != NULL;
+
+	tool_json_stage("config");
+	if ((rc = robotd_config_read(a.config, &cfg, &diag)))
+		tool_json_code(rc), tool_die("%s", diag.msg);
+	if (a.check) {
+		print_summary(&cfg);
+		return EXIT_SUCCESS;
+	}
+	tool_json_stage("status");
+	if (a.status)
+		return a.json ? json_status(&cfg, a.json) : print_status(&cfg);
+	if (!a.once && !a.no_gpio && !robotd_config_has_gpio(&cfg))
+		tool_die("%s: no button_line or led_line: wire them and name them, or run with "
+			 "--no-gpio (then SIGUSR1 calibrates)",
+			 cfg.path);
+	return run(&cfg, &a, &log);
 }

@@ -55,10 +55,12 @@ CATACAL_API void catacal_diag_clear(struct catacal_diag *diag);
 /**
  * Read a whole text file of at most @p max_len bytes for a parser: like
  * catacal_file_read_all(), NUL-terminated, and a NUL byte inside is CATACAL_E_PARSE.
- * @param path  "-" is not stdin here (the callers resolve it)
- * @param text  set to the malloc'ed text on success (free() it), NULL otherwise
- * @return CATACAL_OK, CATACAL_E_NOENT, CATACAL_E_IO, CATACAL_E_RANGE (larger than
- *         @p max_len), CATACAL_E_PARSE or CATACAL_E_NOMEM, with a message naming @p path
+ * @param path  a regular file ("-" is a file named "-": the callers that take stdin
+ *              read it themselves)
+ * @param text  set to the malloc'ed text on success (free() it)
+ * @return CATACAL_OK, or CATACAL_E_INVAL, CATACAL_E_NOENT, CATACAL_E_IO, CATACAL_E_RANGE
+ *         (larger than @p max_len), CATACAL_E_NOMEM or CATACAL_E_PARSE (a NUL byte), with a
+ *         message naming @p path
  */
 CATACAL_API int catacal_text_read(const char *path, size_t max_len, char **text,
                                   struct catacal_diag *diag);

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../../firmware/robotd.h"
+#include "catacal/robotd.h"
 #include "fuzz.h"
 
 /* data/paper.pattern's values */

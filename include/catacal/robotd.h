@@ -1,9 +1,12 @@
 /*
- * Internal to the firmware layer: catacal-robotd, the onboard daemon. A push button and
- * an LED on the robot computer; a click captures the pattern, calibrates, checks the
- * result and installs the calibration with its unwarp tables (install.h); a long press
- * goes back to the previous set. tools/catacal-robotd.c is its command line; the logic
- * lives here so that tests can drive it (firmware/README.md for the robot builder).
+ * catacal-robotd, the onboard daemon, as a library of the firmware layer
+ * (libcatacal-firmware.a, not installed): like gpio.h, a public header of that layer, for
+ * the tool above it and the tests, so that nothing reaches into firmware/ by path. A push
+ * button and an LED on the robot computer; a click captures the pattern, calibrates,
+ * checks the result and installs the calibration with its unwarp tables
+ * (robotd_install.h); a long press goes back to the previous set. tools/catacal-robotd.c
+ * is its command line; the logic lives in firmware/ so that tests can drive it
+ * (firmware/README.md for the robot builder).
  *
  *   robotd_config.c  the configuration file
  *   robotd_job.c     one calibration or revert, stage by stage; the log
@@ -17,10 +20,10 @@
 #include <stdio.h>
 
 #include "catacal.h"
-#include "catacal/chain.h"
-#include "catacal/gpio.h"
-#include "catacal/grab.h"
-#include "install.h"
+#include "chain.h"
+#include "gpio.h"
+#include "grab.h"
+#include "robotd_install.h"
 
 /* ---- configuration ----------------------------------------------------------------------- */
 
@@ -93,7 +96,9 @@ struct robotd_config {
 int robotd_config_parse(const char *text, const char *name, const char *base_dir,
 			struct robotd_config *c, struct catacal_diag *diag);
 
-/** Read and parse a configuration file. */
+/** Read and parse a configuration file of at most 1 MiB: relative paths in it against its
+ *  folder; @p path "-" reads stdin (named "stdin" in messages, relative paths against the
+ *  current directory). */
 int robotd_config_read(const char *path, struct robotd_config *c, struct catacal_diag *diag);
 
 /** The GPIO options of @p c, chips included (valid while @p c is). */

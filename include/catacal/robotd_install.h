@@ -1,6 +1,6 @@
 /*
- * Internal to the firmware layer: the install directory of catacal-robotd, where a robot
- * finds its calibration and its unwarp tables.
+ * The firmware layer (like robotd.h: libcatacal-firmware.a, not installed): the install
+ * directory of catacal-robotd, where a robot finds its calibration and its unwarp tables.
  *
  *     INSTALL_DIR/
  *       current -> gen-000007     the set in use: a symlink, replaced by rename(2)
@@ -35,7 +35,7 @@
 
 #include <stdint.h>
 
-#include "catacal/common.h"
+#include "common.h"
 
 /** Version of the manifest format. */
 #define INSTALL_MANIFEST_VERSION 1
