@@ -622,25 +622,14 @@ int install_commit_steps(int n)
 		}                                                                                  \
 	} while (0)
 
-int install_commit(const char *dir, const struct install_item *items, int n, int steps,
-		   struct install_gen *out, struct catacal_diag *diag)
+/* The items of a new set: a valid name and a writer each, no name twice. */
+static int check_items(const struct install_item *items, int n, struct catacal_diag *diag)
 {
-	char cur[INSTALL_NAME_MAX] = "", gdir[PATH_MAX], path[PATH_MAX];
-	struct install_gen g;
-	struct tm tm;
-	time_t now;
-	int rc, i, j, done = 0, made = 0;
+	int i, j;
 
-	catacal_diag_clear(diag);
-	if (!dir || (n > 0 && !items) || n < 0 || n > INSTALL_MAX_FILES)
-		return catacal_diag_set(diag, CATACAL_E_INVAL,
-					"install: bad arguments (%d files, at "
-					"most %d)",
-					n, INSTALL_MAX_FILES);
 	for (i = 0; i < n; i++) {
 		if (!items[i].name || !valid_file_name(items[i].name) || !items[i].write)
-			return catacal_diag_set(diag, CATACAL_E_INVAL,
-						"install: bad file name '%s'",
+			return catacal_diag_set(diag, CATACAL_E_INVAL, "install: bad file name '%s'",
 						items[i].name ? items[i].name : "(null)");
 		for (j = 0; j < i; j++)
 			if (strcmp(items[i].name, items[j].name) == 0)
@@ -648,18 +637,69 @@ int install_commit(const char *dir, const struct install_item *items, int n, int
 							"install: file name '%s' given twice",
 							items[i].name);
 	}
-	memset(&g, 0, sizeof g);
+	return CATACAL_OK;
+}
+
+/* The new generation's name, number, previous generation (the current one) and time. */
+static int plan_gen(const char *dir, struct install_gen *g, struct catacal_diag *diag)
+{
+	char cur[INSTALL_NAME_MAX] = "";
+	struct tm tm;
+	time_t now;
+	int rc;
+
+	memset(g, 0, sizeof *g);
 	rc = read_current_name(dir, cur, sizeof cur, diag);
 	if (rc < 0)
 		return rc;
-	rc = next_number(dir, &g.number, diag);
+	rc = next_number(dir, &g->number, diag);
 	if (rc)
 		return rc;
-	snprintf(g.name, sizeof g.name, GEN_PREFIX "%06ld", g.number);
-	snprintf(g.previous, sizeof g.previous, "%s", cur);
+	snprintf(g->name, sizeof g->name, GEN_PREFIX "%06ld", g->number);
+	snprintf(g->previous, sizeof g->previous, "%s", cur);
 	now = time(NULL);
 	gmtime_r(&now, &tm);
-	strftime(g.created, sizeof g.created, "%Y-%m-%dT%H:%M:%SZ", &tm);
+	strftime(g->created, sizeof g->created, "%Y-%m-%dT%H:%M:%SZ", &tm);
+	return CATACAL_OK;
+}
+
+/* The manifest's entries of the @p n files in @p gdir, from the files as they are on disk. */
+static int list_files(const char *gdir, const struct install_item *items, int n,
+		      struct install_gen *g, struct catacal_diag *diag)
+{
+	char path[PATH_MAX];
+	int i, rc;
+
+	for (i = 0; i < n; i++) {
+		snprintf(g->files[i].name, sizeof g->files[i].name, "%s", items[i].name);
+		if (join(path, sizeof path, gdir, items[i].name, diag))
+			return CATACAL_E_INVAL;
+		rc = file_hash(path, &g->files[i].size, &g->files[i].hash, diag);
+		if (rc)
+			return rc;
+	}
+	g->nfiles = n;
+	return CATACAL_OK;
+}
+
+int install_commit(const char *dir, const struct install_item *items, int n, int steps,
+		   struct install_gen *out, struct catacal_diag *diag)
+{
+	char gdir[PATH_MAX], path[PATH_MAX];
+	struct install_gen g;
+	int rc, i, done = 0, made = 0;
+
+	catacal_diag_clear(diag);
+	if (!dir || (n > 0 && !items) || n < 0 || n > INSTALL_MAX_FILES)
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
+					"install: bad arguments (%d files, at "
+					"most %d)",
+					n, INSTALL_MAX_FILES);
+	rc = check_items(items, n, diag);
+	if (rc == CATACAL_OK)
+		rc = plan_gen(dir, &g, diag);
+	if (rc)
+		return rc;
 	if (join(gdir, sizeof gdir, dir, g.name, diag))
 		return CATACAL_E_INVAL;
 
@@ -683,17 +723,9 @@ int install_commit(const char *dir, const struct install_item *items, int n, int
 	}
 
 	/* n + 2: the manifest, from the files as they are on disk */
-	for (i = 0; i < n; i++) {
-		snprintf(g.files[i].name, sizeof g.files[i].name, "%s", items[i].name);
-		if (join(path, sizeof path, gdir, items[i].name, diag)) {
-			rc = CATACAL_E_INVAL;
-			goto fail;
-		}
-		rc = file_hash(path, &g.files[i].size, &g.files[i].hash, diag);
-		if (rc)
-			goto fail;
-	}
-	g.nfiles = n;
+	rc = list_files(gdir, items, n, &g, diag);
+	if (rc)
+		goto fail;
 	rc = write_manifest(dir, &g, diag);
 	if (rc)
 		goto fail;
