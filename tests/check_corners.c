@@ -537,6 +537,26 @@ START_TEST(t_corners_tool)
 	            BUILD_DIR, b, out);
 	ck_assert_msg(rc == 4, "exit %d: %s", rc, text);
 	free(text);
+	/* JSON: one document on stdout, no text; not found: ok false, status 4, each image */
+	rc = tu_run(&text, "{ '%s'/bin/catacal-corners --board 6x7 --square 30 -j - '%s' '%s' "
+	            "2>/dev/null; }", BUILD_DIR, a, b);
+	ck_assert_msg(rc == 0 && text[0] == '{' && strstr(text, "\"catacal_corners\": 1,") &&
+	                      strstr(text, "\"ok\": true") && strstr(text, "\"found\": 1,") &&
+	                      strstr(text, "\"found\": false, \"code\": -281") &&
+	                      strcmp(text + strlen(text) - 2, "}\n") == 0,
+	              "exit %d: %s", rc, text);
+	free(text);
+	rc = tu_run(&text, "{ '%s'/bin/catacal-corners --board 6x7 --square 30 -j - '%s' "
+	            "2>/dev/null; }", BUILD_DIR, b);
+	ck_assert_msg(rc == 4 && strstr(text, "\"ok\": false") && strstr(text, "\"exit_status\": 4"),
+	              "exit %d: %s", rc, text);
+	free(text);
+	rc = tu_run(&text, "{ '%s'/bin/catacal-corners --board 6x7 --square 30 -j - '%s' "
+	            "2>/dev/null; }", BUILD_DIR, tu_tmp("absent.png"));
+	ck_assert_msg(rc == 3 && strstr(text, "\"ok\": false") && strstr(text, "\"exit_status\": 3") &&
+	                      strstr(text, "\"stage\": \"input\""),
+	              "exit %d: %s", rc, text);
+	free(text);
 	/* usage and input errors */
 	rc = tu_run(&text, "'%s'/bin/catacal-corners --square 30 '%s'", BUILD_DIR, a);
 	ck_assert_msg(rc == 2 && strstr(text, "--board and --square are required"), "%d %s", rc, text);

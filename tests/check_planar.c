@@ -403,6 +403,29 @@ START_TEST(t_tool)
 	ck_assert_msg(rc == 3, "exit %d: %s", rc, out);
 	free(out);
 	ck_assert_ptr_null(tu_read_file(tu_tmp("none.params"), NULL));
+	/* JSON on stdout: one document, no text mixed in; also on failure, with the status */
+	rc = tu_run(&out, "{ '%s/bin/catacal-planar' -j - '%s' 2>/dev/null; }", BUILD_DIR, cf);
+	ck_assert_msg(rc == 0 && out[0] == '{' && strstr(out, "\"catacal_planar\": 1,") &&
+	                      strstr(out, "\"ok\": true") && strcmp(out + strlen(out) - 2, "}\n") == 0,
+	              "exit %d: %s", rc, out);
+	free(out);
+	rc = tu_run(&out, "{ '%s/bin/catacal-planar' -j - '%s' 2>/dev/null; }", BUILD_DIR,
+	            tu_tmp("missing.corners"));
+	ck_assert_msg(rc == 3 && out[0] == '{' && strstr(out, "\"ok\": false") &&
+	                      strstr(out, "\"exit_status\": 3") && strstr(out, "\"stage\": \"input\""),
+	              "exit %d: %s", rc, out);
+	free(out);
+	rc = tu_run(&out, "{ '%s/bin/catacal-planar' --min-views 99 -j - '%s' 2>/dev/null; }",
+	            BUILD_DIR, cf);
+	ck_assert_msg(rc == 5 && strstr(out, "\"exit_status\": 5, \"code\": -271") &&
+	                      strstr(out, "\"stage\": \"calibrate\""),
+	              "exit %d: %s", rc, out);
+	free(out);
+	rc = tu_run(&out, "{ '%s/bin/catacal-planar' --reject-ratio 0.5 -j - '%s' 2>/dev/null; }",
+	            BUILD_DIR, cf);
+	ck_assert_msg(rc == 2 && strstr(out, "\"exit_status\": 2") && strstr(out, "\"stage\": \"usage\""),
+	              "exit %d: %s", rc, out);
+	free(out);
 	free(s.ws);
 }
 END_TEST

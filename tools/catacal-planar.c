@@ -45,9 +45,10 @@ static void usage(void)
 	printf("Usage: %s [OPTIONS] CORNERS\n"
 	       "Calibrate the camera from the board corners of many views (a *.corners file)\n"
 	       "with the hyperbolic model, the pixel aspect and the camera lens.\n\n"
-	       "  -o, --output FILE      the calibration (*.params; the pose fields are 0)\n"
-	       "  -j, --json FILE        the result as JSON (\"-\": stdout): intrinsics with\n"
-	       "                         covariance, every view's pose, RMS and status\n"
+	       "  -o, --output FILE      the calibration (*.params, pose fields 0; \"-\": stdout)\n"
+	       "  -j, --json FILE        the result as JSON (catacal_planar 1; \"-\": stdout):\n"
+	       "                         intrinsics with covariance, every view's pose, RMS and\n"
+	       "                         status; also on failure (exit status, code, stage)\n"
 	       "  -l, --lovo             leave-one-view-out: calibrate without each view, fit\n"
 	       "                         its pose on those intrinsics, report its RMS\n"
 	       "      --no-aspect        hold the pixel aspect at 1\n"
@@ -87,6 +88,8 @@ static void parse_config(int argc, char **argv, struct config *c)
 
 	memset(c, 0, sizeof *c);
 	catacal_planar_options_default(&c->po);
+	tool_json_prescan(argc, argv, "catacal_planar", 1);
+	tool_json_stage("usage");
 	while ((ch = getopt_long(argc, argv, "o:j:lqhV", longopts, NULL)) != -1) {
 		switch (ch) {
 		case 'o': c->output = optarg; break;
@@ -116,6 +119,13 @@ static void parse_config(int argc, char **argv, struct config *c)
 	if (optind != argc - 1)
 		tool_fail(TOOL_EXIT_USAGE, "expected one corner file (try --help)");
 	c->input = argv[optind];
+	if (tool_is_std(c->output) + tool_is_std(c->json) > 1)
+		tool_fail(TOOL_EXIT_USAGE, "only one output can be '-' (stdout)");
+	if (tool_is_std(c->json))
+		tool_claim_stdout("--json");
+	if (c->json) /* from here a failure writes its JSON there too */
+		tool_json_target(c->json, "catacal_planar", 1);
+	tool_json_stage("input");
 }
 
 static const char *status_name(int s)
@@ -168,8 +178,8 @@ static void report_json(FILE *f, const struct result *r)
 	int i, j, v;
 
 	catacal_model_to_unified(m, &xi, &gamma);
-	fprintf(f, "{\n  \"tool\": \"catacal-planar\",\n  \"version\": \"%s\",\n  \"input\": ",
-	        catacal_version());
+	tool_json_head(f, 1);
+	fprintf(f, ",\n  \"input\": ");
 	tool_json_str(f, r->cfg->input);
 	fprintf(f, ",\n  \"image_width\": %d,\n  \"image_height\": %d,\n", r->set.width,
 	        r->set.height);
@@ -309,13 +319,32 @@ static void emit(const char *staging, void (*fn)(FILE *, const struct result *),
 		tool_fail(TOOL_EXIT_IO, "output stage: %s: write failed", staging);
 }
 
+/* The staging file of output @p target in @p set ("-": stdout, copied after the commit). */
+static const char *stage_output(struct catacal_file_set *set, const char *target)
+{
+	struct catacal_diag diag;
+	const char *staging;
+
+	if (tool_is_std(target))
+		return tool_stage(set, target);
+	if (catacal_file_set_add(set, target, &staging, &diag))
+		tool_fail(TOOL_EXIT_IO, "output stage: %s (nothing written)", diag.msg);
+	return staging;
+}
+
+/* exit with the status of a library failure: out of memory 1, else @p status */
+static TOOL_NORETURN void fail_rc(int rc, int status, const char *msg)
+{
+	tool_json_code(rc);
+	tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : status, "%s", msg);
+}
+
 int main(int argc, char **argv)
 {
 	struct config cfg;
 	struct result r;
 	struct catacal_diag diag;
 	struct catacal_file_set *set;
-	const char *staging;
 	int rc, v;
 
 	tool_init(argv[0]);
@@ -323,37 +352,46 @@ int main(int argc, char **argv)
 	parse_config(argc, argv, &cfg);
 	memset(&r, 0, sizeof r);
 	r.cfg = &cfg;
-	if ((rc = catacal_corners_read(cfg.input, &r.set, &diag)))
-		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT, "%s", diag.msg);
+	if ((rc = catacal_corners_read(tool_input(cfg.input), &r.set, &diag)))
+		fail_rc(rc, TOOL_EXIT_INPUT, diag.msg);
 	if (r.set.nviews < 1)
 		tool_fail(TOOL_EXIT_INPUT, "%s: no views", cfg.input);
-	if ((rc = catacal_planar_obs_from_corners(&r.set, &r.obs, &r.n, &diag)))
-		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_INPUT, "%s: %s",
-		          cfg.input, diag.msg);
+	if ((rc = catacal_planar_obs_from_corners(&r.set, &r.obs, &r.n, &diag))) {
+		char msg[CATACAL_DIAG_MAX + 256];
+
+		snprintf(msg, sizeof msg, "%s: %s", cfg.input, diag.msg);
+		fail_rc(rc, TOOL_EXIT_INPUT, msg);
+	}
 	r.views = calloc((size_t)r.set.nviews, sizeof *r.views);
 	if (!r.views)
 		tool_die("out of memory");
 	for (v = 0; v < r.set.nviews; v++)
 		r.views[v].enabled = 1;
+	tool_json_stage("calibrate");
 	if ((rc = catacal_planar_run(r.obs, r.n, r.views, r.set.nviews, &cfg.po, &r.model, &r.rep,
-	                             &diag)))
-		tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_CALIB, "%s: %s",
-		          cfg.input, diag.msg);
+	                             &diag))) {
+		char msg[CATACAL_DIAG_MAX + 256];
+
+		snprintf(msg, sizeof msg, "%s: %s", cfg.input, diag.msg);
+		fail_rc(rc, TOOL_EXIT_CALIB, msg);
+	}
 	if (r.rep.stop == CATACAL_SOLVE_STOP_MAXITER)
 		tool_warn("the joint refinement hit its iteration limit: the result may be inexact");
 	if (cfg.lovo) {
+		tool_json_stage("lovo");
 		r.lovo = malloc((size_t)r.set.nviews * sizeof *r.lovo);
 		if (!r.lovo)
 			tool_die("out of memory");
 		if ((rc = catacal_planar_lovo(r.obs, r.n, r.views, r.set.nviews, &cfg.po, r.lovo,
 		                              &r.lovo_failed, &diag)))
-			tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : TOOL_EXIT_CALIB, "%s",
-			          diag.msg);
+			fail_rc(rc, TOOL_EXIT_CALIB, diag.msg);
 		if (r.lovo_failed)
 			tool_warn("leave-one-view-out: %d of the folds failed", r.lovo_failed);
 	}
 
 	/* outputs as a set: every file staged, then all renamed, or none */
+	tool_json_stage("output");
+	tool_json_code(0);
 	set = catacal_file_set_new();
 	if (!set)
 		tool_die("out of memory");
@@ -366,22 +404,24 @@ int main(int argc, char **argv)
 		params.height = r.set.height;
 		params.has_residuals = false;
 		params.sd_aspect = cfg.po.fit_aspect ? r.rep.sd[CATACAL_PLANAR_ASPECT] : 0.0;
-		if (catacal_file_set_add(set, cfg.output, &staging, &diag) ||
-		    catacal_params_write(staging, &params, &diag))
+		if (catacal_params_write(stage_output(set, cfg.output), &params, &diag))
 			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.output, diag.msg);
 	}
-	if (cfg.json && strcmp(cfg.json, "-") != 0) {
-		if (catacal_file_set_add(set, cfg.json, &staging, &diag))
-			tool_fail(TOOL_EXIT_IO, "output stage: %s", diag.msg);
-		emit(staging, report_json, &r);
-	}
+	if (cfg.json && !tool_is_std(cfg.json))
+		emit(stage_output(set, cfg.json), report_json, &r);
 	if (catacal_file_set_commit(set, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: %s (no output changed)", diag.msg);
 	catacal_file_set_free(set);
-	if (cfg.json && strcmp(cfg.json, "-") == 0)
+	if (cfg.json && !tool_is_std(cfg.json))
+		tool_json_target(NULL, "catacal_planar", 1); /* written: a later failure keeps it */
+	if (tool_flush_stdout())
+		exit(TOOL_EXIT_IO);
+	if (tool_is_std(cfg.json)) {
+		tool_json_target(NULL, "catacal_planar", 1);
 		report_json(stdout, &r);
-	else if (!cfg.quiet)
-		report_text(stdout, &r);
+	} else if (!cfg.quiet && !tool_stdout_taken()) {
+		report_text(stdout, &r); /* never mixed into an output on stdout */
+	}
 	free(r.lovo);
 	free(r.views);
 	free(r.obs);
