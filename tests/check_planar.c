@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "catacal/corners.h"
+#include "catacal/detect.h"
 #include "catacal/params.h"
 #include "catacal/planar.h"
 #include "planar_synth.h"
@@ -421,12 +422,139 @@ START_TEST(t_tool)
 	                      strstr(out, "\"stage\": \"calibrate\""),
 	              "exit %d: %s", rc, out);
 	free(out);
+	{ /* with the cylinder's points of the same camera: the joint fit, the pose written */
+		static struct catacal_point pts[400];
+		struct catacal_pattern pat;
+		struct catacal_model t = s.truth;
+		struct catacal_rng rng;
+		const char *ptf = tu_tmp("cyl.points"), *pj = tu_tmp("joint.params");
+		int np;
+
+		ps_cylinder_setup(&pat, &t);
+		catacal_rng_seed(&rng, 3);
+		np = ps_cylinder(&t, &pat, 1024, 768, 0.02, &rng, pts, 400);
+		ck_assert_int_eq(catacal_points_write(ptf, 1024, 768, pts, np, &d), CATACAL_OK);
+		rc = tu_run(&out, "{ '%s/bin/catacal-planar' --cylinder-points '%s' -o '%s' -j - '%s' "
+		            "2>/dev/null; }", BUILD_DIR, ptf, pj, cf);
+		ck_assert_msg(rc == 0 && strstr(out, "\"joint\": {") && strstr(out, "\"ok\": true"),
+		              "exit %d: %s", rc, out);
+		free(out);
+		ck_assert_msg(catacal_params_read(pj, &p, &d) == CATACAL_OK, "%s", d.msg);
+		ck_assert_msg(fabs(p.model.dz - t.dz) < 0.3 && fabs(p.model.psi - t.psi) < 1e-3 &&
+		                      fabs(p.model.u0 - t.u0) < 0.05,
+		              "dz %.3f psi %.5f u0 %.3f", p.model.dz, p.model.psi, p.model.u0);
+		/* another image size: refused as input (3) */
+		ck_assert_int_eq(catacal_points_write(ptf, 640, 480, pts, 0, &d), CATACAL_OK);
+		rc = tu_run(&out, "{ '%s/bin/catacal-planar' --cylinder-points '%s' -j - '%s' "
+		            "2>/dev/null; }", BUILD_DIR, ptf, cf);
+		ck_assert_msg(rc == 3 && strstr(out, "\"code\": -278"), "exit %d: %s", rc, out);
+		free(out);
+		rc = tu_run(&out, "'%s/bin/catacal-planar' --lovo --cylinder-points '%s' '%s'",
+		            BUILD_DIR, ptf, cf);
+		ck_assert_msg(rc == 2, "exit %d: %s", rc, out);
+		free(out);
+	}
 	rc = tu_run(&out, "{ '%s/bin/catacal-planar' --reject-ratio 0.5 -j - '%s' 2>/dev/null; }",
 	            BUILD_DIR, cf);
 	ck_assert_msg(rc == 2 && strstr(out, "\"exit_status\": 2") && strstr(out, "\"stage\": \"usage\""),
 	              "exit %d: %s", rc, out);
 	free(out);
 	free(s.ws);
+}
+END_TEST
+
+/* The unified-plane intrinsics of a model, as the planar fit's covariance orders them. */
+static void intr_unified(const struct catacal_model *m, double q[CATACAL_PLANAR_NINTR])
+{
+	double km1 = m->k - 1.0;
+
+	intr_of(m, q);
+	q[CATACAL_PLANAR_K1] /= km1 * km1;
+	q[CATACAL_PLANAR_K2] /= km1 * km1 * km1 * km1;
+	q[CATACAL_PLANAR_P1] /= km1;
+	q[CATACAL_PLANAR_P2] /= km1;
+}
+
+/* One cylinder image and board views of one camera with a lens: the joint fit gets every
+ * intrinsic within 4 of its reported sd, estimates both kinds' noise, and the cylinder
+ * alone (no lens) is far off in k; with _i = 1 the cylinder tilted and its tilts fitted,
+ * and a view spoiled by +-1.5 px is rejected. */
+START_TEST(t_joint)
+{
+	static struct catacal_planar_obs obs[NV * COLS * ROWS];
+	static struct catacal_point pts[400];
+	struct catacal_planar_view views[NV];
+	struct catacal_planar_joint_options o;
+	struct catacal_planar_joint_report r;
+	struct catacal_planar_joint_alone al;
+	struct catacal_pattern pat;
+	struct catacal_model t, m;
+	struct catacal_diag d;
+	struct catacal_rng rng;
+	double qt[CATACAL_PLANAR_NINTR], qe[CATACAL_PLANAR_NINTR];
+	int n, np, rc, i, tilt = _i;
+
+	ps_model(&t, 1);
+	t.lens[CATACAL_LENS_P1] = t.lens[CATACAL_LENS_P2] = 0.0;
+	ps_cylinder_setup(&pat, &t);
+	if (tilt) {
+		t.tilt_x = 0.012;
+		t.tilt_y = -0.02;
+	}
+	catacal_rng_seed(&rng, 5 + (uint64_t)tilt);
+	n = ps_views(&t, 1024, 768, COLS, ROWS, SQ, NV, 0.1, &rng, obs, views);
+	np = ps_cylinder(&t, &pat, 1024, 768, 0.02, &rng, pts, 400);
+	ck_assert_int_eq(n, NV * COLS * ROWS);
+	ck_assert_int_gt(np, 100);
+	if (tilt)
+		for (i = 0; i < n; i++)
+			if (obs[i].view == 4)
+				obs[i].u += i % 2 ? 1.5 : -1.5; /* no pose absorbs it */
+	catacal_planar_joint_options_default(&o);
+	o.fit_tilt = tilt;
+	o.fit_k2 = 1; /* the truth has a k2 */
+	rc = catacal_planar_joint_run(obs, n, views, NV, pts, np, &o, &m, &r, &al, &d);
+	ck_assert_msg(rc == CATACAL_OK, "%s", d.msg);
+	intr_unified(&t, qt);
+	intr_unified(&m, qe);
+	for (i = 0; i < 7; i++) {
+		fprintf(stderr, "joint tilt=%d param %d: error %+.3g, sd %.3g\n", tilt, i,
+		        qe[i] - qt[i], r.sd[i]);
+		ck_assert_msg(fabs(qe[i] - qt[i]) < 4.0 * r.sd[i] && r.sd[i] > 0.0, "param %d", i);
+	}
+	fprintf(stderr, "joint tilt=%d: sigma board %.4f cyl %.4f, rms %.4f %.4f, k %.4f (cylinder "
+	        "alone %.4f, truth %.4f), pose (%.3f %.3f %.3f) psi %.5f tilts %.5f %.5f\n", tilt,
+	        r.sigma_board_px, r.sigma_cyl_px, r.board_rms_px, r.cyl_rms_px, m.k,
+	        al.cylinder.k, t.k, m.dx, m.dy, m.dz, m.psi, m.tilt_x, m.tilt_y);
+	ck_assert(fabs(r.sigma_board_px / 0.1 - 1.0) < 0.2 && fabs(r.sigma_cyl_px / 0.02 - 1.0) < 0.2);
+	ck_assert(fabs(al.cylinder.k - t.k) > 10.0 * r.sd_k); /* the lens the cylinder cannot see */
+	ck_assert(fabs(m.k - t.k) < 4.0 * r.sd_k);
+	ck_assert(fabs(m.dx - t.dx) < 0.05 && fabs(m.dy - t.dy) < 0.05 && fabs(m.dz - t.dz) < 0.3);
+	ck_assert(fabs(m.psi - t.psi) < 4.0 * r.cyl_sd[2] + 1e-9);
+	ck_assert(fabs(m.tilt_x - t.tilt_x) < 1e-3 && fabs(m.tilt_y - t.tilt_y) < 1e-3);
+	ck_assert_int_eq(r.cyl_points, np);
+	ck_assert_int_eq(r.views_rejected, tilt);
+	ck_assert_int_eq(views[4].status, tilt ? CATACAL_PLANAR_VIEW_REJECTED : CATACAL_PLANAR_VIEW_USED);
+	ck_assert_int_eq(r.nfit, 7 + 6 * (NV - tilt) + (tilt ? 6 : 4));
+	/* errors: options, too few cylinder points, a bad start */
+	o.sigma_cyl_px = -1.0;
+	ck_assert_int_eq(catacal_planar_joint_run(obs, n, views, NV, pts, np, &o, &m, &r, NULL, &d),
+	                 CATACAL_E_JOINT);
+	catacal_planar_joint_options_default(&o);
+	ck_assert_int_eq(catacal_planar_joint_run(obs, n, views, NV, pts, 3, &o, &m, &r, NULL, &d),
+	                 CATACAL_E_JOINT_CYLINDER);
+	{
+		void *ws = malloc(catacal_planar_joint_workspace_bytes(NV));
+
+		ck_assert_ptr_nonnull(ws);
+		m.k = 1.5;
+		ck_assert_int_eq(catacal_planar_joint(obs, n, views, NV, pts, np, &o, ws,
+		                                      catacal_planar_joint_workspace_bytes(NV), &m, &r),
+		                 CATACAL_E_MODEL_K);
+		ck_assert_int_eq(catacal_planar_joint(obs, n, views, NV, pts, np, &o, ws, 8, &m, &r),
+		                 CATACAL_E_BUFFER);
+		free(ws);
+	}
 }
 END_TEST
 
@@ -443,6 +571,7 @@ Suite *catacal_suite_planar(void)
 	tcase_add_test(tc, t_pose);
 	tcase_add_test(tc, t_errors);
 	tcase_add_test(tc, t_tool);
+	tcase_add_loop_test(tc, t_joint, 0, 2);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -127,3 +127,42 @@ int ps_views(const struct catacal_model *m, int width, int height, int cols, int
 	}
 	return n;
 }
+
+int ps_cylinder(const struct catacal_model *m, const struct catacal_pattern *pat, int width,
+                int height, double sigma, struct catacal_rng *rng, struct catacal_point *pts,
+                int max)
+{
+	int i, j, n = 0;
+
+	for (i = 0; i < pat->horizontal_lines; i++)
+		for (j = 0; j < pat->vertical_lines && n < max; j++) {
+			double pw[3], px[2];
+
+			if (catacal_pattern_point(pat, j, i, pw) != CATACAL_OK ||
+			    catacal_model_project(m, pw, px) != CATACAL_OK || px[0] < 2.0 ||
+			    px[0] > width - 3.0 || px[1] < 2.0 || px[1] > height - 3.0 ||
+			    hypot(px[0] - m->u0, px[1] - m->v0) < 30.0)
+				continue;
+			pts[n].line = j;
+			pts[n].circle = i;
+			memcpy(pts[n].pw, pw, sizeof pw);
+			pts[n].px[0] = px[0] + sigma * catacal_rng_normal(rng);
+			pts[n].px[1] = px[1] + sigma * catacal_rng_normal(rng);
+			n++;
+		}
+	return n;
+}
+
+void ps_cylinder_setup(struct catacal_pattern *pat, struct catacal_model *m)
+{
+	catacal_pattern_default(pat);
+	pat->diameter_mm = 110.0;
+	pat->vertical_lines = 24;
+	pat->horizontal_lines = 8;
+	pat->spacing_mm = 12.0;
+	m->dx = 0.4;
+	m->dy = -0.3;
+	m->dz = -30.0;
+	m->psi = 0.3;
+	m->tilt_x = m->tilt_y = 0.0;
+}

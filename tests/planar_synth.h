@@ -24,4 +24,17 @@ int ps_views(const struct catacal_model *m, int width, int height, int cols, int
              double square, int nviews, double sigma, struct catacal_rng *rng,
              struct catacal_planar_obs *obs, struct catacal_planar_view *views);
 
+/**
+ * The points of cylinder pattern @p pat seen by @p m (its pose dx .. tilts) inside a width x
+ * height image (2 px from the border, 30 px from the centre), plus noise of @p sigma px,
+ * into @p pts (at most @p max). @return how many.
+ */
+int ps_cylinder(const struct catacal_model *m, const struct catacal_pattern *pat, int width,
+                int height, double sigma, struct catacal_rng *rng, struct catacal_point *pts,
+                int max);
+
+/** The cylinder pattern and pose ps_cylinder() is used with in the joint tests: 24 lines,
+ *  8 circles 12 mm apart on a 110 mm glass, F 30 mm below the top circle. */
+void ps_cylinder_setup(struct catacal_pattern *pat, struct catacal_model *m);
+
 #endif

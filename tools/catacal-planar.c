@@ -7,6 +7,11 @@
  * one image of the cylinder and its stages (detection, the cylinder solver, the
  * validation of one image, the acceptance rules) have no planar counterpart; this one
  * reads corners and writes the same *.params, so every later tool takes its output.
+ *
+ * With --cylinder IMAGE (or --cylinder-points FILE) one cylinder image of the same camera
+ * joins the views in one fit (catacal_planar_joint_run()): here rather than in
+ * catacal-calib because the views are what the cylinder lacks (the lens), and the board
+ * corners stay the main input; the *.params then also holds the cylinder's pose.
  */
 #include <getopt.h>
 #include <math.h>
@@ -21,11 +26,15 @@
 
 struct config {
 	const char *input;
+	const char *cyl_image;  /* --cylinder */
+	const char *cyl_points; /* --cylinder-points */
+	const char *pattern;    /* -p */
 	const char *output; /* -o *.params */
 	const char *json;   /* --json, "-" stdout */
 	int lovo;
 	int quiet;
 	struct catacal_planar_options po;
+	struct catacal_planar_joint_options jo;
 };
 
 struct result {
@@ -38,6 +47,12 @@ struct result {
 	struct catacal_planar_report rep;
 	double *lovo;      /* nviews, or NULL */
 	int lovo_failed;
+	/* the joint fit with a cylinder */
+	int joint;
+	struct catacal_point *pts;
+	int npts;
+	struct catacal_planar_joint_report jrep;
+	struct catacal_planar_joint_alone alone;
 };
 
 static void usage(void)
@@ -58,6 +73,13 @@ static void usage(void)
 	       "                         median view RMS (> 1; 0: never; default 3)\n"
 	       "      --min-views N      fewest views kept (default 3)\n"
 	       "      --max-iter N       LM iterations per fit (default 200)\n"
+	       "      --cylinder IMAGE   one image of the cylindrical pattern seen by the SAME\n"
+	       "                         camera: one joint fit (the cylinder pins the mirror,\n"
+	       "                         the views the lens); the output then has its pose\n"
+	       "      --cylinder-points FILE  its correspondences instead (catacal-detect -o)\n"
+	       "  -p, --pattern FILE     the cylinder's pattern (default: the paper's; no glass\n"
+	       "                         wall)\n"
+	       "      --fit-tilt         fit the cylinder's tilts too\n"
 	       "  -q, --quiet            no summary\n"
 	       "  -h, --help             this help\n"
 	       "  -V, --version          version\n\n"
@@ -66,7 +88,8 @@ static void usage(void)
 	       tool_name());
 }
 
-enum { O_NO_ASPECT = 256, O_NO_RADIAL, O_TANGENTIAL, O_REJECT, O_MIN_VIEWS, O_MAX_ITER };
+enum { O_NO_ASPECT = 256, O_NO_RADIAL, O_TANGENTIAL, O_REJECT, O_MIN_VIEWS, O_MAX_ITER,
+       O_CYL, O_CYL_POINTS, O_FIT_TILT };
 
 static void parse_config(int argc, char **argv, struct config *c)
 {
@@ -80,6 +103,10 @@ static void parse_config(int argc, char **argv, struct config *c)
 		{"reject-ratio", required_argument, NULL, O_REJECT},
 		{"min-views", required_argument, NULL, O_MIN_VIEWS},
 		{"max-iter", required_argument, NULL, O_MAX_ITER},
+		{"cylinder", required_argument, NULL, O_CYL},
+		{"cylinder-points", required_argument, NULL, O_CYL_POINTS},
+		{"pattern", required_argument, NULL, 'p'},
+		{"fit-tilt", no_argument, NULL, O_FIT_TILT},
 		{"quiet", no_argument, NULL, 'q'},
 		{"help", no_argument, NULL, 'h'},
 		{"version", no_argument, NULL, 'V'},
@@ -88,9 +115,10 @@ static void parse_config(int argc, char **argv, struct config *c)
 
 	memset(c, 0, sizeof *c);
 	catacal_planar_options_default(&c->po);
+	catacal_planar_joint_options_default(&c->jo);
 	tool_json_prescan(argc, argv, "catacal_planar", 1);
 	tool_json_stage("usage");
-	while ((ch = getopt_long(argc, argv, "o:j:lqhV", longopts, NULL)) != -1) {
+	while ((ch = getopt_long(argc, argv, "o:j:lp:qhV", longopts, NULL)) != -1) {
 		switch (ch) {
 		case 'o': c->output = optarg; break;
 		case 'j': c->json = optarg; break;
@@ -110,6 +138,10 @@ static void parse_config(int argc, char **argv, struct config *c)
 		case O_MAX_ITER:
 			c->po.lm_max_iter = tool_parse_int("--max-iter", optarg, 1, 10000);
 			break;
+		case O_CYL: c->cyl_image = optarg; break;
+		case O_CYL_POINTS: c->cyl_points = optarg; break;
+		case 'p': c->pattern = optarg; break;
+		case O_FIT_TILT: c->jo.fit_tilt = 1; break;
 		case 'q': c->quiet = 1; break;
 		case 'h': usage(); exit(TOOL_EXIT_OK);
 		case 'V': tool_version();
@@ -119,6 +151,17 @@ static void parse_config(int argc, char **argv, struct config *c)
 	if (optind != argc - 1)
 		tool_fail(TOOL_EXIT_USAGE, "expected one corner file (try --help)");
 	c->input = argv[optind];
+	if (c->cyl_image && c->cyl_points)
+		tool_fail(TOOL_EXIT_USAGE, "--cylinder and --cylinder-points: give one");
+	if ((c->pattern || c->jo.fit_tilt) && !c->cyl_image && !c->cyl_points)
+		tool_fail(TOOL_EXIT_USAGE, "--pattern and --fit-tilt need --cylinder or --cylinder-points");
+	if (c->lovo && (c->cyl_image || c->cyl_points))
+		tool_fail(TOOL_EXIT_USAGE, "--lovo is for the views alone (not with a cylinder)");
+	if (tool_is_std(c->input) + tool_is_std(c->cyl_image) + tool_is_std(c->cyl_points) +
+	        tool_is_std(c->pattern) > 1)
+		tool_fail(TOOL_EXIT_USAGE, "only one input can be '-' (stdin)");
+	c->jo.planar = c->po;
+	c->jo.planar.init = 0;
 	if (tool_is_std(c->output) + tool_is_std(c->json) > 1)
 		tool_fail(TOOL_EXIT_USAGE, "only one output can be '-' (stdout)");
 	if (tool_is_std(c->json))
@@ -165,6 +208,77 @@ static void stats(const double *x, int n, double *med, double *max, double *rms,
 	*rms = k ? sqrt(ss / k) : -1.0;
 	*cnt = k;
 	free(tmp);
+}
+
+static void model_json(FILE *f, const struct catacal_model *m)
+{
+	fprintf(f, "{\"u0_px\": ");
+	tool_json_num(f, m->u0);
+	fprintf(f, ", \"v0_px\": ");
+	tool_json_num(f, m->v0);
+	fprintf(f, ", \"k\": ");
+	tool_json_num(f, m->k);
+	fprintf(f, ", \"alpha_px\": ");
+	tool_json_num(f, m->alpha);
+	fprintf(f, ", \"aspect\": ");
+	tool_json_num(f, m->aspect);
+	fprintf(f, ", \"lens\": [");
+	tool_json_num(f, m->lens[0]);
+	fprintf(f, ", ");
+	tool_json_num(f, m->lens[1]);
+	fprintf(f, ", ");
+	tool_json_num(f, m->lens[2]);
+	fprintf(f, ", ");
+	tool_json_num(f, m->lens[3]);
+	fprintf(f, "]}");
+}
+
+/* the joint fit's own members: the cylinder, the weights, the separate fits */
+static void joint_json(FILE *f, const struct result *r)
+{
+	const struct catacal_planar_joint_report *j = &r->jrep;
+	const struct catacal_model *m = &r->model;
+	int i;
+
+	fprintf(f, "  \"joint\": {\"cylinder\": ");
+	tool_json_str(f, r->cfg->cyl_image ? r->cfg->cyl_image : r->cfg->cyl_points);
+	fprintf(f, ", \"cylinder_points\": %d, \"fit_tilt\": %s, \"start\": \"%s\",\n", j->cyl_points,
+	        r->cfg->jo.fit_tilt ? "true" : "false", r->alone.start ? "cylinder" : "planar");
+	fprintf(f, "    \"board_rms_px\": ");
+	tool_json_num(f, j->board_rms_px);
+	fprintf(f, ", \"cylinder_rms_px\": ");
+	tool_json_num(f, j->cyl_rms_px);
+	fprintf(f, ", \"sigma_board_px\": ");
+	tool_json_num(f, j->sigma_board_px);
+	fprintf(f, ", \"sigma_cylinder_px\": ");
+	tool_json_num(f, j->sigma_cyl_px);
+	fprintf(f, ", \"sigma_rounds\": %d, \"chi2\": ", j->sigma_rounds);
+	tool_json_num(f, j->chi2);
+	fprintf(f, ",\n    \"cylinder_pose\": {\"dx_mm\": ");
+	tool_json_num(f, m->dx);
+	fprintf(f, ", \"dy_mm\": ");
+	tool_json_num(f, m->dy);
+	fprintf(f, ", \"dz_mm\": ");
+	tool_json_num(f, m->dz);
+	fprintf(f, ", \"psi_rad\": ");
+	tool_json_num(f, m->psi);
+	fprintf(f, ", \"tilt_x_rad\": ");
+	tool_json_num(f, m->tilt_x);
+	fprintf(f, ", \"tilt_y_rad\": ");
+	tool_json_num(f, m->tilt_y);
+	fprintf(f, "},\n    \"cylinder_pose_sd\": [");
+	for (i = 0; i < 6; i++)
+		fprintf(f, "%s", i ? ", " : ""), tool_json_num(f, j->cyl_sd[i]);
+	fprintf(f, "],\n    \"cylinder_alone\": ");
+	model_json(f, &r->alone.cylinder);
+	fprintf(f, ",\n    \"cylinder_alone_sigma_px\": ");
+	tool_json_num(f, r->alone.cyl_sigma_px);
+	fprintf(f, ",\n    \"planar_alone_code\": %d", r->alone.planar_rc);
+	if (r->alone.planar_rc == CATACAL_OK) {
+		fprintf(f, ",\n    \"planar_alone\": ");
+		model_json(f, &r->alone.planar);
+	}
+	fprintf(f, "},\n");
 }
 
 static void report_json(FILE *f, const struct result *r)
@@ -224,6 +338,8 @@ static void report_json(FILE *f, const struct result *r)
 	fprintf(f, ",\n          \"init_centre_px\": [%.17g, %.17g], \"init_xi\": %.17g, "
 	           "\"init_gamma_px\": %.17g},\n",
 	        p->init_centre[0], p->init_centre[1], p->init_xi, p->init_gamma);
+	if (r->joint)
+		joint_json(f, r);
 	if (r->lovo) {
 		double med, max, rms;
 		int cnt;
@@ -287,6 +403,25 @@ static void report_text(FILE *f, const struct result *r)
 		fprintf(f, "            pinhole plane (the params file): k1 %.5g, k2 %.5g, p1 %.4g, "
 		           "p2 %.4g\n", m->lens[0], m->lens[1], m->lens[2], m->lens[3]);
 	}
+	if (r->joint) {
+		const struct catacal_planar_joint_report *j = &r->jrep;
+
+		fprintf(f, "  cylinder  %s: %d points, RMS %.4f px (sigma %.4f px; the board's %.4f "
+		           "px), start from the %s fit\n",
+		        r->cfg->cyl_image ? r->cfg->cyl_image : r->cfg->cyl_points, j->cyl_points,
+		        j->cyl_rms_px, j->sigma_cyl_px, j->sigma_board_px,
+		        r->alone.start ? "cylinder's" : "views'");
+		fprintf(f, "            pose dx %.4f dy %.4f dz %.4f mm, psi %.5f rad, tilts %.5f %.5f "
+		           "rad\n", m->dx, m->dy, m->dz, m->psi, m->tilt_x, m->tilt_y);
+		fprintf(f, "  alone     cylinder: k %.4f, alpha %.3f px, centre (%.3f, %.3f); views: ",
+		        r->alone.cylinder.k, r->alone.cylinder.alpha, r->alone.cylinder.u0,
+		        r->alone.cylinder.v0);
+		if (r->alone.planar_rc == CATACAL_OK)
+			fprintf(f, "k %.4f, alpha %.3f px, centre (%.3f, %.3f)\n", r->alone.planar.k,
+			        r->alone.planar.alpha, r->alone.planar.u0, r->alone.planar.v0);
+		else
+			fprintf(f, "failed (%s)\n", catacal_strerror(r->alone.planar_rc));
+	}
 	for (v = 0; v < r->set.nviews; v++) {
 		const struct catacal_planar_view *w = &r->views[v];
 
@@ -319,6 +454,100 @@ static void emit(const char *staging, void (*fn)(FILE *, const struct result *),
 		tool_fail(TOOL_EXIT_IO, "output stage: %s: write failed", staging);
 }
 
+/* exit with the status of a library failure: out of memory 1, else @p status */
+static TOOL_NORETURN void fail_rc(int rc, int status, const char *msg)
+{
+	tool_json_code(rc);
+	tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : status, "%s", msg);
+}
+
+/* The cylinder's correspondences: detected in --cylinder IMAGE with the pattern, or read
+ * from --cylinder-points; of the views' image size. */
+static void read_cylinder(const struct config *c, struct result *r)
+{
+	struct catacal_pattern pat;
+	struct catacal_diag diag;
+	int rc, w = 0, h = 0;
+
+	catacal_pattern_default(&pat);
+	if (c->pattern && (rc = catacal_pattern_read(tool_input(c->pattern), &pat, &diag)))
+		fail_rc(rc, TOOL_EXIT_INPUT, diag.msg);
+	if (pat.wall_mm > 0.0) {
+		tool_json_code(CATACAL_E_JOINT);
+		tool_fail(TOOL_EXIT_INPUT, "%s: a glass wall of %g mm: the joint fit projects the "
+		          "cylinder without refraction (a print without wall only)",
+		          c->pattern, pat.wall_mm);
+	}
+	if (c->cyl_points) {
+		if ((rc = catacal_points_read(tool_input(c->cyl_points), &w, &h, &r->pts, &r->npts,
+		                              &diag)))
+			fail_rc(rc, TOOL_EXIT_INPUT, diag.msg);
+	} else {
+		struct catacal_chain_options co;
+		struct catacal_chain *ch = catacal_chain_new();
+		struct catacal_image img;
+
+		if (!ch)
+			tool_die("out of memory");
+		if ((rc = tool_read_image(c->cyl_image, CATACAL_WANT_GREY8, &img, &diag)))
+			fail_rc(rc, TOOL_EXIT_INPUT, diag.msg);
+		w = img.width;
+		h = img.height;
+		tool_json_stage("detect");
+		catacal_chain_options_default(&co);
+		if ((rc = catacal_chain_detect(ch, &img, &pat, &co, &diag))) {
+			char msg[CATACAL_DIAG_MAX + 256];
+
+			snprintf(msg, sizeof msg, "%s: %s", c->cyl_image, diag.msg);
+			fail_rc(rc, TOOL_EXIT_NOT_FOUND, msg);
+		}
+		catacal_image_free(&img);
+		r->npts = ch->n;
+		r->pts = malloc((size_t)(ch->n > 0 ? ch->n : 1) * sizeof *r->pts);
+		if (!r->pts)
+			tool_die("out of memory");
+		memcpy(r->pts, ch->pts, (size_t)ch->n * sizeof *r->pts);
+		catacal_chain_free(ch);
+	}
+	if (w != r->set.width || h != r->set.height) {
+		tool_json_code(CATACAL_E_JOINT_MISMATCH);
+		tool_fail(TOOL_EXIT_INPUT, "%s: %dx%d, but the views of %s are %dx%d: one camera, one "
+		          "image size", c->cyl_image ? c->cyl_image : c->cyl_points, w, h, c->input,
+		          r->set.width, r->set.height);
+	}
+	r->joint = 1;
+}
+
+/* The joint report in the planar report's terms (the board's figures), for the outputs
+ * both kinds share. */
+static void joint_to_report(struct result *r)
+{
+	const struct catacal_planar_joint_report *j = &r->jrep;
+	struct catacal_planar_report *p = &r->rep;
+
+	memset(p, 0, sizeof *p);
+	p->views_used = j->views_used;
+	p->views_rejected = j->views_rejected;
+	p->points = j->board_points;
+	p->nfit = j->nfit;
+	p->dof = j->dof;
+	p->iterations = j->iterations;
+	p->stop = j->stop;
+	p->rms_px = j->board_rms_px;
+	p->sigma_px = j->sigma_board_px;
+	memcpy(p->cov, j->cov, sizeof p->cov);
+	memcpy(p->sd, j->sd, sizeof p->sd);
+	p->sd_k = j->sd_k;
+	p->sd_alpha = j->sd_alpha;
+	if (r->alone.planar_rc == CATACAL_OK) {
+		p->init_centre[0] = r->alone.planar_report.init_centre[0];
+		p->init_centre[1] = r->alone.planar_report.init_centre[1];
+		p->init_xi = r->alone.planar_report.init_xi;
+		p->init_gamma = r->alone.planar_report.init_gamma;
+	}
+	p->init_rms_px = -1.0;
+}
+
 /* The staging file of output @p target in @p set ("-": stdout, copied after the commit). */
 static const char *stage_output(struct catacal_file_set *set, const char *target)
 {
@@ -330,13 +559,6 @@ static const char *stage_output(struct catacal_file_set *set, const char *target
 	if (catacal_file_set_add(set, target, &staging, &diag))
 		tool_fail(TOOL_EXIT_IO, "output stage: %s (nothing written)", diag.msg);
 	return staging;
-}
-
-/* exit with the status of a library failure: out of memory 1, else @p status */
-static TOOL_NORETURN void fail_rc(int rc, int status, const char *msg)
-{
-	tool_json_code(rc);
-	tool_fail(rc == CATACAL_E_NOMEM ? TOOL_EXIT_FAILURE : status, "%s", msg);
 }
 
 int main(int argc, char **argv)
@@ -367,9 +589,20 @@ int main(int argc, char **argv)
 		tool_die("out of memory");
 	for (v = 0; v < r.set.nviews; v++)
 		r.views[v].enabled = 1;
+	if (cfg.cyl_image || cfg.cyl_points)
+		read_cylinder(&cfg, &r);
 	tool_json_stage("calibrate");
-	if ((rc = catacal_planar_run(r.obs, r.n, r.views, r.set.nviews, &cfg.po, &r.model, &r.rep,
-	                             &diag))) {
+	if (r.joint) {
+		if ((rc = catacal_planar_joint_run(r.obs, r.n, r.views, r.set.nviews, r.pts, r.npts,
+		                                   &cfg.jo, &r.model, &r.jrep, &r.alone, &diag))) {
+			char msg[CATACAL_DIAG_MAX + 256];
+
+			snprintf(msg, sizeof msg, "%s: %s", cfg.input, diag.msg);
+			fail_rc(rc, TOOL_EXIT_CALIB, msg);
+		}
+		joint_to_report(&r);
+	} else if ((rc = catacal_planar_run(r.obs, r.n, r.views, r.set.nviews, &cfg.po, &r.model,
+	                                    &r.rep, &diag))) {
 		char msg[CATACAL_DIAG_MAX + 256];
 
 		snprintf(msg, sizeof msg, "%s: %s", cfg.input, diag.msg);
@@ -404,6 +637,10 @@ int main(int argc, char **argv)
 		params.height = r.set.height;
 		params.has_residuals = false;
 		params.sd_aspect = cfg.po.fit_aspect ? r.rep.sd[CATACAL_PLANAR_ASPECT] : 0.0;
+		if (r.joint && cfg.jo.fit_tilt) { /* the left rotation X, Y: the tilts to first order */
+			params.sd_tilt[0] = r.jrep.cyl_sd[0];
+			params.sd_tilt[1] = r.jrep.cyl_sd[1];
+		}
 		if (catacal_params_write(stage_output(set, cfg.output), &params, &diag))
 			tool_fail(TOOL_EXIT_IO, "output stage: %s: %s", cfg.output, diag.msg);
 	}
@@ -423,6 +660,7 @@ int main(int argc, char **argv)
 		report_text(stdout, &r); /* never mixed into an output on stdout */
 	}
 	free(r.lovo);
+	free(r.pts);
 	free(r.views);
 	free(r.obs);
 	catacal_corners_free(&r.set);

@@ -191,6 +191,10 @@ enum catacal_error {
 	CATACAL_E_PLANAR_INIT = -273,        /**< the linear start found no centre or mirror */
 	CATACAL_E_PLANAR_INVISIBLE = -274,   /**< a board corner cannot be projected */
 	CATACAL_E_PLANAR_SINGULAR = -275,    /**< the views do not determine the parameters */
+	/* one cylinder image and planar views in one fit: -276 .. -279 (catacal/planar.h) */
+	CATACAL_E_JOINT = -276,           /**< joint fit options or inputs out of range */
+	CATACAL_E_JOINT_CYLINDER = -277,  /**< the cylinder alone gives no start for the joint fit */
+	CATACAL_E_JOINT_MISMATCH = -278,  /**< the cylinder image and the views are not of one camera */
 
 	/* planar board corners: -280 .. -289 (see catacal/corners.h) */
 	CATACAL_E_CORNERS_SET = -280,     /**< a corner set value is out of range (catacal/corners.h) */

@@ -239,6 +239,100 @@ CATACAL_API int catacal_planar_covariance(const struct catacal_planar_obs *obs, 
                                                      CATACAL_PLANAR_NINTR],
                                           double sd[CATACAL_PLANAR_NINTR]);
 
+/* ---- one cylinder image and planar views in one fit (issue 17 item 3) ---- */
+
+/*
+ * The joint fit: the board corners of the views and the pattern points of one cylinder
+ * image (catacal/pattern.h, the correspondences catacal-calib uses; no glass wall) of the
+ * SAME camera, one model: the intrinsics (u0, v0, xi, gamma, aspect, lens) shared, one
+ * pose per view and the cylinder's pose (psi, dx, dy, dz and, on request, its tilts). The
+ * cylinder's many points of small noise pin the mirror and the centre; the views, at many
+ * distances and tilts, separate the lens from the mirror, which one cylinder image cannot.
+ * The residuals are weighted by 1 / sigma^2 of their kind (given, or estimated from the
+ * residuals of each kind: variance components, re-estimated until they change by less than
+ * 0.1 %), so the covariance is sigma-scaled (J^T W J)^-1 with every pose marginalised.
+ * Per-view rejection as in catacal_planar_calibrate(); the cylinder is never rejected.
+ */
+
+/** How the joint fit works. Fill with catacal_planar_joint_options_default(). */
+struct catacal_planar_joint_options {
+	struct catacal_planar_options planar; /**< the intrinsics fitted (fit_aspect, fit_radial,
+	                         fit_tangential, fit_intrinsics), the LM, the rejection and
+	                         min_views; `init` is not used: the fit starts from the model
+	                         and the views' poses given (catacal_planar_joint_run() finds
+	                         them) */
+	int fit_tilt;          /**< 1: the cylinder's tilt_x, tilt_y fitted; 0: held at 0
+	                            (default 0) */
+	double sigma_board_px; /**< standard deviation of a board corner's u and v, px, > 0;
+	                            0: estimated from the board residuals (default 0) */
+	double sigma_cyl_px;   /**< the same for a cylinder point; 0: estimated (default 0) */
+	int sigma_rounds;      /**< most re-weightings when a sigma is estimated, 1 .. 100
+	                            (default 8) */
+	int fit_k2;            /**< with planar.fit_radial: 1 fits k2 too; 0 holds it at the
+	                            start's (catacal_planar_joint_run(): at 0). Default 0: with
+	                            k2 free the lens and the mirror trade along a ridge the views
+	                            hardly bound (measured, docs/RESULTS.md: rays 0.09 deg off
+	                            with it, 0.008 deg without, 24 views of a k 3.92 mirror) */
+};
+
+/** What the joint fit did. */
+struct catacal_planar_joint_report {
+	int views_used;      /**< board views in the final fit */
+	int views_rejected;  /**< dropped by the outlier rule */
+	int board_points;    /**< board corners in the final fit */
+	int cyl_points;      /**< cylinder points */
+	int nfit;            /**< parameters fitted: intrinsics + cylinder pose + 6 per view */
+	int dof;             /**< 2 (board_points + cyl_points) - nfit */
+	int iterations;      /**< LM iterations, summed */
+	int stop;            /**< enum catacal_solve_stop of the last LM */
+	int sigma_rounds;    /**< re-weightings made */
+	double board_rms_px; /**< RMS of the board reprojection errors (views used), px */
+	double cyl_rms_px;   /**< RMS of the cylinder reprojection errors, px */
+	double sigma_board_px; /**< the board weight's sigma: given, or estimated */
+	double sigma_cyl_px;   /**< the cylinder weight's sigma: given, or estimated */
+	double chi2;         /**< weighted sum of squared residuals at the end */
+	double cov[CATACAL_PLANAR_NINTR * CATACAL_PLANAR_NINTR]; /**< covariance of the
+	                          intrinsics (enum catacal_planar_param order, held ones 0),
+	                          (J^T W J)^-1 with every pose marginalised */
+	double sd[CATACAL_PLANAR_NINTR]; /**< square roots of its diagonal */
+	double sd_k, sd_alpha; /**< standard deviations of k and alpha (first order) */
+	double cyl_sd[6];    /**< standard deviations of the cylinder pose P_c = R P_w + t: a
+	                          small rotation vector applied to R on the left (rad; its Z
+	                          part is psi's sd; X, Y 0 with the tilts held), then t (mm) */
+};
+
+/** Fill @p o with the defaults listed in the struct. */
+CATACAL_API void catacal_planar_joint_options_default(struct catacal_planar_joint_options *o);
+
+/** @return CATACAL_OK or CATACAL_E_JOINT (NULL or a field out of its range). */
+CATACAL_API int catacal_planar_joint_options_check(const struct catacal_planar_joint_options *o);
+
+/** Workspace bytes of catacal_planar_joint() for @p nviews views (1 ..
+ *  CATACAL_PLANAR_MAX_VIEWS), or 0 out of range. */
+CATACAL_API size_t catacal_planar_joint_workspace_bytes(int nviews);
+
+/**
+ * The joint Levenberg-Marquardt (see above) from the start given.
+ * @param obs, n, views, nviews  the board corners and views, as catacal_planar_calibrate()
+ *                     with init = 0: views[].pose is the start of each enabled view.
+ * @param pts, npts    the cylinder's points (pw in R_w, px), at least
+ *                     CATACAL_SOLVE_MIN_POINTS.
+ * @param[in,out] m    in: the start, the intrinsics and the cylinder pose (dx, dy, dz,
+ *                     psi; tilts too with fit_tilt, else taken as 0); out: the result.
+ *                     Untouched on failure.
+ * @param[out] r       report, or NULL.
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL, n < 1, npts too small, a view index out of
+ *         range), CATACAL_E_NONFINITE, CATACAL_E_BUFFER, CATACAL_E_JOINT (options), a
+ *         model code for the start, CATACAL_E_PLANAR_FEW_VIEWS, CATACAL_E_PLANAR_INVISIBLE
+ *         (a point cannot be projected from the start), CATACAL_E_PLANAR_SINGULAR.
+ */
+CATACAL_API int catacal_planar_joint(const struct catacal_planar_obs *obs, int n,
+                                     struct catacal_planar_view *views, int nviews,
+                                     const struct catacal_point *pts, int npts,
+                                     const struct catacal_planar_joint_options *o, void *ws,
+                                     size_t ws_bytes, struct catacal_model *m,
+                                     struct catacal_planar_joint_report *r);
+
 /* ---- host: corner files, allocation, leave-one-view-out ---- */
 
 struct catacal_corner_set;
@@ -280,6 +374,43 @@ CATACAL_API int catacal_planar_lovo(const struct catacal_planar_obs *obs, int n,
                                     const struct catacal_planar_view *views, int nviews,
                                     const struct catacal_planar_options *o, double *pred_px,
                                     int *folds_failed, struct catacal_diag *diag);
+
+/** The separate fits behind catacal_planar_joint_run()'s start, for comparison. */
+struct catacal_planar_joint_alone {
+	int planar_rc;                   /**< catacal_planar_calibrate()'s code on the views */
+	struct catacal_model planar;     /**< its model (when planar_rc is CATACAL_OK) */
+	struct catacal_planar_report planar_report; /**< its report */
+	int cyl_rc;                      /**< catacal_calib_solve()'s code on the points */
+	struct catacal_model cylinder;   /**< its model, the aspect taken from the views' fit
+	                                      (1 without it), no lens (when cyl_rc is OK) */
+	double cyl_sigma_px;             /**< its residual sigma, px */
+	int start;                       /**< the start the joint fit kept: 0 the planar fit's
+	                                      intrinsics with the cylinder's pose, 1 the cylinder
+	                                      fit's model */
+};
+
+/**
+ * One cylinder image and planar views in one fit (host): the views calibrated alone
+ * (catacal_planar_calibrate(), defaults but o->planar's fit flags and LM), the cylinder
+ * alone (catacal_calib_solve(), the aspect of the views' fit), then catacal_planar_joint()
+ * from two starts, the views' intrinsics with the cylinder's pose and the cylinder's model
+ * (the views posed on it), weighted by the separate fits' sigmas; the lower cost is refitted
+ * with @p o's sigmas (given or estimated).
+ * @param pts, npts   the cylinder's correspondences (catacal_points_read(), the detector),
+ *                    a print without glass wall.
+ * @param[out] m      the model: intrinsics and the cylinder's pose.
+ * @param[out] r      report, or NULL; @param[out] alone  the separate fits, or NULL.
+ * @return as catacal_planar_joint(), CATACAL_E_JOINT_CYLINDER (the cylinder alone
+ *         failed), CATACAL_E_NOMEM; @p diag says what failed.
+ */
+CATACAL_API int catacal_planar_joint_run(const struct catacal_planar_obs *obs, int n,
+                                         struct catacal_planar_view *views, int nviews,
+                                         const struct catacal_point *pts, int npts,
+                                         const struct catacal_planar_joint_options *o,
+                                         struct catacal_model *m,
+                                         struct catacal_planar_joint_report *r,
+                                         struct catacal_planar_joint_alone *alone,
+                                         struct catacal_diag *diag);
 
 #ifdef __cplusplus
 }

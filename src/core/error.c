@@ -115,6 +115,11 @@ const char *catacal_strerror(int code)
 	case CATACAL_E_PLANAR_INVISIBLE: return "a board corner cannot be projected by the model";
 	case CATACAL_E_PLANAR_SINGULAR:
 		return "the board views do not determine the parameters (singular normal matrix)";
+	case CATACAL_E_JOINT: return "joint cylinder and planar fit: options or inputs out of range";
+	case CATACAL_E_JOINT_CYLINDER:
+		return "the cylinder points alone give no start for the joint fit";
+	case CATACAL_E_JOINT_MISMATCH:
+		return "the cylinder image and the board views are not of one camera (image sizes)";
 	case CATACAL_E_CORNERS_SET: return "corner set out of range (board, image size, index or position)";
 	case CATACAL_E_CORNERS_NONE: return "no checkerboard found in the image";
 	case CATACAL_E_CORNERS_PARTIAL: return "only part of the checkerboard found";

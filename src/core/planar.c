@@ -283,28 +283,29 @@ static int intr_from_model(const struct catacal_model *m, double q[NI])
 	return CATACAL_OK;
 }
 
-static void pose_apply(const double r[9], const double t[3], double x, double y, double pc[3],
+static void pose_apply(const double r[9], const double t[3], const double pb[3], double pc[3],
                        double rx[3])
 {
 	int i;
 
 	for (i = 0; i < 3; i++) {
-		rx[i] = r[i * 3] * x + r[i * 3 + 1] * y;
+		rx[i] = r[i * 3] * pb[0] + r[i * 3 + 1] * pb[1] + r[i * 3 + 2] * pb[2];
 		pc[i] = rx[i] + t[i];
 	}
 }
 
 /*
- * Project a board point; with @p ji (2 x NI) and @p jpose (2 x 6) the Jacobians in the
- * LM parameters (the pose perturbed on the left: R <- Rot(d) R, t <- t + dt).
+ * Project a point @p pb of a target (a board: z = 0; the cylinder: its R_w point) seen
+ * with pose (r, t); with @p ji (2 x NI) and @p jpose (2 x 6) the Jacobians in the LM
+ * parameters (the pose perturbed on the left: R <- Rot(d) R, t <- t + dt).
  */
-static int proj(const struct catacal_model *m, const double r[9], const double t[3], double x,
-                double y, double px[2], double ji[2 * NI], double jpose[12])
+static int proj3(const struct catacal_model *m, const double r[9], const double t[3],
+                 const double pb[3], double px[2], double ji[2 * NI], double jpose[12])
 {
 	double pc[3], rx[3], jp[2 * NE], jx[6];
 	int rc, i;
 
-	pose_apply(r, t, x, y, pc, rx);
+	pose_apply(r, t, pb, pc, rx);
 	if (!ji)
 		return catacal_model_project_mirror(m, pc, px);
 	rc = catacal_model_project_jacobian_ext(m, pc, px, jp, jx);
@@ -365,6 +366,15 @@ static int proj(const struct catacal_model *m, const double r[9], const double t
 		o[5] = j[2];
 	}
 	return CATACAL_OK;
+}
+
+/* proj3() of board point (x, y, 0) */
+static int proj(const struct catacal_model *m, const double r[9], const double t[3], double x,
+                double y, double px[2], double ji[2 * NI], double jpose[12])
+{
+	const double pb[3] = {x, y, 0.0};
+
+	return proj3(m, r, t, pb, px, ji, jpose);
 }
 
 int catacal_planar_project(const struct catacal_model *m,
@@ -900,7 +910,7 @@ static double elevation_slope(const struct catacal_planar_obs *obs, int n, int v
 
 		if (obs[i].view != view)
 			continue;
-		pose_apply(r, t, obs[i].x, obs[i].y, pc, rx);
+		pose_apply(r, t, (const double[3]){obs[i].x, obs[i].y, 0.0}, pc, rx);
 		e = pc[2] / cc_sqrt(pc[0] * pc[0] + pc[1] * pc[1] + 1e-300);
 		rr = cc_sqrt((obs[i].u - centre[0]) * (obs[i].u - centre[0]) +
 		             (obs[i].v - centre[1]) * (obs[i].v - centre[1]));
@@ -994,7 +1004,7 @@ static double xi_cost(const struct catacal_planar_obs *obs, int n, const struct 
 
 		if (!p->active)
 			continue;
-		pose_apply(p->r, p->t, obs[i].x, obs[i].y, pc, rx);
+		pose_apply(p->r, p->t, (const double[3]){obs[i].x, obs[i].y, 0.0}, pc, rx);
 		nrm = cc_sqrt(pc[0] * pc[0] + pc[1] * pc[1] + pc[2] * pc[2]);
 		dz = pc[2] / nrm;
 		if (!(xi - dz > 1e-9))
@@ -1185,6 +1195,25 @@ static int init_intrinsics(const struct catacal_planar_obs *obs, int n, struct v
 
 /* ---- the joint LM ---- */
 
+/*
+ * The cylinder of a joint fit (catacal_planar_joint()): its points in R_w, seen with the
+ * pose of state vs[nviews] (P_c = R P_w + t), and the weights of the two kinds of residual.
+ * NULL in a planar fit: the board residuals weigh 1.
+ */
+struct cylset {
+	const struct catacal_point *pts;
+	int n;
+	int fit_tilt; /* 0: the pose rotates about Z only (R = Rz(-psi)) */
+	double w;     /* weight of a cylinder residual, 1 / sigma^2 */
+	double wp;    /* weight of a board residual */
+};
+
+/* states in the LM: the views, and the cylinder's pose after them */
+static int nstates(int nviews, const struct cylset *cy)
+{
+	return nviews + (cy != NULL);
+}
+
 static void fit_mask(const struct catacal_planar_options *o, int fit[NI])
 {
 	int i, on = o->fit_intrinsics;
@@ -1198,17 +1227,63 @@ static void fit_mask(const struct catacal_planar_options *o, int fit[NI])
 
 /* Normal equations at (q, poses): A (NI x NI), ga, and per view b, c, g, ssr.
  * @return CATACAL_OK or CATACAL_E_PLANAR_INVISIBLE. */
+static void accumulate_row(double a[NI * NI], double ga[NI], struct vstate *s, double *jr,
+                           const double *pr, double e, double w, const int fit[NI])
+{
+	int j, l;
+
+	for (j = 0; j < NI; j++)
+		if (!fit[j])
+			jr[j] = 0.0;
+	catacal__la_accumulate(a, ga, jr, e, w, NI);
+	catacal__la_accumulate(s->c, s->g, pr, e, w, 6);
+	for (j = 0; j < NI; j++)
+		for (l = 0; l < 6; l++)
+			s->b[j * 6 + l] += w * jr[j] * pr[l];
+}
+
+/* The cylinder's rows; without the tilts its rotation about X and Y is held (the
+ * normal equations' rows and columns of those two set to the identity). */
+static int build_cyl(const struct cylset *cy, struct vstate *s, const struct catacal_model *m,
+                     const int fit[NI], double a[NI * NI], double ga[NI])
+{
+	int i, k, l;
+
+	for (i = 0; i < cy->n; i++) {
+		double px[2], ji[2 * NI], jp[12], e[2];
+
+		if (proj3(m, s->r, s->t, cy->pts[i].pw, px, ji, jp) != CATACAL_OK)
+			return CATACAL_E_PLANAR_INVISIBLE;
+		e[0] = cy->pts[i].px[0] - px[0];
+		e[1] = cy->pts[i].px[1] - px[1];
+		s->ssr += e[0] * e[0] + e[1] * e[1];
+		for (k = 0; k < 2; k++)
+			accumulate_row(a, ga, s, ji + k * NI, jp + k * 6, e[k], cy->w, fit);
+	}
+	if (!cy->fit_tilt)
+		for (k = 0; k < 2; k++) {
+			for (l = 0; l < 6; l++)
+				s->c[k * 6 + l] = s->c[l * 6 + k] = 0.0;
+			s->c[k * 6 + k] = 1.0;
+			s->g[k] = 0.0;
+			for (l = 0; l < NI; l++)
+				s->b[l * 6 + k] = 0.0;
+		}
+	return CATACAL_OK;
+}
+
 static int build(const struct catacal_planar_obs *obs, int n, struct vstate *vs, int nviews,
-                 const double q[NI], const int fit[NI], double a[NI * NI], double ga[NI],
-                 double *ssr)
+                 const struct cylset *cy, const double q[NI], const int fit[NI],
+                 double a[NI * NI], double ga[NI], double *ssr)
 {
 	struct catacal_model m;
-	int i, v, j, l;
+	double wp = cy ? cy->wp : 1.0;
+	int i, v;
 
 	intr_to_model(q, &m);
 	memset(a, 0, sizeof(double) * NI * NI);
 	memset(ga, 0, sizeof(double) * NI);
-	for (v = 0; v < nviews; v++) {
+	for (v = 0; v < nstates(nviews, cy); v++) {
 		memset(vs[v].b, 0, sizeof vs[v].b);
 		memset(vs[v].c, 0, sizeof vs[v].c);
 		memset(vs[v].g, 0, sizeof vs[v].g);
@@ -1227,22 +1302,19 @@ static int build(const struct catacal_planar_obs *obs, int n, struct vstate *vs,
 		e[0] = obs[i].u - px[0];
 		e[1] = obs[i].v - px[1];
 		s->ssr += e[0] * e[0] + e[1] * e[1];
-		for (k = 0; k < 2; k++) {
-			double *jr = ji + k * NI, *pr = jp + k * 6;
-
-			for (j = 0; j < NI; j++)
-				if (!fit[j])
-					jr[j] = 0.0;
-			catacal__la_accumulate(a, ga, jr, e[k], 1.0, NI);
-			catacal__la_accumulate(s->c, s->g, pr, e[k], 1.0, 6);
-			for (j = 0; j < NI; j++)
-				for (l = 0; l < 6; l++)
-					s->b[j * 6 + l] += jr[j] * pr[l];
-		}
+		for (k = 0; k < 2; k++)
+			accumulate_row(a, ga, s, ji + k * NI, jp + k * 6, e[k], wp, fit);
 	}
 	for (v = 0; v < nviews; v++)
 		if (vs[v].active)
-			*ssr += vs[v].ssr;
+			*ssr += wp * vs[v].ssr;
+	if (cy) {
+		int rc = build_cyl(cy, &vs[nviews], &m, fit, a, ga);
+
+		if (rc)
+			return rc;
+		*ssr += cy->w * vs[nviews].ssr;
+	}
 	return CATACAL_OK;
 }
 
@@ -1330,9 +1402,10 @@ static int schur_solve(struct vstate *vs, int nviews, const double a[NI * NI],
 }
 
 static int trial_cost(const struct catacal_planar_obs *obs, int n, struct vstate *vs,
-                      const double q[NI], double *ssr)
+                      int nviews, const struct cylset *cy, const double q[NI], double *ssr)
 {
 	struct catacal_model m;
+	double wp = cy ? cy->wp : 1.0, sc = 0.0;
 	int i;
 
 	if (!intr_valid(q))
@@ -1352,6 +1425,17 @@ static int trial_cost(const struct catacal_planar_obs *obs, int n, struct vstate
 		*ssr += (obs[i].u - px[0]) * (obs[i].u - px[0]) +
 		        (obs[i].v - px[1]) * (obs[i].v - px[1]);
 	}
+	*ssr *= wp;
+	for (i = 0; cy && i < cy->n; i++) {
+		const struct vstate *s = &vs[nviews];
+		const double *ob = cy->pts[i].px;
+		double px[2];
+
+		if (proj3(&m, s->rn, s->tn, cy->pts[i].pw, px, NULL, NULL) != CATACAL_OK)
+			return -1;
+		sc += (ob[0] - px[0]) * (ob[0] - px[0]) + (ob[1] - px[1]) * (ob[1] - px[1]);
+	}
+	*ssr += cy ? cy->w * sc : 0.0;
 	return 0;
 }
 
@@ -1382,13 +1466,14 @@ static void lens_clamp(double q[NI])
 
 /* LM over q and the active views' poses. @return CATACAL_OK or a code. */
 static int lm(const struct catacal_planar_obs *obs, int n, struct vstate *vs, int nviews,
-              double q[NI], const int fit[NI], const struct catacal_planar_options *o,
-              int *iters, int *stop, double *ssr_out, double *ssr_start)
+              const struct cylset *cy, double q[NI], const int fit[NI],
+              const struct catacal_planar_options *o, int *iters, int *stop, double *ssr_out,
+              double *ssr_start)
 {
 	double a[NI * NI], ga[NI], ssr, lambda = 1e-3;
-	int iter = 0, rc, v, j;
+	int iter = 0, rc, v, j, nv = nstates(nviews, cy);
 
-	rc = build(obs, n, vs, nviews, q, fit, a, ga, &ssr);
+	rc = build(obs, n, vs, nviews, cy, q, fit, a, ga, &ssr);
 	if (rc)
 		return rc;
 	if (ssr_start)
@@ -1402,7 +1487,7 @@ static int lm(const struct catacal_planar_obs *obs, int n, struct vstate *vs, in
 			*stop = CATACAL_SOLVE_STOP_ZERO;
 			break;
 		}
-		if (schur_solve(vs, nviews, a, ga, fit, lambda, da, NULL) != 0) {
+		if (schur_solve(vs, nv, a, ga, fit, lambda, da, NULL) != 0) {
 			lambda *= 10.0;
 			if (lambda > 1e16) {
 				*stop = CATACAL_SOLVE_STOP_DAMPING;
@@ -1413,24 +1498,24 @@ static int lm(const struct catacal_planar_obs *obs, int n, struct vstate *vs, in
 		for (j = 0; j < NI; j++)
 			qn[j] = q[j] + da[j];
 		lens_clamp(qn);
-		for (v = 0; v < nviews; v++) {
+		for (v = 0; v < nv; v++) {
 			if (!vs[v].active)
 				continue;
 			rot_left(vs[v].d, vs[v].r, vs[v].rn);
 			for (j = 0; j < 3; j++)
 				vs[v].tn[j] = vs[v].t[j] + vs[v].d[3 + j];
 		}
-		if (trial_cost(obs, n, vs, qn, &s2) == 0 && s2 <= ssr) {
+		if (trial_cost(obs, n, vs, nviews, cy, qn, &s2) == 0 && s2 <= ssr) {
 			double rel = (ssr - s2) / ssr;
 
 			memcpy(q, qn, sizeof qn);
-			for (v = 0; v < nviews; v++) {
+			for (v = 0; v < nv; v++) {
 				if (!vs[v].active)
 					continue;
 				memcpy(vs[v].r, vs[v].rn, sizeof vs[v].r);
 				memcpy(vs[v].t, vs[v].tn, sizeof vs[v].t);
 			}
-			rc = build(obs, n, vs, nviews, q, fit, a, ga, &ssr);
+			rc = build(obs, n, vs, nviews, cy, q, fit, a, ga, &ssr);
 			if (rc)
 				return rc;
 			lambda = lambda * 0.1 > 1e-12 ? lambda * 0.1 : 1e-12;
@@ -1454,16 +1539,17 @@ static int lm(const struct catacal_planar_obs *obs, int n, struct vstate *vs, in
 /* Covariance of the intrinsics and sd of each active pose at the current state,
  * scaled by sigma2. @return CATACAL_OK or CATACAL_E_PLANAR_SINGULAR. */
 static int covariance(const struct catacal_planar_obs *obs, int n, struct vstate *vs,
-                      int nviews, const double q[NI], const int fit[NI], double sigma2,
-                      double cov[NI * NI], struct catacal_planar_view *views)
+                      int nviews, const struct cylset *cy, const double q[NI],
+                      const int fit[NI], double sigma2, double cov[NI * NI],
+                      struct catacal_planar_view *views, double cyl_sd[6])
 {
 	double a[NI * NI], ga[NI], da[NI], s[NI * NI], ssr;
-	int v, i, j, l, rc;
+	int v, i, j, l, rc, nv = nstates(nviews, cy);
 
-	rc = build(obs, n, vs, nviews, q, fit, a, ga, &ssr);
+	rc = build(obs, n, vs, nviews, cy, q, fit, a, ga, &ssr);
 	if (rc)
 		return rc;
-	if (schur_solve(vs, nviews, a, ga, fit, 0.0, da, s) != 0)
+	if (schur_solve(vs, nv, a, ga, fit, 0.0, da, s) != 0)
 		return CATACAL_E_PLANAR_SINGULAR;
 	if (catacal__la_spd_inverse(s, NI) != 0)
 		return CATACAL_E_PLANAR_SINGULAR;
@@ -1472,10 +1558,11 @@ static int covariance(const struct catacal_planar_obs *obs, int n, struct vstate
 			cov[i * NI + j] = fit[i] && fit[j] ? s[i * NI + j] * sigma2 : 0.0;
 	if (!views)
 		return CATACAL_OK;
-	for (v = 0; v < nviews; v++) {
+	for (v = 0; v < nv; v++) {
 		struct vstate *p = &vs[v];
+		double *sd = v < nviews ? views[v].sd : cyl_sd;
 
-		if (!p->active)
+		if (!p->active || !sd)
 			continue;
 		for (l = 0; l < 6; l++) { /* c^-1 + y s^-1 y^T, diagonal */
 			double e[6] = {0, 0, 0, 0, 0, 0}, acc;
@@ -1487,8 +1574,10 @@ static int covariance(const struct catacal_planar_obs *obs, int n, struct vstate
 				for (j = 0; j < NI; j++)
 					if (fit[i] && fit[j])
 						acc += p->y[l * NI + i] * s[i * NI + j] * p->y[l * NI + j];
-			views[v].sd[l] = acc > 0.0 ? cc_sqrt(acc * sigma2) : 0.0;
+			sd[l] = acc > 0.0 ? cc_sqrt(acc * sigma2) : 0.0;
 		}
+		if (v == nviews && !cy->fit_tilt)
+			sd[0] = sd[1] = 0.0; /* held */
 	}
 	return CATACAL_OK;
 }
@@ -1572,6 +1661,97 @@ static void repose(const struct catacal_planar_obs *obs, int n, struct vstate *v
 	}
 }
 
+/* The per-view rejection rule: if the active view with the largest RMS exceeds
+ * reject_ratio times the median view RMS (and more than min_views are active), it is
+ * made inactive. @return 1 if a view was dropped. */
+static int reject_worst(struct vstate *vs, int nviews, const struct catacal_planar_options *o,
+                        int *act)
+{
+	double med = 0.0, worst = -1.0;
+	int wv = -1, k = 0, a, b, v;
+
+	if (!(o->reject_ratio > 0.0) || *act <= o->min_views)
+		return 0;
+	for (v = 0; v < nviews; v++)
+		if (vs[v].active) {
+			vs[v].rms = cc_sqrt(vs[v].ssr / vs[v].n);
+			if (vs[v].rms > worst) {
+				worst = vs[v].rms;
+				wv = v;
+			}
+			k++;
+		}
+	/* the median view RMS (lower median for even counts): the value with at most
+	 * (k - 1) / 2 smaller ones and at most k / 2 larger ones */
+	for (a = 0; a < nviews; a++) {
+		int below = 0, above = 0;
+
+		if (!vs[a].active)
+			continue;
+		for (b = 0; b < nviews; b++)
+			if (vs[b].active) {
+				below += vs[b].rms < vs[a].rms;
+				above += vs[b].rms > vs[a].rms;
+			}
+		if (below <= (k - 1) / 2 && above <= k / 2) {
+			med = vs[a].rms;
+			break;
+		}
+	}
+	if (!(worst > o->reject_ratio * med))
+		return 0;
+	vs[wv].active = 0;
+	vs[wv].rejected = 1;
+	(*act)--;
+	return 1;
+}
+
+/* sd of the intrinsics from their covariance, and of k and alpha (first order:
+ * k = 1 + (1 - xi^2)^-1/2, alpha = gamma (k - 1)) */
+static void intr_sd(const double q[NI], const double cov[NI * NI], double sd[NI],
+                    double *sd_k, double *sd_alpha)
+{
+	double xi = q[CATACAL_PLANAR_XI], om = 1.0 - xi * xi, dk = xi / (om * cc_sqrt(om));
+	double km1 = 1.0 / cc_sqrt(om), gam = q[CATACAL_PLANAR_GAMMA];
+	double cxx = cov[CATACAL_PLANAR_XI * NI + CATACAL_PLANAR_XI];
+	double cgg = cov[CATACAL_PLANAR_GAMMA * NI + CATACAL_PLANAR_GAMMA];
+	double cxg = cov[CATACAL_PLANAR_XI * NI + CATACAL_PLANAR_GAMMA];
+	double va = km1 * km1 * cgg + gam * gam * dk * dk * cxx + 2.0 * km1 * gam * dk * cxg;
+	int i;
+
+	for (i = 0; i < NI; i++)
+		sd[i] = cov[i * NI + i] > 0.0 ? cc_sqrt(cov[i * NI + i]) : 0.0;
+	*sd_k = cc_sqrt(dk * dk * cxx);
+	*sd_alpha = va > 0.0 ? cc_sqrt(va) : 0.0;
+}
+
+/* The views' results: status, pose and RMS; those not in the fit posed on model @p m. */
+static void views_out(const struct catacal_planar_obs *obs, int n, const struct vstate *vs,
+                      struct catacal_planar_view *views, int nviews,
+                      const struct catacal_model *m)
+{
+	int v;
+
+	for (v = 0; v < nviews; v++) {
+		struct catacal_planar_view *w = &views[v];
+
+		w->corners = vs[v].n;
+		if (vs[v].active) {
+			w->status = CATACAL_PLANAR_VIEW_USED;
+			rot_log(vs[v].r, w->pose.rot);
+			memcpy(w->pose.t, vs[v].t, sizeof w->pose.t);
+			w->rms_px = cc_sqrt(vs[v].ssr / vs[v].n);
+			continue;
+		}
+		w->status = vs[v].rejected ? CATACAL_PLANAR_VIEW_REJECTED
+		            : !w->enabled ? CATACAL_PLANAR_VIEW_DISABLED : CATACAL_PLANAR_VIEW_FEW;
+		if (catacal_planar_pose(obs, n, v, m, &w->pose, &w->rms_px) != CATACAL_OK) {
+			memset(&w->pose, 0, sizeof w->pose); /* no pose: rms_px -1 says so */
+			w->rms_px = -1.0;
+		}
+	}
+}
+
 int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
                              struct catacal_planar_view *views, int nviews,
                              const struct catacal_planar_options *o, void *ws,
@@ -1616,7 +1796,7 @@ int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
 				if (start_projects(obs, n, vs, q) != CATACAL_OK)
 					continue;
 				it = 0;
-				if (lm(obs, n, vs, nviews, q, fit, o, &it, &st, &s2, NULL) == CATACAL_OK &&
+				if (lm(obs, n, vs, nviews, NULL, q, fit, o, &it, &st, &s2, NULL) == CATACAL_OK &&
 				    s2 < best_ssr) {
 					best_ssr = s2;
 					win = k;
@@ -1642,46 +1822,12 @@ int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
 		rep.init_gamma = q[CATACAL_PLANAR_GAMMA];
 	}
 	for (;;) {
-		double med = 0.0, worst = -1.0;
-		int wv = -1, k = 0, a, b;
-
-		rc = lm(obs, n, vs, nviews, q, fit, o, &rep.iterations, &rep.stop, &ssr, &ssr0);
+		rc = lm(obs, n, vs, nviews, NULL, q, fit, o, &rep.iterations, &rep.stop, &ssr, &ssr0);
 		if (rc)
 			return rc;
-		if (!(o->reject_ratio > 0.0) || act <= o->min_views)
+		if (!reject_worst(vs, nviews, o, &act))
 			break;
-		for (v = 0; v < nviews; v++)
-			if (vs[v].active) {
-				vs[v].rms = cc_sqrt(vs[v].ssr / vs[v].n);
-				if (vs[v].rms > worst) {
-					worst = vs[v].rms;
-					wv = v;
-				}
-				k++;
-			}
-		/* the median view RMS (lower median for even counts): the value with at most
-		 * (k - 1) / 2 smaller ones and at most k / 2 larger ones */
-		for (a = 0; a < nviews; a++) {
-			int below = 0, above = 0;
-
-			if (!vs[a].active)
-				continue;
-			for (b = 0; b < nviews; b++)
-				if (vs[b].active) {
-					below += vs[b].rms < vs[a].rms;
-					above += vs[b].rms > vs[a].rms;
-				}
-			if (below <= (k - 1) / 2 && above <= k / 2) {
-				med = vs[a].rms;
-				break;
-			}
-		}
-		if (!(worst > o->reject_ratio * med))
-			break;
-		vs[wv].active = 0;
-		vs[wv].rejected = 1;
 		rep.views_rejected++;
-		act--;
 	}
 	pts = 0;
 	for (v = 0; v < nviews; v++)
@@ -1700,41 +1846,13 @@ int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
 	rep.sigma_px = cc_sqrt(ssr / rep.dof);
 	for (v = 0; v < nviews; v++)
 		memset(views[v].sd, 0, sizeof views[v].sd);
-	rc = covariance(obs, n, vs, nviews, q, fit, rep.sigma_px * rep.sigma_px, rep.cov, views);
+	rc = covariance(obs, n, vs, nviews, NULL, q, fit, rep.sigma_px * rep.sigma_px, rep.cov,
+	                views, NULL);
 	if (rc)
 		return rc;
-	for (i = 0; i < NI; i++)
-		rep.sd[i] = rep.cov[i * NI + i] > 0.0 ? cc_sqrt(rep.cov[i * NI + i]) : 0.0;
-	{ /* k = 1 + (1 - xi^2)^-1/2, alpha = gamma (k - 1): first-order propagation */
-		double xi = q[CATACAL_PLANAR_XI], om = 1.0 - xi * xi, dk = xi / (om * cc_sqrt(om));
-		double km1 = 1.0 / cc_sqrt(om), gam = q[CATACAL_PLANAR_GAMMA];
-		double cxx = rep.cov[CATACAL_PLANAR_XI * NI + CATACAL_PLANAR_XI];
-		double cgg = rep.cov[CATACAL_PLANAR_GAMMA * NI + CATACAL_PLANAR_GAMMA];
-		double cxg = rep.cov[CATACAL_PLANAR_XI * NI + CATACAL_PLANAR_GAMMA];
-		double va = km1 * km1 * cgg + gam * gam * dk * dk * cxx + 2.0 * km1 * gam * dk * cxg;
-
-		rep.sd_k = cc_sqrt(dk * dk * cxx);
-		rep.sd_alpha = va > 0.0 ? cc_sqrt(va) : 0.0;
-	}
+	intr_sd(q, rep.cov, rep.sd, &rep.sd_k, &rep.sd_alpha);
 	intr_to_model(q, m);
-	for (v = 0; v < nviews; v++) {
-		struct catacal_planar_view *w = &views[v];
-
-		w->corners = vs[v].n;
-		if (vs[v].active) {
-			w->status = CATACAL_PLANAR_VIEW_USED;
-			rot_log(vs[v].r, w->pose.rot);
-			memcpy(w->pose.t, vs[v].t, sizeof w->pose.t);
-			w->rms_px = cc_sqrt(vs[v].ssr / vs[v].n);
-			continue;
-		}
-		w->status = vs[v].rejected ? CATACAL_PLANAR_VIEW_REJECTED
-		            : !w->enabled ? CATACAL_PLANAR_VIEW_DISABLED : CATACAL_PLANAR_VIEW_FEW;
-		if (catacal_planar_pose(obs, n, v, m, &w->pose, &w->rms_px) != CATACAL_OK) {
-			memset(&w->pose, 0, sizeof w->pose); /* no pose: rms_px -1 says so */
-			w->rms_px = -1.0;
-		}
-	}
+	views_out(obs, n, vs, views, nviews, m);
 	if (r)
 		*r = rep;
 	return CATACAL_OK;
@@ -1767,7 +1885,7 @@ int catacal_planar_covariance(const struct catacal_planar_obs *obs, int n,
 		memcpy(vs[v].t, views[v].pose.t, sizeof vs[v].t);
 	}
 	fit_mask(o, fit);
-	rc = covariance(obs, n, vs, nviews, q, fit, sigma_px * sigma_px, c, NULL);
+	rc = covariance(obs, n, vs, nviews, NULL, q, fit, sigma_px * sigma_px, c, NULL, NULL);
 	if (rc)
 		return rc;
 	if (cov)
@@ -1775,5 +1893,262 @@ int catacal_planar_covariance(const struct catacal_planar_obs *obs, int n,
 	if (sd)
 		for (i = 0; i < NI; i++)
 			sd[i] = c[i * NI + i] > 0.0 ? cc_sqrt(c[i * NI + i]) : 0.0;
+	return CATACAL_OK;
+}
+
+/* ---- one cylinder image and planar views in one fit ---- */
+
+void catacal_planar_joint_options_default(struct catacal_planar_joint_options *o)
+{
+	if (!o)
+		return;
+	memset(o, 0, sizeof *o);
+	catacal_planar_options_default(&o->planar);
+	o->planar.init = 0;
+	o->fit_tilt = 0;
+	o->sigma_board_px = 0.0;
+	o->sigma_cyl_px = 0.0;
+	o->sigma_rounds = 8;
+	o->fit_k2 = 0;
+}
+
+int catacal_planar_joint_options_check(const struct catacal_planar_joint_options *o)
+{
+	struct catacal_planar_options po;
+
+	if (!o)
+		return CATACAL_E_JOINT;
+	po = o->planar;
+	po.init = 0;
+	po.fit_intrinsics = 1; /* the planar rule "init = 0 with intrinsics held" is moot */
+	if (catacal_planar_options_check(&po) != CATACAL_OK || !is_flag(o->fit_tilt) ||
+	    !is_flag(o->planar.fit_intrinsics))
+		return CATACAL_E_JOINT;
+	if (!cc_isfinite(o->sigma_board_px) || o->sigma_board_px < 0.0 ||
+	    !cc_isfinite(o->sigma_cyl_px) || o->sigma_cyl_px < 0.0)
+		return CATACAL_E_JOINT;
+	if (o->sigma_rounds < 1 || o->sigma_rounds > 100 || !is_flag(o->fit_k2))
+		return CATACAL_E_JOINT;
+	return CATACAL_OK;
+}
+
+size_t catacal_planar_joint_workspace_bytes(int nviews)
+{
+	if (nviews < 1 || nviews > CATACAL_PLANAR_MAX_VIEWS)
+		return 0;
+	return (size_t)(nviews + 1) * sizeof(struct vstate);
+}
+
+/* The cylinder pose of @p m as P_c = R P_w + t (tilts dropped unless @p tilt). */
+static void cyl_pose_from_model(const struct catacal_model *m, int tilt, double r[9],
+                                double t[3])
+{
+	struct catacal_model mm = *m;
+	int i, j;
+
+	if (!tilt)
+		mm.tilt_x = mm.tilt_y = 0.0;
+	catacal_model_world_to_mirror(&mm, (const double[3]){0.0, 0.0, 0.0}, t);
+	for (j = 0; j < 3; j++) {
+		double e[3] = {0.0, 0.0, 0.0}, c[3];
+
+		e[j] = 1.0;
+		catacal_model_world_to_mirror(&mm, e, c);
+		for (i = 0; i < 3; i++)
+			r[i * 3 + j] = c[i] - t[i];
+	}
+}
+
+/* Back: R^T = Rz(psi) Rx(tilt_x) Ry(tilt_y), Delta = -R^T t (catacal/model.h). */
+static void cyl_pose_to_model(const double r[9], const double t[3], int tilt,
+                              struct catacal_model *m)
+{
+	double tx = 0.0, ty = 0.0, a[9], z00, z10;
+
+	if (tilt) {
+		double s = r[1 * 3 + 2];
+
+		tx = asin(s > 1.0 ? 1.0 : s < -1.0 ? -1.0 : s);
+		ty = atan2(-r[0 * 3 + 2], r[2 * 3 + 2]);
+	}
+	/* A = Rx(tx) Ry(ty); Rz(psi) = R^T A^T: its first column from rows of R^T and A */
+	{
+		double cx = cos(tx), sx = sin(tx), cy = cos(ty), sy = sin(ty);
+
+		a[0] = cy, a[1] = 0.0, a[2] = sy;
+		a[3] = sx * sy, a[4] = cx, a[5] = -sx * cy;
+		a[6] = -cx * sy, a[7] = sx, a[8] = cx * cy;
+	}
+	/* (R^T A^T)[i][0] = sum_k R^T[i][k] A[0][k] = sum_k r[k][i] a[0][k] */
+	z00 = r[0] * a[0] + r[3] * a[1] + r[6] * a[2];
+	z10 = r[1] * a[0] + r[4] * a[1] + r[7] * a[2];
+	m->psi = atan2(z10, z00);
+	m->tilt_x = tx;
+	m->tilt_y = ty;
+	/* Delta = -R^T t */
+	m->dx = -(r[0] * t[0] + r[3] * t[1] + r[6] * t[2]);
+	m->dy = -(r[1] * t[0] + r[4] * t[1] + r[7] * t[2]);
+	m->dz = -(r[2] * t[0] + r[5] * t[1] + r[8] * t[2]);
+}
+
+/* sigma^2 of one kind of residual: its SSR over its share of the redundancy (its 2 n
+ * values, less its own poses' parameters and its share of the intrinsics) */
+static double kind_var(double ssr, int values, int own, int nintr, int values_all)
+{
+	double red = values - own - nintr * (double)values / values_all;
+
+	return red > 1.0 ? ssr / red : ssr / values;
+}
+
+/* The weights of the two kinds from the current residuals (those whose sigma is given
+ * keep theirs), @p nintr intrinsics shared among them. */
+static void joint_weights(const struct vstate *vs, int nviews, const struct cylset *cy,
+                          const struct catacal_planar_joint_options *o, int nintr, double *wc,
+                          double *wb)
+{
+	double sb = 0.0, fl = 1e-12;
+	int v, nb = 0, own = 0, all;
+
+	for (v = 0; v < nviews; v++)
+		if (vs[v].active) {
+			sb += vs[v].ssr;
+			nb += vs[v].n;
+			own += 6;
+		}
+	all = 2 * (nb + cy->n);
+	*wb = o->sigma_board_px > 0.0 ? cy->wp : 1.0 / (kind_var(sb, 2 * nb, own, nintr, all) + fl);
+	*wc = o->sigma_cyl_px > 0.0 ? cy->w
+	                            : 1.0 / (kind_var(vs[nviews].ssr, 2 * cy->n, cy->fit_tilt ? 6 : 4,
+	                                              nintr, all) + fl);
+}
+
+int catacal_planar_joint(const struct catacal_planar_obs *obs, int n,
+                         struct catacal_planar_view *views, int nviews,
+                         const struct catacal_point *pts, int npts,
+                         const struct catacal_planar_joint_options *o, void *ws,
+                         size_t ws_bytes, struct catacal_model *m,
+                         struct catacal_planar_joint_report *r)
+{
+	struct vstate *vs = ws, *cs;
+	struct catacal_planar_joint_report rep;
+	struct catacal_planar_options po;
+	struct cylset cy;
+	double q[NI], ssr = 0.0, ssr0 = 0.0;
+	int fit[NI], hold[NI], rc, v, i, act, nintr = 0, rounds = 0, bpts, it = 0, st;
+
+	if (!m || !views || !ws || !pts || npts < CATACAL_SOLVE_MIN_POINTS)
+		return CATACAL_E_INVAL;
+	rc = obs_check(obs, n, nviews);
+	if (rc)
+		return rc;
+	rc = catacal_planar_joint_options_check(o);
+	if (rc)
+		return rc;
+	for (i = 0; i < npts; i++)
+		if (!cc_isfinite(pts[i].pw[0]) || !cc_isfinite(pts[i].pw[1]) ||
+		    !cc_isfinite(pts[i].pw[2]) || !cc_isfinite(pts[i].px[0]) ||
+		    !cc_isfinite(pts[i].px[1]))
+			return CATACAL_E_NONFINITE;
+	if (ws_bytes < catacal_planar_joint_workspace_bytes(nviews) ||
+	    ((size_t)ws % sizeof(double)) != 0)
+		return CATACAL_E_BUFFER;
+	rc = intr_from_model(m, q);
+	if (rc)
+		return rc;
+	po = o->planar;
+	memset(&rep, 0, sizeof rep);
+	act = count_views(obs, n, views, vs, nviews);
+	if (act < po.min_views)
+		return CATACAL_E_PLANAR_FEW_VIEWS;
+	for (v = 0; v < nviews; v++) {
+		catacal_planar_rotation(views[v].pose.rot, vs[v].r);
+		memcpy(vs[v].t, views[v].pose.t, sizeof vs[v].t);
+	}
+	cs = &vs[nviews];
+	memset(cs, 0, sizeof *cs);
+	cs->active = 1;
+	cs->n = npts;
+	cyl_pose_from_model(m, o->fit_tilt, cs->r, cs->t);
+	cy.pts = pts;
+	cy.n = npts;
+	cy.fit_tilt = o->fit_tilt;
+	cy.w = o->sigma_cyl_px > 0.0 ? 1.0 / (o->sigma_cyl_px * o->sigma_cyl_px) : 1.0;
+	cy.wp = o->sigma_board_px > 0.0 ? 1.0 / (o->sigma_board_px * o->sigma_board_px) : 1.0;
+	fit_mask(&po, fit);
+	if (!o->fit_k2)
+		fit[CATACAL_PLANAR_K2] = 0;
+	for (i = 0; i < NI; i++)
+		nintr += fit[i];
+	/* the poses first, on the intrinsics given: a start of the intrinsics from another
+	 * fit leaves every pose a little off, which the joint LM need not untangle */
+	memset(hold, 0, sizeof hold);
+	rc = lm(obs, n, vs, nviews, &cy, q, hold, &po, &it, &st, &ssr, &ssr0);
+	if (rc)
+		return rc;
+	rep.iterations = it;
+	/* a sigma to estimate starts from those residuals: with equal weights the many board
+	 * corners would outweigh the cylinder's precise points and the first fit could slide
+	 * along the lens-mirror ridge before the weights are right */
+	joint_weights(vs, nviews, &cy, o, 0, &cy.w, &cy.wp);
+	for (;;) {
+		int changed = 0;
+
+		rc = lm(obs, n, vs, nviews, &cy, q, fit, &po, &rep.iterations, &rep.stop, &ssr,
+		        &ssr0);
+		if (rc)
+			return rc;
+		if (rounds < o->sigma_rounds) { /* variance components */
+			double wb, wc;
+
+			joint_weights(vs, nviews, &cy, o, nintr, &wc, &wb);
+			if (cc_fabs(wb / cy.wp - 1.0) > 1e-3 || cc_fabs(wc / cy.w - 1.0) > 1e-3) {
+				cy.wp = wb;
+				cy.w = wc;
+				rounds++;
+				changed = 1;
+			}
+		}
+		if (!changed && reject_worst(vs, nviews, &po, &act)) {
+			rep.views_rejected++;
+			changed = 1;
+		}
+		if (!changed)
+			break;
+	}
+	rep.sigma_rounds = rounds;
+	bpts = 0;
+	for (v = 0; v < nviews; v++)
+		if (vs[v].active)
+			bpts += vs[v].n;
+	rep.views_used = act;
+	rep.board_points = bpts;
+	rep.cyl_points = npts;
+	rep.nfit = nintr + 6 * act + (o->fit_tilt ? 6 : 4);
+	rep.dof = 2 * (bpts + npts) - rep.nfit;
+	if (rep.dof < 1)
+		return CATACAL_E_PLANAR_SINGULAR;
+	{
+		double sb = 0.0;
+
+		for (v = 0; v < nviews; v++)
+			if (vs[v].active)
+				sb += vs[v].ssr;
+		rep.board_rms_px = bpts ? cc_sqrt(sb / bpts) : 0.0;
+	}
+	rep.cyl_rms_px = cc_sqrt(cs->ssr / npts);
+	rep.sigma_board_px = 1.0 / cc_sqrt(cy.wp);
+	rep.sigma_cyl_px = 1.0 / cc_sqrt(cy.w);
+	rep.chi2 = ssr;
+	for (v = 0; v < nviews; v++)
+		memset(views[v].sd, 0, sizeof views[v].sd);
+	rc = covariance(obs, n, vs, nviews, &cy, q, fit, 1.0, rep.cov, views, rep.cyl_sd);
+	if (rc)
+		return rc;
+	intr_sd(q, rep.cov, rep.sd, &rep.sd_k, &rep.sd_alpha);
+	intr_to_model(q, m);
+	cyl_pose_to_model(cs->r, cs->t, o->fit_tilt, m);
+	views_out(obs, n, vs, views, nviews, m);
+	if (r)
+		*r = rep;
 	return CATACAL_OK;
 }
