@@ -173,7 +173,8 @@ CATACAL_API void catacal_corner_options_default(struct catacal_corner_options *o
  * Saddle points are read as X-junctions and joined into a grid through their nearest
  * neighbours only, so curved, shrunken and rotated boards (a board in a convex mirror)
  * are found; each corner is refined to the saddle of the image blurred at 0.08 x the local
- * square size, whose fit residual gives its sigma. The labelling: i along the board's @p cols, and of
+ * square size, whose fit residual gives its sigma (scaled by 1.35, calibrated on renders
+ * with truth: docs/RESULTS.md). The labelling: i along the board's @p cols, and of
  * the board's symmetric labellings the one whose corner (0, 0) is nearest the top-left of
  * the image.
  * @param[out] view  n and corners (malloc'd; free() them, or catacal_corners_free() of a

@@ -855,6 +855,16 @@ static int refine_scaled(const struct fimg *raw, double *px, double *py, double 
 	return 1;
 }
 
+/*
+ * The saddle fit's sigma as a standard deviation: the fit's residual propagated to the
+ * position (saddle_fit_sd()) misses the blur's correlation between the 25 pixels and the
+ * bias of a bent, unequal X; against the renders' truth (bench_joint (c): 640x480, squares
+ * of about 8 px, noise 0 .. 8 gray levels, 6048 corners) the mean of (error / sigma)^2 per
+ * coordinate was 1.57 .. 2.05, 1.83 pooled: sigma times sqrt(1.83). Heavier tails remain
+ * (1 - 3 % beyond 3 sigma where a Gaussian has 0.27 %).
+ */
+#define SIGMA_SCALE 1.35
+
 /* Nodes of grid row j (or column i when `col`) within the extent. */
 static int line_count(struct finder *f, const struct extent *e, int col, int k)
 {
@@ -1184,7 +1194,7 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 				    hypot(x - f.sd[nd->s].x, y - f.sd[nd->s].y) < 1.5) {
 					c->u = x;
 					c->v = y;
-					c->sigma = sg;
+					c->sigma = SIGMA_SCALE * sg;
 				} else {
 					c->u = f.sd[nd->s].x;
 					c->v = f.sd[nd->s].y;
