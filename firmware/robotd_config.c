@@ -350,6 +350,9 @@ static const struct catacal__kv_key keys[] = {
 	{.name = "huber_px", .type = CATACAL__KV_DOUBLE, .offset = OFF(chain.huber), .hi = 100},
 	{.name = "crossval", .parse = parse_xval},
 	{.name = "jackknife", .type = CATACAL__KV_BOOL, .offset = OFF(chain.jackknife)},
+	{.name = "mirror_c_mm", .type = CATACAL__KV_DOUBLE, .offset = OFF(chain.mirror_c_mm),
+	 .hi = 1e5},
+	{.name = "pinhole_offset", .type = CATACAL__KV_BOOL, .offset = OFF(chain.pinhole_offset)},
 	{.name = "seed", .parse = parse_seed, .hi = 2147483647},
 	/* acceptance */
 	{.name = "min_points", .type = CATACAL__KV_INT, .offset = OFF(min_points), .lo = 1,

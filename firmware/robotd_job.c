@@ -163,14 +163,64 @@ struct points_obj {
 	int width, height;
 };
 
+/* the calibration: the single-viewpoint record, or the quasi-central one (x->has_quasi) */
+struct params_obj {
+	struct catacal_params p;
+	struct catacal_params_quasi x;
+};
+
+/* a table and the model that built it (the quasi-central model's tables are version 2) */
+struct lut_obj {
+	const struct catacal_lut *lut;
+	const struct catacal_quasi *q;
+};
+
 static int write_params(const char *path, const void *obj, struct catacal_diag *diag)
 {
-	return catacal_params_write(path, obj, diag);
+	const struct params_obj *p = obj;
+
+	return catacal_params_write_quasi(path, &p->p, &p->x, diag);
 }
 
 static int write_lut(const char *path, const void *obj, struct catacal_diag *diag)
 {
-	return catacal_lut_write(path, obj, diag);
+	const struct lut_obj *l = obj;
+
+	return catacal_lut_write_quasi(path, l->lut, l->q, diag);
+}
+
+/*
+ * The reprojection errors of the quasi-central model @p q over the chain's points (the
+ * chain's c->res are the single-viewpoint fit's). @return CATACAL_OK or the projection's
+ * code for the first point that does not project.
+ */
+static int quasi_residuals(const struct catacal_chain *ch, const struct catacal_quasi *q,
+			   struct catacal_residuals *res)
+{
+	double sum = 0.0, sum2 = 0.0;
+	int i, rc;
+
+	memset(res, 0, sizeof *res);
+	for (i = 0; i < ch->n; i++) {
+		double px[2], e;
+
+		rc = catacal_quasi_project(q, ch->pts[i].pw, px);
+		if (rc)
+			return rc;
+		e = hypot(px[0] - ch->pts[i].px[0], px[1] - ch->pts[i].px[1]);
+		sum += e;
+		sum2 += e * e;
+		if (e > res->max_px) {
+			res->max_px = e;
+			res->worst = i;
+		}
+	}
+	res->points = ch->n;
+	if (ch->n > 0) {
+		res->mean_px = sum / ch->n;
+		res->rms_px = sqrt(sum2 / ch->n);
+	}
+	return CATACAL_OK;
 }
 
 static int write_points(const char *path, const void *obj, struct catacal_diag *diag)
@@ -239,8 +289,11 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 {
 	struct catacal_image img = {0};
 	struct catacal_chain *ch = NULL;
-	struct catacal_params params;
+	struct params_obj params;
+	struct catacal_quasi quasi;
+	struct catacal_residuals res;
 	struct catacal_lut luts[ROBOTD_MAX_VIEWS];
+	struct lut_obj lobj[ROBOTD_MAX_VIEWS];
 	struct install_item items[ROBOTD_MAX_VIEWS + 3];
 	char names[ROBOTD_MAX_VIEWS][ROBOTD_LABEL_MAX + 4];
 	struct points_obj pobj;
@@ -304,17 +357,43 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		robotd_log(o->log, ROBOTD_WARNING, "%s", ch->xval_note);
 	if (ch->jk_note[0])
 		robotd_log(o->log, ROBOTD_WARNING, "%s", ch->jk_note);
-	out->rms_px = ch->res.rms_px;
-	out->max_px = ch->res.max_px;
-	catacal_model_to_unified(&ch->model, &xi, &gamma);
+	/* the calibration: the single-viewpoint model, or the quasi-central one its F-test and
+	   the acceptance kept (a tilted mirror, chain option mirror_c_mm) */
+	catacal_chain_params_quasi(ch, img.width, img.height, &params.p, &params.x);
+	catacal_params_quasi_model(&params.p, &params.x, &quasi);
+	res = ch->res;
+	if (params.x.has_quasi) {
+		rc = quasi_residuals(ch, &quasi, &res);
+		if (rc) {
+			fail(out, ROBOTD_STAGE_SOLVE, rc, hint_solve,
+			     "the quasi-central model does not image point %d: %s", res.worst,
+			     catacal_strerror(rc));
+			save_failed(c, o, &img);
+			goto done;
+		}
+		robotd_log(o->log, ROBOTD_INFO,
+			   "calibration: quasi-central model: the mirror is tilted %.3f deg towards "
+			   "azimuth %.1f deg, pinhole offset (%.3f, %.3f) mm (foci %g mm apart; "
+			   "F-test p = %.3g; the single-viewpoint model alone: RMS %.4f px)",
+			   hypot(quasi.tilt[0], quasi.tilt[1]) * DEG,
+			   atan2(-quasi.tilt[0], quasi.tilt[1]) * DEG, quasi.pinhole[0],
+			   quasi.pinhole[1], quasi.c_mm, ch->qrep.p_value, ch->res.rms_px);
+	} else if (ch->quasi_tried && ch->quasi_rc != CATACAL_OK) {
+		robotd_log(o->log, ROBOTD_WARNING, "calibration: the mirror tilt fit failed: %s",
+			   catacal_strerror(ch->quasi_rc));
+	}
+	out->rms_px = res.rms_px;
+	out->max_px = res.max_px;
+	catacal_model_to_unified(&params.p.model, &xi, &gamma);
 	robotd_log(o->log, ROBOTD_INFO,
 		   "calibration: u0 %.3f px, v0 %.3f px, k %.4f, alpha %.2f px (xi %.5f, gamma "
 		   "%.2f px), Delta (%.3f, %.3f, %.3f) mm, psi %.3f deg",
-		   ch->model.u0, ch->model.v0, ch->model.k, ch->model.alpha, xi, gamma,
-		   ch->model.dx, ch->model.dy, ch->model.dz, ch->model.psi * DEG);
+		   params.p.model.u0, params.p.model.v0, params.p.model.k, params.p.model.alpha, xi,
+		   gamma, params.p.model.dx, params.p.model.dy, params.p.model.dz,
+		   params.p.model.psi * DEG);
 	robotd_log(o->log, ROBOTD_INFO,
 		   "calibration: reprojection RMS %.4f px, max %.4f px over %d points%s",
-		   ch->res.rms_px, ch->res.max_px, ch->res.points,
+		   res.rms_px, res.max_px, res.points,
 		   ch->has_xval ? "" : "; no cross-validation");
 	if (ch->has_xval)
 		robotd_log(
@@ -328,16 +407,16 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 	if (ch->n < c->min_points)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
 		     "%d points detected, fewer than min_points = %d", ch->n, c->min_points);
-	else if (ch->res.rms_px > c->max_rms_px)
+	else if (res.rms_px > c->max_rms_px)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
-		     "reprojection RMS %.4f px is above max_rms_px = %g", ch->res.rms_px,
+		     "reprojection RMS %.4f px is above max_rms_px = %g", res.rms_px,
 		     c->max_rms_px);
-	else if (ch->res.max_px > c->max_error_px)
+	else if (res.max_px > c->max_error_px)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
 		     "largest reprojection error %.4f px (line %d, circle %d) is above "
 		     "max_error_px = "
 		     "%g",
-		     ch->res.max_px, ch->pts[ch->res.worst].line, ch->pts[ch->res.worst].circle,
+		     res.max_px, ch->pts[res.worst].line, ch->pts[res.worst].circle,
 		     c->max_error_px);
 	else if (c->max_crossval_px > 0 && !ch->has_xval)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
@@ -367,8 +446,7 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		goto done;
 	}
 
-	/* Stage 5: the tables */
-	catacal_chain_params(ch, img.width, img.height, &params);
+	/* Stage 5: the tables (of the quasi-central model: every ray traced) */
 	for (i = 0; i < c->nviews; i++) {
 		const struct robotd_view *v = &c->views[i];
 		struct catacal_lut_source src = v->src;
@@ -378,7 +456,7 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		src.height = img.height;
 		rc = catacal_lut_source_check(&src);
 		if (rc == CATACAL_OK)
-			rc = catacal_lut_make(&params.model, &src, &v->view, &luts[i]);
+			rc = catacal_lut_make_quasi(&quasi, &src, &v->view, &luts[i]);
 		if (rc) {
 			fail(out, ROBOTD_STAGE_TABLES, rc, hint_tables,
 			     "view '%s' (%s, %dx%d frames): %s", v->label,
@@ -390,9 +468,10 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		for (k = 0; k < cells; k++)
 			outside += luts[i].entries[k] == CATACAL_LUT_OUTSIDE;
 		robotd_log(o->log, ROBOTD_INFO,
-			   "table: %s.lut, %s %dx%d, %.1f %% outside the mirror", v->label,
+			   "table: %s.lut, %s %dx%d, %.1f %% outside the mirror%s", v->label,
 			   catacal_view_kind_name(v->view.kind), luts[i].width, luts[i].height,
-			   100.0 * (double)outside / (double)cells);
+			   100.0 * (double)outside / (double)cells,
+			   params.x.has_quasi ? " (quasi-central model, table format 2)" : "");
 		if (outside == cells)
 			robotd_log(
 			    o->log, ROBOTD_WARNING,
@@ -405,7 +484,9 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 	items[n++] = (struct install_item){"camera.params", write_params, &params};
 	for (i = 0; i < c->nviews; i++) {
 		snprintf(names[i], sizeof names[i], "%s.lut", c->views[i].label);
-		items[n++] = (struct install_item){names[i], write_lut, &luts[i]};
+		lobj[i].lut = &luts[i];
+		lobj[i].q = &quasi;
+		items[n++] = (struct install_item){names[i], write_lut, &lobj[i]};
 	}
 	pobj.ch = ch;
 	pobj.width = img.width;

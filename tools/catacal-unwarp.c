@@ -37,7 +37,8 @@ static void usage(void)
 	       "      --yuyv           IN is a raw YUYV stream\n"
 	       "      --rgb            with --yuyv: RGB24 output (default: gray, from Y)\n"
 	       "      --fill V|R,G,B   colour of pixels outside the mirror (default 0)\n"
-	       "      --params FILE    refuse a table not built from this calibration\n"
+	       "      --params FILE    refuse a table not built from this calibration (either\n"
+	       "                       model: single-viewpoint or quasi-central)\n"
 	       "      --simd NAME      auto, c, sse2, avx2 or neon (default: the best this CPU\n"
 	       "                       runs)\n"
 	       "      --threads N      split each frame's rows across N threads (default 1;\n"
@@ -372,6 +373,8 @@ int main(int argc, char **argv)
 	};
 	const char *output = NULL, *params_path = NULL, *simd = NULL, *json = NULL;
 	struct catacal_params params;
+	struct catacal_params_quasi qx; /* a quasi-central calibration (catacal/quasi.h) */
+	struct catacal_quasi quasi;
 	struct catacal_diag diag;
 	struct ctx c;
 	struct stat st;
@@ -436,12 +439,17 @@ int main(int argc, char **argv)
 	}
 	tool_json_stage("input");
 	if (params_path) {
-		rc = catacal_params_read(tool_input(params_path), &params, &diag);
+		/* either kind: a table of the quasi-central model carries its hash */
+		rc = catacal_params_read_quasi(tool_input(params_path), &params, &qx, &diag);
 		if (rc)
 			tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
+		catacal_params_quasi_model(&params, &qx, &quasi);
 	}
-	rc = catacal_lut_read(tool_input(argv[optind]), params_path ? &params.model : NULL, &c.lut,
-	                      &diag);
+	if (params_path && qx.has_quasi)
+		rc = catacal_lut_read_quasi(tool_input(argv[optind]), &quasi, &c.lut, NULL, &diag);
+	else
+		rc = catacal_lut_read(tool_input(argv[optind]), params_path ? &params.model : NULL,
+		                      &c.lut, &diag);
 	if (rc)
 		tool_json_code(rc), tool_fail(TOOL_EXIT_INPUT, "%s", diag.msg);
 	tool_json_stage("unwarp");

@@ -248,6 +248,17 @@ CATACAL_API int catacal_lut_make_file_quasi(const char *path, const struct catac
                                             const struct catacal_view *view,
                                             struct catacal_lut *out, struct catacal_diag *diag);
 
+/**
+ * catacal_lut_make() for the extended model (host): catacal_quasi_lut_build() into
+ * malloc'd entries; an aligned @p q is catacal_lut_make() of its model (the same table).
+ * Write it with catacal_lut_write_quasi(); free it with catacal_lut_free().
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL), a code of catacal_quasi_check(),
+ *         catacal_lut_build()'s codes or CATACAL_E_NOMEM; @p lut is empty on failure.
+ */
+CATACAL_API int catacal_lut_make_quasi(const struct catacal_quasi *q,
+                                       const struct catacal_lut_source *src,
+                                       const struct catacal_view *view, struct catacal_lut *lut);
+
 /** Which parameters a quasi-central fit frees (the 8 of catacal_param always). */
 struct catacal_quasi_fit_options {
 	int fit_tilt;          /**< 1: the mirror tilt (2) */

@@ -1,11 +1,14 @@
 /*
  * A table file in one call: check the source and the view, build, write atomically
- * (catacal/lut.h: catacal_lut_make_file()).
+ * (catacal/lut.h: catacal_lut_make_file()); a table of the quasi-central model in malloc'd
+ * memory (catacal/quasi.h: catacal_lut_make_quasi()).
  */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "catacal/lut.h"
+#include "catacal/quasi.h"
 #include "host.h"
 
 int catacal_lut_make_file(const char *path, const struct catacal_model *m,
@@ -42,5 +45,35 @@ int catacal_lut_make_file(const char *path, const struct catacal_model *m,
 		catacal_lut_free(&lut);
 	else
 		*out = lut;
+	return rc;
+}
+
+int catacal_lut_make_quasi(const struct catacal_quasi *q, const struct catacal_lut_source *src,
+                           const struct catacal_view *view, struct catacal_lut *lut)
+{
+	uint32_t *entries;
+	size_t n;
+	int w, h, rc;
+
+	if (!lut)
+		return CATACAL_E_INVAL;
+	memset(lut, 0, sizeof *lut);
+	if (!q || !src || !view)
+		return CATACAL_E_INVAL;
+	if ((rc = catacal_quasi_check(q)))
+		return rc;
+	if (catacal_quasi_is_aligned(q))
+		return catacal_lut_make(&q->m, src, view, lut);
+	if ((rc = catacal_view_size(view, &w, &h)))
+		return rc;
+	n = (size_t)w * (size_t)h;
+	entries = malloc(n * sizeof *entries);
+	if (!entries)
+		return CATACAL_E_NOMEM;
+	rc = catacal_quasi_lut_build(q, src, view, entries, n * sizeof *entries, lut);
+	if (rc) {
+		free(entries);
+		memset(lut, 0, sizeof *lut);
+	}
 	return rc;
 }
