@@ -260,6 +260,333 @@ START_TEST(t_daemon_tilted)
 }
 END_TEST
 
+/* ---- a camera lens given with the quasi-central model (issue 11 item 4) ------------------ */
+
+/* lenses of the renderer (OpenCV radtan): strong barrel, pincushion with k2, tangential */
+static const double lenses[][4] = {
+	{-0.3, 0.0, 0.0, 0.0}, {0.1, 0.05, 0.0, 0.0}, {-0.1, 0.03, 0.002, -0.001}};
+#define NLENSES ((int)(sizeof lenses / sizeof lenses[0]))
+
+static void set_lens(struct catacal_quasi *q, struct catacal_render_options *o, const double l[4])
+{
+	memcpy(q->m.lens, l, sizeof q->m.lens);
+	o->lens_k1 = l[0];
+	o->lens_k2 = l[1];
+	o->lens_p1 = l[2];
+	o->lens_p2 = l[3];
+}
+
+/* the angle between q's and the truth's rays over the field (0.15 .. 0.9 of the asymptote
+   radius, 20 rings x 64 azimuths), degrees: mean and max */
+static void ray_error(const struct catacal_quasi *truth, const struct catacal_quasi *q,
+                      double *mean, double *max)
+{
+	double ar = catacal_model_asymptote_radius(&truth->m), acc = 0.0;
+	int i, j, n = 0;
+
+	*max = 0.0;
+	for (i = 0; i < 20; i++)
+		for (j = 0; j < 64; j++) {
+			double r = ar * (0.15 + 0.75 * i / 19.0), th = 2.0 * M_PI * j / 64.0;
+			double u = truth->m.u0 + r * cos(th), v = truth->m.v0 + r * sin(th);
+			double o0[3], d0[3], o1[3], d1[3], x[3], a;
+
+			if (catacal_quasi_backproject(truth, u, v, o0, d0) != CATACAL_OK ||
+			    catacal_quasi_backproject(q, u, v, o1, d1) != CATACAL_OK)
+				continue;
+			x[0] = d0[1] * d1[2] - d0[2] * d1[1];
+			x[1] = d0[2] * d1[0] - d0[0] * d1[2];
+			x[2] = d0[0] * d1[1] - d0[1] * d1[0];
+			a = atan2(sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]),
+			          d0[0] * d1[0] + d0[1] * d1[1] + d0[2] * d1[2]) / DEG;
+			acc += a;
+			*max = fmax(*max, a);
+			n++;
+		}
+	ck_assert_int_gt(n, 600);
+	*mean = acc / n;
+}
+
+/* through a lens and a tilted mirror with an offset pinhole: the model's projections are
+   the renderer's traced crossings, its back-projections the renderer's rays, and its
+   tables the traced truth's (<= 0.05 px) */
+START_TEST(t_lens_truth)
+{
+	struct catacal_pattern p;
+	int l;
+
+	catacal_pattern_default(&p);
+	for (l = 0; l < NLENSES; l++) {
+		struct catacal_quasi q = qs_camera();
+		struct catacal_render_options o;
+		struct catacal_truth t;
+		struct catacal_diag dg;
+		struct catacal_lut_source src;
+		double worst = 0.0, worst_ray = 0.0, svp = 0.0;
+		int k, nvis = 0, kind;
+
+		qs_render_opts(&o, 1.0 * DEG, 0.7 + l, 0.3, -0.2);
+		qs_quasi_of_render(&q.m, &o, &q);
+		set_lens(&q, &o, lenses[l]);
+		ck_assert_int_eq(catacal_quasi_check(&q), CATACAL_OK);
+		ck_assert_msg(catacal_truth_make(&q.m, &p, &o, &t, &dg) == CATACAL_OK, "%s", dg.msg);
+		for (k = 0; k < t.npoints; k++) {
+			const struct catacal_truth_point *tp = &t.points[k];
+			double px[2], a[2], org[3], dir[3], ow[3], dw[3], ro[3], rd[3], dd;
+			struct catacal_quasi nolens = q;
+
+			if (!tp->visible)
+				continue;
+			nvis++;
+			ck_assert_int_eq(catacal_quasi_project(&q, tp->pr, px), CATACAL_OK);
+			worst = fmax(worst, hypot(px[0] - tp->px[0], px[1] - tp->px[1]));
+			/* the lens matters: the same camera without it is far off */
+			memset(nolens.m.lens, 0, sizeof nolens.m.lens);
+			ck_assert_int_eq(catacal_quasi_project(&nolens, tp->pr, a), CATACAL_OK);
+			svp = fmax(svp, hypot(a[0] - tp->px[0], a[1] - tp->px[1]));
+			ck_assert_int_eq(catacal_render_ray(&q.m, &p, &o, tp->px[0], tp->px[1], ro, rd, &dg),
+			                 CATACAL_OK);
+			ck_assert_int_eq(catacal_quasi_backproject(&q, tp->px[0], tp->px[1], org, dir),
+			                 CATACAL_OK);
+			catacal_model_mirror_to_world(&q.m, org, ow);
+			catacal_model_dir_to_world(&q.m, dir, dw);
+			dd = fabs(ow[0] - ro[0]) + fabs(ow[1] - ro[1]) + fabs(ow[2] - ro[2]);
+			dd = fmax(dd, fabs(dw[0] - rd[0]) + fabs(dw[1] - rd[1]) + fabs(dw[2] - rd[2]));
+			worst_ray = fmax(worst_ray, dd);
+		}
+		catacal_truth_free(&t);
+		ck_assert_int_gt(nvis, 50);
+		ck_assert_msg(worst < 1e-8, "lens %d: %.3g px from the traced crossings", l, worst);
+		ck_assert_msg(worst_ray < 1e-9, "lens %d: rays differ by %.3g", l, worst_ray);
+		ck_assert_msg(svp > 1.0, "lens %d: without the lens only %.3g px off", l, svp);
+		/* the tables */
+		catacal_lut_source_default(&src, 640, 480);
+		src.disc_radius_px = 40.0;
+		for (kind = 0; kind < 2; kind++) {
+			struct catacal_view v;
+			struct catacal_lut lut;
+			double w;
+			int valid;
+
+			memset(&v, 0, sizeof v);
+			if (kind == 0) {
+				v.kind = CATACAL_VIEW_PANO;
+				catacal_view_pano_default(&v.u.pano);
+				v.u.pano.width = 360;
+			} else {
+				v.kind = CATACAL_VIEW_GROUND;
+				catacal_view_ground_default(&v.u.ground);
+				v.u.ground.camera_height_mm = 120.0;
+				v.u.ground.extent_mm = 600.0;
+				v.u.ground.mm_per_px = 4.0;
+			}
+			ck_assert_int_eq(catacal_lut_make_quasi(&q, &src, &v, &lut), CATACAL_OK);
+			ck_assert(lut.model_hash == catacal_quasi_lut_hash(&q));
+			ck_assert_int_eq(qs_lut_vs_truth(&lut, &q, &p, &o, 5, &w, &valid), 0);
+			ck_assert_int_gt(valid, 200);
+			ck_assert_msg(w <= 0.05, "lens %d view %d: %.4f px from the traced truth", l, kind,
+			              w);
+			catacal_lut_free(&lut);
+		}
+	}
+}
+END_TEST
+
+/* the Jacobian through the lens: every column against a five-point stencil of the full
+   projection (tilted, offset); near alignment the implicit-function columns against the
+   single-viewpoint model's analytic Jacobian with the same lens */
+START_TEST(t_lens_jacobian)
+{
+	static const double steps[CATACAL_QUASI_NPARAMS] = {1e-2, 1e-2, 1e-4, 1e-2, 1e-3,
+	                                                    1e-3, 1e-3, 1e-5, 1e-5, 1e-5,
+	                                                    1e-5, 1e-4, 1e-4, 1e-2, 1e-2};
+	struct catacal_pattern p;
+	int l, j, i, c, r, n = 0;
+
+	catacal_pattern_default(&p);
+	for (l = 0; l < NLENSES; l++) {
+		struct catacal_quasi q = qs_camera(), a;
+		struct catacal_render_options o;
+		double jq[2 * CATACAL_QUASI_NPARAMS], js[2 * CATACAL_NPARAMS_EXT], px[2], pw[3];
+
+		qs_render_opts(&o, 0.0, 0.0, 0.0, 0.0);
+		set_lens(&q, &o, lenses[l]);
+		q.m.tilt_x = 0.01;
+		q.m.tilt_y = -0.02;
+		/* a tilt of 1e-9 rad: not aligned (the implicit path), the same projection */
+		a = q;
+		a.tilt[0] = 1e-9;
+		for (j = 0; j < p.vertical_lines; j += 3)
+			for (i = 0; i < p.horizontal_lines; i += 2) {
+				catacal_pattern_point(&p, j, i, pw);
+				if (catacal_model_project_jacobian_ext(&q.m, pw, px, js, NULL) != CATACAL_OK)
+					continue;
+				ck_assert_int_eq(catacal_quasi_project_jacobian(&a, pw, px, jq), CATACAL_OK);
+				for (r = 0; r < 2; r++)
+					for (c = 0; c < CATACAL_NPARAMS_EXT; c++) {
+						double x = jq[r * CATACAL_QUASI_NPARAMS + c];
+						double y = js[r * CATACAL_NPARAMS_EXT + c];
+
+						ck_assert_msg(fabs(x - y) < 1e-4 * (1.0 + fabs(y)),
+						              "lens %d col %d row %d: %.9g vs %.9g", l, c, r, x, y);
+					}
+			}
+		qs_set_tilt(&q, 1.0 * DEG, 0.4 + l);
+		q.pinhole[0] = 0.2;
+		q.pinhole[1] = -0.1;
+		for (j = 0; j < p.vertical_lines; j += 4)
+			for (i = 0; i < p.horizontal_lines; i += 2) {
+				catacal_pattern_point(&p, j, i, pw);
+				if (catacal_quasi_project_jacobian(&q, pw, px, jq) != CATACAL_OK)
+					continue;
+				n++;
+				for (c = 0; c < CATACAL_QUASI_NPARAMS; c++) {
+					double prm[CATACAL_QUASI_NPARAMS], h = steps[c], f[4][2];
+					struct catacal_quasi t = q;
+					int s;
+
+					for (s = 0; s < 4; s++) {
+						static const double off[4] = {-2, -1, 1, 2};
+
+						catacal_quasi_get_params(&q, prm);
+						prm[c] += off[s] * h;
+						catacal_quasi_set_params(&t, prm);
+						ck_assert_int_eq(catacal_quasi_project(&t, pw, f[s]), CATACAL_OK);
+					}
+					for (r = 0; r < 2; r++) {
+						double ref = (f[0][r] - 8 * f[1][r] + 8 * f[2][r] - f[3][r]) / (12 * h);
+						double x = jq[r * CATACAL_QUASI_NPARAMS + c];
+
+						ck_assert_msg(fabs(x - ref) < 2e-5 * (1.0 + fabs(ref)),
+						              "lens %d point %d/%d col %d row %d: %.9g vs %.9g", l, j,
+						              i, c, r, x, ref);
+					}
+				}
+			}
+	}
+	ck_assert_int_gt(n, 30);
+}
+END_TEST
+
+/* The chain on @p pts with lens @p lens given (NULL: none), the extension free, the
+   points' noise @p sigma: the calibration into @p q (the single-viewpoint model when the
+   extension was not kept), @p ch kept for the caller (free it). @return the chain's code. */
+static int lens_chain(const struct catacal_point *pts, int n, const double *lens, double sigma,
+                      struct catacal_chain **ch, struct catacal_quasi *q)
+{
+	struct catacal_pattern p;
+	struct catacal_chain_options co;
+	struct catacal_diag dg;
+	int rc;
+
+	catacal_pattern_default(&p);
+	catacal_chain_options_default(&co);
+	co.sigma = sigma;
+	co.mirror_c_mm = 30.0;
+	co.has_lens = lens != NULL;
+	if (lens)
+		memcpy(co.lens, lens, sizeof co.lens);
+	co.xval_reps = 0;
+	co.jackknife = 0;
+	*ch = NULL;
+	rc = catacal_calibrate_points(pts, n, 640, 480, &p, &co, ch, &dg);
+	ck_assert_ptr_nonnull(*ch);
+	if ((*ch)->quasi_kept)
+		*q = (*ch)->quasi;
+	else
+		catacal_quasi_from_model(q, &(*ch)->model, 30.0);
+	return rc;
+}
+
+/* RMS of q against the real crossings, px per coordinate */
+static double rms_real(const struct catacal_quasi *q, const struct catacal_point *exact, int n)
+{
+	double acc = 0.0, px[2];
+	int k;
+
+	for (k = 0; k < n; k++) {
+		ck_assert_int_eq(catacal_quasi_project(q, exact[k].pw, px), CATACAL_OK);
+		acc += pow(px[0] - exact[k].px[0], 2) + pow(px[1] - exact[k].px[1], 2);
+	}
+	return sqrt(acc / (2.0 * n));
+}
+
+/* calibration with the lens given, a render's crossings through each lens and a mirror
+   tilted 1 deg: from the exact crossings the chain recovers the truth (residual, rays);
+   with 0.02 px of noise the quasi-central model is kept, the tilt, centre and k are within
+   4 sd of the truth and the residual against the real crossings is below the noise */
+START_TEST(t_lens_fit)
+{
+	struct catacal_pattern p;
+	int l;
+
+	catacal_pattern_default(&p);
+	for (l = 0; l < NLENSES; l++) {
+		struct catacal_quasi truth = qs_camera(), q;
+		struct catacal_render_options o;
+		struct catacal_chain *ch;
+		struct catacal_truth t;
+		struct catacal_diag dg;
+		struct catacal_point *pts, *exact;
+		const struct catacal_quasi_fit_report *fr;
+		double mean, max, r;
+		int n, rc;
+
+		qs_render_opts(&o, 1.0 * DEG, 2.0 + l, 0.0, 0.0);
+		qs_quasi_of_render(&truth.m, &o, &truth);
+		set_lens(&truth, &o, lenses[l]);
+		ck_assert_msg(catacal_truth_make(&truth.m, &p, &o, &t, &dg) == CATACAL_OK, "%s", dg.msg);
+		pts = malloc((size_t)t.npoints * sizeof *pts);
+		exact = malloc((size_t)t.npoints * sizeof *exact);
+		ck_assert(pts && exact);
+		n = qs_truth_points(&t, 0.02, 300 + (uint64_t)l, pts, exact);
+		/* the exact crossings */
+		rc = lens_chain(exact, n, lenses[l], 0.02, &ch, &q);
+		ck_assert_msg(rc == CATACAL_OK && ch->quasi_kept, "lens %d exact: %s, kept %d", l,
+		              catacal_strerror(rc), ch->quasi_kept);
+		r = rms_real(&q, exact, n);
+		ray_error(&truth, &q, &mean, &max);
+		ck_assert_msg(r < 1e-4 && max < 0.005, "lens %d exact: %.3g px, rays up to %.3g deg",
+		              l, r, max);
+		catacal_chain_free(ch);
+		/* with noise */
+		rc = lens_chain(pts, n, lenses[l], 0.02, &ch, &q);
+		ck_assert_msg(rc == CATACAL_OK && ch->quasi_kept, "lens %d: %s, kept %d", l,
+		              catacal_strerror(rc), ch->quasi_kept);
+		fr = &ch->qrep;
+		r = rms_real(&q, exact, n);
+		ray_error(&truth, &q, &mean, &max);
+		fprintf(stderr,
+		        "lens %d given: rms %.4f px (real crossings %.4f px), tilt error %.4f deg "
+		        "(sd %.4f), u0 %+.3f px (sd %.3f), k %+.5f (sd %.5f), rays mean %.4f max %.4f "
+		        "deg\n",
+		        l, fr->rms_px, r,
+		        hypot(q.tilt[0] - truth.tilt[0], q.tilt[1] - truth.tilt[1]) / DEG,
+		        hypot(fr->sd[CATACAL_Q_TILT_X], fr->sd[CATACAL_Q_TILT_Y]) / DEG,
+		        q.m.u0 - truth.m.u0, fr->sd[CATACAL_P_U0], q.m.k - truth.m.k,
+		        fr->sd[CATACAL_P_K], mean, max);
+		ck_assert(fabs(q.tilt[0] - truth.tilt[0]) < 4 * fr->sd[CATACAL_Q_TILT_X] &&
+		          fabs(q.tilt[1] - truth.tilt[1]) < 4 * fr->sd[CATACAL_Q_TILT_Y]);
+		ck_assert(fabs(q.m.u0 - truth.m.u0) < 4 * fr->sd[CATACAL_P_U0]);
+		ck_assert(fabs(q.m.v0 - truth.m.v0) < 4 * fr->sd[CATACAL_P_V0]);
+		ck_assert(fabs(q.m.k - truth.m.k) < 4 * fr->sd[CATACAL_P_K]);
+		ck_assert(fabs(q.m.alpha - truth.m.alpha) < 4 * fr->sd[CATACAL_P_ALPHA]);
+		ck_assert_msg(r < 0.02, "lens %d: %.4f px from the real crossings", l, r);
+		catacal_chain_free(ch);
+		/* the same points without the lens: what the lens costs when it is not given */
+		rc = lens_chain(pts, n, NULL, 0.02, &ch, &q);
+		ray_error(&truth, &q, &mean, &max);
+		fprintf(stderr, "lens %d not given: %s%s, rays mean %.4f max %.4f deg\n", l,
+		        rc == CATACAL_OK ? "accepted" : catacal_strerror(rc),
+		        ch->quasi_kept ? " (quasi-central)" : "", mean, max);
+		catacal_chain_free(ch);
+		free(pts);
+		free(exact);
+		catacal_truth_free(&t);
+	}
+}
+END_TEST
+
 Suite *catacal_suite_quasi2(void);
 Suite *catacal_suite_quasi2(void)
 {
@@ -269,6 +596,12 @@ Suite *catacal_suite_quasi2(void)
 	tcase_set_timeout(tc, 300);
 	tcase_add_test(tc, t_tools_tilted);
 	tcase_add_test(tc, t_daemon_tilted);
+	suite_add_tcase(s, tc);
+	tc = tcase_create("lens");
+	tcase_set_timeout(tc, 300);
+	tcase_add_test(tc, t_lens_truth);
+	tcase_add_test(tc, t_lens_jacobian);
+	tcase_add_test(tc, t_lens_fit);
 	suite_add_tcase(s, tc);
 	return s;
 }

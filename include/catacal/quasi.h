@@ -14,8 +14,12 @@
  *   (sin t cos a, sin t sin a, cos t) with t = |tilt| and tilt = t (-sin a, cos a).
  * - The camera pinhole is at (pinhole[0], pinhole[1], -c) in R_c; the camera's axes are
  *   R_c's, its principal point (u0, v0), focal alpha along u and aspect * alpha along v.
- * - A pixel's ray: the pinhole ray along ((u - u0) / alpha, (v - v0) / (aspect alpha), 1)
- *   meets the mirror at M and is reflected; the ray leaves M (not F).
+ * - A pixel's ray: the pinhole ray along (x, y, 1) meets the mirror at M and is reflected;
+ *   the ray leaves M (not F). Without a camera lens (x, y) = ((u - u0) / alpha, (v - v0) /
+ *   (aspect alpha)); with one (m.lens, a fixed input calibrated beforehand, catacal/model.h)
+ *   those are its distorted coordinates, undistorted first (catacal_model_lens_undistort()):
+ *   back-projection undistorts then traces, forward projection solves for the pinhole
+ *   ray's (x, y) and then applies the lens (catacal_model_lens_distort()).
  *
  * With tilt = pinhole = 0 every ray passes through F and the projection is
  * catacal_model_project()'s for any c (DESIGN.md 3). Otherwise the rays' origins are
@@ -72,10 +76,10 @@ CATACAL_API void catacal_quasi_from_model(struct catacal_quasi *q, const struct 
 
 /**
  * Validate @p q.
- * @return CATACAL_OK, CATACAL_E_INVAL (NULL), a code of catacal_model_check(),
- *         CATACAL_E_QUASI (c, tilt or offset non-finite or out of range) or
- *         CATACAL_E_QUASI_LENS (the model has a camera lens: the traced rays do not
- *         model one, so the two cannot be combined yet).
+ * @return CATACAL_OK, CATACAL_E_INVAL (NULL), a code of catacal_model_check() or
+ *         CATACAL_E_QUASI (c, tilt or offset non-finite or out of range). A camera lens
+ *         (m.lens) is part of the model (issue 11 item 4): CATACAL_E_QUASI_LENS is no
+ *         longer returned.
  */
 CATACAL_API int catacal_quasi_check(const struct catacal_quasi *q);
 
@@ -91,7 +95,8 @@ CATACAL_API void catacal_quasi_set_params(struct catacal_quasi *q,
  * Back-project a pixel exactly: pinhole ray, mirror hit, reflection.
  * @param[out] origin the mirror point the ray leaves, R_c, mm; zeroed on failure.
  * @param[out] dir    unit direction of the reflected ray, R_c; zeroed on failure.
- * @return CATACAL_OK, a code of catacal_quasi_check(), CATACAL_E_PIXEL_NONFINITE or
+ * @return CATACAL_OK, a code of catacal_quasi_check(), CATACAL_E_PIXEL_NONFINITE,
+ *         CATACAL_E_LENS_FOLD (the camera lens cannot be undone there) or
  *         CATACAL_E_QUASI_MISS (the pinhole ray misses the mirror's upper sheet).
  */
 CATACAL_API int catacal_quasi_backproject(const struct catacal_quasi *q, double u, double v,
@@ -104,10 +109,13 @@ CATACAL_API int catacal_quasi_backproject(const struct catacal_quasi *q, double 
  * the mirror or increases the miss. Converged when the step is below 1e-12 (x, y units:
  * 1e-12 alpha px) and the miss below 1e-10 with the point ahead on the ray; a point
  * behind the mirror's surface (the focus F lies inside the mirror) has no projection.
+ * With a camera lens the unknowns are the pinhole ray's undistorted (x, y); the lens maps
+ * the solution to the pixel.
  * @param[out] px (u, v); (0, 0) on failure.
  * @return CATACAL_OK, a code of catacal_quasi_check(), CATACAL_E_POINT_NONFINITE, a code of
  *         catacal_model_project_mirror() for the start (CATACAL_E_POINT_AT_FOCUS,
- *         CATACAL_E_POINT_ABOVE_ASYMPTOTE) or CATACAL_E_QUASI_NOCONVERGE.
+ *         CATACAL_E_POINT_ABOVE_ASYMPTOTE, CATACAL_E_LENS_FOLD), CATACAL_E_LENS_FOLD (the
+ *         lens folds over at the solution) or CATACAL_E_QUASI_NOCONVERGE.
  */
 CATACAL_API int catacal_quasi_project_mirror(const struct catacal_quasi *q, const double pc[3],
                                              double px[2]);
@@ -119,8 +127,9 @@ CATACAL_API int catacal_quasi_project(const struct catacal_quasi *q, const doubl
 /**
  * Project and give d(u, v)/d(parameters), row-major 2 x CATACAL_QUASI_NPARAMS, by central
  * differences (steps: 1e-3 px for u0, v0, alpha; 1e-5 for k; 1e-4 mm for Delta and the
- * pinhole; 1e-6 rad for psi and the tilts; 1e-6 for aspect). Verified against
- * catacal_model_project_jacobian_ext() (aligned) and a five-point stencil (tests).
+ * pinhole; 1e-6 rad for psi and the tilts; 1e-6 for aspect), through the camera lens's
+ * own Jacobian when there is one. Verified against catacal_model_project_jacobian_ext()
+ * (aligned) and a five-point stencil, with and without a lens (tests).
  * Same return codes as catacal_quasi_project(); outputs zeroed on failure.
  */
 CATACAL_API int catacal_quasi_project_jacobian(const struct catacal_quasi *q,

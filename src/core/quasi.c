@@ -8,6 +8,7 @@
 
 #include "cmath.h"
 #include "linalg.h"
+#include "lut_int.h"
 
 /* Limits of the extension (quasi.h). */
 #define QUASI_TILT_MAX 0.3
@@ -59,7 +60,12 @@ struct qsetup {
 	double om[3];   /* the pinhole in the mirror frame */
 	double c, qk, qr;
 	double u0, v0, ia, iav; /* 1 / alpha, 1 / (aspect alpha) */
+	const struct catacal_model *m; /* its lens (catacal/model.h), when lens */
+	int lens;
 };
+
+/* the lens's Jacobian must stay positive, as catacal_model_project()'s (model.c) */
+#define LENS_MIN_DET 1e-6
 
 static void qsetup_init(struct qsetup *s, const struct catacal_quasi *q)
 {
@@ -74,6 +80,56 @@ static void qsetup_init(struct qsetup *s, const struct catacal_quasi *q)
 	s->v0 = q->m.v0;
 	s->ia = 1.0 / q->m.alpha;
 	s->iav = 1.0 / (q->m.aspect * q->m.alpha);
+	s->m = &q->m;
+	s->lens = catacal_model_has_lens(&q->m);
+}
+
+/*
+ * A pixel's pinhole ray: its normalised coordinates (x, y) (the ray (x, y, 1)), the
+ * camera lens undone. @return CATACAL_OK or catacal_model_lens_undistort()'s code.
+ */
+static int to_xy(const struct qsetup *s, double u, double v, double xy[2])
+{
+	double xd = (u - s->u0) * s->ia, yd = (v - s->v0) * s->iav;
+
+	if (!s->lens) {
+		xy[0] = xd;
+		xy[1] = yd;
+		return CATACAL_OK;
+	}
+	return catacal_model_lens_undistort(s->m, xd, yd, xy);
+}
+
+/*
+ * The pixel of the pinhole ray (x, y, 1), the lens applied, and with @p jac (or NULL)
+ * d(x_d, y_d)/d(x, y) (identity without a lens). @return CATACAL_OK or
+ * CATACAL_E_LENS_FOLD (the lens folds over there).
+ */
+static int to_px(const struct qsetup *s, double x, double y, double px[2], double jac[4])
+{
+	double d[2], j[4];
+
+	if (!s->lens) {
+		px[0] = s->u0 + x / s->ia;
+		px[1] = s->v0 + y / s->iav;
+		if (jac) {
+			jac[0] = jac[3] = 1.0;
+			jac[1] = jac[2] = 0.0;
+		}
+		return CATACAL_OK;
+	}
+	catacal_model_lens_distort(s->m, x, y, d, j);
+	if (!(j[0] * j[3] - j[1] * j[2] > LENS_MIN_DET))
+		return CATACAL_E_LENS_FOLD;
+	px[0] = s->u0 + d[0] / s->ia;
+	px[1] = s->v0 + d[1] / s->iav;
+	if (jac) {
+		jac[0] = j[0];
+		jac[1] = j[1];
+		jac[2] = j[2];
+		jac[3] = j[3];
+	}
+	return CATACAL_OK;
 }
 
 /*
@@ -158,8 +214,6 @@ int catacal_quasi_check(const struct catacal_quasi *q)
 		return CATACAL_E_QUASI;
 	if (!(cc_fabs(q->pinhole[0]) < 0.5 * q->c_mm) || !(cc_fabs(q->pinhole[1]) < 0.5 * q->c_mm))
 		return CATACAL_E_QUASI;
-	if (catacal_model_has_lens(&q->m))
-		return CATACAL_E_QUASI_LENS;
 	return CATACAL_OK;
 }
 
@@ -185,6 +239,7 @@ int catacal_quasi_backproject(const struct catacal_quasi *q, double u, double v,
                               double origin[3], double dir[3])
 {
 	struct qsetup s;
+	double xy[2];
 	int rc = catacal_quasi_check(q), k;
 
 	for (k = 0; k < 3; k++)
@@ -194,7 +249,11 @@ int catacal_quasi_backproject(const struct catacal_quasi *q, double u, double v,
 	if (!cc_isfinite(u) || !cc_isfinite(v))
 		return CATACAL_E_PIXEL_NONFINITE;
 	qsetup_init(&s, q);
-	if (trace(&s, (u - s.u0) * s.ia, (v - s.v0) * s.iav, origin, dir)) {
+	/* the lens undone first, then the pinhole ray traced */
+	rc = to_xy(&s, u, v, xy);
+	if (rc != CATACAL_OK)
+		return rc;
+	if (trace(&s, xy[0], xy[1], origin, dir)) {
 		for (k = 0; k < 3; k++)
 			origin[k] = dir[k] = 0.0;
 		return CATACAL_E_QUASI_MISS;
@@ -247,9 +306,18 @@ static double norm3(const double f[3])
 static int solve_point(const struct qsetup *s, const double p[3], int dir_mode, double px[2])
 {
 	const double h = 1e-7;
-	double x = (px[0] - s->u0) * s->ia, y = (px[1] - s->v0) * s->iav;
+	double x, y, xy[2];
 	double f[3], fx[3], fy[3], fn[3], al, tmp, e;
 	int it, k, half;
+
+	/* the unknowns are the pinhole ray's (x, y): the lens only maps the solution to pixels
+	   (a start where the lens cannot be undone starts from its distorted coordinates) */
+	if (to_xy(s, px[0], px[1], xy) != CATACAL_OK) {
+		xy[0] = (px[0] - s->u0) * s->ia;
+		xy[1] = (px[1] - s->v0) * s->iav;
+	}
+	x = xy[0];
+	y = xy[1];
 
 	/* a start beyond the tilted mirror's edge moves in towards the axis */
 	for (it = 0; it < 60 && miss(s, p, dir_mode, x, y, f, &al); it++) {
@@ -302,9 +370,7 @@ static int solve_point(const struct qsetup *s, const double p[3], int dir_mode, 
 			/* converged: the ray must pass through the point, forwards */
 			if (!(al > 0.0) || !(e < 1e-10))
 				return CATACAL_E_QUASI_NOCONVERGE;
-			px[0] = s->u0 + x / s->ia;
-			px[1] = s->v0 + y / s->iav;
-			return CATACAL_OK;
+			return to_px(s, x, y, px, NULL);
 		}
 	}
 	return CATACAL_E_QUASI_NOCONVERGE;
@@ -376,8 +442,8 @@ static int jacobian_implicit(const struct catacal_quasi *q, const double pw[3], 
                              int nc, double *jp, double px[2])
 {
 	const double hx = 1e-6;
-	double p[CATACAL_QUASI_NPARAMS], pc[3], f1[3], f2[3], jx[3], jy[3], tmp;
-	double a00 = 0.0, a01 = 0.0, a11 = 0.0, det, x, y;
+	double p[CATACAL_QUASI_NPARAMS], pc[3], f1[3], f2[3], jx[3], jy[3], tmp, xy[2], lj[4];
+	double a00 = 0.0, a01 = 0.0, a11 = 0.0, det, x, y, xd, yd, chk[2];
 	struct catacal_quasi t = *q;
 	struct qsetup s;
 	int c, k, rc;
@@ -387,8 +453,16 @@ static int jacobian_implicit(const struct catacal_quasi *q, const double pw[3], 
 		return rc;
 	qsetup_init(&s, q);
 	catacal_model_world_to_mirror(&q->m, pw, pc);
-	x = (px[0] - s.u0) * s.ia;
-	y = (px[1] - s.v0) * s.iav;
+	/* the pinhole ray's (x, y) (the lens undone) and the lens's d(x_d, y_d)/d(x, y) there */
+	xd = (px[0] - s.u0) * s.ia;
+	yd = (px[1] - s.v0) * s.iav;
+	rc = to_xy(&s, px[0], px[1], xy);
+	if (rc == CATACAL_OK)
+		rc = to_px(&s, xy[0], xy[1], chk, lj);
+	if (rc != CATACAL_OK)
+		return rc;
+	x = xy[0];
+	y = xy[1];
 	if (miss(&s, pc, 0, x + hx, y, f1, &tmp) || miss(&s, pc, 0, x - hx, y, f2, &tmp))
 		return CATACAL_E_QUASI_NOCONVERGE;
 	for (k = 0; k < 3; k++)
@@ -413,10 +487,10 @@ static int jacobian_implicit(const struct catacal_quasi *q, const double pw[3], 
 		case CATACAL_P_U0: du = 1.0; break;
 		case CATACAL_P_V0: dv = 1.0; break;
 		case CATACAL_P_ALPHA:
-			du = x;
-			dv = q->m.aspect * y;
+			du = xd;
+			dv = q->m.aspect * yd;
 			break;
-		case CATACAL_P_ASPECT: dv = q->m.alpha * y; break;
+		case CATACAL_P_ASPECT: dv = q->m.alpha * yd; break;
 		default: {
 			/* k, the pose and the extension move the miss at the fixed (x, y) */
 			double p0 = p[i], h = qstep[i], b0 = 0.0, b1 = 0.0, fp, dx, dy;
@@ -441,8 +515,9 @@ static int jacobian_implicit(const struct catacal_quasi *q, const double pw[3], 
 			}
 			dx = -(a11 * b0 - a01 * b1) / det;
 			dy = -(a00 * b1 - a01 * b0) / det;
-			du = q->m.alpha * dx;
-			dv = q->m.aspect * q->m.alpha * dy;
+			/* through the lens: d(x_d, y_d) = lj d(x, y) */
+			du = q->m.alpha * (lj[0] * dx + lj[1] * dy);
+			dv = q->m.aspect * q->m.alpha * (lj[2] * dx + lj[3] * dy);
 			break;
 		}
 		}
@@ -792,23 +867,18 @@ static int view_is_point(const struct catacal_view *view)
 	return view->kind == CATACAL_VIEW_GROUND;
 }
 
-/* Classify the source pixel px (enum catacal_lut_where) and encode it (lut.h). */
-static int lut_classify(const struct catacal_quasi *q, const struct catacal_lut_source *src,
-                        double s, const double px[2], uint32_t *entry)
+/* Classify the source pixel px (enum catacal_lut_where) and encode it (lut_int.h). */
+static int lut_classify(const struct catacal_quasi *q, const struct enc *e, const double px[2],
+                        uint32_t *entry)
 {
-	double du = px[0] - q->m.u0, dv = (px[1] - q->m.v0) / q->m.aspect, r2 = du * du + dv * dv;
-	double a = px[0] * s + 0.5, b = px[1] * s + 0.5;
+	double du = px[0] - q->m.u0, dv = (px[1] - q->m.v0) / q->m.aspect;
+	int wh = radius_where(e, du * du + dv * dv);
 
 	*entry = CATACAL_LUT_OUTSIDE;
-	if (src->rim_radius_px > 0.0 && r2 > src->rim_radius_px * src->rim_radius_px)
-		return CATACAL_LUT_RIM;
-	if (r2 < src->disc_radius_px * src->disc_radius_px)
-		return CATACAL_LUT_DISC;
-	if (!(a >= 0.0 && a < (double)(src->width - 1) * s && b >= 0.0 &&
-	      b < (double)(src->height - 1) * s))
-		return CATACAL_LUT_BORDER;
-	*entry = (uint32_t)a | ((uint32_t)b << 16);
-	return CATACAL_LUT_INSIDE;
+	if (wh != CATACAL_LUT_INSIDE)
+		return wh;
+	*entry = encode(e, px[0] * e->s + 0.5, px[1] * e->s + 0.5);
+	return *entry == CATACAL_LUT_OUTSIDE ? CATACAL_LUT_BORDER : CATACAL_LUT_INSIDE;
 }
 
 /*
@@ -849,6 +919,7 @@ int catacal_quasi_lut_map(const struct catacal_quasi *q, const struct catacal_lu
                           int *where)
 {
 	struct qsetup s;
+	struct enc en;
 	double t[3];
 	uint32_t e;
 	int rc, wh;
@@ -872,8 +943,8 @@ int catacal_quasi_lut_map(const struct catacal_quasi *q, const struct catacal_lu
 		px[0] = px[1] = 0.0;
 		return CATACAL_OK; /* MISS */
 	}
-	wh = lut_classify(q, src, (double)(1 << catacal_lut_frac_bits(src->width, src->height)), px,
-	                  &e);
+	enc_init(&en, &q->m, src, catacal_lut_frac_bits(src->width, src->height));
+	wh = lut_classify(q, &en, px, &e);
 	if (where)
 		*where = wh;
 	return CATACAL_OK;
@@ -884,7 +955,8 @@ int catacal_quasi_lut_build(const struct catacal_quasi *q, const struct catacal_
                             size_t entries_bytes, struct catacal_lut *lut)
 {
 	struct qsetup s;
-	double sc, t[3], px[2], prev[2] = {0.0, 0.0};
+	struct enc en;
+	double t[3], px[2], prev[2] = {0.0, 0.0};
 	int w, h, rc, fb, x, y, have, dir_mode;
 
 	if (!q || !src || !view || !entries || !lut)
@@ -903,7 +975,7 @@ int catacal_quasi_lut_build(const struct catacal_quasi *q, const struct catacal_
 	if (entries_bytes / sizeof(uint32_t) < (size_t)w * (size_t)h)
 		return CATACAL_E_BUFFER;
 	fb = catacal_lut_frac_bits(src->width, src->height);
-	sc = (double)(1 << fb);
+	enc_init(&en, &q->m, src, fb);
 	qsetup_init(&s, q);
 	dir_mode = !view_is_point(view);
 	for (y = 0; y < h; y++) {
@@ -921,20 +993,10 @@ int catacal_quasi_lut_build(const struct catacal_quasi *q, const struct catacal_
 			prev[0] = px[0];
 			prev[1] = px[1];
 			have = 1;
-			lut_classify(q, src, sc, px, e);
+			lut_classify(q, &en, px, e);
 		}
 	}
-	lut->width = w;
-	lut->height = h;
-	lut->frac_bits = fb;
-	lut->source = *src;
-	lut->view = *view;
-	if (view->kind == CATACAL_VIEW_PANO)
-		lut->view.u.pano.height = h;
-	if (view->kind == CATACAL_VIEW_EQUIRECT)
-		lut->view.u.equirect.height = h;
-	lut->model_hash = catacal_quasi_lut_hash(q);
-	lut->entries = entries;
+	lut_record(lut, src, view, w, h, fb, catacal_quasi_lut_hash(q), entries);
 	return CATACAL_OK;
 }
 
