@@ -14,29 +14,10 @@
 #include "catacal/quasi.h"
 #include "catacal/render.h"
 #include "catacal/rng.h"
+#include "quasi_scenes.h"
 #include "testutil.h"
 
 #define DEG (M_PI / 180.0)
-
-/* a 640x480 camera of the paper's mirror, c = 30 mm */
-static struct catacal_quasi camera(void)
-{
-	struct catacal_model m;
-	struct catacal_quasi q;
-
-	catacal_model_default(&m);
-	m.u0 = 321.3;
-	m.v0 = 238.6;
-	m.alpha = 391.4;
-	catacal_quasi_from_model(&q, &m, 30.0);
-	return q;
-}
-
-static void set_tilt(struct catacal_quasi *q, double tilt, double az)
-{
-	q->tilt[0] = -tilt * sin(az);
-	q->tilt[1] = tilt * cos(az);
-}
 
 /* forward o back-projection over random pixels and poses of the mirror */
 START_TEST(t_round_trip)
@@ -47,7 +28,7 @@ START_TEST(t_round_trip)
 
 	catacal_rng_seed(&rng, 11);
 	for (trial = 0; trial < 400; trial++) {
-		struct catacal_quasi q = camera();
+		struct catacal_quasi q = qs_camera();
 		double hr, ar, r, th, u, v, o[3], d[3], p[3], px[2], t;
 
 		q.m.k = catacal_rng_range(&rng, 2.5, 8.0);
@@ -58,7 +39,7 @@ START_TEST(t_round_trip)
 		u = q.m.u0 + r * cos(th);
 		v = q.m.v0 + r * sin(th);
 		t = catacal_rng_range(&rng, 20.0, 2000.0);
-		set_tilt(&q, catacal_rng_range(&rng, 0.0, 2.0 * DEG),
+		qs_set_tilt(&q, catacal_rng_range(&rng, 0.0, 2.0 * DEG),
 		         catacal_rng_range(&rng, -M_PI, M_PI));
 		q.pinhole[0] = catacal_rng_range(&rng, -0.5, 0.5);
 		q.pinhole[1] = catacal_rng_range(&rng, -0.5, 0.5);
@@ -83,10 +64,10 @@ END_TEST
 /* the origin is on the tilted mirror, and the ray obeys the law of reflection */
 START_TEST(t_backproject_reflects)
 {
-	struct catacal_quasi q = camera();
+	struct catacal_quasi q = qs_camera();
 	double o[3], d[3], pin[3], in[3], n, a, b;
 
-	set_tilt(&q, 1.0 * DEG, 0.7);
+	qs_set_tilt(&q, 1.0 * DEG, 0.7);
 	q.pinhole[0] = 0.3;
 	q.pinhole[1] = -0.2;
 	ck_assert_int_eq(catacal_quasi_backproject(&q, 400.0, 200.0, o, d), CATACAL_OK);
@@ -132,7 +113,7 @@ START_TEST(t_aligned_is_svp)
 
 	catacal_rng_seed(&rng, 12);
 	for (trial = 0; trial < 300; trial++) {
-		struct catacal_quasi q = camera();
+		struct catacal_quasi q = qs_camera();
 		struct catacal_pattern p;
 		double pw[3], a[2], b[2], o[3], d[3], r[3];
 		int j, i;
@@ -178,35 +159,13 @@ START_TEST(t_aligned_is_svp)
 }
 END_TEST
 
-static void render_opts(struct catacal_render_options *o, double tilt, double az, double px,
-                        double py)
-{
-	catacal_render_options_default(o);
-	o->width = 640;
-	o->height = 480;
-	o->mirror_c_mm = 30.0;
-	o->mirror_tilt = tilt;
-	o->mirror_tilt_azimuth = az;
-	o->pinhole_offset_mm[0] = px;
-	o->pinhole_offset_mm[1] = py;
-}
-
-static void quasi_of_render(const struct catacal_model *m, const struct catacal_render_options *o,
-                            struct catacal_quasi *q)
-{
-	catacal_quasi_from_model(q, m, o->mirror_c_mm);
-	set_tilt(q, o->mirror_tilt, o->mirror_tilt_azimuth);
-	q->pinhole[0] = o->pinhole_offset_mm[0];
-	q->pinhole[1] = o->pinhole_offset_mm[1];
-}
-
 /* the renderer's traced truth and rays (its parameterisation mapped onto ours) */
 START_TEST(t_render_truth)
 {
 	static const double tilts[][4] = {{0.25, 0.3, 0, 0},  {0.5, 2.0, 0, 0},
 	                                  {1.0, -1.2, 0, 0},  {1.5, 4.0, 0, 0},
 	                                  {0.0, 0.0, 0.4, -0.3}, {1.0, 1.0, -0.5, 0.2}};
-	struct catacal_quasi q0 = camera();
+	struct catacal_quasi q0 = qs_camera();
 	struct catacal_pattern p;
 	size_t s;
 
@@ -219,9 +178,9 @@ START_TEST(t_render_truth)
 		double worst = 0.0, worst_ray = 0.0, svp = 0.0;
 		int k, nvis = 0;
 
-		render_opts(&o, tilts[s][0] * DEG, tilts[s][1], tilts[s][2], tilts[s][3]);
+		qs_render_opts(&o, tilts[s][0] * DEG, tilts[s][1], tilts[s][2], tilts[s][3]);
 		ck_assert_int_eq(catacal_truth_make(&q0.m, &p, &o, &t, &dg), CATACAL_OK);
-		quasi_of_render(&q0.m, &o, &q);
+		qs_quasi_of_render(&q0.m, &o, &q);
 		for (k = 0; k < t.npoints; k++) {
 			const struct catacal_truth_point *tp = &t.points[k];
 			double px[2], a[2], org[3], dir[3], ow[3], dw[3], ro[3], rd[3], dd;
@@ -258,7 +217,7 @@ END_TEST
    a five-point difference */
 START_TEST(t_jacobian)
 {
-	struct catacal_quasi q = camera();
+	struct catacal_quasi q = qs_camera();
 	struct catacal_pattern p;
 	double jq[2 * CATACAL_QUASI_NPARAMS], js[2 * CATACAL_NPARAMS_EXT], px[2], pw[3];
 	int c, r, j, i;
@@ -281,7 +240,7 @@ START_TEST(t_jacobian)
 		}
 	/* tilted and offset, pattern tilted: every column (the implicit-function Jacobian)
 	   against a 5-point stencil of the full projection, over the pattern */
-	set_tilt(&q, 1.0 * DEG, 0.4);
+	qs_set_tilt(&q, 1.0 * DEG, 0.4);
 	q.pinhole[0] = 0.2;
 	q.pinhole[1] = -0.1;
 	for (j = 0; j < p.vertical_lines; j += 4)
@@ -322,7 +281,7 @@ END_TEST
 
 START_TEST(t_bad_input)
 {
-	struct catacal_quasi q = camera();
+	struct catacal_quasi q = qs_camera();
 	double o[3], d[3], px[2], pc[3] = {10, 0, 0};
 
 	ck_assert_int_eq(catacal_quasi_check(NULL), CATACAL_E_INVAL);
@@ -330,19 +289,19 @@ START_TEST(t_bad_input)
 	ck_assert_int_eq(catacal_quasi_check(&q), CATACAL_E_QUASI);
 	ck_assert_int_eq(catacal_quasi_backproject(&q, 1, 1, o, d), CATACAL_E_QUASI);
 	ck_assert(o[0] == 0.0 && d[2] == 0.0);
-	q = camera();
+	q = qs_camera();
 	q.tilt[0] = NAN;
 	ck_assert_int_eq(catacal_quasi_project_mirror(&q, pc, px), CATACAL_E_QUASI);
-	q = camera();
+	q = qs_camera();
 	q.tilt[1] = 0.5;
 	ck_assert_int_eq(catacal_quasi_check(&q), CATACAL_E_QUASI);
-	q = camera();
+	q = qs_camera();
 	q.pinhole[0] = 20.0;
 	ck_assert_int_eq(catacal_quasi_check(&q), CATACAL_E_QUASI);
-	q = camera();
+	q = qs_camera();
 	q.m.k = 1.5;
 	ck_assert_int_eq(catacal_quasi_check(&q), CATACAL_E_MODEL_K);
-	q = camera();
+	q = qs_camera();
 	ck_assert_int_eq(catacal_quasi_backproject(&q, NAN, 1, o, d), CATACAL_E_PIXEL_NONFINITE);
 	/* far outside the mirror: the pinhole ray misses it */
 	ck_assert_int_eq(catacal_quasi_backproject(&q, q.m.u0 + 1e6, q.m.v0, o, d),
@@ -360,36 +319,11 @@ END_TEST
 
 /* ---- the fit on the renderer's truth ----------------------------------------------- */
 
-/* points from a truth: the visible crossings with Gaussian noise of sigma px */
-static int truth_points(const struct catacal_truth *t, double sigma, uint64_t seed,
-                        struct catacal_point *pts)
-{
-	struct catacal_rng rng;
-	int k, n = 0;
-
-	catacal_rng_seed(&rng, seed);
-	for (k = 0; k < t->npoints; k++) {
-		const struct catacal_truth_point *tp = &t->points[k];
-
-		if (!tp->visible)
-			continue;
-		pts[n].line = tp->line;
-		pts[n].circle = tp->circle;
-		pts[n].pw[0] = tp->pw[0];
-		pts[n].pw[1] = tp->pw[1];
-		pts[n].pw[2] = tp->pw[2];
-		pts[n].px[0] = tp->px[0] + sigma * catacal_rng_normal(&rng);
-		pts[n].px[1] = tp->px[1] + sigma * catacal_rng_normal(&rng);
-		n++;
-	}
-	return n;
-}
-
 /* SVP calibration, then the tilt fit: tilt recovered within 4 sd, residual at the noise */
 START_TEST(t_fit_tilt)
 {
 	static const double tilts[] = {0.5, 1.5};
-	struct catacal_quasi q0 = camera();
+	struct catacal_quasi q0 = qs_camera();
 	struct catacal_pattern p;
 	size_t s;
 
@@ -406,18 +340,18 @@ START_TEST(t_fit_tilt)
 		struct catacal_point *pts;
 		int n;
 
-		render_opts(&o, tilts[s] * DEG, 1.0 + 2.0 * (double)s, 0.0, 0.0);
+		qs_render_opts(&o, tilts[s] * DEG, 1.0 + 2.0 * (double)s, 0.0, 0.0);
 		ck_assert_int_eq(catacal_truth_make(&q0.m, &p, &o, &t, &dg), CATACAL_OK);
 		pts = malloc((size_t)t.npoints * sizeof *pts);
 		ck_assert_ptr_nonnull(pts);
-		n = truth_points(&t, 0.05, 100 + s, pts);
+		n = qs_truth_points(&t, 0.05, 100 + s, pts, NULL);
 		catacal_calib_options_default(&co);
 		catacal_model_default(&m);
 		ck_assert_int_eq(catacal_calib_solve(pts, n, &co, &m, NULL, &dg), CATACAL_OK);
 		catacal_quasi_from_model(&q, &m, 30.0);
 		catacal_quasi_fit_options_default(&fo);
 		ck_assert_int_eq(catacal_quasi_fit(pts, n, &fo, &q, &fr), CATACAL_OK);
-		quasi_of_render(&q0.m, &o, &truth);
+		qs_quasi_of_render(&q0.m, &o, &truth);
 		ck_assert_msg(fr.keep, "tilt %g: F-test drops it (p %g)", tilts[s], fr.p_value);
 		ck_assert_msg(fr.rms_start_px > 0.2, "tilt %g: SVP rms %g", tilts[s], fr.rms_start_px);
 		ck_assert_msg(fr.rms_px < 0.06, "tilt %g: rms %g", tilts[s], fr.rms_px);
@@ -456,7 +390,7 @@ END_TEST
 /* aligned renders: the F-test keeps the single-viewpoint model */
 START_TEST(t_fit_aligned_keeps_svp)
 {
-	struct catacal_quasi q0 = camera();
+	struct catacal_quasi q0 = qs_camera();
 	struct catacal_pattern p;
 	struct catacal_render_options o;
 	struct catacal_truth t;
@@ -465,7 +399,7 @@ START_TEST(t_fit_aligned_keeps_svp)
 	int s, kept = 0, n;
 
 	catacal_pattern_default(&p);
-	render_opts(&o, 0.0, 0.0, 0.0, 0.0);
+	qs_render_opts(&o, 0.0, 0.0, 0.0, 0.0);
 	ck_assert_int_eq(catacal_truth_make(&q0.m, &p, &o, &t, &dg), CATACAL_OK);
 	pts = malloc((size_t)t.npoints * sizeof *pts);
 	ck_assert_ptr_nonnull(pts);
@@ -476,7 +410,7 @@ START_TEST(t_fit_aligned_keeps_svp)
 		struct catacal_quasi q;
 		struct catacal_model m;
 
-		n = truth_points(&t, 0.05, 200 + (uint64_t)s, pts);
+		n = qs_truth_points(&t, 0.05, 200 + (uint64_t)s, pts, NULL);
 		catacal_calib_options_default(&co);
 		catacal_model_default(&m);
 		ck_assert_int_eq(catacal_calib_solve(pts, n, &co, &m, NULL, &dg), CATACAL_OK);
@@ -496,7 +430,7 @@ END_TEST
 
 START_TEST(t_fit_bad_args)
 {
-	struct catacal_quasi q = camera();
+	struct catacal_quasi q = qs_camera();
 	struct catacal_quasi_fit_options fo;
 	struct catacal_quasi_fit_report fr;
 	struct catacal_point pts[3];
@@ -516,7 +450,7 @@ END_TEST
 /* catacal-calib --mirror-tilt on a traced render's truth: the tilt is found and reported */
 START_TEST(t_tool)
 {
-	struct catacal_quasi q0 = camera();
+	struct catacal_quasi q0 = qs_camera();
 	struct catacal_pattern p;
 	struct catacal_render_options o;
 	struct catacal_truth t;
@@ -528,7 +462,7 @@ START_TEST(t_tool)
 	int rc;
 
 	catacal_pattern_default(&p);
-	render_opts(&o, 1.0 * DEG, 40.0 * DEG, 0.0, 0.0);
+	qs_render_opts(&o, 1.0 * DEG, 40.0 * DEG, 0.0, 0.0);
 	ck_assert_int_eq(catacal_truth_make(&q0.m, &p, &o, &t, &dg), CATACAL_OK);
 	ck_assert_int_eq(catacal_truth_write(tf, &t, &dg), CATACAL_OK);
 	catacal_truth_free(&t);
@@ -580,11 +514,11 @@ END_TEST
 /* a scene point at infinity: the pixel's ray has the direction asked for */
 START_TEST(t_project_dir)
 {
-	struct catacal_quasi q = camera(), a = camera();
+	struct catacal_quasi q = qs_camera(), a = qs_camera();
 	struct catacal_rng rng;
 	int k, done = 0;
 
-	set_tilt(&q, 1.2 * DEG, 0.7);
+	qs_set_tilt(&q, 1.2 * DEG, 0.7);
 	q.pinhole[0] = 0.3;
 	q.pinhole[1] = -0.2;
 	catacal_rng_seed(&rng, 5);
@@ -617,7 +551,7 @@ END_TEST
    extended model's own single-viewpoint part otherwise, with its error stated */
 START_TEST(t_svp_approx)
 {
-	struct catacal_quasi q = camera();
+	struct catacal_quasi q = qs_camera();
 	struct catacal_quasi_approx ap;
 	struct catacal_model m;
 
@@ -625,7 +559,7 @@ START_TEST(t_svp_approx)
 	ck_assert_int_gt(ap.samples, 500);
 	ck_assert_msg(ap.rms_px < 1e-9 && ap.max_deg < 1e-6, "aligned: %g px", ap.rms_px);
 	ck_assert(fabs(m.u0 - q.m.u0) < 1e-9 && fabs(m.k - q.m.k) < 1e-9);
-	set_tilt(&q, 1.0 * DEG, 2.0);
+	qs_set_tilt(&q, 1.0 * DEG, 2.0);
 	q.pinhole[0] = 0.2;
 	ck_assert_int_eq(catacal_quasi_svp_approx(&q, 0.0, 0.0, &m, &ap), CATACAL_OK);
 	ck_assert_msg(ap.rms_px > 0.01 && ap.rms_px < 5.0 && ap.max_px >= ap.rms_px &&
@@ -666,78 +600,13 @@ START_TEST(t_svp_approx)
 }
 END_TEST
 
-/* target (R_c) of the renderer's traced ray at pixel (u, v): the miss of a direction, or of
-   a point (the ray's direction against the point seen from the ray's origin) */
-static int render_miss(const struct catacal_quasi *truth, const struct catacal_pattern *p,
-                       const struct catacal_render_options *o, double u, double v,
-                       const double t[3], int is_point, double f[3])
-{
-	struct catacal_diag dg;
-	double ow[3], dw[3], oc[3], dc[3], tip[3], n;
-	int i;
-
-	if (catacal_render_ray(&truth->m, p, o, u, v, ow, dw, &dg) != CATACAL_OK)
-		return -1;
-	for (i = 0; i < 3; i++)
-		tip[i] = ow[i] + dw[i];
-	catacal_model_world_to_mirror(&truth->m, ow, oc);
-	catacal_model_world_to_mirror(&truth->m, tip, dc);
-	for (i = 0; i < 3; i++)
-		dc[i] -= oc[i];
-	if (!is_point) {
-		for (i = 0; i < 3; i++)
-			f[i] = dc[i] - t[i];
-		return 0;
-	}
-	n = sqrt(pow(t[0] - oc[0], 2) + pow(t[1] - oc[1], 2) + pow(t[2] - oc[2], 2));
-	for (i = 0; i < 3; i++)
-		f[i] = dc[i] - (t[i] - oc[i]) / n;
-	return 0;
-}
-
-/* the pixel whose traced ray sees t (Gauss-Newton on the renderer's rays from px) */
-static int render_pixel(const struct catacal_quasi *truth, const struct catacal_pattern *p,
-                        const struct catacal_render_options *o, const double t[3],
-                        int is_point, double px[2])
-{
-	const double h = 1e-4;
-	int it;
-
-	for (it = 0; it < 20; it++) {
-		double f[3], fu[3], fv[3], a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0, det, su, sv;
-		int i;
-
-		if (render_miss(truth, p, o, px[0], px[1], t, is_point, f) ||
-		    render_miss(truth, p, o, px[0] + h, px[1], t, is_point, fu) ||
-		    render_miss(truth, p, o, px[0], px[1] + h, t, is_point, fv))
-			return -1;
-		for (i = 0; i < 3; i++) {
-			double ju = (fu[i] - f[i]) / h, jv = (fv[i] - f[i]) / h;
-
-			a00 += ju * ju;
-			a01 += ju * jv;
-			a11 += jv * jv;
-			b0 += ju * f[i];
-			b1 += jv * f[i];
-		}
-		det = a00 * a11 - a01 * a01;
-		su = -(a11 * b0 - a01 * b1) / det;
-		sv = -(a00 * b1 - a01 * b0) / det;
-		px[0] += su;
-		px[1] += sv;
-		if (fabs(su) + fabs(sv) < 1e-9)
-			return 0;
-	}
-	return -1;
-}
-
 /* the extended tables against the ray-traced truth: panorama and perspective views of
    points at infinity, the ground view of the floor; the SVP tables of the same camera
    fail the same test */
 START_TEST(t_lut_truth)
 {
 	static const double scenes[][4] = {{1.0, 0.6, 0.0, 0.0}, {1.5, -2.0, 0.4, -0.3}};
-	struct catacal_quasi q0 = camera();
+	struct catacal_quasi q0 = qs_camera();
 	struct catacal_pattern p;
 	size_t s;
 
@@ -748,8 +617,8 @@ START_TEST(t_lut_truth)
 		struct catacal_lut_source src;
 		int kind;
 
-		render_opts(&o, scenes[s][0] * DEG, scenes[s][1], scenes[s][2], scenes[s][3]);
-		quasi_of_render(&q0.m, &o, &q);
+		qs_render_opts(&o, scenes[s][0] * DEG, scenes[s][1], scenes[s][2], scenes[s][3]);
+		qs_quasi_of_render(&q0.m, &o, &q);
 		catacal_lut_source_default(&src, 640, 480);
 		src.disc_radius_px = 40.0;
 		for (kind = 0; kind < 3; kind++) {
@@ -805,7 +674,7 @@ START_TEST(t_lut_truth)
 					}
 					tp[0] = px[0];
 					tp[1] = px[1];
-					ck_assert_msg(render_pixel(&q, &p, &o, t, kind == 2, tp) == 0,
+					ck_assert_msg(qs_render_pixel(&q, &p, &o, t, kind == 2, tp) == 0,
 					              "scene %d view %d (%d, %d): no traced pixel", (int)s, kind, x,
 					              y);
 					worst = fmax(worst, hypot(px[0] - tp[0], px[1] - tp[1]));
@@ -828,14 +697,14 @@ END_TEST
 /* the params file records the extended model; old files and old readers */
 START_TEST(t_params_file)
 {
-	struct catacal_quasi q = camera(), r;
+	struct catacal_quasi q = qs_camera(), r;
 	struct catacal_params p, back;
 	struct catacal_params_quasi x, xb;
 	struct catacal_diag dg;
 	const char *f1 = tu_tmp("q.params"), *f2 = tu_tmp("plain.params"), *f3 = tu_tmp("x.params");
 	char *t1, *t2, *t3;
 
-	set_tilt(&q, 0.9 * DEG, 1.1);
+	qs_set_tilt(&q, 0.9 * DEG, 1.1);
 	q.pinhole[0] = 0.21;
 	q.pinhole[1] = -0.07;
 	catacal_params_init(&p);
@@ -908,7 +777,7 @@ END_TEST
 /* table files record the model; exports write the approximation and say so */
 START_TEST(t_lut_file_export)
 {
-	struct catacal_quasi q = camera(), a = camera();
+	struct catacal_quasi q = qs_camera(), a = qs_camera();
 	struct catacal_lut_source src;
 	struct catacal_view v;
 	struct catacal_lut lut, back;
@@ -923,7 +792,7 @@ START_TEST(t_lut_file_export)
 	int kind = -1;
 
 	ck_assert_ptr_nonnull(ent);
-	set_tilt(&q, 1.0 * DEG, -0.4);
+	qs_set_tilt(&q, 1.0 * DEG, -0.4);
 	catacal_lut_source_default(&src, 640, 480);
 	memset(&v, 0, sizeof v);
 	v.kind = CATACAL_VIEW_PERSPECTIVE;
@@ -948,7 +817,7 @@ START_TEST(t_lut_file_export)
 	ck_assert_int_eq(catacal_lut_read(lf, NULL, &back, &dg), CATACAL_OK);
 	catacal_lut_free(&back);
 	/* aligned: version 1, the bytes of catacal_lut_write() */
-	a = camera();
+	a = qs_camera();
 	ck_assert_int_eq(catacal_quasi_lut_build(&a, &src, &v, ent, 160 * 120 * 4, &lut), CATACAL_OK);
 	ck_assert_int_eq(catacal_lut_write_quasi(la, &lut, &a, &dg), CATACAL_OK);
 	ck_assert_int_eq(catacal_lut_write(lb, &lut, &dg), CATACAL_OK);
@@ -1014,7 +883,7 @@ END_TEST
    explains passes, the single-viewpoint model of it does not */
 START_TEST(t_fit_test_quasi)
 {
-	struct catacal_quasi q0 = camera(), q;
+	struct catacal_quasi q0 = qs_camera(), q;
 	struct catacal_pattern p;
 	struct catacal_render_options o;
 	struct catacal_truth t;
@@ -1025,9 +894,9 @@ START_TEST(t_fit_test_quasi)
 	int k, n = 0;
 
 	catacal_pattern_default(&p);
-	render_opts(&o, 1.0 * DEG, 0.5, 0.0, 0.0);
+	qs_render_opts(&o, 1.0 * DEG, 0.5, 0.0, 0.0);
 	ck_assert_int_eq(catacal_truth_make(&q0.m, &p, &o, &t, &dg), CATACAL_OK);
-	quasi_of_render(&q0.m, &o, &q);
+	qs_quasi_of_render(&q0.m, &o, &q);
 	pts = calloc((size_t)t.npoints, sizeof *pts);
 	ck_assert_ptr_nonnull(pts);
 	catacal_rng_seed(&rng, 3);
@@ -1057,7 +926,7 @@ END_TEST
 /* catacal-lut builds the extended model's table from a quasi-central params file */
 START_TEST(t_tool_lut)
 {
-	struct catacal_quasi q = camera();
+	struct catacal_quasi q = qs_camera();
 	struct catacal_params p;
 	struct catacal_params_quasi x;
 	struct catacal_diag dg;
@@ -1070,7 +939,7 @@ START_TEST(t_tool_lut)
 	struct catacal_lut_source src;
 	struct catacal_lut ref;
 
-	set_tilt(&q, 0.8 * DEG, 2.5);
+	qs_set_tilt(&q, 0.8 * DEG, 2.5);
 	catacal_params_init(&p);
 	p.model = q.m;
 	p.width = 640;

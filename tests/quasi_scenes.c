@@ -42,7 +42,9 @@ void qs_render_opts(struct catacal_render_options *o, double tilt, double az, do
 void qs_quasi_of_render(const struct catacal_model *m, const struct catacal_render_options *o,
                         struct catacal_quasi *q)
 {
-	catacal_quasi_from_model(q, m, o->mirror_c_mm);
+	struct catacal_model mm = *m; /* m may be q's own */
+
+	catacal_quasi_from_model(q, &mm, o->mirror_c_mm);
 	qs_set_tilt(q, o->mirror_tilt, o->mirror_tilt_azimuth);
 	q->pinhole[0] = o->pinhole_offset_mm[0];
 	q->pinhole[1] = o->pinhole_offset_mm[1];

@@ -21,10 +21,18 @@
 
 #include "bench.h"
 #include "catacal.h"
+/* the scenes shared with the tests (a benchmark is one file: their source included) */
+#include "quasi_scenes.c"
 
 #define DEG (M_PI / 180.0)
 
 static double sigma = 0.02;
+
+/* what the next scenes add (run_row's callers set them): a tilted strip (deg, towards a
+   random azimuth) fitted by the pattern's tilts, and a camera lens given as input */
+static double strip_deg;
+static double lens_in[4];
+static int fit_strip;
 
 /* CPU time of this process: the machine may be shared (wall time is printed too) */
 static double cpu_now(void)
@@ -33,19 +41,6 @@ static double cpu_now(void)
 
 	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static struct catacal_quasi camera(void)
-{
-	struct catacal_model m;
-	struct catacal_quasi q;
-
-	catacal_model_default(&m);
-	m.u0 = 321.3;
-	m.v0 = 238.6;
-	m.alpha = 391.4;
-	catacal_quasi_from_model(&q, &m, 30.0);
-	return q;
 }
 
 struct scene {
@@ -61,49 +56,28 @@ static int scene_make(double tilt, double az, double pin, double paz, uint64_t s
 	struct catacal_render_options o;
 	struct catacal_pattern p;
 	struct catacal_diag dg;
-	struct catacal_rng rng;
-	int k;
 
 	catacal_pattern_default(&p);
-	s->truth = camera();
-	catacal_render_options_default(&o);
-	o.width = 640;
-	o.height = 480;
-	o.mirror_c_mm = s->truth.c_mm;
-	o.mirror_tilt = tilt;
-	o.mirror_tilt_azimuth = az;
-	o.pinhole_offset_mm[0] = pin * cos(paz);
-	o.pinhole_offset_mm[1] = pin * sin(paz);
+	s->truth = qs_camera();
+	qs_render_opts(&o, tilt, az, pin * cos(paz), pin * sin(paz));
+	/* the strip's tilt towards the pinhole's (random) azimuth */
+	o.pattern_tilt[0] = strip_deg * DEG * cos(paz);
+	o.pattern_tilt[1] = strip_deg * DEG * sin(paz);
+	memcpy(s->truth.m.lens, lens_in, sizeof lens_in);
+	o.lens_k1 = lens_in[0];
+	o.lens_k2 = lens_in[1];
+	o.lens_p1 = lens_in[2];
+	o.lens_p2 = lens_in[3];
 	if (catacal_truth_make(&s->truth.m, &p, &o, &s->t, &dg) != CATACAL_OK) {
 		fprintf(stderr, "truth: %s\n", dg.msg);
 		return -1;
 	}
-	s->truth.tilt[0] = -tilt * sin(az);
-	s->truth.tilt[1] = tilt * cos(az);
-	s->truth.pinhole[0] = o.pinhole_offset_mm[0];
-	s->truth.pinhole[1] = o.pinhole_offset_mm[1];
+	qs_quasi_of_render(&s->truth.m, &o, &s->truth);
 	s->pts = malloc((size_t)s->t.npoints * sizeof *s->pts);
 	s->exact = malloc((size_t)s->t.npoints * sizeof *s->exact);
 	if (!s->pts || !s->exact)
 		return -1;
-	catacal_rng_seed(&rng, seed);
-	s->n = 0;
-	for (k = 0; k < s->t.npoints; k++) {
-		const struct catacal_truth_point *tp = &s->t.points[k];
-		struct catacal_point *q = &s->pts[s->n];
-
-		if (!tp->visible)
-			continue;
-		q->line = tp->line;
-		q->circle = tp->circle;
-		memcpy(q->pw, tp->pw, sizeof q->pw);
-		q->px[0] = tp->px[0];
-		q->px[1] = tp->px[1];
-		s->exact[s->n] = *q;
-		q->px[0] += sigma * catacal_rng_normal(&rng);
-		q->px[1] += sigma * catacal_rng_normal(&rng);
-		s->n++;
-	}
+	s->n = qs_truth_points(&s->t, sigma, seed, s->pts, s->exact);
 	return 0;
 }
 
@@ -159,6 +133,7 @@ struct row {
 	int n, kept, fails;
 	double svp_rms, ext_rms, tilt_err, tilt_sd, tilt_z, u0_z, k_z, pin_err, pin_sd;
 	double ray_svp, ray_svp_max, ray_ext, ray_ext_max, ms;
+	double strip_err, strip_sd; /* fit_strip: | |strip tilt found| - strip_deg |, its sd */
 };
 
 static void run_row(double tilt_deg, double pin, int fit_pin, int trials, uint64_t seed,
@@ -186,6 +161,7 @@ static void run_row(double tilt_deg, double pin, int fit_pin, int trials, uint64
 		}
 		catacal_calib_options_default(&co);
 		catacal_model_default(&m);
+		memcpy(m.lens, lens_in, sizeof lens_in); /* the lens given (a fixed input) */
 		if (catacal_calib_solve(s.pts, s.n, &co, &m, NULL, &dg) != CATACAL_OK) {
 			r->fails++;
 			scene_free(&s);
@@ -198,6 +174,7 @@ static void run_row(double tilt_deg, double pin, int fit_pin, int trials, uint64
 		r->ray_svp_max = fmax(r->ray_svp_max, max);
 		catacal_quasi_fit_options_default(&fo);
 		fo.fit_pinhole = fit_pin;
+		fo.fit_pattern_tilt = fit_strip;
 		t0 = cpu_now();
 		if (catacal_quasi_fit(s.pts, s.n, &fo, &q, &fr) != CATACAL_OK) {
 			r->fails++;
@@ -210,6 +187,11 @@ static void run_row(double tilt_deg, double pin, int fit_pin, int trials, uint64
 		ray_error(&s, &q, &mean, &max);
 		r->ray_ext += mean;
 		r->ray_ext_max = fmax(r->ray_ext_max, max);
+		if (fit_strip) {
+			r->strip_err += fabs(hypot(q.m.tilt_x, q.m.tilt_y) / DEG - strip_deg);
+			r->strip_sd += hypot(fr.sd[CATACAL_P_TILT_X], fr.sd[CATACAL_P_TILT_Y]) /
+			               sqrt(2.0) / DEG;
+		}
 		/* the extended fit's errors (also when the test dropped it: the report's sd) */
 		e0 = q.tilt[0] - s.truth.tilt[0];
 		e1 = q.tilt[1] - s.truth.tilt[1];
@@ -238,6 +220,8 @@ static void run_row(double tilt_deg, double pin, int fit_pin, int trials, uint64
 		r->tilt_err /= r->n;
 		r->tilt_sd /= r->n;
 		r->ms /= r->n;
+		r->strip_err /= r->n;
+		r->strip_sd /= r->n;
 		if (r->kept) {
 			r->pin_err /= r->kept;
 			r->pin_sd /= r->kept;
@@ -255,13 +239,26 @@ static void print_head(void)
 
 static void print_row(double tilt, double pin, int fit_pin, const struct row *r)
 {
+	char what[96];
+
+	snprintf(what, sizeof what, "%s%s", fit_pin ? "tilt+pin" : "tilt",
+	         fit_strip ? "+strip" : "");
+	if (strip_deg > 0.0)
+		snprintf(what + strlen(what), sizeof what - strlen(what), " (strip %.2f deg)",
+		         strip_deg);
+	if (lens_in[0] != 0.0 || lens_in[1] != 0.0 || lens_in[2] != 0.0 || lens_in[3] != 0.0)
+		snprintf(what + strlen(what), sizeof what - strlen(what),
+		         " (lens %+.2f %+.2f %+.3f %+.3f given)", lens_in[0], lens_in[1], lens_in[2],
+		         lens_in[3]);
 	printf("| %.2f | %.2f | %s | %d | %.4f | %.4f | %.0f | %.4f | %.4f | %.2f | %.2f | %.2f | "
 	       "%.4f / %.4f | %.4f / %.4f | %.1f |",
-	       tilt, pin, fit_pin ? "tilt+pin" : "tilt", r->n, r->svp_rms, r->ext_rms,
+	       tilt, pin, what, r->n, r->svp_rms, r->ext_rms,
 	       r->n ? 100.0 * r->kept / r->n : 0.0, r->tilt_err, r->tilt_sd, r->tilt_z, r->u0_z,
 	       r->k_z, r->ray_svp, r->ray_svp_max, r->ray_ext, r->ray_ext_max, r->ms);
 	if (fit_pin)
 		printf(" pin err %.4f mm, CR sd %.4f mm |", r->pin_err, r->pin_sd);
+	if (fit_strip)
+		printf(" strip tilt err %.4f deg, CR sd %.4f deg |", r->strip_err, r->strip_sd);
 	if (r->fails)
 		printf(" (%d failed)", r->fails);
 	printf("\n");
@@ -342,7 +339,7 @@ static void approx_table(void)
 	printf("| tilt deg | pin mm | RMS px | max px | max ray angle deg | frame tilt deg |\n"
 	       "|---|---|---|---|---|---|\n");
 	for (i = 0; i < 6; i++) {
-		struct catacal_quasi q = camera();
+		struct catacal_quasi q = qs_camera();
 		struct catacal_quasi_approx ap;
 		struct catacal_model m;
 
@@ -359,69 +356,6 @@ static void approx_table(void)
 }
 
 /* ---- tables from the extended model against the ray-traced truth --------------------- */
-
-/* the miss of the renderer's traced ray at (u, v) against a direction or a point (R_c) */
-static int render_miss(const struct catacal_quasi *truth, const struct catacal_pattern *p,
-                       const struct catacal_render_options *o, double u, double v,
-                       const double t[3], int is_point, double f[3])
-{
-	struct catacal_diag dg;
-	double ow[3], dw[3], oc[3], dc[3], tip[3], n;
-	int i;
-
-	if (catacal_render_ray(&truth->m, p, o, u, v, ow, dw, &dg) != CATACAL_OK)
-		return -1;
-	for (i = 0; i < 3; i++)
-		tip[i] = ow[i] + dw[i];
-	catacal_model_world_to_mirror(&truth->m, ow, oc);
-	catacal_model_world_to_mirror(&truth->m, tip, dc);
-	for (i = 0; i < 3; i++)
-		dc[i] -= oc[i];
-	if (!is_point) {
-		for (i = 0; i < 3; i++)
-			f[i] = dc[i] - t[i];
-		return 0;
-	}
-	n = sqrt(pow(t[0] - oc[0], 2) + pow(t[1] - oc[1], 2) + pow(t[2] - oc[2], 2));
-	for (i = 0; i < 3; i++)
-		f[i] = dc[i] - (t[i] - oc[i]) / n;
-	return 0;
-}
-
-/* the pixel whose traced ray sees t, by Gauss-Newton on the renderer's rays */
-static int render_pixel(const struct catacal_quasi *truth, const struct catacal_pattern *p,
-                        const struct catacal_render_options *o, const double t[3],
-                        int is_point, double px[2])
-{
-	const double h = 1e-4;
-	int it, i;
-
-	for (it = 0; it < 20; it++) {
-		double f[3], fu[3], fv[3], a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0, det, su, sv;
-
-		if (render_miss(truth, p, o, px[0], px[1], t, is_point, f) ||
-		    render_miss(truth, p, o, px[0] + h, px[1], t, is_point, fu) ||
-		    render_miss(truth, p, o, px[0], px[1] + h, t, is_point, fv))
-			return -1;
-		for (i = 0; i < 3; i++) {
-			double ju = (fu[i] - f[i]) / h, jv = (fv[i] - f[i]) / h;
-
-			a00 += ju * ju;
-			a01 += ju * jv;
-			a11 += jv * jv;
-			b0 += ju * f[i];
-			b1 += jv * f[i];
-		}
-		det = a00 * a11 - a01 * a01;
-		su = -(a11 * b0 - a01 * b1) / det;
-		sv = -(a00 * b1 - a01 * b0) / det;
-		px[0] += su;
-		px[1] += sv;
-		if (fabs(su) + fabs(sv) < 1e-9)
-			return 0;
-	}
-	return -1;
-}
 
 static void lut_table(void)
 {
@@ -441,7 +375,7 @@ static void lut_table(void)
 	       "|---|---|---|---|---|---|---|---|---|\n");
 	for (s = 0; s < sizeof scenes / sizeof scenes[0]; s++) {
 		struct catacal_render_options o;
-		struct catacal_quasi q = camera();
+		struct catacal_quasi q = qs_camera();
 		struct catacal_lut_source src;
 
 		catacal_render_options_default(&o);
@@ -506,7 +440,7 @@ static void lut_table(void)
 					}
 					tp[0] = px[0];
 					tp[1] = px[1];
-					if (render_pixel(&q, &p, &o, t, kind == 2, tp))
+					if (qs_render_pixel(&q, &p, &o, t, kind == 2, tp))
 						continue;
 					e = hypot(px[0] - tp[0], px[1] - tp[1]);
 					sum += e;
@@ -546,7 +480,7 @@ static void chain_timing(void)
 		for (probe = 0; probe < 2; probe++) {
 			struct catacal_render_options o;
 			struct catacal_chain_options co;
-			struct catacal_quasi q = camera();
+			struct catacal_quasi q = qs_camera();
 			struct catacal_image img;
 			struct catacal_diag dg;
 			double ts[3][5];
@@ -612,7 +546,7 @@ static void detector_table(void)
 	for (t = 0; t < 5; t++) {
 		struct catacal_render_options o;
 		struct catacal_chain_options co;
-		struct catacal_quasi q = camera();
+		struct catacal_quasi q = qs_camera();
 		struct catacal_image img;
 		struct catacal_truth tr;
 		struct catacal_diag dg;
@@ -678,7 +612,7 @@ static void detector_table(void)
 /* what callgrind counts: IR_CALLS projections of the pattern's points */
 static int one_projection(const char *which)
 {
-	struct catacal_quasi q = camera();
+	struct catacal_quasi q = qs_camera();
 	struct catacal_pattern p;
 	double pw[3], px[2], acc = 0.0;
 	int i;
@@ -742,7 +676,7 @@ static void instructions(const char *self)
 int main(int argc, char **argv)
 {
 	static const double tilts[] = {0.25, 0.5, 1.0, 1.5};
-	int trials = 10, i, quick = 0;
+	int trials = 10, i, quick = 0, rows_only = 0;
 	struct row r;
 
 	if (argc == 3 && !strcmp(argv[1], "--one"))
@@ -750,6 +684,8 @@ int main(int argc, char **argv)
 	for (i = 1; i < argc; i++) {
 		if (!strcmp(argv[i], "--quick"))
 			quick = 1;
+		else if (!strcmp(argv[i], "--rows"))
+			rows_only = 1; /* the fit table only */
 		else if (!strcmp(argv[i], "--sigma") && i + 1 < argc)
 			sigma = atof(argv[++i]);
 		else if (!strcmp(argv[i], "--trials") && i + 1 < argc)
@@ -772,6 +708,36 @@ int main(int argc, char **argv)
 	print_row(0.0, 0.5, 1, &r);
 	run_row(1.0, 0.5, 1, trials, 31, &r);
 	print_row(1.0, 0.5, 1, &r);
+	/* a strip tilted up to 1 deg: alone (the SVP fit without the pattern's tilts, the
+	   extended fit with them and the mirror tilt free), and with a tilted mirror */
+	fit_strip = 1;
+	for (i = 0; i < 2; i++) {
+		strip_deg = i ? 1.0 : 0.5;
+		run_row(0.0, 0.0, 0, trials, 40 + (uint64_t)i, &r);
+		print_row(0.0, 0.0, 0, &r);
+	}
+	run_row(1.0, 0.0, 0, trials, 42, &r);
+	print_row(1.0, 0.0, 0, &r);
+	strip_deg = 0.0;
+	fit_strip = 0;
+	/* a camera lens calibrated beforehand, given, with a tilted mirror (issue 11 item 4) */
+	{
+		static const double lenses[][4] = {{-0.3, 0, 0, 0}, {-0.1, 0.03, 0.002, -0.001},
+		                                   {0.1, 0.05, 0, 0}};
+
+		for (i = 0; i < 3; i++) {
+			memcpy(lens_in, lenses[i], sizeof lens_in);
+			run_row(0.0, 0.0, 0, trials, 50 + (uint64_t)i, &r);
+			print_row(0.0, 0.0, 0, &r);
+			run_row(1.0, 0.0, 0, trials, 53 + (uint64_t)i, &r);
+			print_row(1.0, 0.0, 0, &r);
+		}
+		run_row(1.0, 0.5, 1, trials, 56, &r);
+		print_row(1.0, 0.5, 1, &r);
+		memset(lens_in, 0, sizeof lens_in);
+	}
+	if (rows_only)
+		return 0;
 	timing();
 	chain_timing();
 	detector_table();
