@@ -322,6 +322,32 @@ static void timing(void)
 	printf("projection of a pattern point (CPU time): SVP %.1f ns, quasi-central (tilt 0.81 deg) %.1f ns, "
 	       "ratio %.1f\n",
 	       1e9 * svp, 1e9 * qua, qua / svp);
+	/* the same through a camera lens given (radtan k1 -0.1, k2 0.03, p1 0.002, p2 -0.001) */
+	q.m.lens[0] = -0.1;
+	q.m.lens[1] = 0.03;
+	q.m.lens[2] = 0.002;
+	q.m.lens[3] = -0.001;
+	for (k = 0; k < 5; k++) {
+		t0 = cpu_now();
+		for (i = 0; i < reps * s.n; i++) {
+			catacal_model_project(&q.m, s.pts[i % s.n].pw, px);
+			acc += px[0];
+		}
+		t[k] = cpu_now() - t0;
+	}
+	svp = bench_median(t, 5) / (reps * s.n);
+	for (k = 0; k < 5; k++) {
+		t0 = cpu_now();
+		for (i = 0; i < reps * s.n; i++) {
+			catacal_quasi_project(&q, s.pts[i % s.n].pw, px);
+			acc += px[0];
+		}
+		t[k] = cpu_now() - t0;
+	}
+	qua = bench_median(t, 5) / (reps * s.n);
+	bench_sink = acc;
+	printf("the same with a camera lens given: SVP %.1f ns, quasi-central %.1f ns, ratio %.1f\n",
+	       1e9 * svp, 1e9 * qua, qua / svp);
 	scene_free(&s);
 }
 
