@@ -354,6 +354,9 @@ static const struct catacal_kv_key keys[] = {
 	{.name = "huber_px", .type = CATACAL_KV_DOUBLE, .offset = OFF(chain.huber), .hi = 100},
 	{.name = "crossval", .parse = parse_xval},
 	{.name = "jackknife", .type = CATACAL_KV_BOOL, .offset = OFF(chain.jackknife)},
+	{.name = "mirror_c_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(chain.mirror_c_mm),
+	 .hi = 1e5},
+	{.name = "pinhole_offset", .type = CATACAL_KV_BOOL, .offset = OFF(chain.pinhole_offset)},
 	{.name = "seed", .parse = parse_seed, .hi = 2147483647},
 	/* acceptance */
 	{.name = "min_points", .type = CATACAL_KV_INT, .offset = OFF(min_points), .lo = 1,
