@@ -591,7 +591,7 @@ END_TEST
 
 /*
  * Non-square pixels (aspect 1.04) measured on the mirror rim: --aspect rim recovers the
- * ratio and the calibration, where assuming square pixels does not.
+ * ratio and the calibration; so does the default model selection from the pattern.
  */
 START_TEST(t_tool_aspect_rim)
 {
@@ -624,21 +624,19 @@ START_TEST(t_tool_aspect_rim)
 	out = tu_read_file(tu_tmp("asp.txt"), NULL);
 	ck_assert_ptr_nonnull(strstr(out, "measured on the mirror rim"));
 	free(out);
-	/* assuming square pixels fits far worse */
-	rc = tu_run(&out, "%s -q --force --crossval 15,0 --no-jackknife %s -o %s -j %s", TOOL,
+	/* without a measured aspect the default model selection (fit_auto, issue 11 item 4)
+	 * estimates it from the pattern itself: accepted, the same aspect and centre */
+	rc = tu_run(&out, "%s -q --crossval 15,0 --no-jackknife %s -o %s -j %s", TOOL,
 	            tu_tmp("asp.pgm"), tu_tmp("sq.out"), tu_tmp("sq.json"));
+	ck_assert_msg(rc == 0, "%s", out);
 	free(out);
-	/* and the acceptance refuses it: the fit is far worse than the detection noise */
-	ck_assert_int_eq(rc, 6);
 	ck_assert_int_eq(catacal_params_read(tu_tmp("sq.out"), &square, &d), CATACAL_OK);
-	ck_assert_double_gt(square.residual_rms_px, 10 * got.residual_rms_px);
-	out = tu_read_file(tu_tmp("sq.out"), NULL);
-	ck_assert_ptr_nonnull(strstr(out, "# FORCED"));
-	free(out);
+	ck_assert_msg(fabs(square.model.aspect - 1.04) < 1e-3, "aspect %.5f", square.model.aspect);
+	ck_assert_msg(fabs(square.model.u0 - 321.3) < 0.05 && fabs(square.model.v0 - 238.1) < 0.05,
+	              "centre (%.3f, %.3f)", square.model.u0, square.model.v0);
 	rc = tu_run(&out,
 	            "%s -c \"import json; a=json.load(open('%s'))['acceptance']; "
-	            "assert a['verdict']=='poor_fit' and a['forced'] and not a['accepted']; "
-	            "assert a['fit_ratio']>10, a; print(a['fit_ratio'])\"",
+	            "assert a['verdict']=='accepted' and a['accepted'], a\"",
 	            CATACAL_PYTHON, tu_tmp("sq.json"));
 	ck_assert_msg(rc == 0, "%s", out);
 	free(out);

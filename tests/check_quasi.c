@@ -556,7 +556,9 @@ START_TEST(t_tool)
 		ck_assert_int_eq(xx.has_quasi, 1);
 		ck_assert_msg(fabs(hypot(xx.tilt[0], xx.tilt[1]) / DEG - 1.0) < 0.02, "tilt %g",
 		              hypot(xx.tilt[0], xx.tilt[1]) / DEG);
-		ck_assert(xx.p_value < 0.01 && xx.svp_rms_px > 0.3 && xx.rms_px < 0.03);
+		/* the single-viewpoint fit (with the pattern's tilts the default selection adds:
+		   0.20 px here, 0.70 px without them) far above the extended one */
+		ck_assert(xx.p_value < 0.01 && xx.svp_rms_px > 5.0 * xx.rms_px && xx.rms_px < 0.03);
 		ck_assert_int_eq(catacal_params_read(pf, &pp, &dg), CATACAL_E_PARAMS_QUASI);
 		ck_assert(js && strstr(js, "\"model\": \"quasi_central\""));
 		ck_assert(yy && strstr(yy, "# APPROXIMATION"));

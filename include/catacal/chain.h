@@ -81,7 +81,11 @@ struct catacal_chain_options {
 			         points (detected or given) before solving, seeded by seed (for
 			         testing); the fit test accounts for it. 0 .. 100; default 0 */
 	int fit_auto;       /**< 1: add the aspect and/or the tilts only when the F-test of the
-			         nested fits calls for them (CATACAL_CHAIN_SELECT_LEVEL) */
+			         nested fits calls for them (CATACAL_CHAIN_SELECT_LEVEL; a group
+			         fit_aspect or fit_tilt asks for is always in); 0: exactly the
+			         groups asked for. Default 1 (since 0.3.1: a camera with non-square
+			         pixels or a strip wrapped at a slight tilt is calibrated, not
+			         refused) */
 	int has_lens;       /**< 1: the camera lens lens[] is given, a fixed input */
 	double lens[4];     /**< k1, k2, p1, p2, OpenCV radtan (catacal/model.h) */
 	/* appended after 0.2.0 */
@@ -92,6 +96,11 @@ struct catacal_chain_options {
 	int lens_probe;     /**< 1: probe an accepted calibration without a given lens for a
 	                         camera lens the model absorbs (catacal_validate_lens_probe()):
 	                         a warning (c->lens_note), not a refusal; default 1 */
+	/* appended after 0.3.0 */
+	int seam;           /**< 1: the F-test may add the strip's seam to the model (the lines'
+	                         pitch differs from 2 pi / N where the strip's ends meet with a
+	                         gap or an overlap; c->seam_*); 0: the pattern file's even
+	                         spacing; default 1 */
 };
 
 /** Fill @p o with the defaults above (and o->size). */
@@ -197,6 +206,41 @@ struct catacal_chain {
 	struct catacal_lens_probe lens; /**< the probe */
 	char lens_note[CATACAL_DIAG_MAX + 200]; /**< a warning for people when the probe finds
 	                                             a lens, or "" */
+	/* appended after 0.3.0: the covariance at the detector's correlated noise. A detected
+	   point is where a fitted line meets a fitted ellipse, so the points of one line or
+	   circle share that fit's error: the independent-noise covariance cr.lm.cov is too
+	   optimistic (measured on renders: 1.1 .. 2.5 times in sd) */
+	double line_moment[CATACAL_DETECT_MAX_LINES][3]; /**< per fitted line (index into
+	                        det->lines): its inliers, their mean position along the line
+	                        from its point (px) and the sum of their squared deviations
+	                        from that mean (px^2), measured while detecting */
+	double circle_gram[CATACAL_DETECT_MAX_CIRCLES][25]; /**< per fitted ellipse: the sum over
+	                        its inliers of h h^T, h = (1, cos a, sin a, cos 2a, sin 2a) of
+	                        their angle a about its centre (5 x 5, row-major) */
+	int has_cov_det;    /**< 1: cov_det is valid (detected points, the joint fit ran) */
+	double cov_det[CATACAL_NPARAMS_EXT * CATACAL_NPARAMS_EXT]; /**< the calibration's
+	                        covariance (enum catacal_param order; rows and columns of
+	                        parameters held are 0) when each fitted line's offset and
+	                        angle and each ellipse's five radial modes (their least-squares
+	                        errors at the fits' own residuals, widened for the residuals'
+	                        serial correlation) move every point of that line or ellipse
+	                        together: (J^T J)^-1 J^T S J (J^T J)^-1, S the points' covariance */
+	double sd_det[CATACAL_NPARAMS_EXT]; /**< square roots of cov_det's diagonal */
+	/* the strip's seam (options seam): a strip 2 pi R - g long wrapped around the glass
+	   spaces its N lines by (2 pi R - g) / N, so the lines' azimuths are those of the file
+	   plus (m - (N - 1) / 2) dp, m = 0 .. N - 1 counted from the first line after the seam,
+	   dp = -g / (N R) */
+	int vertical_lines; /**< N of the pattern the points are of (0: unknown, no seam fit) */
+	int seam_tried;     /**< 1: the seam was fitted and tested */
+	int seam_kept;      /**< 1: the F-test kept it: c->pts carry the seam's azimuths, and
+	                         the model, its covariance and the residuals are the fit's with
+	                         it */
+	int seam_line;      /**< the label of the first line after the seam */
+	double seam_mm;     /**< the gap g (> 0; < 0: the ends overlap), mm at the lines' radius */
+	double seam_sd_mm;  /**< its sd (at the fit's own residual) */
+	double seam_f;      /**< the F statistic of the nested fits (1, nu degrees of freedom,
+	                         nu counting the detector's independent errors as sel_f) */
+	double seam_p;      /**< its p-value times N (the seam's place was chosen among N) */
 };
 
 /**

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "catacal/chain.h"
+#include "../core/linalg.h"
 #include "catacal/rng.h"
 #include "host.h"
 
@@ -30,6 +31,8 @@ void catacal_chain_options_default(struct catacal_chain_options *o)
 	o->jackknife = 1;
 	o->seed = 1;
 	o->lens_probe = 1;
+	o->fit_auto = 1;
+	o->seam = 1;
 }
 
 /*
@@ -122,23 +125,24 @@ void catacal_chain_free(struct catacal_chain *c)
 }
 
 /*
- * The fits' samples as the detector's debug callback shows them: the lag-1 correlation of
- * the residuals of consecutive inliers (samples one pixel apart along a line or around a
- * circle share pixels and blur). Items are the indices at the time of the fit; lines and
- * circles may be reordered after, so each is matched later by its fitted parameters.
+ * The fits' samples as the detector's debug callback shows them, kept (their inliers, in
+ * sampling order) until the detection ends: the callback's item is the fit's place at the
+ * time (for an ellipse, its place in the radial list, before it is stored in the result),
+ * and lines are moved along themselves and circles reordered after, so each final line
+ * and ellipse is matched to the samples that lie on it. From them: the lag-1 correlation
+ * of the residuals of consecutive inliers (samples one pixel apart share pixels and blur)
+ * and the moments of their positions (the fit's least-squares errors).
  */
-struct rho_item {
-	double key[2]; /* line: point; circle: centre */
-	double rho;
+struct fit_samples {
+	int stage; /* CATACAL_DETECT_STAGE_LINES or _ELLIPSES */
+	int n;
+	double *uv;
 };
 
 struct rho_collect {
-	struct rho_item lines[CATACAL_DETECT_MAX_LINES];
-	struct rho_item circles[CATACAL_DETECT_MAX_CIRCLES];
+	struct fit_samples *items;
+	int count, cap, oom;
 };
-
-static int accept_plain(struct catacal_chain *c, const struct catacal_chain_options *o,
-				    int width, int height, const struct catacal_pattern *pat);
 
 static double lag1(const double *r, int n)
 {
@@ -153,61 +157,173 @@ static double lag1(const double *r, int n)
 	return den > 0.0 ? num / den : 0.0;
 }
 
+/* The radial modes of an ellipse fit at angle @p a: 1, cos a, sin a, cos 2a, sin 2a. */
+static void harmonics(double a, double h[5])
+{
+	h[0] = 1.0;
+	h[1] = cos(a);
+	h[2] = sin(a);
+	h[3] = cos(2.0 * a);
+	h[4] = sin(2.0 * a);
+}
+
 static void collect_rho(void *user, const struct catacal_detect_debug *d)
 {
 	struct rho_collect *rc = user;
-	double res[4096];
+	struct fit_samples *it;
 	int i, n = 0;
 
-	if (d->item < 0 || !d->sample_uv || !d->inlier)
+	if (d->item < 0 || !d->sample_uv || !d->inlier || rc->oom ||
+	    (d->stage != CATACAL_DETECT_STAGE_LINES && d->stage != CATACAL_DETECT_STAGE_ELLIPSES))
 		return;
-	if (d->stage == CATACAL_DETECT_STAGE_LINES && d->item < CATACAL_DETECT_MAX_LINES) {
-		const struct catacal_detect_line *l = &d->result->lines[d->item];
+	if (rc->count == rc->cap) {
+		int cap = rc->cap ? 2 * rc->cap : 64;
+		struct fit_samples *t = realloc(rc->items, (size_t)cap * sizeof *t);
 
-		for (i = 0; i < d->nsamples && n < 4096; i++)
-			if (d->inlier[i])
-				res[n++] = -(d->sample_uv[2 * i] - l->point[0]) * l->dir[1] +
-					   (d->sample_uv[2 * i + 1] - l->point[1]) * l->dir[0];
-		rc->lines[d->item].key[0] = l->point[0];
-		rc->lines[d->item].key[1] = l->point[1];
-		rc->lines[d->item].rho = lag1(res, n);
-	} else if (d->stage == CATACAL_DETECT_STAGE_ELLIPSES &&
-		   d->item < CATACAL_DETECT_MAX_CIRCLES) {
-		const struct catacal_detect_ellipse *e = &d->result->circles[d->item];
-
-		for (i = 0; i < d->nsamples && n < 4096; i++)
-			if (d->inlier[i]) {
-				double x = d->sample_uv[2 * i] - e->centre[0];
-				double y = d->sample_uv[2 * i + 1] - e->centre[1];
-				double q = e->m[0] * x * x + 2.0 * e->m[1] * x * y + e->m[2] * y * y;
-
-				res[n++] = q > 0.0 ? hypot(x, y) * (1.0 - 1.0 / sqrt(q)) : 0.0;
-			}
-		rc->circles[d->item].key[0] = e->centre[0];
-		rc->circles[d->item].key[1] = e->centre[1];
-		rc->circles[d->item].rho = lag1(res, n);
+		if (!t) {
+			rc->oom = 1;
+			return;
+		}
+		rc->items = t;
+		rc->cap = cap;
 	}
+	it = &rc->items[rc->count];
+	it->stage = d->stage;
+	it->uv = malloc((size_t)(d->nsamples > 0 ? d->nsamples : 1) * 2 * sizeof *it->uv);
+	if (!it->uv) {
+		rc->oom = 1;
+		return;
+	}
+	for (i = 0; i < d->nsamples; i++)
+		if (d->inlier[i]) {
+			it->uv[2 * n] = d->sample_uv[2 * i];
+			it->uv[2 * n + 1] = d->sample_uv[2 * i + 1];
+			n++;
+		}
+	it->n = n;
+	rc->count++;
 }
 
-/* c->line_rho, c->circle_rho from what collect_rho() saw. */
+static void collect_free(struct rho_collect *rc)
+{
+	int i;
+
+	for (i = 0; i < rc->count; i++)
+		free(rc->items[i].uv);
+	free(rc->items);
+}
+
+/* The distance of sample (u, v) from line @p l, and from ellipse @p e (radially). */
+static double line_res(const struct catacal_detect_line *l, double u, double v)
+{
+	return -(u - l->point[0]) * l->dir[1] + (v - l->point[1]) * l->dir[0];
+}
+
+static double ellipse_res(const struct catacal_detect_ellipse *e, double u, double v)
+{
+	double x = u - e->centre[0], y = v - e->centre[1];
+	double q = e->m[0] * x * x + 2.0 * e->m[1] * x * y + e->m[2] * y * y;
+
+	return q > 0.0 ? hypot(x, y) * (1.0 - 1.0 / sqrt(q)) : INFINITY;
+}
+
+/* The collected item of @p stage whose samples lie best on line @p l or ellipse @p e. */
+static const struct fit_samples *samples_of(const struct rho_collect *rc, int stage,
+					     const struct catacal_detect_line *l,
+					     const struct catacal_detect_ellipse *e)
+{
+	const struct fit_samples *best = NULL;
+	double bm = INFINITY;
+	int k, i;
+
+	for (k = 0; k < rc->count; k++) {
+		const struct fit_samples *it = &rc->items[k];
+		double ss = 0.0, s1 = 0.0;
+
+		if (it->stage != stage || it->n < 6)
+			continue;
+		for (i = 0; i < it->n; i++) {
+			double r = l ? line_res(l, it->uv[2 * i], it->uv[2 * i + 1])
+				     : ellipse_res(e, it->uv[2 * i], it->uv[2 * i + 1]);
+
+			ss += r * r;
+			s1 += r;
+		}
+		/* about their mean: the matching stage moves an ellipse by its band bias */
+		ss = (ss - s1 * s1 / it->n) / it->n;
+		if (ss < bm && fabs(s1 / it->n) < 3.0) {
+			bm = ss;
+			best = it;
+		}
+	}
+	/* the samples must be this fit's: their spread about it near the fit's own RMS */
+	if (best && !(sqrt(bm) <= 2.0 * (l ? l->rms_px : e->rms_px) + 1e-3))
+		best = NULL;
+	return best;
+}
+
+/* c->line_rho, line_moment, circle_rho, circle_gram from what collect_rho() saw. */
 static void match_rho(struct catacal_chain *c, const struct rho_collect *rc)
 {
-	int i, j;
+	double *res = NULL;
+	int i, j, a, b, most = 1;
 
+	for (i = 0; i < rc->count; i++)
+		most = rc->items[i].n > most ? rc->items[i].n : most;
+	if (!rc->oom)
+		res = malloc((size_t)most * sizeof *res);
 	for (i = 0; i < c->det->nlines && i < CATACAL_DETECT_MAX_LINES; i++) {
+		const struct catacal_detect_line *l = &c->det->lines[i];
+		const struct fit_samples *it = res ? samples_of(rc, CATACAL_DETECT_STAGE_LINES, l,
+								NULL)
+						   : NULL;
+		double st = 0.0, stt = 0.0;
+
 		c->line_rho[i] = 0.0;
-		for (j = 0; j < CATACAL_DETECT_MAX_LINES; j++)
-			if (rc->lines[j].key[0] == c->det->lines[i].point[0] &&
-			    rc->lines[j].key[1] == c->det->lines[i].point[1])
-				c->line_rho[i] = rc->lines[j].rho;
+		memset(c->line_moment[i], 0, sizeof c->line_moment[i]);
+		if (!it)
+			continue;
+		for (j = 0; j < it->n; j++) {
+			double u = it->uv[2 * j], v = it->uv[2 * j + 1];
+			double t = (u - l->point[0]) * l->dir[0] + (v - l->point[1]) * l->dir[1];
+
+			res[j] = line_res(l, u, v);
+			st += t;
+			stt += t * t;
+		}
+		c->line_rho[i] = lag1(res, it->n);
+		c->line_moment[i][0] = it->n;
+		c->line_moment[i][1] = st / it->n;
+		c->line_moment[i][2] = stt - st * st / it->n;
 	}
 	for (i = 0; i < c->det->ncircles && i < CATACAL_DETECT_MAX_CIRCLES; i++) {
+		const struct catacal_detect_ellipse *e = &c->det->circles[i];
+		const struct fit_samples *it = res ? samples_of(rc, CATACAL_DETECT_STAGE_ELLIPSES,
+								NULL, e)
+						   : NULL;
+		double *g = c->circle_gram[i];
+
 		c->circle_rho[i] = 0.0;
-		for (j = 0; j < CATACAL_DETECT_MAX_CIRCLES; j++)
-			if (rc->circles[j].key[0] == c->det->circles[i].centre[0] &&
-			    rc->circles[j].key[1] == c->det->circles[i].centre[1])
-				c->circle_rho[i] = rc->circles[j].rho;
+		memset(g, 0, sizeof c->circle_gram[i]);
+		if (!it)
+			continue;
+		double mean = 0.0;
+
+		for (j = 0; j < it->n; j++) {
+			double u = it->uv[2 * j], v = it->uv[2 * j + 1], h[5];
+
+			res[j] = ellipse_res(e, u, v);
+			mean += res[j] / it->n;
+			harmonics(atan2(v - e->centre[1], u - e->centre[0]), h);
+			for (a = 0; a < 5; a++)
+				for (b = 0; b < 5; b++)
+					g[5 * a + b] += h[a] * h[b];
+		}
+		for (j = 0; j < it->n; j++)
+			res[j] -= mean;
+		c->circle_rho[i] = lag1(res, it->n);
 	}
+	free(res);
 }
 
 /* One detection with the pixel aspect @p aspect. */
@@ -233,6 +349,7 @@ static int detect(struct catacal_chain *c, const struct catacal_image *img,
 	dp.debug_user = col;
 	rc = catacal_detect_image(img, pat, &dp, c->det, c->pts, max);
 	match_rho(c, col);
+	collect_free(col);
 	free(col);
 	if (rc) {
 		char why[CATACAL_DIAG_MAX - 80];
@@ -306,6 +423,7 @@ int catacal_chain_detect(struct catacal_chain *c, const struct catacal_image *im
 		return at(c, CATACAL_CHAIN_DETECT, CATACAL_E_INVAL, &d, diag);
 	}
 	c->detected = 1;
+	c->vertical_lines = pat->vertical_lines;
 	catacal_pattern_wall(pat, &c->wall);
 	c->aspect = o.aspect;
 	rc = detect(c, img, pat, c->aspect, &d);
@@ -358,6 +476,7 @@ int catacal_chain_set_points(struct catacal_chain *c, const struct catacal_point
 	c->n = n;
 	c->detected = 0;
 	c->aspect = o.aspect;
+	c->vertical_lines = pat ? pat->vertical_lines : 0;
 	if (pat) {
 		catacal_pattern_wall(pat, &c->wall);
 	} else {
@@ -488,7 +607,11 @@ static int solve_auto(struct catacal_chain *c, const struct catacal_chain_option
 	int rc, g, nfit_cur, in[2] = {0, 0}, sources;
 
 	memset(c->sel_tried, 0, sizeof c->sel_tried);
-	t.fit_aspect = t.fit_tilt = 0;
+	/* a group the caller asked for is in from the start; the others are tested */
+	in[0] = o->fit_aspect != 0;
+	in[1] = o->fit_tilt != 0;
+	t.fit_aspect = in[0];
+	t.fit_tilt = in[1];
 	rc = solve_once(c, &t, diag);
 	if (rc || !c->cr.refined)
 		return rc;
@@ -611,12 +734,402 @@ static void quasi_fit(struct catacal_chain *c, const struct catacal_chain_option
 						&c->quasi, &c->qrep);
 }
 
+/* The variance of a mean of AR(1) samples against independent ones, rho in 0 .. 0.9. */
+static double ar1_factor(double rho)
+{
+	rho = rho > 0.0 ? (rho < 0.9 ? rho : 0.9) : 0.0;
+	return (1.0 + rho) / (1.0 - rho);
+}
+
+/* Invert the n x n SPD @p a in place after scaling it to unit diagonal; -1 if singular. */
+static int spd_inverse_scaled(double *a, int n)
+{
+	double d[CATACAL_NPARAMS_EXT];
+	int i, j;
+
+	for (i = 0; i < n; i++) {
+		if (!(a[i * n + i] > 0.0))
+			return -1;
+		d[i] = 1.0 / sqrt(a[i * n + i]);
+	}
+	for (i = 0; i < n; i++)
+		for (j = 0; j < n; j++)
+			a[i * n + j] *= d[i] * d[j];
+	if (catacal__la_spd_inverse(a, n))
+		return -1;
+	for (i = 0; i < n; i++)
+		for (j = 0; j < n; j++)
+			a[i * n + j] *= d[i] * d[j];
+	return 0;
+}
+
+/* The fitted line and ellipse of point @p p: indices into det->lines, det->circles. */
+static int fits_of(const struct catacal_detect_result *det, const struct catacal_point *p,
+		   int *li, int *ci)
+{
+	int i;
+
+	*li = *ci = -1;
+	for (i = 0; i < det->nlines && i < CATACAL_DETECT_MAX_LINES; i++)
+		if (det->lines[i].index == p->line)
+			*li = i;
+	for (i = 0; i < det->ncircles && i < CATACAL_DETECT_MAX_CIRCLES; i++)
+		if (det->circles[i].index == p->circle)
+			*ci = i;
+	return *li >= 0 && *ci >= 0 ? 0 : -1;
+}
+
+/*
+ * c->cov_det: the sandwich (J^T J)^-1 J^T S J (J^T J)^-1 of the joint fit (unweighted
+ * least squares, as the solver's), S the points' covariance as the detection makes it.
+ * A point is the crossing of a fitted line (its normal offset a + b (t - t_mean) along
+ * the line: 2 errors) and a fitted ellipse (its radial displacement at angle phi about the
+ * centre, h(phi) . c, h the five radial modes: 5 errors); each fit's errors are the least
+ * squares' at its own unbiased residual variance, times the AR(1) factor of its residuals'
+ * lag-1 correlation; the point moves so that it stays on both perturbed curves. With
+ * W_f = sum over f's points of J_i^T D_i (D_i: d(point) / d(f's errors)), the covariance
+ * is sum_f A^-1 W_f C_f W_f^T A^-1. Nothing when the points were not detected.
+ */
+static void det_covariance(struct catacal_chain *c)
+{
+	enum { NE = CATACAL_NPARAMS_EXT };
+	const struct catacal_detect_result *det = c->det;
+	int idx[NE], nf = 0, i, j, k, a, b, f;
+	double A[NE * NE], *W = NULL, cov[NE * NE];
+	int nl = det->nlines < CATACAL_DETECT_MAX_LINES ? det->nlines : CATACAL_DETECT_MAX_LINES;
+	int ncir = det->ncircles < CATACAL_DETECT_MAX_CIRCLES ? det->ncircles
+							      : CATACAL_DETECT_MAX_CIRCLES;
+
+	c->has_cov_det = 0;
+	memset(c->cov_det, 0, sizeof c->cov_det);
+	memset(c->sd_det, 0, sizeof c->sd_det);
+	if (!c->detected || !c->cr.refined || c->n < 1)
+		return;
+	for (i = 0; i < CATACAL_NPARAMS; i++)
+		idx[nf++] = i;
+	if (c->co.solve.fit_aspect)
+		idx[nf++] = CATACAL_P_ASPECT;
+	if (c->co.solve.fit_tilt) {
+		idx[nf++] = CATACAL_P_TILT_X;
+		idx[nf++] = CATACAL_P_TILT_Y;
+	}
+	/* W: per line nf x 2, then per circle nf x 5 */
+	W = calloc((size_t)(nl * 2 + ncir * 5) * (size_t)nf, sizeof *W);
+	if (!W)
+		return;
+	memset(A, 0, sizeof A);
+	for (i = 0; i < c->n; i++) {
+		const struct catacal_point *p = &c->pts[i];
+		const struct catacal_detect_line *l;
+		const struct catacal_detect_ellipse *e;
+		double px[2], jp[2 * NE], jr[2][NE], nl_[2], ne[2], ur[2], x, y, r, g, det2;
+		double binv[2][2], h[5], t;
+		int li, ci;
+
+		if (fits_of(det, p, &li, &ci) ||
+		    catacal_pattern_project_jacobian(&c->model, &c->wall, p->pw, px, jp, NULL))
+			goto out;
+		l = &det->lines[li];
+		e = &det->circles[ci];
+		for (k = 0; k < nf; k++) {
+			jr[0][k] = jp[idx[k]];
+			jr[1][k] = jp[NE + idx[k]];
+		}
+		for (a = 0; a < nf; a++)
+			for (b = 0; b < nf; b++)
+				A[a * nf + b] += jr[0][a] * jr[0][b] + jr[1][a] * jr[1][b];
+		/* the two curves' normals at the point, and its radial direction */
+		nl_[0] = -l->dir[1];
+		nl_[1] = l->dir[0];
+		x = p->px[0] - e->centre[0];
+		y = p->px[1] - e->centre[1];
+		r = hypot(x, y);
+		ne[0] = e->m[0] * x + e->m[1] * y;
+		ne[1] = e->m[1] * x + e->m[2] * y;
+		g = hypot(ne[0], ne[1]);
+		if (!(r > 0.0) || !(g > 0.0))
+			goto out;
+		ne[0] /= g;
+		ne[1] /= g;
+		ur[0] = x / r;
+		ur[1] = y / r;
+		det2 = nl_[0] * ne[1] - nl_[1] * ne[0];
+		if (!(fabs(det2) > 1e-6))
+			goto out;
+		/* d(point) = B^-1 (line offset, ellipse normal displacement), B rows nl_, ne */
+		binv[0][0] = ne[1] / det2;
+		binv[0][1] = -nl_[1] / det2;
+		binv[1][0] = -ne[0] / det2;
+		binv[1][1] = nl_[0] / det2;
+		t = (p->px[0] - l->point[0]) * l->dir[0] + (p->px[1] - l->point[1]) * l->dir[1] -
+		    c->line_moment[li][1];
+		harmonics(atan2(y, x), h);
+		g = ne[0] * ur[0] + ne[1] * ur[1]; /* a radial move's normal part */
+		for (k = 0; k < nf; k++) {
+			/* J_i^T column of each curve's unit displacement */
+			double jl = jr[0][k] * binv[0][0] + jr[1][k] * binv[1][0];
+			double je = (jr[0][k] * binv[0][1] + jr[1][k] * binv[1][1]) * g;
+			double *wl = W + (size_t)li * 2 * nf, *we = W + ((size_t)nl * 2 + ci * 5) * nf;
+
+			wl[k] += jl;
+			wl[nf + k] += jl * t;
+			for (f = 0; f < 5; f++)
+				we[f * nf + k] += je * h[f];
+		}
+	}
+	if (spd_inverse_scaled(A, nf))
+		goto out;
+	memset(cov, 0, sizeof cov);
+	for (f = 0; f < nl + ncir; f++) {
+		int line = f < nl, m = line ? 2 : 5, ix = line ? f : f - nl;
+		double *w = line ? W + (size_t)ix * 2 * nf : W + ((size_t)nl * 2 + ix * 5) * nf;
+		double C[25], V[5 * NE], s2, nin;
+
+		if (line) {
+			const struct catacal_detect_line *l = &det->lines[ix];
+			double *mo = c->line_moment[ix];
+
+			if (!(mo[0] > 2.0))
+				continue;
+			nin = mo[0];
+			s2 = l->rms_px * l->rms_px * nin / (nin - 2.0) * ar1_factor(c->line_rho[ix]);
+			if (!(mo[2] > 0.0))
+				continue;
+			memset(C, 0, sizeof C);
+			C[0] = s2 / nin;
+			C[3] = s2 / mo[2];
+		} else {
+			const struct catacal_detect_ellipse *e = &det->circles[ix];
+
+			memcpy(C, c->circle_gram[ix], sizeof C);
+			nin = C[0];
+			if (!(nin > 5.0))
+				continue;
+			if (spd_inverse_scaled(C, 5))
+				continue; /* too little of the circle: its modes are not separated */
+			s2 = e->rms_px * e->rms_px * nin / (nin - 5.0) * ar1_factor(c->circle_rho[ix]);
+			for (k = 0; k < 25; k++)
+				C[k] *= s2;
+		}
+		/* V = A^-1 W_f (nf x m, stored column f: V[col * nf + row]) */
+		for (a = 0; a < m; a++)
+			for (k = 0; k < nf; k++) {
+				double acc = 0.0;
+
+				for (j = 0; j < nf; j++)
+					acc += A[k * nf + j] * w[a * nf + j];
+				V[a * nf + k] = acc;
+			}
+		for (k = 0; k < nf; k++)
+			for (j = 0; j < nf; j++) {
+				double acc = 0.0;
+
+				for (a = 0; a < m; a++)
+					for (b = 0; b < m; b++)
+						acc += V[a * nf + k] * C[a * m + b] * V[b * nf + j];
+				cov[k * nf + j] += acc;
+			}
+	}
+	for (k = 0; k < nf; k++)
+		for (j = 0; j < nf; j++)
+			c->cov_det[idx[k] * NE + idx[j]] = cov[k * nf + j];
+	for (k = 0; k < NE; k++)
+		c->sd_det[k] = sqrt(c->cov_det[k * NE + k] > 0.0 ? c->cov_det[k * NE + k] : 0.0);
+	c->has_cov_det = 1;
+out:
+	free(W);
+}
+
+/*
+ * The strip's seam (see chain.h, c->seam_*): points @p q as @p p with the azimuth of each
+ * pattern point moved by (m - (N - 1) / 2) dp, m = (line - js) mod N.
+ */
+static void seam_points(const struct catacal_point *p, int n, int nv, int js, double dp,
+			struct catacal_point *q)
+{
+	int i;
+
+	for (i = 0; i < n; i++) {
+		int m = ((p[i].line - js) % nv + nv) % nv;
+		double a = (m - 0.5 * (nv - 1)) * dp, ca = cos(a), sa = sin(a);
+
+		q[i] = p[i];
+		q[i].pw[0] = ca * p[i].pw[0] - sa * p[i].pw[1];
+		q[i].pw[1] = sa * p[i].pw[0] + ca * p[i].pw[1];
+	}
+}
+
+/*
+ * The linearised seam at c's model: for each place js of the seam, the Gauss-Newton
+ * step dp of the joint fit with the seam's column added, and the cost it removes. The
+ * best place into *js, its step into *dp, the column's Schur complement into *schur.
+ * @return 0, or -1 (no projection, singular).
+ */
+static int seam_step(const struct catacal_chain *c, const struct catacal_point *pts, int fixed_js,
+		     int *js, double *dp, double *schur)
+{
+	enum { NE = CATACAL_NPARAMS_EXT };
+	int idx[NE], nf = 0, i, k, j, a, nv = c->vertical_lines, best = -1, ok = -1;
+	double A[NE * NE], gp[NE], *col = NULL, *jac = NULL, *res = NULL, bestred = -1.0;
+
+	for (i = 0; i < CATACAL_NPARAMS; i++)
+		idx[nf++] = i;
+	if (c->co.solve.fit_aspect)
+		idx[nf++] = CATACAL_P_ASPECT;
+	if (c->co.solve.fit_tilt) {
+		idx[nf++] = CATACAL_P_TILT_X;
+		idx[nf++] = CATACAL_P_TILT_Y;
+	}
+	col = malloc((size_t)c->n * 2 * sizeof *col);
+	jac = malloc((size_t)c->n * 2 * NE * sizeof *jac);
+	res = malloc((size_t)c->n * 2 * sizeof *res);
+	if (!col || !jac || !res)
+		goto out;
+	memset(A, 0, sizeof A);
+	memset(gp, 0, sizeof gp);
+	for (i = 0; i < c->n; i++) {
+		double px[2], jp[2 * NE], jx[6], t[3] = {-pts[i].pw[1], pts[i].pw[0], 0.0};
+
+		if (catacal_pattern_project_jacobian(&c->model, &c->wall, pts[i].pw, px, jp, jx))
+			goto out;
+		for (k = 0; k < 2; k++) {
+			double *row = jac + (2 * (size_t)i + k) * NE;
+
+			for (a = 0; a < nf; a++)
+				row[a] = jp[k * NE + idx[a]];
+			/* d(pixel) / d(azimuth of the pattern point) */
+			col[2 * i + k] = jx[3 * k] * t[0] + jx[3 * k + 1] * t[1] + jx[3 * k + 2] * t[2];
+			res[2 * i + k] = pts[i].px[k] - px[k];
+			for (a = 0; a < nf; a++) {
+				gp[a] += row[a] * res[2 * i + k];
+				for (j = 0; j < nf; j++)
+					A[a * nf + j] += row[a] * row[j];
+			}
+		}
+	}
+	if (spd_inverse_scaled(A, nf))
+		goto out;
+	for (k = 0; k < nv; k++) {
+		double b[NE] = {0.0}, d = 0.0, g = 0.0, bab = 0.0, bag = 0.0, sc, red;
+
+		if (fixed_js >= 0 && k != fixed_js)
+			continue;
+		for (i = 0; i < 2 * c->n; i++) {
+			int m = ((pts[i / 2].line - k) % nv + nv) % nv;
+			double cv = col[i] * (m - 0.5 * (nv - 1));
+
+			for (a = 0; a < nf; a++)
+				b[a] += jac[(size_t)i * NE + a] * cv;
+			d += cv * cv;
+			g += cv * res[i];
+		}
+		for (a = 0; a < nf; a++)
+			for (j = 0; j < nf; j++) {
+				bab += b[a] * A[a * nf + j] * b[j];
+				bag += b[a] * A[a * nf + j] * gp[j];
+			}
+		sc = d - bab;
+		if (!(sc > 1e-12 * d))
+			continue;
+		red = (g - bag) * (g - bag) / sc;
+		if (red > bestred) {
+			bestred = red;
+			best = k;
+			*dp = (g - bag) / sc;
+			*schur = sc;
+		}
+	}
+	if (best >= 0) {
+		*js = best;
+		ok = 0;
+	}
+out:
+	free(col);
+	free(jac);
+	free(res);
+	return ok;
+}
+
+/*
+ * Options seam: fit the seam (its place by the linearised fit, then dp by Gauss-Newton
+ * steps, each a full fit of the model with the seam's points) and keep it when the
+ * F-test of the nested fits rejects "no seam" at CATACAL_CHAIN_SELECT_LEVEL, the p-value
+ * multiplied by N for the place chosen among N. Kept: c->pts carry the seam's azimuths
+ * and the model is the fit with them; else c is as it was.
+ */
+static int solve_seam(struct catacal_chain *c, const struct catacal_chain_options *o,
+		      struct catacal_diag *diag)
+{
+	struct catacal_point *nominal = NULL;
+	struct catacal_model m0 = c->model;
+	struct catacal_calib_report r0 = c->cr;
+	struct catacal_calib_options co0 = c->co;
+	double sse0, sse1, dp = 0.0, step = 0.0, schur = 0.0, radius = 0.0, f, sig2;
+	int js = -1, it, nv = c->vertical_lines, d2, nu, sources, i, rc = CATACAL_OK;
+
+	c->seam_tried = c->seam_kept = 0;
+	if (!o->seam || nv < 4 || !c->cr.refined || c->n < 1)
+		return CATACAL_OK;
+	nominal = malloc((size_t)c->n * sizeof *nominal);
+	if (!nominal)
+		return CATACAL_OK;
+	memcpy(nominal, c->pts, (size_t)c->n * sizeof *nominal);
+	sse0 = c->cr.lm.rms_px * c->cr.lm.rms_px * c->n;
+	if (seam_step(c, nominal, -1, &js, &step, &schur))
+		goto restore;
+	for (it = 0; it < 4; it++) {
+		dp += step;
+		if (!(fabs(dp) < 0.5 * 2.0 * M_PI / nv))
+			goto restore; /* more than half a line spacing: not a seam */
+		seam_points(nominal, c->n, nv, js, dp, c->pts);
+		if (solve_once(c, o, diag) != CATACAL_OK || !c->cr.refined)
+			goto restore;
+		if (seam_step(c, c->pts, js, &js, &step, &schur))
+			goto restore;
+		/* the step is now about the seam's points: continue from dp */
+		if (fabs(step) < 1e-6 * fabs(dp) + 1e-12)
+			break;
+	}
+	c->seam_tried = 1;
+	sse1 = c->cr.lm.rms_px * c->cr.lm.rms_px * c->n;
+	d2 = 2 * c->n - c->cr.lm.nfit - 1;
+	sources = noise_sources(c, o, c->model.u0, c->model.v0, NULL, NULL);
+	nu = sources > 0 && sources < 2 * c->n ? sources - c->cr.lm.nfit - 1 : d2;
+	if (d2 < 1 || nu < 1 || !(sse1 > 0.0))
+		goto restore;
+	f = (sse0 - sse1) / (sse1 / d2) * ((double)nu / d2);
+	for (i = 0; i < c->n; i++)
+		radius += hypot(nominal[i].pw[0], nominal[i].pw[1]) / c->n;
+	sig2 = sse1 / d2;
+	c->seam_line = js;
+	c->seam_mm = -nv * radius * dp;
+	c->seam_sd_mm = nv * radius * sqrt(sig2 / schur);
+	c->seam_f = f;
+	c->seam_p = fmin(1.0, nv * catacal_chain_f_sf(f, 1, nu));
+	if (c->seam_p < CATACAL_CHAIN_SELECT_LEVEL) {
+		c->seam_kept = 1;
+		goto done;
+	}
+restore:
+	memcpy(c->pts, nominal, (size_t)c->n * sizeof *nominal);
+	c->model = m0;
+	c->cr = r0;
+	c->co = co0;
+done:
+	free(nominal);
+	return rc;
+}
+
 static int solve(struct catacal_chain *c, const struct catacal_chain_options *o,
 		 struct catacal_diag *diag)
 {
 	int rc;
 
-	rc = o->fit_auto ? solve_auto(c, o, diag) : solve_once(c, o, diag);
+	rc = solve_once(c, o, diag);
+	if (!rc)
+		rc = solve_seam(c, o, diag);
+	if (!rc && o->fit_auto)
+		rc = solve_auto(c, o, diag);
 	if (rc)
 		return rc;
 	free(c->errors);
@@ -626,6 +1139,8 @@ static int solve(struct catacal_chain *c, const struct catacal_chain_options *o,
 	rc = wall_residuals(c);
 	if (rc)
 		catacal__diag_set(diag, rc, "validation: residuals: %s", catacal_strerror(rc));
+	if (!rc)
+		det_covariance(c);
 	if (!rc && o->mirror_c_mm > 0.0)
 		quasi_fit(c, o);
 	return rc;
@@ -860,9 +1375,10 @@ static int lens_refusal(struct catacal_chain *c)
 	c->verdict = CATACAL_CHAIN_POOR_FIT;
 	snprintf(c->verdict_msg, sizeof c->verdict_msg,
 		 "the camera lens distorts strongly: calibrate it first (e.g. OpenCV "
-		 "calibrateCamera) and pass --lens k1,k2,p1,p2. Without a lens the model does not "
-		 "explain the data; with a radial lens k1 = %.2f given (a guess: one image cannot "
-		 "measure it) the fit passes, %.3g times the measurement noise",
+		 "calibrateCamera) and give its k1, k2, p1, p2 as a fixed input of the "
+		 "calibration (the camera lens). Without a lens the model does not explain the "
+		 "data; with a radial lens k1 = %.2f given (a guess: one image cannot measure it) "
+		 "the fit passes, %.3g times the measurement noise",
 		 c->lens_k1, c->lens_ratio);
 	return CATACAL_E_SOLVE_POOR_FIT;
 }
@@ -922,7 +1438,7 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 	} else {
 		snprintf(c->fit_note, sizeof c->fit_note,
 			 "fit not tested: the measurement noise of the given points is unknown "
-			 "(give --sigma)");
+			 "(give it, px per coordinate)");
 		goto out;
 	}
 	if (rc) {
@@ -936,8 +1452,8 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 			 "poor fit: the reprojection error is %.3g times the measurement noise "
 			 "(%.3g px against %.3g px per coordinate; chi-square test p = %.2g, below "
 			 "%g, and more than %g times): the model does not explain the data. The mirror is probably tilted or "
-			 "off-axis relative to the camera, the pixels are not square (try --aspect "
-			 "rim), or the pattern is not what its file says (check its diameter, spacing "
+			 "off-axis relative to the camera, the pixels are not square (estimate the "
+			 "pixel aspect in the fit, or measure it on the mirror rim), or the pattern is not what its file says (check its diameter, spacing "
 			 "and line counts)",
 			 c->fit.ratio, c->fit.rms_px, c->fit.noise_px, c->fit.p_value, c->fit.level,
 			 c->fit.min_ratio);
@@ -1049,7 +1565,7 @@ static void lens_warning(struct catacal_chain *c, const struct catacal_chain_opt
 			 "%s of about %.2f fits better (F = %.3g, p = %.2g, below %g), and the rays "
 			 "of the two explanations differ by up to %.2f deg over the field. One image "
 			 "cannot measure the lens: calibrate it first (e.g. OpenCV calibrateCamera) "
-			 "and pass --lens k1,k2,p1,p2",
+			 "and give its k1, k2, p1, p2 as a fixed input of the calibration",
 			 c->lens.coef == CATACAL_LENS_K2 ? "k2" : "k1", c->lens.value, c->lens.f_stat,
 			 c->lens.p_value, c->lens.level,
 			 c->lens.ray_max_deg);

@@ -19,8 +19,9 @@
  *                          image flipped left-right, each should fail with -116
  *
  * Per scene: detection success (the chain's return code), wrong labels (detected points
- * whose nearest truth crossing, after the labelling shift the majority agrees on, is not
- * the one their label names), recall (correctly labelled points among the truth's points
+ * whose label, after the labelling shift the majority agrees on, names neither their
+ * nearest projected truth crossing nor one within 1 px of them: a crossing the truth
+ * calls invisible, e.g. at a bar's edge, is still where the image shows it), recall (correctly labelled points among the truth's points
  * with a margin >= 1.5 px), the RMS against where the crossings really are (truth format
  * 2: after the lens, the aspect, the mirror, the strip), the calibration's errors against
  * the truth in units of its Cramér-Rao sd at the measured detection noise (the solver's
@@ -96,6 +97,9 @@ struct scene {
 	unsigned factors; /* bit per enum factor */
 	int jpeg_colour;
 };
+
+/* --seeds: added to each scene's render seed (the same scene, another noise draw) */
+static uint64_t noise_seed;
 
 /* Scene @p index: every factor of @p mask drawn with probability @p p (1: always). */
 static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int index,
@@ -238,6 +242,7 @@ static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int ind
 	}
 #undef U
 #undef ON
+	o->seed += noise_seed;
 }
 
 /* What one scene gave. */
@@ -251,6 +256,10 @@ struct outcome {
 	double sse;       /* squared errors of the right points, px^2 */
 	double zmax;      /* largest |error| / sd over u0, v0, k, alpha, dz, psi */
 	double z[6];
+	double err[6];    /* calibration - truth of u0, v0, k, alpha, dz, psi */
+	double sd_iid[6]; /* the solver's sd rescaled to the measured noise (independent) */
+	double sd_det[6]; /* the chain's sd at the detector's correlated noise (cov_det) */
+	double zdet;      /* largest |error| / sd_det */
 	double ray_mean, ray_max;   /* catacal_ray_error against the truth's model, deg */
 	double real_mean, real_max; /* against the render's real rays, deg */
 	double sigma;     /* measured detection noise per coordinate, px */
@@ -258,6 +267,12 @@ struct outcome {
 	int accepted;     /* catacal_chain_accept(), the tools' acceptance: 1 accepted, 0 refused
 	                     (msg says why), -1 not reached */
 	int index;        /* the scene's index in its sweep (--scene I reproduces it) */
+	/* the scene's factors the per-value tables need (raw lines after the acceptance) */
+	double k1;        /* the camera lens's radial k1 (0: no lens) */
+	double aspect;    /* the pixel aspect */
+	double seam_mm;   /* the seam's gap (> 0) or overlap */
+	int lens_msg;     /* refused with the strong-lens message */
+	int seam_kept;    /* the chain modelled a seam */
 };
 
 /* --heading: the pattern has a heading mark, so the labels must agree with no shift;
@@ -282,6 +297,16 @@ static void flip_image(struct catacal_image *img)
 	}
 }
 
+/*
+ * A truth crossing with a projection (truth_make() gives those without one margin -1 and
+ * pixel (0, 0)); its margin may be negative (under a bar, in an occluder's edge): the
+ * crossing is still where the image shows it.
+ */
+static int projected(const struct catacal_truth_point *tp)
+{
+	return !(tp->margin == -1.0 && tp->px[0] == 0.0 && tp->px[1] == 0.0);
+}
+
 /* The labelling shift s (detected line j = true line j + s) the most points agree on. */
 static int label_shift(const struct catacal_truth *t, const struct catacal_point *pts, int n,
                        int *nearest)
@@ -296,7 +321,7 @@ static int label_shift(const struct catacal_truth *t, const struct catacal_point
 			const struct catacal_truth_point *tp = &t->points[q];
 			double d;
 
-			if (tp->margin < 0)
+			if (!projected(tp))
 				continue;
 			d = hypot(tp->px[0] - pts[k].px[0], tp->px[1] - pts[k].px[1]);
 			if (d < bd) {
@@ -311,6 +336,21 @@ static int label_shift(const struct catacal_truth *t, const struct catacal_point
 		if (votes[k] > votes[best])
 			best = k;
 	return best;
+}
+
+/* A point within this many px of its labelled truth crossing is correctly labelled. */
+#define SCORE_PX 1.0
+
+/* The truth crossing point @p q's label names after the shift @p s, or NULL. */
+static const struct catacal_truth_point *labelled(const struct catacal_truth *t,
+                                                  const struct catacal_point *q, int s)
+{
+	int nv = t->pattern.vertical_lines, nh = t->pattern.horizontal_lines;
+	int j = ((q->line + s) % nv + nv) % nv;
+
+	if (q->circle < 0 || q->circle >= nh || j * nh + q->circle >= t->npoints)
+		return NULL;
+	return &t->points[j * nh + q->circle];
 }
 
 /* The angle between the calibrated rays and the render's real rays, deg. */
@@ -391,6 +431,7 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 	memset(oc, 0, sizeof *oc);
 	oc->accepted = -1;
 	oc->index = index;
+	oc->aspect = 1.0;
 	memset(&img, 0, sizeof img);
 	memset(&grey, 0, sizeof grey);
 	for (tries = 0; tries < 50; tries++) {
@@ -410,6 +451,9 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 		snprintf(oc->msg, sizeof oc->msg, "render: no in-spec scene in 50 draws");
 		return -1;
 	}
+	oc->k1 = sc.o.lens_k1;
+	oc->aspect = sc.m.aspect;
+	oc->seam_mm = sc.o.seam_mm;
 	rc = catacal_render(&sc.m, pat, &sc.o, &img, &d);
 	if (rc) {
 		oc->stage = 0;
@@ -466,9 +510,13 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 	s = label_shift(&t, ch->pts, ch->n, nearest);
 	for (k = 0; k < ch->n; k++) {
 		const struct catacal_truth_point *tp = nearest[k] >= 0 ? &t.points[nearest[k]] : NULL;
+		const struct catacal_truth_point *lab = labelled(&t, &ch->pts[k], s);
 
-		if (tp && tp->circle == ch->pts[k].circle &&
-		    tp->line == (ch->pts[k].line + s) % pat->vertical_lines) {
+		/* right: the labelled crossing is the nearest one, or within 1 px (SCORE_PX) */
+		if ((tp && tp == lab) ||
+		    (lab && projected(lab) && hypot(lab->px[0] - ch->pts[k].px[0],
+		                                    lab->px[1] - ch->pts[k].px[1]) <= SCORE_PX)) {
+			tp = lab;
 			double du = tp->px[0] - ch->pts[k].px[0], dv = tp->px[1] - ch->pts[k].px[1];
 
 			oc->right += tp->margin >= 1.5;
@@ -499,8 +547,13 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 		                    CATACAL_P_DZ, CATACAL_P_PSI};
 		struct catacal_ray_error re;
 
-		oc->zmax = 0.0;
+		oc->zmax = oc->zdet = 0.0;
 		for (k = 0; k < 6; k++) {
+			oc->err[k] = err[k];
+			oc->sd_iid[k] = ch->cr.refined ? sd[idx[k]] * scale : NAN;
+			oc->sd_det[k] = ch->has_cov_det ? ch->sd_det[idx[k]] : NAN;
+			oc->zdet = fmax(oc->zdet, ch->has_cov_det && oc->sd_det[k] > 0
+			                              ? fabs(err[k]) / oc->sd_det[k] : NAN);
 			oc->z[k] = ch->cr.refined && sd[idx[k]] > 0 ? fabs(err[k]) / (sd[idx[k]] * scale)
 			                                            : NAN;
 			oc->zmax = fmax(oc->zmax, oc->z[k]);
@@ -516,6 +569,8 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 	/* the acceptance catacal-calib and the daemon apply (plausible, and the fit test) */
 	rc = catacal_chain_accept(ch, &co, img.width, img.height, pat);
 	oc->accepted = rc == CATACAL_OK;
+	oc->lens_msg = rc && ch->lens_suspected;
+	oc->seam_kept = ch->seam_kept;
 	if (rc)
 		snprintf(oc->msg, sizeof oc->msg, "%.60s (%d): %.240s", catacal_strerror(rc), rc,
 		         ch->verdict_msg);
@@ -532,10 +587,12 @@ done:
 static void row(const char *name, const struct outcome *oc, int n)
 {
 	int ok = 0, cal = 0, wrong = 0, wrong_scenes = 0, vis = 0, right = 0, within2 = 0, k;
-	int acc = 0, wrong_cal = 0, wrong_caught = 0;
+	int acc = 0, wrong_cal = 0, wrong_caught = 0, within2d = 0, seams = 0;
 	double sse = 0.0, ray_sum = 0.0, ray_max = 0.0, real_sum = 0.0, real_max = 0.0, secs = 0.0;
+	double acc_real = 0.0, acc_real_max = 0.0;
 	double *z = malloc(sizeof *z * (size_t)(n > 0 ? n : 1));
-	int nz = 0, nright_pts = 0;
+	double *zd = malloc(sizeof *zd * (size_t)(n > 0 ? n : 1));
+	int nz = 0, nzd = 0, nright_pts = 0;
 
 	for (k = 0; k < n; k++) {
 		const struct outcome *o = &oc[k];
@@ -558,38 +615,100 @@ static void row(const char *name, const struct outcome *oc, int n)
 		wrong_caught += o->wrong > 0 && o->accepted == 0;
 		within2 += o->zmax <= 2.0;
 		z[nz++] = o->zmax;
+		if (!isnan(o->zdet)) {
+			within2d += o->zdet <= 2.0;
+			zd[nzd++] = o->zdet;
+		}
+		seams += o->seam_kept;
+		if (o->accepted == 1) {
+			acc_real += o->real_mean;
+			acc_real_max = fmax(acc_real_max, o->real_max);
+		}
 		ray_sum += o->ray_mean;
 		ray_max = fmax(ray_max, o->ray_max);
 		real_sum += o->real_mean;
 		real_max = fmax(real_max, o->real_max);
 	}
-	printf("%-13s %5d %6.1f%% %6d %4d %6.1f%% %8.4f %6.1f%% %7.2f %7.3f %7.3f %7.3f %7.3f %6.1f%% "
-	       "%3d/%-3d %6.2f\n",
+	printf("%-13s %5d %6.1f%% %6d %4d %6.1f%% %8.4f %6.1f%% %7.2f %6.1f%% %7.2f %7.3f %7.3f "
+	       "%7.3f %7.3f %6.1f%% %7.3f %7.3f %3d/%-3d %4d %6.2f\n",
 	       name, n, n ? 100.0 * ok / n : 0.0, wrong, wrong_scenes, vis ? 100.0 * right / vis : 0.0,
-	       nright_pts ? sqrt(sse / nright_pts) : 0.0, cal ? 100.0 * within2 / cal : 0.0,
+	       nright_pts ? sqrt(sse / nright_pts) : 0.0, nzd ? 100.0 * within2d / nzd : 0.0,
+	       nzd ? bench_median(zd, nzd) : 0.0, cal ? 100.0 * within2 / cal : 0.0,
 	       nz ? bench_median(z, nz) : 0.0, cal ? ray_sum / cal : 0.0, ray_max,
-	       cal ? real_sum / cal : 0.0, real_max, cal ? 100.0 * acc / cal : 0.0, wrong_caught,
-	       wrong_cal, n ? secs / n : 0.0);
+	       cal ? real_sum / cal : 0.0, real_max, cal ? 100.0 * acc / cal : 0.0,
+	       acc ? acc_real / acc : 0.0, acc_real_max, wrong_caught, wrong_cal, seams,
+	       n ? secs / n : 0.0);
 	free(z);
+	free(zd);
+}
+
+/*
+ * The lens alone by k1 bin (issue 11 item 4: a mild lens is absorbed, the rays within
+ * 0.07 deg; a strong one must be refused with a clear message): the calibrated scenes, the
+ * accepted ones and their real ray error (against the render's rays through the lens),
+ * and the refused ones with the strong-lens message.
+ */
+static void lens_table(const struct outcome *oc, int n)
+{
+	static const double edge[] = {-0.3, -0.2, -0.1, -0.05, 0.0, 0.05, 0.1};
+	const int nb = (int)(sizeof edge / sizeof edge[0]) - 1;
+	int b, k;
+
+	printf("\nlens alone by k1: calibrated; accepted, their real ray error (mean of means, "
+	       "max, deg); refused, of which with the strong-lens message; the real ray error of "
+	       "the refused (mean, max)\n");
+	printf("%-16s %4s %4s %8s %8s %8s %5s %5s %8s %8s\n", "k1", "cal", "acc", "acc ray",
+	       "acc max", "", "ref", "lens", "ref ray", "ref max");
+	for (b = 0; b < nb; b++) {
+		int cal = 0, acc = 0, ref = 0, lens = 0;
+		double as = 0.0, am = 0.0, rs = 0.0, rm = 0.0;
+
+		for (k = 0; k < n; k++) {
+			const struct outcome *o = &oc[k];
+
+			if (o->stage < 3 || !(o->k1 >= edge[b] && (o->k1 < edge[b + 1] ||
+			                                           (b == nb - 1 && o->k1 <= edge[b + 1]))))
+				continue;
+			cal++;
+			if (o->accepted == 1) {
+				acc++;
+				as += o->real_mean;
+				am = fmax(am, o->real_max);
+			} else {
+				ref++;
+				lens += o->lens_msg;
+				rs += o->real_mean;
+				rm = fmax(rm, o->real_max);
+			}
+		}
+		printf("[%5.2f, %5.2f%c   %4d %4d %8.3f %8.3f %8s %5d %5d %8.3f %8.3f\n", edge[b],
+		       edge[b + 1], b == nb - 1 ? ']' : ')', cal, acc, acc ? as / acc : 0.0, am, "",
+		       ref, lens, ref ? rs / ref : 0.0, rm);
+	}
 }
 
 static void legend(void)
 {
-	printf("columns: detect = detection success; wrong = wrongly labelled points (scenes); "
+	printf("columns: detect = detection success; wrong = wrongly labelled points (scenes: a "
+	       "point is right when its labelled truth crossing is its nearest or within 1 px); "
 	       "recall of the crossings with margin >= 1.5 px; rms against the real crossings; "
-	       "cal<=2sd = calibrations with every parameter error within 2 CR sd (at the measured "
-	       "noise), med z = median of the largest |error| / sd; ray = catacal_ray_error against "
-	       "the truth's model, real = against the render's real rays (mean of means, max), "
-	       "deg; accept = calibrations the tools' acceptance (catacal_chain_accept: plausible, "
-	       "fit test) passes; caught = calibrated scenes with wrong labels it refused / all "
-	       "calibrated scenes with wrong labels\n\n");
+	       "cal<=2sd = calibrations with every error of u0, v0, k, alpha, dz, psi within 2 sd "
+	       "of the chain's covariance at the detector's correlated noise (cov_det), med z = "
+	       "median of the largest |error| / sd; iid = the same with the solver's "
+	       "independent-noise covariance rescaled to the RMS against the truth; ray = "
+	       "catacal_ray_error against the truth's model, real = against the render's real rays "
+	       "(mean of means, max), deg; accept = calibrations the tools' acceptance "
+	       "(catacal_chain_accept: plausible, fit test) passes, acc real = the real ray error of "
+	       "those (mean, max); caught = calibrated scenes with wrong labels it refused / all "
+	       "calibrated scenes with wrong labels; seam = calibrations that modelled a seam\n\n");
 }
 
 static void header(void)
 {
-	printf("%-13s %5s %7s %6s %4s %7s %8s %7s %7s %7s %7s %7s %7s %7s %7s %6s\n", "factor", "N",
-	       "detect", "wrong", "(sc)", "recall", "rms px", "cal<=2sd", "med z", "ray deg",
-	       "ray max", "real", "real max", "accept", "caught", "s/scene");
+	printf("%-13s %5s %7s %6s %4s %7s %8s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s %4s "
+	       "%6s\n", "factor", "N", "detect", "wrong", "(sc)", "recall", "rms px", "cal<=2sd",
+	       "med z", "iid<=2sd", "iid z", "ray deg", "ray max", "real", "real max", "accept",
+	       "acc real", "acc max", "caught", "seam", "s/scene");
 }
 
 static void failures(const char *name, const struct outcome *oc, int n)
@@ -616,10 +735,12 @@ static void raw_write(int group, int index, const struct outcome *o)
 	for (i = 0; msg[i]; i++)
 		if (msg[i] == '\n' || msg[i] == '\t')
 			msg[i] = ' ';
-	printf("R %d %d %d %d %d %d %d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %d\t%s\n",
+	printf("R %d %d %d %d %d %d %d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %d "
+	       "%.17g %.17g %.17g %d %.17g %d\t%s\n",
 	       group, index, o->drawn, o->stage, o->rc, o->visible, o->found, o->right, o->wrong,
 	       o->sse, o->zmax, o->ray_mean, o->ray_max, o->real_mean, o->real_max, o->sigma,
-	       o->seconds, o->accepted, msg);
+	       o->seconds, o->accepted, o->k1, o->aspect, o->seam_mm, o->lens_msg, o->zdet,
+	       o->seam_kept, msg);
 }
 
 static int raw_read(const char *line, int *group, int *index, struct outcome *o)
@@ -629,10 +750,17 @@ static int raw_read(const char *line, int *group, int *index, struct outcome *o)
 
 	memset(o, 0, sizeof *o);
 	o->accepted = -1; /* raw lines written before the acceptance column: not reached */
-	if (!tab || sscanf(line, "R %d %d %d %d %d %d %d %d %d %lf %lf %lf %lf %lf %lf %lf %lf %d",
+	o->k1 = NAN;      /* ... before the factors' columns: unknown */
+	o->aspect = NAN;
+	o->seam_mm = NAN;
+	o->zdet = NAN;
+	if (!tab || sscanf(line, "R %d %d %d %d %d %d %d %d %d %lf %lf %lf %lf %lf %lf %lf %lf %d "
+	                   "%lf %lf %lf %d %lf %d",
 	                   group, index, &o->drawn, &o->stage, &o->rc, &o->visible, &o->found,
 	                   &o->right, &o->wrong, &o->sse, &o->zmax, &o->ray_mean, &o->ray_max,
-	                   &o->real_mean, &o->real_max, &o->sigma, &o->seconds, &o->accepted) < 17)
+	                   &o->real_mean, &o->real_max, &o->sigma, &o->seconds, &o->accepted,
+	                   &o->k1, &o->aspect, &o->seam_mm, &o->lens_msg, &o->zdet,
+	                   &o->seam_kept) < 17)
 		return -1;
 	len = strcspn(tab + 1, "\n");
 	if (len >= sizeof o->msg)
@@ -703,6 +831,62 @@ int main(int argc, char **argv)
 		       "ray %.4f/%.4f real %.4f/%.4f deg accepted %d\n",
 		       oc.stage, oc.rc, oc.msg, oc.found, oc.right, oc.wrong, oc.visible, oc.sigma,
 		       oc.zmax, oc.ray_mean, oc.ray_max, oc.real_mean, oc.real_max, oc.accepted);
+		return 0;
+	}
+	if (argc >= 4 && strcmp(argv[1], "--seeds") == 0) {
+		/* the same scene under K noise draws: the calibration errors' spread against the
+		   predicted sd (is the Cramer-Rao sd honest?) */
+		static const char *const pname[6] = {"u0", "v0", "k", "alpha", "dz", "psi"};
+		int reps = atoi(argv[argc - 1]), f0 = -1, nok = 0, j, within = 0;
+		double sum[6] = {0}, sum2[6] = {0}, siid[6] = {0}, sdet[6] = {0}, rms = 0.0;
+
+		if (argc == 5) {
+			for (f0 = 0; f0 < F_COUNT && strcmp(argv[3], factor_name[f0]); f0++)
+				;
+			if (f0 == F_COUNT) {
+				fprintf(stderr, "bench_sweep: no factor '%s'\n", argv[3]);
+				return 2;
+			}
+		}
+		if (reps < 2 || reps > 100000) {
+			fprintf(stderr, "usage: bench_sweep --seeds I [FACTOR] K\n");
+			return 2;
+		}
+		for (k = 0; k < reps; k++) {
+			struct outcome oc;
+
+			noise_seed = (uint64_t)k * 104729u;
+			if (f0 < 0)
+				run_scene(&pat, SEED, atoi(argv[2]), every, 0.5, &oc, NULL);
+			else
+				run_scene(&pat, SEED + 1u + (unsigned)f0, atoi(argv[2]), 1u << f0, 1.0, &oc,
+				          NULL);
+			if (oc.stage < 3)
+				continue;
+			nok++;
+			rms += oc.sigma * oc.sigma;
+			within += oc.zmax <= 2.0;
+			for (j = 0; j < 6; j++) {
+				sum[j] += oc.err[j];
+				sum2[j] += oc.err[j] * oc.err[j];
+				siid[j] += oc.sd_iid[j] * oc.sd_iid[j];
+				sdet[j] += oc.sd_det[j] * oc.sd_det[j];
+			}
+		}
+		printf("%d of %d noise draws calibrated; measured noise %.4f px per coordinate; "
+		       "every |error| <= 2 sd: %d\n", nok, reps, nok ? sqrt(rms / nok) : 0.0, within);
+		printf("pred: the solver's independent-noise sd at the measured noise; det: the "
+		       "chain's sd at the detector's correlated noise (cov_det); RMS over the draws\n");
+		printf("%-6s %12s %12s %12s %8s %8s %12s %8s %8s\n", "param", "mean err", "sd of err",
+		       "pred sd", "sd/pred", "mean/pred", "det sd", "sd/det", "mean/det");
+		for (j = 0; nok > 1 && j < 6; j++) {
+			double mean = sum[j] / nok;
+			double sde = sqrt(fmax(0.0, (sum2[j] - nok * mean * mean) / (nok - 1)));
+			double pi = sqrt(siid[j] / nok), pd = sqrt(sdet[j] / nok);
+
+			printf("%-6s %12.4g %12.4g %12.4g %8.2f %8.2f %12.4g %8.2f %8.2f\n", pname[j],
+			       mean, sde, pi, sde / pi, mean / pi, pd, sde / pd, mean / pd);
+		}
 		return 0;
 	}
 	if (argc == 6 && strcmp(argv[1], "--part") == 0) {
@@ -789,6 +973,7 @@ int main(int argc, char **argv)
 		row("every factor", all, na);
 		for (f = 0; f < F_COUNT; f++)
 			row(factor_name[f], one[f], nf[f]);
+		lens_table(one[F_LENS], nf[F_LENS]);
 		printf("\nFailures, with their reasons (scene numbers: --scene I [FACTOR] reproduces "
 		       "one):\n");
 		failures("every factor", all, na);
@@ -830,6 +1015,7 @@ int main(int argc, char **argv)
 	row("every factor", all, n);
 	for (f = 0; f < F_COUNT; f++)
 		row(factor_name[f], one[f], m);
+	lens_table(one[F_LENS], m);
 	printf("\nFailures, with their reasons:\n");
 	failures("every factor", all, n);
 	for (f = 0; f < F_COUNT; f++)
