@@ -1061,6 +1061,7 @@ static int solve_seam(struct catacal_chain *c, const struct catacal_chain_option
 		      struct catacal_diag *diag)
 {
 	struct catacal_point *nominal = NULL;
+	struct catacal_chain_options t = *o; /* the groups the selection chose */
 	struct catacal_model m0 = c->model;
 	struct catacal_calib_report r0 = c->cr;
 	struct catacal_calib_options co0 = c->co;
@@ -1070,6 +1071,8 @@ static int solve_seam(struct catacal_chain *c, const struct catacal_chain_option
 	c->seam_tried = c->seam_kept = 0;
 	if (!o->seam || nv < 4 || !c->cr.refined || c->n < 1)
 		return CATACAL_OK;
+	t.fit_aspect = c->co.solve.fit_aspect;
+	t.fit_tilt = c->co.solve.fit_tilt;
 	nominal = malloc((size_t)c->n * sizeof *nominal);
 	if (!nominal)
 		return CATACAL_OK;
@@ -1082,7 +1085,7 @@ static int solve_seam(struct catacal_chain *c, const struct catacal_chain_option
 		if (!(fabs(dp) < 0.5 * 2.0 * M_PI / nv))
 			goto restore; /* more than half a line spacing: not a seam */
 		seam_points(nominal, c->n, nv, js, dp, c->pts);
-		if (solve_once(c, o, diag) != CATACAL_OK || !c->cr.refined)
+		if (solve_once(c, &t, diag) != CATACAL_OK || !c->cr.refined)
 			goto restore;
 		if (seam_step(c, c->pts, js, &js, &step, &schur))
 			goto restore;
@@ -1125,11 +1128,23 @@ static int solve(struct catacal_chain *c, const struct catacal_chain_options *o,
 {
 	int rc;
 
-	rc = solve_once(c, o, diag);
-	if (!rc)
+	c->seam_tried = c->seam_kept = 0;
+	c->quasi_tried = 0;
+	rc = o->fit_auto ? solve_auto(c, o, diag) : solve_once(c, o, diag);
+	if (!rc && o->mirror_c_mm > 0.0)
+		quasi_fit(c, o);
+	/* the seam's test assumes the single-viewpoint model: not when the data called for
+	   the mirror's tilt (a tilted mirror's misfit would pass for a seam) */
+	if (!rc && !(c->quasi_tried && c->quasi_rc == CATACAL_OK && c->qrep.keep))
 		rc = solve_seam(c, o, diag);
-	if (!rc && o->fit_auto)
-		rc = solve_auto(c, o, diag);
+	/* the selection and the extension again on the seam's points (an uneven pitch
+	   biases them) */
+	if (!rc && c->seam_kept) {
+		if (o->fit_auto)
+			rc = solve_auto(c, o, diag);
+		if (!rc && o->mirror_c_mm > 0.0)
+			quasi_fit(c, o);
+	}
 	if (rc)
 		return rc;
 	free(c->errors);
@@ -1141,8 +1156,6 @@ static int solve(struct catacal_chain *c, const struct catacal_chain_options *o,
 		catacal__diag_set(diag, rc, "validation: residuals: %s", catacal_strerror(rc));
 	if (!rc)
 		det_covariance(c);
-	if (!rc && o->mirror_c_mm > 0.0)
-		quasi_fit(c, o);
 	return rc;
 }
 
@@ -1254,13 +1267,19 @@ void catacal_chain_params(const struct catacal_chain *c, int width, int height,
 	p->width = width;
 	p->height = height;
 	p->has_sd = c->cr.refined;
-	if (p->has_sd)
-		memcpy(p->sd, c->cr.lm.sd, sizeof p->sd);
-	if (p->has_sd && c->co.solve.fit_aspect)
-		p->sd_aspect = c->cr.lm.sd_ext[CATACAL_P_ASPECT];
-	if (p->has_sd && c->co.solve.fit_tilt) {
-		p->sd_tilt[0] = c->cr.lm.sd_ext[CATACAL_P_TILT_X];
-		p->sd_tilt[1] = c->cr.lm.sd_ext[CATACAL_P_TILT_Y];
+	/* detected points: the sd at the detector's correlated noise (cov_det), else the
+	   solver's independent-noise sd at its own residual */
+	{
+		const double *sd = c->has_cov_det ? c->sd_det : c->cr.lm.sd_ext;
+
+		if (p->has_sd)
+			memcpy(p->sd, sd, sizeof p->sd);
+		if (p->has_sd && c->co.solve.fit_aspect)
+			p->sd_aspect = sd[CATACAL_P_ASPECT];
+		if (p->has_sd && c->co.solve.fit_tilt) {
+			p->sd_tilt[0] = sd[CATACAL_P_TILT_X];
+			p->sd_tilt[1] = sd[CATACAL_P_TILT_Y];
+		}
 	}
 	p->has_residuals = 1;
 	p->residual_mean_px = c->res.mean_px;
@@ -1453,7 +1472,8 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 			 "(%.3g px against %.3g px per coordinate; chi-square test p = %.2g, below "
 			 "%g, and more than %g times): the model does not explain the data. The mirror is probably tilted or "
 			 "off-axis relative to the camera, the pixels are not square (estimate the "
-			 "pixel aspect in the fit, or measure it on the mirror rim), or the pattern is not what its file says (check its diameter, spacing "
+			 "pixel aspect in the fit, or measure it on the mirror rim), the camera lens "
+			 "distorts (calibrate it first and give it as a fixed input), or the pattern is not what its file says (check its diameter, spacing "
 			 "and line counts)",
 			 c->fit.ratio, c->fit.rms_px, c->fit.noise_px, c->fit.p_value, c->fit.level,
 			 c->fit.min_ratio);

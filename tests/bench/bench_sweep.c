@@ -13,6 +13,10 @@
  *   bench_sweep --part K P N M   the scenes of index K mod P only, one raw line each (to
  *                          run a sweep as P processes)
  *   bench_sweep --tables RAW...  the tables of those raw lines
+ *   bench_sweep --seeds I [FACTOR] K   scene I under K noise draws: the calibration
+ *                          errors' mean and spread against the predicted sd
+ *   bench_sweep --lens-grid M   M lens scenes per radial k1 of a grid (and with
+ *                          tangential terms): acceptance and real ray errors
  *   bench_sweep --heading ... / --heading-mirrored ...  any of the above with a heading
  *                          mark on the pattern: labels must then agree with no shift
  *                          (a wrong heading counts every point wrong); mirrored: every
@@ -100,6 +104,10 @@ struct scene {
 
 /* --seeds: added to each scene's render seed (the same scene, another noise draw) */
 static uint64_t noise_seed;
+
+/* --lens-grid: the lens of every scene replaced by this one (when set) */
+static int lens_set;
+static double lens_given[4];
 
 /* Scene @p index: every factor of @p mask drawn with probability @p p (1: always). */
 static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int index,
@@ -243,6 +251,12 @@ static void make_scene(const struct catacal_pattern *pat, uint64_t seed, int ind
 #undef U
 #undef ON
 	o->seed += noise_seed;
+	if (lens_set) {
+		o->lens_k1 = lens_given[0];
+		o->lens_k2 = lens_given[1];
+		o->lens_p1 = lens_given[2];
+		o->lens_p2 = lens_given[3];
+	}
 }
 
 /* What one scene gave. */
@@ -831,6 +845,54 @@ int main(int argc, char **argv)
 		       "ray %.4f/%.4f real %.4f/%.4f deg accepted %d\n",
 		       oc.stage, oc.rc, oc.msg, oc.found, oc.right, oc.wrong, oc.visible, oc.sigma,
 		       oc.zmax, oc.ray_mean, oc.ray_max, oc.real_mean, oc.real_max, oc.accepted);
+		return 0;
+	}
+	if (argc == 3 && strcmp(argv[1], "--lens-grid") == 0) {
+		/* the lens sweep's scenes with a radial lens k1 of a grid (k2 = p1 = p2 = 0), and
+		   with p1 = p2 = 0.002 too: acceptance and the real ray error per k1 */
+		static const double grid[] = {-0.3, -0.2, -0.1, -0.05, -0.02, 0.02, 0.05, 0.1};
+		int reps = atoi(argv[2]), g, tang;
+
+		if (reps < 1 || reps > 10000) {
+			fprintf(stderr, "usage: bench_sweep --lens-grid M\n");
+			return 2;
+		}
+		printf("lens grid: %d lens-sweep scenes per k1 (k2 = 0), radial only and with p1 = p2 = "
+		       "0.002; calibrated, accepted, refused with the strong-lens message; real ray "
+		       "error (mean of means, max, deg) of the accepted and of all calibrated\n", reps);
+		printf("%6s %5s %4s %4s %5s %8s %8s %8s %8s\n", "k1", "p", "cal", "acc", "lens",
+		       "acc ray", "acc max", "all ray", "all max");
+		for (tang = 0; tang < 2; tang++)
+			for (g = 0; g < (int)(sizeof grid / sizeof grid[0]); g++) {
+				int cal = 0, acc = 0, lens = 0;
+				double as = 0.0, am = 0.0, ls = 0.0, lm = 0.0;
+
+				lens_set = 1;
+				lens_given[0] = grid[g];
+				lens_given[1] = 0.0;
+				lens_given[2] = lens_given[3] = tang ? 0.002 : 0.0;
+				for (k = 0; k < reps; k++) {
+					struct outcome oc;
+
+					run_scene(&pat, SEED + 1u + (unsigned)F_LENS, k, 1u << F_LENS, 1.0, &oc,
+					          NULL);
+					if (oc.stage < 3)
+						continue;
+					cal++;
+					lens += oc.lens_msg;
+					ls += oc.real_mean;
+					lm = fmax(lm, oc.real_max);
+					if (oc.accepted == 1) {
+						acc++;
+						as += oc.real_mean;
+						am = fmax(am, oc.real_max);
+					}
+				}
+				printf("%6.2f %5.3f %4d %4d %5d %8.3f %8.3f %8.3f %8.3f\n", grid[g],
+				       lens_given[2], cal, acc, lens, acc ? as / acc : 0.0, am,
+				       cal ? ls / cal : 0.0, lm);
+				fflush(stdout);
+			}
 		return 0;
 	}
 	if (argc >= 4 && strcmp(argv[1], "--seeds") == 0) {
