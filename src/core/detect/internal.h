@@ -12,6 +12,7 @@
  *   match.c        8 INTERSECT, 9 MATCH
  *   band.c         the band-centre correction MATCH applies
  *   heading.c      the heading mark MATCH reads last
+ *   refine.c       every crossing measured again on its own pixels (catacal_detect_refine)
  *   rim.c          the pixel aspect ratio from the mirror rim
  *   acc.c          fuzzy accumulators, trend, modes, medians
  *   fit_line.c     robust line fit (Hinich and Talwar 1975)
@@ -109,6 +110,18 @@ int catacal__detect_intersect(struct detect_ctx *c);
 int catacal__detect_match(struct detect_ctx *c);
 /* The end of MATCH (heading.c): the heading mark, if the pattern has one. */
 int catacal__detect_heading(struct detect_ctx *c);
+
+/**
+ * The local refinement of @p n matched points (labels of @p r) on @p img (refine.c):
+ * each point is set to its refined crossing (or the global one), with its covariance
+ * (@p cov: 3 per point, or NULL) and what was refined (@p how: n flags, or NULL).
+ * Returns the number of points refined in at least one coordinate, or a negative code.
+ */
+int catacal__detect_refine_points(const struct catacal_image *img,
+                                  const struct catacal_pattern *pat,
+                                  const struct catacal_detect_params *p,
+                                  const struct catacal_detect_result *r,
+                                  struct catacal_point *points, int n, double *cov, int *how);
 
 /* ---- small helpers (inline: the accumulators call some once per pixel) --------------- */
 
