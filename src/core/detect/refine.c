@@ -49,6 +49,11 @@
 #define REF_MIN_SIDE 3
 /* The robust fit's cutoff, robust standard deviations (the fits' Hinich-Talwar). */
 #define REF_CUTOFF 3.0
+/* A quadratic is kept when its curvature is this many sd from 0 (a false alarm in 370
+ * strokes: an extrapolated quadratic is the noisiest estimate of the offset). */
+#define REF_CURV_T 3.0
+/* Fewest strokes whose sides' step measures the samples' correlated error. */
+#define REF_MIN_STEPS 8
 /* Lag-1 correlation of consecutive samples: clipped to this (the validation's AR(1)). */
 #define REF_RHO_MAX 0.9
 
@@ -67,13 +72,16 @@ struct ref_stroke {
 	double c1;    /* its slope along the stroke */
 	double var0;  /* variance of c0, px^2 */
 	double width; /* median ridge width of the samples, px (0 if none) */
+	double step2, step_var; /* the squared step between the sides and its white-noise
+	                           variance (0: not measured) */
+	double white_var;       /* var0 for independent samples (no AR(1) factor) */
 };
 
-/* Solve the symmetric positive definite k x k system g x = b (k <= 3) by Cholesky; also
+/* Solve the symmetric positive definite k x k system g x = b (k <= 4) by Cholesky; also
  * the diagonal of g's inverse. 0 on success. */
-static int spd_solve(double g[3][3], const double *b, int k, double *x, double *inv_diag)
+static int spd_solve(double g[4][4], const double *b, int k, double *x, double *inv_diag)
 {
-	double l[3][3] = {{0.0}}, z[3], e[3], w[3];
+	double l[4][4] = {{0.0}}, z[4], e[4], w[4];
 	int i, j, m, pass;
 
 	for (i = 0; i < k; i++)
@@ -95,7 +103,7 @@ static int spd_solve(double g[3][3], const double *b, int k, double *x, double *
 		double *out = pass ? w : x;
 
 		if (pass) {
-			e[0] = e[1] = e[2] = 0.0;
+			e[0] = e[1] = e[2] = e[3] = 0.0;
 			e[pass - 1] = 1.0;
 			rhs = e;
 		}
@@ -119,23 +127,27 @@ static int spd_solve(double g[3][3], const double *b, int k, double *x, double *
 	return 0;
 }
 
-/* Least squares of y on 1, u, u^2 (deg 2) or 1, u (deg 1), u = s / scale, over the kept
- * samples: the coefficients c (in s units: c0 + c1 s + c2 s^2) and the diagonal of the
- * inverse normal matrix (in u units). */
-static int poly_ls(const struct ref_samples *sm, const uint8_t *keep, int deg, double scale,
-                   double *c, double *inv_diag)
+/*
+ * Least squares of y on 1, u (, u^2 for deg 2) (, and a step H = [s > 0] if step), u = s /
+ * scale, over the kept samples: the coefficients c (in s units: c0 + c1 s + c2 s^2; c[3]
+ * the step) and the diagonal of the inverse normal matrix (inv[3] the step's, in u units).
+ */
+static int poly_ls_step(const struct ref_samples *sm, const uint8_t *keep, int deg, int step,
+                        double scale, double *c, double *inv_diag)
 {
-	double g[3][3] = {{0.0}}, b[3] = {0.0, 0.0, 0.0}, x[3];
-	int i, j, q, k = deg + 1;
+	double g[4][4] = {{0.0}}, b[4] = {0.0, 0.0, 0.0, 0.0}, x[4], iv[4];
+	int i, j, q, k = deg + 1 + (step != 0);
 
 	for (i = 0; i < sm->n; i++) {
-		double u = sm->s[i] / scale, f[3];
+		double u = sm->s[i] / scale, f[4];
 
 		if (!keep[i])
 			continue;
 		f[0] = 1.0;
 		f[1] = u;
 		f[2] = u * u;
+		if (step)
+			f[deg + 1] = sm->s[i] > 0.0 ? 1.0 : 0.0;
 		for (j = 0; j < k; j++) {
 			b[j] += f[j] * sm->y[i];
 			for (q = 0; q <= j; q++)
@@ -145,14 +157,23 @@ static int poly_ls(const struct ref_samples *sm, const uint8_t *keep, int deg, d
 	for (j = 0; j < k; j++)
 		for (q = j + 1; q < k; q++)
 			g[j][q] = g[q][j];
-	if (spd_solve(g, b, k, x, inv_diag))
+	if (spd_solve(g, b, k, x, iv))
 		return -1;
 	c[0] = x[0];
 	c[1] = x[1] / scale;
 	c[2] = deg == 2 ? x[2] / (scale * scale) : 0.0;
-	if (deg < 2)
-		inv_diag[2] = 0.0;
+	c[3] = step ? x[deg + 1] : 0.0;
+	inv_diag[0] = iv[0];
+	inv_diag[1] = iv[1];
+	inv_diag[2] = deg == 2 ? iv[2] : 0.0;
+	inv_diag[3] = step ? iv[deg + 1] : 0.0;
 	return 0;
+}
+
+static int poly_ls(const struct ref_samples *sm, const uint8_t *keep, int deg, double scale,
+                   double *c, double *inv_diag)
+{
+	return poly_ls_step(sm, keep, deg, 0, scale, c, inv_diag);
 }
 
 static double poly_at(const double *c, double s)
@@ -183,8 +204,8 @@ static double kept_rss(const struct ref_samples *sm, const uint8_t *keep, const 
  * The robust local fit of one stroke: Hinich-Talwar, the cutoff at REF_CUTOFF x 1.4826
  * MAD of all residuals (floored at 0.01 px), on a quadratic when the samples surround the
  * crossing (REF_MIN_SIDE on each side, 8 in all), kept only where its curvature is
- * significant (2 sd: the deviation of a global fit bends over the window; where it does
- * not the straight line halves the variance); on a straight line extrapolated to the
+ * significant (REF_CURV_T sd: the deviation of a global fit bends over the window; where
+ * it does not the straight line halves the variance); on a straight line extrapolated to the
  * crossing when one side has 2 REF_MIN_SIDE samples and the other too few (the side of
  * the disc, an occluder).
  */
@@ -192,7 +213,7 @@ static void stroke_fit(const struct ref_samples *sm, struct ref_stroke *out)
 {
 	uint8_t keep[2 * REF_MAX_SIDE];
 	float res[2 * REF_MAX_SIDE];
-	double c[3] = {0.0, 0.0, 0.0}, inv[3] = {0.0, 0.0, 0.0}, scale = 1.0, rss, num = 0.0, rho,
+	double c[4] = {0.0, 0.0, 0.0, 0.0}, inv[4] = {0.0, 0.0, 0.0, 0.0}, scale = 1.0, rss, num = 0.0, rho,
 	       s2;
 	int i, it, cnt, lo = 0, hi = 0, deg, prev;
 
@@ -237,7 +258,8 @@ static void stroke_fit(const struct ref_samples *sm, struct ref_stroke *out)
 	if (deg == 2) {
 		s2 = cnt > 3 ? rss / (cnt - 3) : 0.0;
 		/* the curvature, in u units: c2 scale^2, its variance s2 inv[2] */
-		if (!(c[2] * scale * scale * c[2] * scale * scale > 4.0 * s2 * inv[2])) {
+		if (!(c[2] * scale * scale * c[2] * scale * scale >
+		      REF_CURV_T * REF_CURV_T * s2 * inv[2])) {
 			deg = 1;
 			if (poly_ls(sm, keep, deg, scale, c, inv))
 				return;
@@ -264,11 +286,27 @@ static void stroke_fit(const struct ref_samples *sm, struct ref_stroke *out)
 	rho = rho > 0.0 ? (rho < REF_RHO_MAX ? rho : REF_RHO_MAX) : 0.0;
 	out->c0 = c[0];
 	out->c1 = c[1];
-	out->var0 = rss / (cnt - (deg + 1)) * inv[0] * (1.0 + rho) / (1.0 - rho);
+	s2 = rss / (cnt - (deg + 1));
+	out->var0 = s2 * inv[0] * (1.0 + rho) / (1.0 - rho);
+	out->white_var = s2 * inv[0];
+	/* do the two sides agree? The step between them, fitted with the same slope and
+	 * curvature, against its variance for independent samples: pooled over the image's
+	 * strokes (refine_points), the ratio says how far the samples' errors are from white
+	 * (a pixel-phase bias of the ridge centroid varies slowly along a stroke) */
+	if (lo >= REF_MIN_SIDE && hi >= REF_MIN_SIDE && cnt > deg + 3) {
+		double cs[4], is[4];
+
+		if (!poly_ls_step(sm, keep, deg, 1, scale, cs, is)) {
+			out->step2 = cs[3] * cs[3];
+			out->step_var = s2 * is[3];
+		}
+	}
 	/* a variance floor: the ridge centroid of 8-bit pixels (quantisation, 1/12 gray
 	 * level over the contrast, is far below) */
 	if (out->var0 < 1e-8)
 		out->var0 = 1e-8;
+	if (out->white_var < 1e-8)
+		out->white_var = 1e-8;
 	out->ok = cc_isfinite(out->c0) && cc_isfinite(out->c1) && cc_isfinite(out->var0) &&
 	          cc_fabs(out->c0) <= REF_TOL && cc_fabs(out->c1) <= 0.5;
 }
@@ -599,30 +637,55 @@ static int point_fits(const struct catacal_image *img, const struct catacal_patt
 	return CATACAL_OK;
 }
 
-/* Per stroke (a line or a circle): the mean square offset and variance of its crossings'
- * local fits. */
+/* Per stroke (a line or a circle): the sums over its crossings' local fits. */
 struct ref_prior {
-	double c2, v;
+	double c2, v, vw; /* offsets squared, variances (AR(1)), variances (white) */
 	int n;
 };
 
-static void prior_add(struct ref_prior *pr, const struct ref_stroke *f)
+/* Per kind of stroke (lines, circles) over the image: the steps between the sides. */
+struct ref_white {
+	double step2, step_var;
+	int n;
+};
+
+static void prior_add(struct ref_prior *pr, struct ref_white *wh, const struct ref_stroke *f)
 {
 	if (!f->ok)
 		return;
 	pr->c2 += f->c0 * f->c0;
 	pr->v += f->var0;
+	pr->vw += f->white_var;
 	pr->n++;
+	if (f->step_var > 0.0) {
+		wh->step2 += f->step2;
+		wh->step_var += f->step_var;
+		wh->n++;
+	}
+}
+
+/* How much the samples' errors exceed white noise, from the steps (>= 1); 0 when too few
+ * strokes measured it. */
+static double white_factor(const struct ref_white *wh)
+{
+	double k;
+
+	if (wh->n < REF_MIN_STEPS || !(wh->step_var > 0.0))
+		return 0.0;
+	k = wh->step2 / wh->step_var;
+	return k > 1.0 ? k : 1.0;
 }
 
 /*
- * Empirical Bayes over the crossings of one stroke: the offsets c0 of its crossings are
- * the global curve's local misfit plus each fit's noise; the misfit's mean square is
- * tau^2 = mean c0^2 - mean var0 (0 when the global curve explains them, as it does for the
- * ideal camera). Each offset is shrunk to c0 tau^2 / (tau^2 + var0), and its mean square
- * error is w^2 var0 + (1 - w)^2 (tau^2 + the global fit's variance).
+ * The variance of a stroke's offset: the white-noise variance times the image's factor
+ * (white_factor()), or the AR(1) one without it. Then empirical Bayes over the crossings of
+ * one stroke: their offsets c0 are the global curve's local misfit plus each fit's noise;
+ * the misfit's mean square is tau^2 = mean c0^2 - mean var0 (0 when the global curve
+ * explains them, as it does for the ideal camera). Each offset is shrunk to
+ * c0 tau^2 / (tau^2 + var0), and its mean square error is
+ * w^2 var0 + (1 - w)^2 (tau^2 + the global fit's variance).
  */
-static void shrink(const struct ref_prior *pr, struct ref_stroke *f, double vg)
+static void shrink(const struct ref_prior *pr, double kw, struct ref_stroke *f, double vg)
 {
 	double tau2, w;
 
@@ -631,7 +694,9 @@ static void shrink(const struct ref_prior *pr, struct ref_stroke *f, double vg)
 		f->var0 = vg;
 		return;
 	}
-	tau2 = pr->n > 0 ? (pr->c2 - pr->v) / pr->n : 0.0;
+	if (kw > 0.0)
+		f->var0 = kw * f->white_var;
+	tau2 = pr->n > 0 ? (pr->c2 - (kw > 0.0 ? kw * pr->vw : pr->v)) / pr->n : 0.0;
 	if (tau2 < 0.0)
 		tau2 = 0.0;
 	w = tau2 / (tau2 + f->var0);
@@ -647,10 +712,14 @@ int catacal__detect_refine_points(const struct catacal_image *img,
                                   struct catacal_point *points, int n, double *cov, int *how)
 {
 	struct ref_prior lines[CATACAL_DETECT_MAX_LINES], circles[CATACAL_DETECT_MAX_CIRCLES];
+	struct ref_white wl, wc;
+	double kl, kc;
 	int k, refined = 0, rc;
 
 	memset(lines, 0, sizeof lines);
 	memset(circles, 0, sizeof circles);
+	memset(&wl, 0, sizeof wl);
+	memset(&wc, 0, sizeof wc);
 	/* the local fits' offsets, per stroke; then again, each shrunk by its stroke's */
 	for (k = 0; k < n; k++) {
 		struct ref_point o;
@@ -658,9 +727,11 @@ int catacal__detect_refine_points(const struct catacal_image *img,
 		rc = point_fits(img, pat, p, r, &points[k], &o);
 		if (rc)
 			return rc;
-		prior_add(&lines[o.line_k], &o.fl);
-		prior_add(&circles[o.circle_k], &o.fc);
+		prior_add(&lines[o.line_k], &wl, &o.fl);
+		prior_add(&circles[o.circle_k], &wc, &o.fc);
 	}
+	kl = white_factor(&wl);
+	kc = white_factor(&wc);
 	for (k = 0; k < n; k++) {
 		struct catacal_point *pt = &points[k];
 		struct ref_point o;
@@ -672,8 +743,8 @@ int catacal__detect_refine_points(const struct catacal_image *img,
 			return rc;
 		h = (o.fl.ok ? CATACAL_DETECT_REFINED_LINE : 0) |
 		    (o.fc.ok ? CATACAL_DETECT_REFINED_CIRCLE : 0);
-		shrink(&lines[o.line_k], &o.fl, o.vg_line);
-		shrink(&circles[o.circle_k], &o.fc, o.vg_circle);
+		shrink(&lines[o.line_k], kl, &o.fl, o.vg_line);
+		shrink(&circles[o.circle_k], kc, &o.fc, o.vg_circle);
 		v1 = o.fl.var0;
 		v2 = o.fc.var0;
 		/* the crossing of the local curves, p0 + d:

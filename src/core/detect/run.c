@@ -187,12 +187,23 @@ struct stage {
 	int reports_itself; /* the stage calls the debug hook with its accumulator or fits */
 };
 
-/* MATCH, then the heading mark (heading.c) on the labelled lines and points. */
+/* MATCH, then the heading mark (heading.c) on the labelled lines and points, then every
+ * point refined on its own pixels (refine.c). */
 static int match_and_heading(struct detect_ctx *c)
 {
 	int rc = catacal__detect_match(c);
 
-	return rc ? rc : catacal__detect_heading(c);
+	if (!rc)
+		rc = catacal__detect_heading(c);
+	if (!rc) {
+		rc = catacal__detect_refine_points(c->img, c->pat, c->p, c->r, c->points,
+		                                   c->r->npoints, NULL, NULL);
+		if (rc < 0)
+			return fail(c->r, CATACAL_DETECT_STAGE_MATCH, rc,
+			            "a matched point's line and circle do not cross", -1, -1);
+		rc = CATACAL_OK;
+	}
+	return rc;
 }
 
 /*
