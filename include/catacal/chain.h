@@ -197,6 +197,11 @@ struct catacal_chain {
 	struct catacal_lens_probe lens; /**< the probe */
 	char lens_note[CATACAL_DIAG_MAX + 200]; /**< a warning for people when the probe finds
 	                                             a lens, or "" */
+	/* appended after 0.3.0: each detected point's own noise (catacal_detect_refine()) */
+	double *point_cov; /**< 3 per point: var_u, cov_uv, var_v, px^2 (owned); NULL for given
+	                        points or when the refinement gave none (the fit test then uses
+	                        the global fits' noise, catacal_validate_detect_noise()) */
+	int *point_how;    /**< per point: CATACAL_DETECT_REFINED_LINE | _CIRCLE (owned) */
 };
 
 /**

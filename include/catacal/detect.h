@@ -36,6 +36,8 @@
  *               (catacal_pattern.heading_mark) ties the labels instead: the doubled line
  *               is line 0 (line_shift), a mark on the wrong side of its line fails with
  *               CATACAL_E_DETECT_MIRRORED, no mark seen with CATACAL_E_DETECT_HEADING.
+ *               Last, each point is measured again on its own pixels
+ *               (catacal_detect_refine()): exact beyond the ideal camera.
  *
  * Not every circle is visible: the inner ones can lie inside the central disc (the paper's
  * setup shows 5 of its 6). The result says which circles were found and matched
@@ -396,7 +398,8 @@ CATACAL_API int catacal_detect_intersect(const struct catacal_image *img,
                                          const struct catacal_detect_params *params, void *ws,
                                          size_t ws_bytes, struct catacal_detect_result *r,
                                          struct catacal_point *points, int max_points);
-/** Labels lines and circles, keeps the points inside the image, fills pw, sorts. */
+/** Labels lines and circles, keeps the points inside the image, fills pw, sorts, reads
+ *  the heading mark, and refines each point on its own pixels (catacal_detect_refine()). */
 CATACAL_API int catacal_detect_match(const struct catacal_image *img,
                                      const struct catacal_pattern *pattern,
                                      const struct catacal_detect_params *params, void *ws,
@@ -410,8 +413,9 @@ CATACAL_API int catacal_detect_match(const struct catacal_image *img,
 #define CATACAL_DETECT_REFINED_CIRCLE 2
 
 /**
- * Each crossing of a finished detection measured again on its own pixels (not run by
- * catacal_detect_run(): on ideal-camera images it adds noise). The global fits'
+ * Each crossing of a finished detection measured again on its own pixels: the last step
+ * of MATCH (the points of catacal_detect_run() and catacal_detect_match() are refined;
+ * call this for their covariances). The global fits'
  * intersection (line x band-corrected ellipse) is exact only for the ideal camera; here
  * both ink strokes are sampled on either side of the crossing, half-way to the
  * neighbouring crossings at most (no two points share a sample), each fitted robustly by a

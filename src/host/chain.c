@@ -117,6 +117,8 @@ void catacal_chain_free(struct catacal_chain *c)
 		return;
 	free(c->det);
 	free(c->pts);
+	free(c->point_cov);
+	free(c->point_how);
 	free(c->errors);
 	free(c);
 }
@@ -210,6 +212,28 @@ static void match_rho(struct catacal_chain *c, const struct rho_collect *rc)
 	}
 }
 
+/* Each detected point's own covariance, from the refinement of the detection's points
+ * (catacal_detect_refine(): the same positions, with their noise). Without it (out of
+ * memory, a failed refinement) the fit test uses the global fits' noise. */
+static void point_noise(struct catacal_chain *c, const struct catacal_image *img,
+			const struct catacal_pattern *pat, const struct catacal_detect_params *dp)
+{
+	struct catacal_point *q = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *q);
+
+	c->point_cov = malloc((size_t)(c->n > 0 ? c->n : 1) * 3 * sizeof *c->point_cov);
+	c->point_how = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *c->point_how);
+	if (q && c->point_cov && c->point_how)
+		memcpy(q, c->pts, (size_t)c->n * sizeof *q);
+	if (!q || !c->point_cov || !c->point_how ||
+	    catacal_detect_refine(img, pat, dp, c->det, q, c->n, c->point_cov, c->point_how)) {
+		free(c->point_cov);
+		free(c->point_how);
+		c->point_cov = NULL;
+		c->point_how = NULL;
+	}
+	free(q);
+}
+
 /* One detection with the pixel aspect @p aspect. */
 static int detect(struct catacal_chain *c, const struct catacal_image *img,
 		  const struct catacal_pattern *pat, double aspect, struct catacal_diag *diag)
@@ -219,6 +243,10 @@ static int detect(struct catacal_chain *c, const struct catacal_image *img,
 	int max = catacal_pattern_points(pat), rc;
 
 	free(c->pts);
+	free(c->point_cov);
+	free(c->point_how);
+	c->point_cov = NULL;
+	c->point_how = NULL;
 	c->n = 0;
 	c->pts = calloc((size_t)(max > 0 ? max : 1), sizeof *c->pts);
 	if (!c->pts)
@@ -241,6 +269,8 @@ static int detect(struct catacal_chain *c, const struct catacal_image *img,
 					catacal_detect_describe(c->det, why, sizeof why));
 	}
 	c->n = c->det->npoints;
+	dp.debug = NULL;
+	point_noise(c, img, pat, &dp);
 	return CATACAL_OK;
 }
 
@@ -347,6 +377,10 @@ int catacal_chain_set_points(struct catacal_chain *c, const struct catacal_point
 		return at(c, CATACAL_CHAIN_POINTS, CATACAL_E_INVAL, &d, diag);
 	}
 	free(c->pts);
+	free(c->point_cov);
+	free(c->point_how);
+	c->point_cov = NULL;
+	c->point_how = NULL;
 	c->n = 0;
 	c->pts = malloc((size_t)(n > 0 ? n : 1) * sizeof *c->pts);
 	if (!c->pts) {
@@ -558,6 +592,40 @@ static int solve_auto(struct catacal_chain *c, const struct catacal_chain_option
 }
 
 /*
+ * The refined points' own noise (c->point_cov) as radial and tangential variances about
+ * (u0, v0), and the independent errors among them: one per refined coordinate (each
+ * crossing's own fit), 2 per line and 5 per circle whose global curve some point kept.
+ */
+static int refined_noise(const struct catacal_chain *c, double u0, double v0, double *vt,
+			 double *vr)
+{
+	unsigned char line_kept[CATACAL_PATTERN_MAX_VLINES] = {0},
+		      circle_kept[CATACAL_PATTERN_MAX_HLINES] = {0};
+	int k, sources = 0;
+
+	for (k = 0; k < c->n; k++) {
+		const double *cv = c->point_cov + 3 * k;
+		double du = c->pts[k].px[0] - u0, dv = c->pts[k].px[1] - v0, d = hypot(du, dv),
+		       cu = d > 0.0 ? du / d : 1.0, sv = d > 0.0 ? dv / d : 0.0;
+		int j = c->pts[k].line, i = c->pts[k].circle;
+
+		vr[k] = cu * cu * cv[0] + 2.0 * cu * sv * cv[1] + sv * sv * cv[2];
+		vt[k] = sv * sv * cv[0] - 2.0 * cu * sv * cv[1] + cu * cu * cv[2];
+		if (!(vr[k] > 0.0) || !(vt[k] > 0.0) || !isfinite(vr[k]) || !isfinite(vt[k]))
+			return -1;
+		if (c->point_how[k] & CATACAL_DETECT_REFINED_LINE)
+			sources++;
+		else if (j >= 0 && j < CATACAL_PATTERN_MAX_VLINES && !line_kept[j]++)
+			sources += 2;
+		if (c->point_how[k] & CATACAL_DETECT_REFINED_CIRCLE)
+			sources++;
+		else if (i >= 0 && i < CATACAL_PATTERN_MAX_HLINES && !circle_kept[i]++)
+			sources += 5;
+	}
+	return sources;
+}
+
+/*
  * The independent errors among c's 2 n coordinates: 2 per line and 5 per circle of the
  * detection (catacal_validate_detect_noise()), 0 (all 2 n) for given points or with
  * added noise. Optionally the predicted variances (vt, vr: n each, or NULL).
@@ -574,7 +642,9 @@ static int noise_sources(const struct catacal_chain *c, const struct catacal_cha
 		t = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *t);
 	if (!r)
 		r = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *r);
-	if (t && r &&
+	if (t && r && c->point_cov)
+		sources = refined_noise(c, u0, v0, t, r);
+	else if (t && r &&
 	    catacal_validate_detect_noise(c->det, c->pts, c->n, u0, v0, c->line_rho,
 					  c->circle_rho, t, r, &sources) != CATACAL_OK)
 		sources = -1;

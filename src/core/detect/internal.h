@@ -12,7 +12,7 @@
  *   match.c        8 INTERSECT, 9 MATCH
  *   band.c         the band-centre correction MATCH applies
  *   heading.c      the heading mark MATCH reads last
- *   refine.c       every crossing measured again on its own pixels (catacal_detect_refine)
+ *   refine.c       every crossing measured again on its own pixels, the end of MATCH
  *   rim.c          the pixel aspect ratio from the mirror rim
  *   acc.c          fuzzy accumulators, trend, modes, medians
  *   fit_line.c     robust line fit (Hinich and Talwar 1975)

@@ -160,11 +160,11 @@ static int poly_ls_step(const struct ref_samples *sm, const uint8_t *keep, int d
 	if (spd_solve(g, b, k, x, iv))
 		return -1;
 	c[0] = x[0];
-	c[1] = x[1] / scale;
+	c[1] = deg >= 1 ? x[1] / scale : 0.0;
 	c[2] = deg == 2 ? x[2] / (scale * scale) : 0.0;
 	c[3] = step ? x[deg + 1] : 0.0;
 	inv_diag[0] = iv[0];
-	inv_diag[1] = iv[1];
+	inv_diag[1] = deg >= 1 ? iv[1] : 0.0;
 	inv_diag[2] = deg == 2 ? iv[2] : 0.0;
 	inv_diag[3] = step ? iv[deg + 1] : 0.0;
 	return 0;
@@ -205,9 +205,10 @@ static double kept_rss(const struct ref_samples *sm, const uint8_t *keep, const 
  * MAD of all residuals (floored at 0.01 px), on a quadratic when the samples surround the
  * crossing (REF_MIN_SIDE on each side, 8 in all), kept only where its curvature is
  * significant (REF_CURV_T sd: the deviation of a global fit bends over the window; where
- * it does not the straight line halves the variance); on a straight line extrapolated to the
- * crossing when one side has 2 REF_MIN_SIDE samples and the other too few (the side of
- * the disc, an occluder).
+ * it does not the straight line halves the variance). When only one side is seen (the
+ * side of the disc, an occluder; REF_MIN_SIDE samples there at least) the offset is
+ * extrapolated to the crossing: a straight line if its slope is significant, else the
+ * mean offset.
  */
 static void stroke_fit(const struct ref_samples *sm, struct ref_stroke *out)
 {
@@ -215,10 +216,10 @@ static void stroke_fit(const struct ref_samples *sm, struct ref_stroke *out)
 	float res[2 * REF_MAX_SIDE];
 	double c[4] = {0.0, 0.0, 0.0, 0.0}, inv[4] = {0.0, 0.0, 0.0, 0.0}, scale = 1.0, rss, num = 0.0, rho,
 	       s2;
-	int i, it, cnt, lo = 0, hi = 0, deg, prev;
+	int i, it, cnt, lo = 0, hi = 0, deg, prev, two;
 
 	memset(out, 0, sizeof *out);
-	if (sm->n < 2 * REF_MIN_SIDE)
+	if (sm->n < REF_MIN_SIDE)
 		return;
 	for (i = 0; i < sm->n; i++) {
 		keep[i] = 1;
@@ -229,7 +230,8 @@ static void stroke_fit(const struct ref_samples *sm, struct ref_stroke *out)
 		hi += sm->s[i] > 0.0;
 	}
 	out->width = catacal__detect_median(res, sm->n);
-	deg = lo >= REF_MIN_SIDE && hi >= REF_MIN_SIDE && sm->n >= 8 ? 2 : 1;
+	two = lo >= REF_MIN_SIDE && hi >= REF_MIN_SIDE;
+	deg = two ? (sm->n >= 8 ? 2 : 1) : (sm->n >= 2 * REF_MIN_SIDE ? 1 : 0);
 	for (it = 0; it < 10; it++) {
 		double sig;
 		int changed = 0;
@@ -255,23 +257,25 @@ static void stroke_fit(const struct ref_samples *sm, struct ref_stroke *out)
 	rss = kept_rss(sm, keep, c, &lo, &hi);
 	for (i = 0, cnt = 0; i < sm->n; i++)
 		cnt += keep[i];
-	if (deg == 2) {
-		s2 = cnt > 3 ? rss / (cnt - 3) : 0.0;
-		/* the curvature, in u units: c2 scale^2, its variance s2 inv[2] */
-		if (!(c[2] * scale * scale * c[2] * scale * scale >
-		      REF_CURV_T * REF_CURV_T * s2 * inv[2])) {
-			deg = 1;
-			if (poly_ls(sm, keep, deg, scale, c, inv))
-				return;
-			rss = kept_rss(sm, keep, c, &lo, &hi);
-		}
-	}
-	if (cnt <= deg + 2)
-		return;
-	if (lo < REF_MIN_SIDE || hi < REF_MIN_SIDE) {
-		if (deg != 1 || (lo < 2 * REF_MIN_SIDE && hi < 2 * REF_MIN_SIDE))
+	/* the highest term only where significant: the curvature (both sides), the slope of
+	 * a one-sided fit (whose intercept it extrapolates); in u units, c_k scale^k against
+	 * its variance s2 inv[k] */
+	while (deg > (two ? 1 : 0) && cnt > deg + 1) {
+		double ck = deg == 2 ? c[2] * scale * scale : c[1] * scale;
+
+		s2 = rss / (cnt - (deg + 1));
+		if (ck * ck > REF_CURV_T * REF_CURV_T * s2 * inv[deg])
+			break;
+		deg--;
+		if (poly_ls(sm, keep, deg, scale, c, inv))
 			return;
+		rss = kept_rss(sm, keep, c, &lo, &hi);
 	}
+	if (cnt < deg + 3)
+		return;
+	two = lo >= REF_MIN_SIDE && hi >= REF_MIN_SIDE;
+	if (!two && (deg > 1 || (lo < REF_MIN_SIDE && hi < REF_MIN_SIDE)))
+		return;
 	/* lag-1 correlation of the residuals of neighbouring kept samples (the samples are
 	 * stored outwards on each side, so neighbours are consecutive on one side) */
 	prev = -1;
