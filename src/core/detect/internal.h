@@ -115,13 +115,16 @@ int catacal__detect_heading(struct detect_ctx *c);
  * The local refinement of @p n matched points (labels of @p r) on @p img (refine.c):
  * each point is set to its refined crossing (or the global one), with its covariance
  * (@p cov: 3 per point, or NULL) and what was refined (@p how: n flags, or NULL).
+ * @p store (16-byte aligned, or NULL) keeps the first pass's fits for the second when it
+ * holds 2 n of its fits; otherwise the second pass samples again (the same fits).
  * Returns the number of points refined in at least one coordinate, or a negative code.
  */
 int catacal__detect_refine_points(const struct catacal_image *img,
                                   const struct catacal_pattern *pat,
                                   const struct catacal_detect_params *p,
                                   const struct catacal_detect_result *r,
-                                  struct catacal_point *points, int n, double *cov, int *how);
+                                  struct catacal_point *points, int n, double *cov, int *how,
+                                  void *store, size_t store_bytes);
 
 /* ---- small helpers (inline: the accumulators call some once per pixel) --------------- */
 

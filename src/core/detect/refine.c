@@ -38,7 +38,11 @@
 
 /* Samples per stroke on each side of the crossing, at most (a longer reach is sampled
  * more sparsely). */
-#define REF_MAX_SIDE 16
+#define REF_MAX_SIDE 8
+/* Samples are at least this far apart along a stroke, px; a longer reach spreads its
+ * REF_MAX_SIDE samples over it (neighbours 1 px apart share blurred pixels: their errors
+ * are correlated, and each costs a profile). */
+#define REF_STEP 1.0
 /* Samples reach this fraction of the distance to the neighbouring crossing. */
 #define REF_REACH 0.5
 /* A sample's ridge must lie within REF_TOL of the global curve, px: the junction check of
@@ -334,13 +338,13 @@ static void line_side(const struct ref_site *q, int sign, double s_min, double s
                       struct ref_samples *sm)
 {
 	float prof[PROF_MAX];
-	double step = 1.0, s;
+	double step = REF_STEP, s;
 	int k, cnt = 0;
 
 	if (s_max < s_min)
 		return;
-	if ((s_max - s_min) / REF_MAX_SIDE > step)
-		step = (s_max - s_min) / REF_MAX_SIDE;
+	if ((s_max - s_min) / (REF_MAX_SIDE - 1) > step)
+		step = (s_max - s_min) / (REF_MAX_SIDE - 1);
 	for (k = 0, s = s_min; s <= s_max + 1e-9 && cnt < REF_MAX_SIDE; k++, s = s_min + k * step) {
 		double ss = sign * s, hw = 0.5 * q->line_w * (q->rho + ss) + 0.5,
 		       h = hw + REF_TOL + q->margin + PROF_BASE + 1.0,
@@ -374,13 +378,13 @@ static void circle_side(const struct ref_site *q, int sign, double t_min, double
                         double cw, double room, struct ref_samples *sm)
 {
 	float prof[PROF_MAX], tmp[PROF_MAX];
-	double step = 1.0, t;
+	double step = REF_STEP, t;
 	int k, cnt = 0;
 
 	if (t_max < t_min || cw + REF_TOL + q->margin + PROF_BASE + 1.0 > room)
 		return;
-	if ((t_max - t_min) / REF_MAX_SIDE > step)
-		step = (t_max - t_min) / REF_MAX_SIDE;
+	if ((t_max - t_min) / (REF_MAX_SIDE - 1) > step)
+		step = (t_max - t_min) / (REF_MAX_SIDE - 1);
 	for (k = 0, t = t_min; t <= t_max + 1e-9 && cnt < REF_MAX_SIDE; k++, t = t_min + k * step) {
 		double tt = sign * t, ph = q->phi + tt / q->rho, ux = cos(ph), uy = sin(ph), rc,
 		       h = cw + REF_TOL + q->margin + PROF_BASE + 1.0, off;
@@ -489,9 +493,12 @@ struct ref_point {
 	int line_k, circle_k;      /* positions in r->lines, r->circles */
 };
 
+/* The local fits of the crossing @p pt into @p o; with @p known (the two fits of an
+ * earlier call) only the geometry is computed again. */
 static int point_fits(const struct catacal_image *img, const struct catacal_pattern *pat,
                       const struct catacal_detect_params *p, const struct catacal_detect_result *r,
-                      const struct catacal_point *pt, struct ref_point *o)
+                      const struct catacal_point *pt, const struct ref_stroke *known,
+                      struct ref_point *o)
 {
 	int nv = pat->vertical_lines;
 	struct ref_site q;
@@ -590,6 +597,11 @@ static int point_fits(const struct catacal_image *img, const struct catacal_patt
 
 	/* the line first, clear of the circle's nominal width; then the circle, clear of
 	 * the line's measured width; the line again if the circle is wider than assumed */
+	if (known) {
+		fl = known[0];
+		fc = known[1];
+		goto fitted;
+	}
 	s_min = cw + q.margin + 1.0;
 	sl.n = 0;
 	line_side(&q, -1, s_min, reach_in, &sl);
@@ -611,6 +623,7 @@ static int point_fits(const struct catacal_image *img, const struct catacal_patt
 		stroke_fit(&sl, &fl);
 	}
 
+fitted:
 	/* the global fits' variances for a stroke that keeps its global curve (as
 	 * catacal_validate_detect_noise() computes them, without the AR(1) factor) */
 	lmid = 0.5 * (l->r_min + l->r_max);
@@ -713,8 +726,12 @@ int catacal__detect_refine_points(const struct catacal_image *img,
                                   const struct catacal_pattern *pat,
                                   const struct catacal_detect_params *p,
                                   const struct catacal_detect_result *r,
-                                  struct catacal_point *points, int n, double *cov, int *how)
+                                  struct catacal_point *points, int n, double *cov, int *how,
+                                  void *store, size_t store_bytes)
 {
+	struct ref_stroke *fits = store && store_bytes / (2 * sizeof *fits) >= (size_t)n
+	                              ? (struct ref_stroke *)store
+	                              : NULL;
 	struct ref_prior lines[CATACAL_DETECT_MAX_LINES], circles[CATACAL_DETECT_MAX_CIRCLES];
 	struct ref_white wl, wc;
 	double kl, kc;
@@ -728,9 +745,13 @@ int catacal__detect_refine_points(const struct catacal_image *img,
 	for (k = 0; k < n; k++) {
 		struct ref_point o;
 
-		rc = point_fits(img, pat, p, r, &points[k], &o);
+		rc = point_fits(img, pat, p, r, &points[k], NULL, &o);
 		if (rc)
 			return rc;
+		if (fits) {
+			fits[2 * k] = o.fl;
+			fits[2 * k + 1] = o.fc;
+		}
 		prior_add(&lines[o.line_k], &wl, &o.fl);
 		prior_add(&circles[o.circle_k], &wc, &o.fc);
 	}
@@ -742,7 +763,7 @@ int catacal__detect_refine_points(const struct catacal_image *img,
 		double a11, a12, a21, a22, det, v1, v2, i11, i12, i21, i22, dx, dy;
 		int h = 0;
 
-		rc = point_fits(img, pat, p, r, pt, &o);
+		rc = point_fits(img, pat, p, r, pt, fits ? fits + 2 * k : NULL, &o);
 		if (rc)
 			return rc;
 		h = (o.fl.ok ? CATACAL_DETECT_REFINED_LINE : 0) |
@@ -825,6 +846,6 @@ int catacal_detect_refine(const struct catacal_image *img, const struct catacal_
 	if (r->status != CATACAL_OK || r->width != img->width || r->height != img->height ||
 	    r->nlines < 1 || r->ncircles < 1)
 		return CATACAL_E_INVAL;
-	rc = catacal__detect_refine_points(img, pattern, params, r, points, n, cov, how);
+	rc = catacal__detect_refine_points(img, pattern, params, r, points, n, cov, how, NULL, 0);
 	return rc < 0 ? rc : CATACAL_OK;
 }

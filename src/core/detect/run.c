@@ -196,8 +196,10 @@ static int match_and_heading(struct detect_ctx *c)
 	if (!rc)
 		rc = catacal__detect_heading(c);
 	if (!rc) {
+		/* the fit samples are free after the fits: they keep the refinement's fits */
 		rc = catacal__detect_refine_points(c->img, c->pat, c->p, c->r, c->points,
-		                                   c->r->npoints, NULL, NULL);
+		                                   c->r->npoints, NULL, NULL, c->w.sxy,
+		                                   2 * (size_t)c->w.scap * sizeof *c->w.sxy);
 		if (rc < 0)
 			return fail(c->r, CATACAL_DETECT_STAGE_MATCH, rc,
 			            "a matched point's line and circle do not cross", -1, -1);
