@@ -330,28 +330,37 @@ static double coverage_of(const struct ws *w, int n)
 }
 
 /*
- * Fit circle k (its accumulator radius rads[k], the neighbours' in rads[]) with the pixel
- * aspect `aspect`: the two walks and fits, and the checks. 1 and *out if kept.
+ * Where one circle is sought: the ridge's darkest sample within [rh - sin_, rh + sout] of
+ * the radius rh (on the guide ellipse if there is one, else about the refined centre), the
+ * profiles reaching gin / gout towards the neighbours (the gaps to them, px).
  */
-static int ellipse_one(struct detect_ctx *c, int k, const double *rads, int nrads,
-                       double aspect, struct catacal_detect_ellipse *out)
+struct circle_zone {
+	double rh, gin, gout;
+	const struct catacal_detect_ellipse *guide; /* NULL: the circle rh about the centre */
+};
+
+/*
+ * Fit the circle of zone z with the pixel aspect `aspect`: the two walks and fits, and the
+ * checks. 1 and *out (from *init, its accumulator fields) if kept; item: for the debug hook.
+ */
+static int ellipse_zone(struct detect_ctx *c, const struct circle_zone *z,
+                        const struct catacal_detect_ellipse *init, int item, double aspect,
+                        struct catacal_detect_ellipse *out)
 {
 	const struct catacal_pattern *pat = c->pat;
 	const struct catacal_detect_params *p = c->p;
 	struct catacal_detect_result *r = c->r;
 	struct ws *w = &c->w;
-	struct catacal_detect_ellipse e = r->circles[k], fit;
+	struct catacal_detect_ellipse e = *init, fit;
 	struct circle_walk_spec cw;
-	double rh = rads[k], gin, gout, hin, hout, sin_, sout, wnom, ext, width, dc, mean_r,
-	       wang = line_angular_width(pat);
+	double rh = z->rh, gin = z->gin, gout = z->gout, hin, hout, sin_, sout, wnom, ext, width,
+	       dc, mean_r, wang = line_angular_width(pat);
 	int n;
 
 	/* zone: the darkest sample within 40 % of the way to the neighbouring circles
 	 * (or the disc); the profile reaches beyond it by the circle's nominal half
 	 * width (the pattern's width / spacing ratio of the local gap), the blur margin
 	 * and the flanks, but not into the disc nor onto the next circle */
-	gout = k > 0 ? rads[k - 1] - rh : 0.3 * rh;
-	gin = k + 1 < nrads ? rh - rads[k + 1] : rh - r->disc_radius;
 	if (gin > rh - r->disc_radius)
 		gin = rh - r->disc_radius;
 	wnom = pat->line_width_mm / pat->spacing_mm * 0.5 * (gin + gout);
@@ -377,7 +386,7 @@ static int ellipse_one(struct detect_ctx *c, int k, const double *rads, int nrad
 	if (sout > hout)
 		sout = hout;
 	/* pass 1: the whole zone; algebraic start, then the geometric fit */
-	cw.guide = NULL;
+	cw.guide = z->guide;
 	cw.rguide = rh;
 	cw.arc = 2.0;
 	cw.hin = hin;
@@ -425,8 +434,25 @@ static int ellipse_one(struct detect_ctx *c, int k, const double *rads, int nrad
 	fit.index = -1;
 	*out = fit;
 	/* the debug hook sees every fit kept (item: the circle's place in the radial list) */
-	catacal__detect_debug_fit(c, CATACAL_DETECT_STAGE_ELLIPSES, k, n, w->sxy, w->skeep);
+	catacal__detect_debug_fit(c, CATACAL_DETECT_STAGE_ELLIPSES, item, n, w->sxy, w->skeep);
 	return 1;
+}
+
+/*
+ * Fit circle k (its accumulator radius rads[k], the neighbours' in rads[]) with the pixel
+ * aspect `aspect`. 1 and *out if kept.
+ */
+static int ellipse_one(struct detect_ctx *c, int k, const double *rads, int nrads,
+                       double aspect, struct catacal_detect_ellipse *out)
+{
+	struct catacal_detect_result *r = c->r;
+	struct circle_zone z;
+
+	z.rh = rads[k];
+	z.gout = k > 0 ? rads[k - 1] - z.rh : 0.3 * z.rh;
+	z.gin = k + 1 < nrads ? z.rh - rads[k + 1] : z.rh - r->disc_radius;
+	z.guide = NULL;
+	return ellipse_zone(c, &z, &r->circles[k], k, aspect, out);
 }
 
 /*
@@ -449,6 +475,82 @@ static double measured_aspect(const struct catacal_detect_result *r, const uint8
 		    fits[k].m[2] > 0.0)
 			v[m++] = (float)cc_sqrt(fits[k].m[0] / fits[k].m[2]);
 	return m >= 2 ? catacal__detect_median(v, m) : 0.0;
+}
+
+/* Mean radius of a fitted circle in square pixels (v / aspect), px. */
+static double mean_radius(const struct catacal_detect_ellipse *e, double aspect)
+{
+	return cc_sqrt(e->a * e->b / aspect);
+}
+
+/*
+ * The circles below the innermost one fitted that the radial accumulator did not give
+ * (DESIGN.md 4, "Detection as built"): next to the camera's disc a circle's ring merges
+ * with the disc's blurred edge in the accumulator, or its ring, spread by its ellipse's
+ * offset from the centre, is too faint to make a mode. The circles' images are nested
+ * ellipses whose gaps shrink inwards by a slowly varying ratio q (the match stage
+ * requires 0.35 .. 0.85 between neighbours; on the sweep's renders successive ratios
+ * differ by a few hundredths): from the three innermost circles, the next one is sought
+ * where the ratio puts it, on profiles guided by the innermost ellipse scaled to the
+ * predicted radius, with the zone of any other circle (40 % of the gaps each way). It is
+ * kept only if it agrees with the others: its gap ratio within EXTEND_Q_TOL of the last
+ * one, its centre within 0.5 px + EXTEND_CENTRE px per pixel of gap from the innermost's
+ * (the centres drift slowly with the radius: 0.02 px per px of radius on the sweep's
+ * renders) and its scatter no larger than CIRCLE_RMS_FACTOR times the median of the
+ * circles'. Stops at the first circle not found: a circle labelled out of turn would
+ * shift the labels of every circle below it (MATCH labels them in order).
+ */
+#define EXTEND_Q_TOL 0.15
+#define EXTEND_CENTRE 0.25
+static int extend_inward(struct detect_ctx *c, int kept, double aspect)
+{
+	const struct catacal_pattern *pat = c->pat;
+	struct catacal_detect_result *r = c->r;
+
+	while (kept >= 3 && kept < pat->horizontal_lines && kept < CATACAL_DETECT_MAX_CIRCLES) {
+		const struct catacal_detect_ellipse *e1 = &r->circles[kept - 2],
+		                                    *e2 = &r->circles[kept - 1];
+		struct catacal_detect_ellipse guide = *e2, init, fit;
+		struct circle_zone z;
+		float v[CATACAL_DETECT_MAX_CIRCLES];
+		double r0 = mean_radius(&r->circles[kept - 3], aspect), r1 = mean_radius(e1, aspect),
+		       r2 = mean_radius(e2, aspect), q, rn, f, rf, qn, dc, med;
+		int k;
+
+		q = (r1 - r2) / (r0 - r1);
+		if (!(q >= 0.35 && q <= 0.85))
+			break;
+		rn = r2 - q * (r1 - r2);
+		/* the predicted circle must show outside the disc (its zone's outer part) */
+		if (rn + 0.4 * (r2 - rn) < r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px)
+			break;
+		f = r2 / rn;
+		guide.m[0] *= f * f;
+		guide.m[1] *= f * f;
+		guide.m[2] *= f * f;
+		catacal__detect_ellipse_axes(&guide);
+		memset(&init, 0, sizeof init);
+		init.radius_hough = rn;
+		init.index = -1;
+		z.rh = rn;
+		z.gout = r2 - rn;
+		z.gin = q * z.gout;
+		z.guide = &guide;
+		if (!ellipse_zone(c, &z, &init, kept, aspect, &fit))
+			break;
+		rf = mean_radius(&fit, aspect);
+		qn = (r2 - rf) / (r1 - r2);
+		dc = cc_sqrt((fit.centre[0] - e2->centre[0]) * (fit.centre[0] - e2->centre[0]) +
+		             (fit.centre[1] - e2->centre[1]) * (fit.centre[1] - e2->centre[1]));
+		for (k = 0; k < kept; k++)
+			v[k] = (float)r->circles[k].rms_px;
+		med = catacal__detect_median(v, kept);
+		if (cc_fabs(qn - q) > EXTEND_Q_TOL || dc > 0.5 + EXTEND_CENTRE * (r2 - rf) ||
+		    fit.rms_px > CIRCLE_RMS_FACTOR * med)
+			break;
+		r->circles[kept++] = fit;
+	}
+	return kept;
 }
 
 int catacal__detect_ellipses(struct detect_ctx *c)
@@ -505,6 +607,7 @@ int catacal__detect_ellipses(struct detect_ctx *c)
 		}
 		kept = j;
 	}
+	kept = extend_inward(c, kept, am > 0.0 ? am : p->aspect);
 	r->ncircles = kept;
 	r->count[CATACAL_DETECT_STAGE_ELLIPSES] = kept;
 	/* issue 15 D10: say so before the points array (sized for the pattern) is too short */
