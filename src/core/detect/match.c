@@ -333,66 +333,103 @@ static double band_outer_again(const struct detect_ctx *c)
 	return n > 0 ? ends[n / 2] : 0.0;
 }
 
-/* Median gray level on the ring of radius rr about the centre (every ~2 px of arc inside the
- * image); -1 if less than an eighth of it is inside. */
-static double ring_level(const struct detect_ctx *c, double rr)
-{
-	const struct catacal_detect_result *r = c->r;
-	float *v = c->w.scratch;
-	int k, n = (int)(TWO_PI * rr / 2.0), m = 0;
-
-	if (n > c->w.scap)
-		n = c->w.scap;
-	if (n < 16)
-		return -1.0;
-	for (k = 0; k < n; k++) {
-		double a = TWO_PI * k / n, x = r->centre[0] + rr * cos(a),
-		       y = r->centre[1] + rr * c->p->aspect * sin(a);
-
-		if (inside(c->img, x, y))
-			v[m++] = bilinear(c->img, x, y);
-	}
-	return m >= n / 8 ? catacal__detect_median(v, m) : -1.0;
-}
-
 /*
- * Is the ring just beyond where the lines end as dark as the ink? Then they end at the
+ * Is the image just beyond where the lines end as dark as the ink? Then they end at the
  * mirror's rim (the dark mount beyond it) or at a black background, and their end says
  * nothing about the top circle: when the rim cuts the band, a missing top circle leaves
- * the gap a present one would. The ink and paper levels are read locally: the median on
- * the largest circle and halfway between the two largest; "as dark as the ink" = within a
- * tenth of the way from the ink to the paper. The ring is read 2 blur margins beyond the
- * lines' end (not when a circle lies there: the lines stopped at a wide top circle).
+ * the gap a present one would.
+ *
+ * Everything is read locally, along rays from the centre at every ~2 px of the band's
+ * edge: the ink on the largest circle's fitted ellipse, the paper halfway between the two
+ * largest ellipses, and "beyond" 2 blur margins past the band's edge on that ray (the
+ * edge: the largest ellipse plus the median gap to the lines' seen ends, so an ellipse off
+ * the centre, as a pattern offset or a tilt gives, is followed). Each ray gives how far
+ * beyond lies from the ink towards the paper, (beyond - ink) / (paper - ink), where the
+ * paper stands above the ink by the ridge contrast (a ray on a vertical line reads ink as
+ * paper, and is skipped); "as dark as the ink" = the median over the rays is within a tenth
+ * of the way. Ratios, not levels: a one-sided light scales ink, paper and beyond alike.
+ * Not when a circle lies where beyond is read (the lines stopped at a wide top circle).
  */
+#define BEYOND_RAYS_MAX 2048
+
 static int beyond_is_dark(const struct detect_ctx *c)
 {
 	const struct catacal_detect_result *r = c->r;
-	double rr = r->band_outer_px + 2.0 * catacal__detect_ridge_margin(r) + 2.0, r0, r1, ink,
-	       paper, beyond;
-	int k;
+	const struct catacal_detect_ellipse *e0 = &r->circles[0], *e1 = &r->circles[1];
+	double off = 2.0 * catacal__detect_ridge_margin(r) + 2.0,
+	       mc = catacal__detect_min_contrast(c->p, r), gap, half, cx = r->centre[0],
+	       cy = r->centre[1];
+	float *v = c->w.scratch;
+	int k, n, m = 0, tried = 0;
 
 	if (r->ncircles < 2)
 		return 0;
-	for (k = 0; k < r->ncircles; k++) {
-		const struct catacal_detect_ellipse *e = &r->circles[k];
-		double re = cc_sqrt(e->a * e->b), d0 = k + 1 < r->ncircles
-		                                          ? re - cc_sqrt(r->circles[k + 1].a *
-		                                                         r->circles[k + 1].b)
-		                                          : 0.3 * re;
+	/* the gap from the largest circle to the lines' seen ends, along each line (those
+	 * that stop on the largest circle left out, as band_outer_again() does) */
+	half = 0.5 * c->pat->line_width_mm / c->pat->spacing_mm *
+	               (cc_sqrt(e0->a * e0->b) - cc_sqrt(e1->a * e1->b)) +
+	       catacal__detect_ridge_margin(r) + 2.0;
+	for (k = 0; k < r->nlines; k++) {
+		const struct catacal_detect_line *l = &r->lines[k];
+		double d0;
 
-		if (cc_fabs(rr - re) < 0.5 * c->pat->line_width_mm / c->pat->spacing_mm * d0 +
-		                           2.0 * catacal__detect_ridge_margin(r) + 2.0)
-			return 0;
+		if (l->clipped || l->index < 0)
+			continue;
+		d0 = catacal__detect_ray_to_ellipse(e0, cx, cy, l->dir[0], l->dir[1]);
+		if (d0 > 0.0 && (c->pat->margin_mm < 0.2 * c->pat->spacing_mm ||
+		                 cc_fabs(l->r_max - d0) > half))
+			v[m++] = (float)(l->r_max - d0);
 	}
-	/* radii along u (the rings are read stretched by the aspect along v) */
-	r0 = cc_sqrt(r->circles[0].a * r->circles[0].b / c->p->aspect);
-	r1 = cc_sqrt(r->circles[1].a * r->circles[1].b / c->p->aspect);
-	ink = ring_level(c, r0);
-	paper = ring_level(c, 0.5 * (r0 + r1));
-	beyond = ring_level(c, rr);
-	if (ink < 0.0 || paper < 0.0 || beyond < 0.0 || !(paper > ink))
+	if (m == 0)
 		return 0;
-	return beyond <= ink + 0.1 * (paper - ink);
+	gap = catacal__detect_median(v, m);
+	/* a circle where beyond is read: the lines stopped at it */
+	{
+		double r0 = cc_sqrt(e0->a * e0->b), rr = r0 + gap + off;
+
+		for (k = 0; k < r->ncircles; k++) {
+			const struct catacal_detect_ellipse *e = &r->circles[k];
+			double re = cc_sqrt(e->a * e->b), d = k + 1 < r->ncircles
+			                                           ? re - cc_sqrt(r->circles[k + 1].a *
+			                                                          r->circles[k + 1].b)
+			                                           : 0.3 * re;
+
+			if (cc_fabs(rr - re) < 0.5 * c->pat->line_width_mm / c->pat->spacing_mm * d +
+			                           off)
+				return 0;
+		}
+		n = (int)(TWO_PI * rr / 2.0);
+	}
+	if (n > BEYOND_RAYS_MAX)
+		n = BEYOND_RAYS_MAX;
+	if (n > c->w.scap)
+		n = c->w.scap;
+	if (n < 16)
+		return 0;
+	m = 0;
+	for (k = 0; k < n; k++) {
+		double a = TWO_PI * k / n, ux = cos(a), uy = sin(a), d0, d1, ink, paper, beyond, x, y;
+
+		d0 = catacal__detect_ray_to_ellipse(e0, cx, cy, ux, uy);
+		d1 = catacal__detect_ray_to_ellipse(e1, cx, cy, ux, uy);
+		if (!(d0 > 0.0) || !(d1 > 0.0))
+			continue;
+		x = cx + (d0 + gap + off) * ux;
+		y = cy + (d0 + gap + off) * uy;
+		if (!inside(c->img, x, y))
+			continue;
+		tried++;
+		beyond = bilinear(c->img, x, y);
+		ink = bilinear(c->img, cx + d0 * ux, cy + d0 * uy);
+		paper = bilinear(c->img, cx + 0.5 * (d0 + d1) * ux, cy + 0.5 * (d0 + d1) * uy);
+		if (!(paper - ink >= mc))
+			continue;
+		v[m++] = (float)((beyond - ink) / (paper - ink));
+	}
+	/* an eighth of the ring inside the image, a quarter of that with paper and ink told */
+	if (tried < n / 8 || m < tried / 4 || m < 8)
+		return 0;
+	return catacal__detect_median(v, m) <= 0.1;
 }
 
 /*
