@@ -589,7 +589,7 @@ START_TEST(t_corners_render_board)
 	struct catacal_image img;
 	struct catacal_model m;
 	struct catacal_diag d;
-	double worst = 0;
+	double worst = 0, z2 = 0.0;
 	int k, rc;
 
 	catacal_model_default(&m);
@@ -620,7 +620,7 @@ START_TEST(t_corners_render_board)
 	ck_assert_msg(rc == CATACAL_OK, "%s", d.msg);
 	ck_assert_int_eq(view.n, 42);
 	for (k = 0; k < view.n; k++) {
-		double best = 1e30;
+		double best = 1e30, s = view.corners[k].sigma;
 		int t;
 
 		for (t = 0; t < truth.n; t++) {
@@ -630,8 +630,16 @@ START_TEST(t_corners_render_board)
 			best = e < best ? e : best;
 		}
 		worst = best > worst ? best : worst;
+		ck_assert(s > 0.0);
+		z2 += best * best / (2.0 * s * s);
 	}
 	ck_assert_msg(worst < 0.3, "worst corner %.3f px from the truth", worst);
+	/* the sigma is a standard deviation in the mean over many poses (calibrated on other
+	 * renders, docs/RESULTS.md: 0.8 - 1.1); one board's 42 corners scatter about that
+	 * (this pose: 0.44), so only a sigma off by more than about 2x fails here */
+	z2 /= view.n;
+	fprintf(stderr, "render board: mean (error / sigma)^2 per coordinate %.3f\n", z2);
+	ck_assert_msg(z2 > 0.2 && z2 < 2.5, "mean (error / sigma)^2 %.3f", z2);
 	free(view.corners);
 	free(truth.corners);
 	catacal_image_free(&img);
