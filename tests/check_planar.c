@@ -463,6 +463,32 @@ START_TEST(t_tool)
 }
 END_TEST
 
+/* fit_radial = CATACAL_PLANAR_RADIAL_K1: k1 fitted, k2 held at 0; values beyond refused. */
+START_TEST(t_k1_only)
+{
+	static struct scene s;
+	struct catacal_planar_options o;
+	struct catacal_planar_report r;
+	struct catacal_model m;
+	int rc;
+
+	scene_make(&s, 0, 0.1, 21);
+	catacal_planar_options_default(&o);
+	o.fit_radial = CATACAL_PLANAR_RADIAL_K1;
+	ck_assert_int_eq(catacal_planar_options_check(&o), CATACAL_OK);
+	memset(&m, 0, sizeof m);
+	rc = catacal_planar_calibrate(s.obs, s.n, s.views, NV, &o, s.ws, s.ws_bytes, &m, &r);
+	ck_assert_msg(rc == CATACAL_OK, "%s", catacal_strerror(rc));
+	ck_assert(m.lens[CATACAL_LENS_K2] == 0.0 && r.sd[CATACAL_PLANAR_K2] == 0.0);
+	ck_assert(r.sd[CATACAL_PLANAR_K1] > 0.0);
+	ck_assert_int_eq(r.nfit, 6 + 6 * NV);
+	ck_assert(fabs(m.u0 - s.truth.u0) < 4.0 * r.sd[CATACAL_PLANAR_U0]);
+	o.fit_radial = CATACAL_PLANAR_RADIAL_K1 + 1;
+	ck_assert_int_eq(catacal_planar_options_check(&o), CATACAL_E_PLANAR);
+	free(s.ws);
+}
+END_TEST
+
 /* The unified-plane intrinsics of a model, as the planar fit's covariance orders them. */
 static void intr_unified(const struct catacal_model *m, double q[CATACAL_PLANAR_NINTR])
 {
@@ -572,6 +598,7 @@ Suite *catacal_suite_planar(void)
 	tcase_add_test(tc, t_errors);
 	tcase_add_test(tc, t_tool);
 	tcase_add_loop_test(tc, t_joint, 0, 2);
+	tcase_add_test(tc, t_k1_only);
 	suite_add_tcase(s, tc);
 	return s;
 }

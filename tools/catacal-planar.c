@@ -68,6 +68,7 @@ static void usage(void)
 	       "                         its pose on those intrinsics, report its RMS\n"
 	       "      --no-aspect        hold the pixel aspect at 1\n"
 	       "      --no-radial        hold the lens's k1, k2 at 0\n"
+	       "      --k1-only          fit the lens's k1, hold k2 at 0\n"
 	       "      --tangential       also fit the lens's p1, p2\n"
 	       "      --reject-ratio R   drop the worst view while its RMS exceeds R times the\n"
 	       "                         median view RMS (> 1; 0: never; default 3)\n"
@@ -89,7 +90,7 @@ static void usage(void)
 }
 
 enum { O_NO_ASPECT = 256, O_NO_RADIAL, O_TANGENTIAL, O_REJECT, O_MIN_VIEWS, O_MAX_ITER,
-       O_CYL, O_CYL_POINTS, O_FIT_TILT };
+       O_CYL, O_CYL_POINTS, O_FIT_TILT, O_K1_ONLY };
 
 static void parse_config(int argc, char **argv, struct config *c)
 {
@@ -99,6 +100,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 		{"lovo", no_argument, NULL, 'l'},
 		{"no-aspect", no_argument, NULL, O_NO_ASPECT},
 		{"no-radial", no_argument, NULL, O_NO_RADIAL},
+		{"k1-only", no_argument, NULL, O_K1_ONLY},
 		{"tangential", no_argument, NULL, O_TANGENTIAL},
 		{"reject-ratio", required_argument, NULL, O_REJECT},
 		{"min-views", required_argument, NULL, O_MIN_VIEWS},
@@ -125,6 +127,7 @@ static void parse_config(int argc, char **argv, struct config *c)
 		case 'l': c->lovo = 1; break;
 		case O_NO_ASPECT: c->po.fit_aspect = 0; break;
 		case O_NO_RADIAL: c->po.fit_radial = 0; break;
+		case O_K1_ONLY: c->po.fit_radial = CATACAL_PLANAR_RADIAL_K1; break;
 		case O_TANGENTIAL: c->po.fit_tangential = 1; break;
 		case O_REJECT:
 			c->po.reject_ratio = tool_parse_double("--reject-ratio", optarg);

@@ -66,6 +66,8 @@ extern "C" {
 #define CATACAL_PLANAR_MAX_VIEWS 1000
 /** Fewest corners a view needs to take part (the linear centre step has 8 unknowns). */
 #define CATACAL_PLANAR_MIN_CORNERS 8
+/** catacal_planar_options.fit_radial: k1 only (k2 held), added in 0.3.0 */
+#define CATACAL_PLANAR_RADIAL_K1 2
 /** Intrinsic parameters of the planar fit, in enum catacal_planar_param order. */
 #define CATACAL_PLANAR_NINTR 9
 
@@ -124,7 +126,9 @@ struct catacal_planar_options {
 	int init;           /**< 1: the linear start (steps 1-3) computes the start; 0: start
 	                         from the model and the views' poses given (default 1) */
 	int fit_aspect;     /**< 1: fit the pixel aspect (default 1) */
-	int fit_radial;     /**< 1: fit the lens's k1, k2 (default 1); 0: hold them */
+	int fit_radial;     /**< 1: fit the lens's k1, k2 (default 1); 0: hold them;
+	                         CATACAL_PLANAR_RADIAL_K1 (2): fit k1, hold k2 at 0 (with
+	                         init) or at the model's (init = 0) */
 	int fit_tangential; /**< 1: fit the lens's p1, p2 (default 0: hold them) */
 	int fit_intrinsics; /**< 0: hold every intrinsic (those of the model given), fit only
 	                         the poses; needs init = 0 (default 1) */

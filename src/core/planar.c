@@ -92,7 +92,8 @@ int catacal_planar_options_check(const struct catacal_planar_options *o)
 {
 	if (!o)
 		return CATACAL_E_PLANAR;
-	if (!is_flag(o->init) || !is_flag(o->fit_aspect) || !is_flag(o->fit_radial) ||
+	if (!is_flag(o->init) || !is_flag(o->fit_aspect) ||
+	    !(o->fit_radial >= 0 && o->fit_radial <= CATACAL_PLANAR_RADIAL_K1) ||
 	    !is_flag(o->fit_tangential) || !is_flag(o->fit_intrinsics))
 		return CATACAL_E_PLANAR;
 	if (o->init && !o->fit_intrinsics) /* a computed start is not a calibration */
@@ -1221,7 +1222,8 @@ static void fit_mask(const struct catacal_planar_options *o, int fit[NI])
 	for (i = 0; i < NI; i++)
 		fit[i] = on;
 	fit[CATACAL_PLANAR_ASPECT] = on && o->fit_aspect;
-	fit[CATACAL_PLANAR_K1] = fit[CATACAL_PLANAR_K2] = on && o->fit_radial;
+	fit[CATACAL_PLANAR_K1] = on && o->fit_radial;
+	fit[CATACAL_PLANAR_K2] = on && o->fit_radial == 1;
 	fit[CATACAL_PLANAR_P1] = fit[CATACAL_PLANAR_P2] = on && o->fit_tangential;
 }
 
@@ -1790,6 +1792,8 @@ int catacal_planar_calibrate(const struct catacal_planar_obs *obs, int n,
 
 			memcpy(qs[0], q, sizeof qs[0]);
 			memcpy(qs[1], ql, sizeof qs[1]);
+			if (!fit[CATACAL_PLANAR_K2])
+				qs[1][CATACAL_PLANAR_K2] = 0.0; /* held at 0, not at the start's */
 			for (k = 0; k < 2; k++) {
 				memcpy(q, qs[k], sizeof qs[k]);
 				repose(obs, n, vs, nviews, q);

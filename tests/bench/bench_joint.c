@@ -275,8 +275,8 @@ static void add(struct fit_stats *s, const struct catacal_model *e, const struct
  * many px instead of those found in the renders (the cylinder is rendered and detected) */
 static void scene(int lens, double synth, int trials, int nv)
 {
-	static const char *const names[3] = {"cylinder", "planar", "joint"};
-	struct fit_stats st[3];
+	static const char *const names[4] = {"cylinder", "planar", "joint", "planar k1"};
+	struct fit_stats st[4];
 	struct catacal_model t;
 	struct catacal_rng rng;
 	double pc_mean = 0.0, pc_worst = 0.0, pc_cmean = 0.0, pc_cworst = 0.0, zsum = 0.0, esum = 0.0, ssum = 0.0;
@@ -383,12 +383,31 @@ static void scene(int lens, double synth, int trials, int nv)
 				       np, jr.views_used + jr.views_rejected, nv, n, jr.sigma_board_px,
 				       jr.sigma_cyl_px, jr.views_rejected, rr[0], rr[1]);
 		}
+		{ /* the views alone with k1 only (k2 held at 0) */
+			struct catacal_planar_options po;
+			struct catacal_planar_report pr;
+			struct catacal_model mp;
+
+			catacal_planar_options_default(&po);
+			po.fit_radial = CATACAL_PLANAR_RADIAL_K1;
+			memset(&mp, 0, sizeof mp);
+			for (v = 0; v < nv; v++)
+				views[v].enabled = 1;
+			if (catacal_planar_run(obs, n, views, nv, &po, &mp, &pr, NULL) == CATACAL_OK) {
+				double kp = mp.k - 1.0;
+				double sdp[6] = {pr.sd[CATACAL_PLANAR_U0], pr.sd[CATACAL_PLANAR_V0], pr.sd_k,
+				                 pr.sd_alpha, pr.sd[CATACAL_PLANAR_K1] * kp * kp,
+				                 pr.sd[CATACAL_PLANAR_ASPECT]};
+
+				add(&st[3], &mp, &t, sdp, rr);
+			}
+		}
 		free(pts);
 	}
 	printf("%-9s %5s | %-17s %-17s %-17s %-19s %-19s | %-21s | %-21s\n", "fit", "runs",
 	       "u0 err / sd px", "v0 err / sd px", "k err / sd", "alpha err / sd px", "k1 err / sd",
 	       "rays: data's annulus", "whole field (deg)");
-	for (f = 0; f < 3; f++) {
+	for (f = 0; f < 4; f++) {
 		const struct fit_stats *s = &st[f];
 		double r[6];
 		int i;
@@ -480,7 +499,7 @@ static void corner_sigma(int poses)
 static void views_sweep(int trials)
 {
 	static const int counts[] = {6, 12, 24, 48};
-	static const double noises[] = {0.05, 0.1, -1.0};
+	static const double noises[] = {0.05, 0.1, -1.0, 0.05};
 	struct catacal_model t;
 	struct catacal_rng rng;
 	int c, z;
@@ -489,8 +508,10 @@ static void views_sweep(int trials)
 	printf("(d) planar alone (aspect, k1, k2 fitted) on the lens-free camera: rays vs truth over "
 	       "the boards' annulus, mean / worst deg, %d trials each\n", trials);
 	printf("%-8s", "views");
-	for (z = 0; z < 3; z++)
-		if (noises[z] > 0.0)
+	for (z = 0; z < 4; z++)
+		if (z == 3)
+			printf(" | k1 only, truth + %.2f px", noises[z]);
+		else if (noises[z] > 0.0)
 			printf(" | truth + %.2f px noise   ", noises[z]);
 		else
 			printf(" | corners found (noise 2) ");
@@ -500,7 +521,7 @@ static void views_sweep(int trials)
 		int nv = counts[c];
 
 		printf("%-8d", nv);
-		for (z = 0; z < 3; z++) {
+		for (z = 0; z < 4; z++) {
 			double sm = 0.0, sw = 0.0;
 			int tr, ok = 0;
 
@@ -527,6 +548,8 @@ static void views_sweep(int trials)
 					continue;
 				n = make_obs(w, nv, noises[z], &rng, obs, views);
 				catacal_planar_options_default(&po);
+				if (z == 3)
+					po.fit_radial = CATACAL_PLANAR_RADIAL_K1;
 				memset(&m, 0, sizeof m);
 				if (catacal_planar_run(obs, n, views, nv, &po, &m, NULL, NULL) != CATACAL_OK)
 					continue;
