@@ -8,6 +8,8 @@
 # Policy: an incompatible change (a removed function, a struct that changed size or
 # layout, a changed signature) fails unless the SONAME's major was bumped, and a new major
 # needs its own baseline; compatible additions pass with a note to refresh the baseline.
+# tests/abi/suppressions.abignore names the structs that may grow at their end (library-
+# allocated, or carrying their size) and says why for each.
 set -eu
 top=$(cd "$(dirname "$0")/../.." && pwd)
 mode=${1:-}
@@ -37,7 +39,7 @@ check)
 	cur="${TMPDIR:-/tmp}/catacal-abi.$$"
 	dump "$lib" > "$cur.abi"
 	set +e
-	abidiff "$base" "$cur.abi" > "$cur.txt" 2>&1
+	abidiff --suppressions "$top/tests/abi/suppressions.abignore" "$base" "$cur.abi" > "$cur.txt" 2>&1
 	rc=$?
 	set -e
 	cat "$cur.txt"
