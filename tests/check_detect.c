@@ -265,6 +265,64 @@ START_TEST(t_acc_peaks)
 }
 END_TEST
 
+/* the running statistic of catacal_detect_acc_trend() against sorting every window afresh:
+ * every cell count 3 .. 40 and 512, every odd window up to cells + 4 (non-periodic) or
+ * cells (periodic), five quantiles, values with many ties or none */
+static int cmp_float(const void *a, const void *b)
+{
+	float x = *(const float *)a, y = *(const float *)b;
+
+	return (x > y) - (x < y);
+}
+
+START_TEST(t_acc_trend_running)
+{
+	static const double qs[] = {0.5, 0.2, 0.0, 1.0, 0.35};
+	static double v[512];
+	static float trend[512], res[512], scratch[520], win[520];
+	uint64_t st = 12345;
+	long checked = 0;
+	int cells, w, q, per, k, j, ties;
+
+	for (cells = 3; cells <= 512; cells = cells == 40 ? 512 : cells + 1)
+		for (ties = 0; ties < 2; ties++) {
+			for (k = 0; k < cells; k++) {
+				st = st * 6364136223846793005ull + 1442695040888963407ull;
+				v[k] = ties ? (double)((st >> 33) % 5) - 2.0
+				            : (double)(st >> 11) * 0x1.0p-53 * 200.0 - 100.0;
+			}
+			for (per = 0; per < 2; per++)
+				for (w = 3; w <= (per ? cells : cells + 4) && w <= 101; w += 2)
+					for (q = 0; q < 5; q++) {
+						ck_assert_int_eq(catacal_detect_acc_trend(v, cells, per, w, qs[q],
+						                                          trend, res, scratch),
+						                 CATACAL_OK);
+						for (k = 0; k < cells; k++) {
+							int n = 0;
+							float ref;
+
+							for (j = k - w / 2; j <= k + w / 2; j++)
+								if (per)
+									win[n++] = (float)v[((j % cells) + cells) % cells];
+								else if (j >= 0 && j < cells)
+									win[n++] = (float)v[j];
+							qsort(win, (size_t)n, sizeof *win, cmp_float);
+							ref = qs[q] == 0.5
+							              ? (n & 1 ? win[n / 2]
+							                       : 0.5f * (win[n / 2 - 1] + win[n / 2]))
+							              : win[(int)(qs[q] * (n - 1) + 0.5)];
+							ck_assert_msg(trend[k] == ref && res[k] == (float)v[k] - ref,
+							              "cells %d window %d periodic %d q %g cell %d: %g "
+							              "vs %g",
+							              cells, w, per, qs[q], k, trend[k], ref);
+							checked++;
+						}
+					}
+		}
+	printf("acc_trend: %ld cells compared with sorted windows, all identical\n", checked);
+}
+END_TEST
+
 /* ---- fits --------------------------------------------------------------------------- */
 
 START_TEST(t_line_fit_outliers)
@@ -1572,6 +1630,7 @@ Suite *catacal_suite_detect(void)
 
 	tcase_add_test(tc, t_params);
 	tcase_add_test(tc, t_acc_peaks);
+	tcase_add_test(tc, t_acc_trend_running);
 	tcase_add_test(tc, t_line_fit_outliers);
 	tcase_add_test(tc, t_ellipse_fits);
 	tcase_add_test(tc, t_intersect);

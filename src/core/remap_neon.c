@@ -31,63 +31,72 @@ static inline uint16_t pair(const uint8_t *p, int yuyv)
 	return a;
 }
 
-static CC_ALWAYS_INLINE void neon_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out,
-                                 int yuyv)
+/* 8 pixels of neon_bilinear() at entries @p e: their values, the fill outside */
+static CC_ALWAYS_INLINE uint8x8_t neon_bilinear8(const uint8_t *src, size_t st, int f,
+                                                 const uint32_t *e, int yuyv, uint8_t fill)
 {
-	const int f = k->frac, bpp = yuyv ? 2 : 1;
-	const uint32_t s = 1u << f;
-	const size_t st = k->stride;
+	const uint32_t s = 1u << f, bpp = yuyv ? 2 : 1;
 	const uint16x8_t fm = vdupq_n_u16((uint16_t)(s - 1)), s16 = vdupq_n_u16((uint16_t)s);
 	const uint8x8_t s8 = vdup_n_u8((uint8_t)s);
 	const uint32x4_t rnd = vdupq_n_u32(1u << (2 * f - 1)), ones = vdupq_n_u32(OUTSIDE);
-	const uint32x4_t fillv = vdupq_n_u32(k->fill[0]), lo16 = vdupq_n_u32(0xFFFFu);
+	const uint32x4_t fillv = vdupq_n_u32(fill), lo16 = vdupq_n_u32(0xFFFFu);
 	const int32x4_t shr = vdupq_n_s32(-2 * f), shf = vdupq_n_s32(-f), shv = vdupq_n_s32(-16 - f);
-	int i, j;
+	uint32x4_t e0 = vld1q_u32(e), e1 = vld1q_u32(e + 4), a0, a1;
+	uint16_t t[8], b[8];
+	uint64_t off[4]; /* two offsets per element, the first in the low half */
+	uint16x8_t tv, bv, u, v, fx, fy, h0, h1, ify;
+	uint8x8_t fx8, ifx8;
+	uint32x4_t rlo, rhi;
+	int j;
 
-	for (i = 0; i + 8 <= n; i += 8) {
-		uint32x4_t e0 = vld1q_u32(e + i), e1 = vld1q_u32(e + i + 4), a0, a1;
-		uint16_t t[8], b[8];
-		uint64_t off[4]; /* two offsets per element, the first in the low half */
-		uint16x8_t tv, bv, u, v, fx, fy, h0, h1, ify;
-		uint8x8_t fx8, ifx8;
-		uint32x4_t rlo, rhi;
+	/* offsets (V >> F) stride + bpp (U >> F) in vector lanes, 0 outside */
+	a0 = vmlaq_n_u32(vmulq_n_u32(vshlq_u32(vandq_u32(e0, lo16), shf), bpp), vshlq_u32(e0, shv),
+	                 (uint32_t)st);
+	a1 = vmlaq_n_u32(vmulq_n_u32(vshlq_u32(vandq_u32(e1, lo16), shf), bpp), vshlq_u32(e1, shv),
+	                 (uint32_t)st);
+	vst1q_u64(off, vreinterpretq_u64_u32(vbicq_u32(a0, vceqq_u32(e0, ones))));
+	vst1q_u64(off + 2, vreinterpretq_u64_u32(vbicq_u32(a1, vceqq_u32(e1, ones))));
+	for (j = 0; j < 4; j++) {
+		const uint8_t *p = src + (uint32_t)off[j], *q = src + (off[j] >> 32);
 
-		/* offsets (V >> F) stride + bpp (U >> F) in vector lanes, 0 outside */
-		a0 = vmlaq_n_u32(vmulq_n_u32(vshlq_u32(vandq_u32(e0, lo16), shf), (uint32_t)bpp),
-		                 vshlq_u32(e0, shv), (uint32_t)st);
-		a1 = vmlaq_n_u32(vmulq_n_u32(vshlq_u32(vandq_u32(e1, lo16), shf), (uint32_t)bpp),
-		                 vshlq_u32(e1, shv), (uint32_t)st);
-		vst1q_u64(off, vreinterpretq_u64_u32(vbicq_u32(a0, vceqq_u32(e0, ones))));
-		vst1q_u64(off + 2, vreinterpretq_u64_u32(vbicq_u32(a1, vceqq_u32(e1, ones))));
-		for (j = 0; j < 4; j++) {
-			const uint8_t *p = k->src + (uint32_t)off[j], *q = k->src + (off[j] >> 32);
-
-			t[2 * j] = pair(p, yuyv);
-			b[2 * j] = pair(p + st, yuyv);
-			t[2 * j + 1] = pair(q, yuyv);
-			b[2 * j + 1] = pair(q + st, yuyv);
-		}
-		tv = vld1q_u16(t);
-		bv = vld1q_u16(b);
-		u = vcombine_u16(vmovn_u32(e0), vmovn_u32(e1));
-		v = vcombine_u16(vshrn_n_u32(e0, 16), vshrn_n_u32(e1, 16));
-		fx = vandq_u16(u, fm);
-		fy = vandq_u16(v, fm);
-		fx8 = vmovn_u16(fx);
-		ifx8 = vsub_u8(s8, fx8);
-		h0 = vmlal_u8(vmull_u8(vmovn_u16(tv), ifx8), vshrn_n_u16(tv, 8), fx8);
-		h1 = vmlal_u8(vmull_u8(vmovn_u16(bv), ifx8), vshrn_n_u16(bv, 8), fx8);
-		ify = vsubq_u16(s16, fy);
-		rlo = vmlal_u16(vmull_u16(vget_low_u16(h0), vget_low_u16(ify)), vget_low_u16(h1),
-		                vget_low_u16(fy));
-		rhi = vmlal_u16(vmull_u16(vget_high_u16(h0), vget_high_u16(ify)), vget_high_u16(h1),
-		                vget_high_u16(fy));
-		rlo = vshlq_u32(vaddq_u32(rlo, rnd), shr);
-		rhi = vshlq_u32(vaddq_u32(rhi, rnd), shr);
-		rlo = vbslq_u32(vceqq_u32(e0, ones), fillv, rlo);
-		rhi = vbslq_u32(vceqq_u32(e1, ones), fillv, rhi);
-		vst1_u8(out + i, vmovn_u16(vcombine_u16(vmovn_u32(rlo), vmovn_u32(rhi))));
+		t[2 * j] = pair(p, yuyv);
+		b[2 * j] = pair(p + st, yuyv);
+		t[2 * j + 1] = pair(q, yuyv);
+		b[2 * j + 1] = pair(q + st, yuyv);
 	}
+	tv = vld1q_u16(t);
+	bv = vld1q_u16(b);
+	u = vcombine_u16(vmovn_u32(e0), vmovn_u32(e1));
+	v = vcombine_u16(vshrn_n_u32(e0, 16), vshrn_n_u32(e1, 16));
+	fx = vandq_u16(u, fm);
+	fy = vandq_u16(v, fm);
+	fx8 = vmovn_u16(fx);
+	ifx8 = vsub_u8(s8, fx8);
+	h0 = vmlal_u8(vmull_u8(vmovn_u16(tv), ifx8), vshrn_n_u16(tv, 8), fx8);
+	h1 = vmlal_u8(vmull_u8(vmovn_u16(bv), ifx8), vshrn_n_u16(bv, 8), fx8);
+	ify = vsubq_u16(s16, fy);
+	rlo = vmlal_u16(vmull_u16(vget_low_u16(h0), vget_low_u16(ify)), vget_low_u16(h1),
+	                vget_low_u16(fy));
+	rhi = vmlal_u16(vmull_u16(vget_high_u16(h0), vget_high_u16(ify)), vget_high_u16(h1),
+	                vget_high_u16(fy));
+	rlo = vshlq_u32(vaddq_u32(rlo, rnd), shr);
+	rhi = vshlq_u32(vaddq_u32(rhi, rnd), shr);
+	rlo = vbslq_u32(vceqq_u32(e0, ones), fillv, rlo);
+	rhi = vbslq_u32(vceqq_u32(e1, ones), fillv, rhi);
+	return vmovn_u16(vcombine_u16(vmovn_u32(rlo), vmovn_u32(rhi)));
+}
+
+static CC_ALWAYS_INLINE void neon_bilinear(const struct cc_rk *k, const uint32_t *e, int n,
+                                           uint8_t *out, int yuyv)
+{
+	const uint8_t *src = k->src; /* locals: the stores to out may alias *k */
+	const size_t st = k->stride;
+	const int f = k->frac;
+	const uint8_t fill = k->fill[0];
+	int i;
+
+	for (i = 0; i + 8 <= n; i += 8)
+		vst1_u8(out + i, neon_bilinear8(src, st, f, e + i, yuyv, fill));
 	if (i < n)
 		catacal__remap_c_kernel(yuyv ? CC_YUYV_G8_BILINEAR : CC_G8_BILINEAR)(k, e + i, n - i,
 		                                                              out + i);
@@ -558,6 +567,71 @@ static void neon_yuyv_yuyv_nearest(const struct cc_rk *k, const uint32_t *e, int
 		catacal__remap_c_kernel(CC_YUYV_YUYV_NEAREST)(k, e + i, n - i, out + 2 * i);
 }
 
+/*
+ * YUYV -> YUYV bilinear: 8 pixels (4 output pairs) per step. Y as neon_bilinear8(); each
+ * pair's U and V footprints (at its chroma entry, as yuyv_yuyv_bilinear()) read with
+ * scalar loads into the lanes of one vector, U in lanes 0-3 and V in 4-7, both lerped by
+ * the chroma entries' fractions in one neon_lerp(); then zipped into Y U Y V.
+ */
+static void neon_yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n,
+                                    uint8_t *out)
+{
+	const uint8_t *src = k->src; /* locals: the stores to out may alias *k */
+	const size_t st = k->stride;
+	const int f = k->frac;
+	const uint32_t s = 1u << f;
+	const uint16x8_t fm = vdupq_n_u16((uint16_t)(s - 1)), s16 = vdupq_n_u16((uint16_t)s);
+	const uint8x8_t s8 = vdup_n_u8((uint8_t)s);
+	const uint32x4_t rnd = vdupq_n_u32(1u << (2 * f - 1)), ones = vdupq_n_u32(OUTSIDE);
+	const int32x4_t shr = vdupq_n_s32(-2 * f);
+	const uint8x8_t fuv = vcreate_u8(0x01010101ull * k->fill_yuv[1] | /* U x 4, V x 4 */
+	                                 0x0101010100000000ull * k->fill_yuv[2]);
+	const uint8_t fill_y = k->fill_yuv[0];
+	int i, j;
+
+	for (i = 0; i + 8 <= n; i += 8) {
+		uint32_t c[4];
+		uint16_t t[8], b[8];
+		uint32x4_t cv, oc;
+		uint16x8_t u, v, fx, fy, ch;
+		uint8x8_t y, uv, fx8, o8;
+
+		for (j = 0; j < 4; j++) {
+			uint32_t cj = e[i + 2 * j] != OUTSIDE ? e[i + 2 * j] : e[i + 2 * j + 1];
+			uint32_t w = cj == OUTSIDE ? 0 : cj, x0 = (w & 0xFFFFu) >> f;
+			uint32_t a = 4 * (x0 >> 1) + 1, bb = 4 * ((x0 + 1) >> 1) + 1;
+			const uint8_t *r0 = src + (size_t)(w >> (16 + f)) * st, *r1 = r0 + st;
+
+			c[j] = cj;
+			t[j] = (uint16_t)(r0[a] | r0[bb] << 8);
+			b[j] = (uint16_t)(r1[a] | r1[bb] << 8);
+			t[j + 4] = (uint16_t)(r0[a + 2] | r0[bb + 2] << 8);
+			b[j + 4] = (uint16_t)(r1[a + 2] | r1[bb + 2] << 8);
+		}
+		y = neon_bilinear8(src, st, f, e + i, 1, fill_y);
+		cv = vld1q_u32(c);
+		oc = vceqq_u32(cv, ones);
+		u = vcombine_u16(vmovn_u32(cv), vmovn_u32(cv));
+		v = vcombine_u16(vshrn_n_u32(cv, 16), vshrn_n_u32(cv, 16));
+		fx = vandq_u16(u, fm);
+		fy = vandq_u16(v, fm);
+		fx8 = vmovn_u16(fx);
+		ch = neon_lerp(vld1q_u16(t), vld1q_u16(b), fx8, vsub_u8(s8, fx8), fy, vsubq_u16(s16, fy),
+		               rnd, shr); /* U0 .. U3 V0 .. V3 */
+		o8 = vmovn_u16(vcombine_u16(vmovn_u32(oc), vmovn_u32(oc)));
+		uv = vbsl_u8(o8, fuv, vmovn_u16(ch));
+		uv = vzip1_u8(uv, vext_u8(uv, uv, 4)); /* U0 V0 .. U3 V3 */
+		{
+			uint8x8x2_t z = vzip_u8(y, uv);
+
+			vst1_u8(out + 2 * i, z.val[0]);
+			vst1_u8(out + 2 * i + 8, z.val[1]);
+		}
+	}
+	if (i < n)
+		catacal__remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e + i, n - i, out + 2 * i);
+}
+
 int catacal__remap_neon_compiled(void)
 {
 	return 1;
@@ -578,6 +652,7 @@ cc_row_fn catacal__remap_neon_kernel(enum cc_kind kind, size_t stride)
 	case CC_RGBX_NEAREST: return neon_rgbx_nearest;
 	case CC_YUYV_RGB_NEAREST: return neon_yuyv_rgb_nearest;
 	case CC_YUYV_YUYV_NEAREST: return neon_yuyv_yuyv_nearest;
+	case CC_YUYV_YUYV_BILINEAR: return neon_yuyv_yuyv_bilinear;
 	default: return NULL;
 	}
 }

@@ -19,6 +19,8 @@
  *                            groups (those containing S)
  *   bench_remap --groups S   only the kernels whose group ("640x480 grey8 nearest") contains
  *                            S: their times, counts, targets (no table builds, no threads)
+ *   bench_remap --memory     the nearest kernels against the stream floor (table in, output
+ *                            out, no source read) and memcpy's bandwidth
  *   bench_remap --threads    the thread pool's figures only: the 2-thread speed-up and
  *                            the per-frame overhead, printed only when the machine was
  *                            quiet (other processes used <= 0.1 cores in the second
@@ -93,6 +95,20 @@ __attribute__((noinline)) static void plain_gather4(const uint8_t *src, const in
 {
 	for (size_t i = 0; i < n; i++, out += 4)
 		memcpy(out, src + 4 * (size_t)idx[i], 4);
+}
+
+/* the floors under any remap that reads a 4-byte table entry per pixel and writes the
+ * pixel: the table streamed in, the output streamed out, no source read at all */
+__attribute__((noinline)) static void stream_floor(const int32_t *idx, uint8_t *out, size_t n)
+{
+	for (size_t i = 0; i < n; i++)
+		out[i] = (uint8_t)idx[i];
+}
+
+__attribute__((noinline)) static void stream_floor4(const int32_t *idx, uint8_t *out, size_t n)
+{
+	for (size_t i = 0; i < n; i++, out += 4)
+		memcpy(out, &idx[i], 4);
 }
 
 __attribute__((noinline)) static void plain_gather3(const uint8_t *src, const int32_t *idx,
@@ -660,6 +676,79 @@ static void default_vs_forced(std::vector<kernel> &k)
 	printf("\n");
 }
 
+/* ---- memory --------------------------------------------------------------------------- */
+
+/*
+ * Whether the nearest kernels are bound by memory: the default call and the plain gather
+ * against the stream floor of the same table and output (stream_floor*: what is left
+ * when the source is not read at all), and the bytes each moves per output pixel beside
+ * memcpy's bandwidth in this run. floor / plain gather is the most any table-driven
+ * kernel can gain over the plain gather here.
+ */
+static void memory(std::vector<kernel> &k, scene &s640, scene &s1280)
+{
+	const int pairs = 201, rounds = 41;
+	const size_t npx = (size_t)s640.lut.width * s640.lut.height;
+	std::vector<uint8_t> a(64u << 20, 1), b(64u << 20);
+	std::vector<double> tl2, tbig;
+
+	/* memcpy: a buffer of the table's size (cache-resident like the table) and 64 MiB */
+	for (int r = 0; r < rounds; r++) {
+		double t0 = bench_now();
+
+		memcpy(b.data(), a.data(), 4 * npx);
+		tl2.push_back(bench_now() - t0);
+		t0 = bench_now();
+		memcpy(b.data(), a.data(), a.size());
+		tbig.push_back(bench_now() - t0);
+	}
+	double bw = 2.0 * 4 * npx / median(tl2) / 1e9, bwbig = 2.0 * a.size() / median(tbig) / 1e9;
+
+	printf("Memory: memcpy in this run, %.1f GB/s moved (read + write) for %.1f MiB (the table's "
+	       "size), %.1f GB/s for 64 MiB; median of %d.\n\n",
+	       bw, 4.0 * npx / 1048576.0, bwbig, rounds);
+	printf("| source, kernel | contender | bytes moved / px (table + output + source once) | "
+	       "GB/s moved (median) | speed / plain gather (pair ratio, %d pairs) |\n"
+	       "| --- | --- | --- | --- | --- |\n",
+	       pairs);
+	for (scene *sc : {&s640, &s1280}) {
+		scene *p = sc;
+		const std::string g = std::to_string(sc->sw) + "x" + std::to_string(sc->sh);
+		const double srcpx = (double)sc->sw * sc->sh / (double)npx;
+
+		for (int bpp : {1, 4}) {
+			std::string grp = g + (bpp == 1 ? " grey8 nearest" : " rgbx32 nearest");
+			kernel *d = find(k, grp, "catacal default"), *pg = find(k, grp, "plain gather");
+			kernel fl = {"stream floor (no source read)", grp,
+			             bpp == 1 ? std::function<void()>([p, npx] {
+				             stream_floor(p->idx.data(), p->out_grey.data, npx);
+			             })
+			                      : std::function<void()>([p, npx] {
+				                        stream_floor4(p->idx.data(), p->out_rgbx.data, npx);
+			                        }),
+			             {}};
+
+			if (!d || !pg)
+				continue;
+			for (kernel *kk : {d, pg, &fl}) {
+				std::vector<double> t;
+				double bytes = 4 + bpp + (kk == &fl ? 0.0 : srcpx * bpp);
+
+				for (int r = 0; r < rounds; r++) {
+					kk->run();
+					double t0 = bench_now();
+					kk->run();
+					t.push_back(bench_now() - t0);
+				}
+				printf("| %s | %s | %.2f | %.1f | %.2f |\n", grp.c_str(), kk->name.c_str(),
+				       bytes, bytes * npx / median(t) / 1e9,
+				       kk == pg ? 1.0 : pair_ratio(*kk, *pg, pairs));
+			}
+		}
+	}
+	printf("\n");
+}
+
 /* ---- threads ------------------------------------------------------------------------- */
 
 static double cpu_seconds()
@@ -965,6 +1054,14 @@ int main(int argc, char **argv)
 	}
 	scene_make(s1280, 1280);
 	add_kernels(k, s1280);
+	if (argc == 2 && strcmp(argv[1], "--memory") == 0) {
+		printf("/proc/loadavg at the start: %s\n\n", loadavg().c_str());
+		memory(k, s640, s1280);
+		printf("/proc/loadavg at the end: %s\n", loadavg().c_str());
+		catacal_lut_free(&s640.lut);
+		catacal_lut_free(&s1280.lut);
+		return 0;
+	}
 	if (argc == 3 && strcmp(argv[1], "--groups") == 0) {
 		std::vector<kernel> sel;
 		std::vector<double> ir;

@@ -65,16 +65,12 @@ float catacal__detect_median(float *a, int n)
 	return catacal__median_f(a, n);
 }
 
-int catacal_detect_acc_trend(const double *value, int cells, int periodic, int window,
-                             double quantile, float *trend, float *residual, float *scratch)
+/* acc_trend() by a selection per cell (non-finite values; the reference of the running form) */
+static int trend_select(const double *value, int cells, int periodic, int window,
+                        double quantile, float *trend, float *residual, float *scratch)
 {
 	int half = window / 2, i, j;
 
-	if (!value || !scratch || cells < 3 || window < 3 || !(window & 1) || !(quantile >= 0.0) ||
-	    !(quantile <= 1.0))
-		return CATACAL_E_INVAL;
-	if (periodic && window > cells)
-		return CATACAL_E_INVAL;
 	for (i = 0; i < cells; i++) {
 		int n = 0;
 		float med;
@@ -94,6 +90,117 @@ int catacal_detect_acc_trend(const double *value, int cells, int periodic, int w
 			trend[i] = med;
 		if (residual)
 			residual[i] = (float)value[i] - med;
+	}
+	return CATACAL_OK;
+}
+
+/* the first index of sorted s[0..n-1] whose value is not below x */
+static int lower_bound(const float *s, int n, float x)
+{
+	int lo = 0, hi = n;
+
+	while (lo < hi) {
+		int mid = lo + (hi - lo) / 2;
+
+		if (s[mid] < x)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo;
+}
+
+/* sorted s[0..n-1]: one element equal to @p out (present) replaced by @p in, or (out_ok 0)
+ * @p in inserted, or (in_ok 0) @p out removed; returns the new count */
+static int window_step(float *s, int n, int out_ok, float out, int in_ok, float in)
+{
+	int p, q;
+
+	if (out_ok) {
+		p = lower_bound(s, n, out);
+		if (in_ok) { /* slide the elements between the two places by one */
+			if (in > out) {
+				for (q = p; q + 1 < n && s[q + 1] < in; q++)
+					s[q] = s[q + 1];
+			} else {
+				for (q = p; q > 0 && s[q - 1] > in; q--)
+					s[q] = s[q - 1];
+			}
+			s[q] = in;
+			return n;
+		}
+		for (q = p; q + 1 < n; q++)
+			s[q] = s[q + 1];
+		return n - 1;
+	}
+	if (!in_ok)
+		return n;
+	for (q = n; q > 0 && s[q - 1] > in; q--)
+		s[q] = s[q - 1];
+	s[q] = in;
+	return n + 1;
+}
+
+/* the statistic acc_trend() takes of a window of n values (sorted @p s), as
+ * catacal__median_f() and catacal__select_f() give it */
+static float window_stat(const float *s, int n, double quantile)
+{
+	if (quantile == 0.5)
+		return n & 1 ? s[n / 2] : (float)0.5 * (s[n / 2 - 1] + s[n / 2]);
+	return s[(int)(quantile * (n - 1) + 0.5)];
+}
+
+/*
+ * The running statistic: the window's values are kept sorted in @p scratch and each step
+ * to the next cell replaces the value leaving by the one entering (a search and a shift
+ * of the values between them), instead of a selection over the whole window per cell.
+ * Order statistics of the same values, so the same results as selecting afresh; a
+ * non-finite value (which has no place in an order) sends the whole call to the
+ * selection per cell.
+ */
+int catacal_detect_acc_trend(const double *value, int cells, int periodic, int window,
+                             double quantile, float *trend, float *residual, float *scratch)
+{
+	int half = window / 2, i, j, n = 0;
+
+	if (!value || !scratch || cells < 3 || window < 3 || !(window & 1) || !(quantile >= 0.0) ||
+	    !(quantile <= 1.0))
+		return CATACAL_E_INVAL;
+	if (periodic && window > cells)
+		return CATACAL_E_INVAL;
+	for (i = 0; i < cells && cc_isfinite((float)value[i]); i++)
+		;
+	if (i < cells)
+		return trend_select(value, cells, periodic, window, quantile, trend, residual, scratch);
+	/* the window of cell 0 */
+	for (j = -half; j <= half; j++) {
+		int k = j;
+
+		if (periodic)
+			k = ((k % cells) + cells) % cells;
+		else if (k < 0 || k >= cells)
+			continue;
+		n = window_step(scratch, n, 0, 0.0f, 1, (float)value[k]);
+	}
+	for (i = 0;; i++) {
+		float med = window_stat(scratch, n, quantile);
+		int ko = i - half, ki = i + half + 1, out_ok = 1, in_ok = 1;
+
+		if (trend)
+			trend[i] = med;
+		if (residual)
+			residual[i] = (float)value[i] - med;
+		if (i + 1 == cells)
+			break;
+		if (periodic) {
+			ko = ((ko % cells) + cells) % cells;
+			ki = ki % cells;
+		} else {
+			out_ok = ko >= 0;
+			in_ok = ki < cells;
+		}
+		n = window_step(scratch, n, out_ok, out_ok ? (float)value[ko] : 0.0f, in_ok,
+		                in_ok ? (float)value[ki] : 0.0f);
 	}
 	return CATACAL_OK;
 }
