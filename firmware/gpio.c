@@ -73,15 +73,17 @@ int catacal_gpio_options_check(const struct catacal_gpio_options *o, struct cata
 		                        "gpio: button_bias = %d: not as-is, pull-up, pull-down or "
 		                        "disable",
 		                        o->button_bias);
-	if (o->poll_ms < 1 || o->poll_ms > 100)
+	if (o->poll_ms < 1 || o->poll_ms > CATACAL_GPIO_MAX_POLL_MS)
 		return catacal_diag_set(diag, CATACAL_E_GPIO_OPTIONS,
-		                        "gpio: poll_ms = %d: must be 1 .. 100", o->poll_ms);
+		                        "gpio: poll_ms = %d: must be 1 .. %d", o->poll_ms,
+		                        CATACAL_GPIO_MAX_POLL_MS);
 	if (catacal_button_options_check(&o->button))
 		return catacal_diag_set(diag, CATACAL_E_GPIO_OPTIONS,
 		                        "gpio: debounce_ms = %d, long_press_ms = %d: debounce must be "
-		                        "1 .. 1000 ms, long press 0 (none) or above the debounce, up "
-		                        "to 60000 ms",
-		                        o->button.debounce_ms, o->button.long_press_ms);
+		                        "1 .. %d ms, long press 0 (none) or above the debounce, up "
+		                        "to %d ms",
+		                        o->button.debounce_ms, o->button.long_press_ms,
+		                        CATACAL_BUTTON_MAX_DEBOUNCE_MS, CATACAL_BUTTON_MAX_LONG_PRESS_MS);
 	return CATACAL_OK;
 }
 

@@ -46,6 +46,10 @@ struct catacal_button_options {
 	                        for no long presses (every press is a click); default 2000 */
 };
 
+/** The limits catacal_button_options_check() enforces (also the daemon's configuration's). */
+#define CATACAL_BUTTON_MAX_DEBOUNCE_MS 1000
+#define CATACAL_BUTTON_MAX_LONG_PRESS_MS 60000
+
 /** Debouncer state; a caller-owned value (catacal_button_init()). */
 struct catacal_button {
 	struct catacal_button_options opt; /**< as given to catacal_button_init() */

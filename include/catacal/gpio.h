@@ -39,6 +39,9 @@ enum catacal_gpio_bias {
 	CATACAL_GPIO_BIAS_DISABLE    /**< no internal resistor (an external one is fitted) */
 };
 
+/** The longest sampling period catacal_gpio_options_check() takes, ms. */
+#define CATACAL_GPIO_MAX_POLL_MS 100
+
 /**
  * Which lines, and how. Chips are named as gpiod_chip_open_lookup() takes them: a name
  * ("gpiochip0"), a number ("0"), a path ("/dev/gpiochip0") or the chip's label (gpioinfo
@@ -53,8 +56,8 @@ struct catacal_gpio_options {
 	const char *led_chip;    /**< chip of the LED; default "gpiochip0" */
 	int led_line;            /**< LED line offset, or -1 for no LED; default -1 */
 	int led_active_low;      /**< 1: lit when the line is low (LED to 3.3 V); default 0 */
-	int poll_ms;             /**< sampling period on chips without edge events, 1 .. 100 ms;
-	                              default 10 */
+	int poll_ms;             /**< sampling period on chips without edge events, 1 ..
+	                              CATACAL_GPIO_MAX_POLL_MS (100) ms; default 10 */
 	struct catacal_button_options button; /**< debouncing and long press (defaults) */
 	const char *consumer;    /**< name the kernel shows as the lines' user; default
 	                              "catacal" */

@@ -96,6 +96,13 @@ struct catacal_grab_options {
 	double timeout_s; /**< longest wait for one frame, s, (0, 3600]; default 2 */
 };
 
+/** The ranges of catacal_grab_options that catacal_grab_options_check() enforces (also
+ *  the daemon's configuration's: one place for both). */
+#define CATACAL_GRAB_MIN_BUFFERS 2
+#define CATACAL_GRAB_MAX_BUFFERS 32
+#define CATACAL_GRAB_MAX_SKIP 10000
+#define CATACAL_GRAB_MAX_TIMEOUT_S 3600.0
+
 /** Fill @p o with the defaults listed in the struct. */
 CATACAL_API void catacal_grab_options_default(struct catacal_grab_options *o);
 

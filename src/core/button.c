@@ -21,10 +21,10 @@ int catacal_button_options_check(const struct catacal_button_options *o)
 {
 	if (!o)
 		return CATACAL_E_INVAL;
-	if (o->debounce_ms < 1 || o->debounce_ms > 1000)
+	if (o->debounce_ms < 1 || o->debounce_ms > CATACAL_BUTTON_MAX_DEBOUNCE_MS)
 		return CATACAL_E_GPIO_OPTIONS;
-	if (o->long_press_ms != 0 &&
-	    (o->long_press_ms <= o->debounce_ms || o->long_press_ms > 60000))
+	if (o->long_press_ms != 0 && (o->long_press_ms <= o->debounce_ms ||
+	                              o->long_press_ms > CATACAL_BUTTON_MAX_LONG_PRESS_MS))
 		return CATACAL_E_GPIO_OPTIONS;
 	return CATACAL_OK;
 }

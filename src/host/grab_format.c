@@ -90,16 +90,18 @@ int catacal_grab_options_check(const struct catacal_grab_options *o, struct cata
 	if (!catacal_grab_format_name(o->format))
 		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: unknown format %d",
 		                        (int)o->format);
-	if (o->buffers < 2 || o->buffers > MAX_BUFFERS)
+	if (o->buffers < CATACAL_GRAB_MIN_BUFFERS || o->buffers > CATACAL_GRAB_MAX_BUFFERS)
 		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: buffers = %d: must be "
-		                        "2 .. %d", o->buffers, MAX_BUFFERS);
-	if (o->skip < 0 || o->skip > 10000)
+		                        "%d .. %d", o->buffers, CATACAL_GRAB_MIN_BUFFERS,
+		                        CATACAL_GRAB_MAX_BUFFERS);
+	if (o->skip < 0 || o->skip > CATACAL_GRAB_MAX_SKIP)
 		return catacal__diag_set(diag, CATACAL_E_INVAL,
-		                        "grab options: skip = %d: must be 0 .. 10000", o->skip);
-	if (!(o->timeout_s > 0.0 && o->timeout_s <= 3600.0))
+		                        "grab options: skip = %d: must be 0 .. %d", o->skip,
+		                        CATACAL_GRAB_MAX_SKIP);
+	if (!(o->timeout_s > 0.0 && o->timeout_s <= CATACAL_GRAB_MAX_TIMEOUT_S))
 		return catacal__diag_set(diag, CATACAL_E_INVAL,
-		                        "grab options: timeout = %g s: must be in (0, 3600]",
-		                        o->timeout_s);
+		                        "grab options: timeout = %g s: must be in (0, %g]",
+		                        o->timeout_s, CATACAL_GRAB_MAX_TIMEOUT_S);
 	return CATACAL_OK;
 }
 

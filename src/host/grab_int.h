@@ -33,7 +33,7 @@
 #include "imageio_int.h"
 
 #define MAX_FORMATS 64      /* formats looked at when choosing one */
-#define MAX_BUFFERS 32      /* CATACAL_GRAB_OPTIONS buffers upper limit */
+#define MAX_BUFFERS CATACAL_GRAB_MAX_BUFFERS /* catacal_grab_options.buffers upper limit */
 #define MAX_CONTROLS 1024   /* controls looked at by index (VIDIOC_QUERYCTRL NEXT_CTRL) */
 #define MAX_MENU_ITEMS 256  /* menu items looked at when matching a name */
 
