@@ -134,37 +134,80 @@ static int parse_orientation(const char *s)
 	tool_die("--orientation: '%s' is not auto, portrait or landscape", s);
 }
 
+static const struct option opts[] = {
+	{"svg", required_argument, NULL, OPT_SVG},
+	{"ps", required_argument, NULL, OPT_PS},
+	{"pdf", required_argument, NULL, OPT_PDF},
+	{"save-pattern", required_argument, NULL, OPT_SAVE},
+	{"page", required_argument, NULL, 'P'},
+	{"orientation", required_argument, NULL, OPT_ORIENTATION},
+	{"output", required_argument, NULL, 'o'},
+	{"pattern", required_argument, NULL, 'p'},
+	{"tab", required_argument, NULL, OPT_TAB},
+	{"page-margin", required_argument, NULL, OPT_PAGE_MARGIN},
+	{"diameter", required_argument, NULL, 'd'},
+	{"vertical", required_argument, NULL, OPT_VERTICAL},
+	{"horizontal", required_argument, NULL, OPT_HORIZONTAL},
+	{"spacing", required_argument, NULL, OPT_SPACING},
+	{"line-width", required_argument, NULL, OPT_WIDTH},
+	{"margin", required_argument, NULL, OPT_MARGIN},
+	{"top-z", required_argument, NULL, OPT_TOP},
+	{"heading-mark", no_argument, NULL, OPT_HEADING},
+	{"quiet", no_argument, NULL, 'q'},
+	{"help", no_argument, NULL, 'h'},
+	{"version", no_argument, NULL, 'V'},
+	{NULL, 0, NULL, 0},
+};
+
+/* The pattern's options (overrides of the pattern file's values); 0 if @p c is not one. */
+static int parse_pattern_option(int c, const char *arg, struct config *cfg)
+{
+	switch (c) {
+	case 'd':
+		cfg->set.diameter_mm = tool_parse_double("--diameter", arg);
+		cfg->given |= G_DIAMETER;
+		break;
+	case OPT_VERTICAL:
+		cfg->set.vertical_lines =
+			tool_parse_int("--vertical", arg, 3, CATACAL_PATTERN_MAX_VLINES);
+		cfg->given |= G_VLINES;
+		break;
+	case OPT_HORIZONTAL:
+		cfg->set.horizontal_lines =
+			tool_parse_int("--horizontal", arg, 1, CATACAL_PATTERN_MAX_HLINES);
+		cfg->given |= G_HLINES;
+		break;
+	case OPT_SPACING:
+		cfg->set.spacing_mm = tool_parse_double("--spacing", arg);
+		cfg->given |= G_SPACING;
+		break;
+	case OPT_WIDTH:
+		cfg->set.line_width_mm = tool_parse_double("--line-width", arg);
+		cfg->given |= G_WIDTH;
+		break;
+	case OPT_MARGIN:
+		cfg->set.margin_mm = tool_parse_double("--margin", arg);
+		cfg->given |= G_MARGIN;
+		break;
+	case OPT_TOP:
+		cfg->set.top_z_mm = tool_parse_double("--top-z", arg);
+		cfg->given |= G_TOP;
+		break;
+	case OPT_HEADING: cfg->given |= G_HEADING; break;
+	default: return 0;
+	}
+	return 1;
+}
+
 static void parse_config(int argc, char **argv, struct config *cfg)
 {
-	static const struct option opts[] = {
-		{"svg", required_argument, NULL, OPT_SVG},
-		{"ps", required_argument, NULL, OPT_PS},
-		{"pdf", required_argument, NULL, OPT_PDF},
-		{"save-pattern", required_argument, NULL, OPT_SAVE},
-		{"page", required_argument, NULL, 'P'},
-		{"orientation", required_argument, NULL, OPT_ORIENTATION},
-		{"output", required_argument, NULL, 'o'},
-		{"pattern", required_argument, NULL, 'p'},
-		{"tab", required_argument, NULL, OPT_TAB},
-		{"page-margin", required_argument, NULL, OPT_PAGE_MARGIN},
-		{"diameter", required_argument, NULL, 'd'},
-		{"vertical", required_argument, NULL, OPT_VERTICAL},
-		{"horizontal", required_argument, NULL, OPT_HORIZONTAL},
-		{"spacing", required_argument, NULL, OPT_SPACING},
-		{"line-width", required_argument, NULL, OPT_WIDTH},
-		{"margin", required_argument, NULL, OPT_MARGIN},
-		{"top-z", required_argument, NULL, OPT_TOP},
-		{"heading-mark", no_argument, NULL, OPT_HEADING},
-		{"quiet", no_argument, NULL, 'q'},
-		{"help", no_argument, NULL, 'h'},
-		{"version", no_argument, NULL, 'V'},
-		{NULL, 0, NULL, 0},
-	};
 	int c;
 
 	memset(cfg, 0, sizeof *cfg);
 	catacal_print_options_default(&cfg->print);
 	while ((c = getopt_long(argc, argv, "P:o:p:d:qhV", opts, NULL)) != -1) {
+		if (parse_pattern_option(c, optarg, cfg))
+			continue;
 		switch (c) {
 		case OPT_SVG: cfg->out[CATACAL_PRINT_SVG] = optarg; break;
 		case OPT_PS: cfg->out[CATACAL_PRINT_PS] = optarg; break;
@@ -185,37 +228,6 @@ static void parse_config(int argc, char **argv, struct config *cfg)
 		case OPT_PAGE_MARGIN:
 			cfg->print.page_margin_mm = tool_parse_double("--page-margin", optarg);
 			break;
-		case 'd':
-			cfg->set.diameter_mm = tool_parse_double("--diameter", optarg);
-			cfg->given |= G_DIAMETER;
-			break;
-		case OPT_VERTICAL:
-			cfg->set.vertical_lines =
-				tool_parse_int("--vertical", optarg, 3, CATACAL_PATTERN_MAX_VLINES);
-			cfg->given |= G_VLINES;
-			break;
-		case OPT_HORIZONTAL:
-			cfg->set.horizontal_lines =
-				tool_parse_int("--horizontal", optarg, 1, CATACAL_PATTERN_MAX_HLINES);
-			cfg->given |= G_HLINES;
-			break;
-		case OPT_SPACING:
-			cfg->set.spacing_mm = tool_parse_double("--spacing", optarg);
-			cfg->given |= G_SPACING;
-			break;
-		case OPT_WIDTH:
-			cfg->set.line_width_mm = tool_parse_double("--line-width", optarg);
-			cfg->given |= G_WIDTH;
-			break;
-		case OPT_MARGIN:
-			cfg->set.margin_mm = tool_parse_double("--margin", optarg);
-			cfg->given |= G_MARGIN;
-			break;
-		case OPT_TOP:
-			cfg->set.top_z_mm = tool_parse_double("--top-z", optarg);
-			cfg->given |= G_TOP;
-			break;
-		case OPT_HEADING: cfg->given |= G_HEADING; break;
 		case 'q': cfg->quiet = 1; break;
 		case 'h': usage(); exit(EXIT_SUCCESS);
 		case 'V': tool_version();
