@@ -78,7 +78,7 @@ CHECK_LIBS   := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -
 DEPS_PKGS := build-essential pkg-config libnlopt-dev libgpiod-dev libv4l-dev libpng-dev \
              libjpeg-dev help2man
 TEST_DEPS_PKGS := check gpiod v4l-utils ghostscript python3 python3-numpy python3-opencv \
-             python3-yaml libopencv-dev valgrind abigail-tools man-db \
+             python3-yaml libopencv-dev valgrind abigail-tools man-db clang-format \
              qemu-system-x86 linux-image-amd64 busybox-static cpio kmod \
              linux-source-6.1 linux-headers-amd64 xz-utils e2fsprogs debian-archive-keyring \
              gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
@@ -404,6 +404,18 @@ bench: all $(BENCHES)
 # SWEEP_N scenes with every factor, SWEEP_M per factor alone
 sweep: all $(BUILD)/bench/bench_sweep
 	$(BUILD)/bench/bench_sweep $${SWEEP_N:-1000} $${SWEEP_M:-100}
+
+# ---- formatting against .clang-format (tests/format.sh, clang-format 14) ---------------------
+# make format-check fails where clang-format would change a line (FORMAT_FILES: the tracked C
+# sources and headers by default); make format-count says how many; make format applies it.
+.PHONY: format-check format-count format
+FORMAT_FILES ?=
+format-check:
+	tests/format.sh check $(FORMAT_FILES)
+format-count:
+	tests/format.sh count $(FORMAT_FILES)
+format:
+	tests/format.sh apply $(FORMAT_FILES)
 
 # ---- the ABI against the committed baseline (tests/abi/abi.sh, Debian's abigail-tools) -----
 
