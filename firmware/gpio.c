@@ -296,7 +296,7 @@ int catacal_gpio_open_io(const struct catacal_gpio_options *o, const struct cata
 	    (has_button && !io->read_button) || (has_led && !io->write_led) || !io->sleep_ms)
 		return catacal_diag_set(diag, CATACAL_E_INVAL, "gpio: incomplete line operations");
 	rc = catacal_button_options_check(&o->button);
-	if (rc == CATACAL_OK && (o->poll_ms < 1 || o->poll_ms > 100))
+	if (rc == CATACAL_OK && (o->poll_ms < 1 || o->poll_ms > CATACAL_GPIO_MAX_POLL_MS))
 		rc = CATACAL_E_GPIO_OPTIONS;
 	if (rc)
 		return catacal_diag_set(diag, rc, "gpio: bad button options or poll_ms");
