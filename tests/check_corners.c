@@ -537,6 +537,26 @@ START_TEST(t_corners_tool)
 	            BUILD_DIR, b, out);
 	ck_assert_msg(rc == 4, "exit %d: %s", rc, text);
 	free(text);
+	/* JSON: one document on stdout, no text; not found: ok false, status 4, each image */
+	rc = tu_run(&text, "{ '%s'/bin/catacal-corners --board 6x7 --square 30 -j - '%s' '%s' "
+	            "2>/dev/null; }", BUILD_DIR, a, b);
+	ck_assert_msg(rc == 0 && text[0] == '{' && strstr(text, "\"catacal_corners\": 1,") &&
+	                      strstr(text, "\"ok\": true") && strstr(text, "\"found\": 1,") &&
+	                      strstr(text, "\"found\": false, \"code\": -281") &&
+	                      strcmp(text + strlen(text) - 2, "}\n") == 0,
+	              "exit %d: %s", rc, text);
+	free(text);
+	rc = tu_run(&text, "{ '%s'/bin/catacal-corners --board 6x7 --square 30 -j - '%s' "
+	            "2>/dev/null; }", BUILD_DIR, b);
+	ck_assert_msg(rc == 4 && strstr(text, "\"ok\": false") && strstr(text, "\"exit_status\": 4"),
+	              "exit %d: %s", rc, text);
+	free(text);
+	rc = tu_run(&text, "{ '%s'/bin/catacal-corners --board 6x7 --square 30 -j - '%s' "
+	            "2>/dev/null; }", BUILD_DIR, tu_tmp("absent.png"));
+	ck_assert_msg(rc == 3 && strstr(text, "\"ok\": false") && strstr(text, "\"exit_status\": 3") &&
+	                      strstr(text, "\"stage\": \"input\""),
+	              "exit %d: %s", rc, text);
+	free(text);
 	/* usage and input errors */
 	rc = tu_run(&text, "'%s'/bin/catacal-corners --square 30 '%s'", BUILD_DIR, a);
 	ck_assert_msg(rc == 2 && strstr(text, "--board and --square are required"), "%d %s", rc, text);
@@ -569,7 +589,7 @@ START_TEST(t_corners_render_board)
 	struct catacal_image img;
 	struct catacal_model m;
 	struct catacal_diag d;
-	double worst = 0;
+	double worst = 0, z2 = 0.0;
 	int k, rc;
 
 	catacal_model_default(&m);
@@ -600,7 +620,7 @@ START_TEST(t_corners_render_board)
 	ck_assert_msg(rc == CATACAL_OK, "%s", d.msg);
 	ck_assert_int_eq(view.n, 42);
 	for (k = 0; k < view.n; k++) {
-		double best = 1e30;
+		double best = 1e30, s = view.corners[k].sigma;
 		int t;
 
 		for (t = 0; t < truth.n; t++) {
@@ -610,8 +630,16 @@ START_TEST(t_corners_render_board)
 			best = e < best ? e : best;
 		}
 		worst = best > worst ? best : worst;
+		ck_assert(s > 0.0);
+		z2 += best * best / (2.0 * s * s);
 	}
 	ck_assert_msg(worst < 0.3, "worst corner %.3f px from the truth", worst);
+	/* the sigma is a standard deviation in the mean over many poses (calibrated on other
+	 * renders, docs/RESULTS.md: 0.8 - 1.1); one board's 42 corners scatter about that
+	 * (this pose: 0.44), so only a sigma off by more than about 2x fails here */
+	z2 /= view.n;
+	fprintf(stderr, "render board: mean (error / sigma)^2 per coordinate %.3f\n", z2);
+	ck_assert_msg(z2 > 0.2 && z2 < 2.5, "mean (error / sigma)^2 %.3f", z2);
 	free(view.corners);
 	free(truth.corners);
 	catacal_image_free(&img);
