@@ -399,9 +399,12 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		robotd_log(
 		    o->log, ROBOTD_INFO,
 		    "calibration: cross-validation (fit %d, test %d, %d times): mean test error "
-		    "%.4f px, largest %.4f px",
+		    "%.4f px, largest %.4f px%s",
 		    ch->xv.fit_points, ch->xv.test_points, ch->xv.repetitions, ch->xv.mean_test_px,
-		    ch->xv.max_test_px);
+		    ch->xv.max_test_px,
+		    params.x.has_quasi ? " (of the single-viewpoint model, not the quasi-central "
+					 "one kept)"
+				       : "");
 
 	/* Stage 4: good enough? */
 	if (ch->n < c->min_points)
@@ -422,6 +425,13 @@ int robotd_calibrate(const struct robotd_config *c, const struct robotd_job_opti
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
 		     "max_crossval_px = %g is set but there is no cross-validation (%s)",
 		     c->max_crossval_px, ch->xval_note[0] ? ch->xval_note : "crossval = N,0");
+	else if (c->max_crossval_px > 0 && params.x.has_quasi)
+		/* the chain cross-validates the single-viewpoint model only: no figure to judge */
+		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
+		     "max_crossval_px = %g is set, but the cross-validation is of the "
+		     "single-viewpoint model and the calibration kept is the quasi-central one "
+		     "(mirror_c_mm): set max_crossval_px = 0 to calibrate a tilted mirror",
+		     c->max_crossval_px);
 	else if (c->max_crossval_px > 0 && ch->xv.mean_test_px > c->max_crossval_px)
 		fail(out, ROBOTD_STAGE_ACCEPT, CATACAL_E_RANGE, hint_accept,
 		     "cross-validation test error %.4f px is above max_crossval_px = %g",

@@ -253,6 +253,30 @@ START_TEST(t_daemon_tilted)
 	        "pano %.4f, floor %.4f px (aligned camera: %.4f, %.4f px)\n", tilt,
 	        atan2(-q.tilt[0], q.tilt[1]) / DEG, wq[0], wq[1], wa[0], wa[1]);
 	ck_assert_msg(fabs(tilt - 0.1) < 0.01, "tilt %.4f deg", tilt);
+	/* catacal-calib writes the same calibration from the same image, byte for byte */
+	{
+		const char *cp = tu_tmp("calib.params");
+		char *x, *y;
+		size_t nx, ny;
+
+		rc = tu_run(&out, "%s/bin/catacal-calib --pattern %s/data/paper.pattern --mirror-tilt 30 "
+		            "-q -o %s %s", BUILD_DIR, TOP, cp, img);
+		ck_assert_msg(rc == 0, "catacal-calib exit %d: %s", rc, out);
+		free(out);
+		snprintf(path, sizeof path, "%s/current/camera.params", dq);
+		x = tu_read_file(cp, &nx);
+		y = tu_read_file(path, &ny);
+		ck_assert(x && y && nx == ny && memcmp(x, y, nx) == 0);
+		free(x);
+		free(y);
+	}
+	/* a cross-validation threshold cannot judge the quasi-central model: said, not ignored */
+	rc = tu_run(&out, "%s --once --no-gpio -c %s", robotd,
+	            daemon_conf("x.conf", img, tu_tmp("inst-x"),
+	                        "mirror_c_mm = 30\nmax_crossval_px = 0.5\n"));
+	ck_assert_msg(rc == 1 && strstr(out, "the cross-validation is of the single-viewpoint model"),
+	              "exit %d: %s", rc, out);
+	free(out);
 	ck_assert_msg(wq[1] <= 0.05, "floor table %.4f px from the traced truth", wq[1]);
 	ck_assert_msg(wq[0] <= 1.5 * wa[0] && wq[1] <= 1.5 * wa[1],
 	              "tilted set %.4f / %.4f px, aligned %.4f / %.4f px", wq[0], wq[1], wa[0],
