@@ -802,6 +802,31 @@ static void quasi_fit(struct catacal_chain *c, const struct catacal_chain_option
 	catacal_quasi_from_model(&c->quasi, &c->model, o->mirror_c_mm);
 	c->quasi_rc = catacal_quasi_fit_sources(c->pts, c->n, &qo, sources > 0 ? sources : 0,
 						&c->quasi, &c->qrep);
+	/* the pattern's tilts the selection added (not asked for) stand in for the mirror's
+	   tilt: with the extension kept, they stay only if the nested F-test still needs them
+	   (both free are nearly degenerate, issue 11) */
+	if (c->quasi_rc == CATACAL_OK && c->qrep.keep && qo.fit_pattern_tilt && !o->fit_tilt) {
+		struct catacal_quasi q1;
+		struct catacal_quasi_fit_report r1;
+		int n2 = 2 * c->n, p2 = c->qrep.nfree, nu = (sources > 0 && sources < n2 ? sources
+		                                                                      : n2) - p2;
+		double s1, s2, f;
+
+		catacal_quasi_from_model(&q1, &c->model, o->mirror_c_mm);
+		q1.m.tilt_x = q1.m.tilt_y = 0.0;
+		qo.fit_pattern_tilt = 0;
+		if (nu > 0 && n2 > p2 &&
+		    catacal_quasi_fit_sources(c->pts, c->n, &qo, sources > 0 ? sources : 0, &q1,
+					      &r1) == CATACAL_OK && r1.keep) {
+			s1 = r1.rms_px * r1.rms_px * n2;
+			s2 = c->qrep.rms_px * c->qrep.rms_px * n2;
+			f = s2 > 0.0 ? 0.5 * (s1 - s2) / (s2 / (n2 - p2)) * nu / (n2 - p2) : 1e300;
+			if (catacal_chain_f_sf(f, 2, nu) >= CATACAL_CHAIN_SELECT_LEVEL) {
+				c->quasi = q1;
+				c->qrep = r1;
+			}
+		}
+	}
 }
 
 /* The variance of a mean of AR(1) samples against independent ones, rho in 0 .. 0.9. */
