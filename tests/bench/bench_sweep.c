@@ -287,6 +287,9 @@ struct outcome {
 	double seam_mm;   /* the seam's gap (> 0) or overlap */
 	int lens_msg;     /* refused with the strong-lens message */
 	int seam_kept;    /* the chain modelled a seam */
+	int within_det;   /* of the 6 parameters, those within 2 sd_det of the truth (-1: none) */
+	double zdet_fit;  /* zdet with sd_det widened by the fit test's ratio when above 1 (the
+	                     residual's errors beyond the predicted noise) */
 };
 
 /* --heading: the pattern has a heading mark, so the labels must agree with no shift;
@@ -562,12 +565,14 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 		struct catacal_ray_error re;
 
 		oc->zmax = oc->zdet = 0.0;
+		oc->within_det = ch->has_cov_det ? 0 : -1;
 		for (k = 0; k < 6; k++) {
 			oc->err[k] = err[k];
 			oc->sd_iid[k] = ch->cr.refined ? sd[idx[k]] * scale : NAN;
 			oc->sd_det[k] = ch->has_cov_det ? ch->sd_det[idx[k]] : NAN;
 			oc->zdet = fmax(oc->zdet, ch->has_cov_det && oc->sd_det[k] > 0
 			                              ? fabs(err[k]) / oc->sd_det[k] : NAN);
+			oc->within_det += ch->has_cov_det && fabs(err[k]) <= 2.0 * oc->sd_det[k];
 			oc->z[k] = ch->cr.refined && sd[idx[k]] > 0 ? fabs(err[k]) / (sd[idx[k]] * scale)
 			                                            : NAN;
 			oc->zmax = fmax(oc->zmax, oc->z[k]);
@@ -583,6 +588,7 @@ static int run_scene(const struct catacal_pattern *pat0, uint64_t seed, int inde
 	/* the acceptance catacal-calib and the daemon apply (plausible, and the fit test) */
 	rc = catacal_chain_accept(ch, &co, img.width, img.height, pat);
 	oc->accepted = rc == CATACAL_OK;
+	oc->zdet_fit = ch->fit.tested && ch->fit.ratio > 1.0 ? oc->zdet / ch->fit.ratio : oc->zdet;
 	oc->lens_msg = rc && ch->lens_suspected;
 	oc->seam_kept = ch->seam_kept;
 	if (rc)
@@ -606,7 +612,7 @@ static void row(const char *name, const struct outcome *oc, int n)
 	double acc_real = 0.0, acc_real_max = 0.0;
 	double *z = malloc(sizeof *z * (size_t)(n > 0 ? n : 1));
 	double *zd = malloc(sizeof *zd * (size_t)(n > 0 ? n : 1));
-	int nz = 0, nzd = 0, nright_pts = 0;
+	int nz = 0, nzd = 0, nright_pts = 0, par_in = 0, par_n = 0, nzf = 0, within2f = 0;
 
 	for (k = 0; k < n; k++) {
 		const struct outcome *o = &oc[k];
@@ -629,11 +635,19 @@ static void row(const char *name, const struct outcome *oc, int n)
 		wrong_caught += o->wrong > 0 && o->accepted == 0;
 		within2 += o->zmax <= 2.0;
 		z[nz++] = o->zmax;
+		if (!isnan(o->zdet_fit)) {
+			nzf++;
+			within2f += o->zdet_fit <= 2.0;
+		}
 		if (!isnan(o->zdet)) {
 			within2d += o->zdet <= 2.0;
 			zd[nzd++] = o->zdet;
 		}
 		seams += o->seam_kept;
+		if (o->within_det >= 0) {
+			par_in += o->within_det;
+			par_n += 6;
+		}
 		if (o->accepted == 1) {
 			acc_real += o->real_mean;
 			acc_real_max = fmax(acc_real_max, o->real_max);
@@ -643,10 +657,11 @@ static void row(const char *name, const struct outcome *oc, int n)
 		real_sum += o->real_mean;
 		real_max = fmax(real_max, o->real_max);
 	}
-	printf("%-13s %5d %6.1f%% %6d %4d %6.1f%% %8.4f %6.1f%% %7.2f %6.1f%% %7.2f %7.3f %7.3f "
-	       "%7.3f %7.3f %6.1f%% %7.3f %7.3f %3d/%-3d %4d %6.2f\n",
+	printf("%-13s %5d %6.1f%% %6d %4d %6.1f%% %8.4f %6.1f%% %6.1f%% %6.1f%% %7.2f %6.1f%% %7.2f %7.3f "
+	       "%7.3f %7.3f %7.3f %6.1f%% %7.3f %7.3f %3d/%-3d %4d %6.2f\n",
 	       name, n, n ? 100.0 * ok / n : 0.0, wrong, wrong_scenes, vis ? 100.0 * right / vis : 0.0,
 	       nright_pts ? sqrt(sse / nright_pts) : 0.0, nzd ? 100.0 * within2d / nzd : 0.0,
+	       par_n ? 100.0 * par_in / par_n : 0.0, nzf ? 100.0 * within2f / nzf : 0.0,
 	       nzd ? bench_median(zd, nzd) : 0.0, cal ? 100.0 * within2 / cal : 0.0,
 	       nz ? bench_median(z, nz) : 0.0, cal ? ray_sum / cal : 0.0, ray_max,
 	       cal ? real_sum / cal : 0.0, real_max, cal ? 100.0 * acc / cal : 0.0,
@@ -707,7 +722,9 @@ static void legend(void)
 	       "point is right when its labelled truth crossing is its nearest or within 1 px); "
 	       "recall of the crossings with margin >= 1.5 px; rms against the real crossings; "
 	       "cal<=2sd = calibrations with every error of u0, v0, k, alpha, dz, psi within 2 sd "
-	       "of the chain's covariance at the detector's correlated noise (cov_det), med z = "
+	       "of the chain's covariance at the detector's correlated noise (cov_det), par<=2sd = "
+	       "the share of those 6 errors within 2 sd (95.4 %% if the sd is honest), fit<=2sd = "
+	       "cal<=2sd with the sd widened by the fit test's ratio when it is above 1, med z = "
 	       "median of the largest |error| / sd; iid = the same with the solver's "
 	       "independent-noise covariance rescaled to the RMS against the truth; ray = "
 	       "catacal_ray_error against the truth's model, real = against the render's real rays "
@@ -719,9 +736,9 @@ static void legend(void)
 
 static void header(void)
 {
-	printf("%-13s %5s %7s %6s %4s %7s %8s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s %4s "
-	       "%6s\n", "factor", "N", "detect", "wrong", "(sc)", "recall", "rms px", "cal<=2sd",
-	       "med z", "iid<=2sd", "iid z", "ray deg", "ray max", "real", "real max", "accept",
+	printf("%-13s %5s %7s %6s %4s %7s %8s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s %7s "
+	       "%7s %4s %6s\n", "factor", "N", "detect", "wrong", "(sc)", "recall", "rms px", "cal<=2sd",
+	       "par<=2sd", "fit<=2sd", "med z", "iid<=2sd", "iid z", "ray deg", "ray max", "real", "real max", "accept",
 	       "acc real", "acc max", "caught", "seam", "s/scene");
 }
 
@@ -750,11 +767,11 @@ static void raw_write(int group, int index, const struct outcome *o)
 		if (msg[i] == '\n' || msg[i] == '\t')
 			msg[i] = ' ';
 	printf("R %d %d %d %d %d %d %d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %d "
-	       "%.17g %.17g %.17g %d %.17g %d\t%s\n",
+	       "%.17g %.17g %.17g %d %.17g %d %d %.17g\t%s\n",
 	       group, index, o->drawn, o->stage, o->rc, o->visible, o->found, o->right, o->wrong,
 	       o->sse, o->zmax, o->ray_mean, o->ray_max, o->real_mean, o->real_max, o->sigma,
 	       o->seconds, o->accepted, o->k1, o->aspect, o->seam_mm, o->lens_msg, o->zdet,
-	       o->seam_kept, msg);
+	       o->seam_kept, o->within_det, o->zdet_fit, msg);
 }
 
 static int raw_read(const char *line, int *group, int *index, struct outcome *o)
@@ -768,13 +785,15 @@ static int raw_read(const char *line, int *group, int *index, struct outcome *o)
 	o->aspect = NAN;
 	o->seam_mm = NAN;
 	o->zdet = NAN;
+	o->within_det = -1;
+	o->zdet_fit = NAN;
 	if (!tab || sscanf(line, "R %d %d %d %d %d %d %d %d %d %lf %lf %lf %lf %lf %lf %lf %lf %d "
-	                   "%lf %lf %lf %d %lf %d",
+	                   "%lf %lf %lf %d %lf %d %d %lf",
 	                   group, index, &o->drawn, &o->stage, &o->rc, &o->visible, &o->found,
 	                   &o->right, &o->wrong, &o->sse, &o->zmax, &o->ray_mean, &o->ray_max,
 	                   &o->real_mean, &o->real_max, &o->sigma, &o->seconds, &o->accepted,
 	                   &o->k1, &o->aspect, &o->seam_mm, &o->lens_msg, &o->zdet,
-	                   &o->seam_kept) < 17)
+	                   &o->seam_kept, &o->within_det, &o->zdet_fit) < 17)
 		return -1;
 	len = strcspn(tab + 1, "\n");
 	if (len >= sizeof o->msg)
