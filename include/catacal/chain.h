@@ -241,6 +241,11 @@ struct catacal_chain {
 	double seam_f;      /**< the F statistic of the nested fits (1, nu degrees of freedom,
 	                         nu counting the detector's independent errors as sel_f) */
 	double seam_p;      /**< its p-value times N (the seam's place was chosen among N) */
+	/* appended after 0.3.0: each detected point's own noise (catacal_detect_refine()) */
+	double *point_cov; /**< 3 per point: var_u, cov_uv, var_v, px^2 (owned); NULL for given
+	                        points or when the refinement gave none (the fit test then uses
+	                        the global fits' noise, catacal_validate_detect_noise()) */
+	int *point_how;    /**< per point: CATACAL_DETECT_REFINED_LINE | _CIRCLE (owned) */
 };
 
 /**
