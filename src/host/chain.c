@@ -858,14 +858,18 @@ static int fits_of(const struct catacal_detect_result *det, const struct catacal
  * squares' at its own unbiased residual variance, times the AR(1) factor of its residuals'
  * lag-1 correlation; the point moves so that it stays on both perturbed curves. With
  * W_f = sum over f's points of J_i^T D_i (D_i: d(point) / d(f's errors)), the covariance
- * is sum_f A^-1 W_f C_f W_f^T A^-1. Nothing when the points were not detected.
+ * is sum_f A^-1 W_f C_f W_f^T A^-1. A crossing the detector measured again on its own
+ * pixels (c->point_how, catacal_detect_refine()) has, for that curve, its own error
+ * instead (its variance along the curve's normal from c->point_cov), independent of the
+ * other points: A^-1 (sum_i J_i^T d_i s_i d_i^T J_i) A^-1 more. Nothing when the points
+ * were not detected.
  */
 static void det_covariance(struct catacal_chain *c)
 {
 	enum { NE = CATACAL_NPARAMS_EXT };
 	const struct catacal_detect_result *det = c->det;
 	int idx[NE], nf = 0, i, j, k, a, b, f;
-	double A[NE * NE], *W = NULL, cov[NE * NE];
+	double A[NE * NE], B[NE * NE], *W = NULL, cov[NE * NE];
 	int nl = det->nlines < CATACAL_DETECT_MAX_LINES ? det->nlines : CATACAL_DETECT_MAX_LINES;
 	int ncir = det->ncircles < CATACAL_DETECT_MAX_CIRCLES ? det->ncircles
 							      : CATACAL_DETECT_MAX_CIRCLES;
@@ -888,13 +892,14 @@ static void det_covariance(struct catacal_chain *c)
 	if (!W)
 		return;
 	memset(A, 0, sizeof A);
+	memset(B, 0, sizeof B);
 	for (i = 0; i < c->n; i++) {
 		const struct catacal_point *p = &c->pts[i];
 		const struct catacal_detect_line *l;
 		const struct catacal_detect_ellipse *e;
 		double px[2], jp[2 * NE], jr[2][NE], nl_[2], ne[2], ur[2], x, y, r, g, det2;
-		double binv[2][2], h[5], t;
-		int li, ci;
+		double binv[2][2], h[5], t, s_line = 0.0, s_circ = 0.0, vl[NE], vn[NE];
+		int li, ci, how;
 
 		if (fits_of(det, p, &li, &ci) ||
 		    catacal_pattern_project_jacobian(&c->model, &c->wall, p->pw, px, jp, NULL))
@@ -935,21 +940,55 @@ static void det_covariance(struct catacal_chain *c)
 		    c->line_moment[li][1];
 		harmonics(atan2(y, x), h);
 		g = ne[0] * ur[0] + ne[1] * ur[1]; /* a radial move's normal part */
+		/* a crossing measured on its own pixels (catacal_detect_refine()): that curve's
+		   offset is the point's own error, of its own variance along the curve's normal */
+		how = c->point_cov && c->point_how ? c->point_how[i] : 0;
+		if (how) {
+			const double *cv = c->point_cov + 3 * i;
+
+			s_line = nl_[0] * nl_[0] * cv[0] + 2.0 * nl_[0] * nl_[1] * cv[1] +
+				 nl_[1] * nl_[1] * cv[2];
+			s_circ = ne[0] * ne[0] * cv[0] + 2.0 * ne[0] * ne[1] * cv[1] +
+				 ne[1] * ne[1] * cv[2];
+		}
 		for (k = 0; k < nf; k++) {
 			/* J_i^T column of each curve's unit displacement */
 			double jl = jr[0][k] * binv[0][0] + jr[1][k] * binv[1][0];
-			double je = (jr[0][k] * binv[0][1] + jr[1][k] * binv[1][1]) * g;
+			double jn = jr[0][k] * binv[0][1] + jr[1][k] * binv[1][1], je = jn * g;
 			double *wl = W + (size_t)li * 2 * nf, *we = W + ((size_t)nl * 2 + ci * 5) * nf;
 
-			wl[k] += jl;
-			wl[nf + k] += jl * t;
-			for (f = 0; f < 5; f++)
-				we[f * nf + k] += je * h[f];
+			vl[k] = jl;
+			vn[k] = jn;
+			if (!(how & CATACAL_DETECT_REFINED_LINE)) {
+				wl[k] += jl;
+				wl[nf + k] += jl * t;
+			}
+			if (!(how & CATACAL_DETECT_REFINED_CIRCLE))
+				for (f = 0; f < 5; f++)
+					we[f * nf + k] += je * h[f];
 		}
+		for (k = 0; k < nf; k++)
+			for (j = 0; j < nf; j++) {
+				if (how & CATACAL_DETECT_REFINED_LINE)
+					B[k * nf + j] += vl[k] * vl[j] * s_line;
+				if (how & CATACAL_DETECT_REFINED_CIRCLE)
+					B[k * nf + j] += vn[k] * vn[j] * s_circ;
+			}
 	}
 	if (spd_inverse_scaled(A, nf))
 		goto out;
 	memset(cov, 0, sizeof cov);
+	/* the refined points' own errors: A^-1 B A^-1 */
+	for (k = 0; k < nf; k++)
+		for (j = 0; j < nf; j++) {
+			double acc = 0.0;
+			int u;
+
+			for (a = 0; a < nf; a++)
+				for (u = 0; u < nf; u++)
+					acc += A[k * nf + a] * B[a * nf + u] * A[u * nf + j];
+			cov[k * nf + j] = acc;
+		}
 	for (f = 0; f < nl + ncir; f++) {
 		int line = f < nl, m = line ? 2 : 5, ix = line ? f : f - nl;
 		double *w = line ? W + (size_t)ix * 2 * nf : W + ((size_t)nl * 2 + ix * 5) * nf;
