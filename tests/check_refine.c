@@ -14,6 +14,8 @@
 #include "testutil.h"
 
 #define DEG (3.14159265358979323846 / 180.0)
+/* the case's workspace, as catacal_detect_refine() takes it */
+#define WS rc.ws, rc.ws_bytes
 
 struct refine_case {
 	struct catacal_image img;
@@ -22,6 +24,8 @@ struct refine_case {
 	struct catacal_detect_result *r;
 	struct catacal_point pts[CATACAL_DETECT_MAX_POINTS];
 	struct catacal_point glob[CATACAL_DETECT_MAX_POINTS];
+	void *ws;
+	size_t ws_bytes;
 	int n;
 };
 
@@ -61,6 +65,9 @@ static void case_open(struct refine_case *c, const struct dscene *s)
 	ck_assert_msg(rc == CATACAL_OK, "detection: %s", catacal_strerror(rc));
 	c->n = c->r->npoints;
 	global_points(c->r, c->pts, c->n, c->glob);
+	c->ws_bytes = catacal_detect_workspace_bytes(c->img.width, c->img.height);
+	c->ws = malloc(c->ws_bytes);
+	ck_assert_ptr_nonnull(c->ws);
 }
 
 static void case_close(struct refine_case *c)
@@ -68,6 +75,7 @@ static void case_close(struct refine_case *c)
 	catacal_truth_free(&c->t);
 	catacal_image_free(&c->img);
 	free(c->r);
+	free(c->ws);
 }
 
 /* The truth point nearest (u, v) among those with a margin >= 1.5 px; NULL beyond 1 px. */
@@ -136,7 +144,7 @@ START_TEST(t_refine_bent_images)
 		}
 		case_open(&rc, &s);
 		memcpy(rc.pts, rc.glob, sizeof rc.pts[0] * (size_t)rc.n);
-		ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, rc.r, rc.pts, rc.n, cov,
+		ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, WS, rc.r, rc.pts, rc.n, cov,
 		                                       how),
 		                 CATACAL_OK);
 		before = rms_truth(&rc, rc.glob, &m0);
@@ -159,7 +167,7 @@ START_TEST(t_refine_bent_images)
 		ck_assert_int_ge(2 * both, rc.n);
 		/* again, from the refined points: the same (each starts from the global curves) */
 		memcpy(again, rc.pts, sizeof again[0] * (size_t)rc.n);
-		ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, rc.r, again, rc.n, NULL,
+		ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, WS, rc.r, again, rc.n, NULL,
 		                                       NULL),
 		                 CATACAL_OK);
 		for (k = 0; k < rc.n; k++)
@@ -193,7 +201,7 @@ START_TEST(t_refine_unseen_keeps_global)
 				rc.img.data[(size_t)y * (size_t)rc.img.stride + (size_t)x] =
 				    (uint8_t)rc.r->bright_level;
 	memcpy(rc.pts, rc.glob, sizeof rc.pts[0] * (size_t)rc.n);
-	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, rc.r, rc.pts, rc.n, NULL, how),
+	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, WS, rc.r, rc.pts, rc.n, NULL, how),
 	                 CATACAL_OK);
 	ck_assert_int_eq(how[k], 0);
 	ck_assert(rc.pts[k].px[0] == rc.glob[k].px[0] && rc.pts[k].px[1] == rc.glob[k].px[1]);
@@ -211,27 +219,30 @@ START_TEST(t_refine_args)
 	ck_assert_ptr_nonnull(bad);
 	dscene_default(&s);
 	case_open(&rc, &s);
-	ck_assert_int_eq(catacal_detect_refine(NULL, &rc.pat, NULL, rc.r, rc.pts, rc.n, NULL, NULL),
+	ck_assert_int_eq(catacal_detect_refine(NULL, &rc.pat, NULL, WS, rc.r, rc.pts, rc.n, NULL, NULL),
 	                 CATACAL_E_INVAL);
-	ck_assert_int_eq(catacal_detect_refine(&rc.img, NULL, NULL, rc.r, rc.pts, rc.n, NULL, NULL),
+	ck_assert_int_eq(catacal_detect_refine(&rc.img, NULL, NULL, WS, rc.r, rc.pts, rc.n, NULL, NULL),
 	                 CATACAL_E_INVAL);
-	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, NULL, rc.pts, rc.n, NULL, NULL),
+	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, WS, NULL, rc.pts, rc.n, NULL, NULL),
 	                 CATACAL_E_INVAL);
-	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, rc.r, NULL, 3, NULL, NULL),
+	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, WS, rc.r, NULL, 3, NULL, NULL),
 	                 CATACAL_E_INVAL);
-	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, rc.r, rc.pts, -1, NULL, NULL),
+	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, WS, rc.r, rc.pts, -1, NULL, NULL),
 	                 CATACAL_E_INVAL);
-	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, rc.r, rc.pts, 0, NULL, NULL),
+	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, WS, rc.r, rc.pts, 0, NULL, NULL),
 	                 CATACAL_OK);
+	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, rc.ws, 1000, rc.r, rc.pts,
+	                                       rc.n, NULL, NULL),
+	                 CATACAL_E_DETECT_WORKSPACE);
 	/* a failed detection */
 	*bad = *rc.r;
 	bad->status = CATACAL_E_DETECT_MATCH;
-	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, bad, rc.pts, rc.n, NULL, NULL),
+	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, WS, bad, rc.pts, rc.n, NULL, NULL),
 	                 CATACAL_E_INVAL);
 	/* a label the detection does not have */
 	one = rc.pts[0];
 	one.line = rc.pat.vertical_lines + 5;
-	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, rc.r, &one, 1, NULL, NULL),
+	ck_assert_int_eq(catacal_detect_refine(&rc.img, &rc.pat, NULL, WS, rc.r, &one, 1, NULL, NULL),
 	                 CATACAL_E_RANGE);
 	free(bad);
 	case_close(&rc);

@@ -415,20 +415,22 @@ CATACAL_API int catacal_detect_match(const struct catacal_image *img,
 /**
  * Each crossing of a finished detection measured again on its own pixels: the last step
  * of MATCH (the points of catacal_detect_run() and catacal_detect_match() are refined;
- * call this for their covariances). The global fits'
- * intersection (line x band-corrected ellipse) is exact only for the ideal camera; here
- * both ink strokes are sampled on either side of the crossing, half-way to the
- * neighbouring crossings at most (no two points share a sample), each fitted robustly by a
- * straight or (where significant) quadratic offset from its global curve, and the two
- * local curves intersected. A stroke too little seen there (occluders, the border, the
- * disc: fewer than 3 good samples on either side and fewer than 6 on one) keeps its global
+ * call this for their covariances). The global fits' intersection (line x band-corrected
+ * ellipse) is exact only for the ideal camera; here both ink strokes are sampled on either
+ * side of the crossing, half-way to the neighbouring crossings at most (no two points
+ * share a sample), each fitted robustly by a straight or (where significant) quadratic
+ * offset from its global curve, and the two local curves intersected. A stroke seen on
+ * one side only (the disc's side) extrapolates its offset; one too little seen there
+ * (occluders, the border: fewer than 3 good samples on both sides) keeps its global
  * curve. Each offset is then shrunk towards the global curve by empirical Bayes over the
  * crossings of its stroke (the mean square offset less the mean fit variance: 0 when the
- * global curve explains them). Each point's covariance comes from the residuals of its own
- * fits (with the AR(1) factor of consecutive samples) and that shrinkage; a stroke kept
- * global has the global fit's variance (as catacal_validate_detect_noise() without rho).
- * Always starts from the global intersection of the point's labels, so calling it again
- * gives the same points.
+ * global curve explains them). Each point's covariance comes from the residuals of its
+ * own fits (the AR(1) factor of consecutive samples, or the image's factor from the step
+ * between the two sides of its crossings) and that shrinkage; a stroke kept global has the
+ * global fit's variance (as catacal_validate_detect_noise() without rho). Always starts
+ * from the global intersection of the point's labels, so calling it again gives the same
+ * points.
+ * @param ws, ws_bytes a detection workspace (catacal_detect_workspace_bytes()).
  * @param r a successful detection (status CATACAL_OK) on @p img; its lines and circles
  *        carry the labels of @p points.
  * @param params the detection's parameters (NULL: the defaults).
@@ -437,13 +439,14 @@ CATACAL_API int catacal_detect_match(const struct catacal_image *img,
  * @param how NULL, or n flags out: CATACAL_DETECT_REFINED_LINE | _CIRCLE (0: the global
  *        crossing kept).
  * @return CATACAL_OK, CATACAL_E_INVAL (NULL, n < 0, a failed detection or one of another
- *         image size), CATACAL_E_IMAGE*, CATACAL_E_PATTERN, CATACAL_E_RANGE (a point's line
- *         or circle is not in @p r), CATACAL_E_DETECT_INTERSECT (they do not cross).
+ *         image size), CATACAL_E_IMAGE*, CATACAL_E_PATTERN, CATACAL_E_DETECT_WORKSPACE,
+ *         CATACAL_E_RANGE (a point's line or circle is not in @p r),
+ *         CATACAL_E_DETECT_INTERSECT (they do not cross).
  */
 CATACAL_API int catacal_detect_refine(const struct catacal_image *img,
                                       const struct catacal_pattern *pattern,
-                                      const struct catacal_detect_params *params,
-                                      const struct catacal_detect_result *r,
+                                      const struct catacal_detect_params *params, void *ws,
+                                      size_t ws_bytes, const struct catacal_detect_result *r,
                                       struct catacal_point *points, int n, double *cov,
                                       int *how);
 

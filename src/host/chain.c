@@ -219,18 +219,22 @@ static void point_noise(struct catacal_chain *c, const struct catacal_image *img
 			const struct catacal_pattern *pat, const struct catacal_detect_params *dp)
 {
 	struct catacal_point *q = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *q);
+	size_t bytes = catacal_detect_workspace_bytes(img->width, img->height);
+	void *ws = bytes ? malloc(bytes) : NULL;
 
 	c->point_cov = malloc((size_t)(c->n > 0 ? c->n : 1) * 3 * sizeof *c->point_cov);
 	c->point_how = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *c->point_how);
 	if (q && c->point_cov && c->point_how)
 		memcpy(q, c->pts, (size_t)c->n * sizeof *q);
-	if (!q || !c->point_cov || !c->point_how ||
-	    catacal_detect_refine(img, pat, dp, c->det, q, c->n, c->point_cov, c->point_how)) {
+	if (!q || !ws || !c->point_cov || !c->point_how ||
+	    catacal_detect_refine(img, pat, dp, ws, bytes, c->det, q, c->n, c->point_cov,
+				  c->point_how)) {
 		free(c->point_cov);
 		free(c->point_how);
 		c->point_cov = NULL;
 		c->point_how = NULL;
 	}
+	free(ws);
 	free(q);
 }
 

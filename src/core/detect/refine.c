@@ -821,11 +821,12 @@ int catacal__detect_refine_points(const struct catacal_image *img,
 }
 
 int catacal_detect_refine(const struct catacal_image *img, const struct catacal_pattern *pattern,
-                          const struct catacal_detect_params *params,
+                          const struct catacal_detect_params *params, void *ws, size_t ws_bytes,
                           const struct catacal_detect_result *r, struct catacal_point *points,
                           int n, double *cov, int *how)
 {
 	struct catacal_detect_params defaults;
+	struct ws w;
 	int rc;
 
 	if (!img || !pattern || !r || (!points && n > 0) || n < 0)
@@ -846,6 +847,9 @@ int catacal_detect_refine(const struct catacal_image *img, const struct catacal_
 	if (r->status != CATACAL_OK || r->width != img->width || r->height != img->height ||
 	    r->nlines < 1 || r->ncircles < 1)
 		return CATACAL_E_INVAL;
-	rc = catacal__detect_refine_points(img, pattern, params, r, points, n, cov, how, NULL, 0);
+	if (catacal__detect_ws_get(img, ws, ws_bytes, &w))
+		return CATACAL_E_DETECT_WORKSPACE;
+	rc = catacal__detect_refine_points(img, pattern, params, r, points, n, cov, how, w.sxy,
+	                                   2 * (size_t)w.scap * sizeof *w.sxy);
 	return rc < 0 ? rc : CATACAL_OK;
 }
