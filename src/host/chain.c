@@ -720,8 +720,7 @@ static int solve_auto(struct catacal_chain *c, const struct catacal_chain_option
 
 /*
  * The refined points' own noise (c->point_cov) as radial and tangential variances about
- * (u0, v0), and the independent errors among them: one per refined coordinate (each
- * crossing's own fit), 2 per line and 5 per circle whose global curve some point kept.
+ * (u0, v0), and the independent errors among them (as for the global fits).
  */
 static int refined_noise(const struct catacal_chain *c, double u0, double v0, double *vt,
 			 double *vr)
@@ -740,13 +739,13 @@ static int refined_noise(const struct catacal_chain *c, double u0, double v0, do
 		vt[k] = sv * sv * cv[0] - 2.0 * cu * sv * cv[1] + cu * cu * cv[2];
 		if (!(vr[k] > 0.0) || !(vt[k] > 0.0) || !isfinite(vr[k]) || !isfinite(vt[k]))
 			return -1;
-		if (c->point_how[k] & CATACAL_DETECT_REFINED_LINE)
-			sources++;
-		else if (j >= 0 && j < CATACAL_PATTERN_MAX_VLINES && !line_kept[j]++)
+		/* the independent errors as for the global fits, 2 per line and 5 per circle: a
+		 * refined point is shrunk towards its global curves (its error partly theirs),
+		 * and counted one per coordinate the F-tests of fit_auto took in tilts an ideal
+		 * render does not have (paper-320x240: p = 0.0045) */
+		if (j >= 0 && j < CATACAL_PATTERN_MAX_VLINES && !line_kept[j]++)
 			sources += 2;
-		if (c->point_how[k] & CATACAL_DETECT_REFINED_CIRCLE)
-			sources++;
-		else if (i >= 0 && i < CATACAL_PATTERN_MAX_HLINES && !circle_kept[i]++)
+		if (i >= 0 && i < CATACAL_PATTERN_MAX_HLINES && !circle_kept[i]++)
 			sources += 5;
 	}
 	return sources;
@@ -1409,15 +1408,9 @@ static int fit_test_of(const struct catacal_chain *c, const struct catacal_chain
 	}
 	vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
 	vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
-	if (vt && vr &&
-	    catacal_validate_detect_noise(c->det, c->pts, c->n, m->u0, m->v0, c->line_rho,
-					  c->circle_rho, vt, vr, &sources) == CATACAL_OK) {
-		for (i = 0; i < c->n; i++) {
-			vt[i] += o->noise * o->noise;
-			vr[i] += o->noise * o->noise;
-		}
-		if (o->noise > 0.0)
-			sources = 0;
+	/* the detected points' noise: each refined point's own (noise_sources()) */
+	if (vt && vr && (sources = noise_sources(c, o, m->u0, m->v0, vt, vr)) >= 0) {
+		(void)i;
 		ok = catacal_validate_fit_test(m, q, c->n, vt, vr, 0.0, sources, nfit, ft) ==
 		     CATACAL_OK;
 	}
@@ -1509,20 +1502,14 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 			snprintf(c->fit_note, sizeof c->fit_note, "fit not tested: out of memory");
 			goto out;
 		}
-		rc = catacal_validate_detect_noise(c->det, c->pts, c->n, c->model.u0, c->model.v0,
-						   c->line_rho, c->circle_rho, vt, vr, &sources);
-		if (rc) {
+		/* each refined point's own noise, else the global fits' (noise_sources()) */
+		sources = noise_sources(c, o, c->model.u0, c->model.v0, vt, vr);
+		if (sources < 0) {
 			snprintf(c->fit_note, sizeof c->fit_note,
-				 "fit not tested: the detection gives no noise for every point (%s)",
-				 catacal_strerror(rc));
+				 "fit not tested: the detection gives no noise for every point");
 			goto out;
 		}
-		for (i = 0; i < c->n; i++) {
-			vt[i] += o->noise * o->noise;
-			vr[i] += o->noise * o->noise;
-		}
-		if (o->noise > 0.0)
-			sources = 0; /* the added noise is independent for every coordinate */
+		(void)i;
 		rc = catacal_validate_fit_test(&c->model, q, c->n, vt, vr, 0.0, sources, nfit,
 					       &c->fit);
 	} else if (o->sigma > 0.0) {

@@ -56,6 +56,15 @@
 /* A quadratic is kept when its curvature is this many sd from 0 (a false alarm in 370
  * strokes: an extrapolated quadratic is the noisiest estimate of the offset). */
 #define REF_CURV_T 3.0
+/*
+ * The refined points' errors against the renders' truth exceed what their fits' residuals
+ * predict: on ideal-camera renders (bundled data, noise, blur, JPEG, occluders, lens; 22
+ * images, the global curves right there) the median of the mean squared error over the
+ * predicted variance is 3.0 (1.7 .. 5). An error common to both sides of a crossing (the
+ * ridge centroid's bias at one pixel phase, the band correction) that no fit of that
+ * crossing's samples can see. Measured, and applied to every fit's variance.
+ */
+#define REF_VAR_SCALE 3.0
 /* Fewest strokes whose sides' step measures the samples' correlated error. */
 #define REF_MIN_STEPS 8
 /* Lag-1 correlation of consecutive samples: clipped to this (the validation's AR(1)). */
@@ -695,11 +704,11 @@ static double white_factor(const struct ref_white *wh)
 
 /*
  * The variance of a stroke's offset: the white-noise variance times the image's factor
- * (white_factor()), or the AR(1) one without it. Then empirical Bayes over the crossings of
- * one stroke: their offsets c0 are the global curve's local misfit plus each fit's noise;
- * the misfit's mean square is tau^2 = mean c0^2 - mean var0 (0 when the global curve
- * explains them, as it does for the ideal camera). Each offset is shrunk to
- * c0 tau^2 / (tau^2 + var0), and its mean square error is
+ * (white_factor()), or the AR(1) one without it, times REF_VAR_SCALE. Then empirical
+ * Bayes over the crossings of one stroke: their offsets c0 are the global curve's local
+ * misfit plus each fit's error; the misfit's mean square is tau^2 = mean c0^2 - mean var0
+ * (0 when the global curve explains them, as for the ideal camera). Each offset is shrunk
+ * to c0 tau^2 / (tau^2 + var0), and its mean square error is
  * w^2 var0 + (1 - w)^2 (tau^2 + the global fit's variance).
  */
 static void shrink(const struct ref_prior *pr, double kw, struct ref_stroke *f, double vg)
@@ -713,7 +722,9 @@ static void shrink(const struct ref_prior *pr, double kw, struct ref_stroke *f, 
 	}
 	if (kw > 0.0)
 		f->var0 = kw * f->white_var;
-	tau2 = pr->n > 0 ? (pr->c2 - (kw > 0.0 ? kw * pr->vw : pr->v)) / pr->n : 0.0;
+	f->var0 *= REF_VAR_SCALE;
+	tau2 = pr->n > 0 ? (pr->c2 - REF_VAR_SCALE * (kw > 0.0 ? kw * pr->vw : pr->v)) / pr->n
+	                 : 0.0;
 	if (tau2 < 0.0)
 		tau2 = 0.0;
 	w = tau2 / (tau2 + f->var0);
