@@ -169,7 +169,8 @@ int catacal__detect_radial(struct detect_ctx *c)
 	r->count[CATACAL_DETECT_STAGE_RADIAL] = r->ncircles;
 	catacal__detect_debug_acc(c, CATACAL_DETECT_STAGE_RADIAL, cells, lo, step, w->rad_vote,
 	                          w->rad_trend, w->rad_resid);
-	if (r->ncircles < p->min_circles)
+	/* two modes are enough to go on: ELLIPSES seeks the circles below them (extend_inward) */
+	if (r->ncircles < (p->min_circles < 2 ? p->min_circles : 2))
 		return fail(r, CATACAL_DETECT_STAGE_RADIAL, CATACAL_E_DETECT_FEW_CIRCLES,
 		            "fewer modes in the radial accumulator than min_circles", r->ncircles,
 		            p->min_circles);
@@ -497,28 +498,44 @@ static double mean_radius(const struct catacal_detect_ellipse *e, double aspect)
  * one, its centre within 0.5 px + EXTEND_CENTRE px per pixel of gap from the innermost's
  * (the centres drift slowly with the radius: 0.02 px per px of radius on the sweep's
  * renders) and its scatter no larger than CIRCLE_RMS_FACTOR times the median of the
- * circles'. Stops at the first circle not found: a circle labelled out of turn would
- * shift the labels of every circle below it (MATCH labels them in order).
+ * circles' nor EXTEND_RMS times the innermost's (the next ring is q times as wide: under a
+ * blur wider than the ring its contrast falls in proportion and its centroids scatter
+ * about 1 / q ~ 1.6 times more; a short arc fitted with the wrong shape scatters 5 times
+ * more and its points are off by as much, 0.23 px at 320x240). Stops at the first circle
+ * not found: a circle labelled out of turn would shift the labels of every circle below
+ * it (MATCH labels them in order). With two circles only, the next is sought over the
+ * whole range of ratios MATCH accepts.
  */
 #define EXTEND_Q_TOL 0.15
+#define EXTEND_Q_MIN 0.35
+#define EXTEND_Q_MAX 0.85
 #define EXTEND_CENTRE 0.25
+#define EXTEND_RMS 3.0
 static int extend_inward(struct detect_ctx *c, int kept, double aspect)
 {
 	const struct catacal_pattern *pat = c->pat;
 	struct catacal_detect_result *r = c->r;
 
-	while (kept >= 3 && kept < pat->horizontal_lines && kept < CATACAL_DETECT_MAX_CIRCLES) {
+	while (kept >= 2 && kept < pat->horizontal_lines && kept < CATACAL_DETECT_MAX_CIRCLES) {
 		const struct catacal_detect_ellipse *e1 = &r->circles[kept - 2],
 		                                    *e2 = &r->circles[kept - 1];
 		struct catacal_detect_ellipse guide = *e2, init, fit;
 		struct circle_zone z;
 		float v[CATACAL_DETECT_MAX_CIRCLES];
-		double r0 = mean_radius(&r->circles[kept - 3], aspect), r1 = mean_radius(e1, aspect),
-		       r2 = mean_radius(e2, aspect), q, rn, f, rf, qn, dc, med;
+		double r1 = mean_radius(e1, aspect), r2 = mean_radius(e2, aspect), q, rn, f, rf, qn,
+		       dc, med, qtol = EXTEND_Q_TOL;
 		int k;
 
-		q = (r1 - r2) / (r0 - r1);
-		if (!(q >= 0.35 && q <= 0.85))
+		if (kept >= 3) {
+			q = (r1 - r2) / (mean_radius(&r->circles[kept - 3], aspect) - r1);
+			if (!(q >= EXTEND_Q_MIN && q <= EXTEND_Q_MAX))
+				break;
+		} else {
+			/* two circles: no ratio yet; the whole range the match stage allows */
+			q = 0.5 * (EXTEND_Q_MIN + EXTEND_Q_MAX);
+			qtol = 0.5 * (EXTEND_Q_MAX - EXTEND_Q_MIN);
+		}
+		if (!(r1 - r2 > 0.0))
 			break;
 		rn = r2 - q * (r1 - r2);
 		/* the predicted circle must show outside the disc (its zone's outer part) */
@@ -535,6 +552,8 @@ static int extend_inward(struct detect_ctx *c, int kept, double aspect)
 		z.rh = rn;
 		z.gout = r2 - rn;
 		z.gin = q * z.gout;
+		if (kept == 2) /* the zone spans the ratios EXTEND_Q_MIN .. EXTEND_Q_MAX */
+			z.gin = z.gout = qtol * (r1 - r2) / 0.4;
 		z.guide = &guide;
 		if (!ellipse_zone(c, &z, &init, kept, aspect, &fit))
 			break;
@@ -545,8 +564,8 @@ static int extend_inward(struct detect_ctx *c, int kept, double aspect)
 		for (k = 0; k < kept; k++)
 			v[k] = (float)r->circles[k].rms_px;
 		med = catacal__detect_median(v, kept);
-		if (cc_fabs(qn - q) > EXTEND_Q_TOL || dc > 0.5 + EXTEND_CENTRE * (r2 - rf) ||
-		    fit.rms_px > CIRCLE_RMS_FACTOR * med)
+		if (cc_fabs(qn - q) > qtol || dc > 0.5 + EXTEND_CENTRE * (r2 - rf) ||
+		    fit.rms_px > CIRCLE_RMS_FACTOR * med || fit.rms_px > EXTEND_RMS * e2->rms_px)
 			break;
 		r->circles[kept++] = fit;
 	}
@@ -616,6 +635,11 @@ int catacal__detect_ellipses(struct detect_ctx *c)
 		            "more circles in the image than the pattern's horizontal_lines: is the "
 		            "pattern file the one printed?",
 		            kept, pat->horizontal_lines);
+	if (kept < p->min_circles && n < p->min_circles)
+		return fail(r, CATACAL_DETECT_STAGE_ELLIPSES, CATACAL_E_DETECT_FEW_CIRCLES,
+		            "fewer modes in the radial accumulator than min_circles, and no circle "
+		            "found below them",
+		            kept, p->min_circles);
 	if (kept < p->min_circles)
 		return fail(r, CATACAL_DETECT_STAGE_ELLIPSES, CATACAL_E_DETECT_ELLIPSE_FIT,
 		            "the ellipse fits left fewer circles than min_circles", kept,
