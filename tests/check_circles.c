@@ -5,6 +5,7 @@
  *   - a circle the radial accumulator does not give (its ring 4 px outside the disc
  *     merges with the disc's edge there) is found from the circles above it, at its
  *     analytic radius, and labelled in turn;
+ *   - two faint circles below the only two modes are found in turn;
  *   - no circle is made up where the pattern's next circle is hidden by the disc;
  *   - a ridge 5 px from the next one is measured where it is (its flanks are read between
  *     the two).
@@ -241,6 +242,38 @@ START_TEST(t_no_circle_under_the_disc)
 }
 END_TEST
 
+/*
+ * Four rings, the two inner ones faint (ink 187 on paper 220: a sixth of the others'
+ * contrast): the radial accumulator gives the two outer ones only. The third is sought
+ * over the gap ratios MATCH accepts (0.35 .. 0.85 of the gap above), the fourth where the
+ * ratio of the three puts it; all are labelled in turn (the faint rings' points: 0.073 px
+ * off at worst when added, the others 0.046).
+ */
+START_TEST(t_two_modes_then_below)
+{
+	struct rings g;
+	struct catacal_pattern pat;
+	struct catacal_image img;
+	struct det d;
+	int i;
+
+	rings_default(&g, &pat, 4);
+	g.ring_ink[2] = g.ring_ink[3] = 187.0;
+	rings_render(&g, 0.7, 2.0, 33, &img);
+	det_run(&img, &pat, &d);
+	ck_assert_msg(d.rc == CATACAL_OK, "rc %d: %s", d.rc, d.r->detail);
+	printf("circles: radial modes kept %d, circles %d, points %d\n",
+	       d.r->count[CATACAL_DETECT_STAGE_RADIAL], d.r->ncircles, d.r->npoints);
+	ck_assert_int_eq(d.r->ncircles, 4);
+	for (i = 0; i < 4; i++) {
+		ck_assert_int_eq(d.r->circles[i].index, i);
+		ck_assert_int_eq(points_on(&d, &g, i, i >= 2 ? 0.1 : 0.05), 12);
+	}
+	det_free(&d);
+	catacal_image_free(&img);
+}
+END_TEST
+
 Suite *catacal_suite_circles(void);
 Suite *catacal_suite_circles(void)
 {
@@ -250,6 +283,7 @@ Suite *catacal_suite_circles(void)
 	tcase_set_timeout(tc, 60);
 	tcase_add_test(tc, t_circle_below_the_modes);
 	tcase_add_test(tc, t_no_circle_under_the_disc);
+	tcase_add_test(tc, t_two_modes_then_below);
 	suite_add_tcase(s, tc);
 	return s;
 }

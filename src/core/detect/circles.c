@@ -223,6 +223,99 @@ static int fit_ellipse_px(struct ws *w, int n, double aspect,
 	return CATACAL_OK;
 }
 
+/* y = A x for symmetric 2 x 2 A = (a0 a1; a1 a2). */
+static void sym_apply(const double a[3], double x0, double x1, double *y0, double *y1)
+{
+	*y0 = a[0] * x0 + a[1] * x1;
+	*y1 = a[1] * x0 + a[2] * x1;
+}
+
+/* B A B for symmetric 2 x 2 A and B (into out, may alias neither). */
+static void sym_sandwich(const double b[3], const double a[3], double out[3])
+{
+	double c0 = a[0] * b[0] + a[1] * b[1], c1 = a[0] * b[1] + a[1] * b[2],
+	       c2 = a[1] * b[0] + a[2] * b[1], c3 = a[1] * b[1] + a[2] * b[2]; /* A B */
+
+	out[0] = b[0] * c0 + b[1] * c2;
+	out[1] = b[0] * c1 + b[1] * c3;
+	out[2] = b[1] * c1 + b[2] * c3;
+}
+
+/*
+ * fit_ellipse_px() with the shape of `shape` in place of the pixel aspect: the samples are
+ * mapped by T = (M / sqrt(det M))^(1/2) of shape's M about its centre, which makes that
+ * ellipse a circle, fitted there with the roundness prior and mapped back. A short arc
+ * (the circle next to the disc) then takes the stretch of the circle above it, whatever
+ * makes it (the pixel aspect, the lens, a tilt), instead of being held round.
+ */
+static int fit_ellipse_shaped(struct ws *w, int n, const struct catacal_detect_ellipse *shape,
+                              const struct catacal_detect_params *p,
+                              const struct catacal_detect_ellipse *init,
+                              struct catacal_detect_ellipse *out)
+{
+	struct catacal_detect_ellipse in, res = *out;
+	double det = shape->m[0] * shape->m[2] - shape->m[1] * shape->m[1], t[3], ti[3], s, q,
+	       o0 = shape->centre[0], o1 = shape->centre[1], x, y, mm[3];
+	int k, rc;
+
+	if (!(det > 0.0) || !(shape->m[0] > 0.0))
+		return CATACAL_E_DETECT_ELLIPSE_FIT;
+	/* the unit-determinant square root: (N + I) / sqrt(tr N + 2), N = M / sqrt(det M) */
+	q = cc_sqrt(det);
+	t[0] = shape->m[0] / q;
+	t[1] = shape->m[1] / q;
+	t[2] = shape->m[2] / q;
+	s = cc_sqrt(t[0] + t[2] + 2.0);
+	t[0] = (t[0] + 1.0) / s;
+	t[1] /= s;
+	t[2] = (t[2] + 1.0) / s;
+	ti[0] = t[2]; /* det T = 1 */
+	ti[1] = -t[1];
+	ti[2] = t[0];
+	for (k = 0; k < n; k++) {
+		sym_apply(t, w->sxy[2 * k] - o0, w->sxy[2 * k + 1] - o1, &x, &y);
+		w->sxy[2 * k] = (float)(x + o0);
+		w->sxy[2 * k + 1] = (float)(y + o1);
+	}
+	if (init) {
+		in = *init;
+		sym_apply(t, init->centre[0] - o0, init->centre[1] - o1, &x, &y);
+		in.centre[0] = x + o0;
+		in.centre[1] = y + o1;
+		sym_sandwich(ti, init->m, in.m);
+	}
+	rc = catacal_detect_fit_ellipse(w->sxy, n, init ? &in : NULL, p->talwar_cutoff,
+	                                ELLIPSE_ROUNDNESS, w->scratch, &res, w->skeep);
+	for (k = 0; k < n; k++) {
+		sym_apply(ti, w->sxy[2 * k] - o0, w->sxy[2 * k + 1] - o1, &x, &y);
+		w->sxy[2 * k] = (float)(x + o0);
+		w->sxy[2 * k + 1] = (float)(y + o1);
+	}
+	if (rc)
+		return rc;
+	sym_apply(ti, res.centre[0] - o0, res.centre[1] - o1, &x, &y);
+	res.centre[0] = x + o0;
+	res.centre[1] = y + o1;
+	sym_sandwich(t, res.m, mm);
+	res.m[0] = mm[0];
+	res.m[1] = mm[1];
+	res.m[2] = mm[2];
+	/* rms_px stays measured in the mapped frame (within its stretch, a few %) */
+	catacal__detect_ellipse_axes(&res);
+	*out = res;
+	return CATACAL_OK;
+}
+
+/* The fit of ellipse_zone(): with the shape of another circle, or the pixel aspect. */
+static int fit_zone(struct ws *w, int n, const struct catacal_detect_ellipse *shape,
+                    double aspect, const struct catacal_detect_params *p,
+                    const struct catacal_detect_ellipse *init,
+                    struct catacal_detect_ellipse *out)
+{
+	return shape ? fit_ellipse_shaped(w, n, shape, p, init, out)
+	             : fit_ellipse_px(w, n, aspect, p, init, out);
+}
+
 /* Is azimuth phi (about the centre) within `half` of a line? lines sorted by azimuth. */
 static int near_line(const struct catacal_detect_result *r, double phi, double extra_px,
                      double radius, double wang)
@@ -338,6 +431,8 @@ static double coverage_of(const struct ws *w, int n)
 struct circle_zone {
 	double rh, gin, gout;
 	const struct catacal_detect_ellipse *guide; /* NULL: the circle rh about the centre */
+	const struct catacal_detect_ellipse *shape; /* the fits' shape (fit_ellipse_shaped);
+	                                               NULL: the pixel aspect */
 };
 
 /*
@@ -399,7 +494,7 @@ static int ellipse_zone(struct detect_ctx *c, const struct circle_zone *z,
 	if (n < 12)
 		return 0;
 	fit = e;
-	if (fit_ellipse_px(w, n, aspect, p, NULL, &fit)) {
+	if (fit_zone(w, n, z->shape, aspect, p, NULL, &fit)) {
 		/* start from the accumulator's circle instead */
 		struct catacal_detect_ellipse c0 = e;
 
@@ -408,7 +503,7 @@ static int ellipse_zone(struct detect_ctx *c, const struct circle_zone *z,
 		c0.m[0] = 1.0 / (rh * rh);
 		c0.m[2] = 1.0 / (rh * rh * aspect * aspect);
 		c0.m[1] = 0.0;
-		if (fit_ellipse_px(w, n, aspect, p, &c0, &fit))
+		if (fit_zone(w, n, z->shape, aspect, p, &c0, &fit))
 			return 0;
 	}
 	/* pass 2: narrow profiles about the fitted ellipse */
@@ -421,7 +516,7 @@ static int ellipse_zone(struct detect_ctx *c, const struct circle_zone *z,
 		cw.sin_ = cw.sout = s2;
 		n = circle_walk(c, &cw, &width);
 	}
-	if (n < 12 || fit_ellipse_px(w, n, aspect, p, &fit, &fit))
+	if (n < 12 || fit_zone(w, n, z->shape, aspect, p, &fit, &fit))
 		return 0;
 	fit.samples = n;
 	fit.coverage = coverage_of(w, n);
@@ -453,6 +548,7 @@ static int ellipse_one(struct detect_ctx *c, int k, const double *rads, int nrad
 	z.gout = k > 0 ? rads[k - 1] - z.rh : 0.3 * z.rh;
 	z.gin = k + 1 < nrads ? z.rh - rads[k + 1] : z.rh - r->disc_radius;
 	z.guide = NULL;
+	z.shape = NULL;
 	return ellipse_zone(c, &z, &r->circles[k], k, aspect, out);
 }
 
@@ -498,19 +594,17 @@ static double mean_radius(const struct catacal_detect_ellipse *e, double aspect)
  * one, its centre within 0.5 px + EXTEND_CENTRE px per pixel of gap from the innermost's
  * (the centres drift slowly with the radius: 0.02 px per px of radius on the sweep's
  * renders) and its scatter no larger than CIRCLE_RMS_FACTOR times the median of the
- * circles' nor EXTEND_RMS times the innermost's (the next ring is q times as wide: under a
- * blur wider than the ring its contrast falls in proportion and its centroids scatter
- * about 1 / q ~ 1.6 times more; a short arc fitted with the wrong shape scatters 5 times
- * more and its points are off by as much, 0.23 px at 320x240). Stops at the first circle
- * not found: a circle labelled out of turn would shift the labels of every circle below
- * it (MATCH labels them in order). With two circles only, the next is sought over the
- * whole range of ratios MATCH accepts.
+ * circles'. Its fits take the shape of the innermost circle (fit_ellipse_shaped): the
+ * arc next to the disc is short, and held round by the prior it missed the stretch of a
+ * lens or a tilt (4 % at 320x240: points 0.23 px off, 0.055 px with the shape). Stops at
+ * the first circle not found: a circle labelled out of turn would shift the labels of
+ * every circle below it (MATCH labels them in order). With two circles only, the next is
+ * sought over the whole range of ratios MATCH accepts.
  */
 #define EXTEND_Q_TOL 0.15
 #define EXTEND_Q_MIN 0.35
 #define EXTEND_Q_MAX 0.85
 #define EXTEND_CENTRE 0.25
-#define EXTEND_RMS 3.0
 static int extend_inward(struct detect_ctx *c, int kept, double aspect)
 {
 	const struct catacal_pattern *pat = c->pat;
@@ -555,6 +649,7 @@ static int extend_inward(struct detect_ctx *c, int kept, double aspect)
 		if (kept == 2) /* the zone spans the ratios EXTEND_Q_MIN .. EXTEND_Q_MAX */
 			z.gin = z.gout = qtol * (r1 - r2) / 0.4;
 		z.guide = &guide;
+		z.shape = e2;
 		if (!ellipse_zone(c, &z, &init, kept, aspect, &fit))
 			break;
 		rf = mean_radius(&fit, aspect);
@@ -565,7 +660,7 @@ static int extend_inward(struct detect_ctx *c, int kept, double aspect)
 			v[k] = (float)r->circles[k].rms_px;
 		med = catacal__detect_median(v, kept);
 		if (cc_fabs(qn - q) > qtol || dc > 0.5 + EXTEND_CENTRE * (r2 - rf) ||
-		    fit.rms_px > CIRCLE_RMS_FACTOR * med || fit.rms_px > EXTEND_RMS * e2->rms_px)
+		    fit.rms_px > CIRCLE_RMS_FACTOR * med)
 			break;
 		r->circles[kept++] = fit;
 	}
