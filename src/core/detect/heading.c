@@ -14,6 +14,12 @@
  * thirds. The circles crossing the chords, the occluders and the noise leave chords
  * without a ridge; the mark's gap is the one where most chords see one, and it must stand
  * out: no other gap or side may have half its share.
+ *
+ * Line 0 itself may be hidden (an occluder, a bar, a line the LINES stage lost): a gap of
+ * g spacings between two lines seen (g - 1 lines between them not found, g <=
+ * HEAD_MAX_GAP) is searched at each of its g places, so the mark is used wherever it is
+ * visible, and line 0 is then a line not seen. When no place sees it, the failure says
+ * whether part of the band could not be searched at all.
  */
 #include "internal.h"
 
@@ -28,6 +34,8 @@
  * relative to the mark's share. */
 #define HEAD_MIN_SHARE 0.3
 #define HEAD_RIVAL 0.5
+/* Widest gap searched, in spacings (lines between it not seen). */
+#define HEAD_MAX_GAP 4
 
 /* The point of line l at distance rr from the centre c (l->point is the foot of the
  * perpendicular from c after CENTRE). */
@@ -41,10 +49,18 @@ static void line_at(const struct catacal_detect_line *l, const double c[2], doub
 	q[1] = l->point[1] + t * l->dir[1];
 }
 
-/* Chords from line a to line b: how many were sampled, and how many show a thin ridge a
- * third (hits[0]) and two thirds (hits[1]) of the way. */
+/*
+ * Chords from line a to line b, g >= 1 spacings apart on the print (g - 1 lines between
+ * them not seen: occluded, or lost): how many were sampled, and how many show a thin
+ * ridge where the mark would lie after the m-th line of the gap (hits[2 m], a third of a
+ * spacing after it) and before the (m + 1)-th (hits[2 m + 1], mirrored: two thirds), m =
+ * 0 .. g - 1. The place on the chord comes from the azimuth: the mark at a fraction f of
+ * the angle theta between the two lines (seen from the centre) lies at 1/2 + tan((f -
+ * 1/2) theta) / (2 tan(theta / 2)) of the chord (the strip between the two lines is
+ * locally a circle about the centre; for one spacing this is f to 0.002).
+ */
 static int gap_votes(const struct detect_ctx *c, const struct catacal_detect_line *a,
-                     const struct catacal_detect_line *b, int hits[2])
+                     const struct catacal_detect_line *b, int g, int *hits)
 {
 	const struct catacal_detect_result *r = c->r;
 	const struct catacal_pattern *pat = c->pat;
@@ -53,13 +69,17 @@ static int gap_votes(const struct detect_ctx *c, const struct catacal_detect_lin
 	       rhi = a->r_max < b->r_max ? a->r_max : b->r_max, step, rr,
 	       mc = catacal__detect_min_contrast(c->p, r), margin = catacal__detect_ridge_margin(r),
 	       cell = TWO_PI * catacal_pattern_radius(pat) / pat->vertical_lines,
-	       clear = r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px;
-	int tested = 0;
+	       clear = r->disc_radius + DISC_CLEARANCE_SIGMAS * r->blur_px,
+	       theta = angle_diff(b->azimuth, a->azimuth), tol = HEAD_TOL / g;
+	int tested = 0, i;
 
-	hits[0] = hits[1] = 0;
+	for (i = 0; i < 2 * g; i++)
+		hits[i] = 0;
+	if (theta <= 0.0)
+		theta += TWO_PI;
 	if (rlo < clear)
 		rlo = clear;
-	if (!(rhi > rlo))
+	if (!(rhi > rlo) || !(theta < 0.9 * CC_PI))
 		return 0;
 	step = (rhi - rlo) / HEAD_MAX_CHORDS;
 	if (step < 1.0)
@@ -73,7 +93,7 @@ static int gap_votes(const struct detect_ctx *c, const struct catacal_detect_lin
 		ux = pb[0] - pa[0];
 		uy = pb[1] - pa[1];
 		len = cc_sqrt(ux * ux + uy * uy);
-		if (!(len >= HEAD_MIN_CHORD_PX))
+		if (!(len >= HEAD_MIN_CHORD_PX * g))
 			continue;
 		ux /= len;
 		uy /= len;
@@ -84,19 +104,21 @@ static int gap_votes(const struct detect_ctx *c, const struct catacal_detect_lin
 		if (!catacal__detect_profile(c->img, pa[0], pa[1], ux, uy, 0.0, ds, n, prof))
 			continue;
 		tested++;
-		/* the mark's width here (the chord is one cell long), and the widest a ridge of
+		/* the mark's width here (the chord is g cells long), and the widest a ridge of
 		 * it may look below half contrast: blurred, sampled */
-		we = CATACAL_HEADING_WIDTH * pat->line_width_mm * len / cell;
+		we = CATACAL_HEADING_WIDTH * pat->line_width_mm * len / (g * cell);
 		wmax = 1.5 * we + 2.5 * r->blur_px + 2.0 * ds;
-		for (s = 0; s < 2; s++) {
-			double f0 = s ? 1.0 - CATACAL_HEADING_OFFSET : CATACAL_HEADING_OFFSET;
-			int klo = (int)cc_floor((f0 - HEAD_TOL) * (n - 1)),
-			    khi = (int)cc_floor((f0 + HEAD_TOL) * (n - 1)) + 1;
+		for (i = 0; i < 2 * g; i++) {
+			double f = ((i >> 1) + ((i & 1) ? 1.0 - CATACAL_HEADING_OFFSET
+			                                 : CATACAL_HEADING_OFFSET)) / g,
+			       t0 = 0.5 + 0.5 * tan((f - 0.5) * theta) / tan(0.5 * theta);
+			int klo = (int)cc_floor((t0 - tol) * (n - 1)),
+			    khi = (int)cc_floor((t0 + tol) * (n - 1)) + 1;
 			struct ridge rd;
 
-			if (catacal__detect_ridge_find(prof, n, 0.0, ds, klo, khi, mc, margin, &rd) &&
-			    cc_fabs(rd.pos / len - f0) <= HEAD_TOL && rd.width <= wmax)
-				hits[s]++;
+			s = catacal__detect_ridge_find(prof, n, 0.0, ds, klo, khi, mc, margin, &rd);
+			if (s && cc_fabs(rd.pos / len - t0) <= tol && rd.width <= wmax)
+				hits[i]++;
 		}
 	}
 	return tested;
@@ -127,7 +149,8 @@ int catacal__detect_heading(struct detect_ctx *c)
 {
 	const struct catacal_pattern *pat = c->pat;
 	struct catacal_detect_result *r = c->r;
-	int nv = pat->vertical_lines, k, best_k = -1, best_s = 0, shift, first;
+	int nv = pat->vertical_lines, k, best_k = -1, best_s = 0, best_m = 0, shift, first,
+	    searched = 0;
 	double best = 0.0, rival = 0.0;
 
 	r->line_shift = 0;
@@ -135,32 +158,43 @@ int catacal__detect_heading(struct detect_ctx *c)
 		return CATACAL_OK;
 	for (k = 0; k < r->nlines; k++) {
 		const struct catacal_detect_line *a = &r->lines[k], *b = &r->lines[(k + 1) % r->nlines];
-		int hits[2], tested, s;
+		int hits[2 * HEAD_MAX_GAP], tested, i,
+		    g = ((b->index - a->index) % nv + nv) % nv;
 
-		if (((b->index - a->index) % nv + nv) % nv != 1)
-			continue; /* not neighbours on the print: a line between is not seen */
-		tested = gap_votes(c, a, b, hits);
+		if (g < 1 || g > HEAD_MAX_GAP)
+			continue; /* the lines between are not seen over too wide a stretch */
+		tested = gap_votes(c, a, b, g, hits);
 		if (tested < HEAD_MIN_CHORDS)
 			continue;
-		for (s = 0; s < 2; s++) {
-			double share = (double)hits[s] / tested;
+		for (i = 0; i < 2 * g; i++) {
+			double share = (double)hits[i] / tested;
 
 			if (share > best) {
 				rival = best;
 				best = share;
 				best_k = k;
-				best_s = s;
+				best_m = i >> 1;
+				best_s = i & 1;
 			} else if (share > rival) {
 				rival = share;
 			}
 		}
+		searched += g;
 	}
-	if (best_k < 0 || best < HEAD_MIN_SHARE)
+	if (best_k < 0 || best < HEAD_MIN_SHARE) {
+		if (searched < nv)
+			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_HEADING,
+			            "the pattern has a heading mark (line 0 doubled by a thinner line) and "
+			            "none is seen; part of the band could not be searched (occluded, or "
+			            "its lines not found): found and expected, the spacings searched and "
+			            "the pattern's lines",
+			            searched, nv);
 		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_HEADING,
 		            "the pattern has a heading mark (line 0 doubled by a thinner line) and "
 		            "none is seen beside any line (found: the best share of chords that see "
 		            "it, in percent)",
 		            (int)(100.0 * best + 0.5), (int)(100.0 * HEAD_MIN_SHARE + 0.5));
+	}
 	if (rival > HEAD_RIVAL * best)
 		return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_HEADING,
 		            "two places look like the heading mark (found and expected: the shares "
@@ -171,13 +205,18 @@ int catacal__detect_heading(struct detect_ctx *c)
 		            "the heading mark lies on the wrong side of its line: the strip is "
 		            "printed mirrored or wrapped inside out, or the image is flipped (found: "
 		            "the line it doubles, as labelled before the mark was read)",
-		            r->lines[(best_k + 1) % r->nlines].index, 0);
-	/* the marked line becomes line 0, and comes first (lines and points) */
-	shift = r->lines[best_k].index;
-	for (k = 0; k < r->nlines; k++)
+		            (r->lines[best_k].index + best_m + 1) % nv, 0);
+	/* the marked line becomes line 0 (it may be one not seen: best_m lines after line
+	 * best_k), and the lowest label comes first (lines and points) */
+	shift = (r->lines[best_k].index + best_m) % nv;
+	first = 0;
+	for (k = 0; k < r->nlines; k++) {
 		r->lines[k].index = ((r->lines[k].index - shift) % nv + nv) % nv;
-	reverse_lines(r->lines, 0, best_k);
-	reverse_lines(r->lines, best_k, r->nlines);
+		if (r->lines[k].index < r->lines[first].index)
+			first = k;
+	}
+	reverse_lines(r->lines, 0, first);
+	reverse_lines(r->lines, first, r->nlines);
 	reverse_lines(r->lines, 0, r->nlines);
 	/* the points come line-major in the lines' order: where the labels wrap is line 0's */
 	first = 0;

@@ -334,100 +334,87 @@ static double band_outer_again(const struct detect_ctx *c)
 }
 
 /*
- * Is the image just beyond where the lines end as dark as the ink? Then they end at the
+ * Is the image just beyond where the lines end as dark as their ink? Then they end at the
  * mirror's rim (the dark mount beyond it) or at a black background, and their end says
  * nothing about the top circle: when the rim cuts the band, a missing top circle leaves
  * the gap a present one would.
  *
- * Everything is read locally, along rays from the centre at every ~2 px of the band's
- * edge: the ink on the largest circle's fitted ellipse, the paper halfway between the two
- * largest ellipses, and "beyond" 2 blur margins past the band's edge on that ray (the
- * edge: the largest ellipse plus the median gap to the lines' seen ends, so an ellipse off
- * the centre, as a pattern offset or a tilt gives, is followed). Each ray gives how far
- * beyond lies from the ink towards the paper, (beyond - ink) / (paper - ink), where the
- * paper stands above the ink by the ridge contrast (a ray on a vertical line reads ink as
- * paper, and is skipped); "as dark as the ink" = the median over the rays is within a tenth
- * of the way. Ratios, not levels: a one-sided light scales ink, paper and beyond alike.
- * Not when a circle lies where beyond is read (the lines stopped at a wide top circle).
+ * Read at each line's own end, so that nothing is assumed about where the band's edge lies
+ * between the lines (an ellipse off the centre, a helical wrap, a rim that is not
+ * concentric): a profile across the line END_OFF inside its seen end gives the ink (the
+ * ridge's darkest level) and the paper (its flanks), a profile as wide on its continuation
+ * END_OFF beyond gives what lies there (its median). Each line says how far beyond lies
+ * from the ink towards the paper, (beyond - ink) / (paper - ink): a ratio, so a one-sided
+ * light that scales the three alike does not change it. "As dark as the ink" = the median
+ * over the lines is within a tenth of the way. Lines cut by the image border say nothing,
+ * nor those whose continuation is read on a circle (within its nominal half width and the
+ * offset: the line stopped at a wide top circle just before the border).
  */
-#define BEYOND_RAYS_MAX 2048
-
 static int beyond_is_dark(const struct detect_ctx *c)
 {
+	const struct catacal_pattern *pat = c->pat;
 	const struct catacal_detect_result *r = c->r;
-	const struct catacal_detect_ellipse *e0 = &r->circles[0], *e1 = &r->circles[1];
-	double off = 2.0 * catacal__detect_ridge_margin(r) + 2.0,
-	       mc = catacal__detect_min_contrast(c->p, r), gap, half, cx = r->centre[0],
-	       cy = r->centre[1];
-	float *v = c->w.scratch;
-	int k, n, m = 0, tried = 0;
+	double margin = catacal__detect_ridge_margin(r), off = 2.0 * margin + 2.0,
+	       mc = catacal__detect_min_contrast(c->p, r), wang = line_angular_width(pat);
+	float v[CATACAL_DETECT_MAX_LINES], prof[PROF_MAX];
+	int k, m = 0;
 
 	if (r->ncircles < 2)
 		return 0;
-	/* the gap from the largest circle to the lines' seen ends, along each line (those
-	 * that stop on the largest circle left out, as band_outer_again() does) */
-	half = 0.5 * c->pat->line_width_mm / c->pat->spacing_mm *
-	               (cc_sqrt(e0->a * e0->b) - cc_sqrt(e1->a * e1->b)) +
-	       catacal__detect_ridge_margin(r) + 2.0;
 	for (k = 0; k < r->nlines; k++) {
 		const struct catacal_detect_line *l = &r->lines[k];
-		double d0;
+		double rr, hw, h, ink, paper, beyond, nx = -l->dir[1], ny = l->dir[0];
+		int np, i;
+		struct ridge rd;
 
 		if (l->clipped || l->index < 0)
 			continue;
-		d0 = catacal__detect_ray_to_ellipse(e0, cx, cy, l->dir[0], l->dir[1]);
-		if (d0 > 0.0 && (c->pat->margin_mm < 0.2 * c->pat->spacing_mm ||
-		                 cc_fabs(l->r_max - d0) > half))
-			v[m++] = (float)(l->r_max - d0);
-	}
-	if (m == 0)
-		return 0;
-	gap = catacal__detect_median(v, m);
-	/* a circle where beyond is read: the lines stopped at it */
-	{
-		double r0 = cc_sqrt(e0->a * e0->b), rr = r0 + gap + off;
+		/* a circle where beyond is read (within its nominal half width and the offset):
+		 * the line stopped at it, a wide top circle just before the border */
+		for (i = 0; i < r->ncircles; i++) {
+			double di = catacal__detect_ray_to_ellipse(&r->circles[i], r->centre[0],
+			                                           r->centre[1], l->dir[0], l->dir[1]),
+			       d = i + 1 < r->ncircles
+			                   ? di - catacal__detect_ray_to_ellipse(&r->circles[i + 1],
+			                                                         r->centre[0], r->centre[1],
+			                                                         l->dir[0], l->dir[1])
+			                   : 0.3 * di;
 
-		for (k = 0; k < r->ncircles; k++) {
-			const struct catacal_detect_ellipse *e = &r->circles[k];
-			double re = cc_sqrt(e->a * e->b), d = k + 1 < r->ncircles
-			                                           ? re - cc_sqrt(r->circles[k + 1].a *
-			                                                          r->circles[k + 1].b)
-			                                           : 0.3 * re;
-
-			if (cc_fabs(rr - re) < 0.5 * c->pat->line_width_mm / c->pat->spacing_mm * d +
-			                           off)
-				return 0;
+			if (di > 0.0 && cc_fabs(l->r_max + off - di) <
+			                        0.5 * pat->line_width_mm / pat->spacing_mm * d + off)
+				break;
 		}
-		n = (int)(TWO_PI * rr / 2.0);
-	}
-	if (n > BEYOND_RAYS_MAX)
-		n = BEYOND_RAYS_MAX;
-	if (n > c->w.scap)
-		n = c->w.scap;
-	if (n < 16)
-		return 0;
-	m = 0;
-	for (k = 0; k < n; k++) {
-		double a = TWO_PI * k / n, ux = cos(a), uy = sin(a), d0, d1, ink, paper, beyond, x, y;
-
-		d0 = catacal__detect_ray_to_ellipse(e0, cx, cy, ux, uy);
-		d1 = catacal__detect_ray_to_ellipse(e1, cx, cy, ux, uy);
-		if (!(d0 > 0.0) || !(d1 > 0.0))
+		if (i < r->ncircles)
 			continue;
-		x = cx + (d0 + gap + off) * ux;
-		y = cy + (d0 + gap + off) * uy;
-		if (!inside(c->img, x, y))
+		rr = l->r_max - off;
+		if (!(rr > r->disc_radius))
 			continue;
-		tried++;
-		beyond = bilinear(c->img, x, y);
-		ink = bilinear(c->img, cx + d0 * ux, cy + d0 * uy);
-		paper = bilinear(c->img, cx + 0.5 * (d0 + d1) * ux, cy + 0.5 * (d0 + d1) * uy);
-		if (!(paper - ink >= mc))
+		hw = 0.5 * wang * l->r_max + 1.0;
+		h = hw + margin + PROF_BASE + 1.0;
+		np = (int)(2.0 * h / PROF_DS) + 1;
+		if (np > PROF_MAX)
 			continue;
+		/* the line just inside its end: ink and paper */
+		if (!catacal__detect_profile(c->img, l->point[0] + rr * l->dir[0],
+		                             l->point[1] + rr * l->dir[1], nx, ny, -h, PROF_DS, np,
+		                             prof) ||
+		    !catacal__detect_ridge_find(prof, np, -h, PROF_DS, (int)((h - hw) / PROF_DS),
+		                                (int)((h + hw) / PROF_DS + 0.999), mc, margin, &rd))
+			continue;
+		paper = 0.5 * (rd.flank_in + rd.flank_out);
+		ink = (rd.flank_in < rd.flank_out ? rd.flank_in : rd.flank_out) - rd.contrast;
+		/* what its continuation sees beyond the end */
+		rr = l->r_max + off;
+		if (!catacal__detect_profile(c->img, l->point[0] + rr * l->dir[0],
+		                             l->point[1] + rr * l->dir[1], nx, ny, -h, PROF_DS, np,
+		                             prof))
+			continue;
+		for (i = 0; i < np; i++)
+			c->w.scratch[i] = prof[i];
+		beyond = catacal__detect_median(c->w.scratch, np);
 		v[m++] = (float)((beyond - ink) / (paper - ink));
 	}
-	/* an eighth of the ring inside the image, a quarter of that with paper and ink told */
-	if (tried < n / 8 || m < tried / 4 || m < 8)
+	if (m < 3)
 		return 0;
 	return catacal__detect_median(v, m) <= 0.1;
 }
