@@ -195,6 +195,50 @@ START_TEST(t_match_rim_scan)
 END_TEST
 
 /*
+ * A hand-wrapped strip whose ends leave a gap or overlap at the seam: one gap between
+ * neighbouring lines is a cell plus the seam (here up to 0.45 of a cell), the others shrink
+ * or grow a little. The seam's gap is off the lattice of whole spacings; the ring of lines
+ * still closes, so the labels are told: detected, every label right.
+ */
+START_TEST(t_match_seam)
+{
+	static const double seam_mm[] = {3.0, -3.0, 4.5, -4.5, 3.5};
+	struct catacal_detect_result *r = malloc(sizeof *r);
+	struct catacal_point *pts = calloc(CATACAL_DETECT_MAX_POINTS, sizeof *pts);
+	int c, ncases = (int)(sizeof seam_mm / sizeof seam_mm[0]);
+
+	for (c = 0; c < ncases; c++) {
+		struct dscene s;
+		struct catacal_image img;
+		struct catacal_truth t;
+		struct eval_stats st;
+		char buf[400];
+		int rc;
+
+		dscene_default(&s);
+		s.o.seam_mm = seam_mm[c];
+		s.o.seam_azimuth = 0.7 + 1.9 * c;
+		if (c == ncases - 1)
+			s.pat.heading_mark = CATACAL_HEADING_DOUBLE;
+		ck_assert_int_eq(dscene_make(&s, &img, &t), CATACAL_OK);
+		rc = detect_eval(&img, &s.pat, &t, r, pts, &st, buf, sizeof buf);
+		printf("  seam %+.1f mm%s: %s; %d of %d visible, %d wrong\n", seam_mm[c],
+		       s.pat.heading_mark ? " (heading mark)" : "", buf, st.matched, st.nvisible,
+		       st.wrong);
+		ck_assert_msg(rc == CATACAL_OK, "seam %.1f mm: %s", seam_mm[c], buf);
+		ck_assert_msg(st.wrong == 0, "seam %.1f mm: %d wrong", seam_mm[c], st.wrong);
+		if (s.pat.heading_mark)
+			ck_assert_int_eq(st.shift, 0);
+		ck_assert_int_ge(st.matched, st.nvisible / 2);
+		catacal_truth_free(&t);
+		catacal_image_free(&img);
+	}
+	free(pts);
+	free(r);
+}
+END_TEST
+
+/*
  * The heading mark with line 0 hidden by an occluder (a support rod on it): the mark, a
  * third of a spacing towards line 1, is still seen, and names line 0 though line 0 is not
  * found; every label right. Mirrored, the strip is reported mirrored. With the mark itself
@@ -291,6 +335,9 @@ Suite *catacal_suite_match(void)
 
 	tcase_add_test(tc, t_match_dark_beyond);
 	tcase_add_test(tc, t_match_rim_scan);
+	suite_add_tcase(s, tc);
+	tc = tu_tcase("lines", 300);
+	tcase_add_test(tc, t_match_seam);
 	suite_add_tcase(s, tc);
 	tc = tu_tcase("heading", 300);
 	tcase_add_test(tc, t_match_heading_line0_hidden);

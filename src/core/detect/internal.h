@@ -294,8 +294,9 @@ double catacal__detect_ray_to_ellipse(const struct catacal_detect_ellipse *e, do
 /**
  * The lines in idx[0 .. *n - 1] (positions in r->lines, by azimuth) on the lattice of the
  * pattern's nv azimuths: while a gap between neighbours is not a whole number of spacings
- * (to 0.3), drop the end whose removal leaves whole gaps (the weaker mode if both do).
- * Records a MATCH failure when no drop helps or fewer than min_lines would be left.
+ * (to 0.3), drop the end whose removal leaves whole gaps (the weaker mode if both do); one
+ * gap alone off the lattice that no drop mends is kept (the strip's seam). Records a MATCH
+ * failure when no drop helps or fewer than min_lines would be left.
  */
 int catacal__detect_lattice(struct catacal_detect_result *r, int nv, int min_lines, int *idx,
                             int *n);

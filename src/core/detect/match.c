@@ -148,21 +148,28 @@ int catacal__detect_intersect(struct detect_ctx *c)
 
 /* ---- 9. matching -------------------------------------------------------------------- */
 
-/* Is the azimuth gap from line idx[a] to line idx[b] (positions modulo n, b after a) a
- * whole number (>= 1) of spacings, to 0.3 spacing? */
-static int gap_whole(const struct catacal_detect_result *r, const int *idx, int n, int a, int b,
-                     double spacing)
+/* The azimuth gap from line idx[a] to line idx[b] (positions modulo n, b after a), in
+ * spacings. */
+static double gap_spacings(const struct catacal_detect_result *r, const int *idx, int n, int a,
+                           int b, double spacing)
 {
 	double g;
-	int ng;
 
 	a = ((a % n) + n) % n;
 	b = ((b % n) + n) % n;
 	g = r->lines[idx[b]].azimuth - r->lines[idx[a]].azimuth;
 	if (g <= 0.0)
 		g += TWO_PI;
-	g /= spacing;
-	ng = (int)cc_floor(g + 0.5);
+	return g / spacing;
+}
+
+/* Is that gap a whole number (>= 1) of spacings, to 0.3 spacing? */
+static int gap_whole(const struct catacal_detect_result *r, const int *idx, int n, int a, int b,
+                     double spacing)
+{
+	double g = gap_spacings(r, idx, n, a, b, spacing);
+	int ng = (int)cc_floor(g + 0.5);
+
 	return ng >= 1 && cc_fabs(g - ng) <= 0.3;
 }
 
@@ -172,6 +179,13 @@ static int gap_whole(const struct catacal_detect_result *r, const int *idx, int 
  * line) makes a gap that is not: of its two ends, drop the one whose removal leaves whole
  * gaps, the stronger mode if both do. Dropped lines stay in r->lines (index -1) until the
  * points are relabelled.
+ *
+ * One gap alone off the lattice, that no drop mends, is the strip's seam (a gap or an
+ * overlap where its ends meet, hand-wrapped: any fraction of a cell; the other cells then
+ * shrink or grow a little, which the 0.3 allows). It is kept, and counts as the nearest
+ * whole number of spacings: the lines go round once, so the gaps add up to vertical_lines
+ * spacings exactly, and match_lines()' sum check refuses a seam counted wrong (with every
+ * other gap within 0.3 of whole, one seam miscounted by a spacing cannot add up).
  */
 int catacal__detect_lattice(struct catacal_detect_result *r, int nv, int min_lines, int *idx,
                             int *n)
@@ -201,11 +215,19 @@ int catacal__detect_lattice(struct catacal_detect_result *r, int nv, int min_lin
 			        gap_whole(r, idx, na, prev - 1, prev, spacing) &&
 			        gap_whole(r, idx, na, next, next + 1, spacing);
 		}
-		if (!ok[0] && !ok[1])
+		if (!ok[0] && !ok[1]) {
+			/* the strip's seam: its one gap is off the lattice, the others whole */
+			int nbad = 0;
+
+			for (k = 0; k < na; k++)
+				nbad += !gap_whole(r, idx, na, k, k + 1, spacing);
+			if (nbad == 1 && gap_spacings(r, idx, na, bad, bad + 1, spacing) >= 0.5)
+				break;
 			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_MATCH,
 			            "the gap between two neighbouring lines is not a whole number of "
 			            "line spacings",
 			            idx[bad], nv);
+		}
 		drop = ok[0] && ok[1] ? (r->lines[idx[cand[0]]].strength >
 		                                 r->lines[idx[cand[1]]].strength
 		                             ? cand[0]
