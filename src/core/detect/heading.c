@@ -18,8 +18,10 @@
  * Line 0 itself may be hidden (an occluder, a bar, a line the LINES stage lost): a gap of
  * g spacings between two lines seen (g - 1 lines between them not found, g <=
  * HEAD_MAX_GAP) is searched at each of its g places, so the mark is used wherever it is
- * visible, and line 0 is then a line not seen. When no place sees it, the failure says
- * whether part of the band could not be searched at all.
+ * visible, and line 0 is then a line not seen. Those gaps are searched only when no gap
+ * between neighbours shows the mark (a line between that is seen but was not found, a
+ * cable along the gap, would otherwise make rivals the neighbours' search never saw). When
+ * no place sees it, the failure says whether part of the band could not be searched.
  */
 #include "internal.h"
 
@@ -145,23 +147,28 @@ static void reverse_points(struct catacal_point *p, int i, int j)
 	}
 }
 
-int catacal__detect_heading(struct detect_ctx *c)
-{
-	const struct catacal_pattern *pat = c->pat;
-	struct catacal_detect_result *r = c->r;
-	int nv = pat->vertical_lines, k, best_k = -1, best_s = 0, best_m = 0, shift, first,
-	    searched = 0;
-	double best = 0.0, rival = 0.0;
+/* The best place for the mark over the gaps of at most maxg spacings. */
+struct head_best {
+	double best, rival; /* shares of chords: the best place's, the next best's */
+	int k, m, s;        /* the place: after line k's m-th successor (s 0), or mirrored (1) */
+	int searched;       /* spacings covered by gaps with enough chords */
+};
 
-	r->line_shift = 0;
-	if (pat->heading_mark == CATACAL_HEADING_NONE)
-		return CATACAL_OK;
+static void head_search(const struct detect_ctx *c, int maxg, struct head_best *hb)
+{
+	const struct catacal_detect_result *r = c->r;
+	int nv = c->pat->vertical_lines, k;
+
+	hb->best = hb->rival = 0.0;
+	hb->k = -1;
+	hb->m = hb->s = 0;
+	hb->searched = 0;
 	for (k = 0; k < r->nlines; k++) {
 		const struct catacal_detect_line *a = &r->lines[k], *b = &r->lines[(k + 1) % r->nlines];
 		int hits[2 * HEAD_MAX_GAP], tested, i,
 		    g = ((b->index - a->index) % nv + nv) % nv;
 
-		if (g < 1 || g > HEAD_MAX_GAP)
+		if (g < 1 || g > maxg)
 			continue; /* the lines between are not seen over too wide a stretch */
 		tested = gap_votes(c, a, b, g, hits);
 		if (tested < HEAD_MIN_CHORDS)
@@ -169,18 +176,42 @@ int catacal__detect_heading(struct detect_ctx *c)
 		for (i = 0; i < 2 * g; i++) {
 			double share = (double)hits[i] / tested;
 
-			if (share > best) {
-				rival = best;
-				best = share;
-				best_k = k;
-				best_m = i >> 1;
-				best_s = i & 1;
-			} else if (share > rival) {
-				rival = share;
+			if (share > hb->best) {
+				hb->rival = hb->best;
+				hb->best = share;
+				hb->k = k;
+				hb->m = i >> 1;
+				hb->s = i & 1;
+			} else if (share > hb->rival) {
+				hb->rival = share;
 			}
 		}
-		searched += g;
+		hb->searched += g;
 	}
+}
+
+int catacal__detect_heading(struct detect_ctx *c)
+{
+	const struct catacal_pattern *pat = c->pat;
+	struct catacal_detect_result *r = c->r;
+	struct head_best hb;
+	int nv = pat->vertical_lines, k, best_k, best_s, best_m, shift, first, searched;
+	double best, rival;
+
+	r->line_shift = 0;
+	if (pat->heading_mark == CATACAL_HEADING_NONE)
+		return CATACAL_OK;
+	/* between neighbours first; across lines not seen only if no neighbours show it
+	 * (line 0 or line 1 hidden) */
+	head_search(c, 1, &hb);
+	if (hb.k < 0 || hb.best < HEAD_MIN_SHARE)
+		head_search(c, HEAD_MAX_GAP, &hb);
+	best = hb.best;
+	rival = hb.rival;
+	best_k = hb.k;
+	best_m = hb.m;
+	best_s = hb.s;
+	searched = hb.searched;
 	if (best_k < 0 || best < HEAD_MIN_SHARE) {
 		if (searched < nv)
 			return fail(r, CATACAL_DETECT_STAGE_MATCH, CATACAL_E_DETECT_HEADING,
