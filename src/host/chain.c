@@ -765,12 +765,29 @@ static int noise_sources(const struct catacal_chain *c, const struct catacal_cha
 		t = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *t);
 	if (!r)
 		r = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *r);
-	if (t && r && c->point_cov)
-		sources = refined_noise(c, u0, v0, t, r);
-	else if (t && r &&
+	if (t && r &&
 	    catacal_validate_detect_noise(c->det, c->pts, c->n, u0, v0, c->line_rho,
 					  c->circle_rho, t, r, &sources) != CATACAL_OK)
 		sources = -1;
+	/* the refined points' own noise where it is the larger: measured on renders, the
+	   refined crossings' predicted variance alone is about 3 times below their residual
+	   (the fit test refused aligned cameras at 2.2 times), while the global fits' noise
+	   holds (1.1 .. 1.5 times); the fewer independent errors of the two */
+	if (t && r && sources >= 0 && c->point_cov) {
+		double *t2 = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *t2);
+		double *r2 = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *r2);
+		int s2 = t2 && r2 ? refined_noise(c, u0, v0, t2, r2) : -1;
+
+		if (s2 >= 0) {
+			for (i = 0; i < c->n; i++) {
+				t[i] = fmax(t[i], t2[i]);
+				r[i] = fmax(r[i], r2[i]);
+			}
+			sources = s2 < sources ? s2 : sources;
+		}
+		free(t2);
+		free(r2);
+	}
 	if (t && r && sources >= 0)
 		for (i = 0; i < c->n; i++) {
 			t[i] += o->noise * o->noise;
@@ -1432,7 +1449,7 @@ static int fit_test_of(const struct catacal_chain *c, const struct catacal_chain
 {
 	struct catacal_point *q;
 	double *vt, *vr;
-	int i, sources = 0, ok = 0;
+	int sources = 0, ok = 0;
 
 	if (seen_points(c, m, &q))
 		return 0;
@@ -1444,15 +1461,7 @@ static int fit_test_of(const struct catacal_chain *c, const struct catacal_chain
 	}
 	vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
 	vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
-	if (vt && vr &&
-	    catacal_validate_detect_noise(c->det, c->pts, c->n, m->u0, m->v0, c->line_rho,
-					  c->circle_rho, vt, vr, &sources) == CATACAL_OK) {
-		for (i = 0; i < c->n; i++) {
-			vt[i] += o->noise * o->noise;
-			vr[i] += o->noise * o->noise;
-		}
-		if (o->noise > 0.0)
-			sources = 0;
+	if (vt && vr && (sources = noise_sources(c, o, m->u0, m->v0, vt, vr)) >= 0) {
 		ok = catacal_validate_fit_test(m, q, c->n, vt, vr, 0.0, sources, nfit, ft) ==
 		     CATACAL_OK;
 	}
@@ -1518,7 +1527,7 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 	struct catacal_diag diag;
 	struct catacal_point *q; /* what the model images: through the glass wall */
 	double *vt = NULL, *vr = NULL;
-	int rc, i, sources = 0, nfit = c->cr.refined && c->cr.lm.nfit > 0 ? c->cr.lm.nfit : 0;
+	int rc, sources = 0, nfit = c->cr.refined && c->cr.lm.nfit > 0 ? c->cr.lm.nfit : 0;
 
 	c->verdict = CATACAL_CHAIN_ACCEPTED;
 	c->verdict_msg[0] = c->fit_note[0] = '\0';
@@ -1544,20 +1553,15 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 			snprintf(c->fit_note, sizeof c->fit_note, "fit not tested: out of memory");
 			goto out;
 		}
-		rc = catacal_validate_detect_noise(c->det, c->pts, c->n, c->model.u0, c->model.v0,
-						   c->line_rho, c->circle_rho, vt, vr, &sources);
-		if (rc) {
+		/* the global fits' noise, or the refined crossings' own where larger, plus the
+		   added noise (noise_sources()) */
+		sources = noise_sources(c, o, c->model.u0, c->model.v0, vt, vr);
+		if (sources < 0) {
 			snprintf(c->fit_note, sizeof c->fit_note,
 				 "fit not tested: the detection gives no noise for every point (%s)",
-				 catacal_strerror(rc));
+				 catacal_strerror(CATACAL_E_RANGE));
 			goto out;
 		}
-		for (i = 0; i < c->n; i++) {
-			vt[i] += o->noise * o->noise;
-			vr[i] += o->noise * o->noise;
-		}
-		if (o->noise > 0.0)
-			sources = 0; /* the added noise is independent for every coordinate */
 		rc = catacal_validate_fit_test(&c->model, q, c->n, vt, vr, 0.0, sources, nfit,
 					       &c->fit);
 	} else if (o->sigma > 0.0) {
@@ -1578,14 +1582,11 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 		c->verdict = CATACAL_CHAIN_POOR_FIT;
 		snprintf(c->verdict_msg, sizeof c->verdict_msg,
 			 "poor fit: the reprojection error is %.3g times the measurement noise "
-			 "(%.3g px against %.3g px per coordinate; chi-square test p = %.2g, below "
-			 "%g, and more than %g times): the model does not explain the data. The mirror is probably tilted or "
-			 "off-axis relative to the camera, the pixels are not square (estimate the "
-			 "pixel aspect in the fit, or measure it on the mirror rim), the camera lens "
-			 "distorts (calibrate it first and give it as a fixed input), or the pattern is not what its file says (check its diameter, spacing "
-			 "and line counts)",
-			 c->fit.ratio, c->fit.rms_px, c->fit.noise_px, c->fit.p_value, c->fit.level,
-			 c->fit.min_ratio);
+			 "(%.3g against %.3g px, p = %.2g): the model does not explain the data. "
+			 "Likely a tilted or off-axis mirror, non-square pixels (fit the aspect), a "
+			 "distorting lens (calibrate it first), or the pattern is not what its file "
+			 "says",
+			 c->fit.ratio, c->fit.rms_px, c->fit.noise_px, c->fit.p_value);
 		free(vt);
 		free(vr);
 		free_seen(c, q);
