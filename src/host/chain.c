@@ -335,18 +335,22 @@ static void point_noise(struct catacal_chain *c, const struct catacal_image *img
 			const struct catacal_pattern *pat, const struct catacal_detect_params *dp)
 {
 	struct catacal_point *q = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *q);
+	size_t bytes = catacal_detect_workspace_bytes(img->width, img->height);
+	void *ws = bytes ? malloc(bytes) : NULL;
 
 	c->point_cov = malloc((size_t)(c->n > 0 ? c->n : 1) * 3 * sizeof *c->point_cov);
 	c->point_how = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *c->point_how);
 	if (q && c->point_cov && c->point_how)
 		memcpy(q, c->pts, (size_t)c->n * sizeof *q);
-	if (!q || !c->point_cov || !c->point_how ||
-	    catacal_detect_refine(img, pat, dp, c->det, q, c->n, c->point_cov, c->point_how)) {
+	if (!q || !ws || !c->point_cov || !c->point_how ||
+	    catacal_detect_refine(img, pat, dp, ws, bytes, c->det, q, c->n, c->point_cov,
+				  c->point_how)) {
 		free(c->point_cov);
 		free(c->point_how);
 		c->point_cov = NULL;
 		c->point_how = NULL;
 	}
+	free(ws);
 	free(q);
 }
 
@@ -716,8 +720,7 @@ static int solve_auto(struct catacal_chain *c, const struct catacal_chain_option
 
 /*
  * The refined points' own noise (c->point_cov) as radial and tangential variances about
- * (u0, v0), and the independent errors among them: one per refined coordinate (each
- * crossing's own fit), 2 per line and 5 per circle whose global curve some point kept.
+ * (u0, v0), and the independent errors among them (as for the global fits).
  */
 static int refined_noise(const struct catacal_chain *c, double u0, double v0, double *vt,
 			 double *vr)
@@ -736,13 +739,13 @@ static int refined_noise(const struct catacal_chain *c, double u0, double v0, do
 		vt[k] = sv * sv * cv[0] - 2.0 * cu * sv * cv[1] + cu * cu * cv[2];
 		if (!(vr[k] > 0.0) || !(vt[k] > 0.0) || !isfinite(vr[k]) || !isfinite(vt[k]))
 			return -1;
-		if (c->point_how[k] & CATACAL_DETECT_REFINED_LINE)
-			sources++;
-		else if (j >= 0 && j < CATACAL_PATTERN_MAX_VLINES && !line_kept[j]++)
+		/* the independent errors as for the global fits, 2 per line and 5 per circle: a
+		 * refined point is shrunk towards its global curves (its error partly theirs),
+		 * and counted one per coordinate the F-tests of fit_auto took in tilts an ideal
+		 * render does not have (paper-320x240: p = 0.0045) */
+		if (j >= 0 && j < CATACAL_PATTERN_MAX_VLINES && !line_kept[j]++)
 			sources += 2;
-		if (c->point_how[k] & CATACAL_DETECT_REFINED_CIRCLE)
-			sources++;
-		else if (i >= 0 && i < CATACAL_PATTERN_MAX_HLINES && !circle_kept[i]++)
+		if (i >= 0 && i < CATACAL_PATTERN_MAX_HLINES && !circle_kept[i]++)
 			sources += 5;
 	}
 	return sources;
@@ -819,6 +822,31 @@ static void quasi_fit(struct catacal_chain *c, const struct catacal_chain_option
 	catacal_quasi_from_model(&c->quasi, &c->model, o->mirror_c_mm);
 	c->quasi_rc = catacal_quasi_fit_sources(c->pts, c->n, &qo, sources > 0 ? sources : 0,
 						&c->quasi, &c->qrep);
+	/* the pattern's tilts the selection added (not asked for) stand in for the mirror's
+	   tilt: with the extension kept, they stay only if the nested F-test still needs them
+	   (both free are nearly degenerate, issue 11) */
+	if (c->quasi_rc == CATACAL_OK && c->qrep.keep && qo.fit_pattern_tilt && !o->fit_tilt) {
+		struct catacal_quasi q1;
+		struct catacal_quasi_fit_report r1;
+		int n2 = 2 * c->n, p2 = c->qrep.nfree, nu = (sources > 0 && sources < n2 ? sources
+		                                                                      : n2) - p2;
+		double s1, s2, f;
+
+		catacal_quasi_from_model(&q1, &c->model, o->mirror_c_mm);
+		q1.m.tilt_x = q1.m.tilt_y = 0.0;
+		qo.fit_pattern_tilt = 0;
+		if (nu > 0 && n2 > p2 &&
+		    catacal_quasi_fit_sources(c->pts, c->n, &qo, sources > 0 ? sources : 0, &q1,
+					      &r1) == CATACAL_OK && r1.keep) {
+			s1 = r1.rms_px * r1.rms_px * n2;
+			s2 = c->qrep.rms_px * c->qrep.rms_px * n2;
+			f = s2 > 0.0 ? 0.5 * (s1 - s2) / (s2 / (n2 - p2)) * nu / (n2 - p2) : 1e300;
+			if (catacal_chain_f_sf(f, 2, nu) >= CATACAL_CHAIN_SELECT_LEVEL) {
+				c->quasi = q1;
+				c->qrep = r1;
+			}
+		}
+	}
 }
 
 /* The variance of a mean of AR(1) samples against independent ones, rho in 0 .. 0.9. */

@@ -169,7 +169,8 @@ int catacal__detect_radial(struct detect_ctx *c)
 	r->count[CATACAL_DETECT_STAGE_RADIAL] = r->ncircles;
 	catacal__detect_debug_acc(c, CATACAL_DETECT_STAGE_RADIAL, cells, lo, step, w->rad_vote,
 	                          w->rad_trend, w->rad_resid);
-	if (r->ncircles < p->min_circles)
+	/* two modes are enough to go on: ELLIPSES seeks the circles below them (extend_inward) */
+	if (r->ncircles < (p->min_circles < 2 ? p->min_circles : 2))
 		return fail(r, CATACAL_DETECT_STAGE_RADIAL, CATACAL_E_DETECT_FEW_CIRCLES,
 		            "fewer modes in the radial accumulator than min_circles", r->ncircles,
 		            p->min_circles);
@@ -220,6 +221,99 @@ static int fit_ellipse_px(struct ws *w, int n, double aspect,
 	catacal__detect_ellipse_axes(&res);
 	*out = res;
 	return CATACAL_OK;
+}
+
+/* y = A x for symmetric 2 x 2 A = (a0 a1; a1 a2). */
+static void sym_apply(const double a[3], double x0, double x1, double *y0, double *y1)
+{
+	*y0 = a[0] * x0 + a[1] * x1;
+	*y1 = a[1] * x0 + a[2] * x1;
+}
+
+/* B A B for symmetric 2 x 2 A and B (into out, may alias neither). */
+static void sym_sandwich(const double b[3], const double a[3], double out[3])
+{
+	double c0 = a[0] * b[0] + a[1] * b[1], c1 = a[0] * b[1] + a[1] * b[2],
+	       c2 = a[1] * b[0] + a[2] * b[1], c3 = a[1] * b[1] + a[2] * b[2]; /* A B */
+
+	out[0] = b[0] * c0 + b[1] * c2;
+	out[1] = b[0] * c1 + b[1] * c3;
+	out[2] = b[1] * c1 + b[2] * c3;
+}
+
+/*
+ * fit_ellipse_px() with the shape of `shape` in place of the pixel aspect: the samples are
+ * mapped by T = (M / sqrt(det M))^(1/2) of shape's M about its centre, which makes that
+ * ellipse a circle, fitted there with the roundness prior and mapped back. A short arc
+ * (the circle next to the disc) then takes the stretch of the circle above it, whatever
+ * makes it (the pixel aspect, the lens, a tilt), instead of being held round.
+ */
+static int fit_ellipse_shaped(struct ws *w, int n, const struct catacal_detect_ellipse *shape,
+                              const struct catacal_detect_params *p,
+                              const struct catacal_detect_ellipse *init,
+                              struct catacal_detect_ellipse *out)
+{
+	struct catacal_detect_ellipse in, res = *out;
+	double det = shape->m[0] * shape->m[2] - shape->m[1] * shape->m[1], t[3], ti[3], s, q,
+	       o0 = shape->centre[0], o1 = shape->centre[1], x, y, mm[3];
+	int k, rc;
+
+	if (!(det > 0.0) || !(shape->m[0] > 0.0))
+		return CATACAL_E_DETECT_ELLIPSE_FIT;
+	/* the unit-determinant square root: (N + I) / sqrt(tr N + 2), N = M / sqrt(det M) */
+	q = cc_sqrt(det);
+	t[0] = shape->m[0] / q;
+	t[1] = shape->m[1] / q;
+	t[2] = shape->m[2] / q;
+	s = cc_sqrt(t[0] + t[2] + 2.0);
+	t[0] = (t[0] + 1.0) / s;
+	t[1] /= s;
+	t[2] = (t[2] + 1.0) / s;
+	ti[0] = t[2]; /* det T = 1 */
+	ti[1] = -t[1];
+	ti[2] = t[0];
+	for (k = 0; k < n; k++) {
+		sym_apply(t, w->sxy[2 * k] - o0, w->sxy[2 * k + 1] - o1, &x, &y);
+		w->sxy[2 * k] = (float)(x + o0);
+		w->sxy[2 * k + 1] = (float)(y + o1);
+	}
+	if (init) {
+		in = *init;
+		sym_apply(t, init->centre[0] - o0, init->centre[1] - o1, &x, &y);
+		in.centre[0] = x + o0;
+		in.centre[1] = y + o1;
+		sym_sandwich(ti, init->m, in.m);
+	}
+	rc = catacal_detect_fit_ellipse(w->sxy, n, init ? &in : NULL, p->talwar_cutoff,
+	                                ELLIPSE_ROUNDNESS, w->scratch, &res, w->skeep);
+	for (k = 0; k < n; k++) {
+		sym_apply(ti, w->sxy[2 * k] - o0, w->sxy[2 * k + 1] - o1, &x, &y);
+		w->sxy[2 * k] = (float)(x + o0);
+		w->sxy[2 * k + 1] = (float)(y + o1);
+	}
+	if (rc)
+		return rc;
+	sym_apply(ti, res.centre[0] - o0, res.centre[1] - o1, &x, &y);
+	res.centre[0] = x + o0;
+	res.centre[1] = y + o1;
+	sym_sandwich(t, res.m, mm);
+	res.m[0] = mm[0];
+	res.m[1] = mm[1];
+	res.m[2] = mm[2];
+	/* rms_px stays measured in the mapped frame (within its stretch, a few %) */
+	catacal__detect_ellipse_axes(&res);
+	*out = res;
+	return CATACAL_OK;
+}
+
+/* The fit of ellipse_zone(): with the shape of another circle, or the pixel aspect. */
+static int fit_zone(struct ws *w, int n, const struct catacal_detect_ellipse *shape,
+                    double aspect, const struct catacal_detect_params *p,
+                    const struct catacal_detect_ellipse *init,
+                    struct catacal_detect_ellipse *out)
+{
+	return shape ? fit_ellipse_shaped(w, n, shape, p, init, out)
+	             : fit_ellipse_px(w, n, aspect, p, init, out);
 }
 
 /* Is azimuth phi (about the centre) within `half` of a line? lines sorted by azimuth. */
@@ -337,6 +431,8 @@ static double coverage_of(const struct ws *w, int n)
 struct circle_zone {
 	double rh, gin, gout;
 	const struct catacal_detect_ellipse *guide; /* NULL: the circle rh about the centre */
+	const struct catacal_detect_ellipse *shape; /* the fits' shape (fit_ellipse_shaped);
+	                                               NULL: the pixel aspect */
 };
 
 /*
@@ -398,7 +494,7 @@ static int ellipse_zone(struct detect_ctx *c, const struct circle_zone *z,
 	if (n < 12)
 		return 0;
 	fit = e;
-	if (fit_ellipse_px(w, n, aspect, p, NULL, &fit)) {
+	if (fit_zone(w, n, z->shape, aspect, p, NULL, &fit)) {
 		/* start from the accumulator's circle instead */
 		struct catacal_detect_ellipse c0 = e;
 
@@ -407,7 +503,7 @@ static int ellipse_zone(struct detect_ctx *c, const struct circle_zone *z,
 		c0.m[0] = 1.0 / (rh * rh);
 		c0.m[2] = 1.0 / (rh * rh * aspect * aspect);
 		c0.m[1] = 0.0;
-		if (fit_ellipse_px(w, n, aspect, p, &c0, &fit))
+		if (fit_zone(w, n, z->shape, aspect, p, &c0, &fit))
 			return 0;
 	}
 	/* pass 2: narrow profiles about the fitted ellipse */
@@ -420,7 +516,7 @@ static int ellipse_zone(struct detect_ctx *c, const struct circle_zone *z,
 		cw.sin_ = cw.sout = s2;
 		n = circle_walk(c, &cw, &width);
 	}
-	if (n < 12 || fit_ellipse_px(w, n, aspect, p, &fit, &fit))
+	if (n < 12 || fit_zone(w, n, z->shape, aspect, p, &fit, &fit))
 		return 0;
 	fit.samples = n;
 	fit.coverage = coverage_of(w, n);
@@ -452,6 +548,7 @@ static int ellipse_one(struct detect_ctx *c, int k, const double *rads, int nrad
 	z.gout = k > 0 ? rads[k - 1] - z.rh : 0.3 * z.rh;
 	z.gin = k + 1 < nrads ? z.rh - rads[k + 1] : z.rh - r->disc_radius;
 	z.guide = NULL;
+	z.shape = NULL;
 	return ellipse_zone(c, &z, &r->circles[k], k, aspect, out);
 }
 
@@ -497,28 +594,42 @@ static double mean_radius(const struct catacal_detect_ellipse *e, double aspect)
  * one, its centre within 0.5 px + EXTEND_CENTRE px per pixel of gap from the innermost's
  * (the centres drift slowly with the radius: 0.02 px per px of radius on the sweep's
  * renders) and its scatter no larger than CIRCLE_RMS_FACTOR times the median of the
- * circles'. Stops at the first circle not found: a circle labelled out of turn would
- * shift the labels of every circle below it (MATCH labels them in order).
+ * circles'. Its fits take the shape of the innermost circle (fit_ellipse_shaped): the
+ * arc next to the disc is short, and held round by the prior it missed the stretch of a
+ * lens or a tilt (4 % at 320x240: points 0.23 px off, 0.055 px with the shape). Stops at
+ * the first circle not found: a circle labelled out of turn would shift the labels of
+ * every circle below it (MATCH labels them in order). With two circles only, the next is
+ * sought over the whole range of ratios MATCH accepts.
  */
 #define EXTEND_Q_TOL 0.15
+#define EXTEND_Q_MIN 0.35
+#define EXTEND_Q_MAX 0.85
 #define EXTEND_CENTRE 0.25
 static int extend_inward(struct detect_ctx *c, int kept, double aspect)
 {
 	const struct catacal_pattern *pat = c->pat;
 	struct catacal_detect_result *r = c->r;
 
-	while (kept >= 3 && kept < pat->horizontal_lines && kept < CATACAL_DETECT_MAX_CIRCLES) {
+	while (kept >= 2 && kept < pat->horizontal_lines && kept < CATACAL_DETECT_MAX_CIRCLES) {
 		const struct catacal_detect_ellipse *e1 = &r->circles[kept - 2],
 		                                    *e2 = &r->circles[kept - 1];
 		struct catacal_detect_ellipse guide = *e2, init, fit;
 		struct circle_zone z;
 		float v[CATACAL_DETECT_MAX_CIRCLES];
-		double r0 = mean_radius(&r->circles[kept - 3], aspect), r1 = mean_radius(e1, aspect),
-		       r2 = mean_radius(e2, aspect), q, rn, f, rf, qn, dc, med;
+		double r1 = mean_radius(e1, aspect), r2 = mean_radius(e2, aspect), q, rn, f, rf, qn,
+		       dc, med, qtol = EXTEND_Q_TOL;
 		int k;
 
-		q = (r1 - r2) / (r0 - r1);
-		if (!(q >= 0.35 && q <= 0.85))
+		if (kept >= 3) {
+			q = (r1 - r2) / (mean_radius(&r->circles[kept - 3], aspect) - r1);
+			if (!(q >= EXTEND_Q_MIN && q <= EXTEND_Q_MAX))
+				break;
+		} else {
+			/* two circles: no ratio yet; the whole range the match stage allows */
+			q = 0.5 * (EXTEND_Q_MIN + EXTEND_Q_MAX);
+			qtol = 0.5 * (EXTEND_Q_MAX - EXTEND_Q_MIN);
+		}
+		if (!(r1 - r2 > 0.0))
 			break;
 		rn = r2 - q * (r1 - r2);
 		/* the predicted circle must show outside the disc (its zone's outer part) */
@@ -535,7 +646,10 @@ static int extend_inward(struct detect_ctx *c, int kept, double aspect)
 		z.rh = rn;
 		z.gout = r2 - rn;
 		z.gin = q * z.gout;
+		if (kept == 2) /* the zone spans the ratios EXTEND_Q_MIN .. EXTEND_Q_MAX */
+			z.gin = z.gout = qtol * (r1 - r2) / 0.4;
 		z.guide = &guide;
+		z.shape = e2;
 		if (!ellipse_zone(c, &z, &init, kept, aspect, &fit))
 			break;
 		rf = mean_radius(&fit, aspect);
@@ -545,7 +659,7 @@ static int extend_inward(struct detect_ctx *c, int kept, double aspect)
 		for (k = 0; k < kept; k++)
 			v[k] = (float)r->circles[k].rms_px;
 		med = catacal__detect_median(v, kept);
-		if (cc_fabs(qn - q) > EXTEND_Q_TOL || dc > 0.5 + EXTEND_CENTRE * (r2 - rf) ||
+		if (cc_fabs(qn - q) > qtol || dc > 0.5 + EXTEND_CENTRE * (r2 - rf) ||
 		    fit.rms_px > CIRCLE_RMS_FACTOR * med)
 			break;
 		r->circles[kept++] = fit;
@@ -616,6 +730,11 @@ int catacal__detect_ellipses(struct detect_ctx *c)
 		            "more circles in the image than the pattern's horizontal_lines: is the "
 		            "pattern file the one printed?",
 		            kept, pat->horizontal_lines);
+	if (kept < p->min_circles && n < p->min_circles)
+		return fail(r, CATACAL_DETECT_STAGE_ELLIPSES, CATACAL_E_DETECT_FEW_CIRCLES,
+		            "fewer modes in the radial accumulator than min_circles, and no circle "
+		            "found below them",
+		            kept, p->min_circles);
 	if (kept < p->min_circles)
 		return fail(r, CATACAL_DETECT_STAGE_ELLIPSES, CATACAL_E_DETECT_ELLIPSE_FIT,
 		            "the ellipse fits left fewer circles than min_circles", kept,
