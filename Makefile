@@ -140,13 +140,9 @@ $(BUILD)/obj/src/host/%.o: src/host/%.c
 	@mkdir -p $(@D)
 	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
-# the firmware reaches the library through its public headers only (tests/layers.sh); the
-# one file that still includes src/host/host.h (tests/layers.allow) gets the folder alone
-FW_HOST_INC = $(if $(filter robotd_job.o,$(notdir $@)),-Isrc/host)
-
 $(BUILD)/obj/firmware/%.o: firmware/%.c
 	@mkdir -p $(@D)
-	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) $(FW_HOST_INC) $(GPIOD_CFLAGS) $(CPPFLAGS) $(CFLAGS) \
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) $(GPIOD_CFLAGS) $(CPPFLAGS) $(CFLAGS) \
 	  -c $< -o $@
 
 $(BUILD)/obj/tools/%.o: tools/%.c
@@ -260,7 +256,7 @@ $(G2_PC):
 
 $(G2)/obj/firmware/%.o: firmware/%.c $(G2_PC)
 	@mkdir -p $(@D)
-	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) $(FW_HOST_INC) $$($(G2_PKG) --cflags libgpiod) \
+	$(CC) $(BASE_CFLAGS) $(HOST_CFLAGS) $$($(G2_PKG) --cflags libgpiod) \
 	  $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(G2_FWLIB): $(G2_FW_OBJ)

@@ -10,7 +10,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "host.h"
+#include "catacal/text.h"
 #include "catacal/robotd.h"
 
 #define DEG	       (180.0 / 3.14159265358979323846)
@@ -563,7 +563,7 @@ int robotd_revert(const struct robotd_config *c, const struct robotd_job_options
 	if (o->dry_run) {
 		rc = install_current(c->install_dir, &g, &diag);
 		if (rc == CATACAL_OK && !g.previous[0])
-			rc = catacal__diag_set(&diag, CATACAL_E_NOENT,
+			rc = catacal_diag_set(&diag, CATACAL_E_NOENT,
 					      "%s has no previous calibration", g.name);
 		if (rc == CATACAL_OK)
 			snprintf(out->msg, sizeof out->msg, "dry run: would revert from %s to %s",

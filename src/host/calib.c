@@ -38,30 +38,30 @@ void catacal_calib_options_default(struct catacal_calib_options *o)
 int catacal_calib_options_check(const struct catacal_calib_options *o, struct catacal_diag *diag)
 {
 	if (!o)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "calib: no options");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: no options");
 	if (catacal_solve_options_check(&o->solve))
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "calib: a solver option is out of range");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: a solver option is out of range");
 	if (o->psi_method != CATACAL_CALIB_PSI_LINEAR && o->psi_method != CATACAL_CALIB_PSI_TRIPLETS)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "calib: psi_method = %d: unknown",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: psi_method = %d: unknown",
 		                        o->psi_method);
 	if (o->centre != CATACAL_CALIB_CENTRE_POINTS && o->centre != CATACAL_CALIB_CENTRE_GIVEN)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "calib: centre = %d: unknown",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: centre = %d: unknown",
 		                        o->centre);
 	if (o->refine != 0 && o->refine != 1)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "calib: refine must be 0 or 1");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: refine must be 0 or 1");
 	if (!isfinite(o->k_min) || !isfinite(o->k_max) || !isfinite(o->k_start) ||
 	    !(o->k_min > 2.0) || !(o->k_start > o->k_min) || !(o->k_max > o->k_start))
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "calib: need 2 < k_min (%g) < k_start (%g) < k_max (%g)",
 		                        o->k_min, o->k_start, o->k_max);
 	if (!isfinite(o->k_step) || !(o->k_step > 0.0) || !isfinite(o->dz_step_mm))
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "calib: k_step must be > 0 and dz_step_mm finite");
 	if (!isfinite(o->nm_ftol_rel) || o->nm_ftol_rel < 0.0 || !isfinite(o->nm_xtol_rel) ||
 	    o->nm_xtol_rel < 0.0)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "calib: NM tolerances must be >= 0");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: NM tolerances must be >= 0");
 	if (o->nm_maxeval < 10 || o->nm_maxeval > 10000000)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "calib: nm_maxeval = %d: need 10 .. 1e7",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calib: nm_maxeval = %d: need 10 .. 1e7",
 		                        o->nm_maxeval);
 	return CATACAL_OK;
 }
@@ -127,18 +127,18 @@ int catacal_calib_nelder_mead(const struct catacal_point *pts, int n,
 	nlopt_result res;
 	int rc, nc, i;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	rc = catacal_calib_options_check(o, diag);
 	if (rc)
 		return rc;
 	rc = catacal_solve_check_points(pts, n, NULL, &nc);
 	if (rc)
-		return catacal__diag_set(diag, rc, "nm: %s", catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "nm: %s", catacal_strerror(rc));
 	if (nc < 3)
-		return catacal__diag_set(diag, CATACAL_E_SOLVE_FEW_CIRCLES,
+		return catacal_diag_set(diag, CATACAL_E_SOLVE_FEW_CIRCLES,
 		                        "nm: points at only %d height(s): k, alpha and dz need 3", nc);
 	if (!m)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "nm: no model");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "nm: no model");
 	for (i = 0; i < n; i++) {
 		double rh = hypot(pts[i].pw[0], pts[i].pw[1]);
 
@@ -148,7 +148,7 @@ int catacal_calib_nelder_mead(const struct catacal_point *pts, int n,
 	}
 	size = (zmax - zmin) + rmax;
 	if (!(size > 0.0))
-		return catacal__diag_set(diag, CATACAL_E_SOLVE_DEGENERATE, "nm: the points have no extent");
+		return catacal_diag_set(diag, CATACAL_E_SOLVE_DEGENERATE, "nm: the points have no extent");
 
 	mm = *m;
 	/* dz at the top point: every point on or below the horizon, visible for any k > 2 */
@@ -179,14 +179,14 @@ int catacal_calib_nelder_mead(const struct catacal_point *pts, int n,
 	d.evals = 0;
 	opt = nlopt_create(NLOPT_LN_NELDERMEAD, 2);
 	if (!opt)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "nm: nlopt_create failed");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "nm: nlopt_create failed");
 	if (nlopt_set_min_objective(opt, nm_cost, &d) < 0 || nlopt_set_lower_bounds(opt, lb) < 0 ||
 	    nlopt_set_upper_bounds(opt, ub) < 0 || nlopt_set_initial_step(opt, step) < 0 ||
 	    nlopt_set_ftol_rel(opt, o->nm_ftol_rel) < 0 ||
 	    nlopt_set_xtol_rel(opt, o->nm_xtol_rel) < 0 || nlopt_set_xtol_abs(opt, xtol_abs) < 0 ||
 	    nlopt_set_maxeval(opt, o->nm_maxeval) < 0) {
 		nlopt_destroy(opt);
-		return catacal__diag_set(diag, CATACAL_E_SOLVE_NLOPT, "nm: NLopt refused the settings");
+		return catacal_diag_set(diag, CATACAL_E_SOLVE_NLOPT, "nm: NLopt refused the settings");
 	}
 	res = nlopt_optimize(opt, x, &f);
 	nlopt_destroy(opt);
@@ -196,14 +196,14 @@ int catacal_calib_nelder_mead(const struct catacal_point *pts, int n,
 		r->nm_cost = f;
 	}
 	if (res < 0)
-		return catacal__diag_set(diag, CATACAL_E_SOLVE_NLOPT,
+		return catacal_diag_set(diag, CATACAL_E_SOLVE_NLOPT,
 		                        "nm: Nelder-Mead failed (%s) after %d evaluations",
 		                        catacal_calib_nlopt_string((int)res), d.evals);
 	f = catacal_solve_dzk_cost_wall(pts, n, &mm, &o->solve.wall, x[0], x[1], &alpha);
 	if (r)
 		r->nm_cost = f;
 	if (!(f < CATACAL_SOLVE_PENALTY) || !(alpha > 0.0))
-		return catacal__diag_set(diag, CATACAL_E_SOLVE_INVISIBLE,
+		return catacal_diag_set(diag, CATACAL_E_SOLVE_INVISIBLE,
 		                        "nm: no (dz, k) within dz [%g, %g] mm, k [%g, %g] keeps every "
 		                        "point visible (is psi off by pi, or the image mirrored?)",
 		                        lb[0], ub[0], lb[1], ub[1]);
@@ -362,7 +362,7 @@ int catacal_calib_solve(const struct catacal_point *pts, int n,
 	double t0, t;
 	int rc = CATACAL_OK, stage;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	memset(&c, 0, sizeof c);
 	c.pts = pts;
 	c.n = n;
@@ -372,7 +372,7 @@ int catacal_calib_solve(const struct catacal_point *pts, int n,
 	if (!m) {
 		rc = catacal_calib_options_check(o, diag);
 		if (rc == CATACAL_OK)
-			rc = catacal__diag_set(diag, CATACAL_E_INVAL, "input: no model");
+			rc = catacal_diag_set(diag, CATACAL_E_INVAL, "input: no model");
 		c.rep.stage = CATACAL_CALIB_STAGE_INPUT;
 		c.rep.time_s[0] = catacal__now_s() - t0;
 		if (r)
@@ -388,7 +388,7 @@ int catacal_calib_solve(const struct catacal_point *pts, int n,
 			break;
 	}
 	if (rc && !c.said)
-		catacal__diag_set(diag, rc, "%s stage: %s; %s", catacal_calib_stage_name(stage),
+		catacal_diag_set(diag, rc, "%s stage: %s; %s", catacal_calib_stage_name(stage),
 		                 catacal_strerror(rc), advice(stage, rc));
 	c.rep.stage = rc ? stage : CATACAL_CALIB_STAGE_DONE;
 	c.rep.time_s[0] = catacal__now_s() - t0;

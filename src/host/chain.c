@@ -46,12 +46,12 @@ static int options_get(const struct catacal_chain_options *in, struct catacal_ch
 	if (!in)
 		return CATACAL_OK;
 	if (in->size < OPTIONS_V1_SIZE)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 					"chain options: size %zu is not that of struct "
 					"catacal_chain_options (call catacal_chain_options_default())",
 					in->size);
 	if (in->size > sizeof *o)
-		return catacal__diag_set(diag, CATACAL_E_VERSION,
+		return catacal_diag_set(diag, CATACAL_E_VERSION,
 					"chain options: size %zu is that of a newer catacal than this "
 					"library (%zu)",
 					in->size, sizeof *o);
@@ -60,13 +60,13 @@ static int options_get(const struct catacal_chain_options *in, struct catacal_ch
 	if (!(o->sigma > 0.0) && o->noise > 0.0)
 		o->sigma = o->noise; /* given points with added noise: that is their noise */
 	if (!(o->mirror_c_mm >= 0.0 && o->mirror_c_mm <= 1e5))
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 					"chain options: mirror_c_mm %g: the focal distance must be 0 .. "
 					"1e5 mm", o->mirror_c_mm);
 	if (!(o->aspect >= 0.5 && o->aspect <= 2.0) || !(o->noise >= 0.0 && o->noise <= 100.0) ||
 	    !(o->sigma >= 0.0) || !(o->huber >= 0.0) || o->xval_reps < 0 || o->xval_points < 0 ||
 	    (o->has_centre && !(isfinite(o->centre[0]) && isfinite(o->centre[1]))))
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 					"chain options: aspect %g (0.5 .. 2), noise %g px (0 .. 100), "
 					"sigma %g px, huber %g px, crossval %d,%d or the centre out of "
 					"range",
@@ -370,10 +370,10 @@ static int detect(struct catacal_chain *c, const struct catacal_image *img,
 	c->n = 0;
 	c->pts = calloc((size_t)(max > 0 ? max : 1), sizeof *c->pts);
 	if (!c->pts)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
 	col = calloc(1, sizeof *col);
 	if (!col)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "detection: out of memory");
 	catacal_detect_params_default(&dp);
 	dp.clock = catacal_detect_host_clock;
 	dp.aspect = aspect;
@@ -386,7 +386,7 @@ static int detect(struct catacal_chain *c, const struct catacal_image *img,
 	if (rc) {
 		char why[CATACAL_DIAG_MAX - 80];
 
-		return catacal__diag_set(diag, rc, "%s",
+		return catacal_diag_set(diag, rc, "%s",
 					catacal_detect_describe(c->det, why, sizeof why));
 	}
 	c->n = c->det->npoints;
@@ -407,12 +407,12 @@ static int rim_aspect(const struct catacal_image *img, const struct catacal_dete
 	int rc;
 
 	if (!ws)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "aspect: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "aspect: out of memory");
 	rc = catacal_detect_rim_aspect(img, res->centre, res->band_outer_px, ws, bytes, NULL,
 				       aspect);
 	free(ws);
 	if (rc)
-		catacal__diag_set(diag, rc,
+		catacal_diag_set(diag, rc,
 				 "the mirror rim is not seen well enough to measure the pixel "
 				 "aspect (%s)",
 				 catacal_strerror(rc));
@@ -448,12 +448,12 @@ int catacal_chain_detect(struct catacal_chain *c, const struct catacal_image *im
 	int rc;
 
 	if (!c)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
 	c->detect_step = CATACAL_CHAIN_DETECT;
 	if ((rc = options_get(in, &o, &d)))
 		return at(c, CATACAL_CHAIN_DETECT, rc, &d, diag);
 	if (!img || !pat) {
-		catacal__diag_set(&d, CATACAL_E_INVAL, "detection: no %s", img ? "pattern" : "image");
+		catacal_diag_set(&d, CATACAL_E_INVAL, "detection: no %s", img ? "pattern" : "image");
 		return at(c, CATACAL_CHAIN_DETECT, CATACAL_E_INVAL, &d, diag);
 	}
 	c->detected = 1;
@@ -491,11 +491,11 @@ int catacal_chain_set_points(struct catacal_chain *c, const struct catacal_point
 	int rc;
 
 	if (!c)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
 	if ((rc = options_get(in, &o, &d)))
 		return at(c, CATACAL_CHAIN_POINTS, rc, &d, diag);
 	if (n < 0 || (n > 0 && !pts)) {
-		catacal__diag_set(&d, CATACAL_E_INVAL, "points: %d points at %p", n, (void *)pts);
+		catacal_diag_set(&d, CATACAL_E_INVAL, "points: %d points at %p", n, (void *)pts);
 		return at(c, CATACAL_CHAIN_POINTS, CATACAL_E_INVAL, &d, diag);
 	}
 	free(c->pts);
@@ -506,7 +506,7 @@ int catacal_chain_set_points(struct catacal_chain *c, const struct catacal_point
 	c->n = 0;
 	c->pts = malloc((size_t)(n > 0 ? n : 1) * sizeof *c->pts);
 	if (!c->pts) {
-		catacal__diag_set(&d, CATACAL_E_NOMEM, "points: out of memory");
+		catacal_diag_set(&d, CATACAL_E_NOMEM, "points: out of memory");
 		return at(c, CATACAL_CHAIN_POINTS, CATACAL_E_NOMEM, &d, diag);
 	}
 	if (n > 0)
@@ -1304,10 +1304,10 @@ static int solve(struct catacal_chain *c, const struct catacal_chain_options *o,
 	free(c->errors);
 	c->errors = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *c->errors);
 	if (!c->errors)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "validation: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "validation: out of memory");
 	rc = wall_residuals(c);
 	if (rc)
-		catacal__diag_set(diag, rc, "validation: residuals: %s", catacal_strerror(rc));
+		catacal_diag_set(diag, rc, "validation: residuals: %s", catacal_strerror(rc));
 	if (!rc)
 		det_covariance(c);
 	return rc;
@@ -1322,10 +1322,10 @@ int catacal_chain_solve(struct catacal_chain *c, const struct catacal_chain_opti
 	int rc;
 
 	if (!c)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "chain: no chain");
 	rc = options_get(in, &o, &d);
 	if (!rc && !c->pts)
-		rc = catacal__diag_set(&d, CATACAL_E_INVAL, "solve: no points (detect or set them)");
+		rc = catacal_diag_set(&d, CATACAL_E_INVAL, "solve: no points (detect or set them)");
 	if (!rc)
 		rc = solve(c, &o, &d);
 	c->seconds[CATACAL_CHAIN_SOLVE] = now_s() - t0;
@@ -1768,7 +1768,7 @@ int catacal_chain_accept(struct catacal_chain *c, const struct catacal_chain_opt
 		return CATACAL_E_INVAL;
 	rc = options_get(in, &o, &d);
 	if (!rc && !c->pts)
-		rc = catacal__diag_set(&d, CATACAL_E_INVAL, "accept: nothing calibrated");
+		rc = catacal_diag_set(&d, CATACAL_E_INVAL, "accept: nothing calibrated");
 	if (rc) {
 		c->verdict = CATACAL_CHAIN_IMPLAUSIBLE;
 		snprintf(c->verdict_msg, sizeof c->verdict_msg, "%s", d.msg);
@@ -1792,7 +1792,7 @@ static int run(struct catacal_chain *c, int width, int height, const struct cata
 	catacal_chain_validate(c, o);
 	rc = catacal_chain_accept(c, o, width, height, pat);
 	if (rc)
-		catacal__diag_set(diag, rc, "%s", c->verdict_msg);
+		catacal_diag_set(diag, rc, "%s", c->verdict_msg);
 	return rc;
 }
 
@@ -1804,10 +1804,10 @@ int catacal_calibrate_image(const struct catacal_image *img, const struct cataca
 	int rc;
 
 	if (!out)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
 	*out = c = catacal_chain_new();
 	if (!c)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
 	rc = catacal_chain_detect(c, img, pat, o, diag);
 	if (rc)
 		return rc;
@@ -1823,10 +1823,10 @@ int catacal_calibrate_points(const struct catacal_point *pts, int n, int width, 
 	int rc;
 
 	if (!out)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "calibrate: no place for the result");
 	*out = c = catacal_chain_new();
 	if (!c)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "calibrate: out of memory");
 	rc = catacal_chain_set_points(c, pts, n, pat, o, diag);
 	if (rc)
 		return rc;

@@ -976,31 +976,31 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 	struct extent ext, bext = {0, 0, 0, 0, 0};
 	int rc, k, seeds = 0, cols, rows;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	memset(&inf, 0, sizeof inf);
 	if (info)
 		memset(info, 0, sizeof *info);
 	if (!img || !o || !view)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "corners: no image, options or output");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "corners: no image, options or output");
 	view->n = 0;
 	view->corners = NULL;
 	rc = catacal_image_check(img);
 	if (rc)
-		return catacal__diag_set(diag, rc, "corners: invalid image view: %s",
+		return catacal_diag_set(diag, rc, "corners: invalid image view: %s",
 		                        catacal_strerror(rc));
 	if (o->cols < 2 || o->cols > CATACAL_CORNERS_MAX_SIDE || o->rows < 2 ||
 	    o->rows > CATACAL_CORNERS_MAX_SIDE || !(o->blur_px >= 0.3 && o->blur_px <= 10.0) ||
 	    !(o->min_contrast > 0.0 && o->min_contrast <= 255.0) ||
 	    !(o->min_response >= 0.0 && o->min_response < 1e6) || o->max_candidates < 1 ||
 	    o->max_candidates > 1000000)
-		return catacal__diag_set(diag, CATACAL_E_CORNERS_OPTIONS,
+		return catacal_diag_set(diag, CATACAL_E_CORNERS_OPTIONS,
 		                        "corners: options out of range: board %dx%d (2 .. %d a side), "
 		                        "blur %g px (0.3 .. 10), contrast %g (0 .. 255], response "
 		                        "%g (>= 0), candidates %d (1 .. 1000000)",
 		                        o->cols, o->rows, CATACAL_CORNERS_MAX_SIDE, o->blur_px,
 		                        o->min_contrast, o->min_response, o->max_candidates);
 	if (img->width < 16 || img->height < 16)
-		return catacal__diag_set(diag, CATACAL_E_CORNERS_NONE,
+		return catacal_diag_set(diag, CATACAL_E_CORNERS_NONE,
 		                        "corners: a %dx%d image is too small to hold a board",
 		                        img->width, img->height);
 	memset(&f, 0, sizeof f);
@@ -1017,7 +1017,7 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 	if (rc)
 		goto nomem;
 	if (f.nsd < 4) {
-		rc = catacal__diag_set(diag, CATACAL_E_CORNERS_NONE,
+		rc = catacal_diag_set(diag, CATACAL_E_CORNERS_NONE,
 		                      "corners: no checkerboard: %d saddle points in the image "
 		                      "(%d candidates)",
 		                      f.nsd, inf.candidates);
@@ -1122,7 +1122,7 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 	inf.grid_rows = bext.n ? bext.j1 - bext.j0 + 1 : 0;
 	inf.grid_corners = bext.n;
 	if (bext.n < 4) {
-		rc = catacal__diag_set(diag, CATACAL_E_CORNERS_NONE,
+		rc = catacal_diag_set(diag, CATACAL_E_CORNERS_NONE,
 		                      "corners: no checkerboard: %d saddle points, none joined into "
 		                      "a grid (%d seeds tried)",
 		                      f.nsd, seeds);
@@ -1134,7 +1134,7 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 		int larger = (cols > o->cols && cols > o->rows) || (rows > o->cols && rows > o->rows) ||
 		             cols * rows > o->cols * o->rows;
 
-		rc = catacal__diag_set(diag, larger ? CATACAL_E_CORNERS_SIZE : CATACAL_E_CORNERS_PARTIAL,
+		rc = catacal_diag_set(diag, larger ? CATACAL_E_CORNERS_SIZE : CATACAL_E_CORNERS_PARTIAL,
 		                      larger ? "corners: the grid found spans %dx%d corners (%d found), "
 		                               "more than the %dx%d board: wrong board size?"
 		                             : "corners: only part of the board: a grid of %dx%d "
@@ -1143,7 +1143,7 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 		goto out;
 	}
 	if (bext.n < o->cols * o->rows && !o->allow_partial) {
-		rc = catacal__diag_set(diag, CATACAL_E_CORNERS_PARTIAL,
+		rc = catacal_diag_set(diag, CATACAL_E_CORNERS_PARTIAL,
 		                      "corners: only part of the board: %d of its %d corners found "
 		                      "(grid %dx%d)",
 		                      bext.n, o->cols * o->rows, cols, rows);
@@ -1209,7 +1209,7 @@ int catacal_corners_find(const struct catacal_image *img, const struct catacal_c
 	rc = CATACAL_OK;
 	goto out;
 nomem:
-	rc = catacal__diag_set(diag, CATACAL_E_NOMEM, "corners: out of memory");
+	rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "corners: out of memory");
 	free(view->corners);
 	view->corners = NULL;
 	view->n = 0;

@@ -87,7 +87,7 @@ static int finish(FILE *f, char **buf, size_t *len, const char *path, struct cat
 
 	if (fclose(f) != 0 || !*buf) {
 		free(*buf);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
 	rc = catacal_file_write_atomic(path, *buf, *len, diag);
 	free(*buf);
@@ -99,12 +99,12 @@ static int prepare(const char *path, const struct catacal_params *p, struct cata
 {
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!path)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "export: no file name");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "export: no file name");
 	rc = catacal_params_check(p);
 	if (rc)
-		return catacal__diag_set(diag, rc, "%s: refusing to export invalid parameters: %s", path,
+		return catacal_diag_set(diag, rc, "%s: refusing to export invalid parameters: %s", path,
 		                        catacal_strerror(rc));
 	return catacal_export_unified(&p->model, u);
 }
@@ -165,7 +165,7 @@ static int opencv_impl(const char *path, const struct catacal_params *p,
 		return rc;
 	f = open_memstream(&buf, &len);
 	if (!f)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	fprintf(f, "%%YAML:1.0\n---\n");
 	fprintf(f, "# catacal %s calibration for cv::omnidir (Mei's unified model, exact).\n"
 	           "# fx, fy > 0. A catadioptric image is a mirror image: Mei's frame is\n"
@@ -208,20 +208,20 @@ static int kalibr_impl(const char *path, const struct catacal_params *p, const c
 	if (!rostopic)
 		rostopic = "/cam0/image_raw";
 	if (!*rostopic)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: empty rostopic", path);
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: empty rostopic", path);
 	for (i = 0; rostopic[i]; i++) {
 		char ch = rostopic[i];
 
 		if (!((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
 		      ch == '/' || ch == '_' || ch == '-' || ch == '.'))
-			return catacal__diag_set(diag, CATACAL_E_INVAL,
+			return catacal_diag_set(diag, CATACAL_E_INVAL,
 			                        "%s: rostopic '%.60s' may only hold letters, digits and "
 			                        "/_-.",
 			                        path, rostopic);
 	}
 	f = open_memstream(&buf, &len);
 	if (!f)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	fprintf(f, "# catacal %s calibration as a Kalibr camchain (omni = Mei's unified model).\n"
 	           "# fu, fv > 0: Mei's frame is (X, Y, -Z) of catacal's mirror frame (a\n"
 	           "# catadioptric image is a mirror image; see catacal/export.h).\n",
@@ -255,12 +255,12 @@ static int approx_for_export(const char *path, const struct catacal_params *p,
 {
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!path)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "export: no file name");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "export: no file name");
 	rc = catacal_export_svp_approx(p, x, pa, ap);
 	if (rc)
-		return catacal__diag_set(diag, rc,
+		return catacal_diag_set(diag, rc,
 		                        "%s: no single-viewpoint approximation of the calibration: %s",
 		                        path, catacal_strerror(rc));
 	*x_used = ap->samples > 0 ? x : NULL;

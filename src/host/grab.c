@@ -62,19 +62,19 @@ int catacal__grab_dev_error(const struct catacal_grab *g, struct catacal_diag *d
                      int err)
 {
 	if (err == ENODEV || err == ENXIO)
-		return catacal__diag_set(diag, CATACAL_E_GRAB_GONE,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_GONE,
 		                        "%s: the device vanished (%s: %s) — was the camera unplugged?",
 		                        g->path, what, strerror(err));
 	if (err == EIO)
-		return catacal__diag_set(diag, CATACAL_E_GRAB_GONE,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_GONE,
 		                        "%s: the device failed while streaming (%s: %s) — check the "
 		                        "cable and the kernel log (dmesg)",
 		                        g->path, what, strerror(err));
 	if (err == EBUSY)
-		return catacal__diag_set(diag, CATACAL_E_GRAB_BUSY,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_BUSY,
 		                        "%s is busy (%s: %s): another program is capturing from it",
 		                        g->path, what, strerror(err));
-	return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: %s failed: %s", g->path, what,
+	return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: %s failed: %s", g->path, what,
 	                        strerror(err));
 }
 
@@ -137,7 +137,7 @@ static int dev_open(struct catacal_grab *g, const char *device, struct catacal_d
 	if (len > 0 && len <= 3 && i == len)
 		snprintf(g->path, sizeof g->path, "/dev/video%s", device);
 	else if (len >= sizeof g->path)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "device path too long: %.60s...",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "device path too long: %.60s...",
 		                        device);
 	else
 		memcpy(g->path, device, len + 1);
@@ -145,39 +145,39 @@ static int dev_open(struct catacal_grab *g, const char *device, struct catacal_d
 	if (stat(g->path, &st) != 0) {
 		err = errno;
 		if (err == ENOENT || err == ENOTDIR)
-			return catacal__diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
 			                        "%s: no such device — is the camera plugged in? "
 			                        "(ls /dev/video* lists the video nodes)",
 			                        g->path);
-		return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: %s", g->path, strerror(err));
+		return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: %s", g->path, strerror(err));
 	}
 	if (!S_ISCHR(st.st_mode))
-		return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 		                        "%s is not a device node, so not a camera", g->path);
 	g->fd = open(g->path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
 	if (g->fd < 0) {
 		err = errno;
 		switch (err) {
 		case ENOENT:
-			return catacal__diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
 			                        "%s: no such device (it vanished while opening)",
 			                        g->path);
 		case ENODEV:
 		case ENXIO:
-			return catacal__diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NO_DEVICE,
 			                        "%s: the node exists but no device is behind it (%s)",
 			                        g->path, strerror(err));
 		case EBUSY:
-			return catacal__diag_set(diag, CATACAL_E_GRAB_BUSY,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_BUSY,
 			                        "%s is busy: another program has it open", g->path);
 		case EACCES:
 		case EPERM:
-			return catacal__diag_set(diag, CATACAL_E_GRAB,
+			return catacal_diag_set(diag, CATACAL_E_GRAB,
 			                        "%s: permission denied — add the user to group 'video' "
 			                        "or run as root",
 			                        g->path);
 		default:
-			return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: cannot open: %s", g->path,
+			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: cannot open: %s", g->path,
 			                        strerror(err));
 		}
 	}
@@ -187,7 +187,7 @@ static int dev_open(struct catacal_grab *g, const char *device, struct catacal_d
 		err = errno;
 		if (err == ENODEV)
 			return catacal__grab_dev_error(g, diag, "VIDIOC_QUERYCAP", err);
-		return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 		                        "%s is not a V4L2 video device (VIDIOC_QUERYCAP: %s)", g->path,
 		                        strerror(err));
 	}
@@ -198,26 +198,26 @@ static int dev_open(struct catacal_grab *g, const char *device, struct catacal_d
 
 		catacal__grab_copy_str(card, sizeof card, g->cap.card, sizeof g->cap.card);
 		if (caps & V4L2_CAP_VIDEO_CAPTURE_MPLANE)
-			return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 			                        "%s (%s) offers only multi-planar capture, which catacal "
 			                        "does not support",
 			                        g->path, card);
 		if (caps & (V4L2_CAP_VIDEO_OUTPUT | V4L2_CAP_VIDEO_OUTPUT_MPLANE))
-			return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 			                        "%s (%s) is a video output device, not a capture device "
 			                        "— try another /dev/video* node",
 			                        g->path, card);
 		if (caps & V4L2_CAP_META_CAPTURE)
-			return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 			                        "%s (%s) is a metadata node, not the video node — try "
 			                        "the node next to it",
 			                        g->path, card);
-		return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 		                        "%s (%s) is not a video capture device (capabilities 0x%08x)",
 		                        g->path, card, (unsigned)caps);
 	}
 	if (!(caps & V4L2_CAP_STREAMING))
-		return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 		                        "%s cannot stream (no V4L2_CAP_STREAMING); read() capture is "
 		                        "not supported",
 		                        g->path);
@@ -282,11 +282,11 @@ static int dev_init_format(struct catacal_grab *g, const struct catacal_grab_opt
 	if (rc) {
 		list_formats(g, list, sizeof list);
 		if (o->format == CATACAL_GRAB_AUTO)
-			return catacal__diag_set(diag, CATACAL_E_GRAB_FORMAT,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
 			                        "%s offers none of GREY, YUYV, RGB3 (RGB24), MJPG; it "
 			                        "offers: %s",
 			                        g->path, list);
-		return catacal__diag_set(diag, CATACAL_E_GRAB_FORMAT,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
 		                        "%s does not offer the %s format; it offers: %s (catacal "
 		                        "takes grey, yuyv, rgb or mjpeg)",
 		                        g->path, catacal_grab_format_name(o->format), list);
@@ -316,7 +316,7 @@ static int dev_init_size(struct catacal_grab *g, const struct catacal_grab_optio
 		int err = errno;
 
 		if (err == EINVAL)
-			return catacal__diag_set(diag, CATACAL_E_GRAB_FORMAT,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
 			                        "%s refused the format %dx%d %s (VIDIOC_S_FMT: %s)",
 			                        g->path, *width, *height,
 			                        catacal_grab_format_name(g->kind), strerror(err));
@@ -334,7 +334,7 @@ static int dev_check_size(struct catacal_grab *g, uint32_t fourcc, int width, in
 	catacal__grab_fourcc_text(fourcc, want);
 	catacal__grab_fourcc_text(g->fmt.fmt.pix.pixelformat, got);
 	if (g->fmt.fmt.pix.pixelformat != fourcc)
-		return catacal__diag_set(diag, CATACAL_E_GRAB_FORMAT,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_FORMAT,
 		                        "%s: asked for %s, the driver set %s", g->path, want, got);
 	if ((int)g->fmt.fmt.pix.width != width || (int)g->fmt.fmt.pix.height != height) {
 		struct v4l2_dv_timings t;
@@ -343,7 +343,7 @@ static int dev_check_size(struct catacal_grab *g, uint32_t fourcc, int width, in
 		memset(&t, 0, sizeof t);
 		dv = catacal__grab_xioctl(g->fd, VIDIOC_G_DV_TIMINGS, &t) == 0;
 		list_sizes(g, fourcc, list, sizeof list);
-		return catacal__diag_set(diag, CATACAL_E_GRAB_SIZE,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_SIZE,
 		                        "%s: %dx%d %s is not offered (the driver set %ux%u)%s%s%s",
 		                        g->path, width, height, want, g->fmt.fmt.pix.width,
 		                        g->fmt.fmt.pix.height, list[0] ? "; sizes: " : "", list,
@@ -353,7 +353,7 @@ static int dev_check_size(struct catacal_grab *g, uint32_t fourcc, int width, in
 	}
 	if (width < 1 || height < 1 || width > CATACAL_IMAGE_MAX_DIM ||
 	    height > CATACAL_IMAGE_MAX_DIM || (g->kind == CATACAL_GRAB_YUYV && (width & 1)))
-		return catacal__diag_set(diag, CATACAL_E_GRAB_SIZE, "%s: frame size %dx%d %s is not "
+		return catacal_diag_set(diag, CATACAL_E_GRAB_SIZE, "%s: frame size %dx%d %s is not "
 		                        "usable", g->path, width, height, want);
 	g->width = width;
 	g->height = height;
@@ -373,7 +373,7 @@ static int dev_check_pitch(struct catacal_grab *g, struct catacal_diag *diag)
 			bpl = (uint32_t)(g->width * bpp);
 		if (bpl < (uint32_t)(g->width * bpp) || bpl > (uint32_t)(g->width * bpp) + 65536u) {
 			catacal__grab_fourcc_text(g->fmt.fmt.pix.pixelformat, want);
-			return catacal__diag_set(diag, CATACAL_E_GRAB,
+			return catacal_diag_set(diag, CATACAL_E_GRAB,
 			                        "%s: the driver reports %u bytes per line for %d pixels "
 			                        "of %s",
 			                        g->path, (unsigned)bpl, g->width, want);
@@ -403,13 +403,13 @@ static int dev_init_buffers(struct catacal_grab *g, const struct catacal_grab_op
 		int err = errno;
 
 		if (err == EINVAL)
-			return catacal__diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_NOT_CAPTURE,
 			                        "%s does not support memory-mapped streaming", g->path);
 		return catacal__grab_dev_error(g, diag, "VIDIOC_REQBUFS", err);
 	}
 	g->configured = 1; /* from here dev_uninit has something to release */
 	if (req.count < 2 || req.count > MAX_BUFFERS)
-		return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: the driver gave %u buffers "
+		return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: the driver gave %u buffers "
 		                        "(2 .. %d needed)", g->path, (unsigned)req.count, MAX_BUFFERS);
 	catacal__grab_fourcc_text(g->fmt.fmt.pix.pixelformat, want);
 	for (i = 0; i < req.count; i++) {
@@ -423,13 +423,13 @@ static int dev_init_buffers(struct catacal_grab *g, const struct catacal_grab_op
 		if (catacal__grab_xioctl(g->fd, VIDIOC_QUERYBUF, &buf) != 0)
 			return catacal__grab_dev_error(g, diag, "VIDIOC_QUERYBUF", errno);
 		if (buf.length < g->need)
-			return catacal__diag_set(diag, CATACAL_E_GRAB,
+			return catacal_diag_set(diag, CATACAL_E_GRAB,
 			                        "%s: buffer %u is %u bytes, a %dx%d %s frame needs %zu",
 			                        g->path, i, (unsigned)buf.length, g->width, g->height,
 			                        want, g->need);
 		p = mmap(NULL, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, g->fd, buf.m.offset);
 		if (p == MAP_FAILED)
-			return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: mmap of buffer %u failed: %s",
+			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: mmap of buffer %u failed: %s",
 			                        g->path, i, strerror(errno));
 		g->bufs[i].start = p;
 		g->bufs[i].length = buf.length;
@@ -446,7 +446,7 @@ static int dev_init_mjpeg(struct catacal_grab *g, struct catacal_diag *diag)
 	g->decoded_size = catacal__grab_mjpeg_bytes(g->width, g->height);
 	g->decoded = malloc(g->decoded_size);
 	if (!g->decoded)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
 	return CATACAL_OK;
 }
 
@@ -596,7 +596,7 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 			if (r < 0 && errno == EINTR)
 				continue;
 			if (r < 0)
-				return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: poll failed: %s",
+				return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: poll failed: %s",
 				                        g->path, strerror(errno));
 		}
 		if (r == 0) {
@@ -607,11 +607,11 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 			if (catacal__grab_xioctl(g->fd, VIDIOC_QUERYCAP, &cap) != 0 && errno == ENODEV)
 				return catacal__grab_dev_error(g, diag, "VIDIOC_QUERYCAP", ENODEV);
 			if (bad)
-				return catacal__diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
+				return catacal_diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
 				                        "%s: no good frame in %g s — %lu frames were "
 				                        "dropped (last: %s)",
 				                        g->path, g->opt.timeout_s, bad, g->why);
-			return catacal__diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_TIMEOUT,
 			                        "%s: no frame in %g s — is the camera streaming?",
 			                        g->path, g->opt.timeout_s);
 		}
@@ -624,7 +624,7 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 
 			if (err == EAGAIN) {
 				if (pfd.revents & (POLLERR | POLLHUP | POLLNVAL))
-					return catacal__diag_set(diag, CATACAL_E_GRAB_GONE,
+					return catacal_diag_set(diag, CATACAL_E_GRAB_GONE,
 					                        "%s: the device stopped streaming (poll "
 					                        "reports an error) — was it unplugged?",
 					                        g->path);
@@ -633,7 +633,7 @@ static int dev_read(struct catacal_grab *g, struct catacal_diag *diag)
 			return catacal__grab_dev_error(g, diag, "VIDIOC_DQBUF", err);
 		}
 		if (buf.index >= g->nbufs)
-			return catacal__diag_set(diag, CATACAL_E_GRAB, "%s: the driver returned buffer "
+			return catacal_diag_set(diag, CATACAL_E_GRAB, "%s: the driver returned buffer "
 			                        "%u of %u", g->path, (unsigned)buf.index, g->nbufs);
 		if (buf.flags & V4L2_BUF_FLAG_ERROR) {
 			bad_frame = 1;
@@ -708,14 +708,14 @@ int catacal_grab_open(const char *device, catacal_grab **out, struct catacal_dia
 	struct catacal_grab *g;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (out)
 		*out = NULL;
 	if (!device || !out)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab open: NULL argument");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab open: NULL argument");
 	g = calloc(1, sizeof *g);
 	if (!g)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "out of memory");
 	g->fd = -1;
 	g->held = -1;
 	rc = dev_open(g, device, diag);
@@ -765,9 +765,9 @@ int catacal_grab_configure(catacal_grab *g, const struct catacal_grab_options *o
 {
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!g)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab configure: NULL handle");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab configure: NULL handle");
 	if ((rc = catacal_grab_options_check(o, diag)))
 		return rc;
 	dev_stop(g);
@@ -780,9 +780,9 @@ int catacal_grab_configure(catacal_grab *g, const struct catacal_grab_options *o
 
 int catacal_grab_start(catacal_grab *g, struct catacal_diag *diag)
 {
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!g || !g->configured)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "grab start: the device is not configured");
 	if (g->streaming)
 		return CATACAL_OK;
@@ -807,11 +807,11 @@ int catacal_grab_frame(catacal_grab *g, struct catacal_image *frame, struct cata
 	};
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!g || !frame)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab frame: NULL argument");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab frame: NULL argument");
 	if (!g->streaming)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: not streaming "
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: not streaming "
 		                        "(catacal_grab_start() first)", g->path);
 	if ((rc = dev_read(g, diag)))
 		return rc;
@@ -828,7 +828,7 @@ int catacal_grab_grey(catacal_grab *g, struct catacal_image *grey, struct cataca
 	int rc;
 
 	if (!grey)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab grey: NULL argument");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab grey: NULL argument");
 	if ((rc = catacal_grab_frame(g, &frame, diag)))
 		return rc;
 	if (frame.format == CATACAL_PIXFMT_GREY8) {
@@ -836,7 +836,7 @@ int catacal_grab_grey(catacal_grab *g, struct catacal_image *grey, struct cataca
 		return CATACAL_OK;
 	}
 	if (!g->grey && !(g->grey = malloc((size_t)g->width * (size_t)g->height)))
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
 	if ((rc = catacal_image_view(grey, CATACAL_PIXFMT_GREY8, g->width, g->height, 0, g->grey)))
 		return rc;
 	return catacal_image_convert(&frame, 0, grey);
@@ -849,27 +849,27 @@ int catacal_grab_average(catacal_grab *g, int count, struct catacal_image *out,
 	size_t n;
 	int rc, i;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!g || !out)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab average: NULL argument");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab average: NULL argument");
 	if (count < 1 || count > CATACAL_GRAB_MAX_AVERAGE)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "grab average: %d frames: must be 1 .. %d", count,
 		                        CATACAL_GRAB_MAX_AVERAGE);
 	if (!g->streaming)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: not streaming", g->path);
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: not streaming", g->path);
 	if ((rc = catacal_image_check(out)))
-		return catacal__diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
 	if (out->format != CATACAL_PIXFMT_GREY8 || out->width != g->width ||
 	    out->height != g->height)
-		return catacal__diag_set(diag, out->format != CATACAL_PIXFMT_GREY8
+		return catacal_diag_set(diag, out->format != CATACAL_PIXFMT_GREY8
 		                                  ? CATACAL_E_IMAGE_FORMAT
 		                                  : CATACAL_E_IMAGE_SIZE,
 		                        "grab average: the output must be GREY8 %dx%d", g->width,
 		                        g->height);
 	n = (size_t)g->width * (size_t)g->height;
 	if (!g->acc && !(g->acc = malloc(n * sizeof *g->acc)))
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", g->path);
 	memset(g->acc, 0, n * sizeof *g->acc);
 	if ((rc = catacal_image_view(&acc, CATACAL_PIXFMT_GREY16, g->width, g->height, 0, g->acc)))
 		return rc;
@@ -877,9 +877,9 @@ int catacal_grab_average(catacal_grab *g, int count, struct catacal_image *out,
 		if ((rc = catacal_grab_frame(g, &frame, diag)))
 			return rc;
 		if ((rc = catacal_grab_accumulate(&acc, &frame)))
-			return catacal__diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
+			return catacal_diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
 	}
 	if ((rc = catacal_grab_mean(&acc, count, out)))
-		return catacal__diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "grab average: %s", catacal_strerror(rc));
 	return CATACAL_OK;
 }

@@ -223,12 +223,12 @@ int catacal_grab_find_control(catacal_grab *g, const char *name, struct catacal_
 	int r;
 
 	if (!g || !name || !c)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "find control: NULL argument");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "find control: NULL argument");
 	r = find_control(g, name, c);
 	if (r == CATACAL_E_GRAB_GONE)
 		return catacal__grab_dev_error(g, diag, "VIDIOC_QUERYCTRL", ENODEV);
 	if (r)
-		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
 		                        "%s has no control '%s' (catacal_grab_enum_control() lists them)",
 		                        g->path, name);
 	return CATACAL_OK;
@@ -330,38 +330,38 @@ int catacal_grab_set_control(catacal_grab *g, const char *name, const char *valu
 	int rc;
 
 	if (!g || !name || !value)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "set control: NULL argument");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "set control: NULL argument");
 	if ((rc = catacal_grab_find_control(g, name, &c, diag)))
 		return rc;
 	if (c.type == CATACAL_GRAB_CTRL_OTHER)
-		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
+		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
 		                        "%s: control %s (%s) has a type catacal cannot set", g->path,
 		                        c.key, c.name);
 	if (c.readonly)
-		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: control %s is read-only",
+		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: control %s is read-only",
 		                        g->path, c.key);
 	if (parse_value(g, &c, value, &x) != 0) {
 		if (c.type == CATACAL_GRAB_CTRL_MENU || c.type == CATACAL_GRAB_CTRL_INTMENU) {
 			menu_items(g, &c, items, sizeof items);
-			return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
 			                        "%s: %s = '%.40s': not one of the items (%s)", g->path,
 			                        c.key, value, items);
 		}
-		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: %s = '%.40s': not %s",
+		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: %s = '%.40s': not %s",
 		                        g->path, c.key, value,
 		                        c.type == CATACAL_GRAB_CTRL_BOOL ? "0, 1, on or off"
 		                                                         : "an integer");
 	}
 	if (c.type != CATACAL_GRAB_CTRL_BUTTON) {
 		if (x < c.minimum || x > c.maximum || x < INT32_MIN || x > INT32_MAX)
-			return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
 			                        "%s: %s = %lld is out of range (%lld .. %lld)", g->path,
 			                        c.key, (long long)x, (long long)c.minimum,
 			                        (long long)c.maximum);
 		if ((c.type == CATACAL_GRAB_CTRL_MENU || c.type == CATACAL_GRAB_CTRL_INTMENU) &&
 		    catacal_grab_control_menu(g, c.id, x, probe, sizeof probe) == CATACAL_E_RANGE) {
 			menu_items(g, &c, items, sizeof items);
-			return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL,
+			return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL,
 			                        "%s: %s = %lld is not a menu item (%s)", g->path, c.key,
 			                        (long long)x, items);
 		}
@@ -374,7 +374,7 @@ int catacal_grab_set_control(catacal_grab *g, const char *name, const char *valu
 
 		if (err == ENODEV || err == EIO)
 			return catacal__grab_dev_error(g, diag, "VIDIOC_S_CTRL", err);
-		return catacal__diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: the driver refused %s = "
+		return catacal_diag_set(diag, CATACAL_E_GRAB_CONTROL, "%s: the driver refused %s = "
 		                        "%lld: %s", g->path, c.key, (long long)x, strerror(err));
 	}
 	if (actual) {
@@ -386,7 +386,7 @@ int catacal_grab_set_control(catacal_grab *g, const char *name, const char *valu
 				*actual = v.value;
 		}
 	}
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	return CATACAL_OK;
 }
 

@@ -80,26 +80,26 @@ void catacal_grab_options_default(struct catacal_grab_options *o)
 int catacal_grab_options_check(const struct catacal_grab_options *o, struct catacal_diag *diag)
 {
 	if (!o)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: NULL");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab options: NULL");
 	if (o->width < 0 || o->height < 0 || o->width > CATACAL_IMAGE_MAX_DIM ||
 	    o->height > CATACAL_IMAGE_MAX_DIM || (o->width == 0) != (o->height == 0))
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "grab options: size %dx%d: both sides 1 .. %d, or both 0 "
 		                        "(the device's current size)",
 		                        o->width, o->height, CATACAL_IMAGE_MAX_DIM);
 	if (!catacal_grab_format_name(o->format))
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: unknown format %d",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab options: unknown format %d",
 		                        (int)o->format);
 	if (o->buffers < CATACAL_GRAB_MIN_BUFFERS || o->buffers > CATACAL_GRAB_MAX_BUFFERS)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "grab options: buffers = %d: must be "
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "grab options: buffers = %d: must be "
 		                        "%d .. %d", o->buffers, CATACAL_GRAB_MIN_BUFFERS,
 		                        CATACAL_GRAB_MAX_BUFFERS);
 	if (o->skip < 0 || o->skip > CATACAL_GRAB_MAX_SKIP)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "grab options: skip = %d: must be 0 .. %d", o->skip,
 		                        CATACAL_GRAB_MAX_SKIP);
 	if (!(o->timeout_s > 0.0 && o->timeout_s <= CATACAL_GRAB_MAX_TIMEOUT_S))
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "grab options: timeout = %g s: must be in (0, %g]",
 		                        o->timeout_s, CATACAL_GRAB_MAX_TIMEOUT_S);
 	return CATACAL_OK;

@@ -42,18 +42,18 @@ int catacal__imageio_open(const char *path, FILE **f, unsigned long long *size,
 	*f = NULL;
 	*size = 0;
 	if (!path || !*path)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "read: no file name");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "read: no file name");
 	*f = fopen(path, "rb");
 	if (!*f) {
 		err = errno;
-		return catacal__diag_set(diag, err == ENOENT || err == EACCES ? CATACAL_E_NOENT
+		return catacal_diag_set(diag, err == ENOENT || err == EACCES ? CATACAL_E_NOENT
 		                                                             : CATACAL_E_IO,
 		                        "%s: cannot open: %s", path, strerror(err));
 	}
 	if (fstat(fileno(*f), &st) != 0 || !S_ISREG(st.st_mode)) {
 		fclose(*f);
 		*f = NULL;
-		return catacal__diag_set(diag, CATACAL_E_IO, "%s: not a regular file", path);
+		return catacal_diag_set(diag, CATACAL_E_IO, "%s: not a regular file", path);
 	}
 	*size = (unsigned long long)st.st_size;
 	return CATACAL_OK;
@@ -123,9 +123,9 @@ static int unknown_type(const char *name, const unsigned char *b, size_t len,
                         struct catacal_diag *diag)
 {
 	if (len < 2)
-		return catacal__diag_set(diag, CATACAL_E_TRUNCATED,
+		return catacal_diag_set(diag, CATACAL_E_TRUNCATED,
 		                        "%s: %zu bytes: not an image file", name, len);
-	return catacal__diag_set(diag, CATACAL_E_IMAGE_FILETYPE,
+	return catacal_diag_set(diag, CATACAL_E_IMAGE_FILETYPE,
 	                        "%s: not a PNG, JPEG, PGM or PPM file (first bytes %02x %02x)",
 	                        name, b[0], b[1]);
 }
@@ -134,13 +134,13 @@ int catacal_image_decode(const void *buf, size_t len, enum catacal_image_want wa
                          size_t max_pixels, const char *name, struct catacal_image *img,
                          struct catacal_diag *diag)
 {
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!img)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "image decode: NULL image");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "image decode: NULL image");
 	memset(img, 0, sizeof *img);
 	name = name ? name : "(image)";
 	if (!buf)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: no data", name);
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no data", name);
 	switch (catacal_filetype_of_data(buf, len)) {
 	case CATACAL_FILETYPE_PNG:
 		return catacal_png_decode(buf, len, want, max_pixels, name, img, diag);
@@ -164,7 +164,7 @@ static int read_seekable(FILE *f, unsigned long long size, const char *name,
 
 	got = fread(head, 1, sizeof head, f);
 	if (start < 0 || ferror(f) || fseek(f, start, SEEK_SET) != 0)
-		return catacal__diag_set(diag, CATACAL_E_IO, "%s: read failed", name);
+		return catacal_diag_set(diag, CATACAL_E_IO, "%s: read failed", name);
 	if (size >= (unsigned long long)start)
 		size -= (unsigned long long)start;
 	switch (catacal_filetype_of_data(head, got)) {
@@ -191,12 +191,12 @@ int catacal_image_read(const char *path, enum catacal_image_want want, size_t ma
 	FILE *f;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!img)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "image read: NULL image");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "image read: NULL image");
 	memset(img, 0, sizeof *img);
 	if (!valid_want(want))
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
 		                        path ? path : "(null)", (int)want);
 	if ((rc = catacal__imageio_open(path, &f, &size, diag)))
 		return rc;
@@ -214,13 +214,13 @@ int catacal_image_read_stream(FILE *f, const char *name, enum catacal_image_want
 	struct stat st;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!img)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "image read: NULL image");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "image read: NULL image");
 	memset(img, 0, sizeof *img);
 	name = name ? name : "(stream)";
 	if (!f || !valid_want(want))
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: no stream, or want %d is not a "
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no stream, or want %d is not a "
 		                        "reader output", name, (int)want);
 	if (fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode) && ftell(f) >= 0)
 		return read_seekable(f, (unsigned long long)st.st_size, name, want, max_pixels, img,
@@ -235,14 +235,14 @@ int catacal_image_read_stream(FILE *f, const char *name, enum catacal_image_want
 			room = cap - len;
 		if (room == 0) {
 			free(buf);
-			return catacal__diag_set(diag, CATACAL_E_IMAGE_LIMIT,
+			return catacal_diag_set(diag, CATACAL_E_IMAGE_LIMIT,
 			                        "%s: more than %zu bytes, more than an image of the %zu "
 			                        "pixel limit takes",
 			                        name, cap, limit);
 		}
 		if (!(p = realloc(buf, len + room))) {
 			free(buf);
-			return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+			return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
 		}
 		buf = p;
 		n = fread(buf + len, 1, room, f);
@@ -250,7 +250,7 @@ int catacal_image_read_stream(FILE *f, const char *name, enum catacal_image_want
 		if (n < room) {
 			if (ferror(f)) {
 				free(buf);
-				return catacal__diag_set(diag, CATACAL_E_IO, "%s: read failed", name);
+				return catacal_diag_set(diag, CATACAL_E_IO, "%s: read failed", name);
 			}
 			break;
 		}
@@ -267,9 +267,9 @@ int catacal_image_encode(const struct catacal_image *img, enum catacal_filetype 
                          int quality, unsigned char **out, size_t *len,
                          struct catacal_diag *diag)
 {
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!out || !len)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "image encode: NULL argument");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "image encode: NULL argument");
 	*out = NULL;
 	*len = 0;
 	switch (type) {
@@ -279,7 +279,7 @@ int catacal_image_encode(const struct catacal_image *img, enum catacal_filetype 
 		return catacal_jpeg_encode(img, quality ? quality : CATACAL_JPEG_QUALITY_DEFAULT,
 		                           CATACAL_JPEG_420, out, len, diag);
 	default:
-		return catacal__diag_set(diag, CATACAL_E_IMAGE_FILETYPE,
+		return catacal_diag_set(diag, CATACAL_E_IMAGE_FILETYPE,
 		                        "image encode: file type %d is not pnm, png or jpeg",
 		                        (int)type);
 	}
@@ -293,12 +293,12 @@ int catacal_image_write(const char *path, const struct catacal_image *img, int q
 	size_t len;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!path || !*path)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "write: no file name");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "write: no file name");
 	type = catacal_filetype_of_name(path);
 	if (type == CATACAL_FILETYPE_UNKNOWN)
-		return catacal__diag_set(diag, CATACAL_E_IMAGE_FILETYPE,
+		return catacal_diag_set(diag, CATACAL_E_IMAGE_FILETYPE,
 		                        "%s: unknown image file extension: name the output .png, "
 		                        ".jpg, .jpeg, .pgm, .ppm or .pnm",
 		                        path);
@@ -309,7 +309,7 @@ int catacal_image_write(const char *path, const struct catacal_image *img, int q
 
 		if (diag) {
 			tmp = *diag;
-			catacal__diag_set(diag, rc, "%s: %s", path, tmp.msg);
+			catacal_diag_set(diag, rc, "%s: %s", path, tmp.msg);
 		}
 		return rc;
 	}

@@ -163,23 +163,23 @@ int catacal_jpeg_encode(const struct catacal_image *img, int quality,
 	struct enc s;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!out || !len)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "jpeg encode: NULL argument");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "jpeg encode: NULL argument");
 	*out = NULL;
 	*len = 0;
 	if ((rc = catacal_image_check(img)))
-		return catacal__diag_set(diag, rc, "jpeg encode: %s", catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "jpeg encode: %s", catacal_strerror(rc));
 	if (img->format != CATACAL_PIXFMT_GREY8 && img->format != CATACAL_PIXFMT_RGB24)
-		return catacal__diag_set(diag, CATACAL_E_IMAGE_FORMAT,
+		return catacal_diag_set(diag, CATACAL_E_IMAGE_FORMAT,
 		                        "jpeg encode: %s pixels: JPEG takes grey8 or rgb24 "
 		                        "(convert first)",
 		                        catacal_pixfmt_name(img->format));
 	if (quality < 1 || quality > 100)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "jpeg encode: quality %d: must be 1 .. 100", quality);
 	if (chroma != CATACAL_JPEG_420 && chroma != CATACAL_JPEG_422 && chroma != CATACAL_JPEG_444)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "jpeg encode: chroma %d: must be 4:2:0, 4:2:2 or 4:4:4",
 		                        (int)chroma);
 	memset(&s, 0, sizeof s);
@@ -189,7 +189,7 @@ int catacal_jpeg_encode(const struct catacal_image *img, int quality,
 		jpeg_destroy_compress(&s.c);
 	if (rc) {
 		free(s.out);
-		return catacal__diag_set(diag, rc, "jpeg encode: %dx%d %s: %s", img->width,
+		return catacal_diag_set(diag, rc, "jpeg encode: %dx%d %s: %s", img->width,
 		                        img->height, catacal_pixfmt_name(img->format),
 		                        s.err.msg[0] ? s.err.msg : catacal_strerror(rc));
 	}
@@ -334,7 +334,7 @@ static int jpeg_decode(struct dec *s, const void *buf, size_t len, enum catacal_
 	int rc;
 
 	if (want != CATACAL_WANT_ANY && want != CATACAL_WANT_GREY8 && want != CATACAL_WANT_RGB24)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
 		                        s->name, (int)want);
 	jerr_init(&s->err);
 	rc = decode_run(s, buf, len, want);
@@ -345,8 +345,8 @@ static int jpeg_decode(struct dec *s, const void *buf, size_t len, enum catacal_
 		if (!s->into)
 			catacal_image_free(s->img);
 		if (s->limit_code)
-			return catacal__diag_set(diag, rc, "%s", s->limit_msg);
-		return catacal__diag_set(diag, rc, "%s: JPEG: %s", s->name,
+			return catacal_diag_set(diag, rc, "%s", s->limit_msg);
+		return catacal_diag_set(diag, rc, "%s: JPEG: %s", s->name,
 		                        s->err.msg[0] ? s->err.msg : catacal_strerror(rc));
 	}
 	return CATACAL_OK;
@@ -358,15 +358,15 @@ int catacal_jpeg_decode(const void *buf, size_t len, enum catacal_image_want wan
 {
 	struct dec s;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!img)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "jpeg decode: NULL image");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "jpeg decode: NULL image");
 	memset(img, 0, sizeof *img);
 	name = name ? name : "(image)";
 	if (!buf)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: no data", name);
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no data", name);
 	if (len < 2 || ((const uint8_t *)buf)[0] != 0xff || ((const uint8_t *)buf)[1] != 0xd8)
-		return catacal__diag_set(diag, len < 2 ? CATACAL_E_TRUNCATED : CATACAL_E_CORRUPT,
+		return catacal_diag_set(diag, len < 2 ? CATACAL_E_TRUNCATED : CATACAL_E_CORRUPT,
 		                        "%s: not a JPEG (no start-of-image marker)", name);
 	memset(&s, 0, sizeof s);
 	s.name = name;
@@ -396,17 +396,17 @@ int catacal__jpeg_decode_into(const void *buf, size_t len, struct catacal_image 
 	struct dec s;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	name = name ? name : "(frame)";
 	if ((rc = catacal_image_check(dst)))
-		return catacal__diag_set(diag, rc, "%s: %s", name, catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "%s: %s", name, catacal_strerror(rc));
 	if (dst->format != CATACAL_PIXFMT_GREY8 && dst->format != CATACAL_PIXFMT_RGB24)
-		return catacal__diag_set(diag, CATACAL_E_IMAGE_FORMAT,
+		return catacal_diag_set(diag, CATACAL_E_IMAGE_FORMAT,
 		                        "%s: JPEG decodes to grey8 or rgb24, not %s", name,
 		                        catacal_pixfmt_name(dst->format));
 	if (!buf || len < 2 || ((const uint8_t *)buf)[0] != 0xff ||
 	    ((const uint8_t *)buf)[1] != 0xd8)
-		return catacal__diag_set(diag, CATACAL_E_CORRUPT,
+		return catacal_diag_set(diag, CATACAL_E_CORRUPT,
 		                        "%s: not a JPEG (no start-of-image marker)", name);
 	memset(&s, 0, sizeof s);
 	s.name = name;

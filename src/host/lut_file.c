@@ -22,23 +22,23 @@ int catacal_lut_make_file(const char *path, const struct catacal_model *m,
 	if (out)
 		memset(out, 0, sizeof *out);
 	if (!path || !m || !src || !view)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "table: no %s",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "table: no %s",
 					!path ? "file name" : !m ? "model" : !src ? "source" : "view");
 	if ((rc = catacal_model_check(m)))
-		return catacal__diag_set(diag, rc, "%s: the model: %s", path, catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "%s: the model: %s", path, catacal_strerror(rc));
 	if ((rc = catacal_lut_source_check(src)))
-		return catacal__diag_set(diag, rc,
+		return catacal_diag_set(diag, rc,
 					"%s: source %dx%d, rim %g px, disc %g px: sides must be 2 .. %d "
 					"and the rim beyond the disc",
 					path, src->width, src->height, src->rim_radius_px,
 					src->disc_radius_px, CATACAL_LUT_MAX_SRC_DIM);
 	if ((rc = catacal_view_check(view)))
-		return catacal__diag_set(diag, rc, "%s: %s view: an option is out of range (%s)", path,
+		return catacal_diag_set(diag, rc, "%s: %s view: an option is out of range (%s)", path,
 					catacal_view_kind_name(view->kind),
 					catacal_view_option_ranges());
 	rc = catacal_lut_make(m, src, view, &lut);
 	if (rc)
-		return catacal__diag_set(diag, rc, "%s: building the table: %s", path,
+		return catacal_diag_set(diag, rc, "%s: building the table: %s", path,
 					catacal_strerror(rc));
 	rc = catacal_lut_write(path, &lut, diag);
 	if (rc || !out)

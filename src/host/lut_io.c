@@ -242,18 +242,18 @@ static int write_impl(const char *path, const struct catacal_lut *lut, int quasi
 	size_t n, len, i, bad;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!path || !lut)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "lut write: no file name or table");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "lut write: no file name or table");
 	rc = catacal_lut_check(lut, &bad);
 	if (rc)
-		return catacal__diag_set(diag, rc, "%s: refusing to write an invalid table: %s",
+		return catacal_diag_set(diag, rc, "%s: refusing to write an invalid table: %s",
 		                        path, catacal_strerror(rc));
 	n = (size_t)lut->width * (size_t)lut->height;
 	len = HEADER_BYTES + 4 * n + 4;
 	buf = calloc(1, len);
 	if (!buf)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	memcpy(buf, magic, sizeof magic);
 	put32(buf + 8, quasi ? VERSION_QUASI : CATACAL_LUT_FILE_VERSION);
 	put32(buf + 12, HEADER_BYTES);
@@ -291,12 +291,12 @@ int catacal_lut_write(const char *path, const struct catacal_lut *lut,
 int catacal_lut_write_quasi(const char *path, const struct catacal_lut *lut,
                             const struct catacal_quasi *q, struct catacal_diag *diag)
 {
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!q || catacal_quasi_check(q) != CATACAL_OK)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: no valid quasi-central model",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no valid quasi-central model",
 		                        path ? path : "lut write");
 	if (lut && lut->model_hash != catacal_quasi_lut_hash(q))
-		return catacal__diag_set(diag, CATACAL_E_LUT_MISMATCH,
+		return catacal_diag_set(diag, CATACAL_E_LUT_MISMATCH,
 		                        "%s: the table was not built from this model", path ? path : "");
 	return write_impl(path, lut, !catacal_quasi_is_aligned(q), diag);
 }
@@ -308,7 +308,7 @@ static int read_fail(FILE *f, struct catacal_lut *lut, struct catacal_diag *diag
 		fclose(f);
 	free(lut->entries);
 	memset(lut, 0, sizeof *lut);
-	return catacal__diag_set(diag, code, "%s: %s", path, what);
+	return catacal_diag_set(diag, code, "%s: %s", path, what);
 }
 
 /* @p has_hx: compare the hash with @p hx; @p kind: the model kind found (may be NULL) */
@@ -328,15 +328,15 @@ static int read_impl(const char *path, int has_hx, uint64_t hx, struct catacal_l
 
 	if (kind_out)
 		*kind_out = CATACAL_LUT_MODEL_SVP;
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!path || !lut)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "lut read: no file name or table");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "lut read: no file name or table");
 	memset(lut, 0, sizeof *lut);
 	f = fopen(path, "rb");
 	if (!f) {
 		int err = errno;
 
-		return catacal__diag_set(diag, err == ENOENT || err == EACCES ? CATACAL_E_NOENT
+		return catacal_diag_set(diag, err == ENOENT || err == EACCES ? CATACAL_E_NOENT
 		                                                             : CATACAL_E_IO,
 		                        "%s: cannot open: %s", path, strerror(err));
 	}
@@ -495,8 +495,8 @@ int catacal_lut_read(const char *path, const struct catacal_model *expect,
 	if (expect && catacal_model_check(expect) != CATACAL_OK) {
 		if (lut)
 			memset(lut, 0, sizeof *lut);
-		catacal__diag_clear(diag);
-		return catacal__diag_set(diag, CATACAL_E_LUT_MISMATCH,
+		catacal_diag_clear(diag);
+		return catacal_diag_set(diag, CATACAL_E_LUT_MISMATCH,
 		                        "%s: the expected calibration is invalid", path ? path : "");
 	}
 	return read_impl(path, expect != NULL, expect ? catacal_lut_model_hash(expect) : 0, lut,
@@ -509,8 +509,8 @@ int catacal_lut_read_quasi(const char *path, const struct catacal_quasi *expect,
 	if (expect && catacal_quasi_check(expect) != CATACAL_OK) {
 		if (lut)
 			memset(lut, 0, sizeof *lut);
-		catacal__diag_clear(diag);
-		return catacal__diag_set(diag, CATACAL_E_LUT_MISMATCH,
+		catacal_diag_clear(diag);
+		return catacal_diag_set(diag, CATACAL_E_LUT_MISMATCH,
 		                        "%s: the expected calibration is invalid", path ? path : "");
 	}
 	return read_impl(path, expect != NULL, expect ? catacal_quasi_lut_hash(expect) : 0, lut,
@@ -529,31 +529,31 @@ int catacal_lut_make_file_quasi(const char *path, const struct catacal_quasi *q,
 	memset(&lut, 0, sizeof lut);
 	if (out)
 		memset(out, 0, sizeof *out);
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!path || !q || !src || !view)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "table: no %s",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "table: no %s",
 		                        !path ? "file name" : !q ? "model" : !src ? "source" : "view");
 	if ((rc = catacal_quasi_check(q)))
-		return catacal__diag_set(diag, rc, "%s: the model: %s", path, catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "%s: the model: %s", path, catacal_strerror(rc));
 	if (catacal_quasi_is_aligned(q))
 		return catacal_lut_make_file(path, &q->m, src, view, out, diag);
 	if ((rc = catacal_lut_source_check(src)))
-		return catacal__diag_set(diag, rc,
+		return catacal_diag_set(diag, rc,
 		                        "%s: source %dx%d, rim %g px, disc %g px: sides must be 2 .. %d "
 		                        "and the rim beyond the disc",
 		                        path, src->width, src->height, src->rim_radius_px,
 		                        src->disc_radius_px, CATACAL_LUT_MAX_SRC_DIM);
 	if ((rc = catacal_view_size(view, &w, &h)))
-		return catacal__diag_set(diag, rc, "%s: %s view: an option is out of range (%s)", path,
+		return catacal_diag_set(diag, rc, "%s: %s view: an option is out of range (%s)", path,
 		                        catacal_view_kind_name(view->kind),
 		                        catacal_view_option_ranges());
 	ent = malloc((size_t)w * (size_t)h * sizeof *ent);
 	if (!ent)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	rc = catacal_quasi_lut_build(q, src, view, ent, (size_t)w * (size_t)h * sizeof *ent, &lut);
 	if (rc) {
 		free(ent);
-		return catacal__diag_set(diag, rc, "%s: building the table: %s", path,
+		return catacal_diag_set(diag, rc, "%s: building the table: %s", path,
 		                        catacal_strerror(rc));
 	}
 	rc = catacal_lut_write_quasi(path, &lut, q, diag);

@@ -11,7 +11,7 @@
 #include "host.h"
 
 /* print_face = outer | inner */
-static int parse_face(const struct catacal_kv *kv, const struct catacal__kv_key *key, void *target,
+static int parse_face(const struct catacal_kv *kv, const struct catacal_kv_key *key, void *target,
                       void *user, struct catacal_diag *diag)
 {
 	struct catacal_pattern *p = target;
@@ -23,7 +23,7 @@ static int parse_face(const struct catacal_kv *kv, const struct catacal__kv_key 
 	else if (strcmp(kv->value, "inner") == 0)
 		p->print_face = CATACAL_PRINT_INNER;
 	else
-		return catacal__diag_set(diag, CATACAL_E_RANGE,
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
 		                        "%s:%d: print_face = '%.40s': expected 'outer' (the print on "
 		                        "the tube's outer face, seen through the glass) or 'inner'",
 		                        kv->name, kv->lineno, kv->value);
@@ -31,7 +31,7 @@ static int parse_face(const struct catacal_kv *kv, const struct catacal__kv_key 
 }
 
 /* heading_mark = none | double */
-static int parse_heading(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_heading(const struct catacal_kv *kv, const struct catacal_kv_key *key,
                          void *target, void *user, struct catacal_diag *diag)
 {
 	struct catacal_pattern *p = target;
@@ -43,7 +43,7 @@ static int parse_heading(const struct catacal_kv *kv, const struct catacal__kv_k
 	else if (strcmp(kv->value, "double") == 0)
 		p->heading_mark = CATACAL_HEADING_DOUBLE;
 	else
-		return catacal__diag_set(diag, CATACAL_E_RANGE,
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
 		                        "%s:%d: heading_mark = '%.40s': expected 'none' or 'double' "
 		                        "(line 0 doubled by a thinner line a third of a spacing "
 		                        "towards line 1)",
@@ -58,34 +58,34 @@ enum {
 };
 
 #define OFF(f) offsetof(struct catacal_pattern, f)
-#define REQ CATACAL__KV_REQUIRED
+#define REQ CATACAL_KV_REQUIRED
 
-static const struct catacal__kv_key pattern_keys[K_N] = {
-	[K_VERSION] = {.name = "catacal_pattern", .type = CATACAL__KV_VERSION},
-	[K_DIAMETER] = {.name = "diameter_mm", .type = CATACAL__KV_DOUBLE, .offset = OFF(diameter_mm),
+static const struct catacal_kv_key pattern_keys[K_N] = {
+	[K_VERSION] = {.name = "catacal_pattern", .type = CATACAL_KV_VERSION},
+	[K_DIAMETER] = {.name = "diameter_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(diameter_mm),
 	                .flags = REQ},
-	[K_VLINES] = {.name = "vertical_lines", .type = CATACAL__KV_INT,
+	[K_VLINES] = {.name = "vertical_lines", .type = CATACAL_KV_INT,
 	              .offset = OFF(vertical_lines), .lo = 3, .hi = CATACAL_PATTERN_MAX_VLINES,
 	              .flags = REQ},
-	[K_HLINES] = {.name = "horizontal_lines", .type = CATACAL__KV_INT,
+	[K_HLINES] = {.name = "horizontal_lines", .type = CATACAL_KV_INT,
 	              .offset = OFF(horizontal_lines), .lo = 1, .hi = CATACAL_PATTERN_MAX_HLINES,
 	              .flags = REQ},
-	[K_SPACING] = {.name = "spacing_mm", .type = CATACAL__KV_DOUBLE, .offset = OFF(spacing_mm),
+	[K_SPACING] = {.name = "spacing_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(spacing_mm),
 	               .flags = REQ},
-	[K_WIDTH] = {.name = "line_width_mm", .type = CATACAL__KV_DOUBLE,
+	[K_WIDTH] = {.name = "line_width_mm", .type = CATACAL_KV_DOUBLE,
 	             .offset = OFF(line_width_mm), .flags = REQ},
-	[K_TOP] = {.name = "top_z_mm", .type = CATACAL__KV_DOUBLE, .offset = OFF(top_z_mm)},
-	[K_MARGIN] = {.name = "margin_mm", .type = CATACAL__KV_DOUBLE, .offset = OFF(margin_mm)},
-	[K_WALL] = {.name = "wall_mm", .type = CATACAL__KV_DOUBLE, .offset = OFF(wall_mm)},
-	[K_WALL_INDEX] = {.name = "wall_index", .type = CATACAL__KV_DOUBLE, .offset = OFF(wall_index)},
-	[K_FACE] = {.name = "print_face", .type = CATACAL__KV_CUSTOM, .parse = parse_face},
-	[K_HEADING] = {.name = "heading_mark", .type = CATACAL__KV_CUSTOM, .parse = parse_heading},
+	[K_TOP] = {.name = "top_z_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(top_z_mm)},
+	[K_MARGIN] = {.name = "margin_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(margin_mm)},
+	[K_WALL] = {.name = "wall_mm", .type = CATACAL_KV_DOUBLE, .offset = OFF(wall_mm)},
+	[K_WALL_INDEX] = {.name = "wall_index", .type = CATACAL_KV_DOUBLE, .offset = OFF(wall_index)},
+	[K_FACE] = {.name = "print_face", .type = CATACAL_KV_CUSTOM, .parse = parse_face},
+	[K_HEADING] = {.name = "heading_mark", .type = CATACAL_KV_CUSTOM, .parse = parse_heading},
 };
 
 #undef REQ
 #undef OFF
 
-static const struct catacal__kv_table pattern_table = {
+static const struct catacal_kv_table pattern_table = {
 	.format = "pattern",
 	.version = CATACAL_PATTERN_FILE_VERSION,
 	.keys = pattern_keys,
@@ -101,22 +101,22 @@ int catacal_pattern_parse(const char *text, const char *name, struct catacal_pat
 	char *copy;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!text || !p)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "pattern: no text");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "pattern: no text");
 	name = name ? name : "(pattern)";
 	copy = strdup(text);
 	if (!copy)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
 	catacal_pattern_default(&out);
-	rc = catacal__kv_read_table(copy, name, &pattern_table, &out, NULL, lines, NULL, diag);
+	rc = catacal_kv_read_table(copy, name, &pattern_table, &out, NULL, lines, NULL, diag);
 	if (rc)
 		goto out;
 	/* what single lines cannot tell */
 	if ((lines[K_WALL] || lines[K_WALL_INDEX]) && out.diameter_mm > 0.0 &&
 	    (!(out.wall_mm >= 0.0) || !(out.wall_mm < 0.5 * out.diameter_mm) ||
 	     !(out.wall_index >= 1.0) || !(out.wall_index <= 4.0))) {
-		rc = catacal__diag_set(diag, CATACAL_E_PATTERN,
+		rc = catacal_diag_set(diag, CATACAL_E_PATTERN,
 		                      "%s:%d: the glass wall needs 0 <= wall_mm (%g) < the radius "
 		                      "(%g mm) and 1 <= wall_index (%g) <= 4",
 		                      name, lines[K_WALL] ? lines[K_WALL] : lines[K_WALL_INDEX],
@@ -129,7 +129,7 @@ int catacal_pattern_parse(const char *text, const char *name, struct catacal_pat
 
 		plain.heading_mark = CATACAL_HEADING_NONE;
 		if (catacal_pattern_check(&plain) == CATACAL_OK) {
-			rc = catacal__diag_set(diag, CATACAL_E_PATTERN,
+			rc = catacal_diag_set(diag, CATACAL_E_PATTERN,
 			                      "%s:%d: heading_mark = double needs a line spacing of at "
 			                      "least %g line widths (the mark's line a third of a spacing "
 			                      "from line 0, a line width of paper between them)",
@@ -141,7 +141,7 @@ int catacal_pattern_parse(const char *text, const char *name, struct catacal_pat
 	}
 	rc = catacal_pattern_check(&out);
 	if (rc) {
-		rc = catacal__diag_set(diag, rc,
+		rc = catacal_diag_set(diag, rc,
 		                      "%s: invalid pattern: lengths must be finite and > 0 (margin "
 		                      ">= 0), 3 .. %d vertical and 1 .. %d horizontal lines, line "
 		                      "width below the cell sizes",
@@ -158,7 +158,7 @@ out:
 int catacal_pattern_read(const char *path, struct catacal_pattern *p, struct catacal_diag *diag)
 {
 	char *text;
-	int rc = catacal__text_read(path, 1 << 20, &text, diag);
+	int rc = catacal_text_read(path, 1 << 20, &text, diag);
 
 	if (rc)
 		return rc;
@@ -211,18 +211,18 @@ int catacal_pattern_write(const char *path, const struct catacal_pattern *p,
 	FILE *f;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	rc = catacal_pattern_check(p);
 	if (rc)
-		return catacal__diag_set(diag, rc, "%s: refusing to write an invalid pattern",
+		return catacal_diag_set(diag, rc, "%s: refusing to write an invalid pattern",
 		                        path ? path : "(null)");
 	f = open_memstream(&buf, &len);
 	if (!f)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	rc = catacal__pattern_format(f, p);
 	if (fclose(f) != 0 || !buf || rc) {
 		free(buf);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
 	rc = catacal_file_write_atomic(path, buf, len, diag);
 	free(buf);

@@ -19,29 +19,29 @@ int catacal_planar_obs_from_corners(const struct catacal_corner_set *s,
 	long total = 0;
 	int v, k, rc, i = 0;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (obs)
 		*obs = NULL;
 	if (n)
 		*n = 0;
 	if (!s || !obs || !n)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "planar: no corner set or outputs");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "planar: no corner set or outputs");
 	rc = catacal_corners_check(s, diag);
 	if (rc)
 		return rc;
 	if (s->nviews > CATACAL_PLANAR_MAX_VIEWS)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "planar: %d views, more than the %d a calibration takes",
 		                        s->nviews, CATACAL_PLANAR_MAX_VIEWS);
 	for (v = 0; v < s->nviews; v++)
 		total += s->views[v].n;
 	if (total == 0)
-		return catacal__diag_set(diag, CATACAL_E_PLANAR_FEW_CORNERS,
+		return catacal_diag_set(diag, CATACAL_E_PLANAR_FEW_CORNERS,
 		                        "planar: the corner set has no corner in any of its %d views",
 		                        s->nviews);
 	o = malloc((size_t)total * sizeof *o);
 	if (!o)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "planar: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "planar: out of memory");
 	for (v = 0; v < s->nviews; v++)
 		for (k = 0; k < s->views[v].n; k++) {
 			const struct catacal_corner *c = &s->views[v].corners[k];
@@ -67,17 +67,17 @@ int catacal_planar_run(const struct catacal_planar_obs *obs, int n,
 	void *ws;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (bytes == 0)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "planar: %d views (1 .. %d)", nviews,
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "planar: %d views (1 .. %d)", nviews,
 		                        CATACAL_PLANAR_MAX_VIEWS);
 	ws = malloc(bytes);
 	if (!ws)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "planar: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "planar: out of memory");
 	rc = catacal_planar_calibrate(obs, n, views, nviews, o, ws, bytes, m, r);
 	free(ws);
 	if (rc)
-		return catacal__diag_set(diag, rc, "planar calibration over %d views: %s", nviews,
+		return catacal_diag_set(diag, rc, "planar calibration over %d views: %s", nviews,
 		                        catacal_strerror(rc));
 	return CATACAL_OK;
 }
@@ -92,17 +92,17 @@ int catacal_planar_lovo(const struct catacal_planar_obs *obs, int n,
 	void *ws;
 	int v, k, failed = 0;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (folds_failed)
 		*folds_failed = 0;
 	if (!obs || !views || !o || !pred_px || bytes == 0)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "planar lovo: bad arguments");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "planar lovo: bad arguments");
 	w = malloc((size_t)nviews * sizeof *w);
 	ws = malloc(bytes);
 	if (!w || !ws) {
 		free(w);
 		free(ws);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "planar lovo: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "planar lovo: out of memory");
 	}
 	for (v = 0; v < nviews; v++) {
 		struct catacal_model m;
@@ -163,17 +163,17 @@ int catacal_planar_joint_run(const struct catacal_planar_obs *obs, int n,
 	void *ws = NULL;
 	int rc, k, v, best = -1, rcs[2] = {-1, -1};
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	memset(&al, 0, sizeof al);
 	if (!obs || !views || !pts || !o || !m || bytes == 0)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "joint: bad arguments");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "joint: bad arguments");
 	if ((rc = catacal_planar_joint_options_check(o)))
-		return catacal__diag_set(diag, rc, "joint: options out of range");
+		return catacal_diag_set(diag, rc, "joint: options out of range");
 	w[0] = calloc((size_t)nviews, sizeof *w[0]);
 	w[1] = calloc((size_t)nviews, sizeof *w[1]);
 	ws = malloc(bytes);
 	if (!w[0] || !w[1] || !ws) {
-		rc = catacal__diag_set(diag, CATACAL_E_NOMEM, "joint: out of memory");
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "joint: out of memory");
 		goto out;
 	}
 	/* the views alone */
@@ -197,7 +197,7 @@ int catacal_planar_joint_run(const struct catacal_planar_obs *obs, int n,
 	al.cylinder.aspect = al.planar_rc == CATACAL_OK ? al.planar.aspect : 1.0;
 	al.cyl_rc = catacal_calib_solve(pts, npts, &co, &al.cylinder, &crep, NULL);
 	if (al.cyl_rc != CATACAL_OK || !crep.refined) {
-		rc = catacal__diag_set(diag, CATACAL_E_JOINT_CYLINDER,
+		rc = catacal_diag_set(diag, CATACAL_E_JOINT_CYLINDER,
 		                       "joint: the cylinder's %d points alone: %s", npts,
 		                       catacal_strerror(al.cyl_rc ? al.cyl_rc : CATACAL_E_SOLVE_SINGULAR));
 		goto out;
@@ -234,7 +234,7 @@ int catacal_planar_joint_run(const struct catacal_planar_obs *obs, int n,
 		}
 	}
 	if (best < 0) {
-		rc = catacal__diag_set(diag, rcs[1], "joint fit of %d views and %d cylinder points: %s",
+		rc = catacal_diag_set(diag, rcs[1], "joint fit of %d views and %d cylinder points: %s",
 		                       nviews, npts, catacal_strerror(rcs[1]));
 		goto out;
 	}
@@ -245,7 +245,7 @@ int catacal_planar_joint_run(const struct catacal_planar_obs *obs, int n,
 	ms[0] = ms[best];
 	rc = joint_from(obs, n, views, w[1], nviews, pts, npts, o, ws, bytes, &ms[0], &jr[0]);
 	if (rc) {
-		catacal__diag_set(diag, rc, "joint fit of %d views and %d cylinder points: %s", nviews,
+		catacal_diag_set(diag, rc, "joint fit of %d views and %d cylinder points: %s", nviews,
 		                  npts, catacal_strerror(rc));
 		goto out;
 	}

@@ -213,12 +213,12 @@ static int png_decode(struct pdec *s, enum catacal_image_want want, struct catac
 
 	memset(s->img, 0, sizeof *s->img);
 	if (want != CATACAL_WANT_ANY && want != CATACAL_WANT_GREY8 && want != CATACAL_WANT_RGB24)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: want %d is not a reader output",
 		                        s->name, (int)want);
 	s->png = png_create_read_struct(PNG_LIBPNG_VER_STRING, s, on_error, on_warning);
 	if (!s->png || !(s->info = png_create_info_struct(s->png))) {
 		png_destroy_read_struct(&s->png, NULL, NULL);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", s->name);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", s->name);
 	}
 	png_set_read_fn(s->png, s, read_bytes);
 	/* the pixels are bounded by the size checks; bound the ancillary chunks too (a zTXt or
@@ -237,8 +237,8 @@ static int png_decode(struct pdec *s, enum catacal_image_want want, struct catac
 	if (rc) {
 		catacal_image_free(s->img);
 		if (s->own_msg)
-			return catacal__diag_set(diag, rc, "%s", s->msg);
-		return catacal__diag_set(diag, rc, "%s: PNG: %s", s->name,
+			return catacal_diag_set(diag, rc, "%s", s->msg);
+		return catacal_diag_set(diag, rc, "%s: PNG: %s", s->name,
 		                        s->msg[0] ? s->msg : catacal_strerror(rc));
 	}
 	return CATACAL_OK;
@@ -250,14 +250,14 @@ int catacal_png_decode(const void *buf, size_t len, enum catacal_image_want want
 {
 	struct pdec s;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!img)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "png decode: NULL image");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "png decode: NULL image");
 	memset(img, 0, sizeof *img);
 	memset(&s, 0, sizeof s);
 	s.name = name ? name : "(image)";
 	if (!buf)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: no data", s.name);
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no data", s.name);
 	s.p = buf;
 	s.end = s.p + len;
 	s.size = len;
@@ -380,34 +380,34 @@ int catacal_png_encode(const struct catacal_image *img, unsigned char **out, siz
 	struct penc s;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!out || !len)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "png encode: NULL argument");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "png encode: NULL argument");
 	*out = NULL;
 	*len = 0;
 	if ((rc = catacal_image_check(img)))
-		return catacal__diag_set(diag, rc, "png encode: %s", catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "png encode: %s", catacal_strerror(rc));
 	if (img->format != CATACAL_PIXFMT_GREY8 && img->format != CATACAL_PIXFMT_GREY16 &&
 	    img->format != CATACAL_PIXFMT_RGB24)
-		return catacal__diag_set(diag, CATACAL_E_IMAGE_FORMAT,
+		return catacal_diag_set(diag, CATACAL_E_IMAGE_FORMAT,
 		                        "png encode: %s pixels: PNG takes grey8, grey16 or rgb24 "
 		                        "(convert first)",
 		                        catacal_pixfmt_name(img->format));
 	memset(&s, 0, sizeof s);
 	if (img->format == CATACAL_PIXFMT_GREY16 && !(s.row = malloc((size_t)img->width * 2u)))
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "png encode: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "png encode: out of memory");
 	s.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &s, enc_error, on_warning);
 	if (!s.png || !(s.info = png_create_info_struct(s.png))) {
 		png_destroy_write_struct(&s.png, NULL);
 		free(s.row);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "png encode: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "png encode: out of memory");
 	}
 	rc = encode_run(&s, img);
 	png_destroy_write_struct(&s.png, &s.info);
 	free(s.row);
 	if (rc) {
 		free(s.out);
-		return catacal__diag_set(diag, rc, "png encode: %dx%d %s: %s", img->width,
+		return catacal_diag_set(diag, rc, "png encode: %dx%d %s: %s", img->width,
 		                        img->height, catacal_pixfmt_name(img->format),
 		                        s.msg[0] ? s.msg : catacal_strerror(rc));
 	}

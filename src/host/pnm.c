@@ -120,9 +120,9 @@ static size_t src_read(struct pnm_src *s, uint8_t *dst, size_t n)
 static int src_eof_error(struct pnm_src *s, const char *what)
 {
 	if (s->ioerr)
-		return catacal__diag_set(s->diag, CATACAL_E_IO, "%s: read failed before the %s",
+		return catacal_diag_set(s->diag, CATACAL_E_IO, "%s: read failed before the %s",
 		                        s->name, what);
-	return catacal__diag_set(s->diag, CATACAL_E_TRUNCATED, "%s: file ends before the %s",
+	return catacal_diag_set(s->diag, CATACAL_E_TRUNCATED, "%s: file ends before the %s",
 	                        s->name, what);
 }
 
@@ -170,7 +170,7 @@ static int read_uint(struct pnm_src *s, const char *what, unsigned long max,
 	while (src_more(s) && *s->p >= '0' && *s->p <= '9') {
 		x = x * 10 + (unsigned long)(*s->p - '0');
 		if (x > max)
-			return catacal__diag_set(s->diag, CATACAL_E_PNM_HEADER,
+			return catacal_diag_set(s->diag, CATACAL_E_PNM_HEADER,
 			                        "%s: %s is larger than %lu", s->name, what, max);
 		s->p++;
 		digits++;
@@ -178,12 +178,12 @@ static int read_uint(struct pnm_src *s, const char *what, unsigned long max,
 	if (!digits) {
 		if (!src_more(s))
 			return src_eof_error(s, what);
-		return catacal__diag_set(s->diag, CATACAL_E_PNM_HEADER,
+		return catacal_diag_set(s->diag, CATACAL_E_PNM_HEADER,
 		                        "%s: %s: expected a decimal number at byte %llu", s->name,
 		                        what, src_pos(s));
 	}
 	if (src_more(s) && !is_space(*s->p) && *s->p != '#')
-		return catacal__diag_set(s->diag, CATACAL_E_PNM_HEADER,
+		return catacal_diag_set(s->diag, CATACAL_E_PNM_HEADER,
 		                        "%s: %s: garbage after the number", s->name, what);
 	if (s->ioerr)
 		return src_eof_error(s, what);
@@ -205,19 +205,19 @@ static int read_header(struct pnm_src *s, struct pnm_header *h)
 	if (got < 2) {
 		if (s->ioerr)
 			return src_eof_error(s, "magic");
-		return catacal__diag_set(s->diag, CATACAL_E_TRUNCATED,
+		return catacal_diag_set(s->diag, CATACAL_E_TRUNCATED,
 		                        "%s: %zu bytes: not a PGM/PPM", s->name, got);
 	}
 	if (magic[0] != 'P' || (magic[1] != '2' && magic[1] != '3' && magic[1] != '5' &&
 	                        magic[1] != '6'))
-		return catacal__diag_set(s->diag, CATACAL_E_PNM_HEADER,
+		return catacal_diag_set(s->diag, CATACAL_E_PNM_HEADER,
 		                        "%s: not a PGM (P2/P5) or PPM (P3/P6) file (magic '%c%c')",
 		                        s->name, magic[0] >= 32 && magic[0] < 127 ? magic[0] : '?',
 		                        magic[1] >= 32 && magic[1] < 127 ? magic[1] : '?');
 	h->channels = (magic[1] == '3' || magic[1] == '6') ? 3 : 1;
 	h->plain = (magic[1] == '2' || magic[1] == '3');
 	if (src_more(s) && !is_space(*s->p) && *s->p != '#')
-		return catacal__diag_set(s->diag, CATACAL_E_PNM_HEADER,
+		return catacal_diag_set(s->diag, CATACAL_E_PNM_HEADER,
 		                        "%s: garbage after the magic", s->name);
 	if ((rc = read_uint(s, "width", 1000000000ul, &h->w)))
 		return rc;
@@ -281,7 +281,7 @@ static int read_raster(struct pnm_src *s, const struct pnm_header *h, struct cat
 		samp = malloc(ns * sizeof *samp);
 		rgb8 = malloc(w * 3);
 		if ((!h->plain && !raw) || !samp || !rgb8) {
-			rc = catacal__diag_set(s->diag, CATACAL_E_NOMEM, "%s: out of memory", s->name);
+			rc = catacal_diag_set(s->diag, CATACAL_E_NOMEM, "%s: out of memory", s->name);
 			goto out;
 		}
 	}
@@ -292,9 +292,9 @@ static int read_raster(struct pnm_src *s, const struct pnm_header *h, struct cat
 			size_t got = src_read(s, direct ? dst : raw, rowbytes);
 
 			if (got < rowbytes) {
-				rc = s->ioerr ? catacal__diag_set(s->diag, CATACAL_E_IO,
+				rc = s->ioerr ? catacal_diag_set(s->diag, CATACAL_E_IO,
 				                                 "%s: read failed in row %lu", s->name, y)
-				              : catacal__diag_set(s->diag, CATACAL_E_TRUNCATED,
+				              : catacal_diag_set(s->diag, CATACAL_E_TRUNCATED,
 				                                 "%s: file ends in row %lu of %lu", s->name,
 				                                 y, h->h);
 				goto out;
@@ -308,7 +308,7 @@ static int read_raster(struct pnm_src *s, const struct pnm_header *h, struct cat
 			if (h->plain) {
 				rc = read_uint(s, "sample", 65535ul, &v);
 				if (rc) {
-					rc = catacal__diag_set(
+					rc = catacal_diag_set(
 						s->diag,
 						rc == CATACAL_E_TRUNCATED || rc == CATACAL_E_IO ? rc
 						                                                : CATACAL_E_PNM_PIXEL,
@@ -323,7 +323,7 @@ static int read_raster(struct pnm_src *s, const struct pnm_header *h, struct cat
 				v = (unsigned long)raw[2 * i] << 8 | raw[2 * i + 1];
 			}
 			if (v > h->maxval) {
-				rc = catacal__diag_set(s->diag, CATACAL_E_PNM_PIXEL,
+				rc = catacal_diag_set(s->diag, CATACAL_E_PNM_PIXEL,
 				                      "%s: sample %lu at pixel (%zu, %lu) exceeds maxval %lu",
 				                      s->name, v, i / (size_t)h->channels, y, h->maxval);
 				goto out;
@@ -352,17 +352,17 @@ static int pnm_decode(struct pnm_src *s, enum catacal_image_want want, size_t ma
 	if ((rc = read_header(s, &h)))
 		return rc;
 	if ((rc = catacal__imageio_check_size(s->name, h.w, h.h, max_pixels, msg, sizeof msg)))
-		return catacal__diag_set(s->diag, rc, "%s", msg);
+		return catacal_diag_set(s->diag, rc, "%s", msg);
 	if ((rc = read_uint(s, "maxval", 1000000000ul, &h.maxval)))
 		return rc;
 	if (h.maxval < 1 || h.maxval > 65535)
-		return catacal__diag_set(s->diag, CATACAL_E_PNM_MAXVAL,
+		return catacal_diag_set(s->diag, CATACAL_E_PNM_MAXVAL,
 		                        "%s: maxval %lu: must be 1 .. 65535", s->name, h.maxval);
 	/* exactly one whitespace byte separates the header from a binary raster; a plain
 	 * raster's separator is skipped with the whitespace before its first sample */
 	if (!src_more(s))
 		return s->ioerr ? src_eof_error(s, "raster")
-		                : catacal__diag_set(s->diag, CATACAL_E_TRUNCATED,
+		                : catacal_diag_set(s->diag, CATACAL_E_TRUNCATED,
 		                                   "%s: file ends after the header", s->name);
 	if (!h.plain)
 		s->p++;
@@ -370,7 +370,7 @@ static int pnm_decode(struct pnm_src *s, enum catacal_image_want want, size_t ma
 
 	/* w, h <= 16384: the products below fit in 64 bits; check them for 32-bit size_t */
 	if ((size_t)h.w > SIZE_MAX / (size_t)h.h / (size_t)(h.channels * 2) / 2u)
-		return catacal__diag_set(s->diag, CATACAL_E_OVERFLOW, "%s: %lux%lu is too large here",
+		return catacal_diag_set(s->diag, CATACAL_E_OVERFLOW, "%s: %lux%lu is too large here",
 		                        s->name, h.w, h.h);
 	nsamp = (size_t)h.w * (size_t)h.h * (size_t)h.channels;
 	raster = nsamp * (size_t)h.bps;
@@ -378,12 +378,12 @@ static int pnm_decode(struct pnm_src *s, enum catacal_image_want want, size_t ma
 	if (s->size_known) {
 		left = s->size - src_pos(s);
 		if (!h.plain && left < raster)
-			return catacal__diag_set(s->diag, CATACAL_E_TRUNCATED,
+			return catacal_diag_set(s->diag, CATACAL_E_TRUNCATED,
 			                        "%s: %lux%lu maxval %lu needs %zu bytes of pixels, the "
 			                        "file has %llu",
 			                        s->name, h.w, h.h, h.maxval, raster, left);
 		if (h.plain && left < nsamp) /* each sample takes at least one byte */
-			return catacal__diag_set(s->diag, CATACAL_E_TRUNCATED,
+			return catacal_diag_set(s->diag, CATACAL_E_TRUNCATED,
 			                        "%s: %lux%lu needs %zu samples, the file has only %llu "
 			                        "bytes left",
 			                        s->name, h.w, h.h, nsamp, left);
@@ -401,7 +401,7 @@ static int pnm_decode(struct pnm_src *s, enum catacal_image_want want, size_t ma
 	}
 	rc = catacal_image_alloc(img, out_fmt, (int)h.w, (int)h.h);
 	if (rc)
-		return catacal__diag_set(s->diag, rc, "%s: cannot allocate %lux%lu: %s", s->name, h.w,
+		return catacal_diag_set(s->diag, rc, "%s: cannot allocate %lux%lu: %s", s->name, h.w,
 		                        h.h, catacal_strerror(rc));
 	if ((rc = read_raster(s, &h, img)))
 		catacal_image_free(img);
@@ -421,13 +421,13 @@ int catacal__pnm_decode_limit(const void *buf, size_t len, enum catacal_image_wa
 {
 	struct pnm_src s;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!img)
 		return CATACAL_E_INVAL;
 	memset(img, 0, sizeof *img);
 	name = name ? name : "(image)";
 	if (!buf)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "pnm: no data");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "pnm: no data");
 	memset(&s, 0, sizeof s);
 	s.p = buf;
 	s.end = s.p + len;
@@ -449,7 +449,7 @@ int catacal__pnm_read_stream(FILE *f, unsigned long long size, int size_known,
 	memset(&s, 0, sizeof s);
 	s.buf = malloc(PNM_WINDOW);
 	if (!s.buf)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
 	s.p = s.end = s.buf;
 	s.f = f;
 	s.size = size;
@@ -468,9 +468,9 @@ int catacal_pnm_read(const char *path, enum catacal_pnm_want want, struct cataca
 	FILE *f;
 	int rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!img)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "pnm read: NULL image");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "pnm read: NULL image");
 	memset(img, 0, sizeof *img);
 	if ((rc = catacal__imageio_open(path, &f, &size, diag)))
 		return rc;
@@ -488,13 +488,13 @@ int catacal__pnm_encode(const char *name, const struct catacal_image *img, unsig
 	size_t row, total;
 	uint8_t *buf, *q;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	*out = NULL;
 	*len = 0;
 	name = name ? name : "(image)";
 	rc = catacal_image_check(img);
 	if (rc)
-		return catacal__diag_set(diag, rc, "%s: cannot write: %s", name, catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "%s: cannot write: %s", name, catacal_strerror(rc));
 	switch (img->format) {
 	case CATACAL_PIXFMT_GREY8:
 		hlen = snprintf(header, sizeof header, "P5\n%d %d\n255\n", img->width, img->height);
@@ -507,7 +507,7 @@ int catacal__pnm_encode(const char *name, const struct catacal_image *img, unsig
 		hlen = snprintf(header, sizeof header, "P6\n%d %d\n255\n", img->width, img->height);
 		break;
 	default:
-		return catacal__diag_set(diag, CATACAL_E_UNSUPPORTED,
+		return catacal_diag_set(diag, CATACAL_E_UNSUPPORTED,
 		                        "%s: cannot write %s pixels as PGM/PPM (convert first)", name,
 		                        catacal_pixfmt_name(img->format));
 	}
@@ -516,7 +516,7 @@ int catacal__pnm_encode(const char *name, const struct catacal_image *img, unsig
 	total = (size_t)hlen + row * (size_t)img->height;
 	buf = malloc(total);
 	if (!buf)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", name);
 	memcpy(buf, header, (size_t)hlen);
 	q = buf + hlen;
 	for (y = 0; y < img->height; y++) {

@@ -148,21 +148,21 @@ void catacal_print_options_default(struct catacal_print_options *o)
 
 int catacal_print_options_check(const struct catacal_print_options *o, struct catacal_diag *diag)
 {
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!o)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "print: no options");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "print: no options");
 	if (o->page < CATACAL_PRINT_PAGE_A4 || o->page > CATACAL_PRINT_PAGE_FIT)
-		return catacal__diag_set(diag, CATACAL_E_PRINT, "print: page = %d: not a sheet size",
+		return catacal_diag_set(diag, CATACAL_E_PRINT, "print: page = %d: not a sheet size",
 		                        o->page);
 	if (o->orientation < CATACAL_PRINT_AUTO || o->orientation > CATACAL_PRINT_LANDSCAPE)
-		return catacal__diag_set(diag, CATACAL_E_PRINT,
+		return catacal_diag_set(diag, CATACAL_E_PRINT,
 		                        "print: orientation = %d: must be auto, portrait or landscape",
 		                        o->orientation);
 	if (!(o->tab_mm >= 3.0 && o->tab_mm <= 50.0))
-		return catacal__diag_set(diag, CATACAL_E_PRINT, "print: tab_mm = %g: must be 3 .. 50",
+		return catacal_diag_set(diag, CATACAL_E_PRINT, "print: tab_mm = %g: must be 3 .. 50",
 		                        o->tab_mm);
 	if (!(o->page_margin_mm >= 0.0 && o->page_margin_mm <= 50.0))
-		return catacal__diag_set(diag, CATACAL_E_PRINT,
+		return catacal_diag_set(diag, CATACAL_E_PRINT,
 		                        "print: page_margin_mm = %g: must be 0 .. 50",
 		                        o->page_margin_mm);
 	return CATACAL_OK;
@@ -243,12 +243,12 @@ int catacal_print_layout(const struct catacal_pattern *p, const struct catacal_p
 	double dw, dh, m, w;
 	int rc, i;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!p || !o || !l)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "print: no pattern or no options");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "print: no pattern or no options");
 	rc = catacal_pattern_check(p);
 	if (rc)
-		return catacal__diag_set(diag, rc,
+		return catacal_diag_set(diag, rc,
 		                        "print: invalid pattern: lengths must be finite and > 0 "
 		                        "(margin >= 0), 3 .. %d vertical and 1 .. %d horizontal lines, "
 		                        "line width below the cell sizes",
@@ -276,13 +276,13 @@ int catacal_print_layout(const struct catacal_pattern *p, const struct catacal_p
 	l->drawing_w_mm = dw;
 	l->drawing_h_mm = dh;
 	if (!isfinite(dw) || !isfinite(dh))
-		return catacal__diag_set(diag, CATACAL_E_PRINT_PAGE, "print: the drawing is too large");
+		return catacal_diag_set(diag, CATACAL_E_PRINT_PAGE, "print: the drawing is too large");
 
 	if (o->page == CATACAL_PRINT_PAGE_FIT) {
 		l->page_w_mm = dw + 2.0 * m;
 		l->page_h_mm = dh + 2.0 * m;
 		if (l->page_w_mm > CATACAL_PRINT_MAX_PAGE_MM || l->page_h_mm > CATACAL_PRINT_MAX_PAGE_MM)
-			return catacal__diag_set(diag, CATACAL_E_PRINT_PAGE,
+			return catacal_diag_set(diag, CATACAL_E_PRINT_PAGE,
 			                        "print: a fitted sheet would be %.1f x %.1f mm, more "
 			                        "than the %.0f mm a PDF page can be",
 			                        l->page_w_mm, l->page_h_mm, CATACAL_PRINT_MAX_PAGE_MM);
@@ -296,7 +296,7 @@ int catacal_print_layout(const struct catacal_pattern *p, const struct catacal_p
 		else if (o->orientation == CATACAL_PRINT_LANDSCAPE)
 			portrait = 0;
 		if (!portrait && !landscape)
-			return catacal__diag_set(
+			return catacal_diag_set(
 				diag, CATACAL_E_PRINT_PAGE,
 				"print: the drawing is %.1f x %.1f mm (strip %.1f mm + %.1f mm tab); %s "
 				"%s has %.1f x %.1f mm inside %g mm margins: use a larger sheet or a "
@@ -617,11 +617,11 @@ int catacal_print_make(const struct catacal_pattern *p, const struct catacal_pri
 		*data = NULL;
 	if (len)
 		*len = 0;
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!data || !len)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "print: no output buffer");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "print: no output buffer");
 	if (format < CATACAL_PRINT_SVG || format > CATACAL_PRINT_PDF)
-		return catacal__diag_set(diag, CATACAL_E_PRINT, "print: format = %d: not SVG, PS or PDF",
+		return catacal_diag_set(diag, CATACAL_E_PRINT, "print: format = %d: not SVG, PS or PDF",
 		                        format);
 	rc = catacal_print_layout(p, o, &l, diag);
 	if (rc)
@@ -634,7 +634,7 @@ int catacal_print_make(const struct catacal_pattern *p, const struct catacal_pri
 		write_pdf(&out, p, &l);
 	if (out.failed || !out.p) {
 		free(out.p);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "print: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "print: out of memory");
 	}
 	*data = out.p;
 	*len = out.len;
@@ -652,14 +652,14 @@ int catacal_print_write(const char *path, const struct catacal_pattern *p,
 	int rc;
 
 	if (!path || !*path)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "print: no file name");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "print: no file name");
 	rc = catacal_print_make(p, o, format, &data, &len, NULL, diag);
 	if (rc) {
 		if (diag) {
 			char msg[CATACAL_DIAG_MAX];
 
 			snprintf(msg, sizeof msg, "%s", diag->msg);
-			catacal__diag_set(diag, rc, "%.80s: %s", path, msg);
+			catacal_diag_set(diag, rc, "%.80s: %s", path, msg);
 		}
 		return rc;
 	}

@@ -65,7 +65,7 @@ void catacal_render_options_default(struct catacal_render_options *o)
 
 static int bad(struct catacal_diag *diag, const char *what, double v, const char *range)
 {
-	return catacal__diag_set(diag, CATACAL_E_RENDER, "render: %s = %g: must be %s", what, v,
+	return catacal_diag_set(diag, CATACAL_E_RENDER, "render: %s = %g: must be %s", what, v,
 	                        range);
 }
 
@@ -164,9 +164,9 @@ int catacal_render_options_check(const struct catacal_render_options *o,
 	size_t i;
 	int k, rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!o)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "render: no options");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "render: no options");
 	if (o->width < 1 || o->width > CATACAL_IMAGE_MAX_DIM)
 		return bad(diag, "width", o->width, "1 .. 16384");
 	if (o->height < 1 || o->height > CATACAL_IMAGE_MAX_DIM)
@@ -641,7 +641,7 @@ static int scene_init_real(struct scene *sc, struct catacal_diag *diag)
 	sc->wall_s = sc->wall;
 	sc->wall_s.radius_mm = sc->R;
 	if (!(sc->R - sc->wall_s.thickness_mm > 0.0))
-		return catacal__diag_set(diag, CATACAL_E_RENDER,
+		return catacal_diag_set(diag, CATACAL_E_RENDER,
 		                        "render: diameter %.3f mm + error %.3f mm leaves no glass",
 		                        p->diameter_mm, o->diameter_error_mm);
 	/* the mirror */
@@ -666,13 +666,13 @@ static int scene_init_real(struct scene *sc, struct catacal_diag *diag)
 		al.pin[0] = al.pin[1] = 0.0;
 		al.pin[2] = -sc->c;
 		if (trace_mirror(&al, sc->rim / m->alpha, 0.0, mc, rc, &rho, &cam))
-			return catacal__diag_set(diag, CATACAL_E_RENDER,
+			return catacal_diag_set(diag, CATACAL_E_RENDER,
 			                        "render: the rim radius %.2f px is beyond the mirror",
 			                        sc->rim);
 		/* the mirror fits in the glass: a mount holds it at 0.95 of the glass's radius */
 		sc->rim_rho = fmin(rho, 0.95 * (sc->R - sc->wall_s.thickness_mm));
 		if (trace_mirror(&al, sc->disc / m->alpha, 0.0, mc, rc, &rho, &cam) || !isfinite(cam))
-			return catacal__diag_set(diag, CATACAL_E_RENDER,
+			return catacal_diag_set(diag, CATACAL_E_RENDER,
 			                        "render: the disc radius %.2f px does not see the camera",
 			                        sc->disc);
 		sc->cam_r = cam;
@@ -700,7 +700,7 @@ static int scene_init_real(struct scene *sc, struct catacal_diag *diag)
 	sc->L = sc->C - o->seam_mm;
 	sc->q = sc->L / n;
 	if (!(sc->q > p->line_width_mm))
-		return catacal__diag_set(diag, CATACAL_E_RENDER,
+		return catacal_diag_set(diag, CATACAL_E_RENDER,
 		                        "render: a seam of %.2f mm leaves no room for %d lines", o->seam_mm,
 		                        n);
 	beta = atan(o->helix_pitch_mm / sc->C);
@@ -716,13 +716,13 @@ static int scene_init(struct scene *sc, const struct catacal_model *m,
 {
 	int rc, k;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	rc = catacal_model_check(m);
 	if (rc)
-		return catacal__diag_set(diag, rc, "render: model: %s", catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "render: model: %s", catacal_strerror(rc));
 	rc = catacal_pattern_check(p);
 	if (rc)
-		return catacal__diag_set(diag, rc, "render: pattern: %s", catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "render: pattern: %s", catacal_strerror(rc));
 	rc = catacal_render_options_check(o, diag);
 	if (rc)
 		return rc;
@@ -744,7 +744,7 @@ static int scene_init(struct scene *sc, const struct catacal_model *m,
 	sc->rim = o->rim_radius_px > 0 ? o->rim_radius_px : 0.98 * catacal_model_asymptote_radius(m);
 	sc->disc = o->disc_radius_px > 0 ? o->disc_radius_px : 0.104 * m->alpha;
 	if (sc->disc >= sc->rim)
-		return catacal__diag_set(diag, CATACAL_E_RENDER,
+		return catacal_diag_set(diag, CATACAL_E_RENDER,
 		                        "render: disc radius %.2f px is not inside the rim radius "
 		                        "%.2f px",
 		                        sc->disc, sc->rim);
@@ -1382,9 +1382,9 @@ static int render_float(const struct scene *sc, float *out, struct catacal_diag 
 		}
 	if (o->defocus_rim_px > 0.0 ? radial_blur(sc, out)
 	                            : blur(out, o->width, o->height, o->blur_sigma_px))
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
 	if (o->motion_blur > 0.0 && motion_blur(sc, out))
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
 	return CATACAL_OK;
 }
 
@@ -1397,17 +1397,17 @@ static int scene_visible(const struct catacal_model *m, const struct catacal_pat
 
 	if (m->dx * m->dx + m->dy * m->dy >=
 	    (sc->radius - sc->wall.thickness_mm) * (sc->radius - sc->wall.thickness_mm))
-		return catacal__diag_set(diag, CATACAL_E_RENDER_SCENE,
+		return catacal_diag_set(diag, CATACAL_E_RENDER_SCENE,
 		                        "render: the mirror focus (dx, dy) = (%.2f, %.2f) mm is not "
 		                        "inside the %.2f mm pattern cylinder",
 		                        m->dx, m->dy, p->diameter_mm);
 	pts = calloc((size_t)catacal_pattern_points(p), sizeof *pts);
 	if (!pts)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
 	n = count_visible(m, p, o, sc, pts);
 	free(pts);
 	if (n == 0)
-		return catacal__diag_set(diag, CATACAL_E_RENDER_SCENE,
+		return catacal_diag_set(diag, CATACAL_E_RENDER_SCENE,
 		                        "render: no intersection of the pattern is visible in the "
 		                        "%dx%d image between the disc (%.1f px) and the rim (%.1f px) "
 		                        "radii: check dz, alpha and the centre",
@@ -1433,7 +1433,7 @@ int catacal_render_float(const struct catacal_model *m, const struct catacal_pat
 	int rc;
 
 	if (!out)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "render: no output buffer");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "render: no output buffer");
 	rc = scene_open(&sc, m, p, o, diag);
 	if (rc)
 		return rc;
@@ -1536,7 +1536,7 @@ static int sensor(const struct scene *sc, const float *f, struct catacal_image *
 	if (!raw || (o->bayer && !rgb)) {
 		free(raw);
 		free(rgb);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
 	}
 	catacal_rng_seed(&rng, o->seed);
 	for (i = 0; i < n; i++)
@@ -1564,7 +1564,7 @@ static int sensor(const struct scene *sc, const float *f, struct catacal_image *
 	rc = catacal_image_alloc(img, o->colour ? CATACAL_PIXFMT_RGB24 : CATACAL_PIXFMT_GREY8, w, h);
 	if (rc) {
 		free(raw);
-		return catacal__diag_set(diag, rc, "render: cannot allocate %dx%d", w, h);
+		return catacal_diag_set(diag, rc, "render: cannot allocate %dx%d", w, h);
 	}
 	for (i = 0; i < n; i++) {
 		uint8_t *row = img->data + (i / (size_t)w) * (size_t)img->stride;
@@ -1626,7 +1626,7 @@ int catacal_render(const struct catacal_model *m, const struct catacal_pattern *
 	int rc;
 
 	if (!img)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "render: no output image");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "render: no output image");
 	memset(img, 0, sizeof *img);
 	rc = scene_open(&sc, m, p, o, diag);
 	if (rc)
@@ -1634,7 +1634,7 @@ int catacal_render(const struct catacal_model *m, const struct catacal_pattern *
 	n = (size_t)o->width * (size_t)o->height;
 	f = malloc(n * sizeof *f);
 	if (!f)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
 	rc = render_float(&sc, f, diag);
 	if (rc == CATACAL_OK && sensor_real(o)) {
 		rc = sensor(&sc, f, img, diag);
@@ -1643,7 +1643,7 @@ int catacal_render(const struct catacal_model *m, const struct catacal_pattern *
 	}
 	if (rc == CATACAL_OK && (rc = catacal_image_alloc(img, CATACAL_PIXFMT_GREY8, o->width,
 	                                                  o->height)))
-		catacal__diag_set(diag, rc, "render: cannot allocate %dx%d", o->width, o->height);
+		catacal_diag_set(diag, rc, "render: cannot allocate %dx%d", o->width, o->height);
 	if (rc) {
 		free(f);
 		return rc;
@@ -1824,7 +1824,7 @@ int catacal_truth_make(const struct catacal_model *m, const struct catacal_patte
 	int rc;
 
 	if (!t)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "truth: no output");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "truth: no output");
 	memset(t, 0, sizeof *t);
 	rc = scene_open(&sc, m, p, o, diag);
 	if (rc)
@@ -1833,7 +1833,7 @@ int catacal_truth_make(const struct catacal_model *m, const struct catacal_patte
 	t->points = calloc((size_t)t->npoints, sizeof *t->points);
 	if (!t->points) {
 		t->npoints = 0;
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "truth: out of memory");
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "truth: out of memory");
 	}
 	catacal_params_init(&t->params);
 	t->params.model = *m;
@@ -1863,12 +1863,12 @@ int catacal_render_ray(const struct catacal_model *m, const struct catacal_patte
 	int rc;
 
 	if (!origin || !dir)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "render: no output ray");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "render: no output ray");
 	rc = scene_init(&sc, m, p, o, diag);
 	if (rc)
 		return rc;
 	if (!isfinite(u) || !isfinite(v) || look(&sc, u, v, &lk))
-		return catacal__diag_set(diag, CATACAL_E_RENDER_SCENE,
+		return catacal_diag_set(diag, CATACAL_E_RENDER_SCENE,
 		                        "render: pixel (%g, %g) sees no mirror", u, v);
 	memcpy(origin, lk.o, sizeof lk.o);
 	memcpy(dir, lk.d, sizeof lk.d);
@@ -1961,21 +1961,21 @@ static int board_check(const struct catacal_model *m, const struct catacal_rende
 	double a[3], c[3], n[3];
 
 	if (!b)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "render: no board");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "render: no board");
 	if (b->cols < 2 || b->cols > CATACAL_CORNERS_MAX_SIDE || b->rows < 2 ||
 	    b->rows > CATACAL_CORNERS_MAX_SIDE || !(b->square_mm > 0.0 && b->square_mm < 1e4) ||
 	    !(b->margin_squares >= 0.0 && b->margin_squares <= 5.0) || !isfinite(b->centre[0]) ||
 	    !isfinite(b->centre[1]) || !isfinite(b->centre[2]) || !(fabs(b->roll) <= 10.0) ||
 	    !(fabs(b->tilt[0]) <= 1.3) || !(fabs(b->tilt[1]) <= 1.3) || !(b->white <= 255.0) ||
 	    !(b->black <= 255.0))
-		return catacal__diag_set(diag, CATACAL_E_RENDER,
+		return catacal_diag_set(diag, CATACAL_E_RENDER,
 		                        "render: board out of range: %dx%d inner corners (2 .. %d), "
 		                        "square %g mm (> 0), margin %g squares (0 .. 5), tilts %g, %g "
 		                        "rad (|t| <= 1.3), roll %g rad, levels <= 255, a finite centre",
 		                        b->cols, b->rows, CATACAL_CORNERS_MAX_SIDE, b->square_mm,
 		                        b->margin_squares, b->tilt[0], b->tilt[1], b->roll);
 	if (board_axes(m, b, a, c, n))
-		return catacal__diag_set(diag, CATACAL_E_RENDER_SCENE,
+		return catacal_diag_set(diag, CATACAL_E_RENDER_SCENE,
 		                        "render: the board's centre is at the mirror's focus");
 	return CATACAL_OK;
 }
@@ -1991,7 +1991,7 @@ int catacal_render_board(const struct catacal_model *m, const struct catacal_ren
 	int rc, x, y, i, j, nt = 0, box[4];
 	size_t px;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (img)
 		memset(img, 0, sizeof *img);
 	if (truth) {
@@ -1999,10 +1999,10 @@ int catacal_render_board(const struct catacal_model *m, const struct catacal_ren
 		truth->corners = NULL;
 	}
 	if (!m || !o || (!img && !truth))
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "render: no model, options or output");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "render: no model, options or output");
 	rc = catacal_model_check(m);
 	if (rc)
-		return catacal__diag_set(diag, rc, "render: invalid model: %s", catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "render: invalid model: %s", catacal_strerror(rc));
 	rc = catacal_render_options_check(o, diag);
 	if (rc)
 		return rc;
@@ -2023,7 +2023,7 @@ int catacal_render_board(const struct catacal_model *m, const struct catacal_ren
 	if (truth) {
 		truth->corners = calloc((size_t)(b->cols * b->rows), sizeof *truth->corners);
 		if (!truth->corners)
-			return catacal__diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
+			return catacal_diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
 		for (j = 0; j < b->rows; j++)
 			for (i = 0; i < b->cols; i++) {
 				double pw[3], uv[2], du, dv;
@@ -2052,7 +2052,7 @@ int catacal_render_board(const struct catacal_model *m, const struct catacal_ren
 		if (nt == 0) {
 			free(truth->corners);
 			truth->corners = NULL;
-			return catacal__diag_set(diag, CATACAL_E_RENDER_SCENE,
+			return catacal_diag_set(diag, CATACAL_E_RENDER_SCENE,
 			                        "render: no corner of the board is seen in the mirror");
 		}
 	}
@@ -2146,7 +2146,7 @@ int catacal_render_board(const struct catacal_model *m, const struct catacal_ren
 			truth->corners = NULL;
 			truth->n = 0;
 		}
-		return catacal__diag_set(diag, rc, "render: cannot allocate %dx%d", o->width, o->height);
+		return catacal_diag_set(diag, rc, "render: cannot allocate %dx%d", o->width, o->height);
 	}
 	catacal_rng_seed(&rng, o->seed);
 	for (px = 0; px < (size_t)o->width * (size_t)o->height; px++) {
@@ -2174,5 +2174,5 @@ nomem:
 		truth->corners = NULL;
 		truth->n = 0;
 	}
-	return catacal__diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
+	return catacal_diag_set(diag, CATACAL_E_NOMEM, "render: out of memory");
 }

@@ -23,19 +23,19 @@ int catacal_truth_write(const char *path, const struct catacal_truth *t,
 	FILE *f;
 	int rc, k;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!t || !t->points || t->npoints != catacal_pattern_points(&t->pattern))
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "%s: no truth to write",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "%s: no truth to write",
 		                        path ? path : "(null)");
 	rc = catacal_params_check(&t->params);
 	if (rc == CATACAL_OK)
 		rc = catacal_pattern_check(&t->pattern);
 	if (rc)
-		return catacal__diag_set(diag, rc, "%s: refusing to write an invalid truth: %s", path,
+		return catacal_diag_set(diag, rc, "%s: refusing to write an invalid truth: %s", path,
 		                        catacal_strerror(rc));
 	f = open_memstream(&buf, &len);
 	if (!f)
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	fprintf(f, "# catacal ground truth: the scene of a render and its exact intersections\n");
 	fprintf(f, "catacal_truth = %d\n", TRUTH_VERSION);
 	rc = catacal__params_format(f, &t->params);
@@ -73,7 +73,7 @@ int catacal_truth_write(const char *path, const struct catacal_truth *t,
 	}
 	if (fclose(f) != 0 || !buf || rc) {
 		free(buf);
-		return catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		return catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 	}
 	rc = catacal_file_write_atomic(path, buf, len, diag);
 	free(buf);
@@ -162,13 +162,13 @@ static int render_key(const struct catacal_kv *kv, struct catacal_render_options
 		while (k == keys[i].n && (*c == ' ' || *c == '\t'))
 			c++;
 		if (k != keys[i].n || *c != '\0')
-			return catacal__diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s: expected %d number%s",
+			return catacal_diag_set(diag, CATACAL_E_PARSE, "%s:%d: %s: expected %d number%s",
 			                        path, kv->lineno, kv->key, keys[i].n,
 			                        keys[i].n > 1 ? "s" : "");
 		memcpy((char *)o + keys[i].off, v, sizeof v[0] * (size_t)keys[i].n);
 		return CATACAL_OK;
 	}
-	return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
+	return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", path,
 	                        kv->lineno, kv->key);
 }
 
@@ -179,17 +179,17 @@ struct truth_read {
 	int version, n;
 };
 
-static int parse_version(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_version(const struct catacal_kv *kv, const struct catacal_kv_key *key,
                          void *target, void *user, struct catacal_diag *diag)
 {
 	(void)key;
 	(void)user;
-	return catacal__kv_version(kv, "truth", TRUTH_VERSION, &((struct truth_read *)target)->version,
+	return catacal_kv_version(kv, "truth", TRUTH_VERSION, &((struct truth_read *)target)->version,
 	                          diag);
 }
 
 /* point = line circle X Y Z u v visible [margin Xr Yr Zr] (the bracket: version 2) */
-static int parse_point(const struct catacal_kv *kv, const struct catacal__kv_key *key,
+static int parse_point(const struct catacal_kv *kv, const struct catacal_kv_key *key,
                        void *target, void *user, struct catacal_diag *diag)
 {
 	struct truth_read *r = target;
@@ -215,25 +215,25 @@ static int parse_point(const struct catacal_kv *kv, const struct catacal__kv_key
 	    !isfinite(q.pw[2]) || !isfinite(q.px[0]) || !isfinite(q.px[1]) ||
 	    (q.visible != 0 && q.visible != 1) || !isfinite(q.margin) || !isfinite(q.pr[0]) ||
 	    !isfinite(q.pr[1]) || !isfinite(q.pr[2]))
-		return catacal__diag_set(diag, CATACAL_E_PARSE,
+		return catacal_diag_set(diag, CATACAL_E_PARSE,
 		                        r->version == 1 ? "%s:%d: expected 'point = line circle X Y Z "
 		                                          "u v visible(0/1)'"
 		                                        : "%s:%d: expected 'point = line circle X Y Z "
 		                                          "u v visible(0/1) margin Xr Yr Zr'",
 		                        kv->name, kv->lineno);
 	if (catacal_pattern_point(pat, q.line, q.circle, exp_pw) != CATACAL_OK)
-		return catacal__diag_set(diag, CATACAL_E_RANGE,
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
 		                        "%s:%d: point (%d, %d) is not on a %dx%d pattern", kv->name,
 		                        kv->lineno, q.line, q.circle, pat->vertical_lines,
 		                        pat->horizontal_lines);
 	if (fabs(exp_pw[0] - q.pw[0]) > 1e-9 * (1 + fabs(exp_pw[0])) ||
 	    fabs(exp_pw[1] - q.pw[1]) > 1e-9 * (1 + fabs(exp_pw[1])) ||
 	    fabs(exp_pw[2] - q.pw[2]) > 1e-9 * (1 + fabs(exp_pw[2])))
-		return catacal__diag_set(diag, CATACAL_E_RANGE,
+		return catacal_diag_set(diag, CATACAL_E_RANGE,
 		                        "%s:%d: point (%d, %d) is not where the pattern puts it",
 		                        kv->name, kv->lineno, q.line, q.circle);
 	if (r->seen[q.line * pat->horizontal_lines + q.circle]++)
-		return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: point (%d, %d) given twice",
+		return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: point (%d, %d) given twice",
 		                        kv->name, kv->lineno, q.line, q.circle);
 	r->t->points[q.line * pat->horizontal_lines + q.circle] = q;
 	r->t->nvisible += q.visible;
@@ -241,7 +241,7 @@ static int parse_point(const struct catacal_kv *kv, const struct catacal__kv_key
 	return CATACAL_OK;
 }
 
-static const struct catacal__kv_table truth_table;
+static const struct catacal_kv_table truth_table;
 
 /* render_* keys (version 2; before the version line: "the first key must be"); anything
  * else is unknown */
@@ -253,18 +253,18 @@ static int other_key(const struct catacal_kv *kv, void *target, void *user,
 	(void)user;
 	if (r->version != 1 && strncmp(kv->key, "render_", 7) == 0)
 		return r->version ? render_key(kv, &r->t->render, kv->name, diag)
-		                  : catacal__kv_first_key(kv, &truth_table, diag);
-	return catacal__diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", kv->name,
+		                  : catacal_kv_first_key(kv, &truth_table, diag);
+	return catacal_diag_set(diag, CATACAL_E_KEY, "%s:%d: unknown key '%.40s'", kv->name,
 	                        kv->lineno, kv->key);
 }
 
-static const struct catacal__kv_key truth_keys[] = {
-	{.name = "catacal_truth", .type = CATACAL__KV_VERSION, .parse = parse_version},
-	{.name = "point", .type = CATACAL__KV_CUSTOM, .parse = parse_point,
-	 .flags = CATACAL__KV_REPEAT},
+static const struct catacal_kv_key truth_keys[] = {
+	{.name = "catacal_truth", .type = CATACAL_KV_VERSION, .parse = parse_version},
+	{.name = "point", .type = CATACAL_KV_CUSTOM, .parse = parse_point,
+	 .flags = CATACAL_KV_REPEAT},
 };
 
-static const struct catacal__kv_table truth_table = {
+static const struct catacal_kv_table truth_table = {
 	.format = "truth",
 	.version = TRUTH_VERSION,
 	.keys = truth_keys,
@@ -280,21 +280,21 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 	size_t len;
 	int rc, lines[2];
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!t)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "truth: no output");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "truth: no output");
 	memset(t, 0, sizeof *t);
 	memset(&r, 0, sizeof r);
 	r.t = t;
 	catacal_render_options_default(&t->render);
 	t->render.width = 0; /* set from the params below */
-	rc = catacal__text_read(path, 64u << 20, &text, diag);
+	rc = catacal_text_read(path, 64u << 20, &text, diag);
 	if (rc)
 		return rc;
 	len = strlen(text);
 	copy = malloc(len + 1);
 	if (!copy) {
-		rc = catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 		goto fail;
 	}
 	/* the embedded formats first, each seeing only its own lines */
@@ -312,17 +312,17 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 	t->points = calloc((size_t)t->npoints, sizeof *t->points);
 	r.seen = calloc((size_t)t->npoints, 1);
 	if (!t->points || !r.seen) {
-		rc = catacal__diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "%s: out of memory", path);
 		goto fail;
 	}
 	/* then the truth's own keys */
 	memcpy(copy, text, len + 1);
 	keep_lines(copy, is_own_line);
-	rc = catacal__kv_read_table(copy, path, &truth_table, &r, NULL, lines, NULL, diag);
+	rc = catacal_kv_read_table(copy, path, &truth_table, &r, NULL, lines, NULL, diag);
 	if (rc)
 		goto fail;
 	if (r.n != t->npoints) {
-		rc = catacal__diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, the pattern has %d",
+		rc = catacal_diag_set(diag, CATACAL_E_TRUNCATED, "%s: %d points, the pattern has %d",
 		                      path, r.n, t->npoints);
 		goto fail;
 	}
@@ -333,7 +333,7 @@ int catacal_truth_read(const char *path, struct catacal_truth *t, struct catacal
 		char msg[CATACAL_DIAG_MAX];
 
 		snprintf(msg, sizeof msg, "%s", diag ? diag->msg : "");
-		rc = catacal__diag_set(diag, CATACAL_E_RANGE, "%s: %s", path, msg);
+		rc = catacal_diag_set(diag, CATACAL_E_RANGE, "%s: %s", path, msg);
 		goto fail;
 	}
 	free(r.seen);

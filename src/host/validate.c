@@ -99,18 +99,18 @@ int catacal_validate_crossval(const struct catacal_point *pts, int n,
 	double *means = NULL;
 	int *idx = NULL, rep, i, rc = CATACAL_OK, nfit, ntest;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!pts || !co || !start || !o || !out)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "crossval: missing argument");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "crossval: missing argument");
 	rc = catacal_calib_options_check(co, diag);
 	if (rc)
 		return rc;
 	if (o->fit_points < CATACAL_SOLVE_MIN_POINTS || o->fit_points >= n)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "crossval: fit_points = %d: need %d .. %d (n - 1)", o->fit_points,
 		                        CATACAL_SOLVE_MIN_POINTS, n - 1);
 	if (o->repetitions < 1 || o->repetitions > 100000 || o->max_redraws < 0)
-		return catacal__diag_set(diag, CATACAL_E_INVAL,
+		return catacal_diag_set(diag, CATACAL_E_INVAL,
 		                        "crossval: repetitions must be 1 .. 100000, max_redraws >= 0");
 	nfit = o->fit_points;
 	ntest = n - nfit;
@@ -119,7 +119,7 @@ int catacal_validate_crossval(const struct catacal_point *pts, int n,
 	test = malloc((size_t)ntest * sizeof *test);
 	means = malloc((size_t)o->repetitions * sizeof *means);
 	if (!idx || !fit || !test || !means) {
-		rc = catacal__diag_set(diag, CATACAL_E_NOMEM, "crossval: out of memory");
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "crossval: out of memory");
 		goto out;
 	}
 	memset(&res, 0, sizeof res);
@@ -148,7 +148,7 @@ int catacal_validate_crossval(const struct catacal_point *pts, int n,
 			if (fittable(fit, nfit, co->centre == CATACAL_CALIB_CENTRE_POINTS))
 				break;
 			if (draws == o->max_redraws) {
-				rc = catacal__diag_set(diag, CATACAL_E_INVAL,
+				rc = catacal_diag_set(diag, CATACAL_E_INVAL,
 				                      "crossval: %d random draws of %d points never held 3 "
 				                      "lines and 3 heights: draw more points",
 				                      o->max_redraws + 1, nfit);
@@ -172,7 +172,7 @@ int catacal_validate_crossval(const struct catacal_point *pts, int n,
 		res.mean_fit_rms_px += cr.refined ? cr.lm.rms_px : cr.paper_rms_px;
 	}
 	if (res.repetitions == 0) {
-		rc = catacal__diag_set(diag, CATACAL_E_SOLVE, "crossval: all %d fits failed",
+		rc = catacal_diag_set(diag, CATACAL_E_SOLVE, "crossval: all %d fits failed",
 		                      res.failures);
 		goto out;
 	}
@@ -231,9 +231,9 @@ int catacal_validate_jackknife(const struct catacal_point *pts, int n,
 	double *est = NULL, inv[NP * NP], d[NP], b[NP];
 	int rc, i, j, k, good = 0;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!pts || !co || !start || !out || n < CATACAL_SOLVE_MIN_POINTS + 1)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "jackknife: missing argument or n < %d",
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "jackknife: missing argument or n < %d",
 		                        CATACAL_SOLVE_MIN_POINTS + 1);
 	memset(&res, 0, sizeof res);
 	m = *start;
@@ -244,7 +244,7 @@ int catacal_validate_jackknife(const struct catacal_point *pts, int n,
 	sub = malloc((size_t)(n - 1) * sizeof *sub);
 	est = malloc((size_t)n * NP * sizeof *est);
 	if (!sub || !est) {
-		rc = catacal__diag_set(diag, CATACAL_E_NOMEM, "jackknife: out of memory");
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "jackknife: out of memory");
 		goto out;
 	}
 	for (i = 0; i < n; i++) {
@@ -266,7 +266,7 @@ int catacal_validate_jackknife(const struct catacal_point *pts, int n,
 	res.n = good;
 	res.dof = NP;
 	if (good < NP + 1) {
-		rc = catacal__diag_set(diag, CATACAL_E_SOLVE_SINGULAR,
+		rc = catacal_diag_set(diag, CATACAL_E_SOLVE_SINGULAR,
 		                      "jackknife: only %d of %d leave-one-out fits succeeded", good, n);
 		goto out;
 	}
@@ -294,7 +294,7 @@ int catacal_validate_jackknife(const struct catacal_point *pts, int n,
 	/* chi2 = b^T V^-1 b, V scaled to unit diagonal first (mm against radians) */
 	for (k = 0; k < NP; k++) {
 		if (!(res.cov[k * NP + k] > 0.0)) {
-			rc = catacal__diag_set(diag, CATACAL_E_SOLVE_SINGULAR,
+			rc = catacal_diag_set(diag, CATACAL_E_SOLVE_SINGULAR,
 			                      "jackknife: parameter %d does not vary between the fits", k);
 			goto out;
 		}
@@ -305,7 +305,7 @@ int catacal_validate_jackknife(const struct catacal_point *pts, int n,
 		for (k = 0; k < NP; k++)
 			inv[j * NP + k] = res.cov[j * NP + k] * d[j] * d[k];
 	if (catacal__la_spd_inverse(inv, NP)) {
-		rc = catacal__diag_set(diag, CATACAL_E_SOLVE_SINGULAR,
+		rc = catacal_diag_set(diag, CATACAL_E_SOLVE_SINGULAR,
 		                      "jackknife: the covariance of the fits is singular");
 		goto out;
 	}
@@ -330,50 +330,50 @@ int catacal_validate_plausible(const struct catacal_model *m, int width, int hei
 	struct catacal_model_limits l;
 	int rc, which = CATACAL_LIMIT_NONE;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	rc = catacal_model_limits(width, height, pattern, &l);
 	if (rc)
-		return catacal__diag_set(diag, rc, "plausibility: image %dx%d or pattern invalid: %s",
+		return catacal_diag_set(diag, rc, "plausibility: image %dx%d or pattern invalid: %s",
 		                        width, height, catacal_strerror(rc));
 	rc = catacal_model_plausible(m, &l, &which);
 	if (rc && rc != CATACAL_E_MODEL_IMPLAUSIBLE)
-		return catacal__diag_set(diag, rc, "the calibration is invalid: %s",
+		return catacal_diag_set(diag, rc, "the calibration is invalid: %s",
 		                        catacal_strerror(rc));
 	switch (which) {
 	case CATACAL_LIMIT_NONE: return CATACAL_OK;
 	case CATACAL_LIMIT_CENTRE_U:
 	case CATACAL_LIMIT_CENTRE_V:
-		return catacal__diag_set(diag, rc,
+		return catacal_diag_set(diag, rc,
 		                        "physically implausible: the centre (%.6g, %.6g) px is not inside "
 		                        "the %dx%d image",
 		                        m->u0, m->v0, width, height);
 	case CATACAL_LIMIT_ALPHA:
-		return catacal__diag_set(diag, rc,
+		return catacal_diag_set(diag, rc,
 		                        "physically implausible: the focal length alpha = %.6g px (aspect "
 		                        "%.6g) is outside %.4g .. %.4g px, the range of lenses with a 1 to "
 		                        "150 degree field of view on a %dx%d image",
 		                        m->alpha, m->aspect, l.alpha_min, l.alpha_max, width, height);
 	case CATACAL_LIMIT_ASPECT:
-		return catacal__diag_set(diag, rc,
+		return catacal_diag_set(diag, rc,
 		                        "physically implausible: the pixel aspect %.6g is outside 0.5 .. 2",
 		                        m->aspect);
 	case CATACAL_LIMIT_HORIZON:
-		return catacal__diag_set(diag, rc,
+		return catacal_diag_set(diag, rc,
 		                        "physically implausible: with k = %.6g and alpha = %.6g px the "
 		                        "horizon would image %.3g px from the centre (at least 1 px)",
 		                        m->k, m->alpha, catacal_model_horizon_radius(m));
 	case CATACAL_LIMIT_DELTA_XY:
-		return catacal__diag_set(diag, rc,
+		return catacal_diag_set(diag, rc,
 		                        "physically implausible: the mirror focus is %.4g mm off the axis "
 		                        "of the pattern, outside its %.4g mm cylinder",
 		                        hypot(m->dx, m->dy), pattern->diameter_mm);
 	case CATACAL_LIMIT_DZ:
-		return catacal__diag_set(diag, rc,
+		return catacal_diag_set(diag, rc,
 		                        "physically implausible: the mirror focus is at dz = %.6g mm, "
 		                        "outside %.4g .. %.4g mm around the pattern",
 		                        m->dz, l.dz_min_mm, l.dz_max_mm);
 	default:
-		return catacal__diag_set(diag, rc, "physically implausible: %s",
+		return catacal_diag_set(diag, rc, "physically implausible: %s",
 		                        catacal_model_limit_name(which));
 	}
 }
@@ -384,21 +384,21 @@ int catacal_validate_labels(const struct catacal_model *m, const struct catacal_
 	double *proj = NULL, *near = NULL, sum2 = 0.0, rms, spacing;
 	int i, j, k = 0, rc;
 
-	catacal__diag_clear(diag);
+	catacal_diag_clear(diag);
 	if (!pts || n < 2)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "labels: fewer than 2 points");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "labels: fewer than 2 points");
 	rc = catacal_model_check(m);
 	if (rc)
-		return catacal__diag_set(diag, rc, "labels: %s", catacal_strerror(rc));
+		return catacal_diag_set(diag, rc, "labels: %s", catacal_strerror(rc));
 	proj = malloc((size_t)n * 2 * sizeof *proj);
 	near = malloc((size_t)n * sizeof *near);
 	if (!proj || !near) {
-		rc = catacal__diag_set(diag, CATACAL_E_NOMEM, "labels: out of memory");
+		rc = catacal_diag_set(diag, CATACAL_E_NOMEM, "labels: out of memory");
 		goto out;
 	}
 	for (i = 0; i < n; i++) {
 		if (catacal_model_project(m, pts[i].pw, proj + 2 * i)) {
-			rc = catacal__diag_set(diag, CATACAL_E_SOLVE_INVISIBLE,
+			rc = catacal_diag_set(diag, CATACAL_E_SOLVE_INVISIBLE,
 			                      "labels: point %d does not project", i);
 			goto out;
 		}
@@ -429,7 +429,7 @@ int catacal_validate_labels(const struct catacal_model *m, const struct catacal_
 	spacing = k % 2 ? near[k / 2] : 0.5 * (near[k / 2 - 1] + near[k / 2]);
 	rc = CATACAL_OK;
 	if (!(rms < 0.5 * spacing))
-		rc = catacal__diag_set(diag, CATACAL_E_MODEL_IMPLAUSIBLE,
+		rc = catacal_diag_set(diag, CATACAL_E_MODEL_IMPLAUSIBLE,
 		                      "the points are not the pattern's crossings: the reprojection "
 		                      "error (RMS %.4g px) is not below half the distance between "
 		                      "neighbouring crossings (%.4g px), so the points' labels mean "

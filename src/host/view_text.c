@@ -112,7 +112,7 @@ static int parse_double(const char *s, double *out, struct catacal_diag *diag)
 	errno = 0;
 	x = strtod(s, &end);
 	if (end == s || *end || errno == ERANGE || !isfinite(x))
-		return catacal__diag_set(diag, CATACAL_E_PARSE, "'%s' is not a finite number", s);
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "'%s' is not a finite number", s);
 	*out = x;
 	return 0;
 }
@@ -125,9 +125,9 @@ static int parse_int(const char *s, int lo, int hi, int *out, struct catacal_dia
 	errno = 0;
 	x = strtol(s, &end, 10);
 	if (end == s || *end || errno == ERANGE)
-		return catacal__diag_set(diag, CATACAL_E_PARSE, "'%s' is not an integer", s);
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "'%s' is not an integer", s);
 	if (x < lo || x > hi)
-		return catacal__diag_set(diag, CATACAL_E_RANGE, "%ld is out of range (%d .. %d)", x, lo, hi);
+		return catacal_diag_set(diag, CATACAL_E_RANGE, "%ld is out of range (%d .. %d)", x, lo, hi);
 	*out = (int)x;
 	return 0;
 }
@@ -148,7 +148,7 @@ static int parse_switch(const char *s, int *out, struct catacal_diag *diag)
 			return 0;
 		}
 	}
-	return catacal__diag_set(diag, CATACAL_E_PARSE, "'%s' is not yes or no", s);
+	return catacal_diag_set(diag, CATACAL_E_PARSE, "'%s' is not yes or no", s);
 }
 
 int catacal_view_option_set(struct catacal_view *v, struct catacal_lut_source *src, int id,
@@ -164,11 +164,11 @@ int catacal_view_option_set(struct catacal_view *v, struct catacal_lut_source *s
 	int i = 0, rc = CATACAL_OK;
 
 	if (!v || !src)
-		return catacal__diag_set(diag, CATACAL_E_INVAL, "no view");
+		return catacal_diag_set(diag, CATACAL_E_INVAL, "no view");
 	if (id < 0 || id >= CATACAL_VIEW_OPT_COUNT)
-		return catacal__diag_set(diag, CATACAL_E_KEY, "no such view option");
+		return catacal_diag_set(diag, CATACAL_E_KEY, "no such view option");
 	if (!(view_opts[id].kinds & (1 << v->kind)))
-		return catacal__diag_set(diag, CATACAL_E_KEY, "does not apply to a %s view",
+		return catacal_diag_set(diag, CATACAL_E_KEY, "does not apply to a %s view",
 			    catacal_view_kind_name(v->kind));
 	if (view_opts[id].flag) {
 		if (value && (rc = parse_switch(value, &i, diag)))
@@ -176,7 +176,7 @@ int catacal_view_option_set(struct catacal_view *v, struct catacal_lut_source *s
 		if (!value)
 			i = 1;
 	} else if (!value) {
-		return catacal__diag_set(diag, CATACAL_E_PARSE, "needs a value");
+		return catacal_diag_set(diag, CATACAL_E_PARSE, "needs a value");
 	} else if (id == CATACAL_VIEW_OPT_WIDTH) {
 		if ((rc = parse_int(value, 1, CATACAL_LUT_MAX_DIM, &i, diag)))
 			return rc;
