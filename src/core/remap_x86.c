@@ -641,20 +641,58 @@ static inline uint64_t yrows(const uint8_t *p, size_t st)
 	return (uint64_t)a | (uint64_t)b << 32;
 }
 
-__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
-avx2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
+/* the constants of the bilinear formula for F fractional bits, made once before a loop */
+struct avx2_bl {
+	__m256i fmask, addb, addw, rnd;
+	__m128i cnt2;
+};
+
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE struct avx2_bl avx2_bl_make(int f)
 {
-	const int f = k->frac, s = 1 << f, bpp = yuyv ? 2 : 1;
-	const size_t st = k->stride;
-	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
-	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
-	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | bpp);
+	const int s = 1 << f;
+	struct avx2_bl c;
+
+	c.fmask = _mm256_set1_epi32((s - 1) * 0x10001);
+	c.addb = _mm256_set1_epi32((s + 1) * 0x10001);
+	c.addw = _mm256_set1_epi32(s + 1);
+	c.rnd = _mm256_set1_epi32(1 << (2 * f - 1));
+	c.cnt2 = _mm_cvtsi32_si128(2 * f);
+	return c;
+}
+
+/* the weights of 8 entries for avx2_lerp(): [S - fx, fx] in each byte pair of a dword,
+ * [S - fy, fy] in its two words */
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
+avx2_weights(__m256i ev, const struct avx2_bl *c, __m256i *wx, __m256i *wy)
+{
 	/* fx into all four bytes of its dword; fy into both words */
 	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
 	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
 	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
 	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
 	                                     14, -1, 14, -1);
+	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF), xorw = _mm256_set1_epi32(0xFFFF);
+	__m256i w = _mm256_and_si256(ev, c->fmask);
+
+	*wx = _mm256_add_epi8(_mm256_xor_si256(_mm256_shuffle_epi8(w, shx), xorb), c->addb);
+	*wy = _mm256_add_epi16(_mm256_xor_si256(_mm256_shuffle_epi8(w, shy), xorw), c->addw);
+}
+
+/* the bilinear formula of 8 footprints p (dwords p00 p01 p10 p11) */
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE __m256i
+avx2_lerp(__m256i p, __m256i wx, __m256i wy, const struct avx2_bl *c)
+{
+	return _mm256_srl_epi32(
+		_mm256_add_epi32(_mm256_madd_epi16(_mm256_maddubs_epi16(p, wx), wy), c->rnd), c->cnt2);
+}
+
+/* 8 pixels of avx2_bilinear() at entries @p ev: their values as dwords, the fill outside */
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE __m256i
+avx2_bilinear8(const uint8_t *src, size_t st, int f, const struct avx2_bl *bl, __m256i ev,
+               int yuyv, __m256i fillv)
+{
+	const __m128i cnt = _mm_cvtsi32_si128(f);
+	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | (yuyv ? 2 : 1));
 	/* YUYV: two pixels per 128-bit lane as [top 4 bytes, bottom 4 bytes] each; their Y
 	 * samples (bytes 0, 2, 4, 6) go to dwords 0-1 (first vector) or 2-3 (second) */
 	const __m256i y0 = _mm256_setr_epi8(0, 2, 4, 6, 8, 10, 12, 14, -1, -1, -1, -1, -1, -1,
@@ -663,47 +701,47 @@ avx2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int
 	const __m256i y1 = _mm256_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, 0, 2, 4, 6, 8, 10,
 	                                    12, 14, -1, -1, -1, -1, -1, -1, -1, -1, 0, 2, 4, 6,
 	                                    8, 10, 12, 14);
-	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
-	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
-	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
-	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
+	const __m256i ones = _mm256_set1_epi32(-1);
+	__m256i o = _mm256_cmpeq_epi32(ev, ones);
+	__m256i off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_srl_epi16(ev, cnt), mul));
+	__m128i lo = _mm256_castsi256_si128(off), hi = _mm256_extracti128_si256(off, 1);
+	uint64_t a = (uint64_t)_mm_cvtsi128_si64(lo), b = (uint64_t)_mm_extract_epi64(lo, 1);
+	uint64_t c = (uint64_t)_mm_cvtsi128_si64(hi), d = (uint64_t)_mm_extract_epi64(hi, 1);
+	__m256i p, wx, wy;
+
+	if (yuyv) {
+		__m256i v0 = _mm256_setr_epi64x(
+			(long long)yrows(src + (uint32_t)a, st), (long long)yrows(src + (a >> 32), st),
+			(long long)yrows(src + (uint32_t)c, st), (long long)yrows(src + (c >> 32), st));
+		__m256i v1 = _mm256_setr_epi64x(
+			(long long)yrows(src + (uint32_t)b, st), (long long)yrows(src + (b >> 32), st),
+			(long long)yrows(src + (uint32_t)d, st), (long long)yrows(src + (d >> 32), st));
+
+		p = _mm256_or_si256(_mm256_shuffle_epi8(v0, y0), _mm256_shuffle_epi8(v1, y1));
+	} else {
+		p = _mm256_setr_epi64x((long long)quad2(src, st, a, 0), (long long)quad2(src, st, b, 0),
+		                       (long long)quad2(src, st, c, 0), (long long)quad2(src, st, d, 0));
+	}
+	avx2_weights(ev, bl, &wx, &wy);
+	return _mm256_blendv_epi8(avx2_lerp(p, wx, wy, bl), fillv, o);
+}
+
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
+avx2_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
+{
+	const uint8_t *src = k->src; /* locals: the stores to out may alias *k */
+	const size_t st = k->stride;
+	const int f = k->frac;
+	const struct avx2_bl bl = avx2_bl_make(f);
 	const __m256i fillv = _mm256_set1_epi32(k->fill[0]);
-	const uint8_t *src = k->src;
 	int i;
 
 	for (i = 0; i + 8 <= n; i += 8) {
-		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
-		__m256i o = _mm256_cmpeq_epi32(ev, ones);
-		__m256i off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_srl_epi16(ev, cnt), mul));
-		__m128i lo = _mm256_castsi256_si128(off), hi = _mm256_extracti128_si256(off, 1), w;
-		uint64_t a = (uint64_t)_mm_cvtsi128_si64(lo), b = (uint64_t)_mm_extract_epi64(lo, 1);
-		uint64_t c = (uint64_t)_mm_cvtsi128_si64(hi), d = (uint64_t)_mm_extract_epi64(hi, 1);
-		__m256i p, fr, wx, wy, r;
+		__m256i r = avx2_bilinear8(src, st, f, &bl,
+		                           _mm256_loadu_si256((const __m256i *)(const void *)(e + i)),
+		                           yuyv, fillv);
+		__m128i w = _mm_packs_epi32(_mm256_castsi256_si128(r), _mm256_extracti128_si256(r, 1));
 
-		if (yuyv) {
-			__m256i v0 = _mm256_setr_epi64x(
-				(long long)yrows(src + (uint32_t)a, st), (long long)yrows(src + (a >> 32), st),
-				(long long)yrows(src + (uint32_t)c, st), (long long)yrows(src + (c >> 32), st));
-			__m256i v1 = _mm256_setr_epi64x(
-				(long long)yrows(src + (uint32_t)b, st), (long long)yrows(src + (b >> 32), st),
-				(long long)yrows(src + (uint32_t)d, st), (long long)yrows(src + (d >> 32), st));
-
-			p = _mm256_or_si256(_mm256_shuffle_epi8(v0, y0), _mm256_shuffle_epi8(v1, y1));
-		} else {
-			p = _mm256_setr_epi64x((long long)quad2(src, st, a, 0),
-			                       (long long)quad2(src, st, b, 0),
-			                       (long long)quad2(src, st, c, 0),
-			                       (long long)quad2(src, st, d, 0));
-		}
-		fr = _mm256_and_si256(ev, fmask);
-		wx = _mm256_shuffle_epi8(fr, shx);
-		wx = _mm256_add_epi8(_mm256_xor_si256(wx, xorb), addb); /* S-fx, fx, S-fx, fx */
-		wy = _mm256_shuffle_epi8(fr, shy);
-		wy = _mm256_add_epi16(_mm256_xor_si256(wy, xorw), addw); /* S-fy, fy */
-		r = _mm256_madd_epi16(_mm256_maddubs_epi16(p, wx), wy);
-		r = _mm256_srl_epi32(_mm256_add_epi32(r, rnd), cnt2);
-		r = _mm256_blendv_epi8(r, fillv, o);
-		w = _mm_packs_epi32(_mm256_castsi256_si128(r), _mm256_extracti128_si256(r, 1));
 		_mm_storel_epi64((__m128i *)(void *)(out + i), _mm_packus_epi16(w, w));
 	}
 	if (i < n)
@@ -721,6 +759,34 @@ __attribute__((target("avx2"))) static void
 avx2_yuyv_g8_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 {
 	avx2_bilinear(k, e, n, out, 1);
+}
+
+/* the bytes at 16 offsets (two per element of @p off, the first in the low half) in
+ * order, the fill where @p o0 (pixels 0-7) or @p o1 (8-15) is set: pinsrb from memory,
+ * one instruction per pixel, in two chains of 8 so they overlap */
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE __m128i
+avx2_bytes16(const uint8_t *src, const uint64_t *off, __m256i o0, __m256i o1, __m128i fillv)
+{
+	__m128i a = _mm_setzero_si128(), b = _mm_setzero_si128(), m;
+	__m256i om;
+
+#define CC_NEAR2(j)                                                                            \
+	a = _mm_insert_epi8(a, src[(uint32_t)off[j]], 2 * (j));                                    \
+	b = _mm_insert_epi8(b, src[off[j] >> 32], 2 * (j) + 1)
+	CC_NEAR2(0);
+	CC_NEAR2(1);
+	CC_NEAR2(2);
+	CC_NEAR2(3);
+	CC_NEAR2(4);
+	CC_NEAR2(5);
+	CC_NEAR2(6);
+	CC_NEAR2(7);
+#undef CC_NEAR2
+	/* the outside masks as bytes: packs give dwords o0 0-3, o1 0-3, o0 4-7, o1 4-7 */
+	om = _mm256_packs_epi32(o0, o1);
+	m = _mm_packs_epi16(_mm256_castsi256_si128(om), _mm256_extracti128_si256(om, 1));
+	m = _mm_shuffle_epi32(m, _MM_SHUFFLE(3, 1, 2, 0));
+	return _mm_blendv_epi8(_mm_or_si128(a, b), fillv, m);
 }
 
 /*
@@ -746,32 +812,14 @@ avx2_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int 
 	for (i = 0; i + 16 <= n; i += 16) {
 		__m256i e0 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
 		__m256i e1 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i + 8));
-		__m256i o0 = _mm256_cmpeq_epi32(e0, ones), o1 = _mm256_cmpeq_epi32(e1, ones), om;
-		__m128i a = _mm_setzero_si128(), b = _mm_setzero_si128(), m;
+		__m256i o0 = _mm256_cmpeq_epi32(e0, ones), o1 = _mm256_cmpeq_epi32(e1, ones);
 		uint64_t off[8]; /* two offsets per element, the first in the low half */
 
 		e0 = _mm256_madd_epi16(_mm256_srl_epi16(_mm256_add_epi16(e0, half), cnt), mul);
 		e1 = _mm256_madd_epi16(_mm256_srl_epi16(_mm256_add_epi16(e1, half), cnt), mul);
 		_mm256_storeu_si256((__m256i *)(void *)off, _mm256_andnot_si256(o0, e0));
 		_mm256_storeu_si256((__m256i *)(void *)(off + 4), _mm256_andnot_si256(o1, e1));
-#define CC_NEAR2(j)                                                                            \
-	a = _mm_insert_epi8(a, src[(uint32_t)off[j]], 2 * (j));                                    \
-	b = _mm_insert_epi8(b, src[off[j] >> 32], 2 * (j) + 1)
-		CC_NEAR2(0);
-		CC_NEAR2(1);
-		CC_NEAR2(2);
-		CC_NEAR2(3);
-		CC_NEAR2(4);
-		CC_NEAR2(5);
-		CC_NEAR2(6);
-		CC_NEAR2(7);
-#undef CC_NEAR2
-		/* the outside masks as bytes: packs give dwords o0 0-3, o1 0-3, o0 4-7, o1 4-7 */
-		om = _mm256_packs_epi32(o0, o1);
-		m = _mm_packs_epi16(_mm256_castsi256_si128(om), _mm256_extracti128_si256(om, 1));
-		m = _mm_shuffle_epi32(m, _MM_SHUFFLE(3, 1, 2, 0));
-		_mm_storeu_si128((__m128i *)(void *)(out + i),
-		                 _mm_blendv_epi8(_mm_or_si128(a, b), fillv, m));
+		_mm_storeu_si128((__m128i *)(void *)(out + i), avx2_bytes16(src, off, o0, o1, fillv));
 	}
 	if (i < n)
 		catacal__remap_c_kernel(yuyv ? CC_YUYV_G8_NEAREST : CC_G8_NEAREST)(k, e + i, n - i,
@@ -914,6 +962,41 @@ __attribute__((target("avx2"))) static inline __m256i rows32(const uint8_t *src,
 	                               rows16(src + b, st), 1);
 }
 
+/* the byte picks @p ctl of both footprint rows of pixels m and m + 4 (8 bytes each from
+ * @p offs) into q[m], m = 0 .. 3; YUYV: @p delta added to a pixel's picks where @p odd */
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
+avx2_picks(const uint8_t *src, size_t st, const uint32_t *offs, __m256i ctl, int yuyv,
+           __m256i odd, __m256i delta, __m256i q[4])
+{
+	int m;
+
+	for (m = 0; m < 4; m++) {
+		__m256i c = ctl;
+
+		if (yuyv) {
+			const __m256i idx = _mm256_setr_epi32(m, m, m, m, m + 4, m + 4, m + 4, m + 4);
+
+			c = _mm256_add_epi8(c, _mm256_and_si256(_mm256_permutevar8x32_epi32(odd, idx),
+			                                        delta));
+		}
+		q[m] = _mm256_shuffle_epi8(rows32(src, st, offs[m], offs[m + 4]), c);
+	}
+}
+
+/* lanes of q[m] hold pixels (m, m + 4) as dwords [c0 c1 c2 c3]: transposed to the planes
+ * c[0 .. 3] of 8 pixels in order */
+__attribute__((target("avx2"))) static CC_ALWAYS_INLINE void avx2_planes(const __m256i q[4],
+                                                                         __m256i c[4])
+{
+	__m256i t0 = _mm256_unpacklo_epi32(q[0], q[1]), t1 = _mm256_unpackhi_epi32(q[0], q[1]);
+	__m256i t2 = _mm256_unpacklo_epi32(q[2], q[3]), t3 = _mm256_unpackhi_epi32(q[2], q[3]);
+
+	c[0] = _mm256_unpacklo_epi64(t0, t2);
+	c[1] = _mm256_unpackhi_epi64(t0, t2);
+	c[2] = _mm256_unpacklo_epi64(t1, t3);
+	c[3] = _mm256_unpackhi_epi64(t1, t3);
+}
+
 /* BT.601 limited range of 8 pixels (Y, U, V in 32-bit lanes), as yuv_to_rgb() before the
  * clamp: (298 (Y - 16) + ... + 128) >> 8 */
 __attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
@@ -968,17 +1051,12 @@ avx2_store_rgb8(__m256i r, __m256i g, __m256i b, __m256i o, __m256i fr, __m256i 
 __attribute__((target("avx2"))) static CC_ALWAYS_INLINE void
 avx2_rgb3_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out, int yuyv)
 {
-	const int f = k->frac, s = 1 << f;
+	const int f = k->frac;
 	const size_t st = k->stride;
-	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
-	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
+	const struct avx2_bl bl = avx2_bl_make(f);
+	const __m128i cnt = _mm_cvtsi32_si128(f);
 	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | (yuyv ? 2 : 3));
 	const __m256i xmask = _mm256_set1_epi32(yuyv ? (int)0xFFFFFFFE : -1);
-	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
-	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
-	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
-	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
-	                                     14, -1, 14, -1);
 	/* the three 2 x 2 footprints of a pixel: RGB, or YUYV for an even x0; odd: + delta */
 	const __m256i ctl = yuyv ? _mm256_setr_epi8(0, 2, 8, 10, 1, 1, 9, 9, 3, 3, 11, 11, -1, -1,
 	                                            -1, -1, 0, 2, 8, 10, 1, 1, 9, 9, 3, 3, 11, 11,
@@ -988,18 +1066,14 @@ avx2_rgb3_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out
 	                                            -1, -1, -1, -1);
 	const __m256i delta = _mm256_setr_epi8(2, 2, 2, 2, 0, 4, 0, 4, 0, 4, 0, 4, 0, 0, 0, 0, 2,
 	                                       2, 2, 2, 0, 4, 0, 4, 0, 4, 0, 4, 0, 0, 0, 0);
-	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
-	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
-	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
-	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
-	const __m256i one = _mm256_set1_epi32(1);
+	const __m256i ones = _mm256_set1_epi32(-1), one = _mm256_set1_epi32(1);
 	const __m256i fr = _mm256_set1_epi32(k->fill[0]), fg = _mm256_set1_epi32(k->fill[1]);
 	const __m256i fb = _mm256_set1_epi32(k->fill[2]);
 	const long lim = (long)k->bytes - (long)st - 8; /* largest offset an 8-byte read allows */
 	const __m256i limv = _mm256_set1_epi32((int)(lim < 0 ? 0 : lim));
 	const uint8_t *src = k->src;
 	const enum cc_kind ck = yuyv ? CC_YUYV_RGB_BILINEAR : CC_RGB_BILINEAR;
-	int i, m;
+	int i;
 
 	if (lim < 0) { /* a frame too small for any 8-byte read */
 		catacal__remap_c_kernel(ck)(k, e, n, out);
@@ -1008,7 +1082,7 @@ avx2_rgb3_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out
 	for (i = 0; i + 8 <= n; i += 8) {
 		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
 		__m256i o = _mm256_cmpeq_epi32(ev, ones), xy = _mm256_srl_epi16(ev, cnt), off, q[4];
-		__m256i odd = _mm256_setzero_si256(), t0, t1, t2, t3, w, wx, wy, c0, c1, c2;
+		__m256i odd = _mm256_setzero_si256(), c[4], wx, wy;
 		uint32_t offs[8];
 
 		off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_and_si256(xy, xmask), mul));
@@ -1019,37 +1093,15 @@ avx2_rgb3_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out
 		if (yuyv) /* all ones where x0 is odd */
 			odd = _mm256_cmpeq_epi32(_mm256_and_si256(xy, one), one);
 		_mm256_storeu_si256((__m256i *)(void *)offs, off);
-		for (m = 0; m < 4; m++) {
-			__m256i c = ctl;
-
-			if (yuyv) {
-				const __m256i idx = _mm256_setr_epi32(m, m, m, m, m + 4, m + 4, m + 4, m + 4);
-
-				c = _mm256_add_epi8(c, _mm256_and_si256(
-				                           _mm256_permutevar8x32_epi32(odd, idx), delta));
-			}
-			q[m] = _mm256_shuffle_epi8(rows32(src, st, offs[m], offs[m + 4]), c);
-		}
-		/* lanes hold pixels (m, m + 4) as dwords [c0 c1 c2 0]: transpose to planes */
-		t0 = _mm256_unpacklo_epi32(q[0], q[1]);
-		t1 = _mm256_unpackhi_epi32(q[0], q[1]);
-		t2 = _mm256_unpacklo_epi32(q[2], q[3]);
-		t3 = _mm256_unpackhi_epi32(q[2], q[3]);
-		c0 = _mm256_unpacklo_epi64(t0, t2);
-		c1 = _mm256_unpackhi_epi64(t0, t2);
-		c2 = _mm256_unpacklo_epi64(t1, t3);
-		w = _mm256_and_si256(ev, fmask);
-		wx = _mm256_add_epi8(_mm256_xor_si256(_mm256_shuffle_epi8(w, shx), xorb), addb);
-		wy = _mm256_add_epi16(_mm256_xor_si256(_mm256_shuffle_epi8(w, shy), xorw), addw);
-		c0 = _mm256_madd_epi16(_mm256_maddubs_epi16(c0, wx), wy);
-		c1 = _mm256_madd_epi16(_mm256_maddubs_epi16(c1, wx), wy);
-		c2 = _mm256_madd_epi16(_mm256_maddubs_epi16(c2, wx), wy);
-		c0 = _mm256_srl_epi32(_mm256_add_epi32(c0, rnd), cnt2);
-		c1 = _mm256_srl_epi32(_mm256_add_epi32(c1, rnd), cnt2);
-		c2 = _mm256_srl_epi32(_mm256_add_epi32(c2, rnd), cnt2);
+		avx2_picks(src, st, offs, ctl, yuyv, odd, delta, q);
+		avx2_planes(q, c); /* c[3]: the picks' -1 bytes, unused */
+		avx2_weights(ev, &bl, &wx, &wy);
+		c[0] = avx2_lerp(c[0], wx, wy, &bl);
+		c[1] = avx2_lerp(c[1], wx, wy, &bl);
+		c[2] = avx2_lerp(c[2], wx, wy, &bl);
 		if (yuyv)
-			avx2_yuv_rgb(c0, c1, c2, &c0, &c1, &c2);
-		avx2_store_rgb8(c0, c1, c2, o, fr, fg, fb, out + 3 * i);
+			avx2_yuv_rgb(c[0], c[1], c[2], &c[0], &c[1], &c[2]);
+		avx2_store_rgb8(c[0], c[1], c[2], o, fr, fg, fb, out + 3 * i);
 	}
 	if (i < n)
 		catacal__remap_c_kernel(ck)(k, e + i, n - i, out + 3 * i);
@@ -1143,23 +1195,15 @@ avx2_rgbx_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 __attribute__((target("avx2"))) static void
 avx2_rgbx_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 {
-	const int f = k->frac, s = 1 << f;
+	const int f = k->frac;
 	const size_t st = k->stride;
-	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
-	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
+	const struct avx2_bl bl = avx2_bl_make(f);
+	const __m128i cnt = _mm_cvtsi32_si128(f);
 	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | 4);
-	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
-	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
-	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
-	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
-	                                     14, -1, 14, -1);
 	/* top row bytes 0-7, bottom 8-15: channel c's footprint is bytes c, c + 4, c + 8, c + 12 */
 	const __m256i ctl = _mm256_setr_epi8(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15,
 	                                     0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
-	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
-	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
-	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
-	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
+	const __m256i ones = _mm256_set1_epi32(-1), zero = _mm256_setzero_si256();
 	const __m256i fill = _mm256_set1_epi32((int)((uint32_t)k->fill[0] |
 	                                             (uint32_t)k->fill[1] << 8 |
 	                                             (uint32_t)k->fill[2] << 16));
@@ -1168,29 +1212,16 @@ avx2_rgbx_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out
 
 	for (i = 0; i + 8 <= n; i += 8) {
 		__m256i ev = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
-		__m256i o = _mm256_cmpeq_epi32(ev, ones), off, q[4], t0, t1, t2, t3, c[4], w, wx, wy;
+		__m256i o = _mm256_cmpeq_epi32(ev, ones), off, q[4], c[4], wx, wy;
 		uint32_t offs[8];
 
 		off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_srl_epi16(ev, cnt), mul));
 		_mm256_storeu_si256((__m256i *)(void *)offs, off);
+		avx2_picks(src, st, offs, ctl, 0, zero, zero, q);
+		avx2_planes(q, c);
+		avx2_weights(ev, &bl, &wx, &wy);
 		for (m = 0; m < 4; m++)
-			q[m] = _mm256_shuffle_epi8(rows32(src, st, offs[m], offs[m + 4]), ctl);
-		/* lanes hold pixels (m, m + 4) as dwords [c0 c1 c2 c3]: transpose to planes */
-		t0 = _mm256_unpacklo_epi32(q[0], q[1]);
-		t1 = _mm256_unpackhi_epi32(q[0], q[1]);
-		t2 = _mm256_unpacklo_epi32(q[2], q[3]);
-		t3 = _mm256_unpackhi_epi32(q[2], q[3]);
-		c[0] = _mm256_unpacklo_epi64(t0, t2);
-		c[1] = _mm256_unpackhi_epi64(t0, t2);
-		c[2] = _mm256_unpacklo_epi64(t1, t3);
-		c[3] = _mm256_unpackhi_epi64(t1, t3);
-		w = _mm256_and_si256(ev, fmask);
-		wx = _mm256_add_epi8(_mm256_xor_si256(_mm256_shuffle_epi8(w, shx), xorb), addb);
-		wy = _mm256_add_epi16(_mm256_xor_si256(_mm256_shuffle_epi8(w, shy), xorw), addw);
-		for (m = 0; m < 4; m++) {
-			c[m] = _mm256_madd_epi16(_mm256_maddubs_epi16(c[m], wx), wy);
-			c[m] = _mm256_srl_epi32(_mm256_add_epi32(c[m], rnd), cnt2);
-		}
+			c[m] = avx2_lerp(c[m], wx, wy, &bl);
 		c[0] = _mm256_or_si256(_mm256_or_si256(c[0], _mm256_slli_epi32(c[1], 8)),
 		                       _mm256_or_si256(_mm256_slli_epi32(c[2], 16),
 		                                       _mm256_slli_epi32(c[3], 24)));
@@ -1224,9 +1255,9 @@ avx2_yuyv_yuyv_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t 
 	for (i = 0; i + 16 <= n; i += 16) {
 		__m256i e0 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
 		__m256i e1 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i + 8));
-		__m256i o0 = _mm256_cmpeq_epi32(e0, ones), o1 = _mm256_cmpeq_epi32(e1, ones), om;
+		__m256i o0 = _mm256_cmpeq_epi32(e0, ones), o1 = _mm256_cmpeq_epi32(e1, ones);
 		__m256i d0, d1, ev, od, c, oc, d, uv;
-		__m128i a = _mm_setzero_si128(), b = _mm_setzero_si128(), m, y, cc;
+		__m128i y, cc;
 		uint64_t off[8], po[4]; /* two offsets per element, the first in the low half */
 
 		/* the pairs' chroma entries, in order */
@@ -1243,22 +1274,7 @@ avx2_yuyv_yuyv_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t 
 		e1 = _mm256_madd_epi16(_mm256_srl_epi16(_mm256_add_epi16(e1, half), cnt), mul);
 		_mm256_storeu_si256((__m256i *)(void *)off, _mm256_andnot_si256(o0, e0));
 		_mm256_storeu_si256((__m256i *)(void *)(off + 4), _mm256_andnot_si256(o1, e1));
-#define CC_NEAR2(j)                                                                            \
-	a = _mm_insert_epi8(a, src[(uint32_t)off[j]], 2 * (j));                                    \
-	b = _mm_insert_epi8(b, src[off[j] >> 32], 2 * (j) + 1)
-		CC_NEAR2(0);
-		CC_NEAR2(1);
-		CC_NEAR2(2);
-		CC_NEAR2(3);
-		CC_NEAR2(4);
-		CC_NEAR2(5);
-		CC_NEAR2(6);
-		CC_NEAR2(7);
-#undef CC_NEAR2
-		om = _mm256_packs_epi32(o0, o1);
-		m = _mm_packs_epi16(_mm256_castsi256_si128(om), _mm256_extracti128_si256(om, 1));
-		m = _mm_shuffle_epi32(m, _MM_SHUFFLE(3, 1, 2, 0));
-		y = _mm_blendv_epi8(_mm_or_si128(a, b), fy, m);
+		y = avx2_bytes16(src, off, o0, o1, fy);
 		/* the pairs' dwords Y0 U Y1 V -> U | V << 8, the fill where both are outside */
 		d = _mm256_setr_epi32((int)rd32(src + (uint32_t)po[0]), (int)rd32(src + (po[0] >> 32)),
 		                      (int)rd32(src + (uint32_t)po[1]), (int)rd32(src + (po[1] >> 32)),
@@ -1283,63 +1299,15 @@ avx2_yuyv_yuyv_nearest(const struct cc_rk *k, const uint32_t *e, int n, uint8_t 
  * chroma reads (8 bytes per footprint row) would pass the end of the frame goes to the C
  * kernel.
  */
-__attribute__((target("avx2"))) static CC_ALWAYS_INLINE __m256i
-avx2_yuyv_y8(const uint8_t *src, size_t st, int f, __m256i ev, __m256i fy)
-{
-	const int s = 1 << f;
-	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
-	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
-	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | 2);
-	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
-	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
-	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
-	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
-	                                     14, -1, 14, -1);
-	const __m256i y0 = _mm256_setr_epi8(0, 2, 4, 6, 8, 10, 12, 14, -1, -1, -1, -1, -1, -1,
-	                                    -1, -1, 0, 2, 4, 6, 8, 10, 12, 14, -1, -1, -1, -1,
-	                                    -1, -1, -1, -1);
-	const __m256i y1 = _mm256_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, 0, 2, 4, 6, 8, 10,
-	                                    12, 14, -1, -1, -1, -1, -1, -1, -1, -1, 0, 2, 4, 6,
-	                                    8, 10, 12, 14);
-	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
-	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
-	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
-	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
-	__m256i o = _mm256_cmpeq_epi32(ev, ones);
-	__m256i off = _mm256_andnot_si256(o, _mm256_madd_epi16(_mm256_srl_epi16(ev, cnt), mul));
-	__m128i lo = _mm256_castsi256_si128(off), hi = _mm256_extracti128_si256(off, 1);
-	uint64_t a = (uint64_t)_mm_cvtsi128_si64(lo), b = (uint64_t)_mm_extract_epi64(lo, 1);
-	uint64_t c = (uint64_t)_mm_cvtsi128_si64(hi), d = (uint64_t)_mm_extract_epi64(hi, 1);
-	__m256i v0 = _mm256_setr_epi64x(
-		(long long)yrows(src + (uint32_t)a, st), (long long)yrows(src + (a >> 32), st),
-		(long long)yrows(src + (uint32_t)c, st), (long long)yrows(src + (c >> 32), st));
-	__m256i v1 = _mm256_setr_epi64x(
-		(long long)yrows(src + (uint32_t)b, st), (long long)yrows(src + (b >> 32), st),
-		(long long)yrows(src + (uint32_t)d, st), (long long)yrows(src + (d >> 32), st));
-	__m256i p = _mm256_or_si256(_mm256_shuffle_epi8(v0, y0), _mm256_shuffle_epi8(v1, y1));
-	__m256i fr = _mm256_and_si256(ev, fmask), wx, wy, r;
-
-	wx = _mm256_add_epi8(_mm256_xor_si256(_mm256_shuffle_epi8(fr, shx), xorb), addb);
-	wy = _mm256_add_epi16(_mm256_xor_si256(_mm256_shuffle_epi8(fr, shy), xorw), addw);
-	r = _mm256_madd_epi16(_mm256_maddubs_epi16(p, wx), wy);
-	r = _mm256_srl_epi32(_mm256_add_epi32(r, rnd), cnt2);
-	return _mm256_blendv_epi8(r, fy, o);
-}
-
 __attribute__((target("avx2"))) static void
 avx2_yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t *out)
 {
-	const int f = k->frac, s = 1 << f;
+	const int f = k->frac;
 	const size_t st = k->stride;
-	const __m128i cnt = _mm_cvtsi32_si128(f), cnt2 = _mm_cvtsi32_si128(2 * f);
-	const __m256i fmask = _mm256_set1_epi32((s - 1) * 0x10001);
+	const struct avx2_bl bl = avx2_bl_make(f);
+	const __m128i cnt = _mm_cvtsi32_si128(f);
 	const __m256i mul = _mm256_set1_epi32((int)(st << 16) | 2);
 	const __m256i xmask = _mm256_set1_epi32((int)0xFFFFFFFE);
-	const __m256i shx = _mm256_setr_epi8(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
-	                                     0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
-	const __m256i shy = _mm256_setr_epi8(2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1, 14, -1,
-	                                     14, -1, 2, -1, 2, -1, 6, -1, 6, -1, 10, -1, 10, -1,
-	                                     14, -1, 14, -1);
 	/* U and V footprints from the pair's first byte (avx2_rgb3_bilinear()'s YUYV control
 	 * without its Y dword), for an even x0; odd: + delta */
 	const __m256i ctl = _mm256_setr_epi8(1, 1, 9, 9, 3, 3, 11, 11, -1, -1, -1, -1, -1, -1,
@@ -1347,17 +1315,14 @@ avx2_yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t
 	                                     -1, -1, -1, -1);
 	const __m256i delta = _mm256_setr_epi8(0, 4, 0, 4, 0, 4, 0, 4, 0, 0, 0, 0, 0, 0, 0, 0, 0,
 	                                       4, 0, 4, 0, 4, 0, 4, 0, 0, 0, 0, 0, 0, 0, 0);
-	const __m256i xorb = _mm256_set1_epi32(0x00FF00FF);
-	const __m256i addb = _mm256_set1_epi32((s + 1) * 0x10001);
-	const __m256i xorw = _mm256_set1_epi32(0xFFFF), addw = _mm256_set1_epi32(s + 1);
-	const __m256i rnd = _mm256_set1_epi32(1 << (2 * f - 1)), ones = _mm256_set1_epi32(-1);
-	const __m256i one = _mm256_set1_epi32(1), deint = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+	const __m256i ones = _mm256_set1_epi32(-1), one = _mm256_set1_epi32(1);
+	const __m256i deint = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
 	const __m256i fy = _mm256_set1_epi32(k->fill_yuv[0]);
 	const __m256i fuv = _mm256_set1_epi32(k->fill_yuv[1] | k->fill_yuv[2] << 8);
 	const long lim = (long)k->bytes - (long)st - 8; /* largest offset an 8-byte read allows */
 	const __m256i limv = _mm256_set1_epi32((int)(lim < 0 ? 0 : lim));
 	const uint8_t *src = k->src;
-	int i, m;
+	int i;
 
 	if (lim < 0) { /* a frame too small for any 8-byte read */
 		catacal__remap_c_kernel(CC_YUYV_YUYV_BILINEAR)(k, e, n, out);
@@ -1367,7 +1332,7 @@ avx2_yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t
 		__m256i e0 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i));
 		__m256i e1 = _mm256_loadu_si256((const __m256i *)(const void *)(e + i + 8));
 		__m256i d0 = _mm256_permutevar8x32_epi32(e0, deint), d1, ev, od, cv, oc, xy, off;
-		__m256i odd, q[4], t0, t1, u, v, w, wx, wy, ya, yb, uv;
+		__m256i odd, q[4], c[4], wx, wy, ya, yb, uv;
 		__m128i y16, cc;
 		uint32_t offs[8];
 
@@ -1384,28 +1349,14 @@ avx2_yuyv_yuyv_bilinear(const struct cc_rk *k, const uint32_t *e, int n, uint8_t
 		}
 		odd = _mm256_cmpeq_epi32(_mm256_and_si256(xy, one), one);
 		_mm256_storeu_si256((__m256i *)(void *)offs, off);
-		for (m = 0; m < 4; m++) {
-			const __m256i idx = _mm256_setr_epi32(m, m, m, m, m + 4, m + 4, m + 4, m + 4);
-			__m256i c = _mm256_add_epi8(
-				ctl, _mm256_and_si256(_mm256_permutevar8x32_epi32(odd, idx), delta));
-
-			q[m] = _mm256_shuffle_epi8(rows32(src, st, offs[m], offs[m + 4]), c);
-		}
-		/* lanes hold pairs (m, m + 4) as dwords [U V 0 0]: transpose to planes */
-		t0 = _mm256_unpacklo_epi32(q[0], q[1]);
-		t1 = _mm256_unpacklo_epi32(q[2], q[3]);
-		u = _mm256_unpacklo_epi64(t0, t1);
-		v = _mm256_unpackhi_epi64(t0, t1);
-		w = _mm256_and_si256(cv, fmask);
-		wx = _mm256_add_epi8(_mm256_xor_si256(_mm256_shuffle_epi8(w, shx), xorb), addb);
-		wy = _mm256_add_epi16(_mm256_xor_si256(_mm256_shuffle_epi8(w, shy), xorw), addw);
-		u = _mm256_srl_epi32(_mm256_add_epi32(_mm256_madd_epi16(_mm256_maddubs_epi16(u, wx), wy),
-		                                      rnd), cnt2);
-		v = _mm256_srl_epi32(_mm256_add_epi32(_mm256_madd_epi16(_mm256_maddubs_epi16(v, wx), wy),
-		                                      rnd), cnt2);
-		uv = _mm256_blendv_epi8(_mm256_or_si256(u, _mm256_slli_epi32(v, 8)), fuv, oc);
-		ya = avx2_yuyv_y8(src, st, f, e0, fy);
-		yb = avx2_yuyv_y8(src, st, f, e1, fy);
+		avx2_picks(src, st, offs, ctl, 1, odd, delta, q);
+		avx2_planes(q, c); /* c[0]: U, c[1]: V of the 8 pairs; c[2], c[3] unused */
+		avx2_weights(cv, &bl, &wx, &wy);
+		c[0] = avx2_lerp(c[0], wx, wy, &bl);
+		c[1] = avx2_lerp(c[1], wx, wy, &bl);
+		uv = _mm256_blendv_epi8(_mm256_or_si256(c[0], _mm256_slli_epi32(c[1], 8)), fuv, oc);
+		ya = avx2_bilinear8(src, st, f, &bl, e0, 1, fy);
+		yb = avx2_bilinear8(src, st, f, &bl, e1, 1, fy);
 		y16 = _mm_packus_epi16(
 			_mm_packs_epi32(_mm256_castsi256_si128(ya), _mm256_extracti128_si256(ya, 1)),
 			_mm_packs_epi32(_mm256_castsi256_si128(yb), _mm256_extracti128_si256(yb, 1)));
