@@ -335,18 +335,22 @@ static void point_noise(struct catacal_chain *c, const struct catacal_image *img
 			const struct catacal_pattern *pat, const struct catacal_detect_params *dp)
 {
 	struct catacal_point *q = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *q);
+	size_t bytes = catacal_detect_workspace_bytes(img->width, img->height);
+	void *ws = bytes ? malloc(bytes) : NULL;
 
 	c->point_cov = malloc((size_t)(c->n > 0 ? c->n : 1) * 3 * sizeof *c->point_cov);
 	c->point_how = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *c->point_how);
 	if (q && c->point_cov && c->point_how)
 		memcpy(q, c->pts, (size_t)c->n * sizeof *q);
-	if (!q || !c->point_cov || !c->point_how ||
-	    catacal_detect_refine(img, pat, dp, c->det, q, c->n, c->point_cov, c->point_how)) {
+	if (!q || !ws || !c->point_cov || !c->point_how ||
+	    catacal_detect_refine(img, pat, dp, ws, bytes, c->det, q, c->n, c->point_cov,
+				  c->point_how)) {
 		free(c->point_cov);
 		free(c->point_how);
 		c->point_cov = NULL;
 		c->point_how = NULL;
 	}
+	free(ws);
 	free(q);
 }
 
@@ -716,8 +720,7 @@ static int solve_auto(struct catacal_chain *c, const struct catacal_chain_option
 
 /*
  * The refined points' own noise (c->point_cov) as radial and tangential variances about
- * (u0, v0), and the independent errors among them: one per refined coordinate (each
- * crossing's own fit), 2 per line and 5 per circle whose global curve some point kept.
+ * (u0, v0), and the independent errors among them (as for the global fits).
  */
 static int refined_noise(const struct catacal_chain *c, double u0, double v0, double *vt,
 			 double *vr)
@@ -736,13 +739,13 @@ static int refined_noise(const struct catacal_chain *c, double u0, double v0, do
 		vt[k] = sv * sv * cv[0] - 2.0 * cu * sv * cv[1] + cu * cu * cv[2];
 		if (!(vr[k] > 0.0) || !(vt[k] > 0.0) || !isfinite(vr[k]) || !isfinite(vt[k]))
 			return -1;
-		if (c->point_how[k] & CATACAL_DETECT_REFINED_LINE)
-			sources++;
-		else if (j >= 0 && j < CATACAL_PATTERN_MAX_VLINES && !line_kept[j]++)
+		/* the independent errors as for the global fits, 2 per line and 5 per circle: a
+		 * refined point is shrunk towards its global curves (its error partly theirs),
+		 * and counted one per coordinate the F-tests of fit_auto took in tilts an ideal
+		 * render does not have (paper-320x240: p = 0.0045) */
+		if (j >= 0 && j < CATACAL_PATTERN_MAX_VLINES && !line_kept[j]++)
 			sources += 2;
-		if (c->point_how[k] & CATACAL_DETECT_REFINED_CIRCLE)
-			sources++;
-		else if (i >= 0 && i < CATACAL_PATTERN_MAX_HLINES && !circle_kept[i]++)
+		if (i >= 0 && i < CATACAL_PATTERN_MAX_HLINES && !circle_kept[i]++)
 			sources += 5;
 	}
 	return sources;
@@ -802,6 +805,31 @@ static void quasi_fit(struct catacal_chain *c, const struct catacal_chain_option
 	catacal_quasi_from_model(&c->quasi, &c->model, o->mirror_c_mm);
 	c->quasi_rc = catacal_quasi_fit_sources(c->pts, c->n, &qo, sources > 0 ? sources : 0,
 						&c->quasi, &c->qrep);
+	/* the pattern's tilts the selection added (not asked for) stand in for the mirror's
+	   tilt: with the extension kept, they stay only if the nested F-test still needs them
+	   (both free are nearly degenerate, issue 11) */
+	if (c->quasi_rc == CATACAL_OK && c->qrep.keep && qo.fit_pattern_tilt && !o->fit_tilt) {
+		struct catacal_quasi q1;
+		struct catacal_quasi_fit_report r1;
+		int n2 = 2 * c->n, p2 = c->qrep.nfree, nu = (sources > 0 && sources < n2 ? sources
+		                                                                      : n2) - p2;
+		double s1, s2, f;
+
+		catacal_quasi_from_model(&q1, &c->model, o->mirror_c_mm);
+		q1.m.tilt_x = q1.m.tilt_y = 0.0;
+		qo.fit_pattern_tilt = 0;
+		if (nu > 0 && n2 > p2 &&
+		    catacal_quasi_fit_sources(c->pts, c->n, &qo, sources > 0 ? sources : 0, &q1,
+					      &r1) == CATACAL_OK && r1.keep) {
+			s1 = r1.rms_px * r1.rms_px * n2;
+			s2 = c->qrep.rms_px * c->qrep.rms_px * n2;
+			f = s2 > 0.0 ? 0.5 * (s1 - s2) / (s2 / (n2 - p2)) * nu / (n2 - p2) : 1e300;
+			if (catacal_chain_f_sf(f, 2, nu) >= CATACAL_CHAIN_SELECT_LEVEL) {
+				c->quasi = q1;
+				c->qrep = r1;
+			}
+		}
+	}
 }
 
 /* The variance of a mean of AR(1) samples against independent ones, rho in 0 .. 0.9. */
@@ -858,14 +886,18 @@ static int fits_of(const struct catacal_detect_result *det, const struct catacal
  * squares' at its own unbiased residual variance, times the AR(1) factor of its residuals'
  * lag-1 correlation; the point moves so that it stays on both perturbed curves. With
  * W_f = sum over f's points of J_i^T D_i (D_i: d(point) / d(f's errors)), the covariance
- * is sum_f A^-1 W_f C_f W_f^T A^-1. Nothing when the points were not detected.
+ * is sum_f A^-1 W_f C_f W_f^T A^-1. A crossing the detector measured again on its own
+ * pixels (c->point_how, catacal_detect_refine()) has, for that curve, its own error
+ * instead (its variance along the curve's normal from c->point_cov), independent of the
+ * other points: A^-1 (sum_i J_i^T d_i s_i d_i^T J_i) A^-1 more. Nothing when the points
+ * were not detected.
  */
 static void det_covariance(struct catacal_chain *c)
 {
 	enum { NE = CATACAL_NPARAMS_EXT };
 	const struct catacal_detect_result *det = c->det;
 	int idx[NE], nf = 0, i, j, k, a, b, f;
-	double A[NE * NE], *W = NULL, cov[NE * NE];
+	double A[NE * NE], B[NE * NE], *W = NULL, cov[NE * NE];
 	int nl = det->nlines < CATACAL_DETECT_MAX_LINES ? det->nlines : CATACAL_DETECT_MAX_LINES;
 	int ncir = det->ncircles < CATACAL_DETECT_MAX_CIRCLES ? det->ncircles
 							      : CATACAL_DETECT_MAX_CIRCLES;
@@ -888,13 +920,14 @@ static void det_covariance(struct catacal_chain *c)
 	if (!W)
 		return;
 	memset(A, 0, sizeof A);
+	memset(B, 0, sizeof B);
 	for (i = 0; i < c->n; i++) {
 		const struct catacal_point *p = &c->pts[i];
 		const struct catacal_detect_line *l;
 		const struct catacal_detect_ellipse *e;
 		double px[2], jp[2 * NE], jr[2][NE], nl_[2], ne[2], ur[2], x, y, r, g, det2;
-		double binv[2][2], h[5], t;
-		int li, ci;
+		double binv[2][2], h[5], t, s_line = 0.0, s_circ = 0.0, vl[NE], vn[NE];
+		int li, ci, how;
 
 		if (fits_of(det, p, &li, &ci) ||
 		    catacal_pattern_project_jacobian(&c->model, &c->wall, p->pw, px, jp, NULL))
@@ -935,21 +968,55 @@ static void det_covariance(struct catacal_chain *c)
 		    c->line_moment[li][1];
 		harmonics(atan2(y, x), h);
 		g = ne[0] * ur[0] + ne[1] * ur[1]; /* a radial move's normal part */
+		/* a crossing measured on its own pixels (catacal_detect_refine()): that curve's
+		   offset is the point's own error, of its own variance along the curve's normal */
+		how = c->point_cov && c->point_how ? c->point_how[i] : 0;
+		if (how) {
+			const double *cv = c->point_cov + 3 * i;
+
+			s_line = nl_[0] * nl_[0] * cv[0] + 2.0 * nl_[0] * nl_[1] * cv[1] +
+				 nl_[1] * nl_[1] * cv[2];
+			s_circ = ne[0] * ne[0] * cv[0] + 2.0 * ne[0] * ne[1] * cv[1] +
+				 ne[1] * ne[1] * cv[2];
+		}
 		for (k = 0; k < nf; k++) {
 			/* J_i^T column of each curve's unit displacement */
 			double jl = jr[0][k] * binv[0][0] + jr[1][k] * binv[1][0];
-			double je = (jr[0][k] * binv[0][1] + jr[1][k] * binv[1][1]) * g;
+			double jn = jr[0][k] * binv[0][1] + jr[1][k] * binv[1][1], je = jn * g;
 			double *wl = W + (size_t)li * 2 * nf, *we = W + ((size_t)nl * 2 + ci * 5) * nf;
 
-			wl[k] += jl;
-			wl[nf + k] += jl * t;
-			for (f = 0; f < 5; f++)
-				we[f * nf + k] += je * h[f];
+			vl[k] = jl;
+			vn[k] = jn;
+			if (!(how & CATACAL_DETECT_REFINED_LINE)) {
+				wl[k] += jl;
+				wl[nf + k] += jl * t;
+			}
+			if (!(how & CATACAL_DETECT_REFINED_CIRCLE))
+				for (f = 0; f < 5; f++)
+					we[f * nf + k] += je * h[f];
 		}
+		for (k = 0; k < nf; k++)
+			for (j = 0; j < nf; j++) {
+				if (how & CATACAL_DETECT_REFINED_LINE)
+					B[k * nf + j] += vl[k] * vl[j] * s_line;
+				if (how & CATACAL_DETECT_REFINED_CIRCLE)
+					B[k * nf + j] += vn[k] * vn[j] * s_circ;
+			}
 	}
 	if (spd_inverse_scaled(A, nf))
 		goto out;
 	memset(cov, 0, sizeof cov);
+	/* the refined points' own errors: A^-1 B A^-1 */
+	for (k = 0; k < nf; k++)
+		for (j = 0; j < nf; j++) {
+			double acc = 0.0;
+			int u;
+
+			for (a = 0; a < nf; a++)
+				for (u = 0; u < nf; u++)
+					acc += A[k * nf + a] * B[a * nf + u] * A[u * nf + j];
+			cov[k * nf + j] = acc;
+		}
 	for (f = 0; f < nl + ncir; f++) {
 		int line = f < nl, m = line ? 2 : 5, ix = line ? f : f - nl;
 		double *w = line ? W + (size_t)ix * 2 * nf : W + ((size_t)nl * 2 + ix * 5) * nf;
@@ -1405,15 +1472,9 @@ static int fit_test_of(const struct catacal_chain *c, const struct catacal_chain
 	}
 	vt = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vt);
 	vr = calloc((size_t)(c->n > 0 ? c->n : 1), sizeof *vr);
-	if (vt && vr &&
-	    catacal_validate_detect_noise(c->det, c->pts, c->n, m->u0, m->v0, c->line_rho,
-					  c->circle_rho, vt, vr, &sources) == CATACAL_OK) {
-		for (i = 0; i < c->n; i++) {
-			vt[i] += o->noise * o->noise;
-			vr[i] += o->noise * o->noise;
-		}
-		if (o->noise > 0.0)
-			sources = 0;
+	/* the detected points' noise: each refined point's own (noise_sources()) */
+	if (vt && vr && (sources = noise_sources(c, o, m->u0, m->v0, vt, vr)) >= 0) {
+		(void)i;
 		ok = catacal_validate_fit_test(m, q, c->n, vt, vr, 0.0, sources, nfit, ft) ==
 		     CATACAL_OK;
 	}
@@ -1505,20 +1566,14 @@ static int accept_plain(struct catacal_chain *c, const struct catacal_chain_opti
 			snprintf(c->fit_note, sizeof c->fit_note, "fit not tested: out of memory");
 			goto out;
 		}
-		rc = catacal_validate_detect_noise(c->det, c->pts, c->n, c->model.u0, c->model.v0,
-						   c->line_rho, c->circle_rho, vt, vr, &sources);
-		if (rc) {
+		/* each refined point's own noise, else the global fits' (noise_sources()) */
+		sources = noise_sources(c, o, c->model.u0, c->model.v0, vt, vr);
+		if (sources < 0) {
 			snprintf(c->fit_note, sizeof c->fit_note,
-				 "fit not tested: the detection gives no noise for every point (%s)",
-				 catacal_strerror(rc));
+				 "fit not tested: the detection gives no noise for every point");
 			goto out;
 		}
-		for (i = 0; i < c->n; i++) {
-			vt[i] += o->noise * o->noise;
-			vr[i] += o->noise * o->noise;
-		}
-		if (o->noise > 0.0)
-			sources = 0; /* the added noise is independent for every coordinate */
+		(void)i;
 		rc = catacal_validate_fit_test(&c->model, q, c->n, vt, vr, 0.0, sources, nfit,
 					       &c->fit);
 	} else if (o->sigma > 0.0) {
