@@ -21,7 +21,7 @@
 #
 # CC, CFLAGS, CPPFLAGS and LDFLAGS are respected; the warning set and -std=c99 are always on.
 
-VERSION   := 0.3.0
+VERSION   := 0.4.0
 SOVERSION := 2
 
 CC      ?= cc

@@ -37,7 +37,7 @@ TOOL_NORETURN void tool_die_perror(const char *fmt, ...) TOOL_PRINTF(1, 2);
 /** Print "prog: message" to stderr (a warning; goes on). */
 void tool_warn(const char *fmt, ...) TOOL_PRINTF(1, 2);
 
-/** Print "--version" text ("prog (catacal) 0.3.0") and exit 0. */
+/** Print "--version" text ("prog (catacal) 0.4.0") and exit 0. */
 TOOL_NORETURN void tool_version(void);
 
 /** Seconds on the monotonic clock, for the tools' timings (catacal_detect_host_clock()). */

@@ -25,9 +25,9 @@ extern "C" {
 
 /** Library version (semantic versioning); the shared library's SONAME carries the major. */
 #define CATACAL_VERSION_MAJOR 0
-#define CATACAL_VERSION_MINOR 3
+#define CATACAL_VERSION_MINOR 4
 #define CATACAL_VERSION_PATCH 0
-#define CATACAL_VERSION_STRING "0.3.0"
+#define CATACAL_VERSION_STRING "0.4.0"
 
 /**
  * The ABI of the shared library: its SONAME is libcatacal.so.CATACAL_ABI_VERSION. Bumped
