@@ -440,6 +440,29 @@ END_TEST
 
 /* ---- the tool ---------------------------------------------------------------------------- */
 
+/* --fit: the model selection is the default; "none" fits only the model asked for */
+START_TEST(t_tool_fit_none)
+{
+	char *out;
+	int rc;
+
+	rc = tu_run(&out, "%s --truth %s/data/paper-320x240.truth", TOOL, TOP);
+	ck_assert_int_eq(rc, 0);
+	ck_assert_ptr_nonnull(strstr(out, "--fit auto: aspect"));
+	ck_assert_ptr_nonnull(strstr(out, "--fit auto: tilts"));
+	free(out);
+	rc = tu_run(&out, "%s --truth %s/data/paper-320x240.truth --fit none", TOOL, TOP);
+	ck_assert_int_eq(rc, 0);
+	ck_assert_ptr_null(strstr(out, "--fit auto"));
+	ck_assert_ptr_nonnull(strstr(out, "u0"));
+	free(out);
+	rc = tu_run(&out, "%s --truth %s/data/paper-320x240.truth --fit bogus", TOOL, TOP);
+	ck_assert_int_eq(rc, 2);
+	ck_assert_ptr_nonnull(strstr(out, "--fit: expected 'auto' or 'none'"));
+	free(out);
+}
+END_TEST
+
 START_TEST(t_tool_errors)
 {
 	char *out;
@@ -938,6 +961,7 @@ Suite *catacal_suite_calib(void)
 	tcase_add_test(tv, t_chi2_sf);
 	suite_add_tcase(s, tv);
 	tcase_add_test(tt, t_tool_errors);
+	tcase_add_test(tt, t_tool_fit_none);
 	tcase_add_test(tt, t_tool_outputs);
 	tcase_add_test(tt, t_tool_aspect_rim);
 	tcase_add_test(tt, t_tool_implausible);

@@ -76,6 +76,8 @@ static void usage(void)
 	       "      --fit-tilt            estimate the pattern's two tilts in the joint fit\n"
 	       "      --fit auto            add the aspect and/or the tilts only when the data call\n"
 	       "                            for them (F-test of the nested fits, level 0.01)\n"
+	       "      --fit none            fit only the model asked for: no aspect, tilts or seam\n"
+	       "                            added by a test (the default is auto)\n"
 	       "      --lens K1,K2,P1,P2    the camera lens, calibrated beforehand (OpenCV radtan\n"
 	       "                            distCoeffs; a fixed input, not fitted)\n"
 	       "      --mirror-tilt C       also fit the mirror's tilt about its focus (quasi-central\n"
@@ -179,9 +181,12 @@ static void parse_config(int argc, char **argv, struct config *c)
 				         c->chain.aspect);
 			break;
 		case O_FIT:
-			if (strcmp(optarg, "auto") != 0)
-				tool_fail(TOOL_EXIT_USAGE, "--fit: expected 'auto'");
-			c->chain.fit_auto = 1;
+			if (strcmp(optarg, "auto") == 0)
+				c->chain.fit_auto = 1;
+			else if (strcmp(optarg, "none") == 0)
+				c->chain.fit_auto = 0, c->chain.seam = 0; /* nothing added */
+			else
+				tool_fail(TOOL_EXIT_USAGE, "--fit: expected 'auto' or 'none'");
 			break;
 		case O_LENS: {
 			struct catacal_model lm;
