@@ -64,10 +64,11 @@ START_TEST(t_m7_qemu)
 	}
 	free(syms);
 
-	/* the microcontroller's calibration (the core's stages, (dz, k) from a prior) is
-	 * catacal-calib's (Nelder-Mead by NLopt, then the same LM) on the same image */
+	/* the microcontroller's calibration (the core's stages, (dz, k) from a prior, the 8
+	 * parameters) is catacal-calib's (Nelder-Mead by NLopt, then the same LM) on the same
+	 * image and the same model: --fit none, no aspect, tilts or seam added by a test */
 	rc = tu_run(&out,
-		    "'%s/bin/catacal-calib' -q -p '%s/data/paper.pattern' "
+		    "'%s/bin/catacal-calib' -q --fit none -p '%s/data/paper.pattern' "
 		    "'%s/data/paper-320x240.pgm' -o '%s'",
 		    BUILD_DIR, TOP, TOP, tu_tmp("m7.params"));
 	ck_assert_msg(rc == 0, "%s", out);
