@@ -277,21 +277,17 @@ START_TEST(t_daemon_tilted)
 	ck_assert_msg(rc == 1 && strstr(out, "the cross-validation is of the single-viewpoint model"),
 	              "exit %d: %s", rc, out);
 	free(out);
-	/* with the model of the scene (a straight strip: the selection kept no strip tilt) the
-	   installed tables are as near the traced truth as the aligned camera's. On the
-	   detector's points of a tilted mirror the nested F-test may keep the strip's tilts
-	   beside the mirror's (after main's 18:55 merge: p = 0.009, 146 degrees of freedom
-	   from the refined points' independent errors); then the tables are as far off as that
-	   wrong model (pano 0.16, floor 0.10 px, docs/RESULTS.md), said here, not asserted */
-	if (q.m.tilt_x == 0.0 && q.m.tilt_y == 0.0) {
-		ck_assert_msg(wq[1] <= 0.05, "floor table %.4f px from the traced truth", wq[1]);
-		ck_assert_msg(wq[0] <= 1.5 * wa[0] && wq[1] <= 1.5 * wa[1],
-		              "tilted set %.4f / %.4f px, aligned %.4f / %.4f px", wq[0], wq[1],
-		              wa[0], wa[1]);
-	} else {
-		fprintf(stderr, "daemon: the strip's tilts kept too (%.3f, %.3f deg): the tables' "
-		        "accuracy not asserted\n", q.m.tilt_x / DEG, q.m.tilt_y / DEG);
-	}
+	/* the strip is straight: the model selection must not add its tilts beside the mirror's
+	   (after main's 18:55 merge it did, p = 0.009, and the tables were then as far off as
+	   that wrong model: pano 0.16, floor 0.10 px, docs/RESULTS.md); with the scene's model
+	   the installed tables are as near the traced truth as the aligned camera's */
+	ck_assert_msg(q.m.tilt_x == 0.0 && q.m.tilt_y == 0.0,
+	              "the selection kept strip tilts (%.3f, %.3f deg) on a straight strip",
+	              q.m.tilt_x / DEG, q.m.tilt_y / DEG);
+	ck_assert_msg(wq[1] <= 0.05, "floor table %.4f px from the traced truth", wq[1]);
+	ck_assert_msg(wq[0] <= 1.5 * wa[0] && wq[1] <= 1.5 * wa[1],
+	              "tilted set %.4f / %.4f px, aligned %.4f / %.4f px", wq[0], wq[1], wa[0],
+	              wa[1]);
 }
 END_TEST
 
